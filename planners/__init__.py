@@ -1,0 +1,1 @@
+"""Task planning (fold, flatten, pick plans over graph nodes) and Baxter motion planning."""

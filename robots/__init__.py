@@ -1,0 +1,1 @@
+"""Baxter in Pinocchio and MuJoCo: models, kinematics, cameras, scenes and cloth."""
