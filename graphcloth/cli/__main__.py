@@ -1,0 +1,5 @@
+import sys
+
+from graphcloth.cli import main
+
+sys.exit(main())

@@ -1,0 +1,58 @@
+"""``graphcloth bench motion``: the Baxter motion-planning suite as a benchmark."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def _bench_motion(args: argparse.Namespace) -> int:
+    # Imported here: OMPL and Pinocchio are heavy and only this command needs them.
+    from planners.motion.ompl_planning import check_planner_name
+    from planners.problems.generate import random_problems
+    from planners.problems.library import load_problem_set
+    from planners.testing.benchmark import format_summary, run_benchmark, summarise, write_csv
+
+    planners = [check_planner_name(name) for name in args.planner]
+    if args.problems == "random":
+        problems = random_problems(args.random_count, seed=args.seed)
+    else:
+        problems = load_problem_set(args.problems)
+    rows = run_benchmark(planners, problems, runs=args.runs, timeout_s=args.timeout, seed=args.seed)
+    print(f"{len(problems)} problems ({args.problems}), {args.runs} run(s) each")
+    print(format_summary(summarise(rows)))
+    if args.out is not None:
+        print(f"wrote {write_csv(rows, args.out)}")
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``bench`` (with its ``motion`` sub-command) to the CLI's sub-commands."""
+    bench = subparsers.add_parser("bench", help="benchmarks")
+    commands = bench.add_subparsers(dest="bench_command", required=True)
+    motion = commands.add_parser(
+        "motion",
+        help="plan the Baxter problem suite: success rate, planning / simplification times",
+    )
+    motion.add_argument(
+        "--planner",
+        action="append",
+        default=None,
+        help="OMPL planner name (repeat for several; default RRTConnect)",
+    )
+    motion.add_argument(
+        "--problems",
+        default="all",
+        help="problem set: a stored set name, 'all', or 'random' (seeded generator)",
+    )
+    motion.add_argument("--random-count", type=int, default=20, help="problems for 'random'")
+    motion.add_argument("--runs", type=int, default=1, help="runs per (planner, problem)")
+    motion.add_argument("--timeout", type=float, default=1.0, help="planning time limit, s")
+    motion.add_argument("--seed", type=int, default=1, help="seed of the first run")
+    motion.add_argument("--out", default=None, help="CSV file: one row per planner/problem/run")
+    motion.set_defaults(func=_run_with_default_planner)
+
+
+def _run_with_default_planner(args: argparse.Namespace) -> int:
+    if args.planner is None:
+        args.planner = ["RRTConnect"]
+    return _bench_motion(args)

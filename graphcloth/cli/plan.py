@@ -1,0 +1,64 @@
+"""``graphcloth plan fold IMAGE ...`` and ``graphcloth plan flatten CURRENT TARGET ...``."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from graphcloth.draw import draw_graph, draw_plan
+from graphcloth.io import read_image, write_image
+from graphcloth.masks import load_mask
+from graphcloth.planning import plan_flatten, plan_fold
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("plan", help="fold or flatten plan from garment images")
+    kinds = parser.add_subparsers(dest="plan_kind", required=True, metavar="KIND")
+
+    fold = kinds.add_parser("fold", help="fold plan over the skeleton graph of one image")
+    fold.add_argument("image", help="RGB image of one garment (or a mask image with --mask)")
+    fold.add_argument("--category", help="garment category (default: generic plan)")
+    fold.add_argument("--mask", action="store_true", help="IMAGE is a binary mask image")
+    fold.add_argument("--out", required=True, help="plan JSON to write")
+    fold.add_argument("--viz", help="PNG overlay to write")
+    fold.set_defaults(func=run_fold)
+
+    flatten = kinds.add_parser("flatten", help="flatten plan from a current to a target image")
+    flatten.add_argument("current", help="image of the garment as it lies now")
+    flatten.add_argument("target", help="image of the garment lying flat (the target)")
+    flatten.add_argument("--mask", action="store_true", help="both images are binary masks")
+    flatten.add_argument("--nodes", type=int, default=64, help="contour nodes (default 64)")
+    flatten.add_argument("--max-steps", type=int, default=4, help="at most this many steps")
+    flatten.add_argument("--category", help="garment category stored in the plan")
+    flatten.add_argument("--out", required=True, help="plan JSON to write")
+    flatten.add_argument("--viz", help="PNG overlay to write")
+    flatten.set_defaults(func=run_flatten)
+
+
+def _read(path: str, is_mask: bool) -> np.ndarray:
+    return load_mask(path) if is_mask else read_image(path)
+
+
+def run_fold(args: argparse.Namespace) -> int:
+    image = _read(args.image, args.mask)
+    result = plan_fold(image, category=args.category)
+    result.plan.save(args.out)
+    if args.viz:
+        write_image(draw_plan(image, result.plan, result.skeleton), args.viz)
+    print(f"fold plan: {len(result.plan)} steps")
+    return 0
+
+
+def run_flatten(args: argparse.Namespace) -> int:
+    current, target = _read(args.current, args.mask), _read(args.target, args.mask)
+    result = plan_flatten(
+        current, target, n_nodes=args.nodes, max_steps=args.max_steps, category=args.category
+    )
+    result.plan.save(args.out)
+    if args.viz:
+        # Target contour in the background, current contour and the steps on top.
+        canvas = draw_graph(current, result.target, label_nodes=False)
+        write_image(draw_plan(canvas, result.plan, result.current), args.viz)
+    print(f"flatten plan: {len(result.plan)} steps")
+    return 0

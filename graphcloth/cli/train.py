@@ -1,0 +1,139 @@
+"""``graphcloth train mvgrl|simclr``: train an encoder on the synthetic Rep-fashion dataset."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+GRAPH_KINDS = ("skeleton", "contour")
+IMAGE_INPUTS = ("rgb", "masked", "binary")
+
+
+def default_data_root() -> Path:
+    """Where the processed synthetic dataset is cached unless ``--data`` says otherwise."""
+    from platformdirs import user_cache_dir
+
+    return Path(user_cache_dir("graphcloth")) / "rep_fashion"
+
+
+def _common(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--data", type=Path, default=None, help="dataset cache folder")
+    parser.add_argument("--out", type=Path, required=True, help="output folder")
+    parser.add_argument("--per-category", type=int, default=None, help="garments per category")
+    parser.add_argument("--epochs", type=int, default=None)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--quick", action="store_true", help="small dataset and short training")
+    parser.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``train mvgrl`` and ``train simclr``."""
+    train = subparsers.add_parser("train", help="train MVGRL or SimCLR encoders")
+    commands = train.add_subparsers(dest="train_command", required=True, metavar="MODEL")
+    mvgrl = commands.add_parser("mvgrl", help="MVGRL on skeleton or contour graphs")
+    mvgrl.add_argument("--graph", choices=GRAPH_KINDS, required=True)
+    mvgrl.add_argument(
+        "--structure",
+        choices=("none", "ppr", "heat", "leaf"),
+        default="ppr",
+        help="structure augmentation of view b",
+    )
+    mvgrl.add_argument(
+        "--features",
+        default="perturb,hflip",
+        help="comma-separated feature augmentations (perturb, hflip, vflip) or ''",
+    )
+    mvgrl.add_argument("--feature-view", choices=("a", "b"), default="a")
+    _common(mvgrl)
+    mvgrl.set_defaults(func=run_mvgrl)
+    simclr = commands.add_parser("simclr", help="SimCLR on RGB, masked RGB or binary images")
+    simclr.add_argument("--input", choices=IMAGE_INPUTS, required=True)
+    _common(simclr)
+    simclr.set_defaults(func=run_simclr)
+
+
+def _size(args: argparse.Namespace):
+    from dataclasses import replace
+
+    from graphcloth.learn.experiments import FULL, QUICK
+
+    size = QUICK if args.quick else FULL
+    if args.per_category is not None:
+        size = replace(size, per_category=args.per_category)
+    if args.epochs is not None:
+        if args.epochs < 1:
+            raise ValueError(f"--epochs must be >= 1, got {args.epochs}")
+        size = replace(
+            size,
+            mvgrl=replace(size.mvgrl, epochs=args.epochs),
+            simclr=replace(size.simclr, epochs=args.epochs),
+        )
+    return size
+
+
+def _write(out: Path, model, config: dict, losses: list[float], scores) -> None:
+    from graphcloth.learn.checkpoints import save_weights
+
+    save_weights(out / "model.safetensors", model, config)
+    report = {
+        "config": config,
+        "losses": losses,
+        "linear": {"top1": scores.linear.top1, "top5": scores.linear.top5},
+        "knn": {"top1": scores.knn.top1, "top5": scores.knn.top5},
+    }
+    (out / "metrics.json").write_text(json.dumps(report, indent=2, default=str))
+    print(
+        f"linear top-1 {100 * scores.linear.top1:.1f}% top-5 {100 * scores.linear.top5:.1f}% | "
+        f"k-NN top-1 {100 * scores.knn.top1:.1f}% top-5 {100 * scores.knn.top5:.1f}%"
+    )
+    print(f"wrote {out / 'model.safetensors'} and {out / 'metrics.json'}")
+
+
+def run_mvgrl(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from graphcloth.datasets.rep_fashion import rep_fashion
+    from graphcloth.learn.experiments import evaluation_splits, score_embeddings
+    from graphcloth.learn.train_mvgrl import embed_graphs, graph_views, train_mvgrl
+    from graphcloth.learn.views import ViewSpec
+
+    size = _size(args)
+    features = tuple(name for name in args.features.split(",") if name)
+    views = ViewSpec(structure=args.structure, features=features, feature_view=args.feature_view)
+    config = replace(size.mvgrl, views=views)
+    collection = rep_fashion(
+        args.data or default_data_root(), per_category=size.per_category, seed=args.seed
+    )
+    args.out.mkdir(parents=True, exist_ok=True)
+    pairs = graph_views(collection.graphs(args.graph), config, progress=True)
+    trained = train_mvgrl(
+        pairs, config, seed=args.seed, checkpoint=args.out / "checkpoint.pt", resume=args.resume
+    )
+    splits = evaluation_splits(collection, fraction=size.validation_fraction, seed=args.seed)
+    scores = score_embeddings(embed_graphs(trained.model, pairs), splits)
+    record = {**config.as_dict(), "graph": args.graph, "seed": args.seed}
+    _write(args.out, trained.model, record, trained.losses, scores)
+    return 0
+
+
+def run_simclr(args: argparse.Namespace) -> int:
+    from graphcloth.datasets.rep_fashion import rep_fashion
+    from graphcloth.learn.experiments import evaluation_splits, score_embeddings
+    from graphcloth.learn.train_simclr import embed_images, image_inputs, train_simclr
+
+    size = _size(args)
+    config = size.simclr
+    collection = rep_fashion(
+        args.data or default_data_root(), per_category=size.per_category, seed=args.seed
+    )
+    args.out.mkdir(parents=True, exist_ok=True)
+    inputs = image_inputs(collection.images, collection.masks, args.input, size=config.image_size)
+    trained = train_simclr(
+        inputs, config, seed=args.seed, checkpoint=args.out / "checkpoint.pt", resume=args.resume
+    )
+    splits = evaluation_splits(collection, fraction=size.validation_fraction, seed=args.seed)
+    scores = score_embeddings(embed_images(trained.model, inputs), splits)
+    record = {**config.as_dict(), "input": args.input, "seed": args.seed}
+    _write(args.out, trained.model, record, trained.losses, scores)
+    return 0

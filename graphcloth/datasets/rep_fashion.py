@@ -1,0 +1,103 @@
+"""The Rep-fashion-style synthetic dataset: the 9 categories from the garment generator."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from graphcloth.datasets.collection import GarmentCollection, build_collection
+from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
+
+
+def rep_fashion_cache_path(
+    root: str | Path,
+    *,
+    per_category: int,
+    seed: int,
+    test_fraction: float,
+    image_size: int,
+    contour_nodes: int,
+) -> Path:
+    """File holding the processed dataset for these parameters."""
+    name = (
+        f"rep_fashion_n{per_category}_seed{seed}_test{test_fraction:g}"
+        f"_px{image_size}_contour{contour_nodes}.pt"
+    )
+    return Path(root) / "processed" / name
+
+
+def rep_fashion(
+    root: str | Path,
+    *,
+    per_category: int = 100,
+    seed: int = 0,
+    test_fraction: float = 0.2,
+    image_size: int = 160,
+    contour_nodes: int = 64,
+    progress: bool = True,
+) -> GarmentCollection:
+    """Synthetic analogue of Rep-fashion, processed once and cached under ``root/processed``.
+
+    Parameters
+    ----------
+    root : path
+        Dataset folder; the processed file is reused on later calls with the same parameters.
+    per_category : int
+        Garments per category (>= 2, so that each category has train and test samples).
+    seed : int
+        Fixes the garments and the train/test split.
+    test_fraction : float in (0, 1)
+        Share of each category's garments in the test split (at least one, at most n - 1).
+    image_size : int
+        Width and height of the square images, pixels (160 as in the study).
+    contour_nodes : int
+        Nodes of each contour graph.
+    progress : bool
+        Show progress bars while generating.
+    """
+    if per_category < 2:
+        raise ValueError(f"per_category must be >= 2 (train and test samples), got {per_category}")
+    if not 0.0 < test_fraction < 1.0:
+        raise ValueError(f"test_fraction must be in (0, 1), got {test_fraction}")
+    if image_size < 32:
+        raise ValueError(f"image_size must be >= 32 pixels, got {image_size}")
+    path = rep_fashion_cache_path(
+        root,
+        per_category=per_category,
+        seed=seed,
+        test_fraction=test_fraction,
+        image_size=image_size,
+        contour_nodes=contour_nodes,
+    )
+    if path.exists():
+        return GarmentCollection.load(path)
+    rng = np.random.default_rng(seed)
+    samples, is_test = [], []
+    n_test = min(per_category - 1, max(1, int(round(test_fraction * per_category))))
+    bar = tqdm(
+        total=len(REP_FASHION_CATEGORIES) * per_category,
+        desc="generating garments",
+        disable=not progress,
+    )
+    for category in REP_FASHION_CATEGORIES:
+        garment_seeds = rng.integers(0, 2**31 - 1, size=per_category)
+        test_slots = set(rng.permutation(per_category)[:n_test].tolist())
+        for slot, garment_seed in enumerate(garment_seeds):
+            garment = sample_garment(
+                category, seed=int(garment_seed), image_size=(image_size, image_size)
+            )
+            samples.append((garment.image, garment.mask, category))
+            is_test.append(slot in test_slots)
+            bar.update()
+    bar.close()
+    collection = build_collection(
+        samples,
+        REP_FASHION_CATEGORIES,
+        is_test,
+        contour_nodes=contour_nodes,
+        progress=progress,
+    )
+    collection.save(path)
+    return collection

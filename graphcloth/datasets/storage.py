@@ -1,0 +1,67 @@
+"""Graph lists packed into plain tensors, so that caches load with torch weights_only."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import torch
+from torch_geometric.data import Data
+
+
+def _offsets(counts: Sequence[int]) -> torch.Tensor:
+    return torch.from_numpy(np.concatenate([[0], np.cumsum(counts)]).astype(np.int64))
+
+
+def pack_graphs(graphs: Sequence[Data]) -> dict[str, object]:
+    """Concatenate garment graphs (the :mod:`graphcloth.graphs.pyg` fields) into flat tensors."""
+    if len(graphs) == 0:
+        raise ValueError("no graphs to pack")
+    paths = [list(g.edge_path) if g.get("edge_path") is not None else [] for g in graphs]
+    flat_paths = [np.asarray(p, np.int64).reshape(-1, 2) for graph in paths for p in graph]
+    return {
+        "pos": torch.cat([g.pos for g in graphs]),
+        "x": torch.cat([g.x for g in graphs]),
+        "node_kind": torch.cat([g.node_kind for g in graphs]),
+        "node_ptr": _offsets([int(g.num_nodes) for g in graphs]),
+        "edge_index": torch.cat([g.edge_index for g in graphs], dim=1),
+        "edge_weight": torch.cat([g.edge_weight for g in graphs]),
+        "edge_ptr": _offsets([g.edge_index.shape[1] for g in graphs]),
+        "image_size": torch.cat([g.image_size.reshape(1, 2) for g in graphs]),
+        "graph_kind": [str(g.graph_kind) for g in graphs],
+        "category": [g.category for g in graphs],
+        "has_paths": torch.tensor([g.get("edge_path") is not None for g in graphs]),
+        "path_points": torch.from_numpy(
+            np.concatenate(flat_paths) if flat_paths else np.zeros((0, 2), np.int64)
+        ),
+        "path_ptr": _offsets([len(p) for p in flat_paths]),
+        "path_graph_ptr": _offsets([len(p) for p in paths]),
+    }
+
+
+def unpack_graphs(packed: dict[str, object]) -> list[Data]:
+    """Inverse of :func:`pack_graphs`."""
+    node_ptr, edge_ptr = packed["node_ptr"].tolist(), packed["edge_ptr"].tolist()
+    path_ptr, path_graph_ptr = packed["path_ptr"].tolist(), packed["path_graph_ptr"].tolist()
+    points = packed["path_points"].numpy()
+    graphs = []
+    for i in range(len(node_ptr) - 1):
+        n0, n1, e0, e1 = node_ptr[i], node_ptr[i + 1], edge_ptr[i], edge_ptr[i + 1]
+        data = Data(
+            x=packed["x"][n0:n1].clone(),
+            edge_index=packed["edge_index"][:, e0:e1].clone(),
+            pos=packed["pos"][n0:n1].clone(),
+            edge_weight=packed["edge_weight"][e0:e1].clone(),
+            node_kind=packed["node_kind"][n0:n1].clone(),
+            image_size=packed["image_size"][i : i + 1].clone(),
+            graph_kind=packed["graph_kind"][i],
+            category=packed["category"][i],
+            num_nodes=n1 - n0,
+        )
+        if bool(packed["has_paths"][i]):
+            first, last = path_graph_ptr[i], path_graph_ptr[i + 1]
+            data.edge_path = [
+                points[path_ptr[j] : path_ptr[j + 1]].copy() for j in range(first, last)
+            ]
+        graphs.append(data)
+    return graphs

@@ -1,0 +1,90 @@
+"""A medial skeleton that keeps the branches into convex corners.
+
+Thinning (Zhang-Suen, :func:`skimage.morphology.skeletonize`) is fast and keeps the topology,
+but it erodes corners, so a shirt's hem corners get no branch of their own, although the medial
+axis (points equidistant to the boundary) has one: the ridge of the distance transform running
+from the corner along its bisector. :func:`medial_skeleton` adds those ridges back: from each
+sharp convex corner of the outline it climbs the distance transform until it meets the thinned
+skeleton, draws the climb into it, and thins the union once more.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+from skimage.morphology import skeletonize
+
+__all__ = ["convex_corners", "medial_skeleton"]
+
+_STEPS = np.array([(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)])
+
+
+def convex_corners(
+    mask: np.ndarray, *, max_angle_deg: float = 135.0, arm_fraction: float = 0.025
+) -> np.ndarray:
+    """Pixels ``(K, 2)`` (row, col) of the outline's convex corners sharper than ``max_angle_deg``.
+
+    The angle at a contour point is the one between the chords to the points ``arm`` contour
+    steps before and after it (``arm`` = ``arm_fraction`` of the perimeter, at least 3), which
+    measures a slightly rounded corner as a corner; corners are the local minima of that angle.
+    """
+    contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    corners = []
+    for contour in contours:
+        points = contour[:, 0, :].astype(np.float64)
+        n = len(points)
+        arm = max(int(round(arm_fraction * n)), 3)
+        if n < 2 * arm + 1:
+            continue
+        before = np.roll(points, arm, axis=0) - points
+        after = np.roll(points, -arm, axis=0) - points
+        cosine = (before * after).sum(axis=1) / (
+            np.linalg.norm(before, axis=1) * np.linalg.norm(after, axis=1)
+        )
+        angle = np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0)))
+        turn = before[:, 0] * after[:, 1] - before[:, 1] * after[:, 0]
+        convex = turn * _orientation(points) < 0
+        window = np.stack([np.roll(angle, k) for k in range(-arm, arm + 1)])
+        is_minimum = angle <= window.min(axis=0)
+        keep = convex & (angle < max_angle_deg) & is_minimum
+        # Plateaus of equal angle give several minima: keep the first of each run.
+        keep &= ~np.roll(keep, 1)
+        corners.append(points[keep][:, ::-1])
+    return np.concatenate(corners).astype(np.int64) if corners else np.zeros((0, 2), np.int64)
+
+
+def _orientation(polygon: np.ndarray) -> float:
+    """+1 if the polygon runs clockwise on screen (positive shoelace area with y down), else -1."""
+    x, y = polygon[:, 0], polygon[:, 1]
+    return 1.0 if np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y) > 0 else -1.0
+
+
+def medial_skeleton(mask: np.ndarray, *, max_corner_angle_deg: float = 135.0) -> np.ndarray:
+    """One-pixel skeleton of a ``bool`` ``(H, W)`` mask, with branches into its convex corners.
+
+    The mask must not touch the image border (pad it first).
+    """
+    skeleton = skeletonize(mask)
+    corners = convex_corners(mask, max_angle_deg=max_corner_angle_deg)
+    if corners.size == 0 or not skeleton.any():
+        return skeleton
+    distance = cv2.distanceTransform(mask.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_5)
+    near_skeleton = cv2.dilate(skeleton.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    skeleton_pixels = np.argwhere(skeleton)
+    climbs = np.zeros(skeleton.shape, np.uint8)
+    for row, col in corners:
+        if not mask[row, col]:
+            continue
+        while not near_skeleton[row, col]:
+            climbs[row, col] = 1
+            candidates = _STEPS + (row, col)
+            values = distance[candidates[:, 0], candidates[:, 1]]
+            best = int(np.argmax(values))
+            if values[best] <= distance[row, col]:
+                # A ridge top off the thinned skeleton: join it straight to the skeleton.
+                nearest = skeleton_pixels[np.argmin(((skeleton_pixels - (row, col)) ** 2).sum(1))]
+                cv2.line(climbs, (int(col), int(row)), (int(nearest[1]), int(nearest[0])), 1)
+                break
+            row, col = candidates[best]
+        climbs[row, col] = 1
+    return skeletonize(skeleton | (climbs.astype(bool) & mask))

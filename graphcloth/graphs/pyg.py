@@ -1,0 +1,82 @@
+"""Lossless conversion between garment graphs and PyTorch Geometric ``Data``.
+
+``Data`` fields:
+
+- ``pos`` float32 ``(N, 2)``: node positions (x, y) in pixels;
+- ``x`` float32 ``(N, 2)``: positions divided by the image width and height;
+- ``edge_index`` long ``(2, 2E)``: both directions, sorted; ``edge_weight`` float32 ``(2E,)``:
+  edge lengths in pixels;
+- ``node_kind`` long ``(N,)``: :class:`~graphcloth.graphs.attributes.NodeKind` codes;
+- ``image_size`` long ``(1, 2)``: ``[[W, H]]``; ``graph_kind`` and ``category``: strings;
+- ``edge_path`` (skeleton graphs only): a list of ``(K, 2)`` int64 arrays, one per undirected
+  edge ``(u, v)`` with ``u < v``, in the order those pairs appear in ``edge_index``.
+
+Positions and lengths are multiples of 1/256 px, so float32 holds them exactly and
+``from_pyg(to_pyg(g))`` equals ``g``.
+"""
+
+from __future__ import annotations
+
+import networkx as nx
+import numpy as np
+import torch
+from torch_geometric.data import Data
+
+from graphcloth.graphs.attributes import GraphError, NodeKind, node_positions
+
+__all__ = ["from_pyg", "to_pyg"]
+
+_KINDS = list(NodeKind)
+
+
+def to_pyg(graph: nx.Graph) -> Data:
+    """Convert a garment graph to a PyTorch Geometric ``Data`` (fields in the module docstring)."""
+    n_nodes = graph.number_of_nodes()
+    if n_nodes == 0:
+        raise GraphError("cannot convert an empty graph")
+    width, height = graph.graph["image_size"]
+    pos = node_positions(graph)
+    pairs = sorted((min(u, v), max(u, v)) for u, v in graph.edges)
+    directed = sorted(pairs + [(v, u) for u, v in pairs])
+    edge_index = torch.tensor(directed, dtype=torch.long).reshape(-1, 2).t().contiguous()
+    lengths = [graph.edges[u, v]["length"] for u, v in directed]
+    data = Data(
+        pos=torch.tensor(pos, dtype=torch.float32),
+        x=torch.tensor(pos / np.array([width, height], np.float64), dtype=torch.float32),
+        edge_index=edge_index,
+        edge_weight=torch.tensor(lengths, dtype=torch.float32),
+        node_kind=torch.tensor(
+            [NodeKind(graph.nodes[n]["kind"]).code for n in range(n_nodes)], dtype=torch.long
+        ),
+        image_size=torch.tensor([[width, height]], dtype=torch.long),
+        graph_kind=graph.graph["kind"],
+        category=graph.graph.get("category"),
+        num_nodes=n_nodes,
+    )
+    if graph.graph["kind"] == "skeleton":
+        undirected = [(u, v) for u, v in directed if u < v]
+        data.edge_path = [np.asarray(graph.edges[u, v]["path"], np.int64) for u, v in undirected]
+    return data
+
+
+def from_pyg(data: Data) -> nx.Graph:
+    """Convert a ``Data`` made by :func:`to_pyg` (or following its fields) back to a graph."""
+    width, height = (int(v) for v in data.image_size.reshape(-1)[:2])
+    graph = nx.Graph(
+        kind=data.graph_kind, image_size=(width, height), category=getattr(data, "category", None)
+    )
+    pos = data.pos.double().numpy()
+    kinds = data.node_kind.tolist()
+    for n in range(int(data.num_nodes)):
+        graph.add_node(n, pos=(float(pos[n, 0]), float(pos[n, 1])), kind=_KINDS[kinds[n]].value)
+    source, target = data.edge_index.tolist()
+    weights = data.edge_weight.double().tolist()
+    paths = iter(getattr(data, "edge_path", None) or [])
+    for u, v, length in zip(source, target, weights, strict=True):
+        if u >= v:
+            continue
+        attributes = {"length": float(length)}
+        if data.graph_kind == "skeleton":
+            attributes["path"] = np.asarray(next(paths)).tolist()
+        graph.add_edge(u, v, **attributes)
+    return graph

@@ -1,0 +1,132 @@
+"""SimCLR baselines on RGB, masked RGB and binary garment images."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from tqdm import tqdm
+
+from graphcloth.learn.checkpoints import load_checkpoint, save_checkpoint
+from graphcloth.learn.image_augment import SimCLRAugment
+from graphcloth.learn.losses import nt_xent
+from graphcloth.learn.resnet import SimCLRModel
+from graphcloth.learn.train_mvgrl import TrainedModel
+
+INPUTS = ("rgb", "masked", "binary")
+
+
+@dataclass(frozen=True)
+class SimCLRConfig:
+    """SimCLR training settings; images are resized to ``image_size`` before augmentation."""
+
+    image_size: int = 64
+    widths: tuple[int, ...] = (32, 64, 128)
+    projection: int = 64
+    epochs: int = 20
+    batch_size: int = 64
+    lr: float = 1e-3
+    temperature: float = 0.5
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def image_inputs(
+    images: torch.Tensor, masks: torch.Tensor, kind: str, *, size: int
+) -> torch.Tensor:
+    """Float network inputs (S, C, size, size) in [0, 1] from uint8 images and bool masks.
+
+    kind : "rgb" (C = 3), "masked" (RGB with the background zeroed, C = 3) or "binary" (C = 1).
+    """
+    if kind == "rgb":
+        tensor = images.permute(0, 3, 1, 2).float() / 255.0
+    elif kind == "masked":
+        tensor = (images * masks.unsqueeze(-1)).permute(0, 3, 1, 2).float() / 255.0
+    elif kind == "binary":
+        tensor = masks.unsqueeze(1).float()
+    else:
+        raise ValueError(f"unknown image input {kind!r}; choose from {', '.join(INPUTS)}")
+    if tensor.shape[-1] != size or tensor.shape[-2] != size:
+        tensor = F.interpolate(tensor, size=(size, size), mode="bilinear", antialias=True)
+    return tensor.clamp(0.0, 1.0)
+
+
+def simclr_model(config: SimCLRConfig, *, in_channels: int, seed: int) -> SimCLRModel:
+    """A SimCLR model with seeded initial weights."""
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(seed)
+        return SimCLRModel(in_channels, config.widths, config.projection)
+
+
+def train_simclr(
+    inputs: torch.Tensor,
+    config: SimCLRConfig,
+    *,
+    seed: int,
+    checkpoint: str | Path | None = None,
+    resume: bool = False,
+    progress: bool = True,
+) -> TrainedModel:
+    """Train a SimCLR model with NT-Xent on ``inputs`` (S, C, H, W) from :func:`image_inputs`.
+
+    The batch order and augmentations of each epoch depend only on (seed, epoch), so a run
+    resumed from its checkpoint repeats the uninterrupted run.
+    """
+    if inputs.dim() != 4 or inputs.shape[0] < 2:
+        raise ValueError(f"inputs must be (S >= 2, C, H, W), got {tuple(inputs.shape)}")
+    model = simclr_model(config, in_channels=inputs.shape[1], seed=seed)
+    optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
+    augment = SimCLRAugment(output_size=config.image_size)
+    record = {**config.as_dict(), "seed": seed, "inputs": list(inputs.shape)}
+    start, losses = 0, []
+    if checkpoint is not None and resume and Path(checkpoint).exists():
+        start, losses = load_checkpoint(checkpoint, model=model, optimizer=optimizer, config=record)
+    bar = tqdm(range(start, config.epochs), desc="simclr", disable=not progress)
+    for epoch in bar:
+        rng = np.random.default_rng([seed, epoch])
+        generator = torch.Generator().manual_seed(int(rng.integers(2**62)))
+        order = torch.from_numpy(rng.permutation(len(inputs)))
+        model.train()
+        total, count = 0.0, 0
+        for first in range(0, len(order), config.batch_size):
+            indices = order[first : first + config.batch_size]
+            if len(indices) < 2:
+                continue
+            images = inputs[indices]
+            loss = nt_xent(
+                model(augment(images, generator)),
+                model(augment(images, generator)),
+                config.temperature,
+            )
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            total += float(loss.detach()) * len(indices)
+            count += len(indices)
+        losses.append(total / count)
+        bar.set_postfix(loss=f"{losses[-1]:.4f}")
+        if checkpoint is not None:
+            save_checkpoint(
+                checkpoint,
+                model=model,
+                optimizer=optimizer,
+                epoch=epoch + 1,
+                losses=losses,
+                config=record,
+            )
+    return TrainedModel(model=model, losses=losses)
+
+
+@torch.no_grad()
+def embed_images(model: SimCLRModel, inputs: torch.Tensor, *, batch_size: int = 256) -> np.ndarray:
+    """Encoder features (S, D) of un-augmented inputs, in eval mode."""
+    model.eval()
+    chunks = [
+        model.encoder(inputs[first : first + batch_size]).numpy()
+        for first in range(0, len(inputs), batch_size)
+    ]
+    return np.concatenate(chunks)

@@ -1,0 +1,176 @@
+"""The two MVGRL views of each graph, with structure views computed once and cached.
+
+View a keeps the garment graph's own edges; view b gets the structure augmentation (diffusion,
+leaf diffusion or none). Feature augmentations (perturbation, flips) change node positions of
+one chosen view, drawn afresh every epoch. Each view carries its GCN propagation weights:
+diffusion coefficients for a diffusion view, the symmetric GCN normalisation
+``D^-1/2 (A + I) D^-1/2`` otherwise.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from torch_geometric.data import Batch, Data
+from tqdm import tqdm
+
+from graphcloth.augment import (
+    Compose,
+    HeatDiffusion,
+    HorizontalFlip,
+    LeafDiffusion,
+    PerturbNodes,
+    PPRDiffusion,
+    VerticalFlip,
+)
+from graphcloth.augment.base import require_nodes
+
+STRUCTURES = ("none", "ppr", "heat", "leaf")
+FEATURES = ("perturb", "hflip", "vflip")
+DIFFUSIONS = ("ppr", "heat")
+
+
+def gcn_normalised_edges(
+    edge_index: torch.Tensor, num_nodes: int
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Edges and weights of ``D^-1/2 (A + I) D^-1/2`` (unweighted adjacency with self loops)."""
+    loops = torch.arange(num_nodes).repeat(2, 1)
+    without_loops = edge_index[:, edge_index[0] != edge_index[1]]
+    edges = torch.cat([without_loops, loops], dim=1)
+    degree = torch.zeros(num_nodes).index_add_(0, edges[1], torch.ones(edges.shape[1]))
+    inv_sqrt = degree.pow(-0.5)
+    return edges, inv_sqrt[edges[0]] * inv_sqrt[edges[1]]
+
+
+def propagation_edges(data: Data) -> tuple[torch.Tensor, torch.Tensor]:
+    """GCN propagation of a view: diffusion coefficients as they are, else GCN normalisation."""
+    num_nodes = require_nodes(data)
+    if data.get("structure") in DIFFUSIONS:
+        return data.edge_index, data.edge_weight.to(torch.float32)
+    return gcn_normalised_edges(data.edge_index, num_nodes)
+
+
+def structure_transform(
+    name: str, *, alpha: float = 0.2, t: float = 5.0, top_k: int = 16
+) -> Callable[[Data], Data] | None:
+    """The structure augmentation called ``name`` (one of :data:`STRUCTURES`); None for "none"."""
+    if name == "none":
+        return None
+    if name == "ppr":
+        return PPRDiffusion(alpha, top_k=top_k)
+    if name == "heat":
+        return HeatDiffusion(t, top_k=top_k)
+    if name == "leaf":
+        return LeafDiffusion()
+    raise ValueError(
+        f"unknown structure augmentation {name!r}; choose from {', '.join(STRUCTURES)}"
+    )
+
+
+def feature_transform(
+    names: Sequence[str], *, rng: np.random.Generator, flip_probability: float = 0.5
+) -> Callable[[Data], Data] | None:
+    """Composition of the feature augmentations ``names`` (from :data:`FEATURES`), in order.
+
+    Flips happen with ``flip_probability`` each; all draws come from ``rng``.
+    """
+    transforms = []
+    for name in names:
+        if name == "perturb":
+            transforms.append(PerturbNodes(seed=rng))
+        elif name == "hflip":
+            transforms.append(HorizontalFlip(flip_probability, seed=rng))
+        elif name == "vflip":
+            transforms.append(VerticalFlip(flip_probability, seed=rng))
+        else:
+            raise ValueError(
+                f"unknown feature augmentation {name!r}; choose from {', '.join(FEATURES)}"
+            )
+    return Compose(transforms) if transforms else None
+
+
+@dataclass(frozen=True)
+class ViewSpec:
+    """Which augmentation goes on which view.
+
+    structure : one of :data:`STRUCTURES`, applied to view b.
+    features : names from :data:`FEATURES`, applied to ``feature_view``.
+    feature_view : "a" (the adjacency view, as in the study) or "b".
+    """
+
+    structure: str = "ppr"
+    features: tuple[str, ...] = ()
+    feature_view: str = "a"
+
+    def __post_init__(self) -> None:
+        if self.structure not in STRUCTURES:
+            raise ValueError(f"unknown structure {self.structure!r}; choose from {STRUCTURES}")
+        for name in self.features:
+            if name not in FEATURES:
+                raise ValueError(f"unknown feature augmentation {name!r}; choose from {FEATURES}")
+        if self.feature_view not in ("a", "b"):
+            raise ValueError(f"feature_view must be 'a' or 'b', got {self.feature_view!r}")
+
+
+class TwoViewGraphs:
+    """Graphs with both MVGRL views; the structure view is computed once, here.
+
+    Parameters
+    ----------
+    graphs : sequence of Data
+        Garment graphs following the :mod:`graphcloth.graphs.pyg` contract.
+    spec : ViewSpec
+    top_k : int
+        Entries kept per node by the diffusions.
+    progress : bool
+        Show a progress bar while computing the structure views.
+    """
+
+    def __init__(
+        self, graphs: Sequence[Data], spec: ViewSpec, *, top_k: int = 16, progress: bool = False
+    ) -> None:
+        if len(graphs) == 0:
+            raise ValueError("no graphs given")
+        self.graphs = list(graphs)
+        self.spec = spec
+        structure = structure_transform(spec.structure, top_k=top_k)
+        self.pairs: list[Data] = []
+        for graph in tqdm(self.graphs, desc=f"views ({spec.structure})", disable=not progress):
+            num_nodes = require_nodes(graph)
+            view_b = structure(graph) if structure is not None else graph
+            index_a, weight_a = propagation_edges(graph)
+            index_b, weight_b = propagation_edges(view_b)
+            self.pairs.append(
+                Data(
+                    x_a=graph.x.to(torch.float32),
+                    x_b=graph.x.to(torch.float32),
+                    edge_index_a=index_a,
+                    edge_weight_a=weight_a,
+                    edge_index_b=index_b,
+                    edge_weight_b=weight_b,
+                    num_nodes=num_nodes,
+                )
+            )
+
+    def __len__(self) -> int:
+        return len(self.pairs)
+
+    def batch(
+        self, indices: Sequence[int], *, feature: Callable[[Data], Data] | None = None
+    ) -> Batch:
+        """Batch of view pairs; ``feature`` (if any) re-draws the features of the chosen view."""
+        pairs = []
+        for index in indices:
+            pair = self.pairs[index]
+            if feature is not None:
+                pair = pair.clone()
+                augmented = feature(self.graphs[index]).x.to(torch.float32)
+                if self.spec.feature_view == "a":
+                    pair.x_a = augmented
+                else:
+                    pair.x_b = augmented
+            pairs.append(pair)
+        return Batch.from_data_list(pairs)

@@ -1,0 +1,214 @@
+"""Binary garment masks: from an RGB image of one garment, from a mask image, and checks.
+
+A mask is a ``bool`` array of shape ``(H, W)``, ``True`` on the garment. Every function that
+takes a mask calls :func:`validate_mask`, so that a wrong dtype, an empty mask or a mask that
+fills the whole image fails early with a message naming the problem.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+__all__ = [
+    "MaskError",
+    "fill_holes",
+    "garment_mask",
+    "load_mask",
+    "validate_image",
+    "validate_mask",
+]
+
+
+class MaskError(ValueError):
+    """An image or mask that cannot give one garment mask."""
+
+
+def validate_image(image: np.ndarray) -> np.ndarray:
+    """Check that ``image`` is an RGB image: ``uint8`` of shape ``(H, W, 3)``, not constant.
+
+    Returns the image unchanged. Raises :class:`MaskError` otherwise.
+    """
+    if not isinstance(image, np.ndarray):
+        raise MaskError(f"image must be a numpy array, got {type(image).__name__}")
+    if image.ndim != 3 or image.shape[2] != 3:
+        raise MaskError(f"image must have shape (H, W, 3) (RGB), got {image.shape}")
+    if image.dtype != np.uint8:
+        raise MaskError(f"image must be uint8, got {image.dtype}")
+    if min(image.shape[:2]) < 8:
+        raise MaskError(f"image is too small to hold a garment: {image.shape[1]}x{image.shape[0]}")
+    if image.min() == image.max():
+        raise MaskError("image is constant (empty or blank): no garment can be found")
+    return image
+
+
+def validate_mask(mask: np.ndarray) -> np.ndarray:
+    """Check that ``mask`` is a usable garment mask and return it as ``bool``.
+
+    Accepts ``bool`` arrays, and ``uint8`` arrays holding only 0 and 1 or 0 and 255.
+
+    Raises
+    ------
+    MaskError
+        If the mask is not 2-D, has another dtype or other values, has no garment pixel, or
+        touches all four image borders (the "garment" is then the background).
+    """
+    if not isinstance(mask, np.ndarray):
+        raise MaskError(f"mask must be a numpy array, got {type(mask).__name__}")
+    if mask.ndim != 2:
+        raise MaskError(f"mask must be 2-D (H, W), got shape {mask.shape}")
+    if mask.dtype == np.uint8:
+        values = np.unique(mask)
+        if not set(values.tolist()) <= {0, 1, 255}:
+            raise MaskError(f"uint8 mask must hold only 0/1 or 0/255, found {values[:8].tolist()}")
+        mask = mask > 0
+    elif mask.dtype != bool:
+        raise MaskError(f"mask must be bool (or uint8 0/255), got {mask.dtype}")
+    if not mask.any():
+        raise MaskError("mask has no garment pixel")
+    if mask[0].any() and mask[-1].any() and mask[:, 0].any() and mask[:, -1].any():
+        raise MaskError("mask touches all four image borders: it is background, not one garment")
+    return mask
+
+
+def load_mask(path: str | Path) -> np.ndarray:
+    """Read a mask image (PNG etc.: non-zero pixels are garment) as a ``bool`` ``(H, W)`` array.
+
+    The mask is taken as is; colour images are reduced to "any channel non-zero".
+    """
+    raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if raw is None:
+        raise MaskError(f"cannot read a mask image from {path}")
+    if raw.ndim == 3:
+        raw = raw[..., :3].max(axis=2)
+    return validate_mask(raw > 0)
+
+
+def garment_mask(
+    image: np.ndarray,
+    *,
+    border: int = 4,
+    threshold: float = 4.0,
+    min_area_fraction: float = 0.01,
+    second_component_ratio: float = 0.25,
+    work_size: int = 320,
+) -> np.ndarray:
+    """Segment the single garment in an RGB image of a garment on a table or plain background.
+
+    The background colour is modelled from a frame of ``border`` pixels around the image (the
+    garment must not cover the whole frame). Each pixel's distance to that model is measured in
+    CIELAB, with lightness down-weighted, so that shadows (darker, same
+    chroma) stay background, and in units of the background's own robust spread, so that a
+    textured table does not become garment. Pixels farther than ``threshold`` spreads are
+    garment; a morphological closing joins texture blotches close to the background colour,
+    the largest region is kept and its holes are filled. The statistics and clean-up run on an
+    image of at most ``work_size`` pixels a side; the boundary is then placed at full
+    resolution on the bilinearly upsampled distance map.
+
+    Parameters
+    ----------
+    image
+        ``uint8`` RGB image, shape ``(H, W, 3)``.
+    border
+        Width in pixels (full resolution) of the image frame used as background sample.
+    threshold
+        Distance to the background model, in robust standard deviations, above which a pixel
+        is garment. Range: > 0; 4 keeps background pixels out with high probability.
+    min_area_fraction
+        Smallest garment area, as a fraction of the image area.
+    second_component_ratio
+        A second region larger than this fraction of the largest one means several garments
+        (or a split one): an error rather than a guess.
+    work_size
+        Longer side in pixels at which the statistics and the clean-up are computed.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``bool`` mask of shape ``(H, W)``.
+
+    Raises
+    ------
+    MaskError
+        No garment found, several large regions, or a mask touching all borders.
+    """
+    image = validate_image(image)
+    if threshold <= 0:
+        raise MaskError(f"threshold must be positive, got {threshold}")
+    h, w = image.shape[:2]
+    scale = min(1.0, work_size / max(h, w))
+    small = (
+        image
+        if scale == 1.0
+        else cv2.resize(image, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
+    )
+    sh, sw = small.shape[:2]
+    lab = cv2.cvtColor(small, cv2.COLOR_RGB2LAB).astype(np.float32)
+    b = max(int(round(border * scale)), 1)
+    frame = np.concatenate(
+        [
+            lab[:b].reshape(-1, 3),
+            lab[-b:].reshape(-1, 3),
+            lab[:, :b].reshape(-1, 3),
+            lab[:, -b:].reshape(-1, 3),
+        ]
+    )
+    centre = np.median(frame, axis=0)
+    spread = np.median(np.abs(frame - centre), axis=0) * 1.4826 + 1.0
+    # Shadows change lightness far more than chroma: weight L by a third.
+    weights = (np.array([1.0 / 3.0, 1.0, 1.0], np.float32) / spread).astype(np.float32)
+    distance = np.sqrt((np.square((lab - centre) * weights)).sum(axis=2))
+    binary = (distance > threshold).astype(np.uint8)
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
+    binary = cv2.morphologyEx(binary, cv2.MORPH_OPEN, kernel)
+    binary = cv2.morphologyEx(binary, cv2.MORPH_CLOSE, kernel)
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(binary, connectivity=8)
+    if count < 2:
+        raise MaskError("no garment found in the image")
+    areas = stats[1:, cv2.CC_STAT_AREA]
+    order = np.argsort(areas)[::-1]
+    largest = int(areas[order[0]])
+    if largest < min_area_fraction * sh * sw:
+        raise MaskError(
+            f"no garment found: the largest foreground region covers {largest / (sh * sw):.2%}"
+            f" of the image, below {min_area_fraction:.0%}"
+        )
+    if len(order) > 1 and areas[order[1]] > second_component_ratio * largest:
+        raise MaskError(
+            f"several large regions found ({areas[order[1]] / largest:.0%} and 100% of the"
+            " largest): expected one garment"
+        )
+    region = labels == order[0] + 1
+    # The boundary lies half-way between background and garment; the blur spreads the garment
+    # colour over a one-pixel halo that the low threshold alone would take in.
+    edge_level = max(threshold, 0.5 * float(np.median(distance[region])))
+    region = fill_holes(region)
+    rim = region & ~cv2.erode(region.view(np.uint8), kernel).astype(bool)
+    region &= ~(rim & (distance <= edge_level))
+    if scale == 1.0:
+        return validate_mask(region)
+    # Full resolution: the boundary from the upsampled distance map, near the region found.
+    full_distance = cv2.resize(distance, (w, h), interpolation=cv2.INTER_LINEAR)
+    full_region = cv2.resize(region.view(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST)
+    band = np.ones((2 * max(int(round(1.5 / scale)), 1) + 1,) * 2, np.uint8)
+    near = cv2.dilate(full_region, band) > 0
+    inside = cv2.erode(full_region, band) > 0
+    return validate_mask(((full_distance > edge_level) & near) | inside)
+
+
+def fill_holes(mask: np.ndarray, *, max_area: float | None = None) -> np.ndarray:
+    """Fill the holes of a ``bool`` mask (background regions not connected to the border).
+
+    ``max_area`` (pixels) limits filling to holes smaller than it; ``None`` fills all holes.
+    """
+    inverse = np.pad(~mask, 1, constant_values=True).astype(np.uint8)
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(inverse, connectivity=4)
+    outside = labels[0, 0]
+    holes = np.ones(count, bool)
+    holes[0] = False  # label 0 is the garment itself in the inverse image
+    holes[outside] = False
+    if max_area is not None:
+        holes &= stats[:, cv2.CC_STAT_AREA] < max_area
+    return mask | holes[labels[1:-1, 1:-1]]

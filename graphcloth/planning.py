@@ -1,0 +1,75 @@
+"""Image to plan: the perception half of the pipeline, one function per plan kind.
+
+Each function runs mask -> graph -> plan and returns every intermediate result, so that a
+caller can draw, save or time each stage.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import networkx as nx
+import numpy as np
+
+from graphcloth.graphs import contour_graph, skeleton_graph
+from graphcloth.masks import garment_mask, validate_mask
+from planners.task import Plan, flatten_plan, fold_plan
+
+__all__ = ["FlattenFromImages", "FoldFromImage", "plan_flatten", "plan_fold"]
+
+
+@dataclass(frozen=True)
+class FoldFromImage:
+    """The stages of :func:`plan_fold`: ``mask`` (H, W) bool, ``skeleton`` graph, ``plan``."""
+
+    mask: np.ndarray
+    skeleton: nx.Graph
+    plan: Plan
+
+
+@dataclass(frozen=True)
+class FlattenFromImages:
+    """The stages of :func:`plan_flatten`: both masks, both contour graphs, the ``plan``."""
+
+    current_mask: np.ndarray
+    target_mask: np.ndarray
+    current: nx.Graph
+    target: nx.Graph
+    plan: Plan
+
+
+def _mask_of(image: np.ndarray) -> np.ndarray:
+    """A garment mask from an RGB image, or the mask itself when given one."""
+    return validate_mask(image) if image.ndim == 2 else garment_mask(image)
+
+
+def plan_fold(
+    image: np.ndarray, *, category: str | None = None, up: tuple[float, float] = (0.0, -1.0)
+) -> FoldFromImage:
+    """Plan the folds of the garment in ``image`` (RGB ``(H, W, 3)`` uint8, or a bool mask).
+
+    See :func:`graphcloth.masks.garment_mask`, :func:`graphcloth.graphs.skeleton_graph` and
+    :func:`planners.task.fold_plan` for the stages and their errors.
+    """
+    mask = _mask_of(image)
+    skeleton = skeleton_graph(mask, category=category)
+    return FoldFromImage(mask, skeleton, fold_plan(skeleton, category, up=up))
+
+
+def plan_flatten(
+    current_image: np.ndarray,
+    target_image: np.ndarray,
+    *,
+    n_nodes: int = 64,
+    max_steps: int = 4,
+    category: str | None = None,
+) -> FlattenFromImages:
+    """Plan flattening from an image of the current garment state to one of its target state.
+
+    Both images are RGB ``(H, W, 3)`` uint8 or bool masks; both contours get ``n_nodes`` nodes.
+    """
+    current_mask, target_mask = _mask_of(current_image), _mask_of(target_image)
+    current = contour_graph(current_mask, n_nodes=n_nodes, category=category)
+    target = contour_graph(target_mask, n_nodes=n_nodes, category=category)
+    plan = flatten_plan(current, target, max_steps=max_steps)
+    return FlattenFromImages(current_mask, target_mask, current, target, plan)

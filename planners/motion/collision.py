@@ -1,0 +1,215 @@
+"""Fast exact collision checking of configurations and straight joint-space edges.
+
+Exactness: every answer comes from coal's narrow phase on the model's own collision geometry
+(the URDF's primitives and meshes, scene obstacles). Speed comes from three things measured on
+Baxter's left arm (390 pairs, 2 shared cores): a dynamic AABB-tree broad phase that skips the
+narrow phase for pairs whose axis-aligned boxes are apart (18 us per check instead of 53 us for
+Pinocchio's pair-by-pair ``computeCollisions``); whole edges checked in one batched C++ call
+(``computeCollisionsInParallel`` on a broad-phase pool, 14 us per configuration, no Python in
+the loop); and edge configurations visited in bisection order, so that a blocked edge is
+usually rejected after its first few configurations.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+import numpy as np
+import pinocchio as pin
+
+#: Default largest joint-space step (Euclidean norm over the arm joints, radians) between two
+#: configurations checked along an edge. At Baxter's reach (about 1.2 m from the shoulder) it
+#: moves the gripper by at most about 2.4 cm.
+DEFAULT_RESOLUTION = 0.02
+
+
+def bisection_order(count: int) -> np.ndarray:
+    """Indices ``0 .. count-1`` ordered coarse to fine (midpoint first, then quarter points...).
+
+    Parameters
+    ----------
+    count : int
+        Number of configurations along an edge.
+
+    Returns
+    -------
+    np.ndarray of int, shape (count,)
+        A permutation of ``range(count)``.
+    """
+    if count < 0:
+        raise ValueError(f"count must be >= 0, got {count}")
+    order: list[int] = []
+    intervals = deque([(0, count - 1)])
+    while intervals:
+        low, high = intervals.popleft()
+        if low > high:
+            continue
+        middle = (low + high) // 2
+        order.append(middle)
+        intervals.append((low, middle - 1))
+        intervals.append((middle + 1, high))
+    return np.asarray(order, dtype=np.int64)
+
+
+class CollisionChecker:
+    """Validity of configurations and straight edges for a Pinocchio model and its collision pairs.
+
+    Parameters
+    ----------
+    model : pin.Model
+        Kinematic model; configurations are vectors of shape (model.nq,).
+    collision_model : pin.GeometryModel
+        Collision geometry with the pairs to check (self and scene).
+    lower, upper : np.ndarray, shape (nq,)
+        Joint position limits; configurations outside them are invalid.
+    resolution : float
+        Largest joint-space step (Euclidean norm, radians) between configurations checked along
+        an edge.
+
+    Notes
+    -----
+    The checker owns its work buffers (one broad-phase manager and a one-thread pool), so one
+    checker must not be used from two threads at once; make one per thread. Counters of the
+    checks made are kept in :attr:`state_checks`, :attr:`motion_checks` and
+    :attr:`states_in_edges` for planner statistics.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        collision_model: pin.GeometryModel,
+        lower: np.ndarray,
+        upper: np.ndarray,
+        resolution: float = DEFAULT_RESOLUTION,
+    ):
+        if not resolution > 0.0 or not math.isfinite(resolution):
+            raise ValueError(f"resolution must be a positive number of radians, got {resolution}")
+        if len(collision_model.collisionPairs) == 0:
+            raise ValueError("the collision model has no collision pairs to check")
+        self.model = model
+        self.collision_model = collision_model
+        self.lower = np.asarray(lower, dtype=np.float64).copy()
+        self.upper = np.asarray(upper, dtype=np.float64).copy()
+        if self.lower.shape != (model.nq,) or self.upper.shape != (model.nq,):
+            raise ValueError(f"lower and upper must have shape ({model.nq},)")
+        self.resolution = float(resolution)
+        self._data = model.createData()
+        self._geometry_data = pin.GeometryData(collision_model)
+        self._manager = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(
+            model, collision_model, self._geometry_data
+        )
+        self._pool = pin.BroadPhaseManagerPool_DynamicAABBTreeCollisionManager(
+            model, collision_model, 1
+        )
+        self.state_checks = 0
+        self.motion_checks = 0
+        self.states_in_edges = 0
+
+    @classmethod
+    def for_robot(cls, robot, resolution: float = DEFAULT_RESOLUTION) -> CollisionChecker:
+        """Checker for a :class:`robots.baxter.BaxterModel` (its model, pairs and limits)."""
+        return cls(robot.model, robot.collision_model, robot.lower, robot.upper, resolution)
+
+    @property
+    def nq(self) -> int:
+        """Length of a configuration vector."""
+        return self.model.nq
+
+    def reset_counters(self) -> None:
+        """Set the check counters back to zero."""
+        self.state_checks = 0
+        self.motion_checks = 0
+        self.states_in_edges = 0
+
+    def within_limits(self, q: np.ndarray) -> bool:
+        """Whether ``q`` lies within the joint position limits."""
+        return bool(np.all(q >= self.lower) and np.all(q <= self.upper))
+
+    def in_collision(self, q: np.ndarray) -> bool:
+        """Whether any checked pair is in contact at ``q`` (limits not considered)."""
+        self.state_checks += 1
+        return bool(pin.computeCollisions(self.model, self._data, self._manager, q, True))
+
+    def is_valid(self, q: np.ndarray) -> bool:
+        """Whether ``q`` is within the joint limits and collision-free.
+
+        Parameters
+        ----------
+        q : np.ndarray, shape (nq,)
+            Configuration, radians.
+        """
+        q = np.asarray(q, dtype=np.float64)
+        if q.shape != (self.nq,):
+            raise ValueError(f"configuration must have shape ({self.nq},), got {q.shape}")
+        return self.within_limits(q) and not self.in_collision(q)
+
+    def collisions(self, configurations: np.ndarray, stop_at_first: bool = False) -> np.ndarray:
+        """Collision flags of many configurations in one batched call.
+
+        Parameters
+        ----------
+        configurations : np.ndarray, shape (N, nq)
+        stop_at_first : bool
+            Stop at the first colliding configuration; later flags are then meaningless, but
+            ``any()`` of the result is still exact.
+
+        Returns
+        -------
+        np.ndarray of bool, shape (N,)
+            True where the configuration collides.
+        """
+        configurations = np.asarray(configurations, dtype=np.float64)
+        if configurations.ndim != 2 or configurations.shape[1] != self.nq:
+            raise ValueError(
+                f"configurations must have shape (N, {self.nq}), got {configurations.shape}"
+            )
+        if len(configurations) == 0:
+            return np.zeros(0, dtype=bool)
+        self.states_in_edges += len(configurations)
+        batch = np.asfortranarray(configurations.T)
+        flags = pin.computeCollisionsInParallel(1, self._pool, batch, True, stop_at_first)
+        return np.asarray(flags, dtype=bool)
+
+    def edge_configurations(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+        """Configurations checked on the edge ``q0 -> q1``, excluding ``q0``, including ``q1``.
+
+        Returns
+        -------
+        np.ndarray, shape (K, nq)
+            ``K = ceil(|q1 - q0| / resolution)`` (at least 1) evenly spaced configurations.
+        """
+        q0 = np.asarray(q0, dtype=np.float64)
+        q1 = np.asarray(q1, dtype=np.float64)
+        steps = max(1, math.ceil(float(np.linalg.norm(q1 - q0)) / self.resolution))
+        fractions = np.arange(1, steps + 1, dtype=np.float64) / steps
+        return q0 + fractions[:, None] * (q1 - q0)
+
+    def motion_valid(self, q0: np.ndarray, q1: np.ndarray) -> bool:
+        """Whether the straight edge ``q0 -> q1`` is collision-free at the checker's resolution.
+
+        ``q0`` is assumed valid (it is the edge's known end, as in OMPL's motion validators);
+        ``q1`` and every configuration between are checked. Both ends must be within limits,
+        and the limits are convex, so the whole edge is.
+        """
+        self.motion_checks += 1
+        if not (self.within_limits(q0) and self.within_limits(q1)):
+            return False
+        configurations = self.edge_configurations(q0, q1)
+        ordered = configurations[bisection_order(len(configurations))]
+        return not bool(self.collisions(ordered, stop_at_first=True).any())
+
+    def path_valid(self, path: np.ndarray) -> bool:
+        """Whether every configuration and every edge of a piecewise-linear path is valid.
+
+        Parameters
+        ----------
+        path : np.ndarray, shape (K, nq)
+            Waypoints, radians.
+        """
+        path = np.asarray(path, dtype=np.float64)
+        if path.ndim != 2 or path.shape[1] != self.nq or len(path) == 0:
+            raise ValueError(f"path must have shape (K >= 1, {self.nq}), got {path.shape}")
+        if not self.is_valid(path[0]):
+            return False
+        return all(self.motion_valid(a, b) for a, b in zip(path[:-1], path[1:], strict=True))

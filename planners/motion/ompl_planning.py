@@ -1,0 +1,197 @@
+"""Joint-space planning with OMPL over a :class:`CollisionChecker`.
+
+Every OMPL object lives only inside :func:`plan_joint_path` and is released when it returns,
+so that nanobind reports no leaked instances at interpreter exit. Optimising planners
+(RRT*, BIT*, PRM*...) are given a path-length objective whose cost threshold is infinite, so
+that every planner stops at its first exact solution: the time measured is the time to a
+first solution, which post-processing then shortens. OMPL's AORRTC is left out: with that
+objective it reports its first solution as a zero-length path and fails.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import util as ou
+
+from planners.motion.collision import CollisionChecker
+from planners.motion.errors import PlannerStatistics, PlannerTimeout, UnknownPlanner
+
+# Planner progress messages would flood every query; warnings and errors still show.
+ou.setLogLevel(ou.LOG_WARN)
+
+#: Planner name -> OMPL geometric planner class, as offered by the ``ompl`` 2.x wheel.
+_PLANNER_CLASSES: dict[str, Callable[[ob.SpaceInformation], ob.Planner]] = {
+    "RRTConnect": og.RRTConnect,
+    "RRT": og.RRT,
+    "RRTstar": og.RRTstar,
+    "InformedRRTstar": og.InformedRRTstar,
+    "SORRTstar": og.SORRTstar,
+    "BITstar": og.BITstar,
+    "PRM": og.PRM,
+    "PRMstar": og.PRMstar,
+    "FMT": og.FMT,
+    "BFMT": og.BFMT,
+    "KPIECE1": og.KPIECE1,
+    "BKPIECE1": og.BKPIECE1,
+    "LBKPIECE1": og.LBKPIECE1,
+}
+#: Names accepted by :func:`plan_joint_path`.
+PLANNER_NAMES: tuple[str, ...] = tuple(_PLANNER_CLASSES)
+#: Planners that accept a maximum extension length (``setRange``).
+_HAS_RANGE = {"RRTConnect", "RRT", "RRTstar", "InformedRRTstar", "SORRTstar"}
+_HAS_RANGE |= {"KPIECE1", "BKPIECE1", "LBKPIECE1"}
+
+
+def check_planner_name(name: str) -> str:
+    """Return ``name`` if OMPL offers a planner of that name, else raise :class:`UnknownPlanner`."""
+    if name not in _PLANNER_CLASSES:
+        raise UnknownPlanner(f"unknown planner {name!r}; expected one of {list(PLANNER_NAMES)}")
+    return name
+
+
+def seed_ompl(seed: int) -> None:
+    """Seed OMPL's random number generators (the next planner run is then reproducible).
+
+    OMPL logs an error when a seed is set after sampling started, yet re-seeds all the same;
+    the message is silenced here because re-seeding per query is intended.
+    """
+    if not 0 < int(seed) < 2**32:
+        raise ValueError(f"OMPL seeds must be within 1 .. 2**32 - 1, got {seed}")
+    level = ou.getLogLevel()
+    ou.setLogLevel(ou.LOG_NONE)
+    try:
+        ou.RNG.setSeed(int(seed))
+    finally:
+        ou.setLogLevel(level)
+
+
+class _EdgeValidator(ob.MotionValidator):
+    """OMPL motion validator that checks a whole edge in one batched collision call."""
+
+    def __init__(self, space_information: ob.SpaceInformation, checker: CollisionChecker):
+        super().__init__(space_information)
+        self._checker = checker
+        self._nq = checker.nq
+
+    def checkMotion(self, first: ob.State, second: ob.State) -> bool:  # noqa: N802 (OMPL API)
+        q0 = np.array(first[0 : self._nq])
+        q1 = np.array(second[0 : self._nq])
+        return self._checker.motion_valid(q0, q1)
+
+
+def plan_joint_path(
+    checker: CollisionChecker,
+    start: np.ndarray,
+    goal: np.ndarray,
+    *,
+    planner: str = "RRTConnect",
+    timeout_s: float = 1.0,
+    seed: int = 1,
+    planner_range: float | None = None,
+) -> tuple[np.ndarray, PlannerStatistics]:
+    """Plan a collision-free piecewise-linear joint path from ``start`` to ``goal``.
+
+    Parameters
+    ----------
+    checker : CollisionChecker
+        Validity of configurations and edges (its limits bound the state space).
+    start, goal : np.ndarray, shape (nq,)
+        Valid configurations, radians (callers check validity to name the failure).
+    planner : str
+        One of :data:`PLANNER_NAMES`.
+    timeout_s : float
+        Planning time limit, seconds.
+    seed : int
+        Seed of OMPL's random number generators (1 .. 2**32 - 1).
+    planner_range : float, optional
+        Longest tree extension, radians (planners with a range only); OMPL's default otherwise.
+
+    Returns
+    -------
+    path : np.ndarray, shape (K, nq)
+        Waypoints from ``start`` to ``goal`` as the planner found them (not simplified).
+    statistics : PlannerStatistics
+
+    Raises
+    ------
+    UnknownPlanner
+        If ``planner`` is not offered.
+    PlannerTimeout
+        If no exact solution was found within ``timeout_s``.
+    """
+    check_planner_name(planner)
+    if not timeout_s > 0.0:
+        raise ValueError(f"timeout_s must be positive, got {timeout_s}")
+    nq = checker.nq
+    start = np.asarray(start, dtype=np.float64)
+    goal = np.asarray(goal, dtype=np.float64)
+    for label, q in (("start", start), ("goal", goal)):
+        if q.shape != (nq,):
+            raise ValueError(f"{label} must have shape ({nq},), got {q.shape}")
+    seed_ompl(seed)
+    space = ob.RealVectorStateSpace(nq)
+    bounds = ob.RealVectorBounds(nq)
+    for i in range(nq):
+        bounds.setLow(i, float(checker.lower[i]))
+        bounds.setHigh(i, float(checker.upper[i]))
+    space.setBounds(bounds)
+    space_information = ob.SpaceInformation(space)
+
+    def state_valid(state: ob.State) -> bool:
+        return not checker.in_collision(np.array(state[0:nq]))
+
+    space_information.setStateValidityChecker(state_valid)
+    space_information.setMotionValidator(_EdgeValidator(space_information, checker))
+    space_information.setup()
+    setup = og.SimpleSetup(space_information)
+    start_state = space_information.allocState()
+    goal_state = space_information.allocState()
+    for i in range(nq):
+        start_state[i] = float(start[i])
+        goal_state[i] = float(goal[i])
+    setup.setStartAndGoalStates(start_state, goal_state)
+    objective = ob.PathLengthOptimizationObjective(space_information)
+    objective.setCostThreshold(ob.Cost(float("inf")))
+    setup.setOptimizationObjective(objective)
+    ompl_planner = _PLANNER_CLASSES[planner](space_information)
+    if planner_range is not None:
+        if planner not in _HAS_RANGE:
+            raise ValueError(f"planner {planner!r} has no range setting")
+        if not planner_range > 0.0:
+            raise ValueError(f"planner_range must be positive, got {planner_range}")
+        ompl_planner.setRange(float(planner_range))
+    setup.setPlanner(ompl_planner)
+    before = (checker.state_checks, checker.motion_checks, checker.states_in_edges)
+    termination = ob.plannerOrTerminationCondition(
+        ob.timedPlannerTerminationCondition(float(timeout_s)),
+        ob.exactSolnPlannerTerminationCondition(setup.getProblemDefinition()),
+    )
+    began = time.perf_counter()
+    status = setup.solve(termination)
+    elapsed = time.perf_counter() - began
+    statistics = PlannerStatistics(
+        planner=planner,
+        status=status.asString(),
+        plan_time_s=elapsed,
+        state_checks=checker.state_checks - before[0],
+        motion_checks=checker.motion_checks - before[1],
+        states_in_edges=checker.states_in_edges - before[2],
+    )
+    if not setup.haveExactSolutionPath():
+        raise PlannerTimeout(
+            f"{planner} found no exact solution within {timeout_s} s "
+            f"({statistics.status}; {statistics.state_checks} state checks, "
+            f"{statistics.motion_checks} edge checks)",
+            statistics,
+        )
+    states = setup.getSolutionPath().getStates()
+    path = np.array([state[0:nq] for state in states], dtype=np.float64)
+    # OMPL may stop within the goal threshold; end exactly at the requested goal.
+    path[0] = start
+    path[-1] = goal
+    return path, statistics

@@ -1,0 +1,296 @@
+"""One Baxter arm in a scene: collision-free joint trajectories from OMPL, shortened and timed."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from planners.motion.collision import DEFAULT_RESOLUTION, CollisionChecker
+from planners.motion.errors import (
+    GoalInCollision,
+    GoalUnreachable,
+    InvalidPath,
+    PlannerStatistics,
+    StartInCollision,
+)
+from planners.motion.ompl_planning import check_planner_name, plan_joint_path
+from planners.motion.shortcut import path_length, shorten_path
+from planners.motion.time_parameterisation import default_acceleration_limit, time_parameterise
+from planners.motion.trajectory import JointTrajectory
+from robots.baxter import BaxterModel
+from robots.kinematics import IKError, solve_ik
+
+
+@dataclass(frozen=True, eq=False)
+class MotionPlan:
+    """A planned motion and what it cost.
+
+    Attributes
+    ----------
+    trajectory : JointTrajectory
+        Timed trajectory through ``path``, starting at time 0.
+    path : np.ndarray, shape (K, 7)
+        Post-processed waypoints, radians.
+    raw_path : np.ndarray, shape (R, 7)
+        Waypoints as the OMPL planner returned them.
+    statistics : PlannerStatistics
+        Planner name, status, planning time and checks made.
+    simplify_time_s : float
+        Seconds spent shortening the path.
+    parameterise_time_s : float
+        Seconds spent timing the path.
+    """
+
+    trajectory: JointTrajectory
+    path: np.ndarray
+    raw_path: np.ndarray
+    statistics: PlannerStatistics
+    simplify_time_s: float
+    parameterise_time_s: float
+
+    @property
+    def plan_time_s(self) -> float:
+        """Seconds spent in the OMPL planner."""
+        return self.statistics.plan_time_s
+
+    @property
+    def total_time_s(self) -> float:
+        """Planning + shortening + timing, seconds."""
+        return self.plan_time_s + self.simplify_time_s + self.parameterise_time_s
+
+    @property
+    def path_length(self) -> float:
+        """Joint-space length of ``path``, radians."""
+        return path_length(self.path)
+
+
+class MotionPlanner:
+    """Plans collision-free motions of one Baxter arm among the obstacles of its model.
+
+    Parameters
+    ----------
+    robot : BaxterModel
+        An arm model (``load_baxter("left")``), with scene obstacles added if any.
+    planner : str
+        OMPL planner name (see :data:`planners.motion.ompl_planning.PLANNER_NAMES`).
+    resolution : float
+        Largest joint-space step (radians, Euclidean) between configurations checked on edges.
+    acceleration_limit : np.ndarray, shape (7,), optional
+        rad/s^2; default: velocity limit / 0.5 s (the URDF has no acceleration limits).
+    shortcut_attempts : int
+        Random shortcut tries after greedy vertex skipping.
+    planner_range : float, optional
+        Longest tree extension for planners with a range, radians; OMPL's default otherwise.
+    """
+
+    def __init__(
+        self,
+        robot: BaxterModel,
+        *,
+        planner: str = "RRTConnect",
+        resolution: float = DEFAULT_RESOLUTION,
+        acceleration_limit: np.ndarray | None = None,
+        shortcut_attempts: int = 10,
+        planner_range: float | None = None,
+    ):
+        if robot.arm is None:
+            raise ValueError("MotionPlanner needs a one-arm model: load_baxter('left'/'right')")
+        self.robot = robot
+        self.arm = robot.arm
+        self.planner = check_planner_name(planner)
+        self.checker = CollisionChecker.for_robot(robot, resolution)
+        self.velocity_limit = np.asarray(robot.velocity_limit, dtype=np.float64)
+        self.acceleration_limit = (
+            default_acceleration_limit(self.velocity_limit)
+            if acceleration_limit is None
+            else np.asarray(acceleration_limit, dtype=np.float64)
+        )
+        if shortcut_attempts < 0:
+            raise ValueError(f"shortcut_attempts must be >= 0, got {shortcut_attempts}")
+        self.shortcut_attempts = shortcut_attempts
+        self.planner_range = planner_range
+
+    @property
+    def resolution(self) -> float:
+        """Edge-checking resolution, radians."""
+        return self.checker.resolution
+
+    def _why_invalid(self, q: np.ndarray) -> str:
+        if not self.checker.within_limits(q):
+            outside = (q < self.robot.lower) | (q > self.robot.upper)
+            names = [self.robot.joint_names[i] for i in np.flatnonzero(outside)]
+            return f"outside the joint limits of {names}"
+        return f"in collision: {self.robot.colliding_pairs(q)}"
+
+    def check_start(self, start: np.ndarray) -> np.ndarray:
+        """Return ``start`` as a vector, or raise :class:`StartInCollision` saying why."""
+        q = self.robot.check_q(start)
+        if not self.checker.is_valid(q):
+            raise StartInCollision(f"start configuration is {self._why_invalid(q)}")
+        return q
+
+    def check_goal(self, goal: np.ndarray) -> np.ndarray:
+        """Return ``goal`` as a vector, or raise :class:`GoalInCollision` saying why."""
+        q = self.robot.check_q(goal)
+        if not self.checker.is_valid(q):
+            raise GoalInCollision(f"goal configuration is {self._why_invalid(q)}")
+        return q
+
+    def time_path(self, path: np.ndarray) -> JointTrajectory:
+        """Timed trajectory through a path within this planner's velocity/acceleration limits."""
+        return time_parameterise(
+            path, self.robot.joint_names, self.velocity_limit, self.acceleration_limit
+        )
+
+    def plan(
+        self,
+        start: np.ndarray,
+        goal: np.ndarray,
+        *,
+        timeout_s: float = 1.0,
+        seed: int = 1,
+        verify: bool = False,
+    ) -> MotionPlan:
+        """Collision-free, shortened and timed motion from ``start`` to ``goal``.
+
+        Parameters
+        ----------
+        start, goal : np.ndarray, shape (7,)
+            Configurations of the arm, radians.
+        timeout_s : float
+            Planner time limit, seconds.
+        seed : int
+            Seeds OMPL (1 .. 2**32 - 1) and the shortcutting.
+        verify : bool
+            Check the final path again, edge by edge (every edge is already checked as it is
+            built; this repeats the work as a safeguard).
+
+        Raises
+        ------
+        StartInCollision, GoalInCollision
+            Invalid start or goal (collision or joint limits).
+        PlannerTimeout
+            No solution within ``timeout_s`` (carries the statistics).
+        InvalidPath
+            ``verify`` found an invalid edge.
+        """
+        start = self.check_start(start)
+        goal = self.check_goal(goal)
+        raw_path, statistics = plan_joint_path(
+            self.checker,
+            start,
+            goal,
+            planner=self.planner,
+            timeout_s=timeout_s,
+            seed=seed,
+            planner_range=self.planner_range,
+        )
+        began = time.perf_counter()
+        path = shorten_path(
+            raw_path, self.checker.motion_valid, seed, attempts=self.shortcut_attempts
+        )
+        simplified = time.perf_counter()
+        trajectory = self.time_path(path)
+        timed = time.perf_counter()
+        if verify and not self.checker.path_valid(path):
+            raise InvalidPath("the post-processed path has an edge in collision")
+        return MotionPlan(
+            trajectory=trajectory,
+            path=path,
+            raw_path=raw_path,
+            statistics=statistics,
+            simplify_time_s=simplified - began,
+            parameterise_time_s=timed - simplified,
+        )
+
+    def solve_ik(
+        self,
+        target: np.ndarray,
+        *,
+        q0: np.ndarray | None = None,
+        seed: int = 0,
+    ) -> np.ndarray:
+        """Collision-free configuration putting the grasp frame at ``target``.
+
+        Parameters
+        ----------
+        target : np.ndarray, shape (4, 4) or (3,)
+            World pose of the grasp frame, or a position reached top-down (gripper pointing
+            down, yaw free). Metres.
+        q0 : np.ndarray, shape (7,), optional
+            First IK start (default: the ready pose).
+        seed : int
+            Seed of the IK restarts.
+
+        Raises
+        ------
+        GoalUnreachable
+            Out of reach, or no collision-free solution found.
+        """
+        target = np.asarray(target, dtype=np.float64)
+        mode = "top_down" if target.shape == (3,) else "pose"
+        try:
+            solution = solve_ik(self.robot, target, mode=mode, q0=q0, rng=seed, collision_free=True)
+        except IKError as error:
+            raise GoalUnreachable(str(error)) from error
+        return solution.q
+
+    def cartesian_path(
+        self, start: np.ndarray, displacement: np.ndarray, *, step: float = 0.01
+    ) -> np.ndarray:
+        """Joint path moving the grasp frame along a straight line, orientation kept.
+
+        Parameters
+        ----------
+        start : np.ndarray, shape (7,)
+            Valid configuration, radians.
+        displacement : np.ndarray, shape (3,)
+            World-frame translation of the grasp frame, metres.
+        step : float
+            Distance between consecutive IK targets on the line, metres.
+
+        Returns
+        -------
+        np.ndarray, shape (K, 7)
+            Waypoints from ``start``; every edge checked collision-free.
+
+        Raises
+        ------
+        GoalUnreachable
+            IK fails on the line, or jumps (more than 0.25 rad in a joint between steps).
+        InvalidPath
+            The line is blocked (an edge collides).
+        """
+        start = self.check_start(start)
+        displacement = np.asarray(displacement, dtype=np.float64)
+        if displacement.shape != (3,) or not np.all(np.isfinite(displacement)):
+            raise ValueError(f"displacement must be a finite 3-vector, got {displacement}")
+        if not step > 0.0:
+            raise ValueError(f"step must be positive, got {step}")
+        distance = float(np.linalg.norm(displacement))
+        pose = self.robot.forward_kinematics(start)
+        count = max(1, int(np.ceil(distance / step)))
+        path = [start]
+        for k in range(1, count + 1):
+            target = pose.copy()
+            target[:3, 3] = pose[:3, 3] + displacement * (k / count)
+            try:
+                q = solve_ik(self.robot, target, mode="pose", q0=path[-1], restarts=0).q
+            except IKError as error:
+                raise GoalUnreachable(
+                    f"straight line of {distance:.3f} m fails at {k * distance / count:.3f} m: "
+                    f"{error}"
+                ) from error
+            if np.max(np.abs(q - path[-1])) > 0.25:
+                raise GoalUnreachable(
+                    f"straight line of {distance:.3f} m needs a joint jump at "
+                    f"{k * distance / count:.3f} m"
+                )
+            if not self.checker.motion_valid(path[-1], q):
+                raise InvalidPath(
+                    f"straight line of {distance:.3f} m is blocked at {k * distance / count:.3f} m"
+                )
+            path.append(q)
+        return np.array(path)

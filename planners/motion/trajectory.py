@@ -1,0 +1,275 @@
+"""Joint trajectories with gripper events, sampled with constant acceleration between knots."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+GRIPPER_ACTIONS = ("open", "close")
+
+
+@dataclass(frozen=True)
+class GripperEvent:
+    """A gripper command at a time of the trajectory.
+
+    Attributes
+    ----------
+    time : float
+        Seconds from the trajectory's time origin.
+    arm : str
+        ``"left"`` or ``"right"``.
+    action : str
+        ``"open"`` or ``"close"``.
+    """
+
+    time: float
+    arm: str
+    action: str
+
+    def __post_init__(self):
+        if self.action not in GRIPPER_ACTIONS:
+            raise ValueError(
+                f"gripper action must be one of {GRIPPER_ACTIONS}, got {self.action!r}"
+            )
+        if not np.isfinite(self.time):
+            raise ValueError(f"gripper event time must be finite, got {self.time}")
+
+
+@dataclass(frozen=True, eq=False)
+class JointTrajectory:
+    """Knots of a joint trajectory; between two knots each joint has constant acceleration.
+
+    Attributes
+    ----------
+    joint_names : tuple of str
+        Names of the joints, in the column order of ``positions``.
+    times : np.ndarray, shape (K,)
+        Strictly increasing knot times, seconds.
+    positions : np.ndarray, shape (K, n)
+        Joint positions at the knots, radians.
+    velocities : np.ndarray, shape (K, n)
+        Joint velocities at the knots, rad/s.
+    gripper_events : tuple of GripperEvent
+        Gripper commands, in time order, within ``[times[0], times[-1]]``.
+    """
+
+    joint_names: tuple[str, ...]
+    times: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray
+    gripper_events: tuple[GripperEvent, ...] = field(default=())
+
+    def __post_init__(self):
+        times = np.asarray(self.times, dtype=np.float64)
+        positions = np.asarray(self.positions, dtype=np.float64)
+        velocities = np.asarray(self.velocities, dtype=np.float64)
+        names = tuple(self.joint_names)
+        n = len(names)
+        if times.ndim != 1 or len(times) == 0:
+            raise ValueError(f"times must be a non-empty 1-D array, got shape {times.shape}")
+        if positions.shape != (len(times), n) or velocities.shape != (len(times), n):
+            raise ValueError(
+                f"positions and velocities must have shape ({len(times)}, {n}), got "
+                f"{positions.shape} and {velocities.shape}"
+            )
+        if np.any(np.diff(times) <= 0.0):
+            raise ValueError("trajectory times must be strictly increasing")
+        for array, label in (
+            (times, "times"),
+            (positions, "positions"),
+            (velocities, "velocities"),
+        ):
+            if not np.all(np.isfinite(array)):
+                raise ValueError(f"trajectory {label} contain non-finite values")
+        events = tuple(self.gripper_events)
+        for event in events:
+            if not times[0] - 1e-12 <= event.time <= times[-1] + 1e-12:
+                raise ValueError(
+                    f"gripper event at {event.time} s lies outside the trajectory "
+                    f"[{times[0]}, {times[-1]}] s"
+                )
+        if any(b.time < a.time for a, b in zip(events[:-1], events[1:], strict=True)):
+            raise ValueError("gripper events must be in time order")
+        object.__setattr__(self, "joint_names", names)
+        object.__setattr__(self, "times", times)
+        object.__setattr__(self, "positions", positions)
+        object.__setattr__(self, "velocities", velocities)
+        object.__setattr__(self, "gripper_events", events)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, JointTrajectory):
+            return NotImplemented
+        return (
+            self.joint_names == other.joint_names
+            and np.array_equal(self.times, other.times)
+            and np.array_equal(self.positions, other.positions)
+            and np.array_equal(self.velocities, other.velocities)
+            and self.gripper_events == other.gripper_events
+        )
+
+    __hash__ = None
+
+    @property
+    def duration(self) -> float:
+        """Seconds from the first to the last knot."""
+        return float(self.times[-1] - self.times[0])
+
+    def accelerations(self) -> np.ndarray:
+        """Constant joint accelerations on each knot interval, shape (K - 1, n), rad/s^2."""
+        return np.diff(self.velocities, axis=0) / np.diff(self.times)[:, None]
+
+    def sample(self, times: np.ndarray | Sequence[float] | float) -> tuple[np.ndarray, np.ndarray]:
+        """Positions and velocities at given times.
+
+        Parameters
+        ----------
+        times : float or array_like, shape (M,)
+            Seconds, within ``[times[0], times[-1]]``.
+
+        Returns
+        -------
+        positions, velocities : np.ndarray, shape (M, n) (or (n,) for a scalar time)
+        """
+        query = np.asarray(times, dtype=np.float64)
+        scalar = query.ndim == 0
+        query = np.atleast_1d(query)
+        if np.any(query < self.times[0] - 1e-12) or np.any(query > self.times[-1] + 1e-12):
+            raise ValueError(f"sample times must lie within [{self.times[0]}, {self.times[-1]}] s")
+        if len(self.times) == 1:
+            positions = np.repeat(self.positions, len(query), axis=0)
+            velocities = np.repeat(self.velocities, len(query), axis=0)
+        else:
+            index = np.clip(
+                np.searchsorted(self.times, query, side="right") - 1, 0, len(self.times) - 2
+            )
+            tau = (query - self.times[index])[:, None]
+            acceleration = self.accelerations()[index]
+            velocities = self.velocities[index] + acceleration * tau
+            positions = (
+                self.positions[index] + self.velocities[index] * tau + 0.5 * acceleration * tau**2
+            )
+        if scalar:
+            return positions[0], velocities[0]
+        return positions, velocities
+
+    def resample(self, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Evenly spaced samples (the last one at the end time).
+
+        Parameters
+        ----------
+        dt : float
+            Sampling period, seconds.
+
+        Returns
+        -------
+        times : np.ndarray, shape (M,)
+        positions, velocities : np.ndarray, shape (M, n)
+        """
+        if not dt > 0.0:
+            raise ValueError(f"dt must be positive, got {dt}")
+        count = int(np.floor(self.duration / dt)) + 1
+        times = self.times[0] + dt * np.arange(count)
+        if times[-1] < self.times[-1] - 1e-12:
+            times = np.append(times, self.times[-1])
+        positions, velocities = self.sample(times)
+        return times, positions, velocities
+
+    def shifted(self, offset: float) -> JointTrajectory:
+        """The same trajectory with every time (knots and gripper events) moved by ``offset`` s."""
+        return JointTrajectory(
+            self.joint_names,
+            self.times + offset,
+            self.positions,
+            self.velocities,
+            tuple(GripperEvent(e.time + offset, e.arm, e.action) for e in self.gripper_events),
+        )
+
+    def to_dict(self) -> dict:
+        """Plain-JSON form (lists of floats; Python's float repr round-trips exactly)."""
+        return {
+            "joint_names": list(self.joint_names),
+            "times": self.times.tolist(),
+            "positions": self.positions.tolist(),
+            "velocities": self.velocities.tolist(),
+            "gripper_events": [
+                {"time": e.time, "arm": e.arm, "action": e.action} for e in self.gripper_events
+            ],
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict) -> JointTrajectory:
+        """Inverse of :meth:`to_dict`; raises ValueError naming a missing or bad field."""
+        missing = [k for k in ("joint_names", "times", "positions", "velocities") if k not in data]
+        if missing:
+            raise ValueError(f"trajectory JSON lacks the fields {missing}")
+        n = len(data["joint_names"])
+        positions = np.asarray(data["positions"], dtype=np.float64).reshape(-1, n)
+        velocities = np.asarray(data["velocities"], dtype=np.float64).reshape(-1, n)
+        events = tuple(
+            GripperEvent(float(e["time"]), str(e["arm"]), str(e["action"]))
+            for e in data.get("gripper_events", [])
+        )
+        return cls(
+            tuple(data["joint_names"]), np.asarray(data["times"]), positions, velocities, events
+        )
+
+    def to_json(self) -> str:
+        """JSON text of :meth:`to_dict`."""
+        return json.dumps(self.to_dict())
+
+    @classmethod
+    def from_json(cls, text: str) -> JointTrajectory:
+        """Trajectory from :meth:`to_json` text."""
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"trajectory JSON is malformed: {exc}") from exc
+        if not isinstance(data, dict):
+            raise ValueError("trajectory JSON must be an object")
+        return cls.from_dict(data)
+
+    def save(self, path: str | Path) -> None:
+        """Write the JSON form to ``path``."""
+        Path(path).write_text(self.to_json())
+
+    @classmethod
+    def load(cls, path: str | Path) -> JointTrajectory:
+        """Read a trajectory written by :meth:`save`."""
+        return cls.from_json(Path(path).read_text())
+
+
+def concatenate(trajectories: Sequence[JointTrajectory]) -> JointTrajectory:
+    """Join trajectories end to start into one, each shifted to start where the last ended.
+
+    Consecutive trajectories must share joint names, and each must start at the position and
+    velocity where the previous one ends (within 1e-9); the joining knot appears once.
+    """
+    if len(trajectories) == 0:
+        raise ValueError("need at least one trajectory to concatenate")
+    names = trajectories[0].joint_names
+    times = [trajectories[0].times]
+    positions = [trajectories[0].positions]
+    velocities = [trajectories[0].velocities]
+    events = list(trajectories[0].gripper_events)
+    end = trajectories[0].times[-1]
+    for index, part in enumerate(trajectories[1:], start=1):
+        if part.joint_names != names:
+            raise ValueError(f"trajectory {index} has joints {part.joint_names}, expected {names}")
+        if not (
+            np.allclose(part.positions[0], positions[-1][-1], atol=1e-9)
+            and np.allclose(part.velocities[0], velocities[-1][-1], atol=1e-9)
+        ):
+            raise ValueError(f"trajectory {index} does not start where trajectory {index - 1} ends")
+        moved = part.shifted(end - part.times[0])
+        times.append(moved.times[1:])
+        positions.append(moved.positions[1:])
+        velocities.append(moved.velocities[1:])
+        events.extend(moved.gripper_events)
+        end = moved.times[-1]
+    return JointTrajectory(
+        names, np.concatenate(times), np.vstack(positions), np.vstack(velocities), tuple(events)
+    )

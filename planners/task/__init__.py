@@ -1,0 +1,26 @@
+"""Task planning: fold and flatten plans as (pick node, place node) steps over garment graphs."""
+
+from planners.task.flatten import (
+    Correspondence,
+    contour_correspondence,
+    flatten_error,
+    flatten_plan,
+    flatten_score,
+)
+from planners.task.fold import FOLD_STEPS, fold_plan, leaf_parent
+from planners.task.plan import Plan, PlanError, Step, Target
+
+__all__ = [
+    "FOLD_STEPS",
+    "Correspondence",
+    "Plan",
+    "PlanError",
+    "Step",
+    "Target",
+    "contour_correspondence",
+    "flatten_error",
+    "flatten_plan",
+    "flatten_score",
+    "fold_plan",
+    "leaf_parent",
+]

@@ -1,0 +1,153 @@
+"""Flatten plans over contour graphs: move the worst-placed nodes onto their targets.
+
+The target contour is fixed per item and has the same node count as the current one. Nodes
+are matched by the cyclic shift and direction that minimise the error, so that contours
+perceived with a different start node or direction compare correctly. With matched nodes,
+
+    e = sum_i ||v_i_current - v_i_target||_1 / |I|      (pixels)
+    score = (e_initial - e_final) / e_initial           (1 is perfect)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import networkx as nx
+import numpy as np
+
+from planners.task.plan import Plan, PlanError, Step, Target
+
+__all__ = [
+    "Correspondence",
+    "contour_correspondence",
+    "flatten_error",
+    "flatten_plan",
+    "flatten_score",
+]
+
+
+@dataclass(frozen=True)
+class Correspondence:
+    """Current node ``i`` matches target node ``target_index[i]``."""
+
+    target_index: np.ndarray
+    shift: int
+    reversed: bool
+
+
+def _positions(contour: nx.Graph | np.ndarray) -> np.ndarray:
+    """``(N, 2)`` float64 ring positions from a contour graph (node order) or an array."""
+    if isinstance(contour, nx.Graph):
+        if contour.number_of_nodes() == 0:
+            raise PlanError("contour graph is empty")
+        return np.array([contour.nodes[n]["pos"] for n in range(contour.number_of_nodes())], float)
+    points = np.asarray(contour, np.float64)
+    if points.ndim != 2 or points.shape[1] != 2 or len(points) == 0:
+        raise PlanError(f"contour positions must have shape (N, 2), got {points.shape}")
+    return points
+
+
+def contour_correspondence(
+    current: nx.Graph | np.ndarray, target: nx.Graph | np.ndarray
+) -> Correspondence:
+    """Best cyclic shift and direction matching ``current`` nodes to ``target`` nodes (L1)."""
+    a, b = _positions(current), _positions(target)
+    if len(a) != len(b):
+        raise PlanError(
+            f"contours must have the same node count to be compared: {len(a)} vs {len(b)}"
+        )
+    if not (np.isfinite(a).all() and np.isfinite(b).all()):
+        raise PlanError("contour positions must be finite")
+    n = len(a)
+    index = np.arange(n)
+    best = None
+    for reverse in (False, True):
+        order = (-index) % n if reverse else index
+        # candidates[s, i] = target node matched to current node i under shift s.
+        candidates = (order[None, :] + index[:, None]) % n
+        costs = np.abs(a[None, :, :] - b[candidates]).sum(axis=(1, 2))
+        shift = int(np.argmin(costs))
+        if best is None or costs[shift] < best[0] - 1e-9:
+            best = (costs[shift], Correspondence(candidates[shift], shift, reverse))
+    return best[1]
+
+
+def flatten_error(
+    current: nx.Graph | np.ndarray, target: nx.Graph | np.ndarray, *, align: bool = True
+) -> float:
+    """Mean L1 distance (pixels) between matched current and target contour nodes.
+
+    With ``align=False`` node ``i`` is compared with node ``i`` as given.
+    """
+    a, b = _positions(current), _positions(target)
+    if align:
+        b = b[contour_correspondence(a, b).target_index]
+    elif len(a) != len(b):
+        raise PlanError(f"contours must have the same node count: {len(a)} vs {len(b)}")
+    return float(np.abs(a - b).sum(axis=1).mean())
+
+
+def flatten_score(e_initial: float, e_final: float) -> float:
+    """``(e_initial - e_final) / e_initial``: 1 when flat, 0 when unchanged, < 0 when worse."""
+    if not (np.isfinite(e_initial) and np.isfinite(e_final)) or e_initial < 0 or e_final < 0:
+        raise PlanError(f"errors must be finite and >= 0, got {e_initial}, {e_final}")
+    if e_initial == 0:
+        raise PlanError("initial error is 0: the garment is already flat, the score is undefined")
+    return float((e_initial - e_final) / e_initial)
+
+
+def flatten_plan(
+    current: nx.Graph,
+    target: nx.Graph,
+    *,
+    max_steps: int = 4,
+    min_error: float = 2.0,
+    min_separation: int | None = None,
+) -> Plan:
+    """Plan flattening steps from the current contour graph to the target contour graph.
+
+    Each step picks the current node with the largest L1 error and places it at its matched
+    target node. A moved node drags its neighbours along, so nodes within ``min_separation``
+    ring steps of an earlier pick are not picked again.
+
+    Parameters
+    ----------
+    current, target
+        Contour graphs with the same node count (``pos`` attributes, nodes ``0..N-1``).
+    max_steps
+        At most this many steps (>= 1).
+    min_error
+        Nodes whose L1 error (pixels) is below this are left alone.
+    min_separation
+        Ring distance between picks; default ``N // 8``.
+
+    Returns
+    -------
+    Plan
+        ``kind="flatten"``; pick nodes index ``current``, place nodes index ``target``. It may
+        have no step when every node is within ``min_error``.
+    """
+    if max_steps < 1:
+        raise PlanError(f"max_steps must be at least 1, got {max_steps}")
+    a, b = _positions(current), _positions(target)
+    match = contour_correspondence(a, b)
+    n = len(a)
+    separation = max(n // 8, 1) if min_separation is None else min_separation
+    errors = np.abs(a - b[match.target_index]).sum(axis=1)
+    blocked = np.zeros(n, bool)
+    steps = []
+    for node in np.argsort(-errors, kind="stable"):
+        if len(steps) == max_steps or errors[node] < min_error:
+            break
+        if blocked[node]:
+            continue
+        ring = (node + np.arange(-separation, separation + 1)) % n
+        blocked[ring] = True
+        place = int(match.target_index[node])
+        steps.append(
+            Step(
+                Target(int(node), tuple(a[node].tolist())), Target(place, tuple(b[place].tolist()))
+            )
+        )
+    width, height = current.graph.get("image_size", (0, 0))
+    return Plan("flatten", current.graph.get("category"), (int(width), int(height)), tuple(steps))

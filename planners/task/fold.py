@@ -1,0 +1,263 @@
+"""Fold plans over a skeleton graph: leaves are folded onto their parents, outer parts first.
+
+A skeleton graph's leaves are the garment's extremities (sleeve ends, hem corners, leg ends,
+neck and waist corners). The plan names leaves by their role, found from geometry in the
+garment's frame: the image with ``up`` pointing to the garment's top (neck or waist).
+
+========================  =====  ==========================================================
+category                  steps  steps (pick -> place)
+========================  =====  ==========================================================
+short-sleeve-top,         4      left sleeve -> parent, right sleeve -> parent,
+short-sleeve-dress               left hem corner -> parent, right hem corner -> parent
+long-sleeve-top,          3      left sleeve -> parent, right sleeve -> parent,
+long-sleeve-outwear              left hem corner -> top-left leaf (fold the body in half)
+vest, vest-dress          2      left hem corner -> parent, right hem corner -> parent
+trousers, shorts, skirt,  2      left leg end -> right leg end (legs onto each other),
+underwear                        right leg end -> top-right leaf (fold up to the waist)
+socks                     1      toe -> opening
+(unknown)                 any    every leaf below the top fifth -> parent, most lateral first
+========================  =====  ==========================================================
+
+A leaf's *parent* is the first node with a degree other than 2 met when walking from the leaf
+along the skeleton (the junction its branch grows from), so that inner nodes added along
+branches do not change the plan.
+"""
+
+from __future__ import annotations
+
+import networkx as nx
+import numpy as np
+
+from planners.task.plan import Plan, PlanError, Step, Target
+
+__all__ = ["FOLD_STEPS", "fold_plan", "leaf_parent"]
+
+_SLEEVED = ("short-sleeve-top", "short-sleeve-dress", "long-sleeve-top", "long-sleeve-outwear")
+_BOTTOMS = ("trousers", "shorts", "skirt", "underwear")
+_LEGGED = ("trousers", "shorts")
+# Share of the garment's height (from its top leaf) in which sleeve ends are looked for:
+# a dress's hem flares wider than its short sleeves.
+_SLEEVE_ZONE = {"short-sleeve-dress": 0.5}
+
+# (pick role, place role) per category; "parent" places a leaf on its parent node.
+FOLD_STEPS: dict[str, tuple[tuple[str, str], ...]] = {
+    "short-sleeve-top": (
+        ("sleeve_left", "parent"),
+        ("sleeve_right", "parent"),
+        ("hem_left", "parent"),
+        ("hem_right", "parent"),
+    ),
+    "long-sleeve-top": (
+        ("sleeve_left", "parent"),
+        ("sleeve_right", "parent"),
+        ("hem_left", "top_left"),
+    ),
+    "vest": (("hem_left", "parent"), ("hem_right", "parent")),
+    "trousers": (("bottom_left", "bottom_right"), ("bottom_right", "top_right")),
+    "socks": (("toe", "opening"),),
+}
+FOLD_STEPS["short-sleeve-dress"] = FOLD_STEPS["short-sleeve-top"]
+FOLD_STEPS["long-sleeve-outwear"] = FOLD_STEPS["long-sleeve-top"]
+FOLD_STEPS["vest-dress"] = FOLD_STEPS["vest"]
+for _name in ("shorts", "skirt", "underwear"):
+    FOLD_STEPS[_name] = FOLD_STEPS["trousers"]
+
+
+def leaf_parent(skeleton: nx.Graph, leaf: int) -> int:
+    """The node a leaf's branch grows from: walk from ``leaf`` past degree-2 nodes."""
+    previous, current = leaf, next(iter(skeleton.neighbors(leaf)))
+    while skeleton.degree[current] == 2:
+        a, b = skeleton.neighbors(current)
+        previous, current = current, (b if a == previous else a)
+    return current
+
+
+def _fork_siblings(skeleton: nx.Graph, leaf: int, candidates: list[int]) -> list[int]:
+    """Candidate leaves forming a cuff fork with ``leaf``: the other corner of the same cuff.
+
+    A straight cuff ends its branch in a three-way fork whose two leaves are about
+    sqrt(2) times farther apart than each is from the fork; leaves that merely share a
+    junction with ``leaf`` (a dress's two sleeves, say) lie much farther apart than that.
+    """
+    parent = leaf_parent(skeleton, leaf)
+    if skeleton.degree[parent] != 3:
+        return []
+    position = {n: np.asarray(skeleton.nodes[n]["pos"], np.float64) for n in (leaf, parent)}
+    siblings = []
+    for other in candidates:
+        if other == leaf or leaf_parent(skeleton, other) != parent:
+            continue
+        here = np.asarray(skeleton.nodes[other]["pos"], np.float64)
+        arm = max(
+            np.linalg.norm(position[leaf] - position[parent]),
+            np.linalg.norm(here - position[parent]),
+        )
+        if np.linalg.norm(here - position[leaf]) < 1.75 * arm:
+            siblings.append(other)
+    return siblings
+
+
+def _garment_frame(positions: np.ndarray, up: tuple[float, float]) -> np.ndarray:
+    """Positions rotated so that ``up`` (image coordinates) points to -y."""
+    ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
+    # Rotation taking (ux, uy) to (0, -1); the x axis follows as "garment right".
+    rotation = np.array([[-uy, ux], [-ux, -uy]])
+    return positions @ rotation.T
+
+
+def _roles(
+    category: str, skeleton: nx.Graph, leaves: list[int], frame: dict[int, np.ndarray]
+) -> dict[str, int]:
+    """Assign roles (sleeve_left, hem_right, ...) to leaves by their garment-frame geometry.
+
+    Sleeves are the most lateral leaves; a cuff may end in a fork of two corner leaves, and the
+    other corner of a sleeve's fork is never taken for a hem corner. Hem corners, leg ends and
+    top corners are the lowest (highest) leaves on each side of the garment's centre line.
+    """
+    remaining = list(leaves)
+    roles: dict[str, int] = {}
+    centre_x = float(np.mean([p[0] for p in frame.values()]))
+
+    def x(n: int) -> float:
+        return float(frame[n][0])
+
+    def y(n: int) -> float:
+        return float(frame[n][1])
+
+    def take(role: str, candidates: list[int], key) -> None:
+        if not candidates:
+            return
+        chosen = min(candidates, key=key)
+        remaining.remove(chosen)
+        roles[role] = chosen
+
+    if category in _SLEEVED:
+        y_limit = min(map(y, leaves)) + _SLEEVE_ZONE.get(category, 1.0) * (
+            max(map(y, leaves)) - min(map(y, leaves))
+        )
+        for role, key in (("sleeve_left", x), ("sleeve_right", lambda n: -x(n))):
+            take(role, [n for n in remaining if y(n) <= y_limit], key)
+            if role in roles:
+                for sibling in _fork_siblings(skeleton, roles[role], remaining):
+                    remaining.remove(sibling)
+    if category == "socks":
+        # The cuff's leaves are near the top; the toe sticks out sideways from the leg, far
+        # below the cuff, where the heel is below it without sticking out.
+        ys = [y(n) for n in leaves]
+        cuff = [n for n in remaining if y(n) <= min(ys) + 0.15 * (max(ys) - min(ys))]
+        take("opening", cuff, y)
+        if cuff:
+            cuff_x = float(np.mean([x(n) for n in cuff]))
+            foot = [n for n in remaining if n not in cuff]
+            take("toe", foot, lambda n: -(2.0 * abs(x(n) - cuff_x) + y(n)))
+        return roles
+    if category in _LEGGED:
+        # The lowest leaf ends one leg; the lowest leaf outside its cuff fork ends the other.
+        take("bottom_a", remaining, lambda n: -y(n))
+        if "bottom_a" in roles:
+            siblings = _fork_siblings(skeleton, roles["bottom_a"], remaining)
+            take("bottom_b", [n for n in remaining if n not in siblings], lambda n: -y(n))
+        if "bottom_b" in roles:
+            a, b = roles.pop("bottom_a"), roles.pop("bottom_b")
+            roles["bottom_left"], roles["bottom_right"] = (a, b) if x(a) <= x(b) else (b, a)
+    else:
+        lowest = "bottom" if category in _BOTTOMS else "hem"
+        take(f"{lowest}_left", [n for n in remaining if x(n) < centre_x], lambda n: -y(n))
+        take(f"{lowest}_right", [n for n in remaining if x(n) >= centre_x], lambda n: -y(n))
+    # Top places may be any node: the highest unused one on each side of the centre line,
+    # or anywhere when a side has none (a collar can cover one shoulder).
+    for role, on_side in (
+        ("top_left", lambda n: x(n) < centre_x),
+        ("top_right", lambda n: x(n) >= centre_x),
+    ):
+        unused = [n for n in frame if n not in roles.values()]
+        candidates = [n for n in unused if on_side(n)] or unused
+        if candidates:
+            roles[role] = min(candidates, key=y)
+    return roles
+
+
+def fold_plan(
+    skeleton: nx.Graph,
+    category: str | None = None,
+    *,
+    up: tuple[float, float] = (0.0, -1.0),
+) -> Plan:
+    """Plan the folds of a garment from its skeleton graph.
+
+    Parameters
+    ----------
+    skeleton
+        Skeleton graph: nodes ``0..N-1`` with ``pos`` (x, y) pixels and ``kind``; graph
+        attribute ``image_size`` (W, H).
+    category
+        Garment category; ``None`` uses the graph's ``category`` attribute, and if that is
+        ``None`` too, the generic plan (see the module docstring).
+    up
+        Direction (image coordinates, y down) from the garment's bottom to its top (neck or
+        waist). The default is an upright garment.
+
+    Returns
+    -------
+    Plan
+        ``kind="fold"`` plan whose steps pick and place skeleton nodes.
+
+    Raises
+    ------
+    PlanError
+        If the graph has no leaf, or fewer leaves than the category's plan needs, or the
+        category is unknown.
+    """
+    if category is None:
+        category = skeleton.graph.get("category")
+    if category is not None and category not in FOLD_STEPS:
+        raise PlanError(f"no fold plan for category {category!r}; known: {sorted(FOLD_STEPS)}")
+    leaves = sorted(n for n, kind in skeleton.nodes(data="kind") if kind == "leaf")
+    if not leaves:
+        raise PlanError("skeleton graph has no leaf to fold")
+    if np.hypot(*up) == 0:
+        raise PlanError("up direction must be non-zero")
+    positions = {n: np.asarray(skeleton.nodes[n]["pos"], np.float64) for n in skeleton.nodes}
+    nodes = sorted(positions)
+    rotated = _garment_frame(np.array([positions[n] for n in nodes]), up)
+    frame = dict(zip(nodes, rotated, strict=True))
+
+    if category is None:
+        pairs = _generic_pairs(skeleton, leaves, frame)
+    else:
+        roles = _roles(category, skeleton, leaves, frame)
+        pairs = []
+        for pick_role, place_role in FOLD_STEPS[category]:
+            if pick_role not in roles or (place_role != "parent" and place_role not in roles):
+                missing = pick_role if pick_role not in roles else place_role
+                raise PlanError(
+                    f"{category} fold plan needs a node for {missing.replace('_', ' ')}, but the"
+                    f" skeleton has only {len(leaves)} leaves and {len(frame)} nodes"
+                )
+            pick = roles[pick_role]
+            place = leaf_parent(skeleton, pick) if place_role == "parent" else roles[place_role]
+            pairs.append((pick, place))
+
+    def target(node: int) -> Target:
+        x, y = skeleton.nodes[node]["pos"]
+        return Target(int(node), (float(x), float(y)))
+
+    width, height = skeleton.graph["image_size"]
+    steps = tuple(Step(target(pick), target(place)) for pick, place in pairs)
+    return Plan("fold", category, (int(width), int(height)), steps)
+
+
+def _generic_pairs(
+    skeleton: nx.Graph, leaves: list[int], frame: dict[int, np.ndarray]
+) -> list[tuple[int, int]]:
+    """Every leaf below the top fifth onto its parent, most lateral first."""
+    all_y = np.array([p[1] for p in frame.values()])
+    centre_x = float(np.mean([p[0] for p in frame.values()]))
+    top_limit = all_y.min() + 0.2 * (all_y.max() - all_y.min())
+    usable = [n for n in leaves if frame[n][1] > top_limit] or leaves
+    usable.sort(key=lambda n: (-abs(frame[n][0] - centre_x), -frame[n][1]))
+    pairs = [(n, leaf_parent(skeleton, n)) for n in usable]
+    pairs = [(pick, place) for pick, place in pairs if pick != place]
+    if not pairs:
+        raise PlanError("skeleton graph has no leaf with a parent to fold onto")
+    return pairs

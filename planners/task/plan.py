@@ -1,0 +1,121 @@
+"""Plans: ordered (pick node -> place node) steps over a garment graph, with JSON I/O.
+
+The JSON form is a public contract::
+
+    {"kind": "fold" | "flatten", "category": str | null, "image_size": [w, h],
+     "steps": [{"pick": {"node": int, "xy": [x, y]}, "place": {"node": int, "xy": [x, y]}}, ...]}
+
+Pick nodes index the graph the plan was made on (the current contour, for flatten plans);
+place nodes index the same graph for fold plans, and the target contour for flatten plans.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+__all__ = ["Plan", "PlanError", "Step", "Target"]
+
+PLAN_KINDS = ("fold", "flatten")
+
+
+class PlanError(ValueError):
+    """A graph that cannot be planned on, or a malformed plan document."""
+
+
+@dataclass(frozen=True)
+class Target:
+    """A graph node and its image position (x, y) in pixels."""
+
+    node: int
+    xy: tuple[float, float]
+
+    def to_json(self) -> dict[str, Any]:
+        return {"node": int(self.node), "xy": [float(self.xy[0]), float(self.xy[1])]}
+
+    @classmethod
+    def from_json(cls, document: dict[str, Any]) -> Target:
+        x, y = document["xy"]
+        return cls(int(document["node"]), (float(x), float(y)))
+
+
+@dataclass(frozen=True)
+class Step:
+    """Pick the garment at ``pick`` and place that point at ``place``."""
+
+    pick: Target
+    place: Target
+
+    def to_json(self) -> dict[str, Any]:
+        return {"pick": self.pick.to_json(), "place": self.place.to_json()}
+
+    @classmethod
+    def from_json(cls, document: dict[str, Any]) -> Step:
+        return cls(Target.from_json(document["pick"]), Target.from_json(document["place"]))
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A fold or flatten plan.
+
+    Attributes
+    ----------
+    kind
+        ``"fold"`` or ``"flatten"``.
+    category
+        Garment category name, or ``None`` when unknown.
+    image_size
+        (width, height) in pixels of the image the graph came from.
+    steps
+        The steps, in execution order.
+    """
+
+    kind: str
+    category: str | None
+    image_size: tuple[int, int]
+    steps: tuple[Step, ...]
+
+    def __post_init__(self) -> None:
+        if self.kind not in PLAN_KINDS:
+            raise PlanError(f"plan kind must be one of {PLAN_KINDS}, got {self.kind!r}")
+
+    def __len__(self) -> int:
+        return len(self.steps)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "kind": self.kind,
+            "category": self.category,
+            "image_size": [int(self.image_size[0]), int(self.image_size[1])],
+            "steps": [step.to_json() for step in self.steps],
+        }
+
+    @classmethod
+    def from_json(cls, document: dict[str, Any]) -> Plan:
+        try:
+            width, height = document["image_size"]
+            return cls(
+                kind=document["kind"],
+                category=document.get("category"),
+                image_size=(int(width), int(height)),
+                steps=tuple(Step.from_json(step) for step in document["steps"]),
+            )
+        except (KeyError, TypeError, ValueError) as error:
+            if isinstance(error, PlanError):
+                raise
+            raise PlanError(f"not a plan document: {error!r}") from error
+
+    def save(self, path: str | Path) -> None:
+        """Write the plan as JSON to ``path``."""
+        Path(path).write_text(json.dumps(self.to_json(), indent=1))
+
+    @classmethod
+    def load(cls, path: str | Path) -> Plan:
+        """Read a plan written by :meth:`save`."""
+        try:
+            document = json.loads(Path(path).read_text())
+        except (OSError, json.JSONDecodeError) as error:
+            raise PlanError(f"cannot read a plan from {path}: {error}") from error
+        return cls.from_json(document)

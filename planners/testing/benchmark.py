@@ -1,0 +1,152 @@
+"""Run planners over suite problems: one row per (planner, problem, run), and a summary."""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from planners.motion.errors import MotionPlanningError
+from planners.motion.planner import MotionPlanner
+from planners.problems.problem import MotionProblem
+from planners.testing.checks import assert_collision_free
+
+#: Columns of :func:`run_benchmark` rows, in CSV order.
+COLUMNS = (
+    "planner",
+    "problem",
+    "run",
+    "success",
+    "plan_time_s",
+    "simplify_time_s",
+    "parameterise_time_s",
+    "total_time_s",
+    "path_length",
+    "collision_free",
+    "error",
+)
+
+
+def run_benchmark(
+    planners: Sequence[str],
+    problems: Sequence[MotionProblem],
+    *,
+    runs: int = 1,
+    timeout_s: float = 1.0,
+    seed: int = 1,
+) -> list[dict]:
+    """Plan every problem ``runs`` times with every planner.
+
+    Each run uses seed ``seed + run``. A solved run's trajectory is checked collision-free
+    again (densely, independent of the planner's own checks) for the ``collision_free`` column.
+
+    Returns
+    -------
+    list of dict
+        Rows with the keys of :data:`COLUMNS`; times in seconds, lengths in radians; failed runs
+        have ``success=False``, NaN times and the failure's class name in ``error``.
+    """
+    if runs < 1:
+        raise ValueError(f"runs must be >= 1, got {runs}")
+    rows = []
+    for problem in problems:
+        robot = problem.build_robot()
+        for name in planners:
+            planner = MotionPlanner(robot, planner=name)
+            for run in range(runs):
+                row = {"planner": name, "problem": problem.name, "run": run}
+                try:
+                    plan = planner.plan(
+                        problem.start, problem.goal, timeout_s=timeout_s, seed=seed + run
+                    )
+                except MotionPlanningError as error:
+                    nan = float("nan")
+                    row.update(
+                        success=False,
+                        plan_time_s=nan,
+                        simplify_time_s=nan,
+                        parameterise_time_s=nan,
+                        total_time_s=nan,
+                        path_length=nan,
+                        collision_free=False,
+                        error=type(error).__name__,
+                    )
+                    rows.append(row)
+                    continue
+                try:
+                    assert_collision_free(plan.trajectory, robot)
+                    collision_free = True
+                except AssertionError:
+                    collision_free = False
+                row.update(
+                    success=True,
+                    plan_time_s=plan.plan_time_s,
+                    simplify_time_s=plan.simplify_time_s,
+                    parameterise_time_s=plan.parameterise_time_s,
+                    total_time_s=plan.total_time_s,
+                    path_length=plan.path_length,
+                    collision_free=collision_free,
+                    error="",
+                )
+                rows.append(row)
+    return rows
+
+
+def summarise(rows: Iterable[dict]) -> list[dict]:
+    """Per planner: runs, success rate, median / p90 planning, simplification and total times.
+
+    Times are over successful runs, seconds; path length is the median, radians.
+    """
+    by_planner: dict[str, list[dict]] = {}
+    for row in rows:
+        by_planner.setdefault(row["planner"], []).append(row)
+    summary = []
+    for name, group in by_planner.items():
+        solved = [r for r in group if r["success"]]
+
+        def stat(key: str, q: float, solved=solved) -> float:
+            return float(np.percentile([r[key] for r in solved], q)) if solved else float("nan")
+
+        summary.append(
+            {
+                "planner": name,
+                "runs": len(group),
+                "success_rate": len(solved) / len(group),
+                "collision_free_rate": sum(r["collision_free"] for r in group) / len(group),
+                "plan_median_s": stat("plan_time_s", 50),
+                "plan_p90_s": stat("plan_time_s", 90),
+                "simplify_median_s": stat("simplify_time_s", 50),
+                "total_median_s": stat("total_time_s", 50),
+                "total_p90_s": stat("total_time_s", 90),
+                "path_length_median": stat("path_length", 50),
+            }
+        )
+    return summary
+
+
+def format_summary(summary: Sequence[dict]) -> str:
+    """A fixed-width table of :func:`summarise` rows (times in milliseconds)."""
+    lines = [
+        f"{'planner':16s} {'runs':>5s} {'success':>8s} {'plan med':>9s} {'plan p90':>9s} "
+        f"{'simp med':>9s} {'total med':>10s} {'total p90':>10s} {'length':>7s}"
+    ]
+    for s in summary:
+        lines.append(
+            f"{s['planner']:16s} {s['runs']:5d} {s['success_rate']:8.1%} "
+            f"{s['plan_median_s'] * 1e3:7.2f}ms {s['plan_p90_s'] * 1e3:7.2f}ms "
+            f"{s['simplify_median_s'] * 1e3:7.2f}ms {s['total_median_s'] * 1e3:8.2f}ms "
+            f"{s['total_p90_s'] * 1e3:8.2f}ms {s['path_length_median']:7.2f}"
+        )
+    return "\n".join(lines)
+
+
+def write_csv(rows: Sequence[dict], path: str | Path) -> Path:
+    """Write rows (keys of :data:`COLUMNS`) as CSV; returns the path."""
+    path = Path(path)
+    with path.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
+    return path

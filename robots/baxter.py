@@ -1,0 +1,514 @@
+"""Baxter as a Pinocchio model: kinematics, joint limits, collision geometry, one arm at a time.
+
+The model is built from example-robot-data's ``baxter.urdf``; the collision model keeps the
+URDF's collision geometry (primitives for the arms, meshes for torso and pedestal) with the
+SRDF's disabled pairs removed. Following Pinocchio's model/data split, a :class:`BaxterModel`
+is a frozen description; mutable work buffers come from :meth:`BaxterModel.create_data`.
+
+World frame = the URDF's base frame (torso origin), metres.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from robots.assets import baxter_assets
+
+ARMS: tuple[str, str] = ("left", "right")
+_ARM_JOINT_SUFFIXES = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
+_FINGER_PREFIX = {"left": "l_gripper", "right": "r_gripper"}
+
+#: Opening of each finger joint when the gripper is fully open (URDF limit), metres.
+FINGER_OPEN = 0.020833
+#: The grasp point lies this far behind the URDF's ``<arm>_gripper`` endpoint frame, along the
+#: approach (z) axis: the centre of the fingertip pads, between the fingertips. Metres.
+GRASP_POINT_BEHIND_ENDPOINT = 0.015
+
+#: Ready pose of one arm in front of the robot above the table, elbow up (Baxter SDK's
+#: "untucked" pose), ordered as ``arm_joint_names``. Radians.
+READY_POSE: dict[str, tuple[float, ...]] = {
+    "left": (-0.08, -1.0, -1.19, 1.94, 0.67, 1.03, -0.50),
+    "right": (0.08, -1.0, 1.19, 1.94, -0.67, 1.03, 0.50),
+}
+#: Parked pose of an arm that is locked out of the way: turned outwards and hanging at the
+#: robot's side, gripper near (x, |y|, z) = (0.06, 0.74, -0.59) m, clear of the table
+#: (x >= 0.45 m) and of the other arm's workspace. Radians, ordered as ``arm_joint_names``.
+PARKED_POSE: dict[str, tuple[float, ...]] = {
+    "left": (0.8, 0.6, 0.0, 0.5, 0.0, 0.5, 0.0),
+    "right": (-0.8, 0.6, 0.0, 0.5, 0.0, 0.5, 0.0),
+}
+
+
+def _check_arm(arm: str) -> str:
+    if arm not in ARMS:
+        raise ValueError(f"unknown arm {arm!r}; expected one of {ARMS}")
+    return arm
+
+
+def arm_joint_names(arm: str) -> list[str]:
+    """Names of one arm's 7 revolute joints, shoulder to wrist.
+
+    Parameters
+    ----------
+    arm : {"left", "right"}
+
+    Returns
+    -------
+    list of str
+        ``["<arm>_s0", "<arm>_s1", "<arm>_e0", "<arm>_e1", "<arm>_w0", "<arm>_w1", "<arm>_w2"]``.
+    """
+    _check_arm(arm)
+    return [f"{arm}_{suffix}" for suffix in _ARM_JOINT_SUFFIXES]
+
+
+def finger_joint_names(arm: str) -> list[str]:
+    """Names of one gripper's two prismatic finger joints (left finger, right finger)."""
+    prefix = _FINGER_PREFIX[_check_arm(arm)]
+    return [f"{prefix}_l_finger_joint", f"{prefix}_r_finger_joint"]
+
+
+def finger_positions(opening: float) -> tuple[float, float]:
+    """Finger joint positions for a gripper opening.
+
+    Parameters
+    ----------
+    opening : float
+        0 (closed) to 1 (fully open).
+
+    Returns
+    -------
+    tuple of float
+        (left finger, right finger) joint positions in metres; the fingers move symmetrically.
+    """
+    if not 0.0 <= opening <= 1.0:
+        raise ValueError(f"gripper opening must be within [0, 1], got {opening}")
+    return FINGER_OPEN * opening, -FINGER_OPEN * opening
+
+
+def grasp_frame_name(arm: str) -> str:
+    """Name of the frame at the grasp point of one gripper (added to the URDF's frames)."""
+    return f"{_check_arm(arm)}_grasp_point"
+
+
+def _add_grasp_frames(model: pin.Model) -> None:
+    for arm in ARMS:
+        endpoint = model.getFrameId(f"{arm}_gripper")
+        parent = model.frames[endpoint]
+        offset = pin.SE3(np.eye(3), np.array([0.0, 0.0, -GRASP_POINT_BEHIND_ENDPOINT]))
+        model.addFrame(
+            pin.Frame(
+                grasp_frame_name(arm),
+                parent.parentJoint,
+                endpoint,
+                parent.placement * offset,
+                pin.FrameType.OP_FRAME,
+            )
+        )
+
+
+def _default_full_configuration(model: pin.Model, moving_arm: str | None) -> np.ndarray:
+    """Head straight, grippers open; the moving arm (or both) ready, any other arm parked."""
+    q = pin.neutral(model)
+    for arm in ARMS:
+        pose = READY_POSE[arm] if moving_arm in (None, arm) else PARKED_POSE[arm]
+        for name, value in zip(arm_joint_names(arm), pose, strict=True):
+            q[model.joints[model.getJointId(name)].idx_q] = value
+        for name, value in zip(finger_joint_names(arm), finger_positions(1.0), strict=True):
+            q[model.joints[model.getJointId(name)].idx_q] = value
+    return q
+
+
+def _full_configuration(
+    model: pin.Model,
+    moving_arm: str | None,
+    locked_q: Mapping[str, float] | np.ndarray | Sequence[float] | None,
+) -> np.ndarray:
+    q = _default_full_configuration(model, moving_arm)
+    if locked_q is None:
+        pass
+    elif isinstance(locked_q, Mapping):
+        for name, value in locked_q.items():
+            if not model.existJointName(name) or model.getJointId(name) == 0:
+                raise ValueError(f"locked_q names unknown joint {name!r}")
+            q[model.joints[model.getJointId(name)].idx_q] = float(value)
+    else:
+        given = np.asarray(locked_q, dtype=float)
+        if given.shape != (model.nq,):
+            raise ValueError(
+                f"locked_q must be a joint vector of shape ({model.nq},) for the whole robot, "
+                f"got shape {given.shape}"
+            )
+        q = given.copy()
+    if not np.all(np.isfinite(q)):
+        raise ValueError("locked_q contains non-finite values")
+    outside = (q < model.lowerPositionLimit - 1e-9) | (q > model.upperPositionLimit + 1e-9)
+    if np.any(outside):
+        names = [model.names[int(i) + 1] for i in np.flatnonzero(outside)]
+        raise ValueError(f"locked_q is outside the joint limits for {names}")
+    return q
+
+
+def _moving_geometries(geometry_model: pin.GeometryModel) -> set[int]:
+    """Indices of geometries attached to a joint (not to the fixed world)."""
+    return {i for i, g in enumerate(geometry_model.geometryObjects) if g.parentJoint != 0}
+
+
+def _keep_pairs_with_moving(geometry_model: pin.GeometryModel, pairs: set[tuple[str, str]]):
+    """Set the collision pairs to those of ``pairs`` with at least one moving geometry."""
+    geometry_model.removeAllCollisionPairs()
+    moving = _moving_geometries(geometry_model)
+    for first, second in sorted(pairs):
+        i = geometry_model.getGeometryId(first)
+        j = geometry_model.getGeometryId(second)
+        if i in moving or j in moving:
+            geometry_model.addCollisionPair(pin.CollisionPair(min(i, j), max(i, j)))
+
+
+def _pair_names(geometry_model: pin.GeometryModel) -> set[tuple[str, str]]:
+    objects = geometry_model.geometryObjects
+    return {(objects[p.first].name, objects[p.second].name) for p in geometry_model.collisionPairs}
+
+
+@dataclass(frozen=True)
+class BaxterModel:
+    """A frozen description of Baxter (whole robot or one arm) for kinematics and collisions.
+
+    Attributes
+    ----------
+    model : pin.Model
+        Kinematic model; for an arm model, only that arm's 7 joints are free.
+    collision_model : pin.GeometryModel
+        Collision geometry and the pairs to check: SRDF-disabled pairs removed, pairs between two
+        fixed (or locked) bodies removed, scene obstacles paired with every moving body.
+    visual_model : pin.GeometryModel or None
+        Visual meshes, when loaded (``load_baxter(..., with_visuals=True)``).
+    arm : str or None
+        ``"left"`` / ``"right"`` for an arm model, None for the whole robot.
+    reference_q : np.ndarray, shape (19,)
+        Whole-robot configuration that locked joints are held at (radians / metres).
+    full_joint_names : tuple of str
+        The whole robot's 19 joints, in the order of ``reference_q`` (URDF order).
+    joint_names : list of str
+        Free joints in configuration-vector order.
+    lower, upper : np.ndarray, shape (nq,)
+        Position limits (radians, metres for fingers).
+    velocity_limit : np.ndarray, shape (nq,)
+        Rad/s (m/s for fingers).
+    effort_limit : np.ndarray, shape (nq,)
+        N m (N for fingers).
+    obstacle_names : tuple of str
+        Names of the scene obstacles added with :meth:`add_obstacles`.
+    """
+
+    model: pin.Model
+    collision_model: pin.GeometryModel
+    visual_model: pin.GeometryModel | None
+    arm: str | None
+    reference_q: np.ndarray
+    full_joint_names: tuple[str, ...]
+    joint_names: list[str]
+    lower: np.ndarray
+    upper: np.ndarray
+    velocity_limit: np.ndarray
+    effort_limit: np.ndarray
+    obstacle_names: tuple[str, ...] = ()
+
+    @property
+    def nq(self) -> int:
+        """Length of a configuration vector."""
+        return self.model.nq
+
+    def grasp_frame(self, arm: str) -> int:
+        """Frame id of one gripper's grasp point, between the fingertip pads.
+
+        The frame's z axis is the approach direction (out of the gripper), its y axis points
+        from the right finger to the left finger (the closing direction).
+        """
+        return self.model.getFrameId(grasp_frame_name(arm))
+
+    def neutral(self) -> np.ndarray:
+        """The reference configuration restricted to the free joints (collision-free).
+
+        Whole robot: both arms in :data:`READY_POSE`, head straight, grippers open. Arm model:
+        that arm in its ready pose (the other arm stays where ``locked_q`` put it).
+        """
+        return self.to_model_q(self.reference_q)
+
+    def create_data(self) -> tuple[pin.Data, pin.GeometryData]:
+        """Fresh work buffers for this model: kinematics data and collision data."""
+        return self.model.createData(), pin.GeometryData(self.collision_model)
+
+    def check_q(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
+        """Return ``q`` as a float64 vector after checking its length and finiteness.
+
+        Raises
+        ------
+        ValueError
+            If ``q`` has the wrong shape or holds NaN / inf.
+        """
+        vector = np.asarray(q, dtype=np.float64)
+        if vector.shape != (self.nq,):
+            raise ValueError(
+                f"configuration must have shape ({self.nq},) for joints {self.joint_names}, "
+                f"got shape {vector.shape}"
+            )
+        if not np.all(np.isfinite(vector)):
+            raise ValueError("configuration contains non-finite values")
+        return vector
+
+    def within_limits(self, q: np.ndarray | Sequence[float], tol: float = 1e-9) -> bool:
+        """Whether ``q`` respects the position limits (within ``tol``)."""
+        vector = self.check_q(q)
+        return bool(np.all(vector >= self.lower - tol) and np.all(vector <= self.upper + tol))
+
+    def random_configuration(self, rng: np.random.Generator | int) -> np.ndarray:
+        """A configuration drawn uniformly within the position limits.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator or int
+            Generator, or a seed for a new one.
+        """
+        generator = np.random.default_rng(rng)
+        return generator.uniform(self.lower, self.upper)
+
+    def to_full_q(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
+        """Whole-robot configuration (19 joints) with the free joints set from ``q``."""
+        vector = self.check_q(q)
+        if self.arm is None:
+            return vector.copy()
+        full = self.reference_q.copy()
+        full[self._full_indices()] = vector
+        return full
+
+    def to_model_q(self, full_q: np.ndarray | Sequence[float]) -> np.ndarray:
+        """The free joints' values taken from a whole-robot configuration (19 joints)."""
+        full = np.asarray(full_q, dtype=np.float64)
+        if full.shape != self.reference_q.shape:
+            raise ValueError(
+                f"whole-robot configuration must have shape {self.reference_q.shape}, "
+                f"got shape {full.shape}"
+            )
+        if self.arm is None:
+            return full.copy()
+        return full[self._full_indices()]
+
+    def to_dict(self, q: np.ndarray | Sequence[float]) -> dict[str, float]:
+        """Joint name -> value for a configuration of this model."""
+        vector = self.check_q(q)
+        return {name: float(value) for name, value in zip(self.joint_names, vector, strict=True)}
+
+    def from_dict(self, values: Mapping[str, float]) -> np.ndarray:
+        """Configuration vector from joint name -> value; every free joint must be given."""
+        missing = [name for name in self.joint_names if name not in values]
+        unknown = [name for name in values if name not in self.joint_names]
+        if missing or unknown:
+            raise ValueError(f"joint values: missing {missing}, unknown {unknown}")
+        return np.array([float(values[name]) for name in self.joint_names])
+
+    def _full_indices(self) -> np.ndarray:
+        return np.array([self.full_joint_names.index(name) for name in self.joint_names])
+
+    def resolve_arm(self, arm: str | None) -> str:
+        """The arm a call refers to: ``arm`` if given, else this model's arm."""
+        if arm is None:
+            if self.arm is None:
+                raise ValueError("the whole-robot model needs arm='left' or arm='right'")
+            return self.arm
+        return _check_arm(arm)
+
+    def forward_kinematics(
+        self,
+        q: np.ndarray | Sequence[float],
+        arm: str | None = None,
+        data: pin.Data | None = None,
+    ) -> np.ndarray:
+        """Pose of a gripper's grasp frame in the world (= base) frame.
+
+        Parameters
+        ----------
+        q : array_like, shape (nq,)
+            Configuration of this model (radians / metres).
+        arm : {"left", "right"}, optional
+            Which gripper; defaults to this model's arm (required for the whole robot).
+        data : pin.Data, optional
+            Work buffer from :meth:`create_data` (avoids an allocation per call).
+
+        Returns
+        -------
+        np.ndarray, shape (4, 4)
+            Homogeneous transform, float64, metres.
+        """
+        frame = self.grasp_frame(self.resolve_arm(arm))
+        vector = self.check_q(q)
+        work = self.model.createData() if data is None else data
+        pin.forwardKinematics(self.model, work, vector)
+        return pin.updateFramePlacement(self.model, work, frame).homogeneous.copy()
+
+    def in_collision(
+        self,
+        q: np.ndarray | Sequence[float],
+        data: tuple[pin.Data, pin.GeometryData] | None = None,
+    ) -> bool:
+        """Whether any checked pair (self-collision or robot vs. obstacle) is in contact at ``q``.
+
+        Parameters
+        ----------
+        q : array_like, shape (nq,)
+        data : tuple of (pin.Data, pin.GeometryData), optional
+            Work buffers from :meth:`create_data`.
+        """
+        vector = self.check_q(q)
+        model_data, geometry_data = self.create_data() if data is None else data
+        return bool(
+            pin.computeCollisions(
+                self.model, model_data, self.collision_model, geometry_data, vector, True
+            )
+        )
+
+    def colliding_pairs(self, q: np.ndarray | Sequence[float]) -> list[tuple[str, str]]:
+        """Names of the geometry pairs in contact at ``q`` (for diagnosis)."""
+        vector = self.check_q(q)
+        model_data, geometry_data = self.create_data()
+        pin.computeCollisions(
+            self.model, model_data, self.collision_model, geometry_data, vector, False
+        )
+        objects = self.collision_model.geometryObjects
+        return [
+            (objects[pair.first].name, objects[pair.second].name)
+            for k, pair in enumerate(self.collision_model.collisionPairs)
+            if geometry_data.collisionResults[k].isCollision()
+        ]
+
+    def add_obstacles(
+        self, obstacles: Sequence[tuple[str, coal.CollisionGeometry, pin.SE3]]
+    ) -> BaxterModel:
+        """A new model with fixed scene obstacles paired with every moving body.
+
+        Parameters
+        ----------
+        obstacles : sequence of (name, coal.CollisionGeometry, pin.SE3)
+            Geometry and its pose in the world frame. Obstacles are not checked against each
+            other nor against the robot's fixed bodies (torso, pedestal, locked arm).
+
+        Returns
+        -------
+        BaxterModel
+            This model is left unchanged.
+        """
+        geometry_model = self.collision_model.copy()
+        moving = sorted(_moving_geometries(geometry_model))
+        names = list(self.obstacle_names)
+        for name, geometry, placement in obstacles:
+            if geometry_model.existGeometryName(name):
+                raise ValueError(f"an obstacle or robot body named {name!r} already exists")
+            if not isinstance(geometry, coal.CollisionGeometry):
+                raise ValueError(f"obstacle {name!r}: geometry must be a coal.CollisionGeometry")
+            if not isinstance(placement, pin.SE3):
+                raise ValueError(f"obstacle {name!r}: placement must be a pinocchio.SE3")
+            index = geometry_model.addGeometryObject(
+                pin.GeometryObject(name, 0, 0, placement, geometry)
+            )
+            for body in moving:
+                geometry_model.addCollisionPair(pin.CollisionPair(body, index))
+            names.append(name)
+        return BaxterModel(
+            model=self.model,
+            collision_model=geometry_model,
+            visual_model=self.visual_model,
+            arm=self.arm,
+            reference_q=self.reference_q,
+            full_joint_names=self.full_joint_names,
+            joint_names=self.joint_names,
+            lower=self.lower,
+            upper=self.upper,
+            velocity_limit=self.velocity_limit,
+            effort_limit=self.effort_limit,
+            obstacle_names=tuple(names),
+        )
+
+
+def _build_full_models(
+    with_visuals: bool,
+) -> tuple[pin.Model, pin.GeometryModel, pin.GeometryModel | None]:
+    assets = baxter_assets()
+    urdf = str(assets.urdf)
+    package_dirs = [str(assets.package_dir)]
+    model = pin.buildModelFromUrdf(urdf)
+    _add_grasp_frames(model)
+    collision = pin.buildGeomFromUrdf(model, urdf, pin.COLLISION, package_dirs=package_dirs)
+    collision.addAllCollisionPairs()
+    pin.removeCollisionPairs(model, collision, str(assets.srdf))
+    visual = (
+        pin.buildGeomFromUrdf(model, urdf, pin.VISUAL, package_dirs=package_dirs)
+        if with_visuals
+        else None
+    )
+    return model, collision, visual
+
+
+def load_baxter(
+    arm: str | None = None,
+    *,
+    locked_q: Mapping[str, float] | np.ndarray | Sequence[float] | None = None,
+    with_visuals: bool = False,
+) -> BaxterModel:
+    """Build Baxter's Pinocchio model, for the whole robot or one arm.
+
+    Parameters
+    ----------
+    arm : {"left", "right"}, optional
+        None: the whole robot, all 19 actuated joints free (head pan, 7 + 2 finger joints per
+        arm). ``"left"`` / ``"right"``: only that arm's 7 joints free; every other joint,
+        the arm's own fingers included, is locked at ``locked_q``.
+    locked_q : mapping of joint name -> value, or array of shape (19,), optional
+        Where locked joints are held. Defaults: head straight, both grippers open, the moving
+        arm(s) in :data:`READY_POSE` and the other arm in :data:`PARKED_POSE` (hanging at the
+        robot's side, away from the table). A mapping overrides these defaults joint by joint;
+        an array gives the whole-robot configuration in URDF joint order.
+    with_visuals : bool
+        Also load the visual meshes (about 1.5 s); not needed for kinematics or collisions.
+
+    Returns
+    -------
+    BaxterModel
+
+    Raises
+    ------
+    ValueError
+        Unknown arm, unknown joint names in ``locked_q``, wrong length, or values outside the
+        joint limits.
+    """
+    if arm is not None:
+        _check_arm(arm)
+    model, collision, visual = _build_full_models(with_visuals)
+    reference_q = _full_configuration(model, arm, locked_q)
+    full_joint_names = tuple(model.names[i] for i in range(1, model.njoints))
+    if arm is not None:
+        pairs = _pair_names(collision)
+        free = set(arm_joint_names(arm))
+        locked = [model.getJointId(n) for n in model.names[1:] if n not in free]
+        geometry_models = [collision] if visual is None else [collision, visual]
+        model, reduced = pin.buildReducedModel(model, geometry_models, locked, reference_q)
+        collision = reduced[0]
+        visual = reduced[1] if visual is not None else None
+        _keep_pairs_with_moving(collision, pairs)
+    names = [model.names[i] for i in range(1, model.njoints)]
+    return BaxterModel(
+        model=model,
+        collision_model=collision,
+        visual_model=visual,
+        arm=arm,
+        reference_q=reference_q,
+        full_joint_names=full_joint_names,
+        joint_names=names,
+        lower=model.lowerPositionLimit.copy(),
+        upper=model.upperPositionLimit.copy(),
+        velocity_limit=model.velocityLimit.copy(),
+        effort_limit=model.effortLimit.copy(),
+    )

@@ -1,0 +1,203 @@
+"""Pinhole cameras: intrinsics and pose, pixel + depth <-> world points.
+
+Conventions: the camera frame is MuJoCo's (and OpenGL's): x right, y up, the camera looks along
+its -z axis. Pixel coordinates are (u, v) = (column, row) with the centre of the top-left pixel
+at (0, 0). Depth is the distance along the optical axis (metres), as in a depth image.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Default image size (rows, columns) and vertical field of view. Shaped after the Kinect v2
+#: depth sensor of the reference experiments (60 deg vertical field of view, 0.5-4.5 m range).
+KINECT_V2_HEIGHT = 480
+KINECT_V2_WIDTH = 640
+KINECT_V2_FOVY_DEG = 60.0
+KINECT_V2_RANGE = (0.5, 4.5)
+
+
+def look_at(
+    eye: Sequence[float], target: Sequence[float], up: Sequence[float] = (1.0, 0.0, 0.0)
+) -> np.ndarray:
+    """Camera-to-world pose of a camera at ``eye`` looking at ``target``.
+
+    Parameters
+    ----------
+    eye, target : array_like, shape (3,)
+        World points, metres.
+    up : array_like, shape (3,)
+        World direction that appears upwards in the image (must not be parallel to the view).
+
+    Returns
+    -------
+    np.ndarray, shape (4, 4)
+    """
+    eye = np.asarray(eye, dtype=float)
+    forward = np.asarray(target, dtype=float) - eye
+    if np.linalg.norm(forward) < 1e-9:
+        raise ValueError("camera eye and target coincide")
+    forward /= np.linalg.norm(forward)
+    up_vector = np.asarray(up, dtype=float)
+    right = np.cross(forward, up_vector)
+    if np.linalg.norm(right) < 1e-9:
+        raise ValueError("camera up direction is parallel to the viewing direction")
+    right /= np.linalg.norm(right)
+    true_up = np.cross(right, forward)
+    pose = np.eye(4)
+    pose[:3, 0] = right
+    pose[:3, 1] = true_up
+    pose[:3, 2] = -forward
+    pose[:3, 3] = eye
+    return pose
+
+
+@dataclass(frozen=True)
+class PinholeCamera:
+    """An ideal pinhole camera with square pixels.
+
+    Attributes
+    ----------
+    width, height : int
+        Image size in pixels.
+    fovy_deg : float
+        Vertical field of view, degrees.
+    pose : np.ndarray, shape (4, 4)
+        Camera-to-world transform (camera frame: x right, y up, looking along -z).
+    near, far : float
+        Clipping distances of the rendered depth, metres.
+    """
+
+    width: int
+    height: int
+    fovy_deg: float
+    pose: np.ndarray
+    near: float = KINECT_V2_RANGE[0]
+    far: float = KINECT_V2_RANGE[1]
+
+    def __post_init__(self) -> None:
+        if self.width < 1 or self.height < 1:
+            raise ValueError(f"image size must be positive, got {self.width}x{self.height}")
+        if not 0.0 < self.fovy_deg < 180.0:
+            raise ValueError(f"vertical field of view must be in (0, 180) deg, got {self.fovy_deg}")
+        if not 0.0 < self.near < self.far:
+            raise ValueError(f"need 0 < near < far, got near={self.near}, far={self.far}")
+        pose = np.asarray(self.pose, dtype=float)
+        if pose.shape != (4, 4) or not np.allclose(pose[:3, :3].T @ pose[:3, :3], np.eye(3)):
+            raise ValueError("camera pose must be a (4, 4) rigid transform")
+        object.__setattr__(self, "pose", pose)
+
+    @property
+    def focal(self) -> float:
+        """Focal length in pixels (same for both axes)."""
+        return 0.5 * self.height / np.tan(np.radians(self.fovy_deg) / 2.0)
+
+    @property
+    def intrinsics(self) -> np.ndarray:
+        """Matrix K, shape (3, 3), for an image whose rows grow downwards."""
+        return np.array(
+            [
+                [self.focal, 0.0, (self.width - 1) / 2.0],
+                [0.0, self.focal, (self.height - 1) / 2.0],
+                [0.0, 0.0, 1.0],
+            ]
+        )
+
+    def pixel_to_world(
+        self, u: np.ndarray | float, v: np.ndarray | float, depth: np.ndarray | float
+    ) -> np.ndarray:
+        """Back-project pixels with their depth to world points.
+
+        Parameters
+        ----------
+        u, v : float or array_like, shape (N,)
+            Column and row, pixels.
+        depth : float or array_like, shape (N,)
+            Distance along the optical axis, metres (> 0).
+
+        Returns
+        -------
+        np.ndarray, shape (3,) or (N, 3)
+            World points, metres.
+        """
+        u_arr, v_arr, depth_arr = np.broadcast_arrays(
+            np.asarray(u, dtype=float), np.asarray(v, dtype=float), np.asarray(depth, dtype=float)
+        )
+        if not np.all(np.isfinite(depth_arr)) or np.any(depth_arr <= 0.0):
+            raise ValueError("depth must be finite and positive")
+        k = self.intrinsics
+        x = (u_arr - k[0, 2]) / self.focal * depth_arr
+        y = -(v_arr - k[1, 2]) / self.focal * depth_arr
+        camera_points = np.stack([x, y, -depth_arr], axis=-1)
+        return camera_points @ self.pose[:3, :3].T + self.pose[:3, 3]
+
+    def world_to_pixel(self, points: np.ndarray | Sequence[float]) -> np.ndarray:
+        """Project world points into the image.
+
+        Parameters
+        ----------
+        points : array_like, shape (3,) or (N, 3)
+            World points, metres.
+
+        Returns
+        -------
+        np.ndarray, shape (3,) or (N, 3)
+            (u, v, depth): column, row (pixels, may fall outside the image) and depth (metres).
+
+        Raises
+        ------
+        ValueError
+            If a point lies behind the camera.
+        """
+        array = np.asarray(points, dtype=float)
+        if array.shape[-1] != 3:
+            raise ValueError(f"points must have shape (3,) or (N, 3), got {array.shape}")
+        camera_points = (array - self.pose[:3, 3]) @ self.pose[:3, :3]
+        depth = -camera_points[..., 2]
+        if np.any(depth <= 0.0):
+            raise ValueError("a point lies behind the camera")
+        k = self.intrinsics
+        u = k[0, 2] + self.focal * camera_points[..., 0] / depth
+        v = k[1, 2] - self.focal * camera_points[..., 1] / depth
+        return np.stack([u, v, depth], axis=-1)
+
+    def in_image(self, uv: np.ndarray) -> np.ndarray:
+        """Whether pixel coordinates (..., 2+) fall inside the image."""
+        array = np.asarray(uv, dtype=float)
+        return (
+            (array[..., 0] > -0.5)
+            & (array[..., 0] < self.width - 0.5)
+            & (array[..., 1] > -0.5)
+            & (array[..., 1] < self.height - 0.5)
+        )
+
+
+def overhead_camera(
+    center: Sequence[float],
+    height_above: float,
+    *,
+    width: int = KINECT_V2_WIDTH,
+    height: int = KINECT_V2_HEIGHT,
+    fovy_deg: float = KINECT_V2_FOVY_DEG,
+) -> PinholeCamera:
+    """A camera straight above ``center`` looking down, image up = world +x (away from Baxter).
+
+    Parameters
+    ----------
+    center : array_like, shape (3,)
+        World point at the image centre, metres.
+    height_above : float
+        Camera height above ``center``, metres (> 0).
+    width, height : int
+        Image size, pixels.
+    fovy_deg : float
+        Vertical field of view, degrees.
+    """
+    if height_above <= 0.0:
+        raise ValueError(f"camera height above its target must be positive, got {height_above}")
+    target = np.asarray(center, dtype=float)
+    eye = target + np.array([0.0, 0.0, height_above])
+    return PinholeCamera(width, height, fovy_deg, look_at(eye, target, up=(1.0, 0.0, 0.0)))

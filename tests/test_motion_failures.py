@@ -1,0 +1,78 @@
+import numpy as np
+import pytest
+
+from planners.motion import (
+    GoalInCollision,
+    GoalUnreachable,
+    InvalidPath,
+    MotionPlanner,
+    PlannerTimeout,
+    StartInCollision,
+    UnknownPlanner,
+)
+from planners.problems import load_problem
+from planners.problems.scene import table
+from robots.baxter import load_baxter
+
+
+@pytest.fixture(scope="module")
+def planner():
+    return MotionPlanner(load_baxter("left").add_obstacles([table().to_collision_object()]))
+
+
+def _through_table(planner):
+    q = load_problem("table_pick_place/01").goal.copy()
+    q[1] += 0.3  # gripper 5 cm above the table, shoulder pitched down: fingers in the table
+    assert not planner.checker.is_valid(q)
+    return q
+
+
+def test_start_in_collision_names_the_pairs(planner):
+    with pytest.raises(StartInCollision, match="table"):
+        planner.plan(_through_table(planner), planner.robot.neutral())
+
+
+def test_goal_in_collision(planner):
+    with pytest.raises(GoalInCollision, match="in collision"):
+        planner.plan(planner.robot.neutral(), _through_table(planner))
+
+
+def test_goal_outside_limits(planner):
+    goal = planner.robot.neutral().copy()
+    goal[3] = planner.robot.upper[3] + 0.1
+    with pytest.raises(GoalInCollision, match="joint limits"):
+        planner.plan(planner.robot.neutral(), goal)
+
+
+def test_unreachable_pose(planner):
+    with pytest.raises(GoalUnreachable, match="reach"):
+        planner.solve_ik(np.array([2.5, 0.2, 0.0]))
+
+
+def test_straight_move_into_the_table_is_invalid(planner):
+    with pytest.raises(InvalidPath, match="blocked"):
+        planner.cartesian_path(planner.robot.neutral(), np.array([0.0, 0.0, -0.4]))
+
+
+def test_timeout_carries_statistics():
+    # Into a slot between two walls: the direct edge is blocked and the search takes tens of
+    # milliseconds, far more than the 2 ms allowed.
+    problem = load_problem("narrow_passage/01")
+    robot = problem.build_robot()
+    planner = MotionPlanner(robot)
+    assert not planner.checker.motion_valid(problem.start, problem.goal)
+    with pytest.raises(PlannerTimeout, match="no exact solution") as raised:
+        planner.plan(problem.start, problem.goal, timeout_s=0.002)
+    statistics = raised.value.statistics
+    assert statistics.planner == "RRTConnect"
+    assert statistics.plan_time_s >= 0.002
+    assert statistics.motion_checks > 0
+
+
+def test_bad_planner_settings(planner):
+    with pytest.raises(UnknownPlanner, match="RRTConnect"):
+        MotionPlanner(planner.robot, planner="NoSuchPlanner")
+    with pytest.raises(ValueError, match="one-arm"):
+        MotionPlanner(load_baxter())
+    with pytest.raises(ValueError, match="shape"):
+        planner.plan(np.zeros(6), planner.robot.neutral())

@@ -1,0 +1,128 @@
+"""Cameras and the workcell: projection round trips, rendered depth, masks, scene obstacles."""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from robots.baxter import load_baxter  # noqa: E402
+from robots.camera import PinholeCamera, look_at, overhead_camera  # noqa: E402
+from robots.rendering import CameraRenderer, body_masks, camera_from_mujoco  # noqa: E402
+from robots.scene import (  # noqa: E402
+    OVERHEAD_CAMERA,
+    Basket,
+    Workcell,
+    workcell_blocks,
+    workcell_obstacles,
+    workcell_spec,
+)
+from robots.simulation import Simulation  # noqa: E402
+
+MARKER = np.array([0.95, 0.25, -0.15 + 0.02])  # centre of a 2 cm ball resting on the table
+
+
+@pytest.fixture(scope="module")
+def rendered(tmp_path_factory):
+    spec = workcell_spec(cache=tmp_path_factory.mktemp("mesh_cache"))
+    marker = spec.worldbody.add_body(name="marker", pos=MARKER.tolist())
+    marker.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.02, 0, 0], rgba=[0, 1, 0, 1])
+    model = spec.compile()
+    full = load_baxter()
+    sim = Simulation(model, full.full_joint_names)
+    sim.set_joint_positions(full.neutral())
+    with CameraRenderer(model, 480, 640) as renderer:
+        rgb = renderer.rgb(sim.data, OVERHEAD_CAMERA)
+        depth = renderer.depth(sim.data, OVERHEAD_CAMERA)
+        geoms = renderer.segmentation(sim.data, OVERHEAD_CAMERA)
+    camera = camera_from_mujoco(model, sim.data, OVERHEAD_CAMERA, height=480, width=640)
+    return model, rgb, depth, geoms, camera
+
+
+def test_pixel_world_round_trip():
+    camera = PinholeCamera(640, 480, 60.0, look_at([0.2, -0.1, 1.0], [0.9, 0.1, -0.15]))
+    rng = np.random.default_rng(2)
+    u, v = rng.uniform(0, 639, 50), rng.uniform(0, 479, 50)
+    depth = rng.uniform(0.6, 3.0, 50)
+    points = camera.pixel_to_world(u, v, depth)
+    np.testing.assert_allclose(camera.world_to_pixel(points), np.stack([u, v, depth], 1))
+    centre = camera.pixel_to_world(319.5, 239.5, 1.0)
+    axis = -camera.pose[:3, 2]
+    np.testing.assert_allclose(centre, camera.pose[:3, 3] + axis, atol=1e-12)
+
+
+def test_default_camera_matches_the_workcell(rendered):
+    _, rgb, depth, _, camera = rendered
+    assert rgb.shape == (480, 640, 3) and rgb.dtype == np.uint8
+    assert depth.shape == (480, 640) and depth.dtype == np.float32
+    expected = Workcell().overhead()
+    np.testing.assert_allclose(camera.pose, expected.pose, atol=1e-6)
+    assert camera.fovy_deg == pytest.approx(60.0)
+    # the table top is 1.3 m below the camera: metric depth straight down
+    assert depth[240, 320] == pytest.approx(1.3, abs=1e-3)
+
+
+def test_rendered_marker_back_projects_to_its_position(rendered):
+    _, rgb, depth, _, camera = rendered
+    green = (rgb[..., 1] > 150) & (rgb[..., 0] < 80) & (rgb[..., 2] < 80)
+    assert green.sum() > 20
+    rows, cols = np.nonzero(green)
+    u, v = cols.mean(), rows.mean()
+    point = camera.pixel_to_world(u, v, depth[int(round(v)), int(round(u))])
+    top_of_ball = MARKER + [0.0, 0.0, 0.02]
+    assert np.linalg.norm(point - top_of_ball) < 0.005
+    projected = camera.world_to_pixel(MARKER)
+    assert np.hypot(projected[0] - u, projected[1] - v) < 1.5
+
+
+def test_segmentation_masks_cover_the_right_objects(rendered):
+    model, _, _, geoms, camera = rendered
+    masks = body_masks(model, geoms, ["table", "basket", "marker", "base"])
+    assert not np.any(masks["table"] & masks["basket"])
+    u, v, _ = camera.world_to_pixel([1.2, -0.3, -0.15])
+    assert masks["table"][int(round(v)), int(round(u))]
+    basket = Basket()
+    u, v, _ = camera.world_to_pixel([*basket.center_xy, -0.15 + basket.wall])
+    assert masks["basket"][int(round(v)), int(round(u))]
+    u, v, _ = camera.world_to_pixel(MARKER)
+    assert masks["marker"][int(round(v)), int(round(u))]
+    assert masks["base"].sum() > 1000  # Baxter's arms below the camera
+    with pytest.raises(ValueError, match="no body"):
+        body_masks(model, geoms, ["chair"])
+
+
+def test_scene_obstacles_match_mujoco_geometry(rendered):
+    model = rendered[0]
+    for block in workcell_blocks(Workcell()):
+        geom = model.geom(block.name)
+        np.testing.assert_allclose(model.geom_size[geom.id], block.half_size)
+        np.testing.assert_allclose(model.geom_pos[geom.id], block.position)
+    names = [name for name, _, _ in workcell_obstacles(Workcell())]
+    assert {"table_top", "basket_floor", "floor"} <= set(names)
+
+
+def test_planning_model_sees_the_table():
+    left = load_baxter("left").add_obstacles(workcell_obstacles(Workcell()))
+    assert not left.in_collision(left.neutral())
+    # reach straight down through the table top
+    from robots.kinematics import solve_ik
+
+    free = load_baxter("left")
+    below = solve_ik(free, np.array([0.7, 0.25, -0.25]), mode="top_down", rng=0)
+    assert left.in_collision(below.q)
+
+
+def test_bad_camera_and_scene_inputs():
+    camera = overhead_camera([0.9, 0.0, -0.15], 1.3)
+    with pytest.raises(ValueError, match="behind the camera"):
+        camera.world_to_pixel([0.9, 0.0, 2.0])
+    with pytest.raises(ValueError, match="positive"):
+        camera.pixel_to_world(10, 10, -1.0)
+    with pytest.raises(ValueError, match="field of view"):
+        PinholeCamera(640, 480, 0.0, np.eye(4))
+    with pytest.raises(ValueError, match="on the table"):
+        Workcell(basket=Basket(center_xy=(2.0, 0.0)))
+    with pytest.raises(ValueError, match="parallel"):
+        look_at([0, 0, 1], [0, 0, 0], up=(0, 0, 1))
