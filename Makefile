@@ -32,7 +32,7 @@ demo: venv
 	$(BIN)/graphcloth demo --out $(DEMO_OUT)
 
 bench: venv
-	$(BIN)/python benchmarks/run_all.py
+	$(BIN)/python benchmarks/run_all.py $(BENCH_ARGS)
 
 clean:
 	rm -rf $(VENV) $(DEMO_OUT) build *.egg-info

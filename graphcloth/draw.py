@@ -39,22 +39,32 @@ def _scale_for(image: np.ndarray) -> float:
     return max(min(image.shape[:2]) / 160.0, 1.0)
 
 
-def draw_graph(image: np.ndarray, graph: nx.Graph, *, label_nodes: bool = True) -> np.ndarray:
-    """Draw ``graph`` over ``image`` (RGB ``(H, W, 3)`` uint8 or a mask); returns a new image."""
+def draw_graph(
+    image: np.ndarray,
+    graph: nx.Graph,
+    *,
+    label_nodes: bool = True,
+    node_colour: tuple[int, int, int] | None = None,
+    edge_colour: tuple[int, int, int] = (255, 255, 255),
+) -> np.ndarray:
+    """Draw ``graph`` over ``image`` (RGB ``(H, W, 3)`` uint8 or a mask); returns a new image.
+
+    Nodes are coloured by kind unless ``node_colour`` (RGB) is given.
+    """
     canvas = _canvas(image)
     s = _scale_for(canvas)
     thickness = max(int(round(s)), 1)
     for u, v, data in graph.edges(data=True):
         if "path" in data:
             points = np.asarray(data["path"], np.int32).reshape(-1, 1, 2)
-            cv2.polylines(canvas, [points], False, (255, 255, 255), thickness, cv2.LINE_AA)
+            cv2.polylines(canvas, [points], False, edge_colour, thickness, cv2.LINE_AA)
         else:
             a = tuple(int(round(c)) for c in graph.nodes[u]["pos"])
             b = tuple(int(round(c)) for c in graph.nodes[v]["pos"])
-            cv2.line(canvas, a, b, (255, 255, 255), thickness, cv2.LINE_AA)
+            cv2.line(canvas, a, b, edge_colour, thickness, cv2.LINE_AA)
     for node, data in graph.nodes(data=True):
         centre = tuple(int(round(c)) for c in data["pos"])
-        colour = _NODE_COLOURS.get(data.get("kind"), (200, 200, 200))
+        colour = node_colour or _NODE_COLOURS.get(data.get("kind"), (200, 200, 200))
         cv2.circle(canvas, centre, int(round(2.5 * s)), colour, -1, cv2.LINE_AA)
         if label_nodes and data.get("kind") != "contour":
             cv2.putText(

@@ -6,16 +6,32 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+from PIL import Image, UnidentifiedImageError
 
-__all__ = ["read_image", "write_image"]
+__all__ = ["read_image", "read_pixels", "write_image"]
+
+
+def read_pixels(path: str | Path) -> np.ndarray:
+    """Read an image file as stored: ``(H, W)`` grey or ``(H, W, C)``, ``uint8`` or wider.
+
+    A missing, empty, truncated or corrupt file raises ``ValueError`` naming the file (Pillow
+    decodes, as it reports a truncated file where OpenCV returns a half-grey image).
+    """
+    try:
+        with Image.open(path) as image:
+            image.load()
+            return np.asarray(image)
+    except (OSError, UnidentifiedImageError, SyntaxError) as error:
+        raise ValueError(f"cannot read an image from {path}: {error}") from error
 
 
 def read_image(path: str | Path) -> np.ndarray:
     """Read an image file as RGB ``uint8`` ``(H, W, 3)``; raises ``ValueError`` if unreadable."""
-    raw = cv2.imread(str(path), cv2.IMREAD_COLOR)
-    if raw is None:
-        raise ValueError(f"cannot read an image from {path} (missing, empty or corrupt)")
-    return cv2.cvtColor(raw, cv2.COLOR_BGR2RGB)
+    try:
+        with Image.open(path) as image:
+            return np.asarray(image.convert("RGB"))
+    except (OSError, UnidentifiedImageError, SyntaxError) as error:
+        raise ValueError(f"cannot read an image from {path}: {error}") from error
 
 
 def write_image(image: np.ndarray, path: str | Path) -> None:

@@ -12,6 +12,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from graphcloth.io import read_pixels
+
 __all__ = [
     "MaskError",
     "fill_holes",
@@ -78,9 +80,10 @@ def load_mask(path: str | Path) -> np.ndarray:
 
     The mask is taken as is; colour images are reduced to "any channel non-zero".
     """
-    raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-    if raw is None:
-        raise MaskError(f"cannot read a mask image from {path}")
+    try:
+        raw = read_pixels(path)
+    except ValueError as error:
+        raise MaskError(f"cannot read a mask image: {error}") from error
     if raw.ndim == 3:
         raw = raw[..., :3].max(axis=2)
     return validate_mask(raw > 0)
@@ -145,21 +148,19 @@ def garment_mask(
         else cv2.resize(image, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
     )
     sh, sw = small.shape[:2]
-    lab = cv2.cvtColor(small, cv2.COLOR_RGB2LAB).astype(np.float32)
+    lab = cv2.cvtColor(small, cv2.COLOR_RGB2LAB)
     b = max(int(round(border * scale)), 1)
     frame = np.concatenate(
-        [
-            lab[:b].reshape(-1, 3),
-            lab[-b:].reshape(-1, 3),
-            lab[:, :b].reshape(-1, 3),
-            lab[:, -b:].reshape(-1, 3),
-        ]
-    )
+        [lab[:b].reshape(-1, 3), lab[-b:].reshape(-1, 3)]
+        + [lab[:, :b].reshape(-1, 3), lab[:, -b:].reshape(-1, 3)]
+    ).astype(np.float32)
     centre = np.median(frame, axis=0)
     spread = np.median(np.abs(frame - centre), axis=0) * 1.4826 + 1.0
     # Shadows change lightness far more than chroma: weight L by a third.
-    weights = (np.array([1.0 / 3.0, 1.0, 1.0], np.float32) / spread).astype(np.float32)
-    distance = np.sqrt((np.square((lab - centre) * weights)).sum(axis=2))
+    weights = np.array([1.0 / 3.0, 1.0, 1.0]) / spread
+    channels = [lab[..., k].astype(np.float32) for k in range(3)]
+    scaled = [(channels[k] - np.float32(centre[k])) * np.float32(weights[k]) for k in range(3)]
+    distance = cv2.magnitude(cv2.magnitude(scaled[0], scaled[1]), scaled[2])
     binary = (distance > threshold).astype(np.uint8)
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
     binary = cv2.morphologyEx(binary, cv2.MORPH_OPEN, kernel)
@@ -183,7 +184,7 @@ def garment_mask(
     region = labels == order[0] + 1
     # The boundary lies half-way between background and garment; the blur spreads the garment
     # colour over a one-pixel halo that the low threshold alone would take in.
-    edge_level = max(threshold, 0.5 * float(np.median(distance[region])))
+    edge_level = max(threshold, 0.5 * float(np.median(distance[region][::7])))
     region = fill_holes(region)
     rim = region & ~cv2.erode(region.view(np.uint8), kernel).astype(bool)
     region &= ~(rim & (distance <= edge_level))

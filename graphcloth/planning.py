@@ -15,7 +15,7 @@ from graphcloth.graphs import contour_graph, skeleton_graph
 from graphcloth.masks import garment_mask, validate_mask
 from planners.task import Plan, flatten_plan, fold_plan
 
-__all__ = ["FlattenFromImages", "FoldFromImage", "plan_flatten", "plan_fold"]
+__all__ = ["FlattenFromImages", "FoldFromImage", "fold_skeleton", "plan_flatten", "plan_fold"]
 
 
 @dataclass(frozen=True)
@@ -43,16 +43,32 @@ def _mask_of(image: np.ndarray) -> np.ndarray:
     return validate_mask(image) if image.ndim == 2 else garment_mask(image)
 
 
+def fold_skeleton(
+    mask: np.ndarray, *, category: str | None = None, inner_spacing: float | None = 0.25
+) -> nx.Graph:
+    """The skeleton graph fold plans are made on: inner nodes every ``inner_spacing`` times the
+    square root of the garment area (``None``: none)."""
+    spacing = None if inner_spacing is None else inner_spacing * float(np.sqrt(mask.sum()))
+    return skeleton_graph(mask, category=category, inner_spacing=spacing)
+
+
 def plan_fold(
-    image: np.ndarray, *, category: str | None = None, up: tuple[float, float] = (0.0, -1.0)
+    image: np.ndarray,
+    *,
+    category: str | None = None,
+    up: tuple[float, float] = (0.0, -1.0),
+    inner_spacing: float | None = 0.25,
 ) -> FoldFromImage:
     """Plan the folds of the garment in ``image`` (RGB ``(H, W, 3)`` uint8, or a bool mask).
 
-    See :func:`graphcloth.masks.garment_mask`, :func:`graphcloth.graphs.skeleton_graph` and
+    ``inner_spacing`` (a fraction of the square root of the garment area) adds inner skeleton
+    nodes along long branches, so that folds that end mid-garment (a waist without corner
+    leaves, say) have a node to place on; ``None`` adds none. See
+    :func:`graphcloth.masks.garment_mask`, :func:`graphcloth.graphs.skeleton_graph` and
     :func:`planners.task.fold_plan` for the stages and their errors.
     """
     mask = _mask_of(image)
-    skeleton = skeleton_graph(mask, category=category)
+    skeleton = fold_skeleton(mask, category=category, inner_spacing=inner_spacing)
     return FoldFromImage(mask, skeleton, fold_plan(skeleton, category, up=up))
 
 

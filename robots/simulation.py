@@ -251,16 +251,30 @@ class Simulation:
         for i in range(self.data.ncon):
             contact = self.data.contact[i]
             mujoco.mj_contactForce(self.model, self.data, i, force)
-            geoms = (int(contact.geom1), int(contact.geom2))
-            bodies = [self.model.geom_bodyid[g] for g in geoms]
+            sides = [self._contact_side(contact, k) for k in range(2)]
             found.append(
                 Contact(
-                    geom1=self.model.geom(geoms[0]).name,
-                    geom2=self.model.geom(geoms[1]).name,
-                    body1=self.model.body(bodies[0]).name,
-                    body2=self.model.body(bodies[1]).name,
+                    geom1=sides[0][0],
+                    geom2=sides[1][0],
+                    body1=sides[0][1],
+                    body2=sides[1][1],
                     position=contact.pos.copy(),
                     normal_force=float(force[0]),
                 )
             )
         return found
+
+    def _contact_side(self, contact: mujoco.MjContact, k: int) -> tuple[str, str]:
+        """(geom, body) names of one side of a contact; a flex (cloth) side gives the flex
+        name for both, or its vertex body when the contact is at a vertex."""
+        model = self.model
+        geom = int(contact.geom[k])
+        if geom >= 0:
+            return model.geom(geom).name, model.body(model.geom_bodyid[geom]).name
+        flex = int(contact.flex[k])
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_FLEX, flex) or f"flex{flex}"
+        vertex = int(contact.vert[k])
+        if vertex >= 0:
+            body = model.flex_vertbodyid[model.flex_vertadr[flex] + vertex]
+            return name, model.body(body).name
+        return name, name

@@ -132,9 +132,9 @@ def test_batch_perturbation_never_mixes_graphs(contours, skeletons):
         # The last node's bound is the distance to its own graph's node 0, not the next graph's.
         step = (original.pos.roll(-1, dims=0) - original.pos).norm(dim=1)
         assert torch.all((moved.pos - original.pos).abs() <= step[:, None] + 1e-4)
-    mixed = Batch.from_data_list([skeletons[0], contours[1]])
-    out = PerturbNodes(seed=5)(mixed)
-    assert out.to_data_list()[0].graph_kind == "skeleton"
+    skeleton_batch = PerturbNodes(seed=5)(Batch.from_data_list(skeletons))
+    for original, moved in zip(skeletons, skeleton_batch.to_data_list(), strict=True):
+        assert torch.equal((moved.pos != original.pos).any(dim=1), original.node_kind == 0)
 
 
 def test_leaf_diffusion_adds_exactly_the_leaf_pairs(skeletons):

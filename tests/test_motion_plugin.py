@@ -14,6 +14,7 @@ def test_user_planner(motion_problem, motion_robot, motion_checks):
     motion_checks.assert_collision_free(plan.trajectory, motion_robot)
     motion_checks.assert_within_limits(plan.trajectory, motion_robot)
     motion_checks.assert_reaches(plan.trajectory, motion_problem.goal)
+    motion_checks.assert_executes(plan.trajectory, motion_robot)
 """
 
 

@@ -1,13 +1,16 @@
 """Exact graph diffusion matrices (personalised PageRank, heat kernel) and their sparsification.
 
 Plain numpy functions on a dense adjacency matrix, for users outside PyTorch Geometric. Both
-diffusions use the symmetric form ``T = D^-1/2 A D^-1/2`` and one eigendecomposition, so the heat
-kernel is an exact matrix exponential (not a truncated series) and PPR an exact inverse.
+diffusions use the symmetric form ``T = D^-1/2 A D^-1/2``: PPR is an exact (LAPACK) inverse, the
+heat kernel an exact matrix exponential through the eigendecomposition of ``T`` (not a truncated
+series).
 Isolated nodes (degree 0) have a zero row and column in ``T`` (as in PyG's GCN normalisation);
 they are set aside before the eigendecomposition so that no rounding noise links them to others.
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import networkx as nx
 import numpy as np
@@ -70,6 +73,13 @@ def _with_isolated(adjacency: np.ndarray, connected_part, isolated_value: float)
     return result
 
 
+def _transition(adjacency: np.ndarray) -> np.ndarray:
+    """``D^-1/2 A D^-1/2`` of one (N, N) or a stack (B, N, N) of adjacencies without isolated
+    nodes."""
+    inv_sqrt = 1.0 / np.sqrt(adjacency.sum(axis=-1))
+    return inv_sqrt[..., :, None] * adjacency * inv_sqrt[..., None, :]
+
+
 def ppr_matrix(adjacency: np.ndarray, alpha: float = 0.2) -> np.ndarray:
     """Personalised PageRank diffusion ``S = a (I - (1 - a) D^-1/2 A D^-1/2)^-1``.
 
@@ -83,18 +93,33 @@ def ppr_matrix(adjacency: np.ndarray, alpha: float = 0.2) -> np.ndarray:
     Returns
     -------
     ndarray, shape (N, N)
-        The symmetric diffusion matrix.
+        The symmetric diffusion matrix (an isolated node keeps ``a`` on its diagonal).
     """
+    return ppr_matrices([adjacency], alpha)[0]
+
+
+def ppr_matrices(adjacencies: Sequence[np.ndarray], alpha: float = 0.2) -> list[np.ndarray]:
+    """:func:`ppr_matrix` of many graphs; graphs of equal size are inverted as one stack."""
     if not 0.0 < alpha <= 1.0:
         raise ValueError(f"alpha must be in (0, 1], got {alpha}")
-    adjacency = _check_adjacency(adjacency)
-
-    def connected_part(linked: np.ndarray) -> np.ndarray:
-        eigenvalues, eigenvectors, _ = _symmetric_spectrum(linked)
-        scale = alpha / (1.0 - (1.0 - alpha) * eigenvalues)
-        return (eigenvectors * scale) @ eigenvectors.T
-
-    return _with_isolated(adjacency, connected_part, alpha)
+    checked = [_check_adjacency(a) for a in adjacencies]
+    results: list[np.ndarray | None] = [None] * len(checked)
+    by_size: dict[int, list[int]] = {}
+    for index, adjacency in enumerate(checked):
+        if np.all(adjacency.sum(axis=1) > 0):
+            by_size.setdefault(adjacency.shape[0], []).append(index)
+        else:
+            results[index] = _with_isolated(
+                adjacency, lambda linked: ppr_matrices([linked], alpha)[0], alpha
+            )
+    for size, members in by_size.items():
+        stack = np.stack([checked[i] for i in members])
+        system = np.eye(size) - (1.0 - alpha) * _transition(stack)
+        inverses = alpha * np.linalg.inv(system)
+        for slot, index in enumerate(members):
+            # The exact inverse is symmetric; averaging removes rounding asymmetry.
+            results[index] = 0.5 * (inverses[slot] + inverses[slot].T)
+    return results
 
 
 def heat_matrix(adjacency: np.ndarray, t: float = 5.0) -> np.ndarray:

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import copy
 from abc import abstractmethod
+from collections.abc import Sequence
 
 import numpy as np
 import torch
@@ -12,7 +14,7 @@ from graphcloth.augment.base import GraphTransform, require_nodes
 from graphcloth.augment.diffusion import (
     adjacency_matrix,
     heat_matrix,
-    ppr_matrix,
+    ppr_matrices,
     sparse_edges,
     threshold_sparsify,
     top_k_sparsify,
@@ -47,25 +49,38 @@ class _DiffusionTransform(GraphTransform):
         self.eps = eps
 
     @abstractmethod
-    def matrix(self, adjacency: np.ndarray) -> np.ndarray:
-        """Dense diffusion matrix (N, N) of a dense adjacency (N, N)."""
+    def matrices(self, adjacencies: list[np.ndarray]) -> list[np.ndarray]:
+        """Dense diffusion matrices (N, N) of dense adjacencies (N, N)."""
 
     def _transform_graph(self, data: Data) -> Data:
-        num_nodes = require_nodes(data)
-        adjacency = adjacency_matrix(data.edge_index.numpy(), num_nodes)
-        dense = self.matrix(adjacency)
-        if self.top_k is not None:
-            dense = top_k_sparsify(dense, self.top_k)
-        else:
-            dense = threshold_sparsify(dense, self.eps)
-        edge_index, edge_weight = sparse_edges(dense)
-        data.edge_index = torch.from_numpy(edge_index)
-        data.edge_weight = torch.from_numpy(edge_weight)
-        if "edge_path" in data:
-            del data.edge_path
-        data.num_nodes = num_nodes
-        data.structure = self.name
-        return data
+        return self.diffuse_many([data])[0]
+
+    def diffuse_many(self, graphs: Sequence[Data]) -> list[Data]:
+        """Diffuse many graphs at once (equal-sized graphs share one LAPACK call).
+
+        Gives the same graphs as calling the transform on each; the inputs are not modified.
+        """
+        counts = [require_nodes(data) for data in graphs]
+        adjacencies = [
+            adjacency_matrix(data.edge_index.numpy(), count)
+            for data, count in zip(graphs, counts, strict=True)
+        ]
+        results = []
+        for data, count, dense in zip(graphs, counts, self.matrices(adjacencies), strict=True):
+            if self.top_k is not None:
+                dense = top_k_sparsify(dense, self.top_k)
+            else:
+                dense = threshold_sparsify(dense, self.eps)
+            edge_index, edge_weight = sparse_edges(dense)
+            out = copy.copy(data)
+            out.edge_index = torch.from_numpy(edge_index)
+            out.edge_weight = torch.from_numpy(edge_weight)
+            if "edge_path" in out:
+                del out.edge_path
+            out.num_nodes = count
+            out.structure = self.name
+            results.append(out)
+        return results
 
     def _sparsification_repr(self) -> str:
         return f"top_k={self.top_k}" if self.top_k is not None else f"eps={self.eps}"
@@ -92,8 +107,8 @@ class PPRDiffusion(_DiffusionTransform):
         super().__init__(top_k=None if eps is not None else top_k, eps=eps)
         self.alpha = alpha
 
-    def matrix(self, adjacency: np.ndarray) -> np.ndarray:
-        return ppr_matrix(adjacency, self.alpha)
+    def matrices(self, adjacencies: list[np.ndarray]) -> list[np.ndarray]:
+        return ppr_matrices(adjacencies, self.alpha)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(alpha={self.alpha}, {self._sparsification_repr()})"
@@ -120,8 +135,8 @@ class HeatDiffusion(_DiffusionTransform):
         super().__init__(top_k=None if eps is not None else top_k, eps=eps)
         self.t = t
 
-    def matrix(self, adjacency: np.ndarray) -> np.ndarray:
-        return heat_matrix(adjacency, self.t)
+    def matrices(self, adjacencies: list[np.ndarray]) -> list[np.ndarray]:
+        return [heat_matrix(adjacency, self.t) for adjacency in adjacencies]
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(t={self.t}, {self._sparsification_repr()})"

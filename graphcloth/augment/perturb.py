@@ -47,13 +47,15 @@ def leaf_parents(edge_index: np.ndarray, leaves: np.ndarray) -> np.ndarray:
         If a leaf does not have exactly one neighbour.
     """
     edge_index = np.asarray(edge_index).reshape(2, -1)
-    parents = np.empty(len(leaves), dtype=np.int64)
-    for slot, leaf in enumerate(leaves):
-        neighbours = np.unique(edge_index[1][(edge_index[0] == leaf) & (edge_index[1] != leaf)])
-        if len(neighbours) != 1:
-            raise ValueError(f"leaf node {leaf} has {len(neighbours)} neighbours, expected 1")
-        parents[slot] = neighbours[0]
-    return parents
+    leaves = np.asarray(leaves, dtype=np.int64)
+    source, target = edge_index[:, edge_index[0] != edge_index[1]]
+    from_leaf = np.isin(source, leaves)
+    pairs = np.unique(np.stack([source[from_leaf], target[from_leaf]]), axis=1)
+    counts = np.bincount(np.searchsorted(leaves, pairs[0]), minlength=len(leaves))
+    if np.any(counts != 1):
+        bad = int(np.flatnonzero(counts != 1)[0])
+        raise ValueError(f"leaf node {leaves[bad]} has {counts[bad]} neighbours, expected 1")
+    return pairs[1]
 
 
 def perturb_leaves(
@@ -159,9 +161,7 @@ class PerturbNodes(GraphTransform):
     @staticmethod
     def _update_skeleton_edges(data: Data, moved: torch.Tensor, leaves: set[int]) -> None:
         data.pos = moved
-        touched = torch.tensor(
-            [u in leaves or v in leaves for u, v in data.edge_index.t().tolist()], dtype=torch.bool
-        )
+        touched = torch.isin(data.edge_index, torch.tensor(sorted(leaves))).any(dim=0)
         weight = data.get("edge_weight")
         if weight is None:
             data.edge_weight = edge_lengths(moved, data.edge_index)

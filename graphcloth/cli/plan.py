@@ -58,7 +58,13 @@ def run_flatten(args: argparse.Namespace) -> int:
     result.plan.save(args.out)
     if args.viz:
         # Target contour in the background, current contour and the steps on top.
-        canvas = draw_graph(current, result.target, label_nodes=False)
+        canvas = draw_graph(
+            current,
+            result.target,
+            label_nodes=False,
+            node_colour=(160, 160, 160),
+            edge_colour=(160, 160, 160),
+        )
         write_image(draw_plan(canvas, result.plan, result.current), args.viz)
     print(f"flatten plan: {len(result.plan)} steps")
     return 0

@@ -5,13 +5,14 @@ but it erodes corners, so a shirt's hem corners get no branch of their own, alth
 axis (points equidistant to the boundary) has one: the ridge of the distance transform running
 from the corner along its bisector. :func:`medial_skeleton` adds those ridges back: from each
 sharp convex corner of the outline it climbs the distance transform until it meets the thinned
-skeleton, draws the climb into it, and thins the union once more.
+skeleton and draws the climb into it.
 """
 
 from __future__ import annotations
 
 import cv2
 import numpy as np
+from scipy import ndimage
 from skimage.morphology import skeletonize
 
 __all__ = ["convex_corners", "medial_skeleton"]
@@ -44,8 +45,7 @@ def convex_corners(
         angle = np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0)))
         turn = before[:, 0] * after[:, 1] - before[:, 1] * after[:, 0]
         convex = turn * _orientation(points) < 0
-        window = np.stack([np.roll(angle, k) for k in range(-arm, arm + 1)])
-        is_minimum = angle <= window.min(axis=0)
+        is_minimum = angle <= ndimage.minimum_filter1d(angle, 2 * arm + 1, mode="wrap")
         keep = convex & (angle < max_angle_deg) & is_minimum
         # Plateaus of equal angle give several minima: keep the first of each run.
         keep &= ~np.roll(keep, 1)
@@ -59,16 +59,20 @@ def _orientation(polygon: np.ndarray) -> float:
     return 1.0 if np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y) > 0 else -1.0
 
 
-def medial_skeleton(mask: np.ndarray, *, max_corner_angle_deg: float = 135.0) -> np.ndarray:
+def medial_skeleton(
+    mask: np.ndarray, *, distance: np.ndarray | None = None, max_corner_angle_deg: float = 135.0
+) -> np.ndarray:
     """One-pixel skeleton of a ``bool`` ``(H, W)`` mask, with branches into its convex corners.
 
-    The mask must not touch the image border (pad it first).
+    The mask must not touch the image border (pad it first). ``distance`` is the mask's
+    Euclidean distance transform, if the caller has it already.
     """
     skeleton = skeletonize(mask)
     corners = convex_corners(mask, max_angle_deg=max_corner_angle_deg)
     if corners.size == 0 or not skeleton.any():
         return skeleton
-    distance = cv2.distanceTransform(mask.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_5)
+    if distance is None:
+        distance = cv2.distanceTransform(mask.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_5)
     near_skeleton = cv2.dilate(skeleton.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
     skeleton_pixels = np.argwhere(skeleton)
     climbs = np.zeros(skeleton.shape, np.uint8)
@@ -87,4 +91,6 @@ def medial_skeleton(mask: np.ndarray, *, max_corner_angle_deg: float = 135.0) ->
                 break
             row, col = candidates[best]
         climbs[row, col] = 1
-    return skeletonize(skeleton | (climbs.astype(bool) & mask))
+    # The climbs are 8-connected one-pixel paths that stop next to the skeleton, so the union
+    # stays thin; the tracer merges the junction pixels where they meet.
+    return skeleton | (climbs.astype(bool) & mask)

@@ -34,10 +34,11 @@ def skeleton_graph(
 
     The mask is cropped to the garment, brought to a working resolution, holes smaller than
     ``max_hole_area`` are filled (small holes would make spurious loops), the outline is
-    smoothed, and the mask is thinned (:func:`skimage.morphology.skeletonize`). The skeleton
-    is traced into nodes and edges (:func:`graphcloth.graphs.trace.trace_skeleton`), spurs
-    shorter than ``min_branch_length`` are pruned shortest first, and junctions left with two
-    branches are dissolved. Coordinates are mapped back to the input image.
+    smoothed, and the mask is thinned into a medial skeleton that keeps the branches into
+    convex corners (:func:`graphcloth.graphs.medial.medial_skeleton`). The skeleton is traced
+    into nodes and edges (:func:`graphcloth.graphs.trace.trace_skeleton`), insignificant leaf
+    branches are pruned (see ``min_branch_length``), and junctions left with two branches are
+    dissolved. Coordinates are mapped back to the input image.
 
     Parameters
     ----------
@@ -49,8 +50,8 @@ def skeleton_graph(
         width, and 128 px keeps every garment part several pixels wide). ``None`` works at the
         input resolution. Range: >= 32.
     min_branch_length
-        Spurs (branches from a junction to a leaf) shorter than this, in input pixels, are
-        removed. Default: 8% of the square root of the garment area.
+        Leaf branches that stick out of the disk inscribed at their junction by less than
+        this (input pixels) are pruned. Default: 8% of the square root of the garment area.
     inner_spacing
         If given, inner nodes are added along every edge every ``inner_spacing`` input pixels.
     max_hole_area
@@ -103,7 +104,8 @@ def skeleton_graph(
     hole_limit = 0.02 * area if max_hole_area is None else max_hole_area
     work = fill_holes(work, max_area=hole_limit * scale**2)
 
-    traced = trace_skeleton(medial_skeleton(work))
+    distance = cv2.distanceTransform(work.view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_5)
+    traced = trace_skeleton(medial_skeleton(work, distance=distance))
     # Working pixel centres back to input pixel coordinates.
     sx = box_w / (work.shape[1] - 2)
     sy = box_h / (work.shape[0] - 2)
@@ -114,34 +116,99 @@ def skeleton_graph(
         return (xy + 0.5) * factor + offset
 
     graph = nx.Graph()
-    for node, xy in enumerate(to_input(traced.positions)):
-        graph.add_node(node, pos=tuple(quantize(xy).tolist()))
+    reach = int(np.ceil(max(sx, sy))) + 1
+    for node, (xy, (col, row)) in enumerate(
+        zip(to_input(traced.positions), traced.positions.astype(int), strict=True)
+    ):
+        graph.add_node(
+            node,
+            pos=tuple(quantize(_into_mask(mask, xy, reach)).tolist()),
+            radius=float(distance[row, col]) * 0.5 * (sx + sy),
+        )
     for u, v, pixels in traced.edges:
         path = to_input(pixels.astype(np.float64))
-        graph.add_edge(u, v, path=path)
+        _add_branch(graph, u, v, path)
     _prune_spurs(graph, min_branch_length)
+    _merge_close_junctions(graph)
     _finish(graph, inner_spacing)
     graph.graph.update(kind="skeleton", image_size=(width, height), category=category)
     return relabel_by_position(graph)
 
 
-def _prune_spurs(graph: nx.Graph, min_length: float) -> None:
-    """Remove leaf branches shorter than ``min_length`` from junctions, shortest first."""
+def _into_mask(mask: np.ndarray, xy: np.ndarray, reach: int) -> np.ndarray:
+    """``xy``, or the nearest garment pixel within ``reach`` px when the working-resolution
+    round trip put it just outside the garment."""
+    x, y = np.rint(xy).astype(int)
+    height, width = mask.shape
+    if 0 <= x < width and 0 <= y < height and mask[y, x]:
+        return xy
+    y0, x0 = max(y - reach, 0), max(x - reach, 0)
+    window = mask[y0 : y + reach + 1, x0 : x + reach + 1]
+    rows, cols = np.nonzero(window)
+    if rows.size == 0:
+        return xy
+    candidates = np.stack([cols + x0, rows + y0], axis=1).astype(np.float64)
+    return candidates[np.argmin(((candidates - xy) ** 2).sum(axis=1))]
+
+
+def _prune_spurs(graph: nx.Graph, min_protrusion: float) -> None:
+    """Remove insignificant leaf branches, least significant first.
+
+    A leaf branch matters by how far it sticks out of the largest disk inscribed at its
+    junction: its length minus that disk's radius. Boundary noise, the two corners of a
+    narrow cuff and the stub that thinning leaves between two corner branches all stay
+    within the disk; limbs and the corners of a wide hem stick far out of it.
+    """
     while True:
         spurs = []
         for leaf in graph.nodes:
             if graph.degree[leaf] != 1:
                 continue
             (parent,) = graph.neighbors(leaf)
-            length = path_length(graph.edges[leaf, parent]["path"])
-            if graph.degree[parent] >= 3 and length < min_length:
-                spurs.append((length, leaf, parent))
+            if graph.degree[parent] < 3:
+                continue
+            length = graph.edges[leaf, parent]["length"]
+            protrusion = length - graph.nodes[parent]["radius"]
+            if protrusion < min_protrusion:
+                spurs.append((protrusion, leaf, parent))
         if not spurs:
             return
         _, leaf, parent = min(spurs)
         graph.remove_node(leaf)
         if graph.degree[parent] == 2:
             _dissolve(graph, parent)
+
+
+def _merge_close_junctions(graph: nx.Graph) -> None:
+    """Contract junction-to-junction edges shorter than half the larger inscribed radius.
+
+    Thinning splits one wide crossing into several junctions a few pixels apart; they lie
+    inside one inscribed disk and are one junction of the medial axis.
+    """
+    while True:
+        short = [
+            (length, u, v)
+            for u, v, length in graph.edges(data="length")
+            if graph.degree[u] >= 3
+            and graph.degree[v] >= 3
+            and length < 0.5 * max(graph.nodes[u]["radius"], graph.nodes[v]["radius"])
+        ]
+        if not short:
+            return
+        _, u, v = min(short)
+        keep, drop = (u, v) if graph.nodes[u]["radius"] >= graph.nodes[v]["radius"] else (v, u)
+        bridge = _oriented(graph, drop, keep)
+        for other in list(graph.neighbors(drop)):
+            if other == keep or graph.has_edge(keep, other):
+                continue
+            path = _oriented(graph, other, drop)
+            _add_branch(graph, other, keep, np.concatenate([path, bridge[1:]]))
+        graph.remove_node(drop)
+
+
+def _add_branch(graph: nx.Graph, u: int, v: int, path: np.ndarray) -> None:
+    """Join ``u`` and ``v`` by a branch along ``path`` ((K, 2) input pixels), with its length."""
+    graph.add_edge(u, v, path=path, length=path_length(path))
 
 
 def _dissolve(graph: nx.Graph, node: int) -> None:
@@ -151,7 +218,7 @@ def _dissolve(graph: nx.Graph, node: int) -> None:
     path_b = _oriented(graph, node, b)
     graph.remove_node(node)
     if a != b and not graph.has_edge(a, b):
-        graph.add_edge(a, b, path=np.concatenate([path_a, path_b[1:]]))
+        _add_branch(graph, a, b, np.concatenate([path_a, path_b[1:]]))
 
 
 def _oriented(graph: nx.Graph, u: int, v: int) -> np.ndarray:
@@ -185,14 +252,15 @@ def _finish(graph: nx.Graph, inner_spacing: float | None) -> None:
             ends.append(v)
             bounds = [0, *cuts, len(path) - 1]
             for k in range(len(ends) - 1):
-                graph.add_edge(ends[k], ends[k + 1], path=path[bounds[k] : bounds[k + 1] + 1])
+                _add_branch(graph, ends[k], ends[k + 1], path[bounds[k] : bounds[k + 1] + 1])
     for node in graph.nodes:
         degree = graph.degree[node]
         kind = (
             NodeKind.LEAF if degree <= 1 else NodeKind.JUNCTION if degree >= 3 else NodeKind.INNER
         )
         graph.nodes[node]["kind"] = kind.value
+        graph.nodes[node].pop("radius", None)
     for u, v in graph.edges:
         path = _oriented(graph, u, v)
         graph.edges[u, v]["path"] = path
-        graph.edges[u, v]["length"] = quantize(path_length(path))
+        graph.edges[u, v]["length"] = quantize(graph.edges[u, v]["length"])

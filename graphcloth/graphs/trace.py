@@ -85,7 +85,9 @@ def trace_skeleton(skeleton: np.ndarray) -> PixelGraph:
     if n_pixels == 0:
         return PixelGraph(np.zeros((0, 2)), [])
     degree = np.diff(adjacency.indptr)
-    neighbours = np.split(adjacency.indices, adjacency.indptr[1:-1])
+    # Plain lists: the walks below visit pixels one at a time, where numpy scalars are slow.
+    indptr, indices = adjacency.indptr.tolist(), adjacency.indices.tolist()
+    neighbours = [indices[indptr[p] : indptr[p + 1]] for p in range(n_pixels)]
 
     node_of = -np.ones(n_pixels, np.int64)
     node_pixels: list[np.ndarray] = []
@@ -102,28 +104,31 @@ def trace_skeleton(skeleton: np.ndarray) -> PixelGraph:
         node_pixels.append(np.array([p]))
 
     edges: list[tuple[int, int, list[int]]] = []
-    visited = np.zeros(n_pixels, bool)
+    visited = [False] * n_pixels
     direct_pairs: set[tuple[int, int]] = set()
-    for start in np.flatnonzero(node_of >= 0):
+    node_ids = node_of.tolist()
+    for start in np.flatnonzero(node_of >= 0).tolist():
         for first in neighbours[start]:
-            if node_of[first] >= 0:
-                pair = (min(node_of[start], node_of[first]), max(node_of[start], node_of[first]))
-                if pair[0] != pair[1] and pair not in direct_pairs:
+            if node_ids[first] >= 0:
+                a, b = node_ids[start], node_ids[first]
+                pair = (min(a, b), max(a, b))
+                if a != b and pair not in direct_pairs:
                     direct_pairs.add(pair)
-                    edges.append((node_of[start], node_of[first], [start, first]))
+                    edges.append((a, b, [start, first]))
                 continue
             if visited[first]:
                 continue
             path = [start, first]
             previous, current = start, first
-            while node_of[current] < 0:
+            while node_ids[current] < 0:
                 visited[current] = True
                 a, b = neighbours[current]
                 previous, current = current, (b if a == previous else a)
                 path.append(current)
-            edges.append((node_of[start], node_of[current], path))
+            edges.append((node_ids[start], node_ids[current], path))
 
-    for seed in np.flatnonzero((degree == 2) & ~visited & (node_of < 0)):
+    unvisited = (degree == 2) & ~np.array(visited) & (node_of < 0)
+    for seed in np.flatnonzero(unvisited).tolist():
         if visited[seed]:
             continue
         loop = [seed]

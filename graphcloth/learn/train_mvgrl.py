@@ -84,6 +84,8 @@ def train_mvgrl(
     model = mvgrl_model(config, in_features=in_features, seed=seed)
     optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
     record = {**config.as_dict(), "seed": seed, "in_features": in_features, "graphs": len(views)}
+    # The epoch count is left out so that a finished run can be resumed to train longer.
+    record.pop("epochs")
     start, losses = 0, []
     if checkpoint is not None and resume and Path(checkpoint).exists():
         start, losses = load_checkpoint(checkpoint, model=model, optimizer=optimizer, config=record)

@@ -82,6 +82,8 @@ def train_simclr(
     optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
     augment = SimCLRAugment(output_size=config.image_size)
     record = {**config.as_dict(), "seed": seed, "inputs": list(inputs.shape)}
+    # The epoch count is left out so that a finished run can be resumed to train longer.
+    record.pop("epochs")
     start, losses = 0, []
     if checkpoint is not None and resume and Path(checkpoint).exists():
         start, losses = load_checkpoint(checkpoint, model=model, optimizer=optimizer, config=record)

@@ -9,6 +9,7 @@ diffusion coefficients for a diffusion view, the symmetric GCN normalisation
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -115,6 +116,14 @@ class ViewSpec:
             raise ValueError(f"feature_view must be 'a' or 'b', got {self.feature_view!r}")
 
 
+def _without_paths(graph: Data) -> Data:
+    if graph.get("edge_path") is None:
+        return graph
+    stripped = copy.copy(graph)
+    del stripped.edge_path
+    return stripped
+
+
 class TwoViewGraphs:
     """Graphs with both MVGRL views; the structure view is computed once, here.
 
@@ -134,13 +143,20 @@ class TwoViewGraphs:
     ) -> None:
         if len(graphs) == 0:
             raise ValueError("no graphs given")
-        self.graphs = list(graphs)
+        # Edge pixel paths are not used for learning; dropping them keeps re-augmenting cheap.
+        self.graphs = [_without_paths(graph) for graph in graphs]
         self.spec = spec
         structure = structure_transform(spec.structure, top_k=top_k)
+        if structure is None:
+            structured = self.graphs
+        elif isinstance(structure, PPRDiffusion | HeatDiffusion):
+            structured = structure.diffuse_many(self.graphs)
+        else:
+            structured = [structure(graph) for graph in self.graphs]
         self.pairs: list[Data] = []
-        for graph in tqdm(self.graphs, desc=f"views ({spec.structure})", disable=not progress):
+        bar = tqdm(self.graphs, desc=f"views ({spec.structure})", disable=not progress)
+        for graph, view_b in zip(bar, structured, strict=True):
             num_nodes = require_nodes(graph)
-            view_b = structure(graph) if structure is not None else graph
             index_a, weight_a = propagation_edges(graph)
             index_b, weight_b = propagation_edges(view_b)
             self.pairs.append(

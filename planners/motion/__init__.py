@@ -1,5 +1,6 @@
 """Motion planning for one Baxter arm: OMPL in joint space over exact Pinocchio/coal collision
-checks, shortcutting, time parameterisation, Cartesian moves and pick-and-place."""
+checks, shortcutting, time parameterisation, Cartesian moves, pick-and-place, and execution
+in MuJoCo."""
 
 from planners.motion.collision import DEFAULT_RESOLUTION, CollisionChecker
 from planners.motion.errors import (
@@ -12,6 +13,14 @@ from planners.motion.errors import (
     StartInCollision,
     UnknownPlanner,
 )
+from planners.motion.execute import (
+    ExecutionResult,
+    SceneContact,
+    execute_in_scene,
+    execute_trajectory,
+    scene_simulation,
+    scene_spec,
+)
 from planners.motion.ompl_planning import PLANNER_NAMES, plan_joint_path
 from planners.motion.pick_and_place import PickAndPlace, pick_and_place
 from planners.motion.planner import MotionPlan, MotionPlanner
@@ -23,6 +32,7 @@ __all__ = [
     "DEFAULT_RESOLUTION",
     "PLANNER_NAMES",
     "CollisionChecker",
+    "ExecutionResult",
     "GoalInCollision",
     "GoalUnreachable",
     "GripperEvent",
@@ -34,13 +44,18 @@ __all__ = [
     "PickAndPlace",
     "PlannerStatistics",
     "PlannerTimeout",
+    "SceneContact",
     "StartInCollision",
     "UnknownPlanner",
     "concatenate",
     "default_acceleration_limit",
+    "execute_in_scene",
+    "execute_trajectory",
     "path_length",
     "pick_and_place",
     "plan_joint_path",
+    "scene_simulation",
+    "scene_spec",
     "shorten_path",
     "time_parameterise",
 ]

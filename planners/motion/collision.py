@@ -12,8 +12,10 @@ usually rejected after its first few configurations.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections import deque
+from collections.abc import Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -24,8 +26,11 @@ import pinocchio as pin
 DEFAULT_RESOLUTION = 0.02
 
 
+@functools.lru_cache(maxsize=1024)
 def bisection_order(count: int) -> np.ndarray:
     """Indices ``0 .. count-1`` ordered coarse to fine (midpoint first, then quarter points...).
+
+    Cached per ``count`` (edges of a query share a few lengths; the ordering is pure Python).
 
     Parameters
     ----------
@@ -35,7 +40,7 @@ def bisection_order(count: int) -> np.ndarray:
     Returns
     -------
     np.ndarray of int, shape (count,)
-        A permutation of ``range(count)``.
+        A permutation of ``range(count)``, read-only.
     """
     if count < 0:
         raise ValueError(f"count must be >= 0, got {count}")
@@ -49,7 +54,22 @@ def bisection_order(count: int) -> np.ndarray:
         order.append(middle)
         intervals.append((low, middle - 1))
         intervals.append((middle + 1, high))
-    return np.asarray(order, dtype=np.int64)
+    result = np.asarray(order, dtype=np.int64)
+    result.setflags(write=False)
+    return result
+
+
+def _pairs_with(collision_model: pin.GeometryModel, names: Sequence[str]) -> list[int]:
+    """Indices of the collision pairs that involve a geometry of one of ``names``."""
+    unknown = [name for name in names if not collision_model.existGeometryName(name)]
+    if unknown:
+        raise ValueError(f"the collision model has no geometries named {unknown}")
+    ids = {collision_model.getGeometryId(name) for name in names}
+    return [
+        index
+        for index, pair in enumerate(collision_model.collisionPairs)
+        if pair.first in ids or pair.second in ids
+    ]
 
 
 class CollisionChecker:
@@ -66,6 +86,12 @@ class CollisionChecker:
     resolution : float
         Largest joint-space step (Euclidean norm, radians) between configurations checked along
         an edge.
+    clearance : float
+        Metres: a pair of the robot and a geometry named in ``obstacle_names`` counts as in
+        collision when closer than this (coal's security margin). Keeps planned motions away
+        from obstacles by what execution may deviate from them; 0 checks exact contact.
+    obstacle_names : sequence of str
+        Scene obstacles that ``clearance`` applies to.
 
     Notes
     -----
@@ -82,9 +108,13 @@ class CollisionChecker:
         lower: np.ndarray,
         upper: np.ndarray,
         resolution: float = DEFAULT_RESOLUTION,
+        clearance: float = 0.0,
+        obstacle_names: Sequence[str] = (),
     ):
         if not resolution > 0.0 or not math.isfinite(resolution):
             raise ValueError(f"resolution must be a positive number of radians, got {resolution}")
+        if not clearance >= 0.0 or not math.isfinite(clearance):
+            raise ValueError(f"clearance must be a finite distance >= 0 m, got {clearance}")
         if len(collision_model.collisionPairs) == 0:
             raise ValueError("the collision model has no collision pairs to check")
         self.model = model
@@ -94,22 +124,38 @@ class CollisionChecker:
         if self.lower.shape != (model.nq,) or self.upper.shape != (model.nq,):
             raise ValueError(f"lower and upper must have shape ({model.nq},)")
         self.resolution = float(resolution)
+        self.clearance = float(clearance)
         self._data = model.createData()
         self._geometry_data = pin.GeometryData(collision_model)
-        self._manager = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(
-            model, collision_model, self._geometry_data
-        )
         self._pool = pin.BroadPhaseManagerPool_DynamicAABBTreeCollisionManager(
             model, collision_model, 1
+        )
+        margin_pairs = _pairs_with(collision_model, obstacle_names)
+        for geometry_data in (self._geometry_data, self._pool.getGeometryData(0)):
+            for index in margin_pairs:
+                geometry_data.collisionRequests[index].security_margin = self.clearance
+        self._manager = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(
+            model, collision_model, self._geometry_data
         )
         self.state_checks = 0
         self.motion_checks = 0
         self.states_in_edges = 0
 
     @classmethod
-    def for_robot(cls, robot, resolution: float = DEFAULT_RESOLUTION) -> CollisionChecker:
-        """Checker for a :class:`robots.baxter.BaxterModel` (its model, pairs and limits)."""
-        return cls(robot.model, robot.collision_model, robot.lower, robot.upper, resolution)
+    def for_robot(
+        cls, robot, resolution: float = DEFAULT_RESOLUTION, clearance: float = 0.0
+    ) -> CollisionChecker:
+        """Checker for a :class:`robots.baxter.BaxterModel` (its model, pairs, limits and
+        obstacles, which ``clearance`` applies to)."""
+        return cls(
+            robot.model,
+            robot.collision_model,
+            robot.lower,
+            robot.upper,
+            resolution,
+            clearance,
+            robot.obstacle_names,
+        )
 
     @property
     def nq(self) -> int:

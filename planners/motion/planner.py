@@ -83,6 +83,12 @@ class MotionPlanner:
         Random shortcut tries after greedy vertex skipping.
     planner_range : float, optional
         Longest tree extension for planners with a range, radians; OMPL's default otherwise.
+    clearance : float
+        Least distance kept from scene obstacles, metres (start and goal included), so that
+        the small deviations of a tracking controller do not touch them; 0: exact contact.
+    direct_first : bool
+        Try the straight edge from start to goal before running the OMPL planner (the
+        statistics then say ``status="Direct edge"``).
     """
 
     def __init__(
@@ -94,13 +100,15 @@ class MotionPlanner:
         acceleration_limit: np.ndarray | None = None,
         shortcut_attempts: int = 10,
         planner_range: float | None = None,
+        clearance: float = 0.0,
+        direct_first: bool = True,
     ):
         if robot.arm is None:
             raise ValueError("MotionPlanner needs a one-arm model: load_baxter('left'/'right')")
         self.robot = robot
         self.arm = robot.arm
         self.planner = check_planner_name(planner)
-        self.checker = CollisionChecker.for_robot(robot, resolution)
+        self.checker = CollisionChecker.for_robot(robot, resolution, clearance)
         self.velocity_limit = np.asarray(robot.velocity_limit, dtype=np.float64)
         self.acceleration_limit = (
             default_acceleration_limit(self.velocity_limit)
@@ -111,6 +119,7 @@ class MotionPlanner:
             raise ValueError(f"shortcut_attempts must be >= 0, got {shortcut_attempts}")
         self.shortcut_attempts = shortcut_attempts
         self.planner_range = planner_range
+        self.direct_first = direct_first
 
     @property
     def resolution(self) -> float:
@@ -122,7 +131,10 @@ class MotionPlanner:
             outside = (q < self.robot.lower) | (q > self.robot.upper)
             names = [self.robot.joint_names[i] for i in np.flatnonzero(outside)]
             return f"outside the joint limits of {names}"
-        return f"in collision: {self.robot.colliding_pairs(q)}"
+        pairs = self.robot.colliding_pairs(q)
+        if not pairs:
+            return f"closer than the clearance of {self.checker.clearance} m to an obstacle"
+        return f"in collision: {pairs}"
 
     def check_start(self, start: np.ndarray) -> np.ndarray:
         """Return ``start`` as a vector, or raise :class:`StartInCollision` saying why."""
@@ -178,14 +190,31 @@ class MotionPlanner:
         """
         start = self.check_start(start)
         goal = self.check_goal(goal)
-        raw_path, statistics = plan_joint_path(
-            self.checker,
-            start,
-            goal,
+        counters = (self.checker.state_checks, self.checker.motion_checks)
+        edge_states = self.checker.states_in_edges
+        began = time.perf_counter()
+        if self.direct_first and self.checker.motion_valid(start, goal):
+            raw_path = np.vstack([start, goal])
+            status = "Direct edge"
+        else:
+            raw_path, ompl_statistics = plan_joint_path(
+                self.checker,
+                start,
+                goal,
+                planner=self.planner,
+                timeout_s=timeout_s,
+                seed=seed,
+                planner_range=self.planner_range,
+            )
+            status = ompl_statistics.status
+        # The statistics cover the direct try too, whether it succeeded or not.
+        statistics = PlannerStatistics(
             planner=self.planner,
-            timeout_s=timeout_s,
-            seed=seed,
-            planner_range=self.planner_range,
+            status=status,
+            plan_time_s=time.perf_counter() - began,
+            state_checks=self.checker.state_checks - counters[0],
+            motion_checks=self.checker.motion_checks - counters[1],
+            states_in_edges=self.checker.states_in_edges - edge_states,
         )
         began = time.perf_counter()
         path = shorten_path(

@@ -10,6 +10,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from planners.motion.collision import CollisionChecker
 from planners.problems.library import save_problem_set
 from planners.problems.problem import MotionProblem
 from planners.problems.scene import TABLE_TOP_Z, Obstacle, basket, table
@@ -169,11 +170,14 @@ def random_problems(
     arm: str = "left",
     boxes: int = 3,
     max_attempts: int = 200,
+    straight_blocked: bool = True,
 ) -> list[MotionProblem]:
     """Random table scenes with boxes, and start/goal grasp poses among them.
 
     Boxes (5-15 cm wide, 5-30 cm tall) stand on the table in the arm's half; start and goal are
-    top-down grasp points 5-35 cm above the table, solved by IK collision-free.
+    top-down grasp points 5-35 cm above the table, solved by IK collision-free. Most such
+    pairs see each other along a straight joint-space edge, which makes trivial queries; by
+    default a draw is kept only when that edge is blocked, so that a planner must search.
 
     Parameters
     ----------
@@ -185,6 +189,9 @@ def random_problems(
         Boxes per scene.
     max_attempts : int
         Draws allowed per problem before giving up.
+    straight_blocked : bool
+        Keep only problems whose straight start-goal edge collides (at the default
+        resolution).
 
     Raises
     ------
@@ -226,7 +233,9 @@ def random_problems(
                     )
                 except IKError:
                     break
-            if len(ends) == 2:
+            if len(ends) == 2 and not (
+                straight_blocked and CollisionChecker.for_robot(robot).motion_valid(*ends)
+            ):
                 problems.append(
                     MotionProblem(
                         f"random/{index:03d}",

@@ -72,31 +72,6 @@ def leaf_parent(skeleton: nx.Graph, leaf: int) -> int:
     return current
 
 
-def _fork_siblings(skeleton: nx.Graph, leaf: int, candidates: list[int]) -> list[int]:
-    """Candidate leaves forming a cuff fork with ``leaf``: the other corner of the same cuff.
-
-    A straight cuff ends its branch in a three-way fork whose two leaves are about
-    sqrt(2) times farther apart than each is from the fork; leaves that merely share a
-    junction with ``leaf`` (a dress's two sleeves, say) lie much farther apart than that.
-    """
-    parent = leaf_parent(skeleton, leaf)
-    if skeleton.degree[parent] != 3:
-        return []
-    position = {n: np.asarray(skeleton.nodes[n]["pos"], np.float64) for n in (leaf, parent)}
-    siblings = []
-    for other in candidates:
-        if other == leaf or leaf_parent(skeleton, other) != parent:
-            continue
-        here = np.asarray(skeleton.nodes[other]["pos"], np.float64)
-        arm = max(
-            np.linalg.norm(position[leaf] - position[parent]),
-            np.linalg.norm(here - position[parent]),
-        )
-        if np.linalg.norm(here - position[leaf]) < 1.75 * arm:
-            siblings.append(other)
-    return siblings
-
-
 def _garment_frame(positions: np.ndarray, up: tuple[float, float]) -> np.ndarray:
     """Positions rotated so that ``up`` (image coordinates) points to -y."""
     ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
@@ -110,9 +85,9 @@ def _roles(
 ) -> dict[str, int]:
     """Assign roles (sleeve_left, hem_right, ...) to leaves by their garment-frame geometry.
 
-    Sleeves are the most lateral leaves; a cuff may end in a fork of two corner leaves, and the
-    other corner of a sleeve's fork is never taken for a hem corner. Hem corners, leg ends and
-    top corners are the lowest (highest) leaves on each side of the garment's centre line.
+    Sleeves are the most lateral leaves (of the upper part, for dresses); leg ends are the two
+    lowest leaves; hem corners are the lowest leaf on each side of the garment's centre line;
+    top places are the highest unused nodes on each side.
     """
     remaining = list(leaves)
     roles: dict[str, int] = {}
@@ -135,11 +110,8 @@ def _roles(
         y_limit = min(map(y, leaves)) + _SLEEVE_ZONE.get(category, 1.0) * (
             max(map(y, leaves)) - min(map(y, leaves))
         )
-        for role, key in (("sleeve_left", x), ("sleeve_right", lambda n: -x(n))):
-            take(role, [n for n in remaining if y(n) <= y_limit], key)
-            if role in roles:
-                for sibling in _fork_siblings(skeleton, roles[role], remaining):
-                    remaining.remove(sibling)
+        take("sleeve_left", [n for n in remaining if y(n) <= y_limit], x)
+        take("sleeve_right", [n for n in remaining if y(n) <= y_limit], lambda n: -x(n))
     if category == "socks":
         # The cuff's leaves are near the top; the toe sticks out sideways from the leg, far
         # below the cuff, where the heel is below it without sticking out.
@@ -152,11 +124,20 @@ def _roles(
             take("toe", foot, lambda n: -(2.0 * abs(x(n) - cuff_x) + y(n)))
         return roles
     if category in _LEGGED:
-        # The lowest leaf ends one leg; the lowest leaf outside its cuff fork ends the other.
+        # Leg ends are the lowest leaves of the two legs, left and right by their own order:
+        # a tilted garment can have both on one side of the centre line.
         take("bottom_a", remaining, lambda n: -y(n))
         if "bottom_a" in roles:
-            siblings = _fork_siblings(skeleton, roles["bottom_a"], remaining)
-            take("bottom_b", [n for n in remaining if n not in siblings], lambda n: -y(n))
+            # A wide cuff ends in a fork whose two corners are about as far apart along the
+            # skeleton as in the image (1.4 times for square corners); the other leg's end is much
+            # farther along it.
+            a = roles["bottom_a"]
+            along = nx.single_source_dijkstra_path_length(skeleton, a, weight="length")
+            other_leg = [
+                n for n in remaining if along[n] > 1.7 * float(np.linalg.norm(frame[n] - frame[a]))
+            ]
+            opposite = [n for n in remaining if (x(n) < centre_x) != (x(a) < centre_x)]
+            take("bottom_b", other_leg or opposite, lambda n: -y(n))
         if "bottom_b" in roles:
             a, b = roles.pop("bottom_a"), roles.pop("bottom_b")
             roles["bottom_left"], roles["bottom_right"] = (a, b) if x(a) <= x(b) else (b, a)

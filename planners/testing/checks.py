@@ -1,4 +1,5 @@
-"""Assertions on a :class:`JointTrajectory` of one Baxter arm: collisions, limits, goal.
+"""Assertions on a :class:`JointTrajectory` of one Baxter arm: collisions, limits, goal, and
+execution in MuJoCo.
 
 Each raises ``AssertionError`` with a message that says where (time, joint, pair) the check
 failed, so that they read naturally in pytest.
@@ -7,10 +8,13 @@ failed, so that they read naturally in pytest.
 from __future__ import annotations
 
 import math
+import os
+from collections.abc import Collection
 
 import numpy as np
 
 from planners.motion.collision import DEFAULT_RESOLUTION, CollisionChecker
+from planners.motion.execute import ExecutionResult, GripperCallback, execute_in_scene
 from planners.motion.time_parameterisation import default_acceleration_limit
 from planners.motion.trajectory import JointTrajectory
 from robots.baxter import BaxterModel
@@ -171,3 +175,68 @@ def assert_reaches(
         speed = float(np.max(np.abs(trajectory.velocities[-1])))
         if speed > tolerance:
             raise AssertionError(f"trajectory ends moving at {speed:.3g} rad/s")
+
+
+def assert_executes(
+    trajectory: JointTrajectory,
+    scene: BaxterModel,
+    *,
+    max_tracking_error: float = 0.03,
+    max_unexpected_contacts: int = 0,
+    allowed_contacts: Collection[str] = (),
+    on_gripper_event: GripperCallback | None = None,
+    cache: os.PathLike | str | None = None,
+) -> ExecutionResult:
+    """Assert the trajectory runs in MuJoCo among the scene's obstacles as planned.
+
+    The MuJoCo scene holds exactly the obstacles of ``scene`` (see
+    :func:`planners.motion.execute.scene_spec`); the arm starts at the trajectory's first knot
+    and follows it, gripper events included.
+
+    Parameters
+    ----------
+    trajectory : JointTrajectory
+    scene : BaxterModel
+        The arm model the trajectory was planned with, obstacles added.
+    max_tracking_error : float
+        Largest allowed joint error between commanded and simulated positions, radians.
+    max_unexpected_contacts : int
+        Largest allowed number of distinct (robot geom, scene element) contacts outside
+        ``allowed_contacts``.
+    allowed_contacts : collection of str
+        Scene geoms, bodies or flexes the robot may touch.
+    on_gripper_event : callable, optional
+        See :func:`planners.motion.execute.execute_trajectory`.
+    cache : path, optional
+        Mesh cache folder.
+
+    Returns
+    -------
+    ExecutionResult
+        For further checks.
+    """
+    _check_joints(trajectory, scene)
+    if max_tracking_error <= 0.0 or max_unexpected_contacts < 0:
+        raise ValueError("max_tracking_error must be > 0 and max_unexpected_contacts >= 0")
+    result = execute_in_scene(
+        trajectory,
+        scene,
+        cache=cache,
+        allowed_contacts=allowed_contacts,
+        on_gripper_event=on_gripper_event,
+    )
+    if len(result.contacts) > max_unexpected_contacts:
+        listed = "; ".join(c.describe() for c in result.contacts[:5])
+        raise AssertionError(
+            f"{len(result.contacts)} unexpected contacts in MuJoCo (at most "
+            f"{max_unexpected_contacts} allowed): {listed}"
+        )
+    if result.max_tracking_error > max_tracking_error:
+        worst = int(np.argmax(result.tracking_errors))
+        joint = int(np.argmax(np.abs(result.actual[worst] - result.reference[worst])))
+        raise AssertionError(
+            f"MuJoCo tracking error {result.max_tracking_error:.4f} rad of "
+            f"{result.joint_names[joint]} at t = {result.times[worst]:.3f} s exceeds "
+            f"{max_tracking_error} rad"
+        )
+    return result

@@ -5,7 +5,8 @@ Load it with ``pytest -p planners.testing.pytest_plugin``. It adds the option
 
 - ``motion_problem``: a test asking for it runs once per problem of the chosen set;
 - ``motion_robot``: the arm model of that problem, obstacles added;
-- ``motion_checks``: the module :mod:`planners.testing.checks`.
+- ``motion_checks``: the module :mod:`planners.testing.checks` (``assert_collision_free``,
+  ``assert_within_limits``, ``assert_reaches``, ``assert_executes``).
 """
 
 from __future__ import annotations

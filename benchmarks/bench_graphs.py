@@ -1,0 +1,103 @@
+"""Image -> mask -> skeleton graph -> fold plan on 640x480 images, against skeletonize + skan.
+
+For synthetic garments of every category at 640x480 (width x height) this times each stage of
+our path (median and p90, ms), and, on the same masks, scikit-image's ``skeletonize`` followed
+by skan's ``Skeleton`` + ``summarize`` -- the usual skeleton-graph route -- and prints the
+ratio. Faithfulness of both graphs is measured the same way: the share of the garment's
+extremity keypoints (sleeve ends, hem corners, leg ends, toe) with a leaf within 8% of the
+garment size, and the number of leaves near no keypoint at all (spurs).
+
+Run: ``python benchmarks/bench_graphs.py [--quick]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+import skan
+from skimage.morphology import skeletonize
+
+from graphcloth.garments import CATEGORIES, sample_garment
+from graphcloth.graphs import leaves
+from graphcloth.masks import garment_mask
+from graphcloth.planning import fold_skeleton
+from planners.task import fold_plan
+
+EXTREMITIES = ("sleeve_end", "hem_", "leg_end", "toe", "leg_opening")
+
+
+def _stats(samples: list[float]) -> str:
+    values = np.asarray(samples) * 1e3
+    return f"median {np.median(values):7.2f} ms   p90 {np.percentile(values, 90):7.2f} ms"
+
+
+def _timed(function, *args, **kwargs):
+    start = time.perf_counter()
+    result = function(*args, **kwargs)
+    return result, time.perf_counter() - start
+
+
+def _faithfulness(tips: np.ndarray, keypoints: dict[str, np.ndarray], radius: float):
+    """(extremities found, extremities, spur leaves) for leaf positions ``tips`` (K, 2)."""
+    if len(tips) == 0:
+        return 0, 0, 0
+    all_points = np.array(list(keypoints.values()))
+    extremity = np.array([p for name, p in keypoints.items() if name.startswith(EXTREMITIES)])
+    found = sum(np.min(np.linalg.norm(tips - p, axis=1)) < radius for p in extremity)
+    spurs = sum(np.min(np.linalg.norm(all_points - t, axis=1)) >= radius for t in tips)
+    return int(found), len(extremity), int(spurs)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="2 garments per category")
+    args = parser.parse_args(argv)
+    seeds = range(2 if args.quick else 8)
+    stages = {"mask": [], "skeleton graph": [], "fold plan": [], "whole path": []}
+    peer = {"skeletonize": [], "skan Skeleton + summarize": [], "skeletonize + skan": []}
+    ours_fit = np.zeros(3, int)
+    peer_fit = np.zeros(3, int)
+    for category in CATEGORIES:
+        for seed in seeds:
+            garment = sample_garment(category, seed=seed, image_size=(640, 480))
+            for _ in range(2):  # the first pass warms caches; keep the second
+                mask, t_mask = _timed(garment_mask, garment.image)
+                skeleton, t_skel = _timed(fold_skeleton, mask, category=category)
+                _, t_plan = _timed(fold_plan, skeleton)
+                thin, t_thin = _timed(skeletonize, mask)
+                start = time.perf_counter()
+                graph = skan.Skeleton(thin)
+                skan.summarize(graph, separator="_")
+                t_skan = time.perf_counter() - start
+            for name, t in zip(stages, (t_mask, t_skel, t_plan, t_mask + t_skel + t_plan)):
+                stages[name].append(t)
+            peer["skeletonize"].append(t_thin)
+            peer["skan Skeleton + summarize"].append(t_skan)
+            peer["skeletonize + skan"].append(t_thin + t_skan)
+            radius = 0.08 * np.sqrt(garment.mask.sum())
+            ours = np.array([skeleton.nodes[n]["pos"] for n in leaves(skeleton)])
+            ends = graph.coordinates[graph.degrees == 1][:, ::-1]
+            ours_fit += _faithfulness(ours, garment.keypoints, radius)
+            peer_fit += _faithfulness(ends, garment.keypoints, radius)
+    n = len(stages["mask"])
+    print(f"{n} garments ({len(CATEGORIES)} categories), 640x480 images")
+    print("ours:")
+    for name, samples in stages.items():
+        print(f"  {name:28s} {_stats(samples)}")
+    print("peer (same masks):")
+    for name, samples in peer.items():
+        print(f"  {name:28s} {_stats(samples)}")
+    ratio = np.median(peer["skeletonize + skan"]) / np.median(stages["whole path"])
+    print(f"ratio: skeletonize + skan alone / our whole image -> fold plan path = {ratio:.1f}x")
+    for label, fit in (("ours", ours_fit), ("skeletonize + skan", peer_fit)):
+        print(
+            f"faithfulness {label:20s} extremities with a leaf {fit[0]}/{fit[1]}"
+            f" ({fit[0] / fit[1]:.0%}), spur leaves {fit[2]} ({fit[2] / n:.1f} per garment)"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

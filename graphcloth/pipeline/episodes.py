@@ -1,0 +1,407 @@
+"""Fold and flatten episodes: perceive, plan, move and score, one pick-and-place step at a time.
+
+``image -> mask -> graph -> plan -> pixels + depth -> world points -> grasp poses ->
+pick_and_place trajectories -> MuJoCo execution -> score``, with the wall time of every stage.
+
+Failure policy (:data:`~graphcloth.pipeline.results.FAILURE_POLICIES`): a step that fails
+(perception, IK, motion planning, nothing grasped, grasp slipped) is recorded with its reason
+and scored as not placed; the episode then goes on with the next step (``"continue"``, the
+default) or ends (``"stop"``). A diverged simulation always ends the episode, which is then
+marked unstable and left out of the scores.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import networkx as nx
+import numpy as np
+
+from graphcloth.graphs import GraphError, contour_graph, skeleton_graph
+from graphcloth.pipeline.execution import execute_trajectory
+from graphcloth.pipeline.grasping import grasp_targets
+from graphcloth.pipeline.perception import Observation, PerceptionError, surface_point
+from graphcloth.pipeline.results import FAILURE_POLICIES, EpisodeResult, StepResult, StepTimings
+from graphcloth.pipeline.scene import GarmentScene
+from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS, placement_error
+from planners.motion import GripperEvent, MotionPlanningError, pick_and_place
+from planners.task import (
+    Plan,
+    PlanError,
+    Step,
+    flatten_error,
+    flatten_plan,
+    flatten_score,
+    fold_plan,
+)
+from robots.simulation import SimulationError
+
+__all__ = ["PerceptionRecord", "flatten", "fold"]
+
+#: A grasped vertex farther than this from the grasp point at release has slipped, metres.
+SLIP_TOLERANCE = 0.03
+
+
+@dataclass(frozen=True, eq=False)
+class PerceptionRecord:
+    """What one perception pass saw: the observation, its graph and the plan made on it."""
+
+    step: int
+    observation: Observation
+    graph: nx.Graph
+    plan: Plan
+
+
+class _StepFailed(Exception):
+    """A step could not be completed; its message is the reason."""
+
+
+def _check_policy(policy: str) -> None:
+    if policy not in FAILURE_POLICIES:
+        raise ValueError(f"on_failure must be one of {FAILURE_POLICIES}, got {policy!r}")
+
+
+def _nearest_vertex(vertices: np.ndarray, point: np.ndarray) -> tuple[int, float]:
+    distance = np.linalg.norm(vertices - point, axis=1)
+    index = int(np.argmin(distance))
+    return index, float(distance[index])
+
+
+def _run_step(
+    scene: GarmentScene,
+    observation: Observation,
+    step: Step,
+    record: StepResult,
+    *,
+    grasp_radius: float,
+    seed: int,
+    timeout_s: float,
+    on_frame: Callable[[], None] | None,
+) -> None:
+    """Ground, plan and execute one step into ``record``; raise _StepFailed with a reason."""
+    began = time.perf_counter()
+    try:
+        pick_surface = surface_point(observation, step.pick.xy)
+        place_surface = surface_point(observation, step.place.xy)
+    except PerceptionError as error:
+        raise _StepFailed(f"perception: {error}") from error
+    targets = grasp_targets(pick_surface, place_surface, scene.table_top_z)
+    record.arm = targets.arm
+    record.pick_target_m = targets.pick.tolist()
+    record.place_target_m = targets.place.tolist()
+    record.timings.perception_s += time.perf_counter() - began
+    began = time.perf_counter()
+    planner = scene.planners[targets.arm]
+    try:
+        motion = pick_and_place(
+            planner,
+            targets.pick,
+            targets.place,
+            start=scene.arm_q(targets.arm),
+            timeout_s=timeout_s,
+            seed=seed,
+        )
+        back = planner.plan(
+            motion.trajectory.positions[-1], scene.home[targets.arm], timeout_s=timeout_s,
+            seed=seed + 2,
+        )  # fmt: skip
+    except MotionPlanningError as error:
+        raise _StepFailed(f"motion planning: {type(error).__name__}: {error}") from error
+    finally:
+        record.timings.motion_planning_s += time.perf_counter() - began
+    grasp_problem: list[str] = []
+
+    def on_gripper(event: GripperEvent) -> None:
+        site = scene.grasp_site(event.arm)
+        if event.action == "close":
+            held = scene.cloth.grasp(event.arm, site, grasp_radius)
+            if len(held) == 0:
+                grasp_problem.append(
+                    f"nothing grasped: no garment vertex within {grasp_radius} m of the gripper"
+                )
+                return
+            vertices = scene.cloth.vertices()
+            record.grasped_vertex = _nearest_vertex(vertices, site[:3, 3])[0]
+        else:
+            if record.grasped_vertex is not None:
+                gap = np.linalg.norm(scene.cloth.vertices()[record.grasped_vertex] - site[:3, 3])
+                if gap > SLIP_TOLERANCE:
+                    grasp_problem.append(
+                        f"grasp slipped: the held vertex is {gap:.3f} m from the gripper"
+                    )
+            scene.cloth.release(event.arm)
+
+    began = time.perf_counter()
+    try:
+        execute_trajectory(
+            scene.simulation, motion.trajectory, on_gripper=on_gripper, on_frame=on_frame
+        )
+        execute_trajectory(scene.simulation, back.trajectory, on_frame=on_frame)
+        scene.settle(0.5)
+    finally:
+        record.timings.simulation_s += time.perf_counter() - began
+    if grasp_problem:
+        raise _StepFailed(grasp_problem[0])
+
+
+def _snap(graph: nx.Graph, xy: tuple[float, float], radius: float) -> tuple[float, float]:
+    """The position of the graph node nearest ``xy`` if within ``radius`` pixels, else ``xy``."""
+    positions = np.array([graph.nodes[n]["pos"] for n in graph.nodes], float)
+    distance = np.hypot(*(positions - np.asarray(xy, float)).T)
+    k = int(np.argmin(distance))
+    return tuple(positions[k].tolist()) if distance[k] <= radius else (float(xy[0]), float(xy[1]))
+
+
+def fold(
+    scene: GarmentScene,
+    category: str | None = None,
+    *,
+    up: tuple[float, float] = (0.0, -1.0),
+    reperceive: bool = False,
+    snap_radius_px: float = 15.0,
+    on_failure: str = "continue",
+    place_radius: float = DEFAULT_PLACE_RADIUS,
+    grasp_radius: float = 0.03,
+    timeout_s: float = 1.0,
+    seed: int = 1,
+    on_frame: Callable[[], None] | None = None,
+    on_perception: Callable[[PerceptionRecord], None] | None = None,
+) -> EpisodeResult:
+    """Fold the scene's garment: overhead view -> skeleton -> fold plan -> Baxter executes it.
+
+    Parameters
+    ----------
+    scene : GarmentScene
+    category : str, optional
+        Garment category for the plan (None: the generic leaves-onto-parents plan).
+    up : (float, float)
+        Image direction from the garment's bottom to its top (the scenes lay garments with the
+        neck or waist away from Baxter: image up).
+    reperceive : bool
+        Look again before every step after the first: the remaining steps' pick and place
+        pixels snap to the nearest node of the new skeleton (within ``snap_radius_px``) and
+        their depths are read from the new view.
+    on_failure : str
+        ``"continue"`` or ``"stop"`` (see the module docstring).
+    place_radius : float
+        A step is correct when the grasped vertex ends within this horizontal distance of its
+        place target, metres (default :data:`~graphcloth.pipeline.scoring.DEFAULT_PLACE_RADIUS`).
+    grasp_radius : float
+        Garment vertices within this distance of the closed gripper are held, metres.
+    timeout_s : float
+        OMPL time limit of each transit, seconds.
+    seed : int
+        Seeds IK restarts and OMPL; step ``k`` uses ``seed + 3 k``.
+    on_frame : callable, optional
+        Called during execution about every 0.2 simulated seconds (video frames).
+    on_perception : callable, optional
+        Called with a :class:`PerceptionRecord` after each perception pass (overlays).
+
+    Returns
+    -------
+    EpisodeResult
+        ``kind="fold"``; ``correct_fraction`` = correctly placed steps / planned steps.
+    """
+    _check_policy(on_failure)
+    if not place_radius > 0:
+        raise ValueError(f"place_radius must be positive, got {place_radius}")
+    started = time.perf_counter()
+    result = EpisodeResult("fold", category, policy=on_failure, place_radius_m=place_radius)
+    result.initial_coverage = scene.coverage()
+    began = time.perf_counter()
+    first = StepTimings()
+    try:
+        observation = scene.observe()
+        first.perception_s = time.perf_counter() - began
+        began = time.perf_counter()
+        skeleton = skeleton_graph(observation.mask, category=category)
+        plan = fold_plan(skeleton, category, up=up)
+    except (PerceptionError, GraphError, PlanError) as error:
+        result.stopped = f"perception or planning failed: {error}"
+        result.wall_time_s = time.perf_counter() - started
+        return result
+    first.task_planning_s = time.perf_counter() - began
+    result.plan = plan
+    if on_perception is not None:
+        on_perception(PerceptionRecord(0, observation, skeleton, plan))
+    for k, planned in enumerate(plan.steps):
+        step = planned
+        timings = first if k == 0 else StepTimings()
+        if k > 0 and reperceive:
+            began = time.perf_counter()
+            try:
+                observation = scene.observe()
+                timings.perception_s = time.perf_counter() - began
+                began = time.perf_counter()
+                current = skeleton_graph(observation.mask, category=category)
+                step = Step(
+                    type(planned.pick)(planned.pick.node, _snap(current, planned.pick.xy,
+                                                                snap_radius_px)),
+                    type(planned.place)(planned.place.node, _snap(current, planned.place.xy,
+                                                                  snap_radius_px)),
+                )  # fmt: skip
+                timings.task_planning_s = time.perf_counter() - began
+                if on_perception is not None:
+                    on_perception(PerceptionRecord(k, observation, current, plan))
+            except (PerceptionError, GraphError) as error:
+                timings.perception_s = time.perf_counter() - began
+                result.steps.append(_failed(k, planned, timings, f"perception: {error}"))
+                if on_failure == "stop":
+                    result.stopped = f"step {k} failed"
+                    break
+                continue
+        record = StepResult(
+            k, planned.pick.node, planned.place.node, step.pick.xy, step.place.xy,
+            timings=timings,
+        )  # fmt: skip
+        result.steps.append(record)
+        try:
+            _run_step(
+                scene, observation, step, record, grasp_radius=grasp_radius, seed=seed + 3 * k,
+                timeout_s=timeout_s, on_frame=on_frame,
+            )  # fmt: skip
+        except SimulationError as error:
+            record.reason = f"simulation unstable: {error}"
+            result.unstable = str(error)
+            result.stopped = f"simulation unstable at step {k}"
+            break
+        except _StepFailed as error:
+            record.reason = str(error)
+        if record.grasped_vertex is not None and record.place_target_m is not None:
+            vertex = scene.cloth.vertices()[record.grasped_vertex]
+            record.error_m = placement_error(vertex, np.array(record.place_target_m))
+            record.placed_correctly = record.reason is None and record.error_m <= place_radius
+        record.coverage = scene.coverage()
+        if record.reason is not None and on_failure == "stop":
+            result.stopped = f"step {k} failed: {record.reason}"
+            break
+    result.final_coverage = scene.coverage()
+    result.wall_time_s = time.perf_counter() - started
+    return result
+
+
+def _failed(index: int, step: Step, timings: StepTimings, reason: str) -> StepResult:
+    return StepResult(
+        index, step.pick.node, step.place.node, step.pick.xy, step.place.xy, reason=reason,
+        timings=timings,
+    )  # fmt: skip
+
+
+def flatten(
+    scene: GarmentScene,
+    target: np.ndarray | None = None,
+    *,
+    max_steps: int = 4,
+    n_nodes: int = 64,
+    reperceive: bool = True,
+    on_failure: str = "continue",
+    grasp_radius: float = 0.03,
+    timeout_s: float = 1.0,
+    seed: int = 1,
+    on_frame: Callable[[], None] | None = None,
+    on_perception: Callable[[PerceptionRecord], None] | None = None,
+) -> EpisodeResult:
+    """Flatten the scene's garment towards a target state, scoring after every step.
+
+    Parameters
+    ----------
+    scene : GarmentScene
+    target : np.ndarray, shape (H, W), bool, optional
+        Overhead mask of the target state (default: ``scene.flat_mask``, the garment as it
+        lay flat before it was disturbed).
+    max_steps : int
+        At most this many pick-and-place steps.
+    n_nodes : int
+        Nodes of both contour graphs.
+    reperceive : bool
+        True: look and plan one step at a time (each step moves the currently worst node).
+        False: plan ``max_steps`` steps from the first view and execute them in order.
+    on_failure, grasp_radius, timeout_s, seed, on_frame, on_perception
+        As for :func:`fold`.
+
+    Returns
+    -------
+    EpisodeResult
+        ``kind="flatten"``; ``errors`` = e before and after each step (pixels), each step's
+        ``score`` = (e_initial - e_after) / e_initial.
+    """
+    _check_policy(on_failure)
+    if max_steps < 1:
+        raise ValueError(f"max_steps must be >= 1, got {max_steps}")
+    target_mask = scene.flat_mask if target is None else np.asarray(target)
+    if target_mask.dtype != bool or target_mask.shape != scene.flat_mask.shape:
+        raise ValueError(
+            f"target must be a bool mask of shape {scene.flat_mask.shape}, got "
+            f"{target_mask.dtype} {target_mask.shape}"
+        )
+    started = time.perf_counter()
+    category = scene.config.category
+    result = EpisodeResult("flatten", category, policy=on_failure)
+    result.initial_coverage = scene.coverage()
+    try:
+        goal = contour_graph(target_mask, n_nodes=n_nodes, category=category)
+    except GraphError as error:
+        raise ValueError(f"the target mask has no usable contour: {error}") from error
+    pending: list[Step] = []
+    for k in range(max_steps):
+        timings = StepTimings()
+        began = time.perf_counter()
+        try:
+            observation = scene.observe()
+            timings.perception_s = time.perf_counter() - began
+            began = time.perf_counter()
+            current = contour_graph(observation.mask, n_nodes=n_nodes, category=category)
+            error_now = flatten_error(current, goal)
+            if k == 0:
+                result.errors.append(error_now)
+            if k == 0 or reperceive:
+                plan = flatten_plan(current, goal, max_steps=1 if reperceive else max_steps)
+                pending = list(plan.steps)
+                if result.plan is None:
+                    result.plan = plan
+            timings.task_planning_s = time.perf_counter() - began
+        except (PerceptionError, GraphError, PlanError) as error:
+            result.stopped = f"perception or planning failed before step {k}: {error}"
+            break
+        if on_perception is not None:
+            on_perception(PerceptionRecord(k, observation, current, plan))
+        if not pending:
+            result.stopped = f"no node is off its target before step {k}: nothing to flatten"
+            break
+        step = pending.pop(0)
+        record = StepResult(
+            k, step.pick.node, step.place.node, step.pick.xy, step.place.xy, timings=timings
+        )
+        result.steps.append(record)
+        try:
+            _run_step(
+                scene, observation, step, record, grasp_radius=grasp_radius, seed=seed + 3 * k,
+                timeout_s=timeout_s, on_frame=on_frame,
+            )  # fmt: skip
+        except SimulationError as error:
+            record.reason = f"simulation unstable: {error}"
+            result.unstable = str(error)
+            result.stopped = f"simulation unstable at step {k}"
+            break
+        except _StepFailed as error:
+            record.reason = str(error)
+        began = time.perf_counter()
+        try:
+            after = contour_graph(scene.observe().mask, n_nodes=n_nodes, category=category)
+            record.error_px = flatten_error(after, goal)
+            record.score = flatten_score(result.errors[0], record.error_px)
+            result.errors.append(record.error_px)
+        except (PerceptionError, GraphError) as error:
+            record.reason = record.reason or f"perception after the step: {error}"
+        record.timings.perception_s += time.perf_counter() - began
+        record.coverage = scene.coverage()
+        if record.reason is not None and on_failure == "stop":
+            result.stopped = f"step {k} failed: {record.reason}"
+            break
+        if not reperceive and not pending:
+            break
+    result.final_coverage = scene.coverage()
+    result.wall_time_s = time.perf_counter() - started
+    return result

@@ -1,0 +1,194 @@
+"""The study's simulated folding and flattening tables: several seeded trials per garment.
+
+Folding (as the study's folding table): per category, the planned steps and the share of
+correctly placed nodes over all trials. Flattening (its flattening table): per category, the
+final score's mean +- standard deviation and maximum over trials. Episodes whose simulation
+diverged are counted apart and left out of the scores.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from graphcloth.learn.reports import markdown_table, write_csv
+
+__all__ = [
+    "FLATTEN_COLUMNS",
+    "FOLD_COLUMNS",
+    "FULL",
+    "QUICK",
+    "STUDY_CATEGORIES",
+    "ExperimentSize",
+    "flatten_experiment",
+    "fold_experiment",
+    "register_experiments",
+]
+
+#: The garments of the study's folding and flattening tables.
+STUDY_CATEGORIES = ("long-sleeve-top", "short-sleeve-top", "trousers")
+FOLD_COLUMNS = (
+    "category", "trials", "unstable", "steps", "correct", "placed", "correct_pct",
+    "mean_error_m", "episode_s",
+)  # fmt: skip
+FLATTEN_COLUMNS = (
+    "category", "trials", "unstable", "steps", "score_mean", "score_sd", "score_max",
+    "coverage_final", "episode_s",
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class ExperimentSize:
+    """Trials per category and flattening steps per trial."""
+
+    trials: int
+    flatten_steps: int
+
+
+QUICK = ExperimentSize(trials=2, flatten_steps=2)
+FULL = ExperimentSize(trials=10, flatten_steps=4)
+
+
+def _round(value: float | None, digits: int = 3) -> float | str:
+    return "n/a" if value is None or not np.isfinite(value) else round(float(value), digits)
+
+
+def fold_experiment(
+    categories: Sequence[str] = STUDY_CATEGORIES,
+    size: ExperimentSize = QUICK,
+    *,
+    seed: int = 0,
+    cache: str | None = None,
+) -> list[dict[str, object]]:
+    """Fold flat garments, ``size.trials`` seeds per category (``seed``, ``seed + 1``, ...).
+
+    Returns
+    -------
+    list of dict
+        One row per category with :data:`FOLD_COLUMNS`: ``steps`` planned steps per trial
+        (as ``"min-max"`` when trials differ), ``correct`` / ``placed`` correctly placed and
+        executed steps over the stable trials, ``correct_pct`` = correct / planned steps.
+    """
+    from graphcloth.pipeline.episodes import fold
+    from graphcloth.pipeline.scene import make_scene
+
+    rows = []
+    for category in categories:
+        results = []
+        for trial in range(size.trials):
+            with make_scene(category, seed=seed + trial, state="flat", cache=cache) as scene:
+                results.append(fold(scene, category, seed=seed + trial + 1))
+        stable = [r for r in results if r.scored]
+        planned = [len(r.plan) if r.plan is not None else 0 for r in results]
+        correct = sum(s.placed_correctly for r in stable for s in r.steps)
+        placed = sum(s.reason is None for r in stable for s in r.steps)
+        total = sum(len(r.plan) for r in stable if r.plan is not None)
+        errors = [s.error_m for r in stable for s in r.steps if s.error_m is not None]
+        rows.append(
+            {
+                "category": category,
+                "trials": size.trials,
+                "unstable": len(results) - len(stable),
+                "steps": f"{min(planned)}-{max(planned)}"
+                if min(planned) != max(planned)
+                else str(planned[0]),
+                "correct": correct,
+                "placed": placed,
+                "correct_pct": _round(100.0 * correct / total if total else None, 1),
+                "mean_error_m": _round(float(np.mean(errors)) if errors else None),
+                "episode_s": _round(float(np.mean([r.wall_time_s for r in results])), 1),
+            }
+        )
+    return rows
+
+
+def flatten_experiment(
+    categories: Sequence[str] = STUDY_CATEGORIES,
+    size: ExperimentSize = QUICK,
+    *,
+    seed: int = 0,
+    state: str = "displaced",
+    cache: str | None = None,
+) -> list[dict[str, object]]:
+    """Flatten disturbed garments, ``size.trials`` seeds per category.
+
+    Returns
+    -------
+    list of dict
+        One row per category with :data:`FLATTEN_COLUMNS` (scores of the stable trials).
+    """
+    from graphcloth.pipeline.episodes import flatten
+    from graphcloth.pipeline.scene import make_scene
+
+    rows = []
+    for category in categories:
+        results = []
+        for trial in range(size.trials):
+            with make_scene(category, seed=seed + trial, state=state, cache=cache) as scene:
+                results.append(flatten(scene, max_steps=size.flatten_steps, seed=seed + trial + 1))
+        stable = [r for r in results if r.scored]
+        scores = [r.score for r in stable if r.score is not None]
+        coverage = [r.final_coverage for r in stable if r.final_coverage is not None]
+        rows.append(
+            {
+                "category": category,
+                "trials": size.trials,
+                "unstable": len(results) - len(stable),
+                "steps": size.flatten_steps,
+                "score_mean": _round(float(np.mean(scores)) if scores else None),
+                "score_sd": _round(float(np.std(scores)) if scores else None),
+                "score_max": _round(float(np.max(scores)) if scores else None),
+                "coverage_final": _round(float(np.mean(coverage)) if coverage else None),
+                "episode_s": _round(float(np.mean([r.wall_time_s for r in results])), 1),
+            }
+        )
+    return rows
+
+
+def write_table(
+    rows: list[dict[str, object]], columns: Sequence[str], out: Path, stem: str, title: str
+) -> str:
+    """Write ``stem.csv`` and ``stem.md`` under ``out``; returns the markdown."""
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(rows, out / f"{stem}.csv")
+    text = f"# {title}\n\n" + markdown_table(rows, columns)
+    (out / f"{stem}.md").write_text(text)
+    return text
+
+
+def register_experiments(experiment_subparsers: argparse._SubParsersAction) -> None:
+    """Add ``fold`` and ``flatten`` to the ``graphcloth experiment`` sub-commands."""
+    for name, help_text in (
+        ("fold", "simulated folding table: correctly placed nodes per garment"),
+        ("flatten", "simulated flattening table: score mean +- sd and max per garment"),
+    ):
+        parser = experiment_subparsers.add_parser(name, help=help_text)
+        parser.add_argument("--out", type=Path, required=True, help="output folder")
+        parser.add_argument("--seed", type=int, default=0)
+        parser.add_argument("--quick", action="store_true", help="minutes on 2 CPU cores")
+        parser.add_argument(
+            "--garments", nargs="+", default=list(STUDY_CATEGORIES), help="categories"
+        )
+        parser.set_defaults(func=_run_fold if name == "fold" else _run_flatten)
+
+
+def _run_fold(args: argparse.Namespace) -> int:
+    size = QUICK if args.quick else FULL
+    rows = fold_experiment(args.garments, size, seed=args.seed)
+    label = "quick" if args.quick else "full"
+    title = f"Simulated folding ({label}, {size.trials} trials, seed {args.seed})"
+    print(write_table(rows, FOLD_COLUMNS, args.out, "fold", title), end="")
+    return 0
+
+
+def _run_flatten(args: argparse.Namespace) -> int:
+    size = QUICK if args.quick else FULL
+    rows = flatten_experiment(args.garments, size, seed=args.seed)
+    label = "quick" if args.quick else "full"
+    title = f"Simulated flattening ({label}, {size.trials} trials, seed {args.seed})"
+    print(write_table(rows, FLATTEN_COLUMNS, args.out, "flatten", title), end="")
+    return 0

@@ -1,0 +1,194 @@
+"""A workcell with one simulated garment: the world that the fold and flatten pipelines act on.
+
+The garment is a synthetic outline of a category (drawn per seed) scaled to fit Baxter's
+top-down reach: grasp points lie within about 0.45-0.85 m in front of the robot, so garments
+are built at ``scale`` of their sampled size and centred at ``position``. The overhead camera
+hangs 0.9 m above the table over the garment; a second camera (:data:`VIDEO_CAMERA`) watches
+Baxter from across the table for videos. Both arms wait in their parked pose, out of the
+overhead view, whenever the pipeline looks.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from graphcloth.garments import sample_shape
+from graphcloth.pipeline.perception import Observation, segment_garment, table_region
+from graphcloth.pipeline.scoring import covered_area
+from graphcloth.pipeline.workcell import VIDEO_CAMERA, pipeline_spec, pipeline_workcell
+from planners.motion import MotionPlanner
+from robots.baxter import ARMS, PARKED_POSE, arm_joint_names, load_baxter
+from robots.cloth import Cloth, Fabric, add_garment, crumple, drag, settle
+from robots.mujoco_baxter import grasp_site_name
+from robots.rendering import CameraRenderer
+from robots.scene import OVERHEAD_CAMERA, workcell_obstacles
+from robots.simulation import Simulation
+
+__all__ = ["GARMENT_STATES", "VIDEO_CAMERA", "GarmentScene", "SceneConfig", "make_scene"]
+
+GARMENT_STATES = ("flat", "displaced", "crumpled")
+
+
+@dataclass(frozen=True)
+class SceneConfig:
+    """How a garment scene is built.
+
+    Attributes
+    ----------
+    category : str
+        Garment category (see :data:`graphcloth.garments.CATEGORIES`).
+    seed : int
+        Draws the garment's shape and, for a disturbed state, the drag or crumple.
+    state : str
+        ``"flat"``, ``"displaced"`` (flat, then a seeded drag of one part) or ``"crumpled"``.
+    scale : float
+        Size of the garment relative to the sampled one (> 0).
+    position : tuple of float
+        World (x, y) of the garment's centre, metres.
+    edge_length : float
+        Cloth mesh resolution, metres.
+    settle_s : float
+        Simulated seconds the garment settles after being placed or disturbed.
+    image_size : tuple of int
+        Overhead image (width, height), pixels.
+    video_size : tuple of int
+        Video frame (width, height), pixels.
+    """
+
+    category: str
+    seed: int = 0
+    state: str = "flat"
+    scale: float = 0.45
+    position: tuple[float, float] = (0.68, 0.0)
+    edge_length: float = 0.03
+    settle_s: float = 1.0
+    image_size: tuple[int, int] = (640, 480)
+    video_size: tuple[int, int] = (320, 240)
+
+    def __post_init__(self) -> None:
+        if self.state not in GARMENT_STATES:
+            raise ValueError(f"garment state must be one of {GARMENT_STATES}, got {self.state!r}")
+        if not self.scale > 0:
+            raise ValueError(f"scale must be positive, got {self.scale}")
+        if self.seed < 0:
+            raise ValueError(f"seed must be >= 0, got {self.seed}")
+
+
+def _parked_full_q(robot) -> np.ndarray:
+    q = robot.reference_q.copy()
+    names = list(robot.full_joint_names)
+    for arm in ARMS:
+        for name, value in zip(arm_joint_names(arm), PARKED_POSE[arm], strict=True):
+            q[names.index(name)] = value
+    return q
+
+
+class GarmentScene:
+    """Baxter, the table, cameras and one cloth garment, compiled and simulated.
+
+    Build it with :func:`make_scene`. Attributes: ``config``, ``workcell``, ``simulation``,
+    ``cloth``, ``planners`` (one :class:`MotionPlanner` per arm, the table as obstacle),
+    ``home`` (each arm's parked configuration), ``region`` (table part of the overhead image),
+    ``flat_mask`` (the overhead mask of the garment lying flat, the flattening target) and
+    ``flat_area`` (its covered area, m^2). Call :meth:`close` to free the renderers.
+    """
+
+    def __init__(self, config: SceneConfig, *, cache: str | None = None) -> None:
+        self.config = config
+        width, height = config.image_size
+        self.workcell = pipeline_workcell(config.position, config.image_size)
+        spec = pipeline_spec(self.workcell, cache=cache)
+        spec.visual.global_.offwidth = max(width, config.video_size[0], 640)
+        spec.visual.global_.offheight = max(height, config.video_size[1], 480)
+        shape = sample_shape(config.category, seed=config.seed)
+        self.shape = shape
+        # The overhead image mirrors the table (image right = world -y, image down = world
+        # -x): mirror the outline's y, then turn it by -90 deg, so that the garment appears in
+        # the image as in its canonical frame, neck or waist away from Baxter.
+        mirror = np.array([1.0, -1.0]) * config.scale
+        self.garment = add_garment(
+            spec,
+            shape.outline * mirror,
+            keypoints_m={name: point * mirror for name, point in shape.keypoints.items()},
+            position=config.position,
+            yaw=-np.pi / 2,
+            fabric=Fabric(edge_length=config.edge_length),
+            name="garment",
+        )
+        model = spec.compile()
+        robot = load_baxter()
+        self.simulation = Simulation(model, robot.full_joint_names)
+        self.simulation.set_joint_positions(_parked_full_q(robot))
+        self.cloth = Cloth(model, self.simulation.data, self.garment)
+        obstacles = workcell_obstacles(self.workcell)
+        self.planners = {
+            arm: MotionPlanner(load_baxter(arm).add_obstacles(obstacles)) for arm in ARMS
+        }
+        self.home = {arm: np.array(PARKED_POSE[arm], dtype=float) for arm in ARMS}
+        camera = self.workcell.overhead()
+        self.camera = camera
+        self.region = table_region(camera, self.workcell.table)
+        self._overhead = CameraRenderer(model, height, width)
+        self._video = CameraRenderer(model, config.video_size[1], config.video_size[0])
+        self.settle(config.settle_s)
+        self.flat_mask = self.observe().mask
+        self.flat_area = covered_area(self.cloth.vertices())
+        rng = np.random.default_rng(config.seed)
+        if config.state == "displaced":
+            drag(self.simulation, self.cloth, rng, distance=(0.08, 0.15), margin=0.1)
+        elif config.state == "crumpled":
+            crumple(self.simulation, self.cloth, rng, margin=0.2)
+
+    @property
+    def table_top_z(self) -> float:
+        """Height of the table top, metres."""
+        return self.workcell.table.top_z
+
+    def settle(self, duration: float) -> None:
+        """Let the garment come to rest, for at most ``duration`` simulated seconds."""
+        settle(self.simulation, duration, cloth=self.cloth)
+
+    def arm_q(self, arm: str) -> np.ndarray:
+        """Current configuration of one arm, radians (shape (7,))."""
+        names = list(self.simulation.joint_names)
+        q = self.simulation.joint_positions()
+        return np.array([q[names.index(n)] for n in arm_joint_names(arm)])
+
+    def grasp_site(self, arm: str) -> np.ndarray:
+        """World pose (4, 4) of one gripper's grasp point."""
+        return self.simulation.site_pose(grasp_site_name(arm))
+
+    def observe(self) -> Observation:
+        """Render the overhead RGB-D view and segment the garment in it."""
+        data = self.simulation.data
+        rgb = self._overhead.rgb(data, OVERHEAD_CAMERA)
+        depth = self._overhead.depth(data, OVERHEAD_CAMERA)
+        return Observation(rgb, depth, segment_garment(rgb, self.region), self.camera)
+
+    def coverage(self) -> float:
+        """Garment area seen from above / its flat area (SoftGym's normalised coverage)."""
+        return covered_area(self.cloth.vertices()) / self.flat_area
+
+    def video_frame(self) -> np.ndarray:
+        """RGB frame (H, W, 3) uint8 from :data:`VIDEO_CAMERA`."""
+        return self._video.rgb(self.simulation.data, VIDEO_CAMERA)
+
+    def close(self) -> None:
+        """Release the renderers' OpenGL contexts."""
+        self._overhead.close()
+        self._video.close()
+
+    def __enter__(self) -> GarmentScene:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+
+def make_scene(
+    category: str, *, seed: int = 0, state: str = "flat", cache: str | None = None, **options
+) -> GarmentScene:
+    """Build a :class:`GarmentScene` (options: the other fields of :class:`SceneConfig`)."""
+    return GarmentScene(SceneConfig(category, seed=seed, state=state, **options), cache=cache)

@@ -1,0 +1,77 @@
+"""Scores of executed steps: fold placement error, SoftGym-style coverage.
+
+Folding is scored as in the reference study: a step is correct when the picked node ends
+within a stated radius of its place target. Here the picked node is tracked as the garment
+vertex that the gripper actually held (ground truth from the simulation), so that the score
+measures the whole pipeline: perception, planning, motion and the cloth's response.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["DEFAULT_PLACE_RADIUS", "covered_area", "placement_error"]
+
+#: Radius (metres) within which a folded node counts as placed on its target. 3 cm is about
+#: the width of Baxter's fingertip pads plus the grasp point's uncertainty from one 5x5-pixel
+#: depth patch, and about a tenth of the width of the half-size garments the scenes use: a
+#: node this close lies on its target's fold line, as a person would judge a fold by eye.
+DEFAULT_PLACE_RADIUS = 0.03
+
+
+def placement_error(vertex: np.ndarray, target: np.ndarray) -> float:
+    """Horizontal distance (metres) between a tracked garment vertex and its place target.
+
+    Height is left out: a folded part lies on top of the layer under it, a few millimetres
+    above the point that the camera saw before the fold.
+    """
+    a, b = np.asarray(vertex, float), np.asarray(target, float)
+    if a.shape != (3,) or b.shape != (3,):
+        raise ValueError(f"vertex and target must be 3-vectors, got {a.shape} and {b.shape}")
+    return float(np.hypot(*(a[:2] - b[:2])))
+
+
+def covered_area(vertices: np.ndarray, *, cell: float = 0.005, radius: float = 0.01) -> float:
+    """Area of the table covered by the garment, seen from above (SoftGym's coverage measure).
+
+    As in SoftGym, the plane is cut into square cells and a cell is covered when its centre
+    lies within ``radius`` of a vertex (projected on the plane); the area is the covered
+    cells' total. Coverage is this area divided by that of the flat garment.
+
+    Parameters
+    ----------
+    vertices : np.ndarray, shape (N, 3)
+        Garment vertices, metres.
+    cell : float
+        Cell size, metres (> 0).
+    radius : float
+        Radius around each vertex, metres (> 0); about the mesh spacing, so that a flat mesh
+        covers its outline without holes.
+
+    Returns
+    -------
+    float
+        Square metres.
+    """
+    points = np.asarray(vertices, float)
+    if points.ndim != 2 or points.shape[1] != 3 or len(points) == 0:
+        raise ValueError(f"vertices must have shape (N, 3) with N >= 1, got {points.shape}")
+    if not np.all(np.isfinite(points)):
+        raise ValueError("vertices must be finite")
+    if not (cell > 0 and radius > 0):
+        raise ValueError(f"cell and radius must be positive, got {cell}, {radius}")
+    xy = points[:, :2]
+    origin = xy.min(axis=0) - radius
+    shape = np.ceil((xy.max(axis=0) + radius - origin) / cell).astype(int) + 1
+    covered = np.zeros(shape, bool)
+    reach = int(np.ceil(radius / cell))
+    offsets = np.arange(-reach, reach + 1)
+    dx, dy = np.meshgrid(offsets, offsets, indexing="ij")
+    home = np.floor((xy - origin) / cell).astype(int)
+    for ox, oy in zip(dx.ravel(), dy.ravel(), strict=True):
+        cells = home + [ox, oy]
+        centres = origin + (cells + 0.5) * cell
+        near = np.hypot(*(centres - xy).T) <= radius
+        inside = near & np.all((cells >= 0) & (cells < shape), axis=1)
+        covered[cells[inside, 0], cells[inside, 1]] = True
+    return float(covered.sum() * cell * cell)

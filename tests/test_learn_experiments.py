@@ -1,0 +1,133 @@
+"""Experiments and their reports, and the train / experiment command lines, at tiny sizes."""
+
+import argparse
+import csv
+import json
+
+import cv2
+import pytest
+import torch
+
+from graphcloth.cli import experiment as experiment_cli
+from graphcloth.cli import train as train_cli
+from graphcloth.learn.experiments import ExperimentSize, augmentations_experiment
+from graphcloth.learn.reports import draw_heatmap, grid_markdown, markdown_table, write_csv
+from graphcloth.learn.train_mvgrl import MVGRLConfig
+from graphcloth.learn.train_simclr import SimCLRConfig
+
+torch.set_num_threads(2)
+
+TINY = ExperimentSize(
+    per_category=3,
+    mvgrl=MVGRLConfig(epochs=1, batch_size=8, hidden=8, num_layers=2),
+    simclr=SimCLRConfig(image_size=16, widths=(8, 16), projection=8, epochs=1, batch_size=9),
+    validation_fraction=0.34,
+)
+
+
+def parser() -> argparse.ArgumentParser:
+    root = argparse.ArgumentParser()
+    subparsers = root.add_subparsers(dest="command", required=True)
+    train_cli.register(subparsers)
+    experiment_cli.register(subparsers)
+    return root
+
+
+def test_augmentation_grid_and_reports(tmp_path):
+    rows = augmentations_experiment(
+        tmp_path / "data",
+        "contour",
+        TINY,
+        progress=False,
+        structures=["None", "Diffusion", "Leaf diffusion"],
+        features=["None", "V flip"],
+    )
+    # Leaf diffusion needs leaves: no row for it on contour graphs.
+    assert [(r["structure"], r["feature"]) for r in rows] == [
+        ("None", "None"),
+        ("None", "V flip"),
+        ("Diffusion", "None"),
+        ("Diffusion", "V flip"),
+    ]
+    for row in rows:
+        assert 0 <= row["linear_top1"] <= row["linear_top5"] <= 100
+    write_csv(rows, tmp_path / "grid.csv")
+    with (tmp_path / "grid.csv").open() as handle:
+        assert len(list(csv.DictReader(handle))) == 4
+    table = grid_markdown(rows, "linear_top1")
+    assert table.splitlines()[0] == "| structure \\ feature | None | V flip |"
+    assert len(table.splitlines()) == 4
+    assert markdown_table(rows, ["structure", "feature"]).count("\n") == 6
+    draw_heatmap(rows, "linear_top1", tmp_path / "grid.png", title="test")
+    image = cv2.imread(str(tmp_path / "grid.png"))
+    assert image is not None and image.shape[0] > 100
+
+
+def test_unknown_rows_are_refused(tmp_path):
+    with pytest.raises(ValueError, match="unknown structure row"):
+        augmentations_experiment(tmp_path, "skeleton", TINY, structures=["Heat"], progress=False)
+    with pytest.raises(ValueError, match="graph kind"):
+        augmentations_experiment(tmp_path, "mesh", TINY, progress=False)
+
+
+def test_train_command_writes_weights_and_metrics(tmp_path):
+    args = parser().parse_args(
+        [
+            "train",
+            "mvgrl",
+            "--graph",
+            "skeleton",
+            "--quick",
+            "--per-category",
+            "3",
+            "--epochs",
+            "1",
+            "--data",
+            str(tmp_path / "data"),
+            "--out",
+            str(tmp_path / "out"),
+        ]
+    )
+    assert args.func(args) == 0
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert len(metrics["losses"]) == 1 and 0 <= metrics["linear"]["top1"] <= 1
+    assert (tmp_path / "out" / "model.safetensors").exists()
+    assert (tmp_path / "out" / "checkpoint.pt").exists()
+    resumed = parser().parse_args(
+        [
+            "train",
+            "mvgrl",
+            "--graph",
+            "skeleton",
+            "--quick",
+            "--per-category",
+            "3",
+            "--epochs",
+            "2",
+            "--resume",
+            "--data",
+            str(tmp_path / "data"),
+            "--out",
+            str(tmp_path / "out"),
+        ]
+    )
+    assert resumed.func(resumed) == 0
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert len(metrics["losses"]) == 2
+
+
+def test_train_command_rejects_bad_epochs(tmp_path):
+    args = parser().parse_args(
+        [
+            "train",
+            "simclr",
+            "--input",
+            "binary",
+            "--epochs",
+            "0",
+            "--out",
+            str(tmp_path),
+        ]
+    )
+    with pytest.raises(ValueError, match="epochs"):
+        args.func(args)

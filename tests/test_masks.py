@@ -1,0 +1,96 @@
+"""Garment masks from RGB images, mask files, and every kind of bad input."""
+
+import cv2
+import numpy as np
+import pytest
+
+from graphcloth.garments import CATEGORIES, render_garment, sample_garment
+from graphcloth.io import write_image
+from graphcloth.masks import MaskError, garment_mask, load_mask, validate_mask
+
+
+def _iou(a: np.ndarray, b: np.ndarray) -> float:
+    return float((a & b).sum() / (a | b).sum())
+
+
+@pytest.mark.parametrize("image_size", [(160, 160), (640, 480)])
+def test_masks_match_the_rendered_garments(image_size):
+    scores = []
+    for category in CATEGORIES:
+        for seed in range(4):
+            garment = sample_garment(category, seed=seed, image_size=image_size)
+            mask = garment_mask(garment.image)
+            assert mask.shape == garment.mask.shape and mask.dtype == bool
+            scores.append(_iou(mask, garment.mask))
+    assert min(scores) > 0.9
+    assert np.median(scores) > 0.97
+
+
+@pytest.mark.parametrize("texture", ["plain", "stripes", "checks", "noise"])
+def test_colours_close_to_the_background_and_every_texture(texture):
+    for seed in range(3):
+        garment = sample_garment("short-sleeve-top", seed=seed)
+        image, truth = render_garment(
+            garment.outline,
+            garment.image_size,
+            rng=np.random.default_rng(seed),
+            texture=texture,
+            close_colour_probability=1.0,
+        )
+        assert _iou(garment_mask(image), truth) > 0.9
+
+
+def test_load_mask_takes_the_file_as_is(tmp_path):
+    truth = sample_garment("socks", seed=1).mask
+    write_image(truth, tmp_path / "mask.png")
+    np.testing.assert_array_equal(load_mask(tmp_path / "mask.png"), truth)
+    with pytest.raises(MaskError, match="cannot read"):
+        load_mask(tmp_path / "missing.png")
+    (tmp_path / "corrupt.png").write_bytes(b"\x89PNG not really")
+    with pytest.raises(MaskError, match="cannot read"):
+        load_mask(tmp_path / "corrupt.png")
+
+
+def test_no_garment_in_a_blank_or_uniform_image():
+    with pytest.raises(MaskError, match="constant"):
+        garment_mask(np.full((120, 160, 3), 90, np.uint8))
+    noise = np.random.default_rng(0).integers(80, 100, (120, 160, 3)).astype(np.uint8)
+    with pytest.raises(MaskError, match="no garment"):
+        garment_mask(noise)
+
+
+def test_two_garments_are_refused():
+    left = sample_garment("vest", seed=0, image_size=(160, 160))
+    right = sample_garment("vest", seed=1, image_size=(160, 160))
+    background = cv2.resize(left.image[:8, :8], (320, 160))
+    pair = background.copy()
+    pair[:, :160][left.mask] = left.image[left.mask]
+    pair[:, 160:][right.mask] = left.image[left.mask].mean(axis=0).astype(np.uint8)
+    with pytest.raises(MaskError, match="several large regions"):
+        garment_mask(pair)
+
+
+def test_mask_touching_all_borders_is_refused():
+    with pytest.raises(MaskError, match="all four image borders"):
+        validate_mask(np.ones((30, 30), bool))
+
+
+@pytest.mark.parametrize(
+    ("image", "match"),
+    [
+        (np.zeros((50, 50), np.uint8), "shape"),
+        (np.zeros((50, 50, 4), np.uint8), "shape"),
+        (np.zeros((50, 50, 3), np.float32), "uint8"),
+        (np.zeros((4, 4, 3), np.uint8), "too small"),
+        ([[1, 2, 3]], "numpy array"),
+    ],
+)
+def test_bad_images(image, match):
+    with pytest.raises(MaskError, match=match):
+        garment_mask(image)
+
+
+def test_bad_masks():
+    with pytest.raises(MaskError, match="0/1 or 0/255"):
+        validate_mask(np.full((10, 10), 7, np.uint8))
+    assert validate_mask(np.pad(np.full((4, 4), 255, np.uint8), 3)).dtype == bool

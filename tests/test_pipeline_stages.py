@@ -1,0 +1,193 @@
+"""Pipeline stages that need no cloth: table region, segmentation and depth of a rendered
+workcell, grasp targets, coverage, placement error, trajectory execution with gripper events."""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from graphcloth.pipeline.execution import execute_trajectory  # noqa: E402
+from graphcloth.pipeline.grasping import MIN_GRASP_HEIGHT, choose_arm, grasp_targets  # noqa: E402
+from graphcloth.pipeline.perception import (  # noqa: E402
+    Observation,
+    PerceptionError,
+    segment_garment,
+    surface_point,
+    table_region,
+)
+from graphcloth.pipeline.results import EpisodeResult, StepResult  # noqa: E402
+from graphcloth.pipeline.scoring import covered_area, placement_error  # noqa: E402
+from graphcloth.pipeline.workcell import pipeline_spec, pipeline_workcell  # noqa: E402
+from planners.motion import MotionPlanner, pick_and_place  # noqa: E402
+from planners.task import Plan, Step, Target  # noqa: E402
+from robots.baxter import PARKED_POSE, arm_joint_names, load_baxter  # noqa: E402
+from robots.mujoco_baxter import grasp_site_name  # noqa: E402
+from robots.rendering import CameraRenderer  # noqa: E402
+from robots.scene import OVERHEAD_CAMERA, workcell_obstacles  # noqa: E402
+from robots.simulation import Simulation  # noqa: E402
+
+GARMENT_XY = (0.68, 0.0)
+#: A thin red slab standing in for a flat garment: centre (x, y), half sizes, metres.
+SLAB_CENTRE = (0.70, 0.05)
+SLAB_HALF = (0.08, 0.12)
+
+
+@pytest.fixture(scope="module")
+def workcell():
+    return pipeline_workcell(GARMENT_XY)
+
+
+@pytest.fixture(scope="module")
+def world(workcell, tmp_path_factory):
+    """Compiled workcell with a red slab on the table, both arms parked, and one overhead view."""
+    spec = pipeline_spec(workcell, cache=tmp_path_factory.mktemp("meshes"))
+    slab = spec.worldbody.add_body(name="slab")
+    geom = slab.add_geom()
+    geom.type = mujoco.mjtGeom.mjGEOM_BOX
+    geom.size = [*SLAB_HALF, 0.002]
+    geom.pos = [*SLAB_CENTRE, workcell.table.top_z + 0.002]
+    geom.rgba = [0.8, 0.1, 0.1, 1.0]
+    geom.contype = geom.conaffinity = 0
+    model = spec.compile()
+    robot = load_baxter()
+    sim = Simulation(model, robot.full_joint_names)
+    q = robot.reference_q.copy()
+    names = list(robot.full_joint_names)
+    for arm in ("left", "right"):
+        for name, value in zip(arm_joint_names(arm), PARKED_POSE[arm], strict=True):
+            q[names.index(name)] = value
+    sim.set_joint_positions(q)
+    camera = workcell.overhead()
+    with CameraRenderer(model, camera.height, camera.width) as renderer:
+        rgb = renderer.rgb(sim.data, OVERHEAD_CAMERA)
+        depth = renderer.depth(sim.data, OVERHEAD_CAMERA)
+    return sim, camera, rgb, depth
+
+
+def test_table_region_sees_only_the_table(workcell):
+    camera = workcell.overhead()
+    rows, cols = table_region(camera, workcell.table, margin=0.03)
+    corners_uv = [(cols.start, rows.start), (cols.stop - 1, rows.stop - 1)]
+    height = camera.pose[2, 3] - workcell.table.top_z
+    for u, v in corners_uv:
+        x, y, _ = camera.pixel_to_world(u, v, height)
+        assert workcell.table.x_range[0] + 0.03 - 0.005 <= x <= workcell.table.x_range[1]
+        assert workcell.table.y_range[0] <= y <= workcell.table.y_range[1]
+    with pytest.raises(ValueError, match="margin"):
+        table_region(camera, workcell.table, margin=-0.01)
+
+
+def test_segmentation_finds_the_slab_and_nothing_else(world, workcell):
+    _, camera, rgb, _ = world
+    mask = segment_garment(rgb, table_region(camera, workcell.table))
+    corners = np.array(
+        [
+            [SLAB_CENTRE[0] + sx * SLAB_HALF[0], SLAB_CENTRE[1] + sy * SLAB_HALF[1], -0.146]
+            for sx in (-1, 1)
+            for sy in (-1, 1)
+        ]
+    )
+    uv = camera.world_to_pixel(corners)[:, :2]
+    expected = np.zeros_like(mask)
+    low, high = np.round(uv.min(axis=0)).astype(int), np.round(uv.max(axis=0)).astype(int)
+    expected[low[1] : high[1] + 1, low[0] : high[0] + 1] = True
+    iou = (mask & expected).sum() / (mask | expected).sum()
+    assert iou > 0.9
+
+
+def test_segmentation_of_an_empty_table_is_an_error(workcell, world):
+    _, camera, rgb, _ = world
+    table_only = rgb.copy()
+    rows, cols = table_region(camera, workcell.table)
+    # a part of the table with no slab in it
+    left = slice(cols.start, cols.start + 60)
+    with pytest.raises(PerceptionError, match="no garment"):
+        segment_garment(table_only, (rows, left))
+
+
+def test_surface_point_reads_the_rendered_depth(world, workcell):
+    _, camera, rgb, depth = world
+    mask = segment_garment(rgb, table_region(camera, workcell.table))
+    observation = Observation(rgb, depth, mask, camera)
+    on_slab = np.array([0.72, 0.1, workcell.table.top_z + 0.004])
+    u, v, _ = camera.world_to_pixel(on_slab)
+    np.testing.assert_allclose(surface_point(observation, (u, v)), on_slab, atol=3e-3)
+    on_table = np.array([0.62, -0.2, workcell.table.top_z])
+    u, v, _ = camera.world_to_pixel(on_table)
+    np.testing.assert_allclose(surface_point(observation, (u, v)), on_table, atol=3e-3)
+    with pytest.raises(PerceptionError, match="outside"):
+        surface_point(observation, (-5.0, 10.0))
+
+
+def test_grasp_targets_pinch_below_the_surface_but_not_into_the_table():
+    table = -0.15
+    targets = grasp_targets(np.array([0.7, 0.1, -0.10]), np.array([0.7, 0.0, -0.148]), table)
+    np.testing.assert_allclose(targets.pick, [0.7, 0.1, -0.105])
+    np.testing.assert_allclose(targets.place, [0.7, 0.0, table + MIN_GRASP_HEIGHT])
+    assert targets.arm == "left"
+    assert choose_arm(np.array([0.7, -0.2, 0.0]), np.array([0.7, 0.05, 0.0])) == "right"
+    with pytest.raises(ValueError, match="3-vectors"):
+        grasp_targets(np.zeros(2), np.zeros(3), table)
+
+
+def test_covered_area_of_a_flat_and_a_folded_sheet():
+    x, y = np.meshgrid(np.arange(0.0, 0.2001, 0.01), np.arange(0.0, 0.1001, 0.01))
+    flat = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
+    area = covered_area(flat, cell=0.0025, radius=0.01)
+    # the sheet (0.02 m^2) plus a rim of about the radius
+    assert 0.02 < area < 0.02 + 0.6 * 0.01 + 0.01
+    folded = flat.copy()
+    folded[folded[:, 0] > 0.1, 0] = 0.2 - folded[folded[:, 0] > 0.1, 0]
+    assert covered_area(folded, cell=0.0025, radius=0.01) == pytest.approx(area / 2, rel=0.15)
+    with pytest.raises(ValueError, match="shape"):
+        covered_area(np.zeros((0, 3)))
+
+
+def test_placement_error_is_horizontal():
+    assert placement_error(np.array([0.0, 0.0, 0.05]), np.array([0.03, 0.04, 0.0])) == (
+        pytest.approx(0.05)
+    )
+
+
+def test_trajectory_runs_with_gripper_events_at_the_planned_poses(world, workcell):
+    sim, _, _, _ = world
+    planner = MotionPlanner(load_baxter("left").add_obstacles(workcell_obstacles(workcell)))
+    pick = np.array([0.72, 0.12, workcell.table.top_z + 0.03])
+    place = np.array([0.66, 0.04, workcell.table.top_z + 0.03])
+    motion = pick_and_place(planner, pick, place, start=np.array(PARKED_POSE["left"]), seed=3)
+    seen = []
+
+    def on_gripper(event):
+        site = sim.site_pose(grasp_site_name("left"))[:3, 3]
+        seen.append((event.action, site, sim.gripper_opening("left")))
+
+    frames = []
+    report = execute_trajectory(
+        sim, motion.trajectory, on_gripper=on_gripper, on_frame=lambda: frames.append(sim.time)
+    )
+    assert [action for action, _, _ in seen] == ["close", "open"]
+    np.testing.assert_allclose(seen[0][1], pick, atol=0.01)
+    np.testing.assert_allclose(seen[1][1], place, atol=0.01)
+    assert seen[0][2] < 0.2  # the fingers had shut before the close callback
+    assert seen[1][2] < 0.2  # and still held before the open callback
+    assert report.max_tracking_error < 0.05
+    assert report.simulated_s == pytest.approx(motion.trajectory.duration + 0.6, abs=0.05)
+    assert len(frames) >= int(motion.trajectory.duration / 0.2)
+
+
+def test_results_json_holds_the_required_fields():
+    plan = Plan("fold", "vest", (640, 480), (Step(Target(1, (1.0, 2.0)), Target(0, (3, 4))),) * 2)
+    result = EpisodeResult("fold", "vest", plan=plan, place_radius_m=0.03)
+    result.steps = [
+        StepResult(0, 1, 0, (1.0, 2.0), (3.0, 4.0), placed_correctly=True, error_m=0.01),
+        StepResult(1, 1, 0, (1.0, 2.0), (3.0, 4.0), reason="motion planning: timeout"),
+    ]
+    document = result.to_json()
+    assert document["correct_fraction"] == 0.5
+    for key in ("pick_node", "place_node", "placed_correctly", "error_m", "reason"):
+        assert key in document["steps"][0]
+    result.unstable = "diverged"
+    assert result.to_json()["correct_fraction"] is None
