@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import venv
@@ -98,12 +99,20 @@ def main(argv: list[str] | None = None) -> int:
         suite = suite[::4]
     runs = 1 if args.quick else 3
     python = peer_python(args.peer_venv)
+    print(f"load average at start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     for label, problems in (("suite", suite), ("random", randoms)):
         ours = run_benchmark(["RRTConnect"], problems, runs=runs, timeout_s=args.timeout)
         summary = summarise(ours)[0]
         print(f"\n== {label}: {len(problems)} problems x {runs} runs ==")
         print(format_summary([summary]))
         solved = [r["total_time_s"] for r in ours if r["success"]]
+        ours_median = float(np.median(solved))
+        worst = max(solved)
+        failed = sum(not r["success"] for r in ours)
+        print(
+            f"ours: worst total {worst * 1e3:.1f} ms, {failed} unsolved within {args.timeout} s, "
+            f"median total {ours_median * 1e3:.2f} ms"
+        )
         for connection in (float("inf"), 2.5):
             job = peer_job(
                 problems, runs=runs, timeout_s=args.timeout, max_connection_dist=connection
@@ -112,12 +121,13 @@ def main(argv: list[str] | None = None) -> int:
             peer_solved = [r["time_s"] for r in peer if r["success"]]
             peer_rate = len(peer_solved) / len(peer)
             peer_median = float(np.median(peer_solved)) if peer_solved else float("nan")
-            ratio = peer_median / float(np.median(solved))
+            ratio = peer_median / ours_median
             print(
                 f"pyroboplan RRT-Connect (max_connection_dist={connection}): success "
                 f"{peer_rate:.1%}, median plan {peer_median * 1e3:.2f} ms -> ours (total) is "
                 f"{ratio:.1f}x faster; success ours {summary['success_rate']:.1%}"
             )
+        print(f"load average now: {os.getloadavg()[0]:.1f}")
     return 0
 
 

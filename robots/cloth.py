@@ -10,7 +10,9 @@ triangle element per mesh triangle. Stretching and bending come from MuJoCo's fl
 thickness, plus discrete-hinge bending of rigidity ``E t^3 / (12 (1 - nu^2))``) with Rayleigh
 damping. Flex elasticity is integrated implicitly only by MuJoCo's ``discrete`` integrator, so
 :func:`add_garment` switches the whole model to it (Baxter's position actuators track as well
-under it), and to elliptic friction cones (fewer constraint rows for the many cloth contacts). Contacts: the triangles, thickened by :attr:`Fabric.radius`, collide with the table,
+under it), to elliptic friction cones (fewer constraint rows for the many cloth contacts) and
+to the CG solver (faster than Newton with hundreds of vertex dofs).
+Contacts: the triangles, thickened by :attr:`Fabric.radius`, collide with the table,
 the basket and the robot, with Coulomb friction; self-collision of the cloth is optional.
 
 Grasping is a kinematic attachment, not a friction grasp: :meth:`Cloth.grasp` attaches the
@@ -23,14 +25,18 @@ deactivates them. The same mechanism, anchored to the world, drags garments arou
 Limits (known and accepted)
 ---------------------------
 - The mesh is coarse (default 5 cm edges, ~200 vertices for a T-shirt) to run at a few hundred
-  steps per second on two CPU cores: folds are rounded at that scale and thin features (a
+  steps per second on two CPU cores: a fold cannot be tighter than about one edge (a folded
+  edge stands ~5 cm high), crumples stand taller than real cotton would, and thin features (a
   narrow cuff) have few vertices.
 - Mass is lumped at vertices; bending uses the flat rest state (a garment has no sewn 3-D
   shape: front and back are one layer).
 - A grasp holds whatever vertices are near the grasp point, whether or not the fingers close on
   them, and never slips; at most ``grasp_slots`` vertices per arm are held.
 - Self-collision stops layers from passing through each other at the speeds of folding, but a
-  thin cloth moving faster than its thickness per step can still tunnel.
+  thin cloth moving faster than its thickness per step can still tunnel. MuJoCo lets a flex
+  collide with itself only if its own ``contype & conaffinity`` is non-zero: to keep cloth off
+  the robot use ``add_garment(..., robot_contact=False)`` rather than editing
+  ``model.flex_contype`` (which silently turns self-collision off).
 """
 
 from __future__ import annotations
@@ -49,6 +55,11 @@ from robots.simulation import Simulation, SimulationError
 #: Gripper bodies that grasp cloth, per arm (from :func:`robots.mujoco_baxter.baxter_spec`).
 GRASP_BODIES: dict[str, str] = {"left": "left_gripper", "right": "right_gripper"}
 TABLE_TOP_GEOM = "table_top"
+#: Collision bits of cloth that ignores the robot: a type bit no robot or scene geom accepts
+#: (robot conaffinity 1), an affinity that accepts itself (self-collision) and scene geoms
+#: (contype 1) but not the robot (contype 2).
+ROBOTLESS_CONTYPE = 4
+ROBOTLESS_CONAFFINITY = 4 | 1
 _SPAWN_GAP = 0.005
 _DIVERGENCE_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQPOS,
@@ -208,6 +219,7 @@ def add_garment(
     grasp_bodies: Mapping[str, str] | None = None,
     grasp_slots: int = 6,
     table_geom: str = TABLE_TOP_GEOM,
+    robot_contact: bool = True,
 ) -> ClothGarment:
     """Add a garment, flat, as a cloth flex to a scene spec (before ``compile``).
 
@@ -239,6 +251,10 @@ def add_garment(
         Most vertices one gripper holds at a time.
     table_geom : str
         Name of the table-top box geom.
+    robot_contact : bool
+        Whether the cloth collides with the robot. Grasps are kinematic attachments, so
+        finger contacts add nothing to holding; without them the closed fingers cannot snag
+        the coarse mesh. Self-collision and table contacts are kept either way.
 
     Returns
     -------
@@ -297,7 +313,10 @@ def add_garment(
     vertices = np.column_stack([xy, np.full(len(xy), z)])
     masses = mesh.vertex_areas() * fabric.mass_per_area
     bodies = _add_vertex_bodies(spec, name, vertices, masses, fabric.radius)
-    _add_flex(spec, name, bodies, mesh.triangles, fabric)
+    flex = _add_flex(spec, name, bodies, mesh.triangles, fabric)
+    if not robot_contact:
+        flex.contype = ROBOTLESS_CONTYPE
+        flex.conaffinity = ROBOTLESS_CONAFFINITY
     grasp_equalities = {
         arm: tuple(
             _add_connect(spec, f"{name}_{arm}_grasp_{k}", body, bodies[0])
@@ -310,6 +329,8 @@ def add_garment(
     # cloth lies on the table with several contacts per triangle: elliptic friction cones
     # need a quarter fewer constraint rows than pyramidal ones at condim 3
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    # with hundreds of slide dofs, CG steps ~1.3x faster than Newton (bench_sim.py)
+    spec.option.solver = mujoco.mjtSolver.mjSOL_CG
     return ClothGarment(
         name=name,
         rest_vertices=vertices,
@@ -347,7 +368,7 @@ def _add_vertex_bodies(
 
 def _add_flex(
     spec: mujoco.MjSpec, name: str, bodies: list[str], triangles: np.ndarray, fabric: Fabric
-) -> None:
+) -> mujoco.MjsFlex:
     flex = spec.add_flex()
     flex.name = name
     flex.dim = 2
@@ -368,6 +389,7 @@ def _add_flex(
         else mujoco.mjtFlexSelf.mjFLEXSELF_NONE
     )
     flex.rgba = list(fabric.rgba)
+    return flex
 
 
 def _add_connect(spec: mujoco.MjSpec, name: str, body1: str, body2: str) -> str:
@@ -378,6 +400,10 @@ def _add_connect(spec: mujoco.MjSpec, name: str, body1: str, body2: str) -> str:
     equality.name1 = body1
     equality.name2 = body2
     equality.active = False
+    # stiff and hard: a held vertex should sag millimetres, not centimetres, under the
+    # garment's weight (MuJoCo's default time constant of 20 ms lets it hang ~1.5 cm low)
+    equality.solref = [2.0 * spec.option.timestep, 1.0]
+    equality.solimp = [0.99, 0.999, 0.001, 0.5, 2.0]
     return name
 
 
@@ -548,7 +574,9 @@ class Cloth:
         """
         if objects.ndim != 3 or objects.shape[2] != 2:
             raise ValueError(f"segmentation must have shape (H, W, 2), got {objects.shape}")
-        return (objects[..., 1] == int(mujoco.mjtObj.mjOBJ_FLEX)) & (objects[..., 0] == self.flex_id)
+        return (objects[..., 1] == int(mujoco.mjtObj.mjOBJ_FLEX)) & (
+            objects[..., 0] == self.flex_id
+        )
 
     def _set_drag(self, vertex: int, anchor: np.ndarray) -> None:
         self.model.eq_obj2id[self._drag] = self.body_ids[vertex]
@@ -803,9 +831,7 @@ def crumple(
         lift = garment.table_z + rng.uniform(*height)
         center = np.clip(start[:2], bounds[0], bounds[1])
         end_xy = _sample_end(rng, center, distance, bounds)
-        waypoints = np.array(
-            [start, [center[0], center[1], lift], [end_xy[0], end_xy[1], lift]]
-        )
+        waypoints = np.array([start, [center[0], center[1], lift], [end_xy[0], end_xy[1], lift]])
         _move_anchor(target, cloth, vertex, waypoints, speed)
         settle(target, settle_s, cloth=cloth)
         disturbances.append(Disturbance(vertex, start, cloth.vertices()[vertex]))

@@ -105,9 +105,6 @@ def check_outline(outline: np.ndarray | Sequence[Sequence[float]]) -> np.ndarray
     steps = np.linalg.norm(np.roll(polygon, -1, axis=0) - polygon, axis=1)
     if np.any(steps < 1e-9):
         raise OutlineError("outline has repeated consecutive points")
-    area = signed_area(polygon)
-    if abs(area) < 1e-9:
-        raise OutlineError("outline encloses no area")
     start, end = polygon, np.roll(polygon, -1, axis=0)
     n = len(polygon)
     crosses = _segments_cross(start[:, None], end[:, None], start[None], end[None])
@@ -118,6 +115,9 @@ def check_outline(outline: np.ndarray | Sequence[Sequence[float]]) -> np.ndarray
             f"outline is not a simple polygon: edge {i[0]} crosses edge {j[0]} "
             f"(of {n} edges); the outline must not intersect itself"
         )
+    area = signed_area(polygon)
+    if abs(area) < 1e-9:
+        raise OutlineError("outline encloses no area")
     return polygon if area > 0 else polygon[::-1].copy()
 
 
@@ -155,9 +155,7 @@ def _resample_boundary(
     arc = np.concatenate([[0.0], np.cumsum(lengths)])
     perimeter = arc[-1]
     incoming = np.roll(edges, 1, axis=0)
-    turn = np.degrees(
-        np.abs(np.arctan2(_cross(incoming, edges), np.sum(incoming * edges, axis=1)))
-    )
+    turn = np.degrees(np.abs(np.arctan2(_cross(incoming, edges), np.sum(incoming * edges, axis=1))))
     fixed = [float(a) for a in arc[:-1][turn > CORNER_ANGLE_DEG]]
     keep_arcs = []
     for point in keep:

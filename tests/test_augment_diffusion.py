@@ -147,3 +147,15 @@ def test_bad_inputs_raise_clear_errors():
         heat_matrix(np.zeros((3, 3)), t=0.0)
     with pytest.raises(ValueError, match="symmetric"):
         ppr_matrix(np.array([[0, 1.0], [0, 0]]))
+
+
+def test_many_graphs_at_once_equal_one_by_one():
+    graphs = [random_graph(20, 8), random_graph(20, 9, isolated=1), random_graph(33, 10)]
+    graphs.append(random_graph(20, 11))
+    for transform in (PPRDiffusion(top_k=6), HeatDiffusion(t=2.0, eps=1e-4)):
+        many = transform.diffuse_many(graphs)
+        for graph, together in zip(graphs, many, strict=True):
+            alone = transform(graph)
+            assert torch.equal(alone.edge_index, together.edge_index)
+            assert torch.allclose(alone.edge_weight, together.edge_weight, atol=1e-7)
+        assert "structure" not in graphs[0]

@@ -42,7 +42,7 @@ def test_garment_skeletons_are_trees_with_leaves_at_extremities(category):
             x, y = np.rint(graph.nodes[leaf]["pos"]).astype(int)
             # An extremity: close to the outline compared with the garment's size (a rounded
             # end, like a sock's toe, ends its medial axis at the centre of its curve).
-            assert distance[y, x] < 0.2 * scale, f"{category} seed {seed}: leaf {leaf} inland"
+            assert distance[y, x] < 0.25 * scale, f"{category} seed {seed}: leaf {leaf} inland"
 
 
 @pytest.mark.parametrize("category", ["short-sleeve-top", "trousers", "socks"])

@@ -2,7 +2,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from planners.motion.collision import CollisionChecker, bisection_order
+from planners.motion.collision import CollisionChecker, bisection_order, edge_check_order
 from planners.problems.scene import table
 from robots.baxter import load_baxter
 
@@ -27,6 +27,46 @@ def test_checker_agrees_with_pinocchio_pair_by_pair(robot):
     single = np.array([checker.in_collision(q) for q in configurations])
     np.testing.assert_array_equal(single, expected)
     np.testing.assert_array_equal(checker.collisions(configurations), expected)
+
+
+@pytest.mark.parametrize("clearance", [0.01, 0.05])
+def test_clearance_agrees_with_pair_by_pair_security_margins(robot, clearance):
+    checker = CollisionChecker.for_robot(robot, clearance=clearance)
+    data, geometry_data = robot.create_data()
+    table_id = robot.collision_model.getGeometryId("table")
+    for index, pair in enumerate(robot.collision_model.collisionPairs):
+        if table_id in (pair.first, pair.second):
+            geometry_data.collisionRequests[index].security_margin = clearance
+    rng = np.random.default_rng(5)
+    configurations = rng.uniform(robot.lower, robot.upper, size=(200, 7))
+    expected = np.array(
+        [
+            pin.computeCollisions(robot.model, data, robot.collision_model, geometry_data, q, True)
+            for q in configurations
+        ]
+    )
+    exact = CollisionChecker.for_robot(robot).collisions(configurations)
+    assert expected.sum() > exact.sum()  # the margin makes a difference here
+    np.testing.assert_array_equal(checker.collisions(configurations), expected)
+
+
+def test_edge_check_order_starts_at_the_far_end():
+    for count in (1, 2, 9, 50):
+        order = edge_check_order(count)
+        assert order[0] == count - 1
+        assert sorted(order.tolist()) == list(range(count))
+
+
+def test_stopped_batch_counts_only_the_configurations_checked(robot):
+    checker = CollisionChecker.for_robot(robot)
+    free = robot.neutral()
+    blocked = free.copy()
+    blocked[1] = 1.0  # shoulder pitched down into the table
+    assert checker.in_collision(blocked)
+    checker.reset_counters()
+    flags = checker.collisions(np.vstack([free, blocked, free, free]), stop_at_first=True)
+    assert flags.tolist() == [False, True, False, False]
+    assert checker.states_in_edges == 2
 
 
 def test_bisection_order_is_a_permutation_midpoint_first():

@@ -59,6 +59,21 @@ def test_random_problems_are_seeded_and_valid():
     for problem in first:
         checker = CollisionChecker.for_robot(problem.build_robot())
         assert checker.is_valid(problem.start) and checker.is_valid(problem.goal)
+        # Only queries that need a search: the straight edge is blocked.
+        assert not checker.motion_valid(problem.start, problem.goal)
+
+
+def test_a_visible_goal_is_reached_by_the_direct_edge():
+    problem = load_problem("table_pick_place/01")
+    robot = problem.build_robot()
+    assert CollisionChecker.for_robot(robot).motion_valid(problem.start, problem.goal)
+    plan = MotionPlanner(robot).plan(problem.start, problem.goal)
+    assert plan.statistics.status == "Direct edge"
+    np.testing.assert_array_equal(plan.raw_path, np.vstack([problem.start, problem.goal]))
+    blocked = load_problem("box_obstacle/01")
+    searched = MotionPlanner(blocked.build_robot()).plan(blocked.start, blocked.goal)
+    assert searched.statistics.status == "Exact solution"
+    assert len(searched.raw_path) > 2
 
 
 def test_same_seed_gives_the_same_plan():
@@ -73,7 +88,9 @@ def test_same_seed_gives_the_same_plan():
 def test_every_offered_planner_solves_an_easy_problem(name):
     problem = load_problem("table_pick_place/01")
     robot = problem.build_robot()
-    plan = MotionPlanner(robot, planner=name).plan(problem.start, problem.goal, timeout_s=5.0)
+    planner = MotionPlanner(robot, planner=name, direct_first=False)
+    plan = planner.plan(problem.start, problem.goal, timeout_s=5.0)
+    assert plan.statistics.status == "Exact solution"
     assert_collision_free(plan.trajectory, robot)
     assert_reaches(plan.trajectory, problem.goal)
 

@@ -14,7 +14,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     fold = commands.add_parser("fold", help="fold a flat garment by its skeleton graph")
     _common(fold, default_state="flat")
     fold.add_argument(
-        "--reperceive", action="store_true", help="look again before every step after the first"
+        "--no-reperceive", action="store_true", help="ground every step in the first view only"
     )
     fold.set_defaults(func=run_fold)
     flatten = commands.add_parser("flatten", help="flatten a disturbed garment by its contour")
@@ -61,7 +61,7 @@ def run_fold(args: argparse.Namespace) -> int:
     return _run(
         args,
         lambda scene, recorder: fold(
-            scene, args.garment, reperceive=args.reperceive, on_failure=args.on_failure,
+            scene, args.garment, reperceive=not args.no_reperceive, on_failure=args.on_failure,
             on_frame=recorder.frame, on_perception=recorder.perceived,
         ),
     )  # fmt: skip

@@ -10,6 +10,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.optimize
 import torch
 import torch.nn.functional as F
 
@@ -52,20 +53,33 @@ def _standardise(train: np.ndarray, *others: np.ndarray) -> list[torch.Tensor]:
 def _fit_logistic(
     features: torch.Tensor, labels: torch.Tensor, num_classes: int, l2: float
 ) -> torch.Tensor:
-    """Multinomial logistic regression (weights with bias row), full-batch L-BFGS."""
-    weights = torch.zeros(features.shape[1] + 1, num_classes, dtype=torch.float64)
-    weights.requires_grad_(True)
-    design = torch.cat([features, torch.ones(len(features), 1, dtype=torch.float64)], dim=1)
-    optimiser = torch.optim.LBFGS([weights], lr=1.0, max_iter=200, line_search_fn="strong_wolfe")
+    """Multinomial logistic regression (weights with a bias row), L-BFGS on the exact gradient.
 
-    def closure() -> torch.Tensor:
-        optimiser.zero_grad()
-        loss = F.cross_entropy(design @ weights, labels) + l2 * weights[:-1].pow(2).sum()
-        loss.backward()
-        return loss
+    Minimises ``mean cross-entropy + l2 * ||W||^2`` (the bias is not penalised).
+    """
+    design = np.concatenate([features.numpy(), np.ones((len(features), 1))], axis=1)
+    onehot = np.eye(num_classes)[labels.numpy()]
+    shape = (design.shape[1], num_classes)
 
-    optimiser.step(closure)
-    return weights.detach()
+    def objective(flat: np.ndarray) -> tuple[float, np.ndarray]:
+        weights = flat.reshape(shape)
+        logits = design @ weights
+        logits -= logits.max(axis=1, keepdims=True)
+        log_norm = np.log(np.exp(logits).sum(axis=1, keepdims=True))
+        log_prob = logits - log_norm
+        loss = -(onehot * log_prob).sum() / len(design) + l2 * np.sum(weights[:-1] ** 2)
+        gradient = design.T @ (np.exp(log_prob) - onehot) / len(design)
+        gradient[:-1] += 2 * l2 * weights[:-1]
+        return float(loss), gradient.ravel()
+
+    result = scipy.optimize.minimize(
+        objective,
+        np.zeros(np.prod(shape)),
+        jac=True,
+        method="L-BFGS-B",
+        options={"maxiter": 500},
+    )
+    return torch.from_numpy(result.x.reshape(shape))
 
 
 def _logits(weights: torch.Tensor, features: torch.Tensor) -> torch.Tensor:

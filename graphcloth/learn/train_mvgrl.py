@@ -100,7 +100,7 @@ def train_mvgrl(
         total, count = 0.0, 0
         for start_index in range(0, len(order), config.batch_size):
             indices = order[start_index : start_index + config.batch_size]
-            if len(indices) < 2:
+            if len(indices) < 2:  # a lone sample has no negatives to contrast with
                 continue
             batch = views.batch(indices.tolist(), feature=feature)
             loss = model.loss(batch)

@@ -96,7 +96,7 @@ def train_simclr(
         total, count = 0.0, 0
         for first in range(0, len(order), config.batch_size):
             indices = order[first : first + config.batch_size]
-            if len(indices) < 2:
+            if len(indices) < 2:  # a lone sample has no negatives to contrast with
                 continue
             images = inputs[indices]
             loss = nt_xent(

@@ -146,9 +146,15 @@ def _run_step(
         raise _StepFailed(grasp_problem[0])
 
 
-def _snap(graph: nx.Graph, xy: tuple[float, float], radius: float) -> tuple[float, float]:
-    """The position of the graph node nearest ``xy`` if within ``radius`` pixels, else ``xy``."""
-    positions = np.array([graph.nodes[n]["pos"] for n in graph.nodes], float)
+def _snap(
+    graph: nx.Graph, xy: tuple[float, float], radius: float, *, leaves_only: bool = False
+) -> tuple[float, float]:
+    """The position of the graph node (or leaf) nearest ``xy`` within ``radius`` pixels, else
+    ``xy``."""
+    nodes = [n for n, kind in graph.nodes(data="kind") if not leaves_only or kind == "leaf"]
+    if not nodes:
+        return float(xy[0]), float(xy[1])
+    positions = np.array([graph.nodes[n]["pos"] for n in nodes], float)
     distance = np.hypot(*(positions - np.asarray(xy, float)).T)
     k = int(np.argmin(distance))
     return tuple(positions[k].tolist()) if distance[k] <= radius else (float(xy[0]), float(xy[1]))
@@ -159,11 +165,11 @@ def fold(
     category: str | None = None,
     *,
     up: tuple[float, float] = (0.0, -1.0),
-    reperceive: bool = False,
-    snap_radius_px: float = 15.0,
+    reperceive: bool = True,
+    snap_radius_px: float = 40.0,
     on_failure: str = "continue",
     place_radius: float = DEFAULT_PLACE_RADIUS,
-    grasp_radius: float = 0.03,
+    grasp_radius: float = 0.04,
     timeout_s: float = 1.0,
     seed: int = 1,
     on_frame: Callable[[], None] | None = None,
@@ -180,16 +186,21 @@ def fold(
         Image direction from the garment's bottom to its top (the scenes lay garments with the
         neck or waist away from Baxter: image up).
     reperceive : bool
-        Look again before every step after the first: the remaining steps' pick and place
-        pixels snap to the nearest node of the new skeleton (within ``snap_radius_px``) and
-        their depths are read from the new view.
+        Look again before every step after the first (default): the step's pick and place
+        pixels snap to the nearest leaf (pick) and node (place) of the new skeleton, within
+        ``snap_radius_px`` (40 px, about 9 cm on the table: a fold drags the rest of the
+        garment by up to about 6 cm), and
+        their depths are read from the new view, so that a garment that a previous fold
+        pulled along is grasped where it now lies.
     on_failure : str
         ``"continue"`` or ``"stop"`` (see the module docstring).
     place_radius : float
         A step is correct when the grasped vertex ends within this horizontal distance of its
         place target, metres (default :data:`~graphcloth.pipeline.scoring.DEFAULT_PLACE_RADIUS`).
     grasp_radius : float
-        Garment vertices within this distance of the closed gripper are held, metres.
+        Garment vertices within this distance of the closed gripper's grasp point are held,
+        metres; the point stays 2.5 cm above the table (fingertip clearance), so 4 cm reaches
+        about 3 cm sideways on the cloth, one mesh edge.
     timeout_s : float
         OMPL time limit of each transit, seconds.
     seed : int
@@ -238,7 +249,7 @@ def fold(
                 current = skeleton_graph(observation.mask, category=category)
                 step = Step(
                     type(planned.pick)(planned.pick.node, _snap(current, planned.pick.xy,
-                                                                snap_radius_px)),
+                                                                snap_radius_px, leaves_only=True)),
                     type(planned.place)(planned.place.node, _snap(current, planned.place.xy,
                                                                   snap_radius_px)),
                 )  # fmt: skip
@@ -297,7 +308,7 @@ def flatten(
     n_nodes: int = 64,
     reperceive: bool = True,
     on_failure: str = "continue",
-    grasp_radius: float = 0.03,
+    grasp_radius: float = 0.04,
     timeout_s: float = 1.0,
     seed: int = 1,
     on_frame: Callable[[], None] | None = None,

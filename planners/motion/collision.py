@@ -1,13 +1,19 @@
 """Fast exact collision checking of configurations and straight joint-space edges.
 
 Exactness: every answer comes from coal's narrow phase on the model's own collision geometry
-(the URDF's primitives and meshes, scene obstacles). Speed comes from three things measured on
-Baxter's left arm (390 pairs, 2 shared cores): a dynamic AABB-tree broad phase that skips the
-narrow phase for pairs whose axis-aligned boxes are apart (18 us per check instead of 53 us for
-Pinocchio's pair-by-pair ``computeCollisions``); whole edges checked in one batched C++ call
-(``computeCollisionsInParallel`` on a broad-phase pool, 14 us per configuration, no Python in
-the loop); and edge configurations visited in bisection order, so that a blocked edge is
-usually rejected after its first few configurations.
+(the URDF's primitives and meshes, scene obstacles). Speed comes from a broad phase that skips
+the narrow phase for pairs whose axis-aligned boxes are apart, and from the order in which an
+edge's configurations are visited (far end first, then coarse to fine), so that a blocked
+edge is usually rejected after its first few configurations.
+
+The broad phase is coal's naive manager (every pair of boxes compared): with the 40-50
+geometries of a Baxter scene it costs less than maintaining a tree. Measured on collision-free
+configurations along planned suite paths (2 shared cores, under load): 6-11 us per
+configuration checked one by one from Python, against 10-11 us for Pinocchio's batched
+``computeCollisionsInParallel`` on its dynamic AABB-tree pool, 15 us for that tree one by one
+and about 60 us pair by pair; on configurations near the goals (a third in collision) 10-23 us
+against 24-36 us for the batched pool. The dynamic AABB-tree *array* manager is not used: it
+misses collisions the others find.
 """
 
 from __future__ import annotations
@@ -59,6 +65,26 @@ def bisection_order(count: int) -> np.ndarray:
     return result
 
 
+@functools.lru_cache(maxsize=1024)
+def edge_check_order(count: int) -> np.ndarray:
+    """Order in which the ``count`` configurations of an edge (``q1`` last) are checked.
+
+    The far end first: RRT-Connect extends its start tree towards a sampled configuration
+    without checking it alone, and a sample in collision is then rejected by one check
+    instead of tens. The others follow coarse to fine (:func:`bisection_order`).
+
+    Returns
+    -------
+    np.ndarray of int, shape (count,)
+        A permutation of ``range(count)``, read-only.
+    """
+    if count < 1:
+        raise ValueError(f"an edge has at least one configuration, got {count}")
+    order = np.concatenate([[count - 1], bisection_order(count - 1)]).astype(np.int64)
+    order.setflags(write=False)
+    return order
+
+
 def _pairs_with(collision_model: pin.GeometryModel, names: Sequence[str]) -> list[int]:
     """Indices of the collision pairs that involve a geometry of one of ``names``."""
     unknown = [name for name in names if not collision_model.existGeometryName(name)]
@@ -95,7 +121,7 @@ class CollisionChecker:
 
     Notes
     -----
-    The checker owns its work buffers (one broad-phase manager and a one-thread pool), so one
+    The checker owns its work buffers (kinematics data and one broad-phase manager), so one
     checker must not be used from two threads at once; make one per thread. Counters of the
     checks made are kept in :attr:`state_checks`, :attr:`motion_checks` and
     :attr:`states_in_edges` for planner statistics.
@@ -127,14 +153,9 @@ class CollisionChecker:
         self.clearance = float(clearance)
         self._data = model.createData()
         self._geometry_data = pin.GeometryData(collision_model)
-        self._pool = pin.BroadPhaseManagerPool_DynamicAABBTreeCollisionManager(
-            model, collision_model, 1
-        )
-        margin_pairs = _pairs_with(collision_model, obstacle_names)
-        for geometry_data in (self._geometry_data, self._pool.getGeometryData(0)):
-            for index in margin_pairs:
-                geometry_data.collisionRequests[index].security_margin = self.clearance
-        self._manager = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(
+        for index in _pairs_with(collision_model, obstacle_names):
+            self._geometry_data.collisionRequests[index].security_margin = self.clearance
+        self._manager = pin.BroadPhaseManager_NaiveCollisionManager(
             model, collision_model, self._geometry_data
         )
         self.state_checks = 0
@@ -170,7 +191,8 @@ class CollisionChecker:
 
     def within_limits(self, q: np.ndarray) -> bool:
         """Whether ``q`` lies within the joint position limits."""
-        return bool(np.all(q >= self.lower) and np.all(q <= self.upper))
+        # ndarray methods: this runs twice per edge check, np.all's wrapper costs more.
+        return bool((q >= self.lower).all() and (q <= self.upper).all())
 
     def in_collision(self, q: np.ndarray) -> bool:
         """Whether any checked pair is in contact at ``q`` (limits not considered)."""
@@ -191,13 +213,13 @@ class CollisionChecker:
         return self.within_limits(q) and not self.in_collision(q)
 
     def collisions(self, configurations: np.ndarray, stop_at_first: bool = False) -> np.ndarray:
-        """Collision flags of many configurations in one batched call.
+        """Collision flags of many configurations, checked in the order given.
 
         Parameters
         ----------
         configurations : np.ndarray, shape (N, nq)
         stop_at_first : bool
-            Stop at the first colliding configuration; later flags are then meaningless, but
+            Stop at the first colliding configuration; later flags are then False, but
             ``any()`` of the result is still exact.
 
         Returns
@@ -205,17 +227,22 @@ class CollisionChecker:
         np.ndarray of bool, shape (N,)
             True where the configuration collides.
         """
-        configurations = np.asarray(configurations, dtype=np.float64)
+        configurations = np.ascontiguousarray(configurations, dtype=np.float64)
         if configurations.ndim != 2 or configurations.shape[1] != self.nq:
             raise ValueError(
                 f"configurations must have shape (N, {self.nq}), got {configurations.shape}"
             )
-        if len(configurations) == 0:
-            return np.zeros(0, dtype=bool)
-        self.states_in_edges += len(configurations)
-        batch = np.asfortranarray(configurations.T)
-        flags = pin.computeCollisionsInParallel(1, self._pool, batch, True, stop_at_first)
-        return np.asarray(flags, dtype=bool)
+        flags = np.zeros(len(configurations), dtype=bool)
+        model, data, manager = self.model, self._data, self._manager
+        checked = 0
+        for index, q in enumerate(configurations):
+            checked += 1
+            if pin.computeCollisions(model, data, manager, q, True):
+                flags[index] = True
+                if stop_at_first:
+                    break
+        self.states_in_edges += checked
+        return flags
 
     def edge_configurations(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
         """Configurations checked on the edge ``q0 -> q1``, excluding ``q0``, including ``q1``.
@@ -242,7 +269,7 @@ class CollisionChecker:
         if not (self.within_limits(q0) and self.within_limits(q1)):
             return False
         configurations = self.edge_configurations(q0, q1)
-        ordered = configurations[bisection_order(len(configurations))]
+        ordered = configurations[edge_check_order(len(configurations))]
         return not bool(self.collisions(ordered, stop_at_first=True).any())
 
     def path_valid(self, path: np.ndarray) -> bool:

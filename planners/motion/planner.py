@@ -22,6 +22,12 @@ from planners.motion.trajectory import JointTrajectory
 from robots.baxter import BaxterModel
 from robots.kinematics import IKError, solve_ik
 
+#: RRT-Connect's longest extension, radians. OMPL's default (a fifth of the joint space's
+#: extent, about 2.4 rad for a Baxter arm) makes long edges that graze obstacles and fail
+#: after tens of checked configurations; measured on the suite and random table scenes,
+#: 0.5 rad checks about half as many configurations per query (plan and shortcutting).
+RRT_CONNECT_RANGE = 0.5
+
 
 @dataclass(frozen=True, eq=False)
 class MotionPlan:
@@ -82,7 +88,8 @@ class MotionPlanner:
     shortcut_attempts : int
         Random shortcut tries after greedy vertex skipping.
     planner_range : float, optional
-        Longest tree extension for planners with a range, radians; OMPL's default otherwise.
+        Longest tree extension for planners with a range, radians. Default:
+        :data:`RRT_CONNECT_RANGE` for RRT-Connect, OMPL's own default for the others.
     clearance : float
         Least distance kept from scene obstacles, metres (start and goal included), so that
         the small deviations of a tracking controller do not touch them; 0: exact contact.
@@ -118,6 +125,8 @@ class MotionPlanner:
         if shortcut_attempts < 0:
             raise ValueError(f"shortcut_attempts must be >= 0, got {shortcut_attempts}")
         self.shortcut_attempts = shortcut_attempts
+        if planner_range is None and planner == "RRTConnect":
+            planner_range = RRT_CONNECT_RANGE
         self.planner_range = planner_range
         self.direct_first = direct_first
 
@@ -218,7 +227,11 @@ class MotionPlanner:
         )
         began = time.perf_counter()
         path = shorten_path(
-            raw_path, self.checker.motion_valid, seed, attempts=self.shortcut_attempts
+            raw_path,
+            self.checker.motion_valid,
+            seed,
+            attempts=self.shortcut_attempts,
+            resolution=self.checker.resolution,
         )
         simplified = time.perf_counter()
         trajectory = self.time_path(path)

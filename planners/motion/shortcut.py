@@ -2,11 +2,13 @@
 
 OMPL's ``simplifySolution`` costs several times the planning itself on Baxter (about 100 ms);
 these two passes use the batched edge checks of :class:`CollisionChecker` and stop early, and
-every edge they keep has been checked, so the result stays valid.
+every edge they keep is made of checked configurations at most the checker's resolution
+apart, so the result stays valid.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -52,6 +54,11 @@ def skip_vertices(path: np.ndarray, edge_valid: EdgeCheck) -> np.ndarray:
     return path[kept]
 
 
+def edge_steps(q0: np.ndarray, q1: np.ndarray, resolution: float) -> int:
+    """Intervals an edge is checked in at ``resolution`` (as ``CollisionChecker`` does it)."""
+    return max(1, math.ceil(float(np.linalg.norm(np.asarray(q1) - np.asarray(q0))) / resolution))
+
+
 def random_shortcuts(
     path: np.ndarray,
     edge_valid: EdgeCheck,
@@ -59,6 +66,7 @@ def random_shortcuts(
     *,
     attempts: int = 10,
     min_gain: float = 0.02,
+    resolution: float | None = None,
 ) -> np.ndarray:
     """Try ``attempts`` shortcuts between random points on two different edges of the path.
 
@@ -74,33 +82,68 @@ def random_shortcuts(
         Number of shortcut tries.
     min_gain : float
         A shortcut is taken only if it shortens the path by at least this fraction.
+    resolution : float, optional
+        When ``edge_valid`` checks each edge at the configurations splitting it evenly into
+        :func:`edge_steps` intervals (``CollisionChecker.motion_valid``), give its resolution:
+        the shortcut ends are then drawn among those checked configurations, so that the two
+        partial edges left of the old path consist of checked configurations at most
+        ``resolution`` apart and need no new check (one edge check per try instead of three).
 
     Returns
     -------
     np.ndarray, shape (M, nq)
-        A path no longer than the input, same start and end, every edge checked.
+        A path no longer than the input, same start and end, every edge made of checked
+        configurations at most ``resolution`` apart (or checked whole when none is given).
     """
     if attempts < 0:
         raise ValueError(f"attempts must be >= 0, got {attempts}")
     if not 0.0 <= min_gain < 1.0:
         raise ValueError(f"min_gain must be within [0, 1), got {min_gain}")
+    if resolution is not None and not resolution > 0.0:
+        raise ValueError(f"resolution must be positive, got {resolution}")
     path = np.asarray(path, dtype=np.float64)
+    # Checked intervals of each edge; a partial edge cut at a checked configuration keeps
+    # the intervals on its side.
+    steps = (
+        None
+        if resolution is None
+        else [edge_steps(a, b, resolution) for a, b in zip(path[:-1], path[1:], strict=True)]
+    )
     for _ in range(attempts):
         if len(path) < 3:
             break
         first, second = sorted(rng.choice(len(path) - 1, size=2, replace=False))
-        if second - first < 1:
-            continue
-        a = path[first] + rng.uniform() * (path[first + 1] - path[first])
-        b = path[second] + rng.uniform() * (path[second + 1] - path[second])
+        if steps is None:
+            fraction_a, fraction_b = rng.uniform(size=2)
+        else:
+            cut_a = int(rng.integers(1, steps[first] + 1))
+            cut_b = int(rng.integers(0, steps[second]))
+            fraction_a, fraction_b = cut_a / steps[first], cut_b / steps[second]
+        a = path[first] + fraction_a * (path[first + 1] - path[first])
+        b = path[second] + fraction_b * (path[second + 1] - path[second])
         old = path_length(np.vstack([a, path[first + 1 : second + 1], b]))
-        # Tiny gains are not worth three edge checks (about 1 ms each on Baxter).
+        # Tiny gains are not worth the edge checks (about 1 ms each on Baxter).
         if np.linalg.norm(b - a) >= old - min_gain * path_length(path):
             continue
-        # The partial edges lie on valid edges, yet are checked too: their configurations at
-        # the checker's resolution differ from the original edges' ones.
-        if edge_valid(a, b) and edge_valid(path[first], a) and edge_valid(b, path[second + 1]):
-            path = np.vstack([path[: first + 1], a, b, path[second + 1 :]])
+        if steps is None:
+            # The partial edges lie on valid edges, yet are checked too: their
+            # configurations at the checker's resolution differ from the original edges' ones.
+            valid = (
+                edge_valid(a, b) and edge_valid(path[first], a) and edge_valid(b, path[second + 1])
+            )
+        else:
+            valid = edge_valid(a, b)
+        if not valid:
+            continue
+        path = np.vstack([path[: first + 1], a, b, path[second + 1 :]])
+        if steps is not None:
+            steps = [
+                *steps[:first],
+                cut_a,
+                edge_steps(a, b, resolution),
+                steps[second] - cut_b,
+                *steps[second + 1 :],
+            ]
     return path
 
 
@@ -110,6 +153,7 @@ def shorten_path(
     rng: np.random.Generator | int,
     *,
     attempts: int = 10,
+    resolution: float | None = None,
 ) -> np.ndarray:
     """Vertex skipping, random shortcuts, then vertex skipping again (drops the split points).
 
@@ -121,12 +165,38 @@ def shorten_path(
         Generator or seed.
     attempts : int
         Random shortcut tries.
+    resolution : float, optional
+        Resolution of ``edge_valid``'s evenly spaced checks, see :func:`random_shortcuts`.
 
     Returns
     -------
     np.ndarray, shape (M, nq)
     """
     generator = np.random.default_rng(rng)
-    shorter = skip_vertices(path, edge_valid)
-    shorter = random_shortcuts(shorter, edge_valid, generator, attempts=attempts)
-    return skip_vertices(shorter, edge_valid)
+    checked = remembered(edge_valid)
+    shorter = skip_vertices(path, checked)
+    shorter = random_shortcuts(
+        shorter, checked, generator, attempts=attempts, resolution=resolution
+    )
+    return skip_vertices(shorter, checked)
+
+
+def remembered(edge_valid: EdgeCheck) -> EdgeCheck:
+    """``edge_valid`` answering again from memory for an edge it has already checked.
+
+    The second vertex-skipping pass asks again about many edges of the first one (a third of
+    its checks on the suite), most of them blocked ones, which cost tens of configurations
+    each before the collision is found.
+    """
+    answers: dict[tuple[bytes, bytes], bool] = {}
+
+    def check(q0: np.ndarray, q1: np.ndarray) -> bool:
+        key = (
+            np.asarray(q0, dtype=np.float64).tobytes(),
+            np.asarray(q1, dtype=np.float64).tobytes(),
+        )
+        if key not in answers:
+            answers[key] = edge_valid(q0, q1)
+        return answers[key]
+
+    return check

@@ -1,0 +1,69 @@
+"""End-to-end episodes on simulated cloth: folding a flat short sleeve top, flattening a
+displaced one (small meshes; they still take a minute or two each on 2 cores)."""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import json  # noqa: E402
+
+import pytest  # noqa: E402
+
+from graphcloth.cli import main  # noqa: E402
+from graphcloth.pipeline.episodes import flatten, fold  # noqa: E402
+from graphcloth.pipeline.scene import make_scene  # noqa: E402
+from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS  # noqa: E402
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    return str(tmp_path_factory.mktemp("meshes"))
+
+
+def test_fold_of_a_flat_short_sleeve_top_places_most_nodes(cache):
+    with make_scene("short-sleeve-top", seed=0, cache=cache) as scene:
+        result = fold(scene, "short-sleeve-top")
+    assert result.unstable is None
+    assert len(result.plan) == 4
+    assert len(result.steps) == 4
+    # "Most": at least 3 of 4, i.e. the study's real-robot rate (93.3 %) less one step,
+    # since the grasped vertex is the mesh vertex nearest the grasp point (3 cm mesh)
+    assert result.correct_fraction >= 0.75
+    for step in result.steps:
+        if step.reason is None:
+            assert step.grasped_vertex is not None
+            assert (step.error_m <= DEFAULT_PLACE_RADIUS) == step.placed_correctly
+    # folding the sleeves and hem over the body makes the garment smaller seen from above
+    assert result.final_coverage < result.initial_coverage
+    document = result.to_json()
+    assert document["wall_time_s"] > 0
+    assert set(document["steps"][0]["timings"]) >= {"perception_s", "simulation_s"}
+
+
+def test_flattening_a_displaced_garment_raises_its_score(cache):
+    with make_scene("short-sleeve-top", seed=1, state="displaced", cache=cache) as scene:
+        result = flatten(scene, max_steps=2)
+    assert result.unstable is None
+    assert result.errors[0] > 0
+    assert len(result.errors) == len(result.steps) + 1
+    assert result.score is not None and result.score > 0.0
+    assert result.errors[-1] < result.errors[0]
+
+
+def test_cli_writes_plan_scores_overlays_and_video(tmp_path):
+    out = tmp_path / "fold"
+    assert main(["sim", "fold", "--garment", "vest", "--seed", "0", "--out", str(out)]) == 0
+    document = json.loads((out / "result.json").read_text())
+    assert {"steps", "correct_fraction", "wall_time_s"} <= set(document)
+    for key in ("pick_node", "place_node", "placed_correctly", "error_m", "reason"):
+        assert key in document["steps"][0]
+    assert (out / "plan.json").exists()
+    assert (out / "perception_0_plan.png").stat().st_size > 0
+    assert (out / "episode.mp4").stat().st_size > 10_000
+
+
+def test_cli_reports_an_unknown_garment(tmp_path, capsys):
+    assert main(["sim", "fold", "--garment", "cape", "--out", str(tmp_path)]) == 1
+    assert "cape" in capsys.readouterr().err

@@ -1,0 +1,370 @@
+"""Garments as MuJoCo cloth: meshing, spawning, settling, grasping, masks, bad input."""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import cv2  # noqa: E402
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from robots.baxter import load_baxter  # noqa: E402
+from robots.cloth import (  # noqa: E402
+    Cloth,
+    Fabric,
+    add_garment,
+    crumple,
+    drag,
+    render_objects,
+    settle,
+)
+from robots.cloth_mesh import OutlineError, signed_area, triangulate_outline  # noqa: E402
+from robots.kinematics import solve_ik  # noqa: E402
+from robots.mujoco_baxter import grasp_site_name  # noqa: E402
+from robots.scene import OVERHEAD_CAMERA, Workcell, workcell_spec  # noqa: E402
+from robots.simulation import Simulation, SimulationError  # noqa: E402
+
+TABLE_Z = Workcell().table.top_z
+#: A U-shaped outline (a concave "trousers" silhouette), metres: 0.3 x 0.3 with a 0.1 x 0.18 notch.
+U_SHAPE = np.array(
+    [
+        [-0.15, -0.15],
+        [0.15, -0.15],
+        [0.15, 0.15],
+        [0.05, 0.15],
+        [0.05, -0.03],
+        [-0.05, -0.03],
+        [-0.05, 0.15],
+        [-0.15, 0.15],
+    ]
+)
+U_KEYPOINTS = {"leg_left": (-0.15, 0.15), "leg_right": (0.15, 0.15), "waist_mid": (0.0, -0.15)}
+# a T-shirt outline (the silhouette of a short sleeve top), metres
+T_SHIRT = np.array(
+    [
+        [-0.08, -0.3],
+        [0.08, -0.3],
+        [0.25, -0.25],
+        [0.4, -0.08],
+        [0.27, 0.02],
+        [0.25, -0.03],
+        [0.26, 0.3],
+        [-0.26, 0.3],
+        [-0.25, -0.03],
+        [-0.27, 0.02],
+        [-0.4, -0.08],
+        [-0.25, -0.25],
+    ]
+)
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("mesh_cache")
+
+
+@pytest.fixture(scope="module")
+def full():
+    return load_baxter()
+
+
+def _scene(cache, outline, **kwargs):
+    spec = workcell_spec(cache=cache)
+    garment = add_garment(spec, outline, **kwargs)
+    return spec.compile(), garment
+
+
+# --- meshing -------------------------------------------------------------------------------
+
+
+def test_mesh_follows_a_concave_outline():
+    mesh, keep = triangulate_outline(U_SHAPE, 0.04, keep_points=list(U_KEYPOINTS.values()))
+    area = 0.3 * 0.3 - 0.1 * 0.18
+    # the mesh covers the polygon exactly: no triangle bridges the notch, none is missing
+    assert mesh.triangle_areas.sum() == pytest.approx(area, rel=1e-6)
+    assert np.all(mesh.triangle_areas > 0)  # counter-clockwise
+    centroids = mesh.vertices[mesh.triangles].mean(axis=1)
+    in_notch = (np.abs(centroids[:, 0]) < 0.05) & (centroids[:, 1] > -0.03)
+    assert not np.any(in_notch)
+    np.testing.assert_allclose(mesh.vertices[keep], list(U_KEYPOINTS.values()), atol=1e-9)
+    # every outline corner is a mesh vertex, and boundary points are about 4 cm apart
+    for corner in U_SHAPE:
+        assert np.min(np.linalg.norm(mesh.vertices - corner, axis=1)) < 1e-9
+    ring = mesh.vertices[mesh.boundary]
+    steps = np.linalg.norm(np.roll(ring, -1, axis=0) - ring, axis=1)
+    assert steps.max() <= 0.04 + 1e-9
+    assert signed_area(ring) == pytest.approx(area, rel=1e-6)
+    edges = np.linalg.norm(
+        mesh.vertices[mesh.triangles] - mesh.vertices[np.roll(mesh.triangles, 1, axis=1)], axis=2
+    )
+    assert 0.02 < np.median(edges) < 0.05
+
+
+def test_mesh_lumps_the_area_at_the_vertices():
+    mesh, _ = triangulate_outline(T_SHIRT, 0.05)
+    assert mesh.vertex_areas().sum() == pytest.approx(mesh.triangle_areas.sum(), rel=1e-9)
+    # corners turning less than CORNER_ANGLE_DEG may be cut by a chord: a small area change
+    assert mesh.triangle_areas.sum() == pytest.approx(abs(signed_area(T_SHIRT)), rel=5e-3)
+    # clockwise input gives the same, counter-clockwise mesh
+    flipped, _ = triangulate_outline(T_SHIRT[::-1], 0.05)
+    assert np.all(flipped.triangle_areas > 0)
+    assert flipped.triangle_areas.sum() == pytest.approx(mesh.triangle_areas.sum(), rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("outline", "message"),
+    [
+        ([[0.0, 0.0], [0.1, 0.0]], "at least 3"),
+        ([[0.0, 0.0], [0.2, 0.2], [0.2, 0.0], [0.0, 0.2]], "not a simple polygon"),
+        ([[0.0, 0.0], [0.1, 0.0], [np.nan, 0.1]], "non-finite"),
+        ([[0.0, 0.0], [0.1, 0.0], [0.2, 0.0]], "no area"),
+        ([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.0]], "shape"),
+    ],
+)
+def test_bad_outlines_are_rejected(outline, message):
+    with pytest.raises(OutlineError, match=message):
+        triangulate_outline(outline, 0.02)
+
+
+def test_edge_length_must_fit_the_outline():
+    with pytest.raises(OutlineError, match="too coarse"):
+        triangulate_outline(U_SHAPE, 0.2)
+    with pytest.raises(OutlineError, match="positive"):
+        triangulate_outline(U_SHAPE, 0.0)
+
+
+# --- spawning ------------------------------------------------------------------------------
+
+
+def test_garment_is_placed_on_the_table_in_the_given_pose(cache):
+    model, garment = _scene(
+        cache, U_SHAPE, keypoints_m=U_KEYPOINTS, position=(1.0, 0.2), yaw=np.pi / 2
+    )
+    cloth = Cloth(model, mujoco.MjData(model), garment)
+    # yaw 90 deg: outline +x -> world +y, outline +y -> world -x
+    keypoints = cloth.keypoints()
+    np.testing.assert_allclose(keypoints["waist_mid"][:2], [1.15, 0.2], atol=1e-9)
+    np.testing.assert_allclose(keypoints["leg_right"][:2], [0.85, 0.35], atol=1e-9)
+    vertices = cloth.vertices()
+    assert np.all(vertices[:, 2] > TABLE_Z)
+    assert np.all(vertices[:, 2] < TABLE_Z + 0.01)
+    total_mass = model.body_mass[cloth.body_ids].sum()
+    area = 0.3 * 0.3 - 0.1 * 0.18
+    assert total_mass == pytest.approx(area * Fabric().mass_per_area, rel=1e-6)
+    assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_DISCRETE
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"position": (1.4, 0.0)}, "not on the table"),
+        ({"position": (0.7, -0.6)}, "overlaps the basket"),
+        ({"height": TABLE_Z}, "inside the table"),
+        ({"grasp_bodies": {"left": "no_such_body"}}, "not in the spec"),
+    ],
+)
+def test_bad_placements_are_rejected(cache, kwargs, message):
+    spec = workcell_spec(cache=cache)
+    with pytest.raises(ValueError, match=message):
+        add_garment(spec, U_SHAPE, **kwargs)
+
+
+def test_bad_fabrics_and_duplicate_names_are_rejected(cache):
+    with pytest.raises(ValueError, match="poisson"):
+        Fabric(poisson=0.5)
+    with pytest.raises(ValueError, match="mass_per_area"):
+        Fabric(mass_per_area=0.0)
+    spec = workcell_spec(cache=cache)
+    add_garment(spec, U_SHAPE, position=(1.0, 0.3))
+    with pytest.raises(ValueError, match="already has a garment"):
+        add_garment(spec, U_SHAPE, position=(1.0, -0.2))
+    with pytest.raises(OutlineError, match="simple polygon"):
+        add_garment(spec, [[0, 0], [0.2, 0.2], [0.2, 0], [0, 0.2]], name="bowtie")
+
+
+# --- physics -------------------------------------------------------------------------------
+
+
+def test_dropped_garment_settles_flat_without_nan(cache, full):
+    fabric = Fabric(edge_length=0.05)
+    model, garment = _scene(cache, U_SHAPE, position=(1.0, 0.2), height=TABLE_Z + 0.15,
+                            fabric=fabric)  # fmt: skip
+    sim = Simulation(model, full.full_joint_names)
+    sim.set_joint_positions(full.neutral())
+    cloth = Cloth(model, sim.data, garment)
+    elapsed = settle(sim, 2.0, cloth=cloth, rest_speed=0.02)
+    cloth.check_finite()
+    vertices = cloth.vertices()
+    assert elapsed > 0.3  # it had to fall 15 cm first
+    assert np.max(np.linalg.norm(cloth.velocities(), axis=1)) < 0.05
+    # flat on the table within 1 cm, drifted less than 2 cm sideways
+    assert np.all(np.abs(vertices[:, 2] - (TABLE_Z + fabric.radius)) < 0.01)
+    assert np.max(np.abs(vertices[:, :2] - garment.rest_vertices[:, :2])) < 0.02
+    # the cloth's contacts are reported by the flex's name (or the touching vertex's body)
+    touching = [c for c in sim.contacts() if "table_top" in (c.geom1, c.geom2)]
+    assert len(touching) >= garment.vertex_count
+    cloth_names = {garment.name, *garment.vertex_bodies}
+    assert all({c.geom1, c.geom2} == {"table_top", garment.name} for c in touching)
+    assert all({c.body1, c.body2} - {"table"} <= cloth_names for c in touching)
+    assert sum(c.normal_force for c in touching) == pytest.approx(
+        model.body_mass[cloth.body_ids].sum() * 9.81, rel=0.2
+    )
+
+
+def test_drag_and_crumple_displace_the_garment_reproducibly(cache):
+    model, garment = _scene(cache, U_SHAPE, position=(1.0, 0.2), grasp_bodies={})
+    results = []
+    for _ in range(2):
+        data = mujoco.MjData(model)
+        cloth = Cloth(model, data, garment)
+        moved = drag((model, data), cloth, seed=3, distance=(0.1, 0.15), settle_s=0.5)
+        results.append(cloth.vertices())
+    np.testing.assert_allclose(results[0], results[1], atol=1e-9)
+    shift = np.linalg.norm(moved.end[:2] - moved.start[:2])
+    assert 0.07 < shift < 0.17  # the pulled vertex lags and springs back a little
+    # on the table again: only the 5 cm lift or a fold (about one 5 cm edge high) rises above
+    assert np.all(results[0][:, 2] < TABLE_Z + 0.1)
+    assert np.max(np.linalg.norm(cloth.velocities(), axis=1)) < 0.2
+    drops = crumple((model, data), cloth, seed=5, drops=1, margin=0.25, settle_s=1.0)
+    assert len(drops) == 1
+    cloth.check_finite()
+    heights = cloth.vertices()[:, 2] - TABLE_Z
+    # crumpled: no longer one flat layer, yet resting on the table
+    assert heights.max() > 0.015
+    assert heights.min() > -0.002
+    with pytest.raises(ValueError, match="margin"):
+        crumple((model, data), cloth, seed=0, margin=0.6)
+
+
+def _self_contacts(data) -> int:
+    return sum(1 for c in data.contact[: data.ncon] if c.flex[0] >= 0 and c.flex[1] >= 0)
+
+
+def test_cloth_can_ignore_the_robot_but_not_itself(cache, full):
+    left = load_baxter("left")
+    pressed = solve_ik(left, np.array([0.75, 0.3, TABLE_Z + 0.012]), mode="top_down", rng=0)
+    results = {}
+    for robot_contact in (True, False):
+        model, garment = _scene(cache, U_SHAPE, position=(0.75, 0.3), robot_contact=robot_contact)
+        sim = Simulation(model, full.full_joint_names)
+        cloth_bodies = {garment.name, *garment.vertex_bodies}
+        # fingertips pressed 3 mm into the flat cloth
+        sim.set_joint_positions(left.to_full_q(pressed.q))
+        sim.step(2)
+        gripper_on_cloth = any(
+            {c.body1, c.body2} & cloth_bodies
+            and (c.body1.startswith("l_gripper") or c.body2.startswith("l_gripper"))
+            for c in sim.contacts()
+        )
+        sim.set_joint_positions(full.neutral())
+        crumple(sim, Cloth(model, sim.data, garment), seed=5, margin=0.25, settle_s=0.3)
+        results[robot_contact] = (gripper_on_cloth, _self_contacts(sim.data))
+    assert results[True][0] and not results[False][0]
+    assert results[True][1] > 0 and results[False][1] > 0
+
+
+def test_divergence_of_the_cloth_is_raised(cache):
+    model, garment = _scene(cache, U_SHAPE, position=(1.0, 0.2), grasp_bodies={})
+    data = mujoco.MjData(model)
+    cloth = Cloth(model, data, garment)
+    data.qvel[model.body_dofadr[cloth.body_ids[0]]] = np.nan
+    with pytest.raises(SimulationError):
+        settle((model, data), 0.1)
+
+
+def _lift_trajectory(start: np.ndarray, end: np.ndarray, duration: float):
+    times = np.linspace(0.0, duration, 51)
+    profile = (1 - np.cos(np.pi * times / duration)) / 2
+    return times, start + profile[:, None] * (end - start)
+
+
+def test_grasped_vertices_follow_the_gripper_and_are_released(cache, full):
+    left = load_baxter("left")
+    model, garment = _scene(cache, U_SHAPE, position=(0.75, 0.3))
+    sim = Simulation(model, full.full_joint_names)
+    cloth = Cloth(model, sim.data, garment)
+    target = garment.rest_vertices[np.argmin(np.linalg.norm(
+        garment.rest_vertices[:, :2] - [0.75, 0.3], axis=1))]  # fmt: skip
+    above = solve_ik(left, target + [0.0, 0.0, 0.022], mode="top_down", rng=0)
+    lifted = solve_ik(left, target + [0.0, 0.0, 0.2], mode="top_down", q0=above.q, rng=0)
+    q = left.to_full_q(above.q)
+    sim.set_joint_positions(q)
+    sim.set_gripper("left", 0.0)
+    sim.hold(0.2)
+    site = grasp_site_name("left")
+    held = cloth.grasp("left", sim.site_pose(site), radius=0.03)
+    assert held and len(held) <= len(garment.grasp_equalities["left"])
+    assert cloth.grasped("left") == held
+    offsets = cloth.vertices()[held] - sim.site_pose(site)[:3, 3]
+    names = [f"left_{j}" for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2")]
+    columns = [full.full_joint_names.index(n) for n in names]
+    end = left.to_full_q(lifted.q)[columns]
+    times, positions = _lift_trajectory(q[columns], end, 1.5)
+    tracking = sim.track(times, positions, names)
+    # the discrete integrator the cloth needs tracks as tightly as Baxter's own tests demand
+    assert tracking.max_error < 0.01
+    sim.hold(0.3)
+    cloth.check_finite()
+    # the held vertices keep their offset from the grasp point within 3 mm after an 18 cm lift
+    drift = cloth.vertices()[held] - sim.site_pose(site)[:3, 3] - offsets
+    assert np.max(np.linalg.norm(drift, axis=1)) < 0.003
+    lifted_z = cloth.vertices()[held][:, 2]
+    assert np.min(lifted_z) > TABLE_Z + 0.15
+    with pytest.raises(ValueError, match="already holds"):
+        cloth.grasp("left", sim.site_pose(site))
+    assert cloth.release("left") == held
+    sim.set_gripper("left", 1.0)
+    sim.hold(1.0)
+    assert cloth.grasped("left") == []
+    # released, the cloth falls: the held vertex ends on top of the heap it makes (the 30 cm
+    # garment lifted by its middle piles up about 10 cm), far below where it was let go
+    assert np.all(cloth.vertices()[held][:, 2] < lifted_z - 0.06)
+    assert np.all(cloth.vertices()[:, 2] < TABLE_Z + 0.13)
+
+
+def test_grasp_far_from_the_cloth_holds_nothing(cache):
+    model, garment = _scene(cache, U_SHAPE, position=(1.0, 0.2))
+    cloth = Cloth(model, mujoco.MjData(model), garment)
+    pose = np.eye(4)
+    pose[:3, 3] = [1.0, 0.2, TABLE_Z + 0.3]
+    assert cloth.grasp("right", pose) == []
+    with pytest.raises(ValueError, match="no grasp constraints"):
+        cloth.grasp("middle", pose)
+    with pytest.raises(ValueError, match="radius"):
+        cloth.grasp("right", pose, radius=-1.0)
+
+
+# --- masks ---------------------------------------------------------------------------------
+
+
+def test_rendered_mask_matches_the_projected_outline(cache, full):
+    workcell = Workcell()
+    model, garment = _scene(cache, T_SHIRT, position=(0.95, 0.0), yaw=np.pi / 2)
+    sim = Simulation(model, full.full_joint_names)
+    sim.set_joint_positions(full.neutral())
+    cloth = Cloth(model, sim.data, garment)
+    camera = workcell.overhead()
+    renderer = mujoco.Renderer(model, camera.height, camera.width)
+    try:
+        rendered = cloth.mask_from_segmentation(render_objects(renderer, sim.data, OVERHEAD_CAMERA))
+    finally:
+        renderer.close()
+    # the outline, placed as add_garment places it, projected through the pinhole model
+    rotation = np.array([[0.0, -1.0], [1.0, 0.0]])
+    world = np.column_stack([T_SHIRT @ rotation.T + [0.95, 0.0], np.full(len(T_SHIRT), TABLE_Z)])
+    pixels = camera.world_to_pixel(world)[:, :2]
+    expected = np.zeros((camera.height, camera.width), np.uint8)
+    cv2.fillPoly(expected, [np.round(pixels * 16).astype(np.int32)], 1, shift=4)
+    expected = expected.astype(bool)
+
+    def iou(a, b):
+        return np.count_nonzero(a & b) / np.count_nonzero(a | b)
+
+    # the outline is ~37000 pixels with ~1000 on its boundary, where the cloth's 3 mm radius
+    # (1 pixel) widens the render: IoU 0.93 allows that and a pixel of rasterisation each way
+    assert np.count_nonzero(expected) > 30000
+    assert iou(rendered, expected) > 0.93
+    assert iou(cloth.mask_from_vertices(camera), expected) > 0.97
+    with pytest.raises(ValueError, match="shape"):
+        cloth.mask_from_segmentation(np.zeros((4, 4)))
