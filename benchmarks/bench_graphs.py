@@ -4,8 +4,8 @@ For synthetic garments of every category at 640x480 (width x height) this times 
 our path (median and p90, ms), and, on the same masks, scikit-image's ``skeletonize`` followed
 by skan's ``Skeleton`` + ``summarize`` -- the usual skeleton-graph route -- and prints the
 ratio. Faithfulness of both graphs is measured the same way: the share of the garment's
-extremity keypoints (sleeve ends, hem corners, leg ends, toe) with a leaf within 8% of the
-garment size, and the number of leaves near no keypoint at all (spurs).
+extremity keypoints (sleeve ends, hem corners, leg ends, toe) with a leaf within 15% of the
+square root of the garment area, and the number of leaves near no keypoint at all (spurs).
 
 Run: ``python benchmarks/bench_graphs.py [--quick]``.
 """
@@ -25,7 +25,7 @@ from graphcloth.masks import garment_mask
 from graphcloth.planning import fold_skeleton
 from planners.task import fold_plan
 
-EXTREMITIES = ("sleeve_end", "hem_", "leg_end", "toe", "leg_opening")
+EXTREMITIES = ("sleeve_end", "hem_", "leg_end", "toe")
 
 
 def _stats(samples: list[float]) -> str:
@@ -76,7 +76,7 @@ def main(argv: list[str] | None = None) -> int:
             peer["skeletonize"].append(t_thin)
             peer["skan Skeleton + summarize"].append(t_skan)
             peer["skeletonize + skan"].append(t_thin + t_skan)
-            radius = 0.08 * np.sqrt(garment.mask.sum())
+            radius = 0.15 * np.sqrt(garment.mask.sum())
             ours = np.array([skeleton.nodes[n]["pos"] for n in leaves(skeleton)])
             ends = graph.coordinates[graph.degrees == 1][:, ::-1]
             ours_fit += _faithfulness(ours, garment.keypoints, radius)

@@ -113,6 +113,7 @@ def main(argv: list[str] | None = None) -> int:
             f"ours: worst total {worst * 1e3:.1f} ms, {failed} unsolved within {args.timeout} s, "
             f"median total {ours_median * 1e3:.2f} ms"
         )
+        peer_medians = []
         for connection in (float("inf"), 2.5):
             job = peer_job(
                 problems, runs=runs, timeout_s=args.timeout, max_connection_dist=connection
@@ -122,11 +123,18 @@ def main(argv: list[str] | None = None) -> int:
             peer_rate = len(peer_solved) / len(peer)
             peer_median = float(np.median(peer_solved)) if peer_solved else float("nan")
             ratio = peer_median / ours_median
+            peer_medians.append(peer_median)
             print(
                 f"pyroboplan RRT-Connect (max_connection_dist={connection}): success "
                 f"{peer_rate:.1%}, median plan {peer_median * 1e3:.2f} ms -> ours (total) is "
                 f"{ratio:.1f}x faster; success ours {summary['success_rate']:.1%}"
             )
+        fastest_ratio = min(peer_medians) / ours_median
+        print(
+            f"targets ({label}): all solved within {args.timeout} s: {failed == 0} (worst "
+            f"{worst * 1e3:.1f} ms); median total <= 10 ms: {ours_median <= 0.010}; >= 10x "
+            f"pyroboplan's fastest setting: {fastest_ratio >= 10.0} ({fastest_ratio:.1f}x)"
+        )
         print(f"load average now: {os.getloadavg()[0]:.1f}")
     return 0
 

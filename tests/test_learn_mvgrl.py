@@ -26,7 +26,7 @@ torch.set_num_threads(2)
 @pytest.fixture(scope="module")
 def dataset(tmp_path_factory):
     root = tmp_path_factory.mktemp("mvgrl")
-    return rep_fashion(root, per_category=30, seed=0, progress=False)
+    return rep_fashion(root, per_category=30, seed=0, test_fraction=0.4, progress=False)
 
 
 def test_gcn_normalisation_matches_dense_formula():
@@ -107,17 +107,20 @@ def test_weights_round_trip_through_safetensors(dataset, tmp_path):
 
 
 def test_mvgrl_beats_its_random_initialisation(dataset):
+    # Contour graphs are rings of equal size, so a random-init encoder separates them poorly:
+    # whatever the linear classifier gains after training was learned from the views.
     config = MVGRLConfig(
-        epochs=40, batch_size=32, views=ViewSpec("ppr", features=("perturb", "hflip"))
+        epochs=20, batch_size=32, views=ViewSpec("ppr", features=("perturb", "hflip"))
     )
-    views = graph_views(dataset.skeletons, config, progress=False)
+    views = graph_views(dataset.contours, config, progress=False)
     splits = evaluation_splits(dataset, fraction=0.2, seed=0)
     random_init = mvgrl_model(config, in_features=2, seed=0)
     before = score_embeddings(embed_graphs(random_init, views), splits)
     trained = train_mvgrl(views, config, seed=0, progress=False)
     after = score_embeddings(embed_graphs(trained.model, views), splits)
-    assert trained.losses[-1] < trained.losses[0]
-    assert after.linear.top1 >= before.linear.top1 + 0.08, (before.linear, after.linear)
+    assert len(splits.test) == 108
+    assert trained.losses[-1] < trained.losses[0] - 0.5
+    assert after.linear.top1 >= before.linear.top1 + 0.10, (before.linear, after.linear)
 
 
 def test_bad_inputs(dataset):

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from planners.motion import PLANNER_NAMES, MotionPlanner, pick_and_place
+from planners.motion import DEFAULT_CLEARANCE, PLANNER_NAMES, MotionPlanner, pick_and_place
 from planners.motion.collision import CollisionChecker
 from planners.problems import PROBLEM_SETS, MotionProblem, load_problem, load_problem_set
 from planners.problems.generate import random_problems
@@ -57,7 +57,7 @@ def test_random_problems_are_seeded_and_valid():
     assert [p.to_dict() for p in first] == [p.to_dict() for p in again]
     assert first[0].to_dict() != other[0].to_dict()
     for problem in first:
-        checker = CollisionChecker.for_robot(problem.build_robot())
+        checker = CollisionChecker.for_robot(problem.build_robot(), clearance=DEFAULT_CLEARANCE)
         assert checker.is_valid(problem.start) and checker.is_valid(problem.goal)
         # Only queries that need a search: the straight edge is blocked.
         assert not checker.motion_valid(problem.start, problem.goal)
@@ -66,8 +66,9 @@ def test_random_problems_are_seeded_and_valid():
 def test_a_visible_goal_is_reached_by_the_direct_edge():
     problem = load_problem("table_pick_place/01")
     robot = problem.build_robot()
-    assert CollisionChecker.for_robot(robot).motion_valid(problem.start, problem.goal)
-    plan = MotionPlanner(robot).plan(problem.start, problem.goal)
+    planner = MotionPlanner(robot)
+    assert planner.checker.motion_valid(problem.start, problem.goal)
+    plan = planner.plan(problem.start, problem.goal)
     assert plan.statistics.status == "Direct edge"
     np.testing.assert_array_equal(plan.raw_path, np.vstack([problem.start, problem.goal]))
     blocked = load_problem("box_obstacle/01")

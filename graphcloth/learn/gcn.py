@@ -6,14 +6,19 @@ import torch
 from torch import nn
 
 
-def propagate(
-    features: torch.Tensor, edge_index: torch.Tensor, edge_weight: torch.Tensor
+def propagation_matrix(
+    edge_index: torch.Tensor, edge_weight: torch.Tensor, num_nodes: int
 ) -> torch.Tensor:
-    """``out[i] = sum_j w(j -> i) features[j]`` over the edges ``j -> i`` of ``edge_index``."""
+    """Sparse (N, N) matrix ``S`` with ``S[i, j] = w(j -> i)`` for the edges ``j -> i``.
+
+    ``S @ h`` is then ``out[i] = sum_j w(j -> i) h[j]``; a sparse product is several times
+    faster than gathering and scattering edge messages, forward and backward.
+    """
     source, target = edge_index
-    messages = features[source] * edge_weight.unsqueeze(1)
-    out = torch.zeros_like(features)
-    return out.index_add_(0, target, messages)
+    matrix = torch.sparse_coo_tensor(
+        torch.stack([target, source]), edge_weight, (num_nodes, num_nodes)
+    )
+    return matrix.coalesce()
 
 
 class GCNStack(nn.Module):
@@ -54,10 +59,11 @@ class GCNStack(nn.Module):
     ) -> tuple[torch.Tensor, torch.Tensor]:
         readouts = []
         h = x
+        matrix = propagation_matrix(edge_index, edge_weight, x.shape[0])
         for linear, bias, activation in zip(
             self.linears, self.biases, self.activations, strict=True
         ):
-            h = activation(propagate(linear(h), edge_index, edge_weight) + bias)
+            h = activation(torch.sparse.mm(matrix, linear(h)) + bias)
             pooled = torch.zeros(num_graphs, h.shape[1], dtype=h.dtype, device=h.device)
             readouts.append(pooled.index_add_(0, batch, h))
         return h, torch.cat(readouts, dim=1)

@@ -20,13 +20,14 @@ import networkx as nx
 import numpy as np
 
 from graphcloth.graphs import GraphError, contour_graph, skeleton_graph
+from graphcloth.pipeline.carry import pick_carry_place
 from graphcloth.pipeline.execution import execute_trajectory
 from graphcloth.pipeline.grasping import grasp_targets
 from graphcloth.pipeline.perception import Observation, PerceptionError, surface_point
 from graphcloth.pipeline.results import FAILURE_POLICIES, EpisodeResult, StepResult, StepTimings
 from graphcloth.pipeline.scene import GarmentScene
 from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS, placement_error
-from planners.motion import GripperEvent, MotionPlanningError, pick_and_place
+from planners.motion import GripperEvent, MotionPlanningError
 from planners.task import (
     Plan,
     PlanError,
@@ -40,6 +41,10 @@ from robots.simulation import SimulationError
 
 __all__ = ["PerceptionRecord", "flatten", "fold"]
 
+#: Folding lifts the held part this high (metres) before carrying it over the rest.
+FOLD_LIFT_HEIGHT = 0.1
+#: Flattening lifts it only this high (metres): the part is dragged across the table.
+FLATTEN_LIFT_HEIGHT = 0.03
 #: A grasped vertex farther than this from the grasp point at release has slipped, metres.
 SLIP_TOLERANCE = 0.03
 
@@ -76,6 +81,7 @@ def _run_step(
     record: StepResult,
     *,
     grasp_radius: float,
+    lift_height: float,
     seed: int,
     timeout_s: float,
     on_frame: Callable[[], None] | None,
@@ -95,18 +101,13 @@ def _run_step(
     began = time.perf_counter()
     planner = scene.planners[targets.arm]
     try:
-        motion = pick_and_place(
-            planner,
-            targets.pick,
-            targets.place,
-            start=scene.arm_q(targets.arm),
-            timeout_s=timeout_s,
-            seed=seed,
-        )
-        back = planner.plan(
-            motion.trajectory.positions[-1], scene.home[targets.arm], timeout_s=timeout_s,
-            seed=seed + 2,
+        motion = pick_carry_place(
+            planner, targets.pick, targets.place, start=scene.arm_q(targets.arm),
+            lift_height=lift_height, timeout_s=timeout_s, seed=seed,
         )  # fmt: skip
+        back = planner.plan(
+            motion.end_q, scene.home[targets.arm], timeout_s=timeout_s, seed=seed + 2
+        )
     except MotionPlanningError as error:
         raise _StepFailed(f"motion planning: {type(error).__name__}: {error}") from error
     finally:
@@ -170,6 +171,7 @@ def fold(
     on_failure: str = "continue",
     place_radius: float = DEFAULT_PLACE_RADIUS,
     grasp_radius: float = 0.04,
+    lift_height: float = FOLD_LIFT_HEIGHT,
     timeout_s: float = 1.0,
     seed: int = 1,
     on_frame: Callable[[], None] | None = None,
@@ -201,6 +203,9 @@ def fold(
         Garment vertices within this distance of the closed gripper's grasp point are held,
         metres; the point stays 2.5 cm above the table (fingertip clearance), so 4 cm reaches
         about 3 cm sideways on the cloth, one mesh edge.
+    lift_height : float
+        The held part rises this far before it is carried in a straight line to its place,
+        metres (:func:`~graphcloth.pipeline.carry.pick_carry_place`).
     timeout_s : float
         OMPL time limit of each transit, seconds.
     seed : int
@@ -270,8 +275,9 @@ def fold(
         result.steps.append(record)
         try:
             _run_step(
-                scene, observation, step, record, grasp_radius=grasp_radius, seed=seed + 3 * k,
-                timeout_s=timeout_s, on_frame=on_frame,
+                scene, observation, step, record, grasp_radius=grasp_radius,
+                lift_height=lift_height, seed=seed + 3 * k, timeout_s=timeout_s,
+                on_frame=on_frame,
             )  # fmt: skip
         except SimulationError as error:
             record.reason = f"simulation unstable: {error}"
@@ -309,6 +315,7 @@ def flatten(
     reperceive: bool = True,
     on_failure: str = "continue",
     grasp_radius: float = 0.04,
+    lift_height: float = FLATTEN_LIFT_HEIGHT,
     timeout_s: float = 1.0,
     seed: int = 1,
     on_frame: Callable[[], None] | None = None,
@@ -329,6 +336,9 @@ def flatten(
     reperceive : bool
         True: look and plan one step at a time (each step moves the currently worst node).
         False: plan ``max_steps`` steps from the first view and execute them in order.
+    lift_height : float
+        As for :func:`fold`; low (:data:`FLATTEN_LIFT_HEIGHT`), so that the grasped part
+        slides over the table and the rest of the garment is not hauled along.
     on_failure, grasp_radius, timeout_s, seed, on_frame, on_perception
         As for :func:`fold`.
 
@@ -388,8 +398,9 @@ def flatten(
         result.steps.append(record)
         try:
             _run_step(
-                scene, observation, step, record, grasp_radius=grasp_radius, seed=seed + 3 * k,
-                timeout_s=timeout_s, on_frame=on_frame,
+                scene, observation, step, record, grasp_radius=grasp_radius,
+                lift_height=lift_height, seed=seed + 3 * k, timeout_s=timeout_s,
+                on_frame=on_frame,
             )  # fmt: skip
         except SimulationError as error:
             record.reason = f"simulation unstable: {error}"

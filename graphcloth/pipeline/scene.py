@@ -116,9 +116,13 @@ class GarmentScene:
             yaw=-np.pi / 2,
             fabric=Fabric(edge_length=config.edge_length),
             name="garment",
+            # grasps are kinematic attachments, so finger contacts add nothing to holding the
+            # cloth; but the closed fingers snag the coarse mesh, and at release the
+            # retreating gripper carried a folded sleeve 10 cm up and dropped it 6-24 cm from
+            # its target. Self-collision and table contacts stay.
+            robot_contact=False,
         )
         model = spec.compile()
-        _keep_cloth_off_the_robot(model)
         robot = load_baxter()
         self.simulation = Simulation(model, robot.full_joint_names)
         self.simulation.set_joint_positions(_parked_full_q(robot))
@@ -186,23 +190,6 @@ class GarmentScene:
 
     def __exit__(self, *exc_info: object) -> None:
         self.close()
-
-
-#: Collision type of the garment in the pipeline scenes: a bit that no robot geom accepts.
-CLOTH_CONTYPE = 4
-
-
-def _keep_cloth_off_the_robot(model) -> None:
-    """Stop the garment colliding with the robot (it still collides with the table, itself).
-
-    Grasps are kinematic attachments (:meth:`robots.cloth.Cloth.grasp`), so finger contacts
-    add nothing to holding the cloth; but the closed fingers snag the coarse mesh, and at
-    release the retreating gripper carried a folded sleeve 10 cm up and dropped it 6-24 cm
-    from its target. Collision needs ``contype & conaffinity`` of either side: the robot's
-    ``conaffinity`` (1) shares no bit with :data:`CLOTH_CONTYPE`, nor the cloth's
-    ``conaffinity`` (1) with the robot's ``contype`` (2); the table's (1, 1) still meets it.
-    """
-    model.flex_contype[:] = CLOTH_CONTYPE
 
 
 def make_scene(

@@ -2,7 +2,7 @@
 checks, shortcutting, time parameterisation, Cartesian moves, pick-and-place, and execution
 in MuJoCo."""
 
-from planners.motion.collision import DEFAULT_RESOLUTION, CollisionChecker
+from planners.motion.collision import DEFAULT_CLEARANCE, DEFAULT_RESOLUTION, CollisionChecker
 from planners.motion.errors import (
     GoalInCollision,
     GoalUnreachable,
@@ -29,6 +29,7 @@ from planners.motion.time_parameterisation import default_acceleration_limit, ti
 from planners.motion.trajectory import GripperEvent, JointTrajectory, concatenate
 
 __all__ = [
+    "DEFAULT_CLEARANCE",
     "DEFAULT_RESOLUTION",
     "PLANNER_NAMES",
     "CollisionChecker",

@@ -31,6 +31,12 @@ import pinocchio as pin
 #: moves the gripper by at most about 2.4 cm.
 DEFAULT_RESOLUTION = 0.02
 
+#: Default clearance the planner keeps from scene obstacles, metres. Paths shortened against
+#: obstacles otherwise graze them between checked configurations: on the suite (155 plans,
+#: five seeds), 9 touched an obstacle at configurations sampled every 0.01 rad with no
+#: clearance, none with 2 mm.
+DEFAULT_CLEARANCE = 0.002
+
 
 @functools.lru_cache(maxsize=1024)
 def bisection_order(count: int) -> np.ndarray:

@@ -46,7 +46,7 @@ class PlannerStatistics:
     motion_checks : int
         Edge (straight joint-space segment) checks made.
     states_in_edges : int
-        Configurations checked inside edges (batched).
+        Configurations checked inside edges (a blocked edge up to its first collision).
     """
 
     planner: str

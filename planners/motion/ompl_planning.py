@@ -71,7 +71,7 @@ def seed_ompl(seed: int) -> None:
 
 
 class _EdgeValidator(ob.MotionValidator):
-    """OMPL motion validator that checks a whole edge in one batched collision call."""
+    """OMPL motion validator that checks a whole edge with :meth:`CollisionChecker.motion_valid`."""
 
     def __init__(self, space_information: ob.SpaceInformation, checker: CollisionChecker):
         super().__init__(space_information)

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planners.motion.collision import DEFAULT_RESOLUTION, CollisionChecker
+from planners.motion.collision import DEFAULT_CLEARANCE, DEFAULT_RESOLUTION, CollisionChecker
 from planners.motion.errors import (
     GoalInCollision,
     GoalUnreachable,
@@ -91,8 +91,10 @@ class MotionPlanner:
         Longest tree extension for planners with a range, radians. Default:
         :data:`RRT_CONNECT_RANGE` for RRT-Connect, OMPL's own default for the others.
     clearance : float
-        Least distance kept from scene obstacles, metres (start and goal included), so that
-        the small deviations of a tracking controller do not touch them; 0: exact contact.
+        Least distance kept from scene obstacles at every checked configuration (start and
+        goal included), metres. The default (:data:`DEFAULT_CLEARANCE`, 2 mm) keeps paths off
+        obstacles between checked configurations; about 1 cm keeps them off under the
+        deviations of MuJoCo's tracking controller; 0 allows exact contact.
     direct_first : bool
         Try the straight edge from start to goal before running the OMPL planner (the
         statistics then say ``status="Direct edge"``).
@@ -107,7 +109,7 @@ class MotionPlanner:
         acceleration_limit: np.ndarray | None = None,
         shortcut_attempts: int = 10,
         planner_range: float | None = None,
-        clearance: float = 0.0,
+        clearance: float = DEFAULT_CLEARANCE,
         direct_first: bool = True,
     ):
         if robot.arm is None:

@@ -1,7 +1,7 @@
 """Cheap path shortening: greedy vertex skipping, then seeded random shortcuts.
 
 OMPL's ``simplifySolution`` costs several times the planning itself on Baxter (about 100 ms);
-these two passes use the batched edge checks of :class:`CollisionChecker` and stop early, and
+these two passes use the edge checks of :class:`CollisionChecker`, which stop early, and
 every edge they keep is made of checked configurations at most the checker's resolution
 apart, so the result stays valid.
 """

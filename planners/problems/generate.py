@@ -10,7 +10,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from planners.motion.collision import CollisionChecker
+from planners.motion.collision import DEFAULT_CLEARANCE, CollisionChecker
 from planners.problems.library import save_problem_set
 from planners.problems.problem import MotionProblem
 from planners.problems.scene import TABLE_TOP_Z, Obstacle, basket, table
@@ -175,9 +175,10 @@ def random_problems(
     """Random table scenes with boxes, and start/goal grasp poses among them.
 
     Boxes (5-15 cm wide, 5-30 cm tall) stand on the table in the arm's half; start and goal are
-    top-down grasp points 5-35 cm above the table, solved by IK collision-free. Most such
-    pairs see each other along a straight joint-space edge, which makes trivial queries; by
-    default a draw is kept only when that edge is blocked, so that a planner must search.
+    top-down grasp points 5-35 cm above the table, solved by IK collision-free and at least
+    the planner's default clearance from the boxes and table. Most such pairs see each other
+    along a straight joint-space edge, which makes trivial queries; by default a draw is kept
+    only when that edge is blocked, so that a planner must search.
 
     Parameters
     ----------
@@ -233,8 +234,11 @@ def random_problems(
                     )
                 except IKError:
                     break
-            if len(ends) == 2 and not (
-                straight_blocked and CollisionChecker.for_robot(robot).motion_valid(*ends)
+            checker = CollisionChecker.for_robot(robot, clearance=DEFAULT_CLEARANCE)
+            if (
+                len(ends) == 2
+                and all(checker.is_valid(q) for q in ends)
+                and not (straight_blocked and checker.motion_valid(*ends))
             ):
                 problems.append(
                     MotionProblem(
