@@ -12,7 +12,12 @@ Run: ``python benchmarks/bench_learning.py [--quick]``.
 from __future__ import annotations
 
 import argparse
+import os
 import time
+
+# Every peer runs on one thread: numpy's BLAS pool would otherwise oversubscribe the 2 cores.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np
 import torch
@@ -44,12 +49,29 @@ def contour_graphs(count: int, seed: int) -> list:
 
 
 def dense_inverse_ppr(graph) -> np.ndarray:
-    """Peer: one graph, ``a (I - (1 - a) D^-1/2 A D^-1/2)^-1`` by a dense inverse, top-k."""
+    """Peer: one graph, ``a (I - (1 - a) D^-1/2 A D^-1/2)^-1`` by a numpy dense inverse, top-k."""
     adjacency = adjacency_matrix(graph.edge_index.numpy(), int(graph.num_nodes))
     inv_sqrt = 1.0 / np.sqrt(adjacency.sum(1))
     transition = inv_sqrt[:, None] * adjacency * inv_sqrt[None, :]
     inverse = ALPHA * np.linalg.inv(np.eye(len(adjacency)) - (1 - ALPHA) * transition)
-    return top_k_sparsify(inverse, TOP_K)
+    return top_k_sparsify(inverse, TOP_K)  # row i: what node i receives, as in our transform
+
+
+def exact_ppr(graph) -> np.ndarray:
+    adjacency = adjacency_matrix(graph.edge_index.numpy(), int(graph.num_nodes))
+    inv_sqrt = 1.0 / np.sqrt(adjacency.sum(1))
+    transition = inv_sqrt[:, None] * adjacency * inv_sqrt[None, :]
+    return ALPHA * np.linalg.inv(np.eye(len(adjacency)) - (1 - ALPHA) * transition)
+
+
+def kept_error(diffused, graph) -> float:
+    """Largest error of the kept entries against the exact matrix (inf if a row does not keep
+    k entries); rings have tied PPR values, so kept sets may differ among ties."""
+    dense = as_dense(diffused)
+    kept = dense != 0
+    if not np.all(kept.sum(1) == min(TOP_K, len(dense))):
+        return float("inf")
+    return float(np.abs(dense[kept] - exact_ppr(graph)[kept]).max())
 
 
 def as_dense(graph) -> np.ndarray:
@@ -74,9 +96,11 @@ def bench_diffusion(graphs: list) -> None:
     start = time.perf_counter()
     reference = [dense_inverse_ppr(g) for g in graphs]
     dense_ms = (time.perf_counter() - start) * 1e3 / n
-    error = max(np.abs(as_dense(b) - r).max() for b, r in zip(batched, reference, strict=True))
-    error_single = max(
-        np.abs(as_dense(s) - r).max() for s, r in zip(single, reference, strict=True)
+    error = max(kept_error(b, g) for b, g in zip(batched, graphs, strict=True))
+    error_single = max(kept_error(s, g) for s, g in zip(single, graphs, strict=True))
+    error_dense = max(
+        float(np.abs(r[r != 0] - exact_ppr(g)[r != 0]).max())
+        for r, g in zip(reference, graphs, strict=True)
     )
     gdc_exact = GDC(
         diffusion_kwargs={"method": "ppr", "alpha": ALPHA},
@@ -102,7 +126,10 @@ def bench_diffusion(graphs: list) -> None:
         f"graphcloth PPRDiffusion per graph    : {ours_single_ms:7.3f} ms/graph "
         f"(max |err| {error_single:.1e})"
     )
-    print(f"dense inverse per graph (peer)       : {dense_ms:7.3f} ms/graph")
+    print(
+        f"dense inverse per graph (peer)       : {dense_ms:7.3f} ms/graph "
+        f"(max |err| {error_dense:.1e})"
+    )
     print(f"PyG GDC exact, top-k (peer)          : {gdc_ms:7.3f} ms/graph")
     print(
         f"PyG GDC exact, default threshold     : {gdc_default_ms:7.3f} ms/graph, "
@@ -169,17 +196,19 @@ def padded_jsd(nodes, graphs, node_mask):
 
 
 def padded_tensors(views, graphs):
+    """Dense padded features, adjacency, diffusion and node mask, as the original code builds."""
     nmax = max(int(g.num_nodes) for g in graphs)
     count = len(graphs)
     features = torch.zeros(count, nmax, 2)
     adjacency = torch.zeros(count, nmax, nmax)
     diffusion = torch.zeros(count, nmax, nmax)
     mask = torch.zeros(count, nmax)
-    for i, (pair, g) in enumerate(zip(views.pairs, graphs, strict=True)):
+    for i, g in enumerate(graphs):
         n = int(g.num_nodes)
-        features[i, :n] = pair.x_a
-        adjacency[i, pair.edge_index_a[1], pair.edge_index_a[0]] = pair.edge_weight_a
-        diffusion[i, pair.edge_index_b[1], pair.edge_index_b[0]] = pair.edge_weight_b
+        single = views.batch([i])
+        features[i, :n] = single.x_a
+        adjacency[i, :n, :n] = single.propagation_a.to_dense()
+        diffusion[i, :n, :n] = single.propagation_b.to_dense()
         mask[i, :n] = 1.0
     return features, adjacency, diffusion, mask
 
@@ -227,7 +256,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="200 graphs, 2 epochs")
     args = parser.parse_args(argv)
-    torch.set_num_threads(2)
+    torch.set_num_threads(1)
     graphs = contour_graphs(200 if args.quick else 1000, seed=0)
     bench_diffusion(graphs)
     bench_mvgrl(graphs, epochs=2 if args.quick else 5)

@@ -490,7 +490,14 @@ class Cloth:
         body_to_vertex = {int(b): i for i, b in enumerate(self.body_ids)}
         return [body_to_vertex[int(self.model.eq_obj2id[e])] for e in held]
 
-    def grasp(self, arm: str, site_pose: np.ndarray, radius: float = 0.025) -> list[int]:
+    def grasp(
+        self,
+        arm: str,
+        site_pose: np.ndarray,
+        radius: float = 0.025,
+        *,
+        top_layer: float | None = None,
+    ) -> list[int]:
         """Attach the vertices near a gripper's grasp point to the gripper, where they are.
 
         Parameters
@@ -502,6 +509,10 @@ class Cloth:
         radius : float
             Vertices within this distance of the grasp point are held, m (the nearest
             ``grasp_slots`` if more).
+        top_layer : float, optional
+            Hold only the vertices within this height (m, > 0) of the highest one in reach: a
+            top-down pinch closes on the uppermost layer of folded or bunched cloth, not on
+            the layers under it. Default: every layer in reach.
 
         Returns
         -------
@@ -519,12 +530,16 @@ class Cloth:
             raise ValueError(f"site pose must be a finite (4, 4) matrix, got shape {pose.shape}")
         if not np.isfinite(radius) or radius <= 0.0:
             raise ValueError(f"grasp radius must be positive, got {radius}")
+        if top_layer is not None and not (np.isfinite(top_layer) and top_layer > 0.0):
+            raise ValueError(f"top_layer must be positive, got {top_layer}")
         if self.grasped(arm):
             raise ValueError(f"the {arm} arm already holds cloth; release it first")
         positions = self.vertices()
         distance = np.linalg.norm(positions - pose[:3, 3], axis=1)
-        chosen = np.argsort(distance)[: len(equalities)]
-        chosen = chosen[distance[chosen] <= radius]
+        reach = np.flatnonzero(distance <= radius)
+        if top_layer is not None and len(reach):
+            reach = reach[positions[reach, 2] >= positions[reach, 2].max() - top_layer]
+        chosen = reach[np.argsort(distance[reach], kind="stable")][: len(equalities)]
         mujoco.mj_kinematics(self.model, self.data)
         for equality, vertex in zip(equalities, chosen, strict=False):
             gripper = int(self.model.eq_obj1id[equality])

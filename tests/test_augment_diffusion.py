@@ -14,7 +14,9 @@ from graphcloth.augment import (
     adjacency_of_graph,
     heat_matrix,
     ppr_matrix,
+    sparse_edges,
     threshold_sparsify,
+    top_k_edges,
     top_k_sparsify,
 )
 
@@ -159,3 +161,11 @@ def test_many_graphs_at_once_equal_one_by_one():
             assert torch.equal(alone.edge_index, together.edge_index)
             assert torch.allclose(alone.edge_weight, together.edge_weight, atol=1e-7)
         assert "structure" not in graphs[0]
+
+
+def test_top_k_edges_equal_edges_of_the_sparsified_matrix():
+    matrix = np.random.default_rng(0).random((7, 7))
+    expected = sparse_edges(top_k_sparsify(matrix, 3))
+    edge_index, edge_weight = top_k_edges(matrix, 3)
+    np.testing.assert_array_equal(edge_index, expected[0])
+    np.testing.assert_array_equal(edge_weight, expected[1])

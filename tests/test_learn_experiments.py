@@ -15,7 +15,15 @@ from graphcloth.learn.reports import draw_heatmap, grid_markdown, markdown_table
 from graphcloth.learn.train_mvgrl import MVGRLConfig
 from graphcloth.learn.train_simclr import SimCLRConfig
 
-torch.set_num_threads(2)
+
+@pytest.fixture(autouse=True)
+def one_thread():
+    """Small batches run fastest on one thread on the shared CI machine; restored afterwards."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
 
 TINY = ExperimentSize(
     per_category=3,

@@ -5,12 +5,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import torch
-from torch_geometric.data import Batch
 
 from graphcloth.augment import PPRDiffusion
 from graphcloth.datasets import rep_fashion
 from graphcloth.learn.checkpoints import load_weights, save_weights
 from graphcloth.learn.experiments import evaluation_splits, score_embeddings
+from graphcloth.learn.sparse import Propagation, propagation_blocks
 from graphcloth.learn.train_mvgrl import (
     MVGRLConfig,
     embed_graphs,
@@ -18,9 +18,16 @@ from graphcloth.learn.train_mvgrl import (
     mvgrl_model,
     train_mvgrl,
 )
-from graphcloth.learn.views import TwoViewGraphs, ViewSpec, gcn_normalised_edges
+from graphcloth.learn.views import PairBatch, TwoViewGraphs, ViewSpec, gcn_normalised_edges
 
-torch.set_num_threads(2)
+
+@pytest.fixture(autouse=True)
+def one_thread():
+    """Small batches run fastest on one thread on the shared CI machine; restored afterwards."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
 
 
 @pytest.fixture(scope="module")
@@ -49,25 +56,47 @@ def test_embedding_of_a_graph_does_not_depend_on_its_batch(dataset):
         assert torch.allclose(alone[0], together[i], atol=1e-4)
 
 
+def dense_matrix(edge_index, edge_weight, num_nodes):
+    dense = torch.zeros(num_nodes, num_nodes)
+    dense[edge_index[1], edge_index[0]] = edge_weight
+    return dense
+
+
 def test_structure_views_are_cached_and_batches_are_fresh(dataset):
     graphs = dataset.contours[:5]
     views = TwoViewGraphs(graphs, ViewSpec("ppr", features=("hflip",)), top_k=16)
-    for graph, pair in zip(graphs, views.pairs, strict=True):
-        expected = PPRDiffusion(top_k=16)(graph)
-        assert torch.equal(pair.edge_index_b, expected.edge_index)
-        assert torch.equal(pair.edge_weight_b, expected.edge_weight)
+    diffused = [PPRDiffusion(top_k=16)(graph) for graph in graphs]
     first = views.batch([0, 1])
     second = views.batch([2, 3])
     assert torch.equal(second.x_a, torch.cat([graphs[2].x, graphs[3].x]))
     assert not torch.equal(first.x_a[:4], second.x_a[:4])
-    # Index offsets of the second view follow the batch, as for the first view.
-    assert int(second.edge_index_b.max()) == graphs[2].num_nodes + graphs[3].num_nodes - 1
+    # View b's matrix is the block diagonal of the cached diffusions of graphs 2 and 3.
+    expected = torch.block_diag(
+        *(dense_matrix(d.edge_index, d.edge_weight, d.num_nodes) for d in diffused[2:4])
+    )
+    assert torch.allclose(second.propagation_b.to_dense(), expected)
+    assert torch.allclose(second.propagation_b.transpose.to_dense(), expected.t())
+    assert torch.equal(second.batch, torch.repeat_interleave(torch.arange(2), 64))
     # Feature augmentation changes the chosen view only, and never the cache.
     from graphcloth.augment import HorizontalFlip
 
     flipped = views.batch([0], feature=HorizontalFlip())
     assert torch.equal(flipped.x_b, graphs[0].x) and not torch.equal(flipped.x_a, graphs[0].x)
-    assert torch.equal(views.pairs[0].x_a, graphs[0].x)
+    assert torch.equal(views.features[0], graphs[0].x)
+
+
+def test_sparse_product_gradient_matches_dense():
+    edge_index = torch.tensor([[0, 1, 2, 2, 3], [1, 0, 0, 3, 2]])
+    weight = torch.tensor([0.5, 2.0, 1.5, -1.0, 3.0])
+    views_like = propagation_blocks(edge_index, weight, 4)
+    propagation = Propagation.of_blocks([views_like, views_like])
+    dense = torch.block_diag(*[dense_matrix(edge_index, weight, 4)] * 2)
+    x = torch.randn(8, 3, generator=torch.Generator().manual_seed(0), requires_grad=True)
+    (propagation @ x).pow(2).sum().backward()
+    sparse_grad = x.grad.clone()
+    x.grad = None
+    (dense @ x).pow(2).sum().backward()
+    assert torch.allclose(sparse_grad, x.grad, atol=1e-5)
 
 
 def test_resume_repeats_the_uninterrupted_run(dataset, tmp_path):
@@ -133,4 +162,4 @@ def test_bad_inputs(dataset):
         train_mvgrl(views, MVGRLConfig(), seed=0, progress=False)
     with pytest.raises(ValueError, match="leaf"):
         TwoViewGraphs(dataset.contours[:2], ViewSpec("leaf"))
-    assert isinstance(views.batch([0, 1]), Batch)
+    assert isinstance(views.batch([0, 1]), PairBatch)

@@ -18,7 +18,14 @@ from graphcloth.learn.train_simclr import (
     train_simclr,
 )
 
-torch.set_num_threads(2)
+
+@pytest.fixture(autouse=True)
+def one_thread():
+    """Small batches run fastest on one thread on the shared CI machine; restored afterwards."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
 
 
 def test_full_crop_is_the_identity_and_crops_are_seeded():

@@ -44,12 +44,15 @@ def test_fold_of_a_flat_short_sleeve_top_places_most_nodes(cache):
 
 def test_flattening_a_displaced_garment_raises_its_score(cache):
     with make_scene("short-sleeve-top", seed=1, state="displaced", cache=cache) as scene:
-        result = flatten(scene, max_steps=2)
+        result = flatten(scene, max_steps=1)
     assert result.unstable is None
     assert result.errors[0] > 0
-    assert len(result.errors) == len(result.steps) + 1
+    assert len(result.errors) == len(result.steps) + 1 == 2
+    # the step pulls the folded-up hem corner out: the study's real Baxter scored 0.52 on
+    # short sleeve tops; above 0 means the pull spread the cloth rather than hauling it along
     assert result.score is not None and result.score > 0.0
     assert result.errors[-1] < result.errors[0]
+    assert result.steps[0].reason is None
 
 
 def test_cli_writes_plan_scores_overlays_and_video(tmp_path):

@@ -69,7 +69,7 @@ def test_plans_lower_the_error_on_perturbed_contours(seed):
     current_points = np.roll(current_points, int(rng.integers(48)), axis=0)
     current = _ring(current_points)
     plan = flatten_plan(current, target, max_steps=4)
-    assert 1 <= len(plan) <= 4
+    assert 0 < len(plan) <= 4
     assert len({step.pick.node for step in plan.steps}) == len(plan)
     before = flatten_error(current, target)
     after_points = node_positions(current)

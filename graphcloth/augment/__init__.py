@@ -15,6 +15,7 @@ from graphcloth.augment.diffusion import (
     ppr_matrix,
     sparse_edges,
     threshold_sparsify,
+    top_k_edges,
     top_k_sparsify,
 )
 from graphcloth.augment.diffusion_transforms import HeatDiffusion, PPRDiffusion
@@ -51,5 +52,6 @@ __all__ = [
     "ppr_matrix",
     "sparse_edges",
     "threshold_sparsify",
+    "top_k_edges",
     "top_k_sparsify",
 ]

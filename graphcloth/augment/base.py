@@ -39,8 +39,7 @@ def require_nodes(data: Data) -> int:
     ValueError
         If the graph has no explicit node count or no nodes.
     """
-    stored = data._store.get("num_nodes")
-    if stored is None and data.get("pos") is None and data.get("x") is None:
+    if "num_nodes" not in data and data.get("pos") is None and data.get("x") is None:
         raise ValueError("graph has no num_nodes, pos or x: its node count is unknown")
     num_nodes = int(data.num_nodes)
     if num_nodes == 0:

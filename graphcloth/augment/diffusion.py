@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 import networkx as nx
 import numpy as np
-import scipy.linalg
+import torch
 
 
 def adjacency_matrix(edge_index: np.ndarray, num_nodes: int) -> np.ndarray:
@@ -49,7 +49,7 @@ def _check_adjacency(adjacency: np.ndarray) -> np.ndarray:
         raise ValueError(f"adjacency must be square (N, N), got shape {adjacency.shape}")
     if adjacency.shape[0] == 0:
         raise ValueError("graph is empty (0 nodes)")
-    if not np.allclose(adjacency, adjacency.T):
+    if np.abs(adjacency - adjacency.T).max() > 1e-12 * max(1.0, np.abs(adjacency).max()):
         raise ValueError("adjacency must be symmetric (an undirected graph)")
     return adjacency
 
@@ -59,7 +59,7 @@ def _symmetric_spectrum(adjacency: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
     degree = adjacency.sum(axis=1)
     inv_sqrt = 1.0 / np.sqrt(degree)
     transition = inv_sqrt[:, None] * adjacency * inv_sqrt[None, :]
-    eigenvalues, eigenvectors = scipy.linalg.eigh(transition, check_finite=False)
+    eigenvalues, eigenvectors = (t.numpy() for t in torch.linalg.eigh(torch.from_numpy(transition)))
     return eigenvalues, eigenvectors, degree
 
 
@@ -115,7 +115,8 @@ def ppr_matrices(adjacencies: Sequence[np.ndarray], alpha: float = 0.2) -> list[
     for size, members in by_size.items():
         stack = np.stack([checked[i] for i in members])
         system = np.eye(size) - (1.0 - alpha) * _transition(stack)
-        inverses = alpha * np.linalg.inv(system)
+        # torch's LAPACK call follows torch.set_num_threads, numpy's BLAS pool does not.
+        inverses = alpha * torch.linalg.inv(torch.from_numpy(system)).numpy()
         for slot, index in enumerate(members):
             # The exact inverse is symmetric; averaging removes rounding asymmetry.
             results[index] = 0.5 * (inverses[slot] + inverses[slot].T)
@@ -147,7 +148,8 @@ def heat_matrix(adjacency: np.ndarray, t: float = 5.0) -> np.ndarray:
     def connected_part(linked: np.ndarray) -> np.ndarray:
         eigenvalues, eigenvectors, degree = _symmetric_spectrum(linked)
         sqrt_degree = np.sqrt(degree)
-        kernel = (eigenvectors * np.exp(t * (eigenvalues - 1.0))) @ eigenvectors.T
+        vectors = torch.from_numpy(eigenvectors)
+        kernel = ((vectors * torch.from_numpy(np.exp(t * (eigenvalues - 1.0)))) @ vectors.T).numpy()
         return sqrt_degree[:, None] * kernel / sqrt_degree[None, :]
 
     return _with_isolated(adjacency, connected_part, float(np.exp(-t)))
@@ -173,6 +175,24 @@ def threshold_sparsify(matrix: np.ndarray, eps: float) -> np.ndarray:
         raise ValueError(f"threshold eps must be positive, got {eps}")
     matrix = np.asarray(matrix, dtype=np.float64)
     return np.where(matrix >= eps, matrix, 0.0)
+
+
+def top_k_edges(matrix: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Weighted edges of the ``k`` largest entries of each row, as :func:`sparse_edges` of
+    :func:`top_k_sparsify` gives them, without building the sparsified dense matrix."""
+    if k < 1:
+        raise ValueError(f"top-k sparsification needs k >= 1, got {k}")
+    size = matrix.shape[1]
+    if k >= size:
+        return sparse_edges(matrix)
+    columns = np.argpartition(-matrix, k - 1, axis=1)[:, :k].ravel()
+    rows = np.repeat(np.arange(matrix.shape[0]), k)
+    weights = matrix[rows, columns]
+    keep = weights != 0
+    rows, columns, weights = rows[keep], columns[keep], weights[keep]
+    order = np.lexsort((rows, columns))
+    edge_index = np.stack([columns[order], rows[order]]).astype(np.int64)
+    return edge_index, weights[order].astype(np.float32)
 
 
 def sparse_edges(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -17,7 +17,7 @@ from graphcloth.augment.diffusion import (
     ppr_matrices,
     sparse_edges,
     threshold_sparsify,
-    top_k_sparsify,
+    top_k_edges,
 )
 
 
@@ -68,10 +68,9 @@ class _DiffusionTransform(GraphTransform):
         results = []
         for data, count, dense in zip(graphs, counts, self.matrices(adjacencies), strict=True):
             if self.top_k is not None:
-                dense = top_k_sparsify(dense, self.top_k)
+                edge_index, edge_weight = top_k_edges(dense, self.top_k)
             else:
-                dense = threshold_sparsify(dense, self.eps)
-            edge_index, edge_weight = sparse_edges(dense)
+                edge_index, edge_weight = sparse_edges(threshold_sparsify(dense, self.eps))
             out = copy.copy(data)
             out.edge_index = torch.from_numpy(edge_index)
             out.edge_weight = torch.from_numpy(edge_weight)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from graphcloth.cli.train import default_data_root
+from graphcloth.cli.train import add_threads_option, default_data_root, set_threads
 
 TABLE_COLUMNS = (
     "representation",
@@ -40,12 +40,14 @@ def _common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--data", type=Path, default=None, help="dataset cache folder")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--quick", action="store_true", help="minutes on 2 CPU cores")
+    add_threads_option(parser)
 
 
 def run_representations(args: argparse.Namespace) -> int:
     from graphcloth.learn.experiments import FULL, QUICK, representations_experiment
     from graphcloth.learn.reports import markdown_table, write_csv
 
+    set_threads(args)
     size = QUICK if args.quick else FULL
     rows = representations_experiment(args.data or default_data_root(), size, seed=args.seed)
     args.out.mkdir(parents=True, exist_ok=True)
@@ -61,6 +63,7 @@ def run_augmentations(args: argparse.Namespace) -> int:
     from graphcloth.learn.experiments import FULL, QUICK, augmentations_experiment
     from graphcloth.learn.reports import draw_heatmap, grid_markdown, write_csv
 
+    set_threads(args)
     size = QUICK if args.quick else FULL
     rows = augmentations_experiment(
         args.data or default_data_root(), args.graph, size, seed=args.seed

@@ -25,6 +25,26 @@ def _common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--quick", action="store_true", help="small dataset and short training")
     parser.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
+    add_threads_option(parser)
+
+
+def add_threads_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--threads",
+        type=int,
+        default=1,
+        help="torch CPU threads (default 1: small graph batches gain little from more, and "
+        "extra threads slow down on a busy machine)",
+    )
+
+
+def set_threads(args: argparse.Namespace) -> None:
+    """Apply ``--threads``."""
+    import torch
+
+    if args.threads < 1:
+        raise ValueError(f"--threads must be >= 1, got {args.threads}")
+    torch.set_num_threads(args.threads)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -98,6 +118,7 @@ def run_mvgrl(args: argparse.Namespace) -> int:
     from graphcloth.learn.train_mvgrl import embed_graphs, graph_views, train_mvgrl
     from graphcloth.learn.views import ViewSpec
 
+    set_threads(args)
     size = _size(args)
     features = tuple(name for name in args.features.split(",") if name)
     views = ViewSpec(structure=args.structure, features=features, feature_view=args.feature_view)
@@ -122,6 +143,7 @@ def run_simclr(args: argparse.Namespace) -> int:
     from graphcloth.learn.experiments import evaluation_splits, score_embeddings
     from graphcloth.learn.train_simclr import embed_images, image_inputs, train_simclr
 
+    set_threads(args)
     size = _size(args)
     config = size.simclr
     collection = rep_fashion(

@@ -5,20 +5,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-
-def propagation_matrix(
-    edge_index: torch.Tensor, edge_weight: torch.Tensor, num_nodes: int
-) -> torch.Tensor:
-    """Sparse (N, N) matrix ``S`` with ``S[i, j] = w(j -> i)`` for the edges ``j -> i``.
-
-    ``S @ h`` is then ``out[i] = sum_j w(j -> i) h[j]``; a sparse product is several times
-    faster than gathering and scattering edge messages, forward and backward.
-    """
-    source, target = edge_index
-    matrix = torch.sparse_coo_tensor(
-        torch.stack([target, source]), edge_weight, (num_nodes, num_nodes)
-    )
-    return matrix.coalesce()
+from graphcloth.learn.sparse import Propagation
 
 
 class GCNStack(nn.Module):
@@ -52,18 +39,16 @@ class GCNStack(nn.Module):
     def forward(
         self,
         x: torch.Tensor,
-        edge_index: torch.Tensor,
-        edge_weight: torch.Tensor,
+        propagation: Propagation,
         batch: torch.Tensor,
         num_graphs: int,
     ) -> tuple[torch.Tensor, torch.Tensor]:
         readouts = []
         h = x
-        matrix = propagation_matrix(edge_index, edge_weight, x.shape[0])
         for linear, bias, activation in zip(
             self.linears, self.biases, self.activations, strict=True
         ):
-            h = activation(torch.sparse.mm(matrix, linear(h)) + bias)
+            h = activation(propagation @ linear(h) + bias)
             pooled = torch.zeros(num_graphs, h.shape[1], dtype=h.dtype, device=h.device)
             readouts.append(pooled.index_add_(0, batch, h))
         return h, torch.cat(readouts, dim=1)

@@ -30,11 +30,13 @@ def local_global_jsd(
     if num_graphs < 2:
         raise ValueError("the local-global loss needs at least 2 graphs per batch (negatives)")
     scores = node_repr @ graph_repr.t()
-    positive = torch.zeros_like(scores, dtype=torch.bool)
-    positive[torch.arange(scores.shape[0]), batch] = True
-    expected_positive = (LOG2 - F.softplus(-scores[positive])).mean()
-    negative_scores = scores[~positive]
-    expected_negative = (F.softplus(-negative_scores) + negative_scores - LOG2).mean()
+    num_nodes = scores.shape[0]
+    # Weighting by a 0/1 mask instead of boolean indexing keeps the backward pass dense (fast).
+    positive = F.one_hot(batch, num_graphs).to(scores.dtype)
+    softplus = F.softplus(-scores)
+    expected_positive = ((LOG2 - softplus) * positive).sum() / num_nodes
+    negative_terms = (softplus + scores - LOG2) * (1.0 - positive)
+    expected_negative = negative_terms.sum() / (num_nodes * (num_graphs - 1))
     return expected_negative - expected_positive
 
 

@@ -6,10 +6,10 @@ from dataclasses import dataclass
 
 import torch
 from torch import nn
-from torch_geometric.data import Batch
 
 from graphcloth.learn.gcn import GCNStack, ProjectionMLP
 from graphcloth.learn.losses import symmetric_local_global_jsd
+from graphcloth.learn.views import PairBatch
 
 
 @dataclass(frozen=True)
@@ -38,8 +38,7 @@ class MVGRL(nn.Module):
     num_layers : int
         GCN layers per view.
 
-    Inputs are batches of view pairs (see :mod:`graphcloth.learn.views`): ``x_a``, ``x_b``,
-    ``edge_index_a``/``edge_weight_a``, ``edge_index_b``/``edge_weight_b`` and ``batch``.
+    Inputs are :class:`~graphcloth.learn.views.PairBatch` batches of view pairs.
     """
 
     def __init__(self, in_features: int, hidden: int = 64, num_layers: int = 3) -> None:
@@ -49,14 +48,10 @@ class MVGRL(nn.Module):
         self.node_projection = ProjectionMLP(hidden, hidden)
         self.graph_projection = ProjectionMLP(num_layers * hidden, hidden)
 
-    def forward(self, pairs: Batch) -> ViewOutputs:
+    def forward(self, pairs: PairBatch) -> ViewOutputs:
         num_graphs = int(pairs.num_graphs)
-        nodes_a, graphs_a = self.encoder_a(
-            pairs.x_a, pairs.edge_index_a, pairs.edge_weight_a, pairs.batch, num_graphs
-        )
-        nodes_b, graphs_b = self.encoder_b(
-            pairs.x_b, pairs.edge_index_b, pairs.edge_weight_b, pairs.batch, num_graphs
-        )
+        nodes_a, graphs_a = self.encoder_a(pairs.x_a, pairs.propagation_a, pairs.batch, num_graphs)
+        nodes_b, graphs_b = self.encoder_b(pairs.x_b, pairs.propagation_b, pairs.batch, num_graphs)
         return ViewOutputs(
             nodes_a=self.node_projection(nodes_a),
             graphs_a=self.graph_projection(graphs_a),
@@ -64,7 +59,7 @@ class MVGRL(nn.Module):
             graphs_b=self.graph_projection(graphs_b),
         )
 
-    def loss(self, pairs: Batch) -> torch.Tensor:
+    def loss(self, pairs: PairBatch) -> torch.Tensor:
         """Symmetric local-global JSD loss of a batch of view pairs."""
         out = self(pairs)
         return symmetric_local_global_jsd(
@@ -72,7 +67,7 @@ class MVGRL(nn.Module):
         )
 
     @torch.no_grad()
-    def embed(self, pairs: Batch) -> torch.Tensor:
+    def embed(self, pairs: PairBatch) -> torch.Tensor:
         """Graph embeddings (B, hidden): sum of both views' projected graph representations."""
         out = self(pairs)
         return out.graphs_a + out.graphs_b

@@ -77,18 +77,18 @@ def draw_heatmap(
         for j in range(len(features)):
             x = left + j * cell_w
             v = grid[i, j]
+            ink = (0, 0, 0)
             if np.isnan(v):
                 colour = (220, 220, 220)
             else:
                 level = np.uint8(round(255 * (v - low) / span))
                 bgr = cv2.applyColorMap(np.array([[level]], np.uint8), cv2.COLORMAP_VIRIDIS)[0, 0]
                 colour = tuple(int(c) for c in bgr)
+                # Viridis is dark below about 60% of its range: write white on it.
+                ink = (255, 255, 255) if level < 150 else (0, 0, 0)
             cv2.rectangle(canvas, (x, y), (x + cell_w - 2, y + cell_h - 2), colour, -1)
             label = "n/a" if np.isnan(v) else f"{v:.1f}"
-            cv2.putText(
-                canvas, label, (x + 36, y + 30), font, 0.55, (255, 255, 255), 2, cv2.LINE_AA
-            )
-            cv2.putText(canvas, label, (x + 36, y + 30), font, 0.55, (0, 0, 0), 1, cv2.LINE_AA)
+            cv2.putText(canvas, label, (x + 36, y + 30), font, 0.55, ink, 1, cv2.LINE_AA)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     if not cv2.imwrite(str(path), canvas):

@@ -80,7 +80,7 @@ def train_mvgrl(
         raise ValueError(f"views were built for {views.spec}, but the config asks {config.views}")
     if len(views) < 2:
         raise ValueError("MVGRL needs at least 2 graphs (negatives come from other graphs)")
-    in_features = int(views.pairs[0].x_a.shape[1])
+    in_features = int(views.features[0].shape[1])
     model = mvgrl_model(config, in_features=in_features, seed=seed)
     optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
     record = {**config.as_dict(), "seed": seed, "in_features": in_features, "graphs": len(views)}

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
-from torch_geometric.data import Batch, Data
+from torch_geometric.data import Data
 from tqdm import tqdm
 
 from graphcloth.augment import (
@@ -28,6 +28,7 @@ from graphcloth.augment import (
     VerticalFlip,
 )
 from graphcloth.augment.base import require_nodes
+from graphcloth.learn.sparse import CSRBlock, Propagation, propagation_blocks
 
 STRUCTURES = ("none", "ppr", "heat", "leaf")
 FEATURES = ("perturb", "hflip", "vflip")
@@ -124,6 +125,19 @@ def _without_paths(graph: Data) -> Data:
     return stripped
 
 
+@dataclass(frozen=True)
+class PairBatch:
+    """A batch of view pairs: node features (N, F) and block-diagonal propagation of both
+    views, and the graph index (N,) of every node."""
+
+    x_a: torch.Tensor
+    x_b: torch.Tensor
+    propagation_a: Propagation
+    propagation_b: Propagation
+    batch: torch.Tensor
+    num_graphs: int
+
+
 class TwoViewGraphs:
     """Graphs with both MVGRL views; the structure view is computed once, here.
 
@@ -153,40 +167,37 @@ class TwoViewGraphs:
             structured = structure.diffuse_many(self.graphs)
         else:
             structured = [structure(graph) for graph in self.graphs]
-        self.pairs: list[Data] = []
+        self.features: list[torch.Tensor] = []
+        self.blocks_a: list[tuple[CSRBlock, CSRBlock]] = []
+        self.blocks_b: list[tuple[CSRBlock, CSRBlock]] = []
         bar = tqdm(self.graphs, desc=f"views ({spec.structure})", disable=not progress)
         for graph, view_b in zip(bar, structured, strict=True):
             num_nodes = require_nodes(graph)
-            index_a, weight_a = propagation_edges(graph)
-            index_b, weight_b = propagation_edges(view_b)
-            self.pairs.append(
-                Data(
-                    x_a=graph.x.to(torch.float32),
-                    x_b=graph.x.to(torch.float32),
-                    edge_index_a=index_a,
-                    edge_weight_a=weight_a,
-                    edge_index_b=index_b,
-                    edge_weight_b=weight_b,
-                    num_nodes=num_nodes,
-                )
-            )
+            self.features.append(graph.x.to(torch.float32))
+            self.blocks_a.append(propagation_blocks(*propagation_edges(graph), num_nodes))
+            self.blocks_b.append(propagation_blocks(*propagation_edges(view_b), num_nodes))
 
     def __len__(self) -> int:
-        return len(self.pairs)
+        return len(self.graphs)
 
     def batch(
         self, indices: Sequence[int], *, feature: Callable[[Data], Data] | None = None
-    ) -> Batch:
+    ) -> PairBatch:
         """Batch of view pairs; ``feature`` (if any) re-draws the features of the chosen view."""
-        pairs = []
-        for index in indices:
-            pair = self.pairs[index]
-            if feature is not None:
-                pair = pair.clone()
-                augmented = feature(self.graphs[index]).x.to(torch.float32)
-                if self.spec.feature_view == "a":
-                    pair.x_a = augmented
-                else:
-                    pair.x_b = augmented
-            pairs.append(pair)
-        return Batch.from_data_list(pairs)
+        indices = list(indices)
+        if not indices:
+            raise ValueError("a batch needs at least one graph")
+        clean = [self.features[i] for i in indices]
+        augmented = clean
+        if feature is not None:
+            augmented = [feature(self.graphs[i]).x.to(torch.float32) for i in indices]
+        x_a, x_b = (augmented, clean) if self.spec.feature_view == "a" else (clean, augmented)
+        sizes = torch.tensor([len(x) for x in clean])
+        return PairBatch(
+            x_a=torch.cat(x_a),
+            x_b=torch.cat(x_b),
+            propagation_a=Propagation.of_blocks([self.blocks_a[i] for i in indices]),
+            propagation_b=Propagation.of_blocks([self.blocks_b[i] for i in indices]),
+            batch=torch.repeat_interleave(torch.arange(len(indices)), sizes),
+            num_graphs=len(indices),
+        )

@@ -11,6 +11,8 @@ those a Cartesian move.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from planners.motion import GripperEvent, JointTrajectory, MotionPlanner, concatenate
@@ -20,20 +22,22 @@ __all__ = ["CarryMotion", "pick_carry_place"]
 UP = np.array([0.0, 0.0, 1.0])
 
 
+@dataclass(frozen=True, eq=False)
 class CarryMotion:
-    """The trajectory of :func:`pick_carry_place` and the arm configuration it ends in.
+    """The trajectory of :func:`pick_carry_place`.
 
     Attributes
     ----------
     trajectory : JointTrajectory
         From the start, with a ``close`` event at the pick and an ``open`` event at the place.
-    end_q : np.ndarray, shape (7,)
-        Configuration after the retreat, radians.
     """
 
-    def __init__(self, trajectory: JointTrajectory) -> None:
-        self.trajectory = trajectory
-        self.end_q = np.array(trajectory.positions[-1], dtype=float)
+    trajectory: JointTrajectory
+
+    @property
+    def end_q(self) -> np.ndarray:
+        """Configuration after the retreat, radians (shape (7,))."""
+        return np.array(self.trajectory.positions[-1], dtype=float)
 
 
 def pick_carry_place(

@@ -45,7 +45,13 @@ __all__ = ["PerceptionRecord", "flatten", "fold"]
 FOLD_LIFT_HEIGHT = 0.1
 #: Flattening lifts it only this high (metres): the part is dragged across the table.
 FLATTEN_LIFT_HEIGHT = 0.03
-#: A grasped vertex farther than this from the grasp point at release has slipped, metres.
+#: Flattening holds the top layer only: vertices within this height (metres, less than the
+#: 6 mm between two stacked layers of the 3 mm-radius cloth) of the highest one in reach.
+FLATTEN_TOP_LAYER = 0.004
+#: Flattening carries a node at most this far (metres) per step.
+FLATTEN_MAX_CARRY = 0.05
+#: A grasped vertex that ends farther than this beyond its distance from the grasp point at
+#: the grasp has slipped, metres.
 SLIP_TOLERANCE = 0.03
 
 
@@ -68,12 +74,6 @@ def _check_policy(policy: str) -> None:
         raise ValueError(f"on_failure must be one of {FAILURE_POLICIES}, got {policy!r}")
 
 
-def _nearest_vertex(vertices: np.ndarray, point: np.ndarray) -> tuple[int, float]:
-    distance = np.linalg.norm(vertices - point, axis=1)
-    index = int(np.argmin(distance))
-    return index, float(distance[index])
-
-
 def _run_step(
     scene: GarmentScene,
     observation: Observation,
@@ -83,6 +83,8 @@ def _run_step(
     grasp_radius: float,
     lift_height: float,
     seed: int,
+    top_layer: float | None = None,
+    max_carry: float | None = None,
     timeout_s: float,
     on_frame: Callable[[], None] | None,
 ) -> None:
@@ -91,6 +93,8 @@ def _run_step(
     try:
         pick_surface = surface_point(observation, step.pick.xy)
         place_surface = surface_point(observation, step.place.xy)
+        if max_carry is not None:
+            place_surface = _within_reach(observation, pick_surface, place_surface, max_carry)
     except PerceptionError as error:
         raise _StepFailed(f"perception: {error}") from error
     targets = grasp_targets(pick_surface, place_surface, scene.table_top_z)
@@ -113,24 +117,27 @@ def _run_step(
     finally:
         record.timings.motion_planning_s += time.perf_counter() - began
     grasp_problem: list[str] = []
+    hold_offset: list[float] = []
 
     def on_gripper(event: GripperEvent) -> None:
         site = scene.grasp_site(event.arm)
         if event.action == "close":
-            held = scene.cloth.grasp(event.arm, site, grasp_radius)
+            held = scene.cloth.grasp(event.arm, site, grasp_radius, top_layer=top_layer)
             if len(held) == 0:
                 grasp_problem.append(
                     f"nothing grasped: no garment vertex within {grasp_radius} m of the gripper"
                 )
                 return
-            vertices = scene.cloth.vertices()
-            record.grasped_vertex = _nearest_vertex(vertices, site[:3, 3])[0]
+            # held vertices come nearest first
+            record.grasped_vertex = held[0]
+            hold_offset.append(float(np.linalg.norm(scene.cloth.vertices()[held[0]] - site[:3, 3])))
         else:
             if record.grasped_vertex is not None:
                 gap = np.linalg.norm(scene.cloth.vertices()[record.grasped_vertex] - site[:3, 3])
-                if gap > SLIP_TOLERANCE:
+                if gap > hold_offset[0] + SLIP_TOLERANCE:
                     grasp_problem.append(
-                        f"grasp slipped: the held vertex is {gap:.3f} m from the gripper"
+                        f"grasp slipped: the held vertex is {gap:.3f} m from the gripper, "
+                        f"{hold_offset[0]:.3f} m at the grasp"
                     )
             scene.cloth.release(event.arm)
 
@@ -145,6 +152,19 @@ def _run_step(
         record.timings.simulation_s += time.perf_counter() - began
     if grasp_problem:
         raise _StepFailed(grasp_problem[0])
+
+
+def _within_reach(
+    observation: Observation, pick: np.ndarray, place: np.ndarray, max_carry: float
+) -> np.ndarray:
+    """``place``, or the surface point ``max_carry`` metres from ``pick`` on the way to it."""
+    offset = place[:2] - pick[:2]
+    distance = float(np.hypot(*offset))
+    if distance <= max_carry:
+        return place
+    xy = pick[:2] + offset * (max_carry / distance)
+    u, v, _ = observation.camera.world_to_pixel(np.array([xy[0], xy[1], place[2]]))
+    return surface_point(observation, (u, v))
 
 
 def _snap(
@@ -316,6 +336,8 @@ def flatten(
     on_failure: str = "continue",
     grasp_radius: float = 0.04,
     lift_height: float = FLATTEN_LIFT_HEIGHT,
+    top_layer: float | None = FLATTEN_TOP_LAYER,
+    max_carry: float | None = FLATTEN_MAX_CARRY,
     timeout_s: float = 1.0,
     seed: int = 1,
     on_frame: Callable[[], None] | None = None,
@@ -339,6 +361,16 @@ def flatten(
     lift_height : float
         As for :func:`fold`; low (:data:`FLATTEN_LIFT_HEIGHT`), so that the grasped part
         slides over the table and the rest of the garment is not hauled along.
+    top_layer : float or None
+        The gripper holds only the garment vertices within this height (metres) of the
+        highest one in reach (:meth:`robots.cloth.Cloth.grasp`): the picked contour node of a
+        folded or bunched part is its upper layer, and pulling it alone unfolds the part
+        where holding every layer hauled the garment along. None: every layer.
+    max_carry : float or None
+        A node is carried at most this far (metres) towards its target in one step, then the
+        garment is seen again. A light garment lying flat slides over the table as a whole
+        once a pull takes up its slack, so a long pull translates the garment rather than
+        spreading it. None: all the way.
     on_failure, grasp_radius, timeout_s, seed, on_frame, on_perception
         As for :func:`fold`.
 
@@ -351,6 +383,8 @@ def flatten(
     _check_policy(on_failure)
     if max_steps < 1:
         raise ValueError(f"max_steps must be >= 1, got {max_steps}")
+    if max_carry is not None and not max_carry > 0:
+        raise ValueError(f"max_carry must be positive, got {max_carry}")
     target_mask = scene.flat_mask if target is None else np.asarray(target)
     if target_mask.dtype != bool or target_mask.shape != scene.flat_mask.shape:
         raise ValueError(
@@ -400,7 +434,7 @@ def flatten(
             _run_step(
                 scene, observation, step, record, grasp_radius=grasp_radius,
                 lift_height=lift_height, seed=seed + 3 * k, timeout_s=timeout_s,
-                on_frame=on_frame,
+                on_frame=on_frame, top_layer=top_layer, max_carry=max_carry,
             )  # fmt: skip
         except SimulationError as error:
             record.reason = f"simulation unstable: {error}"

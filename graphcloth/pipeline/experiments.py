@@ -37,7 +37,7 @@ FOLD_COLUMNS = (
 )  # fmt: skip
 FLATTEN_COLUMNS = (
     "category", "trials", "unstable", "steps", "score_mean", "score_sd", "score_max",
-    "coverage_final", "episode_s",
+    "first_step_score", "coverage_final", "episode_s",
 )  # fmt: skip
 
 
@@ -119,7 +119,8 @@ def flatten_experiment(
     Returns
     -------
     list of dict
-        One row per category with :data:`FLATTEN_COLUMNS` (scores of the stable trials).
+        One row per category with :data:`FLATTEN_COLUMNS` (scores of the stable trials):
+        the final score's mean, sd and max, and the mean score after the first step.
     """
     from graphcloth.pipeline.episodes import flatten
     from graphcloth.pipeline.scene import make_scene
@@ -132,6 +133,7 @@ def flatten_experiment(
                 results.append(flatten(scene, max_steps=size.flatten_steps, seed=seed + trial + 1))
         stable = [r for r in results if r.scored]
         scores = [r.score for r in stable if r.score is not None]
+        first = [r.scores[0] for r in stable if r.scores]
         coverage = [r.final_coverage for r in stable if r.final_coverage is not None]
         rows.append(
             {
@@ -142,6 +144,7 @@ def flatten_experiment(
                 "score_mean": _round(float(np.mean(scores)) if scores else None),
                 "score_sd": _round(float(np.std(scores)) if scores else None),
                 "score_max": _round(float(np.max(scores)) if scores else None),
+                "first_step_score": _round(float(np.mean(first)) if first else None),
                 "coverage_final": _round(float(np.mean(coverage)) if coverage else None),
                 "episode_s": _round(float(np.mean([r.wall_time_s for r in results])), 1),
             }

@@ -87,8 +87,18 @@ def table_region(
     return slice(low[1], high[1]), slice(low[0], high[0])
 
 
+#: Smallest garment, as a share of the table region: a folded half-size short sleeve top
+#: covers 0.69 % of it, below :func:`graphcloth.masks.garment_mask`'s default of 1 %; 0.2 %
+#: is still about 40 x 40 pixels, far larger than any speck of the plain table.
+MIN_GARMENT_FRACTION = 0.002
+
+
 def segment_garment(
-    rgb: np.ndarray, region: tuple[slice, slice], *, threshold: float = 4.0
+    rgb: np.ndarray,
+    region: tuple[slice, slice],
+    *,
+    threshold: float = 4.0,
+    min_area_fraction: float = MIN_GARMENT_FRACTION,
 ) -> np.ndarray:
     """The garment mask of an overhead image, segmented inside ``region``.
 
@@ -97,8 +107,8 @@ def segment_garment(
     rgb : np.ndarray, shape (H, W, 3), uint8
     region : (slice, slice)
         Rows and columns to segment (see :func:`table_region`); the rest is background.
-    threshold : float
-        Passed to :func:`graphcloth.masks.garment_mask`.
+    threshold, min_area_fraction : float
+        Passed to :func:`graphcloth.masks.garment_mask` (the fraction is of the region).
 
     Returns
     -------
@@ -110,7 +120,7 @@ def segment_garment(
         No single garment in the region.
     """
     try:
-        inside = garment_mask(rgb[region], threshold=threshold)
+        inside = garment_mask(rgb[region], threshold=threshold, min_area_fraction=min_area_fraction)
     except MaskError as error:
         raise PerceptionError(f"no garment found on the table: {error}") from error
     mask = np.zeros(rgb.shape[:2], bool)
