@@ -71,7 +71,8 @@ def main(argv: list[str] | None = None) -> int:
                 graph = skan.Skeleton(thin)
                 skan.summarize(graph, separator="_")
                 t_skan = time.perf_counter() - start
-            for name, t in zip(stages, (t_mask, t_skel, t_plan, t_mask + t_skel + t_plan)):
+            timings = (t_mask, t_skel, t_plan, t_mask + t_skel + t_plan)
+            for name, t in zip(stages, timings, strict=True):
                 stages[name].append(t)
             peer["skeletonize"].append(t_thin)
             peer["skan Skeleton + summarize"].append(t_skan)

@@ -22,11 +22,12 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--quick", action="store_true", help="a 2-step fold")
     args = parser.parse_args(argv)
     from graphcloth.pipeline.episodes import fold
+    from graphcloth.pipeline.experiments import FOLD_SELF_COLLISION
     from graphcloth.pipeline.scene import make_scene
 
     category = "vest" if args.quick else "short-sleeve-top"
     began = time.perf_counter()
-    with make_scene(category, seed=0) as scene:
+    with make_scene(category, seed=0, self_collision=FOLD_SELF_COLLISION) as scene:
         built = time.perf_counter() - began
         simulated = scene.simulation.time
         result = fold(scene, category)

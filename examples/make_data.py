@@ -15,7 +15,9 @@ OUT = Path(__file__).parent / "data"
 SIZE = (640, 480)
 
 
-def dragged(outline: np.ndarray, anchor: np.ndarray, offset: np.ndarray, radius: float) -> np.ndarray:
+def dragged(
+    outline: np.ndarray, anchor: np.ndarray, offset: np.ndarray, radius: float
+) -> np.ndarray:
     """Move outline points near ``anchor`` by ``offset``, fading out over ``radius`` pixels."""
     weight = np.clip(1.0 - np.linalg.norm(outline - anchor, axis=1) / radius, 0.0, 1.0)
     return outline + weight[:, None] ** 2 * offset
@@ -27,7 +29,9 @@ def main() -> None:
         garment = sample_garment(category, seed=seed, image_size=SIZE, fill=0.6)
         write_image(garment.image, OUT / f"{category}.jpg")
     flat = sample_garment("long-sleeve-top", seed=11, image_size=SIZE, fill=0.55)
-    target, _ = render_garment(flat.outline, SIZE, rng=np.random.default_rng(11), background="table")
+    target, _ = render_garment(
+        flat.outline, SIZE, rng=np.random.default_rng(11), background="table"
+    )
     write_image(target, OUT / "flatten-target.jpg")
     outline = dragged(flat.outline, flat.keypoints["sleeve_end_left"], np.array([50.0, -60.0]), 90)
     outline = dragged(outline, flat.keypoints["hem_right"], np.array([-40.0, -35.0]), 70)

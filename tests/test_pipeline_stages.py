@@ -1,5 +1,6 @@
 """Pipeline stages that need no cloth: table region, segmentation and depth of a rendered
-workcell, grasp targets, coverage, placement error, trajectory execution with gripper events."""
+workcell, grasp targets, coverage, placement error, trajectory execution with gripper events,
+the straight carry of a pick and place."""
 
 import os
 
@@ -9,6 +10,7 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
+from graphcloth.pipeline.carry import pick_carry_place  # noqa: E402
 from graphcloth.pipeline.execution import execute_trajectory  # noqa: E402
 from graphcloth.pipeline.grasping import MIN_GRASP_HEIGHT, choose_arm, grasp_targets  # noqa: E402
 from graphcloth.pipeline.perception import (  # noqa: E402
@@ -191,3 +193,37 @@ def test_results_json_holds_the_required_fields():
         assert key in document["steps"][0]
     result.unstable = "diverged"
     assert result.to_json()["correct_fraction"] is None
+
+
+def test_carry_moves_the_held_cloth_along_a_straight_line(world, workcell):
+    sim, _, _, _ = world
+    planner = MotionPlanner(load_baxter("left").add_obstacles(workcell_obstacles(workcell)))
+    pick = np.array([0.62, 0.05, workcell.table.top_z + 0.03])
+    place = np.array([0.52, 0.12, workcell.table.top_z + 0.03])
+    start = sim.joint_positions()[[list(sim.joint_names).index(n) for n in arm_joint_names("left")]]
+    motion = pick_carry_place(planner, pick, place, start=start, lift_height=0.03, seed=3)
+    holding = []
+    held_path = []
+
+    def on_gripper(event):
+        holding.append(event.action == "close")
+
+    def on_frame():
+        if holding and holding[-1]:
+            held_path.append(sim.site_pose(grasp_site_name("left"))[:3, 3].copy())
+
+    execute_trajectory(sim, motion.trajectory, on_gripper=on_gripper, on_frame=on_frame)
+    assert holding == [True, False]
+    path = np.array(held_path)
+    assert len(path) >= 5
+    # horizontal distance of every held pose from the pick -> place line: an OMPL transit
+    # swung 8 cm off it in a flattening step
+    direction = (place - pick)[:2] / np.linalg.norm((place - pick)[:2])
+    offsets = path[:, :2] - pick[:2]
+    sideways = np.abs(offsets[:, 0] * direction[1] - offsets[:, 1] * direction[0])
+    assert sideways.max() < 0.01
+    # and never higher than the lift above the pick (plus tracking error)
+    assert path[:, 2].max() < pick[2] + 0.03 + 0.01
+    np.testing.assert_allclose(motion.end_q, motion.trajectory.positions[-1])
+    with pytest.raises(ValueError, match="lift_height"):
+        pick_carry_place(planner, pick, place, start=start, lift_height=0.0)

@@ -1,11 +1,14 @@
 """Exact graph diffusion matrices (personalised PageRank, heat kernel) and their sparsification.
 
-Plain numpy functions on a dense adjacency matrix, for users outside PyTorch Geometric. Both
-diffusions use the symmetric form ``T = D^-1/2 A D^-1/2``: PPR is an exact (LAPACK) inverse, the
-heat kernel an exact matrix exponential through the eigendecomposition of ``T`` (not a truncated
-series).
+Plain numpy functions on dense adjacency matrices, for users outside PyTorch Geometric. Both
+diffusions use the symmetric form ``T = D^-1/2 A D^-1/2``: PPR is an exact (LAPACK Cholesky)
+inverse, the heat kernel an exact matrix exponential through the eigendecomposition of ``T``
+(not a truncated series). The ``*_stack`` functions take a stack (B, N, N) of equal-sized graphs
+and diffuse them in one batched LAPACK call, which is where the per-graph cost goes for the
+small graphs of garments.
 Isolated nodes (degree 0) have a zero row and column in ``T`` (as in PyG's GCN normalisation);
-they are set aside before the eigendecomposition so that no rounding noise links them to others.
+for the heat kernel they are set aside before the eigendecomposition so that no rounding noise
+links them to others.
 """
 
 from __future__ import annotations
@@ -22,15 +25,31 @@ def adjacency_matrix(edge_index: np.ndarray, num_nodes: int) -> np.ndarray:
 
     The node count is given explicitly so that isolated nodes are kept. Self loops are dropped.
     """
+    return adjacency_stack([edge_index], num_nodes)[0]
+
+
+def adjacency_stack(edge_indices: Sequence[np.ndarray], num_nodes: int) -> np.ndarray:
+    """Dense symmetric 0/1 adjacencies (B, num_nodes, num_nodes) of B graphs of equal size.
+
+    Parameters
+    ----------
+    edge_indices : sequence of B arrays int, shape (2, E_b)
+        Edge lists; self loops are dropped and every edge is made symmetric.
+    num_nodes : int
+        Node count of every graph (isolated nodes are kept).
+    """
     if num_nodes <= 0:
         raise ValueError(f"graph is empty: num_nodes must be positive, got {num_nodes}")
-    edge_index = np.asarray(edge_index, dtype=np.int64).reshape(2, -1)
-    if edge_index.size and (edge_index.min() < 0 or edge_index.max() >= num_nodes):
+    edges = [np.asarray(e, dtype=np.int64).reshape(2, -1) for e in edge_indices]
+    graph_of_edge = np.repeat(np.arange(len(edges)), [e.shape[1] for e in edges])
+    joined = np.concatenate(edges, axis=1) if edges else np.zeros((2, 0), dtype=np.int64)
+    if joined.size and (joined.min() < 0 or joined.max() >= num_nodes):
         raise ValueError(f"edge_index refers to nodes outside 0..{num_nodes - 1}")
-    adjacency = np.zeros((num_nodes, num_nodes), dtype=np.float64)
-    adjacency[edge_index[0], edge_index[1]] = 1.0
-    adjacency[edge_index[1], edge_index[0]] = 1.0
-    np.fill_diagonal(adjacency, 0.0)
+    adjacency = np.zeros((len(edges), num_nodes, num_nodes), dtype=np.float64)
+    adjacency[graph_of_edge, joined[0], joined[1]] = 1.0
+    adjacency[graph_of_edge, joined[1], joined[0]] = 1.0
+    diagonal = np.arange(num_nodes)
+    adjacency[:, diagonal, diagonal] = 0.0
     return adjacency
 
 
@@ -43,41 +62,36 @@ def adjacency_of_graph(graph: nx.Graph) -> np.ndarray:
     return adjacency
 
 
-def _check_adjacency(adjacency: np.ndarray) -> np.ndarray:
-    adjacency = np.asarray(adjacency, dtype=np.float64)
-    if adjacency.ndim != 2 or adjacency.shape[0] != adjacency.shape[1]:
-        raise ValueError(f"adjacency must be square (N, N), got shape {adjacency.shape}")
-    if adjacency.shape[0] == 0:
+def _check_stack(adjacencies: np.ndarray) -> np.ndarray:
+    adjacencies = np.asarray(adjacencies, dtype=np.float64)
+    if adjacencies.ndim != 3 or adjacencies.shape[1] != adjacencies.shape[2]:
+        raise ValueError(
+            f"adjacency must be square (N, N) (or a stack (B, N, N)), got shape "
+            f"{adjacencies.shape[1:] if adjacencies.ndim == 3 else adjacencies.shape}"
+        )
+    if adjacencies.shape[1] == 0:
         raise ValueError("graph is empty (0 nodes)")
-    if np.abs(adjacency - adjacency.T).max() > 1e-12 * max(1.0, np.abs(adjacency).max()):
-        raise ValueError("adjacency must be symmetric (an undirected graph)")
-    return adjacency
+    transposed = adjacencies.transpose(0, 2, 1)
+    # Exact symmetry is the common case (0/1 adjacencies) and the cheap test.
+    if not np.array_equal(adjacencies, transposed):
+        scale = max(1.0, float(np.abs(adjacencies).max()))
+        if np.abs(adjacencies - transposed).max() > 1e-12 * scale:
+            raise ValueError("adjacency must be symmetric (an undirected graph)")
+    return adjacencies
 
 
-def _symmetric_spectrum(adjacency: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Eigenpairs of ``D^-1/2 A D^-1/2`` and the degree vector (all degrees > 0)."""
-    degree = adjacency.sum(axis=1)
-    inv_sqrt = 1.0 / np.sqrt(degree)
-    transition = inv_sqrt[:, None] * adjacency * inv_sqrt[None, :]
-    eigenvalues, eigenvectors = (t.numpy() for t in torch.linalg.eigh(torch.from_numpy(transition)))
-    return eigenvalues, eigenvectors, degree
+def _as_stack(adjacency: np.ndarray) -> np.ndarray:
+    adjacency = np.asarray(adjacency, dtype=np.float64)
+    if adjacency.ndim != 2:
+        raise ValueError(f"adjacency must be square (N, N), got shape {adjacency.shape}")
+    return adjacency[None]
 
 
-def _with_isolated(adjacency: np.ndarray, connected_part, isolated_value: float) -> np.ndarray:
-    """Diffusion over the nodes with edges; an isolated node keeps ``isolated_value`` at home."""
-    linked = adjacency.sum(axis=1) > 0
-    result = np.zeros_like(adjacency)
-    np.fill_diagonal(result, isolated_value)
-    if linked.any():
-        result[np.ix_(linked, linked)] = connected_part(adjacency[np.ix_(linked, linked)])
-    return result
-
-
-def _transition(adjacency: np.ndarray) -> np.ndarray:
-    """``D^-1/2 A D^-1/2`` of one (N, N) or a stack (B, N, N) of adjacencies without isolated
-    nodes."""
-    inv_sqrt = 1.0 / np.sqrt(adjacency.sum(axis=-1))
-    return inv_sqrt[..., :, None] * adjacency * inv_sqrt[..., None, :]
+def _transition(adjacencies: np.ndarray) -> np.ndarray:
+    """``D^-1/2 A D^-1/2`` of a stack (B, N, N); rows and columns of isolated nodes are 0."""
+    degree = adjacencies.sum(axis=-1)
+    inv_sqrt = np.divide(1.0, np.sqrt(degree), out=np.zeros_like(degree), where=degree > 0)
+    return inv_sqrt[..., :, None] * adjacencies * inv_sqrt[..., None, :]
 
 
 def ppr_matrix(adjacency: np.ndarray, alpha: float = 0.2) -> np.ndarray:
@@ -95,32 +109,27 @@ def ppr_matrix(adjacency: np.ndarray, alpha: float = 0.2) -> np.ndarray:
     ndarray, shape (N, N)
         The symmetric diffusion matrix (an isolated node keeps ``a`` on its diagonal).
     """
-    return ppr_matrices([adjacency], alpha)[0]
+    return ppr_stack(_as_stack(adjacency), alpha)[0]
 
 
-def ppr_matrices(adjacencies: Sequence[np.ndarray], alpha: float = 0.2) -> list[np.ndarray]:
-    """:func:`ppr_matrix` of many graphs; graphs of equal size are inverted as one stack."""
+def ppr_stack(adjacencies: np.ndarray, alpha: float = 0.2) -> np.ndarray:
+    """:func:`ppr_matrix` of a stack (B, N, N) of adjacencies, as one batched LAPACK call.
+
+    ``I - (1 - a) T`` is symmetric positive definite (the eigenvalues of ``T`` lie in
+    [-1, 1]), so its inverse comes from a Cholesky factorisation, which is exactly symmetric
+    and half the work of an LU inverse. An isolated node's row of the system is a unit row, so
+    its diffusion is exactly ``a`` at home and 0 elsewhere.
+    """
     if not 0.0 < alpha <= 1.0:
         raise ValueError(f"alpha must be in (0, 1], got {alpha}")
-    checked = [_check_adjacency(a) for a in adjacencies]
-    results: list[np.ndarray | None] = [None] * len(checked)
-    by_size: dict[int, list[int]] = {}
-    for index, adjacency in enumerate(checked):
-        if np.all(adjacency.sum(axis=1) > 0):
-            by_size.setdefault(adjacency.shape[0], []).append(index)
-        else:
-            results[index] = _with_isolated(
-                adjacency, lambda linked: ppr_matrices([linked], alpha)[0], alpha
-            )
-    for size, members in by_size.items():
-        stack = np.stack([checked[i] for i in members])
-        system = np.eye(size) - (1.0 - alpha) * _transition(stack)
-        # torch's LAPACK call follows torch.set_num_threads, numpy's BLAS pool does not.
-        inverses = alpha * torch.linalg.inv(torch.from_numpy(system)).numpy()
-        for slot, index in enumerate(members):
-            # The exact inverse is symmetric; averaging removes rounding asymmetry.
-            results[index] = 0.5 * (inverses[slot] + inverses[slot].T)
-    return results
+    adjacencies = _check_stack(adjacencies)
+    size = adjacencies.shape[1]
+    system = _transition(adjacencies)
+    system *= alpha - 1.0
+    system[:, np.arange(size), np.arange(size)] += 1.0
+    # torch's LAPACK call follows torch.set_num_threads, numpy's BLAS pool does not.
+    factor = torch.linalg.cholesky(torch.from_numpy(system))
+    return torch.cholesky_inverse(factor).mul_(alpha).numpy()
 
 
 def heat_matrix(adjacency: np.ndarray, t: float = 5.0) -> np.ndarray:
@@ -139,34 +148,61 @@ def heat_matrix(adjacency: np.ndarray, t: float = 5.0) -> np.ndarray:
     Returns
     -------
     ndarray, shape (N, N)
-        Column-stochastic diffusion matrix (each column of a non-isolated node sums to 1).
+        Column-stochastic diffusion matrix (each column of a non-isolated node sums to 1;
+        an isolated node keeps ``exp(-t)`` at home).
     """
+    return heat_stack(_as_stack(adjacency), t)[0]
+
+
+def _heat_without_isolated(adjacencies: np.ndarray, t: float) -> np.ndarray:
+    """Heat kernel of a stack (B, N, N) in which every node has an edge."""
+    degree = adjacencies.sum(axis=-1)
+    eigenvalues, vectors = torch.linalg.eigh(torch.from_numpy(_transition(adjacencies)))
+    kernel = ((vectors * torch.exp(t * (eigenvalues - 1.0))[:, None, :]) @ vectors.mT).numpy()
+    sqrt_degree = np.sqrt(degree)
+    return sqrt_degree[:, :, None] * kernel / sqrt_degree[:, None, :]
+
+
+def heat_stack(adjacencies: np.ndarray, t: float = 5.0) -> np.ndarray:
+    """:func:`heat_matrix` of a stack (B, N, N) of adjacencies (one batched eigendecomposition
+    for the graphs without isolated nodes)."""
     if not t > 0.0:
         raise ValueError(f"diffusion time t must be positive, got {t}")
-    adjacency = _check_adjacency(adjacency)
+    adjacencies = _check_stack(adjacencies)
+    linked = adjacencies.sum(axis=-1) > 0
+    result = np.zeros_like(adjacencies)
+    connected = linked.all(axis=1)
+    if connected.any():
+        result[connected] = _heat_without_isolated(adjacencies[connected], t)
+    for index in np.flatnonzero(~connected):
+        nodes = linked[index]
+        np.fill_diagonal(result[index], float(np.exp(-t)))
+        if nodes.any():
+            part = adjacencies[index][np.ix_(nodes, nodes)]
+            result[index][np.ix_(nodes, nodes)] = _heat_without_isolated(part[None], t)[0]
+    return result
 
-    def connected_part(linked: np.ndarray) -> np.ndarray:
-        eigenvalues, eigenvectors, degree = _symmetric_spectrum(linked)
-        sqrt_degree = np.sqrt(degree)
-        vectors = torch.from_numpy(eigenvectors)
-        kernel = ((vectors * torch.from_numpy(np.exp(t * (eigenvalues - 1.0)))) @ vectors.T).numpy()
-        return sqrt_degree[:, None] * kernel / sqrt_degree[None, :]
 
-    return _with_isolated(adjacency, connected_part, float(np.exp(-t)))
+def top_k_mask(matrices: np.ndarray, k: int) -> np.ndarray:
+    """Boolean mask of the ``k`` largest entries of each row of (N, N) or (B, N, N) matrices.
+
+    Among tied entries at the k-th place, which ones are kept is unspecified (but the same for
+    equal inputs).
+    """
+    if k < 1:
+        raise ValueError(f"top-k sparsification needs k >= 1, got {k}")
+    matrices = np.asarray(matrices, dtype=np.float64)
+    if k >= matrices.shape[-1]:
+        return np.ones(matrices.shape, dtype=bool)
+    keep = torch.topk(torch.from_numpy(matrices), k, dim=-1, sorted=False).indices
+    mask = torch.zeros(matrices.shape, dtype=torch.bool)
+    return mask.scatter_(-1, keep, True).numpy()
 
 
 def top_k_sparsify(matrix: np.ndarray, k: int) -> np.ndarray:
-    """Keep the ``k`` largest entries of each row (ties broken by column order), zero the rest."""
+    """Keep the ``k`` largest entries of each row (as :func:`top_k_mask`), zero the rest."""
     matrix = np.asarray(matrix, dtype=np.float64)
-    if k < 1:
-        raise ValueError(f"top-k sparsification needs k >= 1, got {k}")
-    if k >= matrix.shape[1]:
-        return matrix.copy()
-    keep = np.argpartition(-matrix, k - 1, axis=1, kind="introselect")[:, :k]
-    sparse = np.zeros_like(matrix)
-    rows = np.arange(matrix.shape[0])[:, None]
-    sparse[rows, keep] = matrix[rows, keep]
-    return sparse
+    return np.where(top_k_mask(matrix, k), matrix, 0.0)
 
 
 def threshold_sparsify(matrix: np.ndarray, eps: float) -> np.ndarray:
@@ -180,19 +216,8 @@ def threshold_sparsify(matrix: np.ndarray, eps: float) -> np.ndarray:
 def top_k_edges(matrix: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
     """Weighted edges of the ``k`` largest entries of each row, as :func:`sparse_edges` of
     :func:`top_k_sparsify` gives them, without building the sparsified dense matrix."""
-    if k < 1:
-        raise ValueError(f"top-k sparsification needs k >= 1, got {k}")
-    size = matrix.shape[1]
-    if k >= size:
-        return sparse_edges(matrix)
-    columns = np.argpartition(-matrix, k - 1, axis=1)[:, :k].ravel()
-    rows = np.repeat(np.arange(matrix.shape[0]), k)
-    weights = matrix[rows, columns]
-    keep = weights != 0
-    rows, columns, weights = rows[keep], columns[keep], weights[keep]
-    order = np.lexsort((rows, columns))
-    edge_index = np.stack([columns[order], rows[order]]).astype(np.int64)
-    return edge_index, weights[order].astype(np.float32)
+    matrix = np.asarray(matrix, dtype=np.float64)
+    return stack_edges(matrix[None], top_k_mask(matrix[None], k))[0]
 
 
 def sparse_edges(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -207,7 +232,34 @@ def sparse_edges(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     edge_index : ndarray int64, shape (2, E)
     edge_weight : ndarray float32, shape (E,)
     """
-    target, source = np.nonzero(matrix)
-    order = np.lexsort((target, source))
-    edge_index = np.stack([source[order], target[order]]).astype(np.int64)
-    return edge_index, matrix[target[order], source[order]].astype(np.float32)
+    matrix = np.asarray(matrix, dtype=np.float64)
+    return stack_edges(matrix[None], np.ones(matrix[None].shape, dtype=bool))[0]
+
+
+def stack_edges(matrices: np.ndarray, kept: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """:func:`sparse_edges` of each matrix of a stack (B, N, N), restricted to ``kept``.
+
+    Parameters
+    ----------
+    matrices : ndarray, shape (B, N, N)
+    kept : ndarray bool, shape (B, N, N)
+        Entries to turn into edges; zero entries are never edges.
+
+    Returns
+    -------
+    list of B (edge_index (2, E_b) int64, edge_weight (E_b,) float32), sorted by
+    (source, target).
+    """
+    if matrices.shape != kept.shape or matrices.ndim != 3:
+        raise ValueError(
+            f"matrices and kept must be equal-shaped (B, N, N) stacks, got "
+            f"{matrices.shape} and {kept.shape}"
+        )
+    kept = kept & (matrices != 0)
+    # Entry (b, target i, source j) is edge j -> i; scanning the transposed mask in C order
+    # gives every graph's edges already sorted by (source, target).
+    graph, source, target = np.nonzero(kept.transpose(0, 2, 1))
+    weights = matrices[graph, target, source].astype(np.float32)
+    edge_index = np.stack([source, target]).astype(np.int64)
+    bounds = np.cumsum(kept.sum(axis=(1, 2)))[:-1]
+    return list(zip(np.split(edge_index, bounds, axis=1), np.split(weights, bounds), strict=True))

@@ -12,12 +12,11 @@ from torch_geometric.data import Data
 
 from graphcloth.augment.base import GraphTransform, require_nodes
 from graphcloth.augment.diffusion import (
-    adjacency_matrix,
-    heat_matrix,
-    ppr_matrices,
-    sparse_edges,
-    threshold_sparsify,
-    top_k_edges,
+    adjacency_stack,
+    heat_stack,
+    ppr_stack,
+    stack_edges,
+    top_k_mask,
 )
 
 
@@ -49,36 +48,41 @@ class _DiffusionTransform(GraphTransform):
         self.eps = eps
 
     @abstractmethod
-    def matrices(self, adjacencies: list[np.ndarray]) -> list[np.ndarray]:
-        """Dense diffusion matrices (N, N) of dense adjacencies (N, N)."""
+    def stack(self, adjacencies: np.ndarray) -> np.ndarray:
+        """Dense diffusion matrices (B, N, N) of a stack of dense adjacencies (B, N, N)."""
 
     def _transform_graph(self, data: Data) -> Data:
         return self.diffuse_many([data])[0]
 
     def diffuse_many(self, graphs: Sequence[Data]) -> list[Data]:
-        """Diffuse many graphs at once (equal-sized graphs share one LAPACK call).
+        """Diffuse many graphs at once: graphs of equal size are diffused and sparsified as one
+        stack (batched LAPACK, vectorised top-k and edge lists).
 
         Gives the same graphs as calling the transform on each; the inputs are not modified.
         """
         counts = [require_nodes(data) for data in graphs]
-        adjacencies = [
-            adjacency_matrix(data.edge_index.numpy(), count)
-            for data, count in zip(graphs, counts, strict=True)
-        ]
-        results = []
-        for data, count, dense in zip(graphs, counts, self.matrices(adjacencies), strict=True):
+        by_size: dict[int, list[int]] = {}
+        for index, count in enumerate(counts):
+            by_size.setdefault(count, []).append(index)
+        results: list[Data | None] = [None] * len(graphs)
+        for count, members in by_size.items():
+            adjacencies = adjacency_stack([graphs[i].edge_index.numpy() for i in members], count)
+            dense = self.stack(adjacencies)
             if self.top_k is not None:
-                edge_index, edge_weight = top_k_edges(dense, self.top_k)
+                kept = top_k_mask(dense, self.top_k)
             else:
-                edge_index, edge_weight = sparse_edges(threshold_sparsify(dense, self.eps))
-            out = copy.copy(data)
-            out.edge_index = torch.from_numpy(edge_index)
-            out.edge_weight = torch.from_numpy(edge_weight)
-            if "edge_path" in out:
-                del out.edge_path
-            out.num_nodes = count
-            out.structure = self.name
-            results.append(out)
+                kept = dense >= self.eps
+            for index, (edge_index, edge_weight) in zip(
+                members, stack_edges(dense, kept), strict=True
+            ):
+                out = copy.copy(graphs[index])
+                out.edge_index = torch.from_numpy(edge_index)
+                out.edge_weight = torch.from_numpy(edge_weight)
+                if "edge_path" in out:
+                    del out.edge_path
+                out.num_nodes = count
+                out.structure = self.name
+                results[index] = out
         return results
 
     def _sparsification_repr(self) -> str:
@@ -106,8 +110,8 @@ class PPRDiffusion(_DiffusionTransform):
         super().__init__(top_k=None if eps is not None else top_k, eps=eps)
         self.alpha = alpha
 
-    def matrices(self, adjacencies: list[np.ndarray]) -> list[np.ndarray]:
-        return ppr_matrices(adjacencies, self.alpha)
+    def stack(self, adjacencies: np.ndarray) -> np.ndarray:
+        return ppr_stack(adjacencies, self.alpha)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(alpha={self.alpha}, {self._sparsification_repr()})"
@@ -134,8 +138,8 @@ class HeatDiffusion(_DiffusionTransform):
         super().__init__(top_k=None if eps is not None else top_k, eps=eps)
         self.t = t
 
-    def matrices(self, adjacencies: list[np.ndarray]) -> list[np.ndarray]:
-        return [heat_matrix(adjacency, self.t) for adjacency in adjacencies]
+    def stack(self, adjacencies: np.ndarray) -> np.ndarray:
+        return heat_stack(adjacencies, self.t)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(t={self.t}, {self._sparsification_repr()})"

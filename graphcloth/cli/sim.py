@@ -35,12 +35,14 @@ def _common(parser: argparse.ArgumentParser, *, default_state: str) -> None:
     parser.add_argument("--no-video", action="store_true", help="skip the MP4 video")
 
 
-def _run(args: argparse.Namespace, episode) -> int:
+def _run(args: argparse.Namespace, episode, *, self_collision: bool = True) -> int:
     from graphcloth.pipeline.artifacts import EpisodeRecorder
     from graphcloth.pipeline.scene import make_scene
 
     recorder = EpisodeRecorder(args.out)
-    with make_scene(args.garment, seed=args.seed, state=args.state) as scene:
+    with make_scene(
+        args.garment, seed=args.seed, state=args.state, self_collision=self_collision
+    ) as scene:
         if not args.no_video:
             recorder.watch(scene.video_frame)
         result = episode(scene, recorder)
@@ -57,6 +59,7 @@ def _run(args: argparse.Namespace, episode) -> int:
 
 def run_fold(args: argparse.Namespace) -> int:
     from graphcloth.pipeline.episodes import fold
+    from graphcloth.pipeline.experiments import FOLD_SELF_COLLISION
 
     return _run(
         args,
@@ -64,6 +67,7 @@ def run_fold(args: argparse.Namespace) -> int:
             scene, args.garment, reperceive=not args.no_reperceive, on_failure=args.on_failure,
             on_frame=recorder.frame, on_perception=recorder.perceived,
         ),
+        self_collision=FOLD_SELF_COLLISION,
     )  # fmt: skip
 
 

@@ -1,7 +1,15 @@
 """Fold and flatten episodes: perceive, plan, move and score, one pick-and-place step at a time.
 
 ``image -> mask -> graph -> plan -> pixels + depth -> world points -> grasp poses ->
-pick_and_place trajectories -> MuJoCo execution -> score``, with the wall time of every stage.
+pick-and-place trajectories (straight carry, :mod:`graphcloth.pipeline.carry`) -> MuJoCo
+execution -> score``, with the wall time of every stage.
+
+Flattening differs from folding in how a step handles the cloth: it lifts the picked node
+only 3 cm, holds the top layer only and carries the node at most 5 cm per step before looking
+again. The garments are light (0.2 kg/m^2) and slide over the table as a whole once a pull
+has taken up the slack of the part held: on a displaced short sleeve top (seed 1) a full
+12 cm pull of every layer under the gripper moved the whole garment 9 cm and doubled the
+contour error, where the top layer pulled 5 cm spread the folded-up hem (score 0.40).
 
 Failure policy (:data:`~graphcloth.pipeline.results.FAILURE_POLICIES`): a step that fails
 (perception, IK, motion planning, nothing grasped, grasp slipped) is recorded with its reason

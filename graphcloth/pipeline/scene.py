@@ -49,6 +49,8 @@ class SceneConfig:
         World (x, y) of the garment's centre, metres.
     edge_length : float
         Cloth mesh resolution, metres.
+    self_collision : bool
+        Whether the cloth collides with itself (:class:`robots.cloth.Fabric`).
     settle_s : float
         Simulated seconds the garment settles after being placed or disturbed.
     image_size : tuple of int
@@ -63,6 +65,7 @@ class SceneConfig:
     scale: float = 0.45
     position: tuple[float, float] = (0.68, 0.0)
     edge_length: float = 0.03
+    self_collision: bool = True
     settle_s: float = 1.0
     image_size: tuple[int, int] = (640, 480)
     video_size: tuple[int, int] = (320, 240)
@@ -114,7 +117,7 @@ class GarmentScene:
             keypoints_m={name: point * mirror for name, point in shape.keypoints.items()},
             position=config.position,
             yaw=-np.pi / 2,
-            fabric=Fabric(edge_length=config.edge_length),
+            fabric=Fabric(edge_length=config.edge_length, self_collision=config.self_collision),
             name="garment",
             # grasps are kinematic attachments, so finger contacts add nothing to holding the
             # cloth; but the closed fingers snag the coarse mesh, and at release the
