@@ -1,6 +1,6 @@
 """Learning benchmarks.
 
-1. Diffusion precompute per graph: graphcloth's exact PPR (stacked LAPACK inverses) against
+1. Diffusion precompute per graph: graphcloth's exact PPR (stacked Cholesky inverses) against
    PyTorch Geometric's ``GDC`` (exact) and a per-graph dense inverse, on garment contour graphs
    of 30-150 nodes, with the correctness of each against the dense inverse.
 2. MVGRL epoch time: graphcloth's sparse batching against a dense padded-batch implementation

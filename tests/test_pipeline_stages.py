@@ -1,6 +1,6 @@
-"""Pipeline stages that need no cloth: table region, segmentation and depth of a rendered
+"""Pipeline stages that simulate no cloth motion: table region, segmentation and depth of a rendered
 workcell, grasp targets, coverage, placement error, trajectory execution with gripper events,
-the straight carry of a pick and place."""
+the straight carry of a pick and place, the top-layer grasp."""
 
 import os
 
@@ -21,11 +21,13 @@ from graphcloth.pipeline.perception import (  # noqa: E402
     table_region,
 )
 from graphcloth.pipeline.results import EpisodeResult, StepResult  # noqa: E402
+from graphcloth.pipeline.scene import SceneConfig  # noqa: E402
 from graphcloth.pipeline.scoring import covered_area, placement_error  # noqa: E402
 from graphcloth.pipeline.workcell import pipeline_spec, pipeline_workcell  # noqa: E402
 from planners.motion import MotionPlanner, pick_and_place  # noqa: E402
 from planners.task import Plan, Step, Target  # noqa: E402
 from robots.baxter import PARKED_POSE, arm_joint_names, load_baxter  # noqa: E402
+from robots.cloth import Cloth, Fabric, add_garment  # noqa: E402
 from robots.mujoco_baxter import grasp_site_name  # noqa: E402
 from robots.rendering import CameraRenderer  # noqa: E402
 from robots.scene import OVERHEAD_CAMERA, workcell_obstacles  # noqa: E402
@@ -227,3 +229,32 @@ def test_carry_moves_the_held_cloth_along_a_straight_line(world, workcell):
     np.testing.assert_allclose(motion.end_q, motion.trajectory.positions[-1])
     with pytest.raises(ValueError, match="lift_height"):
         pick_carry_place(planner, pick, place, start=start, lift_height=0.0)
+
+
+def test_scene_config_rejects_bad_sizes():
+    with pytest.raises(ValueError, match="max_half_length"):
+        SceneConfig("trousers", max_half_length=0.0)
+    with pytest.raises(ValueError, match="state"):
+        SceneConfig("trousers", state="folded")
+
+
+def test_a_top_layer_grasp_holds_only_the_upper_layer(workcell, tmp_path_factory):
+    spec = pipeline_spec(workcell, cache=tmp_path_factory.mktemp("cloth_meshes"))
+    square = np.array([[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]])
+    garment = add_garment(spec, square, position=(0.7, 0.0), fabric=Fabric(edge_length=0.03))
+    model = spec.compile()
+    cloth = Cloth(model, mujoco.MjData(model), garment)
+    rest = cloth.vertices()
+    # lift the half x > 0.7 by one layer (6 mm), as if folded over the other half
+    upper = np.flatnonzero(rest[:, 0] > 0.7)
+    cloth.data.qpos[cloth._qpos[upper, 2]] += 0.006
+    pose = np.eye(4)
+    pose[:3, 3] = [0.7, 0.0, rest[0, 2] + 0.02]
+    every_layer = cloth.grasp("left", pose, radius=0.05)
+    assert set(every_layer) - set(upper)
+    cloth.release("left")
+    top = cloth.grasp("left", pose, radius=0.05, top_layer=0.004)
+    assert top and set(top) <= set(upper)
+    cloth.release("left")
+    with pytest.raises(ValueError, match="top_layer"):
+        cloth.grasp("left", pose, top_layer=0.0)

@@ -31,12 +31,13 @@ def local_global_jsd(
         raise ValueError("the local-global loss needs at least 2 graphs per batch (negatives)")
     scores = node_repr @ graph_repr.t()
     num_nodes = scores.shape[0]
-    # Weighting by a 0/1 mask instead of boolean indexing keeps the backward pass dense (fast).
-    positive = F.one_hot(batch, num_graphs).to(scores.dtype)
-    softplus = F.softplus(-scores)
-    expected_positive = ((LOG2 - softplus) * positive).sum() / num_nodes
-    negative_terms = (softplus + scores - LOG2) * (1.0 - positive)
-    expected_negative = negative_terms.sum() / (num_nodes * (num_graphs - 1))
+    # softplus(-s) + s = softplus(s), so the negative term summed over every (node, graph) pair
+    # is one softplus over the score matrix minus the positive pairs' share: no (N, B) masks.
+    positive = scores.gather(1, batch[:, None]).squeeze(1)
+    softplus_positive = F.softplus(positive)
+    expected_positive = LOG2 - (softplus_positive - positive).mean()
+    negative_sum = F.softplus(scores).sum() - softplus_positive.sum()
+    expected_negative = negative_sum / (num_nodes * (num_graphs - 1)) - LOG2
     return expected_negative - expected_positive
 
 

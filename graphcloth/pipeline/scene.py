@@ -44,7 +44,12 @@ class SceneConfig:
     state : str
         ``"flat"``, ``"displaced"`` (flat, then a seeded drag of one part) or ``"crumpled"``.
     scale : float
-        Size of the garment relative to the sampled one (> 0).
+        Size of the garment relative to the sampled one (> 0), at most: see
+        ``max_half_length``.
+    max_half_length : float
+        The garment is shrunk further where needed so that it reaches at most this far
+        towards and away from Baxter from its centre, metres (long trousers at ``scale``
+        would hang over the table's near edge, 0.23 m from the centre).
     position : tuple of float
         World (x, y) of the garment's centre, metres.
     edge_length : float
@@ -63,6 +68,7 @@ class SceneConfig:
     seed: int = 0
     state: str = "flat"
     scale: float = 0.45
+    max_half_length: float = 0.2
     position: tuple[float, float] = (0.68, 0.0)
     edge_length: float = 0.03
     self_collision: bool = True
@@ -75,6 +81,8 @@ class SceneConfig:
             raise ValueError(f"garment state must be one of {GARMENT_STATES}, got {self.state!r}")
         if not self.scale > 0:
             raise ValueError(f"scale must be positive, got {self.scale}")
+        if not self.max_half_length > 0:
+            raise ValueError(f"max_half_length must be positive, got {self.max_half_length}")
         if self.seed < 0:
             raise ValueError(f"seed must be >= 0, got {self.seed}")
 
@@ -91,8 +99,9 @@ def _parked_full_q(robot) -> np.ndarray:
 class GarmentScene:
     """Baxter, the table, cameras and one cloth garment, compiled and simulated.
 
-    Build it with :func:`make_scene`. Attributes: ``config``, ``workcell``, ``simulation``,
-    ``cloth``, ``planners`` (one :class:`MotionPlanner` per arm, the table as obstacle),
+    Build it with :func:`make_scene`. Attributes: ``config``, ``scale`` (the one used),
+    ``workcell``, ``simulation``, ``cloth``, ``planners`` (one :class:`MotionPlanner` per arm,
+    the table as obstacle),
     ``home`` (each arm's parked configuration), ``region`` (table part of the overhead image),
     ``flat_mask`` (the overhead mask of the garment lying flat, the flattening target) and
     ``flat_area`` (its covered area, m^2). Call :meth:`close` to free the renderers.
@@ -110,7 +119,9 @@ class GarmentScene:
         # The overhead image mirrors the table (image right = world -y, image down = world
         # -x): mirror the outline's y, then turn it by -90 deg, so that the garment appears in
         # the image as in its canonical frame, neck or waist away from Baxter.
-        mirror = np.array([1.0, -1.0]) * config.scale
+        # the outline's y becomes the world x (towards and away from Baxter)
+        self.scale = min(config.scale, config.max_half_length / np.abs(shape.outline[:, 1]).max())
+        mirror = np.array([1.0, -1.0]) * self.scale
         self.garment = add_garment(
             spec,
             shape.outline * mirror,
