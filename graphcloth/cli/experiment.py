@@ -1,5 +1,9 @@
-"""``graphcloth experiment representations|augmentations``: the study's tables, re-run on the
-synthetic Rep-fashion dataset, written as markdown + CSV (+ a heatmap PNG for the grid)."""
+"""``graphcloth experiment representations|augmentations|fold|flatten``: the study's tables.
+
+``representations`` and ``augmentations`` re-run the learning tables on the synthetic
+Rep-fashion dataset (markdown + CSV, + a heatmap PNG for the grid); ``fold`` and ``flatten``
+re-run the robot tables in simulation (:mod:`graphcloth.pipeline.experiments`).
+"""
 
 from __future__ import annotations
 
@@ -7,6 +11,7 @@ import argparse
 from pathlib import Path
 
 from graphcloth.cli.train import add_threads_option, default_data_root, set_threads
+from graphcloth.pipeline.experiments import register_experiments
 
 TABLE_COLUMNS = (
     "representation",
@@ -19,7 +24,7 @@ TABLE_COLUMNS = (
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add ``experiment representations`` and ``experiment augmentations``."""
+    """Add ``experiment representations``, ``augmentations``, ``fold`` and ``flatten``."""
     experiment = subparsers.add_parser("experiment", help="re-run the study's experiments")
     commands = experiment.add_subparsers(dest="experiment_command", required=True, metavar="NAME")
     representations = commands.add_parser(
@@ -33,6 +38,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     augmentations.add_argument("--graph", choices=("skeleton", "contour"), required=True)
     _common(augmentations)
     augmentations.set_defaults(func=run_augmentations)
+    register_experiments(commands)
 
 
 def _common(parser: argparse.ArgumentParser) -> None:

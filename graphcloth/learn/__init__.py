@@ -5,29 +5,31 @@ SimCLR baselines (small ResNet, NT-Xent) on RGB, masked RGB and binary images, s
 loops with checkpoints, and the linear-evaluation / k-NN protocol.
 """
 
-from graphcloth.learn.evaluation import (
-    EvaluationResult,
-    knn_evaluation,
-    linear_evaluation,
-    split_validation,
-    top_k_accuracy,
-)
-from graphcloth.learn.mvgrl import MVGRL
-from graphcloth.learn.train_mvgrl import (
-    MVGRLConfig,
-    embed_graphs,
-    graph_views,
-    mvgrl_model,
-    train_mvgrl,
-)
-from graphcloth.learn.train_simclr import (
-    SimCLRConfig,
-    embed_images,
-    image_inputs,
-    simclr_model,
-    train_simclr,
-)
-from graphcloth.learn.views import PairBatch, TwoViewGraphs, ViewSpec
+import importlib
+
+# Names load their module (and torch) on first use, so that light modules of this package,
+# such as reports, can be imported without torch.
+_EXPORTS = {
+    "EvaluationResult": "evaluation",
+    "knn_evaluation": "evaluation",
+    "linear_evaluation": "evaluation",
+    "split_validation": "evaluation",
+    "top_k_accuracy": "evaluation",
+    "MVGRL": "mvgrl",
+    "MVGRLConfig": "train_mvgrl",
+    "embed_graphs": "train_mvgrl",
+    "graph_views": "train_mvgrl",
+    "mvgrl_model": "train_mvgrl",
+    "train_mvgrl": "train_mvgrl",
+    "SimCLRConfig": "train_simclr",
+    "embed_images": "train_simclr",
+    "image_inputs": "train_simclr",
+    "simclr_model": "train_simclr",
+    "train_simclr": "train_simclr",
+    "PairBatch": "views",
+    "TwoViewGraphs": "views",
+    "ViewSpec": "views",
+}
 
 __all__ = [
     "MVGRL",
@@ -50,3 +52,9 @@ __all__ = [
     "train_mvgrl",
     "train_simclr",
 ]
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
