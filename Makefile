@@ -30,6 +30,8 @@ test: lint
 
 demo: venv
 	$(BIN)/graphcloth demo --out $(DEMO_OUT)
+	# One simulated fold by Baxter: plan, per-step scores, overlays and a video (about a minute).
+	$(BIN)/graphcloth sim fold --garment short-sleeve-top --seed 0 --out $(DEMO_OUT)/sim-fold
 
 bench: venv
 	$(BIN)/python benchmarks/run_all.py $(BENCH_ARGS)

@@ -202,7 +202,10 @@ def test_carry_moves_the_held_cloth_along_a_straight_line(world, workcell):
     planner = MotionPlanner(load_baxter("left").add_obstacles(workcell_obstacles(workcell)))
     pick = np.array([0.62, 0.05, workcell.table.top_z + 0.03])
     place = np.array([0.52, 0.12, workcell.table.top_z + 0.03])
-    start = sim.joint_positions()[[list(sim.joint_names).index(n) for n in arm_joint_names("left")]]
+    start = np.array(PARKED_POSE["left"])
+    q = sim.joint_positions()
+    q[[list(sim.joint_names).index(n) for n in arm_joint_names("left")]] = start
+    sim.set_joint_positions(q)
     motion = pick_carry_place(planner, pick, place, start=start, lift_height=0.03, seed=3)
     holding = []
     held_path = []

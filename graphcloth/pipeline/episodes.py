@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import networkx as nx
 import numpy as np
 
-from graphcloth.graphs import GraphError, contour_graph, skeleton_graph
+from graphcloth.graphs import GraphError, contour_graph
 from graphcloth.pipeline.carry import pick_carry_place
 from graphcloth.pipeline.execution import execute_trajectory
 from graphcloth.pipeline.grasping import grasp_targets
@@ -35,6 +35,7 @@ from graphcloth.pipeline.perception import Observation, PerceptionError, surface
 from graphcloth.pipeline.results import FAILURE_POLICIES, EpisodeResult, StepResult, StepTimings
 from graphcloth.pipeline.scene import GarmentScene
 from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS, placement_error
+from graphcloth.planning import fold_skeleton
 from planners.motion import GripperEvent, MotionPlanningError
 from planners.task import (
     Plan,
@@ -260,7 +261,7 @@ def fold(
         observation = scene.observe()
         first.perception_s = time.perf_counter() - began
         began = time.perf_counter()
-        skeleton = skeleton_graph(observation.mask, category=category)
+        skeleton = fold_skeleton(observation.mask, category=category)
         plan = fold_plan(skeleton, category, up=up)
     except (PerceptionError, GraphError, PlanError) as error:
         result.stopped = f"perception or planning failed: {error}"
@@ -279,7 +280,7 @@ def fold(
                 observation = scene.observe()
                 timings.perception_s = time.perf_counter() - began
                 began = time.perf_counter()
-                current = skeleton_graph(observation.mask, category=category)
+                current = fold_skeleton(observation.mask, category=category)
                 step = Step(
                     type(planned.pick)(planned.pick.node, _snap(current, planned.pick.xy,
                                                                 snap_radius_px, leaves_only=True)),
