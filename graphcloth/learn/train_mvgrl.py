@@ -9,9 +9,8 @@ from pathlib import Path
 import numpy as np
 import torch
 from torch_geometric.data import Data
-from tqdm import tqdm
 
-from graphcloth.learn.checkpoints import load_checkpoint, save_checkpoint
+from graphcloth.learn.loop import TrainedModel, epoch_generator, train_epochs
 from graphcloth.learn.mvgrl import MVGRL
 from graphcloth.learn.views import TwoViewGraphs, ViewSpec, feature_transform
 
@@ -31,19 +30,6 @@ class MVGRLConfig:
 
     def as_dict(self) -> dict:
         return asdict(self)
-
-
-@dataclass
-class TrainedModel:
-    """A trained model and its mean training loss per epoch."""
-
-    model: torch.nn.Module
-    losses: list[float]
-
-
-def epoch_generator(seed: int, epoch: int) -> np.random.Generator:
-    """Generator of one epoch; it depends only on (seed, epoch), so a resumed run repeats it."""
-    return np.random.default_rng([seed, epoch])
 
 
 def mvgrl_model(config: MVGRLConfig, *, in_features: int, seed: int) -> MVGRL:
@@ -86,41 +72,28 @@ def train_mvgrl(
     record = {**config.as_dict(), "seed": seed, "in_features": in_features, "graphs": len(views)}
     # The epoch count is left out so that a finished run can be resumed to train longer.
     record.pop("epochs")
-    start, losses = 0, []
-    if checkpoint is not None and resume and Path(checkpoint).exists():
-        start, losses = load_checkpoint(checkpoint, model=model, optimizer=optimizer, config=record)
-    bar = tqdm(range(start, config.epochs), desc="mvgrl", disable=not progress)
-    for epoch in bar:
+
+    def plan(epoch: int):
         rng = epoch_generator(seed, epoch)
         feature = feature_transform(
             config.views.features, rng=rng, flip_probability=config.flip_probability
         )
-        order = rng.permutation(len(views))
-        model.train()
-        total, count = 0.0, 0
-        for start_index in range(0, len(order), config.batch_size):
-            indices = order[start_index : start_index + config.batch_size]
-            if len(indices) < 2:  # a lone sample has no negatives to contrast with
-                continue
-            batch = views.batch(indices.tolist(), feature=feature)
-            loss = model.loss(batch)
-            optimizer.zero_grad()
-            loss.backward()
-            optimizer.step()
-            total += float(loss.detach()) * len(indices)
-            count += len(indices)
-        losses.append(total / count)
-        bar.set_postfix(loss=f"{losses[-1]:.4f}")
-        if checkpoint is not None:
-            save_checkpoint(
-                checkpoint,
-                model=model,
-                optimizer=optimizer,
-                epoch=epoch + 1,
-                losses=losses,
-                config=record,
-            )
-    return TrainedModel(model=model, losses=losses)
+        return rng.permutation(len(views)), lambda indices: model.loss(
+            views.batch(indices, feature=feature)
+        )
+
+    return train_epochs(
+        model,
+        optimizer,
+        plan,
+        epochs=config.epochs,
+        batch_size=config.batch_size,
+        record=record,
+        checkpoint=checkpoint,
+        resume=resume,
+        progress=progress,
+        name="mvgrl",
+    )
 
 
 @torch.no_grad()

@@ -8,13 +8,11 @@ from pathlib import Path
 import numpy as np
 import torch
 import torch.nn.functional as F
-from tqdm import tqdm
 
-from graphcloth.learn.checkpoints import load_checkpoint, save_checkpoint
 from graphcloth.learn.image_augment import SimCLRAugment
+from graphcloth.learn.loop import TrainedModel, train_epochs
 from graphcloth.learn.losses import nt_xent
 from graphcloth.learn.resnet import SimCLRModel
-from graphcloth.learn.train_mvgrl import TrainedModel
 
 INPUTS = ("rgb", "masked", "binary")
 
@@ -84,43 +82,31 @@ def train_simclr(
     record = {**config.as_dict(), "seed": seed, "inputs": list(inputs.shape)}
     # The epoch count is left out so that a finished run can be resumed to train longer.
     record.pop("epochs")
-    start, losses = 0, []
-    if checkpoint is not None and resume and Path(checkpoint).exists():
-        start, losses = load_checkpoint(checkpoint, model=model, optimizer=optimizer, config=record)
-    bar = tqdm(range(start, config.epochs), desc="simclr", disable=not progress)
-    for epoch in bar:
+
+    def plan(epoch: int):
         rng = np.random.default_rng([seed, epoch])
         generator = torch.Generator().manual_seed(int(rng.integers(2**62)))
-        order = torch.from_numpy(rng.permutation(len(inputs)))
-        model.train()
-        total, count = 0.0, 0
-        for first in range(0, len(order), config.batch_size):
-            indices = order[first : first + config.batch_size]
-            if len(indices) < 2:  # a lone sample has no negatives to contrast with
-                continue
+
+        def batch_loss(indices: list[int]) -> torch.Tensor:
             images = inputs[indices]
-            loss = nt_xent(
-                model(augment(images, generator)),
-                model(augment(images, generator)),
-                config.temperature,
-            )
-            optimizer.zero_grad()
-            loss.backward()
-            optimizer.step()
-            total += float(loss.detach()) * len(indices)
-            count += len(indices)
-        losses.append(total / count)
-        bar.set_postfix(loss=f"{losses[-1]:.4f}")
-        if checkpoint is not None:
-            save_checkpoint(
-                checkpoint,
-                model=model,
-                optimizer=optimizer,
-                epoch=epoch + 1,
-                losses=losses,
-                config=record,
-            )
-    return TrainedModel(model=model, losses=losses)
+            first = model(augment(images, generator))
+            second = model(augment(images, generator))
+            return nt_xent(first, second, config.temperature)
+
+        return rng.permutation(len(inputs)), batch_loss
+
+    return train_epochs(
+        model,
+        optimizer,
+        plan,
+        epochs=config.epochs,
+        batch_size=config.batch_size,
+        record=record,
+        checkpoint=checkpoint,
+        resume=resume,
+        progress=progress,
+        name="simclr",
+    )
 
 
 @torch.no_grad()
