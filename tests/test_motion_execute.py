@@ -122,11 +122,12 @@ def test_gripper_events_close_and_open_with_the_callback():
     result = assert_executes(trajectory, robot, on_gripper_event=record)
     assert [s[0] for s in seen] == ["close", "open"]
     close, release = trajectory.gripper_events
-    # Each event happens at its trajectory time, later ones delayed by the earlier dwells.
-    assert seen[0][1] == pytest.approx(close.time, abs=0.004)
+    # The close callback comes after its dwell (the fingers have shut), the open callback
+    # before the command (they still hold), each delayed by the earlier dwells.
+    assert seen[0][1] == pytest.approx(close.time + 0.5, abs=0.004)
     assert seen[1][1] == pytest.approx(release.time + 0.5, abs=0.004)
-    assert seen[0][2] > 0.9  # the gripper was open when it was told to close
-    assert seen[1][2] < 0.1  # and closed when it was told to open
+    assert seen[0][2] < 0.1  # the fingers had shut before the close callback
+    assert seen[1][2] < 0.1  # and still held before the open callback
     np.testing.assert_allclose(seen[0][3], pick, atol=0.01)
     np.testing.assert_allclose(seen[1][3], place, atol=0.01)
     assert result.times[-1] == pytest.approx(trajectory.duration + 1.0, abs=0.004)
@@ -144,6 +145,14 @@ def test_execution_refuses_a_wrong_start_and_foreign_joints():
     )
     with pytest.raises(ValueError, match="from the trajectory's start"):
         execute_trajectory(trajectory, simulation)
+    with pytest.raises(ValueError, match="from the trajectory's start"):
+        execute_trajectory(trajectory, simulation, start_tolerance=0.09)
+    with pytest.raises(ValueError, match="start_tolerance"):
+        execute_trajectory(trajectory, simulation, start_tolerance=-0.1)
+    # within a wider tolerance the arm is steered onto the trajectory from where it is
+    steered = execute_trajectory(trajectory, simulation, start_tolerance=0.11)
+    assert steered.tracking_errors[0] > 0.05
+    assert steered.final_error < 0.01
     foreign = JointTrajectory(("elbow",), np.array([0.0, 1.0]), np.zeros((2, 1)), np.zeros((2, 1)))
     with pytest.raises(ValueError, match="not driven"):
         execute_trajectory(foreign, simulation)
@@ -158,3 +167,5 @@ def test_execution_refuses_a_wrong_start_and_foreign_joints():
         execute_trajectory(at_start, simulation, gripper_dwell_s=-1.0)
     with pytest.raises(ValueError, match="contact_period_s"):
         execute_trajectory(at_start, simulation, contact_period_s=0.0)
+    with pytest.raises(ValueError, match="frame_period_s"):
+        execute_trajectory(at_start, simulation, frame_period_s=0.001)

@@ -11,7 +11,6 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from graphcloth.pipeline.carry import pick_carry_place  # noqa: E402
-from graphcloth.pipeline.execution import execute_trajectory  # noqa: E402
 from graphcloth.pipeline.grasping import MIN_GRASP_HEIGHT, choose_arm, grasp_targets  # noqa: E402
 from graphcloth.pipeline.perception import (  # noqa: E402
     Observation,
@@ -24,7 +23,7 @@ from graphcloth.pipeline.results import EpisodeResult, StepResult  # noqa: E402
 from graphcloth.pipeline.scene import SceneConfig  # noqa: E402
 from graphcloth.pipeline.scoring import covered_area, placement_error  # noqa: E402
 from graphcloth.pipeline.workcell import pipeline_spec, pipeline_workcell  # noqa: E402
-from planners.motion import MotionPlanner, pick_and_place  # noqa: E402
+from planners.motion import MotionPlanner, execute_trajectory, pick_and_place  # noqa: E402
 from planners.task import Plan, Step, Target  # noqa: E402
 from robots.baxter import PARKED_POSE, arm_joint_names, load_baxter  # noqa: E402
 from robots.cloth import Cloth, Fabric, add_garment  # noqa: E402
@@ -164,13 +163,18 @@ def test_trajectory_runs_with_gripper_events_at_the_planned_poses(world, workcel
     motion = pick_and_place(planner, pick, place, start=np.array(PARKED_POSE["left"]), seed=3)
     seen = []
 
-    def on_gripper(event):
-        site = sim.site_pose(grasp_site_name("left"))[:3, 3]
-        seen.append((event.action, site, sim.gripper_opening("left")))
+    def on_gripper(event, simulation):
+        site = simulation.site_pose(grasp_site_name("left"))[:3, 3]
+        seen.append((event.action, site, simulation.gripper_opening("left")))
 
     frames = []
+    began = sim.time
     report = execute_trajectory(
-        sim, motion.trajectory, on_gripper=on_gripper, on_frame=lambda: frames.append(sim.time)
+        motion.trajectory,
+        sim,
+        on_gripper_event=on_gripper,
+        on_frame=lambda simulation: frames.append(simulation.time - began),
+        gripper_dwell_s=0.3,
     )
     assert [action for action, _, _ in seen] == ["close", "open"]
     np.testing.assert_allclose(seen[0][1], pick, atol=0.01)
@@ -178,8 +182,10 @@ def test_trajectory_runs_with_gripper_events_at_the_planned_poses(world, workcel
     assert seen[0][2] < 0.2  # the fingers had shut before the close callback
     assert seen[1][2] < 0.2  # and still held before the open callback
     assert report.max_tracking_error < 0.05
-    assert report.simulated_s == pytest.approx(motion.trajectory.duration + 0.6, abs=0.05)
-    assert len(frames) >= int(motion.trajectory.duration / 0.2)
+    assert report.times[-1] == pytest.approx(motion.trajectory.duration + 0.6, abs=0.01)
+    # a frame every 0.2 s of simulated time, the gripper dwells included
+    np.testing.assert_allclose(frames, 0.2 * np.arange(1, len(frames) + 1), atol=1e-6)
+    assert len(frames) == int(report.times[-1] / 0.2 + 1e-6)
 
 
 def test_results_json_holds_the_required_fields():
@@ -210,14 +216,14 @@ def test_carry_moves_the_held_cloth_along_a_straight_line(world, workcell):
     holding = []
     held_path = []
 
-    def on_gripper(event):
+    def on_gripper(event, simulation):
         holding.append(event.action == "close")
 
-    def on_frame():
+    def on_frame(simulation):
         if holding and holding[-1]:
-            held_path.append(sim.site_pose(grasp_site_name("left"))[:3, 3].copy())
+            held_path.append(simulation.site_pose(grasp_site_name("left"))[:3, 3].copy())
 
-    execute_trajectory(sim, motion.trajectory, on_gripper=on_gripper, on_frame=on_frame)
+    execute_trajectory(motion.trajectory, sim, on_gripper_event=on_gripper, on_frame=on_frame)
     assert holding == [True, False]
     path = np.array(held_path)
     assert len(path) >= 5

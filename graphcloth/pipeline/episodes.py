@@ -29,14 +29,13 @@ import numpy as np
 
 from graphcloth.graphs import GraphError, contour_graph
 from graphcloth.pipeline.carry import pick_carry_place
-from graphcloth.pipeline.execution import execute_trajectory
 from graphcloth.pipeline.grasping import grasp_targets
 from graphcloth.pipeline.perception import Observation, PerceptionError, surface_point
 from graphcloth.pipeline.results import FAILURE_POLICIES, EpisodeResult, StepResult, StepTimings
 from graphcloth.pipeline.scene import GarmentScene
 from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS, placement_error
 from graphcloth.planning import fold_skeleton
-from planners.motion import GripperEvent, MotionPlanningError
+from planners.motion import GripperEvent, MotionPlanningError, execute_trajectory
 from planners.task import (
     Plan,
     PlanError,
@@ -46,7 +45,7 @@ from planners.task import (
     flatten_score,
     fold_plan,
 )
-from robots.simulation import SimulationError
+from robots.simulation import Simulation, SimulationError
 
 __all__ = ["PerceptionRecord", "flatten", "fold"]
 
@@ -59,6 +58,12 @@ FLATTEN_LIFT_HEIGHT = 0.03
 FLATTEN_TOP_LAYER = 0.004
 #: Flattening carries a node at most this far (metres) per step.
 FLATTEN_MAX_CARRY = 0.05
+#: The arm holds still this long at each gripper event while the fingers move, seconds.
+GRIPPER_DWELL = 0.3
+#: The way back home is planned from the end of the pick and place, and the arm stops within
+#: its tracking error of there (1.2e-3 rad seen): accept this much at a trajectory's start,
+#: radians.
+START_TOLERANCE = 0.01
 #: A grasped vertex that ends farther than this beyond its distance from the grasp point at
 #: the grasp has slipped, metres.
 SLIP_TOLERANCE = 0.03
@@ -128,7 +133,7 @@ def _run_step(
     grasp_problem: list[str] = []
     hold_offset: list[float] = []
 
-    def on_gripper(event: GripperEvent) -> None:
+    def on_gripper(event: GripperEvent, simulation: Simulation) -> None:
         site = scene.grasp_site(event.arm)
         if event.action == "close":
             held = scene.cloth.grasp(event.arm, site, grasp_radius, top_layer=top_layer)
@@ -150,12 +155,17 @@ def _run_step(
                     )
             scene.cloth.release(event.arm)
 
+    def frame(simulation: Simulation) -> None:
+        on_frame()
+
     began = time.perf_counter()
     try:
-        execute_trajectory(
-            scene.simulation, motion.trajectory, on_gripper=on_gripper, on_frame=on_frame
-        )
-        execute_trajectory(scene.simulation, back.trajectory, on_frame=on_frame)
+        for trajectory, callback in ((motion.trajectory, on_gripper), (back.trajectory, None)):
+            execute_trajectory(
+                trajectory, scene.simulation, on_gripper_event=callback,
+                on_frame=None if on_frame is None else frame, gripper_dwell_s=GRIPPER_DWELL,
+                start_tolerance=START_TOLERANCE,
+            )  # fmt: skip
         scene.settle(0.5)
     finally:
         record.timings.simulation_s += time.perf_counter() - began

@@ -9,6 +9,10 @@ never collide with each other in MuJoCo (self-collision is Pinocchio's job, see
 Contacts are read every ``contact_period_s`` of simulated time (default 10 ms, five 2 ms
 steps): the arm is position-controlled and stiff, so a real collision pushes it for far
 longer than that and is seen.
+
+Gripper callbacks are timed for acting on what the gripper holds (e.g. attaching cloth
+vertices to it): after a ``close`` once the dwell has let the fingers shut, and before an
+``open`` while they still hold.
 """
 
 from __future__ import annotations
@@ -28,12 +32,16 @@ from robots.baxter import BaxterModel
 from robots.mujoco_baxter import ROBOT_CONTYPE, baxter_spec
 from robots.simulation import Simulation
 
-#: Called at each gripper event, right after the gripper is commanded and before the dwell
-#: (e.g. to attach or release cloth vertices at the grasp point).
+#: Called at each gripper event: after a ``close`` once the fingers are shut (after the dwell),
+#: before an ``open`` while they still hold (before the command), e.g. to attach or release
+#: cloth vertices at the grasp point.
 GripperCallback = Callable[[GripperEvent, Simulation], None]
 
+#: Called every ``frame_period_s`` of simulated time, e.g. to render a video frame.
+FrameCallback = Callable[[Simulation], None]
+
 #: Largest difference (rad) between the simulated arm and the trajectory's first knot that
-#: :func:`execute_trajectory` accepts at the start.
+#: :func:`execute_trajectory` accepts at the start, by default.
 START_TOLERANCE = 1e-3
 
 
@@ -242,18 +250,18 @@ class _ContactLog:
         return flex, flex
 
     def read(self, data: mujoco.MjData, time: float) -> None:
-        for index in range(data.ncon):
-            contact = data.contact[index]
-            if contact.dist > 0.0:
-                continue
+        # A scene with cloth has hundreds of cloth-versus-table contacts: keep only the
+        # penetrating robot-versus-scene ones with array operations before looking at each.
+        geoms = data.contact.geom[: data.ncon]
+        robot_side = (geoms >= 0) & self.robot_geoms[np.maximum(geoms, 0)]
+        touching = data.contact.dist[: data.ncon] <= 0.0
+        for index in np.flatnonzero(touching & (robot_side[:, 0] != robot_side[:, 1])):
+            contact = data.contact[int(index)]
             geoms = contact.geom
-            robot_side = [g >= 0 and bool(self.robot_geoms[g]) for g in geoms]
-            if robot_side[0] == robot_side[1]:
-                continue
-            robot, scene = (0, 1) if robot_side[0] else (1, 0)
+            robot, scene = (0, 1) if robot_side[index, 0] else (1, 0)
             robot_names = self._geom_names(int(geoms[robot]))
             scene_names = self._scene_side(contact, scene)
-            mujoco.mj_contactForce(self.model, data, index, self._force)
+            mujoco.mj_contactForce(self.model, data, int(index), self._force)
             key = (robot_names[0], scene_names[0])
             if self.allowed & set(scene_names):
                 self.allowed_pairs.add(key)
@@ -307,31 +315,47 @@ def execute_trajectory(
     simulation: Simulation,
     *,
     on_gripper_event: GripperCallback | None = None,
+    on_frame: FrameCallback | None = None,
     allowed_contacts: Collection[str] = (),
     gripper_dwell_s: float = 0.5,
     contact_period_s: float = 0.01,
+    frame_period_s: float = 0.2,
+    start_tolerance: float = START_TOLERANCE,
 ) -> ExecutionResult:
     """Run a trajectory (with its gripper events) in a MuJoCo simulation.
 
     The arm follows the trajectory sampled at the simulation's time step. At each gripper
-    event the gripper is commanded (``close``: 0, ``open``: 1), ``on_gripper_event`` is
-    called, and the arm holds still for ``gripper_dwell_s`` while the fingers move.
+    event the gripper is commanded (``close``: 0, ``open``: 1) and the arm holds still for
+    ``gripper_dwell_s`` while the fingers move; ``on_gripper_event`` is called after that
+    dwell for a ``close`` (the fingers are shut) and before the command for an ``open`` (they
+    still hold).
 
     Parameters
     ----------
     trajectory : JointTrajectory
         Joints named as in the simulation; the simulated arm must already be at its first knot
-        (within :data:`START_TOLERANCE` rad), e.g. after ``simulation.set_joint_positions``.
+        (within ``start_tolerance``), e.g. after ``simulation.set_joint_positions``; the arm
+        is steered onto the trajectory from where it is.
     simulation : Simulation
         Compiled scene and state; its state advances.
     on_gripper_event : callable (GripperEvent, Simulation) -> None, optional
-        Called at each event after the gripper command.
+        Called at each event, timed as above.
+    on_frame : callable (Simulation) -> None, optional
+        Called every ``frame_period_s`` of simulated time from the start of the execution
+        (gripper dwells included), e.g. to render a video frame.
     allowed_contacts : collection of str
         Names of scene geoms, bodies or flexes the robot is expected to touch (e.g. cloth).
     gripper_dwell_s : float
         Seconds held still at each gripper event (>= 0).
     contact_period_s : float
         Simulated seconds between contact readings (at least one time step).
+    frame_period_s : float
+        Simulated seconds between ``on_frame`` calls (at least one time step; rounded to
+        whole steps).
+    start_tolerance : float
+        Largest joint difference between the simulated arm and the first knot, radians
+        (>= 0; default :data:`START_TOLERANCE`). A trajectory planned from where the previous
+        one ended starts within the previous one's tracking error of the arm.
 
     Returns
     -------
@@ -349,45 +373,76 @@ def execute_trajectory(
     unknown = [name for name in names if name not in simulation.joint_names]
     if unknown:
         raise ValueError(f"trajectory joints {unknown} are not driven by the simulation")
-    if not gripper_dwell_s >= 0.0 or not math.isfinite(gripper_dwell_s):
-        raise ValueError(f"gripper_dwell_s must be >= 0 s, got {gripper_dwell_s}")
+    for label, value in (
+        ("gripper_dwell_s", gripper_dwell_s),
+        ("start_tolerance", start_tolerance),
+    ):
+        if not value >= 0.0 or not math.isfinite(value):
+            raise ValueError(f"{label} must be >= 0, got {value}")
     dt = float(simulation.model.opt.timestep)
-    if not contact_period_s >= dt or not math.isfinite(contact_period_s):
-        raise ValueError(
-            f"contact_period_s must be at least the time step ({dt} s), got {contact_period_s}"
-        )
+    for label, period in (
+        ("contact_period_s", contact_period_s),
+        ("frame_period_s", frame_period_s),
+    ):
+        if not period >= dt or not math.isfinite(period):
+            raise ValueError(f"{label} must be at least the time step ({dt} s), got {period}")
     columns = [simulation.joint_names.index(name) for name in names]
     offset = np.max(np.abs(simulation.joint_positions()[columns] - trajectory.positions[0]))
-    if offset > START_TOLERANCE:
+    if offset > start_tolerance:
         raise ValueError(
-            f"the simulated arm is {offset:.3g} rad from the trajectory's start; set it there "
-            "first (Simulation.set_joint_positions)"
+            f"the simulated arm is {offset:.3g} rad from the trajectory's start (at most "
+            f"{start_tolerance} accepted); set it there first (Simulation.set_joint_positions)"
         )
-    chunk = max(1, int(round(contact_period_s / dt)))
+    contact_steps = max(1, int(round(contact_period_s / dt)))
+    frame_steps = max(1, int(round(frame_period_s / dt)))
     log = _ContactLog(simulation.model, allowed_contacts)
     began = simulation.time
     times, reference, actual = [], [], []
+    done = 0  # steps run since the start of the execution
 
     def follow(positions: np.ndarray) -> None:
-        # Simulation.track runs whole steps between samples dt apart; contacts are read
-        # between chunks of ``chunk`` steps.
-        for first in range(0, len(positions) - 1, chunk):
-            window = positions[first : first + chunk + 1]
-            result = simulation.track(dt * np.arange(len(window)), window, names)
+        # Simulation.track runs whole steps between samples dt apart, in windows that end
+        # where contacts are read (every contact_steps steps) or a frame is due (every
+        # frame_steps steps), both counted from the start of the execution.
+        nonlocal done
+        first = 0
+        while first < len(positions) - 1:
+            to_contact = contact_steps - done % contact_steps
+            to_frame = frame_steps - done % frame_steps
+            count = min(to_contact, to_frame, len(positions) - 1 - first)
+            last = first + count
+            window_times = dt * np.arange(count + 1)
+            window = positions[first : last + 1]
+            if last + 1 < len(positions):
+                # track drops the velocity feed-forward at a window's last sample (it takes
+                # the arm to be stopping there); a window that ends mid-motion gets one more
+                # sample half a step on, along the next segment, so that the arm is driven
+                # exactly as by one track call over the whole piece
+                window_times = np.append(window_times, window_times[-1] + 0.5 * dt)
+                halfway = 0.5 * (positions[last] + positions[last + 1])
+                window = np.vstack([window, halfway])
+            result = simulation.track(window_times, window, names)
             times.append(result.times + (simulation.time - began - result.times[-1]))
             reference.append(result.reference)
             actual.append(result.actual)
-            log.read(simulation.data, simulation.time - began)
+            first += count
+            done += count
+            if done % contact_steps == 0:
+                log.read(simulation.data, simulation.time - began)
+            if on_frame is not None and done % frame_steps == 0:
+                on_frame(simulation)
 
     hold_steps = int(round(gripper_dwell_s / dt))
     for positions, event in _pieces(trajectory, dt):
         follow(positions)
         if event is None:
             continue
-        simulation.set_gripper(event.arm, 0.0 if event.action == "close" else 1.0)
-        if on_gripper_event is not None:
+        if event.action == "open" and on_gripper_event is not None:
             on_gripper_event(event, simulation)
+        simulation.set_gripper(event.arm, 0.0 if event.action == "close" else 1.0)
         follow(np.repeat(positions[-1:], hold_steps + 1, axis=0))
+        if event.action == "close" and on_gripper_event is not None:
+            on_gripper_event(event, simulation)
     if not times:
         raise ValueError("the trajectory is shorter than one simulation time step")
     unexpected, allowed = log.split()
