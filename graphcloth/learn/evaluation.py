@@ -87,6 +87,24 @@ def _logits(weights: torch.Tensor, features: torch.Tensor) -> torch.Tensor:
     return torch.cat([features, ones], dim=1) @ weights
 
 
+def _prepared(
+    train: tuple[np.ndarray, np.ndarray],
+    validation: tuple[np.ndarray, np.ndarray],
+    test: tuple[np.ndarray, np.ndarray],
+) -> tuple[int, list[torch.Tensor], tuple[torch.Tensor, ...]]:
+    """Checked splits: the class count, standardised embeddings and label tensors."""
+    for name, (embeddings, labels) in zip(
+        ("train", "validation", "test"), (train, validation, test), strict=True
+    ):
+        _check_split(np.asarray(embeddings), np.asarray(labels), name)
+    num_classes = int(max(np.max(train[1]), np.max(validation[1]), np.max(test[1]))) + 1
+    embeddings = _standardise(*(np.asarray(s[0], np.float64) for s in (train, validation, test)))
+    labels = tuple(
+        torch.as_tensor(np.asarray(s[1]), dtype=torch.long) for s in (train, validation, test)
+    )
+    return num_classes, embeddings, labels
+
+
 def linear_evaluation(
     train: tuple[np.ndarray, np.ndarray],
     validation: tuple[np.ndarray, np.ndarray],
@@ -99,18 +117,8 @@ def linear_evaluation(
     Each split is ``(embeddings (N, D), labels (N,) int)``. The L2 strength is the one with the
     best validation top-1; the classifier fitted on the train split with it is scored on test.
     """
-    for name, (embeddings, labels) in zip(
-        ("train", "validation", "test"), (train, validation, test), strict=True
-    ):
-        _check_split(np.asarray(embeddings), np.asarray(labels), name)
-    num_classes = int(max(np.max(train[1]), np.max(validation[1]), np.max(test[1]))) + 1
-    train_x, val_x, test_x = _standardise(
-        np.asarray(train[0], np.float64),
-        np.asarray(validation[0], np.float64),
-        np.asarray(test[0], np.float64),
-    )
-    train_y, val_y, test_y = (
-        torch.as_tensor(np.asarray(s[1]), dtype=torch.long) for s in (train, validation, test)
+    num_classes, (train_x, val_x, test_x), (train_y, val_y, test_y) = _prepared(
+        train, validation, test
     )
     best = None
     for l2 in l2_grid:
@@ -153,18 +161,8 @@ def knn_evaluation(
     k_grid: Sequence[int] = (1, 5, 10, 20),
 ) -> EvaluationResult:
     """Cosine k-nearest-neighbour classifier on frozen embeddings; ``k`` chosen on validation."""
-    for name, (embeddings, labels) in zip(
-        ("train", "validation", "test"), (train, validation, test), strict=True
-    ):
-        _check_split(np.asarray(embeddings), np.asarray(labels), name)
-    num_classes = int(max(np.max(train[1]), np.max(validation[1]), np.max(test[1]))) + 1
-    train_x, val_x, test_x = _standardise(
-        np.asarray(train[0], np.float64),
-        np.asarray(validation[0], np.float64),
-        np.asarray(test[0], np.float64),
-    )
-    train_y, val_y, test_y = (
-        torch.as_tensor(np.asarray(s[1]), dtype=torch.long) for s in (train, validation, test)
+    num_classes, (train_x, val_x, test_x), (train_y, val_y, test_y) = _prepared(
+        train, validation, test
     )
     best = None
     for k in k_grid:
