@@ -1,4 +1,8 @@
-"""Speed of simulated cloth: steps per second and real-time factor by mesh size.
+"""Speed of simulated cloth by mesh size, and the wall time of a simulated fold per step.
+
+Run: ``python benchmarks/bench_sim.py [--quick]``.
+
+Cloth: steps per second and real-time factor by mesh size.
 
 A T-shirt outline is meshed at several edge lengths and laid on the table of the workcell with
 Baxter; each row times MuJoCo steps of the whole scene (cloth at rest on the table, Baxter
@@ -6,6 +10,10 @@ holding its ready pose) and of a garment being dragged (lifted cloth, changing c
 Peers measured in the same run: the same workcell without cloth (the ratio says what the cloth
 costs), the same garment with MuJoCo's Newton solver instead of CG (the solver
 :func:`robots.cloth.add_garment` picks) and without self-collision.
+
+Fold steps: a simulated fold (``--quick``: a vest, 2 steps; else a short sleeve top, 4 steps)
+with each step's wall time split into perception, task planning, motion planning and
+simulation, as ratios against the perception stage of the same run.
 """
 
 from __future__ import annotations
@@ -71,12 +79,13 @@ def _cloth_scene(fabric: Fabric, joint_names: list[str], q: np.ndarray, *, newto
     return sim, Cloth(model, sim.data, garment)
 
 
-def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--quick", action="store_true", help="fewer mesh sizes and steps")
-    args = parser.parse_args(argv)
-    steps = 150 if args.quick else 500
-    edges = (0.08, 0.05) if args.quick else (0.08, 0.06, 0.05, 0.04, 0.03)
+STAGES = ("perception_s", "task_planning_s", "motion_planning_s", "simulation_s")
+
+
+def bench_cloth(quick: bool) -> None:
+    """Cloth steps per second by mesh size, against the workcell without cloth."""
+    steps = 150 if quick else 500
+    edges = (0.08, 0.05) if quick else (0.08, 0.06, 0.05, 0.04, 0.03)
     baxter = load_baxter()
     names, q = baxter.full_joint_names, baxter.neutral()
     bare = _workcell_rate(names, q, 20 * steps)
@@ -103,6 +112,40 @@ def main(argv: list[str] | None = None) -> None:
             f"{drag_rate:12.0f}"
         )
     print("steps/s per CPU second of this process; RTF = simulated s per CPU s (2 ms steps)")
+
+
+def bench_fold_steps(quick: bool) -> None:
+    """Wall time of each step of a simulated fold, split by stage."""
+    from graphcloth.pipeline.episodes import fold
+    from graphcloth.pipeline.experiments import FOLD_SELF_COLLISION
+    from graphcloth.pipeline.scene import make_scene
+
+    category = "vest" if quick else "short-sleeve-top"
+    began = time.perf_counter()
+    with make_scene(category, seed=0, self_collision=FOLD_SELF_COLLISION) as scene:
+        built = time.perf_counter() - began
+        simulated = scene.simulation.time
+        result = fold(scene, category)
+        simulated = scene.simulation.time - simulated
+    print(f"fold of a {category}: scene built in {built:.2f} s, episode {result.wall_time_s:.2f} s")
+    print(f"simulated {simulated:.1f} s: real-time factor {simulated / result.wall_time_s:.2f}")
+    print("step  " + "  ".join(f"{s[:-2]:>15}" for s in STAGES) + "            total")
+    for step in result.steps:
+        timings = step.timings.to_json()
+        cells = "  ".join(f"{timings[s]:15.3f}" for s in STAGES)
+        print(f"{step.index:4d}  {cells}  {step.timings.total_s:15.3f}")
+    totals = {s: sum(step.timings.to_json()[s] for step in result.steps) for s in STAGES}
+    peer = max(totals["perception_s"], 1e-9)
+    print("ratio to perception: " + ", ".join(f"{s[:-2]} {totals[s] / peer:.1f}x" for s in STAGES))
+    print(f"correct fraction {result.correct_fraction}")
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer mesh sizes, a 2-step fold")
+    args = parser.parse_args(argv)
+    bench_cloth(args.quick)
+    bench_fold_steps(args.quick)
 
 
 if __name__ == "__main__":
