@@ -182,8 +182,8 @@ def garment_mask(
             " largest): expected one garment"
         )
     region = labels == order[0] + 1
-    # The boundary lies half-way between background and garment; the blur spreads the garment
-    # colour over a one-pixel halo that the low threshold alone would take in.
+    # The boundary lies half-way between background and garment: boundary pixels mix both
+    # colours, and the low threshold alone would take in that one-pixel halo.
     edge_level = max(threshold, 0.5 * float(np.median(distance[region][::7])))
     region = fill_holes(region)
     rim = region & ~cv2.erode(region.view(np.uint8), kernel).astype(bool)

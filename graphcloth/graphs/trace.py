@@ -18,10 +18,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import sparse
-from scipy.sparse import csgraph
 
 __all__ = ["PixelGraph", "trace_skeleton"]
+
+_OFFSETS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
+_DIAGONALS = [(dr, dc) for dr, dc in _OFFSETS if dr and dc]
 
 
 @dataclass(frozen=True)
@@ -42,36 +43,42 @@ class PixelGraph:
     edges: list[tuple[int, int, np.ndarray]]
 
 
-def _pixel_adjacency(skeleton: np.ndarray) -> tuple[np.ndarray, sparse.csr_matrix]:
-    """Pixel coordinates ``(P, 2)`` as (row, col) and their symmetric adjacency matrix."""
+def _pixel_neighbours(skeleton: np.ndarray) -> tuple[np.ndarray, list[list[int]]]:
+    """Pixel coordinates ``(P, 2)`` as (row, col) and each pixel's neighbours, ascending."""
     padded = np.pad(skeleton, 1)
     rows, cols = np.nonzero(padded)
     index = -np.ones(padded.shape, np.int64)
     index[rows, cols] = np.arange(rows.size)
-
-    def neighbour(dr: int, dc: int) -> np.ndarray:
-        return index[rows + dr, cols + dc]
-
-    east, south, west = neighbour(0, 1), neighbour(1, 0), neighbour(0, -1)
-    south_east, south_west = neighbour(1, 1), neighbour(1, -1)
+    around = {(dr, dc): index[rows + dr, cols + dc] for dr, dc in _OFFSETS}
     # A diagonal step is redundant when an orthogonal two-step path joins the same pixels.
-    keep_se = (south_east >= 0) & (east < 0) & (south < 0)
-    keep_sw = (south_west >= 0) & (west < 0) & (south < 0)
-    pixel = np.arange(rows.size)
-    sources, targets = [], []
-    for mask, other in ((east >= 0, east), (south >= 0, south), (keep_se, south_east)):
-        sources.append(pixel[mask])
-        targets.append(other[mask])
-    sources.append(pixel[keep_sw])
-    targets.append(south_west[keep_sw])
-    src = np.concatenate(sources)
-    dst = np.concatenate(targets)
-    ones = np.ones(2 * src.size, np.int8)
-    adjacency = sparse.csr_matrix(
-        (ones, (np.concatenate([src, dst]), np.concatenate([dst, src]))),
-        shape=(rows.size, rows.size),
-    )
-    return np.stack([rows - 1, cols - 1], axis=1), adjacency
+    for dr, dc in _DIAGONALS:
+        bridged = (around[(dr, 0)] >= 0) | (around[(0, dc)] >= 0)
+        around[(dr, dc)] = np.where(bridged, -1, around[(dr, dc)])
+    table = np.sort(np.stack([around[offset] for offset in _OFFSETS], axis=1), axis=1)
+    # Plain lists: the walks visit pixels one at a time, where numpy scalars are slow.
+    neighbours = [[q for q in row if q >= 0] for row in table.tolist()]
+    return np.stack([rows - 1, cols - 1], axis=1), neighbours
+
+
+def _junction_clusters(junction: list[int], neighbours: list[list[int]]) -> list[list[int]]:
+    """Groups of junction pixels joined through each other (connected components)."""
+    is_junction = set(junction)
+    seen: set[int] = set()
+    clusters = []
+    for seed in junction:
+        if seed in seen:
+            continue
+        seen.add(seed)
+        cluster, frontier = [], [seed]
+        while frontier:
+            pixel = frontier.pop()
+            cluster.append(pixel)
+            for other in neighbours[pixel]:
+                if other in is_junction and other not in seen:
+                    seen.add(other)
+                    frontier.append(other)
+        clusters.append(sorted(cluster))
+    return clusters
 
 
 def trace_skeleton(skeleton: np.ndarray) -> PixelGraph:
@@ -80,25 +87,17 @@ def trace_skeleton(skeleton: np.ndarray) -> PixelGraph:
     Nodes are end points (degree 1), isolated pixels (degree 0), junction clusters (degree
     >= 3) and, for closed loops without any of these, three points evenly spaced on the loop.
     """
-    coords, adjacency = _pixel_adjacency(np.asarray(skeleton, bool))
+    coords, neighbours = _pixel_neighbours(np.asarray(skeleton, bool))
     n_pixels = coords.shape[0]
     if n_pixels == 0:
         return PixelGraph(np.zeros((0, 2)), [])
-    degree = np.diff(adjacency.indptr)
-    # Plain lists: the walks below visit pixels one at a time, where numpy scalars are slow.
-    indptr, indices = adjacency.indptr.tolist(), adjacency.indices.tolist()
-    neighbours = [indices[indptr[p] : indptr[p + 1]] for p in range(n_pixels)]
+    degree = np.array([len(row) for row in neighbours])
 
     node_of = -np.ones(n_pixels, np.int64)
     node_pixels: list[np.ndarray] = []
-    junction = np.flatnonzero(degree >= 3)
-    if junction.size:
-        sub = adjacency[junction][:, junction]
-        n_clusters, cluster = csgraph.connected_components(sub, directed=False)
-        for c in range(n_clusters):
-            members = junction[cluster == c]
-            node_of[members] = len(node_pixels)
-            node_pixels.append(members)
+    for members in _junction_clusters(np.flatnonzero(degree >= 3).tolist(), neighbours):
+        node_of[members] = len(node_pixels)
+        node_pixels.append(np.array(members))
     for p in np.flatnonzero(degree <= 1):
         node_of[p] = len(node_pixels)
         node_pixels.append(np.array([p]))

@@ -83,6 +83,10 @@ class _StepFailed(Exception):
     """A step could not be completed; its message is the reason."""
 
 
+class _NotStarted(_StepFailed):
+    """A step failed before the arm moved (its points or its motion): the cloth is untouched."""
+
+
 def _check_policy(policy: str) -> None:
     if policy not in FAILURE_POLICIES:
         raise ValueError(f"on_failure must be one of {FAILURE_POLICIES}, got {policy!r}")
@@ -110,7 +114,7 @@ def _run_step(
         if max_carry is not None:
             place_surface = _within_reach(observation, pick_surface, place_surface, max_carry)
     except PerceptionError as error:
-        raise _StepFailed(f"perception: {error}") from error
+        raise _NotStarted(f"perception: {error}") from error
     targets = grasp_targets(pick_surface, place_surface, scene.table_top_z)
     record.arm = targets.arm
     record.pick_target_m = targets.pick.tolist()
@@ -127,7 +131,7 @@ def _run_step(
             motion.end_q, scene.home[targets.arm], timeout_s=timeout_s, seed=seed + 2
         )
     except MotionPlanningError as error:
-        raise _StepFailed(f"motion planning: {type(error).__name__}: {error}") from error
+        raise _NotStarted(f"motion planning: {type(error).__name__}: {error}") from error
     finally:
         record.timings.motion_planning_s += time.perf_counter() - began
     grasp_problem: list[str] = []
@@ -352,6 +356,8 @@ def flatten(
     max_steps: int = 4,
     n_nodes: int = 64,
     reperceive: bool = True,
+    candidates: int = 3,
+    stop_when_worse: bool = True,
     on_failure: str = "continue",
     grasp_radius: float = 0.04,
     lift_height: float = FLATTEN_LIFT_HEIGHT,
@@ -377,6 +383,14 @@ def flatten(
     reperceive : bool
         True: look and plan one step at a time (each step moves the currently worst node).
         False: plan ``max_steps`` steps from the first view and execute them in order.
+    candidates : int
+        With ``reperceive``, each view plans this many ranked picks
+        (:func:`~planners.task.flatten_plan`); when a pick fails before the arm moves (its
+        points cannot be grounded, or its straight carry or way home is blocked) the next one
+        is tried in the same step, and the step fails only when all of them do.
+    stop_when_worse : bool
+        End the episode after a step that raised the error ``e``: a pull that slid the garment
+        or bunched it again is not followed by pulls planned on the worse state.
     lift_height : float
         As for :func:`fold`; low (:data:`FLATTEN_LIFT_HEIGHT`), so that the grasped part
         slides over the table and the rest of the garment is not hauled along.
@@ -402,6 +416,8 @@ def flatten(
     _check_policy(on_failure)
     if max_steps < 1:
         raise ValueError(f"max_steps must be >= 1, got {max_steps}")
+    if candidates < 1:
+        raise ValueError(f"candidates must be >= 1, got {candidates}")
     if max_carry is not None and not max_carry > 0:
         raise ValueError(f"max_carry must be positive, got {max_carry}")
     target_mask = scene.flat_mask if target is None else np.asarray(target)
@@ -431,7 +447,9 @@ def flatten(
             if k == 0:
                 result.errors.append(error_now)
             if k == 0 or reperceive:
-                plan = flatten_plan(current, goal, max_steps=1 if reperceive else max_steps)
+                plan = flatten_plan(
+                    current, goal, max_steps=candidates if reperceive else max_steps
+                )
                 pending = list(plan.steps)
                 if result.plan is None:
                     result.plan = plan
@@ -444,24 +462,20 @@ def flatten(
         if not pending:
             result.stopped = f"no node is off its target before step {k}: nothing to flatten"
             break
-        step = pending.pop(0)
-        record = StepResult(
-            k, step.pick.node, step.place.node, step.pick.xy, step.place.xy, timings=timings
-        )
-        result.steps.append(record)
+        # reperceiving plans ranked candidates for this one step; otherwise the next planned one
+        tried = pending if reperceive else pending[:1]
+        pending = [] if reperceive else pending[1:]
         try:
-            _run_step(
-                scene, observation, step, record, grasp_radius=grasp_radius,
+            record = _run_first_feasible(
+                k, tried, result, scene, observation, timings, grasp_radius=grasp_radius,
                 lift_height=lift_height, seed=seed + 3 * k, timeout_s=timeout_s,
                 on_frame=on_frame, top_layer=top_layer, max_carry=max_carry,
             )  # fmt: skip
         except SimulationError as error:
-            record.reason = f"simulation unstable: {error}"
+            result.steps[-1].reason = f"simulation unstable: {error}"
             result.unstable = str(error)
             result.stopped = f"simulation unstable at step {k}"
             break
-        except _StepFailed as error:
-            record.reason = str(error)
         began = time.perf_counter()
         try:
             after = contour_graph(scene.observe().mask, n_nodes=n_nodes, category=category)
@@ -475,8 +489,48 @@ def flatten(
         if record.reason is not None and on_failure == "stop":
             result.stopped = f"step {k} failed: {record.reason}"
             break
+        if stop_when_worse and record.error_px is not None and record.error_px > result.errors[-2]:
+            result.stopped = (
+                f"step {k} raised the error from {result.errors[-2]:.1f} to "
+                f"{record.error_px:.1f} px: stopping"
+            )
+            break
         if not reperceive and not pending:
             break
     result.final_coverage = scene.coverage()
     result.wall_time_s = time.perf_counter() - started
     return result
+
+
+def _run_first_feasible(
+    k: int,
+    steps: list[Step],
+    result: EpisodeResult,
+    scene: GarmentScene,
+    observation: Observation,
+    timings: StepTimings,
+    **options,
+) -> StepResult:
+    """Run the first of ``steps`` that gets past grounding and motion planning as step ``k``.
+
+    Its record is appended to ``result.steps`` and returned; when none of them gets that far,
+    the last one's record holds all their reasons. A diverged simulation propagates.
+    """
+    skipped: list[str] = []
+    for step in steps:
+        record = StepResult(
+            k, step.pick.node, step.place.node, step.pick.xy, step.place.xy, timings=timings
+        )
+        result.steps.append(record)
+        try:
+            _run_step(scene, observation, step, record, **options)
+        except _NotStarted as error:
+            skipped.append(f"node {step.pick.node}: {error}")
+            result.steps.pop()
+            continue
+        except _StepFailed as error:
+            record.reason = str(error)
+        return record
+    record.reason = "; ".join(skipped)
+    result.steps.append(record)
+    return record

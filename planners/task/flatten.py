@@ -96,6 +96,17 @@ def flatten_score(e_initial: float, e_final: float) -> float:
     return float((e_initial - e_final) / e_initial)
 
 
+def _inside(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
+    """``(M,)`` bool: whether each of ``points`` lies inside the closed ``polygon`` (even-odd)."""
+    x, y = points[:, 0:1], points[:, 1:2]
+    x0, y0 = polygon[:, 0], polygon[:, 1]
+    x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
+    spans = (y0 > y) != (y1 > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        crossing_x = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
+    return (spans & (x < crossing_x)).sum(axis=1) % 2 == 1
+
+
 def flatten_plan(
     current: nx.Graph,
     target: nx.Graph,
@@ -103,12 +114,20 @@ def flatten_plan(
     max_steps: int = 4,
     min_error: float = 2.0,
     min_separation: int | None = None,
+    flap_width: int | None = None,
+    outward_first: bool = True,
 ) -> Plan:
     """Plan flattening steps from the current contour graph to the target contour graph.
 
-    Each step picks the current node with the largest L1 error and places it at its matched
-    target node. A moved node drags its neighbours along, so nodes within ``min_separation``
-    ring steps of an earlier pick are not picked again.
+    Each step picks a current node and places it at its matched target node. Nodes are ranked
+    by their flap error: the L1 norm of the mean displacement (target minus current) over the
+    node and its ``flap_width`` ring neighbours on each side. A displaced flap, whose nodes all
+    moved the same way, ranks above an isolated node error, which is often a taut side matched
+    to a far corner and whose pull slides the whole garment instead of spreading it. With
+    ``outward_first``, nodes whose target lies outside the current contour (pulls that spread
+    the garment outward) come before those whose target lies inside it (pulls across the
+    garment's own body). A moved node drags its neighbours along, so nodes within
+    ``min_separation`` ring steps of an earlier pick are not picked again.
 
     Parameters
     ----------
@@ -117,9 +136,14 @@ def flatten_plan(
     max_steps
         At most this many steps (>= 1).
     min_error
-        Nodes whose L1 error (pixels) is below this are left alone.
+        Nodes whose own L1 error (pixels) is below this are left alone.
     min_separation
         Ring distance between picks; default ``N // 8``.
+    flap_width
+        Ring neighbours on each side averaged into a node's flap error (>= 0); default
+        ``N // 32``. 0 ranks nodes by their own L1 error.
+    outward_first
+        Rank the nodes with a target outside the current contour first.
 
     Returns
     -------
@@ -133,13 +157,22 @@ def flatten_plan(
     match = contour_correspondence(a, b)
     n = len(a)
     separation = max(n // 8, 1) if min_separation is None else min_separation
-    errors = np.abs(a - b[match.target_index]).sum(axis=1)
+    flap = n // 32 if flap_width is None else flap_width
+    if flap < 0:
+        raise PlanError(f"flap_width must be >= 0, got {flap}")
+    displacement = b[match.target_index] - a
+    errors = np.abs(displacement).sum(axis=1)
+    window = (np.arange(n)[:, None] + np.arange(-flap, flap + 1)[None, :]) % n
+    flap_errors = np.abs(displacement[window].mean(axis=1)).sum(axis=1)
+    outward = ~_inside(b[match.target_index], a) if outward_first else np.ones(n, bool)
+    # lexsort sorts by the last key first: outward nodes, then the larger flap error
+    order = np.lexsort((-flap_errors, ~outward))
     blocked = np.zeros(n, bool)
     steps = []
-    for node in np.argsort(-errors, kind="stable"):
-        if len(steps) == max_steps or errors[node] < min_error:
+    for node in order:
+        if len(steps) == max_steps:
             break
-        if blocked[node]:
+        if blocked[node] or errors[node] < min_error:
             continue
         ring = (node + np.arange(-separation, separation + 1)) % n
         blocked[ring] = True
