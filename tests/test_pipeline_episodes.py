@@ -47,6 +47,8 @@ def test_fold_of_a_flat_short_sleeve_top_places_most_nodes(cache):
 
 def test_flattening_a_displaced_garment_raises_its_score(cache):
     with make_scene("short-sleeve-top", seed=1, state="displaced", cache=cache) as scene:
+        with pytest.raises(ValueError, match="candidates"):
+            flatten(scene, candidates=0)
         result = flatten(scene, max_steps=1)
     assert result.unstable is None
     assert result.errors[0] > 0
@@ -73,3 +75,18 @@ def test_cli_writes_plan_scores_overlays_and_video(tmp_path):
 def test_cli_reports_an_unknown_garment(tmp_path, capsys):
     assert main(["sim", "fold", "--garment", "cape", "--out", str(tmp_path)]) == 1
     assert "cape" in capsys.readouterr().err
+
+
+def test_a_blocked_pick_gives_way_and_a_worse_step_ends_the_episode(cache):
+    # displaced trousers, seed 1: motion planning finds the straight carry of the first-ranked
+    # node blocked ("straight line of 0.100 m is blocked"); the step pulls the next one instead
+    with make_scene("trousers", seed=1, state="displaced", cache=cache) as scene:
+        result = flatten(scene, max_steps=3, seed=2)
+    first_ranked = result.plan.steps[0].pick.node
+    assert result.steps[0].reason is None
+    assert result.steps[0].pick_node != first_ranked
+    assert result.steps[0].pick_node in [step.pick.node for step in result.plan.steps[1:]]
+    # its second pull slides the trousers (error up): the third step is not attempted
+    assert len(result.steps) == 2 and len(result.errors) == 3
+    assert result.errors[2] > result.errors[1]
+    assert "raised the error" in result.stopped

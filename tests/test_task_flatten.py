@@ -90,3 +90,51 @@ def test_no_steps_when_already_flat_and_bad_inputs():
         flatten_plan(flat, flat, max_steps=0)
     with pytest.raises(PlanError, match="shape"):
         flatten_error(np.zeros((8, 3)), SQUARE)
+
+
+def _circle(n: int = 32, radius: float = 40.0) -> np.ndarray:
+    angles = 2 * np.pi * np.arange(n) / n
+    return np.column_stack([100 + radius * np.cos(angles), 100 + radius * np.sin(angles)])
+
+
+def test_a_displaced_flap_ranks_above_a_larger_isolated_error():
+    target = _circle()
+    current = target.copy()
+    current[5] -= [0.0, 30.0]  # one node pushed in by 30 px
+    for k in range(18, 23):  # a flap of five nodes folded in by 20 px
+        current[k] -= 20.0 * (target[k] - 100) / 40
+    first = flatten_plan(_ring(current), _ring(target), max_steps=1).steps[0]
+    assert first.pick.node in range(18, 23)
+    by_own_error = flatten_plan(_ring(current), _ring(target), max_steps=1, flap_width=0)
+    assert by_own_error.steps[0].pick.node == 5
+
+
+def test_picks_spreading_outward_come_before_pulls_into_the_garment():
+    target = _circle()
+    current = target.copy()
+    for k in range(3, 6):  # pushed out by 25 px: its target lies inside the current contour
+        current[k] += 25.0 * (target[k] - 100) / 40
+    for k in range(19, 22):  # folded in by 15 px: its target lies outside
+        current[k] -= 15.0 * (target[k] - 100) / 40
+    plan = flatten_plan(_ring(current), _ring(target), max_steps=2)
+    assert plan.steps[0].pick.node in range(19, 22)
+    assert plan.steps[1].pick.node in range(3, 6)
+    inward_too = flatten_plan(_ring(current), _ring(target), max_steps=1, outward_first=False)
+    assert inward_too.steps[0].pick.node in range(3, 6)
+    with pytest.raises(PlanError, match="flap_width"):
+        flatten_plan(_ring(current), _ring(target), flap_width=-1)
+
+
+def test_parts_placed_by_earlier_steps_are_left_out():
+    target = _circle()
+    current = target.copy()
+    for k in range(3, 6):  # two flaps folded in, the first by more
+        current[k] -= 20.0 * (target[k] - 100) / 40
+    for k in range(19, 22):
+        current[k] -= 10.0 * (target[k] - 100) / 40
+    assert flatten_plan(_ring(current), _ring(target), max_steps=1).steps[0].pick.node == 4
+    relabelled = _ring(np.roll(current, 7, axis=0))  # node numbers of a new view differ
+    later = flatten_plan(relabelled, _ring(target), max_steps=4, done_targets=[4])
+    assert [step.place.node for step in later.steps] == [20]
+    with pytest.raises(PlanError, match="done_targets"):
+        flatten_plan(_ring(current), _ring(target), done_targets=[32])

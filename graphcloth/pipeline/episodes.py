@@ -387,7 +387,8 @@ def flatten(
         With ``reperceive``, each view plans this many ranked picks
         (:func:`~planners.task.flatten_plan`); when a pick fails before the arm moves (its
         points cannot be grounded, or its straight carry or way home is blocked) the next one
-        is tried in the same step, and the step fails only when all of them do.
+        is tried in the same step, and the step fails only when all of them do. Each view
+        leaves out the parts whose target an earlier step placed (``done_targets``).
     stop_when_worse : bool
         End the episode after a step that raised the error ``e``: a pull that slid the garment
         or bunched it again is not followed by pulls planned on the worse state.
@@ -448,8 +449,9 @@ def flatten(
                 result.errors.append(error_now)
             if k == 0 or reperceive:
                 plan = flatten_plan(
-                    current, goal, max_steps=candidates if reperceive else max_steps
-                )
+                    current, goal, max_steps=candidates if reperceive else max_steps,
+                    done_targets=[s.place_node for s in result.steps if s.reason is None],
+                )  # fmt: skip
                 pending = list(plan.steps)
                 if result.plan is None:
                     result.plan = plan
