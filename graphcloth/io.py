@@ -11,27 +11,28 @@ from PIL import Image, UnidentifiedImageError
 __all__ = ["read_image", "read_pixels", "write_image"]
 
 
-def read_pixels(path: str | Path) -> np.ndarray:
-    """Read an image file as stored: ``(H, W)`` grey or ``(H, W, C)``, ``uint8`` or wider.
+def _decode(path: str | Path, mode: str | None) -> np.ndarray:
+    """Decode an image file with Pillow, converted to ``mode`` if given.
 
-    A missing, empty, truncated or corrupt file raises ``ValueError`` naming the file (Pillow
-    decodes, as it reports a truncated file where OpenCV returns a half-grey image).
+    Pillow reports a truncated file, where OpenCV returns a half-grey image; every failure
+    (missing, empty, truncated, corrupt) becomes a ``ValueError`` naming the file.
     """
     try:
         with Image.open(path) as image:
             image.load()
-            return np.asarray(image)
+            return np.asarray(image if mode is None else image.convert(mode))
     except (OSError, UnidentifiedImageError, SyntaxError) as error:
         raise ValueError(f"cannot read an image from {path}: {error}") from error
+
+
+def read_pixels(path: str | Path) -> np.ndarray:
+    """Read an image file as stored: ``(H, W)`` grey or ``(H, W, C)``, ``uint8`` or wider."""
+    return _decode(path, None)
 
 
 def read_image(path: str | Path) -> np.ndarray:
     """Read an image file as RGB ``uint8`` ``(H, W, 3)``; raises ``ValueError`` if unreadable."""
-    try:
-        with Image.open(path) as image:
-            return np.asarray(image.convert("RGB"))
-    except (OSError, UnidentifiedImageError, SyntaxError) as error:
-        raise ValueError(f"cannot read an image from {path}: {error}") from error
+    return _decode(path, "RGB")
 
 
 def write_image(image: np.ndarray, path: str | Path) -> None:

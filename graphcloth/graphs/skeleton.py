@@ -230,7 +230,7 @@ def _oriented(graph: nx.Graph, u: int, v: int) -> np.ndarray:
 
 
 def _finish(graph: nx.Graph, inner_spacing: float | None) -> None:
-    """Add inner nodes, then set node kinds and the final edge attributes."""
+    """Add inner nodes, then set node kinds and quantise edge lengths."""
     if inner_spacing is not None:
         for u, v in list(graph.edges):
             path = _oriented(graph, u, v)
@@ -260,7 +260,6 @@ def _finish(graph: nx.Graph, inner_spacing: float | None) -> None:
         )
         graph.nodes[node]["kind"] = kind.value
         graph.nodes[node].pop("radius", None)
+    # Paths are oriented from the lower node id when the nodes are renumbered.
     for u, v in graph.edges:
-        path = _oriented(graph, u, v)
-        graph.edges[u, v]["path"] = path
         graph.edges[u, v]["length"] = quantize(graph.edges[u, v]["length"])
