@@ -117,12 +117,11 @@ def bench_cloth(quick: bool) -> None:
 def bench_fold_steps(quick: bool) -> None:
     """Wall time of each step of a simulated fold, split by stage."""
     from graphcloth.pipeline.episodes import fold
-    from graphcloth.pipeline.experiments import FOLD_SELF_COLLISION
     from graphcloth.pipeline.scene import make_scene
 
     category = "vest" if quick else "short-sleeve-top"
     began = time.perf_counter()
-    with make_scene(category, seed=0, self_collision=FOLD_SELF_COLLISION) as scene:
+    with make_scene(category, seed=0) as scene:
         built = time.perf_counter() - began
         simulated = scene.simulation.time
         result = fold(scene, category)

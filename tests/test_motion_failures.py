@@ -76,3 +76,24 @@ def test_bad_planner_settings(planner):
         MotionPlanner(load_baxter())
     with pytest.raises(ValueError, match="shape"):
         planner.plan(np.zeros(6), planner.robot.neutral())
+
+
+def test_cartesian_waypoints_pass_through_every_corner(planner):
+    start = load_problem("table_pick_place/01").goal.copy()
+    origin = planner.robot.forward_kinematics(start)
+    corners = origin[:3, 3] + np.array([[0.0, 0.0, 0.05], [0.04, 0.03, 0.05], [0.04, 0.03, 0.0]])
+    path = planner.cartesian_waypoints(start, corners, step=0.01)
+    poses = [planner.robot.forward_kinematics(q) for q in path]
+    positions = np.array([pose[:3, 3] for pose in poses])
+    for corner in corners:
+        assert np.min(np.linalg.norm(positions - corner, axis=1)) < 1e-3
+    np.testing.assert_allclose(positions[-1], corners[-1], atol=1e-3)
+    # 5 + 5 + 5 cm in steps of at most 1 cm, orientation kept all the way
+    assert len(path) >= 1 + 5 + 5 + 5
+    assert np.max(np.linalg.norm(np.diff(positions, axis=0), axis=1)) <= 0.01 + 1e-3
+    for pose in poses:
+        np.testing.assert_allclose(pose[:3, :3], origin[:3, :3], atol=1e-3)
+    with pytest.raises(ValueError, match="shape"):
+        planner.cartesian_waypoints(start, corners[:, :2])
+    with pytest.raises(InvalidPath, match="blocked"):
+        planner.cartesian_waypoints(start, corners[:1] - np.array([0.0, 0.0, 0.5]))

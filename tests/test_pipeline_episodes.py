@@ -11,7 +11,6 @@ import pytest  # noqa: E402
 
 from graphcloth.cli import main  # noqa: E402
 from graphcloth.pipeline.episodes import flatten, fold  # noqa: E402
-from graphcloth.pipeline.experiments import FOLD_SELF_COLLISION  # noqa: E402
 from graphcloth.pipeline.scene import make_scene  # noqa: E402
 from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS  # noqa: E402
 
@@ -24,9 +23,7 @@ def cache(tmp_path_factory):
 
 
 def test_fold_of_a_flat_short_sleeve_top_places_most_nodes(cache):
-    with make_scene(
-        "short-sleeve-top", seed=0, self_collision=FOLD_SELF_COLLISION, cache=cache
-    ) as scene:
+    with make_scene("short-sleeve-top", seed=0, cache=cache) as scene:
         result = fold(scene, "short-sleeve-top")
     assert result.unstable is None
     assert len(result.plan) == 4

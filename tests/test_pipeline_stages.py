@@ -1,6 +1,6 @@
 """Pipeline stages that simulate no cloth motion: table region, segmentation and depth of a rendered
 workcell, grasp targets, coverage, placement error, trajectory execution with gripper events,
-the straight carry of a pick and place, the top-layer grasp."""
+the straight and arc carries of a pick and place, the top-layer grasp."""
 
 import os
 
@@ -10,7 +10,7 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from graphcloth.pipeline.carry import pick_carry_place  # noqa: E402
+from graphcloth.pipeline.carry import arc_waypoints, pick_carry_place  # noqa: E402
 from graphcloth.pipeline.grasping import MIN_GRASP_HEIGHT, choose_arm, grasp_targets  # noqa: E402
 from graphcloth.pipeline.perception import (  # noqa: E402
     Observation,
@@ -129,7 +129,14 @@ def test_grasp_targets_pinch_below_the_surface_but_not_into_the_table():
     table = -0.15
     targets = grasp_targets(np.array([0.7, 0.1, -0.10]), np.array([0.7, 0.0, -0.148]), table)
     np.testing.assert_allclose(targets.pick, [0.7, 0.1, -0.105])
-    np.testing.assert_allclose(targets.place, [0.7, 0.0, table + MIN_GRASP_HEIGHT])
+    # the pinched cloth is released 1 cm above the place surface: the frame 5 mm lower
+    # than that, as it was 5 mm below the surface at the pick
+    np.testing.assert_allclose(targets.place, [0.7, 0.0, max(-0.148 + 0.005, table + 0.025)])
+    # a thin layer is held from 2.5 cm above the table, 1.9 cm above its surface: released
+    # with its surface 1 cm above the place surface, the frame goes 2.9 cm above that
+    thin = grasp_targets(np.array([0.7, 0.1, table + 0.006]), np.array([0.7, 0.0, -0.1]), table)
+    np.testing.assert_allclose(thin.pick, [0.7, 0.1, table + MIN_GRASP_HEIGHT])
+    np.testing.assert_allclose(thin.place, [0.7, 0.0, -0.1 + 0.01 + MIN_GRASP_HEIGHT - 0.006])
     assert targets.arm == "left"
     assert choose_arm(np.array([0.7, -0.2, 0.0]), np.array([0.7, 0.05, 0.0])) == "right"
     with pytest.raises(ValueError, match="3-vectors"):
@@ -238,6 +245,73 @@ def test_carry_moves_the_held_cloth_along_a_straight_line(world, workcell):
     np.testing.assert_allclose(motion.end_q, motion.trajectory.positions[-1])
     with pytest.raises(ValueError, match="lift_height"):
         pick_carry_place(planner, pick, place, start=start, lift_height=0.0)
+
+
+def test_arc_turns_the_pick_over_onto_the_place_about_their_midpoint():
+    pick = np.array([0.6, 0.2, -0.12])
+    place = np.array([0.7, 0.0, -0.10])
+    points = arc_waypoints(pick, place, step=0.01)
+    np.testing.assert_allclose(points[-1], place, atol=1e-12)
+    assert np.linalg.norm(points[0] - pick) > 0.0
+    steps = np.linalg.norm(np.diff(np.vstack([pick, points]), axis=0), axis=1)
+    assert steps.max() <= 0.01 + 1e-9
+    # in the vertical plane through both points, at the radius from the fold line's midpoint
+    direction = (place - pick)[:2] / np.linalg.norm((place - pick)[:2])
+    offsets = points[:, :2] - pick[:2]
+    np.testing.assert_allclose(offsets[:, 0] * direction[1] - offsets[:, 1] * direction[0], 0.0,
+                               atol=1e-12)  # fmt: skip
+    radius = 0.5 * np.linalg.norm((place - pick)[:2])
+
+    def along_and_rise(points):
+        along = (points[:, :2] - 0.5 * (pick + place)[:2]) @ direction
+        blended = pick[2] + (along / (2 * radius) + 0.5) * (place[2] - pick[2])
+        return along, points[:, 2] - blended
+
+    along, rise = along_and_rise(points)
+    np.testing.assert_allclose(along**2 + rise**2, radius**2, rtol=1e-9)
+    # capped: a half ellipse no higher than asked
+    along, rise = along_and_rise(arc_waypoints(pick, place, height=0.03))
+    assert 0.03 - 1e-3 < rise.max() <= 0.03 + 1e-9
+    np.testing.assert_allclose((along / radius) ** 2 + (rise / 0.03) ** 2, 1.0, rtol=1e-9)
+    with pytest.raises(ValueError, match="too close"):
+        arc_waypoints(pick, pick + np.array([0.001, 0.0, 0.05]))
+    with pytest.raises(ValueError, match="height"):
+        arc_waypoints(pick, place, height=0.0)
+
+
+def test_arc_carry_lifts_the_held_cloth_over_in_the_vertical_plane(world, workcell):
+    sim, _, _, _ = world
+    planner = MotionPlanner(load_baxter("left").add_obstacles(workcell_obstacles(workcell)))
+    pick = np.array([0.60, 0.18, workcell.table.top_z + 0.03])
+    place = np.array([0.68, 0.04, workcell.table.top_z + 0.03])
+    start = np.array(PARKED_POSE["left"])
+    q = sim.joint_positions()
+    q[[list(sim.joint_names).index(n) for n in arm_joint_names("left")]] = start
+    sim.set_joint_positions(q)
+    motion = pick_carry_place(planner, pick, place, start=start, carry="arc", seed=3)
+    holding = []
+    held_path = []
+
+    def on_gripper(event, simulation):
+        holding.append(event.action == "close")
+
+    def on_frame(simulation):
+        if holding and holding[-1]:
+            held_path.append(simulation.site_pose(grasp_site_name("left"))[:3, 3].copy())
+
+    execute_trajectory(motion.trajectory, sim, on_gripper_event=on_gripper, on_frame=on_frame)
+    assert holding == [True, False]
+    path = np.array(held_path)
+    direction = (place - pick)[:2] / np.linalg.norm((place - pick)[:2])
+    offsets = path[:, :2] - pick[:2]
+    assert np.abs(offsets[:, 0] * direction[1] - offsets[:, 1] * direction[0]).max() < 0.01
+    # the top of the arc: half the 16 cm between pick and place, above the middle
+    radius = 0.5 * np.linalg.norm((place - pick)[:2])
+    top = path[np.argmax(path[:, 2])]
+    assert abs(top[2] - (pick[2] + radius)) < 0.01
+    assert np.linalg.norm(top[:2] - 0.5 * (pick + place)[:2]) < 0.015
+    with pytest.raises(ValueError, match="carry"):
+        pick_carry_place(planner, pick, place, start=start, carry="fling")
 
 
 def test_scene_config_rejects_bad_sizes():

@@ -33,16 +33,21 @@ def _common(parser: argparse.ArgumentParser, *, default_state: str) -> None:
         help="after a failed step",
     )  # fmt: skip
     parser.add_argument("--no-video", action="store_true", help="skip the MP4 video")
+    parser.add_argument(
+        "--no-self-collision", action="store_true",
+        help="let the cloth pass through itself (faster; folded layers interpenetrate)",
+    )  # fmt: skip
 
 
-def _run(args: argparse.Namespace, episode, *, self_collision: bool = True) -> int:
+def _run(args: argparse.Namespace, episode) -> int:
     from graphcloth.pipeline.artifacts import EpisodeRecorder
     from graphcloth.pipeline.scene import make_scene
 
     recorder = EpisodeRecorder(args.out)
     with make_scene(
-        args.garment, seed=args.seed, state=args.state, self_collision=self_collision
-    ) as scene:
+        args.garment, seed=args.seed, state=args.state,
+        self_collision=not args.no_self_collision,
+    ) as scene:  # fmt: skip
         if not args.no_video:
             recorder.watch(scene.video_frame)
         result = episode(scene, recorder)
@@ -59,7 +64,6 @@ def _run(args: argparse.Namespace, episode, *, self_collision: bool = True) -> i
 
 def run_fold(args: argparse.Namespace) -> int:
     from graphcloth.pipeline.episodes import fold
-    from graphcloth.pipeline.experiments import FOLD_SELF_COLLISION
 
     return _run(
         args,
@@ -67,7 +71,6 @@ def run_fold(args: argparse.Namespace) -> int:
             scene, args.garment, reperceive=not args.no_reperceive, on_failure=args.on_failure,
             on_frame=recorder.frame, on_perception=recorder.perceived,
         ),
-        self_collision=FOLD_SELF_COLLISION,
     )  # fmt: skip
 
 

@@ -1,8 +1,12 @@
 """Fold and flatten episodes: perceive, plan, move and score, one pick-and-place step at a time.
 
 ``image -> mask -> graph -> plan -> pixels + depth -> world points -> grasp poses ->
-pick-and-place trajectories (straight carry, :mod:`graphcloth.pipeline.carry`) -> MuJoCo
+pick-and-place trajectories (Cartesian carries, :mod:`graphcloth.pipeline.carry`) -> MuJoCo
 execution -> score``, with the wall time of every stage.
+
+Folding turns each held part over along a half circle about the fold line (``carry="arc"``)
+and releases it slightly beyond its target (:data:`FOLD_OVERFOLD`), on cloth that collides
+with itself, so that folded layers lie on the garment rather than pass through it.
 
 Flattening differs from folding in how a step handles the cloth: it lifts the picked node
 only 3 cm, holds the top layer only and carries the node at most 5 cm per step before looking
@@ -28,14 +32,14 @@ import networkx as nx
 import numpy as np
 
 from graphcloth.graphs import GraphError, contour_graph
-from graphcloth.pipeline.carry import pick_carry_place
+from graphcloth.pipeline.carry import CarryMotion, pick_carry_place
 from graphcloth.pipeline.grasping import grasp_targets
 from graphcloth.pipeline.perception import Observation, PerceptionError, surface_point
 from graphcloth.pipeline.results import FAILURE_POLICIES, EpisodeResult, StepResult, StepTimings
 from graphcloth.pipeline.scene import GarmentScene
 from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS, placement_error
 from graphcloth.planning import fold_skeleton
-from planners.motion import GripperEvent, MotionPlanningError, execute_trajectory
+from planners.motion import GripperEvent, MotionPlanner, MotionPlanningError, execute_trajectory
 from planners.task import (
     Plan,
     PlanError,
@@ -51,6 +55,13 @@ __all__ = ["PerceptionRecord", "flatten", "fold"]
 
 #: Folding lifts the held part this high (metres) before carrying it over the rest.
 FOLD_LIFT_HEIGHT = 0.1
+#: A released fold springs back towards its pick by about the cloth's elastogravity length
+#: ``(B / (rho g)) ** (1 / 3)``, 1.0 cm at the default fabric's bending rigidity B and areal
+#: density rho, more where the folded part is large: folds release this far (metres) beyond
+#: their place target, as a person folding over-folds slightly. Short sleeve tops, seeds 0
+#: and 1: 1 of 8 folds placed within 3 cm without, 6 of 8 with; long sleeve tops 5 of 6
+#: either way.
+FOLD_OVERFOLD = 0.015
 #: Flattening lifts it only this high (metres): the part is dragged across the table.
 FLATTEN_LIFT_HEIGHT = 0.03
 #: Flattening holds the top layer only: vertices within this height (metres, less than the
@@ -101,6 +112,8 @@ def _run_step(
     grasp_radius: float,
     lift_height: float,
     seed: int,
+    carry: str = "line",
+    overfold: float = 0.0,
     top_layer: float | None = None,
     max_carry: float | None = None,
     timeout_s: float,
@@ -119,14 +132,20 @@ def _run_step(
     record.arm = targets.arm
     record.pick_target_m = targets.pick.tolist()
     record.place_target_m = targets.place.tolist()
+    # an over-folded release can lie beyond the arm's reach (trousers' waist): then release
+    # over the target itself
+    releases = [targets.place + overfold * _horizontal_direction(targets.pick, targets.place)]
+    if overfold > 0.0:
+        releases.append(targets.place)
     record.timings.perception_s += time.perf_counter() - began
     began = time.perf_counter()
     planner = scene.planners[targets.arm]
     try:
-        motion = pick_carry_place(
-            planner, targets.pick, targets.place, start=scene.arm_q(targets.arm),
+        motion, release = _carry_to_first_reachable(
+            planner, targets.pick, releases, start=scene.arm_q(targets.arm), carry=carry,
             lift_height=lift_height, timeout_s=timeout_s, seed=seed,
         )  # fmt: skip
+        record.release_m = release.tolist()
         back = planner.plan(
             motion.end_q, scene.home[targets.arm], timeout_s=timeout_s, seed=seed + 2
         )
@@ -177,6 +196,28 @@ def _run_step(
         raise _StepFailed(grasp_problem[0])
 
 
+def _carry_to_first_reachable(
+    planner: MotionPlanner, pick: np.ndarray, releases: list[np.ndarray], **options
+) -> tuple[CarryMotion, np.ndarray]:
+    """The carry from ``pick`` to the first of ``releases`` the arm can reach, and that release.
+
+    Raises the last one's :class:`~planners.motion.MotionPlanningError` if none is reachable.
+    """
+    for release in releases[:-1]:
+        try:
+            return pick_carry_place(planner, pick, release, **options), release
+        except MotionPlanningError:
+            continue
+    return pick_carry_place(planner, pick, releases[-1], **options), releases[-1]
+
+
+def _horizontal_direction(start: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """Unit vector (3,) from ``start`` towards ``end`` in the horizontal plane (0 if above)."""
+    offset = np.array([end[0] - start[0], end[1] - start[1], 0.0])
+    length = float(np.linalg.norm(offset))
+    return offset / length if length > 0.0 else offset
+
+
 def _within_reach(
     observation: Observation, pick: np.ndarray, place: np.ndarray, max_carry: float
 ) -> np.ndarray:
@@ -214,6 +255,8 @@ def fold(
     on_failure: str = "continue",
     place_radius: float = DEFAULT_PLACE_RADIUS,
     grasp_radius: float = 0.04,
+    carry: str = "arc",
+    overfold: float = FOLD_OVERFOLD,
     lift_height: float = FOLD_LIFT_HEIGHT,
     timeout_s: float = 1.0,
     seed: int = 1,
@@ -246,9 +289,16 @@ def fold(
         Garment vertices within this distance of the closed gripper's grasp point are held,
         metres; the point stays 2.5 cm above the table (fingertip clearance), so 4 cm reaches
         about 3 cm sideways on the cloth, one mesh edge.
+    carry : str
+        How the held part travels to its place
+        (:func:`~graphcloth.pipeline.carry.pick_carry_place`): ``"arc"`` (default) turns it
+        over about the fold line halfway between pick and place, ``"line"`` lifts it by
+        ``lift_height``, carries it straight and lowers it.
+    overfold : float
+        The gripper releases this far beyond the place target, along the way from the pick,
+        metres (:data:`FOLD_OVERFOLD`); the step is still scored against the target itself.
     lift_height : float
-        The held part rises this far before it is carried in a straight line to its place,
-        metres (:func:`~graphcloth.pipeline.carry.pick_carry_place`).
+        Height of a ``"line"`` carry, metres.
     timeout_s : float
         OMPL time limit of each transit, seconds.
     seed : int
@@ -318,7 +368,8 @@ def fold(
         result.steps.append(record)
         try:
             _run_step(
-                scene, observation, step, record, grasp_radius=grasp_radius,
+                scene, observation, step, record, grasp_radius=grasp_radius, carry=carry,
+                overfold=overfold,
                 lift_height=lift_height, seed=seed + 3 * k, timeout_s=timeout_s,
                 on_frame=on_frame,
             )  # fmt: skip

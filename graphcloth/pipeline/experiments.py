@@ -50,11 +50,6 @@ class ExperimentSize:
 
 
 QUICK = ExperimentSize(trials=2, flatten_steps=2)
-#: Folding runs on cloth without self-collision: with it, the folded part, carried 10 cm up
-#: and lowered onto the body, rubs over it mesh edge by mesh edge and drags the body along
-#: (short sleeve top, seed 0: 2 of 4 nodes placed, against 3 of 4 without). Flattening keeps
-#: self-collision: its folded-over parts must lie on the body, not pass through it.
-FOLD_SELF_COLLISION = False
 FULL = ExperimentSize(trials=10, flatten_steps=4)
 
 
@@ -85,9 +80,7 @@ def fold_experiment(
     for category in categories:
         results = []
         for trial in range(size.trials):
-            with make_scene(
-                category, seed=seed + trial, self_collision=FOLD_SELF_COLLISION, cache=cache
-            ) as scene:
+            with make_scene(category, seed=seed + trial, cache=cache) as scene:
                 results.append(fold(scene, category, seed=seed + trial + 1))
         stable = [r for r in results if r.scored]
         planned = [len(r.plan) if r.plan is not None else 0 for r in results]

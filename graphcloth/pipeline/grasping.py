@@ -57,7 +57,11 @@ def grasp_targets(
         The grasp frame goes this far below the seen surface to pinch the cloth, metres
         (>= 0); never below :data:`MIN_GRASP_HEIGHT` above the table.
     release_height : float
-        The grasp frame releases this far above the surface under the place point, metres.
+        The held cloth is let go this far above the surface under the place point, metres:
+        the grasp frame releases that much higher than it was above the cloth at the pick
+        (2 cm there on a thin layer, where the fingertip clearance holds it above the
+        pinch). Releasing the frame at the same height above the place would press the held
+        layer into the one under it.
     arm : str, optional
         Force an arm; default :func:`choose_arm`.
 
@@ -75,7 +79,9 @@ def grasp_targets(
         )
     lowest = table_top_z + MIN_GRASP_HEIGHT
     pick_target = np.array([pick[0], pick[1], max(pick[2] - pinch_depth, lowest)])
-    place_target = np.array([place[0], place[1], max(place[2] + release_height, lowest)])
+    held_below = pick_target[2] - pick[2]
+    place_z = max(place[2] + release_height + held_below, lowest)
+    place_target = np.array([place[0], place[1], place_z])
     chosen = choose_arm(pick, place) if arm is None else arm
     if chosen not in ("left", "right"):
         raise ValueError(f"arm must be 'left' or 'right', got {chosen!r}")

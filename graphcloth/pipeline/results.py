@@ -71,7 +71,10 @@ class StepResult:
     arm : str or None
         The arm that ran the step (None if it failed before one was chosen).
     pick_target_m, place_target_m : list of float or None
-        World positions of the grasp frame at the pick and at the release, metres.
+        World positions of the grasp frame at the pick and over the place target, metres.
+    release_m : list of float or None
+        World position of the grasp frame where it let go, metres: ``place_target_m``, or
+        beyond it by a fold's over-fold.
     grasped_vertex : int or None
         Garment vertex held by the gripper (the picked node, as the simulation tracks it).
     placed_correctly : bool
@@ -96,6 +99,7 @@ class StepResult:
     arm: str | None = None
     pick_target_m: list[float] | None = None
     place_target_m: list[float] | None = None
+    release_m: list[float] | None = None
     grasped_vertex: int | None = None
     placed_correctly: bool = False
     error_m: float | None = None
@@ -116,6 +120,7 @@ class StepResult:
                 "arm": self.arm,
                 "pick_target_m": self.pick_target_m,
                 "place_target_m": self.place_target_m,
+                "release_m": self.release_m,
                 "grasped_vertex": self.grasped_vertex,
                 "placed_correctly": self.placed_correctly,
                 "error_m": self.error_m,

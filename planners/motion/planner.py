@@ -307,34 +307,69 @@ class MotionPlanner:
         InvalidPath
             The line is blocked (an edge collides).
         """
-        start = self.check_start(start)
         displacement = np.asarray(displacement, dtype=np.float64)
         if displacement.shape != (3,) or not np.all(np.isfinite(displacement)):
             raise ValueError(f"displacement must be a finite 3-vector, got {displacement}")
+        start = self.check_start(start)
+        origin = self.robot.forward_kinematics(start)[:3, 3]
+        return self.cartesian_waypoints(start, origin + displacement[None, :], step=step)
+
+    def cartesian_waypoints(
+        self, start: np.ndarray, points: np.ndarray, *, step: float = 0.01
+    ) -> np.ndarray:
+        """Joint path moving the grasp frame through positions joined by lines, orientation kept.
+
+        Parameters
+        ----------
+        start : np.ndarray, shape (7,)
+            Valid configuration, radians.
+        points : np.ndarray, shape (P, 3)
+            World positions the grasp frame passes through after its start, in order, metres.
+        step : float
+            Longest distance between consecutive IK targets along each line, metres.
+
+        Returns
+        -------
+        np.ndarray, shape (K, 7)
+            Waypoints from ``start``; every edge checked collision-free.
+
+        Raises
+        ------
+        GoalUnreachable
+            IK fails on the way, or jumps (more than 0.25 rad in a joint between steps).
+        InvalidPath
+            The way is blocked (an edge collides).
+        """
+        start = self.check_start(start)
+        points = np.asarray(points, dtype=np.float64)
+        if points.ndim != 2 or points.shape[1] != 3 or len(points) == 0:
+            raise ValueError(f"points must have shape (P >= 1, 3), got {points.shape}")
+        if not np.all(np.isfinite(points)):
+            raise ValueError("points must be finite")
         if not step > 0.0:
             raise ValueError(f"step must be positive, got {step}")
-        distance = float(np.linalg.norm(displacement))
         pose = self.robot.forward_kinematics(start)
-        count = max(1, int(np.ceil(distance / step)))
+        corners = np.vstack([pose[:3, 3], points])
+        targets = []
+        for a, b in zip(corners[:-1], corners[1:], strict=True):
+            count = max(1, int(np.ceil(np.linalg.norm(b - a) / step)))
+            targets.extend(a + (b - a) * (k / count) for k in range(1, count + 1))
+        travelled = np.cumsum(
+            np.linalg.norm(np.diff(np.vstack([corners[:1], targets]), axis=0), axis=1)
+        )
+        total = float(travelled[-1])
         path = [start]
-        for k in range(1, count + 1):
+        for position, done in zip(targets, travelled, strict=True):
             target = pose.copy()
-            target[:3, 3] = pose[:3, 3] + displacement * (k / count)
+            target[:3, 3] = position
+            where = f"Cartesian path of {total:.3f} m"
             try:
                 q = solve_ik(self.robot, target, mode="pose", q0=path[-1], restarts=0).q
             except IKError as error:
-                raise GoalUnreachable(
-                    f"straight line of {distance:.3f} m fails at {k * distance / count:.3f} m: "
-                    f"{error}"
-                ) from error
+                raise GoalUnreachable(f"{where} fails at {done:.3f} m: {error}") from error
             if np.max(np.abs(q - path[-1])) > 0.25:
-                raise GoalUnreachable(
-                    f"straight line of {distance:.3f} m needs a joint jump at "
-                    f"{k * distance / count:.3f} m"
-                )
+                raise GoalUnreachable(f"{where} needs a joint jump at {done:.3f} m")
             if not self.checker.motion_valid(path[-1], q):
-                raise InvalidPath(
-                    f"straight line of {distance:.3f} m is blocked at {k * distance / count:.3f} m"
-                )
+                raise InvalidPath(f"{where} is blocked at {done:.3f} m")
             path.append(q)
         return np.array(path)
