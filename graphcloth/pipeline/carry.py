@@ -162,9 +162,8 @@ def pick_carry_place(
             planner.cartesian_waypoints(descend[-1], arc_waypoints(pick, place, height=lift_height))
         ]
     else:
-        lifted = place + lift_height * UP
         lift = planner.cartesian_path(descend[-1], lift_height * UP)
-        across = planner.cartesian_path(lift[-1], lifted - (pick + lift_height * UP))
+        across = planner.cartesian_path(lift[-1], place - pick)
         loaded = [lift, across, planner.cartesian_path(across[-1], -lift_height * UP)]
     retreat = planner.cartesian_path(loaded[-1][-1], approach_height * UP)
     to_pick = planner.plan(start, pre_pick, timeout_s=timeout_s, seed=seed)
