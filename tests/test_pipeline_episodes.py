@@ -10,7 +10,7 @@ import json  # noqa: E402
 import pytest  # noqa: E402
 
 from graphcloth.cli import main  # noqa: E402
-from graphcloth.pipeline.episodes import flatten, fold  # noqa: E402
+from graphcloth.pipeline.episodes import FLATTEN_WORSE_TOLERANCE, flatten, fold  # noqa: E402
 from graphcloth.pipeline.experiments import FOLD_SELF_COLLISION  # noqa: E402
 from graphcloth.pipeline.scene import make_scene  # noqa: E402
 from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS  # noqa: E402
@@ -49,6 +49,10 @@ def test_flattening_a_displaced_garment_raises_its_score(cache):
     with make_scene("short-sleeve-top", seed=1, state="displaced", cache=cache) as scene:
         with pytest.raises(ValueError, match="candidates"):
             flatten(scene, candidates=0)
+        with pytest.raises(ValueError, match="match"):
+            flatten(scene, match="nearest")
+        with pytest.raises(ValueError, match="worse_tolerance"):
+            flatten(scene, worse_tolerance=-0.1)
         result = flatten(scene, max_steps=1)
     assert result.unstable is None
     assert result.errors[0] > 0
@@ -77,16 +81,19 @@ def test_cli_reports_an_unknown_garment(tmp_path, capsys):
     assert "cape" in capsys.readouterr().err
 
 
-def test_a_blocked_pick_gives_way_and_a_worse_step_ends_the_episode(cache):
-    # displaced trousers, seed 1: motion planning finds the straight carry of the first-ranked
-    # node blocked ("straight line of 0.100 m is blocked"); the step pulls the next one instead
+def test_a_blocked_pick_gives_way_to_its_neighbour_and_a_worse_step_ends_the_episode(cache):
+    # displaced trousers, seed 1: the first-ranked node, on the swung-out leg's hem, cannot
+    # be started (the straight way up after the release is blocked, "straight line of
+    # 0.100 m is blocked"); its ring neighbour 3 nodes on, the same leg held elsewhere, is
+    # pulled instead of the next-ranked part, and lowers the error
     with make_scene("trousers", seed=1, state="displaced", cache=cache) as scene:
         result = flatten(scene, max_steps=3, seed=2)
     first_ranked = result.plan.steps[0].pick.node
     assert result.steps[0].reason is None
-    assert result.steps[0].pick_node != first_ranked
-    assert result.steps[0].pick_node in [step.pick.node for step in result.plan.steps[1:]]
-    # its second pull slides the trousers (error up): the third step is not attempted
+    assert result.steps[0].pick_node in {(first_ranked + 3) % 64, (first_ranked - 3) % 64}
+    assert result.errors[1] < result.errors[0]
+    # its second pull slides the trousers (error up by more than the tolerated 10 %): the
+    # third step is not attempted
     assert len(result.steps) == 2 and len(result.errors) == 3
-    assert result.errors[2] > result.errors[1]
+    assert result.errors[2] > (1 + FLATTEN_WORSE_TOLERANCE) * result.errors[1]
     assert "raised the error" in result.stopped

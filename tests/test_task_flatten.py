@@ -12,6 +12,7 @@ from planners.task import (
     flatten_error,
     flatten_plan,
     flatten_score,
+    warped_correspondence,
 )
 
 
@@ -138,3 +139,59 @@ def test_parts_placed_by_earlier_steps_are_left_out():
     assert [step.place.node for step in later.steps] == [20]
     with pytest.raises(PlanError, match="done_targets"):
         flatten_plan(_ring(current), _ring(target), done_targets=[32])
+
+
+def test_warped_correspondence_undoes_start_node_and_direction():
+    for shift in range(8):
+        for reverse in (False, True):
+            relabelled = np.roll(SQUARE, shift, axis=0)
+            if reverse:
+                relabelled = relabelled[::-1]
+            match = warped_correspondence(relabelled, SQUARE)
+            np.testing.assert_array_equal(SQUARE[match.target_index], relabelled)
+            assert match.reversed == reverse
+    with pytest.raises(PlanError, match="same node count"):
+        warped_correspondence(SQUARE, SQUARE[:6])
+
+
+def _drifted(n: int, drift: np.ndarray, start: float = 0.0) -> np.ndarray:
+    """Points of the 40 px circle at arc positions ``i + drift[i]`` (in node spacings)."""
+    angles = 2 * np.pi * (np.arange(n) + drift + start) / n
+    return np.column_stack([100 + 40 * np.cos(angles), 100 + 40 * np.sin(angles)])
+
+
+def test_the_warp_does_not_pull_nodes_that_only_drifted_along_the_outline():
+    # every current node lies on the target outline, but a stretch of the ring has drifted
+    # 3 node spacings along it (as arc-length resampling does around a part folded under)
+    n = 32
+    drift = np.zeros(n)
+    drift[8:16] = 3.0 * np.sin(np.pi * np.arange(1, 9) / 9)
+    target, current = _drifted(n, np.zeros(n)), _drifted(n, drift, start=0.25)
+    shifted = contour_correspondence(current, target).target_index
+    warped = warped_correspondence(current, target).target_index
+    spacing = 2 * np.pi * 40 / n
+    shift_error = np.hypot(*(target[shifted] - current).T)
+    warp_error = np.hypot(*(target[warped] - current).T)
+    assert shift_error.max() > 2 * spacing  # the cyclic shift pulls them along the outline
+    assert warp_error.max() < 0.6 * spacing  # the warp matches each to the target beside it
+    # so a plan that warps has nothing left to pull, where one that shifts pulls along it
+    min_error = spacing  # L1 of a half spacing is at most 0.71 spacing
+    assert len(flatten_plan(_ring(current), _ring(target), min_error=min_error)) == 0
+    along = flatten_plan(_ring(current), _ring(target), min_error=min_error, match="shift")
+    assert len(along) > 0
+    with pytest.raises(PlanError, match="match"):
+        flatten_plan(_ring(current), _ring(target), match="nearest")
+
+
+def test_the_warp_keeps_a_displaced_flap_on_its_own_targets():
+    target = _circle()
+    current = target.copy()
+    for k in range(18, 23):  # a flap folded in by 20 px
+        current[k] -= 20.0 * (target[k] - 100) / 40
+    relabelled = np.roll(current, 5, axis=0)[::-1]
+    match = warped_correspondence(relabelled, target)
+    expected = np.roll(np.arange(32), 5)[::-1]
+    np.testing.assert_array_equal(match.target_index, expected)
+    first = flatten_plan(_ring(relabelled), _ring(target), max_steps=1).steps[0]
+    assert first.place.node in range(18, 23)
+    np.testing.assert_allclose(first.place.xy, target[first.place.node])

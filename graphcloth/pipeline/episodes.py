@@ -37,13 +37,17 @@ from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS, placement_error
 from graphcloth.planning import fold_skeleton
 from planners.motion import GripperEvent, MotionPlanningError, execute_trajectory
 from planners.task import (
+    MATCHES,
     Plan,
     PlanError,
     Step,
+    Target,
+    contour_correspondence,
     flatten_error,
     flatten_plan,
     flatten_score,
     fold_plan,
+    warped_correspondence,
 )
 from robots.simulation import Simulation, SimulationError
 
@@ -58,6 +62,16 @@ FLATTEN_LIFT_HEIGHT = 0.03
 FLATTEN_TOP_LAYER = 0.004
 #: Flattening carries a node at most this far (metres) per step.
 FLATTEN_MAX_CARRY = 0.05
+#: A flattening step may raise the error by this share without ending the episode: a step
+#: that slid the garment a little often leaves a part that the next one spreads (displaced
+#: trousers, seed 3: 84.9 -> 86.2 px, then 41.5 px).
+FLATTEN_WORSE_TOLERANCE = 0.1
+#: When a flattening pick cannot be started (its points or its motion), the nodes this many
+#: ring steps on either side of it, pulled to their own targets, are tried before the
+#: next-ranked pick: the same part, held elsewhere. On displaced trousers (seed 1) the
+#: way up after releasing the swung-out leg was blocked (a straight 0.1 m retreat, blocked
+#: at 0.07-0.10 m) for nodes 42-46, not for 41 or 47.
+FLATTEN_NEIGHBOUR_STEPS = 3
 #: The arm holds still this long at each gripper event while the fingers move, seconds.
 GRIPPER_DWELL = 0.3
 #: The way back home is planned from the end of the pick and place, and the arm stops within
@@ -357,7 +371,9 @@ def flatten(
     n_nodes: int = 64,
     reperceive: bool = True,
     candidates: int = 3,
+    match: str = "warp",
     stop_when_worse: bool = True,
+    worse_tolerance: float = FLATTEN_WORSE_TOLERANCE,
     on_failure: str = "continue",
     grasp_radius: float = 0.04,
     lift_height: float = FLATTEN_LIFT_HEIGHT,
@@ -388,10 +404,23 @@ def flatten(
         (:func:`~planners.task.flatten_plan`); when a pick fails before the arm moves (its
         points cannot be grounded, or its straight carry or way home is blocked) the next one
         is tried in the same step, and the step fails only when all of them do. Each view
-        leaves out the parts whose target an earlier step placed (``done_targets``).
+        leaves out the parts whose target an earlier step placed (``done_targets``). Before
+        the next candidate, the nodes :data:`FLATTEN_NEIGHBOUR_STEPS` ring steps either side
+        of a failed one are tried, each pulled to its own matched target.
+    match : str
+        How plans match current contour nodes to target nodes
+        (:func:`~planners.task.flatten_plan`): ``"warp"`` (default), the order-keeping warp
+        that leaves nodes which only drifted along the outline in place, or ``"shift"``, the
+        error's best cyclic shift. Over displaced garments (seeds 0-3, 4 steps) the warp
+        raised the mean final score from 0.37 / 0.27 / 0.02 to 0.41 / 0.28 / 0.28 (long
+        sleeve top / short sleeve top / trousers).
     stop_when_worse : bool
-        End the episode after a step that raised the error ``e``: a pull that slid the garment
-        or bunched it again is not followed by pulls planned on the worse state.
+        End the episode after a step that raised the error ``e`` by more than
+        ``worse_tolerance``: a pull that slid the garment or bunched it again is not followed
+        by pulls planned on the worse state.
+    worse_tolerance : float
+        Share of ``e`` before a step (>= 0) that the step may add without ending the episode
+        (:data:`FLATTEN_WORSE_TOLERANCE`); 0: any raise ends it.
     lift_height : float
         As for :func:`fold`; low (:data:`FLATTEN_LIFT_HEIGHT`), so that the grasped part
         slides over the table and the rest of the garment is not hauled along.
@@ -419,6 +448,10 @@ def flatten(
         raise ValueError(f"max_steps must be >= 1, got {max_steps}")
     if candidates < 1:
         raise ValueError(f"candidates must be >= 1, got {candidates}")
+    if match not in MATCHES:
+        raise ValueError(f"match must be one of {MATCHES}, got {match!r}")
+    if not worse_tolerance >= 0:
+        raise ValueError(f"worse_tolerance must be >= 0, got {worse_tolerance}")
     if max_carry is not None and not max_carry > 0:
         raise ValueError(f"max_carry must be positive, got {max_carry}")
     target_mask = scene.flat_mask if target is None else np.asarray(target)
@@ -451,6 +484,7 @@ def flatten(
                 plan = flatten_plan(
                     current, goal, max_steps=candidates if reperceive else max_steps,
                     done_targets=[s.place_node for s in result.steps if s.reason is None],
+                    match=match,
                 )  # fmt: skip
                 pending = list(plan.steps)
                 if result.plan is None:
@@ -467,6 +501,22 @@ def flatten(
         # reperceiving plans ranked candidates for this one step; otherwise the next planned one
         tried = pending if reperceive else pending[:1]
         pending = [] if reperceive else pending[1:]
+        if reperceive:
+            correspond = warped_correspondence if match == "warp" else contour_correspondence
+            pairs = correspond(current, goal).target_index
+            neighbours = []
+            for planned in tried:
+                neighbours.append(planned)
+                for offset in (FLATTEN_NEIGHBOUR_STEPS, -FLATTEN_NEIGHBOUR_STEPS):
+                    node = (planned.pick.node + offset) % n_nodes
+                    place = int(pairs[node])
+                    neighbours.append(
+                        Step(
+                            Target(node, current.nodes[node]["pos"]),
+                            Target(place, goal.nodes[place]["pos"]),
+                        )
+                    )
+            tried = neighbours
         try:
             record = _run_first_feasible(
                 k, tried, result, scene, observation, timings, grasp_radius=grasp_radius,
@@ -491,7 +541,11 @@ def flatten(
         if record.reason is not None and on_failure == "stop":
             result.stopped = f"step {k} failed: {record.reason}"
             break
-        if stop_when_worse and record.error_px is not None and record.error_px > result.errors[-2]:
+        if (
+            stop_when_worse
+            and record.error_px is not None
+            and record.error_px > (1 + worse_tolerance) * result.errors[-2]
+        ):
             result.stopped = (
                 f"step {k} raised the error from {result.errors[-2]:.1f} to "
                 f"{record.error_px:.1f} px: stopping"

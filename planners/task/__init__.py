@@ -1,17 +1,20 @@
 """Task planning: fold and flatten plans as (pick node, place node) steps over garment graphs."""
 
 from planners.task.flatten import (
+    MATCHES,
     Correspondence,
     contour_correspondence,
     flatten_error,
     flatten_plan,
     flatten_score,
+    warped_correspondence,
 )
 from planners.task.fold import FOLD_STEPS, fold_plan, leaf_parent
 from planners.task.plan import Plan, PlanError, Step, Target
 
 __all__ = [
     "FOLD_STEPS",
+    "MATCHES",
     "Correspondence",
     "Plan",
     "PlanError",
@@ -23,4 +26,5 @@ __all__ = [
     "flatten_score",
     "fold_plan",
     "leaf_parent",
+    "warped_correspondence",
 ]

@@ -1,8 +1,9 @@
 """Flatten plans over contour graphs: move the worst-placed nodes onto their targets.
 
-The target contour is fixed per item and has the same node count as the current one. Nodes
-are matched by the cyclic shift and direction that minimise the error, so that contours
-perceived with a different start node or direction compare correctly. With matched nodes,
+The target contour is fixed per item and has the same node count as the current one. For the
+error, nodes are matched by the cyclic shift and direction that minimise it, so that contours
+perceived with a different start node or direction compare correctly; plans match them by an
+order-keeping warp instead (:func:`warped_correspondence`). With matched nodes,
 
     e = sum_i ||v_i_current - v_i_target||_1 / |I|      (pixels)
     score = (e_initial - e_final) / e_initial           (1 is perfect)
@@ -19,12 +20,17 @@ import numpy as np
 from planners.task.plan import Plan, PlanError, Step, Target
 
 __all__ = [
+    "MATCHES",
     "Correspondence",
     "contour_correspondence",
     "flatten_error",
     "flatten_plan",
     "flatten_score",
+    "warped_correspondence",
 ]
+
+#: How a flatten plan matches current nodes to target nodes (:func:`flatten_plan`).
+MATCHES = ("shift", "warp")
 
 
 @dataclass(frozen=True)
@@ -73,6 +79,77 @@ def contour_correspondence(
     return best[1]
 
 
+def warped_correspondence(
+    current: nx.Graph | np.ndarray, target: nx.Graph | np.ndarray
+) -> Correspondence:
+    """Order-keeping match of ``current`` nodes to ``target`` nodes that may skip or repeat.
+
+    Both rings are evenly resampled by arc length, so where a part of the garment is folded
+    under or stretched the current ring's nodes drift along the outline against the target's,
+    and a single cyclic shift (:func:`contour_correspondence`) matches many nodes to targets
+    further along the outline: their displacement then points along the outline rather than
+    to where the part should lie. This match is the cyclic dynamic time warping of the two
+    rings (Euclidean node distances; steps to the next current node, the next target node or
+    both), in the direction of the best cyclic shift and from the best of all start nodes:
+    each current node keeps its order along the ring, and is matched to the nearest of the
+    target nodes the warping path pairs it with.
+
+    Parameters
+    ----------
+    current, target
+        Contour graphs (node order) or ``(N, 2)`` position arrays with the same node count,
+        pixels.
+
+    Returns
+    -------
+    Correspondence
+        ``target_index`` may repeat target nodes and leave some out; ``shift`` is the target
+        node the warping path starts from (paired with current node 0) and ``reversed`` the
+        direction.
+
+    Raises
+    ------
+    PlanError
+        As :func:`contour_correspondence`.
+    """
+    a, b = _positions(current), _positions(target)
+    direction = contour_correspondence(a, b).reversed
+    n = len(a)
+    index = np.arange(n)
+    order = (-index) % n if direction else index
+    # ring[s, j]: the target node j steps along the ring (in the matched direction) from
+    # start s; j = n closes the ring, as does current node n = node 0.
+    ring = order[(index[:, None] + np.arange(n + 1)[None, :]) % n]
+    closed = np.vstack([a, a[:1]])
+    cost = np.linalg.norm(closed[None, :, None, :] - b[ring][:, None, :, :], axis=-1)
+    total = np.full((n, n + 1, n + 1), np.inf)
+    total[:, 0, 0] = cost[:, 0, 0]
+    total[:, 0, 1:] = np.cumsum(cost[:, 0, 1:], axis=1) + cost[:, 0, :1]
+    total[:, 1:, 0] = np.cumsum(cost[:, 1:, 0], axis=1) + cost[:, :1, 0]
+    for i in range(1, n + 1):
+        above, row = total[:, i - 1], total[:, i]
+        diagonal = np.minimum(above[:, 1:], above[:, :-1])
+        for j in range(1, n + 1):
+            row[:, j] = cost[:, i, j] + np.minimum(diagonal[:, j - 1], row[:, j - 1])
+    start = int(np.argmin(total[:, n, n]))
+    best = np.full(n, -1)
+    best_cost = np.full(n, np.inf)
+    i, j = n, n
+    while True:
+        node = i % n
+        if cost[start, i, j] < best_cost[node]:
+            best_cost[node], best[node] = cost[start, i, j], ring[start, j]
+        if i == 0 and j == 0:
+            break
+        moves = [
+            (total[start, i - 1, j - 1], i - 1, j - 1) if i and j else (np.inf, 0, 0),
+            (total[start, i - 1, j], i - 1, j) if i else (np.inf, 0, 0),
+            (total[start, i, j - 1], i, j - 1) if j else (np.inf, 0, 0),
+        ]
+        _, i, j = min(moves, key=lambda move: move[0])
+    return Correspondence(best, int(ring[start, 0]), bool(direction))
+
+
 def flatten_error(
     current: nx.Graph | np.ndarray, target: nx.Graph | np.ndarray, *, align: bool = True
 ) -> float:
@@ -118,6 +195,7 @@ def flatten_plan(
     flap_width: int | None = None,
     outward_first: bool = True,
     done_targets: Sequence[int] = (),
+    match: str = "warp",
 ) -> Plan:
     """Plan flattening steps from the current contour graph to the target contour graph.
 
@@ -153,6 +231,11 @@ def flatten_plan(
         Rank the nodes with a target outside the current contour first.
     done_targets
         Target nodes placed by earlier steps, ``0..N-1``.
+    match
+        ``"warp"`` (default): nodes are matched by the order-keeping warp
+        (:func:`warped_correspondence`), so that nodes that only drifted along the outline
+        are not pulled along it. ``"shift"``: by the best cyclic shift, as the error ``e``
+        matches them (:func:`contour_correspondence`).
 
     Returns
     -------
@@ -162,24 +245,31 @@ def flatten_plan(
     """
     if max_steps < 1:
         raise PlanError(f"max_steps must be at least 1, got {max_steps}")
+    if match not in MATCHES:
+        raise PlanError(f"match must be one of {MATCHES}, got {match!r}")
     a, b = _positions(current), _positions(target)
-    match = contour_correspondence(a, b)
+    if len(a) != len(b):
+        raise PlanError(
+            f"contours must have the same node count to be compared: {len(a)} vs {len(b)}"
+        )
+    correspond = warped_correspondence if match == "warp" else contour_correspondence
+    matched = correspond(a, b)
     n = len(a)
     separation = max(n // 8, 1) if min_separation is None else min_separation
     flap = n // 32 if flap_width is None else flap_width
     if flap < 0:
         raise PlanError(f"flap_width must be >= 0, got {flap}")
-    displacement = b[match.target_index] - a
+    displacement = b[matched.target_index] - a
     errors = np.abs(displacement).sum(axis=1)
     window = (np.arange(n)[:, None] + np.arange(-flap, flap + 1)[None, :]) % n
     flap_errors = np.abs(displacement[window].mean(axis=1)).sum(axis=1)
-    outward = ~_inside(b[match.target_index], a) if outward_first else np.ones(n, bool)
+    outward = ~_inside(b[matched.target_index], a) if outward_first else np.ones(n, bool)
     # lexsort sorts by the last key first: outward nodes, then the larger flap error
     order = np.lexsort((-flap_errors, ~outward))
     done = np.asarray(done_targets, int).reshape(-1)
     if ((done < 0) | (done >= n)).any():
         raise PlanError(f"done_targets must index the {n} target nodes, got {done.tolist()}")
-    ring_gap = np.abs(match.target_index[:, None] - done[None, :]) % n
+    ring_gap = np.abs(matched.target_index[:, None] - done[None, :]) % n
     near_done = (np.minimum(ring_gap, n - ring_gap) <= separation).any(axis=1)
     blocked = near_done.copy()
     steps = []
@@ -190,7 +280,7 @@ def flatten_plan(
             continue
         ring = (node + np.arange(-separation, separation + 1)) % n
         blocked[ring] = True
-        place = int(match.target_index[node])
+        place = int(matched.target_index[node])
         steps.append(
             Step(
                 Target(int(node), tuple(a[node].tolist())), Target(place, tuple(b[place].tolist()))
