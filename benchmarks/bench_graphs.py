@@ -7,6 +7,10 @@ ratio. Faithfulness of both graphs is measured the same way: the share of the ga
 extremity keypoints (sleeve ends, hem corners, leg ends, toe) with a leaf within 15% of the
 square root of the garment area, and the number of leaves near no keypoint at all (spurs).
 
+Flatten plans: for pairs of garments of one category (two seeds: another shape and pose), the
+contour graphs (64 nodes), the error ``e`` and the plan with each node match -- the
+order-keeping warp that plans use by default against the best cyclic shift that ``e`` uses.
+
 Run: ``python benchmarks/bench_graphs.py [--quick]``.
 """
 
@@ -20,10 +24,10 @@ import skan
 from skimage.morphology import skeletonize
 
 from graphcloth.garments import CATEGORIES, sample_garment
-from graphcloth.graphs import leaves
+from graphcloth.graphs import contour_graph, leaves
 from graphcloth.masks import garment_mask
 from graphcloth.planning import fold_skeleton
-from planners.task import fold_plan
+from planners.task import flatten_error, flatten_plan, fold_plan
 
 EXTREMITIES = ("sleeve_end", "hem_", "leg_end", "toe")
 
@@ -97,7 +101,33 @@ def main(argv: list[str] | None = None) -> int:
             f"faithfulness {label:20s} extremities with a leaf {fit[0]}/{fit[1]}"
             f" ({fit[0] / fit[1]:.0%}), spur leaves {fit[2]} ({fit[2] / n:.1f} per garment)"
         )
+    bench_flatten(seeds)
     return 0
+
+
+def bench_flatten(seeds: range) -> None:
+    """Time contour graphs, the error and flatten plans (warp and shift) on garment pairs."""
+    stages = {"contour graphs (both)": [], "flatten_error": [], "plan, warp": [], "plan, shift": []}
+    for category in CATEGORIES:
+        for seed in seeds:
+            masks = [
+                garment_mask(sample_garment(category, seed=s, image_size=(640, 480)).image)
+                for s in (seed, seed + 100)
+            ]
+            for _ in range(2):  # the first pass warms caches; keep the second
+                start = time.perf_counter()
+                current, target = (contour_graph(m, n_nodes=64) for m in masks)
+                t_graphs = time.perf_counter() - start
+                _, t_error = _timed(flatten_error, current, target)
+                _, t_warp = _timed(flatten_plan, current, target, max_steps=3)
+                _, t_shift = _timed(flatten_plan, current, target, max_steps=3, match="shift")
+            for name, t in zip(stages, (t_graphs, t_error, t_warp, t_shift), strict=True):
+                stages[name].append(t)
+    print(f"flatten plans, {len(stages['plan, warp'])} garment pairs, 64-node contours:")
+    for name, samples in stages.items():
+        print(f"  {name:28s} {_stats(samples)}")
+    ratio = np.median(stages["plan, warp"]) / np.median(stages["plan, shift"])
+    print(f"ratio: plan with the warp / plan with the cyclic shift = {ratio:.1f}x")
 
 
 if __name__ == "__main__":

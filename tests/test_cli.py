@@ -52,6 +52,7 @@ def test_demo_writes_plans_and_overview(tmp_path):
         ["graph", "missing.png", "--out", "g.json"],
         ["plan", "fold", "{blank}", "--out", "p.json"],
         ["plan", "fold", "{blank}", "--mask", "--out", "p.json"],
+        ["experiment", "flatten", "--quick", "--trials", "0", "--out", "t"],
     ],
 )
 def test_errors_print_one_line_without_traceback(tmp_path, args):

@@ -41,13 +41,17 @@ from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS, placement_error
 from graphcloth.planning import fold_skeleton
 from planners.motion import GripperEvent, MotionPlanner, MotionPlanningError, execute_trajectory
 from planners.task import (
+    MATCHES,
     Plan,
     PlanError,
     Step,
+    Target,
+    contour_correspondence,
     flatten_error,
     flatten_plan,
     flatten_score,
     fold_plan,
+    warped_correspondence,
 )
 from robots.simulation import Simulation, SimulationError
 
@@ -62,6 +66,10 @@ FOLD_LIFT_HEIGHT = 0.1
 #: and 1: 1 of 8 folds placed within 3 cm without, 6 of 8 with; long sleeve tops 5 of 6
 #: either way.
 FOLD_OVERFOLD = 0.015
+#: A fold lets the held layer go this far (metres) above the layer under its place.
+FOLD_RELEASE_HEIGHT = 0.01
+#: Flattening puts the dragged part down on the table (metres above it when let go).
+FLATTEN_RELEASE_HEIGHT = 0.0
 #: Flattening lifts it only this high (metres): the part is dragged across the table.
 FLATTEN_LIFT_HEIGHT = 0.03
 #: Flattening holds the top layer only: vertices within this height (metres, less than the
@@ -69,6 +77,16 @@ FLATTEN_LIFT_HEIGHT = 0.03
 FLATTEN_TOP_LAYER = 0.004
 #: Flattening carries a node at most this far (metres) per step.
 FLATTEN_MAX_CARRY = 0.05
+#: A flattening step may raise the error by this share without ending the episode: a step
+#: that slid the garment a little often leaves a part that the next one spreads (displaced
+#: trousers, seed 3: 84.9 -> 86.2 px, then 41.5 px).
+FLATTEN_WORSE_TOLERANCE = 0.1
+#: When a flattening pick cannot be started (its points or its motion), the nodes this many
+#: ring steps on either side of it, pulled to their own targets, are tried before the
+#: next-ranked pick: the same part, held elsewhere. On displaced trousers (seed 1) the
+#: way up after releasing the swung-out leg was blocked (a straight 0.1 m retreat, blocked
+#: at 0.07-0.10 m) for nodes 42-46, not for 41 or 47.
+FLATTEN_NEIGHBOUR_STEPS = 3
 #: The arm holds still this long at each gripper event while the fingers move, seconds.
 GRIPPER_DWELL = 0.3
 #: The way back home is planned from the end of the pick and place, and the arm stops within
@@ -115,6 +133,7 @@ def _run_step(
     carry: str = "line",
     overfold: float = 0.0,
     top_layer: float | None = None,
+    release_height: float = 0.0,
     max_carry: float | None = None,
     timeout_s: float,
     on_frame: Callable[[], None] | None,
@@ -128,7 +147,9 @@ def _run_step(
             place_surface = _within_reach(observation, pick_surface, place_surface, max_carry)
     except PerceptionError as error:
         raise _NotStarted(f"perception: {error}") from error
-    targets = grasp_targets(pick_surface, place_surface, scene.table_top_z)
+    targets = grasp_targets(
+        pick_surface, place_surface, scene.table_top_z, release_height=release_height
+    )
     record.arm = targets.arm
     record.pick_target_m = targets.pick.tolist()
     record.place_target_m = targets.place.tolist()
@@ -369,7 +390,7 @@ def fold(
         try:
             _run_step(
                 scene, observation, step, record, grasp_radius=grasp_radius, carry=carry,
-                overfold=overfold,
+                overfold=overfold, release_height=FOLD_RELEASE_HEIGHT,
                 lift_height=lift_height, seed=seed + 3 * k, timeout_s=timeout_s,
                 on_frame=on_frame,
             )  # fmt: skip
@@ -408,7 +429,9 @@ def flatten(
     n_nodes: int = 64,
     reperceive: bool = True,
     candidates: int = 3,
+    match: str = "warp",
     stop_when_worse: bool = True,
+    worse_tolerance: float = FLATTEN_WORSE_TOLERANCE,
     on_failure: str = "continue",
     grasp_radius: float = 0.04,
     lift_height: float = FLATTEN_LIFT_HEIGHT,
@@ -439,10 +462,23 @@ def flatten(
         (:func:`~planners.task.flatten_plan`); when a pick fails before the arm moves (its
         points cannot be grounded, or its straight carry or way home is blocked) the next one
         is tried in the same step, and the step fails only when all of them do. Each view
-        leaves out the parts whose target an earlier step placed (``done_targets``).
+        leaves out the parts whose target an earlier step placed (``done_targets``). Before
+        the next candidate, the nodes :data:`FLATTEN_NEIGHBOUR_STEPS` ring steps either side
+        of a failed one are tried, each pulled to its own matched target.
+    match : str
+        How plans match current contour nodes to target nodes
+        (:func:`~planners.task.flatten_plan`): ``"warp"`` (default), the order-keeping warp
+        that leaves nodes which only drifted along the outline in place, or ``"shift"``, the
+        error's best cyclic shift. Over displaced garments (seeds 0-3, 4 steps) the warp
+        raised the mean final score from 0.37 / 0.27 / 0.02 to 0.41 / 0.28 / 0.28 (long
+        sleeve top / short sleeve top / trousers).
     stop_when_worse : bool
-        End the episode after a step that raised the error ``e``: a pull that slid the garment
-        or bunched it again is not followed by pulls planned on the worse state.
+        End the episode after a step that raised the error ``e`` by more than
+        ``worse_tolerance``: a pull that slid the garment or bunched it again is not followed
+        by pulls planned on the worse state.
+    worse_tolerance : float
+        Share of ``e`` before a step (>= 0) that the step may add without ending the episode
+        (:data:`FLATTEN_WORSE_TOLERANCE`); 0: any raise ends it.
     lift_height : float
         As for :func:`fold`; low (:data:`FLATTEN_LIFT_HEIGHT`), so that the grasped part
         slides over the table and the rest of the garment is not hauled along.
@@ -470,6 +506,10 @@ def flatten(
         raise ValueError(f"max_steps must be >= 1, got {max_steps}")
     if candidates < 1:
         raise ValueError(f"candidates must be >= 1, got {candidates}")
+    if match not in MATCHES:
+        raise ValueError(f"match must be one of {MATCHES}, got {match!r}")
+    if not worse_tolerance >= 0:
+        raise ValueError(f"worse_tolerance must be >= 0, got {worse_tolerance}")
     if max_carry is not None and not max_carry > 0:
         raise ValueError(f"max_carry must be positive, got {max_carry}")
     target_mask = scene.flat_mask if target is None else np.asarray(target)
@@ -502,6 +542,7 @@ def flatten(
                 plan = flatten_plan(
                     current, goal, max_steps=candidates if reperceive else max_steps,
                     done_targets=[s.place_node for s in result.steps if s.reason is None],
+                    match=match,
                 )  # fmt: skip
                 pending = list(plan.steps)
                 if result.plan is None:
@@ -518,11 +559,14 @@ def flatten(
         # reperceiving plans ranked candidates for this one step; otherwise the next planned one
         tried = pending if reperceive else pending[:1]
         pending = [] if reperceive else pending[1:]
+        if reperceive:
+            tried = _with_ring_neighbours(tried, current, goal, match=match)
         try:
             record = _run_first_feasible(
                 k, tried, result, scene, observation, timings, grasp_radius=grasp_radius,
                 lift_height=lift_height, seed=seed + 3 * k, timeout_s=timeout_s,
                 on_frame=on_frame, top_layer=top_layer, max_carry=max_carry,
+                release_height=FLATTEN_RELEASE_HEIGHT,
             )  # fmt: skip
         except SimulationError as error:
             result.steps[-1].reason = f"simulation unstable: {error}"
@@ -542,7 +586,11 @@ def flatten(
         if record.reason is not None and on_failure == "stop":
             result.stopped = f"step {k} failed: {record.reason}"
             break
-        if stop_when_worse and record.error_px is not None and record.error_px > result.errors[-2]:
+        if (
+            stop_when_worse
+            and record.error_px is not None
+            and record.error_px > (1 + worse_tolerance) * result.errors[-2]
+        ):
             result.stopped = (
                 f"step {k} raised the error from {result.errors[-2]:.1f} to "
                 f"{record.error_px:.1f} px: stopping"
@@ -553,6 +601,29 @@ def flatten(
     result.final_coverage = scene.coverage()
     result.wall_time_s = time.perf_counter() - started
     return result
+
+
+def _with_ring_neighbours(
+    steps: list[Step], current: nx.Graph, goal: nx.Graph, *, match: str
+) -> list[Step]:
+    """Each step followed by the steps that pull the nodes :data:`FLATTEN_NEIGHBOUR_STEPS`
+    ring steps after and before its pick to their own matched targets."""
+    correspond = warped_correspondence if match == "warp" else contour_correspondence
+    pairs = correspond(current, goal).target_index
+    n = current.number_of_nodes()
+    tried = []
+    for planned in steps:
+        tried.append(planned)
+        for offset in (FLATTEN_NEIGHBOUR_STEPS, -FLATTEN_NEIGHBOUR_STEPS):
+            node = (planned.pick.node + offset) % n
+            place = int(pairs[node])
+            tried.append(
+                Step(
+                    Target(node, current.nodes[node]["pos"]),
+                    Target(place, goal.nodes[place]["pos"]),
+                )
+            )
+    return tried
 
 
 def _run_first_feasible(

@@ -176,11 +176,24 @@ def register_experiments(experiment_subparsers: argparse._SubParsersAction) -> N
         parser.add_argument(
             "--garments", nargs="+", default=list(STUDY_CATEGORIES), help="categories"
         )
+        parser.add_argument("--trials", type=int, help="trials per garment (overrides the size)")
+        if name == "flatten":
+            parser.add_argument("--steps", type=int, help="most steps per trial (overrides)")
         parser.set_defaults(func=_run_fold if name == "fold" else _run_flatten)
 
 
-def _run_fold(args: argparse.Namespace) -> int:
+def _size(args: argparse.Namespace) -> ExperimentSize:
+    """The quick or full size, with the trials and steps the command line overrides."""
     size = QUICK if args.quick else FULL
+    trials = size.trials if args.trials is None else args.trials
+    steps = size.flatten_steps if getattr(args, "steps", None) is None else args.steps
+    if trials < 1 or steps < 1:
+        raise ValueError(f"--trials and --steps must be >= 1, got {trials} and {steps}")
+    return ExperimentSize(trials=trials, flatten_steps=steps)
+
+
+def _run_fold(args: argparse.Namespace) -> int:
+    size = _size(args)
     rows = fold_experiment(args.garments, size, seed=args.seed)
     label = "quick" if args.quick else "full"
     title = f"Simulated folding ({label}, {size.trials} trials, seed {args.seed})"
@@ -189,7 +202,7 @@ def _run_fold(args: argparse.Namespace) -> int:
 
 
 def _run_flatten(args: argparse.Namespace) -> int:
-    size = QUICK if args.quick else FULL
+    size = _size(args)
     rows = flatten_experiment(args.garments, size, seed=args.seed)
     label = "quick" if args.quick else "full"
     title = f"Simulated flattening ({label}, {size.trials} trials, seed {args.seed})"
