@@ -30,7 +30,7 @@ test: lint
 
 demo: venv
 	$(BIN)/graphcloth demo --out $(DEMO_OUT)
-	# One simulated fold by Baxter: plan, per-step scores, overlays and a video (about a minute).
+	# One simulated fold by Baxter: plan, per-step scores, overlays and a video (one to two minutes on 2 cores).
 	$(BIN)/graphcloth sim fold --garment short-sleeve-top --seed 0 --out $(DEMO_OUT)/sim-fold
 
 bench: venv
