@@ -210,16 +210,11 @@ def test_results_json_holds_the_required_fields():
     assert result.to_json()["correct_fraction"] is None
 
 
-def test_carry_moves_the_held_cloth_along_a_straight_line(world, workcell):
-    sim, _, _, _ = world
-    planner = MotionPlanner(load_baxter("left").add_obstacles(workcell_obstacles(workcell)))
-    pick = np.array([0.62, 0.05, workcell.table.top_z + 0.03])
-    place = np.array([0.52, 0.12, workcell.table.top_z + 0.03])
-    start = np.array(PARKED_POSE["left"])
+def _held_path(sim, trajectory, start) -> np.ndarray:
+    """Run a left-arm pick and place from ``start``; the grasp point while closed (K, 3)."""
     q = sim.joint_positions()
     q[[list(sim.joint_names).index(n) for n in arm_joint_names("left")]] = start
     sim.set_joint_positions(q)
-    motion = pick_carry_place(planner, pick, place, start=start, lift_height=0.03, seed=3)
     holding = []
     held_path = []
 
@@ -230,9 +225,19 @@ def test_carry_moves_the_held_cloth_along_a_straight_line(world, workcell):
         if holding and holding[-1]:
             held_path.append(simulation.site_pose(grasp_site_name("left"))[:3, 3].copy())
 
-    execute_trajectory(motion.trajectory, sim, on_gripper_event=on_gripper, on_frame=on_frame)
+    execute_trajectory(trajectory, sim, on_gripper_event=on_gripper, on_frame=on_frame)
     assert holding == [True, False]
-    path = np.array(held_path)
+    return np.array(held_path)
+
+
+def test_carry_moves_the_held_cloth_along_a_straight_line(world, workcell):
+    sim, _, _, _ = world
+    planner = MotionPlanner(load_baxter("left").add_obstacles(workcell_obstacles(workcell)))
+    pick = np.array([0.62, 0.05, workcell.table.top_z + 0.03])
+    place = np.array([0.52, 0.12, workcell.table.top_z + 0.03])
+    start = np.array(PARKED_POSE["left"])
+    motion = pick_carry_place(planner, pick, place, start=start, lift_height=0.03, seed=3)
+    path = _held_path(sim, motion.trajectory, start)
     assert len(path) >= 5
     # horizontal distance of every held pose from the pick -> place line: an OMPL transit
     # swung 8 cm off it in a flattening step
@@ -285,23 +290,8 @@ def test_arc_carry_lifts_the_held_cloth_over_in_the_vertical_plane(world, workce
     pick = np.array([0.60, 0.18, workcell.table.top_z + 0.03])
     place = np.array([0.68, 0.04, workcell.table.top_z + 0.03])
     start = np.array(PARKED_POSE["left"])
-    q = sim.joint_positions()
-    q[[list(sim.joint_names).index(n) for n in arm_joint_names("left")]] = start
-    sim.set_joint_positions(q)
     motion = pick_carry_place(planner, pick, place, start=start, carry="arc", seed=3)
-    holding = []
-    held_path = []
-
-    def on_gripper(event, simulation):
-        holding.append(event.action == "close")
-
-    def on_frame(simulation):
-        if holding and holding[-1]:
-            held_path.append(simulation.site_pose(grasp_site_name("left"))[:3, 3].copy())
-
-    execute_trajectory(motion.trajectory, sim, on_gripper_event=on_gripper, on_frame=on_frame)
-    assert holding == [True, False]
-    path = np.array(held_path)
+    path = _held_path(sim, motion.trajectory, start)
     direction = (place - pick)[:2] / np.linalg.norm((place - pick)[:2])
     offsets = path[:, :2] - pick[:2]
     assert np.abs(offsets[:, 0] * direction[1] - offsets[:, 1] * direction[0]).max() < 0.01
