@@ -63,8 +63,11 @@ def segment_profile(
     moving = magnitude > 0.0
     if not np.any(moving):
         raise ValueError("segment has zero length")
-    speed_max = float(np.min(velocity_limit[moving] / magnitude[moving]))
-    accel_max = float(np.min(acceleration_limit[moving] / magnitude[moving]))
+    # a joint that moves by a denormal amount gives an infinite ratio, which the minimum
+    # passes over: the largest joint move exceeds MERGE_DISTANCE, so its ratio is finite
+    with np.errstate(over="ignore"):
+        speed_max = float(np.min(velocity_limit[moving] / magnitude[moving]))
+        accel_max = float(np.min(acceleration_limit[moving] / magnitude[moving]))
     if speed_max**2 / accel_max >= 1.0:
         # The limit speed is never reached: accelerate over the first half, brake over the other.
         t_half = float(np.sqrt(1.0 / accel_max))
