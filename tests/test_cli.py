@@ -75,3 +75,7 @@ def test_console_script_is_installed():
     script = Path(sys.executable).parent / "graphcloth"
     result = subprocess.run([str(script), "--help"], capture_output=True, text=True)
     assert result.returncode == 0 and "plan" in result.stdout
+    as_module = subprocess.run(
+        [sys.executable, "-m", "graphcloth", "--help"], capture_output=True, text=True
+    )
+    assert as_module.returncode == 0 and as_module.stdout == result.stdout

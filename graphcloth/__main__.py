@@ -1,0 +1,7 @@
+"""``python -m graphcloth``: the ``graphcloth`` command."""
+
+import sys
+
+from graphcloth.cli import main
+
+sys.exit(main())
