@@ -3,3 +3,30 @@
 import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture(scope="session")
+def cache(tmp_path_factory):
+    """One MuJoCo mesh cache for the whole run: Baxter's meshes are converted once."""
+    return tmp_path_factory.mktemp("mesh_cache")
+
+
+@pytest.fixture(scope="session")
+def full():
+    """The whole Baxter model (both arms), loaded once."""
+    from robots.baxter import load_baxter
+
+    return load_baxter()
+
+
+@pytest.fixture
+def one_thread():
+    """Small batches run fastest on one thread on the shared CI machine; restored afterwards."""
+    import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)

@@ -6,7 +6,6 @@ import json
 
 import cv2
 import pytest
-import torch
 
 from graphcloth.cli import experiment as experiment_cli
 from graphcloth.cli import train as train_cli
@@ -15,14 +14,7 @@ from graphcloth.learn.reports import draw_heatmap, grid_markdown, markdown_table
 from graphcloth.learn.train_mvgrl import MVGRLConfig
 from graphcloth.learn.train_simclr import SimCLRConfig
 
-
-@pytest.fixture(autouse=True)
-def one_thread():
-    """Small batches run fastest on one thread on the shared CI machine; restored afterwards."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 TINY = ExperimentSize(

@@ -20,14 +20,7 @@ from graphcloth.learn.train_mvgrl import (
 )
 from graphcloth.learn.views import PairBatch, TwoViewGraphs, ViewSpec, gcn_normalised_edges
 
-
-@pytest.fixture(autouse=True)
-def one_thread():
-    """Small batches run fastest on one thread on the shared CI machine; restored afterwards."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 @pytest.fixture(scope="module")

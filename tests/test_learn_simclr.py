@@ -18,14 +18,7 @@ from graphcloth.learn.train_simclr import (
     train_simclr,
 )
 
-
-@pytest.fixture(autouse=True)
-def one_thread():
-    """Small batches run fastest on one thread on the shared CI machine; restored afterwards."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 def test_full_crop_is_the_identity_and_crops_are_seeded():

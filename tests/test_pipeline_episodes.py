@@ -10,16 +10,16 @@ import json  # noqa: E402
 import pytest  # noqa: E402
 
 from graphcloth.cli import main  # noqa: E402
-from graphcloth.pipeline.episodes import FLATTEN_WORSE_TOLERANCE, flatten, fold  # noqa: E402
+from graphcloth.pipeline.episodes import (  # noqa: E402
+    FLATTEN_NEIGHBOUR_STEPS,
+    FLATTEN_WORSE_TOLERANCE,
+    flatten,
+    fold,
+)
 from graphcloth.pipeline.scene import make_scene  # noqa: E402
 from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS  # noqa: E402
 
 pytestmark = pytest.mark.slow
-
-
-@pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    return str(tmp_path_factory.mktemp("meshes"))
 
 
 def test_fold_of_a_flat_short_sleeve_top_places_most_nodes(cache):
@@ -87,7 +87,10 @@ def test_a_blocked_pick_gives_way_to_its_neighbour_and_a_worse_step_ends_the_epi
         result = flatten(scene, max_steps=3, seed=2)
     first_ranked = result.plan.steps[0].pick.node
     assert result.steps[0].reason is None
-    assert result.steps[0].pick_node in {(first_ranked + 3) % 64, (first_ranked - 3) % 64}
+    neighbours = {
+        (first_ranked + k) % 64 for k in (FLATTEN_NEIGHBOUR_STEPS, -FLATTEN_NEIGHBOUR_STEPS)
+    }
+    assert result.steps[0].pick_node in neighbours
     assert result.errors[1] < result.errors[0]
     # its second pull slides the trousers (error up by more than the tolerated 10 %): the
     # third step is not attempted

@@ -44,9 +44,9 @@ def workcell():
 
 
 @pytest.fixture(scope="module")
-def world(workcell, tmp_path_factory):
+def world(workcell, cache):
     """Compiled workcell with a red slab on the table, both arms parked, and one overhead view."""
-    spec = pipeline_spec(workcell, cache=tmp_path_factory.mktemp("meshes"))
+    spec = pipeline_spec(workcell, cache=cache)
     slab = spec.worldbody.add_body(name="slab")
     geom = slab.add_geom()
     geom.type = mujoco.mjtGeom.mjGEOM_BOX
@@ -210,6 +210,13 @@ def test_results_json_holds_the_required_fields():
     assert result.to_json()["correct_fraction"] is None
 
 
+def _sideways(points: np.ndarray, pick: np.ndarray, place: np.ndarray) -> np.ndarray:
+    """Horizontal distances (K,) of points (K, 3) from the vertical plane through pick, place."""
+    direction = (place - pick)[:2] / np.linalg.norm((place - pick)[:2])
+    offsets = points[:, :2] - pick[:2]
+    return np.abs(offsets[:, 0] * direction[1] - offsets[:, 1] * direction[0])
+
+
 def _held_path(sim, trajectory, start) -> np.ndarray:
     """Run a left-arm pick and place from ``start``; the grasp point while closed (K, 3)."""
     q = sim.joint_positions()
@@ -241,10 +248,7 @@ def test_carry_moves_the_held_cloth_along_a_straight_line(world, workcell):
     assert len(path) >= 5
     # horizontal distance of every held pose from the pick -> place line: an OMPL transit
     # swung 8 cm off it in a flattening step
-    direction = (place - pick)[:2] / np.linalg.norm((place - pick)[:2])
-    offsets = path[:, :2] - pick[:2]
-    sideways = np.abs(offsets[:, 0] * direction[1] - offsets[:, 1] * direction[0])
-    assert sideways.max() < 0.01
+    assert _sideways(path, pick, place).max() < 0.01
     # and never higher than the lift above the pick (plus tracking error)
     assert path[:, 2].max() < pick[2] + 0.03 + 0.01
     np.testing.assert_allclose(motion.end_q, motion.trajectory.positions[-1])
@@ -261,10 +265,8 @@ def test_arc_turns_the_pick_over_onto_the_place_about_their_midpoint():
     steps = np.linalg.norm(np.diff(np.vstack([pick, points]), axis=0), axis=1)
     assert steps.max() <= 0.01 + 1e-9
     # in the vertical plane through both points, at the radius from the fold line's midpoint
+    np.testing.assert_allclose(_sideways(points, pick, place), 0.0, atol=1e-12)
     direction = (place - pick)[:2] / np.linalg.norm((place - pick)[:2])
-    offsets = points[:, :2] - pick[:2]
-    np.testing.assert_allclose(offsets[:, 0] * direction[1] - offsets[:, 1] * direction[0], 0.0,
-                               atol=1e-12)  # fmt: skip
     radius = 0.5 * np.linalg.norm((place - pick)[:2])
 
     def along_and_rise(points):
@@ -292,9 +294,7 @@ def test_arc_carry_lifts_the_held_cloth_over_in_the_vertical_plane(world, workce
     start = np.array(PARKED_POSE["left"])
     motion = pick_carry_place(planner, pick, place, start=start, carry="arc", seed=3)
     path = _held_path(sim, motion.trajectory, start)
-    direction = (place - pick)[:2] / np.linalg.norm((place - pick)[:2])
-    offsets = path[:, :2] - pick[:2]
-    assert np.abs(offsets[:, 0] * direction[1] - offsets[:, 1] * direction[0]).max() < 0.01
+    assert _sideways(path, pick, place).max() < 0.01
     # the top of the arc: half the 16 cm between pick and place, above the middle
     radius = 0.5 * np.linalg.norm((place - pick)[:2])
     top = path[np.argmax(path[:, 2])]
@@ -311,8 +311,8 @@ def test_scene_config_rejects_bad_sizes():
         SceneConfig("trousers", state="folded")
 
 
-def test_a_top_layer_grasp_holds_only_the_upper_layer(workcell, tmp_path_factory):
-    spec = pipeline_spec(workcell, cache=tmp_path_factory.mktemp("cloth_meshes"))
+def test_a_top_layer_grasp_holds_only_the_upper_layer(workcell, cache):
+    spec = pipeline_spec(workcell, cache=cache)
     square = np.array([[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]])
     garment = add_garment(spec, square, position=(0.7, 0.0), fabric=Fabric(edge_length=0.03))
     model = spec.compile()

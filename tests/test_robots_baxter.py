@@ -14,11 +14,6 @@ TUCKED_LEFT = [-1.0, -2.07, 3.0, 2.55, 0.0, 0.01, 0.0]
 
 
 @pytest.fixture(scope="module")
-def full():
-    return load_baxter()
-
-
-@pytest.fixture(scope="module")
 def left():
     return load_baxter("left")
 

@@ -59,16 +59,6 @@ T_SHIRT = np.array(
 )
 
 
-@pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    return tmp_path_factory.mktemp("mesh_cache")
-
-
-@pytest.fixture(scope="module")
-def full():
-    return load_baxter()
-
-
 def _scene(cache, outline, **kwargs):
     spec = workcell_spec(cache=cache)
     garment = add_garment(spec, outline, **kwargs)

@@ -18,16 +18,6 @@ from robots.simulation import Simulation, SimulationError  # noqa: E402
 
 
 @pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    return tmp_path_factory.mktemp("mesh_cache")
-
-
-@pytest.fixture(scope="module")
-def full():
-    return load_baxter()
-
-
-@pytest.fixture(scope="module")
 def workcell_model(cache):
     return workcell_spec(Workcell(), cache=cache).compile()
 

@@ -46,12 +46,11 @@ from planners.task import (
     PlanError,
     Step,
     Target,
-    contour_correspondence,
     flatten_error,
     flatten_plan,
     flatten_score,
     fold_plan,
-    warped_correspondence,
+    match_nodes,
 )
 from robots.simulation import Simulation, SimulationError
 
@@ -527,22 +526,27 @@ def flatten(
     except GraphError as error:
         raise ValueError(f"the target mask has no usable contour: {error}") from error
     pending: list[Step] = []
+    # (observation, contour graph) of the garment as it lies now: the view taken after a step
+    # is the next step's
+    view = None
     for k in range(max_steps):
         timings = StepTimings()
         began = time.perf_counter()
         try:
-            observation = scene.observe()
+            if view is None:
+                seen = scene.observe()
+                view = (seen, contour_graph(seen.mask, n_nodes=n_nodes, category=category))
+            observation, current = view
             timings.perception_s = time.perf_counter() - began
             began = time.perf_counter()
-            current = contour_graph(observation.mask, n_nodes=n_nodes, category=category)
-            error_now = flatten_error(current, goal)
             if k == 0:
-                result.errors.append(error_now)
+                result.errors.append(flatten_error(current, goal))
             if k == 0 or reperceive:
+                matched = match_nodes(current, goal, match)
                 plan = flatten_plan(
                     current, goal, max_steps=candidates if reperceive else max_steps,
                     done_targets=[s.place_node for s in result.steps if s.reason is None],
-                    match=match,
+                    match=matched,
                 )  # fmt: skip
                 pending = list(plan.steps)
                 if result.plan is None:
@@ -560,7 +564,7 @@ def flatten(
         tried = pending if reperceive else pending[:1]
         pending = [] if reperceive else pending[1:]
         if reperceive:
-            tried = _with_ring_neighbours(tried, current, goal, match=match)
+            tried = _with_ring_neighbours(tried, current, goal, matched.target_index)
         try:
             record = _run_first_feasible(
                 k, tried, result, scene, observation, timings, grasp_radius=grasp_radius,
@@ -574,8 +578,11 @@ def flatten(
             result.stopped = f"simulation unstable at step {k}"
             break
         began = time.perf_counter()
+        view = None
         try:
-            after = contour_graph(scene.observe().mask, n_nodes=n_nodes, category=category)
+            seen = scene.observe()
+            after = contour_graph(seen.mask, n_nodes=n_nodes, category=category)
+            view = (seen, after)
             record.error_px = flatten_error(after, goal)
             record.score = flatten_score(result.errors[0], record.error_px)
             result.errors.append(record.error_px)
@@ -604,12 +611,10 @@ def flatten(
 
 
 def _with_ring_neighbours(
-    steps: list[Step], current: nx.Graph, goal: nx.Graph, *, match: str
+    steps: list[Step], current: nx.Graph, goal: nx.Graph, pairs: np.ndarray
 ) -> list[Step]:
     """Each step followed by the steps that pull the nodes :data:`FLATTEN_NEIGHBOUR_STEPS`
-    ring steps after and before its pick to their own matched targets."""
-    correspond = warped_correspondence if match == "warp" else contour_correspondence
-    pairs = correspond(current, goal).target_index
+    ring steps after and before its pick to their matched targets ``pairs[node]``."""
     n = current.number_of_nodes()
     tried = []
     for planned in steps:

@@ -310,8 +310,8 @@ class MotionPlanner:
         displacement = np.asarray(displacement, dtype=np.float64)
         if displacement.shape != (3,) or not np.all(np.isfinite(displacement)):
             raise ValueError(f"displacement must be a finite 3-vector, got {displacement}")
-        start = self.check_start(start)
-        origin = self.robot.forward_kinematics(start)[:3, 3]
+        # cartesian_waypoints checks the start (limits, collisions); here only its shape
+        origin = self.robot.forward_kinematics(self.robot.check_q(start))[:3, 3]
         return self.cartesian_waypoints(start, origin + displacement[None, :], step=step)
 
     def cartesian_waypoints(

@@ -7,6 +7,7 @@ from planners.task.flatten import (
     flatten_error,
     flatten_plan,
     flatten_score,
+    match_nodes,
     warped_correspondence,
 )
 from planners.task.fold import FOLD_STEPS, fold_plan, leaf_parent
@@ -24,6 +25,7 @@ __all__ = [
     "flatten_error",
     "flatten_plan",
     "flatten_score",
+    "match_nodes",
     "fold_plan",
     "leaf_parent",
     "warped_correspondence",

@@ -26,6 +26,7 @@ __all__ = [
     "flatten_error",
     "flatten_plan",
     "flatten_score",
+    "match_nodes",
     "warped_correspondence",
 ]
 
@@ -172,6 +173,31 @@ def _warp_row(above: np.ndarray, cost: np.ndarray) -> np.ndarray:
     return np.concatenate([first, prefix + best[:, 1:]], axis=1)
 
 
+def match_nodes(
+    current: nx.Graph | np.ndarray, target: nx.Graph | np.ndarray, match: str = "warp"
+) -> Correspondence:
+    """The current -> target node match a flatten plan pulls by.
+
+    Parameters
+    ----------
+    current, target
+        Contour graphs (node order) or ``(N, 2)`` position arrays with the same node count,
+        pixels.
+    match : str
+        ``"warp"`` (:func:`warped_correspondence`) or ``"shift"``
+        (:func:`contour_correspondence`, the match of the error ``e``).
+
+    Raises
+    ------
+    PlanError
+        Unknown ``match``, or the node counts differ.
+    """
+    if match not in MATCHES:
+        raise PlanError(f"match must be one of {MATCHES}, got {match!r}")
+    correspond = warped_correspondence if match == "warp" else contour_correspondence
+    return correspond(current, target)
+
+
 def flatten_error(
     current: nx.Graph | np.ndarray, target: nx.Graph | np.ndarray, *, align: bool = True
 ) -> float:
@@ -217,7 +243,7 @@ def flatten_plan(
     flap_width: int | None = None,
     outward_first: bool = True,
     done_targets: Sequence[int] = (),
-    match: str = "warp",
+    match: str | Correspondence = "warp",
 ) -> Plan:
     """Plan flattening steps from the current contour graph to the target contour graph.
 
@@ -257,7 +283,8 @@ def flatten_plan(
         ``"warp"`` (default): nodes are matched by the order-keeping warp
         (:func:`warped_correspondence`), so that nodes that only drifted along the outline
         are not pulled along it. ``"shift"``: by the best cyclic shift, as the error ``e``
-        matches them (:func:`contour_correspondence`).
+        matches them (:func:`contour_correspondence`). Or a :class:`Correspondence` that
+        :func:`match_nodes` already made for these two graphs.
 
     Returns
     -------
@@ -267,15 +294,13 @@ def flatten_plan(
     """
     if max_steps < 1:
         raise PlanError(f"max_steps must be at least 1, got {max_steps}")
-    if match not in MATCHES:
-        raise PlanError(f"match must be one of {MATCHES}, got {match!r}")
     a, b = _positions(current), _positions(target)
-    if len(a) != len(b):
+    matched = match if isinstance(match, Correspondence) else match_nodes(a, b, match)
+    if len(a) != len(b) or len(matched.target_index) != len(a):
         raise PlanError(
-            f"contours must have the same node count to be compared: {len(a)} vs {len(b)}"
+            f"contours and their match must have the same node count: {len(a)}, {len(b)} "
+            f"and {len(matched.target_index)}"
         )
-    correspond = warped_correspondence if match == "warp" else contour_correspondence
-    matched = correspond(a, b)
     n = len(a)
     separation = max(n // 8, 1) if min_separation is None else min_separation
     flap = n // 32 if flap_width is None else flap_width
