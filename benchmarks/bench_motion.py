@@ -30,7 +30,7 @@ from robots.assets import baxter_assets
 
 ROOT = Path(__file__).resolve().parent.parent
 # Run by the pyroboplan environment's Python, never imported here.
-PEER_SCRIPT = ROOT / "planners" / "testing" / "pyroboplan_peer.py"
+PEER_SCRIPT = Path(__file__).resolve().parent / "pyroboplan_peer.py"
 
 
 def peer_python(venv_dir: Path) -> Path:
@@ -44,7 +44,7 @@ def peer_python(venv_dir: Path) -> Path:
 
 
 def peer_job(problems, *, runs: int, timeout_s: float, max_connection_dist: float) -> dict:
-    """The JSON job of :mod:`planners.testing.pyroboplan_peer` for these problems."""
+    """The JSON job of ``benchmarks/pyroboplan_peer.py`` for these problems."""
     assets = baxter_assets()
     entries = []
     for problem in problems:
@@ -94,7 +94,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--timeout", type=float, default=1.0, help="per query, seconds")
     args = parser.parse_args(argv)
     suite = load_problem_set("all")
-    randoms = random_problems(5 if args.quick else 20, seed=2024)
+    randoms = random_problems(5 if args.quick else 20, rng=2024)
     if args.quick:
         suite = suite[::4]
     runs = 1 if args.quick else 3

@@ -9,21 +9,18 @@ workcell), RGB rendering (vs depth).
 from __future__ import annotations
 
 import argparse
-import os
 import tempfile
 import time
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import numpy as np
+import pinocchio as pin
 
-import numpy as np  # noqa: E402
-import pinocchio as pin  # noqa: E402
-
-from robots.baxter import load_baxter  # noqa: E402
-from robots.kinematics import IKError, solve_ik  # noqa: E402
-from robots.mujoco_baxter import baxter_spec  # noqa: E402
-from robots.rendering import CameraRenderer  # noqa: E402
-from robots.scene import OVERHEAD_CAMERA, Workcell, workcell_obstacles, workcell_spec  # noqa: E402
-from robots.simulation import Simulation  # noqa: E402
+from robots.baxter import load_baxter
+from robots.kinematics import IKError, solve_ik
+from robots.mujoco_baxter import baxter_spec
+from robots.rendering import CameraRenderer
+from robots.scene import OVERHEAD_CAMERA, Workcell, workcell_obstacles, workcell_spec
+from robots.simulation import Simulation
 
 
 def _rate(function, n: int) -> float:

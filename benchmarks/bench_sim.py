@@ -19,18 +19,15 @@ simulation, as ratios against the perception stage of the same run.
 from __future__ import annotations
 
 import argparse
-import os
 import time
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import mujoco
+import numpy as np
 
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-
-from robots.baxter import load_baxter  # noqa: E402
-from robots.cloth import Cloth, Fabric, add_garment, drag  # noqa: E402
-from robots.scene import workcell_spec  # noqa: E402
-from robots.simulation import Simulation  # noqa: E402
+from robots.baxter import load_baxter
+from robots.cloth import Cloth, Fabric, add_garment, drag
+from robots.scene import workcell_spec
+from robots.simulation import Simulation
 
 #: A short sleeve top, 0.8 m across the sleeves and 0.6 m long (metres, outline frame).
 T_SHIRT = np.array(

@@ -13,11 +13,11 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-import coal
 import numpy as np
 import pinocchio as pin
 
 from robots.assets import baxter_assets
+from robots.obstacles import Obstacle
 
 ARMS: tuple[str, str] = ("left", "right")
 _ARM_JOINT_SUFFIXES = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
@@ -201,8 +201,9 @@ class BaxterModel:
         Rad/s (m/s for fingers).
     effort_limit : np.ndarray, shape (nq,)
         N m (N for fingers).
-    obstacle_names : tuple of str
-        Names of the scene obstacles added with :meth:`add_obstacles`.
+    obstacles : tuple of robots.obstacles.Obstacle
+        The scene obstacles added with :meth:`add_obstacles`, in order (the description the
+        MuJoCo scene is built from as well).
     """
 
     model: pin.Model
@@ -216,7 +217,12 @@ class BaxterModel:
     upper: np.ndarray
     velocity_limit: np.ndarray
     effort_limit: np.ndarray
-    obstacle_names: tuple[str, ...] = ()
+    obstacles: tuple[Obstacle, ...] = ()
+
+    @property
+    def obstacle_names(self) -> tuple[str, ...]:
+        """Names of :attr:`obstacles`, in order."""
+        return tuple(obstacle.name for obstacle in self.obstacles)
 
     @property
     def nq(self) -> int:
@@ -385,38 +391,44 @@ class BaxterModel:
             if geometry_data.collisionResults[k].isCollision()
         ]
 
-    def add_obstacles(
-        self, obstacles: Sequence[tuple[str, coal.CollisionGeometry, pin.SE3]]
-    ) -> BaxterModel:
+    def add_obstacles(self, obstacles: Sequence[Obstacle]) -> BaxterModel:
         """A new model with fixed scene obstacles paired with every moving body.
 
         Parameters
         ----------
-        obstacles : sequence of (name, coal.CollisionGeometry, pin.SE3)
-            Geometry and its pose in the world frame. Obstacles are not checked against each
-            other nor against the robot's fixed bodies (torso, pedestal, locked arm).
+        obstacles : sequence of robots.obstacles.Obstacle
+            Objects fixed in the world frame (e.g. ``robots.scene.workcell_obstacles``).
+            Obstacles are not checked against each other nor against the robot's fixed bodies
+            (torso, pedestal, locked arm).
 
         Returns
         -------
         BaxterModel
             This model is left unchanged.
+
+        Raises
+        ------
+        ValueError
+            An obstacle is not an :class:`~robots.obstacles.Obstacle`, or its name is taken.
         """
         geometry_model = self.collision_model.copy()
         moving = sorted(_moving_geometries(geometry_model))
-        names = list(self.obstacle_names)
-        for name, geometry, placement in obstacles:
-            if geometry_model.existGeometryName(name):
-                raise ValueError(f"an obstacle or robot body named {name!r} already exists")
-            if not isinstance(geometry, coal.CollisionGeometry):
-                raise ValueError(f"obstacle {name!r}: geometry must be a coal.CollisionGeometry")
-            if not isinstance(placement, pin.SE3):
-                raise ValueError(f"obstacle {name!r}: placement must be a pinocchio.SE3")
+        added = list(self.obstacles)
+        for obstacle in obstacles:
+            if not isinstance(obstacle, Obstacle):
+                raise ValueError(
+                    f"obstacles must be robots.obstacles.Obstacle, got {type(obstacle).__name__}"
+                )
+            if geometry_model.existGeometryName(obstacle.name):
+                raise ValueError(
+                    f"an obstacle or robot body named {obstacle.name!r} already exists"
+                )
             index = geometry_model.addGeometryObject(
-                pin.GeometryObject(name, 0, 0, placement, geometry)
+                pin.GeometryObject(obstacle.name, 0, 0, obstacle.placement(), obstacle.geometry())
             )
             for body in moving:
                 geometry_model.addCollisionPair(pin.CollisionPair(body, index))
-            names.append(name)
+            added.append(obstacle)
         return BaxterModel(
             model=self.model,
             collision_model=geometry_model,
@@ -429,7 +441,7 @@ class BaxterModel:
             upper=self.upper,
             velocity_limit=self.velocity_limit,
             effort_limit=self.effort_limit,
-            obstacle_names=tuple(names),
+            obstacles=tuple(added),
         )
 
 

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import Delaunay
 
+from robots.geometry import distance_to_polygon, points_in_polygon, signed_area
+
 #: Outline corners that turn by more than this are kept as mesh vertices (degrees).
 CORNER_ANGLE_DEG = 25.0
 #: Lattice points closer than this share of the edge length to the boundary are dropped.
@@ -62,12 +64,6 @@ class ClothMesh:
 
 def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
-
-
-def signed_area(polygon: np.ndarray) -> float:
-    """Shoelace area of a closed polygon (N, 2), positive when counter-clockwise, m^2."""
-    x, y = polygon[:, 0], polygon[:, 1]
-    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
 
 
 def _segments_cross(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -119,27 +115,6 @@ def check_outline(outline: np.ndarray | Sequence[Sequence[float]]) -> np.ndarray
     if abs(area) < 1e-9:
         raise OutlineError("outline encloses no area")
     return polygon if area > 0 else polygon[::-1].copy()
-
-
-def points_in_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
-    """Even-odd test of points (M, 2) against a closed polygon (N, 2); bool (M,)."""
-    x, y = points[:, 0:1], points[:, 1:2]
-    x0, y0 = polygon[:, 0], polygon[:, 1]
-    x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
-    straddles = (y0 > y) != (y1 > y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x_cross = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
-    return np.count_nonzero(straddles & (x < x_cross), axis=1) % 2 == 1
-
-
-def distance_to_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
-    """Distance of points (M, 2) to the boundary of a closed polygon (N, 2), metres (M,)."""
-    start = polygon[None]
-    edge = np.roll(polygon, -1, axis=0)[None] - start
-    rel = points[:, None] - start
-    t = np.clip(np.sum(rel * edge, axis=2) / np.sum(edge * edge, axis=2), 0.0, 1.0)
-    closest = start + t[..., None] * edge
-    return np.min(np.linalg.norm(points[:, None] - closest, axis=2), axis=1)
 
 
 def _resample_boundary(

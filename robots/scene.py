@@ -1,10 +1,11 @@
-"""The workcell: Baxter, a table in reach, a storage basket and an overhead RGB-D camera.
+"""The workcell: Baxter, a table in reach, a storage basket, a cart, obstacles, an overhead camera.
 
-One description (:class:`Workcell`) gives both the MuJoCo scene (:func:`workcell_spec`, an
-``MjSpec`` that other code may extend, e.g. with cloth, before compiling) and the same objects
-as Pinocchio collision obstacles (:func:`workcell_obstacles`), so that planners check exactly
-the geometry MuJoCo simulates. World frame = Baxter's base frame (torso origin), metres; the
-pedestal stands on the floor at z = -0.924.
+One description (:class:`Workcell`) is the scene for both planning and simulation: its objects
+are one list of :class:`robots.obstacles.Obstacle` (:func:`workcell_obstacles`), which becomes
+the Pinocchio/coal collision world (``BaxterModel.add_obstacles``) and the MuJoCo geoms of
+:func:`workcell_spec` (an ``MjSpec`` that other code may extend, e.g. with cloth, before
+compiling), so that planners check exactly the geometry MuJoCo simulates. World frame =
+Baxter's base frame (torso origin), metres; the pedestal stands on the floor at z = -0.924.
 """
 
 from __future__ import annotations
@@ -12,10 +13,8 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 
-import coal
 import mujoco
 import numpy as np
-import pinocchio as pin
 
 from robots.camera import (
     KINECT_V2_FOVY_DEG,
@@ -25,10 +24,18 @@ from robots.camera import (
     PinholeCamera,
     overhead_camera,
 )
+from robots.geometry import quaternion_from_rotation
 from robots.mujoco_baxter import ActuatorGains, baxter_spec
+from robots.obstacles import WORLD_BODY, Obstacle, add_obstacles_to_spec
 
 FLOOR_Z = -0.924
 OVERHEAD_CAMERA = "overhead"
+TABLE_RGBA = (0.6, 0.45, 0.3, 1.0)
+BASKET_RGBA = (0.2, 0.35, 0.8, 1.0)
+CART_RGBA = (0.3, 0.6, 0.35, 1.0)
+FLOOR_RGBA = (0.8, 0.8, 0.8, 1.0)
+#: Half extents of the floor plane MuJoCo draws, metres (for collisions it is unbounded).
+FLOOR_HALF_EXTENT = 3.0
 
 
 @dataclass(frozen=True)
@@ -53,10 +60,40 @@ class Table:
     thickness: float = 0.04
     leg_width: float = 0.05
 
+    def top(self, *, name: str = "table_top", body: str | None = "table") -> Obstacle:
+        """The top slab as an obstacle (``body`` as in :attr:`robots.obstacles.Obstacle.body`)."""
+        (x0, x1), (y0, y1) = self.x_range, self.y_range
+        return Obstacle(
+            name,
+            "box",
+            (x1 - x0, y1 - y0, self.thickness),
+            (np.mean(self.x_range), np.mean(self.y_range), self.top_z - self.thickness / 2),
+            body=body,
+            rgba=TABLE_RGBA,
+        )
+
+    def legs(self, *, body: str | None = "table") -> list[Obstacle]:
+        """The four legs, from the floor up to the top slab, named ``table_leg_0..3``."""
+        cx, cy = np.mean(self.x_range), np.mean(self.y_range)
+        hx, hy = np.diff(self.x_range)[0] / 2, np.diff(self.y_range)[0] / 2
+        leg_height = self.top_z - self.thickness - FLOOR_Z
+        half_leg = self.leg_width / 2
+        return [
+            Obstacle(
+                f"table_leg_{i}",
+                "box",
+                (self.leg_width, self.leg_width, leg_height),
+                (cx + sx * (hx - half_leg), cy + sy * (hy - half_leg), FLOOR_Z + leg_height / 2),
+                body=body,
+                rgba=TABLE_RGBA,
+            )
+            for i, (sx, sy) in enumerate(((-1, -1), (-1, 1), (1, -1), (1, 1)))
+        ]
+
 
 @dataclass(frozen=True)
 class Basket:
-    """An open box standing on the table top.
+    """An open box (floor and four walls) standing on the table top.
 
     Attributes
     ----------
@@ -71,6 +108,52 @@ class Basket:
     center_xy: tuple[float, float] = (0.7, -0.6)
     size: tuple[float, float, float] = (0.3, 0.3, 0.12)
     wall: float = 0.01
+
+    def parts(
+        self, base_z: float, *, name: str = "basket", body: str | None = "basket"
+    ) -> list[Obstacle]:
+        """Floor and walls as obstacles, on a surface at height ``base_z`` (metres).
+
+        Parts are named ``{name}_floor``, ``{name}_wall_front`` (+x), ``_back``, ``_left``
+        (+y) and ``_right``; ``body`` groups them in one MuJoCo body (None: one body each).
+        """
+        bx, by = self.center_xy
+        sx, sy, sz = self.size
+        lx, ly, lz = sx / 2, sy / 2, sz / 2
+        w = self.wall / 2
+        parts = {
+            "floor": ((sx, sy, self.wall), (bx, by, base_z + w)),
+            "wall_front": ((self.wall, sy, sz), (bx + lx - w, by, base_z + lz)),
+            "wall_back": ((self.wall, sy, sz), (bx - lx + w, by, base_z + lz)),
+            "wall_left": ((sx, self.wall, sz), (bx, by + ly - w, base_z + lz)),
+            "wall_right": ((sx, self.wall, sz), (bx, by - ly + w, base_z + lz)),
+        }
+        return [
+            Obstacle(f"{name}_{part}", "box", size, position, body=body, rgba=self.rgba)
+            for part, (size, position) in parts.items()
+        ]
+
+    @property
+    def rgba(self) -> tuple[float, float, float, float]:
+        """Colour in MuJoCo."""
+        return BASKET_RGBA
+
+
+@dataclass(frozen=True)
+class Cart(Basket):
+    """A laundry cart (bin): a deeper open box standing on the floor, beside the table.
+
+    Same fields as :class:`Basket`; its parts are named ``cart_*`` in a body ``cart``.
+    """
+
+    center_xy: tuple[float, float] = (0.4, -1.05)
+    size: tuple[float, float, float] = (0.5, 0.4, 0.6)
+    wall: float = 0.015
+
+    @property
+    def rgba(self) -> tuple[float, float, float, float]:
+        """Colour in MuJoCo."""
+        return CART_RGBA
 
 
 @dataclass(frozen=True)
@@ -102,11 +185,25 @@ class OverheadCamera:
 
 @dataclass(frozen=True)
 class Workcell:
-    """Sizes and poses of everything around Baxter (all configurable)."""
+    """Sizes and poses of everything around Baxter (all configurable).
+
+    Attributes
+    ----------
+    table : Table
+    basket : Basket or None
+        On the table top; None for none.
+    cart : Cart or None
+        On the floor; none by default.
+    obstacles : tuple of Obstacle
+        Any further fixed objects (names unique in the scene).
+    camera : OverheadCamera
+    """
 
     table: Table = field(default_factory=Table)
     basket: Basket | None = field(default_factory=Basket)
     camera: OverheadCamera = field(default_factory=OverheadCamera)
+    cart: Cart | None = None
+    obstacles: tuple[Obstacle, ...] = ()
 
     def __post_init__(self) -> None:
         table = self.table
@@ -114,10 +211,11 @@ class Workcell:
             raise ValueError(f"table ranges must be increasing, got {table}")
         if not FLOOR_Z + table.thickness < table.top_z:
             raise ValueError(f"table top z={table.top_z} must be above the floor ({FLOOR_Z})")
+        for box in (self.basket, self.cart):
+            if box is not None and min(box.size) <= 2 * box.wall:
+                raise ValueError(f"{type(box).__name__.lower()} walls are thicker than it is")
         if self.basket is not None:
-            half = np.array(self.basket.size[:2]) / 2
-            center = np.array(self.basket.center_xy)
-            low, high = center - half, center + half
+            low, high = _footprint(self.basket)
             if (
                 low[0] < table.x_range[0]
                 or high[0] > table.x_range[1]
@@ -125,8 +223,20 @@ class Workcell:
                 or high[1] > table.y_range[1]
             ):
                 raise ValueError("the basket must stand entirely on the table top")
-            if min(self.basket.size) <= 2 * self.basket.wall:
-                raise ValueError("basket walls are thicker than the basket")
+        if self.cart is not None:
+            low, high = _footprint(self.cart)
+            if (
+                low[0] < table.x_range[1]
+                and high[0] > table.x_range[0]
+                and low[1] < table.y_range[1]
+                and high[1] > table.y_range[0]
+            ):
+                raise ValueError("the cart stands on the floor: it must not overlap the table")
+        object.__setattr__(self, "obstacles", tuple(self.obstacles))
+        names = [o.name for o in workcell_obstacles(self)]
+        repeated = sorted({n for n in names if names.count(n) > 1})
+        if repeated:
+            raise ValueError(f"workcell object names repeat: {repeated}")
 
     def overhead(self) -> PinholeCamera:
         """The overhead camera as a :class:`PinholeCamera` (its pose in the world)."""
@@ -143,74 +253,38 @@ class Workcell:
         )
 
 
-@dataclass(frozen=True)
-class Block:
-    """A box of the scene: which body it belongs to, half sizes and world pose."""
-
-    body: str
-    name: str
-    half_size: np.ndarray
-    position: np.ndarray
-    rgba: tuple[float, float, float, float]
+def _footprint(box: Basket) -> tuple[np.ndarray, np.ndarray]:
+    half = np.array(box.size[:2]) / 2
+    center = np.array(box.center_xy)
+    return center - half, center + half
 
 
-def workcell_blocks(workcell: Workcell) -> list[Block]:
-    """Every box of the table and basket, in world coordinates (axis aligned)."""
+def floor_obstacle() -> Obstacle:
+    """The floor: a plane at :data:`FLOOR_Z` fixed to the world body, solid below."""
+    return Obstacle(
+        "floor",
+        "plane",
+        (FLOOR_HALF_EXTENT, FLOOR_HALF_EXTENT),
+        (0.0, 0.0, FLOOR_Z),
+        body=WORLD_BODY,
+        rgba=FLOOR_RGBA,
+    )
+
+
+def workcell_obstacles(workcell: Workcell) -> list[Obstacle]:
+    """Every object of the workcell: floor, table (top, legs), basket, cart, other obstacles.
+
+    The one list that both ``BaxterModel.add_obstacles`` (planning) and :func:`workcell_spec`
+    (simulation) are built from. The table's parts form MuJoCo body ``table``, the basket's
+    ``basket`` and the cart's ``cart``.
+    """
     table = workcell.table
-    wood = (0.6, 0.45, 0.3, 1.0)
-    cx, cy = np.mean(table.x_range), np.mean(table.y_range)
-    hx, hy = np.diff(table.x_range)[0] / 2, np.diff(table.y_range)[0] / 2
-    blocks = [
-        Block(
-            "table",
-            "table_top",
-            np.array([hx, hy, table.thickness / 2]),
-            np.array([cx, cy, table.top_z - table.thickness / 2]),
-            wood,
-        )
-    ]
-    leg_height = table.top_z - table.thickness - FLOOR_Z
-    half_leg = table.leg_width / 2
-    for i, (sx, sy) in enumerate(((-1, -1), (-1, 1), (1, -1), (1, 1))):
-        blocks.append(
-            Block(
-                "table",
-                f"table_leg_{i}",
-                np.array([half_leg, half_leg, leg_height / 2]),
-                np.array(
-                    [cx + sx * (hx - half_leg), cy + sy * (hy - half_leg), FLOOR_Z + leg_height / 2]
-                ),
-                wood,
-            )
-        )
+    objects = [floor_obstacle(), table.top(), *table.legs()]
     if workcell.basket is not None:
-        basket = workcell.basket
-        blue = (0.2, 0.35, 0.8, 1.0)
-        bx, by = basket.center_xy
-        lx, ly, lz = (s / 2 for s in basket.size)
-        w = basket.wall / 2
-        floor = table.top_z
-        parts = {
-            "basket_floor": ([lx, ly, w], [bx, by, floor + w]),
-            "basket_wall_front": ([w, ly, lz], [bx + lx - w, by, floor + lz]),
-            "basket_wall_back": ([w, ly, lz], [bx - lx + w, by, floor + lz]),
-            "basket_wall_left": ([lx, w, lz], [bx, by + ly - w, floor + lz]),
-            "basket_wall_right": ([lx, w, lz], [bx, by - ly + w, floor + lz]),
-        }
-        for name, (half, position) in parts.items():
-            blocks.append(Block("basket", name, np.array(half), np.array(position), blue))
-    return blocks
-
-
-def workcell_obstacles(workcell: Workcell) -> list[tuple[str, coal.CollisionGeometry, pin.SE3]]:
-    """The workcell's boxes (and the floor) as obstacles for ``BaxterModel.add_obstacles``."""
-    obstacles = [
-        (block.name, coal.Box(*(2 * block.half_size)), pin.SE3(np.eye(3), block.position))
-        for block in workcell_blocks(workcell)
-    ]
-    floor = coal.Halfspace(np.array([0.0, 0.0, 1.0]), FLOOR_Z)
-    obstacles.append(("floor", floor, pin.SE3.Identity()))
-    return obstacles
+        objects += workcell.basket.parts(table.top_z)
+    if workcell.cart is not None:
+        objects += workcell.cart.parts(FLOOR_Z, name="cart", body="cart")
+    return objects + list(workcell.obstacles)
 
 
 def workcell_spec(
@@ -219,7 +293,7 @@ def workcell_spec(
     cache: os.PathLike | str | None = None,
     gains: ActuatorGains | None = None,
 ) -> mujoco.MjSpec:
-    """The workcell as an editable MuJoCo spec: Baxter, floor, table, basket, camera, lights.
+    """The workcell as an editable MuJoCo spec: Baxter, its objects, camera, lights.
 
     Parameters
     ----------
@@ -232,33 +306,18 @@ def workcell_spec(
     Returns
     -------
     mujoco.MjSpec
-        Bodies ``table`` and ``basket`` (static), camera :data:`OVERHEAD_CAMERA`; extend it
-        before ``compile()``.
+        Geoms of :func:`workcell_obstacles` (static bodies ``table``, ``basket``, ...),
+        camera :data:`OVERHEAD_CAMERA`; extend it before ``compile()``.
     """
     workcell = Workcell() if workcell is None else workcell
     spec = baxter_spec(cache=cache, gains=gains)
+    add_obstacles_to_spec(spec, workcell_obstacles(workcell))
     world = spec.worldbody
-    floor = world.add_geom()
-    floor.name = "floor"
-    floor.type = mujoco.mjtGeom.mjGEOM_PLANE
-    floor.size = [3.0, 3.0, 0.05]
-    floor.pos = [0.0, 0.0, FLOOR_Z]
-    floor.rgba = [0.8, 0.8, 0.8, 1.0]
-    bodies: dict[str, mujoco.MjsBody] = {}
-    for block in workcell_blocks(workcell):
-        if block.body not in bodies:
-            bodies[block.body] = world.add_body(name=block.body)
-        geom = bodies[block.body].add_geom()
-        geom.name = block.name
-        geom.type = mujoco.mjtGeom.mjGEOM_BOX
-        geom.size = block.half_size.tolist()
-        geom.pos = block.position.tolist()
-        geom.rgba = list(block.rgba)
     camera = workcell.overhead()
     mj_camera = world.add_camera()
     mj_camera.name = OVERHEAD_CAMERA
     mj_camera.pos = camera.pose[:3, 3].tolist()
-    mj_camera.quat = _quaternion(camera.pose[:3, :3])
+    mj_camera.quat = quaternion_from_rotation(camera.pose[:3, :3])
     mj_camera.fovy = camera.fovy_deg
     # MuJoCo's clipping distances are fractions of the model extent: fix the extent so that
     # they are the camera's near / far in metres
@@ -273,9 +332,3 @@ def workcell_spec(
         light.dir = (np.array([0.9, 0.0, -0.15]) - np.array(position)).tolist()
         light.castshadow = False
     return spec
-
-
-def _quaternion(rotation: np.ndarray) -> list[float]:
-    quaternion = np.empty(4)
-    mujoco.mju_mat2Quat(quaternion, np.ascontiguousarray(rotation).ravel())
-    return quaternion.tolist()

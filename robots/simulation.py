@@ -1,5 +1,8 @@
 """Running a compiled Baxter scene in MuJoCo: stepping, trajectory tracking, grippers, contacts.
 
+Divergence is detected in one place (:func:`raise_if_diverged`): MuJoCo resets a state that
+became NaN / inf / huge and only counts a warning, which would otherwise go unnoticed.
+
 Joint vectors use Pinocchio's whole-robot joint order (``BaxterModel.full_joint_names``) or
 carry their names; MuJoCo's own joint order is hidden.
 """
@@ -13,11 +16,13 @@ import mujoco
 import numpy as np
 
 from robots.baxter import ARMS, FINGER_OPEN, finger_positions
+from robots.contacts import Contact, read_contacts
 from robots.mujoco_baxter import gripper_actuator_name, joint_qpos_indices
 
 #: Joint speed (rad/s or m/s) above which the simulation is declared unstable.
 MAX_JOINT_SPEED = 50.0
-_DIVERGENCE_WARNINGS = (
+#: MuJoCo warnings that mean the state diverged (MuJoCo then resets it itself).
+DIVERGENCE_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQPOS,
     mujoco.mjtWarning.mjWARN_BADQVEL,
     mujoco.mjtWarning.mjWARN_BADQACC,
@@ -28,16 +33,33 @@ class SimulationError(RuntimeError):
     """The simulation diverged (NaN / inf state, runaway speeds or MuJoCo instability)."""
 
 
-@dataclass(frozen=True)
-class Contact:
-    """One MuJoCo contact: the two geoms and bodies, point (world, m), normal force (N)."""
+def divergence_counts(data: mujoco.MjData) -> list[int]:
+    """How often each of :data:`DIVERGENCE_WARNINGS` has been raised so far in ``data``."""
+    return [data.warning[warning].number for warning in DIVERGENCE_WARNINGS]
 
-    geom1: str
-    geom2: str
-    body1: str
-    body2: str
-    position: np.ndarray
-    normal_force: float
+
+def raise_if_diverged(data: mujoco.MjData, counts_before: list[int], time: float) -> None:
+    """Raise :class:`SimulationError` if a divergence warning was raised since ``counts_before``
+    (from :func:`divergence_counts`) or the state is not finite; ``time`` (s) is reported."""
+    # MuJoCo resets the state itself when it meets NaN / inf / huge values and counts a
+    # warning: report that instead of silently continuing from the reset state
+    for warning, before in zip(DIVERGENCE_WARNINGS, counts_before, strict=True):
+        if data.warning[warning].number > before:
+            raise SimulationError(
+                f"simulation state became non-finite or huge ({warning.name}) at t={time:.4f} s"
+            )
+    if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
+        raise SimulationError(f"simulation state became non-finite at t={data.time:.4f} s")
+
+
+def step_checked(model: mujoco.MjModel, data: mujoco.MjData, n: int = 1) -> None:
+    """Advance a bare model and data ``n`` time steps, raising :class:`SimulationError` as
+    soon as the state diverges (see :func:`raise_if_diverged`)."""
+    for _ in range(n):
+        counts = divergence_counts(data)
+        time = float(data.time)
+        mujoco.mj_step(model, data)
+        raise_if_diverged(data, counts, time)
 
 
 @dataclass(frozen=True)
@@ -163,27 +185,16 @@ class Simulation:
         if n < 0:
             raise ValueError(f"number of steps must be >= 0, got {n}")
         for _ in range(n):
-            warnings = [self.data.warning[w].number for w in _DIVERGENCE_WARNINGS]
+            counts = divergence_counts(self.data)
             time = self.time
             mujoco.mj_step(self.model, self.data)
-            self._check_stable(warnings, time)
-
-    def _check_stable(self, warnings_before: list[int], time: float) -> None:
-        data = self.data
-        # MuJoCo resets the state itself when it meets NaN / inf / huge values and counts a
-        # warning: report that instead of silently continuing from the reset state
-        for warning, before in zip(_DIVERGENCE_WARNINGS, warnings_before, strict=True):
-            if data.warning[warning].number > before:
+            raise_if_diverged(self.data, counts, time)
+            speed = np.max(np.abs(self.data.qvel[self._dof]))
+            if speed > MAX_JOINT_SPEED:
                 raise SimulationError(
-                    f"simulation state became non-finite or huge ({warning.name}) at t={time:.4f} s"
+                    f"robot joint speed {speed:.1f} exceeds {MAX_JOINT_SPEED} at "
+                    f"t={self.data.time:.4f} s"
                 )
-        if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
-            raise SimulationError(f"simulation state became non-finite at t={data.time:.4f} s")
-        speed = np.max(np.abs(data.qvel[self._dof]))
-        if speed > MAX_JOINT_SPEED:
-            raise SimulationError(
-                f"robot joint speed {speed:.1f} exceeds {MAX_JOINT_SPEED} at t={data.time:.4f} s"
-            )
 
     def hold(self, duration: float) -> None:
         """Step for ``duration`` seconds with the current actuator targets."""
@@ -245,36 +256,5 @@ class Simulation:
         return TrackingResult(sample_times, reference, actual, names)
 
     def contacts(self) -> list[Contact]:
-        """The active contacts, with their normal forces."""
-        found = []
-        force = np.zeros(6)
-        for i in range(self.data.ncon):
-            contact = self.data.contact[i]
-            mujoco.mj_contactForce(self.model, self.data, i, force)
-            sides = [self._contact_side(contact, k) for k in range(2)]
-            found.append(
-                Contact(
-                    geom1=sides[0][0],
-                    geom2=sides[1][0],
-                    body1=sides[0][1],
-                    body2=sides[1][1],
-                    position=contact.pos.copy(),
-                    normal_force=float(force[0]),
-                )
-            )
-        return found
-
-    def _contact_side(self, contact: mujoco.MjContact, k: int) -> tuple[str, str]:
-        """(geom, body) names of one side of a contact; a flex (cloth) side gives the flex
-        name for both, or its vertex body when the contact is at a vertex."""
-        model = self.model
-        geom = int(contact.geom[k])
-        if geom >= 0:
-            return model.geom(geom).name, model.body(model.geom_bodyid[geom]).name
-        flex = int(contact.flex[k])
-        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_FLEX, flex) or f"flex{flex}"
-        vertex = int(contact.vert[k])
-        if vertex >= 0:
-            body = model.flex_vertbodyid[model.flex_vertadr[flex] + vertex]
-            return name, model.body(body).name
-        return name, name
+        """The active contacts, with their normal forces (see :mod:`robots.contacts`)."""
+        return read_contacts(self.model, self.data)

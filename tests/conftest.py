@@ -1,10 +1,6 @@
-"""Shared test set-up: offscreen MuJoCo rendering must be chosen before mujoco is imported."""
+"""Shared test set-up: one mesh cache, one Baxter model and one torch thread per run."""
 
-import os
-
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-import pytest  # noqa: E402
+import pytest
 
 
 @pytest.fixture(scope="session")

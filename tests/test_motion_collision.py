@@ -9,7 +9,7 @@ from robots.baxter import load_baxter
 
 @pytest.fixture(scope="module")
 def robot():
-    return load_baxter("left").add_obstacles([table().to_collision_object()])
+    return load_baxter("left").add_obstacles([table()])
 
 
 def test_checker_agrees_with_pinocchio_pair_by_pair(robot):
@@ -111,4 +111,4 @@ def test_configurations_outside_limits_are_invalid(robot):
 @pytest.mark.parametrize("resolution", [0.0, -1.0, float("nan")])
 def test_bad_resolution_is_refused(robot, resolution):
     with pytest.raises(ValueError, match="resolution"):
-        CollisionChecker.for_robot(robot, resolution)
+        CollisionChecker.for_robot(robot, resolution=resolution)

@@ -1,6 +1,5 @@
 """Execution of planned trajectories in MuJoCo among the planning scene's obstacles."""
 
-import coal
 import mujoco
 import numpy as np
 import pinocchio as pin
@@ -8,7 +7,6 @@ import pytest
 
 from planners.motion import GoalInCollision, MotionPlanner, pick_and_place
 from planners.motion.execute import (
-    add_obstacles_to_spec,
     execute_in_scene,
     execute_trajectory,
     scene_simulation,
@@ -16,9 +14,10 @@ from planners.motion.execute import (
 )
 from planners.motion.trajectory import GripperEvent, JointTrajectory
 from planners.problems import load_problem
-from planners.problems.scene import TABLE_TOP_Z, Obstacle, table
+from planners.problems.scene import TABLE_TOP_Z, table
 from planners.testing import assert_executes
 from robots.baxter import load_baxter
+from robots.obstacles import WORLD_BODY, Obstacle, add_obstacles_to_spec
 
 # A few problems of different kinds (the whole suite is planned in test_motion_problems).
 # basket/03 with seed 3 and no clearance passes 2 mm from a basket wall, which the simulated
@@ -86,10 +85,8 @@ def test_scene_obstacles_match_the_planning_geometry():
         Obstacle("ball", "sphere", (0.05,), (0.6, -0.2, 0.1)),
         Obstacle("post", "cylinder", (0.04, 0.5), (0.9, 0.4, 0.0), (0.0, 0.5, 0.0)),
     ]
-    floor = ("floor", coal.Halfspace(np.array([0.0, 0.0, 1.0]), -0.9), pin.SE3.Identity())
-    robot = load_baxter("left").add_obstacles(
-        [o.to_collision_object() for o in obstacles] + [floor]
-    )
+    floor = Obstacle("floor", "plane", (3.0, 3.0), (0.0, 0.0, -0.9), body=WORLD_BODY)
+    robot = load_baxter("left").add_obstacles([*obstacles, floor])
     model = scene_spec(robot).compile()
     crate = model.geom("crate")
     np.testing.assert_allclose(model.geom_size[crate.id], [0.1, 0.05, 0.15])
@@ -103,12 +100,13 @@ def test_scene_obstacles_match_the_planning_geometry():
     plane = model.geom("floor").id
     assert model.geom_type[plane] == mujoco.mjtGeom.mjGEOM_PLANE
     assert model.geom_pos[plane][2] == pytest.approx(-0.9)
-    with pytest.raises(ValueError, match="already has a body or geom named 'crate'"):
-        add_obstacles_to_spec(scene_spec(robot), robot)
+    assert model.body(model.geom_bodyid[plane]).name == "world"
+    with pytest.raises(ValueError, match="already has a geom named 'crate'"):
+        add_obstacles_to_spec(scene_spec(robot), robot.obstacles)
 
 
 def test_gripper_events_close_and_open_with_the_callback():
-    robot = load_baxter("left").add_obstacles([table().to_collision_object()])
+    robot = load_baxter("left").add_obstacles([table()])
     planner = MotionPlanner(robot, clearance=CLEARANCE)
     pick = np.array([0.6, 0.1, TABLE_TOP_Z + 0.05])
     place = np.array([0.7, 0.35, TABLE_TOP_Z + 0.05])
@@ -143,9 +141,9 @@ def test_execution_refuses_a_wrong_start_and_foreign_joints():
         np.vstack([start + 0.1, start + 0.1]),
         np.zeros((2, 7)),
     )
-    with pytest.raises(ValueError, match="from the trajectory's start"):
+    with pytest.raises(ValueError, match="from the motion's start"):
         execute_trajectory(trajectory, simulation)
-    with pytest.raises(ValueError, match="from the trajectory's start"):
+    with pytest.raises(ValueError, match="from the motion's start"):
         execute_trajectory(trajectory, simulation, start_tolerance=0.09)
     with pytest.raises(ValueError, match="start_tolerance"):
         execute_trajectory(trajectory, simulation, start_tolerance=-0.1)

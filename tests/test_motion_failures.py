@@ -17,7 +17,7 @@ from robots.baxter import load_baxter
 
 @pytest.fixture(scope="module")
 def planner():
-    return MotionPlanner(load_baxter("left").add_obstacles([table().to_collision_object()]))
+    return MotionPlanner(load_baxter("left").add_obstacles([table()]))
 
 
 def _through_table(planner):

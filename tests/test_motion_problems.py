@@ -51,9 +51,9 @@ def test_problem_json_round_trip():
 
 
 def test_random_problems_are_seeded_and_valid():
-    first = random_problems(3, seed=11)
-    again = random_problems(3, seed=11)
-    other = random_problems(3, seed=12)
+    first = random_problems(3, rng=11)
+    again = random_problems(3, rng=11)
+    other = random_problems(3, rng=12)
     assert [p.to_dict() for p in first] == [p.to_dict() for p in again]
     assert first[0].to_dict() != other[0].to_dict()
     for problem in first:
@@ -97,7 +97,7 @@ def test_every_offered_planner_solves_an_easy_problem(name):
 
 
 def test_pick_and_place_is_one_continuous_checked_trajectory():
-    robot = load_baxter("left").add_obstacles([table().to_collision_object()])
+    robot = load_baxter("left").add_obstacles([table()])
     planner = MotionPlanner(robot)
     pick = np.array([0.6, 0.1, TABLE_TOP_Z + 0.05])
     place = np.array([0.7, 0.35, TABLE_TOP_Z + 0.05])

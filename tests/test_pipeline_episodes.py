@@ -1,23 +1,19 @@
 """End-to-end episodes on simulated cloth: folding a flat short sleeve top, flattening a
 displaced one (small meshes; they still take a minute or two each on 2 cores)."""
 
-import os
+import json
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import pytest
 
-import json  # noqa: E402
-
-import pytest  # noqa: E402
-
-from graphcloth.cli import main  # noqa: E402
-from graphcloth.pipeline.episodes import (  # noqa: E402
+from graphcloth.cli import main
+from graphcloth.pipeline.episodes import (
     FLATTEN_NEIGHBOUR_STEPS,
     FLATTEN_WORSE_TOLERANCE,
     flatten,
     fold,
 )
-from graphcloth.pipeline.scene import make_scene  # noqa: E402
-from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS  # noqa: E402
+from graphcloth.pipeline.scene import make_scene
+from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS
 
 pytestmark = pytest.mark.slow
 

@@ -2,35 +2,31 @@
 workcell, grasp targets, coverage, placement error, trajectory execution with gripper events,
 the straight and arc carries of a pick and place, the top-layer grasp."""
 
-import os
+import mujoco
+import numpy as np
+import pytest
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from graphcloth.pipeline.carry import arc_waypoints, pick_carry_place  # noqa: E402
-from graphcloth.pipeline.grasping import MIN_GRASP_HEIGHT, choose_arm, grasp_targets  # noqa: E402
-from graphcloth.pipeline.perception import (  # noqa: E402
+from graphcloth.pipeline.carry import arc_waypoints, pick_carry_place
+from graphcloth.pipeline.grasping import MIN_GRASP_HEIGHT, choose_arm, grasp_targets
+from graphcloth.pipeline.perception import (
     Observation,
     PerceptionError,
     segment_garment,
     surface_point,
     table_region,
 )
-from graphcloth.pipeline.results import EpisodeResult, StepResult  # noqa: E402
-from graphcloth.pipeline.scene import SceneConfig  # noqa: E402
-from graphcloth.pipeline.scoring import covered_area, placement_error  # noqa: E402
-from graphcloth.pipeline.workcell import pipeline_spec, pipeline_workcell  # noqa: E402
-from planners.motion import MotionPlanner, execute_trajectory, pick_and_place  # noqa: E402
-from planners.task import Plan, Step, Target  # noqa: E402
-from robots.baxter import PARKED_POSE, arm_joint_names, load_baxter  # noqa: E402
-from robots.cloth import Cloth, Fabric, add_garment  # noqa: E402
-from robots.mujoco_baxter import grasp_site_name  # noqa: E402
-from robots.rendering import CameraRenderer  # noqa: E402
-from robots.scene import OVERHEAD_CAMERA, workcell_obstacles  # noqa: E402
-from robots.simulation import Simulation  # noqa: E402
+from graphcloth.pipeline.results import EpisodeResult, StepResult
+from graphcloth.pipeline.scene import SceneConfig
+from graphcloth.pipeline.scoring import covered_area, placement_error
+from graphcloth.pipeline.workcell import pipeline_spec, pipeline_workcell
+from planners.motion import MotionPlanner, execute_trajectory, pick_and_place
+from planners.task import Plan, Step, Target
+from robots.baxter import PARKED_POSE, arm_joint_names, load_baxter
+from robots.cloth import Cloth, Fabric, add_garment
+from robots.mujoco_baxter import grasp_site_name
+from robots.rendering import CameraRenderer
+from robots.scene import OVERHEAD_CAMERA, workcell_obstacles
+from robots.simulation import Simulation
 
 GARMENT_XY = (0.68, 0.0)
 #: A thin red slab standing in for a flat garment: centre (x, y), half sizes, metres.

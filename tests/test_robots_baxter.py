@@ -2,13 +2,13 @@
 
 import xml.etree.ElementTree as ET
 
-import coal
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from robots.assets import baxter_assets
 from robots.baxter import ARMS, arm_joint_names, load_baxter
+from robots.obstacles import Obstacle
 
 TUCKED_LEFT = [-1.0, -2.07, 3.0, 2.55, 0.0, 0.01, 0.0]
 
@@ -138,13 +138,13 @@ def test_bad_configurations_raise(left):
 def test_obstacle_at_gripper_collides(left):
     q = left.neutral()
     pose = left.forward_kinematics(q)
-    box = pin.SE3(np.eye(3), pose[:3, 3])
-    far = pin.SE3(np.eye(3), np.array([3.0, 0.0, 0.0]))
-    scene = left.add_obstacles([("block", coal.Box(0.05, 0.05, 0.05), box)])
-    clear = left.add_obstacles([("block", coal.Box(0.05, 0.05, 0.05), far)])
+    scene = left.add_obstacles([Obstacle("block", "box", (0.05, 0.05, 0.05), pose[:3, 3])])
+    clear = left.add_obstacles([Obstacle("block", "box", (0.05, 0.05, 0.05), (3.0, 0.0, 0.0))])
     assert scene.in_collision(q)
     assert not clear.in_collision(q)
     assert not left.in_collision(q)
     assert scene.obstacle_names == ("block",)
     with pytest.raises(ValueError, match="already exists"):
-        scene.add_obstacles([("block", coal.Sphere(0.1), far)])
+        scene.add_obstacles([Obstacle("block", "sphere", (0.1,), (3.0, 0.0, 0.0))])
+    with pytest.raises(ValueError, match="must be robots.obstacles.Obstacle"):
+        left.add_obstacles([("block", None, None)])

@@ -1,25 +1,22 @@
 """Cameras and the workcell: projection round trips, rendered depth, masks, scene obstacles."""
 
-import os
+import mujoco
+import numpy as np
+import pytest
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from robots.baxter import load_baxter  # noqa: E402
-from robots.camera import PinholeCamera, look_at, overhead_camera  # noqa: E402
-from robots.rendering import CameraRenderer, body_masks, camera_from_mujoco  # noqa: E402
-from robots.scene import (  # noqa: E402
+from robots.baxter import load_baxter
+from robots.camera import PinholeCamera, look_at, overhead_camera
+from robots.obstacles import Obstacle
+from robots.rendering import CameraRenderer, body_masks, camera_from_mujoco
+from robots.scene import (
     OVERHEAD_CAMERA,
     Basket,
+    Cart,
     Workcell,
-    workcell_blocks,
     workcell_obstacles,
     workcell_spec,
 )
-from robots.simulation import Simulation  # noqa: E402
+from robots.simulation import Simulation
 
 MARKER = np.array([0.95, 0.25, -0.15 + 0.02])  # centre of a 2 cm ball resting on the table
 
@@ -95,12 +92,33 @@ def test_segmentation_masks_cover_the_right_objects(rendered):
 
 def test_scene_obstacles_match_mujoco_geometry(rendered):
     model = rendered[0]
-    for block in workcell_blocks(Workcell()):
-        geom = model.geom(block.name)
-        np.testing.assert_allclose(model.geom_size[geom.id], block.half_size)
-        np.testing.assert_allclose(model.geom_pos[geom.id], block.position)
-    names = [name for name, _, _ in workcell_obstacles(Workcell())]
+    obstacles = workcell_obstacles(Workcell())
+    for obstacle in obstacles:
+        geom = model.geom(obstacle.name)
+        if obstacle.shape == "box":
+            np.testing.assert_allclose(model.geom_size[geom.id], np.array(obstacle.size) / 2)
+        np.testing.assert_allclose(model.geom_pos[geom.id], obstacle.position)
+    names = [obstacle.name for obstacle in obstacles]
     assert {"table_top", "basket_floor", "floor"} <= set(names)
+    assert model.body(model.geom("basket_floor").bodyid[0]).name == "basket"
+
+
+def test_cart_and_extra_obstacles_are_in_both_worlds(tmp_path):
+    post = Obstacle("post", "cylinder", (0.05, 0.4), (1.3, 0.6, 0.05))
+    workcell = Workcell(basket=None, cart=Cart(), obstacles=(post,))
+    model = workcell_spec(workcell, cache=tmp_path).compile()
+    robot = load_baxter("right").add_obstacles(workcell_obstacles(workcell))
+    for name in ("cart_floor", "cart_wall_front", "post"):
+        assert name in robot.obstacle_names
+        assert model.geom(name).id >= 0
+    cart = Cart()
+    floor = model.geom("cart_floor").id
+    assert model.geom_pos[floor][2] == pytest.approx(-0.924 + cart.wall / 2)
+    assert model.body(model.geom_bodyid[floor]).name == "cart"
+    with pytest.raises(ValueError, match="must not overlap the table"):
+        Workcell(cart=Cart(center_xy=(0.9, 0.0)))
+    with pytest.raises(ValueError, match="names repeat"):
+        Workcell(obstacles=(Obstacle("table_top", "sphere", (0.1,), (2.0, 0.0, 0.0)),))
 
 
 def test_planning_model_sees_the_table():

@@ -1,16 +1,12 @@
 """Garments as MuJoCo cloth: meshing, spawning, settling, grasping, masks, bad input."""
 
-import os
+import cv2
+import mujoco
+import numpy as np
+import pytest
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-import cv2  # noqa: E402
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from robots.baxter import load_baxter  # noqa: E402
-from robots.cloth import (  # noqa: E402
+from robots.baxter import load_baxter
+from robots.cloth import (
     Cloth,
     Fabric,
     add_garment,
@@ -19,11 +15,13 @@ from robots.cloth import (  # noqa: E402
     render_objects,
     settle,
 )
-from robots.cloth_mesh import OutlineError, signed_area, triangulate_outline  # noqa: E402
-from robots.kinematics import solve_ik  # noqa: E402
-from robots.mujoco_baxter import grasp_site_name  # noqa: E402
-from robots.scene import OVERHEAD_CAMERA, Workcell, workcell_spec  # noqa: E402
-from robots.simulation import Simulation, SimulationError  # noqa: E402
+from robots.cloth_mesh import OutlineError, triangulate_outline
+from robots.geometry import signed_area
+from robots.kinematics import solve_ik
+from robots.mujoco_baxter import grasp_site_name
+from robots.rendering import CameraRenderer
+from robots.scene import OVERHEAD_CAMERA, Workcell, workcell_spec
+from robots.simulation import Simulation, SimulationError
 
 TABLE_Z = Workcell().table.top_z
 #: A U-shaped outline (a concave "trousers" silhouette), metres: 0.3 x 0.3 with a 0.1 x 0.18 notch.
@@ -208,7 +206,7 @@ def test_drag_and_crumple_displace_the_garment_reproducibly(cache):
     for _ in range(2):
         data = mujoco.MjData(model)
         cloth = Cloth(model, data, garment)
-        moved = drag((model, data), cloth, seed=3, distance=(0.1, 0.15), settle_s=0.5)
+        moved = drag((model, data), cloth, rng=3, distance=(0.1, 0.15), settle_s=0.5)
         results.append(cloth.vertices())
     np.testing.assert_allclose(results[0], results[1], atol=1e-9)
     shift = np.linalg.norm(moved.end[:2] - moved.start[:2])
@@ -216,7 +214,7 @@ def test_drag_and_crumple_displace_the_garment_reproducibly(cache):
     # on the table again: only the 5 cm lift or a fold (about one 5 cm edge high) rises above
     assert np.all(results[0][:, 2] < TABLE_Z + 0.1)
     assert np.max(np.linalg.norm(cloth.velocities(), axis=1)) < 0.2
-    drops = crumple((model, data), cloth, seed=5, drops=1, margin=0.25, settle_s=1.0)
+    drops = crumple((model, data), cloth, rng=5, drops=1, margin=0.25, settle_s=1.0)
     assert len(drops) == 1
     cloth.check_finite()
     heights = cloth.vertices()[:, 2] - TABLE_Z
@@ -224,7 +222,7 @@ def test_drag_and_crumple_displace_the_garment_reproducibly(cache):
     assert heights.max() > 0.015
     assert heights.min() > -0.002
     with pytest.raises(ValueError, match="margin"):
-        crumple((model, data), cloth, seed=0, margin=0.6)
+        crumple((model, data), cloth, rng=0, margin=0.6)
 
 
 def _self_contacts(data) -> int:
@@ -248,7 +246,7 @@ def test_cloth_can_ignore_the_robot_but_not_itself(cache, full):
             for c in sim.contacts()
         )
         sim.set_joint_positions(full.neutral())
-        crumple(sim, Cloth(model, sim.data, garment), seed=5, margin=0.25, settle_s=0.3)
+        crumple(sim, Cloth(model, sim.data, garment), rng=5, margin=0.25, settle_s=0.3)
         results[robot_contact] = (gripper_on_cloth, _self_contacts(sim.data))
     assert results[True][0] and not results[False][0]
     assert results[True][1] > 0 and results[False][1] > 0
@@ -335,11 +333,8 @@ def test_rendered_mask_matches_the_projected_outline(cache, full):
     sim.set_joint_positions(full.neutral())
     cloth = Cloth(model, sim.data, garment)
     camera = workcell.overhead()
-    renderer = mujoco.Renderer(model, camera.height, camera.width)
-    try:
+    with CameraRenderer(model, camera.height, camera.width) as renderer:
         rendered = cloth.mask_from_segmentation(render_objects(renderer, sim.data, OVERHEAD_CAMERA))
-    finally:
-        renderer.close()
     # the outline, placed as add_garment places it, projected through the pinhole model
     rotation = np.array([[0.0, -1.0], [1.0, 0.0]])
     world = np.column_stack([T_SHIRT @ rotation.T + [0.95, 0.0], np.full(len(T_SHIRT), TABLE_Z)])

@@ -1,12 +1,12 @@
 """Inverse kinematics: success and accuracy on reachable targets, clear failures otherwise."""
 
-import coal
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from robots.baxter import load_baxter
 from robots.kinematics import IKError, solve_ik
+from robots.obstacles import Obstacle
 
 
 @pytest.fixture(scope="module")
@@ -96,7 +96,7 @@ def test_collision_free_solution_avoids_obstacle(left):
     pin.framesForwardKinematics(left.model, data, start)
     elbow = data.oMf[left.model.getFrameId("left_lower_elbow")].translation
     # a ball on the elbow: the 7th degree of freedom lets the elbow swing around it
-    scene = left.add_obstacles([("ball", coal.Sphere(0.04), pin.SE3(np.eye(3), elbow))])
+    scene = left.add_obstacles([Obstacle("ball", "sphere", (0.04,), elbow)])
     assert scene.in_collision(start)
     solution = solve_ik(scene, target, collision_free=True, rng=1)
     assert not scene.in_collision(solution.q)

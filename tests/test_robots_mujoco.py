@@ -1,20 +1,16 @@
 """MuJoCo Baxter: agreement with Pinocchio, mesh cache, MJCF export, tracking, grippers."""
 
-import os
+import mujoco
+import numpy as np
+import pinocchio as pin
+import pytest
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-import pinocchio as pin  # noqa: E402
-import pytest  # noqa: E402
-
-from robots.baxter import load_baxter  # noqa: E402
-from robots.kinematics import solve_ik  # noqa: E402
-from robots.mesh_cache import CACHE_ENV, cache_dir  # noqa: E402
-from robots.mujoco_baxter import baxter_spec, grasp_site_name, write_mjcf  # noqa: E402
-from robots.scene import Workcell, workcell_spec  # noqa: E402
-from robots.simulation import Simulation, SimulationError  # noqa: E402
+from robots.baxter import load_baxter
+from robots.kinematics import solve_ik
+from robots.mesh_cache import CACHE_ENV, cache_dir
+from robots.mujoco_baxter import baxter_spec, grasp_site_name, write_mjcf
+from robots.scene import Workcell, workcell_spec
+from robots.simulation import Simulation, SimulationError
 
 
 @pytest.fixture(scope="module")

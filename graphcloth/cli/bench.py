@@ -14,7 +14,7 @@ def _bench_motion(args: argparse.Namespace) -> int:
 
     planners = [check_planner_name(name) for name in args.planner]
     if args.problems == "random":
-        problems = random_problems(args.random_count, seed=args.seed)
+        problems = random_problems(args.random_count, rng=args.seed)
     else:
         problems = load_problem_set(args.problems)
     rows = run_benchmark(planners, problems, runs=args.runs, timeout_s=args.timeout, seed=args.seed)

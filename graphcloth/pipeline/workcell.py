@@ -7,6 +7,7 @@ import mujoco
 import numpy as np
 
 from robots.camera import look_at
+from robots.geometry import UP, quaternion_from_rotation
 from robots.scene import OverheadCamera, Workcell, workcell_spec
 
 __all__ = [
@@ -51,13 +52,11 @@ def add_video_camera(spec: mujoco.MjSpec, workcell: Workcell) -> None:
     """Add :data:`VIDEO_CAMERA`: across the table from Baxter, looking at the garment and arms."""
     target = np.array([*workcell.camera.center_xy, workcell.table.top_z])
     eye = target + np.array([0.95, 0.0, 0.75])
-    pose = look_at(eye, target, up=(0.0, 0.0, 1.0))
+    pose = look_at(eye, target, up=UP)
     camera = spec.worldbody.add_camera()
     camera.name = VIDEO_CAMERA
     camera.pos = eye.tolist()
-    quaternion = np.empty(4)
-    mujoco.mju_mat2Quat(quaternion, np.ascontiguousarray(pose[:3, :3]).ravel())
-    camera.quat = quaternion.tolist()
+    camera.quat = quaternion_from_rotation(pose[:3, :3])
     camera.fovy = 55.0
 
 

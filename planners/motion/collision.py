@@ -139,10 +139,11 @@ class CollisionChecker:
         collision_model: pin.GeometryModel,
         lower: np.ndarray,
         upper: np.ndarray,
+        *,
         resolution: float = DEFAULT_RESOLUTION,
         clearance: float = 0.0,
         obstacle_names: Sequence[str] = (),
-    ):
+    ) -> None:
         if not resolution > 0.0 or not math.isfinite(resolution):
             raise ValueError(f"resolution must be a positive number of radians, got {resolution}")
         if not clearance >= 0.0 or not math.isfinite(clearance):
@@ -170,7 +171,7 @@ class CollisionChecker:
 
     @classmethod
     def for_robot(
-        cls, robot, resolution: float = DEFAULT_RESOLUTION, clearance: float = 0.0
+        cls, robot, *, resolution: float = DEFAULT_RESOLUTION, clearance: float = 0.0
     ) -> CollisionChecker:
         """Checker for a :class:`robots.baxter.BaxterModel` (its model, pairs, limits and
         obstacles, which ``clearance`` applies to)."""
@@ -179,9 +180,9 @@ class CollisionChecker:
             robot.collision_model,
             robot.lower,
             robot.upper,
-            resolution,
-            clearance,
-            robot.obstacle_names,
+            resolution=resolution,
+            clearance=clearance,
+            obstacle_names=robot.obstacle_names,
         )
 
     @property
@@ -218,7 +219,7 @@ class CollisionChecker:
             raise ValueError(f"configuration must have shape ({self.nq},), got {q.shape}")
         return self.within_limits(q) and not self.in_collision(q)
 
-    def collisions(self, configurations: np.ndarray, stop_at_first: bool = False) -> np.ndarray:
+    def collisions(self, configurations: np.ndarray, *, stop_at_first: bool = False) -> np.ndarray:
         """Collision flags of many configurations, checked in the order given.
 
         Parameters

@@ -117,7 +117,7 @@ class MotionPlanner:
         self.robot = robot
         self.arm = robot.arm
         self.planner = check_planner_name(planner)
-        self.checker = CollisionChecker.for_robot(robot, resolution, clearance)
+        self.checker = CollisionChecker.for_robot(robot, resolution=resolution, clearance=clearance)
         self.velocity_limit = np.asarray(robot.velocity_limit, dtype=np.float64)
         self.acceleration_limit = (
             default_acceleration_limit(self.velocity_limit)

@@ -28,21 +28,24 @@ def _mirror(y: float, arm: str) -> float:
 
 
 def top_down_configuration(
-    robot: BaxterModel, position: Sequence[float], *, seed: int = 0
+    robot: BaxterModel, position: Sequence[float], *, rng: int | np.random.Generator = 0
 ) -> np.ndarray:
-    """Collision-free arm configuration with the gripper pointing down at ``position`` (m)."""
+    """Collision-free arm configuration with the gripper pointing down at ``position`` (m).
+
+    ``rng`` (a seed or generator) draws the IK restarts.
+    """
     return solve_ik(
         robot,
         np.asarray(position, dtype=np.float64),
         mode="top_down",
-        rng=seed,
+        rng=rng,
         collision_free=True,
     ).q
 
 
 def _scene_robot(arm: str, obstacles: Sequence[Obstacle], locked_q=None) -> BaxterModel:
     robot = load_baxter(arm, locked_q=locked_q)
-    return robot.add_obstacles([o.to_collision_object() for o in obstacles])
+    return robot.add_obstacles(obstacles)
 
 
 def _chain(
@@ -59,7 +62,7 @@ def _chain(
     current = robot.neutral() if start is None else start
     problems = []
     for index, target in enumerate(targets):
-        goal = top_down_configuration(robot, target, seed=index)
+        goal = top_down_configuration(robot, target, rng=index)
         problems.append(
             MotionProblem(
                 name=f"{set_name}/{index:02d}",
@@ -104,8 +107,8 @@ def box_obstacle_problems(arm: str = "left") -> list[MotionProblem]:
         )
         obstacles = [table(), box]
         robot = _scene_robot(arm, obstacles)
-        start = top_down_configuration(robot, (x, _mirror(0.05, arm), z), seed=index)
-        goal = top_down_configuration(robot, (x, _mirror(0.45, arm), z), seed=index)
+        start = top_down_configuration(robot, (x, _mirror(0.05, arm), z), rng=index)
+        goal = top_down_configuration(robot, (x, _mirror(0.45, arm), z), rng=index)
         problems.append(
             MotionProblem(
                 f"box_obstacle/{index:02d}",
@@ -135,7 +138,7 @@ def narrow_passage_problems(arm: str = "left") -> list[MotionProblem]:
         ]
         obstacles = [table(), *walls]
         robot = _scene_robot(arm, obstacles)
-        goal = top_down_configuration(robot, (x, y, TABLE_TOP_Z + 0.1), seed=index)
+        goal = top_down_configuration(robot, (x, y, TABLE_TOP_Z + 0.1), rng=index)
         problems.append(
             MotionProblem(
                 f"narrow_passage/{index:02d}",
@@ -166,7 +169,7 @@ def other_arm_problems(arm: str = "left") -> list[MotionProblem]:
 def random_problems(
     count: int,
     *,
-    seed: int | np.random.Generator,
+    rng: int | np.random.Generator,
     arm: str = "left",
     boxes: int = 3,
     max_attempts: int = 200,
@@ -184,7 +187,8 @@ def random_problems(
     ----------
     count : int
         Number of problems.
-    seed : int or numpy.random.Generator
+    rng : int or numpy.random.Generator
+        Seed or generator of the scenes and ends drawn (SPEC 7).
     arm : {"left", "right"}
     boxes : int
         Boxes per scene.
@@ -201,7 +205,7 @@ def random_problems(
     """
     if count < 0 or boxes < 0:
         raise ValueError("count and boxes must be >= 0")
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(rng)
     problems = []
     for index in range(count):
         for _ in range(max_attempts):
@@ -230,7 +234,7 @@ def random_problems(
                 )
                 try:
                     ends.append(
-                        top_down_configuration(robot, position, seed=int(rng.integers(1 << 30)))
+                        top_down_configuration(robot, position, rng=int(rng.integers(1 << 30)))
                     )
                 except IKError:
                     break

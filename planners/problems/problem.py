@@ -6,8 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from planners.problems.scene import Obstacle
 from robots.baxter import ARMS, BaxterModel, load_baxter
+from robots.obstacles import Obstacle
 
 
 @dataclass(frozen=True, eq=False)
@@ -55,7 +55,7 @@ class MotionProblem:
     def build_robot(self) -> BaxterModel:
         """The arm model with the other joints at ``locked_q`` and the obstacles added."""
         robot = load_baxter(self.arm, locked_q=self.locked_q or None)
-        return robot.add_obstacles([o.to_collision_object() for o in self.obstacles])
+        return robot.add_obstacles(self.obstacles)
 
     def to_dict(self) -> dict:
         """Plain-JSON form."""

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Collection
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -28,7 +29,23 @@ def _check_joints(trajectory: JointTrajectory, robot: BaxterModel) -> None:
         )
 
 
-def dense_samples(trajectory: JointTrajectory, resolution: float) -> tuple[np.ndarray, np.ndarray]:
+@dataclass(frozen=True)
+class DenseSamples:
+    """Configurations of a trajectory close enough together to check between.
+
+    Attributes
+    ----------
+    times : np.ndarray, shape (K,)
+        Seconds.
+    positions : np.ndarray, shape (K, n)
+        Radians.
+    """
+
+    times: np.ndarray
+    positions: np.ndarray
+
+
+def dense_samples(trajectory: JointTrajectory, resolution: float) -> DenseSamples:
     """Times and positions no more than ``resolution`` apart in joint space (Euclidean norm).
 
     Each knot interval is split evenly by its largest distance travelled (a bound on the
@@ -48,11 +65,11 @@ def dense_samples(trajectory: JointTrajectory, resolution: float) -> tuple[np.nd
         times.append(t0 + (t1 - t0) * np.arange(1, pieces + 1) / pieces)
     sample_times = np.concatenate(times)
     positions, _ = trajectory.sample(sample_times)
-    return sample_times, positions
+    return DenseSamples(sample_times, positions)
 
 
 def assert_collision_free(
-    trajectory: JointTrajectory, robot: BaxterModel, resolution: float = DEFAULT_RESOLUTION
+    trajectory: JointTrajectory, robot: BaxterModel, *, resolution: float = DEFAULT_RESOLUTION
 ) -> None:
     """Assert no configuration of the trajectory collides, sampled at ``resolution``.
 
@@ -65,8 +82,9 @@ def assert_collision_free(
         Largest joint-space distance between checked configurations, radians.
     """
     _check_joints(trajectory, robot)
-    checker = CollisionChecker.for_robot(robot, resolution)
-    times, positions = dense_samples(trajectory, resolution)
+    checker = CollisionChecker.for_robot(robot, resolution=resolution)
+    samples = dense_samples(trajectory, resolution)
+    times, positions = samples.times, samples.positions
     flags = checker.collisions(positions)
     if flags.any():
         first = int(np.argmax(flags))
@@ -105,7 +123,7 @@ def assert_within_limits(
     )
     # Velocity is linear between knots, so knots bound it; position is quadratic, and its
     # extreme inside an interval lies where the velocity crosses zero — dense samples catch it.
-    _, positions = dense_samples(trajectory, 0.01)
+    positions = dense_samples(trajectory, 0.01).positions
     positions = np.vstack([positions, trajectory.positions])
     for label, values, low, high in (
         ("position", positions, robot.lower, robot.upper),
@@ -190,7 +208,7 @@ def assert_executes(
     """Assert the trajectory runs in MuJoCo among the scene's obstacles as planned.
 
     The MuJoCo scene holds exactly the obstacles of ``scene`` (see
-    :func:`planners.motion.execute.scene_spec`); the arm starts at the trajectory's first knot
+    :func:`robots.execution.scene_spec`); the arm starts at the trajectory's first knot
     and follows it, gripper events included.
 
     Parameters

@@ -1,0 +1,254 @@
+"""Disturbances of a simulated garment: settling, random drags and crumpling drops.
+
+Each pulls one vertex along waypoints with the garment's world-anchored drag constraint
+(:meth:`robots.cloth_runtime.Cloth.pin_vertex`), lets go and lets the cloth settle; the random
+choices come from ``rng`` (a seed or a ``numpy.random.Generator``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from robots.cloth_model import ClothGarment
+from robots.cloth_runtime import Cloth
+from robots.simulation import Simulation, step_checked
+
+__all__ = ["Disturbance", "SimulationLike", "crumple", "drag", "settle"]
+
+#: What a disturbance steps: a :class:`robots.simulation.Simulation`, or a bare compiled model
+#: and its data (a scene without a robot).
+SimulationLike = Simulation | tuple[mujoco.MjModel, mujoco.MjData]
+
+
+def _model_data(target: SimulationLike) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    if isinstance(target, Simulation):
+        return target.model, target.data
+    model, data = target
+    return model, data
+
+
+def _step(target: SimulationLike, n: int) -> None:
+    """Advance ``n`` steps; raise :class:`robots.simulation.SimulationError` on divergence."""
+    if isinstance(target, Simulation):
+        target.step(n)
+        return
+    step_checked(*target, n)
+
+
+def settle(
+    target: SimulationLike,
+    seconds: float,
+    *,
+    cloth: Cloth | None = None,
+    rest_speed: float = 0.01,
+) -> float:
+    """Let the scene evolve with the current controls until the cloth rests.
+
+    Parameters
+    ----------
+    target : Simulation or (MjModel, MjData)
+    seconds : float
+        Longest simulated time, s (> 0).
+    cloth : Cloth, optional
+        If given, stop early once all its vertices move slower than ``rest_speed``.
+    rest_speed : float
+        m/s.
+
+    Returns
+    -------
+    float
+        Simulated seconds.
+
+    Raises
+    ------
+    robots.simulation.SimulationError
+        If the simulation diverges.
+    """
+    if not np.isfinite(seconds) or seconds <= 0.0:
+        raise ValueError(f"settle time must be positive, got {seconds}")
+    model, data = _model_data(target)
+    chunk = max(1, int(round(0.05 / model.opt.timestep)))
+    total = int(round(seconds / model.opt.timestep))
+    done = 0
+    while done < total:
+        n = min(chunk, total - done)
+        _step(target, n)
+        done += n
+        if cloth is not None:
+            cloth.check_finite()
+            if np.max(np.linalg.norm(cloth.velocities(), axis=1)) < rest_speed:
+                break
+    return done * model.opt.timestep
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """One random drag or drop: which vertex moved, from where to where (world, m)."""
+
+    vertex: int
+    start: np.ndarray
+    end: np.ndarray
+
+
+def _move_anchor(target: SimulationLike, cloth: Cloth, vertex: int, waypoints: np.ndarray,
+                 speed: float) -> None:  # fmt: skip
+    """Pull one vertex through waypoints (world, m) at ``speed`` (m/s) by the drag constraint."""
+    model, _ = _model_data(target)
+    dt = model.opt.timestep
+    cloth.pin_vertex(vertex, waypoints[0])
+    try:
+        for start, end in zip(waypoints[:-1], waypoints[1:], strict=True):
+            steps = max(1, int(np.ceil(np.linalg.norm(end - start) / (speed * dt))))
+            for k in range(1, steps + 1):
+                cloth.move_pin(start + (end - start) * k / steps)
+                _step(target, 1)
+    finally:
+        cloth.unpin()
+    cloth.check_finite()
+
+
+def _sample_end(rng: np.random.Generator, start: np.ndarray, distance: tuple[float, float],
+                bounds: tuple[np.ndarray, np.ndarray]) -> np.ndarray:  # fmt: skip
+    for _ in range(100):
+        angle = rng.uniform(0.0, 2.0 * np.pi)
+        length = rng.uniform(*distance)
+        end = start[:2] + length * np.array([np.cos(angle), np.sin(angle)])
+        if np.all(end >= bounds[0]) and np.all(end <= bounds[1]):
+            return end
+    raise ValueError("no displacement of the requested distance keeps the vertex on the table")
+
+
+def _check_range(name: str, values: tuple[float, float]) -> tuple[float, float]:
+    low, high = (float(v) for v in values)
+    if not (np.isfinite(low) and np.isfinite(high)) or low < 0.0 or high < low:
+        raise ValueError(f"{name} must be a range 0 <= low <= high, got {values}")
+    return low, high
+
+
+def drag(
+    target: SimulationLike,
+    cloth: Cloth,
+    rng: int | np.random.Generator,
+    *,
+    distance: tuple[float, float] = (0.05, 0.2),
+    lift: float = 0.05,
+    speed: float = 0.3,
+    margin: float = 0.05,
+    settle_s: float = 1.0,
+) -> Disturbance:
+    """Pick a random vertex, lift it a little, drag it a random distance, let go and settle.
+
+    Parameters
+    ----------
+    target : Simulation or (MjModel, MjData)
+    cloth : Cloth
+    rng : int or numpy.random.Generator
+        Seed or generator of the random choices (SPEC 7).
+    distance : (float, float)
+        Range of the horizontal displacement, m.
+    lift : float
+        Height the vertex is raised while dragged, m.
+    speed : float
+        Speed of the pulling point, m/s.
+    margin : float
+        The vertex ends at least this far inside the table edges, m.
+    settle_s : float
+        Longest settling time after the drag, s.
+
+    Returns
+    -------
+    Disturbance
+    """
+    distance = _check_range("drag distance", distance)
+    if lift < 0.0 or speed <= 0.0 or margin < 0.0:
+        raise ValueError(f"need lift >= 0, speed > 0, margin >= 0; got {lift}, {speed}, {margin}")
+    rng = np.random.default_rng(rng)
+    garment = cloth.garment
+    bounds = _table_bounds(garment, margin)
+    vertex = int(rng.integers(cloth.vertex_count))
+    start = cloth.vertices()[vertex]
+    end_xy = _sample_end(rng, start, distance, bounds)
+    rest_z = garment.table_z + garment.fabric.radius
+    waypoints = np.array(
+        [
+            start,
+            [start[0], start[1], rest_z + lift],
+            [end_xy[0], end_xy[1], rest_z + lift],
+            [end_xy[0], end_xy[1], rest_z],
+        ]
+    )
+    _move_anchor(target, cloth, vertex, waypoints, speed)
+    settle(target, settle_s, cloth=cloth)
+    return Disturbance(vertex, start, cloth.vertices()[vertex])
+
+
+def _table_bounds(garment: ClothGarment, margin: float) -> tuple[np.ndarray, np.ndarray]:
+    low = np.array([garment.table_x[0], garment.table_y[0]]) + margin
+    high = np.array([garment.table_x[1], garment.table_y[1]]) - margin
+    if np.any(low >= high):
+        raise ValueError(f"a margin of {margin} m leaves no room on the table")
+    return low, high
+
+
+def crumple(
+    target: SimulationLike,
+    cloth: Cloth,
+    rng: int | np.random.Generator,
+    *,
+    drops: int = 1,
+    height: tuple[float, float] = (0.15, 0.3),
+    distance: tuple[float, float] = (0.0, 0.15),
+    speed: float = 0.5,
+    margin: float = 0.3,
+    settle_s: float = 1.5,
+) -> list[Disturbance]:
+    """Crumple a garment by random drops: lift a random vertex, move it, let the cloth fall.
+
+    Parameters
+    ----------
+    target : Simulation or (MjModel, MjData)
+    cloth : Cloth
+    rng : int or numpy.random.Generator
+        Seed or generator of the random choices (SPEC 7).
+    drops : int
+        Number of lift-and-drop repetitions (>= 1).
+    height : (float, float)
+        Range of the lift above the table top, m.
+    distance : (float, float)
+        Range of the horizontal move while lifted, m.
+    speed : float
+        Speed of the lifting point, m/s.
+    margin : float
+        The drop point stays this far inside the table edges, m (about half the garment's
+        size keeps it on the table).
+    settle_s : float
+        Longest settling time after each drop, s.
+
+    Returns
+    -------
+    list of Disturbance
+    """
+    if drops < 1:
+        raise ValueError(f"drops must be at least 1, got {drops}")
+    height = _check_range("drop height", height)
+    distance = _check_range("drop distance", distance)
+    if speed <= 0.0:
+        raise ValueError(f"speed must be positive, got {speed}")
+    rng = np.random.default_rng(rng)
+    garment = cloth.garment
+    bounds = _table_bounds(garment, margin)
+    disturbances = []
+    for _ in range(drops):
+        vertex = int(rng.integers(cloth.vertex_count))
+        start = cloth.vertices()[vertex]
+        lift = garment.table_z + rng.uniform(*height)
+        center = np.clip(start[:2], bounds[0], bounds[1])
+        end_xy = _sample_end(rng, center, distance, bounds)
+        waypoints = np.array([start, [center[0], center[1], lift], [end_xy[0], end_xy[1], lift]])
+        _move_anchor(target, cloth, vertex, waypoints, speed)
+        settle(target, settle_s, cloth=cloth)
+        disturbances.append(Disturbance(vertex, start, cloth.vertices()[vertex]))
+    return disturbances
