@@ -97,7 +97,7 @@ def bench_cloth(quick: bool) -> None:
         dt = sim.model.opt.timestep
         drag_start = time.process_time()
         before = sim.time
-        drag(sim, cloth, seed=0, distance=(0.1, 0.1), settle_s=0.2)
+        drag(sim, cloth, rng=0, distance=(0.1, 0.1), settle_s=0.2)
         drag_rate = (sim.time - before) / dt / (time.process_time() - drag_start)
         newton, _ = _cloth_scene(Fabric(edge_length=edge), names, q, newton=True)
         newton_rate = _steps_per_second(newton, steps)

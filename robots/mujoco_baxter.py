@@ -20,7 +20,7 @@ import mujoco
 import numpy as np
 
 from robots.assets import baxter_assets
-from robots.baxter import (
+from robots.baxter_joints import (
     ARMS,
     FINGER_OPEN,
     GRASP_POINT_BEHIND_ENDPOINT,

@@ -17,7 +17,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from robots.geometry import quaternion_from_rotation
+from robots.geometry import UP, quaternion_from_rotation
 
 if TYPE_CHECKING:
     import mujoco
@@ -109,7 +109,8 @@ class Obstacle:
             return coal.Sphere(self.size[0])
         if self.shape == "cylinder":
             return coal.Cylinder(self.size[0], self.size[1])
-        return coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)
+        # the solid side {p : UP . p <= 0} of the local frame
+        return coal.Halfspace(UP.copy(), 0.0)
 
     def to_dict(self) -> dict:
         """Plain-JSON form (``body`` and ``rgba`` only where they are not the defaults)."""

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from robots.baxter import ARMS, FINGER_OPEN, finger_positions
+from robots.baxter_joints import ARMS, FINGER_OPEN, finger_positions
 from robots.contacts import Contact, read_contacts
 from robots.mujoco_baxter import gripper_actuator_name, joint_qpos_indices
 

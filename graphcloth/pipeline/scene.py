@@ -132,8 +132,8 @@ class GarmentScene:
             name="garment",
             # grasps are kinematic attachments, so finger contacts add nothing to holding the
             # cloth; but the closed fingers snag the coarse mesh, and at release the
-            # retreating gripper carried a folded sleeve 10 cm up and dropped it 6-24 cm from
-            # its target. Self-collision and table contacts stay.
+            # retreating gripper carries a folded part up and drops it off its target.
+            # Self-collision and table contacts stay.
             robot_contact=False,
         )
         model = spec.compile()

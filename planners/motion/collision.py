@@ -7,13 +7,10 @@ edge's configurations are visited (far end first, then coarse to fine), so that 
 edge is usually rejected after its first few configurations.
 
 The broad phase is coal's naive manager (every pair of boxes compared): with the 40-50
-geometries of a Baxter scene it costs less than maintaining a tree. Measured on collision-free
-configurations along planned suite paths (2 shared cores, under load): 6-11 us per
-configuration checked one by one from Python, against 10-11 us for Pinocchio's batched
-``computeCollisionsInParallel`` on its dynamic AABB-tree pool, 15 us for that tree one by one
-and about 60 us pair by pair; on configurations near the goals (a third in collision) 10-23 us
-against 24-36 us for the batched pool. The dynamic AABB-tree *array* manager is not used: it
-misses collisions the others find.
+geometries of a Baxter scene it costs less than maintaining a tree, and less per configuration
+than Pinocchio's batched ``computeCollisionsInParallel`` on its dynamic AABB-tree pool (the
+figures are in the README's measured section). The dynamic AABB-tree *array* manager is not
+used: it misses collisions the others find.
 """
 
 from __future__ import annotations
@@ -32,9 +29,8 @@ import pinocchio as pin
 DEFAULT_RESOLUTION = 0.02
 
 #: Default clearance the planner keeps from scene obstacles, metres. Paths shortened against
-#: obstacles otherwise graze them between checked configurations: on the suite (155 plans,
-#: five seeds), 9 touched an obstacle at configurations sampled every 0.01 rad with no
-#: clearance, none with 2 mm.
+#: obstacles otherwise graze them between the configurations checked along an edge (the
+#: README's measured section has the suite's counts with and without it).
 DEFAULT_CLEARANCE = 0.002
 
 
