@@ -109,14 +109,15 @@ class Basket:
     size: tuple[float, float, float] = (0.3, 0.3, 0.12)
     wall: float = 0.01
 
-    def parts(
-        self, base_z: float, *, name: str = "basket", body: str | None = "basket"
-    ) -> list[Obstacle]:
+    def parts(self, base_z: float, *, one_body: bool = True) -> list[Obstacle]:
         """Floor and walls as obstacles, on a surface at height ``base_z`` (metres).
 
-        Parts are named ``{name}_floor``, ``{name}_wall_front`` (+x), ``_back``, ``_left``
-        (+y) and ``_right``; ``body`` groups them in one MuJoCo body (None: one body each).
+        Parts are named ``{kind}_floor``, ``{kind}_wall_front`` (+x), ``_back``, ``_left`` (+y)
+        and ``_right`` (``kind``: ``basket`` or ``cart``); ``one_body`` groups them in one
+        MuJoCo body of that name, else each part is a body of its own name.
         """
+        name = type(self).__name__.lower()
+        body = name if one_body else None
         bx, by = self.center_xy
         sx, sy, sz = self.size
         lx, ly, lz = sx / 2, sy / 2, sz / 2
@@ -283,7 +284,7 @@ def workcell_obstacles(workcell: Workcell) -> list[Obstacle]:
     if workcell.basket is not None:
         objects += workcell.basket.parts(table.top_z)
     if workcell.cart is not None:
-        objects += workcell.cart.parts(FLOOR_Z, name="cart", body="cart")
+        objects += workcell.cart.parts(FLOOR_Z)
     return objects + list(workcell.obstacles)
 
 

@@ -49,4 +49,4 @@ def basket(
     outer = inner + 2 * wall
     box = Basket(center_xy=tuple(centre_xy), size=(outer, outer, height), wall=wall)
     # the stored problems name no colours: the suite's objects keep the default one
-    return [replace(part, rgba=DEFAULT_RGBA) for part in box.parts(TABLE_TOP_Z, body=None)]
+    return [replace(part, rgba=DEFAULT_RGBA) for part in box.parts(TABLE_TOP_Z, one_body=False)]
