@@ -90,7 +90,9 @@ def test_every_offered_planner_solves_an_easy_problem(name):
     problem = load_problem("table_pick_place/01")
     robot = problem.build_robot()
     planner = MotionPlanner(robot, planner=name, direct_first=False)
-    plan = planner.plan(problem.start, problem.goal, timeout_s=5.0)
+    # a generous limit (planning stops at the first exact solution): FMT* took over 5 s on
+    # two cores shared with a dozen processes; speed is benchmarks/bench_motion.py's job
+    plan = planner.plan(problem.start, problem.goal, timeout_s=30.0)
     assert plan.statistics.status == "Exact solution"
     assert_collision_free(plan.trajectory, robot)
     assert_reaches(plan.trajectory, problem.goal)
