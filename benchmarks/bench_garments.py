@@ -39,20 +39,20 @@ def bench_size(size: tuple[int, int], per_category: int) -> dict[str, float]:
     n = per_category * len(CATEGORIES)
     print(f"image_size {size[0]}x{size[1]} (width x height), {n} samples")
     garments = [
-        sample_garment(c, seed=s, image_size=size) for c in CATEGORIES for s in range(per_category)
+        sample_garment(c, rng=s, image_size=size) for c in CATEGORIES for s in range(per_category)
     ]
     outlines = [g.outline for g in garments]
 
     def whole(i: int) -> None:
-        sample_garment(CATEGORIES[i % len(CATEGORIES)], seed=i, image_size=size)
+        sample_garment(CATEGORIES[i % len(CATEGORIES)], rng=i, image_size=size)
 
     def shape(i: int) -> None:
-        sample_shape(CATEGORIES[i % len(CATEGORIES)], seed=i)
+        sample_shape(CATEGORIES[i % len(CATEGORIES)], rng=i)
 
     def deform_and_pose(i: int) -> None:
         rng = np.random.default_rng(i)
-        moved = sample_deformation(rng, 1.0)(garments[i].shape.outline)
-        apply_pose(moved, sample_pose(rng, moved, size, fill=0.75, max_rotation_deg=15.0))
+        moved = sample_deformation(1.0, rng=rng)(garments[i].shape.outline)
+        apply_pose(moved, sample_pose(moved, size, rng=rng, fill=0.75, max_rotation_deg=15.0))
 
     def mask(i: int) -> None:
         fill_mask(outlines[i], size)

@@ -65,7 +65,7 @@ def main(argv: list[str] | None = None) -> int:
     peer_fit = np.zeros(3, int)
     for category in CATEGORIES:
         for seed in seeds:
-            garment = sample_garment(category, seed=seed, image_size=(640, 480))
+            garment = sample_garment(category, rng=seed, image_size=(640, 480))
             for _ in range(2):  # the first pass warms caches; keep the second
                 mask, t_mask = _timed(garment_mask, garment.image)
                 skeleton, t_skel = _timed(fold_skeleton, mask, category=category)
@@ -111,7 +111,7 @@ def bench_flatten(seeds: range) -> None:
     for category in CATEGORIES:
         for seed in seeds:
             masks = [
-                garment_mask(sample_garment(category, seed=s, image_size=(640, 480)).image)
+                garment_mask(sample_garment(category, rng=s, image_size=(640, 480)).image)
                 for s in (seed, seed + 100)
             ]
             for _ in range(2):  # the first pass warms caches; keep the second

@@ -35,15 +35,15 @@ from graphcloth.learn.views import ViewSpec
 ALPHA, TOP_K = 0.2, 16
 
 
-def contour_graphs(count: int, seed: int) -> list:
+def contour_graphs(count: int, *, rng: int) -> list:
     """Garment contour graphs with node counts drawn in 30..150 (64 always included)."""
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(rng)
     sizes = rng.integers(30, 151, size=count)
     sizes[: max(1, count // 50)] = 64
     graphs = []
     for i, size in enumerate(sizes):
         category = REP_FASHION_CATEGORIES[i % len(REP_FASHION_CATEGORIES)]
-        mask = sample_garment(category, seed=int(rng.integers(2**31)), image_size=(160, 160)).mask
+        mask = sample_garment(category, rng=int(rng.integers(2**31)), image_size=(160, 160)).mask
         graphs.append(to_pyg(contour_graph(mask, n_nodes=int(size), category=category)))
     return graphs
 
@@ -220,7 +220,7 @@ def bench_mvgrl(graphs: list, epochs: int) -> None:
     print(f"== MVGRL, {len(graphs)} graphs, {epochs} epochs, batch 64, hidden 64, 3 layers")
     views = graph_views(graphs, config, progress=False)
     start = time.perf_counter()
-    trained = train_mvgrl(views, config, seed=0, progress=False)
+    trained = train_mvgrl(views, config, rng=0, progress=False)
     sparse_s = (time.perf_counter() - start) / epochs
     features, adjacency, diffusion, mask = padded_tensors(views, graphs)
     torch.manual_seed(0)
@@ -257,7 +257,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--quick", action="store_true", help="200 graphs, 2 epochs")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
-    graphs = contour_graphs(200 if args.quick else 1000, seed=0)
+    graphs = contour_graphs(200 if args.quick else 1000, rng=0)
     bench_diffusion(graphs)
     bench_mvgrl(graphs, epochs=2 if args.quick else 5)
 

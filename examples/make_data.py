@@ -26,16 +26,16 @@ def dragged(
 def main() -> None:
     OUT.mkdir(parents=True, exist_ok=True)
     for category, seed in (("short-sleeve-top", 3), ("long-sleeve-top", 1), ("trousers", 2)):
-        garment = sample_garment(category, seed=seed, image_size=SIZE, fill=0.6)
+        garment = sample_garment(category, rng=seed, image_size=SIZE, fill=0.6)
         write_image(garment.image, OUT / f"{category}.jpg")
-    flat = sample_garment("long-sleeve-top", seed=11, image_size=SIZE, fill=0.55)
-    target, _ = render_garment(
+    flat = sample_garment("long-sleeve-top", rng=11, image_size=SIZE, fill=0.55)
+    target = render_garment(
         flat.outline, SIZE, rng=np.random.default_rng(11), background="table"
-    )
+    ).image
     write_image(target, OUT / "flatten-target.jpg")
     outline = dragged(flat.outline, flat.keypoints["sleeve_end_left"], np.array([50.0, -60.0]), 90)
     outline = dragged(outline, flat.keypoints["hem_right"], np.array([-40.0, -35.0]), 70)
-    image, _ = render_garment(outline, SIZE, rng=np.random.default_rng(11), background="table")
+    image = render_garment(outline, SIZE, rng=np.random.default_rng(11), background="table").image
     write_image(image, OUT / "flatten-current.jpg")
 
 

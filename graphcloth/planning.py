@@ -69,7 +69,7 @@ def plan_fold(
     """
     mask = _mask_of(image)
     skeleton = fold_skeleton(mask, category=category, inner_spacing=inner_spacing)
-    return FoldFromImage(mask, skeleton, fold_plan(skeleton, category, up=up))
+    return FoldFromImage(mask, skeleton, fold_plan(skeleton, category=category, up=up))
 
 
 def plan_flatten(

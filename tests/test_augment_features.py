@@ -28,7 +28,7 @@ from graphcloth.graphs import contour_graph, from_pyg, skeleton_graph, to_pyg
 def skeletons():
     categories = ["short-sleeve-top", "trousers", "long-sleeve-top"]
     return [
-        to_pyg(skeleton_graph(sample_garment(c, seed=i).mask, category=c))
+        to_pyg(skeleton_graph(sample_garment(c, rng=i).mask, category=c))
         for i, c in enumerate(categories)
     ]
 
@@ -36,7 +36,7 @@ def skeletons():
 @pytest.fixture(scope="module")
 def contours():
     return [
-        to_pyg(contour_graph(sample_garment(c, seed=7 + i).mask, n_nodes=24 + 8 * i, category=c))
+        to_pyg(contour_graph(sample_garment(c, rng=7 + i).mask, n_nodes=24 + 8 * i, category=c))
         for i, c in enumerate(["skirt", "vest"])
     ]
 

@@ -15,7 +15,7 @@ def root(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def collection(root):
-    return rep_fashion(root, per_category=4, seed=3, test_fraction=0.25, progress=False)
+    return rep_fashion(root, per_category=4, rng=3, test_fraction=0.25, progress=False)
 
 
 def test_nine_categories_images_and_graphs(collection):
@@ -44,11 +44,11 @@ def test_split_is_fixed_per_category(collection):
 
 def test_processed_once_and_loaded_equal(root, collection):
     path = rep_fashion_cache_path(
-        root, per_category=4, seed=3, test_fraction=0.25, image_size=160, contour_nodes=64
+        root, per_category=4, rng=3, test_fraction=0.25, image_size=160, contour_nodes=64
     )
     assert path.exists()
     stamp = path.stat().st_mtime_ns
-    again = rep_fashion(root, per_category=4, seed=3, test_fraction=0.25, progress=False)
+    again = rep_fashion(root, per_category=4, rng=3, test_fraction=0.25, progress=False)
     assert path.stat().st_mtime_ns == stamp
     assert torch.equal(again.images, collection.images)
     assert torch.equal(again.test_index, collection.test_index)
@@ -60,7 +60,7 @@ def test_processed_once_and_loaded_equal(root, collection):
 
 
 def test_other_seed_gives_other_garments(root, collection):
-    other = rep_fashion(root, per_category=4, seed=4, test_fraction=0.25, progress=False)
+    other = rep_fashion(root, per_category=4, rng=4, test_fraction=0.25, progress=False)
     assert not torch.equal(other.images, collection.images)
 
 

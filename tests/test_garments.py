@@ -14,10 +14,11 @@ from graphcloth.garments import (
     sample_shape,
 )
 from graphcloth.garments.deform import sample_deformation
-from graphcloth.garments.polygon import distance_to_polygon, is_simple, signed_area
+from graphcloth.garments.polygon import is_simple
 from graphcloth.garments.pose import apply_pose, image_margin
 from graphcloth.garments.render import fill_mask
 from graphcloth.garments.sheet import contact_sheet, main
+from robots.geometry import distance_to_polygon, signed_area
 
 SEEDS = range(12)
 SIZES = [(160, 160), (640, 480)]
@@ -55,7 +56,7 @@ EXPECTED_KEYPOINTS = {
 @pytest.fixture(scope="module")
 def garments():
     """Garments of every category and seed at 160x160 (shared: sampling is the slow part)."""
-    return {(c, s): sample_garment(c, seed=s) for c in CATEGORIES for s in SEEDS}
+    return {(c, s): sample_garment(c, rng=s) for c in CATEGORIES for s in SEEDS}
 
 
 def test_category_names_and_order():
@@ -79,7 +80,7 @@ def test_category_names_and_order():
 @pytest.mark.parametrize("category", CATEGORIES)
 def test_shape_outline_keypoints_and_params(category):
     for seed in SEEDS:
-        shape = sample_shape(category, seed=seed)
+        shape = sample_shape(category, rng=seed)
         assert shape.category == category
         assert shape.outline.dtype == np.float64 and shape.outline.shape[1] == 2
         assert not np.array_equal(shape.outline[0], shape.outline[-1])
@@ -105,7 +106,7 @@ def test_shape_outline_keypoints_and_params(category):
 @pytest.mark.parametrize("category", CATEGORIES)
 def test_left_keypoints_are_left_of_right_ones(category):
     for seed in SEEDS:
-        kp = sample_shape(category, seed=seed).keypoints
+        kp = sample_shape(category, rng=seed).keypoints
         for name in kp:
             if name.endswith("_left"):
                 assert kp[name][0] < kp[name.replace("_left", "_right")][0]
@@ -113,24 +114,24 @@ def test_left_keypoints_are_left_of_right_ones(category):
 
 def test_tops_have_neck_above_hem_and_bottoms_waist_above_legs():
     for seed in SEEDS:
-        kp = sample_shape("long-sleeve-top", seed=seed).keypoints
+        kp = sample_shape("long-sleeve-top", rng=seed).keypoints
         assert kp["neck_left"][1] < kp["armpit_left"][1] < kp["hem_left"][1]
         # Long sleeves reach at least two thirds of the way down to the hem.
         assert kp["sleeve_end_left"][1] - kp["neck_left"][1] > 0.66 * (
             kp["hem_left"][1] - kp["neck_left"][1]
         )
-        kp = sample_shape("trousers", seed=seed).keypoints
+        kp = sample_shape("trousers", rng=seed).keypoints
         assert kp["waist_left"][1] < kp["crotch"][1] < kp["leg_end_left"][1]
-        kp = sample_shape("socks", seed=seed).keypoints
+        kp = sample_shape("socks", rng=seed).keypoints
         assert kp["opening"][1] < kp["heel"][1]
         assert abs(kp["toe"][0] - kp["opening"][0]) > abs(kp["heel"][0] - kp["opening"][0])
 
 
 def test_same_seed_gives_identical_garment_and_other_seed_another():
     for category in CATEGORIES:
-        a = sample_garment(category, seed=7)
-        b = sample_garment(category, seed=7)
-        c = sample_garment(category, seed=8)
+        a = sample_garment(category, rng=7)
+        b = sample_garment(category, rng=7)
+        c = sample_garment(category, rng=8)
         assert np.array_equal(a.outline, b.outline)
         assert np.array_equal(a.image, b.image) and np.array_equal(a.mask, b.mask)
         assert np.array_equal(a.pose, b.pose)
@@ -141,13 +142,13 @@ def test_same_seed_gives_identical_garment_and_other_seed_another():
 
 def test_generator_seed_is_advanced_and_integer_seed_matches_sample_shape():
     rng = np.random.default_rng(3)
-    first = sample_garment("vest", seed=rng)
-    second = sample_garment("vest", seed=rng)
+    first = sample_garment("vest", rng=rng)
+    second = sample_garment("vest", rng=rng)
     assert not np.array_equal(first.outline, second.outline)
-    again = sample_garment("vest", seed=np.random.default_rng(3))
+    again = sample_garment("vest", rng=np.random.default_rng(3))
     assert np.array_equal(first.image, again.image)
-    shape = sample_shape("skirt", seed=5)
-    assert np.array_equal(sample_garment("skirt", seed=5).shape.outline, shape.outline)
+    shape = sample_shape("skirt", rng=5)
+    assert np.array_equal(sample_garment("skirt", rng=5).shape.outline, shape.outline)
 
 
 @pytest.mark.parametrize("size", SIZES)
@@ -157,7 +158,7 @@ def test_posed_garment_is_simple_inside_and_consistent(category, size):
     width, height = size
     margin = image_margin(size)
     for seed in seeds:
-        g = sample_garment(category, seed=seed, image_size=size)
+        g = sample_garment(category, rng=seed, image_size=size)
         assert g.image.shape == (height, width, 3) and g.image.dtype == np.uint8
         assert g.mask.shape == (height, width) and g.mask.dtype == bool
         assert g.image_size == size
@@ -190,7 +191,7 @@ def _perimeter(polygon):
 def test_fill_rotation_and_no_deformation(garments):
     for category in CATEGORIES:
         for fill in (0.5, 0.75, 1.0):
-            g = sample_garment(category, seed=2, fill=fill, deform=False, max_rotation_deg=0.0)
+            g = sample_garment(category, rng=2, fill=fill, deform=False, max_rotation_deg=0.0)
             np.testing.assert_allclose(apply_pose(g.shape.outline, g.pose), g.outline)
             assert np.allclose(g.pose[:2, :2], np.eye(2) * g.pixels_per_metre)
             room = np.array(g.image_size) - 1 - 2 * image_margin(g.image_size)
@@ -203,16 +204,16 @@ def test_fill_rotation_and_no_deformation(garments):
 
 def test_deformation_is_mild_and_bounded():
     rng = np.random.default_rng(0)
-    shape = sample_shape("trousers", seed=0)
+    shape = sample_shape("trousers", rng=0)
     for _ in range(20):
-        deformation = sample_deformation(rng, 1.0)
+        deformation = sample_deformation(1.0, rng=rng)
         assert 0.0 < deformation.max_strain <= 0.12
         moved = deformation(shape.outline)
         shift = np.linalg.norm(moved - shape.outline, axis=1)
         assert 0.0 < shift.max() < 0.06
         assert is_simple(moved)
     with pytest.raises(ValueError, match="max_strain"):
-        sample_deformation(rng, 1.0, max_strain=1.0)
+        sample_deformation(1.0, rng=rng, max_strain=1.0)
 
 
 @pytest.mark.parametrize("category", ["shorts", "trousers"])
@@ -263,7 +264,8 @@ def test_rendering_separates_garment_from_background(garments):
 def test_render_garment_with_given_backgrounds():
     outline = np.array([[20.0, 20.0], [100.0, 25.0], [90.0, 110.0], [30.0, 100.0]])
     rng = np.random.default_rng(0)
-    image, mask = render_garment(outline, (128, 120), rng=rng, background=(10, 200, 30))
+    rendering = render_garment(outline, (128, 120), rng=rng, background=(10, 200, 30))
+    image, mask = rendering.image, rendering.mask
     assert image.shape == (120, 128, 3) and mask.shape == (120, 128)
     assert np.array_equal(mask, fill_mask(outline, (128, 120)))
     # Far from the garment and its shadow the backdrop keeps its colour (plus faint noise).
@@ -271,13 +273,16 @@ def test_render_garment_with_given_backgrounds():
     assert np.all(np.abs(np.median(corner, axis=0) - [10, 200, 30]) <= 3)
     backdrop = np.zeros((120, 128, 3), np.uint8)
     backdrop[:, :, 2] = 255
-    image, _ = render_garment(outline, (128, 120), rng=rng, background=backdrop, texture="checks")
+    image = render_garment(
+        outline, (128, 120), rng=rng, background=backdrop, texture="checks"
+    ).image
     assert np.all(np.abs(np.median(image[:6, -6:].reshape(-1, 3), axis=0) - [0, 0, 255]) <= 3)
     for texture in ("plain", "stripes", "checks", "noise"):
         for background in ("table", "plain"):
-            image, mask = render_garment(
+            rendering = render_garment(
                 outline, (64, 64), rng=rng, texture=texture, background=background
             )
+            image, mask = rendering.image, rendering.mask
             assert image.shape == (64, 64, 3) and mask.any()
 
 
@@ -286,41 +291,41 @@ def test_textured_fabric_varies_and_plain_does_not():
     inside = (slice(30, 130), slice(30, 130))
     spread = {}
     for texture in ("plain", "stripes"):
-        image, _ = render_garment(
+        image = render_garment(
             outline,
             (160, 160),
             rng=np.random.default_rng(1),
             texture=texture,
             background=(128, 128, 128),
             close_colour_probability=0.0,
-        )
+        ).image
         spread[texture] = image[inside].astype(float).std(axis=(0, 1)).max()
     assert spread["stripes"] > 3 * spread["plain"]
 
 
 def test_bad_inputs_raise_clear_errors():
     with pytest.raises(ValueError, match="unknown garment category 'jacket'.*short-sleeve-top"):
-        sample_shape("jacket", seed=0)
+        sample_shape("jacket", rng=0)
     with pytest.raises(ValueError, match="valid categories"):
-        sample_garment("T-shirt", seed=0)
+        sample_garment("T-shirt", rng=0)
     for size in [(0, 160), (160,), "160x160", (160.0, 160), (8, 160), None, (True, 160)]:
         with pytest.raises(ValueError, match="image_size"):
-            sample_garment("vest", seed=0, image_size=size)
+            sample_garment("vest", rng=0, image_size=size)
     for fill in (0.0, -0.5, 1.01, float("nan"), True, "0.5"):
         with pytest.raises(ValueError, match="fill"):
-            sample_garment("vest", seed=0, fill=fill)
+            sample_garment("vest", rng=0, fill=fill)
     with pytest.raises(ValueError, match="max_rotation_deg"):
-        sample_garment("vest", seed=0, max_rotation_deg=-1.0)
-    with pytest.raises(TypeError, match="seed"):
-        sample_shape("vest", seed="zero")
-    with pytest.raises(ValueError, match="seed"):
-        sample_shape("vest", seed=-1)
+        sample_garment("vest", rng=0, max_rotation_deg=-1.0)
+    with pytest.raises(TypeError, match="rng must be an int seed or a numpy.random.Generator"):
+        sample_shape("vest", rng="zero")
+    with pytest.raises(ValueError, match="non-negative integer seed"):
+        sample_shape("vest", rng=-1)
     with pytest.raises(ValueError, match="background"):
-        sample_garment("vest", seed=0, background="grass")
+        sample_garment("vest", rng=0, background="grass")
     with pytest.raises(ValueError, match="background colour"):
-        sample_garment("vest", seed=0, background=(300, 0, 0))
+        sample_garment("vest", rng=0, background=(300, 0, 0))
     with pytest.raises(ValueError, match="background image"):
-        sample_garment("vest", seed=0, background=np.zeros((10, 10, 3), np.uint8))
+        sample_garment("vest", rng=0, background=np.zeros((10, 10, 3), np.uint8))
     rng = np.random.default_rng(0)
     with pytest.raises(ValueError, match="outline_px"):
         render_garment(np.zeros((2, 2)), (64, 64), rng=rng)
@@ -344,7 +349,7 @@ def test_contact_sheet_and_its_script(tmp_path):
 @pytest.mark.parametrize("category", CATEGORIES)
 def test_many_seeds_stay_simple_with_keypoints_on_the_outline(category):
     for seed in range(100, 160):
-        g = sample_garment(category, seed=seed, max_rotation_deg=30.0)
+        g = sample_garment(category, rng=seed, max_rotation_deg=30.0)
         assert is_simple(g.outline), seed
         assert signed_area(g.outline) > 0
         points = np.stack(list(g.keypoints.values()))
@@ -352,7 +357,7 @@ def test_many_seeds_stay_simple_with_keypoints_on_the_outline(category):
 
 
 def test_mask_does_not_depend_on_outline_direction():
-    outline = sample_garment("trousers", seed=4).outline
+    outline = sample_garment("trousers", rng=4).outline
     forward = fill_mask(outline, (160, 160))
     backward = fill_mask(outline[::-1], (160, 160))
     assert np.array_equal(forward, backward)
@@ -368,14 +373,14 @@ def _lab(rgb):
 @pytest.mark.parametrize("seed", range(8))
 def test_close_colours_are_close_but_separable(seed):
     outline = np.array([[30.0, 30.0], [130.0, 30.0], [130.0, 130.0], [30.0, 130.0]])
-    image, _ = render_garment(
+    image = render_garment(
         outline,
         (160, 160),
         rng=np.random.default_rng(seed),
         background=(120, 140, 110),
         texture="plain",
         close_colour_probability=1.0,
-    )
+    ).image
     fabric = _lab(image[50:110, 50:110]).reshape(-1, 3).mean(axis=0)
     table = _lab(image[:12, :12]).reshape(-1, 3).mean(axis=0)
     assert 8.0 < np.linalg.norm(fabric - table) < 40.0

@@ -17,7 +17,7 @@ def _boundary_pixels(mask: np.ndarray) -> np.ndarray:
 @pytest.mark.parametrize("category", CATEGORIES)
 @pytest.mark.parametrize("n_nodes", [16, 64])
 def test_contour_nodes_are_an_even_ring_on_the_boundary(category, n_nodes):
-    garment = sample_garment(category, seed=7)
+    garment = sample_garment(category, rng=7)
     graph = contour_graph(garment.mask, n_nodes=n_nodes, category=category)
     assert graph.number_of_nodes() == n_nodes
     assert all(degree == 2 for _, degree in graph.degree)
@@ -55,4 +55,4 @@ def test_ring_runs_clockwise_on_screen_from_the_top():
 @pytest.mark.parametrize("n_nodes", [2, 10_000])
 def test_bad_node_counts(n_nodes):
     with pytest.raises(GraphError, match="n_nodes|3 nodes"):
-        contour_graph(sample_garment("vest", seed=0).mask, n_nodes=n_nodes)
+        contour_graph(sample_garment("vest", rng=0).mask, n_nodes=n_nodes)

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import torch
 from torch_geometric.data import Batch
+from torch_geometric.transforms import Distance
 
 from graphcloth.garments import CATEGORIES, sample_garment
 from graphcloth.graphs import (
@@ -31,7 +32,7 @@ def _equal(a, b) -> bool:
 
 def _graphs():
     for k, category in enumerate(CATEGORIES):
-        mask = sample_garment(category, seed=k).mask
+        mask = sample_garment(category, rng=k).mask
         yield skeleton_graph(mask, category=category)
         yield skeleton_graph(mask, inner_spacing=12.0)
         yield contour_graph(mask, n_nodes=48, category=category)
@@ -55,7 +56,30 @@ def test_pyg_round_trip_is_exact():
         assert torch.allclose(data.x, data.pos / torch.tensor([width, height]))
         kinds = [NodeKind(graph.nodes[i]["kind"]).code for i in range(n)]
         assert data.node_kind.tolist() == kinds
+        # Lengths are edge attributes (PyG's edge_weight is a propagation weight).
+        assert "edge_weight" not in data
+        assert data.edge_attr.dtype == torch.float32
+        assert data.edge_attr.shape == (2 * graph.number_of_edges(), 1)
+        source, target = data.edge_index.tolist()
+        lengths = [graph.edges[u, v]["length"] for u, v in zip(source, target, strict=True)]
+        assert data.edge_attr[:, 0].tolist() == lengths
         assert _equal(from_pyg(data), graph)
+
+
+def test_contour_edge_attr_is_what_pyg_distance_stores():
+    graph = contour_graph(sample_garment("trousers", rng=1).mask, n_nodes=48)
+    data = to_pyg(graph)
+    peer = Distance(norm=False, cat=False)(to_pyg(graph))
+    assert peer.edge_attr.shape == data.edge_attr.shape
+    # Contour edges are straight: their lengths are the node distances, quantised to 1/256 px.
+    assert torch.allclose(data.edge_attr, peer.edge_attr, atol=1 / 512, rtol=0)
+
+
+def test_from_pyg_needs_the_edge_lengths():
+    data = to_pyg(contour_graph(sample_garment("vest", rng=0).mask, n_nodes=16))
+    del data.edge_attr
+    with pytest.raises(GraphError, match="edge_attr"):
+        from_pyg(data)
 
 
 def test_isolated_node_survives_and_batches_stay_separate():
@@ -63,7 +87,7 @@ def test_isolated_node_survives_and_batches_stay_separate():
     single[10, 10] = True
     lone = skeleton_graph(single, resolution=None, smooth_sigma=0)
     assert lone.number_of_nodes() == 1 and lone.number_of_edges() == 0
-    shirt = skeleton_graph(sample_garment("short-sleeve-top", seed=0).mask)
+    shirt = skeleton_graph(sample_garment("short-sleeve-top", rng=0).mask)
     batch = Batch.from_data_list([to_pyg(shirt), to_pyg(lone), to_pyg(shirt)])
     assert batch.num_nodes == 2 * shirt.number_of_nodes() + 1
     assert torch.bincount(batch.batch).tolist() == [
@@ -81,7 +105,7 @@ def test_bad_documents(tmp_path):
     (tmp_path / "broken.json").write_text("{not json")
     with pytest.raises(GraphError, match="cannot read"):
         load_graph(tmp_path / "broken.json")
-    document = graph_to_json(contour_graph(sample_garment("vest", seed=0).mask, n_nodes=8))
+    document = graph_to_json(contour_graph(sample_garment("vest", rng=0).mask, n_nodes=8))
     document["nodes"][0]["id"] = 99
     with pytest.raises(GraphError, match="0..N-1"):
         graph_from_json(document)

@@ -24,7 +24,7 @@ def _degrees(traced) -> np.ndarray:
 @pytest.mark.parametrize("category", CATEGORIES)
 def test_garment_skeletons_are_trees_with_leaves_at_extremities(category):
     for seed in SEEDS:
-        garment = sample_garment(category, seed=seed)
+        garment = sample_garment(category, rng=seed)
         graph = skeleton_graph(garment.mask, category=category)
         assert nx.is_tree(graph), f"{category} seed {seed}: not a tree"
         assert len(leaves(graph)) >= 2
@@ -47,7 +47,7 @@ def test_garment_skeletons_are_trees_with_leaves_at_extremities(category):
 
 @pytest.mark.parametrize("category", ["short-sleeve-top", "trousers", "socks"])
 def test_edge_paths_run_inside_the_mask_between_their_nodes(category):
-    garment = sample_garment(category, seed=3)
+    garment = sample_garment(category, rng=3)
     graph = skeleton_graph(garment.mask, resolution=None)
     inside = cv2.dilate(garment.mask.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
     for u, v, data in graph.edges(data=True):
@@ -62,7 +62,7 @@ def test_edge_paths_run_inside_the_mask_between_their_nodes(category):
 
 
 def test_leaves_lie_on_the_full_resolution_skeleton_pixels():
-    garment = sample_garment("short-sleeve-top", seed=1)
+    garment = sample_garment("short-sleeve-top", rng=1)
     graph = skeleton_graph(garment.mask, resolution=None)
     on_path = {tuple(p) for _, _, d in graph.edges(data=True) for p in d["path"]}
     for leaf in leaves(graph):
@@ -70,14 +70,14 @@ def test_leaves_lie_on_the_full_resolution_skeleton_pixels():
 
 
 def test_same_mask_gives_identical_graph():
-    mask = sample_garment("long-sleeve-top", seed=4).mask
+    mask = sample_garment("long-sleeve-top", rng=4).mask
     a, b = skeleton_graph(mask), skeleton_graph(mask.copy())
     assert dict(a.nodes(data=True)) == dict(b.nodes(data=True))
     assert sorted(a.edges(data="length")) == sorted(b.edges(data="length"))
 
 
 def test_graph_attributes():
-    garment = sample_garment("vest", seed=0, image_size=(200, 120))
+    garment = sample_garment("vest", rng=0, image_size=(200, 120))
     graph = skeleton_graph(garment.mask, category="vest")
     assert graph.graph == {"kind": "skeleton", "image_size": (200, 120), "category": "vest"}
 
@@ -117,7 +117,7 @@ def test_ring_without_junctions_keeps_its_loop():
 
 
 def test_small_holes_do_not_make_loops_but_a_large_hole_does():
-    mask = sample_garment("short-sleeve-top", seed=2).mask.copy()
+    mask = sample_garment("short-sleeve-top", rng=2).mask.copy()
     ys, xs = np.nonzero(mask)
     cy, cx = int(ys.mean()), int(xs.mean())
     with_small = mask.copy()
@@ -203,7 +203,7 @@ def test_two_separate_garments_are_refused():
 
 
 def test_bad_options():
-    mask = sample_garment("vest", seed=0).mask
+    mask = sample_garment("vest", rng=0).mask
     with pytest.raises(GraphError, match="resolution"):
         skeleton_graph(mask, resolution=8)
     with pytest.raises(GraphError, match="inner_spacing"):

@@ -68,11 +68,19 @@ def test_selection_uses_validation_not_test():
 
 def test_validation_split_is_stratified_and_seeded():
     labels = np.repeat(np.arange(3), 10)
-    train, validation = split_validation(labels, fraction=0.2, seed=0)
+    split = split_validation(labels, fraction=0.2, rng=0)
+    train, validation = split.train, split.validation
     assert np.all(np.bincount(labels[validation]) == 2)
     assert len(np.intersect1d(train, validation)) == 0 and len(train) + len(validation) == 30
-    again = split_validation(labels, fraction=0.2, seed=0)
-    assert np.array_equal(again[1], validation)
+    again = split_validation(labels, fraction=0.2, rng=0)
+    assert np.array_equal(again.validation, validation)
+    # A Generator is accepted and advanced: the same stream as the seed it was made from.
+    generator = np.random.default_rng(0)
+    assert np.array_equal(
+        split_validation(labels, fraction=0.2, rng=generator).validation, validation
+    )
+    other = split_validation(labels, fraction=0.2, rng=generator).validation
+    assert not np.array_equal(other, validation)
 
 
 def test_bad_inputs():

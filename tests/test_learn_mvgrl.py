@@ -26,7 +26,7 @@ pytestmark = pytest.mark.usefixtures("one_thread")
 @pytest.fixture(scope="module")
 def dataset(tmp_path_factory):
     root = tmp_path_factory.mktemp("mvgrl")
-    return rep_fashion(root, per_category=30, seed=0, test_fraction=0.4, progress=False)
+    return rep_fashion(root, per_category=30, rng=0, test_fraction=0.4, progress=False)
 
 
 def test_gcn_normalisation_matches_dense_formula():
@@ -42,7 +42,7 @@ def test_gcn_normalisation_matches_dense_formula():
 def test_embedding_of_a_graph_does_not_depend_on_its_batch(dataset):
     config = MVGRLConfig(views=ViewSpec("ppr"))
     views = TwoViewGraphs(dataset.skeletons[:6], config.views)
-    model = mvgrl_model(config, in_features=2, seed=0).eval()
+    model = mvgrl_model(config, in_features=2, rng=0).eval()
     together = model.embed(views.batch(range(6)))
     for i in range(6):
         alone = model.embed(views.batch([i]))
@@ -97,11 +97,11 @@ def test_resume_repeats_the_uninterrupted_run(dataset, tmp_path):
         epochs=2, batch_size=16, hidden=16, num_layers=2, views=ViewSpec("ppr", ("perturb",))
     )
     views = graph_views(dataset.skeletons[:40], config, progress=False)
-    straight = train_mvgrl(views, config, seed=1, progress=False)
+    straight = train_mvgrl(views, config, rng=1, progress=False)
     checkpoint = tmp_path / "checkpoint.pt"
-    train_mvgrl(views, replace(config, epochs=1), seed=1, checkpoint=checkpoint, progress=False)
+    train_mvgrl(views, replace(config, epochs=1), rng=1, checkpoint=checkpoint, progress=False)
     assert torch.load(checkpoint, weights_only=True)["epoch"] == 1
-    resumed = train_mvgrl(views, config, seed=1, checkpoint=checkpoint, resume=True, progress=False)
+    resumed = train_mvgrl(views, config, rng=1, checkpoint=checkpoint, resume=True, progress=False)
     assert resumed.losses == straight.losses
     for a, b in zip(
         straight.model.state_dict().values(), resumed.model.state_dict().values(), strict=True
@@ -111,7 +111,7 @@ def test_resume_repeats_the_uninterrupted_run(dataset, tmp_path):
         train_mvgrl(
             views,
             replace(config, lr=0.1),
-            seed=1,
+            rng=1,
             checkpoint=checkpoint,
             resume=True,
             progress=False,
@@ -120,9 +120,9 @@ def test_resume_repeats_the_uninterrupted_run(dataset, tmp_path):
 
 def test_weights_round_trip_through_safetensors(dataset, tmp_path):
     config = MVGRLConfig(hidden=16, num_layers=2)
-    model = mvgrl_model(config, in_features=2, seed=3)
-    save_weights(tmp_path / "model.safetensors", model, config.as_dict())
-    other = mvgrl_model(config, in_features=2, seed=4)
+    model = mvgrl_model(config, in_features=2, rng=3)
+    save_weights(tmp_path / "model.safetensors", model, config=config.as_dict())
+    other = mvgrl_model(config, in_features=2, rng=4)
     load_weights(tmp_path / "model.safetensors", other)
     for a, b in zip(model.state_dict().values(), other.state_dict().values(), strict=True):
         assert torch.equal(a, b)
@@ -135,10 +135,10 @@ def test_mvgrl_beats_its_random_initialisation(dataset):
         epochs=20, batch_size=32, views=ViewSpec("ppr", features=("perturb", "hflip"))
     )
     views = graph_views(dataset.contours, config, progress=False)
-    splits = evaluation_splits(dataset, fraction=0.2, seed=0)
-    random_init = mvgrl_model(config, in_features=2, seed=0)
+    splits = evaluation_splits(dataset, fraction=0.2, rng=0)
+    random_init = mvgrl_model(config, in_features=2, rng=0)
     before = score_embeddings(embed_graphs(random_init, views), splits)
-    trained = train_mvgrl(views, config, seed=0, progress=False)
+    trained = train_mvgrl(views, config, rng=0, progress=False)
     after = score_embeddings(embed_graphs(trained.model, views), splits)
     assert len(splits.test) == 108
     assert trained.losses[-1] < trained.losses[0] - 0.5
@@ -152,7 +152,7 @@ def test_bad_inputs(dataset):
         ViewSpec("ppr", features=("rotate",))
     views = TwoViewGraphs(dataset.skeletons[:3], ViewSpec("none"))
     with pytest.raises(ValueError, match="views were built"):
-        train_mvgrl(views, MVGRLConfig(), seed=0, progress=False)
+        train_mvgrl(views, MVGRLConfig(), rng=0, progress=False)
     with pytest.raises(ValueError, match="leaf"):
         TwoViewGraphs(dataset.contours[:2], ViewSpec("leaf"))
     assert isinstance(views.batch([0, 1]), PairBatch)

@@ -24,22 +24,22 @@ pytestmark = pytest.mark.usefixtures("one_thread")
 def test_full_crop_is_the_identity_and_crops_are_seeded():
     images = torch.rand(2, 3, 16, 16, generator=torch.Generator().manual_seed(0))
     full = random_resized_crop(
-        images, 16, scale=(1.0, 1.0), ratio=(1.0, 1.0), generator=torch.Generator()
+        images, 16, scale=(1.0, 1.0), ratio=(1.0, 1.0), rng=torch.Generator()
     )
     assert torch.allclose(full, images, atol=1e-5)
     crop = SimCLRAugment(output_size=8)
-    a = crop(images, torch.Generator().manual_seed(1))
-    b = crop(images, torch.Generator().manual_seed(1))
-    c = crop(images, torch.Generator().manual_seed(2))
+    a = crop(images, rng=torch.Generator().manual_seed(1))
+    b = crop(images, rng=torch.Generator().manual_seed(1))
+    c = crop(images, rng=torch.Generator().manual_seed(2))
     assert a.shape == (2, 3, 8, 8) and torch.equal(a, b) and not torch.equal(a, c)
     assert a.min() >= 0 and a.max() <= 1
 
 
 def test_flip_and_grayscale():
     images = torch.rand(4, 3, 5, 6, generator=torch.Generator().manual_seed(0))
-    flipped = random_horizontal_flip(images, p=1.0, generator=torch.Generator())
+    flipped = random_horizontal_flip(images, p=1.0, rng=torch.Generator())
     assert torch.equal(flipped, images.flip(-1))
-    gray = random_grayscale(images, p=1.0, generator=torch.Generator())
+    gray = random_grayscale(images, p=1.0, rng=torch.Generator())
     expected = 0.299 * images[:, 0] + 0.587 * images[:, 1] + 0.114 * images[:, 2]
     assert torch.allclose(gray[:, 1], expected, atol=1e-6)
     assert torch.equal(gray[:, 0], gray[:, 2])
@@ -51,7 +51,7 @@ def test_binary_inputs_are_neither_flipped_nor_gray():
     augment = SimCLRAugment(
         output_size=12, scale=(1.0, 1.0), ratio=(1.0, 1.0), jitter_p=0.0, flip_p=1.0
     )
-    out = augment(masks, torch.Generator().manual_seed(0))
+    out = augment(masks, rng=torch.Generator().manual_seed(0))
     assert out.shape == (3, 1, 12, 12)
     assert torch.allclose(out, masks, atol=1e-5)
 
@@ -72,11 +72,11 @@ def test_training_resumes_exactly(tmp_path):
     generator = torch.Generator().manual_seed(0)
     inputs = torch.rand(12, 3, 16, 16, generator=generator)
     config = SimCLRConfig(image_size=16, widths=(8, 16), projection=8, epochs=2, batch_size=6)
-    straight = train_simclr(inputs, config, seed=0, progress=False)
+    straight = train_simclr(inputs, config, rng=0, progress=False)
     checkpoint = tmp_path / "simclr.pt"
-    train_simclr(inputs, replace(config, epochs=1), seed=0, checkpoint=checkpoint, progress=False)
+    train_simclr(inputs, replace(config, epochs=1), rng=0, checkpoint=checkpoint, progress=False)
     resumed = train_simclr(
-        inputs, config, seed=0, checkpoint=checkpoint, resume=True, progress=False
+        inputs, config, rng=0, checkpoint=checkpoint, resume=True, progress=False
     )
     assert resumed.losses == straight.losses
     for a, b in zip(

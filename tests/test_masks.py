@@ -18,7 +18,7 @@ def test_masks_match_the_rendered_garments(image_size):
     scores = []
     for category in CATEGORIES:
         for seed in range(4):
-            garment = sample_garment(category, seed=seed, image_size=image_size)
+            garment = sample_garment(category, rng=seed, image_size=image_size)
             mask = garment_mask(garment.image)
             assert mask.shape == garment.mask.shape and mask.dtype == bool
             scores.append(_iou(mask, garment.mask))
@@ -29,19 +29,20 @@ def test_masks_match_the_rendered_garments(image_size):
 @pytest.mark.parametrize("texture", ["plain", "stripes", "checks", "noise"])
 def test_colours_close_to_the_background_and_every_texture(texture):
     for seed in range(3):
-        garment = sample_garment("short-sleeve-top", seed=seed)
-        image, truth = render_garment(
+        garment = sample_garment("short-sleeve-top", rng=seed)
+        rendering = render_garment(
             garment.outline,
             garment.image_size,
             rng=np.random.default_rng(seed),
             texture=texture,
             close_colour_probability=1.0,
         )
+        image, truth = rendering.image, rendering.mask
         assert _iou(garment_mask(image), truth) > 0.9
 
 
 def test_load_mask_takes_the_file_as_is(tmp_path):
-    truth = sample_garment("socks", seed=1).mask
+    truth = sample_garment("socks", rng=1).mask
     write_image(truth, tmp_path / "mask.png")
     np.testing.assert_array_equal(load_mask(tmp_path / "mask.png"), truth)
     with pytest.raises(MaskError, match="cannot read"):
@@ -60,8 +61,8 @@ def test_no_garment_in_a_blank_or_uniform_image():
 
 
 def test_two_garments_are_refused():
-    left = sample_garment("vest", seed=0, image_size=(160, 160))
-    right = sample_garment("vest", seed=1, image_size=(160, 160))
+    left = sample_garment("vest", rng=0, image_size=(160, 160))
+    right = sample_garment("vest", rng=1, image_size=(160, 160))
     background = cv2.resize(left.image[:8, :8], (320, 160))
     pair = background.copy()
     pair[:, :160][left.mask] = left.image[left.mask]

@@ -64,7 +64,7 @@ def test_score():
 @pytest.mark.parametrize("seed", range(10))
 def test_plans_lower_the_error_on_perturbed_contours(seed):
     rng = np.random.default_rng(seed)
-    target = contour_graph(sample_garment("short-sleeve-top", seed=seed).mask, n_nodes=48)
+    target = contour_graph(sample_garment("short-sleeve-top", rng=seed).mask, n_nodes=48)
     points = node_positions(target)
     current_points = points + rng.normal(0.0, 1.0, points.shape)
     for centre in rng.choice(48, size=2, replace=False):  # drag two parts of the outline

@@ -26,7 +26,7 @@ KEYPOINT_OF_ROLE = {
 )
 def test_reference_plans_have_their_step_counts_and_pick_the_right_leaves(category, n_steps):
     for seed in SEEDS:
-        garment = sample_garment(category, seed=seed)
+        garment = sample_garment(category, rng=seed)
         result = plan_fold(garment.mask, category=category)
         plan, skeleton = result.plan, result.skeleton
         assert len(plan) == n_steps, f"seed {seed}"
@@ -44,14 +44,14 @@ def test_reference_plans_have_their_step_counts_and_pick_the_right_leaves(catego
 
 
 def test_steps_fold_leaves_onto_their_parents_and_legs_onto_each_other():
-    garment = sample_garment("short-sleeve-top", seed=0)
+    garment = sample_garment("short-sleeve-top", rng=0)
     skeleton = skeleton_graph(garment.mask)
-    plan = fold_plan(skeleton, "short-sleeve-top")
+    plan = fold_plan(skeleton, category="short-sleeve-top")
     for step in plan.steps:
         assert skeleton.nodes[step.pick.node]["kind"] == "leaf"
         assert step.place.node == leaf_parent(skeleton, step.pick.node)
         assert step.pick.xy == skeleton.nodes[step.pick.node]["pos"]
-    trousers = plan_fold(sample_garment("trousers", seed=1).mask, category="trousers").plan
+    trousers = plan_fold(sample_garment("trousers", rng=1).mask, category="trousers").plan
     first, second = trousers.steps
     assert first.pick.xy[0] < first.place.xy[0], "the left leg goes onto the right leg"
     assert second.pick.node == first.place.node
@@ -59,9 +59,7 @@ def test_steps_fold_leaves_onto_their_parents_and_legs_onto_each_other():
 
 
 def test_sleeves_come_before_the_body():
-    plan = plan_fold(
-        sample_garment("long-sleeve-top", seed=3).mask, category="long-sleeve-top"
-    ).plan
+    plan = plan_fold(sample_garment("long-sleeve-top", rng=3).mask, category="long-sleeve-top").plan
     xs = [step.pick.xy[0] for step in plan.steps]
     assert xs[0] == min(xs) and xs[1] == max(xs)
 
@@ -69,7 +67,7 @@ def test_sleeves_come_before_the_body():
 @pytest.mark.parametrize("category", [c for c in CATEGORIES])
 def test_every_category_gets_a_plan_of_leaves(category):
     for seed in range(5):
-        result = plan_fold(sample_garment(category, seed=seed).mask, category=category)
+        result = plan_fold(sample_garment(category, rng=seed).mask, category=category)
         assert len(result.plan) == len(FOLD_STEPS[category])
         for step in result.plan.steps:
             assert result.skeleton.nodes[step.pick.node]["kind"] == "leaf"
@@ -77,17 +75,17 @@ def test_every_category_gets_a_plan_of_leaves(category):
 
 
 def test_generic_plan_without_category():
-    skeleton = skeleton_graph(sample_garment("vest", seed=1).mask)
+    skeleton = skeleton_graph(sample_garment("vest", rng=1).mask)
     plan = fold_plan(skeleton)
     assert plan.category is None and len(plan) >= 1
     assert all(step.place.node == leaf_parent(skeleton, step.pick.node) for step in plan.steps)
 
 
 def test_plan_follows_the_up_direction():
-    garment = sample_garment("short-sleeve-top", seed=5)
+    garment = sample_garment("short-sleeve-top", rng=5)
     rotated = np.ascontiguousarray(np.rot90(garment.mask, k=-1))  # top now points right
     skeleton = skeleton_graph(rotated)
-    plan = fold_plan(skeleton, "short-sleeve-top", up=(1.0, 0.0))
+    plan = fold_plan(skeleton, category="short-sleeve-top", up=(1.0, 0.0))
     height = garment.mask.shape[0]
     for (role, _), step in zip(FOLD_STEPS["short-sleeve-top"], plan.steps, strict=True):
         x, y = garment.keypoints[KEYPOINT_OF_ROLE[role]]
@@ -107,8 +105,8 @@ def test_graphs_without_usable_leaves_are_refused():
         line.nodes[n].update(pos=(float(10 * n), 5.0), kind="leaf")
     line.graph["image_size"] = (20, 10)
     with pytest.raises(PlanError, match="short-sleeve-top fold plan needs"):
-        fold_plan(line, "short-sleeve-top")
+        fold_plan(line, category="short-sleeve-top")
     with pytest.raises(PlanError, match="no fold plan for category"):
-        fold_plan(line, "cape")
+        fold_plan(line, category="cape")
     with pytest.raises(PlanError, match="up direction"):
         fold_plan(line, up=(0.0, 0.0))

@@ -10,7 +10,7 @@ from planners.task import Plan, PlanError
 
 
 def test_fold_plan_json_contract_and_round_trip(tmp_path):
-    plan = plan_fold(sample_garment("trousers", seed=2).mask, category="trousers").plan
+    plan = plan_fold(sample_garment("trousers", rng=2).mask, category="trousers").plan
     document = plan.to_json()
     assert set(document) == {"kind", "category", "image_size", "steps"}
     assert document["kind"] == "fold" and document["category"] == "trousers"
@@ -26,8 +26,8 @@ def test_fold_plan_json_contract_and_round_trip(tmp_path):
 
 
 def test_flatten_plan_round_trip():
-    a = sample_garment("vest", seed=1, deform=False).mask
-    b = sample_garment("vest", seed=1).mask
+    a = sample_garment("vest", rng=1, deform=False).mask
+    b = sample_garment("vest", rng=1).mask
     plan = plan_flatten(b, a, n_nodes=32).plan
     assert plan.kind == "flatten"
     assert Plan.from_json(json.loads(json.dumps(plan.to_json()))) == plan

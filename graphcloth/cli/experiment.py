@@ -55,7 +55,7 @@ def run_representations(args: argparse.Namespace) -> int:
 
     set_threads(args)
     size = QUICK if args.quick else FULL
-    rows = representations_experiment(args.data or default_data_root(), size, seed=args.seed)
+    rows = representations_experiment(args.data or default_data_root(), size, rng=args.seed)
     args.out.mkdir(parents=True, exist_ok=True)
     write_csv(rows, args.out / "representations.csv")
     title = f"# Representations ({'quick' if args.quick else 'full'}, seed {args.seed})\n\n"
@@ -72,7 +72,7 @@ def run_augmentations(args: argparse.Namespace) -> int:
     set_threads(args)
     size = QUICK if args.quick else FULL
     rows = augmentations_experiment(
-        args.data or default_data_root(), args.graph, size, seed=args.seed
+        args.data or default_data_root(), args.graph, size, rng=args.seed
     )
     args.out.mkdir(parents=True, exist_ok=True)
     stem = f"augmentations_{args.graph}"

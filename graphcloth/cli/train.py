@@ -95,7 +95,7 @@ def _size(args: argparse.Namespace):
 def _write(out: Path, model, config: dict, losses: list[float], scores) -> None:
     from graphcloth.learn.checkpoints import save_weights
 
-    save_weights(out / "model.safetensors", model, config)
+    save_weights(out / "model.safetensors", model, config=config)
     report = {
         "config": config,
         "losses": losses,
@@ -124,14 +124,14 @@ def run_mvgrl(args: argparse.Namespace) -> int:
     views = ViewSpec(structure=args.structure, features=features, feature_view=args.feature_view)
     config = replace(size.mvgrl, views=views)
     collection = rep_fashion(
-        args.data or default_data_root(), per_category=size.per_category, seed=args.seed
+        args.data or default_data_root(), per_category=size.per_category, rng=args.seed
     )
     args.out.mkdir(parents=True, exist_ok=True)
     pairs = graph_views(collection.graphs(args.graph), config, progress=True)
     trained = train_mvgrl(
-        pairs, config, seed=args.seed, checkpoint=args.out / "checkpoint.pt", resume=args.resume
+        pairs, config, rng=args.seed, checkpoint=args.out / "checkpoint.pt", resume=args.resume
     )
-    splits = evaluation_splits(collection, fraction=size.validation_fraction, seed=args.seed)
+    splits = evaluation_splits(collection, fraction=size.validation_fraction, rng=args.seed)
     scores = score_embeddings(embed_graphs(trained.model, pairs), splits)
     record = {**config.as_dict(), "graph": args.graph, "seed": args.seed}
     _write(args.out, trained.model, record, trained.losses, scores)
@@ -147,14 +147,14 @@ def run_simclr(args: argparse.Namespace) -> int:
     size = _size(args)
     config = size.simclr
     collection = rep_fashion(
-        args.data or default_data_root(), per_category=size.per_category, seed=args.seed
+        args.data or default_data_root(), per_category=size.per_category, rng=args.seed
     )
     args.out.mkdir(parents=True, exist_ok=True)
     inputs = image_inputs(collection.images, collection.masks, args.input, size=config.image_size)
     trained = train_simclr(
-        inputs, config, seed=args.seed, checkpoint=args.out / "checkpoint.pt", resume=args.resume
+        inputs, config, rng=args.seed, checkpoint=args.out / "checkpoint.pt", resume=args.resume
     )
-    splits = evaluation_splits(collection, fraction=size.validation_fraction, seed=args.seed)
+    splits = evaluation_splits(collection, fraction=size.validation_fraction, rng=args.seed)
     scores = score_embeddings(embed_images(trained.model, inputs), splits)
     record = {**config.as_dict(), "input": args.input, "seed": args.seed}
     _write(args.out, trained.model, record, trained.losses, scores)

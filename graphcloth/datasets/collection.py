@@ -14,7 +14,8 @@ from tqdm import tqdm
 from graphcloth.datasets.storage import pack_graphs, unpack_graphs
 from graphcloth.graphs import contour_graph, skeleton_graph, to_pyg
 
-FORMAT_VERSION = 1
+# 2: edge lengths moved from ``edge_weight`` to ``edge_attr`` (2E, 1), the PyG convention.
+FORMAT_VERSION = 2
 
 
 @dataclass

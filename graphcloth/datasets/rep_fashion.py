@@ -9,18 +9,20 @@ from tqdm import tqdm
 
 from graphcloth.datasets.collection import GarmentCollection, build_collection
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
+from graphcloth.randomness import as_seed
 
 
 def rep_fashion_cache_path(
     root: str | Path,
     *,
     per_category: int,
-    seed: int,
+    rng: int,
     test_fraction: float,
     image_size: int,
     contour_nodes: int,
 ) -> Path:
-    """File holding the processed dataset for these parameters."""
+    """File holding the processed dataset for these parameters (``rng``: the integer seed)."""
+    seed = as_seed(rng, name="rep_fashion")
     name = (
         f"rep_fashion_n{per_category}_seed{seed}_test{test_fraction:g}"
         f"_px{image_size}_contour{contour_nodes}.pt"
@@ -32,7 +34,7 @@ def rep_fashion(
     root: str | Path,
     *,
     per_category: int = 100,
-    seed: int = 0,
+    rng: int = 0,
     test_fraction: float = 0.2,
     image_size: int = 160,
     contour_nodes: int = 64,
@@ -46,8 +48,9 @@ def rep_fashion(
         Dataset folder; the processed file is reused on later calls with the same parameters.
     per_category : int
         Garments per category (>= 2, so that each category has train and test samples).
-    seed : int
-        Fixes the garments and the train/test split.
+    rng : int
+        Seed of the garments and the train/test split. An integer, not a Generator: it names
+        the cached file, so that a later call with the same seed loads the same dataset.
     test_fraction : float in (0, 1)
         Share of each category's garments in the test split (at least one, at most n - 1).
     image_size : int
@@ -66,14 +69,14 @@ def rep_fashion(
     path = rep_fashion_cache_path(
         root,
         per_category=per_category,
-        seed=seed,
+        rng=rng,
         test_fraction=test_fraction,
         image_size=image_size,
         contour_nodes=contour_nodes,
     )
     if path.exists():
         return GarmentCollection.load(path)
-    rng = np.random.default_rng(seed)
+    generator = np.random.default_rng(as_seed(rng, name="rep_fashion"))
     samples, is_test = [], []
     n_test = min(per_category - 1, max(1, int(round(test_fraction * per_category))))
     bar = tqdm(
@@ -82,11 +85,11 @@ def rep_fashion(
         disable=not progress,
     )
     for category in REP_FASHION_CATEGORIES:
-        garment_seeds = rng.integers(0, 2**31 - 1, size=per_category)
-        test_slots = set(rng.permutation(per_category)[:n_test].tolist())
+        garment_seeds = generator.integers(0, 2**31 - 1, size=per_category)
+        test_slots = set(generator.permutation(per_category)[:n_test].tolist())
         for slot, garment_seed in enumerate(garment_seeds):
             garment = sample_garment(
-                category, seed=int(garment_seed), image_size=(image_size, image_size)
+                category, rng=int(garment_seed), image_size=(image_size, image_size)
             )
             samples.append((garment.image, garment.mask, category))
             is_test.append(slot in test_slots)

@@ -41,9 +41,9 @@ class WaveDeformation:
 
 
 def sample_deformation(
-    rng: np.random.Generator,
     extent: float,
     *,
+    rng: np.random.Generator,
     max_strain: float = 0.12,
     n_waves: int = 3,
 ) -> WaveDeformation:
@@ -51,9 +51,9 @@ def sample_deformation(
 
     Parameters
     ----------
-    rng : numpy.random.Generator
     extent : float
         Largest side of the garment's bounding box, metres; wavelengths are 0.7 to 2 times it.
+    rng : numpy.random.Generator
     max_strain : float
         Bound on the displacement's Jacobian norm, in [0, 1).
     n_waves : int

@@ -4,10 +4,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..randomness import as_generator
 from .deform import sample_deformation
 from .pose import apply_pose, sample_pose
 from .render import check_image_size, render_garment
-from .shape import GarmentShape, as_generator, sample_shape
+from .shape import GarmentShape, sample_shape
 
 
 @dataclass(frozen=True, eq=False)
@@ -50,7 +51,7 @@ class Garment:
 def sample_garment(
     category: str,
     *,
-    seed: int | np.random.Generator,
+    rng: int | np.random.Generator,
     image_size: tuple[int, int] = (160, 160),
     fill: float = 0.75,
     deform: bool = True,
@@ -63,9 +64,9 @@ def sample_garment(
     ----------
     category : str
         One of :data:`~graphcloth.garments.CATEGORIES`.
-    seed : int or numpy.random.Generator
-        The same integer gives the same garment, bit for bit. With an integer, ``.shape``
-        equals ``sample_shape(category, seed=seed)``.
+    rng : int or numpy.random.Generator
+        The same integer seed gives the same garment, bit for bit; a Generator is advanced.
+        With an integer, ``.shape`` equals ``sample_shape(category, rng=rng)``.
     image_size : (width, height)
         Pixels, each at least 16.
     fill : float in (0, 1]
@@ -84,32 +85,35 @@ def sample_garment(
     Raises
     ------
     ValueError
-        Unknown category, bad image size, `fill` outside (0, 1], bad rotation or background.
+        Unknown category, bad image size, `fill` outside (0, 1], bad rotation or background,
+        negative seed.
+    TypeError
+        `rng` is neither an integer nor a Generator.
     """
     image_size = check_image_size(image_size)
     if isinstance(fill, bool) or not (isinstance(fill, float | int) and 0.0 < fill <= 1.0):
         raise ValueError(f"fill must be a number in (0, 1], got {fill!r}")
     if not 0.0 <= max_rotation_deg <= 180.0:
         raise ValueError(f"max_rotation_deg must be in [0, 180], got {max_rotation_deg!r}")
-    rng = as_generator(seed)
-    shape = sample_shape(category, seed=rng)
+    rng = as_generator(rng, name="sample_garment")
+    shape = sample_shape(category, rng=rng)
     outline_m = shape.outline
     if deform:
         extent = float(np.max(np.ptp(outline_m, axis=0)))
-        outline_m = sample_deformation(rng, extent)(outline_m)
-    pose = sample_pose(rng, outline_m, image_size, fill=fill, max_rotation_deg=max_rotation_deg)
+        outline_m = sample_deformation(extent, rng=rng)(outline_m)
+    pose = sample_pose(outline_m, image_size, rng=rng, fill=fill, max_rotation_deg=max_rotation_deg)
     outline = apply_pose(outline_m, pose)
     # Keypoints are outline vertices: take them from the posed outline, exactly on it.
     vertex = {name: _vertex_index(shape.outline, xy) for name, xy in shape.keypoints.items()}
     keypoints = {name: outline[i].copy() for name, i in vertex.items()}
-    image, mask = render_garment(outline, image_size, rng=rng, background=background)
+    rendering = render_garment(outline, image_size, rng=rng, background=background)
     return Garment(
         category=category,
         shape=shape,
         outline=outline,
         keypoints=keypoints,
-        mask=mask,
-        image=image,
+        mask=rendering.mask,
+        image=rendering.image,
         image_size=image_size,
         pixels_per_metre=float(np.sqrt(abs(np.linalg.det(pose[:2, :2])))),
         pose=pose,

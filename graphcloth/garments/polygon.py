@@ -1,6 +1,8 @@
 """Polygon helpers: outline construction with named anchors, resampling and checks.
 
 All polygons are (N, 2) float arrays of (x, y) vertices without a repeated closing point.
+Signed area, point-in-polygon and distance to a polygon live in :mod:`robots.geometry`, the one
+home of the polygon helpers every layer uses.
 """
 
 import numpy as np
@@ -94,16 +96,6 @@ def polygon_perimeter(polygon: np.ndarray) -> float:
     return float(np.linalg.norm(np.roll(polygon, -1, axis=0) - polygon, axis=1).sum())
 
 
-def signed_area(polygon: np.ndarray) -> float:
-    """Shoelace signed area of (N, 2) vertices (x, y) as stored.
-
-    Positive means counter-clockwise in the (x, y) frame; with y pointing down (images) such
-    a polygon is drawn clockwise on screen.
-    """
-    x, y = polygon[:, 0], polygon[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
-
-
 def is_simple(polygon: np.ndarray) -> bool:
     """Whether the closed polygon (N, 2) has no repeated vertex and no crossing edges."""
     p = np.asarray(polygon, dtype=np.float64)
@@ -138,18 +130,6 @@ def _on_segment(orientation: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.nda
     lo, hi = np.minimum(a, b), np.maximum(a, b)
     inside = np.all((q >= lo) & (q <= hi), axis=-1)
     return (orientation == 0) & inside
-
-
-def distance_to_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
-    """Distance of each of the (K, 2) points to the closed polygon's boundary, shape (K,)."""
-    q = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-    a = np.asarray(polygon, dtype=np.float64)
-    d = np.roll(a, -1, axis=0) - a
-    rel = q[:, None, :] - a[None, :, :]
-    length2 = np.maximum((d * d).sum(axis=1), np.finfo(float).tiny)
-    t = np.clip((rel * d[None]).sum(axis=2) / length2, 0.0, 1.0)
-    nearest = a[None] + t[..., None] * d[None]
-    return np.linalg.norm(q[:, None, :] - nearest, axis=2).min(axis=1)
 
 
 def quadratic_bezier(p0: np.ndarray, control: np.ndarray, p1: np.ndarray, n: int) -> np.ndarray:

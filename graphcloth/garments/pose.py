@@ -9,10 +9,10 @@ def image_margin(image_size: tuple[int, int]) -> float:
 
 
 def sample_pose(
-    rng: np.random.Generator,
     outline: np.ndarray,
     image_size: tuple[int, int],
     *,
+    rng: np.random.Generator,
     fill: float,
     max_rotation_deg: float,
 ) -> np.ndarray:
@@ -24,9 +24,9 @@ def sample_pose(
 
     Parameters
     ----------
-    rng : numpy.random.Generator
     outline : (N, 2) float64, metres
     image_size : (width, height), pixels
+    rng : numpy.random.Generator
     fill : float in (0, 1]
     max_rotation_deg : float, degrees
 

@@ -1,9 +1,12 @@
 """RGB rendering of a garment outline: fabric colour and texture, shadow, table or backdrop."""
 
+from dataclasses import dataclass
+
 import cv2
 import numpy as np
 
-from .polygon import signed_area
+from graphcloth.randomness import as_generator
+from robots.geometry import signed_area
 
 BACKGROUNDS = ("table", "plain")
 TEXTURES = ("plain", "stripes", "checks", "noise")
@@ -47,15 +50,31 @@ def _inset(polygon: np.ndarray, distance: float) -> np.ndarray:
     return polygon + distance * vertex_normals
 
 
+@dataclass(frozen=True, eq=False)
+class Rendering:
+    """A rendered garment: the RGB image and the garment's mask.
+
+    Attributes
+    ----------
+    image : (H, W, 3) uint8
+        RGB.
+    mask : (H, W) bool
+        The filled outline.
+    """
+
+    image: np.ndarray
+    mask: np.ndarray
+
+
 def render_garment(
     outline_px: np.ndarray,
     image_size: tuple[int, int],
     *,
-    rng: np.random.Generator,
+    rng: int | np.random.Generator,
     background: str | tuple[int, int, int] | np.ndarray | None = None,
     texture: str | None = None,
     close_colour_probability: float = 0.15,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> Rendering:
     """Render a garment lying on a table or a plain backdrop, seen from above.
 
     Parameters
@@ -64,8 +83,9 @@ def render_garment(
         Garment polygon in pixels (x, y), pixel centres at integer coordinates.
     image_size : (width, height)
         Image size in pixels.
-    rng : numpy.random.Generator
-        Source of every random choice (colours, texture, shadow, background).
+    rng : int or numpy.random.Generator
+        Source of every random choice (colours, texture, shadow, background): a seed, or a
+        Generator that is advanced.
     background : {"table", "plain"}, (r, g, b) or (H, W, 3) uint8 array, optional
         A kind of background to sample, a plain RGB colour, or an RGB image to lie the
         garment on. None picks a kind at random.
@@ -77,8 +97,8 @@ def render_garment(
 
     Returns
     -------
-    image : (H, W, 3) uint8 RGB
-    mask : (H, W) bool, the filled outline.
+    Rendering
+        ``image`` (H, W, 3) uint8 RGB and ``mask`` (H, W) bool, the filled outline.
     """
     width, height = check_image_size(image_size)
     outline_px = np.asarray(outline_px, dtype=np.float64)
@@ -92,6 +112,7 @@ def render_garment(
         raise ValueError(
             f"close_colour_probability must be in [0, 1], got {close_colour_probability}"
         )
+    rng = as_generator(rng, name="render_garment")
     mask = fill_mask(outline_px, image_size)
     scene = _background(background, (height, width), rng)
     close = rng.random() < close_colour_probability
@@ -113,7 +134,7 @@ def render_garment(
     region = scene[box]
     region += alpha * (fabric - region)
     scene += 2.0 * rng.standard_normal((height, width, 1), dtype=np.float32)
-    return np.clip(scene, 0.0, 255.0, out=scene).astype(np.uint8), mask
+    return Rendering(np.clip(scene, 0.0, 255.0, out=scene).astype(np.uint8), mask)
 
 
 def check_image_size(image_size: tuple[int, int]) -> tuple[int, int]:

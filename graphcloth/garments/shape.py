@@ -1,9 +1,10 @@
-"""Canonical garment shapes: category parameters sampled per seed, outline and keypoints."""
+"""Canonical garment shapes: category parameters sampled from an ``rng``, outline and keypoints."""
 
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..randomness import as_generator
 from .bottoms import BOTTOM_PARAMETER_RANGES, bottom_outline
 from .categories import CATEGORIES, check_category
 from .small_items import SMALL_PARAMETER_RANGES, small_item_outline
@@ -73,26 +74,15 @@ class GarmentShape:
     params: dict[str, float]
 
 
-def as_generator(seed: int | np.random.Generator) -> np.random.Generator:
-    """Return `seed` if it is a Generator, else a new Generator seeded with the integer."""
-    if isinstance(seed, np.random.Generator):
-        return seed
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
-        raise TypeError(f"seed must be an int or a numpy.random.Generator, got {type(seed)!r}")
-    if seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed}")
-    return np.random.default_rng(int(seed))
-
-
-def sample_shape(category: str, *, seed: int | np.random.Generator) -> GarmentShape:
+def sample_shape(category: str, *, rng: int | np.random.Generator) -> GarmentShape:
     """Sample a canonical garment of `category` lying flat.
 
     Parameters
     ----------
     category : str
         One of :data:`~graphcloth.garments.CATEGORIES`.
-    seed : int or numpy.random.Generator
-        The same integer gives the same shape, bit for bit; a Generator is advanced.
+    rng : int or numpy.random.Generator
+        The same integer seed gives the same shape, bit for bit; a Generator is advanced.
 
     Returns
     -------
@@ -102,10 +92,13 @@ def sample_shape(category: str, *, seed: int | np.random.Generator) -> GarmentSh
     Raises
     ------
     ValueError
-        If `category` is unknown (the message lists the valid names).
+        If `category` is unknown (the message lists the valid names), or `rng` is a negative
+        integer.
+    TypeError
+        If `rng` is neither an integer nor a Generator.
     """
     check_category(category)
-    rng = as_generator(seed)
+    rng = as_generator(rng, name="sample_shape")
     params = {
         name: float(rng.uniform(low, high))
         for name, (low, high) in PARAMETER_RANGES[category].items()

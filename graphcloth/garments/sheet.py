@@ -38,7 +38,7 @@ def contact_sheet(
         check_category(category)
         tiles = []
         for seed in seeds:
-            garment = sample_garment(category, seed=seed, image_size=image_size)
+            garment = sample_garment(category, rng=seed, image_size=image_size)
             tile = garment.image.copy()
             if keypoints:
                 points = np.rint(garment.outline).astype(np.int32)

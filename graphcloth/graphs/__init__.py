@@ -5,13 +5,14 @@ attributes they carry); they convert to and from PyTorch Geometric ``Data`` and 
 ``to_pyg`` / ``from_pyg`` import torch only when called, so importing this package stays fast.
 """
 
-from graphcloth.graphs.attributes import GraphError, NodeKind, leaves, node_positions
+from graphcloth.graphs.attributes import GraphError, GraphKind, NodeKind, leaves, node_positions
 from graphcloth.graphs.contour import contour_graph
 from graphcloth.graphs.io import graph_from_json, graph_to_json, load_graph, save_graph
 from graphcloth.graphs.skeleton import skeleton_graph
 
 __all__ = [
     "GraphError",
+    "GraphKind",
     "NodeKind",
     "contour_graph",
     "from_pyg",

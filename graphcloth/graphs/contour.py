@@ -6,8 +6,10 @@ import cv2
 import networkx as nx
 import numpy as np
 
-from graphcloth.graphs.attributes import GraphError, NodeKind, quantize
+from graphcloth.graphs.attributes import GraphError, quantize
 from graphcloth.masks import validate_mask
+from planners.task.schema import CATEGORY, IMAGE_SIZE, KIND, LENGTH, POS, GraphKind, NodeKind
+from robots.geometry import signed_area
 
 __all__ = ["contour_graph", "outer_contour", "resample_closed"]
 
@@ -21,9 +23,8 @@ def outer_contour(mask: np.ndarray) -> np.ndarray:
     mask = validate_mask(mask)
     contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     points = max(contours, key=cv2.contourArea)[:, 0, :].astype(np.float64)
-    x, y = points[:, 0], points[:, 1]
     # Shoelace area in image coordinates (y down): positive means clockwise on screen.
-    if np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y) < 0:
+    if signed_area(points) < 0:
         points = points[::-1]
     start = np.lexsort((points[:, 0], points[:, 1]))[0]
     return np.roll(points, -start, axis=0)
@@ -78,11 +79,17 @@ def contour_graph(mask: np.ndarray, *, n_nodes: int = 64, category: str | None =
             f"n_nodes={n_nodes} exceeds the {len(boundary)} boundary pixels of the garment"
         )
     positions = quantize(resample_closed(boundary, n_nodes))
-    graph = nx.Graph(kind="contour", image_size=(mask.shape[1], mask.shape[0]), category=category)
+    graph = nx.Graph(
+        **{
+            KIND: GraphKind.CONTOUR.value,
+            IMAGE_SIZE: (mask.shape[1], mask.shape[0]),
+            CATEGORY: category,
+        }
+    )
     for node, xy in enumerate(positions):
-        graph.add_node(node, pos=tuple(xy.tolist()), kind=NodeKind.CONTOUR.value)
+        graph.add_node(node, **{POS: tuple(xy.tolist()), KIND: NodeKind.CONTOUR.value})
     for node in range(n_nodes):
         nxt = (node + 1) % n_nodes
         length = quantize(float(np.linalg.norm(positions[nxt] - positions[node])))
-        graph.add_edge(node, nxt, length=length)
+        graph.add_edge(node, nxt, **{LENGTH: length})
     return graph

@@ -6,7 +6,8 @@ The form::
      "nodes": [{"id": int, "pos": [x, y], "kind": str}, ...],
      "edges": [{"source": int, "target": int, "length": float, "path": [[x, y], ...]}, ...]}
 
-``path`` appears on skeleton edges only; ``source`` is the lower node id.
+The document's keys are the graph's attribute names (:mod:`planners.task.schema`); ``path``
+appears on skeleton edges only; ``source`` is the lower node id.
 """
 
 from __future__ import annotations
@@ -18,27 +19,28 @@ from typing import Any
 import networkx as nx
 
 from graphcloth.graphs.attributes import GraphError
+from planners.task.schema import CATEGORY, IMAGE_SIZE, KIND, LENGTH, PATH, POS
 
 __all__ = ["graph_from_json", "graph_to_json", "load_graph", "save_graph"]
 
 
 def graph_to_json(graph: nx.Graph) -> dict[str, Any]:
     """The JSON-ready dictionary of a garment graph."""
-    width, height = graph.graph["image_size"]
+    width, height = graph.graph[IMAGE_SIZE]
     nodes = [
-        {"id": int(n), "pos": [float(c) for c in data["pos"]], "kind": data["kind"]}
+        {"id": int(n), POS: [float(c) for c in data[POS]], KIND: data[KIND]}
         for n, data in sorted(graph.nodes(data=True))
     ]
     edges = []
     for u, v, data in sorted(graph.edges(data=True), key=lambda e: (min(e[:2]), max(e[:2]))):
-        edge = {"source": int(min(u, v)), "target": int(max(u, v)), "length": float(data["length"])}
-        if "path" in data:
-            edge["path"] = [[int(x), int(y)] for x, y in data["path"]]
+        edge = {"source": int(min(u, v)), "target": int(max(u, v)), LENGTH: float(data[LENGTH])}
+        if PATH in data:
+            edge[PATH] = [[int(x), int(y)] for x, y in data[PATH]]
         edges.append(edge)
     return {
-        "kind": graph.graph["kind"],
-        "image_size": [int(width), int(height)],
-        "category": graph.graph.get("category"),
+        KIND: graph.graph[KIND],
+        IMAGE_SIZE: [int(width), int(height)],
+        CATEGORY: graph.graph.get(CATEGORY),
         "nodes": nodes,
         "edges": edges,
     }
@@ -48,18 +50,20 @@ def graph_from_json(document: dict[str, Any]) -> nx.Graph:
     """Build a garment graph from its JSON dictionary (see the module docstring)."""
     try:
         graph = nx.Graph(
-            kind=document["kind"],
-            image_size=tuple(int(v) for v in document["image_size"]),
-            category=document.get("category"),
+            **{
+                KIND: document[KIND],
+                IMAGE_SIZE: tuple(int(v) for v in document[IMAGE_SIZE]),
+                CATEGORY: document.get(CATEGORY),
+            }
         )
         for node in document["nodes"]:
             graph.add_node(
-                int(node["id"]), pos=tuple(float(c) for c in node["pos"]), kind=node["kind"]
+                int(node["id"]), **{POS: tuple(float(c) for c in node[POS]), KIND: node[KIND]}
             )
         for edge in document["edges"]:
-            attributes: dict[str, Any] = {"length": float(edge["length"])}
-            if "path" in edge:
-                attributes["path"] = [[int(x), int(y)] for x, y in edge["path"]]
+            attributes: dict[str, Any] = {LENGTH: float(edge[LENGTH])}
+            if PATH in edge:
+                attributes[PATH] = [[int(x), int(y)] for x, y in edge[PATH]]
             graph.add_edge(int(edge["source"]), int(edge["target"]), **attributes)
     except (KeyError, TypeError, ValueError) as error:
         raise GraphError(f"not a garment graph document: {error!r}") from error

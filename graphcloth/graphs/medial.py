@@ -15,6 +15,8 @@ import numpy as np
 from scipy import ndimage
 from skimage.morphology import skeletonize
 
+from robots.geometry import signed_area
+
 __all__ = ["convex_corners", "medial_skeleton"]
 
 _STEPS = np.array([(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)])
@@ -55,8 +57,7 @@ def convex_corners(
 
 def _orientation(polygon: np.ndarray) -> float:
     """+1 if the polygon runs clockwise on screen (positive shoelace area with y down), else -1."""
-    x, y = polygon[:, 0], polygon[:, 1]
-    return 1.0 if np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y) > 0 else -1.0
+    return 1.0 if signed_area(polygon) > 0 else -1.0
 
 
 def medial_skeleton(

@@ -4,9 +4,11 @@
 
 - ``pos`` float32 ``(N, 2)``: node positions (x, y) in pixels;
 - ``x`` float32 ``(N, 2)``: positions divided by the image width and height;
-- ``edge_index`` long ``(2, 2E)``: both directions, sorted; ``edge_weight`` float32 ``(2E,)``:
-  edge lengths in pixels;
-- ``node_kind`` long ``(N,)``: :class:`~graphcloth.graphs.attributes.NodeKind` codes;
+- ``edge_index`` long ``(2, 2E)``: both directions, sorted; ``edge_attr`` float32 ``(2E, 1)``:
+  edge lengths in pixels, as :class:`torch_geometric.transforms.Distance` stores distances
+  (without its normalisation). There is no ``edge_weight``: in PyG that name is a propagation
+  weight (a GCN's ``A`` entries), which a length is not; views that propagate set their own;
+- ``node_kind`` long ``(N,)``: :class:`~planners.task.schema.NodeKind` codes;
 - ``image_size`` long ``(1, 2)``: ``[[W, H]]``; ``graph_kind`` and ``category``: strings;
 - ``edge_path`` (skeleton graphs only): a list of ``(K, 2)`` int64 arrays, one per undirected
   edge ``(u, v)`` with ``u < v``, in the order those pairs appear in ``edge_index``.
@@ -22,7 +24,17 @@ import numpy as np
 import torch
 from torch_geometric.data import Data
 
-from graphcloth.graphs.attributes import GraphError, NodeKind, node_positions
+from graphcloth.graphs.attributes import GraphError, node_positions
+from planners.task.schema import (
+    CATEGORY,
+    IMAGE_SIZE,
+    KIND,
+    LENGTH,
+    PATH,
+    POS,
+    GraphKind,
+    NodeKind,
+)
 
 __all__ = ["from_pyg", "to_pyg"]
 
@@ -34,28 +46,28 @@ def to_pyg(graph: nx.Graph) -> Data:
     n_nodes = graph.number_of_nodes()
     if n_nodes == 0:
         raise GraphError("cannot convert an empty graph")
-    width, height = graph.graph["image_size"]
+    width, height = graph.graph[IMAGE_SIZE]
     pos = node_positions(graph)
     pairs = sorted((min(u, v), max(u, v)) for u, v in graph.edges)
     directed = sorted(pairs + [(v, u) for u, v in pairs])
     edge_index = torch.tensor(directed, dtype=torch.long).reshape(-1, 2).t().contiguous()
-    lengths = [graph.edges[u, v]["length"] for u, v in directed]
+    lengths = [graph.edges[u, v][LENGTH] for u, v in directed]
     data = Data(
         pos=torch.tensor(pos, dtype=torch.float32),
         x=torch.tensor(pos / np.array([width, height], np.float64), dtype=torch.float32),
         edge_index=edge_index,
-        edge_weight=torch.tensor(lengths, dtype=torch.float32),
+        edge_attr=torch.tensor(lengths, dtype=torch.float32).reshape(-1, 1),
         node_kind=torch.tensor(
-            [NodeKind(graph.nodes[n]["kind"]).code for n in range(n_nodes)], dtype=torch.long
+            [NodeKind(graph.nodes[n][KIND]).code for n in range(n_nodes)], dtype=torch.long
         ),
         image_size=torch.tensor([[width, height]], dtype=torch.long),
-        graph_kind=graph.graph["kind"],
-        category=graph.graph.get("category"),
+        graph_kind=graph.graph[KIND],
+        category=graph.graph.get(CATEGORY),
         num_nodes=n_nodes,
     )
-    if graph.graph["kind"] == "skeleton":
+    if graph.graph[KIND] == GraphKind.SKELETON:
         undirected = [(u, v) for u, v in directed if u < v]
-        data.edge_path = [np.asarray(graph.edges[u, v]["path"], np.int64) for u, v in undirected]
+        data.edge_path = [np.asarray(graph.edges[u, v][PATH], np.int64) for u, v in undirected]
     return data
 
 
@@ -63,20 +75,38 @@ def from_pyg(data: Data) -> nx.Graph:
     """Convert a ``Data`` made by :func:`to_pyg` (or following its fields) back to a graph."""
     width, height = (int(v) for v in data.image_size.reshape(-1)[:2])
     graph = nx.Graph(
-        kind=data.graph_kind, image_size=(width, height), category=getattr(data, "category", None)
+        **{
+            KIND: data.graph_kind,
+            IMAGE_SIZE: (width, height),
+            CATEGORY: getattr(data, "category", None),
+        }
     )
     pos = data.pos.double().numpy()
     kinds = data.node_kind.tolist()
     for n in range(int(data.num_nodes)):
-        graph.add_node(n, pos=(float(pos[n, 0]), float(pos[n, 1])), kind=_KINDS[kinds[n]].value)
+        graph.add_node(
+            n, **{POS: (float(pos[n, 0]), float(pos[n, 1])), KIND: _KINDS[kinds[n]].value}
+        )
     source, target = data.edge_index.tolist()
-    weights = data.edge_weight.double().tolist()
+    lengths = _edge_lengths(data)
     paths = iter(getattr(data, "edge_path", None) or [])
-    for u, v, length in zip(source, target, weights, strict=True):
+    for u, v, length in zip(source, target, lengths, strict=True):
         if u >= v:
             continue
-        attributes = {"length": float(length)}
-        if data.graph_kind == "skeleton":
-            attributes["path"] = np.asarray(next(paths)).tolist()
+        attributes = {LENGTH: float(length)}
+        if data.graph_kind == GraphKind.SKELETON:
+            attributes[PATH] = np.asarray(next(paths)).tolist()
         graph.add_edge(u, v, **attributes)
     return graph
+
+
+def _edge_lengths(data: Data) -> list[float]:
+    """Edge lengths (pixels) from ``edge_attr`` ``(2E, 1)``, one per ``edge_index`` column."""
+    edge_attr = data.get("edge_attr")
+    n_edges = data.edge_index.shape[1]
+    if edge_attr is None or tuple(edge_attr.shape) != (n_edges, 1):
+        shape = None if edge_attr is None else tuple(edge_attr.shape)
+        raise GraphError(
+            f"edge_attr must hold the edge lengths with shape ({n_edges}, 1), got {shape}"
+        )
+    return edge_attr[:, 0].double().tolist()

@@ -6,16 +6,12 @@ import cv2
 import networkx as nx
 import numpy as np
 
-from graphcloth.graphs.attributes import (
-    GraphError,
-    NodeKind,
-    path_length,
-    quantize,
-    relabel_by_position,
-)
+from graphcloth.graphs.attributes import GraphError, quantize, relabel_by_position
 from graphcloth.graphs.medial import medial_skeleton
 from graphcloth.graphs.trace import trace_skeleton
 from graphcloth.masks import fill_holes, validate_mask
+from planners.task.schema import CATEGORY, IMAGE_SIZE, KIND, LENGTH, PATH, POS, GraphKind, NodeKind
+from robots.geometry import polyline_length
 
 __all__ = ["skeleton_graph"]
 
@@ -122,8 +118,10 @@ def skeleton_graph(
     ):
         graph.add_node(
             node,
-            pos=tuple(quantize(_into_mask(mask, xy, reach)).tolist()),
-            radius=float(distance[row, col]) * 0.5 * (sx + sy),
+            **{
+                POS: tuple(quantize(_into_mask(mask, xy, reach)).tolist()),
+                "radius": float(distance[row, col]) * 0.5 * (sx + sy),
+            },
         )
     for u, v, pixels in traced.edges:
         path = to_input(pixels.astype(np.float64))
@@ -131,7 +129,9 @@ def skeleton_graph(
     _prune_spurs(graph, min_branch_length)
     _merge_close_junctions(graph)
     _finish(graph, inner_spacing)
-    graph.graph.update(kind="skeleton", image_size=(width, height), category=category)
+    graph.graph.update(
+        {KIND: GraphKind.SKELETON.value, IMAGE_SIZE: (width, height), CATEGORY: category}
+    )
     return relabel_by_position(graph)
 
 
@@ -167,7 +167,7 @@ def _prune_spurs(graph: nx.Graph, min_protrusion: float) -> None:
             (parent,) = graph.neighbors(leaf)
             if graph.degree[parent] < 3:
                 continue
-            length = graph.edges[leaf, parent]["length"]
+            length = graph.edges[leaf, parent][LENGTH]
             protrusion = length - graph.nodes[parent]["radius"]
             if protrusion < min_protrusion:
                 spurs.append((protrusion, leaf, parent))
@@ -188,7 +188,7 @@ def _merge_close_junctions(graph: nx.Graph) -> None:
     while True:
         short = [
             (length, u, v)
-            for u, v, length in graph.edges(data="length")
+            for u, v, length in graph.edges(data=LENGTH)
             if graph.degree[u] >= 3
             and graph.degree[v] >= 3
             and length < 0.5 * max(graph.nodes[u]["radius"], graph.nodes[v]["radius"])
@@ -208,7 +208,7 @@ def _merge_close_junctions(graph: nx.Graph) -> None:
 
 def _add_branch(graph: nx.Graph, u: int, v: int, path: np.ndarray) -> None:
     """Join ``u`` and ``v`` by a branch along ``path`` ((K, 2) input pixels), with its length."""
-    graph.add_edge(u, v, path=path, length=path_length(path))
+    graph.add_edge(u, v, **{PATH: path, LENGTH: polyline_length(path)})
 
 
 def _dissolve(graph: nx.Graph, node: int) -> None:
@@ -223,8 +223,8 @@ def _dissolve(graph: nx.Graph, node: int) -> None:
 
 def _oriented(graph: nx.Graph, u: int, v: int) -> np.ndarray:
     """The path of edge (u, v) running from ``u`` to ``v``."""
-    path = graph.edges[u, v]["path"]
-    start = np.asarray(graph.nodes[u]["pos"])
+    path = graph.edges[u, v][PATH]
+    start = np.asarray(graph.nodes[u][POS])
     first, last = path[0], path[-1]
     return path if np.sum((first - start) ** 2) <= np.sum((last - start) ** 2) else path[::-1]
 
@@ -247,7 +247,7 @@ def _finish(graph: nx.Graph, inner_spacing: float | None) -> None:
             ends = [u]
             for c in cuts:
                 new = max(graph.nodes) + 1
-                graph.add_node(new, pos=tuple(quantize(path[c]).tolist()))
+                graph.add_node(new, **{POS: tuple(quantize(path[c]).tolist())})
                 ends.append(new)
             ends.append(v)
             bounds = [0, *cuts, len(path) - 1]
@@ -258,8 +258,8 @@ def _finish(graph: nx.Graph, inner_spacing: float | None) -> None:
         kind = (
             NodeKind.LEAF if degree <= 1 else NodeKind.JUNCTION if degree >= 3 else NodeKind.INNER
         )
-        graph.nodes[node]["kind"] = kind.value
+        graph.nodes[node][KIND] = kind.value
         graph.nodes[node].pop("radius", None)
     # Paths are oriented from the lower node id when the nodes are renumbered.
     for u, v in graph.edges:
-        graph.edges[u, v]["length"] = quantize(graph.edges[u, v]["length"])
+        graph.edges[u, v][LENGTH] = quantize(graph.edges[u, v][LENGTH])

@@ -3,12 +3,29 @@
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import torch
 from safetensors.torch import load_file, save_file
 from torch import nn
+
+
+@dataclass(frozen=True)
+class ResumedTraining:
+    """Where a restored checkpoint left training.
+
+    Attributes
+    ----------
+    epoch
+        Epochs done.
+    losses
+        Mean training loss of each epoch done.
+    """
+
+    epoch: int
+    losses: list[float]
 
 
 def save_checkpoint(
@@ -43,8 +60,8 @@ def load_checkpoint(
     model: nn.Module,
     optimizer: torch.optim.Optimizer,
     config: dict[str, Any],
-) -> tuple[int, list[float]]:
-    """Restore a checkpoint written with the same config; returns (epochs done, losses).
+) -> ResumedTraining:
+    """Restore a checkpoint written with the same config into ``model`` and ``optimizer``.
 
     Raises
     ------
@@ -58,10 +75,10 @@ def load_checkpoint(
         )
     model.load_state_dict(state["model"])
     optimizer.load_state_dict(state["optimizer"])
-    return int(state["epoch"]), [float(v) for v in state["losses"]]
+    return ResumedTraining(int(state["epoch"]), [float(v) for v in state["losses"]])
 
 
-def save_weights(path: str | Path, model: nn.Module, config: dict[str, Any]) -> None:
+def save_weights(path: str | Path, model: nn.Module, *, config: dict[str, Any]) -> None:
     """Model weights as safetensors, with the config in the file's metadata."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -14,6 +14,8 @@ import scipy.optimize
 import torch
 import torch.nn.functional as F
 
+from graphcloth.randomness import as_generator
+
 
 @dataclass(frozen=True)
 class EvaluationResult:
@@ -179,13 +181,31 @@ def knn_evaluation(
     )
 
 
+@dataclass(frozen=True)
+class ValidationSplit:
+    """Sorted int64 indices of the train and validation parts of a split."""
+
+    train: np.ndarray
+    validation: np.ndarray
+
+
 def split_validation(
-    labels: np.ndarray, *, fraction: float, seed: int
-) -> tuple[np.ndarray, np.ndarray]:
-    """Stratified split of indices ``0..N-1`` into (train, validation) with a fixed seed."""
+    labels: np.ndarray, *, fraction: float, rng: int | np.random.Generator
+) -> ValidationSplit:
+    """Stratified split of indices ``0..N-1`` into train and validation parts.
+
+    Parameters
+    ----------
+    labels : (N,) array
+        Class of each sample.
+    fraction : float in (0, 1)
+        Share of each class in the validation part (at least one sample per class).
+    rng : int or numpy.random.Generator
+        Seed (the same integer gives the same split) or a Generator that is advanced.
+    """
     if not 0.0 < fraction < 1.0:
         raise ValueError(f"validation fraction must be in (0, 1), got {fraction}")
-    rng = np.random.default_rng(seed)
+    rng = as_generator(rng, name="split_validation")
     labels = np.asarray(labels)
     train, validation = [], []
     for label in np.unique(labels):
@@ -193,4 +213,6 @@ def split_validation(
         count = max(1, int(round(fraction * len(members))))
         validation.extend(members[:count].tolist())
         train.extend(members[count:].tolist())
-    return np.sort(np.array(train, np.int64)), np.sort(np.array(validation, np.int64))
+    return ValidationSplit(
+        np.sort(np.array(train, np.int64)), np.sort(np.array(validation, np.int64))
+    )

@@ -77,12 +77,19 @@ class Splits:
     labels: np.ndarray
 
 
-def evaluation_splits(collection: GarmentCollection, *, fraction: float, seed: int) -> Splits:
-    """Train / validation / test indices; validation is a stratified part of the train split."""
+def evaluation_splits(
+    collection: GarmentCollection, *, fraction: float, rng: int | np.random.Generator
+) -> Splits:
+    """Train / validation / test indices; validation is a stratified part of the train split.
+
+    ``rng`` (a seed or a Generator) draws the validation part.
+    """
     labels = collection.labels.numpy()
     train = collection.train_index.numpy()
-    inner_train, validation = split_validation(labels[train], fraction=fraction, seed=seed)
-    return Splits(train[inner_train], train[validation], collection.test_index.numpy(), labels)
+    inner = split_validation(labels[train], fraction=fraction, rng=rng)
+    return Splits(
+        train[inner.train], train[inner.validation], collection.test_index.numpy(), labels
+    )
 
 
 def score_embeddings(embeddings: np.ndarray, splits: Splits) -> Scores:
@@ -101,12 +108,15 @@ def mvgrl_scores(
     config: MVGRLConfig,
     splits: Splits,
     *,
-    seed: int,
+    rng: int,
     progress: bool,
 ) -> Scores:
-    """Train MVGRL on all graphs of the collection (no labels used) and score its embeddings."""
+    """Train MVGRL on all graphs of the collection (no labels used) and score its embeddings.
+
+    ``rng`` is the integer seed of the training run (see :func:`train_mvgrl`).
+    """
     views = graph_views(collection.graphs(graph_kind), config, progress=progress)
-    trained = train_mvgrl(views, config, seed=seed, progress=progress)
+    trained = train_mvgrl(views, config, rng=rng, progress=progress)
     return score_embeddings(embed_graphs(trained.model, views), splits)
 
 
@@ -116,12 +126,15 @@ def simclr_scores(
     config: SimCLRConfig,
     splits: Splits,
     *,
-    seed: int,
+    rng: int,
     progress: bool,
 ) -> Scores:
-    """Train SimCLR on all images of the collection (no labels used) and score its features."""
+    """Train SimCLR on all images of the collection (no labels used) and score its features.
+
+    ``rng`` is the integer seed of the training run (see :func:`train_simclr`).
+    """
     inputs = image_inputs(collection.images, collection.masks, input_kind, size=config.image_size)
-    trained = train_simclr(inputs, config, seed=seed, progress=progress)
+    trained = train_simclr(inputs, config, rng=rng, progress=progress)
     return score_embeddings(embed_images(trained.model, inputs), splits)
 
 
@@ -135,21 +148,24 @@ REPRESENTATIONS = (
 
 
 def representations_experiment(
-    root: str | Path, size: ExperimentSize, *, seed: int = 0, progress: bool = True
+    root: str | Path, size: ExperimentSize, *, rng: int = 0, progress: bool = True
 ) -> list[dict[str, object]]:
-    """The table of 5 representations: method, top-1 / top-5 for linear evaluation and k-NN."""
-    collection = rep_fashion(root, per_category=size.per_category, seed=seed, progress=progress)
-    splits = evaluation_splits(collection, fraction=size.validation_fraction, seed=seed)
+    """The table of 5 representations: method, top-1 / top-5 for linear evaluation and k-NN.
+
+    ``rng`` is an integer seed: it names the dataset cache and seeds the splits and training.
+    """
+    collection = rep_fashion(root, per_category=size.per_category, rng=rng, progress=progress)
+    splits = evaluation_splits(collection, fraction=size.validation_fraction, rng=rng)
     mvgrl_config = replace(size.mvgrl, views=DEFAULT_VIEWS)
     rows = []
     for name, method, kind in REPRESENTATIONS:
         if method == "simclr":
             scores = simclr_scores(
-                collection, kind, size.simclr, splits, seed=seed, progress=progress
+                collection, kind, size.simclr, splits, rng=rng, progress=progress
             )
         else:
             scores = mvgrl_scores(
-                collection, kind, mvgrl_config, splits, seed=seed, progress=progress
+                collection, kind, mvgrl_config, splits, rng=rng, progress=progress
             )
         rows.append(_row(name, "SimCLR" if method == "simclr" else "MVGRL", scores))
     return rows
@@ -160,7 +176,7 @@ def augmentations_experiment(
     graph_kind: str,
     size: ExperimentSize,
     *,
-    seed: int = 0,
+    rng: int = 0,
     progress: bool = True,
     structures: Sequence[str] | None = None,
     features: Sequence[str] | None = None,
@@ -168,7 +184,8 @@ def augmentations_experiment(
     """The structure x feature grid of MVGRL linear-evaluation accuracies on one graph kind.
 
     Leaf diffusion needs leaves, so it is left out on contour graphs. ``structures`` and
-    ``features`` select rows and columns by their names (all by default).
+    ``features`` select rows and columns by their names (all by default). ``rng`` is an
+    integer seed, as for :func:`representations_experiment`.
     """
     if graph_kind not in ("skeleton", "contour"):
         raise ValueError(f"graph kind must be 'skeleton' or 'contour', got {graph_kind!r}")
@@ -184,8 +201,8 @@ def augmentations_experiment(
             )
     if graph_kind == "contour":
         rows_wanted = [name for name in rows_wanted if STRUCTURE_ROWS[name] != "leaf"]
-    collection = rep_fashion(root, per_category=size.per_category, seed=seed, progress=progress)
-    splits = evaluation_splits(collection, fraction=size.validation_fraction, seed=seed)
+    collection = rep_fashion(root, per_category=size.per_category, rng=rng, progress=progress)
+    splits = evaluation_splits(collection, fraction=size.validation_fraction, rng=rng)
     rows = []
     for structure_name in rows_wanted:
         for feature_name in columns_wanted:
@@ -194,7 +211,7 @@ def augmentations_experiment(
             )
             config = replace(size.mvgrl, views=spec)
             scores = mvgrl_scores(
-                collection, graph_kind, config, splits, seed=seed, progress=progress
+                collection, graph_kind, config, splits, rng=rng, progress=progress
             )
             row = _row(f"{structure_name} x {feature_name}", "MVGRL", scores)
             rows.append({"structure": structure_name, "feature": feature_name, **row})

@@ -36,21 +36,22 @@ class SimCLRAugment:
     flip_p: float = 0.5
     grayscale_p: float = 0.2
 
-    def __call__(self, images: torch.Tensor, generator: torch.Generator) -> torch.Tensor:
+    def __call__(self, images: torch.Tensor, *, rng: torch.Generator) -> torch.Tensor:
+        """Augment a batch; every random draw comes from the torch Generator ``rng``."""
         if images.dim() != 4 or images.shape[1] not in (1, 3):
             raise ValueError(f"images must be (B, 1 or 3, H, W), got {tuple(images.shape)}")
         out = random_resized_crop(
-            images, self.output_size, scale=self.scale, ratio=self.ratio, generator=generator
+            images, self.output_size, scale=self.scale, ratio=self.ratio, rng=rng
         )
-        out = colour_jitter(out, self.jitter, p=self.jitter_p, generator=generator)
+        out = colour_jitter(out, self.jitter, p=self.jitter_p, rng=rng)
         if images.shape[1] == 3:
-            out = random_horizontal_flip(out, p=self.flip_p, generator=generator)
-            out = random_grayscale(out, p=self.grayscale_p, generator=generator)
+            out = random_horizontal_flip(out, p=self.flip_p, rng=rng)
+            out = random_grayscale(out, p=self.grayscale_p, rng=rng)
         return out
 
 
-def _uniform(low: float, high: float, size: int, generator: torch.Generator) -> torch.Tensor:
-    return low + (high - low) * torch.rand(size, generator=generator)
+def _uniform(low: float, high: float, size: int, rng: torch.Generator) -> torch.Tensor:
+    return low + (high - low) * torch.rand(size, generator=rng)
 
 
 def random_resized_crop(
@@ -59,18 +60,18 @@ def random_resized_crop(
     *,
     scale: tuple[float, float],
     ratio: tuple[float, float],
-    generator: torch.Generator,
+    rng: torch.Generator,
 ) -> torch.Tensor:
     """Crop a random box of each image (area share in ``scale``, aspect in ``ratio``), resized
     to ``size`` x ``size`` with bilinear sampling."""
     batch = images.shape[0]
-    area = _uniform(scale[0], scale[1], batch, generator)
-    log_ratio = _uniform(math.log(ratio[0]), math.log(ratio[1]), batch, generator)
+    area = _uniform(scale[0], scale[1], batch, rng)
+    log_ratio = _uniform(math.log(ratio[0]), math.log(ratio[1]), batch, rng)
     aspect = torch.exp(log_ratio)
     width = torch.sqrt(area * aspect).clamp(max=1.0)
     height = torch.sqrt(area / aspect).clamp(max=1.0)
-    centre_x = (1.0 - width) * torch.rand(batch, generator=generator) + width / 2
-    centre_y = (1.0 - height) * torch.rand(batch, generator=generator) + height / 2
+    centre_x = (1.0 - width) * torch.rand(batch, generator=rng) + width / 2
+    centre_y = (1.0 - height) * torch.rand(batch, generator=rng) + height / 2
     theta = torch.zeros(batch, 2, 3)
     theta[:, 0, 0] = width
     theta[:, 1, 1] = height
@@ -85,22 +86,22 @@ def colour_jitter(
     strengths: tuple[float, float, float, float],
     *,
     p: float,
-    generator: torch.Generator,
+    rng: torch.Generator,
 ) -> torch.Tensor:
     """Random brightness, contrast, saturation and hue changes (the last two on RGB only)."""
     batch, channels = images.shape[:2]
     brightness, contrast, saturation, hue = strengths
-    apply = (torch.rand(batch, generator=generator) < p).float().view(-1, 1, 1, 1)
-    factor = _uniform(1 - brightness, 1 + brightness, batch, generator).view(-1, 1, 1, 1)
+    apply = (torch.rand(batch, generator=rng) < p).float().view(-1, 1, 1, 1)
+    factor = _uniform(1 - brightness, 1 + brightness, batch, rng).view(-1, 1, 1, 1)
     out = images * factor
-    factor = _uniform(1 - contrast, 1 + contrast, batch, generator).view(-1, 1, 1, 1)
+    factor = _uniform(1 - contrast, 1 + contrast, batch, rng).view(-1, 1, 1, 1)
     mean = _gray(out).mean(dim=(1, 2, 3), keepdim=True)
     out = (out - mean) * factor + mean
     if channels == 3:
-        factor = _uniform(1 - saturation, 1 + saturation, batch, generator).view(-1, 1, 1, 1)
+        factor = _uniform(1 - saturation, 1 + saturation, batch, rng).view(-1, 1, 1, 1)
         gray = _gray(out)
         out = (out - gray) * factor + gray
-        out = _rotate_hue(out, _uniform(-hue, hue, batch, generator))
+        out = _rotate_hue(out, _uniform(-hue, hue, batch, rng))
     out = out.clamp(0.0, 1.0)
     return apply * out + (1 - apply) * images
 
@@ -125,17 +126,15 @@ def _rotate_hue(images: torch.Tensor, turns: torch.Tensor) -> torch.Tensor:
     return torch.einsum("bij,bjhw->bihw", matrix, images)
 
 
-def random_horizontal_flip(
-    images: torch.Tensor, *, p: float, generator: torch.Generator
-) -> torch.Tensor:
+def random_horizontal_flip(images: torch.Tensor, *, p: float, rng: torch.Generator) -> torch.Tensor:
     """Mirror each image left-right with probability ``p``."""
-    flip = torch.rand(images.shape[0], generator=generator) < p
+    flip = torch.rand(images.shape[0], generator=rng) < p
     out = images.clone()
     out[flip] = images[flip].flip(-1)
     return out
 
 
-def random_grayscale(images: torch.Tensor, *, p: float, generator: torch.Generator) -> torch.Tensor:
+def random_grayscale(images: torch.Tensor, *, p: float, rng: torch.Generator) -> torch.Tensor:
     """Replace each RGB image by its luma (3 equal channels) with probability ``p``."""
-    gray = (torch.rand(images.shape[0], generator=generator) < p).view(-1, 1, 1, 1)
+    gray = (torch.rand(images.shape[0], generator=rng) < p).view(-1, 1, 1, 1)
     return torch.where(gray, _gray(images).expand_as(images), images)

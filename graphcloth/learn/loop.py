@@ -17,6 +17,7 @@ import torch
 from tqdm import tqdm
 
 from graphcloth.learn.checkpoints import load_checkpoint, save_checkpoint
+from graphcloth.randomness import as_seed
 
 __all__ = ["EpochPlan", "TrainedModel", "epoch_generator", "train_epochs"]
 
@@ -32,9 +33,12 @@ class TrainedModel:
     losses: list[float]
 
 
-def epoch_generator(seed: int, epoch: int) -> np.random.Generator:
-    """Generator of one epoch; it depends only on (seed, epoch), so a resumed run repeats it."""
-    return np.random.default_rng([seed, epoch])
+def epoch_generator(rng: int, epoch: int) -> np.random.Generator:
+    """Generator of one epoch; it depends only on (rng, epoch), so a resumed run repeats it.
+
+    ``rng`` is the run's integer seed: a Generator has no state to restart an epoch from.
+    """
+    return np.random.default_rng([as_seed(rng, name="epoch_generator"), epoch])
 
 
 def train_epochs(
@@ -59,7 +63,8 @@ def train_epochs(
     """
     start, losses = 0, []
     if checkpoint is not None and resume and Path(checkpoint).exists():
-        start, losses = load_checkpoint(checkpoint, model=model, optimizer=optimizer, config=record)
+        resumed = load_checkpoint(checkpoint, model=model, optimizer=optimizer, config=record)
+        start, losses = resumed.epoch, resumed.losses
     bar = tqdm(range(start, epochs), desc=name, disable=not progress)
     for epoch in bar:
         order, batch_loss = plan(epoch)

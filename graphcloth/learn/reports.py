@@ -4,22 +4,47 @@ from __future__ import annotations
 
 import csv
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
 import numpy as np
 
 
-def write_csv(rows: Sequence[dict[str, object]], path: str | Path) -> None:
-    """Rows (dicts with the same keys) as a CSV file with a header."""
+def write_csv(
+    rows: Sequence[dict[str, object]], path: str | Path, *, columns: Sequence[str] | None = None
+) -> Path:
+    """Write rows as a CSV file with a header; returns the path.
+
+    Parameters
+    ----------
+    rows
+        Dicts keyed by column name.
+    path
+        The file; its folder is created if needed.
+    columns
+        Column order; default the keys of the first row. Rows may leave columns out (empty
+        cells).
+
+    Raises
+    ------
+    ValueError
+        If there are no rows, or a row has a key that is not a column.
+    """
     if not rows:
         raise ValueError("no rows to write")
+    fieldnames = list(rows[0]) if columns is None else list(columns)
+    for row in rows:
+        extra = set(row) - set(fieldnames)
+        if extra:
+            raise ValueError(f"row has keys that are not columns: {sorted(extra)}")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with path.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+        writer = csv.DictWriter(handle, fieldnames=fieldnames)
         writer.writeheader()
         writer.writerows(rows)
+    return path
 
 
 def markdown_table(rows: Sequence[dict[str, object]], columns: Sequence[str]) -> str:
@@ -29,10 +54,25 @@ def markdown_table(rows: Sequence[dict[str, object]], columns: Sequence[str]) ->
     return "\n".join(lines) + "\n"
 
 
-def grid_table(
-    rows: Sequence[dict[str, object]], value: str
-) -> tuple[list[str], list[str], np.ndarray]:
-    """Structure names, feature names and the (S, F) matrix of ``value`` (NaN where absent)."""
+@dataclass(frozen=True)
+class Grid:
+    """A structure x feature table of one value.
+
+    Attributes
+    ----------
+    structures, features
+        Row and column names, in the order the rows first name them.
+    values : (S, F) float64
+        The value of each (structure, feature), NaN where no row gives it.
+    """
+
+    structures: list[str]
+    features: list[str]
+    values: np.ndarray
+
+
+def grid_table(rows: Sequence[dict[str, object]], value: str) -> Grid:
+    """The structure x feature grid of ``value`` from rows with "structure" and "feature" keys."""
     structures = list(dict.fromkeys(str(r["structure"]) for r in rows))
     features = list(dict.fromkeys(str(r["feature"]) for r in rows))
     grid = np.full((len(structures), len(features)), np.nan)
@@ -40,12 +80,13 @@ def grid_table(
         grid[structures.index(str(r["structure"])), features.index(str(r["feature"]))] = float(
             r[value]
         )
-    return structures, features, grid
+    return Grid(structures, features, grid)
 
 
 def grid_markdown(rows: Sequence[dict[str, object]], value: str) -> str:
     """The structure x feature grid of ``value`` as a markdown table."""
-    structures, features, grid = grid_table(rows, value)
+    table = grid_table(rows, value)
+    structures, features, grid = table.structures, table.features, table.values
     lines = ["| structure \\ feature | " + " | ".join(features) + " |"]
     lines.append("|" + "---|" * (len(features) + 1))
     for name, values in zip(structures, grid, strict=True):
@@ -58,7 +99,8 @@ def draw_heatmap(
     rows: Sequence[dict[str, object]], value: str, path: str | Path, *, title: str
 ) -> None:
     """Heatmap PNG of the grid: one cell per (structure, feature), labelled with its value."""
-    structures, features, grid = grid_table(rows, value)
+    table = grid_table(rows, value)
+    structures, features, grid = table.structures, table.features, table.values
     cell_w, cell_h, left, top = 120, 48, 150, 90
     width, height = left + cell_w * len(features), top + cell_h * len(structures) + 10
     canvas = np.full((height, width, 3), 255, np.uint8)

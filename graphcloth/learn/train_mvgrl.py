@@ -13,6 +13,7 @@ from torch_geometric.data import Data
 from graphcloth.learn.loop import TrainedModel, epoch_generator, train_epochs
 from graphcloth.learn.mvgrl import MVGRL
 from graphcloth.learn.views import TwoViewGraphs, ViewSpec, feature_transform
+from graphcloth.randomness import as_seed
 
 
 @dataclass(frozen=True)
@@ -32,10 +33,13 @@ class MVGRLConfig:
         return asdict(self)
 
 
-def mvgrl_model(config: MVGRLConfig, *, in_features: int, seed: int) -> MVGRL:
-    """An MVGRL model with seeded initial weights."""
+def mvgrl_model(config: MVGRLConfig, *, in_features: int, rng: int) -> MVGRL:
+    """An MVGRL model with initial weights drawn from the integer seed ``rng``.
+
+    The global torch generator is forked, so the caller's torch random state is unchanged.
+    """
     with torch.random.fork_rng(devices=[]):
-        torch.manual_seed(seed)
+        torch.manual_seed(as_seed(rng, name="mvgrl_model"))
         return MVGRL(in_features, config.hidden, config.num_layers)
 
 
@@ -43,7 +47,7 @@ def train_mvgrl(
     views: TwoViewGraphs,
     config: MVGRLConfig,
     *,
-    seed: int,
+    rng: int,
     checkpoint: str | Path | None = None,
     resume: bool = False,
     progress: bool = True,
@@ -55,8 +59,10 @@ def train_mvgrl(
     views : TwoViewGraphs
         Built with ``config.views`` (its structure views are computed once, before training).
     config : MVGRLConfig
-    seed : int
-        Fixes the initial weights, batch order and feature augmentations.
+    rng : int
+        Seed of the initial weights, batch order and feature augmentations. An integer (not a
+        Generator): each epoch draws from ``(rng, epoch)``, so that a resumed run repeats the
+        epochs of the uninterrupted one.
     checkpoint : path, optional
         Written after every epoch; with ``resume``, training continues from it if it exists.
     progress : bool
@@ -67,18 +73,19 @@ def train_mvgrl(
     if len(views) < 2:
         raise ValueError("MVGRL needs at least 2 graphs (negatives come from other graphs)")
     in_features = int(views.features[0].shape[1])
-    model = mvgrl_model(config, in_features=in_features, seed=seed)
+    model = mvgrl_model(config, in_features=in_features, rng=rng)
     optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
-    record = {**config.as_dict(), "seed": seed, "in_features": in_features, "graphs": len(views)}
+    # "seed" is the key older checkpoints were recorded with: keep it, so they still resume.
+    record = {**config.as_dict(), "seed": rng, "in_features": in_features, "graphs": len(views)}
     # The epoch count is left out so that a finished run can be resumed to train longer.
     record.pop("epochs")
 
     def plan(epoch: int):
-        rng = epoch_generator(seed, epoch)
+        generator = epoch_generator(rng, epoch)
         feature = feature_transform(
-            config.views.features, rng=rng, flip_probability=config.flip_probability
+            config.views.features, rng=generator, flip_probability=config.flip_probability
         )
-        return rng.permutation(len(views)), lambda indices: model.loss(
+        return generator.permutation(len(views)), lambda indices: model.loss(
             views.batch(indices, feature=feature)
         )
 

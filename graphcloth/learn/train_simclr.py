@@ -10,9 +10,10 @@ import torch
 import torch.nn.functional as F
 
 from graphcloth.learn.image_augment import SimCLRAugment
-from graphcloth.learn.loop import TrainedModel, train_epochs
+from graphcloth.learn.loop import TrainedModel, epoch_generator, train_epochs
 from graphcloth.learn.losses import nt_xent
 from graphcloth.learn.resnet import SimCLRModel
+from graphcloth.randomness import as_seed
 
 INPUTS = ("rgb", "masked", "binary")
 
@@ -53,10 +54,13 @@ def image_inputs(
     return tensor.clamp(0.0, 1.0)
 
 
-def simclr_model(config: SimCLRConfig, *, in_channels: int, seed: int) -> SimCLRModel:
-    """A SimCLR model with seeded initial weights."""
+def simclr_model(config: SimCLRConfig, *, in_channels: int, rng: int) -> SimCLRModel:
+    """A SimCLR model with initial weights drawn from the integer seed ``rng``.
+
+    The global torch generator is forked, so the caller's torch random state is unchanged.
+    """
     with torch.random.fork_rng(devices=[]):
-        torch.manual_seed(seed)
+        torch.manual_seed(as_seed(rng, name="simclr_model"))
         return SimCLRModel(in_channels, config.widths, config.projection)
 
 
@@ -64,36 +68,38 @@ def train_simclr(
     inputs: torch.Tensor,
     config: SimCLRConfig,
     *,
-    seed: int,
+    rng: int,
     checkpoint: str | Path | None = None,
     resume: bool = False,
     progress: bool = True,
 ) -> TrainedModel:
     """Train a SimCLR model with NT-Xent on ``inputs`` (S, C, H, W) from :func:`image_inputs`.
 
-    The batch order and augmentations of each epoch depend only on (seed, epoch), so a run
-    resumed from its checkpoint repeats the uninterrupted run.
+    ``rng`` is an integer seed: the initial weights come from it, and the batch order and
+    augmentations of each epoch depend only on (rng, epoch), so a run resumed from its
+    checkpoint repeats the uninterrupted run.
     """
     if inputs.dim() != 4 or inputs.shape[0] < 2:
         raise ValueError(f"inputs must be (S >= 2, C, H, W), got {tuple(inputs.shape)}")
-    model = simclr_model(config, in_channels=inputs.shape[1], seed=seed)
+    model = simclr_model(config, in_channels=inputs.shape[1], rng=rng)
     optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
     augment = SimCLRAugment(output_size=config.image_size)
-    record = {**config.as_dict(), "seed": seed, "inputs": list(inputs.shape)}
+    # "seed" is the key older checkpoints were recorded with: keep it, so they still resume.
+    record = {**config.as_dict(), "seed": rng, "inputs": list(inputs.shape)}
     # The epoch count is left out so that a finished run can be resumed to train longer.
     record.pop("epochs")
 
     def plan(epoch: int):
-        rng = np.random.default_rng([seed, epoch])
-        generator = torch.Generator().manual_seed(int(rng.integers(2**62)))
+        epoch_rng = epoch_generator(rng, epoch)
+        generator = torch.Generator().manual_seed(int(epoch_rng.integers(2**62)))
 
         def batch_loss(indices: list[int]) -> torch.Tensor:
             images = inputs[indices]
-            first = model(augment(images, generator))
-            second = model(augment(images, generator))
+            first = model(augment(images, rng=generator))
+            second = model(augment(images, rng=generator))
             return nt_xent(first, second, config.temperature)
 
-        return rng.permutation(len(inputs)), batch_loss
+        return epoch_rng.permutation(len(inputs)), batch_loss
 
     return train_epochs(
         model,

@@ -3,8 +3,11 @@
 View a keeps the garment graph's own edges; view b gets the structure augmentation (diffusion,
 leaf diffusion or none). Feature augmentations (perturbation, flips) change node positions of
 one chosen view, drawn afresh every epoch. Each view carries its GCN propagation weights:
-diffusion coefficients for a diffusion view, the symmetric GCN normalisation
-``D^-1/2 (A + I) D^-1/2`` otherwise.
+the diffusion coefficients (the ``edge_weight`` a diffusion sets) for a diffusion view, and
+otherwise the symmetric GCN normalisation ``D^-1/2 (A + I) D^-1/2`` of the unweighted
+adjacency, as MVGRL's adjacency view propagates. Edge lengths (``edge_attr``, pixels) are not
+propagated: a long sleeve branch is no weaker a neighbour than a short one, and unit weights
+keep the adjacency view independent of the garment's size in the image.
 """
 
 from __future__ import annotations
@@ -48,7 +51,10 @@ def gcn_normalised_edges(
 
 
 def propagation_edges(data: Data) -> tuple[torch.Tensor, torch.Tensor]:
-    """GCN propagation of a view: diffusion coefficients as they are, else GCN normalisation."""
+    """GCN propagation of a view: diffusion coefficients as they are, else GCN normalisation.
+
+    Only a diffusion view's ``edge_weight`` is read; other views propagate unit weights.
+    """
     num_nodes = require_nodes(data)
     if data.get("structure") in DIFFUSIONS:
         return data.edge_index, data.edge_weight.to(torch.float32)

@@ -346,7 +346,7 @@ def fold(
         first.perception_s = time.perf_counter() - began
         began = time.perf_counter()
         skeleton = fold_skeleton(observation.mask, category=category)
-        plan = fold_plan(skeleton, category, up=up)
+        plan = fold_plan(skeleton, category=category, up=up)
     except (PerceptionError, GraphError, PlanError) as error:
         result.stopped = f"perception or planning failed: {error}"
         result.wall_time_s = time.perf_counter() - started
@@ -542,7 +542,7 @@ def flatten(
             if k == 0:
                 result.errors.append(flatten_error(current, goal))
             if k == 0 or reperceive:
-                matched = match_nodes(current, goal, match)
+                matched = match_nodes(current, goal, match=match)
                 plan = flatten_plan(
                     current, goal, max_steps=candidates if reperceive else max_steps,
                     done_targets=[s.place_node for s in result.steps if s.reason is None],

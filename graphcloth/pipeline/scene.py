@@ -114,7 +114,7 @@ class GarmentScene:
         spec = pipeline_spec(self.workcell, cache=cache)
         spec.visual.global_.offwidth = max(width, config.video_size[0], 640)
         spec.visual.global_.offheight = max(height, config.video_size[1], 480)
-        shape = sample_shape(config.category, seed=config.seed)
+        shape = sample_shape(config.category, rng=config.seed)
         self.shape = shape
         # The overhead image mirrors the table (image right = world -y, image down = world
         # -x): mirror the outline's y, then turn it by -90 deg, so that the garment appears in

@@ -11,14 +11,18 @@ from planners.task.flatten import (
     warped_correspondence,
 )
 from planners.task.fold import FOLD_STEPS, fold_plan, leaf_parent
-from planners.task.plan import Plan, PlanError, Step, Target
+from planners.task.plan import Plan, PlanError, PlanKind, Step, Target
+from planners.task.schema import GraphKind, NodeKind
 
 __all__ = [
     "FOLD_STEPS",
     "MATCHES",
     "Correspondence",
+    "GraphKind",
+    "NodeKind",
     "Plan",
     "PlanError",
+    "PlanKind",
     "Step",
     "Target",
     "contour_correspondence",

@@ -17,7 +17,9 @@ from dataclasses import dataclass
 import networkx as nx
 import numpy as np
 
-from planners.task.plan import Plan, PlanError, Step, Target
+from planners.task.plan import Plan, PlanError, PlanKind, Step, Target
+from planners.task.schema import CATEGORY, IMAGE_SIZE, POS
+from robots.geometry import points_in_polygon
 
 __all__ = [
     "MATCHES",
@@ -48,7 +50,7 @@ def _positions(contour: nx.Graph | np.ndarray) -> np.ndarray:
     if isinstance(contour, nx.Graph):
         if contour.number_of_nodes() == 0:
             raise PlanError("contour graph is empty")
-        return np.array([contour.nodes[n]["pos"] for n in range(contour.number_of_nodes())], float)
+        return np.array([contour.nodes[n][POS] for n in range(contour.number_of_nodes())], float)
     points = np.asarray(contour, np.float64)
     if points.ndim != 2 or points.shape[1] != 2 or len(points) == 0:
         raise PlanError(f"contour positions must have shape (N, 2), got {points.shape}")
@@ -174,7 +176,7 @@ def _warp_row(above: np.ndarray, cost: np.ndarray) -> np.ndarray:
 
 
 def match_nodes(
-    current: nx.Graph | np.ndarray, target: nx.Graph | np.ndarray, match: str = "warp"
+    current: nx.Graph | np.ndarray, target: nx.Graph | np.ndarray, *, match: str = "warp"
 ) -> Correspondence:
     """The current -> target node match a flatten plan pulls by.
 
@@ -222,17 +224,6 @@ def flatten_score(e_initial: float, e_final: float) -> float:
     return float((e_initial - e_final) / e_initial)
 
 
-def _inside(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
-    """``(M,)`` bool: whether each of ``points`` lies inside the closed ``polygon`` (even-odd)."""
-    x, y = points[:, 0:1], points[:, 1:2]
-    x0, y0 = polygon[:, 0], polygon[:, 1]
-    x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
-    spans = (y0 > y) != (y1 > y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        crossing_x = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
-    return (spans & (x < crossing_x)).sum(axis=1) % 2 == 1
-
-
 def flatten_plan(
     current: nx.Graph,
     target: nx.Graph,
@@ -259,8 +250,7 @@ def flatten_plan(
     matched to a target node within ``min_separation`` of ``done_targets`` (the targets of
     earlier steps of the episode: the target contour is fixed, so its node numbers are). A part
     pulled once and still off its target is usually held taut by the rest of the garment, and
-    pulling it again slides the garment as a whole (in simulation, 4 of 5 repeated pulls
-    raised the error).
+    pulling it again slides the garment as a whole instead of spreading it.
 
     Parameters
     ----------
@@ -289,13 +279,13 @@ def flatten_plan(
     Returns
     -------
     Plan
-        ``kind="flatten"``; pick nodes index ``current``, place nodes index ``target``. It may
+        :attr:`PlanKind.FLATTEN`; pick nodes index ``current``, place nodes index ``target``. It may
         have no step when every node is within ``min_error``.
     """
     if max_steps < 1:
         raise PlanError(f"max_steps must be at least 1, got {max_steps}")
     a, b = _positions(current), _positions(target)
-    matched = match if isinstance(match, Correspondence) else match_nodes(a, b, match)
+    matched = match if isinstance(match, Correspondence) else match_nodes(a, b, match=match)
     if len(a) != len(b) or len(matched.target_index) != len(a):
         raise PlanError(
             f"contours and their match must have the same node count: {len(a)}, {len(b)} "
@@ -310,7 +300,7 @@ def flatten_plan(
     errors = np.abs(displacement).sum(axis=1)
     window = (np.arange(n)[:, None] + np.arange(-flap, flap + 1)[None, :]) % n
     flap_errors = np.abs(displacement[window].mean(axis=1)).sum(axis=1)
-    outward = ~_inside(b[matched.target_index], a) if outward_first else np.ones(n, bool)
+    outward = ~points_in_polygon(b[matched.target_index], a) if outward_first else np.ones(n, bool)
     # lexsort sorts by the last key first: outward nodes, then the larger flap error
     order = np.lexsort((-flap_errors, ~outward))
     done = np.asarray(done_targets, int).reshape(-1)
@@ -333,5 +323,7 @@ def flatten_plan(
                 Target(int(node), tuple(a[node].tolist())), Target(place, tuple(b[place].tolist()))
             )
         )
-    width, height = current.graph.get("image_size", (0, 0))
-    return Plan("flatten", current.graph.get("category"), (int(width), int(height)), tuple(steps))
+    width, height = current.graph.get(IMAGE_SIZE, (0, 0))
+    return Plan(
+        PlanKind.FLATTEN.value, current.graph.get(CATEGORY), (int(width), int(height)), tuple(steps)
+    )

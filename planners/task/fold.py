@@ -28,7 +28,8 @@ from __future__ import annotations
 import networkx as nx
 import numpy as np
 
-from planners.task.plan import Plan, PlanError, Step, Target
+from planners.task.plan import Plan, PlanError, PlanKind, Step, Target
+from planners.task.schema import CATEGORY, IMAGE_SIZE, KIND, LENGTH, POS, NodeKind
 
 __all__ = ["FOLD_STEPS", "fold_plan", "leaf_parent"]
 
@@ -132,7 +133,7 @@ def _roles(
             # skeleton as in the image (1.4 times for square corners); the other leg's end is much
             # farther along it.
             a = roles["bottom_a"]
-            along = nx.single_source_dijkstra_path_length(skeleton, a, weight="length")
+            along = nx.single_source_dijkstra_path_length(skeleton, a, weight=LENGTH)
             other_leg = [
                 n for n in remaining if along[n] > 1.7 * float(np.linalg.norm(frame[n] - frame[a]))
             ]
@@ -160,8 +161,8 @@ def _roles(
 
 def fold_plan(
     skeleton: nx.Graph,
-    category: str | None = None,
     *,
+    category: str | None = None,
     up: tuple[float, float] = (0.0, -1.0),
 ) -> Plan:
     """Plan the folds of a garment from its skeleton graph.
@@ -181,7 +182,7 @@ def fold_plan(
     Returns
     -------
     Plan
-        ``kind="fold"`` plan whose steps pick and place skeleton nodes.
+        :attr:`PlanKind.FOLD` plan whose steps pick and place skeleton nodes.
 
     Raises
     ------
@@ -190,15 +191,15 @@ def fold_plan(
         category is unknown.
     """
     if category is None:
-        category = skeleton.graph.get("category")
+        category = skeleton.graph.get(CATEGORY)
     if category is not None and category not in FOLD_STEPS:
         raise PlanError(f"no fold plan for category {category!r}; known: {sorted(FOLD_STEPS)}")
-    leaves = sorted(n for n, kind in skeleton.nodes(data="kind") if kind == "leaf")
+    leaves = sorted(n for n, kind in skeleton.nodes(data=KIND) if kind == NodeKind.LEAF)
     if not leaves:
         raise PlanError("skeleton graph has no leaf to fold")
     if np.hypot(*up) == 0:
         raise PlanError("up direction must be non-zero")
-    positions = {n: np.asarray(skeleton.nodes[n]["pos"], np.float64) for n in skeleton.nodes}
+    positions = {n: np.asarray(skeleton.nodes[n][POS], np.float64) for n in skeleton.nodes}
     nodes = sorted(positions)
     rotated = _garment_frame(np.array([positions[n] for n in nodes]), up)
     frame = dict(zip(nodes, rotated, strict=True))
@@ -220,12 +221,12 @@ def fold_plan(
             pairs.append((pick, place))
 
     def target(node: int) -> Target:
-        x, y = skeleton.nodes[node]["pos"]
+        x, y = skeleton.nodes[node][POS]
         return Target(int(node), (float(x), float(y)))
 
-    width, height = skeleton.graph["image_size"]
+    width, height = skeleton.graph[IMAGE_SIZE]
     steps = tuple(Step(target(pick), target(place)) for pick, place in pairs)
-    return Plan("fold", category, (int(width), int(height)), steps)
+    return Plan(PlanKind.FOLD.value, category, (int(width), int(height)), steps)
 
 
 def _generic_pairs(

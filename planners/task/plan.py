@@ -13,12 +13,21 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
-__all__ = ["Plan", "PlanError", "Step", "Target"]
+__all__ = ["Plan", "PlanError", "PlanKind", "Step", "Target"]
 
-PLAN_KINDS = ("fold", "flatten")
+
+class PlanKind(StrEnum):
+    """What a plan does: fold a skeleton's leaves, or flatten a contour onto its target."""
+
+    FOLD = "fold"
+    FLATTEN = "flatten"
+
+
+PLAN_KINDS = tuple(kind.value for kind in PlanKind)
 
 
 class PlanError(ValueError):
@@ -63,7 +72,7 @@ class Plan:
     Attributes
     ----------
     kind
-        ``"fold"`` or ``"flatten"``.
+        A :class:`PlanKind` value (``"fold"`` or ``"flatten"``).
     category
         Garment category name, or ``None`` when unknown.
     image_size
