@@ -29,7 +29,7 @@ from graphcloth.augment import PPRDiffusion, adjacency_matrix, top_k_sparsify
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
 from graphcloth.graphs import contour_graph, to_pyg
 from graphcloth.learn.losses import LOG2
-from graphcloth.learn.train_mvgrl import MVGRLConfig, graph_views, train_mvgrl
+from graphcloth.learn.mvgrl_training import MVGRLConfig, graph_views, train_mvgrl
 from graphcloth.learn.views import ViewSpec
 
 ALPHA, TOP_K = 0.2, 16

@@ -65,7 +65,8 @@ def test_crop_and_bad_input(tmp_path):
     image = np.zeros((50, 100, 3), np.uint8)
     mask = np.zeros((50, 100), bool)
     mask[10:20, 10:90] = True
-    out_image, out_mask = crop_to_square(image, mask, size=160, margin=0.0)
+    out = crop_to_square(image, mask, size=160, margin=0.0)
+    out_image, out_mask = out.image, out.mask
     assert out_image.shape == (160, 160, 3) and out_mask.sum() == 160 * 20
     with pytest.raises(ValueError, match="empty"):
         crop_to_square(image, np.zeros((50, 100), bool), size=160)

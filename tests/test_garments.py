@@ -286,6 +286,17 @@ def test_render_garment_with_given_backgrounds():
             assert image.shape == (64, 64, 3) and mask.any()
 
 
+def test_render_garment_takes_a_seed_or_a_generator():
+    outline = np.array([[20.0, 20.0], [100.0, 25.0], [90.0, 110.0], [30.0, 100.0]])
+    seeded = render_garment(outline, (128, 120), rng=5)
+    generated = render_garment(outline, (128, 120), rng=np.random.default_rng(5))
+    assert np.array_equal(seeded.image, generated.image)
+    assert np.array_equal(seeded.mask, generated.mask)
+    assert not np.array_equal(render_garment(outline, (128, 120), rng=6).image, seeded.image)
+    with pytest.raises(TypeError, match="rng must be an int seed or a numpy.random.Generator"):
+        render_garment(outline, (128, 120), rng=0.5)
+
+
 def test_textured_fabric_varies_and_plain_does_not():
     outline = np.array([[10.0, 10.0], [150.0, 10.0], [150.0, 150.0], [10.0, 150.0]])
     inside = (slice(30, 130), slice(30, 130))

@@ -10,9 +10,9 @@ import pytest
 from graphcloth.cli import experiment as experiment_cli
 from graphcloth.cli import train as train_cli
 from graphcloth.learn.experiments import ExperimentSize, augmentations_experiment
+from graphcloth.learn.mvgrl_training import MVGRLConfig
 from graphcloth.learn.reports import draw_heatmap, grid_markdown, markdown_table, write_csv
-from graphcloth.learn.train_mvgrl import MVGRLConfig
-from graphcloth.learn.train_simclr import SimCLRConfig
+from graphcloth.learn.simclr_training import SimCLRConfig
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 

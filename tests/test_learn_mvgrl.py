@@ -10,14 +10,14 @@ from graphcloth.augment import PPRDiffusion
 from graphcloth.datasets import rep_fashion
 from graphcloth.learn.checkpoints import load_weights, save_weights
 from graphcloth.learn.experiments import evaluation_splits, score_embeddings
-from graphcloth.learn.sparse import Propagation, propagation_blocks
-from graphcloth.learn.train_mvgrl import (
+from graphcloth.learn.mvgrl_training import (
     MVGRLConfig,
     embed_graphs,
     graph_views,
     mvgrl_model,
     train_mvgrl,
 )
+from graphcloth.learn.sparse import Propagation, propagation_blocks
 from graphcloth.learn.views import PairBatch, TwoViewGraphs, ViewSpec, gcn_normalised_edges
 
 pytestmark = pytest.mark.usefixtures("one_thread")
@@ -156,3 +156,13 @@ def test_bad_inputs(dataset):
     with pytest.raises(ValueError, match="leaf"):
         TwoViewGraphs(dataset.contours[:2], ViewSpec("leaf"))
     assert isinstance(views.batch([0, 1]), PairBatch)
+
+
+def test_package_names_are_the_functions_not_their_modules():
+    # Importing the training modules must not shadow the lazily exported functions.
+    import graphcloth.learn.mvgrl_training
+    import graphcloth.learn.simclr_training
+    from graphcloth.learn import train_mvgrl, train_simclr
+
+    assert train_mvgrl is graphcloth.learn.mvgrl_training.train_mvgrl
+    assert train_simclr is graphcloth.learn.simclr_training.train_simclr

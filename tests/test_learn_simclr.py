@@ -11,7 +11,7 @@ from graphcloth.learn.image_augment import (
     random_horizontal_flip,
     random_resized_crop,
 )
-from graphcloth.learn.train_simclr import (
+from graphcloth.learn.simclr_training import (
     SimCLRConfig,
     embed_images,
     image_inputs,

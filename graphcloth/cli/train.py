@@ -115,7 +115,7 @@ def run_mvgrl(args: argparse.Namespace) -> int:
 
     from graphcloth.datasets.rep_fashion import rep_fashion
     from graphcloth.learn.experiments import evaluation_splits, score_embeddings
-    from graphcloth.learn.train_mvgrl import embed_graphs, graph_views, train_mvgrl
+    from graphcloth.learn.mvgrl_training import embed_graphs, graph_views, train_mvgrl
     from graphcloth.learn.views import ViewSpec
 
     set_threads(args)
@@ -141,7 +141,7 @@ def run_mvgrl(args: argparse.Namespace) -> int:
 def run_simclr(args: argparse.Namespace) -> int:
     from graphcloth.datasets.rep_fashion import rep_fashion
     from graphcloth.learn.experiments import evaluation_splits, score_embeddings
-    from graphcloth.learn.train_simclr import embed_images, image_inputs, train_simclr
+    from graphcloth.learn.simclr_training import embed_images, image_inputs, train_simclr
 
     set_threads(args)
     size = _size(args)

@@ -4,10 +4,16 @@ Both give a :class:`GarmentCollection` (RGB images, masks, labels, skeleton and 
 and a fixed train/test split), processed once and cached as plain tensors.
 """
 
-from graphcloth.datasets.collection import GarmentCollection, build_collection, garment_graphs
+from graphcloth.datasets.collection import (
+    GarmentCollection,
+    GarmentGraphs,
+    build_collection,
+    garment_graphs,
+)
 from graphcloth.datasets.deepfashion2 import (
     CATEGORY_OF_ID,
     SUBSET_RULE,
+    GarmentImage,
     crop_to_square,
     deepfashion2_rep_fashion,
     keeps_item,
@@ -19,6 +25,8 @@ __all__ = [
     "CATEGORY_OF_ID",
     "SUBSET_RULE",
     "GarmentCollection",
+    "GarmentGraphs",
+    "GarmentImage",
     "build_collection",
     "crop_to_square",
     "deepfashion2_rep_fashion",

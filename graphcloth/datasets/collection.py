@@ -101,11 +101,20 @@ class GarmentCollection:
         )
 
 
-def garment_graphs(mask: np.ndarray, category: str, *, contour_nodes: int) -> tuple[Data, Data]:
-    """Skeleton and contour graphs (PyG ``Data``) of one garment mask."""
+@dataclass(frozen=True, eq=False)
+class GarmentGraphs:
+    """The skeleton and contour graphs (PyG ``Data``, :mod:`graphcloth.graphs.pyg` fields) of
+    one garment."""
+
+    skeleton: Data
+    contour: Data
+
+
+def garment_graphs(mask: np.ndarray, *, category: str, contour_nodes: int) -> GarmentGraphs:
+    """Skeleton and contour graphs (PyG ``Data``) of one garment mask (H, W) bool."""
     skeleton = to_pyg(skeleton_graph(mask, category=category))
     contour = to_pyg(contour_graph(mask, n_nodes=contour_nodes, category=category))
-    return skeleton, contour
+    return GarmentGraphs(skeleton, contour)
 
 
 def build_collection(
@@ -122,12 +131,12 @@ def build_collection(
     label_of = {name: i for i, name in enumerate(categories)}
     images, masks, labels, skeletons, contours = [], [], [], [], []
     for image, mask, category in tqdm(samples, desc="garment graphs", disable=not progress):
-        skeleton, contour = garment_graphs(mask, category, contour_nodes=contour_nodes)
+        graphs = garment_graphs(mask, category=category, contour_nodes=contour_nodes)
         images.append(torch.from_numpy(np.ascontiguousarray(image)))
         masks.append(torch.from_numpy(np.ascontiguousarray(mask, dtype=bool)))
         labels.append(label_of[category])
-        skeletons.append(skeleton)
-        contours.append(contour)
+        skeletons.append(graphs.skeleton)
+        contours.append(graphs.contour)
     flags = np.asarray(is_test, dtype=bool)
     return GarmentCollection(
         images=torch.stack(images),

@@ -96,12 +96,21 @@ def subset_items(split_dir: str | Path) -> Iterator[DeepFashion2Item]:
                 )
 
 
+@dataclass(frozen=True, eq=False)
+class GarmentImage:
+    """One garment's RGB image (H, W, 3) uint8 and its mask (H, W) bool."""
+
+    image: np.ndarray
+    mask: np.ndarray
+
+
 def crop_to_square(
     image: np.ndarray, mask: np.ndarray, *, size: int, margin: float = 0.05
-) -> tuple[np.ndarray, np.ndarray]:
+) -> GarmentImage:
     """Crop to the mask's bounding box, downsample to fit ``size`` (aspect kept) and pad with 0.
 
-    ``margin`` is the padding share kept around the garment on its longer side.
+    ``margin`` is the padding share kept around the garment on its longer side. The result is
+    ``size`` x ``size`` pixels.
     """
     rows, cols = np.nonzero(mask)
     if len(rows) == 0:
@@ -120,10 +129,10 @@ def crop_to_square(
     y0, x0 = (size - height) // 2, (size - width) // 2
     out_image[y0 : y0 + height, x0 : x0 + width] = small_image
     out_mask[y0 : y0 + height, x0 : x0 + width] = small_mask
-    return out_image, out_mask
+    return GarmentImage(out_image, out_mask)
 
 
-def load_item(item: DeepFashion2Item, *, size: int) -> tuple[np.ndarray, np.ndarray]:
+def load_item(item: DeepFashion2Item, *, size: int) -> GarmentImage:
     """RGB image (size, size, 3) uint8 and mask (size, size) bool of one item."""
     bgr = cv2.imread(str(item.image_path), cv2.IMREAD_COLOR)
     if bgr is None:
@@ -155,8 +164,8 @@ def deepfashion2_rep_fashion(
     for split_dir, test in ((train_dir, False), (test_dir, True)):
         items = list(subset_items(split_dir))
         for item in tqdm(items, desc=f"DeepFashion2 {Path(split_dir).name}", disable=not progress):
-            image, mask = load_item(item, size=image_size)
-            samples.append((image, mask, item.category))
+            loaded = load_item(item, size=image_size)
+            samples.append((loaded.image, loaded.mask, item.category))
             is_test.append(test)
     if not samples:
         raise ValueError("no DeepFashion2 item matches the Rep-fashion subset rule")

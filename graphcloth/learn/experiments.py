@@ -17,8 +17,8 @@ from graphcloth.learn.evaluation import (
     linear_evaluation,
     split_validation,
 )
-from graphcloth.learn.train_mvgrl import MVGRLConfig, embed_graphs, graph_views, train_mvgrl
-from graphcloth.learn.train_simclr import SimCLRConfig, embed_images, image_inputs, train_simclr
+from graphcloth.learn.mvgrl_training import MVGRLConfig, embed_graphs, graph_views, train_mvgrl
+from graphcloth.learn.simclr_training import SimCLRConfig, embed_images, image_inputs, train_simclr
 from graphcloth.learn.views import ViewSpec
 
 
