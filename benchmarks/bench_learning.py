@@ -80,6 +80,13 @@ def as_dense(graph) -> np.ndarray:
     return dense
 
 
+def without_lengths(graph):
+    """A copy of ``graph`` without its edge lengths (``edge_attr``)."""
+    copy = graph.clone()
+    del copy.edge_attr
+    return copy
+
+
 def bench_diffusion(graphs: list) -> None:
     n = len(graphs)
     print(
@@ -102,19 +109,22 @@ def bench_diffusion(graphs: list) -> None:
         float(np.abs(r[r != 0] - exact_ppr(g)[r != 0]).max())
         for r, g in zip(reference, graphs, strict=True)
     )
+    # GDC reads edge_attr as edge weights; ours diffuses the unweighted adjacency (edge_attr
+    # holds lengths in pixels), so the peer gets the graphs without it.
+    peer_graphs = [without_lengths(g) for g in graphs]
     gdc_exact = GDC(
         diffusion_kwargs={"method": "ppr", "alpha": ALPHA},
         sparsification_kwargs={"method": "topk", "k": TOP_K, "dim": 0},
         exact=True,
     )
     start = time.perf_counter()
-    for g in graphs:
+    for g in peer_graphs:
         gdc_exact(g.clone())
     gdc_ms = (time.perf_counter() - start) * 1e3 / n
     gdc_default = GDC(exact=True)
     failures, failed_sizes = 0, set()
     start = time.perf_counter()
-    for g in graphs:
+    for g in peer_graphs:
         try:
             gdc_default(g.clone())
         except IndexError:

@@ -15,9 +15,9 @@ from graphcloth.learn.evaluation import (
 def test_top_k_accuracy_by_hand():
     scores = torch.tensor([[0.1, 0.7, 0.2], [0.5, 0.3, 0.2], [0.2, 0.3, 0.5]])
     labels = torch.tensor([1, 2, 0])
-    assert top_k_accuracy(scores, labels, 1) == pytest.approx(1 / 3)
-    assert top_k_accuracy(scores, labels, 2) == pytest.approx(1 / 3)
-    assert top_k_accuracy(scores, labels, 3) == 1.0
+    assert top_k_accuracy(scores, labels, k=1) == pytest.approx(1 / 3)
+    assert top_k_accuracy(scores, labels, k=2) == pytest.approx(1 / 3)
+    assert top_k_accuracy(scores, labels, k=3) == 1.0
 
 
 def test_separable_embeddings_are_classified():

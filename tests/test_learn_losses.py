@@ -43,6 +43,6 @@ def test_nt_xent_by_hand():
         sims = [sum(a * b for a, b in zip(z[i], z[j], strict=True)) / tau for j in range(6)]
         denominator = sum(math.exp(sims[j]) for j in range(6) if j != i)
         total += -math.log(math.exp(sims[partner]) / denominator)
-    assert float(nt_xent(z_a, z_b, tau)) == pytest.approx(total / 6, abs=1e-5)
+    assert float(nt_xent(z_a, z_b, temperature=tau)) == pytest.approx(total / 6, abs=1e-5)
     # Identical views of distinct samples score better than unrelated views.
-    assert float(nt_xent(z_a, z_a, tau)) < float(nt_xent(z_a, z_b, tau))
+    assert float(nt_xent(z_a, z_a, temperature=tau)) < float(nt_xent(z_a, z_b, temperature=tau))

@@ -5,7 +5,7 @@ Frame: metres, +x to the right, +y down, y = 0 at the waistband.
 
 import numpy as np
 
-from .polygon import OutlineBuilder, arc, quadratic_bezier
+from .polygon import Outline, OutlineBuilder, arc, quadratic_bezier
 
 # Ranges (low, high) of the shape parameters, metres. Widths are full widths lying flat;
 # `leg_opening` is the width of one cuff, `hem_gap` the gap between the two inner cuff corners
@@ -41,7 +41,7 @@ BOTTOM_PARAMETER_RANGES: dict[str, dict[str, tuple[float, float]]] = {
 _ARC_POINTS = 6
 
 
-def bottom_outline(category: str, p: dict[str, float]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+def bottom_outline(category: str, p: dict[str, float]) -> Outline:
     """Build the outline and keypoints of shorts, trousers or a skirt from its parameters.
 
     Parameters
@@ -53,15 +53,16 @@ def bottom_outline(category: str, p: dict[str, float]) -> tuple[np.ndarray, dict
 
     Returns
     -------
-    outline : (N, 2) float64, metres, positive shoelace area with y down.
-    keypoints : dict of name -> (2,) float64 on the outline.
+    Outline
+        ``points`` (N, 2) float64 in metres, positive shoelace area with y down; ``keypoints``
+        name -> (2,) float64 on the outline.
     """
     if category == "skirt":
         return _skirt(p)
     return _legged(p)
 
 
-def _legged(p: dict[str, float]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+def _legged(p: dict[str, float]) -> Outline:
     half_waist, half_hip = p["waist_width"] / 2, p["hip_width"] / 2
     hip_y = 0.75 * p["rise"]
     length = p["length"]
@@ -91,7 +92,7 @@ def _legged(p: dict[str, float]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     return b.build(spacing_fraction=0.01)
 
 
-def _skirt(p: dict[str, float]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+def _skirt(p: dict[str, float]) -> Outline:
     half_waist, half_hip, half_hem = p["waist_width"] / 2, p["hip_width"] / 2, p["hem_width"] / 2
     length = p["length"]
     hip_y = min(0.18, 0.4 * length)

@@ -5,7 +5,25 @@ Signed area, point-in-polygon and distance to a polygon live in :mod:`robots.geo
 home of the polygon helpers every layer uses.
 """
 
+from dataclasses import dataclass
+
 import numpy as np
+
+
+@dataclass(frozen=True, eq=False)
+class Outline:
+    """A closed outline and its named keypoints.
+
+    Attributes
+    ----------
+    points : (N, 2) float64
+        Vertices (x, y), no repeated closing point.
+    keypoints : dict of name -> (2,) float64
+        Named points, each equal to a vertex.
+    """
+
+    points: np.ndarray
+    keypoints: dict[str, np.ndarray]
 
 
 class OutlineBuilder:
@@ -33,7 +51,7 @@ class OutlineBuilder:
             self._points.append(point)
             self._is_anchor.append(False)
 
-    def build(self, spacing_fraction: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    def build(self, *, spacing_fraction: float) -> Outline:
         """Resample the outline with every anchor kept and return it with its keypoints.
 
         Parameters
@@ -43,8 +61,8 @@ class OutlineBuilder:
 
         Returns
         -------
-        outline : (N, 2) float64 array
-        keypoints : dict of name -> (2,) float64 array, each equal to an outline vertex.
+        Outline
+            Its keypoints are the named anchors, each equal to an outline vertex.
         """
         points = np.stack(self._points)
         anchors = np.flatnonzero(self._is_anchor)
@@ -63,7 +81,7 @@ class OutlineBuilder:
             count += len(piece) - 1
         outline = np.concatenate(pieces)
         keypoints = {name: outline[new_index[i]].copy() for name, i in self._names.items()}
-        return outline, keypoints
+        return Outline(outline, keypoints)
 
 
 def resample_polyline(polyline: np.ndarray, spacing: float) -> np.ndarray:

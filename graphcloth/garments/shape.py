@@ -104,11 +104,12 @@ def sample_shape(category: str, *, rng: int | np.random.Generator) -> GarmentSha
         for name, (low, high) in PARAMETER_RANGES[category].items()
     }
     if category in TOP_PARAMETER_RANGES:
-        outline, keypoints = top_outline(category, params)
+        built = top_outline(category, params)
     elif category in BOTTOM_PARAMETER_RANGES:
-        outline, keypoints = bottom_outline(category, params)
+        built = bottom_outline(category, params)
     else:
-        outline, keypoints = small_item_outline(category, params)
+        built = small_item_outline(category, params)
+    outline, keypoints = built.points, built.keypoints
     centre = 0.5 * (outline.min(axis=0) + outline.max(axis=0))
     outline = outline - centre
     keypoints = {name: keypoints[name] - centre for name in KEYPOINT_NAMES[category]}

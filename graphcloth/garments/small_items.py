@@ -5,7 +5,7 @@ Frame: metres, +x to the right, +y down, y = 0 at the opening (socks) or waistba
 
 import numpy as np
 
-from .polygon import OutlineBuilder, arc, quadratic_bezier
+from .polygon import Outline, OutlineBuilder, arc, quadratic_bezier
 
 # Ranges (low, high) of the shape parameters, metres unless the name says otherwise.
 # socks: `foot_right` >= 0.5 points the toe to image-right, otherwise to image-left.
@@ -29,22 +29,21 @@ SMALL_PARAMETER_RANGES: dict[str, dict[str, tuple[float, float]]] = {
 }
 
 
-def small_item_outline(
-    category: str, p: dict[str, float]
-) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+def small_item_outline(category: str, p: dict[str, float]) -> Outline:
     """Build the outline and keypoints of socks or underwear from its parameters.
 
     Returns
     -------
-    outline : (N, 2) float64, metres, positive shoelace area with y down.
-    keypoints : dict of name -> (2,) float64 on the outline.
+    Outline
+        ``points`` (N, 2) float64 in metres, positive shoelace area with y down; ``keypoints``
+        name -> (2,) float64 on the outline.
     """
     if category == "socks":
         return _sock(p)
     return _briefs(p)
 
 
-def _sock(p: dict[str, float]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+def _sock(p: dict[str, float]) -> Outline:
     """An L shape: the leg down from the opening, the foot out to the toe."""
     w = p["leg_width"]
     bottom = p["leg_length"] + p["foot_height"]
@@ -72,15 +71,16 @@ def _sock(p: dict[str, float]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     b.curve(arc(heel_centre, heel_r, 0.75 * np.pi, np.pi, 2))
     b.corner(heel_centre - [heel_r, 0.0])
     b.curve(quadratic_bezier(heel_centre - [heel_r, 0.0], [0.0, top], [0.0, 0.5 * top], 3))
-    outline, keypoints = b.build(spacing_fraction=0.01)
-    if p["foot_right"] < 0.5:
-        # Mirrored sock: negate x and walk the outline backwards to keep the orientation.
-        outline = outline[::-1] * [-1.0, 1.0]
-        keypoints = {k: v * [-1.0, 1.0] for k, v in keypoints.items()}
-    return outline, keypoints
+    built = b.build(spacing_fraction=0.01)
+    if p["foot_right"] >= 0.5:
+        return built
+    # Mirrored sock: negate x and walk the outline backwards to keep the orientation.
+    return Outline(
+        built.points[::-1] * [-1.0, 1.0], {k: v * [-1.0, 1.0] for k, v in built.keypoints.items()}
+    )
 
 
-def _briefs(p: dict[str, float]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+def _briefs(p: dict[str, float]) -> Outline:
     """A trapezoid narrowing to the gusset, with concave leg openings on both sides."""
     half_waist = p["waist_width"] / 2
     side = np.array([half_waist + p["hip_flare"], p["side_length"]])

@@ -7,7 +7,7 @@ deformation adds asymmetry later.
 
 import numpy as np
 
-from .polygon import OutlineBuilder, mirror_x, quadratic_bezier
+from .polygon import Outline, OutlineBuilder, mirror_x, quadratic_bezier
 
 # Ranges (low, high) of the shape parameters, metres unless the name says otherwise. Widths
 # are full widths across the garment lying flat.
@@ -92,7 +92,7 @@ _NECK_POINTS = 7
 _CURVE_POINTS = 8
 
 
-def top_outline(category: str, p: dict[str, float]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+def top_outline(category: str, p: dict[str, float]) -> Outline:
     """Build the outline and keypoints of a top, vest or dress from its parameters.
 
     Parameters
@@ -104,8 +104,9 @@ def top_outline(category: str, p: dict[str, float]) -> tuple[np.ndarray, dict[st
 
     Returns
     -------
-    outline : (N, 2) float64, metres, positive shoelace area with y down.
-    keypoints : dict of name -> (2,) float64 on the outline.
+    Outline
+        ``points`` (N, 2) float64 in metres, positive shoelace area with y down; ``keypoints``
+        name -> (2,) float64 on the outline.
     """
     right = _right_half(p)
     builder = OutlineBuilder()

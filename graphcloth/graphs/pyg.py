@@ -7,7 +7,9 @@
 - ``edge_index`` long ``(2, 2E)``: both directions, sorted; ``edge_attr`` float32 ``(2E, 1)``:
   edge lengths in pixels, as :class:`torch_geometric.transforms.Distance` stores distances
   (without its normalisation). There is no ``edge_weight``: in PyG that name is a propagation
-  weight (a GCN's ``A`` entries), which a length is not; views that propagate set their own;
+  weight (a GCN's ``A`` entries), which a length is not; views that propagate set their own.
+  PyG transforms that read ``edge_attr`` as weights (``GDC``) weight by length: delete
+  ``edge_attr`` first for the unweighted graph;
 - ``node_kind`` long ``(N,)``: :class:`~planners.task.schema.NodeKind` codes;
 - ``image_size`` long ``(1, 2)``: ``[[W, H]]``; ``graph_kind`` and ``category``: strings;
 - ``edge_path`` (skeleton graphs only): a list of ``(K, 2)`` int64 arrays, one per undirected

@@ -27,7 +27,7 @@ class EvaluationResult:
     validation_top1: float
 
 
-def top_k_accuracy(scores: torch.Tensor, labels: torch.Tensor, k: int) -> float:
+def top_k_accuracy(scores: torch.Tensor, labels: torch.Tensor, *, k: int) -> float:
     """Share of rows whose label is among the ``k`` highest scores (ties broken by index)."""
     if scores.shape[0] != labels.shape[0]:
         raise ValueError("scores and labels must have the same number of rows")
@@ -125,14 +125,14 @@ def linear_evaluation(
     best = None
     for l2 in l2_grid:
         weights = _fit_logistic(train_x, train_y, num_classes, l2)
-        score = top_k_accuracy(_logits(weights, val_x), val_y, 1)
+        score = top_k_accuracy(_logits(weights, val_x), val_y, k=1)
         if best is None or score > best[0]:
             best = (score, l2, weights)
     score, l2, weights = best
     test_logits = _logits(weights, test_x)
     return EvaluationResult(
-        top1=top_k_accuracy(test_logits, test_y, 1),
-        top5=top_k_accuracy(test_logits, test_y, 5),
+        top1=top_k_accuracy(test_logits, test_y, k=1),
+        top5=top_k_accuracy(test_logits, test_y, k=5),
         selected=l2,
         validation_top1=score,
     )
@@ -168,14 +168,14 @@ def knn_evaluation(
     )
     best = None
     for k in k_grid:
-        score = top_k_accuracy(_knn_scores(train_x, train_y, val_x, k, num_classes), val_y, 1)
+        score = top_k_accuracy(_knn_scores(train_x, train_y, val_x, k, num_classes), val_y, k=1)
         if best is None or score > best[0]:
             best = (score, k)
     score, k = best
     test_scores = _knn_scores(train_x, train_y, test_x, k, num_classes)
     return EvaluationResult(
-        top1=top_k_accuracy(test_scores, test_y, 1),
-        top5=top_k_accuracy(test_scores, test_y, 5),
+        top1=top_k_accuracy(test_scores, test_y, k=1),
+        top5=top_k_accuracy(test_scores, test_y, k=5),
         selected=float(k),
         validation_top1=score,
     )

@@ -52,7 +52,7 @@ def symmetric_local_global_jsd(
     return local_global_jsd(nodes_a, graphs_b, batch) + local_global_jsd(nodes_b, graphs_a, batch)
 
 
-def nt_xent(z_a: torch.Tensor, z_b: torch.Tensor, temperature: float = 0.5) -> torch.Tensor:
+def nt_xent(z_a: torch.Tensor, z_b: torch.Tensor, *, temperature: float = 0.5) -> torch.Tensor:
     """Normalised temperature-scaled cross entropy (SimCLR) over 2B views.
 
     ``z_a[i]`` and ``z_b[i]`` are two views of sample ``i``; every other view is a negative.

@@ -97,7 +97,7 @@ def train_simclr(
             images = inputs[indices]
             first = model(augment(images, rng=generator))
             second = model(augment(images, rng=generator))
-            return nt_xent(first, second, config.temperature)
+            return nt_xent(first, second, temperature=config.temperature)
 
         return epoch_rng.permutation(len(inputs)), batch_loss
 
