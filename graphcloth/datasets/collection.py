@@ -12,7 +12,7 @@ from torch_geometric.data import Data
 from tqdm import tqdm
 
 from graphcloth.datasets.storage import pack_graphs, unpack_graphs
-from graphcloth.graphs import contour_graph, skeleton_graph, to_pyg
+from graphcloth.graphs import GraphKind, contour_graph, skeleton_graph, to_pyg
 
 # 2: edge lengths moved from ``edge_weight`` to ``edge_attr`` (2E, 1), the PyG convention.
 FORMAT_VERSION = 2
@@ -57,9 +57,9 @@ class GarmentCollection:
 
     def graphs(self, kind: str) -> list[Data]:
         """The skeleton or contour graphs."""
-        if kind == "skeleton":
+        if kind == GraphKind.SKELETON:
             return self.skeletons
-        if kind == "contour":
+        if kind == GraphKind.CONTOUR:
             return self.contours
         raise ValueError(f"graph kind must be 'skeleton' or 'contour', got {kind!r}")
 

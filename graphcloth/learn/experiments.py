@@ -11,6 +11,7 @@ import numpy as np
 
 from graphcloth.datasets.collection import GarmentCollection
 from graphcloth.datasets.rep_fashion import rep_fashion
+from graphcloth.graphs import GraphKind
 from graphcloth.learn.evaluation import (
     EvaluationResult,
     knn_evaluation,
@@ -187,7 +188,7 @@ def augmentations_experiment(
     ``features`` select rows and columns by their names (all by default). ``rng`` is an
     integer seed, as for :func:`representations_experiment`.
     """
-    if graph_kind not in ("skeleton", "contour"):
+    if graph_kind not in tuple(GraphKind):
         raise ValueError(f"graph kind must be 'skeleton' or 'contour', got {graph_kind!r}")
     rows_wanted = list(structures or STRUCTURE_ROWS)
     columns_wanted = list(features or FEATURE_COLUMNS)
@@ -199,7 +200,7 @@ def augmentations_experiment(
             raise ValueError(
                 f"unknown feature column {name!r}; choose from {list(FEATURE_COLUMNS)}"
             )
-    if graph_kind == "contour":
+    if graph_kind == GraphKind.CONTOUR:
         rows_wanted = [name for name in rows_wanted if STRUCTURE_ROWS[name] != "leaf"]
     collection = rep_fashion(root, per_category=size.per_category, rng=rng, progress=progress)
     splits = evaluation_splits(collection, fraction=size.validation_fraction, rng=rng)
