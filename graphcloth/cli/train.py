@@ -113,7 +113,7 @@ def _write(out: Path, model, config: dict, losses: list[float], scores) -> None:
 def run_mvgrl(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
-    from graphcloth.datasets.rep_fashion import rep_fashion
+    from graphcloth.datasets.synthetic_rep_fashion import rep_fashion
     from graphcloth.learn.experiments import evaluation_splits, score_embeddings
     from graphcloth.learn.mvgrl_training import embed_graphs, graph_views, train_mvgrl
     from graphcloth.learn.views import ViewSpec
@@ -139,7 +139,7 @@ def run_mvgrl(args: argparse.Namespace) -> int:
 
 
 def run_simclr(args: argparse.Namespace) -> int:
-    from graphcloth.datasets.rep_fashion import rep_fashion
+    from graphcloth.datasets.synthetic_rep_fashion import rep_fashion
     from graphcloth.learn.experiments import evaluation_splits, score_embeddings
     from graphcloth.learn.simclr_training import embed_images, image_inputs, train_simclr
 

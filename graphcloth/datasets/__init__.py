@@ -19,7 +19,7 @@ from graphcloth.datasets.deepfashion2 import (
     keeps_item,
     subset_items,
 )
-from graphcloth.datasets.rep_fashion import rep_fashion, rep_fashion_cache_path
+from graphcloth.datasets.synthetic_rep_fashion import rep_fashion, rep_fashion_cache_path
 
 __all__ = [
     "CATEGORY_OF_ID",

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from graphcloth.datasets.collection import GarmentCollection
-from graphcloth.datasets.rep_fashion import rep_fashion
+from graphcloth.datasets.synthetic_rep_fashion import rep_fashion
 from graphcloth.graphs import GraphKind
 from graphcloth.learn.evaluation import (
     EvaluationResult,
