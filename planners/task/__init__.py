@@ -1,4 +1,8 @@
-"""Task planning: fold and flatten plans as (pick node, place node) steps over garment graphs."""
+"""Task planning: fold and flatten plans as (pick node, place node) steps over garment graphs.
+
+The graph schema the plans read (node and graph kinds, attribute names) is defined here, in
+:mod:`planners.task.schema`, and re-exported by :mod:`graphcloth.graphs`, which builds the graphs.
+"""
 
 from planners.task.flatten import (
     MATCHES,
