@@ -29,21 +29,21 @@ from graphcloth.augment import PPRDiffusion, adjacency_matrix, top_k_sparsify
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
 from graphcloth.graphs import contour_graph, to_pyg
 from graphcloth.learn.losses import LOG2
-from graphcloth.learn.train_mvgrl import MVGRLConfig, graph_views, train_mvgrl
+from graphcloth.learn.mvgrl_training import MVGRLConfig, graph_views, train_mvgrl
 from graphcloth.learn.views import ViewSpec
 
 ALPHA, TOP_K = 0.2, 16
 
 
-def contour_graphs(count: int, seed: int) -> list:
+def contour_graphs(count: int, *, rng: int) -> list:
     """Garment contour graphs with node counts drawn in 30..150 (64 always included)."""
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(rng)
     sizes = rng.integers(30, 151, size=count)
     sizes[: max(1, count // 50)] = 64
     graphs = []
     for i, size in enumerate(sizes):
         category = REP_FASHION_CATEGORIES[i % len(REP_FASHION_CATEGORIES)]
-        mask = sample_garment(category, seed=int(rng.integers(2**31)), image_size=(160, 160)).mask
+        mask = sample_garment(category, rng=int(rng.integers(2**31)), image_size=(160, 160)).mask
         graphs.append(to_pyg(contour_graph(mask, n_nodes=int(size), category=category)))
     return graphs
 
@@ -80,6 +80,13 @@ def as_dense(graph) -> np.ndarray:
     return dense
 
 
+def without_lengths(graph):
+    """A copy of ``graph`` without its edge lengths (``edge_attr``)."""
+    copy = graph.clone()
+    del copy.edge_attr
+    return copy
+
+
 def bench_diffusion(graphs: list) -> None:
     n = len(graphs)
     print(
@@ -102,19 +109,22 @@ def bench_diffusion(graphs: list) -> None:
         float(np.abs(r[r != 0] - exact_ppr(g)[r != 0]).max())
         for r, g in zip(reference, graphs, strict=True)
     )
+    # GDC reads edge_attr as edge weights; ours diffuses the unweighted adjacency (edge_attr
+    # holds lengths in pixels), so the peer gets the graphs without it.
+    peer_graphs = [without_lengths(g) for g in graphs]
     gdc_exact = GDC(
         diffusion_kwargs={"method": "ppr", "alpha": ALPHA},
         sparsification_kwargs={"method": "topk", "k": TOP_K, "dim": 0},
         exact=True,
     )
     start = time.perf_counter()
-    for g in graphs:
+    for g in peer_graphs:
         gdc_exact(g.clone())
     gdc_ms = (time.perf_counter() - start) * 1e3 / n
     gdc_default = GDC(exact=True)
     failures, failed_sizes = 0, set()
     start = time.perf_counter()
-    for g in graphs:
+    for g in peer_graphs:
         try:
             gdc_default(g.clone())
         except IndexError:
@@ -220,7 +230,7 @@ def bench_mvgrl(graphs: list, epochs: int) -> None:
     print(f"== MVGRL, {len(graphs)} graphs, {epochs} epochs, batch 64, hidden 64, 3 layers")
     views = graph_views(graphs, config, progress=False)
     start = time.perf_counter()
-    trained = train_mvgrl(views, config, seed=0, progress=False)
+    trained = train_mvgrl(views, config, rng=0, progress=False)
     sparse_s = (time.perf_counter() - start) / epochs
     features, adjacency, diffusion, mask = padded_tensors(views, graphs)
     torch.manual_seed(0)
@@ -257,7 +267,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--quick", action="store_true", help="200 graphs, 2 epochs")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
-    graphs = contour_graphs(200 if args.quick else 1000, seed=0)
+    graphs = contour_graphs(200 if args.quick else 1000, rng=0)
     bench_diffusion(graphs)
     bench_mvgrl(graphs, epochs=2 if args.quick else 5)
 

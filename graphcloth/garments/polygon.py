@@ -1,9 +1,29 @@
 """Polygon helpers: outline construction with named anchors, resampling and checks.
 
 All polygons are (N, 2) float arrays of (x, y) vertices without a repeated closing point.
+Signed area, point-in-polygon and distance to a polygon live in :mod:`robots.geometry`, the one
+home of the polygon helpers every layer uses.
 """
 
+from dataclasses import dataclass
+
 import numpy as np
+
+
+@dataclass(frozen=True, eq=False)
+class Outline:
+    """A closed outline and its named keypoints.
+
+    Attributes
+    ----------
+    points : (N, 2) float64
+        Vertices (x, y), no repeated closing point.
+    keypoints : dict of name -> (2,) float64
+        Named points, each equal to a vertex.
+    """
+
+    points: np.ndarray
+    keypoints: dict[str, np.ndarray]
 
 
 class OutlineBuilder:
@@ -31,7 +51,7 @@ class OutlineBuilder:
             self._points.append(point)
             self._is_anchor.append(False)
 
-    def build(self, spacing_fraction: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    def build(self, *, spacing_fraction: float) -> Outline:
         """Resample the outline with every anchor kept and return it with its keypoints.
 
         Parameters
@@ -41,8 +61,8 @@ class OutlineBuilder:
 
         Returns
         -------
-        outline : (N, 2) float64 array
-        keypoints : dict of name -> (2,) float64 array, each equal to an outline vertex.
+        Outline
+            Its keypoints are the named anchors, each equal to an outline vertex.
         """
         points = np.stack(self._points)
         anchors = np.flatnonzero(self._is_anchor)
@@ -61,7 +81,7 @@ class OutlineBuilder:
             count += len(piece) - 1
         outline = np.concatenate(pieces)
         keypoints = {name: outline[new_index[i]].copy() for name, i in self._names.items()}
-        return outline, keypoints
+        return Outline(outline, keypoints)
 
 
 def resample_polyline(polyline: np.ndarray, spacing: float) -> np.ndarray:
@@ -92,16 +112,6 @@ def resample_polyline(polyline: np.ndarray, spacing: float) -> np.ndarray:
 def polygon_perimeter(polygon: np.ndarray) -> float:
     """Length of the closed polygon (N, 2)."""
     return float(np.linalg.norm(np.roll(polygon, -1, axis=0) - polygon, axis=1).sum())
-
-
-def signed_area(polygon: np.ndarray) -> float:
-    """Shoelace signed area of (N, 2) vertices (x, y) as stored.
-
-    Positive means counter-clockwise in the (x, y) frame; with y pointing down (images) such
-    a polygon is drawn clockwise on screen.
-    """
-    x, y = polygon[:, 0], polygon[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
 
 
 def is_simple(polygon: np.ndarray) -> bool:
@@ -138,18 +148,6 @@ def _on_segment(orientation: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.nda
     lo, hi = np.minimum(a, b), np.maximum(a, b)
     inside = np.all((q >= lo) & (q <= hi), axis=-1)
     return (orientation == 0) & inside
-
-
-def distance_to_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
-    """Distance of each of the (K, 2) points to the closed polygon's boundary, shape (K,)."""
-    q = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-    a = np.asarray(polygon, dtype=np.float64)
-    d = np.roll(a, -1, axis=0) - a
-    rel = q[:, None, :] - a[None, :, :]
-    length2 = np.maximum((d * d).sum(axis=1), np.finfo(float).tiny)
-    t = np.clip((rel * d[None]).sum(axis=2) / length2, 0.0, 1.0)
-    nearest = a[None] + t[..., None] * d[None]
-    return np.linalg.norm(q[:, None, :] - nearest, axis=2).min(axis=1)
 
 
 def quadratic_bezier(p0: np.ndarray, control: np.ndarray, p1: np.ndarray, n: int) -> np.ndarray:

@@ -14,6 +14,8 @@ import scipy.optimize
 import torch
 import torch.nn.functional as F
 
+from graphcloth.randomness import as_generator
+
 
 @dataclass(frozen=True)
 class EvaluationResult:
@@ -25,7 +27,7 @@ class EvaluationResult:
     validation_top1: float
 
 
-def top_k_accuracy(scores: torch.Tensor, labels: torch.Tensor, k: int) -> float:
+def top_k_accuracy(scores: torch.Tensor, labels: torch.Tensor, *, k: int) -> float:
     """Share of rows whose label is among the ``k`` highest scores (ties broken by index)."""
     if scores.shape[0] != labels.shape[0]:
         raise ValueError("scores and labels must have the same number of rows")
@@ -123,14 +125,14 @@ def linear_evaluation(
     best = None
     for l2 in l2_grid:
         weights = _fit_logistic(train_x, train_y, num_classes, l2)
-        score = top_k_accuracy(_logits(weights, val_x), val_y, 1)
+        score = top_k_accuracy(_logits(weights, val_x), val_y, k=1)
         if best is None or score > best[0]:
             best = (score, l2, weights)
     score, l2, weights = best
     test_logits = _logits(weights, test_x)
     return EvaluationResult(
-        top1=top_k_accuracy(test_logits, test_y, 1),
-        top5=top_k_accuracy(test_logits, test_y, 5),
+        top1=top_k_accuracy(test_logits, test_y, k=1),
+        top5=top_k_accuracy(test_logits, test_y, k=5),
         selected=l2,
         validation_top1=score,
     )
@@ -166,26 +168,44 @@ def knn_evaluation(
     )
     best = None
     for k in k_grid:
-        score = top_k_accuracy(_knn_scores(train_x, train_y, val_x, k, num_classes), val_y, 1)
+        score = top_k_accuracy(_knn_scores(train_x, train_y, val_x, k, num_classes), val_y, k=1)
         if best is None or score > best[0]:
             best = (score, k)
     score, k = best
     test_scores = _knn_scores(train_x, train_y, test_x, k, num_classes)
     return EvaluationResult(
-        top1=top_k_accuracy(test_scores, test_y, 1),
-        top5=top_k_accuracy(test_scores, test_y, 5),
+        top1=top_k_accuracy(test_scores, test_y, k=1),
+        top5=top_k_accuracy(test_scores, test_y, k=5),
         selected=float(k),
         validation_top1=score,
     )
 
 
+@dataclass(frozen=True)
+class ValidationSplit:
+    """Sorted int64 indices of the train and validation parts of a split."""
+
+    train: np.ndarray
+    validation: np.ndarray
+
+
 def split_validation(
-    labels: np.ndarray, *, fraction: float, seed: int
-) -> tuple[np.ndarray, np.ndarray]:
-    """Stratified split of indices ``0..N-1`` into (train, validation) with a fixed seed."""
+    labels: np.ndarray, *, fraction: float, rng: int | np.random.Generator
+) -> ValidationSplit:
+    """Stratified split of indices ``0..N-1`` into train and validation parts.
+
+    Parameters
+    ----------
+    labels : (N,) array
+        Class of each sample.
+    fraction : float in (0, 1)
+        Share of each class in the validation part (at least one sample per class).
+    rng : int or numpy.random.Generator
+        Seed (the same integer gives the same split) or a Generator that is advanced.
+    """
     if not 0.0 < fraction < 1.0:
         raise ValueError(f"validation fraction must be in (0, 1), got {fraction}")
-    rng = np.random.default_rng(seed)
+    rng = as_generator(rng, name="split_validation")
     labels = np.asarray(labels)
     train, validation = [], []
     for label in np.unique(labels):
@@ -193,4 +213,6 @@ def split_validation(
         count = max(1, int(round(fraction * len(members))))
         validation.extend(members[:count].tolist())
         train.extend(members[count:].tolist())
-    return np.sort(np.array(train, np.int64)), np.sort(np.array(validation, np.int64))
+    return ValidationSplit(
+        np.sort(np.array(train, np.int64)), np.sort(np.array(validation, np.int64))
+    )
