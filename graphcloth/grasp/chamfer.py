@@ -1,0 +1,39 @@
+"""Chamfer grasp point: the area pixel farthest from the area's boundary (laundry-sorting study)."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.ndimage import distance_transform_edt
+
+from graphcloth.grasp.base import GraspPoints, area_pixels, check_area_depth, rank_points
+
+__all__ = ["grasp_chamfer"]
+
+
+def grasp_chamfer(
+    area: np.ndarray, depth: np.ndarray, *, count: int = 5, separation: float = 5.0
+) -> GraspPoints:
+    """Grasp where the distance transform of the area peaks.
+
+    The image border counts as boundary: an area cut by the frame is not assumed to go on.
+
+    Parameters
+    ----------
+    area : np.ndarray of bool, shape (H, W)
+    depth : np.ndarray of float, shape (H, W)
+        Metres; invalid pixels are never chosen.
+    count : int
+        At most this many candidates (default 5).
+    separation : float
+        Minimum distance between ranked candidates, pixels (default 5).
+
+    Returns
+    -------
+    GraspPoints
+        Score = Euclidean distance to the nearest pixel outside the area, pixels.
+    """
+    area, depth = check_area_depth(area, depth)
+    distance = distance_transform_edt(np.pad(area, 1))[1:-1, 1:-1]
+    xy = area_pixels(area, depth)
+    scores = distance[xy[:, 1].astype(int), xy[:, 0].astype(int)]
+    return rank_points(xy, scores, depth, "chamfer", count=count, separation=separation)

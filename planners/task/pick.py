@@ -1,0 +1,463 @@
+"""Pick plans: an ordered list of grasps, one per cloth area, each carried to a place (the basket).
+
+The JSON form sits beside the fold and flatten plans' (:mod:`planners.task.plan`)::
+
+    {"kind": "pick", "category": null, "image_size": [w, h],
+     "place": {"name": "basket", "world": [x, y, z]},
+     "steps": [{"area": int, "pick": {"node": int | null, "xy": [x, y]}, "depth": float,
+                "world": [x, y, z], "strategy": str, "score": float, "node_added": bool}, ...]}
+
+``pick`` is the same ``{"node", "xy"}`` target as in fold and flatten steps: the node of the area's
+graph at the grasp point (``null`` when the plan was made without graphs). Every step places at
+the plan's ``place``. Grasp points come from :mod:`graphcloth.grasp`; this module takes any
+object with ``xy``, ``depth``, ``score`` and ``strategy`` (it does not import ``graphcloth``).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Protocol
+
+import networkx as nx
+import numpy as np
+
+from planners.task.plan import PlanError, Target
+
+__all__ = [
+    "ORDERS",
+    "AttachedNode",
+    "GraspLike",
+    "Pick",
+    "PickPlan",
+    "PickPlanResult",
+    "Place",
+    "area_depths",
+    "attach_grasp_node",
+    "camera_from_arrays",
+    "pick_plan",
+]
+
+#: ``"top"``: areas nearest the camera (top of the pile) first; ``"cluster"``: by area label.
+ORDERS = ("top", "cluster")
+
+
+class GraspLike(Protocol):
+    """What a pick plan reads of a grasp point (:class:`graphcloth.grasp.GraspCandidate`)."""
+
+    @property
+    def xy(self) -> tuple[float, float]: ...
+    @property
+    def depth(self) -> float: ...
+    @property
+    def score(self) -> float: ...
+    @property
+    def strategy(self) -> str: ...
+
+
+#: Pixel (x, y) and depth (metres) -> world point, shape (3,), metres.
+PixelToWorld = Callable[[float, float, float], np.ndarray]
+
+
+@dataclass(frozen=True)
+class Place:
+    """Where every pick is released: a world point (metres) and its name."""
+
+    world: tuple[float, float, float]
+    name: str = "basket"
+
+    def to_json(self) -> dict[str, Any]:
+        return {"name": self.name, "world": [float(c) for c in self.world]}
+
+    @classmethod
+    def from_json(cls, document: dict[str, Any]) -> Place:
+        x, y, z = document["world"]
+        return cls(world=(float(x), float(y), float(z)), name=str(document["name"]))
+
+
+@dataclass(frozen=True)
+class Pick:
+    """One grasp of one area.
+
+    Attributes
+    ----------
+    area : int
+        The area's label in the segmentation.
+    pick : Target
+        The graph node at the grasp point (``node`` is ``-1`` without a graph) and its pixel.
+    depth : float
+        Depth at the grasp pixel, metres.
+    world : tuple of float
+        The grasp point in the world frame, metres.
+    strategy : str
+        The grasp strategy that chose it.
+    score : float
+        The strategy's score.
+    node_added : bool
+        True when no graph node was near and the grasp point was added as a node.
+    """
+
+    area: int
+    pick: Target
+    depth: float
+    world: tuple[float, float, float]
+    strategy: str
+    score: float
+    node_added: bool = False
+
+    def to_json(self) -> dict[str, Any]:
+        target = self.pick.to_json()
+        if self.pick.node < 0:
+            target["node"] = None
+        return {
+            "area": int(self.area),
+            "pick": target,
+            "depth": float(self.depth),
+            "world": [float(c) for c in self.world],
+            "strategy": self.strategy,
+            "score": float(self.score),
+            "node_added": bool(self.node_added),
+        }
+
+    @classmethod
+    def from_json(cls, document: dict[str, Any]) -> Pick:
+        target = dict(document["pick"])
+        if target["node"] is None:
+            target["node"] = -1
+        x, y, z = document["world"]
+        return cls(
+            area=int(document["area"]),
+            pick=Target.from_json(target),
+            depth=float(document["depth"]),
+            world=(float(x), float(y), float(z)),
+            strategy=str(document["strategy"]),
+            score=float(document["score"]),
+            node_added=bool(document["node_added"]),
+        )
+
+
+@dataclass(frozen=True)
+class PickPlan:
+    """A pick plan: the picks in execution order, all released at ``place``.
+
+    Attributes
+    ----------
+    image_size : tuple of int
+        (width, height) in pixels of the image the areas came from.
+    place : Place
+        Where each picked item is released.
+    steps : tuple of Pick
+        In execution order.
+    category : str or None
+        Kept for the plans' common JSON form; ``None`` for a pile of mixed items.
+    """
+
+    image_size: tuple[int, int]
+    place: Place
+    steps: tuple[Pick, ...]
+    category: str | None = None
+
+    kind = "pick"
+
+    def __len__(self) -> int:
+        return len(self.steps)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "kind": self.kind,
+            "category": self.category,
+            "image_size": [int(self.image_size[0]), int(self.image_size[1])],
+            "place": self.place.to_json(),
+            "steps": [step.to_json() for step in self.steps],
+        }
+
+    @classmethod
+    def from_json(cls, document: dict[str, Any]) -> PickPlan:
+        try:
+            if document["kind"] != cls.kind:
+                raise PlanError(f"not a pick plan: kind is {document['kind']!r}")
+            width, height = document["image_size"]
+            return cls(
+                image_size=(int(width), int(height)),
+                place=Place.from_json(document["place"]),
+                steps=tuple(Pick.from_json(step) for step in document["steps"]),
+                category=document.get("category"),
+            )
+        except (KeyError, TypeError, ValueError) as error:
+            if isinstance(error, PlanError):
+                raise
+            raise PlanError(f"not a pick plan document: {error!r}") from error
+
+    def save(self, path: str | Path) -> None:
+        """Write the plan as JSON to ``path``."""
+        Path(path).write_text(json.dumps(self.to_json(), indent=1))
+
+    @classmethod
+    def load(cls, path: str | Path) -> PickPlan:
+        """Read a plan written by :meth:`save`."""
+        try:
+            document = json.loads(Path(path).read_text())
+        except (OSError, json.JSONDecodeError) as error:
+            raise PlanError(f"cannot read a plan from {path}: {error}") from error
+        return cls.from_json(document)
+
+
+@dataclass(frozen=True)
+class AttachedNode:
+    """A grasp point as a node of an area's graph.
+
+    Attributes
+    ----------
+    graph : networkx.Graph
+        The graph holding ``node``: the input itself when a node was near, else a copy with
+        the node added (the input is never changed).
+    node : int
+        The node id.
+    added : bool
+        Whether the node was added.
+    distance : float
+        Pixels from the grasp point to the nearest existing node.
+    """
+
+    graph: nx.Graph
+    node: int
+    added: bool
+    distance: float
+
+
+def attach_grasp_node(
+    graph: nx.Graph, xy: Sequence[float], *, radius: float = 5.0, depth: float | None = None
+) -> AttachedNode:
+    """The graph node at a grasp point: the nearest node within ``radius``, else a new node.
+
+    A new node gets id ``N`` (nodes are ``0..N-1``), ``pos = xy``, ``kind = "inner"``,
+    ``grasp = True`` and, if given, ``depth``; it is joined to its nearest node by an edge with
+    ``length`` (pixels) and, on skeleton graphs, a straight ``path`` of pixels (low id first).
+
+    Parameters
+    ----------
+    graph : networkx.Graph
+        Nodes ``0..N-1`` with ``pos`` (x, y) pixels, as :mod:`graphcloth.graphs` makes them.
+    xy : (float, float)
+        The grasp pixel.
+    radius : float
+        Pixels (>= 0; default 5).
+    depth : float or None
+        Metres, stored on an added node.
+
+    Returns
+    -------
+    AttachedNode
+
+    Raises
+    ------
+    PlanError
+        An empty graph, nodes not numbered ``0..N-1``, or a node without ``pos``.
+    """
+    n = graph.number_of_nodes()
+    if n == 0:
+        raise PlanError("cannot attach a grasp point to an empty graph")
+    if set(graph.nodes) != set(range(n)):
+        raise PlanError("graph nodes must be numbered 0..N-1")
+    if radius < 0:
+        raise PlanError(f"radius must be >= 0 px, got {radius}")
+    try:
+        positions = np.array([graph.nodes[k]["pos"] for k in range(n)], dtype=np.float64)
+    except KeyError as error:
+        raise PlanError("every graph node needs a 'pos' (x, y) attribute") from error
+    point = np.asarray(xy, dtype=np.float64)
+    distances = np.linalg.norm(positions - point, axis=1)
+    nearest = int(np.argmin(distances))
+    if distances[nearest] <= radius:
+        return AttachedNode(graph, nearest, False, float(distances[nearest]))
+    grown = graph.copy()
+    attributes: dict[str, Any] = {"pos": (float(point[0]), float(point[1])), "kind": "inner"}
+    attributes["grasp"] = True
+    if depth is not None:
+        attributes["depth"] = float(depth)
+    grown.add_node(n, **attributes)
+    edge: dict[str, Any] = {"length": float(distances[nearest])}
+    if graph.graph.get("kind") == "skeleton":
+        steps = max(int(np.ceil(distances[nearest])), 1)
+        line = np.linspace(positions[nearest], point, steps + 1)  # from nearest (low id) to new
+        pixels = np.round(line).astype(int)
+        keep = np.r_[True, np.any(np.diff(pixels, axis=0) != 0, axis=1)]
+        edge["path"] = pixels[keep].tolist()
+    grown.add_edge(nearest, n, **edge)
+    return AttachedNode(grown, n, True, float(distances[nearest]))
+
+
+def camera_from_arrays(intrinsics: np.ndarray, extrinsics: np.ndarray) -> PixelToWorld:
+    """Pixel + depth -> world, from a matrix K and an OpenCV camera-to-world pose.
+
+    Parameters
+    ----------
+    intrinsics : np.ndarray, shape (3, 3)
+        K, pixels (rows grow downwards).
+    extrinsics : np.ndarray, shape (4, 4)
+        Camera-to-world transform of an OpenCV camera (x right, y down, looking along +z).
+        For :class:`robots.camera.PinholeCamera` (OpenGL axes) pass the camera itself to
+        :func:`pick_plan` instead.
+
+    Returns
+    -------
+    callable
+        ``(x, y, depth) -> np.ndarray`` of shape (3,), metres.
+    """
+    k = np.asarray(intrinsics, dtype=np.float64)
+    pose = np.asarray(extrinsics, dtype=np.float64)
+    if k.shape != (3, 3) or pose.shape != (4, 4):
+        raise PlanError(
+            f"need intrinsics (3, 3) and extrinsics (4, 4), got {k.shape}, {pose.shape}"
+        )
+
+    def to_world(x: float, y: float, depth: float) -> np.ndarray:
+        ray = np.linalg.solve(k, np.array([x, y, 1.0]))
+        return pose[:3, :3] @ (ray * depth) + pose[:3, 3]
+
+    return to_world
+
+
+def area_depths(labels: np.ndarray, depth: np.ndarray) -> dict[int, float]:
+    """Median valid depth of each area (label > 0), metres: what "top of the pile" is read from.
+
+    Raises
+    ------
+    PlanError
+        Shapes differ, or an area has no valid depth.
+    """
+    labels = np.asarray(labels)
+    depth = np.asarray(depth, dtype=np.float64)
+    if labels.shape != depth.shape:
+        raise PlanError(f"labels shape {labels.shape} differs from depth shape {depth.shape}")
+    result: dict[int, float] = {}
+    for k in np.unique(labels):
+        if k <= 0:
+            continue
+        values = depth[labels == k]
+        values = values[np.isfinite(values) & (values > 0)]
+        if values.size == 0:
+            raise PlanError(f"area {int(k)} has no valid depth")
+        result[int(k)] = float(np.median(values))
+    return result
+
+
+@dataclass(frozen=True)
+class PickPlanResult:
+    """A pick plan and the area graphs its nodes index (with any grasp nodes added)."""
+
+    plan: PickPlan
+    graphs: dict[int, nx.Graph]
+
+
+def _world(camera: Any, x: float, y: float, depth: float) -> tuple[float, float, float]:
+    if hasattr(camera, "pixel_to_world"):
+        point = camera.pixel_to_world(x, y, depth)
+    elif callable(camera):
+        point = camera(x, y, depth)
+    else:
+        raise PlanError(
+            "camera must have pixel_to_world(u, v, depth) or be a callable (x, y, depth) -> xyz"
+        )
+    point = np.asarray(point, dtype=np.float64)
+    if point.shape != (3,) or not np.all(np.isfinite(point)):
+        raise PlanError(f"camera gave no finite world point for pixel ({x}, {y}), depth {depth}")
+    return (float(point[0]), float(point[1]), float(point[2]))
+
+
+def pick_plan(
+    grasps: Mapping[int, GraspLike],
+    *,
+    camera: Any,
+    place: Place,
+    image_size: tuple[int, int],
+    depths: Mapping[int, float] | None = None,
+    graphs: Mapping[int, nx.Graph] | None = None,
+    order: str = "top",
+    node_radius: float = 5.0,
+) -> PickPlanResult:
+    """Order one grasp per area into a pick plan.
+
+    Parameters
+    ----------
+    grasps : mapping of int to grasp
+        Area label -> its chosen grasp point (``xy`` pixels, ``depth`` metres, ``score``,
+        ``strategy``), e.g. ``GraspPoints.best`` of :mod:`graphcloth.grasp`.
+    camera : PinholeCamera or callable
+        Anything with ``pixel_to_world(u, v, depth)`` (:class:`robots.camera.PinholeCamera`), or
+        a callable ``(x, y, depth) -> (3,)`` world point in metres (see
+        :func:`camera_from_arrays`).
+    place : Place
+        Where each item is released (the basket).
+    image_size : (int, int)
+        (width, height) of the image, pixels.
+    depths : mapping of int to float, or None
+        Area label -> its depth in metres (e.g. :func:`area_depths`), for ``order="top"``;
+        ``None``: each grasp point's depth.
+    graphs : mapping of int to networkx.Graph, or None
+        Area label -> the area's graph; each grasp point becomes one of its nodes
+        (:func:`attach_grasp_node`). ``None``: the picks have no node (``-1``).
+    order : str
+        ``"top"`` (default): least depth first, the top of the pile; ``"cluster"``: ascending
+        area label, the study's order. Ties go by label.
+    node_radius : float
+        Pixels; passed to :func:`attach_grasp_node` (default 5).
+
+    Returns
+    -------
+    PickPlanResult
+
+    Raises
+    ------
+    PlanError
+        No grasp, an unknown order, a missing depth or graph for an area, or a grasp pixel
+        outside the image.
+    """
+    if not grasps:
+        raise PlanError("a pick plan needs at least one grasp")
+    if order not in ORDERS:
+        raise PlanError(f"order must be one of {ORDERS}, got {order!r}")
+    width, height = image_size
+    key: dict[int, float] = {}
+    for label, grasp in grasps.items():
+        x, y = grasp.xy
+        if not (0 <= x <= width - 1 and 0 <= y <= height - 1):
+            raise PlanError(
+                f"grasp of area {label} at {grasp.xy} is outside the image {image_size}"
+            )
+        if order == "top":
+            if depths is not None and label not in depths:
+                raise PlanError(f"no depth given for area {label}")
+            key[label] = depths[label] if depths is not None else grasp.depth
+        else:
+            key[label] = 0.0
+    labels = sorted(grasps, key=lambda label: (key[label], label))
+    out_graphs: dict[int, nx.Graph] = {}
+    steps = []
+    for label in labels:
+        grasp = grasps[label]
+        node, added = -1, False
+        if graphs is not None:
+            if label not in graphs:
+                raise PlanError(f"no graph given for area {label}")
+            attached = attach_grasp_node(
+                graphs[label], grasp.xy, radius=node_radius, depth=grasp.depth
+            )
+            out_graphs[label] = attached.graph
+            node, added = attached.node, attached.added
+        x, y = (float(c) for c in grasp.xy)
+        steps.append(
+            Pick(
+                area=int(label),
+                pick=Target(node, (x, y)),
+                depth=float(grasp.depth),
+                world=_world(camera, x, y, float(grasp.depth)),
+                strategy=str(grasp.strategy),
+                score=float(grasp.score),
+                node_added=added,
+            )
+        )
+    plan = PickPlan(image_size=(int(width), int(height)), place=place, steps=tuple(steps))
+    return PickPlanResult(plan=plan, graphs=out_graphs)
