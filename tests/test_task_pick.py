@@ -4,8 +4,8 @@ import networkx as nx
 import numpy as np
 import pytest
 
-from graphcloth.grasp import GraspCandidate, grasp_areas
 from graphcloth.graphs import skeleton_graph
+from graphcloth.grasp import GraspCandidate, grasp_areas
 from planners.task.pick import (
     PickPlan,
     Place,
