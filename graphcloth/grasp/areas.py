@@ -59,7 +59,8 @@ def grasp_areas(
     Raises
     ------
     GraspError
-        Unknown strategy, labels not integer or not of depth's shape, or no area at all.
+        Unknown strategy, labels not integer or not of depth's shape, no area at all, or an
+        area the strategy finds no point in (the message names the area).
     """
     if strategy not in STRATEGIES:
         raise GraspError(f"unknown grasp strategy {strategy!r}; choose from {sorted(STRATEGIES)}")
@@ -80,5 +81,8 @@ def grasp_areas(
         extra: dict[str, object] = {}
         if strategy == "filter_chain":
             extra = {"others": (labels > 0) & ~area, "failed": failed}
-        result[k] = function(area, depth, **{**extra, **options})
+        try:
+            result[k] = function(area, depth, **{**extra, **options})
+        except GraspError as error:
+            raise GraspError(f"area {k}: {error}") from error
     return result

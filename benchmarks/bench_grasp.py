@@ -1,0 +1,101 @@
+"""Grasp strategies: accuracy on synthetic ridges at random orientations, and time per area.
+
+Accuracy: depth maps of one Gaussian ridge (a wrinkle) at a uniformly random orientation on a
+randomly tilted, noisy surface (seeds 1000.., kept out of the tests and of every default's
+choice); a grasp counts as on the wrinkle when it lies within k px of the crest line. The study's
+horizontal window is measured beside windows in four orientations (0/45/90/135 deg), each with
+the study's plain cosine and with the centred cosine; the highest point and the area's centroid
+are peers measured on the same maps.
+
+Time: each strategy on one 200 x 150 px area of a 640 x 480 depth image, beside the chamfer
+(distance transform) as the peer.
+
+Run: ``python benchmarks/bench_grasp.py [--quick]``.
+"""
+
+import argparse
+import time
+
+import numpy as np
+
+from graphcloth.grasp import STRATEGIES, grasp_centroid, grasp_highest, grasp_wrinkles
+from graphcloth.grasp.synthetic import synthetic_ridge
+
+FOUR = (0.0, 45.0, 90.0, 135.0)
+METHODS = {
+    "wrinkles, horizontal, cosine (study)": {"orientations_deg": (0.0,)},
+    "wrinkles, horizontal, centred": {"orientations_deg": (0.0,), "centred": True},
+    "wrinkles, 4 orientations, cosine": {"orientations_deg": FOUR},
+    "wrinkles, 4 orientations, centred": {"orientations_deg": FOUR, "centred": True},
+}
+
+
+def accuracy(n_maps: int, ks: tuple[float, ...] = (2.0, 3.0, 5.0)) -> None:
+    print(f"ridges at random orientations: {n_maps} maps of 96 x 96 px (seeds 1000..)")
+    rng = np.random.default_rng(1000)
+    maps = []
+    for seed in range(1000, 1000 + n_maps):
+        maps.append(
+            synthetic_ridge(
+                (96, 96),
+                angle_deg=float(rng.uniform(0.0, 180.0)),
+                width_px=float(rng.uniform(2.0, 5.0)),
+                height=float(rng.uniform(0.01, 0.03)),
+                tilt=float(rng.uniform(-3e-4, 3e-4)),
+                noise=0.0005,
+                rng=seed,
+            )
+        )
+    area = np.ones((96, 96), bool)
+    methods = {name: (grasp_wrinkles, options) for name, options in METHODS.items()}
+    methods["highest point"] = (grasp_highest, {})
+    methods["centroid"] = (grasp_centroid, {})
+    header = "  ".join(f"<= {k:g} px" for k in ks)
+    print(f"  {'method':<40} {header}   median px   worst 10% of angle (deg from horizontal)")
+    for name, (function, options) in methods.items():
+        distances = np.array(
+            [r.distance_to_crest(function(area, r.depth, **options).best.xy) for r in maps]
+        )
+        # Near-horizontal crests are where a horizontal window sees no bump.
+        flat = np.array([min(r.angle_deg % 180, 180 - r.angle_deg % 180) < 20 for r in maps])
+        shares = "  ".join(f"{np.mean(distances <= k):7.1%}" for k in ks)
+        near = np.mean(distances[flat] <= ks[0]) if flat.any() else float("nan")
+        print(
+            f"  {name:<40} {shares}   {np.median(distances):6.1f}"
+            f"      crest within 20 deg of horizontal: {near:.0%} <= {ks[0]:g} px"
+        )
+
+
+def timing(repeats: int) -> None:
+    rng = np.random.default_rng(7)
+    depth = (1.0 + 0.002 * rng.standard_normal((480, 640))).astype(np.float32)
+    ridge = synthetic_ridge((150, 200), angle_deg=70.0, rng=7).depth - 1.0
+    depth[150:300, 200:400] += ridge
+    area = np.zeros((480, 640), bool)
+    area[150:300, 200:400] = True
+    print(f"time per area: 200 x 150 px area in a 640 x 480 depth image, {repeats} repeats")
+    medians = {}
+    for name, function in {**STRATEGIES, "wrinkles, 4 orientations": grasp_wrinkles}.items():
+        options = {"orientations_deg": FOUR} if name == "wrinkles, 4 orientations" else {}
+        if name == "filter_chain":
+            options = {"edge_margin": 0.1}
+        times = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            function(area, depth, **options)
+            times.append(time.perf_counter() - start)
+        medians[name] = 1e3 * float(np.median(times))
+    for name, ms in medians.items():
+        print(f"  {name:<28} median {ms:8.2f} ms   x{ms / medians['chamfer']:6.2f} of chamfer")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="few maps and repeats")
+    args = parser.parse_args()
+    accuracy(40 if args.quick else 200)
+    timing(3 if args.quick else 10)
+
+
+if __name__ == "__main__":
+    main()
