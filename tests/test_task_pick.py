@@ -67,8 +67,13 @@ def test_world_points_come_from_the_camera():
 def test_camera_from_opencv_arrays_matches_the_pinhole_camera():
     camera = _camera()
     opencv_from_opengl = np.diag([1.0, -1.0, -1.0, 1.0])  # flip y and z axes
-    to_world = camera_from_arrays(camera.intrinsics, camera.pose @ opencv_from_opengl)
-    assert np.allclose(to_world(12.0, 40.0, 0.93), camera.pixel_to_world(12.0, 40.0, 0.93))
+    expected = camera.pixel_to_world(12.0, 40.0, 0.93)
+    opencv = camera_from_arrays(camera.intrinsics, camera.pose @ opencv_from_opengl, axes="opencv")
+    assert np.allclose(opencv(12.0, 40.0, 0.93), expected)
+    opengl = camera_from_arrays(camera.intrinsics, camera.pose)  # the project's axes
+    assert np.allclose(opengl(12.0, 40.0, 0.93), expected)
+    with pytest.raises(PlanError, match="axes"):
+        camera_from_arrays(camera.intrinsics, camera.pose, axes="ros")
 
 
 def test_pick_plan_round_trips_through_json(tmp_path):

@@ -49,8 +49,8 @@ def add_pick_parser(kinds: argparse._SubParsersAction) -> None:
     )
     pick.add_argument(
         "--camera",
-        help="JSON {'intrinsics': 3x3, 'extrinsics': 4x4 OpenCV camera-to-world}; "
-        "default: the default workcell's overhead camera",
+        help="JSON with 'intrinsics' (3x3) and 'camera_to_world' (4x4, OpenGL axes), at its top "
+        "or under 'camera' (a pile scene.json); default: the default workcell's overhead camera",
     )
     pick.add_argument("--out", required=True, help="plan JSON to write")
     pick.add_argument("--viz", help="PNG overlay to write")
@@ -85,8 +85,11 @@ def _camera(path: str | None, size: tuple[int, int]):
 
     if path is not None:
         document = json.loads(Path(path).read_text())
+        document = document.get("camera", document)
+        if "intrinsics" not in document or "camera_to_world" not in document:
+            raise ValueError(f"{path}: needs 'intrinsics' and 'camera_to_world'")
         return camera_from_arrays(
-            np.asarray(document["intrinsics"]), np.asarray(document["extrinsics"])
+            np.asarray(document["intrinsics"]), np.asarray(document["camera_to_world"])
         )
     from robots.scene import Workcell
 

@@ -27,6 +27,7 @@ import numpy as np
 from planners.task.plan import PlanError, Target
 
 __all__ = [
+    "AXES",
     "ORDERS",
     "AttachedNode",
     "GraspLike",
@@ -289,33 +290,44 @@ def attach_grasp_node(
     return AttachedNode(grown, n, True, float(distances[nearest]))
 
 
-def camera_from_arrays(intrinsics: np.ndarray, extrinsics: np.ndarray) -> PixelToWorld:
-    """Pixel + depth -> world, from a matrix K and an OpenCV camera-to-world pose.
+#: Camera frame conventions that :func:`camera_from_arrays` accepts.
+AXES = ("opengl", "opencv")
+
+
+def camera_from_arrays(
+    intrinsics: np.ndarray, camera_to_world: np.ndarray, *, axes: str = "opengl"
+) -> PixelToWorld:
+    """Pixel + depth -> world, from a matrix K and a camera-to-world pose.
 
     Parameters
     ----------
     intrinsics : np.ndarray, shape (3, 3)
-        K, pixels (rows grow downwards).
-    extrinsics : np.ndarray, shape (4, 4)
-        Camera-to-world transform of an OpenCV camera (x right, y down, looking along +z).
-        For :class:`robots.camera.PinholeCamera` (OpenGL axes) pass the camera itself to
-        :func:`pick_plan` instead.
+        K, pixels (u = column right, v = row down).
+    camera_to_world : np.ndarray, shape (4, 4)
+        Rigid transform from the camera frame to the world frame.
+    axes : str
+        The camera frame's axes: ``"opengl"`` (default; MuJoCo, :mod:`robots.camera` and the
+        pile datasets' ``scene.json``): x right, y up, looking along -z; ``"opencv"``: x right,
+        y down, looking along +z.
 
     Returns
     -------
     callable
-        ``(x, y, depth) -> np.ndarray`` of shape (3,), metres.
+        ``(x, y, depth) -> np.ndarray`` of shape (3,), metres; depth along the optical axis.
     """
     k = np.asarray(intrinsics, dtype=np.float64)
-    pose = np.asarray(extrinsics, dtype=np.float64)
+    pose = np.asarray(camera_to_world, dtype=np.float64)
     if k.shape != (3, 3) or pose.shape != (4, 4):
         raise PlanError(
-            f"need intrinsics (3, 3) and extrinsics (4, 4), got {k.shape}, {pose.shape}"
+            f"need intrinsics (3, 3), camera_to_world (4, 4); got {k.shape}, {pose.shape}"
         )
+    if axes not in AXES:
+        raise PlanError(f"axes must be one of {AXES}, got {axes!r}")
 
     def to_world(x: float, y: float, depth: float) -> np.ndarray:
-        ray = np.linalg.solve(k, np.array([x, y, 1.0]))
-        return pose[:3, :3] @ (ray * depth) + pose[:3, 3]
+        u, v = (x - k[0, 2]) / k[0, 0] * depth, (y - k[1, 2]) / k[1, 1] * depth
+        point = np.array([u, v, depth]) if axes == "opencv" else np.array([u, -v, -depth])
+        return pose[:3, :3] @ point + pose[:3, 3]
 
     return to_world
 
