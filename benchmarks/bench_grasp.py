@@ -10,15 +10,28 @@ are peers measured on the same maps.
 Time: each strategy on one 200 x 150 px area of a 640 x 480 depth image, beside the chamfer
 (distance transform) as the peer.
 
-Run: ``python benchmarks/bench_grasp.py [--quick]``.
+Grid search (with ``--piles DIR``, a rendered pile dataset, FORMAT.md there): (sigma, D)
+fitted on the train split's ground-truth areas, maximising the mean best-window similarity as
+the study did; the fitted and the study's (0.25, 0.1) are then scored on the val split.
+
+Run: ``python benchmarks/bench_grasp.py [--quick] [--piles DIR]``.
 """
 
 import argparse
+import json
 import time
+from pathlib import Path
 
 import numpy as np
+from PIL import Image
 
-from graphcloth.grasp import STRATEGIES, grasp_centroid, grasp_highest, grasp_wrinkles
+from graphcloth.grasp import (
+    STRATEGIES,
+    fit_wrinkle_model,
+    grasp_centroid,
+    grasp_highest,
+    grasp_wrinkles,
+)
 from graphcloth.grasp.synthetic import synthetic_ridge
 
 FOUR = (0.0, 45.0, 90.0, 135.0)
@@ -89,10 +102,54 @@ def timing(repeats: int) -> None:
         print(f"  {name:<28} median {ms:8.2f} ms   x{ms / medians['chamfer']:6.2f} of chamfer")
 
 
+def _pile_areas(root: Path, split: str, min_pixels: int) -> tuple[list, list]:
+    manifest = json.loads((root / "manifest.json").read_text())
+    depths, areas = [], []
+    for entry in manifest["entries"]:
+        if entry["split"] != split:
+            continue
+        folder = root / entry["path"]
+        depth = np.load(folder / "depth.npy")
+        labels = np.asarray(Image.open(folder / "labels.png"))
+        for k in np.unique(labels[labels > 0]):
+            if np.sum(labels == k) >= min_pixels:
+                depths.append(depth)
+                areas.append(labels == k)
+    return depths, areas
+
+
+def grid_search(root: Path, min_pixels: int = 200) -> None:
+    train_depths, train_areas = _pile_areas(root, "train", min_pixels)
+    val_depths, val_areas = _pile_areas(root, "val", min_pixels)
+    print(f"grid search on {root}: {len(train_areas)} train areas, {len(val_areas)} val areas")
+    for centred in (False, True):
+        fit = fit_wrinkle_model(train_depths, train_areas, centred=centred)
+        print(
+            f"  {'centred' if centred else 'cosine (study)'}: best sigma={fit.sigma}, D={fit.step}"
+            f" ({fit.areas_used} areas with a window)"
+        )
+        print(
+            f"    mean similarity: rows sigma {fit.sigmas.tolist()}, columns D {fit.steps.tolist()}"
+        )
+        for row in fit.mean_similarity:
+            print("     " + " ".join(f"{value:.4f}" for value in row))
+        for name, (sigma, step) in {"fitted": (fit.sigma, fit.step), "study": (0.25, 0.1)}.items():
+            val = fit_wrinkle_model(
+                val_depths, val_areas, sigmas=(sigma,), steps=(step,), centred=centred
+            )
+            print(
+                f"    val mean similarity, {name} ({sigma}, {step}): "
+                f"{val.mean_similarity[0, 0]:.4f}"
+            )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="few maps and repeats")
+    parser.add_argument("--piles", type=Path, help="pile dataset: run the (sigma, D) search")
     args = parser.parse_args()
+    if args.piles is not None:
+        grid_search(args.piles)
     accuracy(40 if args.quick else 200)
     timing(3 if args.quick else 10)
 
