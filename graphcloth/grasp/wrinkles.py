@@ -29,6 +29,7 @@ from graphcloth.grasp.base import (
     area_pixels,
     check_area_depth,
     rank_points,
+    valid_depth,
 )
 
 __all__ = [
@@ -91,7 +92,11 @@ def neighbourhood_similarity(heights: np.ndarray, step: float) -> np.ndarray:
     np.ndarray, shape (..., L - 2)
         ``s_i = cos(n_i, n_{i-1}) + cos(n_i, n_{i+1})`` for the inner samples, in [-2, 2].
     """
-    slope = np.gradient(np.asarray(heights, dtype=np.float64), step, axis=-1)
+    heights = np.asarray(heights)
+    # float32 windows stay float32 (the bulk of the work); anything else is computed in float64.
+    slope = np.gradient(
+        heights if heights.dtype == np.float32 else heights.astype(float), step, axis=-1
+    )
     # Normal of (1, g) is (-g, 1) / sqrt(1 + g^2): cos between neighbours in closed form.
     norm = np.sqrt(1.0 + slope**2)
     cos_next = (slope[..., :-1] * slope[..., 1:] + 1.0) / (norm[..., :-1] * norm[..., 1:])
@@ -119,38 +124,40 @@ def _similarity(sequences: np.ndarray, feature: np.ndarray, centred: bool) -> np
         return np.where(norms > 0, dot / norms, -np.inf)
 
 
-@dataclass(frozen=True)
-class _Windows:
-    xy: np.ndarray  # (N, 2) window centres
-    heights: np.ndarray  # (N, K, WINDOW) normalised heights, NaN where a window is not valid
-    valid: np.ndarray  # (N, K) bool
+def _window_heights(
+    masked: np.ndarray, xy: np.ndarray, angle_deg: float, min_relief: float, length: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Normalised heights ``(M, length)`` of the candidate windows centred at ``xy`` ``(N, 2)``,
+    and which of the N windows they are (bool ``(N,)``).
 
-
-def _windows(
-    area: np.ndarray,
-    depth: np.ndarray,
-    orientations_deg: Sequence[float],
-    min_relief: float,
-    length: int,
-) -> _Windows:
-    xy = area_pixels(area, depth)
+    ``masked`` is the depth with NaN outside the area and at invalid pixels, so that a window
+    is a candidate only if all its samples (and, off the axes, their bilinear neighbours) lie in
+    the area.
+    """
     offsets = np.arange(length) - (length - 1) / 2
-    heights, valid = [], []
-    depth64 = depth.astype(np.float64)
-    for angle in np.radians(np.asarray(orientations_deg, dtype=np.float64)):
-        cols = xy[:, :1] + offsets * np.cos(angle)
-        rows = xy[:, 1:] + offsets * np.sin(angle)
+    angle = np.radians(angle_deg)
+    dx, dy = offsets * np.cos(angle), offsets * np.sin(angle)
+    if np.allclose(dx, np.round(dx)) and np.allclose(dy, np.round(dy)):
+        # Along the image axes the samples are pixels: index them, no interpolation.
+        pad = (length - 1) // 2
+        padded = np.pad(masked, pad, constant_values=np.nan)
+        cols = xy[:, :1].astype(int) + pad + np.round(dx).astype(int)
+        rows = xy[:, 1:].astype(int) + pad + np.round(dy).astype(int)
+        samples = padded[rows, cols]
+    else:
+        cols, rows = xy[:, :1] + dx, xy[:, 1:] + dy
         coords = np.stack([rows.ravel(), cols.ravel()])
-        samples = map_coordinates(depth64, coords, order=1, mode="constant", cval=np.nan)
-        inside = map_coordinates(area.astype(np.uint8), coords, order=0, mode="constant", cval=0)
+        samples = map_coordinates(masked, coords, order=1, mode="constant", cval=np.nan)
         samples = samples.reshape(rows.shape)
-        ok = (inside.reshape(rows.shape) > 0).all(axis=1)
-        with np.errstate(invalid="ignore"):
-            ok &= np.isfinite(samples).all(axis=1) & (samples > 0).all(axis=1)
-            ok &= np.ptp(samples, axis=1) >= min_relief
-        heights.append(_normalise(-np.where(ok[:, None], samples, 0.0)))
-        valid.append(ok)
-    return _Windows(xy=xy, heights=np.stack(heights, axis=1), valid=np.stack(valid, axis=1))
+    ok = np.isfinite(samples).all(axis=1)
+    samples = samples[ok]
+    relief = samples.max(axis=1) - samples.min(axis=1)
+    ok[ok] = relief >= min_relief
+    return _normalise(-samples[relief >= min_relief]), ok
+
+
+def _masked_depth(area: np.ndarray, depth: np.ndarray) -> np.ndarray:
+    return np.where(area & valid_depth(depth), depth, np.nan).astype(np.float32)
 
 
 @dataclass(frozen=True)
@@ -209,12 +216,16 @@ def wrinkle_scores(
         raise GraspError("orientations_deg must name at least one window direction")
     if min_relief < 0:
         raise GraspError(f"min_relief must be >= 0 m, got {min_relief}")
-    windows = _windows(area, depth, orientations_deg, min_relief, WINDOW)
+    xy = area_pixels(area, depth)
+    masked = _masked_depth(area, depth)
     feature = wrinkle_feature(sigma, step)
-    similarity = _similarity(neighbourhood_similarity(windows.heights, step), feature, centred)
-    similarity = np.where(windows.valid, similarity, -np.inf)
+    similarity = np.full((len(xy), len(orientations_deg)), -np.inf)
+    for k, angle in enumerate(orientations_deg):
+        heights, ok = _window_heights(masked, xy, angle, min_relief, WINDOW)
+        sequences = neighbourhood_similarity(heights, step)
+        similarity[ok, k] = _similarity(sequences, feature, centred)
     best = similarity.argmax(axis=1)
-    rows, cols = windows.xy[:, 1].astype(int), windows.xy[:, 0].astype(int)
+    rows, cols = xy[:, 1].astype(int), xy[:, 0].astype(int)
     score = np.full(depth.shape, -np.inf)
     orientation = np.full(depth.shape, np.nan)
     best_score = similarity[np.arange(len(best)), best]
@@ -341,8 +352,13 @@ def fit_wrinkle_model(
     best = np.full((len(areas), len(sigmas_arr), len(steps_arr)), np.nan)
     for a, (depth, area) in enumerate(zip(depths, areas, strict=True)):
         area, depth = check_area_depth(area, depth)
-        windows = _windows(area, depth, orientations_deg, min_relief, WINDOW)
-        heights = windows.heights[windows.valid]  # (M, WINDOW): every candidate window
+        xy, masked = area_pixels(area, depth), _masked_depth(area, depth)
+        heights = np.concatenate(  # (M, WINDOW): every candidate window, all orientations
+            [
+                _window_heights(masked, xy, angle, min_relief, WINDOW)[0]
+                for angle in orientations_deg
+            ]
+        )
         if heights.shape[0] == 0:
             continue
         for j, step in enumerate(steps_arr):
