@@ -64,19 +64,22 @@ def accuracy(n_maps: int, ks: tuple[float, ...] = (2.0, 3.0, 5.0)) -> None:
     methods["highest point"] = (grasp_highest, {})
     methods["centroid"] = (grasp_centroid, {})
     header = "  ".join(f"<= {k:g} px" for k in ks)
-    print(f"  {'method':<40} {header}   median px   worst 10% of angle (deg from horizontal)")
+    bins = ((0, 30), (30, 60), (60, 90))
+    by_angle = "  ".join(f"{lo:>2}-{hi:<2} deg" for lo, hi in bins)
+    print(f"  {'method':<38} {header}   median   <= {ks[0]:g} px by crest angle from horizontal")
+    print(f"  {'':<38} {'':<{len(header)}}   px       {by_angle}")
+    # A crest's angle from the horizontal, 0..90 deg: near 0 a horizontal window sees no bump.
+    from_horizontal = np.array([min(r.angle_deg % 180, 180 - r.angle_deg % 180) for r in maps])
     for name, (function, options) in methods.items():
         distances = np.array(
             [r.distance_to_crest(function(area, r.depth, **options).best.xy) for r in maps]
         )
-        # Near-horizontal crests are where a horizontal window sees no bump.
-        flat = np.array([min(r.angle_deg % 180, 180 - r.angle_deg % 180) < 20 for r in maps])
         shares = "  ".join(f"{np.mean(distances <= k):7.1%}" for k in ks)
-        near = np.mean(distances[flat] <= ks[0]) if flat.any() else float("nan")
-        print(
-            f"  {name:<40} {shares}   {np.median(distances):6.1f}"
-            f"      crest within 20 deg of horizontal: {near:.0%} <= {ks[0]:g} px"
+        per_bin = "  ".join(
+            f"{np.mean(distances[(from_horizontal >= lo) & (from_horizontal < hi)] <= ks[0]):9.0%}"
+            for lo, hi in bins
         )
+        print(f"  {name:<38} {shares}   {np.median(distances):5.1f}   {per_bin}")
 
 
 def timing(repeats: int) -> None:

@@ -58,3 +58,20 @@ def test_size_mismatch_is_an_error(pile):
     with pytest.raises(ValueError, match="differ in size"):
         _run(["pick", str(pile / "rgb.png"), "--depth", str(pile / "depth.png"), "--labels",
               str(pile / "small.png"), "--out", str(pile / "plan.json")])  # fmt: skip
+
+
+def test_overlay_marks_each_grasp_and_checks_sizes():
+    from graphcloth.grasp.draw import draw_pick_plan
+    from planners.task.pick import Pick, Place, Target
+
+    steps = tuple(
+        Pick(k + 1, Target(-1, xy), 1.0, (0.0, 0.0, 0.0), "centroid", 0.0)
+        for k, xy in enumerate([(20.0, 30.0), (60.0, 40.0)])
+    )
+    plan = PickPlan(image_size=(80, 60), place=Place((0.7, -0.6, 0.2)), steps=steps)
+    image = np.full((60, 80, 3), 100, np.uint8)
+    overlay = draw_pick_plan(image, plan)
+    assert (overlay[30, 20] != 100).any() and (overlay[40, 60] != 100).any()
+    assert (overlay[5, 75] == 100).all() and (image == 100).all()  # input untouched
+    with pytest.raises(ValueError, match="plan is"):
+        draw_pick_plan(image[:50], plan)
