@@ -146,16 +146,17 @@ def grid_search(root: Path, min_pixels: int = 200) -> None:
             )
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="few maps and repeats")
     parser.add_argument("--piles", type=Path, help="pile dataset: run the (sigma, D) search")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     if args.piles is not None:
         grid_search(args.piles)
     accuracy(40 if args.quick else 200)
     timing(3 if args.quick else 10)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())
