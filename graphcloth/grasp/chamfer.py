@@ -33,7 +33,12 @@ def grasp_chamfer(
         Score = Euclidean distance to the nearest pixel outside the area, pixels.
     """
     area, depth = check_area_depth(area, depth)
-    distance = distance_transform_edt(np.pad(area, 1))[1:-1, 1:-1]
+    rows, cols = np.nonzero(area)
+    r0, c0 = rows.min(), cols.min()
+    # The transform of the area's box with a one-pixel ring of background is exact: no pixel
+    # outside the ring is nearer to a box pixel than the ring is.
+    box = np.pad(area[r0 : rows.max() + 1, c0 : cols.max() + 1], 1)
+    distance = distance_transform_edt(box)
     xy = area_pixels(area, depth)
-    scores = distance[xy[:, 1].astype(int), xy[:, 0].astype(int)]
+    scores = distance[xy[:, 1].astype(int) - r0 + 1, xy[:, 0].astype(int) - c0 + 1]
     return rank_points(xy, scores, depth, "chamfer", count=count, separation=separation)
