@@ -84,12 +84,16 @@ def test_grasp_areas_runs_a_strategy_per_label():
     ridge = synthetic_ridge((40, 80), angle_deg=90.0, rng=0)
     labels = np.zeros((40, 80), np.int32)
     labels[5:35, 5:38] = 1
-    labels[5:35, 42:75] = 2
+    labels[5:35, 42:76] = 2  # 1020 px, area 1 has 990
     result = grasp_areas(labels, ridge.depth, strategy="filter_chain", edge_margin=0.0)
     assert sorted(result) == [1, 2]
     for label, points in result.items():
         x, y = (int(c) for c in points.best.xy)
         assert labels[y, x] == label
+    assert sorted(grasp_areas(labels, ridge.depth, strategy="chamfer", min_pixels=1000)) == [2]
+    flat = np.full((40, 80), 1.0, np.float32)
+    with pytest.raises(GraspError, match="area 1: no 17-pixel window"):
+        grasp_areas(labels, flat, strategy="wrinkles")
     with pytest.raises(GraspError, match="unknown grasp strategy"):
         grasp_areas(labels, ridge.depth, strategy="magic")
     with pytest.raises(GraspError, match="no area"):

@@ -19,12 +19,13 @@ import json
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, ClassVar, Protocol
 
 import networkx as nx
 import numpy as np
 
 from planners.task.plan import PlanError, Target
+from robots.camera import PinholeCamera
 
 __all__ = [
     "AXES",
@@ -160,7 +161,7 @@ class PickPlan:
     steps: tuple[Pick, ...]
     category: str | None = None
 
-    kind = "pick"
+    kind: ClassVar[str] = "pick"
 
     def __len__(self) -> int:
         return len(self.steps)
@@ -364,7 +365,9 @@ class PickPlanResult:
     graphs: dict[int, nx.Graph]
 
 
-def _world(camera: Any, x: float, y: float, depth: float) -> tuple[float, float, float]:
+def _world(
+    camera: PinholeCamera | PixelToWorld, x: float, y: float, depth: float
+) -> tuple[float, float, float]:
     if hasattr(camera, "pixel_to_world"):
         point = camera.pixel_to_world(x, y, depth)
     elif callable(camera):
@@ -382,7 +385,7 @@ def _world(camera: Any, x: float, y: float, depth: float) -> tuple[float, float,
 def pick_plan(
     grasps: Mapping[int, GraspLike],
     *,
-    camera: Any,
+    camera: PinholeCamera | PixelToWorld,
     place: Place,
     image_size: tuple[int, int],
     depths: Mapping[int, float] | None = None,
