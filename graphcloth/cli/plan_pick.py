@@ -26,6 +26,7 @@ RELEASE_ABOVE_RIM = 0.1
 def add_pick_parser(kinds: argparse._SubParsersAction) -> None:
     """Add ``pick`` to the ``graphcloth plan`` kinds."""
     from graphcloth.grasp.areas import STRATEGIES
+    from graphcloth.grasp.picking import GRAPH_KINDS
     from planners.task.pick import ORDERS
 
     pick = kinds.add_parser("pick", help="pick plan: one grasp per cloth area, top of pile first")
@@ -40,7 +41,7 @@ def add_pick_parser(kinds: argparse._SubParsersAction) -> None:
     pick.add_argument("--order", choices=ORDERS, default="top", help="default top (of the pile)")
     pick.add_argument(
         "--graph",
-        choices=("skeleton", "contour", "none"),
+        choices=GRAPH_KINDS,
         default="skeleton",
         help="area graph the grasp nodes belong to (default skeleton)",
     )
@@ -114,37 +115,24 @@ def _basket_place():
     return Place(world=(float(x), float(y), float(z)), name="basket")
 
 
-def _graph(mask: np.ndarray, kind: str):
-    from graphcloth.graphs import contour_graph, skeleton_graph
-
-    return skeleton_graph(mask) if kind == "skeleton" else contour_graph(mask)
-
-
 def run_pick(args: argparse.Namespace) -> int:
-    from graphcloth.grasp.areas import grasp_areas
     from graphcloth.grasp.draw import draw_pick_plan
-    from planners.task.pick import area_depths, pick_plan
+    from graphcloth.grasp.picking import plan_picks
 
     rgb, depth, labels = read_image(args.rgb), read_depth(args.depth), read_labels(args.labels)
     if not rgb.shape[:2] == depth.shape == labels.shape:
         raise ValueError(
             f"RGB {rgb.shape[:2]}, depth {depth.shape} and labels {labels.shape} differ in size"
         )
-    size = (rgb.shape[1], rgb.shape[0])
-    points = grasp_areas(labels, depth, strategy=args.strategy, min_pixels=args.min_area)
-    if not points:
-        raise ValueError(f"no area has {args.min_area} pixels or more")
-    graphs = None
-    if args.graph != "none":
-        graphs = {k: _graph(labels == k, args.graph) for k in points}
-    result = pick_plan(
-        {k: p.best for k, p in points.items()},
-        camera=_camera(args.camera, size),
+    result = plan_picks(
+        labels,
+        depth,
+        camera=_camera(args.camera, (rgb.shape[1], rgb.shape[0])),
         place=_basket_place(),
-        image_size=size,
-        depths=area_depths(np.where(np.isin(labels, list(points)), labels, 0), depth),
-        graphs=graphs,
+        strategy=args.strategy,
+        graph=args.graph,
         order=args.order,
+        min_pixels=args.min_area,
     )
     result.plan.save(args.out)
     if args.viz:

@@ -5,13 +5,15 @@
 - :func:`grasp_filter_chain` — the bin-picking study's filters, then nearest the centroid;
 - :func:`grasp_centroid`, :func:`grasp_highest` — baselines.
 
-:func:`grasp_areas` runs one of them (by name, :data:`STRATEGIES`) over a label image.
+:func:`grasp_areas` runs one of them (by name, :data:`STRATEGIES`) over a label image, and
+:func:`plan_picks` turns a label image and its depth into a pick plan.
 """
 
 from graphcloth.grasp.areas import STRATEGIES, grasp_areas
 from graphcloth.grasp.base import GraspCandidate, GraspError, GraspPoints
 from graphcloth.grasp.chamfer import grasp_chamfer
 from graphcloth.grasp.filter_chain import FilterResult, filter_points, grasp_filter_chain
+from graphcloth.grasp.picking import plan_picks
 from graphcloth.grasp.simple import grasp_centroid, grasp_highest
 from graphcloth.grasp.wrinkles import (
     WrinkleFit,
@@ -38,6 +40,7 @@ __all__ = [
     "grasp_filter_chain",
     "grasp_highest",
     "grasp_wrinkles",
+    "plan_picks",
     "wrinkle_feature",
     "wrinkle_scores",
 ]
