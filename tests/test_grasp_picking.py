@@ -37,6 +37,18 @@ def test_plan_picks_orders_areas_and_attaches_nodes(graph):
             assert np.hypot(pos[0] - x, pos[1] - y) <= 5.0
 
 
+def test_an_area_in_two_pieces_gets_the_graph_of_the_piece_it_is_grasped_on():
+    labels, depth, camera = _view()
+    labels[10:60, 10:20] = 0
+    labels[10:60, 38:42] = 0  # area 3 in two pieces: x 20..37 and the wider x 42..69
+    result = plan_picks(labels, depth, camera=camera, place=PLACE, strategy="chamfer")
+    graph = result.graphs[3]
+    xs = [pos[0] for _, pos in graph.nodes(data="pos")]
+    assert min(xs) >= 42 - 1e-9  # every node on the grasped piece
+    step = next(step for step in result.plan.steps if step.area == 3)
+    assert step.pick.xy[0] >= 42
+
+
 def test_plan_picks_errors_name_what_is_wrong():
     labels, depth, camera = _view()
     with pytest.raises(ValueError, match="graph must be one of"):

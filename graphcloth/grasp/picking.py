@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from scipy import ndimage
 
 from graphcloth.grasp.areas import grasp_areas
 from planners.task.pick import PickPlanResult, PixelToWorld, Place, area_depths, pick_plan
@@ -14,6 +15,12 @@ __all__ = ["GRAPH_KINDS", "plan_picks"]
 
 #: Which graph of each area the grasp nodes join (``"none"``: plans without nodes).
 GRAPH_KINDS = ("skeleton", "contour", "none")
+
+
+def _component_at(area: np.ndarray, xy: tuple[float, float]) -> np.ndarray:
+    """The connected part (8-connected) of ``area`` that holds pixel ``xy``."""
+    parts, _ = ndimage.label(area, structure=np.ones((3, 3), bool))
+    return parts == parts[int(round(xy[1])), int(round(xy[0]))]
 
 
 def plan_picks(
@@ -45,7 +52,8 @@ def plan_picks(
     strategy : str
         A key of :data:`graphcloth.grasp.STRATEGIES` (default ``"wrinkles"``).
     graph : str
-        One of :data:`GRAPH_KINDS` (default ``"skeleton"``).
+        One of :data:`GRAPH_KINDS` (default ``"skeleton"``). An area seen in several pieces
+        (an item partly covered) gets the graph of the piece that holds its grasp point.
     order : str
         ``"top"`` (default) or ``"cluster"`` (:data:`planners.task.pick.ORDERS`).
     min_pixels : int
@@ -82,9 +90,9 @@ def plan_picks(
 
         build = skeleton_graph if graph == "skeleton" else contour_graph
         graphs = {}
-        for k in points:
+        for k, grasp in points.items():
             try:
-                graphs[k] = build(labels == k)
+                graphs[k] = build(_component_at(labels == k, grasp.best.xy))
             except ValueError as error:
                 raise type(error)(f"area {k}: {error}") from error
     picked = np.where(np.isin(labels, list(points)), labels, 0)
