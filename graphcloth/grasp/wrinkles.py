@@ -342,6 +342,13 @@ def fit_wrinkle_model(
     ------
     GraspError
         No area, lengths differ, or no area has a candidate window.
+
+    Notes
+    -----
+    With the plain cosine (``centred=False``) this objective grows as the model flattens: a
+    wide Gaussian's sequence tends to the constant 2 that nearly flat windows also give, and
+    every area has some such window. On rendered piles it peaks at the grid's largest sigma (it
+    went on rising to sigma = 4, D = 0.4); the centred cosine has an optimum inside the grid.
     """
     if len(depths) != len(areas):
         raise GraspError(f"{len(depths)} depth images for {len(areas)} areas")
