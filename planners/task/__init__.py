@@ -1,4 +1,4 @@
-"""Task planning: fold and flatten plans as (pick node, place node) steps over garment graphs.
+"""Task planning: fold, flatten and pick plans as steps over garment graph nodes.
 
 The graph schema the plans read (node and graph kinds, attribute names) is defined here, in
 :mod:`planners.task.schema`, and re-exported by :mod:`graphcloth.graphs`, which builds the graphs.
@@ -15,7 +15,17 @@ from planners.task.flatten import (
     warped_correspondence,
 )
 from planners.task.fold import FOLD_STEPS, fold_plan, leaf_parent
-from planners.task.plan import Plan, PlanError, PlanKind, Step, Target
+from planners.task.pick import (
+    Pick,
+    PickPlan,
+    PickPlanResult,
+    Place,
+    area_depths,
+    attach_grasp_node,
+    camera_from_arrays,
+    pick_plan,
+)
+from planners.task.plan import Plan, PlanError, PlanKind, Step, Target, load_plan
 from planners.task.schema import GraphKind, NodeKind
 
 __all__ = [
@@ -24,11 +34,18 @@ __all__ = [
     "Correspondence",
     "GraphKind",
     "NodeKind",
+    "Pick",
+    "PickPlan",
+    "PickPlanResult",
+    "Place",
     "Plan",
     "PlanError",
     "PlanKind",
     "Step",
     "Target",
+    "area_depths",
+    "attach_grasp_node",
+    "camera_from_arrays",
     "contour_correspondence",
     "flatten_error",
     "flatten_plan",
@@ -36,5 +53,7 @@ __all__ = [
     "match_nodes",
     "fold_plan",
     "leaf_parent",
+    "load_plan",
+    "pick_plan",
     "warped_correspondence",
 ]

@@ -24,7 +24,8 @@ from typing import Any, ClassVar, Protocol
 import networkx as nx
 import numpy as np
 
-from planners.task.plan import PlanError, Target
+from planners.task.plan import PlanError, PlanKind, Target
+from planners.task.schema import KIND, LENGTH, PATH, POS, GraphKind, NodeKind
 from robots.camera import PinholeCamera
 
 __all__ = [
@@ -161,7 +162,7 @@ class PickPlan:
     steps: tuple[Pick, ...]
     category: str | None = None
 
-    kind: ClassVar[str] = "pick"
+    kind: ClassVar[str] = PlanKind.PICK.value
 
     def __len__(self) -> int:
         return len(self.steps)
@@ -266,7 +267,7 @@ def attach_grasp_node(
     if radius < 0:
         raise PlanError(f"radius must be >= 0 px, got {radius}")
     try:
-        positions = np.array([graph.nodes[k]["pos"] for k in range(n)], dtype=np.float64)
+        positions = np.array([graph.nodes[k][POS] for k in range(n)], dtype=np.float64)
     except KeyError as error:
         raise PlanError("every graph node needs a 'pos' (x, y) attribute") from error
     point = np.asarray(xy, dtype=np.float64)
@@ -275,18 +276,19 @@ def attach_grasp_node(
     if distances[nearest] <= radius:
         return AttachedNode(graph, nearest, False, float(distances[nearest]))
     grown = graph.copy()
-    attributes: dict[str, Any] = {"pos": (float(point[0]), float(point[1])), "kind": "inner"}
+    attributes: dict[str, Any] = {POS: (float(point[0]), float(point[1]))}
+    attributes[KIND] = NodeKind.INNER.value
     attributes["grasp"] = True
     if depth is not None:
         attributes["depth"] = float(depth)
     grown.add_node(n, **attributes)
-    edge: dict[str, Any] = {"length": float(distances[nearest])}
-    if graph.graph.get("kind") == "skeleton":
+    edge: dict[str, Any] = {LENGTH: float(distances[nearest])}
+    if graph.graph.get(KIND) == GraphKind.SKELETON:
         steps = max(int(np.ceil(distances[nearest])), 1)
         line = np.linspace(positions[nearest], point, steps + 1)  # from nearest (low id) to new
         pixels = np.round(line).astype(int)
         keep = np.r_[True, np.any(np.diff(pixels, axis=0) != 0, axis=1)]
-        edge["path"] = pixels[keep].tolist()
+        edge[PATH] = pixels[keep].tolist()
     grown.add_edge(nearest, n, **edge)
     return AttachedNode(grown, n, True, float(distances[nearest]))
 

@@ -15,9 +15,12 @@ import json
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-__all__ = ["Plan", "PlanError", "PlanKind", "Step", "Target"]
+if TYPE_CHECKING:
+    from planners.task.pick import PickPlan
+
+__all__ = ["Plan", "PlanError", "PlanKind", "Step", "Target", "load_plan"]
 
 
 class PlanKind(StrEnum):
@@ -25,9 +28,11 @@ class PlanKind(StrEnum):
 
     FOLD = "fold"
     FLATTEN = "flatten"
+    PICK = "pick"
 
 
-PLAN_KINDS = tuple(kind.value for kind in PlanKind)
+#: The kinds a :class:`Plan` holds; pick plans are :class:`planners.task.pick.PickPlan`.
+PLAN_KINDS = (PlanKind.FOLD.value, PlanKind.FLATTEN.value)
 
 
 class PlanError(ValueError):
@@ -103,6 +108,8 @@ class Plan:
 
     @classmethod
     def from_json(cls, document: dict[str, Any]) -> Plan:
+        if isinstance(document, dict) and document.get("kind") == PlanKind.PICK:
+            raise PlanError("a pick plan: read it with planners.task.PickPlan or load_plan")
         try:
             width, height = document["image_size"]
             return cls(
@@ -128,3 +135,16 @@ class Plan:
         except (OSError, json.JSONDecodeError) as error:
             raise PlanError(f"cannot read a plan from {path}: {error}") from error
         return cls.from_json(document)
+
+
+def load_plan(path: str | Path) -> Plan | PickPlan:
+    """Read any plan written by a plan's ``save`` (fold, flatten or pick), by its ``kind``."""
+    from planners.task.pick import PickPlan  # pick.py imports this module
+
+    try:
+        document = json.loads(Path(path).read_text())
+    except (OSError, json.JSONDecodeError) as error:
+        raise PlanError(f"cannot read a plan from {path}: {error}") from error
+    if not isinstance(document, dict):
+        raise PlanError(f"not a plan document: {path}")
+    return (PickPlan if document.get("kind") == PlanKind.PICK else Plan).from_json(document)
