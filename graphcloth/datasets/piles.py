@@ -1,0 +1,666 @@
+"""Rendered piles of cloth: RGB-D images with per-item ground truth, written to and read from disk.
+
+A scene is the reference set of items (a towel, three tops and three shorts by default) drawn
+from the garment generator at ``scale`` of their sampled size (so that they fit Baxter's reach
+and the basket), each in its own fabric look, dropped onto the workcell's table
+(:mod:`robots.pile`) with the basket beside the pile and Baxter's arms parked, and seen by the
+overhead camera. Scene ``i`` of a dataset with seed ``s`` is drawn from
+``numpy.random.default_rng([s, i])``: the same scene comes out alone or in a batch.
+
+Files (:data:`FORMAT` describes them, and is written as ``DIR/FORMAT.md``;
+:func:`read_pile_scene` reads a scene back)::
+
+    DIR/manifest.json                 configuration, split, scene list
+    DIR/scenes/000000/rgb.png         H x W RGB, 8 bit
+    DIR/scenes/000000/depth.npy       H x W float32, metres along the optical axis
+    DIR/scenes/000000/labels.png      H x W uint8: 0 = no cloth, k = item k on top (1-based)
+    DIR/scenes/000000/scene.json      camera intrinsics / extrinsics, items (category, fabric)
+    DIR/scenes/000000/vertices.npz    item_k: (V, 3) world vertices (m), triangles_k: (T, 3)
+
+Each scene folder is written under a temporary name and renamed when complete, so that an
+interrupted run leaves no partial scene and a rerun resumes with the first missing one.
+"""
+
+from __future__ import annotations
+
+import colorsys
+import json
+import os
+import shutil
+import time
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from graphcloth.garments import check_category, sample_shape
+
+__all__ = [
+    "DATASET_SIZES",
+    "FORMAT_VERSION",
+    "REFERENCE_ITEMS",
+    "TOWEL",
+    "PileConfig",
+    "PileScene",
+    "PileSceneRecord",
+    "generate_pile_scene",
+    "pile_split",
+    "read_pile_manifest",
+    "read_pile_scene",
+    "sample_pile_items",
+    "towel_outline",
+    "write_pile_dataset",
+    "write_pile_scene",
+]
+
+#: Written into every manifest; bumped when the files change meaning.
+FORMAT_VERSION = 1
+#: What the files of a pile dataset hold (written as ``DIR/FORMAT.md``).
+FORMAT = """\
+# Pile dataset format
+
+version: {version}
+
+Rendered cloth piles (graphcloth `dataset piles`, module `graphcloth.datasets.piles`): each
+scene is a pile of cloth items dropped onto the workcell table in MuJoCo, seen from the
+overhead camera, with ground truth from MuJoCo's segmentation render.
+
+## Files
+
+- `manifest.json`: `format_version`, `seed`, `scenes` (count), `config` (every generation
+  option: items, image_size [W, H], scale, mesh edge_length, pile centre, camera ...),
+  `split` ({{"train": n, "val": m}}: the first n scenes are train, the rest val), `complete`
+  (false while generating), `entries`: [{{"index", "split", "path"}}] of the scenes written.
+- `scenes/NNNNNN/` (6-digit scene index; a folder appears only when complete):
+  - `rgb.png`: H x W x 3, 8-bit RGB.
+  - `depth.npy`: H x W float32, **metres** along the optical axis (z-depth, not ray length),
+    from MuJoCo's depth buffer; no invalid pixels (the floor is always seen).
+  - `labels.png`: H x W uint8 instance image: 0 = no cloth (table, basket, robot, floor),
+    k = item k (1-based) is the item seen on top at that pixel. The visible mask of item k is
+    `labels == k`: masks are disjoint and their union is every cloth pixel.
+  - `scene.json`:
+    - `index`, `seed` (dataset seed; the scene is drawn from numpy
+      `default_rng([seed, index])`), `split` ("train" | "val"), `image_size` [W, H];
+    - `camera`: `intrinsics` K (3x3, pixels; u = column right, v = row down, centre of the
+      top-left pixel at (0, 0)), `camera_to_world` (4x4), `world_to_camera` (4x4), `near`,
+      `far` (m). Camera frame as in MuJoCo / OpenGL: x right, y up, looking along **-z**, so a
+      pixel (u, v) with depth d is the camera point
+      ((u - cx) d / fx, -(v - cy) d / fy, -d). World frame = Baxter's base, metres, z up;
+    - `table_z`: height of the table top (m, world);
+    - `items`: one per item, in label order: `label` (1..K), `category` ("towel" or a
+      garment category), `look` {{`rgb` [0..1]^3, `pattern` plain|stripes|checks|melange,
+      `pattern_rgb`, `period` (m), `angle` (rad)}}, `fabric` {{`mass_per_area` (kg/m^2),
+      `friction`, `edge_length` (m)}}, `visible_pixels`, `vertex_count`;
+    - `simulated_s`, `wall_s`: settling time simulated and wall time of the scene (s).
+  - `vertices.npz`: `item_{{k}}` (V, 3) float32 settled world vertices (m) and
+    `triangles_{{k}}` (T, 3) int32 of item k (0-based k: label k + 1).
+
+Read a scene with `graphcloth.datasets.piles.read_pile_scene(folder)` (rgb, depth, labels,
+description, masks (K, H, W)) and the manifest with `read_pile_manifest(root)`.
+"""
+#: The towel is not a garment category: its outline is a rectangle (:func:`towel_outline`).
+TOWEL = "towel"
+#: The reference pile: a towel, three tops and three shorts.
+REFERENCE_ITEMS: tuple[str, ...] = (
+    TOWEL,
+    "short-sleeve-top",
+    "long-sleeve-top",
+    "short-sleeve-top",
+    "shorts",
+    "shorts",
+    "shorts",
+)
+#: (train, validation) scene counts: the reference split and the quick one (CI, ``--quick``).
+DATASET_SIZES: dict[str, tuple[int, int]] = {"reference": (640, 440), "quick": (14, 10)}
+#: Towel size range at full scale (width, height), m: a hand towel.
+TOWEL_SIZE = ((0.6, 0.8), (0.35, 0.5))
+_SCENES = "scenes"
+
+
+def towel_outline(rng: int | np.random.Generator) -> np.ndarray:
+    """A towel: a rectangle of a hand towel's size, centred at the origin.
+
+    Parameters
+    ----------
+    rng : int or numpy.random.Generator
+
+    Returns
+    -------
+    np.ndarray, shape (4, 2)
+        Corners, metres, counter-clockwise in (x, y).
+    """
+    generator = np.random.default_rng(rng)
+    width = generator.uniform(*TOWEL_SIZE[0])
+    height = generator.uniform(*TOWEL_SIZE[1])
+    w, h = width / 2, height / 2
+    return np.array([[-w, -h], [w, -h], [w, h], [-w, h]])
+
+
+@dataclass(frozen=True)
+class PileConfig:
+    """How the scenes of a pile dataset are made (all recorded in the manifest).
+
+    Attributes
+    ----------
+    items : tuple of str
+        Category of each item (garment categories or ``"towel"``), at most 255.
+    image_size : tuple of int
+        (width, height), pixels.
+    scale : float
+        Garment size relative to the sampled full size (> 0).
+    edge_length : float
+        Cloth mesh resolution, m.
+    center : tuple of float
+        World (x, y) of the pile's centre, m (in front of Baxter, beside the basket).
+    spread : float
+        Standard deviation of the items' centres about ``center``, m.
+    max_folds : int
+        Each item is folded 0 to ``max_folds`` times before it falls.
+    max_tilt_deg : float
+        Largest tilt of an item as it falls, degrees.
+    settle_s : float
+        Longest simulated settling time, s.
+    timestep : float
+        Simulation step while the pile falls and settles, s.
+    solver_iterations : int
+        Most constraint-solver iterations per step while it settles.
+    camera_center : tuple of float
+        Table point at the image centre, m.
+    camera_height : float
+        Overhead camera height above the table, m.
+    close_colour_share : float
+        Share of items (after the first) whose colour is a near copy of an earlier item's.
+    """
+
+    items: tuple[str, ...] = REFERENCE_ITEMS
+    image_size: tuple[int, int] = (640, 480)
+    scale: float = 0.45
+    edge_length: float = 0.05
+    center: tuple[float, float] = (0.75, 0.0)
+    spread: float = 0.06
+    max_folds: int = 2
+    max_tilt_deg: float = 15.0
+    settle_s: float = 2.5
+    timestep: float = 0.004
+    solver_iterations: int = 30
+    camera_center: tuple[float, float] = (0.75, -0.28)
+    camera_height: float = 0.95
+    close_colour_share: float = 0.3
+
+    def __post_init__(self) -> None:
+        if not self.items:
+            raise ValueError("a pile needs at least one item")
+        if len(self.items) > 255:
+            raise ValueError(f"at most 255 items fit a label image, got {len(self.items)}")
+        for category in self.items:
+            if category != TOWEL:
+                check_category(category)
+        width, height = self.image_size
+        if width < 16 or height < 16:
+            raise ValueError(f"image size must be at least 16x16, got {self.image_size}")
+        for name in ("scale", "edge_length", "settle_s", "timestep", "camera_height"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be positive, got {value}")
+        if not 0.0 <= self.close_colour_share <= 1.0:
+            raise ValueError(f"close_colour_share must be in [0, 1], got {self.close_colour_share}")
+
+    def to_json(self) -> dict:
+        """Plain JSON types (tuples as lists)."""
+        return json.loads(json.dumps(asdict(self)))
+
+
+def _colour(rng: np.random.Generator) -> tuple[float, float, float]:
+    hue = rng.uniform()
+    saturation = rng.uniform(0.25, 0.9)
+    value = rng.uniform(0.3, 0.95)
+    return tuple(float(c) for c in colorsys.hsv_to_rgb(hue, saturation, value))
+
+
+def _near(colour: Sequence[float], rng: np.random.Generator) -> tuple[float, float, float]:
+    """A colour hard to tell from ``colour``: hue within 0.03, saturation / value within 0.08."""
+    h, s, v = colorsys.rgb_to_hsv(*colour)
+    h = (h + rng.uniform(-0.03, 0.03)) % 1.0
+    s = float(np.clip(s + rng.uniform(-0.08, 0.08), 0.0, 1.0))
+    v = float(np.clip(v + rng.uniform(-0.08, 0.08), 0.0, 1.0))
+    return tuple(float(c) for c in colorsys.hsv_to_rgb(h, s, v))
+
+
+def sample_pile_items(
+    categories: Sequence[str],
+    rng: int | np.random.Generator,
+    *,
+    scale: float = 0.45,
+    edge_length: float = 0.05,
+    close_colour_share: float = 0.3,
+):
+    """Draw the items of a pile: an outline per category and a fabric look per item.
+
+    Parameters
+    ----------
+    categories : sequence of str
+        Garment categories or ``"towel"``.
+    rng : int or numpy.random.Generator
+    scale : float
+        Outline size relative to the sampled full size.
+    edge_length : float
+        Cloth mesh resolution, m.
+    close_colour_share : float
+        Each item after the first copies an earlier item's colour, nearly, with this
+        probability (where segmentation errs); the others draw hue, saturation and value.
+
+    Returns
+    -------
+    list of robots.pile.PileItem
+    """
+    from robots.cloth import Fabric
+    from robots.pile import PATTERNS, ClothLook, PileItem
+
+    generator = np.random.default_rng(rng)
+    items = []
+    colours: list[tuple[float, float, float]] = []
+    for category in categories:
+        if category == TOWEL:
+            outline = towel_outline(generator)
+        else:
+            outline = sample_shape(category, seed=generator).outline
+        if colours and generator.uniform() < close_colour_share:
+            rgb = _near(colours[int(generator.integers(len(colours)))], generator)
+        else:
+            rgb = _colour(generator)
+        colours.append(rgb)
+        pattern = str(generator.choice(PATTERNS, p=[0.5, 0.2, 0.15, 0.15]))
+        second = _near(rgb, generator) if pattern == "melange" else _colour(generator)
+        look = ClothLook(
+            rgb=rgb,
+            pattern=pattern,
+            pattern_rgb=second,
+            period=float(generator.uniform(0.02, 0.06)),
+            angle=float(generator.uniform(0.0, np.pi)),
+        )
+        fabric = Fabric(
+            edge_length=edge_length,
+            mass_per_area=float(generator.uniform(0.15, 0.3)),
+            friction=float(generator.uniform(0.6, 1.0)),
+        )
+        items.append(PileItem(outline * scale, category, look, fabric))
+    return items
+
+
+def pile_split(scenes: int) -> tuple[int, int]:
+    """(train, validation) counts of a dataset of ``scenes``, in the reference proportion."""
+    if scenes < 1:
+        raise ValueError(f"a dataset needs at least one scene, got {scenes}")
+    train, val = DATASET_SIZES["reference"]
+    n_val = int(round(scenes * val / (train + val)))
+    n_val = min(max(n_val, 1 if scenes > 1 else 0), scenes - 1 if scenes > 1 else 0)
+    return scenes - n_val, n_val
+
+
+@dataclass(frozen=True, eq=False)
+class PileScene:
+    """One rendered pile and its ground truth.
+
+    Attributes
+    ----------
+    index, seed : int
+        Scene ``index`` of the dataset seeded ``seed``.
+    rgb : np.ndarray, shape (H, W, 3) uint8
+    depth : np.ndarray, shape (H, W) float32, metres
+    labels : np.ndarray, shape (H, W) uint8
+        0 = no cloth, k = item k (1-based) on top.
+    intrinsics : np.ndarray, shape (3, 3)
+        K for rows growing downwards, pixels.
+    camera_to_world : np.ndarray, shape (4, 4)
+        Camera pose (camera frame: x right, y up, looking along -z, as in MuJoCo / OpenGL).
+    items : list of dict
+        Per item: label, category, fabric look and material, visible pixel count.
+    vertices : list of np.ndarray, shape (V_k, 3)
+        Settled vertices of each item, world frame, m.
+    triangles : list of np.ndarray, shape (T_k, 3)
+    simulated_s, wall_s : float
+        Settling time simulated, and wall time of the whole scene, s.
+    """
+
+    index: int
+    seed: int
+    rgb: np.ndarray
+    depth: np.ndarray
+    labels: np.ndarray
+    intrinsics: np.ndarray
+    camera_to_world: np.ndarray
+    near: float
+    far: float
+    table_z: float
+    items: list[dict]
+    vertices: list[np.ndarray]
+    triangles: list[np.ndarray]
+    simulated_s: float
+    wall_s: float
+
+
+def _pile_world(config: PileConfig):
+    from graphcloth.pipeline.workcell import pipeline_spec
+    from robots.scene import OverheadCamera, Workcell
+
+    width, height = config.image_size
+    camera = OverheadCamera(
+        center_xy=config.camera_center,
+        height_above_table=config.camera_height,
+        width=width,
+        height=height,
+    )
+    workcell = Workcell(camera=camera)
+    return workcell, pipeline_spec(workcell)
+
+
+def _table_bounds(workcell, *, margin: float) -> tuple[tuple[float, float], tuple[float, float]]:
+    table = workcell.table
+    low = (table.x_range[0] + margin, table.y_range[0] + margin)
+    high = (table.x_range[1] - margin, table.y_range[1] - margin)
+    return low, high
+
+
+def _parked(simulation) -> None:
+    from robots.baxter import ARMS, PARKED_POSE, arm_joint_names
+
+    names = [name for arm in ARMS for name in arm_joint_names(arm)]
+    q = np.concatenate([PARKED_POSE[arm] for arm in ARMS])
+    positions = simulation.joint_positions()
+    for name, value in zip(names, q, strict=True):
+        positions[simulation.joint_names.index(name)] = value
+    simulation.set_joint_positions(positions)
+
+
+def generate_pile_scene(config: PileConfig, seed: int, index: int) -> PileScene:
+    """Simulate and render scene ``index`` of the dataset seeded ``seed``.
+
+    Parameters
+    ----------
+    config : PileConfig
+    seed, index : int
+        Non-negative; the scene depends on nothing else.
+
+    Returns
+    -------
+    PileScene
+
+    Raises
+    ------
+    robots.simulation.SimulationError
+        If the pile's simulation diverges.
+    """
+    import mujoco
+
+    from robots.pile import Pile, PileRenderer, add_pile, sample_pile_layout
+    from robots.scene import OVERHEAD_CAMERA
+    from robots.simulation import Simulation
+
+    if seed < 0 or index < 0:
+        raise ValueError(f"seed and index must be >= 0, got {seed}, {index}")
+    start = time.perf_counter()
+    workcell, spec = _pile_world(config)
+    rng = np.random.default_rng([seed, index])
+    items = sample_pile_items(
+        config.items,
+        rng,
+        scale=config.scale,
+        edge_length=config.edge_length,
+        close_colour_share=config.close_colour_share,
+    )
+    drops = sample_pile_layout(
+        items,
+        rng,
+        center=config.center,
+        spread=config.spread,
+        max_folds=config.max_folds,
+        max_tilt=np.radians(config.max_tilt_deg),
+        bounds=_table_bounds(workcell, margin=0.02),
+    )
+    pile_spec = add_pile(spec, items, drops, look_seed=int(rng.integers(2**31)))
+    model = spec.compile()
+    joint_names = [
+        mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j)
+        for j in range(model.njnt)
+        if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE
+    ]
+    simulation = Simulation(model, joint_names)
+    _parked(simulation)
+    pile = Pile(model, simulation.data, pile_spec)
+    pile.start()
+    simulated = pile.settle(
+        simulation,
+        config.settle_s,
+        timestep=config.timestep,
+        iterations=config.solver_iterations,
+    )
+    width, height = config.image_size
+    with PileRenderer(model, height, width) as renderer:
+        view = renderer.render(simulation.data, OVERHEAD_CAMERA, pile)
+    counts = np.bincount(view.labels.ravel(), minlength=len(items) + 1)
+    described = [
+        {
+            "label": k + 1,
+            "category": item.category,
+            "look": asdict(item.look),
+            "fabric": {
+                "mass_per_area": item.fabric.mass_per_area,
+                "friction": item.fabric.friction,
+                "edge_length": item.fabric.edge_length,
+            },
+            "visible_pixels": int(counts[k + 1]),
+            "vertex_count": int(len(garment.rest_vertices)),
+        }
+        for k, (item, garment) in enumerate(zip(items, pile_spec.garments, strict=True))
+    ]
+    return PileScene(
+        index=index,
+        seed=seed,
+        rgb=view.rgb,
+        depth=view.depth,
+        labels=view.labels,
+        intrinsics=view.camera.intrinsics,
+        camera_to_world=view.camera.pose,
+        near=view.camera.near,
+        far=view.camera.far,
+        table_z=workcell.table.top_z,
+        items=described,
+        vertices=pile.vertices(),
+        triangles=[garment.triangles for garment in pile_spec.garments],
+        simulated_s=simulated,
+        wall_s=time.perf_counter() - start,
+    )
+
+
+def _scene_name(index: int) -> str:
+    return f"{index:06d}"
+
+
+def write_pile_scene(scene: PileScene, folder: str | os.PathLike, *, split: str) -> Path:
+    """Write a scene's files into ``folder`` (created, or replaced if it exists), atomically.
+
+    Returns
+    -------
+    pathlib.Path
+        The folder.
+    """
+    from graphcloth.io import write_image
+
+    folder = Path(folder)
+    temporary = folder.with_name(f".partial-{folder.name}")
+    if temporary.exists():
+        shutil.rmtree(temporary)
+    temporary.mkdir(parents=True)
+    write_image(scene.rgb, temporary / "rgb.png")
+    np.save(temporary / "depth.npy", scene.depth.astype(np.float32))
+    import cv2
+
+    if not cv2.imwrite(str(temporary / "labels.png"), scene.labels):
+        raise OSError(f"could not write {temporary / 'labels.png'}")
+    arrays = {f"item_{k}": v.astype(np.float32) for k, v in enumerate(scene.vertices)}
+    arrays.update({f"triangles_{k}": t.astype(np.int32) for k, t in enumerate(scene.triangles)})
+    np.savez_compressed(temporary / "vertices.npz", **arrays)
+    height, width = scene.labels.shape
+    description = {
+        "index": scene.index,
+        "seed": scene.seed,
+        "split": split,
+        "image_size": [width, height],
+        "camera": {
+            "intrinsics": scene.intrinsics.tolist(),
+            "camera_to_world": scene.camera_to_world.tolist(),
+            "world_to_camera": np.linalg.inv(scene.camera_to_world).tolist(),
+            "near": scene.near,
+            "far": scene.far,
+        },
+        "table_z": scene.table_z,
+        "items": scene.items,
+        "simulated_s": scene.simulated_s,
+        "wall_s": scene.wall_s,
+    }
+    (temporary / "scene.json").write_text(json.dumps(description, indent=1))
+    if folder.exists():
+        shutil.rmtree(folder)
+    temporary.rename(folder)
+    return folder
+
+
+def write_pile_dataset(
+    out: str | os.PathLike,
+    *,
+    scenes: int,
+    seed: int = 0,
+    config: PileConfig | None = None,
+    progress: bool = True,
+) -> dict:
+    """Generate (or finish) a pile dataset in ``out``: scenes already there are kept.
+
+    Parameters
+    ----------
+    out : path
+        Dataset folder (created).
+    scenes : int
+        Number of scenes (>= 1); split into train and validation by :func:`pile_split`
+        (the first ones train).
+    seed : int
+        Dataset seed (>= 0).
+    config : PileConfig, optional
+    progress : bool
+        Show a progress bar.
+
+    Returns
+    -------
+    dict
+        The manifest (also written to ``out/manifest.json``).
+
+    Raises
+    ------
+    ValueError
+        If ``out`` holds a dataset of another configuration, seed or size.
+    """
+    config = PileConfig() if config is None else config
+    if seed < 0:
+        raise ValueError(f"seed must be >= 0, got {seed}")
+    n_train, n_val = pile_split(scenes)
+    root = Path(out)
+    (root / _SCENES).mkdir(parents=True, exist_ok=True)
+    manifest_path = root / "manifest.json"
+    manifest = {
+        "format_version": FORMAT_VERSION,
+        "seed": seed,
+        "scenes": scenes,
+        "config": config.to_json(),
+        "split": {"train": n_train, "val": n_val},
+    }
+    (root / "FORMAT.md").write_text(FORMAT.format(version=FORMAT_VERSION))
+    if manifest_path.exists():
+        old = json.loads(manifest_path.read_text())
+        mismatch = [k for k in manifest if old.get(k) != manifest[k]]
+        if mismatch:
+            raise ValueError(
+                f"{root} holds a pile dataset with other {', '.join(mismatch)}; "
+                "use another folder or the same options to resume"
+            )
+    entries = []
+    wall = []
+    bar = tqdm(range(scenes), desc="pile scenes", unit="scene", disable=not progress)
+    for index in bar:
+        split = "train" if index < n_train else "val"
+        folder = root / _SCENES / _scene_name(index)
+        if not (folder / "scene.json").exists():
+            scene = generate_pile_scene(config, seed, index)
+            write_pile_scene(scene, folder, split=split)
+            wall.append(scene.wall_s)
+            bar.set_postfix(s_per_scene=f"{np.mean(wall):.1f}")
+        entries.append({"index": index, "split": split, "path": f"{_SCENES}/{folder.name}"})
+        if index == 0 or (index + 1) % 10 == 0:
+            _write_manifest(manifest_path, {**manifest, "complete": False, "entries": entries})
+    manifest = {**manifest, "complete": True, "entries": entries}
+    _write_manifest(manifest_path, manifest)
+    return manifest
+
+
+def _write_manifest(path: Path, manifest: dict) -> None:
+    temporary = path.with_name(f".{path.name}.partial")
+    temporary.write_text(json.dumps(manifest, indent=1))
+    temporary.replace(path)
+
+
+def read_pile_manifest(root: str | os.PathLike) -> dict:
+    """The manifest of a pile dataset (see :func:`write_pile_dataset`)."""
+    path = Path(root) / "manifest.json"
+    if not path.exists():
+        raise FileNotFoundError(f"{root} has no manifest.json: not a pile dataset")
+    return json.loads(path.read_text())
+
+
+@dataclass(frozen=True, eq=False)
+class PileSceneRecord:
+    """A scene read back from disk (see the module docstring for the files).
+
+    Attributes
+    ----------
+    rgb : np.ndarray, (H, W, 3) uint8
+    depth : np.ndarray, (H, W) float32, metres
+    labels : np.ndarray, (H, W) uint8
+    description : dict
+        ``scene.json``: camera, items, split, seed.
+    """
+
+    rgb: np.ndarray
+    depth: np.ndarray
+    labels: np.ndarray
+    description: dict = field(default_factory=dict)
+
+    @property
+    def masks(self) -> np.ndarray:
+        """Visible mask of each item, (K, H, W) bool (item k at position k - 1)."""
+        count = len(self.description["items"])
+        return self.labels[None] == np.arange(1, count + 1)[:, None, None]
+
+    @property
+    def intrinsics(self) -> np.ndarray:
+        """K, (3, 3), pixels."""
+        return np.asarray(self.description["camera"]["intrinsics"])
+
+
+def read_pile_scene(folder: str | os.PathLike) -> PileSceneRecord:
+    """Read one scene folder written by :func:`write_pile_scene`."""
+    import cv2
+
+    from graphcloth.io import read_image
+
+    folder = Path(folder)
+    if not (folder / "scene.json").exists():
+        raise FileNotFoundError(f"{folder} is not a complete pile scene (no scene.json)")
+    labels = cv2.imread(str(folder / "labels.png"), cv2.IMREAD_UNCHANGED)
+    if labels is None:
+        raise OSError(f"could not read {folder / 'labels.png'}")
+    return PileSceneRecord(
+        rgb=read_image(folder / "rgb.png"),
+        depth=np.load(folder / "depth.npy"),
+        labels=labels,
+        description=json.loads((folder / "scene.json").read_text()),
+    )

@@ -1,0 +1,724 @@
+"""Piles of cloth: several garments dropped onto the table of one MuJoCo scene, with ground truth.
+
+How a pile is made
+------------------
+Each item is a plain outline (polygon, metres) with a category and a look (colour and pattern).
+:func:`sample_pile_layout` draws, per item, where it falls (position near the pile centre, yaw),
+up to a few folds and a tilt. :func:`add_pile` adds every item to a scene spec as cloth
+(:func:`robots.cloth.add_garment`, which spawns it flat: the flat state is the cloth's rest
+shape) and computes its *start* state: the flat mesh folded over along each fold line
+(wrapped round a cylinder, so that no edge stretches), tilted about a horizontal axis, then
+lifted until it clears every item below it. :meth:`Pile.start` moves the vertices there
+and :meth:`Pile.settle` lets them fall and come to rest on the table and on each other: items
+overlap, fold and drape over each other. While settling, every vertex feels an air drag
+``-m * air_drag * v`` (an applied force, as MuJoCo allows no joint damping on flex vertices):
+it keeps falling cloth below ``g / air_drag`` m/s, so that thin layers do not pass through
+each other on impact, and brings the pile to rest sooner.
+
+Ground truth comes from MuJoCo's segmentation render (:class:`PileRenderer`): per pixel the
+flex seen first, hence which item is on top (``labels``: 0 = no cloth, k = item k, 1-based),
+with the RGB image and the metric depth of the same camera.
+
+Limits
+------
+Front and back of a garment are one layer (no sleeves to put a hand in); folds are no
+tighter than about one mesh edge; a fast enough impact can still push a vertex through a
+thin layer (the air drag makes this rare, and :meth:`Pile.settle` raises
+:class:`~robots.simulation.SimulationError` if the simulation diverges).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+
+import mujoco
+import numpy as np
+
+from robots.camera import PinholeCamera
+from robots.cloth import Cloth, ClothGarment, Fabric, add_garment, render_objects, settle
+from robots.rendering import CameraRenderer, camera_from_mujoco
+from robots.simulation import Simulation
+
+__all__ = [
+    "PATTERNS",
+    "ClothLook",
+    "Fold",
+    "ItemDrop",
+    "Pile",
+    "PileItem",
+    "PileRenderer",
+    "PileSpec",
+    "PileView",
+    "add_pile",
+    "fold_points",
+    "label_image",
+    "sample_pile_layout",
+]
+
+#: Fabric patterns a :class:`ClothLook` can have.
+PATTERNS: tuple[str, ...] = ("plain", "stripes", "checks", "melange")
+_TEXTURE_SIZE = 64
+_GRAVITY = 9.81
+
+
+@dataclass(frozen=True)
+class ClothLook:
+    """Colour and pattern of a fabric.
+
+    Attributes
+    ----------
+    rgb : tuple of float
+        Main colour, each in [0, 1].
+    pattern : str
+        One of :data:`PATTERNS`: ``"plain"``, ``"stripes"`` (bands of ``pattern_rgb``),
+        ``"checks"`` (squares of both colours), ``"melange"`` (a fine mix of both colours).
+    pattern_rgb : tuple of float
+        Second colour of the pattern, each in [0, 1] (unused by ``"plain"``).
+    period : float
+        Repeat length of the pattern on the cloth, m (> 0).
+    angle : float
+        Direction of the pattern on the cloth, rad.
+    """
+
+    rgb: tuple[float, float, float]
+    pattern: str = "plain"
+    pattern_rgb: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    period: float = 0.05
+    angle: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name, colour in (("rgb", self.rgb), ("pattern_rgb", self.pattern_rgb)):
+            if len(colour) != 3 or not all(0.0 <= c <= 1.0 for c in colour):
+                raise ValueError(f"look {name} must be 3 values in [0, 1], got {colour}")
+        if self.pattern not in PATTERNS:
+            raise ValueError(f"unknown pattern {self.pattern!r}; expected one of {PATTERNS}")
+        if not (np.isfinite(self.period) and self.period > 0.0):
+            raise ValueError(f"pattern period must be positive, got {self.period}")
+
+    def texture(self, rng: int | np.random.Generator = 0) -> np.ndarray:
+        """One period of the pattern as an RGB image, (64, 64, 3) uint8 (tiles seamlessly)."""
+        n = _TEXTURE_SIZE
+        main = np.asarray(self.rgb) * 255.0
+        second = np.asarray(self.pattern_rgb) * 255.0
+        u, v = np.meshgrid(np.arange(n), np.arange(n), indexing="xy")
+        if self.pattern == "plain":
+            weight = np.zeros((n, n))
+        elif self.pattern == "stripes":
+            weight = (v < n // 3).astype(float)
+        elif self.pattern == "checks":
+            weight = ((u < n // 2) ^ (v < n // 2)).astype(float)
+        else:  # melange: independent speckles, so that it tiles without seams
+            weight = np.random.default_rng(rng).uniform(0.0, 0.6, size=(n, n))
+        image = main * (1.0 - weight[..., None]) + second * weight[..., None]
+        return np.round(image).astype(np.uint8)
+
+
+@dataclass(frozen=True, eq=False)
+class PileItem:
+    """One garment of a pile, as the robots layer sees it: an outline, a category, a fabric.
+
+    Attributes
+    ----------
+    outline_m : np.ndarray, shape (N, 2)
+        Simple polygon in the garment's own frame, m.
+    category : str
+        Free text carried into the ground truth (e.g. ``"shorts"``).
+    look : ClothLook
+    fabric : Fabric
+        Material and mesh; its ``rgba`` is replaced by the look's colour.
+    """
+
+    outline_m: np.ndarray
+    category: str
+    look: ClothLook
+    fabric: Fabric = field(default_factory=Fabric)
+
+    def __post_init__(self) -> None:
+        outline = np.asarray(self.outline_m, dtype=float)
+        if outline.ndim != 2 or outline.shape[1] != 2 or len(outline) < 3:
+            raise ValueError(f"item outline must have shape (N >= 3, 2), got {outline.shape}")
+        if not np.all(np.isfinite(outline)):
+            raise ValueError("item outline has non-finite points")
+        if not self.category:
+            raise ValueError("item category must be a non-empty string")
+        object.__setattr__(self, "outline_m", outline)
+
+
+@dataclass(frozen=True)
+class Fold:
+    """A fold of a flat garment: the part on the left of a directed line turns over onto the rest.
+
+    Attributes
+    ----------
+    point : tuple of float
+        A point of the fold line, in the garment's own frame, m.
+    direction : tuple of float
+        Direction of the fold line (unit), in the garment's own frame.
+    radius : float
+        Radius of the crease, m (> 0): the folded layer lies ``2 * radius`` above.
+    """
+
+    point: tuple[float, float]
+    direction: tuple[float, float]
+    radius: float
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.radius) and self.radius > 0.0):
+            raise ValueError(f"fold radius must be positive, got {self.radius}")
+        if not np.isclose(np.hypot(*self.direction), 1.0):
+            raise ValueError(f"fold direction must be a unit vector, got {self.direction}")
+
+
+@dataclass(frozen=True)
+class ItemDrop:
+    """Where and how one item falls onto the pile.
+
+    Attributes
+    ----------
+    position : tuple of float
+        World (x, y) of the outline frame's origin, m.
+    yaw : float
+        Rotation of the outline about world z, rad.
+    folds : tuple of Fold
+        Applied in order to the flat garment (its own frame) before it falls.
+    tilt_axis : float
+        Direction of the horizontal tilt axis in the world, rad from +x.
+    tilt : float
+        Tilt of the folded garment about that axis, rad (|tilt| < pi / 2).
+    """
+
+    position: tuple[float, float]
+    yaw: float = 0.0
+    folds: tuple[Fold, ...] = ()
+    tilt_axis: float = 0.0
+    tilt: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not abs(self.tilt) < np.pi / 2:
+            raise ValueError(f"tilt must be below pi/2 in magnitude, got {self.tilt}")
+
+
+def sample_pile_layout(
+    items: Sequence[PileItem],
+    rng: int | np.random.Generator,
+    *,
+    center: Sequence[float],
+    spread: float = 0.1,
+    max_folds: int = 2,
+    fold_radius: tuple[float, float] = (0.01, 0.025),
+    max_tilt: float = np.radians(30.0),
+    bounds: tuple[Sequence[float], Sequence[float]] | None = None,
+) -> list[ItemDrop]:
+    """Draw a drop (position, yaw, folds, tilt) per item, so that the items overlap.
+
+    Parameters
+    ----------
+    items : sequence of PileItem
+    rng : int or numpy.random.Generator
+    center : array_like, shape (2,)
+        World (x, y) of the pile's centre, m.
+    spread : float
+        Standard deviation of the items' centres about ``center``, m (>= 0); items about
+        twice as large as ``spread`` overlap most of the time.
+    max_folds : int
+        Each item gets 0 to ``max_folds`` folds (uniform).
+    fold_radius : (float, float)
+        Range of the crease radius, m.
+    max_tilt : float
+        Tilt drawn uniformly in [0, max_tilt], rad.
+    bounds : ((float, float), (float, float)), optional
+        World (x, y) low and high corners that each flat outline, as placed, must lie in
+        (the table top, less a margin); position and yaw are drawn again until it does.
+
+    Returns
+    -------
+    list of ItemDrop
+        One per item, in order.
+
+    Raises
+    ------
+    ValueError
+        Bad ranges, or an item that fits ``bounds`` in none of 100 draws.
+    """
+    generator = np.random.default_rng(rng)
+    if spread < 0.0 or max_folds < 0 or not 0.0 <= max_tilt < np.pi / 2:
+        raise ValueError(
+            f"need spread >= 0, max_folds >= 0, 0 <= max_tilt < pi/2; "
+            f"got {spread}, {max_folds}, {max_tilt}"
+        )
+    low, high = (float(r) for r in fold_radius)
+    if not 0.0 < low <= high:
+        raise ValueError(f"fold_radius must be a range 0 < low <= high, got {fold_radius}")
+    drops = []
+    for item in items:
+        outline = item.outline_m
+        mid = 0.5 * (outline.min(axis=0) + outline.max(axis=0))
+        folds = []
+        for _ in range(int(generator.integers(0, max_folds + 1))):
+            angle = generator.uniform(0.0, 2.0 * np.pi)
+            direction = np.array([np.cos(angle), np.sin(angle)])
+            normal = np.array([-direction[1], direction[0]])
+            # the line cuts the garment so that 15-45 % of its width along the normal turns over
+            offsets = (outline - mid) @ normal
+            share = generator.uniform(0.15, 0.45)
+            point = mid + normal * (offsets.max() - share * (offsets.max() - offsets.min()))
+            folds.append(
+                Fold(
+                    point=(float(point[0]), float(point[1])),
+                    direction=(float(direction[0]), float(direction[1])),
+                    radius=float(generator.uniform(low, high)),
+                )
+            )
+        position, yaw = _place(outline, generator, center, spread, bounds)
+        drops.append(
+            ItemDrop(
+                position=position,
+                yaw=yaw,
+                folds=tuple(folds),
+                tilt_axis=float(generator.uniform(0.0, np.pi)),
+                tilt=float(generator.uniform(0.0, max_tilt)),
+            )
+        )
+    return drops
+
+
+def _place(
+    outline: np.ndarray,
+    rng: np.random.Generator,
+    center: Sequence[float],
+    spread: float,
+    bounds: tuple[Sequence[float], Sequence[float]] | None,
+) -> tuple[tuple[float, float], float]:
+    """A position and yaw near ``center`` that keep the flat outline within ``bounds``."""
+    for _ in range(100):
+        offset = rng.normal(0.0, spread, size=2) if spread > 0 else np.zeros(2)
+        position = np.asarray(center, dtype=float) + offset
+        yaw = rng.uniform(-np.pi, np.pi)
+        if bounds is None:
+            break
+        rotation = np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])
+        placed = outline @ rotation.T + position
+        if np.all(placed >= np.asarray(bounds[0])) and np.all(placed <= np.asarray(bounds[1])):
+            break
+    else:
+        raise ValueError(f"no placement near {tuple(center)} keeps the item within {bounds}")
+    return (float(position[0]), float(position[1])), float(yaw)
+
+
+def fold_points(points: np.ndarray, fold: Fold) -> np.ndarray:
+    """Fold a (possibly already folded) cloth over a line, without stretching it.
+
+    The points left of the line (seen from above, looking along ``fold.direction``) wrap
+    round a horizontal cylinder along the line, whose axis lies ``fold.radius`` above the
+    highest point, and continue flat on top, back over the rest. A point of height h below
+    the top wraps at radius ``fold.radius + h``: lower layers go round outside the upper ones.
+
+    Parameters
+    ----------
+    points : np.ndarray, shape (V, 3)
+        m, in the frame the fold line is given in (z up).
+    fold : Fold
+
+    Returns
+    -------
+    np.ndarray, shape (V, 3)
+    """
+    array = np.asarray(points, dtype=float)
+    if array.ndim != 2 or array.shape[1] != 3:
+        raise ValueError(f"points must have shape (V, 3), got {array.shape}")
+    direction = np.asarray(fold.direction, dtype=float)
+    normal = np.array([-direction[1], direction[0]])
+    distance = (array[:, :2] - np.asarray(fold.point)) @ normal
+    axis_z = array[:, 2].max() + fold.radius
+    radius = axis_z - array[:, 2]
+    angle = np.clip(distance, 0.0, None) / radius
+    on_arc = angle <= np.pi
+    across = np.where(on_arc, radius * np.sin(np.minimum(angle, np.pi)), 0.0)
+    across = np.where(on_arc, across, -(distance - np.pi * radius))
+    z = np.where(on_arc, axis_z - radius * np.cos(np.minimum(angle, np.pi)), axis_z + radius)
+    folded = array.copy()
+    moved = distance > 0.0
+    base = array[:, :2] - distance[:, None] * normal
+    folded[moved, :2] = base[moved] + across[moved, None] * normal
+    folded[moved, 2] = z[moved]
+    return folded
+
+
+def _rotation(axis_angle: float, tilt: float) -> np.ndarray:
+    """Rotation by ``tilt`` about the horizontal axis at ``axis_angle`` from +x."""
+    axis = np.array([np.cos(axis_angle), np.sin(axis_angle), 0.0])
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + np.sin(tilt) * k + (1.0 - np.cos(tilt)) * (k @ k)
+
+
+def _posed(garment: ClothGarment, drop: ItemDrop) -> np.ndarray:
+    """The garment's vertices folded and tilted as ``drop`` says, lowest point at z = 0."""
+    yaw = np.array([[np.cos(drop.yaw), -np.sin(drop.yaw)], [np.sin(drop.yaw), np.cos(drop.yaw)]])
+    origin = np.asarray(drop.position, dtype=float)
+    points = garment.rest_vertices.copy()
+    points[:, 2] = 0.0
+    for fold in drop.folds:
+        world_fold = Fold(
+            point=tuple(yaw @ np.asarray(fold.point) + origin),
+            direction=tuple(yaw @ np.asarray(fold.direction)),
+            radius=fold.radius,
+        )
+        points = fold_points(points, world_fold)
+    centroid = points.mean(axis=0)
+    points = (points - centroid) @ _rotation(drop.tilt_axis, drop.tilt).T + centroid
+    points[:, 2] -= points[:, 2].min()
+    return points
+
+
+@dataclass(frozen=True)
+class PileSpec:
+    """What :func:`add_pile` put into a spec (names resolve in the compiled model).
+
+    Attributes
+    ----------
+    items : tuple of PileItem
+    drops : tuple of ItemDrop
+    garments : tuple of ClothGarment
+        One cloth flex per item (names ``{prefix}{k}``, k from 0).
+    start_vertices : tuple of np.ndarray, shape (V_k, 3)
+        Each item's vertices before the fall (folded, tilted, stacked), world frame, m.
+    """
+
+    items: tuple[PileItem, ...]
+    drops: tuple[ItemDrop, ...]
+    garments: tuple[ClothGarment, ...]
+    start_vertices: tuple[np.ndarray, ...]
+
+
+def _add_look(spec: mujoco.MjSpec, name: str, look: ClothLook, rng: np.random.Generator) -> str:
+    texture = spec.add_texture()
+    texture.name = f"{name}_texture"
+    texture.type = mujoco.mjtTexture.mjTEXTURE_2D
+    texture.width = _TEXTURE_SIZE
+    texture.height = _TEXTURE_SIZE
+    texture.nchannel = 3
+    texture.data = look.texture(rng).tobytes()
+    material = spec.add_material()
+    material.name = f"{name}_material"
+    material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = texture.name
+    material.specular = 0.05
+    material.shininess = 0.0
+    return material.name
+
+
+def add_pile(
+    spec: mujoco.MjSpec,
+    items: Sequence[PileItem],
+    drops: Sequence[ItemDrop],
+    *,
+    gap: float = 0.01,
+    prefix: str = "pile_item",
+    grasp_slots: int = 6,
+    look_seed: int = 0,
+) -> PileSpec:
+    """Add the items of a pile, each as cloth, to a scene spec (before ``compile``).
+
+    Parameters
+    ----------
+    spec : mujoco.MjSpec
+        A scene with a table (e.g. :func:`robots.scene.workcell_spec`); its grippers (if any)
+        get grasp constraints on every item.
+    items : sequence of PileItem
+    drops : sequence of ItemDrop
+        One per item (:func:`sample_pile_layout`).
+    gap : float
+        Vertical clearance between items at the start, m (> 0).
+    prefix : str
+        Flex names are ``{prefix}{k}``.
+    grasp_slots : int
+        Passed to :func:`robots.cloth.add_garment`.
+    look_seed : int
+        Seeds the melange speckles.
+
+    Returns
+    -------
+    PileSpec
+
+    Raises
+    ------
+    ValueError
+        No items, a count mismatch between items and drops, an item off the table or over
+        the basket (from :func:`robots.cloth.add_garment`), or a bad gap or drag.
+    """
+    if not items:
+        raise ValueError("a pile needs at least one item")
+    if len(drops) != len(items):
+        raise ValueError(f"got {len(items)} items but {len(drops)} drops")
+    if not (np.isfinite(gap) and gap > 0.0):
+        raise ValueError(f"gap must be positive, got {gap}")
+    grasp_bodies = {
+        arm: body
+        for arm, body in {"left": "left_gripper", "right": "right_gripper"}.items()
+        if spec.body(body) is not None
+    }
+    rng = np.random.default_rng(look_seed)
+    garments, starts = [], []
+    placed: list[np.ndarray] = []  # start vertices of the items already stacked
+    for k, (item, drop) in enumerate(zip(items, drops, strict=True)):
+        name = f"{prefix}{k}"
+        fabric = replace(item.fabric, rgba=(*item.look.rgb, 1.0))
+        garment = add_garment(
+            spec,
+            item.outline_m,
+            position=drop.position,
+            yaw=drop.yaw,
+            fabric=fabric,
+            name=name,
+            grasp_bodies=grasp_bodies,
+            grasp_slots=grasp_slots,
+            robot_contact=False,
+        )
+        posed = _posed(garment, drop)
+        clearance = 2 * fabric.radius + gap
+        lift = garment.table_z + fabric.radius + gap
+        reach = 1.5 * fabric.edge_length + clearance
+        for other in placed:
+            lift = max(lift, _stack_height(posed, other, reach=reach) + clearance)
+        posed[:, 2] += lift
+        placed.append(posed)
+        garments.append(garment)
+        starts.append(posed)
+        _texture_flex(spec, name, item.look, garment, drop, rng)
+    return PileSpec(tuple(items), tuple(drops), tuple(garments), tuple(starts))
+
+
+def _stack_height(new: np.ndarray, below: np.ndarray, *, reach: float) -> float:
+    """Lowest lift of ``new`` (V, 3) that puts each of its vertices above every vertex of
+    ``below`` (U, 3) within ``reach`` horizontally (-inf where none is)."""
+    close = np.linalg.norm(new[:, None, :2] - below[None, :, :2], axis=2) < reach
+    if not close.any():
+        return -np.inf
+    return float(np.max(np.where(close, below[None, :, 2] - new[:, None, 2], -np.inf)))
+
+
+def _texture_flex(
+    spec: mujoco.MjSpec,
+    name: str,
+    look: ClothLook,
+    garment: ClothGarment,
+    drop: ItemDrop,
+    rng: np.random.Generator,
+) -> None:
+    """Give the item's flex its pattern: texture coordinates from its flat rest shape."""
+    flex = spec.flex(name)
+    flex.material = _add_look(spec, name, look, rng)
+    flat = garment.rest_vertices[:, :2] - np.asarray(drop.position)
+    turn = look.angle - drop.yaw  # the pattern turns with the garment
+    rotation = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]])
+    flex.texcoord = ((flat @ rotation.T) / look.period).ravel().tolist()
+
+
+def label_image(objects: np.ndarray, flex_ids: Sequence[int]) -> np.ndarray:
+    """Which item is seen at each pixel of a segmentation render.
+
+    Parameters
+    ----------
+    objects : np.ndarray, shape (H, W, 2)
+        Object id and object type per pixel (:func:`robots.cloth.render_objects`).
+    flex_ids : sequence of int
+        Flex id of item k at position k.
+
+    Returns
+    -------
+    np.ndarray of uint8, shape (H, W)
+        0 where no item is seen, k + 1 where item k is (at most 255 items).
+    """
+    if objects.ndim != 3 or objects.shape[2] != 2:
+        raise ValueError(f"segmentation must have shape (H, W, 2), got {objects.shape}")
+    if len(flex_ids) > 255:
+        raise ValueError(f"a label image holds at most 255 items, got {len(flex_ids)}")
+    lookup = np.zeros(max(flex_ids, default=-1) + 2, dtype=np.uint8)
+    lookup[np.asarray(flex_ids, dtype=int)] = np.arange(1, len(flex_ids) + 1)
+    is_flex = objects[..., 1] == int(mujoco.mjtObj.mjOBJ_FLEX)
+    ids = np.where(is_flex, objects[..., 0], -1)
+    known = is_flex & (ids < len(lookup) - 1)
+    labels = np.zeros(objects.shape[:2], dtype=np.uint8)
+    labels[known] = lookup[ids[known]]
+    return labels
+
+
+class Pile:
+    """Runtime view of a pile in a compiled model: its items' :class:`Cloth` views.
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+        Compiled from the spec :func:`add_pile` extended.
+    data : mujoco.MjData
+    pile : PileSpec
+    """
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, pile: PileSpec) -> None:
+        self.model = model
+        self.data = data
+        self.spec = pile
+        self.clothes = [Cloth(model, data, garment) for garment in pile.garments]
+
+    @property
+    def flex_ids(self) -> list[int]:
+        """MuJoCo flex id of each item."""
+        return [cloth.flex_id for cloth in self.clothes]
+
+    def start(self) -> None:
+        """Put every item in its start state (folded, tilted, above the pile), at rest."""
+        for cloth, start in zip(self.clothes, self.spec.start_vertices, strict=True):
+            self.data.qpos[cloth._qpos] = start - cloth._origin
+            self.data.qvel[cloth._dof] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+
+    def vertices(self) -> list[np.ndarray]:
+        """Each item's vertex positions, world frame, m, shape (V_k, 3)."""
+        return [cloth.vertices() for cloth in self.clothes]
+
+    def max_speed(self) -> float:
+        """Fastest vertex of any item, m/s."""
+        return max(float(np.linalg.norm(c.velocities(), axis=1).max()) for c in self.clothes)
+
+    def settle(
+        self,
+        target: Simulation | tuple[mujoco.MjModel, mujoco.MjData],
+        seconds: float,
+        *,
+        rest_speed: float = 0.05,
+        min_seconds: float = 0.5,
+        air_drag: float = 5.0,
+        timestep: float | None = None,
+        iterations: int | None = None,
+    ) -> float:
+        """Simulate until every vertex of every item moves slower than ``rest_speed``.
+
+        Parameters
+        ----------
+        target : Simulation or (MjModel, MjData)
+            The simulation this pile lives in.
+        seconds : float
+            Longest simulated time, s (> 0).
+        rest_speed : float
+            m/s.
+        min_seconds : float
+            Simulate at least this long (items start at rest in the air), s.
+        air_drag : float
+            Drag rate on every vertex, 1/s (>= 0): force ``-m * air_drag * v``, terminal
+            speed ``g / air_drag``; removed when this returns.
+        timestep : float, optional
+            Simulate the settling with this step, s (the model's own is restored when this
+            returns): free cloth settles stably at 4 ms, twice the workcell's 2 ms that the
+            robot's controllers and grasp constraints are tuned for.
+        iterations : int, optional
+            Most constraint-solver iterations per step while settling (restored afterwards):
+            a pile at rest has about a thousand contacts, and the solver's default 100
+            iterations to a 1e-8 tolerance cost most of a step for no visible difference.
+
+        Returns
+        -------
+        float
+            Simulated seconds.
+
+        Raises
+        ------
+        robots.simulation.SimulationError
+            If the simulation diverges or a vertex becomes non-finite.
+        """
+        if not (np.isfinite(seconds) and seconds > 0.0):
+            raise ValueError(f"settle time must be positive, got {seconds}")
+        if not (np.isfinite(air_drag) and air_drag >= 0.0):
+            raise ValueError(f"air_drag must be >= 0, got {air_drag}")
+        if timestep is not None and not (np.isfinite(timestep) and timestep > 0.0):
+            raise ValueError(f"timestep must be positive, got {timestep}")
+        if iterations is not None and iterations < 1:
+            raise ValueError(f"iterations must be at least 1, got {iterations}")
+        own_timestep, own_iterations = self.model.opt.timestep, self.model.opt.iterations
+        dt = own_timestep if timestep is None else float(timestep)
+        steps = max(1, int(round(seconds / dt)))
+        check_every = max(1, int(round(0.05 / dt)))
+        bodies = np.concatenate([cloth.body_ids for cloth in self.clothes])
+        dofs = np.concatenate([cloth._dof for cloth in self.clothes])
+        drag_rate = self.model.body_mass[bodies, None] * air_drag
+        self.model.opt.timestep = dt
+        self.model.opt.iterations = own_iterations if iterations is None else int(iterations)
+        try:
+            for step in range(1, steps + 1):
+                self.data.xfrc_applied[bodies, :3] = -drag_rate * self.data.qvel[dofs]
+                settle(target, dt)
+                if step % check_every == 0:
+                    for cloth in self.clothes:
+                        cloth.check_finite()
+                    if step * dt >= min_seconds and self.max_speed() < rest_speed:
+                        break
+        finally:
+            self.data.xfrc_applied[bodies, :3] = 0.0
+            self.model.opt.timestep = own_timestep
+            self.model.opt.iterations = own_iterations
+        for cloth in self.clothes:
+            cloth.check_finite()
+        return step * dt
+
+
+@dataclass(frozen=True)
+class PileView:
+    """One camera's view of a pile and its ground truth.
+
+    Attributes
+    ----------
+    rgb : np.ndarray, shape (H, W, 3) uint8
+    depth : np.ndarray, shape (H, W) float32
+        Metres along the optical axis.
+    labels : np.ndarray, shape (H, W) uint8
+        0 = no cloth, k = item k - 1 on top at that pixel.
+    camera : PinholeCamera
+        Intrinsics and pose of the rendering camera.
+    """
+
+    rgb: np.ndarray
+    depth: np.ndarray
+    labels: np.ndarray
+    camera: PinholeCamera
+
+    def visible_masks(self, count: int) -> np.ndarray:
+        """Per-item visible masks, (count, H, W) bool: disjoint, union = cloth pixels."""
+        return self.labels[None] == np.arange(1, count + 1)[:, None, None]
+
+
+class PileRenderer:
+    """Renders a pile's camera view: RGB, depth and the item on top per pixel (call ``close``).
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+    height, width : int
+        Image size, pixels (within the model's offscreen buffer).
+    """
+
+    def __init__(self, model: mujoco.MjModel, height: int, width: int) -> None:
+        self.model = model
+        self.height = height
+        self.width = width
+        self._camera = CameraRenderer(model, height, width)
+        # CameraRenderer keeps geom ids only; cloth is a flex, seen in the raw render
+        self._objects = mujoco.Renderer(model, height=height, width=width)
+
+    def close(self) -> None:
+        """Release both OpenGL contexts."""
+        self._camera.close()
+        self._objects.close()
+
+    def __enter__(self) -> PileRenderer:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+    def render(self, data: mujoco.MjData, camera: str, pile: Pile) -> PileView:
+        """The view of ``camera`` with its ground truth."""
+        mujoco.mj_forward(self.model, data)
+        rgb = self._camera.rgb(data, camera)
+        depth = self._camera.depth(data, camera)
+        labels = label_image(render_objects(self._objects, data, camera), pile.flex_ids)
+        pinhole = camera_from_mujoco(self.model, data, camera, height=self.height, width=self.width)
+        return PileView(rgb=rgb, depth=depth, labels=labels, camera=pinhole)
