@@ -559,6 +559,12 @@ class Pile:
         self.data = data
         self.spec = pile
         self.clothes = [Cloth(model, data, garment) for garment in pile.garments]
+        # qpos / qvel addresses of each vertex's three slides (what Cloth reads them from)
+        self._qpos = [
+            model.jnt_qposadr[model.body_jntadr[c.body_ids]][:, None] + np.arange(3)
+            for c in self.clothes
+        ]
+        self._dof = [model.body_dofadr[c.body_ids][:, None] + np.arange(3) for c in self.clothes]
 
     @property
     def flex_ids(self) -> list[int]:
@@ -567,10 +573,33 @@ class Pile:
 
     def start(self) -> None:
         """Put every item in its start state (folded, tilted, above the pile), at rest."""
-        for cloth, start in zip(self.clothes, self.spec.start_vertices, strict=True):
-            self.data.qpos[cloth._qpos] = start - cloth._origin
-            self.data.qvel[cloth._dof] = 0.0
+        for cloth, qpos, dof, start in zip(
+            self.clothes, self._qpos, self._dof, self.spec.start_vertices, strict=True
+        ):
+            # the slides measure displacement from the spawn position (the body's position)
+            self.data.qpos[qpos] = start - self.model.body_pos[cloth.body_ids]
+            self.data.qvel[dof] = 0.0
         mujoco.mj_forward(self.model, self.data)
+
+    def share_inside(self, low: Sequence[float], high: Sequence[float]) -> np.ndarray:
+        """Share of each item's vertices inside an axis-aligned box (e.g. the basket).
+
+        Parameters
+        ----------
+        low, high : array_like, shape (3,)
+            World corners of the box, m.
+
+        Returns
+        -------
+        np.ndarray, shape (K,)
+            In [0, 1], one per item.
+        """
+        low_arr, high_arr = np.asarray(low, dtype=float), np.asarray(high, dtype=float)
+        if low_arr.shape != (3,) or high_arr.shape != (3,) or np.any(low_arr >= high_arr):
+            raise ValueError(f"need corners low < high of shape (3,), got {low}, {high}")
+        return np.array(
+            [np.mean(np.all((v >= low_arr) & (v <= high_arr), axis=1)) for v in self.vertices()]
+        )
 
     def vertices(self) -> list[np.ndarray]:
         """Each item's vertex positions, world frame, m, shape (V_k, 3)."""
@@ -638,7 +667,7 @@ class Pile:
         steps = max(1, int(round(seconds / dt)))
         check_every = max(1, int(round(0.05 / dt)))
         bodies = np.concatenate([cloth.body_ids for cloth in self.clothes])
-        dofs = np.concatenate([cloth._dof for cloth in self.clothes])
+        dofs = np.concatenate(self._dof)
         drag_rate = self.model.body_mass[bodies, None] * air_drag
         self.model.opt.timestep = dt
         self.model.opt.iterations = own_iterations if iterations is None else int(iterations)
@@ -714,11 +743,15 @@ class PileRenderer:
     def __exit__(self, *exc_info: object) -> None:
         self.close()
 
+    def objects(self, data: mujoco.MjData, camera: str) -> np.ndarray:
+        """Object id and type per pixel, (H, W, 2) int32 (:func:`robots.cloth.render_objects`)."""
+        return render_objects(self._objects, data, camera)
+
     def render(self, data: mujoco.MjData, camera: str, pile: Pile) -> PileView:
         """The view of ``camera`` with its ground truth."""
         mujoco.mj_forward(self.model, data)
         rgb = self._camera.rgb(data, camera)
         depth = self._camera.depth(data, camera)
-        labels = label_image(render_objects(self._objects, data, camera), pile.flex_ids)
+        labels = label_image(self.objects(data, camera), pile.flex_ids)
         pinhole = camera_from_mujoco(self.model, data, camera, height=self.height, width=self.width)
         return PileView(rgb=rgb, depth=depth, labels=labels, camera=pinhole)

@@ -36,7 +36,7 @@ def test_dataset_files_and_manifest(dataset):
     assert manifest == read_pile_manifest(root)
     assert manifest["complete"] and manifest["split"] == {"train": 2, "val": 1}
     assert [e["split"] for e in manifest["entries"]] == ["train", "train", "val"]
-    assert "version: 1" in (root / "FORMAT.md").read_text()
+    assert "version: 1-" in (root / "FORMAT.md").read_text()
     scene = read_pile_scene(root / manifest["entries"][0]["path"])
     assert scene.rgb.shape == (72, 96, 3) and scene.rgb.dtype == np.uint8
     assert scene.depth.shape == (72, 96) and scene.depth.dtype == np.float32

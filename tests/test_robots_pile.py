@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from robots.cloth import Fabric, render_objects
+from robots.cloth import Fabric
 from robots.pile import (
     ClothLook,
     Fold,
@@ -64,7 +64,7 @@ def settled():
     seconds = pile.settle((model, data), 3.0, timestep=0.004, iterations=30)
     with PileRenderer(model, 120, 160) as renderer:
         view = renderer.render(data, CAMERA, pile)
-        objects = render_objects(renderer._objects, data, CAMERA)
+        objects = renderer.objects(data, CAMERA)
     return pile, seconds, view, objects
 
 
@@ -123,6 +123,8 @@ def test_pile_settles_on_the_table(settled):
         assert vertices[:, 2].min() > TABLE_Z - 0.005  # nothing fell through the table
     assert pile.model.opt.timestep == pytest.approx(0.002)  # restored after settling
     assert max(v[:, 2].max() for v in pile.vertices()) < 0.1  # fell from its start
+    np.testing.assert_array_equal(pile.share_inside((-0.5, -0.5, -0.01), (0.5, 0.5, 0.2)), 1.0)
+    assert pile.share_inside((0.3, 0.3, 0.0), (0.5, 0.5, 0.2)).max() == 0.0
 
 
 def test_labels_partition_the_visible_cloth(settled):
@@ -163,7 +165,7 @@ def test_non_finite_state_raises_simulation_error():
     data = mujoco.MjData(model)
     pile = Pile(model, data, pile_spec)
     pile.start()
-    data.qvel[pile.clothes[0]._dof[0]] = np.nan
+    data.qvel[model.body_dofadr[pile.clothes[0].body_ids[0]]] = np.nan
     with pytest.raises(SimulationError):
         pile.settle((model, data), 0.2)
 

@@ -24,6 +24,7 @@ interrupted run leaves no partial scene and a rerun resumes with the first missi
 from __future__ import annotations
 
 import colorsys
+import hashlib
 import json
 import os
 import shutil
@@ -45,11 +46,14 @@ __all__ = [
     "PileConfig",
     "PileScene",
     "PileSceneRecord",
+    "PileWorld",
+    "build_pile_world",
     "generate_pile_scene",
     "pile_split",
     "read_pile_manifest",
     "read_pile_scene",
     "sample_pile_items",
+    "settle_pile_world",
     "towel_outline",
     "write_pile_dataset",
     "write_pile_scene",
@@ -62,6 +66,9 @@ FORMAT = """\
 # Pile dataset format
 
 version: {version}
+
+(`version` is `FORMAT-DATA`: FORMAT counts changes of the files' meaning; DATA is a digest of
+the manifest's seed, scene count and config, so that it changes whenever the data do.)
 
 Rendered cloth piles (graphcloth `dataset piles`, module `graphcloth.datasets.piles`): each
 scene is a pile of cloth items dropped onto the workcell table in MuJoCo, seen from the
@@ -93,7 +100,8 @@ overhead camera, with ground truth from MuJoCo's segmentation render.
       garment category), `look` {{`rgb` [0..1]^3, `pattern` plain|stripes|checks|melange,
       `pattern_rgb`, `period` (m), `angle` (rad)}}, `fabric` {{`mass_per_area` (kg/m^2),
       `friction`, `edge_length` (m)}}, `visible_pixels`, `vertex_count`;
-    - `simulated_s`, `wall_s`: settling time simulated and wall time of the scene (s).
+    - `simulated_s`, `wall_s`, `cpu_s`: settling time simulated, and the wall and CPU time
+      of making the scene (s).
   - `vertices.npz`: `item_{{k}}` (V, 3) float32 settled world vertices (m) and
     `triangles_{{k}}` (T, 3) int32 of item k (0-based k: label k + 1).
 
@@ -166,6 +174,8 @@ class PileConfig:
         Simulation step while the pile falls and settles, s.
     solver_iterations : int
         Most constraint-solver iterations per step while it settles.
+    air_drag : float
+        Drag on falling cloth, 1/s (terminal speed ``9.81 / air_drag`` m/s).
     camera_center : tuple of float
         Table point at the image centre, m.
     camera_height : float
@@ -181,10 +191,11 @@ class PileConfig:
     center: tuple[float, float] = (0.75, 0.0)
     spread: float = 0.06
     max_folds: int = 2
-    max_tilt_deg: float = 15.0
+    max_tilt_deg: float = 25.0
     settle_s: float = 2.5
     timestep: float = 0.004
     solver_iterations: int = 30
+    air_drag: float = 8.0
     camera_center: tuple[float, float] = (0.75, -0.28)
     camera_height: float = 0.95
     close_colour_share: float = 0.3
@@ -215,7 +226,7 @@ class PileConfig:
 def _colour(rng: np.random.Generator) -> tuple[float, float, float]:
     hue = rng.uniform()
     saturation = rng.uniform(0.25, 0.9)
-    value = rng.uniform(0.3, 0.95)
+    value = rng.uniform(0.4, 1.0)
     return tuple(float(c) for c in colorsys.hsv_to_rgb(hue, saturation, value))
 
 
@@ -320,8 +331,8 @@ class PileScene:
     vertices : list of np.ndarray, shape (V_k, 3)
         Settled vertices of each item, world frame, m.
     triangles : list of np.ndarray, shape (T_k, 3)
-    simulated_s, wall_s : float
-        Settling time simulated, and wall time of the whole scene, s.
+    simulated_s, wall_s, cpu_s : float
+        Settling time simulated, and the wall and CPU time of making the whole scene, s.
     """
 
     index: int
@@ -339,6 +350,7 @@ class PileScene:
     triangles: list[np.ndarray]
     simulated_s: float
     wall_s: float
+    cpu_s: float
 
 
 def _pile_world(config: PileConfig):
@@ -374,8 +386,27 @@ def _parked(simulation) -> None:
     simulation.set_joint_positions(positions)
 
 
-def generate_pile_scene(config: PileConfig, seed: int, index: int) -> PileScene:
-    """Simulate and render scene ``index`` of the dataset seeded ``seed``.
+@dataclass(eq=False)
+class PileWorld:
+    """A pile scene built and compiled, its items in their start state, not yet settled.
+
+    Attributes
+    ----------
+    workcell : robots.scene.Workcell
+    simulation : robots.simulation.Simulation
+        Baxter's arms parked out of the camera's view.
+    pile : robots.pile.Pile
+    items : list of robots.pile.PileItem
+    """
+
+    workcell: object
+    simulation: object
+    pile: object
+    items: list
+
+
+def build_pile_world(config: PileConfig, seed: int, index: int) -> PileWorld:
+    """Draw scene ``index`` of the dataset seeded ``seed``, and build it ready to fall.
 
     Parameters
     ----------
@@ -385,22 +416,15 @@ def generate_pile_scene(config: PileConfig, seed: int, index: int) -> PileScene:
 
     Returns
     -------
-    PileScene
-
-    Raises
-    ------
-    robots.simulation.SimulationError
-        If the pile's simulation diverges.
+    PileWorld
     """
     import mujoco
 
-    from robots.pile import Pile, PileRenderer, add_pile, sample_pile_layout
-    from robots.scene import OVERHEAD_CAMERA
+    from robots.pile import Pile, add_pile, sample_pile_layout
     from robots.simulation import Simulation
 
     if seed < 0 or index < 0:
         raise ValueError(f"seed and index must be >= 0, got {seed}, {index}")
-    start = time.perf_counter()
     workcell, spec = _pile_world(config)
     rng = np.random.default_rng([seed, index])
     items = sample_pile_items(
@@ -430,12 +454,47 @@ def generate_pile_scene(config: PileConfig, seed: int, index: int) -> PileScene:
     _parked(simulation)
     pile = Pile(model, simulation.data, pile_spec)
     pile.start()
-    simulated = pile.settle(
-        simulation,
+    return PileWorld(workcell=workcell, simulation=simulation, pile=pile, items=items)
+
+
+def settle_pile_world(world: PileWorld, config: PileConfig) -> float:
+    """Let the pile fall and come to rest as ``config`` says; returns the simulated seconds."""
+    return world.pile.settle(
+        world.simulation,
         config.settle_s,
         timestep=config.timestep,
         iterations=config.solver_iterations,
+        air_drag=config.air_drag,
     )
+
+
+def generate_pile_scene(config: PileConfig, seed: int, index: int) -> PileScene:
+    """Simulate and render scene ``index`` of the dataset seeded ``seed``.
+
+    Parameters
+    ----------
+    config : PileConfig
+    seed, index : int
+        Non-negative; the scene depends on nothing else.
+
+    Returns
+    -------
+    PileScene
+
+    Raises
+    ------
+    robots.simulation.SimulationError
+        If the pile's simulation diverges.
+    """
+    from robots.pile import PileRenderer
+    from robots.scene import OVERHEAD_CAMERA
+
+    start, start_cpu = time.perf_counter(), time.process_time()
+    world = build_pile_world(config, seed, index)
+    simulated = settle_pile_world(world, config)
+    workcell, simulation, pile, items = world.workcell, world.simulation, world.pile, world.items
+    model = simulation.model
+    pile_spec = pile.spec
     width, height = config.image_size
     with PileRenderer(model, height, width) as renderer:
         view = renderer.render(simulation.data, OVERHEAD_CAMERA, pile)
@@ -471,6 +530,7 @@ def generate_pile_scene(config: PileConfig, seed: int, index: int) -> PileScene:
         triangles=[garment.triangles for garment in pile_spec.garments],
         simulated_s=simulated,
         wall_s=time.perf_counter() - start,
+        cpu_s=time.process_time() - start_cpu,
     )
 
 
@@ -519,6 +579,7 @@ def write_pile_scene(scene: PileScene, folder: str | os.PathLike, *, split: str)
         "items": scene.items,
         "simulated_s": scene.simulated_s,
         "wall_s": scene.wall_s,
+        "cpu_s": scene.cpu_s,
     }
     (temporary / "scene.json").write_text(json.dumps(description, indent=1))
     if folder.exists():
@@ -574,7 +635,6 @@ def write_pile_dataset(
         "config": config.to_json(),
         "split": {"train": n_train, "val": n_val},
     }
-    (root / "FORMAT.md").write_text(FORMAT.format(version=FORMAT_VERSION))
     if manifest_path.exists():
         old = json.loads(manifest_path.read_text())
         mismatch = [k for k in manifest if old.get(k) != manifest[k]]
@@ -583,6 +643,8 @@ def write_pile_dataset(
                 f"{root} holds a pile dataset with other {', '.join(mismatch)}; "
                 "use another folder or the same options to resume"
             )
+    digest = hashlib.sha1(json.dumps(manifest, sort_keys=True).encode()).hexdigest()[:8]
+    (root / "FORMAT.md").write_text(FORMAT.format(version=f"{FORMAT_VERSION}-{digest}"))
     entries = []
     wall = []
     bar = tqdm(range(scenes), desc="pile scenes", unit="scene", disable=not progress)
