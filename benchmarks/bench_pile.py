@@ -67,7 +67,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--quick", action="store_true", help="2 piles per row, 2 mesh sizes")
     args = parser.parse_args(argv)
     scenes = 2 if args.quick else 5
-    edges = (0.06, 0.05) if args.quick else (0.08, 0.06, 0.05, 0.04)
+    edges = (0.06, 0.05) if args.quick else (0.07, 0.06, 0.05, 0.04)
     base = PileConfig()
     # the first build converts Baxter's meshes: keep it out of the rows
     build_pile_world(replace(base, items=("towel",)), SEED, 0)

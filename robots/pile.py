@@ -444,7 +444,7 @@ def add_pile(
     ------
     ValueError
         No items, a count mismatch between items and drops, an item off the table or over
-        the basket (from :func:`robots.cloth.add_garment`), or a bad gap or drag.
+        the basket (from :func:`robots.cloth.add_garment`), or a bad gap.
     """
     if not items:
         raise ValueError("a pile needs at least one item")
@@ -452,6 +452,7 @@ def add_pile(
         raise ValueError(f"got {len(items)} items but {len(drops)} drops")
     if not (np.isfinite(gap) and gap > 0.0):
         raise ValueError(f"gap must be positive, got {gap}")
+    # Baxter's gripper bodies (as robots.cloth grasps with them), where the scene has a robot
     grasp_bodies = {
         arm: body
         for arm, body in {"left": "left_gripper", "right": "right_gripper"}.items()
