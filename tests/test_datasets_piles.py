@@ -1,6 +1,7 @@
 """The pile dataset: files, ground truth, seeding per scene, resuming, the CLI."""
 
 import json
+import shutil
 from dataclasses import replace
 
 import numpy as np
@@ -78,14 +79,16 @@ def test_resume_writes_only_missing_scenes(dataset):
     root, manifest = dataset
     kept = root / manifest["entries"][0]["path"] / "rgb.png"
     kept_time = kept.stat().st_mtime_ns
-    missing = root / manifest["entries"][1]["path"]
-    before = read_pile_scene(missing).labels
-    for file in missing.iterdir():
-        file.unlink()
-    missing.rmdir()
-    write_pile_dataset(root, scenes=3, seed=4, config=SMALL, progress=False)
+    missing = [root / entry["path"] for entry in manifest["entries"][1:]]
+    before = [read_pile_scene(folder).labels for folder in missing]
+    for folder in missing:
+        shutil.rmtree(folder)
+    # two worker processes: the scenes come out the same as from one
+    again = write_pile_dataset(root, scenes=3, seed=4, config=SMALL, workers=2, progress=False)
+    assert again == manifest
     assert kept.stat().st_mtime_ns == kept_time
-    np.testing.assert_array_equal(read_pile_scene(missing).labels, before)
+    for folder, labels in zip(missing, before, strict=True):
+        np.testing.assert_array_equal(read_pile_scene(folder).labels, labels)
     with pytest.raises(ValueError, match="seed"):
         write_pile_dataset(root, scenes=3, seed=5, config=SMALL, progress=False)
 

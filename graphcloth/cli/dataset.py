@@ -31,6 +31,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="image size in pixels (default 640 480)",
     )  # fmt: skip
     piles.add_argument("--quick", action="store_true", help="the quick size (24 scenes)")
+    piles.add_argument(
+        "--workers", type=int, default=1,
+        help="processes generating scenes at once (the scenes do not depend on it)",
+    )  # fmt: skip
     piles.add_argument("--no-progress", action="store_true", help="no progress bar")
     piles.set_defaults(func=run_piles)
 
@@ -49,7 +53,12 @@ def run_piles(args: argparse.Namespace) -> int:
     if args.size is not None:
         config = replace(config, image_size=tuple(args.size))
     manifest = write_pile_dataset(
-        args.out, scenes=scenes, seed=args.seed, config=config, progress=not args.no_progress
+        args.out,
+        scenes=scenes,
+        seed=args.seed,
+        config=config,
+        workers=args.workers,
+        progress=not args.no_progress,
     )
     print(json.dumps({"out": str(args.out), "scenes": manifest["scenes"], **manifest["split"]}))
     return 0

@@ -24,8 +24,10 @@ interrupted run leaves no partial scene and a rerun resumes with the first missi
 from __future__ import annotations
 
 import colorsys
+import contextlib
 import hashlib
 import json
+import multiprocessing
 import os
 import shutil
 import time
@@ -594,6 +596,7 @@ def write_pile_dataset(
     scenes: int,
     seed: int = 0,
     config: PileConfig | None = None,
+    workers: int = 1,
     progress: bool = True,
 ) -> dict:
     """Generate (or finish) a pile dataset in ``out``: scenes already there are kept.
@@ -608,6 +611,9 @@ def write_pile_dataset(
     seed : int
         Dataset seed (>= 0).
     config : PileConfig, optional
+    workers : int
+        Processes generating scenes at once (>= 1); each scene is seeded by its index alone,
+        so the files do not depend on it.
     progress : bool
         Show a progress bar.
 
@@ -645,23 +651,72 @@ def write_pile_dataset(
             )
     digest = hashlib.sha1(json.dumps(manifest, sort_keys=True).encode()).hexdigest()[:8]
     (root / "FORMAT.md").write_text(FORMAT.format(version=f"{FORMAT_VERSION}-{digest}"))
-    entries = []
+    if not manifest_path.exists():  # claim the folder before the first scene lands in it
+        _write_manifest(manifest_path, {**manifest, "complete": False, "entries": []})
+    missing = [i for i in range(scenes) if not (_scene_folder(root, i) / "scene.json").exists()]
+    jobs = [(config, seed, i, _scene_folder(root, i), _split(i, n_train)) for i in missing]
+    bar = tqdm(
+        total=scenes,
+        initial=scenes - len(missing),
+        desc="pile scenes",
+        unit="scene",
+        disable=not progress,
+    )
     wall = []
-    bar = tqdm(range(scenes), desc="pile scenes", unit="scene", disable=not progress)
-    for index in bar:
-        split = "train" if index < n_train else "val"
-        folder = root / _SCENES / _scene_name(index)
-        if not (folder / "scene.json").exists():
-            scene = generate_pile_scene(config, seed, index)
-            write_pile_scene(scene, folder, split=split)
-            wall.append(scene.wall_s)
+    done = set(range(scenes)) - set(missing)
+    with _scene_map(workers, len(jobs)) as run:
+        for index, wall_s in run(_make_scene, jobs):
+            done.add(index)
+            wall.append(wall_s)
+            bar.update()
             bar.set_postfix(s_per_scene=f"{np.mean(wall):.1f}")
-        entries.append({"index": index, "split": split, "path": f"{_SCENES}/{folder.name}"})
-        if index == 0 or (index + 1) % 10 == 0:
-            _write_manifest(manifest_path, {**manifest, "complete": False, "entries": entries})
-    manifest = {**manifest, "complete": True, "entries": entries}
+            if len(wall) % 10 == 0:
+                partial = {
+                    **manifest,
+                    "complete": False,
+                    "entries": _entries(sorted(done), n_train),
+                }
+                _write_manifest(manifest_path, partial)
+    bar.close()
+    manifest = {**manifest, "complete": True, "entries": _entries(range(scenes), n_train)}
     _write_manifest(manifest_path, manifest)
     return manifest
+
+
+def _scene_folder(root: Path, index: int) -> Path:
+    return root / _SCENES / _scene_name(index)
+
+
+def _split(index: int, n_train: int) -> str:
+    return "train" if index < n_train else "val"
+
+
+def _entries(indices, n_train: int) -> list[dict]:
+    return [
+        {"index": i, "split": _split(i, n_train), "path": f"{_SCENES}/{_scene_name(i)}"}
+        for i in indices
+    ]
+
+
+def _make_scene(job: tuple) -> tuple[int, float]:
+    """Generate and write one scene (a worker's task); returns its index and wall time."""
+    config, seed, index, folder, split = job
+    scene = generate_pile_scene(config, seed, index)
+    write_pile_scene(scene, folder, split=split)
+    return index, scene.wall_s
+
+
+@contextlib.contextmanager
+def _scene_map(workers: int, jobs: int):
+    """``map(function, jobs)`` in this process, or unordered over a pool of fresh processes."""
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    if workers == 1 or jobs <= 1:
+        yield map
+        return
+    # fresh interpreters: a forked child would inherit this process's OpenGL and MuJoCo state
+    with multiprocessing.get_context("spawn").Pool(min(workers, jobs)) as pool:
+        yield pool.imap_unordered
 
 
 def _write_manifest(path: Path, manifest: dict) -> None:
