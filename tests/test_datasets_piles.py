@@ -44,6 +44,8 @@ def test_dataset_files_and_manifest(dataset):
     assert scene.labels.dtype == np.uint8 and set(np.unique(scene.labels)) <= {0, 1, 2}
     items = scene.description["items"]
     assert [i["category"] for i in items] == [TOWEL, "shorts"]
+    settled = scene.description
+    assert settled["final_speed"] < 0.05 or settled["simulated_s"] == pytest.approx(1.5)
     masks = scene.masks
     assert masks.shape == (2, 72, 96)
     assert np.all(masks.sum(axis=0) == (scene.labels > 0))  # disjoint, union = cloth

@@ -102,8 +102,9 @@ overhead camera, with ground truth from MuJoCo's segmentation render.
       garment category), `look` {{`rgb` [0..1]^3, `pattern` plain|stripes|checks|melange,
       `pattern_rgb`, `period` (m), `angle` (rad)}}, `fabric` {{`mass_per_area` (kg/m^2),
       `friction`, `edge_length` (m)}}, `visible_pixels`, `vertex_count`;
-    - `simulated_s`, `wall_s`, `cpu_s`: settling time simulated, and the wall and CPU time
-      of making the scene (s).
+    - `simulated_s`, `final_speed`, `wall_s`, `cpu_s`: settling time simulated (s; the
+      config's `settle_s` if the pile had not come to rest), the fastest vertex when rendered
+      (m/s; < 0.05 at rest), and the wall and CPU time of making the scene (s).
   - `vertices.npz`: `item_{{k}}` (V, 3) float32 settled world vertices (m) and
     `triangles_{{k}}` (T, 3) int32 of item k (0-based k: label k + 1).
 
@@ -333,8 +334,12 @@ class PileScene:
     vertices : list of np.ndarray, shape (V_k, 3)
         Settled vertices of each item, world frame, m.
     triangles : list of np.ndarray, shape (T_k, 3)
-    simulated_s, wall_s, cpu_s : float
-        Settling time simulated, and the wall and CPU time of making the whole scene, s.
+    simulated_s : float
+        Settling time simulated, s (``config.settle_s`` if the pile did not come to rest).
+    final_speed : float
+        Fastest vertex when rendered, m/s (below 0.05 once at rest).
+    wall_s, cpu_s : float
+        Wall and CPU time of making the whole scene, s.
     """
 
     index: int
@@ -351,6 +356,7 @@ class PileScene:
     vertices: list[np.ndarray]
     triangles: list[np.ndarray]
     simulated_s: float
+    final_speed: float
     wall_s: float
     cpu_s: float
 
@@ -531,6 +537,7 @@ def generate_pile_scene(config: PileConfig, seed: int, index: int) -> PileScene:
         vertices=pile.vertices(),
         triangles=[garment.triangles for garment in pile_spec.garments],
         simulated_s=simulated,
+        final_speed=pile.max_speed(),
         wall_s=time.perf_counter() - start,
         cpu_s=time.process_time() - start_cpu,
     )
@@ -580,6 +587,7 @@ def write_pile_scene(scene: PileScene, folder: str | os.PathLike, *, split: str)
         "table_z": scene.table_z,
         "items": scene.items,
         "simulated_s": scene.simulated_s,
+        "final_speed": scene.final_speed,
         "wall_s": scene.wall_s,
         "cpu_s": scene.cpu_s,
     }
