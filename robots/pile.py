@@ -36,7 +36,7 @@ import mujoco
 import numpy as np
 
 from robots.camera import PinholeCamera
-from robots.cloth import Cloth, ClothGarment, Fabric, add_garment, render_objects, settle
+from robots.cloth import Cloth, ClothGarment, Fabric, add_garment, settle
 from robots.rendering import CameraRenderer, camera_from_mujoco
 from robots.simulation import Simulation
 
@@ -521,7 +521,7 @@ def label_image(objects: np.ndarray, flex_ids: Sequence[int]) -> np.ndarray:
     Parameters
     ----------
     objects : np.ndarray, shape (H, W, 2)
-        Object id and object type per pixel (:func:`robots.cloth.render_objects`).
+        Object id and object type per pixel (:meth:`robots.rendering.CameraRenderer.objects`).
     flex_ids : sequence of int
         Flex id of item k at position k.
 
@@ -730,13 +730,10 @@ class PileRenderer:
         self.height = height
         self.width = width
         self._camera = CameraRenderer(model, height, width)
-        # CameraRenderer keeps geom ids only; cloth is a flex, seen in the raw render
-        self._objects = mujoco.Renderer(model, height=height, width=width)
 
     def close(self) -> None:
-        """Release both OpenGL contexts."""
+        """Release the OpenGL context."""
         self._camera.close()
-        self._objects.close()
 
     def __enter__(self) -> PileRenderer:
         return self
@@ -745,8 +742,8 @@ class PileRenderer:
         self.close()
 
     def objects(self, data: mujoco.MjData, camera: str) -> np.ndarray:
-        """Object id and type per pixel, (H, W, 2) int32 (:func:`robots.cloth.render_objects`)."""
-        return render_objects(self._objects, data, camera)
+        """Object id and type per pixel, (H, W, 2) int32 (as :meth:`CameraRenderer.objects`)."""
+        return self._camera.objects(data, camera)
 
     def render(self, data: mujoco.MjData, camera: str, pile: Pile) -> PileView:
         """The view of ``camera`` with its ground truth."""

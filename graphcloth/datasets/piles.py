@@ -279,7 +279,7 @@ def sample_pile_items(
         if category == TOWEL:
             outline = towel_outline(generator)
         else:
-            outline = sample_shape(category, seed=generator).outline
+            outline = sample_shape(category, rng=generator).outline
         if colours and generator.uniform() < close_colour_share:
             rgb = _near(colours[int(generator.integers(len(colours)))], generator)
         else:
