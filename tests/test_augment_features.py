@@ -24,11 +24,19 @@ from graphcloth.garments import sample_garment
 from graphcloth.graphs import contour_graph, from_pyg, skeleton_graph, to_pyg
 
 
+def lengths_in_edge_attr(data: Data) -> Data:
+    """``to_pyg``'s output with edge lengths in ``edge_attr`` (E, 1), whichever field it uses."""
+    if "edge_attr" not in data:
+        data.edge_attr = data.edge_weight[:, None]
+        del data.edge_weight
+    return data
+
+
 @pytest.fixture(scope="module")
 def skeletons():
     categories = ["short-sleeve-top", "trousers", "long-sleeve-top"]
     return [
-        to_pyg(skeleton_graph(sample_garment(c, seed=i).mask, category=c))
+        lengths_in_edge_attr(to_pyg(skeleton_graph(sample_garment(c, seed=i).mask, category=c)))
         for i, c in enumerate(categories)
     ]
 
@@ -36,7 +44,11 @@ def skeletons():
 @pytest.fixture(scope="module")
 def contours():
     return [
-        to_pyg(contour_graph(sample_garment(c, seed=7 + i).mask, n_nodes=24 + 8 * i, category=c))
+        lengths_in_edge_attr(
+            to_pyg(
+                contour_graph(sample_garment(c, seed=7 + i).mask, n_nodes=24 + 8 * i, category=c)
+            )
+        )
         for i, c in enumerate(["skirt", "vest"])
     ]
 
@@ -56,7 +68,7 @@ def test_flips_are_involutions_and_keep_edges(skeletons, flip):
     assert torch.equal(once.pos[:, 1 - axis], data.pos[:, 1 - axis])
     assert torch.allclose(once.x, once.pos / data.image_size.float())
     assert torch.equal(once.edge_index, data.edge_index)
-    assert torch.equal(once.edge_weight, data.edge_weight)
+    assert torch.equal(once.edge_attr, data.edge_attr)
     assert once.edge_path[0][0, axis] == (width_or_height - 1) - data.edge_path[0][0, axis]
     twice = flip(once)
     assert torch.equal(twice.pos, data.pos) and torch.equal(twice.x, data.x)
@@ -69,11 +81,11 @@ def test_flip_functional_matches_transform(skeletons):
     np.testing.assert_allclose(flipped, HorizontalFlip()(data).pos.numpy(), atol=1e-5)
 
 
-def test_random_flip_needs_a_seed_and_is_reproducible(skeletons):
-    with pytest.raises(ValueError, match="seed"):
+def test_random_flip_needs_an_rng_and_is_reproducible(skeletons):
+    with pytest.raises(ValueError, match="rng"):
         HorizontalFlip(p=0.5)
-    first = [HorizontalFlip(0.5, seed=3)(skeletons[0]).pos[0, 0].item() for _ in range(1)]
-    flips = HorizontalFlip(0.5, seed=3)
+    first = [HorizontalFlip(0.5, rng=3)(skeletons[0]).pos[0, 0].item() for _ in range(1)]
+    flips = HorizontalFlip(0.5, rng=3)
     again = [flips(skeletons[0]).pos[0, 0].item() for _ in range(20)]
     assert first[0] == again[0]
     assert len(set(again)) == 2  # both outcomes occur over 20 draws
@@ -82,7 +94,7 @@ def test_random_flip_needs_a_seed_and_is_reproducible(skeletons):
 def test_skeleton_perturbation_moves_only_leaves_within_parent_distance(skeletons):
     for seed, data in enumerate(skeletons):
         parents = parents_of(data)
-        out = PerturbNodes(seed=seed)(data)
+        out = PerturbNodes(rng=seed)(data)
         offset = (out.pos - data.pos).abs()
         for node in range(data.num_nodes):
             if node in parents:
@@ -94,9 +106,9 @@ def test_skeleton_perturbation_moves_only_leaves_within_parent_distance(skeleton
         # Edge weights of moved edges are their new lengths; the rest are kept.
         for e, (u, v) in enumerate(out.edge_index.t().tolist()):
             if u in parents or v in parents:
-                assert out.edge_weight[e] == pytest.approx(float((out.pos[u] - out.pos[v]).norm()))
+                assert out.edge_attr[e, 0] == pytest.approx(float((out.pos[u] - out.pos[v]).norm()))
             else:
-                assert out.edge_weight[e] == data.edge_weight[e]
+                assert out.edge_attr[e, 0] == data.edge_attr[e, 0]
         assert torch.allclose(out.x, out.pos / data.image_size.float())
         # A moved leaf's edge path now ends at the leaf's new pixel.
         pairs = sorted({(min(u, v), max(u, v)) for u, v in out.edge_index.t().tolist()})
@@ -109,30 +121,30 @@ def test_skeleton_perturbation_moves_only_leaves_within_parent_distance(skeleton
 
 def test_non_negative_offsets_option(skeletons):
     data = skeletons[0]
-    out = PerturbNodes(seed=1, symmetric=False)(data)
+    out = PerturbNodes(rng=1, symmetric=False)(data)
     assert torch.all(out.pos - data.pos >= 0)
 
 
 def test_contour_perturbation_is_bounded_by_the_next_node(contours):
     data = contours[0]
-    out = PerturbNodes(seed=2)(data)
+    out = PerturbNodes(rng=2)(data)
     step = (data.pos.roll(-1, dims=0) - data.pos).norm(dim=1)
     assert torch.all((out.pos - data.pos).abs() <= step[:, None] + 1e-4)
     lengths = (out.pos[out.edge_index[0]] - out.pos[out.edge_index[1]]).norm(dim=1)
-    assert torch.allclose(out.edge_weight, lengths)
+    assert torch.allclose(out.edge_attr[:, 0], lengths)
     moved = perturb_contour(data.pos.numpy(), rng=np.random.default_rng(0))
     assert np.all(np.abs(moved - data.pos.numpy()) <= step.numpy()[:, None] + 1e-4)
 
 
 def test_batch_perturbation_never_mixes_graphs(contours, skeletons):
     batch = Batch.from_data_list(contours)
-    out = PerturbNodes(seed=5)(batch)
+    out = PerturbNodes(rng=5)(batch)
     assert torch.equal(out.ptr, batch.ptr)
     for original, moved in zip(contours, out.to_data_list(), strict=True):
         # The last node's bound is the distance to its own graph's node 0, not the next graph's.
         step = (original.pos.roll(-1, dims=0) - original.pos).norm(dim=1)
         assert torch.all((moved.pos - original.pos).abs() <= step[:, None] + 1e-4)
-    skeleton_batch = PerturbNodes(seed=5)(Batch.from_data_list(skeletons))
+    skeleton_batch = PerturbNodes(rng=5)(Batch.from_data_list(skeletons))
     for original, moved in zip(skeletons, skeleton_batch.to_data_list(), strict=True):
         assert torch.equal((moved.pos != original.pos).any(dim=1), original.node_kind == 0)
 
@@ -149,7 +161,10 @@ def test_leaf_diffusion_adds_exactly_the_leaf_pairs(skeletons):
         assert len(out.edge_path) == len(after) // 2 and out.num_nodes == data.num_nodes
         assert out.structure == "leaf_diffusion"
         # Networkx form: the same edges.
-        graph = add_leaf_edges(from_pyg(data))
+        # Lengths in both fields, for from_pyg before and after lengths moved to edge_attr.
+        graph_data = data.clone()
+        graph_data.edge_weight = data.edge_attr[:, 0]
+        graph = add_leaf_edges(from_pyg(graph_data))
         assert {(min(u, v), max(u, v)) for u, v in graph.edges} == {
             (min(u, v), max(u, v)) for u, v in after
         }
@@ -157,9 +172,9 @@ def test_leaf_diffusion_adds_exactly_the_leaf_pairs(skeletons):
 
 def test_structure_augmented_graphs_refuse_perturbation(skeletons):
     with pytest.raises(ValueError, match="apply it before"):
-        PerturbNodes(seed=0)(LeafDiffusion()(skeletons[0]))
+        PerturbNodes(rng=0)(LeafDiffusion()(skeletons[0]))
     with pytest.raises(ValueError, match="apply it before"):
-        PerturbNodes(seed=0)(PPRDiffusion()(skeletons[0]))
+        PerturbNodes(rng=0)(PPRDiffusion()(skeletons[0]))
 
 
 def test_bad_inputs(contours, skeletons):
@@ -168,7 +183,7 @@ def test_bad_inputs(contours, skeletons):
     no_leaves = skeletons[0].clone()
     no_leaves.node_kind = torch.ones_like(no_leaves.node_kind)
     with pytest.raises(ValueError, match="no leaf"):
-        PerturbNodes(seed=0)(no_leaves)
+        PerturbNodes(rng=0)(no_leaves)
     no_pos = skeletons[0].clone()
     del no_pos.pos
     with pytest.raises(ValueError, match="positions"):
@@ -178,7 +193,7 @@ def test_bad_inputs(contours, skeletons):
     with pytest.raises(ValueError, match="graph_kind"):
         unknown = contours[0].clone()
         unknown.graph_kind = "mesh"
-        PerturbNodes(seed=0)(unknown)
+        PerturbNodes(rng=0)(unknown)
 
 
 def test_compose_and_random_choice(skeletons):
@@ -186,11 +201,11 @@ def test_compose_and_random_choice(skeletons):
     composed = Compose([HorizontalFlip(), VerticalFlip()])(data)
     assert torch.allclose(composed.pos, VerticalFlip()(HorizontalFlip()(data)).pos)
     assert "HorizontalFlip" in repr(Compose([HorizontalFlip()]))
-    choice = RandomChoice([HorizontalFlip(), VerticalFlip()], seed=0)
+    choice = RandomChoice([HorizontalFlip(), VerticalFlip()], rng=0)
     results = {tuple(choice(data).pos[0].tolist()) for _ in range(10)}
     assert len(results) == 2
-    again = RandomChoice([HorizontalFlip(), VerticalFlip()], seed=0)
-    first = RandomChoice([HorizontalFlip(), VerticalFlip()], seed=0)(data)
+    again = RandomChoice([HorizontalFlip(), VerticalFlip()], rng=0)
+    first = RandomChoice([HorizontalFlip(), VerticalFlip()], rng=0)(data)
     assert torch.equal(again(data).pos, first.pos)
     with pytest.raises(ValueError, match="weights"):
-        RandomChoice([HorizontalFlip()], seed=0, weights=[1.0, 2.0])
+        RandomChoice([HorizontalFlip()], rng=0, weights=[1.0, 2.0])

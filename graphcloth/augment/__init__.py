@@ -2,16 +2,23 @@
 
 Structure augmentations replace a graph's edges (``PPRDiffusion``, ``HeatDiffusion``,
 ``LeafDiffusion``); feature augmentations move node positions (``PerturbNodes``,
-``HorizontalFlip``, ``VerticalFlip``). Every transform copies its input, works on a ``Data`` or
-on a ``Batch`` (graph by graph) and takes an explicit seed where it samples. The plain
-functions work on numpy arrays and networkx graphs.
+``HorizontalFlip``, ``VerticalFlip``). Every transform copies its input and works on a ``Data``
+or on a whole ``Batch`` at once (per-graph image sizes and draws through ``batch`` / ``ptr``,
+no loop over graphs), on the input's device. Random transforms take ``rng`` (an int seed, a
+numpy or a torch Generator); a graph draws the same alone or in any batch (the rule is in
+:mod:`graphcloth.augment.random`). Whatever each graph draws, every graph of an output has the
+same attributes, so that every composition collates. Edge lengths (pixels) live in
+``edge_attr`` (E, 1); ``edge_weight`` is a propagation weight (diffusion coefficients). The
+plain functions work on numpy arrays and networkx graphs.
 """
 
 from graphcloth.augment.compose import Compose, RandomChoice
 from graphcloth.augment.diffusion import (
     adjacency_matrix,
     adjacency_of_graph,
+    heat_dense,
     heat_matrix,
+    ppr_dense,
     ppr_matrix,
     sparse_edges,
     threshold_sparsify,
@@ -44,11 +51,13 @@ __all__ = [
     "bounded_offsets",
     "flip_horizontal",
     "flip_vertical",
+    "heat_dense",
     "heat_matrix",
     "leaf_pairs",
     "leaf_parents",
     "perturb_contour",
     "perturb_leaves",
+    "ppr_dense",
     "ppr_matrix",
     "sparse_edges",
     "threshold_sparsify",

@@ -1,34 +1,83 @@
-"""Shared base for graph transforms: validation, copy-on-call and per-graph batch handling."""
+"""Shared base for graph transforms: one code path for a ``Data`` and a ``Batch``.
+
+Every transform works on the tensors of a whole batch at once. Nodes are told apart by
+``batch`` (graph of each node) and ``ptr`` (first node of each graph); a lone ``Data`` is a
+batch of one graph. Outputs are shallow copies whose changed attributes are new tensors, so the
+caller's object is never modified.
+
+A transform also takes ``where``, a (B,) bool mask of the graphs it acts on (the others pass
+through unchanged, as :class:`~graphcloth.augment.compose.RandomChoice` needs). Whatever the
+mask, the output's *set* of attributes is the same for every graph: an attribute a transform
+drops is dropped for all graphs and one it writes is filled for the graphs it leaves alone, so
+that any composition collates.
+"""
 
 from __future__ import annotations
 
+import copy
 from abc import abstractmethod
+from collections.abc import Iterable
 
-import numpy as np
 import torch
 from torch_geometric.data import Batch, Data
 from torch_geometric.transforms import BaseTransform
 
+#: Value of ``data.structure`` for a graph that keeps the garment's own edges.
+OWN_EDGES = "none"
 
-class GraphTransform(BaseTransform):
-    """A transform applied to each graph on its own.
 
-    Subclasses implement ``_transform_graph(data)`` for one graph. ``forward`` copies the input
-    first (the caller's object is never modified) and, for a ``Batch``, transforms every graph
-    separately and re-batches them, so that nodes of different graphs never mix.
+class BatchTransform(BaseTransform):
+    """A transform applied to every graph of a ``Data`` or ``Batch`` at once.
+
+    Subclasses implement ``_apply(data, where)``: ``data`` is a private shallow copy (replace
+    its attributes, never write into its tensors) and ``where`` the (B,) bool mask of the
+    graphs to transform.
     """
 
     def forward(self, data: Data) -> Data:
-        if isinstance(data, Batch):
-            graphs = [self._transform_graph(graph.clone()) for graph in data.to_data_list()]
-            return Batch.from_data_list(graphs)
         if not isinstance(data, Data):
             raise TypeError(f"expected a torch_geometric Data or Batch, got {type(data).__name__}")
-        return self._transform_graph(data.clone())
+        out = shallow_copy(data)
+        num_graphs = require_graphs(out)
+        return self._apply(out, torch.ones(num_graphs, dtype=torch.bool, device=device_of(out)))
 
     @abstractmethod
-    def _transform_graph(self, data: Data) -> Data:
-        """Transform one graph in place (``data`` is already a private copy) and return it."""
+    def _apply(self, data: Data, where: torch.Tensor) -> Data:
+        """Transform the graphs ``where`` of ``data`` (a private shallow copy) and return it."""
+
+
+def shallow_copy(data: Data) -> Data:
+    """A copy sharing the tensors of ``data``, with its own attribute table (and slices)."""
+    out = copy.copy(data)
+    if isinstance(data, Batch):
+        out._slice_dict = dict(data._slice_dict)
+        out._inc_dict = dict(data._inc_dict)
+    return out
+
+
+def device_of(data: Data) -> torch.device:
+    """The device of the graph's tensors (its positions, else its edges)."""
+    for key in ("pos", "x", "edge_index"):
+        value = data.get(key)
+        if isinstance(value, torch.Tensor):
+            return value.device
+    return torch.device("cpu")
+
+
+def require_graphs(data: Data) -> int:
+    """Number of graphs B of ``data`` (1 for a ``Data``), each checked to have nodes.
+
+    Raises
+    ------
+    ValueError
+        If a graph has no explicit node count or no nodes.
+    """
+    if isinstance(data, Batch):
+        if bool((data.ptr[1:] == data.ptr[:-1]).any()):
+            raise ValueError("a graph of the batch is empty (0 nodes)")
+        return int(data.num_graphs)
+    require_nodes(data)
+    return 1
 
 
 def require_nodes(data: Data) -> int:
@@ -47,48 +96,153 @@ def require_nodes(data: Data) -> int:
     return num_nodes
 
 
+def node_graph(data: Data) -> tuple[torch.Tensor, torch.Tensor]:
+    """``batch`` (N,): the graph of every node, and ``ptr`` (B + 1,): each graph's first node."""
+    if isinstance(data, Batch):
+        return data.batch, data.ptr
+    num_nodes = require_nodes(data)
+    device = device_of(data)
+    return (
+        torch.zeros(num_nodes, dtype=torch.long, device=device),
+        torch.tensor([0, num_nodes], dtype=torch.long, device=device),
+    )
+
+
+def graph_ids(data: Data) -> torch.Tensor:
+    """Id (B,) int64 of every graph: ``data.graph_id`` if set, else its index in the batch.
+
+    The per-graph random draws depend on this id only (not on the batch), so a graph with a
+    ``graph_id`` draws the same alone and in any batch; without one, a lone graph draws as the
+    first graph of a batch.
+    """
+    ids = data.get("graph_id")
+    num_graphs = require_graphs(data)
+    if ids is None:
+        return torch.arange(num_graphs, device=device_of(data))
+    ids = torch.as_tensor(ids).reshape(-1).to(torch.long)
+    if ids.numel() != num_graphs:
+        raise ValueError(
+            f"data.graph_id must hold one id per graph ({num_graphs}), got {ids.numel()}"
+        )
+    if bool((ids < 0).any()):
+        raise ValueError("graph ids must be non-negative")
+    return ids
+
+
+def graph_values(data: Data, key: str) -> list:
+    """A non-tensor graph-level attribute (a string, say) as a list of B values."""
+    value = data.get(key)
+    if isinstance(data, Batch):
+        return list(value) if value is not None else [None] * int(data.num_graphs)
+    return [value]
+
+
+def set_graph_values(data: Data, key: str, values: list) -> None:
+    """Set a non-tensor graph-level attribute from a list of B values."""
+    if isinstance(data, Batch):
+        data[key] = list(values)
+        data._slice_dict[key] = torch.arange(len(values) + 1)
+        data._inc_dict[key] = None
+    else:
+        data[key] = values[0]
+
+
 def require_positions(data: Data) -> torch.Tensor:
     """Node positions ``data.pos`` (N, 2) in pixels, checked for shape and count."""
     pos = data.get("pos")
     if pos is None:
         raise ValueError("graph has no node positions (data.pos)")
-    num_nodes = require_nodes(data)
+    num_nodes = int(data.num_nodes) if isinstance(data, Batch) else require_nodes(data)
     if pos.dim() != 2 or pos.shape[1] != 2 or pos.shape[0] != num_nodes:
         raise ValueError(f"data.pos must have shape ({num_nodes}, 2), got {tuple(pos.shape)}")
     return pos
 
 
-def require_image_size(data: Data) -> tuple[int, int]:
-    """Image (width, height) in pixels from ``data.image_size`` (1, 2)."""
+def require_image_sizes(data: Data) -> torch.Tensor:
+    """Image (width, height) of every graph, (B, 2) in pixels, from ``data.image_size``."""
     size = data.get("image_size")
     if size is None:
-        raise ValueError("graph has no data.image_size: flips need the image's width and height")
-    width, height = (int(v) for v in size.reshape(-1)[:2])
-    if width <= 0 or height <= 0:
-        raise ValueError(f"image size must be positive, got {width}x{height}")
-    return width, height
+        raise ValueError("graph has no data.image_size: it needs the image's width and height")
+    num_graphs = require_graphs(data)
+    size = size.reshape(-1, 2)
+    if size.shape[0] != num_graphs:
+        raise ValueError(f"data.image_size must be ({num_graphs}, 2), got {tuple(size.shape)}")
+    if bool((size <= 0).any()):
+        raise ValueError(f"image sizes must be positive, got {size.tolist()}")
+    return size
 
 
-def require_structure_free(data: Data, transform: str) -> None:
-    """Refuse graphs whose edges were already replaced by a structure augmentation."""
-    structure = data.get("structure")
-    if structure is not None:
-        raise ValueError(
-            f"{transform} needs the garment's own edges, but this graph's edges come from "
-            f"{structure!r}; apply it before the structure augmentation or on the other view"
-        )
+def require_structure_free(data: Data, where: torch.Tensor, transform: str) -> None:
+    """Refuse graphs (among ``where``) whose edges were replaced by a structure augmentation."""
+    structures = graph_values(data, "structure")
+    chosen = where.tolist()
+    for structure, act in zip(structures, chosen, strict=True):
+        if act and structure not in (None, OWN_EDGES):
+            raise ValueError(
+                f"{transform} needs the garment's own edges, but this graph's edges come from "
+                f"{structure!r}; apply it before the structure augmentation or on the other view"
+            )
 
 
-def normalised_positions(pos: torch.Tensor, image_size: tuple[int, int]) -> torch.Tensor:
-    """Positions scaled to [0, 1] by the image width and height (the ``data.x`` convention)."""
-    scale = torch.tensor(image_size, dtype=torch.float32)
-    return (pos.to(torch.float32) / scale).to(torch.float32)
+def set_edges(
+    data: Data,
+    edge_index: torch.Tensor,
+    edge_counts: torch.Tensor,
+    values: dict[str, torch.Tensor],
+    *,
+    drop: Iterable[str] = (),
+) -> None:
+    """Replace the edges of ``data`` and their per-edge ``values``; delete the keys ``drop``.
+
+    ``edge_index`` (2, E) holds global node ids, graph by graph; ``edge_counts`` (B,) is the
+    number of edges of each graph. Every other edge-level tensor is dropped: it described the
+    old edges.
+    """
+    stale = [
+        key
+        for key in data.keys()
+        if key not in values
+        and key != "edge_index"
+        and isinstance(data[key], torch.Tensor)
+        and data.is_edge_attr(key)
+    ]
+    for key in (*stale, *drop):
+        if key in data:
+            del data[key]
+            if isinstance(data, Batch):
+                data._slice_dict.pop(key, None)
+                data._inc_dict.pop(key, None)
+    data.edge_index = edge_index
+    if isinstance(data, Batch):
+        slices = torch.zeros(len(edge_counts) + 1, dtype=torch.long)
+        slices[1:] = torch.cumsum(edge_counts.cpu(), 0)
+        data._slice_dict["edge_index"] = slices
+        data._inc_dict["edge_index"] = data.ptr[:-1].cpu()
+        for key in values:
+            data._slice_dict.pop(key, None)
+    set_edge_values(data, values)
 
 
-def as_generator(seed: int | np.random.Generator | None, transform: str) -> np.random.Generator:
-    """A numpy Generator from a seed or an existing generator (required for random transforms)."""
-    if seed is None:
-        raise ValueError(f"{transform} is random: pass seed=<int> or a numpy Generator")
-    if isinstance(seed, np.random.Generator):
-        return seed
-    return np.random.default_rng(seed)
+def set_edge_values(data: Data, values: dict[str, torch.Tensor]) -> None:
+    """Set edge-level tensors (E, ...) of ``data`` (new keys get edge slices in a batch)."""
+    for key, value in values.items():
+        data[key] = value
+        if isinstance(data, Batch) and key not in data._slice_dict:
+            data._slice_dict[key] = data._slice_dict["edge_index"]
+            data._inc_dict[key] = torch.zeros(int(data.num_graphs), dtype=torch.long)
+
+
+def set_node_values(data: Data, values: dict[str, torch.Tensor]) -> None:
+    """Set node-level tensors (N, ...) of ``data`` (new keys get node slices in a batch)."""
+    for key, value in values.items():
+        new = key not in data
+        data[key] = value
+        if new and isinstance(data, Batch):
+            data._slice_dict[key] = data.ptr.cpu()
+            data._inc_dict[key] = torch.zeros(int(data.num_graphs), dtype=torch.long)
+
+
+def edge_lengths(pos: torch.Tensor, edge_index: torch.Tensor) -> torch.Tensor:
+    """Euclidean length (pixels) of every edge as ``edge_attr``: float32 (E, 1)."""
+    source, target = edge_index
+    return (pos[source] - pos[target]).to(torch.float32).norm(dim=1, keepdim=True)

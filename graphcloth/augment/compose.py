@@ -1,28 +1,47 @@
-"""Composition of transforms: all in order, or one chosen at random per call."""
+"""Composition of transforms: all in order, or one chosen at random per graph."""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
 import numpy as np
-from torch_geometric.data import Batch, Data
-from torch_geometric.transforms import BaseTransform
+import torch
+from torch_geometric.data import Data
 
-from graphcloth.augment.base import as_generator
+from graphcloth.augment.base import BatchTransform, graph_ids
+from graphcloth.augment.random import KeySource, Rng, uniform
 
 Transform = Callable[[Data], Data]
 
 
-class Compose(BaseTransform):
-    """Apply ``transforms`` one after the other (an empty list is the identity, still a copy)."""
+class Compose(BatchTransform):
+    """Apply ``transforms`` one after the other (an empty list is the identity, still a copy).
+
+    Parameters
+    ----------
+    transforms : sequence of transforms
+        graphcloth transforms, or any callable on ``Data`` (PyG's own transforms, say); a
+        ``Compose`` can be a branch of :class:`RandomChoice` only if all its transforms are
+        graphcloth transforms.
+
+    The output's attributes are those the transforms give, in order.
+    """
 
     def __init__(self, transforms: Sequence[Transform]) -> None:
         self.transforms = list(transforms)
 
-    def forward(self, data: Data) -> Data:
-        data = data.clone()
+    def _apply(self, data: Data, where: torch.Tensor) -> Data:
+        whole = bool(where.all())
         for transform in self.transforms:
-            data = transform(data)
+            if isinstance(transform, BatchTransform):
+                data = transform._apply(data, where)
+            elif whole:
+                data = transform(data)
+            else:
+                raise TypeError(
+                    f"{transform!r} is not a graphcloth transform: it cannot act on a part of a "
+                    "batch, so it cannot be inside a RandomChoice branch"
+                )
         return data
 
     def __repr__(self) -> str:
@@ -30,14 +49,21 @@ class Compose(BaseTransform):
         return f"{type(self).__name__}([{inner}])"
 
 
-class RandomChoice(BaseTransform):
-    """Apply one of ``transforms``, drawn per call (per graph of a batch) with ``weights``.
+class RandomChoice(BatchTransform):
+    """Apply one of ``transforms`` to each graph, drawn per graph with ``weights``.
+
+    On a ``Batch`` every graph draws its branch (by :mod:`graphcloth.augment.random`'s rule:
+    a function of the call's key and the graph's id), and each branch then acts on the graphs
+    that drew it, all at once. So that any draw collates, every branch's changes to the *set* of
+    attributes apply to every graph: an attribute a branch drops (``edge_path`` for a diffusion)
+    is dropped for all graphs, and one it writes (``edge_weight``, ``structure``) is filled for
+    the graphs that drew another branch (see each transform's docstring for its fill).
 
     Parameters
     ----------
-    transforms : sequence of transforms
+    transforms : sequence of graphcloth transforms
         At least one.
-    seed : int or numpy Generator
+    rng : int, numpy Generator or torch Generator
         Source of randomness (required).
     weights : sequence of float, optional
         Non-negative selection weights (normalised); uniform by default.
@@ -47,12 +73,17 @@ class RandomChoice(BaseTransform):
         self,
         transforms: Sequence[Transform],
         *,
-        seed: int | np.random.Generator,
+        rng: Rng,
         weights: Sequence[float] | None = None,
     ) -> None:
         self.transforms = list(transforms)
         if not self.transforms:
             raise ValueError("RandomChoice needs at least one transform")
+        for transform in self.transforms:
+            if not isinstance(transform, BatchTransform):
+                raise TypeError(
+                    f"RandomChoice branches must be graphcloth transforms, got {transform!r}"
+                )
         if weights is None:
             weights = [1.0] * len(self.transforms)
         probabilities = np.asarray(weights, dtype=np.float64)
@@ -61,13 +92,18 @@ class RandomChoice(BaseTransform):
         if np.any(probabilities < 0) or probabilities.sum() <= 0:
             raise ValueError("weights must be non-negative with a positive sum")
         self.probabilities = probabilities / probabilities.sum()
-        self.generator = as_generator(seed, "RandomChoice")
+        self.keys = KeySource(rng, "RandomChoice")
 
-    def forward(self, data: Data) -> Data:
-        if isinstance(data, Batch):
-            return Batch.from_data_list([self.forward(g.clone()) for g in data.to_data_list()])
-        choice = int(self.generator.choice(len(self.transforms), p=self.probabilities))
-        return self.transforms[choice](data.clone())
+    def _apply(self, data: Data, where: torch.Tensor) -> Data:
+        key = self.keys.next_key()
+        draw = uniform(key, graph_ids(data), torch.zeros((), dtype=torch.long))
+        bounds = torch.tensor(
+            np.cumsum(self.probabilities)[:-1], dtype=torch.float32, device=draw.device
+        )
+        choice = torch.bucketize(draw, bounds, right=True)
+        for index, transform in enumerate(self.transforms):
+            data = transform._apply(data, where & (choice == index))
+        return data
 
     def __repr__(self) -> str:
         inner = ", ".join(repr(t) for t in self.transforms)

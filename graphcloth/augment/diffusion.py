@@ -1,14 +1,13 @@
 """Exact graph diffusion matrices (personalised PageRank, heat kernel) and their sparsification.
 
-Plain numpy functions on dense adjacency matrices, for users outside PyTorch Geometric. Both
-diffusions use the symmetric form ``T = D^-1/2 A D^-1/2``: PPR is an exact (LAPACK Cholesky)
-inverse, the heat kernel an exact matrix exponential through the eigendecomposition of ``T``
-(not a truncated series). The ``*_stack`` functions take a stack (B, N, N) of equal-sized graphs
-and diffuse them in one batched LAPACK call, which is where the per-graph cost goes for the
-small graphs of garments.
-Isolated nodes (degree 0) have a zero row and column in ``T`` (as in PyG's GCN normalisation);
-for the heat kernel they are set aside before the eigendecomposition so that no rounding noise
-links them to others.
+Plain numpy functions on dense adjacency matrices, for users outside PyTorch Geometric, over
+torch functions (``*_dense``) that the transforms call on stacks (B, N, N) of equal-sized graphs
+on any device. PPR uses the symmetric form ``T = D^-1/2 A D^-1/2`` and is an exact (LAPACK
+Cholesky) inverse; the heat kernel is an exact matrix exponential (scaling and squaring with a
+Pade approximant, ``torch.linalg.matrix_exp``), not a truncated series. A stack is diffused in
+one batched call, which is where the per-graph cost goes for the small graphs of garments.
+Isolated nodes (degree 0) have a zero row and column in ``T`` and in ``A D^-1`` (as in PyG's GCN
+normalisation); both methods keep their off-diagonal entries exactly 0.
 """
 
 from __future__ import annotations
@@ -87,10 +86,10 @@ def _as_stack(adjacency: np.ndarray) -> np.ndarray:
     return adjacency[None]
 
 
-def _transition(adjacencies: np.ndarray) -> np.ndarray:
+def _transition(adjacencies: torch.Tensor) -> torch.Tensor:
     """``D^-1/2 A D^-1/2`` of a stack (B, N, N); rows and columns of isolated nodes are 0."""
-    degree = adjacencies.sum(axis=-1)
-    inv_sqrt = np.divide(1.0, np.sqrt(degree), out=np.zeros_like(degree), where=degree > 0)
+    degree = adjacencies.sum(dim=-1)
+    inv_sqrt = torch.where(degree > 0, degree.clamp(min=1e-300).rsqrt(), 0.0)
     return inv_sqrt[..., :, None] * adjacencies * inv_sqrt[..., None, :]
 
 
@@ -113,7 +112,12 @@ def ppr_matrix(adjacency: np.ndarray, alpha: float = 0.2) -> np.ndarray:
 
 
 def ppr_stack(adjacencies: np.ndarray, alpha: float = 0.2) -> np.ndarray:
-    """:func:`ppr_matrix` of a stack (B, N, N) of adjacencies, as one batched LAPACK call.
+    """:func:`ppr_matrix` of a stack (B, N, N) of adjacencies, as one batched LAPACK call."""
+    return ppr_dense(torch.from_numpy(_check_stack(adjacencies)), alpha).numpy()
+
+
+def ppr_dense(adjacencies: torch.Tensor, alpha: float = 0.2) -> torch.Tensor:
+    """:func:`ppr_matrix` of a float64 stack (B, N, N) on any device (no input checks).
 
     ``I - (1 - a) T`` is symmetric positive definite (the eigenvalues of ``T`` lie in
     [-1, 1]), so its inverse comes from a Cholesky factorisation, which is exactly symmetric
@@ -122,21 +126,15 @@ def ppr_stack(adjacencies: np.ndarray, alpha: float = 0.2) -> np.ndarray:
     """
     if not 0.0 < alpha <= 1.0:
         raise ValueError(f"alpha must be in (0, 1], got {alpha}")
-    adjacencies = _check_stack(adjacencies)
-    size = adjacencies.shape[1]
-    system = _transition(adjacencies)
-    system *= alpha - 1.0
-    system[:, np.arange(size), np.arange(size)] += 1.0
-    # torch's LAPACK call follows torch.set_num_threads, numpy's BLAS pool does not.
-    factor = torch.linalg.cholesky(torch.from_numpy(system))
-    return torch.cholesky_inverse(factor).mul_(alpha).numpy()
+    size = adjacencies.shape[-1]
+    system = _transition(adjacencies) * (alpha - 1.0)
+    system.diagonal(dim1=-2, dim2=-1).add_(1.0)
+    factor = torch.linalg.cholesky(system)
+    return torch.cholesky_inverse(factor).mul_(alpha).reshape(-1, size, size)
 
 
 def heat_matrix(adjacency: np.ndarray, t: float = 5.0) -> np.ndarray:
     """Heat-kernel diffusion ``S = exp(t (A D^-1 - I))``, an exact matrix exponential.
-
-    ``A D^-1`` is similar to ``D^-1/2 A D^-1/2``, so
-    ``S = D^1/2 U exp(t (L - 1)) U^T D^-1/2`` with the symmetric eigenpairs ``(L, U)``.
 
     Parameters
     ----------
@@ -154,33 +152,24 @@ def heat_matrix(adjacency: np.ndarray, t: float = 5.0) -> np.ndarray:
     return heat_stack(_as_stack(adjacency), t)[0]
 
 
-def _heat_without_isolated(adjacencies: np.ndarray, t: float) -> np.ndarray:
-    """Heat kernel of a stack (B, N, N) in which every node has an edge."""
-    degree = adjacencies.sum(axis=-1)
-    eigenvalues, vectors = torch.linalg.eigh(torch.from_numpy(_transition(adjacencies)))
-    kernel = ((vectors * torch.exp(t * (eigenvalues - 1.0))[:, None, :]) @ vectors.mT).numpy()
-    sqrt_degree = np.sqrt(degree)
-    return sqrt_degree[:, :, None] * kernel / sqrt_degree[:, None, :]
-
-
 def heat_stack(adjacencies: np.ndarray, t: float = 5.0) -> np.ndarray:
-    """:func:`heat_matrix` of a stack (B, N, N) of adjacencies (one batched eigendecomposition
-    for the graphs without isolated nodes)."""
+    """:func:`heat_matrix` of a stack (B, N, N) of adjacencies, as one batched call."""
+    return heat_dense(torch.from_numpy(_check_stack(adjacencies)), t).numpy()
+
+
+def heat_dense(adjacencies: torch.Tensor, t: float = 5.0) -> torch.Tensor:
+    """:func:`heat_matrix` of a float64 stack (B, N, N) on any device (no input checks).
+
+    The column of an isolated node in ``A D^-1`` is 0, so its row and column of the exponent
+    are ``-t`` on the diagonal only and stay exactly so in the exponential.
+    """
     if not t > 0.0:
         raise ValueError(f"diffusion time t must be positive, got {t}")
-    adjacencies = _check_stack(adjacencies)
-    linked = adjacencies.sum(axis=-1) > 0
-    result = np.zeros_like(adjacencies)
-    connected = linked.all(axis=1)
-    if connected.any():
-        result[connected] = _heat_without_isolated(adjacencies[connected], t)
-    for index in np.flatnonzero(~connected):
-        nodes = linked[index]
-        np.fill_diagonal(result[index], float(np.exp(-t)))
-        if nodes.any():
-            part = adjacencies[index][np.ix_(nodes, nodes)]
-            result[index][np.ix_(nodes, nodes)] = _heat_without_isolated(part[None], t)[0]
-    return result
+    degree = adjacencies.sum(dim=-2)
+    inverse = torch.where(degree > 0, 1.0 / degree.clamp(min=1e-300), 0.0)
+    exponent = adjacencies * (t * inverse)[..., None, :]
+    exponent.diagonal(dim1=-2, dim2=-1).sub_(t)
+    return torch.linalg.matrix_exp(exponent)
 
 
 def top_k_mask(matrices: np.ndarray, k: int) -> np.ndarray:

@@ -1,23 +1,25 @@
-"""PPR and heat-kernel diffusion as PyG transforms: exact per graph, sparsified, weighted edges."""
+"""PPR and heat-kernel diffusion as PyG transforms: exact per graph, sparsified, weighted edges,
+for a whole batch at once (graphs of equal size share one batched solve)."""
 
 from __future__ import annotations
 
-import copy
 from abc import abstractmethod
 from collections.abc import Sequence
 
-import numpy as np
 import torch
-from torch_geometric.data import Data
+from torch_geometric.data import Batch, Data
 
-from graphcloth.augment.base import GraphTransform, require_nodes
-from graphcloth.augment.diffusion import (
-    adjacency_stack,
-    heat_stack,
-    ppr_stack,
-    stack_edges,
-    top_k_mask,
+from graphcloth.augment.base import (
+    OWN_EDGES,
+    BatchTransform,
+    edge_lengths,
+    graph_values,
+    node_graph,
+    require_graphs,
+    set_edges,
+    set_graph_values,
 )
+from graphcloth.augment.diffusion import heat_dense, ppr_dense
 
 
 def _check_sparsification(top_k: int | None, eps: float | None) -> None:
@@ -29,15 +31,42 @@ def _check_sparsification(top_k: int | None, eps: float | None) -> None:
         raise ValueError(f"eps must be positive, got {eps}")
 
 
-class _DiffusionTransform(GraphTransform):
+def local_adjacency(
+    edge_index: torch.Tensor, batch: torch.Tensor, ptr: torch.Tensor, graphs: torch.Tensor
+) -> torch.Tensor:
+    """Dense symmetric 0/1 adjacencies (G, n, n), float64, of the ``graphs`` (G,) of a batch,
+    which all have ``n`` nodes; self loops are dropped."""
+    size = int(ptr[graphs[0] + 1] - ptr[graphs[0]])
+    slot = torch.full((len(ptr) - 1,), -1, dtype=torch.long, device=batch.device)
+    slot[graphs] = torch.arange(len(graphs), device=batch.device)
+    source, target = edge_index
+    edge_slot = slot[batch[source]]
+    inside = (edge_slot >= 0) & (source != target)
+    first = ptr[batch[source[inside]]]
+    u, v, g = source[inside] - first, target[inside] - first, edge_slot[inside]
+    adjacency = torch.zeros(len(graphs), size, size, dtype=torch.float64, device=batch.device)
+    adjacency[g, u, v] = 1.0
+    adjacency[g, v, u] = 1.0
+    return adjacency
+
+
+class _DiffusionTransform(BatchTransform):
     """Replaces a graph's edges by its sparsified diffusion matrix.
 
     The output's ``edge_index`` holds the kept entries (self loops included) as edges
-    ``j -> i`` for ``S[i, j]`` and ``edge_weight`` holds the diffusion coefficients (no longer
-    lengths); ``edge_path`` is removed because it described the old edges, and
-    ``data.structure`` names the diffusion so that later transforms can refuse the graph.
-    The diffusion uses the unweighted adjacency, so it does not depend on node positions and
-    can be computed once per graph and cached.
+    ``j -> i`` for ``S[i, j]``, sorted by (source, target); ``edge_weight`` holds the diffusion
+    coefficients (the propagation weight, float32 (E,)) and ``edge_attr`` the Euclidean length
+    of every new edge in pixels (float32 (E, 1), 0 on self loops; only if the graph has
+    ``pos``). ``edge_path`` and any other edge-level attribute are dropped (they described the
+    old edges), and ``data.structure`` names the diffusion so that later transforms can refuse
+    the graph. The diffusion uses the unweighted adjacency, so it does not depend on node
+    positions and can be computed once per graph and cached.
+
+    On a ``Batch`` all graphs of equal node count are diffused as one stack (one batched
+    Cholesky or matrix exponential, one top-k), one stack per distinct size. Graphs a
+    ``RandomChoice`` leaves alone keep their edges, get ``edge_weight`` 1 where they had none
+    and ``structure`` ``"none"`` where they had none, and lose ``edge_path`` too, so that every
+    graph has the same attributes.
     """
 
     name = "diffusion"
@@ -48,42 +77,73 @@ class _DiffusionTransform(GraphTransform):
         self.eps = eps
 
     @abstractmethod
-    def stack(self, adjacencies: np.ndarray) -> np.ndarray:
-        """Dense diffusion matrices (B, N, N) of a stack of dense adjacencies (B, N, N)."""
+    def dense(self, adjacencies: torch.Tensor) -> torch.Tensor:
+        """Dense diffusion matrices (B, N, N) of a float64 stack of adjacencies (B, N, N)."""
 
-    def _transform_graph(self, data: Data) -> Data:
-        return self.diffuse_many([data])[0]
+    def _kept(self, dense: torch.Tensor) -> torch.Tensor:
+        if self.top_k is None:
+            return dense >= self.eps
+        if self.top_k >= dense.shape[-1]:
+            return torch.ones_like(dense, dtype=torch.bool)
+        keep = torch.topk(dense, self.top_k, dim=-1, sorted=False).indices
+        return torch.zeros_like(dense, dtype=torch.bool).scatter_(-1, keep, True)
+
+    def _apply(self, data: Data, where: torch.Tensor) -> Data:
+        num_graphs = require_graphs(data)
+        batch, ptr = node_graph(data)
+        device = batch.device
+        old = data.edge_index
+        old_weight = data.get("edge_weight")
+        if old_weight is None:
+            old_weight = torch.ones(old.shape[1], dtype=torch.float32, device=device)
+        keep_old = ~where[batch[old[0]]]
+        pos = data.get("pos")
+        old_lengths = data.get("edge_attr")
+        if old_lengths is None and pos is not None:
+            old_lengths = edge_lengths(pos, old)
+        sources, targets, weights = [old[0, keep_old]], [old[1, keep_old]], [old_weight[keep_old]]
+        lengths = [old_lengths[keep_old]] if pos is not None else []
+        sizes = ptr[1:] - ptr[:-1]
+        chosen = torch.nonzero(where).flatten()
+        for size in torch.unique(sizes[chosen]).tolist():
+            graphs = chosen[sizes[chosen] == size]
+            dense = self.dense(local_adjacency(old, batch, ptr, graphs))
+            kept = self._kept(dense) & (dense != 0)
+            # Entry (g, target i, source j) is the edge j -> i.
+            g, source, target = torch.nonzero(kept.transpose(1, 2), as_tuple=True)
+            first = ptr[graphs[g]]
+            sources.append(source + first)
+            targets.append(target + first)
+            weights.append(dense[g, target, source].to(torch.float32))
+            if pos is not None:
+                lengths.append(edge_lengths(pos, torch.stack([sources[-1], targets[-1]])))
+        source, target = torch.cat(sources), torch.cat(targets)
+        # Graphs own disjoint node ranges, so this sorts by graph, then (source, target).
+        order = torch.argsort(source * int(ptr[-1]) + target)
+        edge_index = torch.stack([source[order], target[order]])
+        values = {"edge_weight": torch.cat(weights)[order]}
+        if pos is not None:
+            values["edge_attr"] = torch.cat(lengths)[order]
+        counts = torch.bincount(batch[edge_index[0]], minlength=num_graphs)
+        set_edges(data, edge_index, counts, values, drop=("edge_path",))
+        structures = graph_values(data, "structure")
+        acting = where.tolist()
+        set_graph_values(
+            data,
+            "structure",
+            [
+                self.name if act else (old_name or OWN_EDGES)
+                for act, old_name in zip(acting, structures, strict=True)
+            ],
+        )
+        return data
 
     def diffuse_many(self, graphs: Sequence[Data]) -> list[Data]:
-        """Diffuse many graphs at once: graphs of equal size are diffused and sparsified as one
-        stack (batched LAPACK, vectorised top-k and edge lists).
-
-        Gives the same graphs as calling the transform on each; the inputs are not modified.
-        """
-        counts = [require_nodes(data) for data in graphs]
-        by_size: dict[int, list[int]] = {}
-        for index, count in enumerate(counts):
-            by_size.setdefault(count, []).append(index)
-        results: list[Data | None] = [None] * len(graphs)
-        for count, members in by_size.items():
-            adjacencies = adjacency_stack([graphs[i].edge_index.numpy() for i in members], count)
-            dense = self.stack(adjacencies)
-            if self.top_k is not None:
-                kept = top_k_mask(dense, self.top_k)
-            else:
-                kept = dense >= self.eps
-            for index, (edge_index, edge_weight) in zip(
-                members, stack_edges(dense, kept), strict=True
-            ):
-                out = copy.copy(graphs[index])
-                out.edge_index = torch.from_numpy(edge_index)
-                out.edge_weight = torch.from_numpy(edge_weight)
-                if "edge_path" in out:
-                    del out.edge_path
-                out.num_nodes = count
-                out.structure = self.name
-                results[index] = out
-        return results
+        """Diffuse many graphs at once (as one batch); the same graphs as calling the transform
+        on each. The inputs are not modified."""
+        if len(graphs) == 0:
+            return []
+        return self(Batch.from_data_list(list(graphs))).to_data_list()
 
     def _sparsification_repr(self) -> str:
         return f"top_k={self.top_k}" if self.top_k is not None else f"eps={self.eps}"
@@ -110,8 +170,8 @@ class PPRDiffusion(_DiffusionTransform):
         super().__init__(top_k=None if eps is not None else top_k, eps=eps)
         self.alpha = alpha
 
-    def stack(self, adjacencies: np.ndarray) -> np.ndarray:
-        return ppr_stack(adjacencies, self.alpha)
+    def dense(self, adjacencies: torch.Tensor) -> torch.Tensor:
+        return ppr_dense(adjacencies, self.alpha)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(alpha={self.alpha}, {self._sparsification_repr()})"
@@ -138,8 +198,8 @@ class HeatDiffusion(_DiffusionTransform):
         super().__init__(top_k=None if eps is not None else top_k, eps=eps)
         self.t = t
 
-    def stack(self, adjacencies: np.ndarray) -> np.ndarray:
-        return heat_stack(adjacencies, self.t)
+    def dense(self, adjacencies: torch.Tensor) -> torch.Tensor:
+        return heat_dense(adjacencies, self.t)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(t={self.t}, {self._sparsification_repr()})"

@@ -1,17 +1,21 @@
-"""Horizontal and vertical flips: mirror node positions about the image's axes."""
+"""Horizontal and vertical flips of node positions about each graph's own image."""
 
 from __future__ import annotations
 
 import numpy as np
+import torch
 from torch_geometric.data import Data
 
 from graphcloth.augment.base import (
-    GraphTransform,
-    as_generator,
-    normalised_positions,
-    require_image_size,
+    BatchTransform,
+    graph_ids,
+    node_graph,
+    require_image_sizes,
     require_positions,
+    set_node_values,
 )
+from graphcloth.augment.edges import map_edge_paths
+from graphcloth.augment.random import KeySource, Rng, uniform
 
 
 def flip_horizontal(positions: np.ndarray, width: int) -> np.ndarray:
@@ -35,34 +39,57 @@ def flip_vertical(positions: np.ndarray, height: int) -> np.ndarray:
     return flipped
 
 
-class _Flip(GraphTransform):
+def normalised_positions(pos: torch.Tensor, sizes: torch.Tensor) -> torch.Tensor:
+    """Positions (N, 2) divided by their graph's image (width, height) ``sizes`` (N, 2)."""
+    return pos.to(torch.float32) / sizes.to(torch.float32)
+
+
+class _Flip(BatchTransform):
     axis = 0
 
-    def __init__(self, p: float = 1.0, *, seed: int | np.random.Generator | None = None):
+    def __init__(self, p: float = 1.0, *, rng: Rng | None = None) -> None:
         if not 0.0 <= p <= 1.0:
             raise ValueError(f"flip probability p must be in [0, 1], got {p}")
         self.p = p
-        # A flip that always (or never) happens draws nothing and needs no seed.
-        self.generator = as_generator(seed, type(self).__name__) if 0.0 < p < 1.0 else None
+        # A flip that always (or never) happens draws nothing and needs no rng.
+        self.keys = KeySource(rng, type(self).__name__) if 0.0 < p < 1.0 else None
 
-    def _transform_graph(self, data: Data) -> Data:
+    def _apply(self, data: Data, where: torch.Tensor) -> Data:
         pos = require_positions(data)
-        image_size = require_image_size(data)
-        if self.p == 0.0 or (self.generator is not None and self.generator.random() >= self.p):
-            return data
-        extent = image_size[self.axis]
+        sizes = require_image_sizes(data)
+        if self.keys is not None:
+            key = self.keys.next_key()
+            where = where & (
+                uniform(key, graph_ids(data), torch.zeros((), dtype=torch.long)) < self.p
+            )
+        elif self.p == 0.0:
+            where = torch.zeros_like(where)
+        batch, _ = node_graph(data)
+        node_sizes = sizes[batch]
+        flipped = where[batch]
         mirrored = pos.clone()
-        mirrored[:, self.axis] = (extent - 1) - pos[:, self.axis]
-        data.pos = mirrored
-        data.x = normalised_positions(mirrored, image_size)
+        mirrored[:, self.axis] = torch.where(
+            flipped,
+            (node_sizes[:, self.axis] - 1).to(pos.dtype) - pos[:, self.axis],
+            pos[:, self.axis],
+        )
+        values = {"pos": mirrored}
+        if data.get("x") is not None:
+            values["x"] = torch.where(
+                flipped[:, None], normalised_positions(mirrored, node_sizes), data.x
+            )
+        set_node_values(data, values)
         if data.get("edge_path") is not None:
-            paths = []
-            for path in data.edge_path:
-                path = np.array(path, copy=True)
-                path[:, self.axis] = (extent - 1) - path[:, self.axis]
-                paths.append(path)
-            data.edge_path = paths
-        # Lengths are invariant under a mirror, so edge weights stay valid.
+            extents = (sizes[:, self.axis] - 1).tolist()
+            axis = self.axis
+
+            def mirror(points: np.ndarray, graph: np.ndarray) -> np.ndarray:
+                out = points.copy()
+                out[:, axis] = np.asarray(extents, dtype=points.dtype)[graph] - points[:, axis]
+                return out
+
+            data.edge_path = map_edge_paths(data, where.cpu().numpy(), mirror)
+        # Lengths (edge_attr) and propagation weights (edge_weight) are invariant under a mirror.
         return data
 
     def __repr__(self) -> str:
@@ -70,30 +97,38 @@ class _Flip(GraphTransform):
 
 
 class HorizontalFlip(_Flip):
-    """Mirror positions about the image's vertical axis (``x -> W - 1 - x``).
+    """Mirror positions about each graph's image's vertical axis (``x -> W - 1 - x``).
+
+    Works on a ``Data`` or a whole ``Batch`` at once: every graph uses its own
+    ``image_size`` and its own draw.
 
     Parameters
     ----------
     p : float
-        Probability of flipping each graph. Default 1 (always: the flip is an involution).
-    seed : int or numpy Generator, optional
-        Required when ``0 < p < 1``.
+        Probability in [0, 1] of flipping each graph. Default 1 (always: the flip is an
+        involution).
+    rng : int, numpy Generator or torch Generator, optional
+        Required when ``0 < p < 1``; draws follow :mod:`graphcloth.augment.random`'s rule.
 
-    Updates ``pos``, ``x`` and ``edge_path``; edges and edge weights are unchanged.
+    Changes ``pos``, ``x`` (if present) and ``edge_path`` (if present) of the flipped graphs and
+    nothing else: the set of attributes is the input's.
     """
 
     axis = 0
 
 
 class VerticalFlip(_Flip):
-    """Mirror positions about the image's horizontal axis (``y -> H - 1 - y``).
+    """Mirror positions about each graph's image's horizontal axis (``y -> H - 1 - y``).
 
     Parameters
     ----------
     p : float
-        Probability of flipping each graph. Default 1.
-    seed : int or numpy Generator, optional
+        Probability in [0, 1] of flipping each graph. Default 1.
+    rng : int, numpy Generator or torch Generator, optional
         Required when ``0 < p < 1``.
+
+    Changes ``pos``, ``x`` (if present) and ``edge_path`` (if present) of the flipped graphs and
+    nothing else.
     """
 
     axis = 1

@@ -10,19 +10,19 @@ import torch
 from torch_geometric.data import Data
 
 from graphcloth.augment.base import (
-    GraphTransform,
-    require_nodes,
+    OWN_EDGES,
+    BatchTransform,
+    edge_lengths,
+    graph_values,
+    node_graph,
+    require_graphs,
     require_positions,
     require_structure_free,
+    set_edges,
+    set_graph_values,
 )
-from graphcloth.augment.edges import (
-    coalesce_edges,
-    edge_lengths,
-    straight_path,
-    undirected_pairs,
-)
-
-LEAF = 0
+from graphcloth.augment.edges import paths_of_graphs, paths_per_graph, straight_path, straight_paths
+from graphcloth.augment.perturb import LEAF
 
 
 def leaf_pairs(leaves: np.ndarray) -> np.ndarray:
@@ -65,50 +65,126 @@ def add_leaf_edges(graph: nx.Graph) -> nx.Graph:
     return result
 
 
-class LeafDiffusion(GraphTransform):
+class LeafDiffusion(BatchTransform):
     """Add an edge between every pair of leaf nodes (``node_kind == 0``) of a skeleton graph.
 
-    New edges are added in both directions with their Euclidean length (pixels) as weight and a
-    straight pixel path in ``edge_path``; existing edges keep their weights and paths. Edges stay
-    sorted and ``edge_path`` follows the new edge order; ``data.structure`` is set to
-    ``"leaf_diffusion"``.
+    New edges are added in both directions; edges stay sorted by (source, target). Output
+    attributes, the same for every graph of a batch:
+
+    - ``edge_attr``: length in pixels, float32 (E, 1): kept for the old edges (computed where
+      the input had none), the Euclidean length for the new ones;
+    - ``edge_weight``: 1 on every edge (the propagation weight of the unweighted adjacency), so
+      that leaf-diffused and diffused graphs carry the same attributes; graphs a
+      ``RandomChoice`` leaves alone keep theirs or get 1;
+    - ``edge_path`` (if the input has it): old paths kept, a straight pixel path for each new
+      edge, in the new edge order;
+    - ``structure``: ``"leaf_diffusion"`` (``"none"`` for graphs left alone that had none).
+
+    Other edge-level attributes are dropped. On a ``Batch`` the leaf pairs of all graphs are
+    found at once (leaves padded per graph); what remains per edge is the ``edge_path`` list.
 
     Raises
     ------
     ValueError
-        For an empty graph, missing positions or node kinds, or fewer than two leaves.
+        For an empty graph, missing positions or node kinds, fewer than two leaves in a graph,
+        or a graph whose edges already come from a structure augmentation.
     """
 
-    def _transform_graph(self, data: Data) -> Data:
-        num_nodes = require_nodes(data)
+    name = "leaf_diffusion"
+
+    def _apply(self, data: Data, where: torch.Tensor) -> Data:
+        num_graphs = require_graphs(data)
         pos = require_positions(data)
-        require_structure_free(data, "LeafDiffusion")
+        require_structure_free(data, where, "LeafDiffusion")
         if data.get("node_kind") is None:
             raise ValueError("leaf diffusion needs data.node_kind to find the leaves")
-        leaves = torch.nonzero(data.node_kind == LEAF).flatten().numpy()
-        pairs = leaf_pairs(leaves)
-        old_pairs = undirected_pairs(data.edge_index)
-        known = set(old_pairs)
-        new_pairs = np.array([p for p in pairs.tolist() if tuple(p) not in known], np.int64)
-        old_paths = {}
-        if data.get("edge_path") is not None:
-            old_paths = dict(zip(old_pairs, data.edge_path, strict=True))
-        edge_index, edge_weight = data.edge_index, data.get("edge_weight")
-        if edge_weight is None:
-            edge_weight = edge_lengths(pos, edge_index)
-        if len(new_pairs):
-            new_edges = torch.from_numpy(np.concatenate([new_pairs.T, new_pairs.T[::-1]], axis=1))
-            edge_index = torch.cat([edge_index, new_edges], dim=1)
-            edge_weight = torch.cat([edge_weight, edge_lengths(pos, new_edges)])
-        data.edge_index, data.edge_weight = coalesce_edges(edge_index, edge_weight)
-        if "edge_path" in data:
-            points = pos.numpy()
-            data.edge_path = [
-                old_paths[pair]
-                if pair in old_paths
-                else straight_path(points[pair[0]], points[pair[1]])
-                for pair in undirected_pairs(data.edge_index)
-            ]
-        data.num_nodes = num_nodes
-        data.structure = "leaf_diffusion"
+        batch, ptr = node_graph(data)
+        device = pos.device
+        total = int(ptr[-1])
+        old = data.edge_index
+        is_leaf = (data.node_kind == LEAF) & where[batch]
+        leaves = torch.nonzero(is_leaf).flatten()
+        leaf_graph = batch[leaves]
+        counts = torch.bincount(leaf_graph, minlength=num_graphs)
+        short = where & (counts < 2)
+        if bool(short.any()):
+            bad = int(torch.nonzero(short)[0])
+            raise ValueError(
+                f"leaf diffusion needs at least 2 leaf nodes, graph {bad} has {int(counts[bad])}"
+            )
+        # Leaves of each graph in a padded (B, L) table, then every pair i < j of a row.
+        width = int(counts.max()) if len(leaves) else 0
+        starts = torch.cumsum(counts, 0) - counts
+        table = torch.full((num_graphs, max(width, 1)), -1, dtype=torch.long, device=device)
+        table[leaf_graph, torch.arange(len(leaves), device=device) - starts[leaf_graph]] = leaves
+        i, j = torch.triu_indices(width, width, offset=1, device=device)
+        u, v = table[:, i].flatten(), table[:, j].flatten()
+        valid = (u >= 0) & (v >= 0)
+        u, v = u[valid], v[valid]
+        old_key = old[0] * total + old[1]
+        candidate = torch.cat([u * total + v, v * total + u])
+        new_key = candidate[~torch.isin(candidate, old_key)]
+        keys, order = torch.sort(torch.cat([old_key, new_key]))
+        edge_index = torch.stack([keys // total, keys % total])
+        is_new = order >= len(old_key)
+        old_lengths = data.get("edge_attr")
+        if old_lengths is None:
+            old_lengths = edge_lengths(pos, old)
+        lengths = edge_lengths(pos, edge_index)
+        from_old = order[~is_new]
+        lengths[~is_new] = old_lengths[from_old]
+        old_weight = data.get("edge_weight")
+        weight = torch.ones(edge_index.shape[1], dtype=torch.float32, device=device)
+        if old_weight is not None:
+            left_alone = ~where[batch[edge_index[0]]]
+            weight[left_alone] = old_weight[order[left_alone]].to(torch.float32)
+        has_paths = data.get("edge_path") is not None
+        paths = _leaf_paths(data, pos, old, edge_index, order) if has_paths else None
+        edge_counts = torch.bincount(batch[edge_index[0]], minlength=num_graphs)
+        set_edges(data, edge_index, edge_counts, {"edge_weight": weight, "edge_attr": lengths})
+        if has_paths:
+            data.edge_path = paths
+        structures = graph_values(data, "structure")
+        set_graph_values(
+            data,
+            "structure",
+            [
+                self.name if act else (old_name or OWN_EDGES)
+                for act, old_name in zip(where.tolist(), structures, strict=True)
+            ],
+        )
         return data
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}()"
+
+
+def _leaf_paths(
+    data: Data, pos: torch.Tensor, old: torch.Tensor, edge_index: torch.Tensor, order: torch.Tensor
+) -> list:
+    """``edge_path`` of the new edges (listed per undirected edge u < v, in edge order): the
+    old edge's path, or a straight path for a new edge. ``order[e]`` is the old edge that new
+    edge ``e`` was (``>= E_old`` for an added edge)."""
+    per_graph = paths_per_graph(data)
+    flat = [path for paths in per_graph for path in paths]
+    old_upper = old[0] < old[1]
+    if len(flat) != int(old_upper.sum()):
+        raise ValueError(
+            f"edge_path has {len(flat)} paths for {int(old_upper.sum())} undirected edges"
+        )
+    path_of_old = (torch.cumsum(old_upper.long(), 0) - 1).cpu().numpy()
+    upper = edge_index[0] < edge_index[1]
+    source = order[upper].cpu().numpy()
+    pairs = edge_index[:, upper]
+    ends = pairs.cpu().numpy()
+    new = source >= old.shape[1]
+    points = pos.detach().cpu().numpy().astype(np.float64)
+    fresh = iter(straight_paths(points[ends[0, new]], points[ends[1, new]]))
+    joined = [
+        next(fresh) if is_new else flat[path_of_old[index]]
+        for is_new, index in zip(new.tolist(), source.tolist(), strict=True)
+    ]
+    batch, _ = node_graph(data)
+    counts = torch.bincount(batch[pairs[0]], minlength=len(per_graph)).tolist()
+    bounds = np.cumsum([0, *counts])
+    return paths_of_graphs(data, [joined[bounds[g] : bounds[g + 1]] for g in range(len(counts))])

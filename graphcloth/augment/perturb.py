@@ -8,16 +8,23 @@ import torch
 from torch_geometric.data import Data
 
 from graphcloth.augment.base import (
-    GraphTransform,
-    as_generator,
-    normalised_positions,
-    require_image_size,
-    require_nodes,
+    BatchTransform,
+    edge_lengths,
+    graph_ids,
+    graph_values,
+    node_graph,
+    require_image_sizes,
     require_positions,
     require_structure_free,
+    set_edge_values,
+    set_node_values,
 )
-from graphcloth.augment.edges import edge_lengths, straight_path, undirected_pairs
-from graphcloth.augment.leaves import LEAF
+from graphcloth.augment.edges import paths_of_graphs, paths_per_graph, straight_paths
+from graphcloth.augment.flips import normalised_positions
+from graphcloth.augment.random import KeySource, Rng, uniform
+
+#: ``node_kind`` code of a leaf (:class:`graphcloth.graphs.attributes.NodeKind`).
+LEAF = 0
 
 
 def bounded_offsets(
@@ -106,76 +113,147 @@ def perturb_contour(
     return positions + bounded_offsets(bounds, rng=rng, symmetric=symmetric)
 
 
-class PerturbNodes(GraphTransform):
+def _leaf_parents(edge_index: torch.Tensor, is_leaf: torch.Tensor, num_nodes: int) -> torch.Tensor:
+    """Parent (N,) of every node marked in ``is_leaf`` (-1 elsewhere): its single neighbour.
+
+    Raises
+    ------
+    ValueError
+        If a leaf does not have exactly one neighbour.
+    """
+    source, target = edge_index
+    from_leaf = is_leaf[source] & (source != target)
+    pairs = torch.unique(source[from_leaf] * num_nodes + target[from_leaf])
+    leaf, neighbour = pairs // num_nodes, pairs % num_nodes
+    counts = torch.bincount(leaf, minlength=num_nodes)
+    wrong = is_leaf & (counts != 1)
+    if bool(wrong.any()):
+        bad = int(torch.nonzero(wrong)[0])
+        raise ValueError(f"leaf node {bad} has {int(counts[bad])} neighbours, expected 1")
+    parents = torch.full((num_nodes,), -1, dtype=torch.long, device=edge_index.device)
+    parents[leaf] = neighbour
+    return parents
+
+
+class PerturbNodes(BatchTransform):
     """Random node perturbation for skeleton and contour graphs (``data.graph_kind``).
 
     - skeleton: each leaf (``node_kind == 0``) moves by an offset whose magnitude per axis is
       uniform in ``[0, d(leaf, parent)]``; other nodes stay. The moved edges become straight
-      segments: their ``edge_path`` and ``edge_weight`` (length, px) are recomputed.
-    - contour: every node moves by at most ``d(i, i + 1)`` per axis; all edge weights are
-      recomputed as lengths.
+      segments: their ``edge_path`` is redrawn.
+    - contour: every node moves by at most ``d(i, i + 1)`` per axis, ``i + 1`` being the next
+      node of its own graph's ring (node ``N - 1``'s next is node 0).
 
-    ``x`` (normalised positions) is recomputed in both cases. Positions are not clamped to the
-    image: a node near the border may leave it.
+    Works on a ``Data`` or a whole ``Batch`` at once (one draw per node and axis, through
+    :mod:`graphcloth.augment.random`'s rule, so a graph moves the same alone or in a batch).
+    ``edge_attr`` (lengths, px, (E, 1)) of every edge with a moved end is recomputed (a graph
+    without ``edge_attr`` gets it for all edges); ``x`` (normalised positions), if present, is
+    recomputed. ``edge_weight`` (a propagation weight) is kept. The set of attributes is the
+    input's, plus ``edge_attr``. Positions are not clamped to the image: a node near the border
+    may leave it.
 
     Parameters
     ----------
-    seed : int or numpy Generator
+    rng : int, numpy Generator or torch Generator
         Source of randomness (required).
     symmetric : bool
         Draw each axis' sign uniformly (offsets in ``[-d, d]``, default) or keep offsets in
         ``[0, d]``.
+
+    Raises
+    ------
+    ValueError
+        For a graph whose edges come from a structure augmentation, an unknown ``graph_kind``,
+        a skeleton without leaves or a leaf without exactly one neighbour.
     """
 
-    def __init__(self, *, seed: int | np.random.Generator, symmetric: bool = True) -> None:
-        self.generator = as_generator(seed, "PerturbNodes")
+    def __init__(self, *, rng: Rng, symmetric: bool = True) -> None:
+        self.keys = KeySource(rng, "PerturbNodes")
         self.symmetric = symmetric
 
-    def _transform_graph(self, data: Data) -> Data:
-        require_nodes(data)
+    def _apply(self, data: Data, where: torch.Tensor) -> Data:
         pos = require_positions(data)
-        require_structure_free(data, "PerturbNodes")
-        image_size = require_image_size(data)
-        kind = data.get("graph_kind")
-        points = pos.numpy().astype(np.float64)
-        if kind == "skeleton":
+        sizes = require_image_sizes(data)
+        require_structure_free(data, where, "PerturbNodes")
+        key = self.keys.next_key()
+        kinds = graph_values(data, "graph_kind")
+        for kind in set(kinds):
+            if kind not in ("skeleton", "contour"):
+                raise ValueError(f"data.graph_kind must be 'skeleton' or 'contour', got {kind!r}")
+        device = pos.device
+        batch, ptr = node_graph(data)
+        num_nodes = pos.shape[0]
+        skeleton = torch.tensor([kind == "skeleton" for kind in kinds], device=device)
+        acting = where[batch]
+        node_skeleton = skeleton[batch]
+        edge_index = data.edge_index
+        targets = torch.zeros(num_nodes, dtype=torch.long, device=device)
+        moved = torch.zeros(num_nodes, dtype=torch.bool, device=device)
+        if bool((where & skeleton).any()):
             if data.get("node_kind") is None:
                 raise ValueError("skeleton perturbation needs data.node_kind to find the leaves")
-            leaves = torch.nonzero(data.node_kind == LEAF).flatten().numpy()
-            if len(leaves) == 0:
+            is_leaf = (data.node_kind == LEAF) & node_skeleton & acting
+            leaf_count = torch.zeros(len(skeleton), dtype=torch.long, device=device)
+            leaf_count.index_add_(0, batch, is_leaf.long())
+            if bool((where & skeleton & (leaf_count == 0)).any()):
                 raise ValueError("skeleton graph has no leaf nodes (node_kind 0) to perturb")
-            parents = leaf_parents(data.edge_index.numpy(), leaves)
-            moved = perturb_leaves(
-                points, leaves, parents, rng=self.generator, symmetric=self.symmetric
+            parents = _leaf_parents(edge_index, is_leaf, num_nodes)
+            targets = torch.where(is_leaf, parents, targets)
+            moved |= is_leaf
+        contour = acting & ~node_skeleton
+        if bool(contour.any()):
+            sizes_per_graph = ptr[1:] - ptr[:-1]
+            if bool((where & ~skeleton & (sizes_per_graph < 2)).any()):
+                raise ValueError("a contour needs at least 2 nodes to perturb")
+            following = torch.arange(1, num_nodes + 1, device=device)
+            wrap = following == ptr[batch + 1]
+            following = torch.where(wrap, ptr[batch], following)
+            targets = torch.where(contour, following, targets)
+            moved |= contour
+        bounds = torch.where(moved, (pos[targets] - pos).to(torch.float32).norm(dim=1), 0.0)
+        local = torch.arange(num_nodes, device=device) - ptr[batch]
+        counter = local[:, None, None] * 4 + torch.arange(4, device=device).reshape(1, 2, 2)
+        draws = uniform(key, graph_ids(data)[batch][:, None, None], counter)
+        offsets = draws[..., 0] * bounds[:, None]
+        if self.symmetric:
+            offsets = torch.where(draws[..., 1] < 0.5, -offsets, offsets)
+        new_pos = torch.where(moved[:, None], pos + offsets.to(pos.dtype), pos)
+        values = {"pos": new_pos}
+        if data.get("x") is not None:
+            values["x"] = torch.where(
+                moved[:, None], normalised_positions(new_pos, sizes[batch]), data.x
             )
-            self._update_skeleton_edges(data, torch.from_numpy(moved).float(), set(leaves.tolist()))
-        elif kind == "contour":
-            moved = perturb_contour(points, rng=self.generator, symmetric=self.symmetric)
-            data.pos = torch.from_numpy(moved).float()
-            data.edge_weight = edge_lengths(data.pos, data.edge_index)
+        set_node_values(data, values)
+        touched = moved[edge_index[0]] | moved[edge_index[1]]
+        lengths = data.get("edge_attr")
+        if lengths is None:
+            lengths = edge_lengths(new_pos, edge_index)
         else:
-            raise ValueError(f"data.graph_kind must be 'skeleton' or 'contour', got {kind!r}")
-        data.x = normalised_positions(data.pos, image_size)
+            lengths = torch.where(touched[:, None], edge_lengths(new_pos, edge_index), lengths)
+        set_edge_values(data, {"edge_attr": lengths})
+        if data.get("edge_path") is not None and bool(moved.any()):
+            data.edge_path = _redraw_moved_paths(data, new_pos, moved)
         return data
-
-    @staticmethod
-    def _update_skeleton_edges(data: Data, moved: torch.Tensor, leaves: set[int]) -> None:
-        data.pos = moved
-        touched = torch.isin(data.edge_index, torch.tensor(sorted(leaves))).any(dim=0)
-        weight = data.get("edge_weight")
-        if weight is None:
-            data.edge_weight = edge_lengths(moved, data.edge_index)
-        else:
-            weight = weight.clone()
-            weight[touched] = edge_lengths(moved, data.edge_index[:, touched])
-            data.edge_weight = weight
-        if data.get("edge_path") is not None:
-            points = moved.numpy()
-            pairs = undirected_pairs(data.edge_index)
-            data.edge_path = [
-                straight_path(points[u], points[v]) if (u in leaves or v in leaves) else path
-                for (u, v), path in zip(pairs, data.edge_path, strict=True)
-            ]
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(symmetric={self.symmetric})"
+
+
+def _redraw_moved_paths(data: Data, pos: torch.Tensor, moved: torch.Tensor) -> list:
+    """``edge_path`` with the paths of edges that have a moved end redrawn straight."""
+    source, target = data.edge_index
+    upper = source < target
+    pairs = torch.stack([source[upper], target[upper]]).cpu().numpy()
+    redraw = (moved[source[upper]] | moved[target[upper]]).cpu().numpy()
+    per_graph = paths_per_graph(data)
+    flat = [path for paths in per_graph for path in paths]
+    if len(flat) != pairs.shape[1]:
+        raise ValueError(f"edge_path has {len(flat)} paths for {pairs.shape[1]} undirected edges")
+    points = pos.detach().cpu().numpy().astype(np.float64)
+    chosen = np.flatnonzero(redraw)
+    fresh = straight_paths(points[pairs[0, chosen]], points[pairs[1, chosen]])
+    for index, path in zip(chosen.tolist(), fresh, strict=True):
+        flat[index] = path
+    counts = [len(paths) for paths in per_graph]
+    bounds = np.cumsum([0, *counts])
+    return paths_of_graphs(data, [flat[bounds[g] : bounds[g + 1]] for g in range(len(counts))])

@@ -82,11 +82,11 @@ def feature_transform(
     transforms = []
     for name in names:
         if name == "perturb":
-            transforms.append(PerturbNodes(seed=rng))
+            transforms.append(PerturbNodes(rng=rng))
         elif name == "hflip":
-            transforms.append(HorizontalFlip(flip_probability, seed=rng))
+            transforms.append(HorizontalFlip(flip_probability, rng=rng))
         elif name == "vflip":
-            transforms.append(VerticalFlip(flip_probability, seed=rng))
+            transforms.append(VerticalFlip(flip_probability, rng=rng))
         else:
             raise ValueError(
                 f"unknown feature augmentation {name!r}; choose from {', '.join(FEATURES)}"
