@@ -18,6 +18,7 @@ import copy
 from abc import abstractmethod
 from collections.abc import Iterable
 
+import numpy as np
 import torch
 from torch_geometric.data import Batch, Data
 from torch_geometric.transforms import BaseTransform
@@ -31,19 +32,28 @@ class BatchTransform(BaseTransform):
 
     Subclasses implement ``_apply(data, where)``: ``data`` is a private shallow copy (replace
     its attributes, never write into its tensors) and ``where`` the (B,) bool mask of the
-    graphs to transform.
+    graphs to transform, or None for all of them (the common case, kept cheap).
     """
 
     def forward(self, data: Data) -> Data:
         if not isinstance(data, Data):
             raise TypeError(f"expected a torch_geometric Data or Batch, got {type(data).__name__}")
-        out = shallow_copy(data)
-        num_graphs = require_graphs(out)
-        return self._apply(out, torch.ones(num_graphs, dtype=torch.bool, device=device_of(out)))
+        if not isinstance(data, Batch):
+            require_nodes(data)
+        # A batch's empty graphs are refused by the transforms they would break (diffusion).
+        return self._apply(shallow_copy(data), None)
 
     @abstractmethod
-    def _apply(self, data: Data, where: torch.Tensor) -> Data:
-        """Transform the graphs ``where`` of ``data`` (a private shallow copy) and return it."""
+    def _apply(self, data: Data, where: torch.Tensor | None) -> Data:
+        """Transform the graphs ``where`` (None: all) of ``data`` (a private shallow copy)."""
+
+
+def every_graph(data: Data, where: torch.Tensor | None) -> torch.Tensor:
+    """``where`` as a (B,) bool mask (None: all graphs)."""
+    if where is not None:
+        return where
+    num_graphs = int(data.num_graphs) if isinstance(data, Batch) else 1
+    return torch.ones(num_graphs, dtype=torch.bool, device=device_of(data))
 
 
 def shallow_copy(data: Data) -> Data:
@@ -108,23 +118,22 @@ def node_graph(data: Data) -> tuple[torch.Tensor, torch.Tensor]:
     )
 
 
-def graph_ids(data: Data) -> torch.Tensor:
-    """Id (B,) int64 of every graph: ``data.graph_id`` if set, else its index in the batch.
+def graph_ids(data: Data) -> np.ndarray:
+    """Id (B,) int64 of every graph, on the host: ``data.graph_id`` if set, else its index in
+    the batch.
 
     The per-graph random draws depend on this id only (not on the batch), so a graph with a
     ``graph_id`` draws the same alone and in any batch; without one, a lone graph draws as the
     first graph of a batch.
     """
     ids = data.get("graph_id")
-    num_graphs = require_graphs(data)
+    num_graphs = int(data.num_graphs) if isinstance(data, Batch) else 1
     if ids is None:
-        return torch.arange(num_graphs, device=device_of(data))
-    ids = torch.as_tensor(ids).reshape(-1).to(torch.long)
-    if ids.numel() != num_graphs:
-        raise ValueError(
-            f"data.graph_id must hold one id per graph ({num_graphs}), got {ids.numel()}"
-        )
-    if bool((ids < 0).any()):
+        return np.arange(num_graphs, dtype=np.int64)
+    ids = np.asarray(torch.as_tensor(ids).cpu()).reshape(-1).astype(np.int64)
+    if len(ids) != num_graphs:
+        raise ValueError(f"data.graph_id must hold one id per graph ({num_graphs}), got {len(ids)}")
+    if np.any(ids < 0):
         raise ValueError("graph ids must be non-negative")
     return ids
 
@@ -163,11 +172,11 @@ def require_image_sizes(data: Data) -> torch.Tensor:
     size = data.get("image_size")
     if size is None:
         raise ValueError("graph has no data.image_size: it needs the image's width and height")
-    num_graphs = require_graphs(data)
+    num_graphs = int(data.num_graphs) if isinstance(data, Batch) else 1
     size = size.reshape(-1, 2)
     if size.shape[0] != num_graphs:
         raise ValueError(f"data.image_size must be ({num_graphs}, 2), got {tuple(size.shape)}")
-    if bool((size <= 0).any()):
+    if int(size.min()) <= 0:
         raise ValueError(f"image sizes must be positive, got {size.tolist()}")
     return size
 
@@ -245,4 +254,5 @@ def set_node_values(data: Data, values: dict[str, torch.Tensor]) -> None:
 def edge_lengths(pos: torch.Tensor, edge_index: torch.Tensor) -> torch.Tensor:
     """Euclidean length (pixels) of every edge as ``edge_attr``: float32 (E, 1)."""
     source, target = edge_index
-    return (pos[source] - pos[target]).to(torch.float32).norm(dim=1, keepdim=True)
+    difference = pos.index_select(0, source) - pos.index_select(0, target)
+    return difference.to(torch.float32).norm(dim=1, keepdim=True)

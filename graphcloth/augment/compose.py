@@ -8,7 +8,7 @@ import numpy as np
 import torch
 from torch_geometric.data import Data
 
-from graphcloth.augment.base import BatchTransform, graph_ids
+from graphcloth.augment.base import BatchTransform, every_graph, graph_ids
 from graphcloth.augment.random import KeySource, Rng, uniform
 
 Transform = Callable[[Data], Data]
@@ -30,8 +30,8 @@ class Compose(BatchTransform):
     def __init__(self, transforms: Sequence[Transform]) -> None:
         self.transforms = list(transforms)
 
-    def _apply(self, data: Data, where: torch.Tensor) -> Data:
-        whole = bool(where.all())
+    def _apply(self, data: Data, where: torch.Tensor | None) -> Data:
+        whole = where is None or bool(where.all())
         for transform in self.transforms:
             if isinstance(transform, BatchTransform):
                 data = transform._apply(data, where)
@@ -94,9 +94,10 @@ class RandomChoice(BatchTransform):
         self.probabilities = probabilities / probabilities.sum()
         self.keys = KeySource(rng, "RandomChoice")
 
-    def _apply(self, data: Data, where: torch.Tensor) -> Data:
+    def _apply(self, data: Data, where: torch.Tensor | None) -> Data:
+        where = every_graph(data, where)
         key = self.keys.next_key()
-        draw = uniform(key, graph_ids(data), torch.zeros((), dtype=torch.long))
+        draw = uniform(key, graph_ids(data), device=where.device)
         bounds = torch.tensor(
             np.cumsum(self.probabilities)[:-1], dtype=torch.float32, device=draw.device
         )

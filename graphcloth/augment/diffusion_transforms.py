@@ -13,6 +13,7 @@ from graphcloth.augment.base import (
     OWN_EDGES,
     BatchTransform,
     edge_lengths,
+    every_graph,
     graph_values,
     node_graph,
     require_graphs,
@@ -88,7 +89,8 @@ class _DiffusionTransform(BatchTransform):
         keep = torch.topk(dense, self.top_k, dim=-1, sorted=False).indices
         return torch.zeros_like(dense, dtype=torch.bool).scatter_(-1, keep, True)
 
-    def _apply(self, data: Data, where: torch.Tensor) -> Data:
+    def _apply(self, data: Data, where: torch.Tensor | None) -> Data:
+        where = every_graph(data, where)
         num_graphs = require_graphs(data)
         batch, ptr = node_graph(data)
         device = batch.device
@@ -119,11 +121,16 @@ class _DiffusionTransform(BatchTransform):
                 lengths.append(edge_lengths(pos, torch.stack([sources[-1], targets[-1]])))
         source, target = torch.cat(sources), torch.cat(targets)
         # Graphs own disjoint node ranges, so this sorts by graph, then (source, target).
-        order = torch.argsort(source * int(ptr[-1]) + target)
-        edge_index = torch.stack([source[order], target[order]])
-        values = {"edge_weight": torch.cat(weights)[order]}
+        sort_key = source * int(ptr[-1]) + target
+        edge_index = torch.stack([source, target])
+        values = {"edge_weight": torch.cat(weights)}
         if pos is not None:
-            values["edge_attr"] = torch.cat(lengths)[order]
+            values["edge_attr"] = torch.cat(lengths)
+        # One stack of every graph comes out sorted already; merged stacks need a sort.
+        if len(sort_key) > 1 and not bool((sort_key[1:] > sort_key[:-1]).all()):
+            order = torch.argsort(sort_key)
+            edge_index = edge_index[:, order]
+            values = {name: value[order] for name, value in values.items()}
         counts = torch.bincount(batch[edge_index[0]], minlength=num_graphs)
         set_edges(data, edge_index, counts, values, drop=("edge_path",))
         structures = graph_values(data, "structure")

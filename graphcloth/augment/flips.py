@@ -54,41 +54,49 @@ class _Flip(BatchTransform):
         # A flip that always (or never) happens draws nothing and needs no rng.
         self.keys = KeySource(rng, type(self).__name__) if 0.0 < p < 1.0 else None
 
-    def _apply(self, data: Data, where: torch.Tensor) -> Data:
+    def _apply(self, data: Data, where: torch.Tensor | None) -> Data:
         pos = require_positions(data)
         sizes = require_image_sizes(data)
         if self.keys is not None:
-            key = self.keys.next_key()
-            where = where & (
-                uniform(key, graph_ids(data), torch.zeros((), dtype=torch.long)) < self.p
-            )
+            coin = uniform(self.keys.next_key(), graph_ids(data), device=pos.device) < self.p
+            where = coin if where is None else where & coin
         elif self.p == 0.0:
-            where = torch.zeros_like(where)
+            where = torch.zeros(len(sizes), dtype=torch.bool, device=pos.device)
         batch, _ = node_graph(data)
-        node_sizes = sizes[batch]
-        flipped = where[batch]
+        axis = self.axis
+        extent = sizes[:, axis].to(pos.dtype)
+        node_extent = extent.index_select(0, batch)
         mirrored = pos.clone()
-        mirrored[:, self.axis] = torch.where(
-            flipped,
-            (node_sizes[:, self.axis] - 1).to(pos.dtype) - pos[:, self.axis],
-            pos[:, self.axis],
-        )
+        if where is None:
+            mirrored[:, axis] = (node_extent - 1) - pos[:, axis]
+        else:
+            # Per graph the mirror v -> (extent - 1) - v or the identity, as sign * v + shift.
+            flip = where.to(pos.dtype)
+            sign = (1 - 2 * flip).index_select(0, batch)
+            shift = (flip * (extent - 1)).index_select(0, batch)
+            mirrored[:, axis] = pos[:, axis] * sign + shift
         values = {"pos": mirrored}
         if data.get("x") is not None:
-            values["x"] = torch.where(
-                flipped[:, None], normalised_positions(mirrored, node_sizes), data.x
+            x = data.x.clone()
+            # Flipped nodes get the position divided by the image extent, as graphs are built.
+            scaled = mirrored[:, axis] / node_extent
+            x[:, axis] = (
+                scaled
+                if where is None
+                else torch.where(where.index_select(0, batch), scaled, x[:, axis])
             )
+            values["x"] = x
         set_node_values(data, values)
         if data.get("edge_path") is not None:
-            extents = (sizes[:, self.axis] - 1).tolist()
-            axis = self.axis
+            extents = (sizes[:, axis] - 1).tolist()
 
             def mirror(points: np.ndarray, graph: np.ndarray) -> np.ndarray:
                 out = points.copy()
                 out[:, axis] = np.asarray(extents, dtype=points.dtype)[graph] - points[:, axis]
                 return out
 
-            data.edge_path = map_edge_paths(data, where.cpu().numpy(), mirror)
+            chosen = np.ones(len(extents), bool) if where is None else where.cpu().numpy()
+            data.edge_path = map_edge_paths(data, chosen, mirror)
         # Lengths (edge_attr) and propagation weights (edge_weight) are invariant under a mirror.
         return data
 

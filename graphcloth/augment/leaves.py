@@ -13,6 +13,7 @@ from graphcloth.augment.base import (
     OWN_EDGES,
     BatchTransform,
     edge_lengths,
+    every_graph,
     graph_values,
     node_graph,
     require_graphs,
@@ -92,7 +93,8 @@ class LeafDiffusion(BatchTransform):
 
     name = "leaf_diffusion"
 
-    def _apply(self, data: Data, where: torch.Tensor) -> Data:
+    def _apply(self, data: Data, where: torch.Tensor | None) -> Data:
+        where = every_graph(data, where)
         num_graphs = require_graphs(data)
         pos = require_positions(data)
         require_structure_free(data, where, "LeafDiffusion")

@@ -10,6 +10,7 @@ from torch_geometric.data import Data
 from graphcloth.augment.base import (
     BatchTransform,
     edge_lengths,
+    every_graph,
     graph_ids,
     graph_values,
     node_graph,
@@ -171,7 +172,8 @@ class PerturbNodes(BatchTransform):
         self.keys = KeySource(rng, "PerturbNodes")
         self.symmetric = symmetric
 
-    def _apply(self, data: Data, where: torch.Tensor) -> Data:
+    def _apply(self, data: Data, where: torch.Tensor | None) -> Data:
+        where = every_graph(data, where)
         pos = require_positions(data)
         sizes = require_image_sizes(data)
         require_structure_free(data, where, "PerturbNodes")
@@ -184,8 +186,8 @@ class PerturbNodes(BatchTransform):
         batch, ptr = node_graph(data)
         num_nodes = pos.shape[0]
         skeleton = torch.tensor([kind == "skeleton" for kind in kinds], device=device)
-        acting = where[batch]
-        node_skeleton = skeleton[batch]
+        acting = where.index_select(0, batch)
+        node_skeleton = skeleton.index_select(0, batch)
         edge_index = data.edge_index
         targets = torch.zeros(num_nodes, dtype=torch.long, device=device)
         moved = torch.zeros(num_nodes, dtype=torch.bool, device=device)
@@ -205,26 +207,36 @@ class PerturbNodes(BatchTransform):
             sizes_per_graph = ptr[1:] - ptr[:-1]
             if bool((where & ~skeleton & (sizes_per_graph < 2)).any()):
                 raise ValueError("a contour needs at least 2 nodes to perturb")
+            # The next node along each graph's own ring: i + 1, or its graph's first node.
             following = torch.arange(1, num_nodes + 1, device=device)
-            wrap = following == ptr[batch + 1]
-            following = torch.where(wrap, ptr[batch], following)
+            wrap = following == ptr[1:].index_select(0, batch)
+            following = torch.where(wrap, ptr[:-1].index_select(0, batch), following)
             targets = torch.where(contour, following, targets)
             moved |= contour
-        bounds = torch.where(moved, (pos[targets] - pos).to(torch.float32).norm(dim=1), 0.0)
-        local = torch.arange(num_nodes, device=device) - ptr[batch]
-        counter = local[:, None, None] * 4 + torch.arange(4, device=device).reshape(1, 2, 2)
-        draws = uniform(key, graph_ids(data)[batch][:, None, None], counter)
-        offsets = draws[..., 0] * bounds[:, None]
+        bounds = (pos.index_select(0, targets) - pos).to(torch.float32).norm(dim=1)
+        bounds = bounds * moved
+        # Node i's draw for axis a has counter 2 * (i - its graph's first node) + a; with
+        # ``symmetric`` the draw's first bit is the sign and the rest the magnitude.
+        host_batch = batch.cpu().numpy()
+        local = np.arange(num_nodes) - ptr.cpu().numpy()[host_batch]
+        counter = local[:, None] * 2 + np.arange(2)
+        draws = uniform(key, graph_ids(data)[host_batch][:, None], counter, device=device)
         if self.symmetric:
-            offsets = torch.where(draws[..., 1] < 0.5, -offsets, offsets)
-        new_pos = torch.where(moved[:, None], pos + offsets.to(pos.dtype), pos)
+            doubled = draws * 2
+            magnitude = doubled - doubled.floor()
+            offsets = torch.where(draws < 0.5, -magnitude, magnitude) * bounds[:, None]
+        else:
+            offsets = draws * bounds[:, None]
+        new_pos = pos + offsets.to(pos.dtype)
         values = {"pos": new_pos}
         if data.get("x") is not None:
+            node_sizes = sizes.index_select(0, batch)
             values["x"] = torch.where(
-                moved[:, None], normalised_positions(new_pos, sizes[batch]), data.x
+                moved[:, None], normalised_positions(new_pos, node_sizes), data.x
             )
         set_node_values(data, values)
-        touched = moved[edge_index[0]] | moved[edge_index[1]]
+        source, target = edge_index
+        touched = moved.index_select(0, source) | moved.index_select(0, target)
         lengths = data.get("edge_attr")
         if lengths is None:
             lengths = edge_lengths(new_pos, edge_index)

@@ -8,8 +8,9 @@ its index in the batch (see :func:`graphcloth.augment.base.graph_ids`); the coun
 draw (node, axis, purpose). So the k-th call of a transform made with seed s gives graph g the
 same draws whether g is transformed alone or in a batch of any size or order, and on any device.
 
-The hash is a 32-bit integer mixer (the "lowbias32" finaliser of Wellons' hash prospector),
-computed with int64 tensor arithmetic that never overflows, on the input's device.
+The hash is a 32-bit integer mixer (the "lowbias32" finaliser of Wellons' hash prospector) in
+numpy uint64 arithmetic on the host: per-graph and per-node counters are small arrays, for which
+numpy's per-call cost is a fraction of torch's; the draws are then moved to the input's device.
 """
 
 from __future__ import annotations
@@ -19,33 +20,45 @@ import torch
 
 Rng = int | np.random.Generator | torch.Generator
 
-_MASK32 = 0xFFFFFFFF
+_MASK32 = np.uint64(0xFFFFFFFF)
 
 
-def _times(x: torch.Tensor, constant: int) -> torch.Tensor:
-    """``x * constant mod 2**32`` for x in [0, 2**32), without int64 overflow."""
-    high, low = x >> 16, x & 0xFFFF
-    return ((((high * constant) & 0xFFFF) << 16) + low * constant) & _MASK32
+def mix32(x: np.ndarray) -> np.ndarray:
+    """A bijective 32-bit hash of uint64 values in [0, 2**32) (values stay in that range)."""
+    x = np.asarray(x, dtype=np.uint64)
+    x = x ^ (x >> np.uint64(16))
+    x = (x * np.uint64(0x7FEB352D)) & _MASK32
+    x = x ^ (x >> np.uint64(15))
+    x = (x * np.uint64(0x846CA68B)) & _MASK32
+    return x ^ (x >> np.uint64(16))
 
 
-def mix32(x: torch.Tensor) -> torch.Tensor:
-    """A bijective 32-bit hash of int64 values in [0, 2**32) (values stay in that range)."""
-    x = x ^ (x >> 16)
-    x = _times(x, 0x7FEB352D)
-    x = x ^ (x >> 15)
-    x = _times(x, 0x846CA68B)
-    return x ^ (x >> 16)
-
-
-def uniform(key: int, graph: torch.Tensor, counter: torch.Tensor) -> torch.Tensor:
+def uniform(
+    key: int,
+    graph: torch.Tensor | np.ndarray,
+    counter: torch.Tensor | np.ndarray | int = 0,
+    *,
+    device: torch.device | str | None = None,
+) -> torch.Tensor:
     """Uniform float32 draws in [0, 1), one per element of the broadcast of ``graph`` and
-    ``counter`` (int64 tensors, non-negative), a function of (key, graph, counter) only.
+    ``counter`` (non-negative integers), a function of (key, graph, counter) only.
 
-    The result has 24 random bits (every value is a multiple of 2**-24).
+    The result has 24 random bits (every value is a multiple of 2**-24) and lies on
+    ``device`` (default: ``graph``'s device, or the CPU).
     """
-    graph, counter = torch.broadcast_tensors(graph, counter)
-    state = mix32(torch.full_like(graph, int(key) & _MASK32))
-    state = mix32(state ^ (graph & _MASK32))
+    if device is None:
+        device = graph.device if isinstance(graph, torch.Tensor) else "cpu"
+    if isinstance(graph, torch.Tensor):
+        graph = graph.cpu().numpy()
+    if isinstance(counter, torch.Tensor):
+        counter = counter.cpu().numpy()
+    graph = np.asarray(graph).astype(np.uint64) & _MASK32
+    counter = np.asarray(counter).astype(np.uint64) & _MASK32
+    state = mix32(graph ^ mix32(np.uint64(int(key) & 0xFFFFFFFF)))
+    state = mix32(state ^ counter)
+    draws = (state >> np.uint64(8)).astype(np.float32) * np.float32(1.0 / (1 << 24))
+    return torch.from_numpy(np.ascontiguousarray(draws)).to(device)
+
     state = mix32(state ^ (counter & _MASK32))
     return (state >> 8).to(torch.float32) * (1.0 / (1 << 24))
 

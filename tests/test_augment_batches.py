@@ -1,0 +1,295 @@
+"""Augmentations on whole batches: per-graph draws and image sizes, the same graph alone or in
+any batch, compositions that always collate, and the same results on every device."""
+
+import numpy as np
+import pytest
+import torch
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from torch_geometric.data import Batch, Data
+
+from graphcloth.augment import (
+    Compose,
+    HeatDiffusion,
+    HorizontalFlip,
+    LeafDiffusion,
+    PerturbNodes,
+    PPRDiffusion,
+    RandomChoice,
+    VerticalFlip,
+    heat_matrix,
+)
+from graphcloth.augment.edges import straight_path
+from graphcloth.augment.random import mix32, uniform
+from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
+from graphcloth.graphs import contour_graph, skeleton_graph, to_pyg
+
+
+def lengths_in_edge_attr(data: Data) -> Data:
+    """``to_pyg``'s output with edge lengths in ``edge_attr`` (E, 1), whichever field it uses."""
+    if "edge_attr" not in data:
+        data.edge_attr = data.edge_weight[:, None]
+        del data.edge_weight
+    return data
+
+
+def with_id(data: Data, graph_id: int) -> Data:
+    data.graph_id = torch.tensor([graph_id])
+    return data
+
+
+@pytest.fixture(scope="module")
+def skeletons():
+    graphs = []
+    for i in range(10):
+        category = REP_FASHION_CATEGORIES[i % len(REP_FASHION_CATEGORIES)]
+        mask = sample_garment(category, seed=100 + i, image_size=(160, 160)).mask
+        graphs.append(with_id(lengths_in_edge_attr(to_pyg(skeleton_graph(mask))), i))
+    return graphs
+
+
+@pytest.fixture(scope="module")
+def contours():
+    graphs = []
+    for i in range(8):
+        category = REP_FASHION_CATEGORIES[i % len(REP_FASHION_CATEGORIES)]
+        # Two image sizes and three node counts, so flips and diffusion see mixed batches.
+        size = (160, 160) if i % 2 else (200, 120)
+        mask = sample_garment(category, seed=200 + i, image_size=size).mask
+        graph = contour_graph(mask, n_nodes=(24, 32, 40)[i % 3], category=category)
+        graphs.append(with_id(lengths_in_edge_attr(to_pyg(graph)), 50 + i))
+    return graphs
+
+
+def assert_same_graph(a: Data, b: Data) -> None:
+    assert sorted(a.keys()) == sorted(b.keys())
+    for key in a.keys():
+        left, right = a[key], b[key]
+        if isinstance(left, torch.Tensor):
+            assert left.shape == right.shape, key
+            assert torch.allclose(left.cpu().double(), right.cpu().double(), atol=1e-5), key
+        elif key == "edge_path":
+            assert len(left) == len(right)
+            assert all(np.array_equal(p, q) for p, q in zip(left, right, strict=True))
+        else:
+            assert left == right, key
+
+
+def reference_mix32(x: int) -> int:
+    """The lowbias32 hash in plain Python integers (the reference for the tensor version)."""
+    x ^= x >> 16
+    x = (x * 0x7FEB352D) & 0xFFFFFFFF
+    x ^= x >> 15
+    x = (x * 0x846CA68B) & 0xFFFFFFFF
+    return x ^ (x >> 16)
+
+
+def test_tensor_hash_equals_plain_integer_hash():
+    values = np.random.default_rng(0).integers(0, 2**32, size=200).tolist() + [0, 2**32 - 1]
+    hashed = mix32(np.array(values, dtype=np.uint64)).tolist()
+    assert hashed == [reference_mix32(v) for v in values]
+    draws = uniform(7, np.arange(4)[:, None], np.arange(1000)[None, :])
+    assert draws.shape == (4, 1000) and draws.min() >= 0 and draws.max() < 1
+    # Roughly uniform and different between graphs.
+    assert abs(float(draws.mean()) - 0.5) < 0.02
+    assert not torch.equal(draws[0], draws[1])
+
+
+def random_transforms() -> list:
+    return [
+        HorizontalFlip(0.5, rng=1),
+        VerticalFlip(0.5, rng=np.random.default_rng(2)),
+        PerturbNodes(rng=torch.Generator().manual_seed(3)),
+        RandomChoice([HorizontalFlip(), PerturbNodes(rng=4), PPRDiffusion(top_k=6)], rng=5),
+        Compose([PerturbNodes(rng=6), RandomChoice([VerticalFlip(), HeatDiffusion(t=2)], rng=7)]),
+    ]
+
+
+@pytest.mark.parametrize("index", range(5))
+@pytest.mark.parametrize("kind", ["skeletons", "contours"])
+def test_a_graph_draws_the_same_alone_and_in_any_batch(index, kind, request):
+    graphs = request.getfixturevalue(kind)
+    # Each transform is new, so each result below comes from its transform's first call.
+    alone = {int(g.graph_id): random_transforms()[index](g) for g in graphs}
+    whole = random_transforms()[index](Batch.from_data_list(graphs))
+    part = list(reversed(graphs[2:]))
+    some = random_transforms()[index](Batch.from_data_list(part))
+    for members, out in ((graphs, whole), (part, some)):
+        for graph, together in zip(members, out.to_data_list(), strict=True):
+            assert_same_graph(alone[int(graph.graph_id)], together)
+    moved = [not torch.equal(alone[int(g.graph_id)].pos, g.pos) for g in graphs]
+    assert any(moved)
+
+
+def test_without_ids_a_lone_graph_draws_as_a_batchs_first(skeletons):
+    graphs = [graph.clone() for graph in skeletons[:4]]
+    for graph in graphs:
+        del graph.graph_id
+    lone = PerturbNodes(rng=9)(graphs[0])
+    first = PerturbNodes(rng=9)(Batch.from_data_list(graphs)).to_data_list()[0]
+    assert torch.equal(lone.pos, first.pos)
+    # Graph 1 draws by its position: alone (position 0) it moves otherwise than at position 1.
+    at_one = PerturbNodes(rng=9)(Batch.from_data_list(graphs)).to_data_list()[1]
+    at_zero = PerturbNodes(rng=9)(graphs[1])
+    assert not torch.equal(at_one.pos, at_zero.pos)
+
+
+def test_flips_use_each_graphs_own_image_and_draw(contours):
+    batch = Batch.from_data_list(contours)
+    out = HorizontalFlip(0.5, rng=0)(batch)
+    flipped = []
+    for original, result in zip(contours, out.to_data_list(), strict=True):
+        width = int(original.image_size[0, 0])
+        mirrored = torch.allclose(result.pos[:, 0], (width - 1) - original.pos[:, 0])
+        kept = torch.equal(result.pos, original.pos)
+        assert mirrored != kept
+        assert torch.equal(result.pos[:, 1], original.pos[:, 1])
+        assert torch.allclose(result.x, result.pos / original.image_size.float())
+        flipped.append(mirrored)
+    assert 0 < sum(flipped) < len(flipped)
+    widths = {int(graph.image_size[0, 0]) for graph in contours}
+    assert len(widths) == 2
+
+
+def test_perturbation_bounds_stay_within_each_graph(contours):
+    out = PerturbNodes(rng=11)(Batch.from_data_list(contours))
+    for original, moved in zip(contours, out.to_data_list(), strict=True):
+        step = (original.pos.roll(-1, dims=0) - original.pos).norm(dim=1)
+        offset = (moved.pos - original.pos).abs()
+        assert torch.all(offset <= step[:, None] + 1e-4) and offset.sum() > 0
+        lengths = (moved.pos[moved.edge_index[0]] - moved.pos[moved.edge_index[1]]).norm(dim=1)
+        assert torch.allclose(moved.edge_attr[:, 0], lengths, atol=1e-4)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_random_choice_of_leaf_and_ppr_diffusion_collates(skeletons, seed):
+    graphs = skeletons[:8]
+    out = RandomChoice([LeafDiffusion(), PPRDiffusion()], rng=seed)(Batch.from_data_list(graphs))
+    parts = out.to_data_list()
+    again = Batch.from_data_list(parts)
+    assert torch.equal(again.edge_index, out.edge_index)
+    assert "edge_path" not in out and out.edge_weight.shape == (out.edge_index.shape[1],)
+    for graph, part in zip(graphs, parts, strict=True):
+        # Each graph is what its branch gives alone (less edge_path for leaf diffusion).
+        branch = LeafDiffusion() if part.structure == "leaf_diffusion" else PPRDiffusion()
+        alone = branch(graph)
+        assert torch.equal(alone.edge_index, part.edge_index)
+        assert torch.allclose(alone.edge_weight, part.edge_weight)
+        assert torch.allclose(alone.edge_attr, part.edge_attr)
+    assert set(out.structure) <= {"leaf_diffusion", "ppr"}
+
+
+def test_random_choice_weights_and_fills(skeletons):
+    batch = Batch.from_data_list(skeletons)
+    never_second = RandomChoice([HorizontalFlip(), PPRDiffusion()], rng=0, weights=[1, 0])
+    out = never_second(batch)
+    # No graph diffused, yet every graph has the diffusion's attributes (filled), none of
+    # the edge paths (dropped for all), and the flip applied.
+    assert out.structure == ["none"] * len(skeletons)
+    assert torch.equal(out.edge_weight, torch.ones(batch.edge_index.shape[1]))
+    assert "edge_path" not in out and torch.equal(out.edge_index, batch.edge_index)
+    assert torch.allclose(out.pos, HorizontalFlip()(batch).pos)
+    with pytest.raises(TypeError, match="graphcloth transform"):
+        RandomChoice([lambda data: data], rng=0)
+
+
+def test_straight_paths_join_their_rounded_ends():
+    start, end = np.array([3.4, 7.6]), np.array([12.2, 2.0])
+    path = straight_path(start, end)
+    assert np.array_equal(path[0], [3, 8]) and np.array_equal(path[-1], [12, 2])
+    steps = np.abs(np.diff(path, axis=0))
+    assert np.all(steps.max(axis=1) == 1)  # 8-connected, no repeats, no gaps
+
+
+def test_heat_kernel_keeps_isolated_nodes_apart():
+    adjacency = np.zeros((5, 5))
+    adjacency[0, 1] = adjacency[1, 0] = adjacency[1, 2] = adjacency[2, 1] = 1.0
+    kernel = heat_matrix(adjacency, t=2.0)
+    assert np.all(kernel[3:, :3] == 0) and np.all(kernel[:3, 3:] == 0)
+    assert kernel[3, 4] == 0 and kernel[3, 3] == pytest.approx(np.exp(-2.0), abs=1e-15)
+    np.testing.assert_allclose(kernel[:3, :3].sum(0), 1.0, atol=1e-12)
+
+
+FEATURES = [
+    lambda seed: HorizontalFlip(0.5, rng=seed),
+    lambda seed: VerticalFlip(0.5, rng=seed),
+    lambda seed: PerturbNodes(rng=seed),
+]
+STRUCTURES = [
+    lambda seed: PPRDiffusion(top_k=5),
+    lambda seed: HeatDiffusion(t=3.0, eps=1e-3),
+    lambda seed: LeafDiffusion(),
+]
+
+
+@st.composite
+def compositions(draw, *, skeleton: bool):
+    """Random feature steps, then an optional structure step, then optional flips: each step
+    one transform or a RandomChoice of several (structure steps may mix in features)."""
+    seed = draw(st.integers(0, 2**16))
+    structures = STRUCTURES if skeleton else STRUCTURES[:2]
+    steps = []
+    for _ in range(draw(st.integers(0, 3))):
+        picks = draw(st.lists(st.sampled_from(FEATURES), min_size=1, max_size=3))
+        made = [make(seed + len(steps) * 7 + k) for k, make in enumerate(picks)]
+        steps.append(made[0] if len(made) == 1 else RandomChoice(made, rng=seed + 1))
+    if draw(st.booleans()):
+        picks = draw(st.lists(st.sampled_from(structures + FEATURES), min_size=1, max_size=3))
+        made = [make(seed + 50 + k) for k, make in enumerate(picks)]
+        steps.append(made[0] if len(made) == 1 else RandomChoice(made, rng=seed + 2))
+        # Only flips may follow a structure augmentation.
+        if draw(st.booleans()):
+            steps.append(RandomChoice([HorizontalFlip(), VerticalFlip()], rng=seed + 3))
+    return Compose(steps)
+
+
+@settings(
+    max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(data=st.data(), skeleton=st.booleans())
+def test_every_composition_collates(skeletons, contours, data, skeleton):
+    pool = skeletons if skeleton else contours
+    indices = data.draw(st.lists(st.integers(0, len(pool) - 1), min_size=1, max_size=6))
+    transform = data.draw(compositions(skeleton=skeleton))
+    batch = Batch.from_data_list([pool[i] for i in indices])
+    out = transform(batch)
+    assert isinstance(out, Batch) and out.num_graphs == len(indices)
+    parts = out.to_data_list()
+    assert len({tuple(sorted(part.keys())) for part in parts}) == 1
+    again = Batch.from_data_list(parts)
+    for key in out.keys():
+        if isinstance(out[key], torch.Tensor):
+            assert torch.equal(again[key], out[key]), key
+    graph_of = out.batch
+    assert torch.equal(graph_of[out.edge_index[0]], graph_of[out.edge_index[1]])
+    # A lone graph goes through the same composition without error and keeps its node count.
+    assert parts[0].num_nodes == pool[indices[0]].num_nodes
+
+
+DEVICES = [
+    "cpu",
+    pytest.param(
+        "cuda",
+        marks=pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a CUDA device"),
+    ),
+]
+
+
+@pytest.mark.parametrize("device", DEVICES)
+def test_transforms_run_on_the_inputs_device(skeletons, device):
+    batch = Batch.from_data_list(skeletons)
+    transform_of = lambda: Compose(  # noqa: E731
+        [
+            PerturbNodes(rng=1),
+            HorizontalFlip(0.5, rng=2),
+            RandomChoice([LeafDiffusion(), PPRDiffusion(), HeatDiffusion()], rng=3),
+            VerticalFlip(0.5, rng=4),
+        ]
+    )
+    reference = transform_of()(batch)
+    out = transform_of()(batch.to(device))
+    assert out.pos.device.type == device and out.edge_index.device.type == device
+    assert torch.equal(out.edge_index.cpu(), reference.edge_index)
+    assert torch.allclose(out.pos.cpu(), reference.pos)
+    assert torch.allclose(out.edge_weight.cpu(), reference.edge_weight, atol=1e-6)
+    assert out.structure == reference.structure
