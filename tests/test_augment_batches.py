@@ -20,7 +20,7 @@ from graphcloth.augment import (
     heat_matrix,
 )
 from graphcloth.augment.edges import straight_path
-from graphcloth.augment.random import mix32, uniform
+from graphcloth.augment.random import mix64, uniform
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
 from graphcloth.graphs import contour_graph, skeleton_graph, to_pyg
 
@@ -75,19 +75,21 @@ def assert_same_graph(a: Data, b: Data) -> None:
             assert left == right, key
 
 
-def reference_mix32(x: int) -> int:
-    """The lowbias32 hash in plain Python integers (the reference for the tensor version)."""
-    x ^= x >> 16
-    x = (x * 0x7FEB352D) & 0xFFFFFFFF
-    x ^= x >> 15
-    x = (x * 0x846CA68B) & 0xFFFFFFFF
-    return x ^ (x >> 16)
+def reference_mix64(x: int) -> int:
+    """SplitMix64's finaliser in plain Python integers (the reference for the array version)."""
+    mask = (1 << 64) - 1
+    x = ((x ^ (x >> 30)) * 0xBF58476D1CE4E5B9) & mask
+    x = ((x ^ (x >> 27)) * 0x94D049BB133111EB) & mask
+    return x ^ (x >> 31)
 
 
-def test_tensor_hash_equals_plain_integer_hash():
-    values = np.random.default_rng(0).integers(0, 2**32, size=200).tolist() + [0, 2**32 - 1]
-    hashed = mix32(np.array(values, dtype=np.uint64)).tolist()
-    assert hashed == [reference_mix32(v) for v in values]
+def test_array_hash_equals_plain_integer_hash():
+    values = np.random.default_rng(0).integers(0, 2**63, size=200).tolist() + [0, 2**64 - 1]
+    hashed = mix64(np.array(values, dtype=np.uint64)).tolist()
+    assert hashed == [reference_mix64(v) for v in values]
+    golden, mask = 0x9E3779B97F4A7C15, (1 << 64) - 1
+    expected = reference_mix64((3 * golden + reference_mix64(7)) & mask) >> 40
+    assert float(uniform(7, np.array([3]))[0]) == expected / 2**24
     draws = uniform(7, np.arange(4)[:, None], np.arange(1000)[None, :])
     assert draws.shape == (4, 1000) and draws.min() >= 0 and draws.max() < 1
     # Roughly uniform and different between graphs.

@@ -2,8 +2,8 @@
 
 Every transform works on the tensors of a whole batch at once. Nodes are told apart by
 ``batch`` (graph of each node) and ``ptr`` (first node of each graph); a lone ``Data`` is a
-batch of one graph. Outputs are shallow copies whose changed attributes are new tensors, so the
-caller's object is never modified.
+batch of one graph. As in PyG, calling a transform shallow-copies its input; changed attributes
+are new tensors, so the caller's object is never modified.
 
 A transform also takes ``where``, a (B,) bool mask of the graphs it acts on (the others pass
 through unchanged, as :class:`~graphcloth.augment.compose.RandomChoice` needs). Whatever the
@@ -14,7 +14,6 @@ that any composition collates.
 
 from __future__ import annotations
 
-import copy
 from abc import abstractmethod
 from collections.abc import Iterable
 
@@ -41,7 +40,8 @@ class BatchTransform(BaseTransform):
         if not isinstance(data, Batch):
             require_nodes(data)
         # A batch's empty graphs are refused by the transforms they would break (diffusion).
-        return self._apply(shallow_copy(data), None)
+        # Calling the transform (BaseTransform.__call__) has made ``data`` a shallow copy.
+        return self._apply(own_slices(data), None)
 
     @abstractmethod
     def _apply(self, data: Data, where: torch.Tensor | None) -> Data:
@@ -56,13 +56,12 @@ def every_graph(data: Data, where: torch.Tensor | None) -> torch.Tensor:
     return torch.ones(num_graphs, dtype=torch.bool, device=device_of(data))
 
 
-def shallow_copy(data: Data) -> Data:
-    """A copy sharing the tensors of ``data``, with its own attribute table (and slices)."""
-    out = copy.copy(data)
+def own_slices(data: Data) -> Data:
+    """``data`` with its own copy of a batch's slice tables (a shallow copy shares them)."""
     if isinstance(data, Batch):
-        out._slice_dict = dict(data._slice_dict)
-        out._inc_dict = dict(data._inc_dict)
-    return out
+        data._slice_dict = dict(data._slice_dict)
+        data._inc_dict = dict(data._inc_dict)
+    return data
 
 
 def device_of(data: Data) -> torch.device:

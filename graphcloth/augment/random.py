@@ -1,16 +1,19 @@
 """Counter-based random draws: the same graph draws the same numbers alone or in any batch.
 
-The rule. A random transform made with ``rng`` takes one 32-bit *key* per call from ``rng``
+The rule. A random transform made with ``rng`` takes one 64-bit *key* per call from ``rng``
 (an int seed starts a ``numpy.random.default_rng(seed)`` owned by the transform; a numpy or
 torch Generator is drawn from directly). Every number a graph uses in that call is then a hash
 of (key, the graph's id, the number's counter): the graph's id is ``data.graph_id`` if set, else
 its index in the batch (see :func:`graphcloth.augment.base.graph_ids`); the counter names the
-draw (node, axis, purpose). So the k-th call of a transform made with seed s gives graph g the
-same draws whether g is transformed alone or in a batch of any size or order, and on any device.
+draw (node, axis). So the k-th call of a transform made with seed s gives graph g the same draws
+whether g is transformed alone or in a batch of any size or order, and on any device.
 
-The hash is a 32-bit integer mixer (the "lowbias32" finaliser of Wellons' hash prospector) in
-numpy uint64 arithmetic on the host: per-graph and per-node counters are small arrays, for which
-numpy's per-call cost is a fraction of torch's; the draws are then moved to the input's device.
+The hash is SplitMix64's finaliser ``mix64``, in numpy uint64 arithmetic (which wraps, as the
+hash needs) on the host: per-graph and per-node counters are small arrays, for which numpy's
+per-call cost is a fraction of torch's; the draws are then moved to the input's device. A
+graph's draw is ``mix64(id * G + mix64(key))``; a node's adds a second round,
+``mix64(graph's state + counter * G)``, with G the 64-bit golden-ratio constant; the draw is
+the state's top 24 bits over 2**24.
 """
 
 from __future__ import annotations
@@ -20,51 +23,65 @@ import torch
 
 Rng = int | np.random.Generator | torch.Generator
 
-_MASK32 = np.uint64(0xFFFFFFFF)
+_GOLDEN = 0x9E3779B97F4A7C15
+_MASK64 = (1 << 64) - 1
 
 
-def mix32(x: np.ndarray) -> np.ndarray:
-    """A bijective 32-bit hash of uint64 values in [0, 2**32) (values stay in that range)."""
+def mix64(x: np.ndarray) -> np.ndarray:
+    """The SplitMix64 finaliser: a bijective 64-bit hash of uint64 values."""
     x = np.asarray(x, dtype=np.uint64)
-    x = x ^ (x >> np.uint64(16))
-    x = (x * np.uint64(0x7FEB352D)) & _MASK32
-    x = x ^ (x >> np.uint64(15))
-    x = (x * np.uint64(0x846CA68B)) & _MASK32
-    return x ^ (x >> np.uint64(16))
+    x = (x ^ (x >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    x = (x ^ (x >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return x ^ (x >> np.uint64(31))
+
+
+def _mix64_int(x: int) -> int:
+    """:func:`mix64` of one Python integer."""
+    x = ((x ^ (x >> 30)) * 0xBF58476D1CE4E5B9) & _MASK64
+    x = ((x ^ (x >> 27)) * 0x94D049BB133111EB) & _MASK64
+    return x ^ (x >> 31)
 
 
 def uniform(
     key: int,
     graph: torch.Tensor | np.ndarray,
-    counter: torch.Tensor | np.ndarray | int = 0,
+    counter: np.ndarray | None = None,
     *,
     device: torch.device | str | None = None,
 ) -> torch.Tensor:
-    """Uniform float32 draws in [0, 1), one per element of the broadcast of ``graph`` and
-    ``counter`` (non-negative integers), a function of (key, graph, counter) only.
+    """Uniform float32 draws in [0, 1), a function of (key, graph, counter) only.
 
-    The result has 24 random bits (every value is a multiple of 2**-24) and lies on
-    ``device`` (default: ``graph``'s device, or the CPU).
+    Parameters
+    ----------
+    key : int
+        The call's key (:meth:`KeySource.next_key`).
+    graph : int array or tensor
+        Graph id of every draw (non-negative).
+    counter : int array, optional
+        Which draw of its graph each is (non-negative), broadcast with ``graph``; None for one
+        draw per graph.
+    device : torch device, optional
+        Where the draws go (default: ``graph``'s device, or the CPU).
+
+    Returns
+    -------
+    Tensor float32, the broadcast shape of ``graph`` and ``counter``
+        24 random bits each (every value is a multiple of 2**-24).
     """
     if device is None:
         device = graph.device if isinstance(graph, torch.Tensor) else "cpu"
     if isinstance(graph, torch.Tensor):
         graph = graph.cpu().numpy()
-    if isinstance(counter, torch.Tensor):
-        counter = counter.cpu().numpy()
-    graph = np.asarray(graph).astype(np.uint64) & _MASK32
-    counter = np.asarray(counter).astype(np.uint64) & _MASK32
-    state = mix32(graph ^ mix32(np.uint64(int(key) & 0xFFFFFFFF)))
-    state = mix32(state ^ counter)
-    draws = (state >> np.uint64(8)).astype(np.float32) * np.float32(1.0 / (1 << 24))
+    state = np.asarray(graph).astype(np.uint64) * np.uint64(_GOLDEN)
+    state = mix64(state + np.uint64(_mix64_int(int(key) & _MASK64)))
+    if counter is not None:
+        state = mix64(state + np.asarray(counter).astype(np.uint64) * np.uint64(_GOLDEN))
+    draws = (state >> np.uint64(40)).astype(np.float32) * np.float32(1.0 / (1 << 24))
     return torch.from_numpy(np.ascontiguousarray(draws)).to(device)
-
-    state = mix32(state ^ (counter & _MASK32))
-    return (state >> 8).to(torch.float32) * (1.0 / (1 << 24))
 
 
 class KeySource:
-    """One 32-bit key per call of a random transform, from a seed or a generator.
+    """One key per call of a random transform, from a seed or a generator.
 
     Parameters
     ----------
@@ -94,5 +111,5 @@ class KeySource:
     def next_key(self) -> int:
         """The key of the next call."""
         if isinstance(self.generator, torch.Generator):
-            return int(torch.randint(0, 1 << 32, (1,), generator=self.generator))
-        return int(self.generator.integers(0, 1 << 32))
+            return int(torch.randint(0, 1 << 62, (1,), generator=self.generator))
+        return int(self.generator.integers(0, 1 << 63))

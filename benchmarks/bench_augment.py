@@ -1,0 +1,194 @@
+"""Augmentation benchmarks: graphs per second on whole batches, against PyG's own transforms.
+
+1. Every graphcloth augmentation on batches of 64 and 256 garment graphs (contour graphs of 64
+   nodes, and skeleton graphs), applied to the batch at once, beside the same transform applied
+   graph by graph through ``to_data_list`` / ``from_data_list`` (what every transform did
+   before batching; its cost is per graph, so it stands for "before" in the same run) and
+   PyG's ``RandomFlip`` and ``RandomJitter`` on the same batch.
+2. The share of an MVGRL training step (loss, backward, Adam step on a batch of 64 contour
+   graphs) spent in on-the-fly feature augmentation, graph by graph (before) and on the batch
+   (after).
+
+Run: ``python benchmarks/bench_augment.py [--quick]``. One thread throughout.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import os
+import statistics
+import time
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np
+import torch
+import torch_geometric.transforms as T
+from torch_geometric.data import Batch, Data
+
+from graphcloth.augment import (
+    Compose,
+    HeatDiffusion,
+    HorizontalFlip,
+    LeafDiffusion,
+    PerturbNodes,
+    PPRDiffusion,
+    RandomChoice,
+    VerticalFlip,
+)
+from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
+from graphcloth.graphs import contour_graph, skeleton_graph, to_pyg
+from graphcloth.learn.train_mvgrl import MVGRLConfig, mvgrl_model
+from graphcloth.learn.views import TwoViewGraphs, ViewSpec
+
+
+def lengths_in_edge_attr(data: Data) -> Data:
+    """Edge lengths in ``edge_attr`` (E, 1), whether ``to_pyg`` writes them there or in
+    ``edge_weight``."""
+    if "edge_attr" not in data:
+        data.edge_attr = data.edge_weight[:, None]
+        del data.edge_weight
+    return data
+
+
+def garment_graphs(kind: str, count: int, seed: int) -> list[Data]:
+    """``count`` garment graphs of the 9 categories: contour (64 nodes) or skeleton."""
+    rng = np.random.default_rng(seed)
+    graphs = []
+    for i in range(count):
+        category = REP_FASHION_CATEGORIES[i % len(REP_FASHION_CATEGORIES)]
+        mask = sample_garment(category, seed=int(rng.integers(2**31)), image_size=(160, 160)).mask
+        if kind == "contour":
+            graph = contour_graph(mask, n_nodes=64, category=category)
+        else:
+            graph = skeleton_graph(mask, category=category)
+        data = lengths_in_edge_attr(to_pyg(graph))
+        data.graph_id = torch.tensor([i])
+        graphs.append(data)
+    return graphs
+
+
+def seconds_per_call(function, argument, *, repeats: int, rounds: int = 5) -> float:
+    """Median over ``rounds`` of the mean time of ``repeats`` calls (the machine is shared)."""
+    function(argument)
+    times = []
+    for _ in range(rounds):
+        start = time.perf_counter()
+        for _ in range(repeats):
+            function(argument)
+        times.append((time.perf_counter() - start) / repeats)
+    return statistics.median(times)
+
+
+def graph_by_graph(transform):
+    """The transform applied to each graph of a batch on its own, then re-batched."""
+    return lambda batch: Batch.from_data_list([transform(g) for g in batch.to_data_list()])
+
+
+def augmentations(kind: str) -> list:
+    chosen = [
+        HorizontalFlip(),
+        HorizontalFlip(0.5, rng=1),
+        VerticalFlip(0.5, rng=2),
+        PerturbNodes(rng=3),
+        PPRDiffusion(),
+        HeatDiffusion(),
+    ]
+    if kind == "skeleton":
+        chosen += [LeafDiffusion(), RandomChoice([LeafDiffusion(), PPRDiffusion()], rng=4)]
+    chosen.append(Compose([PerturbNodes(rng=5), HorizontalFlip(0.5, rng=6)]))
+    return chosen
+
+
+def bench_transforms(kind: str, graphs: list[Data], size: int, *, quick: bool) -> None:
+    batch = Batch.from_data_list(graphs[:size])
+    fast = 10 if quick else 50
+    peers = {
+        "PyG RandomFlip(0) (p=0.5)": T.RandomFlip(0),
+        "PyG RandomFlip(0, p=1)": T.RandomFlip(0, p=1.0),
+        "PyG RandomJitter(0.01)": T.RandomJitter(0.01),
+    }
+    peer_seconds = {
+        name: seconds_per_call(peer, batch, repeats=fast * 4) for name, peer in peers.items()
+    }
+    flip_seconds = peer_seconds["PyG RandomFlip(0) (p=0.5)"]
+    print(f"\n{kind} graphs, batch of {size} ({batch.num_nodes} nodes)")
+    print(
+        f"{'transform':58s} {'batched ms':>10s} {'graphs/s':>10s} {'per-graph ms':>12s} "
+        f"{'speed-up':>8s} {'/ RandomFlip':>12s}"
+    )
+    for name, seconds in peer_seconds.items():
+        print(f"{name:58s} {seconds * 1e3:10.3f} {size / seconds:10.0f}")
+    for transform in augmentations(kind):
+        structure = "Diffusion" in repr(transform) or "Choice" in repr(transform)
+        repeats = 2 if structure else fast
+        batched = seconds_per_call(transform, batch, repeats=repeats, rounds=3 if quick else 5)
+        single = seconds_per_call(graph_by_graph(transform), batch, repeats=1, rounds=3)
+        print(
+            f"{repr(transform)[:58]:58s} {batched * 1e3:10.3f} {size / batched:10.0f} "
+            f"{single * 1e3:12.2f} {single / batched:7.1f}x {batched / flip_seconds:11.1f}x"
+        )
+
+
+def bench_training_step(graphs: list[Data], *, quick: bool) -> None:
+    """Share of an MVGRL step spent in feature augmentation, graph by graph and batched."""
+    config = MVGRLConfig(views=ViewSpec(structure="ppr", features=("perturb", "hflip")))
+    views = TwoViewGraphs(graphs, config.views, top_k=config.top_k)
+    model = mvgrl_model(config, in_features=2, seed=0)
+    optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
+    indices = list(range(min(64, len(graphs))))
+    plain = views.batch(indices)
+    batch = Batch.from_data_list([views.graphs[i] for i in indices])
+    feature = Compose([PerturbNodes(rng=0), HorizontalFlip(0.5, rng=1)])
+
+    def step(pairs) -> None:
+        loss = model.loss(pairs)
+        optimizer.zero_grad()
+        loss.backward()
+        optimizer.step()
+
+    def before(_) -> torch.Tensor:
+        return torch.cat([feature(views.graphs[i]).x for i in indices])
+
+    def after(_) -> torch.Tensor:
+        return feature(batch).x
+
+    repeats = 3 if quick else 10
+    step_seconds = seconds_per_call(
+        lambda _: step(dataclasses.replace(plain, x_a=after(None))), None, repeats=repeats
+    )
+    before_seconds = seconds_per_call(before, None, repeats=repeats)
+    after_seconds = seconds_per_call(after, None, repeats=repeats * 5)
+    collate_seconds = seconds_per_call(
+        lambda _: Batch.from_data_list([views.graphs[i] for i in indices]), None, repeats=repeats
+    )
+    print(f"\nMVGRL step on {len(indices)} contour graphs (PPR view, perturb + hflip features)")
+    print(f"training step without augmentation : {step_seconds * 1e3:8.2f} ms")
+    for name, seconds in (
+        ("graph by graph (before)", before_seconds),
+        ("batched (after)", after_seconds),
+    ):
+        share = seconds / (seconds + step_seconds)
+        print(f"augmentation {name:23s}: {seconds * 1e3:8.2f} ms = {share:5.1%} of the step")
+    print(f"ratio before / after               : {before_seconds / after_seconds:8.1f}x")
+    print(f"(collating the batch once, if not already a Batch: {collate_seconds * 1e3:.2f} ms)")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="batches of 64 only, fewer repeats")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    sizes = [64] if args.quick else [64, 256]
+    contours = garment_graphs("contour", max(sizes), seed=0)
+    skeletons = garment_graphs("skeleton", max(sizes), seed=1)
+    for size in sizes:
+        bench_transforms("contour", contours, size, quick=args.quick)
+        bench_transforms("skeleton", skeletons, size, quick=args.quick)
+    bench_training_step(contours, quick=args.quick)
+
+
+if __name__ == "__main__":
+    main()
