@@ -58,33 +58,28 @@ class _Flip(BatchTransform):
         pos = require_positions(data)
         sizes = require_image_sizes(data)
         if self.keys is not None:
-            coin = uniform(self.keys.next_key(), graph_ids(data), device=pos.device) < self.p
-            where = coin if where is None else where & coin
+            coin = uniform(self.keys.next_key(), graph_ids(data), device="cpu") < self.p
+            where = coin if where is None else where.cpu() & coin
         elif self.p == 0.0:
-            where = torch.zeros(len(sizes), dtype=torch.bool, device=pos.device)
+            where = torch.zeros(len(sizes), dtype=torch.bool)
         batch, _ = node_graph(data)
         axis = self.axis
-        extent = sizes[:, axis].to(pos.dtype)
-        node_extent = extent.index_select(0, batch)
-        mirrored = pos.clone()
-        if where is None:
-            mirrored[:, axis] = (node_extent - 1) - pos[:, axis]
-        else:
-            # Per graph the mirror v -> (extent - 1) - v or the identity, as sign * v + shift.
-            flip = where.to(pos.dtype)
-            sign = (1 - 2 * flip).index_select(0, batch)
-            shift = (flip * (extent - 1)).index_select(0, batch)
-            mirrored[:, axis] = pos[:, axis] * sign + shift
+        flip = np.ones(len(sizes), bool) if where is None else where.cpu().numpy()
+        size = sizes.cpu().numpy().astype(np.float64)
+        # Per graph, on the host: pos -> pos * sign + shift mirrors the flipped axis
+        # (v -> extent - 1 - v); (B, 2) rows keep the node tensors contiguous.
+        table = np.zeros((2, len(sizes), 2))
+        table[0] = 1.0
+        table[0, :, axis] = 1.0 - 2.0 * flip
+        table[1, :, axis] = flip * (size[:, axis] - 1)
+        sign, shift = torch.from_numpy(table).to(pos.device, pos.dtype)
+        mirrored = torch.addcmul(shift.index_select(0, batch), pos, sign.index_select(0, batch))
+        x = data.get("x")
+        if x is not None:
+            # x is pos / image size, as graphs are built (the same float32 numbers).
+            x = mirrored / sizes.to(mirrored.dtype).index_select(0, batch)
         values = {"pos": mirrored}
-        if data.get("x") is not None:
-            x = data.x.clone()
-            # Flipped nodes get the position divided by the image extent, as graphs are built.
-            scaled = mirrored[:, axis] / node_extent
-            x[:, axis] = (
-                scaled
-                if where is None
-                else torch.where(where.index_select(0, batch), scaled, x[:, axis])
-            )
+        if x is not None:
             values["x"] = x
         set_node_values(data, values)
         if data.get("edge_path") is not None:
@@ -118,8 +113,10 @@ class HorizontalFlip(_Flip):
     rng : int, numpy Generator or torch Generator, optional
         Required when ``0 < p < 1``; draws follow :mod:`graphcloth.augment.random`'s rule.
 
-    Changes ``pos``, ``x`` (if present) and ``edge_path`` (if present) of the flipped graphs and
-    nothing else: the set of attributes is the input's.
+    Changes ``pos`` and ``edge_path`` (if present) of the flipped graphs, and sets ``x`` (if
+    present) to ``pos`` divided by the image size (the graphs' convention, which leaves the x
+    of a graph that is not flipped as it was built). Nothing else changes: the set of
+    attributes is the input's.
     """
 
     axis = 0
@@ -135,8 +132,7 @@ class VerticalFlip(_Flip):
     rng : int, numpy Generator or torch Generator, optional
         Required when ``0 < p < 1``.
 
-    Changes ``pos``, ``x`` (if present) and ``edge_path`` (if present) of the flipped graphs and
-    nothing else.
+    Changes ``pos``, ``x`` and ``edge_path`` as :class:`HorizontalFlip` does.
     """
 
     axis = 1
