@@ -181,6 +181,13 @@ def test_random_choice_of_leaf_and_ppr_diffusion_collates(skeletons, seed):
     assert set(out.structure) <= {"leaf_diffusion", "ppr"}
 
 
+def test_dataset_diffusion_equals_the_transform_graph_by_graph(skeletons, contours):
+    graphs = skeletons[:5] + contours[:5]
+    for transform in (PPRDiffusion(top_k=6), HeatDiffusion(t=2.0, eps=1e-4)):
+        for graph, many in zip(graphs, transform.diffuse_many(graphs), strict=True):
+            assert_same_graph(transform(graph), many)
+
+
 def test_random_choice_weights_and_fills(skeletons):
     batch = Batch.from_data_list(skeletons)
     never_second = RandomChoice([HorizontalFlip(), PPRDiffusion()], rng=0, weights=[1, 0])

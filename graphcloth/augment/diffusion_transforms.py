@@ -3,11 +3,12 @@ for a whole batch at once (graphs of equal size share one batched solve)."""
 
 from __future__ import annotations
 
+import copy
 from abc import abstractmethod
 from collections.abc import Sequence
 
 import torch
-from torch_geometric.data import Batch, Data
+from torch_geometric.data import Data
 
 from graphcloth.augment.base import (
     OWN_EDGES,
@@ -17,10 +18,11 @@ from graphcloth.augment.base import (
     graph_values,
     node_graph,
     require_graphs,
+    require_nodes,
     set_edges,
     set_graph_values,
 )
-from graphcloth.augment.diffusion import heat_dense, ppr_dense
+from graphcloth.augment.diffusion import adjacency_stack, heat_dense, ppr_dense
 
 
 def _check_sparsification(top_k: int | None, eps: float | None) -> None:
@@ -146,11 +148,47 @@ class _DiffusionTransform(BatchTransform):
         return data
 
     def diffuse_many(self, graphs: Sequence[Data]) -> list[Data]:
-        """Diffuse many graphs at once (as one batch); the same graphs as calling the transform
-        on each. The inputs are not modified."""
-        if len(graphs) == 0:
-            return []
-        return self(Batch.from_data_list(list(graphs))).to_data_list()
+        """Diffuse many graphs at once (a dataset): graphs of equal size share one stack, and
+        no batch is collated or separated. The same graphs as calling the transform on each;
+        the inputs are not modified."""
+        by_size: dict[int, list[int]] = {}
+        for index, data in enumerate(graphs):
+            by_size.setdefault(require_nodes(data), []).append(index)
+        results: list[Data | None] = [None] * len(graphs)
+        for size, members in by_size.items():
+            edges = [graphs[i].edge_index for i in members]
+            adjacency = torch.from_numpy(adjacency_stack([e.cpu().numpy() for e in edges], size))
+            dense = self.dense(adjacency.to(edges[0].device))
+            kept = self._kept(dense) & (dense != 0)
+            g, source, target = torch.nonzero(kept.transpose(1, 2), as_tuple=True)
+            weights = dense[g, target, source].to(torch.float32)
+            bounds = torch.bincount(g, minlength=len(members)).tolist()
+            pieces = zip(
+                torch.stack([source, target]).split(bounds, dim=1),
+                weights.split(bounds),
+                strict=True,
+            )
+            for index, (edge_index, edge_weight) in zip(members, pieces, strict=True):
+                out = copy.copy(graphs[index])
+                stale = [
+                    key
+                    for key in out.keys()
+                    if key == "edge_path"
+                    or (
+                        key != "edge_index"
+                        and isinstance(out[key], torch.Tensor)
+                        and out.is_edge_attr(key)
+                    )
+                ]
+                for key in stale:
+                    del out[key]
+                out.edge_index, out.edge_weight = edge_index, edge_weight
+                if out.get("pos") is not None:
+                    out.edge_attr = edge_lengths(out.pos, edge_index)
+                out.num_nodes = size
+                out.structure = self.name
+                results[index] = out
+        return results
 
     def _sparsification_repr(self) -> str:
         return f"top_k={self.top_k}" if self.top_k is not None else f"eps={self.eps}"
