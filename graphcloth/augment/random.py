@@ -86,8 +86,8 @@ class KeySource:
     Parameters
     ----------
     rng : int, numpy Generator or torch Generator
-        An int seeds a private ``numpy.random.default_rng``; a generator is drawn from (and so
-        advanced) once per call.
+        An int seeds a private ``numpy.random.default_rng``; a generator (a torch one on the
+        CPU) is drawn from, and so advanced, once per call.
     transform : str
         Name used in the error message.
     """
