@@ -26,7 +26,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import numpy as np
 import torch
 import torch_geometric.transforms as T
-from graphcloth.learn.train_mvgrl import MVGRLConfig, mvgrl_model
+from graphcloth.learn.mvgrl_training import MVGRLConfig, mvgrl_model
 from torch_geometric.data import Batch, Data
 
 from graphcloth.augment import (
