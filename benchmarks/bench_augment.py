@@ -26,7 +26,6 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import numpy as np
 import torch
 import torch_geometric.transforms as T
-from graphcloth.learn.mvgrl_training import MVGRLConfig, mvgrl_model
 from torch_geometric.data import Batch, Data
 
 from graphcloth.augment import (
@@ -41,6 +40,7 @@ from graphcloth.augment import (
 )
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
 from graphcloth.graphs import contour_graph, skeleton_graph, to_pyg
+from graphcloth.learn.mvgrl_training import MVGRLConfig, mvgrl_model
 from graphcloth.learn.views import TwoViewGraphs, ViewSpec
 
 
