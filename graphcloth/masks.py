@@ -7,6 +7,7 @@ fills the whole image fails early with a message naming the problem.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
@@ -16,6 +17,8 @@ from graphcloth.io import read_pixels
 
 __all__ = [
     "MaskError",
+    "MaskEstimate",
+    "estimate_garment_mask",
     "fill_holes",
     "garment_mask",
     "load_mask",
@@ -89,6 +92,33 @@ def load_mask(path: str | Path) -> np.ndarray:
     return validate_mask(raw > 0)
 
 
+@dataclass(frozen=True, eq=False)
+class MaskEstimate:
+    """A garment mask with how far it can be trusted.
+
+    Attributes
+    ----------
+    mask : (H, W) bool
+        The garment.
+    confidence : float in [0, 1]
+        Agreement (IoU) of the masks found at 0.7 and 1.4 times the threshold: a garment that
+        stands out from its background gives the same mask at both; a doubtful one does not.
+    doubts : tuple of str
+        Why the mask is doubtful, in words (empty when it is not): low confidence, a shape that
+        is not garment-like, a garment cut by the image border, a garment coloured like the
+        table's shadow.
+    """
+
+    mask: np.ndarray
+    confidence: float
+    doubts: tuple[str, ...]
+
+    @property
+    def doubtful(self) -> bool:
+        """Whether a plan made on this mask should say so instead of being trusted."""
+        return bool(self.doubts)
+
+
 def garment_mask(
     image: np.ndarray,
     *,
@@ -98,17 +128,50 @@ def garment_mask(
     second_component_ratio: float = 0.25,
     work_size: int = 320,
 ) -> np.ndarray:
+    """Segment the single garment in an RGB image: the mask of :func:`estimate_garment_mask`.
+
+    Parameters and errors are those of :func:`estimate_garment_mask`.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``bool`` mask of shape ``(H, W)``.
+    """
+    return estimate_garment_mask(
+        image,
+        border=border,
+        threshold=threshold,
+        min_area_fraction=min_area_fraction,
+        second_component_ratio=second_component_ratio,
+        work_size=work_size,
+    ).mask
+
+
+def estimate_garment_mask(
+    image: np.ndarray,
+    *,
+    border: int = 4,
+    threshold: float = 4.0,
+    min_area_fraction: float = 0.01,
+    second_component_ratio: float = 0.25,
+    work_size: int = 320,
+    min_confidence: float = 0.9,
+) -> MaskEstimate:
     """Segment the single garment in an RGB image of a garment on a table or plain background.
 
     The background colour is modelled from a frame of ``border`` pixels around the image (the
-    garment must not cover the whole frame). Each pixel's distance to that model is measured in
-    CIELAB, with lightness down-weighted, so that shadows (darker, same
-    chroma) stay background, and in units of the background's own robust spread, so that a
-    textured table does not become garment. Pixels farther than ``threshold`` spreads are
-    garment; a morphological closing joins texture blotches close to the background colour,
-    the largest region is kept and its holes are filled. The statistics and clean-up run on an
-    image of at most ``work_size`` pixels a side; the boundary is then placed at full
-    resolution on the bilinearly upsampled distance map.
+    garment must not cover the whole frame), on an image smoothed against sensor noise and
+    JPEG blocks. Each pixel's distance to that model is measured in units of the background's
+    own robust spread, so that a textured table does not become garment, and in two parts:
+    chromaticity (colour with brightness divided out) and brightness. A cast shadow is darker
+    table of the same chromaticity: pixels down to ``_SHADOW_DARKEST`` of the table's
+    brightness count as table when their chromaticity is the table's. (When that would leave
+    less than half of what brightness finds, the garment itself is shadow-coloured, grey on
+    grey, say: brightness is used and the estimate says so.) Pixels farther than ``threshold``
+    spreads are garment; a morphological opening and closing clean them, the largest region is
+    kept and its holes are filled. The statistics and clean-up run on an image of at most
+    ``work_size`` pixels a side; the boundary is then placed at full resolution on the
+    bilinearly upsampled distance map.
 
     Parameters
     ----------
@@ -126,11 +189,13 @@ def garment_mask(
         (or a split one): an error rather than a guess.
     work_size
         Longer side in pixels at which the statistics and the clean-up are computed.
+    min_confidence
+        Confidence (see :class:`MaskEstimate`) below which the estimate lists a doubt.
 
     Returns
     -------
-    numpy.ndarray
-        ``bool`` mask of shape ``(H, W)``.
+    MaskEstimate
+        The ``bool`` ``(H, W)`` mask, its confidence and its doubts.
 
     Raises
     ------
@@ -148,22 +213,109 @@ def garment_mask(
         else cv2.resize(image, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
     )
     sh, sw = small.shape[:2]
-    lab = cv2.cvtColor(small, cv2.COLOR_RGB2LAB)
     b = max(int(round(border * scale)), 1)
-    frame = np.concatenate(
-        [lab[:b].reshape(-1, 3), lab[-b:].reshape(-1, 3)]
-        + [lab[:, :b].reshape(-1, 3), lab[:, -b:].reshape(-1, 3)]
-    ).astype(np.float32)
-    centre = np.median(frame, axis=0)
-    spread = np.median(np.abs(frame - centre), axis=0) * 1.4826 + 1.0
-    # Shadows change lightness far more than chroma: weight L by a third.
-    weights = np.array([1.0 / 3.0, 1.0, 1.0]) / spread
-    channels = [lab[..., k].astype(np.float32) for k in range(3)]
-    scaled = [(channels[k] - np.float32(centre[k])) * np.float32(weights[k]) for k in range(3)]
-    distance = cv2.magnitude(cv2.magnitude(scaled[0], scaled[1]), scaled[2])
-    binary = (distance > threshold).astype(np.uint8)
+    shadowless, plain = _distances(small, b, smoothing=True)
+    doubts: list[str] = []
+    level = _level(shadowless, threshold)
+    try:
+        region = _largest_region(shadowless > level, min_area_fraction, second_component_ratio)
+    except MaskError:
+        region = np.zeros(shadowless.shape, bool)
+    distance, sharp = shadowless, _distances(small, b, smoothing=False)[0]
+    plain_level = _level(plain, threshold)
+    plain_region = _largest_region(plain > plain_level, min_area_fraction, second_component_ratio)
+    if region.sum() < 0.5 * plain_region.sum():
+        distance, region, level = plain, plain_region, plain_level
+        sharp = _distances(small, b, smoothing=False)[1]
+        doubts.append("the garment is coloured like the table in shadow")
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
-    binary = cv2.morphologyEx(binary, cv2.MORPH_OPEN, kernel)
+    # The boundary lies half-way between background and garment: boundary pixels mix both
+    # colours, and the low threshold alone would take in that one-pixel halo.
+    edge_level = max(level, 0.5 * float(np.median(sharp[region][::7])))
+    region = fill_holes(region)
+    rim = region & ~cv2.erode(region.view(np.uint8), kernel).astype(bool)
+    region &= ~(rim & (sharp <= edge_level))
+    confidence = _stability(distance, level, region)
+    if confidence < min_confidence:
+        doubts.append(f"low confidence {confidence:.2f}: the mask changes with the threshold")
+    doubts.extend(_shape_doubts(region))
+    if scale == 1.0:
+        return MaskEstimate(validate_mask(region), confidence, tuple(doubts))
+    # Full resolution: the boundary from the upsampled distance map, near the region found.
+    full_distance = cv2.resize(sharp, (w, h), interpolation=cv2.INTER_LINEAR)
+    full_region = cv2.resize(region.view(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST)
+    band = np.ones((2 * max(int(round(1.5 / scale)), 1) + 1,) * 2, np.uint8)
+    near = cv2.dilate(full_region, band) > 0
+    inside = cv2.erode(full_region, band) > 0
+    mask = validate_mask(((full_distance > edge_level) & near) | inside)
+    return MaskEstimate(mask, confidence, tuple(doubts))
+
+
+# A cast shadow keeps at least this share of the table's brightness (a lamp, not a wall).
+_SHADOW_DARKEST = 0.35
+# Floors on the background's spreads: a flat synthetic backdrop has none.
+_CHROMA_FLOOR = 0.004
+_LOG_BRIGHTNESS_FLOOR = 0.02
+
+
+def _level(distance: np.ndarray, threshold: float) -> float:
+    """The garment threshold: ``threshold``, or Otsu's between table and garment where the
+    table's own distances reach higher (JPEG blocks, strong noise)."""
+    values = np.log1p(distance[::2, ::2]).astype(np.float32)
+    top = float(values.max())
+    if top <= 0:
+        return threshold
+    scaled = np.clip(values / top * 255.0, 0, 255).astype(np.uint8)
+    otsu, _ = cv2.threshold(scaled, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
+    return max(threshold, float(np.expm1(otsu / 255.0 * top)))
+
+
+def _distances(small: np.ndarray, border: int, *, smoothing: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Per-pixel distances to the background, in its robust spreads, float32 (H, W) each:
+    with shadows allowed for (chromaticity, and brightness outside what a shadow explains),
+    and plain (chromaticity and brightness).
+    ``smoothing`` blurs over about a JPEG block at 160 pixels, against noise and block edges,
+    for finding the garment; without it the distances place its boundary."""
+    sh, sw = small.shape[:2]
+    rgb = cv2.medianBlur(small, 3).astype(np.float32)
+    if smoothing:
+        rgb = cv2.GaussianBlur(rgb, (0, 0), max(0.8, 0.004 * max(sh, sw)))
+    rgb += 1.0
+    total = rgb.sum(axis=2)
+    chroma = rgb[..., :2] / total[..., None]
+    log_total = np.log(total)
+
+    def frame(values: np.ndarray) -> np.ndarray:
+        parts = [values[:border], values[-border:], values[:, :border], values[:, -border:]]
+        return np.concatenate([p.reshape(-1, *values.shape[2:]) for p in parts])
+
+    chroma_frame, log_frame = frame(chroma), frame(log_total)
+    chroma_centre = np.median(chroma_frame, axis=0)
+    chroma_spread = np.median(np.abs(chroma_frame - chroma_centre), axis=0) * 1.4826
+    chroma_spread = np.maximum(chroma_spread, _CHROMA_FLOOR)
+    log_centre = float(np.median(log_frame))
+    log_spread = max(
+        float(np.median(np.abs(log_frame - log_centre))) * 1.4826, _LOG_BRIGHTNESS_FLOOR
+    )
+    scaled = (chroma - chroma_centre.astype(np.float32)) / chroma_spread.astype(np.float32)
+    # Chromaticity is noisier where the light is low: the noise is divided by less light.
+    darkness = np.clip(np.exp(log_centre - log_total), 1.0, 1.0 / _SHADOW_DARKEST)
+    colour = np.hypot(scaled[..., 0], scaled[..., 1])
+    relative = log_total - log_centre
+    excess = np.where(relative > 0, relative, np.minimum(relative - np.log(_SHADOW_DARKEST), 0))
+    shadowless = np.hypot(colour / darkness, excess / log_spread)
+    # Without shadows allowed for, brightness counts a third: the table's grain and light.
+    plain = np.hypot(colour, relative / (3.0 * log_spread))
+    return shadowless.astype(np.float32), plain.astype(np.float32)
+
+
+def _largest_region(
+    binary: np.ndarray, min_area_fraction: float, second_component_ratio: float
+) -> np.ndarray:
+    """The largest region of a cleaned binary image; errors when none or several large."""
+    sh, sw = binary.shape
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
+    binary = cv2.morphologyEx(binary.astype(np.uint8), cv2.MORPH_OPEN, kernel)
     binary = cv2.morphologyEx(binary, cv2.MORPH_CLOSE, kernel)
     count, labels, stats, _ = cv2.connectedComponentsWithStats(binary, connectivity=8)
     if count < 2:
@@ -181,22 +333,44 @@ def garment_mask(
             f"several large regions found ({areas[order[1]] / largest:.0%} and 100% of the"
             " largest): expected one garment"
         )
-    region = labels == order[0] + 1
-    # The boundary lies half-way between background and garment: boundary pixels mix both
-    # colours, and the low threshold alone would take in that one-pixel halo.
-    edge_level = max(threshold, 0.5 * float(np.median(distance[region][::7])))
-    region = fill_holes(region)
-    rim = region & ~cv2.erode(region.view(np.uint8), kernel).astype(bool)
-    region &= ~(rim & (distance <= edge_level))
-    if scale == 1.0:
-        return validate_mask(region)
-    # Full resolution: the boundary from the upsampled distance map, near the region found.
-    full_distance = cv2.resize(distance, (w, h), interpolation=cv2.INTER_LINEAR)
-    full_region = cv2.resize(region.view(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST)
-    band = np.ones((2 * max(int(round(1.5 / scale)), 1) + 1,) * 2, np.uint8)
-    near = cv2.dilate(full_region, band) > 0
-    inside = cv2.erode(full_region, band) > 0
-    return validate_mask(((full_distance > edge_level) & near) | inside)
+    return labels == order[0] + 1
+
+
+def _stability(distance: np.ndarray, threshold: float, region: np.ndarray) -> float:
+    """IoU of the filled largest regions at 0.7 and 1.4 times the threshold (0 if either
+    has no garment)."""
+    masks = []
+    for factor in (0.7, 1.4):
+        try:
+            masks.append(fill_holes(_largest_region(distance > factor * threshold, 0.0, 1.0)))
+        except MaskError:
+            return 0.0
+    low, high = masks
+    return float((low & high).sum() / max((low | high).sum(), 1))
+
+
+def _shape_doubts(region: np.ndarray) -> list[str]:
+    """Reasons why a mask does not look like one garment lying flat."""
+    doubts = []
+    sh, sw = region.shape
+    if region[0].any() or region[-1].any() or region[:, 0].any() or region[:, -1].any():
+        doubts.append("the garment touches the image border: it may be cut off")
+    contours, _ = cv2.findContours(region.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    outline = max(contours, key=cv2.contourArea)
+    area = max(cv2.contourArea(outline), 1.0)
+    hull = max(cv2.contourArea(cv2.convexHull(outline)), 1.0)
+    # A flat garment is at least a third of its convex hull (trousers with spread legs are
+    # about half) and its outline is smooth: perimeter^2 / area ~ 20-60, noise gives far more.
+    if area / hull < 0.3:
+        doubts.append(f"shape not garment-like: it fills only {area / hull:.0%} of its hull")
+    roughness = cv2.arcLength(outline, True) ** 2 / area
+    if roughness > 150:
+        doubts.append(
+            f"shape not garment-like: a ragged outline (perimeter^2/area {roughness:.0f})"
+        )
+    if region.sum() > 0.9 * sh * sw:
+        doubts.append("the garment fills the image: the background may have been taken for it")
+    return doubts
 
 
 def fill_holes(mask: np.ndarray, *, max_area: float | None = None) -> np.ndarray:

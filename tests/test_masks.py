@@ -5,8 +5,16 @@ import numpy as np
 import pytest
 
 from graphcloth.garments import CATEGORIES, render_garment, sample_garment
+from graphcloth.garments.photo import corrupt_photo
 from graphcloth.io import write_image
-from graphcloth.masks import MaskError, garment_mask, load_mask, validate_mask
+from graphcloth.masks import (
+    MaskError,
+    MaskEstimate,
+    estimate_garment_mask,
+    garment_mask,
+    load_mask,
+    validate_mask,
+)
 
 
 def _iou(a: np.ndarray, b: np.ndarray) -> float:
@@ -94,3 +102,41 @@ def test_bad_masks():
     with pytest.raises(MaskError, match="0/1 or 0/255"):
         validate_mask(np.full((10, 10), 7, np.uint8))
     assert validate_mask(np.pad(np.full((4, 4), 255, np.uint8), 3)).dtype == bool
+
+
+def _corrupted(kinds, seeds):
+    for seed in seeds:
+        garment = sample_garment(CATEGORIES[seed % len(CATEGORIES)], seed=seed)
+        yield garment, corrupt_photo(garment.image, garment.mask, rng=1000 + seed, kinds=kinds)
+
+
+def test_cast_shadows_stay_table():
+    scores = [_iou(garment_mask(image), g.mask) for g, image in _corrupted(("shadow",), range(12))]
+    assert np.median(scores) > 0.96
+    assert np.mean(np.array(scores) > 0.9) >= 0.9
+
+
+def test_noise_and_white_balance_keep_the_garment():
+    for kinds in (("noise",), ("white_balance",)):
+        scores = [_iou(garment_mask(image), g.mask) for g, image in _corrupted(kinds, range(10))]
+        assert np.median(scores) > 0.95, kinds
+
+
+def test_a_doubtful_mask_says_so():
+    garment = sample_garment("trousers", seed=3)
+    clean = estimate_garment_mask(garment.image)
+    assert isinstance(clean, MaskEstimate) and not clean.doubtful and clean.confidence > 0.9
+    # A garment cut by the image border is flagged.
+    cut = estimate_garment_mask(np.ascontiguousarray(garment.image[:, :110]))
+    assert any("border" in doubt for doubt in cut.doubts)
+
+
+def test_corruptions_are_seeded_and_checked():
+    garment = sample_garment("vest", seed=0)
+    first = corrupt_photo(garment.image, garment.mask, rng=5)
+    np.testing.assert_array_equal(first, corrupt_photo(garment.image, garment.mask, rng=5))
+    assert not np.array_equal(first, garment.image)
+    with pytest.raises(ValueError, match="unknown corruptions"):
+        corrupt_photo(garment.image, garment.mask, rng=0, kinds=("fog",))
+    with pytest.raises(ValueError, match="mask must be bool"):
+        corrupt_photo(garment.image, garment.mask[1:], rng=0)
