@@ -1,0 +1,205 @@
+"""Garment category (and upright-ness) from a canonical view of the mask.
+
+A small multilayer perceptron on the 32 x 32 canonical view of a binary mask (see
+:func:`graphcloth.orientation.canonical_view`) gives, for each category, the probability that
+the view shows that category upright or turned by one, two or three quarter turns. It is
+trained on synthetic garments (:func:`graphcloth.garments.states.sample_lying_garment`) at
+random rotations, half of them mirrored, and shipped as ``graphcloth/data/category_mlp.safetensors``
+(no download). Inference is NumPy only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "DEFAULT_WEIGHTS",
+    "CategoryEstimate",
+    "MaskClassifier",
+    "load_classifier",
+    "train_classifier",
+]
+
+#: The shipped classifier.
+DEFAULT_WEIGHTS = Path(__file__).parent / "data" / "category_mlp.safetensors"
+_TURNS = 4
+
+
+@dataclass(frozen=True)
+class CategoryEstimate:
+    """A garment category found from a mask.
+
+    Attributes
+    ----------
+    category : str
+        The most likely category.
+    confidence : float in [0, 1]
+        Its probability.
+    probabilities : dict of str -> float
+        Every category's probability (they sum to 1).
+    doubtful : bool
+        ``confidence`` is below the threshold the estimate was made with: a plan should say
+        so rather than trust the category.
+    """
+
+    category: str
+    confidence: float
+    probabilities: dict[str, float]
+    doubtful: bool
+
+
+@dataclass(frozen=True, eq=False)
+class MaskClassifier:
+    """A multilayer perceptron (ReLU hidden layers, softmax output) over canonical views.
+
+    Attributes
+    ----------
+    categories : tuple of str
+    weights : tuple of (n_in, n_out) float32 arrays
+    biases : tuple of (n_out,) float32 arrays
+        The last layer has ``len(categories) * 4`` outputs: category-major, quarter turn minor.
+    """
+
+    categories: tuple[str, ...]
+    weights: tuple[np.ndarray, ...]
+    biases: tuple[np.ndarray, ...]
+
+    def probabilities(self, views: np.ndarray) -> np.ndarray:
+        """Probabilities ``(N, n_categories, 4)`` of views ``(N, 32, 32)``, 1 in all per view."""
+        x = np.asarray(views, np.float32).reshape(len(views), -1)
+        for i, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
+            x = x @ w + b
+            if i < len(self.weights) - 1:
+                x = np.maximum(x, 0.0)
+        x = x - x.max(axis=1, keepdims=True)
+        p = np.exp(x)
+        p /= p.sum(axis=1, keepdims=True)
+        return p.reshape(len(views), len(self.categories), _TURNS)
+
+    def save(self, path: str | Path) -> None:
+        """Write the classifier as a safetensors file (categories in its metadata)."""
+        from safetensors.numpy import save_file
+
+        tensors = {f"weight_{i}": w for i, w in enumerate(self.weights)}
+        tensors |= {f"bias_{i}": b for i, b in enumerate(self.biases)}
+        save_file(tensors, str(path), metadata={"categories": ",".join(self.categories)})
+
+
+def load_classifier(path: str | Path | None = None) -> MaskClassifier:
+    """Read a classifier written by :meth:`MaskClassifier.save` (``None``: the shipped one).
+
+    Raises
+    ------
+    FileNotFoundError
+        If the file does not exist.
+    ValueError
+        If it is not a classifier file.
+    """
+    from safetensors import safe_open
+
+    path = Path(path) if path is not None else DEFAULT_WEIGHTS
+    if not path.is_file():
+        raise FileNotFoundError(f"no classifier weights at {path}")
+    with safe_open(str(path), framework="numpy") as handle:
+        metadata = handle.metadata() or {}
+        if "categories" not in metadata:
+            raise ValueError(f"{path} is not a category classifier file (no categories)")
+        n_layers = sum(1 for key in handle.keys() if key.startswith("weight_"))
+        weights = tuple(handle.get_tensor(f"weight_{i}") for i in range(n_layers))
+        biases = tuple(handle.get_tensor(f"bias_{i}") for i in range(n_layers))
+    categories = tuple(metadata["categories"].split(","))
+    if weights[-1].shape[1] != len(categories) * _TURNS:
+        raise ValueError(
+            f"{path}: last layer has {weights[-1].shape[1]} outputs, expected"
+            f" {len(categories) * _TURNS}"
+        )
+    return MaskClassifier(categories, weights, biases)
+
+
+def training_views(
+    categories: tuple[str, ...],
+    *,
+    n_per_category: int,
+    rng: int | np.random.Generator,
+    jitter_deg: float = 6.0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Canonical views of sampled garments at their true up (turned by 0-3 quarter turns and
+    by up to ``jitter_deg`` degrees, as an estimated symmetry axis is), and their labels.
+
+    Returns
+    -------
+    views : (n_per_category * len(categories) * 8, 32, 32) float32
+    labels : (same,) int64, ``category_index * 4 + quarter_turns``
+    """
+    from graphcloth.garments.shape import as_generator
+    from graphcloth.garments.states import sample_lying_garment
+    from graphcloth.orientation import canonical_view
+
+    rng = as_generator(rng)
+    views, labels = [], []
+    for index, category in enumerate(categories):
+        for _ in range(n_per_category):
+            lying = sample_lying_garment(category, rng=rng)
+            base = np.rad2deg(np.arctan2(lying.up[0], -lying.up[1]))
+            for turn in range(_TURNS):
+                # A view whose up is the true up turned back by `turn` quarter turns shows the
+                # garment turned by `turn` quarter turns.
+                angle = base - 90.0 * turn + rng.uniform(-jitter_deg, jitter_deg)
+                theta = np.deg2rad(angle)
+                view = canonical_view(lying.garment.mask, (np.sin(theta), -np.cos(theta)))
+                for mirror in (False, True):
+                    views.append(view[:, ::-1] if mirror else view)
+                    labels.append(index * _TURNS + turn)
+    return np.stack(views).astype(np.float32), np.array(labels, np.int64)
+
+
+def train_classifier(
+    *,
+    rng: int | np.random.Generator,
+    n_per_category: int = 300,
+    hidden: tuple[int, ...] = (256, 128),
+    max_epochs: int = 60,
+) -> MaskClassifier:
+    """Train the category classifier on synthetic garments (scikit-learn's MLP, Adam).
+
+    Parameters
+    ----------
+    rng : int or numpy.random.Generator
+        Seeds the garments and the network's initialisation and batches.
+    n_per_category : int
+        Garments sampled per category (each gives 8 views).
+    hidden : tuple of int
+        Hidden layer widths.
+    max_epochs : int
+
+    Returns
+    -------
+    MaskClassifier
+    """
+    from sklearn.neural_network import MLPClassifier
+
+    from graphcloth.garments.shape import as_generator
+    from graphcloth.garments.states import LYING_CATEGORIES
+
+    if n_per_category < 1:
+        raise ValueError(f"n_per_category must be at least 1, got {n_per_category}")
+    rng = as_generator(rng)
+    views, labels = training_views(LYING_CATEGORIES, n_per_category=n_per_category, rng=rng)
+    model = MLPClassifier(
+        hidden_layer_sizes=hidden,
+        max_iter=max_epochs,
+        early_stopping=True,
+        n_iter_no_change=6,
+        random_state=int(rng.integers(2**31)),
+    )
+    model.fit(views.reshape(len(views), -1), labels)
+    if len(model.classes_) != len(LYING_CATEGORIES) * _TURNS:
+        raise ValueError("training data did not cover every category and quarter turn")
+    return MaskClassifier(
+        LYING_CATEGORIES,
+        tuple(w.astype(np.float32) for w in model.coefs_),
+        tuple(b.astype(np.float32) for b in model.intercepts_),
+    )

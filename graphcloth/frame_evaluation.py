@@ -1,0 +1,210 @@
+"""How well fold plans come out with neither up nor category given: the measured table.
+
+For garments at uniformly random rotations (half back side up) and in the real states of
+:mod:`graphcloth.garments.states`, each garment's mask goes through
+:func:`graphcloth.orientation.estimate_frame` (up and category) and the fold planner; a plan
+is right when every pick lies within ``0.2 * sqrt(area)`` of its keypoint. A silhouette
+cannot tell a garment's back from its front (see :mod:`graphcloth.orientation`), so a plan
+is scored against the keypoints as worn or all mirrored, whichever it matches (a towel also
+turned by half a turn: it is the same towel).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import networkx as nx
+import numpy as np
+
+from graphcloth.category import MaskClassifier, load_classifier
+from graphcloth.garments.states import STATES, sample_lying_garment
+from graphcloth.garments.towel import TOWEL
+from graphcloth.graphs import skeleton_graph
+from graphcloth.masks import estimate_garment_mask
+from graphcloth.orientation import estimate_frame
+from planners.task import Plan, PlanError, fold_plan
+from planners.task.fold_bottoms import legs_fold_plan, with_leg_corners
+from planners.task.fold_towel import towel_fold_plan
+
+__all__ = ["FoldInFrame", "FrameFigures", "PICK_KEYPOINTS", "evaluate_frames", "plan_in_frame"]
+
+#: The keypoint each pick of a category's plan must reach, step by step.
+PICK_KEYPOINTS: dict[str, tuple[str, ...]] = {
+    "short-sleeve-top": ("sleeve_end_left", "sleeve_end_right", "hem_left", "hem_right"),
+    "long-sleeve-top": ("sleeve_end_left", "sleeve_end_right", "hem_left"),
+    "trousers": ("leg_outer_left", "leg_outer_right"),
+    "shorts": ("leg_outer_left", "leg_outer_right"),
+    TOWEL: ("corner_bottom_left", "corner_bottom_right", "corner_top_right"),
+}
+# How keypoint names change under the towel's and the garments' symmetries.
+_LEFT_RIGHT = {"left": "right", "right": "left"}
+_TOP_BOTTOM = {"top": "bottom", "bottom": "top"}
+
+
+@dataclass(frozen=True)
+class FrameFigures:
+    """Figures on one category in one state.
+
+    Attributes
+    ----------
+    category, state : str
+    n : int
+        Garments.
+    plans_right : float
+        Share of plans whose every pick lies within 0.2 sqrt(area) of its keypoint.
+    orientation_median_deg, orientation_p90_deg : float
+        Error of the estimated up (degrees; towels modulo a half turn).
+    category_top1 : float
+        Share of garments whose category was found.
+    doubtful : float
+        Share of estimates that said they were doubtful (mask or category).
+    failed : int
+        Garments for which no plan could be made (counted as wrong).
+    """
+
+    category: str
+    state: str
+    n: int
+    plans_right: float
+    orientation_median_deg: float
+    orientation_p90_deg: float
+    category_top1: float
+    doubtful: float
+    failed: int
+
+
+@dataclass(frozen=True)
+class FoldInFrame:
+    """A fold plan made in an estimated frame: the ``skeleton`` it names nodes of (with any
+    leg corners added) and the ``plan``."""
+
+    skeleton: nx.Graph
+    plan: Plan
+
+
+def plan_in_frame(
+    mask: np.ndarray,
+    category: str,
+    up: tuple[float, float],
+    *,
+    inner_spacing: float = 0.25,
+) -> FoldInFrame:
+    """The fold plan of ``category`` on ``mask`` with the garment's ``up``: towels and legged
+    garments by their own planners (legs with their outer cuff corners added, see
+    :func:`planners.task.fold_bottoms.with_leg_corners`), the rest by
+    :func:`planners.task.fold_plan`. ``inner_spacing`` is a share of the area's square root.
+    """
+    skeleton = skeleton_graph(mask, inner_spacing=inner_spacing * float(np.sqrt(mask.sum())))
+    if category == TOWEL:
+        return FoldInFrame(skeleton, towel_fold_plan(skeleton, up=up))
+    if category in ("trousers", "shorts"):
+        skeleton = with_leg_corners(skeleton, mask, up=up)
+        return FoldInFrame(skeleton, legs_fold_plan(skeleton, category, up=up))
+    return FoldInFrame(skeleton, fold_plan(skeleton, category, up=up))
+
+
+def _renamed(name: str, swaps: tuple[dict[str, str], ...]) -> str:
+    parts = name.split("_")
+    for swap in swaps:
+        parts = [swap.get(p, p) for p in parts]
+    return "_".join(parts)
+
+
+def _plan_right(plan: Plan, keypoints: dict[str, np.ndarray], category: str, area: float) -> bool:
+    names = PICK_KEYPOINTS[category]
+    symmetries: list[tuple[dict[str, str], ...]] = [(), (_LEFT_RIGHT,)]
+    if category == TOWEL:
+        symmetries += [(_TOP_BOTTOM,), (_LEFT_RIGHT, _TOP_BOTTOM)]
+    limit = 0.2 * np.sqrt(area)
+    for swaps in symmetries:
+        targets = [keypoints[_renamed(n, swaps)] for n in names]
+        if len(plan.steps) == len(targets) and all(
+            np.linalg.norm(np.asarray(step.pick.xy) - xy) < limit
+            for step, xy in zip(plan.steps, targets, strict=True)
+        ):
+            return True
+    return False
+
+
+def _angle_error(estimated: tuple[float, float], true: np.ndarray, half_turn: bool) -> float:
+    cosine = float(np.clip(np.dot(estimated, true), -1.0, 1.0))
+    error = float(np.rad2deg(np.arccos(cosine)))
+    return min(error, 180.0 - error) if half_turn else error
+
+
+def evaluate_frames(
+    categories: tuple[str, ...] = tuple(PICK_KEYPOINTS),
+    *,
+    states: tuple[str, ...] = STATES,
+    seeds: range | tuple[int, ...] = range(100_000, 100_100),
+    from_image: bool = False,
+    classifier: MaskClassifier | None = None,
+) -> list[FrameFigures]:
+    """Measure plans, orientation and category with neither up nor category given.
+
+    Parameters
+    ----------
+    categories : tuple of str
+        Keys of :data:`PICK_KEYPOINTS`.
+    states : tuple of str
+        Of :data:`graphcloth.garments.states.STATES`.
+    seeds : range or tuple of int
+        One garment per seed (keep them out of training: the shipped classifier was trained
+        on seed 0's stream, the default here starts at 100000).
+    from_image : bool
+        Find the mask in the rendering (:func:`graphcloth.masks.estimate_garment_mask`)
+        rather than take the state's mask; not for ``ragged_outline``, whose mask is the
+        segmentation's.
+    classifier : MaskClassifier, optional
+        ``None``: the shipped one.
+
+    Returns
+    -------
+    list of FrameFigures
+        One per category and state.
+    """
+    unknown = set(categories) - set(PICK_KEYPOINTS)
+    if unknown:
+        raise ValueError(
+            f"no pick keypoints for {sorted(unknown)}; known: {sorted(PICK_KEYPOINTS)}"
+        )
+    classifier = classifier if classifier is not None else load_classifier()
+    rows = []
+    for state in states:
+        for category in categories:
+            right, errors, top1, doubtful, failed = [], [], [], [], 0
+            for seed in seeds:
+                lying = sample_lying_garment(category, rng=seed, state=state)
+                garment = lying.garment
+                mask, mask_doubtful = garment.mask, False
+                if from_image and state != "ragged_outline":
+                    estimate = estimate_garment_mask(garment.image)
+                    mask, mask_doubtful = estimate.mask, estimate.doubtful
+                frame = estimate_frame(mask, classifier=classifier)
+                errors.append(_angle_error(frame.orientation.up, lying.up, category == TOWEL))
+                top1.append(frame.category.category == category)
+                doubtful.append(mask_doubtful or frame.category.doubtful)
+                try:
+                    plan = plan_in_frame(mask, frame.category.category, frame.orientation.up).plan
+                except PlanError:
+                    failed += 1
+                    right.append(False)
+                    continue
+                right.append(
+                    frame.category.category == category
+                    and _plan_right(plan, garment.keypoints, category, float(garment.mask.sum()))
+                )
+            rows.append(
+                FrameFigures(
+                    category=category,
+                    state=state,
+                    n=len(right),
+                    plans_right=float(np.mean(right)),
+                    orientation_median_deg=float(np.median(errors)),
+                    orientation_p90_deg=float(np.percentile(errors, 90)),
+                    category_top1=float(np.mean(top1)),
+                    doubtful=float(np.mean(doubtful)),
+                    failed=failed,
+                )
+            )
+    return rows

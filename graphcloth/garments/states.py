@@ -1,0 +1,180 @@
+"""Garments as users photograph them: at any rotation, back side up (mirrored), and in the
+states real garments lie in (a corner folded under, a ragged segmented outline, small holes).
+
+Every sample is seeded and keeps its keypoints (named as worn: a mirrored garment's
+``sleeve_end_left`` is still its left sleeve, now on the other side of the image).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from .categories import CATEGORIES
+from .deform import sample_deformation
+from .garment import Garment
+from .pose import apply_pose, sample_pose
+from .render import check_image_size, render_garment
+from .shape import GarmentShape, as_generator, sample_shape
+from .towel import TOWEL, sample_towel_shape
+
+__all__ = ["LYING_CATEGORIES", "STATES", "LyingGarment", "sample_lying_garment"]
+
+#: Categories :func:`sample_lying_garment` draws: the garment categories and the towel.
+LYING_CATEGORIES: tuple[str, ...] = (*CATEGORIES, TOWEL)
+#: States a garment can lie in; "flat" is the plain generator's.
+STATES: tuple[str, ...] = ("flat", "corner_under", "ragged_outline")
+
+
+@dataclass(frozen=True, eq=False)
+class LyingGarment:
+    """A garment lying at its own rotation, perhaps back side up.
+
+    Attributes
+    ----------
+    garment : Garment
+        Outline, keypoints (as worn), mask and rendering; ``garment.mask`` is the mask of the
+        state (a folded-under corner is not in it, holes are).
+    up : (2,) float64
+        Unit vector in image coordinates (y down) from the garment's bottom to its top.
+    mirrored : bool
+        Lying back side up: the garment's left is on the image's left when it is upright.
+    state : str
+        One of :data:`STATES`.
+    """
+
+    garment: Garment
+    up: np.ndarray
+    mirrored: bool
+    state: str
+
+
+def sample_lying_garment(
+    category: str,
+    *,
+    rng: int | np.random.Generator,
+    image_size: tuple[int, int] = (160, 160),
+    mirrored: bool | None = None,
+    state: str = "flat",
+    fill: float = 0.75,
+) -> LyingGarment:
+    """Sample a garment of ``category`` at a uniformly random rotation in [0, 360) degrees.
+
+    Parameters
+    ----------
+    category : str
+        One of :data:`LYING_CATEGORIES`.
+    rng : int or numpy.random.Generator
+    image_size : (width, height), pixels
+    mirrored : bool, optional
+        Back side up; ``None`` draws it with probability 1/2.
+    state : str
+        ``"flat"``; ``"corner_under"``: one hem (or towel) corner folded under, a triangle of
+        8-20 % of the garment's width cut off the mask; ``"ragged_outline"``: the mask as a
+        segmentation gives it, its boundary moved by up to 1.5 % of the garment's size
+        (jagged, rounded) with up to three small holes; the image stays the rendering, the
+        mask is what a segmentation of it might give.
+    fill : float in (0, 1]
+
+    Returns
+    -------
+    LyingGarment
+
+    Raises
+    ------
+    ValueError
+        Unknown category or state.
+    """
+    if category not in LYING_CATEGORIES:
+        raise ValueError(f"unknown category {category!r}; valid: {', '.join(LYING_CATEGORIES)}")
+    if state not in STATES:
+        raise ValueError(f"unknown state {state!r}; valid: {', '.join(STATES)}")
+    image_size = check_image_size(image_size)
+    rng = as_generator(rng)
+    shape = sample_towel_shape(rng=rng) if category == TOWEL else sample_shape(category, seed=rng)
+    if mirrored is None:
+        mirrored = bool(rng.random() < 0.5)
+    if mirrored:
+        shape = _mirrored(shape)
+    outline_m = shape.outline
+    extent = float(np.max(np.ptp(outline_m, axis=0)))
+    outline_m = sample_deformation(rng, extent)(outline_m)
+    if state == "corner_under":
+        outline_m = _corner_under(outline_m, shape, rng)
+    pose = sample_pose(rng, outline_m, image_size, fill=fill, max_rotation_deg=180.0)
+    outline = apply_pose(outline_m, pose)
+    keypoints = {
+        name: apply_pose(_nearest(outline_m, shape.keypoints[name], shape.outline), pose)
+        for name in shape.keypoints
+    }
+    image, mask = render_garment(outline, image_size, rng=rng)
+    if state == "ragged_outline":
+        mask = _ragged(mask, rng)
+    up = pose[:2, :2] @ np.array([0.0, -1.0])
+    garment = Garment(
+        category=category,
+        shape=shape,
+        outline=outline,
+        keypoints=keypoints,
+        mask=mask,
+        image=image,
+        image_size=image_size,
+        pixels_per_metre=float(np.sqrt(abs(np.linalg.det(pose[:2, :2])))),
+        pose=pose,
+    )
+    return LyingGarment(garment, up / np.linalg.norm(up), bool(mirrored), state)
+
+
+def _mirrored(shape: GarmentShape) -> GarmentShape:
+    """The shape seen from its back: x negated, vertex order reversed (positive area kept)."""
+    flip = np.array([-1.0, 1.0])
+    outline = (shape.outline * flip)[::-1].copy()
+    keypoints = {name: xy * flip for name, xy in shape.keypoints.items()}
+    return GarmentShape(shape.category, outline, keypoints, shape.params)
+
+
+def _nearest(deformed: np.ndarray, xy: np.ndarray, canonical: np.ndarray) -> np.ndarray:
+    """The deformed outline vertex of the canonical vertex nearest ``xy``."""
+    return deformed[int(np.argmin(np.sum((canonical - xy) ** 2, axis=1)))]
+
+
+def _corner_under(outline: np.ndarray, shape: GarmentShape, rng: np.random.Generator) -> np.ndarray:
+    """Fold one bottom corner under: the outline's vertices beyond a line near it are
+    reflected about the line (they now lie under the garment, inside its outline)."""
+    names = [n for n in shape.keypoints if "bottom" in n or n.startswith("hem") or "leg_end" in n]
+    name = names[int(rng.integers(len(names)))] if names else next(iter(shape.keypoints))
+    corner = _nearest(outline, shape.keypoints[name], shape.outline)
+    centre = outline.mean(axis=0)
+    towards = (corner - centre) / np.linalg.norm(corner - centre)
+    width = float(np.ptp(outline[:, 0]))
+    depth = rng.uniform(0.08, 0.2) * width
+    # The fold line is perpendicular to the corner's direction from the centre.
+    beyond = (outline - corner) @ towards + depth
+    folded = outline.copy()
+    cut = beyond > 0
+    folded[cut] -= 2.0 * beyond[cut, None] * towards
+    return folded
+
+
+def _ragged(mask: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """A segmentation's version of the mask: boundary noise and a few small holes."""
+    height, width = mask.shape
+    size = np.sqrt(mask.sum())
+    amplitude = rng.uniform(0.5, 1.5) * 0.01 * size
+    grid = max(int(size / 6), 4)
+    noise = cv2.resize(
+        rng.uniform(-1, 1, (grid, grid)).astype(np.float32), (width, height), cv2.INTER_CUBIC
+    )
+    inside = cv2.distanceTransform(mask.view(np.uint8), cv2.DIST_L2, 3)
+    outside = cv2.distanceTransform((~mask).view(np.uint8), cv2.DIST_L2, 3)
+    ragged = (inside - outside + amplitude * noise) > 0
+    ys, xs = np.nonzero(inside > 0.1 * size)
+    for _ in range(int(rng.integers(0, 4))):
+        if len(xs) == 0:
+            break
+        i = int(rng.integers(len(xs)))
+        radius = max(1, int(rng.uniform(0.01, 0.025) * size))
+        cv2.circle(ragged.view(np.uint8), (int(xs[i]), int(ys[i])), radius, 0, -1)
+    return ragged
