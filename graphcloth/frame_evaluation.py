@@ -19,7 +19,7 @@ import numpy as np
 from graphcloth.category import MaskClassifier, load_classifier
 from graphcloth.garments.states import STATES, sample_lying_garment
 from graphcloth.garments.towel import TOWEL
-from graphcloth.graphs import skeleton_graph
+from graphcloth.graphs import GraphError, skeleton_graph
 from graphcloth.masks import estimate_garment_mask
 from graphcloth.orientation import estimate_frame
 from planners.task import Plan, PlanError, fold_plan
@@ -59,7 +59,7 @@ class FrameFigures:
     doubtful : float
         Share of estimates that said they were doubtful (mask or category).
     failed : int
-        Garments for which no plan could be made (counted as wrong).
+        Garments for which no skeleton or no plan could be made (counted as wrong).
     """
 
     category: str
@@ -186,7 +186,7 @@ def evaluate_frames(
                 doubtful.append(mask_doubtful or frame.category.doubtful)
                 try:
                     plan = plan_in_frame(mask, frame.category.category, frame.orientation.up).plan
-                except PlanError:
+                except (PlanError, GraphError):
                     failed += 1
                     right.append(False)
                     continue

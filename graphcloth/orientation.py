@@ -94,7 +94,8 @@ def canonical_view(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> np
     if sigma > 0.7:
         source = cv2.GaussianBlur(source, (0, 0), sigma)
     matrix = np.hstack([rotation, offset[:, None]]).astype(np.float32)
-    return cv2.warpAffine(source, matrix, (VIEW_SIZE, VIEW_SIZE), flags=cv2.INTER_LINEAR)
+    view = cv2.warpAffine(source, matrix, (VIEW_SIZE, VIEW_SIZE), flags=cv2.INTER_LINEAR)
+    return np.clip(view, 0.0, 1.0, out=view)
 
 
 def symmetry_axes(mask: np.ndarray, *, n_axes: int = 2, step_deg: float = 3.0) -> np.ndarray:

@@ -73,9 +73,9 @@ def sample_lying_garment(
     state : str
         ``"flat"``; ``"corner_under"``: one hem (or towel) corner folded under, a triangle of
         8-20 % of the garment's width cut off the mask; ``"ragged_outline"``: the mask as a
-        segmentation gives it, its boundary moved by up to 1.5 % of the garment's size
-        (jagged, rounded) with up to three small holes; the image stays the rendering, the
-        mask is what a segmentation of it might give.
+        segmentation gives it, its boundary moved in and out by up to 1.5-3.5 % of the
+        garment's size (jagged), corners rounded, with up to three small holes; the image
+        stays the rendering.
     fill : float in (0, 1]
 
     Returns
@@ -159,22 +159,28 @@ def _corner_under(outline: np.ndarray, shape: GarmentShape, rng: np.random.Gener
 
 
 def _ragged(mask: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """A segmentation's version of the mask: boundary noise and a few small holes."""
+    """A segmentation's version of the mask: the boundary moved in and out by up to 1.5-3.5 %
+    of the garment's size, corners rounded, the largest region kept, a few small holes."""
     height, width = mask.shape
     size = np.sqrt(mask.sum())
-    amplitude = rng.uniform(0.5, 1.5) * 0.01 * size
-    grid = max(int(size / 6), 4)
+    amplitude = rng.uniform(1.5, 3.5) * 0.01 * size
+    grid = max(int(size / 4), 4)
     noise = cv2.resize(
         rng.uniform(-1, 1, (grid, grid)).astype(np.float32), (width, height), cv2.INTER_CUBIC
     )
     inside = cv2.distanceTransform(mask.view(np.uint8), cv2.DIST_L2, 3)
     outside = cv2.distanceTransform((~mask).view(np.uint8), cv2.DIST_L2, 3)
-    ragged = (inside - outside + amplitude * noise) > 0
-    ys, xs = np.nonzero(inside > 0.1 * size)
+    ragged = ((inside - outside + amplitude * noise) > 0).astype(np.uint8)
+    radius = max(1, int(round(0.015 * size)))
+    disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1,) * 2)
+    ragged = cv2.morphologyEx(ragged, cv2.MORPH_OPEN, disc)
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(ragged, connectivity=4)
+    ragged = labels == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    ys, xs = np.nonzero(cv2.distanceTransform(ragged.view(np.uint8), cv2.DIST_L2, 3) > 0.1 * size)
     for _ in range(int(rng.integers(0, 4))):
         if len(xs) == 0:
             break
         i = int(rng.integers(len(xs)))
-        radius = max(1, int(rng.uniform(0.01, 0.025) * size))
-        cv2.circle(ragged.view(np.uint8), (int(xs[i]), int(ys[i])), radius, 0, -1)
+        hole = max(1, int(rng.uniform(0.01, 0.025) * size))
+        cv2.circle(ragged.view(np.uint8), (int(xs[i]), int(ys[i])), hole, 0, -1)
     return ragged

@@ -33,41 +33,24 @@ def _frame(skeleton: nx.Graph, up: tuple[float, float]) -> dict[int, np.ndarray]
     return {n: np.asarray(skeleton.nodes[n]["pos"], np.float64) @ rotation.T for n in skeleton}
 
 
-def _leg_ends(skeleton: nx.Graph, frame: dict[int, np.ndarray]) -> tuple[int, int]:
-    """The lowest leaf of each leg, the lowest first."""
-    leaves = sorted(n for n, kind in skeleton.nodes(data="kind") if kind == "leaf")
-    if len(leaves) < 2:
-        raise PlanError(
-            f"a legs fold plan needs two leg ends, the skeleton has {len(leaves)} leaves"
-        )
-    lowest = max(leaves, key=lambda n: frame[n][1])
-    along = nx.single_source_dijkstra_path_length(skeleton, lowest, weight="length")
-    # The other leg's end is much farther along the skeleton than across the image; the
-    # lowest leaf's fork partner is not (about 1.4 times for square corners).
-    other = [
-        n
-        for n in leaves
-        if n != lowest and along[n] > 1.7 * float(np.linalg.norm(frame[n] - frame[lowest]))
-    ]
-    if not other:
-        raise PlanError("the skeleton has no second leg end")
-    return lowest, max(other, key=lambda n: frame[n][1])
-
-
 def _legs(skeleton: nx.Graph, frame: dict[int, np.ndarray]) -> tuple[list[int], list[int]]:
-    """The leaves at each leg's opening, (left leg's, right leg's): leaves in the lowest
-    quarter of the garment, each given to the leg end nearer along the skeleton (a cuff's
-    other corner is near through its fork, the other leg's corners only through the crotch)."""
-    ends = _leg_ends(skeleton, frame)
-    along = [nx.single_source_dijkstra_path_length(skeleton, e, weight="length") for e in ends]
+    """The leaves at each leg's opening, (left leg's, right leg's): the leaves in the lowest
+    quarter of the garment, on either side of the middle of their span (the outer corners
+    are its ends; the inner corners lie either side of the gap between the legs)."""
+    leaves = [n for n, kind in skeleton.nodes(data="kind") if kind == "leaf"]
     ys = [p[1] for p in frame.values()]
     low = max(ys) - 0.25 * (max(ys) - min(ys))
-    groups: tuple[list[int], list[int]] = ([ends[0]], [ends[1]])
-    for n, kind in skeleton.nodes(data="kind"):
-        if kind == "leaf" and n not in ends and frame[n][1] >= low:
-            groups[0 if along[0][n] <= along[1][n] else 1].append(n)
-    mean_x = [float(np.mean([frame[n][0] for n in g])) for g in groups]
-    return groups if mean_x[0] <= mean_x[1] else (groups[1], groups[0])
+    bottom = [n for n in leaves if frame[n][1] >= low]
+    xs = [frame[n][0] for n in bottom]
+    middle = 0.5 * (min(xs, default=0.0) + max(xs, default=0.0))
+    left = [n for n in bottom if frame[n][0] < middle]
+    right = [n for n in bottom if frame[n][0] >= middle]
+    if not left or not right:
+        raise PlanError(
+            "a legs fold plan needs a leaf at each leg's opening; the skeleton's lowest quarter"
+            f" has {len(bottom)} leaves, {len(left)} on the left and {len(right)} on the right"
+        )
+    return left, right
 
 
 def with_leg_corners(
@@ -152,9 +135,9 @@ def leg_corners(skeleton: nx.Graph, *, up: tuple[float, float] = (0.0, -1.0)) ->
     """
     frame = _frame(skeleton, up)
     left_leg, right_leg = _legs(skeleton, frame)
-    centre_x = float(np.mean([frame[n][0] for n in frame]))
     left = min(left_leg, key=lambda n: frame[n][0])
     right = max(right_leg, key=lambda n: frame[n][0])
+    centre_x = 0.5 * (frame[left][0] + frame[right][0])
     used = {left, right}
     unused = [n for n in frame if n not in used]
     right_side = [n for n in unused if frame[n][0] >= centre_x] or unused

@@ -1,0 +1,129 @@
+"""Garments as photographed: any rotation, back side up, real states, towels; their plans."""
+
+import numpy as np
+import pytest
+
+from graphcloth.frame_evaluation import plan_in_frame
+from graphcloth.garments.states import LYING_CATEGORIES, STATES, sample_lying_garment
+from graphcloth.garments.towel import TOWEL_KEYPOINTS, sample_towel_shape
+from graphcloth.graphs import skeleton_graph
+from planners.task import PlanError
+from planners.task.fold_bottoms import legs_fold_plan, with_leg_corners
+from planners.task.fold_towel import towel_fold_plan
+
+
+def _upright_x(lying, name):
+    ux, uy = lying.up
+    return float(np.array([-uy, ux]) @ lying.garment.keypoints[name])
+
+
+def test_samples_are_seeded_and_keep_their_mirror_as_worn():
+    a = sample_lying_garment("short-sleeve-top", rng=4)
+    b = sample_lying_garment("short-sleeve-top", rng=4)
+    np.testing.assert_array_equal(a.garment.mask, b.garment.mask)
+    for mirrored in (False, True):
+        lying = sample_lying_garment("short-sleeve-top", rng=9, mirrored=mirrored)
+        assert lying.mirrored is mirrored
+        left, right = _upright_x(lying, "sleeve_end_left"), _upright_x(lying, "sleeve_end_right")
+        # Turned upright, the left sleeve is on the image's left unless back side up.
+        assert (left < right) is (not mirrored)
+        np.testing.assert_allclose(np.linalg.norm(lying.up), 1.0)
+
+
+def test_rotations_cover_the_whole_turn():
+    angles = [
+        np.rad2deg(np.arctan2(*sample_lying_garment("vest", rng=s).up)) % 360 for s in range(40)
+    ]
+    assert min(angles) < 60 and max(angles) > 300
+
+
+def test_states_change_the_mask_as_described():
+    def area_m2(garment):
+        return garment.mask.sum() / garment.pixels_per_metre**2
+
+    flat = sample_lying_garment("trousers", rng=2, state="flat").garment
+    under = sample_lying_garment("trousers", rng=2, state="corner_under").garment
+    assert area_m2(under) < 0.98 * area_m2(flat)
+    flat = flat.mask
+    ragged = sample_lying_garment("trousers", rng=2, state="ragged_outline").garment.mask
+    iou = (ragged & flat).sum() / (ragged | flat).sum()
+    assert 0.8 < iou < 1.0
+
+
+def test_towels_are_rectangles_with_their_corners_named():
+    shape = sample_towel_shape(rng=0)
+    assert tuple(shape.keypoints) == TOWEL_KEYPOINTS
+    width, height = np.ptp(shape.outline, axis=0)
+    assert width <= height
+    assert "towel" in LYING_CATEGORIES
+
+
+def test_bad_states_and_categories():
+    with pytest.raises(ValueError, match="unknown state"):
+        sample_lying_garment("towel", rng=0, state="crumpled")
+    with pytest.raises(ValueError, match="unknown category"):
+        sample_lying_garment("tablecloth", rng=0)
+    assert set(STATES) == {"flat", "corner_under", "ragged_outline"}
+
+
+def test_towel_plan_folds_corners_onto_corners_in_half_twice():
+    for seed in range(200_000, 200_006):
+        lying = sample_lying_garment("towel", rng=seed, mirrored=False)
+        skeleton = skeleton_graph(lying.garment.mask)
+        plan = towel_fold_plan(skeleton, up=tuple(lying.up))
+        assert len(plan) == 3 and plan.category == "towel"
+        limit = 0.2 * np.sqrt(lying.garment.mask.sum())
+        keypoints = lying.garment.keypoints
+        expected = [
+            ("corner_bottom_left", "corner_top_left"),
+            ("corner_bottom_right", "corner_top_right"),
+            ("corner_top_right", "corner_top_left"),
+        ]
+        for step, (pick, place) in zip(plan.steps, expected, strict=True):
+            assert np.linalg.norm(np.asarray(step.pick.xy) - keypoints[pick]) < limit
+            assert np.linalg.norm(np.asarray(step.place.xy) - keypoints[place]) < limit
+
+
+def test_leg_folds_carry_the_outer_corner_over_the_centre_line():
+    for seed in range(200_000, 200_008):
+        lying = sample_lying_garment("shorts", rng=seed, mirrored=False)
+        up = tuple(lying.up)
+        skeleton = with_leg_corners(skeleton_graph(lying.garment.mask), lying.garment.mask, up=up)
+        first = legs_fold_plan(skeleton, "shorts", up=up).steps[0]
+        keypoints = lying.garment.keypoints
+        pick = np.asarray(first.pick.xy)
+        place = np.asarray(first.place.xy)
+        outer = np.linalg.norm(pick - keypoints["leg_outer_left"])
+        assert outer < np.linalg.norm(pick - keypoints["leg_inner_left"]), seed
+        assert np.linalg.norm(place - keypoints["leg_outer_right"]) < np.linalg.norm(
+            place - keypoints["leg_inner_right"]
+        ), seed
+
+
+def test_leg_corners_are_added_where_pruning_left_one_leaf():
+    grown = 0
+    for seed in range(2000, 2010):
+        lying = sample_lying_garment("trousers", rng=seed)
+        mask = lying.garment.mask
+        skeleton = skeleton_graph(mask, inner_spacing=0.25 * np.sqrt(mask.sum()))
+        before = skeleton.number_of_nodes()
+        added = with_leg_corners(skeleton, mask, up=tuple(lying.up))
+        assert skeleton.number_of_nodes() == before  # the input is left alone
+        for node in range(before, added.number_of_nodes()):
+            grown += 1
+            assert added.nodes[node]["kind"] == "leaf" and added.degree[node] == 1
+            assert mask[int(added.nodes[node]["pos"][1]), int(added.nodes[node]["pos"][0])]
+        assert len(plan_in_frame(mask, "trousers", tuple(lying.up)).plan) == 2
+    # Narrow trouser cuffs often keep one leaf each after pruning.
+    assert grown >= 3
+
+
+def test_plans_refuse_graphs_they_cannot_fold():
+    lying = sample_lying_garment("towel", rng=1)
+    skeleton = skeleton_graph(lying.garment.mask)
+    with pytest.raises(PlanError, match="non-zero"):
+        towel_fold_plan(skeleton, up=(0.0, 0.0))
+    tiny = skeleton.subgraph([0, *skeleton.neighbors(0)]).copy()
+    tiny.graph.update(skeleton.graph)
+    with pytest.raises(PlanError, match="four corner leaves"):
+        towel_fold_plan(tiny)

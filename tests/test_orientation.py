@@ -1,0 +1,82 @@
+"""Orientation from the mask: any rotation, back side up, with the category found with it."""
+
+import numpy as np
+import pytest
+
+from graphcloth.garments.states import sample_lying_garment
+from graphcloth.masks import MaskError
+from graphcloth.orientation import (
+    Orientation,
+    canonical_view,
+    estimate_frame,
+    symmetry_axes,
+    up_vector,
+)
+
+# Seeds far from the classifier's training stream and from the evaluation's (100000...).
+SEEDS = range(300_000, 300_008)
+
+
+def _error_deg(estimated, true) -> float:
+    return float(np.rad2deg(np.arccos(np.clip(np.dot(estimated, true), -1.0, 1.0))))
+
+
+def test_up_vector_turns_clockwise_on_screen():
+    np.testing.assert_allclose(up_vector(0.0), [0.0, -1.0], atol=1e-12)
+    np.testing.assert_allclose(up_vector(90.0), [1.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(up_vector(180.0), [0.0, 1.0], atol=1e-12)
+
+
+def test_canonical_views_agree_whatever_the_rotation():
+    views = []
+    for mirrored in (False, True):
+        lying = sample_lying_garment("long-sleeve-top", rng=7, mirrored=mirrored)
+        views.append(canonical_view(lying.garment.mask, lying.up))
+    upright, mirror = views
+    assert upright.shape == (32, 32) and 0.0 <= upright.min() and upright.max() <= 1.0
+    # Back side up is the mirror image once upright; the same seed gives the same shape.
+    overlap = (
+        np.minimum(upright, mirror[:, ::-1]).sum() / np.maximum(upright, mirror[:, ::-1]).sum()
+    )
+    assert overlap > 0.85
+    # Turning up the other way turns the view by a half turn.
+    lying = sample_lying_garment("long-sleeve-top", rng=7, mirrored=False)
+    upside_down = canonical_view(lying.garment.mask, -lying.up)[::-1, ::-1]
+    overlap = np.minimum(upright, upside_down).sum() / np.maximum(upright, upside_down).sum()
+    assert overlap > 0.9
+
+
+def test_a_symmetry_axis_is_the_up_axis():
+    lying = sample_lying_garment("trousers", rng=11)
+    axes = symmetry_axes(lying.garment.mask)
+    true = np.rad2deg(np.arctan2(lying.up[0], -lying.up[1])) % 180.0
+    gaps = [min(abs(a - true), 180.0 - abs(a - true)) for a in axes]
+    assert min(gaps) < 5.0
+
+
+@pytest.mark.parametrize("category", ["short-sleeve-top", "trousers", "towel", "vest"])
+def test_up_and_category_are_found_at_any_rotation_and_either_side_up(category):
+    errors, found = [], []
+    for seed in SEEDS:
+        lying = sample_lying_garment(category, rng=seed, mirrored=bool(seed % 2))
+        frame = estimate_frame(lying.garment.mask)
+        assert isinstance(frame.orientation, Orientation)
+        error = _error_deg(frame.orientation.up, lying.up)
+        errors.append(min(error, 180.0 - error) if category == "towel" else error)
+        found.append(frame.category.category == category)
+        assert frame.orientation.mirrored is None and frame.orientation.mirror_confidence == 0.5
+        assert 0.0 <= frame.orientation.confidence <= 1.0
+    assert np.median(errors) < 5.0
+    assert np.mean(np.array(errors) < 20.0) >= 7 / 8
+    assert np.mean(found) >= 7 / 8
+
+
+def test_the_category_says_when_it_is_unsure():
+    mask = sample_lying_garment("shorts", rng=3).garment.mask
+    assert not estimate_frame(mask).category.doubtful
+    assert estimate_frame(mask, min_confidence=1.01).category.doubtful
+
+
+def test_bad_masks_are_refused():
+    with pytest.raises(MaskError, match="no garment pixel"):
+        estimate_frame(np.zeros((40, 40), bool))
