@@ -156,6 +156,7 @@ def estimate_garment_mask(
     second_component_ratio: float = 0.25,
     work_size: int = 320,
     min_confidence: float = 0.9,
+    refine: bool | None = None,
 ) -> MaskEstimate:
     """Segment the single garment in an RGB image of a garment on a table or plain background.
 
@@ -191,6 +192,11 @@ def estimate_garment_mask(
         Longer side in pixels at which the statistics and the clean-up are computed.
     min_confidence
         Confidence (see :class:`MaskEstimate`) below which the estimate lists a doubt.
+    refine
+        Re-place the boundary with GrabCut (OpenCV; colour models of garment and table, about
+        0.2 s at 160 x 160 pixels), seeded with the mask: garment well inside it, table well
+        outside. It recovers boundaries smeared by JPEG's subsampled colour. ``None``: only
+        when the confidence is below ``min_confidence``.
 
     Returns
     -------
@@ -238,7 +244,13 @@ def estimate_garment_mask(
     confidence = _stability(distance, level, region)
     if confidence < min_confidence:
         doubts.append(f"low confidence {confidence:.2f}: the mask changes with the threshold")
+    refined = refine if refine is not None else confidence < min_confidence
+    if refined:
+        region = _grab_cut(small, region)
     doubts.extend(_shape_doubts(region))
+    if refined and scale < 1.0:
+        full = cv2.resize(region.astype(np.float32), (w, h), interpolation=cv2.INTER_LINEAR)
+        return MaskEstimate(validate_mask(full > 0.5), confidence, tuple(doubts))
     if scale == 1.0:
         return MaskEstimate(validate_mask(region), confidence, tuple(doubts))
     # Full resolution: the boundary from the upsampled distance map, near the region found.
@@ -334,6 +346,26 @@ def _largest_region(
             " largest): expected one garment"
         )
     return labels == order[0] + 1
+
+
+def _grab_cut(image: np.ndarray, region: np.ndarray) -> np.ndarray:
+    """The garment by GrabCut seeded with ``region``: sure garment and sure table beyond 4 %
+    of the garment's size inside and outside its boundary, three iterations; the largest
+    region, holes filled."""
+    reach = max(3, int(0.04 * np.sqrt(region.sum())))
+    disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * reach + 1,) * 2)
+    seeds = np.full(region.shape, cv2.GC_PR_BGD, np.uint8)
+    seeds[region] = cv2.GC_PR_FGD
+    seeds[cv2.erode(region.view(np.uint8), disc).astype(bool)] = cv2.GC_FGD
+    seeds[~cv2.dilate(region.view(np.uint8), disc).astype(bool)] = cv2.GC_BGD
+    models = np.zeros((1, 65)), np.zeros((1, 65))
+    bgr = np.ascontiguousarray(image[..., ::-1])
+    cv2.grabCut(bgr, seeds, None, *models, 3, cv2.GC_INIT_WITH_MASK)
+    garment = ((seeds == cv2.GC_FGD) | (seeds == cv2.GC_PR_FGD)).astype(np.uint8)
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(garment, connectivity=8)
+    if count < 2:
+        return region
+    return fill_holes(labels == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA])))
 
 
 def _stability(distance: np.ndarray, threshold: float, region: np.ndarray) -> float:

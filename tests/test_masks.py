@@ -140,3 +140,14 @@ def test_corruptions_are_seeded_and_checked():
         corrupt_photo(garment.image, garment.mask, rng=0, kinds=("fog",))
     with pytest.raises(ValueError, match="mask must be bool"):
         corrupt_photo(garment.image, garment.mask[1:], rng=0)
+
+
+def test_strong_jpeg_is_doubtful_and_its_boundary_re_placed():
+    plain, refined, doubtful = [], [], []
+    for garment, image in _corrupted(("jpeg",), range(8)):
+        estimate = estimate_garment_mask(image)
+        doubtful.append(estimate.doubtful)
+        refined.append(_iou(estimate.mask, garment.mask))
+        plain.append(_iou(estimate_garment_mask(image, refine=False).mask, garment.mask))
+    assert np.mean(doubtful) >= 0.5
+    assert np.median(refined) > np.median(plain) and np.median(refined) > 0.85
