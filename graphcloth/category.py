@@ -124,10 +124,14 @@ def training_views(
     *,
     n_per_category: int,
     rng: int | np.random.Generator,
+    states: tuple[str, ...] = ("flat",),
     jitter_deg: float = 6.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Canonical views of sampled garments at their true up (turned by 0-3 quarter turns and
     by up to ``jitter_deg`` degrees, as an estimated symmetry axis is), and their labels.
+
+    Each garment lies in one of ``states`` (:data:`graphcloth.garments.states.STATES`),
+    drawn uniformly among those its category can lie in.
 
     Returns
     -------
@@ -141,8 +145,10 @@ def training_views(
     rng = as_generator(rng)
     views, labels = [], []
     for index, category in enumerate(categories):
+        usable = [s for s in states if s != "sleeve_under" or "sleeve" in category]
         for _ in range(n_per_category):
-            lying = sample_lying_garment(category, rng=rng)
+            state = usable[int(rng.integers(len(usable)))]
+            lying = sample_lying_garment(category, rng=rng, state=state)
             base = np.rad2deg(np.arctan2(lying.up[0], -lying.up[1]))
             for turn in range(_TURNS):
                 # A view whose up is the true up turned back by `turn` quarter turns shows the
@@ -160,6 +166,7 @@ def train_classifier(
     *,
     rng: int | np.random.Generator,
     n_per_category: int = 300,
+    states: tuple[str, ...] | None = None,
     hidden: tuple[int, ...] = (256, 128),
     max_epochs: int = 60,
 ) -> MaskClassifier:
@@ -171,6 +178,8 @@ def train_classifier(
         Seeds the garments and the network's initialisation and batches.
     n_per_category : int
         Garments sampled per category (each gives 8 views).
+    states : tuple of str, optional
+        States the garments lie in (see :func:`training_views`); ``None``: all of them.
     hidden : tuple of int
         Hidden layer widths.
     max_epochs : int
@@ -182,12 +191,17 @@ def train_classifier(
     from sklearn.neural_network import MLPClassifier
 
     from graphcloth.garments.shape import as_generator
-    from graphcloth.garments.states import LYING_CATEGORIES
+    from graphcloth.garments.states import LYING_CATEGORIES, STATES
 
     if n_per_category < 1:
         raise ValueError(f"n_per_category must be at least 1, got {n_per_category}")
     rng = as_generator(rng)
-    views, labels = training_views(LYING_CATEGORIES, n_per_category=n_per_category, rng=rng)
+    views, labels = training_views(
+        LYING_CATEGORIES,
+        n_per_category=n_per_category,
+        rng=rng,
+        states=STATES if states is None else states,
+    )
     model = MLPClassifier(
         hidden_layer_sizes=hidden,
         max_iter=max_epochs,

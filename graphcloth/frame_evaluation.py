@@ -161,7 +161,7 @@ def evaluate_frames(
     Returns
     -------
     list of FrameFigures
-        One per category and state.
+        One per category and state (``sleeve_under`` for sleeved categories only).
     """
     unknown = set(categories) - set(PICK_KEYPOINTS)
     if unknown:
@@ -172,6 +172,8 @@ def evaluate_frames(
     rows = []
     for state in states:
         for category in categories:
+            if state == "sleeve_under" and "sleeve" not in category:
+                continue  # nothing to fold under
             right, errors, top1, doubtful, failed = [], [], [], [], 0
             for seed in seeds:
                 lying = sample_lying_garment(category, rng=seed, state=state)

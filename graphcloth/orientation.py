@@ -24,6 +24,7 @@ from graphcloth.category import CategoryEstimate, MaskClassifier, load_classifie
 from graphcloth.masks import validate_mask
 
 __all__ = [
+    "LEFT_RIGHT_CONVENTION",
     "GarmentFrame",
     "Orientation",
     "canonical_view",
@@ -64,12 +65,35 @@ class Orientation:
     mirror_confidence: float
 
 
+#: How a plan's "left" and "right" are meant, as written into plan JSON.
+LEFT_RIGHT_CONVENTION = (
+    "as worn, front side up: left is the image's left once the garment is turned upright "
+    "(up at the top); a silhouette cannot tell the back side up, so mirrored is null"
+)
+
+
 @dataclass(frozen=True)
 class GarmentFrame:
     """A garment's orientation and category, found together (see :func:`estimate_frame`)."""
 
     orientation: Orientation
     category: CategoryEstimate
+
+    def to_json(self) -> dict[str, object]:
+        """The frame as a JSON-ready dict: up, mirror flag, category and their confidences,
+        and the left/right convention (:data:`LEFT_RIGHT_CONVENTION`)."""
+        o, c = self.orientation, self.category
+        return {
+            "up": [o.up[0], o.up[1]],
+            "up_angle_deg": o.angle_deg,
+            "up_confidence": o.confidence,
+            "mirrored": o.mirrored,
+            "mirror_confidence": o.mirror_confidence,
+            "category": c.category,
+            "category_confidence": c.confidence,
+            "category_doubtful": c.doubtful,
+            "left_right": LEFT_RIGHT_CONVENTION,
+        }
 
 
 def up_vector(angle_deg: float) -> np.ndarray:
@@ -78,24 +102,55 @@ def up_vector(angle_deg: float) -> np.ndarray:
     return np.array([np.sin(theta), -np.cos(theta)])
 
 
+@dataclass(frozen=True, eq=False)
+class _Prepared:
+    """A mask made ready for many views: downsampled (area-weighted), blurred to about a view
+    pixel; its centroid and the square root of its area, in its own pixels."""
+
+    source: np.ndarray
+    centre: np.ndarray
+    size: float
+
+
+# The prepared mask's square root of area, pixels: twice the view's, so that the view
+# resamples a finer image.
+_PREPARED_SIZE = 2.0 * _VIEW_SCALE * VIEW_SIZE
+
+
+def _prepare(mask: np.ndarray) -> _Prepared:
+    area = float(np.count_nonzero(mask))
+    factor = min(1.0, _PREPARED_SIZE / np.sqrt(area))
+    source = mask.astype(np.float32)
+    if factor < 1.0:
+        source = cv2.resize(source, None, fx=factor, fy=factor, interpolation=cv2.INTER_AREA)
+    # Anti-aliasing: blur to about the view's pixel before sampling it.
+    total = float(source.sum())
+    scale = _VIEW_SCALE * VIEW_SIZE / np.sqrt(total)
+    sigma = 0.5 / scale
+    if sigma > 0.7:
+        source = cv2.GaussianBlur(source, (0, 0), sigma)
+    ys, xs = np.indices(source.shape, dtype=np.float64)
+    centre = np.array([(xs * source).sum(), (ys * source).sum()]) / float(source.sum())
+    return _Prepared(source, centre, float(np.sqrt(total)))
+
+
+def _view(prepared: _Prepared, up: np.ndarray | tuple[float, float]) -> np.ndarray:
+    ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
+    scale = _VIEW_SCALE * VIEW_SIZE / prepared.size
+    # Rotation taking (ux, uy) to (0, -1), as in the fold planner's garment frame.
+    rotation = scale * np.array([[-uy, ux], [-ux, -uy]])
+    offset = 0.5 * (VIEW_SIZE - 1) - rotation @ prepared.centre
+    matrix = np.hstack([rotation, offset[:, None]]).astype(np.float32)
+    view = cv2.warpAffine(prepared.source, matrix, (VIEW_SIZE, VIEW_SIZE), flags=cv2.INTER_LINEAR)
+    # Gaussian tails leave denormal floats, which slow matrix products a hundredfold.
+    view[view < 1e-6] = 0.0
+    return np.clip(view, 0.0, 1.0, out=view)
+
+
 def canonical_view(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> np.ndarray:
     """The mask turned upright (``up`` to the view's top), centred on its centroid and scaled
     by the square root of its area: float32 ``(VIEW_SIZE, VIEW_SIZE)`` in [0, 1]."""
-    ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
-    ys, xs = np.nonzero(mask)
-    centre = np.array([xs.mean(), ys.mean()])
-    scale = _VIEW_SCALE * VIEW_SIZE / np.sqrt(len(xs))
-    # Rotation taking (ux, uy) to (0, -1), as in the fold planner's garment frame.
-    rotation = scale * np.array([[-uy, ux], [-ux, -uy]])
-    offset = 0.5 * (VIEW_SIZE - 1) - rotation @ centre
-    # Anti-aliasing: blur the mask to about the view's pixel before sampling it.
-    sigma = 0.5 / scale
-    source = mask.astype(np.float32)
-    if sigma > 0.7:
-        source = cv2.GaussianBlur(source, (0, 0), sigma)
-    matrix = np.hstack([rotation, offset[:, None]]).astype(np.float32)
-    view = cv2.warpAffine(source, matrix, (VIEW_SIZE, VIEW_SIZE), flags=cv2.INTER_LINEAR)
-    return np.clip(view, 0.0, 1.0, out=view)
+    return _view(_prepare(validate_mask(mask)), up)
 
 
 def symmetry_axes(mask: np.ndarray, *, n_axes: int = 2, step_deg: float = 3.0) -> np.ndarray:
@@ -106,20 +161,19 @@ def symmetry_axes(mask: np.ndarray, *, n_axes: int = 2, step_deg: float = 3.0) -
     view with its mirror image; the best ``n_axes`` local maxima, at least 20 degrees apart,
     are refined to a degree.
     """
-    mask = validate_mask(mask)
+    return _symmetry_axes(_prepare(validate_mask(mask)), n_axes=n_axes, step_deg=step_deg)
 
+
+def _symmetry_axes(prepared: _Prepared, *, n_axes: int, step_deg: float) -> np.ndarray:
     def score(angle: float) -> float:
-        view = canonical_view(mask, up_vector(angle))
+        view = _view(prepared, up_vector(angle))
         mirror = view[:, ::-1]
         return float(np.minimum(view, mirror).sum() / max(np.maximum(view, mirror).sum(), 1e-9))
 
     angles = np.arange(0.0, 180.0, step_deg)
     scores = np.array([score(a) for a in angles])
-    peaks = [
-        i
-        for i in range(len(angles))
-        if scores[i] >= scores[i - 1] and scores[i] >= scores[(i + 1) % len(angles)]
-    ]
+    n = len(angles)
+    peaks = [i for i in range(n) if scores[i] >= max(scores[i - 1], scores[(i + 1) % n])]
     peaks.sort(key=lambda i: -scores[i])
     chosen: list[float] = []
     for i in peaks:
@@ -129,8 +183,11 @@ def symmetry_axes(mask: np.ndarray, *, n_axes: int = 2, step_deg: float = 3.0) -
             chosen.append(best)
         if len(chosen) == n_axes:
             break
-    ys, xs = np.nonzero(mask)
-    cov = np.cov(np.vstack([xs, ys]))
+    ys, xs = np.indices(prepared.source.shape, dtype=np.float64)
+    w = prepared.source.astype(np.float64)
+    dx, dy = xs - prepared.centre[0], ys - prepared.centre[1]
+    cov = np.array([[(w * dx * dx).sum(), (w * dx * dy).sum()], [0.0, (w * dy * dy).sum()]])
+    cov[1, 0] = cov[0, 1]
     major = np.linalg.eigh(cov)[1][:, -1]
     principal = float(np.rad2deg(np.arctan2(major[0], -major[1]))) % 180.0
     return np.array([*chosen, principal])
@@ -163,10 +220,10 @@ def estimate_frame(
     """
     mask = validate_mask(mask)
     classifier = classifier if classifier is not None else load_classifier()
-    candidates = [
-        (axis + turn) % 360.0 for axis in symmetry_axes(mask) for turn in (0, 90, 180, 270)
-    ]
-    views = np.stack([canonical_view(mask, up_vector(a)) for a in candidates])
+    prepared = _prepare(mask)
+    axes = _symmetry_axes(prepared, n_axes=2, step_deg=3.0)
+    candidates = [(axis + turn) % 360.0 for axis in axes for turn in (0, 90, 180, 270)]
+    views = np.stack([_view(prepared, up_vector(a)) for a in candidates])
     # probabilities: (n_views, n_categories, 4 quarter turns); turn 0 is upright.
     probabilities = classifier.probabilities(views)
     upright = probabilities[:, :, 0]

@@ -63,7 +63,24 @@ def test_bad_states_and_categories():
         sample_lying_garment("towel", rng=0, state="crumpled")
     with pytest.raises(ValueError, match="unknown category"):
         sample_lying_garment("tablecloth", rng=0)
-    assert set(STATES) == {"flat", "corner_under", "ragged_outline"}
+    with pytest.raises(ValueError, match="no sleeve"):
+        sample_lying_garment("trousers", rng=0, state="sleeve_under")
+    assert set(STATES) == {"flat", "corner_under", "sleeve_under", "drape", "ragged_outline"}
+
+
+def test_a_sleeve_folded_under_shortens_it():
+    def reach(lying):
+        # How far the farther sleeve end sticks out from the garment's centre line.
+        ux, uy = lying.up
+        across = np.array([-uy, ux])
+        keypoints = lying.garment.keypoints
+        middle = 0.5 * (keypoints["neck_left"] + keypoints["neck_right"])
+        ends = [abs((keypoints[f"sleeve_end_{s}"] - middle) @ across) for s in ("left", "right")]
+        return np.array(ends) / lying.garment.pixels_per_metre
+
+    flat = reach(sample_lying_garment("long-sleeve-top", rng=8, state="flat"))
+    under = reach(sample_lying_garment("long-sleeve-top", rng=8, state="sleeve_under"))
+    assert under.min() < flat.min() - 0.05  # metres
 
 
 def test_towel_plan_folds_corners_onto_corners_in_half_twice():

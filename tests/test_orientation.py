@@ -80,3 +80,13 @@ def test_the_category_says_when_it_is_unsure():
 def test_bad_masks_are_refused():
     with pytest.raises(MaskError, match="no garment pixel"):
         estimate_frame(np.zeros((40, 40), bool))
+
+
+def test_the_frame_goes_into_plan_json():
+    import json
+
+    frame = estimate_frame(sample_lying_garment("towel", rng=2).garment.mask)
+    document = json.loads(json.dumps(frame.to_json()))
+    assert document["category"] == frame.category.category
+    assert document["mirrored"] is None and "as worn" in document["left_right"]
+    np.testing.assert_allclose(document["up"], frame.orientation.up)

@@ -25,7 +25,9 @@ __all__ = ["LYING_CATEGORIES", "STATES", "LyingGarment", "sample_lying_garment"]
 #: Categories :func:`sample_lying_garment` draws: the garment categories and the towel.
 LYING_CATEGORIES: tuple[str, ...] = (*CATEGORIES, TOWEL)
 #: States a garment can lie in; "flat" is the plain generator's.
-STATES: tuple[str, ...] = ("flat", "corner_under", "ragged_outline")
+STATES: tuple[str, ...] = ("flat", "corner_under", "sleeve_under", "drape", "ragged_outline")
+# Categories with sleeves, the only ones that can lie with a sleeve folded under.
+_SLEEVED = ("short-sleeve-top", "long-sleeve-top", "long-sleeve-outwear", "short-sleeve-dress")
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,7 +74,10 @@ def sample_lying_garment(
         Back side up; ``None`` draws it with probability 1/2.
     state : str
         ``"flat"``; ``"corner_under"``: one hem (or towel) corner folded under, a triangle of
-        8-20 % of the garment's width cut off the mask; ``"ragged_outline"``: the mask as a
+        8-20 % of the garment's width cut off the mask; ``"sleeve_under"`` (sleeved
+        categories only): one sleeve folded under the body 30-80 % of the way from its end to
+        its root (a barely visible sleeve at 80 %); ``"drape"``: an asymmetric drape, the
+        smooth deformation at up to 25 % strain instead of 12 %; ``"ragged_outline"``: the mask as a
         segmentation gives it, its boundary moved in and out by up to 1.5-3.5 % of the
         garment's size (jagged), corners rounded, with up to three small holes; the image
         stays the rendering.
@@ -91,6 +96,8 @@ def sample_lying_garment(
         raise ValueError(f"unknown category {category!r}; valid: {', '.join(LYING_CATEGORIES)}")
     if state not in STATES:
         raise ValueError(f"unknown state {state!r}; valid: {', '.join(STATES)}")
+    if state == "sleeve_under" and category not in _SLEEVED:
+        raise ValueError(f"{category} has no sleeve to fold under; sleeved: {', '.join(_SLEEVED)}")
     image_size = check_image_size(image_size)
     rng = as_generator(rng)
     shape = sample_towel_shape(rng=rng) if category == TOWEL else sample_shape(category, seed=rng)
@@ -100,9 +107,12 @@ def sample_lying_garment(
         shape = _mirrored(shape)
     outline_m = shape.outline
     extent = float(np.max(np.ptp(outline_m, axis=0)))
-    outline_m = sample_deformation(rng, extent)(outline_m)
+    strain = 0.25 if state == "drape" else 0.12
+    outline_m = sample_deformation(rng, extent, max_strain=strain)(outline_m)
     if state == "corner_under":
         outline_m = _corner_under(outline_m, shape, rng)
+    if state == "sleeve_under":
+        outline_m = _sleeve_under(outline_m, shape, rng)
     pose = sample_pose(rng, outline_m, image_size, fill=fill, max_rotation_deg=180.0)
     outline = apply_pose(outline_m, pose)
     keypoints = {
@@ -151,11 +161,33 @@ def _corner_under(outline: np.ndarray, shape: GarmentShape, rng: np.random.Gener
     width = float(np.ptp(outline[:, 0]))
     depth = rng.uniform(0.08, 0.2) * width
     # The fold line is perpendicular to the corner's direction from the centre.
-    beyond = (outline - corner) @ towards + depth
+    return _fold_under(outline, corner - depth * towards, towards)
+
+
+def _fold_under(outline: np.ndarray, point: np.ndarray, direction: np.ndarray) -> np.ndarray:
+    """Reflect the outline's vertices beyond the line through ``point`` normal to the unit
+    ``direction`` back across it: that part now lies folded under the garment."""
+    beyond = (outline - point) @ direction
     folded = outline.copy()
     cut = beyond > 0
-    folded[cut] -= 2.0 * beyond[cut, None] * towards
+    folded[cut] -= 2.0 * beyond[cut, None] * direction
     return folded
+
+
+def _sleeve_under(outline: np.ndarray, shape: GarmentShape, rng: np.random.Generator) -> np.ndarray:
+    """Fold one sleeve under, 30-80 % of the way from its end to its root (the middle of its
+    shoulder and armpit)."""
+    side = ("left", "right")[int(rng.integers(2))]
+
+    def at(name: str) -> np.ndarray:
+        return _nearest(outline, shape.keypoints[name], shape.outline)
+
+    end = at(f"sleeve_end_{side}")
+    root = 0.5 * (at(f"shoulder_{side}") + at(f"armpit_{side}"))
+    along = end - root
+    length = float(np.linalg.norm(along))
+    point = end - rng.uniform(0.3, 0.8) * along
+    return _fold_under(outline, point, along / max(length, 1e-12))
 
 
 def _ragged(mask: np.ndarray, rng: np.random.Generator) -> np.ndarray:

@@ -1,0 +1,129 @@
+"""Fold plans with neither up nor category given; orientation, category and mask figures.
+
+On held-out garments (seeds from 100000; the classifier was trained on seed 0's stream) at
+uniformly random rotations, half of them back side up, and in the real states of
+:mod:`graphcloth.garments.states`, this prints for short sleeve tops, long sleeve tops,
+trousers, shorts and towels the share of plans whose every pick lies within 0.2 sqrt(area)
+of its keypoint, the orientation error (median, p90) and the category top-1; then category
+top-1 over every category; then mask IoU under each photographic corruption (seeds from
+5000, kept out of the masks' tuning on seeds 0-39); then the time of the frame estimate
+beside scikit-image's ``skeletonize`` + skan's graph on the same masks.
+
+Run: ``python benchmarks/bench_orientation.py [--quick]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+import skan
+from skimage.morphology import skeletonize
+
+from graphcloth.category import load_classifier
+from graphcloth.frame_evaluation import evaluate_frames
+from graphcloth.garments import CATEGORIES, sample_garment
+from graphcloth.garments.photo import CORRUPTIONS, corrupt_photo
+from graphcloth.garments.states import LYING_CATEGORIES, STATES, sample_lying_garment
+from graphcloth.masks import MaskError, estimate_garment_mask
+from graphcloth.orientation import estimate_frame
+
+
+def _table(n: int) -> None:
+    print(f"plans with neither up nor category given ({n} held-out garments per row)")
+    print(
+        f"{'state':15s} {'category':17s} {'plans right':>11s} {'up err med':>10s}"
+        f" {'p90':>6s} {'top-1':>6s} {'doubtful':>8s} {'failed':>6s}"
+    )
+    seeds = range(100_000, 100_000 + n)
+    for from_image in (False, True):
+        states = ("flat", "corner_under", "drape") if from_image else STATES
+        if from_image:
+            print("  ... from the rendered image (mask found by estimate_garment_mask):")
+        for row in evaluate_frames(states=states, seeds=seeds, from_image=from_image):
+            print(
+                f"{row.state:15s} {row.category:17s} {row.plans_right:11.1%}"
+                f" {row.orientation_median_deg:9.1f}° {row.orientation_p90_deg:5.1f}°"
+                f" {row.category_top1:6.1%} {row.doubtful:8.1%} {row.failed:6d}"
+            )
+
+
+def _categories(n: int) -> None:
+    classifier = load_classifier()
+    print(f"\ncategory top-1 over every category ({n} held-out garments each, flat)")
+    confusions = []
+    for category in LYING_CATEGORIES:
+        found = [
+            estimate_frame(
+                sample_lying_garment(category, rng=seed).garment.mask, classifier=classifier
+            ).category.category
+            for seed in range(100_000, 100_000 + n)
+        ]
+        share = np.mean([f == category for f in found])
+        wrong = sorted({f for f in found if f != category})
+        confusions.append(share)
+        print(f"  {category:20s} {share:6.1%}" + (f"   confused with {wrong}" if wrong else ""))
+    print(f"  {'mean':20s} {np.mean(confusions):6.1%}")
+
+
+def _masks(n: int) -> None:
+    print(f"\nmask IoU under photographic corruptions ({n} held-out images each, 160x160)")
+    print(
+        f"{'corruption':14s} {'min':>6s} {'p5':>6s} {'mean':>6s} {'>=0.9':>6s} {'>=0.97':>6s}"
+        f" {'doubtful':>8s}"
+    )
+    for kind in (*CORRUPTIONS, "all"):
+        kinds = CORRUPTIONS if kind == "all" else (kind,)
+        ious, doubtful = [], []
+        for seed in range(5000, 5000 + n):
+            garment = sample_garment(CATEGORIES[seed % len(CATEGORIES)], seed=seed)
+            image = corrupt_photo(garment.image, garment.mask, rng=1000 + seed, kinds=kinds)
+            try:
+                estimate = estimate_garment_mask(image)
+            except MaskError:
+                ious.append(0.0)
+                doubtful.append(True)
+                continue
+            mask = estimate.mask
+            ious.append(float((mask & garment.mask).sum() / (mask | garment.mask).sum()))
+            doubtful.append(estimate.doubtful)
+        ious = np.array(ious)
+        print(
+            f"{kind:14s} {ious.min():6.3f} {np.percentile(ious, 5):6.3f} {ious.mean():6.3f}"
+            f" {np.mean(ious >= 0.9):6.1%} {np.mean(ious >= 0.97):6.1%} {np.mean(doubtful):8.1%}"
+        )
+
+
+def _timing(n: int) -> None:
+    classifier = load_classifier()
+    print(f"\nframe estimate beside skeletonize + skan on the same masks ({n} masks, 640x480)")
+    ours, peer = [], []
+    for seed in range(n):
+        category = LYING_CATEGORIES[seed % len(LYING_CATEGORIES)]
+        mask = sample_lying_garment(category, rng=seed, image_size=(640, 480)).garment.mask
+        start = time.perf_counter()
+        estimate_frame(mask, classifier=classifier)
+        ours.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        skan.summarize(skan.Skeleton(skeletonize(mask)), separator="_")
+        peer.append(time.perf_counter() - start)
+    a, b = np.median(ours) * 1e3, np.median(peer) * 1e3
+    print(f"  estimate_frame            median {a:7.2f} ms")
+    print(f"  skeletonize + skan graph  median {b:7.2f} ms   (frame / skan = {a / b:.2f})")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="10 garments per row")
+    args = parser.parse_args(argv)
+    n = 10 if args.quick else 100
+    _table(n)
+    _categories(n // 2)
+    _masks(n)
+    _timing(max(n // 5, 5))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
