@@ -2,10 +2,13 @@
 
 A small multilayer perceptron on the 32 x 32 canonical view of a binary mask (see
 :func:`graphcloth.orientation.canonical_view`) gives, for each category, the probability that
-the view shows that category upright or turned by one, two or three quarter turns. It is
-trained on synthetic garments (:func:`graphcloth.garments.states.sample_lying_garment`) at
-random rotations, half of them mirrored, and shipped as ``graphcloth/data/category_mlp.safetensors``
-(no download). Inference is NumPy only.
+the view shows that category upright, turned by one, two or three quarter turns, or turned
+between quarter turns. It is trained on synthetic garments
+(:func:`graphcloth.garments.states.sample_lying_garment`) at random rotations, half of them
+mirrored, in every state (flat, a corner or a sleeve folded under, draped, ragged outline),
+and shipped as ``graphcloth/data/category_mlp.safetensors`` (no download). Inference is NumPy
+only; training uses scikit-learn. (An MLP on binary masks, not a probe on the library's SimCLR
+or MVGRL encoders: those were not trained on rotated garments.)
 """
 
 from __future__ import annotations
@@ -25,7 +28,11 @@ __all__ = [
 
 #: The shipped classifier.
 DEFAULT_WEIGHTS = Path(__file__).parent / "data" / "category_mlp.safetensors"
-_TURNS = 4
+# Outputs per category: upright, turned by one, two or three quarter turns, and "between
+# quarter turns" (15-75 degrees off any), which teaches the classifier that a view a little
+# off upright is not upright.
+_TURNS = 5
+_BETWEEN = 4
 
 
 @dataclass(frozen=True)
@@ -60,7 +67,8 @@ class MaskClassifier:
     categories : tuple of str
     weights : tuple of (n_in, n_out) float32 arrays
     biases : tuple of (n_out,) float32 arrays
-        The last layer has ``len(categories) * 4`` outputs: category-major, quarter turn minor.
+        The last layer has ``len(categories) * 5`` outputs: category-major, then upright, one,
+        two, three quarter turns and between quarter turns.
     """
 
     categories: tuple[str, ...]
@@ -68,7 +76,8 @@ class MaskClassifier:
     biases: tuple[np.ndarray, ...]
 
     def probabilities(self, views: np.ndarray) -> np.ndarray:
-        """Probabilities ``(N, n_categories, 4)`` of views ``(N, 32, 32)``, 1 in all per view."""
+        """Probabilities ``(N, n_categories, 5)`` of views ``(N, 32, 32)``, 1 in all per view:
+        upright, turned by 1-3 quarter turns, between quarter turns."""
         x = np.asarray(views, np.float32).reshape(len(views), -1)
         for i, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
             x = x @ w + b
@@ -135,8 +144,9 @@ def training_views(
 
     Returns
     -------
-    views : (n_per_category * len(categories) * 8, 32, 32) float32
-    labels : (same,) int64, ``category_index * 4 + quarter_turns``
+    views : (n_per_category * len(categories) * 10, 32, 32) float32
+    labels : (same,) int64, ``category_index * 5 + turn``: turn 0-3 quarter turns, 4 between
+        quarter turns (15-75 degrees off any).
     """
     from graphcloth.garments.shape import as_generator
     from graphcloth.garments.states import sample_lying_garment
@@ -153,7 +163,11 @@ def training_views(
             for turn in range(_TURNS):
                 # A view whose up is the true up turned back by `turn` quarter turns shows the
                 # garment turned by `turn` quarter turns.
-                angle = base - 90.0 * turn + rng.uniform(-jitter_deg, jitter_deg)
+                if turn == _BETWEEN:
+                    off = rng.uniform(15.0, 75.0) + 90.0 * int(rng.integers(4))
+                    angle = base - off
+                else:
+                    angle = base - 90.0 * turn + rng.uniform(-jitter_deg, jitter_deg)
                 theta = np.deg2rad(angle)
                 view = canonical_view(lying.garment.mask, (np.sin(theta), -np.cos(theta)))
                 for mirror in (False, True):
@@ -177,7 +191,7 @@ def train_classifier(
     rng : int or numpy.random.Generator
         Seeds the garments and the network's initialisation and batches.
     n_per_category : int
-        Garments sampled per category (each gives 8 views).
+        Garments sampled per category (each gives 10 views).
     states : tuple of str, optional
         States the garments lie in (see :func:`training_views`); ``None``: all of them.
     hidden : tuple of int

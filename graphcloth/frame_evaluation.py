@@ -13,20 +13,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import networkx as nx
 import numpy as np
 
 from graphcloth.category import MaskClassifier, load_classifier
+from graphcloth.framed_fold import plan_in_frame
 from graphcloth.garments.states import STATES, sample_lying_garment
 from graphcloth.garments.towel import TOWEL
-from graphcloth.graphs import GraphError, skeleton_graph
+from graphcloth.graphs import GraphError
 from graphcloth.masks import estimate_garment_mask
 from graphcloth.orientation import estimate_frame
-from planners.task import Plan, PlanError, fold_plan
-from planners.task.fold_bottoms import legs_fold_plan, with_leg_corners
-from planners.task.fold_towel import towel_fold_plan
+from planners.task import Plan, PlanError
 
-__all__ = ["FoldInFrame", "FrameFigures", "PICK_KEYPOINTS", "evaluate_frames", "plan_in_frame"]
+__all__ = ["FrameFigures", "PICK_KEYPOINTS", "evaluate_frames"]
 
 #: The keypoint each pick of a category's plan must reach, step by step.
 PICK_KEYPOINTS: dict[str, tuple[str, ...]] = {
@@ -71,36 +69,6 @@ class FrameFigures:
     category_top1: float
     doubtful: float
     failed: int
-
-
-@dataclass(frozen=True)
-class FoldInFrame:
-    """A fold plan made in an estimated frame: the ``skeleton`` it names nodes of (with any
-    leg corners added) and the ``plan``."""
-
-    skeleton: nx.Graph
-    plan: Plan
-
-
-def plan_in_frame(
-    mask: np.ndarray,
-    category: str,
-    up: tuple[float, float],
-    *,
-    inner_spacing: float = 0.25,
-) -> FoldInFrame:
-    """The fold plan of ``category`` on ``mask`` with the garment's ``up``: towels and legged
-    garments by their own planners (legs with their outer cuff corners added, see
-    :func:`planners.task.fold_bottoms.with_leg_corners`), the rest by
-    :func:`planners.task.fold_plan`. ``inner_spacing`` is a share of the area's square root.
-    """
-    skeleton = skeleton_graph(mask, inner_spacing=inner_spacing * float(np.sqrt(mask.sum())))
-    if category == TOWEL:
-        return FoldInFrame(skeleton, towel_fold_plan(skeleton, up=up))
-    if category in ("trousers", "shorts"):
-        skeleton = with_leg_corners(skeleton, mask, up=up)
-        return FoldInFrame(skeleton, legs_fold_plan(skeleton, category, up=up))
-    return FoldInFrame(skeleton, fold_plan(skeleton, category, up=up))
 
 
 def _renamed(name: str, swaps: tuple[dict[str, str], ...]) -> str:

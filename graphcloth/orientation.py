@@ -2,7 +2,8 @@
 
 Garments lie about left-right symmetric, so the up direction lies along one of the mask's
 reflection-symmetry axes (or its principal axis, for socks). Each candidate axis, both ways
-along it and turned by 90 degrees, gives an upright *canonical view* of the mask; the category
+along it and turned by 90 degrees, and every 10 degrees besides (a sleeve folded under breaks
+the symmetry), gives an upright *canonical view* of the mask; the category
 classifier (:mod:`graphcloth.category`), trained on views at the four quarter turns, says how
 likely each view is upright and of which category. The most likely upright view gives up and
 the category together.
@@ -37,6 +38,10 @@ __all__ = [
 VIEW_SIZE = 32
 # The square root of the garment's area spans this share of the view's side.
 _VIEW_SCALE = 0.45
+# Candidate up directions besides the symmetry axes: every this many degrees.
+_GRID_STEP_DEG = 10.0
+# How much less upright (probability) a symmetry axis's view may look and still be chosen.
+_AXIS_PREFERENCE = 0.1
 
 
 @dataclass(frozen=True)
@@ -222,12 +227,20 @@ def estimate_frame(
     classifier = classifier if classifier is not None else load_classifier()
     prepared = _prepare(mask)
     axes = _symmetry_axes(prepared, n_axes=2, step_deg=3.0)
-    candidates = [(axis + turn) % 360.0 for axis in axes for turn in (0, 90, 180, 270)]
+    symmetric = [(axis + turn) % 360.0 for axis in axes for turn in (0, 90, 180, 270)]
+    # A sleeve folded under breaks the symmetry: every _GRID_STEP_DEG is a candidate too.
+    candidates = symmetric + list(np.arange(0.0, 360.0, _GRID_STEP_DEG))
     views = np.stack([_view(prepared, up_vector(a)) for a in candidates])
-    # probabilities: (n_views, n_categories, 4 quarter turns); turn 0 is upright.
+    # probabilities: (n_views, n_categories, 5 turns); turn 0 is upright.
     probabilities = classifier.probabilities(views)
     upright = probabilities[:, :, 0]
-    best = int(np.argmax(upright.sum(axis=1)))
+    scores = upright.sum(axis=1)
+    best = int(np.argmax(scores))
+    # A symmetry axis places up to a degree, the grid to half its step: prefer the axis when
+    # the classifier finds it about as upright.
+    on_axis = int(np.argmax(scores[: len(symmetric)]))
+    if scores[on_axis] >= scores[best] - _AXIS_PREFERENCE:
+        best = on_axis
     angle = float(candidates[best])
     per_category = upright[best] / max(float(upright[best].sum()), 1e-12)
     category = classifier.categories[int(np.argmax(per_category))]

@@ -19,10 +19,10 @@ def test_the_shipped_classifier_is_small_and_knows_every_category():
     assert classifier.categories == LYING_CATEGORIES
     views, labels = training_views(("towel", "trousers"), n_per_category=2, rng=123_456)
     p = classifier.probabilities(views)
-    assert p.shape == (len(views), len(LYING_CATEGORIES), 4)
+    assert p.shape == (len(views), len(LYING_CATEGORIES), 5)
     np.testing.assert_allclose(p.sum(axis=(1, 2)), 1.0, rtol=1e-5)
     # Labels count category-major over the categories asked for: towel first here.
-    assert set(labels.tolist()) == set(range(8))
+    assert set(labels.tolist()) == set(range(10))
 
 
 # Three epochs do not converge; that is not the point here.

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from graphcloth.frame_evaluation import plan_in_frame
+from graphcloth.framed_fold import plan_in_frame
 from graphcloth.garments.states import LYING_CATEGORIES, STATES, sample_lying_garment
 from graphcloth.garments.towel import TOWEL_KEYPOINTS, sample_towel_shape
 from graphcloth.graphs import skeleton_graph

@@ -73,8 +73,8 @@ def sample_lying_garment(
     mirrored : bool, optional
         Back side up; ``None`` draws it with probability 1/2.
     state : str
-        ``"flat"``; ``"corner_under"``: one hem (or towel) corner folded under, a triangle of
-        8-20 % of the garment's width cut off the mask; ``"sleeve_under"`` (sleeved
+        ``"flat"``; ``"corner_under"``: one hem, towel or leg-opening corner folded under,
+        8-20 % of the garment's size (square root of its area) deep; ``"sleeve_under"`` (sleeved
         categories only): one sleeve folded under the body 30-80 % of the way from its end to
         its root (a barely visible sleeve at 80 %); ``"drape"``: an asymmetric drape, the
         smooth deformation at up to 25 % strain instead of 12 %; ``"ragged_outline"``: the mask as a
@@ -151,15 +151,17 @@ def _nearest(deformed: np.ndarray, xy: np.ndarray, canonical: np.ndarray) -> np.
 
 
 def _corner_under(outline: np.ndarray, shape: GarmentShape, rng: np.random.Generator) -> np.ndarray:
-    """Fold one bottom corner under: the outline's vertices beyond a line near it are
-    reflected about the line (they now lie under the garment, inside its outline)."""
-    names = [n for n in shape.keypoints if "bottom" in n or n.startswith("hem") or "leg_end" in n]
+    """Fold one bottom corner (a hem or towel corner, a leg opening's outer corner) under:
+    the outline's vertices beyond a line 8-20 % of the garment's size (the square root of its
+    area) from the corner are reflected back across it, under the garment."""
+    names = [n for n in shape.keypoints if "bottom" in n or n.startswith(("hem", "leg_outer"))]
     name = names[int(rng.integers(len(names)))] if names else next(iter(shape.keypoints))
     corner = _nearest(outline, shape.keypoints[name], shape.outline)
     centre = outline.mean(axis=0)
     towards = (corner - centre) / np.linalg.norm(corner - centre)
-    width = float(np.ptp(outline[:, 0]))
-    depth = rng.uniform(0.08, 0.2) * width
+    x, y = outline[:, 0], outline[:, 1]
+    size = np.sqrt(abs(0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)))
+    depth = rng.uniform(0.08, 0.2) * size
     # The fold line is perpendicular to the corner's direction from the centre.
     return _fold_under(outline, corner - depth * towards, towards)
 
