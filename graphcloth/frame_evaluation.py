@@ -20,7 +20,7 @@ from graphcloth.framed_fold import plan_in_frame
 from graphcloth.garments.states import STATES, sample_lying_garment
 from graphcloth.garments.towel import TOWEL
 from graphcloth.graphs import GraphError
-from graphcloth.masks import estimate_garment_mask
+from graphcloth.masks import MaskError, estimate_garment_mask
 from graphcloth.orientation import estimate_frame
 from planners.task import Plan, PlanError
 
@@ -57,7 +57,8 @@ class FrameFigures:
     doubtful : float
         Share of estimates that said they were doubtful (mask or category).
     failed : int
-        Garments for which no skeleton or no plan could be made (counted as wrong).
+        Garments for which no mask (from the image), no skeleton or no plan could be made
+        (counted as wrong; their orientation and category are not in the figures).
     """
 
     category: str
@@ -148,7 +149,13 @@ def evaluate_frames(
                 garment = lying.garment
                 mask, mask_doubtful = garment.mask, False
                 if from_image and state != "ragged_outline":
-                    estimate = estimate_garment_mask(garment.image)
+                    try:
+                        estimate = estimate_garment_mask(garment.image)
+                    except MaskError:
+                        failed += 1
+                        right.append(False)
+                        doubtful.append(True)
+                        continue
                     mask, mask_doubtful = estimate.mask, estimate.doubtful
                 frame = estimate_frame(mask, classifier=classifier)
                 errors.append(_angle_error(frame.orientation.up, lying.up, category == TOWEL))

@@ -223,13 +223,20 @@ def estimate_garment_mask(
     shadowless, plain = _distances(small, b, smoothing=True)
     doubts: list[str] = []
     level = _level(shadowless, threshold)
-    try:
-        region = _largest_region(shadowless > level, min_area_fraction, second_component_ratio)
-    except MaskError:
-        region = np.zeros(shadowless.shape, bool)
+    regions, errors = [], []
+    levels = (level, _level(plain, threshold))
+    for values, value_level in zip((shadowless, plain), levels, strict=True):
+        try:
+            found = _largest_region(values > value_level, min_area_fraction, second_component_ratio)
+        except MaskError as error:
+            found = np.zeros(values.shape, bool)
+            errors.append(error)
+        regions.append(found)
+    if len(errors) == 2:
+        raise errors[0]
+    region, plain_region = regions
+    plain_level = levels[1]
     distance, sharp = shadowless, _distances(small, b, smoothing=False)[0]
-    plain_level = _level(plain, threshold)
-    plain_region = _largest_region(plain > plain_level, min_area_fraction, second_component_ratio)
     if region.sum() < 0.5 * plain_region.sum():
         distance, region, level = plain, plain_region, plain_level
         sharp = _distances(small, b, smoothing=False)[1]
