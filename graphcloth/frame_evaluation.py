@@ -167,9 +167,10 @@ def evaluate_frames(
                     failed += 1
                     right.append(False)
                     continue
+                # The plan of the category found (a long sleeve outwear's is a long sleeve
+                # top's) is right when its picks reach the true category's keypoints.
                 right.append(
-                    frame.category.category == category
-                    and _plan_right(plan, garment.keypoints, category, float(garment.mask.sum()))
+                    _plan_right(plan, garment.keypoints, category, float(garment.mask.sum()))
                 )
             rows.append(
                 FrameFigures(

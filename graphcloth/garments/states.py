@@ -2,7 +2,8 @@
 states real garments lie in (a corner folded under, a ragged segmented outline, small holes).
 
 Every sample is seeded and keeps its keypoints (named as worn: a mirrored garment's
-``sleeve_end_left`` is still its left sleeve, now on the other side of the image).
+``sleeve_end_left`` is still its left sleeve, now on the other side of the image; a keypoint
+folded under moves to the middle of the fold's edge).
 """
 
 from __future__ import annotations
@@ -109,6 +110,7 @@ def sample_lying_garment(
     extent = float(np.max(np.ptp(outline_m, axis=0)))
     strain = 0.25 if state == "drape" else 0.12
     outline_m = sample_deformation(rng, extent, max_strain=strain)(outline_m)
+    unfolded = outline_m
     if state == "corner_under":
         outline_m = _corner_under(outline_m, shape, rng)
     if state == "sleeve_under":
@@ -116,7 +118,7 @@ def sample_lying_garment(
     pose = sample_pose(rng, outline_m, image_size, fill=fill, max_rotation_deg=180.0)
     outline = apply_pose(outline_m, pose)
     keypoints = {
-        name: apply_pose(_nearest(outline_m, shape.keypoints[name], shape.outline), pose)
+        name: apply_pose(_visible(outline_m, unfolded, _index(shape, name)), pose)
         for name in shape.keypoints
     }
     image, mask = render_garment(outline, image_size, rng=rng)
@@ -143,6 +145,27 @@ def _mirrored(shape: GarmentShape) -> GarmentShape:
     outline = (shape.outline * flip)[::-1].copy()
     keypoints = {name: xy * flip for name, xy in shape.keypoints.items()}
     return GarmentShape(shape.category, outline, keypoints, shape.params)
+
+
+def _index(shape: GarmentShape, name: str) -> int:
+    """The outline vertex of keypoint ``name``."""
+    return int(np.argmin(np.sum((shape.outline - shape.keypoints[name]) ** 2, axis=1)))
+
+
+def _visible(outline: np.ndarray, unfolded: np.ndarray, index: int) -> np.ndarray:
+    """Vertex ``index`` of the outline, or, if it was folded under, the middle of the fold's
+    edge (between the visible vertices either side of the folded run): the folded corner or
+    sleeve's new end, as a cuff's middle is a sleeve's end."""
+    moved = np.any(outline != unfolded, axis=1)
+    if not moved[index] or moved.all():
+        return outline[index]
+    n = len(outline)
+    before, after = index, index
+    while moved[before % n]:
+        before -= 1
+    while moved[after % n]:
+        after += 1
+    return 0.5 * (outline[before % n] + outline[after % n])
 
 
 def _nearest(deformed: np.ndarray, xy: np.ndarray, canonical: np.ndarray) -> np.ndarray:
