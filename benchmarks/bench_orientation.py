@@ -7,7 +7,7 @@ trousers, shorts and towels the share of plans whose every pick lies within 0.2 
 of its keypoint, the orientation error (median, p90) and the category top-1; then category
 top-1 over every category; then mask IoU under each photographic corruption (seeds from
 5000, kept out of the masks' tuning on seeds 0-39); then the time of the frame estimate
-beside scikit-image's ``skeletonize`` + skan's graph on the same masks.
+beside scikit-image's ``skeletonize`` + skan's graph on the same masks, one BLAS thread.
 
 Run: ``python benchmarks/bench_orientation.py [--quick]``.
 """
@@ -20,6 +20,7 @@ import time
 import numpy as np
 import skan
 from skimage.morphology import skeletonize
+from threadpoolctl import threadpool_limits
 
 from graphcloth.category import load_classifier
 from graphcloth.frame_evaluation import evaluate_frames
@@ -118,10 +119,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="10 garments per row")
     args = parser.parse_args(argv)
     n = 10 if args.quick else 100
-    _table(n)
-    _categories(n // 2)
-    _masks(n)
-    _timing(max(n // 5, 5))
+    # One BLAS thread, as the other benchmarks use one torch thread: the classifier's small
+    # matrix products only lose to thread start-up, badly so on a busy machine.
+    with threadpool_limits(1):
+        _table(n)
+        _categories(n // 2)
+        _masks(n)
+        _timing(max(n // 5, 5))
     return 0
 
 
