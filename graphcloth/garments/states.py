@@ -189,30 +189,42 @@ def _corner_under(outline: np.ndarray, shape: GarmentShape, rng: np.random.Gener
     return _fold_under(outline, corner - depth * towards, towards)
 
 
-def _fold_under(outline: np.ndarray, point: np.ndarray, direction: np.ndarray) -> np.ndarray:
+def _fold_under(
+    outline: np.ndarray,
+    point: np.ndarray,
+    direction: np.ndarray,
+    movable: np.ndarray | None = None,
+) -> np.ndarray:
     """Reflect the outline's vertices beyond the line through ``point`` normal to the unit
-    ``direction`` back across it: that part now lies folded under the garment."""
+    ``direction`` (of those ``movable``, a bool mask; all by default) back across it: that
+    part now lies folded under the garment."""
     beyond = (outline - point) @ direction
     folded = outline.copy()
     cut = beyond > 0
+    if movable is not None:
+        cut &= movable
     folded[cut] -= 2.0 * beyond[cut, None] * direction
     return folded
 
 
 def _sleeve_under(outline: np.ndarray, shape: GarmentShape, rng: np.random.Generator) -> np.ndarray:
     """Fold one sleeve under, 30-80 % of the way from its end to its root (the middle of its
-    shoulder and armpit)."""
+    shoulder and armpit); only the sleeve's own outline (shoulder to armpit) moves."""
     side = ("left", "right")[int(rng.integers(2))]
-
-    def at(name: str) -> np.ndarray:
-        return _nearest(outline, shape.keypoints[name], shape.outline)
-
-    end = at(f"sleeve_end_{side}")
-    root = 0.5 * (at(f"shoulder_{side}") + at(f"armpit_{side}"))
-    along = end - root
+    shoulder, end, armpit = (
+        _index(shape, f"{name}_{side}") for name in ("shoulder", "sleeve_end", "armpit")
+    )
+    n = len(outline)
+    # The run of vertices from the shoulder to the armpit that passes the sleeve's end.
+    forward = (np.arange(n) - shoulder) % n
+    run = forward <= (armpit - shoulder) % n
+    if not run[end]:
+        run = forward >= (armpit - shoulder) % n
+    root = 0.5 * (outline[shoulder] + outline[armpit])
+    along = outline[end] - root
     length = float(np.linalg.norm(along))
-    point = end - rng.uniform(0.3, 0.8) * along
-    return _fold_under(outline, point, along / max(length, 1e-12))
+    point = outline[end] - rng.uniform(0.3, 0.8) * along
+    return _fold_under(outline, point, along / max(length, 1e-12), run)
 
 
 def _ragged(mask: np.ndarray, rng: np.random.Generator) -> np.ndarray:
