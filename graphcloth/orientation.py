@@ -1,0 +1,263 @@
+"""A garment's frame from its mask: which way is up, at any rotation, back side up or not.
+
+Garments lie about left-right symmetric, so the up direction lies along one of the mask's
+reflection-symmetry axes (or its principal axis, for socks). Each candidate axis, both ways
+along it and turned by 90 degrees, and every 10 degrees besides (a sleeve folded under breaks
+the symmetry), gives an upright *canonical view* of the mask; the category
+classifier (:mod:`graphcloth.category`), trained on views at the four quarter turns, says how
+likely each view is upright and of which category. The most likely upright view gives up and
+the category together.
+
+Left and right are the garment's own as worn, for a garment lying **front side up**: a
+silhouette cannot tell front from back for a left-right symmetric garment, so ``mirrored`` is
+reported as unknown (``None``) with confidence 0.5, and a plan's "left sleeve" is the one on
+the image's left when the garment is turned upright.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from graphcloth.category import CategoryEstimate, MaskClassifier, load_classifier
+from graphcloth.masks import validate_mask
+
+__all__ = [
+    "LEFT_RIGHT_CONVENTION",
+    "GarmentFrame",
+    "Orientation",
+    "canonical_view",
+    "estimate_frame",
+    "symmetry_axes",
+    "up_vector",
+]
+
+#: Side of the canonical views, pixels.
+VIEW_SIZE = 32
+# The square root of the garment's area spans this share of the view's side.
+_VIEW_SCALE = 0.45
+# Candidate up directions besides the symmetry axes: every this many degrees.
+_GRID_STEP_DEG = 10.0
+# How much less upright (probability) a symmetry axis's view may look and still be chosen.
+_AXIS_PREFERENCE = 0.1
+
+
+@dataclass(frozen=True)
+class Orientation:
+    """Which way a garment lies in its image.
+
+    Attributes
+    ----------
+    up : (float, float)
+        Unit vector in image coordinates (x right, y down) from the garment's bottom to its
+        top (neck or waist).
+    angle_deg : float
+        The angle of ``up`` from the image's up (0, -1), degrees in [0, 360), clockwise on
+        screen.
+    confidence : float in [0, 1]
+        The classifier's probability that the view turned by ``up`` is upright.
+    mirrored : bool or None
+        Back side up; ``None``: not decidable from a silhouette (see the module docstring).
+    mirror_confidence : float in [0, 1]
+    """
+
+    up: tuple[float, float]
+    angle_deg: float
+    confidence: float
+    mirrored: bool | None
+    mirror_confidence: float
+
+
+#: How a plan's "left" and "right" are meant, as written into plan JSON.
+LEFT_RIGHT_CONVENTION = (
+    "as worn, front side up: left is the image's left once the garment is turned upright "
+    "(up at the top); a silhouette cannot tell the back side up, so mirrored is null"
+)
+
+
+@dataclass(frozen=True)
+class GarmentFrame:
+    """A garment's orientation and category, found together (see :func:`estimate_frame`)."""
+
+    orientation: Orientation
+    category: CategoryEstimate
+
+    def to_json(self) -> dict[str, object]:
+        """The frame as a JSON-ready dict: up, mirror flag, category and their confidences,
+        and the left/right convention (:data:`LEFT_RIGHT_CONVENTION`)."""
+        o, c = self.orientation, self.category
+        return {
+            "up": [o.up[0], o.up[1]],
+            "up_angle_deg": o.angle_deg,
+            "up_confidence": o.confidence,
+            "mirrored": o.mirrored,
+            "mirror_confidence": o.mirror_confidence,
+            "category": c.category,
+            "category_confidence": c.confidence,
+            "category_doubtful": c.doubtful,
+            "left_right": LEFT_RIGHT_CONVENTION,
+        }
+
+
+def up_vector(angle_deg: float) -> np.ndarray:
+    """The image-coordinate unit vector at ``angle_deg`` clockwise (on screen) from (0, -1)."""
+    theta = np.deg2rad(angle_deg)
+    return np.array([np.sin(theta), -np.cos(theta)])
+
+
+@dataclass(frozen=True, eq=False)
+class _Prepared:
+    """A mask made ready for many views: downsampled (area-weighted), blurred to about a view
+    pixel; its centroid and the square root of its area, in its own pixels."""
+
+    source: np.ndarray
+    centre: np.ndarray
+    size: float
+
+
+# The prepared mask's square root of area, pixels: twice the view's, so that the view
+# resamples a finer image.
+_PREPARED_SIZE = 2.0 * _VIEW_SCALE * VIEW_SIZE
+
+
+def _prepare(mask: np.ndarray) -> _Prepared:
+    area = float(np.count_nonzero(mask))
+    factor = min(1.0, _PREPARED_SIZE / np.sqrt(area))
+    source = mask.astype(np.float32)
+    if factor < 1.0:
+        source = cv2.resize(source, None, fx=factor, fy=factor, interpolation=cv2.INTER_AREA)
+    # Anti-aliasing: blur to about the view's pixel before sampling it.
+    total = float(source.sum())
+    scale = _VIEW_SCALE * VIEW_SIZE / np.sqrt(total)
+    sigma = 0.5 / scale
+    if sigma > 0.7:
+        source = cv2.GaussianBlur(source, (0, 0), sigma)
+    ys, xs = np.indices(source.shape, dtype=np.float64)
+    centre = np.array([(xs * source).sum(), (ys * source).sum()]) / float(source.sum())
+    return _Prepared(source, centre, float(np.sqrt(total)))
+
+
+def _view(prepared: _Prepared, up: np.ndarray | tuple[float, float]) -> np.ndarray:
+    ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
+    scale = _VIEW_SCALE * VIEW_SIZE / prepared.size
+    # Rotation taking (ux, uy) to (0, -1), as in the fold planner's garment frame.
+    rotation = scale * np.array([[-uy, ux], [-ux, -uy]])
+    offset = 0.5 * (VIEW_SIZE - 1) - rotation @ prepared.centre
+    matrix = np.hstack([rotation, offset[:, None]]).astype(np.float32)
+    view = cv2.warpAffine(prepared.source, matrix, (VIEW_SIZE, VIEW_SIZE), flags=cv2.INTER_LINEAR)
+    # Gaussian tails leave denormal floats, which slow matrix products a hundredfold.
+    view[view < 1e-6] = 0.0
+    return np.clip(view, 0.0, 1.0, out=view)
+
+
+def canonical_view(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> np.ndarray:
+    """The mask turned upright (``up`` to the view's top), centred on its centroid and scaled
+    by the square root of its area: float32 ``(VIEW_SIZE, VIEW_SIZE)`` in [0, 1]."""
+    return _view(_prepare(validate_mask(mask)), up)
+
+
+def symmetry_axes(mask: np.ndarray, *, n_axes: int = 2, step_deg: float = 3.0) -> np.ndarray:
+    """Angles (degrees in [0, 180)) of the mask's best reflection-symmetry axes, best first,
+    then its principal axis: a candidate list for the up direction (each both ways).
+
+    Symmetry of an axis is the overlap (sum of minima over sum of maxima) of the canonical
+    view with its mirror image; the best ``n_axes`` local maxima, at least 20 degrees apart,
+    are refined to a degree.
+    """
+    return _symmetry_axes(_prepare(validate_mask(mask)), n_axes=n_axes, step_deg=step_deg)
+
+
+def _symmetry_axes(prepared: _Prepared, *, n_axes: int, step_deg: float) -> np.ndarray:
+    def score(angle: float) -> float:
+        view = _view(prepared, up_vector(angle))
+        mirror = view[:, ::-1]
+        return float(np.minimum(view, mirror).sum() / max(np.maximum(view, mirror).sum(), 1e-9))
+
+    angles = np.arange(0.0, 180.0, step_deg)
+    scores = np.array([score(a) for a in angles])
+    n = len(angles)
+    peaks = [i for i in range(n) if scores[i] >= max(scores[i - 1], scores[(i + 1) % n])]
+    peaks.sort(key=lambda i: -scores[i])
+    chosen: list[float] = []
+    for i in peaks:
+        fine = angles[i] + np.arange(-step_deg, step_deg + 0.5, 1.0)
+        best = float(fine[int(np.argmax([score(a) for a in fine]))]) % 180.0
+        if all(min(abs(best - c), 180.0 - abs(best - c)) >= 20.0 for c in chosen):
+            chosen.append(best)
+        if len(chosen) == n_axes:
+            break
+    ys, xs = np.indices(prepared.source.shape, dtype=np.float64)
+    w = prepared.source.astype(np.float64)
+    dx, dy = xs - prepared.centre[0], ys - prepared.centre[1]
+    cov = np.array([[(w * dx * dx).sum(), (w * dx * dy).sum()], [0.0, (w * dy * dy).sum()]])
+    cov[1, 0] = cov[0, 1]
+    major = np.linalg.eigh(cov)[1][:, -1]
+    principal = float(np.rad2deg(np.arctan2(major[0], -major[1]))) % 180.0
+    return np.array([*chosen, principal])
+
+
+def estimate_frame(
+    mask: np.ndarray,
+    *,
+    classifier: MaskClassifier | None = None,
+    min_confidence: float = 0.6,
+) -> GarmentFrame:
+    """Estimate a garment's up direction and category from its mask.
+
+    Parameters
+    ----------
+    mask : (H, W) bool
+    classifier : MaskClassifier, optional
+        ``None`` loads the one shipped with the package.
+    min_confidence : float in [0, 1]
+        Category probability below which the estimate is marked doubtful.
+
+    Returns
+    -------
+    GarmentFrame
+
+    Raises
+    ------
+    MaskError
+        If ``mask`` is not a usable garment mask.
+    """
+    mask = validate_mask(mask)
+    classifier = classifier if classifier is not None else load_classifier()
+    prepared = _prepare(mask)
+    axes = _symmetry_axes(prepared, n_axes=2, step_deg=3.0)
+    symmetric = [(axis + turn) % 360.0 for axis in axes for turn in (0, 90, 180, 270)]
+    # A sleeve folded under breaks the symmetry: every _GRID_STEP_DEG is a candidate too.
+    candidates = symmetric + list(np.arange(0.0, 360.0, _GRID_STEP_DEG))
+    views = np.stack([_view(prepared, up_vector(a)) for a in candidates])
+    # probabilities: (n_views, n_categories, 5 turns); turn 0 is upright.
+    probabilities = classifier.probabilities(views)
+    upright = probabilities[:, :, 0]
+    scores = upright.sum(axis=1)
+    best = int(np.argmax(scores))
+    # A symmetry axis places up to a degree, the grid to half its step: prefer the axis when
+    # the classifier finds it about as upright.
+    on_axis = int(np.argmax(scores[: len(symmetric)]))
+    if scores[on_axis] >= scores[best] - _AXIS_PREFERENCE:
+        best = on_axis
+    angle = float(candidates[best])
+    per_category = upright[best] / max(float(upright[best].sum()), 1e-12)
+    category = classifier.categories[int(np.argmax(per_category))]
+    confidence = float(per_category.max())
+    orientation = Orientation(
+        up=tuple(float(v) for v in up_vector(angle)),
+        angle_deg=angle,
+        confidence=float(upright[best].sum()),
+        mirrored=None,
+        mirror_confidence=0.5,
+    )
+    estimate = CategoryEstimate(
+        category=category,
+        confidence=confidence,
+        probabilities={
+            c: float(p) for c, p in zip(classifier.categories, per_category, strict=True)
+        },
+        doubtful=confidence < min_confidence,
+    )
+    return GarmentFrame(orientation, estimate)
