@@ -78,7 +78,7 @@ def _masks(n: int) -> None:
         kinds = CORRUPTIONS if kind == "all" else (kind,)
         ious, doubtful = [], []
         for seed in range(5000, 5000 + n):
-            garment = sample_garment(CATEGORIES[seed % len(CATEGORIES)], seed=seed)
+            garment = sample_garment(CATEGORIES[seed % len(CATEGORIES)], rng=seed)
             image = corrupt_photo(garment.image, garment.mask, rng=1000 + seed, kinds=kinds)
             try:
                 estimate = estimate_garment_mask(image)

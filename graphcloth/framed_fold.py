@@ -48,5 +48,5 @@ def plan_in_frame(
         return FoldInFrame(skeleton, towel_fold_plan(skeleton, up=up))
     if category in ("trousers", "shorts"):
         skeleton = with_leg_corners(skeleton, mask, up=up)
-        return FoldInFrame(skeleton, legs_fold_plan(skeleton, category, up=up))
-    return FoldInFrame(skeleton, fold_plan(skeleton, category, up=up))
+        return FoldInFrame(skeleton, legs_fold_plan(skeleton, category=category, up=up))
+    return FoldInFrame(skeleton, fold_plan(skeleton, category=category, up=up))

@@ -107,7 +107,7 @@ def test_bad_masks():
 
 def _corrupted(kinds, seeds):
     for seed in seeds:
-        garment = sample_garment(CATEGORIES[seed % len(CATEGORIES)], seed=seed)
+        garment = sample_garment(CATEGORIES[seed % len(CATEGORIES)], rng=seed)
         yield garment, corrupt_photo(garment.image, garment.mask, rng=1000 + seed, kinds=kinds)
 
 
@@ -124,7 +124,7 @@ def test_noise_and_white_balance_keep_the_garment():
 
 
 def test_a_doubtful_mask_says_so():
-    garment = sample_garment("trousers", seed=3)
+    garment = sample_garment("trousers", rng=3)
     clean = estimate_garment_mask(garment.image)
     assert isinstance(clean, MaskEstimate) and not clean.doubtful and clean.confidence > 0.9
     # A garment cut by the image border is flagged.
@@ -133,7 +133,7 @@ def test_a_doubtful_mask_says_so():
 
 
 def test_corruptions_are_seeded_and_checked():
-    garment = sample_garment("vest", seed=0)
+    garment = sample_garment("vest", rng=0)
     first = corrupt_photo(garment.image, garment.mask, rng=5)
     np.testing.assert_array_equal(first, corrupt_photo(garment.image, garment.mask, rng=5))
     assert not np.array_equal(first, garment.image)

@@ -101,7 +101,7 @@ def sample_lying_garment(
         raise ValueError(f"{category} has no sleeve to fold under; sleeved: {', '.join(_SLEEVED)}")
     image_size = check_image_size(image_size)
     rng = as_generator(rng)
-    shape = sample_towel_shape(rng=rng) if category == TOWEL else sample_shape(category, seed=rng)
+    shape = sample_towel_shape(rng=rng) if category == TOWEL else sample_shape(category, rng=rng)
     if mirrored is None:
         mirrored = bool(rng.random() < 0.5)
     if mirrored:
@@ -109,19 +109,20 @@ def sample_lying_garment(
     outline_m = shape.outline
     extent = float(np.max(np.ptp(outline_m, axis=0)))
     strain = 0.25 if state == "drape" else 0.12
-    outline_m = sample_deformation(rng, extent, max_strain=strain)(outline_m)
+    outline_m = sample_deformation(extent, rng=rng, max_strain=strain)(outline_m)
     unfolded = outline_m
     if state == "corner_under":
         outline_m = _corner_under(outline_m, shape, rng)
     if state == "sleeve_under":
         outline_m = _sleeve_under(outline_m, shape, rng)
-    pose = sample_pose(rng, outline_m, image_size, fill=fill, max_rotation_deg=180.0)
+    pose = sample_pose(outline_m, image_size, rng=rng, fill=fill, max_rotation_deg=180.0)
     outline = apply_pose(outline_m, pose)
     keypoints = {
         name: apply_pose(_visible(outline_m, unfolded, _index(shape, name)), pose)
         for name in shape.keypoints
     }
-    image, mask = render_garment(outline, image_size, rng=rng)
+    rendering = render_garment(outline, image_size, rng=rng)
+    image, mask = rendering.image, rendering.mask
     if state == "ragged_outline":
         mask = _ragged(mask, rng)
     up = pose[:2, :2] @ np.array([0.0, -1.0])

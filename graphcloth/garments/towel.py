@@ -54,5 +54,6 @@ def sample_towel_shape(*, rng: int | np.random.Generator) -> GarmentShape:
     }
     for name, xy in corners.items():
         builder.corner(np.array(xy), name)
-    outline, keypoints = builder.build(0.01)
-    return GarmentShape(TOWEL, outline, {n: keypoints[n] for n in TOWEL_KEYPOINTS}, params)
+    built = builder.build(spacing_fraction=0.01)
+    keypoints = {n: built.keypoints[n] for n in TOWEL_KEYPOINTS}
+    return GarmentShape(TOWEL, built.points, keypoints, params)
