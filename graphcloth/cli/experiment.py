@@ -39,6 +39,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _common(augmentations)
     augmentations.set_defaults(func=run_augmentations)
     register_experiments(commands)
+    from graphcloth.cli.segment import register_experiment
+
+    register_experiment(commands)
 
 
 def _common(parser: argparse.ArgumentParser) -> None:

@@ -71,6 +71,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     simclr.add_argument("--input", choices=IMAGE_INPUTS, required=True)
     _common(simclr)
     simclr.set_defaults(func=run_simclr)
+    from graphcloth.cli.segment import register_train
+
+    register_train(commands)
 
 
 def _size(args: argparse.Namespace):

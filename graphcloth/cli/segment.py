@@ -1,0 +1,159 @@
+"""Segmentation commands: ``train encoder``, ``experiment segmentation`` and ``segment IMAGE``.
+
+``segment IMAGE`` writes the label image and draws every cloth area's contour and skeleton
+graphs (:mod:`graphcloth.segment.areas`); ``train encoder`` and ``experiment segmentation``
+are registered under ``train`` and ``experiment`` by :mod:`graphcloth.cli.train` and
+:mod:`graphcloth.cli.experiment` (one call each).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from graphcloth.cli.train import add_threads_option, set_threads
+
+
+def _scene_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--data",
+        type=Path,
+        default=None,
+        help="rendered pile dataset (graphcloth dataset piles); default: synthetic stand-in "
+        "piles (garments composited in 2-D)",
+    )
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--quick", action="store_true", help="minutes on 2 CPU cores")
+    add_threads_option(parser)
+
+
+def _scenes(args: argparse.Namespace, size) -> tuple[list, list, str]:
+    from graphcloth.segment.data import load_piles
+    from graphcloth.segment.synthetic import synthetic_split
+
+    if args.data is not None:
+        train = load_piles(args.data, split="train", limit=size.train_scenes)
+        val = load_piles(args.data, split="val", limit=size.val_scenes)
+        return train, val, f"rendered piles {args.data}"
+    train, val = synthetic_split(size.train_scenes, size.val_scenes, seed=args.seed)
+    return train, val, "synthetic stand-in piles (2-D composited garments)"
+
+
+def register_train(commands: argparse._SubParsersAction) -> None:
+    """Add ``train encoder`` to the ``train`` sub-commands."""
+    parser = commands.add_parser(
+        "encoder", help="self-supervised ViT patch encoder on pile images (safetensors)"
+    )
+    parser.add_argument("--out", type=Path, required=True, help="output folder")
+    parser.add_argument("--arch", choices=("quick", "vit-s16"), default="quick",
+                        help="ViT shape: quick (128 wide, 4 blocks) or the full ViT-S/16")
+    parser.add_argument("--epochs", type=int, default=None)
+    _scene_options(parser)
+    parser.set_defaults(func=run_train_encoder)
+
+
+def run_train_encoder(args: argparse.Namespace) -> int:
+    from graphcloth.segment.encoder import VIT_CONFIGS
+    from graphcloth.segment.experiment import FULL, QUICK
+    from graphcloth.segment.pretrain import PretrainConfig, pretrain_encoder, save_encoder
+
+    set_threads(args)
+    size = QUICK if args.quick else FULL
+    train, _, source = _scenes(args, size)
+    config = PretrainConfig(epochs=args.epochs or size.pretrain_epochs)
+    encoder, losses = pretrain_encoder(
+        [scene.rgb for scene in train],
+        encoder_config=VIT_CONFIGS[args.arch],
+        config=config,
+        rng=args.seed,
+        progress=True,
+    )
+    save_encoder(args.out / "encoder.safetensors", encoder, losses=losses)
+    print(f"encoder ({source}, {len(train)} images): loss {losses[0]:.3f} -> {losses[-1]:.3f}; "
+          f"wrote {args.out / 'encoder.safetensors'}")
+    return 0
+
+
+def register_experiment(commands: argparse._SubParsersAction) -> None:
+    """Add ``experiment segmentation`` to the ``experiment`` sub-commands."""
+    parser = commands.add_parser(
+        "segmentation", help="segmentation table: mFDR, coverage, mIoU, PA per method"
+    )
+    parser.add_argument("--out", type=Path, required=True, help="output folder")
+    parser.add_argument("--encoder", type=Path, default=None,
+                        help="pretrained encoder (safetensors, or a DINO ViT checkpoint); "
+                        "default: pretrain one on the training scenes")
+    _scene_options(parser)
+    parser.set_defaults(func=run_experiment)
+
+
+def run_experiment(args: argparse.Namespace) -> int:
+    from graphcloth.segment.experiment import FULL, QUICK, markdown_table, segmentation_experiment
+
+    set_threads(args)
+    size = QUICK if args.quick else FULL
+    train, val, source = _scenes(args, size)
+    rows = segmentation_experiment(
+        train, val, args.out, size=size, rng=args.seed, encoder_path=args.encoder,
+        source=source, progress=True,
+    )
+    print(markdown_table(rows, source=source))
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``segment IMAGE``."""
+    parser = subparsers.add_parser(
+        "segment", help="cloth areas of a pile image and every area's contour/skeleton graphs"
+    )
+    parser.add_argument("image", help="RGB image of a pile")
+    parser.add_argument("--model", type=Path, default=None,
+                        help="trained segmenter (.safetensors from experiment segmentation); "
+                        "default: Felzenszwalb with the table removed")
+    parser.add_argument("--depth", type=Path, default=None,
+                        help="depth image, metres (.npy float, or a 16-bit PNG in millimetres)")
+    parser.add_argument("--out", type=Path, required=True, help="label image PNG to write")
+    parser.add_argument("--graphs", type=Path, default=None, help="areas' graphs as JSON")
+    parser.add_argument("--viz", type=Path, default=None, help="PNG with every area's graphs")
+    add_threads_option(parser)
+    parser.set_defaults(func=run_segment)
+
+
+def run_segment(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from graphcloth.graphs import graph_to_json
+    from graphcloth.io import read_image, read_pixels, write_image
+    from graphcloth.segment.areas import area_graphs, draw_area_graphs
+    from graphcloth.segment.methods import FelzenszwalbSegmenter, NetworkSegmenter
+
+    set_threads(args)
+    rgb = read_image(args.image)
+    depth = None
+    if args.depth is not None:
+        if args.depth.suffix == ".npy":
+            depth = np.load(args.depth).astype(np.float32)
+        else:
+            depth = read_pixels(args.depth).astype(np.float32) / 1000.0
+    segmenter = NetworkSegmenter.load(args.model) if args.model else FelzenszwalbSegmenter()
+    found = segmenter.segment(rgb, depth)
+    if found.labels.max(initial=0) > 65535:
+        raise ValueError(f"{found.n_areas} areas do not fit a 16-bit label PNG")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    import cv2
+
+    if not cv2.imwrite(str(args.out), found.labels.astype(np.uint16)):
+        raise OSError(f"could not write {args.out}")
+    areas = area_graphs(found, depth)
+    if args.graphs:
+        document = [
+            {"area": a.area, "confidence": a.confidence, "depth": a.depth,
+             "contour": graph_to_json(a.contour), "skeleton": graph_to_json(a.skeleton)}
+            for a in areas
+        ]
+        args.graphs.write_text(json.dumps(document) + "\n")
+    if args.viz:
+        write_image(draw_area_graphs(rgb, areas), args.viz)
+    print(f"{segmenter.name}: {found.n_areas} areas, {len(areas)} with graphs")
+    return 0

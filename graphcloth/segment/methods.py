@@ -1,0 +1,412 @@
+"""The segmentation methods, all behind :class:`~graphcloth.segment.interface.Segmenter`.
+
+- ``ours``: a self-supervised patch encoder, k-means pseudo-labels on cosine distance and a CNN
+  + upsampling decoder trained with the ``M_W``-weighted cross-entropy
+  (:func:`train_pseudo_label_segmenter` with ``weighted=True``);
+- ``unweighted``: the same pipeline with plain pseudo-label cross-entropy (``weighted=False``,
+  the STEGO / HP family's setting);
+- ``felzenszwalb``: graph-based segmentation (``skimage.segmentation.felzenszwalb``, k = 500)
+  with the table removed (:class:`FelzenszwalbSegmenter`);
+- ``supervised``: the same encoder and decoder trained on ground-truth masks, an annotated
+  upper bound (:func:`train_supervised_segmenter`).
+
+From classes to cloth areas (network methods): each pixel takes its most probable class; pixels
+below ``threshold`` probability, or of a background class, are 0 ("not cloth or not sure");
+every connected part (8-connectivity) of one class is one area, and parts under ``min_area``
+are dropped. A pseudo-label class is a *look* (colour and texture) shared across the training
+images, so touching items of the same look are one area — they are not told apart; items of
+different looks are, along their boundary. The supervised model has classes table / cloth /
+item boundary, so it also separates touching items of one look.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+import cv2
+import numpy as np
+import torch
+from torch import nn
+
+from .decoder import Decoder
+from .encoder import PatchEncoder, VitConfig, normalise_images
+from .interface import Segmentation, check_rgb, relabel_areas
+from .losses import weighted_cross_entropy
+from .pseudo_labels import background_clusters, cluster_patches
+
+
+@dataclass(frozen=True)
+class SegmenterConfig:
+    """Training and inference settings of the network methods.
+
+    Attributes
+    ----------
+    clusters : int, k-means clusters K (pseudo-label classes)
+    epochs : int, decoder training epochs (the study: 50)
+    batch_size : int (the study: 16)
+    decoder_lr, encoder_lr : float, Adam learning rates (the study: 0.01 and 1e-4)
+    working_size : (width, height), pixels, multiples of 16; images are resized to it
+    threshold : float in [0, 1), least class probability for a pixel to be claimed
+    min_area : float in [0, 1), least area as a share of the image's pixels
+    table_tolerance : float, metres (see :func:`~graphcloth.segment.pseudo_labels.background_clusters`)
+    boundary_px : int, width of the supervised model's item-boundary class, working pixels
+    """
+
+    clusters: int = 12
+    epochs: int = 50
+    batch_size: int = 16
+    decoder_lr: float = 0.01
+    encoder_lr: float = 1e-4
+    working_size: tuple[int, int] = (320, 240)
+    threshold: float = 0.9
+    min_area: float = 0.002
+    table_tolerance: float = 0.004
+    boundary_px: int = 2
+
+    def __post_init__(self) -> None:
+        if any(s % 16 or s < 32 for s in self.working_size):
+            raise ValueError(f"working_size must be multiples of 16, >= 32, got {self.working_size}")
+        if not 0.0 <= self.threshold < 1.0:
+            raise ValueError(f"threshold must be in [0, 1), got {self.threshold}")
+        if not 0.0 <= self.min_area < 1.0:
+            raise ValueError(f"min_area must be in [0, 1), got {self.min_area}")
+
+
+class NetworkSegmenter(nn.Module):
+    """Encoder + decoder; the classes in ``area_classes`` form cloth areas.
+
+    Parameters
+    ----------
+    name : str
+    encoder : PatchEncoder
+    decoder : Decoder
+    area_classes : (C,) bool, classes that are cloth
+    config : SegmenterConfig
+    """
+
+    def __init__(
+        self,
+        name: str,
+        encoder: PatchEncoder,
+        decoder: Decoder,
+        area_classes: np.ndarray,
+        config: SegmenterConfig,
+    ) -> None:
+        super().__init__()
+        self.name = name
+        self.encoder = encoder
+        self.decoder = decoder
+        self.area_classes = np.asarray(area_classes, dtype=bool)
+        self.config = config
+        if len(self.area_classes) != decoder.classes:
+            raise ValueError(f"{len(self.area_classes)} area flags for {decoder.classes} classes")
+
+    def forward(self, images: torch.Tensor) -> torch.Tensor:
+        """Normalised (B, 3, H, W) images -> (B, C, H, W) logits."""
+        return self.decoder(self.encoder(images), images)
+
+    @torch.no_grad()
+    def segment(self, rgb: np.ndarray, depth: np.ndarray | None = None) -> Segmentation:
+        """Segment an (H, W, 3) uint8 RGB image; depth is not used by this method."""
+        rgb = check_rgb(rgb)
+        height, width = rgb.shape[:2]
+        small = cv2.resize(rgb, self.config.working_size, interpolation=cv2.INTER_AREA)
+        self.eval()
+        logits = self(normalise_images(torch.from_numpy(small)[None]))[0]
+        probability, classes = torch.softmax(logits, dim=0).max(dim=0)
+        probability, classes = probability.numpy(), classes.numpy()
+        claimed = self.area_classes[classes] & (probability >= self.config.threshold)
+        areas = np.where(claimed, classes + 1, 0)
+        min_area = int(np.ceil(self.config.min_area * areas.size))
+        found = relabel_areas(areas, probability, min_area=max(min_area, 1), method=self.name)
+        labels = cv2.resize(found.labels, (width, height), interpolation=cv2.INTER_NEAREST)
+        return replace(found, labels=labels)
+
+    def save(self, path: str | Path) -> None:
+        """Weights as safetensors; name, encoder shape, classes and config in the metadata."""
+        from safetensors.torch import save_file
+
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tensors = {n: t.detach().contiguous() for n, t in self.state_dict().items()}
+        metadata = {
+            "name": self.name,
+            "vit_config": json.dumps(self.encoder.config.to_dict()),
+            "area_classes": json.dumps(self.area_classes.tolist()),
+            "segmenter_config": json.dumps(asdict(self.config)),
+        }
+        save_file(tensors, str(path), metadata=metadata)
+
+    @classmethod
+    def load(cls, path: str | Path) -> NetworkSegmenter:
+        """A segmenter written by :meth:`save`."""
+        from safetensors import safe_open
+        from safetensors.torch import load_file
+
+        path = Path(path)
+        if not path.is_file():
+            raise ValueError(f"no segmenter file at {path}")
+        with safe_open(str(path), framework="pt") as handle:
+            metadata = handle.metadata() or {}
+        if "area_classes" not in metadata:
+            raise ValueError(f"{path} is not a segmenter written by NetworkSegmenter.save")
+        settings = json.loads(metadata["segmenter_config"])
+        settings["working_size"] = tuple(settings["working_size"])
+        area_classes = np.array(json.loads(metadata["area_classes"]), dtype=bool)
+        encoder = PatchEncoder(VitConfig(**json.loads(metadata["vit_config"])))
+        segmenter = cls(
+            metadata["name"],
+            encoder,
+            Decoder(encoder.config.embed_dim, len(area_classes)),
+            area_classes,
+            SegmenterConfig(**settings),
+        )
+        segmenter.load_state_dict(load_file(str(path)))
+        return segmenter
+
+    def __repr__(self) -> str:
+        return (
+            f"NetworkSegmenter(name={self.name!r}, classes={len(self.area_classes)}, "
+            f"cloth_classes={int(self.area_classes.sum())}, threshold={self.config.threshold})"
+        )
+
+
+def _resize_all(images: list[np.ndarray], size: tuple[int, int]) -> np.ndarray:
+    return np.stack([cv2.resize(check_rgb(im), size, interpolation=cv2.INTER_AREA) for im in images])
+
+
+@torch.no_grad()
+def _features(encoder: PatchEncoder, images: np.ndarray, batch: int = 16) -> torch.Tensor:
+    encoder.eval()
+    parts = [
+        encoder(normalise_images(torch.from_numpy(images[i : i + batch])))
+        for i in range(0, len(images), batch)
+    ]
+    return torch.cat(parts)
+
+
+def _fit(
+    segmenter: NetworkSegmenter,
+    images: np.ndarray,
+    targets: np.ndarray,
+    weights: np.ndarray,
+    *,
+    rng: np.random.Generator,
+    progress: bool,
+) -> list[float]:
+    """Adam on encoder (``encoder_lr``) and decoder (``decoder_lr``); returns epoch losses."""
+    from tqdm import tqdm
+
+    config = segmenter.config
+    optimiser = torch.optim.Adam(
+        [
+            {"params": segmenter.encoder.parameters(), "lr": config.encoder_lr},
+            {"params": segmenter.decoder.parameters(), "lr": config.decoder_lr},
+        ]
+    )
+    losses = []
+    segmenter.train()
+    for _ in tqdm(range(config.epochs), desc=segmenter.name, disable=not progress):
+        order = rng.permutation(len(images))
+        total = 0.0
+        for start in range(0, len(order), config.batch_size):
+            index = order[start : start + config.batch_size]
+            logits = segmenter(normalise_images(torch.from_numpy(images[index])))
+            loss = weighted_cross_entropy(
+                logits, torch.from_numpy(targets[index]), torch.from_numpy(weights[index])
+            )
+            optimiser.zero_grad()
+            loss.backward()
+            optimiser.step()
+            total += float(loss.detach()) * len(index)
+        losses.append(total / len(order))
+    segmenter.eval()
+    return losses
+
+
+def _upsample(patches: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+    """(N, h, w) patch values -> (N, H, W) by repetition (nearest neighbour)."""
+    width, height = size
+    n, h, w = patches.shape
+    return np.repeat(np.repeat(patches, height // h, axis=1), width // w, axis=2)
+
+
+def train_pseudo_label_segmenter(
+    images: list[np.ndarray],
+    depths: list[np.ndarray] | None,
+    *,
+    encoder: PatchEncoder,
+    weighted: bool = True,
+    config: SegmenterConfig = SegmenterConfig(),
+    rng: int | np.random.Generator = 0,
+    progress: bool = False,
+) -> tuple[NetworkSegmenter, list[float]]:
+    """Train the reference method (``weighted=True``) or its unweighted baseline.
+
+    Parameters
+    ----------
+    images : training RGB images (H, W, 3) uint8; no annotation is used
+    depths : their depth images, metres (they decide which clusters are the table), or None
+    encoder : a pretrained :class:`PatchEncoder` (copied, then fine-tuned)
+    weighted : train with ``M_W`` (True) or with all weights 1 (False)
+    config : SegmenterConfig
+    rng : seed or numpy Generator
+
+    Returns
+    -------
+    (the segmenter, the loss per epoch)
+    """
+    import copy
+
+    if not images:
+        raise ValueError("train_pseudo_label_segmenter needs at least one image")
+    rng = np.random.default_rng(rng)
+    torch.manual_seed(int(rng.integers(2**31)))
+    encoder = copy.deepcopy(encoder)
+    small = _resize_all(images, config.working_size)
+    pseudo = cluster_patches(_features(encoder, small), clusters=config.clusters, rng=rng)
+    background = background_clusters(
+        pseudo.labels, depths, clusters=config.clusters, table_tolerance=config.table_tolerance
+    )
+    weight = pseudo.weight if weighted else np.ones_like(pseudo.weight)
+    segmenter = NetworkSegmenter(
+        "ours" if weighted else "unweighted",
+        encoder,
+        Decoder(encoder.config.embed_dim, config.clusters),
+        ~background,
+        config,
+    )
+    losses = _fit(
+        segmenter,
+        small,
+        _upsample(pseudo.labels, config.working_size),
+        _upsample(weight, config.working_size),
+        rng=rng,
+        progress=progress,
+    )
+    return segmenter, losses
+
+
+def supervised_targets(instances: np.ndarray, boundary_px: int) -> np.ndarray:
+    """Classes 0 = no item, 1 = item interior, 2 = within ``boundary_px`` of another item.
+
+    Parameters
+    ----------
+    instances : (H, W) int, 0 = no item, 1..N = items
+    boundary_px : int >= 1, pixels
+    """
+    if boundary_px < 1:
+        raise ValueError(f"boundary_px must be >= 1, got {boundary_px}")
+    instances = np.asarray(instances).astype(np.uint16)
+    cloth = instances > 0
+    kernel = np.ones((2 * boundary_px + 1,) * 2, np.uint8)
+    # A larger item label nearby shows in the dilation; a smaller one in the erosion of the
+    # image where the table counts as the largest label (so the table's edge is no boundary).
+    larger = cv2.dilate(instances, kernel) != instances
+    smaller = cv2.erode(np.where(cloth, instances, np.uint16(65535)), kernel) != instances
+    target = cloth.astype(np.int64)
+    target[cloth & (larger | smaller)] = 2
+    return target
+
+
+def train_supervised_segmenter(
+    images: list[np.ndarray],
+    instances: list[np.ndarray],
+    *,
+    encoder: PatchEncoder,
+    config: SegmenterConfig = SegmenterConfig(),
+    rng: int | np.random.Generator = 0,
+    progress: bool = False,
+) -> tuple[NetworkSegmenter, list[float]]:
+    """Train the same encoder + decoder on ground-truth masks (the annotated upper bound)."""
+    import copy
+
+    if len(images) != len(instances) or not images:
+        raise ValueError(f"{len(images)} images and {len(instances)} instance images")
+    rng = np.random.default_rng(rng)
+    torch.manual_seed(int(rng.integers(2**31)))
+    small = _resize_all(images, config.working_size)
+    targets = np.stack(
+        [
+            supervised_targets(
+                cv2.resize(np.asarray(m, np.uint16), config.working_size,
+                           interpolation=cv2.INTER_NEAREST),
+                config.boundary_px,
+            )
+            for m in instances
+        ]
+    )
+    encoder = copy.deepcopy(encoder)
+    segmenter = NetworkSegmenter(
+        "supervised", encoder, Decoder(encoder.config.embed_dim, 3),
+        np.array([False, True, False]), config,
+    )
+    losses = _fit(
+        segmenter, small, targets, np.ones(targets.shape, np.float32), rng=rng, progress=progress
+    )
+    return segmenter, losses
+
+
+class FelzenszwalbSegmenter:
+    """Felzenszwalb graph-based segmentation with the table removed.
+
+    ``skimage.segmentation.felzenszwalb(rgb, scale=k, sigma=sigma, min_size=min_size)``; a
+    segment is the table when at least ``border_share`` of its pixels lie on the image's
+    outer ``border_px`` ring or its mean colour is within ``table_delta_e`` (CIE Lab Delta E)
+    of the border's median colour.
+
+    Parameters
+    ----------
+    k : float, the scale (the laundry-sorting study's k = 500)
+    sigma : float, pre-smoothing, pixels
+    min_size : int, least segment size, pixels
+    """
+
+    name = "felzenszwalb"
+
+    def __init__(
+        self,
+        *,
+        k: float = 500.0,
+        sigma: float = 0.8,
+        min_size: int = 50,
+        border_px: int = 4,
+        border_share: float = 0.02,
+        table_delta_e: float = 12.0,
+        min_area: float = 0.002,
+    ) -> None:
+        self.k, self.sigma, self.min_size = k, sigma, min_size
+        self.border_px, self.border_share = border_px, border_share
+        self.table_delta_e, self.min_area = table_delta_e, min_area
+
+    def segment(self, rgb: np.ndarray, depth: np.ndarray | None = None) -> Segmentation:
+        """Segment an (H, W, 3) uint8 RGB image; depth is not used."""
+        from skimage.segmentation import felzenszwalb
+
+        rgb = check_rgb(rgb)
+        segments = felzenszwalb(rgb, scale=self.k, sigma=self.sigma, min_size=self.min_size) + 1
+        n = int(segments.max()) + 1
+        border = np.zeros(segments.shape, dtype=bool)
+        b = self.border_px
+        border[:b], border[-b:], border[:, :b], border[:, -b:] = True, True, True, True
+        size = np.bincount(segments.ravel(), minlength=n)
+        on_border = np.bincount(segments[border], minlength=n)
+        lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).reshape(-1, 3).astype(np.float64)
+        lab[:, 0] *= 100.0 / 255.0
+        lab[:, 1:] -= 128.0
+        mean = np.stack(
+            [np.bincount(segments.ravel(), weights=lab[:, c], minlength=n) for c in range(3)], 1
+        ) / np.maximum(size, 1)[:, None]
+        table_colour = np.median(lab[border.ravel()], axis=0)
+        table = (on_border >= self.border_share * size) | (
+            np.linalg.norm(mean - table_colour, axis=1) <= self.table_delta_e
+        )
+        table[0] = True
+        areas = np.where(table[segments], 0, segments)
+        min_area = max(int(np.ceil(self.min_area * areas.size)), 1)
+        return relabel_areas(areas, np.ones(areas.shape), min_area=min_area, method=self.name)
+
+    def __repr__(self) -> str:
+        return f"FelzenszwalbSegmenter(k={self.k}, sigma={self.sigma}, min_size={self.min_size})"
