@@ -57,7 +57,10 @@ def main(argv: list[str] | None = None) -> int:
         area_classes = np.ones(12, dtype=bool)
         area_classes[0] = False
         ours = NetworkSegmenter(
-            "ours", encoder, Decoder(encoder.config.embed_dim, 12), area_classes,
+            "ours",
+            encoder,
+            Decoder(encoder.config.embed_dim, 12),
+            area_classes,
             SegmenterConfig(threshold=0.0),
         )
     felzenszwalb = FelzenszwalbSegmenter()

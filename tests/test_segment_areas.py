@@ -28,7 +28,9 @@ def test_every_area_gets_graphs_with_its_depth_on_the_nodes():
             assert graph.number_of_nodes() >= 2
             for _, data in graph.nodes(data=True):
                 x, y = (int(round(c)) for c in data["pos"])
-                assert found.mask[min(max(y, 0), 79), min(max(x, 0), 119)] or data["kind"] == "contour"
+                assert (
+                    found.mask[min(max(y, 0), 79), min(max(x, 0), 119)] or data["kind"] == "contour"
+                )
                 # Contour nodes sit on the boundary next to the table (depth 1.0): the area's own
                 # depth is kept, not the table's.
                 assert data["depth"] == pytest.approx(expected)

@@ -68,7 +68,9 @@ def test_cluster_patches_finds_two_directions_and_weights_far_patches_less():
     features[0, :, 0, 0] = [1.0, 0.8, 0.0]  # between the two directions, nearer the first
     pseudo = cluster_patches(torch.from_numpy(features), clusters=2, rng=0)
     left, right = pseudo.labels[:, :, :2], pseudo.labels[:, :, 2:]
-    assert len(np.unique(left)) == 1 and len(np.unique(right)) == 1 and left[0, 0, 0] != right[0, 0, 0]
+    assert (
+        len(np.unique(left)) == 1 and len(np.unique(right)) == 1 and left[0, 0, 0] != right[0, 0, 0]
+    )
     assert pseudo.weight[0, 0, 0] < 0.9 * np.median(pseudo.weight)
     assert pseudo.distance[0, 0, 0] == pseudo.distance.max()
 

@@ -46,8 +46,12 @@ def register_train(commands: argparse._SubParsersAction) -> None:
         "encoder", help="self-supervised ViT patch encoder on pile images (safetensors)"
     )
     parser.add_argument("--out", type=Path, required=True, help="output folder")
-    parser.add_argument("--arch", choices=("quick", "vit-s16"), default="quick",
-                        help="ViT shape: quick (128 wide, 4 blocks) or the full ViT-S/16")
+    parser.add_argument(
+        "--arch",
+        choices=("quick", "vit-s16"),
+        default="quick",
+        help="ViT shape: quick (128 wide, 4 blocks) or the full ViT-S/16",
+    )
     parser.add_argument("--epochs", type=int, default=None)
     _scene_options(parser)
     parser.set_defaults(func=run_train_encoder)
@@ -70,8 +74,10 @@ def run_train_encoder(args: argparse.Namespace) -> int:
         progress=True,
     )
     save_encoder(args.out / "encoder.safetensors", encoder, losses=losses)
-    print(f"encoder ({source}, {len(train)} images): loss {losses[0]:.3f} -> {losses[-1]:.3f}; "
-          f"wrote {args.out / 'encoder.safetensors'}")
+    print(
+        f"encoder ({source}, {len(train)} images): loss {losses[0]:.3f} -> {losses[-1]:.3f}; "
+        f"wrote {args.out / 'encoder.safetensors'}"
+    )
     return 0
 
 
@@ -81,9 +87,13 @@ def register_experiment(commands: argparse._SubParsersAction) -> None:
         "segmentation", help="segmentation table: mFDR, coverage, mIoU, PA per method"
     )
     parser.add_argument("--out", type=Path, required=True, help="output folder")
-    parser.add_argument("--encoder", type=Path, default=None,
-                        help="pretrained encoder (safetensors, or a DINO ViT checkpoint); "
-                        "default: pretrain one on the training scenes")
+    parser.add_argument(
+        "--encoder",
+        type=Path,
+        default=None,
+        help="pretrained encoder (safetensors, or a DINO ViT checkpoint); "
+        "default: pretrain one on the training scenes",
+    )
     _scene_options(parser)
     parser.set_defaults(func=run_experiment)
 
@@ -95,8 +105,14 @@ def run_experiment(args: argparse.Namespace) -> int:
     size = QUICK if args.quick else FULL
     train, val, source = _scenes(args, size)
     rows = segmentation_experiment(
-        train, val, args.out, size=size, rng=args.seed, encoder_path=args.encoder,
-        source=source, progress=True,
+        train,
+        val,
+        args.out,
+        size=size,
+        rng=args.seed,
+        encoder_path=args.encoder,
+        source=source,
+        progress=True,
     )
     print(markdown_table(rows, source=source))
     return 0
@@ -108,11 +124,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "segment", help="cloth areas of a pile image and every area's contour/skeleton graphs"
     )
     parser.add_argument("image", help="RGB image of a pile")
-    parser.add_argument("--model", type=Path, default=None,
-                        help="trained segmenter (.safetensors from experiment segmentation); "
-                        "default: Felzenszwalb with the table removed")
-    parser.add_argument("--depth", type=Path, default=None,
-                        help="depth image, metres (.npy float, or a 16-bit PNG in millimetres)")
+    parser.add_argument(
+        "--model",
+        type=Path,
+        default=None,
+        help="trained segmenter (.safetensors from experiment segmentation); "
+        "default: Felzenszwalb with the table removed",
+    )
+    parser.add_argument(
+        "--depth",
+        type=Path,
+        default=None,
+        help="depth image, metres (.npy float, or a 16-bit PNG in millimetres)",
+    )
     parser.add_argument("--out", type=Path, required=True, help="label image PNG to write")
     parser.add_argument("--graphs", type=Path, default=None, help="areas' graphs as JSON")
     parser.add_argument("--viz", type=Path, default=None, help="PNG with every area's graphs")
@@ -148,8 +172,13 @@ def run_segment(args: argparse.Namespace) -> int:
     areas = area_graphs(found, depth)
     if args.graphs:
         document = [
-            {"area": a.area, "confidence": a.confidence, "depth": a.depth,
-             "contour": graph_to_json(a.contour), "skeleton": graph_to_json(a.skeleton)}
+            {
+                "area": a.area,
+                "confidence": a.confidence,
+                "depth": a.depth,
+                "contour": graph_to_json(a.contour),
+                "skeleton": graph_to_json(a.skeleton),
+            }
             for a in areas
         ]
         args.graphs.write_text(json.dumps(document) + "\n")

@@ -40,9 +40,7 @@ class AreaGraphs:
     depth: float | None
 
 
-def node_depths(
-    graph: nx.Graph, mask: np.ndarray, depth: np.ndarray, *, window: int = 3
-) -> None:
+def node_depths(graph: nx.Graph, mask: np.ndarray, depth: np.ndarray, *, window: int = 3) -> None:
     """Set each node's ``depth`` to the median depth of ``mask`` pixels near it (in place).
 
     Raises
@@ -137,8 +135,9 @@ def draw_area_graphs(image: np.ndarray, areas: list[AreaGraphs]) -> np.ndarray:
     for colour, found in zip(palette, areas, strict=True):
         canvas[found.mask] = (0.55 * canvas[found.mask] + 0.45 * colour).astype(np.uint8)
     for colour, found in zip(palette, areas, strict=True):
-        canvas = draw_graph(canvas, found.contour, label_nodes=False,
-                            node_colour=tuple(int(c) for c in colour))
+        canvas = draw_graph(
+            canvas, found.contour, label_nodes=False, node_colour=tuple(int(c) for c in colour)
+        )
         canvas = draw_graph(canvas, found.skeleton, label_nodes=False)
     return canvas
 

@@ -7,15 +7,17 @@ from torch import nn
 
 
 def _conv(cin: int, cout: int) -> nn.Sequential:
-    return nn.Sequential(nn.Conv2d(cin, cout, 3, padding=1), nn.BatchNorm2d(cout), nn.ReLU())
+    return nn.Sequential(nn.Conv2d(cin, cout, 3, padding=1), nn.GroupNorm(4, cout), nn.ReLU())
 
 
 class Decoder(nn.Module):
     """Upsample (B, D, H/16, W/16) patch features 16x to (B, C, H, W) logits.
 
-    Two x4 bilinear upsampling stages, each followed by 3x3 convolutions; at 1/4 and full
-    resolution a small convolution of the image joins in, so that area edges follow the
-    image's edges rather than the 16-pixel patch grid.
+    Bilinear upsampling to 1/4 and then 1/2 resolution, each followed by 3x3 convolutions
+    that a small convolution of the image (at that resolution) joins, so that area edges
+    follow the image's edges rather than the 16-pixel patch grid; the logits are upsampled
+    bilinearly to full resolution (a full-resolution stage would cost 4 times as much for
+    edges 1 pixel sharper).
 
     Parameters
     ----------
@@ -30,19 +32,21 @@ class Decoder(nn.Module):
         self.reduce = nn.Sequential(nn.Conv2d(feature_dim, width, 1), nn.ReLU())
         self.image_quarter = _conv(3, 16)
         self.stage1 = nn.Sequential(_conv(width + 16, width // 2), _conv(width // 2, width // 2))
-        self.image_full = _conv(3, 8)
+        self.image_half = _conv(3, 8)
         self.stage2 = _conv(width // 2 + 8, 16)
         self.out = nn.Conv2d(16, classes, 1)
 
     def forward(self, features: torch.Tensor, images: torch.Tensor) -> torch.Tensor:
         size = images.shape[2:]
-        quarter = (size[0] // 4, size[1] // 4)
-        x = nn.functional.interpolate(self.reduce(features), size=quarter, mode="bilinear")
-        small = nn.functional.avg_pool2d(images, 4)
-        x = self.stage1(torch.cat([x, self.image_quarter(small)], dim=1))
-        x = nn.functional.interpolate(x, size=size, mode="bilinear")
-        x = self.stage2(torch.cat([x, self.image_full(images)], dim=1))
-        return self.out(x)
+        quarter = nn.functional.avg_pool2d(images, 4)
+        half = nn.functional.avg_pool2d(images, 2)
+        x = nn.functional.interpolate(
+            self.reduce(features), size=quarter.shape[2:], mode="bilinear"
+        )
+        x = self.stage1(torch.cat([x, self.image_quarter(quarter)], dim=1))
+        x = nn.functional.interpolate(x, size=half.shape[2:], mode="bilinear")
+        x = self.stage2(torch.cat([x, self.image_half(half)], dim=1))
+        return nn.functional.interpolate(self.out(x), size=size, mode="bilinear")
 
     def __repr__(self) -> str:
         return f"Decoder(classes={self.classes})"

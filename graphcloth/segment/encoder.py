@@ -8,11 +8,13 @@ ViT-S/16 checkpoint (``dino_deitsmall16_pretrain.pth``, or a training checkpoint
 Nothing downloads.
 
 :data:`VIT_S16` is the full ViT-S/16 (384 wide, 12 blocks, 6 heads, 21.7 M parameters);
-:data:`VIT_QUICK` keeps the 16-pixel patches but is 128 wide with 4 blocks (0.8 M parameters),
-so that the project's own encoder pretrains on 2 CPU cores in minutes and segments a frame in
-well under 200 ms (``graphcloth train encoder`` uses it unless ``--arch vit-s16``). What a DINO ViT-S/16 checkpoint gives a user: features learnt on ImageNet's 1.3 M
-images, which separate fabrics by texture as well as colour and carry over to real photographs,
-where an encoder pretrained on a few hundred rendered piles knows only the renderer's look.
+:data:`VIT_QUICK` keeps the 16-pixel patches but is 128 wide with 4 blocks (0.9 M parameters),
+so that the project's own encoder pretrains on 2 CPU cores in minutes and segments a frame
+fast (``graphcloth train encoder`` uses it unless ``--arch vit-s16``).
+
+What a DINO ViT-S/16 checkpoint gives a user: features learnt on ImageNet's 1.3 M images,
+which separate fabrics by texture as well as colour and carry over to real photographs, where
+an encoder pretrained on a few hundred rendered piles knows only the renderer's look.
 """
 
 from __future__ import annotations

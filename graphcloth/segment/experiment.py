@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -23,8 +23,12 @@ from .metrics import score_image, summarise
 
 # The study's Table 1 (mFDR on its real piles); the row each of ours stands beside.
 STUDY_MFDR = {"ours": 0.0, "STEGO": 0.0323, "HP": 0.0513, "CGRSeg": 0.0424}
-STUDY_ROW = {"ours": "ours", "unweighted": "STEGO / HP", "felzenszwalb": None,
-             "supervised": "CGRSeg"}
+STUDY_ROW = {
+    "ours": "ours",
+    "unweighted": "STEGO / HP",
+    "felzenszwalb": None,
+    "supervised": "CGRSeg",
+}
 ANNOTATION_FREE = {"ours": True, "unweighted": True, "felzenszwalb": True, "supervised": False}
 
 
@@ -37,6 +41,7 @@ class ExperimentSize:
     train_scenes, val_scenes : int, used when scenes are synthetic (a dataset brings its split)
     pretrain_epochs : int, encoder pretraining epochs
     decoder_epochs : int, decoder training epochs (the study: 50)
+    batch_size : int, decoder batch (the study: 16; quick runs take 4, for 4 times the steps)
     overlay_scenes : int, validation scenes drawn in the overlay PNG
     """
 
@@ -44,10 +49,13 @@ class ExperimentSize:
     val_scenes: int
     pretrain_epochs: int
     decoder_epochs: int
+    batch_size: int = 16
     overlay_scenes: int = 3
 
 
-QUICK = ExperimentSize(train_scenes=128, val_scenes=48, pretrain_epochs=40, decoder_epochs=8)
+QUICK = ExperimentSize(
+    train_scenes=24, val_scenes=24, pretrain_epochs=100, decoder_epochs=20, batch_size=4
+)
 FULL = ExperimentSize(train_scenes=640, val_scenes=440, pretrain_epochs=100, decoder_epochs=50)
 
 
@@ -133,18 +141,27 @@ def train_methods(
         )
         if out is not None:
             save_encoder(out / "encoder.safetensors", encoder, losses=losses)
-    config = SegmenterConfig(epochs=size.decoder_epochs)
+    config = SegmenterConfig(epochs=size.decoder_epochs, batch_size=size.batch_size)
     depths = [scene.depth for scene in train]
     methods: list[Segmenter] = []
     for weighted in (True, False):
         segmenter, _ = train_pseudo_label_segmenter(
-            images, depths, encoder=encoder, weighted=weighted, config=config, rng=rng,
+            images,
+            depths,
+            encoder=encoder,
+            weighted=weighted,
+            config=config,
+            rng=rng,
             progress=progress,
         )
         methods.append(segmenter)
     methods.append(FelzenszwalbSegmenter())
     supervised, _ = train_supervised_segmenter(
-        images, [scene.instances for scene in train], encoder=encoder, config=config, rng=rng,
+        images,
+        [scene.instances for scene in train],
+        encoder=encoder,
+        config=config,
+        rng=rng,
         progress=progress,
     )
     methods.append(supervised)
@@ -200,8 +217,9 @@ def segmentation_experiment(
     (out / "segmentation.json").write_text(json.dumps(document, indent=2) + "\n")
     (out / "segmentation.md").write_text(markdown_table(rows, source=source) + "\n")
     shown = val[: size.overlay_scenes]
-    write_image(overlay_grid(shown, {n: v[: len(shown)] for n, v in labels.items()}),
-                out / "overlays.png")
+    write_image(
+        overlay_grid(shown, {n: v[: len(shown)] for n, v in labels.items()}), out / "overlays.png"
+    )
     return rows
 
 
@@ -240,8 +258,9 @@ def overlay_grid(scenes: list[PileScene], labels: dict[str, list[np.ndarray]]) -
         canvas[~mask] = (0.5 * canvas[~mask]).astype(np.uint8)
         edges = cv2.morphologyEx(label.astype(np.uint16), cv2.MORPH_GRADIENT, np.ones((3, 3)))
         canvas[edges > 0] = 255
-        cv2.putText(canvas, title, (6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1,
-                    cv2.LINE_AA)
+        cv2.putText(
+            canvas, title, (6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1, cv2.LINE_AA
+        )
         return canvas
 
     rows = []
@@ -250,10 +269,3 @@ def overlay_grid(scenes: list[PileScene], labels: dict[str, list[np.ndarray]]) -
         cells += [tinted(scene.rgb, found[k], name) for name, found in labels.items()]
         rows.append(np.concatenate(cells, axis=1))
     return np.concatenate(rows, axis=0)
-
-
-def with_threshold(segmenter, threshold: float):
-    """A copy of a network segmenter's config with another threshold (for studies on tuning
-    scenes; the experiment itself uses the fixed default)."""
-    segmenter.config = replace(segmenter.config, threshold=threshold)
-    return segmenter

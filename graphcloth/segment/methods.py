@@ -50,11 +50,12 @@ class SegmenterConfig:
     working_size : (width, height), pixels, multiples of 16; images are resized to it
     threshold : float in [0, 1), least class probability for a pixel to be claimed
     min_area : float in [0, 1), least area as a share of the image's pixels
-    table_tolerance : float, metres (see :func:`~graphcloth.segment.pseudo_labels.background_clusters`)
+    table_tolerance : float, metres
+        (see :func:`~graphcloth.segment.pseudo_labels.background_clusters`)
     boundary_px : int, width of the supervised model's item-boundary class, working pixels
     """
 
-    clusters: int = 12
+    clusters: int = 24
     epochs: int = 50
     batch_size: int = 16
     decoder_lr: float = 0.01
@@ -67,7 +68,9 @@ class SegmenterConfig:
 
     def __post_init__(self) -> None:
         if any(s % 16 or s < 32 for s in self.working_size):
-            raise ValueError(f"working_size must be multiples of 16, >= 32, got {self.working_size}")
+            raise ValueError(
+                f"working_size must be multiples of 16, >= 32, got {self.working_size}"
+            )
         if not 0.0 <= self.threshold < 1.0:
             raise ValueError(f"threshold must be in [0, 1), got {self.threshold}")
         if not 0.0 <= self.min_area < 1.0:
@@ -174,7 +177,9 @@ class NetworkSegmenter(nn.Module):
 
 
 def _resize_all(images: list[np.ndarray], size: tuple[int, int]) -> np.ndarray:
-    return np.stack([cv2.resize(check_rgb(im), size, interpolation=cv2.INTER_AREA) for im in images])
+    return np.stack(
+        [cv2.resize(check_rgb(im), size, interpolation=cv2.INTER_AREA) for im in images]
+    )
 
 
 @torch.no_grad()
@@ -331,8 +336,9 @@ def train_supervised_segmenter(
     targets = np.stack(
         [
             supervised_targets(
-                cv2.resize(np.asarray(m, np.uint16), config.working_size,
-                           interpolation=cv2.INTER_NEAREST),
+                cv2.resize(
+                    np.asarray(m, np.uint16), config.working_size, interpolation=cv2.INTER_NEAREST
+                ),
                 config.boundary_px,
             )
             for m in instances
@@ -340,8 +346,11 @@ def train_supervised_segmenter(
     )
     encoder = copy.deepcopy(encoder)
     segmenter = NetworkSegmenter(
-        "supervised", encoder, Decoder(encoder.config.embed_dim, 3),
-        np.array([False, True, False]), config,
+        "supervised",
+        encoder,
+        Decoder(encoder.config.embed_dim, 3),
+        np.array([False, True, False]),
+        config,
     )
     losses = _fit(
         segmenter, small, targets, np.ones(targets.shape, np.float32), rng=rng, progress=progress
@@ -396,9 +405,12 @@ class FelzenszwalbSegmenter:
         lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).reshape(-1, 3).astype(np.float64)
         lab[:, 0] *= 100.0 / 255.0
         lab[:, 1:] -= 128.0
-        mean = np.stack(
-            [np.bincount(segments.ravel(), weights=lab[:, c], minlength=n) for c in range(3)], 1
-        ) / np.maximum(size, 1)[:, None]
+        mean = (
+            np.stack(
+                [np.bincount(segments.ravel(), weights=lab[:, c], minlength=n) for c in range(3)], 1
+            )
+            / np.maximum(size, 1)[:, None]
+        )
         table_colour = np.median(lab[border.ravel()], axis=0)
         table = (on_border >= self.border_share * size) | (
             np.linalg.norm(mean - table_colour, axis=1) <= self.table_delta_e

@@ -1,0 +1,89 @@
+"""A quick train-and-segment run on a few stand-in piles; encoders save, load and take DINO keys.
+
+The piles are the 2-D stand-in (:mod:`graphcloth.segment.synthetic`): the rendered piles of
+``graphcloth dataset piles`` are on another branch.
+"""
+
+import numpy as np
+import pytest
+import torch
+
+from graphcloth.segment.encoder import PatchEncoder, VitConfig, load_dino_checkpoint
+from graphcloth.segment.methods import (
+    NetworkSegmenter,
+    SegmenterConfig,
+    train_pseudo_label_segmenter,
+)
+from graphcloth.segment.pretrain import PretrainConfig, load_encoder, pretrain_encoder, save_encoder
+from graphcloth.segment.synthetic import synthetic_split
+
+TINY = VitConfig(embed_dim=32, depth=1, num_heads=2, grid=4)
+SIZE = (160, 128)
+
+
+@pytest.fixture(scope="module")
+def piles():
+    return synthetic_split(16, 3, seed=0, image_size=SIZE, items=("shorts", "vest", "skirt"))
+
+
+@pytest.fixture(scope="module")
+def trained(piles, tmp_path_factory):
+    torch.set_num_threads(1)
+    train, _ = piles
+    images = [scene.rgb for scene in train]
+    encoder, losses = pretrain_encoder(
+        images, encoder_config=TINY, config=PretrainConfig(epochs=3, batch_size=8, crop=64), rng=0
+    )
+    assert np.all(np.isfinite(losses))
+    config = SegmenterConfig(clusters=8, epochs=25, batch_size=4, working_size=SIZE, threshold=0.6)
+    segmenter, losses = train_pseudo_label_segmenter(
+        images, [scene.depth for scene in train], encoder=encoder, config=config, rng=0
+    )
+    assert losses[-1] < losses[0]
+    path = tmp_path_factory.mktemp("segmenter") / "ours.safetensors"
+    segmenter.save(path)
+    return segmenter, path
+
+
+def test_areas_each_lie_mostly_on_one_item(piles, trained):
+    _, val = piles
+    segmenter, _ = trained
+    areas = 0
+    for scene in val:
+        found = segmenter.segment(scene.rgb)
+        assert found.labels.shape == scene.instances.shape
+        assert found.confidence.shape == (found.n_areas,)
+        assert np.all((found.confidence >= 0.6) & (found.confidence <= 1.0))
+        for area in range(1, found.n_areas + 1):
+            on = scene.instances[found.labels == area]
+            share = np.bincount(on, minlength=4)[1:].max() / on.size
+            assert share >= 0.7, f"{scene.name} area {area}: only {share:.0%} on one item"
+            areas += 1
+    assert areas >= 1
+
+
+def test_saved_segmenter_gives_the_same_areas(piles, trained):
+    _, val = piles
+    segmenter, path = trained
+    loaded = NetworkSegmenter.load(path)
+    assert np.array_equal(loaded.segment(val[0].rgb).labels, segmenter.segment(val[0].rgb).labels)
+
+
+def test_encoder_round_trips_and_loads_dino_style_checkpoints(tmp_path):
+    encoder = PatchEncoder(TINY)
+    save_encoder(tmp_path / "encoder.safetensors", encoder, losses=[1.0])
+    images = torch.randn(1, 3, 64, 96)
+    assert torch.equal(load_encoder(tmp_path / "encoder.safetensors")(images), encoder(images))
+    # A DINO training checkpoint: {"teacher": {"backbone.<timm name>": ..., "head.<...>": ...}}.
+    dino = PatchEncoder(VitConfig(embed_dim=64, depth=2, num_heads=1, grid=4))
+    state = {f"backbone.{k}": v for k, v in dino.state_dict().items()}
+    state["head.mlp.0.weight"] = torch.zeros(8, 64)
+    torch.save({"teacher": state, "epoch": 3}, tmp_path / "checkpoint.pth")
+    loaded = load_dino_checkpoint(tmp_path / "checkpoint.pth")
+    assert loaded.config.embed_dim == 64 and loaded.config.depth == 2
+    assert torch.equal(loaded(images), dino(images))
+    torch.save({"model": {"fc.weight": torch.zeros(2, 2)}}, tmp_path / "other.pth")
+    with pytest.raises(ValueError, match="no ViT weights"):
+        load_dino_checkpoint(tmp_path / "other.pth")
+    with pytest.raises(ValueError, match="multiples of 16"):
+        encoder(torch.randn(1, 3, 40, 64))
