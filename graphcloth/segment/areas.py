@@ -1,5 +1,10 @@
 """Pick nodes: each cloth area -> its mask -> contour and skeleton graphs, depth on the nodes.
 
+An area's graphs are built on its *graph mask*: the area opened with a 3 x 3 square (parts
+thinner than 3 pixels, which no gripper takes, are left out) and, of what remains, the largest
+8-connected part; the skeleton is traced at 128 pixels (the graph API's default) unless that
+splits the part, then at full resolution.
+
 Each node gets ``depth`` (metres): the median depth of the area's pixels within ``window``
 pixels of the node (contour nodes lie on the boundary, so the window is taken inside the area
 only, away from whatever lies next to it). Depth is ``None`` on every node when no depth image
@@ -13,7 +18,7 @@ from dataclasses import dataclass
 import networkx as nx
 import numpy as np
 
-from graphcloth.graphs import contour_graph, skeleton_graph
+from graphcloth.graphs import GraphError, contour_graph, skeleton_graph
 
 from .interface import Segmentation
 
@@ -25,7 +30,8 @@ class AreaGraphs:
     Attributes
     ----------
     area : int, the area's label (1..K)
-    mask : (H, W) bool
+    mask : (H, W) bool, the area
+    graph_mask : (H, W) bool, the part of the area the graphs describe
     confidence : float in [0, 1]
     contour : networkx.Graph, nodes with ``pos`` (x, y) pixels and ``depth`` (metres or None)
     skeleton : networkx.Graph, the same node attributes
@@ -34,6 +40,7 @@ class AreaGraphs:
 
     area: int
     mask: np.ndarray
+    graph_mask: np.ndarray
     confidence: float
     contour: nx.Graph
     skeleton: nx.Graph
@@ -90,23 +97,28 @@ def area_graphs(
     found = []
     for area in range(1, segmentation.n_areas + 1):
         mask = labels == area
-        if mask.sum() < min_pixels:
+        part = graph_mask(mask)
+        if part.sum() < min_pixels:
             continue
-        boundary = int(mask.sum() - _eroded(mask).sum())
-        contour = contour_graph(mask, n_nodes=max(3, min(contour_nodes, boundary // 4)))
-        skeleton = skeleton_graph(mask)
+        boundary = int(part.sum() - _eroded(part).sum())
+        contour = contour_graph(part, n_nodes=max(3, min(contour_nodes, boundary // 4)))
+        try:
+            skeleton = skeleton_graph(part)
+        except GraphError:
+            skeleton = skeleton_graph(part, resolution=None)
         area_depth = None
         for graph in (contour, skeleton):
             if depth is None:
                 nx.set_node_attributes(graph, None, "depth")
             else:
-                node_depths(graph, mask, depth)
+                node_depths(graph, part, depth)
         if depth is not None:
             area_depth = float(np.median(depth[mask]))
         found.append(
             AreaGraphs(
                 area=area,
                 mask=mask,
+                graph_mask=part,
                 confidence=float(segmentation.confidence[area - 1]),
                 contour=contour,
                 skeleton=skeleton,
@@ -114,6 +126,17 @@ def area_graphs(
             )
         )
     return found
+
+
+def graph_mask(mask: np.ndarray) -> np.ndarray:
+    """The largest 8-connected part of ``mask`` after a 3 x 3 opening (bool, same shape)."""
+    import cv2
+
+    opened = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    count, parts, stats, _ = cv2.connectedComponentsWithStats(opened, connectivity=8)
+    if count <= 1:
+        return np.zeros_like(mask, dtype=bool)
+    return parts == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
 
 
 def _eroded(mask: np.ndarray) -> np.ndarray:
