@@ -178,6 +178,9 @@ def run_segment(args: argparse.Namespace) -> int:
                 "depth": a.depth,
                 "contour": graph_to_json(a.contour),
                 "skeleton": graph_to_json(a.skeleton),
+                # graph JSON keeps pos and kind only: the depths by node id beside it
+                "contour_depth": dict(a.contour.nodes(data="depth")),
+                "skeleton_depth": dict(a.skeleton.nodes(data="depth")),
             }
             for a in areas
         ]
