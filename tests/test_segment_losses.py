@@ -75,9 +75,14 @@ def test_cluster_patches_finds_two_directions_and_weights_far_patches_less():
     assert pseudo.distance[0, 0, 0] == pseudo.distance.max()
 
 
-def test_background_cluster_is_the_one_at_table_depth():
-    labels = np.zeros((1, 2, 4), dtype=np.int64)
-    labels[0, :, 2:] = 1
-    depth = np.full((32, 64), 1.0, dtype=np.float32)
+def test_background_clusters_are_those_at_the_table_beyond_it_or_far_above_it():
+    labels = np.zeros((1, 2, 8), dtype=np.int64)
+    labels[0, :, 2:6] = 1  # the table
+    labels[0, :, 6] = 2  # the floor beyond the table's edge
+    labels[0, :, 7] = 3  # a basket rim 30 cm above the table
+    depth = np.full((32, 128), 1.0, dtype=np.float32)
     depth[:, :32] = 0.98  # cluster 0 lies 2 cm above the table
-    assert background_clusters(labels, [depth], clusters=2).tolist() == [False, True]
+    depth[:, 96:112] = 1.7
+    depth[:, 112:] = 0.7
+    found = background_clusters(labels, [depth], clusters=4)
+    assert found.tolist() == [False, True, True, True]

@@ -9,10 +9,13 @@ renormalised. ``M_D`` is each patch's cosine distance to its centre, ``1 - cos``
 over all patches clustered together, so that the patches nearest their centre weigh most and
 the farthest weigh 0.
 
-Which clusters are background (the table): a cluster is background when most of its patches
-lie at table height — patches whose mean depth is within ``table_tolerance`` of the image's
-farthest surface (depth is a sensor reading, not an annotation). Without depth, the clusters
-that dominate the image border are background.
+Which clusters are background: a cluster is background when most of its patches are not
+where cloth on the table can be — at the table or beyond it (the floor past its edge), or
+higher above the table than a pile reaches (a basket's rim, the robot). The table is the
+image's most common depth (the camera looks straight down at it: one flat surface); a patch
+is at the table when its mean depth is within ``table_tolerance`` of it. Depth is a sensor
+reading, not an annotation. Without depth, the clusters that dominate the image border are
+background.
 """
 
 from __future__ import annotations
@@ -92,6 +95,7 @@ def background_clusters(
     *,
     clusters: int,
     table_tolerance: float = 0.004,
+    max_pile_height: float = 0.15,
 ) -> np.ndarray:
     """Bool (K,): which clusters are the table.
 
@@ -101,8 +105,10 @@ def background_clusters(
     depths : N depth images (H, W) float metres, or None (then the border rule)
     clusters : K
     table_tolerance : float, metres
-        A patch is at table height when its mean depth is within this of the image's 99th
-        depth percentile (the table, the farthest surface under the camera).
+        A patch is at the table when its mean depth is within this of the image's most
+        common depth (1 mm bins), or beyond it.
+    max_pile_height : float, metres
+        Patches more than this above the table are background too.
     """
     n, h, w = labels.shape
     table = np.zeros((n, h, w), dtype=bool)
@@ -110,8 +116,15 @@ def background_clusters(
         if len(depths) != n:
             raise ValueError(f"{len(depths)} depth images for {n} label images")
         for i, depth in enumerate(depths):
-            cells = _patch_means(np.asarray(depth, dtype=np.float64), h, w)
-            table[i] = cells >= np.percentile(depth, 99) - table_tolerance
+            depth = np.asarray(depth, dtype=np.float64)
+            cells = _patch_means(depth, h, w)
+            finite = depth[np.isfinite(depth)]
+            if finite.size == 0:
+                raise ValueError(f"depth image {i} has no finite value")
+            bins = np.round(finite * 1000.0).astype(np.int64)
+            values, counts = np.unique(bins, return_counts=True)
+            surface = values[np.argmax(counts)] / 1000.0
+            table[i] = (cells >= surface - table_tolerance) | (cells < surface - max_pile_height)
     else:
         table[:, 0, :] = table[:, -1, :] = table[:, :, 0] = table[:, :, -1] = True
     on_table = np.bincount(labels[table].ravel(), minlength=clusters)
