@@ -86,3 +86,17 @@ def test_background_clusters_are_those_at_the_table_beyond_it_or_far_above_it():
     depth[:, 112:] = 0.7
     found = background_clusters(labels, [depth], clusters=4)
     assert found.tolist() == [False, True, True, True]
+
+
+def test_a_cluster_at_the_same_place_in_every_image_is_background():
+    rng = np.random.default_rng(0)
+    labels = rng.integers(1, 4, size=(6, 4, 4))  # clusters 1-3 move from image to image
+    labels[:, 0, :] = 0  # cluster 0 (a basket's floor) holds row 0 in every image
+    # Every 16 x 16 patch at its own height above the table (0.90-0.975 m), but for two
+    # patches of table (1 m, then the most common depth).
+    cells = 0.90 + 0.005 * np.arange(16, dtype=np.float32).reshape(4, 4)
+    cells[3, 2:] = 1.0
+    depth = np.kron(cells, np.ones((16, 16), dtype=np.float32))
+    found = background_clusters(labels, [depth] * 6, clusters=4)
+    assert found.tolist() == [True, False, False, False]
+    assert not background_clusters(labels[:3], [depth] * 3, clusters=4)[0]  # too few images

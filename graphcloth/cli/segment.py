@@ -94,6 +94,22 @@ def register_experiment(commands: argparse._SubParsersAction) -> None:
         help="pretrained encoder (safetensors, or a DINO ViT checkpoint); "
         "default: pretrain one on the training scenes",
     )
+    parser.add_argument(
+        "--working-size",
+        type=int,
+        nargs=2,
+        default=(320, 240),
+        metavar=("W", "H"),
+        help="network input size, multiples of 16 (default 320 240)",
+    )
+    parser.add_argument(
+        "--roi",
+        type=int,
+        nargs=4,
+        default=None,
+        metavar=("X", "Y", "W", "H"),
+        help="workspace box of the input images that is segmented (default: all of it)",
+    )
     _scene_options(parser)
     parser.set_defaults(func=run_experiment)
 
@@ -112,6 +128,8 @@ def run_experiment(args: argparse.Namespace) -> int:
         rng=args.seed,
         encoder_path=args.encoder,
         source=source,
+        working_size=tuple(args.working_size),
+        roi=tuple(args.roi) if args.roi else None,
         progress=True,
     )
     print(markdown_table(rows, source=source))

@@ -115,13 +115,19 @@ def train_methods(
     rng: int | np.random.Generator = 0,
     encoder_path: str | Path | None = None,
     out: Path | None = None,
+    working_size: tuple[int, int] = (320, 240),
+    roi: tuple[int, int, int, int] | None = None,
     progress: bool = False,
 ) -> list[Segmenter]:
-    """Pretrain (or load) the encoder and train every method on ``train``."""
+    """Pretrain (or load) the encoder and train every method on ``train``.
+
+    The encoder is pretrained on the training images' ``roi`` (the whole images when None).
+    """
     from .encoder import VIT_QUICK
     from .methods import (
         FelzenszwalbSegmenter,
         SegmenterConfig,
+        crop_roi,
         train_pseudo_label_segmenter,
         train_supervised_segmenter,
     )
@@ -133,7 +139,7 @@ def train_methods(
         encoder = load_encoder(encoder_path)
     else:
         encoder, losses = pretrain_encoder(
-            images,
+            [crop_roi(image, roi) for image in images],
             encoder_config=VIT_QUICK,
             config=PretrainConfig(epochs=size.pretrain_epochs),
             rng=rng,
@@ -141,7 +147,12 @@ def train_methods(
         )
         if out is not None:
             save_encoder(out / "encoder.safetensors", encoder, losses=losses)
-    config = SegmenterConfig(epochs=size.decoder_epochs, batch_size=size.batch_size)
+    config = SegmenterConfig(
+        epochs=size.decoder_epochs,
+        batch_size=size.batch_size,
+        working_size=working_size,
+        roi=roi,
+    )
     depths = [scene.depth for scene in train]
     methods: list[Segmenter] = []
     for weighted in (True, False):
@@ -181,6 +192,8 @@ def segmentation_experiment(
     rng: int | np.random.Generator = 0,
     encoder_path: str | Path | None = None,
     source: str = "",
+    working_size: tuple[int, int] = (320, 240),
+    roi: tuple[int, int, int, int] | None = None,
     progress: bool = False,
 ) -> list[Row]:
     """Train every method on ``train``, score it on ``val``, write the table and overlays.
@@ -199,7 +212,14 @@ def segmentation_experiment(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     methods = train_methods(
-        train, size=size, rng=rng, encoder_path=encoder_path, out=out, progress=progress
+        train,
+        size=size,
+        rng=rng,
+        encoder_path=encoder_path,
+        out=out,
+        working_size=working_size,
+        roi=roi,
+        progress=progress,
     )
     rows, labels = [], {}
     for method in methods:
@@ -211,6 +231,8 @@ def segmentation_experiment(
         "train_scenes": len(train),
         "val_scenes": len(val),
         "size": asdict(size),
+        "working_size": list(working_size),
+        "roi": list(roi) if roi is not None else None,
         "study": STUDY_MFDR,
         "rows": [asdict(row) for row in rows],
     }

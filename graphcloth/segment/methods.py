@@ -47,7 +47,11 @@ class SegmenterConfig:
     epochs : int, decoder training epochs (the study: 50)
     batch_size : int (the study: 16)
     decoder_lr, encoder_lr : float, Adam learning rates (the study: 0.01 and 1e-4)
-    working_size : (width, height), pixels, multiples of 16; images are resized to it
+    working_size : (width, height), pixels, multiples of 16; images (or their ``roi``) are
+        resized to it
+    roi : (x, y, width, height) or None
+        The workspace: only this box of the input (pixels) is segmented, the rest is 0. A
+        fixed camera over a fixed table makes it a setting of the workcell, not of a scene.
     threshold : float in [0, 1), least class probability for a pixel to be claimed
     min_area : float in [0, 1), least area as a share of the image's pixels
     table_tolerance : float, metres
@@ -61,6 +65,7 @@ class SegmenterConfig:
     decoder_lr: float = 0.01
     encoder_lr: float = 1e-4
     working_size: tuple[int, int] = (320, 240)
+    roi: tuple[int, int, int, int] | None = None
     threshold: float = 0.9
     min_area: float = 0.002
     table_tolerance: float = 0.004
@@ -71,6 +76,8 @@ class SegmenterConfig:
             raise ValueError(
                 f"working_size must be multiples of 16, >= 32, got {self.working_size}"
             )
+        if self.roi is not None and (len(self.roi) != 4 or min(self.roi[2:]) < 16):
+            raise ValueError(f"roi must be (x, y, width >= 16, height >= 16), got {self.roi}")
         if not 0.0 <= self.threshold < 1.0:
             raise ValueError(f"threshold must be in [0, 1), got {self.threshold}")
         if not 0.0 <= self.min_area < 1.0:
@@ -115,7 +122,9 @@ class NetworkSegmenter(nn.Module):
         """Segment an (H, W, 3) uint8 RGB image; depth is not used by this method."""
         rgb = check_rgb(rgb)
         height, width = rgb.shape[:2]
-        small = cv2.resize(rgb, self.config.working_size, interpolation=cv2.INTER_AREA)
+        small = cv2.resize(
+            crop_roi(rgb, self.config.roi), self.config.working_size, interpolation=cv2.INTER_AREA
+        )
         self.eval()
         logits = self(normalise_images(torch.from_numpy(small)[None]))[0]
         probability, classes = torch.softmax(logits, dim=0).max(dim=0)
@@ -124,7 +133,11 @@ class NetworkSegmenter(nn.Module):
         areas = np.where(claimed, classes + 1, 0)
         min_area = int(np.ceil(self.config.min_area * areas.size))
         found = relabel_areas(areas, probability, min_area=max(min_area, 1), method=self.name)
-        labels = cv2.resize(found.labels, (width, height), interpolation=cv2.INTER_NEAREST)
+        x, y, w, h = self.config.roi or (0, 0, width, height)
+        labels = np.zeros((height, width), dtype=np.int32)
+        labels[y : y + h, x : x + w] = cv2.resize(
+            found.labels, (w, h), interpolation=cv2.INTER_NEAREST
+        )
         return replace(found, labels=labels)
 
     def save(self, path: str | Path) -> None:
@@ -157,6 +170,8 @@ class NetworkSegmenter(nn.Module):
             raise ValueError(f"{path} is not a segmenter written by NetworkSegmenter.save")
         settings = json.loads(metadata["segmenter_config"])
         settings["working_size"] = tuple(settings["working_size"])
+        if settings.get("roi") is not None:
+            settings["roi"] = tuple(settings["roi"])
         area_classes = np.array(json.loads(metadata["area_classes"]), dtype=bool)
         encoder = PatchEncoder(VitConfig(**json.loads(metadata["vit_config"])))
         segmenter = cls(
@@ -176,9 +191,24 @@ class NetworkSegmenter(nn.Module):
         )
 
 
-def _resize_all(images: list[np.ndarray], size: tuple[int, int]) -> np.ndarray:
+def crop_roi(image: np.ndarray, roi: tuple[int, int, int, int] | None) -> np.ndarray:
+    """The ``roi`` (x, y, width, height) box of ``image``; the whole image when None."""
+    if roi is None:
+        return image
+    x, y, w, h = roi
+    if x < 0 or y < 0 or y + h > image.shape[0] or x + w > image.shape[1]:
+        raise ValueError(f"roi {roi} does not fit an image of {image.shape[1]}x{image.shape[0]}")
+    return image[y : y + h, x : x + w]
+
+
+def _resize_all(
+    images: list[np.ndarray], size: tuple[int, int], roi: tuple[int, int, int, int] | None = None
+) -> np.ndarray:
     return np.stack(
-        [cv2.resize(check_rgb(im), size, interpolation=cv2.INTER_AREA) for im in images]
+        [
+            cv2.resize(crop_roi(check_rgb(im), roi), size, interpolation=cv2.INTER_AREA)
+            for im in images
+        ]
     )
 
 
@@ -270,7 +300,9 @@ def train_pseudo_label_segmenter(
     rng = np.random.default_rng(rng)
     torch.manual_seed(int(rng.integers(2**31)))
     encoder = copy.deepcopy(encoder)
-    small = _resize_all(images, config.working_size)
+    small = _resize_all(images, config.working_size, config.roi)
+    if depths is not None:
+        depths = [crop_roi(np.asarray(d), config.roi) for d in depths]
     pseudo = cluster_patches(_features(encoder, small), clusters=config.clusters, rng=rng)
     background = background_clusters(
         pseudo.labels, depths, clusters=config.clusters, table_tolerance=config.table_tolerance
@@ -332,12 +364,14 @@ def train_supervised_segmenter(
         raise ValueError(f"{len(images)} images and {len(instances)} instance images")
     rng = np.random.default_rng(rng)
     torch.manual_seed(int(rng.integers(2**31)))
-    small = _resize_all(images, config.working_size)
+    small = _resize_all(images, config.working_size, config.roi)
     targets = np.stack(
         [
             supervised_targets(
                 cv2.resize(
-                    np.asarray(m, np.uint16), config.working_size, interpolation=cv2.INTER_NEAREST
+                    crop_roi(np.asarray(m, np.uint16), config.roi),
+                    config.working_size,
+                    interpolation=cv2.INTER_NEAREST,
                 ),
                 config.boundary_px,
             )

@@ -15,7 +15,10 @@ higher above the table than a pile reaches (a basket's rim, the robot). The tabl
 image's most common depth (the camera looks straight down at it: one flat surface); a patch
 is at the table when its mean depth is within ``table_tolerance`` of it. Depth is a sensor
 reading, not an annotation. Without depth, the clusters that dominate the image border are
-background.
+background. With either, a cluster is also background when it is *static*: where its patches
+lie, the same cluster lies in at least ``static_share`` of the training images (a fixed camera
+sees the workcell — basket, robot, floor — at the same pixels in every image, while each
+pile's fabrics differ).
 """
 
 from __future__ import annotations
@@ -96,6 +99,7 @@ def background_clusters(
     clusters: int,
     table_tolerance: float = 0.004,
     max_pile_height: float = 0.15,
+    static_share: float = 0.5,
 ) -> np.ndarray:
     """Bool (K,): which clusters are the table.
 
@@ -109,6 +113,9 @@ def background_clusters(
         common depth (1 mm bins), or beyond it.
     max_pile_height : float, metres
         Patches more than this above the table are background too.
+    static_share : float in (0, 1]
+        A cluster whose patches find the same cluster at their position in at least this
+        share of the images, on average, is background (checked with 4 images or more).
     """
     n, h, w = labels.shape
     table = np.zeros((n, h, w), dtype=bool)
@@ -131,7 +138,14 @@ def background_clusters(
     total = np.bincount(labels.ravel(), minlength=clusters)
     share = on_table / np.maximum(total, 1)
     threshold = 0.5 if depths is not None else (table.sum() / table.size) * 2
-    return share >= threshold
+    background = share >= threshold
+    if n >= 4:
+        # frequency[c, y, x]: share of the images with cluster c at patch (y, x).
+        frequency = np.stack([(labels == c).mean(axis=0) for c in range(clusters)])
+        at_own = frequency[labels, np.arange(h)[None, :, None], np.arange(w)[None, None, :]]
+        static = np.bincount(labels.ravel(), weights=at_own.ravel(), minlength=clusters)
+        background |= static / np.maximum(total, 1) >= static_share
+    return background
 
 
 def _patch_means(image: np.ndarray, rows: int, cols: int) -> np.ndarray:
