@@ -13,17 +13,17 @@ def _conv(cin: int, cout: int) -> nn.Sequential:
 class Decoder(nn.Module):
     """Upsample (B, D, H/16, W/16) patch features 16x to (B, C, H, W) logits.
 
-    Bilinear upsampling to 1/4 and then 1/2 resolution, each followed by 3x3 convolutions
-    that a small convolution of the image (at that resolution) joins, so that area edges
-    follow the image's edges rather than the 16-pixel patch grid; the logits are upsampled
-    bilinearly to full resolution (a full-resolution stage would cost 4 times as much for
-    edges 1 pixel sharper).
+    Bilinear upsampling to 1/4 resolution, where a small convolution of the image (average
+    pooled to 1/4) joins, so that area edges follow the image's edges rather than the 16-pixel
+    patch grid; three 3x3 convolutions there, and the logits upsampled bilinearly to full
+    resolution (a stage at 1/2 resolution cost 4 times as much on 2 CPU cores for edges 2
+    pixels sharper).
 
     Parameters
     ----------
     feature_dim : int, D
     classes : int, C
-    width : int, channels after the first stage (default 64)
+    width : int, channels after the 1x1 reduction of the features (default 64)
     """
 
     def __init__(self, feature_dim: int, classes: int, *, width: int = 64) -> None:
@@ -31,21 +31,18 @@ class Decoder(nn.Module):
         self.classes = classes
         self.reduce = nn.Sequential(nn.Conv2d(feature_dim, width, 1), nn.ReLU())
         self.image_quarter = _conv(3, 16)
-        self.stage1 = nn.Sequential(_conv(width + 16, width // 2), _conv(width // 2, width // 2))
-        self.image_half = _conv(3, 8)
-        self.stage2 = _conv(width // 2 + 8, 16)
+        self.stage = nn.Sequential(
+            _conv(width + 16, width // 2), _conv(width // 2, width // 2), _conv(width // 2, 16)
+        )
         self.out = nn.Conv2d(16, classes, 1)
 
     def forward(self, features: torch.Tensor, images: torch.Tensor) -> torch.Tensor:
         size = images.shape[2:]
         quarter = nn.functional.avg_pool2d(images, 4)
-        half = nn.functional.avg_pool2d(images, 2)
         x = nn.functional.interpolate(
             self.reduce(features), size=quarter.shape[2:], mode="bilinear"
         )
-        x = self.stage1(torch.cat([x, self.image_quarter(quarter)], dim=1))
-        x = nn.functional.interpolate(x, size=half.shape[2:], mode="bilinear")
-        x = self.stage2(torch.cat([x, self.image_half(half)], dim=1))
+        x = self.stage(torch.cat([x, self.image_quarter(quarter)], dim=1))
         return nn.functional.interpolate(self.out(x), size=size, mode="bilinear")
 
     def __repr__(self) -> str:

@@ -42,6 +42,7 @@ class ExperimentSize:
     pretrain_epochs : int, encoder pretraining epochs
     decoder_epochs : int, decoder training epochs (the study: 50)
     batch_size : int, decoder batch (the study: 16; quick runs take 4, for 4 times the steps)
+    encoder_lr : float, encoder fine-tuning rate (the study: 1e-4; quick runs freeze it: 0)
     overlay_scenes : int, validation scenes drawn in the overlay PNG
     """
 
@@ -50,11 +51,17 @@ class ExperimentSize:
     pretrain_epochs: int
     decoder_epochs: int
     batch_size: int = 16
+    encoder_lr: float = 1e-4
     overlay_scenes: int = 3
 
 
 QUICK = ExperimentSize(
-    train_scenes=24, val_scenes=24, pretrain_epochs=100, decoder_epochs=20, batch_size=4
+    train_scenes=24,
+    val_scenes=24,
+    pretrain_epochs=100,
+    decoder_epochs=100,
+    batch_size=4,
+    encoder_lr=0.0,
 )
 FULL = ExperimentSize(train_scenes=640, val_scenes=440, pretrain_epochs=100, decoder_epochs=50)
 
@@ -150,6 +157,7 @@ def train_methods(
     config = SegmenterConfig(
         epochs=size.decoder_epochs,
         batch_size=size.batch_size,
+        encoder_lr=size.encoder_lr,
         working_size=working_size,
         roi=roi,
     )
