@@ -48,7 +48,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     torch.set_num_threads(args.threads)
     n = 4 if args.quick else 16
-    scenes = [synthetic_pile(seed=90_000 + i, image_size=(640, 480)) for i in range(n)]
+    scenes = [synthetic_pile(rng=90_000 + i, image_size=(640, 480)) for i in range(n)]
     frames = [scene.rgb for scene in scenes]
     if args.model:
         ours = NetworkSegmenter.load(args.model)

@@ -11,7 +11,7 @@ from graphcloth.segment.synthetic import synthetic_pile
 
 
 def test_segment_command_writes_labels_graphs_and_drawing(tmp_path):
-    scene = synthetic_pile(seed=3, image_size=(240, 176), items=("shorts", "vest"))
+    scene = synthetic_pile(rng=3, image_size=(240, 176), items=("shorts", "vest"))
     write_image(scene.rgb, tmp_path / "pile.png")
     np.save(tmp_path / "depth.npy", scene.depth)
     status = main(

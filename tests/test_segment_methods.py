@@ -23,7 +23,7 @@ SIZE = (160, 128)
 
 @pytest.fixture(scope="module")
 def piles():
-    return synthetic_split(16, 3, seed=0, image_size=SIZE, items=("shorts", "vest", "skirt"))
+    return synthetic_split(16, 3, rng=0, image_size=SIZE, items=("shorts", "vest", "skirt"))
 
 
 @pytest.fixture(scope="module")

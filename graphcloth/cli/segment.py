@@ -36,7 +36,7 @@ def _scenes(args: argparse.Namespace, size) -> tuple[list, list, str]:
         train = load_piles(args.data, split="train", limit=size.train_scenes)
         val = load_piles(args.data, split="val", limit=size.val_scenes)
         return train, val, f"rendered piles {args.data}"
-    train, val = synthetic_split(size.train_scenes, size.val_scenes, seed=args.seed)
+    train, val = synthetic_split(size.train_scenes, size.val_scenes, rng=args.seed)
     return train, val, "synthetic stand-in piles (2-D composited garments)"
 
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from graphcloth.garments import sample_garment
-from graphcloth.garments.shape import as_generator
+from graphcloth.randomness import as_generator
 
 from .data import PileScene
 
@@ -34,7 +34,7 @@ PILE_ITEMS: tuple[str, ...] = (
 
 def synthetic_pile(
     *,
-    seed: int | np.random.Generator,
+    rng: int | np.random.Generator,
     image_size: tuple[int, int] = (320, 240),
     items: tuple[str, ...] = PILE_ITEMS,
     spread: float = 0.8,
@@ -46,7 +46,7 @@ def synthetic_pile(
 
     Parameters
     ----------
-    seed : int or numpy.random.Generator
+    rng : int or numpy.random.Generator
     image_size : (width, height), pixels
     items : categories, bottom first
     spread : float in (0, 1]
@@ -65,12 +65,12 @@ def synthetic_pile(
         raise ValueError("items must name at least one garment category")
     if not 0.0 < spread <= 1.0:
         raise ValueError(f"spread must be in (0, 1], got {spread}")
-    rng = as_generator(seed)
+    generator = as_generator(rng, name="rng")
     width, height = image_size
     window = (max(int(spread * width), 16), max(int(spread * height), 16))
     x0, y0 = (width - window[0]) // 2, (height - window[1]) // 2
-    offset = rng.integers(-x0, x0 + 1), rng.integers(-y0, y0 + 1)
-    scene = _bare_table(image_size, rng)
+    offset = generator.integers(-x0, x0 + 1), generator.integers(-y0, y0 + 1)
+    scene = _bare_table(image_size, generator)
     instances = np.zeros((height, width), dtype=np.int32)
     layers = np.zeros((height, width), dtype=np.int32)
     box = (
@@ -80,9 +80,9 @@ def synthetic_pile(
     for index, category in enumerate(items, start=1):
         garment = sample_garment(
             category,
-            seed=rng,
+            rng=generator,
             image_size=window,
-            fill=float(rng.uniform(*fill)),
+            fill=float(generator.uniform(*fill)),
             background=np.ascontiguousarray(scene[box]),
             max_rotation_deg=180.0,
         )
@@ -95,7 +95,7 @@ def synthetic_pile(
         depth=depth,
         instances=instances,
         categories=tuple(items),
-        name=f"synthetic-{seed}" if isinstance(seed, int) else "synthetic",
+        name=f"synthetic-{rng}" if isinstance(rng, int) else "synthetic",
     )
 
 
@@ -107,17 +107,17 @@ def _bare_table(image_size: tuple[int, int], rng: np.random.Generator) -> np.nda
 
 
 def synthetic_split(
-    train_scenes: int, val_scenes: int, *, seed: int = 0, **options
+    train_scenes: int, val_scenes: int, *, rng: int = 0, **options
 ) -> tuple[list[PileScene], list[PileScene]]:
     """Training and validation stand-in piles from disjoint seed ranges.
 
-    Training scene ``i`` has seed ``seed * 10_000_000 + i``; validation scene ``i`` seed
-    ``seed * 10_000_000 + 5_000_000 + i``, so that no validation scene is a training scene.
+    Training scene ``i`` has seed ``rng * 10_000_000 + i``; validation scene ``i`` seed
+    ``rng * 10_000_000 + 5_000_000 + i``, so that no validation scene is a training scene.
     ``options`` go to :func:`synthetic_pile`.
     """
     if train_scenes < 1 or val_scenes < 1:
         raise ValueError(f"need >= 1 scene per split, got {train_scenes} and {val_scenes}")
-    base = seed * 10_000_000
-    train = [synthetic_pile(seed=base + i, **options) for i in range(train_scenes)]
-    val = [synthetic_pile(seed=base + 5_000_000 + i, **options) for i in range(val_scenes)]
+    base = rng * 10_000_000
+    train = [synthetic_pile(rng=base + i, **options) for i in range(train_scenes)]
+    val = [synthetic_pile(rng=base + 5_000_000 + i, **options) for i in range(val_scenes)]
     return train, val
