@@ -116,15 +116,15 @@ def bench_cloth(quick: bool) -> None:
 
 def bench_fold_steps(quick: bool) -> None:
     """Wall time of each step of a simulated fold, split by stage."""
-    from graphcloth.pipeline.episodes import fold
+    from graphcloth.pipeline.folding import run_fold_episode
     from graphcloth.pipeline.scene import make_scene
+    from planners.timing import timed
 
     category = "vest" if quick else "short-sleeve-top"
-    began = time.perf_counter()
-    with make_scene(category, seed=0) as scene:
-        built = time.perf_counter() - began
+    with timed() as building, make_scene(category, seed=0) as scene:
+        built = building.seconds
         simulated = scene.simulation.time
-        result = fold(scene, category)
+        result = run_fold_episode(scene, category=category)
         simulated = scene.simulation.time - simulated
     print(f"fold of a {category}: scene built in {built:.2f} s, episode {result.wall_time_s:.2f} s")
     print(f"simulated {simulated:.1f} s: real-time factor {simulated / result.wall_time_s:.2f}")

@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import importlib.util
 import sys
-import time
 from pathlib import Path
+
+from planners.timing import timed
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -20,13 +21,13 @@ def main(argv: list[str] | None = None) -> int:
         spec = importlib.util.spec_from_file_location(path.stem, path)
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
-        start = time.perf_counter()
-        try:
-            module.main(list(argv))
-        except Exception as error:  # one broken benchmark must not hide the others' figures
-            print(f"{path.stem} failed: {error!r}")
-            failed.append(path.stem)
-        print(f"=== {path.stem}: {time.perf_counter() - start:.1f} s", flush=True)
+        with timed() as clock:
+            try:
+                module.main(list(argv))
+            except Exception as error:  # one broken benchmark must not hide the others' figures
+                print(f"{path.stem} failed: {error!r}")
+                failed.append(path.stem)
+        print(f"=== {path.stem}: {clock.seconds:.1f} s", flush=True)
     if failed:
         print(f"failed: {', '.join(failed)}")
     return 1 if failed else 0

@@ -1,4 +1,5 @@
-"""Write the bundled example images of ``examples/data/`` (run once; the files are committed).
+"""Write the bundled example images, ``graphcloth/data/examples/*.jpg`` (run once; the files
+are committed and shipped as package data for ``graphcloth demo``).
 
 Three garments for fold plans, and a flatten pair: a long sleeve top lying flat (the target)
 and the same top with a sleeve and the hem dragged out of place (the current state).
@@ -11,7 +12,7 @@ import numpy as np
 from graphcloth.garments import render_garment, sample_garment
 from graphcloth.io import write_image
 
-OUT = Path(__file__).parent / "data"
+OUT = Path(__file__).resolve().parent.parent / "graphcloth" / "data" / "examples"
 SIZE = (640, 480)
 
 

@@ -1,4 +1,8 @@
-"""The bundled demo: fold and flatten plans for the example images in ``examples/data``.
+"""The bundled demo: fold and flatten plans for the example images shipped with the package.
+
+The images are package data (``graphcloth/data/examples/*.jpg``, found through
+:mod:`importlib.resources`, so the demo runs from a wheel as from the source tree);
+``examples/make_data.py`` regenerates them.
 
 For each garment image it writes the mask, the skeleton and contour graphs (JSON + PNG) and
 the fold plan (JSON + PNG); for the flatten pair, the flatten plan; and ``demo.png``, all the
@@ -7,6 +11,7 @@ plan pictures side by side.
 
 from __future__ import annotations
 
+from importlib import resources
 from pathlib import Path
 
 import cv2
@@ -15,11 +20,12 @@ import numpy as np
 from graphcloth.draw import draw_graph, draw_plan
 from graphcloth.graphs import contour_graph, save_graph
 from graphcloth.io import read_image, write_image
-from graphcloth.planning import plan_flatten, plan_fold
+from graphcloth.planning import flatten_plan_from_images, fold_plan_from_image
 
 __all__ = ["EXAMPLES", "run_demo"]
 
-EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "data"
+#: Folder of the bundled example images (installed packages are unpacked, so a real folder).
+EXAMPLES = Path(str(resources.files("graphcloth").joinpath("data", "examples")))
 FOLD_EXAMPLES = ("short-sleeve-top", "long-sleeve-top", "trousers")
 
 
@@ -45,7 +51,7 @@ def run_demo(out: str | Path, *, examples: str | Path = EXAMPLES) -> list[Path]:
     pictures = []
     for category in FOLD_EXAMPLES:
         image = read_image(examples / f"{category}.jpg")
-        result = plan_fold(image, category=category)
+        result = fold_plan_from_image(image, category=category)
         save(result.mask, f"{category}-mask.png")
         save_graph(result.skeleton, out / f"{category}-skeleton.json")
         save(draw_graph(image, result.skeleton), f"{category}-skeleton.png")
@@ -62,7 +68,9 @@ def run_demo(out: str | Path, *, examples: str | Path = EXAMPLES) -> list[Path]:
 
     current = read_image(examples / "flatten-current.jpg")
     target = read_image(examples / "flatten-target.jpg")
-    result = plan_flatten(current, target, n_nodes=64, max_steps=4, category="long-sleeve-top")
+    result = flatten_plan_from_images(
+        current, target, n_nodes=64, max_steps=4, category="long-sleeve-top"
+    )
     result.plan.save(out / "flatten-plan.json")
     written.append(out / "flatten-plan.json")
     grey = (170, 170, 170)

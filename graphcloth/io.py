@@ -8,21 +8,25 @@ import cv2
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
-__all__ = ["read_image", "read_pixels", "write_image"]
+__all__ = ["ImageReadError", "read_image", "read_pixels", "write_image"]
+
+
+class ImageReadError(ValueError):
+    """An image file is missing, empty, truncated or corrupt (the message names it)."""
 
 
 def _decode(path: str | Path, mode: str | None) -> np.ndarray:
     """Decode an image file with Pillow, converted to ``mode`` if given.
 
     Pillow reports a truncated file, where OpenCV returns a half-grey image; every failure
-    (missing, empty, truncated, corrupt) becomes a ``ValueError`` naming the file.
+    (missing, empty, truncated, corrupt) becomes an :class:`ImageReadError` naming the file.
     """
     try:
         with Image.open(path) as image:
             image.load()
             return np.asarray(image if mode is None else image.convert(mode))
     except (OSError, UnidentifiedImageError, SyntaxError) as error:
-        raise ValueError(f"cannot read an image from {path}: {error}") from error
+        raise ImageReadError(f"cannot read an image from {path}: {error}") from error
 
 
 def read_pixels(path: str | Path) -> np.ndarray:
@@ -31,7 +35,10 @@ def read_pixels(path: str | Path) -> np.ndarray:
 
 
 def read_image(path: str | Path) -> np.ndarray:
-    """Read an image file as RGB ``uint8`` ``(H, W, 3)``; raises ``ValueError`` if unreadable."""
+    """Read an image file as RGB ``uint8`` ``(H, W, 3)``.
+
+    Raises :class:`ImageReadError` if it is unreadable.
+    """
     return _decode(path, "RGB")
 
 

@@ -1,7 +1,9 @@
 """Image to plan: the perception half of the pipeline, one function per plan kind.
 
 Each function runs mask -> graph -> plan and returns every intermediate result, so that a
-caller can draw, save or time each stage.
+caller can draw, save or time each stage. The names follow one pattern: ``<kind>_plan`` (in
+:mod:`planners.task`) plans over graphs, ``<kind>_plan_from_image(s)`` (here) from images, and
+``run_<kind>_episode`` (in :mod:`graphcloth.pipeline`) executes a plan on a simulated scene.
 """
 
 from __future__ import annotations
@@ -15,12 +17,19 @@ from graphcloth.graphs import contour_graph, skeleton_graph
 from graphcloth.masks import garment_mask, validate_mask
 from planners.task import Plan, flatten_plan, fold_plan
 
-__all__ = ["FlattenFromImages", "FoldFromImage", "fold_skeleton", "plan_flatten", "plan_fold"]
+__all__ = [
+    "FlattenPlanFromImages",
+    "FoldPlanFromImage",
+    "flatten_plan_from_images",
+    "fold_plan_from_image",
+    "fold_skeleton",
+]
 
 
 @dataclass(frozen=True)
-class FoldFromImage:
-    """The stages of :func:`plan_fold`: ``mask`` (H, W) bool, ``skeleton`` graph, ``plan``."""
+class FoldPlanFromImage:
+    """The stages of :func:`fold_plan_from_image`: ``mask`` (H, W) bool, ``skeleton`` graph,
+    ``plan``."""
 
     mask: np.ndarray
     skeleton: nx.Graph
@@ -28,8 +37,9 @@ class FoldFromImage:
 
 
 @dataclass(frozen=True)
-class FlattenFromImages:
-    """The stages of :func:`plan_flatten`: both masks, both contour graphs, the ``plan``."""
+class FlattenPlanFromImages:
+    """The stages of :func:`flatten_plan_from_images`: both masks, both contour graphs, the
+    ``plan``."""
 
     current_mask: np.ndarray
     target_mask: np.ndarray
@@ -52,13 +62,13 @@ def fold_skeleton(
     return skeleton_graph(mask, category=category, inner_spacing=spacing)
 
 
-def plan_fold(
+def fold_plan_from_image(
     image: np.ndarray,
     *,
     category: str | None = None,
     up: tuple[float, float] = (0.0, -1.0),
     inner_spacing: float | None = 0.25,
-) -> FoldFromImage:
+) -> FoldPlanFromImage:
     """Plan the folds of the garment in ``image`` (RGB ``(H, W, 3)`` uint8, or a bool mask).
 
     ``inner_spacing`` (a fraction of the square root of the garment area) adds inner skeleton
@@ -69,17 +79,17 @@ def plan_fold(
     """
     mask = _mask_of(image)
     skeleton = fold_skeleton(mask, category=category, inner_spacing=inner_spacing)
-    return FoldFromImage(mask, skeleton, fold_plan(skeleton, category, up=up))
+    return FoldPlanFromImage(mask, skeleton, fold_plan(skeleton, category=category, up=up))
 
 
-def plan_flatten(
+def flatten_plan_from_images(
     current_image: np.ndarray,
     target_image: np.ndarray,
     *,
     n_nodes: int = 64,
     max_steps: int = 4,
     category: str | None = None,
-) -> FlattenFromImages:
+) -> FlattenPlanFromImages:
     """Plan flattening from an image of the current garment state to one of its target state.
 
     Both images are RGB ``(H, W, 3)`` uint8 or bool masks; both contours get ``n_nodes`` nodes.
@@ -88,4 +98,4 @@ def plan_flatten(
     current = contour_graph(current_mask, n_nodes=n_nodes, category=category)
     target = contour_graph(target_mask, n_nodes=n_nodes, category=category)
     plan = flatten_plan(current, target, max_steps=max_steps)
-    return FlattenFromImages(current_mask, target_mask, current, target, plan)
+    return FlattenPlanFromImages(current_mask, target_mask, current, target, plan)

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from graphcloth.cli import main
+import graphcloth
+from graphcloth.cli import UsageError, is_user_error, main
 from graphcloth.demo import EXAMPLES
 from graphcloth.graphs import load_graph
 from planners.task import Plan
@@ -79,3 +80,49 @@ def test_console_script_is_installed():
         [sys.executable, "-m", "graphcloth", "--help"], capture_output=True, text=True
     )
     assert as_module.returncode == 0 and as_module.stdout == result.stdout
+
+
+def test_only_library_and_file_errors_are_user_errors():
+    from graphcloth.graphs import GraphError
+    from graphcloth.io import ImageReadError
+    from graphcloth.masks import MaskError
+    from planners.motion import GoalUnreachable, MotionPlanningError, PlannerTimeout
+    from planners.task import PlanError
+    from robots.kinematics import IKError
+    from robots.simulation import SimulationError
+
+    for error in (
+        GraphError("no leaf"), MaskError("empty"), PlanError("no plan"), IKError("far"),
+        GoalUnreachable("far"), PlannerTimeout("slow", None), MotionPlanningError("blocked"),
+        SimulationError("diverged"), ImageReadError("truncated"), UsageError("--steps 0"),
+        FileNotFoundError("missing.toml"), PermissionError("read-only"),
+    ):  # fmt: skip
+        assert is_user_error(error), type(error).__name__
+    for error in (ValueError("x"), RuntimeError("x"), KeyError("x"), TypeError("x")):
+        assert not is_user_error(error), type(error).__name__
+
+
+def test_a_bug_shows_its_traceback(tmp_path, monkeypatch):
+    import graphcloth.cli.demo
+
+    def broken(out):
+        raise RuntimeError("a bug in the library")
+
+    monkeypatch.setattr(graphcloth.cli.demo, "run_demo", broken)
+    with pytest.raises(RuntimeError, match="a bug in the library"):
+        main(["demo", "--out", str(tmp_path)])
+
+
+def test_the_demo_images_are_package_data():
+    from importlib import resources
+
+    shipped = resources.files("graphcloth").joinpath("data", "examples")
+    names = {"short-sleeve-top.jpg", "long-sleeve-top.jpg", "trousers.jpg"}
+    names |= {"flatten-current.jpg", "flatten-target.jpg"}
+    for name in names:
+        assert shipped.joinpath(name).is_file(), name
+    # the demo reads them from the package, not from the source tree's examples/ folder
+    assert EXAMPLES == Path(str(shipped))
+    assert EXAMPLES.is_relative_to(Path(graphcloth.__file__).parent)
+    for package in ("graphcloth", "planners", "robots"):
+        assert resources.files(package).joinpath("py.typed").is_file(), package

@@ -32,7 +32,7 @@ def test_planned_trajectory_executes_without_contacts(name):
     problem = load_problem(name)
     robot = problem.build_robot()
     planner = MotionPlanner(robot, clearance=CLEARANCE)
-    plan = planner.plan(problem.start, problem.goal, seed=3)
+    plan = planner.plan(problem.start, problem.goal, rng=3)
     result = assert_executes(plan.trajectory, robot)
     assert result.contacts == ()
     assert result.max_tracking_error < 0.03

@@ -22,7 +22,7 @@ def test_every_set_is_stored_and_non_empty():
 def test_suite_problem_is_solved_and_passes_the_checks(problem):
     robot = problem.build_robot()
     planner = MotionPlanner(robot)
-    plan = planner.plan(problem.start, problem.goal, timeout_s=1.0, seed=7)
+    plan = planner.plan(problem.start, problem.goal, timeout_s=1.0, rng=7)
     assert_collision_free(plan.trajectory, robot, resolution=0.01)
     assert_within_limits(plan.trajectory, robot)
     assert_reaches(plan.trajectory, problem.goal)
@@ -80,8 +80,8 @@ def test_a_visible_goal_is_reached_by_the_direct_edge():
 def test_same_seed_gives_the_same_plan():
     problem = load_problem("basket/03")
     planner = MotionPlanner(problem.build_robot())
-    first = planner.plan(problem.start, problem.goal, seed=5)
-    second = planner.plan(problem.start, problem.goal, seed=5)
+    first = planner.plan(problem.start, problem.goal, rng=5)
+    second = planner.plan(problem.start, problem.goal, rng=5)
     np.testing.assert_array_equal(first.path, second.path)
 
 

@@ -10,12 +10,9 @@ import json  # noqa: E402
 import pytest  # noqa: E402
 
 from graphcloth.cli import main  # noqa: E402
-from graphcloth.pipeline.episodes import (  # noqa: E402
-    FLATTEN_NEIGHBOUR_STEPS,
-    FLATTEN_WORSE_TOLERANCE,
-    flatten,
-    fold,
-)
+from graphcloth.pipeline.config import ConfigError, FlattenConfig  # noqa: E402
+from graphcloth.pipeline.flattening import run_flatten_episode  # noqa: E402
+from graphcloth.pipeline.folding import run_fold_episode  # noqa: E402
 from graphcloth.pipeline.scene import make_scene  # noqa: E402
 from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS  # noqa: E402
 
@@ -24,7 +21,7 @@ pytestmark = pytest.mark.slow
 
 def test_fold_of_a_flat_short_sleeve_top_places_most_nodes(cache):
     with make_scene("short-sleeve-top", seed=0, cache=cache) as scene:
-        result = fold(scene, "short-sleeve-top")
+        result = run_fold_episode(scene, category="short-sleeve-top")
     assert result.unstable is None
     assert len(result.plan) == 4
     assert len(result.steps) == 4
@@ -40,17 +37,20 @@ def test_fold_of_a_flat_short_sleeve_top_places_most_nodes(cache):
     document = result.to_json()
     assert document["wall_time_s"] > 0
     assert set(document["steps"][0]["timings"]) >= {"perception_s", "simulation_s"}
+    # what reproduces it: the settings, the seeds and the versions
+    record = document["provenance"]
+    assert record["config"]["overfold"] == 0.015 and record["config"]["carry"] == "arc"
+    assert record["seeds"] == {"scene": 0, "episode": 1}
+    assert record["scene"]["category"] == "short-sleeve-top"
+    assert set(record["versions"]) == {"graphcloth", "mujoco", "ompl", "pin", "torch"}
+    assert record["versions"]["mujoco"] is not None
 
 
 def test_flattening_a_displaced_garment_raises_its_score(cache):
     with make_scene("short-sleeve-top", seed=1, state="displaced", cache=cache) as scene:
-        with pytest.raises(ValueError, match="candidates"):
-            flatten(scene, candidates=0)
-        with pytest.raises(ValueError, match="match"):
-            flatten(scene, match="nearest")
-        with pytest.raises(ValueError, match="worse_tolerance"):
-            flatten(scene, worse_tolerance=-0.1)
-        result = flatten(scene, max_steps=1)
+        with pytest.raises(ValueError, match="target"):
+            run_flatten_episode(scene, target=scene.flat_mask[1:])
+        result = run_flatten_episode(scene, FlattenConfig(max_steps=1))
     assert result.unstable is None
     assert result.errors[0] > 0
     assert len(result.errors) == len(result.steps) + 1 == 2
@@ -78,22 +78,27 @@ def test_cli_reports_an_unknown_garment(tmp_path, capsys):
     assert "cape" in capsys.readouterr().err
 
 
+def test_configs_name_the_field_that_is_out_of_range():
+    for field, value in (("candidates", 0), ("match", "nearest"), ("worse_tolerance", -0.1)):
+        with pytest.raises(ConfigError, match=field):
+            FlattenConfig(**{field: value})
+
+
 def test_a_blocked_pick_gives_way_to_its_neighbour_and_a_worse_step_ends_the_episode(cache):
     # displaced trousers, seed 1: the first-ranked node, on the swung-out leg's hem, cannot
     # be started (the straight way up after the release is blocked, "straight line of
     # 0.100 m is blocked"); its ring neighbour 3 nodes on, the same leg held elsewhere, is
     # pulled instead of the next-ranked part, and lowers the error
     with make_scene("trousers", seed=1, state="displaced", cache=cache) as scene:
-        result = flatten(scene, max_steps=3, seed=2)
+        result = run_flatten_episode(scene, FlattenConfig(max_steps=3), rng=2)
     first_ranked = result.plan.steps[0].pick.node
     assert result.steps[0].reason is None
-    neighbours = {
-        (first_ranked + k) % 64 for k in (FLATTEN_NEIGHBOUR_STEPS, -FLATTEN_NEIGHBOUR_STEPS)
-    }
+    ring = FlattenConfig().neighbour_steps
+    neighbours = {(first_ranked + k) % 64 for k in (ring, -ring)}
     assert result.steps[0].pick_node in neighbours
     assert result.errors[1] < result.errors[0]
     # its second pull slides the trousers (error up by more than the tolerated 10 %): the
     # third step is not attempted
     assert len(result.steps) == 2 and len(result.errors) == 3
-    assert result.errors[2] > (1 + FLATTEN_WORSE_TOLERANCE) * result.errors[1]
+    assert result.errors[2] > (1 + FlattenConfig().worse_tolerance) * result.errors[1]
     assert "raised the error" in result.stopped

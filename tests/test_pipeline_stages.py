@@ -10,7 +10,6 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from graphcloth.pipeline.carry import arc_waypoints, pick_carry_place  # noqa: E402
 from graphcloth.pipeline.grasping import MIN_GRASP_HEIGHT, choose_arm, grasp_targets  # noqa: E402
 from graphcloth.pipeline.perception import (  # noqa: E402
     Observation,
@@ -23,7 +22,13 @@ from graphcloth.pipeline.results import EpisodeResult, StepResult  # noqa: E402
 from graphcloth.pipeline.scene import SceneConfig  # noqa: E402
 from graphcloth.pipeline.scoring import covered_area, placement_error  # noqa: E402
 from graphcloth.pipeline.workcell import pipeline_spec, pipeline_workcell  # noqa: E402
-from planners.motion import MotionPlanner, execute_trajectory, pick_and_place  # noqa: E402
+from planners.motion import (  # noqa: E402
+    Carry,
+    MotionPlanner,
+    arc_waypoints,
+    execute_trajectory,
+    pick_and_place,
+)
 from planners.task import Plan, Step, Target  # noqa: E402
 from robots.baxter import PARKED_POSE, arm_joint_names, load_baxter  # noqa: E402
 from robots.cloth import Cloth, Fabric, add_garment  # noqa: E402
@@ -167,7 +172,7 @@ def test_trajectory_runs_with_gripper_events_at_the_planned_poses(world, workcel
     planner = MotionPlanner(load_baxter("left").add_obstacles(workcell_obstacles(workcell)))
     pick = np.array([0.72, 0.12, workcell.table.top_z + 0.03])
     place = np.array([0.66, 0.04, workcell.table.top_z + 0.03])
-    motion = pick_and_place(planner, pick, place, start=np.array(PARKED_POSE["left"]), seed=3)
+    motion = pick_and_place(planner, pick, place, start=np.array(PARKED_POSE["left"]), rng=3)
     seen = []
 
     def on_gripper(event, simulation):
@@ -243,7 +248,9 @@ def test_carry_moves_the_held_cloth_along_a_straight_line(world, workcell):
     pick = np.array([0.62, 0.05, workcell.table.top_z + 0.03])
     place = np.array([0.52, 0.12, workcell.table.top_z + 0.03])
     start = np.array(PARKED_POSE["left"])
-    motion = pick_carry_place(planner, pick, place, start=start, lift_height=0.03, seed=3)
+    motion = pick_and_place(
+        planner, pick, place, start=start, carry=Carry("line", lift_height=0.03), rng=3
+    )
     path = _held_path(sim, motion.trajectory, start)
     assert len(path) >= 5
     # horizontal distance of every held pose from the pick -> place line: an OMPL transit
@@ -253,7 +260,21 @@ def test_carry_moves_the_held_cloth_along_a_straight_line(world, workcell):
     assert path[:, 2].max() < pick[2] + 0.03 + 0.01
     np.testing.assert_allclose(motion.end_q, motion.trajectory.positions[-1])
     with pytest.raises(ValueError, match="lift_height"):
-        pick_carry_place(planner, pick, place, start=start, lift_height=0.0)
+        Carry("line", lift_height=0.0)
+
+
+def test_drag_carry_keeps_the_held_cloth_at_the_grasp_height(world, workcell):
+    sim, _, _, _ = world
+    planner = MotionPlanner(load_baxter("left").add_obstacles(workcell_obstacles(workcell)))
+    pick = np.array([0.62, 0.05, workcell.table.top_z + 0.03])
+    place = np.array([0.55, 0.10, workcell.table.top_z + 0.03])
+    start = np.array(PARKED_POSE["left"])
+    motion = pick_and_place(planner, pick, place, start=start, carry="drag", rng=3)
+    assert len(motion.transits) == 1  # only the way to the pick is planned by OMPL
+    path = _held_path(sim, motion.trajectory, start)
+    assert _sideways(path, pick, place).max() < 0.01
+    # no lift: the grasp point stays at the pick's height (tracking error aside)
+    assert np.abs(path[:, 2] - pick[2]).max() < 0.01
 
 
 def test_arc_turns_the_pick_over_onto_the_place_about_their_midpoint():
@@ -292,7 +313,7 @@ def test_arc_carry_lifts_the_held_cloth_over_in_the_vertical_plane(world, workce
     pick = np.array([0.60, 0.18, workcell.table.top_z + 0.03])
     place = np.array([0.68, 0.04, workcell.table.top_z + 0.03])
     start = np.array(PARKED_POSE["left"])
-    motion = pick_carry_place(planner, pick, place, start=start, carry="arc", seed=3)
+    motion = pick_and_place(planner, pick, place, start=start, carry="arc", rng=3)
     path = _held_path(sim, motion.trajectory, start)
     assert _sideways(path, pick, place).max() < 0.01
     # the top of the arc: half the 16 cm between pick and place, above the middle
@@ -301,7 +322,7 @@ def test_arc_carry_lifts_the_held_cloth_over_in_the_vertical_plane(world, workce
     assert abs(top[2] - (pick[2] + radius)) < 0.01
     assert np.linalg.norm(top[:2] - 0.5 * (pick + place)[:2]) < 0.015
     with pytest.raises(ValueError, match="carry"):
-        pick_carry_place(planner, pick, place, start=start, carry="fling")
+        pick_and_place(planner, pick, place, start=start, carry="fling")
 
 
 def test_scene_config_rejects_bad_sizes():

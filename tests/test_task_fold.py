@@ -6,7 +6,7 @@ import pytest
 
 from graphcloth.garments import CATEGORIES, sample_garment
 from graphcloth.graphs import leaves, skeleton_graph
-from graphcloth.planning import plan_fold
+from graphcloth.planning import fold_plan_from_image
 from planners.task import FOLD_STEPS, PlanError, fold_plan, leaf_parent
 
 SEEDS = range(40)
@@ -27,7 +27,7 @@ KEYPOINT_OF_ROLE = {
 def test_reference_plans_have_their_step_counts_and_pick_the_right_leaves(category, n_steps):
     for seed in SEEDS:
         garment = sample_garment(category, seed=seed)
-        result = plan_fold(garment.mask, category=category)
+        result = fold_plan_from_image(garment.mask, category=category)
         plan, skeleton = result.plan, result.skeleton
         assert len(plan) == n_steps, f"seed {seed}"
         tips = leaves(skeleton)
@@ -51,7 +51,9 @@ def test_steps_fold_leaves_onto_their_parents_and_legs_onto_each_other():
         assert skeleton.nodes[step.pick.node]["kind"] == "leaf"
         assert step.place.node == leaf_parent(skeleton, step.pick.node)
         assert step.pick.xy == skeleton.nodes[step.pick.node]["pos"]
-    trousers = plan_fold(sample_garment("trousers", seed=1).mask, category="trousers").plan
+    trousers = fold_plan_from_image(
+        sample_garment("trousers", seed=1).mask, category="trousers"
+    ).plan
     first, second = trousers.steps
     assert first.pick.xy[0] < first.place.xy[0], "the left leg goes onto the right leg"
     assert second.pick.node == first.place.node
@@ -59,7 +61,7 @@ def test_steps_fold_leaves_onto_their_parents_and_legs_onto_each_other():
 
 
 def test_sleeves_come_before_the_body():
-    plan = plan_fold(
+    plan = fold_plan_from_image(
         sample_garment("long-sleeve-top", seed=3).mask, category="long-sleeve-top"
     ).plan
     xs = [step.pick.xy[0] for step in plan.steps]
@@ -69,7 +71,7 @@ def test_sleeves_come_before_the_body():
 @pytest.mark.parametrize("category", [c for c in CATEGORIES])
 def test_every_category_gets_a_plan_of_leaves(category):
     for seed in range(5):
-        result = plan_fold(sample_garment(category, seed=seed).mask, category=category)
+        result = fold_plan_from_image(sample_garment(category, seed=seed).mask, category=category)
         assert len(result.plan) == len(FOLD_STEPS[category])
         for step in result.plan.steps:
             assert result.skeleton.nodes[step.pick.node]["kind"] == "leaf"

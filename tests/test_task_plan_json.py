@@ -5,12 +5,12 @@ import json
 import pytest
 
 from graphcloth.garments import sample_garment
-from graphcloth.planning import plan_flatten, plan_fold
+from graphcloth.planning import flatten_plan_from_images, fold_plan_from_image
 from planners.task import Plan, PlanError
 
 
 def test_fold_plan_json_contract_and_round_trip(tmp_path):
-    plan = plan_fold(sample_garment("trousers", seed=2).mask, category="trousers").plan
+    plan = fold_plan_from_image(sample_garment("trousers", seed=2).mask, category="trousers").plan
     document = plan.to_json()
     assert set(document) == {"kind", "category", "image_size", "steps"}
     assert document["kind"] == "fold" and document["category"] == "trousers"
@@ -28,7 +28,7 @@ def test_fold_plan_json_contract_and_round_trip(tmp_path):
 def test_flatten_plan_round_trip():
     a = sample_garment("vest", seed=1, deform=False).mask
     b = sample_garment("vest", seed=1).mask
-    plan = plan_flatten(b, a, n_nodes=32).plan
+    plan = flatten_plan_from_images(b, a, n_nodes=32).plan
     assert plan.kind == "flatten"
     assert Plan.from_json(json.loads(json.dumps(plan.to_json()))) == plan
 

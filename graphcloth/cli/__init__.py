@@ -1,8 +1,10 @@
 """The ``graphcloth`` command line.
 
 Each module of this package that defines ``register(subparsers)`` adds its sub-commands; a
-sub-command sets ``func(args) -> int``. Errors in the input (a ``ValueError`` such as a mask
-without a garment, or an unreadable file) print one line and exit 1, without a traceback.
+sub-command sets ``func(args) -> int``. The library's own errors (a mask without a garment, a
+graph without a leaf, an unreachable pose, a bad config file, :class:`UsageError` for bad
+arguments; see :func:`is_user_error`) and file errors print one line and exit 1; anything
+else is a bug and shows its traceback.
 """
 
 from __future__ import annotations
@@ -12,7 +14,28 @@ import importlib
 import pkgutil
 import sys
 
-__all__ = ["build_parser", "main"]
+__all__ = ["UsageError", "build_parser", "is_user_error", "main"]
+
+#: The packages whose own exception types report bad input (not bugs).
+LIBRARY_PACKAGES = frozenset({"graphcloth", "planners", "robots"})
+
+
+class UsageError(ValueError):
+    """Command-line arguments that argparse cannot check alone (a value out of range)."""
+
+
+def is_user_error(error: BaseException) -> bool:
+    """Whether ``error`` reports bad input rather than a bug.
+
+    True for file errors (:class:`OSError`) and for exceptions of a type defined by the
+    library (``graphcloth``, ``planners``, ``robots``: ``GraphError``, ``MaskError``,
+    ``PlanError``, ``PerceptionError``, ``MotionPlanningError`` and its subclasses,
+    ``IKError``, ``SimulationError``, ...), or derived from one; False for Python's own types
+    raised anywhere (a ``ValueError`` or ``RuntimeError`` is a bug in the library).
+    """
+    if isinstance(error, OSError):
+        return True
+    return any(kind.__module__.split(".")[0] in LIBRARY_PACKAGES for kind in type(error).__mro__)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -37,6 +60,8 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (ValueError, RuntimeError, OSError) as error:
+    except Exception as error:
+        if not is_user_error(error):
+            raise
         print(f"graphcloth: error: {error}", file=sys.stderr)
         return 1

@@ -9,7 +9,7 @@ import numpy as np
 from graphcloth.draw import draw_graph, draw_plan
 from graphcloth.io import read_image, write_image
 from graphcloth.masks import load_mask
-from graphcloth.planning import plan_flatten, plan_fold
+from graphcloth.planning import flatten_plan_from_images, fold_plan_from_image
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -42,7 +42,7 @@ def _read(path: str, is_mask: bool) -> np.ndarray:
 
 def run_fold(args: argparse.Namespace) -> int:
     image = _read(args.image, args.mask)
-    result = plan_fold(image, category=args.category)
+    result = fold_plan_from_image(image, category=args.category)
     result.plan.save(args.out)
     if args.viz:
         write_image(draw_plan(image, result.plan, result.skeleton), args.viz)
@@ -52,7 +52,7 @@ def run_fold(args: argparse.Namespace) -> int:
 
 def run_flatten(args: argparse.Namespace) -> int:
     current, target = _read(args.current, args.mask), _read(args.target, args.mask)
-    result = plan_flatten(
+    result = flatten_plan_from_images(
         current, target, n_nodes=args.nodes, max_steps=args.max_steps, category=args.category
     )
     result.plan.save(args.out)

@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 from pathlib import Path
+
+from graphcloth.cli import UsageError
+from graphcloth.garments import CATEGORIES
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -19,8 +23,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     fold.set_defaults(func=run_fold)
     flatten = commands.add_parser("flatten", help="flatten a disturbed garment by its contour")
     _common(flatten, default_state="displaced")
-    flatten.add_argument("--steps", type=int, default=4, help="most pick-and-place steps")
+    flatten.add_argument("--steps", type=int, help="most pick-and-place steps (default 4)")
     flatten.set_defaults(func=run_flatten)
+
+
+def add_config_option(parser: argparse.ArgumentParser) -> None:
+    """``--config FILE``: episode settings from a TOML or JSON file."""
+    parser.add_argument(
+        "--config", type=Path, default=None,
+        help="TOML or JSON file of FoldConfig / FlattenConfig fields to change "
+        "(graphcloth.pipeline.config)",
+    )  # fmt: skip
 
 
 def _common(parser: argparse.ArgumentParser, *, default_state: str) -> None:
@@ -28,9 +41,10 @@ def _common(parser: argparse.ArgumentParser, *, default_state: str) -> None:
     parser.add_argument("--seed", type=int, default=0, help="garment shape and disturbance")
     parser.add_argument("--state", choices=("flat", "displaced", "crumpled"), default=default_state)
     parser.add_argument("--out", type=Path, required=True, help="output folder")
+    add_config_option(parser)
     parser.add_argument(
-        "--on-failure", choices=("continue", "stop"), default="continue",
-        help="after a failed step",
+        "--on-failure", choices=("continue", "stop"), default=None,
+        help="after a failed step (default: the config's, continue)",
     )  # fmt: skip
     parser.add_argument("--no-video", action="store_true", help="skip the MP4 video")
     parser.add_argument(
@@ -39,10 +53,21 @@ def _common(parser: argparse.ArgumentParser, *, default_state: str) -> None:
     )  # fmt: skip
 
 
+def episode_config(kind: type, path: Path | None, **overrides):
+    """``kind``'s config from ``path`` (or its defaults), with the ``overrides`` not None."""
+    from graphcloth.pipeline.config import load_config
+
+    config = kind() if path is None else load_config(path, kind)
+    changes = {name: value for name, value in overrides.items() if value is not None}
+    return dataclasses.replace(config, **changes)
+
+
 def _run(args: argparse.Namespace, episode) -> int:
     from graphcloth.pipeline.artifacts import EpisodeRecorder
     from graphcloth.pipeline.scene import make_scene
 
+    if args.garment not in CATEGORIES:
+        raise UsageError(f"unknown garment {args.garment!r}; expected one of {sorted(CATEGORIES)}")
     recorder = EpisodeRecorder(args.out)
     with make_scene(
         args.garment, seed=args.seed, state=args.state,
@@ -63,26 +88,34 @@ def _run(args: argparse.Namespace, episode) -> int:
 
 
 def run_fold(args: argparse.Namespace) -> int:
-    from graphcloth.pipeline.episodes import fold
+    from graphcloth.pipeline.config import FoldConfig
+    from graphcloth.pipeline.folding import run_fold_episode
 
+    config = episode_config(
+        FoldConfig, args.config, on_failure=args.on_failure,
+        reperceive=False if args.no_reperceive else None,
+    )  # fmt: skip
     return _run(
         args,
-        lambda scene, recorder: fold(
-            scene, args.garment, reperceive=not args.no_reperceive, on_failure=args.on_failure,
-            on_frame=recorder.frame, on_perception=recorder.perceived,
+        lambda scene, recorder: run_fold_episode(
+            scene, config, category=args.garment, on_frame=recorder.frame,
+            on_perception=recorder.perceived,
         ),
     )  # fmt: skip
 
 
 def run_flatten(args: argparse.Namespace) -> int:
-    from graphcloth.pipeline.episodes import flatten
+    from graphcloth.pipeline.config import FlattenConfig
+    from graphcloth.pipeline.flattening import run_flatten_episode
 
-    if args.steps < 1:
-        raise ValueError(f"--steps must be >= 1, got {args.steps}")
+    if args.steps is not None and args.steps < 1:
+        raise UsageError(f"--steps must be >= 1, got {args.steps}")
+    config = episode_config(
+        FlattenConfig, args.config, on_failure=args.on_failure, max_steps=args.steps
+    )
     return _run(
         args,
-        lambda scene, recorder: flatten(
-            scene, max_steps=args.steps, on_failure=args.on_failure, on_frame=recorder.frame,
-            on_perception=recorder.perceived,
+        lambda scene, recorder: run_flatten_episode(
+            scene, config, on_frame=recorder.frame, on_perception=recorder.perceived
         ),
     )  # fmt: skip

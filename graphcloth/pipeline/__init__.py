@@ -1,12 +1,15 @@
-"""Fold and flatten pipelines executed end to end by Baxter on simulated cloth.
+"""Fold and flatten episodes executed end to end by Baxter on simulated cloth.
 
->>> from graphcloth.pipeline import fold, make_scene           # doctest: +SKIP
->>> with make_scene("short-sleeve-top", seed=0) as scene:       # doctest: +SKIP
-...     result = fold(scene, "short-sleeve-top")
+>>> from graphcloth.pipeline import FoldConfig, make_scene, run_fold_episode  # doctest: +SKIP
+>>> with make_scene("short-sleeve-top", seed=0) as scene:                      # doctest: +SKIP
+...     result = run_fold_episode(scene, FoldConfig(), category="short-sleeve-top")
 ...     result.correct_fraction
 
-Import :mod:`graphcloth.pipeline.scene` and :mod:`graphcloth.pipeline.episodes` lazily
-through this package: they load MuJoCo and the robot models.
+One module per stage: :mod:`~graphcloth.pipeline.config` (settings),
+:mod:`~graphcloth.pipeline.runner` (the episode loop every task shares),
+:mod:`~graphcloth.pipeline.step` (one pick-and-place step), :mod:`~graphcloth.pipeline.folding`
+and :mod:`~graphcloth.pipeline.flattening` (the tasks). The names below are imported lazily:
+the scene and the episodes load MuJoCo and the robot models.
 """
 
 from __future__ import annotations
@@ -17,9 +20,14 @@ _EXPORTS = {
     "GarmentScene": "graphcloth.pipeline.scene",
     "SceneConfig": "graphcloth.pipeline.scene",
     "make_scene": "graphcloth.pipeline.scene",
-    "fold": "graphcloth.pipeline.episodes",
-    "flatten": "graphcloth.pipeline.episodes",
-    "PerceptionRecord": "graphcloth.pipeline.episodes",
+    "FoldConfig": "graphcloth.pipeline.config",
+    "FlattenConfig": "graphcloth.pipeline.config",
+    "load_config": "graphcloth.pipeline.config",
+    "run_fold_episode": "graphcloth.pipeline.folding",
+    "run_flatten_episode": "graphcloth.pipeline.flattening",
+    "run_episode": "graphcloth.pipeline.runner",
+    "EpisodeTask": "graphcloth.pipeline.runner",
+    "PerceptionRecord": "graphcloth.pipeline.runner",
     "EpisodeResult": "graphcloth.pipeline.results",
     "StepResult": "graphcloth.pipeline.results",
     "Observation": "graphcloth.pipeline.perception",

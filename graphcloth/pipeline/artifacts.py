@@ -8,8 +8,8 @@ import numpy as np
 
 from graphcloth.draw import draw_graph, draw_plan
 from graphcloth.io import write_image
-from graphcloth.pipeline.episodes import PerceptionRecord
 from graphcloth.pipeline.results import EpisodeResult
+from graphcloth.pipeline.runner import PerceptionRecord
 from graphcloth.pipeline.video import write_video
 
 __all__ = ["EpisodeRecorder"]
@@ -19,7 +19,8 @@ class EpisodeRecorder:
     """Collects overlays and video frames during an episode and writes them to ``out``.
 
     Pass :meth:`perceived` as ``on_perception`` and :meth:`frame` as ``on_frame`` (after
-    :meth:`watch`) to :func:`~graphcloth.pipeline.fold` or :func:`~graphcloth.pipeline.flatten`.
+    :meth:`watch`) to :func:`~graphcloth.pipeline.run_fold_episode` or
+    :func:`~graphcloth.pipeline.run_flatten_episode`.
     Per perception pass ``k`` it writes ``perception_k_rgb.png``, ``perception_k_mask.png``,
     ``perception_k_graph.png`` and ``perception_k_plan.png``.
     """

@@ -3,27 +3,31 @@
 Folding (as the study's folding table): per category, the planned steps and the share of
 correctly placed nodes over all trials. Flattening (its flattening table): per category, the
 final score's mean +- standard deviation and maximum over trials. Episodes whose simulation
-diverged are counted apart and left out of the scores.
+diverged are counted apart and left out of the scores. Trial ``t`` of an experiment seeded
+``s`` lays out garment seed ``s + t`` and runs its episode with ``rng = s + t + 1``.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from graphcloth.learn.reports import markdown_table, write_csv
+from graphcloth.pipeline.config import FlattenConfig, FoldConfig
+from graphcloth.pipeline.provenance import provenance
 
 __all__ = [
     "FLATTEN_COLUMNS",
     "FOLD_COLUMNS",
-    "FULL",
-    "QUICK",
+    "FULL_TRIALS",
+    "QUICK_TRIALS",
     "STUDY_CATEGORIES",
-    "ExperimentSize",
+    "SimulationTrials",
     "flatten_experiment",
     "fold_experiment",
     "register_experiments",
@@ -42,29 +46,47 @@ FLATTEN_COLUMNS = (
 
 
 @dataclass(frozen=True)
-class ExperimentSize:
-    """Trials per category and flattening steps per trial."""
+class SimulationTrials:
+    """How many simulated episodes a robot table runs: trials per category and flattening
+    steps per trial (``FlattenConfig.max_steps`` of each episode)."""
 
     trials: int
     flatten_steps: int
 
+    def __post_init__(self) -> None:
+        if self.trials < 1 or self.flatten_steps < 1:
+            raise ValueError(
+                f"trials and flatten_steps must be >= 1, got {self.trials} and {self.flatten_steps}"
+            )
 
-QUICK = ExperimentSize(trials=2, flatten_steps=2)
-FULL = ExperimentSize(trials=10, flatten_steps=4)
+
+QUICK_TRIALS = SimulationTrials(trials=2, flatten_steps=2)
+FULL_TRIALS = SimulationTrials(trials=10, flatten_steps=4)
 
 
 def _round(value: float | None, digits: int = 3) -> float | str:
     return "n/a" if value is None or not np.isfinite(value) else round(float(value), digits)
 
 
+def _first_seed(rng: int | np.random.Generator) -> int:
+    """The first trial's garment seed: ``rng`` itself, or drawn from a generator."""
+    if isinstance(rng, np.random.Generator):
+        return int(rng.integers(2**31))
+    if isinstance(rng, bool) or not isinstance(rng, int | np.integer) or rng < 0:
+        raise ValueError(f"rng must be a seed >= 0 or a numpy Generator, got {rng!r}")
+    return int(rng)
+
+
 def fold_experiment(
     categories: Sequence[str] = STUDY_CATEGORIES,
-    size: ExperimentSize = QUICK,
+    size: SimulationTrials = QUICK_TRIALS,
     *,
-    seed: int = 0,
+    config: FoldConfig | None = None,
+    rng: int | np.random.Generator = 0,
     cache: str | None = None,
 ) -> list[dict[str, object]]:
-    """Fold flat garments, ``size.trials`` seeds per category (``seed``, ``seed + 1``, ...).
+    """Fold flat garments, ``size.trials`` seeds per category (``s``, ``s + 1``, ... from
+    ``rng``), each episode with ``config`` (default ``FoldConfig()``).
 
     Returns
     -------
@@ -73,15 +95,18 @@ def fold_experiment(
         (as ``"min-max"`` when trials differ), ``correct`` / ``placed`` correctly placed and
         executed steps over the stable trials, ``correct_pct`` = correct / planned steps.
     """
-    from graphcloth.pipeline.episodes import fold
+    from graphcloth.pipeline.folding import run_fold_episode
     from graphcloth.pipeline.scene import make_scene
 
+    seed = _first_seed(rng)
     rows = []
     for category in categories:
         results = []
         for trial in range(size.trials):
             with make_scene(category, seed=seed + trial, cache=cache) as scene:
-                results.append(fold(scene, category, seed=seed + trial + 1))
+                results.append(
+                    run_fold_episode(scene, config, category=category, rng=seed + trial + 1)
+                )
         stable = [r for r in results if r.scored]
         planned = [len(r.plan) if r.plan is not None else 0 for r in results]
         correct = sum(s.placed_correctly for r in stable for s in r.steps)
@@ -108,13 +133,15 @@ def fold_experiment(
 
 def flatten_experiment(
     categories: Sequence[str] = STUDY_CATEGORIES,
-    size: ExperimentSize = QUICK,
+    size: SimulationTrials = QUICK_TRIALS,
     *,
-    seed: int = 0,
+    config: FlattenConfig | None = None,
+    rng: int | np.random.Generator = 0,
     state: str = "displaced",
     cache: str | None = None,
 ) -> list[dict[str, object]]:
-    """Flatten disturbed garments, ``size.trials`` seeds per category.
+    """Flatten disturbed garments, ``size.trials`` seeds per category, each episode with
+    ``config`` (default ``FlattenConfig()``) for ``size.flatten_steps`` steps at most.
 
     Returns
     -------
@@ -122,15 +149,17 @@ def flatten_experiment(
         One row per category with :data:`FLATTEN_COLUMNS` (scores of the stable trials):
         the final score's mean, sd and max, and the mean score after the first step.
     """
-    from graphcloth.pipeline.episodes import flatten
+    from graphcloth.pipeline.flattening import run_flatten_episode
     from graphcloth.pipeline.scene import make_scene
 
+    seed = _first_seed(rng)
+    config = replace(FlattenConfig() if config is None else config, max_steps=size.flatten_steps)
     rows = []
     for category in categories:
         results = []
         for trial in range(size.trials):
             with make_scene(category, seed=seed + trial, state=state, cache=cache) as scene:
-                results.append(flatten(scene, max_steps=size.flatten_steps, seed=seed + trial + 1))
+                results.append(run_flatten_episode(scene, config, rng=seed + trial + 1))
         stable = [r for r in results if r.scored]
         scores = [r.score for r in stable if r.score is not None]
         first = [r.scores[0] for r in stable if r.scores]
@@ -163,48 +192,76 @@ def write_table(
     return text
 
 
+def write_provenance(rows: list[dict[str, object]], out: Path, stem: str, **record) -> Path:
+    """Write ``stem.json``: the table's rows and how they were made (:func:`provenance`)."""
+    path = out / f"{stem}.json"
+    path.write_text(json.dumps({"rows": rows, "provenance": provenance(**record)}, indent=1))
+    return path
+
+
 def register_experiments(experiment_subparsers: argparse._SubParsersAction) -> None:
     """Add ``fold`` and ``flatten`` to the ``graphcloth experiment`` sub-commands."""
+    from graphcloth.cli.sim import add_config_option
+
     for name, help_text in (
         ("fold", "simulated folding table: correctly placed nodes per garment"),
         ("flatten", "simulated flattening table: score mean +- sd and max per garment"),
     ):
         parser = experiment_subparsers.add_parser(name, help=help_text)
         parser.add_argument("--out", type=Path, required=True, help="output folder")
-        parser.add_argument("--seed", type=int, default=0)
+        parser.add_argument("--seed", type=int, default=0, help="first trial's garment seed")
         parser.add_argument("--quick", action="store_true", help="minutes on 2 CPU cores")
         parser.add_argument(
             "--garments", nargs="+", default=list(STUDY_CATEGORIES), help="categories"
         )
         parser.add_argument("--trials", type=int, help="trials per garment (overrides the size)")
+        add_config_option(parser)
         if name == "flatten":
             parser.add_argument("--steps", type=int, help="most steps per trial (overrides)")
         parser.set_defaults(func=_run_fold if name == "fold" else _run_flatten)
 
 
-def _size(args: argparse.Namespace) -> ExperimentSize:
+def _size(args: argparse.Namespace) -> SimulationTrials:
     """The quick or full size, with the trials and steps the command line overrides."""
-    size = QUICK if args.quick else FULL
+    from graphcloth.cli import UsageError
+
+    size = QUICK_TRIALS if args.quick else FULL_TRIALS
     trials = size.trials if args.trials is None else args.trials
     steps = size.flatten_steps if getattr(args, "steps", None) is None else args.steps
     if trials < 1 or steps < 1:
-        raise ValueError(f"--trials and --steps must be >= 1, got {trials} and {steps}")
-    return ExperimentSize(trials=trials, flatten_steps=steps)
+        raise UsageError(f"--trials and --steps must be >= 1, got {trials} and {steps}")
+    return SimulationTrials(trials=trials, flatten_steps=steps)
+
+
+def _config(kind: type, args: argparse.Namespace):
+    from graphcloth.pipeline.config import load_config
+
+    return kind() if args.config is None else load_config(args.config, kind)
 
 
 def _run_fold(args: argparse.Namespace) -> int:
     size = _size(args)
-    rows = fold_experiment(args.garments, size, seed=args.seed)
+    config = _config(FoldConfig, args)
+    rows = fold_experiment(args.garments, size, config=config, rng=args.seed)
     label = "quick" if args.quick else "full"
     title = f"Simulated folding ({label}, {size.trials} trials, seed {args.seed})"
     print(write_table(rows, FOLD_COLUMNS, args.out, "fold", title), end="")
+    write_provenance(
+        rows, args.out, "fold", config=config, seeds={"first_garment": args.seed},
+        scene={"garments": args.garments, "trials": size.trials},
+    )  # fmt: skip
     return 0
 
 
 def _run_flatten(args: argparse.Namespace) -> int:
     size = _size(args)
-    rows = flatten_experiment(args.garments, size, seed=args.seed)
+    config = replace(_config(FlattenConfig, args), max_steps=size.flatten_steps)
+    rows = flatten_experiment(args.garments, size, config=config, rng=args.seed)
     label = "quick" if args.quick else "full"
     title = f"Simulated flattening ({label}, {size.trials} trials, seed {args.seed})"
     print(write_table(rows, FLATTEN_COLUMNS, args.out, "flatten", title), end="")
+    write_provenance(
+        rows, args.out, "flatten", config=config, seeds={"first_garment": args.seed},
+        scene={"garments": args.garments, "trials": size.trials, "state": "displaced"},
+    )  # fmt: skip
     return 0

@@ -158,6 +158,9 @@ class EpisodeResult:
     errors : list of float
         Flattening: ``e`` before the first step and after each step, pixels.
     initial_coverage, final_coverage : float or None
+    provenance : dict or None
+        How the episode was made (:func:`graphcloth.pipeline.provenance.provenance`: config,
+        seeds, scene, command line, versions).
     """
 
     kind: str
@@ -172,6 +175,7 @@ class EpisodeResult:
     errors: list[float] = field(default_factory=list)
     initial_coverage: float | None = None
     final_coverage: float | None = None
+    provenance: dict[str, Any] | None = None
 
     @property
     def scored(self) -> bool:
@@ -218,6 +222,7 @@ class EpisodeResult:
             document["errors"] = list(self.errors)
             document["scores"] = self.scores
             document["score"] = self.score
+        document["provenance"] = self.provenance
         return _plain(document)
 
     def save(self, path: str | Path) -> None:

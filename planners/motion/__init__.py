@@ -1,62 +1,59 @@
 """Motion planning for one Baxter arm: OMPL in joint space over exact Pinocchio/coal collision
-checks, shortcutting, time parameterisation, Cartesian moves, pick-and-place, and execution
-in MuJoCo."""
+checks, shortcutting, time parameterisation, Cartesian moves, pick-and-place with its carries,
+and execution in MuJoCo.
 
-from planners.motion.collision import DEFAULT_CLEARANCE, DEFAULT_RESOLUTION, CollisionChecker
-from planners.motion.errors import (
-    GoalInCollision,
-    GoalUnreachable,
-    InvalidPath,
-    MotionPlanningError,
-    PlannerStatistics,
-    PlannerTimeout,
-    StartInCollision,
-    UnknownPlanner,
-)
-from planners.motion.execute import (
-    ExecutionResult,
-    SceneContact,
-    execute_in_scene,
-    execute_trajectory,
-    scene_simulation,
-    scene_spec,
-)
-from planners.motion.ompl_planning import PLANNER_NAMES, plan_joint_path
-from planners.motion.pick_and_place import PickAndPlace, pick_and_place
-from planners.motion.planner import MotionPlan, MotionPlanner
-from planners.motion.shortcut import path_length, shorten_path
-from planners.motion.time_parameterisation import default_acceleration_limit, time_parameterise
-from planners.motion.trajectory import GripperEvent, JointTrajectory, concatenate
+The names below load lazily from their modules, so that light ones (:class:`Carry`, the error
+types) can be imported without OMPL, Pinocchio or MuJoCo.
+"""
 
-__all__ = [
-    "DEFAULT_CLEARANCE",
-    "DEFAULT_RESOLUTION",
-    "PLANNER_NAMES",
-    "CollisionChecker",
-    "ExecutionResult",
-    "GoalInCollision",
-    "GoalUnreachable",
-    "GripperEvent",
-    "InvalidPath",
-    "JointTrajectory",
-    "MotionPlan",
-    "MotionPlanner",
-    "MotionPlanningError",
-    "PickAndPlace",
-    "PlannerStatistics",
-    "PlannerTimeout",
-    "SceneContact",
-    "StartInCollision",
-    "UnknownPlanner",
-    "concatenate",
-    "default_acceleration_limit",
-    "execute_in_scene",
-    "execute_trajectory",
-    "path_length",
-    "pick_and_place",
-    "plan_joint_path",
-    "scene_simulation",
-    "scene_spec",
-    "shorten_path",
-    "time_parameterise",
-]
+from __future__ import annotations
+
+import importlib
+
+_EXPORTS = {
+    "DEFAULT_CLEARANCE": "planners.motion.collision",
+    "DEFAULT_RESOLUTION": "planners.motion.collision",
+    "CollisionChecker": "planners.motion.collision",
+    "GoalInCollision": "planners.motion.errors",
+    "GoalUnreachable": "planners.motion.errors",
+    "InvalidPath": "planners.motion.errors",
+    "MotionPlanningError": "planners.motion.errors",
+    "PlannerStatistics": "planners.motion.errors",
+    "PlannerTimeout": "planners.motion.errors",
+    "StartInCollision": "planners.motion.errors",
+    "UnknownPlanner": "planners.motion.errors",
+    "ExecutionResult": "planners.motion.execute",
+    "SceneContact": "planners.motion.execute",
+    "execute_in_scene": "planners.motion.execute",
+    "execute_trajectory": "planners.motion.execute",
+    "scene_simulation": "planners.motion.execute",
+    "scene_spec": "planners.motion.execute",
+    "PLANNER_NAMES": "planners.motion.ompl_planning",
+    "plan_joint_path": "planners.motion.ompl_planning",
+    "CARRY_KINDS": "planners.motion.carries",
+    "Carry": "planners.motion.carries",
+    "arc_waypoints": "planners.motion.carries",
+    "PickAndPlace": "planners.motion.pick_place",
+    "pick_and_place": "planners.motion.pick_place",
+    "MotionPlan": "planners.motion.planner",
+    "MotionPlanner": "planners.motion.planner",
+    "path_length": "planners.motion.shortcut",
+    "shorten_path": "planners.motion.shortcut",
+    "default_acceleration_limit": "planners.motion.time_parameterisation",
+    "time_parameterise": "planners.motion.time_parameterisation",
+    "GripperEvent": "planners.motion.trajectory",
+    "JointTrajectory": "planners.motion.trajectory",
+    "concatenate": "planners.motion.trajectory",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(_EXPORTS[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))

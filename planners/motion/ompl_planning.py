@@ -10,7 +10,6 @@ objective it reports its first solution as a zero-length path and fails.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 
 import numpy as np
@@ -20,6 +19,7 @@ from ompl import util as ou
 
 from planners.motion.collision import CollisionChecker
 from planners.motion.errors import PlannerStatistics, PlannerTimeout, UnknownPlanner
+from planners.timing import timed
 
 # Planner progress messages would flood every query; warnings and errors still show.
 ou.setLogLevel(ou.LOG_WARN)
@@ -52,6 +52,19 @@ def check_planner_name(name: str) -> str:
     if name not in _PLANNER_CLASSES:
         raise UnknownPlanner(f"unknown planner {name!r}; expected one of {list(PLANNER_NAMES)}")
     return name
+
+
+def ompl_seed(rng: int | np.random.Generator) -> int:
+    """The OMPL seed (1 .. 2**32 - 1) that ``rng`` stands for.
+
+    An integer is the seed itself (so that a run is named by it); a generator gives the next
+    integer it draws.
+    """
+    if isinstance(rng, np.random.Generator):
+        return int(rng.integers(1, 2**32))
+    if isinstance(rng, bool) or not isinstance(rng, int | np.integer):
+        raise TypeError(f"rng must be an int seed or a numpy Generator, got {type(rng).__name__}")
+    return int(rng)
 
 
 def seed_ompl(seed: int) -> None:
@@ -91,7 +104,7 @@ def plan_joint_path(
     *,
     planner: str = "RRTConnect",
     timeout_s: float = 1.0,
-    seed: int = 1,
+    rng: int | np.random.Generator = 1,
     planner_range: float | None = None,
 ) -> tuple[np.ndarray, PlannerStatistics]:
     """Plan a collision-free piecewise-linear joint path from ``start`` to ``goal``.
@@ -106,8 +119,9 @@ def plan_joint_path(
         One of :data:`PLANNER_NAMES`.
     timeout_s : float
         Planning time limit, seconds.
-    seed : int
-        Seed of OMPL's random number generators (1 .. 2**32 - 1).
+    rng : int or numpy.random.Generator
+        Seed of OMPL's random number generators (1 .. 2**32 - 1), or a generator that draws
+        it (:func:`ompl_seed`).
     planner_range : float, optional
         Longest tree extension, radians (planners with a range only); OMPL's default otherwise.
 
@@ -133,7 +147,7 @@ def plan_joint_path(
     for label, q in (("start", start), ("goal", goal)):
         if q.shape != (nq,):
             raise ValueError(f"{label} must have shape ({nq},), got {q.shape}")
-    seed_ompl(seed)
+    seed_ompl(ompl_seed(rng))
     space = ob.RealVectorStateSpace(nq)
     bounds = ob.RealVectorBounds(nq)
     for i in range(nq):
@@ -171,13 +185,12 @@ def plan_joint_path(
         ob.timedPlannerTerminationCondition(float(timeout_s)),
         ob.exactSolnPlannerTerminationCondition(setup.getProblemDefinition()),
     )
-    began = time.perf_counter()
-    status = setup.solve(termination)
-    elapsed = time.perf_counter() - began
+    with timed() as clock:
+        status = setup.solve(termination)
     statistics = PlannerStatistics(
         planner=planner,
         status=status.asString(),
-        plan_time_s=elapsed,
+        plan_time_s=clock.seconds,
         state_checks=checker.state_checks - before[0],
         motion_checks=checker.motion_checks - before[1],
         states_in_edges=checker.states_in_edges - before[2],

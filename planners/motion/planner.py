@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,10 +14,11 @@ from planners.motion.errors import (
     PlannerStatistics,
     StartInCollision,
 )
-from planners.motion.ompl_planning import check_planner_name, plan_joint_path
+from planners.motion.ompl_planning import check_planner_name, ompl_seed, plan_joint_path
 from planners.motion.shortcut import path_length, shorten_path
 from planners.motion.time_parameterisation import default_acceleration_limit, time_parameterise
 from planners.motion.trajectory import JointTrajectory
+from planners.timing import timed
 from robots.baxter import BaxterModel
 from robots.kinematics import IKError, solve_ik
 
@@ -173,7 +173,7 @@ class MotionPlanner:
         goal: np.ndarray,
         *,
         timeout_s: float = 1.0,
-        seed: int = 1,
+        rng: int | np.random.Generator = 1,
         verify: bool = False,
     ) -> MotionPlan:
         """Collision-free, shortened and timed motion from ``start`` to ``goal``.
@@ -184,8 +184,9 @@ class MotionPlanner:
             Configurations of the arm, radians.
         timeout_s : float
             Planner time limit, seconds.
-        seed : int
-            Seeds OMPL (1 .. 2**32 - 1) and the shortcutting.
+        rng : int or numpy.random.Generator
+            An integer seeds OMPL (1 .. 2**32 - 1) and the shortcutting; a generator draws
+            OMPL's seed (:func:`~planners.motion.ompl_planning.ompl_seed`) and then shortcuts.
         verify : bool
             Check the final path again, edge by edge (every edge is already checked as it is
             built; this repeats the work as a safeguard).
@@ -203,41 +204,42 @@ class MotionPlanner:
         goal = self.check_goal(goal)
         counters = (self.checker.state_checks, self.checker.motion_checks)
         edge_states = self.checker.states_in_edges
-        began = time.perf_counter()
-        if self.direct_first and self.checker.motion_valid(start, goal):
-            raw_path = np.vstack([start, goal])
-            status = "Direct edge"
-        else:
-            raw_path, ompl_statistics = plan_joint_path(
-                self.checker,
-                start,
-                goal,
-                planner=self.planner,
-                timeout_s=timeout_s,
-                seed=seed,
-                planner_range=self.planner_range,
-            )
-            status = ompl_statistics.status
+        seed = ompl_seed(rng)
+        shortcut_rng = rng if isinstance(rng, np.random.Generator) else seed
+        with timed() as planning:
+            if self.direct_first and self.checker.motion_valid(start, goal):
+                raw_path = np.vstack([start, goal])
+                status = "Direct edge"
+            else:
+                raw_path, ompl_statistics = plan_joint_path(
+                    self.checker,
+                    start,
+                    goal,
+                    planner=self.planner,
+                    timeout_s=timeout_s,
+                    rng=seed,
+                    planner_range=self.planner_range,
+                )
+                status = ompl_statistics.status
         # The statistics cover the direct try too, whether it succeeded or not.
         statistics = PlannerStatistics(
             planner=self.planner,
             status=status,
-            plan_time_s=time.perf_counter() - began,
+            plan_time_s=planning.seconds,
             state_checks=self.checker.state_checks - counters[0],
             motion_checks=self.checker.motion_checks - counters[1],
             states_in_edges=self.checker.states_in_edges - edge_states,
         )
-        began = time.perf_counter()
-        path = shorten_path(
-            raw_path,
-            self.checker.motion_valid,
-            seed,
-            attempts=self.shortcut_attempts,
-            resolution=self.checker.resolution,
-        )
-        simplified = time.perf_counter()
-        trajectory = self.time_path(path)
-        timed = time.perf_counter()
+        with timed() as simplifying:
+            path = shorten_path(
+                raw_path,
+                self.checker.motion_valid,
+                shortcut_rng,
+                attempts=self.shortcut_attempts,
+                resolution=self.checker.resolution,
+            )
+        with timed() as parameterising:
+            trajectory = self.time_path(path)
         if verify and not self.checker.path_valid(path):
             raise InvalidPath("the post-processed path has an edge in collision")
         return MotionPlan(
@@ -245,8 +247,8 @@ class MotionPlanner:
             path=path,
             raw_path=raw_path,
             statistics=statistics,
-            simplify_time_s=simplified - began,
-            parameterise_time_s=timed - simplified,
+            simplify_time_s=simplifying.seconds,
+            parameterise_time_s=parameterising.seconds,
         )
 
     def solve_ik(
@@ -254,7 +256,7 @@ class MotionPlanner:
         target: np.ndarray,
         *,
         q0: np.ndarray | None = None,
-        seed: int = 0,
+        rng: int | np.random.Generator = 0,
     ) -> np.ndarray:
         """Collision-free configuration putting the grasp frame at ``target``.
 
@@ -265,8 +267,8 @@ class MotionPlanner:
             down, yaw free). Metres.
         q0 : np.ndarray, shape (7,), optional
             First IK start (default: the ready pose).
-        seed : int
-            Seed of the IK restarts.
+        rng : int or numpy.random.Generator
+            Seed or generator of the IK restarts.
 
         Raises
         ------
@@ -276,7 +278,7 @@ class MotionPlanner:
         target = np.asarray(target, dtype=np.float64)
         mode = "top_down" if target.shape == (3,) else "pose"
         try:
-            solution = solve_ik(self.robot, target, mode=mode, q0=q0, rng=seed, collision_free=True)
+            solution = solve_ik(self.robot, target, mode=mode, q0=q0, rng=rng, collision_free=True)
         except IKError as error:
             raise GoalUnreachable(str(error)) from error
         return solution.q

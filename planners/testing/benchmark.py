@@ -59,7 +59,7 @@ def run_benchmark(
                 row = {"planner": name, "problem": problem.name, "run": run}
                 try:
                     plan = planner.plan(
-                        problem.start, problem.goal, timeout_s=timeout_s, seed=seed + run
+                        problem.start, problem.goal, timeout_s=timeout_s, rng=seed + run
                     )
                 except MotionPlanningError as error:
                     nan = float("nan")

@@ -1,0 +1,393 @@
+"""The tuned values of a fold or flatten episode, in one place: :class:`FoldConfig` and
+:class:`FlattenConfig`, loadable from a TOML or JSON file (``--config FILE`` on the CLI).
+
+Each field's default is documented once, in its class's docstring; the measurements that
+chose them are in the README's measured sections. A config is validated when it is made, so a
+wrong value fails with the field's name before any simulation starts.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TypeVar
+
+from graphcloth.pipeline.results import FAILURE_POLICIES
+from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS
+from planners.motion.carries import CARRY_KINDS, Carry
+from planners.task import MATCHES
+
+__all__ = ["ConfigError", "FlattenConfig", "FoldConfig", "StepOptions", "load_config"]
+
+
+class ConfigError(ValueError):
+    """A config value out of range, an unknown field, or an unreadable config file."""
+
+
+@dataclass(frozen=True)
+class StepOptions:
+    """How one pick-and-place step grounds, moves and checks (made by an episode config).
+
+    Attributes
+    ----------
+    carry : Carry
+        The carry of :func:`planners.motion.pick_and_place`.
+    grasp_radius : float
+        Garment vertices within this distance of the closed gripper's grasp point are held, m.
+    release_height : float
+        The gripper lets go this far above the surface under the place, metres.
+    overfold : float
+        The release lies this far beyond the place, away from the pick, metres (0: at it).
+    top_layer : float or None
+        Hold only the vertices within this height of the highest one in reach, metres.
+    max_carry : float or None
+        Carry a node at most this far towards its place in one step, metres.
+    timeout_s : float
+        OMPL time limit of each transit, seconds.
+    gripper_dwell_s : float
+        The arm holds still this long at each gripper event, seconds.
+    tracking_tolerance : float
+        Largest joint gap accepted between where the arm stopped and a trajectory's start,
+        radians.
+    slip_tolerance : float
+        A held vertex that ends this much farther from the gripper than at the grasp has
+        slipped, metres.
+    settle_s : float
+        Simulated time the cloth settles after a step, seconds.
+    """
+
+    carry: Carry
+    grasp_radius: float
+    release_height: float
+    overfold: float
+    top_layer: float | None
+    max_carry: float | None
+    timeout_s: float
+    gripper_dwell_s: float
+    tracking_tolerance: float
+    slip_tolerance: float
+    settle_s: float
+
+
+def _number(config: object, name: str) -> float | None:
+    value = getattr(config, name)
+    if value is not None and (isinstance(value, bool) or not isinstance(value, int | float)):
+        raise ConfigError(f"{type(config).__name__}.{name} must be a number, got {value!r}")
+    return value
+
+
+def _positive(config: object, *names: str) -> None:
+    for name in names:
+        value = _number(config, name)
+        if value is not None and not value > 0:
+            raise ConfigError(f"{type(config).__name__}.{name} must be positive, got {value}")
+
+
+def _non_negative(config: object, *names: str) -> None:
+    for name in names:
+        value = _number(config, name)
+        if value is None or not value >= 0:
+            raise ConfigError(f"{type(config).__name__}.{name} must be >= 0, got {value}")
+
+
+def _flags(config: object, *names: str) -> None:
+    for name in names:
+        value = getattr(config, name)
+        if not isinstance(value, bool):
+            raise ConfigError(
+                f"{type(config).__name__}.{name} must be true or false, got {value!r}"
+            )
+
+
+def _check_common(config: FoldConfig | FlattenConfig) -> None:
+    name = type(config).__name__
+    _flags(config, "reperceive")
+    if config.on_failure not in FAILURE_POLICIES:
+        raise ConfigError(
+            f"{name}.on_failure must be one of {FAILURE_POLICIES}, got {config.on_failure!r}"
+        )
+    _positive(config, "grasp_radius", "lift_height", "timeout_s", "tracking_tolerance")
+    _positive(config, "slip_tolerance")
+    _non_negative(config, "release_height", "gripper_dwell_s", "settle_s")
+
+
+@dataclass(frozen=True)
+class FoldConfig:
+    """How a fold episode perceives, carries and scores (:func:`run_fold_episode`).
+
+    Attributes
+    ----------
+    up : (float, float)
+        Image direction from the garment's bottom to its top (default ``(0, -1)``: the scenes
+        lay garments with the neck or waist away from Baxter, image up).
+    reperceive : bool
+        Look again before every step after the first (default True): the step's pick and place
+        pixels snap to the nearest leaf (pick) and node (place) of the new skeleton within
+        ``snap_radius_px``, and their depths are read from the new view, so that a garment a
+        previous fold pulled along is grasped where it now lies.
+    snap_radius_px : float
+        Snap radius, pixels (default 40, about 9 cm on the table: a fold drags the rest of the
+        garment by up to about 6 cm).
+    on_failure : str
+        After a failed step: ``"continue"`` (default) with the next one, or ``"stop"``.
+    place_radius : float
+        A step is correct when the grasped vertex ends within this horizontal distance of its
+        place target, metres (default
+        :data:`~graphcloth.pipeline.scoring.DEFAULT_PLACE_RADIUS`, 0.03).
+    grasp_radius : float
+        Garment vertices within this distance of the closed gripper's grasp point are held,
+        metres (default 0.04: the point stays 2.5 cm above the table, fingertip clearance, so
+        it reaches about 3 cm sideways on the cloth, one mesh edge).
+    carry : str
+        Carry kind (:class:`planners.motion.Carry`): ``"arc"`` (default) turns the held part
+        over about the fold line halfway between pick and place; ``"line"`` lifts it by
+        ``lift_height``, carries it straight and lowers it.
+    overfold : float
+        The gripper releases this far beyond the place target, along the way from the pick,
+        metres (default 0.015): a released fold springs back towards its pick by about the
+        cloth's elastogravity length ``(B / (rho g)) ** (1 / 3)``, 1.0 cm for the default
+        fabric, more where the folded part is large. A release beyond the arm's reach falls
+        back to the target itself. The step is still scored against the target.
+    lift_height : float
+        Highest rise of an arc, height of a line carry, metres (default 0.1).
+    release_height : float
+        The held layer is let go this far above the layer under its place, metres
+        (default 0.01).
+    timeout_s : float
+        OMPL time limit of each transit, seconds (default 1.0).
+    gripper_dwell_s : float
+        The arm holds still this long at each gripper event while the fingers move, seconds
+        (default 0.3).
+    tracking_tolerance : float
+        The way back home is planned from the end of the pick and place and the arm stops
+        within its tracking error of there (1.2e-3 rad seen): the largest joint gap accepted
+        at a trajectory's start, radians (default 0.01).
+    slip_tolerance : float
+        A grasped vertex that ends farther than this beyond its distance from the grasp point
+        at the grasp has slipped, metres (default 0.03).
+    settle_s : float
+        Simulated time the cloth settles after each step, seconds (default 0.5).
+    """
+
+    up: tuple[float, float] = (0.0, -1.0)
+    reperceive: bool = True
+    snap_radius_px: float = 40.0
+    on_failure: str = "continue"
+    place_radius: float = DEFAULT_PLACE_RADIUS
+    grasp_radius: float = 0.04
+    carry: str = "arc"
+    overfold: float = 0.015
+    lift_height: float = 0.1
+    release_height: float = 0.01
+    timeout_s: float = 1.0
+    gripper_dwell_s: float = 0.3
+    tracking_tolerance: float = 0.01
+    slip_tolerance: float = 0.03
+    settle_s: float = 0.5
+
+    def __post_init__(self) -> None:
+        try:
+            up = tuple(float(v) for v in self.up)
+        except (TypeError, ValueError):
+            up = ()
+        if len(up) != 2 or up == (0.0, 0.0):
+            raise ConfigError(f"FoldConfig.up must be a non-zero 2-vector, got {self.up!r}")
+        object.__setattr__(self, "up", up)
+        if self.carry not in CARRY_KINDS:
+            raise ConfigError(f"FoldConfig.carry must be one of {CARRY_KINDS}, got {self.carry!r}")
+        _check_common(self)
+        _positive(self, "snap_radius_px", "place_radius")
+        _non_negative(self, "overfold")
+
+    def step_options(self) -> StepOptions:
+        """The options of one fold step."""
+        return StepOptions(
+            carry=Carry(self.carry, lift_height=self.lift_height),
+            grasp_radius=self.grasp_radius, release_height=self.release_height,
+            overfold=self.overfold, top_layer=None, max_carry=None, timeout_s=self.timeout_s,
+            gripper_dwell_s=self.gripper_dwell_s, tracking_tolerance=self.tracking_tolerance,
+            slip_tolerance=self.slip_tolerance, settle_s=self.settle_s,
+        )  # fmt: skip
+
+    def to_json(self) -> dict[str, Any]:
+        """The fields as a JSON-ready dict (what ``result.json`` records)."""
+        return _to_json(self)
+
+    @classmethod
+    def from_mapping(cls, values: dict[str, Any]) -> FoldConfig:
+        """A config from ``{field: value}``; unknown fields are an error."""
+        return _from_mapping(cls, values)
+
+
+@dataclass(frozen=True)
+class FlattenConfig:
+    """How a flatten episode perceives, plans, carries and stops (:func:`run_flatten_episode`).
+
+    Attributes
+    ----------
+    max_steps : int
+        At most this many pick-and-place steps (default 4).
+    n_nodes : int
+        Nodes of both contour graphs (default 64).
+    reperceive : bool
+        True (default): look and plan one step at a time (each step moves the currently worst
+        node). False: plan ``max_steps`` steps from the first view and execute them in order.
+    candidates : int
+        With ``reperceive``, each view plans this many ranked picks (default 3,
+        :func:`planners.task.flatten_plan`); when a pick fails before the arm moves (its
+        points cannot be grounded, or its carry or way home is blocked) the next one is tried
+        in the same step, and the step fails only when all of them do. Each view leaves out
+        the parts whose target an earlier step placed.
+    neighbour_steps : int
+        Before the next candidate, the nodes this many ring steps either side of a failed pick
+        are tried, each pulled to its own matched target (default 3): the same part, held
+        elsewhere.
+    match : str
+        How plans match current contour nodes to target nodes
+        (:func:`planners.task.match_nodes`): ``"warp"`` (default), the order-keeping warp that
+        leaves nodes which only drifted along the outline in place, or ``"shift"``, the
+        error's best cyclic shift.
+    stop_when_worse : bool
+        End the episode after a step that raised the error ``e`` by more than
+        ``worse_tolerance`` (default True): a pull that slid the garment or bunched it again
+        is not followed by pulls planned on the worse state.
+    worse_tolerance : float
+        Share of ``e`` before a step (>= 0) that the step may add without ending the episode
+        (default 0.1: a step that slid the garment a little often leaves a part that the next
+        one spreads); 0: any raise ends it.
+    on_failure : str
+        After a failed step: ``"continue"`` (default) or ``"stop"``.
+    grasp_radius : float
+        As for :class:`FoldConfig` (default 0.04 m).
+    lift_height : float
+        Height of the line carry, metres (default 0.03): low, so that the grasped part slides
+        over the table and the rest of the garment is not hauled along.
+    release_height : float
+        The dragged part is let go this far above the table, metres (default 0: put down).
+    top_layer : float or None
+        The gripper holds only the garment vertices within this height (metres) of the
+        highest one in reach (default 0.004, less than the 6 mm between two stacked layers
+        of the 3 mm-radius cloth): the picked contour node of a folded or bunched part is its
+        upper layer, and pulling it alone unfolds the part where holding every layer hauled
+        the garment along. None: every layer.
+    max_carry : float or None
+        A node is carried at most this far (metres) towards its target in one step, then the
+        garment is seen again (default 0.05). A light garment lying flat slides over the table
+        as a whole once a pull takes up its slack, so a long pull translates the garment
+        rather than spreading it. None: all the way.
+    timeout_s, gripper_dwell_s, tracking_tolerance, slip_tolerance, settle_s
+        As for :class:`FoldConfig` (same defaults).
+    """
+
+    max_steps: int = 4
+    n_nodes: int = 64
+    reperceive: bool = True
+    candidates: int = 3
+    neighbour_steps: int = 3
+    match: str = "warp"
+    stop_when_worse: bool = True
+    worse_tolerance: float = 0.1
+    on_failure: str = "continue"
+    grasp_radius: float = 0.04
+    lift_height: float = 0.03
+    release_height: float = 0.0
+    top_layer: float | None = 0.004
+    max_carry: float | None = 0.05
+    timeout_s: float = 1.0
+    gripper_dwell_s: float = 0.3
+    tracking_tolerance: float = 0.01
+    slip_tolerance: float = 0.03
+    settle_s: float = 0.5
+
+    def __post_init__(self) -> None:
+        for name in ("max_steps", "candidates", "n_nodes"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ConfigError(f"FlattenConfig.{name} must be an integer >= 1, got {value!r}")
+        if isinstance(self.neighbour_steps, bool) or not isinstance(self.neighbour_steps, int):
+            raise ConfigError(
+                f"FlattenConfig.neighbour_steps must be an integer, got {self.neighbour_steps!r}"
+            )
+        _non_negative(self, "neighbour_steps", "worse_tolerance")
+        _flags(self, "stop_when_worse")
+        if self.match not in MATCHES:
+            raise ConfigError(f"FlattenConfig.match must be one of {MATCHES}, got {self.match!r}")
+        _check_common(self)
+        _positive(self, "top_layer", "max_carry")
+
+    def step_options(self) -> StepOptions:
+        """The options of one flatten step (a low line carry)."""
+        return StepOptions(
+            carry=Carry("line", lift_height=self.lift_height), grasp_radius=self.grasp_radius,
+            release_height=self.release_height, overfold=0.0, top_layer=self.top_layer,
+            max_carry=self.max_carry, timeout_s=self.timeout_s,
+            gripper_dwell_s=self.gripper_dwell_s, tracking_tolerance=self.tracking_tolerance,
+            slip_tolerance=self.slip_tolerance, settle_s=self.settle_s,
+        )  # fmt: skip
+
+    def to_json(self) -> dict[str, Any]:
+        """The fields as a JSON-ready dict (what ``result.json`` records)."""
+        return _to_json(self)
+
+    @classmethod
+    def from_mapping(cls, values: dict[str, Any]) -> FlattenConfig:
+        """A config from ``{field: value}``; unknown fields are an error."""
+        return _from_mapping(cls, values)
+
+
+Config = TypeVar("Config", FoldConfig, FlattenConfig)
+
+
+def _to_json(config: FoldConfig | FlattenConfig) -> dict[str, Any]:
+    return {
+        item.name: list(value) if isinstance(value := getattr(config, item.name), tuple) else value
+        for item in dataclasses.fields(config)
+    }
+
+
+def _from_mapping(cls: type[Config], values: dict[str, Any]) -> Config:
+    if not isinstance(values, dict):
+        raise ConfigError(
+            f"a {cls.__name__} must be a table of fields, got {type(values).__name__}"
+        )
+    known = {item.name for item in dataclasses.fields(cls)}
+    unknown = sorted(set(values) - known)
+    if unknown:
+        raise ConfigError(
+            f"unknown {cls.__name__} field(s) {unknown}; expected some of {sorted(known)}"
+        )
+    return cls(**values)
+
+
+def load_config(path: str | Path, kind: type[Config]) -> Config:
+    """Read a :class:`FoldConfig` or :class:`FlattenConfig` from a ``.toml`` or ``.json`` file.
+
+    The file holds the fields to change from their defaults, at its top level (TOML: ``key =
+    value`` lines; JSON: one object).
+
+    Raises
+    ------
+    FileNotFoundError
+        No such file.
+    ConfigError
+        Not TOML or JSON by its suffix, unparsable, or a field unknown or out of range.
+    """
+    path = Path(path)
+    text = path.read_text()
+    suffix = path.suffix.lower()
+    try:
+        if suffix == ".toml":
+            values = tomllib.loads(text)
+        elif suffix == ".json":
+            values = json.loads(text)
+        else:
+            raise ConfigError(f"config file {path} must end in .toml or .json")
+    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as error:
+        raise ConfigError(f"config file {path} cannot be parsed: {error}") from error
+    try:
+        return kind.from_mapping(values)
+    except (TypeError, ValueError) as error:
+        raise ConfigError(f"config file {path}: {error}") from error

@@ -1,0 +1,254 @@
+"""The flatten episode: contour graphs of the garment now and of its target, one pull per step.
+
+Flattening differs from folding in how a step handles the cloth: it lifts the picked node only
+a little, holds the top layer only and carries the node a few centimetres per step before
+looking again (:class:`~graphcloth.pipeline.config.FlattenConfig`): the garments are light and
+slide over the table as a whole once a pull has taken up the slack of the part held.
+
+When a pick cannot be started (its points cannot be grounded, or its motion is blocked), the
+step falls back, before the next-ranked pick, to the pick's ring neighbours pulled to their own
+targets: the same part, held elsewhere.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import networkx as nx
+import numpy as np
+
+from graphcloth.graphs import GraphError, contour_graph
+from graphcloth.pipeline.config import FlattenConfig
+from graphcloth.pipeline.perception import Observation, PerceptionError
+from graphcloth.pipeline.provenance import provenance
+from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
+from graphcloth.pipeline.runner import PerceptionRecord, run_episode
+from graphcloth.pipeline.scene import GarmentScene
+from graphcloth.pipeline.step import StepFailed, StepNotStarted, run_step
+from planners.motion.ompl_planning import ompl_seed
+from planners.task import (
+    Correspondence,
+    PlanError,
+    Step,
+    Target,
+    flatten_error,
+    flatten_plan,
+    flatten_score,
+    match_nodes,
+)
+from planners.timing import timed
+
+__all__ = ["run_flatten_episode"]
+
+
+def run_flatten_episode(
+    scene: GarmentScene,
+    config: FlattenConfig | None = None,
+    *,
+    target: np.ndarray | None = None,
+    rng: int | np.random.Generator = 1,
+    on_frame: Callable[[], None] | None = None,
+    on_perception: Callable[[PerceptionRecord], None] | None = None,
+) -> EpisodeResult:
+    """Flatten the scene's garment towards a target state, scoring after every step.
+
+    Parameters
+    ----------
+    scene : GarmentScene
+    config : FlattenConfig, optional
+        The episode's settings (default ``FlattenConfig()``).
+    target : np.ndarray, shape (H, W), bool, optional
+        Overhead mask of the target state (default: ``scene.flat_mask``, the garment as it
+        lay flat before it was disturbed).
+    rng, on_frame, on_perception
+        As for :func:`~graphcloth.pipeline.folding.run_fold_episode`.
+
+    Returns
+    -------
+    EpisodeResult
+        ``kind="flatten"``; ``errors`` = e before and after each step (pixels), each step's
+        ``score`` = (e_initial - e_after) / e_initial.
+    """
+    config = FlattenConfig() if config is None else config
+    if not isinstance(config, FlattenConfig):
+        raise TypeError(f"config must be a FlattenConfig, got {type(config).__name__}")
+    target_mask = scene.flat_mask if target is None else np.asarray(target)
+    if target_mask.dtype != bool or target_mask.shape != scene.flat_mask.shape:
+        raise ValueError(
+            f"target must be a bool mask of shape {scene.flat_mask.shape}, got "
+            f"{target_mask.dtype} {target_mask.shape}"
+        )
+    category = scene.config.category
+    result = EpisodeResult("flatten", category, policy=config.on_failure)
+    seed = ompl_seed(rng)
+    result.provenance = provenance(
+        config=config, seeds={"scene": scene.config.seed, "episode": seed}, scene=scene.config
+    )
+    task = _FlattenTask(scene, config, target_mask, seed, on_frame, on_perception)
+    return run_episode(scene, task, result)
+
+
+class _FlattenTask:
+    """Pull the worst nodes of the current contour to their matched target nodes."""
+
+    def __init__(
+        self,
+        scene: GarmentScene,
+        config: FlattenConfig,
+        target_mask: np.ndarray,
+        seed: int,
+        on_frame: Callable[[], None] | None,
+        on_perception: Callable[[PerceptionRecord], None] | None,
+    ) -> None:
+        self.scene, self.config, self.seed = scene, config, seed
+        self.target_mask = target_mask
+        self.on_frame, self.on_perception = on_frame, on_perception
+        self.options = config.step_options()
+        self.category = scene.config.category
+        self.goal: nx.Graph | None = None
+        self.pending: list[Step] = []
+        # (observation, contour graph) of the garment as it lies now: the view taken after a
+        # step is the next step's
+        self.view: tuple[Observation, nx.Graph] | None = None
+
+    def _contour(self, mask: np.ndarray) -> nx.Graph:
+        return contour_graph(mask, n_nodes=self.config.n_nodes, category=self.category)
+
+    def begin(self, result: EpisodeResult) -> bool:
+        try:
+            self.goal = self._contour(self.target_mask)
+        except GraphError as error:
+            raise ValueError(f"the target mask has no usable contour: {error}") from error
+        return True
+
+    def run_step(self, k: int, result: EpisodeResult) -> StepResult | None:
+        config = self.config
+        if k == config.max_steps or (k > 0 and not config.reperceive and not self.pending):
+            return None
+        timings = StepTimings()
+        try:
+            with timed() as perceiving:
+                if self.view is None:
+                    seen = self.scene.observe()
+                    self.view = (seen, self._contour(seen.mask))
+                observation, current = self.view
+            timings.perception_s = perceiving.seconds
+            with timed() as planning:
+                if k == 0:
+                    result.errors.append(flatten_error(current, self.goal))
+                if k == 0 or config.reperceive:
+                    matched = match_nodes(current, self.goal, match=config.match)
+                    plan = flatten_plan(
+                        current, self.goal,
+                        max_steps=config.candidates if config.reperceive else config.max_steps,
+                        done_targets=[s.place_node for s in result.steps if s.reason is None],
+                        match=matched,
+                    )  # fmt: skip
+                    self.pending = list(plan.steps)
+                    self.plan = plan
+                    if result.plan is None:
+                        result.plan = plan
+            timings.task_planning_s = planning.seconds
+        except (PerceptionError, GraphError, PlanError) as error:
+            result.stopped = f"perception or planning failed before step {k}: {error}"
+            return None
+        if self.on_perception is not None:
+            self.on_perception(PerceptionRecord(k, observation, current, self.plan))
+        if not self.pending:
+            result.stopped = f"no node is off its target before step {k}: nothing to flatten"
+            return None
+        # reperceiving plans ranked candidates for this one step; otherwise the next planned one
+        if config.reperceive:
+            tried = self._with_ring_neighbours(self.pending, current, matched)
+            self.pending = []
+        else:
+            tried, self.pending = self.pending[:1], self.pending[1:]
+        record = self._run_first_feasible(k, tried, result, observation, timings)
+        self._score(record, result)
+        return record
+
+    def stop_after(self, k: int, record: StepResult, result: EpisodeResult) -> str | None:
+        if (
+            self.config.stop_when_worse
+            and record.error_px is not None
+            and record.error_px > (1 + self.config.worse_tolerance) * result.errors[-2]
+        ):
+            return (
+                f"step {k} raised the error from {result.errors[-2]:.1f} to "
+                f"{record.error_px:.1f} px: stopping"
+            )
+        return None
+
+    def _score(self, record: StepResult, result: EpisodeResult) -> None:
+        """Look again after a step: its error and score (the new view is the next step's)."""
+        self.view = None
+        with timed() as perceiving:
+            try:
+                seen = self.scene.observe()
+                after = self._contour(seen.mask)
+                self.view = (seen, after)
+                record.error_px = flatten_error(after, self.goal)
+                record.score = flatten_score(result.errors[0], record.error_px)
+                result.errors.append(record.error_px)
+            except (PerceptionError, GraphError) as error:
+                record.reason = record.reason or f"perception after the step: {error}"
+        record.timings.perception_s += perceiving.seconds
+
+    def _with_ring_neighbours(
+        self, steps: list[Step], current: nx.Graph, matched: Correspondence
+    ) -> list[Step]:
+        """Each step followed by the steps that pull the nodes ``neighbour_steps`` ring steps
+        after and before its pick to their matched targets."""
+        n = current.number_of_nodes()
+        offset = self.config.neighbour_steps
+        tried = []
+        for planned in steps:
+            tried.append(planned)
+            if offset == 0:
+                continue
+            for shift in (offset, -offset):
+                node = (planned.pick.node + shift) % n
+                place = int(matched.target_index[node])
+                tried.append(
+                    Step(
+                        Target(node, current.nodes[node]["pos"]),
+                        Target(place, self.goal.nodes[place]["pos"]),
+                    )
+                )
+        return tried
+
+    def _run_first_feasible(
+        self,
+        k: int,
+        steps: list[Step],
+        result: EpisodeResult,
+        observation: Observation,
+        timings: StepTimings,
+    ) -> StepResult:
+        """Run the first of ``steps`` that gets past grounding and motion planning as step
+        ``k``.
+
+        Its record is appended to ``result.steps`` and returned; when none of them gets that
+        far, the last one's record holds all their reasons. A diverged simulation propagates.
+        """
+        skipped: list[str] = []
+        for step in steps:
+            record = StepResult(
+                k, step.pick.node, step.place.node, step.pick.xy, step.place.xy, timings=timings
+            )
+            result.steps.append(record)
+            try:
+                run_step(
+                    self.scene, observation, step, record, options=self.options,
+                    seed=self.seed + 3 * k, on_frame=self.on_frame,
+                )  # fmt: skip
+            except StepNotStarted as error:
+                skipped.append(f"node {step.pick.node}: {error}")
+                result.steps.pop()
+                continue
+            except StepFailed as error:
+                record.reason = str(error)
+            return record
+        record.reason = "; ".join(skipped)
+        result.steps.append(record)
+        return record

@@ -1,0 +1,218 @@
+"""One pick-and-place step of an episode: ground its pixels, plan its motion, execute it.
+
+``pick and place pixels -> surface points (depth) -> grasp targets -> pick_and_place
+(:func:`planners.motion.pick_and_place`) + the way home -> MuJoCo execution with the grasp
+and release at the gripper events``. The step's record gets its arm, targets, release point,
+grasped vertex and the wall time of each stage.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from graphcloth.pipeline.config import StepOptions
+from graphcloth.pipeline.grasping import grasp_targets
+from graphcloth.pipeline.perception import Observation, PerceptionError, surface_point
+from graphcloth.pipeline.results import StepResult
+from graphcloth.pipeline.scene import GarmentScene
+from planners.motion import (
+    GripperEvent,
+    MotionPlanner,
+    MotionPlanningError,
+    PickAndPlace,
+    execute_trajectory,
+    pick_and_place,
+)
+from planners.task import Step
+from planners.timing import timed
+from robots.simulation import Simulation
+
+__all__ = ["StepFailed", "StepNotStarted", "run_step"]
+
+
+class StepFailed(Exception):
+    """A step could not be completed; its message is the reason."""
+
+
+class StepNotStarted(StepFailed):
+    """A step failed before the arm moved (its points or its motion): the cloth is untouched."""
+
+
+def run_step(
+    scene: GarmentScene,
+    observation: Observation,
+    step: Step,
+    record: StepResult,
+    *,
+    options: StepOptions,
+    seed: int,
+    on_frame: Callable[[], None] | None = None,
+) -> None:
+    """Ground, plan and execute ``step`` into ``record``.
+
+    Parameters
+    ----------
+    scene : GarmentScene
+    observation : Observation
+        The view the step's pixels refer to.
+    step : planners.task.Step
+        Pick and place pixels (and their graph nodes).
+    record : StepResult
+        Filled in place.
+    options : StepOptions
+    seed : int
+        Seeds the pick and place (:func:`planners.motion.pick_and_place`); the way home uses
+        ``seed + 2``.
+    on_frame : callable, optional
+        Called during execution about every 0.2 simulated seconds (video frames).
+
+    Raises
+    ------
+    StepNotStarted
+        Perception or motion planning failed: the arm did not move.
+    StepFailed
+        Nothing was grasped, or the grasp slipped.
+    robots.simulation.SimulationError
+        The simulation diverged.
+    """
+    with timed() as grounding:
+        try:
+            pick_surface = surface_point(observation, step.pick.xy)
+            place_surface = surface_point(observation, step.place.xy)
+            if options.max_carry is not None:
+                place_surface = _within_reach(
+                    observation, pick_surface, place_surface, options.max_carry
+                )
+        except PerceptionError as error:
+            raise StepNotStarted(f"perception: {error}") from error
+        targets = grasp_targets(
+            pick_surface, place_surface, scene.table_top_z, release_height=options.release_height
+        )
+        record.arm = targets.arm
+        record.pick_target_m = targets.pick.tolist()
+        record.place_target_m = targets.place.tolist()
+        # an over-folded release can lie beyond the arm's reach (trousers' waist): then release
+        # over the target itself
+        direction = _horizontal_direction(targets.pick, targets.place)
+        releases = [targets.place + options.overfold * direction]
+        if options.overfold > 0.0:
+            releases.append(targets.place)
+    record.timings.perception_s += grounding.seconds
+    planner = scene.planners[targets.arm]
+    try:
+        with timed() as planning:
+            motion, release = _first_reachable(
+                planner, targets.pick, releases, start=scene.arm_q(targets.arm),
+                options=options, seed=seed,
+            )  # fmt: skip
+            record.release_m = release.tolist()
+            back = planner.plan(
+                motion.end_q, scene.home[targets.arm], timeout_s=options.timeout_s, rng=seed + 2
+            )
+    except MotionPlanningError as error:
+        raise StepNotStarted(f"motion planning: {type(error).__name__}: {error}") from error
+    finally:
+        record.timings.motion_planning_s += planning.seconds
+    grasp_problem: list[str] = []
+    hold_offset: list[float] = []
+
+    def on_gripper(event: GripperEvent, simulation: Simulation) -> None:
+        site = scene.grasp_site(event.arm)
+        if event.action == "close":
+            held = scene.cloth.grasp(
+                event.arm, site, options.grasp_radius, top_layer=options.top_layer
+            )
+            if len(held) == 0:
+                grasp_problem.append(
+                    "nothing grasped: no garment vertex within "
+                    f"{options.grasp_radius} m of the gripper"
+                )
+                return
+            # held vertices come nearest first
+            record.grasped_vertex = held[0]
+            hold_offset.append(float(np.linalg.norm(scene.cloth.vertices()[held[0]] - site[:3, 3])))
+        else:
+            if record.grasped_vertex is not None:
+                gap = np.linalg.norm(scene.cloth.vertices()[record.grasped_vertex] - site[:3, 3])
+                if gap > hold_offset[0] + options.slip_tolerance:
+                    grasp_problem.append(
+                        f"grasp slipped: the held vertex is {gap:.3f} m from the gripper, "
+                        f"{hold_offset[0]:.3f} m at the grasp"
+                    )
+            scene.cloth.release(event.arm)
+
+    def frame(simulation: Simulation) -> None:
+        on_frame()
+
+    try:
+        with timed() as simulating:
+            for trajectory, callback in ((motion.trajectory, on_gripper), (back.trajectory, None)):
+                execute_trajectory(
+                    trajectory, scene.simulation, on_gripper_event=callback,
+                    on_frame=None if on_frame is None else frame,
+                    gripper_dwell_s=options.gripper_dwell_s,
+                    start_tolerance=options.tracking_tolerance,
+                )  # fmt: skip
+            scene.settle(options.settle_s)
+    finally:
+        record.timings.simulation_s += simulating.seconds
+    if grasp_problem:
+        raise StepFailed(grasp_problem[0])
+
+
+def _first_reachable(
+    planner: MotionPlanner,
+    pick: np.ndarray,
+    releases: list[np.ndarray],
+    *,
+    start: np.ndarray,
+    options: StepOptions,
+    seed: int,
+) -> tuple[PickAndPlace, np.ndarray]:
+    """The pick and place from ``pick`` to the first of ``releases`` the arm can reach, and
+    that release.
+
+    Raises the last one's :class:`~planners.motion.MotionPlanningError` if none is reachable.
+    """
+    for release in releases[:-1]:
+        try:
+            return _pick_and_place(planner, pick, release, start, options, seed), release
+        except MotionPlanningError:
+            continue
+    return _pick_and_place(planner, pick, releases[-1], start, options, seed), releases[-1]
+
+
+def _pick_and_place(
+    planner: MotionPlanner,
+    pick: np.ndarray,
+    release: np.ndarray,
+    start: np.ndarray,
+    options: StepOptions,
+    seed: int,
+) -> PickAndPlace:
+    return pick_and_place(
+        planner, pick, release, start=start, carry=options.carry, timeout_s=options.timeout_s,
+        rng=seed,
+    )  # fmt: skip
+
+
+def _horizontal_direction(start: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """Unit vector (3,) from ``start`` towards ``end`` in the horizontal plane (0 if above)."""
+    offset = np.array([end[0] - start[0], end[1] - start[1], 0.0])
+    length = float(np.linalg.norm(offset))
+    return offset / length if length > 0.0 else offset
+
+
+def _within_reach(
+    observation: Observation, pick: np.ndarray, place: np.ndarray, max_carry: float
+) -> np.ndarray:
+    """``place``, or the surface point ``max_carry`` metres from ``pick`` on the way to it."""
+    offset = place[:2] - pick[:2]
+    distance = float(np.hypot(*offset))
+    if distance <= max_carry:
+        return place
+    xy = pick[:2] + offset * (max_carry / distance)
+    u, v, _ = observation.camera.world_to_pixel(np.array([xy[0], xy[1], place[2]]))
+    return surface_point(observation, (u, v))

@@ -1,0 +1,105 @@
+"""How a held object travels from its pick to its place: the carries of :func:`pick_and_place`.
+
+A free transit planned by OMPL in joint space is collision-free, but its grasp point wanders
+(in a flattening step it swung 8 cm sideways and back before heading for the target), and held
+cloth follows every centimetre of it, dragging the whole garment over the table. The
+Cartesian carries keep the grasp point on a chosen curve instead:
+
+- ``"transit"``: lift straight up, a free move (OMPL) to above the place, descend onto it. For
+  rigid objects and drops: a carry over a basket that releases into it is a transit whose
+  place is the release point above the basket's floor.
+- ``"line"``: lift, carry along the straight line to above the place, lower (flattening: the
+  part slides low over the table).
+- ``"arc"``: a half circle in the vertical plane through pick and place, centred on the fold
+  line halfway between them (folding, :func:`arc_waypoints`). The held part turns over about
+  the fold line at a constant distance from it, so it neither hangs onto the rest of the
+  garment nor pulls it along; a straight carry at a fixed height drags the hanging part over
+  the body. Long folds flatten the circle into a half ellipse no higher than the lift height:
+  a 13 cm high arc over a long sleeve top raised Baxter's elbow into its head.
+- ``"drag"``: the straight line from the pick to the place at the grasp's height, the part
+  sliding on the surface all the way.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["CARRY_KINDS", "Carry", "arc_waypoints"]
+
+#: The shapes of the loaded move, see the module docstring.
+CARRY_KINDS = ("transit", "line", "arc", "drag")
+
+
+@dataclass(frozen=True)
+class Carry:
+    """How :func:`~planners.motion.pick_and_place` moves the held object.
+
+    Attributes
+    ----------
+    kind : str
+        One of :data:`CARRY_KINDS` (default ``"transit"``).
+    lift_height : float
+        ``"transit"`` and ``"line"``: the grasp point rises this far above the pick before the
+        carry (a line carry descends as far onto the place); ``"arc"``: the arc rises at most
+        this far; ``"drag"``: unused. Metres, > 0 (default 0.1).
+    """
+
+    kind: str = "transit"
+    lift_height: float = 0.1
+
+    def __post_init__(self) -> None:
+        if self.kind not in CARRY_KINDS:
+            raise ValueError(f"carry kind must be one of {CARRY_KINDS}, got {self.kind!r}")
+        if not self.lift_height > 0.0:
+            raise ValueError(f"lift_height must be positive, got {self.lift_height}")
+
+
+def arc_waypoints(
+    pick: np.ndarray, place: np.ndarray, *, height: float | None = None, step: float = 0.01
+) -> np.ndarray:
+    """Points of the half circle that turns ``pick`` over onto ``place`` about their midpoint.
+
+    The circle stands in the vertical plane through both points, its centre halfway between
+    them and its radius half their horizontal distance; the height also blends from the
+    pick's to the place's (as the horizontal progress does), so that the ends are exact.
+
+    Parameters
+    ----------
+    pick, place : np.ndarray, shape (3,)
+        World positions, metres; at least 1 cm apart horizontally.
+    height : float, optional
+        Highest rise above the blended height, metres (> 0): the circle becomes a half
+        ellipse of this vertical semi-axis where it is less than the radius.
+    step : float
+        Longest distance between consecutive points along the arc, metres (> 0).
+
+    Returns
+    -------
+    np.ndarray, shape (K, 3)
+        From just after ``pick`` to ``place`` inclusive.
+    """
+    pick = np.asarray(pick, dtype=float)
+    place = np.asarray(place, dtype=float)
+    if pick.shape != (3,) or place.shape != (3,):
+        raise ValueError(f"pick and place must be 3-vectors, got {pick.shape} and {place.shape}")
+    if not step > 0.0:
+        raise ValueError(f"step must be positive, got {step}")
+    if height is not None and not height > 0.0:
+        raise ValueError(f"arc height must be positive, got {height}")
+    across = place[:2] - pick[:2]
+    radius = 0.5 * float(np.hypot(*across))
+    if radius < 0.005:
+        raise ValueError(
+            f"pick and place are {2 * radius:.4f} m apart horizontally: too close to fold over"
+        )
+    rise = radius if height is None else min(radius, height)
+    # the point moves at most this fast per radian of the angle: the count keeps chords <= step
+    speed = np.hypot(radius, 0.5 * abs(place[2] - pick[2]) + rise)
+    count = max(2, int(np.ceil(np.pi * speed / step)))
+    angle = np.linspace(0.0, np.pi, count + 1)[1:]
+    blend = 0.5 * (1.0 - np.cos(angle))
+    xy = pick[:2] + np.outer(blend, across)
+    z = pick[2] + blend * (place[2] - pick[2]) + rise * np.sin(angle)
+    return np.column_stack([xy, z])

@@ -1,0 +1,163 @@
+"""Pick and place as one continuous trajectory: transit to the pick, grasp, carry, release.
+
+The arm travels to above the pick with OMPL (empty-handed, a detour does no harm), descends
+straight and closes; the held object then travels by one of the carries of
+:mod:`planners.motion.carries`; the gripper opens and the arm retreats straight up.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planners.motion.carries import Carry, arc_waypoints
+from planners.motion.ompl_planning import ompl_seed
+from planners.motion.planner import MotionPlan, MotionPlanner
+from planners.motion.trajectory import GripperEvent, JointTrajectory, concatenate
+from robots.geometry import UP
+
+__all__ = ["PickAndPlace", "pick_and_place"]
+
+
+@dataclass(frozen=True, eq=False)
+class PickAndPlace:
+    """The result of :func:`pick_and_place`.
+
+    Attributes
+    ----------
+    trajectory : JointTrajectory
+        The whole motion from ``start``, with a ``close`` event at the pick and an ``open``
+        event at the place.
+    transits : tuple of MotionPlan
+        The free-space moves planned by OMPL: to above the pick, and for a ``"transit"`` carry
+        to above the place.
+    pick_q, place_q : np.ndarray, shape (7,)
+        Arm configurations at the grasp and at the release, radians.
+    """
+
+    trajectory: JointTrajectory
+    transits: tuple[MotionPlan, ...]
+    pick_q: np.ndarray
+    place_q: np.ndarray
+
+    @property
+    def end_q(self) -> np.ndarray:
+        """Configuration after the retreat, radians (shape (7,))."""
+        return np.array(self.trajectory.positions[-1], dtype=float)
+
+
+def _above(target: np.ndarray, height: float) -> np.ndarray:
+    raised = np.array(target, dtype=np.float64, copy=True)
+    if raised.shape == (3,):
+        raised += height * UP
+    else:
+        raised[:3, 3] += height * UP
+    return raised
+
+
+def _position(target: np.ndarray) -> np.ndarray:
+    """The position (3,) of a pose (4, 4) or of a position (3,)."""
+    target = np.asarray(target, dtype=np.float64)
+    if target.shape == (3,):
+        return target
+    if target.shape == (4, 4):
+        return target[:3, 3]
+    raise ValueError(
+        f"a pick or place must be a (3,) position or a (4, 4) pose, got {target.shape}"
+    )
+
+
+def pick_and_place(
+    planner: MotionPlanner,
+    pick_pose: np.ndarray,
+    place_pose: np.ndarray,
+    *,
+    start: np.ndarray | None = None,
+    carry: Carry | str = "transit",
+    approach_height: float = 0.1,
+    timeout_s: float = 1.0,
+    rng: int | np.random.Generator = 1,
+) -> PickAndPlace:
+    """Transit to above the pick -> descend -> close -> carry -> open -> retreat.
+
+    Parameters
+    ----------
+    planner : MotionPlanner
+        Planner of the arm that picks, in its scene.
+    pick_pose, place_pose : np.ndarray, shape (4, 4) or (3,)
+        World poses of the grasp frame at the grasp and at the release, or positions reached
+        top-down (gripper pointing down). Metres.
+    start : np.ndarray, shape (7,), optional
+        Where the arm starts (default: the ready pose).
+    carry : Carry or str
+        How the held object travels (:class:`~planners.motion.carries.Carry`; a kind name
+        stands for ``Carry(kind)``).
+    approach_height : float
+        Straight vertical descent onto the pick (and, for a transit, onto the place) and
+        retreat after the release, metres (> 0).
+    timeout_s : float
+        Time limit of each OMPL transit, seconds.
+    rng : int or numpy.random.Generator
+        Seeds IK restarts, OMPL and shortcutting (an integer ``s``: the pick's transit uses
+        ``s``, a transit carry ``s + 1``; a generator draws ``s``).
+
+    Returns
+    -------
+    PickAndPlace
+
+    Raises
+    ------
+    GoalUnreachable
+        A pose (or a straight move) has no IK solution.
+    StartInCollision, GoalInCollision, PlannerTimeout, InvalidPath
+        As raised by the planner for the transits and Cartesian moves.
+    """
+    carry = Carry(carry) if isinstance(carry, str) else carry
+    if not isinstance(carry, Carry):
+        raise TypeError(f"carry must be a Carry or a carry kind name, got {type(carry).__name__}")
+    if not approach_height > 0.0:
+        raise ValueError(f"approach_height must be positive, got {approach_height}")
+    pick, place = _position(pick_pose), _position(place_pose)
+    seed = ompl_seed(rng)
+    start = planner.robot.neutral() if start is None else planner.check_start(start)
+    pre_pick = planner.solve_ik(_above(pick_pose, approach_height), q0=start, rng=seed)
+    descend = planner.cartesian_path(pre_pick, -approach_height * UP)
+    # each Cartesian move is timed alone, so that the arm stops at the corners of the carry
+    transits: tuple[MotionPlan, ...] = ()
+    if carry.kind == "transit":
+        lift = planner.cartesian_path(descend[-1], carry.lift_height * UP)
+        pre_place = planner.solve_ik(_above(place_pose, approach_height), q0=lift[-1], rng=seed)
+        lower = planner.cartesian_path(pre_place, -approach_height * UP)
+        to_place = planner.plan(lift[-1], pre_place, timeout_s=timeout_s, rng=seed + 1)
+        transits = (to_place,)
+        moves = [lift, lower]
+        carried = [planner.time_path(lift), to_place.trajectory, planner.time_path(lower)]
+    else:
+        if carry.kind == "arc":
+            waypoints = arc_waypoints(pick, place, height=carry.lift_height)
+            moves = [planner.cartesian_waypoints(descend[-1], waypoints)]
+        elif carry.kind == "line":
+            lift = planner.cartesian_path(descend[-1], carry.lift_height * UP)
+            across = planner.cartesian_path(lift[-1], place - pick)
+            moves = [lift, across, planner.cartesian_path(across[-1], -carry.lift_height * UP)]
+        else:  # "drag"
+            moves = [planner.cartesian_path(descend[-1], place - pick)]
+        carried = [planner.time_path(move) for move in moves]
+    release_q = moves[-1][-1]
+    retreat = planner.cartesian_path(release_q, approach_height * UP)
+    to_pick = planner.plan(start, pre_pick, timeout_s=timeout_s, rng=seed)
+    parts = [to_pick.trajectory, planner.time_path(descend), *carried, planner.time_path(retreat)]
+    whole = concatenate(parts)
+    close_time = sum(part.duration for part in parts[:2])
+    open_time = sum(part.duration for part in parts[:-1])
+    events = (
+        GripperEvent(close_time, planner.arm, "close"),
+        GripperEvent(open_time, planner.arm, "open"),
+    )
+    trajectory = JointTrajectory(
+        whole.joint_names, whole.times, whole.positions, whole.velocities, events
+    )
+    return PickAndPlace(
+        trajectory, (to_pick, *transits), descend[-1], np.array(release_q, dtype=float)
+    )

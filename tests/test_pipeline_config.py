@@ -1,0 +1,77 @@
+"""Episode configs: defaults, validation naming the field, files (TOML / JSON) and the CLI."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from graphcloth.cli import main
+from graphcloth.pipeline.config import ConfigError, FlattenConfig, FoldConfig, load_config
+from planners.motion import Carry
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "configs"
+
+
+def test_the_example_config_files_hold_the_defaults():
+    assert load_config(EXAMPLES / "fold.toml", FoldConfig) == FoldConfig()
+    assert load_config(EXAMPLES / "flatten.toml", FlattenConfig) == FlattenConfig()
+
+
+def test_a_config_file_changes_only_its_fields(tmp_path):
+    path = tmp_path / "fold.json"
+    path.write_text(json.dumps({"carry": "line", "overfold": 0.0}))
+    config = load_config(path, FoldConfig)
+    assert config.carry == "line" and config.overfold == 0.0
+    assert config.lift_height == FoldConfig().lift_height
+    assert config.step_options().carry == Carry("line", lift_height=0.1)
+    # what result.json records loads back equal
+    assert FoldConfig.from_mapping(config.to_json()) == config
+    toml = tmp_path / "flatten.toml"
+    toml.write_text("max_steps = 2\ntop_layer = 0.005\n")
+    assert load_config(toml, FlattenConfig) == FlattenConfig(max_steps=2, top_layer=0.005)
+
+
+@pytest.mark.parametrize(
+    ("text", "suffix", "message"),
+    [
+        ("overfold = -0.01\n", ".toml", "overfold"),
+        ("carry = 'fling'\n", ".toml", "carry"),
+        ("lift_heigth = 0.1\n", ".toml", "unknown FoldConfig field"),
+        ("reperceive = 'yes'\n", ".toml", "reperceive"),
+        ("up = [1.0]\n", ".toml", "up"),
+        ("{", ".json", "cannot be parsed"),
+        ("carry: arc", ".yaml", "must end in .toml or .json"),
+    ],
+)
+def test_a_bad_config_file_names_what_is_wrong(tmp_path, text, suffix, message):
+    path = tmp_path / f"fold{suffix}"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match=message):
+        load_config(path, FoldConfig)
+
+
+def test_flatten_config_checks_counts_and_choices():
+    for field, value in (("max_steps", 0), ("n_nodes", 2.5), ("neighbour_steps", -1)):
+        with pytest.raises(ConfigError, match=field):
+            FlattenConfig(**{field: value})
+    with pytest.raises(ConfigError, match="on_failure"):
+        FlattenConfig(on_failure="retry")
+    with pytest.raises(ConfigError, match="top_layer"):
+        FlattenConfig(top_layer=0.0)
+    assert FlattenConfig(top_layer=None, max_carry=None).step_options().top_layer is None
+
+
+def test_the_cli_reports_a_bad_config_file_in_one_line(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("max_steps = 0\n")
+    for command in (["sim", "flatten"], ["experiment", "flatten", "--quick"]):
+        args = [*command, "--config", str(bad), "--out", str(tmp_path / "out")]
+        result = subprocess.run(
+            [sys.executable, "-m", "graphcloth", *args], capture_output=True, text=True
+        )
+        assert result.returncode == 1, result.stderr
+        lines = result.stderr.strip().splitlines()
+        assert len(lines) == 1 and "max_steps" in lines[0], result.stderr
+    assert main(["sim", "fold", "--config", str(tmp_path / "none.toml"), "--out", "o"]) == 1
