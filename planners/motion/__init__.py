@@ -29,6 +29,7 @@ _EXPORTS = {
     "scene_simulation": "planners.motion.execute",
     "scene_spec": "planners.motion.execute",
     "PLANNER_NAMES": "planners.motion.ompl_planning",
+    "JointPath": "planners.motion.ompl_planning",
     "plan_joint_path": "planners.motion.ompl_planning",
     "CARRY_KINDS": "planners.motion.carries",
     "Carry": "planners.motion.carries",
@@ -43,6 +44,8 @@ _EXPORTS = {
     "time_parameterise": "planners.motion.time_parameterisation",
     "GripperEvent": "planners.motion.trajectory",
     "JointTrajectory": "planners.motion.trajectory",
+    "TrajectorySample": "planners.motion.trajectory",
+    "TrajectorySamples": "planners.motion.trajectory",
     "concatenate": "planners.motion.trajectory",
 }
 

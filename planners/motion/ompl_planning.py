@@ -11,6 +11,7 @@ objective it reports its first solution as a zero-length path and fails.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from ompl import base as ob
@@ -97,6 +98,22 @@ class _EdgeValidator(ob.MotionValidator):
         return self._checker.motion_valid(q0, q1)
 
 
+@dataclass(frozen=True, eq=False)
+class JointPath:
+    """The result of :func:`plan_joint_path`.
+
+    Attributes
+    ----------
+    path : np.ndarray, shape (K, nq)
+        Waypoints from the start to the goal as the planner found them (not simplified),
+        radians.
+    statistics : PlannerStatistics
+    """
+
+    path: np.ndarray
+    statistics: PlannerStatistics
+
+
 def plan_joint_path(
     checker: CollisionChecker,
     start: np.ndarray,
@@ -106,7 +123,7 @@ def plan_joint_path(
     timeout_s: float = 1.0,
     rng: int | np.random.Generator = 1,
     planner_range: float | None = None,
-) -> tuple[np.ndarray, PlannerStatistics]:
+) -> JointPath:
     """Plan a collision-free piecewise-linear joint path from ``start`` to ``goal``.
 
     Parameters
@@ -127,9 +144,7 @@ def plan_joint_path(
 
     Returns
     -------
-    path : np.ndarray, shape (K, nq)
-        Waypoints from ``start`` to ``goal`` as the planner found them (not simplified).
-    statistics : PlannerStatistics
+    JointPath
 
     Raises
     ------
@@ -207,4 +222,4 @@ def plan_joint_path(
     # OMPL may stop within the goal threshold; end exactly at the requested goal.
     path[0] = start
     path[-1] = goal
-    return path, statistics
+    return JointPath(path, statistics)

@@ -211,7 +211,7 @@ class MotionPlanner:
                 raw_path = np.vstack([start, goal])
                 status = "Direct edge"
             else:
-                raw_path, ompl_statistics = plan_joint_path(
+                found = plan_joint_path(
                     self.checker,
                     start,
                     goal,
@@ -220,7 +220,7 @@ class MotionPlanner:
                     rng=seed,
                     planner_range=self.planner_range,
                 )
-                status = ompl_statistics.status
+                raw_path, status = found.path, found.statistics.status
         # The statistics cover the direct try too, whether it succeeded or not.
         statistics = PlannerStatistics(
             planner=self.planner,

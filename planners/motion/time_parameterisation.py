@@ -10,6 +10,7 @@ that this profile allows within the limits.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -38,9 +39,28 @@ def _check_limits(limit: np.ndarray, n: int, label: str) -> np.ndarray:
     return limit
 
 
+@dataclass(frozen=True, eq=False)
+class SegmentProfile:
+    """Knots of a rest-to-rest profile along one straight segment (:func:`segment_profile`).
+
+    Attributes
+    ----------
+    times : np.ndarray, shape (3,) or (4,)
+        Knot times from 0, seconds (triangle: start, peak, end; trapezoid adds cruise end).
+    fractions : np.ndarray
+        Path fraction s in [0, 1] at each knot.
+    speeds : np.ndarray
+        ds/dt at each knot, 1/s.
+    """
+
+    times: np.ndarray
+    fractions: np.ndarray
+    speeds: np.ndarray
+
+
 def segment_profile(
     displacement: np.ndarray, velocity_limit: np.ndarray, acceleration_limit: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+) -> SegmentProfile:
     """Knots of the rest-to-rest trapezoidal profile along one straight segment.
 
     Parameters
@@ -52,12 +72,7 @@ def segment_profile(
 
     Returns
     -------
-    times : np.ndarray, shape (3,) or (4,)
-        Knot times from 0, seconds (triangle: start, peak, end; trapezoid adds cruise end).
-    fractions : np.ndarray
-        Path fraction s in [0, 1] at each knot.
-    speeds : np.ndarray
-        ds/dt at each knot, 1/s.
+    SegmentProfile
     """
     magnitude = np.abs(displacement)
     moving = magnitude > 0.0
@@ -71,7 +86,7 @@ def segment_profile(
     if speed_max**2 / accel_max >= 1.0:
         # The limit speed is never reached: accelerate over the first half, brake over the other.
         t_half = float(np.sqrt(1.0 / accel_max))
-        return (
+        return SegmentProfile(
             np.array([0.0, t_half, 2.0 * t_half]),
             np.array([0.0, 0.5, 1.0]),
             np.array([0.0, accel_max * t_half, 0.0]),
@@ -79,7 +94,7 @@ def segment_profile(
     t_ramp = speed_max / accel_max
     s_ramp = 0.5 * speed_max * t_ramp
     t_cruise = (1.0 - 2.0 * s_ramp) / speed_max
-    return (
+    return SegmentProfile(
         np.array([0.0, t_ramp, t_ramp + t_cruise, 2.0 * t_ramp + t_cruise]),
         np.array([0.0, s_ramp, 1.0 - s_ramp, 1.0]),
         np.array([0.0, speed_max, speed_max, 0.0]),
@@ -129,15 +144,13 @@ def time_parameterise(
         displacement = end - start
         if np.max(np.abs(displacement)) <= MERGE_DISTANCE:
             continue
-        knot_times, fractions, speeds = segment_profile(
-            displacement, velocity_limit, acceleration_limit
-        )
-        times.append(now + knot_times[1:])
-        segment_positions = start + fractions[1:, None] * displacement
+        profile = segment_profile(displacement, velocity_limit, acceleration_limit)
+        times.append(now + profile.times[1:])
+        segment_positions = start + profile.fractions[1:, None] * displacement
         segment_positions[-1] = end
         positions.append(segment_positions)
-        velocities.append(speeds[1:, None] * displacement)
-        now += float(knot_times[-1])
+        velocities.append(profile.speeds[1:, None] * displacement)
+        now += float(profile.times[-1])
         start = end
     return JointTrajectory(
         names, np.concatenate(times), np.vstack(positions), np.vstack(velocities)

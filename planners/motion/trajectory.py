@@ -6,10 +6,26 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 GRIPPER_ACTIONS = ("open", "close")
+
+
+class TrajectorySample(NamedTuple):
+    """Joint positions (rad) and velocities (rad/s) at sampled times (unpacks as a pair)."""
+
+    positions: np.ndarray
+    velocities: np.ndarray
+
+
+class TrajectorySamples(NamedTuple):
+    """Evenly spaced samples: ``times`` (s), ``positions`` (rad), ``velocities`` (rad/s)."""
+
+    times: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -122,7 +138,7 @@ class JointTrajectory:
         """Constant joint accelerations on each knot interval, shape (K - 1, n), rad/s^2."""
         return np.diff(self.velocities, axis=0) / np.diff(self.times)[:, None]
 
-    def sample(self, times: np.ndarray | Sequence[float] | float) -> tuple[np.ndarray, np.ndarray]:
+    def sample(self, times: np.ndarray | Sequence[float] | float) -> TrajectorySample:
         """Positions and velocities at given times.
 
         Parameters
@@ -132,7 +148,8 @@ class JointTrajectory:
 
         Returns
         -------
-        positions, velocities : np.ndarray, shape (M, n) (or (n,) for a scalar time)
+        TrajectorySample
+            ``positions, velocities``, shape (M, n) (or (n,) for a scalar time).
         """
         query = np.asarray(times, dtype=np.float64)
         scalar = query.ndim == 0
@@ -153,10 +170,10 @@ class JointTrajectory:
                 self.positions[index] + self.velocities[index] * tau + 0.5 * acceleration * tau**2
             )
         if scalar:
-            return positions[0], velocities[0]
-        return positions, velocities
+            return TrajectorySample(positions[0], velocities[0])
+        return TrajectorySample(positions, velocities)
 
-    def resample(self, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def resample(self, dt: float) -> TrajectorySamples:
         """Evenly spaced samples (the last one at the end time).
 
         Parameters
@@ -166,8 +183,8 @@ class JointTrajectory:
 
         Returns
         -------
-        times : np.ndarray, shape (M,)
-        positions, velocities : np.ndarray, shape (M, n)
+        TrajectorySamples
+            ``times`` (M,), ``positions`` and ``velocities`` (M, n).
         """
         if not dt > 0.0:
             raise ValueError(f"dt must be positive, got {dt}")
@@ -176,7 +193,7 @@ class JointTrajectory:
         if times[-1] < self.times[-1] - 1e-12:
             times = np.append(times, self.times[-1])
         positions, velocities = self.sample(times)
-        return times, positions, velocities
+        return TrajectorySamples(times, positions, velocities)
 
     def shifted(self, offset: float) -> JointTrajectory:
         """The same trajectory with every time (knots and gripper events) moved by ``offset`` s."""
