@@ -28,6 +28,7 @@ from graphcloth.pipeline.step import StepFailed, StepNotStarted, run_step
 from planners.motion.ompl_planning import ompl_seed
 from planners.task import (
     Correspondence,
+    Plan,
     PlanError,
     Step,
     Target,
@@ -106,6 +107,7 @@ class _FlattenTask:
         self.options = config.step_options()
         self.category = scene.config.category
         self.goal: nx.Graph | None = None
+        self.plan: Plan | None = None
         self.pending: list[Step] = []
         # (observation, contour graph) of the garment as it lies now: the view taken after a
         # step is the next step's

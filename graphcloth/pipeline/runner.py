@@ -72,7 +72,8 @@ def run_episode(scene: GarmentScene, task: EpisodeTask, result: EpisodeResult) -
             try:
                 record = task.run_step(k, result)
             except SimulationError as error:
-                result.steps[-1].reason = f"simulation unstable: {error}"
+                if result.steps:
+                    result.steps[-1].reason = f"simulation unstable: {error}"
                 result.unstable = str(error)
                 result.stopped = f"simulation unstable at step {k}"
                 break
