@@ -75,3 +75,19 @@ def test_the_cli_reports_a_bad_config_file_in_one_line(tmp_path):
         lines = result.stderr.strip().splitlines()
         assert len(lines) == 1 and "max_steps" in lines[0], result.stderr
     assert main(["sim", "fold", "--config", str(tmp_path / "none.toml"), "--out", "o"]) == 1
+
+
+def test_provenance_records_config_seeds_command_and_versions():
+    from graphcloth.pipeline.provenance import provenance
+
+    record = provenance(
+        config=FlattenConfig(max_steps=2),
+        seeds={"scene": 3, "episode": 4},
+        argv=["/venv/lib/graphcloth/__main__.py", "sim", "flatten", "--out", "my runs"],
+    )
+    assert FlattenConfig.from_mapping(record["config"]) == FlattenConfig(max_steps=2)
+    assert record["seeds"] == {"scene": 3, "episode": 4}
+    assert record["command"] == "graphcloth sim flatten --out 'my runs'"
+    assert record["versions"]["graphcloth"] is not None  # installed (editable) in the venv
+    assert record["versions"]["pin"] is not None  # Pinocchio's distribution
+    json.dumps(record)  # JSON-ready

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import os
 import platform
 import shlex
 import sys
@@ -36,6 +37,18 @@ def _plain(value: Any) -> Any:
     return value
 
 
+def _command(argv: list[str]) -> str:
+    """The command line as one shell string; ``python -m graphcloth`` and the console script
+    both read ``graphcloth ...``."""
+    if argv:
+        program = os.path.normpath(argv[0])
+        if program.endswith(os.path.join("graphcloth", "__main__.py")) or (
+            os.path.basename(program) == "graphcloth"
+        ):
+            argv = ["graphcloth", *argv[1:]]
+    return shlex.join(argv)
+
+
 def provenance(
     *,
     config: Any,
@@ -67,7 +80,7 @@ def provenance(
         "config": _plain(config),
         "seeds": dict(seeds),
         "scene": _plain(scene),
-        "command": shlex.join(argv),
+        "command": _command(argv),
         "python": platform.python_version(),
         "versions": package_versions(),
     }
