@@ -1,3 +1,5 @@
 """graphcloth: graph-based task and motion planning on garments."""
 
-__version__ = "0.1.0"
+from graphcloth._version import __version__
+
+__all__ = ["__version__"]

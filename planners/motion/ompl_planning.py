@@ -10,8 +10,8 @@ objective it reports its first solution as a zero-length path and fails.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from ompl import base as ob
@@ -20,6 +20,7 @@ from ompl import util as ou
 
 from planners.motion.collision import CollisionChecker
 from planners.motion.errors import PlannerStatistics, PlannerTimeout, UnknownPlanner
+from planners.timing import timed
 
 # Planner progress messages would flood every query; warnings and errors still show.
 ou.setLogLevel(ou.LOG_WARN)
@@ -54,6 +55,19 @@ def check_planner_name(name: str) -> str:
     return name
 
 
+def ompl_seed(rng: int | np.random.Generator) -> int:
+    """The OMPL seed (1 .. 2**32 - 1) that ``rng`` stands for.
+
+    An integer is the seed itself (so that a run is named by it); a generator gives the next
+    integer it draws.
+    """
+    if isinstance(rng, np.random.Generator):
+        return int(rng.integers(1, 2**32))
+    if isinstance(rng, bool) or not isinstance(rng, int | np.integer):
+        raise TypeError(f"rng must be an int seed or a numpy Generator, got {type(rng).__name__}")
+    return int(rng)
+
+
 def seed_ompl(seed: int) -> None:
     """Seed OMPL's random number generators (the next planner run is then reproducible).
 
@@ -84,6 +98,22 @@ class _EdgeValidator(ob.MotionValidator):
         return self._checker.motion_valid(q0, q1)
 
 
+@dataclass(frozen=True, eq=False)
+class JointPath:
+    """The result of :func:`plan_joint_path`.
+
+    Attributes
+    ----------
+    path : np.ndarray, shape (K, nq)
+        Waypoints from the start to the goal as the planner found them (not simplified),
+        radians.
+    statistics : PlannerStatistics
+    """
+
+    path: np.ndarray
+    statistics: PlannerStatistics
+
+
 def plan_joint_path(
     checker: CollisionChecker,
     start: np.ndarray,
@@ -91,9 +121,9 @@ def plan_joint_path(
     *,
     planner: str = "RRTConnect",
     timeout_s: float = 1.0,
-    seed: int = 1,
+    rng: int | np.random.Generator = 1,
     planner_range: float | None = None,
-) -> tuple[np.ndarray, PlannerStatistics]:
+) -> JointPath:
     """Plan a collision-free piecewise-linear joint path from ``start`` to ``goal``.
 
     Parameters
@@ -106,16 +136,15 @@ def plan_joint_path(
         One of :data:`PLANNER_NAMES`.
     timeout_s : float
         Planning time limit, seconds.
-    seed : int
-        Seed of OMPL's random number generators (1 .. 2**32 - 1).
+    rng : int or numpy.random.Generator
+        Seed of OMPL's random number generators (1 .. 2**32 - 1), or a generator that draws
+        it (:func:`ompl_seed`).
     planner_range : float, optional
         Longest tree extension, radians (planners with a range only); OMPL's default otherwise.
 
     Returns
     -------
-    path : np.ndarray, shape (K, nq)
-        Waypoints from ``start`` to ``goal`` as the planner found them (not simplified).
-    statistics : PlannerStatistics
+    JointPath
 
     Raises
     ------
@@ -133,7 +162,7 @@ def plan_joint_path(
     for label, q in (("start", start), ("goal", goal)):
         if q.shape != (nq,):
             raise ValueError(f"{label} must have shape ({nq},), got {q.shape}")
-    seed_ompl(seed)
+    seed_ompl(ompl_seed(rng))
     space = ob.RealVectorStateSpace(nq)
     bounds = ob.RealVectorBounds(nq)
     for i in range(nq):
@@ -171,13 +200,12 @@ def plan_joint_path(
         ob.timedPlannerTerminationCondition(float(timeout_s)),
         ob.exactSolnPlannerTerminationCondition(setup.getProblemDefinition()),
     )
-    began = time.perf_counter()
-    status = setup.solve(termination)
-    elapsed = time.perf_counter() - began
+    with timed() as clock:
+        status = setup.solve(termination)
     statistics = PlannerStatistics(
         planner=planner,
         status=status.asString(),
-        plan_time_s=elapsed,
+        plan_time_s=clock.seconds,
         state_checks=checker.state_checks - before[0],
         motion_checks=checker.motion_checks - before[1],
         states_in_edges=checker.states_in_edges - before[2],
@@ -194,4 +222,4 @@ def plan_joint_path(
     # OMPL may stop within the goal threshold; end exactly at the requested goal.
     path[0] = start
     path[-1] = goal
-    return path, statistics
+    return JointPath(path, statistics)
