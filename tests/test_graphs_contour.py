@@ -52,7 +52,14 @@ def test_ring_runs_clockwise_on_screen_from_the_top():
     assert np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y) > 0
 
 
-@pytest.mark.parametrize("n_nodes", [2, 10_000])
-def test_bad_node_counts(n_nodes):
-    with pytest.raises(GraphError, match="n_nodes|3 nodes"):
+@pytest.mark.parametrize(
+    ("n_nodes", "error", "match"),
+    [
+        (2, ValueError, r"n_nodes must be an integer in \[3, inf\)"),
+        (10_000, GraphError, "n_nodes=10000 exceeds the"),
+        (8.0, TypeError, "n_nodes must be an integer"),
+    ],
+)
+def test_bad_node_counts(n_nodes, error, match):
+    with pytest.raises(error, match=match):
         contour_graph(sample_garment("vest", rng=0).mask, n_nodes=n_nodes)

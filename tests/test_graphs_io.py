@@ -83,9 +83,9 @@ def test_from_pyg_needs_the_edge_lengths():
 
 
 def test_isolated_node_survives_and_batches_stay_separate():
-    single = np.zeros((20, 20), bool)
-    single[10, 10] = True
-    lone = skeleton_graph(single, resolution=None, smooth_sigma=0)
+    rows, cols = np.mgrid[:30, :30]
+    disk = (rows - 15) ** 2 + (cols - 15) ** 2 <= 7**2  # its skeleton is one point
+    lone = skeleton_graph(disk, resolution=None, smooth_sigma=0)
     assert lone.number_of_nodes() == 1 and lone.number_of_edges() == 0
     shirt = skeleton_graph(sample_garment("short-sleeve-top", rng=0).mask)
     batch = Batch.from_data_list([to_pyg(shirt), to_pyg(lone), to_pyg(shirt)])
@@ -100,7 +100,7 @@ def test_isolated_node_survives_and_batches_stay_separate():
 
 
 def test_bad_documents(tmp_path):
-    with pytest.raises(GraphError, match="not a garment graph"):
+    with pytest.raises(GraphError, match="lacks the field 'image_size'"):
         graph_from_json({"kind": "skeleton"})
     (tmp_path / "broken.json").write_text("{not json")
     with pytest.raises(GraphError, match="cannot read"):

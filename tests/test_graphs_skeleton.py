@@ -204,7 +204,7 @@ def test_two_separate_garments_are_refused():
 
 def test_bad_options():
     mask = sample_garment("vest", rng=0).mask
-    with pytest.raises(GraphError, match="resolution"):
+    with pytest.raises(ValueError, match="resolution must be an integer in \\[32, inf\\)"):
         skeleton_graph(mask, resolution=8)
-    with pytest.raises(GraphError, match="inner_spacing"):
+    with pytest.raises(ValueError, match="inner_spacing must be in \\[1, inf\\)"):
         skeleton_graph(mask, inner_spacing=0)

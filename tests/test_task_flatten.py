@@ -91,7 +91,7 @@ def test_no_steps_when_already_flat_and_bad_inputs():
         flatten_plan(flat, _ring(SQUARE[:6]))
     with pytest.raises(PlanError, match="finite"):
         flatten_error(np.full((8, 2), np.nan), SQUARE)
-    with pytest.raises(PlanError, match="max_steps"):
+    with pytest.raises(ValueError, match="max_steps must be an integer in \\[1, inf\\)"):
         flatten_plan(flat, flat, max_steps=0)
     with pytest.raises(PlanError, match="shape"):
         flatten_error(np.zeros((8, 3)), SQUARE)
@@ -126,7 +126,7 @@ def test_picks_spreading_outward_come_before_pulls_into_the_garment():
     assert plan.steps[1].pick.node in range(3, 6)
     inward_too = flatten_plan(_ring(current), _ring(target), max_steps=1, outward_first=False)
     assert inward_too.steps[0].pick.node in range(3, 6)
-    with pytest.raises(PlanError, match="flap_width"):
+    with pytest.raises(ValueError, match="flap_width"):
         flatten_plan(_ring(current), _ring(target), flap_width=-1)
 
 

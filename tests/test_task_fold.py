@@ -108,5 +108,5 @@ def test_graphs_without_usable_leaves_are_refused():
         fold_plan(line, category="short-sleeve-top")
     with pytest.raises(PlanError, match="no fold plan for category"):
         fold_plan(line, category="cape")
-    with pytest.raises(PlanError, match="up direction"):
+    with pytest.raises(ValueError, match="up must be a non-zero direction"):
         fold_plan(line, up=(0.0, 0.0))

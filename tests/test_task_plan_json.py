@@ -34,9 +34,9 @@ def test_flatten_plan_round_trip():
 
 
 def test_malformed_documents(tmp_path):
-    with pytest.raises(PlanError, match="not a plan document"):
+    with pytest.raises(PlanError, match="plan document lacks the field 'image_size'"):
         Plan.from_json({"kind": "fold"})
-    with pytest.raises(PlanError, match="plan kind"):
+    with pytest.raises(PlanError, match=r"plan document.kind must be one of \['fold', 'flatten'\]"):
         Plan.from_json({"kind": "iron", "category": None, "image_size": [1, 1], "steps": []})
     (tmp_path / "bad.json").write_text("[")
     with pytest.raises(PlanError, match="cannot read"):

@@ -7,20 +7,25 @@ import networkx as nx
 import numpy as np
 
 from graphcloth.graphs.attributes import GraphError, quantize
-from graphcloth.masks import validate_mask
+from graphcloth.graphs.region import single_garment
+from planners.task.checks import check_category_name
 from planners.task.schema import CATEGORY, IMAGE_SIZE, KIND, LENGTH, POS, GraphKind, NodeKind
+from robots.checks import check_integer
 from robots.geometry import signed_area
 
 __all__ = ["contour_graph", "outer_contour", "resample_closed"]
 
 
 def outer_contour(mask: np.ndarray) -> np.ndarray:
-    """Outer boundary of the largest region of ``mask``, as ``(K, 2)`` float64 (x, y) pixels.
+    """Outer boundary of the garment of ``mask``, as ``(K, 2)`` float64 (x, y) pixels.
+
+    The garment is the one region :func:`graphcloth.graphs.region.single_garment` accepts
+    (its errors are raised here too).
 
     The boundary runs through the centres of the region's border pixels, clockwise on screen
     (counter-clockwise with y pointing up), starting at its top-most, then left-most pixel.
     """
-    mask = validate_mask(mask)
+    mask = single_garment(mask)
     contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     points = max(contours, key=cv2.contourArea)[:, 0, :].astype(np.float64)
     # Shoelace area in image coordinates (y down): positive means clockwise on screen.
@@ -52,7 +57,7 @@ def contour_graph(mask: np.ndarray, *, n_nodes: int = 64, category: str | None =
     mask
         ``bool`` ``(H, W)`` mask of one garment.
     n_nodes
-        Number of nodes, evenly spaced by arc length along the outer contour. Range: >= 3,
+        Number of nodes, evenly spaced by arc length along the outer contour. Range: integer >= 3,
         and at most the number of boundary pixels.
     category
         Garment category stored as a graph attribute, if known.
@@ -67,13 +72,19 @@ def contour_graph(mask: np.ndarray, *, n_nodes: int = 64, category: str | None =
 
     Raises
     ------
+    graphcloth.masks.MaskError
+        Not a usable mask, or no garment pixel.
     GraphError
-        If ``n_nodes`` is below 3 or above the number of boundary pixels.
+        Several garments or a garment too small (the rule of
+        :func:`graphcloth.graphs.region.single_garment`, the same as for skeleton graphs), or
+        ``n_nodes`` above the number of boundary pixels.
+    TypeError, ValueError
+        ``n_nodes`` not an integer >= 3, ``category`` not a string.
     """
-    mask = validate_mask(mask)
-    if n_nodes < 3:
-        raise GraphError(f"a contour graph needs at least 3 nodes, got n_nodes={n_nodes}")
+    n_nodes = check_integer(n_nodes, "n_nodes", minimum=3)
+    category = check_category_name(category)
     boundary = outer_contour(mask)
+    height, width = mask.shape
     if n_nodes > len(boundary):
         raise GraphError(
             f"n_nodes={n_nodes} exceeds the {len(boundary)} boundary pixels of the garment"
@@ -82,7 +93,7 @@ def contour_graph(mask: np.ndarray, *, n_nodes: int = 64, category: str | None =
     graph = nx.Graph(
         **{
             KIND: GraphKind.CONTOUR.value,
-            IMAGE_SIZE: (mask.shape[1], mask.shape[0]),
+            IMAGE_SIZE: (width, height),
             CATEGORY: category,
         }
     )

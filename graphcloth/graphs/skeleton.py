@@ -8,12 +8,19 @@ import numpy as np
 
 from graphcloth.graphs.attributes import GraphError, quantize, relabel_by_position
 from graphcloth.graphs.medial import medial_skeleton
+from graphcloth.graphs.region import single_garment
 from graphcloth.graphs.trace import trace_skeleton
-from graphcloth.masks import fill_holes, validate_mask
+from graphcloth.masks import fill_holes
+from planners.task.checks import check_category_name
 from planners.task.schema import CATEGORY, IMAGE_SIZE, KIND, LENGTH, PATH, POS, GraphKind, NodeKind
+from robots.checks import check_integer, check_number
 from robots.geometry import polyline_length
 
-__all__ = ["skeleton_graph"]
+__all__ = ["MAX_SMOOTH_SIGMA", "skeleton_graph"]
+
+#: Largest ``smooth_sigma`` (working pixels): a blur wider than a garment at the default
+#: resolution erases it, and the blur kernel (about 6 sigma wide) must stay small.
+MAX_SMOOTH_SIGMA = 32.0
 
 
 def skeleton_graph(
@@ -44,18 +51,22 @@ def skeleton_graph(
         Longer side, in pixels, of the garment's bounding box at which the skeleton is
         computed; larger garments are downscaled to it (thinning costs grow with garment
         width, and 128 px keeps every garment part several pixels wide). ``None`` works at the
-        input resolution. Range: >= 32.
+        input resolution. Range: integer >= 32.
     min_branch_length
         Leaf branches that stick out of the disk inscribed at their junction by less than
         this (input pixels) are pruned. Default: 8% of the square root of the garment area.
+        Range: finite, >= 0.
     inner_spacing
         If given, inner nodes are added along every edge every ``inner_spacing`` input pixels.
+        Range: finite, >= 1 (inner nodes are pixels of the branch).
     max_hole_area
         Holes smaller than this (input pixels) are filled first. Default: 2% of the garment area.
+        Range: >= 0; ``inf`` fills every hole.
     smooth_sigma
         Gaussian blur (working pixels) of the mask before thinning; 0 disables it.
+        Range: [0, :data:`MAX_SMOOTH_SIGMA`].
     category
-        Garment category stored as a graph attribute, if known.
+        Garment category stored as a graph attribute, if known (a string or ``None``).
 
     Returns
     -------
@@ -67,15 +78,26 @@ def skeleton_graph(
 
     Raises
     ------
+    graphcloth.masks.MaskError
+        Not a usable mask, or no garment pixel.
     GraphError
-        If the mask has several separate regions (the skeleton would not be one tree) or is
-        too small to have a skeleton.
+        Several garments or a garment too small (the rule of
+        :func:`graphcloth.graphs.region.single_garment`), or a garment that breaks apart or
+        vanishes at the working resolution.
+    TypeError, ValueError
+        A parameter of the wrong type or outside its range (the message names it).
     """
-    mask = validate_mask(mask)
-    if resolution is not None and resolution < 32:
-        raise GraphError(f"resolution must be at least 32 px, got {resolution}")
-    if inner_spacing is not None and inner_spacing <= 0:
-        raise GraphError(f"inner_spacing must be positive, got {inner_spacing}")
+    mask = single_garment(mask)
+    if resolution is not None:
+        resolution = check_integer(resolution, "resolution", minimum=32)
+    if min_branch_length is not None:
+        min_branch_length = check_number(min_branch_length, "min_branch_length", minimum=0.0)
+    if inner_spacing is not None:
+        inner_spacing = check_number(inner_spacing, "inner_spacing", minimum=1.0)
+    if max_hole_area is not None:
+        max_hole_area = check_number(max_hole_area, "max_hole_area", minimum=0.0, allow_inf=True)
+    smooth_sigma = check_number(smooth_sigma, "smooth_sigma", minimum=0.0, maximum=MAX_SMOOTH_SIGMA)
+    category = check_category_name(category)
     height, width = mask.shape
     x0, y0, box_w, box_h = cv2.boundingRect(mask.view(np.uint8))
     crop = mask[y0 : y0 + box_h, x0 : x0 + box_w]
@@ -93,10 +115,19 @@ def skeleton_graph(
         work = cv2.GaussianBlur(work, (0, 0), smooth_sigma)
     work = np.pad(work > 0.5, 1)
     n_regions, _ = cv2.connectedComponents(work.view(np.uint8), connectivity=8)
+    # The garment passed the one-garment rule; smoothing at the working resolution can still
+    # cut a thin part off or erase a thin garment.
     if n_regions > 2:
-        raise GraphError(f"mask has {n_regions - 1} separate regions; expected one garment")
+        raise GraphError(
+            f"garment breaks into {n_regions - 1} parts at the working resolution after"
+            f" smoothing (smooth_sigma={smooth_sigma:g}, resolution={resolution}): a part is too"
+            " thin; lower smooth_sigma or raise resolution"
+        )
     if n_regions < 2:
-        raise GraphError("garment is too small to have a skeleton")
+        raise GraphError(
+            f"garment vanishes at the working resolution after smoothing"
+            f" (smooth_sigma={smooth_sigma:g}, resolution={resolution}): it is too thin"
+        )
     hole_limit = 0.02 * area if max_hole_area is None else max_hole_area
     work = fill_holes(work, max_area=hole_limit * scale**2)
 

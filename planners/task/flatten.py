@@ -13,12 +13,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from numbers import Integral
 
 import networkx as nx
 import numpy as np
 
+from planners.task.checks import check_graph
 from planners.task.plan import Plan, PlanError, PlanKind, Step, Target
-from planners.task.schema import CATEGORY, IMAGE_SIZE, POS
+from planners.task.schema import CATEGORY, IMAGE_SIZE, POS, GraphKind
+from robots.checks import check_integer, check_number
 from robots.geometry import points_in_polygon
 
 __all__ = [
@@ -50,10 +53,18 @@ def _positions(contour: nx.Graph | np.ndarray) -> np.ndarray:
     if isinstance(contour, nx.Graph):
         if contour.number_of_nodes() == 0:
             raise PlanError("contour graph is empty")
+        check_graph(contour, "contour graph", kind=GraphKind.CONTOUR)
         return np.array([contour.nodes[n][POS] for n in range(contour.number_of_nodes())], float)
-    points = np.asarray(contour, np.float64)
+    if isinstance(contour, str | bytes | dict):
+        raise TypeError(f"a contour must be a graph or (N, 2) positions, got {contour!r}")
+    try:
+        points = np.asarray(contour, np.float64)
+    except (TypeError, ValueError) as error:
+        raise TypeError(f"contour positions must be numbers, got {contour!r}") from error
     if points.ndim != 2 or points.shape[1] != 2 or len(points) == 0:
         raise PlanError(f"contour positions must have shape (N, 2), got {points.shape}")
+    if not np.isfinite(points).all():
+        raise PlanError("contour positions must be finite")
     return points
 
 
@@ -257,14 +268,14 @@ def flatten_plan(
     current, target
         Contour graphs with the same node count (``pos`` attributes, nodes ``0..N-1``).
     max_steps
-        At most this many steps (>= 1).
+        At most this many steps (integer >= 1).
     min_error
-        Nodes whose own L1 error (pixels) is below this are left alone.
+        Nodes whose own L1 error (pixels) is below this are left alone (finite, >= 0).
     min_separation
-        Ring distance between picks; default ``N // 8``.
+        Ring distance between picks; default ``N // 8``. Range: integer in [0, N // 2].
     flap_width
-        Ring neighbours on each side averaged into a node's flap error (>= 0); default
-        ``N // 32``. 0 ranks nodes by their own L1 error.
+        Ring neighbours on each side averaged into a node's flap error; default
+        ``N // 32``. 0 ranks nodes by their own L1 error. Range: integer in [0, N // 2].
     outward_first
         Rank the nodes with a target outside the current contour first.
     done_targets
@@ -281,9 +292,23 @@ def flatten_plan(
     Plan
         :attr:`PlanKind.FLATTEN`; pick nodes index ``current``, place nodes index ``target``. It may
         have no step when every node is within ``min_error``.
+
+    Raises
+    ------
+    PlanError
+        Graphs that are not contour graphs of the same node count (:func:`check_graph`),
+        ``done_targets`` outside ``0..N-1``.
+    TypeError, ValueError
+        A parameter of the wrong type or outside its range (the message names it).
     """
-    if max_steps < 1:
-        raise PlanError(f"max_steps must be at least 1, got {max_steps}")
+    max_steps = check_integer(max_steps, "max_steps", minimum=1)
+    min_error = check_number(min_error, "min_error", minimum=0.0)
+    if not isinstance(outward_first, bool):
+        raise TypeError(f"outward_first must be a bool, got {outward_first!r}")
+    if not isinstance(match, Correspondence | str):
+        raise TypeError(f"match must be one of {MATCHES} or a Correspondence, got {match!r}")
+    check_graph(current, "current", kind=GraphKind.CONTOUR)
+    check_graph(target, "target", kind=GraphKind.CONTOUR)
     a, b = _positions(current), _positions(target)
     matched = match if isinstance(match, Correspondence) else match_nodes(a, b, match=match)
     if len(a) != len(b) or len(matched.target_index) != len(a):
@@ -292,10 +317,21 @@ def flatten_plan(
             f"and {len(matched.target_index)}"
         )
     n = len(a)
-    separation = max(n // 8, 1) if min_separation is None else min_separation
-    flap = n // 32 if flap_width is None else flap_width
-    if flap < 0:
-        raise PlanError(f"flap_width must be >= 0, got {flap}")
+    # Ring distances beyond half the ring mean the same as half the ring.
+    separation = (
+        max(n // 8, 1)
+        if min_separation is None
+        else check_integer(min_separation, "min_separation", minimum=0, maximum=n // 2)
+    )
+    flap = (
+        n // 32
+        if flap_width is None
+        else check_integer(flap_width, "flap_width", minimum=0, maximum=n // 2)
+    )
+    if isinstance(done_targets, str | bytes) or not all(
+        isinstance(t, Integral) and not isinstance(t, bool) for t in done_targets
+    ):
+        raise TypeError(f"done_targets must be target node ids (ints), got {done_targets!r}")
     displacement = b[matched.target_index] - a
     errors = np.abs(displacement).sum(axis=1)
     window = (np.arange(n)[:, None] + np.arange(-flap, flap + 1)[None, :]) % n
@@ -323,7 +359,7 @@ def flatten_plan(
                 Target(int(node), tuple(a[node].tolist())), Target(place, tuple(b[place].tolist()))
             )
         )
-    width, height = current.graph.get(IMAGE_SIZE, (0, 0))
+    width, height = current.graph[IMAGE_SIZE]
     return Plan(
         PlanKind.FLATTEN.value, current.graph.get(CATEGORY), (int(width), int(height)), tuple(steps)
     )

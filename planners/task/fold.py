@@ -28,8 +28,10 @@ from __future__ import annotations
 import networkx as nx
 import numpy as np
 
+from planners.task.checks import check_category_name, check_graph
 from planners.task.plan import Plan, PlanError, PlanKind, Step, Target
-from planners.task.schema import CATEGORY, IMAGE_SIZE, KIND, LENGTH, POS, NodeKind
+from planners.task.schema import CATEGORY, IMAGE_SIZE, KIND, LENGTH, POS, GraphKind, NodeKind
+from robots.checks import check_vector
 
 __all__ = ["FOLD_STEPS", "fold_plan", "leaf_parent"]
 
@@ -65,17 +67,35 @@ for _name in ("shorts", "skirt", "underwear"):
 
 
 def leaf_parent(skeleton: nx.Graph, leaf: int) -> int:
-    """The node a leaf's branch grows from: walk from ``leaf`` past degree-2 nodes."""
+    """The node a leaf's branch grows from: walk from ``leaf`` past degree-2 nodes.
+
+    Raises
+    ------
+    PlanError
+        ``leaf`` is not a node of degree 1 (a one-node skeleton has no branch to fold).
+    """
+    if leaf not in skeleton or skeleton.degree[leaf] != 1:
+        degree = skeleton.degree[leaf] if leaf in skeleton else None
+        raise PlanError(
+            f"node {leaf!r} is not the end of a branch (degree {degree}, expected 1):"
+            " it has no parent to fold onto"
+        )
     previous, current = leaf, next(iter(skeleton.neighbors(leaf)))
-    while skeleton.degree[current] == 2:
+    # At most N steps: a walk on a simple graph past degree-2 nodes cannot revisit a node
+    # except round a ring, which a degree-1 start cannot enter.
+    for _ in range(skeleton.number_of_nodes()):
+        if skeleton.degree[current] != 2:
+            return current
         a, b = skeleton.neighbors(current)
         previous, current = current, (b if a == previous else a)
-    return current
+    raise PlanError(f"the branch from leaf {leaf} never ends")
 
 
 def _garment_frame(positions: np.ndarray, up: tuple[float, float]) -> np.ndarray:
     """Positions rotated so that ``up`` (image coordinates) points to -y."""
-    ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
+    direction = np.asarray(up, np.float64)
+    direction = direction / np.abs(direction).max()  # no underflow for tiny directions
+    ux, uy = direction / np.hypot(*direction)
     # Rotation taking (ux, uy) to (0, -1); the x axis follows as "garment right".
     rotation = np.array([[-uy, ux], [-ux, -uy]])
     return positions @ rotation.T
@@ -187,9 +207,15 @@ def fold_plan(
     Raises
     ------
     PlanError
-        If the graph has no leaf, or fewer leaves than the category's plan needs, or the
-        category is unknown.
+        If the graph has no leaf or no branch (a one-node skeleton), fewer leaves than the
+        category's plan needs, is not a skeleton graph, or the category is unknown.
+    TypeError, ValueError
+        ``skeleton`` is not a graph, ``category`` not a string, ``up`` not two finite numbers
+        or zero.
     """
+    check_graph(skeleton, "skeleton", kind=GraphKind.SKELETON)
+    category = check_category_name(category)
+    up = tuple(check_vector(up, "up", length=2, nonzero=True).tolist())
     if category is None:
         category = skeleton.graph.get(CATEGORY)
     if category is not None and category not in FOLD_STEPS:
@@ -197,8 +223,11 @@ def fold_plan(
     leaves = sorted(n for n, kind in skeleton.nodes(data=KIND) if kind == NodeKind.LEAF)
     if not leaves:
         raise PlanError("skeleton graph has no leaf to fold")
-    if np.hypot(*up) == 0:
-        raise PlanError("up direction must be non-zero")
+    if skeleton.number_of_edges() == 0:
+        raise PlanError(
+            f"skeleton graph has {skeleton.number_of_nodes()} node(s) and no branch: nothing"
+            " to fold (the garment is a blob without limbs)"
+        )
     positions = {n: np.asarray(skeleton.nodes[n][POS], np.float64) for n in skeleton.nodes}
     nodes = sorted(positions)
     rotated = _garment_frame(np.array([positions[n] for n in nodes]), up)

@@ -9,7 +9,8 @@ The JSON form sits beside the fold and flatten plans' (:mod:`planners.task.plan`
 
 ``pick`` is the same ``{"node", "xy"}`` target as in fold and flatten steps: the node of the area's
 graph at the grasp point (``null`` when the plan was made without graphs). Every step places at
-the plan's ``place``. Grasp points come from :mod:`graphcloth.grasp`; this module takes any
+the plan's ``place``; the form's JSON Schema is ``planners/task/pick_plan.schema.json``.
+Grasp points come from :mod:`graphcloth.grasp`; this module takes any
 object with ``xy``, ``depth``, ``score`` and ``strategy`` (it does not import ``graphcloth``).
 """
 
@@ -24,6 +25,7 @@ from typing import Any, ClassVar, Protocol
 import networkx as nx
 import numpy as np
 
+from planners.task.documents import check_document, check_inside, load_schema, read_json
 from planners.task.plan import PlanError, PlanKind, Target
 from planners.task.schema import KIND, LENGTH, PATH, POS, GraphKind, NodeKind
 from robots.camera import PinholeCamera
@@ -42,6 +44,9 @@ __all__ = [
     "camera_from_arrays",
     "pick_plan",
 ]
+
+#: The JSON Schema of pick plans, a file of this package.
+PICK_PLAN_SCHEMA = "pick_plan.schema.json"
 
 #: ``"top"``: areas nearest the camera (top of the pile) first; ``"cluster"``: by area label.
 ORDERS = ("top", "cluster")
@@ -177,34 +182,52 @@ class PickPlan:
         }
 
     @classmethod
-    def from_json(cls, document: dict[str, Any]) -> PickPlan:
-        try:
-            if document["kind"] != cls.kind:
-                raise PlanError(f"not a pick plan: kind is {document['kind']!r}")
-            width, height = document["image_size"]
-            return cls(
-                image_size=(int(width), int(height)),
-                place=Place.from_json(document["place"]),
-                steps=tuple(Pick.from_json(step) for step in document["steps"]),
-                category=document.get("category"),
-            )
-        except (KeyError, TypeError, ValueError) as error:
-            if isinstance(error, PlanError):
-                raise
-            raise PlanError(f"not a pick plan document: {error!r}") from error
+    def from_json(cls, document: Any, *, where: str = "pick plan document") -> PickPlan:
+        """The pick plan of a JSON document, checked against ``pick_plan.schema.json``.
+
+        Raises
+        ------
+        PlanError
+            The first offending field, by its path in the document.
+        """
+        if isinstance(document, dict) and "kind" in document and document["kind"] != cls.kind:
+            raise PlanError(f"{where}: not a pick plan, kind is {document['kind']!r}")
+        check_document(document, load_schema(PICK_PLAN_SCHEMA), error=PlanError, where=where)
+        width, height = (int(v) for v in document["image_size"])
+        for index, step in enumerate(document["steps"]):
+            field = f"{where}.steps[{index}].pick.xy"
+            check_inside(step["pick"]["xy"], (width, height), field, error=PlanError)
+        return cls(
+            image_size=(width, height),
+            place=Place.from_json(document["place"]),
+            steps=tuple(Pick.from_json(step) for step in document["steps"]),
+            category=document.get("category"),
+        )
 
     def save(self, path: str | Path) -> None:
-        """Write the plan as JSON to ``path``."""
-        Path(path).write_text(json.dumps(self.to_json(), indent=1))
+        """Write the plan as standard JSON (no ``NaN``) to ``path``.
+
+        Raises
+        ------
+        PlanError
+            The plan does not follow the schema (it would not load back).
+        """
+        document = self.to_json()
+        PickPlan.from_json(document, where="pick plan")
+        Path(path).write_text(json.dumps(document, indent=1, allow_nan=False))
 
     @classmethod
     def load(cls, path: str | Path) -> PickPlan:
-        """Read a plan written by :meth:`save`."""
-        try:
-            document = json.loads(Path(path).read_text())
-        except (OSError, json.JSONDecodeError) as error:
-            raise PlanError(f"cannot read a plan from {path}: {error}") from error
-        return cls.from_json(document)
+        """Read a plan written by :meth:`save`.
+
+        Raises
+        ------
+        PlanError
+            The file cannot be read, is not JSON or does not follow ``pick_plan.schema.json``;
+            the message names the path and the field.
+        """
+        document = read_json(path, what="a pick plan", error=PlanError)
+        return cls.from_json(document, where=str(path))
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,8 @@ from enum import StrEnum
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from planners.task.documents import check_document, check_inside, load_schema, read_json
+
 if TYPE_CHECKING:
     from planners.task.pick import PickPlan
 
@@ -30,6 +32,9 @@ class PlanKind(StrEnum):
     FLATTEN = "flatten"
     PICK = "pick"
 
+
+#: The JSON Schema of fold and flatten plans, a file of this package.
+PLAN_SCHEMA = "plan.schema.json"
 
 #: The kinds a :class:`Plan` holds; pick plans are :class:`planners.task.pick.PickPlan`.
 PLAN_KINDS = (PlanKind.FOLD.value, PlanKind.FLATTEN.value)
@@ -107,44 +112,60 @@ class Plan:
         }
 
     @classmethod
-    def from_json(cls, document: dict[str, Any]) -> Plan:
+    def from_json(cls, document: Any, *, where: str = "plan document") -> Plan:
+        """The plan of a JSON document, checked against ``plan.schema.json``.
+
+        Raises
+        ------
+        PlanError
+            The first offending field, by its path in the document, or a pick plan.
+        """
         if isinstance(document, dict) and document.get("kind") == PlanKind.PICK:
             raise PlanError("a pick plan: read it with planners.task.PickPlan or load_plan")
-        try:
-            width, height = document["image_size"]
-            return cls(
-                kind=document["kind"],
-                category=document.get("category"),
-                image_size=(int(width), int(height)),
-                steps=tuple(Step.from_json(step) for step in document["steps"]),
-            )
-        except (KeyError, TypeError, ValueError) as error:
-            if isinstance(error, PlanError):
-                raise
-            raise PlanError(f"not a plan document: {error!r}") from error
+        check_document(document, load_schema(PLAN_SCHEMA), error=PlanError, where=where)
+        width, height = (int(v) for v in document["image_size"])
+        for index, step in enumerate(document["steps"]):
+            for part in ("pick", "place"):
+                field = f"{where}.steps[{index}].{part}.xy"
+                check_inside(step[part]["xy"], (width, height), field, error=PlanError)
+        return cls(
+            kind=document["kind"],
+            category=document.get("category"),
+            image_size=(width, height),
+            steps=tuple(Step.from_json(step) for step in document["steps"]),
+        )
 
     def save(self, path: str | Path) -> None:
-        """Write the plan as JSON to ``path``."""
-        Path(path).write_text(json.dumps(self.to_json(), indent=1))
+        """Write the plan as standard JSON (no ``NaN``) to ``path``.
+
+        Raises
+        ------
+        PlanError
+            The plan does not follow the schema (it would not load back).
+        """
+        document = self.to_json()
+        Plan.from_json(document, where="plan")
+        Path(path).write_text(json.dumps(document, indent=1, allow_nan=False))
 
     @classmethod
     def load(cls, path: str | Path) -> Plan:
-        """Read a plan written by :meth:`save`."""
-        try:
-            document = json.loads(Path(path).read_text())
-        except (OSError, json.JSONDecodeError) as error:
-            raise PlanError(f"cannot read a plan from {path}: {error}") from error
-        return cls.from_json(document)
+        """Read a plan written by :meth:`save`.
+
+        Raises
+        ------
+        PlanError
+            The file cannot be read, is not JSON or does not follow ``plan.schema.json``; the
+            message names the path and the field.
+        """
+        return cls.from_json(read_json(path, what="a plan", error=PlanError), where=str(path))
 
 
 def load_plan(path: str | Path) -> Plan | PickPlan:
     """Read any plan written by a plan's ``save`` (fold, flatten or pick), by its ``kind``."""
     from planners.task.pick import PickPlan  # pick.py imports this module
 
-    try:
-        document = json.loads(Path(path).read_text())
-    except (OSError, json.JSONDecodeError) as error:
-        raise PlanError(f"cannot read a plan from {path}: {error}") from error
+    document = read_json(path, what="a plan", error=PlanError)
     if not isinstance(document, dict):
-        raise PlanError(f"not a plan document: {path}")
-    return (PickPlan if document.get("kind") == PlanKind.PICK else Plan).from_json(document)
+        raise PlanError(f"{path} must hold a JSON object, got {type(document).__name__}")
+    reader = PickPlan if document.get("kind") == PlanKind.PICK else Plan
+    return reader.from_json(document, where=str(path))

@@ -1,0 +1,75 @@
+"""The one rule for which masks hold one garment: no garment, several garments, too small.
+
+Every graph builder (and anything else that needs "the garment" of a mask) calls
+:func:`single_garment`, so that a mask refused by one entry point is refused by all, with the
+same message:
+
+- *no garment*: no pixel is set (:class:`graphcloth.masks.MaskError`, from
+  :func:`graphcloth.masks.validate_mask`, which also refuses wrong types and a "garment" that
+  touches all four image borders);
+- *several garments*: more than one 8-connected region of at least :data:`SPECK_SHARE` of the
+  largest region's area (:class:`GraphError`); smaller regions are specks of segmentation
+  noise and are dropped;
+- *too small*: the garment is narrower than :data:`MIN_WIDTH` pixels everywhere, i.e. no
+  ``MIN_WIDTH`` x ``MIN_WIDTH`` block of pixels lies inside it (:class:`GraphError`): a single
+  pixel or a 1-2 px line has neither a medial axis nor an outline with an inside.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from graphcloth.graphs.attributes import GraphError
+from graphcloth.masks import validate_mask
+
+__all__ = ["MIN_WIDTH", "SPECK_SHARE", "single_garment"]
+
+#: A garment is at least this wide (pixels) somewhere.
+MIN_WIDTH = 3
+#: Regions smaller than this share of the largest region's area are noise, not garments.
+SPECK_SHARE = 0.01
+
+
+def single_garment(mask: np.ndarray) -> np.ndarray:
+    """The garment of a one-garment mask, as a ``bool`` ``(H, W)`` mask without specks.
+
+    Parameters
+    ----------
+    mask
+        ``bool`` ``(H, W)`` mask (or ``uint8`` 0/1 or 0/255), see
+        :func:`graphcloth.masks.validate_mask`.
+
+    Returns
+    -------
+    np.ndarray
+        ``bool`` ``(H, W)``: the garment's region (8-connected), holes kept, specks dropped.
+
+    Raises
+    ------
+    graphcloth.masks.MaskError
+        Not a usable mask, or no garment pixel.
+    GraphError
+        Several garments, or a garment that is too small (see the module docstring).
+    """
+    mask = validate_mask(mask)
+    n_labels, labels, stats, _ = cv2.connectedComponentsWithStats(
+        mask.view(np.uint8), connectivity=8
+    )
+    areas = stats[1:, cv2.CC_STAT_AREA]
+    parts = np.flatnonzero(areas >= SPECK_SHARE * areas.max())
+    if len(parts) > 1:
+        raise GraphError(
+            f"mask has {len(parts)} separate regions of {sorted(areas[parts].tolist())[::-1]} px;"
+            " expected one garment"
+        )
+    garment = labels == parts[0] + 1
+    kernel = np.ones((MIN_WIDTH, MIN_WIDTH), np.uint8)
+    if not cv2.erode(
+        garment.view(np.uint8), kernel, borderType=cv2.BORDER_CONSTANT, borderValue=0
+    ).any():
+        raise GraphError(
+            f"garment is too small: {int(areas[parts[0]])} px, narrower than {MIN_WIDTH} px"
+            " everywhere"
+        )
+    return garment

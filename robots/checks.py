@@ -1,0 +1,171 @@
+"""Argument checks at the public boundary: numbers, vectors and seeds, with messages that name
+the argument and its allowed range.
+
+One module for the whole library, in its lowest layer so that ``robots``, ``planners`` and
+``graphcloth`` share it (``graphcloth.randomness`` re-exports the seed reading). Numpy only.
+
+A check returns the value in its plain form (``int``, ``float``, float64 array) or raises
+``TypeError`` (not a number / not a vector / not a seed) or ``ValueError`` (NaN, out of range,
+wrong length); every message starts with the argument's name.
+"""
+
+from __future__ import annotations
+
+import math
+from numbers import Integral, Real
+from typing import Any
+
+import numpy as np
+
+__all__ = ["as_generator", "as_seed", "check_integer", "check_number", "check_vector"]
+
+
+def _range_text(minimum, maximum, low_open: bool, high_open: bool) -> str:
+    low = "(-inf" if minimum is None else ("(" if low_open else "[") + f"{minimum:g}"
+    high = "inf)" if maximum is None else f"{maximum:g}" + (")" if high_open else "]")
+    return f"{low}, {high}"
+
+
+def check_number(
+    value: Any,
+    name: str,
+    *,
+    minimum: float | None = None,
+    maximum: float | None = None,
+    low_open: bool = False,
+    high_open: bool = False,
+    allow_inf: bool = False,
+) -> float:
+    """``value`` as a ``float`` after checking it is a real number in the allowed range.
+
+    Parameters
+    ----------
+    value
+        The argument.
+    name
+        Its name, for the message.
+    minimum, maximum
+        Bounds (``None``: unbounded); ``low_open`` / ``high_open`` exclude them.
+    allow_inf
+        Accept ``+-inf`` when the bounds do (e.g. "no limit"); NaN is always refused.
+
+    Raises
+    ------
+    TypeError
+        ``value`` is not a real number (``bool`` included: it is not a quantity).
+    ValueError
+        ``value`` is NaN, infinite (unless allowed) or outside the range.
+    """
+    allowed = _range_text(minimum, maximum, low_open, high_open)
+    if isinstance(value, bool | np.bool_) or not isinstance(value, Real):
+        raise TypeError(f"{name} must be a real number in {allowed}, got {type(value).__name__}")
+    number = float(value)
+    if math.isnan(number) or (math.isinf(number) and not allow_inf):
+        raise ValueError(f"{name} must be a finite number in {allowed}, got {number}")
+    below = minimum is not None and (number <= minimum if low_open else number < minimum)
+    above = maximum is not None and (number >= maximum if high_open else number > maximum)
+    if below or above:
+        raise ValueError(f"{name} must be in {allowed}, got {number:g}")
+    return number
+
+
+def check_integer(
+    value: Any, name: str, *, minimum: int | None = None, maximum: int | None = None
+) -> int:
+    """``value`` as an ``int`` after checking it is an integer in ``[minimum, maximum]``.
+
+    ``2.0`` and ``2.5`` are refused alike: a count given as a float is a caller's mistake.
+
+    Raises
+    ------
+    TypeError
+        ``value`` is not an integer (``bool`` and floats included).
+    ValueError
+        ``value`` is outside the range.
+    """
+    allowed = _range_text(minimum, maximum, False, False)
+    if isinstance(value, bool | np.bool_) or not isinstance(value, Integral):
+        raise TypeError(f"{name} must be an integer in {allowed}, got {value!r}")
+    number = int(value)
+    if (minimum is not None and number < minimum) or (maximum is not None and number > maximum):
+        raise ValueError(f"{name} must be an integer in {allowed}, got {number}")
+    return number
+
+
+def check_vector(value: Any, name: str, *, length: int, nonzero: bool = False) -> np.ndarray:
+    """``value`` as a float64 ``(length,)`` array of finite numbers.
+
+    Parameters
+    ----------
+    nonzero
+        Refuse the zero vector (a direction).
+
+    Raises
+    ------
+    TypeError
+        ``value`` is a string, a mapping or holds something that is not a number.
+    ValueError
+        Wrong shape, NaN / inf, or the zero vector when ``nonzero``.
+    """
+    if isinstance(value, str | bytes | dict):
+        raise TypeError(f"{name} must be {length} numbers, got {type(value).__name__}")
+    try:
+        array = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as error:
+        raise TypeError(f"{name} must be {length} numbers, got {value!r}") from error
+    if array.shape != (length,):
+        raise ValueError(f"{name} must have shape ({length},), got shape {array.shape}")
+    if not np.isfinite(array).all():
+        raise ValueError(f"{name} must be finite, got {array.tolist()}")
+    if nonzero and not array.any():
+        raise ValueError(f"{name} must be a non-zero direction, got {array.tolist()}")
+    return array
+
+
+def as_generator(
+    rng: int | np.random.Generator | None, *, name: str = "rng"
+) -> np.random.Generator:
+    """The Generator that ``rng`` stands for.
+
+    Parameters
+    ----------
+    rng
+        A non-negative integer seed (a new Generator seeded with it) or a Generator (returned
+        as it is). ``None`` is refused: sampling without a seed would not be reproducible.
+        Floats (``1.5``, and ``2.0`` too), ``bool`` and negative integers are refused.
+    name
+        Who asks (a function or transform name), for the error messages.
+
+    Raises
+    ------
+    ValueError
+        ``rng`` is ``None`` or a negative integer.
+    TypeError
+        ``rng`` is neither an integer nor a Generator.
+    """
+    if rng is None:
+        raise ValueError(f"{name} samples: pass rng=<int seed> or a numpy.random.Generator")
+    if isinstance(rng, np.random.Generator):
+        return rng
+    if isinstance(rng, bool) or not isinstance(rng, int | np.integer):
+        raise TypeError(
+            f"{name}: rng must be an int seed or a numpy.random.Generator, got {type(rng).__name__}"
+        )
+    return np.random.default_rng(as_seed(rng, name=name))
+
+
+def as_seed(rng: int, *, name: str = "rng") -> int:
+    """``rng`` as a plain non-negative ``int``, for results that are named or resumed by it.
+
+    Raises
+    ------
+    TypeError
+        ``rng`` is not an integer (a Generator cannot name a cache file or restart an epoch).
+    ValueError
+        ``rng`` is negative.
+    """
+    if isinstance(rng, bool) or not isinstance(rng, int | np.integer):
+        raise TypeError(f"{name}: rng must be an int seed here, got {type(rng).__name__}")
+    if rng < 0:
+        raise ValueError(f"{name}: rng must be a non-negative integer seed, got {rng}")
+    return int(rng)
