@@ -30,6 +30,7 @@ from robots.baxter_joints import (
     finger_positions,
     grasp_frame_name,
 )
+from robots.checks import as_generator, check_number
 from robots.obstacles import Obstacle
 
 __all__ = [
@@ -206,10 +207,17 @@ class BaxterModel:
 
         Raises
         ------
+        TypeError
+            If ``q`` is not numbers (a string, a mapping, ...).
         ValueError
             If ``q`` has the wrong shape or holds NaN / inf.
         """
-        vector = np.asarray(q, dtype=np.float64)
+        if isinstance(q, str | bytes | dict):
+            raise TypeError(f"configuration must be {self.nq} numbers, got {type(q).__name__}")
+        try:
+            vector = np.asarray(q, dtype=np.float64)
+        except (TypeError, ValueError) as error:
+            raise TypeError(f"configuration must be {self.nq} numbers, got {q!r}") from error
         if vector.shape != (self.nq,):
             raise ValueError(
                 f"configuration must have shape ({self.nq},) for joints {self.joint_names}, "
@@ -230,9 +238,10 @@ class BaxterModel:
         Parameters
         ----------
         rng : numpy.random.Generator or int
-            Generator, or a seed for a new one.
+            Generator, or a non-negative seed for a new one (see
+            :func:`robots.checks.as_generator`).
         """
-        generator = np.random.default_rng(rng)
+        generator = as_generator(rng, name="random_configuration")
         return generator.uniform(self.lower, self.upper)
 
     def to_full_q(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
@@ -267,7 +276,7 @@ class BaxterModel:
         unknown = [name for name in values if name not in self.joint_names]
         if missing or unknown:
             raise ValueError(f"joint values: missing {missing}, unknown {unknown}")
-        return np.array([float(values[name]) for name in self.joint_names])
+        return np.array([check_number(values[name], name) for name in self.joint_names])
 
     def _full_indices(self) -> np.ndarray:
         return np.array([self.full_joint_names.index(name) for name in self.joint_names])

@@ -12,12 +12,26 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robots.checks import check_integer, check_number, check_vector
+
 #: Default image size (rows, columns) and vertical field of view. Shaped after the Kinect v2
 #: depth sensor of the reference experiments (60 deg vertical field of view, 0.5-4.5 m range).
 KINECT_V2_HEIGHT = 480
 KINECT_V2_WIDTH = 640
 KINECT_V2_FOVY_DEG = 60.0
 KINECT_V2_RANGE = (0.5, 4.5)
+#: Largest image side, pixels, that a camera may have.
+MAX_IMAGE_SIDE = 65536
+
+
+def _numbers(value, name: str) -> np.ndarray:
+    """``value`` as a float array; ``TypeError`` naming ``name`` for strings and non-numbers."""
+    if isinstance(value, str | bytes | dict):
+        raise TypeError(f"{name} must be numbers, got {type(value).__name__}")
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as error:
+        raise TypeError(f"{name} must be numbers, got {value!r}") from error
 
 
 def look_at(
@@ -36,12 +50,12 @@ def look_at(
     -------
     np.ndarray, shape (4, 4)
     """
-    eye = np.asarray(eye, dtype=float)
-    forward = np.asarray(target, dtype=float) - eye
+    eye = check_vector(eye, "eye", length=3)
+    forward = check_vector(target, "target", length=3) - eye
     if np.linalg.norm(forward) < 1e-9:
         raise ValueError("camera eye and target coincide")
     forward /= np.linalg.norm(forward)
-    up_vector = np.asarray(up, dtype=float)
+    up_vector = check_vector(up, "up", length=3, nonzero=True)
     right = np.cross(forward, up_vector)
     if np.linalg.norm(right) < 1e-9:
         raise ValueError("camera up direction is parallel to the viewing direction")
@@ -79,15 +93,33 @@ class PinholeCamera:
     far: float = KINECT_V2_RANGE[1]
 
     def __post_init__(self) -> None:
-        if self.width < 1 or self.height < 1:
-            raise ValueError(f"image size must be positive, got {self.width}x{self.height}")
-        if not 0.0 < self.fovy_deg < 180.0:
-            raise ValueError(f"vertical field of view must be in (0, 180) deg, got {self.fovy_deg}")
-        if not 0.0 < self.near < self.far:
+        check_integer(self.width, "width", minimum=1, maximum=MAX_IMAGE_SIDE)
+        check_integer(self.height, "height", minimum=1, maximum=MAX_IMAGE_SIDE)
+        check_number(
+            self.fovy_deg,
+            "fovy_deg (vertical field of view, degrees)",
+            minimum=0.0,
+            maximum=180.0,
+            low_open=True,
+            high_open=True,
+        )
+        check_number(self.near, "near", minimum=0.0, low_open=True)
+        check_number(self.far, "far", minimum=0.0, low_open=True)
+        if not self.near < self.far:
             raise ValueError(f"need 0 < near < far, got near={self.near}, far={self.far}")
-        pose = np.asarray(self.pose, dtype=float)
-        if pose.shape != (4, 4) or not np.allclose(pose[:3, :3].T @ pose[:3, :3], np.eye(3)):
-            raise ValueError("camera pose must be a (4, 4) rigid transform")
+        if isinstance(self.pose, str | bytes | dict):
+            raise TypeError(f"camera pose must be a (4, 4) array, got {type(self.pose).__name__}")
+        try:
+            pose = np.asarray(self.pose, dtype=float)
+        except (TypeError, ValueError) as error:
+            raise TypeError(f"camera pose must be a (4, 4) array, got {self.pose!r}") from error
+        if (
+            pose.shape != (4, 4)
+            or not np.isfinite(pose).all()
+            or not np.allclose(pose[:3, :3].T @ pose[:3, :3], np.eye(3))
+            or not np.allclose(pose[3], [0.0, 0.0, 0.0, 1.0])
+        ):
+            raise ValueError("camera pose must be a finite (4, 4) rigid transform")
         object.__setattr__(self, "pose", pose)
 
     @property
@@ -124,8 +156,10 @@ class PinholeCamera:
             World points, metres.
         """
         u_arr, v_arr, depth_arr = np.broadcast_arrays(
-            np.asarray(u, dtype=float), np.asarray(v, dtype=float), np.asarray(depth, dtype=float)
+            _numbers(u, "u"), _numbers(v, "v"), _numbers(depth, "depth")
         )
+        if not (np.isfinite(u_arr).all() and np.isfinite(v_arr).all()):
+            raise ValueError("pixel coordinates u, v must be finite")
         if not np.all(np.isfinite(depth_arr)) or np.any(depth_arr <= 0.0):
             raise ValueError("depth must be finite and positive")
         k = self.intrinsics
@@ -152,9 +186,11 @@ class PinholeCamera:
         ValueError
             If a point lies behind the camera.
         """
-        array = np.asarray(points, dtype=float)
-        if array.shape[-1] != 3:
+        array = _numbers(points, "points")
+        if array.ndim not in (1, 2) or array.shape[-1] != 3:
             raise ValueError(f"points must have shape (3,) or (N, 3), got {array.shape}")
+        if not np.isfinite(array).all():
+            raise ValueError("points must be finite")
         camera_points = (array - self.pose[:3, 3]) @ self.pose[:3, :3]
         depth = -camera_points[..., 2]
         if np.any(depth <= 0.0):
@@ -196,8 +232,7 @@ def overhead_camera(
     fovy_deg : float
         Vertical field of view, degrees.
     """
-    if height_above <= 0.0:
-        raise ValueError(f"camera height above its target must be positive, got {height_above}")
-    target = np.asarray(center, dtype=float)
+    check_number(height_above, "height_above", minimum=0.0, low_open=True)
+    target = check_vector(center, "center", length=3)
     eye = target + np.array([0.0, 0.0, height_above])
     return PinholeCamera(width, height, fovy_deg, look_at(eye, target, up=(1.0, 0.0, 0.0)))

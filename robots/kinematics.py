@@ -17,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from robots.baxter import BaxterModel, arm_joint_names
+from robots.checks import as_generator, check_integer, check_number, check_vector
 
 IKMode = Literal["pose", "top_down"]
 DOWN = np.array([0.0, 0.0, -1.0])
@@ -54,7 +55,12 @@ class IKSolution:
 
 def _check_target(target: np.ndarray | Sequence, mode: str) -> tuple[np.ndarray, np.ndarray]:
     """Return (position (3,), rotation (3, 3) or None-like identity) after validation."""
-    array = np.asarray(target, dtype=np.float64)
+    if isinstance(target, str | bytes | dict):
+        raise TypeError(f"IK target must be an array of numbers, got {type(target).__name__}")
+    try:
+        array = np.asarray(target, dtype=np.float64)
+    except (TypeError, ValueError) as error:
+        raise TypeError(f"IK target must be an array of numbers, got {target!r}") from error
     if not np.all(np.isfinite(array)):
         raise ValueError("IK target contains non-finite values")
     if array.shape == (3,) and mode == "top_down":
@@ -194,20 +200,20 @@ def solve_ik(
     axis : array_like, shape (3,)
         Target direction of the approach (z) axis for ``"top_down"``; straight down by default.
     q0 : array_like, shape (nq,), optional
-        First start (default: ``robot.neutral()``); later starts are drawn uniformly within
-        the limits.
+        First start (default: ``robot.neutral()``), within the joint limits; later starts are
+        drawn uniformly within the limits.
     rng : numpy.random.Generator or int
-        Generator or seed for the restarts.
+        Generator or non-negative seed for the restarts (see :func:`robots.checks.as_generator`).
     restarts : int
-        Random starts tried after ``q0``.
+        Random starts tried after ``q0`` (>= 0).
     max_iterations : int
-        Iterations per start.
+        Iterations per start (>= 1).
     damping : float
-        Damping of the least-squares step (lambda, in the units of the task error).
+        Damping of the least-squares step (lambda, in the units of the task error; > 0).
     position_tolerance : float
-        Metres.
+        Metres (> 0).
     angle_tolerance : float
-        Radians.
+        Radians (> 0).
     collision_free : bool
         Accept only solutions for which ``robot.in_collision`` is False.
 
@@ -221,23 +227,45 @@ def solve_ik(
         Target farther from the shoulder than the arm can reach, or no start converged within
         tolerance (and collision-free, when asked).
     ValueError
-        Malformed target, unknown arm or mode, wrong ``q0`` length.
+        Malformed target, unknown arm or mode, wrong ``q0`` length, ``q0`` outside the joint
+        limits, a zero ``axis``, an option outside its range (the message names it).
+    TypeError
+        A target, ``axis``, ``q0`` or option that is not numbers, or a ``rng`` that is not a
+        seed or Generator.
     """
+    if not isinstance(robot, BaxterModel):
+        raise TypeError(f"robot must be a BaxterModel, got {type(robot).__name__}")
     if mode not in ("pose", "top_down"):
         raise ValueError(f"unknown IK mode {mode!r}; expected 'pose' or 'top_down'")
-    if restarts < 0 or max_iterations < 1:
-        raise ValueError("restarts must be >= 0 and max_iterations >= 1")
+    restarts = check_integer(restarts, "restarts", minimum=0)
+    max_iterations = check_integer(max_iterations, "max_iterations", minimum=1)
+    damping = check_number(damping, "damping", minimum=0.0, low_open=True)
+    position_tolerance = check_number(
+        position_tolerance, "position_tolerance", minimum=0.0, low_open=True
+    )
+    angle_tolerance = check_number(angle_tolerance, "angle_tolerance", minimum=0.0, low_open=True)
+    if not isinstance(collision_free, bool):
+        raise TypeError(f"collision_free must be a bool, got {collision_free!r}")
+    generator = as_generator(rng, name="solve_ik")
     arm_name = robot.resolve_arm(arm)
     position, rotation = _check_target(target, mode)
-    direction = np.asarray(axis, dtype=np.float64)
-    if direction.shape != (3,) or not np.isfinite(direction).all() or not direction.any():
-        raise ValueError("axis must be a finite, non-zero 3-vector")
+    direction = check_vector(axis, "axis", length=3, nonzero=True)
+    # scale first: the norm of a tiny axis (1e-300) underflows to 0
+    direction = direction / np.abs(direction).max()
     direction = direction / np.linalg.norm(direction)
     frame = robot.grasp_frame(arm_name)
     model = robot.model
     shoulder, reach = _reach_bound(model, arm_name, frame)
     data = model.createData()
     start = robot.neutral() if q0 is None else robot.check_q(q0)
+    outside = np.flatnonzero((start < robot.lower) | (start > robot.upper))
+    if outside.size:
+        joint = int(outside[0])
+        raise ValueError(
+            f"q0 is outside the joint limits: {robot.joint_names[joint]} = {start[joint]:.4f}"
+            f" not in [{robot.lower[joint]:.4f}, {robot.upper[joint]:.4f}] rad"
+            f" ({outside.size} joint(s) outside)"
+        )
     pin.forwardKinematics(model, data, start)
     distance = float(np.linalg.norm(position - data.oMi[shoulder].translation))
     if distance > reach:
@@ -248,7 +276,6 @@ def solve_ik(
     free = np.array([model.joints[model.getJointId(n)].idx_q for n in arm_joint_names(arm_name)])
     task = _Task(robot, frame, free, mode, position, rotation, direction)
     lower, upper = robot.lower[free], robot.upper[free]
-    generator = np.random.default_rng(rng)
     collision_data = robot.create_data() if collision_free else None
     total_iterations = 0
     in_collision = 0
@@ -276,8 +303,12 @@ def solve_ik(
             in_collision += 1
         elif position_error + angle_error < sum(best):
             best = (position_error, angle_error)
+    closest = (
+        f"the others reached at best {best[0] * 1e3:.2f} mm / {np.degrees(best[1]):.2f} deg"
+        if np.isfinite(sum(best))
+        else "no other start came near"
+    )
     raise IKError(
         f"IK for the {arm_name} arm ({mode}) failed after {restarts + 1} starts: "
-        f"{in_collision} converged only into collision, the others reached at best "
-        f"{best[0] * 1e3:.2f} mm / {np.degrees(best[1]):.2f} deg"
+        f"{in_collision} converged only into collision, {closest}"
     )

@@ -25,10 +25,12 @@ from typing import Any, ClassVar, Protocol
 import networkx as nx
 import numpy as np
 
+from planners.task.checks import check_image_size
 from planners.task.documents import check_document, check_inside, load_schema, read_json
 from planners.task.plan import PlanError, PlanKind, Target
 from planners.task.schema import KIND, LENGTH, PATH, POS, GraphKind, NodeKind
 from robots.camera import PinholeCamera
+from robots.checks import check_number, check_vector
 
 __all__ = [
     "AXES",
@@ -269,9 +271,9 @@ def attach_grasp_node(
     xy : (float, float)
         The grasp pixel.
     radius : float
-        Pixels (>= 0; default 5).
+        Pixels (finite, >= 0; default 5).
     depth : float or None
-        Metres, stored on an added node.
+        Metres (> 0), stored on an added node.
 
     Returns
     -------
@@ -282,18 +284,23 @@ def attach_grasp_node(
     PlanError
         An empty graph, nodes not numbered ``0..N-1``, or a node without ``pos``.
     """
+    if not isinstance(graph, nx.Graph):
+        raise TypeError(f"graph must be a networkx.Graph, got {type(graph).__name__}")
+    point = check_vector(xy, "xy", length=2)
+    radius = check_number(radius, "radius", minimum=0.0)
+    if depth is not None:
+        depth = check_number(depth, "depth", minimum=0.0, low_open=True)
     n = graph.number_of_nodes()
     if n == 0:
         raise PlanError("cannot attach a grasp point to an empty graph")
     if set(graph.nodes) != set(range(n)):
         raise PlanError("graph nodes must be numbered 0..N-1")
-    if radius < 0:
-        raise PlanError(f"radius must be >= 0 px, got {radius}")
     try:
         positions = np.array([graph.nodes[k][POS] for k in range(n)], dtype=np.float64)
-    except KeyError as error:
+    except (KeyError, TypeError, ValueError) as error:
         raise PlanError("every graph node needs a 'pos' (x, y) attribute") from error
-    point = np.asarray(xy, dtype=np.float64)
+    if positions.shape != (n, 2) or not np.isfinite(positions).all():
+        raise PlanError("every graph node needs a finite (x, y) 'pos'")
     distances = np.linalg.norm(positions - point, axis=1)
     nearest = int(np.argmin(distances))
     if distances[nearest] <= radius:
@@ -455,14 +462,20 @@ def pick_plan(
         No grasp, an unknown order, a missing depth or graph for an area, or a grasp pixel
         outside the image.
     """
+    if not isinstance(grasps, Mapping):
+        raise TypeError(f"grasps must map area labels to grasps, got {type(grasps).__name__}")
+    if not isinstance(place, Place):
+        raise TypeError(f"place must be a Place, got {type(place).__name__}")
     if not grasps:
         raise PlanError("a pick plan needs at least one grasp")
     if order not in ORDERS:
         raise PlanError(f"order must be one of {ORDERS}, got {order!r}")
-    width, height = image_size
+    width, height = check_image_size(image_size)
+    node_radius = check_number(node_radius, "node_radius", minimum=0.0)
     key: dict[int, float] = {}
     for label, grasp in grasps.items():
-        x, y = grasp.xy
+        x, y = check_vector(grasp.xy, f"grasps[{label}].xy", length=2)
+        check_number(grasp.depth, f"grasps[{label}].depth", minimum=0.0, low_open=True)
         if not (0 <= x <= width - 1 and 0 <= y <= height - 1):
             raise PlanError(
                 f"grasp of area {label} at {grasp.xy} is outside the image {image_size}"
