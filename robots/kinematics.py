@@ -209,7 +209,8 @@ def solve_ik(
     max_iterations : int
         Iterations per start (>= 1).
     damping : float
-        Damping of the least-squares step (lambda, in the units of the task error; > 0).
+        Damping of the least-squares step (lambda, in the units of the task error; in
+        (0, 1000]: beyond, steps vanish).
     position_tolerance : float
         Metres (> 0).
     angle_tolerance : float
@@ -239,7 +240,7 @@ def solve_ik(
         raise ValueError(f"unknown IK mode {mode!r}; expected 'pose' or 'top_down'")
     restarts = check_integer(restarts, "restarts", minimum=0)
     max_iterations = check_integer(max_iterations, "max_iterations", minimum=1)
-    damping = check_number(damping, "damping", minimum=0.0, low_open=True)
+    damping = check_number(damping, "damping", minimum=0.0, maximum=1e3, low_open=True)
     position_tolerance = check_number(
         position_tolerance, "position_tolerance", minimum=0.0, low_open=True
     )

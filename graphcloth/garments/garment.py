@@ -4,6 +4,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robots.checks import check_number
+
 from ..randomness import as_generator
 from .deform import sample_deformation
 from .pose import apply_pose, sample_pose
@@ -93,8 +95,9 @@ def sample_garment(
     image_size = check_image_size(image_size)
     if isinstance(fill, bool) or not (isinstance(fill, float | int) and 0.0 < fill <= 1.0):
         raise ValueError(f"fill must be a number in (0, 1], got {fill!r}")
-    if not 0.0 <= max_rotation_deg <= 180.0:
-        raise ValueError(f"max_rotation_deg must be in [0, 180], got {max_rotation_deg!r}")
+    check_number(max_rotation_deg, "max_rotation_deg", minimum=0.0, maximum=180.0)
+    if not isinstance(deform, bool):
+        raise TypeError(f"deform must be a bool, got {deform!r}")
     rng = as_generator(rng, name="sample_garment")
     shape = sample_shape(category, rng=rng)
     outline_m = shape.outline

@@ -6,6 +6,7 @@ import cv2
 import numpy as np
 
 from graphcloth.randomness import as_generator
+from robots.checks import check_integer
 from robots.geometry import signed_area
 
 BACKGROUNDS = ("table", "plain")
@@ -137,15 +138,21 @@ def render_garment(
     return Rendering(np.clip(scene, 0.0, 255.0, out=scene).astype(np.uint8), mask)
 
 
+#: Largest side, pixels, of a synthetic garment image.
+MAX_IMAGE_SIDE = 4096
+
+
 def check_image_size(image_size: tuple[int, int]) -> tuple[int, int]:
-    """Validate an image size (width, height), each an integer >= 16 pixels."""
+    """Validate an image size (width, height), each an integer in [16, :data:`MAX_IMAGE_SIDE`]
+    pixels (a synthetic image larger than that is a mistake, not a request for gigabytes)."""
     try:
         width, height = image_size
     except (TypeError, ValueError):
         raise ValueError(f"image_size must be (width, height), got {image_size!r}") from None
     for name, value in (("width", width), ("height", height)):
-        if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 16:
+        if isinstance(value, bool) or not isinstance(value, int | np.integer):
             raise ValueError(f"image_size {name} must be an integer >= 16 pixels, got {value!r}")
+        check_integer(value, f"image_size {name}", minimum=16, maximum=MAX_IMAGE_SIDE)
     return int(width), int(height)
 
 

@@ -7,13 +7,15 @@ attributes they carry); they convert to and from PyTorch Geometric ``Data`` and 
 
 from graphcloth.graphs.attributes import GraphError, GraphKind, NodeKind, leaves, node_positions
 from graphcloth.graphs.contour import contour_graph
-from graphcloth.graphs.io import graph_from_json, graph_to_json, load_graph, save_graph
+from graphcloth.graphs.io import check_graph, graph_from_json, graph_to_json, load_graph, save_graph
+from graphcloth.graphs.region import single_garment
 from graphcloth.graphs.skeleton import skeleton_graph
 
 __all__ = [
     "GraphError",
     "GraphKind",
     "NodeKind",
+    "check_graph",
     "contour_graph",
     "from_pyg",
     "graph_from_json",
@@ -22,6 +24,7 @@ __all__ = [
     "load_graph",
     "node_positions",
     "save_graph",
+    "single_garment",
     "skeleton_graph",
     "to_pyg",
 ]

@@ -32,7 +32,14 @@ from planners.task.schema import (
     NodeKind,
 )
 
-__all__ = ["GRAPH_SCHEMA", "graph_from_json", "graph_to_json", "load_graph", "save_graph"]
+__all__ = [
+    "GRAPH_SCHEMA",
+    "check_graph",
+    "graph_from_json",
+    "graph_to_json",
+    "load_graph",
+    "save_graph",
+]
 
 #: The JSON Schema of the form, a file of :mod:`planners.task`.
 GRAPH_SCHEMA = "graph.schema.json"
@@ -130,6 +137,20 @@ def graph_from_json(document: Any, *, where: str = "graph document") -> nx.Graph
     return graph
 
 
+def check_graph(graph: nx.Graph, name: str = "graph") -> nx.Graph:
+    """``graph`` after checking that it follows the graph schema, as a loaded file must.
+
+    Raises
+    ------
+    TypeError
+        ``graph`` is not a networkx graph.
+    GraphError
+        The first offending attribute, named as in the JSON form (``graph.nodes[3].pos``).
+    """
+    graph_from_json(graph_to_json(graph), where=name)
+    return graph
+
+
 def save_graph(graph: nx.Graph, path: str | Path) -> None:
     """Write a garment graph as standard JSON (no ``NaN``) to ``path``.
 
@@ -141,7 +162,7 @@ def save_graph(graph: nx.Graph, path: str | Path) -> None:
         The file cannot be written.
     """
     document = graph_to_json(graph)
-    graph_from_json(document, where="graph")
+    graph_from_json(document, where="graph")  # what is written must load back
     Path(path).write_text(json.dumps(document, indent=1, allow_nan=False))
 
 

@@ -27,6 +27,7 @@ import torch
 from torch_geometric.data import Data
 
 from graphcloth.graphs.attributes import GraphError, node_positions
+from graphcloth.graphs.io import check_graph
 from planners.task.schema import (
     CATEGORY,
     IMAGE_SIZE,
@@ -44,10 +45,19 @@ _KINDS = list(NodeKind)
 
 
 def to_pyg(graph: nx.Graph) -> Data:
-    """Convert a garment graph to a PyTorch Geometric ``Data`` (fields in the module docstring)."""
-    n_nodes = graph.number_of_nodes()
-    if n_nodes == 0:
+    """Convert a garment graph to a PyTorch Geometric ``Data`` (fields in the module docstring).
+
+    Raises
+    ------
+    TypeError
+        ``graph`` is not a networkx graph.
+    GraphError
+        ``graph`` does not follow the graph schema (:func:`graphcloth.graphs.check_graph`).
+    """
+    if isinstance(graph, nx.Graph) and graph.number_of_nodes() == 0:
         raise GraphError("cannot convert an empty graph")
+    check_graph(graph, "graph")
+    n_nodes = graph.number_of_nodes()
     width, height = graph.graph[IMAGE_SIZE]
     pos = node_positions(graph)
     pairs = sorted((min(u, v), max(u, v)) for u, v in graph.edges)
@@ -74,7 +84,22 @@ def to_pyg(graph: nx.Graph) -> Data:
 
 
 def from_pyg(data: Data) -> nx.Graph:
-    """Convert a ``Data`` made by :func:`to_pyg` (or following its fields) back to a graph."""
+    """Convert a ``Data`` made by :func:`to_pyg` (or following its fields) back to a graph.
+
+    Raises
+    ------
+    TypeError
+        ``data`` is not a ``Data`` or lacks one of the fields :func:`to_pyg` writes.
+    """
+    missing = [
+        field
+        for field in ("pos", "edge_index", "node_kind", "image_size", "graph_kind")
+        if getattr(data, field, None) is None
+    ]
+    if not isinstance(data, Data) or missing:
+        raise TypeError(
+            f"data must be a torch_geometric Data with the fields of to_pyg; missing {missing}"
+        )
     width, height = (int(v) for v in data.image_size.reshape(-1)[:2])
     graph = nx.Graph(
         **{

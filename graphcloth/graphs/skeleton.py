@@ -111,9 +111,12 @@ def skeleton_graph(
     if scale != 1.0:
         size = (max(round(box_w * scale), 1), max(round(box_h * scale), 1))
         work = cv2.resize(work, size, interpolation=cv2.INTER_AREA)
+    inside = work > 0.5
     if smooth_sigma > 0:
-        work = cv2.GaussianBlur(work, (0, 0), smooth_sigma)
-    work = np.pad(work > 0.5, 1)
+        # The blur rounds off outline noise; where it also fills a concave corner (an armpit)
+        # with pixels that are not garment, they are dropped, so the skeleton stays on it.
+        inside &= cv2.GaussianBlur(work, (0, 0), smooth_sigma) > 0.5
+    work = np.pad(inside, 1)
     n_regions, _ = cv2.connectedComponents(work.view(np.uint8), connectivity=8)
     # The garment passed the one-garment rule; smoothing at the working resolution can still
     # cut a thin part off or erase a thin garment.

@@ -127,12 +127,12 @@ def _resolve(schema: dict[str, Any], root: dict[str, Any]) -> dict[str, Any]:
 
 def _check(value: Any, schema: dict, root: dict, where: str, error: type[Exception]) -> None:
     schema = _resolve(schema, root)
+    if isinstance(value, float) and not math.isfinite(value):
+        raise error(f"{where} must be a finite number, got {value}")
     if "type" in schema:
         types = schema["type"] if isinstance(schema["type"], list) else [schema["type"]]
         if not any(_TYPES[t](value) for t in types):
             raise error(f"{where} must be {' or '.join(types)}, got {_short(value)}")
-    if isinstance(value, float) and not math.isfinite(value):
-        raise error(f"{where} must be a finite number, got {value}")
     if "const" in schema and value != schema["const"]:
         raise error(f"{where} must be {schema['const']!r}, got {_short(value)}")
     if "enum" in schema and (isinstance(value, list | dict) or value not in schema["enum"]):

@@ -11,7 +11,7 @@ order-keeping warp instead (:func:`warped_correspondence`). With matched nodes,
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from numbers import Integral
 
@@ -328,9 +328,10 @@ def flatten_plan(
         if flap_width is None
         else check_integer(flap_width, "flap_width", minimum=0, maximum=n // 2)
     )
-    if isinstance(done_targets, str | bytes) or not all(
-        isinstance(t, Integral) and not isinstance(t, bool) for t in done_targets
-    ):
+    if isinstance(done_targets, str | bytes | Mapping) or not isinstance(done_targets, Iterable):
+        raise TypeError(f"done_targets must be target node ids (ints), got {done_targets!r}")
+    done_targets = list(done_targets)
+    if not all(isinstance(t, Integral) and not isinstance(t, bool) for t in done_targets):
         raise TypeError(f"done_targets must be target node ids (ints), got {done_targets!r}")
     displacement = b[matched.target_index] - a
     errors = np.abs(displacement).sum(axis=1)
