@@ -14,6 +14,7 @@ appears on skeleton edges only; ``source`` is the lower node id. The form's JSON
 from __future__ import annotations
 
 import json
+from numbers import Real
 from pathlib import Path
 from typing import Any
 
@@ -66,12 +67,16 @@ def graph_to_json(graph: nx.Graph) -> dict[str, Any]:
 def _to_json(graph: nx.Graph) -> dict[str, Any]:
     width, height = graph.graph[IMAGE_SIZE]
     nodes = [
-        {"id": int(n), POS: [float(c) for c in data[POS]], KIND: data[KIND]}
+        {"id": int(n), POS: [_number(c, f"node {n} {POS}") for c in data[POS]], KIND: data[KIND]}
         for n, data in sorted(graph.nodes(data=True))
     ]
     edges = []
     for u, v, data in sorted(graph.edges(data=True), key=lambda e: (min(e[:2]), max(e[:2]))):
-        edge = {"source": int(min(u, v)), "target": int(max(u, v)), LENGTH: float(data[LENGTH])}
+        edge = {
+            "source": int(min(u, v)),
+            "target": int(max(u, v)),
+            LENGTH: _number(data[LENGTH], f"edge ({u}, {v}) {LENGTH}"),
+        }
         if PATH in data:
             edge[PATH] = [[int(x), int(y)] for x, y in data[PATH]]
         edges.append(edge)
@@ -82,6 +87,13 @@ def _to_json(graph: nx.Graph) -> dict[str, Any]:
         "nodes": nodes,
         "edges": edges,
     }
+
+
+def _number(value: Any, field: str) -> float:
+    """A number of the graph as a float; strings and bools are not numbers here."""
+    if isinstance(value, bool) or not isinstance(value, Real):
+        raise GraphError(f"{field} must be a number, got {value!r}")
+    return float(value)
 
 
 def graph_from_json(document: Any, *, where: str = "graph document") -> nx.Graph:

@@ -23,9 +23,12 @@ _GRAPH_KINDS = tuple(kind.value for kind in GraphKind)
 
 
 def check_category_name(category: Any, name: str = "category") -> str | None:
-    """``category`` if it is a string or ``None``; ``TypeError`` otherwise."""
+    """``category`` if it is a non-empty string or ``None``; ``TypeError`` / ``ValueError``
+    otherwise."""
     if category is not None and not isinstance(category, str):
         raise TypeError(f"{name} must be a category name (str) or None, got {category!r}")
+    if category == "":
+        raise ValueError(f"{name} must be a category name or None, got the empty string")
     return category
 
 
