@@ -12,7 +12,7 @@ from test_validation_support import PROPERTY, within
 
 from graphcloth.graphs import GraphError, contour_graph, single_garment, skeleton_graph
 from graphcloth.graphs.contour import outer_contour
-from planners.task import PlanError, flatten_plan, fold_plan
+from planners.task import PlanError, flatten_plan, fold_plan, leaf_parent
 
 SIZE = 28
 
@@ -95,6 +95,14 @@ def test_a_one_node_skeleton_cannot_be_folded():
     for category in (None, "short-sleeve-top", "trousers"):
         with pytest.raises(PlanError, match="no branch: nothing to fold"):
             fold_plan(skeleton, category=category)
+
+
+def test_leaf_parent_needs_a_branch_end():
+    skeleton = skeleton_graph(_disk(), resolution=None, smooth_sigma=0)
+    with pytest.raises(PlanError, match="node 0 is not the end of a branch"):
+        leaf_parent(skeleton, 0)
+    with pytest.raises(PlanError, match="node 7 is not the end of a branch"):
+        leaf_parent(skeleton, 7)
 
 
 def test_specks_are_dropped_not_counted_as_garments():

@@ -27,7 +27,8 @@ import torch
 from torch_geometric.data import Data
 
 from graphcloth.graphs.attributes import GraphError, node_positions
-from graphcloth.graphs.io import check_graph
+from planners.task.checks import check_graph as check_planner_graph
+from planners.task.plan import PlanError
 from planners.task.schema import (
     CATEGORY,
     IMAGE_SIZE,
@@ -52,11 +53,23 @@ def to_pyg(graph: nx.Graph) -> Data:
     TypeError
         ``graph`` is not a networkx graph.
     GraphError
-        ``graph`` does not follow the graph schema (:func:`graphcloth.graphs.check_graph`).
+        ``graph`` lacks what the conversion reads: nodes ``0..N-1`` with a finite ``pos`` and
+        a known ``kind``, ``image_size``, ``kind``, edge ``length`` (and ``path`` on skeletons).
+        (:func:`graphcloth.graphs.check_graph` checks the whole schema; it costs about as much
+        as the conversion, so training data is not checked twice.)
     """
     if isinstance(graph, nx.Graph) and graph.number_of_nodes() == 0:
         raise GraphError("cannot convert an empty graph")
-    check_graph(graph, "graph")
+    try:
+        check_planner_graph(graph, "graph")
+        return _to_pyg(graph)
+    except PlanError as error:
+        raise GraphError(str(error)) from error
+    except (KeyError, ValueError) as error:
+        raise GraphError(f"graph lacks or has a bad attribute: {error!r}") from error
+
+
+def _to_pyg(graph: nx.Graph) -> Data:
     n_nodes = graph.number_of_nodes()
     width, height = graph.graph[IMAGE_SIZE]
     pos = node_positions(graph)
