@@ -27,6 +27,8 @@ import torch
 from torch_geometric.data import Data
 
 from graphcloth.graphs.attributes import GraphError, node_positions
+from planners.task.checks import check_graph as check_planner_graph
+from planners.task.plan import PlanError
 from planners.task.schema import (
     CATEGORY,
     IMAGE_SIZE,
@@ -44,10 +46,31 @@ _KINDS = list(NodeKind)
 
 
 def to_pyg(graph: nx.Graph) -> Data:
-    """Convert a garment graph to a PyTorch Geometric ``Data`` (fields in the module docstring)."""
-    n_nodes = graph.number_of_nodes()
-    if n_nodes == 0:
+    """Convert a garment graph to a PyTorch Geometric ``Data`` (fields in the module docstring).
+
+    Raises
+    ------
+    TypeError
+        ``graph`` is not a networkx graph.
+    GraphError
+        ``graph`` lacks what the conversion reads: nodes ``0..N-1`` with a finite ``pos`` and
+        a known ``kind``, ``image_size``, ``kind``, edge ``length`` (and ``path`` on skeletons).
+        (:func:`graphcloth.graphs.check_graph` checks the whole schema; it costs about as much
+        as the conversion, so training data is not checked twice.)
+    """
+    if isinstance(graph, nx.Graph) and graph.number_of_nodes() == 0:
         raise GraphError("cannot convert an empty graph")
+    try:
+        check_planner_graph(graph, "graph")
+        return _to_pyg(graph)
+    except PlanError as error:
+        raise GraphError(str(error)) from error
+    except (KeyError, ValueError) as error:
+        raise GraphError(f"graph lacks or has a bad attribute: {error!r}") from error
+
+
+def _to_pyg(graph: nx.Graph) -> Data:
+    n_nodes = graph.number_of_nodes()
     width, height = graph.graph[IMAGE_SIZE]
     pos = node_positions(graph)
     pairs = sorted((min(u, v), max(u, v)) for u, v in graph.edges)
@@ -74,7 +97,22 @@ def to_pyg(graph: nx.Graph) -> Data:
 
 
 def from_pyg(data: Data) -> nx.Graph:
-    """Convert a ``Data`` made by :func:`to_pyg` (or following its fields) back to a graph."""
+    """Convert a ``Data`` made by :func:`to_pyg` (or following its fields) back to a graph.
+
+    Raises
+    ------
+    TypeError
+        ``data`` is not a ``Data`` or lacks one of the fields :func:`to_pyg` writes.
+    """
+    missing = [
+        field
+        for field in ("pos", "edge_index", "node_kind", "image_size", "graph_kind")
+        if getattr(data, field, None) is None
+    ]
+    if not isinstance(data, Data) or missing:
+        raise TypeError(
+            f"data must be a torch_geometric Data with the fields of to_pyg; missing {missing}"
+        )
     width, height = (int(v) for v in data.image_size.reshape(-1)[:2])
     graph = nx.Graph(
         **{
