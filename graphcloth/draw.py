@@ -11,6 +11,7 @@ import networkx as nx
 import numpy as np
 
 from planners.task import Plan
+from planners.task.pick import PickPlan
 
 __all__ = ["draw_graph", "draw_plan"]
 
@@ -80,8 +81,20 @@ def draw_graph(
     return canvas
 
 
-def draw_plan(image: np.ndarray, plan: Plan, graph: nx.Graph | None = None) -> np.ndarray:
-    """Draw the numbered pick -> place arrows of ``plan`` (over ``graph`` if given)."""
+def draw_plan(
+    image: np.ndarray,
+    plan: Plan | PickPlan,
+    graph: nx.Graph | dict[int, nx.Graph] | None = None,
+) -> np.ndarray:
+    """Draw the numbered pick -> place arrows of ``plan`` (over ``graph`` if given).
+
+    A pick plan is drawn as numbered grasp points over its areas' graphs (``graph``: area label
+    -> graph, e.g. ``PickPlanResult.graphs``), by :func:`graphcloth.grasp.draw.draw_pick_plan`.
+    """
+    if isinstance(plan, PickPlan):
+        from graphcloth.grasp.draw import draw_pick_plan  # it imports this module
+
+        return draw_pick_plan(_canvas(image), plan, graphs=graph)
     canvas = draw_graph(image, graph, label_nodes=False) if graph is not None else _canvas(image)
     s = _scale_for(canvas)
     thickness = max(int(round(1.5 * s)), 1)

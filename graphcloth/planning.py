@@ -14,7 +14,14 @@ import networkx as nx
 import numpy as np
 
 from graphcloth.graphs import contour_graph, skeleton_graph
-from graphcloth.masks import garment_mask, validate_mask
+from graphcloth.masks import (
+    MaskError,
+    MaskEstimate,
+    estimate_garment_mask,
+    garment_mask,
+    validate_mask,
+)
+from graphcloth.orientation import GarmentFrame, estimate_frame
 from planners.task import Plan, flatten_plan, fold_plan
 
 __all__ = [
@@ -28,12 +35,29 @@ __all__ = [
 
 @dataclass(frozen=True)
 class FoldPlanFromImage:
-    """The stages of :func:`fold_plan_from_image`: ``mask`` (H, W) bool, ``skeleton`` graph,
-    ``plan``."""
+    """The stages of :func:`fold_plan_from_image`.
+
+    ``mask`` (H, W) bool, ``skeleton`` graph and ``plan``; ``mask_estimate`` (``None`` when
+    given a mask), ``frame`` (``None`` when both up and category were given), the ``up`` and
+    ``category`` planned with, and ``doubts`` (words, empty when none: a doubtful category, or
+    a doubtful mask accepted).
+    """
 
     mask: np.ndarray
     skeleton: nx.Graph
     plan: Plan
+    mask_estimate: MaskEstimate | None = None
+    frame: GarmentFrame | None = None
+    up: tuple[float, float] = (0.0, -1.0)
+    category: str | None = None
+    doubts: tuple[str, ...] = ()
+
+    def to_json(self) -> dict:
+        """The plan's JSON with the frame (up, mirror flag, category, confidences, left/right
+        convention) and the doubts."""
+        frame = self.frame.to_json() if self.frame is not None else {}
+        frame |= {"up": [float(self.up[0]), float(self.up[1])], "category": self.category}
+        return {**self.plan.to_json(), "frame": frame, "doubts": list(self.doubts)}
 
 
 @dataclass(frozen=True)
@@ -66,20 +90,56 @@ def fold_plan_from_image(
     image: np.ndarray,
     *,
     category: str | None = None,
-    up: tuple[float, float] = (0.0, -1.0),
+    up: tuple[float, float] | None = None,
     inner_spacing: float | None = 0.25,
+    accept_doubtful_mask: bool = False,
 ) -> FoldPlanFromImage:
     """Plan the folds of the garment in ``image`` (RGB ``(H, W, 3)`` uint8, or a bool mask).
 
-    ``inner_spacing`` (a fraction of the square root of the garment area) adds inner skeleton
-    nodes along long branches, so that folds that end mid-garment (a waist without corner
-    leaves, say) have a node to place on; ``None`` adds none. See
-    :func:`graphcloth.masks.garment_mask`, :func:`graphcloth.graphs.skeleton_graph` and
-    :func:`planners.task.fold_plan` for the stages and their errors.
+    ``up`` (image coordinates, from the garment's bottom to its top) and ``category`` are
+    found from the mask when ``None`` (:func:`graphcloth.orientation.estimate_frame`), and the
+    plan is made in that frame by :func:`graphcloth.framed_fold.plan_in_frame` (towels, and
+    legs carried over the centre line for trousers and shorts); a doubtful category is planned
+    on and listed in ``doubts``. When both are given, the plan is
+    :func:`planners.task.fold_plan` on :func:`fold_skeleton`, as the simulated episodes use
+    it. A doubtful RGB mask (:class:`graphcloth.masks.MaskEstimate`) raises
+    :class:`~graphcloth.masks.MaskError` unless ``accept_doubtful_mask``. ``inner_spacing`` (a
+    fraction of the square root of the garment area) adds inner skeleton nodes along long
+    branches, so that folds that end mid-garment have a node to place on.
     """
-    mask = _mask_of(image)
-    skeleton = fold_skeleton(mask, category=category, inner_spacing=inner_spacing)
-    return FoldPlanFromImage(mask, skeleton, fold_plan(skeleton, category=category, up=up))
+    doubts: list[str] = []
+    mask_estimate = None
+    if image.ndim == 2:
+        mask = validate_mask(image)
+    else:
+        mask_estimate = estimate_garment_mask(image)
+        mask = mask_estimate.mask
+        if mask_estimate.doubtful:
+            if not accept_doubtful_mask:
+                raise MaskError(
+                    "the garment mask is doubtful (" + "; ".join(mask_estimate.doubts) + "):"
+                    " not planning on it (accept_doubtful_mask=True plans anyway)"
+                )
+            doubts += [f"mask: {doubt}" for doubt in mask_estimate.doubts]
+    if up is not None and category is not None:
+        skeleton = fold_skeleton(mask, category=category, inner_spacing=inner_spacing)
+        plan = fold_plan(skeleton, category=category, up=up)
+        return FoldPlanFromImage(
+            mask, skeleton, plan, mask_estimate, None, tuple(up), category, tuple(doubts)
+        )
+    from graphcloth.framed_fold import plan_in_frame  # it imports planners' fold modules
+
+    frame = estimate_frame(mask)
+    if up is None:
+        up = frame.orientation.up
+    if category is None:
+        category = frame.category.category
+        if frame.category.doubtful:
+            doubts.append(f"category: {category!r} at probability {frame.category.confidence:.2f}")
+    folded = plan_in_frame(mask, category, up, inner_spacing=inner_spacing or 0.25)
+    return FoldPlanFromImage(
+        mask, folded.skeleton, folded.plan, mask_estimate, frame, tuple(up), category, tuple(doubts)
+    )
 
 
 def flatten_plan_from_images(

@@ -5,8 +5,10 @@ One module for the whole library, in its lowest layer so that ``robots``, ``plan
 ``graphcloth`` share it (``graphcloth.randomness`` re-exports the seed reading). Numpy only.
 
 A check returns the value in its plain form (``int``, ``float``, float64 array) or raises
-``TypeError`` (not a number / not a vector / not a seed) or ``ValueError`` (NaN, out of range,
-wrong length); every message starts with the argument's name.
+:class:`ArgumentTypeError` (a ``TypeError``: not a number / not a vector / not a seed) or
+:class:`ArgumentValueError` (a ``ValueError``: NaN, out of range, wrong length); every message
+starts with the argument's name. Being the library's own types, the command line reports them
+as bad input (one line) rather than as bugs (a traceback).
 """
 
 from __future__ import annotations
@@ -17,7 +19,23 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["as_generator", "as_seed", "check_integer", "check_number", "check_vector"]
+__all__ = [
+    "ArgumentTypeError",
+    "ArgumentValueError",
+    "as_generator",
+    "as_seed",
+    "check_integer",
+    "check_number",
+    "check_vector",
+]
+
+
+class ArgumentTypeError(TypeError):
+    """An argument of the wrong type (a string where numbers go, a float count or seed)."""
+
+
+class ArgumentValueError(ValueError):
+    """An argument outside its documented range (NaN, inf, zero, negative, too large)."""
 
 
 def _range_text(minimum, maximum, low_open: bool, high_open: bool) -> str:
@@ -58,14 +76,16 @@ def check_number(
     """
     allowed = _range_text(minimum, maximum, low_open, high_open)
     if isinstance(value, bool | np.bool_) or not isinstance(value, Real):
-        raise TypeError(f"{name} must be a real number in {allowed}, got {type(value).__name__}")
+        raise ArgumentTypeError(
+            f"{name} must be a real number in {allowed}, got {type(value).__name__}"
+        )
     number = float(value)
     if math.isnan(number) or (math.isinf(number) and not allow_inf):
-        raise ValueError(f"{name} must be a finite number in {allowed}, got {number}")
+        raise ArgumentValueError(f"{name} must be a finite number in {allowed}, got {number}")
     below = minimum is not None and (number <= minimum if low_open else number < minimum)
     above = maximum is not None and (number >= maximum if high_open else number > maximum)
     if below or above:
-        raise ValueError(f"{name} must be in {allowed}, got {number:g}")
+        raise ArgumentValueError(f"{name} must be in {allowed}, got {number:g}")
     return number
 
 
@@ -85,10 +105,10 @@ def check_integer(
     """
     allowed = _range_text(minimum, maximum, False, False)
     if isinstance(value, bool | np.bool_) or not isinstance(value, Integral):
-        raise TypeError(f"{name} must be an integer in {allowed}, got {value!r}")
+        raise ArgumentTypeError(f"{name} must be an integer in {allowed}, got {value!r}")
     number = int(value)
     if (minimum is not None and number < minimum) or (maximum is not None and number > maximum):
-        raise ValueError(f"{name} must be an integer in {allowed}, got {number}")
+        raise ArgumentValueError(f"{name} must be an integer in {allowed}, got {number}")
     return number
 
 
@@ -108,17 +128,17 @@ def check_vector(value: Any, name: str, *, length: int, nonzero: bool = False) -
         Wrong shape, NaN / inf, or the zero vector when ``nonzero``.
     """
     if isinstance(value, str | bytes | dict):
-        raise TypeError(f"{name} must be {length} numbers, got {type(value).__name__}")
+        raise ArgumentTypeError(f"{name} must be {length} numbers, got {type(value).__name__}")
     try:
         array = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as error:
-        raise TypeError(f"{name} must be {length} numbers, got {value!r}") from error
+        raise ArgumentTypeError(f"{name} must be {length} numbers, got {value!r}") from error
     if array.shape != (length,):
-        raise ValueError(f"{name} must have shape ({length},), got shape {array.shape}")
+        raise ArgumentValueError(f"{name} must have shape ({length},), got shape {array.shape}")
     if not np.isfinite(array).all():
-        raise ValueError(f"{name} must be finite, got {array.tolist()}")
+        raise ArgumentValueError(f"{name} must be finite, got {array.tolist()}")
     if nonzero and not array.any():
-        raise ValueError(f"{name} must be a non-zero direction, got {array.tolist()}")
+        raise ArgumentValueError(f"{name} must be a non-zero direction, got {array.tolist()}")
     return array
 
 
@@ -144,11 +164,11 @@ def as_generator(
         ``rng`` is neither an integer nor a Generator.
     """
     if rng is None:
-        raise ValueError(f"{name} samples: pass rng=<int seed> or a numpy.random.Generator")
+        raise ArgumentValueError(f"{name} samples: pass rng=<int seed> or a numpy.random.Generator")
     if isinstance(rng, np.random.Generator):
         return rng
     if isinstance(rng, bool) or not isinstance(rng, int | np.integer):
-        raise TypeError(
+        raise ArgumentTypeError(
             f"{name}: rng must be an int seed or a numpy.random.Generator, got {type(rng).__name__}"
         )
     return np.random.default_rng(as_seed(rng, name=name))
@@ -165,7 +185,7 @@ def as_seed(rng: int, *, name: str = "rng") -> int:
         ``rng`` is negative.
     """
     if isinstance(rng, bool) or not isinstance(rng, int | np.integer):
-        raise TypeError(f"{name}: rng must be an int seed here, got {type(rng).__name__}")
+        raise ArgumentTypeError(f"{name}: rng must be an int seed here, got {type(rng).__name__}")
     if rng < 0:
-        raise ValueError(f"{name}: rng must be a non-negative integer seed, got {rng}")
+        raise ArgumentValueError(f"{name}: rng must be a non-negative integer seed, got {rng}")
     return int(rng)

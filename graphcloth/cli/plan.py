@@ -1,11 +1,15 @@
-"""``graphcloth plan fold IMAGE ...`` and ``graphcloth plan flatten CURRENT TARGET ...``."""
+"""``graphcloth plan fold|flatten|pick ...``: fold, flatten and pick plans from images."""
 
 from __future__ import annotations
 
 import argparse
+import json
+import sys
+from pathlib import Path
 
 import numpy as np
 
+from graphcloth.cli.plan_pick import add_pick_parser
 from graphcloth.draw import draw_graph, draw_plan
 from graphcloth.io import read_image, write_image
 from graphcloth.masks import load_mask
@@ -13,12 +17,17 @@ from graphcloth.planning import flatten_plan_from_images, fold_plan_from_image
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("plan", help="fold or flatten plan from garment images")
+    parser = subparsers.add_parser("plan", help="fold, flatten or pick plan from garment images")
     kinds = parser.add_subparsers(dest="plan_kind", required=True, metavar="KIND")
 
     fold = kinds.add_parser("fold", help="fold plan over the skeleton graph of one image")
     fold.add_argument("image", help="RGB image of one garment (or a mask image with --mask)")
-    fold.add_argument("--category", help="garment category (default: generic plan)")
+    fold.add_argument("--category", help="garment category (default: found from the mask)")
+    fold.add_argument(
+        "--accept-doubtful-mask",
+        action="store_true",
+        help="plan even when the garment mask is doubtful (the plan lists the doubts)",
+    )
     fold.add_argument("--mask", action="store_true", help="IMAGE is a binary mask image")
     fold.add_argument("--out", required=True, help="plan JSON to write")
     fold.add_argument("--viz", help="PNG overlay to write")
@@ -35,6 +44,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     flatten.add_argument("--viz", help="PNG overlay to write")
     flatten.set_defaults(func=run_flatten)
 
+    add_pick_parser(kinds)
+
 
 def _read(path: str, is_mask: bool) -> np.ndarray:
     return load_mask(path) if is_mask else read_image(path)
@@ -42,8 +53,12 @@ def _read(path: str, is_mask: bool) -> np.ndarray:
 
 def run_fold(args: argparse.Namespace) -> int:
     image = _read(args.image, args.mask)
-    result = fold_plan_from_image(image, category=args.category)
-    result.plan.save(args.out)
+    result = fold_plan_from_image(
+        image, category=args.category, accept_doubtful_mask=args.accept_doubtful_mask
+    )
+    Path(args.out).write_text(json.dumps(result.to_json(), indent=1))
+    for doubt in result.doubts:
+        print(f"graphcloth: warning: {doubt}", file=sys.stderr)
     if args.viz:
         write_image(draw_plan(image, result.plan, result.skeleton), args.viz)
     print(f"fold plan: {len(result.plan)} steps")
