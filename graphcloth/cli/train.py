@@ -74,6 +74,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     from graphcloth.cli.segment import register_train
 
     register_train(commands)
+    category = commands.add_parser(
+        "category", help="the mask classifier that finds a garment's category and up direction"
+    )
+    category.add_argument(
+        "--out", type=Path, default=None, help="weights to write (default: the shipped file)"
+    )
+    category.add_argument("--per-category", type=int, default=300, help="training views each")
+    category.add_argument("--seed", type=int, default=0)
+    category.set_defaults(func=run_category)
 
 
 def _size(args: argparse.Namespace):
@@ -161,4 +170,14 @@ def run_simclr(args: argparse.Namespace) -> int:
     scores = score_embeddings(embed_images(trained.model, inputs), splits)
     record = {**config.as_dict(), "input": args.input, "seed": args.seed}
     _write(args.out, trained.model, record, trained.losses, scores)
+    return 0
+
+
+def run_category(args: argparse.Namespace) -> int:
+    """Retrain the category classifier; ``--seed 0`` reproduces the shipped weights."""
+    from graphcloth.category import DEFAULT_WEIGHTS, train_classifier
+
+    out = args.out or DEFAULT_WEIGHTS
+    train_classifier(rng=args.seed, n_per_category=args.per_category).save(out)
+    print(f"wrote {out}")
     return 0
