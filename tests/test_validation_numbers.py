@@ -63,7 +63,10 @@ def test_skeleton_graph_options(name, value):
     mask = _mask()
     graph, error = within(skeleton_graph, mask, **{name: value})
     if error is None:
-        assert_valid_graph(graph, mask, reach=2.0)
+        # The blur rounds concave corners, so nodes there may lie up to about smooth_sigma
+        # working pixels outside the garment (the skeleton_graph docstring says so).
+        sigma = float(value) if name == "smooth_sigma" else 1.0
+        assert_valid_graph(graph, mask, reach=max(2.0, sigma))
     else:
         refused_naming(error, name)
 

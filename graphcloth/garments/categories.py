@@ -1,5 +1,7 @@
 """Garment category names shared by the API, the CLI and JSON files."""
 
+from robots.checks import ArgumentValueError
+
 CATEGORIES: tuple[str, ...] = (
     "short-sleeve-top",
     "long-sleeve-top",
@@ -27,7 +29,7 @@ def check_category(category: str) -> str:
         If `category` is not one of :data:`CATEGORIES`; the message lists the valid names.
     """
     if not isinstance(category, str) or category not in CATEGORIES:
-        raise ValueError(
+        raise ArgumentValueError(
             f"unknown garment category {category!r}; valid categories: {', '.join(CATEGORIES)}"
         )
     return category

@@ -63,8 +63,9 @@ def skeleton_graph(
         Holes smaller than this (input pixels) are filled first. Default: 2% of the garment area.
         Range: >= 0; ``inf`` fills every hole.
     smooth_sigma
-        Gaussian blur (working pixels) of the mask before thinning; 0 disables it.
-        Range: [0, :data:`MAX_SMOOTH_SIGMA`].
+        Gaussian blur (working pixels) of the mask before thinning; 0 disables it. It rounds
+        concave corners (armpits) too, so nodes there may lie up to about ``smooth_sigma``
+        working pixels outside the garment. Range: [0, :data:`MAX_SMOOTH_SIGMA`].
     category
         Garment category stored as a graph attribute, if known (a string or ``None``).
 
@@ -111,11 +112,11 @@ def skeleton_graph(
     if scale != 1.0:
         size = (max(round(box_w * scale), 1), max(round(box_h * scale), 1))
         work = cv2.resize(work, size, interpolation=cv2.INTER_AREA)
-    inside = work > 0.5
     if smooth_sigma > 0:
-        # The blur rounds off outline noise; where it also fills a concave corner (an armpit)
-        # with pixels that are not garment, they are dropped, so the skeleton stays on it.
-        inside &= cv2.GaussianBlur(work, (0, 0), smooth_sigma) > 0.5
+        # The blur rounds off outline noise (it also rounds concave corners such as armpits
+        # by about smooth_sigma working pixels, which the fold plans were tuned with).
+        work = cv2.GaussianBlur(work, (0, 0), smooth_sigma)
+    inside = work > 0.5
     work = np.pad(inside, 1)
     n_regions, _ = cv2.connectedComponents(work.view(np.uint8), connectivity=8)
     # The garment passed the one-garment rule; smoothing at the working resolution can still

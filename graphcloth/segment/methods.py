@@ -165,7 +165,7 @@ class NetworkSegmenter(nn.Module):
 
         path = Path(path)
         if not path.is_file():
-            raise ValueError(f"no segmenter file at {path}")
+            raise FileNotFoundError(f"no segmenter file at {path}")
         with safe_open(str(path), framework="pt") as handle:
             metadata = handle.metadata() or {}
         if "area_classes" not in metadata:
