@@ -12,6 +12,7 @@ from planners.motion.errors import MotionPlanningError
 from planners.motion.planner import MotionPlanner
 from planners.problems.problem import MotionProblem
 from planners.testing.checks import assert_collision_free
+from robots.baxter import BaxterModel
 
 #: Columns of :func:`run_benchmark` rows, in CSV order.
 COLUMNS = (
@@ -54,43 +55,83 @@ def run_benchmark(
     for problem in problems:
         robot = problem.build_robot()
         for name in planners:
-            planner = MotionPlanner(robot, planner=name)
-            for run in range(runs):
-                row = {"planner": name, "problem": problem.name, "run": run}
-                try:
-                    plan = planner.plan(
-                        problem.start, problem.goal, timeout_s=timeout_s, rng=seed + run
-                    )
-                except MotionPlanningError as error:
-                    nan = float("nan")
-                    row.update(
-                        success=False,
-                        plan_time_s=nan,
-                        simplify_time_s=nan,
-                        parameterise_time_s=nan,
-                        total_time_s=nan,
-                        path_length=nan,
-                        collision_free=False,
-                        error=type(error).__name__,
-                    )
-                    rows.append(row)
-                    continue
-                try:
-                    assert_collision_free(plan.trajectory, robot)
-                    collision_free = True
-                except AssertionError:
-                    collision_free = False
-                row.update(
-                    success=True,
-                    plan_time_s=plan.plan_time_s,
-                    simplify_time_s=plan.simplify_time_s,
-                    parameterise_time_s=plan.parameterise_time_s,
-                    total_time_s=plan.total_time_s,
-                    path_length=plan.path_length,
-                    collision_free=collision_free,
-                    error="",
-                )
-                rows.append(row)
+            rows.extend(_plan_runs(robot, name, problem, runs=runs, timeout_s=timeout_s, seed=seed))
+    return rows
+
+
+def benchmark_trial(config: dict, seed: int) -> dict:
+    """One (planner, problem) pair of the benchmark as a trial: ``config["runs"]`` runs.
+
+    Parameters
+    ----------
+    config : dict
+        ``planner`` (OMPL name), ``problem`` (:meth:`MotionProblem.to_dict`), ``runs`` and
+        ``timeout_s`` (seconds per run).
+    seed : int
+        Seed of the first run; run ``r`` uses ``seed + r``, as :func:`run_benchmark`.
+
+    Returns
+    -------
+    dict
+        ``{"rows": [...]}``: the :func:`run_benchmark` rows of these runs.
+    """
+    problem = MotionProblem.from_dict(config["problem"])
+    runs = int(config["runs"])
+    if runs < 1:
+        raise ValueError(f"runs must be >= 1, got {runs}")
+    rows = _plan_runs(
+        problem.build_robot(), config["planner"], problem,
+        runs=runs, timeout_s=float(config["timeout_s"]), seed=seed,
+    )  # fmt: skip
+    return {"rows": rows}
+
+
+def _plan_runs(
+    robot: BaxterModel,
+    name: str,
+    problem: MotionProblem,
+    *,
+    runs: int,
+    timeout_s: float,
+    seed: int,
+) -> list[dict]:
+    """Rows of ``runs`` plans of ``problem`` by planner ``name`` (seeds ``seed + run``)."""
+    planner = MotionPlanner(robot, planner=name)
+    rows = []
+    for run in range(runs):
+        row = {"planner": name, "problem": problem.name, "run": run}
+        try:
+            plan = planner.plan(problem.start, problem.goal, timeout_s=timeout_s, rng=seed + run)
+        except MotionPlanningError as error:
+            nan = float("nan")
+            row.update(
+                success=False,
+                plan_time_s=nan,
+                simplify_time_s=nan,
+                parameterise_time_s=nan,
+                total_time_s=nan,
+                path_length=nan,
+                collision_free=False,
+                error=type(error).__name__,
+            )
+            rows.append(row)
+            continue
+        try:
+            assert_collision_free(plan.trajectory, robot)
+            collision_free = True
+        except AssertionError:
+            collision_free = False
+        row.update(
+            success=True,
+            plan_time_s=plan.plan_time_s,
+            simplify_time_s=plan.simplify_time_s,
+            parameterise_time_s=plan.parameterise_time_s,
+            total_time_s=plan.total_time_s,
+            path_length=plan.path_length,
+            collision_free=collision_free,
+            error="",
+        )
+        rows.append(row)
     return rows
 
 

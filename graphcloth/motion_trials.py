@@ -1,0 +1,71 @@
+"""The motion-planning benchmark as trials: one (planner, problem) pair per trial.
+
+``graphcloth bench motion`` runs these through a :class:`graphcloth.trials.TrialRunner`
+(serially or on Ray, resumable); each trial is
+:func:`planners.testing.benchmark.benchmark_trial`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from graphcloth.trials import Trial, TrialRun
+
+__all__ = ["motion_rows", "motion_trials"]
+
+
+def _key(planner: str, problem: str) -> str:
+    return f"{planner}-{problem.replace('/', '.')}"
+
+
+def motion_trials(
+    planners: Sequence[str],
+    problems: Sequence,
+    *,
+    runs: int = 1,
+    timeout_s: float = 1.0,
+    seed: int = 1,
+) -> list[Trial]:
+    """One trial per (problem, planner), each planning its problem ``runs`` times.
+
+    Parameters
+    ----------
+    planners : sequence of str
+        OMPL planner names.
+    problems : sequence of MotionProblem
+    runs : int
+        Runs per trial; run ``r`` is seeded ``seed + r`` (as ``run_benchmark``).
+    timeout_s : float
+        Planning time limit per run, seconds.
+    seed : int
+        Seed of every trial's first run.
+
+    Returns
+    -------
+    list of Trial
+        Keys ``"<planner>-<problem>"`` (``/`` in a problem name read as ``.``).
+    """
+    if runs < 1:
+        raise ValueError(f"runs must be >= 1, got {runs}")
+    if timeout_s <= 0:
+        raise ValueError(f"timeout_s must be > 0, got {timeout_s}")
+    return [
+        Trial(
+            key=_key(planner, problem.name),
+            seed=seed,
+            config={
+                "planner": planner,
+                "problem": problem.to_dict(),
+                "runs": runs,
+                "timeout_s": float(timeout_s),
+            },
+        )
+        for problem in problems
+        for planner in planners
+    ]
+
+
+def motion_rows(run: TrialRun) -> list[dict]:
+    """The benchmark's rows (``planners.testing.benchmark.COLUMNS``) of the finished trials,
+    in the trials' order; failed trials have no rows (``run.failed`` lists them)."""
+    return [row for record in run.finished for row in record.outcome["rows"]]
