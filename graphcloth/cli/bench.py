@@ -3,22 +3,33 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
+
+from graphcloth.cli.trials import add_trial_options
 
 
 def _bench_motion(args: argparse.Namespace) -> int:
     # Imported here: OMPL and Pinocchio are heavy and only this command needs them.
+    from graphcloth.cli.trials import trial_runner
+    from graphcloth.motion_trials import motion_rows, motion_trials
     from planners.motion.ompl_planning import check_planner_name
     from planners.problems.generate import random_problems
     from planners.problems.library import load_problem_set
-    from planners.testing.benchmark import format_summary, run_benchmark, summarise, write_csv
+    from planners.testing.benchmark import benchmark_trial, format_summary, summarise, write_csv
 
     planners = [check_planner_name(name) for name in args.planner]
     if args.problems == "random":
         problems = random_problems(args.random_count, rng=args.seed)
     else:
         problems = load_problem_set(args.problems)
-    rows = run_benchmark(planners, problems, runs=args.runs, timeout_s=args.timeout, seed=args.seed)
+    trials = motion_trials(
+        planners, problems, runs=args.runs, timeout_s=args.timeout, seed=args.seed
+    )
+    run = trial_runner(args).run(benchmark_trial, trials, args.records)
+    rows = motion_rows(run)
     print(f"{len(problems)} problems ({args.problems}), {args.runs} run(s) each")
+    for record in run.failed:
+        print(f"failed: {record.key}: {record.failure}")
     print(format_summary(summarise(rows)))
     if args.out is not None:
         print(f"wrote {write_csv(rows, args.out)}")
@@ -49,6 +60,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     motion.add_argument("--timeout", type=float, default=1.0, help="planning time limit, s")
     motion.add_argument("--seed", type=int, default=1, help="seed of the first run")
     motion.add_argument("--out", default=None, help="CSV file: one row per planner/problem/run")
+    motion.add_argument(
+        "--records", type=Path, default=None,
+        help="folder of one JSON record per (planner, problem): a rerun resumes from it",
+    )  # fmt: skip
+    add_trial_options(motion)
     motion.set_defaults(func=_run_with_default_planner)
 
 

@@ -20,6 +20,7 @@ import numpy as np
 from graphcloth.learn.reports import markdown_table, write_csv
 from graphcloth.pipeline.config import FlattenConfig, FoldConfig
 from graphcloth.pipeline.provenance import provenance
+from graphcloth.trials import Trial, TrialRecord, TrialRun, TrialRunner
 
 __all__ = [
     "FLATTEN_COLUMNS",
@@ -27,20 +28,27 @@ __all__ = [
     "FULL_TRIALS",
     "QUICK_TRIALS",
     "STUDY_CATEGORIES",
+    "ExperimentTable",
     "SimulationTrials",
     "flatten_experiment",
+    "flatten_table",
+    "flatten_trial",
+    "flatten_trials",
     "fold_experiment",
+    "fold_table",
+    "fold_trial",
+    "fold_trials",
     "register_experiments",
 ]
 
 #: The garments of the study's folding and flattening tables.
 STUDY_CATEGORIES = ("long-sleeve-top", "short-sleeve-top", "trousers")
 FOLD_COLUMNS = (
-    "category", "trials", "unstable", "steps", "correct", "placed", "correct_pct",
+    "category", "trials", "failed", "unstable", "steps", "correct", "placed", "correct_pct",
     "mean_error_m", "episode_s",
 )  # fmt: skip
 FLATTEN_COLUMNS = (
-    "category", "trials", "unstable", "steps", "score_mean", "score_sd", "score_max",
+    "category", "trials", "failed", "unstable", "steps", "score_mean", "score_sd", "score_max",
     "first_step_score", "coverage_final", "episode_s",
 )  # fmt: skip
 
@@ -77,6 +85,121 @@ def _first_seed(rng: int | np.random.Generator) -> int:
     return int(rng)
 
 
+def _plain_config(config: FoldConfig | FlattenConfig) -> dict[str, object]:
+    return json.loads(json.dumps(config.to_json()))
+
+
+def _trial_seeds(rng: int | np.random.Generator, trials: int) -> range:
+    seed = _first_seed(rng)
+    return range(seed, seed + trials)
+
+
+def fold_trials(
+    categories: Sequence[str] = STUDY_CATEGORIES,
+    size: SimulationTrials = QUICK_TRIALS,
+    *,
+    config: FoldConfig | None = None,
+    rng: int | np.random.Generator = 0,
+    cache: str | None = None,
+) -> list[Trial]:
+    """The folding table's trials: ``size.trials`` garment seeds per category (``s``,
+    ``s + 1``, ... from ``rng``), keys ``"<category>-s<seed>"``, run by :func:`fold_trial`."""
+    episode = _plain_config(FoldConfig() if config is None else config)
+    return [
+        Trial(
+            key=f"{category}-s{seed}",
+            seed=seed,
+            config={"category": category, "episode": episode, "cache": cache},
+        )
+        for category in categories
+        for seed in _trial_seeds(rng, size.trials)
+    ]
+
+
+def fold_trial(config: dict[str, object], seed: int) -> dict[str, object]:
+    """One fold episode: garment ``seed``, episode ``rng = seed + 1``.
+
+    Returns
+    -------
+    dict
+        The episode's ``EpisodeResult.to_json()`` and ``planned_steps``.
+    """
+    from graphcloth.pipeline.folding import run_fold_episode
+    from graphcloth.pipeline.scene import make_scene
+
+    category = config["category"]
+    episode = FoldConfig.from_mapping(config["episode"])
+    with make_scene(category, seed=seed, cache=config["cache"]) as scene:
+        result = run_fold_episode(scene, episode, category=category, rng=seed + 1)
+    planned = len(result.plan) if result.plan is not None else 0
+    return {**result.to_json(), "planned_steps": planned}
+
+
+def _by_category(run: TrialRun, categories: Sequence[str]) -> dict[str, list[TrialRecord]]:
+    groups: dict[str, list[TrialRecord]] = {category: [] for category in categories}
+    for record in run.records:
+        groups.setdefault(record.config["category"], []).append(record)
+    return groups
+
+
+def fold_table(run: TrialRun, categories: Sequence[str] = STUDY_CATEGORIES) -> list[dict]:
+    """The folding table from the trials' records: one row per category, :data:`FOLD_COLUMNS`.
+
+    ``steps`` planned steps per trial (as ``"min-max"`` when trials differ), ``correct`` /
+    ``placed`` correctly placed and executed steps over the stable trials, ``correct_pct`` =
+    correct / planned steps; ``failed`` trials (raised, or lost their worker) and
+    ``unstable`` ones (the simulation diverged) are left out of the scores.
+    """
+    rows = []
+    for category, records in _by_category(run, categories).items():
+        results = [r.outcome for r in records if not r.failed]
+        stable = [r for r in results if r["unstable"] is None]
+        planned = [r["planned_steps"] for r in results]
+        steps = [s for r in stable for s in r["steps"]]
+        total = sum(r["planned_steps"] for r in stable)
+        correct = sum(s["placed_correctly"] for s in steps)
+        errors = [s["error_m"] for s in steps if s["error_m"] is not None]
+        rows.append(
+            {
+                "category": category,
+                "trials": len(records),
+                "failed": len(records) - len(results),
+                "unstable": len(results) - len(stable),
+                "steps": "n/a"
+                if not planned
+                else f"{min(planned)}-{max(planned)}"
+                if min(planned) != max(planned)
+                else str(planned[0]),
+                "correct": correct,
+                "placed": sum(s["reason"] is None for s in steps),
+                "correct_pct": _round(100.0 * correct / total if total else None, 1),
+                "mean_error_m": _round(float(np.mean(errors)) if errors else None),
+                "episode_s": _mean_wall_time(results),
+            }
+        )
+    return rows
+
+
+def _mean_wall_time(results: list[dict]) -> float | str:
+    return _round(float(np.mean([r["wall_time_s"] for r in results])) if results else None, 1)
+
+
+@dataclass(frozen=True)
+class ExperimentTable:
+    """A robot table and the trials it was rebuilt from.
+
+    Attributes
+    ----------
+    rows : list of dict
+        One row per category (:data:`FOLD_COLUMNS` or :data:`FLATTEN_COLUMNS`).
+    run : TrialRun
+        Every trial's record (``run.failed``: those that raised or lost their worker).
+    """
+
+    rows: list[dict[str, object]]
+    run: TrialRun
+
+
 def fold_experiment(
     categories: Sequence[str] = STUDY_CATEGORIES,
     size: SimulationTrials = QUICK_TRIALS,
@@ -84,48 +207,102 @@ def fold_experiment(
     config: FoldConfig | None = None,
     rng: int | np.random.Generator = 0,
     cache: str | None = None,
-) -> list[dict[str, object]]:
+    out: str | Path | None = None,
+    runner: TrialRunner | None = None,
+) -> ExperimentTable:
     """Fold flat garments, ``size.trials`` seeds per category (``s``, ``s + 1``, ... from
     ``rng``), each episode with ``config`` (default ``FoldConfig()``).
 
+    Parameters
+    ----------
+    out : path, optional
+        Output folder: each trial is recorded in ``out/trials/<key>.json`` as it finishes,
+        and the trials already recorded there are not run again.
+    runner : TrialRunner, optional
+        Serially in this process (default, no progress bar) or on Ray.
+
     Returns
     -------
-    list of dict
-        One row per category with :data:`FOLD_COLUMNS`: ``steps`` planned steps per trial
-        (as ``"min-max"`` when trials differ), ``correct`` / ``placed`` correctly placed and
-        executed steps over the stable trials, ``correct_pct`` = correct / planned steps.
+    ExperimentTable
+        :func:`fold_table` rows and the trials' records.
     """
-    from graphcloth.pipeline.folding import run_fold_episode
+    trials = fold_trials(categories, size, config=config, rng=rng, cache=cache)
+    runner = TrialRunner(progress=False) if runner is None else runner
+    run = runner.run(fold_trial, trials, out)
+    return ExperimentTable(rows=fold_table(run, categories), run=run)
+
+
+def flatten_trials(
+    categories: Sequence[str] = STUDY_CATEGORIES,
+    size: SimulationTrials = QUICK_TRIALS,
+    *,
+    config: FlattenConfig | None = None,
+    rng: int | np.random.Generator = 0,
+    state: str = "displaced",
+    cache: str | None = None,
+) -> list[Trial]:
+    """The flattening table's trials, as :func:`fold_trials`, each episode ``config`` with
+    ``max_steps = size.flatten_steps``; run by :func:`flatten_trial`."""
+    episode = replace(FlattenConfig() if config is None else config, max_steps=size.flatten_steps)
+    return [
+        Trial(
+            key=f"{category}-s{seed}",
+            seed=seed,
+            config={
+                "category": category,
+                "episode": _plain_config(episode),
+                "state": state,
+                "cache": cache,
+            },
+        )
+        for category in categories
+        for seed in _trial_seeds(rng, size.trials)
+    ]
+
+
+def flatten_trial(config: dict[str, object], seed: int) -> dict[str, object]:
+    """One flatten episode: garment ``seed`` in ``config["state"]``, episode ``rng = seed + 1``.
+
+    Returns
+    -------
+    dict
+        The episode's ``EpisodeResult.to_json()`` (``score``, ``scores``, ``unstable``, ...).
+    """
+    from graphcloth.pipeline.flattening import run_flatten_episode
     from graphcloth.pipeline.scene import make_scene
 
-    seed = _first_seed(rng)
+    episode = FlattenConfig.from_mapping(config["episode"])
+    with make_scene(
+        config["category"], seed=seed, state=config["state"], cache=config["cache"]
+    ) as scene:
+        result = run_flatten_episode(scene, episode, rng=seed + 1)
+    return result.to_json()
+
+
+def flatten_table(run: TrialRun, categories: Sequence[str] = STUDY_CATEGORIES) -> list[dict]:
+    """The flattening table from the trials' records: one row per category,
+    :data:`FLATTEN_COLUMNS` (scores of the stable trials): the final score's mean, sd and
+    max, and the mean score after the first step."""
     rows = []
-    for category in categories:
-        results = []
-        for trial in range(size.trials):
-            with make_scene(category, seed=seed + trial, cache=cache) as scene:
-                results.append(
-                    run_fold_episode(scene, config, category=category, rng=seed + trial + 1)
-                )
-        stable = [r for r in results if r.scored]
-        planned = [len(r.plan) if r.plan is not None else 0 for r in results]
-        correct = sum(s.placed_correctly for r in stable for s in r.steps)
-        placed = sum(s.reason is None for r in stable for s in r.steps)
-        total = sum(len(r.plan) for r in stable if r.plan is not None)
-        errors = [s.error_m for r in stable for s in r.steps if s.error_m is not None]
+    for category, records in _by_category(run, categories).items():
+        results = [r.outcome for r in records if not r.failed]
+        stable = [r for r in results if r["unstable"] is None]
+        scores = [r["score"] for r in stable if r["score"] is not None]
+        first = [r["scores"][0] for r in stable if r["scores"]]
+        coverage = [r["final_coverage"] for r in stable if r["final_coverage"] is not None]
         rows.append(
             {
                 "category": category,
-                "trials": size.trials,
+                "trials": len(records),
+                "failed": len(records) - len(results),
                 "unstable": len(results) - len(stable),
-                "steps": f"{min(planned)}-{max(planned)}"
-                if min(planned) != max(planned)
-                else str(planned[0]),
-                "correct": correct,
-                "placed": placed,
-                "correct_pct": _round(100.0 * correct / total if total else None, 1),
-                "mean_error_m": _round(float(np.mean(errors)) if errors else None),
-                "episode_s": _round(float(np.mean([r.wall_time_s for r in results])), 1),
+                "steps": records[0].config["episode"]["max_steps"] if records else "n/a",
+                "score_mean": _round(float(np.mean(scores)) if scores else None),
+                "score_sd": _round(float(np.std(scores)) if scores else None),
+                "score_max": _round(float(np.max(scores)) if scores else None),
+                "first_step_score": _round(float(np.mean(first)) if first else None),
+                "coverage_final": _round(float(np.mean(coverage)) if coverage else None),
+                "episode_s": _mean_wall_time(results),
             }
         )
     return rows
@@ -139,46 +316,23 @@ def flatten_experiment(
     rng: int | np.random.Generator = 0,
     state: str = "displaced",
     cache: str | None = None,
-) -> list[dict[str, object]]:
+    out: str | Path | None = None,
+    runner: TrialRunner | None = None,
+) -> ExperimentTable:
     """Flatten disturbed garments, ``size.trials`` seeds per category, each episode with
     ``config`` (default ``FlattenConfig()``) for ``size.flatten_steps`` steps at most.
 
+    ``out`` and ``runner`` as in :func:`fold_experiment`.
+
     Returns
     -------
-    list of dict
-        One row per category with :data:`FLATTEN_COLUMNS` (scores of the stable trials):
-        the final score's mean, sd and max, and the mean score after the first step.
+    ExperimentTable
+        :func:`flatten_table` rows and the trials' records.
     """
-    from graphcloth.pipeline.flattening import run_flatten_episode
-    from graphcloth.pipeline.scene import make_scene
-
-    seed = _first_seed(rng)
-    config = replace(FlattenConfig() if config is None else config, max_steps=size.flatten_steps)
-    rows = []
-    for category in categories:
-        results = []
-        for trial in range(size.trials):
-            with make_scene(category, seed=seed + trial, state=state, cache=cache) as scene:
-                results.append(run_flatten_episode(scene, config, rng=seed + trial + 1))
-        stable = [r for r in results if r.scored]
-        scores = [r.score for r in stable if r.score is not None]
-        first = [r.scores[0] for r in stable if r.scores]
-        coverage = [r.final_coverage for r in stable if r.final_coverage is not None]
-        rows.append(
-            {
-                "category": category,
-                "trials": size.trials,
-                "unstable": len(results) - len(stable),
-                "steps": size.flatten_steps,
-                "score_mean": _round(float(np.mean(scores)) if scores else None),
-                "score_sd": _round(float(np.std(scores)) if scores else None),
-                "score_max": _round(float(np.max(scores)) if scores else None),
-                "first_step_score": _round(float(np.mean(first)) if first else None),
-                "coverage_final": _round(float(np.mean(coverage)) if coverage else None),
-                "episode_s": _round(float(np.mean([r.wall_time_s for r in results])), 1),
-            }
-        )
-    return rows
+    trials = flatten_trials(categories, size, config=config, rng=rng, state=state, cache=cache)
+    runner = TrialRunner(progress=False) if runner is None else runner
+    run = runner.run(flatten_trial, trials, out)
+    return ExperimentTable(rows=flatten_table(run, categories), run=run)
 
 
 def write_table(
@@ -202,6 +356,7 @@ def write_provenance(rows: list[dict[str, object]], out: Path, stem: str, **reco
 def register_experiments(experiment_subparsers: argparse._SubParsersAction) -> None:
     """Add ``fold`` and ``flatten`` to the ``graphcloth experiment`` sub-commands."""
     from graphcloth.cli.sim import add_config_option
+    from graphcloth.cli.trials import add_trial_options
 
     for name, help_text in (
         ("fold", "simulated folding table: correctly placed nodes per garment"),
@@ -216,6 +371,7 @@ def register_experiments(experiment_subparsers: argparse._SubParsersAction) -> N
         )
         parser.add_argument("--trials", type=int, help="trials per garment (overrides the size)")
         add_config_option(parser)
+        add_trial_options(parser)
         if name == "flatten":
             parser.add_argument("--steps", type=int, help="most steps per trial (overrides)")
         parser.set_defaults(func=_run_fold if name == "fold" else _run_flatten)
@@ -239,29 +395,42 @@ def _config(kind: type, args: argparse.Namespace):
     return kind() if args.config is None else load_config(args.config, kind)
 
 
+def _title(task: str, args: argparse.Namespace, size: SimulationTrials, table: ExperimentTable):
+    label = "quick" if args.quick else "full"
+    failed = len(table.run.failed)
+    note = f", {failed} failed (see trials/)" if failed else ""
+    return f"Simulated {task} ({label}, {size.trials} trials, seed {args.seed}{note})"
+
+
 def _run_fold(args: argparse.Namespace) -> int:
+    from graphcloth.cli.trials import trial_runner
+
     size = _size(args)
     config = _config(FoldConfig, args)
-    rows = fold_experiment(args.garments, size, config=config, rng=args.seed)
-    label = "quick" if args.quick else "full"
-    title = f"Simulated folding ({label}, {size.trials} trials, seed {args.seed})"
-    print(write_table(rows, FOLD_COLUMNS, args.out, "fold", title), end="")
+    table = fold_experiment(
+        args.garments, size, config=config, rng=args.seed, out=args.out, runner=trial_runner(args)
+    )
+    title = _title("folding", args, size, table)
+    print(write_table(table.rows, FOLD_COLUMNS, args.out, "fold", title), end="")
     write_provenance(
-        rows, args.out, "fold", config=config, seeds={"first_garment": args.seed},
+        table.rows, args.out, "fold", config=config, seeds={"first_garment": args.seed},
         scene={"garments": args.garments, "trials": size.trials},
     )  # fmt: skip
     return 0
 
 
 def _run_flatten(args: argparse.Namespace) -> int:
+    from graphcloth.cli.trials import trial_runner
+
     size = _size(args)
     config = replace(_config(FlattenConfig, args), max_steps=size.flatten_steps)
-    rows = flatten_experiment(args.garments, size, config=config, rng=args.seed)
-    label = "quick" if args.quick else "full"
-    title = f"Simulated flattening ({label}, {size.trials} trials, seed {args.seed})"
-    print(write_table(rows, FLATTEN_COLUMNS, args.out, "flatten", title), end="")
+    table = flatten_experiment(
+        args.garments, size, config=config, rng=args.seed, out=args.out, runner=trial_runner(args)
+    )
+    title = _title("flattening", args, size, table)
+    print(write_table(table.rows, FLATTEN_COLUMNS, args.out, "flatten", title), end="")
     write_provenance(
-        rows, args.out, "flatten", config=config, seeds={"first_garment": args.seed},
+        table.rows, args.out, "flatten", config=config, seeds={"first_garment": args.seed},
         scene={"garments": args.garments, "trials": size.trials, "state": "displaced"},
     )  # fmt: skip
     return 0
