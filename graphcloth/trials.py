@@ -39,6 +39,7 @@ __all__ = [
     "TrialRecord",
     "TrialRun",
     "TrialRunner",
+    "init_local_ray",
     "load_records",
 ]
 
@@ -371,26 +372,45 @@ class TrialRunner:
 
     def _ray(self):
         """The ``ray`` module, initialised, and whether this runner started it."""
-        import logging
-
-        try:
-            import ray
-        except ImportError as error:
-            raise ImportError(
-                "--ray needs Ray, an optional dependency: pip install 'graphcloth[ray]'"
-            ) from error
+        ray = _import_ray()
         if ray.is_initialized():
             return ray, False
-        options = {"log_to_driver": self.verbose, "logging_level": logging.WARNING}
         if self.ray == LOCAL_RAY:
-            # Workers import this process's copy of the code, wherever it was imported from.
-            root = str(Path(__file__).resolve().parent.parent)
-            ray.init(
-                num_cpus=self.workers or os.cpu_count(),
-                include_dashboard=False,
-                runtime_env={"env_vars": {"PYTHONPATH": root}},
-                **options,
-            )
+            init_local_ray(workers=self.workers, verbose=self.verbose)
         else:
-            ray.init(address=self.ray, **options)
+            ray.init(address=self.ray, **_ray_logging(self.verbose))
         return ray, True
+
+
+def _import_ray():
+    try:
+        import ray
+    except ImportError as error:
+        raise ImportError(
+            "--ray needs Ray, an optional dependency: pip install 'graphcloth[ray]'"
+        ) from error
+    return ray
+
+
+def _ray_logging(verbose: bool) -> dict[str, Any]:
+    import logging
+
+    return {"log_to_driver": verbose, "logging_level": logging.INFO if verbose else logging.WARNING}
+
+
+def init_local_ray(*, workers: int | None = None, verbose: bool = False) -> None:
+    """Start a Ray on this machine with ``workers`` CPUs (default: all), no dashboard.
+
+    Its workers import the copy of graphcloth this process imported (its folder goes first
+    on their ``PYTHONPATH``), so that a source checkout runs its own code on Ray.
+    """
+    if workers is not None and workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    ray = _import_ray()
+    path = [str(Path(__file__).resolve().parent.parent), os.environ.get("PYTHONPATH", "")]
+    ray.init(
+        num_cpus=workers or os.cpu_count(),
+        include_dashboard=False,
+        runtime_env={"env_vars": {"PYTHONPATH": os.pathsep.join(filter(None, path))}},
+        **_ray_logging(verbose),
+    )
