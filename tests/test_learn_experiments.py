@@ -131,3 +131,34 @@ def test_train_command_rejects_bad_epochs(tmp_path):
     )
     with pytest.raises(ValueError, match="epochs"):
         args.func(args)
+
+
+def test_representation_rows_are_trials_that_resume(tmp_path):
+    from graphcloth.learn.experiments import representations_experiment
+    from graphcloth.trials import TRIALS_FOLDER, TrialRunner
+
+    runner = TrialRunner(progress=False)
+    rows = representations_experiment(
+        tmp_path / "data", TINY, progress=False, out=tmp_path / "out", runner=runner
+    )
+    assert [r["representation"] for r in rows] == [
+        "Masked RGB", "Binary", "Raw RGB", "Skeleton graph", "Contour graph",
+    ]  # fmt: skip
+    records = sorted(p.stem for p in (tmp_path / "out" / TRIALS_FOLDER).glob("*.json"))
+    assert records == [
+        "mvgrl-contour",
+        "mvgrl-skeleton",
+        "simclr-binary",
+        "simclr-masked",
+        "simclr-rgb",
+    ]
+    folder = tmp_path / "out" / TRIALS_FOLDER
+    (folder / "mvgrl-contour.json").unlink()
+    kept = {p.name: p.read_text() for p in folder.glob("*.json")}
+    again = representations_experiment(
+        tmp_path / "data", TINY, progress=False, out=tmp_path / "out", runner=runner
+    )
+    # Only the removed trial ran again, and at the same seed it gives the same row.
+    assert {p.name: p.read_text() for p in folder.glob("*.json") if p.name in kept} == kept
+    assert (folder / "mvgrl-contour.json").exists()
+    assert again == rows

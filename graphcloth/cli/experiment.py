@@ -11,6 +11,7 @@ import argparse
 from pathlib import Path
 
 from graphcloth.cli.train import add_threads_option, default_data_root, set_threads
+from graphcloth.cli.trials import add_trial_options, trial_runner
 from graphcloth.pipeline.experiments import register_experiments
 
 TABLE_COLUMNS = (
@@ -50,6 +51,7 @@ def _common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--quick", action="store_true", help="minutes on 2 CPU cores")
     add_threads_option(parser)
+    add_trial_options(parser)
 
 
 def run_representations(args: argparse.Namespace) -> int:
@@ -58,7 +60,10 @@ def run_representations(args: argparse.Namespace) -> int:
 
     set_threads(args)
     size = QUICK if args.quick else FULL
-    rows = representations_experiment(args.data or default_data_root(), size, rng=args.seed)
+    rows = representations_experiment(
+        args.data or default_data_root(), size, rng=args.seed, out=args.out,
+        runner=trial_runner(args),
+    )  # fmt: skip
     args.out.mkdir(parents=True, exist_ok=True)
     write_csv(rows, args.out / "representations.csv")
     title = f"# Representations ({'quick' if args.quick else 'full'}, seed {args.seed})\n\n"
@@ -75,8 +80,9 @@ def run_augmentations(args: argparse.Namespace) -> int:
     set_threads(args)
     size = QUICK if args.quick else FULL
     rows = augmentations_experiment(
-        args.data or default_data_root(), args.graph, size, rng=args.seed
-    )
+        args.data or default_data_root(), args.graph, size, rng=args.seed, out=args.out,
+        runner=trial_runner(args),
+    )  # fmt: skip
     args.out.mkdir(parents=True, exist_ok=True)
     stem = f"augmentations_{args.graph}"
     write_csv(rows, args.out / f"{stem}.csv")

@@ -3,9 +3,11 @@ structure x feature augmentation grid."""
 
 from __future__ import annotations
 
+import json
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -21,6 +23,10 @@ from graphcloth.learn.evaluation import (
 from graphcloth.learn.mvgrl_training import MVGRLConfig, embed_graphs, graph_views, train_mvgrl
 from graphcloth.learn.simclr_training import SimCLRConfig, embed_images, image_inputs, train_simclr
 from graphcloth.learn.views import ViewSpec
+from graphcloth.trials import Trial, TrialRunner
+
+#: Score columns of a table row (percent).
+SCORE_COLUMNS = ("linear_top1", "linear_top5", "knn_top1", "knn_top5")
 
 
 @dataclass(frozen=True)
@@ -148,28 +154,116 @@ REPRESENTATIONS = (
 )
 
 
+def _size_json(size: ExperimentSize) -> dict[str, Any]:
+    return json.loads(json.dumps(asdict(size)))
+
+
+def _size_from_json(document: dict[str, Any]) -> ExperimentSize:
+    """Inverse of :func:`_size_json` (JSON lists back to the configs' tuples)."""
+    views = document["mvgrl"]["views"]
+    views = ViewSpec(**{**views, "features": tuple(views["features"])})
+    simclr = document["simclr"]
+    return ExperimentSize(
+        per_category=document["per_category"],
+        mvgrl=MVGRLConfig(**{**document["mvgrl"], "views": views}),
+        simclr=SimCLRConfig(**{**simclr, "widths": tuple(simclr["widths"])}),
+        validation_fraction=document["validation_fraction"],
+    )
+
+
+def _collection_and_splits(config: dict[str, Any], seed: int):
+    size = _size_from_json(config["size"])
+    collection = rep_fashion(
+        config["root"], per_category=size.per_category, rng=seed, progress=False
+    )
+    splits = evaluation_splits(collection, fraction=size.validation_fraction, rng=seed)
+    return size, collection, splits
+
+
+def representation_trial(config: dict[str, Any], seed: int) -> dict[str, object]:
+    """One row of the representations table as a trial (:class:`graphcloth.trials.Trial`).
+
+    Parameters
+    ----------
+    config : dict
+        ``root`` (dataset cache folder), ``size`` (an :class:`ExperimentSize` as JSON),
+        ``representation``, ``method`` (``"simclr"`` or ``"mvgrl"``) and ``input`` (an image
+        kind or a graph kind), as in :data:`REPRESENTATIONS`.
+    seed : int
+        Seeds the dataset, the splits and training, as ``rng`` of
+        :func:`representations_experiment`.
+    """
+    size, collection, splits = _collection_and_splits(config, seed)
+    if config["method"] == "simclr":
+        scores = simclr_scores(
+            collection, config["input"], size.simclr, splits, rng=seed, progress=False
+        )
+    else:
+        mvgrl = replace(size.mvgrl, views=DEFAULT_VIEWS)
+        scores = mvgrl_scores(collection, config["input"], mvgrl, splits, rng=seed, progress=False)
+    method = "SimCLR" if config["method"] == "simclr" else "MVGRL"
+    return _row(config["representation"], method, scores)
+
+
+def augmentation_trial(config: dict[str, Any], seed: int) -> dict[str, object]:
+    """One cell of the augmentation grid as a trial: ``config`` has ``root``, ``size``,
+    ``graph_kind``, ``structure`` and ``feature`` (names of :data:`STRUCTURE_ROWS` and
+    :data:`FEATURE_COLUMNS`); ``seed`` as in :func:`representation_trial`."""
+    size, collection, splits = _collection_and_splits(config, seed)
+    spec = ViewSpec(
+        structure=STRUCTURE_ROWS[config["structure"]], features=FEATURE_COLUMNS[config["feature"]]
+    )
+    scores = mvgrl_scores(
+        collection, config["graph_kind"], replace(size.mvgrl, views=spec), splits,
+        rng=seed, progress=False,
+    )  # fmt: skip
+    row = _row(f"{config['structure']} x {config['feature']}", "MVGRL", scores)
+    return {"structure": config["structure"], "feature": config["feature"], **row}
+
+
+def _failed_row(**names: object) -> dict[str, object]:
+    return {**names, **dict.fromkeys(SCORE_COLUMNS, "failed")}
+
+
 def representations_experiment(
-    root: str | Path, size: ExperimentSize, *, rng: int = 0, progress: bool = True
+    root: str | Path,
+    size: ExperimentSize,
+    *,
+    rng: int = 0,
+    progress: bool = True,
+    out: str | Path | None = None,
+    runner: TrialRunner | None = None,
 ) -> list[dict[str, object]]:
     """The table of 5 representations: method, top-1 / top-5 for linear evaluation and k-NN.
 
     ``rng`` is an integer seed: it names the dataset cache and seeds the splits and training.
+    The dataset is built (or read from its cache under ``root``) here, then each
+    representation is a trial (:func:`representation_trial`) recorded under ``out/trials``
+    and run by ``runner`` (default: in this process; on Ray the workers must see ``root``).
+    A failed trial's row reads ``"failed"`` in its score columns.
     """
-    collection = rep_fashion(root, per_category=size.per_category, rng=rng, progress=progress)
-    splits = evaluation_splits(collection, fraction=size.validation_fraction, rng=rng)
-    mvgrl_config = replace(size.mvgrl, views=DEFAULT_VIEWS)
-    rows = []
-    for name, method, kind in REPRESENTATIONS:
-        if method == "simclr":
-            scores = simclr_scores(
-                collection, kind, size.simclr, splits, rng=rng, progress=progress
-            )
-        else:
-            scores = mvgrl_scores(
-                collection, kind, mvgrl_config, splits, rng=rng, progress=progress
-            )
-        rows.append(_row(name, "SimCLR" if method == "simclr" else "MVGRL", scores))
-    return rows
+    rep_fashion(root, per_category=size.per_category, rng=rng, progress=progress)
+    trials = [
+        Trial(
+            key=f"{method}-{kind}",
+            seed=rng,
+            config={
+                "root": str(root),
+                "size": _size_json(size),
+                "representation": name,
+                "method": method,
+                "input": kind,
+            },
+        )  # fmt: skip
+        for name, method, kind in REPRESENTATIONS
+    ]
+    run = (runner or TrialRunner(progress=progress)).run(representation_trial, trials, out)
+    return [
+        _failed_row(representation=r.config["representation"], method=r.config["method"])
+        if r.failed
+        else r.outcome
+        for r in run.records
+    ]
 
 
 def augmentations_experiment(
@@ -181,12 +275,15 @@ def augmentations_experiment(
     progress: bool = True,
     structures: Sequence[str] | None = None,
     features: Sequence[str] | None = None,
+    out: str | Path | None = None,
+    runner: TrialRunner | None = None,
 ) -> list[dict[str, object]]:
     """The structure x feature grid of MVGRL linear-evaluation accuracies on one graph kind.
 
     Leaf diffusion needs leaves, so it is left out on contour graphs. ``structures`` and
     ``features`` select rows and columns by their names (all by default). ``rng`` is an
-    integer seed, as for :func:`representations_experiment`.
+    integer seed, as for :func:`representations_experiment`; each cell is a trial
+    (:func:`augmentation_trial`), ``out`` and ``runner`` as there.
     """
     if graph_kind not in tuple(GraphKind):
         raise ValueError(f"graph kind must be 'skeleton' or 'contour', got {graph_kind!r}")
@@ -202,21 +299,36 @@ def augmentations_experiment(
             )
     if graph_kind == GraphKind.CONTOUR:
         rows_wanted = [name for name in rows_wanted if STRUCTURE_ROWS[name] != "leaf"]
-    collection = rep_fashion(root, per_category=size.per_category, rng=rng, progress=progress)
-    splits = evaluation_splits(collection, fraction=size.validation_fraction, rng=rng)
-    rows = []
-    for structure_name in rows_wanted:
-        for feature_name in columns_wanted:
-            spec = ViewSpec(
-                structure=STRUCTURE_ROWS[structure_name], features=FEATURE_COLUMNS[feature_name]
-            )
-            config = replace(size.mvgrl, views=spec)
-            scores = mvgrl_scores(
-                collection, graph_kind, config, splits, rng=rng, progress=progress
-            )
-            row = _row(f"{structure_name} x {feature_name}", "MVGRL", scores)
-            rows.append({"structure": structure_name, "feature": feature_name, **row})
-    return rows
+    rep_fashion(root, per_category=size.per_category, rng=rng, progress=progress)
+    trials = [
+        Trial(
+            key=f"{graph_kind}-{STRUCTURE_ROWS[structure]}-"
+            + ("+".join(FEATURE_COLUMNS[feature]) or "none"),
+            seed=rng,
+            config={
+                "root": str(root),
+                "size": _size_json(size),
+                "graph_kind": str(graph_kind),
+                "structure": structure,
+                "feature": feature,
+            },
+        )  # fmt: skip
+        for structure in rows_wanted
+        for feature in columns_wanted
+    ]
+    run = (runner or TrialRunner(progress=progress)).run(augmentation_trial, trials, out)
+    return [
+        _failed_row(
+            r,
+            structure=r.config["structure"],
+            feature=r.config["feature"],
+            representation=f"{r.config['structure']} x {r.config['feature']}",
+            method="MVGRL",
+        )  # fmt: skip
+        if r.failed
+        else r.outcome
+        for r in run.records
+    ]
 
 
 def _row(name: str, method: str, scores: Scores) -> dict[str, object]:
