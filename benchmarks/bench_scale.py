@@ -41,10 +41,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=2, help="rounds of serial, 1, 2 workers")
     parser.add_argument("--runs", type=int, default=3, help="plans per trial")
+    # Far above any plan's time (ms to 0.5 s): a plan cut short by a busy core would differ.
+    parser.add_argument("--timeout", type=float, default=10.0, help="planning limit per plan, s")
     args = parser.parse_args()
     import ray
 
-    trials = motion_trials(["RRTConnect"], load_problem_set("all"), runs=args.runs, seed=1)
+    trials = motion_trials(
+        ["RRTConnect"], load_problem_set("all"), runs=args.runs, timeout_s=args.timeout, seed=1
+    )
     print(f"{len(trials)} trials (stored problems x RRT-Connect, {args.runs} plans each)")
     print(f"cores: {os.cpu_count()}, load average before: {os.getloadavg()}")
     seconds: dict[str, list[float]] = {"serial": [], "ray x1": [], "ray x2": []}
@@ -63,9 +67,12 @@ def main() -> None:
                 run, wall = _timed_run(runner, trials, Path(folder) / f"r{workers}-{round_}")
                 ray.shutdown()
                 seconds[f"ray x{workers}"].append(wall)
-                same = [{k: r[k] for k in SEEDED} for r in motion_rows(run)] == reference
-                if not same or run.failed:
-                    raise SystemExit(f"ray x{workers}: results differ from the serial run")
+                rows = [{k: r[k] for k in SEEDED} for r in motion_rows(run)]
+                differ = [(a, b) for a, b in zip(rows, reference, strict=True) if a != b]
+                if differ or run.failed:
+                    raise SystemExit(
+                        f"ray x{workers}: results differ from the serial run: {differ}"
+                    )
     print(f"load average after: {os.getloadavg()}")
     median = {name: statistics.median(values) for name, values in seconds.items()}
     print(f"{'runner':10s} {'median s':>9s} {'trials/min':>11s}   rounds (s)")
