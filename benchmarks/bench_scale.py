@@ -5,8 +5,9 @@ problem planned ``--runs`` times by RRT-Connect per trial): real, CPU-bound and 
 same trials run, through the same :class:`graphcloth.trials.TrialRunner` writing the same
 JSON records, (a) in this process, (b) on a local Ray with 1 worker, (c) with 2 workers;
 each round runs all three, ``--rounds`` rounds, and the medians are compared. Ray's start-up
-(``ray.init``) is timed apart: it is paid once per experiment, not per trial. The machine's
-load average is printed before and after, since other processes share its cores.
+(``ray.init``) is timed apart, and the workers are warmed up (started, imports done) by an
+untimed pass over a few trials first: both are paid once per experiment, not per trial. The
+machine's load average is printed before and after, since other processes share its cores.
 
 Goals (issue 17): 2 workers >= 1.7x the trials per minute of 1 worker, on 2 cores; Ray with
 1 worker within 10% of the serial run.
@@ -64,6 +65,9 @@ def main() -> None:
                 init_local_ray(workers=workers)
                 startup.append(time.perf_counter() - start)
                 runner = TrialRunner(ray=LOCAL_RAY, progress=False)
+                # Warm-up, untimed: each worker process starts and imports graphcloth, OMPL
+                # and Pinocchio once per experiment, a cost apart from the trials' rate.
+                runner.run(benchmark_trial, trials[: 2 * workers], None)
                 run, wall = _timed_run(runner, trials, Path(folder) / f"r{workers}-{round_}")
                 ray.shutdown()
                 seconds[f"ray x{workers}"].append(wall)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from datetime import UTC, datetime
 from pathlib import Path
 
 from graphcloth.cli.trials import add_trial_options
@@ -25,6 +26,7 @@ def _bench_motion(args: argparse.Namespace) -> int:
     trials = motion_trials(
         planners, problems, runs=args.runs, timeout_s=args.timeout, seed=args.seed
     )
+    started = datetime.now(UTC).isoformat(timespec="seconds")
     run = trial_runner(args).run(benchmark_trial, trials, args.records)
     rows = motion_rows(run)
     print(f"{len(problems)} problems ({args.problems}), {args.runs} run(s) each")
@@ -33,7 +35,29 @@ def _bench_motion(args: argparse.Namespace) -> int:
     print(format_summary(summarise(rows)))
     if args.out is not None:
         print(f"wrote {write_csv(rows, args.out)}")
+    if args.ompl_log is not None:
+        _write_ompl_logs(rows, run, args, started=started)
     return 0
+
+
+def _write_ompl_logs(rows: list[dict], run, args: argparse.Namespace, *, started: str) -> None:
+    import platform
+
+    from planners.testing.benchmark import write_ompl_log
+
+    args.ompl_log.mkdir(parents=True, exist_ok=True)
+    seconds = {}
+    for record in run.finished:
+        name = record.config["problem"]["name"]
+        seconds[name] = seconds.get(name, 0.0) + record.wall_time_s
+    for problem, total in seconds.items():
+        path = args.ompl_log / f"{problem.replace('/', '.')}.log"
+        write_ompl_log(
+            [row for row in rows if row["problem"] == problem], path, problem=problem,
+            timeout_s=args.timeout, seed=args.seed, total_time_s=total, host=platform.node(),
+            started=started,
+        )  # fmt: skip
+    print(f"wrote {len(seconds)} OMPL benchmark logs under {args.ompl_log}")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -63,6 +87,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     motion.add_argument(
         "--records", type=Path, default=None,
         help="folder of one JSON record per (planner, problem): a rerun resumes from it",
+    )  # fmt: skip
+    motion.add_argument(
+        "--ompl-log", type=Path, default=None,
+        help="folder of OMPL benchmark logs, one per problem (ompl_benchmark_statistics.py)",
     )  # fmt: skip
     add_trial_options(motion)
     motion.set_defaults(func=_run_with_default_planner)

@@ -191,3 +191,101 @@ def write_csv(rows: Sequence[dict], path: str | Path) -> Path:
         writer.writeheader()
         writer.writerows(rows)
     return path
+
+
+#: Per-run properties of :func:`write_ompl_log`: OMPL's name and type, and the row's key.
+OMPL_PROPERTIES = (
+    ("time REAL", "plan_time_s"),
+    ("solved BOOLEAN", "success"),
+    ("solution length REAL", "path_length"),
+    ("correct solution BOOLEAN", "collision_free"),
+    ("simplification time REAL", "simplify_time_s"),
+    ("time parameterisation time REAL", "parameterise_time_s"),
+    ("total time REAL", "total_time_s"),
+)
+
+
+def _ompl_value(value: object) -> str:
+    if isinstance(value, bool | np.bool_):
+        return "1" if value else "0"
+    if value is None or (isinstance(value, float) and not np.isfinite(value)):
+        return "nan"
+    return repr(float(value))
+
+
+def write_ompl_log(
+    rows: Sequence[dict],
+    path: str | Path,
+    *,
+    problem: str,
+    timeout_s: float,
+    seed: int,
+    total_time_s: float,
+    host: str = "localhost",
+    started: str = "",
+) -> Path:
+    """Write one problem's :func:`run_benchmark` rows in OMPL's benchmark log format.
+
+    ``ompl_benchmark_statistics.py`` (and so Planner Arena) reads it: one experiment named
+    after the problem, a planner block per planner, and per run the plan time, solved,
+    solution length (after shortcutting, radians), correct solution (collision-free when
+    checked again densely), and as extra properties the simplification, time
+    parameterisation and total times (seconds).
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        Rows of one problem (every row's ``problem`` equals ``problem``).
+    path : path
+    problem : str
+    timeout_s : float
+        Planning time limit per run, seconds.
+    seed : int
+        Seed of the first run.
+    total_time_s : float
+        Time spent collecting these rows, seconds.
+    host : str
+    started : str
+        When the runs started (ISO 8601).
+
+    Returns
+    -------
+    Path
+    """
+    if not rows:
+        raise ValueError(f"no rows for problem {problem!r}")
+    others = sorted({row["problem"] for row in rows} - {problem})
+    if others:
+        raise ValueError(f"rows of other problems than {problem!r}: {others}")
+    from importlib import metadata
+
+    planners: dict[str, list[dict]] = {}
+    for row in rows:
+        planners.setdefault(row["planner"], []).append(row)
+    runs = {len(group) for group in planners.values()}
+    lines = [
+        f"OMPL version {metadata.version('ompl')}",
+        f"Experiment {problem.replace(' ', '_')}",
+        f"Running on {host}",
+        f"Starting at {started}",
+        "<<<|",
+        f"graphcloth motion benchmark, problem {problem} (Baxter, Pinocchio + coal collisions)",
+        "|>>>",
+        f"{seed} is the random seed",
+        f"{float(timeout_s)} seconds per run",
+        "0 MB per run",
+        *([f"{runs.pop()} runs per planner"] if len(runs) == 1 else []),
+        f"{float(total_time_s)} seconds spent to collect the data",
+        "0 enum types",
+        f"{len(planners)} planners",
+    ]
+    for name, group in planners.items():
+        lines += [name, "0 common properties", f"{len(OMPL_PROPERTIES)} properties for each run"]
+        lines += [ompl_name for ompl_name, _ in OMPL_PROPERTIES]
+        lines.append(f"{len(group)} runs")
+        for row in group:
+            lines.append("".join(f"{_ompl_value(row[key])}; " for _, key in OMPL_PROPERTIES))
+        lines.append(".")
+    path = Path(path)
+    path.write_text("\n".join(lines) + "\n")
+    return path
