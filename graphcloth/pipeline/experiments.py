@@ -5,6 +5,12 @@ correctly placed nodes over all trials. Flattening (its flattening table): per c
 final score's mean +- standard deviation and maximum over trials. Episodes whose simulation
 diverged are counted apart and left out of the scores. Trial ``t`` of an experiment seeded
 ``s`` lays out garment seed ``s + t`` and runs its episode with ``rng = s + t + 1``.
+
+Each episode is a :class:`graphcloth.trials.Trial` (:func:`fold_trials`, :func:`fold_trial`;
+:func:`flatten_trials`, :func:`flatten_trial`) run by a :class:`graphcloth.trials.TrialRunner`
+(in this process or on Ray) and recorded under ``out/trials``; the table is rebuilt from the
+records (:func:`fold_table`, :func:`flatten_table`), so a stopped experiment resumes and a
+trial that failed is counted in the ``failed`` column.
 """
 
 from __future__ import annotations
