@@ -19,15 +19,22 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
-import tempfile
-import time
-from pathlib import Path
 
-from graphcloth.motion_trials import motion_rows, motion_trials
-from graphcloth.trials import LOCAL_RAY, TrialRunner, init_local_ray
-from planners.problems.library import load_problem_set
-from planners.testing.benchmark import benchmark_trial
+# Ray runs a 1-CPU task with OMP_NUM_THREADS=1; the serial run gets the same, before numpy and
+# OMPL load, or the comparison would time thread contention on a busy machine instead of Ray.
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("MKL_NUM_THREADS", "1")
+
+import statistics  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from graphcloth.motion_trials import motion_rows, motion_trials  # noqa: E402
+from graphcloth.trials import LOCAL_RAY, TrialRunner, init_local_ray  # noqa: E402
+from planners.problems.library import load_problem_set  # noqa: E402
+from planners.testing.benchmark import benchmark_trial  # noqa: E402
 
 SEEDED = ("planner", "problem", "run", "success", "path_length")
 
