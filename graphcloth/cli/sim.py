@@ -74,7 +74,7 @@ def _run(args: argparse.Namespace, episode) -> int:
         self_collision=not args.no_self_collision,
     ) as scene:  # fmt: skip
         if not args.no_video:
-            recorder.watch(scene.video_frame)
+            recorder.watch(scene)
         result = episode(scene, recorder)
     written = recorder.finish(result)
     summary = {
