@@ -46,15 +46,15 @@ def test_ids_are_registered_on_import():
 def test_fold_step_runs_the_planned_fold_and_scores_its_node(scene_options):
     env = _make("fold", scene_options, category="trousers")
     try:
-        observation, info = env.reset(seed=5)
+        observation, start = env.reset(seed=5)
         assert observation["rgb"].shape == (120, 160, 3) and observation["rgb"].dtype == np.uint8
         assert observation["depth"].shape == (120, 160)
-        assert info["category"] == "trousers" and info["coverage"] == pytest.approx(1.0)
+        assert start["category"] == "trousers" and start["coverage"] == pytest.approx(1.0)
         action = env.planned_action()
         after, reward, terminated, truncated, info = env.step(action)
         # a fold lays one part over the rest: less of the table is covered, the view changed
         assert info["reason"] is None
-        assert info["coverage"] < 0.95
+        assert info["coverage"] < start["coverage"] - 0.02
         assert not np.array_equal(after["rgb"], observation["rgb"])
         # the reward is the study's node placement: 1 exactly when the held vertex ended
         # within the place radius
@@ -67,9 +67,12 @@ def test_fold_step_runs_the_planned_fold_and_scores_its_node(scene_options):
 
 
 def test_a_pick_off_the_garment_fails_without_moving_and_truncates(scene_options):
-    env = _make("fold", scene_options, max_steps=1)
+    env = _make("fold", scene_options, max_steps=1, render_mode="rgb_array")
     try:
         observation, _ = env.reset(seed=2)
+        # the robot view (640 x 480) beside the overhead view
+        frame = env.render()
+        assert frame.shape == (480, 1280, 3) and frame.dtype == np.uint8
         rows, columns = np.nonzero(~env.observation.mask)
         corner = np.array([columns[0], rows[0], 80, 60], np.float32)
         after, reward, terminated, truncated, info = env.step(corner)
@@ -119,3 +122,17 @@ def test_bad_input_is_refused(scene_options):
             fold.step(np.array([np.nan, 0, 0, 0], np.float32))
     finally:
         fold.close()
+
+
+def test_importing_the_envs_is_light_and_changes_no_environment_variable():
+    import subprocess
+    import sys
+
+    code = (
+        "import os, sys; before = dict(os.environ); import graphcloth.envs; "
+        "print(dict(os.environ) == before, "
+        "[m for m in ('torch', 'mujoco', 'ompl', 'pinocchio') if m in sys.modules])"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "True []"

@@ -20,8 +20,18 @@ models only when they are made.
 from __future__ import annotations
 
 import importlib
+import os
+import sys
 
-from gymnasium.envs.registration import register, registry
+_GYMNASIUM_SETS = "PYGAME_HIDE_SUPPORT_PROMPT"
+_restore = "gymnasium" not in sys.modules and _GYMNASIUM_SETS not in os.environ
+
+from gymnasium.envs.registration import register, registry  # noqa: E402
+
+# gymnasium's first import sets PYGAME_HIDE_SUPPORT_PROMPT; importing graphcloth changes
+# nothing in the process (DESIGN.md), so that is undone
+if _restore:
+    os.environ.pop(_GYMNASIUM_SETS, None)
 
 __all__ = ["ENV_IDS", "GarmentEnv", "GarmentFlattenEnv", "GarmentFoldEnv"]
 
