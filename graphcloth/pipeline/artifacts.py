@@ -142,7 +142,8 @@ class EpisodeRecorder:
 
     Pass :meth:`perceived` as ``on_perception`` and :meth:`frame` as ``on_frame`` (after
     :meth:`watch`) to :func:`~graphcloth.pipeline.run_fold_episode` or
-    :func:`~graphcloth.pipeline.run_flatten_episode`, then call :meth:`finish`.
+    :func:`~graphcloth.pipeline.run_flatten_episode`, then call :meth:`finish` (or use it as a
+    context manager, which closes the video if the episode raises).
     Per perception pass ``k`` it writes ``perception_k_rgb.png``, ``perception_k_mask.png``,
     ``perception_k_graph.png`` and ``perception_k_plan.png``.
 
@@ -228,8 +229,14 @@ class EpisodeRecorder:
         return written
 
     def close(self) -> None:
-        """Close the video file and the robot view's renderer."""
+        """Close the video file and the robot view's renderer (idempotent)."""
         self.video.close()
         if self._view is not None:
             self._view.close()
             self._view = None
+
+    def __enter__(self) -> EpisodeRecorder:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
