@@ -34,7 +34,11 @@ def _ffmpeg_frames(path: Path, size: tuple[int, int], fps: float):
         str(path), size, fps=fps, codec="libx264", pix_fmt_in="rgb24", pix_fmt_out="yuv420p",
         # browsers play yuv420p, which needs even sides; sizes are checked to be even, so
         # nothing is rescaled
-        macro_block_size=2, quality=None, output_params=["-crf", "23", "-movflags", "+faststart"],
+        macro_block_size=2, quality=None,
+        # ultrafast: the encoder shares the CPU with the simulation (20 ms a 1280 x 480 frame
+        # against 37 ms with veryfast and 50 ms with the default, benchmarks/bench_video.py),
+        # and rendered scenes still compress below OpenCV's mp4v
+        output_params=["-preset", "ultrafast", "-crf", "23", "-movflags", "+faststart"],
         ffmpeg_log_level="error",
     )  # fmt: skip
     try:
