@@ -59,6 +59,11 @@ class SegmenterConfig:
     table_tolerance : float, metres
         (see :func:`~graphcloth.segment.pseudo_labels.background_clusters`)
     boundary_px : int, width of the supervised model's item-boundary class, working pixels
+    depth_step_m : float >= 0, metres; with a depth image, areas are cut where neighbouring
+        pixels' depths differ by more than this (layered items; 0 = no depth splitting), see
+        :func:`~graphcloth.segment.refine.split_areas`
+    margin_px : int >= 0, band left at 0 along class changes and depth steps, input pixels
+    min_confidence : float in [0, 1], least mean certainty of a kept area
     """
 
     clusters: int = 24
@@ -72,6 +77,9 @@ class SegmenterConfig:
     min_area: float = 0.002
     table_tolerance: float = 0.004
     boundary_px: int = 2
+    depth_step_m: float = 0.004
+    margin_px: int = 1
+    min_confidence: float = 0.0
 
     def __post_init__(self) -> None:
         if any(s % 16 or s < 32 for s in self.working_size):
@@ -84,6 +92,13 @@ class SegmenterConfig:
             raise ValueError(f"threshold must be in [0, 1), got {self.threshold}")
         if not 0.0 <= self.min_area < 1.0:
             raise ValueError(f"min_area must be in [0, 1), got {self.min_area}")
+        if self.depth_step_m < 0 or self.margin_px < 0:
+            raise ValueError(
+                f"depth_step_m and margin_px must be >= 0, got {self.depth_step_m}, "
+                f"{self.margin_px}"
+            )
+        if not 0.0 <= self.min_confidence <= 1.0:
+            raise ValueError(f"min_confidence must be in [0, 1], got {self.min_confidence}")
 
 
 class NetworkSegmenter(nn.Module):
@@ -121,25 +136,47 @@ class NetworkSegmenter(nn.Module):
 
     @torch.no_grad()
     def segment(self, rgb: np.ndarray, depth: np.ndarray | None = None) -> Segmentation:
-        """Segment an (H, W, 3) uint8 RGB image; depth is not used by this method."""
+        """Segment an (H, W, 3) uint8 RGB image; depth ((H, W) metres) splits layered items.
+
+        Classes are predicted at the working size and brought back to the input's pixels;
+        there, the bands along class changes and depth steps are set to 0
+        (:func:`~graphcloth.segment.refine.split_areas`), each connected part becomes an area
+        and areas under ``min_confidence`` are dropped.
+        """
+        from .refine import drop_unsure_areas, split_areas
+
         rgb = check_rgb(rgb)
         height, width = rgb.shape[:2]
+        if depth is not None and np.shape(depth) != (height, width):
+            raise ValueError(f"depth {np.shape(depth)} must match rgb {(height, width)}")
+        config = self.config
         small = cv2.resize(
-            crop_roi(rgb, self.config.roi), self.config.working_size, interpolation=cv2.INTER_AREA
+            crop_roi(rgb, config.roi), config.working_size, interpolation=cv2.INTER_AREA
         )
         self.eval()
         logits = self(normalise_images(torch.from_numpy(small)[None]))[0]
         probability, classes = torch.softmax(logits, dim=0).max(dim=0)
         probability, classes = probability.numpy(), classes.numpy()
-        claimed = self.area_classes[classes] & (probability >= self.config.threshold)
-        areas = np.where(claimed, classes + 1, 0)
-        min_area = int(np.ceil(self.config.min_area * areas.size))
-        found = relabel_areas(areas, probability, min_area=max(min_area, 1), method=self.name)
-        x, y, w, h = self.config.roi or (0, 0, width, height)
-        labels = np.zeros((height, width), dtype=np.int32)
-        labels[y : y + h, x : x + w] = cv2.resize(
-            found.labels, (w, h), interpolation=cv2.INTER_NEAREST
+        claimed = self.area_classes[classes] & (probability >= config.threshold)
+        x, y, w, h = config.roi or (0, 0, width, height)
+        areas = cv2.resize(
+            np.where(claimed, classes + 1, 0).astype(np.int32),
+            (w, h),
+            interpolation=cv2.INTER_NEAREST,
         )
+        probability = cv2.resize(probability, (w, h), interpolation=cv2.INTER_LINEAR)
+        use_depth = depth is not None and config.depth_step_m > 0
+        areas = split_areas(
+            areas,
+            crop_roi(np.asarray(depth), config.roi) if use_depth else None,
+            step_m=config.depth_step_m if use_depth else 1.0,
+            margin_px=config.margin_px,
+        )
+        min_area = max(int(np.ceil(config.min_area * areas.size)), 1)
+        found = relabel_areas(areas, probability, min_area=min_area, method=self.name)
+        found = drop_unsure_areas(found, min_confidence=config.min_confidence)
+        labels = np.zeros((height, width), dtype=np.int32)
+        labels[y : y + h, x : x + w] = found.labels
         return replace(found, labels=labels)
 
     def save(self, path: str | Path) -> None:
@@ -398,9 +435,31 @@ def train_supervised_segmenter(
         config,
     )
     losses = _fit(
-        segmenter, small, targets, np.ones(targets.shape, np.float32), rng=rng, progress=progress
+        segmenter, small, targets, class_balance_weights(targets), rng=rng, progress=progress
     )
     return segmenter, losses
+
+
+def class_balance_weights(targets: np.ndarray) -> np.ndarray:
+    """Per-pixel weights ``N / (C * n_c)`` of each pixel's class ``c`` (mean weight 1).
+
+    Without them the rare item-boundary class is never predicted: cross-entropy is won by
+    calling every boundary pixel interior, and touching items merge into one area.
+
+    Parameters
+    ----------
+    targets : (...) int classes in 0..C-1
+
+    Returns
+    -------
+    float32 array of the shape of ``targets``
+    """
+    targets = np.asarray(targets)
+    counts = np.bincount(targets.ravel())
+    present = counts > 0
+    per_class = np.zeros(len(counts))
+    per_class[present] = targets.size / (present.sum() * counts[present])
+    return per_class[targets].astype(np.float32)
 
 
 class FelzenszwalbSegmenter:
