@@ -1,10 +1,10 @@
 """Segmentation inference per 640x480 frame: the reference method beside Felzenszwalb (k = 500).
 
-Times ``segment(rgb)`` of the reference segmenter (ViT patch encoder + CNN decoder, working at
-320x240, areas resized back to 640x480) and of ``FelzenszwalbSegmenter`` on the same frames
-(stand-in piles rendered at 640x480), with torch on 2 threads, and prints median / p90 and the
-ratio. The segmenter's weights do not change its speed, so it is timed untrained unless
-``--model`` gives a trained one; ``--arch vit-s16`` times the full ViT-S/16 encoder. Also the
+Times ``segment(rgb, depth)`` of the reference segmenter (ViT patch encoder + CNN decoder,
+working at 320x240, classes resized back to 640x480 and cut at depth steps) and of
+``FelzenszwalbSegmenter`` on the same frames (stand-in piles rendered at 640x480), with torch on
+2 threads, and prints median / p90 and the ratio. The segmenter's weights do not change its
+speed, so it is timed untrained unless ``--model`` gives a trained one; ``--arch vit-s16`` times the full ViT-S/16 encoder. Also the
 area -> graphs step (contour + skeleton graph per area, depth on nodes).
 
 Run: ``python benchmarks/bench_segment.py [--quick] [--model M.safetensors] [--arch vit-s16]``.
@@ -25,7 +25,7 @@ from graphcloth.segment.methods import FelzenszwalbSegmenter, NetworkSegmenter, 
 from graphcloth.segment.synthetic import synthetic_pile
 
 
-def _times(function, frames: list[np.ndarray]) -> np.ndarray:
+def _times(function, frames: list) -> np.ndarray:
     function(frames[0])  # warm-up (allocations, first-call set-up)
     samples = []
     for frame in frames:
@@ -50,6 +50,7 @@ def main(argv: list[str] | None = None) -> int:
     n = 4 if args.quick else 16
     scenes = [synthetic_pile(rng=90_000 + i, image_size=(640, 480)) for i in range(n)]
     frames = [scene.rgb for scene in scenes]
+    pairs = [(scene.rgb, scene.depth) for scene in scenes]
     if args.model:
         ours = NetworkSegmenter.load(args.model)
     else:
@@ -65,7 +66,7 @@ def main(argv: list[str] | None = None) -> int:
         )
     felzenszwalb = FelzenszwalbSegmenter()
     print(f"{n} frames 640x480, torch threads {args.threads}, encoder {ours.encoder!r}")
-    ours_ms = _times(ours.segment, frames)
+    ours_ms = _times(lambda pair: ours.segment(*pair), pairs)
     felz_ms = _times(felzenszwalb.segment, frames)
     print(_line("ours (encoder + decoder)", ours_ms))
     print(_line("felzenszwalb k=500", felz_ms))

@@ -5,7 +5,7 @@ import pytest
 
 from graphcloth.segment.interface import Segmentation, relabel_areas
 from graphcloth.segment.methods import class_balance_weights
-from graphcloth.segment.refine import depth_steps, drop_unsure_areas, split_areas
+from graphcloth.segment.refine import above_table, depth_steps, drop_unsure_areas, split_areas
 
 
 def _two_layered_items() -> tuple[np.ndarray, np.ndarray]:
@@ -69,3 +69,10 @@ def test_class_balance_weights_give_each_class_the_same_total():
     totals = [weights[targets == c].sum() for c in range(3)]
     np.testing.assert_allclose(totals, [100 / 3] * 3, rtol=1e-5)
     assert weights.mean() == pytest.approx(1.0)
+
+
+def test_above_table_is_the_cloth_nearer_than_the_most_common_depth():
+    _, depth = _two_layered_items()
+    cloth = above_table(depth, tolerance_m=0.004)
+    assert cloth[20, 10] and cloth[20, 50] and not cloth[1, 1]
+    assert not above_table(depth, tolerance_m=0.03).any()

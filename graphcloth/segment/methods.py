@@ -64,6 +64,8 @@ class SegmenterConfig:
         :func:`~graphcloth.segment.refine.split_areas`
     margin_px : int >= 0, band left at 0 along class changes and depth steps, input pixels
     min_confidence : float in [0, 1], least mean certainty of a kept area
+    drop_table : bool, with a depth image, pixels within ``table_tolerance`` of the table's
+        depth (or beyond it) are not claimed
     """
 
     clusters: int = 24
@@ -80,6 +82,7 @@ class SegmenterConfig:
     depth_step_m: float = 0.004
     margin_px: int = 1
     min_confidence: float = 0.0
+    drop_table: bool = True
 
     def __post_init__(self) -> None:
         if any(s % 16 or s < 32 for s in self.working_size):
@@ -143,7 +146,7 @@ class NetworkSegmenter(nn.Module):
         (:func:`~graphcloth.segment.refine.split_areas`), each connected part becomes an area
         and areas under ``min_confidence`` are dropped.
         """
-        from .refine import drop_unsure_areas, split_areas
+        from .refine import above_table, drop_unsure_areas, split_areas
 
         rgb = check_rgb(rgb)
         height, width = rgb.shape[:2]
@@ -165,6 +168,11 @@ class NetworkSegmenter(nn.Module):
             interpolation=cv2.INTER_NEAREST,
         )
         probability = cv2.resize(probability, (w, h), interpolation=cv2.INTER_LINEAR)
+        if depth is not None and config.drop_table:
+            on_cloth = above_table(
+                crop_roi(np.asarray(depth), config.roi), tolerance_m=config.table_tolerance
+            )
+            areas = np.where(on_cloth, areas, 0)
         use_depth = depth is not None and config.depth_step_m > 0
         areas = split_areas(
             areas,

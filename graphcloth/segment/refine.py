@@ -49,6 +49,30 @@ def depth_steps(depth: np.ndarray, *, step_m: float) -> np.ndarray:
     return steps
 
 
+def above_table(depth: np.ndarray, *, tolerance_m: float) -> np.ndarray:
+    """Pixels nearer the camera than the table by more than ``tolerance_m``.
+
+    The table is the image's most common depth (1 mm bins): a fixed camera over a table
+    sees more table than any one item.
+
+    Parameters
+    ----------
+    depth : (H, W) float, metres
+    tolerance_m : float >= 0, metres
+
+    Returns
+    -------
+    (H, W) bool
+    """
+    depth = np.asarray(depth, dtype=np.float64)
+    if depth.ndim != 2 or not np.all(np.isfinite(depth)):
+        raise ValueError(f"depth must be a finite (H, W) image, got shape {depth.shape}")
+    if tolerance_m < 0:
+        raise ValueError(f"tolerance_m must be >= 0, got {tolerance_m}")
+    values, counts = np.unique(np.round(depth * 1000.0).astype(np.int64), return_counts=True)
+    return depth < values[np.argmax(counts)] / 1000.0 - tolerance_m
+
+
 def split_areas(
     classes: np.ndarray,
     depth: np.ndarray | None = None,
