@@ -5,7 +5,8 @@ working at 320x240, classes resized back to 640x480 and cut at depth steps) and 
 ``FelzenszwalbSegmenter`` on the same frames (stand-in piles rendered at 640x480), with torch on
 2 threads, and prints median / p90 and the ratio. The segmenter's weights do not change its
 speed, so it is timed untrained unless ``--model`` gives a trained one; ``--arch vit-s16`` times
-the full ViT-S/16 encoder. Also the area -> graphs step (contour + skeleton graph per area, depth on nodes).
+the full ViT-S/16 encoder. Also the area -> graphs step (contour + skeleton graph per area,
+depth on nodes).
 
 Run: ``python benchmarks/bench_segment.py [--quick] [--model M.safetensors] [--arch vit-s16]``.
 """
