@@ -9,8 +9,9 @@ and the loader of rendered pile datasets), ``synthetic`` (the 2-D stand-in pile 
 ``encoder`` (the ViT-S/16-architecture patch encoder, DINO checkpoints), ``pretrain``
 (self-distillation of the encoder on piles), ``pseudo_labels`` (k-means on cosine distance,
 ``M_D``, ``M_W``), ``decoder`` (CNN + upsampling), ``losses`` (the ``M_W``-weighted
-cross-entropy), ``methods`` (the reference method and the baselines), ``metrics`` (Hungarian
-matching, FDR, coverage, IoU, pixel accuracy), ``experiment`` (the study's Table 1 analogue)
+cross-entropy), ``refine`` (class maps -> areas: depth steps, edge bands, unsure areas),
+``methods`` (the reference method and the baselines), ``metrics`` (Hungarian matching, FDR,
+coverage, IoU, pixel accuracy), ``experiment`` (the study's Table 1 analogue)
 and ``areas`` (area -> mask -> contour / skeleton graphs with depth on the nodes).
 
 ``import graphcloth.segment`` stays light: torch is imported by the modules that train or run

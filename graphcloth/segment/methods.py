@@ -12,11 +12,16 @@
 
 From classes to cloth areas (network methods): each pixel takes its most probable class; pixels
 below ``threshold`` probability, or of a background class, are 0 ("not cloth or not sure");
-every connected part (8-connectivity) of one class is one area, and parts under ``min_area``
-are dropped. A pseudo-label class is a *look* (colour and texture) shared across the training
-images, so touching items of the same look are one area — they are not told apart; items of
-different looks are, along their boundary. The supervised model has classes table / cloth /
-item boundary, so it also separates touching items of one look.
+with a depth image, pixels at the table's depth are 0 too. A band of ``margin_px`` along every
+class change and every depth step (neighbouring depths more than ``depth_step_m`` apart) is set
+to 0 (:mod:`graphcloth.segment.refine`); every connected part (8-connectivity) of one class is
+then one area, parts under ``min_area`` are dropped, and so are areas whose mean certainty is
+under ``min_confidence``. A pseudo-label class is a *look* (colour and texture) shared across
+the training images: touching items of different looks are told apart by their classes; items
+of the same look are told apart by the depth step where one lies on the other (layered items
+in a pile), and not at all where they touch at the same height or without a depth image. The
+supervised model has classes table / cloth / item boundary (class-balanced loss, so that the
+rare boundary class is learnt) and uses the same depth steps.
 """
 
 from __future__ import annotations
