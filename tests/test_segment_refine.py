@@ -5,7 +5,13 @@ import pytest
 
 from graphcloth.segment.interface import Segmentation, relabel_areas
 from graphcloth.segment.methods import class_balance_weights
-from graphcloth.segment.refine import above_table, depth_steps, drop_unsure_areas, split_areas
+from graphcloth.segment.refine import (
+    above_table,
+    depth_steps,
+    drop_unsure_areas,
+    fill_depth_regions,
+    split_areas,
+)
 
 
 def _two_layered_items() -> tuple[np.ndarray, np.ndarray]:
@@ -76,3 +82,15 @@ def test_above_table_is_the_cloth_nearer_than_the_most_common_depth():
     cloth = above_table(depth, tolerance_m=0.004)
     assert cloth[20, 10] and cloth[20, 50] and not cloth[1, 1]
     assert not above_table(depth, tolerance_m=0.03).any()
+
+
+def test_a_region_is_filled_only_when_one_class_clearly_claims_it():
+    regions = np.zeros((10, 20), dtype=np.int32)
+    regions[:, :10], regions[:, 10:] = 1, 2
+    classes = np.zeros((10, 20), dtype=np.int32)
+    classes[:6, :10] = 4  # region 1: 60% claimed, all by class 4
+    classes[:3, 10:], classes[3:6, 10:] = 4, 5  # region 2: two looks
+    filled = fill_depth_regions(classes, regions, purity=0.9, support=0.3)
+    assert np.all(filled[:, :10] == 4)
+    np.testing.assert_array_equal(filled[:, 10:], classes[:, 10:])
+    assert np.all(fill_depth_regions(classes, regions, purity=0.9, support=0.7) == classes)

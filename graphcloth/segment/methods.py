@@ -71,6 +71,12 @@ class SegmenterConfig:
     min_confidence : float in [0, 1], least mean certainty of a kept area
     drop_table : bool, with a depth image, pixels within ``table_tolerance`` of the table's
         depth (or beyond it) are not claimed
+    fill_purity : float in (0, 1] or None
+        With a depth image: a cloth region without depth steps inside takes, at all its
+        pixels, the class of at least this share of its claimed pixels, if at least
+        ``fill_support`` of it is claimed (:func:`~graphcloth.segment.refine.fill_depth_regions`;
+        None = no filling)
+    fill_support : float in [0, 1]
     """
 
     clusters: int = 24
@@ -88,6 +94,8 @@ class SegmenterConfig:
     margin_px: int = 1
     min_confidence: float = 0.0
     drop_table: bool = True
+    fill_purity: float | None = None
+    fill_support: float = 0.3
 
     def __post_init__(self) -> None:
         if any(s % 16 or s < 32 for s in self.working_size):
@@ -107,6 +115,10 @@ class SegmenterConfig:
             )
         if not 0.0 <= self.min_confidence <= 1.0:
             raise ValueError(f"min_confidence must be in [0, 1], got {self.min_confidence}")
+        if self.fill_purity is not None and not 0.0 < self.fill_purity <= 1.0:
+            raise ValueError(f"fill_purity must be in (0, 1] or None, got {self.fill_purity}")
+        if not 0.0 <= self.fill_support <= 1.0:
+            raise ValueError(f"fill_support must be in [0, 1], got {self.fill_support}")
 
 
 class NetworkSegmenter(nn.Module):
@@ -149,9 +161,12 @@ class NetworkSegmenter(nn.Module):
         Classes are predicted at the working size and brought back to the input's pixels;
         there, the bands along class changes and depth steps are set to 0
         (:func:`~graphcloth.segment.refine.split_areas`), each connected part becomes an area
-        and areas under ``min_confidence`` are dropped.
+        and areas under ``min_confidence`` are dropped. With ``fill_purity``, cloth regions
+        between depth steps that one class clearly claims are filled with it first.
         """
-        from .refine import above_table, drop_unsure_areas, split_areas
+        from skimage.measure import label
+
+        from .refine import above_table, drop_unsure_areas, fill_depth_regions, split_areas
 
         rgb = check_rgb(rgb)
         height, width = rgb.shape[:2]
@@ -173,18 +188,31 @@ class NetworkSegmenter(nn.Module):
             interpolation=cv2.INTER_NEAREST,
         )
         probability = cv2.resize(probability, (w, h), interpolation=cv2.INTER_LINEAR)
-        if depth is not None and config.drop_table:
-            on_cloth = above_table(
-                crop_roi(np.asarray(depth), config.roi), tolerance_m=config.table_tolerance
-            )
+        roi_depth = None if depth is None else crop_roi(np.asarray(depth), config.roi)
+        on_cloth = None
+        if roi_depth is not None and (config.drop_table or config.fill_purity is not None):
+            on_cloth = above_table(roi_depth, tolerance_m=config.table_tolerance)
+        if on_cloth is not None and config.drop_table:
             areas = np.where(on_cloth, areas, 0)
-        use_depth = depth is not None and config.depth_step_m > 0
+        use_depth = roi_depth is not None and config.depth_step_m > 0
         areas = split_areas(
             areas,
-            crop_roi(np.asarray(depth), config.roi) if use_depth else None,
+            roi_depth if use_depth else None,
             step_m=config.depth_step_m if use_depth else 1.0,
             margin_px=config.margin_px,
         )
+        if on_cloth is not None and use_depth and config.fill_purity is not None:
+            # The regions are the cloth minus the depth-step bands: one item's layer each.
+            free = split_areas(
+                on_cloth.astype(np.int32),
+                roi_depth,
+                step_m=config.depth_step_m,
+                margin_px=config.margin_px,
+            )
+            regions = label(free, background=0, connectivity=1)
+            areas = fill_depth_regions(
+                areas, regions, purity=config.fill_purity, support=config.fill_support
+            )
         min_area = max(int(np.ceil(config.min_area * areas.size)), 1)
         found = relabel_areas(areas, probability, min_area=min_area, method=self.name)
         found = drop_unsure_areas(found, min_confidence=config.min_confidence)

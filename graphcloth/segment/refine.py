@@ -132,3 +132,46 @@ def drop_unsure_areas(found: Segmentation, *, min_confidence: float) -> Segmenta
     lookup = np.zeros(found.n_areas + 1, dtype=np.int32)
     lookup[1:][keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
     return replace(found, labels=lookup[found.labels], confidence=found.confidence[keep])
+
+
+def fill_depth_regions(
+    classes: np.ndarray,
+    regions: np.ndarray,
+    *,
+    purity: float,
+    support: float,
+) -> np.ndarray:
+    """Give a whole region the class that claims it clearly; leave the others as they are.
+
+    A region (a part of the cloth without depth steps inside, e.g. the connected parts of
+    :func:`above_table` minus the bands of :func:`split_areas`) takes class ``c`` at all of
+    its pixels when at least ``support`` of its pixels are claimed and at least ``purity`` of
+    the claimed ones are ``c``. Where two looks share a region, nothing is filled.
+
+    Parameters
+    ----------
+    classes : (H, W) int >= 0, 0 = unclaimed
+    regions : (H, W) int >= 0, 0 = no region (never filled)
+    purity : float in (0, 1]
+    support : float in [0, 1]
+
+    Returns
+    -------
+    (H, W) int
+    """
+    classes, regions = np.asarray(classes), np.asarray(regions)
+    if classes.shape != regions.shape or classes.ndim != 2:
+        raise ValueError(f"classes {classes.shape} and regions {regions.shape} must match")
+    if not 0.0 < purity <= 1.0 or not 0.0 <= support <= 1.0:
+        raise ValueError(f"purity must be in (0, 1] and support in [0, 1], got {purity}, {support}")
+    n_classes, n_regions = int(classes.max(initial=0)) + 1, int(regions.max(initial=0)) + 1
+    counts = np.bincount(
+        (regions * n_classes + classes).ravel(), minlength=n_regions * n_classes
+    ).reshape(n_regions, n_classes)
+    size = counts.sum(axis=1)
+    claimed = counts[:, 1:].sum(axis=1)
+    best = counts[:, 1:].argmax(axis=1) + 1 if n_classes > 1 else np.zeros(n_regions, int)
+    top = counts[np.arange(n_regions), best] if n_classes > 1 else np.zeros(n_regions)
+    fill = (claimed > 0) & (claimed >= support * size) & (top >= purity * np.maximum(claimed, 1))
+    fill[0] = False
+    return np.where(fill[regions], best[regions], classes)
