@@ -59,7 +59,9 @@ class SegmenterConfig:
     roi : (x, y, width, height) or None
         The workspace: only this box of the input (pixels) is segmented, the rest is 0. A
         fixed camera over a fixed table makes it a setting of the workcell, not of a scene.
-    threshold : float in [0, 1), least class probability for a pixel to be claimed
+    threshold : float in [0, 1), least class probability for a pixel to be claimed (0.5: on
+        the training piles, with the depth-step bands, 0.8 lost a quarter of the coverage for
+        half a point of mFDR)
     min_area : float in [0, 1), least area as a share of the image's pixels
     table_tolerance : float, metres
         (see :func:`~graphcloth.segment.pseudo_labels.background_clusters`)
@@ -86,7 +88,7 @@ class SegmenterConfig:
     encoder_lr: float = 1e-4
     working_size: tuple[int, int] = (320, 240)
     roi: tuple[int, int, int, int] | None = None
-    threshold: float = 0.8
+    threshold: float = 0.5
     min_area: float = 0.002
     table_tolerance: float = 0.004
     boundary_px: int = 2
