@@ -12,11 +12,16 @@
 
 From classes to cloth areas (network methods): each pixel takes its most probable class; pixels
 below ``threshold`` probability, or of a background class, are 0 ("not cloth or not sure");
-every connected part (8-connectivity) of one class is one area, and parts under ``min_area``
-are dropped. A pseudo-label class is a *look* (colour and texture) shared across the training
-images, so touching items of the same look are one area — they are not told apart; items of
-different looks are, along their boundary. The supervised model has classes table / cloth /
-item boundary, so it also separates touching items of one look.
+with a depth image, pixels at the table's depth are 0 too. A band of ``margin_px`` along every
+class change and every depth step (neighbouring depths more than ``depth_step_m`` apart) is set
+to 0 (:mod:`graphcloth.segment.refine`); every connected part (8-connectivity) of one class is
+then one area, parts under ``min_area`` are dropped, and so are areas whose mean certainty is
+under ``min_confidence``. A pseudo-label class is a *look* (colour and texture) shared across
+the training images: touching items of different looks are told apart by their classes; items
+of the same look are told apart by the depth step where one lies on the other (layered items
+in a pile), and not at all where they touch at the same height or without a depth image. The
+supervised model has classes table / cloth / item boundary (class-balanced loss, so that the
+rare boundary class is learnt) and uses the same depth steps.
 """
 
 from __future__ import annotations
@@ -54,11 +59,26 @@ class SegmenterConfig:
     roi : (x, y, width, height) or None
         The workspace: only this box of the input (pixels) is segmented, the rest is 0. A
         fixed camera over a fixed table makes it a setting of the workcell, not of a scene.
-    threshold : float in [0, 1), least class probability for a pixel to be claimed
+    threshold : float in [0, 1), least class probability for a pixel to be claimed (0.5: on
+        the training piles, with the depth-step bands, 0.8 lost a quarter of the coverage for
+        half a point of mFDR)
     min_area : float in [0, 1), least area as a share of the image's pixels
     table_tolerance : float, metres
         (see :func:`~graphcloth.segment.pseudo_labels.background_clusters`)
     boundary_px : int, width of the supervised model's item-boundary class, working pixels
+    depth_step_m : float >= 0, metres; with a depth image, areas are cut where neighbouring
+        pixels' depths differ by more than this (layered items; 0 = no depth splitting), see
+        :func:`~graphcloth.segment.refine.split_areas`
+    margin_px : int >= 0, band left at 0 along class changes and depth steps, input pixels
+    min_confidence : float in [0, 1], least mean certainty of a kept area
+    drop_table : bool, with a depth image, pixels within ``table_tolerance`` of the table's
+        depth (or beyond it) are not claimed
+    fill_purity : float in (0, 1] or None
+        With a depth image: a cloth region without depth steps inside takes, at all its
+        pixels, the class of at least this share of its claimed pixels, if at least
+        ``fill_support`` of it is claimed (:func:`~graphcloth.segment.refine.fill_depth_regions`;
+        None = no filling)
+    fill_support : float in [0, 1]
     """
 
     clusters: int = 24
@@ -68,10 +88,16 @@ class SegmenterConfig:
     encoder_lr: float = 1e-4
     working_size: tuple[int, int] = (320, 240)
     roi: tuple[int, int, int, int] | None = None
-    threshold: float = 0.8
+    threshold: float = 0.5
     min_area: float = 0.002
     table_tolerance: float = 0.004
     boundary_px: int = 2
+    depth_step_m: float = 0.004
+    margin_px: int = 1
+    min_confidence: float = 0.0
+    drop_table: bool = True
+    fill_purity: float | None = None
+    fill_support: float = 0.3
 
     def __post_init__(self) -> None:
         if any(s % 16 or s < 32 for s in self.working_size):
@@ -84,6 +110,17 @@ class SegmenterConfig:
             raise ValueError(f"threshold must be in [0, 1), got {self.threshold}")
         if not 0.0 <= self.min_area < 1.0:
             raise ValueError(f"min_area must be in [0, 1), got {self.min_area}")
+        if self.depth_step_m < 0 or self.margin_px < 0:
+            raise ValueError(
+                f"depth_step_m and margin_px must be >= 0, got {self.depth_step_m}, "
+                f"{self.margin_px}"
+            )
+        if not 0.0 <= self.min_confidence <= 1.0:
+            raise ValueError(f"min_confidence must be in [0, 1], got {self.min_confidence}")
+        if self.fill_purity is not None and not 0.0 < self.fill_purity <= 1.0:
+            raise ValueError(f"fill_purity must be in (0, 1] or None, got {self.fill_purity}")
+        if not 0.0 <= self.fill_support <= 1.0:
+            raise ValueError(f"fill_support must be in [0, 1], got {self.fill_support}")
 
 
 class NetworkSegmenter(nn.Module):
@@ -121,25 +158,68 @@ class NetworkSegmenter(nn.Module):
 
     @torch.no_grad()
     def segment(self, rgb: np.ndarray, depth: np.ndarray | None = None) -> Segmentation:
-        """Segment an (H, W, 3) uint8 RGB image; depth is not used by this method."""
+        """Segment an (H, W, 3) uint8 RGB image; depth ((H, W) metres) splits layered items.
+
+        Classes are predicted at the working size and brought back to the input's pixels;
+        there, the bands along class changes and depth steps are set to 0
+        (:func:`~graphcloth.segment.refine.split_areas`), each connected part becomes an area
+        and areas under ``min_confidence`` are dropped. With ``fill_purity``, cloth regions
+        between depth steps that one class clearly claims are filled with it first.
+        """
+        from skimage.measure import label
+
+        from .refine import above_table, drop_unsure_areas, fill_depth_regions, split_areas
+
         rgb = check_rgb(rgb)
         height, width = rgb.shape[:2]
+        if depth is not None and np.shape(depth) != (height, width):
+            raise ValueError(f"depth {np.shape(depth)} must match rgb {(height, width)}")
+        config = self.config
         small = cv2.resize(
-            crop_roi(rgb, self.config.roi), self.config.working_size, interpolation=cv2.INTER_AREA
+            crop_roi(rgb, config.roi), config.working_size, interpolation=cv2.INTER_AREA
         )
         self.eval()
         logits = self(normalise_images(torch.from_numpy(small)[None]))[0]
         probability, classes = torch.softmax(logits, dim=0).max(dim=0)
         probability, classes = probability.numpy(), classes.numpy()
-        claimed = self.area_classes[classes] & (probability >= self.config.threshold)
-        areas = np.where(claimed, classes + 1, 0)
-        min_area = int(np.ceil(self.config.min_area * areas.size))
-        found = relabel_areas(areas, probability, min_area=max(min_area, 1), method=self.name)
-        x, y, w, h = self.config.roi or (0, 0, width, height)
-        labels = np.zeros((height, width), dtype=np.int32)
-        labels[y : y + h, x : x + w] = cv2.resize(
-            found.labels, (w, h), interpolation=cv2.INTER_NEAREST
+        claimed = self.area_classes[classes] & (probability >= config.threshold)
+        x, y, w, h = config.roi or (0, 0, width, height)
+        areas = cv2.resize(
+            np.where(claimed, classes + 1, 0).astype(np.int32),
+            (w, h),
+            interpolation=cv2.INTER_NEAREST,
         )
+        probability = cv2.resize(probability, (w, h), interpolation=cv2.INTER_LINEAR)
+        roi_depth = None if depth is None else crop_roi(np.asarray(depth), config.roi)
+        on_cloth = None
+        if roi_depth is not None and (config.drop_table or config.fill_purity is not None):
+            on_cloth = above_table(roi_depth, tolerance_m=config.table_tolerance)
+        if on_cloth is not None and config.drop_table:
+            areas = np.where(on_cloth, areas, 0)
+        use_depth = roi_depth is not None and config.depth_step_m > 0
+        areas = split_areas(
+            areas,
+            roi_depth if use_depth else None,
+            step_m=config.depth_step_m if use_depth else 1.0,
+            margin_px=config.margin_px,
+        )
+        if on_cloth is not None and use_depth and config.fill_purity is not None:
+            # The regions are the cloth minus the depth-step bands: one item's layer each.
+            free = split_areas(
+                on_cloth.astype(np.int32),
+                roi_depth,
+                step_m=config.depth_step_m,
+                margin_px=config.margin_px,
+            )
+            regions = label(free, background=0, connectivity=1)
+            areas = fill_depth_regions(
+                areas, regions, purity=config.fill_purity, support=config.fill_support
+            )
+        min_area = max(int(np.ceil(config.min_area * areas.size)), 1)
+        found = relabel_areas(areas, probability, min_area=min_area, method=self.name)
+        found = drop_unsure_areas(found, min_confidence=config.min_confidence)
+        labels = np.zeros((height, width), dtype=np.int32)
+        labels[y : y + h, x : x + w] = found.labels
         return replace(found, labels=labels)
 
     def save(self, path: str | Path) -> None:
@@ -398,9 +478,31 @@ def train_supervised_segmenter(
         config,
     )
     losses = _fit(
-        segmenter, small, targets, np.ones(targets.shape, np.float32), rng=rng, progress=progress
+        segmenter, small, targets, class_balance_weights(targets), rng=rng, progress=progress
     )
     return segmenter, losses
+
+
+def class_balance_weights(targets: np.ndarray) -> np.ndarray:
+    """Per-pixel weights ``N / (C * n_c)`` of each pixel's class ``c`` (mean weight 1).
+
+    Without them the rare item-boundary class is never predicted: cross-entropy is won by
+    calling every boundary pixel interior, and touching items merge into one area.
+
+    Parameters
+    ----------
+    targets : (...) int classes in 0..C-1
+
+    Returns
+    -------
+    float32 array of the shape of ``targets``
+    """
+    targets = np.asarray(targets)
+    counts = np.bincount(targets.ravel())
+    present = counts > 0
+    per_class = np.zeros(len(counts))
+    per_class[present] = targets.size / (present.sum() * counts[present])
+    return per_class[targets].astype(np.float32)
 
 
 class FelzenszwalbSegmenter:
