@@ -15,10 +15,12 @@ Segmentation renders that cloth masks are read from come from
 from robots.cloth_disturbances import Disturbance, SimulationLike, crumple, drag, settle
 from robots.cloth_model import (
     GRASP_BODIES,
+    LEGACY_SOLVER,
     ROBOTLESS_CONAFFINITY,
     ROBOTLESS_CONTYPE,
     TABLE_TOP_GEOM,
     ClothGarment,
+    ClothSolver,
     Fabric,
     add_garment,
 )
@@ -27,11 +29,13 @@ from robots.rendering import render_objects
 
 __all__ = [
     "GRASP_BODIES",
+    "LEGACY_SOLVER",
     "ROBOTLESS_CONAFFINITY",
     "ROBOTLESS_CONTYPE",
     "TABLE_TOP_GEOM",
     "Cloth",
     "ClothGarment",
+    "ClothSolver",
     "Disturbance",
     "Fabric",
     "SimulationLike",

@@ -53,7 +53,9 @@ __all__ = [
     "ROBOTLESS_CONAFFINITY",
     "ROBOTLESS_CONTYPE",
     "TABLE_TOP_GEOM",
+    "LEGACY_SOLVER",
     "ClothGarment",
+    "ClothSolver",
     "Fabric",
     "add_garment",
 ]
@@ -128,6 +130,60 @@ class Fabric:
             raise ValueError(f"fabric friction must be >= 0, got {self.friction}")
         if len(self.rgba) != 4 or not all(0.0 <= c <= 1.0 for c in self.rgba):
             raise ValueError(f"fabric rgba must be 4 values in [0, 1], got {self.rgba}")
+
+
+@dataclass(frozen=True)
+class ClothSolver:
+    """MuJoCo solver settings :func:`add_garment` gives the whole scene (they are global).
+
+    The defaults are the fastest set that keeps fold placement (``benchmarks/bench_cloth.py``
+    for the speed, README for the accuracy); :data:`LEGACY_SOLVER` is the set used before.
+
+    Attributes
+    ----------
+    tolerance : float
+        Constraint solver tolerance (MuJoCo ``opt.tolerance``, > 0). 1e-6 instead of 1e-8
+        saves CG iterations while cloth is held and dragged (the solver's share of a carry
+        step is ~60%).
+    iterations : int
+        Most constraint solver iterations per step (>= 1).
+    sleep : bool
+        Let the resting cloth sleep (MuJoCo's sleeping islands): while Baxter moves to a grasp
+        or back home, a garment at rest costs nothing but its contacts' bookkeeping. A grasp
+        wakes it (an active equality to the awake gripper), :meth:`robots.cloth_runtime.Cloth.
+        pin_vertex` wakes it explicitly (the world anchor does not).
+    sleep_tolerance : float
+        Speed below which a tree counts as resting, m/s (MuJoCo ``opt.sleep_tolerance``, > 0).
+    """
+
+    tolerance: float = 1e-6
+    iterations: int = 100
+    sleep: bool = True
+    sleep_tolerance: float = 1e-3
+
+    def __post_init__(self) -> None:
+        for name in ("tolerance", "sleep_tolerance"):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value <= 0.0:
+                raise ValueError(f"solver {name} must be positive, got {value}")
+        if self.iterations < 1:
+            raise ValueError(f"solver iterations must be at least 1, got {self.iterations}")
+
+    def apply(self, spec: mujoco.MjSpec) -> None:
+        """Set these options on ``spec`` (before ``compile``)."""
+        spec.option.tolerance = self.tolerance
+        spec.option.iterations = self.iterations
+        spec.option.sleep_tolerance = self.sleep_tolerance
+        sleep = int(mujoco.mjtEnableBit.mjENBL_SLEEP)
+        if self.sleep:
+            spec.option.enableflags |= sleep
+        else:
+            spec.option.enableflags &= ~sleep
+
+
+#: The solver settings before :class:`ClothSolver` existed (MuJoCo's default tolerance, no
+#: sleeping): ~1.5-2x slower per fold step.
+LEGACY_SOLVER = ClothSolver(tolerance=1e-8, sleep=False)
 
 
 @dataclass(frozen=True)
@@ -222,6 +278,7 @@ def add_garment(
     grasp_slots: int = 6,
     table_geom: str = TABLE_TOP_GEOM,
     robot_contact: bool = True,
+    solver: ClothSolver | None = None,
 ) -> ClothGarment:
     """Add a garment, flat, as a cloth flex to a scene spec (before ``compile``).
 
@@ -257,6 +314,9 @@ def add_garment(
         Whether the cloth collides with the robot. Grasps are kinematic attachments, so
         finger contacts add nothing to holding; without them the closed fingers cannot snag
         the coarse mesh. Self-collision and table contacts are kept either way.
+    solver : ClothSolver, optional
+        Solver settings for the whole scene (default :class:`ClothSolver`'s defaults;
+        :data:`LEGACY_SOLVER` for the settings before them).
 
     Returns
     -------
@@ -333,6 +393,7 @@ def add_garment(
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     # with hundreds of slide dofs, CG steps ~1.3x faster than Newton (bench_sim.py)
     spec.option.solver = mujoco.mjtSolver.mjSOL_CG
+    (ClothSolver() if solver is None else solver).apply(spec)
     return ClothGarment(
         name=name,
         rest_vertices=vertices,

@@ -64,6 +64,7 @@ class Cloth:
             for arm, names in garment.grasp_equalities.items()
         }
         self._drag = _id(model, mujoco.mjtObj.mjOBJ_EQUALITY, garment.drag_equality)
+        self._pinned = 0  # vertex of the drag constraint, set by pin_vertex
 
     @property
     def vertex_count(self) -> int:
@@ -213,10 +214,22 @@ class Cloth:
         self.model.eq_obj2id[self._drag] = self.body_ids[vertex]
         self.model.eq_data[self._drag, :6] = np.concatenate([point, np.zeros(3)])
         self.data.eq_active[self._drag] = 1
+        self._pinned = vertex
+        self._wake(vertex)
 
     def move_pin(self, point: np.ndarray) -> None:
         """Move the pinned vertex's anchor to a world point, m (takes effect as it steps)."""
         self.model.eq_data[self._drag, :3] = point
+        # the anchor moves while the pinned vertex may have fallen asleep holding still
+        self._wake(self._pinned)
+
+    def _wake(self, vertex: int) -> None:
+        # a world-anchored equality does not wake a sleeping island (a grasp's equality to
+        # the awake gripper does): writing -0.0 to a sleeping tree's (zero) velocity wakes
+        # its island and changes nothing else (MuJoCo compares the bytes with 0)
+        tree = self.model.body_treeid[self.body_ids[vertex]]
+        if self.data.tree_asleep[tree] >= 0:
+            self.data.qvel[self._dof[vertex]] = -0.0
 
     def unpin(self) -> None:
         """Free the vertex pinned by :meth:`pin_vertex`."""

@@ -7,7 +7,9 @@ import pytest
 
 from robots.baxter import load_baxter
 from robots.cloth import (
+    LEGACY_SOLVER,
     Cloth,
+    ClothSolver,
     Fabric,
     add_garment,
     crumple,
@@ -21,7 +23,7 @@ from robots.kinematics import solve_ik
 from robots.mujoco_baxter import grasp_site_name
 from robots.rendering import CameraRenderer
 from robots.scene import OVERHEAD_CAMERA, Workcell, workcell_spec
-from robots.simulation import Simulation, SimulationError
+from robots.simulation import Simulation, SimulationError, step_checked
 
 TABLE_Z = Workcell().table.top_z
 #: A U-shaped outline (a concave "trousers" silhouette), metres: 0.3 x 0.3 with a 0.1 x 0.18 notch.
@@ -223,6 +225,41 @@ def test_drag_and_crumple_displace_the_garment_reproducibly(cache):
     assert heights.min() > -0.002
     with pytest.raises(ValueError, match="margin"):
         crumple((model, data), cloth, rng=0, margin=0.6)
+
+
+SLEEP = int(mujoco.mjtEnableBit.mjENBL_SLEEP)
+
+
+def test_solver_settings_reach_the_model_and_bad_ones_are_rejected(cache):
+    model, _ = _scene(cache, U_SHAPE, position=(1.0, 0.2), grasp_bodies={})
+    assert model.opt.tolerance == ClothSolver().tolerance
+    assert model.opt.enableflags & SLEEP
+    legacy, _ = _scene(cache, U_SHAPE, position=(1.0, 0.2), grasp_bodies={}, solver=LEGACY_SOLVER)
+    assert legacy.opt.tolerance == 1e-8
+    assert not legacy.opt.enableflags & SLEEP
+    for bad, message in (({"tolerance": 0.0}, "tolerance"), ({"iterations": 0}, "iterations"),
+                         ({"sleep_tolerance": -1.0}, "sleep_tolerance")):  # fmt: skip
+        with pytest.raises(ValueError, match=message):
+            ClothSolver(**bad)
+
+
+def test_resting_cloth_sleeps_and_a_pin_wakes_it(cache):
+    model, garment = _scene(cache, U_SHAPE, position=(1.0, 0.2), grasp_bodies={})
+    data = mujoco.MjData(model)
+    cloth = Cloth(model, data, garment)
+    settle((model, data), 1.5)
+    trees = model.body_treeid[cloth.body_ids]
+    assert np.all(data.tree_asleep[trees] >= 0)  # at rest: asleep, no longer simulated
+    start = cloth.vertices()[0]
+    target = start + np.array([0.05, 0.0, 0.05])
+    cloth.pin_vertex(0, start)
+    for k in range(1, 201):
+        cloth.move_pin(start + (target - start) * k / 200)
+        step_checked(model, data)
+    step_checked(model, data, 100)
+    # the world-anchored pin does not wake the island by itself: the vertex would stay put
+    assert np.all(data.tree_asleep[trees] < 0)
+    assert np.linalg.norm(cloth.vertices()[0] - target) < 0.01
 
 
 def _self_contacts(data) -> int:

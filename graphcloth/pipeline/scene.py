@@ -20,7 +20,7 @@ from graphcloth.pipeline.scoring import covered_area
 from graphcloth.pipeline.workcell import VIDEO_CAMERA, pipeline_spec, pipeline_workcell
 from planners.motion import MotionPlanner
 from robots.baxter import ARMS, PARKED_POSE, arm_joint_names, load_baxter
-from robots.cloth import Cloth, Fabric, add_garment, crumple, drag, settle
+from robots.cloth import Cloth, ClothSolver, Fabric, add_garment, crumple, drag, settle
 from robots.mujoco_baxter import grasp_site_name
 from robots.rendering import CameraRenderer
 from robots.scene import OVERHEAD_CAMERA, workcell_obstacles
@@ -56,6 +56,9 @@ class SceneConfig:
         Cloth mesh resolution, metres.
     self_collision : bool
         Whether the cloth collides with itself (:class:`robots.cloth.Fabric`).
+    solver : ClothSolver
+        MuJoCo solver settings (:class:`robots.cloth.ClothSolver`; ``robots.cloth.LEGACY_SOLVER``
+        for the slower settings used before).
     settle_s : float
         Simulated seconds the garment settles after being placed or disturbed.
     image_size : tuple of int
@@ -72,6 +75,7 @@ class SceneConfig:
     position: tuple[float, float] = (0.68, 0.0)
     edge_length: float = 0.03
     self_collision: bool = True
+    solver: ClothSolver = ClothSolver()
     settle_s: float = 1.0
     image_size: tuple[int, int] = (640, 480)
     video_size: tuple[int, int] = (320, 240)
@@ -135,6 +139,7 @@ class GarmentScene:
             # retreating gripper carries a folded part up and drops it off its target.
             # Self-collision and table contacts stay.
             robot_contact=False,
+            solver=config.solver,
         )
         model = spec.compile()
         robot = load_baxter()
