@@ -9,9 +9,10 @@ cloth rests while the arm would travel to the grasp (``REST_S``), a sleeve end i
 real-time factor (RTF) is simulated seconds per CPU second of this process (single-threaded
 MuJoCo: what a step costs whatever else shares the cores). Option sets: the settings used before
 (:data:`robots.cloth.LEGACY_SOLVER`), each change of the new default alone, the new default
-(:class:`robots.cloth.ClothSolver`), and no self-collision (a peer: folded layers then
-interpenetrate). Ratios are against the legacy set at the same edge length, measured in the same
-run; the option sets of a row alternate, so that load on a shared machine hits them alike.
+(:class:`robots.cloth.ClothSolver`), and two peers that are not defaults: no self-collision
+(folded layers then interpenetrate) and 4 ms time steps (placement not checked on episodes).
+Ratios are against the legacy set at the same edge length, measured in the same run, the option
+sets of an edge length back to back (on a shared machine, read ratios, not absolute figures).
 ``place mm`` is how far the carried vertex ends from where the legacy set left it.
 
 Fold step split: a simulated fold of a short sleeve top (``--quick``: a vest), once with each
@@ -74,6 +75,7 @@ OPTION_SETS = (
     OptionSet("sleep", replace(LEGACY_SOLVER, sleep=True)),
     OptionSet("new default", NEW_DEFAULT),
     OptionSet("new, no self-coll.", NEW_DEFAULT, self_collision=False),
+    OptionSet("new, 4 ms steps", replace(NEW_DEFAULT, timestep=0.004)),
 )
 
 

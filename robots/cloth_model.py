@@ -154,12 +154,17 @@ class ClothSolver:
         pin_vertex` wakes it explicitly (the world anchor does not).
     sleep_tolerance : float
         Speed below which a tree counts as resting, m/s (MuJoCo ``opt.sleep_tolerance``, > 0).
+    timestep : float, optional
+        Simulation time step, s (> 0); default: keep the scene's (Baxter's 2 ms). 4 ms steps a
+        carry ~1.6x faster per simulated second, but its effect on fold placement has not been
+        measured on episodes: not a default.
     """
 
     tolerance: float = 1e-6
     iterations: int = 100
     sleep: bool = True
     sleep_tolerance: float = 1e-3
+    timestep: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("tolerance", "sleep_tolerance"):
@@ -168,9 +173,13 @@ class ClothSolver:
                 raise ValueError(f"solver {name} must be positive, got {value}")
         if self.iterations < 1:
             raise ValueError(f"solver iterations must be at least 1, got {self.iterations}")
+        if self.timestep is not None and not (np.isfinite(self.timestep) and self.timestep > 0):
+            raise ValueError(f"solver timestep must be positive, got {self.timestep}")
 
     def apply(self, spec: mujoco.MjSpec) -> None:
         """Set these options on ``spec`` (before ``compile``)."""
+        if self.timestep is not None:
+            spec.option.timestep = self.timestep
         spec.option.tolerance = self.tolerance
         spec.option.iterations = self.iterations
         spec.option.sleep_tolerance = self.sleep_tolerance
@@ -379,6 +388,8 @@ def add_garment(
     if not robot_contact:
         flex.contype = ROBOTLESS_CONTYPE
         flex.conaffinity = ROBOTLESS_CONAFFINITY
+    # before the grasp equalities: their time constant follows the time step
+    (ClothSolver() if solver is None else solver).apply(spec)
     grasp_equalities = {
         arm: tuple(
             _add_connect(spec, f"{name}_{arm}_grasp_{k}", body, bodies[0])
@@ -393,7 +404,6 @@ def add_garment(
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     # with hundreds of slide dofs, CG steps ~1.3x faster than Newton (bench_sim.py)
     spec.option.solver = mujoco.mjtSolver.mjSOL_CG
-    (ClothSolver() if solver is None else solver).apply(spec)
     return ClothGarment(
         name=name,
         rest_vertices=vertices,
