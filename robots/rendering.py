@@ -107,6 +107,10 @@ class CameraRenderer:
         and ``offwidth``).
     max_geom : int
         Most geoms drawn in one scene.
+    samples : int, optional
+        Multisamples (anti-aliasing) of the offscreen buffer, >= 0; default: the model's
+        ``visual.quality.offsamples`` (4 unless set). 0 renders ~2x faster in software OpenGL
+        (no GPU), with jagged edges: for video frames, not for images that are measured.
 
     Raises
     ------
@@ -117,7 +121,13 @@ class CameraRenderer:
     """
 
     def __init__(
-        self, model: mujoco.MjModel, height: int, width: int, *, max_geom: int = 10000
+        self,
+        model: mujoco.MjModel,
+        height: int,
+        width: int,
+        *,
+        max_geom: int = 10000,
+        samples: int | None = None,
     ) -> None:
         buffer = (model.vis.global_.offwidth, model.vis.global_.offheight)
         if width > buffer[0] or height > buffer[1]:
@@ -125,6 +135,8 @@ class CameraRenderer:
                 f"a {width} x {height} image does not fit the model's {buffer[0]} x {buffer[1]} "
                 "offscreen buffer (visual.global offwidth / offheight)"
             )
+        if samples is not None and samples < 0:
+            raise ValueError(f"samples must be >= 0, got {samples}")
         self.model = model
         self.height = height
         self.width = width
@@ -134,7 +146,14 @@ class CameraRenderer:
         self._rect = mujoco.MjrRect(0, 0, width, height)
         self._gl = _gl_context(self.backend, width, height)
         self._gl.make_current()
-        self._context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150.value)
+        # the context takes its multisampling from the model: lend it the count asked for
+        model_samples = model.vis.quality.offsamples
+        if samples is not None:
+            model.vis.quality.offsamples = samples
+        try:
+            self._context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150.value)
+        finally:
+            model.vis.quality.offsamples = model_samples
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN.value, self._context)
         self._context.readDepthMap = mujoco.mjtDepthMap.mjDEPTH_ZEROFAR
 

@@ -390,3 +390,22 @@ def test_rendered_mask_matches_the_projected_outline(cache, full):
     assert iou(cloth.mask_from_vertices(camera), expected) > 0.97
     with pytest.raises(ValueError, match="shape"):
         cloth.mask_from_segmentation(np.zeros((4, 4)))
+
+
+def test_a_renderer_without_multisampling_draws_the_same_picture(cache, full):
+    model, _ = _scene(cache, T_SHIRT, position=(0.95, 0.0), yaw=np.pi / 2)
+    sim = Simulation(model, full.full_joint_names)
+    sim.set_joint_positions(full.neutral())
+    camera = Workcell().overhead()
+    samples = model.vis.quality.offsamples
+    with CameraRenderer(model, camera.height, camera.width) as smooth:
+        reference = smooth.rgb(sim.data, OVERHEAD_CAMERA).astype(int)
+    with CameraRenderer(model, camera.height, camera.width, samples=0) as jagged:
+        image = jagged.rgb(sim.data, OVERHEAD_CAMERA).astype(int)
+    assert model.vis.quality.offsamples == samples  # lent to the context only
+    # only edge pixels differ (anti-aliasing), by a few grey levels on average
+    differs = np.any(image != reference, axis=2)
+    assert 0 < np.count_nonzero(differs) < 0.1 * differs.size
+    assert np.abs(image - reference).mean() < 3.0
+    with pytest.raises(ValueError, match="samples"):
+        CameraRenderer(model, camera.height, camera.width, samples=-1)

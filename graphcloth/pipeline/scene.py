@@ -155,7 +155,9 @@ class GarmentScene:
         self.camera = camera
         self.region = table_region(camera, self.workcell.table)
         self._overhead = CameraRenderer(model, height, width)
-        self._video = CameraRenderer(model, config.video_size[1], config.video_size[0])
+        # video frames are looked at, not measured: without anti-aliasing they render ~2x
+        # faster in software OpenGL (bench_cloth.py)
+        self._video = CameraRenderer(model, config.video_size[1], config.video_size[0], samples=0)
         self.settle(config.settle_s)
         self.flat_mask = self.observe().mask
         self.flat_area = covered_area(self.cloth.vertices())
