@@ -111,7 +111,7 @@ def fold_cycle(edge: float, options: OptionSet, joint_names: list[str], q: np.nd
     sim = Simulation(model, joint_names)
     sim.set_joint_positions(q)
     cloth = Cloth(model, sim.data, garment)
-    sim.hold(0.1)  # touch down: contacts in place
+    sim.hold(1.5)  # settled (and asleep, where sleeping is on) before the rest starts
     began_sim, began_cpu = sim.time, time.process_time()
     sim.hold(REST_S)
     vertex = garment.keypoint_vertices["sleeve_end"]
