@@ -8,9 +8,10 @@ cloth rests while the arm would travel to the grasp (``REST_S``), a sleeve end i
 6 cm, carried over the garment's centre and let go, and the cloth settles (``SETTLE_S``). The
 real-time factor (RTF) is simulated seconds per CPU second of this process (single-threaded
 MuJoCo: what a step costs whatever else shares the cores). Option sets: the settings used before
-(:data:`robots.cloth.LEGACY_SOLVER`), each change of the new default alone, the new default
-(:class:`robots.cloth.ClothSolver`), and two peers that are not defaults: no self-collision
-(folded layers then interpenetrate) and 4 ms time steps (placement not checked on episodes).
+(:data:`robots.cloth.LEGACY_SOLVER`); options that are not defaults, each alone: solver
+tolerance 1e-6 (placed fewer fold nodes), 4 ms time steps (placement not checked on episodes),
+no self-collision (folded layers then interpenetrate); the new default
+(:class:`robots.cloth.ClothSolver`: resting cloth sleeps); and all the fast options together.
 Ratios are against the legacy set at the same edge length, measured in the same run, the option
 sets of an edge length back to back (on a shared machine, read ratios, not absolute figures).
 ``place mm`` is how far the carried vertex ends from where the legacy set left it.
@@ -71,11 +72,11 @@ class OptionSet:
 
 OPTION_SETS = (
     OptionSet("legacy", LEGACY_SOLVER),
-    OptionSet("tolerance 1e-6", replace(LEGACY_SOLVER, tolerance=NEW_DEFAULT.tolerance)),
-    OptionSet("sleep", replace(LEGACY_SOLVER, sleep=True)),
-    OptionSet("new default", NEW_DEFAULT),
-    OptionSet("new, no self-coll.", NEW_DEFAULT, self_collision=False),
-    OptionSet("new, 4 ms steps", replace(NEW_DEFAULT, timestep=0.004)),
+    OptionSet("tolerance 1e-6", replace(LEGACY_SOLVER, tolerance=1e-6)),
+    OptionSet("4 ms steps", replace(LEGACY_SOLVER, timestep=0.004)),
+    OptionSet("no self-collision", LEGACY_SOLVER, self_collision=False),
+    OptionSet("new default (sleep)", NEW_DEFAULT),
+    OptionSet("sleep, tol. 1e-6, 4 ms", replace(NEW_DEFAULT, tolerance=1e-6, timestep=0.004)),
 )
 
 
@@ -138,7 +139,7 @@ def rtf_table(edges: tuple[float, ...]) -> None:
     names, q = baxter.full_joint_names, baxter.neutral()
     print(f"fold-like cycle: {REST_S} s rest, a 6 cm lift and carry, {SETTLE_S} s settle")
     print(
-        f"{'edge m':>7} {'verts':>5} {'option set':>20} {'RTF':>6} {'vs legacy':>9} {'place mm':>8}"
+        f"{'edge m':>7} {'verts':>5} {'option set':>24} {'RTF':>6} {'vs legacy':>9} {'place mm':>8}"
     )
     for edge in edges:
         rows = {o.label: fold_cycle(edge, o, names, q) for o in OPTION_SETS}
@@ -146,7 +147,7 @@ def rtf_table(edges: tuple[float, ...]) -> None:
         for label, row in rows.items():
             moved = 1000 * np.linalg.norm(row.carried_end[:2] - legacy.carried_end[:2])
             print(
-                f"{edge:7.2f} {row.vertex_count:5d} {label:>20} {row.rtf:6.2f} "
+                f"{edge:7.2f} {row.vertex_count:5d} {label:>24} {row.rtf:6.2f} "
                 f"{row.rtf / legacy.rtf:9.2f} {moved:8.1f}"
             )
     print("RTF = simulated s per CPU s of this process (2 ms steps)")

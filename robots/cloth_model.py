@@ -142,9 +142,9 @@ class ClothSolver:
     Attributes
     ----------
     tolerance : float
-        Constraint solver tolerance (MuJoCo ``opt.tolerance``, > 0). 1e-6 instead of 1e-8
-        saves CG iterations while cloth is held and dragged (the solver's share of a carry
-        step is ~60%).
+        Constraint solver tolerance (MuJoCo ``opt.tolerance``, > 0). MuJoCo's 1e-8: 1e-6
+        steps a carry ~1.3x faster but placed fewer fold nodes (README), likely because the
+        stiff grasp constraints then hold the carried part less exactly.
     iterations : int
         Most constraint solver iterations per step (>= 1).
     sleep : bool
@@ -160,7 +160,7 @@ class ClothSolver:
         measured on episodes: not a default.
     """
 
-    tolerance: float = 1e-6
+    tolerance: float = 1e-8
     iterations: int = 100
     sleep: bool = True
     sleep_tolerance: float = 1e-3
@@ -190,9 +190,8 @@ class ClothSolver:
             spec.option.enableflags &= ~sleep
 
 
-#: The solver settings before :class:`ClothSolver` existed (MuJoCo's default tolerance, no
-#: sleeping): ~1.5-2x slower per fold step.
-LEGACY_SOLVER = ClothSolver(tolerance=1e-8, sleep=False)
+#: The solver settings before :class:`ClothSolver` existed: no sleeping.
+LEGACY_SOLVER = ClothSolver(sleep=False)
 
 
 @dataclass(frozen=True)

@@ -235,10 +235,21 @@ def test_solver_settings_reach_the_model_and_bad_ones_are_rejected(cache):
     assert model.opt.tolerance == ClothSolver().tolerance
     assert model.opt.enableflags & SLEEP
     legacy, _ = _scene(cache, U_SHAPE, position=(1.0, 0.2), grasp_bodies={}, solver=LEGACY_SOLVER)
-    assert legacy.opt.tolerance == 1e-8
     assert not legacy.opt.enableflags & SLEEP
-    for bad, message in (({"tolerance": 0.0}, "tolerance"), ({"iterations": 0}, "iterations"),
-                         ({"sleep_tolerance": -1.0}, "sleep_tolerance")):  # fmt: skip
+    loose, garment = _scene(cache, U_SHAPE, position=(1.0, 0.2), grasp_bodies={},
+                            solver=ClothSolver(tolerance=1e-6, timestep=0.004))  # fmt: skip
+    assert loose.opt.tolerance == 1e-6
+    assert loose.opt.timestep == 0.004
+    # the cloth's constraints' time constant follows the time step
+    drag_id = mujoco.mj_name2id(loose, mujoco.mjtObj.mjOBJ_EQUALITY, garment.drag_equality)
+    assert loose.eq_solref[drag_id, 0] == pytest.approx(0.008)
+    bad_settings = (
+        ({"tolerance": 0.0}, "tolerance"),
+        ({"iterations": 0}, "iterations"),
+        ({"sleep_tolerance": -1.0}, "sleep_tolerance"),
+        ({"timestep": 0.0}, "timestep"),
+    )
+    for bad, message in bad_settings:
         with pytest.raises(ValueError, match=message):
             ClothSolver(**bad)
 
