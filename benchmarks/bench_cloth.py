@@ -107,12 +107,14 @@ def fold_cycle(edge: float, options: OptionSet, joint_names: list[str], q: np.nd
         yaw=np.pi / 2,
         fabric=fabric,
         solver=options.solver,
+        robot_contact=False,  # as in the pipeline's scenes (graphcloth.pipeline.scene)
     )
     model = spec.compile()
     sim = Simulation(model, joint_names)
     sim.set_joint_positions(q)
     cloth = Cloth(model, sim.data, garment)
-    sim.hold(1.5)  # settled (and asleep, where sleeping is on) before the rest starts
+    settle(sim, 3.0, cloth=cloth, rest_speed=0.005)  # at rest before the timed cycle
+    sim.hold(0.1)  # asleep, where sleeping is on
     began_sim, began_cpu = sim.time, time.process_time()
     sim.hold(REST_S)
     vertex = garment.keypoint_vertices["sleeve_end"]
@@ -150,7 +152,7 @@ def rtf_table(edges: tuple[float, ...]) -> None:
                 f"{edge:7.2f} {row.vertex_count:5d} {label:>24} {row.rtf:6.2f} "
                 f"{row.rtf / legacy.rtf:9.2f} {moved:8.1f}"
             )
-    print("RTF = simulated s per CPU s of this process (2 ms steps)")
+    print("RTF = simulated s per CPU s of this process")
 
 
 SPLIT = ("perception", "task planning", "motion planning", "physics", "video", "python")
