@@ -7,17 +7,16 @@ lengths and laid on the workcell's table with Baxter; each row runs one fold-lik
 cloth rests while the arm would travel to the grasp (``REST_S``), a sleeve end is pinned, lifted
 6 cm, carried over the garment's centre and let go, and the cloth settles (``SETTLE_S``). The
 real-time factor (RTF) is simulated seconds per CPU second of this process (single-threaded
-MuJoCo: what a step costs whatever else shares the cores). Option sets: the settings used before
-(:data:`robots.cloth.LEGACY_SOLVER`); options that are not defaults, each alone: solver
-tolerance 1e-6 (placed fewer fold nodes), 4 ms time steps (placement not checked on episodes),
-no self-collision (folded layers then interpenetrate); the new default
-(:class:`robots.cloth.ClothSolver`: resting cloth sleeps); and all the fast options together.
-Ratios are against the legacy set at the same edge length, measured in the same run, the option
+MuJoCo: what a step costs whatever else shares the cores). Option sets: the defaults
+(:class:`robots.cloth.ClothSolver`), each faster option alone (solver tolerance 1e-6, sleeping
+resting cloth, 4 ms time steps: none a default, see ``ClothSolver``; no self-collision: folded
+layers then interpenetrate), and the three solver options together.
+Ratios are against the defaults at the same edge length, measured in the same run, the option
 sets of an edge length back to back (on a shared machine, read ratios, not absolute figures).
-``place mm`` is how far the carried vertex ends from where the legacy set left it.
+``place mm`` is how far the carried vertex ends from where the defaults left it.
 
-Fold step split: a simulated fold of a short sleeve top (``--quick``: a vest), once with each
-of the legacy and the new default settings, with each step's wall time split into perception
+Fold step split: a simulated fold of a short sleeve top (``--quick``: a vest), once with the
+defaults and once with the three fast solver options, each step's wall time split into perception
 (overhead render + segmentation), task planning, motion planning, physics (``mj_step``, from
 MuJoCo's own timer), video rendering (a frame every 0.2 simulated s, as the CLI records) and the
 Python between steps (the rest of the simulation stage).
@@ -33,7 +32,7 @@ import mujoco
 import numpy as np
 
 from robots.baxter import load_baxter
-from robots.cloth import LEGACY_SOLVER, Cloth, ClothSolver, Fabric, add_garment, settle
+from robots.cloth import Cloth, ClothSolver, Fabric, add_garment, settle
 from robots.scene import workcell_spec
 from robots.simulation import Simulation
 
@@ -58,7 +57,8 @@ SLEEVE_END = (0.4, -0.08)
 REST_S = 2.0
 SETTLE_S = 1.0
 CARRY_SPEED = 0.15  # m/s
-NEW_DEFAULT = ClothSolver()
+DEFAULT = ClothSolver()
+FAST = ClothSolver(tolerance=1e-6, sleep=True, timestep=0.004)
 
 
 @dataclass(frozen=True)
@@ -71,12 +71,12 @@ class OptionSet:
 
 
 OPTION_SETS = (
-    OptionSet("legacy", LEGACY_SOLVER),
-    OptionSet("tolerance 1e-6", replace(LEGACY_SOLVER, tolerance=1e-6)),
-    OptionSet("4 ms steps", replace(LEGACY_SOLVER, timestep=0.004)),
-    OptionSet("no self-collision", LEGACY_SOLVER, self_collision=False),
-    OptionSet("new default (sleep)", NEW_DEFAULT),
-    OptionSet("sleep, tol. 1e-6, 4 ms", replace(NEW_DEFAULT, tolerance=1e-6, timestep=0.004)),
+    OptionSet("default", DEFAULT),
+    OptionSet("tolerance 1e-6", replace(DEFAULT, tolerance=1e-6)),
+    OptionSet("sleep", replace(DEFAULT, sleep=True)),
+    OptionSet("4 ms steps", replace(DEFAULT, timestep=0.004)),
+    OptionSet("no self-collision", DEFAULT, self_collision=False),
+    OptionSet("all three fast options", FAST),
 )
 
 
@@ -136,21 +136,22 @@ def fold_cycle(edge: float, options: OptionSet, joint_names: list[str], q: np.nd
 
 
 def rtf_table(edges: tuple[float, ...]) -> None:
-    """Print the RTF of each option set by edge length, with ratios against the legacy set."""
+    """Print the RTF of each option set by edge length, with ratios against the defaults."""
     baxter = load_baxter()
     names, q = baxter.full_joint_names, baxter.neutral()
     print(f"fold-like cycle: {REST_S} s rest, a 6 cm lift and carry, {SETTLE_S} s settle")
     print(
-        f"{'edge m':>7} {'verts':>5} {'option set':>24} {'RTF':>6} {'vs legacy':>9} {'place mm':>8}"
+        f"{'edge m':>7} {'verts':>5} {'option set':>24} {'RTF':>6} {'vs default':>10} "
+        f"{'place mm':>8}"
     )
     for edge in edges:
         rows = {o.label: fold_cycle(edge, o, names, q) for o in OPTION_SETS}
-        legacy = rows["legacy"]
+        reference = rows["default"]
         for label, row in rows.items():
-            moved = 1000 * np.linalg.norm(row.carried_end[:2] - legacy.carried_end[:2])
+            moved = 1000 * np.linalg.norm(row.carried_end[:2] - reference.carried_end[:2])
             print(
                 f"{edge:7.2f} {row.vertex_count:5d} {label:>24} {row.rtf:6.2f} "
-                f"{row.rtf / legacy.rtf:9.2f} {moved:8.1f}"
+                f"{row.rtf / reference.rtf:10.2f} {moved:8.1f}"
             )
     print("RTF = simulated s per CPU s of this process")
 
@@ -190,17 +191,17 @@ def fold_split(category: str, solver: ClothSolver) -> tuple[dict[str, float], in
 
 
 def fold_step_table(category: str) -> None:
-    """Print the per-step split of a fold with the legacy and the new default settings."""
-    legacy, n_legacy, correct_legacy = fold_split(category, LEGACY_SOLVER)
-    new, n_new, correct_new = fold_split(category, NEW_DEFAULT)
+    """Print the per-step split of a fold with the default and the fast solver settings."""
+    reference, n_reference, correct_reference = fold_split(category, DEFAULT)
+    new, n_new, correct_new = fold_split(category, FAST)
     print(f"fold of a {category} (seed 0), wall seconds per step (physics: mj_step's own timer)")
-    print(f"{'stage':>16} {'legacy':>8} {'new':>8} {'legacy/new':>10}")
+    print(f"{'stage':>16} {'default':>8} {'fast':>8} {'ratio':>10}")
     for stage in (*SPLIT, "total"):
-        old = sum(legacy.values()) if stage == "total" else legacy[stage]
+        old = sum(reference.values()) if stage == "total" else reference[stage]
         now = sum(new.values()) if stage == "total" else new[stage]
-        old, now = old / max(n_legacy, 1), now / max(n_new, 1)
+        old, now = old / max(n_reference, 1), now / max(n_new, 1)
         print(f"{stage:>16} {old:8.2f} {now:8.2f} {old / max(now, 1e-9):10.2f}")
-    print(f"correct fraction: legacy {correct_legacy:.2f}, new {correct_new:.2f}")
+    print(f"correct fraction: default {correct_reference:.2f}, fast {correct_new:.2f}")
 
 
 def main(argv: list[str] | None = None) -> None:

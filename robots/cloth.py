@@ -15,7 +15,6 @@ Segmentation renders that cloth masks are read from come from
 from robots.cloth_disturbances import Disturbance, SimulationLike, crumple, drag, settle
 from robots.cloth_model import (
     GRASP_BODIES,
-    LEGACY_SOLVER,
     ROBOTLESS_CONAFFINITY,
     ROBOTLESS_CONTYPE,
     TABLE_TOP_GEOM,
@@ -29,7 +28,6 @@ from robots.rendering import render_objects
 
 __all__ = [
     "GRASP_BODIES",
-    "LEGACY_SOLVER",
     "ROBOTLESS_CONAFFINITY",
     "ROBOTLESS_CONTYPE",
     "TABLE_TOP_GEOM",

@@ -53,7 +53,6 @@ __all__ = [
     "ROBOTLESS_CONAFFINITY",
     "ROBOTLESS_CONTYPE",
     "TABLE_TOP_GEOM",
-    "LEGACY_SOLVER",
     "ClothGarment",
     "ClothSolver",
     "Fabric",
@@ -136,33 +135,33 @@ class Fabric:
 class ClothSolver:
     """MuJoCo solver settings :func:`add_garment` gives the whole scene (they are global).
 
-    The defaults are the fastest set that keeps fold placement (``benchmarks/bench_cloth.py``
-    for the speed, README for the accuracy); :data:`LEGACY_SOLVER` is the set used before.
+    The defaults are the settings used before this class existed: every faster setting below
+    changed fold placement on the seeds it was checked on (README, ``benchmarks/bench_cloth.py``
+    for the speed), so each is an option, not a default.
 
     Attributes
     ----------
     tolerance : float
-        Constraint solver tolerance (MuJoCo ``opt.tolerance``, > 0). MuJoCo's 1e-8: 1e-6
-        steps a carry ~1.3x faster but placed fewer fold nodes (README), likely because the
-        stiff grasp constraints then hold the carried part less exactly.
+        Constraint solver tolerance (MuJoCo ``opt.tolerance``, > 0). 1e-6 steps a carry
+        ~1.2x faster (the solver is ~60% of a carry step).
     iterations : int
         Most constraint solver iterations per step (>= 1).
     sleep : bool
         Let the resting cloth sleep (MuJoCo's sleeping islands): while Baxter moves to a grasp
-        or back home, a garment at rest costs nothing but its contacts' bookkeeping. A grasp
-        wakes it (an active equality to the awake gripper), :meth:`robots.cloth_runtime.Cloth.
-        pin_vertex` wakes it explicitly (the world anchor does not).
+        or back home, a garment at rest costs only the robot's step. A grasp wakes it (an
+        active equality to the awake gripper); :meth:`robots.cloth_runtime.Cloth.pin_vertex`
+        wakes it explicitly (the world anchor does not). On the one short sleeve top checked
+        (seed 0) the last fold step then missed by 20 cm (0.7 cm without).
     sleep_tolerance : float
         Speed below which a tree counts as resting, m/s (MuJoCo ``opt.sleep_tolerance``, > 0).
     timestep : float, optional
         Simulation time step, s (> 0); default: keep the scene's (Baxter's 2 ms). 4 ms steps a
-        carry ~1.6x faster per simulated second, but its effect on fold placement has not been
-        measured on episodes: not a default.
+        carry ~2x faster per simulated second; its effect on fold placement is not measured.
     """
 
     tolerance: float = 1e-8
     iterations: int = 100
-    sleep: bool = True
+    sleep: bool = False
     sleep_tolerance: float = 1e-3
     timestep: float | None = None
 
@@ -188,10 +187,6 @@ class ClothSolver:
             spec.option.enableflags |= sleep
         else:
             spec.option.enableflags &= ~sleep
-
-
-#: The solver settings before :class:`ClothSolver` existed: no sleeping.
-LEGACY_SOLVER = ClothSolver(sleep=False)
 
 
 @dataclass(frozen=True)
@@ -323,8 +318,7 @@ def add_garment(
         finger contacts add nothing to holding; without them the closed fingers cannot snag
         the coarse mesh. Self-collision and table contacts are kept either way.
     solver : ClothSolver, optional
-        Solver settings for the whole scene (default :class:`ClothSolver`'s defaults;
-        :data:`LEGACY_SOLVER` for the settings before them).
+        Solver settings for the whole scene (default: :class:`ClothSolver`'s defaults).
 
     Returns
     -------

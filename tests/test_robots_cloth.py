@@ -7,7 +7,6 @@ import pytest
 
 from robots.baxter import load_baxter
 from robots.cloth import (
-    LEGACY_SOLVER,
     Cloth,
     ClothSolver,
     Fabric,
@@ -233,12 +232,11 @@ SLEEP = int(mujoco.mjtEnableBit.mjENBL_SLEEP)
 def test_solver_settings_reach_the_model_and_bad_ones_are_rejected(cache):
     model, _ = _scene(cache, U_SHAPE, position=(1.0, 0.2), grasp_bodies={})
     assert model.opt.tolerance == ClothSolver().tolerance
-    assert model.opt.enableflags & SLEEP
-    legacy, _ = _scene(cache, U_SHAPE, position=(1.0, 0.2), grasp_bodies={}, solver=LEGACY_SOLVER)
-    assert not legacy.opt.enableflags & SLEEP
-    loose, garment = _scene(cache, U_SHAPE, position=(1.0, 0.2), grasp_bodies={},
-                            solver=ClothSolver(tolerance=1e-6, timestep=0.004))  # fmt: skip
+    assert not model.opt.enableflags & SLEEP
+    fast = ClothSolver(tolerance=1e-6, sleep=True, timestep=0.004)
+    loose, garment = _scene(cache, U_SHAPE, position=(1.0, 0.2), grasp_bodies={}, solver=fast)
     assert loose.opt.tolerance == 1e-6
+    assert loose.opt.enableflags & SLEEP
     assert loose.opt.timestep == 0.004
     # the cloth's constraints' time constant follows the time step
     drag_id = mujoco.mj_name2id(loose, mujoco.mjtObj.mjOBJ_EQUALITY, garment.drag_equality)
@@ -255,7 +253,9 @@ def test_solver_settings_reach_the_model_and_bad_ones_are_rejected(cache):
 
 
 def test_resting_cloth_sleeps_and_a_pin_wakes_it(cache):
-    model, garment = _scene(cache, U_SHAPE, position=(1.0, 0.2), grasp_bodies={})
+    model, garment = _scene(
+        cache, U_SHAPE, position=(1.0, 0.2), grasp_bodies={}, solver=ClothSolver(sleep=True)
+    )
     data = mujoco.MjData(model)
     cloth = Cloth(model, data, garment)
     settle((model, data), 1.5)

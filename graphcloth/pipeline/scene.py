@@ -57,8 +57,8 @@ class SceneConfig:
     self_collision : bool
         Whether the cloth collides with itself (:class:`robots.cloth.Fabric`).
     solver : ClothSolver
-        MuJoCo solver settings (:class:`robots.cloth.ClothSolver`; ``robots.cloth.LEGACY_SOLVER``
-        for the slower settings used before).
+        MuJoCo solver settings (:class:`robots.cloth.ClothSolver`: faster options, off by
+        default).
     settle_s : float
         Simulated seconds the garment settles after being placed or disturbed.
     image_size : tuple of int
