@@ -19,6 +19,7 @@ from robots.cloth_model import (
     ROBOTLESS_CONTYPE,
     TABLE_TOP_GEOM,
     ClothGarment,
+    ClothSolver,
     Fabric,
     add_garment,
 )
@@ -32,6 +33,7 @@ __all__ = [
     "TABLE_TOP_GEOM",
     "Cloth",
     "ClothGarment",
+    "ClothSolver",
     "Disturbance",
     "Fabric",
     "SimulationLike",

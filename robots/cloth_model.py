@@ -54,6 +54,7 @@ __all__ = [
     "ROBOTLESS_CONTYPE",
     "TABLE_TOP_GEOM",
     "ClothGarment",
+    "ClothSolver",
     "Fabric",
     "add_garment",
 ]
@@ -128,6 +129,64 @@ class Fabric:
             raise ValueError(f"fabric friction must be >= 0, got {self.friction}")
         if len(self.rgba) != 4 or not all(0.0 <= c <= 1.0 for c in self.rgba):
             raise ValueError(f"fabric rgba must be 4 values in [0, 1], got {self.rgba}")
+
+
+@dataclass(frozen=True)
+class ClothSolver:
+    """MuJoCo solver settings :func:`add_garment` gives the whole scene (they are global).
+
+    The defaults are the settings used before this class existed: every faster setting below
+    changed fold placement on the seeds it was checked on (README, ``benchmarks/bench_cloth.py``
+    for the speed), so each is an option, not a default.
+
+    Attributes
+    ----------
+    tolerance : float
+        Constraint solver tolerance (MuJoCo ``opt.tolerance``, > 0). 1e-6 steps a carry
+        ~1.2x faster (the solver is ~60% of a carry step).
+    iterations : int
+        Most constraint solver iterations per step (>= 1).
+    sleep : bool
+        Let the resting cloth sleep (MuJoCo's sleeping islands): while Baxter moves to a grasp
+        or back home, a garment at rest costs only the robot's step. A grasp wakes it (an
+        active equality to the awake gripper); :meth:`robots.cloth_runtime.Cloth.pin_vertex`
+        wakes it explicitly (the world anchor does not). On the one short sleeve top checked
+        (seed 0) the last fold step then missed by 20 cm (0.7 cm without).
+    sleep_tolerance : float
+        Speed below which a tree counts as resting, m/s (MuJoCo ``opt.sleep_tolerance``, > 0).
+    timestep : float, optional
+        Simulation time step, s (> 0); default: keep the scene's (Baxter's 2 ms). 4 ms steps a
+        carry ~2x faster per simulated second; its effect on fold placement is not measured.
+    """
+
+    tolerance: float = 1e-8
+    iterations: int = 100
+    sleep: bool = False
+    sleep_tolerance: float = 1e-3
+    timestep: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("tolerance", "sleep_tolerance"):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value <= 0.0:
+                raise ValueError(f"solver {name} must be positive, got {value}")
+        if self.iterations < 1:
+            raise ValueError(f"solver iterations must be at least 1, got {self.iterations}")
+        if self.timestep is not None and not (np.isfinite(self.timestep) and self.timestep > 0):
+            raise ValueError(f"solver timestep must be positive, got {self.timestep}")
+
+    def apply(self, spec: mujoco.MjSpec) -> None:
+        """Set these options on ``spec`` (before ``compile``)."""
+        if self.timestep is not None:
+            spec.option.timestep = self.timestep
+        spec.option.tolerance = self.tolerance
+        spec.option.iterations = self.iterations
+        spec.option.sleep_tolerance = self.sleep_tolerance
+        sleep = int(mujoco.mjtEnableBit.mjENBL_SLEEP)
+        if self.sleep:
+            spec.option.enableflags |= sleep
+        else:
+            spec.option.enableflags &= ~sleep
 
 
 @dataclass(frozen=True)
@@ -222,6 +281,7 @@ def add_garment(
     grasp_slots: int = 6,
     table_geom: str = TABLE_TOP_GEOM,
     robot_contact: bool = True,
+    solver: ClothSolver | None = None,
 ) -> ClothGarment:
     """Add a garment, flat, as a cloth flex to a scene spec (before ``compile``).
 
@@ -257,6 +317,8 @@ def add_garment(
         Whether the cloth collides with the robot. Grasps are kinematic attachments, so
         finger contacts add nothing to holding; without them the closed fingers cannot snag
         the coarse mesh. Self-collision and table contacts are kept either way.
+    solver : ClothSolver, optional
+        Solver settings for the whole scene (default: :class:`ClothSolver`'s defaults).
 
     Returns
     -------
@@ -319,6 +381,8 @@ def add_garment(
     if not robot_contact:
         flex.contype = ROBOTLESS_CONTYPE
         flex.conaffinity = ROBOTLESS_CONAFFINITY
+    # before the grasp equalities: their time constant follows the time step
+    (ClothSolver() if solver is None else solver).apply(spec)
     grasp_equalities = {
         arm: tuple(
             _add_connect(spec, f"{name}_{arm}_grasp_{k}", body, bodies[0])

@@ -8,6 +8,7 @@ import pytest
 from robots.baxter import load_baxter
 from robots.cloth import (
     Cloth,
+    ClothSolver,
     Fabric,
     add_garment,
     crumple,
@@ -21,7 +22,7 @@ from robots.kinematics import solve_ik
 from robots.mujoco_baxter import grasp_site_name
 from robots.rendering import CameraRenderer
 from robots.scene import OVERHEAD_CAMERA, Workcell, workcell_spec
-from robots.simulation import Simulation, SimulationError
+from robots.simulation import Simulation, SimulationError, step_checked
 
 TABLE_Z = Workcell().table.top_z
 #: A U-shaped outline (a concave "trousers" silhouette), metres: 0.3 x 0.3 with a 0.1 x 0.18 notch.
@@ -225,6 +226,53 @@ def test_drag_and_crumple_displace_the_garment_reproducibly(cache):
         crumple((model, data), cloth, rng=0, margin=0.6)
 
 
+SLEEP = int(mujoco.mjtEnableBit.mjENBL_SLEEP)
+
+
+def test_solver_settings_reach_the_model_and_bad_ones_are_rejected(cache):
+    model, _ = _scene(cache, U_SHAPE, position=(1.0, 0.2), grasp_bodies={})
+    assert model.opt.tolerance == ClothSolver().tolerance
+    assert not model.opt.enableflags & SLEEP
+    fast = ClothSolver(tolerance=1e-6, sleep=True, timestep=0.004)
+    loose, garment = _scene(cache, U_SHAPE, position=(1.0, 0.2), grasp_bodies={}, solver=fast)
+    assert loose.opt.tolerance == 1e-6
+    assert loose.opt.enableflags & SLEEP
+    assert loose.opt.timestep == 0.004
+    # the cloth's constraints' time constant follows the time step
+    drag_id = mujoco.mj_name2id(loose, mujoco.mjtObj.mjOBJ_EQUALITY, garment.drag_equality)
+    assert loose.eq_solref[drag_id, 0] == pytest.approx(0.008)
+    bad_settings = (
+        ({"tolerance": 0.0}, "tolerance"),
+        ({"iterations": 0}, "iterations"),
+        ({"sleep_tolerance": -1.0}, "sleep_tolerance"),
+        ({"timestep": 0.0}, "timestep"),
+    )
+    for bad, message in bad_settings:
+        with pytest.raises(ValueError, match=message):
+            ClothSolver(**bad)
+
+
+def test_resting_cloth_sleeps_and_a_pin_wakes_it(cache):
+    model, garment = _scene(
+        cache, U_SHAPE, position=(1.0, 0.2), grasp_bodies={}, solver=ClothSolver(sleep=True)
+    )
+    data = mujoco.MjData(model)
+    cloth = Cloth(model, data, garment)
+    settle((model, data), 1.5)
+    trees = model.body_treeid[cloth.body_ids]
+    assert np.all(data.tree_asleep[trees] >= 0)  # at rest: asleep, no longer simulated
+    start = cloth.vertices()[0]
+    target = start + np.array([0.05, 0.0, 0.05])
+    cloth.pin_vertex(0, start)
+    for k in range(1, 201):
+        cloth.move_pin(start + (target - start) * k / 200)
+        step_checked(model, data)
+    step_checked(model, data, 100)
+    # the world-anchored pin does not wake the island by itself: the vertex would stay put
+    assert np.all(data.tree_asleep[trees] < 0)
+    assert np.linalg.norm(cloth.vertices()[0] - target) < 0.01
+
+
 def _self_contacts(data) -> int:
     return sum(1 for c in data.contact[: data.ncon] if c.flex[0] >= 0 and c.flex[1] >= 0)
 
@@ -353,3 +401,22 @@ def test_rendered_mask_matches_the_projected_outline(cache, full):
     assert iou(cloth.mask_from_vertices(camera), expected) > 0.97
     with pytest.raises(ValueError, match="shape"):
         cloth.mask_from_segmentation(np.zeros((4, 4)))
+
+
+def test_a_renderer_without_multisampling_draws_the_same_picture(cache, full):
+    model, _ = _scene(cache, T_SHIRT, position=(0.95, 0.0), yaw=np.pi / 2)
+    sim = Simulation(model, full.full_joint_names)
+    sim.set_joint_positions(full.neutral())
+    camera = Workcell().overhead()
+    samples = model.vis.quality.offsamples
+    with CameraRenderer(model, camera.height, camera.width) as smooth:
+        reference = smooth.rgb(sim.data, OVERHEAD_CAMERA).astype(int)
+    with CameraRenderer(model, camera.height, camera.width, samples=0) as jagged:
+        image = jagged.rgb(sim.data, OVERHEAD_CAMERA).astype(int)
+    assert model.vis.quality.offsamples == samples  # lent to the context only
+    # only edge pixels differ (anti-aliasing), by a few grey levels on average
+    differs = np.any(image != reference, axis=2)
+    assert 0 < np.count_nonzero(differs) < 0.1 * differs.size
+    assert np.abs(image - reference).mean() < 3.0
+    with pytest.raises(ValueError, match="samples"):
+        CameraRenderer(model, camera.height, camera.width, samples=-1)
