@@ -163,6 +163,7 @@ def fold_split(category: str, solver: ClothSolver) -> tuple[dict[str, float], in
     """Per-stage wall seconds of a simulated fold (summed over its steps), its step count and
     its correct fraction."""
     from graphcloth.pipeline.episodes import fold
+
     from graphcloth.pipeline.scene import make_scene
 
     with make_scene(category, seed=0, solver=solver) as scene:
