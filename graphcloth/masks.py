@@ -128,23 +128,110 @@ def garment_mask(
     second_component_ratio: float = 0.25,
     work_size: int = 320,
 ) -> np.ndarray:
-    """Segment the single garment in an RGB image: the mask of :func:`estimate_garment_mask`.
+    """Segment the single garment in an RGB image of a garment on a table or plain background.
 
-    Parameters and errors are those of :func:`estimate_garment_mask`.
+    The fast, plain colour-distance mask that the simulated episodes perceive with (their
+    rendered overhead views have no cast shadows, compression or exposure changes). For
+    photographs use :func:`estimate_garment_mask`, which also handles cast shadows, JPEG
+    blocks, noise and exposure, and says how far its mask can be trusted.
+
+    The background colour is modelled from a frame of ``border`` pixels around the image (the
+    garment must not cover the whole frame). Each pixel's distance to that model is measured in
+    CIELAB, with lightness down-weighted, so that shadows (darker, same
+    chroma) stay background, and in units of the background's own robust spread, so that a
+    textured table does not become garment. Pixels farther than ``threshold`` spreads are
+    garment; a morphological closing joins texture blotches close to the background colour,
+    the largest region is kept and its holes are filled. The statistics and clean-up run on an
+    image of at most ``work_size`` pixels a side; the boundary is then placed at full
+    resolution on the bilinearly upsampled distance map.
+
+    Parameters
+    ----------
+    image
+        ``uint8`` RGB image, shape ``(H, W, 3)``.
+    border
+        Width in pixels (full resolution) of the image frame used as background sample.
+    threshold
+        Distance to the background model, in robust standard deviations, above which a pixel
+        is garment. Range: > 0; 4 keeps background pixels out with high probability.
+    min_area_fraction
+        Smallest garment area, as a fraction of the image area.
+    second_component_ratio
+        A second region larger than this fraction of the largest one means several garments
+        (or a split one): an error rather than a guess.
+    work_size
+        Longer side in pixels at which the statistics and the clean-up are computed.
 
     Returns
     -------
     numpy.ndarray
         ``bool`` mask of shape ``(H, W)``.
+
+    Raises
+    ------
+    MaskError
+        No garment found, several large regions, or a mask touching all borders.
     """
-    return estimate_garment_mask(
-        image,
-        border=border,
-        threshold=threshold,
-        min_area_fraction=min_area_fraction,
-        second_component_ratio=second_component_ratio,
-        work_size=work_size,
-    ).mask
+    image = validate_image(image)
+    if threshold <= 0:
+        raise MaskError(f"threshold must be positive, got {threshold}")
+    h, w = image.shape[:2]
+    scale = min(1.0, work_size / max(h, w))
+    small = (
+        image
+        if scale == 1.0
+        else cv2.resize(image, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
+    )
+    sh, sw = small.shape[:2]
+    lab = cv2.cvtColor(small, cv2.COLOR_RGB2LAB)
+    b = max(int(round(border * scale)), 1)
+    frame = np.concatenate(
+        [lab[:b].reshape(-1, 3), lab[-b:].reshape(-1, 3)]
+        + [lab[:, :b].reshape(-1, 3), lab[:, -b:].reshape(-1, 3)]
+    ).astype(np.float32)
+    centre = np.median(frame, axis=0)
+    spread = np.median(np.abs(frame - centre), axis=0) * 1.4826 + 1.0
+    # Shadows change lightness far more than chroma: weight L by a third.
+    weights = np.array([1.0 / 3.0, 1.0, 1.0]) / spread
+    channels = [lab[..., k].astype(np.float32) for k in range(3)]
+    scaled = [(channels[k] - np.float32(centre[k])) * np.float32(weights[k]) for k in range(3)]
+    distance = cv2.magnitude(cv2.magnitude(scaled[0], scaled[1]), scaled[2])
+    binary = (distance > threshold).astype(np.uint8)
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
+    binary = cv2.morphologyEx(binary, cv2.MORPH_OPEN, kernel)
+    binary = cv2.morphologyEx(binary, cv2.MORPH_CLOSE, kernel)
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(binary, connectivity=8)
+    if count < 2:
+        raise MaskError("no garment found in the image")
+    areas = stats[1:, cv2.CC_STAT_AREA]
+    order = np.argsort(areas)[::-1]
+    largest = int(areas[order[0]])
+    if largest < min_area_fraction * sh * sw:
+        raise MaskError(
+            f"no garment found: the largest foreground region covers {largest / (sh * sw):.2%}"
+            f" of the image, below {min_area_fraction:.0%}"
+        )
+    if len(order) > 1 and areas[order[1]] > second_component_ratio * largest:
+        raise MaskError(
+            f"several large regions found ({areas[order[1]] / largest:.0%} and 100% of the"
+            " largest): expected one garment"
+        )
+    region = labels == order[0] + 1
+    # The boundary lies half-way between background and garment: boundary pixels mix both
+    # colours, and the low threshold alone would take in that one-pixel halo.
+    edge_level = max(threshold, 0.5 * float(np.median(distance[region][::7])))
+    region = fill_holes(region)
+    rim = region & ~cv2.erode(region.view(np.uint8), kernel).astype(bool)
+    region &= ~(rim & (distance <= edge_level))
+    if scale == 1.0:
+        return validate_mask(region)
+    # Full resolution: the boundary from the upsampled distance map, near the region found.
+    full_distance = cv2.resize(distance, (w, h), interpolation=cv2.INTER_LINEAR)
+    full_region = cv2.resize(region.view(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST)
+    band = np.ones((2 * max(int(round(1.5 / scale)), 1) + 1,) * 2, np.uint8)
+    near = cv2.dilate(full_region, band) > 0
+    inside = cv2.erode(full_region, band) > 0
+    return validate_mask(((full_distance > edge_level) & near) | inside)
 
 
 def estimate_garment_mask(

@@ -112,14 +112,20 @@ def _corrupted(kinds, seeds):
 
 
 def test_cast_shadows_stay_table():
-    scores = [_iou(garment_mask(image), g.mask) for g, image in _corrupted(("shadow",), range(12))]
+    scores = [
+        _iou(estimate_garment_mask(image).mask, g.mask)
+        for g, image in _corrupted(("shadow",), range(12))
+    ]
     assert np.median(scores) > 0.96
     assert np.mean(np.array(scores) > 0.9) >= 0.9
 
 
 def test_noise_and_white_balance_keep_the_garment():
     for kinds in (("noise",), ("white_balance",)):
-        scores = [_iou(garment_mask(image), g.mask) for g, image in _corrupted(kinds, range(10))]
+        scores = [
+            _iou(estimate_garment_mask(image).mask, g.mask)
+            for g, image in _corrupted(kinds, range(10))
+        ]
         assert np.median(scores) > 0.95, kinds
 
 
