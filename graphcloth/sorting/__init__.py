@@ -1,0 +1,7 @@
+"""Laundry sorting by interactive perception: silhouette features, 1-NN, stereo top item.
+
+The study's classifier compares a hanging item's silhouettes with a database of labelled
+ones (:mod:`graphcloth.sorting.features`); the item to pick next is the pile's top region by
+stereo disparity (:mod:`graphcloth.sorting.stereo`); :mod:`graphcloth.sorting.experiment`
+re-runs the study's tables on silhouettes captured in simulation (:mod:`robots.hanging`).
+"""

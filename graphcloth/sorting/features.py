@@ -1,0 +1,330 @@
+"""Silhouette features and 1-NN classification of hanging garments.
+
+Between a query silhouette Q and a database one D:
+
+- f1 = |area_Q - area_D| (pixels),
+- f2 = |eccentricity_Q - eccentricity_D| (of the mask's second moments),
+- f3 = Hausdorff distance between the silhouettes' binary edges (pixels),
+- f4 = Hausdorff distance between the Canny edges of the grey images (pixels),
+
+each divided by its 95th percentile over the database pairs (a robust maximum), then summed
+with a combination's weights; the class is that of the nearest database silhouette (1-NN).
+Edge points are taken relative to the silhouette's centroid, so that the Hausdorff distances
+compare shapes, not positions in the image. Hausdorff distances are exact on the pixel grid
+and vectorised with Euclidean distance transforms: the directed distance from Q to D is the
+largest value of D's distance transform at Q's edge pixels.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+FEATURE_NAMES: tuple[str, ...] = ("area", "eccentricity", "binary_edges", "canny_edges")
+
+# The study's weight vectors (w1, w2, w3, w4) over FEATURE_NAMES.
+COMBINATIONS: dict[str, tuple[float, float, float, float]] = {
+    "Area": (1.0, 0.0, 0.0, 0.0),
+    "Eccentricity": (0.0, 1.0, 0.0, 0.0),
+    "Binary edges": (0.0, 0.0, 1.0, 0.0),
+    "Canny edges": (0.0, 0.0, 0.0, 1.0),
+    "Combo A": (1.0, 1.0, 0.0, 0.0),
+    "Combo B": (1.0, 1.0, 0.0, 1.0),
+    "Combo C": (0.0, 1.0, 0.0, 1.0),
+    "Combo D": (1.0, 0.0, 0.0, 1.0),
+}
+
+
+@dataclass(frozen=True)
+class SilhouetteDescriptor:
+    """What the features need from one silhouette.
+
+    Attributes
+    ----------
+    area : float
+        Mask pixels.
+    eccentricity : float in [0, 1)
+        ``sqrt(1 - l2 / l1)`` of the mask's pixel covariance eigenvalues ``l1 >= l2``.
+    binary_edges : np.ndarray of int64, shape (B, 2)
+        (row, column) of the mask's boundary pixels, relative to the rounded centroid.
+    canny_edges : np.ndarray of int64, shape (C, 2)
+        (row, column) of the grey image's Canny edge pixels, relative to the same centroid.
+    """
+
+    area: float
+    eccentricity: float
+    binary_edges: np.ndarray
+    canny_edges: np.ndarray
+
+
+def describe_silhouette(
+    mask: np.ndarray,
+    *,
+    grey: np.ndarray | None = None,
+    canny_low: float = 50.0,
+    canny_high: float = 150.0,
+) -> SilhouetteDescriptor:
+    """Area, eccentricity and centred edge pixels of one silhouette.
+
+    Parameters
+    ----------
+    mask : np.ndarray of bool, shape (H, W)
+        The hanging item's pixels.
+    grey : np.ndarray of uint8, shape (H, W), optional
+        The grey image the Canny edges are taken from; default: the mask itself as 0 / 255
+        (its Canny edges are then its outline).
+    canny_low, canny_high : float
+        Canny hysteresis thresholds, grey levels.
+
+    Returns
+    -------
+    SilhouetteDescriptor
+
+    Raises
+    ------
+    ValueError
+        If the mask is not 2-D boolean, is empty, or `grey` has another shape or dtype, or
+        the grey image has no Canny edge.
+    """
+    import cv2
+
+    mask = np.asarray(mask)
+    if mask.ndim != 2 or mask.dtype != bool:
+        raise ValueError(f"mask must be a 2-D bool array, got {mask.dtype} {mask.shape}")
+    if not mask.any():
+        raise ValueError("mask is empty: a silhouette needs at least one pixel")
+    if grey is None:
+        grey = mask.astype(np.uint8) * 255
+    grey = np.asarray(grey)
+    if grey.shape != mask.shape or grey.dtype != np.uint8:
+        raise ValueError(
+            f"grey must be uint8 of the mask's shape {mask.shape}, got {grey.dtype} {grey.shape}"
+        )
+    rows, cols = np.nonzero(mask)
+    centre = np.array([rows.mean(), cols.mean()])
+    covariance = np.cov(np.stack([rows, cols]).astype(np.float64)) if len(rows) > 1 else None
+    if covariance is None:
+        eccentricity = 0.0
+    else:
+        low, high = np.linalg.eigvalsh(covariance)
+        eccentricity = float(np.sqrt(max(0.0, 1.0 - low / high))) if high > 0 else 0.0
+    padded = np.pad(mask, 1)
+    inner = padded[:-2, 1:-1] & padded[2:, 1:-1] & padded[1:-1, :-2] & padded[1:-1, 2:] & mask
+    boundary = mask & ~inner
+    canny = cv2.Canny(grey, canny_low, canny_high) > 0
+    if not canny.any():
+        raise ValueError("the grey image has no Canny edge at these thresholds")
+    origin = np.round(centre).astype(np.int64)
+    return SilhouetteDescriptor(
+        area=float(len(rows)),
+        eccentricity=eccentricity,
+        binary_edges=np.argwhere(boundary).astype(np.int64) - origin,
+        canny_edges=np.argwhere(canny).astype(np.int64) - origin,
+    )
+
+
+def _distance_stack(point_sets: Sequence[np.ndarray], half: np.ndarray) -> np.ndarray:
+    """Euclidean distance transforms, float32 (N, 2 half_r + 1, 2 half_c + 1), of centred sets."""
+    from scipy.ndimage import distance_transform_edt
+
+    shape = tuple(int(v) for v in 2 * half + 1)
+    stack = np.empty((len(point_sets), *shape), dtype=np.float32)
+    for i, points in enumerate(point_sets):
+        grid = np.ones(shape, dtype=bool)
+        grid[points[:, 0] + half[0], points[:, 1] + half[1]] = False
+        stack[i] = distance_transform_edt(grid)
+    return stack
+
+
+def _hausdorff(queries: Sequence[np.ndarray], database: Sequence[np.ndarray]) -> np.ndarray:
+    """Hausdorff distances (Nq, Nd) between centred pixel sets, pixels."""
+    everything = list(queries) + list(database)
+    half = np.max([np.abs(p).max(axis=0) for p in everything], axis=0) + 1
+    query_dt = _distance_stack(queries, half)
+    database_dt = _distance_stack(database, half)
+    d_points = np.concatenate(database) + half
+    starts = np.cumsum([0] + [len(p) for p in database[:-1]])
+    out = np.empty((len(queries), len(database)), dtype=np.float64)
+    for i, points in enumerate(queries):
+        q = points + half
+        q_to_d = database_dt[:, q[:, 0], q[:, 1]].max(axis=1)
+        d_to_q = np.maximum.reduceat(query_dt[i][d_points[:, 0], d_points[:, 1]], starts)
+        out[i] = np.maximum(q_to_d, d_to_q)
+    return out
+
+
+def pairwise_features(
+    queries: Sequence[SilhouetteDescriptor], database: Sequence[SilhouetteDescriptor]
+) -> np.ndarray:
+    """The four raw features between every query and every database silhouette.
+
+    Parameters
+    ----------
+    queries : sequence of SilhouetteDescriptor, length Nq
+    database : sequence of SilhouetteDescriptor, length Nd
+
+    Returns
+    -------
+    np.ndarray of float64, shape (Nq, Nd, 4)
+        f1..f4 in the order of :data:`FEATURE_NAMES` (pixels; eccentricity unitless).
+
+    Raises
+    ------
+    ValueError
+        If either sequence is empty.
+    """
+    if not queries or not database:
+        raise ValueError(
+            f"need at least one query and one database silhouette, got {len(queries)} and "
+            f"{len(database)}"
+        )
+    area_q = np.array([q.area for q in queries])
+    area_d = np.array([d.area for d in database])
+    ecc_q = np.array([q.eccentricity for q in queries])
+    ecc_d = np.array([d.eccentricity for d in database])
+    return np.stack(
+        [
+            np.abs(area_q[:, None] - area_d[None]),
+            np.abs(ecc_q[:, None] - ecc_d[None]),
+            _hausdorff([q.binary_edges for q in queries], [d.binary_edges for d in database]),
+            _hausdorff([q.canny_edges for q in queries], [d.canny_edges for d in database]),
+        ],
+        axis=-1,
+    )
+
+
+def feature_scale(database_features: np.ndarray, *, percentile: float = 95.0) -> np.ndarray:
+    """Each feature's robust maximum over the database: its percentile over distinct pairs.
+
+    Parameters
+    ----------
+    database_features : np.ndarray, shape (N, N, 4)
+        :func:`pairwise_features` of the database against itself (the diagonal, a silhouette
+        against itself, is left out).
+    percentile : float in (0, 100]
+
+    Returns
+    -------
+    np.ndarray of float64, shape (4,)
+
+    Raises
+    ------
+    ValueError
+        If the array is not (N, N, F) with N >= 2, or a feature's percentile is zero (the
+        feature cannot tell any two database silhouettes apart).
+    """
+    f = np.asarray(database_features, dtype=np.float64)
+    if f.ndim != 3 or f.shape[0] != f.shape[1] or f.shape[0] < 2:
+        raise ValueError(f"database features must be (N, N, F) with N >= 2, got {f.shape}")
+    if not 0.0 < percentile <= 100.0:
+        raise ValueError(f"percentile must be in (0, 100], got {percentile}")
+    off_diagonal = ~np.eye(f.shape[0], dtype=bool)
+    scale = np.percentile(f[off_diagonal], percentile, axis=0)
+    if np.any(scale <= 0.0):
+        zero = [FEATURE_NAMES[i] for i in np.flatnonzero(scale <= 0.0)]
+        raise ValueError(f"feature(s) {zero} are zero over {percentile}% of database pairs")
+    return scale
+
+
+def combined_distance(
+    features: np.ndarray, scale: np.ndarray, weights: Sequence[float]
+) -> np.ndarray:
+    """The weighted sum of scaled features, shape ``features.shape[:-1]``.
+
+    Raises
+    ------
+    ValueError
+        If the weights are not one per feature, negative, or all zero.
+    """
+    w = np.asarray(weights, dtype=np.float64)
+    if w.shape != (features.shape[-1],) or np.any(w < 0) or not np.any(w > 0):
+        raise ValueError(
+            f"weights must be {features.shape[-1]} non-negative values, not all zero; got {w}"
+        )
+    return (np.asarray(features) / np.asarray(scale)) @ w
+
+
+@dataclass(frozen=True)
+class NearestNeighbours:
+    """1-NN predictions.
+
+    Attributes
+    ----------
+    predicted : np.ndarray of object (str), shape (Q,)
+        The nearest database entry's label, per query (view or item).
+    neighbour : np.ndarray of int64, shape (Q,)
+        Index of that database entry.
+    distance : np.ndarray of float64, shape (Q,)
+    """
+
+    predicted: np.ndarray
+    neighbour: np.ndarray
+    distance: np.ndarray
+
+    def accuracy(self, truth: Sequence[str]) -> float:
+        """Share of queries whose prediction equals `truth`, in [0, 1]."""
+        truth = np.asarray(truth, dtype=object)
+        if truth.shape != self.predicted.shape:
+            raise ValueError(f"need {len(self.predicted)} true labels, got {len(truth)}")
+        return float(np.mean(self.predicted == truth))
+
+
+def nearest_neighbour(
+    distance: np.ndarray,
+    labels: Sequence[str],
+    *,
+    exclude: np.ndarray | None = None,
+    groups: Sequence[object] | None = None,
+) -> NearestNeighbours:
+    """1-NN over a distance matrix, per query view or per query group (item).
+
+    Parameters
+    ----------
+    distance : np.ndarray, shape (Nq, Nd)
+    labels : sequence of str, length Nd
+        Database labels (categories).
+    exclude : np.ndarray of bool, shape (Nq, Nd), optional
+        Pairs that may not be neighbours (leave-one-out: the query's own item).
+    groups : sequence, length Nq, optional
+        Query group (item) of each row; when given, one prediction per group in order of
+        first appearance: the label of the closest database entry over all the group's views.
+
+    Returns
+    -------
+    NearestNeighbours
+
+    Raises
+    ------
+    ValueError
+        On mismatched shapes, or a query (group) with every database entry excluded.
+    """
+    d = np.array(distance, dtype=np.float64)
+    labels = np.asarray(labels, dtype=object)
+    if d.ndim != 2 or d.shape[1] != len(labels):
+        raise ValueError(f"distance must be (Nq, {len(labels)}), got {d.shape}")
+    if exclude is not None:
+        exclude = np.asarray(exclude, dtype=bool)
+        if exclude.shape != d.shape:
+            raise ValueError(f"exclude must have shape {d.shape}, got {exclude.shape}")
+        d[exclude] = np.inf
+    if groups is not None:
+        groups = np.asarray(groups, dtype=object)
+        if groups.shape != (d.shape[0],):
+            raise ValueError(f"need {d.shape[0]} groups, got {groups.shape}")
+        _, first, inverse = np.unique(groups.astype(str), return_index=True, return_inverse=True)
+        order = np.argsort(first)
+        d = np.stack([d[inverse == g].min(axis=0) for g in order])
+    neighbour = np.argmin(d, axis=1)
+    best = d[np.arange(len(d)), neighbour]
+    if not np.all(np.isfinite(best)):
+        raise ValueError("a query has no database entry left to compare with")
+    return NearestNeighbours(predicted=labels[neighbour], neighbour=neighbour, distance=best)
+
+
+def combination_distances(
+    features: np.ndarray, scale: np.ndarray, combinations: Mapping[str, Sequence[float]]
+) -> dict[str, np.ndarray]:
+    """:func:`combined_distance` for every named weight vector."""
+    return {name: combined_distance(features, scale, w) for name, w in combinations.items()}
