@@ -42,6 +42,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     from graphcloth.cli.segment import register_experiment
 
     register_experiment(commands)
+    from graphcloth.cli.sort import register_experiment as register_sorting
+
+    register_sorting(commands)
 
 
 def _common(parser: argparse.ArgumentParser) -> None:

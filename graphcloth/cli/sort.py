@@ -1,0 +1,60 @@
+"""``graphcloth experiment sorting``: the laundry-sorting study's classification tables."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+
+def register_experiment(commands: argparse._SubParsersAction) -> None:
+    """Add ``experiment sorting`` to the ``experiment`` sub-commands."""
+    parser = commands.add_parser(
+        "sorting", help="laundry sorting: 1-NN on hanging silhouettes, single view vs all views"
+    )
+    parser.add_argument("--out", type=Path, required=True, help="output folder")
+    parser.add_argument("--seed", type=int, default=0, help="items' shapes and grasp points")
+    parser.add_argument("--quick", action="store_true", help="2 items x 4 views per category")
+    parser.add_argument(
+        "--silhouettes",
+        type=Path,
+        default=None,
+        help="reuse captured silhouettes (.npz written by an earlier run) instead of simulating",
+    )
+    parser.set_defaults(func=run_sorting)
+
+
+def run_sorting(args: argparse.Namespace) -> int:
+    from graphcloth.sorting.experiment import (
+        FULL,
+        QUICK,
+        SilhouetteSet,
+        capture_silhouettes,
+        markdown_tables,
+        rows_as_dicts,
+        sorting_experiment,
+    )
+
+    size = QUICK if args.quick else FULL
+    args.out.mkdir(parents=True, exist_ok=True)
+    if args.silhouettes is not None:
+        silhouettes = SilhouetteSet.load(args.silhouettes)
+    else:
+        silhouettes = capture_silhouettes(size, rng=args.seed, progress=print)
+        silhouettes.save(args.out / "silhouettes.npz")
+    result = sorting_experiment(silhouettes, train_items=size.train_items)
+    title = f"# Laundry sorting ({'quick' if args.quick else 'full'}, seed {args.seed})\n\n"
+    tables = markdown_tables(result, seconds_per_item=silhouettes.seconds_per_item)
+    (args.out / "sorting.md").write_text(title + tables)
+    summary = {
+        "seed": args.seed,
+        "quick": args.quick,
+        "items": result.items,
+        "views": result.views,
+        "seconds_per_item_capture": silhouettes.seconds_per_item,
+        "seconds_features_and_1nn": result.feature_seconds,
+        "rows": rows_as_dicts(result.rows),
+    }
+    (args.out / "result.json").write_text(json.dumps(summary, indent=2))
+    print(tables, end="")
+    return 0

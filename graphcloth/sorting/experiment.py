@@ -1,0 +1,347 @@
+"""The laundry-sorting study's tables on silhouettes captured in simulation.
+
+Items of six categories are hung in MuJoCo (:mod:`robots.hanging`), 2 views per grasp,
+``grasps`` grasps per item; every view is described once
+(:func:`graphcloth.sorting.features.describe_silhouette`) and the four features are computed
+between all pairs. Protocols:
+
+- *leave-one-out (image)*: each view against the other N - 1 (the study's 600); other views
+  of the same item stay in the database, so this measures recall of seen items;
+- *leave-one-item-out*: each view (or item) against the views of all other items;
+- *train-test*: ``train_items`` items per category in the database, the rest as queries.
+
+"single view": one prediction per view; "all views": one per item, the category of the
+closest database view over all the item's views.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from graphcloth.sorting.features import (
+    COMBINATIONS,
+    SilhouetteDescriptor,
+    combined_distance,
+    describe_silhouette,
+    feature_scale,
+    nearest_neighbour,
+    pairwise_features,
+)
+
+SORTING_CATEGORIES: tuple[str, ...] = (
+    "short-sleeve-top",
+    "long-sleeve-top",
+    "trousers",
+    "shorts",
+    "socks",
+    "underwear",
+)
+
+# The study's figures (its best feature combination from one view; all 20 views).
+STUDY_SINGLE_VIEW = 62.83
+STUDY_ALL_VIEWS = 100.0
+STUDY_SECONDS_PER_ITEM = 60.0
+
+
+@dataclass(frozen=True)
+class SortingSize:
+    """How many items and views.
+
+    Attributes
+    ----------
+    items_per_category : int
+    grasps : int
+        Grasps per item (2 views each; the study: 10).
+    train_items : int
+        Items per category in the train-test database (the study: 3 of 5).
+    image_size : int
+        Square silhouette side, pixels.
+    edge_length : float
+        Cloth mesh triangle side, m.
+    """
+
+    items_per_category: int
+    grasps: int
+    train_items: int
+    image_size: int = 128
+    edge_length: float = 0.08
+    categories: tuple[str, ...] = field(default=SORTING_CATEGORIES)
+
+    def __post_init__(self) -> None:
+        if self.items_per_category < 2 or self.grasps < 1:
+            raise ValueError(
+                f"need >= 2 items per category and >= 1 grasp, got {self.items_per_category} "
+                f"and {self.grasps}"
+            )
+        if not 1 <= self.train_items < self.items_per_category:
+            raise ValueError(
+                f"train_items must be in 1..{self.items_per_category - 1}, got {self.train_items}"
+            )
+
+
+FULL = SortingSize(items_per_category=5, grasps=10, train_items=3)
+QUICK = SortingSize(items_per_category=2, grasps=2, train_items=1, image_size=64)
+
+
+@dataclass(frozen=True)
+class SilhouetteSet:
+    """Captured silhouettes, one row per view.
+
+    Attributes
+    ----------
+    masks : np.ndarray of bool, shape (N, S, S)
+    greys : np.ndarray of uint8, shape (N, S, S)
+    categories : np.ndarray of str, shape (N,)
+    items : np.ndarray of str, shape (N,)
+        ``"<category>/<k>"``.
+    seconds_per_item : float
+        Wall seconds of simulation and rendering per item.
+    """
+
+    masks: np.ndarray
+    greys: np.ndarray
+    categories: np.ndarray
+    items: np.ndarray
+    seconds_per_item: float
+
+    def save(self, path) -> None:
+        """Write a compressed ``.npz``."""
+        np.savez_compressed(
+            path,
+            masks=self.masks,
+            greys=self.greys,
+            categories=self.categories.astype(str),
+            items=self.items.astype(str),
+            seconds_per_item=self.seconds_per_item,
+        )
+
+    @classmethod
+    def load(cls, path) -> SilhouetteSet:
+        """Read what :meth:`save` wrote."""
+        with np.load(path) as f:
+            return cls(
+                masks=f["masks"],
+                greys=f["greys"],
+                categories=f["categories"],
+                items=f["items"],
+                seconds_per_item=float(f["seconds_per_item"]),
+            )
+
+
+def capture_item(category: str, shape_seed: int, size: SortingSize, *, rng) -> list:
+    """Hang one sampled garment and capture its views (:class:`robots.hanging.HangingView`)."""
+    import mujoco
+
+    from graphcloth.garments import sample_shape
+    from robots.cloth_model import Fabric
+    from robots.cloth_runtime import Cloth
+    from robots.hanging import HangingRig, add_hanging_garment, capture_hanging_views, hanging_spec
+    from robots.rendering import CameraRenderer
+
+    rig = HangingRig(image_size=size.image_size)
+    spec = hanging_spec(rig)
+    shape = sample_shape(category, rng=shape_seed)
+    # self-collision off: ~3x faster, and a hanging item seldom folds onto itself
+    fabric = Fabric(edge_length=size.edge_length, self_collision=False)
+    garment = add_hanging_garment(spec, shape.outline, fabric=fabric)
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    with CameraRenderer(model, rig.image_size, rig.image_size) as renderer:
+        return capture_hanging_views(
+            model, data, Cloth(model, data, garment), renderer, rig, grasps=size.grasps, rng=rng
+        )
+
+
+def capture_silhouettes(
+    size: SortingSize, *, rng: int | np.random.Generator, progress=None
+) -> SilhouetteSet:
+    """Capture ``items_per_category`` items of each category, ``2 grasps`` views each.
+
+    Parameters
+    ----------
+    size : SortingSize
+    rng : int or numpy.random.Generator
+        Draws each item's shape seed and grasp points.
+    progress : callable(str), optional
+        Called with one line per item.
+    """
+    rng = np.random.default_rng(rng)
+    masks, greys, categories, items = [], [], [], []
+    start = time.perf_counter()
+    # item k of every category before item k + 1 of any: a cut-short run keeps all categories
+    for k in range(size.items_per_category):
+        for category in size.categories:
+            shape_seed = int(rng.integers(2**31))
+            views = capture_item(category, shape_seed, size, rng=rng)
+            for view in views:
+                masks += [view.front_mask, view.side_mask]
+                greys += [view.front_grey, view.side_grey]
+            categories += [category] * (2 * len(views))
+            items += [f"{category}/{k}"] * (2 * len(views))
+            if progress is not None:
+                progress(f"{category}/{k}: {2 * len(views)} views")
+    n_items = len(size.categories) * size.items_per_category
+    return SilhouetteSet(
+        masks=np.stack(masks),
+        greys=np.stack(greys),
+        categories=np.array(categories, dtype=str),
+        items=np.array(items, dtype=str),
+        seconds_per_item=(time.perf_counter() - start) / n_items,
+    )
+
+
+@dataclass(frozen=True)
+class SortingRow:
+    """One combination's accuracy under one protocol, percent (NaN: not measured)."""
+
+    protocol: str
+    combination: str
+    single_view: float
+    all_views: float
+
+
+@dataclass(frozen=True)
+class SortingResult:
+    """All rows, and the seconds the features and 1-NN took."""
+
+    rows: list[SortingRow]
+    views: int
+    items: int
+    feature_seconds: float
+
+    def best(self, protocol: str, column: str) -> SortingRow:
+        """The row of `protocol` with the highest `column` (``single_view`` / ``all_views``)."""
+        rows = [r for r in self.rows if r.protocol == protocol]
+        if not rows:
+            raise ValueError(f"no rows for protocol {protocol!r}")
+        return max(rows, key=lambda r: np.nan_to_num(getattr(r, column), nan=-1.0))
+
+
+def _accuracies(
+    features: np.ndarray,
+    scale: np.ndarray,
+    db_labels: np.ndarray,
+    query_labels: np.ndarray,
+    query_items: np.ndarray,
+    exclude: np.ndarray | None,
+    *,
+    all_views: bool,
+) -> dict[str, tuple[float, float]]:
+    item_names, first = np.unique(query_items, return_index=True)
+    item_truth = query_labels[np.sort(first)]
+    out = {}
+    for name, weights in COMBINATIONS.items():
+        distance = combined_distance(features, scale, weights)
+        single = nearest_neighbour(distance, db_labels, exclude=exclude).accuracy(query_labels)
+        if all_views:
+            grouped = nearest_neighbour(distance, db_labels, exclude=exclude, groups=query_items)
+            many = grouped.accuracy(item_truth)
+        else:
+            many = float("nan")
+        out[name] = (100.0 * single, 100.0 * many)
+    return out
+
+
+def sorting_experiment(silhouettes: SilhouetteSet, *, train_items: int) -> SortingResult:
+    """The three protocols over every combination.
+
+    Parameters
+    ----------
+    silhouettes : SilhouetteSet
+    train_items : int
+        Items per category in the train-test database (the first ones of each category).
+
+    Raises
+    ------
+    ValueError
+        If a category has no more than `train_items` items.
+    """
+    start = time.perf_counter()
+    descriptors: list[SilhouetteDescriptor] = [
+        describe_silhouette(m, grey=g)
+        for m, g in zip(silhouettes.masks, silhouettes.greys, strict=True)
+    ]
+    features = pairwise_features(descriptors, descriptors)
+    labels, items = silhouettes.categories, silhouettes.items
+    rows = []
+    same_image = np.eye(len(labels), dtype=bool)
+    same_item = items[:, None] == items[None, :]
+    scale = feature_scale(features)
+    protocols = {
+        "leave-one-out (image)": _accuracies(
+            features, scale, labels, labels, items, same_image, all_views=False
+        ),
+        "leave-one-item-out": _accuracies(
+            features, scale, labels, labels, items, same_item, all_views=True
+        ),
+    }
+    index = np.array([int(s.rsplit("/", 1)[1]) for s in items])
+    train = index < train_items
+    for category in np.unique(labels):
+        if not np.any(~train & (labels == category)):
+            raise ValueError(f"category {category!r} has no item beyond the {train_items} trained")
+    train_features = features[np.ix_(train, train)]
+    protocols[f"train-test ({train_items} items per category in training)"] = _accuracies(
+        features[np.ix_(~train, train)],
+        feature_scale(train_features),
+        labels[train],
+        labels[~train],
+        items[~train],
+        None,
+        all_views=True,
+    )
+    for protocol, accuracies in protocols.items():
+        for name, (single, many) in accuracies.items():
+            rows.append(SortingRow(protocol, name, single, many))
+    return SortingResult(
+        rows=rows,
+        views=len(labels),
+        items=len(np.unique(items)),
+        feature_seconds=time.perf_counter() - start,
+    )
+
+
+def markdown_tables(result: SortingResult, *, seconds_per_item: float) -> str:
+    """One markdown table per protocol, the study's figures beside."""
+    lines = []
+    views_per_item = result.views // result.items
+    for protocol in dict.fromkeys(r.protocol for r in result.rows):
+        lines += [
+            f"### {protocol}",
+            "",
+            f"| combination | single view % | all {views_per_item} views % |",
+            "|---|---|---|",
+        ]
+        for r in (r for r in result.rows if r.protocol == protocol):
+            many = "-" if np.isnan(r.all_views) else f"{r.all_views:.2f}"
+            lines.append(f"| {r.combination} | {r.single_view:.2f} | {many} |")
+        lines += [
+            f"| *study (best combination)* | *{STUDY_SINGLE_VIEW:.2f}* | *{STUDY_ALL_VIEWS:.0f}* |",
+            "",
+        ]
+    lines += [
+        f"{result.items} items, {result.views} views. Seconds per item: "
+        f"{seconds_per_item:.1f} s capture (simulation + rendering) + "
+        f"{result.feature_seconds / result.items:.2f} s features and 1-NN "
+        f"(study: about {STUDY_SECONDS_PER_ITEM:.0f} s per item).",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def rows_as_dicts(rows: Sequence[SortingRow]) -> list[dict[str, object]]:
+    """JSON-ready rows (NaN as None)."""
+    return [
+        {
+            "protocol": r.protocol,
+            "combination": r.combination,
+            "single_view": r.single_view,
+            "all_views": None if np.isnan(r.all_views) else r.all_views,
+        }
+        for r in rows
+    ]

@@ -1,0 +1,76 @@
+import json
+
+import numpy as np
+import pytest
+
+from graphcloth.cli import main
+from graphcloth.sorting.experiment import SilhouetteSet, SortingSize, sorting_experiment
+
+
+def _ellipse(size: int, a: float, b: float) -> np.ndarray:
+    r, c = np.mgrid[:size, :size]
+    return ((r - size / 2) / a) ** 2 + ((c - size / 2) / b) ** 2 <= 1.0
+
+
+def _set(rng: np.random.Generator) -> SilhouetteSet:
+    """Two categories far apart in shape (tall vs. round), 3 items x 4 views, jittered."""
+    masks, cats, items = [], [], []
+    for category, (a, b) in {"tall": (20.0, 6.0), "round": (14.0, 14.0)}.items():
+        for k in range(3):
+            for _ in range(4):
+                masks.append(_ellipse(48, a + rng.uniform(-1, 1), b + rng.uniform(-1, 1)))
+                cats.append(category)
+                items.append(f"{category}/{k}")
+    masks = np.stack(masks)
+    return SilhouetteSet(
+        masks=masks,
+        greys=masks.astype(np.uint8) * 200,
+        categories=np.array(cats),
+        items=np.array(items),
+        seconds_per_item=0.0,
+    )
+
+
+def test_separable_categories_are_sorted_by_every_protocol(tmp_path):
+    silhouettes = _set(np.random.default_rng(0))
+    result = sorting_experiment(silhouettes, train_items=2)
+    assert result.views == 24 and result.items == 6
+    protocols = {r.protocol for r in result.rows}
+    assert len(protocols) == 3 and len(result.rows) == 3 * 8
+    for row in result.rows:
+        if row.combination in ("Area", "Binary edges", "Combo A"):
+            assert row.single_view == 100.0, row
+    best = result.best("leave-one-item-out", "all_views")
+    assert best.all_views == 100.0
+    path = tmp_path / "s.npz"
+    silhouettes.save(path)
+    loaded = SilhouetteSet.load(path)
+    np.testing.assert_array_equal(loaded.masks, silhouettes.masks)
+    assert list(loaded.items) == list(silhouettes.items)
+
+
+def test_cli_reuses_saved_silhouettes(tmp_path):
+    _set(np.random.default_rng(1)).save(tmp_path / "s.npz")
+    out = tmp_path / "out"
+    code = main(
+        [
+            "experiment",
+            "sorting",
+            "--quick",
+            "--silhouettes",
+            str(tmp_path / "s.npz"),
+            "--out",
+            str(out),
+        ]
+    )
+    assert code == 0
+    result = json.loads((out / "result.json").read_text())
+    assert result["views"] == 24 and len(result["rows"]) == 24
+    assert "62.83" in (out / "sorting.md").read_text()
+
+
+def test_sizes_and_too_few_items_raise():
+    with pytest.raises(ValueError, match="train_items"):
+        SortingSize(items_per_category=3, grasps=2, train_items=3)
+    with pytest.raises(ValueError, match="beyond"):
+        sorting_experiment(_set(np.random.default_rng(0)), train_items=3)
