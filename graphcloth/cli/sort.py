@@ -21,6 +21,12 @@ def register_experiment(commands: argparse._SubParsersAction) -> None:
         default=None,
         help="reuse captured silhouettes (.npz written by an earlier run) instead of simulating",
     )
+    parser.add_argument(
+        "--train-items",
+        type=int,
+        default=None,
+        help="items per category in the train-test database (default: the size's, 3 or 1)",
+    )
     parser.set_defaults(func=run_sorting)
 
 
@@ -42,7 +48,8 @@ def run_sorting(args: argparse.Namespace) -> int:
     else:
         silhouettes = capture_silhouettes(size, rng=args.seed, progress=print)
         silhouettes.save(args.out / "silhouettes.npz")
-    result = sorting_experiment(silhouettes, train_items=size.train_items)
+    train_items = size.train_items if args.train_items is None else args.train_items
+    result = sorting_experiment(silhouettes, train_items=train_items)
     title = f"# Laundry sorting ({'quick' if args.quick else 'full'}, seed {args.seed})\n\n"
     tables = markdown_tables(result, seconds_per_item=silhouettes.seconds_per_item)
     (args.out / "sorting.md").write_text(title + tables)

@@ -1,0 +1,72 @@
+"""Sorting benchmark: all-pairs silhouette features, vectorised, against SciPy's Hausdorff loop.
+
+The four features between N silhouettes and themselves (N^2 pairs; the study's leave-one-out
+is 600^2) with :func:`graphcloth.sorting.features.pairwise_features` (Euclidean distance
+transforms looked up at the edge pixels), beside the same Hausdorff distances from
+``scipy.spatial.distance.directed_hausdorff`` pair by pair, on the same random blob
+silhouettes; the two must agree exactly (both are exact on the pixel grid). The loop is timed
+on a subset of pairs and scaled to N^2.
+
+Run: ``python benchmarks/bench_sorting.py [--quick]``. One thread.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np
+from scipy.ndimage import gaussian_filter
+from scipy.spatial.distance import directed_hausdorff
+
+from graphcloth.sorting.features import describe_silhouette, pairwise_features
+
+
+def _blobs(n: int, size: int, rng: np.random.Generator) -> list[np.ndarray]:
+    """Smoothed-noise blobs: one connected-ish region per image, varied outlines."""
+    masks = []
+    r, c = np.mgrid[:size, :size]
+    centre = ((r - size / 2) ** 2 + (c - size / 2) ** 2) / (size / 3) ** 2
+    while len(masks) < n:
+        field = gaussian_filter(rng.normal(size=(size, size)), size / 12) * 8 - centre
+        mask = field > 0.0
+        if mask.sum() > 50:
+            masks.append(mask)
+    return masks
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true")
+    args = parser.parse_args()
+    n, size, loop_pairs = (60, 64, 300) if args.quick else (300, 128, 1000)
+    rng = np.random.default_rng(0)
+    masks = _blobs(n, size, rng)
+    grey = [(m * rng.integers(80, 250, size=m.shape)).astype(np.uint8) for m in masks]
+    start = time.perf_counter()
+    descriptors = [describe_silhouette(m, grey=g) for m, g in zip(masks, grey, strict=True)]
+    describe_s = time.perf_counter() - start
+    start = time.perf_counter()
+    features = pairwise_features(descriptors, descriptors)
+    vector_s = time.perf_counter() - start
+    pairs = rng.integers(n, size=(loop_pairs, 2))
+    start = time.perf_counter()
+    loop = np.empty((loop_pairs, 2))
+    for k, (i, j) in enumerate(pairs):
+        for f, name in enumerate(("binary_edges", "canny_edges")):
+            a, b = getattr(descriptors[i], name), getattr(descriptors[j], name)
+            loop[k, f] = max(directed_hausdorff(a, b)[0], directed_hausdorff(b, a)[0])
+    loop_s = (time.perf_counter() - start) * n * n / loop_pairs
+    error = np.abs(features[pairs[:, 0], pairs[:, 1], 2:] - loop).max()
+    print(f"{n} silhouettes of {size}x{size} px, {n * n} pairs; describe {describe_s:.2f} s")
+    print(f"vectorised (distance transforms): {vector_s:.2f} s")
+    print(f"scipy directed_hausdorff loop:    {loop_s:.2f} s (from {loop_pairs} pairs)")
+    print(f"speed-up {loop_s / vector_s:.1f}x; largest difference {error:.2e} px")
+
+
+if __name__ == "__main__":
+    main()
