@@ -74,3 +74,19 @@ def test_sizes_and_too_few_items_raise():
         SortingSize(items_per_category=3, grasps=2, train_items=3)
     with pytest.raises(ValueError, match="beyond"):
         sorting_experiment(_set(np.random.default_rng(0)), train_items=3)
+
+
+def test_mvgrl_embeddings_add_a_fifth_feature():
+    import torch
+
+    from graphcloth.sorting.embedding import contour_embeddings
+
+    torch.set_num_threads(1)
+    silhouettes = _set(np.random.default_rng(2))
+    embeddings = contour_embeddings(silhouettes.masks, epochs=2, hidden=16, rng=0)
+    assert embeddings.shape == (24, 16) and np.all(np.isfinite(embeddings))
+    result = sorting_experiment(silhouettes, train_items=2, embeddings=embeddings)
+    names = {r.combination for r in result.rows}
+    assert {"MVGRL", "Combo B + MVGRL", "Combo B"} <= names
+    with pytest.raises(ValueError, match="embeddings"):
+        sorting_experiment(silhouettes, train_items=2, embeddings=embeddings[:3])

@@ -27,6 +27,12 @@ def register_experiment(commands: argparse._SubParsersAction) -> None:
         default=None,
         help="items per category in the train-test database (default: the size's, 3 or 1)",
     )
+    parser.add_argument(
+        "--mvgrl",
+        action="store_true",
+        help="add f5: MVGRL embeddings of the contour graphs (trained here, without labels)",
+    )
+    parser.add_argument("--epochs", type=int, default=20, help="MVGRL epochs (with --mvgrl)")
     parser.set_defaults(func=run_sorting)
 
 
@@ -49,7 +55,15 @@ def run_sorting(args: argparse.Namespace) -> int:
         silhouettes = capture_silhouettes(size, rng=args.seed, progress=print)
         silhouettes.save(args.out / "silhouettes.npz")
     train_items = size.train_items if args.train_items is None else args.train_items
-    result = sorting_experiment(silhouettes, train_items=train_items)
+    embeddings = None
+    if args.mvgrl:
+        import torch
+
+        from graphcloth.sorting.embedding import contour_embeddings
+
+        torch.set_num_threads(1)
+        embeddings = contour_embeddings(silhouettes.masks, epochs=args.epochs, rng=args.seed)
+    result = sorting_experiment(silhouettes, train_items=train_items, embeddings=embeddings)
     title = f"# Laundry sorting ({'quick' if args.quick else 'full'}, seed {args.seed})\n\n"
     tables = markdown_tables(result, seconds_per_item=silhouettes.seconds_per_item)
     (args.out / "sorting.md").write_text(title + tables)

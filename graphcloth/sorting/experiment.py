@@ -223,6 +223,7 @@ class SortingResult:
 
 
 def _accuracies(
+    combinations: dict[str, tuple[float, ...]],
     features: np.ndarray,
     scale: np.ndarray,
     db_labels: np.ndarray,
@@ -235,7 +236,7 @@ def _accuracies(
     item_names, first = np.unique(query_items, return_index=True)
     item_truth = query_labels[np.sort(first)]
     out = {}
-    for name, weights in COMBINATIONS.items():
+    for name, weights in combinations.items():
         distance = combined_distance(features, scale, weights)
         single = nearest_neighbour(distance, db_labels, exclude=exclude).accuracy(query_labels)
         if all_views:
@@ -247,7 +248,9 @@ def _accuracies(
     return out
 
 
-def sorting_experiment(silhouettes: SilhouetteSet, *, train_items: int) -> SortingResult:
+def sorting_experiment(
+    silhouettes: SilhouetteSet, *, train_items: int, embeddings: np.ndarray | None = None
+) -> SortingResult:
     """The three protocols over every combination.
 
     Parameters
@@ -255,6 +258,10 @@ def sorting_experiment(silhouettes: SilhouetteSet, *, train_items: int) -> Sorti
     silhouettes : SilhouetteSet
     train_items : int
         Items per category in the train-test database (the first ones of each category).
+    embeddings : np.ndarray, shape (N, E), optional
+        One embedding per view (:func:`graphcloth.sorting.embedding.contour_embeddings`):
+        f5, their Euclidean distance, is added with the rows "MVGRL" (f5 alone) and
+        "Combo B + MVGRL"; the study's combinations give it weight 0.
 
     Raises
     ------
@@ -267,6 +274,17 @@ def sorting_experiment(silhouettes: SilhouetteSet, *, train_items: int) -> Sorti
         for m, g in zip(silhouettes.masks, silhouettes.greys, strict=True)
     ]
     features = pairwise_features(descriptors, descriptors)
+    combinations = dict(COMBINATIONS)
+    if embeddings is not None:
+        from graphcloth.sorting.embedding import embedding_distances
+
+        if len(embeddings) != len(descriptors):
+            raise ValueError(f"need {len(descriptors)} embeddings, got {len(embeddings)}")
+        f5 = embedding_distances(embeddings, embeddings)
+        features = np.concatenate([features, f5[..., None]], axis=-1)
+        combinations = {name: (*w, 0.0) for name, w in COMBINATIONS.items()}
+        combinations["MVGRL"] = (0.0, 0.0, 0.0, 0.0, 1.0)
+        combinations["Combo B + MVGRL"] = (1.0, 1.0, 0.0, 1.0, 1.0)
     labels, items = silhouettes.categories, silhouettes.items
     rows = []
     same_image = np.eye(len(labels), dtype=bool)
@@ -274,10 +292,10 @@ def sorting_experiment(silhouettes: SilhouetteSet, *, train_items: int) -> Sorti
     scale = feature_scale(features)
     protocols = {
         "leave-one-out (image)": _accuracies(
-            features, scale, labels, labels, items, same_image, all_views=False
+            combinations, features, scale, labels, labels, items, same_image, all_views=False
         ),
         "leave-one-item-out": _accuracies(
-            features, scale, labels, labels, items, same_item, all_views=True
+            combinations, features, scale, labels, labels, items, same_item, all_views=True
         ),
     }
     index = np.array([int(s.rsplit("/", 1)[1]) for s in items])
@@ -287,6 +305,7 @@ def sorting_experiment(silhouettes: SilhouetteSet, *, train_items: int) -> Sorti
             raise ValueError(f"category {category!r} has no item beyond the {train_items} trained")
     train_features = features[np.ix_(train, train)]
     protocols[f"train-test ({train_items} items per category in training)"] = _accuracies(
+        combinations,
         features[np.ix_(~train, train)],
         feature_scale(train_features),
         labels[train],

@@ -200,14 +200,14 @@ def feature_scale(database_features: np.ndarray, *, percentile: float = 95.0) ->
 
     Parameters
     ----------
-    database_features : np.ndarray, shape (N, N, 4)
+    database_features : np.ndarray, shape (N, N, F)
         :func:`pairwise_features` of the database against itself (the diagonal, a silhouette
         against itself, is left out).
     percentile : float in (0, 100]
 
     Returns
     -------
-    np.ndarray of float64, shape (4,)
+    np.ndarray of float64, shape (F,)
 
     Raises
     ------
@@ -223,7 +223,8 @@ def feature_scale(database_features: np.ndarray, *, percentile: float = 95.0) ->
     off_diagonal = ~np.eye(f.shape[0], dtype=bool)
     scale = np.percentile(f[off_diagonal], percentile, axis=0)
     if np.any(scale <= 0.0):
-        zero = [FEATURE_NAMES[i] for i in np.flatnonzero(scale <= 0.0)]
+        names = (*FEATURE_NAMES, *(f"f{i + 1}" for i in range(4, len(scale))))
+        zero = [names[i] for i in np.flatnonzero(scale <= 0.0)]
         raise ValueError(f"feature(s) {zero} are zero over {percentile}% of database pairs")
     return scale
 
