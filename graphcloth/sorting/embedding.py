@@ -1,7 +1,9 @@
 """A fifth feature beyond the study: MVGRL embeddings of the silhouettes' contour graphs.
 
-Each silhouette's outer contour becomes a contour graph
-(:func:`graphcloth.graphs.contour_graph`), MVGRL is trained on them without labels
+Each silhouette's largest connected part (a hanging item can show a detached piece where
+a fold hides what joins it), scaled to a fixed size, becomes a contour graph
+(:func:`graphcloth.graphs.contour_graph`) of ``min(n_nodes, its outer contour's pixels)``
+nodes, MVGRL is trained on them without labels
 (self-supervised; every captured silhouette, test items included, as a transductive
 encoder would be), and f5 is the Euclidean distance between two silhouettes' embeddings.
 """
@@ -13,10 +15,27 @@ from collections.abc import Sequence
 import numpy as np
 
 
+def _largest_part(mask: np.ndarray, side: int) -> np.ndarray:
+    """The largest 8-connected part of a bool mask, cropped and scaled to `side` px (longer)."""
+    import cv2
+
+    if mask.ndim != 2 or not mask.any():
+        raise ValueError(f"each mask must be a non-empty 2-D bool array, got {mask.shape}")
+    _, labels, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
+    k = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    x, y, w, h = (int(v) for v in stats[k, :4])
+    crop = (labels[y : y + h, x : x + w] == k).astype(np.uint8)
+    scale = side / max(w, h)
+    size = (max(int(round(w * scale)), 1), max(int(round(h * scale)), 1))
+    scaled = cv2.resize(crop, size, interpolation=cv2.INTER_NEAREST)
+    return np.pad(scaled, 4).astype(bool)
+
+
 def contour_embeddings(
     masks: Sequence[np.ndarray],
     *,
     n_nodes: int = 32,
+    side: int = 96,
     epochs: int = 20,
     hidden: int = 64,
     rng: int,
@@ -27,7 +46,10 @@ def contour_embeddings(
     ----------
     masks : sequence of np.ndarray of bool, shape (H, W), length N >= 2
     n_nodes : int
-        Contour graph nodes.
+        Most contour graph nodes (a small silhouette gets one per contour pixel).
+    side : int
+        The part is cropped and scaled (nearest) to this longer side, pixels, first: the
+        graph describes shape, the area feature size.
     epochs, hidden : int
         MVGRL training epochs and embedding width.
     rng : int
@@ -40,9 +62,10 @@ def contour_embeddings(
     Raises
     ------
     ValueError
-        If fewer than 2 masks are given, or a mask's contour has fewer than `n_nodes` pixels.
+        If fewer than 2 masks are given, or a mask is empty.
     """
     from graphcloth.graphs import contour_graph
+    from graphcloth.graphs.contour import outer_contour
     from graphcloth.graphs.pyg import to_pyg
     from graphcloth.learn.mvgrl_training import (
         MVGRLConfig,
@@ -53,7 +76,11 @@ def contour_embeddings(
 
     if len(masks) < 2:
         raise ValueError(f"need at least 2 silhouettes to train on, got {len(masks)}")
-    graphs = [to_pyg(contour_graph(np.asarray(m), n_nodes=n_nodes)) for m in masks]
+    graphs = []
+    for mask in masks:
+        part = _largest_part(np.asarray(mask), side)
+        nodes = min(n_nodes, len(outer_contour(part)))
+        graphs.append(to_pyg(contour_graph(part, n_nodes=nodes)))
     config = MVGRLConfig(hidden=hidden, epochs=epochs)
     views = graph_views(graphs, config, progress=False)
     trained = train_mvgrl(views, config, rng=rng, progress=False)
