@@ -1,0 +1,240 @@
+"""A parallel gripper closing on a pile: it holds whatever cloth lies between its fingers.
+
+:meth:`robots.cloth.Cloth.grasp` attaches the vertices of one garment near the grasp point,
+so in a pile every grasp would take exactly the intended item. A real parallel gripper closes
+over what lies between its fingers: :func:`close_gripper` holds the vertices of **every** item
+of a :class:`~robots.pile.Pile` that lie inside the finger volume and within ``depth`` of the
+highest cloth in it (the layers the pads squeeze; the layers under them slide out). A grasp
+across two items lifts both (a double grasp), one placed on the wrong item lifts that one,
+and one closed above the cloth holds nothing (an empty grasp). The held vertices are attached
+with the grasp equalities that :func:`robots.pile.add_pile` declared per item and arm, as
+:class:`~robots.cloth.Cloth` attaches its own; :meth:`Cloth.release` (or
+:func:`open_gripper`) lets go.
+
+Baxter's gripper geometry (:data:`BAXTER_GRIPPER`, from the URDF of example-robot-data)
+---------------------------------------------------------------------------------------
+- fingertip pads: boxes 0.042 m wide (across the finger face, grasp-frame x), 0.0065 m thick
+  and 0.037 m long (along the approach, grasp-frame z), centred on the grasp point
+  (:data:`robots.baxter.GRASP_POINT_BEHIND_ENDPOINT` behind the endpoint);
+- each finger slides 0 .. :data:`robots.baxter.FINGER_OPEN` = 0.020833 m; closed, the pads'
+  inner faces are 0.019 m apart (pad centres 0.01275 m off the axis, less half their
+  thickness), so open they are 0.019 + 2 x 0.020833 = 0.0607 m apart (grasp-frame y).
+
+The finger volume is the box between the open pads: |x| <= 0.021, |y| <= 0.0303 and
+|z| <= 0.0185 m in the grasp frame (z out of the gripper, y the closing direction).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from robots.baxter_joints import FINGER_OPEN, check_arm
+from robots.pile import Pile
+
+__all__ = [
+    "BAXTER_GRIPPER",
+    "GripperGeometry",
+    "PileGrasp",
+    "close_gripper",
+    "fingers_volume",
+    "open_gripper",
+]
+
+
+@dataclass(frozen=True)
+class GripperGeometry:
+    """The part of a parallel gripper that closes on cloth, in its grasp frame.
+
+    Attributes
+    ----------
+    opening : float
+        Distance between the open fingertip pads' inner faces (grasp-frame y), m (> 0).
+    pad_width : float
+        Pad size across the finger face (grasp-frame x), m (> 0).
+    pad_length : float
+        Pad size along the approach (grasp-frame z), centred on the grasp point, m (> 0).
+    """
+
+    opening: float
+    pad_width: float
+    pad_length: float
+
+    def __post_init__(self) -> None:
+        for name in ("opening", "pad_width", "pad_length"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0.0):
+                raise ValueError(f"gripper {name} must be positive, got {value}")
+
+
+#: Closed gap between Baxter's fingertip pads (URDF ``l_gripper_*_finger_tip`` boxes), m.
+BAXTER_CLOSED_GAP = 0.019
+#: Baxter's electric gripper with the URDF's fingers, fully open.
+BAXTER_GRIPPER = GripperGeometry(
+    opening=BAXTER_CLOSED_GAP + 2.0 * FINGER_OPEN, pad_width=0.042, pad_length=0.037
+)
+
+
+def fingers_volume(
+    points: np.ndarray, site_pose: np.ndarray, geometry: GripperGeometry = BAXTER_GRIPPER
+) -> np.ndarray:
+    """Which points lie between the open fingertip pads.
+
+    Parameters
+    ----------
+    points : np.ndarray, shape (N, 3)
+        World points, m.
+    site_pose : np.ndarray, shape (4, 4)
+        World pose of the grasp frame (z out of the gripper, y the closing direction).
+    geometry : GripperGeometry
+
+    Returns
+    -------
+    np.ndarray of bool, shape (N,)
+    """
+    pose = _check_pose(site_pose)
+    array = np.asarray(points, dtype=float)
+    if array.ndim != 2 or array.shape[1] != 3:
+        raise ValueError(f"points must have shape (N, 3), got {array.shape}")
+    local = (array - pose[:3, 3]) @ pose[:3, :3]
+    half = np.array([geometry.pad_width, geometry.opening, geometry.pad_length]) / 2.0
+    return np.all(np.abs(local) <= half, axis=1)
+
+
+@dataclass(frozen=True)
+class PileGrasp:
+    """What one closing of the gripper holds.
+
+    Attributes
+    ----------
+    arm : str
+    items : tuple of int
+        Items held (0-based, in the pile's order): empty for an empty grasp, two or more for a
+        double grasp.
+    vertices : dict of int -> tuple of int
+        Held vertex ids per held item, nearest the grasp point first.
+    between : tuple of int
+        Items with any vertex in the finger volume (held or under the squeezed layers).
+    top_z : float or None
+        Height of the highest cloth vertex in the finger volume, m (None: none there).
+    """
+
+    arm: str
+    items: tuple[int, ...]
+    vertices: dict[int, tuple[int, ...]]
+    between: tuple[int, ...]
+    top_z: float | None
+
+    @property
+    def empty(self) -> bool:
+        """Nothing was held."""
+        return not self.items
+
+    @property
+    def double(self) -> bool:
+        """More than one item was held."""
+        return len(self.items) > 1
+
+    def to_json(self) -> dict:
+        return {
+            "arm": self.arm,
+            "items": list(self.items),
+            "vertices": {str(k): list(v) for k, v in self.vertices.items()},
+            "between": list(self.between),
+            "top_z": self.top_z,
+        }
+
+
+def _check_pose(site_pose: np.ndarray) -> np.ndarray:
+    pose = np.asarray(site_pose, dtype=float)
+    if pose.shape != (4, 4) or not np.all(np.isfinite(pose)):
+        raise ValueError(f"site pose must be a finite (4, 4) matrix, got shape {pose.shape}")
+    return pose
+
+
+def close_gripper(
+    pile: Pile,
+    arm: str,
+    site_pose: np.ndarray,
+    *,
+    geometry: GripperGeometry = BAXTER_GRIPPER,
+    depth: float = 0.012,
+) -> PileGrasp:
+    """Close a gripper on a pile: hold every item's cloth squeezed between the fingertip pads.
+
+    Parameters
+    ----------
+    pile : Pile
+        Built with a robot in the scene (its items declare grasp equalities for ``arm``).
+    arm : str
+        ``"left"`` or ``"right"``.
+    site_pose : np.ndarray, shape (4, 4)
+        World pose of the grasp frame as the fingers close
+        (``Simulation.site_pose(grasp_site_name(arm))``).
+    geometry : GripperGeometry
+        Default :data:`BAXTER_GRIPPER`.
+    depth : float
+        The pads hold the vertices within this height below the highest cloth vertex in the
+        finger volume, m (> 0): the layers they squeeze.
+
+    Returns
+    -------
+    PileGrasp
+
+    Raises
+    ------
+    ValueError
+        Unknown arm, bad pose or depth, an item without grasp equalities for ``arm``, or the
+        arm already holds cloth.
+    """
+    check_arm(arm)
+    pose = _check_pose(site_pose)
+    if not (np.isfinite(depth) and depth > 0.0):
+        raise ValueError(f"grasp depth must be positive, got {depth}")
+    model, data = pile.model, pile.data
+    slots = []
+    for k, cloth in enumerate(pile.clothes):
+        names = cloth.garment.grasp_equalities.get(arm)
+        if not names:
+            raise ValueError(f"pile item {k} has no grasp constraints for the {arm} arm")
+        if cloth.grasped(arm):
+            raise ValueError(f"the {arm} arm already holds pile item {k}; release it first")
+        slots.append(
+            np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, n) for n in names])
+        )
+    positions = pile.vertices()
+    inside = [fingers_volume(p, pose, geometry) for p in positions]
+    between = tuple(k for k, mask in enumerate(inside) if mask.any())
+    if not between:
+        return PileGrasp(arm, (), {}, (), None)
+    top_z = max(float(positions[k][inside[k], 2].max()) for k in between)
+    mujoco.mj_kinematics(model, data)
+    held: dict[int, tuple[int, ...]] = {}
+    for k in between:
+        squeezed = np.flatnonzero(inside[k] & (positions[k][:, 2] >= top_z - depth))
+        if not len(squeezed):
+            continue
+        distance = np.linalg.norm(positions[k][squeezed] - pose[:3, 3], axis=1)
+        chosen = squeezed[np.argsort(distance, kind="stable")][: len(slots[k])]
+        body_ids = pile.clothes[k].body_ids
+        for equality, vertex in zip(slots[k], chosen, strict=False):
+            gripper = int(model.eq_obj1id[equality])
+            rotation = data.xmat[gripper].reshape(3, 3)
+            anchor = rotation.T @ (positions[k][vertex] - data.xpos[gripper])
+            model.eq_obj2id[equality] = body_ids[vertex]
+            model.eq_data[equality, :6] = np.concatenate([anchor, np.zeros(3)])
+            data.eq_active[equality] = 1
+        held[k] = tuple(int(v) for v in chosen)
+    return PileGrasp(arm, tuple(sorted(held)), held, between, top_z)
+
+
+def open_gripper(pile: Pile, arm: str) -> tuple[int, ...]:
+    """Let go of every item the arm holds; returns the items that were held."""
+    check_arm(arm)
+    released = []
+    for k, cloth in enumerate(pile.clothes):
+        if cloth.release(arm):
+            released.append(k)
+    return tuple(released)
