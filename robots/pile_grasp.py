@@ -78,9 +78,13 @@ BAXTER_GRIPPER = GripperGeometry(
 
 
 def fingers_volume(
-    points: np.ndarray, site_pose: np.ndarray, geometry: GripperGeometry = BAXTER_GRIPPER
+    points: np.ndarray,
+    site_pose: np.ndarray,
+    geometry: GripperGeometry = BAXTER_GRIPPER,
+    *,
+    margin: float = 0.0,
 ) -> np.ndarray:
-    """Which points lie between the open fingertip pads.
+    """Which points lie between the open fingertip pads (or within ``margin`` of that box).
 
     Parameters
     ----------
@@ -89,17 +93,22 @@ def fingers_volume(
     site_pose : np.ndarray, shape (4, 4)
         World pose of the grasp frame (z out of the gripper, y the closing direction).
     geometry : GripperGeometry
+    margin : float
+        Grow the box by this much on every side, m (>= 0): a cloth vertex stands for a layer
+        of the cloth's radius about it, which the pads reach before its centre.
 
     Returns
     -------
     np.ndarray of bool, shape (N,)
     """
+    if not (np.isfinite(margin) and margin >= 0.0):
+        raise ValueError(f"margin must be >= 0, got {margin}")
     pose = _check_pose(site_pose)
     array = np.asarray(points, dtype=float)
     if array.ndim != 2 or array.shape[1] != 3:
         raise ValueError(f"points must have shape (N, 3), got {array.shape}")
     local = (array - pose[:3, 3]) @ pose[:3, :3]
-    half = np.array([geometry.pad_width, geometry.opening, geometry.pad_length]) / 2.0
+    half = np.array([geometry.pad_width, geometry.opening, geometry.pad_length]) / 2.0 + margin
     return np.all(np.abs(local) <= half, axis=1)
 
 
@@ -161,6 +170,7 @@ def close_gripper(
     *,
     geometry: GripperGeometry = BAXTER_GRIPPER,
     depth: float = 0.012,
+    cloth_radius: float = 0.003,
 ) -> PileGrasp:
     """Close a gripper on a pile: hold every item's cloth squeezed between the fingertip pads.
 
@@ -178,6 +188,9 @@ def close_gripper(
     depth : float
         The pads hold the vertices within this height below the highest cloth vertex in the
         finger volume, m (> 0): the layers they squeeze.
+    cloth_radius : float
+        Half the cloth's thickness (:attr:`robots.cloth.Fabric.radius`), m: a vertex is
+        between the pads when its layer reaches into the finger volume.
 
     Returns
     -------
@@ -205,7 +218,7 @@ def close_gripper(
             np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, n) for n in names])
         )
     positions = pile.vertices()
-    inside = [fingers_volume(p, pose, geometry) for p in positions]
+    inside = [fingers_volume(p, pose, geometry, margin=cloth_radius) for p in positions]
     between = tuple(k for k, mask in enumerate(inside) if mask.any())
     if not between:
         return PileGrasp(arm, (), {}, (), None)

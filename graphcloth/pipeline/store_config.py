@@ -1,0 +1,132 @@
+"""Settings of the storage episode: the pile, the perception, the grasp model, the budget."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields
+from typing import Any
+
+import numpy as np
+
+__all__ = ["SEGMENTATIONS", "StoreConfig"]
+
+#: Segmentations a storage episode runs by name: skimage's Felzenszwalb graph segmentation
+#: (:class:`graphcloth.segment.methods.FelzenszwalbSegmenter`) and ``"oracle"``, the
+#: renderer's ground-truth labels (an upper bound, not a method). Trained networks are passed
+#: to :func:`~graphcloth.pipeline.storing.run_store_episode` as ``segmenter`` objects.
+SEGMENTATIONS = ("felzenszwalb", "oracle")
+
+
+@dataclass(frozen=True)
+class StoreConfig:
+    """How a storage episode is built and run.
+
+    Attributes
+    ----------
+    items : int
+        Items in the pile (1..7, the reference pile's first ``items``: a towel, tops, shorts).
+    edge_length : float
+        Cloth mesh resolution, m (> 0; 0.05 as in the pile dataset, coarser is faster).
+    image_size : tuple of int
+        Overhead image (width, height), pixels.
+    video_size : tuple of int
+        Video frame (width, height), pixels.
+    segmentation : str
+        One of :data:`SEGMENTATIONS` (overridden by a ``segmenter`` passed to the episode).
+    strategy : str
+        Grasp strategy, a key of :data:`graphcloth.grasp.STRATEGIES` (default the reference
+        ``"wrinkles"``).
+    graph : str
+        Graph of each area the grasp point becomes a node of (``"skeleton"``, ``"contour"``
+        or ``"none"``); an area whose graph cannot be built is planned with ``"none"``.
+    min_area_px : int
+        Areas smaller than this are not picked, pixels.
+    max_attempts : int or None
+        Attempt budget: grasps tried (planned or not) before the episode gives up; default
+        twice the number of items.
+    grasp_depth : float
+        The fingers hold the cloth within this depth of the top surface between them, m
+        (:func:`robots.pile_grasp.close_gripper`).
+    pinch_depth : float
+        The grasp frame goes this far below the seen surface, m (>= 0).
+    lift_height : float
+        The held cloth rises this far above the pick before the transit, m (> 0).
+    release_height : float
+        The grasp frame lets go this far above the basket's rim, m (> 0).
+    stored_share : float
+        An item is stored when this share of its vertices lies inside the basket, in (0, 1].
+    settle_s : float
+        Longest settling after each release, simulated s (> 0).
+    timeout_s : float
+        Time limit of each OMPL transit, s.
+    seed : int
+        Draws the pile (items, looks, drops) and seeds the motion planning.
+    """
+
+    items: int = 7
+    edge_length: float = 0.05
+    image_size: tuple[int, int] = (320, 240)
+    video_size: tuple[int, int] = (320, 240)
+    segmentation: str = "felzenszwalb"
+    strategy: str = "wrinkles"
+    graph: str = "skeleton"
+    min_area_px: int = 80
+    max_attempts: int | None = None
+    grasp_depth: float = 0.012
+    pinch_depth: float = 0.01
+    lift_height: float = 0.25
+    release_height: float = 0.15
+    stored_share: float = 0.8
+    settle_s: float = 1.5
+    timeout_s: float = 2.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.items <= 7:
+            raise ValueError(f"items must be in 1..7, got {self.items}")
+        if self.segmentation not in SEGMENTATIONS:
+            raise ValueError(
+                f"segmentation must be one of {SEGMENTATIONS}, got {self.segmentation!r}"
+            )
+        for name in ("edge_length", "grasp_depth", "lift_height", "release_height", "settle_s"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name} must be positive, got {value}")
+        if not (np.isfinite(self.pinch_depth) and self.pinch_depth >= 0.0):
+            raise ValueError(f"pinch_depth must be >= 0, got {self.pinch_depth}")
+        if not 0.0 < self.stored_share <= 1.0:
+            raise ValueError(f"stored_share must be in (0, 1], got {self.stored_share}")
+        if self.max_attempts is not None and self.max_attempts < 1:
+            raise ValueError(f"max_attempts must be >= 1, got {self.max_attempts}")
+        if self.min_area_px < 1 or self.seed < 0:
+            raise ValueError(
+                f"need min_area_px >= 1 and seed >= 0, got {self.min_area_px}, {self.seed}"
+            )
+        for name in ("image_size", "video_size"):
+            width, height = getattr(self, name)
+            if width < 32 or height < 32:
+                raise ValueError(f"{name} must be at least 32x32, got {(width, height)}")
+
+    @property
+    def attempts(self) -> int:
+        """The attempt budget: ``max_attempts``, or twice the items."""
+        return 2 * self.items if self.max_attempts is None else self.max_attempts
+
+    def to_json(self) -> dict[str, Any]:
+        """Plain JSON types."""
+        document = asdict(self)
+        document["image_size"] = list(self.image_size)
+        document["video_size"] = list(self.video_size)
+        return document
+
+    @classmethod
+    def from_mapping(cls, values: dict[str, Any]) -> StoreConfig:
+        """From a mapping of field names (unknown names raise ValueError)."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise ValueError(f"unknown StoreConfig fields {unknown}; known: {sorted(known)}")
+        changes = dict(values)
+        for name in ("image_size", "video_size"):
+            if name in changes:
+                changes[name] = tuple(changes[name])
+        return cls(**changes)
