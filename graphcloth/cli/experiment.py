@@ -42,6 +42,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     from graphcloth.cli.segment import register_experiment
 
     register_experiment(commands)
+    from graphcloth.pipeline.storage_experiment import register_storage_experiment
+
+    register_storage_experiment(commands)
 
 
 def _common(parser: argparse.ArgumentParser) -> None:

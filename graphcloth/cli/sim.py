@@ -1,4 +1,5 @@
-"""``graphcloth sim fold|flatten``: one simulated episode of Baxter folding or flattening."""
+"""``graphcloth sim fold|flatten|store``: one simulated episode of Baxter folding, flattening
+or storing a pile of cloth in the basket."""
 
 from __future__ import annotations
 
@@ -12,8 +13,8 @@ from graphcloth.garments import CATEGORIES
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add ``sim fold`` and ``sim flatten``."""
-    sim = subparsers.add_parser("sim", help="fold or flatten a simulated garment with Baxter")
+    """Add ``sim fold``, ``sim flatten`` and ``sim store``."""
+    sim = subparsers.add_parser("sim", help="fold, flatten or store simulated garments with Baxter")
     commands = sim.add_subparsers(dest="sim_command", required=True, metavar="TASK")
     fold = commands.add_parser("fold", help="fold a flat garment by its skeleton graph")
     _common(fold, default_state="flat")
@@ -25,6 +26,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _common(flatten, default_state="displaced")
     flatten.add_argument("--steps", type=int, help="most pick-and-place steps (default 4)")
     flatten.set_defaults(func=run_flatten)
+    store = commands.add_parser("store", help="put a pile of garments into the basket")
+    store.add_argument("--items", type=int, default=7, help="items in the pile (1-7)")
+    store.add_argument("--seed", type=int, default=0, help="draws the pile")
+    store.add_argument("--out", type=Path, required=True, help="output folder")
+    store.add_argument(
+        "--segmentation", choices=("felzenszwalb", "oracle"), default=None,
+        help="cloth areas from Felzenszwalb (default) or the renderer's labels (an upper bound)",
+    )  # fmt: skip
+    store.add_argument("--strategy", default=None, help="grasp strategy (default wrinkles)")
+    store.add_argument("--attempts", type=int, default=None, help="budget (default 2 x items)")
+    store.add_argument(
+        "--config", type=Path, default=None,
+        help="TOML or JSON file of StoreConfig fields to change (graphcloth.pipeline.store_config)",
+    )  # fmt: skip
+    store.add_argument("--no-video", action="store_true", help="skip the MP4 video")
+    store.set_defaults(func=run_store)
 
 
 def add_config_option(parser: argparse.ArgumentParser) -> None:
@@ -119,3 +136,50 @@ def run_flatten(args: argparse.Namespace) -> int:
             scene, config, on_frame=recorder.frame, on_perception=recorder.perceived
         ),
     )  # fmt: skip
+
+
+def store_config(args: argparse.Namespace):
+    """The :class:`StoreConfig` of ``sim store``'s arguments (file, then the options given)."""
+    import json as json_module
+    import tomllib
+
+    from graphcloth.grasp import STRATEGIES
+    from graphcloth.pipeline.store_config import StoreConfig
+
+    values: dict = {}
+    if args.config is not None:
+        text = args.config.read_text()
+        values = tomllib.loads(text) if args.config.suffix == ".toml" else json_module.loads(text)
+    if args.strategy is not None and args.strategy not in STRATEGIES:
+        raise UsageError(
+            f"unknown strategy {args.strategy!r}; expected one of {sorted(STRATEGIES)}"
+        )
+    overrides = {
+        "items": args.items, "seed": args.seed, "segmentation": args.segmentation,
+        "strategy": args.strategy, "max_attempts": args.attempts,
+    }  # fmt: skip
+    values.update({key: value for key, value in overrides.items() if value is not None})
+    try:
+        return StoreConfig.from_mapping(values)
+    except (TypeError, ValueError) as error:
+        raise UsageError(str(error)) from error
+
+
+def run_store(args: argparse.Namespace) -> int:
+    from graphcloth.pipeline.storing import StoreRecorder, StoreScene, run_store_episode
+
+    config = store_config(args)
+    recorder = StoreRecorder(args.out)
+    with StoreScene(config) as scene:
+        if not args.no_video:
+            recorder.watch(scene.video_frame)
+        result = run_store_episode(
+            scene, rng=args.seed, on_frame=recorder.frame, on_view=recorder.viewed
+        )
+    written = recorder.finish(result)
+    document = result.to_json()
+    summary = {key: document[key] for key in ("success", "items_stored", "items", "wall_time_s")}
+    summary["grasps"] = len(result.grasps)
+    print(json.dumps(summary))
+    print("wrote " + ", ".join(str(path) for path in written.values()))
+    return 0

@@ -35,6 +35,9 @@ class StoreConfig:
     strategy : str
         Grasp strategy, a key of :data:`graphcloth.grasp.STRATEGIES` (default the reference
         ``"wrinkles"``).
+    fallback_strategy : str or None
+        Strategy for the areas where ``strategy`` finds no grasp point (the wrinkle window
+        needs a depth relief, which a single item lying flat lacks); None: none.
     graph : str
         Graph of each area the grasp point becomes a node of (``"skeleton"``, ``"contour"``
         or ``"none"``); an area whose graph cannot be built is planned with ``"none"``.
@@ -68,6 +71,7 @@ class StoreConfig:
     video_size: tuple[int, int] = (320, 240)
     segmentation: str = "felzenszwalb"
     strategy: str = "wrinkles"
+    fallback_strategy: str | None = "chamfer"
     graph: str = "skeleton"
     min_area_px: int = 80
     max_attempts: int | None = None

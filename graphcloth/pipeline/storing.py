@@ -16,6 +16,7 @@ on :func:`graphcloth.pipeline.runner.run_episode`, as fold and flatten do.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,6 +37,7 @@ from planners.timing import timed
 __all__ = [
     "LOWEST_GRASP_HEIGHT",
     "GraspOutcome",
+    "StoreRecorder",
     "StoreResult",
     "StoreScene",
     "StoreView",
@@ -46,6 +48,8 @@ __all__ = [
 #: the top with the frame at 2 cm; 2 mm more keeps the descent collision-free, and the pads
 #: (reaching 1.85 cm below the frame) then close on a single layer lying flat.
 LOWEST_GRASP_HEIGHT = 0.022
+#: How :func:`graphcloth.grasp.plan_picks` names the area an error is about.
+_AREA_ERROR = re.compile(r"area (\d+)\b")
 #: Margin kept round the basket's footprint when cloth seen there is left out of the areas, m.
 _BASKET_MARGIN = 0.03
 
@@ -87,6 +91,8 @@ class GraspOutcome:
         Grasp pixel (column, row).
     area : int or None
         Segmented area picked from.
+    strategy : str or None
+        Grasp strategy that chose the point (the fallback's name where it did).
     intended_item : int or None
         Item seen on top at the grasp pixel (0-based; None: the table).
     held_items : list of int
@@ -107,6 +113,7 @@ class GraspOutcome:
     attempt: int
     pick_xy: tuple[float, float] | None = None
     area: int | None = None
+    strategy: str | None = None
     intended_item: int | None = None
     held_items: list[int] = field(default_factory=list)
     stored_items: list[int] = field(default_factory=list)
@@ -123,6 +130,7 @@ class GraspOutcome:
             "attempt": self.attempt,
             "pick_xy": None if self.pick_xy is None else [float(c) for c in self.pick_xy],
             "area": self.area,
+            "strategy": self.strategy,
             "intended_item": self.intended_item,
             "held_items": [int(k) for k in self.held_items],
             "stored_items": [int(k) for k in self.stored_items],
@@ -400,6 +408,7 @@ class _StoreTask:
                 return None
             pick = self._choose(plan)
             outcome.pick_xy, outcome.area = pick.pick.xy, pick.area
+            outcome.strategy = pick.strategy
             x, y = (int(round(c)) for c in pick.pick.xy)
             seen = int(view.labels[y, x])
             outcome.intended_item = seen - 1 if seen > 0 else None
@@ -426,23 +435,34 @@ class _StoreTask:
         return np.where(self.scene.on_table(view.depth, view.camera), labels, 0)
 
     def _plan(self, areas: np.ndarray, view) -> tuple[PickPlan | None, str | None]:
+        """A pick plan over the areas; an area the strategy or its graph cannot handle is
+        left out (its error kept); where no area is left, the plan is made without graphs,
+        then with the fallback strategy."""
         from graphcloth.grasp import plan_picks
 
         config, scene = self.scene.config, self.scene
         place = Place(world=(*_basket_xy(scene).tolist(), float(scene.rim_z)))
-        common = dict(
-            camera=view.camera, place=place, strategy=config.strategy,
-            min_pixels=config.min_area_px, failed=self.failed,
+        left_out: list[str] = []
+        strategies = dict.fromkeys(
+            (config.strategy, config.fallback_strategy or config.strategy)
         )  # fmt: skip
-        try:
-            return plan_picks(areas, view.depth, graph=config.graph, **common).plan, None
-        except ValueError as error:
-            if "no area has" in str(error):
-                return None, str(error)
-        try:  # an area without a usable graph: plan its grasp point alone
-            return plan_picks(areas, view.depth, graph="none", **common).plan, None
-        except ValueError as error:
-            return None, str(error)
+        for strategy in strategies:
+            for graph in dict.fromkeys((config.graph, "none")):
+                remaining = areas.copy()
+                while True:
+                    try:
+                        return plan_picks(
+                            remaining, view.depth, camera=view.camera, place=place,
+                            strategy=strategy, graph=graph, min_pixels=config.min_area_px,
+                            failed=self.failed,
+                        ).plan, None  # fmt: skip
+                    except ValueError as error:
+                        left_out.append(f"{strategy}: {error}")
+                        named = _AREA_ERROR.match(str(error))
+                        if named is None:
+                            break
+                        remaining[remaining == int(named.group(1))] = 0
+        return None, "; ".join(dict.fromkeys(left_out))
 
     def _choose(self, plan: PickPlan):
         """The first pick farther than 8 pixels from every failed grasp (else the first)."""
@@ -524,3 +544,55 @@ class _StoreTask:
 def _basket_xy(scene: StoreScene) -> np.ndarray:
     """World (x, y) of the basket's centre, m."""
     return (scene.basket_low[:2] + scene.basket_high[:2]) / 2.0
+
+
+class StoreRecorder:
+    """Writes a storage episode's views, plans, result and video to ``out``.
+
+    Pass :meth:`viewed` as ``on_view`` and :meth:`frame` as ``on_frame`` (after :meth:`watch`)
+    to :func:`run_store_episode`. Per attempt ``k`` it writes ``view_k_rgb.png``,
+    ``view_k_areas.png`` (the areas tinted over the image), ``view_k_plan.png`` (the pick plan
+    drawn) and ``plan_k.json``; :meth:`finish` writes ``result.json`` and ``episode.mp4``.
+    """
+
+    def __init__(self, out: str | Path) -> None:
+        self.out = Path(out)
+        self.out.mkdir(parents=True, exist_ok=True)
+        self.frames: list[np.ndarray] = []
+        self._render: Callable[[], np.ndarray] | None = None
+
+    def watch(self, render: Callable[[], np.ndarray]) -> None:
+        """Record video frames from ``render() -> (H, W, 3) uint8`` at every :meth:`frame`."""
+        self._render = render
+
+    def frame(self) -> None:
+        """Grab one video frame."""
+        if self._render is not None:
+            self.frames.append(self._render())
+
+    def viewed(self, view: StoreView) -> None:
+        """Write the overlays (and the plan) of one look at the pile."""
+        from graphcloth.draw import draw_plan
+        from graphcloth.io import write_image
+        from graphcloth.segment.areas import area_palette
+
+        stem = self.out / f"view_{view.attempt}"
+        write_image(view.rgb, f"{stem}_rgb.png")
+        palette = np.vstack([[0, 0, 0], area_palette(max(int(view.areas.max()), 1))])
+        tinted = view.rgb.astype(float)
+        cloth = view.areas > 0
+        tinted[cloth] = 0.5 * tinted[cloth] + 0.5 * palette[view.areas[cloth]]
+        write_image(np.round(tinted).astype(np.uint8), f"{stem}_areas.png")
+        if view.plan is not None:
+            write_image(draw_plan(view.rgb, view.plan), f"{stem}_plan.png")
+            view.plan.save(self.out / f"plan_{view.attempt}.json")
+
+    def finish(self, result: StoreResult, *, fps: float = 10.0) -> dict[str, Path]:
+        """Write ``result.json`` and ``episode.mp4`` (if frames were grabbed)."""
+        from graphcloth.pipeline.video import write_video
+
+        written = {"result": self.out / "result.json"}
+        result.save(written["result"])
+        if self.frames:
+            written["video"] = write_video(self.frames, self.out / "episode.mp4", fps=fps)
+        return written
