@@ -44,10 +44,12 @@ __all__ = [
     "run_store_episode",
 ]
 
-#: Lowest grasp frame above the table top, m: Baxter's fingertips (Pinocchio geometry) touch
-#: the top with the frame at 2 cm; 2 mm more keeps the descent collision-free, and the pads
-#: (reaching 1.85 cm below the frame) then close on a single layer lying flat.
-LOWEST_GRASP_HEIGHT = 0.022
+#: Lowest grasp frame above the table top, m: with the frame 2.3 cm or less above the top,
+#: the straight descent of a top-down pick in front of Baxter ends in collision with the table
+#: (Pinocchio/coal, fingertips) or out of IK's reach; at 2.4 cm the pads (reaching 1.85 cm
+#: below the frame) still meet a single layer lying flat (3 mm cloth radius about vertices
+#: 3 mm above the top).
+LOWEST_GRASP_HEIGHT = 0.024
 #: How :func:`graphcloth.grasp.plan_picks` names the area an error is about.
 _AREA_ERROR = re.compile(r"area (\d+)\b")
 #: Margin kept round the basket's footprint when cloth seen there is left out of the areas, m.
@@ -103,6 +105,8 @@ class GraspOutcome:
         At least one item entered the basket.
     empty, double, wrong_item : bool
         Nothing held; more than one item held; the intended item not among those held.
+    grasp_height_m : float or None
+        Height of the grasp frame above the table top as the fingers closed, m.
     reason : str or None
         Why nothing was stored (planning, empty grasp, dropped on the way).
     wall_time_s : float
@@ -121,6 +125,7 @@ class GraspOutcome:
     empty: bool = False
     double: bool = False
     wrong_item: bool = False
+    grasp_height_m: float | None = None
     reason: str | None = None
     wall_time_s: float = 0.0
     robot_time_s: float = 0.0
@@ -138,6 +143,7 @@ class GraspOutcome:
             "empty": self.empty,
             "double": self.double,
             "wrong_item": self.wrong_item,
+            "grasp_height_m": self.grasp_height_m,
             "reason": self.reason,
             "wall_time_s": self.wall_time_s,
             "robot_time_s": self.robot_time_s,
@@ -506,10 +512,10 @@ class _StoreTask:
 
         def on_gripper(event, simulation) -> None:
             if event.action == "close":
-                grasp = close_gripper(
-                    scene.pile, event.arm, scene.grasp_site(event.arm), depth=config.grasp_depth
-                )
+                site = scene.grasp_site(event.arm)
+                grasp = close_gripper(scene.pile, event.arm, site, depth=config.grasp_depth)
                 held.append(grasp.items)
+                outcome.grasp_height_m = float(site[2, 3] - scene.table_top_z)
             else:
                 open_gripper(scene.pile, event.arm)
 
