@@ -1,10 +1,12 @@
 """The storage episode: a quick two-item pile, its records, its settings and its tables."""
 
+import argparse
 import json
 
 import pytest
 
 from graphcloth.cli import UsageError, main
+from graphcloth.cli.sim import store_config
 from graphcloth.pipeline.storage_experiment import (
     QUICK_STORAGE,
     storage_experiment,
@@ -63,9 +65,16 @@ def test_store_config_refuses_bad_settings():
     assert StoreConfig.from_mapping(StoreConfig(items=3).to_json()) == StoreConfig(items=3)
 
 
-def test_sim_store_refuses_an_unknown_strategy(tmp_path):
-    with pytest.raises(UsageError, match="strategy"):
-        main(["sim", "store", "--strategy", "fingers", "--out", str(tmp_path)])
+def test_sim_store_refuses_an_unknown_strategy(tmp_path, capsys):
+    assert main(["sim", "store", "--strategy", "fingers", "--out", str(tmp_path)]) == 1
+    assert "unknown strategy 'fingers'" in capsys.readouterr().err
+    with pytest.raises(UsageError, match="items"):
+        store_config(_args(items=9, config=None, strategy=None))
+
+
+def _args(**values):
+    defaults = {"seed": 0, "segmentation": None, "attempts": None}
+    return argparse.Namespace(**{**defaults, **values})
 
 
 def test_untrained_segmentation_rows_are_reported_not_run():

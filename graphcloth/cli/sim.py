@@ -28,7 +28,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     flatten.set_defaults(func=run_flatten)
     store = commands.add_parser("store", help="put a pile of garments into the basket")
     store.add_argument("--items", type=int, default=7, help="items in the pile (1-7)")
-    store.add_argument("--seed", type=int, default=0, help="draws the pile")
+    store.add_argument(
+        "--seed", type=int, default=0, help="draws the pile; the motion planning uses seed + 1"
+    )
     store.add_argument("--out", type=Path, required=True, help="output folder")
     store.add_argument(
         "--segmentation", choices=("felzenszwalb", "oracle"), default=None,
@@ -174,7 +176,7 @@ def run_store(args: argparse.Namespace) -> int:
         if not args.no_video:
             recorder.watch(scene.video_frame)
         result = run_store_episode(
-            scene, rng=args.seed, on_frame=recorder.frame, on_view=recorder.viewed
+            scene, rng=args.seed + 1, on_frame=recorder.frame, on_view=recorder.viewed
         )
     written = recorder.finish(result)
     document = result.to_json()
