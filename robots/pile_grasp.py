@@ -2,9 +2,10 @@
 
 :meth:`robots.cloth.Cloth.grasp` attaches the vertices of one garment near the grasp point,
 so in a pile every grasp would take exactly the intended item. A real parallel gripper closes
-over what lies between its fingers: :func:`close_gripper` holds the vertices of **every** item
-of a :class:`~robots.pile.Pile` that lie inside the finger volume and within ``depth`` of the
-highest cloth in it (the layers the pads squeeze; the layers under them slide out). A grasp
+over what lies between its fingers: :func:`close_gripper` holds **every** item of a
+:class:`~robots.pile.Pile` whose surface (points spread over its triangles) lies inside the
+finger volume within ``depth`` of the highest cloth in it (the layers the pads squeeze; the
+layers under them slide out), by the corners of the squeezed triangles. A grasp
 across two items lifts both (a double grasp), one placed on the wrong item lifts that one,
 and one closed above the cloth holds nothing (an empty grasp). The held vertices are attached
 with the grasp equalities that :func:`robots.pile.add_pile` declared per item and arm, as
@@ -123,7 +124,8 @@ class PileGrasp:
         Items held (0-based, in the pile's order): empty for an empty grasp, two or more for a
         double grasp.
     vertices : dict of int -> tuple of int
-        Held vertex ids per held item, nearest the grasp point first.
+        Held vertex ids per held item (the corners of the triangles squeezed between the
+        pads), nearest the grasp point first.
     between : tuple of int
         Items with any vertex in the finger volume (held or under the squeezed layers).
     top_z : float or None
@@ -218,19 +220,28 @@ def close_gripper(
             np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, n) for n in names])
         )
     positions = pile.vertices()
-    inside = [fingers_volume(p, pose, geometry, margin=cloth_radius) for p in positions]
+    # the cloth between the pads is its surface, not only its vertices (a mesh edge can be
+    # longer than the pads are wide): points spread over every triangle stand for it
+    surfaces = [
+        _surface_points(p, cloth.garment.triangles)
+        for p, cloth in zip(positions, pile.clothes, strict=True)
+    ]
+    inside = [fingers_volume(points, pose, geometry, margin=cloth_radius) for points, _ in surfaces]
     between = tuple(k for k, mask in enumerate(inside) if mask.any())
     if not between:
         return PileGrasp(arm, (), {}, (), None)
-    top_z = max(float(positions[k][inside[k], 2].max()) for k in between)
+    top_z = max(float(surfaces[k][0][inside[k], 2].max()) for k in between)
     mujoco.mj_kinematics(model, data)
     held: dict[int, tuple[int, ...]] = {}
     for k in between:
-        squeezed = np.flatnonzero(inside[k] & (positions[k][:, 2] >= top_z - depth))
-        if not len(squeezed):
+        points, corners = surfaces[k]
+        squeezed = inside[k] & (points[:, 2] >= top_z - depth)
+        if not squeezed.any():
             continue
-        distance = np.linalg.norm(positions[k][squeezed] - pose[:3, 3], axis=1)
-        chosen = squeezed[np.argsort(distance, kind="stable")][: len(slots[k])]
+        # the vertices of the squeezed triangles, nearest the grasp point first
+        candidates = np.unique(corners[squeezed])
+        distance = np.linalg.norm(positions[k][candidates] - pose[:3, 3], axis=1)
+        chosen = candidates[np.argsort(distance, kind="stable")][: len(slots[k])]
         body_ids = pile.clothes[k].body_ids
         for equality, vertex in zip(slots[k], chosen, strict=False):
             gripper = int(model.eq_obj1id[equality])
@@ -241,6 +252,21 @@ def close_gripper(
             data.eq_active[equality] = 1
         held[k] = tuple(int(v) for v in chosen)
     return PileGrasp(arm, tuple(sorted(held)), held, between, top_z)
+
+
+#: Barycentric weights (S, 3) of the points spread over each triangle: a grid of 5 per side.
+_GRID = 5
+_WEIGHTS = np.array(
+    [(i, j, _GRID - 1 - i - j) for i in range(_GRID) for j in range(_GRID - i)], dtype=float
+) / (_GRID - 1)
+
+
+def _surface_points(vertices: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Points spread over every triangle (T * S, 3) and, per point, its triangle's corner
+    vertex ids (T * S, 3)."""
+    corners = np.asarray(triangles, dtype=int)
+    points = np.einsum("sc,tcd->tsd", _WEIGHTS, vertices[corners]).reshape(-1, 3)
+    return points, np.repeat(corners, len(_WEIGHTS), axis=0)
 
 
 def open_gripper(pile: Pile, arm: str) -> tuple[int, ...]:

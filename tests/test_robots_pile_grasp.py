@@ -11,7 +11,7 @@ from robots.pile_grasp import BAXTER_GRIPPER, close_gripper, fingers_volume, ope
 def flat_stack():
     """Two towels dropped flat (no folds, no tilt) on the same spot, not yet settled."""
     config = PileConfig(
-        items=("towel", "towel"), image_size=(64, 48), edge_length=0.03, spread=0.0,
+        items=("towel", "towel"), image_size=(64, 48), edge_length=0.08, spread=0.0,
         max_folds=0, max_tilt_deg=0.0,
     )  # fmt: skip
     return build_pile_world(config, 0, 0).pile

@@ -59,6 +59,10 @@ STORAGE_COLUMNS = (
 )  # fmt: skip
 
 
+#: What ``storage.json`` keeps of each trial.
+_TRIAL_KEYS = ("success", "items_stored", "items", "grasps", "wall_time_s", "stopped")
+
+
 @dataclass(frozen=True)
 class StorageSize:
     """How big a storage experiment is: trials per row, items per pile, mesh and images."""
@@ -208,7 +212,8 @@ def storage_markdown(rows: list[dict], *, size: StorageSize, seed: int) -> str:
     from graphcloth.learn.reports import markdown_table
 
     def shown(row: dict) -> dict:
-        return {k: ("not run" if v is None and k != "study_pct" else v) for k, v in row.items()}
+        empty = "not run" if row["trials"] == 0 else "-"
+        return {k: (empty if v is None and k != "study_pct" else v) for k, v in row.items()}
 
     one = [shown(r) for r in rows if r["table"] == "1"]
     two = [shown(r) for r in rows if r["table"] == "2"]
@@ -262,7 +267,11 @@ def _run_storage(args: argparse.Namespace) -> int:
     if args.seed < 0:
         raise UsageError(f"--seed must be >= 0, got {args.seed}")
 
+    trials: list[dict] = []
+
     def progress(label: str, trial: int, result) -> None:
+        document = result.to_json()
+        trials.append({"row": label, "trial": trial, **{k: document[k] for k in _TRIAL_KEYS}})
         print(
             f"{label} trial {trial}: stored {result.items_stored}/{result.items} "
             f"in {len(result.grasps)} grasps, {result.episode.wall_time_s:.0f} s",
@@ -276,6 +285,7 @@ def _run_storage(args: argparse.Namespace) -> int:
     (args.out / "storage.md").write_text(text)
     record = {
         "rows": rows,
+        "trials": trials,
         "size": asdict(size),
         "provenance": provenance(config=asdict(size), seeds={"experiment": args.seed}),
     }

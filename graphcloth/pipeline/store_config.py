@@ -55,6 +55,10 @@ class StoreConfig:
         The held cloth rises this far above the pick before the transit, m (> 0).
     release_height : float
         The grasp frame lets go this far above the basket's rim, m (> 0).
+    staging_xy : tuple of float
+        World (x, y) where the other arm puts an item that the basket's arm cannot reach, m.
+    staging_height : float
+        The grasp frame releases a staged item this far above the table top, m (> 0).
     stored_share : float
         An item is stored when this share of its vertices lies inside the basket, in (0, 1].
     settle_s : float
@@ -79,6 +83,8 @@ class StoreConfig:
     pinch_depth: float = 0.01
     lift_height: float = 0.25
     release_height: float = 0.15
+    staging_xy: tuple[float, float] = (0.68, -0.2)
+    staging_height: float = 0.1
     stored_share: float = 0.8
     settle_s: float = 1.5
     timeout_s: float = 2.0
@@ -91,7 +97,14 @@ class StoreConfig:
             raise ValueError(
                 f"segmentation must be one of {SEGMENTATIONS}, got {self.segmentation!r}"
             )
-        for name in ("edge_length", "grasp_depth", "lift_height", "release_height", "settle_s"):
+        for name in (
+            "edge_length",
+            "grasp_depth",
+            "lift_height",
+            "release_height",
+            "settle_s",
+            "staging_height",
+        ):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0.0):
                 raise ValueError(f"{name} must be positive, got {value}")
@@ -120,6 +133,7 @@ class StoreConfig:
         document = asdict(self)
         document["image_size"] = list(self.image_size)
         document["video_size"] = list(self.video_size)
+        document["staging_xy"] = list(self.staging_xy)
         return document
 
     @classmethod
@@ -130,7 +144,7 @@ class StoreConfig:
         if unknown:
             raise ValueError(f"unknown StoreConfig fields {unknown}; known: {sorted(known)}")
         changes = dict(values)
-        for name in ("image_size", "video_size"):
+        for name in ("image_size", "video_size", "staging_xy"):
             if name in changes:
                 changes[name] = tuple(changes[name])
         return cls(**changes)

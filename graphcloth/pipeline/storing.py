@@ -105,6 +105,9 @@ class GraspOutcome:
         At least one item entered the basket.
     empty, double, wrong_item : bool
         Nothing held; more than one item held; the intended item not among those held.
+    staged : bool
+        The item lay beyond the reach of the arm on the basket's side: the other arm moved
+        it to :attr:`StoreConfig.staging_xy` instead.
     grasp_height_m : float or None
         Height of the grasp frame above the table top as the fingers closed, m.
     reason : str or None
@@ -125,6 +128,7 @@ class GraspOutcome:
     empty: bool = False
     double: bool = False
     wrong_item: bool = False
+    staged: bool = False
     grasp_height_m: float | None = None
     reason: str | None = None
     wall_time_s: float = 0.0
@@ -143,6 +147,7 @@ class GraspOutcome:
             "empty": self.empty,
             "double": self.double,
             "wrong_item": self.wrong_item,
+            "staged": self.staged,
             "grasp_height_m": self.grasp_height_m,
             "reason": self.reason,
             "wall_time_s": self.wall_time_s,
@@ -485,28 +490,38 @@ class _StoreTask:
         surface = np.asarray(pick.world, dtype=float)
         lowest = scene.table_top_z + LOWEST_GRASP_HEIGHT
         target = np.array([surface[0], surface[1], max(surface[2] - config.pinch_depth, lowest)])
-        place = np.array([*_basket_xy(scene), scene.rim_z + config.release_height])
-        arm = choose_arm(target, place)
+        basket = np.array([*_basket_xy(scene), scene.rim_z + config.release_height])
+        staging = np.array([*config.staging_xy, scene.table_top_z + config.staging_height])
+        # to the basket with the arm on its side; an item beyond that arm's reach is moved by
+        # the other arm to the staging point, within it, for a later attempt
+        first = choose_arm(target, basket)
+        other = "left" if first == "right" else "right"
+        tried: list[str] = []
+        for arm, place in ((first, basket), (other, staging)):
+            planner = scene.planner(arm)
+            try:
+                with timed() as planning:
+                    motion = pick_and_place(
+                        planner, target, place, start=scene.arm_q(arm),
+                        carry=Carry("transit", lift_height=config.lift_height),
+                        timeout_s=config.timeout_s, rng=self.seed + 3 * k,
+                    )  # fmt: skip
+                    back = planner.plan(
+                        motion.end_q, scene.home[arm], timeout_s=config.timeout_s,
+                        rng=self.seed + 3 * k + 2,
+                    )  # fmt: skip
+                break
+            except MotionPlanningError as error:
+                tried.append(f"{arm} arm: {type(error).__name__}: {error}")
+            finally:
+                record.timings.motion_planning_s += planning.seconds
+        else:
+            outcome.reason = "motion planning: " + "; ".join(tried)
+            return
+        outcome.staged = place is staging
         record.arm = arm
         record.pick_target_m, record.place_target_m = target.tolist(), place.tolist()
         record.release_m = place.tolist()
-        planner = scene.planner(arm)
-        try:
-            with timed() as planning:
-                motion = pick_and_place(
-                    planner, target, place, start=scene.arm_q(arm),
-                    carry=Carry("transit", lift_height=config.lift_height),
-                    timeout_s=config.timeout_s, rng=self.seed + 3 * k,
-                )  # fmt: skip
-                back = planner.plan(
-                    motion.end_q, scene.home[arm], timeout_s=config.timeout_s,
-                    rng=self.seed + 3 * k + 2,
-                )  # fmt: skip
-        except MotionPlanningError as error:
-            outcome.reason = f"motion planning: {type(error).__name__}: {error}"
-            return
-        finally:
-            record.timings.motion_planning_s += planning.seconds
         before = scene.stored()
         held: list[tuple[int, ...]] = []
 
@@ -543,6 +558,8 @@ class _StoreTask:
         record.placed_correctly = outcome.success
         if outcome.empty:
             outcome.reason = "empty grasp: no cloth between the fingertip pads"
+        elif outcome.staged:
+            outcome.reason = f"items {items} moved within the {first} arm's reach, not stored"
         elif not outcome.success:
             outcome.reason = f"items {items} held but none ended in the basket"
 
