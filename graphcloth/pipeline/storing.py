@@ -559,7 +559,7 @@ class _StoreTask:
         if outcome.empty:
             outcome.reason = "empty grasp: no cloth between the fingertip pads"
         elif outcome.staged:
-            outcome.reason = f"items {items} moved within the {first} arm's reach, not stored"
+            outcome.reason = f"items {items} moved to the staging point for the {first} arm"
         elif not outcome.success:
             outcome.reason = f"items {items} held but none ended in the basket"
 
