@@ -46,6 +46,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     from graphcloth.cli.sort import register_experiment as register_sorting
 
     register_sorting(commands)
+    from graphcloth.pipeline.storage_experiment import register_storage_experiment
+
+    register_storage_experiment(commands)
 
 
 def _common(parser: argparse.ArgumentParser) -> None:
