@@ -13,7 +13,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from graphcloth.io import read_pixels
+from graphcloth.io import read_grey
+from robots.checks import ArgumentTypeError, check_integer, check_number
 
 __all__ = [
     "MaskError",
@@ -81,14 +82,13 @@ def validate_mask(mask: np.ndarray) -> np.ndarray:
 def load_mask(path: str | Path) -> np.ndarray:
     """Read a mask image (PNG etc.: non-zero pixels are garment) as a ``bool`` ``(H, W)`` array.
 
-    The mask is taken as is; colour images are reduced to "any channel non-zero".
+    The mask is taken as is; colour images are reduced to "any channel non-zero", and fully
+    transparent pixels (alpha 0) are background whatever their colour.
     """
     try:
-        raw = read_pixels(path)
+        raw = read_grey(path)
     except ValueError as error:
         raise MaskError(f"cannot read a mask image: {error}") from error
-    if raw.ndim == 3:
-        raw = raw[..., :3].max(axis=2)
     return validate_mask(raw > 0)
 
 
@@ -206,12 +206,26 @@ def estimate_garment_mask(
     Raises
     ------
     MaskError
-        No garment found, several large regions, or a mask touching all borders.
+        No garment found (the message says when the frame itself may be garment), several
+        large regions, or a mask touching all borders.
+    graphcloth.graphs.GraphError
+        The mask found breaks the one-garment rule of
+        :func:`graphcloth.graphs.region.single_garment`.
+    robots.checks.ArgumentValueError, robots.checks.ArgumentTypeError
+        An option outside its range: ``border`` in [1, min(H, W) / 4], ``threshold`` > 0,
+        ``min_area_fraction`` in (0, 1], ``second_component_ratio`` and ``min_confidence`` in
+        [0, 1], ``work_size`` in [16, 8192].
     """
     image = validate_image(image)
-    if threshold <= 0:
-        raise MaskError(f"threshold must be positive, got {threshold}")
     h, w = image.shape[:2]
+    check_integer(border, "border", minimum=1, maximum=max(1, min(h, w) // 4))
+    check_number(threshold, "threshold", minimum=0, low_open=True)
+    check_number(min_area_fraction, "min_area_fraction", minimum=0, maximum=1, low_open=True)
+    check_number(second_component_ratio, "second_component_ratio", minimum=0, maximum=1)
+    check_integer(work_size, "work_size", minimum=16, maximum=8192)
+    check_number(min_confidence, "min_confidence", minimum=0, maximum=1)
+    if refine is not None and not isinstance(refine, bool):
+        raise ArgumentTypeError(f"refine must be True, False or None, got {refine!r}")
     scale = min(1.0, work_size / max(h, w))
     small = (
         image
@@ -257,17 +271,26 @@ def estimate_garment_mask(
     doubts.extend(_shape_doubts(region))
     if refined and scale < 1.0:
         full = cv2.resize(region.astype(np.float32), (w, h), interpolation=cv2.INTER_LINEAR)
-        return MaskEstimate(validate_mask(full > 0.5), confidence, tuple(doubts))
+        return MaskEstimate(_one_garment(full > 0.5), confidence, tuple(doubts))
     if scale == 1.0:
-        return MaskEstimate(validate_mask(region), confidence, tuple(doubts))
+        return MaskEstimate(_one_garment(region), confidence, tuple(doubts))
     # Full resolution: the boundary from the upsampled distance map, near the region found.
     full_distance = cv2.resize(sharp, (w, h), interpolation=cv2.INTER_LINEAR)
     full_region = cv2.resize(region.view(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST)
     band = np.ones((2 * max(int(round(1.5 / scale)), 1) + 1,) * 2, np.uint8)
     near = cv2.dilate(full_region, band) > 0
     inside = cv2.erode(full_region, band) > 0
-    mask = validate_mask(((full_distance > edge_level) & near) | inside)
+    mask = _one_garment(((full_distance > edge_level) & near) | inside)
     return MaskEstimate(mask, confidence, tuple(doubts))
+
+
+def _one_garment(mask: np.ndarray) -> np.ndarray:
+    """The found mask under the library's one-garment rule (specks dropped; several garments or
+    a too-thin one refused), the rule every entry point applies."""
+    # Imported here: graphcloth.graphs.region imports validate_mask from this module.
+    from graphcloth.graphs.region import single_garment
+
+    return single_garment(mask)
 
 
 # A cast shadow keeps at least this share of the table's brightness (a lamp, not a wall).
@@ -344,8 +367,10 @@ def _largest_region(
     largest = int(areas[order[0]])
     if largest < min_area_fraction * sh * sw:
         raise MaskError(
-            f"no garment found: the largest foreground region covers {largest / (sh * sw):.2%}"
-            f" of the image, below {min_area_fraction:.0%}"
+            f"no garment found: the largest region unlike the image's frame covers "
+            f"{largest / (sh * sw):.2%} of the image, below {min_area_fraction:.0%} (the frame is "
+            "the background sample: a garment that covers the frame, or an image without one, "
+            "gives this)"
         )
     if len(order) > 1 and areas[order[1]] > second_component_ratio * largest:
         raise MaskError(

@@ -3,8 +3,8 @@
 Each module of this package that defines ``register(subparsers)`` adds its sub-commands; a
 sub-command sets ``func(args) -> int``. The library's own errors (a mask without a garment, a
 graph without a leaf, an unreachable pose, a bad config file, :class:`UsageError` for bad
-arguments; see :func:`is_user_error`) and file errors print one line and exit 1; anything
-else is a bug and shows its traceback.
+arguments, argparse's refusals included; see :func:`is_user_error`) and file errors print one
+line and exit 1; anything else is a bug and shows its traceback.
 """
 
 from __future__ import annotations
@@ -38,9 +38,18 @@ def is_user_error(error: BaseException) -> bool:
     return any(kind.__module__.split(".")[0] in LIBRARY_PACKAGES for kind in type(error).__mro__)
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose refusals (unknown option, invalid choice, a number that does
+    not parse) are :class:`UsageError`: one ``graphcloth: error:`` line and exit 1, as for
+    every other bad input."""
+
+    def error(self, message: str):  # noqa: D102 - argparse's hook
+        raise UsageError(f"{self.prog}: {message} (see {self.prog} --help)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every sub-command of :mod:`graphcloth.cli` registered."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="graphcloth",
         description="Garment graphs, fold and flatten plans, Baxter motion planning and cloth.",
     )
@@ -57,8 +66,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
-    args = build_parser().parse_args(argv)
     try:
+        args = build_parser().parse_args(argv)
         return int(args.func(args) or 0)
     except Exception as error:
         if not is_user_error(error):

@@ -8,14 +8,15 @@ top-level command.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
 
-from graphcloth.io import read_image, read_pixels, write_image
+from graphcloth.cli import UsageError
+from graphcloth.io import ImageReadError, check_output_path, read_image, read_pixels, write_image
+from robots.checks import check_integer
 
-__all__ = ["add_pick_parser", "read_depth", "read_labels", "run_pick"]
+__all__ = ["add_pick_parser", "load_npy", "read_depth", "read_labels", "run_pick"]
 
 #: Metres per unit of a 16-bit depth PNG (millimetres, the Kinect / ROS convention).
 DEPTH_PNG_SCALE = 0.001
@@ -58,45 +59,77 @@ def add_pick_parser(kinds: argparse._SubParsersAction) -> None:
     pick.set_defaults(func=run_pick)
 
 
+def load_npy(path: str | Path) -> np.ndarray:
+    """A ``.npy`` array, refusing pickled objects and broken files (:class:`ImageReadError`)."""
+    try:
+        return np.load(path, allow_pickle=False)
+    except (ValueError, EOFError) as error:
+        raise ImageReadError(f"cannot read an array from {path}: {error}") from error
+
+
 def read_depth(path: str | Path) -> np.ndarray:
-    """A depth image in metres, float32 ``(H, W)``: ``.npy`` as stored, PNG as millimetres."""
+    """A depth image in metres, float32 ``(H, W)``: ``.npy`` as stored, PNG as millimetres.
+
+    Raises :class:`~graphcloth.io.ImageReadError` for anything else.
+    """
     if Path(path).suffix.lower() == ".npy":
-        depth = np.load(path)
+        depth = load_npy(path)
         if depth.ndim != 2 or not np.issubdtype(depth.dtype, np.floating):
-            raise ValueError(f"{path}: depth .npy must be a 2-D float array (metres)")
+            raise ImageReadError(
+                f"{path}: depth .npy must be a 2-D float array (metres), got "
+                f"{depth.dtype} of shape {depth.shape}"
+            )
         return depth.astype(np.float32)
     pixels = read_pixels(path)
     if pixels.ndim != 2 or pixels.dtype != np.uint16:
-        raise ValueError(f"{path}: a depth PNG must be 16-bit single-channel (millimetres)")
+        raise ImageReadError(
+            f"{path}: a depth PNG must be 16-bit single-channel (millimetres), got "
+            f"{pixels.dtype} of shape {pixels.shape}"
+        )
     depth = pixels.astype(np.float32) * DEPTH_PNG_SCALE
     depth[pixels == 0] = np.nan  # 0 is the sensors' "no reading"
     return depth
 
 
 def read_labels(path: str | Path) -> np.ndarray:
-    """An integer label image ``(H, W)`` from ``.npy`` or a single-channel PNG."""
-    labels = np.load(path) if Path(path).suffix.lower() == ".npy" else read_pixels(path)
+    """An integer label image ``(H, W)`` from ``.npy`` or a single-channel PNG.
+
+    Raises :class:`~graphcloth.io.ImageReadError` for anything else.
+    """
+    labels = load_npy(path) if Path(path).suffix.lower() == ".npy" else read_pixels(path)
     if labels.ndim != 2 or not np.issubdtype(labels.dtype, np.integer):
-        raise ValueError(f"{path}: labels must be a 2-D integer image")
+        raise ImageReadError(
+            f"{path}: labels must be a 2-D integer image, got {labels.dtype} of shape "
+            f"{labels.shape}"
+        )
+    if labels.min() < 0 or labels.max() > np.iinfo(np.int32).max:
+        raise ImageReadError(f"{path}: labels must be in 0..2**31-1")
     return labels.astype(np.int32)
 
 
 def _camera(path: str | None, size: tuple[int, int]):
+    from planners.task import PlanError
+    from planners.task.documents import read_json
     from planners.task.pick import camera_from_arrays
 
     if path is not None:
-        document = json.loads(Path(path).read_text())
-        document = document.get("camera", document)
-        if "intrinsics" not in document or "camera_to_world" not in document:
-            raise ValueError(f"{path}: needs 'intrinsics' and 'camera_to_world'")
-        return camera_from_arrays(
-            np.asarray(document["intrinsics"]), np.asarray(document["camera_to_world"])
-        )
+        document = read_json(path, what="a camera", error=PlanError)
+        if isinstance(document, dict):
+            document = document.get("camera", document)
+        if not isinstance(document, dict) or not {"intrinsics", "camera_to_world"} <= set(document):
+            raise PlanError(f"{path}: needs an object with 'intrinsics' and 'camera_to_world'")
+        try:
+            intrinsics = np.asarray(document["intrinsics"], dtype=np.float64)
+            camera_to_world = np.asarray(document["camera_to_world"], dtype=np.float64)
+        except (TypeError, ValueError) as error:
+            message = f"{path}: 'intrinsics' and 'camera_to_world' must be numbers"
+            raise PlanError(message) from error
+        return camera_from_arrays(intrinsics, camera_to_world)
     from robots.scene import Workcell
 
     camera = Workcell().overhead()
     if (camera.width, camera.height) != size:
-        raise ValueError(
+        raise UsageError(
             f"image is {size[0]}x{size[1]} but the default camera is "
             f"{camera.width}x{camera.height}: pass --camera"
         )
@@ -109,7 +142,7 @@ def _basket_place():
 
     workcell = Workcell()
     if workcell.basket is None:
-        raise ValueError("the default workcell has no basket to place into")
+        raise UsageError("the default workcell has no basket to place into")
     x, y = workcell.basket.center_xy
     z = workcell.table.top_z + workcell.basket.size[2] + RELEASE_ABOVE_RIM
     return Place(world=(float(x), float(y), float(z)), name="basket")
@@ -119,9 +152,12 @@ def run_pick(args: argparse.Namespace) -> int:
     from graphcloth.grasp.draw import draw_pick_plan
     from graphcloth.grasp.picking import plan_picks
 
+    check_integer(args.min_area, "--min-area", minimum=1)
+    out = check_output_path(args.out, name="--out")
+    viz = None if args.viz is None else check_output_path(args.viz, name="--viz", image=True)
     rgb, depth, labels = read_image(args.rgb), read_depth(args.depth), read_labels(args.labels)
     if not rgb.shape[:2] == depth.shape == labels.shape:
-        raise ValueError(
+        raise UsageError(
             f"RGB {rgb.shape[:2]}, depth {depth.shape} and labels {labels.shape} differ in size"
         )
     result = plan_picks(
@@ -134,9 +170,9 @@ def run_pick(args: argparse.Namespace) -> int:
         order=args.order,
         min_pixels=args.min_area,
     )
-    result.plan.save(args.out)
-    if args.viz:
+    result.plan.save(out)
+    if viz is not None:
         overlay = draw_pick_plan(rgb, result.plan, labels=labels, graphs=result.graphs)
-        write_image(overlay, args.viz)
+        write_image(overlay, viz)
     print(f"pick plan: {len(result.plan)} picks ({args.strategy}, order {args.order})")
     return 0

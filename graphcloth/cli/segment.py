@@ -165,30 +165,51 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run_segment(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from graphcloth.cli import UsageError
+    from graphcloth.cli.plan_pick import load_npy
     from graphcloth.graphs import graph_to_json
-    from graphcloth.io import read_image, read_pixels, write_image
+    from graphcloth.io import (
+        ImageReadError,
+        OutputPathError,
+        check_output_path,
+        read_image,
+        read_pixels,
+        write_image,
+    )
     from graphcloth.segment.areas import area_graphs, draw_area_graphs
     from graphcloth.segment.methods import FelzenszwalbSegmenter, NetworkSegmenter
 
     set_threads(args)
+    if args.out.suffix.lower() != ".png":
+        raise UsageError(f"--out {args.out}: the label image is a 16-bit PNG, name it .png")
+    out = check_output_path(args.out, name="--out", image=True)
+    graphs = None if args.graphs is None else check_output_path(args.graphs, name="--graphs")
+    viz = None if args.viz is None else check_output_path(args.viz, name="--viz", image=True)
     rgb = read_image(args.image)
     depth = None
     if args.depth is not None:
         if args.depth.suffix == ".npy":
-            depth = np.load(args.depth).astype(np.float32)
+            depth = load_npy(args.depth)
+            if depth.ndim != 2 or not np.issubdtype(depth.dtype, np.floating):
+                raise ImageReadError(f"{args.depth}: depth .npy must be a 2-D float array")
+            depth = depth.astype(np.float32)
         else:
-            depth = read_pixels(args.depth).astype(np.float32) / 1000.0
+            pixels = read_pixels(args.depth)
+            if pixels.ndim != 2 or pixels.dtype != np.uint16:
+                raise ImageReadError(f"{args.depth}: a depth PNG must be 16-bit single-channel")
+            depth = pixels.astype(np.float32) / 1000.0
+        if depth.shape != rgb.shape[:2]:
+            raise UsageError(f"depth {depth.shape} and image {rgb.shape[:2]} differ in size")
     segmenter = NetworkSegmenter.load(args.model) if args.model else FelzenszwalbSegmenter()
     found = segmenter.segment(rgb, depth)
     if found.labels.max(initial=0) > 65535:
-        raise ValueError(f"{found.n_areas} areas do not fit a 16-bit label PNG")
-    args.out.parent.mkdir(parents=True, exist_ok=True)
+        raise UsageError(f"{found.n_areas} areas do not fit a 16-bit label PNG")
     import cv2
 
-    if not cv2.imwrite(str(args.out), found.labels.astype(np.uint16)):
-        raise OSError(f"could not write {args.out}")
+    if not cv2.imwrite(str(out), found.labels.astype(np.uint16)):
+        raise OutputPathError(f"could not write {out}")
     areas = area_graphs(found, depth)
-    if args.graphs:
+    if graphs is not None:
         document = [
             {
                 "area": a.area,
@@ -202,8 +223,8 @@ def run_segment(args: argparse.Namespace) -> int:
             }
             for a in areas
         ]
-        args.graphs.write_text(json.dumps(document) + "\n")
-    if args.viz:
-        write_image(draw_area_graphs(rgb, areas), args.viz)
+        graphs.write_text(json.dumps(document) + "\n")
+    if viz is not None:
+        write_image(draw_area_graphs(rgb, areas), viz)
     print(f"{segmenter.name}: {found.n_areas} areas, {len(areas)} with graphs")
     return 0
