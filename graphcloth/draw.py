@@ -12,6 +12,7 @@ import numpy as np
 
 from planners.task import Plan
 from planners.task.pick import PickPlan
+from robots.checks import ArgumentValueError
 
 __all__ = ["draw_graph", "draw_plan"]
 
@@ -31,7 +32,9 @@ def _canvas(image: np.ndarray) -> np.ndarray:
     if image.ndim == 2:
         image = np.repeat(image[..., None], 3, axis=2)
     if image.dtype != np.uint8 or image.shape[2] != 3:
-        raise ValueError(f"expected an RGB uint8 image or a mask, got {image.dtype} {image.shape}")
+        raise ArgumentValueError(
+            f"expected an RGB uint8 image or a mask, got {image.dtype} {image.shape}"
+        )
     return image.copy()
 
 

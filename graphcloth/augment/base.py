@@ -22,6 +22,8 @@ import torch
 from torch_geometric.data import Batch, Data
 from torch_geometric.transforms import BaseTransform
 
+from robots.checks import ArgumentTypeError, ArgumentValueError
+
 #: Value of ``data.structure`` for a graph that keeps the garment's own edges.
 OWN_EDGES = "none"
 
@@ -36,7 +38,9 @@ class BatchTransform(BaseTransform):
 
     def forward(self, data: Data) -> Data:
         if not isinstance(data, Data):
-            raise TypeError(f"expected a torch_geometric Data or Batch, got {type(data).__name__}")
+            raise ArgumentTypeError(
+                f"expected a torch_geometric Data or Batch, got {type(data).__name__}"
+            )
         if not isinstance(data, Batch):
             require_nodes(data)
         # A batch's empty graphs are refused by the transforms they would break (diffusion).
@@ -83,7 +87,7 @@ def require_graphs(data: Data) -> int:
     """
     if isinstance(data, Batch):
         if bool((data.ptr[1:] == data.ptr[:-1]).any()):
-            raise ValueError("a graph of the batch is empty (0 nodes)")
+            raise ArgumentValueError("a graph of the batch is empty (0 nodes)")
         return int(data.num_graphs)
     require_nodes(data)
     return 1
@@ -98,10 +102,10 @@ def require_nodes(data: Data) -> int:
         If the graph has no explicit node count or no nodes.
     """
     if "num_nodes" not in data and data.get("pos") is None and data.get("x") is None:
-        raise ValueError("graph has no num_nodes, pos or x: its node count is unknown")
+        raise ArgumentValueError("graph has no num_nodes, pos or x: its node count is unknown")
     num_nodes = int(data.num_nodes)
     if num_nodes == 0:
-        raise ValueError("graph is empty (0 nodes)")
+        raise ArgumentValueError("graph is empty (0 nodes)")
     return num_nodes
 
 
@@ -131,9 +135,11 @@ def graph_ids(data: Data) -> np.ndarray:
         return np.arange(num_graphs, dtype=np.int64)
     ids = np.asarray(torch.as_tensor(ids).cpu()).reshape(-1).astype(np.int64)
     if len(ids) != num_graphs:
-        raise ValueError(f"data.graph_id must hold one id per graph ({num_graphs}), got {len(ids)}")
+        raise ArgumentValueError(
+            f"data.graph_id must hold one id per graph ({num_graphs}), got {len(ids)}"
+        )
     if np.any(ids < 0):
-        raise ValueError("graph ids must be non-negative")
+        raise ArgumentValueError("graph ids must be non-negative")
     return ids
 
 
@@ -159,10 +165,12 @@ def require_positions(data: Data) -> torch.Tensor:
     """Node positions ``data.pos`` (N, 2) in pixels, checked for shape and count."""
     pos = data.get("pos")
     if pos is None:
-        raise ValueError("graph has no node positions (data.pos)")
+        raise ArgumentValueError("graph has no node positions (data.pos)")
     num_nodes = int(data.num_nodes) if isinstance(data, Batch) else require_nodes(data)
     if pos.dim() != 2 or pos.shape[1] != 2 or pos.shape[0] != num_nodes:
-        raise ValueError(f"data.pos must have shape ({num_nodes}, 2), got {tuple(pos.shape)}")
+        raise ArgumentValueError(
+            f"data.pos must have shape ({num_nodes}, 2), got {tuple(pos.shape)}"
+        )
     return pos
 
 
@@ -170,13 +178,17 @@ def require_image_sizes(data: Data) -> torch.Tensor:
     """Image (width, height) of every graph, (B, 2) in pixels, from ``data.image_size``."""
     size = data.get("image_size")
     if size is None:
-        raise ValueError("graph has no data.image_size: it needs the image's width and height")
+        raise ArgumentValueError(
+            "graph has no data.image_size: it needs the image's width and height"
+        )
     num_graphs = int(data.num_graphs) if isinstance(data, Batch) else 1
     size = size.reshape(-1, 2)
     if size.shape[0] != num_graphs:
-        raise ValueError(f"data.image_size must be ({num_graphs}, 2), got {tuple(size.shape)}")
+        raise ArgumentValueError(
+            f"data.image_size must be ({num_graphs}, 2), got {tuple(size.shape)}"
+        )
     if int(size.min()) <= 0:
-        raise ValueError(f"image sizes must be positive, got {size.tolist()}")
+        raise ArgumentValueError(f"image sizes must be positive, got {size.tolist()}")
     return size
 
 
@@ -186,7 +198,7 @@ def require_structure_free(data: Data, where: torch.Tensor, transform: str) -> N
     chosen = where.tolist()
     for structure, act in zip(structures, chosen, strict=True):
         if act and structure not in (None, OWN_EDGES):
-            raise ValueError(
+            raise ArgumentValueError(
                 f"{transform} needs the garment's own edges, but this graph's edges come from "
                 f"{structure!r}; apply it before the structure augmentation or on the other view"
             )

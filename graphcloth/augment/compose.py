@@ -10,6 +10,7 @@ from torch_geometric.data import Data
 
 from graphcloth.augment.base import BatchTransform, every_graph, graph_ids
 from graphcloth.augment.random import KeySource, Rng, uniform
+from robots.checks import ArgumentTypeError, ArgumentValueError
 
 Transform = Callable[[Data], Data]
 
@@ -38,7 +39,7 @@ class Compose(BatchTransform):
             elif whole:
                 data = transform(data)
             else:
-                raise TypeError(
+                raise ArgumentTypeError(
                     f"{transform!r} is not a graphcloth transform: it cannot act on a part of a "
                     "batch, so it cannot be inside a RandomChoice branch"
                 )
@@ -78,19 +79,21 @@ class RandomChoice(BatchTransform):
     ) -> None:
         self.transforms = list(transforms)
         if not self.transforms:
-            raise ValueError("RandomChoice needs at least one transform")
+            raise ArgumentValueError("RandomChoice needs at least one transform")
         for transform in self.transforms:
             if not isinstance(transform, BatchTransform):
-                raise TypeError(
+                raise ArgumentTypeError(
                     f"RandomChoice branches must be graphcloth transforms, got {transform!r}"
                 )
         if weights is None:
             weights = [1.0] * len(self.transforms)
         probabilities = np.asarray(weights, dtype=np.float64)
         if probabilities.shape != (len(self.transforms),):
-            raise ValueError(f"need {len(self.transforms)} weights, got {len(probabilities)}")
+            raise ArgumentValueError(
+                f"need {len(self.transforms)} weights, got {len(probabilities)}"
+            )
         if np.any(probabilities < 0) or probabilities.sum() <= 0:
-            raise ValueError("weights must be non-negative with a positive sum")
+            raise ArgumentValueError("weights must be non-negative with a positive sum")
         self.probabilities = probabilities / probabilities.sum()
         self.keys = KeySource(rng, "RandomChoice")
 

@@ -18,6 +18,8 @@ import networkx as nx
 import numpy as np
 import torch
 
+from robots.checks import ArgumentValueError
+
 
 def adjacency_matrix(edge_index: np.ndarray, num_nodes: int) -> np.ndarray:
     """Dense symmetric 0/1 adjacency (num_nodes, num_nodes) from a (2, E) edge list.
@@ -38,12 +40,12 @@ def adjacency_stack(edge_indices: Sequence[np.ndarray], num_nodes: int) -> np.nd
         Node count of every graph (isolated nodes are kept).
     """
     if num_nodes <= 0:
-        raise ValueError(f"graph is empty: num_nodes must be positive, got {num_nodes}")
+        raise ArgumentValueError(f"graph is empty: num_nodes must be positive, got {num_nodes}")
     edges = [np.asarray(e, dtype=np.int64).reshape(2, -1) for e in edge_indices]
     graph_of_edge = np.repeat(np.arange(len(edges)), [e.shape[1] for e in edges])
     joined = np.concatenate(edges, axis=1) if edges else np.zeros((2, 0), dtype=np.int64)
     if joined.size and (joined.min() < 0 or joined.max() >= num_nodes):
-        raise ValueError(f"edge_index refers to nodes outside 0..{num_nodes - 1}")
+        raise ArgumentValueError(f"edge_index refers to nodes outside 0..{num_nodes - 1}")
     adjacency = np.zeros((len(edges), num_nodes, num_nodes), dtype=np.float64)
     adjacency[graph_of_edge, joined[0], joined[1]] = 1.0
     adjacency[graph_of_edge, joined[1], joined[0]] = 1.0
@@ -55,7 +57,7 @@ def adjacency_stack(edge_indices: Sequence[np.ndarray], num_nodes: int) -> np.nd
 def adjacency_of_graph(graph: nx.Graph) -> np.ndarray:
     """Dense 0/1 adjacency of a networkx graph, nodes in ``graph.nodes`` order."""
     if graph.number_of_nodes() == 0:
-        raise ValueError("graph is empty (0 nodes)")
+        raise ArgumentValueError("graph is empty (0 nodes)")
     adjacency = nx.to_numpy_array(graph, weight=None, dtype=np.float64)
     np.fill_diagonal(adjacency, 0.0)
     return adjacency
@@ -64,25 +66,25 @@ def adjacency_of_graph(graph: nx.Graph) -> np.ndarray:
 def _check_stack(adjacencies: np.ndarray) -> np.ndarray:
     adjacencies = np.asarray(adjacencies, dtype=np.float64)
     if adjacencies.ndim != 3 or adjacencies.shape[1] != adjacencies.shape[2]:
-        raise ValueError(
+        raise ArgumentValueError(
             f"adjacency must be square (N, N) (or a stack (B, N, N)), got shape "
             f"{adjacencies.shape[1:] if adjacencies.ndim == 3 else adjacencies.shape}"
         )
     if adjacencies.shape[1] == 0:
-        raise ValueError("graph is empty (0 nodes)")
+        raise ArgumentValueError("graph is empty (0 nodes)")
     transposed = adjacencies.transpose(0, 2, 1)
     # Exact symmetry is the common case (0/1 adjacencies) and the cheap test.
     if not np.array_equal(adjacencies, transposed):
         scale = max(1.0, float(np.abs(adjacencies).max()))
         if np.abs(adjacencies - transposed).max() > 1e-12 * scale:
-            raise ValueError("adjacency must be symmetric (an undirected graph)")
+            raise ArgumentValueError("adjacency must be symmetric (an undirected graph)")
     return adjacencies
 
 
 def _as_stack(adjacency: np.ndarray) -> np.ndarray:
     adjacency = np.asarray(adjacency, dtype=np.float64)
     if adjacency.ndim != 2:
-        raise ValueError(f"adjacency must be square (N, N), got shape {adjacency.shape}")
+        raise ArgumentValueError(f"adjacency must be square (N, N), got shape {adjacency.shape}")
     return adjacency[None]
 
 
@@ -125,7 +127,7 @@ def ppr_dense(adjacencies: torch.Tensor, alpha: float = 0.2) -> torch.Tensor:
     its diffusion is exactly ``a`` at home and 0 elsewhere.
     """
     if not 0.0 < alpha <= 1.0:
-        raise ValueError(f"alpha must be in (0, 1], got {alpha}")
+        raise ArgumentValueError(f"alpha must be in (0, 1], got {alpha}")
     size = adjacencies.shape[-1]
     system = _transition(adjacencies) * (alpha - 1.0)
     system.diagonal(dim1=-2, dim2=-1).add_(1.0)
@@ -164,7 +166,7 @@ def heat_dense(adjacencies: torch.Tensor, t: float = 5.0) -> torch.Tensor:
     are ``-t`` on the diagonal only and stay exactly so in the exponential.
     """
     if not t > 0.0:
-        raise ValueError(f"diffusion time t must be positive, got {t}")
+        raise ArgumentValueError(f"diffusion time t must be positive, got {t}")
     degree = adjacencies.sum(dim=-2)
     inverse = torch.where(degree > 0, 1.0 / degree.clamp(min=1e-300), 0.0)
     exponent = adjacencies * (t * inverse)[..., None, :]
@@ -179,7 +181,7 @@ def top_k_mask(matrices: np.ndarray, k: int) -> np.ndarray:
     equal inputs).
     """
     if k < 1:
-        raise ValueError(f"top-k sparsification needs k >= 1, got {k}")
+        raise ArgumentValueError(f"top-k sparsification needs k >= 1, got {k}")
     matrices = np.asarray(matrices, dtype=np.float64)
     if k >= matrices.shape[-1]:
         return np.ones(matrices.shape, dtype=bool)
@@ -197,7 +199,7 @@ def top_k_sparsify(matrix: np.ndarray, k: int) -> np.ndarray:
 def threshold_sparsify(matrix: np.ndarray, eps: float) -> np.ndarray:
     """Zero every entry below ``eps`` (entries >= eps are kept)."""
     if not eps > 0.0:
-        raise ValueError(f"threshold eps must be positive, got {eps}")
+        raise ArgumentValueError(f"threshold eps must be positive, got {eps}")
     matrix = np.asarray(matrix, dtype=np.float64)
     return np.where(matrix >= eps, matrix, 0.0)
 
@@ -240,7 +242,7 @@ def stack_edges(matrices: np.ndarray, kept: np.ndarray) -> list[tuple[np.ndarray
     (source, target).
     """
     if matrices.shape != kept.shape or matrices.ndim != 3:
-        raise ValueError(
+        raise ArgumentValueError(
             f"matrices and kept must be equal-shaped (B, N, N) stacks, got "
             f"{matrices.shape} and {kept.shape}"
         )

@@ -23,15 +23,18 @@ from graphcloth.augment.base import (
     set_graph_values,
 )
 from graphcloth.augment.diffusion import adjacency_stack, heat_dense, ppr_dense
+from robots.checks import ArgumentValueError
 
 
 def _check_sparsification(top_k: int | None, eps: float | None) -> None:
     if (top_k is None) == (eps is None):
-        raise ValueError("give exactly one of top_k (entries kept per node) or eps (threshold)")
+        raise ArgumentValueError(
+            "give exactly one of top_k (entries kept per node) or eps (threshold)"
+        )
     if top_k is not None and top_k < 1:
-        raise ValueError(f"top_k must be >= 1, got {top_k}")
+        raise ArgumentValueError(f"top_k must be >= 1, got {top_k}")
     if eps is not None and not eps > 0.0:
-        raise ValueError(f"eps must be positive, got {eps}")
+        raise ArgumentValueError(f"eps must be positive, got {eps}")
 
 
 def local_adjacency(
@@ -211,7 +214,7 @@ class PPRDiffusion(_DiffusionTransform):
 
     def __init__(self, alpha: float = 0.2, *, top_k: int | None = 16, eps: float | None = None):
         if not 0.0 < alpha <= 1.0:
-            raise ValueError(f"alpha must be in (0, 1], got {alpha}")
+            raise ArgumentValueError(f"alpha must be in (0, 1], got {alpha}")
         super().__init__(top_k=None if eps is not None else top_k, eps=eps)
         self.alpha = alpha
 
@@ -239,7 +242,7 @@ class HeatDiffusion(_DiffusionTransform):
 
     def __init__(self, t: float = 5.0, *, top_k: int | None = 16, eps: float | None = None):
         if not t > 0.0:
-            raise ValueError(f"diffusion time t must be positive, got {t}")
+            raise ArgumentValueError(f"diffusion time t must be positive, got {t}")
         super().__init__(top_k=None if eps is not None else top_k, eps=eps)
         self.t = t
 

@@ -16,6 +16,7 @@ from graphcloth.augment.base import (
 )
 from graphcloth.augment.edges import map_edge_paths
 from graphcloth.augment.random import KeySource, Rng, uniform
+from robots.checks import ArgumentValueError
 
 
 def flip_horizontal(positions: np.ndarray, width: int) -> np.ndarray:
@@ -24,7 +25,7 @@ def flip_horizontal(positions: np.ndarray, width: int) -> np.ndarray:
     This is the same mapping as ``cv2.flip(image, 1)`` applies to pixel columns.
     """
     if width <= 0:
-        raise ValueError(f"image width must be positive, got {width}")
+        raise ArgumentValueError(f"image width must be positive, got {width}")
     flipped = np.array(positions, dtype=np.float64, copy=True)
     flipped[:, 0] = (width - 1) - flipped[:, 0]
     return flipped
@@ -33,7 +34,7 @@ def flip_horizontal(positions: np.ndarray, width: int) -> np.ndarray:
 def flip_vertical(positions: np.ndarray, height: int) -> np.ndarray:
     """Mirror (N, 2) pixel positions (x, y) about the image's horizontal axis: y -> H - 1 - y."""
     if height <= 0:
-        raise ValueError(f"image height must be positive, got {height}")
+        raise ArgumentValueError(f"image height must be positive, got {height}")
     flipped = np.array(positions, dtype=np.float64, copy=True)
     flipped[:, 1] = (height - 1) - flipped[:, 1]
     return flipped
@@ -49,7 +50,7 @@ class _Flip(BatchTransform):
 
     def __init__(self, p: float = 1.0, *, rng: Rng | None = None) -> None:
         if not 0.0 <= p <= 1.0:
-            raise ValueError(f"flip probability p must be in [0, 1], got {p}")
+            raise ArgumentValueError(f"flip probability p must be in [0, 1], got {p}")
         self.p = p
         # A flip that always (or never) happens draws nothing and needs no rng.
         self.keys = KeySource(rng, type(self).__name__) if 0.0 < p < 1.0 else None

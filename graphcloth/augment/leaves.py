@@ -24,6 +24,7 @@ from graphcloth.augment.base import (
 )
 from graphcloth.augment.edges import paths_of_graphs, paths_per_graph, straight_path, straight_paths
 from graphcloth.augment.perturb import LEAF
+from robots.checks import ArgumentValueError
 
 
 def leaf_pairs(leaves: np.ndarray) -> np.ndarray:
@@ -36,7 +37,9 @@ def leaf_pairs(leaves: np.ndarray) -> np.ndarray:
     """
     leaves = np.unique(np.asarray(leaves, dtype=np.int64))
     if len(leaves) < 2:
-        raise ValueError(f"leaf diffusion needs at least 2 leaf nodes, the graph has {len(leaves)}")
+        raise ArgumentValueError(
+            f"leaf diffusion needs at least 2 leaf nodes, the graph has {len(leaves)}"
+        )
     return np.array(list(itertools.combinations(leaves.tolist(), 2)), dtype=np.int64)
 
 
@@ -48,7 +51,7 @@ def add_leaf_edges(graph: nx.Graph) -> nx.Graph:
     node id to the higher one), as :class:`LeafDiffusion` does on a PyG ``Data``.
     """
     if graph.number_of_nodes() == 0:
-        raise ValueError("graph is empty (0 nodes)")
+        raise ArgumentValueError("graph is empty (0 nodes)")
     leaves = [node for node, kind in graph.nodes(data="kind") if kind == "leaf"]
     pairs = leaf_pairs(np.array(leaves, dtype=np.int64))
     result = graph.copy()
@@ -99,7 +102,7 @@ class LeafDiffusion(BatchTransform):
         pos = require_positions(data)
         require_structure_free(data, where, "LeafDiffusion")
         if data.get("node_kind") is None:
-            raise ValueError("leaf diffusion needs data.node_kind to find the leaves")
+            raise ArgumentValueError("leaf diffusion needs data.node_kind to find the leaves")
         batch, ptr = node_graph(data)
         device = pos.device
         total = int(ptr[-1])
@@ -111,7 +114,7 @@ class LeafDiffusion(BatchTransform):
         short = where & (counts < 2)
         if bool(short.any()):
             bad = int(torch.nonzero(short)[0])
-            raise ValueError(
+            raise ArgumentValueError(
                 f"leaf diffusion needs at least 2 leaf nodes, graph {bad} has {int(counts[bad])}"
             )
         # Leaves of each graph in a padded (B, L) table, then every pair i < j of a row.
@@ -171,7 +174,7 @@ def _leaf_paths(
     flat = [path for paths in per_graph for path in paths]
     old_upper = old[0] < old[1]
     if len(flat) != int(old_upper.sum()):
-        raise ValueError(
+        raise ArgumentValueError(
             f"edge_path has {len(flat)} paths for {int(old_upper.sum())} undirected edges"
         )
     path_of_old = (torch.cumsum(old_upper.long(), 0) - 1).cpu().numpy()

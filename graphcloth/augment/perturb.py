@@ -23,6 +23,7 @@ from graphcloth.augment.base import (
 from graphcloth.augment.edges import paths_of_graphs, paths_per_graph, straight_paths
 from graphcloth.augment.flips import normalised_positions
 from graphcloth.augment.random import KeySource, Rng, uniform
+from robots.checks import ArgumentValueError
 
 #: ``node_kind`` code of a leaf (:class:`graphcloth.graphs.attributes.NodeKind`).
 LEAF = 0
@@ -38,7 +39,7 @@ def bounded_offsets(
     """
     bounds = np.asarray(bounds, dtype=np.float64)
     if np.any(bounds < 0) or not np.all(np.isfinite(bounds)):
-        raise ValueError("perturbation bounds must be finite and non-negative")
+        raise ArgumentValueError("perturbation bounds must be finite and non-negative")
     magnitude = rng.uniform(0.0, 1.0, size=(len(bounds), 2)) * bounds[:, None]
     if not symmetric:
         return magnitude
@@ -62,7 +63,9 @@ def leaf_parents(edge_index: np.ndarray, leaves: np.ndarray) -> np.ndarray:
     counts = np.bincount(np.searchsorted(leaves, pairs[0]), minlength=len(leaves))
     if np.any(counts != 1):
         bad = int(np.flatnonzero(counts != 1)[0])
-        raise ValueError(f"leaf node {leaves[bad]} has {counts[bad]} neighbours, expected 1")
+        raise ArgumentValueError(
+            f"leaf node {leaves[bad]} has {counts[bad]} neighbours, expected 1"
+        )
     return pairs[1]
 
 
@@ -93,7 +96,7 @@ def perturb_leaves(
     """
     positions = np.asarray(positions, dtype=np.float64)
     if len(leaves) == 0:
-        raise ValueError("graph has no leaf nodes to perturb")
+        raise ArgumentValueError("graph has no leaf nodes to perturb")
     bounds = np.linalg.norm(positions[leaves] - positions[parents], axis=1)
     moved = positions.copy()
     moved[leaves] += bounded_offsets(bounds, rng=rng, symmetric=symmetric)
@@ -109,7 +112,9 @@ def perturb_contour(
     """
     positions = np.asarray(positions, dtype=np.float64)
     if len(positions) < 2:
-        raise ValueError(f"a contour needs at least 2 nodes to perturb, got {len(positions)}")
+        raise ArgumentValueError(
+            f"a contour needs at least 2 nodes to perturb, got {len(positions)}"
+        )
     bounds = np.linalg.norm(np.roll(positions, -1, axis=0) - positions, axis=1)
     return positions + bounded_offsets(bounds, rng=rng, symmetric=symmetric)
 
@@ -130,7 +135,7 @@ def _leaf_parents(edge_index: torch.Tensor, is_leaf: torch.Tensor, num_nodes: in
     wrong = is_leaf & (counts != 1)
     if bool(wrong.any()):
         bad = int(torch.nonzero(wrong)[0])
-        raise ValueError(f"leaf node {bad} has {int(counts[bad])} neighbours, expected 1")
+        raise ArgumentValueError(f"leaf node {bad} has {int(counts[bad])} neighbours, expected 1")
     parents = torch.full((num_nodes,), -1, dtype=torch.long, device=edge_index.device)
     parents[leaf] = neighbour
     return parents
@@ -181,7 +186,9 @@ class PerturbNodes(BatchTransform):
         kinds = graph_values(data, "graph_kind")
         for kind in set(kinds):
             if kind not in ("skeleton", "contour"):
-                raise ValueError(f"data.graph_kind must be 'skeleton' or 'contour', got {kind!r}")
+                raise ArgumentValueError(
+                    f"data.graph_kind must be 'skeleton' or 'contour', got {kind!r}"
+                )
         device = pos.device
         batch, ptr = node_graph(data)
         num_nodes = pos.shape[0]
@@ -193,12 +200,16 @@ class PerturbNodes(BatchTransform):
         moved = torch.zeros(num_nodes, dtype=torch.bool, device=device)
         if bool((where & skeleton).any()):
             if data.get("node_kind") is None:
-                raise ValueError("skeleton perturbation needs data.node_kind to find the leaves")
+                raise ArgumentValueError(
+                    "skeleton perturbation needs data.node_kind to find the leaves"
+                )
             is_leaf = (data.node_kind == LEAF) & node_skeleton & acting
             leaf_count = torch.zeros(len(skeleton), dtype=torch.long, device=device)
             leaf_count.index_add_(0, batch, is_leaf.long())
             if bool((where & skeleton & (leaf_count == 0)).any()):
-                raise ValueError("skeleton graph has no leaf nodes (node_kind 0) to perturb")
+                raise ArgumentValueError(
+                    "skeleton graph has no leaf nodes (node_kind 0) to perturb"
+                )
             parents = _leaf_parents(edge_index, is_leaf, num_nodes)
             targets = torch.where(is_leaf, parents, targets)
             moved |= is_leaf
@@ -206,7 +217,7 @@ class PerturbNodes(BatchTransform):
         if bool(contour.any()):
             sizes_per_graph = ptr[1:] - ptr[:-1]
             if bool((where & ~skeleton & (sizes_per_graph < 2)).any()):
-                raise ValueError("a contour needs at least 2 nodes to perturb")
+                raise ArgumentValueError("a contour needs at least 2 nodes to perturb")
             # The next node along each graph's own ring: i + 1, or its graph's first node.
             following = torch.arange(1, num_nodes + 1, device=device)
             wrap = following == ptr[1:].index_select(0, batch)
@@ -260,7 +271,9 @@ def _redraw_moved_paths(data: Data, pos: torch.Tensor, moved: torch.Tensor) -> l
     per_graph = paths_per_graph(data)
     flat = [path for paths in per_graph for path in paths]
     if len(flat) != pairs.shape[1]:
-        raise ValueError(f"edge_path has {len(flat)} paths for {pairs.shape[1]} undirected edges")
+        raise ArgumentValueError(
+            f"edge_path has {len(flat)} paths for {pairs.shape[1]} undirected edges"
+        )
     points = pos.detach().cpu().numpy().astype(np.float64)
     chosen = np.flatnonzero(redraw)
     fresh = straight_paths(points[pairs[0, chosen]], points[pairs[1, chosen]])

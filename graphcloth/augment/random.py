@@ -21,6 +21,8 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from robots.checks import ArgumentTypeError, ArgumentValueError
+
 Rng = int | np.random.Generator | torch.Generator
 
 _GOLDEN = 0x9E3779B97F4A7C15
@@ -94,13 +96,13 @@ class KeySource:
 
     def __init__(self, rng: Rng | None, transform: str) -> None:
         if rng is None:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"{transform} is random: pass rng=<int seed> or a numpy/torch Generator"
             )
         if isinstance(rng, bool) or not isinstance(
             rng, int | np.integer | np.random.Generator | torch.Generator
         ):
-            raise TypeError(
+            raise ArgumentTypeError(
                 f"{transform}: rng must be an int seed or a numpy/torch Generator, "
                 f"got {type(rng).__name__}"
             )

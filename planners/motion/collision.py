@@ -23,6 +23,8 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
+from robots.checks import ArgumentValueError
+
 #: Default largest joint-space step (Euclidean norm over the arm joints, radians) between two
 #: configurations checked along an edge. At Baxter's reach (about 1.2 m from the shoulder) it
 #: moves the gripper by at most about 2.4 cm.
@@ -51,7 +53,7 @@ def bisection_order(count: int) -> np.ndarray:
         A permutation of ``range(count)``, read-only.
     """
     if count < 0:
-        raise ValueError(f"count must be >= 0, got {count}")
+        raise ArgumentValueError(f"count must be >= 0, got {count}")
     order: list[int] = []
     intervals = deque([(0, count - 1)])
     while intervals:
@@ -81,7 +83,7 @@ def edge_check_order(count: int) -> np.ndarray:
         A permutation of ``range(count)``, read-only.
     """
     if count < 1:
-        raise ValueError(f"an edge has at least one configuration, got {count}")
+        raise ArgumentValueError(f"an edge has at least one configuration, got {count}")
     order = np.concatenate([[count - 1], bisection_order(count - 1)]).astype(np.int64)
     order.setflags(write=False)
     return order
@@ -91,7 +93,7 @@ def _pairs_with(collision_model: pin.GeometryModel, names: Sequence[str]) -> lis
     """Indices of the collision pairs that involve a geometry of one of ``names``."""
     unknown = [name for name in names if not collision_model.existGeometryName(name)]
     if unknown:
-        raise ValueError(f"the collision model has no geometries named {unknown}")
+        raise ArgumentValueError(f"the collision model has no geometries named {unknown}")
     ids = {collision_model.getGeometryId(name) for name in names}
     return [
         index
@@ -141,17 +143,19 @@ class CollisionChecker:
         obstacle_names: Sequence[str] = (),
     ) -> None:
         if not resolution > 0.0 or not math.isfinite(resolution):
-            raise ValueError(f"resolution must be a positive number of radians, got {resolution}")
+            raise ArgumentValueError(
+                f"resolution must be a positive number of radians, got {resolution}"
+            )
         if not clearance >= 0.0 or not math.isfinite(clearance):
-            raise ValueError(f"clearance must be a finite distance >= 0 m, got {clearance}")
+            raise ArgumentValueError(f"clearance must be a finite distance >= 0 m, got {clearance}")
         if len(collision_model.collisionPairs) == 0:
-            raise ValueError("the collision model has no collision pairs to check")
+            raise ArgumentValueError("the collision model has no collision pairs to check")
         self.model = model
         self.collision_model = collision_model
         self.lower = np.asarray(lower, dtype=np.float64).copy()
         self.upper = np.asarray(upper, dtype=np.float64).copy()
         if self.lower.shape != (model.nq,) or self.upper.shape != (model.nq,):
-            raise ValueError(f"lower and upper must have shape ({model.nq},)")
+            raise ArgumentValueError(f"lower and upper must have shape ({model.nq},)")
         self.resolution = float(resolution)
         self.clearance = float(clearance)
         self._data = model.createData()
@@ -212,7 +216,7 @@ class CollisionChecker:
         """
         q = np.asarray(q, dtype=np.float64)
         if q.shape != (self.nq,):
-            raise ValueError(f"configuration must have shape ({self.nq},), got {q.shape}")
+            raise ArgumentValueError(f"configuration must have shape ({self.nq},), got {q.shape}")
         return self.within_limits(q) and not self.in_collision(q)
 
     def collisions(self, configurations: np.ndarray, *, stop_at_first: bool = False) -> np.ndarray:
@@ -232,7 +236,7 @@ class CollisionChecker:
         """
         configurations = np.ascontiguousarray(configurations, dtype=np.float64)
         if configurations.ndim != 2 or configurations.shape[1] != self.nq:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"configurations must have shape (N, {self.nq}), got {configurations.shape}"
             )
         flags = np.zeros(len(configurations), dtype=bool)
@@ -285,7 +289,7 @@ class CollisionChecker:
         """
         path = np.asarray(path, dtype=np.float64)
         if path.ndim != 2 or path.shape[1] != self.nq or len(path) == 0:
-            raise ValueError(f"path must have shape (K >= 1, {self.nq}), got {path.shape}")
+            raise ArgumentValueError(f"path must have shape (K >= 1, {self.nq}), got {path.shape}")
         if not self.is_valid(path[0]):
             return False
         return all(self.motion_valid(a, b) for a, b in zip(path[:-1], path[1:], strict=True))

@@ -21,6 +21,7 @@ from ompl import util as ou
 from planners.motion.collision import CollisionChecker
 from planners.motion.errors import PlannerStatistics, PlannerTimeout, UnknownPlanner
 from planners.timing import timed
+from robots.checks import ArgumentValueError, as_seed, check_number, check_vector
 
 # Planner progress messages would flood every query; warnings and errors still show.
 ou.setLogLevel(ou.LOG_WARN)
@@ -48,6 +49,31 @@ _HAS_RANGE = {"RRTConnect", "RRT", "RRTstar", "InformedRRTstar", "SORRTstar"}
 _HAS_RANGE |= {"KPIECE1", "BKPIECE1", "LBKPIECE1"}
 
 
+#: Shortest tree extension accepted, radians. RRT-Connect's connect step extends towards the
+#: other tree until it stops advancing without looking at the time limit: about
+#: distance / range edge checks, which a range of 1e-9 rad makes endless.
+MIN_PLANNER_RANGE = 1e-2
+#: Longest tree extension accepted, radians (well beyond the 7-joint arm's whole range).
+MAX_PLANNER_RANGE = 100.0
+
+
+def check_timeout(timeout_s: float) -> float:
+    """``timeout_s`` as a float in (0, inf] seconds (``inf``: no limit, until a solution)."""
+    return check_number(timeout_s, "timeout_s", minimum=0.0, low_open=True, allow_inf=True)
+
+
+def check_planner_range(planner_range: float | None, planner: str) -> float | None:
+    """``planner_range`` as a float in [:data:`MIN_PLANNER_RANGE`, :data:`MAX_PLANNER_RANGE`]
+    radians, for a planner that has a range; ``None`` as it is."""
+    if planner_range is None:
+        return None
+    if planner not in _HAS_RANGE:
+        raise ArgumentValueError(f"planner_range: planner {planner!r} has no range setting")
+    return check_number(
+        planner_range, "planner_range", minimum=MIN_PLANNER_RANGE, maximum=MAX_PLANNER_RANGE
+    )
+
+
 def check_planner_name(name: str) -> str:
     """Return ``name`` if OMPL offers a planner of that name, else raise :class:`UnknownPlanner`."""
     if name not in _PLANNER_CLASSES:
@@ -63,9 +89,10 @@ def ompl_seed(rng: int | np.random.Generator) -> int:
     """
     if isinstance(rng, np.random.Generator):
         return int(rng.integers(1, 2**32))
-    if isinstance(rng, bool) or not isinstance(rng, int | np.integer):
-        raise TypeError(f"rng must be an int seed or a numpy Generator, got {type(rng).__name__}")
-    return int(rng)
+    seed = as_seed(rng, name="OMPL")
+    if not 0 < seed < 2**32:
+        raise ArgumentValueError(f"OMPL: rng must be an int seed in 1 .. 2**32 - 1, got {seed}")
+    return seed
 
 
 def seed_ompl(seed: int) -> None:
@@ -75,7 +102,7 @@ def seed_ompl(seed: int) -> None:
     the message is silenced here because re-seeding per query is intended.
     """
     if not 0 < int(seed) < 2**32:
-        raise ValueError(f"OMPL seeds must be within 1 .. 2**32 - 1, got {seed}")
+        raise ArgumentValueError(f"OMPL seeds must be within 1 .. 2**32 - 1, got {seed}")
     level = ou.getLogLevel()
     ou.setLogLevel(ou.LOG_NONE)
     try:
@@ -135,12 +162,13 @@ def plan_joint_path(
     planner : str
         One of :data:`PLANNER_NAMES`.
     timeout_s : float
-        Planning time limit, seconds.
+        Planning time limit, seconds, in (0, inf]; ``inf`` plans until a solution is found.
     rng : int or numpy.random.Generator
         Seed of OMPL's random number generators (1 .. 2**32 - 1), or a generator that draws
         it (:func:`ompl_seed`).
     planner_range : float, optional
-        Longest tree extension, radians (planners with a range only); OMPL's default otherwise.
+        Longest tree extension, radians, in [:data:`MIN_PLANNER_RANGE`,
+        :data:`MAX_PLANNER_RANGE`] (planners with a range only); OMPL's default otherwise.
 
     Returns
     -------
@@ -152,16 +180,17 @@ def plan_joint_path(
         If ``planner`` is not offered.
     PlannerTimeout
         If no exact solution was found within ``timeout_s``.
+    robots.checks.ArgumentValueError, robots.checks.ArgumentTypeError
+        ``timeout_s`` not in (0, inf], ``planner_range`` not in
+        [:data:`MIN_PLANNER_RANGE`, :data:`MAX_PLANNER_RANGE`] or given to a planner without
+        a range, ``start`` / ``goal`` not finite ``(nq,)`` vectors, a seed out of range.
     """
     check_planner_name(planner)
-    if not timeout_s > 0.0:
-        raise ValueError(f"timeout_s must be positive, got {timeout_s}")
+    timeout_s = check_timeout(timeout_s)
+    planner_range = check_planner_range(planner_range, planner)
     nq = checker.nq
-    start = np.asarray(start, dtype=np.float64)
-    goal = np.asarray(goal, dtype=np.float64)
-    for label, q in (("start", start), ("goal", goal)):
-        if q.shape != (nq,):
-            raise ValueError(f"{label} must have shape ({nq},), got {q.shape}")
+    start = check_vector(start, "start", length=nq)
+    goal = check_vector(goal, "goal", length=nq)
     seed_ompl(ompl_seed(rng))
     space = ob.RealVectorStateSpace(nq)
     bounds = ob.RealVectorBounds(nq)
@@ -189,16 +218,17 @@ def plan_joint_path(
     setup.setOptimizationObjective(objective)
     ompl_planner = _PLANNER_CLASSES[planner](space_information)
     if planner_range is not None:
-        if planner not in _HAS_RANGE:
-            raise ValueError(f"planner {planner!r} has no range setting")
-        if not planner_range > 0.0:
-            raise ValueError(f"planner_range must be positive, got {planner_range}")
-        ompl_planner.setRange(float(planner_range))
+        ompl_planner.setRange(planner_range)
     setup.setPlanner(ompl_planner)
     before = (checker.state_checks, checker.motion_checks, checker.states_in_edges)
-    termination = ob.plannerOrTerminationCondition(
-        ob.timedPlannerTerminationCondition(float(timeout_s)),
-        ob.exactSolnPlannerTerminationCondition(setup.getProblemDefinition()),
+    solved = ob.exactSolnPlannerTerminationCondition(setup.getProblemDefinition())
+    # OMPL's timed condition turns an infinite duration into a deadline in the past.
+    termination = (
+        solved
+        if timeout_s == float("inf")
+        else ob.plannerOrTerminationCondition(
+            ob.timedPlannerTerminationCondition(timeout_s), solved
+        )
     )
     with timed() as clock:
         status = setup.solve(termination)

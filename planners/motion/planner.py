@@ -14,12 +14,19 @@ from planners.motion.errors import (
     PlannerStatistics,
     StartInCollision,
 )
-from planners.motion.ompl_planning import check_planner_name, ompl_seed, plan_joint_path
+from planners.motion.ompl_planning import (
+    check_planner_name,
+    check_planner_range,
+    check_timeout,
+    ompl_seed,
+    plan_joint_path,
+)
 from planners.motion.shortcut import path_length, shorten_path
 from planners.motion.time_parameterisation import default_acceleration_limit, time_parameterise
 from planners.motion.trajectory import JointTrajectory
 from planners.timing import timed
 from robots.baxter import BaxterModel
+from robots.checks import ArgumentTypeError, ArgumentValueError, check_integer, check_vector
 from robots.kinematics import IKError, solve_ik
 
 #: RRT-Connect's longest extension, radians. OMPL's default (a fifth of the joint space's
@@ -113,23 +120,32 @@ class MotionPlanner:
         direct_first: bool = True,
     ):
         if robot.arm is None:
-            raise ValueError("MotionPlanner needs a one-arm model: load_baxter('left'/'right')")
+            raise ArgumentValueError(
+                "MotionPlanner needs a one-arm model: load_baxter('left'/'right')"
+            )
         self.robot = robot
         self.arm = robot.arm
         self.planner = check_planner_name(planner)
         self.checker = CollisionChecker.for_robot(robot, resolution=resolution, clearance=clearance)
         self.velocity_limit = np.asarray(robot.velocity_limit, dtype=np.float64)
-        self.acceleration_limit = (
-            default_acceleration_limit(self.velocity_limit)
-            if acceleration_limit is None
-            else np.asarray(acceleration_limit, dtype=np.float64)
+        if acceleration_limit is None:
+            self.acceleration_limit = default_acceleration_limit(self.velocity_limit)
+        else:
+            self.acceleration_limit = check_vector(
+                acceleration_limit, "acceleration_limit", length=len(self.velocity_limit)
+            )
+            if not (self.acceleration_limit > 0).all():
+                raise ArgumentValueError(
+                    f"acceleration_limit must be positive, got {self.acceleration_limit.tolist()}"
+                )
+        self.shortcut_attempts = check_integer(
+            shortcut_attempts, "shortcut_attempts", minimum=0, maximum=100_000
         )
-        if shortcut_attempts < 0:
-            raise ValueError(f"shortcut_attempts must be >= 0, got {shortcut_attempts}")
-        self.shortcut_attempts = shortcut_attempts
         if planner_range is None and planner == "RRTConnect":
             planner_range = RRT_CONNECT_RANGE
-        self.planner_range = planner_range
+        self.planner_range = check_planner_range(planner_range, planner)
+        if not isinstance(direct_first, bool):
+            raise ArgumentTypeError(f"direct_first must be True or False, got {direct_first!r}")
         self.direct_first = direct_first
 
     @property
@@ -183,7 +199,7 @@ class MotionPlanner:
         start, goal : np.ndarray, shape (7,)
             Configurations of the arm, radians.
         timeout_s : float
-            Planner time limit, seconds.
+            Planner time limit, seconds, in (0, inf] (``inf``: until a solution is found).
         rng : int or numpy.random.Generator
             An integer seeds OMPL (1 .. 2**32 - 1) and the shortcutting; a generator draws
             OMPL's seed (:func:`~planners.motion.ompl_planning.ompl_seed`) and then shortcuts.
@@ -200,6 +216,9 @@ class MotionPlanner:
         InvalidPath
             ``verify`` found an invalid edge.
         """
+        timeout_s = check_timeout(timeout_s)
+        if not isinstance(verify, bool):
+            raise ArgumentTypeError(f"verify must be True or False, got {verify!r}")
         start = self.check_start(start)
         goal = self.check_goal(goal)
         counters = (self.checker.state_checks, self.checker.motion_checks)
@@ -275,7 +294,12 @@ class MotionPlanner:
         GoalUnreachable
             Out of reach, or no collision-free solution found.
         """
-        target = np.asarray(target, dtype=np.float64)
+        try:
+            target = np.asarray(target, dtype=np.float64)
+        except (TypeError, ValueError) as error:
+            raise ArgumentTypeError(
+                f"target must be a (4, 4) pose or a (3,) position, got {target!r}"
+            ) from error
         mode = "top_down" if target.shape == (3,) else "pose"
         try:
             solution = solve_ik(self.robot, target, mode=mode, q0=q0, rng=rng, collision_free=True)
@@ -311,7 +335,7 @@ class MotionPlanner:
         """
         displacement = np.asarray(displacement, dtype=np.float64)
         if displacement.shape != (3,) or not np.all(np.isfinite(displacement)):
-            raise ValueError(f"displacement must be a finite 3-vector, got {displacement}")
+            raise ArgumentValueError(f"displacement must be a finite 3-vector, got {displacement}")
         # cartesian_waypoints checks the start (limits, collisions); here only its shape
         origin = self.robot.forward_kinematics(self.robot.check_q(start))[:3, 3]
         return self.cartesian_waypoints(start, origin + displacement[None, :], step=step)
@@ -345,11 +369,11 @@ class MotionPlanner:
         start = self.check_start(start)
         points = np.asarray(points, dtype=np.float64)
         if points.ndim != 2 or points.shape[1] != 3 or len(points) == 0:
-            raise ValueError(f"points must have shape (P >= 1, 3), got {points.shape}")
+            raise ArgumentValueError(f"points must have shape (P >= 1, 3), got {points.shape}")
         if not np.all(np.isfinite(points)):
-            raise ValueError("points must be finite")
+            raise ArgumentValueError("points must be finite")
         if not step > 0.0:
-            raise ValueError(f"step must be positive, got {step}")
+            raise ArgumentValueError(f"step must be positive, got {step}")
         pose = self.robot.forward_kinematics(start)
         corners = np.vstack([pose[:3, 3], points])
         targets = []

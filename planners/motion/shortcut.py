@@ -13,6 +13,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 EdgeCheck = Callable[[np.ndarray, np.ndarray], bool]
 
 
@@ -20,7 +22,7 @@ def path_length(path: np.ndarray) -> float:
     """Joint-space length of a piecewise-linear path (sum of Euclidean edge lengths, radians)."""
     path = np.asarray(path, dtype=np.float64)
     if path.ndim != 2 or len(path) == 0:
-        raise ValueError(f"path must have shape (K >= 1, nq), got {path.shape}")
+        raise ArgumentValueError(f"path must have shape (K >= 1, nq), got {path.shape}")
     return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
 
 
@@ -96,11 +98,11 @@ def random_shortcuts(
         configurations at most ``resolution`` apart (or checked whole when none is given).
     """
     if attempts < 0:
-        raise ValueError(f"attempts must be >= 0, got {attempts}")
+        raise ArgumentValueError(f"attempts must be >= 0, got {attempts}")
     if not 0.0 <= min_gain < 1.0:
-        raise ValueError(f"min_gain must be within [0, 1), got {min_gain}")
+        raise ArgumentValueError(f"min_gain must be within [0, 1), got {min_gain}")
     if resolution is not None and not resolution > 0.0:
-        raise ValueError(f"resolution must be positive, got {resolution}")
+        raise ArgumentValueError(f"resolution must be positive, got {resolution}")
     path = np.asarray(path, dtype=np.float64)
     # Checked intervals of each edge; a partial edge cut at a checked configuration keeps
     # the intervals on its side.

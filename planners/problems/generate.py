@@ -15,6 +15,7 @@ from planners.problems.library import save_problem_set
 from planners.problems.problem import MotionProblem
 from planners.problems.scene import TABLE_TOP_Z, Obstacle, basket, table
 from robots.baxter import READY_POSE, BaxterModel, arm_joint_names, load_baxter
+from robots.checks import ArgumentValueError
 from robots.kinematics import IKError, solve_ik
 
 
@@ -204,7 +205,7 @@ def random_problems(
         If a problem needs more than ``max_attempts`` draws.
     """
     if count < 0 or boxes < 0:
-        raise ValueError("count and boxes must be >= 0")
+        raise ArgumentValueError("count and boxes must be >= 0")
     rng = np.random.default_rng(rng)
     problems = []
     for index in range(count):
