@@ -29,7 +29,13 @@ class Compose(BatchTransform):
     """
 
     def __init__(self, transforms: Sequence[Transform]) -> None:
-        self.transforms = list(transforms)
+        self.transforms = _transform_list(transforms, "Compose")
+        for index, transform in enumerate(self.transforms):
+            if not callable(transform):
+                raise ArgumentTypeError(
+                    f"Compose: transforms[{index}] must be a transform (a callable on Data), "
+                    f"got {transform!r}"
+                )
 
     def _apply(self, data: Data, where: torch.Tensor | None) -> Data:
         whole = where is None or bool(where.all())
@@ -77,23 +83,36 @@ class RandomChoice(BatchTransform):
         rng: Rng,
         weights: Sequence[float] | None = None,
     ) -> None:
-        self.transforms = list(transforms)
+        self.transforms = _transform_list(transforms, "RandomChoice")
         if not self.transforms:
             raise ArgumentValueError("RandomChoice needs at least one transform")
-        for transform in self.transforms:
+        for index, transform in enumerate(self.transforms):
             if not isinstance(transform, BatchTransform):
                 raise ArgumentTypeError(
-                    f"RandomChoice branches must be graphcloth transforms, got {transform!r}"
+                    f"RandomChoice: transforms[{index}] must be a graphcloth transform, "
+                    f"got {transform!r}"
                 )
         if weights is None:
             weights = [1.0] * len(self.transforms)
-        probabilities = np.asarray(weights, dtype=np.float64)
+        if isinstance(weights, str | bytes):
+            raise ArgumentTypeError(f"RandomChoice: weights must be numbers, got {weights!r}")
+        try:
+            probabilities = np.asarray(weights, dtype=np.float64)
+        except (TypeError, ValueError) as error:
+            raise ArgumentTypeError(
+                f"RandomChoice: weights must be numbers, got {weights!r}"
+            ) from error
         if probabilities.shape != (len(self.transforms),):
             raise ArgumentValueError(
-                f"need {len(self.transforms)} weights, got {len(probabilities)}"
+                f"RandomChoice: weights must be {len(self.transforms)} numbers (one per "
+                f"transform), got shape {probabilities.shape}"
             )
-        if np.any(probabilities < 0) or probabilities.sum() <= 0:
-            raise ArgumentValueError("weights must be non-negative with a positive sum")
+        if not np.isfinite(probabilities).all() or np.any(probabilities < 0):
+            raise ArgumentValueError(
+                f"RandomChoice: weights must be finite and >= 0, got {probabilities.tolist()}"
+            )
+        if probabilities.sum() <= 0:
+            raise ArgumentValueError("RandomChoice: weights must not all be zero")
         self.probabilities = probabilities / probabilities.sum()
         self.keys = KeySource(rng, "RandomChoice")
 
@@ -112,3 +131,16 @@ class RandomChoice(BatchTransform):
     def __repr__(self) -> str:
         inner = ", ".join(repr(t) for t in self.transforms)
         return f"{type(self).__name__}([{inner}], p={self.probabilities.round(3).tolist()})"
+
+
+def _transform_list(transforms: Sequence[Transform], name: str) -> list[Transform]:
+    """``transforms`` as a list, refusing a single transform or a non-sequence."""
+    if (
+        callable(transforms)
+        or isinstance(transforms, str | bytes)
+        or not hasattr(transforms, "__iter__")
+    ):
+        raise ArgumentTypeError(
+            f"{name}: transforms must be a list of transforms, got {transforms!r}"
+        )
+    return list(transforms)

@@ -23,18 +23,26 @@ from graphcloth.augment.base import (
     set_graph_values,
 )
 from graphcloth.augment.diffusion import adjacency_stack, heat_dense, ppr_dense
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, check_integer, check_number
+
+#: Entries kept per node when neither ``top_k`` nor ``eps`` is given.
+DEFAULT_TOP_K = 16
+#: Longest heat diffusion time: beyond it the kernel is uniform to float precision, and at
+#: ``inf`` its entries are NaN.
+MAX_HEAT_TIME = 100.0
 
 
-def _check_sparsification(top_k: int | None, eps: float | None) -> None:
-    if (top_k is None) == (eps is None):
+def _sparsification(top_k: int | None, eps: float | None) -> tuple[int | None, float | None]:
+    """``(top_k, eps)``: exactly one set (``top_k`` defaults to :data:`DEFAULT_TOP_K`)."""
+    if top_k is not None and eps is not None:
         raise ArgumentValueError(
-            "give exactly one of top_k (entries kept per node) or eps (threshold)"
+            f"give one of top_k (entries kept per node) or eps (threshold), not both: got "
+            f"top_k={top_k!r}, eps={eps!r}"
         )
-    if top_k is not None and top_k < 1:
-        raise ArgumentValueError(f"top_k must be >= 1, got {top_k}")
-    if eps is not None and not eps > 0.0:
-        raise ArgumentValueError(f"eps must be positive, got {eps}")
+    if eps is not None:
+        return None, check_number(eps, "eps", minimum=0.0, maximum=1.0, low_open=True)
+    top_k = DEFAULT_TOP_K if top_k is None else top_k
+    return check_integer(top_k, "top_k", minimum=1), None
 
 
 def local_adjacency(
@@ -78,7 +86,7 @@ class _DiffusionTransform(BatchTransform):
     name = "diffusion"
 
     def __init__(self, *, top_k: int | None, eps: float | None) -> None:
-        _check_sparsification(top_k, eps)
+        top_k, eps = _sparsification(top_k, eps)
         self.top_k = top_k
         self.eps = eps
 
@@ -205,17 +213,17 @@ class PPRDiffusion(_DiffusionTransform):
     alpha : float
         Teleport probability in (0, 1]. Default 0.2 (MVGRL).
     top_k : int or None
-        Keep the ``top_k`` largest entries per node (row of ``S``). Default 16.
+        Keep the ``top_k`` (>= 1) largest entries per node (row of ``S``). Default 16 when
+        ``eps`` is not given.
     eps : float or None
-        Instead of ``top_k``: keep entries >= ``eps``. Give exactly one of the two.
+        Instead of ``top_k``: keep entries >= ``eps``, in (0, 1]. Giving both is refused.
     """
 
     name = "ppr"
 
-    def __init__(self, alpha: float = 0.2, *, top_k: int | None = 16, eps: float | None = None):
-        if not 0.0 < alpha <= 1.0:
-            raise ArgumentValueError(f"alpha must be in (0, 1], got {alpha}")
-        super().__init__(top_k=None if eps is not None else top_k, eps=eps)
+    def __init__(self, alpha: float = 0.2, *, top_k: int | None = None, eps: float | None = None):
+        alpha = check_number(alpha, "alpha", minimum=0.0, maximum=1.0, low_open=True)
+        super().__init__(top_k=top_k, eps=eps)
         self.alpha = alpha
 
     def dense(self, adjacencies: torch.Tensor) -> torch.Tensor:
@@ -231,19 +239,19 @@ class HeatDiffusion(_DiffusionTransform):
     Parameters
     ----------
     t : float
-        Diffusion time, > 0. Default 5 (MVGRL).
+        Diffusion time in (0, :data:`MAX_HEAT_TIME`]. Default 5 (MVGRL).
     top_k : int or None
-        Keep the ``top_k`` largest entries per node. Default 16.
+        Keep the ``top_k`` (>= 1) largest entries per node. Default 16 when ``eps`` is not
+        given.
     eps : float or None
-        Instead of ``top_k``: keep entries >= ``eps``. Give exactly one of the two.
+        Instead of ``top_k``: keep entries >= ``eps``, in (0, 1]. Giving both is refused.
     """
 
     name = "heat"
 
-    def __init__(self, t: float = 5.0, *, top_k: int | None = 16, eps: float | None = None):
-        if not t > 0.0:
-            raise ArgumentValueError(f"diffusion time t must be positive, got {t}")
-        super().__init__(top_k=None if eps is not None else top_k, eps=eps)
+    def __init__(self, t: float = 5.0, *, top_k: int | None = None, eps: float | None = None):
+        t = check_number(t, "t", minimum=0.0, maximum=MAX_HEAT_TIME, low_open=True)
+        super().__init__(top_k=top_k, eps=eps)
         self.t = t
 
     def dense(self, adjacencies: torch.Tensor) -> torch.Tensor:

@@ -107,6 +107,20 @@ class LeafDiffusion(BatchTransform):
         device = pos.device
         total = int(ptr[-1])
         old = data.edge_index
+        # Edges are keyed as u * total + v below: an index outside the graph would decode to
+        # another (or a missing) node.
+        if old is None or old.dim() != 2 or old.shape[0] != 2:
+            raise ArgumentValueError("leaf diffusion needs data.edge_index of shape (2, E)")
+        if old.numel() and (int(old.min()) < 0 or int(old.max()) >= total):
+            outside = int(old.max()) if int(old.max()) >= total else int(old.min())
+            raise ArgumentValueError(
+                f"data.edge_index refers to node {outside}, outside the graph's {total} nodes"
+            )
+        if data.node_kind.shape != (total,):
+            raise ArgumentValueError(
+                f"data.node_kind must hold one kind per node ({total}), got shape "
+                f"{tuple(data.node_kind.shape)}"
+            )
         is_leaf = (data.node_kind == LEAF) & where[batch]
         leaves = torch.nonzero(is_leaf).flatten()
         leaf_graph = batch[leaves]

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from robots.checks import ArgumentTypeError, ArgumentValueError
+from robots.checks import ArgumentTypeError, ArgumentValueError, as_seed
 
 Rng = int | np.random.Generator | torch.Generator
 
@@ -107,7 +107,9 @@ class KeySource:
                 f"got {type(rng).__name__}"
             )
         self.generator = (
-            np.random.default_rng(int(rng)) if isinstance(rng, int | np.integer) else rng
+            np.random.default_rng(as_seed(rng, name=transform))
+            if isinstance(rng, int | np.integer)
+            else rng
         )
 
     def next_key(self) -> int:

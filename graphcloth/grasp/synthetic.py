@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robots.checks import as_generator
+
 __all__ = ["Ridge", "synthetic_ridge"]
 
 
@@ -43,7 +45,7 @@ def synthetic_ridge(
     distance: float = 1.0,
     tilt: float = 0.0,
     noise: float = 0.0,
-    rng: int | np.random.Generator | None = None,
+    rng: int | np.random.Generator,
 ) -> Ridge:
     """A flat surface at ``distance`` with a Gaussian ridge through a random point near the centre.
 
@@ -64,14 +66,14 @@ def synthetic_ridge(
         Depth slope of the surface along x, metres per pixel (a table seen at an angle).
     noise : float
         Standard deviation of Gaussian depth noise, metres.
-    rng : int, numpy.random.Generator or None
-        Seed or generator for the crest point and the noise.
+    rng : int or numpy.random.Generator
+        Seed (>= 0) or generator for the crest point and the noise (required).
 
     Returns
     -------
     Ridge
     """
-    rng = np.random.default_rng(rng)
+    rng = as_generator(rng, name="synthetic_pile")
     h, w = shape
     crest = (w / 2 + rng.uniform(-w / 8, w / 8), h / 2 + rng.uniform(-h / 8, h / 8))
     angle = np.radians(angle_deg)

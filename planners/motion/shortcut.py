@@ -13,7 +13,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_generator
 
 EdgeCheck = Callable[[np.ndarray, np.ndarray], bool]
 
@@ -174,7 +174,7 @@ def shorten_path(
     -------
     np.ndarray, shape (M, nq)
     """
-    generator = np.random.default_rng(rng)
+    generator = as_generator(rng, name="shorten_path")
     checked = remembered(edge_valid)
     shorter = skip_vertices(path, checked)
     shorter = random_shortcuts(

@@ -15,7 +15,7 @@ from planners.problems.library import save_problem_set
 from planners.problems.problem import MotionProblem
 from planners.problems.scene import TABLE_TOP_Z, Obstacle, basket, table
 from robots.baxter import READY_POSE, BaxterModel, arm_joint_names, load_baxter
-from robots.checks import ArgumentValueError
+from robots.checks import as_generator, check_integer
 from robots.kinematics import IKError, solve_ik
 
 
@@ -204,9 +204,10 @@ def random_problems(
     ProblemGenerationError
         If a problem needs more than ``max_attempts`` draws.
     """
-    if count < 0 or boxes < 0:
-        raise ArgumentValueError("count and boxes must be >= 0")
-    rng = np.random.default_rng(rng)
+    check_integer(count, "count", minimum=0)
+    check_integer(boxes, "boxes", minimum=0, maximum=100)
+    check_integer(max_attempts, "max_attempts", minimum=1)
+    rng = as_generator(rng, name="random_problems")
     problems = []
     for index in range(count):
         for _ in range(max_attempts):
