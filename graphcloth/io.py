@@ -45,7 +45,12 @@ def _open(path: str | Path) -> Image.Image:
     """Open an image file and check its declared size before anything is decoded."""
     try:
         image = Image.open(path)
-    except (OSError, UnidentifiedImageError, SyntaxError, Image.DecompressionBombError) as error:
+    except Image.DecompressionBombError as error:  # Pillow's own check, at twice its limit
+        raise ImageReadError(
+            f"{path} declares too large an image ({error}); the reader takes at most "
+            f"{MAX_IMAGE_PIXELS} pixels (graphcloth.io.MAX_IMAGE_PIXELS)"
+        ) from error
+    except (OSError, UnidentifiedImageError, SyntaxError) as error:
         raise ImageReadError(f"cannot read an image from {path}: {error}") from error
     width, height = image.size
     if width * height > MAX_IMAGE_PIXELS or width < 1 or height < 1:

@@ -212,14 +212,14 @@ def estimate_garment_mask(
         The mask found breaks the one-garment rule of
         :func:`graphcloth.graphs.region.single_garment`.
     robots.checks.ArgumentValueError, robots.checks.ArgumentTypeError
-        An option outside its range: ``border`` in [1, min(H, W) / 4], ``threshold`` > 0,
+        An option outside its range: ``border`` in [1, min(H, W) / 4], ``threshold`` in (0, 1000],
         ``min_area_fraction`` in (0, 1], ``second_component_ratio`` and ``min_confidence`` in
         [0, 1], ``work_size`` in [16, 8192].
     """
     image = validate_image(image)
     h, w = image.shape[:2]
     check_integer(border, "border", minimum=1, maximum=max(1, min(h, w) // 4))
-    check_number(threshold, "threshold", minimum=0, low_open=True)
+    check_number(threshold, "threshold", minimum=0, maximum=1000, low_open=True)
     check_number(min_area_fraction, "min_area_fraction", minimum=0, maximum=1, low_open=True)
     check_number(second_component_ratio, "second_component_ratio", minimum=0, maximum=1)
     check_integer(work_size, "work_size", minimum=16, maximum=8192)
@@ -361,7 +361,11 @@ def _largest_region(
     binary = cv2.morphologyEx(binary, cv2.MORPH_CLOSE, kernel)
     count, labels, stats, _ = cv2.connectedComponentsWithStats(binary, connectivity=8)
     if count < 2:
-        raise MaskError("no garment found in the image")
+        raise MaskError(
+            "no garment found: nothing in the image differs from its frame (the frame is the "
+            "background sample: a garment that covers the frame, or an image without one, "
+            "gives this)"
+        )
     areas = stats[1:, cv2.CC_STAT_AREA]
     order = np.argsort(areas)[::-1]
     largest = int(areas[order[0]])

@@ -141,8 +141,10 @@ def test_bad_inputs_raise_clear_errors():
         PPRDiffusion()(Data(edge_index=torch.zeros(2, 0, dtype=torch.long), num_nodes=0))
     with pytest.raises(ValueError, match="node count is unknown"):
         PPRDiffusion()(Data(edge_index=torch.tensor([[0, 1], [1, 0]])))
-    with pytest.raises(ValueError, match="exactly one"):
-        PPRDiffusion(top_k=None)
+    with pytest.raises(ValueError, match="not both"):
+        PPRDiffusion(top_k=3, eps=0.1)
+    with pytest.raises(ValueError, match="t must be"):
+        HeatDiffusion(t=float("inf"))
     with pytest.raises(ValueError, match="alpha"):
         PPRDiffusion(alpha=1.5)
     with pytest.raises(ValueError, match="positive"):
