@@ -292,3 +292,23 @@ def test_unwritable_outputs_name_the_path():
          "--viz", _output("plain", ".xyz")]
     )  # fmt: skip
     assert status == 1 and ".xyz" in stderr
+
+
+@pytest.mark.parametrize(
+    ("options", "named"),
+    [
+        (["--scenes", "0"], "--scenes"),
+        (["--workers", "0"], "--workers"),
+        (["--size", "0", "10"], "--size"),
+        (["--items", "towel", "hat"], "hat"),
+        (["--seed", "-1"], "--seed"),
+    ],
+)
+def test_dataset_piles_refuses_before_rendering(options, named):
+    status, _, stderr = run(["dataset", "piles", "--out", _output("plain", ""), *options])
+    assert status == 1 and named in stderr
+
+
+def test_demo_refuses_an_output_folder_under_a_file():
+    status, _, stderr = run(["demo", "--out", str(_folder() / "a-file" / "demo")])
+    assert status == 1 and "a-file" in stderr

@@ -6,6 +6,8 @@ import argparse
 import json
 from pathlib import Path
 
+from graphcloth.cli import UsageError
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``dataset piles``."""
@@ -39,12 +41,33 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     piles.set_defaults(func=run_piles)
 
 
+def check_piles_arguments(args: argparse.Namespace) -> None:
+    """Refuse out-of-range options before any scene is drawn (one-line errors)."""
+    from graphcloth.datasets.piles import TOWEL
+    from graphcloth.garments.categories import CATEGORIES
+    from robots.checks import check_integer
+
+    if args.scenes is not None:
+        check_integer(args.scenes, "--scenes", minimum=1)
+    check_integer(args.seed, "--seed", minimum=0)
+    check_integer(args.workers, "--workers", minimum=1, maximum=256)
+    if args.size is not None:
+        for side, name in zip(args.size, ("WIDTH", "HEIGHT"), strict=True):
+            check_integer(side, f"--size {name}", minimum=16, maximum=8192)
+    for item in args.items or ():
+        if item != TOWEL and item not in CATEGORIES:
+            raise UsageError(
+                f"--items: unknown category {item!r}; valid: {TOWEL}, {', '.join(CATEGORIES)}"
+            )
+
+
 def run_piles(args: argparse.Namespace) -> int:
     """Generate (or resume) the dataset; print a one-line summary."""
     from dataclasses import replace
 
     from graphcloth.datasets.piles import DATASET_SIZES, PileConfig, write_pile_dataset
 
+    check_piles_arguments(args)
     size = DATASET_SIZES["quick" if args.quick else "reference"]
     scenes = sum(size) if args.scenes is None else args.scenes
     config = PileConfig()
