@@ -208,9 +208,8 @@ def estimate_garment_mask(
     MaskError
         No garment found (the message says when the frame itself may be garment), several
         large regions, or a mask touching all borders.
-    graphcloth.graphs.GraphError
-        The mask found breaks the one-garment rule of
-        :func:`graphcloth.graphs.region.single_garment`.
+        Also when the mask found breaks the one-garment rule of
+        :func:`graphcloth.graphs.region.single_garment` (several regions, too thin).
     robots.checks.ArgumentValueError, robots.checks.ArgumentTypeError
         An option outside its range: ``border`` in [1, min(H, W) / 4], ``threshold`` in (0, 1000],
         ``min_area_fraction`` in (0, 1], ``second_component_ratio`` and ``min_confidence`` in
@@ -288,9 +287,12 @@ def _one_garment(mask: np.ndarray) -> np.ndarray:
     """The found mask under the library's one-garment rule (specks dropped; several garments or
     a too-thin one refused), the rule every entry point applies."""
     # Imported here: graphcloth.graphs.region imports validate_mask from this module.
-    from graphcloth.graphs.region import single_garment
+    from graphcloth.graphs.region import GraphError, single_garment
 
-    return single_garment(mask)
+    try:
+        return single_garment(mask)
+    except GraphError as error:  # a mask function's refusals are MaskErrors, callers catch them
+        raise MaskError(f"the garment mask found breaks the one-garment rule: {error}") from error
 
 
 # A cast shadow keeps at least this share of the table's brightness (a lamp, not a wall).
