@@ -182,6 +182,8 @@ def run_segment(args: argparse.Namespace) -> int:
     set_threads(args)
     if args.out.suffix.lower() != ".png":
         raise UsageError(f"--out {args.out}: the label image is a 16-bit PNG, name it .png")
+    if args.model is not None and not args.model.is_file():
+        raise UsageError(f"--model: no segmenter file at {args.model}")
     out = check_output_path(args.out, name="--out", image=True)
     graphs = None if args.graphs is None else check_output_path(args.graphs, name="--graphs")
     viz = None if args.viz is None else check_output_path(args.viz, name="--viz", image=True)
