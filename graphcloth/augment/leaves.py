@@ -24,6 +24,7 @@ from graphcloth.augment.base import (
 )
 from graphcloth.augment.edges import paths_of_graphs, paths_per_graph, straight_path, straight_paths
 from graphcloth.augment.perturb import LEAF
+from robots.checks import ArgumentValueError
 
 
 def leaf_pairs(leaves: np.ndarray) -> np.ndarray:
@@ -36,7 +37,9 @@ def leaf_pairs(leaves: np.ndarray) -> np.ndarray:
     """
     leaves = np.unique(np.asarray(leaves, dtype=np.int64))
     if len(leaves) < 2:
-        raise ValueError(f"leaf diffusion needs at least 2 leaf nodes, the graph has {len(leaves)}")
+        raise ArgumentValueError(
+            f"leaf diffusion needs at least 2 leaf nodes, the graph has {len(leaves)}"
+        )
     return np.array(list(itertools.combinations(leaves.tolist(), 2)), dtype=np.int64)
 
 
@@ -48,7 +51,7 @@ def add_leaf_edges(graph: nx.Graph) -> nx.Graph:
     node id to the higher one), as :class:`LeafDiffusion` does on a PyG ``Data``.
     """
     if graph.number_of_nodes() == 0:
-        raise ValueError("graph is empty (0 nodes)")
+        raise ArgumentValueError("graph is empty (0 nodes)")
     leaves = [node for node, kind in graph.nodes(data="kind") if kind == "leaf"]
     pairs = leaf_pairs(np.array(leaves, dtype=np.int64))
     result = graph.copy()
@@ -99,11 +102,25 @@ class LeafDiffusion(BatchTransform):
         pos = require_positions(data)
         require_structure_free(data, where, "LeafDiffusion")
         if data.get("node_kind") is None:
-            raise ValueError("leaf diffusion needs data.node_kind to find the leaves")
+            raise ArgumentValueError("leaf diffusion needs data.node_kind to find the leaves")
         batch, ptr = node_graph(data)
         device = pos.device
         total = int(ptr[-1])
         old = data.edge_index
+        # Edges are keyed as u * total + v below: an index outside the graph would decode to
+        # another (or a missing) node.
+        if old is None or old.dim() != 2 or old.shape[0] != 2:
+            raise ArgumentValueError("leaf diffusion needs data.edge_index of shape (2, E)")
+        if old.numel() and (int(old.min()) < 0 or int(old.max()) >= total):
+            outside = int(old.max()) if int(old.max()) >= total else int(old.min())
+            raise ArgumentValueError(
+                f"data.edge_index refers to node {outside}, outside the graph's {total} nodes"
+            )
+        if data.node_kind.shape != (total,):
+            raise ArgumentValueError(
+                f"data.node_kind must hold one kind per node ({total}), got shape "
+                f"{tuple(data.node_kind.shape)}"
+            )
         is_leaf = (data.node_kind == LEAF) & where[batch]
         leaves = torch.nonzero(is_leaf).flatten()
         leaf_graph = batch[leaves]
@@ -111,7 +128,7 @@ class LeafDiffusion(BatchTransform):
         short = where & (counts < 2)
         if bool(short.any()):
             bad = int(torch.nonzero(short)[0])
-            raise ValueError(
+            raise ArgumentValueError(
                 f"leaf diffusion needs at least 2 leaf nodes, graph {bad} has {int(counts[bad])}"
             )
         # Leaves of each graph in a padded (B, L) table, then every pair i < j of a row.
@@ -171,7 +188,7 @@ def _leaf_paths(
     flat = [path for paths in per_graph for path in paths]
     old_upper = old[0] < old[1]
     if len(flat) != int(old_upper.sum()):
-        raise ValueError(
+        raise ArgumentValueError(
             f"edge_path has {len(flat)} paths for {int(old_upper.sum())} undirected edges"
         )
     path_of_old = (torch.cumsum(old_upper.long(), 0) - 1).cpu().numpy()
