@@ -578,10 +578,13 @@ class StoreRecorder:
     drawn) and ``plan_k.json``; :meth:`finish` writes ``result.json`` and ``episode.mp4``.
     """
 
-    def __init__(self, out: str | Path) -> None:
+    def __init__(self, out: str | Path, *, fps: float = 10.0) -> None:
+        from graphcloth.pipeline.video import VideoWriter
+
         self.out = Path(out)
         self.out.mkdir(parents=True, exist_ok=True)
-        self.frames: list[np.ndarray] = []
+        # Frames are encoded as they come (H.264, streamed), not kept in memory.
+        self._video = VideoWriter(self.out / "episode.mp4", fps=fps)
         self._render: Callable[[], np.ndarray] | None = None
 
     def watch(self, render: Callable[[], np.ndarray]) -> None:
@@ -591,7 +594,7 @@ class StoreRecorder:
     def frame(self) -> None:
         """Grab one video frame."""
         if self._render is not None:
-            self.frames.append(self._render())
+            self._video.append(self._render())
 
     def viewed(self, view: StoreView) -> None:
         """Write the overlays (and the plan) of one look at the pile."""
@@ -610,12 +613,11 @@ class StoreRecorder:
             write_image(draw_plan(view.rgb, view.plan), f"{stem}_plan.png")
             view.plan.save(self.out / f"plan_{view.attempt}.json")
 
-    def finish(self, result: StoreResult, *, fps: float = 10.0) -> dict[str, Path]:
-        """Write ``result.json`` and ``episode.mp4`` (if frames were grabbed)."""
-        from graphcloth.pipeline.video import write_video
-
+    def finish(self, result: StoreResult) -> dict[str, Path]:
+        """Write ``result.json`` and close ``episode.mp4`` (written if frames were grabbed)."""
         written = {"result": self.out / "result.json"}
         result.save(written["result"])
-        if self.frames:
-            written["video"] = write_video(self.frames, self.out / "episode.mp4", fps=fps)
+        self._video.close()
+        if self._video.frame_count:
+            written["video"] = self._video.path
         return written
