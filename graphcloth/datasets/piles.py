@@ -39,6 +39,7 @@ import numpy as np
 from tqdm import tqdm
 
 from graphcloth.garments import check_category, sample_shape
+from robots.checks import ArgumentValueError
 
 __all__ = [
     "DATASET_SIZES",
@@ -205,21 +206,23 @@ class PileConfig:
 
     def __post_init__(self) -> None:
         if not self.items:
-            raise ValueError("a pile needs at least one item")
+            raise ArgumentValueError("a pile needs at least one item")
         if len(self.items) > 255:
-            raise ValueError(f"at most 255 items fit a label image, got {len(self.items)}")
+            raise ArgumentValueError(f"at most 255 items fit a label image, got {len(self.items)}")
         for category in self.items:
             if category != TOWEL:
                 check_category(category)
         width, height = self.image_size
         if width < 16 or height < 16:
-            raise ValueError(f"image size must be at least 16x16, got {self.image_size}")
+            raise ArgumentValueError(f"image size must be at least 16x16, got {self.image_size}")
         for name in ("scale", "edge_length", "settle_s", "timestep", "camera_height"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be positive, got {value}")
+                raise ArgumentValueError(f"{name} must be positive, got {value}")
         if not 0.0 <= self.close_colour_share <= 1.0:
-            raise ValueError(f"close_colour_share must be in [0, 1], got {self.close_colour_share}")
+            raise ArgumentValueError(
+                f"close_colour_share must be in [0, 1], got {self.close_colour_share}"
+            )
 
     def to_json(self) -> dict:
         """Plain JSON types (tuples as lists)."""
@@ -306,7 +309,7 @@ def sample_pile_items(
 def pile_split(scenes: int) -> tuple[int, int]:
     """(train, validation) counts of a dataset of ``scenes``, in the reference proportion."""
     if scenes < 1:
-        raise ValueError(f"a dataset needs at least one scene, got {scenes}")
+        raise ArgumentValueError(f"a dataset needs at least one scene, got {scenes}")
     train, val = DATASET_SIZES["reference"]
     n_val = int(round(scenes * val / (train + val)))
     n_val = min(max(n_val, 1 if scenes > 1 else 0), scenes - 1 if scenes > 1 else 0)
@@ -432,7 +435,7 @@ def build_pile_world(config: PileConfig, seed: int, index: int) -> PileWorld:
     from robots.simulation import Simulation
 
     if seed < 0 or index < 0:
-        raise ValueError(f"seed and index must be >= 0, got {seed}, {index}")
+        raise ArgumentValueError(f"seed and index must be >= 0, got {seed}, {index}")
     workcell, spec = _pile_world(config)
     rng = np.random.default_rng([seed, index])
     items = sample_pile_items(
@@ -637,7 +640,7 @@ def write_pile_dataset(
     """
     config = PileConfig() if config is None else config
     if seed < 0:
-        raise ValueError(f"seed must be >= 0, got {seed}")
+        raise ArgumentValueError(f"seed must be >= 0, got {seed}")
     n_train, n_val = pile_split(scenes)
     root = Path(out)
     (root / _SCENES).mkdir(parents=True, exist_ok=True)
@@ -653,7 +656,7 @@ def write_pile_dataset(
         old = json.loads(manifest_path.read_text())
         mismatch = [k for k in manifest if old.get(k) != manifest[k]]
         if mismatch:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"{root} holds a pile dataset with other {', '.join(mismatch)}; "
                 "use another folder or the same options to resume"
             )
@@ -718,7 +721,7 @@ def _make_scene(job: tuple) -> tuple[int, float]:
 def _scene_map(workers: int, jobs: int):
     """``map(function, jobs)`` in this process, or unordered over a pool of fresh processes."""
     if workers < 1:
-        raise ValueError(f"workers must be >= 1, got {workers}")
+        raise ArgumentValueError(f"workers must be >= 1, got {workers}")
     if workers == 1 or jobs <= 1:
         yield map
         return

@@ -10,6 +10,7 @@ import numpy as np
 
 from graphcloth.draw import draw_graph
 from planners.task.pick import PickPlan
+from robots.checks import ArgumentValueError
 
 __all__ = ["draw_pick_plan"]
 
@@ -41,13 +42,17 @@ def draw_pick_plan(
     """
     image = np.asarray(image)
     if image.dtype != np.uint8 or image.ndim != 3 or image.shape[2] != 3:
-        raise ValueError(f"expected an RGB uint8 image, got {image.dtype} {image.shape}")
+        raise ArgumentValueError(f"expected an RGB uint8 image, got {image.dtype} {image.shape}")
     if (image.shape[1], image.shape[0]) != tuple(plan.image_size):
-        raise ValueError(f"image is {image.shape[1]}x{image.shape[0]}, plan is {plan.image_size}")
+        raise ArgumentValueError(
+            f"image is {image.shape[1]}x{image.shape[0]}, plan is {plan.image_size}"
+        )
     canvas = image.copy()
     if labels is not None:
         if labels.shape != image.shape[:2]:
-            raise ValueError(f"labels shape {labels.shape} differs from image {image.shape[:2]}")
+            raise ArgumentValueError(
+                f"labels shape {labels.shape} differs from image {image.shape[:2]}"
+            )
         for k, step in enumerate(plan.steps):
             area = labels == step.area
             tint = np.array(_AREA_COLOURS[k % len(_AREA_COLOURS)], np.float64)

@@ -10,6 +10,7 @@ from scipy import ndimage
 from graphcloth.grasp.areas import grasp_areas
 from planners.task.pick import PickPlanResult, PixelToWorld, Place, area_depths, pick_plan
 from robots.camera import PinholeCamera
+from robots.checks import ArgumentValueError
 
 __all__ = ["GRAPH_KINDS", "plan_picks"]
 
@@ -77,12 +78,12 @@ def plan_picks(
         point or a graph, or bad inputs; the message names the area.
     """
     if graph not in GRAPH_KINDS:
-        raise ValueError(f"graph must be one of {GRAPH_KINDS}, got {graph!r}")
+        raise ArgumentValueError(f"graph must be one of {GRAPH_KINDS}, got {graph!r}")
     points = grasp_areas(
         labels, depth, strategy=strategy, min_pixels=min_pixels, failed=failed, **options
     )
     if not points:
-        raise ValueError(f"no area has {min_pixels} pixels or more")
+        raise ArgumentValueError(f"no area has {min_pixels} pixels or more")
     labels = np.asarray(labels)
     graphs = None
     if graph != "none":

@@ -19,6 +19,7 @@ import networkx as nx
 import numpy as np
 
 from graphcloth.graphs import GraphError, contour_graph, skeleton_graph
+from robots.checks import ArgumentValueError
 
 from .interface import Segmentation
 
@@ -63,7 +64,7 @@ def node_depths(graph: nx.Graph, mask: np.ndarray, depth: np.ndarray, *, window:
         values = depth[ys, xs][mask[ys, xs]]
         values = values[np.isfinite(values)]
         if values.size == 0:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"node {node} at {(x, y)} has no area pixel with finite depth within {window} px"
             )
         data["depth"] = float(np.median(values))
@@ -93,7 +94,7 @@ def area_graphs(
     """
     labels = segmentation.labels
     if depth is not None and np.shape(depth) != labels.shape:
-        raise ValueError(f"depth {np.shape(depth)} must match the labels {labels.shape}")
+        raise ArgumentValueError(f"depth {np.shape(depth)} must match the labels {labels.shape}")
     found = []
     for area in range(1, segmentation.n_areas + 1):
         mask = labels == area

@@ -7,6 +7,8 @@ from typing import Protocol
 
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 
 @dataclass(frozen=True, eq=False)
 class Segmentation:
@@ -35,7 +37,7 @@ class Segmentation:
     def mask(self, area: int) -> np.ndarray:
         """Bool (H, W) mask of area ``area`` (1..K)."""
         if not 1 <= area <= self.n_areas:
-            raise ValueError(f"area must be in 1..{self.n_areas}, got {area}")
+            raise ArgumentValueError(f"area must be in 1..{self.n_areas}, got {area}")
         return self.labels == area
 
 
@@ -53,9 +55,11 @@ def check_rgb(rgb: np.ndarray) -> np.ndarray:
     """Validate an (H, W, 3) uint8 RGB image of at least 32 x 32 pixels."""
     rgb = np.asarray(rgb)
     if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
-        raise ValueError(f"rgb must be an (H, W, 3) uint8 image, got {rgb.dtype} {rgb.shape}")
+        raise ArgumentValueError(
+            f"rgb must be an (H, W, 3) uint8 image, got {rgb.dtype} {rgb.shape}"
+        )
     if min(rgb.shape[:2]) < 32:
-        raise ValueError(f"rgb must be at least 32 x 32 pixels, got {rgb.shape[:2]}")
+        raise ArgumentValueError(f"rgb must be at least 32 x 32 pixels, got {rgb.shape[:2]}")
     return rgb
 
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import torch
 
+from robots.checks import ArgumentValueError
+
 
 def weighted_cross_entropy(
     logits: torch.Tensor, target: torch.Tensor, weight: torch.Tensor
@@ -25,13 +27,15 @@ def weighted_cross_entropy(
     scalar tensor
     """
     if logits.ndim != 4 or target.shape != (logits.shape[0], *logits.shape[2:]):
-        raise ValueError(
+        raise ArgumentValueError(
             f"logits (B, C, H, W) {tuple(logits.shape)} and target (B, H, W) "
             f"{tuple(target.shape)} do not match"
         )
     if weight.shape != target.shape:
-        raise ValueError(f"weight {tuple(weight.shape)} must match target {tuple(target.shape)}")
+        raise ArgumentValueError(
+            f"weight {tuple(weight.shape)} must match target {tuple(target.shape)}"
+        )
     if torch.any(weight < 0):
-        raise ValueError("weight must be non-negative")
+        raise ArgumentValueError("weight must be non-negative")
     ce = torch.nn.functional.cross_entropy(logits, target, reduction="none")
     return (weight * ce).mean()

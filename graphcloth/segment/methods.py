@@ -35,6 +35,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from robots.checks import ArgumentValueError
+
 from .decoder import Decoder
 from .encoder import PatchEncoder, VitConfig, normalise_images
 from .interface import Segmentation, check_rgb, relabel_areas
@@ -101,26 +103,30 @@ class SegmenterConfig:
 
     def __post_init__(self) -> None:
         if any(s % 16 or s < 32 for s in self.working_size):
-            raise ValueError(
+            raise ArgumentValueError(
                 f"working_size must be multiples of 16, >= 32, got {self.working_size}"
             )
         if self.roi is not None and (len(self.roi) != 4 or min(self.roi[2:]) < 16):
-            raise ValueError(f"roi must be (x, y, width >= 16, height >= 16), got {self.roi}")
+            raise ArgumentValueError(
+                f"roi must be (x, y, width >= 16, height >= 16), got {self.roi}"
+            )
         if not 0.0 <= self.threshold < 1.0:
-            raise ValueError(f"threshold must be in [0, 1), got {self.threshold}")
+            raise ArgumentValueError(f"threshold must be in [0, 1), got {self.threshold}")
         if not 0.0 <= self.min_area < 1.0:
-            raise ValueError(f"min_area must be in [0, 1), got {self.min_area}")
+            raise ArgumentValueError(f"min_area must be in [0, 1), got {self.min_area}")
         if self.depth_step_m < 0 or self.margin_px < 0:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"depth_step_m and margin_px must be >= 0, got {self.depth_step_m}, "
                 f"{self.margin_px}"
             )
         if not 0.0 <= self.min_confidence <= 1.0:
-            raise ValueError(f"min_confidence must be in [0, 1], got {self.min_confidence}")
+            raise ArgumentValueError(f"min_confidence must be in [0, 1], got {self.min_confidence}")
         if self.fill_purity is not None and not 0.0 < self.fill_purity <= 1.0:
-            raise ValueError(f"fill_purity must be in (0, 1] or None, got {self.fill_purity}")
+            raise ArgumentValueError(
+                f"fill_purity must be in (0, 1] or None, got {self.fill_purity}"
+            )
         if not 0.0 <= self.fill_support <= 1.0:
-            raise ValueError(f"fill_support must be in [0, 1], got {self.fill_support}")
+            raise ArgumentValueError(f"fill_support must be in [0, 1], got {self.fill_support}")
 
 
 class NetworkSegmenter(nn.Module):
@@ -150,7 +156,9 @@ class NetworkSegmenter(nn.Module):
         self.area_classes = np.asarray(area_classes, dtype=bool)
         self.config = config
         if len(self.area_classes) != decoder.classes:
-            raise ValueError(f"{len(self.area_classes)} area flags for {decoder.classes} classes")
+            raise ArgumentValueError(
+                f"{len(self.area_classes)} area flags for {decoder.classes} classes"
+            )
 
     def forward(self, images: torch.Tensor) -> torch.Tensor:
         """Normalised (B, 3, H, W) images -> (B, C, H, W) logits."""
@@ -173,7 +181,7 @@ class NetworkSegmenter(nn.Module):
         rgb = check_rgb(rgb)
         height, width = rgb.shape[:2]
         if depth is not None and np.shape(depth) != (height, width):
-            raise ValueError(f"depth {np.shape(depth)} must match rgb {(height, width)}")
+            raise ArgumentValueError(f"depth {np.shape(depth)} must match rgb {(height, width)}")
         config = self.config
         small = cv2.resize(
             crop_roi(rgb, config.roi), config.working_size, interpolation=cv2.INTER_AREA
@@ -249,7 +257,7 @@ class NetworkSegmenter(nn.Module):
         with safe_open(str(path), framework="pt") as handle:
             metadata = handle.metadata() or {}
         if "area_classes" not in metadata:
-            raise ValueError(f"{path} is not a segmenter written by NetworkSegmenter.save")
+            raise ArgumentValueError(f"{path} is not a segmenter written by NetworkSegmenter.save")
         settings = json.loads(metadata["segmenter_config"])
         settings["working_size"] = tuple(settings["working_size"])
         if settings.get("roi") is not None:
@@ -279,7 +287,9 @@ def crop_roi(image: np.ndarray, roi: tuple[int, int, int, int] | None) -> np.nda
         return image
     x, y, w, h = roi
     if x < 0 or y < 0 or y + h > image.shape[0] or x + w > image.shape[1]:
-        raise ValueError(f"roi {roi} does not fit an image of {image.shape[1]}x{image.shape[0]}")
+        raise ArgumentValueError(
+            f"roi {roi} does not fit an image of {image.shape[1]}x{image.shape[0]}"
+        )
     return image[y : y + h, x : x + w]
 
 
@@ -387,7 +397,7 @@ def train_pseudo_label_segmenter(
     import copy
 
     if not images:
-        raise ValueError("train_pseudo_label_segmenter needs at least one image")
+        raise ArgumentValueError("train_pseudo_label_segmenter needs at least one image")
     rng = np.random.default_rng(rng)
     torch.manual_seed(int(rng.integers(2**31)))
     encoder = copy.deepcopy(encoder)
@@ -426,7 +436,7 @@ def supervised_targets(instances: np.ndarray, boundary_px: int) -> np.ndarray:
     boundary_px : int >= 1, pixels
     """
     if boundary_px < 1:
-        raise ValueError(f"boundary_px must be >= 1, got {boundary_px}")
+        raise ArgumentValueError(f"boundary_px must be >= 1, got {boundary_px}")
     instances = np.asarray(instances).astype(np.uint16)
     cloth = instances > 0
     kernel = np.ones((2 * boundary_px + 1,) * 2, np.uint8)
@@ -452,7 +462,7 @@ def train_supervised_segmenter(
     import copy
 
     if len(images) != len(instances) or not images:
-        raise ValueError(f"{len(images)} images and {len(instances)} instance images")
+        raise ArgumentValueError(f"{len(images)} images and {len(instances)} instance images")
     rng = np.random.default_rng(rng)
     torch.manual_seed(int(rng.integers(2**31)))
     small = _resize_all(images, config.working_size, config.roi)

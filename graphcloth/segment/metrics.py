@@ -20,6 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 
 @dataclass(frozen=True)
 class ItemScore:
@@ -78,12 +80,14 @@ def score_image(labels: np.ndarray, instances: np.ndarray) -> ImageScores:
     labels = np.asarray(labels)
     instances = np.asarray(instances)
     if labels.shape != instances.shape or labels.ndim != 2:
-        raise ValueError(
+        raise ArgumentValueError(
             f"labels {labels.shape} and instances {instances.shape} must be equal 2-D shapes"
         )
     for name, image in (("labels", labels), ("instances", instances)):
         if not np.issubdtype(image.dtype, np.integer) or image.min(initial=0) < 0:
-            raise ValueError(f"{name} must be a non-negative integer image, got {image.dtype}")
+            raise ArgumentValueError(
+                f"{name} must be a non-negative integer image, got {image.dtype}"
+            )
     n_areas = int(labels.max(initial=0))
     n_items = int(instances.max(initial=0))
     joint = np.bincount(
@@ -162,10 +166,10 @@ class Summary:
 def summarise(scores: list[ImageScores], *, coverage_goal: float = 0.6) -> Summary:
     """Pool per-image scores into a :class:`Summary`."""
     if not scores:
-        raise ValueError("summarise needs at least one image's scores")
+        raise ArgumentValueError("summarise needs at least one image's scores")
     items = [s for image in scores for s in image.items]
     if not items:
-        raise ValueError("no visible item in any image")
+        raise ArgumentValueError("no visible item in any image")
     fdr = np.array([s.fdr for s in items])
     coverage = np.array([s.coverage for s in items])
     covered = coverage >= coverage_goal

@@ -17,6 +17,8 @@ from dataclasses import replace
 import cv2
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 from .interface import Segmentation
 
 
@@ -34,11 +36,11 @@ def depth_steps(depth: np.ndarray, *, step_m: float) -> np.ndarray:
     """
     depth = np.asarray(depth, dtype=np.float64)
     if depth.ndim != 2:
-        raise ValueError(f"depth must be an (H, W) image, got shape {depth.shape}")
+        raise ArgumentValueError(f"depth must be an (H, W) image, got shape {depth.shape}")
     if not np.all(np.isfinite(depth)):
-        raise ValueError("depth has non-finite values")
+        raise ArgumentValueError("depth has non-finite values")
     if step_m <= 0:
-        raise ValueError(f"step_m must be > 0, got {step_m}")
+        raise ArgumentValueError(f"step_m must be > 0, got {step_m}")
     across = np.abs(np.diff(depth, axis=1)) > step_m
     down = np.abs(np.diff(depth, axis=0)) > step_m
     steps = np.zeros(depth.shape, dtype=bool)
@@ -66,9 +68,9 @@ def above_table(depth: np.ndarray, *, tolerance_m: float) -> np.ndarray:
     """
     depth = np.asarray(depth, dtype=np.float64)
     if depth.ndim != 2 or not np.all(np.isfinite(depth)):
-        raise ValueError(f"depth must be a finite (H, W) image, got shape {depth.shape}")
+        raise ArgumentValueError(f"depth must be a finite (H, W) image, got shape {depth.shape}")
     if tolerance_m < 0:
-        raise ValueError(f"tolerance_m must be >= 0, got {tolerance_m}")
+        raise ArgumentValueError(f"tolerance_m must be >= 0, got {tolerance_m}")
     values, counts = np.unique(np.round(depth * 1000.0).astype(np.int64), return_counts=True)
     return depth < values[np.argmax(counts)] / 1000.0 - tolerance_m
 
@@ -100,15 +102,15 @@ def split_areas(
     """
     classes = np.asarray(classes)
     if classes.ndim != 2 or not np.issubdtype(classes.dtype, np.integer):
-        raise ValueError(f"classes must be an (H, W) integer image, got {classes.dtype}")
+        raise ArgumentValueError(f"classes must be an (H, W) integer image, got {classes.dtype}")
     if classes.min(initial=0) < 0:
-        raise ValueError("classes must be >= 0")
+        raise ArgumentValueError("classes must be >= 0")
     if margin_px < 0:
-        raise ValueError(f"margin_px must be >= 0, got {margin_px}")
+        raise ArgumentValueError(f"margin_px must be >= 0, got {margin_px}")
     band = np.zeros(classes.shape, dtype=bool)
     if depth is not None:
         if np.shape(depth) != classes.shape:
-            raise ValueError(f"depth {np.shape(depth)} must match classes {classes.shape}")
+            raise ArgumentValueError(f"depth {np.shape(depth)} must match classes {classes.shape}")
         band |= depth_steps(depth, step_m=step_m)
     if margin_px > 0:
         kernel = np.ones((2 * margin_px + 1,) * 2, np.uint8)
@@ -127,7 +129,7 @@ def drop_unsure_areas(found: Segmentation, *, min_confidence: float) -> Segmenta
     min_confidence : float in [0, 1]
     """
     if not 0.0 <= min_confidence <= 1.0:
-        raise ValueError(f"min_confidence must be in [0, 1], got {min_confidence}")
+        raise ArgumentValueError(f"min_confidence must be in [0, 1], got {min_confidence}")
     keep = found.confidence >= min_confidence
     lookup = np.zeros(found.n_areas + 1, dtype=np.int32)
     lookup[1:][keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
@@ -161,9 +163,11 @@ def fill_depth_regions(
     """
     classes, regions = np.asarray(classes), np.asarray(regions)
     if classes.shape != regions.shape or classes.ndim != 2:
-        raise ValueError(f"classes {classes.shape} and regions {regions.shape} must match")
+        raise ArgumentValueError(f"classes {classes.shape} and regions {regions.shape} must match")
     if not 0.0 < purity <= 1.0 or not 0.0 <= support <= 1.0:
-        raise ValueError(f"purity must be in (0, 1] and support in [0, 1], got {purity}, {support}")
+        raise ArgumentValueError(
+            f"purity must be in (0, 1] and support in [0, 1], got {purity}, {support}"
+        )
     n_classes, n_regions = int(classes.max(initial=0)) + 1, int(regions.max(initial=0)) + 1
     counts = np.bincount(
         (regions * n_classes + classes).ravel(), minlength=n_regions * n_classes

@@ -18,6 +18,7 @@ import numpy as np
 
 from graphcloth.garments import sample_garment
 from graphcloth.randomness import as_generator
+from robots.checks import ArgumentValueError
 
 from .data import PileScene
 
@@ -62,9 +63,9 @@ def synthetic_pile(
     PileScene
     """
     if not items:
-        raise ValueError("items must name at least one garment category")
+        raise ArgumentValueError("items must name at least one garment category")
     if not 0.0 < spread <= 1.0:
-        raise ValueError(f"spread must be in (0, 1], got {spread}")
+        raise ArgumentValueError(f"spread must be in (0, 1], got {spread}")
     generator = as_generator(rng, name="rng")
     width, height = image_size
     window = (max(int(spread * width), 16), max(int(spread * height), 16))
@@ -116,7 +117,7 @@ def synthetic_split(
     ``options`` go to :func:`synthetic_pile`.
     """
     if train_scenes < 1 or val_scenes < 1:
-        raise ValueError(f"need >= 1 scene per split, got {train_scenes} and {val_scenes}")
+        raise ArgumentValueError(f"need >= 1 scene per split, got {train_scenes} and {val_scenes}")
     base = rng * 10_000_000
     train = [synthetic_pile(rng=base + i, **options) for i in range(train_scenes)]
     val = [synthetic_pile(rng=base + 5_000_000 + i, **options) for i in range(val_scenes)]

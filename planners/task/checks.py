@@ -15,6 +15,7 @@ import networkx as nx
 
 from planners.task.plan import PlanError
 from planners.task.schema import IMAGE_SIZE, KIND, POS, GraphKind, NodeKind
+from robots.checks import ArgumentTypeError, ArgumentValueError
 
 __all__ = ["check_category_name", "check_graph", "check_image_size"]
 
@@ -26,9 +27,9 @@ def check_category_name(category: Any, name: str = "category") -> str | None:
     """``category`` if it is a non-empty string or ``None``; ``TypeError`` / ``ValueError``
     otherwise."""
     if category is not None and not isinstance(category, str):
-        raise TypeError(f"{name} must be a category name (str) or None, got {category!r}")
+        raise ArgumentTypeError(f"{name} must be a category name (str) or None, got {category!r}")
     if category == "":
-        raise ValueError(f"{name} must be a category name or None, got the empty string")
+        raise ArgumentValueError(f"{name} must be a category name or None, got the empty string")
     return category
 
 
@@ -43,12 +44,12 @@ def check_image_size(value: Any, name: str = "image_size") -> tuple[int, int]:
         A size below 1.
     """
     if isinstance(value, str | bytes) or not hasattr(value, "__len__") or len(value) != 2:
-        raise TypeError(f"{name} must be (width, height) in pixels, got {value!r}")
+        raise ArgumentTypeError(f"{name} must be (width, height) in pixels, got {value!r}")
     if not all(isinstance(v, Integral) and not isinstance(v, bool) for v in value):
-        raise TypeError(f"{name} must be two integers (width, height), got {value!r}")
+        raise ArgumentTypeError(f"{name} must be two integers (width, height), got {value!r}")
     width, height = int(value[0]), int(value[1])
     if width < 1 or height < 1:
-        raise ValueError(f"{name} must be at least 1 x 1 pixels, got {width} x {height}")
+        raise ArgumentValueError(f"{name} must be at least 1 x 1 pixels, got {width} x {height}")
     return width, height
 
 
@@ -74,7 +75,9 @@ def check_graph(graph: Any, name: str, *, kind: GraphKind | None = None) -> nx.G
         kind, no ``image_size``, or the wrong graph kind.
     """
     if not isinstance(graph, nx.Graph) or graph.is_directed() or graph.is_multigraph():
-        raise TypeError(f"{name} must be an undirected networkx.Graph, got {type(graph).__name__}")
+        raise ArgumentTypeError(
+            f"{name} must be an undirected networkx.Graph, got {type(graph).__name__}"
+        )
     n = graph.number_of_nodes()
     if n == 0:
         raise PlanError(f"{name} has no node")
