@@ -34,6 +34,8 @@ def test_two_item_episode_stores_an_item_and_records_it(tmp_path):
     assert result["items_stored"] >= 1
     assert result["success"] == (result["items_stored"] == 2)
     assert 1 <= len(result["grasps"]) <= 3
+    # the attempt budget (--attempts 3) bounds the grasps, recorded in order
+    assert [g["attempt"] for g in result["grasps"]] == list(range(len(result["grasps"])))
     stored = [k for g in result["grasps"] for k in g["stored_items"]]
     assert len(stored) == result["items_stored"]
     for grasp in result["grasps"]:

@@ -98,6 +98,7 @@ def test_check_number_refuses_what_is_outside_the_range(value):
         assert not (isinstance(value, int | float) and 1.0 <= value <= 100.0)
     else:
         assert 1.0 <= number <= 100.0
+        assert isinstance(number, float) and number == float(value)
 
 
 def test_check_number_bounds_and_types():

@@ -10,6 +10,7 @@ episodes' pick-and-place (:func:`graphcloth.pipeline.step.run_step`): depth -> g
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -51,7 +52,7 @@ class StepOutcome:
     record: Any
 
 
-class GarmentEnv(gymnasium.Env):
+class GarmentEnv(gymnasium.Env, ABC):
     """A Baxter workcell with one simulated garment, acted on by pick-and-places in pixels.
 
     Subclasses (:class:`~graphcloth.envs.fold.GarmentFoldEnv`,
@@ -145,17 +146,17 @@ class GarmentEnv(gymnasium.Env):
 
     # -- what a task adds --------------------------------------------------------------------
 
+    @abstractmethod
     def _step_options(self):
         """The :class:`~graphcloth.pipeline.config.StepOptions` of one step."""
-        raise NotImplementedError
 
+    @abstractmethod
     def _begin(self) -> dict[str, Any]:
         """Task state at the start of an episode; returns the task's part of ``info``."""
-        raise NotImplementedError
 
+    @abstractmethod
     def _score(self, outcome: StepOutcome) -> tuple[float, bool, dict[str, Any]]:
         """(reward, terminated, the task's part of ``info``) after a step."""
-        raise NotImplementedError
 
     # -- Gymnasium ---------------------------------------------------------------------------
 
