@@ -168,7 +168,9 @@ def store_config(args: argparse.Namespace):
 
 
 def run_store(args: argparse.Namespace) -> int:
-    from graphcloth.pipeline.storing import StoreRecorder, StoreScene, run_store_episode
+    from graphcloth.pipeline.store_results import StoreRecorder
+    from graphcloth.pipeline.store_scene import StoreScene
+    from graphcloth.pipeline.storing import run_store_episode
 
     config = store_config(args)
     recorder = StoreRecorder(args.out)

@@ -23,22 +23,30 @@ interrupted run leaves no partial scene and a rerun resumes with the first missi
 
 from __future__ import annotations
 
-import colorsys
 import contextlib
 import hashlib
 import json
 import multiprocessing
 import os
 import shutil
-import time
-from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from tqdm import tqdm
 
-from graphcloth.garments import check_category, sample_shape
+from graphcloth.datasets.pile_scenes import (
+    REFERENCE_ITEMS,
+    TOWEL,
+    PileConfig,
+    PileScene,
+    PileWorld,
+    build_pile_world,
+    generate_pile_scene,
+    sample_pile_items,
+    settle_pile_world,
+    towel_outline,
+)
 from robots.checks import ArgumentValueError
 
 __all__ = [
@@ -112,198 +120,9 @@ overhead camera, with ground truth from MuJoCo's segmentation render.
 Read a scene with `graphcloth.datasets.piles.read_pile_scene(folder)` (rgb, depth, labels,
 description, masks (K, H, W)) and the manifest with `read_pile_manifest(root)`.
 """
-#: The towel is not a garment category: its outline is a rectangle (:func:`towel_outline`).
-TOWEL = "towel"
-#: The reference pile: a towel, three tops and three shorts.
-REFERENCE_ITEMS: tuple[str, ...] = (
-    TOWEL,
-    "short-sleeve-top",
-    "long-sleeve-top",
-    "short-sleeve-top",
-    "shorts",
-    "shorts",
-    "shorts",
-)
 #: (train, validation) scene counts: the reference split and the quick one (CI, ``--quick``).
 DATASET_SIZES: dict[str, tuple[int, int]] = {"reference": (640, 440), "quick": (14, 10)}
-#: Towel size range at full scale (width, height), m: a hand towel.
-TOWEL_SIZE = ((0.6, 0.8), (0.35, 0.5))
 _SCENES = "scenes"
-
-
-def towel_outline(rng: int | np.random.Generator) -> np.ndarray:
-    """A towel: a rectangle of a hand towel's size, centred at the origin.
-
-    Parameters
-    ----------
-    rng : int or numpy.random.Generator
-
-    Returns
-    -------
-    np.ndarray, shape (4, 2)
-        Corners, metres, counter-clockwise in (x, y).
-    """
-    generator = np.random.default_rng(rng)
-    width = generator.uniform(*TOWEL_SIZE[0])
-    height = generator.uniform(*TOWEL_SIZE[1])
-    w, h = width / 2, height / 2
-    return np.array([[-w, -h], [w, -h], [w, h], [-w, h]])
-
-
-@dataclass(frozen=True)
-class PileConfig:
-    """How the scenes of a pile dataset are made (all recorded in the manifest).
-
-    Attributes
-    ----------
-    items : tuple of str
-        Category of each item (garment categories or ``"towel"``), at most 255.
-    image_size : tuple of int
-        (width, height), pixels.
-    scale : float
-        Garment size relative to the sampled full size (> 0).
-    edge_length : float
-        Cloth mesh resolution, m.
-    center : tuple of float
-        World (x, y) of the pile's centre, m (in front of Baxter, beside the basket).
-    spread : float
-        Standard deviation of the items' centres about ``center``, m.
-    max_folds : int
-        Each item is folded 0 to ``max_folds`` times before it falls.
-    max_tilt_deg : float
-        Largest tilt of an item as it falls, degrees.
-    settle_s : float
-        Longest simulated settling time, s.
-    timestep : float
-        Simulation step while the pile falls and settles, s.
-    solver_iterations : int
-        Most constraint-solver iterations per step while it settles.
-    air_drag : float
-        Drag on falling cloth, 1/s (terminal speed ``9.81 / air_drag`` m/s).
-    camera_center : tuple of float
-        Table point at the image centre, m.
-    camera_height : float
-        Overhead camera height above the table, m.
-    close_colour_share : float
-        Share of items (after the first) whose colour is a near copy of an earlier item's.
-    """
-
-    items: tuple[str, ...] = REFERENCE_ITEMS
-    image_size: tuple[int, int] = (640, 480)
-    scale: float = 0.45
-    edge_length: float = 0.05
-    center: tuple[float, float] = (0.75, 0.0)
-    spread: float = 0.06
-    max_folds: int = 2
-    max_tilt_deg: float = 25.0
-    settle_s: float = 2.5
-    timestep: float = 0.004
-    solver_iterations: int = 30
-    air_drag: float = 8.0
-    camera_center: tuple[float, float] = (0.75, -0.28)
-    camera_height: float = 0.95
-    close_colour_share: float = 0.3
-
-    def __post_init__(self) -> None:
-        if not self.items:
-            raise ArgumentValueError("a pile needs at least one item")
-        if len(self.items) > 255:
-            raise ArgumentValueError(f"at most 255 items fit a label image, got {len(self.items)}")
-        for category in self.items:
-            if category != TOWEL:
-                check_category(category)
-        width, height = self.image_size
-        if width < 16 or height < 16:
-            raise ArgumentValueError(f"image size must be at least 16x16, got {self.image_size}")
-        for name in ("scale", "edge_length", "settle_s", "timestep", "camera_height"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ArgumentValueError(f"{name} must be positive, got {value}")
-        if not 0.0 <= self.close_colour_share <= 1.0:
-            raise ArgumentValueError(
-                f"close_colour_share must be in [0, 1], got {self.close_colour_share}"
-            )
-
-    def to_json(self) -> dict:
-        """Plain JSON types (tuples as lists)."""
-        return json.loads(json.dumps(asdict(self)))
-
-
-def _colour(rng: np.random.Generator) -> tuple[float, float, float]:
-    hue = rng.uniform()
-    saturation = rng.uniform(0.25, 0.9)
-    value = rng.uniform(0.4, 1.0)
-    return tuple(float(c) for c in colorsys.hsv_to_rgb(hue, saturation, value))
-
-
-def _near(colour: Sequence[float], rng: np.random.Generator) -> tuple[float, float, float]:
-    """A colour hard to tell from ``colour``: hue within 0.03, saturation / value within 0.08."""
-    h, s, v = colorsys.rgb_to_hsv(*colour)
-    h = (h + rng.uniform(-0.03, 0.03)) % 1.0
-    s = float(np.clip(s + rng.uniform(-0.08, 0.08), 0.0, 1.0))
-    v = float(np.clip(v + rng.uniform(-0.08, 0.08), 0.0, 1.0))
-    return tuple(float(c) for c in colorsys.hsv_to_rgb(h, s, v))
-
-
-def sample_pile_items(
-    categories: Sequence[str],
-    rng: int | np.random.Generator,
-    *,
-    scale: float = 0.45,
-    edge_length: float = 0.05,
-    close_colour_share: float = 0.3,
-):
-    """Draw the items of a pile: an outline per category and a fabric look per item.
-
-    Parameters
-    ----------
-    categories : sequence of str
-        Garment categories or ``"towel"``.
-    rng : int or numpy.random.Generator
-    scale : float
-        Outline size relative to the sampled full size.
-    edge_length : float
-        Cloth mesh resolution, m.
-    close_colour_share : float
-        Each item after the first copies an earlier item's colour, nearly, with this
-        probability (where segmentation errs); the others draw hue, saturation and value.
-
-    Returns
-    -------
-    list of robots.pile.PileItem
-    """
-    from robots.cloth import Fabric
-    from robots.pile import PATTERNS, ClothLook, PileItem
-
-    generator = np.random.default_rng(rng)
-    items = []
-    colours: list[tuple[float, float, float]] = []
-    for category in categories:
-        if category == TOWEL:
-            outline = towel_outline(generator)
-        else:
-            outline = sample_shape(category, rng=generator).outline
-        if colours and generator.uniform() < close_colour_share:
-            rgb = _near(colours[int(generator.integers(len(colours)))], generator)
-        else:
-            rgb = _colour(generator)
-        colours.append(rgb)
-        pattern = str(generator.choice(PATTERNS, p=[0.5, 0.2, 0.15, 0.15]))
-        second = _near(rgb, generator) if pattern == "melange" else _colour(generator)
-        look = ClothLook(
-            rgb=rgb,
-            pattern=pattern,
-            pattern_rgb=second,
-            period=float(generator.uniform(0.02, 0.06)),
-            angle=float(generator.uniform(0.0, np.pi)),
-        )
-        fabric = Fabric(
-            edge_length=edge_length,
-            mass_per_area=float(generator.uniform(0.15, 0.3)),
-            friction=float(generator.uniform(0.6, 1.0)),
-        )
-        items.append(PileItem(outline * scale, category, look, fabric))
-    return items
 
 
 def pile_split(scenes: int) -> tuple[int, int]:
@@ -314,236 +133,6 @@ def pile_split(scenes: int) -> tuple[int, int]:
     n_val = int(round(scenes * val / (train + val)))
     n_val = min(max(n_val, 1 if scenes > 1 else 0), scenes - 1 if scenes > 1 else 0)
     return scenes - n_val, n_val
-
-
-@dataclass(frozen=True, eq=False)
-class PileScene:
-    """One rendered pile and its ground truth.
-
-    Attributes
-    ----------
-    index, seed : int
-        Scene ``index`` of the dataset seeded ``seed``.
-    rgb : np.ndarray, shape (H, W, 3) uint8
-    depth : np.ndarray, shape (H, W) float32, metres
-    labels : np.ndarray, shape (H, W) uint8
-        0 = no cloth, k = item k (1-based) on top.
-    intrinsics : np.ndarray, shape (3, 3)
-        K for rows growing downwards, pixels.
-    camera_to_world : np.ndarray, shape (4, 4)
-        Camera pose (camera frame: x right, y up, looking along -z, as in MuJoCo / OpenGL).
-    items : list of dict
-        Per item: label, category, fabric look and material, visible pixel count.
-    vertices : list of np.ndarray, shape (V_k, 3)
-        Settled vertices of each item, world frame, m.
-    triangles : list of np.ndarray, shape (T_k, 3)
-    simulated_s : float
-        Settling time simulated, s (``config.settle_s`` if the pile did not come to rest).
-    final_speed : float
-        Fastest vertex when rendered, m/s (below 0.05 once at rest).
-    wall_s, cpu_s : float
-        Wall and CPU time of making the whole scene, s.
-    """
-
-    index: int
-    seed: int
-    rgb: np.ndarray
-    depth: np.ndarray
-    labels: np.ndarray
-    intrinsics: np.ndarray
-    camera_to_world: np.ndarray
-    near: float
-    far: float
-    table_z: float
-    items: list[dict]
-    vertices: list[np.ndarray]
-    triangles: list[np.ndarray]
-    simulated_s: float
-    final_speed: float
-    wall_s: float
-    cpu_s: float
-
-
-def _pile_world(config: PileConfig):
-    from graphcloth.pipeline.workcell import pipeline_spec
-    from robots.scene import OverheadCamera, Workcell
-
-    width, height = config.image_size
-    camera = OverheadCamera(
-        center_xy=config.camera_center,
-        height_above_table=config.camera_height,
-        width=width,
-        height=height,
-    )
-    workcell = Workcell(camera=camera)
-    return workcell, pipeline_spec(workcell)
-
-
-def _table_bounds(workcell, *, margin: float) -> tuple[tuple[float, float], tuple[float, float]]:
-    table = workcell.table
-    low = (table.x_range[0] + margin, table.y_range[0] + margin)
-    high = (table.x_range[1] - margin, table.y_range[1] - margin)
-    return low, high
-
-
-def _parked(simulation) -> None:
-    from robots.baxter import ARMS, PARKED_POSE, arm_joint_names
-
-    names = [name for arm in ARMS for name in arm_joint_names(arm)]
-    q = np.concatenate([PARKED_POSE[arm] for arm in ARMS])
-    positions = simulation.joint_positions()
-    for name, value in zip(names, q, strict=True):
-        positions[simulation.joint_names.index(name)] = value
-    simulation.set_joint_positions(positions)
-
-
-@dataclass(eq=False)
-class PileWorld:
-    """A pile scene built and compiled, its items in their start state, not yet settled.
-
-    Attributes
-    ----------
-    workcell : robots.scene.Workcell
-    simulation : robots.simulation.Simulation
-        Baxter's arms parked out of the camera's view.
-    pile : robots.pile.Pile
-    items : list of robots.pile.PileItem
-    """
-
-    workcell: object
-    simulation: object
-    pile: object
-    items: list
-
-
-def build_pile_world(config: PileConfig, seed: int, index: int) -> PileWorld:
-    """Draw scene ``index`` of the dataset seeded ``seed``, and build it ready to fall.
-
-    Parameters
-    ----------
-    config : PileConfig
-    seed, index : int
-        Non-negative; the scene depends on nothing else.
-
-    Returns
-    -------
-    PileWorld
-    """
-    import mujoco
-
-    from robots.pile import Pile, add_pile, sample_pile_layout
-    from robots.simulation import Simulation
-
-    if seed < 0 or index < 0:
-        raise ArgumentValueError(f"seed and index must be >= 0, got {seed}, {index}")
-    workcell, spec = _pile_world(config)
-    rng = np.random.default_rng([seed, index])
-    items = sample_pile_items(
-        config.items,
-        rng,
-        scale=config.scale,
-        edge_length=config.edge_length,
-        close_colour_share=config.close_colour_share,
-    )
-    drops = sample_pile_layout(
-        items,
-        rng,
-        center=config.center,
-        spread=config.spread,
-        max_folds=config.max_folds,
-        max_tilt=np.radians(config.max_tilt_deg),
-        bounds=_table_bounds(workcell, margin=0.02),
-    )
-    pile_spec = add_pile(spec, items, drops, look_seed=int(rng.integers(2**31)))
-    model = spec.compile()
-    joint_names = [
-        mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j)
-        for j in range(model.njnt)
-        if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE
-    ]
-    simulation = Simulation(model, joint_names)
-    _parked(simulation)
-    pile = Pile(model, simulation.data, pile_spec)
-    pile.start()
-    return PileWorld(workcell=workcell, simulation=simulation, pile=pile, items=items)
-
-
-def settle_pile_world(world: PileWorld, config: PileConfig) -> float:
-    """Let the pile fall and come to rest as ``config`` says; returns the simulated seconds."""
-    return world.pile.settle(
-        world.simulation,
-        config.settle_s,
-        timestep=config.timestep,
-        iterations=config.solver_iterations,
-        air_drag=config.air_drag,
-    )
-
-
-def generate_pile_scene(config: PileConfig, seed: int, index: int) -> PileScene:
-    """Simulate and render scene ``index`` of the dataset seeded ``seed``.
-
-    Parameters
-    ----------
-    config : PileConfig
-    seed, index : int
-        Non-negative; the scene depends on nothing else.
-
-    Returns
-    -------
-    PileScene
-
-    Raises
-    ------
-    robots.simulation.SimulationError
-        If the pile's simulation diverges.
-    """
-    from robots.pile import PileRenderer
-    from robots.scene import OVERHEAD_CAMERA
-
-    start, start_cpu = time.perf_counter(), time.process_time()
-    world = build_pile_world(config, seed, index)
-    simulated = settle_pile_world(world, config)
-    workcell, simulation, pile, items = world.workcell, world.simulation, world.pile, world.items
-    model = simulation.model
-    pile_spec = pile.spec
-    width, height = config.image_size
-    with PileRenderer(model, height, width) as renderer:
-        view = renderer.render(simulation.data, OVERHEAD_CAMERA, pile)
-    counts = np.bincount(view.labels.ravel(), minlength=len(items) + 1)
-    described = [
-        {
-            "label": k + 1,
-            "category": item.category,
-            "look": asdict(item.look),
-            "fabric": {
-                "mass_per_area": item.fabric.mass_per_area,
-                "friction": item.fabric.friction,
-                "edge_length": item.fabric.edge_length,
-            },
-            "visible_pixels": int(counts[k + 1]),
-            "vertex_count": int(len(garment.rest_vertices)),
-        }
-        for k, (item, garment) in enumerate(zip(items, pile_spec.garments, strict=True))
-    ]
-    return PileScene(
-        index=index,
-        seed=seed,
-        rgb=view.rgb,
-        depth=view.depth,
-        labels=view.labels,
-        intrinsics=view.camera.intrinsics,
-        camera_to_world=view.camera.pose,
-        near=view.camera.near,
-        far=view.camera.far,
-        table_z=workcell.table.top_z,
-        items=described,
-        vertices=pile.vertices(),
-        triangles=[garment.triangles for garment in pile_spec.garments],
-        simulated_s=simulated,
-        final_speed=pile.max_speed(),
-        wall_s=time.perf_counter() - start,
-        cpu_s=time.process_time() - start_cpu,
-    )
 
 
 def _scene_name(index: int) -> str:

@@ -158,7 +158,8 @@ def storage_experiment(
     list of dict
     """
     from graphcloth.pipeline.store_config import SEGMENTATIONS
-    from graphcloth.pipeline.storing import StoreScene, run_store_episode
+    from graphcloth.pipeline.store_scene import StoreScene
+    from graphcloth.pipeline.storing import run_store_episode
 
     if rng < 0:
         raise ValueError(f"the experiment seed must be >= 0, got {rng}")

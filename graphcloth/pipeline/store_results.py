@@ -1,0 +1,213 @@
+"""What a storage episode records: each look at the pile, each grasp's outcome, the episode's
+result, and the recorder that writes them with the video."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from graphcloth.pipeline.results import EpisodeResult
+from planners.task.pick import PickPlan
+
+
+@dataclass(frozen=True, eq=False)
+class StoreView:
+    """One overhead look at the pile: the images, the areas picked from, the plan.
+
+    Attributes
+    ----------
+    attempt : int
+    rgb : np.ndarray, shape (H, W, 3) uint8
+    depth : np.ndarray, shape (H, W) float32
+        Metres along the optical axis.
+    truth : np.ndarray, shape (H, W) uint8
+        The renderer's item on top per pixel (0 none, k = item k - 1).
+    areas : np.ndarray, shape (H, W) int
+        The segmentation's cloth areas on the table (the basket left out).
+    plan : PickPlan or None
+    """
+
+    attempt: int
+    rgb: np.ndarray
+    depth: np.ndarray
+    truth: np.ndarray
+    areas: np.ndarray
+    plan: PickPlan | None
+
+
+@dataclass
+class GraspOutcome:
+    """One attempt to put an item in the basket.
+
+    Attributes
+    ----------
+    attempt : int
+        From 0.
+    pick_xy : tuple of float or None
+        Grasp pixel (column, row).
+    area : int or None
+        Segmented area picked from.
+    strategy : str or None
+        Grasp strategy that chose the point (the fallback's name where it did).
+    intended_item : int or None
+        Item seen on top at the grasp pixel (0-based; None: the table).
+    held_items : list of int
+        Items the fingers held.
+    stored_items : list of int
+        Items that entered the basket during this attempt.
+    success : bool
+        At least one item entered the basket.
+    empty, double, wrong_item : bool
+        Nothing held; more than one item held; the intended item not among those held.
+    staged : bool
+        The item lay beyond the reach of the arm on the basket's side: the other arm moved
+        it to :attr:`StoreConfig.staging_xy` instead.
+    grasp_height_m : float or None
+        Height of the grasp frame above the table top as the fingers closed, m.
+    reason : str or None
+        Why nothing was stored (planning, empty grasp, dropped on the way).
+    wall_time_s : float
+    robot_time_s : float
+        Simulated time of the arm's motion (to the pick, carry, release, home), s.
+    """
+
+    attempt: int
+    pick_xy: tuple[float, float] | None = None
+    area: int | None = None
+    strategy: str | None = None
+    intended_item: int | None = None
+    held_items: list[int] = field(default_factory=list)
+    stored_items: list[int] = field(default_factory=list)
+    success: bool = False
+    empty: bool = False
+    double: bool = False
+    wrong_item: bool = False
+    staged: bool = False
+    grasp_height_m: float | None = None
+    reason: str | None = None
+    wall_time_s: float = 0.0
+    robot_time_s: float = 0.0
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "attempt": self.attempt,
+            "pick_xy": None if self.pick_xy is None else [float(c) for c in self.pick_xy],
+            "area": self.area,
+            "strategy": self.strategy,
+            "intended_item": self.intended_item,
+            "held_items": [int(k) for k in self.held_items],
+            "stored_items": [int(k) for k in self.stored_items],
+            "success": self.success,
+            "empty": self.empty,
+            "double": self.double,
+            "wrong_item": self.wrong_item,
+            "staged": self.staged,
+            "grasp_height_m": self.grasp_height_m,
+            "reason": self.reason,
+            "wall_time_s": self.wall_time_s,
+            "robot_time_s": self.robot_time_s,
+        }
+
+
+@dataclass
+class StoreResult:
+    """A storage episode: its grasps, what ended in the basket, the runner's record.
+
+    Attributes
+    ----------
+    items : int
+    items_stored : int
+        Items inside the basket at the end.
+    grasps : list of GraspOutcome
+    episode : EpisodeResult
+        ``kind="store"``: one step per attempt, wall time, stop reason, provenance.
+    """
+
+    items: int
+    items_stored: int = 0
+    grasps: list[GraspOutcome] = field(default_factory=list)
+    episode: EpisodeResult = field(default_factory=lambda: EpisodeResult("store", None))
+
+    @property
+    def success(self) -> bool:
+        """Every item ended inside the basket (and the simulation stayed stable)."""
+        return self.episode.scored and self.items_stored == self.items
+
+    def to_json(self) -> dict[str, Any]:
+        episode = self.episode.to_json()
+        return {
+            "success": self.success,
+            "items_stored": self.items_stored,
+            "items": self.items,
+            "grasps": [g.to_json() for g in self.grasps],
+            "wall_time_s": self.episode.wall_time_s,
+            "stopped": self.episode.stopped,
+            "unstable": self.episode.unstable,
+            "steps": episode["steps"],
+            "provenance": episode["provenance"],
+        }
+
+    def save(self, path: str | Path) -> None:
+        """Write :meth:`to_json` to ``path``."""
+        import json
+
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        Path(path).write_text(json.dumps(self.to_json(), indent=1))
+
+
+class StoreRecorder:
+    """Writes a storage episode's views, plans, result and video to ``out``.
+
+    Pass :meth:`viewed` as ``on_view`` and :meth:`frame` as ``on_frame`` (after :meth:`watch`)
+    to :func:`run_store_episode`. Per attempt ``k`` it writes ``view_k_rgb.png``,
+    ``view_k_areas.png`` (the areas tinted over the image), ``view_k_plan.png`` (the pick plan
+    drawn) and ``plan_k.json``; :meth:`finish` writes ``result.json`` and ``episode.mp4``.
+    """
+
+    def __init__(self, out: str | Path, *, fps: float = 10.0) -> None:
+        from graphcloth.pipeline.video import VideoWriter
+
+        self.out = Path(out)
+        self.out.mkdir(parents=True, exist_ok=True)
+        # Frames are encoded as they come (H.264, streamed), not kept in memory.
+        self._video = VideoWriter(self.out / "episode.mp4", fps=fps)
+        self._render: Callable[[], np.ndarray] | None = None
+
+    def watch(self, render: Callable[[], np.ndarray]) -> None:
+        """Record video frames from ``render() -> (H, W, 3) uint8`` at every :meth:`frame`."""
+        self._render = render
+
+    def frame(self) -> None:
+        """Grab one video frame."""
+        if self._render is not None:
+            self._video.append(self._render())
+
+    def viewed(self, view: StoreView) -> None:
+        """Write the overlays (and the plan) of one look at the pile."""
+        from graphcloth.draw import draw_plan
+        from graphcloth.io import write_image
+        from graphcloth.segment.areas import area_palette
+
+        stem = self.out / f"view_{view.attempt}"
+        write_image(view.rgb, f"{stem}_rgb.png")
+        palette = np.vstack([[0, 0, 0], area_palette(max(int(view.areas.max()), 1))])
+        tinted = view.rgb.astype(float)
+        cloth = view.areas > 0
+        tinted[cloth] = 0.5 * tinted[cloth] + 0.5 * palette[view.areas[cloth]]
+        write_image(np.round(tinted).astype(np.uint8), f"{stem}_areas.png")
+        if view.plan is not None:
+            write_image(draw_plan(view.rgb, view.plan), f"{stem}_plan.png")
+            view.plan.save(self.out / f"plan_{view.attempt}.json")
+
+    def finish(self, result: StoreResult) -> dict[str, Path]:
+        """Write ``result.json`` and close ``episode.mp4`` (written if frames were grabbed)."""
+        written = {"result": self.out / "result.json"}
+        result.save(written["result"])
+        self._video.close()
+        if self._video.frame_count:
+            written["video"] = self._video.path
+        return written

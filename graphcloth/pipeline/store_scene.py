@@ -1,0 +1,147 @@
+"""The storage task's scene: a settled pile on the workcell table beside the basket, Baxter, its
+motion planners and cameras, and which items the basket holds."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from graphcloth.pipeline.scoring import covered_area
+from graphcloth.pipeline.store_config import StoreConfig
+
+#: Margin kept round the basket's footprint when cloth seen there is left out of the areas, m.
+_BASKET_MARGIN = 0.03
+
+
+class StoreScene:
+    """Baxter, the table, the basket and a settled pile of ``config.items`` (call ``close``).
+
+    Attributes: ``config``, ``world`` (:class:`graphcloth.datasets.piles.PileWorld`),
+    ``simulation``, ``pile``, ``workcell``, ``planners`` (built per arm on first use),
+    ``home`` (the parked pose per arm), ``basket_low`` / ``basket_high`` (the box an item must
+    lie in to count as stored, m).
+    """
+
+    def __init__(self, config: StoreConfig) -> None:
+        from graphcloth.datasets.piles import (
+            REFERENCE_ITEMS,
+            PileConfig,
+            build_pile_world,
+            settle_pile_world,
+        )
+        from robots.baxter import ARMS, PARKED_POSE
+        from robots.pile import PileRenderer
+        from robots.rendering import CameraRenderer
+
+        self.config = config
+        self.pile_config = PileConfig(
+            items=REFERENCE_ITEMS[: config.items],
+            image_size=config.image_size,
+            edge_length=config.edge_length,
+        )
+        self.world = build_pile_world(self.pile_config, config.seed, 0)
+        self.settled_s = settle_pile_world(self.world, self.pile_config)
+        self.simulation = self.world.simulation
+        self.pile = self.world.pile
+        self.workcell = self.world.workcell
+        basket = self.workcell.basket
+        top = self.workcell.table.top_z
+        half = np.array(basket.size[:2]) / 2.0
+        center = np.asarray(basket.center_xy, dtype=float)
+        self.basket_low = np.array([*(center - half), top])
+        self.basket_high = np.array([*(center + half), top + basket.size[2] + 0.05])
+        self.rim_z = top + basket.size[2]
+        self.home = {arm: np.array(PARKED_POSE[arm], dtype=float) for arm in ARMS}
+        self.planners: dict[str, Any] = {}
+        width, height = config.image_size
+        self._overhead = PileRenderer(self.simulation.model, height, width)
+        video_width, video_height = config.video_size
+        self._video = CameraRenderer(self.simulation.model, video_height, video_width)
+        self.initial_area = self._table_area(np.zeros(config.items, dtype=bool))
+
+    @property
+    def table_top_z(self) -> float:
+        """Height of the table top, m."""
+        return self.workcell.table.top_z
+
+    def planner(self, arm: str):
+        """The arm's :class:`~planners.motion.MotionPlanner` (table and basket as obstacles)."""
+        if arm not in self.planners:
+            from planners.motion import MotionPlanner
+            from robots.baxter import load_baxter
+            from robots.scene import workcell_obstacles
+
+            robot = load_baxter(arm).add_obstacles(workcell_obstacles(self.workcell))
+            self.planners[arm] = MotionPlanner(robot)
+        return self.planners[arm]
+
+    def arm_q(self, arm: str) -> np.ndarray:
+        """Current configuration of one arm, radians (shape (7,))."""
+        from robots.baxter import arm_joint_names
+
+        names = list(self.simulation.joint_names)
+        q = self.simulation.joint_positions()
+        return np.array([q[names.index(n)] for n in arm_joint_names(arm)])
+
+    def grasp_site(self, arm: str) -> np.ndarray:
+        """World pose (4, 4) of one gripper's grasp frame."""
+        from robots.mujoco_baxter import grasp_site_name
+
+        return self.simulation.site_pose(grasp_site_name(arm))
+
+    def stored(self) -> np.ndarray:
+        """Which items are inside the basket, (K,) bool."""
+        shares = self.pile.share_inside(self.basket_low, self.basket_high)
+        return shares >= self.config.stored_share
+
+    def _table_area(self, stored: np.ndarray) -> float:
+        left = [v for v, done in zip(self.pile.vertices(), stored, strict=True) if not done]
+        return covered_area(np.concatenate(left)) if left else 0.0
+
+    def coverage(self) -> float:
+        """Table area the items not yet stored cover / what the whole pile covered at first."""
+        return self._table_area(self.stored()) / self.initial_area
+
+    def view(self):
+        """The overhead :class:`~robots.pile.PileView` (RGB, depth, ground-truth labels)."""
+        from robots.scene import OVERHEAD_CAMERA
+
+        return self._overhead.render(self.simulation.data, OVERHEAD_CAMERA, self.pile)
+
+    def on_table(self, depth: np.ndarray, camera) -> np.ndarray:
+        """Pixels (H, W) bool that see the table top away from the basket."""
+        rows, cols = np.indices(depth.shape)
+        valid = np.isfinite(depth) & (depth > 0)
+        points = np.full((*depth.shape, 3), np.nan)
+        points[valid] = camera.pixel_to_world(cols[valid], rows[valid], depth[valid])
+        table = self.workcell.table
+        x, y = points[..., 0], points[..., 1]
+        with np.errstate(invalid="ignore"):
+            inside = (
+                (x >= table.x_range[0]) & (x <= table.x_range[1])
+                & (y >= table.y_range[0]) & (y <= table.y_range[1])
+            )  # fmt: skip
+            near_basket = np.all(
+                (points[..., :2] >= self.basket_low[:2] - _BASKET_MARGIN)
+                & (points[..., :2] <= self.basket_high[:2] + _BASKET_MARGIN),
+                axis=-1,
+            )
+        return valid & inside & ~near_basket
+
+    def video_frame(self) -> np.ndarray:
+        """RGB frame (H, W, 3) uint8 from the video camera."""
+        from graphcloth.pipeline.workcell import VIDEO_CAMERA
+
+        return self._video.rgb(self.simulation.data, VIDEO_CAMERA)
+
+    def close(self) -> None:
+        """Release the renderers' OpenGL contexts."""
+        self._overhead.close()
+        self._video.close()
+
+    def __enter__(self) -> StoreScene:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
