@@ -91,3 +91,14 @@ def test_provenance_records_config_seeds_command_and_versions():
     assert record["versions"]["graphcloth"] is not None  # installed (editable) in the venv
     assert record["versions"]["pin"] is not None  # Pinocchio's distribution
     json.dumps(record)  # JSON-ready
+
+
+def test_config_or_default_gives_the_default_and_refuses_another_config_type():
+    from graphcloth.pipeline.config import config_or_default
+    from robots.checks import ArgumentTypeError
+
+    assert config_or_default(None, FoldConfig) == FoldConfig()
+    given = FlattenConfig(max_steps=3)
+    assert config_or_default(given, FlattenConfig) is given
+    with pytest.raises(ArgumentTypeError, match="config must be a FoldConfig, got FlattenConfig"):
+        config_or_default(given, FoldConfig)

@@ -58,11 +58,9 @@ class GarmentFlattenEnv(GarmentEnv):
         scene_options: Mapping[str, Any] | None = None,
         render_mode: str | None = None,
     ) -> None:
-        from graphcloth.pipeline.config import FlattenConfig
+        from graphcloth.pipeline.config import FlattenConfig, config_or_default
 
-        config = FlattenConfig() if config is None else config
-        if not isinstance(config, FlattenConfig):
-            raise TypeError(f"config must be a FlattenConfig, got {type(config).__name__}")
+        config = config_or_default(config, FlattenConfig)
         if not (isinstance(flat_error_px, int | float) and flat_error_px >= 0):
             raise ValueError(f"flat_error_px must be a number >= 0, got {flat_error_px!r}")
         self.config = config

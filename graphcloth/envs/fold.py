@@ -51,11 +51,9 @@ class GarmentFoldEnv(GarmentEnv):
         scene_options: Mapping[str, Any] | None = None,
         render_mode: str | None = None,
     ) -> None:
-        from graphcloth.pipeline.config import FoldConfig
+        from graphcloth.pipeline.config import FoldConfig, config_or_default
 
-        config = FoldConfig() if config is None else config
-        if not isinstance(config, FoldConfig):
-            raise TypeError(f"config must be a FoldConfig, got {type(config).__name__}")
+        config = config_or_default(config, FoldConfig)
         self.config = config
         self.plan = None
         self._plan_category: str | None = None

@@ -19,6 +19,7 @@ from graphcloth.pipeline.results import FAILURE_POLICIES
 from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS
 from planners.motion.carries import CARRY_KINDS, Carry
 from planners.task import MATCHES
+from robots.checks import ArgumentTypeError
 
 __all__ = ["ConfigError", "FlattenConfig", "FoldConfig", "StepOptions", "load_config"]
 
@@ -391,3 +392,18 @@ def load_config(path: str | Path, kind: type[Config]) -> Config:
         return kind.from_mapping(values)
     except (TypeError, ValueError) as error:
         raise ConfigError(f"config file {path}: {error}") from error
+
+
+def config_or_default(config: Config | None, kind: type[Config]) -> Config:
+    """``config``, or ``kind()`` when it is None.
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``config`` is neither None nor a ``kind``.
+    """
+    if config is None:
+        return kind()
+    if not isinstance(config, kind):
+        raise ArgumentTypeError(f"config must be a {kind.__name__}, got {type(config).__name__}")
+    return config

@@ -18,7 +18,7 @@ import networkx as nx
 import numpy as np
 
 from graphcloth.graphs import GraphError, contour_graph
-from graphcloth.pipeline.config import FlattenConfig
+from graphcloth.pipeline.config import FlattenConfig, config_or_default
 from graphcloth.pipeline.perception import Observation, PerceptionError
 from graphcloth.pipeline.provenance import provenance
 from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
@@ -70,9 +70,7 @@ def run_flatten_episode(
         ``kind="flatten"``; ``errors`` = e before and after each step (pixels), each step's
         ``score`` = (e_initial - e_after) / e_initial.
     """
-    config = FlattenConfig() if config is None else config
-    if not isinstance(config, FlattenConfig):
-        raise TypeError(f"config must be a FlattenConfig, got {type(config).__name__}")
+    config = config_or_default(config, FlattenConfig)
     target_mask = scene.flat_mask if target is None else np.asarray(target)
     if target_mask.dtype != bool or target_mask.shape != scene.flat_mask.shape:
         raise ValueError(

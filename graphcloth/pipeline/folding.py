@@ -14,7 +14,7 @@ import networkx as nx
 import numpy as np
 
 from graphcloth.graphs import GraphError
-from graphcloth.pipeline.config import FoldConfig
+from graphcloth.pipeline.config import FoldConfig, config_or_default
 from graphcloth.pipeline.perception import Observation, PerceptionError
 from graphcloth.pipeline.provenance import provenance
 from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
@@ -62,9 +62,7 @@ def run_fold_episode(
     EpisodeResult
         ``kind="fold"``; ``correct_fraction`` = correctly placed steps / planned steps.
     """
-    config = FoldConfig() if config is None else config
-    if not isinstance(config, FoldConfig):
-        raise TypeError(f"config must be a FoldConfig, got {type(config).__name__}")
+    config = config_or_default(config, FoldConfig)
     result = EpisodeResult(
         "fold", category, policy=config.on_failure, place_radius_m=config.place_radius
     )

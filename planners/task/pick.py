@@ -16,18 +16,16 @@ object with ``xy``, ``depth``, ``score`` and ``strategy`` (it does not import ``
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, ClassVar, Protocol
 
 import networkx as nx
 import numpy as np
 
 from planners.task.checks import check_image_size
-from planners.task.documents import check_document, check_inside, load_schema, read_json
-from planners.task.plan import PlanError, PlanKind, Target
+from planners.task.documents import check_document, check_inside, load_schema
+from planners.task.plan import PlanError, PlanFile, PlanKind, Target
 from planners.task.schema import KIND, LENGTH, PATH, POS, GraphKind, NodeKind
 from robots.camera import PinholeCamera
 from robots.checks import check_number, check_vector
@@ -149,7 +147,7 @@ class Pick:
 
 
 @dataclass(frozen=True)
-class PickPlan:
+class PickPlan(PlanFile):
     """A pick plan: the picks in execution order, all released at ``place``.
 
     Attributes
@@ -170,6 +168,7 @@ class PickPlan:
     category: str | None = None
 
     kind: ClassVar[str] = PlanKind.PICK.value
+    _what: ClassVar[str] = "a pick plan"
 
     def __len__(self) -> int:
         return len(self.steps)
@@ -205,31 +204,6 @@ class PickPlan:
             steps=tuple(Pick.from_json(step) for step in document["steps"]),
             category=document.get("category"),
         )
-
-    def save(self, path: str | Path) -> None:
-        """Write the plan as standard JSON (no ``NaN``) to ``path``.
-
-        Raises
-        ------
-        PlanError
-            The plan does not follow the schema (it would not load back).
-        """
-        document = self.to_json()
-        PickPlan.from_json(document, where="pick plan")
-        Path(path).write_text(json.dumps(document, indent=1, allow_nan=False))
-
-    @classmethod
-    def load(cls, path: str | Path) -> PickPlan:
-        """Read a plan written by :meth:`save`.
-
-        Raises
-        ------
-        PlanError
-            The file cannot be read, is not JSON or does not follow ``pick_plan.schema.json``;
-            the message names the path and the field.
-        """
-        document = read_json(path, what="a pick plan", error=PlanError)
-        return cls.from_json(document, where=str(path))
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ import json
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar, Self
 
 from planners.task.documents import check_document, check_inside, load_schema, read_json
 from robots.checks import check_integer
@@ -76,8 +76,38 @@ class Step:
         return cls(Target.from_json(document["pick"]), Target.from_json(document["place"]))
 
 
+class PlanFile:
+    """``save`` and ``load`` for a plan with ``to_json`` / ``from_json`` and a schema."""
+
+    _what: ClassVar[str] = "a plan"
+
+    def save(self, path: str | Path) -> None:
+        """Write the plan as standard JSON (no ``NaN``) to ``path``.
+
+        Raises
+        ------
+        PlanError
+            The plan does not follow the schema (it would not load back).
+        """
+        document = self.to_json()
+        type(self).from_json(document, where=self._what.removeprefix("a "))
+        Path(path).write_text(json.dumps(document, indent=1, allow_nan=False))
+
+    @classmethod
+    def load(cls, path: str | Path) -> Self:
+        """Read a plan written by :meth:`save`.
+
+        Raises
+        ------
+        PlanError
+            The file cannot be read, is not JSON or does not follow the plan's schema; the
+            message names the path and the field.
+        """
+        return cls.from_json(read_json(path, what=cls._what, error=PlanError), where=str(path))
+
+
 @dataclass(frozen=True)
-class Plan:
+class Plan(PlanFile):
     """A fold or flatten plan.
 
     Attributes
@@ -143,30 +173,6 @@ class Plan:
             image_size=(width, height),
             steps=tuple(Step.from_json(step) for step in document["steps"]),
         )
-
-    def save(self, path: str | Path) -> None:
-        """Write the plan as standard JSON (no ``NaN``) to ``path``.
-
-        Raises
-        ------
-        PlanError
-            The plan does not follow the schema (it would not load back).
-        """
-        document = self.to_json()
-        Plan.from_json(document, where="plan")
-        Path(path).write_text(json.dumps(document, indent=1, allow_nan=False))
-
-    @classmethod
-    def load(cls, path: str | Path) -> Plan:
-        """Read a plan written by :meth:`save`.
-
-        Raises
-        ------
-        PlanError
-            The file cannot be read, is not JSON or does not follow ``plan.schema.json``; the
-            message names the path and the field.
-        """
-        return cls.from_json(read_json(path, what="a plan", error=PlanError), where=str(path))
 
 
 def load_plan(path: str | Path) -> Plan | PickPlan:
