@@ -60,9 +60,6 @@ def assert_same_graph(a: Data, b: Data) -> None:
         if isinstance(left, torch.Tensor):
             assert left.shape == right.shape, key
             assert torch.allclose(left.cpu().double(), right.cpu().double(), atol=1e-5), key
-        elif key == "edge_path":
-            assert len(left) == len(right)
-            assert all(np.array_equal(p, q) for p, q in zip(left, right, strict=True))
         else:
             assert left == right, key
 
@@ -162,9 +159,10 @@ def test_random_choice_of_leaf_and_ppr_diffusion_collates(skeletons, seed):
     parts = out.to_data_list()
     again = Batch.from_data_list(parts)
     assert torch.equal(again.edge_index, out.edge_index)
-    assert "edge_path" not in out and out.edge_weight.shape == (out.edge_index.shape[1],)
+    assert "path_points" not in out and "path_sizes" not in out
+    assert out.edge_weight.shape == (out.edge_index.shape[1],)
     for graph, part in zip(graphs, parts, strict=True):
-        # Each graph is what its branch gives alone (less edge_path for leaf diffusion).
+        # Each graph is what its branch gives alone (less the paths for leaf diffusion).
         branch = LeafDiffusion() if part.structure == "leaf_diffusion" else PPRDiffusion()
         alone = branch(graph)
         assert torch.equal(alone.edge_index, part.edge_index)
@@ -188,7 +186,7 @@ def test_random_choice_weights_and_fills(skeletons):
     # the edge paths (dropped for all), and the flip applied.
     assert out.structure == ["none"] * len(skeletons)
     assert torch.equal(out.edge_weight, torch.ones(batch.edge_index.shape[1]))
-    assert "edge_path" not in out and torch.equal(out.edge_index, batch.edge_index)
+    assert "path_points" not in out and torch.equal(out.edge_index, batch.edge_index)
     assert torch.allclose(out.pos, HorizontalFlip()(batch).pos)
     with pytest.raises(TypeError, match="graphcloth transform"):
         RandomChoice([lambda data: data], rng=0)

@@ -57,10 +57,13 @@ def test_flips_are_involutions_and_keep_edges(skeletons, flip):
     assert torch.allclose(once.x, once.pos / data.image_size.float())
     assert torch.equal(once.edge_index, data.edge_index)
     assert torch.equal(once.edge_attr, data.edge_attr)
-    assert once.edge_path[0][0, axis] == (width_or_height - 1) - data.edge_path[0][0, axis]
+    mirrored = (width_or_height - 1) - data.path_points[:, axis]
+    assert torch.equal(once.path_points[:, axis], mirrored)
+    assert torch.equal(once.path_points[:, 1 - axis], data.path_points[:, 1 - axis])
+    assert torch.equal(once.path_sizes, data.path_sizes)
     twice = flip(once)
     assert torch.equal(twice.pos, data.pos) and torch.equal(twice.x, data.x)
-    assert all(np.array_equal(a, b) for a, b in zip(twice.edge_path, data.edge_path, strict=True))
+    assert torch.equal(twice.path_points, data.path_points)
 
 
 def test_flip_functional_matches_transform(skeletons):
@@ -100,11 +103,12 @@ def test_skeleton_perturbation_moves_only_leaves_within_parent_distance(skeleton
         assert torch.allclose(out.x, out.pos / data.image_size.float())
         # A moved leaf's edge path now ends at the leaf's new pixel.
         pairs = sorted({(min(u, v), max(u, v)) for u, v in out.edge_index.t().tolist()})
-        for (u, v), path in zip(pairs, out.edge_path, strict=True):
+        paths = out.path_points.split(out.path_sizes.tolist())
+        for (u, v), path in zip(pairs, paths, strict=True):
             if v in parents or u in parents:
                 leaf = v if v in parents else u
                 end = path[-1] if leaf == v else path[0]
-                assert np.abs(end - out.pos[leaf].numpy()).max() <= 0.5
+                assert (end - out.pos[leaf]).abs().max() <= 0.5
 
 
 def test_non_negative_offsets_option(skeletons):
@@ -146,7 +150,14 @@ def test_leaf_diffusion_adds_exactly_the_leaf_pairs(skeletons):
         expected = before | {(u, v) for u, v in itertools.permutations(leaves, 2)}
         assert after == expected
         assert out.edge_index.t().tolist() == sorted(out.edge_index.t().tolist())
-        assert len(out.edge_path) == len(after) // 2 and out.num_nodes == data.num_nodes
+        assert len(out.path_sizes) == len(after) // 2 and out.num_nodes == data.num_nodes
+        assert int(out.path_sizes.sum()) == len(out.path_points)
+        # Every path, old or new, runs between its edge's nodes (to the pixel).
+        pairs = sorted((u, v) for u, v in after if u < v)
+        paths = out.path_points.split(out.path_sizes.tolist())
+        for (u, v), path in zip(pairs, paths, strict=True):
+            assert (path[0] - out.pos[u]).abs().max() <= 1.0
+            assert (path[-1] - out.pos[v]).abs().max() <= 1.0
         assert out.structure == "leaf_diffusion"
         # Networkx form: the same edges.
         # Lengths in both fields, for from_pyg before and after lengths moved to edge_attr.

@@ -54,7 +54,8 @@ def test_processed_once_and_loaded_equal(root, collection):
     assert torch.equal(again.test_index, collection.test_index)
     for a, b in zip(again.skeletons, collection.skeletons, strict=True):
         assert torch.equal(a.edge_index, b.edge_index) and torch.equal(a.pos, b.pos)
-        assert all(np.array_equal(p, q) for p, q in zip(a.edge_path, b.edge_path, strict=True))
+        assert torch.equal(a.path_points, b.path_points)
+        assert torch.equal(a.path_sizes, b.path_sizes)
         assert a.num_nodes == b.num_nodes
     assert isinstance(GarmentCollection.load(path), GarmentCollection)
 

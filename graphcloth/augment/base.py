@@ -133,14 +133,14 @@ def graph_ids(data: Data) -> np.ndarray:
     num_graphs = int(data.num_graphs) if isinstance(data, Batch) else 1
     if ids is None:
         return np.arange(num_graphs, dtype=np.int64)
-    ids = np.asarray(torch.as_tensor(ids).cpu()).reshape(-1).astype(np.int64)
+    ids = np.asarray(ids.cpu() if isinstance(ids, torch.Tensor) else ids).reshape(-1)
     if len(ids) != num_graphs:
         raise ArgumentValueError(
             f"data.graph_id must hold one id per graph ({num_graphs}), got {len(ids)}"
         )
-    if np.any(ids < 0):
+    if ids.min() < 0:
         raise ArgumentValueError("graph ids must be non-negative")
-    return ids
+    return ids.astype(np.int64, copy=False)
 
 
 def graph_values(data: Data, key: str) -> list:
@@ -255,9 +255,8 @@ def set_edge_values(data: Data, values: dict[str, torch.Tensor]) -> None:
 def set_node_values(data: Data, values: dict[str, torch.Tensor]) -> None:
     """Set node-level tensors (N, ...) of ``data`` (new keys get node slices in a batch)."""
     for key, value in values.items():
-        new = key not in data
         data[key] = value
-        if new and isinstance(data, Batch):
+        if isinstance(data, Batch) and key not in data._slice_dict:
             data._slice_dict[key] = data.ptr.cpu()
             data._inc_dict[key] = torch.zeros(int(data.num_graphs), dtype=torch.long)
 

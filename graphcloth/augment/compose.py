@@ -62,9 +62,10 @@ class RandomChoice(BatchTransform):
     On a ``Batch`` every graph draws its branch (by :mod:`graphcloth.augment.random`'s rule:
     a function of the call's key and the graph's id), and each branch then acts on the graphs
     that drew it, all at once. So that any draw collates, every branch's changes to the *set* of
-    attributes apply to every graph: an attribute a branch drops (``edge_path`` for a diffusion)
-    is dropped for all graphs, and one it writes (``edge_weight``, ``structure``) is filled for
-    the graphs that drew another branch (see each transform's docstring for its fill).
+    attributes apply to every graph: an attribute a branch drops (the edge paths for a
+    diffusion) is dropped for all graphs, and one it writes (``edge_weight``, ``structure``) is
+    filled for the graphs that drew another branch (see each transform's docstring for its
+    fill).
 
     Parameters
     ----------

@@ -23,6 +23,7 @@ from graphcloth.augment.base import (
     set_graph_values,
 )
 from graphcloth.augment.diffusion import adjacency_stack, heat_dense, ppr_dense
+from graphcloth.augment.edges import PATH_POINTS, PATH_SIZES, segment_rows
 from robots.checks import ArgumentValueError, check_integer, check_number
 
 #: Entries kept per node when neither ``top_k`` nor ``eps`` is given.
@@ -64,6 +65,17 @@ def local_adjacency(
     return adjacency
 
 
+def distinct_adjacencies(adjacencies: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """The distinct matrices (D, n, n) of a stack (G, n, n) and the index (G,) of each
+    matrix among them, so that equal graphs (the cycles of contour graphs with the same node
+    count, say) share one diffusion: it depends on the adjacency only."""
+    count = len(adjacencies)
+    if bool((adjacencies == adjacencies[:1]).flatten(1).all(dim=1).all()):
+        return adjacencies[:1], torch.zeros(count, dtype=torch.long, device=adjacencies.device)
+    distinct, inverse = torch.unique(adjacencies.flatten(1), dim=0, return_inverse=True)
+    return distinct.reshape(-1, *adjacencies.shape[1:]), inverse
+
+
 class _DiffusionTransform(BatchTransform):
     """Replaces a graph's edges by its sparsified diffusion matrix.
 
@@ -71,16 +83,18 @@ class _DiffusionTransform(BatchTransform):
     ``j -> i`` for ``S[i, j]``, sorted by (source, target); ``edge_weight`` holds the diffusion
     coefficients (the propagation weight, float32 (E,)) and ``edge_attr`` the Euclidean length
     of every new edge in pixels (float32 (E, 1), 0 on self loops; only if the graph has
-    ``pos``). ``edge_path`` and any other edge-level attribute are dropped (they described the
-    old edges), and ``data.structure`` names the diffusion so that later transforms can refuse
-    the graph. The diffusion uses the unweighted adjacency, so it does not depend on node
-    positions and can be computed once per graph and cached.
+    ``pos``). The edge paths (``path_points``, ``path_sizes``) and any other edge-level
+    attribute are dropped (they described the old edges), and ``data.structure`` names the
+    diffusion so that later transforms can refuse the graph. The diffusion uses the unweighted
+    adjacency, so it does not depend on node positions and can be computed once per graph and
+    cached.
 
     On a ``Batch`` all graphs of equal node count are diffused as one stack (one batched
-    Cholesky or matrix exponential, one top-k), one stack per distinct size. Graphs a
-    ``RandomChoice`` leaves alone keep their edges, get ``edge_weight`` 1 where they had none
-    and ``structure`` ``"none"`` where they had none, and lose ``edge_path`` too, so that every
-    graph has the same attributes.
+    Cholesky or matrix exponential, one top-k), one stack per distinct size, and graphs with
+    equal adjacencies share one matrix of their stack. Graphs a ``RandomChoice`` leaves alone
+    keep their edges, get ``edge_weight`` 1 where they had none and ``structure`` ``"none"``
+    where they had none, and lose their edge paths too, so that every graph has the same
+    attributes.
     """
 
     name = "diffusion"
@@ -108,44 +122,65 @@ class _DiffusionTransform(BatchTransform):
         batch, ptr = node_graph(data)
         device = batch.device
         old = data.edge_index
-        old_weight = data.get("edge_weight")
-        if old_weight is None:
-            old_weight = torch.ones(old.shape[1], dtype=torch.float32, device=device)
         keep_old = ~where[batch[old[0]]]
         pos = data.get("pos")
-        old_lengths = data.get("edge_attr")
-        if old_lengths is None and pos is not None:
-            old_lengths = edge_lengths(pos, old)
-        sources, targets, weights = [old[0, keep_old]], [old[1, keep_old]], [old_weight[keep_old]]
-        lengths = [old_lengths[keep_old]] if pos is not None else []
+        # Parts (edge_index (2, E), edge_weight (E,), edge_attr (E, 1) or None) of the output,
+        # and the edges of each graph.
+        parts = []
+        counts = torch.zeros(num_graphs, dtype=torch.long, device=device)
+        if bool(keep_old.any()):
+            old_weight = data.get("edge_weight")
+            if old_weight is None:
+                old_weight = torch.ones(old.shape[1], dtype=torch.float32, device=device)
+            old_lengths = data.get("edge_attr")
+            if old_lengths is None and pos is not None:
+                old_lengths = edge_lengths(pos, old)
+            kept_lengths = None if pos is None else old_lengths[keep_old]
+            parts.append((old[:, keep_old], old_weight[keep_old], kept_lengths))
+            counts.index_add_(0, batch[old[0, keep_old]], torch.ones_like(old[0, keep_old]))
         sizes = ptr[1:] - ptr[:-1]
         chosen = torch.nonzero(where).flatten()
         for size in torch.unique(sizes[chosen]).tolist():
             graphs = chosen[sizes[chosen] == size]
-            dense = self.dense(local_adjacency(old, batch, ptr, graphs))
+            distinct, inverse = distinct_adjacencies(local_adjacency(old, batch, ptr, graphs))
+            dense = self.dense(distinct)
             kept = self._kept(dense) & (dense != 0)
-            # Entry (g, target i, source j) is the edge j -> i.
-            g, source, target = torch.nonzero(kept.transpose(1, 2), as_tuple=True)
-            first = ptr[graphs[g]]
-            sources.append(source + first)
-            targets.append(target + first)
-            weights.append(dense[g, target, source].to(torch.float32))
-            if pos is not None:
-                lengths.append(edge_lengths(pos, torch.stack([sources[-1], targets[-1]])))
-        source, target = torch.cat(sources), torch.cat(targets)
-        # Graphs own disjoint node ranges, so this sorts by graph, then (source, target).
-        sort_key = source * int(ptr[-1]) + target
-        edge_index = torch.stack([source, target])
-        values = {"edge_weight": torch.cat(weights)}
-        if pos is not None:
-            values["edge_attr"] = torch.cat(lengths)
-        # One stack of every graph comes out sorted already; merged stacks need a sort.
-        if len(sort_key) > 1 and not bool((sort_key[1:] > sort_key[:-1]).all()):
-            order = torch.argsort(sort_key)
-            edge_index = edge_index[:, order]
-            values = {name: value[order] for name, value in values.items()}
-        counts = torch.bincount(batch[edge_index[0]], minlength=num_graphs)
-        set_edges(data, edge_index, counts, values, drop=("edge_path",))
+            # Entry (d, target i, source j) is the edge j -> i; every graph takes the edges of
+            # its distinct matrix, offset to its own nodes.
+            d, source, target = torch.nonzero(kept.transpose(1, 2), as_tuple=True)
+            weight = dense[d, target, source].to(torch.float32)
+            first = ptr.index_select(0, graphs)
+            local = torch.stack([source, target])
+            if len(distinct) == 1:
+                # One matrix for all: its edges offset to each graph's nodes, graph by graph.
+                edges = (local[:, None, :] + first[None, :, None]).reshape(2, -1)
+                weight = weight.repeat(len(graphs))
+                per_graph = torch.full_like(graphs, len(source))
+            else:
+                per_matrix = torch.bincount(d, minlength=len(distinct))
+                rows = segment_rows(per_matrix, inverse)
+                per_graph = per_matrix.index_select(0, inverse)
+                first = torch.repeat_interleave(first, per_graph, output_size=len(rows))
+                edges = local.index_select(1, rows) + first
+                weight = weight.index_select(0, rows)
+            counts.index_add_(0, graphs, per_graph)
+            lengths = None if pos is None else edge_lengths(pos, edges)
+            parts.append((edges, weight, lengths))
+        if len(parts) == 1:
+            # One part comes out sorted by graph, then (source, target), already.
+            edge_index, edge_weight, edge_attr = parts[0]
+        else:
+            edge_index = torch.cat([part[0] for part in parts], dim=1)
+            edge_weight = torch.cat([part[1] for part in parts])
+            edge_attr = None if pos is None else torch.cat([part[2] for part in parts])
+            # Graphs own disjoint node ranges, so this sorts by graph, then (source, target).
+            order = torch.argsort(edge_index[0] * int(ptr[-1]) + edge_index[1])
+            edge_index, edge_weight = edge_index[:, order], edge_weight[order]
+            edge_attr = None if edge_attr is None else edge_attr[order]
+        values = {"edge_weight": edge_weight}
+        if edge_attr is not None:
+            values["edge_attr"] = edge_attr
+        set_edges(data, edge_index, counts, values, drop=(PATH_POINTS, PATH_SIZES))
         structures = graph_values(data, "structure")
         acting = where.tolist()
         set_graph_values(
@@ -169,7 +204,8 @@ class _DiffusionTransform(BatchTransform):
         for size, members in by_size.items():
             edges = [graphs[i].edge_index for i in members]
             adjacency = torch.from_numpy(adjacency_stack([e.cpu().numpy() for e in edges], size))
-            dense = self.dense(adjacency.to(edges[0].device))
+            distinct, inverse = distinct_adjacencies(adjacency.to(edges[0].device))
+            dense = self.dense(distinct).index_select(0, inverse)
             kept = self._kept(dense) & (dense != 0)
             g, source, target = torch.nonzero(kept.transpose(1, 2), as_tuple=True)
             weights = dense[g, target, source].to(torch.float32)
@@ -184,7 +220,7 @@ class _DiffusionTransform(BatchTransform):
                 stale = [
                     key
                     for key in out.keys()
-                    if key == "edge_path"
+                    if key in (PATH_POINTS, PATH_SIZES)
                     or (
                         key != "edge_index"
                         and isinstance(out[key], torch.Tensor)

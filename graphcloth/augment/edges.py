@@ -1,107 +1,159 @@
-"""Edge bookkeeping shared by the transforms: pixel paths, undirected pairs and edge order.
+"""Edge pixel paths as flat tensors: straight paths, gathering paths, and a batch's path slices.
 
-``edge_path`` (skeleton graphs) is a list of (K, 2) int64 pixel paths, one per undirected edge
-``(u, v)``, ``u < v``, in (u, v) order; a ``Batch`` holds one such list per graph. Paths are
-numpy arrays of different lengths, so the functions here join the paths of all graphs of a
-batch into one array, work on it at once and split it back: what remains in Python is one list
-operation per edge (building and splitting the joined array), none per graph beyond regrouping
-the lists.
+A skeleton graph's edge paths (see :mod:`graphcloth.graphs.pyg`) are two plain tensors:
+``path_points`` int64 (P, 2), the pixels (x, y) of every path one after the other, and
+``path_sizes`` int64 (E_u,), the number of points of each path, one path per undirected edge
+``(u, v)``, ``u < v``, in edge order. Both concatenate along dim 0 without an increment, so PyG
+collates and separates them as they are; in a ``Batch`` the slice tables tell each graph's
+points and paths apart. A transform thus maps, gathers or replaces the points of all graphs
+with a few tensor operations, without a list per edge or per graph.
 """
 
 from __future__ import annotations
-
-from collections.abc import Callable
 
 import numpy as np
 import torch
 from torch_geometric.data import Batch, Data
 
+from robots.checks import ArgumentValueError
 
-def straight_paths(starts: np.ndarray, ends: np.ndarray) -> list[np.ndarray]:
-    """Integer pixel paths along straight segments, all at once.
+#: Name of the joined path points (P, 2) and of the points per path (E_u,).
+PATH_POINTS = "path_points"
+PATH_SIZES = "path_sizes"
+
+
+def has_paths(data: Data) -> bool:
+    """Whether ``data`` carries edge paths."""
+    return data.get(PATH_POINTS) is not None
+
+
+def straight_paths(starts: torch.Tensor, ends: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Integer pixel paths along straight segments, all at once, on the inputs' device.
 
     Parameters
     ----------
-    starts, ends : ndarray, shape (M, 2)
+    starts, ends : Tensor, shape (M, 2)
         Segment end points (x, y) in pixels.
 
     Returns
     -------
-    list of M int64 arrays (K_m, 2)
-        Each path runs from the rounded start to the rounded end with ``ceil(max |d|) + 1``
-        evenly spaced samples (at least 2), rounded to pixels, consecutive repeats removed.
+    points : Tensor int64, shape (P, 2)
+        The paths one after the other. Each runs from the rounded start to the rounded end with
+        ``ceil(max |d|) + 1`` evenly spaced samples (at least 2), rounded to pixels (half to
+        even), consecutive repeats removed.
+    sizes : Tensor int64, shape (M,)
+        The number of points of each path.
     """
-    starts = np.asarray(starts, dtype=np.float64).reshape(-1, 2)
-    ends = np.asarray(ends, dtype=np.float64).reshape(-1, 2)
+    starts = starts.reshape(-1, 2).to(torch.float64)
+    ends = ends.reshape(-1, 2).to(starts)
+    device = starts.device
     if len(starts) == 0:
-        return []
+        empty = torch.zeros(0, dtype=torch.long, device=device)
+        return empty.reshape(0, 2), empty
     delta = ends - starts
-    steps = np.maximum(np.ceil(np.abs(delta).max(axis=1)).astype(np.int64) + 1, 2)
-    segment = np.repeat(np.arange(len(starts)), steps)
-    first = np.cumsum(steps) - steps
-    index = np.arange(int(steps.sum())) - first[segment]
-    fraction = index / (steps[segment] - 1)
-    points = np.rint(starts[segment] + fraction[:, None] * delta[segment]).astype(np.int64)
+    steps = (delta.abs().amax(dim=1).ceil().long() + 1).clamp(min=2)
+    total = int(steps.sum())
+    segment = torch.repeat_interleave(torch.arange(len(starts), device=device), steps)
+    first = torch.cumsum(steps, 0) - steps
+    index = torch.arange(total, device=device) - first[segment]
+    fraction = index.to(torch.float64) / (steps[segment] - 1)
+    points = torch.round(starts[segment] + fraction[:, None] * delta[segment]).long()
     last = first + steps - 1
-    points[last] = np.rint(ends).astype(np.int64)
-    keep = np.ones(len(points), dtype=bool)
-    keep[1:] = np.any(points[1:] != points[:-1], axis=1)
+    points[last] = torch.round(ends).long()
+    keep = torch.ones(total, dtype=torch.bool, device=device)
+    keep[1:] = (points[1:] != points[:-1]).any(dim=1)
     keep[first] = True
-    kept_per_segment = np.bincount(segment[keep], minlength=len(starts))
-    return np.split(points[keep], np.cumsum(kept_per_segment)[:-1])
+    sizes = torch.zeros(len(starts), dtype=torch.long, device=device)
+    sizes.index_add_(0, segment, keep.long())
+    return points[keep], sizes
 
 
 def straight_path(start: np.ndarray, end: np.ndarray) -> np.ndarray:
     """Integer pixel path (K, 2) in (x, y) along the straight segment from ``start`` to ``end``
     (one segment of :func:`straight_paths`)."""
-    return straight_paths(np.asarray(start)[None], np.asarray(end)[None])[0]
+    segment = torch.as_tensor(np.asarray([start, end], dtype=np.float64))
+    points, _ = straight_paths(segment[:1], segment[1:])
+    return points.numpy()
 
 
-def paths_per_graph(data: Data) -> list[list[np.ndarray]]:
-    """``data.edge_path`` as one list of paths per graph (B lists)."""
-    paths = data.edge_path
-    return list(paths) if isinstance(data, Batch) else [paths]
+def segment_rows(sizes: torch.Tensor, chosen: torch.Tensor) -> torch.Tensor:
+    """Row indices of the segments ``chosen`` (M,) of rows split into segments of ``sizes``
+    (S,) (repeats allowed), joined in that order: (sum of the chosen sizes,)."""
+    starts = torch.cumsum(sizes, 0) - sizes
+    out_sizes = sizes.index_select(0, chosen)
+    total = int(out_sizes.sum())
+    out_starts = torch.cumsum(out_sizes, 0) - out_sizes
+    shift = torch.repeat_interleave(
+        starts.index_select(0, chosen) - out_starts, out_sizes, output_size=total
+    )
+    return shift + torch.arange(total, device=sizes.device)
 
 
-def paths_of_graphs(data: Data, per_graph: list[list[np.ndarray]]) -> list:
-    """The ``edge_path`` value for ``data`` made of one list of paths per graph."""
-    return per_graph if isinstance(data, Batch) else per_graph[0]
+def gather_paths(
+    points: torch.Tensor, sizes: torch.Tensor, chosen: torch.Tensor
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """The paths ``chosen`` (M,) (indices into ``sizes``, repeats allowed) of joined paths
+    ``points`` (P, 2) / ``sizes`` (E,), joined in that order: ``(points (P', 2), sizes (M,))``."""
+    return points.index_select(0, segment_rows(sizes, chosen)), sizes.index_select(0, chosen)
 
 
-def map_edge_paths(
-    data: Data,
-    which: np.ndarray,
-    function: Callable[[np.ndarray, np.ndarray], np.ndarray],
-) -> list:
-    """New ``edge_path`` of ``data`` with the paths of the graphs ``which`` (B,) mapped.
+def paths_of(data: Data, undirected_edges: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """``(path_points, path_sizes)`` of ``data``, checked against its undirected edge count.
 
-    ``function(points, graph)`` gets the joined points (P, 2) of those graphs' paths and the
-    graph (P,) of every point, and returns the mapped points (P, 2); the other graphs' paths
-    are kept (the same arrays).
+    Raises
+    ------
+    ValueError
+        If there is not one path per undirected edge or the sizes do not add up to the points.
     """
-    per_graph = paths_per_graph(data)
-    chosen = np.flatnonzero(which)
-    if len(chosen) == 0:
-        return data.edge_path
-    paths = [path for graph in chosen for path in per_graph[graph]]
-    if not paths:
-        return data.edge_path
-    lengths = np.fromiter((len(path) for path in paths), dtype=np.int64, count=len(paths))
-    edges_per_graph = [len(per_graph[graph]) for graph in chosen]
-    graph_of_point = np.repeat(np.repeat(chosen, edges_per_graph), lengths)
-    mapped = function(np.concatenate(paths), graph_of_point)
-    pieces = np.split(mapped, np.cumsum(lengths)[:-1])
-    result = list(per_graph)
-    start = 0
-    for graph, count in zip(chosen.tolist(), edges_per_graph, strict=True):
-        result[graph] = pieces[start : start + count]
-        start += count
-    return paths_of_graphs(data, result)
+    points, sizes = data[PATH_POINTS], data.get(PATH_SIZES)
+    if sizes is None or sizes.dim() != 1 or points.dim() != 2 or points.shape[1] != 2:
+        raise ArgumentValueError(
+            f"edge paths need {PATH_POINTS} (P, 2) and {PATH_SIZES} (E,) tensors, got shapes "
+            f"{tuple(points.shape)} and {None if sizes is None else tuple(sizes.shape)}"
+        )
+    if len(sizes) != undirected_edges:
+        raise ArgumentValueError(
+            f"{PATH_SIZES} has {len(sizes)} paths for {undirected_edges} undirected edges"
+        )
+    if int(sizes.sum()) != len(points):
+        raise ArgumentValueError(
+            f"{PATH_SIZES} adds up to {int(sizes.sum())} points, {PATH_POINTS} has {len(points)}"
+        )
+    return points, sizes
 
 
-def undirected_pairs(edge_index: torch.Tensor) -> list[tuple[int, int]]:
-    """Undirected edges ``(min, max)`` in the order of their first occurrence in ``edge_index``."""
-    seen: dict[tuple[int, int], None] = {}
-    for u, v in edge_index.t().tolist():
-        seen.setdefault((min(u, v), max(u, v)), None)
-    return list(seen)
+def per_point(data: Data, table: torch.Tensor) -> torch.Tensor:
+    """Rows (P, ...) of a per-graph ``table`` (B, ...): each path point gets its graph's row."""
+    points = data[PATH_POINTS]
+    if not isinstance(data, Batch):
+        return table.expand(len(points), *table.shape[1:])
+    counts = data._slice_dict[PATH_POINTS].diff().to(table.device)
+    return torch.repeat_interleave(table, counts, dim=0, output_size=len(points))
+
+
+def path_counts(data: Data) -> torch.Tensor:
+    """Number of paths (B,) of every graph of ``data``, on the host."""
+    if isinstance(data, Batch):
+        return data._slice_dict[PATH_SIZES].diff()
+    return torch.tensor([len(data[PATH_SIZES])])
+
+
+def set_paths(
+    data: Data, points: torch.Tensor, sizes: torch.Tensor, paths_per_graph: torch.Tensor
+) -> None:
+    """Set the edge paths of ``data``: ``points`` (P, 2), ``sizes`` (E_u,) and, in a batch,
+    the slices of each graph's ``paths_per_graph`` (B,) paths."""
+    data[PATH_POINTS], data[PATH_SIZES] = points, sizes
+    if isinstance(data, Batch):
+        graph = torch.repeat_interleave(
+            torch.arange(len(paths_per_graph), device=sizes.device),
+            paths_per_graph.to(sizes.device),
+            output_size=len(sizes),
+        )
+        points_per_graph = torch.zeros(len(paths_per_graph), dtype=torch.long, device=sizes.device)
+        points_per_graph.index_add_(0, graph, sizes)
+        for key, counts in ((PATH_POINTS, points_per_graph), (PATH_SIZES, paths_per_graph)):
+            slices = torch.zeros(len(counts) + 1, dtype=torch.long)
+            slices[1:] = torch.cumsum(counts.cpu(), 0)
+            data._slice_dict[key] = slices
+            data._inc_dict[key] = torch.zeros(len(counts), dtype=torch.long)

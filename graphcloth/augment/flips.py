@@ -14,8 +14,8 @@ from graphcloth.augment.base import (
     require_positions,
     set_node_values,
 )
-from graphcloth.augment.edges import map_edge_paths
-from graphcloth.augment.random import KeySource, Rng, uniform
+from graphcloth.augment.edges import PATH_POINTS, has_paths, per_point
+from graphcloth.augment.random import KeySource, Rng, uniform_draws
 from robots.checks import ArgumentValueError
 
 
@@ -40,6 +40,13 @@ def flip_vertical(positions: np.ndarray, height: int) -> np.ndarray:
     return flipped
 
 
+def _with_column(values: torch.Tensor, axis: int, column: torch.Tensor) -> torch.Tensor:
+    """A copy of ``values`` (N, 2) whose column ``axis`` is ``column`` (N,)."""
+    out = values.clone()
+    out[:, axis] = column
+    return out
+
+
 def normalised_positions(pos: torch.Tensor, sizes: torch.Tensor) -> torch.Tensor:
     """Positions (N, 2) divided by their graph's image (width, height) ``sizes`` (N, 2)."""
     return pos.to(torch.float32) / sizes.to(torch.float32)
@@ -57,42 +64,37 @@ class _Flip(BatchTransform):
 
     def _apply(self, data: Data, where: torch.Tensor | None) -> Data:
         pos = require_positions(data)
-        sizes = require_image_sizes(data)
-        if self.keys is not None:
-            coin = uniform(self.keys.next_key(), graph_ids(data), device="cpu") < self.p
-            where = coin if where is None else where.cpu() & coin
-        elif self.p == 0.0:
-            where = torch.zeros(len(sizes), dtype=torch.bool)
-        batch, _ = node_graph(data)
-        axis = self.axis
+        sizes = require_image_sizes(data).cpu().numpy()
         flip = np.ones(len(sizes), bool) if where is None else where.cpu().numpy()
-        size = sizes.cpu().numpy().astype(np.float64)
-        # Per graph, on the host: pos -> pos * sign + shift mirrors the flipped axis
-        # (v -> extent - 1 - v); (B, 2) rows keep the node tensors contiguous.
-        table = np.zeros((2, len(sizes), 2))
+        if self.keys is not None:
+            flip = flip & (uniform_draws(self.keys.next_key(), graph_ids(data)) < self.p)
+        elif self.p == 0.0:
+            return data
+        axis = self.axis
+        # Per graph, on the host (a small table): v -> sign * v + shift mirrors the flipped
+        # axis (v -> W - 1 - v) of a flipped graph and keeps the rest; row 2 is the image size.
+        # One gather gives every node its graph's (sign, shift, size), each a contiguous (N, 2).
+        last = sizes[:, axis] - 1
+        table = np.zeros((3, len(sizes), 2), np.float32)
         table[0] = 1.0
-        table[0, :, axis] = 1.0 - 2.0 * flip
-        table[1, :, axis] = flip * (size[:, axis] - 1)
-        sign, shift = torch.from_numpy(table).to(pos.device, pos.dtype)
-        mirrored = torch.addcmul(shift.index_select(0, batch), pos, sign.index_select(0, batch))
-        x = data.get("x")
-        if x is not None:
+        table[0, :, axis] = np.where(flip, -1.0, 1.0)
+        table[1, :, axis] = np.where(flip, last, 0)
+        table[2] = sizes
+        batch, _ = node_graph(data)
+        sign, shift, size = torch.from_numpy(table).to(pos.device, pos.dtype).index_select(1, batch)
+        values = {"pos": torch.addcmul(shift, sign, pos)}
+        if data.get("x") is not None:
             # x is pos / image size, as graphs are built (the same float32 numbers).
-            x = mirrored / sizes.to(mirrored.dtype).index_select(0, batch)
-        values = {"pos": mirrored}
-        if x is not None:
-            values["x"] = x
+            values["x"] = values["pos"] / size
         set_node_values(data, values)
-        if data.get("edge_path") is not None:
-            extents = (sizes[:, axis] - 1).tolist()
-
-            def mirror(points: np.ndarray, graph: np.ndarray) -> np.ndarray:
-                out = points.copy()
-                out[:, axis] = np.asarray(extents, dtype=points.dtype)[graph] - points[:, axis]
-                return out
-
-            chosen = np.ones(len(extents), bool) if where is None else where.cpu().numpy()
-            data.edge_path = map_edge_paths(data, chosen, mirror)
+        if has_paths(data):
+            # Per point, its graph's last pixel, or -1 where the graph keeps its paths.
+            points = data[PATH_POINTS]
+            last = torch.from_numpy(np.where(flip, last, -1)).to(points)
+            point_last = per_point(data, last)
+            column = points[:, axis]
+            mirrored = torch.where(point_last >= 0, point_last - column, column)
+            data[PATH_POINTS] = _with_column(points, axis, mirrored)
         # Lengths (edge_attr) and propagation weights (edge_weight) are invariant under a mirror.
         return data
 
@@ -114,9 +116,10 @@ class HorizontalFlip(_Flip):
     rng : int, numpy Generator or torch Generator, optional
         Required when ``0 < p < 1``; draws follow :mod:`graphcloth.augment.random`'s rule.
 
-    Changes ``pos`` and ``edge_path`` (if present) of the flipped graphs, and sets ``x`` (if
-    present) to ``pos`` divided by the image size (the graphs' convention, which leaves the x
-    of a graph that is not flipped as it was built). Nothing else changes: the set of
+    Changes ``pos`` and the edge paths ``path_points`` (if present) of the flipped graphs, and
+    sets the flipped axis of ``x`` (if present) to that of ``pos`` divided by the image size
+    (the graphs' convention, which leaves the x of a graph that is not flipped as it was
+    built). Nothing else changes: the set of
     attributes is the input's.
     """
 
@@ -133,7 +136,7 @@ class VerticalFlip(_Flip):
     rng : int, numpy Generator or torch Generator, optional
         Required when ``0 < p < 1``.
 
-    Changes ``pos``, ``x`` and ``edge_path`` as :class:`HorizontalFlip` does.
+    Changes ``pos``, ``x`` and ``path_points`` as :class:`HorizontalFlip` does.
     """
 
     axis = 1

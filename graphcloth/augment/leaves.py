@@ -22,7 +22,14 @@ from graphcloth.augment.base import (
     set_edges,
     set_graph_values,
 )
-from graphcloth.augment.edges import paths_of_graphs, paths_per_graph, straight_path, straight_paths
+from graphcloth.augment.edges import (
+    gather_paths,
+    has_paths,
+    paths_of,
+    set_paths,
+    straight_path,
+    straight_paths,
+)
 from graphcloth.augment.perturb import LEAF
 from robots.checks import ArgumentValueError
 
@@ -80,12 +87,12 @@ class LeafDiffusion(BatchTransform):
     - ``edge_weight``: 1 on every edge (the propagation weight of the unweighted adjacency), so
       that leaf-diffused and diffused graphs carry the same attributes; graphs a
       ``RandomChoice`` leaves alone keep theirs or get 1;
-    - ``edge_path`` (if the input has it): old paths kept, a straight pixel path for each new
-      edge, in the new edge order;
+    - ``path_points`` / ``path_sizes`` (if the input has them): old paths kept, a straight
+      pixel path for each new edge, in the new edge order;
     - ``structure``: ``"leaf_diffusion"`` (``"none"`` for graphs left alone that had none).
 
     Other edge-level attributes are dropped. On a ``Batch`` the leaf pairs of all graphs are
-    found at once (leaves padded per graph); what remains per edge is the ``edge_path`` list.
+    found at once (leaves padded per graph), and their paths gathered in one operation.
 
     Raises
     ------
@@ -157,12 +164,11 @@ class LeafDiffusion(BatchTransform):
         if old_weight is not None:
             left_alone = ~where[batch[edge_index[0]]]
             weight[left_alone] = old_weight[order[left_alone]].to(torch.float32)
-        has_paths = data.get("edge_path") is not None
-        paths = _leaf_paths(data, pos, old, edge_index, order) if has_paths else None
+        paths = _leaf_paths(data, pos, old, edge_index, order) if has_paths(data) else None
         edge_counts = torch.bincount(batch[edge_index[0]], minlength=num_graphs)
         set_edges(data, edge_index, edge_counts, {"edge_weight": weight, "edge_attr": lengths})
-        if has_paths:
-            data.edge_path = paths
+        if paths is not None:
+            set_paths(data, *paths)
         structures = graph_values(data, "structure")
         set_graph_values(
             data,
@@ -180,30 +186,28 @@ class LeafDiffusion(BatchTransform):
 
 def _leaf_paths(
     data: Data, pos: torch.Tensor, old: torch.Tensor, edge_index: torch.Tensor, order: torch.Tensor
-) -> list:
-    """``edge_path`` of the new edges (listed per undirected edge u < v, in edge order): the
-    old edge's path, or a straight path for a new edge. ``order[e]`` is the old edge that new
-    edge ``e`` was (``>= E_old`` for an added edge)."""
-    per_graph = paths_per_graph(data)
-    flat = [path for paths in per_graph for path in paths]
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Paths of the new edges (one per undirected edge u < v, in edge order): the old edge's
+    path, or a straight path for an added edge. ``order[e]`` is the old edge that new edge ``e``
+    was (``>= E_old`` for an added edge). Returns the points, the sizes and the paths per
+    graph."""
     old_upper = old[0] < old[1]
-    if len(flat) != int(old_upper.sum()):
-        raise ArgumentValueError(
-            f"edge_path has {len(flat)} paths for {int(old_upper.sum())} undirected edges"
-        )
-    path_of_old = (torch.cumsum(old_upper.long(), 0) - 1).cpu().numpy()
+    points, sizes = paths_of(data, int(old_upper.sum()))
+    path_of_old = torch.cumsum(old_upper.long(), 0) - 1
     upper = edge_index[0] < edge_index[1]
-    source = order[upper].cpu().numpy()
-    pairs = edge_index[:, upper]
-    ends = pairs.cpu().numpy()
+    source = order[upper]
+    ends = edge_index[:, upper]
     new = source >= old.shape[1]
-    points = pos.detach().cpu().numpy().astype(np.float64)
-    fresh = iter(straight_paths(points[ends[0, new]], points[ends[1, new]]))
-    joined = [
-        next(fresh) if is_new else flat[path_of_old[index]]
-        for is_new, index in zip(new.tolist(), source.tolist(), strict=True)
-    ]
-    batch, _ = node_graph(data)
-    counts = torch.bincount(batch[pairs[0]], minlength=len(per_graph)).tolist()
-    bounds = np.cumsum([0, *counts])
-    return paths_of_graphs(data, [joined[bounds[g] : bounds[g + 1]] for g in range(len(counts))])
+    fresh_points, fresh_sizes = straight_paths(pos[ends[0, new]], pos[ends[1, new]])
+    # Old paths keep their index; added edges' paths come after them, in edge order.
+    pick = torch.where(
+        new,
+        len(sizes) + torch.cumsum(new.long(), 0) - 1,
+        path_of_old[source.clamp(max=old.shape[1] - 1)],
+    )
+    joined, joined_sizes = gather_paths(
+        torch.cat([points, fresh_points]), torch.cat([sizes, fresh_sizes]), pick
+    )
+    batch, ptr = node_graph(data)
+    counts = torch.bincount(batch[ends[0]], minlength=len(ptr) - 1)
+    return joined, joined_sizes, counts

@@ -20,7 +20,14 @@ from graphcloth.augment.base import (
     set_edge_values,
     set_node_values,
 )
-from graphcloth.augment.edges import paths_of_graphs, paths_per_graph, straight_paths
+from graphcloth.augment.edges import (
+    gather_paths,
+    has_paths,
+    path_counts,
+    paths_of,
+    set_paths,
+    straight_paths,
+)
 from graphcloth.augment.flips import normalised_positions
 from graphcloth.augment.random import KeySource, Rng, uniform
 from robots.checks import ArgumentValueError
@@ -146,7 +153,7 @@ class PerturbNodes(BatchTransform):
 
     - skeleton: each leaf (``node_kind == 0``) moves by an offset whose magnitude per axis is
       uniform in ``[0, d(leaf, parent)]``; other nodes stay. The moved edges become straight
-      segments: their ``edge_path`` is redrawn.
+      segments: their paths (``path_points``, ``path_sizes``) are redrawn.
     - contour: every node moves by at most ``d(i, i + 1)`` per axis, ``i + 1`` being the next
       node of its own graph's ring (node ``N - 1``'s next is node 0).
 
@@ -254,31 +261,26 @@ class PerturbNodes(BatchTransform):
         else:
             lengths = torch.where(touched[:, None], edge_lengths(new_pos, edge_index), lengths)
         set_edge_values(data, {"edge_attr": lengths})
-        if data.get("edge_path") is not None and bool(moved.any()):
-            data.edge_path = _redraw_moved_paths(data, new_pos, moved)
+        if has_paths(data) and bool(moved.any()):
+            _redraw_moved_paths(data, new_pos, moved)
         return data
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(symmetric={self.symmetric})"
 
 
-def _redraw_moved_paths(data: Data, pos: torch.Tensor, moved: torch.Tensor) -> list:
-    """``edge_path`` with the paths of edges that have a moved end redrawn straight."""
+def _redraw_moved_paths(data: Data, pos: torch.Tensor, moved: torch.Tensor) -> None:
+    """Redraw straight the paths of the edges of ``data`` that have a moved end."""
     source, target = data.edge_index
     upper = source < target
-    pairs = torch.stack([source[upper], target[upper]]).cpu().numpy()
-    redraw = (moved[source[upper]] | moved[target[upper]]).cpu().numpy()
-    per_graph = paths_per_graph(data)
-    flat = [path for paths in per_graph for path in paths]
-    if len(flat) != pairs.shape[1]:
-        raise ArgumentValueError(
-            f"edge_path has {len(flat)} paths for {pairs.shape[1]} undirected edges"
-        )
-    points = pos.detach().cpu().numpy().astype(np.float64)
-    chosen = np.flatnonzero(redraw)
-    fresh = straight_paths(points[pairs[0, chosen]], points[pairs[1, chosen]])
-    for index, path in zip(chosen.tolist(), fresh, strict=True):
-        flat[index] = path
-    counts = [len(paths) for paths in per_graph]
-    bounds = np.cumsum([0, *counts])
-    return paths_of_graphs(data, [flat[bounds[g] : bounds[g + 1]] for g in range(len(counts))])
+    u, v = source[upper], target[upper]
+    points, sizes = paths_of(data, len(u))
+    redrawn = torch.nonzero(moved.index_select(0, u) | moved.index_select(0, v)).flatten()
+    fresh_points, fresh_sizes = straight_paths(pos[u[redrawn]], pos[v[redrawn]])
+    # Path e is its own (index e) or, redrawn, its fresh one (indices after the old paths).
+    pick = torch.arange(len(sizes), device=sizes.device)
+    pick[redrawn] = len(sizes) + torch.arange(len(redrawn), device=sizes.device)
+    joined, joined_sizes = gather_paths(
+        torch.cat([points, fresh_points]), torch.cat([sizes, fresh_sizes]), pick
+    )
+    set_paths(data, joined, joined_sizes, path_counts(data))

@@ -29,12 +29,18 @@ _GOLDEN = 0x9E3779B97F4A7C15
 _MASK64 = (1 << 64) - 1
 
 
+_SHIFTS = np.uint64(30), np.uint64(27), np.uint64(31), np.uint64(40)
+_FACTORS = np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
+_GOLDEN64 = np.uint64(_GOLDEN)
+_SCALE = np.float32(1.0 / (1 << 24))
+
+
 def mix64(x: np.ndarray) -> np.ndarray:
     """The SplitMix64 finaliser: a bijective 64-bit hash of uint64 values."""
     x = np.asarray(x, dtype=np.uint64)
-    x = (x ^ (x >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
-    x = (x ^ (x >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
-    return x ^ (x >> np.uint64(31))
+    x = (x ^ (x >> _SHIFTS[0])) * _FACTORS[0]
+    x = (x ^ (x >> _SHIFTS[1])) * _FACTORS[1]
+    return x ^ (x >> _SHIFTS[2])
 
 
 def _mix64_int(x: int) -> int:
@@ -44,6 +50,31 @@ def _mix64_int(x: int) -> int:
     return x ^ (x >> 31)
 
 
+def uniform_draws(key: int, graph: np.ndarray, counter: np.ndarray | None = None) -> np.ndarray:
+    """Uniform float32 draws in [0, 1) on the host, a function of (key, graph, counter) only.
+
+    Parameters
+    ----------
+    key : int
+        The call's key (:meth:`KeySource.next_key`).
+    graph : int array
+        Graph id of every draw (non-negative).
+    counter : int array, optional
+        Which draw of its graph each is (non-negative), broadcast with ``graph``; None for one
+        draw per graph.
+
+    Returns
+    -------
+    ndarray float32, the broadcast shape of ``graph`` and ``counter``
+        24 random bits each (every value is a multiple of 2**-24).
+    """
+    state = np.asarray(graph).astype(np.uint64) * _GOLDEN64
+    state = mix64(state + np.uint64(_mix64_int(int(key) & _MASK64)))
+    if counter is not None:
+        state = mix64(state + np.asarray(counter).astype(np.uint64) * _GOLDEN64)
+    return (state >> _SHIFTS[3]).astype(np.float32) * _SCALE
+
+
 def uniform(
     key: int,
     graph: torch.Tensor | np.ndarray,
@@ -51,34 +82,13 @@ def uniform(
     *,
     device: torch.device | str | None = None,
 ) -> torch.Tensor:
-    """Uniform float32 draws in [0, 1), a function of (key, graph, counter) only.
-
-    Parameters
-    ----------
-    key : int
-        The call's key (:meth:`KeySource.next_key`).
-    graph : int array or tensor
-        Graph id of every draw (non-negative).
-    counter : int array, optional
-        Which draw of its graph each is (non-negative), broadcast with ``graph``; None for one
-        draw per graph.
-    device : torch device, optional
-        Where the draws go (default: ``graph``'s device, or the CPU).
-
-    Returns
-    -------
-    Tensor float32, the broadcast shape of ``graph`` and ``counter``
-        24 random bits each (every value is a multiple of 2**-24).
-    """
+    """:func:`uniform_draws` as a tensor on ``device`` (default: ``graph``'s device, or the
+    CPU)."""
     if device is None:
         device = graph.device if isinstance(graph, torch.Tensor) else "cpu"
     if isinstance(graph, torch.Tensor):
         graph = graph.cpu().numpy()
-    state = np.asarray(graph).astype(np.uint64) * np.uint64(_GOLDEN)
-    state = mix64(state + np.uint64(_mix64_int(int(key) & _MASK64)))
-    if counter is not None:
-        state = mix64(state + np.asarray(counter).astype(np.uint64) * np.uint64(_GOLDEN))
-    draws = (state >> np.uint64(40)).astype(np.float32) * np.float32(1.0 / (1 << 24))
+    draws = uniform_draws(key, graph, counter)
     return torch.from_numpy(np.ascontiguousarray(draws)).to(device)
 
 

@@ -17,8 +17,9 @@ def pack_graphs(graphs: Sequence[Data]) -> dict[str, object]:
     """Concatenate garment graphs (the :mod:`graphcloth.graphs.pyg` fields) into flat tensors."""
     if len(graphs) == 0:
         raise ValueError("no graphs to pack")
-    paths = [list(g.edge_path) if g.get("edge_path") is not None else [] for g in graphs]
-    flat_paths = [np.asarray(p, np.int64).reshape(-1, 2) for graph in paths for p in graph]
+    has_paths = [g.get("path_points") is not None for g in graphs]
+    no_paths = torch.zeros(0, dtype=torch.long)
+    sizes = [g.path_sizes if has else no_paths for g, has in zip(graphs, has_paths, strict=True)]
     return {
         "pos": torch.cat([g.pos for g in graphs]),
         "x": torch.cat([g.x for g in graphs]),
@@ -30,20 +31,21 @@ def pack_graphs(graphs: Sequence[Data]) -> dict[str, object]:
         "image_size": torch.cat([g.image_size.reshape(1, 2) for g in graphs]),
         "graph_kind": [str(g.graph_kind) for g in graphs],
         "category": [g.category for g in graphs],
-        "has_paths": torch.tensor([g.get("edge_path") is not None for g in graphs]),
-        "path_points": torch.from_numpy(
-            np.concatenate(flat_paths) if flat_paths else np.zeros((0, 2), np.int64)
+        "has_paths": torch.tensor(has_paths),
+        "path_points": torch.cat(
+            [g.path_points for g, has in zip(graphs, has_paths, strict=True) if has]
+            or [torch.zeros((0, 2), dtype=torch.long)]
         ),
-        "path_ptr": _offsets([len(p) for p in flat_paths]),
-        "path_graph_ptr": _offsets([len(p) for p in paths]),
+        "path_ptr": _offsets(torch.cat(sizes).tolist()),
+        "path_graph_ptr": _offsets([len(s) for s in sizes]),
     }
 
 
 def unpack_graphs(packed: dict[str, object]) -> list[Data]:
     """Inverse of :func:`pack_graphs`."""
     node_ptr, edge_ptr = packed["node_ptr"].tolist(), packed["edge_ptr"].tolist()
-    path_ptr, path_graph_ptr = packed["path_ptr"].tolist(), packed["path_graph_ptr"].tolist()
-    points = packed["path_points"].numpy()
+    path_ptr, path_graph_ptr = packed["path_ptr"], packed["path_graph_ptr"].tolist()
+    points = packed["path_points"]
     graphs = []
     for i in range(len(node_ptr) - 1):
         n0, n1, e0, e1 = node_ptr[i], node_ptr[i + 1], edge_ptr[i], edge_ptr[i + 1]
@@ -60,8 +62,7 @@ def unpack_graphs(packed: dict[str, object]) -> list[Data]:
         )
         if bool(packed["has_paths"][i]):
             first, last = path_graph_ptr[i], path_graph_ptr[i + 1]
-            data.edge_path = [
-                points[path_ptr[j] : path_ptr[j + 1]].copy() for j in range(first, last)
-            ]
+            data.path_points = points[int(path_ptr[first]) : int(path_ptr[last])].clone()
+            data.path_sizes = path_ptr[first + 1 : last + 1] - path_ptr[first:last]
         graphs.append(data)
     return graphs

@@ -12,8 +12,11 @@
   ``edge_attr`` first for the unweighted graph;
 - ``node_kind`` long ``(N,)``: :class:`~planners.task.schema.NodeKind` codes;
 - ``image_size`` long ``(1, 2)``: ``[[W, H]]``; ``graph_kind`` and ``category``: strings;
-- ``edge_path`` (skeleton graphs only): a list of ``(K, 2)`` int64 arrays, one per undirected
-  edge ``(u, v)`` with ``u < v``, in the order those pairs appear in ``edge_index``.
+- ``path_points`` int64 ``(P, 2)`` and ``path_sizes`` int64 ``(E,)`` (skeleton graphs only): the
+  pixel paths (x, y) of the undirected edges ``(u, v)``, ``u < v``, in the order those pairs
+  appear in ``edge_index``, joined one after the other, and the number of points of each.
+  Plain tensors that PyG concatenates without an increment, so a ``Batch`` joins and splits
+  them as they are (and a transform maps them with one tensor operation).
 
 Positions and lengths are multiples of 1/256 px, so float32 holds them exactly and
 ``from_pyg(to_pyg(g))`` equals ``g``.
@@ -92,7 +95,12 @@ def _to_pyg(graph: nx.Graph) -> Data:
     )
     if graph.graph[KIND] == GraphKind.SKELETON:
         undirected = [(u, v) for u, v in directed if u < v]
-        data.edge_path = [np.asarray(graph.edges[u, v][PATH], np.int64) for u, v in undirected]
+        paths = [
+            np.asarray(graph.edges[u, v][PATH], np.int64).reshape(-1, 2) for u, v in undirected
+        ]
+        joined = np.concatenate(paths) if paths else np.zeros((0, 2), np.int64)
+        data.path_points = torch.from_numpy(joined)
+        data.path_sizes = torch.tensor([len(path) for path in paths], dtype=torch.long)
     return data
 
 
@@ -129,7 +137,7 @@ def from_pyg(data: Data) -> nx.Graph:
         )
     source, target = data.edge_index.tolist()
     lengths = _edge_lengths(data)
-    paths = iter(getattr(data, "edge_path", None) or [])
+    paths = iter(_paths(data))
     for u, v, length in zip(source, target, lengths, strict=True):
         if u >= v:
             continue
@@ -138,6 +146,17 @@ def from_pyg(data: Data) -> nx.Graph:
             attributes[PATH] = np.asarray(next(paths)).tolist()
         graph.add_edge(u, v, **attributes)
     return graph
+
+
+def _paths(data: Data) -> list[np.ndarray]:
+    """The edge paths of ``data`` split into one (K, 2) array per undirected edge (none if the
+    graph has no ``path_points``)."""
+    points, sizes = data.get("path_points"), data.get("path_sizes")
+    if points is None:
+        return []
+    if sizes is None or int(sizes.sum()) != len(points):
+        raise GraphError("path_sizes must give the number of points of every path in path_points")
+    return np.split(points.numpy(), np.cumsum(sizes.numpy())[:-1])
 
 
 def _edge_lengths(data: Data) -> list[float]:

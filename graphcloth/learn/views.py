@@ -124,10 +124,10 @@ class ViewSpec:
 
 
 def _without_paths(graph: Data) -> Data:
-    if graph.get("edge_path") is None:
+    if graph.get("path_points") is None:
         return graph
     stripped = copy.copy(graph)
-    del stripped.edge_path
+    del stripped.path_points, stripped.path_sizes
     return stripped
 
 
