@@ -22,7 +22,7 @@ from graphcloth.augment import (
 from graphcloth.augment.edges import straight_path
 from graphcloth.augment.random import mix64, uniform
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
-from graphcloth.graphs import contour_graph, skeleton_graph, to_pyg
+from graphcloth.graphs import contour_graph, from_pyg, skeleton_graph, to_pyg
 
 
 def with_id(data: Data, graph_id: int) -> Data:
@@ -150,6 +150,27 @@ def test_perturbation_bounds_stay_within_each_graph(contours):
         assert torch.all(offset <= step[:, None] + 1e-4) and offset.sum() > 0
         lengths = (moved.pos[moved.edge_index[0]] - moved.pos[moved.edge_index[1]]).norm(dim=1)
         assert torch.allclose(moved.edge_attr[:, 0], lengths, atol=1e-4)
+
+
+def test_edge_paths_stay_with_their_graphs_and_edges(skeletons):
+    batch = Batch.from_data_list(skeletons)
+    transform = Compose([PerturbNodes(rng=1), LeafDiffusion(), HorizontalFlip(0.5, rng=2)])
+    out = transform(batch)
+    parts = out.to_data_list()
+    assert int(out.path_sizes.sum()) == len(out.path_points)
+    for part in parts:
+        # One path per undirected edge, each running between its edge's nodes.
+        pairs = part.edge_index[:, part.edge_index[0] < part.edge_index[1]].t().tolist()
+        paths = part.path_points.split(part.path_sizes.tolist())
+        assert len(paths) == len(pairs)
+        for (u, v), path in zip(pairs, paths, strict=True):
+            assert (path[0] - part.pos[u]).abs().max() <= 1.0
+            assert (path[-1] - part.pos[v]).abs().max() <= 1.0
+        graph = from_pyg(part)
+        assert graph.number_of_edges() == len(pairs)
+    again = Batch.from_data_list(parts)
+    assert torch.equal(again.path_points, out.path_points)
+    assert torch.equal(again.path_sizes, out.path_sizes)
 
 
 @pytest.mark.parametrize("seed", range(12))

@@ -136,6 +136,29 @@ def test_batch_is_diffused_graph_by_graph():
         assert torch.allclose(single.edge_weight, part.edge_weight)
 
 
+@pytest.mark.parametrize("transform", [PPRDiffusion(alpha=0.15, eps=1e-4), HeatDiffusion(t=2.0)])
+def test_graphs_of_one_size_with_equal_and_other_adjacencies(transform):
+    # Four graphs of 24 nodes: seeds 1 and 2 are each used twice (equal adjacencies, other
+    # positions), so the batch has both shared and distinct diffusions in one stack.
+    graphs = [random_graph(24, seed) for seed in (1, 2, 1, 3, 2)]
+    graphs[2].pos = graphs[2].pos + 7.0
+    batched = transform(Batch.from_data_list(graphs))
+    for alone, part in zip(graphs, batched.to_data_list(), strict=True):
+        dense = adjacency_matrix(alone.edge_index.numpy(), 24)
+        exact = (
+            0.15 * np.linalg.inv(np.eye(24) - 0.85 * normalised(dense))
+            if isinstance(transform, PPRDiffusion)
+            else scipy.linalg.expm(2.0 * (dense / dense.sum(0)[None, :] - np.eye(24)))
+        )
+        got = dense_from_edges(part)
+        kept = got != 0
+        np.testing.assert_allclose(got[kept], exact[kept], rtol=1e-5, atol=1e-7)
+        if isinstance(transform, PPRDiffusion):
+            assert np.array_equal(kept, exact >= 1e-4)
+        lengths = (part.pos[part.edge_index[0]] - part.pos[part.edge_index[1]]).norm(dim=1)
+        assert torch.allclose(part.edge_attr[:, 0], lengths)
+
+
 def test_bad_inputs_raise_clear_errors():
     with pytest.raises(ValueError, match="empty"):
         PPRDiffusion()(Data(edge_index=torch.zeros(2, 0, dtype=torch.long), num_nodes=0))

@@ -29,7 +29,7 @@ from graphcloth.augment.edges import (
     straight_paths,
 )
 from graphcloth.augment.flips import normalised_positions
-from graphcloth.augment.random import KeySource, Rng, uniform
+from graphcloth.augment.random import KeySource, Rng, counter_draws, graph_states
 from robots.checks import ArgumentValueError
 
 #: ``node_kind`` code of a leaf (:class:`graphcloth.graphs.attributes.NodeKind`).
@@ -238,7 +238,8 @@ class PerturbNodes(BatchTransform):
         host_batch = batch.cpu().numpy()
         local = np.arange(num_nodes) - ptr.cpu().numpy()[host_batch]
         counter = local[:, None] * 2 + np.arange(2)
-        draws = uniform(key, graph_ids(data)[host_batch][:, None], counter, device=device)
+        states = graph_states(key, graph_ids(data))[host_batch]
+        draws = torch.from_numpy(counter_draws(states[:, None], counter)).to(device)
         if self.symmetric:
             doubled = draws * 2
             magnitude = doubled - doubled.floor()

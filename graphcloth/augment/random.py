@@ -68,11 +68,21 @@ def uniform_draws(key: int, graph: np.ndarray, counter: np.ndarray | None = None
     ndarray float32, the broadcast shape of ``graph`` and ``counter``
         24 random bits each (every value is a multiple of 2**-24).
     """
+    return counter_draws(graph_states(key, graph), counter)
+
+
+def graph_states(key: int, graph: np.ndarray) -> np.ndarray:
+    """The hash state uint64 of every graph id of ``graph`` in the call of ``key``: the part of
+    :func:`uniform_draws` shared by all draws of a graph (compute it once per graph)."""
     state = np.asarray(graph).astype(np.uint64) * _GOLDEN64
-    state = mix64(state + np.uint64(_mix64_int(int(key) & _MASK64)))
+    return mix64(state + np.uint64(_mix64_int(int(key) & _MASK64)))
+
+
+def counter_draws(states: np.ndarray, counter: np.ndarray | None = None) -> np.ndarray:
+    """:func:`uniform_draws` from graph ``states`` (:func:`graph_states`) and ``counter``."""
     if counter is not None:
-        state = mix64(state + np.asarray(counter).astype(np.uint64) * _GOLDEN64)
-    return (state >> _SHIFTS[3]).astype(np.float32) * _SCALE
+        states = mix64(states + np.asarray(counter).astype(np.uint64) * _GOLDEN64)
+    return (states >> _SHIFTS[3]).astype(np.float32) * _SCALE
 
 
 def uniform(
