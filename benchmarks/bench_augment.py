@@ -4,12 +4,16 @@
    nodes, and skeleton graphs), applied to the batch at once, beside the same transform applied
    graph by graph through ``to_data_list`` / ``from_data_list`` (what every transform did
    before batching; its cost is per graph, so it stands for "before" in the same run) and
-   PyG's ``RandomFlip`` and ``RandomJitter`` on the same batch.
+   PyG's ``RandomFlip`` and ``RandomJitter`` on the same batch; skeleton graphs also without
+   their edge paths (``path_points``, 38 pixels per node here, which a flip mirrors and a
+   perturbation redraws; MVGRL's views drop them).
 2. The share of an MVGRL training step (loss, backward, Adam step on a batch of 64 contour
    graphs) spent in on-the-fly feature augmentation, graph by graph (before) and on the batch
    (after).
 
-Run: ``python benchmarks/bench_augment.py [--quick]``. One thread throughout.
+Run: ``python benchmarks/bench_augment.py [--quick]``. One thread throughout; times are the
+thread's CPU time (the machine may be shared: on an idle one it is the wall time), the median
+of rounds of repeated calls, every ratio between figures of the same run.
 """
 
 from __future__ import annotations
@@ -70,15 +74,23 @@ def garment_graphs(kind: str, count: int, seed: int) -> list[Data]:
     return graphs
 
 
+def without_paths(data: Data) -> Data:
+    """A copy of a skeleton graph without its edge paths."""
+    bare = data.clone()
+    del bare.path_points, bare.path_sizes
+    return bare
+
+
 def seconds_per_call(function, argument, *, repeats: int, rounds: int = 5) -> float:
-    """Median over ``rounds`` of the mean time of ``repeats`` calls (the machine is shared)."""
+    """Median over ``rounds`` of the mean CPU time of ``repeats`` calls (the machine is
+    shared: the thread's CPU time leaves out the time other processes hold the cores)."""
     function(argument)
     times = []
     for _ in range(rounds):
-        start = time.perf_counter()
+        start = time.thread_time()
         for _ in range(repeats):
             function(argument)
-        times.append((time.perf_counter() - start) / repeats)
+        times.append((time.thread_time() - start) / repeats)
     return statistics.median(times)
 
 
@@ -93,12 +105,13 @@ def augmentations(kind: str) -> list:
         HorizontalFlip(0.5, rng=1),
         VerticalFlip(0.5, rng=2),
         PerturbNodes(rng=3),
-        PPRDiffusion(),
-        HeatDiffusion(),
+        Compose([PerturbNodes(rng=5), HorizontalFlip(0.5, rng=6)]),
     ]
+    if kind == "skeleton without paths":
+        return chosen
+    chosen += [PPRDiffusion(), HeatDiffusion()]
     if kind == "skeleton":
         chosen += [LeafDiffusion(), RandomChoice([LeafDiffusion(), PPRDiffusion()], rng=4)]
-    chosen.append(Compose([PerturbNodes(rng=5), HorizontalFlip(0.5, rng=6)]))
     return chosen
 
 
@@ -110,25 +123,24 @@ def bench_transforms(kind: str, graphs: list[Data], size: int, *, quick: bool) -
         "PyG RandomFlip(0, p=1)": T.RandomFlip(0, p=1.0),
         "PyG RandomJitter(0.01)": T.RandomJitter(0.01),
     }
-    peer_seconds = {
-        name: seconds_per_call(peer, batch, repeats=fast * 4) for name, peer in peers.items()
-    }
-    flip_seconds = peer_seconds["PyG RandomFlip(0) (p=0.5)"]
+    peer = {name: seconds_per_call(peer, batch, repeats=fast * 4) for name, peer in peers.items()}
+    flip_half, flip_all, jitter = peer.values()
     print(f"\n{kind} graphs, batch of {size} ({batch.num_nodes} nodes)")
     print(
-        f"{'transform':58s} {'batched ms':>10s} {'graphs/s':>10s} {'per-graph ms':>12s} "
-        f"{'speed-up':>8s} {'/ RandomFlip':>12s}"
+        f"{'transform':52s} {'batched ms':>10s} {'graphs/s':>9s} {'per-graph ms':>12s} "
+        f"{'speed-up':>8s} {'/ Flip p=.5':>11s} {'/ Flip p=1':>10s} {'/ Jitter':>8s}"
     )
-    for name, seconds in peer_seconds.items():
-        print(f"{name:58s} {seconds * 1e3:10.3f} {size / seconds:10.0f}")
+    for name, seconds in peer.items():
+        print(f"{name:52s} {seconds * 1e3:10.3f} {size / seconds:9.0f}")
     for transform in augmentations(kind):
         structure = "Diffusion" in repr(transform) or "Choice" in repr(transform)
         repeats = 2 if structure else fast
         batched = seconds_per_call(transform, batch, repeats=repeats, rounds=3 if quick else 5)
         single = seconds_per_call(graph_by_graph(transform), batch, repeats=1, rounds=3)
         print(
-            f"{repr(transform)[:58]:58s} {batched * 1e3:10.3f} {size / batched:10.0f} "
-            f"{single * 1e3:12.2f} {single / batched:7.1f}x {batched / flip_seconds:11.1f}x"
+            f"{repr(transform)[:52]:52s} {batched * 1e3:10.3f} {size / batched:9.0f} "
+            f"{single * 1e3:12.2f} {single / batched:7.1f}x {batched / flip_half:10.1f}x "
+            f"{batched / flip_all:9.1f}x {batched / jitter:7.1f}x"
         )
 
 
@@ -184,9 +196,11 @@ def main() -> None:
     sizes = [64] if args.quick else [64, 256]
     contours = garment_graphs("contour", max(sizes), seed=0)
     skeletons = garment_graphs("skeleton", max(sizes), seed=1)
+    bare = [without_paths(graph) for graph in skeletons]
     for size in sizes:
         bench_transforms("contour", contours, size, quick=args.quick)
         bench_transforms("skeleton", skeletons, size, quick=args.quick)
+        bench_transforms("skeleton without paths", bare, size, quick=args.quick)
     bench_training_step(contours, quick=args.quick)
 
 

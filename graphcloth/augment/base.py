@@ -264,5 +264,5 @@ def set_node_values(data: Data, values: dict[str, torch.Tensor]) -> None:
 def edge_lengths(pos: torch.Tensor, edge_index: torch.Tensor) -> torch.Tensor:
     """Euclidean length (pixels) of every edge as ``edge_attr``: float32 (E, 1)."""
     source, target = edge_index
-    difference = pos.index_select(0, source) - pos.index_select(0, target)
-    return difference.to(torch.float32).norm(dim=1, keepdim=True)
+    difference = (pos.index_select(0, source) - pos.index_select(0, target)).to(torch.float32)
+    return torch.hypot(difference[:, 0], difference[:, 1])[:, None]

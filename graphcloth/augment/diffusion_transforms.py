@@ -49,8 +49,9 @@ def _sparsification(top_k: int | None, eps: float | None) -> tuple[int | None, f
 def local_adjacency(
     edge_index: torch.Tensor, batch: torch.Tensor, ptr: torch.Tensor, graphs: torch.Tensor
 ) -> torch.Tensor:
-    """Dense symmetric 0/1 adjacencies (G, n, n), float64, of the ``graphs`` (G,) of a batch,
-    which all have ``n`` nodes; self loops are dropped."""
+    """Dense symmetric adjacencies (G, n, n), bool (compact to compare; the diffusion takes
+    them as float64), of the ``graphs`` (G,) of a batch, which all have ``n`` nodes; self
+    loops are dropped."""
     size = int(ptr[graphs[0] + 1] - ptr[graphs[0]])
     slot = torch.full((len(ptr) - 1,), -1, dtype=torch.long, device=batch.device)
     slot[graphs] = torch.arange(len(graphs), device=batch.device)
@@ -59,9 +60,9 @@ def local_adjacency(
     inside = (edge_slot >= 0) & (source != target)
     first = ptr[batch[source[inside]]]
     u, v, g = source[inside] - first, target[inside] - first, edge_slot[inside]
-    adjacency = torch.zeros(len(graphs), size, size, dtype=torch.float64, device=batch.device)
-    adjacency[g, u, v] = 1.0
-    adjacency[g, v, u] = 1.0
+    adjacency = torch.zeros(len(graphs), size, size, dtype=torch.bool, device=batch.device)
+    adjacency[g, u, v] = True
+    adjacency[g, v, u] = True
     return adjacency
 
 
@@ -143,7 +144,7 @@ class _DiffusionTransform(BatchTransform):
         for size in torch.unique(sizes[chosen]).tolist():
             graphs = chosen[sizes[chosen] == size]
             distinct, inverse = distinct_adjacencies(local_adjacency(old, batch, ptr, graphs))
-            dense = self.dense(distinct)
+            dense = self.dense(distinct.to(torch.float64))
             kept = self._kept(dense) & (dense != 0)
             # Entry (d, target i, source j) is the edge j -> i; every graph takes the edges of
             # its distinct matrix, offset to its own nodes.
