@@ -227,25 +227,24 @@ class PerturbNodes(BatchTransform):
                 raise ArgumentValueError("a contour needs at least 2 nodes to perturb")
             # The next node along each graph's own ring: i + 1, or its graph's first node.
             following = torch.arange(1, num_nodes + 1, device=device)
-            wrap = following == ptr[1:].index_select(0, batch)
-            following = torch.where(wrap, ptr[:-1].index_select(0, batch), following)
+            following[ptr[1:] - 1] = ptr[:-1]
             targets = torch.where(contour, following, targets)
             moved |= contour
-        bounds = (pos.index_select(0, targets) - pos).to(torch.float32).norm(dim=1)
-        bounds = bounds * moved
+        step = (pos.index_select(0, targets) - pos).to(torch.float32)
+        bounds = torch.hypot(step[:, 0], step[:, 1]) * moved
         # Node i's draw for axis a has counter 2 * (i - its graph's first node) + a; with
-        # ``symmetric`` the draw's first bit is the sign and the rest the magnitude.
+        # ``symmetric`` the draw's first bit is the sign and the rest the magnitude. The draws
+        # are made on the host, where numpy's per-call cost is lower.
         host_batch = batch.cpu().numpy()
         local = np.arange(num_nodes) - ptr.cpu().numpy()[host_batch]
         counter = local[:, None] * 2 + np.arange(2)
         states = graph_states(key, graph_ids(data))[host_batch]
-        draws = torch.from_numpy(counter_draws(states[:, None], counter)).to(device)
+        draws = counter_draws(states[:, None], counter)
         if self.symmetric:
             doubled = draws * 2
-            magnitude = doubled - doubled.floor()
-            offsets = torch.where(draws < 0.5, -magnitude, magnitude) * bounds[:, None]
-        else:
-            offsets = draws * bounds[:, None]
+            magnitude = doubled - np.floor(doubled)
+            draws = np.where(draws < 0.5, -magnitude, magnitude)
+        offsets = torch.from_numpy(draws).to(device) * bounds[:, None]
         new_pos = pos + offsets.to(pos.dtype)
         values = {"pos": new_pos}
         if data.get("x") is not None:
