@@ -117,10 +117,13 @@ class HorizontalFlip(_Flip):
         Required when ``0 < p < 1``; draws follow :mod:`graphcloth.augment.random`'s rule.
 
     Changes ``pos`` and the edge paths ``path_points`` (if present) of the flipped graphs, and
-    sets the flipped axis of ``x`` (if present) to that of ``pos`` divided by the image size
-    (the graphs' convention, which leaves the x of a graph that is not flipped as it was
-    built). Nothing else changes: the set of
-    attributes is the input's.
+    sets ``x`` (if present) to ``pos`` divided by the image size (the graphs' convention,
+    which leaves the x of a graph that is not flipped as it was built). Nothing else changes:
+    the set of attributes is the input's.
+
+    Cost: one gather of a per-graph table for the nodes and, with paths, one per path point
+    (a skeleton graph has some 40 path pixels per node, so its paths cost more than its
+    nodes); the per-graph coins are drawn on the host.
     """
 
     axis = 0

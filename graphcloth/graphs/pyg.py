@@ -16,7 +16,7 @@
   pixel paths (x, y) of the undirected edges ``(u, v)``, ``u < v``, in the order those pairs
   appear in ``edge_index``, joined one after the other, and the number of points of each.
   Plain tensors that PyG concatenates without an increment, so a ``Batch`` joins and splits
-  them as they are (and a transform maps them with one tensor operation).
+  them as they are (and a transform maps them with a few tensor operations).
 
 Positions and lengths are multiples of 1/256 px, so float32 holds them exactly and
 ``from_pyg(to_pyg(g))`` equals ``g``.
