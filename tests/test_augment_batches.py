@@ -22,7 +22,7 @@ from graphcloth.augment import (
 from graphcloth.augment.edges import straight_path
 from graphcloth.augment.random import mix64, uniform
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
-from graphcloth.graphs import contour_graph, skeleton_graph, to_pyg
+from graphcloth.graphs import contour_graph, from_pyg, skeleton_graph, to_pyg
 
 
 def with_id(data: Data, graph_id: int) -> Data:
@@ -60,9 +60,6 @@ def assert_same_graph(a: Data, b: Data) -> None:
         if isinstance(left, torch.Tensor):
             assert left.shape == right.shape, key
             assert torch.allclose(left.cpu().double(), right.cpu().double(), atol=1e-5), key
-        elif key == "edge_path":
-            assert len(left) == len(right)
-            assert all(np.array_equal(p, q) for p, q in zip(left, right, strict=True))
         else:
             assert left == right, key
 
@@ -155,6 +152,27 @@ def test_perturbation_bounds_stay_within_each_graph(contours):
         assert torch.allclose(moved.edge_attr[:, 0], lengths, atol=1e-4)
 
 
+def test_edge_paths_stay_with_their_graphs_and_edges(skeletons):
+    batch = Batch.from_data_list(skeletons)
+    transform = Compose([PerturbNodes(rng=1), LeafDiffusion(), HorizontalFlip(0.5, rng=2)])
+    out = transform(batch)
+    parts = out.to_data_list()
+    assert int(out.path_sizes.sum()) == len(out.path_points)
+    for part in parts:
+        # One path per undirected edge, each running between its edge's nodes.
+        pairs = part.edge_index[:, part.edge_index[0] < part.edge_index[1]].t().tolist()
+        paths = part.path_points.split(part.path_sizes.tolist())
+        assert len(paths) == len(pairs)
+        for (u, v), path in zip(pairs, paths, strict=True):
+            assert (path[0] - part.pos[u]).abs().max() <= 1.0
+            assert (path[-1] - part.pos[v]).abs().max() <= 1.0
+        graph = from_pyg(part)
+        assert graph.number_of_edges() == len(pairs)
+    again = Batch.from_data_list(parts)
+    assert torch.equal(again.path_points, out.path_points)
+    assert torch.equal(again.path_sizes, out.path_sizes)
+
+
 @pytest.mark.parametrize("seed", range(12))
 def test_random_choice_of_leaf_and_ppr_diffusion_collates(skeletons, seed):
     graphs = skeletons[:8]
@@ -162,9 +180,10 @@ def test_random_choice_of_leaf_and_ppr_diffusion_collates(skeletons, seed):
     parts = out.to_data_list()
     again = Batch.from_data_list(parts)
     assert torch.equal(again.edge_index, out.edge_index)
-    assert "edge_path" not in out and out.edge_weight.shape == (out.edge_index.shape[1],)
+    assert "path_points" not in out and "path_sizes" not in out
+    assert out.edge_weight.shape == (out.edge_index.shape[1],)
     for graph, part in zip(graphs, parts, strict=True):
-        # Each graph is what its branch gives alone (less edge_path for leaf diffusion).
+        # Each graph is what its branch gives alone (less the paths for leaf diffusion).
         branch = LeafDiffusion() if part.structure == "leaf_diffusion" else PPRDiffusion()
         alone = branch(graph)
         assert torch.equal(alone.edge_index, part.edge_index)
@@ -188,7 +207,7 @@ def test_random_choice_weights_and_fills(skeletons):
     # the edge paths (dropped for all), and the flip applied.
     assert out.structure == ["none"] * len(skeletons)
     assert torch.equal(out.edge_weight, torch.ones(batch.edge_index.shape[1]))
-    assert "edge_path" not in out and torch.equal(out.edge_index, batch.edge_index)
+    assert "path_points" not in out and torch.equal(out.edge_index, batch.edge_index)
     assert torch.allclose(out.pos, HorizontalFlip()(batch).pos)
     with pytest.raises(TypeError, match="graphcloth transform"):
         RandomChoice([lambda data: data], rng=0)
