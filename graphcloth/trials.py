@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from graphcloth.pipeline.provenance import provenance
+from robots.checks import ArgumentTypeError, ArgumentValueError
 
 __all__ = [
     "LOCAL_RAY",
@@ -73,14 +74,16 @@ class Trial:
 
     def __post_init__(self) -> None:
         if not _KEY.match(self.key):
-            raise ValueError(
+            raise ArgumentValueError(
                 f"trial key {self.key!r} is not a safe file name (letters, digits, _.=+-)"
             )
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise ValueError(f"trial {self.key!r}: seed must be an int >= 0, got {self.seed!r}")
+            raise ArgumentValueError(
+                f"trial {self.key!r}: seed must be an int >= 0, got {self.seed!r}"
+            )
         # A config must survive its JSON file unchanged, or a resumed run could not match it.
         if json.loads(json.dumps(self.config)) != self.config:
-            raise ValueError(f"trial {self.key!r}: config does not round-trip through JSON")
+            raise ArgumentValueError(f"trial {self.key!r}: config does not round-trip through JSON")
 
 
 @dataclass(frozen=True)
@@ -191,7 +194,9 @@ def _execute(function: TrialFunction, trial: Trial, verbose: bool) -> TrialRecor
         try:
             outcome = function(dict(trial.config), trial.seed)
             if not isinstance(outcome, dict):
-                raise TypeError(f"a trial function returns a dict, got {type(outcome).__name__}")
+                raise ArgumentTypeError(
+                    f"a trial function returns a dict, got {type(outcome).__name__}"
+                )
             outcome = json.loads(json.dumps(outcome))
         except Exception as error:  # noqa: BLE001 - a failed trial is recorded, not raised
             outcome, failure = None, f"{type(error).__name__}: {error}"
@@ -239,7 +244,7 @@ def load_records(out: str | Path) -> dict[str, TrialRecord]:
         try:
             record = TrialRecord.from_json(json.loads(path.read_text()))
         except (json.JSONDecodeError, TypeError) as error:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"{path} is not a trial record ({error}); remove it or use --fresh"
             ) from error
         records[record.key] = record
@@ -250,7 +255,7 @@ def _check_trials(trials: Sequence[Trial]) -> None:
     keys = [trial.key for trial in trials]
     if len(set(keys)) != len(keys):
         repeated = sorted({key for key in keys if keys.count(key) > 1})
-        raise ValueError(f"trial keys must be unique, repeated: {repeated}")
+        raise ArgumentValueError(f"trial keys must be unique, repeated: {repeated}")
 
 
 @dataclass(frozen=True)
@@ -285,11 +290,13 @@ class TrialRunner:
 
     def __post_init__(self) -> None:
         if self.workers is not None and self.workers < 1:
-            raise ValueError(f"workers must be >= 1, got {self.workers}")
+            raise ArgumentValueError(f"workers must be >= 1, got {self.workers}")
         if self.workers is not None and self.ray not in (None, LOCAL_RAY):
-            raise ValueError("workers sets a local Ray's CPUs; a cluster's come from the cluster")
+            raise ArgumentValueError(
+                "workers sets a local Ray's CPUs; a cluster's come from the cluster"
+            )
         if self.retries < 0:
-            raise ValueError(f"retries must be >= 0, got {self.retries}")
+            raise ArgumentValueError(f"retries must be >= 0, got {self.retries}")
 
     def run(
         self, function: TrialFunction, trials: Sequence[Trial], out: str | Path | None
@@ -320,7 +327,7 @@ class TrialRunner:
         for trial in trials:
             record = done.get(trial.key)
             if record is not None and (record.config != trial.config or record.seed != trial.seed):
-                raise ValueError(
+                raise ArgumentValueError(
                     f"{folder}/{trial.key}.json was made with another config or seed than this "
                     "run's; use --fresh to start over or another output folder"
                 )
@@ -405,7 +412,7 @@ def init_local_ray(*, workers: int | None = None, verbose: bool = False) -> None
     on their ``PYTHONPATH``), so that a source checkout runs its own code on Ray.
     """
     if workers is not None and workers < 1:
-        raise ValueError(f"workers must be >= 1, got {workers}")
+        raise ArgumentValueError(f"workers must be >= 1, got {workers}")
     ray = _import_ray()
     path = [str(Path(__file__).resolve().parent.parent), os.environ.get("PYTHONPATH", "")]
     ray.init(

@@ -6,6 +6,8 @@ import argparse
 import json
 from pathlib import Path
 
+from robots.checks import ArgumentValueError
+
 GRAPH_KINDS = ("skeleton", "contour")
 IMAGE_INPUTS = ("rgb", "masked", "binary")
 
@@ -43,7 +45,7 @@ def set_threads(args: argparse.Namespace) -> None:
     import torch
 
     if args.threads < 1:
-        raise ValueError(f"--threads must be >= 1, got {args.threads}")
+        raise ArgumentValueError(f"--threads must be >= 1, got {args.threads}")
     torch.set_num_threads(args.threads)
 
 
@@ -95,7 +97,7 @@ def _size(args: argparse.Namespace):
         size = replace(size, per_category=args.per_category)
     if args.epochs is not None:
         if args.epochs < 1:
-            raise ValueError(f"--epochs must be >= 1, got {args.epochs}")
+            raise ArgumentValueError(f"--epochs must be >= 1, got {args.epochs}")
         size = replace(
             size,
             mvgrl=replace(size.mvgrl, epochs=args.epochs),

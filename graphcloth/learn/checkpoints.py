@@ -11,6 +11,8 @@ import torch
 from safetensors.torch import load_file, save_file
 from torch import nn
 
+from robots.checks import ArgumentValueError
+
 
 @dataclass(frozen=True)
 class ResumedTraining:
@@ -65,12 +67,12 @@ def load_checkpoint(
 
     Raises
     ------
-    ValueError
+    ArgumentValueError
         If the checkpoint was written with a different training config.
     """
-    state = torch.load(Path(path), weights_only=True)
+    state = torch.load(Path(path), weights_only=True, map_location="cpu")
     if state["config"] != json.dumps(config, sort_keys=True):
-        raise ValueError(
+        raise ArgumentValueError(
             f"checkpoint {path} was written with a different config: {state['config']}"
         )
     model.load_state_dict(state["model"])

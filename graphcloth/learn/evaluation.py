@@ -15,6 +15,7 @@ import torch
 import torch.nn.functional as F
 
 from graphcloth.randomness import as_generator
+from robots.checks import ArgumentValueError
 
 
 @dataclass(frozen=True)
@@ -30,7 +31,7 @@ class EvaluationResult:
 def top_k_accuracy(scores: torch.Tensor, labels: torch.Tensor, *, k: int) -> float:
     """Share of rows whose label is among the ``k`` highest scores (ties broken by index)."""
     if scores.shape[0] != labels.shape[0]:
-        raise ValueError("scores and labels must have the same number of rows")
+        raise ArgumentValueError("scores and labels must have the same number of rows")
     k = min(k, scores.shape[1])
     best = scores.topk(k, dim=1).indices
     return float((best == labels.unsqueeze(1)).any(dim=1).float().mean())
@@ -38,11 +39,11 @@ def top_k_accuracy(scores: torch.Tensor, labels: torch.Tensor, *, k: int) -> flo
 
 def _check_split(embeddings: np.ndarray, labels: np.ndarray, name: str) -> None:
     if embeddings.ndim != 2 or len(embeddings) == 0:
-        raise ValueError(f"{name} embeddings must be a non-empty (N, D) array")
+        raise ArgumentValueError(f"{name} embeddings must be a non-empty (N, D) array")
     if len(labels) != len(embeddings):
-        raise ValueError(f"{name}: {len(embeddings)} embeddings but {len(labels)} labels")
+        raise ArgumentValueError(f"{name}: {len(embeddings)} embeddings but {len(labels)} labels")
     if not np.all(np.isfinite(embeddings)):
-        raise ValueError(f"{name} embeddings contain NaN or infinite values")
+        raise ArgumentValueError(f"{name} embeddings contain NaN or infinite values")
 
 
 def _standardise(train: np.ndarray, *others: np.ndarray) -> list[torch.Tensor]:
@@ -204,7 +205,7 @@ def split_validation(
         Seed (the same integer gives the same split) or a Generator that is advanced.
     """
     if not 0.0 < fraction < 1.0:
-        raise ValueError(f"validation fraction must be in (0, 1), got {fraction}")
+        raise ArgumentValueError(f"validation fraction must be in (0, 1), got {fraction}")
     rng = as_generator(rng, name="split_validation")
     labels = np.asarray(labels)
     train, validation = [], []

@@ -24,6 +24,7 @@ from graphcloth.learn.mvgrl_training import MVGRLConfig, embed_graphs, graph_vie
 from graphcloth.learn.simclr_training import SimCLRConfig, embed_images, image_inputs, train_simclr
 from graphcloth.learn.views import ViewSpec
 from graphcloth.trials import Trial, TrialRunner
+from robots.checks import ArgumentValueError
 
 #: Score columns of a table row (percent).
 SCORE_COLUMNS = ("linear_top1", "linear_top5", "knn_top1", "knn_top5")
@@ -286,15 +287,17 @@ def augmentations_experiment(
     (:func:`augmentation_trial`), ``out`` and ``runner`` as there.
     """
     if graph_kind not in tuple(GraphKind):
-        raise ValueError(f"graph kind must be 'skeleton' or 'contour', got {graph_kind!r}")
+        raise ArgumentValueError(f"graph kind must be 'skeleton' or 'contour', got {graph_kind!r}")
     rows_wanted = list(structures or STRUCTURE_ROWS)
     columns_wanted = list(features or FEATURE_COLUMNS)
     for name in rows_wanted:
         if name not in STRUCTURE_ROWS:
-            raise ValueError(f"unknown structure row {name!r}; choose from {list(STRUCTURE_ROWS)}")
+            raise ArgumentValueError(
+                f"unknown structure row {name!r}; choose from {list(STRUCTURE_ROWS)}"
+            )
     for name in columns_wanted:
         if name not in FEATURE_COLUMNS:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"unknown feature column {name!r}; choose from {list(FEATURE_COLUMNS)}"
             )
     if graph_kind == GraphKind.CONTOUR:

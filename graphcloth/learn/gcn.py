@@ -6,6 +6,7 @@ import torch
 from torch import nn
 
 from graphcloth.learn.sparse import Propagation
+from robots.checks import ArgumentValueError
 
 
 class GCNStack(nn.Module):
@@ -26,7 +27,7 @@ class GCNStack(nn.Module):
     def __init__(self, in_features: int, hidden: int, num_layers: int) -> None:
         super().__init__()
         if num_layers < 1:
-            raise ValueError(f"num_layers must be >= 1, got {num_layers}")
+            raise ArgumentValueError(f"num_layers must be >= 1, got {num_layers}")
         widths = [in_features] + [hidden] * num_layers
         self.linears = nn.ModuleList(
             nn.Linear(widths[i], widths[i + 1], bias=False) for i in range(num_layers)

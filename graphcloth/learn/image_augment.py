@@ -1,19 +1,27 @@
 """SimCLR image augmentations on batches of float images (B, C, H, W) in [0, 1], seeded.
 
 Random resized crop, colour jitter, horizontal flip and random grayscale, drawn per image from
-an explicit ``torch.Generator``. Binary (1-channel) inputs get the crop and a brightness /
-contrast jitter only: flips and grayscale are not used on them, as in the study.
+an explicit ``torch.Generator``, or from one generator per image (a sequence of them), so that
+an image's augmentation does not depend on the batch or process it is in. Binary (1-channel)
+inputs get the crop and a brightness / contrast jitter only: flips and grayscale are not used
+on them, as in the study.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import torch
 import torch.nn.functional as F
 
+from robots.checks import ArgumentValueError
+
 LUMA = torch.tensor([0.299, 0.587, 0.114])
+
+#: One generator for the whole batch, or one per image.
+Generators = torch.Generator | Sequence[torch.Generator]
 
 
 @dataclass(frozen=True)
@@ -36,10 +44,11 @@ class SimCLRAugment:
     flip_p: float = 0.5
     grayscale_p: float = 0.2
 
-    def __call__(self, images: torch.Tensor, *, rng: torch.Generator) -> torch.Tensor:
-        """Augment a batch; every random draw comes from the torch Generator ``rng``."""
+    def __call__(self, images: torch.Tensor, *, rng: Generators) -> torch.Tensor:
+        """Augment a batch; every random draw comes from the torch Generator ``rng``, or image
+        ``i``'s from ``rng[i]`` when ``rng`` is a sequence of one generator per image."""
         if images.dim() != 4 or images.shape[1] not in (1, 3):
-            raise ValueError(f"images must be (B, 1 or 3, H, W), got {tuple(images.shape)}")
+            raise ArgumentValueError(f"images must be (B, 1 or 3, H, W), got {tuple(images.shape)}")
         out = random_resized_crop(
             images, self.output_size, scale=self.scale, ratio=self.ratio, rng=rng
         )
@@ -50,8 +59,17 @@ class SimCLRAugment:
         return out
 
 
-def _uniform(low: float, high: float, size: int, rng: torch.Generator) -> torch.Tensor:
-    return low + (high - low) * torch.rand(size, generator=rng)
+def _rand(size: int, rng: Generators) -> torch.Tensor:
+    """``size`` uniform draws in [0, 1): from ``rng``, or one from each of its generators."""
+    if isinstance(rng, torch.Generator):
+        return torch.rand(size, generator=rng)
+    if len(rng) != size:
+        raise ArgumentValueError(f"{len(rng)} generators for a batch of {size} images")
+    return torch.cat([torch.rand(1, generator=generator) for generator in rng])
+
+
+def _uniform(low: float, high: float, size: int, rng: Generators) -> torch.Tensor:
+    return low + (high - low) * _rand(size, rng)
 
 
 def random_resized_crop(
@@ -60,7 +78,7 @@ def random_resized_crop(
     *,
     scale: tuple[float, float],
     ratio: tuple[float, float],
-    rng: torch.Generator,
+    rng: Generators,
 ) -> torch.Tensor:
     """Crop a random box of each image (area share in ``scale``, aspect in ``ratio``), resized
     to ``size`` x ``size`` with bilinear sampling."""
@@ -70,8 +88,8 @@ def random_resized_crop(
     aspect = torch.exp(log_ratio)
     width = torch.sqrt(area * aspect).clamp(max=1.0)
     height = torch.sqrt(area / aspect).clamp(max=1.0)
-    centre_x = (1.0 - width) * torch.rand(batch, generator=rng) + width / 2
-    centre_y = (1.0 - height) * torch.rand(batch, generator=rng) + height / 2
+    centre_x = (1.0 - width) * _rand(batch, rng) + width / 2
+    centre_y = (1.0 - height) * _rand(batch, rng) + height / 2
     theta = torch.zeros(batch, 2, 3)
     theta[:, 0, 0] = width
     theta[:, 1, 1] = height
@@ -86,12 +104,12 @@ def colour_jitter(
     strengths: tuple[float, float, float, float],
     *,
     p: float,
-    rng: torch.Generator,
+    rng: Generators,
 ) -> torch.Tensor:
     """Random brightness, contrast, saturation and hue changes (the last two on RGB only)."""
     batch, channels = images.shape[:2]
     brightness, contrast, saturation, hue = strengths
-    apply = (torch.rand(batch, generator=rng) < p).float().view(-1, 1, 1, 1)
+    apply = (_rand(batch, rng) < p).float().view(-1, 1, 1, 1)
     factor = _uniform(1 - brightness, 1 + brightness, batch, rng).view(-1, 1, 1, 1)
     out = images * factor
     factor = _uniform(1 - contrast, 1 + contrast, batch, rng).view(-1, 1, 1, 1)
@@ -126,15 +144,15 @@ def _rotate_hue(images: torch.Tensor, turns: torch.Tensor) -> torch.Tensor:
     return torch.einsum("bij,bjhw->bihw", matrix, images)
 
 
-def random_horizontal_flip(images: torch.Tensor, *, p: float, rng: torch.Generator) -> torch.Tensor:
+def random_horizontal_flip(images: torch.Tensor, *, p: float, rng: Generators) -> torch.Tensor:
     """Mirror each image left-right with probability ``p``."""
-    flip = torch.rand(images.shape[0], generator=rng) < p
+    flip = _rand(images.shape[0], rng) < p
     out = images.clone()
     out[flip] = images[flip].flip(-1)
     return out
 
 
-def random_grayscale(images: torch.Tensor, *, p: float, rng: torch.Generator) -> torch.Tensor:
+def random_grayscale(images: torch.Tensor, *, p: float, rng: Generators) -> torch.Tensor:
     """Replace each RGB image by its luma (3 equal channels) with probability ``p``."""
-    gray = (torch.rand(images.shape[0], generator=rng) < p).view(-1, 1, 1, 1)
+    gray = (_rand(images.shape[0], rng) < p).view(-1, 1, 1, 1)
     return torch.where(gray, _gray(images).expand_as(images), images)

@@ -7,6 +7,8 @@ import math
 import torch
 import torch.nn.functional as F
 
+from robots.checks import ArgumentValueError
+
 LOG2 = math.log(2.0)
 
 
@@ -28,7 +30,9 @@ def local_global_jsd(
     """
     num_graphs = graph_repr.shape[0]
     if num_graphs < 2:
-        raise ValueError("the local-global loss needs at least 2 graphs per batch (negatives)")
+        raise ArgumentValueError(
+            "the local-global loss needs at least 2 graphs per batch (negatives)"
+        )
     scores = node_repr @ graph_repr.t()
     num_nodes = scores.shape[0]
     # softplus(-s) + s = softplus(s), so the negative term summed over every (node, graph) pair
@@ -58,9 +62,9 @@ def nt_xent(z_a: torch.Tensor, z_b: torch.Tensor, *, temperature: float = 0.5) -
     ``z_a[i]`` and ``z_b[i]`` are two views of sample ``i``; every other view is a negative.
     """
     if z_a.shape != z_b.shape or z_a.shape[0] < 2:
-        raise ValueError("NT-Xent needs two (B, D) view batches with B >= 2")
+        raise ArgumentValueError("NT-Xent needs two (B, D) view batches with B >= 2")
     if not temperature > 0:
-        raise ValueError(f"temperature must be positive, got {temperature}")
+        raise ArgumentValueError(f"temperature must be positive, got {temperature}")
     z = F.normalize(torch.cat([z_a, z_b]), dim=1)
     similarity = z @ z.t() / temperature
     similarity.fill_diagonal_(float("-inf"))

@@ -10,10 +10,13 @@ import numpy as np
 import torch
 from torch_geometric.data import Data
 
-from graphcloth.learn.loop import TrainedModel, epoch_generator, train_epochs
+from graphcloth.learn.distributed import data_parallel, gather_rows, shard, training_device
+from graphcloth.learn.loop import TrainedModel, epoch_generator, sample_generator, train_epochs
+from graphcloth.learn.losses import symmetric_local_global_jsd
 from graphcloth.learn.mvgrl import MVGRL
 from graphcloth.learn.views import TwoViewGraphs, ViewSpec, feature_transform
 from graphcloth.randomness import as_seed
+from robots.checks import ArgumentValueError
 
 
 @dataclass(frozen=True)
@@ -61,33 +64,56 @@ def train_mvgrl(
     config : MVGRLConfig
     rng : int
         Seed of the initial weights, batch order and feature augmentations. An integer (not a
-        Generator): each epoch draws from ``(rng, epoch)``, so that a resumed run repeats the
-        epochs of the uninterrupted one.
+        Generator): each epoch's order draws from ``(rng, epoch)`` and each graph's feature
+        augmentation from ``(rng, epoch, graph index)``, so that a resumed run repeats the
+        epochs of the uninterrupted one and N processes train as one (see
+        :mod:`graphcloth.learn.distributed`; in a process group, call it on every process).
     checkpoint : path, optional
         Written after every epoch; with ``resume``, training continues from it if it exists.
     progress : bool
         Show a progress bar over epochs with the current loss.
     """
     if views.spec != config.views:
-        raise ValueError(f"views were built for {views.spec}, but the config asks {config.views}")
+        raise ArgumentValueError(
+            f"views were built for {views.spec}, but the config asks {config.views}"
+        )
     if len(views) < 2:
-        raise ValueError("MVGRL needs at least 2 graphs (negatives come from other graphs)")
+        raise ArgumentValueError("MVGRL needs at least 2 graphs (negatives come from other graphs)")
     in_features = int(views.features[0].shape[1])
-    model = mvgrl_model(config, in_features=in_features, rng=rng)
+    device = training_device()
+    model = mvgrl_model(config, in_features=in_features, rng=rng).to(device)
+    network = data_parallel(model)
     optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
     # "seed" is the key older checkpoints were recorded with: keep it, so they still resume.
     record = {**config.as_dict(), "seed": rng, "in_features": in_features, "graphs": len(views)}
     # The epoch count is left out so that a finished run can be resumed to train longer.
     record.pop("epochs")
+    sizes = torch.tensor([len(x) for x in views.features])
 
     def plan(epoch: int):
-        generator = epoch_generator(rng, epoch)
-        feature = feature_transform(
-            config.views.features, rng=generator, flip_probability=config.flip_probability
-        )
-        return generator.permutation(len(views)), lambda indices: model.loss(
-            views.batch(indices, feature=feature)
-        )
+        def feature_of(index: int):
+            return feature_transform(
+                config.views.features,
+                rng=sample_generator(rng, epoch, index),
+                flip_probability=config.flip_probability,
+            )
+
+        def batch_loss(indices: list[int]) -> torch.Tensor:
+            # This process's shard is encoded here; the loss is the whole batch's.
+            local = views.batch(shard(indices), feature_of=feature_of).to(device)
+            out = network(local)
+            graph_of_node = torch.repeat_interleave(torch.arange(len(indices)), sizes[indices]).to(
+                device
+            )
+            return symmetric_local_global_jsd(
+                gather_rows(out.nodes_a),
+                gather_rows(out.graphs_a),
+                gather_rows(out.nodes_b),
+                gather_rows(out.graphs_b),
+                graph_of_node,
+            )
+
+        return epoch_generator(rng, epoch).permutation(len(views)), batch_loss
 
     return train_epochs(
         model,
@@ -100,7 +126,7 @@ def train_mvgrl(
         resume=resume,
         progress=progress,
         name="mvgrl",
-    )
+    ).on_cpu()
 
 
 @torch.no_grad()

@@ -10,6 +10,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 
 def write_csv(
     rows: Sequence[dict[str, object]], path: str | Path, *, columns: Sequence[str] | None = None
@@ -28,16 +30,16 @@ def write_csv(
 
     Raises
     ------
-    ValueError
+    ArgumentValueError
         If there are no rows, or a row has a key that is not a column.
     """
     if not rows:
-        raise ValueError("no rows to write")
+        raise ArgumentValueError("no rows to write")
     fieldnames = list(rows[0]) if columns is None else list(columns)
     for row in rows:
         extra = set(row) - set(fieldnames)
         if extra:
-            raise ValueError(f"row has keys that are not columns: {sorted(extra)}")
+            raise ArgumentValueError(f"row has keys that are not columns: {sorted(extra)}")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with path.open("w", newline="") as handle:

@@ -8,12 +8,22 @@ from pathlib import Path
 import numpy as np
 import torch
 import torch.nn.functional as F
+from torch import nn
 
+from graphcloth.learn.distributed import (
+    data_parallel,
+    gather_rows,
+    shard,
+    share_batch_norm,
+    training_device,
+    world,
+)
 from graphcloth.learn.image_augment import SimCLRAugment
-from graphcloth.learn.loop import TrainedModel, epoch_generator, train_epochs
+from graphcloth.learn.loop import TrainedModel, epoch_generator, sample_generator, train_epochs
 from graphcloth.learn.losses import nt_xent
 from graphcloth.learn.resnet import SimCLRModel
 from graphcloth.randomness import as_seed
+from robots.checks import ArgumentValueError
 
 INPUTS = ("rgb", "masked", "binary")
 
@@ -48,7 +58,7 @@ def image_inputs(
     elif kind == "binary":
         tensor = masks.unsqueeze(1).float()
     else:
-        raise ValueError(f"unknown image input {kind!r}; choose from {', '.join(INPUTS)}")
+        raise ArgumentValueError(f"unknown image input {kind!r}; choose from {', '.join(INPUTS)}")
     if tensor.shape[-1] != size or tensor.shape[-2] != size:
         tensor = F.interpolate(tensor, size=(size, size), mode="bilinear", antialias=True)
     return tensor.clamp(0.0, 1.0)
@@ -64,6 +74,26 @@ def simclr_model(config: SimCLRConfig, *, in_channels: int, rng: int) -> SimCLRM
         return SimCLRModel(in_channels, config.widths, config.projection)
 
 
+class TwoViews(nn.Module):
+    """Both views through ``model`` in one call (DistributedDataParallel wants one forward
+    per backward)."""
+
+    def __init__(self, model: SimCLRModel) -> None:
+        super().__init__()
+        self.model = model
+
+    def forward(
+        self, first: torch.Tensor, second: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        return self.model(first), self.model(second)
+
+
+def image_generator(rng: int, epoch: int, index: int) -> torch.Generator:
+    """The torch generator of image ``index``'s two views in ``epoch``."""
+    seed = int(sample_generator(rng, epoch, index).integers(2**62))
+    return torch.Generator().manual_seed(seed)
+
+
 def train_simclr(
     inputs: torch.Tensor,
     config: SimCLRConfig,
@@ -75,13 +105,19 @@ def train_simclr(
 ) -> TrainedModel:
     """Train a SimCLR model with NT-Xent on ``inputs`` (S, C, H, W) from :func:`image_inputs`.
 
-    ``rng`` is an integer seed: the initial weights come from it, and the batch order and
-    augmentations of each epoch depend only on (rng, epoch), so a run resumed from its
-    checkpoint repeats the uninterrupted run.
+    ``rng`` is an integer seed: the initial weights come from it, each epoch's batch order
+    from (rng, epoch) and each image's augmentations from (rng, epoch, image index), so a run
+    resumed from its checkpoint repeats the uninterrupted run and N processes train as one
+    (batch norm statistics shared over processes; see :mod:`graphcloth.learn.distributed`).
     """
     if inputs.dim() != 4 or inputs.shape[0] < 2:
-        raise ValueError(f"inputs must be (S >= 2, C, H, W), got {tuple(inputs.shape)}")
+        raise ArgumentValueError(f"inputs must be (S >= 2, C, H, W), got {tuple(inputs.shape)}")
     model = simclr_model(config, in_channels=inputs.shape[1], rng=rng)
+    if world()[1] > 1:
+        share_batch_norm(model)
+    device = training_device()
+    model.to(device)
+    network = data_parallel(TwoViews(model))
     optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
     augment = SimCLRAugment(output_size=config.image_size)
     # "seed" is the key older checkpoints were recorded with: keep it, so they still resume.
@@ -90,16 +126,16 @@ def train_simclr(
     record.pop("epochs")
 
     def plan(epoch: int):
-        epoch_rng = epoch_generator(rng, epoch)
-        generator = torch.Generator().manual_seed(int(epoch_rng.integers(2**62)))
-
         def batch_loss(indices: list[int]) -> torch.Tensor:
-            images = inputs[indices]
-            first = model(augment(images, rng=generator))
-            second = model(augment(images, rng=generator))
-            return nt_xent(first, second, temperature=config.temperature)
+            local = shard(indices)
+            generators = [image_generator(rng, epoch, index) for index in local]
+            images = inputs[local]
+            first = augment(images, rng=generators).to(device)
+            second = augment(images, rng=generators).to(device)
+            first, second = network(first, second)
+            return nt_xent(gather_rows(first), gather_rows(second), temperature=config.temperature)
 
-        return epoch_rng.permutation(len(inputs)), batch_loss
+        return epoch_generator(rng, epoch).permutation(len(inputs)), batch_loss
 
     return train_epochs(
         model,
@@ -112,7 +148,7 @@ def train_simclr(
         resume=resume,
         progress=progress,
         name="simclr",
-    )
+    ).on_cpu()
 
 
 @torch.no_grad()

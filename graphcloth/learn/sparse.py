@@ -87,6 +87,10 @@ class Propagation:
     def of_blocks(cls, pairs: Sequence[tuple[CSRBlock, CSRBlock]]) -> Propagation:
         return cls(block_diagonal([p[0] for p in pairs]), block_diagonal([p[1] for p in pairs]))
 
+    def to(self, device: torch.device | str) -> Propagation:
+        """The matrices on ``device``."""
+        return Propagation(self.matrix.to(device), self.transpose.to(device))
+
     def __matmul__(self, x: torch.Tensor) -> torch.Tensor:
         return _SparseProduct.apply(self.matrix, self.transpose, x)
 

@@ -32,6 +32,7 @@ from graphcloth.augment import (
 )
 from graphcloth.augment.base import require_nodes
 from graphcloth.learn.sparse import CSRBlock, Propagation, propagation_blocks
+from robots.checks import ArgumentValueError
 
 STRUCTURES = ("none", "ppr", "heat", "leaf")
 FEATURES = ("perturb", "hflip", "vflip")
@@ -73,7 +74,7 @@ def structure_transform(
         return HeatDiffusion(t, top_k=top_k)
     if name == "leaf":
         return LeafDiffusion()
-    raise ValueError(
+    raise ArgumentValueError(
         f"unknown structure augmentation {name!r}; choose from {', '.join(STRUCTURES)}"
     )
 
@@ -94,7 +95,7 @@ def feature_transform(
         elif name == "vflip":
             transforms.append(VerticalFlip(flip_probability, rng=rng))
         else:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"unknown feature augmentation {name!r}; choose from {', '.join(FEATURES)}"
             )
     return Compose(transforms) if transforms else None
@@ -115,12 +116,16 @@ class ViewSpec:
 
     def __post_init__(self) -> None:
         if self.structure not in STRUCTURES:
-            raise ValueError(f"unknown structure {self.structure!r}; choose from {STRUCTURES}")
+            raise ArgumentValueError(
+                f"unknown structure {self.structure!r}; choose from {STRUCTURES}"
+            )
         for name in self.features:
             if name not in FEATURES:
-                raise ValueError(f"unknown feature augmentation {name!r}; choose from {FEATURES}")
+                raise ArgumentValueError(
+                    f"unknown feature augmentation {name!r}; choose from {FEATURES}"
+                )
         if self.feature_view not in ("a", "b"):
-            raise ValueError(f"feature_view must be 'a' or 'b', got {self.feature_view!r}")
+            raise ArgumentValueError(f"feature_view must be 'a' or 'b', got {self.feature_view!r}")
 
 
 def _without_paths(graph: Data) -> Data:
@@ -143,6 +148,17 @@ class PairBatch:
     batch: torch.Tensor
     num_graphs: int
 
+    def to(self, device: torch.device | str) -> PairBatch:
+        """The batch on ``device``."""
+        return PairBatch(
+            x_a=self.x_a.to(device),
+            x_b=self.x_b.to(device),
+            propagation_a=self.propagation_a.to(device),
+            propagation_b=self.propagation_b.to(device),
+            batch=self.batch.to(device),
+            num_graphs=self.num_graphs,
+        )
+
 
 class TwoViewGraphs:
     """Graphs with both MVGRL views; the structure view is computed once, here.
@@ -162,7 +178,7 @@ class TwoViewGraphs:
         self, graphs: Sequence[Data], spec: ViewSpec, *, top_k: int = 16, progress: bool = False
     ) -> None:
         if len(graphs) == 0:
-            raise ValueError("no graphs given")
+            raise ArgumentValueError("no graphs given")
         # Edge pixel paths are not used for learning; dropping them keeps re-augmenting cheap.
         self.graphs = [_without_paths(graph) for graph in graphs]
         self.spec = spec
@@ -187,16 +203,31 @@ class TwoViewGraphs:
         return len(self.graphs)
 
     def batch(
-        self, indices: Sequence[int], *, feature: Callable[[Data], Data] | None = None
+        self,
+        indices: Sequence[int],
+        *,
+        feature: Callable[[Data], Data] | None = None,
+        feature_of: Callable[[int], Callable[[Data], Data] | None] | None = None,
     ) -> PairBatch:
-        """Batch of view pairs; ``feature`` (if any) re-draws the features of the chosen view."""
+        """Batch of view pairs; the chosen view's features are re-drawn by ``feature`` (one
+        transform for every graph) or by ``feature_of(i)`` (graph ``i``'s own transform, so
+        that its draws do not depend on the batch it is in), if either is given."""
         indices = list(indices)
         if not indices:
-            raise ValueError("a batch needs at least one graph")
+            raise ArgumentValueError("a batch needs at least one graph")
+        if feature is not None and feature_of is not None:
+            raise ArgumentValueError("give feature or feature_of, not both")
+        if feature is not None:
+            feature_of = lambda _index: feature  # noqa: E731
         clean = [self.features[i] for i in indices]
         augmented = clean
-        if feature is not None:
-            augmented = [feature(self.graphs[i]).x.to(torch.float32) for i in indices]
+        if feature_of is not None:
+            augmented = [
+                clean[position]
+                if (transform := feature_of(i)) is None
+                else transform(self.graphs[i]).x.to(torch.float32)
+                for position, i in enumerate(indices)
+            ]
         x_a, x_b = (augmented, clean) if self.spec.feature_view == "a" else (clean, augmented)
         sizes = torch.tensor([len(x) for x in clean])
         return PairBatch(
