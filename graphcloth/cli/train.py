@@ -27,6 +27,13 @@ def _common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--quick", action="store_true", help="small dataset and short training")
     parser.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
+    parser.add_argument(
+        "--nproc",
+        type=int,
+        default=1,
+        help="training processes on this machine (DistributedDataParallel: gloo on CPU, NCCL "
+        "on GPUs); under torchrun, leave it out. The global batch size stays the config's",
+    )
     add_threads_option(parser)
 
 
@@ -50,7 +57,7 @@ def set_threads(args: argparse.Namespace) -> None:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add ``train mvgrl`` and ``train simclr``."""
+    """Add ``train mvgrl``, ``train simclr``, ``train encoder`` and ``train category``."""
     train = subparsers.add_parser("train", help="train MVGRL or SimCLR encoders")
     commands = train.add_subparsers(dest="train_command", required=True, metavar="MODEL")
     mvgrl = commands.add_parser("mvgrl", help="MVGRL on skeleton or contour graphs")
@@ -125,9 +132,17 @@ def _write(out: Path, model, config: dict, losses: list[float], scores) -> None:
 
 
 def run_mvgrl(args: argparse.Namespace) -> int:
+    """``train mvgrl``: in this process, or in ``--nproc`` (or torchrun's) processes."""
+    from graphcloth.learn.distributed import launch
+
+    launch(_train_mvgrl, args, nproc=args.nproc)
+    return 0
+
+
+def _train_mvgrl(args: argparse.Namespace) -> None:
     from dataclasses import replace
 
-    from graphcloth.datasets.synthetic_rep_fashion import rep_fashion
+    from graphcloth.learn.distributed import is_main_process
     from graphcloth.learn.experiments import evaluation_splits, score_embeddings
     from graphcloth.learn.mvgrl_training import embed_graphs, graph_views, train_mvgrl
     from graphcloth.learn.views import ViewSpec
@@ -137,42 +152,57 @@ def run_mvgrl(args: argparse.Namespace) -> int:
     features = tuple(name for name in args.features.split(",") if name)
     views = ViewSpec(structure=args.structure, features=features, feature_view=args.feature_view)
     config = replace(size.mvgrl, views=views)
-    collection = rep_fashion(
-        args.data or default_data_root(), per_category=size.per_category, rng=args.seed
-    )
-    args.out.mkdir(parents=True, exist_ok=True)
-    pairs = graph_views(collection.graphs(args.graph), config, progress=True)
+    collection = _collection(args, size)
+    main = is_main_process()
+    pairs = graph_views(collection.graphs(args.graph), config, progress=main)
     trained = train_mvgrl(
         pairs, config, rng=args.seed, checkpoint=args.out / "checkpoint.pt", resume=args.resume
     )
-    splits = evaluation_splits(collection, fraction=size.validation_fraction, rng=args.seed)
-    scores = score_embeddings(embed_graphs(trained.model, pairs), splits)
-    record = {**config.as_dict(), "graph": args.graph, "seed": args.seed}
-    _write(args.out, trained.model, record, trained.losses, scores)
-    return 0
+    if main:
+        splits = evaluation_splits(collection, fraction=size.validation_fraction, rng=args.seed)
+        scores = score_embeddings(embed_graphs(trained.model, pairs), splits)
+        record = {**config.as_dict(), "graph": args.graph, "seed": args.seed}
+        _write(args.out, trained.model, record, trained.losses, scores)
 
 
 def run_simclr(args: argparse.Namespace) -> int:
-    from graphcloth.datasets.synthetic_rep_fashion import rep_fashion
+    """``train simclr``: in this process, or in ``--nproc`` (or torchrun's) processes."""
+    from graphcloth.learn.distributed import launch
+
+    launch(_train_simclr, args, nproc=args.nproc)
+    return 0
+
+
+def _train_simclr(args: argparse.Namespace) -> None:
+    from graphcloth.learn.distributed import is_main_process
     from graphcloth.learn.experiments import evaluation_splits, score_embeddings
     from graphcloth.learn.simclr_training import embed_images, image_inputs, train_simclr
 
     set_threads(args)
     size = _size(args)
     config = size.simclr
-    collection = rep_fashion(
-        args.data or default_data_root(), per_category=size.per_category, rng=args.seed
-    )
-    args.out.mkdir(parents=True, exist_ok=True)
+    collection = _collection(args, size)
     inputs = image_inputs(collection.images, collection.masks, args.input, size=config.image_size)
     trained = train_simclr(
         inputs, config, rng=args.seed, checkpoint=args.out / "checkpoint.pt", resume=args.resume
     )
-    splits = evaluation_splits(collection, fraction=size.validation_fraction, rng=args.seed)
-    scores = score_embeddings(embed_images(trained.model, inputs), splits)
-    record = {**config.as_dict(), "input": args.input, "seed": args.seed}
-    _write(args.out, trained.model, record, trained.losses, scores)
-    return 0
+    if is_main_process():
+        splits = evaluation_splits(collection, fraction=size.validation_fraction, rng=args.seed)
+        scores = score_embeddings(embed_images(trained.model, inputs), splits)
+        record = {**config.as_dict(), "input": args.input, "seed": args.seed}
+        _write(args.out, trained.model, record, trained.losses, scores)
+
+
+def _collection(args: argparse.Namespace, size):
+    """The dataset, made (and cached) by rank 0 before the other processes load it."""
+    from graphcloth.datasets.synthetic_rep_fashion import rep_fashion
+    from graphcloth.learn.distributed import main_process_first
+
+    with main_process_first():
+        args.out.mkdir(parents=True, exist_ok=True)
+        return rep_fashion(
+            args.data or default_data_root(), per_category=size.per_category, rng=args.seed
+        )
 
 
 def run_category(args: argparse.Namespace) -> int:
