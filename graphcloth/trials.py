@@ -214,6 +214,10 @@ def _execute(function: TrialFunction, trial: Trial, verbose: bool) -> TrialRecor
     )
 
 
+def _execute_job(job: tuple[TrialFunction, Trial, bool]) -> TrialRecord:
+    return _execute(*job)
+
+
 def _lost(trial: Trial, error: Exception) -> TrialRecord:
     return TrialRecord(
         key=trial.key,
@@ -273,6 +277,9 @@ class TrialRunner:
         CPUs of a local Ray (default: all of this machine's); one trial per CPU.
     fresh : bool
         Remove the records already under the output folder and run every trial.
+    processes : int
+        Without Ray: fresh processes (spawned, not forked) running trials at once on this
+        machine; 1 runs them one after the other in this process.
     retries : int
         Times Ray re-runs a trial whose worker died, before it is recorded as lost.
     verbose : bool
@@ -284,6 +291,7 @@ class TrialRunner:
     ray: str | None = None
     workers: int | None = None
     fresh: bool = False
+    processes: int = 1
     retries: int = 3
     verbose: bool = False
     progress: bool = True
@@ -295,6 +303,10 @@ class TrialRunner:
             raise ArgumentValueError(
                 "workers sets a local Ray's CPUs; a cluster's come from the cluster"
             )
+        if self.processes < 1:
+            raise ArgumentValueError(f"processes must be >= 1, got {self.processes}")
+        if self.processes > 1 and self.ray is not None:
+            raise ArgumentValueError("processes is for runs without Ray; Ray's come from Ray")
         if self.retries < 0:
             raise ArgumentValueError(f"retries must be >= 0, got {self.retries}")
 
@@ -358,9 +370,12 @@ class TrialRunner:
         """Each trial's record, as it finishes."""
         if not trials:
             return
-        if self.ray is None:
+        if self.ray is None and (self.processes == 1 or len(trials) == 1):
             for trial in trials:
                 yield _execute(function, trial, self.verbose)
+            return
+        if self.ray is None:
+            yield from self._pool_records(function, trials)
             return
         ray, started = self._ray()
         try:
@@ -376,6 +391,17 @@ class TrialRunner:
         finally:
             if started:
                 ray.shutdown()
+
+    def _pool_records(self, function: TrialFunction, trials: list[Trial]):
+        """Each trial's record as it finishes, from a pool of fresh processes."""
+        import multiprocessing
+
+        # Spawned interpreters: a forked child would inherit this process's OpenGL, MuJoCo and
+        # torch thread state.
+        context = multiprocessing.get_context("spawn")
+        jobs = [(function, trial, self.verbose) for trial in trials]
+        with context.Pool(min(self.processes, len(trials))) as pool:
+            yield from pool.imap_unordered(_execute_job, jobs)
 
     def _ray(self):
         """The ``ray`` module, initialised, and whether this runner started it."""

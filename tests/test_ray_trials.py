@@ -3,10 +3,11 @@
 import os
 import sys
 
+import numpy as np
 import pytest
 
 from graphcloth.motion_trials import motion_rows, motion_trials
-from graphcloth.trials import LOCAL_RAY, Trial, TrialRunner, init_local_ray
+from graphcloth.trials import LOCAL_RAY, Trial, TrialRunner, init_local_ray, load_records
 from planners.problems.library import load_problem_set
 from planners.testing.benchmark import benchmark_trial
 
@@ -58,3 +59,26 @@ def test_a_lost_worker_is_recorded_and_the_others_finish(local_ray, tmp_path):
     assert run.failed[0].failure.startswith("worker lost:")
     assert [r.outcome["seed"] for r in run.finished] == [0, 2]
     assert (tmp_path / "trials" / "t1.json").exists()
+
+
+def test_pile_scenes_on_ray_equal_the_serial_run(local_ray, tmp_path):
+    from graphcloth.datasets.piles import TOWEL, PileConfig, read_pile_scene, write_pile_dataset
+
+    small = PileConfig(items=(TOWEL,), image_size=(64, 48), edge_length=0.08, settle_s=1.0)
+    serial = write_pile_dataset(tmp_path / "serial", scenes=2, seed=7, config=small, progress=False)
+    runner = TrialRunner(ray=LOCAL_RAY, progress=False)
+    on_ray = write_pile_dataset(tmp_path / "ray", scenes=2, seed=7, config=small, runner=runner)
+    assert on_ray == serial and on_ray["complete"]
+    for entry in serial["entries"]:
+        a = read_pile_scene(tmp_path / "serial" / entry["path"])
+        b = read_pile_scene(tmp_path / "ray" / entry["path"])
+        np.testing.assert_array_equal(a.rgb, b.rgb)
+        np.testing.assert_array_equal(a.labels, b.labels)
+        np.testing.assert_array_equal(a.depth, b.depth)
+    records = load_records(tmp_path / "ray")
+    assert sorted(records) == ["scene-000000", "scene-000001"]
+    assert all(not r.host.endswith(f":{os.getpid()}") for r in records.values())
+    # A rerun on Ray makes no scene again.
+    made = (tmp_path / "ray" / "scenes" / "000001" / "rgb.png").stat().st_mtime_ns
+    write_pile_dataset(tmp_path / "ray", scenes=2, seed=7, config=small, runner=runner)
+    assert (tmp_path / "ray" / "scenes" / "000001" / "rgb.png").stat().st_mtime_ns == made

@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 from graphcloth.cli import UsageError
+from graphcloth.trials import LOCAL_RAY
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -34,9 +35,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )  # fmt: skip
     piles.add_argument("--quick", action="store_true", help="the quick size (24 scenes)")
     piles.add_argument(
-        "--workers", type=int, default=1,
-        help="processes generating scenes at once (the scenes do not depend on it)",
+        "--workers", type=int, default=None,
+        help="scenes made at once: processes on this machine (default 1), or with --ray "
+        "alone the local Ray's CPUs (default all); the scenes do not depend on it",
     )  # fmt: skip
+    piles.add_argument(
+        "--ray", nargs="?", const=LOCAL_RAY, default=None, metavar="ADDRESS",
+        help="make the scenes as Ray tasks: on a Ray started here (no ADDRESS) or on the "
+        "cluster at ADDRESS ('auto'), whose workers must see --out; needs graphcloth[ray]",
+    )  # fmt: skip
+    piles.add_argument(
+        "--fresh", action="store_true",
+        help="remove the scenes and records under --out and start over (default: resume)",
+    )  # fmt: skip
+    piles.add_argument("-v", "--verbose", action="store_true", help="let scenes print")
     piles.add_argument("--no-progress", action="store_true", help="no progress bar")
     piles.set_defaults(func=run_piles)
 
@@ -50,7 +62,10 @@ def check_piles_arguments(args: argparse.Namespace) -> None:
     if args.scenes is not None:
         check_integer(args.scenes, "--scenes", minimum=1)
     check_integer(args.seed, "--seed", minimum=0)
-    check_integer(args.workers, "--workers", minimum=1, maximum=256)
+    if args.workers is not None:
+        check_integer(args.workers, "--workers", minimum=1, maximum=256)
+        if args.ray not in (None, LOCAL_RAY):
+            raise UsageError("--workers sets the CPUs of a local Ray: give it with --ray alone")
     if args.size is not None:
         for side, name in zip(args.size, ("WIDTH", "HEIGHT"), strict=True):
             check_integer(side, f"--size {name}", minimum=16, maximum=8192)
@@ -66,6 +81,7 @@ def run_piles(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
     from graphcloth.datasets.piles import DATASET_SIZES, PileConfig, write_pile_dataset
+    from graphcloth.trials import TrialRunner
 
     check_piles_arguments(args)
     size = DATASET_SIZES["quick" if args.quick else "reference"]
@@ -75,13 +91,15 @@ def run_piles(args: argparse.Namespace) -> int:
         config = replace(config, items=tuple(args.items))
     if args.size is not None:
         config = replace(config, image_size=tuple(args.size))
-    manifest = write_pile_dataset(
-        args.out,
-        scenes=scenes,
-        seed=args.seed,
-        config=config,
-        workers=args.workers,
+    runner = TrialRunner(
+        ray=args.ray,
+        workers=args.workers if args.ray else None,
+        processes=1 if args.ray else args.workers or 1,
+        verbose=args.verbose,
         progress=not args.no_progress,
+    )
+    manifest = write_pile_dataset(
+        args.out, scenes=scenes, seed=args.seed, config=config, runner=runner, fresh=args.fresh
     )
     print(json.dumps({"out": str(args.out), "scenes": manifest["scenes"], **manifest["split"]}))
     return 0

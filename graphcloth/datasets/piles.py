@@ -18,22 +18,22 @@ Files (:data:`FORMAT` describes them, and is written as ``DIR/FORMAT.md``;
     DIR/scenes/000000/vertices.npz    item_k: (V, 3) world vertices (m), triangles_k: (T, 3)
 
 Each scene folder is written under a temporary name and renamed when complete, so that an
-interrupted run leaves no partial scene and a rerun resumes with the first missing one.
+interrupted run leaves no partial scene; each scene is a trial of :mod:`graphcloth.trials`
+(``DIR/trials/scene-NNNNNN.json``), so a rerun makes only the missing ones, in this process,
+in several, or on Ray.
 """
 
 from __future__ import annotations
 
-import contextlib
+import functools
 import hashlib
 import json
-import multiprocessing
 import os
 import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
 from graphcloth.datasets.pile_scenes import (
     REFERENCE_ITEMS,
@@ -47,6 +47,7 @@ from graphcloth.datasets.pile_scenes import (
     settle_pile_world,
     towel_outline,
 )
+from graphcloth.trials import TRIALS_FOLDER, Trial, TrialRunner
 from robots.checks import ArgumentValueError
 
 __all__ = [
@@ -55,11 +56,13 @@ __all__ = [
     "REFERENCE_ITEMS",
     "TOWEL",
     "PileConfig",
+    "PileDatasetError",
     "PileScene",
     "PileSceneRecord",
     "PileWorld",
     "build_pile_world",
     "generate_pile_scene",
+    "pile_scene_trial",
     "pile_split",
     "read_pile_manifest",
     "read_pile_scene",
@@ -116,6 +119,9 @@ overhead camera, with ground truth from MuJoCo's segmentation render.
       (m/s; < 0.05 at rest), and the wall and CPU time of making the scene (s).
   - `vertices.npz`: `item_{{k}}` (V, 3) float32 settled world vertices (m) and
     `triangles_{{k}}` (T, 3) int32 of item k (0-based k: label k + 1).
+- `trials/scene-NNNNNN.json`: the record of making scene NNNNNN (`graphcloth.trials`: its
+  config, seed, wall time, host, and `failure`, the reason, if it failed); a rerun makes the
+  scenes with no record or a failed one.
 
 Read a scene with `graphcloth.datasets.piles.read_pile_scene(folder)` (rgb, depth, labels,
 description, masks (K, H, W)) and the manifest with `read_pile_manifest(root)`.
@@ -190,6 +196,10 @@ def write_pile_scene(scene: PileScene, folder: str | os.PathLike, *, split: str)
     return folder
 
 
+class PileDatasetError(RuntimeError):
+    """Scenes of a pile dataset failed; the others are written (rerun to retry the failed)."""
+
+
 def write_pile_dataset(
     out: str | os.PathLike,
     *,
@@ -197,9 +207,17 @@ def write_pile_dataset(
     seed: int = 0,
     config: PileConfig | None = None,
     workers: int = 1,
+    runner: TrialRunner | None = None,
+    fresh: bool = False,
     progress: bool = True,
 ) -> dict:
     """Generate (or finish) a pile dataset in ``out``: scenes already there are kept.
+
+    Each scene is one trial of :mod:`graphcloth.trials` (record ``out/trials/scene-NNNNNN.json``:
+    its config, seed, timings or why it failed), run in this process, in ``workers`` processes
+    or on Ray (``runner``). A scene depends only on (config, seed, index), so the files are the
+    same whichever runs it. On a Ray cluster the workers write the scene folders: ``out`` must
+    be on a file system they all see.
 
     Parameters
     ----------
@@ -212,10 +230,14 @@ def write_pile_dataset(
         Dataset seed (>= 0).
     config : PileConfig, optional
     workers : int
-        Processes generating scenes at once (>= 1); each scene is seeded by its index alone,
-        so the files do not depend on it.
+        Processes generating scenes at once on this machine (>= 1), without ``runner``.
+    runner : TrialRunner, optional
+        How the scenes run (``TrialRunner(ray="local")``, ``TrialRunner(ray="auto")`` ...);
+        default ``TrialRunner(processes=workers, progress=progress)``.
+    fresh : bool
+        Remove the dataset's scenes, records and manifest first and start over.
     progress : bool
-        Show a progress bar.
+        Show a progress bar (without ``runner``; a runner has its own setting).
 
     Returns
     -------
@@ -224,16 +246,28 @@ def write_pile_dataset(
 
     Raises
     ------
-    ValueError
-        If ``out`` holds a dataset of another configuration, seed or size.
+    ArgumentValueError
+        If ``out`` holds a dataset of another configuration, seed or size, or ``workers`` is
+        given with a ``runner``.
+    PileDatasetError
+        If scenes failed (recorded with their reason; the manifest is left incomplete).
     """
     config = PileConfig() if config is None else config
     if seed < 0:
         raise ArgumentValueError(f"seed must be >= 0, got {seed}")
+    if workers < 1:
+        raise ArgumentValueError(f"workers must be >= 1, got {workers}")
+    if runner is not None and workers != 1:
+        raise ArgumentValueError("give workers or a runner, not both")
     n_train, n_val = pile_split(scenes)
     root = Path(out)
-    (root / _SCENES).mkdir(parents=True, exist_ok=True)
     manifest_path = root / "manifest.json"
+    if fresh:
+        for folder in (root / _SCENES, root / TRIALS_FOLDER):
+            if folder.is_dir():
+                shutil.rmtree(folder)
+        manifest_path.unlink(missing_ok=True)
+    (root / _SCENES).mkdir(parents=True, exist_ok=True)
     manifest = {
         "format_version": FORMAT_VERSION,
         "seed": seed,
@@ -253,34 +287,68 @@ def write_pile_dataset(
     (root / "FORMAT.md").write_text(FORMAT.format(version=f"{FORMAT_VERSION}-{digest}"))
     if not manifest_path.exists():  # claim the folder before the first scene lands in it
         _write_manifest(manifest_path, {**manifest, "complete": False, "entries": []})
-    missing = [i for i in range(scenes) if not (_scene_folder(root, i) / "scene.json").exists()]
-    jobs = [(config, seed, i, _scene_folder(root, i), _split(i, n_train)) for i in missing]
-    bar = tqdm(
-        total=scenes,
-        initial=scenes - len(missing),
-        desc="pile scenes",
-        unit="scene",
-        disable=not progress,
-    )
-    wall = []
-    done = set(range(scenes)) - set(missing)
-    with _scene_map(workers, len(jobs)) as run:
-        for index, wall_s in run(_make_scene, jobs):
-            done.add(index)
-            wall.append(wall_s)
-            bar.update()
-            bar.set_postfix(s_per_scene=f"{np.mean(wall):.1f}")
-            if len(wall) % 10 == 0:
-                partial = {
-                    **manifest,
-                    "complete": False,
-                    "entries": _entries(sorted(done), n_train),
-                }
-                _write_manifest(manifest_path, partial)
-    bar.close()
-    manifest = {**manifest, "complete": True, "entries": _entries(range(scenes), n_train)}
+    trials = [
+        Trial(_scene_key(i), seed, {"pile": manifest["config"], "index": i, "split": split})
+        for i in range(scenes)
+        for split in [_split(i, n_train)]
+    ]
+    _forget_missing_scenes(root, trials)
+    runner = runner or TrialRunner(processes=workers, progress=progress)
+    run = runner.run(functools.partial(pile_scene_trial, root=str(root)), trials, root)
+    written = [i for i in range(scenes) if (_scene_folder(root, i) / "scene.json").exists()]
+    manifest = {
+        **manifest,
+        "complete": not run.failed,
+        "entries": _entries(written, n_train),
+    }
     _write_manifest(manifest_path, manifest)
+    if run.failed:
+        first = run.failed[0]
+        raise PileDatasetError(
+            f"{len(run.failed)} of {scenes} scenes failed (recorded in {root / TRIALS_FOLDER}; "
+            f"rerun to retry them), e.g. {first.key}: {first.failure}"
+        )
     return manifest
+
+
+def pile_scene_trial(config: dict, seed: int, *, root: str) -> dict:
+    """Trial function of one scene: generate it and write its folder under ``root``.
+
+    ``config`` holds the dataset's ``pile`` config (JSON), the scene's ``index`` and ``split``.
+    Returns the scene's folder (relative to ``root``) and timings.
+    """
+    pile = _pile_config(config["pile"])
+    index = int(config["index"])
+    scene = generate_pile_scene(pile, seed, index)
+    folder = write_pile_scene(scene, _scene_folder(Path(root), index), split=config["split"])
+    return {
+        "index": index,
+        "path": folder.relative_to(root).as_posix(),
+        "wall_s": scene.wall_s,
+        "cpu_s": scene.cpu_s,
+        "simulated_s": scene.simulated_s,
+        "final_speed": scene.final_speed,
+    }
+
+
+def _pile_config(document: dict) -> PileConfig:
+    """The PileConfig of :meth:`PileConfig.to_json` (lists back to tuples)."""
+    return PileConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in document.items()})
+
+
+def _scene_key(index: int) -> str:
+    return f"scene-{_scene_name(index)}"
+
+
+def _forget_missing_scenes(root: Path, trials: list[Trial]) -> None:
+    """Drop the records of scenes whose folder is gone, so that they are made again."""
+    for trial in trials:
+        record = root / TRIALS_FOLDER / f"{trial.key}.json"
+        if (
+            record.exists()
+            and not (_scene_folder(root, trial.config["index"]) / "scene.json").exists()
+        ):
+            record.unlink()
 
 
 def _scene_folder(root: Path, index: int) -> Path:
@@ -296,27 +364,6 @@ def _entries(indices, n_train: int) -> list[dict]:
         {"index": i, "split": _split(i, n_train), "path": f"{_SCENES}/{_scene_name(i)}"}
         for i in indices
     ]
-
-
-def _make_scene(job: tuple) -> tuple[int, float]:
-    """Generate and write one scene (a worker's task); returns its index and wall time."""
-    config, seed, index, folder, split = job
-    scene = generate_pile_scene(config, seed, index)
-    write_pile_scene(scene, folder, split=split)
-    return index, scene.wall_s
-
-
-@contextlib.contextmanager
-def _scene_map(workers: int, jobs: int):
-    """``map(function, jobs)`` in this process, or unordered over a pool of fresh processes."""
-    if workers < 1:
-        raise ArgumentValueError(f"workers must be >= 1, got {workers}")
-    if workers == 1 or jobs <= 1:
-        yield map
-        return
-    # fresh interpreters: a forked child would inherit this process's OpenGL and MuJoCo state
-    with multiprocessing.get_context("spawn").Pool(min(workers, jobs)) as pool:
-        yield pool.imap_unordered
 
 
 def _write_manifest(path: Path, manifest: dict) -> None:
