@@ -69,5 +69,5 @@ def nt_xent(z_a: torch.Tensor, z_b: torch.Tensor, *, temperature: float = 0.5) -
     similarity = z @ z.t() / temperature
     similarity.fill_diagonal_(float("-inf"))
     size = z_a.shape[0]
-    targets = torch.cat([torch.arange(size, 2 * size), torch.arange(size)])
+    targets = torch.cat([torch.arange(size, 2 * size), torch.arange(size)]).to(z.device)
     return F.cross_entropy(similarity, targets)
