@@ -85,3 +85,33 @@ def test_shard_and_batch_checks_outside_a_group():
 def test_nproc_must_be_positive():
     with pytest.raises(ValueError, match="nproc must be >= 1"):
         launch(print, nproc=0)
+
+
+def test_an_images_augmentation_does_not_depend_on_its_batch():
+    from graphcloth.learn.image_augment import SimCLRAugment
+    from graphcloth.learn.simclr_training import image_generator
+
+    images = torch.rand(4, 3, 20, 20, generator=torch.Generator().manual_seed(0))
+    augment = SimCLRAugment(output_size=12)
+    together = augment(images, rng=[image_generator(5, 1, i) for i in range(4)])
+    for i in range(4):
+        alone = augment(images[i : i + 1], rng=[image_generator(5, 1, i)])
+        torch.testing.assert_close(together[i : i + 1], alone)
+    other_epoch = augment(images, rng=[image_generator(5, 2, i) for i in range(4)])
+    assert not torch.allclose(together, other_epoch)
+    with pytest.raises(ValueError, match="3 generators for a batch of 4"):
+        augment(images, rng=[image_generator(5, 1, i) for i in range(3)])
+
+
+def test_shared_batch_norm_outside_a_group_is_plain_batch_norm():
+    from graphcloth.learn.distributed import SharedBatchNorm, share_batch_norm
+    from graphcloth.learn.resnet import SmallResNet
+
+    plain = SmallResNet(3, (4, 8))
+    shared = share_batch_norm(SmallResNet(3, (4, 8)))
+    shared.load_state_dict(plain.state_dict())
+    assert any(isinstance(m, SharedBatchNorm) for m in shared.modules())
+    assert not any(type(m) is torch.nn.BatchNorm2d for m in shared.modules())
+    images = torch.rand(6, 3, 16, 16, generator=torch.Generator().manual_seed(1))
+    torch.testing.assert_close(shared(images), plain(images))
+    assert plain.state_dict().keys() == shared.state_dict().keys()
