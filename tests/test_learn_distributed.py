@@ -82,6 +82,15 @@ def test_shard_and_batch_checks_outside_a_group():
     check_batches(33, 16)  # one process: any batch size
 
 
+def _refuse_small_batches() -> None:
+    check_batches(num_samples=10, batch_size=1)
+
+
+def test_an_error_in_the_processes_is_raised_by_the_launcher():
+    with pytest.raises(ValueError, match="with 2 processes every batch needs at least 2"):
+        launch(_refuse_small_batches, nproc=2)
+
+
 def test_nproc_must_be_positive():
     with pytest.raises(ValueError, match="nproc must be >= 1"):
         launch(print, nproc=0)

@@ -274,8 +274,16 @@ def _run_in_group(
         dist.destroy_process_group()
 
 
-def _spawned(rank: int, world_size: int, init_method: str, main: Callable, args: tuple) -> None:
-    _run_in_group(rank, world_size, init_method, main, args)
+def _spawned(
+    rank: int, world_size: int, init_method: str, main: Callable, args: tuple, errors
+) -> None:
+    try:
+        _run_in_group(rank, world_size, init_method, main, args)
+    except Exception as error:
+        # Sent back whole, so that the launcher raises the same type (a bad argument stays
+        # a one-line error on the command line, not a spawn failure).
+        errors.put(error)
+        raise
 
 
 def launch(main: Callable[..., Any], *args: Any, nproc: int) -> Any:
@@ -284,7 +292,8 @@ def launch(main: Callable[..., Any], *args: Any, nproc: int) -> Any:
     Under ``torchrun`` this process joins the group the environment describes (``nproc``
     must then be its ``WORLD_SIZE``). Otherwise, ``nproc`` 1 runs ``main`` here, without a
     group, and ``nproc`` > 1 spawns that many processes on this machine (a free local port)
-    and returns None once they all finished. ``main`` and ``args`` must pickle.
+    and returns None once they all finished; an exception of one of them is raised here, as
+    it was raised there. ``main`` and ``args`` must pickle.
 
     Raises
     ------
@@ -306,5 +315,11 @@ def launch(main: Callable[..., Any], *args: Any, nproc: int) -> Any:
     import torch.multiprocessing as mp
 
     init_method = f"tcp://127.0.0.1:{_free_port()}"
-    mp.spawn(_spawned, args=(nproc, init_method, main, args), nprocs=nproc, join=True)
+    errors = mp.get_context("spawn").SimpleQueue()
+    try:
+        mp.spawn(_spawned, args=(nproc, init_method, main, args, errors), nprocs=nproc)
+    except mp.ProcessRaisedException:
+        if not errors.empty():
+            raise errors.get() from None
+        raise
     return None
