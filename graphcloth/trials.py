@@ -1,4 +1,4 @@
-"""Experiments as seeded trials: run them in this process or on Ray, one JSON file each.
+"""Experiments as seeded trials: run them here, in local processes or on Ray, one JSON each.
 
 An experiment is a list of :class:`Trial` (a unique key, a seed and a JSON-ready config) and
 a trial function ``function(config, seed) -> dict`` (the outcome, JSON-ready). A
