@@ -1,10 +1,11 @@
 """The contrastive training loop shared by MVGRL and SimCLR: seeded epochs, checkpoints, resume.
 
-Each epoch's batch order and augmentations come from a generator that depends only on
-(seed, epoch), and a checkpoint is written after every epoch, so that a run resumed from its
-checkpoint repeats the uninterrupted run exactly. In a process group
-(:mod:`graphcloth.learn.distributed`) every process runs the same loop over the same global
-batches; rank 0 alone shows progress and writes the checkpoints.
+Each epoch's batch order comes from a generator that depends only on (seed, epoch), each
+sample's augmentations from one that depends only on (seed, epoch, sample index), and a
+checkpoint is written after every epoch, so that a run resumed from its checkpoint repeats
+the uninterrupted run exactly. In a process group (:mod:`graphcloth.learn.distributed`) every
+process runs the same loop over the same global batches; rank 0 alone shows progress and
+writes the checkpoints.
 """
 
 from __future__ import annotations

@@ -102,15 +102,13 @@ def train_mvgrl(
             # This process's shard is encoded here; the loss is the whole batch's.
             local = views.batch(shard(indices), feature_of=feature_of).to(device)
             out = network(local)
-            graph_of_node = torch.repeat_interleave(torch.arange(len(indices)), sizes[indices]).to(
-                device
-            )
+            graph_of_node = torch.arange(len(indices)).repeat_interleave(sizes[indices])
             return symmetric_local_global_jsd(
                 gather_rows(out.nodes_a),
                 gather_rows(out.graphs_a),
                 gather_rows(out.nodes_b),
                 gather_rows(out.graphs_b),
-                graph_of_node,
+                graph_of_node.to(device),
             )
 
         return epoch_generator(rng, epoch).permutation(len(views)), batch_loss
