@@ -1,4 +1,4 @@
-"""Experiments as seeded trials: run them in this process or on Ray, one JSON file each.
+"""Experiments as seeded trials: run them here, in local processes or on Ray, one JSON each.
 
 An experiment is a list of :class:`Trial` (a unique key, a seed and a JSON-ready config) and
 a trial function ``function(config, seed) -> dict`` (the outcome, JSON-ready). A
@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from graphcloth.pipeline.provenance import provenance
+from robots.checks import ArgumentTypeError, ArgumentValueError
 
 __all__ = [
     "LOCAL_RAY",
@@ -73,14 +74,16 @@ class Trial:
 
     def __post_init__(self) -> None:
         if not _KEY.match(self.key):
-            raise ValueError(
+            raise ArgumentValueError(
                 f"trial key {self.key!r} is not a safe file name (letters, digits, _.=+-)"
             )
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise ValueError(f"trial {self.key!r}: seed must be an int >= 0, got {self.seed!r}")
+            raise ArgumentValueError(
+                f"trial {self.key!r}: seed must be an int >= 0, got {self.seed!r}"
+            )
         # A config must survive its JSON file unchanged, or a resumed run could not match it.
         if json.loads(json.dumps(self.config)) != self.config:
-            raise ValueError(f"trial {self.key!r}: config does not round-trip through JSON")
+            raise ArgumentValueError(f"trial {self.key!r}: config does not round-trip through JSON")
 
 
 @dataclass(frozen=True)
@@ -191,7 +194,9 @@ def _execute(function: TrialFunction, trial: Trial, verbose: bool) -> TrialRecor
         try:
             outcome = function(dict(trial.config), trial.seed)
             if not isinstance(outcome, dict):
-                raise TypeError(f"a trial function returns a dict, got {type(outcome).__name__}")
+                raise ArgumentTypeError(
+                    f"a trial function returns a dict, got {type(outcome).__name__}"
+                )
             outcome = json.loads(json.dumps(outcome))
         except Exception as error:  # noqa: BLE001 - a failed trial is recorded, not raised
             outcome, failure = None, f"{type(error).__name__}: {error}"
@@ -207,6 +212,10 @@ def _execute(function: TrialFunction, trial: Trial, verbose: bool) -> TrialRecor
         warnings=[f"{w.category.__name__}: {w.message}" for w in caught],
         provenance=provenance(config=trial.config, seeds={"trial": trial.seed}),
     )
+
+
+def _execute_job(job: tuple[TrialFunction, Trial, bool]) -> TrialRecord:
+    return _execute(*job)
 
 
 def _lost(trial: Trial, error: Exception) -> TrialRecord:
@@ -239,7 +248,7 @@ def load_records(out: str | Path) -> dict[str, TrialRecord]:
         try:
             record = TrialRecord.from_json(json.loads(path.read_text()))
         except (json.JSONDecodeError, TypeError) as error:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"{path} is not a trial record ({error}); remove it or use --fresh"
             ) from error
         records[record.key] = record
@@ -250,7 +259,7 @@ def _check_trials(trials: Sequence[Trial]) -> None:
     keys = [trial.key for trial in trials]
     if len(set(keys)) != len(keys):
         repeated = sorted({key for key in keys if keys.count(key) > 1})
-        raise ValueError(f"trial keys must be unique, repeated: {repeated}")
+        raise ArgumentValueError(f"trial keys must be unique, repeated: {repeated}")
 
 
 @dataclass(frozen=True)
@@ -268,6 +277,9 @@ class TrialRunner:
         CPUs of a local Ray (default: all of this machine's); one trial per CPU.
     fresh : bool
         Remove the records already under the output folder and run every trial.
+    processes : int
+        Without Ray: fresh processes (spawned, not forked) running trials at once on this
+        machine; 1 runs them one after the other in this process.
     retries : int
         Times Ray re-runs a trial whose worker died, before it is recorded as lost.
     verbose : bool
@@ -279,17 +291,24 @@ class TrialRunner:
     ray: str | None = None
     workers: int | None = None
     fresh: bool = False
+    processes: int = 1
     retries: int = 3
     verbose: bool = False
     progress: bool = True
 
     def __post_init__(self) -> None:
         if self.workers is not None and self.workers < 1:
-            raise ValueError(f"workers must be >= 1, got {self.workers}")
+            raise ArgumentValueError(f"workers must be >= 1, got {self.workers}")
         if self.workers is not None and self.ray not in (None, LOCAL_RAY):
-            raise ValueError("workers sets a local Ray's CPUs; a cluster's come from the cluster")
+            raise ArgumentValueError(
+                "workers sets a local Ray's CPUs; a cluster's come from the cluster"
+            )
+        if self.processes < 1:
+            raise ArgumentValueError(f"processes must be >= 1, got {self.processes}")
+        if self.processes > 1 and self.ray is not None:
+            raise ArgumentValueError("processes is for runs without Ray; Ray's come from Ray")
         if self.retries < 0:
-            raise ValueError(f"retries must be >= 0, got {self.retries}")
+            raise ArgumentValueError(f"retries must be >= 0, got {self.retries}")
 
     def run(
         self, function: TrialFunction, trials: Sequence[Trial], out: str | Path | None
@@ -320,7 +339,7 @@ class TrialRunner:
         for trial in trials:
             record = done.get(trial.key)
             if record is not None and (record.config != trial.config or record.seed != trial.seed):
-                raise ValueError(
+                raise ArgumentValueError(
                     f"{folder}/{trial.key}.json was made with another config or seed than this "
                     "run's; use --fresh to start over or another output folder"
                 )
@@ -351,9 +370,12 @@ class TrialRunner:
         """Each trial's record, as it finishes."""
         if not trials:
             return
-        if self.ray is None:
+        if self.ray is None and (self.processes == 1 or len(trials) == 1):
             for trial in trials:
                 yield _execute(function, trial, self.verbose)
+            return
+        if self.ray is None:
+            yield from self._pool_records(function, trials)
             return
         ray, started = self._ray()
         try:
@@ -369,6 +391,17 @@ class TrialRunner:
         finally:
             if started:
                 ray.shutdown()
+
+    def _pool_records(self, function: TrialFunction, trials: list[Trial]):
+        """Each trial's record as it finishes, from a pool of fresh processes."""
+        import multiprocessing
+
+        # Spawned interpreters: a forked child would inherit this process's OpenGL, MuJoCo and
+        # torch thread state.
+        context = multiprocessing.get_context("spawn")
+        jobs = [(function, trial, self.verbose) for trial in trials]
+        with context.Pool(min(self.processes, len(trials))) as pool:
+            yield from pool.imap_unordered(_execute_job, jobs)
 
     def _ray(self):
         """The ``ray`` module, initialised, and whether this runner started it."""
@@ -405,7 +438,7 @@ def init_local_ray(*, workers: int | None = None, verbose: bool = False) -> None
     on their ``PYTHONPATH``), so that a source checkout runs its own code on Ray.
     """
     if workers is not None and workers < 1:
-        raise ValueError(f"workers must be >= 1, got {workers}")
+        raise ArgumentValueError(f"workers must be >= 1, got {workers}")
     ray = _import_ray()
     path = [str(Path(__file__).resolve().parent.parent), os.environ.get("PYTHONPATH", "")]
     ray.init(
