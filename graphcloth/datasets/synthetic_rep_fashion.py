@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from graphcloth.datasets.collection import GarmentCollection, build_collection
+from graphcloth.datasets.collection import FORMAT_VERSION, GarmentCollection, build_collection
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
 from graphcloth.randomness import as_seed
 
@@ -21,10 +21,14 @@ def rep_fashion_cache_path(
     image_size: int,
     contour_nodes: int,
 ) -> Path:
-    """File holding the processed dataset for these parameters (``rng``: the integer seed)."""
+    """File holding the processed dataset for these parameters (``rng``: the integer seed).
+
+    The name carries the cache format, so a cache written in an older format is left alone
+    and made anew rather than read.
+    """
     seed = as_seed(rng, name="rep_fashion")
     name = (
-        f"rep_fashion_n{per_category}_seed{seed}_test{test_fraction:g}"
+        f"rep_fashion_v{FORMAT_VERSION}_n{per_category}_seed{seed}_test{test_fraction:g}"
         f"_px{image_size}_contour{contour_nodes}.pt"
     )
     return Path(root) / "processed" / name
