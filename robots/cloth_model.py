@@ -52,6 +52,7 @@ __all__ = [
     "GRASP_BODIES",
     "ROBOTLESS_CONAFFINITY",
     "ROBOTLESS_CONTYPE",
+    "TABLE_PLANE_CONTYPE",
     "TABLE_TOP_GEOM",
     "ClothGarment",
     "ClothSolver",
@@ -67,6 +68,9 @@ TABLE_TOP_GEOM = "table_top"
 #: (contype 1) but not the robot (contype 2).
 ROBOTLESS_CONTYPE = 4
 ROBOTLESS_CONAFFINITY = 4 | 1
+#: Collision type bit of the table plane of ``add_garment(..., table_plane=True)``: only cloth
+#: accepts it.
+TABLE_PLANE_CONTYPE = 8
 _SPAWN_GAP = 0.005
 
 
@@ -281,6 +285,7 @@ def add_garment(
     grasp_slots: int = 6,
     table_geom: str = TABLE_TOP_GEOM,
     robot_contact: bool = True,
+    table_plane: bool = False,
     solver: ClothSolver | None = None,
 ) -> ClothGarment:
     """Add a garment, flat, as a cloth flex to a scene spec (before ``compile``).
@@ -317,6 +322,14 @@ def add_garment(
         Whether the cloth collides with the robot. Grasps are kinematic attachments, so
         finger contacts add nothing to holding; without them the closed fingers cannot snag
         the coarse mesh. Self-collision and table contacts are kept either way.
+    table_plane : bool
+        Let the cloth meet the table top as a plane through it (a geom of the world, with the
+        table top's friction and contact parameters) instead of the top's box: MuJoCo then
+        collides each vertex with it, one contact per resting vertex, where the box meets each
+        triangle at its corners (about five contacts per vertex, 4-5x the constraint rows;
+        most of a resting cloth's step). The plane has no edges (cloth pushed beyond the top
+        stays at its height) and the cloth then touches only the plane, itself and, with
+        ``robot_contact``, the robot: no other scene geom (the basket).
     solver : ClothSolver, optional
         Solver settings for the whole scene (default: :class:`ClothSolver`'s defaults).
 
@@ -381,6 +394,12 @@ def add_garment(
     if not robot_contact:
         flex.contype = ROBOTLESS_CONTYPE
         flex.conaffinity = ROBOTLESS_CONAFFINITY
+    if table_plane:
+        _add_table_plane(spec, name, table_geom, center, half)
+        # the robot's geoms have contype 2, scene geoms 1: accept the plane, itself and,
+        # where wanted, the robot
+        flex.contype = ROBOTLESS_CONTYPE
+        flex.conaffinity = ROBOTLESS_CONTYPE | TABLE_PLANE_CONTYPE | (2 if robot_contact else 0)
     # before the grasp equalities: their time constant follows the time step
     (ClothSolver() if solver is None else solver).apply(spec)
     grasp_equalities = {
@@ -456,6 +475,25 @@ def _add_flex(
     )
     flex.rgba = list(fabric.rgba)
     return flex
+
+
+def _add_table_plane(
+    spec: mujoco.MjSpec, name: str, table_geom: str, center: np.ndarray, half: np.ndarray
+) -> None:
+    top = spec.geom(table_geom)
+    plane = spec.worldbody.add_geom()
+    plane.name = f"{name}_table_plane"
+    plane.type = mujoco.mjtGeom.mjGEOM_PLANE
+    plane.pos = [float(center[0]), float(center[1]), float(center[2] + half[2])]
+    plane.size = [float(half[0]), float(half[1]), 0.01]
+    plane.contype = TABLE_PLANE_CONTYPE
+    plane.conaffinity = 0
+    # the cloth meets it as it met the top
+    for attribute in ("friction", "solref", "solimp", "solmix", "priority", "condim", "margin"):
+        setattr(plane, attribute, getattr(top, attribute))
+    plane.gap = top.gap
+    plane.group = 5  # not drawn: the table top is
+    plane.rgba = [0.0, 0.0, 0.0, 0.0]
 
 
 def _add_connect(spec: mujoco.MjSpec, name: str, body1: str, body2: str) -> str:

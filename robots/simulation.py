@@ -1,7 +1,10 @@
 """Running a compiled Baxter scene in MuJoCo: stepping, trajectory tracking, grippers, contacts.
 
 Divergence is detected in one place (:func:`raise_if_diverged`): MuJoCo resets a state that
-became NaN / inf / huge and only counts a warning, which would otherwise go unnoticed.
+became NaN / inf / huge and only counts a warning, which would otherwise go unnoticed. It is
+checked every :data:`CHECK_STEPS` steps (and after the last): MuJoCo's warning counters keep
+every divergence in between, and checking after each 2 ms step cost as much Python time as a
+step of the resting cloth.
 
 Joint vectors use Pinocchio's whole-robot joint order (``BaxterModel.full_joint_names``) or
 carry their names; MuJoCo's own joint order is hidden.
@@ -21,6 +24,8 @@ from robots.mujoco_baxter import gripper_actuator_name, joint_qpos_indices
 
 #: Joint speed (rad/s or m/s) above which the simulation is declared unstable.
 MAX_JOINT_SPEED = 50.0
+#: Steps between divergence and speed checks (10 ms of simulated time at 2 ms steps).
+CHECK_STEPS = 5
 #: MuJoCo warnings that mean the state diverged (MuJoCo then resets it itself).
 DIVERGENCE_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQPOS,
@@ -53,13 +58,16 @@ def raise_if_diverged(data: mujoco.MjData, counts_before: list[int], time: float
 
 
 def step_checked(model: mujoco.MjModel, data: mujoco.MjData, n: int = 1) -> None:
-    """Advance a bare model and data ``n`` time steps, raising :class:`SimulationError` as
-    soon as the state diverges (see :func:`raise_if_diverged`)."""
-    for _ in range(n):
+    """Advance a bare model and data ``n`` time steps, raising :class:`SimulationError` within
+    :data:`CHECK_STEPS` steps of the state diverging (see :func:`raise_if_diverged`)."""
+    done = 0
+    while done < n:
+        chunk = min(CHECK_STEPS, n - done)
         counts = divergence_counts(data)
         time = float(data.time)
-        mujoco.mj_step(model, data)
+        mujoco.mj_step(model, data, nstep=chunk)
         raise_if_diverged(data, counts, time)
+        done += chunk
 
 
 @dataclass(frozen=True)
@@ -181,20 +189,29 @@ class Simulation:
         return float(self.data.qpos[index] / FINGER_OPEN)
 
     def step(self, n: int = 1) -> None:
-        """Advance ``n`` time steps; raise :class:`SimulationError` if the state diverges."""
+        """Advance ``n`` time steps; raise :class:`SimulationError` if the state diverges
+        (checked every :data:`CHECK_STEPS` steps and after the last)."""
         if n < 0:
             raise ValueError(f"number of steps must be >= 0, got {n}")
-        for _ in range(n):
+        done = 0
+        while done < n:
+            chunk = min(CHECK_STEPS, n - done)
             counts = divergence_counts(self.data)
             time = self.time
-            mujoco.mj_step(self.model, self.data)
-            raise_if_diverged(self.data, counts, time)
-            speed = np.max(np.abs(self.data.qvel[self._dof]))
-            if speed > MAX_JOINT_SPEED:
-                raise SimulationError(
-                    f"robot joint speed {speed:.1f} exceeds {MAX_JOINT_SPEED} at "
-                    f"t={self.data.time:.4f} s"
-                )
+            mujoco.mj_step(self.model, self.data, nstep=chunk)
+            self._check(counts, time)
+            done += chunk
+
+    def _check(self, counts: list[int], time: float) -> None:
+        """Raise :class:`SimulationError` if the state diverged since ``counts`` were read at
+        ``time`` (s) or a robot joint runs away."""
+        raise_if_diverged(self.data, counts, time)
+        speed = np.max(np.abs(self.data.qvel[self._dof]))
+        if speed > MAX_JOINT_SPEED:
+            raise SimulationError(
+                f"robot joint speed {speed:.1f} exceeds {MAX_JOINT_SPEED} at "
+                f"t={self.data.time:.4f} s"
+            )
 
     def hold(self, duration: float) -> None:
         """Step for ``duration`` seconds with the current actuator targets."""
@@ -238,21 +255,28 @@ class Simulation:
         slopes = np.diff(q, axis=0) / np.diff(t)[:, None]
         dt = self.model.opt.timestep
         steps = int(np.floor(t[-1] / dt + 1e-9))
+        # the targets of every step at once: the reference at the end of each step, with the
+        # velocity feed-forward of its segment (none once the trajectory has ended)
+        now = np.arange(1, steps + 1) * dt
+        segment = np.minimum(np.searchsorted(t, now, side="right") - 1, len(t) - 2)
+        reference = q[segment] + slopes[segment] * (now - t[segment])[:, None]
+        velocity = np.where((now < t[-1])[:, None], slopes[segment], 0.0)
+        controls = reference + velocity * self._feedforward[actuators]
         sample_times = np.empty(steps)
-        reference = np.empty((steps, len(names)))
         actual = np.empty((steps, len(names)))
+        qpos = self._qpos[columns]
+        model, data = self.model, self.data
         start = self.time
+        counts, checked = divergence_counts(data), start
         for k in range(steps):
-            now = (k + 1) * dt
-            segment = min(np.searchsorted(t, now, side="right") - 1, len(t) - 2)
-            target = q[segment] + slopes[segment] * (now - t[segment])
-            velocity = slopes[segment] if now < t[-1] else np.zeros(len(names))
-            self.data.ctrl[actuators] = target + velocity * self._feedforward[actuators]
-            self.step()
-            sample_times[k] = self.time - start
-            reference[k] = target
-            actual[k] = self.data.qpos[self._qpos[columns]]
-        self.data.ctrl[actuators] = q[-1]
+            data.ctrl[actuators] = controls[k]
+            mujoco.mj_step(model, data)
+            sample_times[k] = data.time - start
+            actual[k] = data.qpos[qpos]
+            if (k + 1) % CHECK_STEPS == 0 or k == steps - 1:
+                self._check(counts, checked)
+                counts, checked = divergence_counts(data), float(data.time)
+        data.ctrl[actuators] = q[-1]
         return TrackingResult(sample_times, reference, actual, names)
 
     def contacts(self) -> list[Contact]:

@@ -75,6 +75,7 @@ class SceneConfig:
     position: tuple[float, float] = (0.68, 0.0)
     edge_length: float = 0.03
     self_collision: bool = True
+    table_plane: bool = False
     solver: ClothSolver = ClothSolver()
     settle_s: float = 1.0
     image_size: tuple[int, int] = (640, 480)
@@ -139,6 +140,7 @@ class GarmentScene:
             # retreating gripper carries a folded part up and drops it off its target.
             # Self-collision and table contacts stay.
             robot_contact=False,
+            table_plane=config.table_plane,
             solver=config.solver,
         )
         model = spec.compile()
