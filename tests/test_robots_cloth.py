@@ -273,6 +273,33 @@ def test_resting_cloth_sleeps_and_a_pin_wakes_it(cache):
     assert np.linalg.norm(cloth.vertices()[0] - target) < 0.01
 
 
+def test_cloth_meets_a_table_plane_once_per_vertex_and_rests_as_on_the_top(cache):
+    heights, touching = {}, {}
+    for plane in (False, True):
+        model, garment = _scene(
+            cache, U_SHAPE, position=(1.0, 0.2), height=TABLE_Z + 0.03, grasp_bodies={},
+            robot_contact=False, table_plane=plane,
+        )  # fmt: skip
+        data = mujoco.MjData(model)
+        cloth = Cloth(model, data, garment)
+        settle((model, data), 1.5, cloth=cloth, rest_speed=0.005)
+        heights[plane] = cloth.vertices()[:, 2]
+        touching[plane] = [
+            mujoco.mj_id2name(
+                model, mujoco.mjtObj.mjOBJ_GEOM, c.geom[0] if c.geom[0] >= 0 else c.geom[1]
+            )
+            for c in data.contact[: data.ncon]
+            if c.flex[0] < 0 or c.flex[1] < 0
+        ]
+    # the box meets each triangle at its corners, the plane each vertex once
+    assert set(touching[False]) == {"table_top"}
+    assert len(touching[False]) > 2 * garment.vertex_count
+    assert touching[True] == [f"{garment.name}_table_plane"] * garment.vertex_count
+    # at the same height, one cloth radius above the top
+    np.testing.assert_allclose(heights[True], heights[False], atol=5e-4)
+    np.testing.assert_allclose(heights[True], TABLE_Z + garment.fabric.radius, atol=1e-3)
+
+
 def _self_contacts(data) -> int:
     return sum(1 for c in data.contact[: data.ncon] if c.flex[0] >= 0 and c.flex[1] >= 0)
 
