@@ -56,6 +56,9 @@ class SceneConfig:
         Cloth mesh resolution, metres.
     self_collision : bool
         Whether the cloth collides with itself (:class:`robots.cloth.Fabric`).
+    table_plane : bool
+        Whether the cloth meets the table top as a plane, vertex by vertex
+        (:func:`robots.cloth.add_garment`'s ``table_plane``), instead of its box.
     solver : ClothSolver
         MuJoCo solver settings (:class:`robots.cloth.ClothSolver`: faster options, off by
         default).
