@@ -16,8 +16,8 @@ same run, back to back; ``place mm`` is how far the carried vertex ends from whe
 set left it. The workcell without cloth is the floor of what a step can cost.
 
 Fold steps: a simulated fold (``--quick``: a vest, 2 steps; else a short sleeve top, 4 steps)
-with the scene settings of before (table box, no sleeping) and the pipeline's defaults
-(:class:`graphcloth.pipeline.scene.SceneConfig`), one after the other in the same run: each
+with the pipeline's defaults (:class:`graphcloth.pipeline.scene.SceneConfig`) and with
+:data:`FAST_SCENE`, one after the other in the same run: each
 step's wall time split into perception, task planning, motion planning, physics (``mj_step``,
 MuJoCo's own timer) and the Python between steps (the rest of the simulation stage), the
 step's real-time factor, and each step's placement error.
@@ -203,22 +203,18 @@ def fold_steps(category: str, **scene_options) -> list[dict[str, float]]:
     return rows
 
 
-def fold_step_table(category: str) -> None:
-    """Print the per-step split of a fold with the settings of before and the defaults."""
-    from graphcloth.pipeline.scene import SceneConfig
+#: The faster scene settings the fold table compares with the defaults (not the defaults:
+#: they change fold placements, see the README).
+FAST_SCENE = {"table_plane": True, "solver": ClothSolver(tolerance=1e-6)}
 
+
+def fold_step_table(category: str) -> None:
+    """Print the per-step split of a fold with the defaults and with :data:`FAST_SCENE`."""
     print(f"fold of a {category} (seed 0), wall seconds per step (physics: mj_step's own timer)")
-    runs = {
-        "before": fold_steps(category, table_plane=False, solver=ClothSolver()),
-        "defaults": fold_steps(category),
-    }
-    defaults = SceneConfig(category)
-    print(f"defaults: table_plane={defaults.table_plane}, {defaults.solver}")
-    print(
-        f"{'run':>9} {'step':>4} "
-        + " ".join(f"{s:>15}" for s in SPLIT)
-        + "   total   RTF  error cm"
-    )
+    runs = {"defaults": fold_steps(category), "fast": fold_steps(category, **FAST_SCENE)}
+    print(f"fast: {FAST_SCENE}")
+    header = " ".join(f"{s:>15}" for s in SPLIT)
+    print(f"{'run':>9} {'step':>4} {header}   total   RTF  error cm")
     for label, rows in runs.items():
         for k, row in enumerate(rows):
             cells = " ".join(f"{row[s]:15.3f}" for s in SPLIT)
@@ -228,8 +224,8 @@ def fold_step_table(category: str) -> None:
             )
     mean = {label: np.mean([r["total"] for r in rows]) for label, rows in runs.items()}
     print(
-        f"mean step: before {mean['before']:.2f} s, defaults {mean['defaults']:.2f} s, "
-        f"{mean['before'] / mean['defaults']:.2f}x"
+        f"mean step: defaults {mean['defaults']:.2f} s, fast {mean['fast']:.2f} s, "
+        f"{mean['defaults'] / mean['fast']:.2f}x"
     )
 
 
