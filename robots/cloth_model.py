@@ -155,7 +155,11 @@ class ClothSolver:
         or back home, a garment at rest costs only the robot's step. A grasp wakes it (an
         active equality to the awake gripper); :meth:`robots.cloth_runtime.Cloth.pin_vertex`
         wakes it explicitly (the world anchor does not). On the one short sleeve top checked
-        (seed 0) the last fold step then missed by 20 cm (0.7 cm without).
+        (seed 0) the last fold step then missed by 20 cm (0.7 cm without), though the cloth
+        was never asleep while held (0 of 12,897 held steps): not a missed wake-up. It saves
+        little in a fold: the cloth rests below the tolerance in only 18% of the steps, and a
+        sleeping cloth's step still costs a third of an awake one (MuJoCo's discrete
+        integrator assembles the flex's stretch stiffness every step, asleep or not).
     sleep_tolerance : float
         Speed below which a tree counts as resting, m/s (MuJoCo ``opt.sleep_tolerance``, > 0).
     timestep : float, optional
@@ -329,7 +333,10 @@ def add_garment(
         triangle at its corners (about five contacts per vertex, 4-5x the constraint rows;
         most of a resting cloth's step). The plane has no edges (cloth pushed beyond the top
         stays at its height) and the cloth then touches only the plane, itself and, with
-        ``robot_contact``, the robot: no other scene geom (the basket).
+        ``robot_contact``, the robot: no other scene geom (the basket). The fewer, softer
+        contacts let the cloth slide differently: a resting step is ~2.5x faster, a fold
+        episode ~10% (the carries dominate), and the placements of later fold steps change
+        (``benchmarks/bench_sim.py``, README), hence not the pipeline's default.
     solver : ClothSolver, optional
         Solver settings for the whole scene (default: :class:`ClothSolver`'s defaults).
 
