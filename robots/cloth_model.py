@@ -140,7 +140,7 @@ class ClothSolver:
     """MuJoCo solver settings :func:`add_garment` gives the whole scene (they are global).
 
     The defaults are the settings used before this class existed: every faster setting below
-    changed fold placement on the seeds it was checked on (README, ``benchmarks/bench_cloth.py``
+    changed fold placement on the seeds it was checked on (README, ``benchmarks/bench_sim.py``
     for the speed), so each is an option, not a default.
 
     Attributes

@@ -161,7 +161,7 @@ class GarmentScene:
         self.region = table_region(camera, self.workcell.table)
         self._overhead = CameraRenderer(model, height, width)
         # video frames are looked at, not measured: without anti-aliasing they render ~2x
-        # faster in software OpenGL (bench_cloth.py)
+        # faster in software OpenGL (measured with the former benchmarks/bench_cloth.py)
         self._video = CameraRenderer(model, config.video_size[1], config.video_size[0], samples=0)
         self.settle(config.settle_s)
         self.flat_mask = self.observe().mask
