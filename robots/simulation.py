@@ -3,8 +3,8 @@
 Divergence is detected in one place (:func:`raise_if_diverged`): MuJoCo resets a state that
 became NaN / inf / huge and only counts a warning, which would otherwise go unnoticed. It is
 checked every :data:`CHECK_STEPS` steps (and after the last): MuJoCo's warning counters keep
-every divergence in between, and checking after each 2 ms step cost as much Python time as a
-step of the resting cloth.
+every divergence in between, and with checks after every 2 ms step the Python around a step
+cost 0.2-0.26 ms, a third of a resting cloth's step (0.07-0.08 ms now).
 
 Joint vectors use Pinocchio's whole-robot joint order (``BaxterModel.full_joint_names``) or
 carry their names; MuJoCo's own joint order is hidden.
