@@ -56,6 +56,9 @@ class SceneConfig:
         Cloth mesh resolution, metres.
     self_collision : bool
         Whether the cloth collides with itself (:class:`robots.cloth.Fabric`).
+    table_plane : bool
+        Whether the cloth meets the table top as a plane, vertex by vertex
+        (:func:`robots.cloth.add_garment`'s ``table_plane``), instead of its box.
     solver : ClothSolver
         MuJoCo solver settings (:class:`robots.cloth.ClothSolver`: faster options, off by
         default).
@@ -75,6 +78,7 @@ class SceneConfig:
     position: tuple[float, float] = (0.68, 0.0)
     edge_length: float = 0.03
     self_collision: bool = True
+    table_plane: bool = False
     solver: ClothSolver = ClothSolver()
     settle_s: float = 1.0
     image_size: tuple[int, int] = (640, 480)
@@ -139,6 +143,7 @@ class GarmentScene:
             # retreating gripper carries a folded part up and drops it off its target.
             # Self-collision and table contacts stay.
             robot_contact=False,
+            table_plane=config.table_plane,
             solver=config.solver,
         )
         model = spec.compile()
@@ -156,7 +161,7 @@ class GarmentScene:
         self.region = table_region(camera, self.workcell.table)
         self._overhead = CameraRenderer(model, height, width)
         # video frames are looked at, not measured: without anti-aliasing they render ~2x
-        # faster in software OpenGL (bench_cloth.py)
+        # faster in software OpenGL (measured with the former benchmarks/bench_cloth.py)
         self._video = CameraRenderer(model, config.video_size[1], config.video_size[0], samples=0)
         self.settle(config.settle_s)
         self.flat_mask = self.observe().mask
