@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from graphcloth.trials import Trial, TrialRun
+from robots.checks import ArgumentValueError
 
 __all__ = ["motion_rows", "motion_trials"]
 
@@ -46,9 +47,9 @@ def motion_trials(
         Keys ``"<planner>-<problem>"`` (``/`` in a problem name read as ``.``).
     """
     if runs < 1:
-        raise ValueError(f"runs must be >= 1, got {runs}")
+        raise ArgumentValueError(f"runs must be >= 1, got {runs}")
     if timeout_s <= 0:
-        raise ValueError(f"timeout_s must be > 0, got {timeout_s}")
+        raise ArgumentValueError(f"timeout_s must be > 0, got {timeout_s}")
     return [
         Trial(
             key=_key(planner, problem.name),

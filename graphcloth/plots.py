@@ -16,6 +16,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from robots.checks import ArgumentValueError
+
 __all__ = [
     "STUDY_FLATTEN_SCORE",
     "STUDY_FOLD_CORRECT_PCT",
@@ -76,7 +78,7 @@ def draw_table_against_study(
     """A bar per row (``row[value]``, named ``row[label]``) with the study's figure for the
     same name marked beside it as a black tick; rows without a number get no bar."""
     if not rows:
-        raise ValueError(f"no rows to draw for {title!r}")
+        raise ArgumentValueError(f"no rows to draw for {title!r}")
     plt = _pyplot()
     names = [str(row[label]) for row in rows]
     ours = [_number(row[value]) for row in rows]
@@ -99,7 +101,7 @@ def draw_table_against_study(
 def draw_learning_curve(losses: Sequence[float], path: str | Path, *, title: str) -> Path:
     """Training loss per epoch, from a ``metrics.json``'s ``losses``."""
     if len(losses) == 0:
-        raise ValueError(f"no losses to draw for {title!r}")
+        raise ArgumentValueError(f"no losses to draw for {title!r}")
     plt = _pyplot()
     figure, axes = plt.subplots(figsize=(5, 3.4))
     axes.plot(range(1, len(losses) + 1), losses, marker="o", markersize=3)
@@ -118,7 +120,7 @@ def draw_motion_distributions(rows: Sequence[dict], path: str | Path) -> Path:
     solved runs of ``bench motion`` rows; the success rate in each planner's label."""
     planners = sorted({row["planner"] for row in rows})
     if not planners:
-        raise ValueError("no benchmark rows to draw")
+        raise ArgumentValueError("no benchmark rows to draw")
     plt = _pyplot()
     figure, (times, lengths) = plt.subplots(1, 2, figsize=(9, 3.6))
     solved = {p: [r for r in rows if r["planner"] == p and _truthy(r["success"])] for p in planners}

@@ -30,7 +30,7 @@ from robots.baxter_joints import (
     finger_positions,
     grasp_frame_name,
 )
-from robots.checks import as_generator, check_number
+from robots.checks import ArgumentTypeError, ArgumentValueError, as_generator, check_number
 from robots.obstacles import Obstacle
 
 __all__ = [
@@ -87,22 +87,22 @@ def _full_configuration(
     elif isinstance(locked_q, Mapping):
         for name, value in locked_q.items():
             if not model.existJointName(name) or model.getJointId(name) == 0:
-                raise ValueError(f"locked_q names unknown joint {name!r}")
+                raise ArgumentValueError(f"locked_q names unknown joint {name!r}")
             q[model.joints[model.getJointId(name)].idx_q] = float(value)
     else:
         given = np.asarray(locked_q, dtype=float)
         if given.shape != (model.nq,):
-            raise ValueError(
+            raise ArgumentValueError(
                 f"locked_q must be a joint vector of shape ({model.nq},) for the whole robot, "
                 f"got shape {given.shape}"
             )
         q = given.copy()
     if not np.all(np.isfinite(q)):
-        raise ValueError("locked_q contains non-finite values")
+        raise ArgumentValueError("locked_q contains non-finite values")
     outside = (q < model.lowerPositionLimit - 1e-9) | (q > model.upperPositionLimit + 1e-9)
     if np.any(outside):
         names = [model.names[int(i) + 1] for i in np.flatnonzero(outside)]
-        raise ValueError(f"locked_q is outside the joint limits for {names}")
+        raise ArgumentValueError(f"locked_q is outside the joint limits for {names}")
     return q
 
 
@@ -213,18 +213,22 @@ class BaxterModel:
             If ``q`` has the wrong shape or holds NaN / inf.
         """
         if isinstance(q, str | bytes | dict):
-            raise TypeError(f"configuration must be {self.nq} numbers, got {type(q).__name__}")
+            raise ArgumentTypeError(
+                f"configuration must be {self.nq} numbers, got {type(q).__name__}"
+            )
         try:
             vector = np.asarray(q, dtype=np.float64)
         except (TypeError, ValueError) as error:
-            raise TypeError(f"configuration must be {self.nq} numbers, got {q!r}") from error
+            raise ArgumentTypeError(
+                f"configuration must be {self.nq} numbers, got {q!r}"
+            ) from error
         if vector.shape != (self.nq,):
-            raise ValueError(
+            raise ArgumentValueError(
                 f"configuration must have shape ({self.nq},) for joints {self.joint_names}, "
                 f"got shape {vector.shape}"
             )
         if not np.all(np.isfinite(vector)):
-            raise ValueError("configuration contains non-finite values")
+            raise ArgumentValueError("configuration contains non-finite values")
         return vector
 
     def within_limits(self, q: np.ndarray | Sequence[float], tol: float = 1e-9) -> bool:
@@ -257,7 +261,7 @@ class BaxterModel:
         """The free joints' values taken from a whole-robot configuration (19 joints)."""
         full = np.asarray(full_q, dtype=np.float64)
         if full.shape != self.reference_q.shape:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"whole-robot configuration must have shape {self.reference_q.shape}, "
                 f"got shape {full.shape}"
             )
@@ -275,7 +279,7 @@ class BaxterModel:
         missing = [name for name in self.joint_names if name not in values]
         unknown = [name for name in values if name not in self.joint_names]
         if missing or unknown:
-            raise ValueError(f"joint values: missing {missing}, unknown {unknown}")
+            raise ArgumentValueError(f"joint values: missing {missing}, unknown {unknown}")
         return np.array([check_number(values[name], name) for name in self.joint_names])
 
     def _full_indices(self) -> np.ndarray:
@@ -285,7 +289,7 @@ class BaxterModel:
         """The arm a call refers to: ``arm`` if given, else this model's arm."""
         if arm is None:
             if self.arm is None:
-                raise ValueError("the whole-robot model needs arm='left' or arm='right'")
+                raise ArgumentValueError("the whole-robot model needs arm='left' or arm='right'")
             return self.arm
         return check_arm(arm)
 
@@ -377,11 +381,11 @@ class BaxterModel:
         added = list(self.obstacles)
         for obstacle in obstacles:
             if not isinstance(obstacle, Obstacle):
-                raise ValueError(
+                raise ArgumentValueError(
                     f"obstacles must be robots.obstacles.Obstacle, got {type(obstacle).__name__}"
                 )
             if geometry_model.existGeometryName(obstacle.name):
-                raise ValueError(
+                raise ArgumentValueError(
                     f"an obstacle or robot body named {obstacle.name!r} already exists"
                 )
             index = geometry_model.addGeometryObject(

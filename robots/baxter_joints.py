@@ -6,6 +6,8 @@ Plain names and numbers (no Pinocchio or MuJoCo), shared by the Pinocchio model
 
 from __future__ import annotations
 
+from robots.checks import ArgumentValueError
+
 __all__ = [
     "ARMS",
     "FINGER_OPEN",
@@ -47,7 +49,7 @@ PARKED_POSE: dict[str, tuple[float, ...]] = {
 def check_arm(arm: str) -> str:
     """``arm`` itself if it is ``"left"`` or ``"right"``; ValueError otherwise."""
     if arm not in ARMS:
-        raise ValueError(f"unknown arm {arm!r}; expected one of {ARMS}")
+        raise ArgumentValueError(f"unknown arm {arm!r}; expected one of {ARMS}")
     return arm
 
 
@@ -87,7 +89,7 @@ def finger_positions(opening: float) -> tuple[float, float]:
         (left finger, right finger) joint positions in metres; the fingers move symmetrically.
     """
     if not 0.0 <= opening <= 1.0:
-        raise ValueError(f"gripper opening must be within [0, 1], got {opening}")
+        raise ArgumentValueError(f"gripper opening must be within [0, 1], got {opening}")
     return FINGER_OPEN * opening, -FINGER_OPEN * opening
 
 

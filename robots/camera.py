@@ -12,7 +12,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robots.checks import check_integer, check_number, check_vector
+from robots.checks import (
+    ArgumentTypeError,
+    ArgumentValueError,
+    check_integer,
+    check_number,
+    check_vector,
+)
 
 #: Default image size (rows, columns) and vertical field of view. Shaped after the Kinect v2
 #: depth sensor of the reference experiments (60 deg vertical field of view, 0.5-4.5 m range).
@@ -27,11 +33,11 @@ MAX_IMAGE_SIDE = 65536
 def _numbers(value, name: str) -> np.ndarray:
     """``value`` as a float array; ``TypeError`` naming ``name`` for strings and non-numbers."""
     if isinstance(value, str | bytes | dict):
-        raise TypeError(f"{name} must be numbers, got {type(value).__name__}")
+        raise ArgumentTypeError(f"{name} must be numbers, got {type(value).__name__}")
     try:
         return np.asarray(value, dtype=float)
     except (TypeError, ValueError) as error:
-        raise TypeError(f"{name} must be numbers, got {value!r}") from error
+        raise ArgumentTypeError(f"{name} must be numbers, got {value!r}") from error
 
 
 def look_at(
@@ -53,12 +59,12 @@ def look_at(
     eye = check_vector(eye, "eye", length=3)
     forward = check_vector(target, "target", length=3) - eye
     if np.linalg.norm(forward) < 1e-9:
-        raise ValueError("camera eye and target coincide")
+        raise ArgumentValueError("camera eye and target coincide")
     forward /= np.linalg.norm(forward)
     up_vector = check_vector(up, "up", length=3, nonzero=True)
     right = np.cross(forward, up_vector)
     if np.linalg.norm(right) < 1e-9:
-        raise ValueError("camera up direction is parallel to the viewing direction")
+        raise ArgumentValueError("camera up direction is parallel to the viewing direction")
     right /= np.linalg.norm(right)
     true_up = np.cross(right, forward)
     pose = np.eye(4)
@@ -106,20 +112,24 @@ class PinholeCamera:
         check_number(self.near, "near", minimum=0.0, low_open=True)
         check_number(self.far, "far", minimum=0.0, low_open=True)
         if not self.near < self.far:
-            raise ValueError(f"need 0 < near < far, got near={self.near}, far={self.far}")
+            raise ArgumentValueError(f"need 0 < near < far, got near={self.near}, far={self.far}")
         if isinstance(self.pose, str | bytes | dict):
-            raise TypeError(f"camera pose must be a (4, 4) array, got {type(self.pose).__name__}")
+            raise ArgumentTypeError(
+                f"camera pose must be a (4, 4) array, got {type(self.pose).__name__}"
+            )
         try:
             pose = np.asarray(self.pose, dtype=float)
         except (TypeError, ValueError) as error:
-            raise TypeError(f"camera pose must be a (4, 4) array, got {self.pose!r}") from error
+            raise ArgumentTypeError(
+                f"camera pose must be a (4, 4) array, got {self.pose!r}"
+            ) from error
         if (
             pose.shape != (4, 4)
             or not np.isfinite(pose).all()
             or not np.allclose(pose[:3, :3].T @ pose[:3, :3], np.eye(3))
             or not np.allclose(pose[3], [0.0, 0.0, 0.0, 1.0])
         ):
-            raise ValueError("camera pose must be a finite (4, 4) rigid transform")
+            raise ArgumentValueError("camera pose must be a finite (4, 4) rigid transform")
         object.__setattr__(self, "pose", pose)
 
     @property
@@ -159,9 +169,9 @@ class PinholeCamera:
             _numbers(u, "u"), _numbers(v, "v"), _numbers(depth, "depth")
         )
         if not (np.isfinite(u_arr).all() and np.isfinite(v_arr).all()):
-            raise ValueError("pixel coordinates u, v must be finite")
+            raise ArgumentValueError("pixel coordinates u, v must be finite")
         if not np.all(np.isfinite(depth_arr)) or np.any(depth_arr <= 0.0):
-            raise ValueError("depth must be finite and positive")
+            raise ArgumentValueError("depth must be finite and positive")
         k = self.intrinsics
         x = (u_arr - k[0, 2]) / self.focal * depth_arr
         y = -(v_arr - k[1, 2]) / self.focal * depth_arr
@@ -188,13 +198,13 @@ class PinholeCamera:
         """
         array = _numbers(points, "points")
         if array.ndim not in (1, 2) or array.shape[-1] != 3:
-            raise ValueError(f"points must have shape (3,) or (N, 3), got {array.shape}")
+            raise ArgumentValueError(f"points must have shape (3,) or (N, 3), got {array.shape}")
         if not np.isfinite(array).all():
-            raise ValueError("points must be finite")
+            raise ArgumentValueError("points must be finite")
         camera_points = (array - self.pose[:3, 3]) @ self.pose[:3, :3]
         depth = -camera_points[..., 2]
         if np.any(depth <= 0.0):
-            raise ValueError("a point lies behind the camera")
+            raise ArgumentValueError("a point lies behind the camera")
         k = self.intrinsics
         u = k[0, 2] + self.focal * camera_points[..., 0] / depth
         v = k[1, 2] - self.focal * camera_points[..., 1] / depth

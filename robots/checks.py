@@ -22,6 +22,7 @@ import numpy as np
 __all__ = [
     "ArgumentTypeError",
     "ArgumentValueError",
+    "StateError",
     "as_generator",
     "as_seed",
     "check_integer",
@@ -36,6 +37,11 @@ class ArgumentTypeError(TypeError):
 
 class ArgumentValueError(ValueError):
     """An argument outside its documented range (NaN, inf, zero, negative, too large)."""
+
+
+class StateError(RuntimeError):
+    """A call that the object's state does not allow: before ``reset()``, after ``close()``,
+    an arm that already holds cloth, an episode with nothing left to do."""
 
 
 def _range_text(minimum, maximum, low_open: bool, high_open: bool) -> str:

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from robots.checks import ArgumentValueError
 from robots.cloth_model import ClothGarment
 from robots.cloth_runtime import Cloth
 from robots.simulation import Simulation, step_checked
@@ -68,7 +69,7 @@ def settle(
         If the simulation diverges.
     """
     if not np.isfinite(seconds) or seconds <= 0.0:
-        raise ValueError(f"settle time must be positive, got {seconds}")
+        raise ArgumentValueError(f"settle time must be positive, got {seconds}")
     model, data = _model_data(target)
     chunk = max(1, int(round(0.05 / model.opt.timestep)))
     total = int(round(seconds / model.opt.timestep))
@@ -118,13 +119,15 @@ def _sample_end(rng: np.random.Generator, start: np.ndarray, distance: tuple[flo
         end = start[:2] + length * np.array([np.cos(angle), np.sin(angle)])
         if np.all(end >= bounds[0]) and np.all(end <= bounds[1]):
             return end
-    raise ValueError("no displacement of the requested distance keeps the vertex on the table")
+    raise ArgumentValueError(
+        "no displacement of the requested distance keeps the vertex on the table"
+    )
 
 
 def _check_range(name: str, values: tuple[float, float]) -> tuple[float, float]:
     low, high = (float(v) for v in values)
     if not (np.isfinite(low) and np.isfinite(high)) or low < 0.0 or high < low:
-        raise ValueError(f"{name} must be a range 0 <= low <= high, got {values}")
+        raise ArgumentValueError(f"{name} must be a range 0 <= low <= high, got {values}")
     return low, high
 
 
@@ -164,7 +167,9 @@ def drag(
     """
     distance = _check_range("drag distance", distance)
     if lift < 0.0 or speed <= 0.0 or margin < 0.0:
-        raise ValueError(f"need lift >= 0, speed > 0, margin >= 0; got {lift}, {speed}, {margin}")
+        raise ArgumentValueError(
+            f"need lift >= 0, speed > 0, margin >= 0; got {lift}, {speed}, {margin}"
+        )
     rng = np.random.default_rng(rng)
     garment = cloth.garment
     bounds = _table_bounds(garment, margin)
@@ -189,7 +194,7 @@ def _table_bounds(garment: ClothGarment, margin: float) -> tuple[np.ndarray, np.
     low = np.array([garment.table_x[0], garment.table_y[0]]) + margin
     high = np.array([garment.table_x[1], garment.table_y[1]]) - margin
     if np.any(low >= high):
-        raise ValueError(f"a margin of {margin} m leaves no room on the table")
+        raise ArgumentValueError(f"a margin of {margin} m leaves no room on the table")
     return low, high
 
 
@@ -232,11 +237,11 @@ def crumple(
     list of Disturbance
     """
     if drops < 1:
-        raise ValueError(f"drops must be at least 1, got {drops}")
+        raise ArgumentValueError(f"drops must be at least 1, got {drops}")
     height = _check_range("drop height", height)
     distance = _check_range("drop distance", distance)
     if speed <= 0.0:
-        raise ValueError(f"speed must be positive, got {speed}")
+        raise ArgumentValueError(f"speed must be positive, got {speed}")
     rng = np.random.default_rng(rng)
     garment = cloth.garment
     bounds = _table_bounds(garment, margin)

@@ -46,6 +46,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+from robots.checks import ArgumentValueError
 from robots.cloth_mesh import triangulate_outline
 
 __all__ = [
@@ -120,15 +121,15 @@ class Fabric:
         }
         for name, value in positive.items():
             if not np.isfinite(value) or value <= 0.0:
-                raise ValueError(f"fabric {name} must be positive, got {value}")
+                raise ArgumentValueError(f"fabric {name} must be positive, got {value}")
         if not 0.0 <= self.poisson < 0.5:
-            raise ValueError(f"fabric poisson must be in [0, 0.5), got {self.poisson}")
+            raise ArgumentValueError(f"fabric poisson must be in [0, 0.5), got {self.poisson}")
         if not np.isfinite(self.damping) or self.damping < 0.0:
-            raise ValueError(f"fabric damping must be >= 0, got {self.damping}")
+            raise ArgumentValueError(f"fabric damping must be >= 0, got {self.damping}")
         if not np.isfinite(self.friction) or self.friction < 0.0:
-            raise ValueError(f"fabric friction must be >= 0, got {self.friction}")
+            raise ArgumentValueError(f"fabric friction must be >= 0, got {self.friction}")
         if len(self.rgba) != 4 or not all(0.0 <= c <= 1.0 for c in self.rgba):
-            raise ValueError(f"fabric rgba must be 4 values in [0, 1], got {self.rgba}")
+            raise ArgumentValueError(f"fabric rgba must be 4 values in [0, 1], got {self.rgba}")
 
 
 @dataclass(frozen=True)
@@ -169,11 +170,11 @@ class ClothSolver:
         for name in ("tolerance", "sleep_tolerance"):
             value = getattr(self, name)
             if not np.isfinite(value) or value <= 0.0:
-                raise ValueError(f"solver {name} must be positive, got {value}")
+                raise ArgumentValueError(f"solver {name} must be positive, got {value}")
         if self.iterations < 1:
-            raise ValueError(f"solver iterations must be at least 1, got {self.iterations}")
+            raise ArgumentValueError(f"solver iterations must be at least 1, got {self.iterations}")
         if self.timestep is not None and not (np.isfinite(self.timestep) and self.timestep > 0):
-            raise ValueError(f"solver timestep must be positive, got {self.timestep}")
+            raise ArgumentValueError(f"solver timestep must be positive, got {self.timestep}")
 
     def apply(self, spec: mujoco.MjSpec) -> None:
         """Set these options on ``spec`` (before ``compile``)."""
@@ -242,13 +243,13 @@ def _table_top(spec: mujoco.MjSpec, geom_name: str) -> tuple[np.ndarray, np.ndar
     """Centre and half sizes of the table-top box geom, world frame."""
     geom = spec.geom(geom_name)
     if geom is None or geom.type != mujoco.mjtGeom.mjGEOM_BOX:
-        raise ValueError(
+        raise ArgumentValueError(
             f"the spec has no box geom named {geom_name!r} to lay the garment on "
             "(build it with robots.scene.workcell_spec)"
         )
     body = geom.parent
     if body.name != "world" and body.parent.name != "world":
-        raise ValueError(f"table geom {geom_name!r} must belong to a body of the world")
+        raise ArgumentValueError(f"table geom {geom_name!r} must belong to a body of the world")
     offset = np.zeros(3) if body.name == "world" else np.asarray(body.pos, dtype=float)
     return np.asarray(geom.pos, dtype=float) + offset, np.asarray(geom.size, dtype=float)
 
@@ -336,12 +337,12 @@ def add_garment(
     grasp_bodies = dict(GRASP_BODIES if grasp_bodies is None else grasp_bodies)
     keypoints = {} if keypoints_m is None else dict(keypoints_m)
     if grasp_slots < 1:
-        raise ValueError(f"grasp_slots must be at least 1, got {grasp_slots}")
+        raise ArgumentValueError(f"grasp_slots must be at least 1, got {grasp_slots}")
     if spec.body(f"{name}_v0") is not None or spec.flex(name) is not None:
-        raise ValueError(f"the spec already has a garment named {name!r}")
+        raise ArgumentValueError(f"the spec already has a garment named {name!r}")
     for arm, body in grasp_bodies.items():
         if spec.body(body) is None:
-            raise ValueError(f"grasp body {body!r} of the {arm} arm is not in the spec")
+            raise ArgumentValueError(f"grasp body {body!r} of the {arm} arm is not in the spec")
     keypoint_names = list(keypoints)
     keypoint_points = np.array([keypoints[k] for k in keypoint_names], dtype=float).reshape(-1, 2)
     mesh, keypoint_ids = triangulate_outline(
@@ -361,16 +362,16 @@ def add_garment(
     )
     if np.any(outside):
         worst = xy[np.flatnonzero(outside)[0]]
-        raise ValueError(
+        raise ArgumentValueError(
             f"garment {name!r} is not on the table: point ({worst[0]:.3f}, {worst[1]:.3f}) m "
             f"lies outside the top x {table_x}, y {table_y}"
         )
     for low, high in _footprints(spec, "basket"):
         if np.any(np.all((xy >= low) & (xy <= high), axis=1)):
-            raise ValueError(f"garment {name!r} overlaps the basket")
+            raise ArgumentValueError(f"garment {name!r} overlaps the basket")
     z = table_z + fabric.radius + _SPAWN_GAP if height is None else float(height)
     if z < table_z + fabric.radius:
-        raise ValueError(
+        raise ArgumentValueError(
             f"garment height {z:.4f} m is inside the table (top at {table_z:.4f} m, cloth "
             f"radius {fabric.radius} m)"
         )

@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 
 from robots.camera import PinholeCamera
+from robots.checks import ArgumentValueError, StateError
 from robots.cloth_model import ClothGarment
 from robots.simulation import SimulationError
 
@@ -25,7 +26,7 @@ __all__ = ["Cloth"]
 def _id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
     index = mujoco.mj_name2id(model, kind, name)
     if index < 0:
-        raise ValueError(f"the MuJoCo model has no {kind.name[6:].lower()} named {name!r}")
+        raise ArgumentValueError(f"the MuJoCo model has no {kind.name[6:].lower()} named {name!r}")
     return int(index)
 
 
@@ -48,7 +49,7 @@ class Cloth:
         self.garment = garment
         self.flex_id = _id(model, mujoco.mjtObj.mjOBJ_FLEX, garment.name)
         if model.flex_vertnum[self.flex_id] != garment.vertex_count:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"flex {garment.name!r} has {model.flex_vertnum[self.flex_id]} vertices, "
                 f"the garment {garment.vertex_count}: not the model this garment was built into"
             )
@@ -93,7 +94,7 @@ class Cloth:
 
     def _arm_equalities(self, arm: str) -> np.ndarray:
         if arm not in self._grasp:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"garment {self.garment.name!r} has no grasp constraints for arm {arm!r}; "
                 f"it has {sorted(self._grasp)}"
             )
@@ -143,13 +144,15 @@ class Cloth:
         equalities = self._arm_equalities(arm)
         pose = np.asarray(site_pose, dtype=float)
         if pose.shape != (4, 4) or not np.all(np.isfinite(pose)):
-            raise ValueError(f"site pose must be a finite (4, 4) matrix, got shape {pose.shape}")
+            raise ArgumentValueError(
+                f"site pose must be a finite (4, 4) matrix, got shape {pose.shape}"
+            )
         if not np.isfinite(radius) or radius <= 0.0:
-            raise ValueError(f"grasp radius must be positive, got {radius}")
+            raise ArgumentValueError(f"grasp radius must be positive, got {radius}")
         if top_layer is not None and not (np.isfinite(top_layer) and top_layer > 0.0):
-            raise ValueError(f"top_layer must be positive, got {top_layer}")
+            raise ArgumentValueError(f"top_layer must be positive, got {top_layer}")
         if self.grasped(arm):
-            raise ValueError(f"the {arm} arm already holds cloth; release it first")
+            raise StateError(f"the {arm} arm already holds cloth; release it first")
         positions = self.vertices()
         distance = np.linalg.norm(positions - pose[:3, 3], axis=1)
         reach = np.flatnonzero(distance <= radius)
@@ -204,7 +207,7 @@ class Cloth:
         np.ndarray of bool, shape (H, W)
         """
         if objects.ndim != 3 or objects.shape[2] != 2:
-            raise ValueError(f"segmentation must have shape (H, W, 2), got {objects.shape}")
+            raise ArgumentValueError(f"segmentation must have shape (H, W, 2), got {objects.shape}")
         return (objects[..., 1] == int(mujoco.mjtObj.mjOBJ_FLEX)) & (
             objects[..., 0] == self.flex_id
         )

@@ -31,6 +31,7 @@ from typing import Protocol
 import numpy as np
 
 from robots.baxter import BaxterModel
+from robots.checks import ArgumentValueError
 from robots.contacts import ContactLog, SceneContact
 from robots.mujoco_baxter import baxter_spec
 from robots.obstacles import add_obstacles_to_spec
@@ -77,7 +78,9 @@ class GripperCommand:
 
     def __post_init__(self) -> None:
         if self.action not in ("open", "close"):
-            raise ValueError(f"gripper action must be 'open' or 'close', got {self.action!r}")
+            raise ArgumentValueError(
+                f"gripper action must be 'open' or 'close', got {self.action!r}"
+            )
 
 
 #: Called at each gripper event: after a ``close`` once the fingers are shut (after the dwell),
@@ -162,11 +165,13 @@ def scene_simulation(robot: BaxterModel, *, cache: os.PathLike | str | None = No
 def _check_settings(simulation: Simulation, settings: dict[str, float], periods: dict[str, float]):
     for label, value in settings.items():
         if not value >= 0.0 or not math.isfinite(value):
-            raise ValueError(f"{label} must be >= 0, got {value}")
+            raise ArgumentValueError(f"{label} must be >= 0, got {value}")
     dt = float(simulation.model.opt.timestep)
     for label, period in periods.items():
         if not period >= dt or not math.isfinite(period):
-            raise ValueError(f"{label} must be at least the time step ({dt} s), got {period}")
+            raise ArgumentValueError(
+                f"{label} must be at least the time step ({dt} s), got {period}"
+            )
 
 
 def execute_motion(
@@ -239,15 +244,15 @@ def execute_motion(
     names = list(joint_names)
     unknown = [name for name in names if name not in simulation.joint_names]
     if unknown:
-        raise ValueError(f"motion joints {unknown} are not driven by the simulation")
+        raise ArgumentValueError(f"motion joints {unknown} are not driven by the simulation")
     if len(pieces) != len(gripper_events) + 1:
-        raise ValueError(
+        raise ArgumentValueError(
             f"need one more piece than gripper events, got {len(pieces)} pieces and "
             f"{len(gripper_events)} events"
         )
     pieces = [np.asarray(piece, dtype=np.float64) for piece in pieces]
     if any(piece.ndim != 2 or piece.shape[1] != len(names) or not len(piece) for piece in pieces):
-        raise ValueError(f"each piece must have shape (K >= 1, {len(names)})")
+        raise ArgumentValueError(f"each piece must have shape (K >= 1, {len(names)})")
     _check_settings(
         simulation,
         {"gripper_dwell_s": gripper_dwell_s, "start_tolerance": start_tolerance},
@@ -257,7 +262,7 @@ def execute_motion(
     columns = [simulation.joint_names.index(name) for name in names]
     offset = np.max(np.abs(simulation.joint_positions()[columns] - pieces[0][0]))
     if offset > start_tolerance:
-        raise ValueError(
+        raise ArgumentValueError(
             f"the simulated arm is {offset:.3g} rad from the motion's start (at most "
             f"{start_tolerance} accepted); set it there first (Simulation.set_joint_positions)"
         )
@@ -313,7 +318,7 @@ def execute_motion(
         if event.action == "close" and on_gripper_event is not None:
             on_gripper_event(event, simulation)
     if not times:
-        raise ValueError("the motion is shorter than one simulation time step")
+        raise ArgumentValueError("the motion is shorter than one simulation time step")
     contacts = log.split()
     return ExecutionResult(
         joint_names=tuple(names),

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 __all__ = [
     "UP",
     "distance_to_polygon",
@@ -103,7 +105,7 @@ def polyline_length(path: np.ndarray) -> float:
     """
     path = np.asarray(path, dtype=np.float64)
     if path.ndim != 2 or len(path) == 0:
-        raise ValueError(f"path must have shape (K >= 1, D), got {path.shape}")
+        raise ArgumentValueError(f"path must have shape (K >= 1, D), got {path.shape}")
     return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
 
 

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+from robots.checks import ArgumentValueError
 from robots.cloth_disturbances import settle
 from robots.cloth_model import TABLE_TOP_GEOM, ClothGarment, Fabric, add_garment
 from robots.cloth_runtime import Cloth
@@ -70,9 +71,11 @@ class HangingRig:
             "fovy",
         ):
             if not getattr(self, name) > 0:
-                raise ValueError(f"rig {name} must be positive, got {getattr(self, name)}")
+                raise ArgumentValueError(f"rig {name} must be positive, got {getattr(self, name)}")
         if self.image_size < 16:
-            raise ValueError(f"image_size must be at least 16 pixels, got {self.image_size}")
+            raise ArgumentValueError(
+                f"image_size must be at least 16 pixels, got {self.image_size}"
+            )
 
     @property
     def hang_point(self) -> np.ndarray:
@@ -157,7 +160,9 @@ class CaptureTiming:
     def __post_init__(self) -> None:
         for name in ("lift", "hang", "drop"):
             if not getattr(self, name) > 0:
-                raise ValueError(f"capture {name} time must be positive, got {getattr(self, name)}")
+                raise ArgumentValueError(
+                    f"capture {name} time must be positive, got {getattr(self, name)}"
+                )
 
 
 def _view(
@@ -233,9 +238,9 @@ def capture_hanging_views(
     """
     timing = CaptureTiming() if timing is None else timing
     if not 1 <= grasps <= cloth.vertex_count:
-        raise ValueError(f"grasps must be in 1..{cloth.vertex_count}, got {grasps}")
+        raise ArgumentValueError(f"grasps must be in 1..{cloth.vertex_count}, got {grasps}")
     if (renderer.height, renderer.width) != (rig.image_size, rig.image_size):
-        raise ValueError(
+        raise ArgumentValueError(
             f"renderer is {renderer.width} x {renderer.height}, the rig {rig.image_size} square"
         )
     rng = np.random.default_rng(rng)
@@ -249,7 +254,9 @@ def capture_hanging_views(
         front_mask, front_grey = _view(renderer, data, cloth, FRONT_CAMERA)
         side_mask, side_grey = _view(renderer, data, cloth, SIDE_CAMERA)
         if not front_mask.any() or not side_mask.any():
-            raise ValueError(f"grasp at vertex {vertex}: a camera sees no cloth (check the rig)")
+            raise ArgumentValueError(
+                f"grasp at vertex {vertex}: a camera sees no cloth (check the rig)"
+            )
         views.append(
             HangingView(
                 vertex=int(vertex),
@@ -295,7 +302,7 @@ class BobbingPolicy:
 
     def __post_init__(self) -> None:
         if self.clearance < 0 or self.step <= 0 or self.retries < 1:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"bobbing needs clearance >= 0, step > 0 and retries >= 1; got {self.clearance}, "
                 f"{self.step}, {self.retries}"
             )
@@ -321,11 +328,11 @@ def bobbing_heights(surface_z: float, policy: BobbingPolicy) -> np.ndarray:
         If `surface_z` is not finite, or even the first try is below the floor.
     """
     if not np.isfinite(surface_z):
-        raise ValueError(f"surface height must be finite, got {surface_z}")
+        raise ArgumentValueError(f"surface height must be finite, got {surface_z}")
     heights = surface_z + policy.clearance - policy.step * np.arange(policy.retries)
     heights = heights[heights >= policy.floor]
     if len(heights) == 0:
-        raise ValueError(
+        raise ArgumentValueError(
             f"the first closing height {surface_z + policy.clearance:.3f} m is below the floor "
             f"{policy.floor:.3f} m"
         )

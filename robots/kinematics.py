@@ -17,7 +17,14 @@ import numpy as np
 import pinocchio as pin
 
 from robots.baxter import BaxterModel, arm_joint_names
-from robots.checks import as_generator, check_integer, check_number, check_vector
+from robots.checks import (
+    ArgumentTypeError,
+    ArgumentValueError,
+    as_generator,
+    check_integer,
+    check_number,
+    check_vector,
+)
 
 IKMode = Literal["pose", "top_down"]
 DOWN = np.array([0.0, 0.0, -1.0])
@@ -56,23 +63,25 @@ class IKSolution:
 def _check_target(target: np.ndarray | Sequence, mode: str) -> tuple[np.ndarray, np.ndarray]:
     """Return (position (3,), rotation (3, 3) or None-like identity) after validation."""
     if isinstance(target, str | bytes | dict):
-        raise TypeError(f"IK target must be an array of numbers, got {type(target).__name__}")
+        raise ArgumentTypeError(
+            f"IK target must be an array of numbers, got {type(target).__name__}"
+        )
     try:
         array = np.asarray(target, dtype=np.float64)
     except (TypeError, ValueError) as error:
-        raise TypeError(f"IK target must be an array of numbers, got {target!r}") from error
+        raise ArgumentTypeError(f"IK target must be an array of numbers, got {target!r}") from error
     if not np.all(np.isfinite(array)):
-        raise ValueError("IK target contains non-finite values")
+        raise ArgumentValueError("IK target contains non-finite values")
     if array.shape == (3,) and mode == "top_down":
         return array.copy(), np.eye(3)
     if array.shape != (4, 4):
         expected = "(4, 4) pose or (3,) position" if mode == "top_down" else "(4, 4) pose"
-        raise ValueError(f"IK target must be a {expected}, got shape {array.shape}")
+        raise ArgumentValueError(f"IK target must be a {expected}, got shape {array.shape}")
     rotation = array[:3, :3]
     if not np.allclose(array[3], [0.0, 0.0, 0.0, 1.0], atol=1e-9):
-        raise ValueError("IK target pose must have last row [0, 0, 0, 1]")
+        raise ArgumentValueError("IK target pose must have last row [0, 0, 0, 1]")
     if not np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-6) or np.linalg.det(rotation) < 0:
-        raise ValueError("IK target pose rotation is not a proper rotation matrix")
+        raise ArgumentValueError("IK target pose rotation is not a proper rotation matrix")
     return array[:3, 3].copy(), rotation.copy()
 
 
@@ -81,7 +90,7 @@ def _reach_bound(model: pin.Model, arm: str, frame: int) -> tuple[int, float]:
     names = arm_joint_names(arm)
     joint_ids = [model.getJointId(name) for name in names] if model.existJointName(names[0]) else []
     if not joint_ids:
-        raise ValueError(f"the model has no joints of the {arm} arm")
+        raise ArgumentValueError(f"the model has no joints of the {arm} arm")
     reach = sum(np.linalg.norm(model.jointPlacements[j].translation) for j in joint_ids[1:])
     grasp = model.frames[frame]
     reach += np.linalg.norm(grasp.placement.translation)
@@ -235,9 +244,9 @@ def solve_ik(
         seed or Generator.
     """
     if not isinstance(robot, BaxterModel):
-        raise TypeError(f"robot must be a BaxterModel, got {type(robot).__name__}")
+        raise ArgumentTypeError(f"robot must be a BaxterModel, got {type(robot).__name__}")
     if mode not in ("pose", "top_down"):
-        raise ValueError(f"unknown IK mode {mode!r}; expected 'pose' or 'top_down'")
+        raise ArgumentValueError(f"unknown IK mode {mode!r}; expected 'pose' or 'top_down'")
     restarts = check_integer(restarts, "restarts", minimum=0)
     max_iterations = check_integer(max_iterations, "max_iterations", minimum=1)
     damping = check_number(damping, "damping", minimum=0.0, maximum=1e3, low_open=True)
@@ -246,7 +255,7 @@ def solve_ik(
     )
     angle_tolerance = check_number(angle_tolerance, "angle_tolerance", minimum=0.0, low_open=True)
     if not isinstance(collision_free, bool):
-        raise TypeError(f"collision_free must be a bool, got {collision_free!r}")
+        raise ArgumentTypeError(f"collision_free must be a bool, got {collision_free!r}")
     generator = as_generator(rng, name="solve_ik")
     arm_name = robot.resolve_arm(arm)
     position, rotation = _check_target(target, mode)
@@ -262,7 +271,7 @@ def solve_ik(
     outside = np.flatnonzero((start < robot.lower) | (start > robot.upper))
     if outside.size:
         joint = int(outside[0])
-        raise ValueError(
+        raise ArgumentValueError(
             f"q0 is outside the joint limits: {robot.joint_names[joint]} = {start[joint]:.4f}"
             f" not in [{robot.lower[joint]:.4f}, {robot.upper[joint]:.4f}] rad"
             f" ({outside.size} joint(s) outside)"

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import platformdirs
 
+from robots.checks import ArgumentValueError
+
 #: Environment variable that overrides the cache folder.
 CACHE_ENV = "GRAPHCLOTH_CACHE_DIR"
 
@@ -66,7 +68,7 @@ def converted_mesh(source: Path, folder: Path) -> Path:
 
     mesh = trimesh.load(str(source), force="mesh")
     if len(mesh.faces) == 0:
-        raise ValueError(f"mesh {source} has no triangles")
+        raise ArgumentValueError(f"mesh {source} has no triangles")
     # write then rename, so that concurrent processes never read a half-written file
     partial = folder / f".{target.name}.{os.getpid()}.part"
     mesh.export(str(partial), file_type="stl")

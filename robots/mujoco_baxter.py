@@ -28,6 +28,7 @@ from robots.baxter_joints import (
     finger_joint_names,
     grasp_frame_name,
 )
+from robots.checks import ArgumentValueError
 from robots.mesh_cache import cache_dir, converted_mesh
 
 #: Collision bits of the robot's geoms: they collide with scene geoms (MuJoCo's default
@@ -202,6 +203,6 @@ def joint_qpos_indices(model: mujoco.MjModel, names: list[str]) -> np.ndarray:
     for name in names:
         joint_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
         if joint_id < 0:
-            raise ValueError(f"the MuJoCo model has no joint named {name!r}")
+            raise ArgumentValueError(f"the MuJoCo model has no joint named {name!r}")
         indices.append(int(model.jnt_qposadr[joint_id]))
     return np.array(indices, dtype=int)

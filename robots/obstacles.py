@@ -17,6 +17,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
+from robots.checks import ArgumentValueError
 from robots.geometry import UP, quaternion_from_rotation
 
 if TYPE_CHECKING:
@@ -71,23 +72,23 @@ class Obstacle:
 
     def __post_init__(self) -> None:
         if self.shape not in SHAPES:
-            raise ValueError(f"obstacle {self.name!r}: shape must be one of {SHAPES}")
+            raise ArgumentValueError(f"obstacle {self.name!r}: shape must be one of {SHAPES}")
         size = tuple(float(v) for v in self.size)
         count = _SIZE_COUNT[self.shape]
         if len(size) != count or not all(v > 0.0 and np.isfinite(v) for v in size):
-            raise ValueError(
+            raise ArgumentValueError(
                 f"obstacle {self.name!r}: a {self.shape} needs {count} positive finite sizes, "
                 f"got {self.size}"
             )
         position = tuple(float(v) for v in self.position)
         rpy = tuple(float(v) for v in self.rpy)
         if len(position) != 3 or len(rpy) != 3:
-            raise ValueError(f"obstacle {self.name!r}: position and rpy need 3 values each")
+            raise ArgumentValueError(f"obstacle {self.name!r}: position and rpy need 3 values each")
         if not np.all(np.isfinite(position + rpy)):
-            raise ValueError(f"obstacle {self.name!r}: position and rpy must be finite")
+            raise ArgumentValueError(f"obstacle {self.name!r}: position and rpy must be finite")
         rgba = tuple(float(v) for v in self.rgba)
         if len(rgba) != 4 or not all(0.0 <= v <= 1.0 for v in rgba):
-            raise ValueError(f"obstacle {self.name!r}: rgba must be 4 values in [0, 1]")
+            raise ArgumentValueError(f"obstacle {self.name!r}: rgba must be 4 values in [0, 1]")
         object.__setattr__(self, "size", size)
         object.__setattr__(self, "position", position)
         object.__setattr__(self, "rpy", rpy)
@@ -132,7 +133,7 @@ class Obstacle:
         """Inverse of :meth:`to_dict`; raises ValueError naming a missing field."""
         missing = [k for k in ("name", "shape", "size", "position") if k not in data]
         if missing:
-            raise ValueError(f"obstacle JSON lacks the fields {missing}")
+            raise ArgumentValueError(f"obstacle JSON lacks the fields {missing}")
         return cls(
             str(data["name"]),
             str(data["shape"]),
@@ -186,7 +187,7 @@ def add_obstacles_to_spec(spec: mujoco.MjSpec, obstacles: Sequence[Obstacle]) ->
     bodies = {}
     for obstacle in obstacles:
         if spec.geom(obstacle.name) is not None:
-            raise ValueError(f"the MuJoCo spec already has a geom named {obstacle.name!r}")
+            raise ArgumentValueError(f"the MuJoCo spec already has a geom named {obstacle.name!r}")
         body_name = obstacle.name if obstacle.body is None else obstacle.body
         if body_name == WORLD_BODY:
             body = spec.worldbody
@@ -194,7 +195,7 @@ def add_obstacles_to_spec(spec: mujoco.MjSpec, obstacles: Sequence[Obstacle]) ->
             body = bodies[body_name]
         else:
             if spec.body(body_name) is not None:
-                raise ValueError(f"the MuJoCo spec already has a body named {body_name!r}")
+                raise ArgumentValueError(f"the MuJoCo spec already has a body named {body_name!r}")
             body = bodies[body_name] = spec.worldbody.add_body(name=body_name)
         geom = body.add_geom()
         geom.name = obstacle.name

@@ -36,6 +36,7 @@ import mujoco
 import numpy as np
 
 from robots.camera import PinholeCamera
+from robots.checks import ArgumentValueError
 from robots.cloth import Cloth, ClothGarment, add_garment, settle
 from robots.pile_layout import (
     PATTERNS,
@@ -165,11 +166,11 @@ def add_pile(
         the basket (from :func:`robots.cloth.add_garment`), or a bad gap.
     """
     if not items:
-        raise ValueError("a pile needs at least one item")
+        raise ArgumentValueError("a pile needs at least one item")
     if len(drops) != len(items):
-        raise ValueError(f"got {len(items)} items but {len(drops)} drops")
+        raise ArgumentValueError(f"got {len(items)} items but {len(drops)} drops")
     if not (np.isfinite(gap) and gap > 0.0):
-        raise ValueError(f"gap must be positive, got {gap}")
+        raise ArgumentValueError(f"gap must be positive, got {gap}")
     # Baxter's gripper bodies (as robots.cloth grasps with them), where the scene has a robot
     grasp_bodies = {
         arm: body
@@ -249,9 +250,9 @@ def label_image(objects: np.ndarray, flex_ids: Sequence[int]) -> np.ndarray:
         0 where no item is seen, k + 1 where item k is (at most 255 items).
     """
     if objects.ndim != 3 or objects.shape[2] != 2:
-        raise ValueError(f"segmentation must have shape (H, W, 2), got {objects.shape}")
+        raise ArgumentValueError(f"segmentation must have shape (H, W, 2), got {objects.shape}")
     if len(flex_ids) > 255:
-        raise ValueError(f"a label image holds at most 255 items, got {len(flex_ids)}")
+        raise ArgumentValueError(f"a label image holds at most 255 items, got {len(flex_ids)}")
     lookup = np.zeros(max(flex_ids, default=-1) + 2, dtype=np.uint8)
     lookup[np.asarray(flex_ids, dtype=int)] = np.arange(1, len(flex_ids) + 1)
     is_flex = objects[..., 1] == int(mujoco.mjtObj.mjOBJ_FLEX)
@@ -315,7 +316,7 @@ class Pile:
         """
         low_arr, high_arr = np.asarray(low, dtype=float), np.asarray(high, dtype=float)
         if low_arr.shape != (3,) or high_arr.shape != (3,) or np.any(low_arr >= high_arr):
-            raise ValueError(f"need corners low < high of shape (3,), got {low}, {high}")
+            raise ArgumentValueError(f"need corners low < high of shape (3,), got {low}, {high}")
         return np.array(
             [np.mean(np.all((v >= low_arr) & (v <= high_arr), axis=1)) for v in self.vertices()]
         )
@@ -374,13 +375,13 @@ class Pile:
             If the simulation diverges or a vertex becomes non-finite.
         """
         if not (np.isfinite(seconds) and seconds > 0.0):
-            raise ValueError(f"settle time must be positive, got {seconds}")
+            raise ArgumentValueError(f"settle time must be positive, got {seconds}")
         if not (np.isfinite(air_drag) and air_drag >= 0.0):
-            raise ValueError(f"air_drag must be >= 0, got {air_drag}")
+            raise ArgumentValueError(f"air_drag must be >= 0, got {air_drag}")
         if timestep is not None and not (np.isfinite(timestep) and timestep > 0.0):
-            raise ValueError(f"timestep must be positive, got {timestep}")
+            raise ArgumentValueError(f"timestep must be positive, got {timestep}")
         if iterations is not None and iterations < 1:
-            raise ValueError(f"iterations must be at least 1, got {iterations}")
+            raise ArgumentValueError(f"iterations must be at least 1, got {iterations}")
         own_timestep, own_iterations = self.model.opt.timestep, self.model.opt.iterations
         dt = own_timestep if timestep is None else float(timestep)
         steps = max(1, int(round(seconds / dt)))

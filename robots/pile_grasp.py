@@ -33,6 +33,7 @@ import mujoco
 import numpy as np
 
 from robots.baxter_joints import FINGER_OPEN, check_arm
+from robots.checks import ArgumentValueError, StateError
 from robots.pile import Pile
 
 __all__ = [
@@ -67,7 +68,7 @@ class GripperGeometry:
         for name in ("opening", "pad_width", "pad_length"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0.0):
-                raise ValueError(f"gripper {name} must be positive, got {value}")
+                raise ArgumentValueError(f"gripper {name} must be positive, got {value}")
 
 
 #: Closed gap between Baxter's fingertip pads (URDF ``l_gripper_*_finger_tip`` boxes), m.
@@ -103,11 +104,11 @@ def fingers_volume(
     np.ndarray of bool, shape (N,)
     """
     if not (np.isfinite(margin) and margin >= 0.0):
-        raise ValueError(f"margin must be >= 0, got {margin}")
+        raise ArgumentValueError(f"margin must be >= 0, got {margin}")
     pose = _check_pose(site_pose)
     array = np.asarray(points, dtype=float)
     if array.ndim != 2 or array.shape[1] != 3:
-        raise ValueError(f"points must have shape (N, 3), got {array.shape}")
+        raise ArgumentValueError(f"points must have shape (N, 3), got {array.shape}")
     local = (array - pose[:3, 3]) @ pose[:3, :3]
     half = np.array([geometry.pad_width, geometry.opening, geometry.pad_length]) / 2.0 + margin
     return np.all(np.abs(local) <= half, axis=1)
@@ -161,7 +162,9 @@ class PileGrasp:
 def _check_pose(site_pose: np.ndarray) -> np.ndarray:
     pose = np.asarray(site_pose, dtype=float)
     if pose.shape != (4, 4) or not np.all(np.isfinite(pose)):
-        raise ValueError(f"site pose must be a finite (4, 4) matrix, got shape {pose.shape}")
+        raise ArgumentValueError(
+            f"site pose must be a finite (4, 4) matrix, got shape {pose.shape}"
+        )
     return pose
 
 
@@ -207,15 +210,15 @@ def close_gripper(
     check_arm(arm)
     pose = _check_pose(site_pose)
     if not (np.isfinite(depth) and depth > 0.0):
-        raise ValueError(f"grasp depth must be positive, got {depth}")
+        raise ArgumentValueError(f"grasp depth must be positive, got {depth}")
     model, data = pile.model, pile.data
     slots = []
     for k, cloth in enumerate(pile.clothes):
         names = cloth.garment.grasp_equalities.get(arm)
         if not names:
-            raise ValueError(f"pile item {k} has no grasp constraints for the {arm} arm")
+            raise ArgumentValueError(f"pile item {k} has no grasp constraints for the {arm} arm")
         if cloth.grasped(arm):
-            raise ValueError(f"the {arm} arm already holds pile item {k}; release it first")
+            raise StateError(f"the {arm} arm already holds pile item {k}; release it first")
         slots.append(
             np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, n) for n in names])
         )

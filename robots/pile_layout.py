@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from robots.checks import ArgumentValueError
 from robots.cloth import Fabric
 
 #: Fabric patterns a :class:`ClothLook` can have.
@@ -46,11 +47,13 @@ class ClothLook:
     def __post_init__(self) -> None:
         for name, colour in (("rgb", self.rgb), ("pattern_rgb", self.pattern_rgb)):
             if len(colour) != 3 or not all(0.0 <= c <= 1.0 for c in colour):
-                raise ValueError(f"look {name} must be 3 values in [0, 1], got {colour}")
+                raise ArgumentValueError(f"look {name} must be 3 values in [0, 1], got {colour}")
         if self.pattern not in PATTERNS:
-            raise ValueError(f"unknown pattern {self.pattern!r}; expected one of {PATTERNS}")
+            raise ArgumentValueError(
+                f"unknown pattern {self.pattern!r}; expected one of {PATTERNS}"
+            )
         if not (np.isfinite(self.period) and self.period > 0.0):
-            raise ValueError(f"pattern period must be positive, got {self.period}")
+            raise ArgumentValueError(f"pattern period must be positive, got {self.period}")
 
     def texture(self, rng: int | np.random.Generator = 0) -> np.ndarray:
         """One period of the pattern as an RGB image, (64, 64, 3) uint8 (tiles seamlessly)."""
@@ -93,11 +96,13 @@ class PileItem:
     def __post_init__(self) -> None:
         outline = np.asarray(self.outline_m, dtype=float)
         if outline.ndim != 2 or outline.shape[1] != 2 or len(outline) < 3:
-            raise ValueError(f"item outline must have shape (N >= 3, 2), got {outline.shape}")
+            raise ArgumentValueError(
+                f"item outline must have shape (N >= 3, 2), got {outline.shape}"
+            )
         if not np.all(np.isfinite(outline)):
-            raise ValueError("item outline has non-finite points")
+            raise ArgumentValueError("item outline has non-finite points")
         if not self.category:
-            raise ValueError("item category must be a non-empty string")
+            raise ArgumentValueError("item category must be a non-empty string")
         object.__setattr__(self, "outline_m", outline)
 
 
@@ -121,9 +126,9 @@ class Fold:
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.radius) and self.radius > 0.0):
-            raise ValueError(f"fold radius must be positive, got {self.radius}")
+            raise ArgumentValueError(f"fold radius must be positive, got {self.radius}")
         if not np.isclose(np.hypot(*self.direction), 1.0):
-            raise ValueError(f"fold direction must be a unit vector, got {self.direction}")
+            raise ArgumentValueError(f"fold direction must be a unit vector, got {self.direction}")
 
 
 @dataclass(frozen=True)
@@ -152,7 +157,7 @@ class ItemDrop:
 
     def __post_init__(self) -> None:
         if not abs(self.tilt) < np.pi / 2:
-            raise ValueError(f"tilt must be below pi/2 in magnitude, got {self.tilt}")
+            raise ArgumentValueError(f"tilt must be below pi/2 in magnitude, got {self.tilt}")
 
 
 def sample_pile_layout(
@@ -199,13 +204,13 @@ def sample_pile_layout(
     """
     generator = np.random.default_rng(rng)
     if spread < 0.0 or max_folds < 0 or not 0.0 <= max_tilt < np.pi / 2:
-        raise ValueError(
+        raise ArgumentValueError(
             f"need spread >= 0, max_folds >= 0, 0 <= max_tilt < pi/2; "
             f"got {spread}, {max_folds}, {max_tilt}"
         )
     low, high = (float(r) for r in fold_radius)
     if not 0.0 < low <= high:
-        raise ValueError(f"fold_radius must be a range 0 < low <= high, got {fold_radius}")
+        raise ArgumentValueError(f"fold_radius must be a range 0 < low <= high, got {fold_radius}")
     drops = []
     for item in items:
         outline = item.outline_m
@@ -258,7 +263,9 @@ def _place(
         if np.all(placed >= np.asarray(bounds[0])) and np.all(placed <= np.asarray(bounds[1])):
             break
     else:
-        raise ValueError(f"no placement near {tuple(center)} keeps the item within {bounds}")
+        raise ArgumentValueError(
+            f"no placement near {tuple(center)} keeps the item within {bounds}"
+        )
     return (float(position[0]), float(position[1])), float(yaw)
 
 
@@ -282,7 +289,7 @@ def fold_points(points: np.ndarray, fold: Fold) -> np.ndarray:
     """
     array = np.asarray(points, dtype=float)
     if array.ndim != 2 or array.shape[1] != 3:
-        raise ValueError(f"points must have shape (V, 3), got {array.shape}")
+        raise ArgumentValueError(f"points must have shape (V, 3), got {array.shape}")
     direction = np.asarray(fold.direction, dtype=float)
     normal = np.array([-direction[1], direction[0]])
     distance = (array[:, :2] - np.asarray(fold.point)) @ normal

@@ -17,6 +17,7 @@ import mujoco
 import numpy as np
 
 from robots.camera import PinholeCamera
+from robots.checks import ArgumentValueError
 
 __all__ = [
     "CameraRenderer",
@@ -81,7 +82,7 @@ def camera_from_mujoco(model: mujoco.MjModel, data: mujoco.MjData, name: str, *,
     """
     camera_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
     if camera_id < 0:
-        raise ValueError(f"the MuJoCo model has no camera named {name!r}")
+        raise ArgumentValueError(f"the MuJoCo model has no camera named {name!r}")
     pose = np.eye(4)
     pose[:3, :3] = data.cam_xmat[camera_id].reshape(3, 3)
     pose[:3, 3] = data.cam_xpos[camera_id]
@@ -131,12 +132,12 @@ class CameraRenderer:
     ) -> None:
         buffer = (model.vis.global_.offwidth, model.vis.global_.offheight)
         if width > buffer[0] or height > buffer[1]:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"a {width} x {height} image does not fit the model's {buffer[0]} x {buffer[1]} "
                 "offscreen buffer (visual.global offwidth / offheight)"
             )
         if samples is not None and samples < 0:
-            raise ValueError(f"samples must be >= 0, got {samples}")
+            raise ArgumentValueError(f"samples must be >= 0, got {samples}")
         self.model = model
         self.height = height
         self.width = width
@@ -176,7 +177,7 @@ class CameraRenderer:
             raise RuntimeError("the renderer is closed")
         camera_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
         if camera_id < 0:
-            raise ValueError(f"the MuJoCo model has no camera named {camera!r}")
+            raise ArgumentValueError(f"the MuJoCo model has no camera named {camera!r}")
         view = mujoco.MjvCamera()
         view.type = mujoco.mjtCamera.mjCAMERA_FIXED
         view.fixedcamid = camera_id
@@ -213,7 +214,9 @@ class CameraRenderer:
         mujoco.mjr_readPixels(None, buffer, self._rect, self._context)
         extent = self.model.stat.extent
         if self._scene.camera[0].orthographic:
-            raise ValueError(f"camera {camera!r} is orthographic: only perspective depth is read")
+            raise ArgumentValueError(
+                f"camera {camera!r} is orthographic: only perspective depth is read"
+            )
         # the projection's coefficients in float32, as OpenGL computes them (glFrustum)
         far = np.float32(self.model.vis.map.zfar * extent)
         near = np.float32(self.model.vis.map.znear * extent)
@@ -280,7 +283,7 @@ def body_masks(
     for name in bodies:
         body_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
         if body_id < 0:
-            raise ValueError(f"the MuJoCo model has no body named {name!r}")
+            raise ArgumentValueError(f"the MuJoCo model has no body named {name!r}")
         in_subtree = np.zeros(model.nbody, dtype=bool)
         for candidate in range(model.nbody):
             ancestor = candidate

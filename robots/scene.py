@@ -24,6 +24,7 @@ from robots.camera import (
     PinholeCamera,
     overhead_camera,
 )
+from robots.checks import ArgumentValueError
 from robots.geometry import quaternion_from_rotation
 from robots.mujoco_baxter import ActuatorGains, baxter_spec
 from robots.obstacles import WORLD_BODY, Obstacle, add_obstacles_to_spec
@@ -209,12 +210,16 @@ class Workcell:
     def __post_init__(self) -> None:
         table = self.table
         if table.x_range[0] >= table.x_range[1] or table.y_range[0] >= table.y_range[1]:
-            raise ValueError(f"table ranges must be increasing, got {table}")
+            raise ArgumentValueError(f"table ranges must be increasing, got {table}")
         if not FLOOR_Z + table.thickness < table.top_z:
-            raise ValueError(f"table top z={table.top_z} must be above the floor ({FLOOR_Z})")
+            raise ArgumentValueError(
+                f"table top z={table.top_z} must be above the floor ({FLOOR_Z})"
+            )
         for box in (self.basket, self.cart):
             if box is not None and min(box.size) <= 2 * box.wall:
-                raise ValueError(f"{type(box).__name__.lower()} walls are thicker than it is")
+                raise ArgumentValueError(
+                    f"{type(box).__name__.lower()} walls are thicker than it is"
+                )
         if self.basket is not None:
             low, high = _footprint(self.basket)
             if (
@@ -223,7 +228,7 @@ class Workcell:
                 or low[1] < table.y_range[0]
                 or high[1] > table.y_range[1]
             ):
-                raise ValueError("the basket must stand entirely on the table top")
+                raise ArgumentValueError("the basket must stand entirely on the table top")
         if self.cart is not None:
             low, high = _footprint(self.cart)
             if (
@@ -232,12 +237,14 @@ class Workcell:
                 and low[1] < table.y_range[1]
                 and high[1] > table.y_range[0]
             ):
-                raise ValueError("the cart stands on the floor: it must not overlap the table")
+                raise ArgumentValueError(
+                    "the cart stands on the floor: it must not overlap the table"
+                )
         object.__setattr__(self, "obstacles", tuple(self.obstacles))
         names = [o.name for o in workcell_obstacles(self)]
         repeated = sorted({n for n in names if names.count(n) > 1})
         if repeated:
-            raise ValueError(f"workcell object names repeat: {repeated}")
+            raise ArgumentValueError(f"workcell object names repeat: {repeated}")
 
     def overhead(self) -> PinholeCamera:
         """The overhead camera as a :class:`PinholeCamera` (its pose in the world)."""

@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 
 from robots.baxter_joints import ARMS, FINGER_OPEN, finger_positions
+from robots.checks import ArgumentValueError
 from robots.contacts import Contact, read_contacts
 from robots.mujoco_baxter import gripper_actuator_name, joint_qpos_indices
 
@@ -130,11 +131,11 @@ class Simulation:
     def _check_vector(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
         vector = np.asarray(q, dtype=float)
         if vector.shape != (len(self.joint_names),):
-            raise ValueError(
+            raise ArgumentValueError(
                 f"joint vector must have shape ({len(self.joint_names)},), got {vector.shape}"
             )
         if not np.all(np.isfinite(vector)):
-            raise ValueError("joint vector contains non-finite values")
+            raise ArgumentValueError("joint vector contains non-finite values")
         return vector
 
     def set_joint_positions(self, q: np.ndarray | Sequence[float]) -> None:
@@ -158,7 +159,7 @@ class Simulation:
         """World pose (4, 4) of a site, e.g. ``grasp_site_name("left")``."""
         site_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, site)
         if site_id < 0:
-            raise ValueError(f"the MuJoCo model has no site named {site!r}")
+            raise ArgumentValueError(f"the MuJoCo model has no site named {site!r}")
         pose = np.eye(4)
         pose[:3, :3] = self.data.site_xmat[site_id].reshape(3, 3)
         pose[:3, 3] = self.data.site_xpos[site_id]
@@ -167,7 +168,7 @@ class Simulation:
     def set_gripper(self, arm: str, opening: float) -> None:
         """Command a gripper: 0 closed, 1 fully open (takes effect as the simulation steps)."""
         if arm not in ARMS:
-            raise ValueError(f"unknown arm {arm!r}; expected one of {ARMS}")
+            raise ArgumentValueError(f"unknown arm {arm!r}; expected one of {ARMS}")
         left_finger, _ = finger_positions(opening)
         actuator = mujoco.mj_name2id(
             self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, gripper_actuator_name(arm)
@@ -183,7 +184,7 @@ class Simulation:
     def step(self, n: int = 1) -> None:
         """Advance ``n`` time steps; raise :class:`SimulationError` if the state diverges."""
         if n < 0:
-            raise ValueError(f"number of steps must be >= 0, got {n}")
+            raise ArgumentValueError(f"number of steps must be >= 0, got {n}")
         for _ in range(n):
             counts = divergence_counts(self.data)
             time = self.time
@@ -226,15 +227,17 @@ class Simulation:
         names = list(joint_names)
         unknown = [name for name in names if name not in self.joint_names]
         if unknown:
-            raise ValueError(f"trajectory names joints the simulation does not drive: {unknown}")
+            raise ArgumentValueError(
+                f"trajectory names joints the simulation does not drive: {unknown}"
+            )
         if t.ndim != 1 or len(t) < 2 or t[0] != 0.0 or np.any(np.diff(t) <= 0):
-            raise ValueError("times must be a strictly increasing vector starting at 0")
+            raise ArgumentValueError("times must be a strictly increasing vector starting at 0")
         if q.shape != (len(t), len(names)) or not np.all(np.isfinite(q)):
-            raise ValueError(f"positions must be finite with shape {(len(t), len(names))}")
+            raise ArgumentValueError(f"positions must be finite with shape {(len(t), len(names))}")
         columns = np.array([self.joint_names.index(name) for name in names])
         actuators = self._actuator[columns]
         if np.any(actuators < 0):
-            raise ValueError("trajectory includes a joint without an actuator")
+            raise ArgumentValueError("trajectory includes a joint without an actuator")
         slopes = np.diff(q, axis=0) / np.diff(t)[:, None]
         dt = self.model.opt.timestep
         steps = int(np.floor(t[-1] / dt + 1e-9))

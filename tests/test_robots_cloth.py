@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from robots.baxter import load_baxter
+from robots.checks import StateError
 from robots.cloth import (
     Cloth,
     ClothSolver,
@@ -347,7 +348,7 @@ def test_grasped_vertices_follow_the_gripper_and_are_released(cache, full):
     assert np.max(np.linalg.norm(drift, axis=1)) < 0.003
     lifted_z = cloth.vertices()[held][:, 2]
     assert np.min(lifted_z) > TABLE_Z + 0.15
-    with pytest.raises(ValueError, match="already holds"):
+    with pytest.raises(StateError, match="already holds"):
         cloth.grasp("left", sim.site_pose(site))
     assert cloth.release("left") == held
     sim.set_gripper("left", 1.0)

@@ -13,6 +13,7 @@ from tqdm import tqdm
 
 from graphcloth.datasets.storage import pack_graphs, unpack_graphs
 from graphcloth.graphs import GraphKind, contour_graph, skeleton_graph, to_pyg
+from robots.checks import ArgumentValueError
 
 # 2: edge lengths moved from ``edge_weight`` to ``edge_attr`` (2E, 1), the PyG convention.
 FORMAT_VERSION = 2
@@ -61,7 +62,7 @@ class GarmentCollection:
             return self.skeletons
         if kind == GraphKind.CONTOUR:
             return self.contours
-        raise ValueError(f"graph kind must be 'skeleton' or 'contour', got {kind!r}")
+        raise ArgumentValueError(f"graph kind must be 'skeleton' or 'contour', got {kind!r}")
 
     def save(self, path: str | Path) -> None:
         """Write the collection as one file of plain tensors (loadable with weights_only)."""
@@ -86,7 +87,7 @@ class GarmentCollection:
     def load(cls, path: str | Path) -> GarmentCollection:
         payload = torch.load(Path(path), weights_only=True)
         if payload.get("version") != FORMAT_VERSION:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"{path} has cache format {payload.get('version')}, not {FORMAT_VERSION}"
             )
         return cls(
@@ -127,7 +128,7 @@ def build_collection(
 ) -> GarmentCollection:
     """Collection from ``(image RGB (H, W, 3) uint8, mask (H, W) bool, category)`` samples."""
     if len(samples) == 0:
-        raise ValueError("no garment samples to build a collection from")
+        raise ArgumentValueError("no garment samples to build a collection from")
     label_of = {name: i for i, name in enumerate(categories)}
     images, masks, labels, skeletons, contours = [], [], [], [], []
     for image, mask, category in tqdm(samples, desc="garment graphs", disable=not progress):

@@ -20,6 +20,9 @@ from tqdm import tqdm
 
 from graphcloth.datasets.collection import GarmentCollection, build_collection
 from graphcloth.garments import REP_FASHION_CATEGORIES
+from graphcloth.io import ImageReadError
+from graphcloth.masks import MaskError
+from robots.checks import ArgumentValueError
 
 # DeepFashion2 category ids of the 9 kept categories; 3 (short sleeve outwear), 6 (sling),
 # 11 (long sleeve dress) and 13 (sling dress) are removed.
@@ -58,7 +61,7 @@ def keeps_item(item: dict) -> bool:
     """
     missing = [key for key in (*SUBSET_RULE, "category_id") if key not in item]
     if missing:
-        raise ValueError(f"annotation item lacks {', '.join(missing)}")
+        raise ArgumentValueError(f"annotation item lacks {', '.join(missing)}")
     if int(item["category_id"]) not in CATEGORY_OF_ID:
         return False
     return all(int(item[key]) == value for key, value in SUBSET_RULE.items())
@@ -69,10 +72,10 @@ def _polygons(item: dict, source: Path) -> tuple[np.ndarray, ...]:
     for flat in item.get("segmentation") or []:
         points = np.asarray(flat, np.float64)
         if points.size < 6 or points.size % 2:
-            raise ValueError(f"{source}: a segmentation polygon needs >= 3 (x, y) points")
+            raise ArgumentValueError(f"{source}: a segmentation polygon needs >= 3 (x, y) points")
         polygons.append(points.reshape(-1, 2))
     if not polygons:
-        raise ValueError(f"{source}: item has no segmentation polygon")
+        raise ArgumentValueError(f"{source}: item has no segmentation polygon")
     return tuple(polygons)
 
 
@@ -81,7 +84,7 @@ def subset_items(split_dir: str | Path) -> Iterator[DeepFashion2Item]:
     split_dir = Path(split_dir)
     annos = split_dir / "annos"
     if not annos.is_dir():
-        raise ValueError(f"{split_dir} has no 'annos' folder (not a DeepFashion2 split)")
+        raise FileNotFoundError(f"{split_dir} has no 'annos' folder (not a DeepFashion2 split)")
     for anno_path in sorted(annos.glob("*.json")):
         document = json.loads(anno_path.read_text())
         image_path = split_dir / "image" / f"{anno_path.stem}.jpg"
@@ -114,7 +117,7 @@ def crop_to_square(
     """
     rows, cols = np.nonzero(mask)
     if len(rows) == 0:
-        raise ValueError("garment mask is empty")
+        raise MaskError("garment mask is empty")
     top, bottom, left, right = rows.min(), rows.max() + 1, cols.min(), cols.max() + 1
     crop_image, crop_mask = image[top:bottom, left:right], mask[top:bottom, left:right]
     inner = size * (1.0 - 2 * margin)
@@ -136,7 +139,7 @@ def load_item(item: DeepFashion2Item, *, size: int) -> GarmentImage:
     """RGB image (size, size, 3) uint8 and mask (size, size) bool of one item."""
     bgr = cv2.imread(str(item.image_path), cv2.IMREAD_COLOR)
     if bgr is None:
-        raise ValueError(f"cannot read image {item.image_path}")
+        raise ImageReadError(f"cannot read image {item.image_path}")
     image = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
     mask = np.zeros(image.shape[:2], np.uint8)
     cv2.fillPoly(mask, [np.rint(p).astype(np.int32) for p in item.polygons], 1)
@@ -168,7 +171,7 @@ def deepfashion2_rep_fashion(
             samples.append((loaded.image, loaded.mask, item.category))
             is_test.append(test)
     if not samples:
-        raise ValueError("no DeepFashion2 item matches the Rep-fashion subset rule")
+        raise ArgumentValueError("no DeepFashion2 item matches the Rep-fashion subset rule")
     collection = build_collection(
         samples, REP_FASHION_CATEGORIES, is_test, contour_nodes=contour_nodes, progress=progress
     )

@@ -8,6 +8,8 @@ import numpy as np
 import torch
 from torch_geometric.data import Data
 
+from robots.checks import ArgumentValueError
+
 
 def _offsets(counts: Sequence[int]) -> torch.Tensor:
     return torch.from_numpy(np.concatenate([[0], np.cumsum(counts)]).astype(np.int64))
@@ -16,7 +18,7 @@ def _offsets(counts: Sequence[int]) -> torch.Tensor:
 def pack_graphs(graphs: Sequence[Data]) -> dict[str, object]:
     """Concatenate garment graphs (the :mod:`graphcloth.graphs.pyg` fields) into flat tensors."""
     if len(graphs) == 0:
-        raise ValueError("no graphs to pack")
+        raise ArgumentValueError("no graphs to pack")
     paths = [list(g.edge_path) if g.get("edge_path") is not None else [] for g in graphs]
     flat_paths = [np.asarray(p, np.int64).reshape(-1, 2) for graph in paths for p in graph]
     return {

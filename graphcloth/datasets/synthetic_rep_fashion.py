@@ -10,6 +10,7 @@ from tqdm import tqdm
 from graphcloth.datasets.collection import GarmentCollection, build_collection
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
 from graphcloth.randomness import as_seed
+from robots.checks import ArgumentValueError
 
 
 def rep_fashion_cache_path(
@@ -61,11 +62,13 @@ def rep_fashion(
         Show progress bars while generating.
     """
     if per_category < 2:
-        raise ValueError(f"per_category must be >= 2 (train and test samples), got {per_category}")
+        raise ArgumentValueError(
+            f"per_category must be >= 2 (train and test samples), got {per_category}"
+        )
     if not 0.0 < test_fraction < 1.0:
-        raise ValueError(f"test_fraction must be in (0, 1), got {test_fraction}")
+        raise ArgumentValueError(f"test_fraction must be in (0, 1), got {test_fraction}")
     if image_size < 32:
-        raise ValueError(f"image_size must be >= 32 pixels, got {image_size}")
+        raise ArgumentValueError(f"image_size must be >= 32 pixels, got {image_size}")
     path = rep_fashion_cache_path(
         root,
         per_category=per_category,

@@ -20,6 +20,7 @@ import numpy as np
 from gymnasium import spaces
 
 from planners.task import Step, Target
+from robots.checks import ArgumentValueError
 
 __all__ = ["NO_NODE", "GarmentEnv", "StepOutcome"]
 
@@ -100,23 +101,27 @@ class GarmentEnv(gymnasium.Env, ABC):
         from graphcloth.pipeline.workcell import pipeline_workcell
 
         if category not in CATEGORIES:
-            raise ValueError(f"unknown category {category!r}; expected one of {sorted(CATEGORIES)}")
+            raise ArgumentValueError(
+                f"unknown category {category!r}; expected one of {sorted(CATEGORIES)}"
+            )
         if state not in GARMENT_STATES:
-            raise ValueError(f"state must be one of {GARMENT_STATES}, got {state!r}")
+            raise ArgumentValueError(f"state must be one of {GARMENT_STATES}, got {state!r}")
         if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
-            raise ValueError(f"max_steps must be an integer >= 1, got {max_steps!r}")
+            raise ArgumentValueError(f"max_steps must be an integer >= 1, got {max_steps!r}")
         if len(image_size) != 2 or any(
             isinstance(s, bool) or not isinstance(s, int) or s < 16 for s in image_size
         ):
-            raise ValueError(
+            raise ArgumentValueError(
                 f"image_size must be (width, height), integers >= 16, got {image_size}"
             )
         options = dict(scene_options or {})
         for name in ("category", "seed", "state", "image_size"):
             if name in options:
-                raise ValueError(f"scene_options cannot set {name!r}: it is an argument of the env")
+                raise ArgumentValueError(
+                    f"scene_options cannot set {name!r}: it is an argument of the env"
+                )
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"render_mode must be one of {self.metadata['render_modes']} or None, got "
                 f"{render_mode!r}"
             )
@@ -186,7 +191,9 @@ class GarmentEnv(gymnasium.Env, ABC):
         options = dict(options or {})
         unknown = sorted(set(options) - {"category", "state"})
         if unknown:
-            raise ValueError(f"unknown reset option(s) {unknown}; expected category and state")
+            raise ArgumentValueError(
+                f"unknown reset option(s) {unknown}; expected category and state"
+            )
         category = options.get("category", self.category)
         state = options.get("state", self.state)
         self._check_state(state)
@@ -300,20 +307,20 @@ class GarmentEnv(gymnasium.Env, ABC):
         from graphcloth.pipeline.scene import GARMENT_STATES
 
         if state not in GARMENT_STATES:
-            raise ValueError(f"state must be one of {GARMENT_STATES}, got {state!r}")
+            raise ArgumentValueError(f"state must be one of {GARMENT_STATES}, got {state!r}")
 
     def _pixels(self, action: np.ndarray) -> tuple[tuple[float, float], tuple[float, float]]:
         """The pick and place pixels of a valid action."""
         values = np.asarray(action, dtype=float)
         if values.shape != (4,):
-            raise ValueError(
+            raise ArgumentValueError(
                 f"an action is [pick_x, pick_y, place_x, place_y], got shape {values.shape}"
             )
         if not np.all(np.isfinite(values)):
-            raise ValueError(f"action must be finite, got {values}")
+            raise ArgumentValueError(f"action must be finite, got {values}")
         high = self.action_space.high
         if np.any(values < 0) or np.any(values > high):
-            raise ValueError(
+            raise ArgumentValueError(
                 f"action {values.tolist()} lies outside the image: x in [0, {high[0]:g}], "
                 f"y in [0, {high[1]:g}] pixels"
             )

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from graphcloth.envs.base import GarmentEnv, StepOutcome
+from robots.checks import ArgumentTypeError, ArgumentValueError, StateError
 
 __all__ = ["GarmentFlattenEnv"]
 
@@ -62,9 +63,9 @@ class GarmentFlattenEnv(GarmentEnv):
 
         config = FlattenConfig() if config is None else config
         if not isinstance(config, FlattenConfig):
-            raise TypeError(f"config must be a FlattenConfig, got {type(config).__name__}")
+            raise ArgumentTypeError(f"config must be a FlattenConfig, got {type(config).__name__}")
         if not (isinstance(flat_error_px, int | float) and flat_error_px >= 0):
-            raise ValueError(f"flat_error_px must be a number >= 0, got {flat_error_px!r}")
+            raise ArgumentValueError(f"flat_error_px must be a number >= 0, got {flat_error_px!r}")
         self.config = config
         self.flat_error_px = float(flat_error_px)
         self.goal = None
@@ -95,7 +96,7 @@ class GarmentFlattenEnv(GarmentEnv):
         from planners.task import flatten_plan
 
         if self.scene is None:
-            raise ValueError("call reset() before planned_action()")
+            raise StateError("call reset() before planned_action()")
         plan = flatten_plan(
             self._contour(self.observation.mask), self.goal, max_steps=1, match=self.config.match
         )
@@ -104,7 +105,7 @@ class GarmentFlattenEnv(GarmentEnv):
     def _check_state(self, state: str) -> None:
         super()._check_state(state)
         if state == "flat":
-            raise ValueError(
+            raise ArgumentValueError(
                 "a flatten episode cannot start flat (its error e_0 = 0 leaves the score "
                 "undefined): use state 'displaced' or 'crumpled'"
             )
@@ -124,7 +125,7 @@ class GarmentFlattenEnv(GarmentEnv):
         self.goal = self._contour(self.scene.flat_mask)
         error = flatten_error(self._contour(self.observation.mask), self.goal)
         if error == 0:
-            raise ValueError("the garment starts exactly flat (e_0 = 0): the score is undefined")
+            raise StateError("the garment starts exactly flat (e_0 = 0): the score is undefined")
         self.errors = [error]
         return {"error_px": error, "score": 0.0}
 

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from graphcloth.envs.base import GarmentEnv, StepOutcome
+from robots.checks import ArgumentTypeError, StateError
 
 __all__ = ["GarmentFoldEnv"]
 
@@ -55,7 +56,7 @@ class GarmentFoldEnv(GarmentEnv):
 
         config = FoldConfig() if config is None else config
         if not isinstance(config, FoldConfig):
-            raise TypeError(f"config must be a FoldConfig, got {type(config).__name__}")
+            raise ArgumentTypeError(f"config must be a FoldConfig, got {type(config).__name__}")
         self.config = config
         self.plan = None
         self._plan_category: str | None = None
@@ -83,7 +84,7 @@ class GarmentFoldEnv(GarmentEnv):
             No skeleton or no fold plan on the first view.
         """
         if self.scene is None:
-            raise ValueError("call reset() before planned_action()")
+            raise StateError("call reset() before planned_action()")
         if self.plan is None:
             from graphcloth.planning import fold_skeleton
             from planners.task import fold_plan
@@ -91,7 +92,7 @@ class GarmentFoldEnv(GarmentEnv):
             skeleton = fold_skeleton(self._first_mask, category=self._plan_category)
             self.plan = fold_plan(skeleton, category=self._plan_category, up=self.config.up)
         if self.steps_taken >= len(self.plan.steps):
-            raise ValueError(f"the fold plan has {len(self.plan.steps)} steps and all were taken")
+            raise StateError(f"the fold plan has {len(self.plan.steps)} steps and all were taken")
         return self._plan_action(self.plan.steps[self.steps_taken])
 
     def _step_options(self):

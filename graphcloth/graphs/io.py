@@ -32,6 +32,7 @@ from planners.task.schema import (
     GraphKind,
     NodeKind,
 )
+from robots.checks import ArgumentTypeError
 
 __all__ = [
     "GRAPH_SCHEMA",
@@ -57,7 +58,7 @@ def graph_to_json(graph: nx.Graph) -> dict[str, Any]:
         It lacks ``image_size`` or ``kind``, or a node lacks ``pos`` or ``kind``.
     """
     if not isinstance(graph, nx.Graph):
-        raise TypeError(f"graph must be a networkx.Graph, got {type(graph).__name__}")
+        raise ArgumentTypeError(f"graph must be a networkx.Graph, got {type(graph).__name__}")
     try:
         return _to_json(graph)
     except (KeyError, TypeError, ValueError) as error:

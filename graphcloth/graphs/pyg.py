@@ -39,6 +39,7 @@ from planners.task.schema import (
     GraphKind,
     NodeKind,
 )
+from robots.checks import ArgumentTypeError
 
 __all__ = ["from_pyg", "to_pyg"]
 
@@ -110,7 +111,7 @@ def from_pyg(data: Data) -> nx.Graph:
         if getattr(data, field, None) is None
     ]
     if not isinstance(data, Data) or missing:
-        raise TypeError(
+        raise ArgumentTypeError(
             f"data must be a torch_geometric Data with the fields of to_pyg; missing {missing}"
         )
     width, height = (int(v) for v in data.image_size.reshape(-1)[:2])

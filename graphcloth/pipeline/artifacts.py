@@ -22,6 +22,7 @@ from graphcloth.pipeline.results import EpisodeResult
 from graphcloth.pipeline.runner import PerceptionRecord
 from graphcloth.pipeline.scene import VIDEO_CAMERA, GarmentScene
 from graphcloth.pipeline.video import VideoWriter, side_by_side
+from robots.checks import ArgumentTypeError, ArgumentValueError
 
 __all__ = ["EpisodeRecorder", "RobotView", "VideoFraming", "frame_video_camera"]
 
@@ -52,11 +53,13 @@ class VideoFraming:
 
     def __post_init__(self) -> None:
         if len(self.offset) != 3 or not np.linalg.norm(self.offset) > 0:
-            raise ValueError(f"offset must be a non-zero 3-vector, got {self.offset}")
+            raise ArgumentValueError(f"offset must be a non-zero 3-vector, got {self.offset}")
         if not 0 < self.fovy < 180:
-            raise ValueError(f"fovy must lie in (0, 180) degrees, got {self.fovy}")
+            raise ArgumentValueError(f"fovy must lie in (0, 180) degrees, got {self.fovy}")
         if len(self.size) != 2 or any(s < 2 or s % 2 for s in self.size):
-            raise ValueError(f"size must be (width, height), both even and >= 2, got {self.size}")
+            raise ArgumentValueError(
+                f"size must be (width, height), both even and >= 2, got {self.size}"
+            )
 
 
 def frame_video_camera(scene: GarmentScene, framing: VideoFraming) -> None:
@@ -98,7 +101,7 @@ class RobotView:
         width, height = self.framing.size
         limit = (model.vis.global_.offwidth, model.vis.global_.offheight)
         if width > limit[0] or height > limit[1]:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"the scene renders offscreen at most {limit[0]}x{limit[1]} pixels, asked for "
                 f"{width}x{height}: make the scene with a video_size at least this large"
             )
@@ -189,10 +192,10 @@ class EpisodeRecorder:
             self._render = self._view
         elif callable(source):
             if framing is not None:
-                raise ValueError("framing applies to a scene, not to a render callable")
+                raise ArgumentValueError("framing applies to a scene, not to a render callable")
             self._render = source
         else:
-            raise TypeError(f"source must be a GarmentScene or a callable, got {source!r}")
+            raise ArgumentTypeError(f"source must be a GarmentScene or a callable, got {source!r}")
 
     def frame(self) -> None:
         """Render and encode one video frame (nothing before :meth:`watch`)."""

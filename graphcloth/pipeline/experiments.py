@@ -27,6 +27,7 @@ from graphcloth.learn.reports import markdown_table, write_csv
 from graphcloth.pipeline.config import FlattenConfig, FoldConfig
 from graphcloth.pipeline.provenance import provenance
 from graphcloth.trials import Trial, TrialRecord, TrialRun, TrialRunner
+from robots.checks import ArgumentValueError
 
 __all__ = [
     "FLATTEN_COLUMNS",
@@ -69,7 +70,7 @@ class SimulationTrials:
 
     def __post_init__(self) -> None:
         if self.trials < 1 or self.flatten_steps < 1:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"trials and flatten_steps must be >= 1, got {self.trials} and {self.flatten_steps}"
             )
 
@@ -87,7 +88,7 @@ def _first_seed(rng: int | np.random.Generator) -> int:
     if isinstance(rng, np.random.Generator):
         return int(rng.integers(2**31))
     if isinstance(rng, bool) or not isinstance(rng, int | np.integer) or rng < 0:
-        raise ValueError(f"rng must be a seed >= 0 or a numpy Generator, got {rng!r}")
+        raise ArgumentValueError(f"rng must be a seed >= 0 or a numpy Generator, got {rng!r}")
     return int(rng)
 
 

@@ -18,6 +18,7 @@ import networkx as nx
 import numpy as np
 
 from graphcloth.graphs import GraphError, contour_graph
+from graphcloth.masks import MaskError
 from graphcloth.pipeline.config import FlattenConfig
 from graphcloth.pipeline.perception import Observation, PerceptionError
 from graphcloth.pipeline.provenance import provenance
@@ -38,6 +39,7 @@ from planners.task import (
     match_nodes,
 )
 from planners.timing import timed
+from robots.checks import ArgumentTypeError, ArgumentValueError
 
 __all__ = ["run_flatten_episode"]
 
@@ -72,10 +74,10 @@ def run_flatten_episode(
     """
     config = FlattenConfig() if config is None else config
     if not isinstance(config, FlattenConfig):
-        raise TypeError(f"config must be a FlattenConfig, got {type(config).__name__}")
+        raise ArgumentTypeError(f"config must be a FlattenConfig, got {type(config).__name__}")
     target_mask = scene.flat_mask if target is None else np.asarray(target)
     if target_mask.dtype != bool or target_mask.shape != scene.flat_mask.shape:
-        raise ValueError(
+        raise ArgumentValueError(
             f"target must be a bool mask of shape {scene.flat_mask.shape}, got "
             f"{target_mask.dtype} {target_mask.shape}"
         )
@@ -120,7 +122,7 @@ class _FlattenTask:
         try:
             self.goal = self._contour(self.target_mask)
         except GraphError as error:
-            raise ValueError(f"the target mask has no usable contour: {error}") from error
+            raise MaskError(f"the target mask has no usable contour: {error}") from error
         return True
 
     def run_step(self, k: int, result: EpisodeResult) -> StepResult | None:

@@ -26,6 +26,7 @@ from graphcloth.planning import fold_skeleton
 from planners.motion.ompl_planning import ompl_seed
 from planners.task import Plan, PlanError, Step, fold_plan
 from planners.timing import timed
+from robots.checks import ArgumentTypeError
 
 __all__ = ["run_fold_episode"]
 
@@ -64,7 +65,7 @@ def run_fold_episode(
     """
     config = FoldConfig() if config is None else config
     if not isinstance(config, FoldConfig):
-        raise TypeError(f"config must be a FoldConfig, got {type(config).__name__}")
+        raise ArgumentTypeError(f"config must be a FoldConfig, got {type(config).__name__}")
     result = EpisodeResult(
         "fold", category, policy=config.on_failure, place_radius_m=config.place_radius
     )

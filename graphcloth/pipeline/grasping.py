@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 __all__ = ["GraspTargets", "choose_arm", "grasp_targets"]
 
 #: Lowest height of the grasp frame above the table top at which Baxter's fingertips stay clear
@@ -72,9 +74,9 @@ def grasp_targets(
     pick = np.asarray(pick_surface, dtype=float)
     place = np.asarray(place_surface, dtype=float)
     if pick.shape != (3,) or place.shape != (3,) or not np.all(np.isfinite([*pick, *place])):
-        raise ValueError("pick and place surface points must be finite 3-vectors")
+        raise ArgumentValueError("pick and place surface points must be finite 3-vectors")
     if pinch_depth < 0 or release_height < 0:
-        raise ValueError(
+        raise ArgumentValueError(
             f"pinch_depth and release_height must be >= 0, got {pinch_depth}, {release_height}"
         )
     lowest = table_top_z + MIN_GRASP_HEIGHT
@@ -84,5 +86,5 @@ def grasp_targets(
     place_target = np.array([place[0], place[1], place_z])
     chosen = choose_arm(pick, place) if arm is None else arm
     if chosen not in ("left", "right"):
-        raise ValueError(f"arm must be 'left' or 'right', got {chosen!r}")
+        raise ArgumentValueError(f"arm must be 'left' or 'right', got {chosen!r}")
     return GraspTargets(pick_target, place_target, chosen)

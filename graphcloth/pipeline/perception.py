@@ -13,6 +13,7 @@ import numpy as np
 
 from graphcloth.masks import MaskError, garment_mask
 from robots.camera import PinholeCamera
+from robots.checks import ArgumentValueError
 from robots.scene import Table
 
 __all__ = [
@@ -68,10 +69,10 @@ def table_region(
         Row and column ranges, clipped to the image.
     """
     if margin < 0:
-        raise ValueError(f"margin must be >= 0, got {margin}")
+        raise ArgumentValueError(f"margin must be >= 0, got {margin}")
     (x0, x1), (y0, y1) = table.x_range, table.y_range
     if x1 - x0 <= 2 * margin or y1 - y0 <= 2 * margin:
-        raise ValueError(f"margin {margin} m leaves nothing of the table top")
+        raise ArgumentValueError(f"margin {margin} m leaves nothing of the table top")
     corners = np.array(
         [
             [x, y, table.top_z]
@@ -152,7 +153,7 @@ def surface_point(
         World point, metres.
     """
     if window < 1 or window % 2 == 0:
-        raise ValueError(f"window must be a positive odd number, got {window}")
+        raise ArgumentValueError(f"window must be a positive odd number, got {window}")
     height, width = observation.mask.shape
     x, y = float(xy[0]), float(xy[1])
     if not (-0.5 < x < width - 0.5 and -0.5 < y < height - 0.5):

@@ -20,6 +20,7 @@ from graphcloth.pipeline.scoring import covered_area
 from graphcloth.pipeline.workcell import VIDEO_CAMERA, pipeline_spec, pipeline_workcell
 from planners.motion import MotionPlanner
 from robots.baxter import ARMS, PARKED_POSE, arm_joint_names, load_baxter
+from robots.checks import ArgumentValueError
 from robots.cloth import Cloth, ClothSolver, Fabric, add_garment, crumple, drag, settle
 from robots.mujoco_baxter import grasp_site_name
 from robots.rendering import CameraRenderer
@@ -82,13 +83,17 @@ class SceneConfig:
 
     def __post_init__(self) -> None:
         if self.state not in GARMENT_STATES:
-            raise ValueError(f"garment state must be one of {GARMENT_STATES}, got {self.state!r}")
+            raise ArgumentValueError(
+                f"garment state must be one of {GARMENT_STATES}, got {self.state!r}"
+            )
         if not self.scale > 0:
-            raise ValueError(f"scale must be positive, got {self.scale}")
+            raise ArgumentValueError(f"scale must be positive, got {self.scale}")
         if not self.max_half_length > 0:
-            raise ValueError(f"max_half_length must be positive, got {self.max_half_length}")
+            raise ArgumentValueError(
+                f"max_half_length must be positive, got {self.max_half_length}"
+            )
         if self.seed < 0:
-            raise ValueError(f"seed must be >= 0, got {self.seed}")
+            raise ArgumentValueError(f"seed must be >= 0, got {self.seed}")
 
 
 def _parked_full_q(robot) -> np.ndarray:

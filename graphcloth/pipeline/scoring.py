@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 __all__ = ["DEFAULT_PLACE_RADIUS", "covered_area", "placement_error"]
 
 #: Radius (metres) within which a folded node counts as placed on its target. 3 cm is about
@@ -27,7 +29,9 @@ def placement_error(vertex: np.ndarray, target: np.ndarray) -> float:
     """
     a, b = np.asarray(vertex, float), np.asarray(target, float)
     if a.shape != (3,) or b.shape != (3,):
-        raise ValueError(f"vertex and target must be 3-vectors, got {a.shape} and {b.shape}")
+        raise ArgumentValueError(
+            f"vertex and target must be 3-vectors, got {a.shape} and {b.shape}"
+        )
     return float(np.hypot(*(a[:2] - b[:2])))
 
 
@@ -55,11 +59,11 @@ def covered_area(vertices: np.ndarray, *, cell: float = 0.005, radius: float = 0
     """
     points = np.asarray(vertices, float)
     if points.ndim != 2 or points.shape[1] != 3 or len(points) == 0:
-        raise ValueError(f"vertices must have shape (N, 3) with N >= 1, got {points.shape}")
+        raise ArgumentValueError(f"vertices must have shape (N, 3) with N >= 1, got {points.shape}")
     if not np.all(np.isfinite(points)):
-        raise ValueError("vertices must be finite")
+        raise ArgumentValueError("vertices must be finite")
     if not (cell > 0 and radius > 0):
-        raise ValueError(f"cell and radius must be positive, got {cell}, {radius}")
+        raise ArgumentValueError(f"cell and radius must be positive, got {cell}, {radius}")
     xy = points[:, :2]
     origin = xy.min(axis=0) - radius
     shape = np.ceil((xy.max(axis=0) + radius - origin) / cell).astype(int) + 1

@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from graphcloth.pipeline.store_config import StoreConfig
+from robots.checks import ArgumentValueError
 
 __all__ = [
     "FULL_STORAGE",
@@ -74,7 +75,7 @@ class StorageSize:
 
     def __post_init__(self) -> None:
         if self.trials < 1 or not 1 <= self.items <= 7:
-            raise ValueError(f"need trials >= 1 and 1 <= items <= 7, got {self}")
+            raise ArgumentValueError(f"need trials >= 1 and 1 <= items <= 7, got {self}")
 
 
 #: The study's size: 50 trials per row of the 7-item reference pile.
@@ -162,7 +163,7 @@ def storage_experiment(
     from graphcloth.pipeline.storing import run_store_episode
 
     if rng < 0:
-        raise ValueError(f"the experiment seed must be >= 0, got {rng}")
+        raise ArgumentValueError(f"the experiment seed must be >= 0, got {rng}")
     segmenters = dict(segmenters or {})
     base = StoreConfig() if config is None else config
     base = replace(base, items=size.items, edge_length=size.edge_length, image_size=size.image_size)
@@ -192,7 +193,7 @@ def storage_experiment(
             continue
         rows.append(_row("1", name, "wrinkles", run_row(name, "wrinkles", name), study))
     if not available(strategy_segmentation):
-        raise ValueError(
+        raise ArgumentValueError(
             f"Table 2's segmentation {strategy_segmentation!r} is neither given in segmenters "
             f"nor one of {SEGMENTATIONS}"
         )

@@ -7,6 +7,8 @@ from typing import Any
 
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 __all__ = ["SEGMENTATIONS", "StoreConfig"]
 
 #: Segmentations a storage episode runs by name: skimage's Felzenszwalb graph segmentation
@@ -92,9 +94,9 @@ class StoreConfig:
 
     def __post_init__(self) -> None:
         if not 1 <= self.items <= 7:
-            raise ValueError(f"items must be in 1..7, got {self.items}")
+            raise ArgumentValueError(f"items must be in 1..7, got {self.items}")
         if self.segmentation not in SEGMENTATIONS:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"segmentation must be one of {SEGMENTATIONS}, got {self.segmentation!r}"
             )
         for name in (
@@ -107,21 +109,21 @@ class StoreConfig:
         ):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0.0):
-                raise ValueError(f"{name} must be positive, got {value}")
+                raise ArgumentValueError(f"{name} must be positive, got {value}")
         if not (np.isfinite(self.pinch_depth) and self.pinch_depth >= 0.0):
-            raise ValueError(f"pinch_depth must be >= 0, got {self.pinch_depth}")
+            raise ArgumentValueError(f"pinch_depth must be >= 0, got {self.pinch_depth}")
         if not 0.0 < self.stored_share <= 1.0:
-            raise ValueError(f"stored_share must be in (0, 1], got {self.stored_share}")
+            raise ArgumentValueError(f"stored_share must be in (0, 1], got {self.stored_share}")
         if self.max_attempts is not None and self.max_attempts < 1:
-            raise ValueError(f"max_attempts must be >= 1, got {self.max_attempts}")
+            raise ArgumentValueError(f"max_attempts must be >= 1, got {self.max_attempts}")
         if self.min_area_px < 1 or self.seed < 0:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"need min_area_px >= 1 and seed >= 0, got {self.min_area_px}, {self.seed}"
             )
         for name in ("image_size", "video_size"):
             width, height = getattr(self, name)
             if width < 32 or height < 32:
-                raise ValueError(f"{name} must be at least 32x32, got {(width, height)}")
+                raise ArgumentValueError(f"{name} must be at least 32x32, got {(width, height)}")
 
     @property
     def attempts(self) -> int:
@@ -142,7 +144,9 @@ class StoreConfig:
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(values) - known)
         if unknown:
-            raise ValueError(f"unknown StoreConfig fields {unknown}; known: {sorted(known)}")
+            raise ArgumentValueError(
+                f"unknown StoreConfig fields {unknown}; known: {sorted(known)}"
+            )
         changes = dict(values)
         for name in ("image_size", "video_size", "staging_xy"):
             if name in changes:

@@ -12,6 +12,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from robots.checks import ArgumentValueError, StateError
+
 __all__ = ["VideoError", "VideoWriter", "side_by_side"]
 
 
@@ -78,10 +80,10 @@ class VideoWriter:
 
     def __init__(self, path: str | Path, *, fps: float = 10.0) -> None:
         if isinstance(fps, bool) or not isinstance(fps, int | float) or not fps > 0:
-            raise ValueError(f"fps must be a positive number, got {fps!r}")
+            raise ArgumentValueError(f"fps must be a positive number, got {fps!r}")
         self.path = Path(path)
         if self.path.suffix.lower() != ".mp4":
-            raise ValueError(f"video path must end in .mp4, got {self.path}")
+            raise ArgumentValueError(f"video path must end in .mp4, got {self.path}")
         self.fps = float(fps)
         self.frame_count = 0
         self.size: tuple[int, int] | None = None
@@ -97,19 +99,23 @@ class VideoWriter:
             RGB; H and W even (yuv420p), the same for every frame.
         """
         if self._closed:
-            raise ValueError(f"the video {self.path} is closed")
+            raise StateError(f"the video {self.path} is closed")
         frame = np.asarray(frame)
         if frame.ndim != 3 or frame.shape[2] != 3 or frame.dtype != np.uint8:
-            raise ValueError(f"frames must be (H, W, 3) uint8 RGB, got {frame.dtype} {frame.shape}")
+            raise ArgumentValueError(
+                f"frames must be (H, W, 3) uint8 RGB, got {frame.dtype} {frame.shape}"
+            )
         height, width = frame.shape[:2]
         if self.size is None:
             if width % 2 or height % 2:
-                raise ValueError(f"H.264 yuv420p frames need even sides, got {width}x{height}")
+                raise ArgumentValueError(
+                    f"H.264 yuv420p frames need even sides, got {width}x{height}"
+                )
             self.path.parent.mkdir(parents=True, exist_ok=True)
             self._frames = _ffmpeg_frames(self.path, (width, height), self.fps)
             self.size = (width, height)
         elif (width, height) != self.size:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"frame {self.frame_count} is {width}x{height}, expected "
                 f"{self.size[0]}x{self.size[1]}"
             )
@@ -148,7 +154,9 @@ def side_by_side(left: np.ndarray, right: np.ndarray) -> np.ndarray:
     """
     for name, image in (("left", left), ("right", right)):
         if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
-            raise ValueError(f"{name} must be (H, W, 3) uint8 RGB, got {image.dtype} {image.shape}")
+            raise ArgumentValueError(
+                f"{name} must be (H, W, 3) uint8 RGB, got {image.dtype} {image.shape}"
+            )
     height, width = left.shape[:2]
     scale = min(height / right.shape[0], width / right.shape[1])
     size = (max(int(round(right.shape[1] * scale)), 1), max(int(round(right.shape[0] * scale)), 1))

@@ -8,6 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
+from graphcloth.io import ImageReadError
+from robots.checks import ArgumentValueError
+
 
 @dataclass(frozen=True, eq=False)
 class PileScene:
@@ -34,14 +37,16 @@ class PileScene:
     def __post_init__(self) -> None:
         shape = self.rgb.shape[:2]
         if self.rgb.ndim != 3 or self.rgb.dtype != np.uint8:
-            raise ValueError(f"rgb must be (H, W, 3) uint8, got {self.rgb.dtype} {self.rgb.shape}")
+            raise ArgumentValueError(
+                f"rgb must be (H, W, 3) uint8, got {self.rgb.dtype} {self.rgb.shape}"
+            )
         if self.depth.shape != shape or self.instances.shape != shape:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"depth {self.depth.shape} and instances {self.instances.shape} must match rgb "
                 f"{shape}"
             )
         if self.instances.max(initial=0) > len(self.categories):
-            raise ValueError(
+            raise ArgumentValueError(
                 f"instances has label {self.instances.max()} but only {len(self.categories)} "
                 "categories"
             )
@@ -73,9 +78,9 @@ def load_piles(root: str | Path, *, split: str, limit: int | None = None) -> lis
     root = Path(root)
     manifest_path = root / "manifest.json"
     if not manifest_path.is_file():
-        raise ValueError(f"{root} has no manifest.json: not a pile dataset")
+        raise FileNotFoundError(f"{root} has no manifest.json: not a pile dataset")
     if split not in ("train", "val"):
-        raise ValueError(f"split must be 'train' or 'val', got {split!r}")
+        raise ArgumentValueError(f"split must be 'train' or 'val', got {split!r}")
     manifest = json.loads(manifest_path.read_text())
     entries = sorted(
         (e for e in manifest.get("entries", []) if e.get("split") == split),
@@ -84,13 +89,13 @@ def load_piles(root: str | Path, *, split: str, limit: int | None = None) -> lis
     if limit is not None:
         entries = entries[:limit]
     if not entries:
-        raise ValueError(f"{root} has no {split!r} scene")
+        raise FileNotFoundError(f"{root} has no {split!r} scene")
     scenes = []
     for entry in entries:
         folder = root / entry["path"]
         labels = cv2.imread(str(folder / "labels.png"), cv2.IMREAD_UNCHANGED)
         if labels is None:
-            raise ValueError(f"could not read {folder / 'labels.png'}")
+            raise ImageReadError(f"could not read {folder / 'labels.png'}")
         description = json.loads((folder / "scene.json").read_text())
         scenes.append(
             PileScene(

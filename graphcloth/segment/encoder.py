@@ -26,6 +26,8 @@ from pathlib import Path
 import torch
 from torch import nn
 
+from robots.checks import ArgumentValueError
+
 # ImageNet statistics, as DINO and timm normalise inputs.
 IMAGE_MEAN = (0.485, 0.456, 0.406)
 IMAGE_STD = (0.229, 0.224, 0.225)
@@ -48,11 +50,11 @@ class VitConfig:
 
     def __post_init__(self) -> None:
         if self.embed_dim % self.num_heads:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"embed_dim {self.embed_dim} must be divisible by num_heads {self.num_heads}"
             )
         if min(self.embed_dim, self.depth, self.num_heads, self.patch_size, self.grid) < 1:
-            raise ValueError(f"every ViT size must be positive, got {self}")
+            raise ArgumentValueError(f"every ViT size must be positive, got {self}")
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -148,9 +150,9 @@ class PatchEncoder(nn.Module):
         """Patch embeddings (B, D, H/16, W/16) of normalised (B, 3, H, W) images."""
         p = self.config.patch_size
         if images.ndim != 4 or images.shape[1] != 3:
-            raise ValueError(f"images must be (B, 3, H, W), got {tuple(images.shape)}")
+            raise ArgumentValueError(f"images must be (B, 3, H, W), got {tuple(images.shape)}")
         if images.shape[2] % p or images.shape[3] % p:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"image height and width must be multiples of {p}, got {tuple(images.shape[2:])}"
             )
         return self.patch_embed(images)
@@ -215,7 +217,7 @@ def load_dino_checkpoint(path: str | Path, *, key: str = "teacher") -> PatchEnco
     """
     path = Path(path)
     if not path.is_file():
-        raise ValueError(f"no checkpoint file at {path}")
+        raise FileNotFoundError(f"no checkpoint file at {path}")
     if path.suffix == ".safetensors":
         from safetensors.torch import load_file
 
@@ -233,7 +235,7 @@ def load_dino_checkpoint(path: str | Path, *, key: str = "teacher") -> PatchEnco
         if not name.startswith("head."):
             weights[name] = tensor
     if "pos_embed" not in weights or "patch_embed.proj.weight" not in weights:
-        raise ValueError(
+        raise ArgumentValueError(
             f"{path} has no ViT weights (expected pos_embed and patch_embed.proj.weight, got "
             f"{sorted(weights)[:5]}...)"
         )
@@ -254,5 +256,5 @@ def load_dino_checkpoint(path: str | Path, *, key: str = "teacher") -> PatchEnco
     try:
         encoder.load_state_dict(weights, strict=True)
     except RuntimeError as error:
-        raise ValueError(f"{path} does not fit a ViT of {config}: {error}") from None
+        raise ArgumentValueError(f"{path} does not fit a ViT of {config}: {error}") from None
     return encoder

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 from .data import PileScene
 from .interface import Segmenter
 from .metrics import score_image, summarise
@@ -213,10 +215,12 @@ def segmentation_experiment(
     from graphcloth.io import write_image
 
     if not train or not val:
-        raise ValueError(f"need training and validation scenes, got {len(train)} and {len(val)}")
+        raise ArgumentValueError(
+            f"need training and validation scenes, got {len(train)} and {len(val)}"
+        )
     names = {scene.name for scene in train}
     if any(scene.name in names for scene in val):
-        raise ValueError("a validation scene is also a training scene")
+        raise ArgumentValueError("a validation scene is also a training scene")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     methods = train_methods(

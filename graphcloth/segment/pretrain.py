@@ -24,6 +24,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from robots.checks import ArgumentValueError
+
 from .encoder import VIT_QUICK, PatchEncoder, VitConfig, load_dino_checkpoint, normalise_images
 
 
@@ -121,11 +123,13 @@ def pretrain_encoder(
     from tqdm import tqdm
 
     if not images:
-        raise ValueError("pretrain_encoder needs at least one image")
+        raise ArgumentValueError("pretrain_encoder needs at least one image")
     if config.crop % encoder_config.patch_size:
-        raise ValueError(f"crop {config.crop} must be a multiple of {encoder_config.patch_size}")
+        raise ArgumentValueError(
+            f"crop {config.crop} must be a multiple of {encoder_config.patch_size}"
+        )
     if not 0.0 < config.mask_ratio < 1.0:
-        raise ValueError(f"mask_ratio must be in (0, 1), got {config.mask_ratio}")
+        raise ArgumentValueError(f"mask_ratio must be in (0, 1), got {config.mask_ratio}")
     rng = np.random.default_rng(rng)
     torch.manual_seed(int(rng.integers(2**31)))
     model = MaskedImageModel(PatchEncoder(encoder_config))

@@ -28,6 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from robots.checks import ArgumentValueError
+
 
 @dataclass(frozen=True, eq=False)
 class PseudoLabels:
@@ -51,7 +53,7 @@ def patch_weights(distance: np.ndarray) -> np.ndarray:
     """``M_W = (e^-M_D - min e^-M_D) / max e^-M_D`` of an array of cosine distances ``M_D``."""
     distance = np.asarray(distance, dtype=np.float64)
     if distance.size == 0 or not np.all(np.isfinite(distance)):
-        raise ValueError("distance must be a non-empty array of finite values")
+        raise ArgumentValueError("distance must be a non-empty array of finite values")
     e = np.exp(-distance)
     return ((e - e.min()) / e.max()).astype(np.float32)
 
@@ -70,14 +72,14 @@ def cluster_patches(
     from sklearn.cluster import KMeans
 
     if features.ndim != 4:
-        raise ValueError(f"features must be (N, D, h, w), got {tuple(features.shape)}")
+        raise ArgumentValueError(f"features must be (N, D, h, w), got {tuple(features.shape)}")
     if clusters < 2:
-        raise ValueError(f"clusters must be >= 2, got {clusters}")
+        raise ArgumentValueError(f"clusters must be >= 2, got {clusters}")
     n, d, h, w = features.shape
     flat = torch.nn.functional.normalize(features.permute(0, 2, 3, 1).reshape(-1, d), dim=1)
     flat = flat.detach().cpu().numpy().astype(np.float32)
     if len(flat) < clusters:
-        raise ValueError(f"{len(flat)} patches cannot make {clusters} clusters")
+        raise ArgumentValueError(f"{len(flat)} patches cannot make {clusters} clusters")
     seed = int(np.random.default_rng(rng).integers(2**31))
     kmeans = KMeans(n_clusters=clusters, n_init=3, random_state=seed).fit(flat)
     centres = kmeans.cluster_centers_.astype(np.float32)
@@ -121,13 +123,13 @@ def background_clusters(
     table = np.zeros((n, h, w), dtype=bool)
     if depths is not None:
         if len(depths) != n:
-            raise ValueError(f"{len(depths)} depth images for {n} label images")
+            raise ArgumentValueError(f"{len(depths)} depth images for {n} label images")
         for i, depth in enumerate(depths):
             depth = np.asarray(depth, dtype=np.float64)
             cells = _patch_means(depth, h, w)
             finite = depth[np.isfinite(depth)]
             if finite.size == 0:
-                raise ValueError(f"depth image {i} has no finite value")
+                raise ArgumentValueError(f"depth image {i} has no finite value")
             bins = np.round(finite * 1000.0).astype(np.int64)
             values, counts = np.unique(bins, return_counts=True)
             surface = values[np.argmax(counts)] / 1000.0
@@ -153,5 +155,7 @@ def _patch_means(image: np.ndarray, rows: int, cols: int) -> np.ndarray:
     h, w = image.shape
     ch, cw = h // rows, w // cols
     if ch == 0 or cw == 0:
-        raise ValueError(f"image {image.shape} is smaller than the patch grid {(rows, cols)}")
+        raise ArgumentValueError(
+            f"image {image.shape} is smaller than the patch grid {(rows, cols)}"
+        )
     return image[: ch * rows, : cw * cols].reshape(rows, ch, cols, cw).mean(axis=(1, 3))

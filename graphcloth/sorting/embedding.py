@@ -14,13 +14,15 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 
 def _largest_part(mask: np.ndarray, side: int) -> np.ndarray:
     """The largest 8-connected part of a bool mask, cropped and scaled to `side` px (longer)."""
     import cv2
 
     if mask.ndim != 2 or not mask.any():
-        raise ValueError(f"each mask must be a non-empty 2-D bool array, got {mask.shape}")
+        raise ArgumentValueError(f"each mask must be a non-empty 2-D bool array, got {mask.shape}")
     _, labels, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
     k = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
     x, y, w, h = (int(v) for v in stats[k, :4])
@@ -75,7 +77,7 @@ def contour_embeddings(
     )
 
     if len(masks) < 2:
-        raise ValueError(f"need at least 2 silhouettes to train on, got {len(masks)}")
+        raise ArgumentValueError(f"need at least 2 silhouettes to train on, got {len(masks)}")
     graphs = []
     for mask in masks:
         part = _largest_part(np.asarray(mask), side)

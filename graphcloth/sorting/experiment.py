@@ -31,6 +31,7 @@ from graphcloth.sorting.features import (
     nearest_neighbour,
     pairwise_features,
 )
+from robots.checks import ArgumentValueError
 
 SORTING_CATEGORIES: tuple[str, ...] = (
     "short-sleeve-top",
@@ -73,12 +74,12 @@ class SortingSize:
 
     def __post_init__(self) -> None:
         if self.items_per_category < 2 or self.grasps < 1:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"need >= 2 items per category and >= 1 grasp, got {self.items_per_category} "
                 f"and {self.grasps}"
             )
         if not 1 <= self.train_items < self.items_per_category:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"train_items must be in 1..{self.items_per_category - 1}, got {self.train_items}"
             )
 
@@ -218,7 +219,7 @@ class SortingResult:
         """The row of `protocol` with the highest `column` (``single_view`` / ``all_views``)."""
         rows = [r for r in self.rows if r.protocol == protocol]
         if not rows:
-            raise ValueError(f"no rows for protocol {protocol!r}")
+            raise ArgumentValueError(f"no rows for protocol {protocol!r}")
         return max(rows, key=lambda r: np.nan_to_num(getattr(r, column), nan=-1.0))
 
 
@@ -279,7 +280,7 @@ def sorting_experiment(
         from graphcloth.sorting.embedding import embedding_distances
 
         if len(embeddings) != len(descriptors):
-            raise ValueError(f"need {len(descriptors)} embeddings, got {len(embeddings)}")
+            raise ArgumentValueError(f"need {len(descriptors)} embeddings, got {len(embeddings)}")
         f5 = embedding_distances(embeddings, embeddings)
         features = np.concatenate([features, f5[..., None]], axis=-1)
         combinations = {name: (*w, 0.0) for name, w in COMBINATIONS.items()}
@@ -302,7 +303,9 @@ def sorting_experiment(
     train = index < train_items
     for category in np.unique(labels):
         if not np.any(~train & (labels == category)):
-            raise ValueError(f"category {category!r} has no item beyond the {train_items} trained")
+            raise ArgumentValueError(
+                f"category {category!r} has no item beyond the {train_items} trained"
+            )
     train_features = features[np.ix_(train, train)]
     protocols[f"train-test ({train_items} items per category in training)"] = _accuracies(
         combinations,

@@ -22,6 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 FEATURE_NAMES: tuple[str, ...] = ("area", "eccentricity", "binary_edges", "canny_edges")
 
 # The study's weight vectors (w1, w2, w3, w4) over FEATURE_NAMES.
@@ -92,14 +94,14 @@ def describe_silhouette(
 
     mask = np.asarray(mask)
     if mask.ndim != 2 or mask.dtype != bool:
-        raise ValueError(f"mask must be a 2-D bool array, got {mask.dtype} {mask.shape}")
+        raise ArgumentValueError(f"mask must be a 2-D bool array, got {mask.dtype} {mask.shape}")
     if not mask.any():
-        raise ValueError("mask is empty: a silhouette needs at least one pixel")
+        raise ArgumentValueError("mask is empty: a silhouette needs at least one pixel")
     if grey is None:
         grey = mask.astype(np.uint8) * 255
     grey = np.asarray(grey)
     if grey.shape != mask.shape or grey.dtype != np.uint8:
-        raise ValueError(
+        raise ArgumentValueError(
             f"grey must be uint8 of the mask's shape {mask.shape}, got {grey.dtype} {grey.shape}"
         )
     rows, cols = np.nonzero(mask)
@@ -115,7 +117,7 @@ def describe_silhouette(
     boundary = mask & ~inner
     canny = cv2.Canny(grey, canny_low, canny_high) > 0
     if not canny.any():
-        raise ValueError("the grey image has no Canny edge at these thresholds")
+        raise ArgumentValueError("the grey image has no Canny edge at these thresholds")
     origin = np.round(centre).astype(np.int64)
     return SilhouetteDescriptor(
         area=float(len(rows)),
@@ -176,7 +178,7 @@ def pairwise_features(
         If either sequence is empty.
     """
     if not queries or not database:
-        raise ValueError(
+        raise ArgumentValueError(
             f"need at least one query and one database silhouette, got {len(queries)} and "
             f"{len(database)}"
         )
@@ -217,15 +219,15 @@ def feature_scale(database_features: np.ndarray, *, percentile: float = 95.0) ->
     """
     f = np.asarray(database_features, dtype=np.float64)
     if f.ndim != 3 or f.shape[0] != f.shape[1] or f.shape[0] < 2:
-        raise ValueError(f"database features must be (N, N, F) with N >= 2, got {f.shape}")
+        raise ArgumentValueError(f"database features must be (N, N, F) with N >= 2, got {f.shape}")
     if not 0.0 < percentile <= 100.0:
-        raise ValueError(f"percentile must be in (0, 100], got {percentile}")
+        raise ArgumentValueError(f"percentile must be in (0, 100], got {percentile}")
     off_diagonal = ~np.eye(f.shape[0], dtype=bool)
     scale = np.percentile(f[off_diagonal], percentile, axis=0)
     if np.any(scale <= 0.0):
         names = (*FEATURE_NAMES, *(f"f{i + 1}" for i in range(4, len(scale))))
         zero = [names[i] for i in np.flatnonzero(scale <= 0.0)]
-        raise ValueError(f"feature(s) {zero} are zero over {percentile}% of database pairs")
+        raise ArgumentValueError(f"feature(s) {zero} are zero over {percentile}% of database pairs")
     return scale
 
 
@@ -241,7 +243,7 @@ def combined_distance(
     """
     w = np.asarray(weights, dtype=np.float64)
     if w.shape != (features.shape[-1],) or np.any(w < 0) or not np.any(w > 0):
-        raise ValueError(
+        raise ArgumentValueError(
             f"weights must be {features.shape[-1]} non-negative values, not all zero; got {w}"
         )
     return (np.asarray(features) / np.asarray(scale)) @ w
@@ -268,7 +270,7 @@ class NearestNeighbours:
         """Share of queries whose prediction equals `truth`, in [0, 1]."""
         truth = np.asarray(truth, dtype=object)
         if truth.shape != self.predicted.shape:
-            raise ValueError(f"need {len(self.predicted)} true labels, got {len(truth)}")
+            raise ArgumentValueError(f"need {len(self.predicted)} true labels, got {len(truth)}")
         return float(np.mean(self.predicted == truth))
 
 
@@ -304,23 +306,23 @@ def nearest_neighbour(
     d = np.array(distance, dtype=np.float64)
     labels = np.asarray(labels, dtype=object)
     if d.ndim != 2 or d.shape[1] != len(labels):
-        raise ValueError(f"distance must be (Nq, {len(labels)}), got {d.shape}")
+        raise ArgumentValueError(f"distance must be (Nq, {len(labels)}), got {d.shape}")
     if exclude is not None:
         exclude = np.asarray(exclude, dtype=bool)
         if exclude.shape != d.shape:
-            raise ValueError(f"exclude must have shape {d.shape}, got {exclude.shape}")
+            raise ArgumentValueError(f"exclude must have shape {d.shape}, got {exclude.shape}")
         d[exclude] = np.inf
     if groups is not None:
         groups = np.asarray(groups, dtype=object)
         if groups.shape != (d.shape[0],):
-            raise ValueError(f"need {d.shape[0]} groups, got {groups.shape}")
+            raise ArgumentValueError(f"need {d.shape[0]} groups, got {groups.shape}")
         _, first, inverse = np.unique(groups.astype(str), return_index=True, return_inverse=True)
         order = np.argsort(first)
         d = np.stack([d[inverse == g].min(axis=0) for g in order])
     neighbour = np.argmin(d, axis=1)
     best = d[np.arange(len(d)), neighbour]
     if not np.all(np.isfinite(best)):
-        raise ValueError("a query has no database entry left to compare with")
+        raise ArgumentValueError("a query has no database entry left to compare with")
     return NearestNeighbours(predicted=labels[neighbour], neighbour=neighbour, distance=best)
 
 

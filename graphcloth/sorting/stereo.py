@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 
 @dataclass(frozen=True)
 class DisparityMap:
@@ -35,10 +37,10 @@ def _grey(image: np.ndarray, name: str) -> np.ndarray:
 
     image = np.asarray(image)
     if image.dtype != np.uint8 or image.ndim not in (2, 3):
-        raise ValueError(f"{name} must be a uint8 grey (H, W) or RGB (H, W, 3) image")
+        raise ArgumentValueError(f"{name} must be a uint8 grey (H, W) or RGB (H, W, 3) image")
     if image.ndim == 3:
         if image.shape[2] != 3:
-            raise ValueError(f"{name} must have 3 channels, got {image.shape}")
+            raise ArgumentValueError(f"{name} must have 3 channels, got {image.shape}")
         image = cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
     return np.ascontiguousarray(image)
 
@@ -80,13 +82,15 @@ def block_matching_disparity(
 
     left, right = _grey(left, "left"), _grey(right, "right")
     if left.shape != right.shape:
-        raise ValueError(f"left {left.shape} and right {right.shape} must have one shape")
+        raise ArgumentValueError(f"left {left.shape} and right {right.shape} must have one shape")
     if max_disparity <= 0 or max_disparity % 16:
-        raise ValueError(f"max_disparity must be a positive multiple of 16, got {max_disparity}")
+        raise ArgumentValueError(
+            f"max_disparity must be a positive multiple of 16, got {max_disparity}"
+        )
     if block % 2 == 0 or not 5 <= block <= 255:
-        raise ValueError(f"block must be odd in 5..255, got {block}")
+        raise ArgumentValueError(f"block must be odd in 5..255, got {block}")
     if lr_tolerance < 0:
-        raise ValueError(f"lr_tolerance must be >= 0, got {lr_tolerance}")
+        raise ArgumentValueError(f"lr_tolerance must be >= 0, got {lr_tolerance}")
     matcher = cv2.StereoBM_create(numDisparities=max_disparity, blockSize=block)
     # OpenCV returns fixed point with 4 fractional bits; unmatched pixels are negative.
     d_left = matcher.compute(left, right).astype(np.float32) / 16.0
@@ -113,7 +117,9 @@ def depth_from_disparity(
         If the focal length or the baseline is not positive.
     """
     if focal_px <= 0 or baseline_m <= 0:
-        raise ValueError(f"focal_px and baseline_m must be positive, got {focal_px}, {baseline_m}")
+        raise ArgumentValueError(
+            f"focal_px and baseline_m must be positive, got {focal_px}, {baseline_m}"
+        )
     d = np.asarray(disparity, dtype=np.float32)
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(d > 0, focal_px * baseline_m / d, np.nan).astype(np.float32)
@@ -163,14 +169,16 @@ def top_item(labels: np.ndarray, depth: np.ndarray, *, min_valid: int = 20) -> T
     """
     labels, depth = np.asarray(labels), np.asarray(depth, dtype=np.float64)
     if labels.shape != depth.shape or labels.ndim != 2:
-        raise ValueError(f"labels {labels.shape} and depth {depth.shape} must be one 2-D shape")
+        raise ArgumentValueError(
+            f"labels {labels.shape} and depth {depth.shape} must be one 2-D shape"
+        )
     k = int(labels.max())
     ok = np.isfinite(depth) & (labels > 0)
     count = np.bincount(labels[ok], minlength=k + 1)[1:]
     total = np.bincount(labels[ok], weights=depth[ok], minlength=k + 1)[1:]
     means = np.where(count >= min_valid, total / np.maximum(count, 1), np.nan)
     if k == 0 or np.all(np.isnan(means)):
-        raise ValueError(f"no region has {min_valid} pixels of valid depth")
+        raise ArgumentValueError(f"no region has {min_valid} pixels of valid depth")
     best = int(np.nanargmin(means)) + 1
     return TopItem(
         area=best, mask=labels == best, mean_depth=float(means[best - 1]), mean_depths=means

@@ -26,6 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 __all__ = ["CARRY_KINDS", "Carry", "arc_waypoints"]
 
 #: The shapes of the loaded move, see the module docstring.
@@ -51,9 +53,9 @@ class Carry:
 
     def __post_init__(self) -> None:
         if self.kind not in CARRY_KINDS:
-            raise ValueError(f"carry kind must be one of {CARRY_KINDS}, got {self.kind!r}")
+            raise ArgumentValueError(f"carry kind must be one of {CARRY_KINDS}, got {self.kind!r}")
         if not self.lift_height > 0.0:
-            raise ValueError(f"lift_height must be positive, got {self.lift_height}")
+            raise ArgumentValueError(f"lift_height must be positive, got {self.lift_height}")
 
 
 def arc_waypoints(
@@ -83,15 +85,17 @@ def arc_waypoints(
     pick = np.asarray(pick, dtype=float)
     place = np.asarray(place, dtype=float)
     if pick.shape != (3,) or place.shape != (3,):
-        raise ValueError(f"pick and place must be 3-vectors, got {pick.shape} and {place.shape}")
+        raise ArgumentValueError(
+            f"pick and place must be 3-vectors, got {pick.shape} and {place.shape}"
+        )
     if not step > 0.0:
-        raise ValueError(f"step must be positive, got {step}")
+        raise ArgumentValueError(f"step must be positive, got {step}")
     if height is not None and not height > 0.0:
-        raise ValueError(f"arc height must be positive, got {height}")
+        raise ArgumentValueError(f"arc height must be positive, got {height}")
     across = place[:2] - pick[:2]
     radius = 0.5 * float(np.hypot(*across))
     if radius < 0.005:
-        raise ValueError(
+        raise ArgumentValueError(
             f"pick and place are {2 * radius:.4f} m apart horizontally: too close to fold over"
         )
     rise = radius if height is None else min(radius, height)

@@ -17,6 +17,7 @@ import numpy as np
 
 from planners.motion.trajectory import GripperEvent, JointTrajectory
 from robots.baxter import BaxterModel
+from robots.checks import ArgumentValueError
 from robots.contacts import SceneContact
 from robots.execution import (
     EXECUTION_START_TOLERANCE,
@@ -114,7 +115,7 @@ def execute_trajectory(
     """
     unknown = [name for name in trajectory.joint_names if name not in simulation.joint_names]
     if unknown:
-        raise ValueError(f"trajectory joints {unknown} are not driven by the simulation")
+        raise ArgumentValueError(f"trajectory joints {unknown} are not driven by the simulation")
     events: tuple[GripperEvent, ...] = tuple(trajectory.gripper_events)
     return execute_motion(
         simulation,
@@ -156,7 +157,7 @@ def execute_in_scene(
         Keyword options of :func:`execute_trajectory`.
     """
     if list(trajectory.joint_names) != list(robot.joint_names):
-        raise ValueError(
+        raise ArgumentValueError(
             f"trajectory joints {list(trajectory.joint_names)} differ from the model's "
             f"{robot.joint_names}"
         )

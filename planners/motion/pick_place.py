@@ -15,6 +15,7 @@ from planners.motion.carries import Carry, arc_waypoints
 from planners.motion.ompl_planning import ompl_seed
 from planners.motion.planner import MotionPlan, MotionPlanner
 from planners.motion.trajectory import GripperEvent, JointTrajectory, concatenate
+from robots.checks import ArgumentTypeError, ArgumentValueError
 from robots.geometry import UP
 
 __all__ = ["PickAndPlace", "pick_and_place"]
@@ -63,7 +64,7 @@ def _position(target: np.ndarray) -> np.ndarray:
         return target
     if target.shape == (4, 4):
         return target[:3, 3]
-    raise ValueError(
+    raise ArgumentValueError(
         f"a pick or place must be a (3,) position or a (4, 4) pose, got {target.shape}"
     )
 
@@ -115,9 +116,11 @@ def pick_and_place(
     """
     carry = Carry(carry) if isinstance(carry, str) else carry
     if not isinstance(carry, Carry):
-        raise TypeError(f"carry must be a Carry or a carry kind name, got {type(carry).__name__}")
+        raise ArgumentTypeError(
+            f"carry must be a Carry or a carry kind name, got {type(carry).__name__}"
+        )
     if not approach_height > 0.0:
-        raise ValueError(f"approach_height must be positive, got {approach_height}")
+        raise ArgumentValueError(f"approach_height must be positive, got {approach_height}")
     pick, place = _position(pick_pose), _position(place_pose)
     seed = ompl_seed(rng)
     start = planner.robot.neutral() if start is None else planner.check_start(start)

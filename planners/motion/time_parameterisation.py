@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planners.motion.trajectory import JointTrajectory
+from robots.checks import ArgumentValueError
 
 #: The URDF gives velocity limits only; accelerations are bounded by reaching full speed in
 #: this many seconds from rest (acceleration limit = velocity limit / this).
@@ -33,9 +34,9 @@ def default_acceleration_limit(velocity_limit: np.ndarray) -> np.ndarray:
 def _check_limits(limit: np.ndarray, n: int, label: str) -> np.ndarray:
     limit = np.asarray(limit, dtype=np.float64)
     if limit.shape != (n,):
-        raise ValueError(f"{label} must have shape ({n},), got {limit.shape}")
+        raise ArgumentValueError(f"{label} must have shape ({n},), got {limit.shape}")
     if not np.all(np.isfinite(limit)) or np.any(limit <= 0.0):
-        raise ValueError(f"{label} must be positive and finite, got {limit}")
+        raise ArgumentValueError(f"{label} must be positive and finite, got {limit}")
     return limit
 
 
@@ -77,7 +78,7 @@ def segment_profile(
     magnitude = np.abs(displacement)
     moving = magnitude > 0.0
     if not np.any(moving):
-        raise ValueError("segment has zero length")
+        raise ArgumentValueError("segment has zero length")
     # a joint that moves by a denormal amount gives an infinite ratio, which the minimum
     # passes over: the largest joint move exceeds MERGE_DISTANCE, so its ratio is finite
     with np.errstate(over="ignore"):
@@ -129,9 +130,9 @@ def time_parameterise(
     path = np.asarray(path, dtype=np.float64)
     names = tuple(joint_names)
     if path.ndim != 2 or path.shape[1] != len(names) or len(path) == 0:
-        raise ValueError(f"path must have shape (K >= 1, {len(names)}), got {path.shape}")
+        raise ArgumentValueError(f"path must have shape (K >= 1, {len(names)}), got {path.shape}")
     if not np.all(np.isfinite(path)):
-        raise ValueError("path contains non-finite values")
+        raise ArgumentValueError("path contains non-finite values")
     n = len(names)
     velocity_limit = _check_limits(velocity_limit, n, "velocity_limit")
     acceleration_limit = _check_limits(acceleration_limit, n, "acceleration_limit")

@@ -10,6 +10,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 GRIPPER_ACTIONS = ("open", "close")
 
 
@@ -48,11 +50,11 @@ class GripperEvent:
 
     def __post_init__(self):
         if self.action not in GRIPPER_ACTIONS:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"gripper action must be one of {GRIPPER_ACTIONS}, got {self.action!r}"
             )
         if not np.isfinite(self.time):
-            raise ValueError(f"gripper event time must be finite, got {self.time}")
+            raise ArgumentValueError(f"gripper event time must be finite, got {self.time}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -86,30 +88,32 @@ class JointTrajectory:
         names = tuple(self.joint_names)
         n = len(names)
         if times.ndim != 1 or len(times) == 0:
-            raise ValueError(f"times must be a non-empty 1-D array, got shape {times.shape}")
+            raise ArgumentValueError(
+                f"times must be a non-empty 1-D array, got shape {times.shape}"
+            )
         if positions.shape != (len(times), n) or velocities.shape != (len(times), n):
-            raise ValueError(
+            raise ArgumentValueError(
                 f"positions and velocities must have shape ({len(times)}, {n}), got "
                 f"{positions.shape} and {velocities.shape}"
             )
         if np.any(np.diff(times) <= 0.0):
-            raise ValueError("trajectory times must be strictly increasing")
+            raise ArgumentValueError("trajectory times must be strictly increasing")
         for array, label in (
             (times, "times"),
             (positions, "positions"),
             (velocities, "velocities"),
         ):
             if not np.all(np.isfinite(array)):
-                raise ValueError(f"trajectory {label} contain non-finite values")
+                raise ArgumentValueError(f"trajectory {label} contain non-finite values")
         events = tuple(self.gripper_events)
         for event in events:
             if not times[0] - 1e-12 <= event.time <= times[-1] + 1e-12:
-                raise ValueError(
+                raise ArgumentValueError(
                     f"gripper event at {event.time} s lies outside the trajectory "
                     f"[{times[0]}, {times[-1]}] s"
                 )
         if any(b.time < a.time for a, b in zip(events[:-1], events[1:], strict=True)):
-            raise ValueError("gripper events must be in time order")
+            raise ArgumentValueError("gripper events must be in time order")
         object.__setattr__(self, "joint_names", names)
         object.__setattr__(self, "times", times)
         object.__setattr__(self, "positions", positions)
@@ -155,7 +159,9 @@ class JointTrajectory:
         scalar = query.ndim == 0
         query = np.atleast_1d(query)
         if np.any(query < self.times[0] - 1e-12) or np.any(query > self.times[-1] + 1e-12):
-            raise ValueError(f"sample times must lie within [{self.times[0]}, {self.times[-1]}] s")
+            raise ArgumentValueError(
+                f"sample times must lie within [{self.times[0]}, {self.times[-1]}] s"
+            )
         if len(self.times) == 1:
             positions = np.repeat(self.positions, len(query), axis=0)
             velocities = np.repeat(self.velocities, len(query), axis=0)
@@ -187,7 +193,7 @@ class JointTrajectory:
             ``times`` (M,), ``positions`` and ``velocities`` (M, n).
         """
         if not dt > 0.0:
-            raise ValueError(f"dt must be positive, got {dt}")
+            raise ArgumentValueError(f"dt must be positive, got {dt}")
         count = int(np.floor(self.duration / dt)) + 1
         times = self.times[0] + dt * np.arange(count)
         if times[-1] < self.times[-1] - 1e-12:
@@ -222,7 +228,7 @@ class JointTrajectory:
         """Inverse of :meth:`to_dict`; raises ValueError naming a missing or bad field."""
         missing = [k for k in ("joint_names", "times", "positions", "velocities") if k not in data]
         if missing:
-            raise ValueError(f"trajectory JSON lacks the fields {missing}")
+            raise ArgumentValueError(f"trajectory JSON lacks the fields {missing}")
         n = len(data["joint_names"])
         positions = np.asarray(data["positions"], dtype=np.float64).reshape(-1, n)
         velocities = np.asarray(data["velocities"], dtype=np.float64).reshape(-1, n)
@@ -244,9 +250,9 @@ class JointTrajectory:
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
-            raise ValueError(f"trajectory JSON is malformed: {exc}") from exc
+            raise ArgumentValueError(f"trajectory JSON is malformed: {exc}") from exc
         if not isinstance(data, dict):
-            raise ValueError("trajectory JSON must be an object")
+            raise ArgumentValueError("trajectory JSON must be an object")
         return cls.from_dict(data)
 
     def save(self, path: str | Path) -> None:
@@ -266,7 +272,7 @@ def concatenate(trajectories: Sequence[JointTrajectory]) -> JointTrajectory:
     velocity where the previous one ends (within 1e-9); the joining knot appears once.
     """
     if len(trajectories) == 0:
-        raise ValueError("need at least one trajectory to concatenate")
+        raise ArgumentValueError("need at least one trajectory to concatenate")
     names = trajectories[0].joint_names
     times = [trajectories[0].times]
     positions = [trajectories[0].positions]
@@ -275,12 +281,16 @@ def concatenate(trajectories: Sequence[JointTrajectory]) -> JointTrajectory:
     end = trajectories[0].times[-1]
     for index, part in enumerate(trajectories[1:], start=1):
         if part.joint_names != names:
-            raise ValueError(f"trajectory {index} has joints {part.joint_names}, expected {names}")
+            raise ArgumentValueError(
+                f"trajectory {index} has joints {part.joint_names}, expected {names}"
+            )
         if not (
             np.allclose(part.positions[0], positions[-1][-1], atol=1e-9)
             and np.allclose(part.velocities[0], velocities[-1][-1], atol=1e-9)
         ):
-            raise ValueError(f"trajectory {index} does not start where trajectory {index - 1} ends")
+            raise ArgumentValueError(
+                f"trajectory {index} does not start where trajectory {index - 1} ends"
+            )
         moved = part.shifted(end - part.times[0])
         times.append(moved.times[1:])
         positions.append(moved.positions[1:])

@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 from planners.problems.problem import MotionProblem
+from robots.checks import ArgumentValueError
 
 DATA_DIR = Path(__file__).parent / "data"
 #: Names of the stored problem sets.
@@ -29,7 +30,9 @@ def load_problem_set(name: str) -> list[MotionProblem]:
     if name == "all":
         return [p for set_name in PROBLEM_SETS for p in load_problem_set(set_name)]
     if name not in PROBLEM_SETS:
-        raise ValueError(f"unknown problem set {name!r}; expected 'all' or one of {PROBLEM_SETS}")
+        raise ArgumentValueError(
+            f"unknown problem set {name!r}; expected 'all' or one of {PROBLEM_SETS}"
+        )
     data = json.loads((DATA_DIR / f"{name}.json").read_text())
     return [MotionProblem.from_dict(entry) for entry in data["problems"]]
 
@@ -40,7 +43,7 @@ def load_problem(name: str) -> MotionProblem:
     for problem in load_problem_set(set_name):
         if problem.name == name:
             return problem
-    raise ValueError(f"no problem named {name!r} in set {set_name!r}")
+    raise ArgumentValueError(f"no problem named {name!r} in set {set_name!r}")
 
 
 def save_problem_set(name: str, problems: list[MotionProblem], folder: Path = DATA_DIR) -> Path:

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from robots.baxter import ARMS, BaxterModel, load_baxter
+from robots.checks import ArgumentValueError
 from robots.obstacles import Obstacle
 
 
@@ -40,15 +41,17 @@ class MotionProblem:
 
     def __post_init__(self):
         if self.arm not in ARMS:
-            raise ValueError(f"problem {self.name!r}: arm must be one of {ARMS}")
+            raise ArgumentValueError(f"problem {self.name!r}: arm must be one of {ARMS}")
         for label in ("start", "goal"):
             value = np.asarray(getattr(self, label), dtype=np.float64)
             if value.shape != (7,) or not np.all(np.isfinite(value)):
-                raise ValueError(f"problem {self.name!r}: {label} must be 7 finite joint values")
+                raise ArgumentValueError(
+                    f"problem {self.name!r}: {label} must be 7 finite joint values"
+                )
             object.__setattr__(self, label, value)
         names = [o.name for o in self.obstacles]
         if len(set(names)) != len(names):
-            raise ValueError(f"problem {self.name!r}: obstacle names repeat: {names}")
+            raise ArgumentValueError(f"problem {self.name!r}: obstacle names repeat: {names}")
         object.__setattr__(self, "obstacles", tuple(self.obstacles))
         object.__setattr__(self, "locked_q", {k: float(v) for k, v in self.locked_q.items()})
 
@@ -74,7 +77,7 @@ class MotionProblem:
         """Inverse of :meth:`to_dict`; raises ValueError naming a missing field."""
         missing = [k for k in ("name", "arm", "start", "goal") if k not in data]
         if missing:
-            raise ValueError(f"problem JSON lacks the fields {missing}")
+            raise ArgumentValueError(f"problem JSON lacks the fields {missing}")
         return cls(
             name=str(data["name"]),
             arm=str(data["arm"]),

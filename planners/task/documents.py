@@ -22,6 +22,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from robots.checks import ArgumentValueError
+
 __all__ = ["MAX_DOCUMENT_BYTES", "check_document", "check_inside", "load_schema", "read_json"]
 
 #: Largest document read, bytes: far above any graph or plan, far below a memory problem.
@@ -42,7 +44,7 @@ _TYPES = {
 
 
 def _refuse_constant(name: str) -> float:
-    raise ValueError(f"{name} is not a JSON number")
+    raise ArgumentValueError(f"{name} is not a JSON number")
 
 
 def read_json(path: str | Path, *, what: str, error: type[Exception]) -> Any:
@@ -121,7 +123,7 @@ def _resolve(schema: dict[str, Any], root: dict[str, Any]) -> dict[str, Any]:
         return schema
     prefix = "#/$defs/"
     if not reference.startswith(prefix):
-        raise ValueError(f"unsupported $ref {reference!r}")
+        raise NotImplementedError(f"unsupported $ref {reference!r}")
     return root["$defs"][reference[len(prefix) :]]
 
 

@@ -21,7 +21,7 @@ import numpy as np
 from planners.task.checks import check_graph
 from planners.task.plan import Plan, PlanError, PlanKind, Step, Target
 from planners.task.schema import CATEGORY, IMAGE_SIZE, POS, GraphKind
-from robots.checks import check_integer, check_number
+from robots.checks import ArgumentTypeError, check_integer, check_number
 from robots.geometry import points_in_polygon
 
 __all__ = [
@@ -56,11 +56,11 @@ def _positions(contour: nx.Graph | np.ndarray) -> np.ndarray:
         check_graph(contour, "contour graph", kind=GraphKind.CONTOUR)
         return np.array([contour.nodes[n][POS] for n in range(contour.number_of_nodes())], float)
     if isinstance(contour, str | bytes | dict):
-        raise TypeError(f"a contour must be a graph or (N, 2) positions, got {contour!r}")
+        raise ArgumentTypeError(f"a contour must be a graph or (N, 2) positions, got {contour!r}")
     try:
         points = np.asarray(contour, np.float64)
     except (TypeError, ValueError) as error:
-        raise TypeError(f"contour positions must be numbers, got {contour!r}") from error
+        raise ArgumentTypeError(f"contour positions must be numbers, got {contour!r}") from error
     if points.ndim != 2 or points.shape[1] != 2 or len(points) == 0:
         raise PlanError(f"contour positions must have shape (N, 2), got {points.shape}")
     if not np.isfinite(points).all():
@@ -304,9 +304,11 @@ def flatten_plan(
     max_steps = check_integer(max_steps, "max_steps", minimum=1)
     min_error = check_number(min_error, "min_error", minimum=0.0)
     if not isinstance(outward_first, bool):
-        raise TypeError(f"outward_first must be a bool, got {outward_first!r}")
+        raise ArgumentTypeError(f"outward_first must be a bool, got {outward_first!r}")
     if not isinstance(match, Correspondence | str):
-        raise TypeError(f"match must be one of {MATCHES} or a Correspondence, got {match!r}")
+        raise ArgumentTypeError(
+            f"match must be one of {MATCHES} or a Correspondence, got {match!r}"
+        )
     check_graph(current, "current", kind=GraphKind.CONTOUR)
     check_graph(target, "target", kind=GraphKind.CONTOUR)
     a, b = _positions(current), _positions(target)
@@ -329,10 +331,14 @@ def flatten_plan(
         else check_integer(flap_width, "flap_width", minimum=0, maximum=n // 2)
     )
     if isinstance(done_targets, str | bytes | Mapping) or not isinstance(done_targets, Iterable):
-        raise TypeError(f"done_targets must be target node ids (ints), got {done_targets!r}")
+        raise ArgumentTypeError(
+            f"done_targets must be target node ids (ints), got {done_targets!r}"
+        )
     done_targets = list(done_targets)
     if not all(isinstance(t, Integral) and not isinstance(t, bool) for t in done_targets):
-        raise TypeError(f"done_targets must be target node ids (ints), got {done_targets!r}")
+        raise ArgumentTypeError(
+            f"done_targets must be target node ids (ints), got {done_targets!r}"
+        )
     displacement = b[matched.target_index] - a
     errors = np.abs(displacement).sum(axis=1)
     window = (np.arange(n)[:, None] + np.arange(-flap, flap + 1)[None, :]) % n

@@ -30,7 +30,7 @@ from planners.task.documents import check_document, check_inside, load_schema, r
 from planners.task.plan import PlanError, PlanKind, Target
 from planners.task.schema import KIND, LENGTH, PATH, POS, GraphKind, NodeKind
 from robots.camera import PinholeCamera
-from robots.checks import check_number, check_vector
+from robots.checks import ArgumentTypeError, check_number, check_vector
 
 __all__ = [
     "AXES",
@@ -285,7 +285,7 @@ def attach_grasp_node(
         An empty graph, nodes not numbered ``0..N-1``, or a node without ``pos``.
     """
     if not isinstance(graph, nx.Graph):
-        raise TypeError(f"graph must be a networkx.Graph, got {type(graph).__name__}")
+        raise ArgumentTypeError(f"graph must be a networkx.Graph, got {type(graph).__name__}")
     point = check_vector(xy, "xy", length=2)
     radius = check_number(radius, "radius", minimum=0.0)
     if depth is not None:
@@ -463,9 +463,11 @@ def pick_plan(
         outside the image.
     """
     if not isinstance(grasps, Mapping):
-        raise TypeError(f"grasps must map area labels to grasps, got {type(grasps).__name__}")
+        raise ArgumentTypeError(
+            f"grasps must map area labels to grasps, got {type(grasps).__name__}"
+        )
     if not isinstance(place, Place):
-        raise TypeError(f"place must be a Place, got {type(place).__name__}")
+        raise ArgumentTypeError(f"place must be a Place, got {type(place).__name__}")
     if not grasps:
         raise PlanError("a pick plan needs at least one grasp")
     if order not in ORDERS:

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from planners.task.documents import check_document, check_inside, load_schema, read_json
-from robots.checks import check_integer
+from robots.checks import ArgumentTypeError, check_integer
 
 if TYPE_CHECKING:
     from planners.task.pick import PickPlan
@@ -101,13 +101,13 @@ class Plan:
         if self.kind not in PLAN_KINDS:
             raise PlanError(f"plan kind must be one of {PLAN_KINDS}, got {self.kind!r}")
         if self.category is not None and not isinstance(self.category, str):
-            raise TypeError(f"category must be a str or None, got {self.category!r}")
+            raise ArgumentTypeError(f"category must be a str or None, got {self.category!r}")
         if isinstance(self.image_size, str | bytes) or len(self.image_size) != 2:
-            raise TypeError(f"image_size must be (width, height), got {self.image_size!r}")
+            raise ArgumentTypeError(f"image_size must be (width, height), got {self.image_size!r}")
         for name, value in zip(("width", "height"), self.image_size, strict=True):
             check_integer(value, f"image_size {name}", minimum=1)
         if not all(isinstance(step, Step) for step in self.steps):
-            raise TypeError("steps must be Step objects")
+            raise ArgumentTypeError("steps must be Step objects")
 
     def __len__(self) -> int:
         return len(self.steps)

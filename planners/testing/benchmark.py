@@ -13,6 +13,7 @@ from planners.motion.planner import MotionPlanner
 from planners.problems.problem import MotionProblem
 from planners.testing.checks import assert_collision_free
 from robots.baxter import BaxterModel
+from robots.checks import ArgumentValueError
 
 #: Columns of :func:`run_benchmark` rows, in CSV order.
 COLUMNS = (
@@ -50,7 +51,7 @@ def run_benchmark(
         have ``success=False``, NaN times and the failure's class name in ``error``.
     """
     if runs < 1:
-        raise ValueError(f"runs must be >= 1, got {runs}")
+        raise ArgumentValueError(f"runs must be >= 1, got {runs}")
     rows = []
     for problem in problems:
         robot = problem.build_robot()
@@ -78,7 +79,7 @@ def benchmark_trial(config: dict, seed: int) -> dict:
     problem = MotionProblem.from_dict(config["problem"])
     runs = int(config["runs"])
     if runs < 1:
-        raise ValueError(f"runs must be >= 1, got {runs}")
+        raise ArgumentValueError(f"runs must be >= 1, got {runs}")
     rows = _plan_runs(
         problem.build_robot(), config["planner"], problem,
         runs=runs, timeout_s=float(config["timeout_s"]), seed=seed,
@@ -253,10 +254,10 @@ def write_ompl_log(
     Path
     """
     if not rows:
-        raise ValueError(f"no rows for problem {problem!r}")
+        raise ArgumentValueError(f"no rows for problem {problem!r}")
     others = sorted({row["problem"] for row in rows} - {problem})
     if others:
-        raise ValueError(f"rows of other problems than {problem!r}: {others}")
+        raise ArgumentValueError(f"rows of other problems than {problem!r}: {others}")
     from importlib import metadata
 
     planners: dict[str, list[dict]] = {}

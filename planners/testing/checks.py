@@ -19,6 +19,7 @@ from planners.motion.execute import ExecutionResult, GripperCallback, execute_in
 from planners.motion.time_parameterisation import default_acceleration_limit
 from planners.motion.trajectory import JointTrajectory
 from robots.baxter import BaxterModel
+from robots.checks import ArgumentValueError
 
 
 def _check_joints(trajectory: JointTrajectory, robot: BaxterModel) -> None:
@@ -176,7 +177,9 @@ def assert_reaches(
             raise AssertionError(f"trajectory ends {error:.3g} rad from the goal configuration")
     elif goal.shape in ((3,), (4, 4)):
         if robot is None:
-            raise ValueError("a pose goal needs robot= to compute the final grasp-frame pose")
+            raise ArgumentValueError(
+                "a pose goal needs robot= to compute the final grasp-frame pose"
+            )
         reached = robot.forward_kinematics(final)
         target = goal if goal.shape == (3,) else goal[:3, 3]
         error = float(np.linalg.norm(reached[:3, 3] - target))
@@ -188,7 +191,9 @@ def assert_reaches(
             if angle > tolerance:
                 raise AssertionError(f"trajectory ends {angle:.3g} rad from the goal orientation")
     else:
-        raise ValueError(f"goal must have shape {final.shape}, (3,) or (4, 4), got {goal.shape}")
+        raise ArgumentValueError(
+            f"goal must have shape {final.shape}, (3,) or (4, 4), got {goal.shape}"
+        )
     if at_rest:
         speed = float(np.max(np.abs(trajectory.velocities[-1])))
         if speed > tolerance:
@@ -235,7 +240,7 @@ def assert_executes(
     """
     _check_joints(trajectory, scene)
     if max_tracking_error <= 0.0 or max_unexpected_contacts < 0:
-        raise ValueError("max_tracking_error must be > 0 and max_unexpected_contacts >= 0")
+        raise ArgumentValueError("max_tracking_error must be > 0 and max_unexpected_contacts >= 0")
     result = execute_in_scene(
         trajectory,
         scene,

@@ -1,0 +1,103 @@
+"""No plain ``raise ValueError`` / ``raise TypeError`` in the library: every refusal is one of
+its documented types (``robots.checks.ArgumentValueError`` / ``ArgumentTypeError`` for
+arguments, or the module's own type: ``GraphError``, ``PlanError``, ``MaskError``, ...), so
+that the command line reports it in one line rather than as a bug (see README "Errors")."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+# ================================ ALLOWLIST (to be emptied) ================================
+#: Files still allowed plain ``raise ValueError`` / ``raise TypeError``: the ones other helpers
+#: convert on their own branches (augment, masks, orientation, planning, framed_fold and the
+#: pile dataset had none left when this list was made). The lead empties it after merging
+#: them; an entry with no plain raise left fails the last test, so the list only shrinks.
+PLAIN_RAISE_ALLOWED: frozenset[str] = frozenset(
+    {
+        "graphcloth/learn/",
+        "graphcloth/garments/",
+        "graphcloth/trials.py",
+        "graphcloth/cli/train.py",
+        "graphcloth/category.py",
+        "graphcloth/frame_evaluation.py",
+    }
+)
+# ===========================================================================================
+
+ROOT = Path(__file__).resolve().parent.parent
+PACKAGES = ("graphcloth", "planners", "robots")
+PLAIN = frozenset({"ValueError", "TypeError"})
+
+
+def allowed(path: str) -> bool:
+    """Whether ``path`` (relative, with ``/``) is on :data:`PLAIN_RAISE_ALLOWED`."""
+    return any(
+        path.startswith(entry) if entry.endswith("/") else path == entry
+        for entry in PLAIN_RAISE_ALLOWED
+    )
+
+
+def plain_raises(source: str) -> list[int]:
+    """Lines of ``source`` that raise Python's own ``ValueError`` or ``TypeError``
+    (``raise ValueError(...)``, ``raise TypeError``, ``raise builtins.ValueError(...)``)."""
+    lines = []
+    for node in ast.walk(ast.parse(source)):
+        if not isinstance(node, ast.Raise) or node.exc is None:
+            continue
+        target = node.exc.func if isinstance(node.exc, ast.Call) else node.exc
+        if isinstance(target, ast.Attribute) and isinstance(target.value, ast.Name):
+            name = target.attr if target.value.id == "builtins" else None
+        else:
+            name = target.id if isinstance(target, ast.Name) else None
+        if name in PLAIN:
+            lines.append(node.lineno)
+    return sorted(lines)
+
+
+def library_files() -> list[str]:
+    return sorted(
+        path.relative_to(ROOT).as_posix()
+        for package in PACKAGES
+        for path in (ROOT / package).rglob("*.py")
+    )
+
+
+def test_the_finder_sees_every_form_of_a_plain_raise():
+    source = (
+        "import builtins\n"
+        "def f(x):\n"
+        "    if x:\n"
+        "        raise ValueError(f'x is {x}')\n"
+        "    raise TypeError\n"
+        "def g():\n"
+        "    raise builtins.ValueError('no')\n"
+        "def h(error):\n"
+        "    raise ArgumentValueError('fine') from error\n"
+        "def k(error):\n"
+        "    raise\n"
+    )
+    assert plain_raises(source) == [4, 5, 7]
+
+
+def test_no_plain_value_or_type_error_outside_the_allowlist():
+    offenders = []
+    for path in library_files():
+        if allowed(path):
+            continue
+        offenders += [f"{path}:{line}" for line in plain_raises((ROOT / path).read_text())]
+    assert not offenders, (
+        "plain raise ValueError/TypeError (use robots.checks.ArgumentValueError / "
+        "ArgumentTypeError or the module's error type):\n  " + "\n  ".join(offenders)
+    )
+
+
+@pytest.mark.parametrize("entry", sorted(PLAIN_RAISE_ALLOWED))
+def test_the_allowlist_holds_only_files_that_still_need_it(entry):
+    paths = [path for path in library_files() if allowed(path) and path.startswith(entry)]
+    assert paths, f"{entry} is on the allowlist but no such file exists: remove it"
+    assert any(plain_raises((ROOT / path).read_text()) for path in paths), (
+        f"{entry} has no plain raise left: remove it from PLAIN_RAISE_ALLOWED"
+    )
