@@ -70,5 +70,5 @@ def test_crop_and_bad_input(tmp_path):
     assert out_image.shape == (160, 160, 3) and out_mask.sum() == 160 * 20
     with pytest.raises(ValueError, match="empty"):
         crop_to_square(image, np.zeros((50, 100), bool), size=160)
-    with pytest.raises(ValueError, match="annos"):
+    with pytest.raises(FileNotFoundError, match="annos"):
         list(subset_items(tmp_path))

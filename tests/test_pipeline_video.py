@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from graphcloth.pipeline.video import VideoWriter, side_by_side
+from robots.checks import StateError
 
 
 def _frames(n, width=64, height=48):
@@ -50,7 +51,7 @@ def test_frames_are_encoded_as_they_come(tmp_path):
     video.close()
     assert path.stat().st_size > open_size
     video.close()
-    with pytest.raises(ValueError, match="closed"):
+    with pytest.raises(StateError, match="closed"):
         video.append(_frames(1)[0])
 
 

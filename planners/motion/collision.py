@@ -23,7 +23,7 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, check_number
 
 #: Default largest joint-space step (Euclidean norm over the arm joints, radians) between two
 #: configurations checked along an edge. At Baxter's reach (about 1.2 m from the shoulder) it
@@ -115,7 +115,7 @@ class CollisionChecker:
         Joint position limits; configurations outside them are invalid.
     resolution : float
         Largest joint-space step (Euclidean norm, radians) between configurations checked along
-        an edge.
+        an edge, in [1e-3, inf).
     clearance : float
         Metres: a pair of the robot and a geometry named in ``obstacle_names`` counts as in
         collision when closer than this (coal's security margin). Keeps planned motions away
@@ -142,10 +142,9 @@ class CollisionChecker:
         clearance: float = 0.0,
         obstacle_names: Sequence[str] = (),
     ) -> None:
-        if not resolution > 0.0 or not math.isfinite(resolution):
-            raise ArgumentValueError(
-                f"resolution must be a positive number of radians, got {resolution}"
-            )
+        # 1e-3 rad: an edge across the arm's whole joint space (about 13 rad) is then at most
+        # 13,000 configurations; finer ones make an edge check run for seconds.
+        resolution = check_number(resolution, "resolution", minimum=1e-3)
         if not clearance >= 0.0 or not math.isfinite(clearance):
             raise ArgumentValueError(f"clearance must be a finite distance >= 0 m, got {clearance}")
         if len(collision_model.collisionPairs) == 0:

@@ -6,10 +6,18 @@ so that nanobind reports no leaked instances at interpreter exit. Optimising pla
 that every planner stops at its first exact solution: the time measured is the time to a
 first solution, which post-processing then shortens. OMPL's AORRTC is left out: with that
 objective it reports its first solution as a zero-length path and fails.
+
+The time limit holds whatever a planner does between its looks at the termination condition
+(RRT-Connect's connect step extends until an edge is refused): once the limit is past, every
+edge check answers "invalid" at once (a long edge is cut short), so that no tree grows and
+every inner loop ends; states are still checked, so that the start and goal stay valid. A
+solution that comes after ``timeout_s + LATE_SLACK_S`` is refused as late
+(:class:`PlannerTimeout`) rather than returned.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -18,7 +26,7 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
-from planners.motion.collision import CollisionChecker
+from planners.motion.collision import CollisionChecker, edge_check_order
 from planners.motion.errors import PlannerStatistics, PlannerTimeout, UnknownPlanner
 from planners.timing import timed
 from robots.checks import ArgumentValueError, as_seed, check_number, check_vector
@@ -55,6 +63,12 @@ _HAS_RANGE |= {"KPIECE1", "BKPIECE1", "LBKPIECE1"}
 MIN_PLANNER_RANGE = 1e-2
 #: Longest tree extension accepted, radians (well beyond the 7-joint arm's whole range).
 MAX_PLANNER_RANGE = 100.0
+#: Seconds past ``timeout_s`` that a solve may return in with its solution: the edge check in
+#: progress when the limit passes finishes (a few milliseconds at the default resolution) and
+#: OMPL returns. A solution that comes later is refused as late.
+LATE_SLACK_S = 0.05
+#: Configurations of an edge checked between two looks at the deadline (about a millisecond).
+_EDGE_CHUNK = 32
 
 
 def check_timeout(timeout_s: float) -> float:
@@ -111,18 +125,47 @@ def seed_ompl(seed: int) -> None:
         ou.setLogLevel(level)
 
 
-class _EdgeValidator(ob.MotionValidator):
-    """OMPL motion validator that checks a whole edge with :meth:`CollisionChecker.motion_valid`."""
+class _Deadline:
+    """The wall-clock end of one solve: ``deadline()`` is True once ``seconds`` have passed."""
 
-    def __init__(self, space_information: ob.SpaceInformation, checker: CollisionChecker):
+    def __init__(self, seconds: float):
+        self.seconds = seconds
+        self.end = time.perf_counter() + seconds
+
+    def __call__(self) -> bool:
+        return time.perf_counter() >= self.end
+
+
+class _EdgeValidator(ob.MotionValidator):
+    """OMPL motion validator that checks a whole edge as :meth:`CollisionChecker.motion_valid`
+    does (the same configurations in the same order, the same counters), looking at the solve's
+    deadline every :data:`_EDGE_CHUNK` configurations: past it, the edge is refused."""
+
+    def __init__(
+        self, space_information: ob.SpaceInformation, checker: CollisionChecker, past: _Deadline
+    ):
         super().__init__(space_information)
         self._checker = checker
         self._nq = checker.nq
+        self._past = past
 
     def checkMotion(self, first: ob.State, second: ob.State) -> bool:  # noqa: N802 (OMPL API)
+        if self._past():
+            return False
+        checker = self._checker
         q0 = np.array(first[0 : self._nq])
         q1 = np.array(second[0 : self._nq])
-        return self._checker.motion_valid(q0, q1)
+        checker.motion_checks += 1
+        if not (checker.within_limits(q0) and checker.within_limits(q1)):
+            return False
+        configurations = checker.edge_configurations(q0, q1)
+        ordered = configurations[edge_check_order(len(configurations))]
+        for begin in range(0, len(ordered), _EDGE_CHUNK):
+            if begin and self._past():
+                return False
+            if checker.collisions(ordered[begin : begin + _EDGE_CHUNK], stop_at_first=True).any():
+                return False
+        return True
 
 
 @dataclass(frozen=True, eq=False)
@@ -179,7 +222,8 @@ def plan_joint_path(
     UnknownPlanner
         If ``planner`` is not offered.
     PlannerTimeout
-        If no exact solution was found within ``timeout_s``.
+        If no exact solution was found within ``timeout_s``, or one came only after
+        ``timeout_s + LATE_SLACK_S`` (see the module's docstring).
     robots.checks.ArgumentValueError, robots.checks.ArgumentTypeError
         ``timeout_s`` not in (0, inf], ``planner_range`` not in
         [:data:`MIN_PLANNER_RANGE`, :data:`MAX_PLANNER_RANGE`] or given to a planner without
@@ -199,12 +243,13 @@ def plan_joint_path(
         bounds.setHigh(i, float(checker.upper[i]))
     space.setBounds(bounds)
     space_information = ob.SpaceInformation(space)
+    past = _Deadline(timeout_s)
 
     def state_valid(state: ob.State) -> bool:
         return not checker.in_collision(np.array(state[0:nq]))
 
     space_information.setStateValidityChecker(state_valid)
-    space_information.setMotionValidator(_EdgeValidator(space_information, checker))
+    space_information.setMotionValidator(_EdgeValidator(space_information, checker, past))
     space_information.setup()
     setup = og.SimpleSetup(space_information)
     start_state = space_information.allocState()
@@ -222,7 +267,9 @@ def plan_joint_path(
     setup.setPlanner(ompl_planner)
     before = (checker.state_checks, checker.motion_checks, checker.states_in_edges)
     solved = ob.exactSolnPlannerTerminationCondition(setup.getProblemDefinition())
-    # OMPL's timed condition turns an infinite duration into a deadline in the past.
+    # OMPL's own clock, not a Python callable: PRM reads the condition on a second thread,
+    # which would wait forever for the interpreter lock the solving thread holds. OMPL's timed
+    # condition turns an infinite duration into a deadline in the past, hence ``solved`` alone.
     termination = (
         solved
         if timeout_s == float("inf")
@@ -231,6 +278,7 @@ def plan_joint_path(
         )
     )
     with timed() as clock:
+        past.end = time.perf_counter() + timeout_s  # the setup above is not the planner's time
         status = setup.solve(termination)
     statistics = PlannerStatistics(
         planner=planner,
@@ -245,6 +293,12 @@ def plan_joint_path(
             f"{planner} found no exact solution within {timeout_s} s "
             f"({statistics.status}; {statistics.state_checks} state checks, "
             f"{statistics.motion_checks} edge checks)",
+            statistics,
+        )
+    if clock.seconds > timeout_s + LATE_SLACK_S:
+        raise PlannerTimeout(
+            f"{planner} found a solution only after {clock.seconds:.3f} s, past timeout_s = "
+            f"{timeout_s} s (+ {LATE_SLACK_S} s): refused as late",
             statistics,
         )
     states = setup.getSolutionPath().getStates()

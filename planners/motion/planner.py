@@ -89,7 +89,8 @@ class MotionPlanner:
     planner : str
         OMPL planner name (see :data:`planners.motion.ompl_planning.PLANNER_NAMES`).
     resolution : float
-        Largest joint-space step (radians, Euclidean) between configurations checked on edges.
+        Largest joint-space step (radians, Euclidean) between configurations checked on edges,
+        at least 1e-3.
     acceleration_limit : np.ndarray, shape (7,), optional
         rad/s^2; default: velocity limit / 0.5 s (the URDF has no acceleration limits).
     shortcut_attempts : int
@@ -199,7 +200,12 @@ class MotionPlanner:
         start, goal : np.ndarray, shape (7,)
             Configurations of the arm, radians.
         timeout_s : float
-            Planner time limit, seconds, in (0, inf] (``inf``: until a solution is found).
+            Time limit of the OMPL search, seconds, in (0, inf] (``inf``: until a solution is
+            found). It holds whatever the other options: a solution that comes later than
+            ``timeout_s`` + :data:`~planners.motion.ompl_planning.LATE_SLACK_S` is refused
+            (:class:`PlannerTimeout`). The direct edge tried first and the shortening and
+            timing after the search are not counted (they are bounded by one edge check and
+            ``shortcut_attempts``).
         rng : int or numpy.random.Generator
             An integer seeds OMPL (1 .. 2**32 - 1) and the shortcutting; a generator draws
             OMPL's seed (:func:`~planners.motion.ompl_planning.ompl_seed`) and then shortcuts.
@@ -212,7 +218,7 @@ class MotionPlanner:
         StartInCollision, GoalInCollision
             Invalid start or goal (collision or joint limits).
         PlannerTimeout
-            No solution within ``timeout_s`` (carries the statistics).
+            No solution within ``timeout_s``, or only a late one (carries the statistics).
         InvalidPath
             ``verify`` found an invalid edge.
         """
