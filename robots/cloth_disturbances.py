@@ -12,10 +12,23 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from robots.checks import ArgumentValueError
+from robots.checks import (
+    ArgumentValueError,
+    as_generator,
+    check_integer,
+    check_number,
+    check_vector,
+)
 from robots.cloth_model import ClothGarment
 from robots.cloth_runtime import Cloth
 from robots.simulation import Simulation, step_checked
+
+#: Longest settling time accepted, simulated seconds (a minute is ten times any garment's need).
+MAX_SETTLE_S = 60.0
+#: Highest lift or drop accepted above the table top, m (Baxter's reach above the table).
+MAX_LIFT_M = 1.0
+#: Most drops of one crumple.
+MAX_DROPS = 100
 
 __all__ = ["Disturbance", "SimulationLike", "crumple", "drag", "settle"]
 
@@ -52,7 +65,7 @@ def settle(
     ----------
     target : Simulation or (MjModel, MjData)
     seconds : float
-        Longest simulated time, s (> 0).
+        Longest simulated time, s, in [0, :data:`MAX_SETTLE_S`] (0: nothing happens).
     cloth : Cloth, optional
         If given, stop early once all its vertices move slower than ``rest_speed``.
     rest_speed : float
@@ -67,9 +80,11 @@ def settle(
     ------
     robots.simulation.SimulationError
         If the simulation diverges.
+    robots.checks.ArgumentValueError, robots.checks.ArgumentTypeError
+        ``seconds`` or ``rest_speed`` out of range.
     """
-    if not np.isfinite(seconds) or seconds <= 0.0:
-        raise ArgumentValueError(f"settle time must be positive, got {seconds}")
+    seconds = check_number(seconds, "settle time", minimum=0.0, maximum=MAX_SETTLE_S)
+    rest_speed = check_number(rest_speed, "rest_speed", minimum=0.0)
     model, data = _model_data(target)
     chunk = max(1, int(round(0.05 / model.opt.timestep)))
     total = int(round(seconds / model.opt.timestep))
@@ -125,10 +140,10 @@ def _sample_end(rng: np.random.Generator, start: np.ndarray, distance: tuple[flo
 
 
 def _check_range(name: str, values: tuple[float, float]) -> tuple[float, float]:
-    low, high = (float(v) for v in values)
-    if not (np.isfinite(low) and np.isfinite(high)) or low < 0.0 or high < low:
+    low, high = check_vector(values, name, length=2)
+    if low < 0.0 or high < low:
         raise ArgumentValueError(f"{name} must be a range 0 <= low <= high, got {values}")
-    return low, high
+    return float(low), float(high)
 
 
 def drag(
@@ -164,13 +179,19 @@ def drag(
     Returns
     -------
     Disturbance
+
+    Raises
+    ------
+    robots.checks.ArgumentValueError, robots.checks.ArgumentTypeError
+        A parameter out of range, a bad seed, or no displacement in ``distance`` that keeps
+        the vertex on the table.
     """
     distance = _check_range("drag distance", distance)
-    if lift < 0.0 or speed <= 0.0 or margin < 0.0:
-        raise ArgumentValueError(
-            f"need lift >= 0, speed > 0, margin >= 0; got {lift}, {speed}, {margin}"
-        )
-    rng = np.random.default_rng(rng)
+    lift = check_number(lift, "lift", minimum=0.0, maximum=MAX_LIFT_M)
+    speed = check_number(speed, "speed", minimum=0.0, low_open=True)
+    margin = check_number(margin, "margin", minimum=0.0)
+    settle_s = check_number(settle_s, "settle_s", minimum=0.0, maximum=MAX_SETTLE_S)
+    rng = as_generator(rng, name="drag")
     garment = cloth.garment
     bounds = _table_bounds(garment, margin)
     vertex = int(rng.integers(cloth.vertex_count))
@@ -235,14 +256,22 @@ def crumple(
     Returns
     -------
     list of Disturbance
+
+    Raises
+    ------
+    robots.checks.ArgumentValueError, robots.checks.ArgumentTypeError
+        A parameter out of range, a bad seed, or no move in ``distance`` that keeps the drop
+        point on the table.
     """
-    if drops < 1:
-        raise ArgumentValueError(f"drops must be at least 1, got {drops}")
+    drops = check_integer(drops, "drops", minimum=1, maximum=MAX_DROPS)
     height = _check_range("drop height", height)
+    if height[1] > MAX_LIFT_M:
+        raise ArgumentValueError(f"drop height must be at most {MAX_LIFT_M} m, got {height}")
     distance = _check_range("drop distance", distance)
-    if speed <= 0.0:
-        raise ArgumentValueError(f"speed must be positive, got {speed}")
-    rng = np.random.default_rng(rng)
+    speed = check_number(speed, "speed", minimum=0.0, low_open=True)
+    margin = check_number(margin, "margin", minimum=0.0)
+    settle_s = check_number(settle_s, "settle_s", minimum=0.0, maximum=MAX_SETTLE_S)
+    rng = as_generator(rng, name="crumple")
     garment = cloth.garment
     bounds = _table_bounds(garment, margin)
     disturbances = []

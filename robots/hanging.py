@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_generator
 from robots.cloth_disturbances import settle
 from robots.cloth_model import TABLE_TOP_GEOM, ClothGarment, Fabric, add_garment
 from robots.cloth_runtime import Cloth
@@ -243,7 +243,7 @@ def capture_hanging_views(
         raise ArgumentValueError(
             f"renderer is {renderer.width} x {renderer.height}, the rig {rig.image_size} square"
         )
-    rng = np.random.default_rng(rng)
+    rng = as_generator(rng, name="capture_hanging_views")
     vertices = rng.choice(cloth.vertex_count, size=grasps, replace=False)
     views = []
     for vertex in vertices:

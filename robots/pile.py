@@ -36,7 +36,7 @@ import mujoco
 import numpy as np
 
 from robots.camera import PinholeCamera
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_generator
 from robots.cloth import Cloth, ClothGarment, add_garment, settle
 from robots.pile_layout import (
     PATTERNS,
@@ -177,7 +177,7 @@ def add_pile(
         for arm, body in {"left": "left_gripper", "right": "right_gripper"}.items()
         if spec.body(body) is not None
     }
-    rng = np.random.default_rng(look_seed)
+    rng = as_generator(look_seed, name="add_pile look_seed")
     garments, starts = [], []
     placed: list[np.ndarray] = []  # start vertices of the items already stacked
     for k, (item, drop) in enumerate(zip(items, drops, strict=True)):

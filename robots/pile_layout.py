@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_generator
 from robots.cloth import Fabric
 
 #: Fabric patterns a :class:`ClothLook` can have.
@@ -68,7 +68,7 @@ class ClothLook:
         elif self.pattern == "checks":
             weight = ((u < n // 2) ^ (v < n // 2)).astype(float)
         else:  # melange: independent speckles, so that it tiles without seams
-            weight = np.random.default_rng(rng).uniform(0.0, 0.6, size=(n, n))
+            weight = as_generator(rng, name="Look.texture").uniform(0.0, 0.6, size=(n, n))
         image = main * (1.0 - weight[..., None]) + second * weight[..., None]
         return np.round(image).astype(np.uint8)
 
@@ -202,7 +202,7 @@ def sample_pile_layout(
     ValueError
         Bad ranges, or an item that fits ``bounds`` in none of 100 draws.
     """
-    generator = np.random.default_rng(rng)
+    generator = as_generator(rng, name="sample_pile_layout")
     if spread < 0.0 or max_folds < 0 or not 0.0 <= max_tilt < np.pi / 2:
         raise ArgumentValueError(
             f"need spread >= 0, max_folds >= 0, 0 <= max_tilt < pi/2; "

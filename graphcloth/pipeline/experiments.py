@@ -27,7 +27,7 @@ from graphcloth.learn.reports import markdown_table, write_csv
 from graphcloth.pipeline.config import FlattenConfig, FoldConfig
 from graphcloth.pipeline.provenance import provenance
 from graphcloth.trials import Trial, TrialRecord, TrialRun, TrialRunner
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_seed
 
 __all__ = [
     "FLATTEN_COLUMNS",
@@ -87,9 +87,7 @@ def _first_seed(rng: int | np.random.Generator) -> int:
     """The first trial's garment seed: ``rng`` itself, or drawn from a generator."""
     if isinstance(rng, np.random.Generator):
         return int(rng.integers(2**31))
-    if isinstance(rng, bool) or not isinstance(rng, int | np.integer) or rng < 0:
-        raise ArgumentValueError(f"rng must be a seed >= 0 or a numpy Generator, got {rng!r}")
-    return int(rng)
+    return as_seed(rng, name="experiment")
 
 
 def _plain_config(config: FoldConfig | FlattenConfig) -> dict[str, object]:

@@ -20,7 +20,7 @@ from graphcloth.pipeline.scoring import covered_area
 from graphcloth.pipeline.workcell import VIDEO_CAMERA, pipeline_spec, pipeline_workcell
 from planners.motion import MotionPlanner
 from robots.baxter import ARMS, PARKED_POSE, arm_joint_names, load_baxter
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_generator, as_seed
 from robots.cloth import Cloth, ClothSolver, Fabric, add_garment, crumple, drag, settle
 from robots.mujoco_baxter import grasp_site_name
 from robots.rendering import CameraRenderer
@@ -92,8 +92,7 @@ class SceneConfig:
             raise ArgumentValueError(
                 f"max_half_length must be positive, got {self.max_half_length}"
             )
-        if self.seed < 0:
-            raise ArgumentValueError(f"seed must be >= 0, got {self.seed}")
+        as_seed(self.seed, name="SceneConfig.seed")
 
 
 def _parked_full_q(robot) -> np.ndarray:
@@ -166,7 +165,7 @@ class GarmentScene:
         self.settle(config.settle_s)
         self.flat_mask = self.observe().mask
         self.flat_area = covered_area(self.cloth.vertices())
-        rng = np.random.default_rng(config.seed)
+        rng = as_generator(config.seed, name="GarmentScene")
         if config.state == "displaced":
             drag(self.simulation, self.cloth, rng, distance=(0.08, 0.15), margin=0.1)
         elif config.state == "crumpled":

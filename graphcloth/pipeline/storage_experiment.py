@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from graphcloth.pipeline.store_config import StoreConfig
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_seed
 
 __all__ = [
     "FULL_STORAGE",
@@ -162,8 +162,7 @@ def storage_experiment(
     from graphcloth.pipeline.store_scene import StoreScene
     from graphcloth.pipeline.storing import run_store_episode
 
-    if rng < 0:
-        raise ArgumentValueError(f"the experiment seed must be >= 0, got {rng}")
+    rng = as_seed(rng, name="storage_experiment")
     segmenters = dict(segmenters or {})
     base = StoreConfig() if config is None else config
     base = replace(base, items=size.items, edge_length=size.edge_length, image_size=size.image_size)

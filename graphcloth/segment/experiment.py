@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_generator
 
 from .data import PileScene
 from .interface import Segmenter
@@ -142,7 +142,7 @@ def train_methods(
     )
     from .pretrain import PretrainConfig, load_encoder, pretrain_encoder, save_encoder
 
-    rng = np.random.default_rng(rng)
+    rng = as_generator(rng, name="train_methods")
     images = [scene.rgb for scene in train]
     if encoder_path is not None:
         encoder = load_encoder(encoder_path)

@@ -35,7 +35,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_generator
 
 from .decoder import Decoder
 from .encoder import PatchEncoder, VitConfig, normalise_images
@@ -398,7 +398,7 @@ def train_pseudo_label_segmenter(
 
     if not images:
         raise ArgumentValueError("train_pseudo_label_segmenter needs at least one image")
-    rng = np.random.default_rng(rng)
+    rng = as_generator(rng, name="train_pseudo_label_segmenter")
     torch.manual_seed(int(rng.integers(2**31)))
     encoder = copy.deepcopy(encoder)
     small = _resize_all(images, config.working_size, config.roi)
@@ -463,7 +463,7 @@ def train_supervised_segmenter(
 
     if len(images) != len(instances) or not images:
         raise ArgumentValueError(f"{len(images)} images and {len(instances)} instance images")
-    rng = np.random.default_rng(rng)
+    rng = as_generator(rng, name="train_supervised_segmenter")
     torch.manual_seed(int(rng.integers(2**31)))
     small = _resize_all(images, config.working_size, config.roi)
     targets = np.stack(

@@ -24,7 +24,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_generator
 
 from .encoder import VIT_QUICK, PatchEncoder, VitConfig, load_dino_checkpoint, normalise_images
 
@@ -81,6 +81,8 @@ def random_crops(
     """``n`` random square crops of random images, resized to ``config.crop``, normalised."""
     import cv2
 
+    rng = as_generator(rng, name="random_crops")
+
     crops = np.empty((n, config.crop, config.crop, 3), dtype=np.uint8)
     for k in range(n):
         image = images[rng.integers(len(images))]
@@ -130,7 +132,7 @@ def pretrain_encoder(
         )
     if not 0.0 < config.mask_ratio < 1.0:
         raise ArgumentValueError(f"mask_ratio must be in (0, 1), got {config.mask_ratio}")
-    rng = np.random.default_rng(rng)
+    rng = as_generator(rng, name="pretrain_encoder")
     torch.manual_seed(int(rng.integers(2**31)))
     model = MaskedImageModel(PatchEncoder(encoder_config))
     optimiser = torch.optim.AdamW(model.parameters(), lr=config.lr, weight_decay=0.05)

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_generator
 
 
 @dataclass(frozen=True, eq=False)
@@ -80,7 +80,7 @@ def cluster_patches(
     flat = flat.detach().cpu().numpy().astype(np.float32)
     if len(flat) < clusters:
         raise ArgumentValueError(f"{len(flat)} patches cannot make {clusters} clusters")
-    seed = int(np.random.default_rng(rng).integers(2**31))
+    seed = int(as_generator(rng, name="cluster_patches").integers(2**31))
     kmeans = KMeans(n_clusters=clusters, n_init=3, random_state=seed).fit(flat)
     centres = kmeans.cluster_centers_.astype(np.float32)
     centres /= np.maximum(np.linalg.norm(centres, axis=1, keepdims=True), 1e-12)

@@ -18,7 +18,7 @@ import numpy as np
 
 from graphcloth.garments import sample_garment
 from graphcloth.randomness import as_generator
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_seed
 
 from .data import PileScene
 
@@ -118,7 +118,7 @@ def synthetic_split(
     """
     if train_scenes < 1 or val_scenes < 1:
         raise ArgumentValueError(f"need >= 1 scene per split, got {train_scenes} and {val_scenes}")
-    base = rng * 10_000_000
+    base = as_seed(rng, name="synthetic_split") * 10_000_000
     train = [synthetic_pile(rng=base + i, **options) for i in range(train_scenes)]
     val = [synthetic_pile(rng=base + 5_000_000 + i, **options) for i in range(val_scenes)]
     return train, val

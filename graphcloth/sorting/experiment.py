@@ -31,7 +31,7 @@ from graphcloth.sorting.features import (
     nearest_neighbour,
     pairwise_features,
 )
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_generator
 
 SORTING_CATEGORIES: tuple[str, ...] = (
     "short-sleeve-top",
@@ -171,7 +171,7 @@ def capture_silhouettes(
     progress : callable(str), optional
         Called with one line per item.
     """
-    rng = np.random.default_rng(rng)
+    rng = as_generator(rng, name="sorting_experiment")
     masks, greys, categories, items = [], [], [], []
     start = time.perf_counter()
     # item k of every category before item k + 1 of any: a cut-short run keeps all categories

@@ -13,7 +13,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from robots.checks import ArgumentValueError, as_generator
+from robots.checks import ArgumentValueError, as_generator, check_integer, check_number
 
 EdgeCheck = Callable[[np.ndarray, np.ndarray], bool]
 
@@ -97,12 +97,12 @@ def random_shortcuts(
         A path no longer than the input, same start and end, every edge made of checked
         configurations at most ``resolution`` apart (or checked whole when none is given).
     """
-    if attempts < 0:
-        raise ArgumentValueError(f"attempts must be >= 0, got {attempts}")
-    if not 0.0 <= min_gain < 1.0:
-        raise ArgumentValueError(f"min_gain must be within [0, 1), got {min_gain}")
-    if resolution is not None and not resolution > 0.0:
-        raise ArgumentValueError(f"resolution must be positive, got {resolution}")
+    rng = as_generator(rng, name="random_shortcuts")
+    attempts = check_integer(attempts, "attempts", minimum=0, maximum=100_000)
+    min_gain = check_number(min_gain, "min_gain", minimum=0.0, maximum=1.0, high_open=True)
+    if resolution is not None:
+        # as CollisionChecker's: finer would count edges in millions of intervals
+        resolution = check_number(resolution, "resolution", minimum=1e-3)
     path = np.asarray(path, dtype=np.float64)
     # Checked intervals of each edge; a partial edge cut at a checked configuration keeps
     # the intervals on its side.
