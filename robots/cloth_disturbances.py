@@ -29,6 +29,9 @@ MAX_SETTLE_S = 60.0
 MAX_LIFT_M = 1.0
 #: Most drops of one crumple.
 MAX_DROPS = 100
+#: Slowest and fastest pulling point accepted, m/s: one simulation step per speed x timestep,
+#: so that a 1 mm/s drag of 20 cm would take 100,000 steps.
+MIN_SPEED, MAX_SPEED = 0.05, 5.0
 
 __all__ = ["Disturbance", "SimulationLike", "crumple", "drag", "settle"]
 
@@ -168,13 +171,13 @@ def drag(
     distance : (float, float)
         Range of the horizontal displacement, m.
     lift : float
-        Height the vertex is raised while dragged, m.
+        Height the vertex is raised while dragged, m, in [0, :data:`MAX_LIFT_M`].
     speed : float
-        Speed of the pulling point, m/s.
+        Speed of the pulling point, m/s, in [:data:`MIN_SPEED`, :data:`MAX_SPEED`].
     margin : float
         The vertex ends at least this far inside the table edges, m.
     settle_s : float
-        Longest settling time after the drag, s.
+        Longest settling time after the drag, s, in [0, :data:`MAX_SETTLE_S`].
 
     Returns
     -------
@@ -188,7 +191,7 @@ def drag(
     """
     distance = _check_range("drag distance", distance)
     lift = check_number(lift, "lift", minimum=0.0, maximum=MAX_LIFT_M)
-    speed = check_number(speed, "speed", minimum=0.0, low_open=True)
+    speed = check_number(speed, "speed", minimum=MIN_SPEED, maximum=MAX_SPEED)
     margin = check_number(margin, "margin", minimum=0.0)
     settle_s = check_number(settle_s, "settle_s", minimum=0.0, maximum=MAX_SETTLE_S)
     rng = as_generator(rng, name="drag")
@@ -240,18 +243,18 @@ def crumple(
     rng : int or numpy.random.Generator
         Seed or generator of the random choices (SPEC 7).
     drops : int
-        Number of lift-and-drop repetitions (>= 1).
+        Number of lift-and-drop repetitions, in [1, :data:`MAX_DROPS`].
     height : (float, float)
         Range of the lift above the table top, m.
     distance : (float, float)
         Range of the horizontal move while lifted, m.
     speed : float
-        Speed of the lifting point, m/s.
+        Speed of the lifting point, m/s, in [:data:`MIN_SPEED`, :data:`MAX_SPEED`].
     margin : float
         The drop point stays this far inside the table edges, m (about half the garment's
         size keeps it on the table).
     settle_s : float
-        Longest settling time after each drop, s.
+        Longest settling time after each drop, s, in [0, :data:`MAX_SETTLE_S`].
 
     Returns
     -------
@@ -268,7 +271,7 @@ def crumple(
     if height[1] > MAX_LIFT_M:
         raise ArgumentValueError(f"drop height must be at most {MAX_LIFT_M} m, got {height}")
     distance = _check_range("drop distance", distance)
-    speed = check_number(speed, "speed", minimum=0.0, low_open=True)
+    speed = check_number(speed, "speed", minimum=MIN_SPEED, maximum=MAX_SPEED)
     margin = check_number(margin, "margin", minimum=0.0)
     settle_s = check_number(settle_s, "settle_s", minimum=0.0, maximum=MAX_SETTLE_S)
     rng = as_generator(rng, name="crumple")
