@@ -142,16 +142,13 @@ def run_flatten(args: argparse.Namespace) -> int:
 
 def store_config(args: argparse.Namespace):
     """The :class:`StoreConfig` of ``sim store``'s arguments (file, then the options given)."""
-    import json as json_module
-    import tomllib
-
     from graphcloth.grasp import STRATEGIES
+    from graphcloth.pipeline.config import read_config_file
     from graphcloth.pipeline.store_config import StoreConfig
 
     values: dict = {}
     if args.config is not None:
-        text = args.config.read_text()
-        values = tomllib.loads(text) if args.config.suffix == ".toml" else json_module.loads(text)
+        values = read_config_file(args.config)
     if args.strategy is not None and args.strategy not in STRATEGIES:
         raise UsageError(
             f"unknown strategy {args.strategy!r}; expected one of {sorted(STRATEGIES)}"

@@ -20,7 +20,14 @@ from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS
 from planners.motion.carries import CARRY_KINDS, Carry
 from planners.task import MATCHES
 
-__all__ = ["ConfigError", "FlattenConfig", "FoldConfig", "StepOptions", "load_config"]
+__all__ = [
+    "ConfigError",
+    "FlattenConfig",
+    "FoldConfig",
+    "StepOptions",
+    "load_config",
+    "read_config_file",
+]
 
 
 class ConfigError(ValueError):
@@ -362,6 +369,34 @@ def _from_mapping(cls: type[Config], values: dict[str, Any]) -> Config:
     return cls(**values)
 
 
+def read_config_file(path: str | Path) -> dict[str, Any]:
+    """The fields of a ``.toml`` or ``.json`` config file, as a mapping (not yet checked).
+
+    Raises
+    ------
+    FileNotFoundError, IsADirectoryError
+        No such file, or a folder.
+    ConfigError
+        Not TOML or JSON by its suffix, not UTF-8 text, unparsable (numbers too long or
+        nesting too deep included), or not one table / object at its top level.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".toml", ".json"):
+        raise ConfigError(f"config file {path} must end in .toml or .json")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as error:
+        raise ConfigError(f"config file {path} is not UTF-8 text: {error}") from error
+    try:
+        values = tomllib.loads(text) if suffix == ".toml" else json.loads(text)
+    except (ValueError, RecursionError) as error:  # TOML / JSON errors, digits past the limit
+        raise ConfigError(f"config file {path} cannot be parsed: {error}") from error
+    if not isinstance(values, dict):
+        raise ConfigError(f"config file {path} must hold one object, got {type(values).__name__}")
+    return values
+
+
 def load_config(path: str | Path, kind: type[Config]) -> Config:
     """Read a :class:`FoldConfig` or :class:`FlattenConfig` from a ``.toml`` or ``.json`` file.
 
@@ -375,18 +410,7 @@ def load_config(path: str | Path, kind: type[Config]) -> Config:
     ConfigError
         Not TOML or JSON by its suffix, unparsable, or a field unknown or out of range.
     """
-    path = Path(path)
-    text = path.read_text()
-    suffix = path.suffix.lower()
-    try:
-        if suffix == ".toml":
-            values = tomllib.loads(text)
-        elif suffix == ".json":
-            values = json.loads(text)
-        else:
-            raise ConfigError(f"config file {path} must end in .toml or .json")
-    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as error:
-        raise ConfigError(f"config file {path} cannot be parsed: {error}") from error
+    values = read_config_file(path)
     try:
         return kind.from_mapping(values)
     except (TypeError, ValueError) as error:
