@@ -43,6 +43,8 @@ class OutputPathError(OSError):
 
 def _open(path: str | Path) -> Image.Image:
     """Open an image file and check its declared size before anything is decoded."""
+    if not isinstance(path, str | os.PathLike):
+        raise ArgumentTypeError(f"an image path must be a str or a Path, got {path!r}")
     try:
         image = Image.open(path)
     except Image.DecompressionBombError as error:  # Pillow's own check, at twice its limit

@@ -23,6 +23,7 @@ __all__ = [
     "ArgumentTypeError",
     "ArgumentValueError",
     "StateError",
+    "as_float_array",
     "as_generator",
     "as_seed",
     "check_integer",
@@ -146,6 +147,20 @@ def check_vector(value: Any, name: str, *, length: int, nonzero: bool = False) -
     if nonzero and not array.any():
         raise ArgumentValueError(f"{name} must be a non-zero direction, got {array.tolist()}")
     return array
+
+
+def as_float_array(value: Any, name: str) -> np.ndarray:
+    """``value`` as a float64 array (any shape), or :class:`ArgumentTypeError` naming ``name``
+    when it holds something that is not a number (a string, a mapping, ragged lists).
+
+    Shapes and finiteness are the caller's to check.
+    """
+    if isinstance(value, str | bytes | dict) or value is None:
+        raise ArgumentTypeError(f"{name} must be an array of numbers, got {type(value).__name__}")
+    try:
+        return np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as error:
+        raise ArgumentTypeError(f"{name} must be an array of numbers, got {value!r}") from error
 
 
 def as_generator(

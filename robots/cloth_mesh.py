@@ -89,7 +89,10 @@ def check_outline(outline: np.ndarray | Sequence[Sequence[float]]) -> np.ndarray
         Fewer than 3 distinct points, non-finite values, repeated consecutive points, zero
         area, or edges that cross (not a simple polygon).
     """
-    polygon = np.asarray(outline, dtype=float)
+    try:
+        polygon = np.asarray(outline, dtype=float)
+    except (TypeError, ValueError) as error:
+        raise OutlineError(f"outline must be (N, 2) numbers, got {outline!r}") from error
     if polygon.ndim != 2 or polygon.shape[1] != 2:
         raise OutlineError(f"outline must have shape (N, 2), got {polygon.shape}")
     if not np.all(np.isfinite(polygon)):
@@ -211,8 +214,17 @@ def triangulate_outline(
     """
     polygon = check_outline(outline)
     extent = polygon.max(axis=0) - polygon.min(axis=0)
+    if isinstance(edge_length, bool) or not isinstance(edge_length, int | float | np.number):
+        raise OutlineError(f"edge length must be a number of metres, got {edge_length!r}")
     if not np.isfinite(edge_length) or edge_length <= 0.0:
         raise OutlineError(f"edge length must be positive, got {edge_length}")
+    # about (extent / edge)^2 vertices: past 100 per side, MuJoCo's cloth stops being a cloth
+    # one can simulate here (and meshing 1e-9 m edges would not end)
+    if edge_length < extent.max() / 1000.0:
+        raise OutlineError(
+            f"edge length {edge_length} m is too fine for an outline of {extent[0]:.3f} x "
+            f"{extent[1]:.3f} m (at least a thousandth of its larger extent)"
+        )
     if edge_length > 0.5 * extent.min():
         raise OutlineError(
             f"edge length {edge_length} m is too coarse for an outline of "

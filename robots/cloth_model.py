@@ -46,7 +46,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, check_integer, check_number, check_vector
 from robots.cloth_mesh import triangulate_outline
 
 __all__ = [
@@ -120,15 +120,12 @@ class Fabric:
             "radius": self.radius,
         }
         for name, value in positive.items():
-            if not np.isfinite(value) or value <= 0.0:
-                raise ArgumentValueError(f"fabric {name} must be positive, got {value}")
-        if not 0.0 <= self.poisson < 0.5:
-            raise ArgumentValueError(f"fabric poisson must be in [0, 0.5), got {self.poisson}")
-        if not np.isfinite(self.damping) or self.damping < 0.0:
-            raise ArgumentValueError(f"fabric damping must be >= 0, got {self.damping}")
-        if not np.isfinite(self.friction) or self.friction < 0.0:
-            raise ArgumentValueError(f"fabric friction must be >= 0, got {self.friction}")
-        if len(self.rgba) != 4 or not all(0.0 <= c <= 1.0 for c in self.rgba):
+            check_number(value, f"fabric {name}", minimum=0.0, low_open=True)
+        check_number(self.poisson, "fabric poisson", minimum=0.0, maximum=0.5, high_open=True)
+        check_number(self.damping, "fabric damping", minimum=0.0)
+        check_number(self.friction, "fabric friction", minimum=0.0)
+        rgba = check_vector(self.rgba, "fabric rgba", length=4)
+        if not all(0.0 <= c <= 1.0 for c in rgba):
             raise ArgumentValueError(f"fabric rgba must be 4 values in [0, 1], got {self.rgba}")
 
 
@@ -168,13 +165,10 @@ class ClothSolver:
 
     def __post_init__(self) -> None:
         for name in ("tolerance", "sleep_tolerance"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value <= 0.0:
-                raise ArgumentValueError(f"solver {name} must be positive, got {value}")
-        if self.iterations < 1:
-            raise ArgumentValueError(f"solver iterations must be at least 1, got {self.iterations}")
-        if self.timestep is not None and not (np.isfinite(self.timestep) and self.timestep > 0):
-            raise ArgumentValueError(f"solver timestep must be positive, got {self.timestep}")
+            check_number(getattr(self, name), f"solver {name}", minimum=0.0, low_open=True)
+        check_integer(self.iterations, "solver iterations", minimum=1, maximum=100_000)
+        if self.timestep is not None:
+            check_number(self.timestep, "solver timestep", minimum=0.0, maximum=1.0, low_open=True)
 
     def apply(self, spec: mujoco.MjSpec) -> None:
         """Set these options on ``spec`` (before ``compile``)."""

@@ -17,7 +17,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_float_array
 from robots.geometry import UP, quaternion_from_rotation
 
 if TYPE_CHECKING:
@@ -71,22 +71,24 @@ class Obstacle:
     rgba: tuple[float, float, float, float] = DEFAULT_RGBA
 
     def __post_init__(self) -> None:
-        if self.shape not in SHAPES:
+        if not isinstance(self.shape, str) or self.shape not in SHAPES:
             raise ArgumentValueError(f"obstacle {self.name!r}: shape must be one of {SHAPES}")
-        size = tuple(float(v) for v in self.size)
         count = _SIZE_COUNT[self.shape]
+        size = tuple(map(float, as_float_array(self.size, f"obstacle {self.name!r} size").ravel()))
         if len(size) != count or not all(v > 0.0 and np.isfinite(v) for v in size):
             raise ArgumentValueError(
                 f"obstacle {self.name!r}: a {self.shape} needs {count} positive finite sizes, "
                 f"got {self.size}"
             )
-        position = tuple(float(v) for v in self.position)
-        rpy = tuple(float(v) for v in self.rpy)
+        position = tuple(
+            map(float, as_float_array(self.position, f"obstacle {self.name!r} position").ravel())
+        )
+        rpy = tuple(map(float, as_float_array(self.rpy, f"obstacle {self.name!r} rpy").ravel()))
         if len(position) != 3 or len(rpy) != 3:
             raise ArgumentValueError(f"obstacle {self.name!r}: position and rpy need 3 values each")
         if not np.all(np.isfinite(position + rpy)):
             raise ArgumentValueError(f"obstacle {self.name!r}: position and rpy must be finite")
-        rgba = tuple(float(v) for v in self.rgba)
+        rgba = tuple(map(float, as_float_array(self.rgba, f"obstacle {self.name!r} rgba").ravel()))
         if len(rgba) != 4 or not all(0.0 <= v <= 1.0 for v in rgba):
             raise ArgumentValueError(f"obstacle {self.name!r}: rgba must be 4 values in [0, 1]")
         object.__setattr__(self, "size", size)

@@ -112,7 +112,7 @@ def _flags(config: object, *names: str) -> None:
 def _check_common(config: FoldConfig | FlattenConfig) -> None:
     name = type(config).__name__
     _flags(config, "reperceive")
-    if config.on_failure not in FAILURE_POLICIES:
+    if not isinstance(config.on_failure, str) or config.on_failure not in FAILURE_POLICIES:
         raise ConfigError(
             f"{name}.on_failure must be one of {FAILURE_POLICIES}, got {config.on_failure!r}"
         )
@@ -203,7 +203,7 @@ class FoldConfig:
         if len(up) != 2 or up == (0.0, 0.0):
             raise ConfigError(f"FoldConfig.up must be a non-zero 2-vector, got {self.up!r}")
         object.__setattr__(self, "up", up)
-        if self.carry not in CARRY_KINDS:
+        if not isinstance(self.carry, str) or self.carry not in CARRY_KINDS:
             raise ConfigError(f"FoldConfig.carry must be one of {CARRY_KINDS}, got {self.carry!r}")
         _check_common(self)
         _positive(self, "snap_radius_px", "place_radius")
@@ -320,7 +320,7 @@ class FlattenConfig:
             )
         _non_negative(self, "neighbour_steps", "worse_tolerance")
         _flags(self, "stop_when_worse")
-        if self.match not in MATCHES:
+        if not isinstance(self.match, str) or self.match not in MATCHES:
             raise ConfigError(f"FlattenConfig.match must be one of {MATCHES}, got {self.match!r}")
         _check_common(self)
         _positive(self, "top_layer", "max_carry")

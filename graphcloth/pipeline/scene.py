@@ -20,7 +20,7 @@ from graphcloth.pipeline.scoring import covered_area
 from graphcloth.pipeline.workcell import VIDEO_CAMERA, pipeline_spec, pipeline_workcell
 from planners.motion import MotionPlanner
 from robots.baxter import ARMS, PARKED_POSE, arm_joint_names, load_baxter
-from robots.checks import ArgumentValueError, as_generator, as_seed
+from robots.checks import ArgumentValueError, as_generator, as_seed, check_number
 from robots.cloth import Cloth, ClothSolver, Fabric, add_garment, crumple, drag, settle
 from robots.mujoco_baxter import grasp_site_name
 from robots.rendering import CameraRenderer
@@ -86,12 +86,8 @@ class SceneConfig:
             raise ArgumentValueError(
                 f"garment state must be one of {GARMENT_STATES}, got {self.state!r}"
             )
-        if not self.scale > 0:
-            raise ArgumentValueError(f"scale must be positive, got {self.scale}")
-        if not self.max_half_length > 0:
-            raise ArgumentValueError(
-                f"max_half_length must be positive, got {self.max_half_length}"
-            )
+        check_number(self.scale, "scale", minimum=0.0, low_open=True)
+        check_number(self.max_half_length, "max_half_length", minimum=0.0, low_open=True)
         as_seed(self.seed, name="SceneConfig.seed")
 
 

@@ -5,9 +5,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
-import numpy as np
-
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_seed, check_integer, check_number, check_vector
 
 __all__ = ["SEGMENTATIONS", "StoreConfig"]
 
@@ -93,9 +91,8 @@ class StoreConfig:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        if not 1 <= self.items <= 7:
-            raise ArgumentValueError(f"items must be in 1..7, got {self.items}")
-        if self.segmentation not in SEGMENTATIONS:
+        check_integer(self.items, "items", minimum=1, maximum=7)
+        if not isinstance(self.segmentation, str) or self.segmentation not in SEGMENTATIONS:
             raise ArgumentValueError(
                 f"segmentation must be one of {SEGMENTATIONS}, got {self.segmentation!r}"
             )
@@ -107,23 +104,19 @@ class StoreConfig:
             "settle_s",
             "staging_height",
         ):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0.0):
-                raise ArgumentValueError(f"{name} must be positive, got {value}")
-        if not (np.isfinite(self.pinch_depth) and self.pinch_depth >= 0.0):
-            raise ArgumentValueError(f"pinch_depth must be >= 0, got {self.pinch_depth}")
-        if not 0.0 < self.stored_share <= 1.0:
-            raise ArgumentValueError(f"stored_share must be in (0, 1], got {self.stored_share}")
-        if self.max_attempts is not None and self.max_attempts < 1:
-            raise ArgumentValueError(f"max_attempts must be >= 1, got {self.max_attempts}")
-        if self.min_area_px < 1 or self.seed < 0:
-            raise ArgumentValueError(
-                f"need min_area_px >= 1 and seed >= 0, got {self.min_area_px}, {self.seed}"
-            )
+            check_number(getattr(self, name), name, minimum=0.0, low_open=True)
+        check_number(self.pinch_depth, "pinch_depth", minimum=0.0)
+        check_number(self.stored_share, "stored_share", minimum=0.0, maximum=1.0, low_open=True)
+        if self.max_attempts is not None:
+            check_integer(self.max_attempts, "max_attempts", minimum=1, maximum=10_000)
+        check_integer(self.min_area_px, "min_area_px", minimum=1)
+        as_seed(self.seed, name="StoreConfig.seed")
         for name in ("image_size", "video_size"):
-            width, height = getattr(self, name)
-            if width < 32 or height < 32:
-                raise ArgumentValueError(f"{name} must be at least 32x32, got {(width, height)}")
+            width, height = check_vector(getattr(self, name), name, length=2)
+            if not (32 <= width <= 8192 and 32 <= height <= 8192) or width % 1 or height % 1:
+                raise ArgumentValueError(
+                    f"{name} must be integers in [32, 8192], got {getattr(self, name)}"
+                )
 
     @property
     def attempts(self) -> int:

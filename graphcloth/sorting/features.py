@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, check_number
 
 FEATURE_NAMES: tuple[str, ...] = ("area", "eccentricity", "binary_edges", "canny_edges")
 
@@ -115,6 +115,8 @@ def describe_silhouette(
     padded = np.pad(mask, 1)
     inner = padded[:-2, 1:-1] & padded[2:, 1:-1] & padded[1:-1, :-2] & padded[1:-1, 2:] & mask
     boundary = mask & ~inner
+    canny_low = check_number(canny_low, "canny_low", minimum=0.0)
+    canny_high = check_number(canny_high, "canny_high", minimum=canny_low)
     canny = cv2.Canny(grey, canny_low, canny_high) > 0
     if not canny.any():
         raise ArgumentValueError("the grey image has no Canny edge at these thresholds")

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, check_integer, check_number
 
 
 @dataclass(frozen=True)
@@ -83,14 +83,15 @@ def block_matching_disparity(
     left, right = _grey(left, "left"), _grey(right, "right")
     if left.shape != right.shape:
         raise ArgumentValueError(f"left {left.shape} and right {right.shape} must have one shape")
-    if max_disparity <= 0 or max_disparity % 16:
+    max_disparity = check_integer(max_disparity, "max_disparity", minimum=16, maximum=1024)
+    if max_disparity % 16:
         raise ArgumentValueError(
             f"max_disparity must be a positive multiple of 16, got {max_disparity}"
         )
-    if block % 2 == 0 or not 5 <= block <= 255:
+    block = check_integer(block, "block", minimum=5, maximum=255)
+    if block % 2 == 0:
         raise ArgumentValueError(f"block must be odd in 5..255, got {block}")
-    if lr_tolerance < 0:
-        raise ArgumentValueError(f"lr_tolerance must be >= 0, got {lr_tolerance}")
+    lr_tolerance = check_number(lr_tolerance, "lr_tolerance", minimum=0.0)
     matcher = cv2.StereoBM_create(numDisparities=max_disparity, blockSize=block)
     # OpenCV returns fixed point with 4 fractional bits; unmatched pixels are negative.
     d_left = matcher.compute(left, right).astype(np.float32) / 16.0
@@ -116,10 +117,8 @@ def depth_from_disparity(
     ValueError
         If the focal length or the baseline is not positive.
     """
-    if focal_px <= 0 or baseline_m <= 0:
-        raise ArgumentValueError(
-            f"focal_px and baseline_m must be positive, got {focal_px}, {baseline_m}"
-        )
+    focal_px = check_number(focal_px, "focal_px", minimum=0.0, low_open=True)
+    baseline_m = check_number(baseline_m, "baseline_m", minimum=0.0, low_open=True)
     d = np.asarray(disparity, dtype=np.float32)
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(d > 0, focal_px * baseline_m / d, np.nan).astype(np.float32)
@@ -172,6 +171,7 @@ def top_item(labels: np.ndarray, depth: np.ndarray, *, min_valid: int = 20) -> T
         raise ArgumentValueError(
             f"labels {labels.shape} and depth {depth.shape} must be one 2-D shape"
         )
+    min_valid = check_integer(min_valid, "min_valid", minimum=1)
     k = int(labels.max())
     ok = np.isfinite(depth) & (labels > 0)
     count = np.bincount(labels[ok], minlength=k + 1)[1:]

@@ -145,8 +145,7 @@ class CollisionChecker:
         # 1e-3 rad: an edge across the arm's whole joint space (about 13 rad) is then at most
         # 13,000 configurations; finer ones make an edge check run for seconds.
         resolution = check_number(resolution, "resolution", minimum=1e-3)
-        if not clearance >= 0.0 or not math.isfinite(clearance):
-            raise ArgumentValueError(f"clearance must be a finite distance >= 0 m, got {clearance}")
+        clearance = check_number(clearance, "clearance", minimum=0.0)
         if len(collision_model.collisionPairs) == 0:
             raise ArgumentValueError("the collision model has no collision pairs to check")
         self.model = model

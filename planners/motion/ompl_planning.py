@@ -90,7 +90,7 @@ def check_planner_range(planner_range: float | None, planner: str) -> float | No
 
 def check_planner_name(name: str) -> str:
     """Return ``name`` if OMPL offers a planner of that name, else raise :class:`UnknownPlanner`."""
-    if name not in _PLANNER_CLASSES:
+    if not isinstance(name, str) or name not in _PLANNER_CLASSES:
         raise UnknownPlanner(f"unknown planner {name!r}; expected one of {list(PLANNER_NAMES)}")
     return name
 

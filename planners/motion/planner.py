@@ -26,7 +26,13 @@ from planners.motion.time_parameterisation import default_acceleration_limit, ti
 from planners.motion.trajectory import JointTrajectory
 from planners.timing import timed
 from robots.baxter import BaxterModel
-from robots.checks import ArgumentTypeError, ArgumentValueError, check_integer, check_vector
+from robots.checks import (
+    ArgumentTypeError,
+    ArgumentValueError,
+    check_integer,
+    check_number,
+    check_vector,
+)
 from robots.kinematics import IKError, solve_ik
 
 #: RRT-Connect's longest extension, radians. OMPL's default (a fifth of the joint space's
@@ -325,7 +331,7 @@ class MotionPlanner:
         displacement : np.ndarray, shape (3,)
             World-frame translation of the grasp frame, metres.
         step : float
-            Distance between consecutive IK targets on the line, metres.
+            Distance between consecutive IK targets on the line, metres (at least 1e-3).
 
         Returns
         -------
@@ -339,9 +345,7 @@ class MotionPlanner:
         InvalidPath
             The line is blocked (an edge collides).
         """
-        displacement = np.asarray(displacement, dtype=np.float64)
-        if displacement.shape != (3,) or not np.all(np.isfinite(displacement)):
-            raise ArgumentValueError(f"displacement must be a finite 3-vector, got {displacement}")
+        displacement = check_vector(displacement, "displacement", length=3)
         # cartesian_waypoints checks the start (limits, collisions); here only its shape
         origin = self.robot.forward_kinematics(self.robot.check_q(start))[:3, 3]
         return self.cartesian_waypoints(start, origin + displacement[None, :], step=step)
@@ -358,7 +362,8 @@ class MotionPlanner:
         points : np.ndarray, shape (P, 3)
             World positions the grasp frame passes through after its start, in order, metres.
         step : float
-            Longest distance between consecutive IK targets along each line, metres.
+            Longest distance between consecutive IK targets along each line, metres (at least
+            1e-3).
 
         Returns
         -------
@@ -373,13 +378,16 @@ class MotionPlanner:
             The way is blocked (an edge collides).
         """
         start = self.check_start(start)
-        points = np.asarray(points, dtype=np.float64)
+        # 1 mm: a metre of path is then 1,000 IK solves
+        step = check_number(step, "step", minimum=1e-3)
+        try:
+            points = np.asarray(points, dtype=np.float64)
+        except (TypeError, ValueError) as error:
+            raise ArgumentTypeError(f"points must be (P, 3) numbers, got {points!r}") from error
         if points.ndim != 2 or points.shape[1] != 3 or len(points) == 0:
             raise ArgumentValueError(f"points must have shape (P >= 1, 3), got {points.shape}")
         if not np.all(np.isfinite(points)):
             raise ArgumentValueError("points must be finite")
-        if not step > 0.0:
-            raise ArgumentValueError(f"step must be positive, got {step}")
         pose = self.robot.forward_kinematics(start)
         corners = np.vstack([pose[:3, 3], points])
         targets = []

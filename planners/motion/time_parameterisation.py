@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planners.motion.trajectory import JointTrajectory
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_float_array
 
 #: The URDF gives velocity limits only; accelerations are bounded by reaching full speed in
 #: this many seconds from rest (acceleration limit = velocity limit / this).
@@ -32,7 +32,7 @@ def default_acceleration_limit(velocity_limit: np.ndarray) -> np.ndarray:
 
 
 def _check_limits(limit: np.ndarray, n: int, label: str) -> np.ndarray:
-    limit = np.asarray(limit, dtype=np.float64)
+    limit = as_float_array(limit, label)
     if limit.shape != (n,):
         raise ArgumentValueError(f"{label} must have shape ({n},), got {limit.shape}")
     if not np.all(np.isfinite(limit)) or np.any(limit <= 0.0):
@@ -127,7 +127,7 @@ def time_parameterise(
         within ``velocity_limit`` and every interval's constant acceleration within
         ``acceleration_limit``.
     """
-    path = np.asarray(path, dtype=np.float64)
+    path = as_float_array(path, "path")
     names = tuple(joint_names)
     if path.ndim != 2 or path.shape[1] != len(names) or len(path) == 0:
         raise ArgumentValueError(f"path must have shape (K >= 1, {len(names)}), got {path.shape}")

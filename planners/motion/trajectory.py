@@ -10,7 +10,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentTypeError, ArgumentValueError, as_float_array, check_number
+
+#: Most samples :meth:`JointTrajectory.resample` makes (a minute at 1 ms is 60,000).
+MAX_SAMPLES = 1_000_000
 
 GRIPPER_ACTIONS = ("open", "close")
 
@@ -155,10 +158,11 @@ class JointTrajectory:
         TrajectorySample
             ``positions, velocities``, shape (M, n) (or (n,) for a scalar time).
         """
-        query = np.asarray(times, dtype=np.float64)
+        query = as_float_array(times, "sample times")
         scalar = query.ndim == 0
         query = np.atleast_1d(query)
-        if np.any(query < self.times[0] - 1e-12) or np.any(query > self.times[-1] + 1e-12):
+        inside = (query >= self.times[0] - 1e-12) & (query <= self.times[-1] + 1e-12)
+        if not inside.all():  # NaN included
             raise ArgumentValueError(
                 f"sample times must lie within [{self.times[0]}, {self.times[-1]}] s"
             )
@@ -192,8 +196,12 @@ class JointTrajectory:
         TrajectorySamples
             ``times`` (M,), ``positions`` and ``velocities`` (M, n).
         """
-        if not dt > 0.0:
-            raise ArgumentValueError(f"dt must be positive, got {dt}")
+        dt = check_number(dt, "dt", minimum=0.0, low_open=True)
+        if self.duration / dt > MAX_SAMPLES:
+            raise ArgumentValueError(
+                f"dt = {dt:g} s gives more than {MAX_SAMPLES} samples of a {self.duration:g} s "
+                "trajectory"
+            )
         count = int(np.floor(self.duration / dt)) + 1
         times = self.times[0] + dt * np.arange(count)
         if times[-1] < self.times[-1] - 1e-12:
@@ -247,9 +255,11 @@ class JointTrajectory:
     @classmethod
     def from_json(cls, text: str) -> JointTrajectory:
         """Trajectory from :meth:`to_json` text."""
+        if not isinstance(text, str | bytes | bytearray):
+            raise ArgumentTypeError(f"trajectory JSON must be text, got {type(text).__name__}")
         try:
             data = json.loads(text)
-        except json.JSONDecodeError as exc:
+        except (ValueError, RecursionError) as exc:
             raise ArgumentValueError(f"trajectory JSON is malformed: {exc}") from exc
         if not isinstance(data, dict):
             raise ArgumentValueError("trajectory JSON must be an object")

@@ -204,7 +204,7 @@ def random_problems(
     ProblemGenerationError
         If a problem needs more than ``max_attempts`` draws.
     """
-    check_integer(count, "count", minimum=0)
+    check_integer(count, "count", minimum=0, maximum=10_000)
     check_integer(boxes, "boxes", minimum=0, maximum=100)
     check_integer(max_attempts, "max_attempts", minimum=1)
     rng = as_generator(rng, name="random_problems")
