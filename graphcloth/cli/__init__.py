@@ -14,7 +14,7 @@ import importlib
 import pkgutil
 import sys
 
-__all__ = ["UsageError", "build_parser", "is_user_error", "main"]
+__all__ = ["UsageError", "build_parser", "check_output_parents", "is_user_error", "main"]
 
 #: The packages whose own exception types report bad input (not bugs).
 LIBRARY_PACKAGES = frozenset({"graphcloth", "planners", "robots"})
@@ -64,10 +64,44 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Options that name a file or folder a command writes (checked before any command runs).
+OUTPUT_OPTIONS = ("out", "viz", "graphs", "records", "ompl_log")
+
+
+def check_output_parents(args: argparse.Namespace) -> None:
+    """Refuse an output path under a file, or in a folder that cannot be written, before the
+    command does any work (a command checks the rest: a file where it writes a folder...).
+
+    Raises
+    ------
+    graphcloth.io.OutputPathError
+        Naming the option and the path.
+    """
+    import os
+    from pathlib import Path
+
+    from graphcloth.io import OutputPathError
+
+    for name in OUTPUT_OPTIONS:
+        value = getattr(args, name, None)
+        if not isinstance(value, str | os.PathLike):
+            continue
+        option = "--" + name.replace("_", "-")
+        path = Path(value).absolute()
+        parent = path.parent
+        while not parent.exists() and parent != parent.parent:
+            parent = parent.parent
+        if not parent.is_dir():
+            raise OutputPathError(f"{option} {value}: {parent} is a file, not a folder")
+        if not os.access(parent, os.W_OK | os.X_OK):
+            raise OutputPathError(f"{option} {value}: no permission to write in {parent}")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     try:
         args = build_parser().parse_args(argv)
+        check_output_parents(args)
         return int(args.func(args) or 0)
     except Exception as error:
         if not is_user_error(error):

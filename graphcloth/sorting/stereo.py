@@ -83,13 +83,13 @@ def block_matching_disparity(
     left, right = _grey(left, "left"), _grey(right, "right")
     if left.shape != right.shape:
         raise ArgumentValueError(f"left {left.shape} and right {right.shape} must have one shape")
-    max_disparity = check_integer(max_disparity, "max_disparity", minimum=16, maximum=1024)
-    if max_disparity % 16:
+    max_disparity = check_integer(max_disparity, "max_disparity")
+    if not 16 <= max_disparity <= 1024 or max_disparity % 16:
         raise ArgumentValueError(
-            f"max_disparity must be a positive multiple of 16, got {max_disparity}"
+            f"max_disparity must be a positive multiple of 16 (at most 1024), got {max_disparity}"
         )
-    block = check_integer(block, "block", minimum=5, maximum=255)
-    if block % 2 == 0:
+    block = check_integer(block, "block")
+    if block % 2 == 0 or not 5 <= block <= 255:
         raise ArgumentValueError(f"block must be odd in 5..255, got {block}")
     lr_tolerance = check_number(lr_tolerance, "lr_tolerance", minimum=0.0)
     matcher = cv2.StereoBM_create(numDisparities=max_disparity, blockSize=block)
