@@ -10,9 +10,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from graphcloth.trials import Trial, TrialRun
-from robots.checks import ArgumentValueError
+from robots.checks import check_integer, check_number
 
 __all__ = ["motion_rows", "motion_trials"]
+
+#: Most runs per (planner, problem) of one benchmark.
+MAX_RUNS = 1000
 
 
 def _key(planner: str, problem: str) -> str:
@@ -46,10 +49,8 @@ def motion_trials(
     list of Trial
         Keys ``"<planner>-<problem>"`` (``/`` in a problem name read as ``.``).
     """
-    if runs < 1:
-        raise ArgumentValueError(f"runs must be >= 1, got {runs}")
-    if timeout_s <= 0:
-        raise ArgumentValueError(f"timeout_s must be > 0, got {timeout_s}")
+    runs = check_integer(runs, "runs", minimum=1, maximum=MAX_RUNS)
+    timeout_s = check_number(timeout_s, "timeout_s", minimum=0.0, low_open=True, allow_inf=True)
     return [
         Trial(
             key=_key(planner, problem.name),

@@ -177,6 +177,16 @@ def render_report(folder: str | Path, *, out: str | Path | None = None) -> Repor
     folder = Path(folder)
     if not folder.is_dir():
         raise FileNotFoundError(f"{folder} is not a folder")
+    try:
+        return _render_report(folder, out)
+    except (UnicodeDecodeError, json.JSONDecodeError, csv.Error, KeyError, TypeError) as error:
+        # a results file that is not the JSON / CSV a command writes: name it, not the parser
+        raise ArgumentValueError(
+            f"{folder}: a results file cannot be read ({type(error).__name__}: {error})"
+        ) from error
+
+
+def _render_report(folder: Path, out: str | Path | None) -> Report:
     out = folder / "report" if out is None else Path(out)
     out.mkdir(parents=True, exist_ok=True)
     figures, missing = [], []

@@ -67,6 +67,10 @@ def load_npy(path: str | Path) -> np.ndarray:
         raise ImageReadError(f"cannot read an array from {path}: {error}") from error
 
 
+#: Farthest depth reading accepted, metres (a table-top camera sees about 1.3 m).
+MAX_DEPTH_M = 20.0
+
+
 def read_depth(path: str | Path) -> np.ndarray:
     """A depth image in metres, float32 ``(H, W)``: ``.npy`` as stored, PNG as millimetres.
 
@@ -78,6 +82,12 @@ def read_depth(path: str | Path) -> np.ndarray:
             raise ImageReadError(
                 f"{path}: depth .npy must be a 2-D float array (metres), got "
                 f"{depth.dtype} of shape {depth.shape}"
+            )
+        readings = depth[~np.isnan(depth)]
+        if readings.size and not ((readings > 0.0) & (readings <= MAX_DEPTH_M)).all():
+            raise ImageReadError(
+                f"{path}: depth readings must be in (0, {MAX_DEPTH_M:g}] m (NaN: no reading), "
+                f"got values in [{readings.min():g}, {readings.max():g}]"
             )
         return depth.astype(np.float32)
     pixels = read_pixels(path)

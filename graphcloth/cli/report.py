@@ -19,11 +19,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from graphcloth.cli import UsageError
     from graphcloth.plots import render_report
 
     report = render_report(args.folder, out=args.out)
+    if not report.figures:
+        raise UsageError(f"nothing to draw in {args.folder}: none of {', '.join(report.missing)}")
     for path in report.figures:
         print(f"wrote {path}")
     if report.missing:
         print(f"not found in {args.folder}: {', '.join(report.missing)}")
-    return 0 if report.figures else 1
+    return 0

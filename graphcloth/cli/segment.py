@@ -116,8 +116,11 @@ def register_experiment(commands: argparse._SubParsersAction) -> None:
 
 def run_experiment(args: argparse.Namespace) -> int:
     from graphcloth.segment.experiment import FULL, QUICK, markdown_table, segmentation_experiment
+    from graphcloth.segment.methods import SegmenterConfig
 
     set_threads(args)
+    # the sizes are refused before the scenes are made
+    SegmenterConfig(working_size=tuple(args.working_size), roi=tuple(args.roi or ()) or None)
     size = QUICK if args.quick else FULL
     train, val, source = _scenes(args, size)
     rows = segmentation_experiment(

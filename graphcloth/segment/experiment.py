@@ -143,6 +143,10 @@ def train_methods(
     from .pretrain import PretrainConfig, load_encoder, pretrain_encoder, save_encoder
 
     rng = as_generator(rng, name="train_methods")
+    # the sizes are checked before the encoder's minutes of pretraining, not after
+    SegmenterConfig(working_size=working_size, roi=roi)
+    for scene in train:
+        crop_roi(scene.rgb, roi)  # refuses a box that leaves an image
     images = [scene.rgb for scene in train]
     if encoder_path is not None:
         encoder = load_encoder(encoder_path)

@@ -102,9 +102,9 @@ class SegmenterConfig:
     fill_support: float = 0.3
 
     def __post_init__(self) -> None:
-        if any(s % 16 or s < 32 for s in self.working_size):
+        if any(s % 16 or not 32 <= s <= 4096 for s in self.working_size):
             raise ArgumentValueError(
-                f"working_size must be multiples of 16, >= 32, got {self.working_size}"
+                f"working_size must be multiples of 16 in [32, 4096], got {self.working_size}"
             )
         if self.roi is not None and (len(self.roi) != 4 or min(self.roi[2:]) < 16):
             raise ArgumentValueError(

@@ -67,6 +67,9 @@ MAX_PLANNER_RANGE = 100.0
 #: progress when the limit passes finishes (a few milliseconds at the default resolution) and
 #: OMPL returns. A solution that comes later is refused as late.
 LATE_SLACK_S = 0.05
+#: Longest time limit given to OMPL's own clock, s: longer ones overflow its deadline into the
+#: past (an immediate timeout), so that beyond it only our deadline and ``solved`` stop it.
+_OMPL_LONGEST_S = 1e6
 #: Configurations of an edge checked between two looks at the deadline (about a millisecond).
 _EDGE_CHUNK = 32
 
@@ -272,7 +275,7 @@ def plan_joint_path(
     # condition turns an infinite duration into a deadline in the past, hence ``solved`` alone.
     termination = (
         solved
-        if timeout_s == float("inf")
+        if timeout_s > _OMPL_LONGEST_S
         else ob.plannerOrTerminationCondition(
             ob.timedPlannerTerminationCondition(timeout_s), solved
         )

@@ -13,7 +13,7 @@ from planners.motion.planner import MotionPlanner
 from planners.problems.problem import MotionProblem
 from planners.testing.checks import assert_collision_free
 from robots.baxter import BaxterModel
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, check_integer
 
 #: Columns of :func:`run_benchmark` rows, in CSV order.
 COLUMNS = (
@@ -50,8 +50,7 @@ def run_benchmark(
         Rows with the keys of :data:`COLUMNS`; times in seconds, lengths in radians; failed runs
         have ``success=False``, NaN times and the failure's class name in ``error``.
     """
-    if runs < 1:
-        raise ArgumentValueError(f"runs must be >= 1, got {runs}")
+    runs = check_integer(runs, "runs", minimum=1, maximum=1000)
     rows = []
     for problem in problems:
         robot = problem.build_robot()
@@ -78,8 +77,7 @@ def benchmark_trial(config: dict, seed: int) -> dict:
     """
     problem = MotionProblem.from_dict(config["problem"])
     runs = int(config["runs"])
-    if runs < 1:
-        raise ArgumentValueError(f"runs must be >= 1, got {runs}")
+    runs = check_integer(runs, "runs", minimum=1, maximum=1000)
     rows = _plan_runs(
         problem.build_robot(), config["planner"], problem,
         runs=runs, timeout_s=float(config["timeout_s"]), seed=seed,
