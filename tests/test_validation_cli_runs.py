@@ -164,7 +164,8 @@ def test_experiment_fold_and_flatten_refuse_odd_values(name, seed, trials, garme
 @settings(CLI, max_examples=12)
 def test_other_experiments_refuse_odd_values(name, seed, count, out):
     option = {"storage": "--trials", "sorting": "--train-items"}
-    valid = _is_int(seed, 0, 2**31 - 1) and _is_int(count, 1, 1) and out != "under a file"
+    # any count and any non-negative seed may be accepted: then it would run the experiment
+    valid = _is_int(seed, 0, 10**30) and _is_int(count, 1, 10**30) and out != "under a file"
     assume(not valid)
     argv = ["experiment", name, "--quick", "--seed", seed, option[name], count]
     _refused(argv + ["--out", _output(out, "")])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 from pathlib import Path
 
@@ -48,6 +49,9 @@ def run_sorting(args: argparse.Namespace) -> int:
     )
 
     size = QUICK if args.quick else FULL
+    if args.train_items is not None and args.silhouettes is None:
+        # refused before the capture (minutes), not after it
+        size = dataclasses.replace(size, train_items=args.train_items)
     args.out.mkdir(parents=True, exist_ok=True)
     if args.silhouettes is not None:
         silhouettes = SilhouetteSet.load(args.silhouettes)

@@ -254,8 +254,11 @@ class NetworkSegmenter(nn.Module):
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"no segmenter file at {path}")
-        with safe_open(str(path), framework="pt") as handle:
-            metadata = handle.metadata() or {}
+        try:
+            with safe_open(str(path), framework="pt") as handle:
+                metadata = handle.metadata() or {}
+        except Exception as error:  # safetensors' own error types: a header that does not parse
+            raise ArgumentValueError(f"{path} is not a safetensors file: {error}") from error
         if "area_classes" not in metadata:
             raise ArgumentValueError(f"{path} is not a segmenter written by NetworkSegmenter.save")
         settings = json.loads(metadata["segmenter_config"])
