@@ -6,9 +6,13 @@ that the command line reports it in one line rather than as a bug (see README "E
 from __future__ import annotations
 
 import ast
+import importlib
+import re
 from pathlib import Path
 
 import pytest
+
+from graphcloth.cli import is_user_error
 
 # ================================ ALLOWLIST (to be emptied) ================================
 #: Files still allowed plain ``raise ValueError`` / ``raise TypeError``: the ones other helpers
@@ -101,3 +105,22 @@ def test_the_allowlist_holds_only_files_that_still_need_it(entry):
     assert any(plain_raises((ROOT / path).read_text()) for path in paths), (
         f"{entry} has no plain raise left: remove it from PLAIN_RAISE_ALLOWED"
     )
+
+
+def _documented_error_types() -> list[str]:
+    """The ``module.Type`` names of the README's "Errors" table."""
+    text = (ROOT / "README.md").read_text()
+    section = text[text.index("## Errors") :]
+    section = section[: section.index("\n## ", 1)]
+    return re.findall(r"^\| `([\w.]+)` \|", section, flags=re.M)
+
+
+def test_the_command_line_reports_every_documented_error_type_in_one_line():
+    names = _documented_error_types()
+    assert len(names) >= 15, names
+    for name in names:
+        module, _, attribute = name.rpartition(".")
+        kind = getattr(importlib.import_module(module), attribute)
+        assert issubclass(kind, Exception), name
+        assert is_user_error(kind.__new__(kind)), f"the CLI would show {name} as a traceback"
+    assert not is_user_error(ValueError("plain")) and not is_user_error(IndexError(0))
