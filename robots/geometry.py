@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_float_array
 
 __all__ = [
     "UP",
@@ -103,7 +103,7 @@ def polyline_length(path: np.ndarray) -> float:
     ValueError
         If ``path`` is not a non-empty 2-D array.
     """
-    path = np.asarray(path, dtype=np.float64)
+    path = as_float_array(path, "path")
     if path.ndim != 2 or len(path) == 0:
         raise ArgumentValueError(f"path must have shape (K >= 1, D), got {path.shape}")
     return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())

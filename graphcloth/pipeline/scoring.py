@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_float_array, check_number
 
 __all__ = ["DEFAULT_PLACE_RADIUS", "covered_area", "placement_error"]
 
@@ -27,7 +27,7 @@ def placement_error(vertex: np.ndarray, target: np.ndarray) -> float:
     Height is left out: a folded part lies on top of the layer under it, a few millimetres
     above the point that the camera saw before the fold.
     """
-    a, b = np.asarray(vertex, float), np.asarray(target, float)
+    a, b = as_float_array(vertex, "vertex"), as_float_array(target, "target")
     if a.shape != (3,) or b.shape != (3,):
         raise ArgumentValueError(
             f"vertex and target must be 3-vectors, got {a.shape} and {b.shape}"
@@ -57,13 +57,14 @@ def covered_area(vertices: np.ndarray, *, cell: float = 0.005, radius: float = 0
     float
         Square metres.
     """
-    points = np.asarray(vertices, float)
+    points = as_float_array(vertices, "vertices")
     if points.ndim != 2 or points.shape[1] != 3 or len(points) == 0:
         raise ArgumentValueError(f"vertices must have shape (N, 3) with N >= 1, got {points.shape}")
     if not np.all(np.isfinite(points)):
         raise ArgumentValueError("vertices must be finite")
-    if not (cell > 0 and radius > 0):
-        raise ArgumentValueError(f"cell and radius must be positive, got {cell}, {radius}")
+    # 0.1 mm cells: a 1 m garment is then a 10,000 x 10,000 grid
+    cell = check_number(cell, "cell", minimum=1e-4)
+    radius = check_number(radius, "radius", minimum=0.0, low_open=True, maximum=1.0)
     xy = points[:, :2]
     origin = xy.min(axis=0) - radius
     shape = np.ceil((xy.max(axis=0) + radius - origin) / cell).astype(int) + 1
