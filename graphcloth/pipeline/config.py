@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -200,8 +201,8 @@ class FoldConfig:
             up = tuple(float(v) for v in self.up)
         except (TypeError, ValueError):
             up = ()
-        if len(up) != 2 or up == (0.0, 0.0):
-            raise ConfigError(f"FoldConfig.up must be a non-zero 2-vector, got {self.up!r}")
+        if len(up) != 2 or up == (0.0, 0.0) or not all(math.isfinite(v) for v in up):
+            raise ConfigError(f"FoldConfig.up must be a finite non-zero 2-vector, got {self.up!r}")
         object.__setattr__(self, "up", up)
         if not isinstance(self.carry, str) or self.carry not in CARRY_KINDS:
             raise ConfigError(f"FoldConfig.carry must be one of {CARRY_KINDS}, got {self.carry!r}")

@@ -20,7 +20,7 @@ from graphcloth.pipeline.scoring import covered_area
 from graphcloth.pipeline.workcell import VIDEO_CAMERA, pipeline_spec, pipeline_workcell
 from planners.motion import MotionPlanner
 from robots.baxter import ARMS, PARKED_POSE, arm_joint_names, load_baxter
-from robots.checks import ArgumentValueError, as_generator, as_seed, check_number
+from robots.checks import ArgumentValueError, as_generator, as_seed, check_number, check_vector
 from robots.cloth import Cloth, ClothSolver, Fabric, add_garment, crumple, drag, settle
 from robots.mujoco_baxter import grasp_site_name
 from robots.rendering import CameraRenderer
@@ -88,6 +88,16 @@ class SceneConfig:
             )
         check_number(self.scale, "scale", minimum=0.0, low_open=True)
         check_number(self.max_half_length, "max_half_length", minimum=0.0, low_open=True)
+        check_number(self.edge_length, "edge_length", minimum=0.0, low_open=True)
+        check_number(self.settle_s, "settle_s", minimum=0.0, maximum=60.0)
+        check_vector(self.position, "position", length=2)
+        for name in ("image_size", "video_size"):
+            width, height = check_vector(getattr(self, name), name, length=2)
+            if not (16 <= width <= 4096 and 16 <= height <= 4096) or width % 1 or height % 1:
+                raise ArgumentValueError(
+                    f"{name} must be (width, height) integers in [16, 4096], got "
+                    f"{getattr(self, name)}"
+                )
         as_seed(self.seed, name="SceneConfig.seed")
 
 
