@@ -22,6 +22,8 @@ import numpy as np
 __all__ = [
     "ArgumentTypeError",
     "ArgumentValueError",
+    "StateError",
+    "as_float_array",
     "as_generator",
     "as_seed",
     "check_integer",
@@ -36,6 +38,11 @@ class ArgumentTypeError(TypeError):
 
 class ArgumentValueError(ValueError):
     """An argument outside its documented range (NaN, inf, zero, negative, too large)."""
+
+
+class StateError(RuntimeError):
+    """A call that the object's state does not allow: before ``reset()``, after ``close()``,
+    an arm that already holds cloth, an episode with nothing left to do."""
 
 
 def _range_text(minimum, maximum, low_open: bool, high_open: bool) -> str:
@@ -140,6 +147,20 @@ def check_vector(value: Any, name: str, *, length: int, nonzero: bool = False) -
     if nonzero and not array.any():
         raise ArgumentValueError(f"{name} must be a non-zero direction, got {array.tolist()}")
     return array
+
+
+def as_float_array(value: Any, name: str) -> np.ndarray:
+    """``value`` as a float64 array (any shape), or :class:`ArgumentTypeError` naming ``name``
+    when it holds something that is not a number (a string, a mapping, ragged lists).
+
+    Shapes and finiteness are the caller's to check.
+    """
+    if isinstance(value, str | bytes | dict) or value is None:
+        raise ArgumentTypeError(f"{name} must be an array of numbers, got {type(value).__name__}")
+    try:
+        return np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as error:
+        raise ArgumentTypeError(f"{name} must be an array of numbers, got {value!r}") from error
 
 
 def as_generator(

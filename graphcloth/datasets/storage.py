@@ -8,6 +8,8 @@ import numpy as np
 import torch
 from torch_geometric.data import Data
 
+from robots.checks import ArgumentValueError
+
 
 def _offsets(counts: Sequence[int]) -> torch.Tensor:
     return torch.from_numpy(np.concatenate([[0], np.cumsum(counts)]).astype(np.int64))
@@ -16,7 +18,7 @@ def _offsets(counts: Sequence[int]) -> torch.Tensor:
 def pack_graphs(graphs: Sequence[Data]) -> dict[str, object]:
     """Concatenate garment graphs (the :mod:`graphcloth.graphs.pyg` fields) into flat tensors."""
     if len(graphs) == 0:
-        raise ValueError("no graphs to pack")
+        raise ArgumentValueError("no graphs to pack")
     has_paths = [g.get("path_points") is not None for g in graphs]
     no_paths = torch.zeros(0, dtype=torch.long)
     sizes = [g.path_sizes if has else no_paths for g, has in zip(graphs, has_paths, strict=True)]

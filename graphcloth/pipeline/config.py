@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,7 +22,14 @@ from planners.motion.carries import CARRY_KINDS, Carry
 from planners.task import MATCHES
 from robots.checks import ArgumentTypeError
 
-__all__ = ["ConfigError", "FlattenConfig", "FoldConfig", "StepOptions", "load_config"]
+__all__ = [
+    "ConfigError",
+    "FlattenConfig",
+    "FoldConfig",
+    "StepOptions",
+    "load_config",
+    "read_config_file",
+]
 
 
 class ConfigError(ValueError):
@@ -106,7 +114,7 @@ def _flags(config: object, *names: str) -> None:
 def _check_common(config: FoldConfig | FlattenConfig) -> None:
     name = type(config).__name__
     _flags(config, "reperceive")
-    if config.on_failure not in FAILURE_POLICIES:
+    if not isinstance(config.on_failure, str) or config.on_failure not in FAILURE_POLICIES:
         raise ConfigError(
             f"{name}.on_failure must be one of {FAILURE_POLICIES}, got {config.on_failure!r}"
         )
@@ -194,10 +202,10 @@ class FoldConfig:
             up = tuple(float(v) for v in self.up)
         except (TypeError, ValueError):
             up = ()
-        if len(up) != 2 or up == (0.0, 0.0):
-            raise ConfigError(f"FoldConfig.up must be a non-zero 2-vector, got {self.up!r}")
+        if len(up) != 2 or up == (0.0, 0.0) or not all(math.isfinite(v) for v in up):
+            raise ConfigError(f"FoldConfig.up must be a finite non-zero 2-vector, got {self.up!r}")
         object.__setattr__(self, "up", up)
-        if self.carry not in CARRY_KINDS:
+        if not isinstance(self.carry, str) or self.carry not in CARRY_KINDS:
             raise ConfigError(f"FoldConfig.carry must be one of {CARRY_KINDS}, got {self.carry!r}")
         _check_common(self)
         _positive(self, "snap_radius_px", "place_radius")
@@ -314,7 +322,7 @@ class FlattenConfig:
             )
         _non_negative(self, "neighbour_steps", "worse_tolerance")
         _flags(self, "stop_when_worse")
-        if self.match not in MATCHES:
+        if not isinstance(self.match, str) or self.match not in MATCHES:
             raise ConfigError(f"FlattenConfig.match must be one of {MATCHES}, got {self.match!r}")
         _check_common(self)
         _positive(self, "top_layer", "max_carry")
@@ -363,6 +371,34 @@ def _from_mapping(cls: type[Config], values: dict[str, Any]) -> Config:
     return cls(**values)
 
 
+def read_config_file(path: str | Path) -> dict[str, Any]:
+    """The fields of a ``.toml`` or ``.json`` config file, as a mapping (not yet checked).
+
+    Raises
+    ------
+    FileNotFoundError, IsADirectoryError
+        No such file, or a folder.
+    ConfigError
+        Not TOML or JSON by its suffix, not UTF-8 text, unparsable (numbers too long or
+        nesting too deep included), or not one table / object at its top level.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".toml", ".json"):
+        raise ConfigError(f"config file {path} must end in .toml or .json")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as error:
+        raise ConfigError(f"config file {path} is not UTF-8 text: {error}") from error
+    try:
+        values = tomllib.loads(text) if suffix == ".toml" else json.loads(text)
+    except (ValueError, RecursionError) as error:  # TOML / JSON errors, digits past the limit
+        raise ConfigError(f"config file {path} cannot be parsed: {error}") from error
+    if not isinstance(values, dict):
+        raise ConfigError(f"config file {path} must hold one object, got {type(values).__name__}")
+    return values
+
+
 def load_config(path: str | Path, kind: type[Config]) -> Config:
     """Read a :class:`FoldConfig` or :class:`FlattenConfig` from a ``.toml`` or ``.json`` file.
 
@@ -376,18 +412,7 @@ def load_config(path: str | Path, kind: type[Config]) -> Config:
     ConfigError
         Not TOML or JSON by its suffix, unparsable, or a field unknown or out of range.
     """
-    path = Path(path)
-    text = path.read_text()
-    suffix = path.suffix.lower()
-    try:
-        if suffix == ".toml":
-            values = tomllib.loads(text)
-        elif suffix == ".json":
-            values = json.loads(text)
-        else:
-            raise ConfigError(f"config file {path} must end in .toml or .json")
-    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as error:
-        raise ConfigError(f"config file {path} cannot be parsed: {error}") from error
+    values = read_config_file(path)
     try:
         return kind.from_mapping(values)
     except (TypeError, ValueError) as error:

@@ -18,6 +18,7 @@ import networkx as nx
 import numpy as np
 
 from graphcloth.graphs import GraphError, contour_graph
+from graphcloth.masks import MaskError
 from graphcloth.pipeline.config import FlattenConfig, config_or_default
 from graphcloth.pipeline.perception import Observation, PerceptionError
 from graphcloth.pipeline.provenance import provenance
@@ -38,6 +39,7 @@ from planners.task import (
     match_nodes,
 )
 from planners.timing import timed
+from robots.checks import ArgumentValueError
 
 __all__ = ["run_flatten_episode"]
 
@@ -73,7 +75,7 @@ def run_flatten_episode(
     config = config_or_default(config, FlattenConfig)
     target_mask = scene.flat_mask if target is None else np.asarray(target)
     if target_mask.dtype != bool or target_mask.shape != scene.flat_mask.shape:
-        raise ValueError(
+        raise ArgumentValueError(
             f"target must be a bool mask of shape {scene.flat_mask.shape}, got "
             f"{target_mask.dtype} {target_mask.shape}"
         )
@@ -118,7 +120,7 @@ class _FlattenTask:
         try:
             self.goal = self._contour(self.target_mask)
         except GraphError as error:
-            raise ValueError(f"the target mask has no usable contour: {error}") from error
+            raise MaskError(f"the target mask has no usable contour: {error}") from error
         return True
 
     def run_step(self, k: int, result: EpisodeResult) -> StepResult | None:

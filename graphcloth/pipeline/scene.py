@@ -20,6 +20,7 @@ from graphcloth.pipeline.scoring import covered_area
 from graphcloth.pipeline.workcell import VIDEO_CAMERA, pipeline_spec, pipeline_workcell
 from planners.motion import MotionPlanner
 from robots.baxter import ARMS, PARKED_POSE, arm_joint_names, load_baxter
+from robots.checks import ArgumentValueError, as_generator, as_seed, check_number, check_vector
 from robots.cloth import Cloth, ClothSolver, Fabric, add_garment, crumple, drag, settle
 from robots.mujoco_baxter import grasp_site_name
 from robots.rendering import CameraRenderer
@@ -86,13 +87,22 @@ class SceneConfig:
 
     def __post_init__(self) -> None:
         if self.state not in GARMENT_STATES:
-            raise ValueError(f"garment state must be one of {GARMENT_STATES}, got {self.state!r}")
-        if not self.scale > 0:
-            raise ValueError(f"scale must be positive, got {self.scale}")
-        if not self.max_half_length > 0:
-            raise ValueError(f"max_half_length must be positive, got {self.max_half_length}")
-        if self.seed < 0:
-            raise ValueError(f"seed must be >= 0, got {self.seed}")
+            raise ArgumentValueError(
+                f"garment state must be one of {GARMENT_STATES}, got {self.state!r}"
+            )
+        check_number(self.scale, "scale", minimum=0.0, low_open=True)
+        check_number(self.max_half_length, "max_half_length", minimum=0.0, low_open=True)
+        check_number(self.edge_length, "edge_length", minimum=0.0, low_open=True)
+        check_number(self.settle_s, "settle_s", minimum=0.0, maximum=60.0)
+        check_vector(self.position, "position", length=2)
+        for name in ("image_size", "video_size"):
+            width, height = check_vector(getattr(self, name), name, length=2)
+            if not (16 <= width <= 4096 and 16 <= height <= 4096) or width % 1 or height % 1:
+                raise ArgumentValueError(
+                    f"{name} must be (width, height) integers in [16, 4096], got "
+                    f"{getattr(self, name)}"
+                )
+        as_seed(self.seed, name="SceneConfig.seed")
 
 
 def _parked_full_q(robot) -> np.ndarray:
@@ -166,7 +176,7 @@ class GarmentScene:
         self.settle(config.settle_s)
         self.flat_mask = self.observe().mask
         self.flat_area = covered_area(self.cloth.vertices())
-        rng = np.random.default_rng(config.seed)
+        rng = as_generator(config.seed, name="GarmentScene")
         if config.state == "displaced":
             drag(self.simulation, self.cloth, rng, distance=(0.08, 0.15), margin=0.1)
         elif config.state == "crumpled":

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from robots.checks import ArgumentValueError, as_generator
+
 from .data import PileScene
 from .interface import Segmenter
 from .metrics import score_image, summarise
@@ -140,7 +142,11 @@ def train_methods(
     )
     from .pretrain import PretrainConfig, load_encoder, pretrain_encoder, save_encoder
 
-    rng = np.random.default_rng(rng)
+    rng = as_generator(rng, name="train_methods")
+    # the sizes are checked before the encoder's minutes of pretraining, not after
+    SegmenterConfig(working_size=working_size, roi=roi)
+    for scene in train:
+        crop_roi(scene.rgb, roi)  # refuses a box that leaves an image
     images = [scene.rgb for scene in train]
     if encoder_path is not None:
         encoder = load_encoder(encoder_path)
@@ -213,10 +219,12 @@ def segmentation_experiment(
     from graphcloth.io import write_image
 
     if not train or not val:
-        raise ValueError(f"need training and validation scenes, got {len(train)} and {len(val)}")
+        raise ArgumentValueError(
+            f"need training and validation scenes, got {len(train)} and {len(val)}"
+        )
     names = {scene.name for scene in train}
     if any(scene.name in names for scene in val):
-        raise ValueError("a validation scene is also a training scene")
+        raise ArgumentValueError("a validation scene is also a training scene")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     methods = train_methods(

@@ -35,7 +35,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, as_generator
 
 from .decoder import Decoder
 from .encoder import PatchEncoder, VitConfig, normalise_images
@@ -102,9 +102,9 @@ class SegmenterConfig:
     fill_support: float = 0.3
 
     def __post_init__(self) -> None:
-        if any(s % 16 or s < 32 for s in self.working_size):
+        if any(s % 16 or not 32 <= s <= 4096 for s in self.working_size):
             raise ArgumentValueError(
-                f"working_size must be multiples of 16, >= 32, got {self.working_size}"
+                f"working_size must be multiples of 16 in [32, 4096], got {self.working_size}"
             )
         if self.roi is not None and (len(self.roi) != 4 or min(self.roi[2:]) < 16):
             raise ArgumentValueError(
@@ -254,8 +254,11 @@ class NetworkSegmenter(nn.Module):
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"no segmenter file at {path}")
-        with safe_open(str(path), framework="pt") as handle:
-            metadata = handle.metadata() or {}
+        try:
+            with safe_open(str(path), framework="pt") as handle:
+                metadata = handle.metadata() or {}
+        except Exception as error:  # safetensors' own error types: a header that does not parse
+            raise ArgumentValueError(f"{path} is not a safetensors file: {error}") from error
         if "area_classes" not in metadata:
             raise ArgumentValueError(f"{path} is not a segmenter written by NetworkSegmenter.save")
         settings = json.loads(metadata["segmenter_config"])
@@ -398,7 +401,7 @@ def train_pseudo_label_segmenter(
 
     if not images:
         raise ArgumentValueError("train_pseudo_label_segmenter needs at least one image")
-    rng = np.random.default_rng(rng)
+    rng = as_generator(rng, name="train_pseudo_label_segmenter")
     torch.manual_seed(int(rng.integers(2**31)))
     encoder = copy.deepcopy(encoder)
     small = _resize_all(images, config.working_size, config.roi)
@@ -463,7 +466,7 @@ def train_supervised_segmenter(
 
     if len(images) != len(instances) or not images:
         raise ArgumentValueError(f"{len(images)} images and {len(instances)} instance images")
-    rng = np.random.default_rng(rng)
+    rng = as_generator(rng, name="train_supervised_segmenter")
     torch.manual_seed(int(rng.integers(2**31)))
     small = _resize_all(images, config.working_size, config.roi)
     targets = np.stack(

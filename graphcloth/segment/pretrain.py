@@ -24,6 +24,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from robots.checks import ArgumentValueError, as_generator
+
 from .encoder import VIT_QUICK, PatchEncoder, VitConfig, load_dino_checkpoint, normalise_images
 
 
@@ -79,6 +81,8 @@ def random_crops(
     """``n`` random square crops of random images, resized to ``config.crop``, normalised."""
     import cv2
 
+    rng = as_generator(rng, name="random_crops")
+
     crops = np.empty((n, config.crop, config.crop, 3), dtype=np.uint8)
     for k in range(n):
         image = images[rng.integers(len(images))]
@@ -121,12 +125,14 @@ def pretrain_encoder(
     from tqdm import tqdm
 
     if not images:
-        raise ValueError("pretrain_encoder needs at least one image")
+        raise ArgumentValueError("pretrain_encoder needs at least one image")
     if config.crop % encoder_config.patch_size:
-        raise ValueError(f"crop {config.crop} must be a multiple of {encoder_config.patch_size}")
+        raise ArgumentValueError(
+            f"crop {config.crop} must be a multiple of {encoder_config.patch_size}"
+        )
     if not 0.0 < config.mask_ratio < 1.0:
-        raise ValueError(f"mask_ratio must be in (0, 1), got {config.mask_ratio}")
-    rng = np.random.default_rng(rng)
+        raise ArgumentValueError(f"mask_ratio must be in (0, 1), got {config.mask_ratio}")
+    rng = as_generator(rng, name="pretrain_encoder")
     torch.manual_seed(int(rng.integers(2**31)))
     model = MaskedImageModel(PatchEncoder(encoder_config))
     optimiser = torch.optim.AdamW(model.parameters(), lr=config.lr, weight_decay=0.05)

@@ -26,7 +26,13 @@ from planners.motion.time_parameterisation import default_acceleration_limit, ti
 from planners.motion.trajectory import JointTrajectory
 from planners.timing import timed
 from robots.baxter import BaxterModel
-from robots.checks import ArgumentTypeError, ArgumentValueError, check_integer, check_vector
+from robots.checks import (
+    ArgumentTypeError,
+    ArgumentValueError,
+    check_integer,
+    check_number,
+    check_vector,
+)
 from robots.kinematics import IKError, solve_ik
 
 #: RRT-Connect's longest extension, radians. OMPL's default (a fifth of the joint space's
@@ -89,7 +95,8 @@ class MotionPlanner:
     planner : str
         OMPL planner name (see :data:`planners.motion.ompl_planning.PLANNER_NAMES`).
     resolution : float
-        Largest joint-space step (radians, Euclidean) between configurations checked on edges.
+        Largest joint-space step (radians, Euclidean) between configurations checked on edges,
+        at least 1e-3.
     acceleration_limit : np.ndarray, shape (7,), optional
         rad/s^2; default: velocity limit / 0.5 s (the URDF has no acceleration limits).
     shortcut_attempts : int
@@ -199,7 +206,12 @@ class MotionPlanner:
         start, goal : np.ndarray, shape (7,)
             Configurations of the arm, radians.
         timeout_s : float
-            Planner time limit, seconds, in (0, inf] (``inf``: until a solution is found).
+            Time limit of the OMPL search, seconds, in (0, inf] (``inf``: until a solution is
+            found). It holds whatever the other options: a solution that comes later than
+            ``timeout_s`` + :data:`~planners.motion.ompl_planning.LATE_SLACK_S` is refused
+            (:class:`PlannerTimeout`). The direct edge tried first and the shortening and
+            timing after the search are not counted (they are bounded by one edge check and
+            ``shortcut_attempts``).
         rng : int or numpy.random.Generator
             An integer seeds OMPL (1 .. 2**32 - 1) and the shortcutting; a generator draws
             OMPL's seed (:func:`~planners.motion.ompl_planning.ompl_seed`) and then shortcuts.
@@ -212,7 +224,7 @@ class MotionPlanner:
         StartInCollision, GoalInCollision
             Invalid start or goal (collision or joint limits).
         PlannerTimeout
-            No solution within ``timeout_s`` (carries the statistics).
+            No solution within ``timeout_s``, or only a late one (carries the statistics).
         InvalidPath
             ``verify`` found an invalid edge.
         """
@@ -319,7 +331,7 @@ class MotionPlanner:
         displacement : np.ndarray, shape (3,)
             World-frame translation of the grasp frame, metres.
         step : float
-            Distance between consecutive IK targets on the line, metres.
+            Distance between consecutive IK targets on the line, metres (at least 1e-3).
 
         Returns
         -------
@@ -333,9 +345,7 @@ class MotionPlanner:
         InvalidPath
             The line is blocked (an edge collides).
         """
-        displacement = np.asarray(displacement, dtype=np.float64)
-        if displacement.shape != (3,) or not np.all(np.isfinite(displacement)):
-            raise ArgumentValueError(f"displacement must be a finite 3-vector, got {displacement}")
+        displacement = check_vector(displacement, "displacement", length=3)
         # cartesian_waypoints checks the start (limits, collisions); here only its shape
         origin = self.robot.forward_kinematics(self.robot.check_q(start))[:3, 3]
         return self.cartesian_waypoints(start, origin + displacement[None, :], step=step)
@@ -352,7 +362,8 @@ class MotionPlanner:
         points : np.ndarray, shape (P, 3)
             World positions the grasp frame passes through after its start, in order, metres.
         step : float
-            Longest distance between consecutive IK targets along each line, metres.
+            Longest distance between consecutive IK targets along each line, metres (at least
+            1e-3).
 
         Returns
         -------
@@ -367,13 +378,16 @@ class MotionPlanner:
             The way is blocked (an edge collides).
         """
         start = self.check_start(start)
-        points = np.asarray(points, dtype=np.float64)
+        # 1 mm: a metre of path is then 1,000 IK solves
+        step = check_number(step, "step", minimum=1e-3)
+        try:
+            points = np.asarray(points, dtype=np.float64)
+        except (TypeError, ValueError) as error:
+            raise ArgumentTypeError(f"points must be (P, 3) numbers, got {points!r}") from error
         if points.ndim != 2 or points.shape[1] != 3 or len(points) == 0:
             raise ArgumentValueError(f"points must have shape (P >= 1, 3), got {points.shape}")
         if not np.all(np.isfinite(points)):
             raise ArgumentValueError("points must be finite")
-        if not step > 0.0:
-            raise ArgumentValueError(f"step must be positive, got {step}")
         pose = self.robot.forward_kinematics(start)
         corners = np.vstack([pose[:3, 3], points])
         targets = []
