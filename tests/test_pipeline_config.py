@@ -102,3 +102,15 @@ def test_config_or_default_gives_the_default_and_refuses_another_config_type():
     assert config_or_default(given, FlattenConfig) is given
     with pytest.raises(ArgumentTypeError, match="config must be a FoldConfig, got FlattenConfig"):
         config_or_default(given, FoldConfig)
+
+
+@pytest.mark.parametrize("field", ["place_radius", "snap_radius_px", "lift_height", "overfold"])
+def test_an_infinite_distance_is_refused_by_name(field):
+    with pytest.raises(ConfigError, match=rf"FoldConfig\.{field} must be in \[?\(?0, inf\)"):
+        FoldConfig(**{field: float("inf")})
+
+
+def test_an_infinite_planning_time_means_until_solved():
+    assert FoldConfig(timeout_s=float("inf")).timeout_s == float("inf")
+    with pytest.raises(ConfigError, match=r"timeout_s must be in \(0, inf\]"):
+        FoldConfig(timeout_s=float("nan"))

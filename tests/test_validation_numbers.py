@@ -17,6 +17,7 @@ from graphcloth.garments import sample_garment
 from graphcloth.graphs import contour_graph, skeleton_graph
 from planners.task import PlanError, flatten_plan, fold_plan
 from robots.camera import PinholeCamera, overhead_camera
+from robots.checks import ArgumentTypeError, ArgumentValueError
 from robots.kinematics import IKError, solve_ik
 
 ANY_VALUE = st.one_of(ODD_NUMBERS, ODD_TYPES, st.integers(-5, 200), st.floats(-5, 200))
@@ -289,3 +290,22 @@ def test_overhead_camera_height(height):
         assert camera.pose[2, 3] > -0.15
     else:
         refused_naming(error, "height_above")
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [("epochs", -1), ("epochs", 2.5), ("batch_size", 0), ("crop", 24), ("mask_ratio", 1.0)],
+)
+def test_encoder_pretraining_refuses_an_odd_schedule_by_name(field, value):
+    from graphcloth.segment.pretrain import PretrainConfig
+
+    with pytest.raises((ArgumentValueError, ArgumentTypeError), match=field):
+        PretrainConfig(**{field: value})
+
+
+def test_a_synthetic_dataset_of_absurd_size_is_refused_before_any_garment_is_drawn(tmp_path):
+    from graphcloth.datasets.synthetic_rep_fashion import MAX_PER_CATEGORY, rep_fashion
+
+    with pytest.raises(ArgumentValueError, match="per_category must be an integer in"):
+        rep_fashion(tmp_path, per_category=MAX_PER_CATEGORY + 1, progress=False)
+    assert not any(tmp_path.iterdir())

@@ -10,7 +10,10 @@ from tqdm import tqdm
 from graphcloth.datasets.collection import FORMAT_VERSION, GarmentCollection, build_collection
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
 from graphcloth.randomness import as_seed
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, check_integer
+
+#: Most garments per category a synthetic Rep-fashion may hold (the study's has ~100).
+MAX_PER_CATEGORY = 100_000
 
 
 def rep_fashion_cache_path(
@@ -65,10 +68,8 @@ def rep_fashion(
     progress : bool
         Show progress bars while generating.
     """
-    if per_category < 2:
-        raise ArgumentValueError(
-            f"per_category must be >= 2 (train and test samples), got {per_category}"
-        )
+    # >= 2: a train and a test sample each; the cap keeps a typo from generating for days
+    check_integer(per_category, "per_category", minimum=2, maximum=MAX_PER_CATEGORY)
     if not 0.0 < test_fraction < 1.0:
         raise ArgumentValueError(f"test_fraction must be in (0, 1), got {test_fraction}")
     if image_size < 32:

@@ -88,18 +88,20 @@ def _number(config: object, name: str) -> float | None:
     return value
 
 
-def _positive(config: object, *names: str) -> None:
+def _positive(config: object, *names: str, infinite: bool = False) -> None:
+    """Each field in (0, inf) (``infinite``: (0, inf]); a field may be None."""
     for name in names:
         value = _number(config, name)
-        if value is not None and not value > 0:
-            raise ConfigError(f"{type(config).__name__}.{name} must be positive, got {value}")
+        if value is not None and not (value > 0 and (infinite or math.isfinite(value))):
+            allowed = "(0, inf]" if infinite else "(0, inf)"
+            raise ConfigError(f"{type(config).__name__}.{name} must be in {allowed}, got {value}")
 
 
 def _non_negative(config: object, *names: str) -> None:
     for name in names:
         value = _number(config, name)
-        if value is None or not value >= 0:
-            raise ConfigError(f"{type(config).__name__}.{name} must be >= 0, got {value}")
+        if value is None or not (value >= 0 and math.isfinite(value)):
+            raise ConfigError(f"{type(config).__name__}.{name} must be in [0, inf), got {value}")
 
 
 def _flags(config: object, *names: str) -> None:
@@ -118,7 +120,8 @@ def _check_common(config: FoldConfig | FlattenConfig) -> None:
         raise ConfigError(
             f"{name}.on_failure must be one of {FAILURE_POLICIES}, got {config.on_failure!r}"
         )
-    _positive(config, "grasp_radius", "lift_height", "timeout_s", "tracking_tolerance")
+    _positive(config, "grasp_radius", "lift_height", "tracking_tolerance")
+    _positive(config, "timeout_s", infinite=True)  # inf: plan until solved
     _positive(config, "slip_tolerance")
     _non_negative(config, "release_height", "gripper_dwell_s", "settle_s")
 

@@ -24,7 +24,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from robots.checks import ArgumentValueError, as_generator
+from robots.checks import ArgumentValueError, as_generator, check_integer, check_number
 
 from .encoder import VIT_QUICK, PatchEncoder, VitConfig, load_dino_checkpoint, normalise_images
 
@@ -49,6 +49,18 @@ class PretrainConfig:
     min_scale: float = 0.5
     mask_ratio: float = 0.5
     lr: float = 1e-3
+
+    def __post_init__(self) -> None:
+        check_integer(self.epochs, "epochs", minimum=1)
+        check_integer(self.batch_size, "batch_size", minimum=1)
+        check_integer(self.crop, "crop", minimum=16)
+        if self.crop % 16:
+            raise ArgumentValueError(f"crop must be a multiple of 16 pixels, got {self.crop}")
+        check_number(self.min_scale, "min_scale", minimum=0.0, maximum=1.0, low_open=True)
+        check_number(
+            self.mask_ratio, "mask_ratio", minimum=0.0, maximum=1.0, low_open=True, high_open=True
+        )
+        check_number(self.lr, "lr", minimum=0.0, low_open=True)
 
 
 class MaskedImageModel(nn.Module):
