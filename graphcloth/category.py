@@ -179,7 +179,7 @@ def training_views(
 def train_classifier(
     *,
     rng: int | np.random.Generator,
-    n_per_category: int = 300,
+    n_per_category: int = 700,
     states: tuple[str, ...] | None = None,
     hidden: tuple[int, ...] = (256, 128),
     max_epochs: int = 60,

@@ -56,6 +56,9 @@ class FrameFigures:
         Share of garments whose category was found.
     doubtful : float
         Share of estimates that said they were doubtful (mask or category).
+    folded_found : float
+        Share of plans that said a part lies folded under (a leaf put at a fold's edge):
+        wanted in the corner and sleeve states, a false alarm elsewhere.
     failed : int
         Garments for which no mask (from the image), no skeleton or no plan could be made
         (counted as wrong; their orientation and category are not in the figures).
@@ -69,6 +72,7 @@ class FrameFigures:
     orientation_p90_deg: float
     category_top1: float
     doubtful: float
+    folded_found: float
     failed: int
 
 
@@ -143,7 +147,7 @@ def evaluate_frames(
         for category in categories:
             if state == "sleeve_under" and "sleeve" not in category:
                 continue  # nothing to fold under
-            right, errors, top1, doubtful, failed = [], [], [], [], 0
+            right, errors, top1, doubtful, folded, failed = [], [], [], [], [], 0
             for seed in seeds:
                 lying = sample_lying_garment(category, rng=seed, state=state)
                 garment = lying.garment
@@ -162,11 +166,14 @@ def evaluate_frames(
                 top1.append(frame.category.category == category)
                 doubtful.append(mask_doubtful or frame.category.doubtful)
                 try:
-                    plan = plan_in_frame(mask, frame.category.category, frame.orientation.up).plan
+                    planned = plan_in_frame(mask, frame.category.category, frame.orientation.up)
                 except (PlanError, GraphError):
                     failed += 1
                     right.append(False)
+                    folded.append(False)
                     continue
+                plan = planned.plan
+                folded.append(bool(planned.doubts))
                 # The plan of the category found (a long sleeve outwear's is a long sleeve
                 # top's) is right when its picks reach the true category's keypoints.
                 right.append(
@@ -182,6 +189,7 @@ def evaluate_frames(
                     orientation_p90_deg=float(np.percentile(errors, 90)),
                     category_top1=float(np.mean(top1)),
                     doubtful=float(np.mean(doubtful)),
+                    folded_found=float(np.mean(folded)) if folded else 0.0,
                     failed=failed,
                 )
             )

@@ -4,12 +4,20 @@ Towels fold corners onto corners (:mod:`planners.task.fold_towel`); trousers and
 each leg's outer corner over the centre line, with the cuff corners that pruning removed put
 back (:mod:`planners.task.fold_bottoms`); every other category uses
 :func:`planners.task.fold_plan`.
+
+A real garment often lies with a corner or a sleeve folded under: the skeleton then has no
+leaf where the plan needs one (the corner's branch is pruned, a sleeve stub is too short to
+keep one). Garments are left-right symmetric (towels top-bottom too), so a leaf whose mirror
+image across the garment's centre line falls off the garment marks a part folded under:
+:func:`with_mirrored_leaves` adds a leaf at the garment's edge nearest that mirror image (the
+fold's edge, where the folded part is now picked) and the plan says so in its ``doubts``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import cv2
 import networkx as nx
 import numpy as np
 
@@ -17,18 +25,185 @@ from graphcloth.garments.towel import TOWEL
 from graphcloth.graphs import skeleton_graph
 from planners.task import Plan, fold_plan
 from planners.task.fold_bottoms import legs_fold_plan, with_leg_corners
-from planners.task.fold_towel import towel_fold_plan
+from planners.task.fold_towel import TOWEL_STEPS
+from planners.task.plan import Step, Target
+from robots.checks import check_number
 
-__all__ = ["FoldInFrame", "plan_in_frame"]
+__all__ = ["FoldInFrame", "plan_in_frame", "with_mirrored_leaves"]
+
+# A leaf's mirror image this far off the garment (share of the square root of its area)
+# marks a part folded under; jagged outlines and drape stay within it.
+_MISSING = 0.06
+# A leaf this close (same unit) to where a missing part's leaf belongs is that leaf.
+_NEAR = 0.1
 
 
 @dataclass(frozen=True)
 class FoldInFrame:
     """A fold plan made in an estimated frame: the ``skeleton`` it names nodes of (with any
-    leg corners added) and the ``plan``."""
+    leaves added for leg corners and parts folded under), the ``plan``, and ``doubts``
+    (words; one per part found folded under)."""
 
     skeleton: nx.Graph
     plan: Plan
+    doubts: tuple[str, ...] = ()
+
+
+def _rotation(up: tuple[float, float]) -> np.ndarray:
+    """Rotation taking ``up`` (image coordinates) to (0, -1): the garment's frame."""
+    ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
+    return np.array([[-uy, ux], [-ux, -uy]])
+
+
+def _add_leaf(graph: nx.Graph, xy: np.ndarray) -> int:
+    """Join a new leaf at ``xy`` (pixels) to the nearest node by a straight edge."""
+    nodes = list(graph.nodes)
+    positions = np.array([graph.nodes[n]["pos"] for n in nodes], np.float64)
+    nearest = nodes[int(np.argmin(np.linalg.norm(positions - xy, axis=1)))]
+    start = positions[nodes.index(nearest)]
+    steps = max(int(np.ceil(np.abs(xy - start).max())), 1)
+    path = np.rint(start + np.linspace(0.0, 1.0, steps + 1)[:, None] * (xy - start))
+    new = graph.number_of_nodes()
+    graph.add_node(new, pos=(float(xy[0]), float(xy[1])), kind="leaf")
+    graph.add_edge(
+        nearest, new, path=path.astype(int).tolist(), length=float(np.linalg.norm(xy - start))
+    )
+    if graph.nodes[nearest]["kind"] == "leaf":
+        graph.nodes[nearest]["kind"] = "inner"
+    return new
+
+
+def with_mirrored_leaves(
+    skeleton: nx.Graph,
+    mask: np.ndarray,
+    *,
+    up: tuple[float, float],
+    both_axes: bool = False,
+    missing: float = _MISSING,
+    near: float = _NEAR,
+) -> tuple[nx.Graph, list[int]]:
+    """A copy of the skeleton with a leaf where a part folded under used to end.
+
+    Each leaf is mirrored across the garment's centre line (through the mask's centroid,
+    along ``up``; with ``both_axes`` also across the line across it, and through the
+    centroid: a towel's four corners). Where a mirror image lies more than ``missing *
+    sqrt(area)`` off the garment, the garment pixel nearest it is where the part's leaf
+    belongs; a leaf is added there, joined to the nearest node, unless one lies within
+    ``near * sqrt(area)``.
+
+    Parameters
+    ----------
+    skeleton : networkx.Graph
+        Skeleton graph (nodes ``0..N-1`` with ``pos`` and ``kind``).
+    mask : (H, W) bool
+        The garment mask the skeleton was made from.
+    up : (float, float)
+        The garment's up direction, image coordinates.
+    both_axes : bool
+    missing, near : float
+        Shares of the square root of the garment's area, positive.
+
+    Returns
+    -------
+    graph : networkx.Graph
+        New graph (``skeleton`` is left unchanged).
+    added : list of int
+        The leaves added.
+    """
+    missing = check_number(missing, "missing", minimum=0.0, low_open=True)
+    near = check_number(near, "near", minimum=0.0, low_open=True)
+    rotation = _rotation(up)
+    ys, xs = np.nonzero(mask)
+    pixels = np.column_stack([xs, ys]).astype(np.float64)
+    centre = pixels.mean(axis=0)
+    size = float(np.sqrt(len(pixels)))
+    # Distance (pixels) from each background pixel to the garment, and its nearest pixel.
+    off, nearest = cv2.distanceTransformWithLabels(
+        (~mask).astype(np.uint8), cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
+    )
+    label_xy = np.zeros((int(nearest.max()) + 1, 2))
+    label_xy[nearest[mask]] = pixels
+    height, width = mask.shape
+    flips = [np.array([-1.0, 1.0])]
+    if both_axes:
+        flips += [np.array([1.0, -1.0]), np.array([-1.0, -1.0])]
+    graph = skeleton.copy()
+    leaves = [n for n, kind in skeleton.nodes(data="kind") if kind == "leaf"]
+    added: list[int] = []
+    for leaf in leaves:
+        local = rotation @ (np.asarray(skeleton.nodes[leaf]["pos"], np.float64) - centre)
+        for flip in flips:
+            image = centre + rotation.T @ (flip * local)
+            x, y = int(round(image[0])), int(round(image[1]))
+            inside = 0 <= x < width and 0 <= y < height
+            if inside and off[y, x] <= missing * size:
+                continue
+            if inside:
+                edge = label_xy[nearest[y, x]]
+            else:
+                edge = pixels[int(np.argmin(np.linalg.norm(pixels - image, axis=1)))]
+            positions = np.array([graph.nodes[n]["pos"] for n in graph.nodes], np.float64)
+            leaf_nodes = [n for n, kind in graph.nodes(data="kind") if kind == "leaf"]
+            leaf_xy = positions[leaf_nodes]
+            if len(leaf_nodes) and np.linalg.norm(leaf_xy - edge, axis=1).min() < near * size:
+                continue
+            added.append(_add_leaf(graph, edge))
+    return graph, added
+
+
+def _towel_plan(
+    skeleton: nx.Graph, mask: np.ndarray, up: tuple[float, float], *, near: float = _NEAR
+) -> tuple[nx.Graph, Plan, list[int]]:
+    """Corners onto corners (:data:`planners.task.fold_towel.TOWEL_STEPS`).
+
+    Each corner is the garment pixel nearest a corner of the mask's minimum-area rectangle
+    (a corner folded under is picked at its fold's edge), named by where it lies in the
+    towel's frame; its leaf is the nearest one, or one added there when none lies within
+    ``near * sqrt(area)``. Returns the skeleton with the leaves added, the plan and the
+    leaves added.
+    """
+    ys, xs = np.nonzero(mask)
+    pixels = np.column_stack([xs, ys]).astype(np.float64)
+    size = float(np.sqrt(len(pixels)))
+    box = cv2.boxPoints(cv2.minAreaRect(pixels.astype(np.float32))).astype(np.float64)
+    # The rectangle's corners in the towel's frame, about its centre: the corner farthest
+    # along a role's diagonal is that role's.
+    local = (box - box.mean(axis=0)) @ _rotation(up).T
+    graph = skeleton.copy()
+    corners: dict[str, int] = {}
+    added: list[int] = []
+    remaining_box = list(range(4))
+    for role, (sx, sy) in (
+        ("top_left", (-1, -1)),
+        ("top_right", (1, -1)),
+        ("bottom_right", (1, 1)),
+        ("bottom_left", (-1, 1)),
+    ):
+        k = max(remaining_box, key=lambda i: sx * local[i, 0] + sy * local[i, 1])
+        remaining_box.remove(k)
+        edge = pixels[int(np.argmin(np.linalg.norm(pixels - box[k], axis=1)))]
+        leaves = [
+            n
+            for n, kind in graph.nodes(data="kind")
+            if kind == "leaf" and n not in corners.values()
+        ]
+        distance = {
+            n: float(np.linalg.norm(np.asarray(graph.nodes[n]["pos"]) - edge)) for n in leaves
+        }
+        chosen = min(distance, key=distance.get) if distance else None
+        if chosen is None or distance[chosen] >= near * size:
+            chosen = _add_leaf(graph, edge)
+            added.append(chosen)
+        corners[role] = chosen
+    skeleton = graph
+
+    def target(node: int) -> Target:
+        x, y = skeleton.nodes[node]["pos"]
+        return Target(int(node), (float(x), float(y)))
+
+    width, height = skeleton.graph["image_size"]
+    steps = tuple(Step(target(corners[a]), target(corners[b])) for a, b in TOWEL_STEPS)
+    return graph, Plan("fold", TOWEL, (int(width), int(height)), steps), added
 
 
 def plan_in_frame(
@@ -38,15 +213,28 @@ def plan_in_frame(
     *,
     inner_spacing: float = 0.25,
 ) -> FoldInFrame:
-    """The fold plan of ``category`` on ``mask`` with the garment's ``up``: towels and legged
-    garments by their own planners (legs with their outer cuff corners added, see
-    :func:`planners.task.fold_bottoms.with_leg_corners`), the rest by
+    """The fold plan of ``category`` on ``mask`` with the garment's ``up``.
+
+    Leaves are first added where a part lies folded under (:func:`with_mirrored_leaves`;
+    towels mirrored across both axes). Towels fold corners onto corners, each corner the leaf
+    nearest the towel's bounding-box corner in its frame; legged garments by
+    :func:`planners.task.fold_bottoms.legs_fold_plan` (with their outer cuff corners added,
+    see :func:`planners.task.fold_bottoms.with_leg_corners`); the rest by
     :func:`planners.task.fold_plan`. ``inner_spacing`` is a share of the area's square root.
     """
     skeleton = skeleton_graph(mask, inner_spacing=inner_spacing * float(np.sqrt(mask.sum())))
     if category == TOWEL:
-        return FoldInFrame(skeleton, towel_fold_plan(skeleton, up=up))
+        skeleton, plan, added = _towel_plan(skeleton, mask, up)
+    else:
+        skeleton, added = with_mirrored_leaves(skeleton, mask, up=up)
+    doubts = tuple(
+        "a part looks folded under: its leaf is placed at the fold's edge, at pixel"
+        f" ({skeleton.nodes[n]['pos'][0]:.0f}, {skeleton.nodes[n]['pos'][1]:.0f})"
+        for n in added
+    )
+    if category == TOWEL:
+        return FoldInFrame(skeleton, plan, doubts)
     if category in ("trousers", "shorts"):
         skeleton = with_leg_corners(skeleton, mask, up=up)
-        return FoldInFrame(skeleton, legs_fold_plan(skeleton, category=category, up=up))
-    return FoldInFrame(skeleton, fold_plan(skeleton, category=category, up=up))
+        return FoldInFrame(skeleton, legs_fold_plan(skeleton, category=category, up=up), doubts)
+    return FoldInFrame(skeleton, fold_plan(skeleton, category=category, up=up), doubts)

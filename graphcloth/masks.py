@@ -320,7 +320,9 @@ def estimate_garment_mask(
     )
     sh, sw = small.shape[:2]
     b = max(int(round(border * scale)), 1)
-    shadowless, plain = _distances(small, b, smoothing=True)
+    jpeg = min(h, w) >= 16 and _blockiness(image) > _JPEG_BLOCKINESS
+    chroma_floor = _JPEG_CHROMA_FLOOR if jpeg else _CHROMA_FLOOR
+    shadowless, plain = _distances(small, b, smoothing=True, chroma_floor=chroma_floor)
     doubts: list[str] = []
     level = _level(shadowless, threshold)
     regions, errors = [], []
@@ -336,11 +338,18 @@ def estimate_garment_mask(
         raise errors[0]
     region, plain_region = regions
     plain_level = levels[1]
-    distance, sharp = shadowless, _distances(small, b, smoothing=False)[0]
+    sharp_shadowless, sharp_plain = _distances(small, b, smoothing=False, chroma_floor=chroma_floor)
+    distance, sharp = shadowless, sharp_shadowless
     if region.sum() < 0.5 * plain_region.sum():
-        distance, region, level = plain, plain_region, plain_level
-        sharp = _distances(small, b, smoothing=False)[1]
+        distance, region, level, sharp = plain, plain_region, plain_level, sharp_plain
         doubts.append("the garment is coloured like the table in shadow")
+    # Table patches lifted above the threshold (JPEG blocks, blur) lie well below the garment.
+    share = _JPEG_GARMENT_SHARE if jpeg else _GARMENT_SHARE
+    cut = max(level, share * float(np.median(distance[region][::7])))
+    try:
+        region = _largest_region(fill_holes(region) & (distance > cut), 0.0, 1.0)
+    except MaskError:
+        pass  # nothing clears the cut: keep the region found
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
     # The boundary lies half-way between background and garment: boundary pixels mix both
     # colours, and the low threshold alone would take in that one-pixel halo.
@@ -348,6 +357,10 @@ def estimate_garment_mask(
     region = fill_holes(region)
     rim = region & ~cv2.erode(region.view(np.uint8), kernel).astype(bool)
     region &= ~(rim & (sharp <= edge_level))
+    reach = max(1, int(round(_NOTCH * np.sqrt(region.sum()))))
+    disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * reach + 1,) * 2)
+    closed = cv2.morphologyEx(region.view(np.uint8), cv2.MORPH_CLOSE, disc).astype(bool)
+    region |= closed & (plain > plain_level)
     confidence = _stability(distance, level, region)
     if confidence < min_confidence:
         doubts.append(f"low confidence {confidence:.2f}: the mask changes with the threshold")
@@ -384,8 +397,22 @@ def _one_garment(mask: np.ndarray) -> np.ndarray:
 
 # A cast shadow keeps at least this share of the table's brightness (a lamp, not a wall).
 _SHADOW_DARKEST = 0.35
-# Floors on the background's spreads: a flat synthetic backdrop has none.
+# Floors on the background's spreads: a flat synthetic backdrop has none. JPEG quantises
+# the chromaticity of flat table patches by more, block by block.
 _CHROMA_FLOOR = 0.004
+_JPEG_CHROMA_FLOOR = 0.008
+# Blockiness (see _blockiness) above which an image is taken as strongly JPEG-compressed:
+# uncompressed renderings and photographs without blocks measure 0.8-1.3.
+_JPEG_BLOCKINESS = 1.4
+# Pixels of the region found are kept where their distance exceeds this share of the
+# region's median distance: table patches that JPEG blocks or blur lift above the
+# threshold stay below it. JPEG-compressed images get the higher share.
+_GARMENT_SHARE = 0.3
+_JPEG_GARMENT_SHARE = 0.5
+# Notches in the outline narrower than this share of the garment's size (the square root
+# of its area), whose pixels are unlike the table, are closed: dark stripes or checks at the
+# edge look like the table in shadow.
+_NOTCH = 0.02
 _LOG_BRIGHTNESS_FLOOR = 0.02
 
 
@@ -401,12 +428,15 @@ def _level(distance: np.ndarray, threshold: float) -> float:
     return max(threshold, float(np.expm1(otsu / 255.0 * top)))
 
 
-def _distances(small: np.ndarray, border: int, *, smoothing: bool) -> tuple[np.ndarray, np.ndarray]:
+def _distances(
+    small: np.ndarray, border: int, *, smoothing: bool, chroma_floor: float = _CHROMA_FLOOR
+) -> tuple[np.ndarray, np.ndarray]:
     """Per-pixel distances to the background, in its robust spreads, float32 (H, W) each:
     with shadows allowed for (chromaticity, and brightness outside what a shadow explains),
     and plain (chromaticity and brightness).
     ``smoothing`` blurs over about a JPEG block at 160 pixels, against noise and block edges,
-    for finding the garment; without it the distances place its boundary."""
+    for finding the garment; without it the distances place its boundary. ``chroma_floor``
+    is the least chromaticity spread the background is given."""
     sh, sw = small.shape[:2]
     rgb = cv2.medianBlur(small, 3).astype(np.float32)
     if smoothing:
@@ -423,7 +453,7 @@ def _distances(small: np.ndarray, border: int, *, smoothing: bool) -> tuple[np.n
     chroma_frame, log_frame = frame(chroma), frame(log_total)
     chroma_centre = np.median(chroma_frame, axis=0)
     chroma_spread = np.median(np.abs(chroma_frame - chroma_centre), axis=0) * 1.4826
-    chroma_spread = np.maximum(chroma_spread, _CHROMA_FLOOR)
+    chroma_spread = np.maximum(chroma_spread, chroma_floor)
     log_centre = float(np.median(log_frame))
     log_spread = max(
         float(np.median(np.abs(log_frame - log_centre))) * 1.4826, _LOG_BRIGHTNESS_FLOOR
@@ -438,6 +468,22 @@ def _distances(small: np.ndarray, border: int, *, smoothing: bool) -> tuple[np.n
     # Without shadows allowed for, brightness counts a third: the table's grain and light.
     plain = np.hypot(colour, relative / (3.0 * log_spread))
     return shadowless.astype(np.float32), plain.astype(np.float32)
+
+
+def _blockiness(image: np.ndarray) -> float:
+    """How much more the image changes across JPEG's 8-pixel block edges than elsewhere: the
+    largest, over Y, Cr and Cb, of the mean absolute step across block edges over that
+    between other neighbouring pixels (smaller of columns and rows); about 1 without blocks."""
+    ycc = cv2.cvtColor(image, cv2.COLOR_RGB2YCrCb).astype(np.float32)
+    ratios = []
+    for k in range(3):
+        per_axis = []
+        for axis in (0, 1):
+            steps = np.abs(np.diff(ycc[..., k], axis=axis)).mean(axis=1 - axis)
+            at_edge = np.arange(len(steps)) % 8 == 7
+            per_axis.append(steps[at_edge].mean() / max(float(steps[~at_edge].mean()), 1e-6))
+        ratios.append(min(per_axis))
+    return float(max(ratios))
 
 
 def _largest_region(

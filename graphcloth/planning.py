@@ -39,8 +39,8 @@ class FoldPlanFromImage:
 
     ``mask`` (H, W) bool, ``skeleton`` graph and ``plan``; ``mask_estimate`` (``None`` when
     given a mask), ``frame`` (``None`` when both up and category were given), the ``up`` and
-    ``category`` planned with, and ``doubts`` (words, empty when none: a doubtful category, or
-    a doubtful mask accepted).
+    ``category`` planned with, and ``doubts`` (words, empty when none: a doubtful category,
+    a doubtful mask accepted, a part found folded under).
     """
 
     mask: np.ndarray
@@ -99,8 +99,9 @@ def fold_plan_from_image(
     ``up`` (image coordinates, from the garment's bottom to its top) and ``category`` are
     found from the mask when ``None`` (:func:`graphcloth.orientation.estimate_frame`), and the
     plan is made in that frame by :func:`graphcloth.framed_fold.plan_in_frame` (towels, and
-    legs carried over the centre line for trousers and shorts); a doubtful category is planned
-    on and listed in ``doubts``. When both are given, the plan is
+    legs carried over the centre line for trousers and shorts, a leaf put at the fold's edge of
+    a part that lies folded under); a doubtful category is planned on and listed in
+    ``doubts``, and so is each part found folded under. When both are given, the plan is
     :func:`planners.task.fold_plan` on :func:`fold_skeleton`, as the simulated episodes use
     it. A doubtful RGB mask (:class:`graphcloth.masks.MaskEstimate`) raises
     :class:`~graphcloth.masks.MaskError` unless ``accept_doubtful_mask``. ``inner_spacing`` (a
@@ -137,6 +138,7 @@ def fold_plan_from_image(
         if frame.category.doubtful:
             doubts.append(f"category: {category!r} at probability {frame.category.confidence:.2f}")
     folded = plan_in_frame(mask, category, up, inner_spacing=inner_spacing or 0.25)
+    doubts += [f"plan: {doubt}" for doubt in folded.doubts]
     return FoldPlanFromImage(
         mask, folded.skeleton, folded.plan, mask_estimate, frame, tuple(up), category, tuple(doubts)
     )

@@ -80,7 +80,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     category.add_argument(
         "--out", type=Path, default=None, help="weights to write (default: the shipped file)"
     )
-    category.add_argument("--per-category", type=int, default=300, help="training views each")
+    category.add_argument("--per-category", type=int, default=700, help="training views each")
     category.add_argument("--seed", type=int, default=0)
     category.set_defaults(func=run_category)
 

@@ -110,17 +110,16 @@ def sample_lying_garment(
     extent = float(np.max(np.ptp(outline_m, axis=0)))
     strain = 0.25 if state == "drape" else 0.12
     outline_m = sample_deformation(extent, rng=rng, max_strain=strain)(outline_m)
-    unfolded = outline_m
-    if state == "corner_under":
-        outline_m = _corner_under(outline_m, shape, rng)
-    if state == "sleeve_under":
-        outline_m = _sleeve_under(outline_m, shape, rng)
+    keypoints_m = {name: outline_m[_index(shape, name)] for name in shape.keypoints}
+    if state in ("corner_under", "sleeve_under"):
+        folded = (_corner_under if state == "corner_under" else _sleeve_under)(
+            outline_m, shape, rng
+        )
+        outline_m = folded.outline
+        keypoints_m = {name: folded.keypoint(xy) for name, xy in keypoints_m.items()}
     pose = sample_pose(outline_m, image_size, rng=rng, fill=fill, max_rotation_deg=180.0)
     outline = apply_pose(outline_m, pose)
-    keypoints = {
-        name: apply_pose(_visible(outline_m, unfolded, _index(shape, name)), pose)
-        for name in shape.keypoints
-    }
+    keypoints = {name: apply_pose(xy[None], pose)[0] for name, xy in keypoints_m.items()}
     rendering = render_garment(outline, image_size, rng=rng)
     image, mask = rendering.image, rendering.mask
     if state == "ragged_outline":
@@ -153,20 +152,9 @@ def _index(shape: GarmentShape, name: str) -> int:
     return int(np.argmin(np.sum((shape.outline - shape.keypoints[name]) ** 2, axis=1)))
 
 
-def _visible(outline: np.ndarray, unfolded: np.ndarray, index: int) -> np.ndarray:
-    """Vertex ``index`` of the outline, or, if it was folded under, the middle of the fold's
-    edge (between the visible vertices either side of the folded run): the folded corner or
-    sleeve's new end, as a cuff's middle is a sleeve's end."""
-    moved = np.any(outline != unfolded, axis=1)
-    if not moved[index] or moved.all():
-        return outline[index]
-    n = len(outline)
-    before, after = index, index
-    while moved[before % n]:
-        before -= 1
-    while moved[after % n]:
-        after += 1
-    return 0.5 * (outline[before % n] + outline[after % n])
+def _shoelace(outline: np.ndarray) -> float:
+    x, y = outline[:, 0], outline[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
 
 
 def _nearest(deformed: np.ndarray, xy: np.ndarray, canonical: np.ndarray) -> np.ndarray:
@@ -174,43 +162,91 @@ def _nearest(deformed: np.ndarray, xy: np.ndarray, canonical: np.ndarray) -> np.
     return deformed[int(np.argmin(np.sum((canonical - xy) ** 2, axis=1)))]
 
 
-def _corner_under(outline: np.ndarray, shape: GarmentShape, rng: np.random.Generator) -> np.ndarray:
-    """Fold one bottom corner (a hem or towel corner, a leg opening's outer corner) under:
-    the outline's vertices beyond a line 8-20 % of the garment's size (the square root of its
-    area) from the corner are reflected back across it, under the garment."""
-    names = [n for n in shape.keypoints if "bottom" in n or n.startswith(("hem", "leg_outer"))]
-    name = names[int(rng.integers(len(names)))] if names else next(iter(shape.keypoints))
-    corner = _nearest(outline, shape.keypoints[name], shape.outline)
-    centre = outline.mean(axis=0)
-    towards = (corner - centre) / np.linalg.norm(corner - centre)
-    x, y = outline[:, 0], outline[:, 1]
-    size = np.sqrt(abs(0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)))
-    depth = rng.uniform(0.08, 0.2) * size
-    # The fold line is perpendicular to the corner's direction from the centre.
-    return _fold_under(outline, corner - depth * towards, towards)
+@dataclass(frozen=True, eq=False)
+class _Folded:
+    """An outline with a flap folded under: the visible ``outline`` and the middle of the
+    fold's edge, where the keypoints on the flap now are (``flap`` tells which)."""
+
+    outline: np.ndarray
+    fold_middle: np.ndarray
+    flap: object  # shapely Polygon: the part folded under, before folding
+
+    def keypoint(self, xy: np.ndarray) -> np.ndarray:
+        """Where the outline point ``xy`` lies now: on the fold's edge if it was folded."""
+        from shapely import Point
+
+        return self.fold_middle.copy() if self.flap.distance(Point(xy)) < 1e-9 else xy
 
 
 def _fold_under(
     outline: np.ndarray,
     point: np.ndarray,
     direction: np.ndarray,
-    movable: np.ndarray | None = None,
-) -> np.ndarray:
-    """Reflect the outline's vertices beyond the line through ``point`` normal to the unit
-    ``direction`` (of those ``movable``, a bool mask; all by default) back across it: that
-    part now lies folded under the garment."""
-    beyond = (outline - point) @ direction
-    folded = outline.copy()
-    cut = beyond > 0
-    if movable is not None:
-        cut &= movable
-    folded[cut] -= 2.0 * beyond[cut, None] * direction
-    return folded
+    anchor: np.ndarray,
+    region: np.ndarray | None = None,
+) -> _Folded:
+    """Fold the flap beyond the line through ``point`` normal to the unit ``direction`` under
+    the garment: the part of the outline's area (within the polygon ``region``, the whole
+    garment by default) beyond the line that holds ``anchor`` is reflected across the line.
+    What is visible is the union of the rest and the reflected flap (it lies under the
+    garment, and shows where it sticks out); its outline keeps the input's orientation.
+    """
+    import shapely
+    from shapely import Point, Polygon
+    from shapely.affinity import affine_transform
+
+    garment = shapely.make_valid(Polygon(outline)).buffer(0)
+    extent = 10.0 * float(np.max(np.ptp(outline, axis=0)))
+    across = np.array([-direction[1], direction[0]])
+    beyond = Polygon(
+        [
+            point + extent * across,
+            point + extent * (across + direction),
+            point + extent * (direction - across),
+            point - extent * across,
+        ]
+    )
+    flap = garment.intersection(beyond)
+    if region is not None:
+        flap = flap.intersection(shapely.make_valid(Polygon(region)).buffer(0))
+    pieces = [g for g in getattr(flap, "geoms", [flap]) if g.geom_type == "Polygon"]
+    flap = min(pieces, key=lambda g: g.distance(Point(anchor)))
+    # Reflection across the line: x -> x - 2 ((x - point) . d) d.
+    d = np.asarray(direction, np.float64)
+    m = np.eye(2) - 2.0 * np.outer(d, d)
+    t = 2.0 * (point @ d) * d
+    folded = affine_transform(flap, [m[0, 0], m[0, 1], m[1, 0], m[1, 1], t[0], t[1]])
+    visible = shapely.union(garment.difference(flap), folded).buffer(0)
+    largest = max(getattr(visible, "geoms", [visible]), key=lambda g: g.area)
+    result = np.asarray(largest.exterior.coords, np.float64)[:-1]
+    if np.sign(_shoelace(result)) != np.sign(_shoelace(outline)):
+        result = result[::-1].copy()
+    # The fold's edge: the flap's vertices on the line, from one end to the other.
+    corners = np.asarray(flap.exterior.coords, np.float64)
+    on_line = corners[np.abs((corners - point) @ d) < 1e-9 * extent]
+    spread = on_line @ across
+    middle = 0.5 * (on_line[np.argmin(spread)] + on_line[np.argmax(spread)])
+    return _Folded(result, middle, flap)
 
 
-def _sleeve_under(outline: np.ndarray, shape: GarmentShape, rng: np.random.Generator) -> np.ndarray:
+def _corner_under(outline: np.ndarray, shape: GarmentShape, rng: np.random.Generator) -> _Folded:
+    """Fold one bottom corner (a hem or towel corner, a leg opening's outer corner) under:
+    the garment's part beyond a line 8-20 % of its size (the square root of its area) from
+    the corner, perpendicular to the corner's direction from the centre, that holds the
+    corner is reflected back across the line, under the garment."""
+    names = [n for n in shape.keypoints if "bottom" in n or n.startswith(("hem", "leg_outer"))]
+    name = names[int(rng.integers(len(names)))] if names else next(iter(shape.keypoints))
+    corner = _nearest(outline, shape.keypoints[name], shape.outline)
+    centre = outline.mean(axis=0)
+    towards = (corner - centre) / np.linalg.norm(corner - centre)
+    depth = rng.uniform(0.08, 0.2) * np.sqrt(abs(_shoelace(outline)))
+    return _fold_under(outline, corner - depth * towards, towards, corner)
+
+
+def _sleeve_under(outline: np.ndarray, shape: GarmentShape, rng: np.random.Generator) -> _Folded:
     """Fold one sleeve under, 30-80 % of the way from its end to its root (the middle of its
-    shoulder and armpit); only the sleeve's own outline (shoulder to armpit) moves."""
+    shoulder and armpit); only the sleeve (its outline from shoulder to armpit, closed across
+    its root) folds."""
     side = ("left", "right")[int(rng.integers(2))]
     shoulder, end, armpit = (
         _index(shape, f"{name}_{side}") for name in ("shoulder", "sleeve_end", "armpit")
@@ -221,11 +257,13 @@ def _sleeve_under(outline: np.ndarray, shape: GarmentShape, rng: np.random.Gener
     run = forward <= (armpit - shoulder) % n
     if not run[end]:
         run = forward >= (armpit - shoulder) % n
+    order = np.roll(np.arange(n), -shoulder)
+    sleeve = outline[[i for i in order if run[i]]]
     root = 0.5 * (outline[shoulder] + outline[armpit])
     along = outline[end] - root
     length = float(np.linalg.norm(along))
     point = outline[end] - rng.uniform(0.3, 0.8) * along
-    return _fold_under(outline, point, along / max(length, 1e-12), run)
+    return _fold_under(outline, point, along / max(length, 1e-12), outline[end], sleeve)
 
 
 def _ragged(mask: np.ndarray, rng: np.random.Generator) -> np.ndarray:
