@@ -1,12 +1,16 @@
 """Garments as photographed: any rotation, back side up, real states, towels; their plans."""
 
+import cv2
 import numpy as np
 import pytest
+from shapely import Point
 
-from graphcloth.framed_fold import plan_in_frame
+from graphcloth.frame_evaluation import _plan_right
+from graphcloth.framed_fold import plan_in_frame, with_mirrored_leaves
 from graphcloth.garments.states import LYING_CATEGORIES, STATES, sample_lying_garment
 from graphcloth.garments.towel import TOWEL_KEYPOINTS, sample_towel_shape
 from graphcloth.graphs import skeleton_graph
+from graphcloth.masks import fill_holes
 from planners.task import PlanError
 from planners.task.fold_bottoms import legs_fold_plan, with_leg_corners
 from planners.task.fold_towel import towel_fold_plan
@@ -144,3 +148,90 @@ def test_plans_refuse_graphs_they_cannot_fold():
     tiny.graph.update(skeleton.graph)
     with pytest.raises(PlanError, match="four corner leaves"):
         towel_fold_plan(tiny)
+
+
+def _components(mask):
+    return cv2.connectedComponents(mask.astype(np.uint8), connectivity=8)[0] - 1
+
+
+@pytest.mark.parametrize(
+    ("category", "state"),
+    [
+        ("long-sleeve-top", "sleeve_under"),
+        ("short-sleeve-top", "sleeve_under"),
+        ("long-sleeve-top", "corner_under"),
+        ("towel", "corner_under"),
+    ],
+)
+def test_a_folded_flap_leaves_one_garment_with_its_keypoints_on_it(category, state):
+    for seed in range(400_000, 400_012):
+        garment = sample_lying_garment(category, rng=seed, state=state).garment
+        mask = garment.mask
+        # The visible garment is the rest and the flap under it: one region, no notch cut
+        # where the flap overlaps the body, no hole, and a skeleton can be made of it.
+        assert _components(mask) == 1, seed
+        assert np.array_equal(fill_holes(mask), mask), seed
+        skeleton_graph(mask)
+        inside = cv2.distanceTransform((~mask).view(np.uint8), cv2.DIST_L2, 3)
+        for name, (x, y) in garment.keypoints.items():
+            assert inside[int(round(y)), int(round(x))] <= 1.5, (seed, name)
+
+
+def test_a_folded_corner_is_cut_off_and_its_keypoint_moves_to_the_folds_edge():
+    from shapely import Polygon
+
+    from graphcloth.garments.states import _corner_under
+
+    shape = sample_towel_shape(rng=3)
+    outline = shape.outline
+    folded = _corner_under(outline, shape, np.random.default_rng(0))
+    before, after = Polygon(outline), Polygon(folded.outline)
+    # The flap lies under the towel: the visible area loses the flap, nothing is added
+    # outside the towel, and the outline keeps its orientation.
+    assert after.area == pytest.approx(before.area - folded.flap.area, rel=1e-6)
+    assert before.buffer(1e-9).contains(after)
+    assert after.exterior.is_ccw == before.exterior.is_ccw
+    moved = [n for n, xy in shape.keypoints.items() if not np.allclose(folded.keypoint(xy), xy)]
+    assert len(moved) == 1
+    # The folded corner's keypoint is the middle of the fold's edge: on the new outline,
+    # 8-20 % of the towel's size in from the corner.
+    middle = folded.keypoint(shape.keypoints[moved[0]])
+    assert after.exterior.distance(Point(middle)) < 1e-9
+    depth = np.linalg.norm(middle - shape.keypoints[moved[0]]) / np.sqrt(before.area)
+    assert 0.05 < depth < 0.3
+
+
+@pytest.mark.parametrize("category", ["short-sleeve-top", "long-sleeve-top", "shorts", "towel"])
+def test_a_corner_folded_under_is_picked_at_its_fold_and_said(category):
+    right, said = [], []
+    for state in ("flat", "corner_under"):
+        for seed in range(400_000, 400_012):
+            lying = sample_lying_garment(category, rng=seed, state=state)
+            garment = lying.garment
+            folded = plan_in_frame(garment.mask, category, tuple(lying.up))
+            area = float(garment.mask.sum())
+            right.append(_plan_right(folded.plan, garment.keypoints, category, area))
+            said.append((state, bool(folded.doubts)))
+            for doubt in folded.doubts:
+                assert "folded under" in doubt
+    # Pruning leaves no leaf on a folded corner's stub; the leaf put at the fold's edge is
+    # picked, and the plan says a part looks folded under (never on a flat garment here).
+    assert np.mean(right) >= 23 / 24
+    assert not any(doubt for state, doubt in said if state == "flat")
+    assert sum(doubt for state, doubt in said if state == "corner_under") >= 4
+
+
+def test_mirrored_leaves_fill_in_a_missing_sleeve_and_leave_the_input_alone():
+    lying = sample_lying_garment("long-sleeve-top", rng=400_001, state="sleeve_under")
+    mask = lying.garment.mask
+    skeleton = skeleton_graph(mask)
+    before = skeleton.number_of_nodes()
+    graph, added = with_mirrored_leaves(skeleton, mask, up=tuple(lying.up))
+    assert skeleton.number_of_nodes() == before
+    assert added and graph.number_of_nodes() == before + len(added)
+    for node in added:
+        x, y = graph.nodes[node]["pos"]
+        assert graph.nodes[node]["kind"] == "leaf" and graph.degree[node] == 1
+        assert mask[int(y), int(x)]
+    with pytest.raises(ValueError, match="missing"):
+        with_mirrored_leaves(skeleton, mask, up=tuple(lying.up), missing=0.0)

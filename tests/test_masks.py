@@ -158,3 +158,24 @@ def test_strong_jpeg_is_doubtful_and_its_boundary_re_placed():
         plain.append(_iou(estimate_garment_mask(image, refine=False).mask, garment.mask))
     assert np.mean(doubtful) >= 0.5
     assert np.median(refined) > np.median(plain) and np.median(refined) > 0.85
+
+
+def test_jpeg_blocks_are_found_and_the_table_patches_they_lift_stay_table():
+    from graphcloth.masks import _JPEG_BLOCKINESS, _blockiness
+
+    scores = []
+    for garment, image in _corrupted(("jpeg",), range(7)):
+        assert _blockiness(image) > _JPEG_BLOCKINESS
+        assert _blockiness(garment.image) < _JPEG_BLOCKINESS
+        scores.append(_iou(estimate_garment_mask(image).mask, garment.mask))
+    # Quality 10-30 quantises flat table patches' colour block by block, above the
+    # threshold; they lie well below the garment's distances and are cut.
+    assert min(scores) > 0.9
+
+
+def test_blur_keeps_the_boundary_where_it_was():
+    scores = [
+        _iou(estimate_garment_mask(image).mask, g.mask)
+        for g, image in _corrupted(("blur",), range(12))
+    ]
+    assert np.median(scores) > 0.975 and min(scores) > 0.95
