@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 __all__ = [
     "DEFAULT_WEIGHTS",
     "CategoryEstimate",
@@ -104,7 +106,7 @@ def load_classifier(path: str | Path | None = None) -> MaskClassifier:
     ------
     FileNotFoundError
         If the file does not exist.
-    ValueError
+    robots.checks.ArgumentValueError
         If it is not a classifier file.
     """
     from safetensors import safe_open
@@ -115,13 +117,13 @@ def load_classifier(path: str | Path | None = None) -> MaskClassifier:
     with safe_open(str(path), framework="numpy") as handle:
         metadata = handle.metadata() or {}
         if "categories" not in metadata:
-            raise ValueError(f"{path} is not a category classifier file (no categories)")
+            raise ArgumentValueError(f"{path} is not a category classifier file (no categories)")
         n_layers = sum(1 for key in handle.keys() if key.startswith("weight_"))
         weights = tuple(handle.get_tensor(f"weight_{i}") for i in range(n_layers))
         biases = tuple(handle.get_tensor(f"bias_{i}") for i in range(n_layers))
     categories = tuple(metadata["categories"].split(","))
     if weights[-1].shape[1] != len(categories) * _TURNS:
-        raise ValueError(
+        raise ArgumentValueError(
             f"{path}: last layer has {weights[-1].shape[1]} outputs, expected"
             f" {len(categories) * _TURNS}"
         )
@@ -208,7 +210,7 @@ def train_classifier(
     from graphcloth.garments.states import LYING_CATEGORIES, STATES
 
     if n_per_category < 1:
-        raise ValueError(f"n_per_category must be at least 1, got {n_per_category}")
+        raise ArgumentValueError(f"n_per_category must be at least 1, got {n_per_category}")
     rng = as_generator(rng)
     views, labels = training_views(
         LYING_CATEGORIES,
@@ -225,7 +227,7 @@ def train_classifier(
     )
     model.fit(views.reshape(len(views), -1), labels)
     if len(model.classes_) != len(LYING_CATEGORIES) * _TURNS:
-        raise ValueError("training data did not cover every category and quarter turn")
+        raise ArgumentValueError("training data did not cover every category and quarter turn")
     return MaskClassifier(
         LYING_CATEGORIES,
         tuple(w.astype(np.float32) for w in model.coefs_),

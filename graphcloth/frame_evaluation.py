@@ -23,6 +23,7 @@ from graphcloth.graphs import GraphError
 from graphcloth.masks import MaskError, estimate_garment_mask
 from graphcloth.orientation import estimate_frame
 from planners.task import Plan, PlanError
+from robots.checks import ArgumentValueError
 
 __all__ = ["FrameFigures", "PICK_KEYPOINTS", "evaluate_frames"]
 
@@ -138,7 +139,7 @@ def evaluate_frames(
     """
     unknown = set(categories) - set(PICK_KEYPOINTS)
     if unknown:
-        raise ValueError(
+        raise ArgumentValueError(
             f"no pick keypoints for {sorted(unknown)}; known: {sorted(PICK_KEYPOINTS)}"
         )
     classifier = classifier if classifier is not None else load_classifier()

@@ -36,6 +36,8 @@ __all__ = ["FoldInFrame", "plan_in_frame", "with_mirrored_leaves"]
 _MISSING = 0.06
 # A leaf this close (same unit) to where a missing part's leaf belongs is that leaf.
 _NEAR = 0.1
+# Douglas-Peucker tolerance, share of the perimeter, of a towel's hull polygon.
+_HULL_TOLERANCE = 0.02
 
 
 @dataclass(frozen=True)
@@ -151,21 +153,67 @@ def with_mirrored_leaves(
     return graph, added
 
 
+def _towel_corner(
+    pixels: np.ndarray, outline: np.ndarray, box: np.ndarray, k: int, size: float
+) -> tuple[np.ndarray, bool]:
+    """Where a towel's corner ``box[k]`` (of its minimum-area rectangle ``box``) is picked,
+    and whether it is cut: the garment pixel nearest it, or, when that lies more than
+    ``_MISSING * size`` away on a straight cut (a corner folded under), the garment pixel
+    nearest the middle of the cut: between the outline points nearest the corner that still
+    lie on each of the rectangle's two sides through it."""
+    corner = box[k]
+    nearest = pixels[int(np.argmin(np.linalg.norm(pixels - corner, axis=1)))]
+    if np.linalg.norm(nearest - corner) <= _MISSING * size:
+        return nearest, False
+    tolerance = max(1.5, 0.03 * size)
+    ends = []
+    for other in (box[(k + 1) % 4], box[(k - 1) % 4]):
+        side = other - corner
+        length = float(np.linalg.norm(side))
+        along = (outline - corner) @ side / length
+        # Distance from the side's line: the 2-D cross product with its unit direction.
+        across = np.array([-side[1], side[0]]) / length
+        off = np.abs((outline - corner) @ across)
+        on_side = (off < tolerance) & (along >= 0) & (along <= length)
+        if not on_side.any():
+            return nearest, False
+        ends.append(outline[on_side][int(np.argmin(along[on_side]))])
+    # A cut is straight: the point nearest the corner lies on the chord between the ends.
+    # A corner drawn in by drape sticks out of that chord instead.
+    chord = ends[1] - ends[0]
+    span = float(np.linalg.norm(chord))
+    normal = np.array([-chord[1], chord[0]]) / max(span, 1e-12)
+    if span < 1e-9 or abs(float((nearest - ends[0]) @ normal)) > tolerance:
+        return nearest, False
+    middle = 0.5 * (ends[0] + ends[1])
+    return pixels[int(np.argmin(np.linalg.norm(pixels - middle, axis=1)))], True
+
+
 def _towel_plan(
     skeleton: nx.Graph, mask: np.ndarray, up: tuple[float, float], *, near: float = _NEAR
 ) -> tuple[nx.Graph, Plan, list[int]]:
     """Corners onto corners (:data:`planners.task.fold_towel.TOWEL_STEPS`).
 
     Each corner is the garment pixel nearest a corner of the mask's minimum-area rectangle
-    (a corner folded under is picked at its fold's edge), named by where it lies in the
-    towel's frame; its leaf is the nearest one, or one added there when none lies within
-    ``near * sqrt(area)``. Returns the skeleton with the leaves added, the plan and the
-    leaves added.
+    (a corner folded under, which cuts it off and gives the hull a fifth corner, at the
+    middle of the cut: see :func:`_towel_corner`), named by where it lies in the towel's
+    frame; its leaf is the nearest one, or one added there when none lies within
+    ``near * sqrt(area)`` (half that for a cut corner, whose branch, if any, ends at one end
+    of the cut). Returns the skeleton with the leaves added, the plan and the leaves added.
     """
     ys, xs = np.nonzero(mask)
     pixels = np.column_stack([xs, ys]).astype(np.float64)
     size = float(np.sqrt(len(pixels)))
     box = cv2.boxPoints(cv2.minAreaRect(pixels.astype(np.float32))).astype(np.float64)
+    contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    outline = max(contours, key=cv2.contourArea)
+    # A rectangle's hull simplifies to four corners, through drape and a ragged outline too;
+    # a corner folded under adds a fifth.
+    hull = cv2.convexHull(outline)
+    cut_possible = (
+        len(cv2.approxPolyDP(hull, _HULL_TOLERANCE * cv2.arcLength(hull, True), True)) > 4
+    )
+    outline = outline[:, 0].astype(np.float64)
     # The rectangle's corners in the towel's frame, about its centre: the corner farthest
     # along a role's diagonal is that role's.
     local = (box - box.mean(axis=0)) @ _rotation(up).T
@@ -181,7 +229,11 @@ def _towel_plan(
     ):
         k = max(remaining_box, key=lambda i: sx * local[i, 0] + sy * local[i, 1])
         remaining_box.remove(k)
-        edge = pixels[int(np.argmin(np.linalg.norm(pixels - box[k], axis=1)))]
+        edge, cut = (
+            _towel_corner(pixels, outline, box, k, size)
+            if cut_possible
+            else (pixels[int(np.argmin(np.linalg.norm(pixels - box[k], axis=1)))], False)
+        )
         leaves = [
             n
             for n, kind in graph.nodes(data="kind")
@@ -191,7 +243,9 @@ def _towel_plan(
             n: float(np.linalg.norm(np.asarray(graph.nodes[n]["pos"]) - edge)) for n in leaves
         }
         chosen = min(distance, key=distance.get) if distance else None
-        if chosen is None or distance[chosen] >= near * size:
+        # A cut corner's branch ends at one end of the cut, if anywhere: its leaf must be
+        # at the cut's middle, the corner folded under.
+        if chosen is None or distance[chosen] >= (0.5 if cut else 1.0) * near * size:
             chosen = _add_leaf(graph, edge)
             added.append(chosen)
         corners[role] = chosen

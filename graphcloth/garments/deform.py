@@ -10,6 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 
 @dataclass(frozen=True, eq=False)
 class WaveDeformation:
@@ -64,11 +66,11 @@ def sample_deformation(
     WaveDeformation
     """
     if not 0.0 <= max_strain < 1.0:
-        raise ValueError(f"max_strain must be in [0, 1), got {max_strain}")
+        raise ArgumentValueError(f"max_strain must be in [0, 1), got {max_strain}")
     if n_waves < 1:
-        raise ValueError(f"n_waves must be at least 1, got {n_waves}")
+        raise ArgumentValueError(f"n_waves must be at least 1, got {n_waves}")
     if not extent > 0.0:
-        raise ValueError(f"extent must be positive, got {extent}")
+        raise ArgumentValueError(f"extent must be positive, got {extent}")
     wave_angle = rng.uniform(0.0, 2 * np.pi, n_waves)
     wavelength = extent * rng.uniform(0.7, 2.0, n_waves)
     wavevectors = (2 * np.pi / wavelength)[:, None] * np.column_stack(

@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robots.checks import check_number
+from robots.checks import ArgumentTypeError, ArgumentValueError, check_number
 
 from ..randomness import as_generator
 from .deform import sample_deformation
@@ -86,18 +86,18 @@ def sample_garment(
 
     Raises
     ------
-    ValueError
+    robots.checks.ArgumentValueError
         Unknown category, bad image size, `fill` outside (0, 1], bad rotation or background,
         negative seed.
-    TypeError
+    robots.checks.ArgumentTypeError
         `rng` is neither an integer nor a Generator.
     """
     image_size = check_image_size(image_size)
     if isinstance(fill, bool) or not (isinstance(fill, float | int) and 0.0 < fill <= 1.0):
-        raise ValueError(f"fill must be a number in (0, 1], got {fill!r}")
+        raise ArgumentValueError(f"fill must be a number in (0, 1], got {fill!r}")
     check_number(max_rotation_deg, "max_rotation_deg", minimum=0.0, maximum=180.0)
     if not isinstance(deform, bool):
-        raise TypeError(f"deform must be a bool, got {deform!r}")
+        raise ArgumentTypeError(f"deform must be a bool, got {deform!r}")
     rng = as_generator(rng, name="sample_garment")
     shape = sample_shape(category, rng=rng)
     outline_m = shape.outline

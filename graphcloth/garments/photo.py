@@ -8,6 +8,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 from .shape import as_generator
 
 __all__ = ["CORRUPTIONS", "corrupt_photo"]
@@ -51,18 +53,20 @@ def corrupt_photo(
 
     Raises
     ------
-    ValueError
+    robots.checks.ArgumentValueError
         Wrong image or mask shape or dtype, or an unknown corruption name.
     """
     if not isinstance(image, np.ndarray) or image.dtype != np.uint8 or image.ndim != 3:
-        raise ValueError(
+        raise ArgumentValueError(
             f"image must be a uint8 (H, W, 3) array, got {getattr(image, 'shape', image)}"
         )
     if not isinstance(mask, np.ndarray) or mask.dtype != bool or mask.shape != image.shape[:2]:
-        raise ValueError(f"mask must be bool with shape {image.shape[:2]}")
+        raise ArgumentValueError(f"mask must be bool with shape {image.shape[:2]}")
     unknown = set(kinds) - set(CORRUPTIONS)
     if unknown:
-        raise ValueError(f"unknown corruptions {sorted(unknown)}; known: {', '.join(CORRUPTIONS)}")
+        raise ArgumentValueError(
+            f"unknown corruptions {sorted(unknown)}; known: {', '.join(CORRUPTIONS)}"
+        )
     rng = as_generator(rng)
     height, width = mask.shape
     size = min(height, width)

@@ -6,7 +6,7 @@ import cv2
 import numpy as np
 
 from graphcloth.randomness import as_generator
-from robots.checks import check_integer
+from robots.checks import ArgumentValueError, check_integer
 from robots.geometry import signed_area
 
 BACKGROUNDS = ("table", "plain")
@@ -104,13 +104,15 @@ def render_garment(
     width, height = check_image_size(image_size)
     outline_px = np.asarray(outline_px, dtype=np.float64)
     if outline_px.ndim != 2 or outline_px.shape[1] != 2 or len(outline_px) < 3:
-        raise ValueError(f"outline_px must have shape (N >= 3, 2), got {outline_px.shape}")
+        raise ArgumentValueError(f"outline_px must have shape (N >= 3, 2), got {outline_px.shape}")
     if not np.all(np.isfinite(outline_px)):
-        raise ValueError("outline_px contains non-finite coordinates")
+        raise ArgumentValueError("outline_px contains non-finite coordinates")
     if texture is not None and texture not in TEXTURES:
-        raise ValueError(f"unknown texture {texture!r}; valid textures: {', '.join(TEXTURES)}")
+        raise ArgumentValueError(
+            f"unknown texture {texture!r}; valid textures: {', '.join(TEXTURES)}"
+        )
     if not 0.0 <= close_colour_probability <= 1.0:
-        raise ValueError(
+        raise ArgumentValueError(
             f"close_colour_probability must be in [0, 1], got {close_colour_probability}"
         )
     rng = as_generator(rng, name="render_garment")
@@ -148,10 +150,14 @@ def check_image_size(image_size: tuple[int, int]) -> tuple[int, int]:
     try:
         width, height = image_size
     except (TypeError, ValueError):
-        raise ValueError(f"image_size must be (width, height), got {image_size!r}") from None
+        raise ArgumentValueError(
+            f"image_size must be (width, height), got {image_size!r}"
+        ) from None
     for name, value in (("width", width), ("height", height)):
         if isinstance(value, bool) or not isinstance(value, int | np.integer):
-            raise ValueError(f"image_size {name} must be an integer >= 16 pixels, got {value!r}")
+            raise ArgumentValueError(
+                f"image_size {name} must be an integer >= 16 pixels, got {value!r}"
+            )
         check_integer(value, f"image_size {name}", minimum=16, maximum=MAX_IMAGE_SIDE)
     return int(width), int(height)
 
@@ -164,7 +170,7 @@ def _background(
     """Background image as float32 (H, W, 3) RGB in [0, 255]."""
     if isinstance(background, np.ndarray) and background.ndim == 3:
         if background.shape != (*shape, 3) or background.dtype != np.uint8:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"background image must be uint8 with shape {(*shape, 3)}, got "
                 f"{background.dtype} {background.shape}"
             )
@@ -173,14 +179,16 @@ def _background(
         background = BACKGROUNDS[rng.integers(len(BACKGROUNDS))]
     if isinstance(background, str):
         if background not in BACKGROUNDS:
-            raise ValueError(
+            raise ArgumentValueError(
                 f"unknown background {background!r}; valid: {', '.join(BACKGROUNDS)}, an RGB "
                 "colour or an (H, W, 3) uint8 image"
             )
         return _table(shape, rng) if background == "table" else _backdrop(shape, rng)
     colour = np.asarray(background)
     if colour.shape != (3,) or not np.all((colour >= 0) & (colour <= 255)):
-        raise ValueError(f"background colour must be 3 values in [0, 255], got {background!r}")
+        raise ArgumentValueError(
+            f"background colour must be 3 values in [0, 255], got {background!r}"
+        )
     return np.broadcast_to(colour.astype(np.float32), (*shape, 3)).copy()
 
 

@@ -6,6 +6,8 @@ from collections.abc import Sequence
 import cv2
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 from .categories import CATEGORIES, check_category
 from .garment import sample_garment
 
@@ -32,7 +34,7 @@ def contact_sheet(
     (rows * (H + 14), columns * W, 3) uint8 RGB image, each row headed by its category.
     """
     if len(categories) == 0 or len(seeds) == 0:
-        raise ValueError("contact_sheet needs at least one category and one seed")
+        raise ArgumentValueError("contact_sheet needs at least one category and one seed")
     rows = []
     for category in categories:
         check_category(category)
@@ -67,7 +69,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         keypoints=not args.no_keypoints,
     )
     if not cv2.imwrite(args.out, cv2.cvtColor(sheet, cv2.COLOR_RGB2BGR)):
-        raise ValueError(f"could not write {args.out!r}")
+        raise OSError(f"could not write {args.out!r}")
     print(args.out)
     return 0
 

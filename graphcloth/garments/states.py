@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 from .categories import CATEGORIES
 from .deform import sample_deformation
 from .garment import Garment
@@ -90,15 +92,19 @@ def sample_lying_garment(
 
     Raises
     ------
-    ValueError
+    robots.checks.ArgumentValueError
         Unknown category or state.
     """
     if category not in LYING_CATEGORIES:
-        raise ValueError(f"unknown category {category!r}; valid: {', '.join(LYING_CATEGORIES)}")
+        raise ArgumentValueError(
+            f"unknown category {category!r}; valid: {', '.join(LYING_CATEGORIES)}"
+        )
     if state not in STATES:
-        raise ValueError(f"unknown state {state!r}; valid: {', '.join(STATES)}")
+        raise ArgumentValueError(f"unknown state {state!r}; valid: {', '.join(STATES)}")
     if state == "sleeve_under" and category not in _SLEEVED:
-        raise ValueError(f"{category} has no sleeve to fold under; sleeved: {', '.join(_SLEEVED)}")
+        raise ArgumentValueError(
+            f"{category} has no sleeve to fold under; sleeved: {', '.join(_SLEEVED)}"
+        )
     image_size = check_image_size(image_size)
     rng = as_generator(rng)
     shape = sample_towel_shape(rng=rng) if category == TOWEL else sample_shape(category, rng=rng)
