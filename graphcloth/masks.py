@@ -324,6 +324,8 @@ def estimate_garment_mask(
     chroma_floor = _JPEG_CHROMA_FLOOR if jpeg else _CHROMA_FLOOR
     shadowless, plain = _distances(small, b, smoothing=True, chroma_floor=chroma_floor)
     doubts: list[str] = []
+    # Table patches lifted above the threshold (JPEG blocks, blur) lie well below the garment.
+    share = _JPEG_GARMENT_SHARE if jpeg else _GARMENT_SHARE
     level = _level(shadowless, threshold)
     regions, errors = [], []
     levels = (level, _level(plain, threshold))
@@ -343,13 +345,7 @@ def estimate_garment_mask(
     if region.sum() < 0.5 * plain_region.sum():
         distance, region, level, sharp = plain, plain_region, plain_level, sharp_plain
         doubts.append("the garment is coloured like the table in shadow")
-    # Table patches lifted above the threshold (JPEG blocks, blur) lie well below the garment.
-    share = _JPEG_GARMENT_SHARE if jpeg else _GARMENT_SHARE
-    cut = max(level, share * float(np.median(distance[region][::7])))
-    try:
-        region = _largest_region(fill_holes(region) & (distance > cut), 0.0, 1.0)
-    except MaskError:
-        pass  # nothing clears the cut: keep the region found
+    region = _without_table_patches(region, distance, level, share=share)
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
     # The boundary lies half-way between background and garment: boundary pixels mix both
     # colours, and the low threshold alone would take in that one-pixel halo.
@@ -409,6 +405,9 @@ _JPEG_BLOCKINESS = 1.4
 # threshold stay below it. JPEG-compressed images get the higher share.
 _GARMENT_SHARE = 0.3
 _JPEG_GARMENT_SHARE = 0.5
+# Gaps in what clears that share narrower than this share of the garment's size (the
+# square root of its area) are garment: stripes and checks of a table-like colour.
+_STRIPE = 0.06
 # Notches in the outline narrower than this share of the garment's size (the square root
 # of its area), whose pixels are unlike the table, are closed: dark stripes or checks at the
 # edge look like the table in shadow.
@@ -468,6 +467,25 @@ def _distances(
     # Without shadows allowed for, brightness counts a third: the table's grain and light.
     plain = np.hypot(colour, relative / (3.0 * log_spread))
     return shadowless.astype(np.float32), plain.astype(np.float32)
+
+
+def _without_table_patches(
+    region: np.ndarray, distance: np.ndarray, level: float, *, share: float
+) -> np.ndarray:
+    """The region less the table patches in it: its pixels whose distance exceeds ``share``
+    of its median (and ``level``), closed over gaps up to ``_STRIPE`` of the garment's size
+    (a texture's stripes or checks close to the table's colour stay garment), the largest
+    part, holes filled. The region itself when the cut would keep less than half of it."""
+    filled = fill_holes(region)
+    cut = max(level, share * float(np.median(distance[region][::7])))
+    reach = max(1, int(round(_STRIPE * np.sqrt(filled.sum()))))
+    disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * reach + 1,) * 2)
+    kept = cv2.morphologyEx(((distance > cut) & filled).view(np.uint8), cv2.MORPH_CLOSE, disc)
+    try:
+        kept = fill_holes(_largest_region(kept.astype(bool) & filled, 0.0, 1.0))
+    except MaskError:
+        return region  # nothing clears the cut
+    return kept if kept.sum() >= 0.5 * filled.sum() else region
 
 
 def _blockiness(image: np.ndarray) -> float:
