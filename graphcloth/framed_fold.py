@@ -36,6 +36,10 @@ __all__ = ["FoldInFrame", "plan_in_frame", "with_mirrored_leaves"]
 _MISSING = 0.06
 # A leaf this close (same unit) to where a missing part's leaf belongs is that leaf.
 _NEAR = 0.1
+# The mirror line is searched this far (degrees) either side of the given up, on the mask
+# brought to about this square root of its area (pixels).
+_AXIS_SEARCH_DEG = 4.0
+_AXIS_SIZE = 48.0
 # Douglas-Peucker tolerance, share of the perimeter, of a towel's hull polygon.
 _HULL_TOLERANCE = 0.02
 
@@ -75,21 +79,44 @@ def _add_leaf(graph: nx.Graph, xy: np.ndarray) -> int:
     return new
 
 
+def _mirror_axis(
+    mask: np.ndarray, up: tuple[float, float], centre: np.ndarray
+) -> tuple[float, float]:
+    """The direction within ``_AXIS_SEARCH_DEG`` of ``up`` along which the mask, mirrored
+    across the line through ``centre``, overlaps itself most: an estimated up a few degrees
+    off would mirror far leaves off the garment."""
+    scale = min(1.0, _AXIS_SIZE / np.sqrt(mask.sum()))
+    source = mask.astype(np.float32)
+    if scale < 1.0:
+        source = cv2.resize(source, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
+    c = centre * scale
+    base = np.arctan2(up[1], up[0])
+    best, best_overlap = np.asarray(up, np.float64), -1.0
+    for offset in np.deg2rad(np.arange(-_AXIS_SEARCH_DEG, _AXIS_SEARCH_DEG + 0.5, 1.0)):
+        u = np.array([np.cos(base + offset), np.sin(base + offset)])
+        reflection = 2.0 * np.outer(u, u) - np.eye(2)
+        matrix = np.hstack([reflection, (c - reflection @ c)[:, None]]).astype(np.float32)
+        mirrored = cv2.warpAffine(source, matrix, source.shape[::-1], flags=cv2.INTER_LINEAR)
+        overlap = float(np.minimum(source, mirrored).sum() / np.maximum(source, mirrored).sum())
+        if overlap > best_overlap:
+            best, best_overlap = u, overlap
+    return float(best[0]), float(best[1])
+
+
 def with_mirrored_leaves(
     skeleton: nx.Graph,
     mask: np.ndarray,
     *,
     up: tuple[float, float],
-    both_axes: bool = False,
     missing: float = _MISSING,
     near: float = _NEAR,
 ) -> tuple[nx.Graph, list[int]]:
     """A copy of the skeleton with a leaf where a part folded under used to end.
 
     Each leaf is mirrored across the garment's centre line (through the mask's centroid,
-    along ``up``; with ``both_axes`` also across the line across it, and through the
-    centroid: a towel's four corners). Where a mirror image lies more than ``missing *
-    sqrt(area)`` off the garment, the garment pixel nearest it is where the part's leaf
+    along the direction within 4 degrees of ``up`` across which the mask is most nearly
+    its own mirror image). Where a mirror image lies more than ``missing * sqrt(area)`` off
+    the garment, the garment pixel nearest it is where the part's leaf
     belongs; a leaf is added there, joined to the nearest node, unless one lies within
     ``near * sqrt(area)``.
 
@@ -101,7 +128,6 @@ def with_mirrored_leaves(
         The garment mask the skeleton was made from.
     up : (float, float)
         The garment's up direction, image coordinates.
-    both_axes : bool
     missing, near : float
         Shares of the square root of the garment's area, positive.
 
@@ -114,11 +140,11 @@ def with_mirrored_leaves(
     """
     missing = check_number(missing, "missing", minimum=0.0, low_open=True)
     near = check_number(near, "near", minimum=0.0, low_open=True)
-    rotation = _rotation(up)
     ys, xs = np.nonzero(mask)
     pixels = np.column_stack([xs, ys]).astype(np.float64)
     centre = pixels.mean(axis=0)
     size = float(np.sqrt(len(pixels)))
+    rotation = _rotation(_mirror_axis(mask, up, centre))
     # Distance (pixels) from each background pixel to the garment, and its nearest pixel.
     off, nearest = cv2.distanceTransformWithLabels(
         (~mask).astype(np.uint8), cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
@@ -126,30 +152,27 @@ def with_mirrored_leaves(
     label_xy = np.zeros((int(nearest.max()) + 1, 2))
     label_xy[nearest[mask]] = pixels
     height, width = mask.shape
-    flips = [np.array([-1.0, 1.0])]
-    if both_axes:
-        flips += [np.array([1.0, -1.0]), np.array([-1.0, -1.0])]
+    flip = np.array([-1.0, 1.0])
     graph = skeleton.copy()
     leaves = [n for n, kind in skeleton.nodes(data="kind") if kind == "leaf"]
     added: list[int] = []
     for leaf in leaves:
         local = rotation @ (np.asarray(skeleton.nodes[leaf]["pos"], np.float64) - centre)
-        for flip in flips:
-            image = centre + rotation.T @ (flip * local)
-            x, y = int(round(image[0])), int(round(image[1]))
-            inside = 0 <= x < width and 0 <= y < height
-            if inside and off[y, x] <= missing * size:
-                continue
-            if inside:
-                edge = label_xy[nearest[y, x]]
-            else:
-                edge = pixels[int(np.argmin(np.linalg.norm(pixels - image, axis=1)))]
-            positions = np.array([graph.nodes[n]["pos"] for n in graph.nodes], np.float64)
-            leaf_nodes = [n for n, kind in graph.nodes(data="kind") if kind == "leaf"]
-            leaf_xy = positions[leaf_nodes]
-            if len(leaf_nodes) and np.linalg.norm(leaf_xy - edge, axis=1).min() < near * size:
-                continue
-            added.append(_add_leaf(graph, edge))
+        image = centre + rotation.T @ (flip * local)
+        x, y = int(round(image[0])), int(round(image[1]))
+        inside = 0 <= x < width and 0 <= y < height
+        if inside and off[y, x] <= missing * size:
+            continue
+        if inside:
+            edge = label_xy[nearest[y, x]]
+        else:
+            edge = pixels[int(np.argmin(np.linalg.norm(pixels - image, axis=1)))]
+        positions = np.array([graph.nodes[n]["pos"] for n in graph.nodes], np.float64)
+        leaf_nodes = [n for n, kind in graph.nodes(data="kind") if kind == "leaf"]
+        leaf_xy = positions[leaf_nodes]
+        if len(leaf_nodes) and np.linalg.norm(leaf_xy - edge, axis=1).min() < near * size:
+            continue
+        added.append(_add_leaf(graph, edge))
     return graph, added
 
 
