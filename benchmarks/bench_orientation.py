@@ -35,7 +35,7 @@ def _table(n: int) -> None:
     print(f"plans with neither up nor category given ({n} held-out garments per row)")
     print(
         f"{'state':15s} {'category':17s} {'plans right':>11s} {'up err med':>10s}"
-        f" {'p90':>6s} {'top-1':>6s} {'doubtful':>8s} {'failed':>6s}"
+        f" {'p90':>6s} {'top-1':>6s} {'doubtful':>8s} {'folded':>6s} {'failed':>6s}"
     )
     seeds = range(100_000, 100_000 + n)
     for from_image in (False, True):
@@ -46,7 +46,8 @@ def _table(n: int) -> None:
             print(
                 f"{row.state:15s} {row.category:17s} {row.plans_right:11.1%}"
                 f" {row.orientation_median_deg:9.1f}° {row.orientation_p90_deg:5.1f}°"
-                f" {row.category_top1:6.1%} {row.doubtful:8.1%} {row.failed:6d}"
+                f" {row.category_top1:6.1%} {row.doubtful:8.1%} {row.folded_found:6.1%}"
+                f" {row.failed:6d}"
             )
 
 

@@ -235,3 +235,16 @@ def test_mirrored_leaves_fill_in_a_missing_sleeve_and_leave_the_input_alone():
         assert mask[int(y), int(x)]
     with pytest.raises(ValueError, match="missing"):
         with_mirrored_leaves(skeleton, mask, up=tuple(lying.up), missing=0.0)
+
+
+def test_the_plan_from_an_image_says_a_part_lies_folded_under():
+    from graphcloth.planning import fold_plan_from_image
+
+    said = []
+    for seed in range(400_000, 400_006):
+        mask = sample_lying_garment("trousers", rng=seed, state="corner_under").garment.mask
+        result = fold_plan_from_image(mask)
+        said.append(any(d.startswith("plan: a part looks folded under") for d in result.doubts))
+        assert result.to_json()["doubts"] == list(result.doubts)
+    flat = sample_lying_garment("trousers", rng=400_000).garment.mask
+    assert any(said) and not fold_plan_from_image(flat).doubts

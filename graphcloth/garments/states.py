@@ -4,6 +4,11 @@ states real garments lie in (a corner folded under, a ragged segmented outline, 
 Every sample is seeded and keeps its keypoints (named as worn: a mirrored garment's
 ``sleeve_end_left`` is still its left sleeve, now on the other side of the image; a keypoint
 folded under moves to the middle of the fold's edge).
+
+A fold under is a flap of the garment's area (the part beyond the fold line that holds the
+corner, or the sleeve's part beyond it) reflected across the fold line: what shows is the
+union of the rest and the flap lying under it, so the outline is that union's, not the
+shape's vertex for vertex.
 """
 
 from __future__ import annotations
@@ -41,7 +46,8 @@ class LyingGarment:
     ----------
     garment : Garment
         Outline, keypoints (as worn), mask and rendering; ``garment.mask`` is the mask of the
-        state (a folded-under corner is not in it, holes are).
+        state (a folded-under corner is not in it, holes are). A folded state's outline is
+        the visible one (see the module docstring), with its own vertices.
     up : (2,) float64
         Unit vector in image coordinates (y down) from the garment's bottom to its top.
     mirrored : bool
