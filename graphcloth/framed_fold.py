@@ -4,12 +4,20 @@ Towels fold corners onto corners (:mod:`planners.task.fold_towel`); trousers and
 each leg's outer corner over the centre line, with the cuff corners that pruning removed put
 back (:mod:`planners.task.fold_bottoms`); every other category uses
 :func:`planners.task.fold_plan`.
+
+A real garment often lies with a corner or a sleeve folded under: the skeleton then has no
+leaf where the plan needs one (the corner's branch is pruned, a sleeve stub is too short to
+keep one). Garments are left-right symmetric (towels top-bottom too), so a leaf whose mirror
+image across the garment's centre line falls off the garment marks a part folded under:
+:func:`with_mirrored_leaves` adds a leaf at the garment's edge nearest that mirror image (the
+fold's edge, where the folded part is now picked) and the plan says so in its ``doubts``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import cv2
 import networkx as nx
 import numpy as np
 
@@ -17,18 +25,262 @@ from graphcloth.garments.towel import TOWEL
 from graphcloth.graphs import skeleton_graph
 from planners.task import Plan, fold_plan
 from planners.task.fold_bottoms import legs_fold_plan, with_leg_corners
-from planners.task.fold_towel import towel_fold_plan
+from planners.task.fold_towel import TOWEL_STEPS
+from planners.task.plan import Step, Target
+from robots.checks import check_number
 
-__all__ = ["FoldInFrame", "plan_in_frame"]
+__all__ = ["FoldInFrame", "plan_in_frame", "with_mirrored_leaves"]
+
+# A leaf's mirror image this far off the garment (share of the square root of its area)
+# marks a part folded under; jagged outlines and drape stay within it.
+_MISSING = 0.06
+# A leaf this close (same unit) to where a missing part's leaf belongs is that leaf.
+_NEAR = 0.1
+# The mirror line is searched this far (degrees) either side of the given up, on the mask
+# brought to about this square root of its area (pixels).
+_AXIS_SEARCH_DEG = 4.0
+_AXIS_SIZE = 48.0
+# Douglas-Peucker tolerance, share of the perimeter, of a towel's hull polygon.
+_HULL_TOLERANCE = 0.02
 
 
 @dataclass(frozen=True)
 class FoldInFrame:
     """A fold plan made in an estimated frame: the ``skeleton`` it names nodes of (with any
-    leg corners added) and the ``plan``."""
+    leaves added for leg corners and parts folded under), the ``plan``, and ``doubts``
+    (words; one per part found folded under)."""
 
     skeleton: nx.Graph
     plan: Plan
+    doubts: tuple[str, ...] = ()
+
+
+def _rotation(up: tuple[float, float]) -> np.ndarray:
+    """Rotation taking ``up`` (image coordinates) to (0, -1): the garment's frame."""
+    ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
+    return np.array([[-uy, ux], [-ux, -uy]])
+
+
+def _add_leaf(graph: nx.Graph, xy: np.ndarray) -> int:
+    """Join a new leaf at ``xy`` (pixels) to the nearest node by a straight edge."""
+    nodes = list(graph.nodes)
+    positions = np.array([graph.nodes[n]["pos"] for n in nodes], np.float64)
+    nearest = nodes[int(np.argmin(np.linalg.norm(positions - xy, axis=1)))]
+    start = positions[nodes.index(nearest)]
+    steps = max(int(np.ceil(np.abs(xy - start).max())), 1)
+    path = np.rint(start + np.linspace(0.0, 1.0, steps + 1)[:, None] * (xy - start))
+    new = graph.number_of_nodes()
+    graph.add_node(new, pos=(float(xy[0]), float(xy[1])), kind="leaf")
+    graph.add_edge(
+        nearest, new, path=path.astype(int).tolist(), length=float(np.linalg.norm(xy - start))
+    )
+    if graph.nodes[nearest]["kind"] == "leaf":
+        graph.nodes[nearest]["kind"] = "inner"
+    return new
+
+
+def _mirror_axis(
+    mask: np.ndarray, up: tuple[float, float], centre: np.ndarray
+) -> tuple[float, float]:
+    """The direction within ``_AXIS_SEARCH_DEG`` of ``up`` along which the mask, mirrored
+    across the line through ``centre``, overlaps itself most: an estimated up a few degrees
+    off would mirror far leaves off the garment."""
+    scale = min(1.0, _AXIS_SIZE / np.sqrt(mask.sum()))
+    source = mask.astype(np.float32)
+    if scale < 1.0:
+        source = cv2.resize(source, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
+    c = centre * scale
+    base = np.arctan2(up[1], up[0])
+    best, best_overlap = np.asarray(up, np.float64), -1.0
+    for offset in np.deg2rad(np.arange(-_AXIS_SEARCH_DEG, _AXIS_SEARCH_DEG + 0.5, 1.0)):
+        u = np.array([np.cos(base + offset), np.sin(base + offset)])
+        reflection = 2.0 * np.outer(u, u) - np.eye(2)
+        matrix = np.hstack([reflection, (c - reflection @ c)[:, None]]).astype(np.float32)
+        mirrored = cv2.warpAffine(source, matrix, source.shape[::-1], flags=cv2.INTER_LINEAR)
+        overlap = float(np.minimum(source, mirrored).sum() / np.maximum(source, mirrored).sum())
+        if overlap > best_overlap:
+            best, best_overlap = u, overlap
+    return float(best[0]), float(best[1])
+
+
+def with_mirrored_leaves(
+    skeleton: nx.Graph,
+    mask: np.ndarray,
+    *,
+    up: tuple[float, float],
+    missing: float = _MISSING,
+    near: float = _NEAR,
+) -> tuple[nx.Graph, list[int]]:
+    """A copy of the skeleton with a leaf where a part folded under used to end.
+
+    Each leaf is mirrored across the garment's centre line (through the mask's centroid,
+    along the direction within 4 degrees of ``up`` across which the mask is most nearly
+    its own mirror image). Where a mirror image lies more than ``missing * sqrt(area)`` off
+    the garment, the garment pixel nearest it is where the part's leaf
+    belongs; a leaf is added there, joined to the nearest node, unless one lies within
+    ``near * sqrt(area)``.
+
+    Parameters
+    ----------
+    skeleton : networkx.Graph
+        Skeleton graph (nodes ``0..N-1`` with ``pos`` and ``kind``).
+    mask : (H, W) bool
+        The garment mask the skeleton was made from.
+    up : (float, float)
+        The garment's up direction, image coordinates.
+    missing, near : float
+        Shares of the square root of the garment's area, positive.
+
+    Returns
+    -------
+    graph : networkx.Graph
+        New graph (``skeleton`` is left unchanged).
+    added : list of int
+        The leaves added.
+    """
+    missing = check_number(missing, "missing", minimum=0.0, low_open=True)
+    near = check_number(near, "near", minimum=0.0, low_open=True)
+    ys, xs = np.nonzero(mask)
+    pixels = np.column_stack([xs, ys]).astype(np.float64)
+    centre = pixels.mean(axis=0)
+    size = float(np.sqrt(len(pixels)))
+    rotation = _rotation(_mirror_axis(mask, up, centre))
+    # Distance (pixels) from each background pixel to the garment, and its nearest pixel.
+    off, nearest = cv2.distanceTransformWithLabels(
+        (~mask).astype(np.uint8), cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
+    )
+    label_xy = np.zeros((int(nearest.max()) + 1, 2))
+    label_xy[nearest[mask]] = pixels
+    height, width = mask.shape
+    flip = np.array([-1.0, 1.0])
+    graph = skeleton.copy()
+    leaves = [n for n, kind in skeleton.nodes(data="kind") if kind == "leaf"]
+    added: list[int] = []
+    for leaf in leaves:
+        local = rotation @ (np.asarray(skeleton.nodes[leaf]["pos"], np.float64) - centre)
+        image = centre + rotation.T @ (flip * local)
+        x, y = int(round(image[0])), int(round(image[1]))
+        inside = 0 <= x < width and 0 <= y < height
+        if inside and off[y, x] <= missing * size:
+            continue
+        if inside:
+            edge = label_xy[nearest[y, x]]
+        else:
+            edge = pixels[int(np.argmin(np.linalg.norm(pixels - image, axis=1)))]
+        positions = np.array([graph.nodes[n]["pos"] for n in graph.nodes], np.float64)
+        leaf_nodes = [n for n, kind in graph.nodes(data="kind") if kind == "leaf"]
+        leaf_xy = positions[leaf_nodes]
+        if len(leaf_nodes) and np.linalg.norm(leaf_xy - edge, axis=1).min() < near * size:
+            continue
+        added.append(_add_leaf(graph, edge))
+    return graph, added
+
+
+def _towel_corner(
+    pixels: np.ndarray, outline: np.ndarray, box: np.ndarray, k: int, size: float
+) -> tuple[np.ndarray, bool]:
+    """Where a towel's corner ``box[k]`` (of its minimum-area rectangle ``box``) is picked,
+    and whether it is cut: the garment pixel nearest it, or, when that lies more than
+    ``_MISSING * size`` away on a straight cut (a corner folded under), the garment pixel
+    nearest the middle of the cut: between the outline points nearest the corner that still
+    lie on each of the rectangle's two sides through it."""
+    corner = box[k]
+    nearest = pixels[int(np.argmin(np.linalg.norm(pixels - corner, axis=1)))]
+    if np.linalg.norm(nearest - corner) <= _MISSING * size:
+        return nearest, False
+    tolerance = max(1.5, 0.03 * size)
+    ends = []
+    for other in (box[(k + 1) % 4], box[(k - 1) % 4]):
+        side = other - corner
+        length = float(np.linalg.norm(side))
+        along = (outline - corner) @ side / length
+        # Distance from the side's line: the 2-D cross product with its unit direction.
+        across = np.array([-side[1], side[0]]) / length
+        off = np.abs((outline - corner) @ across)
+        on_side = (off < tolerance) & (along >= 0) & (along <= length)
+        if not on_side.any():
+            return nearest, False
+        ends.append(outline[on_side][int(np.argmin(along[on_side]))])
+    # A cut is straight: the point nearest the corner lies on the chord between the ends.
+    # A corner drawn in by drape sticks out of that chord instead.
+    chord = ends[1] - ends[0]
+    span = float(np.linalg.norm(chord))
+    normal = np.array([-chord[1], chord[0]]) / max(span, 1e-12)
+    if span < 1e-9 or abs(float((nearest - ends[0]) @ normal)) > tolerance:
+        return nearest, False
+    middle = 0.5 * (ends[0] + ends[1])
+    return pixels[int(np.argmin(np.linalg.norm(pixels - middle, axis=1)))], True
+
+
+def _towel_plan(
+    skeleton: nx.Graph, mask: np.ndarray, up: tuple[float, float], *, near: float = _NEAR
+) -> tuple[nx.Graph, Plan, list[int]]:
+    """Corners onto corners (:data:`planners.task.fold_towel.TOWEL_STEPS`).
+
+    Each corner is the garment pixel nearest a corner of the mask's minimum-area rectangle
+    (a corner folded under, which cuts it off and gives the hull a fifth corner, at the
+    middle of the cut: see :func:`_towel_corner`), named by where it lies in the towel's
+    frame; its leaf is the nearest one, or one added there when none lies within
+    ``near * sqrt(area)`` (half that for a cut corner, whose branch, if any, ends at one end
+    of the cut). Returns the skeleton with the leaves added, the plan and the leaves added.
+    """
+    ys, xs = np.nonzero(mask)
+    pixels = np.column_stack([xs, ys]).astype(np.float64)
+    size = float(np.sqrt(len(pixels)))
+    box = cv2.boxPoints(cv2.minAreaRect(pixels.astype(np.float32))).astype(np.float64)
+    contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    outline = max(contours, key=cv2.contourArea)
+    # A rectangle's hull simplifies to four corners, through drape and a ragged outline too;
+    # a corner folded under adds a fifth.
+    hull = cv2.convexHull(outline)
+    cut_possible = (
+        len(cv2.approxPolyDP(hull, _HULL_TOLERANCE * cv2.arcLength(hull, True), True)) > 4
+    )
+    outline = outline[:, 0].astype(np.float64)
+    # The rectangle's corners in the towel's frame, about its centre: the corner farthest
+    # along a role's diagonal is that role's.
+    local = (box - box.mean(axis=0)) @ _rotation(up).T
+    graph = skeleton.copy()
+    corners: dict[str, int] = {}
+    added: list[int] = []
+    remaining_box = list(range(4))
+    for role, (sx, sy) in (
+        ("top_left", (-1, -1)),
+        ("top_right", (1, -1)),
+        ("bottom_right", (1, 1)),
+        ("bottom_left", (-1, 1)),
+    ):
+        k = max(remaining_box, key=lambda i: sx * local[i, 0] + sy * local[i, 1])
+        remaining_box.remove(k)
+        edge, cut = (
+            _towel_corner(pixels, outline, box, k, size)
+            if cut_possible
+            else (pixels[int(np.argmin(np.linalg.norm(pixels - box[k], axis=1)))], False)
+        )
+        leaves = [
+            n
+            for n, kind in graph.nodes(data="kind")
+            if kind == "leaf" and n not in corners.values()
+        ]
+        distance = {
+            n: float(np.linalg.norm(np.asarray(graph.nodes[n]["pos"]) - edge)) for n in leaves
+        }
+        chosen = min(distance, key=distance.get) if distance else None
+        # A cut corner's branch ends at one end of the cut, if anywhere: its leaf must be
+        # at the cut's middle, the corner folded under.
+        if chosen is None or distance[chosen] >= (0.5 if cut else 1.0) * near * size:
+            chosen = _add_leaf(graph, edge)
+            added.append(chosen)
+        corners[role] = chosen
+    skeleton = graph
+
+    def target(node: int) -> Target:
+        x, y = skeleton.nodes[node]["pos"]
+        return Target(int(node), (float(x), float(y)))
+
+    width, height = skeleton.graph["image_size"]
+    steps = tuple(Step(target(corners[a]), target(corners[b])) for a, b in TOWEL_STEPS)
+    return graph, Plan("fold", TOWEL, (int(width), int(height)), steps), added
 
 
 def plan_in_frame(
@@ -38,15 +290,28 @@ def plan_in_frame(
     *,
     inner_spacing: float = 0.25,
 ) -> FoldInFrame:
-    """The fold plan of ``category`` on ``mask`` with the garment's ``up``: towels and legged
-    garments by their own planners (legs with their outer cuff corners added, see
-    :func:`planners.task.fold_bottoms.with_leg_corners`), the rest by
+    """The fold plan of ``category`` on ``mask`` with the garment's ``up``.
+
+    Leaves are first added where a part lies folded under (:func:`with_mirrored_leaves`;
+    towels mirrored across both axes). Towels fold corners onto corners, each corner the leaf
+    nearest the towel's bounding-box corner in its frame; legged garments by
+    :func:`planners.task.fold_bottoms.legs_fold_plan` (with their outer cuff corners added,
+    see :func:`planners.task.fold_bottoms.with_leg_corners`); the rest by
     :func:`planners.task.fold_plan`. ``inner_spacing`` is a share of the area's square root.
     """
     skeleton = skeleton_graph(mask, inner_spacing=inner_spacing * float(np.sqrt(mask.sum())))
     if category == TOWEL:
-        return FoldInFrame(skeleton, towel_fold_plan(skeleton, up=up))
+        skeleton, plan, added = _towel_plan(skeleton, mask, up)
+    else:
+        skeleton, added = with_mirrored_leaves(skeleton, mask, up=up)
+    doubts = tuple(
+        "a part looks folded under: its leaf is placed at the fold's edge, at pixel"
+        f" ({skeleton.nodes[n]['pos'][0]:.0f}, {skeleton.nodes[n]['pos'][1]:.0f})"
+        for n in added
+    )
+    if category == TOWEL:
+        return FoldInFrame(skeleton, plan, doubts)
     if category in ("trousers", "shorts"):
         skeleton = with_leg_corners(skeleton, mask, up=up)
-        return FoldInFrame(skeleton, legs_fold_plan(skeleton, category=category, up=up))
-    return FoldInFrame(skeleton, fold_plan(skeleton, category=category, up=up))
+        return FoldInFrame(skeleton, legs_fold_plan(skeleton, category=category, up=up), doubts)
+    return FoldInFrame(skeleton, fold_plan(skeleton, category=category, up=up), doubts)
