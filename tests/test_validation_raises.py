@@ -10,35 +10,11 @@ import importlib
 import re
 from pathlib import Path
 
-import pytest
-
 from graphcloth.cli import is_user_error
-
-# ================================ ALLOWLIST (to be emptied) ================================
-#: Files still allowed plain ``raise ValueError`` / ``raise TypeError``: the ones other helpers
-#: convert on their own branches (augment, masks, orientation, planning, framed_fold and the
-#: pile dataset had none left when this list was made). The lead empties it after merging
-#: them; an entry with no plain raise left fails the last test, so the list only shrinks.
-PLAIN_RAISE_ALLOWED: frozenset[str] = frozenset(
-    {
-        "graphcloth/garments/",
-        "graphcloth/category.py",
-        "graphcloth/frame_evaluation.py",
-    }
-)
-# ===========================================================================================
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = ("graphcloth", "planners", "robots")
 PLAIN = frozenset({"ValueError", "TypeError"})
-
-
-def allowed(path: str) -> bool:
-    """Whether ``path`` (relative, with ``/``) is on :data:`PLAIN_RAISE_ALLOWED`."""
-    return any(
-        path.startswith(entry) if entry.endswith("/") else path == entry
-        for entry in PLAIN_RAISE_ALLOWED
-    )
 
 
 def plain_raises(source: str) -> list[int]:
@@ -83,24 +59,13 @@ def test_the_finder_sees_every_form_of_a_plain_raise():
     assert plain_raises(source) == [4, 5, 7]
 
 
-def test_no_plain_value_or_type_error_outside_the_allowlist():
+def test_no_plain_value_or_type_error_in_the_library():
     offenders = []
     for path in library_files():
-        if allowed(path):
-            continue
         offenders += [f"{path}:{line}" for line in plain_raises((ROOT / path).read_text())]
     assert not offenders, (
         "plain raise ValueError/TypeError (use robots.checks.ArgumentValueError / "
         "ArgumentTypeError or the module's error type):\n  " + "\n  ".join(offenders)
-    )
-
-
-@pytest.mark.parametrize("entry", sorted(PLAIN_RAISE_ALLOWED))
-def test_the_allowlist_holds_only_files_that_still_need_it(entry):
-    paths = [path for path in library_files() if allowed(path) and path.startswith(entry)]
-    assert paths, f"{entry} is on the allowlist but no such file exists: remove it"
-    assert any(plain_raises((ROOT / path).read_text()) for path in paths), (
-        f"{entry} has no plain raise left: remove it from PLAIN_RAISE_ALLOWED"
     )
 
 
