@@ -92,7 +92,7 @@ def test_an_error_in_the_processes_is_raised_by_the_launcher():
 
 
 def test_nproc_must_be_positive():
-    with pytest.raises(ValueError, match="nproc must be >= 1"):
+    with pytest.raises(ValueError, match=r"nproc must be an integer in \[1, 1024\]"):
         launch(print, nproc=0)
 
 

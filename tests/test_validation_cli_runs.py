@@ -382,3 +382,39 @@ def test_config_files_that_break_the_schema_name_the_file():
         stderr = _refused(["sim", "fold", "--config", path, "--out", _output("plain", "")])
         assert Path(path).name in stderr or "timeout_s" in stderr or "no_such_field" in stderr
     assert json.loads("[1]") == [1]
+
+
+# --- train ---------------------------------------------------------------------------------
+
+
+@given(
+    model=st.sampled_from([["mvgrl", "--graph", "skeleton"], ["simclr", "--input", "masked"]]),
+    option=st.sampled_from(["--epochs", "--per-category", "--threads", "--nproc", "--seed"]),
+    value=st.sampled_from(["-1", "0", "99999999999999999999"]),
+    out=OUTPUTS,
+)
+@settings(CLI, max_examples=8)
+def test_train_refuses_odd_values(model, option, value, out):
+    # 0 is a seed, 10**20 a seed, epoch count or thread count that would start to train
+    valid = (option == "--seed" and value != "-1") or (
+        option in ("--epochs", "--threads") and value == "99999999999999999999"
+    )
+    assume(not valid or out == "under a file")
+    argv = ["train", *model, "--quick", option, value]
+    _refused(argv + ["--out", _output(out, "")])
+
+
+@given(
+    epochs=st.sampled_from(["-1", "0", "2.5"]),
+    per_category=st.sampled_from(["-1", "0", "99999999999999999999"]),
+)
+@settings(CLI, max_examples=3)
+def test_train_encoder_and_category_refuse_odd_values(epochs, per_category):
+    _refused(["train", "encoder", "--epochs", epochs, "--out", _output("plain", "")])
+    _refused(["train", "category", "--per-category", per_category, "--out", _output("plain", "")])
+
+
+def test_train_refuses_more_processes_than_it_can_start():
+    argv = ["train", "mvgrl", "--graph", "skeleton", "--quick", "--nproc", "99999999999999999999"]
+    stderr = _refused(argv + ["--out", _output("plain", "")])
+    assert "nproc must be an integer in [1, 1024]" in stderr

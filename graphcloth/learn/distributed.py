@@ -29,7 +29,7 @@ import torch
 import torch.distributed as dist
 from torch import nn
 
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, check_integer
 
 __all__ = [
     "SharedBatchNorm",
@@ -47,6 +47,8 @@ __all__ = [
 ]
 
 TORCHRUN_VARIABLES = ("RANK", "WORLD_SIZE", "LOCAL_RANK")
+#: Most processes :func:`launch` starts on one machine (one per core or GPU is the useful range).
+MAX_PROCESSES = 1024
 
 
 def world() -> tuple[int, int]:
@@ -298,10 +300,10 @@ def launch(main: Callable[..., Any], *args: Any, nproc: int) -> Any:
     Raises
     ------
     ArgumentValueError
-        If ``nproc`` < 1, or differs from torchrun's ``WORLD_SIZE``.
+        If ``nproc`` is outside [1, :data:`MAX_PROCESSES`], or differs from torchrun's
+        ``WORLD_SIZE``.
     """
-    if nproc < 1:
-        raise ArgumentValueError(f"nproc must be >= 1, got {nproc}")
+    check_integer(nproc, "nproc", minimum=1, maximum=MAX_PROCESSES)
     if launched_by_torchrun():
         world_size = int(os.environ["WORLD_SIZE"])
         if nproc not in (1, world_size):
