@@ -14,6 +14,7 @@ as bad input (one line) rather than as bugs (a traceback).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from numbers import Integral, Real
 from typing import Any
 
@@ -26,6 +27,8 @@ __all__ = [
     "as_float_array",
     "as_generator",
     "as_seed",
+    "check_choice",
+    "check_flag",
     "check_integer",
     "check_number",
     "check_vector",
@@ -117,6 +120,34 @@ def check_integer(
     if (minimum is not None and number < minimum) or (maximum is not None and number > maximum):
         raise ArgumentValueError(f"{name} must be an integer in {allowed}, got {number}")
     return number
+
+
+def check_flag(value: Any, name: str) -> bool:
+    """``value`` after checking it is a bool (``numpy.bool_`` included), not merely truthy.
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``value`` is not a bool (``nan``, ``"x"`` and ``1`` are refused alike).
+    """
+    if not isinstance(value, bool | np.bool_):
+        raise ArgumentTypeError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
+def check_choice(value: Any, name: str, choices: Sequence[Any]) -> Any:
+    """``value`` after checking it is one of ``choices``.
+
+    Raises
+    ------
+    ArgumentValueError
+        ``value`` is not one of ``choices`` (the message lists them).
+    """
+    if not any(
+        value is choice or (type(value) is type(choice) and value == choice) for choice in choices
+    ):
+        raise ArgumentValueError(f"{name} must be one of {tuple(choices)}, got {value!r}")
+    return value
 
 
 def check_vector(value: Any, name: str, *, length: int, nonzero: bool = False) -> np.ndarray:

@@ -46,7 +46,13 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from robots.checks import ArgumentValueError, check_integer, check_number, check_vector
+from robots.checks import (
+    ArgumentValueError,
+    check_flag,
+    check_integer,
+    check_number,
+    check_vector,
+)
 from robots.cloth_mesh import triangulate_outline
 
 __all__ = [
@@ -128,6 +134,7 @@ class Fabric:
         check_number(self.poisson, "fabric poisson", minimum=0.0, maximum=0.5, high_open=True)
         check_number(self.damping, "fabric damping", minimum=0.0)
         check_number(self.friction, "fabric friction", minimum=0.0)
+        check_flag(self.self_collision, "fabric self_collision")
         rgba = check_vector(self.rgba, "fabric rgba", length=4)
         if not all(0.0 <= c <= 1.0 for c in rgba):
             raise ArgumentValueError(f"fabric rgba must be 4 values in [0, 1], got {self.rgba}")
@@ -175,6 +182,7 @@ class ClothSolver:
         for name in ("tolerance", "sleep_tolerance"):
             check_number(getattr(self, name), f"solver {name}", minimum=0.0, low_open=True)
         check_integer(self.iterations, "solver iterations", minimum=1, maximum=100_000)
+        check_flag(self.sleep, "solver sleep")
         if self.timestep is not None:
             check_number(self.timestep, "solver timestep", minimum=0.0, maximum=1.0, low_open=True)
 

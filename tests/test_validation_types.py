@@ -168,3 +168,19 @@ def test_camera_vectors(eye):
     _, error = within(camera.world_to_pixel, eye)
     if error is not None:
         assert "points" in str(error) or "behind the camera" in str(error)
+
+
+def test_flags_and_choices_are_refused_when_merely_truthy_or_unknown():
+    from graphcloth.pipeline.store_config import StoreConfig
+    from robots.checks import ArgumentTypeError, ArgumentValueError
+    from robots.cloth_model import ClothSolver, Fabric
+
+    with pytest.raises(ArgumentTypeError, match="fabric self_collision must be True or False"):
+        Fabric(self_collision=float("nan"))
+    with pytest.raises(ArgumentTypeError, match="solver sleep must be True or False"):
+        ClothSolver(sleep="x")
+    with pytest.raises(ArgumentValueError, match="strategy must be one of"):
+        StoreConfig(strategy="x")
+    with pytest.raises(ArgumentValueError, match="graph must be one of"):
+        StoreConfig(graph=1.0)
+    assert StoreConfig(fallback_strategy=None, graph="none").graph == "none"

@@ -5,7 +5,14 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
-from robots.checks import ArgumentValueError, as_seed, check_integer, check_number, check_vector
+from robots.checks import (
+    ArgumentValueError,
+    as_seed,
+    check_choice,
+    check_integer,
+    check_number,
+    check_vector,
+)
 
 __all__ = ["SEGMENTATIONS", "StoreConfig"]
 
@@ -96,6 +103,11 @@ class StoreConfig:
             raise ArgumentValueError(
                 f"segmentation must be one of {SEGMENTATIONS}, got {self.segmentation!r}"
             )
+        from graphcloth.grasp import STRATEGIES
+
+        check_choice(self.strategy, "strategy", tuple(STRATEGIES))
+        check_choice(self.fallback_strategy, "fallback_strategy", (*STRATEGIES, None))
+        check_choice(self.graph, "graph", ("skeleton", "contour", "none"))
         for name in (
             "edge_length",
             "grasp_depth",
