@@ -27,8 +27,9 @@ from graphcloth.frame_evaluation import evaluate_frames
 from graphcloth.garments import CATEGORIES, sample_garment
 from graphcloth.garments.photo import CORRUPTIONS, corrupt_photo
 from graphcloth.garments.states import LYING_CATEGORIES, STATES, sample_lying_garment
-from graphcloth.masks import MaskError, estimate_garment_mask
+from graphcloth.masks import MaskError
 from graphcloth.orientation import estimate_frame
+from graphcloth.photo_mask import estimate_garment_mask
 
 
 def _table(n: int) -> None:

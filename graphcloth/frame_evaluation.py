@@ -20,8 +20,9 @@ from graphcloth.framed_fold import plan_in_frame
 from graphcloth.garments.states import STATES, sample_lying_garment
 from graphcloth.garments.towel import TOWEL
 from graphcloth.graphs import GraphError
-from graphcloth.masks import MaskError, estimate_garment_mask
+from graphcloth.masks import MaskError
 from graphcloth.orientation import estimate_frame
+from graphcloth.photo_mask import estimate_garment_mask
 from planners.task import Plan, PlanError
 from robots.checks import ArgumentValueError
 
@@ -126,7 +127,7 @@ def evaluate_frames(
         One garment per seed (keep them out of training: the shipped classifier was trained
         on seed 0's stream, the default here starts at 100000).
     from_image : bool
-        Find the mask in the rendering (:func:`graphcloth.masks.estimate_garment_mask`)
+        Find the mask in the rendering (:func:`graphcloth.photo_mask.estimate_garment_mask`)
         rather than take the state's mask; not for ``ragged_outline``, whose mask is the
         segmentation's.
     classifier : MaskClassifier, optional

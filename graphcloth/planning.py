@@ -14,14 +14,9 @@ import networkx as nx
 import numpy as np
 
 from graphcloth.graphs import contour_graph, skeleton_graph
-from graphcloth.masks import (
-    MaskError,
-    MaskEstimate,
-    estimate_garment_mask,
-    garment_mask,
-    validate_mask,
-)
+from graphcloth.masks import MaskError, garment_mask, validate_mask
 from graphcloth.orientation import GarmentFrame, estimate_frame
+from graphcloth.photo_mask import MaskEstimate, estimate_garment_mask
 from planners.task import Plan, flatten_plan, fold_plan
 
 __all__ = [
@@ -103,7 +98,7 @@ def fold_plan_from_image(
     a part that lies folded under); a doubtful category is planned on and listed in
     ``doubts``, and so is each part found folded under. When both are given, the plan is
     :func:`planners.task.fold_plan` on :func:`fold_skeleton`, as the simulated episodes use
-    it. A doubtful RGB mask (:class:`graphcloth.masks.MaskEstimate`) raises
+    it. A doubtful RGB mask (:class:`graphcloth.photo_mask.MaskEstimate`) raises
     :class:`~graphcloth.masks.MaskError` unless ``accept_doubtful_mask``. ``inner_spacing`` (a
     fraction of the square root of the garment area) adds inner skeleton nodes along long
     branches, so that folds that end mid-garment have a node to place on.

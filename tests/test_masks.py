@@ -7,14 +7,8 @@ import pytest
 from graphcloth.garments import CATEGORIES, render_garment, sample_garment
 from graphcloth.garments.photo import corrupt_photo
 from graphcloth.io import write_image
-from graphcloth.masks import (
-    MaskError,
-    MaskEstimate,
-    estimate_garment_mask,
-    garment_mask,
-    load_mask,
-    validate_mask,
-)
+from graphcloth.masks import MaskError, garment_mask, load_mask, validate_mask
+from graphcloth.photo_mask import MaskEstimate, estimate_garment_mask
 
 
 def _iou(a: np.ndarray, b: np.ndarray) -> float:
@@ -161,7 +155,7 @@ def test_strong_jpeg_is_doubtful_and_its_boundary_re_placed():
 
 
 def test_jpeg_blocks_are_found_and_the_table_patches_they_lift_stay_table():
-    from graphcloth.masks import _JPEG_BLOCKINESS, _blockiness
+    from graphcloth.photo_mask import _JPEG_BLOCKINESS, _blockiness
 
     scores = []
     for garment, image in _corrupted(("jpeg",), range(7)):

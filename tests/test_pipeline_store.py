@@ -33,8 +33,9 @@ def test_two_item_episode_stores_an_item_and_records_it(tmp_path):
     assert result["items"] == 2
     assert result["items_stored"] >= 1
     assert result["success"] == (result["items_stored"] == 2)
-    assert 1 <= len(result["grasps"]) <= 3
-    # the attempt budget (--attempts 3) bounds the grasps, recorded in order
+    # every stored item took a grasp, and the attempt budget (--attempts 3) bounds them
+    assert result["items_stored"] <= len(result["grasps"]) <= 3
+    # recorded in order
     assert [g["attempt"] for g in result["grasps"]] == list(range(len(result["grasps"])))
     stored = [k for g in result["grasps"] for k in g["stored_items"]]
     assert len(stored) == result["items_stored"]

@@ -296,7 +296,9 @@ def test_plan_pick_with_odd_depths_and_options(depth, min_area, strategy, order,
     status, _, _ = run(argv)
     if status == 0:
         plan = PickPlan.load(out_path)
-        assert 1 <= len(plan.steps) <= 2
+        # the pile's two areas, each picked at most once
+        assert plan.steps, "a plan written with exit 0 must hold a pick"
+        assert len({step.area for step in plan.steps}) == len(plan.steps)
         assert {step.area for step in plan.steps} <= {1, 2}
         for step in plan.steps:
             assert 0.0 < step.depth <= 20.0  # metres: a reading in front of the camera

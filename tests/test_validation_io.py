@@ -23,7 +23,8 @@ from graphcloth.io import (
     read_image,
     write_image,
 )
-from graphcloth.masks import MaskError, estimate_garment_mask, load_mask
+from graphcloth.masks import MaskError, load_mask
+from graphcloth.photo_mask import estimate_garment_mask
 from robots.checks import ArgumentTypeError, ArgumentValueError
 
 

@@ -97,7 +97,9 @@ def test_check_number_refuses_what_is_outside_the_range(value):
         assert "spacing must" in str(error) and "[1, 100]" in str(error)
         assert not (isinstance(value, int | float) and 1.0 <= value <= 100.0)
     else:
-        assert 1.0 <= number <= 100.0
+        # accepted: the value itself was a number in the range, returned as that float
+        assert isinstance(value, int | float) and not isinstance(value, bool)
+        assert 1.0 <= value <= 100.0
         assert isinstance(number, float) and number == float(value)
 
 

@@ -118,13 +118,16 @@ def check_inside(
 
 
 def _resolve(schema: dict[str, Any], root: dict[str, Any]) -> dict[str, Any]:
+    """``schema``, or what its ``$ref`` (a JSON pointer into the same document) points at."""
     reference = schema.get("$ref")
     if reference is None:
         return schema
-    prefix = "#/$defs/"
-    if not reference.startswith(prefix):
-        raise NotImplementedError(f"unsupported $ref {reference!r}")
-    return root["$defs"][reference[len(prefix) :]]
+    # The package's schemas only point into themselves ("#/$defs/name"); every part of the
+    # pointer is followed, so any local pointer resolves.
+    target: Any = root
+    for part in reference.removeprefix("#").strip("/").split("/"):
+        target = target[part.replace("~1", "/").replace("~0", "~")]
+    return target
 
 
 def _check(value: Any, schema: dict, root: dict, where: str, error: type[Exception]) -> None:

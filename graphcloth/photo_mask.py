@@ -1,0 +1,396 @@
+"""The garment mask of a photograph: cast shadows, JPEG blocks, noise and exposure handled, and
+how far the mask can be trusted (:class:`MaskEstimate`).
+
+:func:`graphcloth.masks.garment_mask` is the fast plain mask of rendered views; this module is
+the one for real photographs, which :func:`graphcloth.planning.fold_plan_from_image` uses.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from graphcloth.masks import MaskError, fill_holes, validate_image
+from robots.checks import ArgumentTypeError, check_integer, check_number
+
+__all__ = ["MaskEstimate", "estimate_garment_mask"]
+
+
+@dataclass(frozen=True, eq=False)
+class MaskEstimate:
+    """A garment mask with how far it can be trusted.
+
+    Attributes
+    ----------
+    mask : (H, W) bool
+        The garment.
+    confidence : float in [0, 1]
+        Agreement (IoU) of the masks found at 0.7 and 1.4 times the threshold: a garment that
+        stands out from its background gives the same mask at both; a doubtful one does not.
+    doubts : tuple of str
+        Why the mask is doubtful, in words (empty when it is not): low confidence, a shape that
+        is not garment-like, a garment cut by the image border, a garment coloured like the
+        table's shadow.
+    """
+
+    mask: np.ndarray
+    confidence: float
+    doubts: tuple[str, ...]
+
+    @property
+    def doubtful(self) -> bool:
+        """Whether a plan made on this mask should say so instead of being trusted."""
+        return bool(self.doubts)
+
+
+def estimate_garment_mask(
+    image: np.ndarray,
+    *,
+    border: int = 4,
+    threshold: float = 4.0,
+    min_area_fraction: float = 0.01,
+    second_component_ratio: float = 0.25,
+    work_size: int = 320,
+    min_confidence: float = 0.9,
+    refine: bool | None = None,
+) -> MaskEstimate:
+    """Segment the single garment in an RGB image of a garment on a table or plain background.
+
+    The background colour is modelled from a frame of ``border`` pixels around the image (the
+    garment must not cover the whole frame), on an image smoothed against sensor noise and
+    JPEG blocks. Each pixel's distance to that model is measured in units of the background's
+    own robust spread, so that a textured table does not become garment, and in two parts:
+    chromaticity (colour with brightness divided out) and brightness. A cast shadow is darker
+    table of the same chromaticity: pixels down to ``_SHADOW_DARKEST`` of the table's
+    brightness count as table when their chromaticity is the table's. (When that would leave
+    less than half of what brightness finds, the garment itself is shadow-coloured, grey on
+    grey, say: brightness is used and the estimate says so.) Pixels farther than ``threshold``
+    spreads are garment; a morphological opening and closing clean them, the largest region is
+    kept and its holes are filled. The statistics and clean-up run on an image of at most
+    ``work_size`` pixels a side; the boundary is then placed at full resolution on the
+    bilinearly upsampled distance map.
+
+    Parameters
+    ----------
+    image
+        ``uint8`` RGB image, shape ``(H, W, 3)``.
+    border, threshold, min_area_fraction, second_component_ratio, work_size
+        As for :func:`graphcloth.masks.garment_mask` (pixels, robust standard deviations,
+        fractions of the image and of the largest region, pixels).
+    min_confidence
+        Confidence (see :class:`MaskEstimate`) below which the estimate lists a doubt.
+    refine
+        Re-place the boundary with GrabCut (OpenCV; colour models of garment and table, about
+        0.2 s at 160 x 160 pixels), seeded with the mask: garment well inside it, table well
+        outside. It recovers boundaries smeared by JPEG's subsampled colour. ``None``: only
+        when the confidence is below ``min_confidence``.
+
+    Returns
+    -------
+    MaskEstimate
+        The ``bool`` ``(H, W)`` mask, its confidence and its doubts.
+
+    Raises
+    ------
+    MaskError
+        No garment found (the message says when the frame itself may be garment), several
+        large regions, or a mask touching all borders.
+        Also when the mask found breaks the one-garment rule of
+        :func:`graphcloth.graphs.region.single_garment` (several regions, too thin).
+    robots.checks.ArgumentValueError, robots.checks.ArgumentTypeError
+        An option outside its range: ``border`` in [1, min(H, W) / 4], ``threshold`` in (0, 1000],
+        ``min_area_fraction`` in (0, 1], ``second_component_ratio`` and ``min_confidence`` in
+        [0, 1], ``work_size`` in [16, 8192].
+    """
+    image = validate_image(image)
+    h, w = image.shape[:2]
+    check_integer(border, "border", minimum=1, maximum=max(1, min(h, w) // 4))
+    check_number(threshold, "threshold", minimum=0, maximum=1000, low_open=True)
+    check_number(min_area_fraction, "min_area_fraction", minimum=0, maximum=1, low_open=True)
+    check_number(second_component_ratio, "second_component_ratio", minimum=0, maximum=1)
+    check_integer(work_size, "work_size", minimum=16, maximum=8192)
+    check_number(min_confidence, "min_confidence", minimum=0, maximum=1)
+    if refine is not None and not isinstance(refine, bool):
+        raise ArgumentTypeError(f"refine must be True, False or None, got {refine!r}")
+    scale = min(1.0, work_size / max(h, w))
+    small = (
+        image
+        if scale == 1.0
+        else cv2.resize(image, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
+    )
+    sh, sw = small.shape[:2]
+    b = max(int(round(border * scale)), 1)
+    jpeg = min(h, w) >= 16 and _blockiness(image) > _JPEG_BLOCKINESS
+    chroma_floor = _JPEG_CHROMA_FLOOR if jpeg else _CHROMA_FLOOR
+    shadowless, plain = _distances(small, b, smoothing=True, chroma_floor=chroma_floor)
+    doubts: list[str] = []
+    # Table patches lifted above the threshold (JPEG blocks, blur) lie well below the garment.
+    share = _JPEG_GARMENT_SHARE if jpeg else _GARMENT_SHARE
+    level = _level(shadowless, threshold)
+    regions, errors = [], []
+    levels = (level, _level(plain, threshold))
+    for values, value_level in zip((shadowless, plain), levels, strict=True):
+        try:
+            found = _largest_region(values > value_level, min_area_fraction, second_component_ratio)
+        except MaskError as error:
+            found = np.zeros(values.shape, bool)
+            errors.append(error)
+        regions.append(found)
+    if len(errors) == 2:
+        raise errors[0]
+    region, plain_region = regions
+    plain_level = levels[1]
+    sharp_shadowless, sharp_plain = _distances(small, b, smoothing=False, chroma_floor=chroma_floor)
+    distance, sharp = shadowless, sharp_shadowless
+    if region.sum() < 0.5 * plain_region.sum():
+        distance, region, level, sharp = plain, plain_region, plain_level, sharp_plain
+        doubts.append("the garment is coloured like the table in shadow")
+    region = _without_table_patches(region, distance, level, share=share)
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
+    # The boundary lies half-way between background and garment: boundary pixels mix both
+    # colours, and the low threshold alone would take in that one-pixel halo.
+    edge_level = max(level, 0.5 * float(np.median(sharp[region][::7])))
+    region = fill_holes(region)
+    rim = region & ~cv2.erode(region.view(np.uint8), kernel).astype(bool)
+    region &= ~(rim & (sharp <= edge_level))
+    reach = max(1, int(round(_NOTCH * np.sqrt(region.sum()))))
+    disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * reach + 1,) * 2)
+    closed = cv2.morphologyEx(region.view(np.uint8), cv2.MORPH_CLOSE, disc).astype(bool)
+    region |= closed & (plain > plain_level)
+    confidence = _stability(distance, level, region)
+    if confidence < min_confidence:
+        doubts.append(f"low confidence {confidence:.2f}: the mask changes with the threshold")
+    refined = refine if refine is not None else confidence < min_confidence
+    if refined:
+        region = _grab_cut(small, region)
+    doubts.extend(_shape_doubts(region))
+    if refined and scale < 1.0:
+        full = cv2.resize(region.astype(np.float32), (w, h), interpolation=cv2.INTER_LINEAR)
+        return MaskEstimate(_one_garment(full > 0.5), confidence, tuple(doubts))
+    if scale == 1.0:
+        return MaskEstimate(_one_garment(region), confidence, tuple(doubts))
+    # Full resolution: the boundary from the upsampled distance map, near the region found.
+    full_distance = cv2.resize(sharp, (w, h), interpolation=cv2.INTER_LINEAR)
+    full_region = cv2.resize(region.view(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST)
+    band = np.ones((2 * max(int(round(1.5 / scale)), 1) + 1,) * 2, np.uint8)
+    near = cv2.dilate(full_region, band) > 0
+    inside = cv2.erode(full_region, band) > 0
+    mask = _one_garment(((full_distance > edge_level) & near) | inside)
+    return MaskEstimate(mask, confidence, tuple(doubts))
+
+
+def _one_garment(mask: np.ndarray) -> np.ndarray:
+    """The found mask under the library's one-garment rule (specks dropped; several garments or
+    a too-thin one refused), the rule every entry point applies."""
+    # Imported here: graphcloth.graphs.region imports validate_mask from this module.
+    from graphcloth.graphs.region import GraphError, single_garment
+
+    try:
+        return single_garment(mask)
+    except GraphError as error:  # a mask function's refusals are MaskErrors, callers catch them
+        raise MaskError(f"the garment mask found breaks the one-garment rule: {error}") from error
+
+
+# A cast shadow keeps at least this share of the table's brightness (a lamp, not a wall).
+_SHADOW_DARKEST = 0.35
+# Floors on the background's spreads: a flat synthetic backdrop has none. JPEG quantises
+# the chromaticity of flat table patches by more, block by block.
+_CHROMA_FLOOR = 0.004
+_JPEG_CHROMA_FLOOR = 0.008
+# Blockiness (see _blockiness) above which an image is taken as strongly JPEG-compressed:
+# uncompressed renderings and photographs without blocks measure 0.8-1.3.
+_JPEG_BLOCKINESS = 1.4
+# Pixels of the region found are kept where their distance exceeds this share of the
+# region's median distance: table patches that JPEG blocks or blur lift above the
+# threshold stay below it. JPEG-compressed images get the higher share.
+_GARMENT_SHARE = 0.3
+_JPEG_GARMENT_SHARE = 0.5
+# Gaps in what clears that share narrower than this share of the garment's size (the
+# square root of its area) are garment: stripes and checks of a table-like colour.
+_STRIPE = 0.06
+# Notches in the outline narrower than this share of the garment's size (the square root
+# of its area), whose pixels are unlike the table, are closed: dark stripes or checks at the
+# edge look like the table in shadow.
+_NOTCH = 0.02
+_LOG_BRIGHTNESS_FLOOR = 0.02
+
+
+def _level(distance: np.ndarray, threshold: float) -> float:
+    """The garment threshold: ``threshold``, or Otsu's between table and garment where the
+    table's own distances reach higher (JPEG blocks, strong noise)."""
+    values = np.log1p(distance[::2, ::2]).astype(np.float32)
+    top = float(values.max())
+    if top <= 0:
+        return threshold
+    scaled = np.clip(values / top * 255.0, 0, 255).astype(np.uint8)
+    otsu, _ = cv2.threshold(scaled, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
+    return max(threshold, float(np.expm1(otsu / 255.0 * top)))
+
+
+def _distances(
+    small: np.ndarray, border: int, *, smoothing: bool, chroma_floor: float = _CHROMA_FLOOR
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per-pixel distances to the background, in its robust spreads, float32 (H, W) each:
+    with shadows allowed for (chromaticity, and brightness outside what a shadow explains),
+    and plain (chromaticity and brightness).
+    ``smoothing`` blurs over about a JPEG block at 160 pixels, against noise and block edges,
+    for finding the garment; without it the distances place its boundary. ``chroma_floor``
+    is the least chromaticity spread the background is given."""
+    sh, sw = small.shape[:2]
+    rgb = cv2.medianBlur(small, 3).astype(np.float32)
+    if smoothing:
+        rgb = cv2.GaussianBlur(rgb, (0, 0), max(0.8, 0.004 * max(sh, sw)))
+    rgb += 1.0
+    total = rgb.sum(axis=2)
+    chroma = rgb[..., :2] / total[..., None]
+    log_total = np.log(total)
+
+    def frame(values: np.ndarray) -> np.ndarray:
+        parts = [values[:border], values[-border:], values[:, :border], values[:, -border:]]
+        return np.concatenate([p.reshape(-1, *values.shape[2:]) for p in parts])
+
+    chroma_frame, log_frame = frame(chroma), frame(log_total)
+    chroma_centre = np.median(chroma_frame, axis=0)
+    chroma_spread = np.median(np.abs(chroma_frame - chroma_centre), axis=0) * 1.4826
+    chroma_spread = np.maximum(chroma_spread, chroma_floor)
+    log_centre = float(np.median(log_frame))
+    log_spread = max(
+        float(np.median(np.abs(log_frame - log_centre))) * 1.4826, _LOG_BRIGHTNESS_FLOOR
+    )
+    scaled = (chroma - chroma_centre.astype(np.float32)) / chroma_spread.astype(np.float32)
+    # Chromaticity is noisier where the light is low: the noise is divided by less light.
+    darkness = np.clip(np.exp(log_centre - log_total), 1.0, 1.0 / _SHADOW_DARKEST)
+    colour = np.hypot(scaled[..., 0], scaled[..., 1])
+    relative = log_total - log_centre
+    excess = np.where(relative > 0, relative, np.minimum(relative - np.log(_SHADOW_DARKEST), 0))
+    shadowless = np.hypot(colour / darkness, excess / log_spread)
+    # Without shadows allowed for, brightness counts a third: the table's grain and light.
+    plain = np.hypot(colour, relative / (3.0 * log_spread))
+    return shadowless.astype(np.float32), plain.astype(np.float32)
+
+
+def _without_table_patches(
+    region: np.ndarray, distance: np.ndarray, level: float, *, share: float
+) -> np.ndarray:
+    """The region less the table patches in it: its pixels whose distance exceeds ``share``
+    of its median (and ``level``), closed over gaps up to ``_STRIPE`` of the garment's size
+    (a texture's stripes or checks close to the table's colour stay garment), the largest
+    part, holes filled. The region itself when the cut would keep less than half of it."""
+    filled = fill_holes(region)
+    cut = max(level, share * float(np.median(distance[region][::7])))
+    reach = max(1, int(round(_STRIPE * np.sqrt(filled.sum()))))
+    disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * reach + 1,) * 2)
+    kept = cv2.morphologyEx(((distance > cut) & filled).view(np.uint8), cv2.MORPH_CLOSE, disc)
+    try:
+        kept = fill_holes(_largest_region(kept.astype(bool) & filled, 0.0, 1.0))
+    except MaskError:
+        return region  # nothing clears the cut
+    return kept if kept.sum() >= 0.5 * filled.sum() else region
+
+
+def _blockiness(image: np.ndarray) -> float:
+    """How much more the image changes across JPEG's 8-pixel block edges than elsewhere: the
+    largest, over Y, Cr and Cb, of the mean absolute step across block edges over that
+    between other neighbouring pixels (smaller of columns and rows); about 1 without blocks."""
+    ycc = cv2.cvtColor(image, cv2.COLOR_RGB2YCrCb).astype(np.float32)
+    ratios = []
+    for k in range(3):
+        per_axis = []
+        for axis in (0, 1):
+            steps = np.abs(np.diff(ycc[..., k], axis=axis)).mean(axis=1 - axis)
+            at_edge = np.arange(len(steps)) % 8 == 7
+            per_axis.append(steps[at_edge].mean() / max(float(steps[~at_edge].mean()), 1e-6))
+        ratios.append(min(per_axis))
+    return float(max(ratios))
+
+
+def _largest_region(
+    binary: np.ndarray, min_area_fraction: float, second_component_ratio: float
+) -> np.ndarray:
+    """The largest region of a cleaned binary image; errors when none or several large."""
+    sh, sw = binary.shape
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
+    binary = cv2.morphologyEx(binary.astype(np.uint8), cv2.MORPH_OPEN, kernel)
+    binary = cv2.morphologyEx(binary, cv2.MORPH_CLOSE, kernel)
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(binary, connectivity=8)
+    if count < 2:
+        raise MaskError(
+            "no garment found: nothing in the image differs from its frame (the frame is the "
+            "background sample: a garment that covers the frame, or an image without one, "
+            "gives this)"
+        )
+    areas = stats[1:, cv2.CC_STAT_AREA]
+    order = np.argsort(areas)[::-1]
+    largest = int(areas[order[0]])
+    if largest < min_area_fraction * sh * sw:
+        raise MaskError(
+            f"no garment found: the largest region unlike the image's frame covers "
+            f"{largest / (sh * sw):.2%} of the image, below {min_area_fraction:.0%} (the frame is "
+            "the background sample: a garment that covers the frame, or an image without one, "
+            "gives this)"
+        )
+    if len(order) > 1 and areas[order[1]] > second_component_ratio * largest:
+        raise MaskError(
+            f"several large regions found ({areas[order[1]] / largest:.0%} and 100% of the"
+            " largest): expected one garment"
+        )
+    return labels == order[0] + 1
+
+
+def _grab_cut(image: np.ndarray, region: np.ndarray) -> np.ndarray:
+    """The garment by GrabCut seeded with ``region``: sure garment and sure table beyond 4 %
+    of the garment's size inside and outside its boundary, three iterations; the largest
+    region, holes filled."""
+    reach = max(3, int(0.04 * np.sqrt(region.sum())))
+    disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * reach + 1,) * 2)
+    seeds = np.full(region.shape, cv2.GC_PR_BGD, np.uint8)
+    seeds[region] = cv2.GC_PR_FGD
+    seeds[cv2.erode(region.view(np.uint8), disc).astype(bool)] = cv2.GC_FGD
+    seeds[~cv2.dilate(region.view(np.uint8), disc).astype(bool)] = cv2.GC_BGD
+    models = np.zeros((1, 65)), np.zeros((1, 65))
+    bgr = np.ascontiguousarray(image[..., ::-1])
+    cv2.grabCut(bgr, seeds, None, *models, 3, cv2.GC_INIT_WITH_MASK)
+    garment = ((seeds == cv2.GC_FGD) | (seeds == cv2.GC_PR_FGD)).astype(np.uint8)
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(garment, connectivity=8)
+    if count < 2:
+        return region
+    return fill_holes(labels == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA])))
+
+
+def _stability(distance: np.ndarray, threshold: float, region: np.ndarray) -> float:
+    """IoU of the filled largest regions at 0.7 and 1.4 times the threshold (0 if either
+    has no garment)."""
+    masks = []
+    for factor in (0.7, 1.4):
+        try:
+            masks.append(fill_holes(_largest_region(distance > factor * threshold, 0.0, 1.0)))
+        except MaskError:
+            return 0.0
+    low, high = masks
+    return float((low & high).sum() / max((low | high).sum(), 1))
+
+
+def _shape_doubts(region: np.ndarray) -> list[str]:
+    """Reasons why a mask does not look like one garment lying flat."""
+    doubts = []
+    sh, sw = region.shape
+    if region[0].any() or region[-1].any() or region[:, 0].any() or region[:, -1].any():
+        doubts.append("the garment touches the image border: it may be cut off")
+    contours, _ = cv2.findContours(region.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    outline = max(contours, key=cv2.contourArea)
+    area = max(cv2.contourArea(outline), 1.0)
+    hull = max(cv2.contourArea(cv2.convexHull(outline)), 1.0)
+    # A flat garment is at least a third of its convex hull (trousers with spread legs are
+    # about half) and its outline is smooth: perimeter^2 / area ~ 20-60, noise gives far more.
+    if area / hull < 0.3:
+        doubts.append(f"shape not garment-like: it fills only {area / hull:.0%} of its hull")
+    roughness = cv2.arcLength(outline, True) ** 2 / area
+    if roughness > 150:
+        doubts.append(
+            f"shape not garment-like: a ragged outline (perimeter^2/area {roughness:.0f})"
+        )
+    if region.sum() > 0.9 * sh * sw:
+        doubts.append("the garment fills the image: the background may have been taken for it")
+    return doubts
