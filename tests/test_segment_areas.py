@@ -5,7 +5,8 @@ import pytest
 
 from graphcloth.segment.areas import area_graphs, draw_area_graphs
 from graphcloth.segment.interface import Segmentation, relabel_areas
-from graphcloth.segment.methods import FelzenszwalbSegmenter, supervised_targets
+from graphcloth.segment.methods import FelzenszwalbSegmenter
+from graphcloth.segment.supervised import supervised_targets
 
 
 def _two_rectangles() -> tuple[Segmentation, np.ndarray]:

@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 from graphcloth.segment.interface import Segmentation, relabel_areas
-from graphcloth.segment.methods import class_balance_weights
 from graphcloth.segment.refine import (
     above_table,
     depth_steps,
@@ -12,6 +11,7 @@ from graphcloth.segment.refine import (
     fill_depth_regions,
     split_areas,
 )
+from graphcloth.segment.supervised import class_balance_weights
 
 
 def _two_layered_items() -> tuple[np.ndarray, np.ndarray]:

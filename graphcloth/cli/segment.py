@@ -13,6 +13,7 @@ import json
 from pathlib import Path
 
 from graphcloth.cli.train import add_threads_option, set_threads
+from graphcloth.cli.trials import add_trial_options
 
 
 def _scene_options(parser: argparse.ArgumentParser) -> None:
@@ -111,31 +112,39 @@ def register_experiment(commands: argparse._SubParsersAction) -> None:
         help="workspace box of the input images that is segmented (default: all of it)",
     )
     _scene_options(parser)
+    add_trial_options(parser)
     parser.set_defaults(func=run_experiment)
 
 
 def run_experiment(args: argparse.Namespace) -> int:
-    from graphcloth.segment.experiment import FULL, QUICK, markdown_table, segmentation_experiment
+    from graphcloth.cli.trials import trial_runner
+    from graphcloth.segment.experiment import FULL, QUICK, markdown_table
     from graphcloth.segment.methods import SegmenterConfig
+    from graphcloth.segment.runs import SceneSource, segmentation_experiment
 
     set_threads(args)
+    runner = trial_runner(args)
     # the sizes are refused before the scenes are made
     SegmenterConfig(working_size=tuple(args.working_size), roi=tuple(args.roi or ()) or None)
     size = QUICK if args.quick else FULL
-    train, val, source = _scenes(args, size)
+    source = SceneSource(
+        data=None if args.data is None else str(args.data.resolve()),
+        train_scenes=size.train_scenes,
+        val_scenes=size.val_scenes,
+        seed=args.seed,
+    )
     rows = segmentation_experiment(
-        train,
-        val,
+        source,
         args.out,
         size=size,
-        rng=args.seed,
+        seed=args.seed,
         encoder_path=args.encoder,
-        source=source,
         working_size=tuple(args.working_size),
         roi=tuple(args.roi) if args.roi else None,
         progress=True,
+        runner=runner,
     )
-    print(markdown_table(rows, source=source))
+    print(markdown_table(rows, source=source.describe()))
     return 0
 
 

@@ -1,23 +1,29 @@
 """``graphcloth experiment segmentation``: the study's Table 1 analogue on pile images.
 
-Every method is trained on the training scenes only and scored on the validation scenes
-(:mod:`graphcloth.segment.metrics`); nothing about the validation scenes enters any choice
-(the thresholds are fixed in :class:`~graphcloth.segment.methods.SegmenterConfig`). The table
-is written as markdown and JSON (``mfdr`` and ``coverage`` per method) beside the study's
+Every method is trained on the training scenes less a *tuning* share carved from their end
+(``ExperimentSize.tune_share``); on the tuning scenes each network method's area-confidence
+threshold is chosen for the target mFDR (:mod:`graphcloth.segment.calibrate`, the same rule for
+ours and the network baselines), and every method is then scored on the validation scenes
+(:mod:`graphcloth.segment.metrics`), which enter no choice. The table is written as markdown and
+JSON (``mfdr`` and ``coverage`` per method, the calibration per method) beside the study's
 figures (real photographs of real piles, their protocol; ours are simulated or synthetic
 scenes), with a PNG of every method's areas on the same validation scenes.
+
+Trained models are written to the output folder as they are made, and a later run into the same
+folder takes them up again (resume) when they were trained with the same settings; ``fresh``
+removes them first.
 """
 
 from __future__ import annotations
 
 import json
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from robots.checks import ArgumentValueError, as_generator
+from robots.checks import ArgumentValueError
 
 from .data import PileScene
 from .interface import Segmenter
@@ -46,6 +52,9 @@ class ExperimentSize:
     batch_size : int, decoder batch (the study: 16; quick runs take 4, for 4 times the steps)
     encoder_lr : float, encoder fine-tuning rate (the study: 1e-4; quick runs freeze it: 0)
     overlay_scenes : int, validation scenes drawn in the overlay PNG
+    tune_share : float in [0, 1), share of the training scenes (the last ones) kept out of
+        training to choose the confidence thresholds (0: none chosen)
+    target_fdr : float in [0, 1], the tuning mFDR the thresholds are chosen for (the goal's 0.5 %)
     """
 
     train_scenes: int
@@ -55,15 +64,23 @@ class ExperimentSize:
     batch_size: int = 16
     encoder_lr: float = 1e-4
     overlay_scenes: int = 3
+    tune_share: float = 0.28
+    target_fdr: float = 0.005
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.tune_share < 1.0:
+            raise ArgumentValueError(f"tune_share must be in [0, 1), got {self.tune_share}")
+        if not 0.0 <= self.target_fdr <= 1.0:
+            raise ArgumentValueError(f"target_fdr must be in [0, 1], got {self.target_fdr}")
 
 
+# 36 training scenes: 26 to train on (2 batches of 16 per epoch), 10 to tune on; 40 epochs
+# (80 Adam steps with the encoder fine-tuned) is what 2 shared CPU cores allow in minutes.
 QUICK = ExperimentSize(
-    train_scenes=24,
+    train_scenes=36,
     val_scenes=24,
     pretrain_epochs=100,
-    decoder_epochs=100,
-    batch_size=4,
-    encoder_lr=0.0,
+    decoder_epochs=40,
 )
 FULL = ExperimentSize(train_scenes=640, val_scenes=440, pretrain_epochs=100, decoder_epochs=50)
 
@@ -117,148 +134,57 @@ def evaluate(segmenter: Segmenter, scenes: list[PileScene]) -> tuple[Row, list[n
     return row, labels
 
 
-def train_methods(
-    train: list[PileScene],
-    *,
-    size: ExperimentSize,
-    rng: int | np.random.Generator = 0,
-    encoder_path: str | Path | None = None,
-    out: Path | None = None,
-    working_size: tuple[int, int] = (320, 240),
-    roi: tuple[int, int, int, int] | None = None,
-    progress: bool = False,
-) -> list[Segmenter]:
-    """Pretrain (or load) the encoder and train every method on ``train``.
+def split_tuning(
+    train: list[PileScene], tune_share: float
+) -> tuple[list[PileScene], list[PileScene]]:
+    """(scenes to train on, tuning scenes): the last ``round(tune_share * n)`` are for tuning.
 
-    The encoder is pretrained on the training images' ``roi`` (the whole images when None).
+    At least one scene is left to train on; no tuning scene when ``tune_share`` is 0.
     """
-    from .encoder import VIT_QUICK
-    from .methods import (
-        FelzenszwalbSegmenter,
-        SegmenterConfig,
-        crop_roi,
-        train_pseudo_label_segmenter,
-        train_supervised_segmenter,
-    )
-    from .pretrain import PretrainConfig, load_encoder, pretrain_encoder, save_encoder
-
-    rng = as_generator(rng, name="train_methods")
-    # the sizes are checked before the encoder's minutes of pretraining, not after
-    SegmenterConfig(working_size=working_size, roi=roi)
-    for scene in train:
-        crop_roi(scene.rgb, roi)  # refuses a box that leaves an image
-    images = [scene.rgb for scene in train]
-    if encoder_path is not None:
-        encoder = load_encoder(encoder_path)
-    else:
-        encoder, losses = pretrain_encoder(
-            [crop_roi(image, roi) for image in images],
-            encoder_config=VIT_QUICK,
-            config=PretrainConfig(epochs=size.pretrain_epochs),
-            rng=rng,
-            progress=progress,
-        )
-        if out is not None:
-            save_encoder(out / "encoder.safetensors", encoder, losses=losses)
-    config = SegmenterConfig(
-        epochs=size.decoder_epochs,
-        batch_size=size.batch_size,
-        encoder_lr=size.encoder_lr,
-        working_size=working_size,
-        roi=roi,
-    )
-    depths = [scene.depth for scene in train]
-    methods: list[Segmenter] = []
-    for weighted in (True, False):
-        segmenter, _ = train_pseudo_label_segmenter(
-            images,
-            depths,
-            encoder=encoder,
-            weighted=weighted,
-            config=config,
-            rng=rng,
-            progress=progress,
-        )
-        methods.append(segmenter)
-    methods.append(FelzenszwalbSegmenter())
-    supervised, _ = train_supervised_segmenter(
-        images,
-        [scene.instances for scene in train],
-        encoder=encoder,
-        config=config,
-        rng=rng,
-        progress=progress,
-    )
-    methods.append(supervised)
-    if out is not None:
-        for method in methods:
-            if hasattr(method, "save"):
-                method.save(out / f"{method.name}.safetensors")
-    return methods
+    n_tune = min(int(round(tune_share * len(train))), len(train) - 1)
+    return train[: len(train) - n_tune], train[len(train) - n_tune :]
 
 
-def segmentation_experiment(
-    train: list[PileScene],
-    val: list[PileScene],
-    out: str | Path,
-    *,
-    size: ExperimentSize,
-    rng: int | np.random.Generator = 0,
-    encoder_path: str | Path | None = None,
-    source: str = "",
-    working_size: tuple[int, int] = (320, 240),
-    roi: tuple[int, int, int, int] | None = None,
-    progress: bool = False,
-) -> list[Row]:
-    """Train every method on ``train``, score it on ``val``, write the table and overlays.
+#: SegmenterConfig fields that change what is trained (a resumed model must match them);
+#: the others only change how a trained model's classes become areas.
+TRAINING_FIELDS = (
+    "clusters",
+    "epochs",
+    "batch_size",
+    "decoder_lr",
+    "encoder_lr",
+    "working_size",
+    "roi",
+    "table_tolerance",
+    "boundary_px",
+)
 
-    Writes ``out/segmentation.json`` (``{"rows": [...], "source", "train_scenes",
-    "val_scenes", "study"}``; each row has ``mfdr`` and ``coverage``), ``out/segmentation.md``,
-    ``out/overlays.png`` and the trained models (``out/<method>.safetensors``).
+
+def _resumed(path: Path, config, training_scenes: list[str]):
+    """The model saved at ``path`` with ``config``'s inference settings, or None if absent.
+
+    Raises
+    ------
+    ArgumentValueError
+        The saved model was trained with other settings or on other scenes.
     """
-    from graphcloth.io import write_image
+    from dataclasses import replace
 
-    if not train or not val:
+    from .methods import NetworkSegmenter
+
+    if not path.is_file():
+        return None
+    model = NetworkSegmenter.load(path)
+    record = path.with_suffix(".json")
+    saved = json.loads(record.read_text()) if record.is_file() else {}
+    differ = [f for f in TRAINING_FIELDS if getattr(model.config, f) != getattr(config, f)]
+    if differ or saved.get("training_scenes") != training_scenes:
+        what = ", ".join(differ) if differ else "the training scenes"
         raise ArgumentValueError(
-            f"need training and validation scenes, got {len(train)} and {len(val)}"
+            f"{path} was trained with other settings ({what}); run with --fresh to retrain"
         )
-    names = {scene.name for scene in train}
-    if any(scene.name in names for scene in val):
-        raise ArgumentValueError("a validation scene is also a training scene")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    methods = train_methods(
-        train,
-        size=size,
-        rng=rng,
-        encoder_path=encoder_path,
-        out=out,
-        working_size=working_size,
-        roi=roi,
-        progress=progress,
-    )
-    rows, labels = [], {}
-    for method in methods:
-        row, found = evaluate(method, val)
-        rows.append(row)
-        labels[method.name] = found
-    document = {
-        "source": source,
-        "train_scenes": len(train),
-        "val_scenes": len(val),
-        "size": asdict(size),
-        "working_size": list(working_size),
-        "roi": list(roi) if roi is not None else None,
-        "study": STUDY_MFDR,
-        "rows": [asdict(row) for row in rows],
-    }
-    (out / "segmentation.json").write_text(json.dumps(document, indent=2) + "\n")
-    (out / "segmentation.md").write_text(markdown_table(rows, source=source) + "\n")
-    shown = val[: size.overlay_scenes]
-    write_image(
-        overlay_grid(shown, {n: v[: len(shown)] for n, v in labels.items()}), out / "overlays.png"
-    )
-    return rows
+    model.config = replace(config)
+    return model
 
 
 def markdown_table(rows: list[Row], *, source: str = "") -> str:

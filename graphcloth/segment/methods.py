@@ -8,20 +8,23 @@
 - ``felzenszwalb``: graph-based segmentation (``skimage.segmentation.felzenszwalb``, k = 500)
   with the table removed (:class:`FelzenszwalbSegmenter`);
 - ``supervised``: the same encoder and decoder trained on ground-truth masks, an annotated
-  upper bound (:func:`train_supervised_segmenter`).
+  upper bound (:func:`~graphcloth.segment.supervised.train_supervised_segmenter`).
 
 From classes to cloth areas (network methods): each pixel takes its most probable class; pixels
-below ``threshold`` probability, or of a background class, are 0 ("not cloth or not sure");
-with a depth image, pixels at the table's depth are 0 too. A band of ``margin_px`` along every
-class change and every depth step (neighbouring depths more than ``depth_step_m`` apart) is set
-to 0 (:mod:`graphcloth.segment.refine`); every connected part (8-connectivity) of one class is
-then one area, parts under ``min_area`` are dropped, and so are areas whose mean certainty is
-under ``min_confidence``. A pseudo-label class is a *look* (colour and texture) shared across
-the training images: touching items of different looks are told apart by their classes; items
-of the same look are told apart by the depth step where one lies on the other (layered items
-in a pile), and not at all where they touch at the same height or without a depth image. The
-supervised model has classes table / cloth / item boundary (class-balanced loss, so that the
-rare boundary class is learnt) and uses the same depth steps.
+below ``threshold`` probability, or of a background class, are 0 ("not cloth or not sure"); with a
+depth image, pixels at the table's depth are 0 too, and (``fragment_delta_e``) each fragment of the
+cloth between colour edges and depth steps takes the class its claimed pixels clearly vote for, or
+stays 0 (:mod:`graphcloth.segment.regions`). A band of ``margin_px`` along every class change and
+every depth step (neighbouring depths more than ``depth_step_m`` apart) is set to 0
+(:mod:`graphcloth.segment.refine`); every connected part (8-connectivity) of one class is then one
+area, parts under ``min_area`` are dropped, and so are areas whose mean certainty is under
+``min_confidence`` (chosen on tuning scenes: :mod:`graphcloth.segment.calibrate`). A pseudo-label
+class is a *look* (colour and texture) shared across the training images: touching items of
+different looks are told apart by their classes; items of the same look are told apart by the depth
+step where one lies on the other (layered items in a pile), and not at all where they touch at the
+same height or without a depth image. The supervised model has classes table / cloth / item
+boundary (class-balanced loss, so that the rare boundary class is learnt) and uses the same depth
+steps.
 """
 
 from __future__ import annotations
@@ -35,13 +38,29 @@ import numpy as np
 import torch
 from torch import nn
 
-from robots.checks import ArgumentValueError, as_generator
+from robots.checks import (
+    ArgumentTypeError,
+    ArgumentValueError,
+    as_generator,
+    check_integer,
+    check_number,
+)
 
 from .decoder import Decoder
 from .encoder import PatchEncoder, VitConfig, normalise_images
+from .felzenszwalb import FelzenszwalbSegmenter
 from .interface import Segmentation, check_rgb, relabel_areas
 from .losses import weighted_cross_entropy
 from .pseudo_labels import background_clusters, cluster_patches
+
+# the baseline lived here first; its users import it from this module
+__all__ = [
+    "FelzenszwalbSegmenter",
+    "NetworkSegmenter",
+    "SegmenterConfig",
+    "crop_roi",
+    "train_pseudo_label_segmenter",
+]
 
 
 @dataclass(frozen=True)
@@ -81,6 +100,18 @@ class SegmenterConfig:
         ``fill_support`` of it is claimed (:func:`~graphcloth.segment.refine.fill_depth_regions`;
         None = no filling)
     fill_support : float in [0, 1]
+    fragment_delta_e : float > 0 or None
+        With a depth image: the cloth is cut into fragments at colour edges (CIE Lab Delta E
+        above this between neighbours) and depth steps, and each fragment takes the class its
+        claimed pixels vote for (:mod:`graphcloth.segment.regions`; None = no voting)
+    fragment_blur_px : int >= 0, Gaussian radius before the colour edges, input pixels
+    fragment_purity : float in (0, 1], least share of a fragment's claimed pixels its class holds
+    fragment_support : float in [0, 1], least share of a fragment's pixels claimed
+    fragment_min_px : int >= 1, smaller fragments are not claimed, input pixels
+    fragment_join_steps : bool
+        With fragment votes: one class's fragments on both sides of a depth step join into
+        one area (an item folded over itself stays whole, but two items of one look lying on
+        each other merge); False keeps every depth step as a cut
     """
 
     clusters: int = 24
@@ -100,6 +131,12 @@ class SegmenterConfig:
     drop_table: bool = True
     fill_purity: float | None = None
     fill_support: float = 0.3
+    fragment_delta_e: float | None = None
+    fragment_blur_px: int = 0
+    fragment_purity: float = 0.9
+    fragment_support: float = 0.3
+    fragment_min_px: int = 4
+    fragment_join_steps: bool = False
 
     def __post_init__(self) -> None:
         if any(s % 16 or not 32 <= s <= 4096 for s in self.working_size):
@@ -127,6 +164,18 @@ class SegmenterConfig:
             )
         if not 0.0 <= self.fill_support <= 1.0:
             raise ArgumentValueError(f"fill_support must be in [0, 1], got {self.fill_support}")
+        if self.fragment_delta_e is not None:
+            check_number(self.fragment_delta_e, "fragment_delta_e", minimum=0.0, low_open=True)
+        check_integer(self.fragment_blur_px, "fragment_blur_px", minimum=0)
+        check_number(
+            self.fragment_purity, "fragment_purity", minimum=0.0, maximum=1.0, low_open=True
+        )
+        check_number(self.fragment_support, "fragment_support", minimum=0.0, maximum=1.0)
+        check_integer(self.fragment_min_px, "fragment_min_px", minimum=1)
+        if not isinstance(self.fragment_join_steps, bool):
+            raise ArgumentTypeError(
+                f"fragment_join_steps must be a bool, got {self.fragment_join_steps!r}"
+            )
 
 
 class NetworkSegmenter(nn.Module):
@@ -200,11 +249,17 @@ class NetworkSegmenter(nn.Module):
         probability = cv2.resize(probability, (w, h), interpolation=cv2.INTER_LINEAR)
         roi_depth = None if depth is None else crop_roi(np.asarray(depth), config.roi)
         on_cloth = None
-        if roi_depth is not None and (config.drop_table or config.fill_purity is not None):
+        voting = roi_depth is not None and config.fragment_delta_e is not None
+        if roi_depth is not None and (
+            config.drop_table or config.fill_purity is not None or voting
+        ):
             on_cloth = above_table(roi_depth, tolerance_m=config.table_tolerance)
         if on_cloth is not None and config.drop_table:
             areas = np.where(on_cloth, areas, 0)
         use_depth = roi_depth is not None and config.depth_step_m > 0
+        use_depth &= not (voting and config.fragment_join_steps)
+        if voting:
+            areas = vote_areas(areas, crop_roi(rgb, config.roi), roi_depth, on_cloth, config)
         areas = split_areas(
             areas,
             roi_depth if use_depth else None,
@@ -284,6 +339,46 @@ class NetworkSegmenter(nn.Module):
         )
 
 
+def vote_areas(
+    classes: np.ndarray,
+    rgb: np.ndarray,
+    depth: np.ndarray,
+    on_cloth: np.ndarray,
+    config: SegmenterConfig,
+) -> np.ndarray:
+    """Fragment votes (:mod:`graphcloth.segment.regions`) on a class map, with its settings.
+
+    Parameters
+    ----------
+    classes : (H, W) int, 0 = unclaimed, c + 1 = class c claimed
+    rgb : (H, W, 3) uint8, depth : (H, W) float metres, on_cloth : (H, W) bool
+
+    Returns
+    -------
+    (H, W) int, the voted class map, one-pixel colour edges inside one class closed
+    """
+    from .regions import close_edges, cloth_fragments, vote_fragments
+
+    # without depth steps the fragments are bounded by colour alone (depth_step_m = 0)
+    step = config.depth_step_m if config.depth_step_m > 0 else float(np.ptp(depth)) + 1.0
+    fragments, steps = cloth_fragments(
+        rgb,
+        depth,
+        on_cloth,
+        step_m=step,
+        delta_e=float(config.fragment_delta_e),
+        blur_px=config.fragment_blur_px,
+    )
+    voted = vote_fragments(
+        np.where(on_cloth, classes, 0),
+        fragments,
+        purity=config.fragment_purity,
+        support=config.fragment_support,
+        min_px=config.fragment_min_px,
+    )
+    return close_edges(voted, on_cloth if config.fragment_join_steps else on_cloth & ~steps)
+
+
 def crop_roi(image: np.ndarray, roi: tuple[int, int, int, int] | None) -> np.ndarray:
     """The ``roi`` (x, y, width, height) box of ``image``; the whole image when None."""
     if roi is None:
@@ -348,13 +443,16 @@ def _fit(
         order = rng.permutation(len(images))
         total = 0.0
         for start in range(0, len(order), config.batch_size):
-            index = torch.from_numpy(order[start : start + config.batch_size])
+            # numpy indices for the numpy arrays: a one-element torch index would drop the
+            # batch axis of a one-image last batch
+            chosen = order[start : start + config.batch_size]
+            index = torch.from_numpy(chosen)
             if frozen:
                 logits = segmenter.decoder(features[index], inputs[index])
             else:
                 logits = segmenter(inputs[index])
             loss = weighted_cross_entropy(
-                logits, torch.from_numpy(targets[index]), torch.from_numpy(weights[index])
+                logits, torch.from_numpy(targets[chosen]), torch.from_numpy(weights[chosen])
             )
             optimiser.zero_grad()
             loss.backward()
@@ -428,157 +526,3 @@ def train_pseudo_label_segmenter(
         progress=progress,
     )
     return segmenter, losses
-
-
-def supervised_targets(instances: np.ndarray, boundary_px: int) -> np.ndarray:
-    """Classes 0 = no item, 1 = item interior, 2 = within ``boundary_px`` of another item.
-
-    Parameters
-    ----------
-    instances : (H, W) int, 0 = no item, 1..N = items
-    boundary_px : int >= 1, pixels
-    """
-    if boundary_px < 1:
-        raise ArgumentValueError(f"boundary_px must be >= 1, got {boundary_px}")
-    instances = np.asarray(instances).astype(np.uint16)
-    cloth = instances > 0
-    kernel = np.ones((2 * boundary_px + 1,) * 2, np.uint8)
-    # A larger item label nearby shows in the dilation; a smaller one in the erosion of the
-    # image where the table counts as the largest label (so the table's edge is no boundary).
-    larger = cv2.dilate(instances, kernel) != instances
-    smaller = cv2.erode(np.where(cloth, instances, np.uint16(65535)), kernel) != instances
-    target = cloth.astype(np.int64)
-    target[cloth & (larger | smaller)] = 2
-    return target
-
-
-def train_supervised_segmenter(
-    images: list[np.ndarray],
-    instances: list[np.ndarray],
-    *,
-    encoder: PatchEncoder,
-    config: SegmenterConfig = SegmenterConfig(),
-    rng: int | np.random.Generator = 0,
-    progress: bool = False,
-) -> tuple[NetworkSegmenter, list[float]]:
-    """Train the same encoder + decoder on ground-truth masks (the annotated upper bound)."""
-    import copy
-
-    if len(images) != len(instances) or not images:
-        raise ArgumentValueError(f"{len(images)} images and {len(instances)} instance images")
-    rng = as_generator(rng, name="train_supervised_segmenter")
-    torch.manual_seed(int(rng.integers(2**31)))
-    small = _resize_all(images, config.working_size, config.roi)
-    targets = np.stack(
-        [
-            supervised_targets(
-                cv2.resize(
-                    crop_roi(np.asarray(m, np.uint16), config.roi),
-                    config.working_size,
-                    interpolation=cv2.INTER_NEAREST,
-                ),
-                config.boundary_px,
-            )
-            for m in instances
-        ]
-    )
-    encoder = copy.deepcopy(encoder)
-    segmenter = NetworkSegmenter(
-        "supervised",
-        encoder,
-        Decoder(encoder.config.embed_dim, 3),
-        np.array([False, True, False]),
-        config,
-    )
-    losses = _fit(
-        segmenter, small, targets, class_balance_weights(targets), rng=rng, progress=progress
-    )
-    return segmenter, losses
-
-
-def class_balance_weights(targets: np.ndarray) -> np.ndarray:
-    """Per-pixel weights ``N / (C * n_c)`` of each pixel's class ``c`` (mean weight 1).
-
-    Without them the rare item-boundary class is never predicted: cross-entropy is won by
-    calling every boundary pixel interior, and touching items merge into one area.
-
-    Parameters
-    ----------
-    targets : (...) int classes in 0..C-1
-
-    Returns
-    -------
-    float32 array of the shape of ``targets``
-    """
-    targets = np.asarray(targets)
-    counts = np.bincount(targets.ravel())
-    present = counts > 0
-    per_class = np.zeros(len(counts))
-    per_class[present] = targets.size / (present.sum() * counts[present])
-    return per_class[targets].astype(np.float32)
-
-
-class FelzenszwalbSegmenter:
-    """Felzenszwalb graph-based segmentation with the table removed.
-
-    ``skimage.segmentation.felzenszwalb(rgb, scale=k, sigma=sigma, min_size=min_size)``; a
-    segment is the table when at least ``border_share`` of its pixels lie on the image's
-    outer ``border_px`` ring or its mean colour is within ``table_delta_e`` (CIE Lab Delta E)
-    of the border's median colour.
-
-    Parameters
-    ----------
-    k : float, the scale (the laundry-sorting study's k = 500)
-    sigma : float, pre-smoothing, pixels
-    min_size : int, least segment size, pixels
-    """
-
-    name = "felzenszwalb"
-
-    def __init__(
-        self,
-        *,
-        k: float = 500.0,
-        sigma: float = 0.8,
-        min_size: int = 50,
-        border_px: int = 4,
-        border_share: float = 0.02,
-        table_delta_e: float = 12.0,
-        min_area: float = 0.002,
-    ) -> None:
-        self.k, self.sigma, self.min_size = k, sigma, min_size
-        self.border_px, self.border_share = border_px, border_share
-        self.table_delta_e, self.min_area = table_delta_e, min_area
-
-    def segment(self, rgb: np.ndarray, depth: np.ndarray | None = None) -> Segmentation:
-        """Segment an (H, W, 3) uint8 RGB image; depth is not used."""
-        from skimage.segmentation import felzenszwalb
-
-        rgb = check_rgb(rgb)
-        segments = felzenszwalb(rgb, scale=self.k, sigma=self.sigma, min_size=self.min_size) + 1
-        n = int(segments.max()) + 1
-        border = np.zeros(segments.shape, dtype=bool)
-        b = self.border_px
-        border[:b], border[-b:], border[:, :b], border[:, -b:] = True, True, True, True
-        size = np.bincount(segments.ravel(), minlength=n)
-        on_border = np.bincount(segments[border], minlength=n)
-        lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).reshape(-1, 3).astype(np.float64)
-        lab[:, 0] *= 100.0 / 255.0
-        lab[:, 1:] -= 128.0
-        mean = (
-            np.stack(
-                [np.bincount(segments.ravel(), weights=lab[:, c], minlength=n) for c in range(3)], 1
-            )
-            / np.maximum(size, 1)[:, None]
-        )
-        table_colour = np.median(lab[border.ravel()], axis=0)
-        table = (on_border >= self.border_share * size) | (
-            np.linalg.norm(mean - table_colour, axis=1) <= self.table_delta_e
-        )
-        table[0] = True
-        areas = np.where(table[segments], 0, segments)
-        min_area = max(int(np.ceil(self.min_area * areas.size)), 1)
-        return relabel_areas(areas, np.ones(areas.shape), min_area=min_area, method=self.name)
-
-    def __repr__(self) -> str:
-        return f"FelzenszwalbSegmenter(k={self.k}, sigma={self.sigma}, min_size={self.min_size})"

@@ -1,0 +1,136 @@
+"""Per-area confidence thresholds chosen on a tuning split, for a target false discovery rate.
+
+A trained network segmenter gives each area a confidence (its mean class certainty). Which
+confidence is enough is a property of the trained model, not of the method: it is chosen on
+*tuning* scenes carved from the training scenes (never on the validation scenes), as the least
+threshold that claims the most while the tuning scenes' mFDR stays within ``target_fdr``.
+An empty prediction has FDR 0, so a threshold that meets the target always exists; what the
+target costs is the coverage, which is reported beside it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from robots.checks import ArgumentValueError, check_number
+
+from .data import PileScene
+from .interface import Segmentation
+from .metrics import score_image, summarise
+from .refine import drop_unsure_areas
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """The threshold chosen and what it gave on the tuning scenes.
+
+    Attributes
+    ----------
+    min_confidence : float in [0, 1], the least kept area confidence
+    mfdr, coverage : float, on the tuning scenes at that threshold
+    uncalibrated_mfdr, uncalibrated_coverage : float, on the tuning scenes with every area kept
+    scenes : int, tuning scenes
+    """
+
+    min_confidence: float
+    mfdr: float
+    coverage: float
+    uncalibrated_mfdr: float
+    uncalibrated_coverage: float
+    scenes: int
+
+
+def choose_min_confidence(
+    found: list[Segmentation],
+    instances: list[np.ndarray],
+    *,
+    target_fdr: float,
+    step: float = 0.01,
+) -> Calibration:
+    """The least area-confidence threshold (on a ``step`` grid) of most coverage within target.
+
+    Parameters
+    ----------
+    found : the segmentations of the tuning scenes with every area kept
+    instances : their ground-truth instance images (H, W) int
+    target_fdr : float in [0, 1], the mFDR the threshold may not exceed
+    step : float in (0, 1], grid of the thresholds tried
+
+    Returns
+    -------
+    Calibration
+    """
+    if not found or len(found) != len(instances):
+        raise ArgumentValueError(f"{len(found)} segmentations for {len(instances)} scenes")
+    check_number(target_fdr, "target_fdr", minimum=0.0, maximum=1.0)
+    check_number(step, "step", minimum=0.0, maximum=1.0, low_open=True)
+    confidences = np.concatenate([f.confidence for f in found] + [np.zeros(1)])
+    # Only thresholds at (the grid points just below) some area's confidence change anything.
+    grid = np.unique(np.floor(confidences / step) * step)
+    grid = np.append(grid, 1.0 + step)  # drops every area: FDR 0, always within target
+    # FDR and coverage only see the areas and the items: score their bounding box, not the table
+    boxes = [_box((f.labels > 0) | (i > 0)) for f, i in zip(found, instances, strict=True)]
+    found = [replace(f, labels=f.labels[b]) for f, b in zip(found, boxes, strict=True)]
+    instances = [np.asarray(i)[b] for i, b in zip(instances, boxes, strict=True)]
+    results = []
+    for threshold in grid:
+        kept = [
+            drop_unsure_areas(f, min_confidence=threshold) if threshold <= 1.0 else _empty(f)
+            for f in found
+        ]
+        s = summarise([score_image(k.labels, i) for k, i in zip(kept, instances, strict=True)])
+        results.append((float(threshold), s.mfdr, s.coverage))
+    first = results[0]
+    within = [r for r in results if r[1] <= target_fdr]
+    # most coverage; among equals the least threshold (results are in rising threshold order)
+    best = max(within, key=lambda r: (r[2], -r[0]))
+    return Calibration(
+        min_confidence=min(best[0], 1.0),
+        mfdr=best[1],
+        coverage=best[2],
+        uncalibrated_mfdr=first[1],
+        uncalibrated_coverage=first[2],
+        scenes=len(found),
+    )
+
+
+def _box(mask: np.ndarray) -> tuple[slice, slice]:
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    if not len(rows):
+        return slice(0, 1), slice(0, 1)
+    return slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1)
+
+
+def _empty(found: Segmentation) -> Segmentation:
+    return replace(found, labels=np.zeros_like(found.labels), confidence=found.confidence[:0])
+
+
+def calibrate(segmenter, scenes: list[PileScene], *, target_fdr: float):
+    """``segmenter`` with its ``min_confidence`` chosen on ``scenes``, and the :class:`Calibration`.
+
+    Methods without a configurable confidence (no ``config.min_confidence``) come back as they
+    are, with None.
+
+    Parameters
+    ----------
+    segmenter : a :class:`~graphcloth.segment.methods.NetworkSegmenter` (or any Segmenter)
+    scenes : tuning scenes (not validation scenes)
+    target_fdr : float in [0, 1]
+    """
+    config = getattr(segmenter, "config", None)
+    if config is None or not hasattr(config, "min_confidence"):
+        return segmenter, None
+    if not scenes:
+        raise ArgumentValueError("calibrate needs at least one tuning scene")
+    segmenter.config = replace(config, min_confidence=0.0)
+    try:
+        found = [segmenter.segment(scene.rgb, scene.depth) for scene in scenes]
+    finally:
+        segmenter.config = config
+    calibration = choose_min_confidence(
+        found, [scene.instances for scene in scenes], target_fdr=target_fdr
+    )
+    segmenter.config = replace(config, min_confidence=calibration.min_confidence)
+    return segmenter, calibration

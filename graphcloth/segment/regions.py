@@ -1,0 +1,178 @@
+"""Area growth that keeps false discoveries low: fragment votes bounded by colour and depth edges.
+
+The decoder's class map is right inside items but soft at their edges: its last stage works at
+a quarter of the resolution, so its class changes fall a few pixels off the items' true
+outlines, and every such pixel is a false discovery of the area that claims it. The image
+itself knows the outlines better: where one item ends, the colour changes (a different fabric)
+or the depth jumps (one item lies on another). So the cloth is cut into *fragments* — the
+connected parts (4-connectivity) of the cloth left once colour edges (:func:`colour_edges`)
+and depth steps (:func:`~graphcloth.segment.refine.depth_steps`) are taken out — and each
+fragment takes, at all its pixels, the class most of its confident pixels vote for, if that
+vote is clear (:func:`vote_fragments`); a fragment whose vote is split or thin stays 0 ("not
+sure"). A patterned fabric (checks, stripes) falls into several fragments, which all vote for
+its one look; the one-pixel colour edges between fragments of one class are then given that
+class, while edges between two classes and depth steps stay 0.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from robots.checks import ArgumentValueError, check_integer, check_number
+
+from .refine import depth_steps
+
+
+def colour_edges(rgb: np.ndarray, *, delta_e: float, blur_px: int = 1) -> np.ndarray:
+    """Pixels whose colour differs from a 4-neighbour's by more than ``delta_e`` (CIE Lab).
+
+    Parameters
+    ----------
+    rgb : (H, W, 3) uint8
+    delta_e : float > 0, CIE76 colour difference (L in 0..100)
+    blur_px : int >= 0, radius of the Gaussian that smooths the image first, pixels (melange
+        fabrics' pixel noise is no edge; 0 = none)
+
+    Returns
+    -------
+    (H, W) bool, True on both sides of every edge
+    """
+    rgb = np.asarray(rgb)
+    if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
+        raise ArgumentValueError(f"rgb must be (H, W, 3) uint8, got {rgb.dtype} {rgb.shape}")
+    check_number(delta_e, "delta_e", minimum=0.0, low_open=True)
+    check_integer(blur_px, "blur_px", minimum=0)
+    if blur_px:
+        rgb = cv2.GaussianBlur(rgb, (2 * blur_px + 1,) * 2, 0)
+    lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(np.float32)
+    lab[..., 0] *= 100.0 / 255.0
+    limit = np.float32(delta_e) ** 2
+    across = np.sum(np.diff(lab, axis=1) ** 2, axis=2) > limit
+    down = np.sum(np.diff(lab, axis=0) ** 2, axis=2) > limit
+    edges = np.zeros(rgb.shape[:2], dtype=bool)
+    edges[:, 1:] |= across
+    edges[:, :-1] |= across
+    edges[1:] |= down
+    edges[:-1] |= down
+    return edges
+
+
+def cloth_fragments(
+    rgb: np.ndarray,
+    depth: np.ndarray,
+    on_cloth: np.ndarray,
+    *,
+    step_m: float,
+    delta_e: float,
+    blur_px: int = 1,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Fragments of the cloth between colour edges and depth steps.
+
+    Parameters
+    ----------
+    rgb : (H, W, 3) uint8
+    depth : (H, W) float, metres
+    on_cloth : (H, W) bool, where cloth can be (e.g. :func:`~graphcloth.segment.refine.above_table`)
+    step_m : float > 0, metres (:func:`~graphcloth.segment.refine.depth_steps`)
+    delta_e, blur_px : see :func:`colour_edges`
+
+    Returns
+    -------
+    fragments : (H, W) int32, 0 = on an edge, a step or off the cloth; 1..F = fragments
+    steps : (H, W) bool, the depth steps (never filled later)
+    """
+    on_cloth = np.asarray(on_cloth, dtype=bool)
+    if on_cloth.shape != np.shape(depth) or on_cloth.shape != np.shape(rgb)[:2]:
+        raise ArgumentValueError(
+            f"rgb {np.shape(rgb)}, depth {np.shape(depth)} and on_cloth {on_cloth.shape} must match"
+        )
+    steps = depth_steps(depth, step_m=step_m)
+    free = on_cloth & ~steps & ~colour_edges(rgb, delta_e=delta_e, blur_px=blur_px)
+    _, fragments = cv2.connectedComponents(free.astype(np.uint8), connectivity=4)
+    return fragments.astype(np.int32), steps
+
+
+def vote_fragments(
+    classes: np.ndarray,
+    fragments: np.ndarray,
+    *,
+    purity: float,
+    support: float,
+    min_px: int = 1,
+) -> np.ndarray:
+    """Each fragment takes the class most of its claimed pixels hold, if the vote is clear.
+
+    Parameters
+    ----------
+    classes : (H, W) int >= 0, 0 = unclaimed (background or below the decoder's threshold)
+    fragments : (H, W) int >= 0, 0 = no fragment (never claimed)
+    purity : float in (0, 1], least share of a fragment's claimed pixels the winning class holds
+    support : float in [0, 1], least share of a fragment's pixels that are claimed
+    min_px : int >= 1, fragments smaller than this stay 0, pixels
+
+    Returns
+    -------
+    (H, W) int, the winning class on every fragment that has one, 0 elsewhere
+    """
+    classes, fragments = np.asarray(classes), np.asarray(fragments)
+    if classes.shape != fragments.shape or classes.ndim != 2:
+        raise ArgumentValueError(
+            f"classes {classes.shape} and fragments {fragments.shape} must be equal 2-D shapes"
+        )
+    if classes.min(initial=0) < 0 or fragments.min(initial=0) < 0:
+        raise ArgumentValueError("classes and fragments must be >= 0")
+    check_number(purity, "purity", minimum=0.0, maximum=1.0, low_open=True)
+    check_number(support, "support", minimum=0.0, maximum=1.0)
+    check_integer(min_px, "min_px", minimum=1)
+    n_classes = int(classes.max(initial=0)) + 1
+    n_fragments = int(fragments.max(initial=0)) + 1
+    counts = np.bincount(
+        (fragments.astype(np.int64) * n_classes + classes).ravel(),
+        minlength=n_fragments * n_classes,
+    ).reshape(n_fragments, n_classes)
+    size = counts.sum(axis=1)
+    claimed = counts[:, 1:].sum(axis=1)
+    best = np.zeros(n_fragments, dtype=np.int64)
+    top = np.zeros(n_fragments, dtype=np.int64)
+    if n_classes > 1:
+        best = counts[:, 1:].argmax(axis=1) + 1
+        top = counts[np.arange(n_fragments), best]
+    keep = (
+        (claimed > 0)
+        & (claimed >= support * size)
+        & (top >= purity * np.maximum(claimed, 1))
+        & (size >= min_px)
+    )
+    keep[0] = False
+    return np.where(keep, best, 0)[fragments]
+
+
+def close_edges(classes: np.ndarray, fillable: np.ndarray) -> np.ndarray:
+    """Give an unclaimed ``fillable`` pixel the class of its 3x3 neighbours when they all agree.
+
+    Pixels with no claimed neighbour, or neighbours of two classes, stay 0; so do pixels that
+    are not ``fillable`` (depth steps, the table). One pass: edges one or two pixels wide close.
+
+    Parameters
+    ----------
+    classes : (H, W) int >= 0
+    fillable : (H, W) bool
+
+    Returns
+    -------
+    (H, W) int
+    """
+    classes = np.asarray(classes)
+    fillable = np.asarray(fillable, dtype=bool)
+    if classes.shape != fillable.shape or classes.ndim != 2:
+        raise ArgumentValueError(
+            f"classes {classes.shape} and fillable {fillable.shape} must be equal 2-D shapes"
+        )
+    kernel = np.ones((3, 3), np.uint8)
+    as_float = classes.astype(np.float32)
+    high = cv2.dilate(as_float, kernel)
+    # unclaimed pixels count as the largest value in the minimum, so they never win it
+    low = cv2.erode(np.where(classes > 0, as_float, np.float32(np.inf)), kernel)
+    fill = (classes == 0) & fillable & (high > 0) & (high == low)
+    return np.where(fill, high.astype(classes.dtype), classes)

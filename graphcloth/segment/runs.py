@@ -1,0 +1,291 @@
+"""The segmentation experiment as trials: one per method, here or as Ray tasks.
+
+The encoder is pretrained once (or loaded) and written to the output folder; then each method
+is one :class:`~graphcloth.trials.Trial` (:func:`method_trial`): it reloads the scenes from
+their :class:`SceneSource`, trains on the training scenes less the tuning share (or takes up the
+model a previous run wrote), chooses its confidence threshold on the tuning scenes, scores the
+validation scenes and returns its row. A :class:`~graphcloth.trials.TrialRunner` runs them — in
+this process, or as Ray tasks whose workers see the output folder — and records each; a rerun
+skips the recorded ones (``fresh`` starts over). Each trial draws from its own seed and sets
+the same torch thread count, so the table is the same run serially or on Ray.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from robots.checks import ArgumentValueError, StateError, check_integer
+
+from .data import PileScene
+from .experiment import (
+    ExperimentSize,
+    Row,
+    _resumed,
+    evaluate,
+    markdown_table,
+    overlay_grid,
+    split_tuning,
+)
+
+METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
+
+
+@dataclass(frozen=True)
+class SceneSource:
+    """Where the scenes come from: a rendered pile dataset, or synthetic stand-in piles.
+
+    Attributes
+    ----------
+    data : str or None, a ``graphcloth dataset piles`` folder (None: synthetic piles)
+    train_scenes, val_scenes : int, at most this many scenes of each split (in index order)
+    seed : int, the synthetic piles' seed (unused with ``data``)
+    image_size : (width, height) of synthetic piles, pixels
+    """
+
+    data: str | None
+    train_scenes: int
+    val_scenes: int
+    seed: int = 0
+    image_size: tuple[int, int] = (320, 240)
+
+    def load(self) -> tuple[list[PileScene], list[PileScene]]:
+        """(training scenes, validation scenes)."""
+        from .data import load_piles
+        from .synthetic import synthetic_split
+
+        if self.data is not None:
+            return (
+                load_piles(self.data, split="train", limit=self.train_scenes),
+                load_piles(self.data, split="val", limit=self.val_scenes),
+            )
+        return synthetic_split(
+            self.train_scenes, self.val_scenes, rng=self.seed, image_size=self.image_size
+        )
+
+    def describe(self) -> str:
+        if self.data is not None:
+            return f"rendered piles {self.data}"
+        return "synthetic stand-in piles (2-D composited garments)"
+
+    def to_json(self) -> dict[str, Any]:
+        return {**asdict(self), "image_size": list(self.image_size)}
+
+    @classmethod
+    def from_json(cls, document: dict[str, Any]) -> SceneSource:
+        return cls(**{**document, "image_size": tuple(document["image_size"])})
+
+
+def _config(size: dict, working_size, roi, inference: dict):
+    from .methods import SegmenterConfig
+
+    return SegmenterConfig(
+        epochs=size["decoder_epochs"],
+        batch_size=size["batch_size"],
+        encoder_lr=size["encoder_lr"],
+        working_size=tuple(working_size),
+        roi=tuple(roi) if roi is not None else None,
+        **inference,
+    )
+
+
+def method_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
+    """Train (or take up), calibrate and score one method; the trial function.
+
+    ``config``: ``method``, ``scenes`` (a :class:`SceneSource` as JSON), ``size`` (an
+    :class:`~graphcloth.segment.experiment.ExperimentSize` as JSON), ``out``, ``encoder``
+    (the encoder file), ``working_size``, ``roi``, ``inference``, ``threads``.
+
+    Returns ``{"row": Row as JSON, "calibration": Calibration as JSON or None}``.
+    """
+    import torch
+
+    from .calibrate import calibrate
+    from .methods import FelzenszwalbSegmenter, train_pseudo_label_segmenter
+    from .pretrain import load_encoder
+    from .supervised import train_supervised_segmenter
+
+    torch.set_num_threads(int(config["threads"]))
+    name, out = config["method"], Path(config["out"])
+    size = ExperimentSize(**config["size"])
+    train, val = SceneSource.from_json(config["scenes"]).load()
+    fit, tune = split_tuning(train, size.tune_share)
+    if name == "felzenszwalb":
+        row, _ = evaluate(FelzenszwalbSegmenter(), val)
+        return {"row": asdict(row), "calibration": None}
+    settings = _config(config["size"], config["working_size"], config["roi"], config["inference"])
+    names = [scene.name for scene in fit]
+    path = out / f"{name}.safetensors"
+    model = _resumed(path, settings, names)
+    if model is None:
+        encoder = load_encoder(config["encoder"])
+        if name == "supervised":
+            model, _ = train_supervised_segmenter(
+                [s.rgb for s in fit], [s.instances for s in fit], encoder=encoder,
+                config=settings, rng=seed,
+            )  # fmt: skip
+        else:
+            model, _ = train_pseudo_label_segmenter(
+                [s.rgb for s in fit], [s.depth for s in fit], encoder=encoder,
+                weighted=name == "ours", config=settings, rng=seed,
+            )  # fmt: skip
+        model.save(path)
+        (out / f"{name}.json").write_text(json.dumps({"training_scenes": names}) + "\n")
+    calibration = None
+    if tune:
+        model, found = calibrate(model, tune, target_fdr=size.target_fdr)
+        calibration = asdict(found)
+        model.save(path)  # with the chosen threshold, for ``graphcloth segment --model``
+    row, _ = evaluate(model, val)
+    return {"row": asdict(row), "calibration": calibration}
+
+
+def _encoder(
+    fit: list[PileScene],
+    out: Path,
+    *,
+    size: ExperimentSize,
+    seed: int,
+    encoder_path: str | Path | None,
+    roi,
+    progress: bool,
+) -> Path:
+    """The encoder file the trials load: ``encoder_path``, or pretrained into ``out``."""
+    from .encoder import VIT_QUICK
+    from .methods import crop_roi
+    from .pretrain import PretrainConfig, load_encoder, pretrain_encoder, save_encoder
+
+    if encoder_path is not None:
+        load_encoder(encoder_path)  # refused here, not in every trial
+        return Path(encoder_path).resolve()
+    path = out / "encoder.safetensors"
+    if not path.is_file():
+        encoder, losses = pretrain_encoder(
+            [crop_roi(scene.rgb, roi) for scene in fit],
+            encoder_config=VIT_QUICK,
+            config=PretrainConfig(epochs=size.pretrain_epochs),
+            rng=seed,
+            progress=progress,
+        )
+        save_encoder(path, encoder, losses=losses)
+    return path.resolve()
+
+
+def segmentation_experiment(
+    source: SceneSource,
+    out: str | Path,
+    *,
+    size: ExperimentSize,
+    seed: int = 0,
+    encoder_path: str | Path | None = None,
+    working_size: tuple[int, int] = (320, 240),
+    roi: tuple[int, int, int, int] | None = None,
+    progress: bool = False,
+    inference: dict | None = None,
+    runner=None,
+) -> list[Row]:
+    """Train every method on the training scenes less its tuning share, calibrate, score on val.
+
+    Writes ``out/segmentation.json`` (``{"rows": [...], "calibration": {...}, "source",
+    "train_scenes", "tune_scenes", "val_scenes", "study"}``; each row has ``mfdr`` and
+    ``coverage``), ``out/segmentation.md``, ``out/overlays.png``, the encoder and the trained
+    models (``out/<method>.safetensors``, with the chosen threshold in their settings) and one
+    record per method in ``out/trials``.
+
+    Parameters
+    ----------
+    source : SceneSource
+    out : output folder (Ray workers must see it)
+    size : ExperimentSize
+    seed : int, the encoder's and every method's seed (one seed for all: a method's draws do
+        not depend on which other methods run, or in which order)
+    encoder_path : a pretrained encoder (safetensors or DINO checkpoint); None pretrains one
+    working_size, roi : see :class:`~graphcloth.segment.methods.SegmenterConfig`
+    inference : SegmenterConfig fields that act at inference only
+    runner : :class:`~graphcloth.trials.TrialRunner` (None: one after the other, here)
+    """
+    import torch
+
+    from graphcloth.io import write_image
+    from graphcloth.trials import Trial, TrialRunner
+
+    from .experiment import STUDY_MFDR, TRAINING_FIELDS
+    from .methods import FelzenszwalbSegmenter, NetworkSegmenter, crop_roi
+
+    inference = dict(inference or {})
+    clash = sorted(set(inference) & set(TRAINING_FIELDS))
+    if clash:
+        raise ArgumentValueError(f"inference settings may not change training, got {clash}")
+    # every setting is refused before the scenes and the encoder's minutes, not after
+    _config(asdict(size), working_size, roi, inference)
+    train, val = source.load()
+    if not train or not val:
+        raise ArgumentValueError(
+            f"need training and validation scenes, got {len(train)} and {len(val)}"
+        )
+    names = {scene.name for scene in train}
+    if any(scene.name in names for scene in val):
+        raise ArgumentValueError("a validation scene is also a training scene")
+    for scene in train + val:
+        crop_roi(scene.rgb, roi)  # refuses a box that leaves an image
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    runner = runner or TrialRunner(progress=progress)
+    if runner.fresh:
+        for name in ("encoder", *METHODS):
+            for suffix in (".safetensors", ".json"):
+                (out / f"{name}{suffix}").unlink(missing_ok=True)
+    fit, tune = split_tuning(train, size.tune_share)
+    seed = check_integer(seed, "seed", minimum=0)
+    encoder = _encoder(
+        fit, out, size=size, seed=seed, encoder_path=encoder_path, roi=roi,
+        progress=progress,
+    )  # fmt: skip
+    common = {
+        "scenes": source.to_json(),
+        "size": asdict(size),
+        "out": str(out.resolve()),
+        "encoder": str(encoder),
+        "working_size": list(working_size),
+        "roi": list(roi) if roi is not None else None,
+        "inference": inference,
+        "threads": torch.get_num_threads(),
+    }
+    trials = [Trial(key=name, seed=seed, config={"method": name, **common}) for name in METHODS]
+    run = runner.run(method_trial, trials, out)
+    failed = [f"{r.key}: {r.failure}" for r in run.failed]
+    if failed:
+        raise StateError(f"segmentation trials failed (rerun to retry them): {'; '.join(failed)}")
+    outcomes = run.outcomes
+    rows = [Row(**outcomes[name]["row"]) for name in METHODS]
+    calibrations = {n: outcomes[n]["calibration"] for n in METHODS if outcomes[n]["calibration"]}
+    document = {
+        "source": source.describe(),
+        "train_scenes": len(fit),
+        "tune_scenes": len(tune),
+        "val_scenes": len(val),
+        "tune_names": [scene.name for scene in tune],
+        "size": asdict(size),
+        "working_size": list(working_size),
+        "roi": list(roi) if roi is not None else None,
+        "inference": inference,
+        "study": STUDY_MFDR,
+        "calibration": calibrations,
+        "rows": [asdict(row) for row in rows],
+    }
+    (out / "segmentation.json").write_text(json.dumps(document, indent=2) + "\n")
+    table = markdown_table(rows, source=source.describe())
+    (out / "segmentation.md").write_text(table + "\n")
+    shown = val[: size.overlay_scenes]
+    labels = {}
+    for name in METHODS:
+        model = (
+            FelzenszwalbSegmenter()
+            if name == "felzenszwalb"
+            else NetworkSegmenter.load(out / f"{name}.safetensors")
+        )
+        labels[name] = [model.segment(scene.rgb, scene.depth).labels for scene in shown]
+    write_image(overlay_grid(shown, labels), out / "overlays.png")
+    return rows

@@ -1,0 +1,44 @@
+"""Area-confidence thresholds chosen on tuning scenes for a target mFDR."""
+
+import numpy as np
+import pytest
+
+from graphcloth.segment.calibrate import choose_min_confidence
+from graphcloth.segment.experiment import split_tuning
+from graphcloth.segment.interface import Segmentation
+
+
+def _scene() -> tuple[Segmentation, np.ndarray]:
+    """Three items; area 1 lies on item 1, area 2 spills over items 2 and 3 (FDR 0.5)."""
+    instances = np.zeros((20, 30), np.int32)
+    instances[:, :10], instances[:, 10:20], instances[:, 20:] = 1, 2, 3
+    labels = np.zeros_like(instances)
+    labels[:, :10] = 1
+    labels[:, 12:28] = 2
+    return Segmentation(labels, np.array([0.93, 0.71]), "t"), instances
+
+
+def test_the_threshold_drops_the_unsure_bad_area_for_a_strict_target():
+    found, instances = _scene()
+    strict = choose_min_confidence([found], [instances], target_fdr=0.005)
+    assert 0.71 < strict.min_confidence <= 0.93
+    assert strict.mfdr == 0.0 and strict.coverage == pytest.approx(1 / 3)
+    assert strict.uncalibrated_mfdr > 0.1
+    # a lax target keeps both areas: more coverage
+    lax = choose_min_confidence([found], [instances], target_fdr=0.5)
+    assert lax.min_confidence <= 0.71 and lax.coverage > strict.coverage
+
+
+def test_no_area_meets_the_target_then_nothing_is_kept():
+    found, instances = _scene()
+    bad = Segmentation((found.labels == 2).astype(np.int32), np.array([0.71]), "t")
+    chosen = choose_min_confidence([bad], [instances], target_fdr=0.0)
+    assert chosen.coverage == 0.0 and chosen.mfdr == 0.0 and chosen.min_confidence > 0.71
+
+
+def test_the_tuning_scenes_are_the_last_training_scenes_and_one_is_left_to_train():
+    scenes = list(range(36))
+    fit, tune = split_tuning(scenes, 0.28)
+    assert fit == list(range(26)) and tune == list(range(26, 36))
+    assert split_tuning([0, 1], 0.9) == ([0], [1])
+    assert split_tuning(scenes, 0.0) == (scenes, [])

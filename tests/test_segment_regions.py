@@ -1,0 +1,88 @@
+"""Fragment votes bounded by colour edges and depth steps (graphcloth.segment.regions)."""
+
+import numpy as np
+import pytest
+
+from graphcloth.segment.interface import relabel_areas
+from graphcloth.segment.metrics import score_image
+from graphcloth.segment.refine import split_areas
+from graphcloth.segment.regions import close_edges, cloth_fragments, colour_edges, vote_fragments
+
+
+def _two_items_touching() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A red item (left) and a blue one (right) touching at one height, on a grey table."""
+    rgb = np.full((40, 60, 3), 128, np.uint8)
+    instances = np.zeros((40, 60), np.int32)
+    rgb[5:35, 5:30] = (200, 40, 40)
+    instances[5:35, 5:30] = 1
+    rgb[5:35, 30:55] = (40, 40, 200)
+    instances[5:35, 30:55] = 2
+    depth = np.where(instances > 0, 0.93, 0.95)
+    return rgb, depth, instances
+
+
+def test_colour_edges_lie_on_both_sides_of_a_colour_change_only():
+    rgb, _, _ = _two_items_touching()
+    edges = colour_edges(rgb, delta_e=10.0)
+    assert edges[20, 29] and edges[20, 30]
+    assert not edges[20, 15] and not edges[20, 45]
+    # a change smaller than the threshold is no edge
+    faint = np.full((20, 20, 3), 128, np.uint8)
+    faint[:, 10:] += 12  # about 4.5 L units
+    assert not colour_edges(faint, delta_e=10.0).any()
+    assert colour_edges(faint, delta_e=2.0)[:, 9:11].all()
+    with pytest.raises(ValueError, match="delta_e"):
+        colour_edges(rgb, delta_e=0.0)
+
+
+def test_votes_snap_a_blurred_class_map_to_the_items_outlines():
+    rgb, depth, instances = _two_items_touching()
+    on_cloth = instances > 0
+    # The decoder's class change falls 3 px right of the true outline, and it spills 2 px
+    # onto the table: every such pixel is a false discovery before the vote.
+    classes = np.zeros(instances.shape, np.int32)
+    classes[3:37, 3:33] = 1
+    classes[3:37, 33:57] = 2
+    before = score_image(
+        relabel_areas(classes, np.ones(classes.shape), min_area=1, method="t").labels, instances
+    )
+    assert max(s.fdr for s in before.items) > 0.05
+    fragments, steps = cloth_fragments(rgb, depth, on_cloth, step_m=0.004, delta_e=10.0)
+    voted = vote_fragments(np.where(on_cloth, classes, 0), fragments, purity=0.8, support=0.3)
+    voted = close_edges(voted, on_cloth & ~steps)
+    areas = relabel_areas(split_areas(voted, depth, margin_px=1), np.ones(classes.shape),
+                          min_area=1, method="t")  # fmt: skip
+    after = score_image(areas.labels, instances)
+    assert all(s.fdr == 0.0 for s in after.items)
+    # everything farther than the bands (edge, step and 1-px margin: 3 px) from an outline
+    for item in after.items:
+        area = areas.labels == item.area
+        inner = np.zeros_like(area)
+        inner[8:32] = (instances[8:32] == item.item) & (
+            np.abs(np.arange(60) - (17 if item.item == 1 else 42))[None] <= 9
+        )
+        assert area[inner].all()
+
+
+def test_a_split_or_thin_vote_leaves_the_fragment_unclaimed():
+    fragments = np.zeros((10, 10), np.int32)
+    fragments[:, :5], fragments[:, 5:] = 1, 2
+    classes = np.zeros((10, 10), np.int32)
+    classes[:5, :5], classes[5:, :5] = 3, 4  # fragment 1: half 3, half 4
+    classes[:2, 5:] = 3  # fragment 2: 20 % claimed
+    out = vote_fragments(classes, fragments, purity=0.8, support=0.3)
+    assert not out.any()
+    out = vote_fragments(classes, fragments, purity=0.5, support=0.1)
+    assert (out[:, 5:] == 3).all() and (out[:, :5] > 0).all()
+    assert (vote_fragments(classes, fragments, purity=0.5, support=0.1, min_px=60) == 0).all()
+
+
+def test_close_edges_fills_one_class_gaps_and_not_two_class_ones():
+    classes = np.zeros((9, 12), np.int32)
+    classes[:, :4], classes[:, 5:8] = 2, 2  # a 1-px gap inside class 2 (column 4)
+    classes[:, 9:] = 5  # and one between class 2 and class 5 (column 8)
+    fillable = np.ones(classes.shape, bool)
+    out = close_edges(classes, fillable)
+    assert (out[:, 4] == 2).all() and (out[:, 8] == 0).all()
+    fillable[:, 4] = False  # a depth step is never filled
+    assert (close_edges(classes, fillable)[:, 4] == 0).all()
