@@ -92,13 +92,15 @@ def main(argv: list[str] | None = None) -> int:
         print(f"ratio ours / felzenszwalb ({label}, median): {ratio:.2f}")
     verdict = "PASS" if np.median(ours_ms[1]) <= 200.0 else "short"
     print(f"goal <= 200 ms per 640x480 frame (CPU time, median): {verdict}")
-    found = [felzenszwalb.segment(frame) for frame in frames]
-    graphs_ms = []
+    found = [ours.segment(*pair) for pair in pairs]
+    wall, cpu = [], []
     for scene, segmentation in zip(scenes, found, strict=True):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         areas = area_graphs(segmentation, scene.depth)
-        graphs_ms.append((time.perf_counter() - start) * 1e3 / max(len(areas), 1))
-    print(_line("graphs per area", np.asarray(graphs_ms)))
+        per_area = 1e3 / max(len(areas), 1)
+        wall.append((time.perf_counter() - start) * per_area)
+        cpu.append((time.process_time() - start_cpu) * per_area)
+    print(_line("graphs per area (ours' areas)", (np.asarray(wall), np.asarray(cpu))))
     return 0
 
 

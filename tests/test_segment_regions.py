@@ -86,3 +86,21 @@ def test_close_edges_fills_one_class_gaps_and_not_two_class_ones():
     assert (out[:, 4] == 2).all() and (out[:, 8] == 0).all()
     fillable[:, 4] = False  # a depth step is never filled
     assert (close_edges(classes, fillable)[:, 4] == 0).all()
+
+
+def test_fragment_areas_part_items_that_one_class_covers():
+    from graphcloth.segment.methods import SegmenterConfig, vote_areas
+
+    rgb, depth, instances = _two_items_touching()
+    on_cloth = instances > 0
+    collapsed = np.where(on_cloth, 1, 0)  # a decoder that calls all cloth one class
+    by_class = SegmenterConfig(fragment_delta_e=10.0, margin_px=0)
+    merged = vote_areas(collapsed, rgb, depth, on_cloth, by_class)
+    one = score_image(relabel_areas(merged, np.ones(merged.shape), min_area=1, method="t").labels,
+                      instances)  # fmt: skip
+    assert max(s.fdr for s in one.items) > 0.4  # one area over both items
+    own = SegmenterConfig(fragment_delta_e=10.0, margin_px=0, fragment_areas=True)
+    parted = vote_areas(collapsed, rgb, depth, on_cloth, own)
+    two = score_image(relabel_areas(parted, np.ones(parted.shape), min_area=1, method="t").labels,
+                      instances)  # fmt: skip
+    assert all(s.fdr == 0.0 and s.coverage > 0.8 for s in two.items)

@@ -108,6 +108,12 @@ class SegmenterConfig:
     fragment_purity : float in (0, 1], least share of a fragment's claimed pixels its class holds
     fragment_support : float in [0, 1], least share of a fragment's pixels claimed
     fragment_min_px : int >= 1, smaller fragments are not claimed, input pixels
+    fragment_areas : bool
+        With fragment votes: every fragment whose pixels are cloth (share >=
+        ``fragment_support`` with cloth probability >= ``threshold``) is an area of its own,
+        and an area's confidence is its mean cloth probability (the summed probability of the
+        cloth classes): the classes decide what is cloth, the image's edges where items end.
+        For a decoder whose classes do not follow the items' looks
     fragment_join_steps : bool
         With fragment votes: one class's fragments on both sides of a depth step join into
         one area (an item folded over itself stays whole, but two items of one look lying on
@@ -136,6 +142,7 @@ class SegmenterConfig:
     fragment_purity: float = 0.9
     fragment_support: float = 0.3
     fragment_min_px: int = 4
+    fragment_areas: bool = False
     fragment_join_steps: bool = False
 
     def __post_init__(self) -> None:
@@ -172,6 +179,8 @@ class SegmenterConfig:
         )
         check_number(self.fragment_support, "fragment_support", minimum=0.0, maximum=1.0)
         check_integer(self.fragment_min_px, "fragment_min_px", minimum=1)
+        if not isinstance(self.fragment_areas, bool):
+            raise ArgumentTypeError(f"fragment_areas must be a bool, got {self.fragment_areas!r}")
         if not isinstance(self.fragment_join_steps, bool):
             raise ArgumentTypeError(
                 f"fragment_join_steps must be a bool, got {self.fragment_join_steps!r}"
@@ -237,9 +246,15 @@ class NetworkSegmenter(nn.Module):
         )
         self.eval()
         logits = self(normalise_images(torch.from_numpy(small)[None]))[0]
-        probability, classes = torch.softmax(logits, dim=0).max(dim=0)
+        softmax = torch.softmax(logits, dim=0)
+        probability, classes = softmax.max(dim=0)
         probability, classes = probability.numpy(), classes.numpy()
         claimed = self.area_classes[classes] & (probability >= config.threshold)
+        if config.fragment_areas:
+            # what is cloth, whichever cloth class: the areas come from the fragments
+            probability = softmax[torch.from_numpy(self.area_classes)].sum(dim=0).numpy()
+            claimed = probability >= config.threshold
+            classes = np.zeros_like(classes)
         x, y, w, h = config.roi or (0, 0, width, height)
         areas = cv2.resize(
             np.where(claimed, classes + 1, 0).astype(np.int32),
@@ -369,6 +384,9 @@ def vote_areas(
         delta_e=float(config.fragment_delta_e),
         blur_px=config.fragment_blur_px,
     )
+    if config.fragment_areas:
+        # one class per fragment: the vote keeps the fragments that are cloth
+        classes = np.where((classes > 0) & (fragments > 0), fragments, 0)
     voted = vote_fragments(
         np.where(on_cloth, classes, 0),
         fragments,
@@ -376,6 +394,8 @@ def vote_areas(
         support=config.fragment_support,
         min_px=config.fragment_min_px,
     )
+    if config.fragment_areas:
+        return voted
     return close_edges(voted, on_cloth if config.fragment_join_steps else on_cloth & ~steps)
 
 

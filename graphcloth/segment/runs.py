@@ -32,6 +32,13 @@ from .experiment import (
 
 METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 
+#: How every network method's classes become areas in the table, chosen on the tuning scenes
+#: of the quick rendered piles (``dataset piles --scenes 60 --seed 0``: training scenes 26-35,
+#: never the validation scenes): the decoder's classes did not follow the items' looks (a few
+#: classes cover most cloth), so each fragment between colour edges (Delta E 6) and depth steps
+#: that the decoder calls cloth is an area, with no extra margin.
+AREA_SETTINGS = {"fragment_delta_e": 6.0, "fragment_areas": True, "margin_px": 0}
+
 
 @dataclass(frozen=True)
 class SceneSource:
@@ -203,7 +210,7 @@ def segmentation_experiment(
         not depend on which other methods run, or in which order)
     encoder_path : a pretrained encoder (safetensors or DINO checkpoint); None pretrains one
     working_size, roi : see :class:`~graphcloth.segment.methods.SegmenterConfig`
-    inference : SegmenterConfig fields that act at inference only
+    inference : SegmenterConfig fields that act at inference only (None: :data:`AREA_SETTINGS`)
     runner : :class:`~graphcloth.trials.TrialRunner` (None: one after the other, here)
     """
     import torch
@@ -214,7 +221,7 @@ def segmentation_experiment(
     from .experiment import STUDY_MFDR, TRAINING_FIELDS
     from .methods import FelzenszwalbSegmenter, NetworkSegmenter, crop_roi
 
-    inference = dict(inference or {})
+    inference = dict(AREA_SETTINGS if inference is None else inference)
     clash = sorted(set(inference) & set(TRAINING_FIELDS))
     if clash:
         raise ArgumentValueError(f"inference settings may not change training, got {clash}")
