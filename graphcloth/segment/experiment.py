@@ -9,9 +9,11 @@ JSON (``mfdr`` and ``coverage`` per method, the calibration per method) beside t
 figures (real photographs of real piles, their protocol; ours are simulated or synthetic
 scenes), with a PNG of every method's areas on the same validation scenes.
 
-Trained models are written to the output folder as they are made, and a later run into the same
-folder takes them up again (resume) when they were trained with the same settings; ``fresh``
-removes them first.
+This module holds the pieces (sizes, rows, scoring, the tuning split, taking a saved model up
+again, the table and the overlays); :mod:`graphcloth.segment.runs` runs the experiment, one
+trial per method. Trained models are written to the output folder as they are made, and a later
+run into the same folder takes them up again (resume) when they were trained with the same
+settings on the same scenes; ``fresh`` removes them first.
 """
 
 from __future__ import annotations

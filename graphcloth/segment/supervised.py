@@ -16,10 +16,8 @@ from robots.checks import ArgumentValueError, as_generator
 
 from .decoder import Decoder
 from .encoder import PatchEncoder
-from .methods import NetworkSegmenter, SegmenterConfig, _fit, _resize_all, crop_roi
-
-#: the settings ``train_supervised_segmenter`` trains with unless told
-DEFAULT_CONFIG = SegmenterConfig()
+from .methods import NetworkSegmenter, _fit, _resize_all, crop_roi
+from .settings import DEFAULT_CONFIG, SegmenterConfig
 
 
 def supervised_targets(instances: np.ndarray, boundary_px: int) -> np.ndarray:

@@ -1,0 +1,135 @@
+"""The settings of the network segmenters: training, and how classes become areas."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from robots.checks import ArgumentTypeError, ArgumentValueError, check_integer, check_number
+
+
+@dataclass(frozen=True)
+class SegmenterConfig:
+    """Training and inference settings of the network methods.
+
+    Attributes
+    ----------
+    clusters : int, k-means clusters K (pseudo-label classes)
+    epochs : int, decoder training epochs (the study: 50)
+    batch_size : int (the study: 16)
+    decoder_lr, encoder_lr : float, Adam learning rates (the study: 0.01 and 1e-4); an
+        ``encoder_lr`` of 0 freezes the encoder (its features are then computed once: quick
+        runs on 2 CPU cores, 5 times faster per step)
+    working_size : (width, height), pixels, multiples of 16; images (or their ``roi``) are
+        resized to it
+    roi : (x, y, width, height) or None
+        The workspace: only this box of the input (pixels) is segmented, the rest is 0. A
+        fixed camera over a fixed table makes it a setting of the workcell, not of a scene.
+    threshold : float in [0, 1), least class probability for a pixel to be claimed (0.5: on
+        the training piles, with the depth-step bands, 0.8 lost a quarter of the coverage for
+        half a point of mFDR)
+    min_area : float in [0, 1), least area as a share of the image's pixels
+    table_tolerance : float, metres
+        (see :func:`~graphcloth.segment.pseudo_labels.background_clusters`)
+    boundary_px : int, width of the supervised model's item-boundary class, working pixels
+    depth_step_m : float >= 0, metres; with a depth image, areas are cut where neighbouring
+        pixels' depths differ by more than this (layered items; 0 = no depth splitting), see
+        :func:`~graphcloth.segment.refine.split_areas`
+    margin_px : int >= 0, band left at 0 along class changes and depth steps, input pixels
+    min_confidence : float in [0, 1], least mean certainty of a kept area
+    drop_table : bool, with a depth image, pixels within ``table_tolerance`` of the table's
+        depth (or beyond it) are not claimed
+    fill_purity : float in (0, 1] or None
+        With a depth image: a cloth region without depth steps inside takes, at all its
+        pixels, the class of at least this share of its claimed pixels, if at least
+        ``fill_support`` of it is claimed (:func:`~graphcloth.segment.refine.fill_depth_regions`;
+        None = no filling)
+    fill_support : float in [0, 1]
+    fragment_delta_e : float > 0 or None
+        With a depth image: the cloth is cut into fragments at colour edges (CIE Lab Delta E
+        above this between neighbours) and depth steps, and each fragment takes the class its
+        claimed pixels vote for (:mod:`graphcloth.segment.regions`; None = no voting)
+    fragment_blur_px : int >= 0, Gaussian radius before the colour edges, input pixels
+    fragment_purity : float in (0, 1], least share of a fragment's claimed pixels its class holds
+    fragment_support : float in [0, 1], least share of a fragment's pixels claimed
+    fragment_min_px : int >= 1, smaller fragments are not claimed, input pixels
+    fragment_areas : bool
+        With fragment votes: every fragment whose pixels are cloth (share >=
+        ``fragment_support`` with cloth probability >= ``threshold``) is an area of its own,
+        and an area's confidence is its mean cloth probability (the summed probability of the
+        cloth classes): the classes decide what is cloth, the image's edges where items end.
+        For a decoder whose classes do not follow the items' looks
+    fragment_join_steps : bool
+        With fragment votes: one class's fragments on both sides of a depth step join into
+        one area (an item folded over itself stays whole, but two items of one look lying on
+        each other merge); False keeps every depth step as a cut
+    """
+
+    clusters: int = 24
+    epochs: int = 50
+    batch_size: int = 16
+    decoder_lr: float = 0.01
+    encoder_lr: float = 1e-4
+    working_size: tuple[int, int] = (320, 240)
+    roi: tuple[int, int, int, int] | None = None
+    threshold: float = 0.5
+    min_area: float = 0.002
+    table_tolerance: float = 0.004
+    boundary_px: int = 2
+    depth_step_m: float = 0.004
+    margin_px: int = 1
+    min_confidence: float = 0.0
+    drop_table: bool = True
+    fill_purity: float | None = None
+    fill_support: float = 0.3
+    fragment_delta_e: float | None = None
+    fragment_blur_px: int = 0
+    fragment_purity: float = 0.9
+    fragment_support: float = 0.3
+    fragment_min_px: int = 4
+    fragment_areas: bool = False
+    fragment_join_steps: bool = False
+
+    def __post_init__(self) -> None:
+        if any(s % 16 or not 32 <= s <= 4096 for s in self.working_size):
+            raise ArgumentValueError(
+                f"working_size must be multiples of 16 in [32, 4096], got {self.working_size}"
+            )
+        if self.roi is not None and (len(self.roi) != 4 or min(self.roi[2:]) < 16):
+            raise ArgumentValueError(
+                f"roi must be (x, y, width >= 16, height >= 16), got {self.roi}"
+            )
+        if not 0.0 <= self.threshold < 1.0:
+            raise ArgumentValueError(f"threshold must be in [0, 1), got {self.threshold}")
+        if not 0.0 <= self.min_area < 1.0:
+            raise ArgumentValueError(f"min_area must be in [0, 1), got {self.min_area}")
+        if self.depth_step_m < 0 or self.margin_px < 0:
+            raise ArgumentValueError(
+                f"depth_step_m and margin_px must be >= 0, got {self.depth_step_m}, "
+                f"{self.margin_px}"
+            )
+        if not 0.0 <= self.min_confidence <= 1.0:
+            raise ArgumentValueError(f"min_confidence must be in [0, 1], got {self.min_confidence}")
+        if self.fill_purity is not None and not 0.0 < self.fill_purity <= 1.0:
+            raise ArgumentValueError(
+                f"fill_purity must be in (0, 1] or None, got {self.fill_purity}"
+            )
+        if not 0.0 <= self.fill_support <= 1.0:
+            raise ArgumentValueError(f"fill_support must be in [0, 1], got {self.fill_support}")
+        if self.fragment_delta_e is not None:
+            check_number(self.fragment_delta_e, "fragment_delta_e", minimum=0.0, low_open=True)
+        check_integer(self.fragment_blur_px, "fragment_blur_px", minimum=0)
+        check_number(
+            self.fragment_purity, "fragment_purity", minimum=0.0, maximum=1.0, low_open=True
+        )
+        check_number(self.fragment_support, "fragment_support", minimum=0.0, maximum=1.0)
+        check_integer(self.fragment_min_px, "fragment_min_px", minimum=1)
+        if not isinstance(self.fragment_areas, bool):
+            raise ArgumentTypeError(f"fragment_areas must be a bool, got {self.fragment_areas!r}")
+        if not isinstance(self.fragment_join_steps, bool):
+            raise ArgumentTypeError(
+                f"fragment_join_steps must be a bool, got {self.fragment_join_steps!r}"
+            )
+
+
+#: the settings the training functions use unless told
+DEFAULT_CONFIG = SegmenterConfig()
