@@ -1,4 +1,9 @@
-"""The segmentation experiment as one trial per method: resume, fresh, and Ray = serial."""
+"""The segmentation experiment as one trial per method: resume, fresh, and Ray = serial.
+
+Each test runs the whole experiment (encoder pretraining, three decoders, calibration, scoring)
+on tiny synthetic piles, twice or more, and the Ray test starts a local Ray: about 35 s of CPU
+each, longer than the 20 s a test is given without a reason; this is the reason.
+"""
 
 import json
 
