@@ -1,9 +1,13 @@
 """Image -> mask -> skeleton graph -> fold plan on 640x480 images, against skeletonize + skan.
 
 For synthetic garments of every category at 640x480 (width x height) this times each stage of
-our path (median and p90, ms), and, on the same masks, scikit-image's ``skeletonize`` followed
-by skan's ``Skeleton`` + ``summarize`` -- the usual skeleton-graph route -- and prints the
-ratio. Faithfulness of both graphs is measured the same way: the share of the garment's
+two paths (median and p90, ms of thread CPU time, one thread): the whole photograph path
+with orientation and category found (:func:`graphcloth.planning.fold_plan_from_image` with no
+options: the photograph mask, the frame, the plan in that frame), and the plain path with up
+and category given (the plain mask, the skeleton, :func:`planners.task.fold_plan`); and, on
+the same masks, scikit-image's ``skeletonize`` followed by skan's ``Skeleton`` +
+``summarize`` -- the usual skeleton-graph route -- and prints both ratios. Faithfulness of
+both graphs is measured the same way: the share of the garment's
 extremity keypoints (sleeve ends, hem corners, leg ends, toe) with a leaf within 15% of the
 square root of the garment area, and the number of leaves near no keypoint at all (spurs).
 
@@ -22,12 +26,17 @@ import time
 import numpy as np
 import skan
 from skimage.morphology import skeletonize
+from threadpoolctl import threadpool_limits
 
+from graphcloth.category import load_classifier
+from graphcloth.framed_fold import plan_in_frame
 from graphcloth.garments import CATEGORIES, sample_garment
-from graphcloth.graphs import contour_graph, leaves
+from graphcloth.graphs import GraphError, contour_graph, leaves
 from graphcloth.masks import garment_mask
-from graphcloth.planning import fold_skeleton
-from planners.task import flatten_error, flatten_plan, fold_plan
+from graphcloth.orientation import estimate_frame
+from graphcloth.photo_mask import estimate_garment_mask
+from graphcloth.planning import fold_plan_from_image, fold_skeleton
+from planners.task import PlanError, flatten_error, flatten_plan, fold_plan
 
 EXTREMITIES = ("sleeve_end", "hem_", "leg_end", "toe")
 
@@ -38,9 +47,10 @@ def _stats(samples: list[float]) -> str:
 
 
 def _timed(function, *args, **kwargs):
-    start = time.perf_counter()
+    # Thread CPU time: the machine is shared, and every stage runs on this one thread.
+    start = time.thread_time()
     result = function(*args, **kwargs)
-    return result, time.perf_counter() - start
+    return result, time.thread_time() - start
 
 
 def _faithfulness(tips: np.ndarray, keypoints: dict[str, np.ndarray], radius: float):
@@ -58,23 +68,50 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="2 garments per category")
     args = parser.parse_args(argv)
-    seeds = range(2 if args.quick else 8)
+    with threadpool_limits(1):
+        return _main(range(2 if args.quick else 8))
+
+
+def _main(seeds: range) -> int:
+    found = {
+        "photograph mask": [],
+        "frame (up, category)": [],
+        "plan in the frame": [],
+        "whole path (fold_plan_from_image)": [],
+    }
     stages = {"mask": [], "skeleton graph": [], "fold plan": [], "whole path": []}
     peer = {"skeletonize": [], "skan Skeleton + summarize": [], "skeletonize + skan": []}
     ours_fit = np.zeros(3, int)
     peer_fit = np.zeros(3, int)
+    classifier = load_classifier()
+    right_category = failed = 0
     for category in CATEGORIES:
         for seed in seeds:
             garment = sample_garment(category, rng=seed, image_size=(640, 480))
             for _ in range(2):  # the first pass warms caches; keep the second
+                estimate, t_photo = _timed(estimate_garment_mask, garment.image)
+                frame, t_frame = _timed(estimate_frame, estimate.mask, classifier=classifier)
+                up, found_category = frame.orientation.up, frame.category.category
+                try:
+                    _, t_framed = _timed(plan_in_frame, estimate.mask, found_category, up)
+                    _, t_whole = _timed(
+                        fold_plan_from_image, garment.image, accept_doubtful_mask=True
+                    )
+                except (PlanError, GraphError):
+                    t_framed = t_whole = float("nan")
                 mask, t_mask = _timed(garment_mask, garment.image)
                 skeleton, t_skel = _timed(fold_skeleton, mask, category=category)
                 _, t_plan = _timed(fold_plan, skeleton)
                 thin, t_thin = _timed(skeletonize, mask)
-                start = time.perf_counter()
+                start = time.thread_time()
                 graph = skan.Skeleton(thin)
                 skan.summarize(graph, separator="_")
-                t_skan = time.perf_counter() - start
+                t_skan = time.thread_time() - start
+            right_category += found_category == category
+            failed += bool(np.isnan(t_whole))
+            for name, t in zip(found, (t_photo, t_frame, t_framed, t_whole), strict=True):
+                if not np.isnan(t):
+                    found[name].append(t)
             timings = (t_mask, t_skel, t_plan, t_mask + t_skel + t_plan)
             for name, t in zip(stages, timings, strict=True):
                 stages[name].append(t)
@@ -87,15 +124,28 @@ def main(argv: list[str] | None = None) -> int:
             ours_fit += _faithfulness(ours, garment.keypoints, radius)
             peer_fit += _faithfulness(ends, garment.keypoints, radius)
     n = len(stages["mask"])
-    print(f"{n} garments ({len(CATEGORIES)} categories), 640x480 images")
-    print("ours:")
+    print(f"{n} garments ({len(CATEGORIES)} categories), 640x480 images, thread CPU time")
+    print(
+        f"ours, orientation and category found ({right_category}/{n} categories right,"
+        f" {failed} without a plan):"
+    )
+    for name, samples in found.items():
+        print(f"  {name:36s} {_stats(samples)}")
+    print("ours, up and category given:")
     for name, samples in stages.items():
-        print(f"  {name:28s} {_stats(samples)}")
-    print("peer (same masks):")
+        print(f"  {name:36s} {_stats(samples)}")
+    print("peer (on the plain masks):")
     for name, samples in peer.items():
-        print(f"  {name:28s} {_stats(samples)}")
-    ratio = np.median(peer["skeletonize + skan"]) / np.median(stages["whole path"])
-    print(f"ratio: skeletonize + skan alone / our whole image -> fold plan path = {ratio:.1f}x")
+        print(f"  {name:36s} {_stats(samples)}")
+    reference = np.median(peer["skeletonize + skan"])
+    whole = np.median(found["whole path (fold_plan_from_image)"])
+    print(
+        f"ratio: skeletonize + skan alone / our whole path, frame found = {reference / whole:.1f}x"
+    )
+    given = np.median(stages["whole path"])
+    print(
+        f"ratio: skeletonize + skan alone / our whole path, frame given = {reference / given:.1f}x"
+    )
     for label, fit in (("ours", ours_fit), ("skeletonize + skan", peer_fit)):
         print(
             f"faithfulness {label:20s} extremities with a leaf {fit[0]}/{fit[1]}"
@@ -115,9 +165,9 @@ def bench_flatten(seeds: range) -> None:
                 for s in (seed, seed + 100)
             ]
             for _ in range(2):  # the first pass warms caches; keep the second
-                start = time.perf_counter()
+                start = time.thread_time()
                 current, target = (contour_graph(m, n_nodes=64) for m in masks)
-                t_graphs = time.perf_counter() - start
+                t_graphs = time.thread_time() - start
                 _, t_error = _timed(flatten_error, current, target)
                 _, t_warp = _timed(flatten_plan, current, target, max_steps=3)
                 _, t_shift = _timed(flatten_plan, current, target, max_steps=3, match="shift")

@@ -121,6 +121,9 @@ def load_classifier(path: str | Path | None = None) -> MaskClassifier:
         n_layers = sum(1 for key in handle.keys() if key.startswith("weight_"))
         weights = tuple(handle.get_tensor(f"weight_{i}") for i in range(n_layers))
         biases = tuple(handle.get_tensor(f"bias_{i}") for i in range(n_layers))
+    # Weights this small are denormal floats, which slow matrix products many times over
+    # and change no probability: flush them to zero.
+    weights = tuple(np.where(np.abs(w) < 1e-30, np.float32(0.0), w) for w in weights)
     categories = tuple(metadata["categories"].split(","))
     if weights[-1].shape[1] != len(categories) * _TURNS:
         raise ArgumentValueError(
@@ -151,13 +154,13 @@ def training_views(
         quarter turns (15-75 degrees off any).
     """
     from graphcloth.garments.shape import as_generator
-    from graphcloth.garments.states import sample_lying_garment
+    from graphcloth.garments.states import sample_lying_garment, state_applies
     from graphcloth.orientation import canonical_view
 
     rng = as_generator(rng)
     views, labels = [], []
     for index, category in enumerate(categories):
-        usable = [s for s in states if s != "sleeve_under" or "sleeve" in category]
+        usable = [s for s in states if state_applies(category, s)]
         for _ in range(n_per_category):
             state = usable[int(rng.integers(len(usable)))]
             lying = sample_lying_garment(category, rng=rng, state=state)

@@ -17,7 +17,7 @@ import numpy as np
 
 from graphcloth.category import MaskClassifier, load_classifier
 from graphcloth.framed_fold import plan_in_frame
-from graphcloth.garments.states import STATES, sample_lying_garment
+from graphcloth.garments.states import STATES, sample_lying_garment, state_applies
 from graphcloth.garments.towel import TOWEL
 from graphcloth.graphs import GraphError
 from graphcloth.masks import MaskError
@@ -136,7 +136,8 @@ def evaluate_frames(
     Returns
     -------
     list of FrameFigures
-        One per category and state (``sleeve_under`` for sleeved categories only).
+        One per category and state that applies to it
+        (:func:`graphcloth.garments.states.state_applies`).
     """
     unknown = set(categories) - set(PICK_KEYPOINTS)
     if unknown:
@@ -147,8 +148,8 @@ def evaluate_frames(
     rows = []
     for state in states:
         for category in categories:
-            if state == "sleeve_under" and "sleeve" not in category:
-                continue  # nothing to fold under
+            if not state_applies(category, state):
+                continue  # a towel has no sleeve, trousers no hood
             right, errors, top1, doubtful, folded, failed = [], [], [], [], [], 0
             for seed in seeds:
                 lying = sample_lying_garment(category, rng=seed, state=state)

@@ -61,6 +61,18 @@ def _rotation(up: tuple[float, float]) -> np.ndarray:
     return np.array([[-uy, ux], [-ux, -uy]])
 
 
+def _boundary(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """The mask's boundary pixels (K, 2) (x, y) float64 (every contour, holes' too: the
+    garment pixels nearest anything off the garment), its centroid (2,) and the square root
+    of its area (pixels). Far fewer points than the mask's pixels, for nearest-pixel and
+    extreme-pixel searches."""
+    contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_LIST, cv2.CHAIN_APPROX_NONE)
+    boundary = np.concatenate([c[:, 0] for c in contours]).astype(np.float64)
+    moments = cv2.moments(mask.view(np.uint8), binaryImage=True)
+    centre = np.array([moments["m10"], moments["m01"]]) / moments["m00"]
+    return boundary, centre, float(np.sqrt(moments["m00"]))
+
+
 def _add_leaf(graph: nx.Graph, xy: np.ndarray) -> int:
     """Join a new leaf at ``xy`` (pixels) to the nearest node by a straight edge."""
     nodes = list(graph.nodes)
@@ -140,17 +152,8 @@ def with_mirrored_leaves(
     """
     missing = check_number(missing, "missing", minimum=0.0, low_open=True)
     near = check_number(near, "near", minimum=0.0, low_open=True)
-    ys, xs = np.nonzero(mask)
-    pixels = np.column_stack([xs, ys]).astype(np.float64)
-    centre = pixels.mean(axis=0)
-    size = float(np.sqrt(len(pixels)))
+    boundary, centre, size = _boundary(mask)
     rotation = _rotation(_mirror_axis(mask, up, centre))
-    # Distance (pixels) from each background pixel to the garment, and its nearest pixel.
-    off, nearest = cv2.distanceTransformWithLabels(
-        (~mask).astype(np.uint8), cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
-    )
-    label_xy = np.zeros((int(nearest.max()) + 1, 2))
-    label_xy[nearest[mask]] = pixels
     height, width = mask.shape
     flip = np.array([-1.0, 1.0])
     graph = skeleton.copy()
@@ -161,12 +164,14 @@ def with_mirrored_leaves(
         image = centre + rotation.T @ (flip * local)
         x, y = int(round(image[0])), int(round(image[1]))
         inside = 0 <= x < width and 0 <= y < height
-        if inside and off[y, x] <= missing * size:
+        if inside and mask[y, x]:
             continue
-        if inside:
-            edge = label_xy[nearest[y, x]]
-        else:
-            edge = pixels[int(np.argmin(np.linalg.norm(pixels - image, axis=1)))]
+        # The garment pixel nearest a point off the garment is a boundary pixel.
+        distance = np.linalg.norm(boundary - ((x, y) if inside else image), axis=1)
+        nearest = int(np.argmin(distance))
+        if distance[nearest] <= missing * size:
+            continue
+        edge = boundary[nearest]
         positions = np.array([graph.nodes[n]["pos"] for n in graph.nodes], np.float64)
         leaf_nodes = [n for n, kind in graph.nodes(data="kind") if kind == "leaf"]
         leaf_xy = positions[leaf_nodes]
@@ -224,9 +229,9 @@ def _towel_plan(
     ``near * sqrt(area)`` (half that for a cut corner, whose branch, if any, ends at one end
     of the cut). Returns the skeleton with the leaves added, the plan and the leaves added.
     """
-    ys, xs = np.nonzero(mask)
-    pixels = np.column_stack([xs, ys]).astype(np.float64)
-    size = float(np.sqrt(len(pixels)))
+    # The garment pixels nearest the rectangle's corners and a cut's middle are boundary
+    # pixels, and so is the rectangle's hull.
+    pixels, _, size = _boundary(mask)
     box = cv2.boxPoints(cv2.minAreaRect(pixels.astype(np.float32))).astype(np.float64)
     contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     outline = max(contours, key=cv2.contourArea)

@@ -142,14 +142,19 @@ def _prepare(mask: np.ndarray) -> _Prepared:
 def _view(prepared: _Prepared, up: np.ndarray | tuple[float, float]) -> np.ndarray:
     ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
     scale = _VIEW_SCALE * VIEW_SIZE / prepared.size
-    # Rotation taking (ux, uy) to (0, -1), as in the fold planner's garment frame.
-    rotation = scale * np.array([[-uy, ux], [-ux, -uy]])
-    offset = 0.5 * (VIEW_SIZE - 1) - rotation @ prepared.centre
-    matrix = np.hstack([rotation, offset[:, None]]).astype(np.float32)
+    # Rotation taking (ux, uy) to (0, -1), as in the fold planner's garment frame, scaled,
+    # and the offset that puts the centroid at the view's centre (written out: this runs
+    # about a hundred times per frame estimate).
+    a, b, c, d = -uy * scale, ux * scale, -ux * scale, -uy * scale
+    cx, cy = prepared.centre
+    half = 0.5 * (VIEW_SIZE - 1)
+    matrix = np.array(
+        [[a, b, half - a * cx - b * cy], [c, d, half - c * cx - d * cy]], dtype=np.float32
+    )
     view = cv2.warpAffine(prepared.source, matrix, (VIEW_SIZE, VIEW_SIZE), flags=cv2.INTER_LINEAR)
     # Gaussian tails leave denormal floats, which slow matrix products a hundredfold.
-    view[view < 1e-6] = 0.0
-    return np.clip(view, 0.0, 1.0, out=view)
+    cv2.threshold(view, 1e-6, 0.0, cv2.THRESH_TOZERO, dst=view)
+    return cv2.min(view, 1.0, dst=view)
 
 
 def canonical_view(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> np.ndarray:

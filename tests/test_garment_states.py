@@ -69,7 +69,9 @@ def test_bad_states_and_categories():
         sample_lying_garment("tablecloth", rng=0)
     with pytest.raises(ValueError, match="no sleeve"):
         sample_lying_garment("trousers", rng=0, state="sleeve_under")
-    assert set(STATES) == {"flat", "corner_under", "sleeve_under", "drape", "ragged_outline"}
+    with pytest.raises(ValueError, match="no hood state"):
+        sample_lying_garment("trousers", rng=0, state="hood")
+    assert {"flat", "corner_under", "sleeve_under", "drape", "ragged_outline"} < set(STATES)
 
 
 def test_a_sleeve_folded_under_shortens_it():

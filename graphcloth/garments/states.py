@@ -24,18 +24,40 @@ from .categories import CATEGORIES
 from .deform import sample_deformation
 from .garment import Garment
 from .pose import apply_pose, sample_pose
+from .real_states import SHAPE_STATE_CATEGORIES, SHAPE_STATES, apply_shape_state
 from .render import check_image_size, render_garment
 from .shape import GarmentShape, as_generator, sample_shape
 from .towel import TOWEL, sample_towel_shape
 
-__all__ = ["LYING_CATEGORIES", "STATES", "LyingGarment", "sample_lying_garment"]
+__all__ = [
+    "LYING_CATEGORIES",
+    "STATES",
+    "LyingGarment",
+    "sample_lying_garment",
+    "state_applies",
+]
 
 #: Categories :func:`sample_lying_garment` draws: the garment categories and the towel.
 LYING_CATEGORIES: tuple[str, ...] = (*CATEGORIES, TOWEL)
-#: States a garment can lie in; "flat" is the plain generator's.
-STATES: tuple[str, ...] = ("flat", "corner_under", "sleeve_under", "drape", "ragged_outline")
-# Categories with sleeves, the only ones that can lie with a sleeve folded under.
+#: States a garment can lie in; "flat" is the plain generator's. The first five are how it
+#: lies, the rest (:mod:`graphcloth.garments.real_states`) change its shape too.
+STATES: tuple[str, ...] = (
+    "flat",
+    "corner_under",
+    "sleeve_under",
+    "drape",
+    "ragged_outline",
+    "sleeve_over",
+    *SHAPE_STATES,
+)
+# Categories with sleeves, the only ones that can lie with a sleeve folded under or over.
 _SLEEVED = ("short-sleeve-top", "long-sleeve-top", "long-sleeve-outwear", "short-sleeve-dress")
+_STATE_CATEGORIES = {"sleeve_under": _SLEEVED, "sleeve_over": _SLEEVED, **SHAPE_STATE_CATEGORIES}
+
+
+def state_applies(category: str, state: str) -> bool:
+    """Whether a garment of ``category`` can lie in ``state`` (a towel has no sleeve)."""
+    return category in _STATE_CATEGORIES.get(state, LYING_CATEGORIES)
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,15 +129,18 @@ def sample_lying_garment(
         )
     if state not in STATES:
         raise ArgumentValueError(f"unknown state {state!r}; valid: {', '.join(STATES)}")
-    if state == "sleeve_under" and category not in _SLEEVED:
+    if not state_applies(category, state):
+        what = "no sleeve to fold" if state.startswith("sleeve") else f"no {state} state"
         raise ArgumentValueError(
-            f"{category} has no sleeve to fold under; sleeved: {', '.join(_SLEEVED)}"
+            f"{category} has {what}; {state} applies to: {', '.join(_STATE_CATEGORIES[state])}"
         )
     image_size = check_image_size(image_size)
     rng = as_generator(rng)
     shape = sample_towel_shape(rng=rng) if category == TOWEL else sample_shape(category, rng=rng)
     if mirrored is None:
         mirrored = bool(rng.random() < 0.5)
+    if state in SHAPE_STATES:
+        shape = apply_shape_state(shape, state, rng)
     if mirrored:
         shape = _mirrored(shape)
     outline_m = shape.outline
@@ -123,7 +148,8 @@ def sample_lying_garment(
     strain = 0.25 if state == "drape" else 0.12
     outline_m = sample_deformation(extent, rng=rng, max_strain=strain)(outline_m)
     keypoints_m = {name: outline_m[_index(shape, name)] for name in shape.keypoints}
-    if state in ("corner_under", "sleeve_under"):
+    folded = None
+    if state in ("corner_under", "sleeve_under", "sleeve_over"):
         folded = (_corner_under if state == "corner_under" else _sleeve_under)(
             outline_m, shape, rng
         )
@@ -134,6 +160,8 @@ def sample_lying_garment(
     keypoints = {name: apply_pose(xy[None], pose)[0] for name, xy in keypoints_m.items()}
     rendering = render_garment(outline, image_size, rng=rng)
     image, mask = rendering.image, rendering.mask
+    if state == "sleeve_over":
+        image = _crease(image, apply_pose(folded.reflected, pose))
     if state == "ragged_outline":
         mask = _ragged(mask, rng)
     up = pose[:2, :2] @ np.array([0.0, -1.0])
@@ -182,6 +210,7 @@ class _Folded:
     outline: np.ndarray
     fold_middle: np.ndarray
     flap: object  # shapely Polygon: the part folded under, before folding
+    reflected: np.ndarray  # (M, 2): the folded flap's outline, where it lies now
 
     def keypoint(self, xy: np.ndarray) -> np.ndarray:
         """Where the outline point ``xy`` lies now: on the fold's edge if it was folded."""
@@ -238,7 +267,8 @@ def _fold_under(
     on_line = corners[np.abs((corners - point) @ d) < 1e-9 * extent]
     spread = on_line @ across
     middle = 0.5 * (on_line[np.argmin(spread)] + on_line[np.argmax(spread)])
-    return _Folded(result, middle, flap)
+    reflected = np.asarray(folded.exterior.coords, np.float64)[:-1]
+    return _Folded(result, middle, flap, reflected)
 
 
 def _corner_under(outline: np.ndarray, shape: GarmentShape, rng: np.random.Generator) -> _Folded:
@@ -276,6 +306,21 @@ def _sleeve_under(outline: np.ndarray, shape: GarmentShape, rng: np.random.Gener
     length = float(np.linalg.norm(along))
     point = outline[end] - rng.uniform(0.3, 0.8) * along
     return _fold_under(outline, point, along / max(length, 1e-12), outline[end], sleeve)
+
+
+def _crease(image: np.ndarray, flap_px: np.ndarray) -> np.ndarray:
+    """The image with a flap folded over the garment drawn on it: the flap's cloth a little
+    darker (it is the garment's inside, in its own shade) and its edge a dark crease line."""
+    height, width = image.shape[:2]
+    area = np.zeros((height, width), np.uint8)
+    polygon = np.round(flap_px).astype(np.int32)[:, None]
+    cv2.fillPoly(area, [polygon], 1)
+    shaded = image.astype(np.float32)
+    shaded[area.astype(bool)] *= 0.9
+    edge = np.zeros_like(area)
+    cv2.polylines(edge, [polygon], True, 1, thickness=1)
+    shaded[edge.astype(bool)] *= 0.7
+    return np.clip(shaded, 0, 255).astype(np.uint8)
 
 
 def _ragged(mask: np.ndarray, rng: np.random.Generator) -> np.ndarray:

@@ -39,8 +39,9 @@ _SLEEVED = ("short-sleeve-top", "short-sleeve-dress", "long-sleeve-top", "long-s
 _BOTTOMS = ("trousers", "shorts", "skirt", "underwear")
 _LEGGED = ("trousers", "shorts")
 # Share of the garment's height (from its top leaf) in which sleeve ends are looked for:
-# a dress's hem flares wider than its short sleeves.
-_SLEEVE_ZONE = {"short-sleeve-dress": 0.5}
+# a dress's hem flares wider than its short sleeves, and so can a top's hem (drape, flare)
+# when its sleeves barely leave the body.
+_SLEEVE_ZONE = {"short-sleeve-dress": 0.5, "short-sleeve-top": 0.6}
 
 # (pick role, place role) per category; "parent" places a leaf on its parent node.
 FOLD_STEPS: dict[str, tuple[tuple[str, str], ...]] = {
@@ -164,8 +165,20 @@ def _roles(
             roles["bottom_left"], roles["bottom_right"] = (a, b) if x(a) <= x(b) else (b, a)
     else:
         lowest = "bottom" if category in _BOTTOMS else "hem"
-        take(f"{lowest}_left", [n for n in remaining if x(n) < centre_x], lambda n: -y(n))
-        take(f"{lowest}_right", [n for n in remaining if x(n) >= centre_x], lambda n: -y(n))
+        # A hem corner lies in the garment's lower half: where a sleeve hanging beside it
+        # took its leaf, the highest leaf left on that side is a neck corner, not the hem.
+        middle = 0.5 * (min(map(y, frame)) + max(map(y, frame)))
+        low = [n for n in remaining if y(n) > middle or category in _BOTTOMS]
+        for side, on_side in (
+            ("left", lambda n: x(n) < centre_x),
+            ("right", lambda n: x(n) >= centre_x),
+        ):
+            take(f"{lowest}_{side}", [n for n in low if on_side(n)], lambda n: -y(n))
+            sleeve = roles.get(f"sleeve_{side}")
+            if f"{lowest}_{side}" not in roles and sleeve is not None and y(sleeve) > middle:
+                # The sleeve lies on the hem corner and its branch is the corner's too: the
+                # corner is picked where the sleeve's end lay, once the sleeve is folded.
+                roles[f"{lowest}_{side}"] = sleeve
     # Top places may be any node: the highest unused one on each side of the centre line,
     # or anywhere when a side has none (a collar can cover one shoulder).
     for role, on_side in (
