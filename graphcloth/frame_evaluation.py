@@ -12,6 +12,7 @@ turned by half a turn: it is the same towel).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -26,7 +27,16 @@ from graphcloth.photo_mask import estimate_garment_mask
 from planners.task import Plan, PlanError
 from robots.checks import ArgumentValueError
 
-__all__ = ["FrameFigures", "PICK_KEYPOINTS", "evaluate_frames"]
+if TYPE_CHECKING:
+    from graphcloth.learn.category_encoder import EncoderClassifier
+
+__all__ = [
+    "CategoryFigures",
+    "FrameFigures",
+    "PICK_KEYPOINTS",
+    "evaluate_categories",
+    "evaluate_frames",
+]
 
 #: The keypoint each pick of a category's plan must reach, step by step.
 PICK_KEYPOINTS: dict[str, tuple[str, ...]] = {
@@ -114,6 +124,7 @@ def evaluate_frames(
     seeds: range | tuple[int, ...] = range(100_000, 100_100),
     from_image: bool = False,
     classifier: MaskClassifier | None = None,
+    category_model: EncoderClassifier | None = None,
 ) -> list[FrameFigures]:
     """Measure plans, orientation and category with neither up nor category given.
 
@@ -132,6 +143,9 @@ def evaluate_frames(
         segmentation's.
     classifier : MaskClassifier, optional
         ``None``: the shipped one.
+    category_model : EncoderClassifier, optional
+        Category from the SimCLR encoder classifier instead (see
+        :func:`graphcloth.orientation.estimate_frame`).
 
     Returns
     -------
@@ -164,7 +178,7 @@ def evaluate_frames(
                         doubtful.append(True)
                         continue
                     mask, mask_doubtful = estimate.mask, estimate.doubtful
-                frame = estimate_frame(mask, classifier=classifier)
+                frame = estimate_frame(mask, classifier=classifier, category_model=category_model)
                 errors.append(_angle_error(frame.orientation.up, lying.up, category == TOWEL))
                 top1.append(frame.category.category == category)
                 doubtful.append(mask_doubtful or frame.category.doubtful)
@@ -194,6 +208,79 @@ def evaluate_frames(
                     doubtful=float(np.mean(doubtful)),
                     folded_found=float(np.mean(folded)) if folded else 0.0,
                     failed=failed,
+                )
+            )
+    return rows
+
+
+@dataclass(frozen=True)
+class CategoryFigures:
+    """Category top-1 of one category in one state, by both classifiers.
+
+    Attributes
+    ----------
+    category, state : str
+    n : int
+        Garments.
+    mask_top1 : float
+        Share found by the mask classifier (:mod:`graphcloth.category`).
+    encoder_top1 : float
+        Share found by the SimCLR encoder classifier on the same upright view
+        (:mod:`graphcloth.learn.category_encoder`).
+    encoder_doubtful : float
+        Share of the encoder's estimates below the doubt threshold.
+    """
+
+    category: str
+    state: str
+    n: int
+    mask_top1: float
+    encoder_top1: float
+    encoder_doubtful: float
+
+
+def evaluate_categories(
+    categories: tuple[str, ...] | None = None,
+    *,
+    states: tuple[str, ...] = STATES,
+    seeds: range | tuple[int, ...] = range(100_000, 100_050),
+    classifier: MaskClassifier | None = None,
+    category_model: EncoderClassifier | None = None,
+) -> list[CategoryFigures]:
+    """Category top-1 of the mask classifier and the encoder classifier, side by side, on
+    garments at random rotations (half mirrored) in each state that applies, with up
+    estimated (by the mask classifier, for both).
+
+    ``categories`` ``None``: every one of
+    :data:`graphcloth.garments.states.LYING_CATEGORIES`; ``category_model`` ``None``: the
+    shipped encoder classifier.
+    """
+    from graphcloth.garments.states import LYING_CATEGORIES
+    from graphcloth.learn.category_encoder import load_encoder_classifier
+
+    classifier = classifier if classifier is not None else load_classifier()
+    model = category_model if category_model is not None else load_encoder_classifier()
+    rows = []
+    for state in states:
+        for category in categories or LYING_CATEGORIES:
+            if not state_applies(category, state):
+                continue
+            mask_right, encoder_right, doubtful = [], [], []
+            for seed in seeds:
+                mask = sample_lying_garment(category, rng=seed, state=state).garment.mask
+                frame = estimate_frame(mask, classifier=classifier)
+                by_encoder = estimate_frame(mask, classifier=classifier, category_model=model)
+                mask_right.append(frame.category.category == category)
+                encoder_right.append(by_encoder.category.category == category)
+                doubtful.append(by_encoder.category.doubtful)
+            rows.append(
+                CategoryFigures(
+                    category,
+                    state,
+                    len(mask_right),
+                    float(np.mean(mask_right)),
+                    float(np.mean(encoder_right)),
+                    float(np.mean(doubtful)),
                 )
             )
     return rows

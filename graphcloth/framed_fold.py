@@ -40,6 +40,8 @@ _NEAR = 0.1
 # brought to about this square root of its area (pixels).
 _AXIS_SEARCH_DEG = 4.0
 _AXIS_SIZE = 48.0
+# Legged garments: only leaves below this share of the height (their legs) are mirrored.
+_LEGS_BELOW = 0.5
 # Douglas-Peucker tolerance, share of the perimeter, of a towel's hull polygon.
 _HULL_TOLERANCE = 0.02
 
@@ -122,6 +124,7 @@ def with_mirrored_leaves(
     up: tuple[float, float],
     missing: float = _MISSING,
     near: float = _NEAR,
+    below: float = 0.0,
 ) -> tuple[nx.Graph, list[int]]:
     """A copy of the skeleton with a leaf where a part folded under used to end.
 
@@ -142,6 +145,10 @@ def with_mirrored_leaves(
         The garment's up direction, image coordinates.
     missing, near : float
         Shares of the square root of the garment's area, positive.
+    below : float in [0, 1)
+        Only leaves below this share of the garment's height (from its top, in the frame of
+        ``up``) are mirrored: a plan that picks only low parts (legs) need not explain a
+        high one (a belt's free end hanging out at the waist is not a part folded under).
 
     Returns
     -------
@@ -152,14 +159,19 @@ def with_mirrored_leaves(
     """
     missing = check_number(missing, "missing", minimum=0.0, low_open=True)
     near = check_number(near, "near", minimum=0.0, low_open=True)
+    below = check_number(below, "below", minimum=0.0, maximum=1.0, high_open=True)
     boundary, centre, size = _boundary(mask)
     rotation = _rotation(_mirror_axis(mask, up, centre))
     height, width = mask.shape
     flip = np.array([-1.0, 1.0])
     graph = skeleton.copy()
     leaves = [n for n, kind in skeleton.nodes(data="kind") if kind == "leaf"]
+    heights = boundary @ rotation[1]
+    top = float(heights.min()) + below * float(np.ptp(heights))
     added: list[int] = []
     for leaf in leaves:
+        if float(np.asarray(skeleton.nodes[leaf]["pos"], np.float64) @ rotation[1]) < top:
+            continue
         local = rotation @ (np.asarray(skeleton.nodes[leaf]["pos"], np.float64) - centre)
         image = centre + rotation.T @ (flip * local)
         x, y = int(round(image[0])), int(round(image[1]))
@@ -308,7 +320,9 @@ def plan_in_frame(
     if category == TOWEL:
         skeleton, plan, added = _towel_plan(skeleton, mask, up)
     else:
-        skeleton, added = with_mirrored_leaves(skeleton, mask, up=up)
+        # Legged garments' plans pick the leg openings only.
+        below = _LEGS_BELOW if category in ("trousers", "shorts") else 0.0
+        skeleton, added = with_mirrored_leaves(skeleton, mask, up=up, below=below)
     doubts = tuple(
         "a part looks folded under: its leaf is placed at the fold's edge, at pixel"
         f" ({skeleton.nodes[n]['pos'][0]:.0f}, {skeleton.nodes[n]['pos'][1]:.0f})"

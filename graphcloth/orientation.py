@@ -17,12 +17,16 @@ the image's left when the garment is turned upright.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import cv2
 import numpy as np
 
 from graphcloth.category import CategoryEstimate, MaskClassifier, load_classifier
 from graphcloth.masks import validate_mask
+
+if TYPE_CHECKING:  # torch is imported only where the encoder classifier is used
+    from graphcloth.learn.category_encoder import EncoderClassifier
 
 __all__ = [
     "LEFT_RIGHT_CONVENTION",
@@ -208,6 +212,7 @@ def estimate_frame(
     *,
     classifier: MaskClassifier | None = None,
     min_confidence: float = 0.6,
+    category_model: EncoderClassifier | None = None,
 ) -> GarmentFrame:
     """Estimate a garment's up direction and category from its mask.
 
@@ -218,6 +223,10 @@ def estimate_frame(
         ``None`` loads the one shipped with the package.
     min_confidence : float in [0, 1]
         Category probability below which the estimate is marked doubtful.
+    category_model : EncoderClassifier, optional
+        Read the category from this classifier on the SimCLR encoder's features of the
+        upright view (:mod:`graphcloth.learn.category_encoder`) instead of from the mask
+        classifier; up is the mask classifier's either way.
 
     Returns
     -------
@@ -248,7 +257,11 @@ def estimate_frame(
         best = on_axis
     angle = float(candidates[best])
     per_category = upright[best] / max(float(upright[best].sum()), 1e-12)
-    category = classifier.categories[int(np.argmax(per_category))]
+    categories = classifier.categories
+    if category_model is not None:
+        per_category = category_model.probabilities(views[best : best + 1])[0]
+        categories = category_model.categories
+    category = categories[int(np.argmax(per_category))]
     confidence = float(per_category.max())
     orientation = Orientation(
         up=tuple(float(v) for v in up_vector(angle)),
@@ -260,9 +273,7 @@ def estimate_frame(
     estimate = CategoryEstimate(
         category=category,
         confidence=confidence,
-        probabilities={
-            c: float(p) for c, p in zip(classifier.categories, per_category, strict=True)
-        },
+        probabilities={c: float(p) for c, p in zip(categories, per_category, strict=True)},
         doubtful=confidence < min_confidence,
     )
     return GarmentFrame(orientation, estimate)

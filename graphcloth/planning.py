@@ -9,6 +9,7 @@ caller can draw, save or time each stage. The names follow one pattern: ``<kind>
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import networkx as nx
 import numpy as np
@@ -18,6 +19,9 @@ from graphcloth.masks import MaskError, garment_mask, validate_mask
 from graphcloth.orientation import GarmentFrame, estimate_frame
 from graphcloth.photo_mask import MaskEstimate, estimate_garment_mask
 from planners.task import Plan, flatten_plan, fold_plan
+
+if TYPE_CHECKING:  # torch loads only when an encoder classifier is passed
+    from graphcloth.learn.category_encoder import EncoderClassifier
 
 __all__ = [
     "FlattenPlanFromImages",
@@ -88,6 +92,7 @@ def fold_plan_from_image(
     up: tuple[float, float] | None = None,
     inner_spacing: float | None = 0.25,
     accept_doubtful_mask: bool = False,
+    category_model: EncoderClassifier | None = None,
 ) -> FoldPlanFromImage:
     """Plan the folds of the garment in ``image`` (RGB ``(H, W, 3)`` uint8, or a bool mask).
 
@@ -101,7 +106,10 @@ def fold_plan_from_image(
     it. A doubtful RGB mask (:class:`graphcloth.photo_mask.MaskEstimate`) raises
     :class:`~graphcloth.masks.MaskError` unless ``accept_doubtful_mask``. ``inner_spacing`` (a
     fraction of the square root of the garment area) adds inner skeleton nodes along long
-    branches, so that folds that end mid-garment have a node to place on.
+    branches, so that folds that end mid-garment have a node to place on. ``category_model``
+    (a :class:`graphcloth.learn.category_encoder.EncoderClassifier`) finds the category from
+    the SimCLR encoder's features instead of the mask classifier (see
+    :func:`graphcloth.orientation.estimate_frame`).
     """
     doubts: list[str] = []
     mask_estimate = None
@@ -125,7 +133,7 @@ def fold_plan_from_image(
         )
     from graphcloth.framed_fold import plan_in_frame  # it imports planners' fold modules
 
-    frame = estimate_frame(mask)
+    frame = estimate_frame(mask, category_model=category_model)
     if up is None:
         up = frame.orientation.up
     if category is None:

@@ -84,12 +84,27 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     register_train(commands)
     category = commands.add_parser(
-        "category", help="the mask classifier that finds a garment's category and up direction"
+        "category",
+        help="the classifiers that find a garment's category and up direction: the mask"
+        " classifier, or the SimCLR encoder classifier (--representation simclr)",
     )
     category.add_argument(
         "--out", type=Path, default=None, help="weights to write (default: the shipped file)"
     )
-    category.add_argument("--per-category", type=int, default=700, help="training views each")
+    category.add_argument(
+        "--representation",
+        choices=("mask", "simclr"),
+        default="mask",
+        help="mask: the MLP on canonical mask views (finds up too); simclr: the binary-image"
+        " SimCLR encoder and a linear classifier on its features",
+    )
+    category.add_argument(
+        "--per-category",
+        type=int,
+        default=None,
+        help="garments per category (default: 700 for mask, 150 for simclr)",
+    )
+    category.add_argument("--epochs", type=int, default=12, help="SimCLR epochs (simclr only)")
     category.add_argument("--seed", type=int, default=0)
     category.set_defaults(func=run_category)
 
@@ -206,10 +221,24 @@ def _collection(args: argparse.Namespace, size):
 
 
 def run_category(args: argparse.Namespace) -> int:
-    """Retrain the category classifier; ``--seed 0`` reproduces the shipped weights."""
+    """Retrain a category classifier; ``--seed 0`` reproduces the shipped weights."""
+    if args.representation == "simclr":
+        import torch
+
+        from graphcloth.learn.category_encoder import ENCODER_WEIGHTS, train_encoder_classifier
+
+        torch.set_num_threads(1)  # the shipped file was trained on one thread
+        out = args.out or ENCODER_WEIGHTS
+        per_category = 150 if args.per_category is None else args.per_category
+        train_encoder_classifier(
+            rng=args.seed, n_per_category=per_category, epochs=args.epochs, progress=True
+        ).save(out)
+        print(f"wrote {out}")
+        return 0
     from graphcloth.category import DEFAULT_WEIGHTS, train_classifier
 
     out = args.out or DEFAULT_WEIGHTS
-    train_classifier(rng=args.seed, n_per_category=args.per_category).save(out)
+    per_category = 700 if args.per_category is None else args.per_category
+    train_classifier(rng=args.seed, n_per_category=per_category).save(out)
     print(f"wrote {out}")
     return 0

@@ -24,7 +24,7 @@ import torch
 from graphcloth.learn.resnet import SmallResNet
 from graphcloth.learn.simclr_training import SimCLRConfig, train_simclr
 from graphcloth.randomness import as_generator
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, check_integer
 
 __all__ = [
     "ENCODER_WEIGHTS",
@@ -184,10 +184,8 @@ def train_encoder_classifier(
 
     from graphcloth.garments.states import LYING_CATEGORIES, STATES
 
-    if n_per_category < 2:
-        raise ArgumentValueError(f"n_per_category must be at least 2, got {n_per_category}")
-    if epochs < 1:
-        raise ArgumentValueError(f"epochs must be at least 1, got {epochs}")
+    check_integer(n_per_category, "n_per_category", minimum=2, maximum=100_000)
+    check_integer(epochs, "epochs", minimum=1, maximum=100_000)
     rng = as_generator(rng)
     views, labels = upright_views(
         LYING_CATEGORIES,
