@@ -32,7 +32,7 @@ from graphcloth.category import load_classifier
 from graphcloth.framed_fold import plan_in_frame
 from graphcloth.garments import CATEGORIES, sample_garment
 from graphcloth.graphs import GraphError, contour_graph, leaves
-from graphcloth.masks import garment_mask
+from graphcloth.masks import MaskError, garment_mask
 from graphcloth.orientation import estimate_frame
 from graphcloth.photo_mask import estimate_garment_mask
 from graphcloth.planning import fold_plan_from_image, fold_skeleton
@@ -158,12 +158,17 @@ def _main(seeds: range) -> int:
 def bench_flatten(seeds: range) -> None:
     """Time contour graphs, the error and flatten plans (warp and shift) on garment pairs."""
     stages = {"contour graphs (both)": [], "flatten_error": [], "plan, warp": [], "plan, shift": []}
+    refused = 0
     for category in CATEGORIES:
         for seed in seeds:
-            masks = [
-                garment_mask(sample_garment(category, rng=s, image_size=(640, 480)).image)
-                for s in (seed, seed + 100)
-            ]
+            try:
+                masks = [
+                    garment_mask(sample_garment(category, rng=s, image_size=(640, 480)).image)
+                    for s in (seed, seed + 100)
+                ]
+            except MaskError:  # the plain mask refuses a few renderings; not timed here
+                refused += 1
+                continue
             for _ in range(2):  # the first pass warms caches; keep the second
                 start = time.thread_time()
                 current, target = (contour_graph(m, n_nodes=64) for m in masks)
@@ -173,7 +178,10 @@ def bench_flatten(seeds: range) -> None:
                 _, t_shift = _timed(flatten_plan, current, target, max_steps=3, match="shift")
             for name, t in zip(stages, (t_graphs, t_error, t_warp, t_shift), strict=True):
                 stages[name].append(t)
-    print(f"flatten plans, {len(stages['plan, warp'])} garment pairs, 64-node contours:")
+    print(
+        f"flatten plans, {len(stages['plan, warp'])} garment pairs, 64-node contours"
+        f" ({refused} pairs left out: a mask refused):"
+    )
     for name, samples in stages.items():
         print(f"  {name:28s} {_stats(samples)}")
     ratio = np.median(stages["plan, warp"]) / np.median(stages["plan, shift"])

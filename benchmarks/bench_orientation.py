@@ -5,7 +5,8 @@ uniformly random rotations, half of them back side up, and in the real states of
 :mod:`graphcloth.garments.states`, this prints for short sleeve tops, long sleeve tops,
 trousers, shorts and towels the share of plans whose every pick lies within 0.2 sqrt(area)
 of its keypoint, the orientation error (median, p90) and the category top-1; then category
-top-1 over every category; then mask IoU under each photographic corruption (seeds from
+top-1 over every category and state, by the mask classifier and by the SimCLR encoder
+classifier side by side; then mask IoU under each photographic corruption (seeds from
 5000, kept out of the masks' tuning on seeds 0-39); then the time of the frame estimate
 beside scikit-image's ``skeletonize`` + skan's graph on the same masks, one BLAS thread.
 
@@ -19,11 +20,12 @@ import time
 
 import numpy as np
 import skan
+import torch
 from skimage.morphology import skeletonize
 from threadpoolctl import threadpool_limits
 
 from graphcloth.category import load_classifier
-from graphcloth.frame_evaluation import evaluate_frames
+from graphcloth.frame_evaluation import evaluate_categories, evaluate_frames
 from graphcloth.garments import CATEGORIES, sample_garment
 from graphcloth.garments.photo import CORRUPTIONS, corrupt_photo
 from graphcloth.garments.states import LYING_CATEGORIES, STATES, sample_lying_garment
@@ -40,7 +42,8 @@ def _table(n: int) -> None:
     )
     seeds = range(100_000, 100_000 + n)
     for from_image in (False, True):
-        states = ("flat", "corner_under", "drape") if from_image else STATES
+        # A ragged outline is a segmentation's mask: it has no image of its own.
+        states = tuple(s for s in STATES if s != "ragged_outline") if from_image else STATES
         if from_image:
             print("  ... from the rendered image (mask found by estimate_garment_mask):")
         for row in evaluate_frames(states=states, seeds=seeds, from_image=from_image):
@@ -53,21 +56,17 @@ def _table(n: int) -> None:
 
 
 def _categories(n: int) -> None:
-    classifier = load_classifier()
-    print(f"\ncategory top-1 over every category ({n} held-out garments each, flat)")
-    confusions = []
-    for category in LYING_CATEGORIES:
-        found = [
-            estimate_frame(
-                sample_lying_garment(category, rng=seed).garment.mask, classifier=classifier
-            ).category.category
-            for seed in range(100_000, 100_000 + n)
-        ]
-        share = np.mean([f == category for f in found])
-        wrong = sorted({f for f in found if f != category})
-        confusions.append(share)
-        print(f"  {category:20s} {share:6.1%}" + (f"   confused with {wrong}" if wrong else ""))
-    print(f"  {'mean':20s} {np.mean(confusions):6.1%}")
+    print(f"\ncategory top-1, every category and state ({n} held-out garments per row)")
+    print(f"{'state':15s} {'category':20s} {'mask MLP':>8s} {'SimCLR':>7s} {'doubtful':>8s}")
+    rows = evaluate_categories(seeds=range(100_000, 100_000 + n))
+    for row in rows:
+        print(
+            f"{row.state:15s} {row.category:20s} {row.mask_top1:8.1%} {row.encoder_top1:7.1%}"
+            f" {row.encoder_doubtful:8.1%}"
+        )
+    for name in ("mask_top1", "encoder_top1"):
+        values = [getattr(row, name) for row in rows]
+        print(f"  {name:14s} mean {np.mean(values):6.1%}   worst row {min(values):6.1%}")
 
 
 def _masks(n: int) -> None:
@@ -105,12 +104,13 @@ def _timing(n: int) -> None:
     for seed in range(n):
         category = LYING_CATEGORIES[seed % len(LYING_CATEGORIES)]
         mask = sample_lying_garment(category, rng=seed, image_size=(640, 480)).garment.mask
-        start = time.perf_counter()
+        # Thread CPU time: the machine is shared.
+        start = time.thread_time()
         estimate_frame(mask, classifier=classifier)
-        ours.append(time.perf_counter() - start)
-        start = time.perf_counter()
+        ours.append(time.thread_time() - start)
+        start = time.thread_time()
         skan.summarize(skan.Skeleton(skeletonize(mask)), separator="_")
-        peer.append(time.perf_counter() - start)
+        peer.append(time.thread_time() - start)
     a, b = np.median(ours) * 1e3, np.median(peer) * 1e3
     print(f"  estimate_frame            median {a:7.2f} ms")
     print(f"  skeletonize + skan graph  median {b:7.2f} ms   (frame / skan = {a / b:.2f})")
@@ -123,6 +123,7 @@ def main(argv: list[str] | None = None) -> int:
     n = 10 if args.quick else 100
     # One BLAS thread, as the other benchmarks use one torch thread: the classifier's small
     # matrix products only lose to thread start-up, badly so on a busy machine.
+    torch.set_num_threads(1)
     with threadpool_limits(1):
         _table(n)
         _categories(n // 2)
