@@ -52,12 +52,16 @@ class CategoryEstimate:
     doubtful : bool
         ``confidence`` is below the threshold the estimate was made with: a plan should say
         so rather than trust the category.
+    classifier : str
+        Which classifier gave it: ``"mask-mlp"`` (this module's) or ``"simclr-binary"``
+        (:mod:`graphcloth.learn.category_encoder`).
     """
 
     category: str
     confidence: float
     probabilities: dict[str, float]
     doubtful: bool
+    classifier: str = "mask-mlp"
 
 
 @dataclass(frozen=True, eq=False)

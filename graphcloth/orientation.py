@@ -101,6 +101,7 @@ class GarmentFrame:
             "category": c.category,
             "category_confidence": c.confidence,
             "category_doubtful": c.doubtful,
+            "category_classifier": c.classifier,
             "left_right": LEFT_RIGHT_CONVENTION,
         }
 
@@ -275,5 +276,6 @@ def estimate_frame(
         confidence=confidence,
         probabilities={c: float(p) for c, p in zip(categories, per_category, strict=True)},
         doubtful=confidence < min_confidence,
+        classifier="mask-mlp" if category_model is None else "simclr-binary",
     )
     return GarmentFrame(orientation, estimate)

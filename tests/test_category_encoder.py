@@ -76,3 +76,20 @@ def test_both_classifiers_are_measured_side_by_side():
     assert (row.category, row.state, row.n) == ("towel", "flat", 3)
     assert 0.0 <= row.encoder_doubtful <= 1.0
     assert row.mask_top1 == 1.0 and row.encoder_top1 >= 2 / 3
+
+
+def test_the_command_line_plans_with_the_encoders_category(tmp_path):
+    import json
+
+    from graphcloth.cli import main
+    from graphcloth.io import write_image
+
+    image = sample_lying_garment("trousers", rng=123_456).garment.image
+    write_image(image, tmp_path / "trousers.png")
+    out = tmp_path / "plan.json"
+    argv = ["plan", "fold", str(tmp_path / "trousers.png"), "--out", str(out)]
+    assert main([*argv, "--category-from", "simclr"]) == 0
+    frame = json.loads(out.read_text())["frame"]
+    assert frame["category"] == "trousers" and frame["category_classifier"] == "simclr-binary"
+    assert main(argv) == 0
+    assert json.loads(out.read_text())["frame"]["category_classifier"] == "mask-mlp"

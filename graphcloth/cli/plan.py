@@ -34,6 +34,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         action="store_true",
         help="plan even when the garment mask is doubtful (the plan lists the doubts)",
     )
+    fold.add_argument(
+        "--category-from",
+        choices=("mask", "simclr"),
+        default="mask",
+        help="classifier that finds the category: the mask MLP (default) or the SimCLR"
+        " encoder's (graphcloth.learn.category_encoder)",
+    )
     fold.add_argument("--mask", action="store_true", help="IMAGE is a binary mask image")
     fold.add_argument("--out", required=True, help="plan JSON to write")
     fold.add_argument("--viz", help="PNG overlay to write")
@@ -69,8 +76,16 @@ def output_paths(args: argparse.Namespace) -> tuple[Path, Path | None]:
 def run_fold(args: argparse.Namespace) -> int:
     out, viz = output_paths(args)
     image = _read(args.image, args.mask)
+    category_model = None
+    if args.category_from == "simclr":
+        from graphcloth.learn.category_encoder import load_encoder_classifier
+
+        category_model = load_encoder_classifier()
     result = fold_plan_from_image(
-        image, category=args.category, accept_doubtful_mask=args.accept_doubtful_mask
+        image,
+        category=args.category,
+        accept_doubtful_mask=args.accept_doubtful_mask,
+        category_model=category_model,
     )
     out.write_text(json.dumps(result.to_json(), indent=1))
     for doubt in result.doubts:
