@@ -7,8 +7,9 @@ between quarter turns. It is trained on synthetic garments
 (:func:`graphcloth.garments.states.sample_lying_garment`) at random rotations, half of them
 mirrored, in every state (flat, a corner or a sleeve folded under, draped, ragged outline),
 and shipped as ``graphcloth/data/category_mlp.safetensors`` (no download). Inference is NumPy
-only; training uses scikit-learn. (An MLP on binary masks, not a probe on the library's SimCLR
-or MVGRL encoders: those were not trained on rotated garments.)
+only; training uses scikit-learn. The category can also be read from the library's learned
+representation, the binary-image SimCLR encoder (:mod:`graphcloth.learn.category_encoder`);
+measured side by side on held-out garments this MLP is the better, so it is the default.
 """
 
 from __future__ import annotations

@@ -155,3 +155,15 @@ def test_plans_in_the_true_frame_pick_the_keypoints_in_real_states(category, sta
         plan = plan_in_frame(garment.mask, category, tuple(lying.up)).plan
         right.append(_plan_right(plan, garment.keypoints, category, garment.mask.sum()))
     assert np.mean(right) >= 0.9, right
+
+
+def test_shape_states_refuse_unknown_states_and_categories_without_the_part():
+    towel_like, rng = _shape("vest", "hood", 0)
+    with pytest.raises(ValueError, match="no hood state"):
+        apply_shape_state(towel_like, "hood", rng)
+    with pytest.raises(ValueError, match="unknown shape state"):
+        apply_shape_state(towel_like, "sleeve_under", rng)
+    # A seed works as well as a Generator, and the same seed gives the same shape.
+    trousers, _ = _shape("trousers", "belt", 0)
+    a, b = (apply_shape_state(trousers, "belt", 11) for _ in range(2))
+    np.testing.assert_array_equal(a.outline, b.outline)

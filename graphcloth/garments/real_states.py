@@ -22,6 +22,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
+from ..randomness import as_generator
 from .shape import GarmentShape
 from .tops import top_outline
 
@@ -249,7 +252,36 @@ _BUILDERS = {
 }
 
 
-def apply_shape_state(shape: GarmentShape, state: str, rng: np.random.Generator) -> GarmentShape:
-    """``shape`` in the shape state ``state`` (one of :data:`SHAPE_STATES`, applicable to its
-    category: see :data:`SHAPE_STATE_CATEGORIES`), drawn from ``rng``."""
-    return _BUILDERS[state](shape, rng)
+def apply_shape_state(
+    shape: GarmentShape, state: str, rng: int | np.random.Generator
+) -> GarmentShape:
+    """The canonical ``shape`` in a shape state, drawn from ``rng``.
+
+    Parameters
+    ----------
+    shape : GarmentShape
+        Canonical shape (metres, upright, front up), as :func:`sample_shape` gives it.
+    state : str
+        One of :data:`SHAPE_STATES` that applies to the shape's category
+        (:data:`SHAPE_STATE_CATEGORIES`).
+    rng : int or numpy.random.Generator
+
+    Returns
+    -------
+    GarmentShape
+        New outline (same orientation, bounding box centred), the same keypoint names, each
+        an outline vertex, and the same parameters (``short_sleeves``: its sleeve length).
+
+    Raises
+    ------
+    robots.checks.ArgumentValueError
+        Unknown state, or one the shape's category cannot take.
+    """
+    if state not in SHAPE_STATE_CATEGORIES:
+        raise ArgumentValueError(f"unknown shape state {state!r}; valid: {', '.join(SHAPE_STATES)}")
+    if shape.category not in SHAPE_STATE_CATEGORIES[state]:
+        raise ArgumentValueError(
+            f"{shape.category} has no {state} state; it applies to:"
+            f" {', '.join(SHAPE_STATE_CATEGORIES[state])}"
+        )
+    return _BUILDERS[state](shape, as_generator(rng, name="apply_shape_state"))

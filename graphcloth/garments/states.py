@@ -1,5 +1,6 @@
 """Garments as users photograph them: at any rotation, back side up (mirrored), and in the
-states real garments lie in (a corner folded under, a ragged segmented outline, small holes).
+states real garments lie in (a corner or sleeve folded under, a sleeve folded over, a ragged
+segmented outline with small holes, and the shapes of :mod:`graphcloth.garments.real_states`).
 
 Every sample is seeded and keeps its keypoints (named as worn: a mirrored garment's
 ``sleeve_end_left`` is still its left sleeve, now on the other side of the image; a keypoint
@@ -111,7 +112,12 @@ def sample_lying_garment(
         smooth deformation at up to 25 % strain instead of 12 %; ``"ragged_outline"``: the mask as a
         segmentation gives it, its boundary moved in and out by up to 1.5-3.5 % of the
         garment's size (jagged), corners rounded, with up to three small holes; the image
-        stays the rendering.
+        stays the rendering; ``"sleeve_over"`` (sleeved categories): the sleeve folded as
+        for ``"sleeve_under"`` but over the body (the same outline and keypoints; the flap
+        drawn darker, with its crease); and the shape states of
+        :mod:`graphcloth.garments.real_states` (cap sleeves, collar, hood, waistband, belt,
+        one sleeve or leg swung), each for the categories that have the part (see
+        :func:`state_applies`).
     fill : float in (0, 1]
 
     Returns
@@ -121,7 +127,8 @@ def sample_lying_garment(
     Raises
     ------
     robots.checks.ArgumentValueError
-        Unknown category or state.
+        Unknown category or state, or a state the category cannot lie in (a towel has no
+        sleeve).
     """
     if category not in LYING_CATEGORIES:
         raise ArgumentValueError(
