@@ -208,7 +208,13 @@ def fill_holes(mask: np.ndarray, *, max_area: float | None = None) -> np.ndarray
 
     ``max_area`` (pixels) limits filling to holes smaller than it; ``None`` fills all holes.
     """
-    inverse = np.pad(~mask, 1, constant_values=True).astype(np.uint8)
+    # Holes lie within the mask's bounding box: label only that, with a one-pixel frame of
+    # background joining everything outside it.
+    x, y, w, h = cv2.boundingRect(mask.view(np.uint8))
+    if w == 0:
+        return mask.copy()  # no garment, no hole
+    box = (slice(y, y + h), slice(x, x + w))
+    inverse = np.pad(~mask[box], 1, constant_values=True).astype(np.uint8)
     count, labels, stats, _ = cv2.connectedComponentsWithStats(inverse, connectivity=4)
     outside = labels[0, 0]
     holes = np.ones(count, bool)
@@ -216,4 +222,6 @@ def fill_holes(mask: np.ndarray, *, max_area: float | None = None) -> np.ndarray
     holes[outside] = False
     if max_area is not None:
         holes &= stats[:, cv2.CC_STAT_AREA] < max_area
-    return mask | holes[labels[1:-1, 1:-1]]
+    filled = mask.copy()
+    filled[box] |= holes[labels[1:-1, 1:-1]]
+    return filled

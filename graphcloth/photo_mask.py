@@ -243,26 +243,30 @@ def _distances(
     if smoothing:
         rgb = cv2.GaussianBlur(rgb, (0, 0), max(0.8, 0.004 * max(sh, sw)))
     rgb += 1.0
-    total = rgb.sum(axis=2)
-    chroma = rgb[..., :2] / total[..., None]
+    # Channel planes, each contiguous: per-pixel arithmetic on (H, W, 3) strides is slower.
+    red, green, blue = cv2.split(rgb)
+    total = red + green + blue
+    chroma = (red / total, green / total)
     log_total = np.log(total)
 
     def frame(values: np.ndarray) -> np.ndarray:
         parts = [values[:border], values[-border:], values[:, :border], values[:, -border:]]
-        return np.concatenate([p.reshape(-1, *values.shape[2:]) for p in parts])
+        return np.concatenate([p.reshape(-1) for p in parts])
 
-    chroma_frame, log_frame = frame(chroma), frame(log_total)
-    chroma_centre = np.median(chroma_frame, axis=0)
-    chroma_spread = np.median(np.abs(chroma_frame - chroma_centre), axis=0) * 1.4826
-    chroma_spread = np.maximum(chroma_spread, chroma_floor)
+    log_frame = frame(log_total)
+    scaled = []
+    for plane in chroma:
+        plane_frame = frame(plane)
+        centre = np.median(plane_frame)
+        spread = max(np.median(np.abs(plane_frame - centre)) * 1.4826, chroma_floor)
+        scaled.append((plane - np.float32(centre)) / np.float32(spread))
     log_centre = float(np.median(log_frame))
     log_spread = max(
         float(np.median(np.abs(log_frame - log_centre))) * 1.4826, _LOG_BRIGHTNESS_FLOOR
     )
-    scaled = (chroma - chroma_centre.astype(np.float32)) / chroma_spread.astype(np.float32)
     # Chromaticity is noisier where the light is low: the noise is divided by less light.
     darkness = np.clip(np.exp(log_centre - log_total), 1.0, 1.0 / _SHADOW_DARKEST)
-    colour = np.hypot(scaled[..., 0], scaled[..., 1])
+    colour = np.hypot(scaled[0], scaled[1])
     relative = log_total - log_centre
     excess = np.where(relative > 0, relative, np.minimum(relative - np.log(_SHADOW_DARKEST), 0))
     shadowless = np.hypot(colour / darkness, excess / log_spread)
@@ -296,10 +300,11 @@ def _blockiness(image: np.ndarray) -> float:
     between other neighbouring pixels (smaller of columns and rows); about 1 without blocks."""
     ycc = cv2.cvtColor(image, cv2.COLOR_RGB2YCrCb).astype(np.float32)
     ratios = []
-    for k in range(3):
+    # One contiguous plane per channel: differences of strided slices are slower.
+    for plane in cv2.split(ycc):
         per_axis = []
         for axis in (0, 1):
-            steps = np.abs(np.diff(ycc[..., k], axis=axis)).mean(axis=1 - axis)
+            steps = np.abs(np.diff(plane, axis=axis)).mean(axis=1 - axis)
             at_edge = np.arange(len(steps)) % 8 == 7
             per_axis.append(steps[at_edge].mean() / max(float(steps[~at_edge].mean()), 1e-6))
         ratios.append(min(per_axis))
@@ -351,6 +356,9 @@ def _grab_cut(image: np.ndarray, region: np.ndarray) -> np.ndarray:
     seeds[~cv2.dilate(region.view(np.uint8), disc).astype(bool)] = cv2.GC_BGD
     models = np.zeros((1, 65)), np.zeros((1, 65))
     bgr = np.ascontiguousarray(image[..., ::-1])
+    # GrabCut's k-means starts from OpenCV's global random state: seed it, so that the same
+    # image gives the same mask on every call (it did not: hundreds of pixels moved).
+    cv2.setRNGSeed(0)
     cv2.grabCut(bgr, seeds, None, *models, 3, cv2.GC_INIT_WITH_MASK)
     garment = ((seeds == cv2.GC_FGD) | (seeds == cv2.GC_PR_FGD)).astype(np.uint8)
     count, labels, stats, _ = cv2.connectedComponentsWithStats(garment, connectivity=8)

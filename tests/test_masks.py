@@ -173,3 +173,14 @@ def test_blur_keeps_the_boundary_where_it_was():
         for g, image in _corrupted(("blur",), range(12))
     ]
     assert np.median(scores) > 0.975 and min(scores) > 0.94
+
+
+def test_a_refined_mask_is_the_same_on_every_call():
+    # GrabCut starts from OpenCV's global random state; the mask must not depend on it.
+    import cv2
+
+    for _, image in _corrupted(("jpeg",), range(3)):
+        first = estimate_garment_mask(image, refine=True).mask
+        cv2.setRNGSeed(12345)
+        cv2.randu(np.empty((4, 4)), 0, 1)  # someone else draws from it in between
+        np.testing.assert_array_equal(estimate_garment_mask(image, refine=True).mask, first)

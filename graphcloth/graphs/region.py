@@ -53,8 +53,12 @@ def single_garment(mask: np.ndarray) -> np.ndarray:
         Several garments, or a garment that is too small (see the module docstring).
     """
     mask = validate_mask(mask)
+    # Regions lie within the mask's bounding box: label only that (a garment fills a share of
+    # a photograph), and paste the garment back.
+    x, y, w, h = cv2.boundingRect(mask.view(np.uint8))
+    box = (slice(y, y + h), slice(x, x + w))
     n_labels, labels, stats, _ = cv2.connectedComponentsWithStats(
-        mask.view(np.uint8), connectivity=8
+        np.ascontiguousarray(mask[box]).view(np.uint8), connectivity=8
     )
     areas = stats[1:, cv2.CC_STAT_AREA]
     parts = np.flatnonzero(areas >= SPECK_SHARE * areas.max())
@@ -63,10 +67,11 @@ def single_garment(mask: np.ndarray) -> np.ndarray:
             f"mask has {len(parts)} separate regions of {sorted(areas[parts].tolist())[::-1]} px;"
             " expected one garment"
         )
-    garment = labels == parts[0] + 1
+    garment = np.zeros_like(mask)
+    garment[box] = labels == parts[0] + 1
     kernel = np.ones((MIN_WIDTH, MIN_WIDTH), np.uint8)
     if not cv2.erode(
-        garment.view(np.uint8), kernel, borderType=cv2.BORDER_CONSTANT, borderValue=0
+        garment[box].view(np.uint8), kernel, borderType=cv2.BORDER_CONSTANT, borderValue=0
     ).any():
         raise GraphError(
             f"garment is too small: {int(areas[parts[0]])} px, narrower than {MIN_WIDTH} px"
