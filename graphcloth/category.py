@@ -7,8 +7,9 @@ between quarter turns. It is trained on synthetic garments
 (:func:`graphcloth.garments.states.sample_lying_garment`) at random rotations, half of them
 mirrored, in every state (flat, a corner or a sleeve folded under, draped, ragged outline),
 and shipped as ``graphcloth/data/category_mlp.safetensors`` (no download). Inference is NumPy
-only; training uses scikit-learn. (An MLP on binary masks, not a probe on the library's SimCLR
-or MVGRL encoders: those were not trained on rotated garments.)
+only; training uses scikit-learn. The category can also be read from the library's learned
+representation, the binary-image SimCLR encoder (:mod:`graphcloth.learn.category_encoder`);
+measured side by side on held-out garments this MLP is the better, so it is the default.
 """
 
 from __future__ import annotations
@@ -52,12 +53,16 @@ class CategoryEstimate:
     doubtful : bool
         ``confidence`` is below the threshold the estimate was made with: a plan should say
         so rather than trust the category.
+    classifier : str
+        Which classifier gave it: ``"mask-mlp"`` (this module's) or ``"simclr-binary"``
+        (:mod:`graphcloth.learn.category_encoder`).
     """
 
     category: str
     confidence: float
     probabilities: dict[str, float]
     doubtful: bool
+    classifier: str = "mask-mlp"
 
 
 @dataclass(frozen=True, eq=False)
@@ -121,6 +126,9 @@ def load_classifier(path: str | Path | None = None) -> MaskClassifier:
         n_layers = sum(1 for key in handle.keys() if key.startswith("weight_"))
         weights = tuple(handle.get_tensor(f"weight_{i}") for i in range(n_layers))
         biases = tuple(handle.get_tensor(f"bias_{i}") for i in range(n_layers))
+    # Weights this small are denormal floats, which slow matrix products many times over
+    # and change no probability: flush them to zero.
+    weights = tuple(np.where(np.abs(w) < 1e-30, np.float32(0.0), w) for w in weights)
     categories = tuple(metadata["categories"].split(","))
     if weights[-1].shape[1] != len(categories) * _TURNS:
         raise ArgumentValueError(
@@ -151,13 +159,13 @@ def training_views(
         quarter turns (15-75 degrees off any).
     """
     from graphcloth.garments.shape import as_generator
-    from graphcloth.garments.states import sample_lying_garment
+    from graphcloth.garments.states import sample_lying_garment, state_applies
     from graphcloth.orientation import canonical_view
 
     rng = as_generator(rng)
     views, labels = [], []
     for index, category in enumerate(categories):
-        usable = [s for s in states if s != "sleeve_under" or "sleeve" in category]
+        usable = [s for s in states if state_applies(category, s)]
         for _ in range(n_per_category):
             state = usable[int(rng.integers(len(usable)))]
             lying = sample_lying_garment(category, rng=rng, state=state)

@@ -40,6 +40,8 @@ _NEAR = 0.1
 # brought to about this square root of its area (pixels).
 _AXIS_SEARCH_DEG = 4.0
 _AXIS_SIZE = 48.0
+# Legged garments: only leaves below this share of the height (their legs) are mirrored.
+_LEGS_BELOW = 0.5
 # Douglas-Peucker tolerance, share of the perimeter, of a towel's hull polygon.
 _HULL_TOLERANCE = 0.02
 
@@ -59,6 +61,18 @@ def _rotation(up: tuple[float, float]) -> np.ndarray:
     """Rotation taking ``up`` (image coordinates) to (0, -1): the garment's frame."""
     ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
     return np.array([[-uy, ux], [-ux, -uy]])
+
+
+def _boundary(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """The mask's boundary pixels (K, 2) (x, y) float64 (every contour, holes' too: the
+    garment pixels nearest anything off the garment), its centroid (2,) and the square root
+    of its area (pixels). Far fewer points than the mask's pixels, for nearest-pixel and
+    extreme-pixel searches."""
+    contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_LIST, cv2.CHAIN_APPROX_NONE)
+    boundary = np.concatenate([c[:, 0] for c in contours]).astype(np.float64)
+    moments = cv2.moments(mask.view(np.uint8), binaryImage=True)
+    centre = np.array([moments["m10"], moments["m01"]]) / moments["m00"]
+    return boundary, centre, float(np.sqrt(moments["m00"]))
 
 
 def _add_leaf(graph: nx.Graph, xy: np.ndarray) -> int:
@@ -110,6 +124,7 @@ def with_mirrored_leaves(
     up: tuple[float, float],
     missing: float = _MISSING,
     near: float = _NEAR,
+    below: float = 0.0,
 ) -> tuple[nx.Graph, list[int]]:
     """A copy of the skeleton with a leaf where a part folded under used to end.
 
@@ -130,6 +145,10 @@ def with_mirrored_leaves(
         The garment's up direction, image coordinates.
     missing, near : float
         Shares of the square root of the garment's area, positive.
+    below : float in [0, 1)
+        Only leaves below this share of the garment's height (from its top, in the frame of
+        ``up``) are mirrored: a plan that picks only low parts (legs) need not explain a
+        high one (a belt's free end hanging out at the waist is not a part folded under).
 
     Returns
     -------
@@ -140,33 +159,31 @@ def with_mirrored_leaves(
     """
     missing = check_number(missing, "missing", minimum=0.0, low_open=True)
     near = check_number(near, "near", minimum=0.0, low_open=True)
-    ys, xs = np.nonzero(mask)
-    pixels = np.column_stack([xs, ys]).astype(np.float64)
-    centre = pixels.mean(axis=0)
-    size = float(np.sqrt(len(pixels)))
+    below = check_number(below, "below", minimum=0.0, maximum=1.0, high_open=True)
+    boundary, centre, size = _boundary(mask)
     rotation = _rotation(_mirror_axis(mask, up, centre))
-    # Distance (pixels) from each background pixel to the garment, and its nearest pixel.
-    off, nearest = cv2.distanceTransformWithLabels(
-        (~mask).astype(np.uint8), cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
-    )
-    label_xy = np.zeros((int(nearest.max()) + 1, 2))
-    label_xy[nearest[mask]] = pixels
     height, width = mask.shape
     flip = np.array([-1.0, 1.0])
     graph = skeleton.copy()
     leaves = [n for n, kind in skeleton.nodes(data="kind") if kind == "leaf"]
+    heights = boundary @ rotation[1]
+    top = float(heights.min()) + below * float(np.ptp(heights))
     added: list[int] = []
     for leaf in leaves:
+        if float(np.asarray(skeleton.nodes[leaf]["pos"], np.float64) @ rotation[1]) < top:
+            continue
         local = rotation @ (np.asarray(skeleton.nodes[leaf]["pos"], np.float64) - centre)
         image = centre + rotation.T @ (flip * local)
         x, y = int(round(image[0])), int(round(image[1]))
         inside = 0 <= x < width and 0 <= y < height
-        if inside and off[y, x] <= missing * size:
+        if inside and mask[y, x]:
             continue
-        if inside:
-            edge = label_xy[nearest[y, x]]
-        else:
-            edge = pixels[int(np.argmin(np.linalg.norm(pixels - image, axis=1)))]
+        # The garment pixel nearest a point off the garment is a boundary pixel.
+        distance = np.linalg.norm(boundary - ((x, y) if inside else image), axis=1)
+        nearest = int(np.argmin(distance))
+        if distance[nearest] <= missing * size:
+            continue
+        edge = boundary[nearest]
         positions = np.array([graph.nodes[n]["pos"] for n in graph.nodes], np.float64)
         leaf_nodes = [n for n, kind in graph.nodes(data="kind") if kind == "leaf"]
         leaf_xy = positions[leaf_nodes]
@@ -224,9 +241,9 @@ def _towel_plan(
     ``near * sqrt(area)`` (half that for a cut corner, whose branch, if any, ends at one end
     of the cut). Returns the skeleton with the leaves added, the plan and the leaves added.
     """
-    ys, xs = np.nonzero(mask)
-    pixels = np.column_stack([xs, ys]).astype(np.float64)
-    size = float(np.sqrt(len(pixels)))
+    # The garment pixels nearest the rectangle's corners and a cut's middle are boundary
+    # pixels, and so is the rectangle's hull.
+    pixels, _, size = _boundary(mask)
     box = cv2.boxPoints(cv2.minAreaRect(pixels.astype(np.float32))).astype(np.float64)
     contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     outline = max(contours, key=cv2.contourArea)
@@ -303,7 +320,9 @@ def plan_in_frame(
     if category == TOWEL:
         skeleton, plan, added = _towel_plan(skeleton, mask, up)
     else:
-        skeleton, added = with_mirrored_leaves(skeleton, mask, up=up)
+        # Legged garments' plans pick the leg openings only.
+        below = _LEGS_BELOW if category in ("trousers", "shorts") else 0.0
+        skeleton, added = with_mirrored_leaves(skeleton, mask, up=up, below=below)
     doubts = tuple(
         "a part looks folded under: its leaf is placed at the fold's edge, at pixel"
         f" ({skeleton.nodes[n]['pos'][0]:.0f}, {skeleton.nodes[n]['pos'][1]:.0f})"

@@ -17,12 +17,16 @@ the image's left when the garment is turned upright.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import cv2
 import numpy as np
 
 from graphcloth.category import CategoryEstimate, MaskClassifier, load_classifier
 from graphcloth.masks import validate_mask
+
+if TYPE_CHECKING:  # torch is imported only where the encoder classifier is used
+    from graphcloth.learn.category_encoder import EncoderClassifier
 
 __all__ = [
     "LEFT_RIGHT_CONVENTION",
@@ -97,6 +101,7 @@ class GarmentFrame:
             "category": c.category,
             "category_confidence": c.confidence,
             "category_doubtful": c.doubtful,
+            "category_classifier": c.classifier,
             "left_right": LEFT_RIGHT_CONVENTION,
         }
 
@@ -142,14 +147,19 @@ def _prepare(mask: np.ndarray) -> _Prepared:
 def _view(prepared: _Prepared, up: np.ndarray | tuple[float, float]) -> np.ndarray:
     ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
     scale = _VIEW_SCALE * VIEW_SIZE / prepared.size
-    # Rotation taking (ux, uy) to (0, -1), as in the fold planner's garment frame.
-    rotation = scale * np.array([[-uy, ux], [-ux, -uy]])
-    offset = 0.5 * (VIEW_SIZE - 1) - rotation @ prepared.centre
-    matrix = np.hstack([rotation, offset[:, None]]).astype(np.float32)
+    # Rotation taking (ux, uy) to (0, -1), as in the fold planner's garment frame, scaled,
+    # and the offset that puts the centroid at the view's centre (written out: this runs
+    # about a hundred times per frame estimate).
+    a, b, c, d = -uy * scale, ux * scale, -ux * scale, -uy * scale
+    cx, cy = prepared.centre
+    half = 0.5 * (VIEW_SIZE - 1)
+    matrix = np.array(
+        [[a, b, half - a * cx - b * cy], [c, d, half - c * cx - d * cy]], dtype=np.float32
+    )
     view = cv2.warpAffine(prepared.source, matrix, (VIEW_SIZE, VIEW_SIZE), flags=cv2.INTER_LINEAR)
     # Gaussian tails leave denormal floats, which slow matrix products a hundredfold.
-    view[view < 1e-6] = 0.0
-    return np.clip(view, 0.0, 1.0, out=view)
+    cv2.threshold(view, 1e-6, 0.0, cv2.THRESH_TOZERO, dst=view)
+    return cv2.min(view, 1.0, dst=view)
 
 
 def canonical_view(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> np.ndarray:
@@ -203,6 +213,7 @@ def estimate_frame(
     *,
     classifier: MaskClassifier | None = None,
     min_confidence: float = 0.6,
+    category_model: EncoderClassifier | None = None,
 ) -> GarmentFrame:
     """Estimate a garment's up direction and category from its mask.
 
@@ -213,6 +224,10 @@ def estimate_frame(
         ``None`` loads the one shipped with the package.
     min_confidence : float in [0, 1]
         Category probability below which the estimate is marked doubtful.
+    category_model : EncoderClassifier, optional
+        Read the category from this classifier on the SimCLR encoder's features of the
+        upright view (:mod:`graphcloth.learn.category_encoder`) instead of from the mask
+        classifier; up is the mask classifier's either way.
 
     Returns
     -------
@@ -243,7 +258,11 @@ def estimate_frame(
         best = on_axis
     angle = float(candidates[best])
     per_category = upright[best] / max(float(upright[best].sum()), 1e-12)
-    category = classifier.categories[int(np.argmax(per_category))]
+    categories = classifier.categories
+    if category_model is not None:
+        per_category = category_model.probabilities(views[best : best + 1])[0]
+        categories = category_model.categories
+    category = categories[int(np.argmax(per_category))]
     confidence = float(per_category.max())
     orientation = Orientation(
         up=tuple(float(v) for v in up_vector(angle)),
@@ -255,9 +274,8 @@ def estimate_frame(
     estimate = CategoryEstimate(
         category=category,
         confidence=confidence,
-        probabilities={
-            c: float(p) for c, p in zip(classifier.categories, per_category, strict=True)
-        },
+        probabilities={c: float(p) for c, p in zip(categories, per_category, strict=True)},
         doubtful=confidence < min_confidence,
+        classifier="mask-mlp" if category_model is None else "simclr-binary",
     )
     return GarmentFrame(orientation, estimate)
