@@ -142,6 +142,20 @@ def test_flips_use_each_graphs_own_image_and_draw(contours):
     assert len(widths) == 2
 
 
+@pytest.mark.parametrize("flip", [HorizontalFlip(), VerticalFlip()])
+def test_a_batch_flips_as_its_graphs_do_alone(skeletons, contours, flip):
+    # Skeletons: one image size, every graph flips (one mirror for all, no gather); contours:
+    # two image sizes (each graph's own mirror); both with and without edge paths.
+    for graphs in (skeletons, contours):
+        out = flip(Batch.from_data_list(graphs)).to_data_list()
+        for graph, together in zip(graphs, out, strict=True):
+            alone = flip(graph)
+            assert torch.equal(alone.pos, together.pos) and torch.equal(alone.x, together.x)
+            if "path_points" in graph:
+                assert torch.equal(alone.path_points, together.path_points)
+                assert not torch.equal(graph.path_points, together.path_points)
+
+
 def test_perturbation_bounds_stay_within_each_graph(contours):
     out = PerturbNodes(rng=11)(Batch.from_data_list(contours))
     for original, moved in zip(contours, out.to_data_list(), strict=True):

@@ -40,11 +40,57 @@ def flip_vertical(positions: np.ndarray, height: int) -> np.ndarray:
     return flipped
 
 
-def _with_column(values: torch.Tensor, axis: int, column: torch.Tensor) -> torch.Tensor:
-    """A copy of ``values`` (N, 2) whose column ``axis`` is ``column`` (N,)."""
-    out = values.clone()
-    out[:, axis] = column
-    return out
+def _mirrored_uniformly(
+    data: Data, pos: torch.Tensor, axis: int, size: np.ndarray
+) -> dict[str, torch.Tensor]:
+    """New ``pos`` (and ``x``) of graphs that all flip in images of one (width, height)."""
+    new_pos = pos.clone()
+    column = new_pos.select(1, axis).neg_().add_(int(size[axis]) - 1)
+    values = {"pos": new_pos}
+    if data.get("x") is not None:
+        # x is pos / image size, as graphs are built (the same float32 numbers).
+        values["x"] = data.x.clone()
+        values["x"].select(1, axis).copy_(column / int(size[axis]))
+    return values
+
+
+def _mirrored_by_graph(
+    data: Data, pos: torch.Tensor, axis: int, flip: np.ndarray, sizes: np.ndarray
+) -> dict[str, torch.Tensor]:
+    """New ``pos`` (and ``x``) of graphs flipped where ``flip`` (B,), each in its own image
+    (``sizes`` (B, 2))."""
+    # Per graph, on the host (a small table): v -> sign * v + shift mirrors the flipped
+    # axis (v -> W - 1 - v) of a flipped graph and keeps the rest; row 2 is the image size.
+    # One gather gives every node its graph's (sign, shift, size), each a contiguous (N, 2).
+    table = np.zeros((3, len(sizes), 2), np.float32)
+    table[0] = 1.0
+    table[0, :, axis] = np.where(flip, -1.0, 1.0)
+    table[1, :, axis] = np.where(flip, sizes[:, axis] - 1, 0)
+    table[2] = sizes
+    batch, _ = node_graph(data)
+    sign, shift, size = torch.from_numpy(table).to(pos.device, pos.dtype).index_select(1, batch)
+    values = {"pos": torch.addcmul(shift, sign, pos)}
+    if data.get("x") is not None:
+        # x is pos / image size, as graphs are built (the same float32 numbers).
+        values["x"] = values["pos"] / size
+    return values
+
+
+def _mirrored_points(data: Data, axis: int, last: np.ndarray) -> torch.Tensor:
+    """``path_points`` (P, 2) of ``data`` with coordinate ``axis`` of graph b's points mirrored
+    (``v -> last[b] - v``) where ``last[b] >= 0`` and kept where it is -1."""
+    points = data[PATH_POINTS]
+    mirrored = points.clone()
+    column = mirrored.select(1, axis)
+    if (last == last[0]).all():
+        # Every graph flips about the same pixel (one image size, all flipped): no gather.
+        if last[0] >= 0:
+            column.neg_().add_(int(last[0]))
+        return mirrored
+    # Per point, its graph's last pixel, or -1 where the graph keeps its paths.
+    point_last = per_point(data, torch.from_numpy(last).to(points))
+    column.copy_(torch.where(point_last >= 0, point_last - column, column))
+    return mirrored
 
 
 def normalised_positions(pos: torch.Tensor, sizes: torch.Tensor) -> torch.Tensor:
@@ -71,30 +117,15 @@ class _Flip(BatchTransform):
         elif self.p == 0.0:
             return data
         axis = self.axis
-        # Per graph, on the host (a small table): v -> sign * v + shift mirrors the flipped
-        # axis (v -> W - 1 - v) of a flipped graph and keeps the rest; row 2 is the image size.
-        # One gather gives every node its graph's (sign, shift, size), each a contiguous (N, 2).
         last = sizes[:, axis] - 1
-        table = np.zeros((3, len(sizes), 2), np.float32)
-        table[0] = 1.0
-        table[0, :, axis] = np.where(flip, -1.0, 1.0)
-        table[1, :, axis] = np.where(flip, last, 0)
-        table[2] = sizes
-        batch, _ = node_graph(data)
-        sign, shift, size = torch.from_numpy(table).to(pos.device, pos.dtype).index_select(1, batch)
-        values = {"pos": torch.addcmul(shift, sign, pos)}
-        if data.get("x") is not None:
-            # x is pos / image size, as graphs are built (the same float32 numbers).
-            values["x"] = values["pos"] / size
+        if flip.all() and (sizes == sizes[:1]).all():
+            # Every graph flips in an image of one size: the mirror is one number, no gather.
+            values = _mirrored_uniformly(data, pos, axis, sizes[0])
+        else:
+            values = _mirrored_by_graph(data, pos, axis, flip, sizes)
         set_node_values(data, values)
         if has_paths(data):
-            # Per point, its graph's last pixel, or -1 where the graph keeps its paths.
-            points = data[PATH_POINTS]
-            last = torch.from_numpy(np.where(flip, last, -1)).to(points)
-            point_last = per_point(data, last)
-            column = points[:, axis]
-            mirrored = torch.where(point_last >= 0, point_last - column, column)
-            data[PATH_POINTS] = _with_column(points, axis, mirrored)
+            data[PATH_POINTS] = _mirrored_points(data, axis, np.where(flip, last, -1))
         # Lengths (edge_attr) and propagation weights (edge_weight) are invariant under a mirror.
         return data
 
