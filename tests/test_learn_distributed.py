@@ -1,7 +1,8 @@
 """Data-parallel training: 2 CPU processes (gloo) train as 1 at the same global batch and seed.
 
 The two processes each encode half of every global batch; their loss curves must match the
-single process's within 1e-4 (relative): float sums in another order, nothing else.
+single process's within 1e-4 (relative): float sums in another order, nothing else. This holds
+for MVGRL, SimCLR and the segmentation encoder's masked-image pretraining.
 """
 
 import json
@@ -16,6 +17,8 @@ from graphcloth.learn.distributed import check_batches, launch, shard
 from graphcloth.learn.mvgrl_training import MVGRLConfig, graph_views, train_mvgrl
 from graphcloth.learn.simclr_training import SimCLRConfig, image_inputs, train_simclr
 from graphcloth.learn.views import ViewSpec
+from graphcloth.segment.encoder import VitConfig
+from graphcloth.segment.pretrain import PretrainConfig, load_encoder, pretrain_encoder, save_encoder
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 
@@ -39,22 +42,51 @@ def samples(tmp_path_factory):
     return collection.skeletons[:32], inputs[:32]
 
 
-def _train_both(graphs, inputs, out: str) -> None:
-    """Run on every process; rank 0 writes the loss curves and the checkpoint."""
+#: A tiny ViT (one block, 32 wide) on 64-pixel crops: 4 x 4 patches, its position grid.
+TINY_VIT = VitConfig(embed_dim=32, depth=1, num_heads=2, grid=4)
+PRETRAIN = PretrainConfig(epochs=3, batch_size=8, crop=64)
+
+
+@pytest.fixture(scope="module")
+def pile_images():
+    """16 stand-in pile images (96 x 80 px): garments composited in 2-D."""
+    from graphcloth.segment.synthetic import synthetic_split
+
+    train, _ = synthetic_split(16, 1, rng=0, image_size=(96, 80), items=("shorts", "vest"))
+    return [scene.rgb for scene in train]
+
+
+def _train_all(graphs, inputs, pile_images, out: str) -> None:
+    """Run on every process; rank 0 writes the loss curves, the checkpoints and the encoder."""
     torch.set_num_threads(1)
     views = graph_views(graphs, MVGRL, progress=False)
     mvgrl = train_mvgrl(views, MVGRL, rng=3, checkpoint=f"{out}/mvgrl.pt", progress=False)
     simclr = train_simclr(inputs, SIMCLR, rng=3, progress=False)
+    encoder, losses = pretrain_encoder(
+        pile_images,
+        encoder_config=TINY_VIT,
+        config=PRETRAIN,
+        rng=4,
+        checkpoint=f"{out}/encoder.pt",
+    )
     if torch.distributed.get_rank() == 0:
+        save_encoder(f"{out}/encoder.safetensors", encoder, losses=losses)
         with open(f"{out}/losses.json", "w") as file:
-            json.dump({"mvgrl": mvgrl.losses, "simclr": simclr.losses}, file)
+            json.dump({"mvgrl": mvgrl.losses, "simclr": simclr.losses, "encoder": losses}, file)
 
 
-def test_two_processes_match_one(samples, tmp_path):
+@pytest.fixture(scope="module")
+def two_processes(samples, pile_images, tmp_path_factory):
+    """The output folder of one run of all three trainings on 2 processes (one start-up)."""
+    out = tmp_path_factory.mktemp("two")
+    launch(_train_all, *samples, pile_images, str(out), nproc=2)
+    return out
+
+
+def test_two_processes_match_one(samples, two_processes):
     graphs, inputs = samples
     assert len(graphs) == 32 and len(inputs) == 32
-    launch(_train_both, graphs, inputs, str(tmp_path), nproc=2)
-    two = json.loads((tmp_path / "losses.json").read_text())
+    two = json.loads((two_processes / "losses.json").read_text())
     one_mvgrl = train_mvgrl(
         graph_views(graphs, MVGRL, progress=False), MVGRL, rng=3, progress=False
     )
@@ -69,7 +101,7 @@ def test_two_processes_match_one(samples, tmp_path):
         graph_views(graphs, MVGRL, progress=False),
         replace(MVGRL, epochs=4),
         rng=3,
-        checkpoint=tmp_path / "mvgrl.pt",
+        checkpoint=two_processes / "mvgrl.pt",
         resume=True,
         progress=False,
     )
@@ -124,3 +156,42 @@ def test_shared_batch_norm_outside_a_group_is_plain_batch_norm():
     images = torch.rand(6, 3, 16, 16, generator=torch.Generator().manual_seed(1))
     torch.testing.assert_close(shared(images), plain(images))
     assert plain.state_dict().keys() == shared.state_dict().keys()
+
+
+def test_encoder_pretraining_on_two_processes_matches_one(pile_images, two_processes):
+    two = json.loads((two_processes / "losses.json").read_text())["encoder"]
+    encoder, one = pretrain_encoder(pile_images, encoder_config=TINY_VIT, config=PRETRAIN, rng=4)
+    assert len(two) == PRETRAIN.epochs
+    np.testing.assert_allclose(two, one, rtol=TOLERANCE)
+    # The weights trained on 2 processes are those trained on 1 (the same update each step),
+    # and differ from the initial ones.
+    shared = load_encoder(two_processes / "encoder.safetensors").state_dict()
+    for name, weights in encoder.state_dict().items():
+        torch.testing.assert_close(shared[name], weights, rtol=TOLERANCE, atol=1e-5)
+    with torch.random.fork_rng():
+        torch.manual_seed(4)
+        initial = type(encoder)(TINY_VIT).state_dict()
+    assert not torch.allclose(
+        initial["blocks.0.attn.qkv.weight"], encoder.blocks[0].attn.qkv.weight
+    )
+    # Rank 0's checkpoint is the single-process format: it resumes in one process, and a
+    # resumed run repeats the uninterrupted one's epochs.
+    _, resumed = pretrain_encoder(
+        pile_images,
+        encoder_config=TINY_VIT,
+        config=replace(PRETRAIN, epochs=4),
+        rng=4,
+        checkpoint=two_processes / "encoder.pt",
+        resume=True,
+    )
+    np.testing.assert_allclose(resumed[:3], one, rtol=TOLERANCE)
+    assert len(resumed) == 4
+
+
+def test_mean_over_processes_outside_a_group_is_the_plain_mean():
+    from graphcloth.learn.distributed import mean_over_processes
+
+    total = torch.tensor(6.0, requires_grad=True)
+    mean = mean_over_processes(total, torch.tensor(4.0))
+    mean.backward()
+    assert float(mean.detach()) == 1.5 and float(total.grad) == 0.25

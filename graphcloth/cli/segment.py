@@ -1,9 +1,10 @@
 """Segmentation commands: ``train encoder``, ``experiment segmentation`` and ``segment IMAGE``.
 
 ``segment IMAGE`` writes the label image and draws every cloth area's contour and skeleton
-graphs (:mod:`graphcloth.segment.areas`); ``train encoder`` and ``experiment segmentation``
-are registered under ``train`` and ``experiment`` by :mod:`graphcloth.cli.train` and
-:mod:`graphcloth.cli.experiment` (one call each).
+graphs (:mod:`graphcloth.segment.areas`); ``experiment segmentation`` is registered under
+``experiment`` by :mod:`graphcloth.cli.experiment`; ``train encoder`` lives in
+:mod:`graphcloth.cli.train` (with the other trainings on the shared loop) and takes its scene
+options from here.
 """
 
 from __future__ import annotations
@@ -38,47 +39,6 @@ def _scenes(args: argparse.Namespace, size) -> tuple[list, list, str]:
         return train, val, f"rendered piles {args.data}"
     train, val = synthetic_split(size.train_scenes, size.val_scenes, rng=args.seed)
     return train, val, "synthetic stand-in piles (2-D composited garments)"
-
-
-def register_train(commands: argparse._SubParsersAction) -> None:
-    """Add ``train encoder`` to the ``train`` sub-commands."""
-    parser = commands.add_parser(
-        "encoder", help="self-supervised ViT patch encoder on pile images (safetensors)"
-    )
-    parser.add_argument("--out", type=Path, required=True, help="output folder")
-    parser.add_argument(
-        "--arch",
-        choices=("quick", "vit-s16"),
-        default="quick",
-        help="ViT shape: quick (128 wide, 4 blocks) or the full ViT-S/16",
-    )
-    parser.add_argument("--epochs", type=int, default=None)
-    _scene_options(parser)
-    parser.set_defaults(func=run_train_encoder)
-
-
-def run_train_encoder(args: argparse.Namespace) -> int:
-    from graphcloth.segment.encoder import VIT_CONFIGS
-    from graphcloth.segment.experiment import FULL, QUICK
-    from graphcloth.segment.pretrain import PretrainConfig, pretrain_encoder, save_encoder
-
-    set_threads(args)
-    size = QUICK if args.quick else FULL
-    train, _, source = _scenes(args, size)
-    config = PretrainConfig(epochs=args.epochs or size.pretrain_epochs)
-    encoder, losses = pretrain_encoder(
-        [scene.rgb for scene in train],
-        encoder_config=VIT_CONFIGS[args.arch],
-        config=config,
-        rng=args.seed,
-        progress=True,
-    )
-    save_encoder(args.out / "encoder.safetensors", encoder, losses=losses)
-    print(
-        f"encoder ({source}, {len(train)} images): loss {losses[0]:.3f} -> {losses[-1]:.3f}; "
-        f"wrote {args.out / 'encoder.safetensors'}"
-    )
-    return 0
 
 
 def register_experiment(commands: argparse._SubParsersAction) -> None:

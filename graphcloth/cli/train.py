@@ -1,4 +1,7 @@
-"""``graphcloth train mvgrl|simclr``: train an encoder on the synthetic Rep-fashion dataset."""
+"""``graphcloth train mvgrl|simclr|encoder|category``: train an encoder (MVGRL or SimCLR on
+the synthetic Rep-fashion dataset, the segmentation ViT on pile images) or the category
+classifier; the encoders train in one process or, with ``--nproc N`` or under ``torchrun``,
+with DistributedDataParallel (:mod:`graphcloth.learn.distributed`)."""
 
 from __future__ import annotations
 
@@ -26,6 +29,12 @@ def _common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--epochs", type=int, default=None)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--quick", action="store_true", help="small dataset and short training")
+    add_process_options(parser)
+    add_threads_option(parser)
+
+
+def add_process_options(parser: argparse.ArgumentParser) -> None:
+    """``--resume`` and ``--nproc``, for every command that trains on the shared loop."""
     parser.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
     parser.add_argument(
         "--nproc",
@@ -34,7 +43,6 @@ def _common(parser: argparse.ArgumentParser) -> None:
         help="training processes on this machine (DistributedDataParallel: gloo on CPU, NCCL "
         "on GPUs); under torchrun, leave it out. The global batch size stays the config's",
     )
-    add_threads_option(parser)
 
 
 def add_threads_option(parser: argparse.ArgumentParser) -> None:
@@ -80,9 +88,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     simclr.add_argument("--input", choices=IMAGE_INPUTS, required=True)
     _common(simclr)
     simclr.set_defaults(func=run_simclr)
-    from graphcloth.cli.segment import register_train
+    encoder = commands.add_parser(
+        "encoder", help="self-supervised ViT patch encoder on pile images (safetensors)"
+    )
+    encoder.add_argument("--out", type=Path, required=True, help="output folder")
+    encoder.add_argument(
+        "--arch",
+        choices=("quick", "vit-s16"),
+        default="quick",
+        help="ViT shape: quick (128 wide, 4 blocks) or the full ViT-S/16",
+    )
+    encoder.add_argument("--epochs", type=int, default=None)
+    from graphcloth.cli.segment import _scene_options
 
-    register_train(commands)
+    _scene_options(encoder)
+    add_process_options(encoder)
+    encoder.set_defaults(func=run_encoder)
     category = commands.add_parser(
         "category", help="the mask classifier that finds a garment's category and up direction"
     )
@@ -191,6 +212,45 @@ def _train_simclr(args: argparse.Namespace) -> None:
         scores = score_embeddings(embed_images(trained.model, inputs), splits)
         record = {**config.as_dict(), "input": args.input, "seed": args.seed}
         _write(args.out, trained.model, record, trained.losses, scores)
+
+
+def run_encoder(args: argparse.Namespace) -> int:
+    """``train encoder``: in this process, or in ``--nproc`` (or torchrun's) processes."""
+    from graphcloth.learn.distributed import launch
+
+    launch(_train_encoder, args, nproc=args.nproc)
+    return 0
+
+
+def _train_encoder(args: argparse.Namespace) -> None:
+    from graphcloth.cli.segment import _scenes
+    from graphcloth.learn.distributed import is_main_process
+    from graphcloth.segment.encoder import VIT_CONFIGS
+    from graphcloth.segment.experiment import FULL, QUICK
+    from graphcloth.segment.pretrain import PretrainConfig, pretrain_encoder, save_encoder
+
+    set_threads(args)
+    size = QUICK if args.quick else FULL
+    config = PretrainConfig(epochs=args.epochs or size.pretrain_epochs)
+    train, _, source = _scenes(args, size)
+    main = is_main_process()
+    if main:
+        args.out.mkdir(parents=True, exist_ok=True)
+    encoder, losses = pretrain_encoder(
+        [scene.rgb for scene in train],
+        encoder_config=VIT_CONFIGS[args.arch],
+        config=config,
+        rng=args.seed,
+        checkpoint=args.out / "checkpoint.pt",
+        resume=args.resume,
+        progress=main,
+    )
+    if main:
+        save_encoder(args.out / "encoder.safetensors", encoder, losses=losses)
+        print(
+            f"encoder ({source}, {len(train)} images): loss {losses[0]:.3f} -> "
+            f"{losses[-1]:.3f}; wrote {args.out / 'encoder.safetensors'}"
+        )
 
 
 def _collection(args: argparse.Namespace, size):

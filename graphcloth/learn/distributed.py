@@ -40,6 +40,7 @@ __all__ = [
     "launch",
     "launched_by_torchrun",
     "main_process_first",
+    "mean_over_processes",
     "shard",
     "share_batch_norm",
     "training_device",
@@ -141,6 +142,27 @@ def gather_rows(tensor: torch.Tensor) -> torch.Tensor:
     if world()[1] == 1:
         return tensor
     return _GatherRows.apply(tensor)
+
+
+def mean_over_processes(total: torch.Tensor, count: torch.Tensor) -> torch.Tensor:
+    """The mean ``sum_r total_r / sum_r count_r`` of per-process sums (scalars), for a loss
+    that is a mean over the samples of a global batch whose shards the processes hold.
+
+    Its value is the global mean on every process. Its gradient is this process's share,
+    ``world size * d total_r / sum_r count_r``, so that DistributedDataParallel's average of
+    the processes' gradients is the gradient of the global mean (what one process holding
+    the whole batch would compute). Outside a process group it is ``total / count``. Every
+    process must call it, in the same order.
+    """
+    size = world()[1]
+    if size == 1:
+        return total / count.clamp(min=1)
+    sums = torch.stack([total.detach(), count.detach()]).double()
+    dist.all_reduce(sums)
+    global_count = sums[1].clamp(min=1)
+    share = total * (size / global_count).to(total.dtype)
+    # share - share.detach() is exactly 0: the value is the global mean, the gradient share's.
+    return share - share.detach() + (sums[0] / global_count).to(total.dtype)
 
 
 class _SumOverProcesses(torch.autograd.Function):
