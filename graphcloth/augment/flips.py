@@ -154,7 +154,8 @@ class HorizontalFlip(_Flip):
 
     Cost: one gather of a per-graph table for the nodes and, with paths, one per path point
     (a skeleton graph has some 40 path pixels per node, so its paths cost more than its
-    nodes); the per-graph coins are drawn on the host.
+    nodes); none when every graph flips in an image of one size (the mirror is then one
+    number). The per-graph coins are drawn on the host.
     """
 
     axis = 0
