@@ -37,7 +37,7 @@ import numpy as np
 
 from robots.camera import PinholeCamera
 from robots.checks import ArgumentValueError, as_generator
-from robots.cloth import Cloth, ClothGarment, add_garment, settle
+from robots.cloth import TABLE_TOP_GEOM, Cloth, ClothGarment, add_garment, settle
 from robots.pile_layout import (
     PATTERNS,
     TEXTURE_SIZE,
@@ -135,6 +135,7 @@ def add_pile(
     prefix: str = "pile_item",
     grasp_slots: int = 6,
     look_seed: int = 0,
+    surface_geom: str = TABLE_TOP_GEOM,
 ) -> PileSpec:
     """Add the items of a pile, each as cloth, to a scene spec (before ``compile``).
 
@@ -154,6 +155,9 @@ def add_pile(
         Passed to :func:`robots.cloth.add_garment`.
     look_seed : int
         Seeds the melange speckles.
+    surface_geom : str
+        Box geom the items' flat outlines must lie on (default the table top; e.g. a cart's
+        floor, :data:`robots.cart.CART_FLOOR_GEOM`).
 
     Returns
     -------
@@ -193,6 +197,7 @@ def add_pile(
             grasp_bodies=grasp_bodies,
             grasp_slots=grasp_slots,
             robot_contact=False,
+            table_geom=surface_geom,
         )
         posed = _posed(garment, drop)
         clearance = 2 * fabric.radius + gap

@@ -83,3 +83,64 @@ def test_a_filter_that_empties_the_area_is_named():
         filter_points(area, depth, edge_margin=0.5)
     with pytest.raises(GraspError, match="height_percentiles"):
         filter_points(area, depth, height_percentiles=(90, 10))
+
+
+def _two_items() -> tuple[np.ndarray, np.ndarray, list]:
+    """A hand-made cart: the floor at depth 1.0 m, a low item (left) and a high one (right)."""
+    from graphcloth.grasp.filter_chain import Box
+
+    depth = np.full((60, 80), 1.0, np.float32)
+    low = np.zeros(depth.shape, bool)
+    low[10:50, 5:35] = True
+    high = np.zeros(depth.shape, bool)
+    high[15:45, 40:75] = True
+    depth[low] = 0.95
+    depth[high] = 0.90
+    return (
+        depth,
+        np.where(depth > 0, -depth, np.nan),
+        [Box.around(low, label=1), Box.around(high, label=2)],
+    )
+
+
+def test_boxes_topmost_first_and_the_chain_drops_box_edges_and_the_failed_grasp():
+    from graphcloth.grasp.filter_chain import box_heights, filter_points, grasp_boxes, order_boxes
+
+    depth, heights, boxes = _two_items()
+    assert np.allclose(box_heights(boxes, heights), [-0.95, -0.90])
+    assert order_boxes(boxes, heights) == [1, 0]
+    everything = {"height_percentiles": (0.0, 100.0), "other_margin": 0.0}
+    box = boxes[1]  # columns 40..74, rows 15..44: 35 x 30 px
+    kept = filter_points(
+        box.pixels(depth.shape), depth, box=box, edge_margin=0.2, heights=heights,
+        failed=[(57.0, 30.0)], failed_radius=4.0, **everything,
+    ).kept  # fmt: skip
+    # bands of 0.2 x 35 = 7 px left and right, 0.2 x 30 = 6 px top and bottom
+    assert not kept[:, 40:47].any() and not kept[:, 68:75].any()
+    assert not kept[15:21].any() and not kept[39:45].any()
+    assert kept[25, 48] and kept[25, 67] and kept[21, 50] and kept[38, 50]
+    # the failed grasp's disc is gone, its surroundings kept
+    assert not kept[30, 54:61].any() and not kept[27:34, 57].any()
+    assert kept[30, 52] and kept[30, 62] and kept[25, 57]
+    chosen = grasp_boxes(boxes, depth, heights=heights, edge_margin=0.2, **everything)
+    assert chosen.box == 1 and chosen.order == (1, 0) and chosen.skipped == ()
+    x, y = chosen.points.best.xy
+    assert 47 <= x <= 67 and 21 <= y <= 38
+
+
+def test_a_box_emptied_by_a_filter_passes_to_the_next_box():
+    from graphcloth.grasp.filter_chain import GraspError, grasp_boxes
+
+    depth, heights, boxes = _two_items()
+    # the top box's only point is its centre: a failed grasp there empties it
+    chosen = grasp_boxes(
+        boxes, depth, heights=heights, edge_margin=0.2, height_percentiles=(0.0, 100.0),
+        failed=[(57.0, 30.0)], failed_radius=30.0,
+    )  # fmt: skip
+    assert chosen.box == 0 and chosen.order == (1, 0)
+    assert chosen.skipped[0][0] == 1 and "'failed'" in chosen.skipped[0][1]
+    assert chosen.points.best.xy[0] < 35
+    with pytest.raises(GraspError, match="no box keeps a grasp point"):
+        grasp_boxes(boxes, depth, heights=heights, failed=[(40.0, 30.0)], failed_radius=60.0)
+    with pytest.raises(GraspError, match="sets 'others' itself"):
+        grasp_boxes(boxes, depth, others=np.zeros(depth.shape, bool))

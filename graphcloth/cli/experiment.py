@@ -49,6 +49,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     from graphcloth.pipeline.storage_experiment import register_storage_experiment
 
     register_storage_experiment(commands)
+    from graphcloth.pipeline.bin_experiment import register_bin_experiment
+
+    register_bin_experiment(commands)
 
 
 def _common(parser: argparse.ArgumentParser) -> None:

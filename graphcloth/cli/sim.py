@@ -1,5 +1,5 @@
-"""``graphcloth sim fold|flatten|store``: one simulated episode of Baxter folding, flattening
-or storing a pile of cloth in the basket."""
+"""``graphcloth sim fold|flatten|store|bin-pick``: one simulated episode of Baxter folding,
+flattening, storing a pile of cloth in the basket or picking garments out of a cart."""
 
 from __future__ import annotations
 
@@ -44,6 +44,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )  # fmt: skip
     store.add_argument("--no-video", action="store_true", help="skip the MP4 video")
     store.set_defaults(func=run_store)
+    from graphcloth.pipeline.bin_cli import register_bin_pick
+
+    register_bin_pick(commands)
 
 
 def add_config_option(parser: argparse.ArgumentParser) -> None:

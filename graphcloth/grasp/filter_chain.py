@@ -12,6 +12,12 @@ The filters run in this order, each on what the one before left:
 6. ``obstacle`` — points whose vertical approach would hit the bin or basket.
 
 Then the remaining point nearest the centroid of what remains is the grasp point.
+
+For bin picking the chain runs over detection boxes (:class:`Box`, one per item):
+:func:`order_boxes` sorts them by the mean height of their 3-D points, the topmost first, and
+:func:`grasp_boxes` runs the chain on each in that order (``box_edge`` on the box itself,
+``others`` on the other boxes' pixels) until one keeps a point; the boxes it passed over are
+returned with the filter that emptied them.
 """
 
 from __future__ import annotations
@@ -30,7 +36,17 @@ from graphcloth.grasp.base import (
     valid_depth,
 )
 
-__all__ = ["FILTERS", "FilterResult", "filter_points", "grasp_filter_chain"]
+__all__ = [
+    "FILTERS",
+    "Box",
+    "BoxGrasp",
+    "FilterResult",
+    "box_heights",
+    "filter_points",
+    "grasp_boxes",
+    "grasp_filter_chain",
+    "order_boxes",
+]
 
 #: Filter names, in the order they run.
 FILTERS = ("depth", "box_edge", "height", "others", "failed", "obstacle")
@@ -38,6 +54,71 @@ FILTERS = ("depth", "box_edge", "height", "others", "failed", "obstacle")
 #: ``obstacle`` as a callable: pixels (N, 2) as (x, y) and their depths (N,) in metres ->
 #: bool (N,), True where a vertical approach to the point would collide.
 ObstacleTest = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+@dataclass(frozen=True, eq=False)
+class Box:
+    """A detection box: one item seen in the image.
+
+    Attributes
+    ----------
+    x0, y0, x1, y1 : int
+        Pixel columns ``x0..x1`` and rows ``y0..y1``, inclusive (``x0 <= x1``, ``y0 <= y1``).
+    label : int
+        The item's label in the segmentation it came from (0: none).
+    mask : np.ndarray of bool, shape (H, W), or None
+        The item's pixels within the box (a segmentation's area); None: the whole box.
+    """
+
+    x0: int
+    y0: int
+    x1: int
+    y1: int
+    label: int = 0
+    mask: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        corners = (self.x0, self.y0, self.x1, self.y1)
+        if not all(isinstance(c, int | np.integer) and c >= 0 for c in corners):
+            raise GraspError(f"box corners must be integers >= 0, got {corners}")
+        if self.x0 > self.x1 or self.y0 > self.y1:
+            raise GraspError(f"box corners must satisfy x0 <= x1 and y0 <= y1, got {corners}")
+        if self.mask is not None:
+            mask = np.asarray(self.mask)
+            if mask.ndim != 2 or mask.dtype != bool:
+                raise GraspError(
+                    f"box mask must be a 2-D bool array, got {mask.dtype} {mask.shape}"
+                )
+            object.__setattr__(self, "mask", mask)
+
+    @classmethod
+    def around(cls, mask: np.ndarray, *, label: int = 0) -> Box:
+        """The bounding box of a non-empty bool mask (H, W), holding that mask."""
+        rows, cols = np.nonzero(np.asarray(mask, dtype=bool))
+        if rows.size == 0:
+            raise GraspError("a box needs a non-empty mask")
+        x0, x1, y0, y1 = (int(v) for v in (cols.min(), cols.max(), rows.min(), rows.max()))
+        return cls(x0, y0, x1, y1, label=label, mask=np.asarray(mask, dtype=bool))
+
+    @property
+    def xyxy(self) -> tuple[int, int, int, int]:
+        """(x0, y0, x1, y1), pixels."""
+        return (self.x0, self.y0, self.x1, self.y1)
+
+    def rectangle(self, shape: tuple[int, int]) -> np.ndarray:
+        """The box's pixels in an image of ``shape`` (H, W), bool."""
+        inside = np.zeros(shape, dtype=bool)
+        inside[self.y0 : self.y1 + 1, self.x0 : self.x1 + 1] = True
+        return inside
+
+    def pixels(self, shape: tuple[int, int]) -> np.ndarray:
+        """The item's pixels: the mask within the box, else the whole box; (H, W) bool."""
+        inside = self.rectangle(shape)
+        if self.mask is None:
+            return inside
+        if self.mask.shape != tuple(shape):
+            raise GraspError(f"box mask has shape {self.mask.shape}, the image {tuple(shape)}")
+        return inside & self.mask
 
 
 @dataclass(frozen=True)
@@ -76,6 +157,8 @@ def filter_points(
     failed_radius: float = 10.0,
     obstacle: np.ndarray | ObstacleTest | None = None,
     obstacle_margin: float = 0.0,
+    box: Box | None = None,
+    heights: np.ndarray | None = None,
 ) -> FilterResult:
     """Run the filter chain over an area's points.
 
@@ -106,6 +189,12 @@ def filter_points(
     obstacle_margin : float
         With a mask ``obstacle``: also drop points within this distance of it, pixels — the
         gripper's half-width in the image (default 0).
+    box : Box or None
+        The detection box whose edge band ``box_edge`` drops (default: the area's bounding
+        box).
+    heights : np.ndarray of float, shape (H, W), or None
+        Height of each pixel's 3-D point (e.g. world z, metres) for the ``height`` filter;
+        default ``-depth`` (a camera looking straight down).
 
     Returns
     -------
@@ -150,8 +239,11 @@ def filter_points(
             invalid |= (depth < depth_range[0]) | (depth > depth_range[1])
     apply("depth", invalid)
 
-    rows, cols = np.nonzero(area)
-    x0, x1, y0, y1 = cols.min(), cols.max(), rows.min(), rows.max()
+    if box is None:
+        rows, cols = np.nonzero(area)
+        x0, x1, y0, y1 = cols.min(), cols.max(), rows.min(), rows.max()
+    else:
+        x0, y0, x1, y1 = box.x0, box.y0, box.x1, box.y1
     mx, my = edge_margin * (x1 - x0 + 1), edge_margin * (y1 - y0 + 1)
     inner = (
         (cols_all >= x0 + mx)
@@ -161,10 +253,15 @@ def filter_points(
     )
     apply("box_edge", ~inner)
 
-    heights = -depth[kept].astype(np.float64)
-    h_low, h_high = np.percentile(heights, [low, high])
+    if heights is None:
+        height_map = -depth.astype(np.float64)
+    else:
+        height_map = np.asarray(heights, dtype=np.float64)
+        if height_map.shape != area.shape:
+            raise GraspError(f"heights must have shape {area.shape}, got {height_map.shape}")
+    h_low, h_high = np.percentile(height_map[kept], [low, high])
     with np.errstate(invalid="ignore"):
-        apply("height", (-depth < h_low) | (-depth > h_high))
+        apply("height", ~((height_map >= h_low) & (height_map <= h_high)))
 
     apply("others", _near(others, other_margin) if others is not None else np.zeros_like(kept))
 
@@ -226,3 +323,126 @@ def grasp_filter_chain(
     scores = -np.linalg.norm(xy - xy.mean(axis=0), axis=1)
     _, depth = check_area_depth(area, depth)
     return rank_points(xy, scores, depth, "filter_chain", count=count, separation=separation)
+
+
+def box_heights(boxes: Sequence[Box], heights: np.ndarray) -> np.ndarray:
+    """Mean height of each box's 3-D points (its pixels with a finite height), (B,).
+
+    Parameters
+    ----------
+    boxes : sequence of Box
+    heights : np.ndarray of float, shape (H, W)
+        Height of each pixel's 3-D point (world z, m; NaN where the depth is invalid).
+
+    Returns
+    -------
+    np.ndarray, shape (B,)
+        -inf for a box without a finite height.
+    """
+    heights = np.asarray(heights, dtype=np.float64)
+    if heights.ndim != 2:
+        raise GraspError(f"heights must be 2-D (H, W), got shape {heights.shape}")
+    means = []
+    for box in boxes:
+        values = heights[box.pixels(heights.shape)]
+        values = values[np.isfinite(values)]
+        means.append(float(values.mean()) if values.size else -np.inf)
+    return np.asarray(means, dtype=np.float64)
+
+
+def order_boxes(boxes: Sequence[Box], heights: np.ndarray) -> list[int]:
+    """Indices of ``boxes``, the highest mean height (:func:`box_heights`) first; ties by
+    index."""
+    means = box_heights(boxes, heights)
+    return sorted(range(len(boxes)), key=lambda i: (-means[i], i))
+
+
+@dataclass(frozen=True)
+class BoxGrasp:
+    """The grasp :func:`grasp_boxes` chose.
+
+    Attributes
+    ----------
+    box : int
+        Index of the box grasped (in the boxes given).
+    points : GraspPoints
+        Its ranked candidates (strategy ``"filter_chain"``).
+    order : tuple of int
+        The boxes in the order they were tried (topmost first).
+    skipped : tuple of (int, str)
+        The boxes tried before it and why each gave no point (the filter that emptied it).
+    """
+
+    box: int
+    points: GraspPoints
+    order: tuple[int, ...]
+    skipped: tuple[tuple[int, str], ...]
+
+
+def grasp_boxes(
+    boxes: Sequence[Box],
+    depth: np.ndarray,
+    *,
+    heights: np.ndarray | None = None,
+    count: int = 5,
+    separation: float = 5.0,
+    **filters: object,
+) -> BoxGrasp:
+    """The bin-picking grasp: boxes topmost first, the filter chain in each, the first that
+    keeps a point gives the point nearest the centroid of what it kept.
+
+    Parameters
+    ----------
+    boxes : sequence of Box
+        One per detected item.
+    depth : np.ndarray of float, shape (H, W)
+        Metres.
+    heights : np.ndarray of float, shape (H, W), or None
+        Height of each pixel's 3-D point (world z, m); default ``-depth``. Orders the boxes
+        and drives the ``height`` filter.
+    count, separation
+        As :func:`grasp_filter_chain`.
+    **filters
+        Keyword options of :func:`filter_points` but ``others`` and ``box`` (each box's
+        ``others`` are the other boxes' pixels).
+
+    Returns
+    -------
+    BoxGrasp
+
+    Raises
+    ------
+    GraspError
+        No box, bad inputs, or every box emptied by a filter (each named).
+    """
+    if not boxes:
+        raise GraspError("no detection box to grasp")
+    for name in ("others", "box"):
+        if name in filters:
+            raise GraspError(f"grasp_boxes sets {name!r} itself; do not pass it")
+    depth = np.asarray(depth)
+    if depth.ndim != 2:
+        raise GraspError(f"depth must be 2-D (H, W), got shape {depth.shape}")
+    shape = depth.shape
+    if heights is None:
+        heights = np.where(valid_depth(depth), -np.asarray(depth, dtype=np.float64), np.nan)
+    heights = np.asarray(heights, dtype=np.float64)
+    pixels = [box.pixels(shape) for box in boxes]
+    order = tuple(order_boxes(boxes, heights))
+    skipped: list[tuple[int, str]] = []
+    for index in order:
+        others = np.zeros(shape, dtype=bool)
+        for j, other in enumerate(pixels):
+            if j != index:
+                others |= other
+        try:
+            points = grasp_filter_chain(
+                pixels[index], depth, count=count, separation=separation,
+                others=others, box=boxes[index], heights=heights, **filters,
+            )  # fmt: skip
+        except GraspError as error:
+            skipped.append((index, str(error)))
+            continue
+        return BoxGrasp(index, points, order, tuple(skipped))
+    reasons = "; ".join(f"box {i}: {why}" for i, why in skipped)
+    raise GraspError(f"no box keeps a grasp point ({reasons})")

@@ -1,0 +1,169 @@
+"""Settings of the bin-picking episode: the cart's load, the detection, the filter chain, the
+motion (the study's in-cart waypoints or the planner alone), the grasp model, the budget."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields
+from typing import Any
+
+from robots.checks import (
+    ArgumentValueError,
+    as_seed,
+    check_choice,
+    check_integer,
+    check_number,
+    check_vector,
+)
+
+__all__ = ["BIN_DETECTIONS", "BIN_MOTIONS", "BinPickConfig"]
+
+#: Where the boxes come from: Felzenszwalb's graph segmentation of the overhead RGB image
+#: (annotation-free) or ``"oracle"``, the renderer's item labels (an upper bound).
+BIN_DETECTIONS = ("felzenszwalb", "oracle")
+#: ``"waypoints"``: the study's trajectory, straight down into the cart from a waypoint above
+#: the grasp and straight back up to it, OMPL between; ``"planner"``: OMPL alone from home to
+#: just above the grasp and from just above it to the release, the cart's walls as obstacles.
+BIN_MOTIONS = ("waypoints", "planner")
+
+
+@dataclass(frozen=True)
+class BinPickConfig:
+    """How a bin-picking episode is built and run.
+
+    Attributes
+    ----------
+    items : int
+        Garments in the cart (1..60): the reference pile's categories in turn (a towel, tops,
+        shorts).
+    scale : float
+        Garment size relative to the sampled full size (> 0; 0.3 fits the cart's floor).
+    edge_length : float
+        Cloth mesh resolution, m (> 0; at most half the smallest item's width).
+    image_size, video_size : tuple of int
+        Overhead image and video frame (width, height), pixels.
+    detection : str
+        One of :data:`BIN_DETECTIONS`.
+    motion : str
+        One of :data:`BIN_MOTIONS`.
+    min_box_px : int
+        Detections with fewer pixels are not boxed.
+    edge_margin : float
+        Box-edge band dropped by the filter chain, fraction of the box's width / height.
+    height_percentiles : tuple of float
+        Heights kept by the filter chain, percent.
+    other_margin : float
+        Points within this distance of another box's item are dropped, pixels.
+    failed_radius : float
+        Points within this distance of the last failed grasp are dropped, pixels.
+    wall_clearance : float
+        Points whose world (x, y) is closer than this to a cart wall are dropped (the fingers
+        and wrist would meet the wall on the way down), m.
+    grasp_depth : float
+        The fingers hold the cloth within this depth of the top surface between them, m.
+    pinch_depth : float
+        The grasp frame goes this far below the seen surface, m (>= 0).
+    lowest_grasp : float
+        The grasp frame stays at least this far above the cart's floor, m (the fingertips
+        reach 1.85 cm below it).
+    above_cart : float
+        The waypoints above the grasp are this far above the cart's rim, m (> 0).
+    approach_height : float
+        ``"planner"`` motion: the straight descent onto the grasp and lift after it, m (> 0).
+    release_height : float
+        The grasp frame lets go this far above the drop-off mat, m (> 0).
+    settle_s : float
+        Longest settling after each release, simulated s (> 0).
+    timeout_s : float
+        Time limit of each OMPL plan, s.
+    max_picks : int or None
+        Pick budget; default twice the items.
+    seed : int
+        Draws the garments and their drops into the cart; the episode's planning uses its own
+        ``rng``.
+    """
+
+    items: int = 8
+    scale: float = 0.3
+    edge_length: float = 0.05
+    image_size: tuple[int, int] = (320, 240)
+    video_size: tuple[int, int] = (320, 240)
+    detection: str = "felzenszwalb"
+    motion: str = "waypoints"
+    min_box_px: int = 60
+    edge_margin: float = 0.1
+    height_percentiles: tuple[float, float] = (10.0, 90.0)
+    other_margin: float = 8.0
+    failed_radius: float = 8.0
+    wall_clearance: float = 0.06
+    grasp_depth: float = 0.012
+    pinch_depth: float = 0.01
+    lowest_grasp: float = 0.024
+    above_cart: float = 0.08
+    approach_height: float = 0.06
+    release_height: float = 0.2
+    settle_s: float = 1.0
+    timeout_s: float = 2.0
+    max_picks: int | None = None
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        check_integer(self.items, "items", minimum=1, maximum=60)
+        check_choice(self.detection, "detection", BIN_DETECTIONS)
+        check_choice(self.motion, "motion", BIN_MOTIONS)
+        for name in (
+            "scale",
+            "edge_length",
+            "grasp_depth",
+            "above_cart",
+            "approach_height",
+            "release_height",
+            "settle_s",
+            "timeout_s",
+        ):
+            check_number(getattr(self, name), name, minimum=0.0, low_open=True)
+        for name in ("pinch_depth", "lowest_grasp", "wall_clearance", "other_margin"):
+            check_number(getattr(self, name), name, minimum=0.0)
+        check_number(self.failed_radius, "failed_radius", minimum=0.0)
+        check_number(self.edge_margin, "edge_margin", minimum=0.0, maximum=0.5, high_open=True)
+        low, high = check_vector(self.height_percentiles, "height_percentiles", length=2)
+        if not 0.0 <= low < high <= 100.0:
+            raise ArgumentValueError(
+                f"height_percentiles must satisfy 0 <= low < high <= 100, got {low, high}"
+            )
+        check_integer(self.min_box_px, "min_box_px", minimum=1)
+        if self.max_picks is not None:
+            check_integer(self.max_picks, "max_picks", minimum=1, maximum=10_000)
+        as_seed(self.seed, name="BinPickConfig.seed")
+        for name in ("image_size", "video_size"):
+            width, height = check_vector(getattr(self, name), name, length=2)
+            if not (32 <= width <= 4096 and 32 <= height <= 4096) or width % 1 or height % 1:
+                raise ArgumentValueError(
+                    f"{name} must be integers in [32, 4096], got {getattr(self, name)}"
+                )
+
+    @property
+    def picks(self) -> int:
+        """The pick budget: ``max_picks``, or twice the items."""
+        return 2 * self.items if self.max_picks is None else self.max_picks
+
+    def to_json(self) -> dict[str, Any]:
+        """Plain JSON types."""
+        document = asdict(self)
+        for name in ("image_size", "video_size", "height_percentiles"):
+            document[name] = list(getattr(self, name))
+        return document
+
+    @classmethod
+    def from_mapping(cls, values: dict[str, Any]) -> BinPickConfig:
+        """From a mapping of field names (unknown names are refused)."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise ArgumentValueError(
+                f"unknown BinPickConfig fields {unknown}; known: {sorted(known)}"
+            )
+        changes = dict(values)
+        for name in ("image_size", "video_size", "height_percentiles"):
+            if name in changes:
+                changes[name] = tuple(changes[name])
+        return cls(**changes)

@@ -1,0 +1,236 @@
+"""The bin-picking study in simulation: picks out of a cart per detection and motion, with the
+study's figures beside.
+
+Rows: (detection, motion) for detection in Felzenszwalb's segments (annotation-free) and the
+renderer's labels (``oracle``, an upper bound), motion the study's in-cart waypoints or the
+motion planner alone. Trial ``t`` of an experiment seeded ``s`` fills cart seed ``s + t`` (every
+row sees the same carts) and plans with ``rng = s + t + 1``. Each trial is one
+:func:`~graphcloth.pipeline.bin_picking.run_bin_pick_episode`, run through
+:class:`graphcloth.trials.TrialRunner` (one record per trial, resume, ``--fresh``, Ray).
+Per row: picks, successes (exactly one item out of the cart), double and empty grasps, items
+removed, simulated and wall seconds per pick; trials whose simulation diverged are counted
+apart and left out.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from graphcloth.pipeline.bin_config import BinPickConfig
+from graphcloth.pipeline.bin_results import STUDY
+from graphcloth.trials import Trial, TrialRunner
+from robots.checks import ArgumentValueError, as_seed
+
+__all__ = [
+    "BIN_COLUMNS",
+    "BIN_ROWS",
+    "FULL_BIN",
+    "QUICK_BIN",
+    "BinSize",
+    "bin_pick_trial",
+    "bin_picking_experiment",
+    "bin_picking_markdown",
+    "register_bin_experiment",
+]
+
+#: (detection, motion) of each row.
+BIN_ROWS = (
+    ("felzenszwalb", "waypoints"),
+    ("felzenszwalb", "planner"),
+    ("oracle", "waypoints"),
+    ("oracle", "planner"),
+)
+BIN_COLUMNS = (
+    "detection", "motion", "trials", "failed", "unstable", "items", "picks", "successes",
+    "success_pct", "double_grasps", "empty_grasps", "items_removed", "sim_s_per_pick",
+    "wall_s_per_pick",
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class BinSize:
+    """How big a bin-picking experiment is: trials per row, items per cart, mesh, images."""
+
+    trials: int
+    items: int
+    edge_length: float
+    image_size: tuple[int, int]
+    rows: tuple[tuple[str, str], ...] = BIN_ROWS
+
+    def __post_init__(self) -> None:
+        if self.trials < 1 or not 1 <= self.items <= 60:
+            raise ArgumentValueError(f"need trials >= 1 and 1 <= items <= 60, got {self}")
+
+
+#: The study's 10 stress trials, with carts of 8 garments here (it had 65 a trial).
+FULL_BIN = BinSize(trials=10, items=8, edge_length=0.05, image_size=(320, 240))
+#: Minutes on 2 cores: one cart of 3 garments, Felzenszwalb with both motions, the oracle
+#: with the waypoints.
+QUICK_BIN = BinSize(trials=1, items=3, edge_length=0.05, image_size=(320, 240), rows=BIN_ROWS[:3])
+
+
+def bin_pick_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
+    """One bin-picking episode: cart ``seed``, planning ``rng = seed + 1``; its result JSON."""
+    import torch
+
+    from graphcloth.pipeline.bin_picking import run_bin_pick_episode
+    from graphcloth.pipeline.bin_scene import BinScene
+
+    torch.set_num_threads(1)
+    episode = BinPickConfig.from_mapping({**config["episode"], "seed": seed})
+    with BinScene(episode) as scene:
+        result = run_bin_pick_episode(scene, rng=seed + 1)
+    return result.to_json()
+
+
+def bin_picking_experiment(
+    size: BinSize,
+    *,
+    rng: int = 0,
+    config: BinPickConfig | None = None,
+    runner: TrialRunner | None = None,
+    out: str | Path | None = None,
+) -> list[dict[str, Any]]:
+    """Run every row's trials; one dict per row (:data:`BIN_COLUMNS`).
+
+    Parameters
+    ----------
+    size : BinSize
+    rng : int
+        The experiment's seed ``s`` (>= 0): trial ``t`` fills cart seed ``s + t``.
+    config : BinPickConfig, optional
+        Further episode settings (items, mesh, images, detection, motion and seed come from
+        ``size``, the row and the trial).
+    runner : TrialRunner, optional
+        Default: serial, no progress bar.
+    out : path, optional
+        Where the trial records go (``out/trials``); None keeps none.
+    """
+    seed = as_seed(rng, name="bin_picking_experiment")
+    base = BinPickConfig() if config is None else config
+    base = replace(base, items=size.items, edge_length=size.edge_length, image_size=size.image_size)
+    runner = TrialRunner(progress=False) if runner is None else runner
+    trials = []
+    for detection, motion in size.rows:
+        episode = replace(base, detection=detection, motion=motion).to_json()
+        episode.pop("seed")
+        for t in range(size.trials):
+            trials.append(
+                Trial(f"{detection}-{motion}-s{seed + t}", seed + t, {"episode": episode})
+            )
+    run = runner.run(bin_pick_trial, trials, out)
+    by_key = {record.key: record for record in run.records}
+    rows = []
+    for detection, motion in size.rows:
+        records = [by_key[f"{detection}-{motion}-s{seed + t}"] for t in range(size.trials)]
+        rows.append(_row(detection, motion, records))
+    return rows
+
+
+def _row(detection: str, motion: str, records: list) -> dict[str, Any]:
+    finished = [r.outcome for r in records if not r.failed]
+    scored = [o for o in finished if o["unstable"] is None]
+    picks = [p for o in scored for p in o["picks"]]
+    executed = [p for p in picks if p["robot_time_s"] > 0]
+
+    def mean(values) -> float | None:
+        values = list(values)
+        return round(float(np.mean(values)), 2) if values else None
+
+    successes = sum(p["success"] for p in picks)
+    return {
+        "detection": detection,
+        "motion": motion,
+        "trials": len(records),
+        "failed": len(records) - len(finished),
+        "unstable": len(finished) - len(scored),
+        "items": sum(o["items"] for o in scored),
+        "picks": len(picks),
+        "successes": successes,
+        "success_pct": round(100.0 * successes / len(picks), 1) if picks else None,
+        "double_grasps": sum(p["double"] for p in picks),
+        "empty_grasps": sum(p["empty"] for p in picks),
+        "items_removed": sum(o["items"] - o["items_left"] for o in scored),
+        "sim_s_per_pick": mean(p["robot_time_s"] for p in executed),
+        "wall_s_per_pick": mean(p["wall_time_s"] for p in picks),
+    }
+
+
+def bin_picking_markdown(rows: list[dict[str, Any]], *, size: BinSize, seed: int) -> str:
+    """The table as markdown, the protocol and the study's figures stated."""
+    from graphcloth.learn.reports import markdown_table
+
+    shown = [{k: ("-" if v is None else v) for k, v in row.items()} for row in rows]
+    study = {
+        "detection": "study (trained detector)", "motion": "waypoints", "trials": STUDY["trials"],
+        "failed": "-", "unstable": "-", "items": STUDY["items"], "picks": "-", "successes": "-",
+        "success_pct": STUDY["success_pct"], "double_grasps": STUDY["double_grasps"],
+        "empty_grasps": "-", "items_removed": "-", "sim_s_per_pick": STUDY["seconds_per_pick"],
+        "wall_s_per_pick": "-",
+    }  # fmt: skip
+    text = (
+        f"# Bin picking in simulation ({size.trials} trial(s) per row, carts of {size.items} "
+        f"garments, mesh {size.edge_length} m, images {size.image_size[0]}x"
+        f"{size.image_size[1]}, cart seeds {seed}..{seed + size.trials - 1})\n\n"
+        "A pick succeeds when exactly one item leaves the cart. Simulated MuJoCo episodes, "
+        "not the study's real robot (its row: 650 items over 10 stress trials, seconds per "
+        "pick of the real arm); `oracle` is the renderer's labels (an upper bound).\n\n"
+    )
+    return text + markdown_table([*shown, study], BIN_COLUMNS)
+
+
+def register_bin_experiment(experiment_subparsers: argparse._SubParsersAction) -> None:
+    """Add ``bin-picking`` to the ``graphcloth experiment`` sub-commands."""
+    from graphcloth.cli.trials import add_trial_options
+
+    parser = experiment_subparsers.add_parser(
+        "bin-picking", help="bin picking: picks out of a cart per detection and motion"
+    )
+    parser.add_argument("--out", type=Path, required=True, help="output folder")
+    parser.add_argument("--seed", type=int, default=100, help="first trial's cart seed")
+    parser.add_argument("--quick", action="store_true", help="minutes on 2 CPU cores")
+    parser.add_argument("--trials", type=int, help="trials per row (overrides the size)")
+    parser.add_argument("--items", type=int, help="garments per cart (overrides the size)")
+    add_trial_options(parser)
+    parser.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    import json
+
+    from graphcloth.cli import UsageError
+    from graphcloth.cli.trials import trial_runner
+    from graphcloth.learn.reports import write_csv
+    from graphcloth.pipeline.provenance import provenance
+
+    size = QUICK_BIN if args.quick else FULL_BIN
+    try:
+        size = replace(
+            size,
+            trials=size.trials if args.trials is None else args.trials,
+            items=size.items if args.items is None else args.items,
+        )
+    except ValueError as error:
+        raise UsageError(str(error)) from error
+    if args.seed < 0:
+        raise UsageError(f"--seed must be >= 0, got {args.seed}")
+    runner = trial_runner(args)
+    rows = bin_picking_experiment(size, rng=args.seed, runner=runner, out=args.out)
+    args.out.mkdir(parents=True, exist_ok=True)
+    write_csv(rows, args.out / "bin_picking.csv", columns=BIN_COLUMNS)
+    text = bin_picking_markdown(rows, size=size, seed=args.seed)
+    (args.out / "bin_picking.md").write_text(text)
+    record = {
+        "rows": rows,
+        "size": asdict(size),
+        "study": STUDY,
+        "provenance": provenance(config=asdict(size), seeds={"experiment": args.seed}),
+    }
+    (args.out / "bin_picking.json").write_text(json.dumps(record, indent=1, default=str))
+    print(text, end="")
+    return 0

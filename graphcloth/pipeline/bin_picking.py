@@ -1,0 +1,285 @@
+"""The bin-picking episode: Baxter picks garments out of a cart one at a time.
+
+``overhead RGB-D -> segmentation (Felzenszwalb, or the renderer's labels) -> one box per item
+in the cart -> boxes topmost first (mean height of their 3-D points) -> per box the filter
+chain (invalid depth, box edge, height percentiles, other boxes, the last failed grasp,
+the cart's walls) -> the point nearest the centroid of what remains -> the picking motion
+(:mod:`graphcloth.pipeline.bin_motion`; on a planning failure the next box) -> a parallel
+gripper closing on the cart's cloth (:func:`robots.pile_grasp.close_gripper`: every layer
+between the pads within ``grasp_depth`` of the top is held, so double and empty grasps
+happen) -> release over the drop-off mat -> home -> look again``, until the cart is empty, no
+box keeps a grasp point, or the pick budget is spent. A pick succeeds when exactly one item
+leaves the cart. The episode runs on :func:`graphcloth.pipeline.runner.run_episode`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from graphcloth.grasp.base import GraspError
+from graphcloth.pipeline.bin_detect import detect_boxes, draw_boxes
+from graphcloth.pipeline.bin_motion import plan_pick_motion
+from graphcloth.pipeline.bin_results import BinPickRecorder, BinPickResult, PickOutcome
+from graphcloth.pipeline.bin_scene import ARM, BinScene
+from graphcloth.pipeline.provenance import provenance
+from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
+from graphcloth.pipeline.runner import run_episode
+from graphcloth.pipeline.store_results import StoreView
+from planners.motion import MotionPlanningError, execute_trajectory
+from planners.motion.ompl_planning import ompl_seed
+from planners.timing import timed
+
+__all__ = ["BinPickRecorder", "BinPickResult", "PickOutcome", "run_bin_pick_episode"]
+
+
+def _segmenter(name: str):
+    if name == "felzenszwalb":
+        from graphcloth.segment.methods import FelzenszwalbSegmenter
+
+        return FelzenszwalbSegmenter()
+    return None  # "oracle": the renderer's labels
+
+
+def run_bin_pick_episode(
+    scene: BinScene,
+    *,
+    segmenter: Any = None,
+    rng: int | np.random.Generator = 1,
+    on_frame: Callable[[], None] | None = None,
+    recorder: BinPickRecorder | None = None,
+) -> BinPickResult:
+    """Empty the scene's cart onto the drop-off mat, one pick at a time.
+
+    Parameters
+    ----------
+    scene : BinScene
+    segmenter : object with ``segment(rgb, depth) -> Segmentation``, optional
+        Default: ``scene.config.detection`` by name (``"oracle"``: the renderer's labels).
+    rng : int or numpy.random.Generator
+        Seeds the motion planning (pick ``k`` uses ``seed + 5 k``, and ``+ 1``, ``+ 2`` for its
+        later plans).
+    on_frame : callable, optional
+        Called about every 0.2 simulated seconds while the arm moves (video frames).
+    recorder : BinPickRecorder, optional
+        Receives each view's overlays, plan and motion.
+
+    Returns
+    -------
+    BinPickResult
+    """
+    config = scene.config
+    if segmenter is None:
+        segmenter = _segmenter(config.detection)
+        method = config.detection
+    else:
+        method = getattr(segmenter, "name", "custom")
+    seed = ompl_seed(rng)
+    result = BinPickResult(items=config.items, settled_s=scene.settled_s)
+    result.episode.provenance = provenance(
+        config=config.to_json(),
+        seeds={"cart": config.seed, "episode": seed},
+        scene={"detection": method, "motion": config.motion},
+    )
+    task = _BinPickTask(scene, segmenter, seed, result, on_frame, recorder)
+    run_episode(scene, task, result.episode)
+    result.items_left = int(scene.in_cart().sum())
+    return result
+
+
+class _BinPickTask:
+    """One pick per step."""
+
+    def __init__(self, scene, segmenter, seed, result, on_frame, recorder) -> None:
+        self.scene, self.segmenter, self.seed, self.result = scene, segmenter, seed, result
+        self.on_frame, self.recorder = on_frame, recorder
+        self.failed: tuple[float, float] | None = None  # the last failed grasp pixel
+        self._chosen_box: int | None = None
+
+    def begin(self, result: EpisodeResult) -> bool:
+        return True
+
+    def run_step(self, k: int, result: EpisodeResult) -> StepResult | None:
+        scene, config = self.scene, self.scene.config
+        if not scene.in_cart().any():
+            return None
+        if k >= config.picks:
+            result.stopped = f"pick budget of {config.picks} spent"
+            return None
+        outcome = PickOutcome(k)
+        timings = StepTimings()
+        with timed() as pick_time:
+            with timed() as perceiving:
+                view = scene.view()
+                heights = scene.heights(view)
+                boxes = detect_boxes(
+                    self._labels(view), scene.cart_contents(view), min_pixels=config.min_box_px
+                )
+            timings.perception_s = perceiving.seconds
+            outcome.boxes = len(boxes)
+            with timed() as planning:
+                chosen = self._choose(k, view, heights, boxes, outcome)
+            timings.motion_planning_s = planning.seconds
+            outcome.planning_s = planning.seconds
+            self._record_view(k, view, boxes, chosen, outcome)
+            if chosen is None:
+                result.stopped = f"nothing to pick before pick {k}: {outcome.reason}"
+                return None
+            grasp, motion, xy = chosen
+            record = StepResult(k, -1, -1, xy, xy, arm=ARM, timings=timings)
+            record.pick_target_m = grasp.tolist()
+            record.release_m = motion.waypoints[-1].tolist()
+            self._execute(motion, outcome, record)
+        outcome.wall_time_s = pick_time.seconds
+        if not outcome.success:
+            self.failed = outcome.pick_xy
+            record.reason = outcome.reason
+        record.placed_correctly = outcome.success
+        self.result.picks.append(outcome)
+        result.steps.append(record)
+        return record
+
+    def stop_after(self, k: int, record: StepResult, result: EpisodeResult) -> str | None:
+        return None if self.scene.in_cart().any() else "the cart is empty"
+
+    def _labels(self, view) -> np.ndarray:
+        if self.segmenter is None:
+            return view.labels.astype(np.int32)
+        return np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
+
+    def _filters(self, view) -> dict[str, Any]:
+        config, scene = self.scene.config, self.scene
+
+        def collides(xy: np.ndarray, depth: np.ndarray) -> np.ndarray:
+            points = view.camera.pixel_to_world(xy[:, 0], xy[:, 1], depth)
+            return scene.wall_distance(points) < config.wall_clearance
+
+        return {
+            "edge_margin": config.edge_margin,
+            "height_percentiles": config.height_percentiles,
+            "other_margin": config.other_margin,
+            "failed": [] if self.failed is None else [self.failed],
+            "failed_radius": config.failed_radius,
+            "obstacle": collides,
+        }
+
+    def _choose(self, k, view, heights, boxes, outcome):
+        """The first box (topmost first) that keeps a grasp point and whose motion plans;
+        None (the reason in ``outcome``) when no box does."""
+        from graphcloth.grasp.filter_chain import grasp_boxes
+
+        scene, config = self.scene, self.scene.config
+        left = list(range(len(boxes)))
+        while left:
+            try:
+                chosen = grasp_boxes(
+                    [boxes[i] for i in left], view.depth, heights=heights, **self._filters(view)
+                )
+            except GraspError as error:
+                outcome.reason = str(error)
+                return None
+            outcome.skipped += [f"box {left[i]}: {why}" for i, why in chosen.skipped]
+            index = left[chosen.box]
+            best = chosen.points.best
+            surface = view.camera.pixel_to_world(best.xy[0], best.xy[1], best.depth)
+            lowest = scene.cart.floor_z + config.lowest_grasp
+            grasp = np.array([surface[0], surface[1], max(surface[2] - config.pinch_depth, lowest)])
+            release = np.array(
+                [*scene.drop_off.center_xy, scene.workcell.table.top_z + config.release_height]
+            )
+            try:
+                motion = plan_pick_motion(
+                    scene.planner, grasp, release, start=scene.arm_q(), home=scene.home,
+                    mode=config.motion, waypoint_z=scene.cart.rim_z + config.above_cart,
+                    approach_height=config.approach_height, timeout_s=config.timeout_s,
+                    rng=self.seed + 5 * k,
+                )  # fmt: skip
+            except MotionPlanningError as error:
+                outcome.skipped.append(f"box {index}: motion: {type(error).__name__}: {error}")
+                left.remove(index)
+                continue
+            outcome.box = list(boxes[index].xyxy)
+            outcome.pick_xy = best.xy
+            outcome.grasp_m = grasp.tolist()
+            x, y = (int(round(c)) for c in best.xy)
+            seen = int(view.labels[y, x])
+            outcome.intended_item = seen - 1 if seen > 0 else None
+            self._chosen_box = index
+            return grasp, motion, best.xy
+        outcome.reason = "no box's pick could be planned"
+        return None
+
+    def _record_view(self, k, view, boxes, chosen, outcome) -> None:
+        if self.recorder is None:
+            return
+        from graphcloth.grasp.base import GraspCandidate
+        from planners.task.pick import Place, pick_plan
+
+        skipped = sorted({int(s.split(":")[0].split()[1]) for s in outcome.skipped})
+        index = self._chosen_box if chosen is not None else None
+        overlay = draw_boxes(
+            view.rgb, boxes, order=range(len(boxes)), chosen=index, skipped=skipped,
+            grasp_xy=outcome.pick_xy, failed_xy=self.failed,
+        )  # fmt: skip
+        self.recorder.boxes(k, overlay)
+        areas = np.zeros(view.labels.shape, dtype=np.int32)
+        for n, box in enumerate(boxes, start=1):
+            areas[box.pixels(areas.shape)] = n
+        plan = None
+        if chosen is not None:
+            grasp, motion, xy = chosen
+            x, y = (int(round(c)) for c in xy)
+            candidate = GraspCandidate(xy, float(view.depth[y, x]), 0.0, "filter_chain")
+            place = Place(world=tuple(float(c) for c in motion.waypoints[-1]), name="drop_off")
+            plan = pick_plan(
+                {index + 1: candidate}, camera=view.camera, place=place,
+                image_size=(view.rgb.shape[1], view.rgb.shape[0]),
+            ).plan  # fmt: skip
+            self.recorder.motion(k, motion.to_json())
+        self.recorder.viewed(StoreView(k, view.rgb, view.depth, view.labels, areas, plan))
+
+    def _execute(self, motion, outcome: PickOutcome, record: StepResult) -> None:
+        from robots.pile_grasp import close_gripper, open_gripper
+
+        scene, config = self.scene, self.scene.config
+        before = scene.in_cart()
+        on_mat = scene.on_drop_off()
+        held: list[tuple[int, ...]] = []
+
+        def on_gripper(event, simulation) -> None:
+            if event.action == "close":
+                grasp = close_gripper(
+                    scene.pile, event.arm, scene.grasp_site(), depth=config.grasp_depth
+                )
+                held.append(grasp.items)
+            else:
+                open_gripper(scene.pile, event.arm)
+
+        def frame(simulation) -> None:
+            self.on_frame()
+
+        data = scene.simulation.data
+        with timed() as simulating:
+            start = data.time
+            execute_trajectory(
+                motion.trajectory, scene.simulation, on_gripper_event=on_gripper,
+                on_frame=None if self.on_frame is None else frame,
+            )  # fmt: skip
+            outcome.robot_time_s = float(data.time - start)
+            scene.pile.settle(scene.simulation, config.settle_s, min_seconds=0.2)
+        record.timings.simulation_s = simulating.seconds
+        items = list(held[0]) if held else []
+        outcome.held_items = items
+        outcome.removed_items = [int(i) for i in np.flatnonzero(before & ~scene.in_cart())]
+        outcome.delivered_items = [int(i) for i in np.flatnonzero(~on_mat & scene.on_drop_off())]
+        outcome.success = len(outcome.removed_items) == 1
+        outcome.double = len(items) > 1
+        outcome.empty = not items
+        if outcome.empty:
+            outcome.reason = "empty grasp: no cloth between the fingertip pads"
+        elif not outcome.removed_items:
+            outcome.reason = f"items {items} held but none left the cart"
+        elif not outcome.success:
+            outcome.reason = f"items {outcome.removed_items} left the cart together"

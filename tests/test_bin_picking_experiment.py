@@ -1,0 +1,75 @@
+"""The bin-picking experiment through graphcloth.trials, and the two picking motions."""
+
+import json
+
+import numpy as np
+import pytest
+
+from graphcloth.pipeline.bin_config import BinPickConfig
+
+
+@pytest.fixture(scope="module")
+def planner_and_cart():
+    from planners.motion import MotionPlanner
+    from robots.baxter import PARKED_POSE, load_baxter
+    from robots.cart import cart_workcell
+    from robots.scene import workcell_obstacles
+
+    workcell = cart_workcell()
+    robot = load_baxter("right").add_obstacles(workcell_obstacles(workcell))
+    return MotionPlanner(robot), workcell.cart, np.array(PARKED_POSE["right"], dtype=float)
+
+
+@pytest.mark.parametrize("mode", ["waypoints", "planner"])
+def test_both_picking_motions_reach_the_grasp_inside_the_walls(planner_and_cart, mode):
+    from graphcloth.pipeline.bin_motion import plan_pick_motion
+
+    planner, cart, home = planner_and_cart
+    grasp = np.array([0.62, -0.42, cart.floor_z + 0.03])
+    release = np.array([0.62, 0.02, 0.05])
+    motion = plan_pick_motion(
+        planner, grasp, release, start=home, home=home, mode=mode,
+        waypoint_z=cart.rim_z + 0.08, approach_height=0.06, rng=3,
+    )  # fmt: skip
+    trajectory = motion.trajectory
+    close, open_ = (e.time for e in trajectory.gripper_events)
+    assert [e.action for e in trajectory.gripper_events] == ["close", "open"]
+    at_close = planner.robot.forward_kinematics(trajectory.sample(close).positions)
+    at_open = planner.robot.forward_kinematics(trajectory.sample(open_).positions)
+    assert np.allclose(at_close[:3, 3], grasp, atol=2e-3)
+    assert np.allclose(at_open[:3, 3], release, atol=2e-3)
+    assert np.allclose(trajectory.positions[0], home) and np.allclose(
+        trajectory.positions[-1], home
+    )
+    # every knot is collision-free with the cart's walls (the planner's own checks)
+    assert all(planner.checker.is_valid(q) for q in trajectory.positions)
+    entry = motion.waypoints[0]
+    if mode == "waypoints":
+        assert entry[2] > cart.rim_z
+    else:
+        assert np.isclose(entry[2], grasp[2] + 0.06) and entry[2] < cart.rim_z
+
+
+def test_the_experiment_runs_its_trials_once_and_tabulates_them(tmp_path):
+    from graphcloth.pipeline.bin_experiment import BinSize, bin_picking_experiment
+    from graphcloth.trials import TrialRunner, load_records
+
+    size = BinSize(trials=1, items=1, edge_length=0.05, image_size=(160, 120),
+                   rows=(("oracle", "planner"),))  # fmt: skip
+    config = BinPickConfig(max_picks=1, video_size=(96, 72))
+    rows = bin_picking_experiment(size, rng=7, config=config, out=tmp_path,
+                                  runner=TrialRunner(progress=False))  # fmt: skip
+    records = load_records(tmp_path)
+    assert list(records) == ["oracle-planner-s7"]
+    outcome = records["oracle-planner-s7"].outcome
+    assert outcome is not None, records["oracle-planner-s7"].failure
+    (row,) = rows
+    assert row["trials"] == 1 and row["failed"] == 0 and row["items"] == 1
+    assert row["picks"] == len(outcome["picks"]) == 1
+    assert row["successes"] == sum(p["success"] for p in outcome["picks"])
+    assert row["items_removed"] == 1 - outcome["items_left"]
+    # a rerun finds the record and runs nothing: the same table
+    again = bin_picking_experiment(size, rng=7, config=config, out=tmp_path,
+                                   runner=TrialRunner(progress=False))  # fmt: skip
+    assert again == rows
+    assert json.loads((tmp_path / "trials" / "oracle-planner-s7.json").read_text())["seed"] == 7

@@ -1,0 +1,89 @@
+"""The bin-picking cart: garments dropped into it settle inside its walls."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from robots.cart import (
+    DropOff,
+    StandingCart,
+    cart_drop_bounds,
+    cart_interior,
+    cart_workcell,
+    fill_cart,
+    items_inside,
+)
+from robots.checks import ArgumentValueError
+from robots.pile import Pile
+from robots.scene import FLOOR_Z, workcell_obstacles, workcell_spec
+
+
+def test_the_cart_stands_beside_the_table_deeper_than_the_basket():
+    from robots.scene import Basket
+
+    cart = StandingCart()
+    workcell = cart_workcell(cart)
+    names = {o.name: o for o in workcell_obstacles(workcell)}
+    assert {"cart_floor", "cart_wall_front", "cart_stand", "drop_off"} <= set(names)
+    assert cart.size[2] > Basket().size[2]
+    # the stand reaches from the floor to the box's underside
+    stand = names["cart_stand"]
+    assert np.isclose(stand.position[2] - stand.size[2] / 2, FLOOR_Z)
+    assert np.isclose(
+        stand.position[2] + stand.size[2] / 2, names["cart_floor"].position[2] - cart.wall / 2
+    )
+    low, high = cart_interior(cart)
+    assert np.isclose(low[2], cart.floor_z) and np.isclose(high[2], cart.rim_z)
+    assert workcell.table.y_range[0] > cart.center_xy[1] + cart.size[1] / 2
+    assert DropOff().contains(
+        np.array([[*DropOff().center_xy, 0.0], [0.0, 0.0, 0.0]])
+    ).tolist() == [True, False]
+    with pytest.raises(ArgumentValueError, match="no room"):
+        cart_drop_bounds(cart, margin=0.3)
+
+
+def test_a_cart_scene_settles_with_every_item_inside_the_cart():
+    from graphcloth.datasets.pile_scenes import sample_pile_items
+
+    workcell = cart_workcell()
+    cart = workcell.cart
+    spec = workcell_spec(workcell)
+    rng = np.random.default_rng(5)
+    categories = ["towel", "short-sleeve-top", "shorts", "long-sleeve-top", "shorts"]
+    items = sample_pile_items(categories, rng, scale=0.3, edge_length=0.05)
+    pile_spec, drops = fill_cart(spec, cart, items, rng)
+    (low_x, low_y), (high_x, high_y) = cart_drop_bounds(cart)
+    for drop in drops:
+        assert low_x <= drop.position[0] <= high_x and low_y <= drop.position[1] <= high_y
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    pile = Pile(model, data, pile_spec)
+    pile.start()
+    # at the start the items are stacked above the floor, the top ones above the rim
+    starts = pile.vertices()
+    assert min(v[:, 2].min() for v in starts) > cart.floor_z
+    pile.settle((model, data), 4.0, timestep=0.004, iterations=30, air_drag=8.0)
+    settled = pile.vertices()
+    assert items_inside(settled, cart).all()
+    low, high = cart_interior(cart)
+    for vertices in settled:
+        # every vertex within the walls, none through the floor, the pile below the rim
+        assert np.all(vertices[:, :2] >= low[:2] - 1e-3) and np.all(
+            vertices[:, :2] <= high[:2] + 1e-3
+        )
+        assert vertices[:, 2].min() > cart.floor_z - 1e-3 and vertices[:, 2].max() < cart.rim_z
+    # a garment lifted out of the cart no longer counts as inside
+    moved = [v + np.array([0.0, 0.6, 0.0]) if k == 0 else v for k, v in enumerate(settled)]
+    assert items_inside(moved, cart).tolist() == [False, True, True, True, True]
+
+
+def test_fill_cart_needs_a_cart_and_room_for_the_items():
+    from graphcloth.datasets.pile_scenes import sample_pile_items
+    from robots.scene import Workcell
+
+    items = sample_pile_items(["towel"], 0, scale=0.3, edge_length=0.06)
+    with pytest.raises(ArgumentValueError, match="no cart"):
+        fill_cart(workcell_spec(Workcell()), StandingCart(), items, 0)
+    big = sample_pile_items(["towel"], 0, scale=1.0, edge_length=0.06)
+    with pytest.raises(ArgumentValueError, match="keeps the item within"):
+        fill_cart(workcell_spec(cart_workcell()), StandingCart(), big, 0)
