@@ -14,6 +14,20 @@ def _config(**changes) -> BinPickConfig:
     return BinPickConfig(**{**values, **changes})
 
 
+def _felzenszwalb_boxes_are_on_cloth(scene) -> None:
+    """Felzenszwalb's boxes in the cart: each on an item, none on the walls or the floor."""
+    from graphcloth.pipeline.bin_detect import detect_boxes
+    from graphcloth.segment.methods import FelzenszwalbSegmenter
+
+    view = scene.view()
+    labels = FelzenszwalbSegmenter().segment(view.rgb, view.depth).labels
+    boxes = detect_boxes(labels, scene.cart_contents(view), min_pixels=20)
+    assert boxes
+    for box in boxes:
+        # at least 90 % of the box's pixels see cloth (the renderer's labels)
+        assert np.mean(view.labels[box.pixels(view.labels.shape)] > 0) >= 0.9
+
+
 def test_a_quick_bin_picking_episode_runs_end_to_end(tmp_path):
     from graphcloth.pipeline.bin_picking import BinPickRecorder, run_bin_pick_episode
     from graphcloth.pipeline.bin_scene import BinScene
@@ -21,6 +35,7 @@ def test_a_quick_bin_picking_episode_runs_end_to_end(tmp_path):
     recorder = BinPickRecorder(tmp_path)
     with BinScene(_config(detection="oracle")) as scene:
         assert scene.in_cart().all()
+        _felzenszwalb_boxes_are_on_cloth(scene)
         recorder.watch(scene.video_frame)
         result = run_bin_pick_episode(scene, rng=1, on_frame=recorder.frame, recorder=recorder)
         left = scene.in_cart()

@@ -137,9 +137,12 @@ class BinScene:
         z[valid] = view.camera.pixel_to_world(cols[valid], rows[valid], depth[valid])[:, 2]
         return z
 
-    def cart_contents(self, view, *, above_floor: float = 0.002) -> np.ndarray:
-        """Pixels (H, W) bool whose 3-D point lies inside the cart's walls, above its floor
-        by more than ``above_floor`` m: what may be cloth in the cart."""
+    def cart_contents(
+        self, view, *, above_floor: float = 0.002, off_walls: float = 0.008
+    ) -> np.ndarray:
+        """Pixels (H, W) bool whose 3-D point lies inside the cart's walls (more than
+        ``off_walls`` m from them: the walls' inner faces are seen at their plane) and above
+        its floor by more than ``above_floor`` m: what may be cloth in the cart."""
         from robots.cart import cart_interior
 
         depth = view.depth
@@ -148,8 +151,8 @@ class BinScene:
         inside = np.zeros(depth.shape, dtype=bool)
         points = view.camera.pixel_to_world(cols[valid], rows[valid], depth[valid])
         low, high = cart_interior(self.cart)
-        inside[valid] = np.all(points[:, :2] >= low[:2], axis=1) & np.all(
-            points[:, :2] <= high[:2], axis=1
+        inside[valid] = np.all(points[:, :2] > low[:2] + off_walls, axis=1) & np.all(
+            points[:, :2] < high[:2] - off_walls, axis=1
         )
         inside[valid] &= points[:, 2] > low[2] + above_floor
         return inside
