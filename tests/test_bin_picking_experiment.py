@@ -73,3 +73,25 @@ def test_the_experiment_runs_its_trials_once_and_tabulates_them(tmp_path):
                                    runner=TrialRunner(progress=False))  # fmt: skip
     assert again == rows
     assert json.loads((tmp_path / "trials" / "oracle-planner-s7.json").read_text())["seed"] == 7
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["sim", "bin-pick", "--seed", "-1"],
+        ["sim", "bin-pick", "--seed", "99999999999999999999"],
+        ["sim", "bin-pick", "--items", "0"],
+        ["sim", "bin-pick", "--picks", "-2"],
+        ["experiment", "bin-picking", "--quick", "--seed", "-1"],
+        ["experiment", "bin-picking", "--quick", "--seed", "99999999999999999999"],
+        ["experiment", "bin-picking", "--quick", "--trials", "99999999999999999999"],
+        ["experiment", "bin-picking", "--quick", "--items", "61"],
+    ],
+)
+def test_the_commands_refuse_odd_values_in_one_line_before_any_work(argv, tmp_path, capsys):
+    from graphcloth.cli import main
+
+    assert main([*argv, "--out", str(tmp_path / "out")]) == 1
+    errors = [line for line in capsys.readouterr().err.splitlines() if "error:" in line]
+    assert len(errors) == 1 and errors[0].startswith("graphcloth: error:")
+    assert not (tmp_path / "out").exists()

@@ -15,7 +15,10 @@ from robots.checks import (
     check_vector,
 )
 
-__all__ = ["BIN_DETECTIONS", "BIN_MOTIONS", "BinPickConfig"]
+__all__ = ["BIN_DETECTIONS", "BIN_MOTIONS", "MAX_SEED", "BinPickConfig"]
+
+#: Largest cart seed (its planning seeds follow it and must stay 32-bit).
+MAX_SEED = 2**31 - 1_000_000
 
 #: Where the boxes come from: Felzenszwalb's graph segmentation of the overhead RGB image
 #: (annotation-free) or ``"oracle"``, the renderer's item labels (an upper bound).
@@ -134,6 +137,8 @@ class BinPickConfig:
         if self.max_picks is not None:
             check_integer(self.max_picks, "max_picks", minimum=1, maximum=10_000)
         as_seed(self.seed, name="BinPickConfig.seed")
+        # OMPL and MuJoCo take 32-bit seeds; the episode plans with seed + 1 and up
+        check_integer(self.seed, "seed", maximum=MAX_SEED)
         for name in ("image_size", "video_size"):
             width, height = check_vector(getattr(self, name), name, length=2)
             if not (32 <= width <= 4096 and 32 <= height <= 4096) or width % 1 or height % 1:

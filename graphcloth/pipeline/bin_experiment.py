@@ -21,10 +21,10 @@ from typing import Any
 
 import numpy as np
 
-from graphcloth.pipeline.bin_config import BinPickConfig
+from graphcloth.pipeline.bin_config import MAX_SEED, BinPickConfig
 from graphcloth.pipeline.bin_results import STUDY
 from graphcloth.trials import Trial, TrialRunner
-from robots.checks import ArgumentValueError, as_seed
+from robots.checks import ArgumentValueError, as_seed, check_integer
 
 __all__ = [
     "BIN_COLUMNS",
@@ -63,8 +63,11 @@ class BinSize:
     rows: tuple[tuple[str, str], ...] = BIN_ROWS
 
     def __post_init__(self) -> None:
-        if self.trials < 1 or not 1 <= self.items <= 60:
-            raise ArgumentValueError(f"need trials >= 1 and 1 <= items <= 60, got {self}")
+        check_integer(self.trials, "trials", minimum=1, maximum=10_000)
+        check_integer(self.items, "items", minimum=1, maximum=60)
+        for row in self.rows:
+            if tuple(row) not in BIN_ROWS:
+                raise ArgumentValueError(f"unknown row {row!r}; expected some of {BIN_ROWS}")
 
 
 #: The study's 10 stress trials, with carts of 8 garments here (it had 65 a trial).
@@ -217,8 +220,10 @@ def _run(args: argparse.Namespace) -> int:
         )
     except ValueError as error:
         raise UsageError(str(error)) from error
-    if args.seed < 0:
-        raise UsageError(f"--seed must be >= 0, got {args.seed}")
+    try:
+        check_integer(args.seed, "--seed", minimum=0, maximum=MAX_SEED - size.trials)
+    except ValueError as error:
+        raise UsageError(str(error)) from error
     runner = trial_runner(args)
     rows = bin_picking_experiment(size, rng=args.seed, runner=runner, out=args.out)
     args.out.mkdir(parents=True, exist_ok=True)
