@@ -25,7 +25,7 @@ walls are 2.5 cm thick: through a 12 mm floor a falling cloth vertex now and the
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -237,7 +237,7 @@ class CartFill:
     max_folds: int = 2
     max_tilt_deg: float = 25.0
     margin: float = 0.015
-    gap: float = field(default=0.01)
+    gap: float = 0.01
 
 
 def fill_cart(

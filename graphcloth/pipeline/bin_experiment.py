@@ -199,6 +199,11 @@ def register_bin_experiment(experiment_subparsers: argparse._SubParsersAction) -
     parser.add_argument("--quick", action="store_true", help="minutes on 2 CPU cores")
     parser.add_argument("--trials", type=int, help="trials per row (overrides the size)")
     parser.add_argument("--items", type=int, help="garments per cart (overrides the size)")
+    parser.add_argument(
+        "--config", type=Path, default=None,
+        help="TOML or JSON file of BinPickConfig fields for every episode (items, mesh, "
+        "images, detection, motion and seed come from the size, the row and the trial)",
+    )  # fmt: skip
     add_trial_options(parser)
     parser.set_defaults(func=_run)
 
@@ -224,8 +229,16 @@ def _run(args: argparse.Namespace) -> int:
         check_integer(args.seed, "--seed", minimum=0, maximum=MAX_SEED - size.trials)
     except ValueError as error:
         raise UsageError(str(error)) from error
+    config = None
+    if args.config is not None:
+        from graphcloth.pipeline.config import read_config_file
+
+        try:
+            config = BinPickConfig.from_mapping(read_config_file(args.config))
+        except (TypeError, ValueError) as error:
+            raise UsageError(str(error)) from error
     runner = trial_runner(args)
-    rows = bin_picking_experiment(size, rng=args.seed, runner=runner, out=args.out)
+    rows = bin_picking_experiment(size, rng=args.seed, config=config, runner=runner, out=args.out)
     args.out.mkdir(parents=True, exist_ok=True)
     write_csv(rows, args.out / "bin_picking.csv", columns=BIN_COLUMNS)
     text = bin_picking_markdown(rows, size=size, seed=args.seed)
@@ -233,6 +246,7 @@ def _run(args: argparse.Namespace) -> int:
     record = {
         "rows": rows,
         "size": asdict(size),
+        "config": None if config is None else config.to_json(),
         "study": STUDY,
         "provenance": provenance(config=asdict(size), seeds={"experiment": args.seed}),
     }
