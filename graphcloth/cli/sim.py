@@ -44,7 +44,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )  # fmt: skip
     store.add_argument("--no-video", action="store_true", help="skip the MP4 video")
     store.set_defaults(func=run_store)
-    from graphcloth.pipeline.bin_cli import register_bin_pick
+    from graphcloth.cli.bin_pick import register_bin_pick
 
     register_bin_pick(commands)
 
