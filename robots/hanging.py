@@ -10,12 +10,23 @@ the hanging point and the cloth swings to rest. A point pin carries no torque, s
 would not turn the cloth; the 90 deg turn is therefore taken by a second camera at 90 deg
 about the vertical through the hanging point (the same relative view). The rig is a bare
 scene (a low table to drop onto, two cameras, lights), not the Baxter workcell: the capture
-is about silhouettes, and the arm's motion is not simulated.
+is about silhouettes (``graphcloth sim sort`` runs the same capture with Baxter's gripper,
+:mod:`graphcloth.sorting.episode`).
+
+A hanging item swings as a pendulum: without damping a garment hung by a corner still moves
+at about 1 m/s after 4 s. Every vertex therefore feels an air drag ``-m * air_drag * v`` while
+it hangs (as :meth:`robots.pile.Pile.settle` applies while a pile falls), and the photograph
+waits until the fastest vertex is slower than :attr:`HangSettling.rest_speed`
+(:func:`hang_still`); each view records that speed.
+
+Both cameras stand where :class:`SilhouetteFraming` says, relative to the hanging point and
+scaled with the item: a pinhole image of a scene scaled by ``s`` about the camera is the
+same image, so silhouettes of items at pile scale (0.45) and of full-size items compare.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import mujoco
@@ -32,6 +43,77 @@ SIDE_CAMERA = "hang_side"
 
 
 @dataclass(frozen=True)
+class SilhouetteFraming:
+    """Where the silhouette cameras stand, relative to the hanging point.
+
+    Lengths are for a full-size item (scale 1) and are multiplied by :attr:`scale`.
+
+    Attributes
+    ----------
+    distance : float
+        Horizontal distance of the cameras from the vertical through the hanging point, m.
+    drop : float
+        The cameras stand at, and look horizontally at, this far below the hanging point, m
+        (the middle of a hanging item's height).
+    fovy : float
+        Vertical field of view, degrees.
+    image_size : int
+        Square image side, pixels.
+    scale : float
+        Item (and framing) scale: 1 for full-size items, 0.45 for the pile's.
+    """
+
+    distance: float = 1.45
+    drop: float = 0.55
+    fovy: float = 45.0
+    image_size: int = 256
+    scale: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("distance", "drop", "fovy", "scale"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ArgumentValueError(f"framing {name} must be positive, got {value}")
+        if self.fovy >= 180:
+            raise ArgumentValueError(f"framing fovy must be below 180 degrees, got {self.fovy}")
+        if self.image_size < 16:
+            raise ArgumentValueError(
+                f"image_size must be at least 16 pixels, got {self.image_size}"
+            )
+
+    def camera_poses(
+        self, hang_point: np.ndarray | Sequence[float], facing: np.ndarray | Sequence[float]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Camera-to-world poses (4, 4) of the front and the side camera (MuJoCo frames).
+
+        Parameters
+        ----------
+        hang_point : array_like, shape (3,)
+            World point the item hangs from, m.
+        facing : array_like, shape (2,) or (3,)
+            Horizontal direction the front camera looks along (its z part is ignored); the
+            side camera's is this turned +90 deg about the vertical.
+        """
+        from robots.camera import look_at
+
+        point = np.asarray(hang_point, dtype=float)
+        direction = np.zeros(3)
+        direction[:2] = np.asarray(facing, dtype=float)[:2]
+        norm = np.linalg.norm(direction)
+        if point.shape != (3,) or not norm > 0:
+            raise ArgumentValueError(
+                f"need a (3,) hang point and a horizontal facing, got {point} and {facing}"
+            )
+        direction /= norm
+        target = point - [0.0, 0.0, self.drop * self.scale]
+        poses = []
+        for look in (direction, np.array([-direction[1], direction[0], 0.0])):
+            eye = target - self.distance * self.scale * look
+            poses.append(look_at(eye, target, up=(0.0, 0.0, 1.0)))
+        return poses[0], poses[1]
+
+
+@dataclass(frozen=True)
 class HangingRig:
     """Geometry of the capture scene, world frame, m.
 
@@ -40,55 +122,43 @@ class HangingRig:
     table_half : float
         Half side of the square drop table (its top at z = 0).
     hang_height : float
-        Height of the hanging point above the table (long enough for trousers by a corner).
-    camera_distance : float
-        Horizontal distance of both cameras from the vertical through the hanging point.
-    camera_height : float
-        Height of the cameras and of the point they look at.
-    fovy : float
-        Vertical field of view, degrees.
-    image_size : int
-        Square image side, pixels.
+        Height of the hanging point above the table at scale 1 (long enough for trousers by a
+        corner), times ``framing.scale``.
     release_height : float
-        Height the item is lowered to before it is let go.
+        Height the item is lowered to before it is let go, at scale 1.
+    framing : SilhouetteFraming
+        The front camera looks along +y, the side camera along -x.
     """
 
     table_half: float = 0.8
     hang_height: float = 1.3
-    camera_distance: float = 1.8
-    camera_height: float = 0.75
-    fovy: float = 45.0
-    image_size: int = 128
     release_height: float = 0.15
+    framing: SilhouetteFraming = field(default_factory=SilhouetteFraming)
 
     def __post_init__(self) -> None:
-        for name in (
-            "table_half",
-            "hang_height",
-            "release_height",
-            "camera_distance",
-            "camera_height",
-            "fovy",
-        ):
+        for name in ("table_half", "hang_height", "release_height"):
             if not getattr(self, name) > 0:
                 raise ArgumentValueError(f"rig {name} must be positive, got {getattr(self, name)}")
-        if self.image_size < 16:
-            raise ArgumentValueError(
-                f"image_size must be at least 16 pixels, got {self.image_size}"
-            )
+
+    @property
+    def image_size(self) -> int:
+        """Square image side of both cameras, pixels."""
+        return self.framing.image_size
 
     @property
     def hang_point(self) -> np.ndarray:
         """World point the grasped vertex hangs from, m."""
-        return np.array([0.0, 0.0, self.hang_height])
+        return np.array([0.0, 0.0, self.hang_height * self.framing.scale])
 
 
 def hanging_spec(rig: HangingRig) -> mujoco.MjSpec:
     """The bare capture scene: a drop table (geom ``table_top``), two side cameras, lights.
 
-    The front camera looks along +y, the side camera along -x, both horizontally at the
-    vertical through :attr:`HangingRig.hang_point`.
+    The cameras stand as :meth:`SilhouetteFraming.camera_poses` says for the hanging point,
+    the front one looking along +y.
     """
+    from robots.geometry import quaternion_from_rotation
+
     spec = mujoco.MjSpec()
     spec.visual.global_.offwidth = max(rig.image_size, 640)
     spec.visual.global_.offheight = max(rig.image_size, 480)
@@ -100,9 +170,15 @@ def hanging_spec(rig: HangingRig) -> mujoco.MjSpec:
         pos=[0.0, 0.0, -0.02],
         rgba=[0.9, 0.9, 0.9, 1.0],
     )
-    d, z = rig.camera_distance, rig.camera_height
-    world.add_camera(name=FRONT_CAMERA, pos=[0.0, -d, z], xyaxes=[1, 0, 0, 0, 0, 1], fovy=rig.fovy)
-    world.add_camera(name=SIDE_CAMERA, pos=[d, 0.0, z], xyaxes=[0, 1, 0, 0, 0, 1], fovy=rig.fovy)
+    poses = rig.framing.camera_poses(rig.hang_point, (0.0, 1.0))
+    for name, pose in zip((FRONT_CAMERA, SIDE_CAMERA), poses, strict=True):
+        world.add_camera(
+            name=name,
+            pos=pose[:3, 3].tolist(),
+            quat=quaternion_from_rotation(pose[:3, :3]),
+            fovy=rig.framing.fovy,
+        )
+    d = rig.framing.distance * rig.framing.scale
     world.add_light(pos=[0.0, -d, 2.5], dir=[0.0, 0.6, -0.8], diffuse=[0.7, 0.7, 0.7])
     world.add_light(pos=[d, 0.0, 2.5], dir=[-0.6, 0.0, -0.8], diffuse=[0.5, 0.5, 0.5])
     return spec
@@ -134,11 +210,15 @@ class HangingView:
     Attributes
     ----------
     vertex : int
-        The grasped mesh vertex.
+        The grasped mesh vertex (-1 where a gripper held several).
     front_mask, side_mask : np.ndarray of bool, shape (S, S)
         The garment's pixels seen by the front and the side camera.
     front_grey, side_grey : np.ndarray of uint8, shape (S, S)
         Grey images of the garment over a black background (for Canny edges).
+    speeds : tuple of float
+        Fastest vertex as each photograph was taken (front, side), m/s: the swing left.
+    hang_s : tuple of float
+        Simulated seconds the item hung before each photograph, s.
     """
 
     vertex: int
@@ -146,23 +226,103 @@ class HangingView:
     side_mask: np.ndarray
     front_grey: np.ndarray
     side_grey: np.ndarray
+    speeds: tuple[float, float] = (float("nan"), float("nan"))
+    hang_s: tuple[float, float] = (float("nan"), float("nan"))
 
 
 @dataclass(frozen=True)
 class CaptureTiming:
-    """Simulated seconds of each phase of one grasp, s."""
+    """Simulated seconds of each phase of one grasp, s, and how still a photograph waits for.
+
+    Attributes
+    ----------
+    lift, drop : float
+        Carrying the pin up to the hanging point; lowering it and letting the item fall, s.
+    hang : float
+        Longest wait for the item to come to rest before a photograph, s.
+    air_drag : float
+        Drag rate on every vertex while it hangs, 1/s (force ``-m * air_drag * v``; >= 0).
+    rest_speed : float
+        The photograph is taken once the fastest vertex is slower than this, m/s.
+    steps_per_check : int
+        Time steps between divergence checks while carrying.
+    """
 
     lift: float = 0.5
-    hang: float = 1.0
+    hang: float = 4.0
     drop: float = 0.5
+    air_drag: float = 3.0
+    rest_speed: float = 0.05
     steps_per_check: int = field(default=50)
 
     def __post_init__(self) -> None:
-        for name in ("lift", "hang", "drop"):
+        for name in ("lift", "hang", "drop", "rest_speed"):
             if not getattr(self, name) > 0:
                 raise ArgumentValueError(
-                    f"capture {name} time must be positive, got {getattr(self, name)}"
+                    f"capture {name} must be positive, got {getattr(self, name)}"
                 )
+        if not (np.isfinite(self.air_drag) and self.air_drag >= 0):
+            raise ArgumentValueError(f"air_drag must be >= 0, got {self.air_drag}")
+
+
+def hang_still(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    cloth: Cloth | Sequence[Cloth],
+    timing: CaptureTiming,
+    *,
+    on_chunk: Callable[[], None] | None = None,
+) -> tuple[float, float]:
+    """Let a held item hang under air drag until it rests or ``timing.hang`` has passed.
+
+    Parameters
+    ----------
+    model, data : the scene (its controls held as they are)
+    cloth : Cloth or sequence of Cloth
+        The hanging item(s): the drag acts on their vertices only.
+    timing : CaptureTiming
+    on_chunk : callable, optional
+        Called after every 0.05 simulated seconds (video frames).
+
+    Returns
+    -------
+    (seconds, speed) : tuple of float
+        Simulated seconds waited, s, and the fastest vertex at the end, m/s.
+
+    Raises
+    ------
+    robots.simulation.SimulationError
+        If the simulation diverges.
+    """
+    from robots.simulation import step_checked
+
+    clothes = [cloth] if isinstance(cloth, Cloth) else list(cloth)
+    if not clothes:
+        raise ArgumentValueError("hang_still needs at least one hanging cloth")
+    bodies = np.concatenate([np.asarray(c.body_ids) for c in clothes])
+    rate = model.body_mass[bodies, None] * timing.air_drag
+
+    def velocities() -> np.ndarray:
+        return np.concatenate([c.velocities() for c in clothes])
+
+    chunk = max(1, int(round(0.05 / model.opt.timestep)))
+    # the drag is refreshed every few steps: rate * 5 dt stays well below 1 (stable)
+    sub = max(1, min(5, chunk))
+    total = int(round(timing.hang / model.opt.timestep))
+    done = 0
+    speed = float(np.linalg.norm(velocities(), axis=1).max())
+    try:
+        while done < total and speed >= timing.rest_speed:
+            for _ in range(0, chunk, sub):
+                data.xfrc_applied[bodies, :3] = -rate * velocities()
+                step_checked(model, data, sub)
+                done += sub
+            speed = float(np.linalg.norm(velocities(), axis=1).max())
+            if on_chunk is not None:
+                on_chunk()
+    finally:
+        data.xfrc_applied[bodies, :3] = 0.0
+    return done * float(model.opt.timestep), speed
 
 
 def _view(
@@ -208,7 +368,8 @@ def capture_hanging_views(
 
     Each grasp pins a vertex not grasped before (drawn uniformly from the rest) where it lies,
     carries the pin in a straight line to the hanging point over ``timing.lift``, lets the
-    cloth hang for ``timing.hang`` (less once it rests), renders both cameras, lowers it to
+    cloth hang under air drag until it rests (:func:`hang_still`, at most ``timing.hang``),
+    renders both cameras, lowers it to
     ``rig.release_height`` over ``timing.drop``, lets go and lets it fall for ``timing.drop``
     (less once it rests): the next grasp starts from the crumpled state the drop left.
 
@@ -250,7 +411,8 @@ def capture_hanging_views(
         start = cloth.vertices()[vertex].copy()
         cloth.pin_vertex(int(vertex), start)
         _carry(model, data, cloth, start, rig.hang_point, timing.lift, timing.steps_per_check)
-        settle((model, data), timing.hang, cloth=cloth)
+        # a point pin carries no torque: the two cameras see the same rest, photographed once
+        hung, speed = hang_still(model, data, cloth, timing)
         front_mask, front_grey = _view(renderer, data, cloth, FRONT_CAMERA)
         side_mask, side_grey = _view(renderer, data, cloth, SIDE_CAMERA)
         if not front_mask.any() or not side_mask.any():
@@ -264,76 +426,13 @@ def capture_hanging_views(
                 side_mask=side_mask,
                 front_grey=front_grey,
                 side_grey=side_grey,
+                speeds=(speed, speed),
+                hang_s=(hung, hung),
             )
         )
         # lower the item to just above the table before letting go, as the arm would
-        low = np.array([0.0, 0.0, rig.release_height])
+        low = np.array([0.0, 0.0, rig.release_height * rig.framing.scale])
         _carry(model, data, cloth, rig.hang_point, low, timing.drop, timing.steps_per_check)
         cloth.unpin()
         settle((model, data), timing.drop, cloth=cloth)
     return views
-
-
-@dataclass(frozen=True)
-class BobbingPolicy:
-    """Bobbing: lower to just above the estimated height, close, lift, check, go lower.
-
-    The study's pick from a pile closes the gripper a little above the top item's estimated
-    height (stereo depth is noisy on cloth), lifts, checks whether something came up, and on
-    an empty grasp descends a little further. This is the policy only; wiring it to a pile
-    pick in simulation is not done here.
-
-    Attributes
-    ----------
-    clearance : float
-        First closing height above the estimated surface, m.
-    step : float
-        How much further each retry descends, m.
-    retries : int
-        Attempts in all.
-    floor : float
-        Lowest closing height allowed, m (the table or the cart's floor, plus the fingers).
-    """
-
-    clearance: float = 0.02
-    step: float = 0.01
-    retries: int = 4
-    floor: float = 0.0
-
-    def __post_init__(self) -> None:
-        if self.clearance < 0 or self.step <= 0 or self.retries < 1:
-            raise ArgumentValueError(
-                f"bobbing needs clearance >= 0, step > 0 and retries >= 1; got {self.clearance}, "
-                f"{self.step}, {self.retries}"
-            )
-
-
-def bobbing_heights(surface_z: float, policy: BobbingPolicy) -> np.ndarray:
-    """Closing heights to try, descending, m: ``surface_z + clearance - k step``, above floor.
-
-    Parameters
-    ----------
-    surface_z : float
-        Estimated height of the item's top at the grasp point, world z, m.
-    policy : BobbingPolicy
-
-    Returns
-    -------
-    np.ndarray of float64, shape (n,), 1 <= n <= retries
-        Strictly decreasing; tries that would go below ``policy.floor`` are left out.
-
-    Raises
-    ------
-    ValueError
-        If `surface_z` is not finite, or even the first try is below the floor.
-    """
-    if not np.isfinite(surface_z):
-        raise ArgumentValueError(f"surface height must be finite, got {surface_z}")
-    heights = surface_z + policy.clearance - policy.step * np.arange(policy.retries)
-    heights = heights[heights >= policy.floor]
-    if len(heights) == 0:
-        raise ArgumentValueError(
-            f"the first closing height {surface_z + policy.clearance:.3f} m is below the floor "
-            f"{policy.floor:.3f} m"
-        )
-    return heights

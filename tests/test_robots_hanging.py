@@ -4,14 +4,14 @@ import mujoco
 import numpy as np
 import pytest
 
+from graphcloth.sorting.bobbing import BobbingPolicy, bobbing_heights
 from robots.cloth_model import Fabric
 from robots.cloth_runtime import Cloth
 from robots.hanging import (
-    BobbingPolicy,
     CaptureTiming,
     HangingRig,
+    SilhouetteFraming,
     add_hanging_garment,
-    bobbing_heights,
     capture_hanging_views,
     hanging_spec,
 )
@@ -22,7 +22,7 @@ CLOTH = np.array([[-0.15, -0.1], [0.15, -0.1], [0.15, 0.1], [-0.15, 0.1]])
 
 
 def test_hanging_cloth_hangs_below_the_pin_and_is_seen_from_two_sides():
-    rig = HangingRig(image_size=64)
+    rig = HangingRig(framing=SilhouetteFraming(image_size=64, scale=0.5))
     spec = hanging_spec(rig)
     garment = add_hanging_garment(
         spec, CLOTH, fabric=Fabric(edge_length=0.08, self_collision=False)
@@ -39,7 +39,7 @@ def test_hanging_cloth_hangs_below_the_pin_and_is_seen_from_two_sides():
             renderer,
             rig,
             grasps=2,
-            timing=CaptureTiming(lift=0.4, hang=0.6, drop=0.3),
+            timing=CaptureTiming(lift=0.4, hang=2.0, drop=0.3),
             rng=0,
         )
     assert len(views) == 2 and views[0].vertex != views[1].vertex
@@ -54,7 +54,7 @@ def test_hanging_cloth_hangs_below_the_pin_and_is_seen_from_two_sides():
 
 
 def test_capture_rejects_bad_grasp_counts():
-    rig = HangingRig(image_size=32)
+    rig = HangingRig(framing=SilhouetteFraming(image_size=32))
     spec = hanging_spec(rig)
     garment = add_hanging_garment(spec, CLOTH, fabric=Fabric(edge_length=0.1))
     model = spec.compile()
@@ -75,3 +75,45 @@ def test_bobbing_descends_further_on_each_retry_and_stops_at_the_floor():
         bobbing_heights(-0.1, BobbingPolicy(floor=0.0))
     with pytest.raises(ValueError, match="step > 0"):
         BobbingPolicy(step=0.0)
+
+
+def _hung(air_drag: float) -> tuple[float, float]:
+    """Hang CLOTH by a corner vertex, then wait at most 4 s under ``air_drag``."""
+    from robots.hanging import _carry, hang_still
+
+    rig = HangingRig(framing=SilhouetteFraming(image_size=32, scale=0.5))
+    spec = hanging_spec(rig)
+    garment = add_hanging_garment(
+        spec, CLOTH, fabric=Fabric(edge_length=0.08, self_collision=False)
+    )
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    cloth = Cloth(model, data, garment)
+    corner = int(np.argmin(cloth.vertices()[:, 0] + cloth.vertices()[:, 1]))
+    start = cloth.vertices()[corner].copy()
+    cloth.pin_vertex(corner, start)
+    _carry(model, data, cloth, start, rig.hang_point, 0.3, 50)
+    return hang_still(model, data, cloth, CaptureTiming(hang=4.0, air_drag=air_drag))
+
+
+def test_air_drag_brings_a_swinging_item_to_rest_before_the_photograph():
+    waited, speed = _hung(3.0)
+    assert speed < 0.05 and waited < 4.0
+    # without drag the same item still swings when the wait runs out
+    waited, speed = _hung(0.0)
+    assert waited == pytest.approx(4.0) and speed > 0.05
+
+
+def test_framing_scales_with_the_item_and_turns_the_side_camera_90_degrees():
+    point = np.array([0.3, -0.2, 1.0])
+    full = SilhouetteFraming(distance=1.5, drop=0.5)
+    front, side = full.camera_poses(point, (0.0, 1.0))
+    # MuJoCo cameras look along their -z axis: front along +y, side along -x
+    np.testing.assert_allclose(-front[:3, 2], [0.0, 1.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(-side[:3, 2], [-1.0, 0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(front[:3, 3], point + [0.0, -1.5, -0.5])
+    small, _ = SilhouetteFraming(distance=1.5, drop=0.5, scale=0.4).camera_poses(point, (0, 1))
+    np.testing.assert_allclose(small[:3, 3] - point, 0.4 * (front[:3, 3] - point))
+    with pytest.raises(ValueError, match="scale"):
+        SilhouetteFraming(scale=0.0)

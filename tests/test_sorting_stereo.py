@@ -63,3 +63,70 @@ def test_bad_inputs_raise():
         block_matching_disparity(np.zeros((20, 20), np.uint8), np.zeros((20, 21), np.uint8))
     with pytest.raises(ValueError, match="valid depth"):
         top_item(np.ones((4, 4), int), np.full((4, 4), np.nan))
+
+
+def _noise_material(spec, name: str, rng: np.random.Generator) -> str:
+    import mujoco
+
+    texture = spec.add_texture()
+    texture.name = f"{name}_texture"
+    texture.type = mujoco.mjtTexture.mjTEXTURE_2D
+    texture.width = texture.height = 256
+    texture.nchannel = 3
+    noise = rng.integers(0, 256, size=(64, 64), dtype=np.uint8)
+    texture.data = np.repeat(np.kron(noise, np.ones((4, 4), np.uint8))[..., None], 3, 2).tobytes()
+    material = spec.add_material()
+    material.name = f"{name}_material"
+    material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = texture.name
+    return material.name
+
+
+def test_rendered_pair_gives_the_plane_depth_and_the_lr_check_drops_occlusions():
+    """MuJoCo renders a random-textured floor 1 m below a downward camera and a raised block;
+    the camera moved by the baseline along its image x is the right image (a rectified pair,
+    :func:`graphcloth.sorting.episode_scene.moved_camera`)."""
+    import mujoco
+
+    from graphcloth.sorting.episode_scene import moved_camera
+    from robots.rendering import CameraRenderer, camera_from_mujoco
+
+    rng = np.random.default_rng(3)
+    spec = mujoco.MjSpec()
+    spec.visual.global_.offwidth, spec.visual.global_.offheight = 320, 240
+    floor = _noise_material(spec, "floor", rng)
+    block = _noise_material(spec, "block", rng)
+    world = spec.worldbody
+    plane = world.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2, 2, 0.1], pos=[0, 0, 0])
+    plane.material = floor
+    box = world.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.08, 0.08, 0.25], pos=[0, 0, 0.25])
+    box.material = block
+    world.add_light(pos=[0, 0, 3], dir=[0, 0, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
+    world.add_camera(name="top", pos=[0, 0, 1.0], quat=[1, 0, 0, 0], fovy=60)
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    baseline = 0.08
+    with CameraRenderer(model, 240, 320) as renderer:
+        left = renderer.rgb(data, "top")
+        camera = camera_from_mujoco(model, data, "top", height=240, width=320)
+        pose = camera.pose.copy()
+        pose[:3, 3] += baseline * pose[:3, 0]
+        with moved_camera(model, data, "top", pose):
+            right = renderer.rgb(data, "top")
+        # the camera is back where it was
+        np.testing.assert_array_equal(renderer.rgb(data, "top"), left)
+    result = block_matching_disparity(left, right, max_disparity=48, block=11)
+    depth = depth_from_disparity(result.disparity, focal_px=camera.focal, baseline_m=baseline)
+    rows, cols = np.mgrid[:240, :320]
+    # f = 208 px: the floor 1 m away at d = 16.6 px, the block's top 0.5 m away at 33.3 px,
+    # seen over columns 127..193 (no side wall shows from straight above)
+    floor_pixels = (np.abs(cols - 160) > 50) & (cols > 60) & result.valid
+    assert floor_pixels.sum() > 5000
+    np.testing.assert_allclose(np.median(depth[floor_pixels]), 1.0, rtol=0.02)
+    top = (np.abs(cols - 160) < 25) & (np.abs(rows - 120) < 25) & result.valid
+    assert top.sum() > 500
+    np.testing.assert_allclose(np.median(depth[top]), 0.5, rtol=0.03)
+    # the floor just left of the block (columns 111..126) is hidden from the right camera
+    # behind the block: the left-right check drops most of it
+    hidden = (cols >= 113) & (cols <= 125) & (np.abs(rows - 120) < 25)
+    assert result.valid[hidden].mean() < 0.5

@@ -1,5 +1,5 @@
-"""``graphcloth sim fold|flatten|store``: one simulated episode of Baxter folding, flattening
-or storing a pile of cloth in the basket."""
+"""``graphcloth sim fold|flatten|store|sort``: one simulated episode of Baxter folding,
+flattening, storing a pile of cloth in the basket, or sorting it by hanging silhouettes."""
 
 from __future__ import annotations
 
@@ -44,6 +44,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )  # fmt: skip
     store.add_argument("--no-video", action="store_true", help="skip the MP4 video")
     store.set_defaults(func=run_store)
+    from graphcloth.cli.sort import register_sim
+
+    register_sim(commands)
 
 
 def add_config_option(parser: argparse.ArgumentParser) -> None:

@@ -1,4 +1,4 @@
-"""``graphcloth experiment sorting``: the laundry-sorting study's classification tables."""
+"""``graphcloth experiment sorting`` and ``graphcloth sim sort``: the laundry-sorting study."""
 
 from __future__ import annotations
 
@@ -82,4 +82,99 @@ def run_sorting(args: argparse.Namespace) -> int:
     }
     (args.out / "result.json").write_text(json.dumps(summary, indent=2))
     print(tables, end="")
+    return 0
+
+
+def register_sim(commands: argparse._SubParsersAction) -> None:
+    """Add ``sim sort`` to the ``sim`` sub-commands."""
+    parser = commands.add_parser(
+        "sort", help="take items from a pile, hang each, classify it by its silhouettes"
+    )
+    parser.add_argument("--seed", type=int, default=0, help="categories, pile; planning seed + 1")
+    parser.add_argument("--out", type=Path, required=True, help="output folder")
+    parser.add_argument("--items", type=int, default=None, help="items in the pile (1-6)")
+    parser.add_argument("--grasps", type=int, default=None, help="grasps per item (2 views each)")
+    parser.add_argument(
+        "--quick", action="store_true",
+        help="2 items, 2 grasps, 4 cm mesh, 96 px silhouettes, a 24-view database",
+    )  # fmt: skip
+    parser.add_argument(
+        "--database", type=Path, default=None,
+        help="labelled silhouettes (.npz of `experiment sorting`, same image size); default: "
+        "captured here in the hanging rig (2 items per category, other shapes)",
+    )  # fmt: skip
+    parser.add_argument("--combination", default=None, help="feature combination (Combo D)")
+    parser.add_argument("--rule", default=None, help="all-views rule: closest, summed, vote")
+    parser.add_argument("--no-video", action="store_true", help="skip the MP4 video")
+    parser.set_defaults(func=run_sim_sort)
+
+
+def sort_config(args: argparse.Namespace):
+    """The :class:`SortConfig` of ``sim sort``'s arguments."""
+    from graphcloth.cli import UsageError
+    from graphcloth.sorting.episode_config import PILE_SCALE, SortConfig
+    from robots.hanging import SilhouetteFraming
+
+    values: dict = {"seed": args.seed}
+    if args.quick:
+        values.update(
+            items=2, grasps=2, edge_length=0.04, video_size=(160, 120),
+            framing=SilhouetteFraming(scale=PILE_SCALE, image_size=96),
+        )  # fmt: skip
+    overrides = {
+        "items": args.items, "grasps": args.grasps, "combination": args.combination,
+        "rule": args.rule,
+    }  # fmt: skip
+    values.update({key: value for key, value in overrides.items() if value is not None})
+    try:
+        return SortConfig(**values)
+    except (TypeError, ValueError) as error:
+        raise UsageError(str(error)) from error
+
+
+def sort_database(config, path: Path | None, *, grasps: int):
+    """The labelled silhouettes ``sim sort`` classifies against: read from ``path``, or
+    captured in the hanging rig at the episode's scale (shapes drawn from ``[seed, 17]``)."""
+    import numpy as np
+
+    from graphcloth.cli import UsageError
+    from graphcloth.sorting.experiment import SilhouetteSet, SortingSize, capture_silhouettes
+
+    side = config.framing.image_size
+    if path is not None:
+        database = SilhouetteSet.load(path)
+        if database.masks.shape[1:] != (side, side):
+            raise UsageError(
+                f"the database's silhouettes are {database.masks.shape[1:]}, the episode's "
+                f"{side} x {side}"
+            )
+        return database
+    size = SortingSize(
+        items_per_category=2, grasps=grasps, train_items=1, image_size=side,
+        edge_length=config.edge_length, scale=config.scale,
+    )  # fmt: skip
+    return capture_silhouettes(size, rng=np.random.default_rng([config.seed, 17]))
+
+
+def run_sim_sort(args: argparse.Namespace) -> int:
+    import json
+
+    from graphcloth.sorting.episode import run_sort_episode
+    from graphcloth.sorting.episode_results import SortRecorder
+    from graphcloth.sorting.episode_scene import SortScene
+
+    config = sort_config(args)
+    database = sort_database(config, args.database, grasps=1 if args.quick else 3)
+    recorder = SortRecorder(args.out)
+    with SortScene(config) as scene:
+        if not args.no_video:
+            recorder.watch(scene.video_frame)
+        result = run_sort_episode(
+            scene, database, rng=args.seed + 1, on_frame=recorder.frame,
+            on_look=recorder.looked, on_views=recorder.viewed, on_plan=recorder.planned,
+        )  # fmt: skip
+    written = recorder.finish(result)
+    document = result.to_json()
+    print(json.dumps({key: document[key] for key in ("accuracy", "scores", "seconds_per_item")}))
+    print("wrote " + ", ".join(str(path) for path in written.values()))
     return 0

@@ -10,8 +10,10 @@ between all pairs. Protocols:
 - *leave-one-item-out*: each view (or item) against the views of all other items;
 - *train-test*: ``train_items`` items per category in the database, the rest as queries.
 
-"single view": one prediction per view; "all views": one per item, the category of the
-closest database view over all the item's views.
+"single view": one prediction per view; "all views": one per item from all its views, by the
+study's rule (the category of the closest database view over all the item's views) and by
+two rules that let every view count (:func:`graphcloth.sorting.features.classify_items`:
+distances to each category summed over the views; a vote of the views' 1-NN labels).
 """
 
 from __future__ import annotations
@@ -24,7 +26,9 @@ import numpy as np
 
 from graphcloth.sorting.features import (
     COMBINATIONS,
+    ITEM_RULES,
     SilhouetteDescriptor,
+    classify_items,
     combined_distance,
     describe_silhouette,
     feature_scale,
@@ -63,14 +67,18 @@ class SortingSize:
         Square silhouette side, pixels.
     edge_length : float
         Cloth mesh triangle side, m.
+    categories : tuple of str
+    scale : float
+        Item size relative to the sampled full size (the cameras' framing scales with it).
     """
 
     items_per_category: int
     grasps: int
     train_items: int
-    image_size: int = 128
+    image_size: int = 256
     edge_length: float = 0.08
     categories: tuple[str, ...] = field(default=SORTING_CATEGORIES)
+    scale: float = 1.0
 
     def __post_init__(self) -> None:
         if self.items_per_category < 2 or self.grasps < 1:
@@ -85,7 +93,7 @@ class SortingSize:
 
 
 FULL = SortingSize(items_per_category=5, grasps=10, train_items=3)
-QUICK = SortingSize(items_per_category=2, grasps=2, train_items=1, image_size=64)
+QUICK = SortingSize(items_per_category=2, grasps=2, train_items=1, image_size=96)
 
 
 @dataclass(frozen=True)
@@ -101,6 +109,8 @@ class SilhouetteSet:
         ``"<category>/<k>"``.
     seconds_per_item : float
         Wall seconds of simulation and rendering per item.
+    speeds : np.ndarray of float, shape (N,), optional
+        Fastest vertex as each view was photographed, m/s (the swing left; NaN: unknown).
     """
 
     masks: np.ndarray
@@ -108,6 +118,7 @@ class SilhouetteSet:
     categories: np.ndarray
     items: np.ndarray
     seconds_per_item: float
+    speeds: np.ndarray | None = None
 
     def save(self, path) -> None:
         """Write a compressed ``.npz``."""
@@ -118,6 +129,7 @@ class SilhouetteSet:
             categories=self.categories.astype(str),
             items=self.items.astype(str),
             seconds_per_item=self.seconds_per_item,
+            speeds=np.full(len(self.masks), np.nan) if self.speeds is None else self.speeds,
         )
 
     @classmethod
@@ -130,6 +142,7 @@ class SilhouetteSet:
                 categories=f["categories"],
                 items=f["items"],
                 seconds_per_item=float(f["seconds_per_item"]),
+                speeds=f["speeds"] if "speeds" in f.files else None,
             )
 
 
@@ -140,15 +153,21 @@ def capture_item(category: str, shape_seed: int, size: SortingSize, *, rng) -> l
     from graphcloth.garments import sample_shape
     from robots.cloth_model import Fabric
     from robots.cloth_runtime import Cloth
-    from robots.hanging import HangingRig, add_hanging_garment, capture_hanging_views, hanging_spec
+    from robots.hanging import (
+        HangingRig,
+        SilhouetteFraming,
+        add_hanging_garment,
+        capture_hanging_views,
+        hanging_spec,
+    )
     from robots.rendering import CameraRenderer
 
-    rig = HangingRig(image_size=size.image_size)
+    rig = HangingRig(framing=SilhouetteFraming(image_size=size.image_size, scale=size.scale))
     spec = hanging_spec(rig)
     shape = sample_shape(category, rng=shape_seed)
     # self-collision off: ~3x faster, and a hanging item seldom folds onto itself
     fabric = Fabric(edge_length=size.edge_length, self_collision=False)
-    garment = add_hanging_garment(spec, shape.outline, fabric=fabric)
+    garment = add_hanging_garment(spec, shape.outline * size.scale, fabric=fabric)
     model = spec.compile()
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
@@ -172,7 +191,7 @@ def capture_silhouettes(
         Called with one line per item.
     """
     rng = as_generator(rng, name="sorting_experiment")
-    masks, greys, categories, items = [], [], [], []
+    masks, greys, categories, items, speeds = [], [], [], [], []
     start = time.perf_counter()
     # item k of every category before item k + 1 of any: a cut-short run keeps all categories
     for k in range(size.items_per_category):
@@ -182,10 +201,14 @@ def capture_silhouettes(
             for view in views:
                 masks += [view.front_mask, view.side_mask]
                 greys += [view.front_grey, view.side_grey]
+                speeds += list(view.speeds)
             categories += [category] * (2 * len(views))
             items += [f"{category}/{k}"] * (2 * len(views))
             if progress is not None:
-                progress(f"{category}/{k}: {2 * len(views)} views")
+                progress(
+                    f"{category}/{k}: {2 * len(views)} views, fastest vertex at the photographs "
+                    f"{max(speeds[-2 * len(views) :]):.3f} m/s"
+                )
     n_items = len(size.categories) * size.items_per_category
     return SilhouetteSet(
         masks=np.stack(masks),
@@ -193,17 +216,24 @@ def capture_silhouettes(
         categories=np.array(categories, dtype=str),
         items=np.array(items, dtype=str),
         seconds_per_item=(time.perf_counter() - start) / n_items,
+        speeds=np.array(speeds, dtype=np.float64),
     )
 
 
 @dataclass(frozen=True)
 class SortingRow:
-    """One combination's accuracy under one protocol, percent (NaN: not measured)."""
+    """One combination's accuracy under one protocol, percent (NaN: not measured).
+
+    ``all_views`` is the study's rule (closest view), ``all_views_summed`` and
+    ``all_views_vote`` the rules of :func:`~graphcloth.sorting.features.classify_items`.
+    """
 
     protocol: str
     combination: str
     single_view: float
     all_views: float
+    all_views_summed: float = float("nan")
+    all_views_vote: float = float("nan")
 
 
 @dataclass(frozen=True)
@@ -216,7 +246,7 @@ class SortingResult:
     feature_seconds: float
 
     def best(self, protocol: str, column: str) -> SortingRow:
-        """The row of `protocol` with the highest `column` (``single_view`` / ``all_views``)."""
+        """The row of `protocol` with the highest `column` (a :class:`SortingRow` field)."""
         rows = [r for r in self.rows if r.protocol == protocol]
         if not rows:
             raise ArgumentValueError(f"no rows for protocol {protocol!r}")
@@ -233,19 +263,26 @@ def _accuracies(
     exclude: np.ndarray | None,
     *,
     all_views: bool,
-) -> dict[str, tuple[float, float]]:
+) -> dict[str, tuple[float, ...]]:
     item_names, first = np.unique(query_items, return_index=True)
-    item_truth = query_labels[np.sort(first)]
+    item_truth = query_labels[np.sort(first)].astype(object)
     out = {}
     for name, weights in combinations.items():
         distance = combined_distance(features, scale, weights)
         single = nearest_neighbour(distance, db_labels, exclude=exclude).accuracy(query_labels)
+        many = [float("nan")] * len(ITEM_RULES)
         if all_views:
-            grouped = nearest_neighbour(distance, db_labels, exclude=exclude, groups=query_items)
-            many = grouped.accuracy(item_truth)
-        else:
-            many = float("nan")
-        out[name] = (100.0 * single, 100.0 * many)
+            many = [
+                100.0
+                * float(
+                    np.mean(
+                        classify_items(distance, db_labels, query_items, rule=rule, exclude=exclude)
+                        == item_truth
+                    )
+                )
+                for rule in ITEM_RULES
+            ]
+        out[name] = (100.0 * single, *many)
     return out
 
 
@@ -318,8 +355,8 @@ def sorting_experiment(
         all_views=True,
     )
     for protocol, accuracies in protocols.items():
-        for name, (single, many) in accuracies.items():
-            rows.append(SortingRow(protocol, name, single, many))
+        for name, (single, closest, summed, vote) in accuracies.items():
+            rows.append(SortingRow(protocol, name, single, closest, summed, vote))
     return SortingResult(
         rows=rows,
         views=len(labels),
@@ -336,14 +373,19 @@ def markdown_tables(result: SortingResult, *, seconds_per_item: float) -> str:
         lines += [
             f"### {protocol}",
             "",
-            f"| combination | single view % | all {views_per_item} views % |",
-            "|---|---|---|",
+            f"| combination | single view % | all {views_per_item} views, closest view % "
+            "| summed % | vote % |",
+            "|---|---|---|---|---|",
         ]
         for r in (r for r in result.rows if r.protocol == protocol):
-            many = "-" if np.isnan(r.all_views) else f"{r.all_views:.2f}"
-            lines.append(f"| {r.combination} | {r.single_view:.2f} | {many} |")
+            many = [
+                "-" if np.isnan(v) else f"{v:.2f}"
+                for v in (r.all_views, r.all_views_summed, r.all_views_vote)
+            ]
+            lines.append(f"| {r.combination} | {r.single_view:.2f} | " + " | ".join(many) + " |")
         lines += [
-            f"| *study (best combination)* | *{STUDY_SINGLE_VIEW:.2f}* | *{STUDY_ALL_VIEWS:.0f}* |",
+            f"| *study (best combination)* | *{STUDY_SINGLE_VIEW:.2f}* | *{STUDY_ALL_VIEWS:.0f}* "
+            "| | |",
             "",
         ]
     lines += [
@@ -364,6 +406,8 @@ def rows_as_dicts(rows: Sequence[SortingRow]) -> list[dict[str, object]]:
             "combination": r.combination,
             "single_view": r.single_view,
             "all_views": None if np.isnan(r.all_views) else r.all_views,
+            "all_views_summed": None if np.isnan(r.all_views_summed) else r.all_views_summed,
+            "all_views_vote": None if np.isnan(r.all_views_vote) else r.all_views_vote,
         }
         for r in rows
     ]

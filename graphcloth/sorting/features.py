@@ -75,8 +75,9 @@ def describe_silhouette(
     mask : np.ndarray of bool, shape (H, W)
         The hanging item's pixels.
     grey : np.ndarray of uint8, shape (H, W), optional
-        The grey image the Canny edges are taken from; default: the mask itself as 0 / 255
-        (its Canny edges are then its outline).
+        The grey image the Canny edges are taken from (only its pixels in the mask: the
+        background is black, the cloth's levels mapped to 64..255); default: the mask itself
+        as 0 / 255 (its Canny edges are then its outline).
     canny_low, canny_high : float
         Canny hysteresis thresholds, grey levels.
 
@@ -117,7 +118,11 @@ def describe_silhouette(
     boundary = mask & ~inner
     canny_low = check_number(canny_low, "canny_low", minimum=0.0)
     canny_high = check_number(canny_high, "canny_high", minimum=canny_low)
-    canny = cv2.Canny(grey, canny_low, canny_high) > 0
+    # the item is lifted off its black background (grey levels 64..255 on the cloth), so that
+    # its outline is an edge whatever its colour; the cloth's own edges keep 3/4 of their
+    # contrast
+    lifted = np.where(mask, 64 + (grey.astype(np.uint16) * 191) // 255, 0).astype(np.uint8)
+    canny = cv2.Canny(lifted, canny_low, canny_high) > 0
     if not canny.any():
         raise ArgumentValueError("the grey image has no Canny edge at these thresholds")
     origin = np.round(centre).astype(np.int64)
@@ -326,6 +331,80 @@ def nearest_neighbour(
     if not np.all(np.isfinite(best)):
         raise ArgumentValueError("a query has no database entry left to compare with")
     return NearestNeighbours(predicted=labels[neighbour], neighbour=neighbour, distance=best)
+
+
+#: How the views of one item decide its category (:func:`classify_items`).
+ITEM_RULES: tuple[str, ...] = ("closest", "summed", "vote")
+
+
+def classify_items(
+    distance: np.ndarray,
+    labels: Sequence[str],
+    groups: Sequence[object],
+    *,
+    rule: str,
+    exclude: np.ndarray | None = None,
+) -> np.ndarray:
+    """One category per query item from all its views.
+
+    Rules:
+
+    - ``"closest"`` (the study's): the label of the closest database view over all the
+      item's views (:func:`nearest_neighbour` with ``groups``): one odd view decides;
+    - ``"summed"``: per view, the distance to the nearest database view of each category;
+      these are summed over the item's views and the smallest sum wins (every view counts,
+      each by how far it is from each category);
+    - ``"vote"``: each view's 1-NN label is a vote; the most votes win, ties going to the
+      tied category of smallest summed distance.
+
+    Parameters
+    ----------
+    distance : np.ndarray, shape (Nq, Nd)
+    labels : sequence of str, length Nd
+    groups : sequence, length Nq
+        Item of each query view; items in order of first appearance.
+    rule : str
+        One of :data:`ITEM_RULES`.
+    exclude : np.ndarray of bool, shape (Nq, Nd), optional
+        Pairs that may not be compared (the query's own item).
+
+    Returns
+    -------
+    np.ndarray of object (str), shape (items,)
+
+    Raises
+    ------
+    ValueError
+        Unknown rule, mismatched shapes, or a view with no database view of any category left.
+    """
+    if rule not in ITEM_RULES:
+        raise ArgumentValueError(f"unknown item rule {rule!r}; expected one of {ITEM_RULES}")
+    if rule == "closest":
+        return nearest_neighbour(distance, labels, exclude=exclude, groups=groups).predicted
+    views = nearest_neighbour(distance, labels, exclude=exclude)
+    d = np.array(distance, dtype=np.float64)
+    if exclude is not None:
+        d[np.asarray(exclude, dtype=bool)] = np.inf
+    labels = np.asarray(labels, dtype=object)
+    categories = np.array(sorted(set(labels.tolist())), dtype=object)
+    # (Nq, C): each view's distance to the nearest database view of each category
+    per_category = np.stack([d[:, labels == c].min(axis=1) for c in categories], axis=1)
+    groups = np.asarray(groups, dtype=object).astype(str)
+    if groups.shape != (d.shape[0],):
+        raise ArgumentValueError(f"need {d.shape[0]} groups, got {groups.shape}")
+    _, first, inverse = np.unique(groups, return_index=True, return_inverse=True)
+    out = []
+    for g in np.argsort(first):
+        rows = inverse == g
+        finite = np.isfinite(per_category[rows]).all(axis=0)
+        summed = np.where(finite, per_category[rows].sum(axis=0), np.inf)
+        if rule == "summed":
+            out.append(categories[int(np.argmin(summed))])
+            continue
+        votes = np.array([np.sum(views.predicted[rows] == c) for c in categories])
+        tied = votes == votes.max()
+        out.append(categories[int(np.argmin(np.where(tied, summed, np.inf)))])
+    return np.array(out, dtype=object)
 
 
 def combination_distances(

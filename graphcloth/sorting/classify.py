@@ -1,0 +1,94 @@
+"""Classify one hanging item from its silhouettes against a labelled database."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from graphcloth.sorting.features import (
+    COMBINATIONS,
+    classify_items,
+    combined_distance,
+    describe_silhouette,
+    feature_scale,
+    nearest_neighbour,
+    pairwise_features,
+)
+from robots.checks import ArgumentValueError, check_choice
+
+
+@dataclass(frozen=True)
+class ItemClassification:
+    """An item's category from all its views, and each view's 1-NN.
+
+    Attributes
+    ----------
+    predicted : str
+        By ``rule`` over all views.
+    view_predictions : list of str
+        Each view's 1-NN category.
+    combination, rule : str
+    """
+
+    predicted: str
+    view_predictions: list[str]
+    combination: str
+    rule: str
+
+
+def classify_views(
+    masks: Sequence[np.ndarray],
+    greys: Sequence[np.ndarray],
+    database,
+    *,
+    combination: str = "Combo D",
+    rule: str = "summed",
+) -> ItemClassification:
+    """One item's category from its views, 1-NN against ``database``.
+
+    Parameters
+    ----------
+    masks, greys : sequences of (S, S) bool / uint8 arrays, same length >= 1
+        The item's silhouettes and grey images (as :class:`robots.hanging.HangingView`).
+    database : graphcloth.sorting.experiment.SilhouetteSet
+        Labelled silhouettes of the same size; the features are scaled by their 95th
+        percentiles over the database's own pairs.
+    combination : str
+        A key of :data:`graphcloth.sorting.features.COMBINATIONS`.
+    rule : str
+        :data:`graphcloth.sorting.features.ITEM_RULES`.
+
+    Raises
+    ------
+    ValueError
+        No view, views and greys of different counts, views of another size than the
+        database's, or an unknown combination or rule.
+    """
+    check_choice(combination, "combination", tuple(COMBINATIONS))
+    if len(masks) == 0 or len(masks) != len(greys):
+        raise ArgumentValueError(
+            f"need one grey per silhouette and at least one, got {len(masks)} and {len(greys)}"
+        )
+    if np.asarray(masks[0]).shape != database.masks.shape[1:]:
+        raise ArgumentValueError(
+            f"views are {np.asarray(masks[0]).shape}, the database's {database.masks.shape[1:]}"
+        )
+    queries = [describe_silhouette(m, grey=g) for m, g in zip(masks, greys, strict=True)]
+    stored = [
+        describe_silhouette(m, grey=g) for m, g in zip(database.masks, database.greys, strict=True)
+    ]
+    scale = feature_scale(pairwise_features(stored, stored))
+    distance = combined_distance(
+        pairwise_features(queries, stored), scale, COMBINATIONS[combination]
+    )
+    labels = np.asarray(database.categories, dtype=object)
+    views = nearest_neighbour(distance, labels)
+    predicted = classify_items(distance, labels, ["item"] * len(queries), rule=rule)[0]
+    return ItemClassification(
+        predicted=str(predicted),
+        view_predictions=[str(p) for p in views.predicted],
+        combination=combination,
+        rule=rule,
+    )
