@@ -11,6 +11,9 @@ from graphcloth.sorting.experiment import SORTING_CATEGORIES
 
 
 def test_quick_sort_episode_grasps_hangs_photographs_and_classifies(tmp_path):
+    """The whole episode, 2 items x 1 grasp and a 6-view database: about 45 s of CPU (over
+    the 20 s a test should take: it is the one end-to-end run of the sorting system, Baxter,
+    OMPL, MuJoCo cloth and the classifier together)."""
     out = tmp_path / "sort"
     code = main(
         ["sim", "sort", "--quick", "--items", "2", "--grasps", "1", "--seed", "0",

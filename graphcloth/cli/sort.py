@@ -96,12 +96,12 @@ def register_sim(commands: argparse._SubParsersAction) -> None:
     parser.add_argument("--grasps", type=int, default=None, help="grasps per item (2 views each)")
     parser.add_argument(
         "--quick", action="store_true",
-        help="2 items, 2 grasps, 4 cm mesh, 96 px silhouettes, a 24-view database",
+        help="2 items, 2 grasps, 4 cm mesh, 96 px silhouettes, a 12-view database",
     )  # fmt: skip
     parser.add_argument(
         "--database", type=Path, default=None,
         help="labelled silhouettes (.npz of `experiment sorting`, same image size); default: "
-        "captured here in the hanging rig (2 items per category, other shapes)",
+        "captured here in the hanging rig (2 items per category, 3 grasps; other shapes)",
     )  # fmt: skip
     parser.add_argument("--combination", default=None, help="feature combination (Combo D)")
     parser.add_argument("--rule", default=None, help="all-views rule: closest, summed, vote")
@@ -132,13 +132,21 @@ def sort_config(args: argparse.Namespace):
         raise UsageError(str(error)) from error
 
 
-def sort_database(config, path: Path | None, *, grasps: int):
+def sort_database(config, path: Path | None, *, items: int, grasps: int):
     """The labelled silhouettes ``sim sort`` classifies against: read from ``path``, or
-    captured in the hanging rig at the episode's scale (shapes drawn from ``[seed, 17]``)."""
+    captured in the hanging rig at the episode's scale, ``items`` per category of other shapes
+    than the pile's (drawn from ``[seed, 17]``), ``grasps`` grasps each."""
+    import time
+
     import numpy as np
 
     from graphcloth.cli import UsageError
-    from graphcloth.sorting.experiment import SilhouetteSet, SortingSize, capture_silhouettes
+    from graphcloth.sorting.experiment import (
+        SORTING_CATEGORIES,
+        SilhouetteSet,
+        SortingSize,
+        capture_item,
+    )
 
     side = config.framing.image_size
     if path is not None:
@@ -150,10 +158,25 @@ def sort_database(config, path: Path | None, *, grasps: int):
             )
         return database
     size = SortingSize(
-        items_per_category=2, grasps=grasps, train_items=1, image_size=side,
+        items_per_category=max(items, 2), grasps=grasps, train_items=1, image_size=side,
         edge_length=config.edge_length, scale=config.scale,
     )  # fmt: skip
-    return capture_silhouettes(size, rng=np.random.default_rng([config.seed, 17]))
+    rng = np.random.default_rng([config.seed, 17])
+    masks, greys, labels, names = [], [], [], []
+    start = time.perf_counter()
+    for k in range(items):
+        for category in SORTING_CATEGORIES:
+            views = capture_item(category, int(rng.integers(2**31)), size, rng=rng)
+            for view in views:
+                masks += [view.front_mask, view.side_mask]
+                greys += [view.front_grey, view.side_grey]
+            labels += [category] * (2 * len(views))
+            names += [f"{category}/{k}"] * (2 * len(views))
+    return SilhouetteSet(
+        masks=np.stack(masks), greys=np.stack(greys), categories=np.array(labels),
+        items=np.array(names),
+        seconds_per_item=(time.perf_counter() - start) / (items * len(SORTING_CATEGORIES)),
+    )  # fmt: skip
 
 
 def run_sim_sort(args: argparse.Namespace) -> int:
@@ -164,7 +187,9 @@ def run_sim_sort(args: argparse.Namespace) -> int:
     from graphcloth.sorting.episode_scene import SortScene
 
     config = sort_config(args)
-    database = sort_database(config, args.database, grasps=1 if args.quick else 3)
+    database = sort_database(
+        config, args.database, items=1 if args.quick else 2, grasps=1 if args.quick else 3
+    )
     recorder = SortRecorder(args.out)
     with SortScene(config) as scene:
         if not args.no_video:
