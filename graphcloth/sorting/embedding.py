@@ -30,7 +30,11 @@ def _largest_part(mask: np.ndarray, side: int) -> np.ndarray:
     scale = side / max(w, h)
     size = (max(int(round(w * scale)), 1), max(int(round(h * scale)), 1))
     scaled = cv2.resize(crop, size, interpolation=cv2.INTER_NEAREST)
-    return np.pad(scaled, 4).astype(bool)
+    # nearest-neighbour scaling can cut a thin strip off (a sleeve one pixel wide): keep the
+    # largest part of the scaled mask too
+    _, labels, stats, _ = cv2.connectedComponentsWithStats(scaled, connectivity=8)
+    k = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    return np.pad(labels == k, 4)
 
 
 def contour_embeddings(
