@@ -48,6 +48,12 @@ def test_quick_sort_episode_grasps_hangs_photographs_and_classifies(tmp_path):
         sum(i["correct"] for i in result["items"]) / len(result["categories"])
     )
     assert (out / "look_0_0_areas.png").is_file() and (out / "look_0_0_disparity.png").is_file()
+    # an item whose last grasp was photographed was released above the basket and lies in it
+    for item in result["items"]:
+        if item["grasps"][-1]["photographed"]:
+            assert item["item"] in result["in_basket"]
+            x, y, _ = result["final_centroids_m"][item["item"]]
+            assert abs(x - 0.7) < 0.15 and abs(y + 0.6) < 0.15
 
 
 def test_sort_config_refuses_bad_settings():

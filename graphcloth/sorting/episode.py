@@ -100,6 +100,7 @@ def run_sort_episode(
             break
     result.wall_time_s = time.perf_counter() - start
     result.in_basket = [int(k) for k in np.flatnonzero(scene.in_basket())]
+    result.final_centroids = [v.mean(axis=0).tolist() for v in scene.pile.vertices()]
     return result
 
 

@@ -134,6 +134,9 @@ class SortResult:
         The pile's items' categories (0-based item order).
     items : list of ItemRecord
     in_basket : list of int
+        Items inside the basket at the end.
+    final_centroids : list of list of float
+        Each item's mean vertex at the end, world (x, y, z), m.
     wall_time_s : float
     stopped : str or None
     provenance : dict
@@ -142,6 +145,7 @@ class SortResult:
     categories: list[str]
     items: list[ItemRecord] = field(default_factory=list)
     in_basket: list[int] = field(default_factory=list)
+    final_centroids: list[list[float]] = field(default_factory=list)
     wall_time_s: float = 0.0
     stopped: str | None = None
     provenance: dict = field(default_factory=dict)
@@ -170,6 +174,7 @@ class SortResult:
             "seconds_per_item": float(np.mean(per_item)) if per_item else None,
             "categories": self.categories,
             "in_basket": self.in_basket,
+            "final_centroids_m": self.final_centroids,
             "items": [i.to_json() for i in self.items],
             "wall_time_s": self.wall_time_s,
             "stopped": self.stopped,

@@ -207,7 +207,9 @@ class SortScene:
         basket = self.workcell.basket
         half = np.array(basket.size[:2]) / 2.0
         center = np.asarray(basket.center_xy, dtype=float)
-        low = np.array([*(center - half), self.table_top_z])
+        # 1 cm below the top: cloth at rest on the basket's floor sits a fraction of a
+        # millimetre into it
+        low = np.array([*(center - half), self.table_top_z - 0.01])
         high = np.array([*(center + half), self.table_top_z + basket.size[2] + 0.05])
         return self.pile.share_inside(low, high) >= 0.8
 
