@@ -1,5 +1,6 @@
-"""``graphcloth sim fold|flatten|store|bin-pick``: one simulated episode of Baxter folding,
-flattening, storing a pile of cloth in the basket or picking garments out of a cart."""
+"""``graphcloth sim fold|flatten|store|bin-pick|sort``: one simulated episode of Baxter
+folding, flattening, storing a pile of cloth in the basket, picking garments out of a cart, or
+sorting a pile by hanging silhouettes."""
 
 from __future__ import annotations
 
@@ -47,6 +48,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     from graphcloth.cli.bin_pick import register_bin_pick
 
     register_bin_pick(commands)
+
+    from graphcloth.cli.sort import register_sim
+
+    register_sim(commands)
 
 
 def add_config_option(parser: argparse.ArgumentParser) -> None:
