@@ -82,3 +82,31 @@ def test_pile_scenes_on_ray_equal_the_serial_run(local_ray, tmp_path):
     made = (tmp_path / "ray" / "scenes" / "000001" / "rgb.png").stat().st_mtime_ns
     write_pile_dataset(tmp_path / "ray", scenes=2, seed=7, config=small, runner=runner)
     assert (tmp_path / "ray" / "scenes" / "000001" / "rgb.png").stat().st_mtime_ns == made
+
+
+def test_hanging_silhouettes_on_ray_equal_the_serial_run(local_ray, tmp_path):
+    from graphcloth.sorting.capture import capture_silhouettes
+    from graphcloth.sorting.experiment import SortingSize
+
+    size = SortingSize(
+        items_per_category=2, grasps=1, train_items=1, image_size=48,
+        categories=("short-sleeve-top", "shorts"), scale=0.6,
+    )  # fmt: skip
+    serial = capture_silhouettes(size, seed=3, out=tmp_path / "serial")
+    runner = TrialRunner(ray=LOCAL_RAY, progress=False)
+    on_ray = capture_silhouettes(size, seed=3, out=tmp_path / "ray", runner=runner)
+    np.testing.assert_array_equal(on_ray.masks, serial.masks)
+    np.testing.assert_array_equal(on_ray.greys, serial.greys)
+    assert list(on_ray.items) == list(serial.items)
+    assert sorted(set(serial.items)) == [
+        "short-sleeve-top/0", "short-sleeve-top/1", "shorts/0", "shorts/1"
+    ]  # fmt: skip
+    assert serial.masks.any(axis=(1, 2)).all()  # every view shows the item
+    # An item captured alone is the one of the whole run (drawn from [seed, k, category]).
+    alone = capture_silhouettes(size, seed=3, items_per_category=1)
+    np.testing.assert_array_equal(alone.masks, serial.masks[: len(alone.masks)])
+    # A rerun captures nothing again: the item files are not rewritten.
+    item = tmp_path / "ray" / "items" / "shorts-1.npz"
+    made = item.stat().st_mtime_ns
+    capture_silhouettes(size, seed=3, out=tmp_path / "ray", runner=runner)
+    assert item.stat().st_mtime_ns == made

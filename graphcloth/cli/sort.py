@@ -7,6 +7,8 @@ import dataclasses
 import json
 from pathlib import Path
 
+from graphcloth.cli.trials import add_trial_options, trial_runner
+
 
 def register_experiment(commands: argparse._SubParsersAction) -> None:
     """Add ``experiment sorting`` to the ``experiment`` sub-commands."""
@@ -34,15 +36,16 @@ def register_experiment(commands: argparse._SubParsersAction) -> None:
         help="add f5: MVGRL embeddings of the contour graphs (trained here, without labels)",
     )
     parser.add_argument("--epochs", type=int, default=20, help="MVGRL epochs (with --mvgrl)")
+    add_trial_options(parser)
     parser.set_defaults(func=run_sorting)
 
 
 def run_sorting(args: argparse.Namespace) -> int:
+    from graphcloth.sorting.capture import capture_silhouettes
     from graphcloth.sorting.experiment import (
         FULL,
         QUICK,
         SilhouetteSet,
-        capture_silhouettes,
         markdown_tables,
         rows_as_dicts,
         sorting_experiment,
@@ -56,7 +59,10 @@ def run_sorting(args: argparse.Namespace) -> int:
     if args.silhouettes is not None:
         silhouettes = SilhouetteSet.load(args.silhouettes)
     else:
-        silhouettes = capture_silhouettes(size, rng=args.seed, progress=print)
+        # one trial per item under OUT (resumed by a rerun), serially or on Ray
+        silhouettes = capture_silhouettes(
+            size, seed=args.seed, out=args.out, runner=trial_runner(args)
+        )
         silhouettes.save(args.out / "silhouettes.npz")
     train_items = size.train_items if args.train_items is None else args.train_items
     embeddings = None
@@ -136,17 +142,11 @@ def sort_database(config, path: Path | None, *, items: int, grasps: int):
     """The labelled silhouettes ``sim sort`` classifies against: read from ``path``, or
     captured in the hanging rig at the episode's scale, ``items`` per category of other shapes
     than the pile's (drawn from ``[seed, 17]``), ``grasps`` grasps each."""
-    import time
-
     import numpy as np
 
     from graphcloth.cli import UsageError
-    from graphcloth.sorting.experiment import (
-        SORTING_CATEGORIES,
-        SilhouetteSet,
-        SortingSize,
-        capture_item,
-    )
+    from graphcloth.sorting.capture import capture_silhouettes
+    from graphcloth.sorting.experiment import SilhouetteSet, SortingSize
 
     side = config.framing.image_size
     if path is not None:
@@ -161,22 +161,9 @@ def sort_database(config, path: Path | None, *, items: int, grasps: int):
         items_per_category=max(items, 2), grasps=grasps, train_items=1, image_size=side,
         edge_length=config.edge_length, scale=config.scale,
     )  # fmt: skip
-    rng = np.random.default_rng([config.seed, 17])
-    masks, greys, labels, names = [], [], [], []
-    start = time.perf_counter()
-    for k in range(items):
-        for category in SORTING_CATEGORIES:
-            views = capture_item(category, int(rng.integers(2**31)), size, rng=rng)
-            for view in views:
-                masks += [view.front_mask, view.side_mask]
-                greys += [view.front_grey, view.side_grey]
-            labels += [category] * (2 * len(views))
-            names += [f"{category}/{k}"] * (2 * len(views))
-    return SilhouetteSet(
-        masks=np.stack(masks), greys=np.stack(greys), categories=np.array(labels),
-        items=np.array(names),
-        seconds_per_item=(time.perf_counter() - start) / (items * len(SORTING_CATEGORIES)),
-    )  # fmt: skip
+    # the database's items are drawn at another seed than the pile's
+    seed = int(np.random.default_rng([config.seed, 17]).integers(2**31))
+    return capture_silhouettes(size, seed=seed, items_per_category=items)
 
 
 def run_sim_sort(args: argparse.Namespace) -> int:

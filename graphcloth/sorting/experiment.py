@@ -35,7 +35,7 @@ from graphcloth.sorting.features import (
     nearest_neighbour,
     pairwise_features,
 )
-from robots.checks import ArgumentValueError, as_generator
+from robots.checks import ArgumentValueError
 
 SORTING_CATEGORIES: tuple[str, ...] = (
     "short-sleeve-top",
@@ -144,80 +144,6 @@ class SilhouetteSet:
                 seconds_per_item=float(f["seconds_per_item"]),
                 speeds=f["speeds"] if "speeds" in f.files else None,
             )
-
-
-def capture_item(category: str, shape_seed: int, size: SortingSize, *, rng) -> list:
-    """Hang one sampled garment and capture its views (:class:`robots.hanging.HangingView`)."""
-    import mujoco
-
-    from graphcloth.garments import sample_shape
-    from robots.cloth_model import Fabric
-    from robots.cloth_runtime import Cloth
-    from robots.hanging import (
-        HangingRig,
-        SilhouetteFraming,
-        add_hanging_garment,
-        capture_hanging_views,
-        hanging_spec,
-    )
-    from robots.rendering import CameraRenderer
-
-    rig = HangingRig(framing=SilhouetteFraming(image_size=size.image_size, scale=size.scale))
-    spec = hanging_spec(rig)
-    shape = sample_shape(category, rng=shape_seed)
-    # self-collision off: ~3x faster, and a hanging item seldom folds onto itself
-    fabric = Fabric(edge_length=size.edge_length, self_collision=False)
-    garment = add_hanging_garment(spec, shape.outline * size.scale, fabric=fabric)
-    model = spec.compile()
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    with CameraRenderer(model, rig.image_size, rig.image_size) as renderer:
-        return capture_hanging_views(
-            model, data, Cloth(model, data, garment), renderer, rig, grasps=size.grasps, rng=rng
-        )
-
-
-def capture_silhouettes(
-    size: SortingSize, *, rng: int | np.random.Generator, progress=None
-) -> SilhouetteSet:
-    """Capture ``items_per_category`` items of each category, ``2 grasps`` views each.
-
-    Parameters
-    ----------
-    size : SortingSize
-    rng : int or numpy.random.Generator
-        Draws each item's shape seed and grasp points.
-    progress : callable(str), optional
-        Called with one line per item.
-    """
-    rng = as_generator(rng, name="sorting_experiment")
-    masks, greys, categories, items, speeds = [], [], [], [], []
-    start = time.perf_counter()
-    # item k of every category before item k + 1 of any: a cut-short run keeps all categories
-    for k in range(size.items_per_category):
-        for category in size.categories:
-            shape_seed = int(rng.integers(2**31))
-            views = capture_item(category, shape_seed, size, rng=rng)
-            for view in views:
-                masks += [view.front_mask, view.side_mask]
-                greys += [view.front_grey, view.side_grey]
-                speeds += list(view.speeds)
-            categories += [category] * (2 * len(views))
-            items += [f"{category}/{k}"] * (2 * len(views))
-            if progress is not None:
-                progress(
-                    f"{category}/{k}: {2 * len(views)} views, fastest vertex at the photographs "
-                    f"{max(speeds[-2 * len(views) :]):.3f} m/s"
-                )
-    n_items = len(size.categories) * size.items_per_category
-    return SilhouetteSet(
-        masks=np.stack(masks),
-        greys=np.stack(greys),
-        categories=np.array(categories, dtype=str),
-        items=np.array(items, dtype=str),
-        seconds_per_item=(time.perf_counter() - start) / n_items,
-        speeds=np.array(speeds, dtype=np.float64),
-    )
 
 
 @dataclass(frozen=True)
