@@ -1,8 +1,11 @@
-"""The storage episode: a quick two-item pile, its records, its settings and its tables."""
+"""The storage episode: a quick two-item pile, its records, its settings, its workcell and its
+tables (serial and on Ray, resumed from the trials' files)."""
 
 import argparse
 import json
+from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from graphcloth.cli import UsageError, main
@@ -11,8 +14,16 @@ from graphcloth.pipeline.storage_experiment import (
     QUICK_STORAGE,
     storage_experiment,
     storage_markdown,
+    storage_trials,
 )
 from graphcloth.pipeline.store_config import StoreConfig
+from graphcloth.pipeline.workcell import (
+    STORAGE_BASKET_SIZE,
+    STORAGE_BASKETS,
+    STORAGE_PILE_CENTER,
+    storage_workcell,
+)
+from graphcloth.trials import LOCAL_RAY, TrialRunner, load_records
 from planners.task.pick import PickPlan
 
 
@@ -81,9 +92,10 @@ def _args(**values):
 
 
 def test_untrained_segmentation_rows_are_reported_not_run():
-    rows = storage_experiment(
+    rows, run = storage_experiment(
         QUICK_STORAGE, segmentation_rows=("ours", "supervised"), strategy_rows=()
     )
+    assert run.records == []
     assert [r["segmentation"] for r in rows] == ["ours", "supervised"]
     assert all(r["trials"] == 0 and r["success_pct"] is None for r in rows)
     assert rows[0]["study_pct"] == 94.0
@@ -91,3 +103,87 @@ def test_untrained_segmentation_rows_are_reported_not_run():
     assert "not run" in text and "Table 1" in text
     with pytest.raises(ValueError, match="neither given"):
         storage_experiment(QUICK_STORAGE, segmentation_rows=(), strategy_segmentation="ours")
+
+
+def test_storage_trials_one_per_row_and_pile_seed_table_two_reuses_table_one():
+    size = replace(QUICK_STORAGE, trials=2)
+    trials = storage_trials(
+        size, rng=5, models={"ours": "m/ours.safetensors"},
+        segmentation_rows=("ours", "unweighted", "oracle"), strategy_rows=("wrinkles", "chamfer"),
+        strategy_segmentation="oracle",
+    )  # fmt: skip
+    keys = [t.key for t in trials]
+    # "unweighted" has no model: no trial; Table 2's wrinkles row is Table 1's oracle row
+    assert keys == [
+        "t1-ours-s5", "t1-ours-s6", "t1-oracle-s5", "t1-oracle-s6", "t2-chamfer-s5",
+        "t2-chamfer-s6",
+    ]  # fmt: skip
+    assert trials[0].config["model"] == "m/ours.safetensors"
+    assert trials[2].config["model"] is None
+    assert {t.config["episode"]["items"] for t in trials} == {size.items}
+
+
+def test_storage_workcell_both_arms_reach_the_pile_and_their_own_basket():
+    from planners.motion import MotionPlanner
+    from robots.baxter import PARKED_POSE, load_baxter
+    from robots.scene import workcell_obstacles
+
+    workcell = storage_workcell((160, 120))
+    top = workcell.table.top_z
+    names = [o.name for o in workcell_obstacles(workcell)]
+    assert "basket_floor" in names and "basket_left_floor" in names
+    config = StoreConfig()
+    for arm, side in (("left", 1.0), ("right", -1.0)):
+        planner = MotionPlanner(load_baxter(arm).add_obstacles(workcell_obstacles(workcell)))
+        start = np.array(PARKED_POSE[arm])
+        # top-down grasps on the arm's side of the pile, near and far, then the straight descent
+        for x in (STORAGE_PILE_CENTER[0] - 0.15, config.reach_x[1]):
+            above = np.array([x, side * 0.1, top + 0.13])
+            q = planner.solve_ik(above, q0=start, rng=0)
+            planner.cartesian_path(q, np.array([0.0, 0.0, -0.1]))
+        # the release above its own basket's rim
+        basket = np.array(STORAGE_BASKETS[arm])
+        assert np.sign(basket[1]) == side
+        rim = top + STORAGE_BASKET_SIZE[2]
+        planner.solve_ik(np.array([*basket, rim + config.release_height + 0.1]), q0=start, rng=0)
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    from graphcloth.trials import init_local_ray
+
+    ray = pytest.importorskip(
+        "ray", reason="Ray is the optional [ray] extra (make test installs it)"
+    )
+    started = not ray.is_initialized()
+    if started:
+        init_local_ray(workers=1)
+    yield
+    if started:
+        ray.shutdown()
+
+
+def test_storage_table_on_ray_equals_the_serial_run_and_resumes(local_ray, tmp_path):
+    # one 1-item episode of one grasp: the smallest storage trial (about 20 s of CPU each)
+    size = replace(QUICK_STORAGE, items=1)
+    config = StoreConfig(max_attempts=1, video_size=(32, 32))
+    spec = {"segmentation_rows": ("oracle",), "strategy_rows": (), "config": config}
+    serial, run = storage_experiment(size, rng=3, out=tmp_path / "serial", **spec)
+    on_ray, ray_run = storage_experiment(
+        size, rng=3, out=tmp_path / "ray", runner=TrialRunner(ray=LOCAL_RAY, progress=False),
+        **spec,
+    )  # fmt: skip
+    assert not run.failed and not ray_run.failed
+    timing = ("wall_s_per_grasp",)
+    assert [{k: v for k, v in r.items() if k not in timing} for r in on_ray] == [
+        {k: v for k, v in r.items() if k not in timing} for r in serial
+    ]
+    assert serial[0]["trials"] == 1 and serial[0]["grasps"] == 1
+    outcome = ray_run.records[0].outcome
+    assert outcome["grasps"][0]["attempt"] == 0 and outcome["items"] == 1
+    # a rerun rebuilds the same table from the files and runs no trial
+    made = (tmp_path / "serial" / "trials" / "t1-oracle-s3.json").stat().st_mtime_ns
+    again, _ = storage_experiment(size, rng=3, out=tmp_path / "serial", **spec)
+    assert again == serial
+    assert (tmp_path / "serial" / "trials" / "t1-oracle-s3.json").stat().st_mtime_ns == made
+    assert set(load_records(tmp_path / "serial")) == {"t1-oracle-s3"}

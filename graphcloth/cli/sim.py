@@ -36,6 +36,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--segmentation", choices=("felzenszwalb", "oracle"), default=None,
         help="cloth areas from Felzenszwalb (default) or the renderer's labels (an upper bound)",
     )  # fmt: skip
+    store.add_argument(
+        "--model", type=Path, default=None,
+        help="a trained segmenter (NetworkSegmenter .safetensors, e.g. OUT/models/ours."
+        "safetensors of `experiment storage --train-scenes`) instead of --segmentation",
+    )  # fmt: skip
     store.add_argument("--strategy", default=None, help="grasp strategy (default wrinkles)")
     store.add_argument("--attempts", type=int, default=None, help="budget (default 2 x items)")
     store.add_argument(
@@ -170,13 +175,21 @@ def run_store(args: argparse.Namespace) -> int:
     from graphcloth.pipeline.storing import run_store_episode
 
     config = store_config(args)
+    segmenter = None
+    if args.model is not None:
+        from graphcloth.segment.methods import NetworkSegmenter
+
+        if args.segmentation is not None:
+            raise UsageError("give --model or --segmentation, not both")
+        segmenter = NetworkSegmenter.load(args.model).eval()
     recorder = StoreRecorder(args.out)
     with StoreScene(config) as scene:
         if not args.no_video:
             recorder.watch(scene.video_frame)
         result = run_store_episode(
-            scene, rng=args.seed + 1, on_frame=recorder.frame, on_view=recorder.viewed
-        )
+            scene, segmenter=segmenter, rng=args.seed + 1, on_frame=recorder.frame,
+            on_view=recorder.viewed,
+        )  # fmt: skip
     written = recorder.finish(result)
     document = result.to_json()
     summary = {key: document[key] for key in ("success", "items_stored", "items", "wall_time_s")}

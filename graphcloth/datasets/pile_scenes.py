@@ -258,18 +258,19 @@ class PileScene:
     cpu_s: float
 
 
-def _pile_world(config: PileConfig):
+def _pile_world(config: PileConfig, workcell=None):
     from graphcloth.pipeline.workcell import pipeline_spec
     from robots.scene import OverheadCamera, Workcell
 
-    width, height = config.image_size
-    camera = OverheadCamera(
-        center_xy=config.camera_center,
-        height_above_table=config.camera_height,
-        width=width,
-        height=height,
-    )
-    workcell = Workcell(camera=camera)
+    if workcell is None:
+        width, height = config.image_size
+        camera = OverheadCamera(
+            center_xy=config.camera_center,
+            height_above_table=config.camera_height,
+            width=width,
+            height=height,
+        )
+        workcell = Workcell(camera=camera)
     return workcell, pipeline_spec(workcell)
 
 
@@ -310,7 +311,7 @@ class PileWorld:
     items: list
 
 
-def build_pile_world(config: PileConfig, seed: int, index: int) -> PileWorld:
+def build_pile_world(config: PileConfig, seed: int, index: int, *, workcell=None) -> PileWorld:
     """Draw scene ``index`` of the dataset seeded ``seed``, and build it ready to fall.
 
     Parameters
@@ -318,6 +319,10 @@ def build_pile_world(config: PileConfig, seed: int, index: int) -> PileWorld:
     config : PileConfig
     seed, index : int
         Non-negative; the scene depends on nothing else.
+    workcell : robots.scene.Workcell, optional
+        The workcell the pile falls in (its table bounds the drops); default the standard
+        workcell with ``config``'s overhead camera (the storage task passes its own, with a
+        basket per arm).
 
     Returns
     -------
@@ -330,7 +335,7 @@ def build_pile_world(config: PileConfig, seed: int, index: int) -> PileWorld:
 
     if seed < 0 or index < 0:
         raise ArgumentValueError(f"seed and index must be >= 0, got {seed}, {index}")
-    workcell, spec = _pile_world(config)
+    workcell, spec = _pile_world(config, workcell)
     rng = np.random.default_rng([seed, index])
     items = sample_pile_items(
         config.items,

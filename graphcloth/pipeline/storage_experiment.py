@@ -27,10 +27,12 @@ from typing import Any
 import numpy as np
 
 from graphcloth.pipeline.store_config import StoreConfig
+from graphcloth.trials import Trial, TrialRecord, TrialRun, TrialRunner
 from robots.checks import ArgumentValueError, as_seed
 
 __all__ = [
     "FULL_STORAGE",
+    "NETWORK_ROWS",
     "QUICK_STORAGE",
     "SEGMENTATION_ROWS",
     "STORAGE_COLUMNS",
@@ -41,10 +43,16 @@ __all__ = [
     "register_storage_experiment",
     "storage_experiment",
     "storage_markdown",
+    "storage_table",
+    "storage_trial",
+    "storage_trials",
 ]
 
 #: Table 1's rows (segmentation, grasping with the wrinkle strategy).
 SEGMENTATION_ROWS = ("ours", "unweighted", "felzenszwalb", "supervised", "oracle")
+#: Table 1's rows that need a trained segmenter (:class:`graphcloth.segment.methods.
+#: NetworkSegmenter`; its saved name is the row name).
+NETWORK_ROWS = ("ours", "unweighted", "supervised")
 #: Table 2's rows (grasp strategy).
 STRATEGY_ROWS = ("wrinkles", "chamfer", "filter_chain", "centroid", "highest")
 #: The study's storage success (%, 50 real-robot trials per row) beside Table 1's rows: its
@@ -54,7 +62,8 @@ STUDY_SEGMENTATION = {"ours": 94.0, "STEGO": 80.0, "CGRSeg": 74.0, "HP": 66.0}
 #: grasp-point baselines.
 STUDY_STRATEGY = {"wrinkles": 94.0, "baseline 1": 76.0, "baseline 2": 44.0}
 STORAGE_COLUMNS = (
-    "table", "segmentation", "strategy", "trials", "unstable", "success_pct", "items_stored",
+    "table", "segmentation", "strategy", "trials", "failed", "unstable", "success_pct",
+    "items_stored",
     "grasps", "grasp_success_pct", "empty_pct", "double_pct", "wrong_item_pct",
     "robot_s_per_grasp", "wall_s_per_grasp", "study_pct",
 )  # fmt: skip
@@ -84,9 +93,11 @@ FULL_STORAGE = StorageSize(trials=50, items=7, edge_length=0.05, image_size=(320
 QUICK_STORAGE = StorageSize(trials=1, items=2, edge_length=0.08, image_size=(160, 120))
 
 
-def _row(table: str, segmentation: str, strategy: str, results: list, study: Any) -> dict:
-    scored = [r for r in results if r.episode.scored]
-    grasps = [g for r in scored for g in r.grasps]
+def _row(table: str, segmentation: str, strategy: str, records: list, study: Any) -> dict:
+    """A table row from the trials' records (outcomes: :meth:`StoreResult.to_json`)."""
+    results = [r.outcome for r in records if not r.failed]
+    scored = [r for r in results if r["unstable"] is None]
+    grasps = [g for r in scored for g in r["grasps"]]
 
     def pct(values) -> float | None:
         values = list(values)
@@ -100,17 +111,18 @@ def _row(table: str, segmentation: str, strategy: str, results: list, study: Any
         "table": table,
         "segmentation": segmentation,
         "strategy": strategy,
-        "trials": len(results),
+        "trials": len(records),
+        "failed": len(records) - len(results),
         "unstable": len(results) - len(scored),
-        "success_pct": pct(r.success for r in scored),
-        "items_stored": mean(r.items_stored for r in scored),
+        "success_pct": pct(r["success"] for r in scored),
+        "items_stored": mean(r["items_stored"] for r in scored),
         "grasps": len(grasps),
-        "grasp_success_pct": pct(g.success for g in grasps),
-        "empty_pct": pct(g.empty for g in grasps),
-        "double_pct": pct(g.double for g in grasps),
-        "wrong_item_pct": pct(g.wrong_item for g in grasps),
-        "robot_s_per_grasp": mean(g.robot_time_s for g in grasps if g.robot_time_s > 0),
-        "wall_s_per_grasp": mean(g.wall_time_s for g in grasps),
+        "grasp_success_pct": pct(g["success"] for g in grasps),
+        "empty_pct": pct(g["empty"] for g in grasps),
+        "double_pct": pct(g["double"] for g in grasps),
+        "wrong_item_pct": pct(g["wrong_item"] for g in grasps),
+        "robot_s_per_grasp": mean(g["robot_time_s"] for g in grasps if g["robot_time_s"] > 0),
+        "wall_s_per_grasp": mean(g["wall_time_s"] for g in grasps),
         "study_pct": study,
     }
 
@@ -122,90 +134,196 @@ def _not_run(table: str, segmentation: str, strategy: str, study: Any) -> dict:
     return row
 
 
-def storage_experiment(
+def _episode(size: StorageSize, config: StoreConfig | None) -> dict[str, Any]:
+    base = StoreConfig() if config is None else config
+    base = replace(base, items=size.items, edge_length=size.edge_length, image_size=size.image_size)
+    return base.to_json()
+
+
+def storage_trials(
     size: StorageSize,
     *,
     rng: int = 0,
-    segmenters: Mapping[str, Any] | None = None,
+    models: Mapping[str, str | Path] | None = None,
     strategy_segmentation: str = "felzenszwalb",
     segmentation_rows: Sequence[str] = SEGMENTATION_ROWS,
     strategy_rows: Sequence[str] = STRATEGY_ROWS,
     config: StoreConfig | None = None,
-    on_trial=None,
-) -> list[dict]:
-    """Run both storage tables; returns one dict per row (:data:`STORAGE_COLUMNS`).
+) -> list[Trial]:
+    """One :class:`~graphcloth.trials.Trial` per (row, pile seed), run by :func:`storage_trial`.
+
+    Keys ``"t1-<segmentation>-s<seed>"`` (Table 1, wrinkle grasps) and
+    ``"t2-<strategy>-s<seed>"`` (Table 2); Table 2's wrinkle row with a segmentation that
+    Table 1 runs is those same trials (no trial of its own). Rows that are neither a name of
+    :data:`~graphcloth.pipeline.store_config.SEGMENTATIONS` nor given a model get no trial.
 
     Parameters
     ----------
     size : StorageSize
     rng : int
-        The experiment's seed ``s`` (>= 0): trial ``t`` builds pile seed ``s + t``.
-    segmenters : mapping of str -> segmenter, optional
-        Trained segmentation models by row name (``"ours"``, ``"unweighted"``,
-        ``"supervised"``); rows named neither here nor in
-        :data:`~graphcloth.pipeline.store_config.SEGMENTATIONS` are reported as not run.
+        The experiment's seed ``s`` (>= 0): trial ``t`` of every row is pile seed ``s + t``.
+    models : mapping of str -> path, optional
+        Trained segmenters (:meth:`graphcloth.segment.methods.NetworkSegmenter.save` files)
+        by row name (``"ours"``, ``"unweighted"``, ``"supervised"``).
     strategy_segmentation : str
-        Segmentation of Table 2's rows (a name of ``segmenters`` or of ``SEGMENTATIONS``).
+        Segmentation of Table 2's rows.
     segmentation_rows, strategy_rows : sequence of str
-        The rows to run.
     config : StoreConfig, optional
-        Further episode settings (items, mesh, images and seed come from ``size`` and the
+        Further episode settings (items, mesh and images come from ``size``, the seed from the
         trial).
-    on_trial : callable, optional
-        Called with (row name, trial, StoreResult) after each episode (progress).
+    """
+    from graphcloth.pipeline.store_config import SEGMENTATIONS
+
+    rng = as_seed(rng, name="storage_experiment")
+    models = {name: str(path) for name, path in (models or {}).items()}
+    if strategy_rows and not (
+        strategy_segmentation in models or strategy_segmentation in SEGMENTATIONS
+    ):
+        raise ArgumentValueError(
+            f"Table 2's segmentation {strategy_segmentation!r} is neither given a model nor one "
+            f"of {SEGMENTATIONS}"
+        )
+    episode = _episode(size, config)
+    rows = [("1", name, "wrinkles") for name in segmentation_rows]
+    rows += [
+        ("2", strategy_segmentation, strategy)
+        for strategy in strategy_rows
+        if not (strategy == "wrinkles" and strategy_segmentation in segmentation_rows)
+    ]
+    trials = []
+    for table, segmentation, strategy in rows:
+        if segmentation not in SEGMENTATIONS and segmentation not in models:
+            continue
+        label = segmentation if table == "1" else strategy
+        for seed in range(rng, rng + size.trials):
+            trials.append(
+                Trial(
+                    key=f"t{table}-{label}-s{seed}",
+                    seed=seed,
+                    config={
+                        "table": table,
+                        "segmentation": segmentation,
+                        "strategy": strategy,
+                        "model": models.get(segmentation),
+                        "episode": episode,
+                    },
+                )
+            )
+    return trials
+
+
+#: Segmenters loaded in this process, by file (a Ray worker loads each once).
+_LOADED: dict[str, Any] = {}
+
+
+def _load_segmenter(path: str):
+    if path not in _LOADED:
+        import torch
+
+        from graphcloth.segment.methods import NetworkSegmenter
+
+        torch.set_num_threads(1)
+        _LOADED[path] = NetworkSegmenter.load(path).eval()
+    return _LOADED[path]
+
+
+def storage_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
+    """One storage episode: pile ``seed``, motion planning ``rng = seed + 1``.
 
     Returns
     -------
-    list of dict
+    dict
+        :meth:`~graphcloth.pipeline.store_results.StoreResult.to_json`.
     """
     from graphcloth.pipeline.store_config import SEGMENTATIONS
     from graphcloth.pipeline.store_scene import StoreScene
     from graphcloth.pipeline.storing import run_store_episode
 
-    rng = as_seed(rng, name="storage_experiment")
-    segmenters = dict(segmenters or {})
-    base = StoreConfig() if config is None else config
-    base = replace(base, items=size.items, edge_length=size.edge_length, image_size=size.image_size)
+    segmentation = config["segmentation"]
+    named = segmentation if segmentation in SEGMENTATIONS else "felzenszwalb"
+    episode = StoreConfig.from_mapping(
+        {**config["episode"], "seed": seed, "segmentation": named, "strategy": config["strategy"]}
+    )
+    segmenter = None if config["model"] is None else _load_segmenter(config["model"])
+    with StoreScene(episode) as scene:
+        result = run_store_episode(scene, segmenter=segmenter, rng=seed + 1)
+    return result.to_json()
 
-    def available(name: str) -> bool:
-        return name in segmenters or name in SEGMENTATIONS
 
-    def run_row(segmentation: str, strategy: str, label: str) -> list:
-        results = []
-        for trial in range(size.trials):
-            named = segmentation if segmentation in SEGMENTATIONS else "felzenszwalb"
-            trial_config = replace(base, seed=rng + trial, segmentation=named, strategy=strategy)
-            with StoreScene(trial_config) as scene:
-                result = run_store_episode(
-                    scene, segmenter=segmenters.get(segmentation), rng=rng + trial + 1
-                )
-            results.append(result)
-            if on_trial is not None:
-                on_trial(label, trial, result)
-        return results
-
+def storage_table(
+    run: TrialRun,
+    *,
+    strategy_segmentation: str = "felzenszwalb",
+    segmentation_rows: Sequence[str] = SEGMENTATION_ROWS,
+    strategy_rows: Sequence[str] = STRATEGY_ROWS,
+) -> list[dict]:
+    """Both tables from the trials' records: one dict per row (:data:`STORAGE_COLUMNS`);
+    a row with no trial is reported as not run."""
+    groups: dict[tuple[str, str, str], list[TrialRecord]] = {}
+    for record in run.records:
+        key = (record.config["table"], record.config["segmentation"], record.config["strategy"])
+        groups.setdefault(key, []).append(record)
     rows = []
     for name in segmentation_rows:
         study = STUDY_SEGMENTATION.get(name)
-        if not available(name):
-            rows.append(_not_run("1", name, "wrinkles", study))
-            continue
-        rows.append(_row("1", name, "wrinkles", run_row(name, "wrinkles", name), study))
-    if not available(strategy_segmentation):
-        raise ArgumentValueError(
-            f"Table 2's segmentation {strategy_segmentation!r} is neither given in segmenters "
-            f"nor one of {SEGMENTATIONS}"
+        records = groups.get(("1", name, "wrinkles"))
+        rows.append(
+            _row("1", name, "wrinkles", records, study)
+            if records
+            else _not_run("1", name, "wrinkles", study)
         )
     for strategy in strategy_rows:
         study = STUDY_STRATEGY.get(strategy)
+        records = groups.get(("2", strategy_segmentation, strategy))
         if strategy == "wrinkles" and strategy_segmentation in segmentation_rows:
-            # the same episodes as Table 1's row of that segmentation
-            same = next(r for r in rows if r["segmentation"] == strategy_segmentation)
-            rows.append({**same, "table": "2", "study_pct": study})
-            continue
-        results = run_row(strategy_segmentation, strategy, strategy)
-        rows.append(_row("2", strategy_segmentation, strategy, results, study))
+            records = groups.get(("1", strategy_segmentation, "wrinkles"))
+        rows.append(
+            _row("2", strategy_segmentation, strategy, records, study)
+            if records
+            else _not_run("2", strategy_segmentation, strategy, study)
+        )
     return rows
+
+
+def storage_experiment(
+    size: StorageSize,
+    *,
+    rng: int = 0,
+    models: Mapping[str, str | Path] | None = None,
+    strategy_segmentation: str = "felzenszwalb",
+    segmentation_rows: Sequence[str] = SEGMENTATION_ROWS,
+    strategy_rows: Sequence[str] = STRATEGY_ROWS,
+    config: StoreConfig | None = None,
+    out: str | Path | None = None,
+    runner: TrialRunner | None = None,
+) -> tuple[list[dict], TrialRun]:
+    """Run both storage tables (:func:`storage_trials`, then :func:`storage_table`).
+
+    Parameters
+    ----------
+    size, rng, models, strategy_segmentation, segmentation_rows, strategy_rows, config
+        As in :func:`storage_trials`.
+    out : path, optional
+        Output folder: each trial is recorded in ``out/trials/<key>.json`` as it finishes,
+        and the trials already recorded there are not run again.
+    runner : TrialRunner, optional
+        Serially in this process (default, no progress bar) or on Ray.
+
+    Returns
+    -------
+    rows : list of dict
+    run : TrialRun
+        Every trial's record.
+    """
+    rows = {
+        "strategy_segmentation": strategy_segmentation,
+        "segmentation_rows": tuple(segmentation_rows),
+        "strategy_rows": tuple(strategy_rows),
+    }
+    trials = storage_trials(size, rng=rng, models=models, config=config, **rows)
+    runner = TrialRunner(progress=False) if runner is None else runner
+    run = runner.run(storage_trial, trials, out)
+    return storage_table(run, **rows), run
 
 
 def storage_markdown(rows: list[dict], *, size: StorageSize, seed: int) -> str:
@@ -238,6 +356,8 @@ def storage_markdown(rows: list[dict], *, size: StorageSize, seed: int) -> str:
 
 def register_storage_experiment(experiment_subparsers: argparse._SubParsersAction) -> None:
     """Add ``storage`` to the ``graphcloth experiment`` sub-commands."""
+    from graphcloth.cli.trials import add_trial_options
+
     parser = experiment_subparsers.add_parser(
         "storage", help="storage tables: segmentation and grasp strategy x storage success"
     )
@@ -246,13 +366,63 @@ def register_storage_experiment(experiment_subparsers: argparse._SubParsersActio
     parser.add_argument("--quick", action="store_true", help="minutes on 2 CPU cores")
     parser.add_argument("--trials", type=int, help="trials per row (overrides the size)")
     parser.add_argument("--items", type=int, help="items per pile (overrides the size)")
+    parser.add_argument(
+        "--segmentations", nargs="*", default=list(SEGMENTATION_ROWS),
+        help=f"Table 1's rows (default all: {' '.join(SEGMENTATION_ROWS)})",
+    )  # fmt: skip
+    parser.add_argument(
+        "--strategies", nargs="*", default=list(STRATEGY_ROWS),
+        help=f"Table 2's rows (default all: {' '.join(STRATEGY_ROWS)})",
+    )  # fmt: skip
+    parser.add_argument(
+        "--strategy-segmentation", default="felzenszwalb",
+        help="segmentation of Table 2's rows (a Table 1 row name)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--models", type=Path, default=None,
+        help="folder of trained segmenters <row>.safetensors (ours, unweighted, supervised: "
+        "what `experiment segmentation --out` writes)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--train-scenes", type=int, default=None,
+        help="train the network rows in the experiment on this many storage-workcell piles "
+        "(seeds from 1000000, apart from the trials'), saved under OUT/models",
+    )  # fmt: skip
+    add_trial_options(parser)
     parser.set_defaults(func=_run_storage)
+
+
+def _models(args: argparse.Namespace, size: StorageSize) -> dict[str, Path]:
+    """The trained segmenters the command line names or trains, by row name."""
+    from graphcloth.cli import UsageError
+
+    if args.models is not None and args.train_scenes is not None:
+        raise UsageError("give --models or --train-scenes, not both")
+    folder = args.models
+    if args.train_scenes is not None:
+        from graphcloth.pipeline.store_segmenters import train_storage_segmenters
+
+        if args.train_scenes < 1:
+            raise UsageError(f"--train-scenes must be >= 1, got {args.train_scenes}")
+        folder = args.out / "models"
+        train_storage_segmenters(
+            folder, scenes=args.train_scenes, items=size.items, edge_length=size.edge_length,
+            image_size=size.image_size, quick=args.quick,
+        )  # fmt: skip
+    if folder is None:
+        return {}
+    return {
+        name: folder / f"{name}.safetensors"
+        for name in NETWORK_ROWS
+        if (folder / f"{name}.safetensors").is_file()
+    }
 
 
 def _run_storage(args: argparse.Namespace) -> int:
     import json
 
     from graphcloth.cli import UsageError
+    from graphcloth.cli.trials import trial_runner
     from graphcloth.learn.reports import write_csv
     from graphcloth.pipeline.provenance import provenance
 
@@ -267,27 +437,40 @@ def _run_storage(args: argparse.Namespace) -> int:
         raise UsageError(str(error)) from error
     if args.seed < 0:
         raise UsageError(f"--seed must be >= 0, got {args.seed}")
-
-    trials: list[dict] = []
-
-    def progress(label: str, trial: int, result) -> None:
-        document = result.to_json()
-        trials.append({"row": label, "trial": trial, **{k: document[k] for k in _TRIAL_KEYS}})
-        print(
-            f"{label} trial {trial}: stored {result.items_stored}/{result.items} "
-            f"in {len(result.grasps)} grasps, {result.episode.wall_time_s:.0f} s",
-            flush=True,
+    for name in args.segmentations:
+        if name not in SEGMENTATION_ROWS:
+            raise UsageError(f"unknown segmentation row {name!r}; expected {SEGMENTATION_ROWS}")
+    for name in args.strategies:
+        if name not in STRATEGY_ROWS:
+            raise UsageError(f"unknown strategy row {name!r}; expected {STRATEGY_ROWS}")
+    runner = trial_runner(args)
+    models = _models(args, size)
+    rows_spec = {
+        "strategy_segmentation": args.strategy_segmentation,
+        "segmentation_rows": tuple(args.segmentations),
+        "strategy_rows": tuple(args.strategies),
+    }
+    try:
+        rows, run = storage_experiment(
+            size, rng=args.seed, models=models, out=args.out, runner=runner, **rows_spec
         )
-
-    rows = storage_experiment(size, rng=args.seed, on_trial=progress)
+    except ValueError as error:
+        raise UsageError(str(error)) from error
     args.out.mkdir(parents=True, exist_ok=True)
     write_csv(rows, args.out / "storage.csv", columns=STORAGE_COLUMNS)
     text = storage_markdown(rows, size=size, seed=args.seed)
     (args.out / "storage.md").write_text(text)
+    trials = [
+        {"key": r.key, **{k: r.outcome[k] for k in _TRIAL_KEYS}}
+        for r in run.records
+        if not r.failed
+    ]
     record = {
         "rows": rows,
         "trials": trials,
+        "failed": {r.key: r.failure for r in run.failed},
         "size": asdict(size),
+        "models": {name: str(path) for name, path in models.items()},
         "provenance": provenance(config=asdict(size), seeds={"experiment": args.seed}),
     }
     (args.out / "storage.json").write_text(json.dumps(record, indent=1, default=str))

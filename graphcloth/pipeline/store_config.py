@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
+import numpy as np
+
 from robots.checks import (
     ArgumentValueError,
     as_seed,
@@ -57,15 +59,27 @@ class StoreConfig:
         The fingers hold the cloth within this depth of the top surface between them, m
         (:func:`robots.pile_grasp.close_gripper`).
     pinch_depth : float
-        The grasp frame goes this far below the seen surface, m (>= 0).
+        The grasp frame goes this far below the seen surface, m (>= 0): 0.02, about the
+        pads' half length (18.5 mm), so that the pads reach past the seen top layer even where
+        the fingers press it down or the arm lags its plan; the held layers stay those within
+        ``grasp_depth`` of the top. Never below the lowest grasp height above the table.
+    grasp_yaws : tuple of (float or None)
+        Gripper yaws tried in turn, per arm, until a pick-and-place is planned, rad (None: the
+        yaw IK finds from the arm's pose): a straight lift can run into a joint limit from
+        one IK solution and not from another.
+    failed_radius : float
+        A grasp point that failed is not chosen again within this distance, m (> 0).
     lift_height : float
         The held cloth rises this far above the pick before the transit, m (> 0).
     release_height : float
-        The grasp frame lets go this far above the basket's rim, m (> 0).
-    staging_xy : tuple of float
-        World (x, y) where the other arm puts an item that the basket's arm cannot reach, m.
-    staging_height : float
-        The grasp frame releases a staged item this far above the table top, m (> 0).
+        The grasp frame lets go this far above the basket's rim, m (> 0): 0.3, so that the
+        cloth hanging below the gripper (up to about 0.4 m) is over the basket, not dragged
+        across its wall, as the arm comes 0.1 m down onto the release (0.15 left a third of
+        the tuning episodes with an item hanging over a wall).
+    reach_x : tuple of float or None
+        Band of world x where grasp points are chosen, m: the cloth seen beyond it is left out
+        of the areas (the arms reach top-down to the table for x 0.45-0.80 m,
+        :data:`graphcloth.pipeline.workcell.STORAGE_PILE_CENTER`); None: anywhere.
     stored_share : float
         An item is stored when this share of its vertices lies inside the basket, in (0, 1].
     settle_s : float
@@ -87,11 +101,12 @@ class StoreConfig:
     min_area_px: int = 80
     max_attempts: int | None = None
     grasp_depth: float = 0.012
-    pinch_depth: float = 0.01
+    pinch_depth: float = 0.02
+    grasp_yaws: tuple[float | None, ...] = (None, 0.0, 1.5707963267948966)
+    failed_radius: float = 0.04
     lift_height: float = 0.25
-    release_height: float = 0.15
-    staging_xy: tuple[float, float] = (0.68, -0.2)
-    staging_height: float = 0.1
+    release_height: float = 0.3
+    reach_x: tuple[float, float] | None = (0.45, 0.78)
     stored_share: float = 0.8
     settle_s: float = 1.5
     timeout_s: float = 2.0
@@ -114,11 +129,22 @@ class StoreConfig:
             "lift_height",
             "release_height",
             "settle_s",
-            "staging_height",
+            "failed_radius",
         ):
             check_number(getattr(self, name), name, minimum=0.0, low_open=True)
         check_number(self.pinch_depth, "pinch_depth", minimum=0.0)
         check_number(self.stored_share, "stored_share", minimum=0.0, maximum=1.0, low_open=True)
+        if not isinstance(self.grasp_yaws, tuple | list) or not self.grasp_yaws:
+            raise ArgumentValueError(
+                f"grasp_yaws must be a non-empty tuple, got {self.grasp_yaws!r}"
+            )
+        for yaw in self.grasp_yaws:
+            if yaw is not None:
+                check_number(yaw, "grasp_yaws[i]", minimum=-np.pi, maximum=np.pi)
+        if self.reach_x is not None:
+            low, high = check_vector(self.reach_x, "reach_x", length=2)
+            if not low < high:
+                raise ArgumentValueError(f"reach_x must be increasing, got {self.reach_x}")
         if self.max_attempts is not None:
             check_integer(self.max_attempts, "max_attempts", minimum=1, maximum=10_000)
         check_integer(self.min_area_px, "min_area_px", minimum=1)
@@ -140,7 +166,8 @@ class StoreConfig:
         document = asdict(self)
         document["image_size"] = list(self.image_size)
         document["video_size"] = list(self.video_size)
-        document["staging_xy"] = list(self.staging_xy)
+        document["grasp_yaws"] = list(self.grasp_yaws)
+        document["reach_x"] = None if self.reach_x is None else list(self.reach_x)
         return document
 
     @classmethod
@@ -153,7 +180,7 @@ class StoreConfig:
                 f"unknown StoreConfig fields {unknown}; known: {sorted(known)}"
             )
         changes = dict(values)
-        for name in ("image_size", "video_size", "staging_xy"):
-            if name in changes:
+        for name in ("image_size", "video_size", "reach_x", "grasp_yaws"):
+            if changes.get(name) is not None:
                 changes[name] = tuple(changes[name])
         return cls(**changes)

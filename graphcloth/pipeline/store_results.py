@@ -63,9 +63,11 @@ class GraspOutcome:
         At least one item entered the basket.
     empty, double, wrong_item : bool
         Nothing held; more than one item held; the intended item not among those held.
-    staged : bool
-        The item lay beyond the reach of the arm on the basket's side: the other arm moved
-        it to :attr:`StoreConfig.staging_xy` instead.
+    arm : str or None
+        The arm that picked (``"left"`` or ``"right"``; it releases over its own basket);
+        None where neither arm found a motion.
+    home_failure : str or None
+        Why the arm found no way home after the release (it then stays where it is).
     grasp_height_m : float or None
         Height of the grasp frame above the table top as the fingers closed, m.
     reason : str or None
@@ -86,7 +88,8 @@ class GraspOutcome:
     empty: bool = False
     double: bool = False
     wrong_item: bool = False
-    staged: bool = False
+    arm: str | None = None
+    home_failure: str | None = None
     grasp_height_m: float | None = None
     reason: str | None = None
     wall_time_s: float = 0.0
@@ -105,7 +108,8 @@ class GraspOutcome:
             "empty": self.empty,
             "double": self.double,
             "wrong_item": self.wrong_item,
-            "staged": self.staged,
+            "arm": self.arm,
+            "home_failure": self.home_failure,
             "grasp_height_m": self.grasp_height_m,
             "reason": self.reason,
             "wall_time_s": self.wall_time_s,
@@ -123,6 +127,9 @@ class StoreResult:
     items_stored : int
         Items inside the basket at the end.
     grasps : list of GraspOutcome
+    final_items : list of dict
+        Where each item ended: ``center_m`` (mean of its vertices, world, m) and
+        ``basket_share`` (share of its vertices inside the basket holding most of it).
     episode : EpisodeResult
         ``kind="store"``: one step per attempt, wall time, stop reason, provenance.
     """
@@ -130,6 +137,7 @@ class StoreResult:
     items: int
     items_stored: int = 0
     grasps: list[GraspOutcome] = field(default_factory=list)
+    final_items: list[dict[str, Any]] = field(default_factory=list)
     episode: EpisodeResult = field(default_factory=lambda: EpisodeResult("store", None))
 
     @property
@@ -144,6 +152,7 @@ class StoreResult:
             "items_stored": self.items_stored,
             "items": self.items,
             "grasps": [g.to_json() for g in self.grasps],
+            "final_items": self.final_items,
             "wall_time_s": self.episode.wall_time_s,
             "stopped": self.episode.stopped,
             "unstable": self.episode.unstable,

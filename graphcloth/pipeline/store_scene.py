@@ -1,5 +1,6 @@
-"""The storage task's scene: a settled pile on the workcell table beside the basket, Baxter, its
-motion planners and cameras, and which items the basket holds."""
+"""The storage task's scene: a settled pile on the table between two baskets (one per arm,
+:func:`graphcloth.pipeline.workcell.storage_workcell`), Baxter, its motion planners and
+cameras, and which items the baskets hold."""
 
 from __future__ import annotations
 
@@ -19,8 +20,8 @@ class StoreScene:
 
     Attributes: ``config``, ``world`` (:class:`graphcloth.datasets.piles.PileWorld`),
     ``simulation``, ``pile``, ``workcell``, ``planners`` (built per arm on first use),
-    ``home`` (the parked pose per arm), ``basket_low`` / ``basket_high`` (the box an item must
-    lie in to count as stored, m).
+    ``home`` (the parked pose per arm), ``baskets`` (per arm, the box ``(low, high)`` an item
+    must lie in to count as stored in that arm's basket, m), ``rim_z`` (the baskets' rim, m).
     """
 
     def __init__(self, config: StoreConfig) -> None:
@@ -29,6 +30,11 @@ class StoreScene:
             PileConfig,
             build_pile_world,
             settle_pile_world,
+        )
+        from graphcloth.pipeline.workcell import (
+            STORAGE_BASKETS,
+            STORAGE_PILE_CENTER,
+            storage_workcell,
         )
         from robots.baxter import ARMS, PARKED_POSE
         from robots.pile import PileRenderer
@@ -39,8 +45,11 @@ class StoreScene:
             items=REFERENCE_ITEMS[: config.items],
             image_size=config.image_size,
             edge_length=config.edge_length,
+            center=STORAGE_PILE_CENTER,
+            camera_center=STORAGE_PILE_CENTER,
         )
-        self.world = build_pile_world(self.pile_config, config.seed, 0)
+        workcell = storage_workcell(config.image_size, camera_height=self.pile_config.camera_height)
+        self.world = build_pile_world(self.pile_config, config.seed, 0, workcell=workcell)
         self.settled_s = settle_pile_world(self.world, self.pile_config)
         self.simulation = self.world.simulation
         self.pile = self.world.pile
@@ -48,9 +57,13 @@ class StoreScene:
         basket = self.workcell.basket
         top = self.workcell.table.top_z
         half = np.array(basket.size[:2]) / 2.0
-        center = np.asarray(basket.center_xy, dtype=float)
-        self.basket_low = np.array([*(center - half), top])
-        self.basket_high = np.array([*(center + half), top + basket.size[2] + 0.05])
+        self.baskets = {}
+        for arm, center in STORAGE_BASKETS.items():
+            center = np.asarray(center, dtype=float)
+            self.baskets[arm] = (
+                np.array([*(center - half), top]),
+                np.array([*(center + half), top + basket.size[2] + 0.05]),
+            )
         self.rim_z = top + basket.size[2]
         self.home = {arm: np.array(PARKED_POSE[arm], dtype=float) for arm in ARMS}
         self.planners: dict[str, Any] = {}
@@ -90,10 +103,19 @@ class StoreScene:
 
         return self.simulation.site_pose(grasp_site_name(arm))
 
+    def basket_xy(self, arm: str) -> np.ndarray:
+        """World (x, y) of the centre of the arm's basket, m."""
+        low, high = self.baskets[arm]
+        return (low[:2] + high[:2]) / 2.0
+
+    def basket_shares(self) -> np.ndarray:
+        """Share of each item's vertices inside the basket that holds most of it, (K,)."""
+        shares = [self.pile.share_inside(low, high) for low, high in self.baskets.values()]
+        return np.max(shares, axis=0)
+
     def stored(self) -> np.ndarray:
-        """Which items are inside the basket, (K,) bool."""
-        shares = self.pile.share_inside(self.basket_low, self.basket_high)
-        return shares >= self.config.stored_share
+        """Which items are inside a basket (either), (K,) bool."""
+        return self.basket_shares() >= self.config.stored_share
 
     def _table_area(self, stored: np.ndarray) -> float:
         left = [v for v, done in zip(self.pile.vertices(), stored, strict=True) if not done]
@@ -110,7 +132,9 @@ class StoreScene:
         return self._overhead.render(self.simulation.data, OVERHEAD_CAMERA, self.pile)
 
     def on_table(self, depth: np.ndarray, camera) -> np.ndarray:
-        """Pixels (H, W) bool that see the table top away from the basket."""
+        """Pixels (H, W) bool that see the table top away from the baskets and, where
+        ``config.reach_x`` is set, within that band of world x (where the arms reach down to
+        the table)."""
         rows, cols = np.indices(depth.shape)
         valid = np.isfinite(depth) & (depth > 0)
         points = np.full((*depth.shape, 3), np.nan)
@@ -122,11 +146,16 @@ class StoreScene:
                 (x >= table.x_range[0]) & (x <= table.x_range[1])
                 & (y >= table.y_range[0]) & (y <= table.y_range[1])
             )  # fmt: skip
-            near_basket = np.all(
-                (points[..., :2] >= self.basket_low[:2] - _BASKET_MARGIN)
-                & (points[..., :2] <= self.basket_high[:2] + _BASKET_MARGIN),
-                axis=-1,
-            )
+            near_basket = np.zeros(depth.shape, dtype=bool)
+            for low, high in self.baskets.values():
+                near_basket |= np.all(
+                    (points[..., :2] >= low[:2] - _BASKET_MARGIN)
+                    & (points[..., :2] <= high[:2] + _BASKET_MARGIN),
+                    axis=-1,
+                )
+            reach = self.config.reach_x
+            if reach is not None:
+                inside &= (x >= reach[0]) & (x <= reach[1])
         return valid & inside & ~near_basket
 
     def video_frame(self) -> np.ndarray:

@@ -1,12 +1,14 @@
-"""The storage episode: Baxter clears a pile of cloth from the table into the basket.
+"""The storage episode: Baxter clears a pile of cloth from the table into the baskets.
 
 ``overhead RGB-D -> segment -> pick plan (one grasp point per area, top of the pile first)
--> grasp (a parallel gripper closing on the pile, robots.pile_grasp) -> lift -> OMPL transit
-to above the basket -> lower -> release -> home -> perceive again``, until every item is in
-the basket, no cloth area is left on the table, or the attempt budget
-(:attr:`StoreConfig.attempts`, twice the items by default) is spent. Success as in the study:
-every item ends inside the basket (:meth:`robots.pile.Pile.share_inside`, at least
-``stored_share`` of its vertices).
+-> grasp with the arm on the grasp point's side (a parallel gripper closing on the pile,
+robots.pile_grasp) -> lift -> OMPL transit to above that arm's basket -> lower -> release ->
+home -> perceive again``, until every item is in a basket, no cloth area is left on the table
+within the arms' reach, or the attempt budget (:attr:`StoreConfig.attempts`, twice the items
+by default) is spent. Success as in the study: every item ends inside a basket
+(:meth:`robots.pile.Pile.share_inside`, at least ``stored_share`` of its vertices). The
+workcell (:func:`graphcloth.pipeline.workcell.storage_workcell`) lays the pile between the
+arms where both reach, with a basket beside it on each side.
 
 Each attempt is one :class:`GraspOutcome`: which items the fingers held (an empty grasp, a
 double grasp, the wrong item: not the item seen at the grasp pixel), which ended in the
@@ -99,6 +101,11 @@ def run_store_episode(
     task = _StoreTask(scene, segmenter, seed, result, on_frame, on_view)
     run_episode(scene, task, result.episode)
     result.items_stored = int(scene.stored().sum())
+    shares = scene.basket_shares()
+    result.final_items = [
+        {"center_m": np.round(v.mean(axis=0), 3).tolist(), "basket_share": round(float(q), 3)}
+        for v, q in zip(scene.pile.vertices(), shares, strict=True)
+    ]
     return result
 
 
@@ -135,7 +142,7 @@ class _StoreTask:
             if plan is None:
                 result.stopped = f"no cloth area left on the table before attempt {k}: {reason}"
                 return None
-            pick = self._choose(plan)
+            pick = plan.steps[0]
             outcome.pick_xy, outcome.area = pick.pick.xy, pick.area
             outcome.strategy = pick.strategy
             x, y = (int(round(c)) for c in pick.pick.xy)
@@ -161,7 +168,14 @@ class _StoreTask:
             labels = view.labels.astype(np.int32)
         else:
             labels = np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
-        return np.where(self.scene.on_table(view.depth, view.camera), labels, 0)
+        keep = self.scene.on_table(view.depth, view.camera)
+        # a grasp point that failed is not tried again: every strategy then picks elsewhere
+        # in its area (the table's scale: camera focal length / distance to the table)
+        radius = self.scene.config.failed_radius * view.camera.focal / np.nanmedian(view.depth)
+        rows, cols = np.indices(labels.shape)
+        for x, y in self.failed:
+            keep &= (cols - x) ** 2 + (rows - y) ** 2 > radius**2
+        return np.where(keep, labels, 0)
 
     def _plan(self, areas: np.ndarray, view) -> tuple[PickPlan | None, str | None]:
         """A pick plan over the areas; an area the strategy or its graph cannot handle is
@@ -170,7 +184,9 @@ class _StoreTask:
         from graphcloth.grasp import plan_picks
 
         config, scene = self.scene.config, self.scene
-        place = Place(world=(*_basket_xy(scene).tolist(), float(scene.rim_z)))
+        # the plan names the right arm's basket; each pick goes to the basket of the arm that
+        # executes it (the arm on the item's side, chosen in _execute)
+        place = Place(world=(*scene.basket_xy("right").tolist(), float(scene.rim_z)))
         left_out: list[str] = []
         strategies = dict.fromkeys(
             (config.strategy, config.fallback_strategy or config.strategy)
@@ -193,50 +209,38 @@ class _StoreTask:
                         remaining[remaining == int(named.group(1))] = 0
         return None, "; ".join(dict.fromkeys(left_out))
 
-    def _choose(self, plan: PickPlan):
-        """The first pick farther than 8 pixels from every failed grasp (else the first)."""
-        for pick in plan.steps:
-            if all(np.hypot(*np.subtract(pick.pick.xy, f)) > 8.0 for f in self.failed):
-                return pick
-        return plan.steps[0]
-
     def _execute(self, k: int, pick, outcome: GraspOutcome, record: StepResult) -> None:
-        from graphcloth.pipeline.grasping import choose_arm
         from robots.pile_grasp import close_gripper, open_gripper
 
         config, scene = self.scene.config, self.scene
         surface = np.asarray(pick.world, dtype=float)
         lowest = scene.table_top_z + LOWEST_GRASP_HEIGHT
         target = np.array([surface[0], surface[1], max(surface[2] - config.pinch_depth, lowest)])
-        basket = np.array([*_basket_xy(scene), scene.rim_z + config.release_height])
-        staging = np.array([*config.staging_xy, scene.table_top_z + config.staging_height])
-        # to the basket with the arm on its side; an item beyond that arm's reach is moved by
-        # the other arm to the staging point, within it, for a later attempt
-        first = choose_arm(target, basket)
+        # the arm on the item's side picks it and drops it in its own basket; where that arm
+        # finds no motion, the other arm (and its basket) is tried
+        first = "left" if target[1] >= 0.0 else "right"
         other = "left" if first == "right" else "right"
         tried: list[str] = []
-        for arm, place in ((first, basket), (other, staging)):
+        for arm, yaw in [(a, yaw) for a in (first, other) for yaw in config.grasp_yaws]:
+            place = np.array([*scene.basket_xy(arm), scene.rim_z + config.release_height])
             planner = scene.planner(arm)
             try:
                 with timed() as planning:
                     motion = pick_and_place(
-                        planner, target, place, start=scene.arm_q(arm),
+                        planner, _top_down(target, yaw), place, start=scene.arm_q(arm),
                         carry=Carry("transit", lift_height=config.lift_height),
                         timeout_s=config.timeout_s, rng=self.seed + 3 * k,
                     )  # fmt: skip
-                    back = planner.plan(
-                        motion.end_q, scene.home[arm], timeout_s=config.timeout_s,
-                        rng=self.seed + 3 * k + 2,
-                    )  # fmt: skip
                 break
             except MotionPlanningError as error:
-                tried.append(f"{arm} arm: {type(error).__name__}: {error}")
+                turned = "free yaw" if yaw is None else f"yaw {np.degrees(yaw):.0f} deg"
+                tried.append(f"{arm} arm, {turned}: {type(error).__name__}: {error}")
             finally:
                 record.timings.motion_planning_s += planning.seconds
         else:
             outcome.reason = "motion planning: " + "; ".join(tried)
             return
-        outcome.staged = place is staging
+        outcome.arm = arm
         record.arm = arm
         record.pick_target_m, record.place_target_m = target.tolist(), place.tolist()
         record.release_m = place.tolist()
@@ -256,16 +260,28 @@ class _StoreTask:
             self.on_frame()
 
         data = scene.simulation.data
+        on_frame = None if self.on_frame is None else frame
         with timed() as simulating:
             start_time = data.time
-            for trajectory, callback in ((motion.trajectory, on_gripper), (back.trajectory, None)):
-                execute_trajectory(
-                    trajectory, scene.simulation, on_gripper_event=callback,
-                    on_frame=None if self.on_frame is None else frame,
-                )  # fmt: skip
+            execute_trajectory(
+                motion.trajectory, scene.simulation, on_gripper_event=on_gripper, on_frame=on_frame
+            )
+            # home from where the arm stopped (its tracking leaves it a little off the plan's
+            # end): out of the camera's view before the next look
+            with timed() as planning:
+                try:
+                    back = planner.plan(
+                        scene.arm_q(arm), scene.home[arm], timeout_s=config.timeout_s,
+                        rng=self.seed + 3 * k + 2,
+                    )  # fmt: skip
+                except MotionPlanningError as error:
+                    back, outcome.home_failure = None, f"{type(error).__name__}: {error}"
+            record.timings.motion_planning_s += planning.seconds
+            if back is not None:
+                execute_trajectory(back.trajectory, scene.simulation, on_frame=on_frame)
             outcome.robot_time_s = float(data.time - start_time)
             scene.pile.settle(scene.simulation, config.settle_s, min_seconds=0.2)
-        record.timings.simulation_s += simulating.seconds
+        record.timings.simulation_s += simulating.seconds - planning.seconds
         items = list(held[0]) if held else []
         outcome.held_items = items
         outcome.stored_items = [int(i) for i in np.flatnonzero(scene.stored() & ~before)]
@@ -276,12 +292,18 @@ class _StoreTask:
         record.placed_correctly = outcome.success
         if outcome.empty:
             outcome.reason = "empty grasp: no cloth between the fingertip pads"
-        elif outcome.staged:
-            outcome.reason = f"items {items} moved to the staging point for the {first} arm"
         elif not outcome.success:
             outcome.reason = f"items {items} held but none ended in the basket"
 
 
-def _basket_xy(scene: StoreScene) -> np.ndarray:
-    """World (x, y) of the basket's centre, m."""
-    return (scene.basket_low[:2] + scene.basket_high[:2]) / 2.0
+def _top_down(position: np.ndarray, yaw: float | None) -> np.ndarray:
+    """The grasp target: a position reached pointing down with the yaw IK finds (``yaw``
+    None), or the pose (4, 4) pointing down with the fingers closing along world
+    ``(sin yaw, -cos yaw, 0)``."""
+    if yaw is None:
+        return position
+    c, s = np.cos(yaw), np.sin(yaw)
+    pose = np.eye(4)
+    pose[:3, :3] = np.array([[c, s, 0.0], [s, -c, 0.0], [0.0, 0.0, -1.0]])
+    pose[:3, 3] = position
+    return pose

@@ -1,22 +1,29 @@
-"""The workcell the pipelines use: no basket, the overhead camera low over the garment, and a
-second camera across the table for videos."""
+"""The workcells the pipelines use: for garments no basket, the overhead camera low over the
+garment; for storage a basket per arm beside a pile that both arms reach; and a second camera
+across the table for videos."""
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import mujoco
 import numpy as np
 
 from robots.camera import look_at
 from robots.geometry import UP, quaternion_from_rotation
-from robots.scene import OverheadCamera, Workcell, workcell_spec
+from robots.scene import Basket, OverheadCamera, Workcell, workcell_spec
 
 __all__ = [
     "OVERHEAD_HEIGHT",
+    "STORAGE_BASKETS",
+    "STORAGE_BASKET_SIZE",
+    "STORAGE_PILE_CENTER",
     "VIDEO_CAMERA",
     "add_video_camera",
     "even_lighting",
     "pipeline_spec",
     "pipeline_workcell",
+    "storage_workcell",
 ]
 
 VIDEO_CAMERA = "video"
@@ -46,6 +53,59 @@ def pipeline_workcell(
         height=height,
     )
     return Workcell(basket=None, camera=camera)
+
+
+#: Where the storage pile is dropped, world (x, y), m: centred between Baxter's arms and as near
+#: as the table's front edge (x = 0.45) lets a hand-towel-sized item lie flat. Top-down grasps at
+#: the table (Pinocchio IK, then a 10 cm straight descent, collision-free) reach x 0.45-0.80 m
+#: with the arm on the item's side for |y| <= 0.4 m; beyond x 0.85 neither arm reaches
+#: (a 5 cm grid of IK solves with the storage planners; tests/test_pipeline_store.py checks the
+#: pile centre and the baskets).
+STORAGE_PILE_CENTER = (0.65, 0.0)
+#: Centre (x, y) of each arm's basket on the table, m: beside the pile on the arm's side, its
+#: inner wall 0.37 m from the middle (clear of the pile's items), and within that arm's reach
+#: for the release above its rim.
+STORAGE_BASKETS = {"right": (0.63, -0.57), "left": (0.63, 0.57)}
+#: Outer size of each storage basket (x, y, z), m: larger than the workcell's default 0.30 x
+#: 0.30 x 0.12 box, over whose walls items 0.3 m long were left hanging (3 of 8 tuning episodes
+#: ended with an item 75 % inside); 0.34 m in x keeps it on the table, and walls 0.15 m high
+#: let the cloth hanging below the gripper (up to about 0.4 m) clear them from a release
+#: height that both arms still reach.
+STORAGE_BASKET_SIZE = (0.34, 0.40, 0.15)
+
+
+def storage_workcell(
+    image_size: tuple[int, int] = (320, 240), *, camera_height: float = 0.95
+) -> Workcell:
+    """The storage workcell: the table, a basket per arm (:data:`STORAGE_BASKETS`) and the
+    overhead camera above the pile's centre (:data:`STORAGE_PILE_CENTER`).
+
+    The right arm's basket is the workcell's ``basket``; the left arm's is the same box among
+    its ``obstacles``, its parts named ``basket_left_*`` in a body ``basket_left`` (planners
+    and MuJoCo see both).
+
+    Parameters
+    ----------
+    image_size : (int, int)
+        Overhead image (width, height), pixels.
+    camera_height : float
+        Overhead camera height above the table top, m (0.95 as in the pile dataset, so that
+        segmenters trained there see items at the same scale).
+    """
+    width, height = image_size
+    camera = OverheadCamera(
+        center_xy=STORAGE_PILE_CENTER,
+        height_above_table=camera_height,
+        width=width,
+        height=height,
+    )
+    right = Basket(center_xy=STORAGE_BASKETS["right"], size=STORAGE_BASKET_SIZE)
+    top = Workcell(basket=None).table.top_z
+    left = tuple(
+        replace(part, name=part.name.replace("basket", "basket_left", 1), body="basket_left")
+        for part in Basket(center_xy=STORAGE_BASKETS["left"], size=STORAGE_BASKET_SIZE).parts(top)
+    )
+    return Workcell(basket=right, obstacles=left, camera=camera)
 
 
 def add_video_camera(spec: mujoco.MjSpec, workcell: Workcell) -> None:
