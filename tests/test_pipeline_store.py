@@ -44,8 +44,11 @@ def test_two_item_episode_stores_an_item_and_records_it(tmp_path):
     assert result["items"] == 2
     assert result["items_stored"] >= 1
     assert result["success"] == (result["items_stored"] == 2)
-    # every stored item took a grasp, and the attempt budget (--attempts 3) bounds them
-    assert result["items_stored"] <= len(result["grasps"]) <= 3
+    # the attempt budget (--attempts 3) bounds the grasps; one grasp may store two items
+    # (a double grasp)
+    assert 1 <= len(result["grasps"]) <= 3
+    shares = [item["basket_share"] for item in result["final_items"]]
+    assert len(shares) == 2 and sum(q >= 0.8 for q in shares) == result["items_stored"]
     # recorded in order
     assert [g["attempt"] for g in result["grasps"]] == list(range(len(result["grasps"])))
     stored = [k for g in result["grasps"] for k in g["stored_items"]]
@@ -53,6 +56,8 @@ def test_two_item_episode_stores_an_item_and_records_it(tmp_path):
     for grasp in result["grasps"]:
         assert grasp["success"] == bool(grasp["stored_items"])
         assert grasp["double"] == (len(grasp["held_items"]) > 1)
+        if grasp["robot_time_s"] > 0:
+            assert grasp["arm"] in ("left", "right")
         assert grasp["empty"] == (not grasp["held_items"]) or grasp["reason"].startswith("motion")
     first = result["grasps"][0]
     if first["success"]:
@@ -73,10 +78,18 @@ def test_store_config_refuses_bad_settings():
         StoreConfig(segmentation="stego")
     with pytest.raises(ValueError, match="stored_share"):
         StoreConfig(stored_share=0.0)
+    with pytest.raises(ValueError, match="reach_x must be increasing"):
+        StoreConfig(reach_x=(0.8, 0.5))
+    with pytest.raises(ValueError, match="grasp_yaws"):
+        StoreConfig(grasp_yaws=())
+    with pytest.raises(ValueError, match="grasp_yaws"):
+        StoreConfig(grasp_yaws=(None, 7.0))
     with pytest.raises(ValueError, match="unknown StoreConfig fields"):
         StoreConfig.from_mapping({"itemz": 3})
     assert StoreConfig(items=3).attempts == 6
     assert StoreConfig.from_mapping(StoreConfig(items=3).to_json()) == StoreConfig(items=3)
+    free = StoreConfig(reach_x=None, grasp_yaws=(0.5,))
+    assert StoreConfig.from_mapping(free.to_json()) == free
 
 
 def test_sim_store_refuses_an_unknown_strategy(tmp_path, capsys):

@@ -72,10 +72,7 @@ class StoreConfig:
     lift_height : float
         The held cloth rises this far above the pick before the transit, m (> 0).
     release_height : float
-        The grasp frame lets go this far above the basket's rim, m (> 0): 0.3, so that the
-        cloth hanging below the gripper (up to about 0.4 m) is over the basket, not dragged
-        across its wall, as the arm comes 0.1 m down onto the release (0.15 left a third of
-        the tuning episodes with an item hanging over a wall).
+        The grasp frame lets go this far above the basket's rim, m (> 0).
     reach_x : tuple of float or None
         Band of world x where grasp points are chosen, m: the cloth seen beyond it is left out
         of the areas (the arms reach top-down to the table for x 0.45-0.80 m,
@@ -105,7 +102,7 @@ class StoreConfig:
     grasp_yaws: tuple[float | None, ...] = (None, 0.0, 1.5707963267948966)
     failed_radius: float = 0.04
     lift_height: float = 0.25
-    release_height: float = 0.3
+    release_height: float = 0.15
     reach_x: tuple[float, float] | None = (0.45, 0.78)
     stored_share: float = 0.8
     settle_s: float = 1.5

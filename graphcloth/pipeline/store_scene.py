@@ -11,6 +11,8 @@ import numpy as np
 from graphcloth.pipeline.scoring import covered_area
 from graphcloth.pipeline.store_config import StoreConfig
 
+#: How far below the table top a vertex within a basket's walls still counts as inside it, m.
+_SUNK = 0.03
 #: Margin kept round the basket's footprint when cloth seen there is left out of the areas, m.
 _BASKET_MARGIN = 0.03
 
@@ -60,8 +62,11 @@ class StoreScene:
         self.baskets = {}
         for arm, center in STORAGE_BASKETS.items():
             center = np.asarray(center, dtype=float)
+            # the box reaches below the basket's 1 cm floor: coarse cloth pressed by the items
+            # dropped on it sinks a few millimetres into floor and table (vertices seen 6 mm
+            # below the table top), and is still in the basket
             self.baskets[arm] = (
-                np.array([*(center - half), top]),
+                np.array([*(center - half), top - _SUNK]),
                 np.array([*(center + half), top + basket.size[2] + 0.05]),
             )
         self.rim_z = top + basket.size[2]

@@ -63,15 +63,11 @@ def pipeline_workcell(
 #: pile centre and the baskets).
 STORAGE_PILE_CENTER = (0.65, 0.0)
 #: Centre (x, y) of each arm's basket on the table, m: beside the pile on the arm's side, its
-#: inner wall 0.37 m from the middle (clear of the pile's items), and within that arm's reach
+#: inner wall 0.42 m from the middle (clear of the pile's items), and within that arm's reach
 #: for the release above its rim.
 STORAGE_BASKETS = {"right": (0.63, -0.57), "left": (0.63, 0.57)}
-#: Outer size of each storage basket (x, y, z), m: larger than the workcell's default 0.30 x
-#: 0.30 x 0.12 box, over whose walls items 0.3 m long were left hanging (3 of 8 tuning episodes
-#: ended with an item 75 % inside); 0.34 m in x keeps it on the table, and walls 0.15 m high
-#: let the cloth hanging below the gripper (up to about 0.4 m) clear them from a release
-#: height that both arms still reach.
-STORAGE_BASKET_SIZE = (0.34, 0.40, 0.15)
+#: Outer size of each storage basket (x, y, z), m: the workcell's default basket.
+STORAGE_BASKET_SIZE = (0.3, 0.3, 0.12)
 
 
 def storage_workcell(
