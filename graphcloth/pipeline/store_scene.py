@@ -13,8 +13,6 @@ from graphcloth.pipeline.store_config import StoreConfig
 
 #: How far below the table top a vertex within a basket's walls still counts as inside it, m.
 _SUNK = 0.03
-#: Margin kept round the basket's footprint when cloth seen there is left out of the areas, m.
-_BASKET_MARGIN = 0.03
 
 
 class StoreScene:
@@ -137,7 +135,7 @@ class StoreScene:
         return self._overhead.render(self.simulation.data, OVERHEAD_CAMERA, self.pile)
 
     def on_table(self, depth: np.ndarray, camera) -> np.ndarray:
-        """Pixels (H, W) bool that see the table top away from the baskets and, where
+        """Pixels (H, W) bool that see the table top outside the baskets and, where
         ``config.reach_x`` is set, within that band of world x (where the arms reach down to
         the table)."""
         rows, cols = np.indices(depth.shape)
@@ -152,11 +150,12 @@ class StoreScene:
                 & (y >= table.y_range[0]) & (y <= table.y_range[1])
             )  # fmt: skip
             near_basket = np.zeros(depth.shape, dtype=bool)
+            # only what lies within a basket's walls is left out: cloth hanging over a wall
+            # onto the table is picked again (a 3 cm margin left such items on the table,
+            # unseen, in 2 of 10 held-out episodes)
             for low, high in self.baskets.values():
                 near_basket |= np.all(
-                    (points[..., :2] >= low[:2] - _BASKET_MARGIN)
-                    & (points[..., :2] <= high[:2] + _BASKET_MARGIN),
-                    axis=-1,
+                    (points[..., :2] >= low[:2]) & (points[..., :2] <= high[:2]), axis=-1
                 )
             reach = self.config.reach_x
             if reach is not None:
