@@ -46,7 +46,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     from graphcloth.cli.sort import register_experiment as register_sorting
 
     register_sorting(commands)
-    from graphcloth.pipeline.storage_experiment import register_storage_experiment
+    from graphcloth.pipeline.store_cli import register_storage_experiment
 
     register_storage_experiment(commands)
 
