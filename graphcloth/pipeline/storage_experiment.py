@@ -9,11 +9,16 @@ basket), items stored, and per grasp the rates of success, empty, double and wro
 grasps, with the simulated robot time and the wall time per grasp. Episodes whose simulation
 diverged are counted apart and left out of the rates.
 
+Each (row, pile seed) is one :class:`~graphcloth.trials.Trial` (:func:`storage_trials`, run by
+:func:`storage_trial`, which returns the episode's ``StoreResult.to_json()``), recorded under
+``out/trials`` by a :class:`~graphcloth.trials.TrialRunner` (here or on Ray); the tables are
+rebuilt from the records (:func:`storage_table`), so a stopped experiment resumes.
+
 Rows run by name: ``felzenszwalb`` and ``oracle`` (the renderer's ground-truth labels: an
 upper bound, not a method). The study's own method and its network baselines (ours,
 unweighted pseudo-labels, supervised) need trained :class:`~graphcloth.segment.methods.
-NetworkSegmenter` models: pass them in ``segmenters`` (name -> object with ``segment``);
-rows without one are reported as not run.
+NetworkSegmenter` files (``models``: row name -> path; each trial loads its own, so Ray
+workers need only the path); rows without one are reported as not run.
 """
 
 from __future__ import annotations
