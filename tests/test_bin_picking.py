@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from graphcloth.pipeline.bin_config import BinPickConfig
+from graphcloth.pipeline.config import ConfigError
 
 
 def _config(**changes) -> BinPickConfig:
@@ -72,7 +73,7 @@ def test_bin_pick_config_refuses_odd_values():
         BinPickConfig(motion="teleport")
     with pytest.raises(ArgumentValueError, match="height_percentiles"):
         BinPickConfig(height_percentiles=(90.0, 10.0))
-    with pytest.raises(ArgumentValueError, match="unknown BinPickConfig fields"):
+    with pytest.raises(ConfigError, match="unknown BinPickConfig field"):
         BinPickConfig.from_mapping({"itmes": 3})
     assert BinPickConfig(items=4).picks == 8 and BinPickConfig(max_picks=3).picks == 3
     assert BinPickConfig.from_mapping(BinPickConfig().to_json()) == BinPickConfig()

@@ -84,7 +84,7 @@ def test_store_config_refuses_bad_settings():
         StoreConfig(grasp_yaws=())
     with pytest.raises(ValueError, match="grasp_yaws"):
         StoreConfig(grasp_yaws=(None, 7.0))
-    with pytest.raises(ValueError, match="unknown StoreConfig fields"):
+    with pytest.raises(ValueError, match="unknown StoreConfig field"):
         StoreConfig.from_mapping({"itemz": 3})
     assert StoreConfig(items=3).attempts == 6
     assert StoreConfig.from_mapping(StoreConfig(items=3).to_json()) == StoreConfig(items=3)

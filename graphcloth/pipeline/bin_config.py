@@ -3,9 +3,10 @@ motion (the study's in-cart waypoints or the planner alone), the grasp model, th
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass
 from typing import Any
 
+from graphcloth.pipeline.config import config_from_mapping, config_to_json
 from robots.checks import (
     ArgumentValueError,
     as_seed,
@@ -153,22 +154,9 @@ class BinPickConfig:
 
     def to_json(self) -> dict[str, Any]:
         """Plain JSON types."""
-        document = asdict(self)
-        for name in ("image_size", "video_size", "height_percentiles"):
-            document[name] = list(getattr(self, name))
-        return document
+        return config_to_json(self)
 
     @classmethod
     def from_mapping(cls, values: dict[str, Any]) -> BinPickConfig:
-        """From a mapping of field names (unknown names are refused)."""
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise ArgumentValueError(
-                f"unknown BinPickConfig fields {unknown}; known: {sorted(known)}"
-            )
-        changes = dict(values)
-        for name in ("image_size", "video_size", "height_percentiles"):
-            if name in changes:
-                changes[name] = tuple(changes[name])
-        return cls(**changes)
+        """From a mapping of field names (unknown names raise :class:`ConfigError`)."""
+        return config_from_mapping(cls, values)

@@ -226,12 +226,12 @@ class FoldConfig:
 
     def to_json(self) -> dict[str, Any]:
         """The fields as a JSON-ready dict (what ``result.json`` records)."""
-        return _to_json(self)
+        return config_to_json(self)
 
     @classmethod
     def from_mapping(cls, values: dict[str, Any]) -> FoldConfig:
         """A config from ``{field: value}``; unknown fields are an error."""
-        return _from_mapping(cls, values)
+        return config_from_mapping(cls, values)
 
 
 @dataclass(frozen=True)
@@ -342,25 +342,34 @@ class FlattenConfig:
 
     def to_json(self) -> dict[str, Any]:
         """The fields as a JSON-ready dict (what ``result.json`` records)."""
-        return _to_json(self)
+        return config_to_json(self)
 
     @classmethod
     def from_mapping(cls, values: dict[str, Any]) -> FlattenConfig:
         """A config from ``{field: value}``; unknown fields are an error."""
-        return _from_mapping(cls, values)
+        return config_from_mapping(cls, values)
 
 
 Config = TypeVar("Config", FoldConfig, FlattenConfig)
 
 
-def _to_json(config: FoldConfig | FlattenConfig) -> dict[str, Any]:
+def config_to_json(config: object) -> dict[str, Any]:
+    """A config dataclass's fields as plain JSON types (tuples as lists)."""
     return {
         item.name: list(value) if isinstance(value := getattr(config, item.name), tuple) else value
         for item in dataclasses.fields(config)
     }
 
 
-def _from_mapping(cls: type[Config], values: dict[str, Any]) -> Config:
+def config_from_mapping(cls: type, values: dict[str, Any]):
+    """The config dataclass ``cls`` from a mapping of its field names (lists as tuples: the
+    inverse of :func:`config_to_json`).
+
+    Raises
+    ------
+    ConfigError
+        If ``values`` is not a mapping or names a field ``cls`` does not have.
+    """
     if not isinstance(values, dict):
         raise ConfigError(
             f"a {cls.__name__} must be a table of fields, got {type(values).__name__}"
@@ -371,7 +380,7 @@ def _from_mapping(cls: type[Config], values: dict[str, Any]) -> Config:
         raise ConfigError(
             f"unknown {cls.__name__} field(s) {unknown}; expected some of {sorted(known)}"
         )
-    return cls(**values)
+    return cls(**{key: tuple(v) if isinstance(v, list) else v for key, v in values.items()})
 
 
 def read_config_file(path: str | Path) -> dict[str, Any]:

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from graphcloth.pipeline.config import config_from_mapping, config_to_json
 from robots.checks import (
     ArgumentValueError,
     as_seed,
@@ -160,24 +161,9 @@ class StoreConfig:
 
     def to_json(self) -> dict[str, Any]:
         """Plain JSON types."""
-        document = asdict(self)
-        document["image_size"] = list(self.image_size)
-        document["video_size"] = list(self.video_size)
-        document["grasp_yaws"] = list(self.grasp_yaws)
-        document["reach_x"] = None if self.reach_x is None else list(self.reach_x)
-        return document
+        return config_to_json(self)
 
     @classmethod
     def from_mapping(cls, values: dict[str, Any]) -> StoreConfig:
-        """From a mapping of field names (unknown names raise ValueError)."""
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise ArgumentValueError(
-                f"unknown StoreConfig fields {unknown}; known: {sorted(known)}"
-            )
-        changes = dict(values)
-        for name in ("image_size", "video_size", "reach_x", "grasp_yaws"):
-            if changes.get(name) is not None:
-                changes[name] = tuple(changes[name])
-        return cls(**changes)
+        """From a mapping of field names (unknown names raise :class:`ConfigError`)."""
+        return config_from_mapping(cls, values)
