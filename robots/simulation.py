@@ -23,6 +23,8 @@ from robots.checks import ArgumentValueError
 from robots.contacts import Contact, read_contacts
 from robots.mujoco_baxter import gripper_actuator_name, joint_qpos_indices
 
+#: Joint types with more than one coordinate, which :meth:`Simulation.copy_robot_state` skips.
+_MULTI_DOF_JOINTS = (int(mujoco.mjtJoint.mjJNT_FREE), int(mujoco.mjtJoint.mjJNT_BALL))
 #: Joint speed (rad/s or m/s) above which the simulation is declared unstable.
 MAX_JOINT_SPEED = 50.0
 #: Steps between divergence and speed checks (10 ms of simulated time at 2 ms steps).
@@ -285,3 +287,35 @@ class Simulation:
     def contacts(self) -> list[Contact]:
         """The active contacts, with their normal forces (see :mod:`robots.contacts`)."""
         return read_contacts(self.model, self.data)
+
+    def copy_robot_state(self, source: Simulation) -> None:
+        """Take the robot's state from another scene with the same robot (no time passes).
+
+        Every joint and actuator that both scenes have by name (the robot's: the arms, head
+        and fingers) gets ``source``'s position, velocity and control here; the rest of this
+        scene (e.g. a garment) is left as it is.
+
+        Raises
+        ------
+        ArgumentValueError
+            One of this scene's :attr:`joint_names` is missing from ``source``.
+        """
+        model, data = self.model, self.data
+        missing = [name for name in self.joint_names if name not in source.joint_names]
+        if missing:
+            raise ArgumentValueError(f"the source scene lacks the joints {missing}")
+        for joint in range(source.model.njnt):
+            name = mujoco.mj_id2name(source.model, mujoco.mjtObj.mjOBJ_JOINT, joint)
+            here = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name) if name else -1
+            if here < 0 or model.jnt_type[here] != source.model.jnt_type[joint]:
+                continue
+            if int(model.jnt_type[here]) in _MULTI_DOF_JOINTS:
+                continue  # the robot has hinges and slides only
+            data.qpos[model.jnt_qposadr[here]] = source.data.qpos[source.model.jnt_qposadr[joint]]
+            data.qvel[model.jnt_dofadr[here]] = source.data.qvel[source.model.jnt_dofadr[joint]]
+        for actuator in range(source.model.nu):
+            name = mujoco.mj_id2name(source.model, mujoco.mjtObj.mjOBJ_ACTUATOR, actuator)
+            here = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name) if name else -1
+            if here >= 0:
+                data.ctrl[here] = source.data.ctrl[actuator]
+        mujoco.mj_forward(model, data)

@@ -196,6 +196,67 @@ def test_trajectory_runs_with_gripper_events_at_the_planned_poses(world, workcel
     assert len(frames) == int(report.times[-1] / 0.2 + 1e-6)
 
 
+def _parked(sim: Simulation) -> None:
+    robot = load_baxter()
+    q = robot.reference_q.copy()
+    names = list(robot.full_joint_names)
+    for arm in ("left", "right"):
+        for name, value in zip(arm_joint_names(arm), PARKED_POSE[arm], strict=True):
+            q[names.index(name)] = value
+    sim.set_joint_positions(q)
+
+
+def test_a_carry_timed_through_its_waypoints_is_short_and_tracked(world, workcell):
+    sim, _, _, _ = world
+    _parked(sim)
+    planner = MotionPlanner(load_baxter("left").add_obstacles(workcell_obstacles(workcell)))
+    pick = np.array([0.72, 0.14, workcell.table.top_z + 0.03])
+    place = np.array([0.68, -0.02, workcell.table.top_z + 0.03])
+    start = np.array(PARKED_POSE["left"])
+    stopped = pick_and_place(planner, pick, place, start=start, carry="arc", rng=3)
+    carry = Carry("arc", speed=0.2, acceleration=0.5)
+    through = pick_and_place(
+        planner, pick, place, start=start, carry=carry, rng=3, timing="through"
+    )
+    close, open_ = (event.time for event in through.trajectory.gripper_events)
+    stopped_close, stopped_open = (event.time for event in stopped.trajectory.gripper_events)
+    # the carry stopped at each of its ~30 IK waypoints; through them it takes a fraction
+    assert open_ - close < 0.4 * (stopped_open - stopped_close)
+    # the grasp point keeps to the carry's speed limit
+    times = np.linspace(close, open_, 400)
+    tool = np.array([planner.robot.forward_kinematics(q)[:3, 3] for q in
+                     through.trajectory.sample(times).positions])  # fmt: skip
+    speeds = np.linalg.norm(np.diff(tool, axis=0), axis=1) / np.diff(times)
+    assert speeds.max() <= 0.2 * 1.02
+    seen = []
+
+    def on_gripper(event, simulation):
+        seen.append(simulation.site_pose(grasp_site_name("left"))[:3, 3])
+
+    report = execute_trajectory(through.trajectory, sim, on_gripper_event=on_gripper)
+    np.testing.assert_allclose(seen[0], pick, atol=0.01)
+    np.testing.assert_allclose(seen[1], place, atol=0.01)
+    assert report.max_tracking_error < 0.05
+
+
+def test_robot_state_copies_between_scenes_with_the_same_robot(world, workcell, cache):
+    sim, _, _, _ = world
+    _parked(sim)
+    sim.data.qvel[: sim.model.nv] = 0.01
+    other = Simulation(pipeline_spec(workcell, cache=cache).compile(), sim.joint_names)
+    other.copy_robot_state(sim)
+    np.testing.assert_array_equal(other.joint_positions(), sim.joint_positions())
+    np.testing.assert_array_equal(other.joint_velocities(), sim.joint_velocities())
+    np.testing.assert_array_equal(other.data.ctrl, sim.data.ctrl)
+    # the site poses follow: the copy ran the kinematics
+    site = grasp_site_name("left")
+    np.testing.assert_allclose(other.site_pose(site), sim.site_pose(site), atol=1e-12)
+    lacking = Simulation(other.model, sim.joint_names[:-1])
+    with pytest.raises(ValueError, match="lacks the joints"):
+        Simulation(other.model, sim.joint_names).copy_robot_state(lacking)
+    _parked(sim)
+
+
 def test_results_json_holds_the_required_fields():
     plan = Plan("fold", "vest", (640, 480), (Step(Target(1, (1.0, 2.0)), Target(0, (3, 4))),) * 2)
     result = EpisodeResult("fold", "vest", plan=plan, place_radius_m=0.03)

@@ -18,7 +18,7 @@ from typing import Any, TypeVar
 
 from graphcloth.pipeline.results import FAILURE_POLICIES
 from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS
-from planners.motion.carries import CARRY_KINDS, Carry
+from planners.motion.carries import CARRY_KINDS, TIMINGS, Carry
 from planners.task import MATCHES
 from robots.checks import ArgumentTypeError
 
@@ -30,6 +30,15 @@ __all__ = [
     "load_config",
     "read_config_file",
 ]
+
+
+#: Default grasp-point speed (m/s) and acceleration (m/s^2) of a fold's carry, timed through
+#: its waypoints (:attr:`FoldConfig.carry_speed`).
+FOLD_CARRY_SPEED = 0.2
+FOLD_CARRY_ACCELERATION = 0.5
+#: The same for a flattening drag (:attr:`FlattenConfig.carry_speed`).
+FLATTEN_CARRY_SPEED = 0.1
+FLATTEN_CARRY_ACCELERATION = 0.5
 
 
 class ConfigError(ValueError):
@@ -66,6 +75,12 @@ class StepOptions:
         slipped, metres.
     settle_s : float
         Simulated time the cloth settles after a step, seconds.
+    timing : str
+        How the Cartesian moves are timed (:func:`planners.motion.pick_and_place`'s
+        ``timing``; default ``"stop"``).
+    robot_only_transits : bool
+        Run the empty-handed motions in the scene without the garment
+        (:attr:`~graphcloth.pipeline.scene.GarmentScene.robot_simulation`; default False).
     """
 
     carry: Carry
@@ -79,6 +94,8 @@ class StepOptions:
     tracking_tolerance: float
     slip_tolerance: float
     settle_s: float
+    timing: str = "stop"
+    robot_only_transits: bool = False
 
 
 def _number(config: object, name: str) -> float | None:
@@ -124,6 +141,10 @@ def _check_common(config: FoldConfig | FlattenConfig) -> None:
     _positive(config, "timeout_s", infinite=True)  # inf: plan until solved
     _positive(config, "slip_tolerance")
     _non_negative(config, "release_height", "gripper_dwell_s", "settle_s")
+    if not isinstance(config.timing, str) or config.timing not in TIMINGS:
+        raise ConfigError(f"{name}.timing must be one of {TIMINGS}, got {config.timing!r}")
+    _positive(config, "carry_speed", "carry_acceleration")
+    _flags(config, "robot_only_transits")
 
 
 @dataclass(frozen=True)
@@ -182,6 +203,19 @@ class FoldConfig:
         at the grasp has slipped, metres (default 0.03).
     settle_s : float
         Simulated time the cloth settles after each step, seconds (default 0.5).
+    timing : str
+        ``"through"`` (default): the Cartesian moves (descent, carry, retreat) pass through
+        their 1 cm IK waypoints at speed; ``"stop"``: the arm stops at each of them (11-12 s
+        carries, :func:`planners.motion.pick_and_place`'s ``timing``).
+    robot_only_transits : bool
+        True (default): the empty-handed motions (to the grasp, home) run in the workcell
+        without the garment, which they cannot touch (Baxter's links do not collide with the
+        cloth), and the cloth settles after a step for as long as the way home and the
+        settling took (less once it rests); False: everything runs beside the cloth.
+    carry_speed, carry_acceleration : float or None
+        With ``timing="through"``, the grasp point carries the held part at most this fast,
+        m/s, and changes speed at most this fast, m/s^2 (:class:`planners.motion.Carry`);
+        None: the joint limits alone.
     """
 
     up: tuple[float, float] = (0.0, -1.0)
@@ -199,6 +233,10 @@ class FoldConfig:
     tracking_tolerance: float = 0.01
     slip_tolerance: float = 0.03
     settle_s: float = 0.5
+    timing: str = "through"
+    robot_only_transits: bool = True
+    carry_speed: float | None = FOLD_CARRY_SPEED
+    carry_acceleration: float | None = FOLD_CARRY_ACCELERATION
 
     def __post_init__(self) -> None:
         try:
@@ -217,11 +255,15 @@ class FoldConfig:
     def step_options(self) -> StepOptions:
         """The options of one fold step."""
         return StepOptions(
-            carry=Carry(self.carry, lift_height=self.lift_height),
+            carry=Carry(
+                self.carry, lift_height=self.lift_height, speed=self.carry_speed,
+                acceleration=self.carry_acceleration,
+            ),
             grasp_radius=self.grasp_radius, release_height=self.release_height,
             overfold=self.overfold, top_layer=None, max_carry=None, timeout_s=self.timeout_s,
             gripper_dwell_s=self.gripper_dwell_s, tracking_tolerance=self.tracking_tolerance,
-            slip_tolerance=self.slip_tolerance, settle_s=self.settle_s,
+            slip_tolerance=self.slip_tolerance, settle_s=self.settle_s, timing=self.timing,
+            robot_only_transits=self.robot_only_transits,
         )  # fmt: skip
 
     def to_json(self) -> dict[str, Any]:
@@ -290,8 +332,12 @@ class FlattenConfig:
         garment is seen again (default 0.05). A light garment lying flat slides over the table
         as a whole once a pull takes up its slack, so a long pull translates the garment
         rather than spreading it. None: all the way.
-    timeout_s, gripper_dwell_s, tracking_tolerance, slip_tolerance, settle_s
+    timeout_s, gripper_dwell_s, tracking_tolerance, slip_tolerance, settle_s, timing,
+    robot_only_transits
         As for :class:`FoldConfig` (same defaults).
+    carry_speed, carry_acceleration : float or None
+        As for :class:`FoldConfig` (defaults 0.1 m/s and 0.5 m/s^2: the drag pulls the
+        part over the table).
     """
 
     max_steps: int = 4
@@ -313,6 +359,10 @@ class FlattenConfig:
     tracking_tolerance: float = 0.01
     slip_tolerance: float = 0.03
     settle_s: float = 0.5
+    timing: str = "through"
+    robot_only_transits: bool = True
+    carry_speed: float | None = FLATTEN_CARRY_SPEED
+    carry_acceleration: float | None = FLATTEN_CARRY_ACCELERATION
 
     def __post_init__(self) -> None:
         for name in ("max_steps", "candidates", "n_nodes"):
@@ -333,11 +383,16 @@ class FlattenConfig:
     def step_options(self) -> StepOptions:
         """The options of one flatten step (a low line carry)."""
         return StepOptions(
-            carry=Carry("line", lift_height=self.lift_height), grasp_radius=self.grasp_radius,
+            carry=Carry(
+                "line", lift_height=self.lift_height, speed=self.carry_speed,
+                acceleration=self.carry_acceleration,
+            ),
+            grasp_radius=self.grasp_radius,
             release_height=self.release_height, overfold=0.0, top_layer=self.top_layer,
             max_carry=self.max_carry, timeout_s=self.timeout_s,
             gripper_dwell_s=self.gripper_dwell_s, tracking_tolerance=self.tracking_tolerance,
-            slip_tolerance=self.slip_tolerance, settle_s=self.settle_s,
+            slip_tolerance=self.slip_tolerance, settle_s=self.settle_s, timing=self.timing,
+            robot_only_transits=self.robot_only_transits,
         )  # fmt: skip
 
     def to_json(self) -> dict[str, Any]:

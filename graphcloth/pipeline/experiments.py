@@ -106,15 +106,23 @@ def fold_trials(
     config: FoldConfig | None = None,
     rng: int | np.random.Generator = 0,
     cache: str | None = None,
+    state: str = "flat",
 ) -> list[Trial]:
     """The folding table's trials: ``size.trials`` garment seeds per category (``s``,
-    ``s + 1``, ... from ``rng``), keys ``"<category>-s<seed>"``, run by :func:`fold_trial`."""
+    ``s + 1``, ... from ``rng``), keys ``"<category>-s<seed>"`` (``"...-<state>"`` for a
+    start other than flat), run by :func:`fold_trial`; ``state`` is the garment's start
+    (:data:`~graphcloth.pipeline.scene.GARMENT_STATES`)."""
+    from graphcloth.pipeline.scene import GARMENT_STATES
+
+    if state not in GARMENT_STATES:
+        raise ArgumentValueError(f"state must be one of {GARMENT_STATES}, got {state!r}")
     episode = _plain_config(FoldConfig() if config is None else config)
+    suffix = "" if state == "flat" else f"-{state}"
     return [
         Trial(
-            key=f"{category}-s{seed}",
+            key=f"{category}-s{seed}{suffix}",
             seed=seed,
-            config={"category": category, "episode": episode, "cache": cache},
+            config={"category": category, "episode": episode, "cache": cache, "state": state},
         )
         for category in categories
         for seed in _trial_seeds(rng, size.trials)
@@ -134,7 +142,8 @@ def fold_trial(config: dict[str, object], seed: int) -> dict[str, object]:
 
     category = config["category"]
     episode = FoldConfig.from_mapping(config["episode"])
-    with make_scene(category, seed=seed, cache=config["cache"]) as scene:
+    state = config.get("state", "flat")  # trials recorded before the state was a choice
+    with make_scene(category, seed=seed, state=state, cache=config["cache"]) as scene:
         result = run_fold_episode(scene, episode, category=category, rng=seed + 1)
     planned = len(result.plan) if result.plan is not None else 0
     return {**result.to_json(), "planned_steps": planned}
@@ -214,12 +223,15 @@ def fold_experiment(
     cache: str | None = None,
     out: str | Path | None = None,
     runner: TrialRunner | None = None,
+    state: str = "flat",
 ) -> ExperimentTable:
-    """Fold flat garments, ``size.trials`` seeds per category (``s``, ``s + 1``, ... from
+    """Fold garments, ``size.trials`` seeds per category (``s``, ``s + 1``, ... from
     ``rng``), each episode with ``config`` (default ``FoldConfig()``).
 
     Parameters
     ----------
+    state : str
+        How each garment starts: ``"flat"`` (default), ``"displaced"`` or ``"crumpled"``.
     out : path, optional
         Output folder: each trial is recorded in ``out/trials/<key>.json`` as it finishes,
         and the trials already recorded there are not run again.
@@ -231,7 +243,7 @@ def fold_experiment(
     ExperimentTable
         :func:`fold_table` rows and the trials' records.
     """
-    trials = fold_trials(categories, size, config=config, rng=rng, cache=cache)
+    trials = fold_trials(categories, size, config=config, rng=rng, cache=cache, state=state)
     runner = TrialRunner(progress=False) if runner is None else runner
     run = runner.run(fold_trial, trials, out)
     return ExperimentTable(rows=fold_table(run, categories), run=run)
@@ -379,6 +391,10 @@ def register_experiments(experiment_subparsers: argparse._SubParsersAction) -> N
         add_trial_options(parser)
         if name == "flatten":
             parser.add_argument("--steps", type=int, help="most steps per trial (overrides)")
+        else:
+            parser.add_argument(
+                "--state", default="flat", help="how garments start: flat, displaced or crumpled"
+            )
         parser.set_defaults(func=_run_fold if name == "fold" else _run_flatten)
 
 
@@ -413,13 +429,14 @@ def _run_fold(args: argparse.Namespace) -> int:
     size = _size(args)
     config = _config(FoldConfig, args)
     table = fold_experiment(
-        args.garments, size, config=config, rng=args.seed, out=args.out, runner=trial_runner(args)
-    )
+        args.garments, size, config=config, rng=args.seed, out=args.out,
+        runner=trial_runner(args), state=args.state,
+    )  # fmt: skip
     title = _title("folding", args, size, table)
     print(write_table(table.rows, FOLD_COLUMNS, args.out, "fold", title), end="")
     write_provenance(
         table.rows, args.out, "fold", config=config, seeds={"first_garment": args.seed},
-        scene={"garments": args.garments, "trials": size.trials},
+        scene={"garments": args.garments, "trials": size.trials, "state": args.state},
     )  # fmt: skip
     return 0
 

@@ -158,6 +158,8 @@ class GarmentScene:
         )
         model = spec.compile()
         robot = load_baxter()
+        self._cache = cache
+        self._robot_simulation: Simulation | None = None
         self.simulation = Simulation(model, robot.full_joint_names)
         self.simulation.set_joint_positions(_parked_full_q(robot))
         self.cloth = Cloth(model, self.simulation.data, self.garment)
@@ -181,6 +183,21 @@ class GarmentScene:
             drag(self.simulation, self.cloth, rng, distance=(0.08, 0.15), margin=0.1)
         elif config.state == "crumpled":
             crumple(self.simulation, self.cloth, rng, margin=0.2)
+
+    @property
+    def robot_simulation(self) -> Simulation:
+        """The same workcell without the garment, for motions that leave the cloth alone.
+
+        The cloth never touches Baxter's links (``robot_contact=False``), so while nothing is
+        held the arm's motion cannot move it: an empty-handed transit runs here, about 70x
+        faster than beside the cloth, and :meth:`Simulation.copy_robot_state` carries the
+        arm's state between the two. Built on first use, with the garment scene's time step.
+        """
+        if self._robot_simulation is None:
+            spec = pipeline_spec(self.workcell, cache=self._cache)
+            spec.option.timestep = self.simulation.model.opt.timestep
+            self._robot_simulation = Simulation(spec.compile(), self.simulation.joint_names)
+        return self._robot_simulation
 
     @property
     def table_top_z(self) -> float:

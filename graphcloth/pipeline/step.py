@@ -19,6 +19,7 @@ from graphcloth.pipeline.results import StepResult
 from graphcloth.pipeline.scene import GarmentScene
 from planners.motion import (
     GripperEvent,
+    MotionPlan,
     MotionPlanner,
     MotionPlanningError,
     PickAndPlace,
@@ -27,6 +28,8 @@ from planners.motion import (
 )
 from planners.task import Step
 from planners.timing import timed
+from robots.cloth_disturbances import MAX_SETTLE_S
+from robots.execution import GripperCallback
 from robots.simulation import Simulation
 
 __all__ = ["StepFailed", "StepNotStarted", "run_step"]
@@ -143,23 +146,90 @@ def run_step(
                     )
             scene.cloth.release(event.arm)
 
-    def frame(simulation: Simulation) -> None:
-        on_frame()
-
     try:
         with timed() as simulating:
-            for trajectory, callback in ((motion.trajectory, on_gripper), (back.trajectory, None)):
-                execute_trajectory(
-                    trajectory, scene.simulation, on_gripper_event=callback,
-                    on_frame=None if on_frame is None else frame,
-                    gripper_dwell_s=options.gripper_dwell_s,
-                    start_tolerance=options.tracking_tolerance,
-                )  # fmt: skip
-            scene.settle(options.settle_s)
+            if options.robot_only_transits:
+                _execute_beside_cloth(scene, motion, back, on_gripper, on_frame, options)
+            else:
+                _execute_with_cloth(scene, motion, back, on_gripper, on_frame, options)
     finally:
         record.timings.simulation_s += simulating.seconds
     if grasp_problem:
         raise StepFailed(grasp_problem[0])
+
+
+def _frames(on_frame: Callable[[], None] | None, scene: GarmentScene, robot: Simulation | None):
+    """An ``on_frame`` for execution (None without frames); frames of the robot-only scene
+    show the arm where it is there."""
+    if on_frame is None:
+        return None
+
+    def frame(simulation: Simulation) -> None:
+        if robot is not None:
+            scene.simulation.copy_robot_state(robot)
+        on_frame()
+
+    return frame
+
+
+def _execute_with_cloth(
+    scene: GarmentScene,
+    motion: PickAndPlace,
+    back: MotionPlan,
+    on_gripper: GripperCallback,
+    on_frame: Callable[[], None] | None,
+    options: StepOptions,
+) -> None:
+    """The whole step in the garment scene: pick and place, way home, settling."""
+    for trajectory, callback in ((motion.trajectory, on_gripper), (back.trajectory, None)):
+        execute_trajectory(
+            trajectory, scene.simulation, on_gripper_event=callback,
+            on_frame=_frames(on_frame, scene, None), gripper_dwell_s=options.gripper_dwell_s,
+            start_tolerance=options.tracking_tolerance,
+        )  # fmt: skip
+    scene.settle(options.settle_s)
+
+
+def _execute_beside_cloth(
+    scene: GarmentScene,
+    motion: PickAndPlace,
+    back: MotionPlan,
+    on_gripper: GripperCallback,
+    on_frame: Callable[[], None] | None,
+    options: StepOptions,
+) -> None:
+    """The empty-handed motions in the robot-only scene, the rest beside the cloth.
+
+    The way to the grasp and the gripper's closing run in :attr:`GarmentScene.robot_simulation`
+    (the resting cloth cannot feel them); from the grasp to the retreat after the release the
+    garment scene runs; then the cloth settles, for as long as the way home and the settling
+    took before (it stops once at rest), and the arm goes home in the robot-only scene.
+    """
+    robot = scene.robot_simulation
+    close = next(e for e in motion.trajectory.gripper_events if e.action == "close")
+    to_grasp, held = motion.trajectory.split(close.time)
+
+    def on_close(event: GripperEvent, simulation: Simulation) -> None:
+        scene.simulation.copy_robot_state(robot)
+        on_gripper(event, scene.simulation)
+
+    run = {
+        "gripper_dwell_s": options.gripper_dwell_s,
+        "start_tolerance": options.tracking_tolerance,
+    }
+    robot.copy_robot_state(scene.simulation)
+    execute_trajectory(
+        to_grasp, robot, on_gripper_event=on_close, on_frame=_frames(on_frame, scene, robot), **run
+    )
+    scene.simulation.copy_robot_state(robot)
+    execute_trajectory(
+        held, scene.simulation, on_gripper_event=on_gripper,
+        on_frame=_frames(on_frame, scene, None), **run,
+    )  # fmt: skip
+    scene.settle(min(back.trajectory.duration + options.settle_s, MAX_SETTLE_S))
+    robot.copy_robot_state(scene.simulation)
+    execute_trajectory(back.trajectory, robot, on_frame=_frames(on_frame, scene, robot), **run)
+    scene.simulation.copy_robot_state(robot)
 
 
 def _first_reachable(
@@ -194,7 +264,7 @@ def _pick_and_place(
 ) -> PickAndPlace:
     return pick_and_place(
         planner, pick, release, start=start, carry=options.carry, timeout_s=options.timeout_s,
-        rng=seed,
+        rng=seed, timing=options.timing,
     )  # fmt: skip
 
 

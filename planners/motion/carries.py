@@ -23,15 +23,20 @@ Cartesian carries keep the grasp point on a chosen curve instead:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from math import inf
 
 import numpy as np
 
 from robots.checks import ArgumentValueError
 
-__all__ = ["CARRY_KINDS", "Carry", "arc_waypoints"]
+__all__ = ["CARRY_KINDS", "TIMINGS", "Carry", "arc_waypoints"]
 
 #: The shapes of the loaded move, see the module docstring.
 CARRY_KINDS = ("transit", "line", "arc", "drag")
+
+#: How :func:`~planners.motion.pick_and_place` times its Cartesian moves (its ``timing``):
+#: at rest at each IK waypoint, or through them.
+TIMINGS = ("stop", "through")
 
 
 @dataclass(frozen=True)
@@ -46,16 +51,29 @@ class Carry:
         ``"transit"`` and ``"line"``: the grasp point rises this far above the pick before the
         carry (a line carry descends as far onto the place); ``"arc"``: the arc rises at most
         this far; ``"drag"``: unused. Metres, > 0 (default 0.1).
+    speed, acceleration : float or None
+        When :func:`~planners.motion.pick_and_place` times its Cartesian moves through their
+        waypoints (``timing="through"``), the held object's grasp point moves at most this
+        fast (m/s) and changes its speed at most this fast (m/s^2) on the Cartesian part of
+        the carry; None (default): only the joint limits bound them. Positive.
     """
 
     kind: str = "transit"
     lift_height: float = 0.1
+    speed: float | None = None
+    acceleration: float | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in CARRY_KINDS:
             raise ArgumentValueError(f"carry kind must be one of {CARRY_KINDS}, got {self.kind!r}")
         if not self.lift_height > 0.0:
             raise ArgumentValueError(f"lift_height must be positive, got {self.lift_height}")
+        for name in ("speed", "acceleration"):
+            value = getattr(self, name)
+            if value is not None and not (isinstance(value, int | float) and 0.0 < value < inf):
+                raise ArgumentValueError(
+                    f"carry {name} must be None or positive and finite, got {value!r}"
+                )
 
 
 def arc_waypoints(

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planners.motion.carries import Carry, arc_waypoints
+from planners.motion.carries import TIMINGS, Carry, arc_waypoints
 from planners.motion.ompl_planning import ompl_seed
 from planners.motion.planner import MotionPlan, MotionPlanner
 from planners.motion.trajectory import GripperEvent, JointTrajectory, concatenate
@@ -79,6 +79,7 @@ def pick_and_place(
     approach_height: float = 0.1,
     timeout_s: float = 1.0,
     rng: int | np.random.Generator = 1,
+    timing: str = "stop",
 ) -> PickAndPlace:
     """Transit to above the pick -> descend -> close -> carry -> open -> retreat.
 
@@ -102,6 +103,12 @@ def pick_and_place(
     rng : int or numpy.random.Generator
         Seeds IK restarts, OMPL and shortcutting (an integer ``s``: the pick's transit uses
         ``s``, a transit carry ``s + 1``; a generator draws ``s``).
+    timing : str
+        How the Cartesian moves (descent, carry, retreat) are timed: ``"stop"`` (default) at
+        rest at each of their IK waypoints, 1 cm apart; ``"through"``: through them at speed
+        (:meth:`MotionPlanner.time_path` with ``through=True``), the Cartesian part of the
+        carry within ``carry.speed`` and ``carry.acceleration``, and a line carry's lift,
+        crossing and lowering as one path. The OMPL transits stop at their vertices either way.
 
     Returns
     -------
@@ -121,12 +128,25 @@ def pick_and_place(
         )
     if not approach_height > 0.0:
         raise ArgumentValueError(f"approach_height must be positive, got {approach_height}")
+    if timing not in TIMINGS:
+        raise ArgumentValueError(f"timing must be one of {TIMINGS}, got {timing!r}")
     pick, place = _position(pick_pose), _position(place_pose)
     seed = ompl_seed(rng)
     start = planner.robot.neutral() if start is None else planner.check_start(start)
     pre_pick = planner.solve_ik(_above(pick_pose, approach_height), q0=start, rng=seed)
     descend = planner.cartesian_path(pre_pick, -approach_height * UP)
-    # each Cartesian move is timed alone, so that the arm stops at the corners of the carry
+    through = timing == "through"
+
+    def timed(move: np.ndarray, *, held: bool = False):
+        if not through:
+            return planner.time_path(move)
+        if not held:
+            return planner.time_path(move, through=True)
+        return planner.time_path(
+            move, through=True, tool_speed=carry.speed, tool_acceleration=carry.acceleration
+        )
+
+    # "stop": each Cartesian move is timed alone, so that the arm stops at the carry's corners
     transits: tuple[MotionPlan, ...] = ()
     if carry.kind == "transit":
         lift = planner.cartesian_path(descend[-1], carry.lift_height * UP)
@@ -135,7 +155,7 @@ def pick_and_place(
         to_place = planner.plan(lift[-1], pre_place, timeout_s=timeout_s, rng=seed + 1)
         transits = (to_place,)
         moves = [lift, lower]
-        carried = [planner.time_path(lift), to_place.trajectory, planner.time_path(lower)]
+        carried = [timed(lift, held=True), to_place.trajectory, timed(lower, held=True)]
     else:
         if carry.kind == "arc":
             waypoints = arc_waypoints(pick, place, height=carry.lift_height)
@@ -144,13 +164,15 @@ def pick_and_place(
             lift = planner.cartesian_path(descend[-1], carry.lift_height * UP)
             across = planner.cartesian_path(lift[-1], place - pick)
             moves = [lift, across, planner.cartesian_path(across[-1], -carry.lift_height * UP)]
+            if through:
+                moves = [np.vstack([moves[0], moves[1][1:], moves[2][1:]])]
         else:  # "drag"
             moves = [planner.cartesian_path(descend[-1], place - pick)]
-        carried = [planner.time_path(move) for move in moves]
+        carried = [timed(move, held=True) for move in moves]
     release_q = moves[-1][-1]
     retreat = planner.cartesian_path(release_q, approach_height * UP)
     to_pick = planner.plan(start, pre_pick, timeout_s=timeout_s, rng=seed)
-    parts = [to_pick.trajectory, planner.time_path(descend), *carried, planner.time_path(retreat)]
+    parts = [to_pick.trajectory, timed(descend), *carried, timed(retreat)]
     whole = concatenate(parts)
     close_time = sum(part.duration for part in parts[:2])
     open_time = sum(part.duration for part in parts[:-1])

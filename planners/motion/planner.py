@@ -22,7 +22,12 @@ from planners.motion.ompl_planning import (
     plan_joint_path,
 )
 from planners.motion.shortcut import path_length, shorten_path
-from planners.motion.time_parameterisation import default_acceleration_limit, time_parameterise
+from planners.motion.time_parameterisation import (
+    default_acceleration_limit,
+    merged_waypoints,
+    time_parameterise,
+    time_parameterise_through,
+)
 from planners.motion.trajectory import JointTrajectory
 from planners.timing import timed
 from robots.baxter import BaxterModel
@@ -184,11 +189,65 @@ class MotionPlanner:
             raise GoalInCollision(f"goal configuration is {self._why_invalid(q)}")
         return q
 
-    def time_path(self, path: np.ndarray) -> JointTrajectory:
-        """Timed trajectory through a path within this planner's velocity/acceleration limits."""
-        return time_parameterise(
-            path, self.robot.joint_names, self.velocity_limit, self.acceleration_limit
+    def time_path(
+        self,
+        path: np.ndarray,
+        *,
+        through: bool = False,
+        tool_speed: float | None = None,
+        tool_acceleration: float | None = None,
+    ) -> JointTrajectory:
+        """Timed trajectory through a path within this planner's velocity/acceleration limits.
+
+        Parameters
+        ----------
+        path : np.ndarray, shape (K, 7)
+            Waypoints, radians.
+        through : bool
+            False (default): stop at every waypoint (:func:`time_parameterise`). True: pass
+            through them (:func:`time_parameterise_through`, for the many short segments of a
+            Cartesian move); the chord between every two consecutive knots is checked
+            collision-free.
+        tool_speed, tool_acceleration : float, optional
+            With ``through``: the grasp frame moves at most this fast (m/s) and speeds up or
+            slows down along the path at most this fast (m/s^2), segment by segment.
+
+        Raises
+        ------
+        InvalidPath
+            A chord of a path timed through its waypoints collides.
+        """
+        if not isinstance(through, bool):
+            raise ArgumentTypeError(f"through must be True or False, got {through!r}")
+        if not through:
+            if tool_speed is not None or tool_acceleration is not None:
+                raise ArgumentValueError("tool_speed and tool_acceleration need through=True")
+            return time_parameterise(
+                path, self.robot.joint_names, self.velocity_limit, self.acceleration_limit
+            )
+        points = merged_waypoints(path)
+        caps = {}
+        if tool_speed is not None or tool_acceleration is not None:
+            tool = np.array([self.robot.forward_kinematics(q)[:3, 3] for q in points])
+            # joint-space length per metre of grasp-frame travel, segment by segment
+            with np.errstate(divide="ignore"):
+                ratio = np.linalg.norm(np.diff(points, axis=0), axis=1) / np.linalg.norm(
+                    np.diff(tool, axis=0), axis=1
+                )
+            for key, limit in (
+                ("segment_speed_limit", tool_speed),
+                ("segment_acceleration_limit", tool_acceleration),
+            ):
+                if limit is not None:
+                    caps[key] = check_number(limit, key, minimum=0.0, low_open=True) * ratio
+        trajectory = time_parameterise_through(
+            points, self.robot.joint_names, self.velocity_limit, self.acceleration_limit, **caps
         )
+        knots = trajectory.positions
+        for index, (a, b) in enumerate(zip(knots[:-1], knots[1:], strict=True)):
+            if not self.checker.motion_valid(a, b):
+                raise InvalidPath(f"the timed path's chord {index} collides")
+        return trajectory
 
     def plan(
         self,

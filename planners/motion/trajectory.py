@@ -209,6 +209,45 @@ class JointTrajectory:
         positions, velocities = self.sample(times)
         return TrajectorySamples(times, positions, velocities)
 
+    def split(self, time: float) -> tuple[JointTrajectory, JointTrajectory]:
+        """The trajectory before and after ``time`` (s), strictly inside its time span.
+
+        Both halves keep this trajectory's times and share the knot at ``time`` (sampled
+        there if it is not a knot; a knot within 1e-9 s is taken as it); a gripper event at
+        ``time`` goes with the first half.
+        """
+        time = check_number(time, "split time")
+        if not self.times[0] < time < self.times[-1]:
+            raise ArgumentValueError(
+                f"split time {time} s must lie inside ({self.times[0]}, {self.times[-1]}) s"
+            )
+        asked = time
+        nearest = int(np.argmin(np.abs(self.times - time)))
+        if abs(self.times[nearest] - time) <= 1e-9:
+            time = float(self.times[nearest])  # a knot, up to rounding of summed durations
+        position, velocity = self.sample(time)
+        before = self.times < time
+        after = self.times > time
+        first = JointTrajectory(
+            self.joint_names,
+            np.append(self.times[before], time),
+            np.vstack([self.positions[before], position]),
+            np.vstack([self.velocities[before], velocity]),
+            tuple(
+                GripperEvent(min(e.time, time), e.arm, e.action)
+                for e in self.gripper_events
+                if e.time <= max(asked, time)
+            ),
+        )
+        second = JointTrajectory(
+            self.joint_names,
+            np.insert(self.times[after], 0, time),
+            np.vstack([position, self.positions[after]]),
+            np.vstack([velocity, self.velocities[after]]),
+            tuple(e for e in self.gripper_events if e.time > max(asked, time)),
+        )
+        return first, second
+
     def shifted(self, offset: float) -> JointTrajectory:
         """The same trajectory with every time (knots and gripper events) moved by ``offset`` s."""
         return JointTrajectory(
