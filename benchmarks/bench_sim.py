@@ -58,6 +58,7 @@ SLEEVE_END = (0.4, -0.08)
 REST_S = 2.0
 SETTLE_S = 1.0
 CARRY_SPEED = 0.15  # m/s
+STUDY_GARMENTS = ("short-sleeve-top", "long-sleeve-top", "trousers")
 
 
 @dataclass(frozen=True)
@@ -169,72 +170,111 @@ def rtf_table(edges: tuple[float, ...]) -> None:
     print("RTF = simulated s per CPU s of this process")
 
 
-SPLIT = ("perception", "task planning", "motion planning", "physics", "python")
+#: The fold configurations the step table compares, in one run on the same seeds: this
+#: session's defaults and the timing before them (the arm stopping at every 1 cm waypoint of
+#: its Cartesian moves, every motion simulated beside the cloth).
+FOLD_CONFIGS = {
+    "before": ({"timing": "stop", "robot_only_transits": False}, {}),
+    "now": ({}, {}),
+    "4ms": ({}, {"solver": ClothSolver(timestep=0.004)}),
+    "4ms-tol": ({}, {"solver": ClothSolver(timestep=0.004, tolerance=1e-6)}),
+    "plane-4ms": ({}, {"table_plane": True, "solver": ClothSolver(timestep=0.004)}),
+}
 
 
-def fold_steps(category: str, **scene_options) -> list[dict[str, float]]:
-    """Per-step wall seconds of a simulated fold by stage, its RTF and placement error."""
-    from graphcloth.pipeline.folding import run_fold_episode
+def fold_steps(
+    category: str, seed: int, config: dict, scene_options: dict
+) -> list[dict[str, float]]:
+    """CPU seconds, simulated seconds (garment scene, robot-only scene) and placement error
+    of each step of a simulated fold (the step's grounding, planning and execution)."""
+    from graphcloth.pipeline import folding
+    from graphcloth.pipeline.config import FoldConfig
     from graphcloth.pipeline.scene import make_scene
 
-    rows = []
-    with make_scene(category, seed=0, **scene_options) as scene:
-        timer = scene.simulation.data.timer[mujoco.mjtTimer.mjTIMER_STEP]
-        physics, simulated = timer.duration, scene.simulation.time
-        result = run_fold_episode(scene, category=category)
-        physics, simulated = timer.duration - physics, scene.simulation.time - simulated
-    # the episode's physics and simulated time, shared out by each step's simulation wall time
-    total_sim_wall = sum(s.timings.simulation_s for s in result.steps) or 1.0
-    for step in result.steps:
-        share = step.timings.simulation_s / total_sim_wall
-        step_physics = share * physics
-        rows.append(
-            {
-                "perception": step.timings.perception_s,
-                "task planning": step.timings.task_planning_s,
-                "motion planning": step.timings.motion_planning_s,
-                "physics": step_physics,
-                "python": step.timings.simulation_s - step_physics,
-                "total": step.timings.total_s,
-                "rtf": share * simulated / step.timings.total_s,
-                "error_cm": np.nan if step.error_m is None else 100 * step.error_m,
-            }
-        )
+    rows: list[dict[str, float]] = []
+    original = folding.run_step
+
+    def measured(scene, *args, **kwargs):
+        cpu, cloth, robot = time.process_time(), scene.simulation.time, scene.robot_simulation.time
+        try:
+            return original(scene, *args, **kwargs)
+        finally:
+            rows.append(
+                {
+                    "cpu": time.process_time() - cpu,
+                    "cloth_s": scene.simulation.time - cloth,
+                    "robot_s": scene.robot_simulation.time - robot,
+                }
+            )
+
+    folding.run_step = measured  # the benchmark's own timer around each step
+    try:
+        with make_scene(category, seed=seed, **scene_options) as scene:
+            result = folding.run_fold_episode(
+                scene, FoldConfig(**config), category=category, rng=seed + 1
+            )
+    finally:
+        folding.run_step = original
+    for row, step in zip(rows, result.steps, strict=False):
+        row["error_cm"] = np.nan if step.error_m is None else 100 * step.error_m
+        row["placed"] = bool(step.placed_correctly)
+        for key in ("grasp_offset_m", "release_error_m", "place_drift_m"):
+            value = getattr(step, key)
+            row[key] = np.nan if value is None else 100 * value
+        row["cause"] = step.cause or "-"
     return rows
 
 
-#: The faster scene settings the fold table compares with the defaults (not the defaults:
-#: they change fold placements, see the README).
-FAST_SCENE = {"table_plane": True, "solver": ClothSolver(tolerance=1e-6)}
-
-
-def fold_step_table(category: str) -> None:
-    """Print the per-step split of a fold with the defaults and with :data:`FAST_SCENE`."""
-    print(f"fold of a {category} (seed 0), wall seconds per step (physics: mj_step's own timer)")
-    runs = {"defaults": fold_steps(category), "fast": fold_steps(category, **FAST_SCENE)}
-    print(f"fast: {FAST_SCENE}")
-    header = " ".join(f"{s:>15}" for s in SPLIT)
-    print(f"{'run':>9} {'step':>4} {header}   total   RTF  error cm")
-    for label, rows in runs.items():
-        for k, row in enumerate(rows):
-            cells = " ".join(f"{row[s]:15.3f}" for s in SPLIT)
-            print(
-                f"{label:>9} {k:4d} {cells} {row['total']:7.2f} {row['rtf']:5.2f} "
-                f"{row['error_cm']:9.2f}"
-            )
-    mean = {label: np.mean([r["total"] for r in rows]) for label, rows in runs.items()}
-    print(
-        f"mean step: defaults {mean['defaults']:.2f} s, fast {mean['fast']:.2f} s, "
-        f"{mean['defaults'] / mean['fast']:.2f}x"
-    )
+def fold_step_table(
+    garments: tuple[str, ...],
+    seeds: tuple[int, ...],
+    configs: tuple[str, ...] = tuple(FOLD_CONFIGS),
+) -> None:
+    """Print each fold step's CPU time and error under ``configs`` (names in
+    :data:`FOLD_CONFIGS`), each on the same seeds."""
+    print("fold steps: CPU s of this process per step (grounding, planning, simulation)")
+    print(f"{'config':>7} {'garment':>17} {'seed':>4} {'step':>4} {'CPU s':>6} "
+          f"{'cloth sim s':>11} {'robot sim s':>11} {'error cm':>8} {'grasp off':>9} "
+          f"{'at release':>10} {'drift':>6}  cause")  # fmt: skip
+    totals = {label: [] for label in configs}
+    placed = {label: 0 for label in configs}
+    for garment in garments:
+        for seed in seeds:
+            for label in configs:
+                for k, row in enumerate(fold_steps(garment, seed, *FOLD_CONFIGS[label])):
+                    totals[label].append(row["cpu"])
+                    placed[label] += row["placed"]
+                    print(
+                        f"{label:>7} {garment:>17} {seed:4d} {k:4d} {row['cpu']:6.2f} "
+                        f"{row['cloth_s']:11.2f} {row['robot_s']:11.2f} {row['error_cm']:8.2f} "
+                        f"{row['grasp_offset_m']:9.2f} {row['release_error_m']:10.2f} "
+                        f"{row['place_drift_m']:6.2f}  {row['cause']}"
+                    )
+    for label, cpu in totals.items():
+        print(
+            f"{label}: mean step {np.mean(cpu):.2f} CPU s over {len(cpu)} steps, "
+            f"{placed[label]} placed within 3 cm"
+        )
+    if set(totals) >= {"before", "now"}:
+        print(f"speed-up: {np.mean(totals['before']) / np.mean(totals['now']):.2f}x")
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="two mesh sizes, a 2-step fold")
+    parser.add_argument("--quick", action="store_true", help="two mesh sizes, one fold")
+    parser.add_argument("--no-rtf", action="store_true", help="only the fold steps")
+    parser.add_argument("--garments", nargs="+", default=None, help="fold these garments")
+    parser.add_argument("--seeds", nargs="+", type=int, default=None, help="garment seeds")
+    parser.add_argument(
+        "--configs", nargs="+", choices=tuple(FOLD_CONFIGS), default=["before", "now"]
+    )
     args = parser.parse_args(argv)
-    rtf_table((0.05, 0.03) if args.quick else (0.06, 0.05, 0.04, 0.03, 0.025))
-    fold_step_table("vest" if args.quick else "short-sleeve-top")
+    if not args.no_rtf:
+        rtf_table((0.05, 0.03) if args.quick else (0.06, 0.05, 0.04, 0.03, 0.025))
+    default = ("short-sleeve-top",) if args.quick else STUDY_GARMENTS
+    garments = tuple(args.garments) if args.garments else default
+    seeds = tuple(args.seeds) if args.seeds else ((0,) if args.quick else (0, 2))
+    fold_step_table(garments, seeds, tuple(args.configs))
 
 
 if __name__ == "__main__":

@@ -25,7 +25,10 @@ def test_a_config_file_changes_only_its_fields(tmp_path):
     config = load_config(path, FoldConfig)
     assert config.carry == "line" and config.overfold == 0.0
     assert config.lift_height == FoldConfig().lift_height
-    assert config.step_options().carry == Carry("line", lift_height=0.1)
+    defaults = FoldConfig()
+    assert config.step_options().carry == Carry(
+        "line", lift_height=0.1, speed=defaults.carry_speed, acceleration=defaults.carry_acceleration
+    )
     # what result.json records loads back equal
     assert FoldConfig.from_mapping(config.to_json()) == config
     toml = tmp_path / "flatten.toml"

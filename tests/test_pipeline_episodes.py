@@ -98,3 +98,16 @@ def test_a_blocked_pick_gives_way_to_its_neighbour_and_a_worse_step_ends_the_epi
     assert len(result.steps) == 2 and len(result.errors) == 3
     assert result.errors[2] > (1 + FlattenConfig().worse_tolerance) * result.errors[1]
     assert "raised the error" in result.stopped
+
+
+def test_a_garment_already_flat_is_left_alone(cache):
+    with make_scene("trousers", seed=3, cache=cache) as scene:
+        before = scene.cloth.vertices().copy()
+        result = run_flatten_episode(scene)
+        assert result.errors[0] <= FlattenConfig().flat_error_px
+        assert "already flat" in result.stopped and not result.steps
+        assert (scene.cloth.vertices() == before).all()  # the arm never moved it
+        # below the garment's error the threshold leaves the decision to the plan
+        strict = run_flatten_episode(scene, FlattenConfig(flat_error_px=0.0, max_steps=1))
+        if strict.errors[0] > 0.0:
+            assert "already flat" not in (strict.stopped or "")

@@ -409,3 +409,29 @@ def test_a_top_layer_grasp_holds_only_the_upper_layer(workcell, cache):
     cloth.release("left")
     with pytest.raises(ValueError, match="top_layer"):
         cloth.grasp("left", pose, top_layer=0.0)
+
+
+def test_a_miss_is_put_down_to_the_first_cause_the_step_met():
+    from graphcloth.pipeline.scoring import CAUSES, failure_cause, misplacement
+
+    clean = {"grasp_offset": 0.01, "gripper_error": 0.002, "release_error": 0.01,
+             "place_drift": 0.005}  # fmt: skip
+    cases = [
+        ({"grasp_offset": 0.03}, "perception", "off the garment's edge"),
+        ({"gripper_error": 0.02}, "motion", "let go"),
+        ({"place_drift": 0.02}, "cloth", "under the place moved"),
+        ({"release_error": 0.05}, "plan", "at the release"),
+        ({}, "cloth", "moved after the release"),
+    ]
+    for change, cause, words in cases:
+        found, reason = misplacement(0.06, radius=0.03, **{**clean, **change})
+        assert found == cause and words in reason and "0.060" in reason
+    # a perception miss outranks a slipping carry
+    assert misplacement(0.06, radius=0.03, **{**clean, "grasp_offset": 0.03,
+                                              "place_drift": 0.05})[0] == "perception"  # fmt: skip
+    assert failure_cause("perception: the mask is empty") == "perception"
+    assert failure_cause("motion planning: GoalUnreachable: no IK") == "motion"
+    assert failure_cause("grasp slipped: the held vertex is 0.080 m from the gripper") == "cloth"
+    assert {failure_cause(r) for r in ("nothing grasped: ...", "simulation unstable")} <= set(
+        CAUSES
+    )

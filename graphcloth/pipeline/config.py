@@ -312,6 +312,10 @@ class FlattenConfig:
         Share of ``e`` before a step (>= 0) that the step may add without ending the episode
         (default 0.1: a step that slid the garment a little often leaves a part that the next
         one spreads); 0: any raise ends it.
+    flat_error_px : float
+        A garment whose error ``e`` is at most this (pixels, >= 0) in the first view is left
+        alone: it is flat within what a pull can improve (default 10; a trousers episode that
+        started at 9.7 px more than doubled it in its first step).
     on_failure : str
         After a failed step: ``"continue"`` (default) or ``"stop"``.
     grasp_radius : float
@@ -348,6 +352,7 @@ class FlattenConfig:
     match: str = "warp"
     stop_when_worse: bool = True
     worse_tolerance: float = 0.1
+    flat_error_px: float = 10.0
     on_failure: str = "continue"
     grasp_radius: float = 0.04
     lift_height: float = 0.03
@@ -373,7 +378,7 @@ class FlattenConfig:
             raise ConfigError(
                 f"FlattenConfig.neighbour_steps must be an integer, got {self.neighbour_steps!r}"
             )
-        _non_negative(self, "neighbour_steps", "worse_tolerance")
+        _non_negative(self, "neighbour_steps", "worse_tolerance", "flat_error_px")
         _flags(self, "stop_when_worse")
         if not isinstance(self.match, str) or self.match not in MATCHES:
             raise ConfigError(f"FlattenConfig.match must be one of {MATCHES}, got {self.match!r}")

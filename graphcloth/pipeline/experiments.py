@@ -185,7 +185,8 @@ def fold_table(run: TrialRun, categories: Sequence[str] = STUDY_CATEGORIES) -> l
                 if min(planned) != max(planned)
                 else str(planned[0]),
                 "correct": correct,
-                "placed": sum(s["reason"] is None for s in steps),
+                # ran through: placed on the target or missed it (a misplacement's reason)
+                "placed": sum(s["reason"] is None or s.get("misplaced", False) for s in steps),
                 "correct_pct": _round(100.0 * correct / total if total else None, 1),
                 "mean_error_m": _round(float(np.mean(errors)) if errors else None),
                 "episode_s": _mean_wall_time(results),

@@ -20,7 +20,7 @@ from graphcloth.pipeline.provenance import provenance
 from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
 from graphcloth.pipeline.runner import PerceptionRecord, run_episode
 from graphcloth.pipeline.scene import GarmentScene
-from graphcloth.pipeline.scoring import placement_error
+from graphcloth.pipeline.scoring import failure_cause, misplacement, placement_error
 from graphcloth.pipeline.step import StepFailed, run_step
 from graphcloth.planning import fold_skeleton
 from planners.motion.ompl_planning import ompl_seed
@@ -138,6 +138,15 @@ class _FoldTask:
             record.placed_correctly = (
                 record.reason is None and record.error_m <= self.config.place_radius
             )
+            if record.reason is None and not record.placed_correctly:
+                record.misplaced = True
+                record.cause, record.reason = misplacement(
+                    record.error_m, radius=self.config.place_radius,
+                    grasp_offset=record.grasp_offset_m, gripper_error=record.gripper_error_m,
+                    release_error=record.release_error_m, place_drift=record.place_drift_m,
+                )  # fmt: skip
+        if record.reason is not None and record.cause is None:
+            record.cause = failure_cause(record.reason)
         return record
 
     def stop_after(self, k: int, record: StepResult, result: EpisodeResult) -> str | None:

@@ -87,7 +87,25 @@ class StepResult:
         Garment area seen from above after the step / its flat area.
     reason : str or None
         Why the step failed (perception, IK, planning, nothing grasped, grasp slipped,
-        simulation unstable); None when it ran.
+        simulation unstable), or, for a fold step that ran but ended off its target
+        (``misplaced``), why it missed (:func:`~graphcloth.pipeline.scoring.misplacement`);
+        None when it ran and placed its node.
+    cause : str or None
+        Which part the failure or miss comes from: ``"perception"``, ``"plan"``, ``"motion"``
+        or ``"cloth"`` (:data:`~graphcloth.pipeline.scoring.CAUSES`); None with no reason.
+    misplaced : bool
+        Folding: the step ran but its node ended outside the place radius.
+    grasp_offset_m : float or None
+        Horizontal distance from the gripper's grasp point to the vertex it held, at the
+        grasp, metres.
+    gripper_error_m : float or None
+        Horizontal distance from the gripper to ``release_m`` when it let go, metres.
+    release_error_m : float or None
+        Horizontal distance from the held vertex to ``place_target_m`` when the gripper let
+        go, metres (``error_m`` is the same after settling).
+    place_drift_m : float or None
+        How far the garment under the place target moved (horizontally) from the view the
+        step was planned on to the release, metres.
     timings : StepTimings
     """
 
@@ -107,7 +125,18 @@ class StepResult:
     score: float | None = None
     coverage: float | None = None
     reason: str | None = None
+    cause: str | None = None
+    misplaced: bool = False
+    grasp_offset_m: float | None = None
+    gripper_error_m: float | None = None
+    release_error_m: float | None = None
+    place_drift_m: float | None = None
     timings: StepTimings = field(default_factory=StepTimings)
+
+    @property
+    def failed(self) -> bool:
+        """The step did not run through (a reason that is not a miss)."""
+        return self.reason is not None and not self.misplaced
 
     def to_json(self) -> dict[str, Any]:
         return _plain(
@@ -128,6 +157,12 @@ class StepResult:
                 "score": self.score,
                 "coverage": self.coverage,
                 "reason": self.reason,
+                "cause": self.cause,
+                "misplaced": self.misplaced,
+                "grasp_offset_m": self.grasp_offset_m,
+                "gripper_error_m": self.gripper_error_m,
+                "release_error_m": self.release_error_m,
+                "place_drift_m": self.place_drift_m,
                 "timings": self.timings.to_json(),
             }
         )

@@ -74,13 +74,15 @@ def run_episode(scene: GarmentScene, task: EpisodeTask, result: EpisodeResult) -
             except SimulationError as error:
                 if result.steps:
                     result.steps[-1].reason = f"simulation unstable: {error}"
+                    result.steps[-1].cause = "cloth"
+                    result.steps[-1].misplaced = False
                 result.unstable = str(error)
                 result.stopped = f"simulation unstable at step {k}"
                 break
             if record is None:
                 break
             record.coverage = scene.coverage()
-            if record.reason is not None and result.policy == "stop":
+            if record.failed and result.policy == "stop":
                 result.stopped = f"step {k} failed: {record.reason}"
                 break
             stop = task.stop_after(k, record, result)

@@ -12,7 +12,23 @@ import numpy as np
 
 from robots.checks import ArgumentValueError, as_float_array, check_number
 
-__all__ = ["DEFAULT_PLACE_RADIUS", "covered_area", "placement_error"]
+__all__ = [
+    "CAUSES",
+    "DEFAULT_PLACE_RADIUS",
+    "covered_area",
+    "failure_cause",
+    "misplacement",
+    "placement_error",
+]
+
+#: Where a failed or missed step went wrong: what the camera and grounding saw, what the plan
+#: asked for, how the arm moved, how the cloth behaved.
+CAUSES = ("perception", "plan", "motion", "cloth")
+
+#: A grasp that holds a vertex farther than this (horizontally, metres) from the gripper
+#: closed at or beyond the garment's edge: a 3 cm mesh has a vertex within 2.1 cm of any
+#: point it covers.
+OFF_EDGE_OFFSET = 0.025
 
 #: Radius (metres) within which a folded node counts as placed on its target. 3 cm is about
 #: the width of Baxter's fingertip pads plus the grasp point's uncertainty from one 5x5-pixel
@@ -80,3 +96,61 @@ def covered_area(vertices: np.ndarray, *, cell: float = 0.005, radius: float = 0
         inside = near & np.all((cells >= 0) & (cells < shape), axis=1)
         covered[cells[inside, 0], cells[inside, 1]] = True
     return float(covered.sum() * cell * cell)
+
+
+def failure_cause(reason: str) -> str:
+    """The :data:`CAUSES` entry of a failed step's reason (the pipeline's wording)."""
+    if reason.startswith("perception") or reason.startswith("nothing grasped"):
+        return "perception"  # no garment where the grounded pick point was
+    if reason.startswith("motion planning"):
+        return "motion"
+    return "cloth"  # a grasp that slipped, a simulation that diverged
+
+
+def misplacement(
+    error: float,
+    *,
+    radius: float,
+    grasp_offset: float | None,
+    gripper_error: float | None,
+    release_error: float | None,
+    place_drift: float | None,
+) -> tuple[str, str]:
+    """Why a fold step that ran ended ``error`` metres from its target (> ``radius``).
+
+    The causes are checked in the order the step meets them (all distances horizontal,
+    metres; None: not measured): the grasp held a vertex far from the gripper (the pick point
+    lay off the garment's edge: perception), the gripper let go off its release point
+    (motion), the garment under the place moved during the carry (the place the plan saw was
+    stale: cloth), the held vertex was already off the target at the release (the release
+    point did not bring it there: plan); otherwise the node moved after the release (it
+    sprang back or slid: cloth).
+
+    Returns
+    -------
+    (str, str)
+        The cause (:data:`CAUSES`) and the reason's text.
+    """
+    half = 0.5 * radius
+    if grasp_offset is not None and grasp_offset > OFF_EDGE_OFFSET:
+        return "perception", (
+            f"misplaced by {error:.3f} m: the grasp held a vertex {grasp_offset:.3f} m from "
+            "the gripper (the pick point lay at or off the garment's edge)"
+        )
+    if gripper_error is not None and gripper_error > half:
+        return "motion", (
+            f"misplaced by {error:.3f} m: the gripper let go {gripper_error:.3f} m from its "
+            "release point"
+        )
+    if place_drift is not None and place_drift > half:
+        return "cloth", (
+            f"misplaced by {error:.3f} m: the garment under the place moved {place_drift:.3f} m "
+            "during the carry"
+        )
+    if release_error is not None and release_error > radius:
+        return "plan", (
+            f"misplaced by {error:.3f} m: the held vertex was {release_error:.3f} m from the "
+            "target at the release"
+        )
+    moved = "" if release_error is None else f" ({release_error:.3f} m at the release)"
+    return "cloth", f"misplaced by {error:.3f} m: the node moved after the release{moved}"

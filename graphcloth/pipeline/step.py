@@ -17,8 +17,10 @@ from graphcloth.pipeline.grasping import grasp_targets
 from graphcloth.pipeline.perception import Observation, PerceptionError, surface_point
 from graphcloth.pipeline.results import StepResult
 from graphcloth.pipeline.scene import GarmentScene
+from graphcloth.pipeline.scoring import placement_error
 from planners.motion import (
     GripperEvent,
+    JointTrajectory,
     MotionPlan,
     MotionPlanner,
     MotionPlanningError,
@@ -120,9 +122,14 @@ def run_step(
         record.timings.motion_planning_s += planning.seconds
     grasp_problem: list[str] = []
     hold_offset: list[float] = []
+    # the garment vertex under the place target, as the step's view saw it
+    vertices = scene.cloth.vertices()
+    under = int(np.argmin(np.linalg.norm(vertices[:, :2] - targets.place[:2], axis=1)))
+    under_seen = vertices[under].copy()
 
     def on_gripper(event: GripperEvent, simulation: Simulation) -> None:
         site = scene.grasp_site(event.arm)
+        vertices = scene.cloth.vertices()
         if event.action == "close":
             held = scene.cloth.grasp(
                 event.arm, site, options.grasp_radius, top_layer=options.top_layer
@@ -135,10 +142,15 @@ def run_step(
                 return
             # held vertices come nearest first
             record.grasped_vertex = held[0]
-            hold_offset.append(float(np.linalg.norm(scene.cloth.vertices()[held[0]] - site[:3, 3])))
+            hold_offset.append(float(np.linalg.norm(vertices[held[0]] - site[:3, 3])))
+            record.grasp_offset_m = placement_error(vertices[held[0]], site[:3, 3])
         else:
+            record.gripper_error_m = placement_error(site[:3, 3], release)
+            record.place_drift_m = placement_error(vertices[under], under_seen)
             if record.grasped_vertex is not None:
-                gap = np.linalg.norm(scene.cloth.vertices()[record.grasped_vertex] - site[:3, 3])
+                held_at = vertices[record.grasped_vertex]
+                record.release_error_m = placement_error(held_at, targets.place)
+                gap = np.linalg.norm(held_at - site[:3, 3])
                 if gap > hold_offset[0] + options.slip_tolerance:
                     grasp_problem.append(
                         f"grasp slipped: the held vertex is {gap:.3f} m from the gripper, "
@@ -198,16 +210,24 @@ def _execute_beside_cloth(
     on_frame: Callable[[], None] | None,
     options: StepOptions,
 ) -> None:
-    """The empty-handed motions in the robot-only scene, the rest beside the cloth.
+    """The empty-handed motions in the robot-only scene, the carry beside the cloth.
 
     The way to the grasp and the gripper's closing run in :attr:`GarmentScene.robot_simulation`
-    (the resting cloth cannot feel them); from the grasp to the retreat after the release the
-    garment scene runs; then the cloth settles, for as long as the way home and the settling
-    took before (it stops once at rest), and the arm goes home in the robot-only scene.
+    (the resting cloth cannot feel them); the carry, from the grasp to the release, runs in
+    the garment scene; once the cloth is let go it settles for as long as the rest of the
+    step took before (the gripper opening, the retreat, the way home and the settling; it
+    stops once at rest), and the arm opens, retreats and goes home in the robot-only scene.
+    Video frames show the arm where it is in either scene.
     """
     robot = scene.robot_simulation
-    close = next(e for e in motion.trajectory.gripper_events if e.action == "close")
-    to_grasp, held = motion.trajectory.split(close.time)
+    close, release = motion.trajectory.gripper_events
+    to_grasp, rest = motion.trajectory.split(close.time)
+    carry, away = rest.split(release.time)
+    # the release itself happens beside the cloth; the robot-only scene opens the gripper
+    away = JointTrajectory(
+        away.joint_names, away.times, away.positions, away.velocities,
+        (GripperEvent(float(away.times[0]), release.arm, release.action),),
+    )  # fmt: skip
 
     def on_close(event: GripperEvent, simulation: Simulation) -> None:
         scene.simulation.copy_robot_state(robot)
@@ -222,13 +242,14 @@ def _execute_beside_cloth(
         to_grasp, robot, on_gripper_event=on_close, on_frame=_frames(on_frame, scene, robot), **run
     )
     scene.simulation.copy_robot_state(robot)
-    execute_trajectory(
-        held, scene.simulation, on_gripper_event=on_gripper,
-        on_frame=_frames(on_frame, scene, None), **run,
-    )  # fmt: skip
-    scene.settle(min(back.trajectory.duration + options.settle_s, MAX_SETTLE_S))
+    carried = JointTrajectory(carry.joint_names, carry.times, carry.positions, carry.velocities)
+    execute_trajectory(carried, scene.simulation, on_frame=_frames(on_frame, scene, None), **run)
+    on_gripper(release, scene.simulation)
+    rest_s = options.gripper_dwell_s + away.duration + back.trajectory.duration + options.settle_s
+    scene.settle(min(rest_s, MAX_SETTLE_S))
     robot.copy_robot_state(scene.simulation)
-    execute_trajectory(back.trajectory, robot, on_frame=_frames(on_frame, scene, robot), **run)
+    for trajectory in (away, back.trajectory):
+        execute_trajectory(trajectory, robot, on_frame=_frames(on_frame, scene, robot), **run)
     scene.simulation.copy_robot_state(robot)
 
 
@@ -244,14 +265,19 @@ def _first_reachable(
     """The pick and place from ``pick`` to the first of ``releases`` the arm can reach, and
     that release.
 
-    Raises the last one's :class:`~planners.motion.MotionPlanningError` if none is reachable.
+    Each release is tried from the arm's IK branch where it stands, then from the ready
+    pose's (a carry that ran the elbow into Baxter's head from one branch clears it from the
+    other). Raises the last one's :class:`~planners.motion.MotionPlanningError` if none is
+    reachable.
     """
-    for release in releases[:-1]:
+    attempts = [(release, ik) for release in releases for ik in (None, planner.robot.neutral())]
+    for release, ik in attempts[:-1]:
         try:
-            return _pick_and_place(planner, pick, release, start, options, seed), release
+            return _pick_and_place(planner, pick, release, start, options, seed, ik), release
         except MotionPlanningError:
             continue
-    return _pick_and_place(planner, pick, releases[-1], start, options, seed), releases[-1]
+    release, ik = attempts[-1]
+    return _pick_and_place(planner, pick, release, start, options, seed, ik), release
 
 
 def _pick_and_place(
@@ -261,10 +287,11 @@ def _pick_and_place(
     start: np.ndarray,
     options: StepOptions,
     seed: int,
+    ik_start: np.ndarray | None,
 ) -> PickAndPlace:
     return pick_and_place(
         planner, pick, release, start=start, carry=options.carry, timeout_s=options.timeout_s,
-        rng=seed, timing=options.timing,
+        rng=seed, timing=options.timing, ik_start=ik_start,
     )  # fmt: skip
 
 

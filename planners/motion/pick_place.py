@@ -80,6 +80,7 @@ def pick_and_place(
     timeout_s: float = 1.0,
     rng: int | np.random.Generator = 1,
     timing: str = "stop",
+    ik_start: np.ndarray | None = None,
 ) -> PickAndPlace:
     """Transit to above the pick -> descend -> close -> carry -> open -> retreat.
 
@@ -109,6 +110,10 @@ def pick_and_place(
         (:meth:`MotionPlanner.time_path` with ``through=True``), the Cartesian part of the
         carry within ``carry.speed`` and ``carry.acceleration``, and a line carry's lift,
         crossing and lowering as one path. The OMPL transits stop at their vertices either way.
+    ik_start : np.ndarray, shape (7,), optional
+        First IK start for the configuration above the pick (default ``start``). The
+        Cartesian moves follow on from that configuration, so another start (another elbow
+        or wrist branch) can unblock a carry that runs the elbow into the head.
 
     Returns
     -------
@@ -133,7 +138,8 @@ def pick_and_place(
     pick, place = _position(pick_pose), _position(place_pose)
     seed = ompl_seed(rng)
     start = planner.robot.neutral() if start is None else planner.check_start(start)
-    pre_pick = planner.solve_ik(_above(pick_pose, approach_height), q0=start, rng=seed)
+    first_ik = start if ik_start is None else planner.robot.check_q(ik_start)
+    pre_pick = planner.solve_ik(_above(pick_pose, approach_height), q0=first_ik, rng=seed)
     descend = planner.cartesian_path(pre_pick, -approach_height * UP)
     through = timing == "through"
 

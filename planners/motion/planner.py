@@ -469,6 +469,7 @@ class MotionPlanner:
             if np.max(np.abs(q - path[-1])) > 0.25:
                 raise GoalUnreachable(f"{where} needs a joint jump at {done:.3f} m")
             if not self.checker.motion_valid(path[-1], q):
-                raise InvalidPath(f"{where} is blocked at {done:.3f} m")
+                why = self._why_invalid(q) if not self.checker.is_valid(q) else "on the way there"
+                raise InvalidPath(f"{where} is blocked at {done:.3f} m: {why}")
             path.append(q)
         return np.array(path)
