@@ -15,12 +15,13 @@ time steps and no self-collision (folded layers then interpenetrate), see
 same run, back to back; ``place mm`` is how far the carried vertex ends from where the first
 set left it. The workcell without cloth is the floor of what a step can cost.
 
-Fold steps: a simulated fold (``--quick``: a vest, 2 steps; else a short sleeve top, 4 steps)
-with the pipeline's defaults (:class:`graphcloth.pipeline.scene.SceneConfig`) and with
-:data:`FAST_SCENE`, one after the other in the same run: each
-step's wall time split into perception, task planning, motion planning, physics (``mj_step``,
-MuJoCo's own timer) and the Python between steps (the rest of the simulation stage), the
-step's real-time factor, and each step's placement error.
+Fold steps: simulated folds (``--quick``: a short sleeve top, seed 0; else the three study
+garments, seeds 0 and 2; ``--garments`` / ``--seeds`` / ``--configs`` choose) under the
+configurations of :data:`FOLD_CONFIGS`, one after the other in the same process on the same
+seeds: each step's CPU seconds (this process, ``time.process_time``: grounding, planning and
+simulation, whatever else shares the cores), the simulated seconds beside the cloth and in the
+robot-only scene, the placement error and the diagnostics of a miss (grasp offset, the held
+vertex's error at the release, how far the garment under the place moved; cm) with its cause.
 """
 
 from __future__ import annotations

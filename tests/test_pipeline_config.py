@@ -27,7 +27,10 @@ def test_a_config_file_changes_only_its_fields(tmp_path):
     assert config.lift_height == FoldConfig().lift_height
     defaults = FoldConfig()
     assert config.step_options().carry == Carry(
-        "line", lift_height=0.1, speed=defaults.carry_speed, acceleration=defaults.carry_acceleration
+        "line",
+        lift_height=0.1,
+        speed=defaults.carry_speed,
+        acceleration=defaults.carry_acceleration,
     )
     # what result.json records loads back equal
     assert FoldConfig.from_mapping(config.to_json()) == config

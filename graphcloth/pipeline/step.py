@@ -105,21 +105,31 @@ def run_step(
         if options.overfold > 0.0:
             releases.append(targets.place)
     record.timings.perception_s += grounding.seconds
-    planner = scene.planners[targets.arm]
-    try:
-        with timed() as planning:
-            motion, release = _first_reachable(
-                planner, targets.pick, releases, start=scene.arm_q(targets.arm),
-                options=options, seed=seed,
-            )  # fmt: skip
+    # the arm on the pick's side first; the other one where that one cannot make the carry
+    # (a long trousers fold runs the first arm out of collision-free IK near the place)
+    arms = (targets.arm, *(arm for arm in scene.planners if arm != targets.arm))
+    errors: list[MotionPlanningError] = []
+    with timed() as planning:
+        for arm in arms:
+            planner = scene.planners[arm]
+            try:
+                motion, release = _first_reachable(
+                    planner, targets.pick, releases, start=scene.arm_q(arm), options=options,
+                    seed=seed,
+                )  # fmt: skip
+                back = planner.plan(
+                    motion.end_q, scene.home[arm], timeout_s=options.timeout_s, rng=seed + 2
+                )
+            except MotionPlanningError as error:
+                errors.append(error)
+                continue
+            record.arm = arm
             record.release_m = release.tolist()
-            back = planner.plan(
-                motion.end_q, scene.home[targets.arm], timeout_s=options.timeout_s, rng=seed + 2
-            )
-    except MotionPlanningError as error:
+            break
+    record.timings.motion_planning_s += planning.seconds
+    if len(errors) == len(arms):
+        error = errors[0]
         raise StepNotStarted(f"motion planning: {type(error).__name__}: {error}") from error
-    finally:
-        record.timings.motion_planning_s += planning.seconds
     grasp_problem: list[str] = []
     hold_offset: list[float] = []
     # the garment vertex under the place target, as the step's view saw it
