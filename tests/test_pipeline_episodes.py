@@ -109,5 +109,4 @@ def test_a_garment_already_flat_is_left_alone(cache):
         assert (scene.cloth.vertices() == before).all()  # the arm never moved it
         # below the garment's error the threshold leaves the decision to the plan
         strict = run_flatten_episode(scene, FlattenConfig(flat_error_px=0.0, max_steps=1))
-        if strict.errors[0] > 0.0:
-            assert "already flat" not in (strict.stopped or "")
+        assert strict.errors[0] > 0.0 and "already flat" not in (strict.stopped or "")
