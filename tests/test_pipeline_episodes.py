@@ -84,9 +84,12 @@ def test_a_blocked_pick_gives_way_to_its_neighbour_and_a_worse_step_ends_the_epi
     # displaced trousers, seed 1: the first-ranked node, on the swung-out leg's hem, cannot
     # be started (the straight way up after the release is blocked, "straight line of
     # 0.100 m is blocked"); its ring neighbour 3 nodes on, the same leg held elsewhere, is
-    # pulled instead of the next-ranked part, and lowers the error
+    # pulled instead of the next-ranked part, and lowers the error. Found with the arm stopping
+    # at each Cartesian waypoint and every motion beside the cloth, as here: the episode's
+    # logic is what this checks, not the timing
+    config = FlattenConfig(max_steps=3, timing="stop", robot_only_transits=False)
     with make_scene("trousers", seed=1, state="displaced", cache=cache) as scene:
-        result = run_flatten_episode(scene, FlattenConfig(max_steps=3), rng=2)
+        result = run_flatten_episode(scene, config, rng=2)
     first_ranked = result.plan.steps[0].pick.node
     assert result.steps[0].reason is None
     ring = FlattenConfig().neighbour_steps
