@@ -80,21 +80,15 @@ def test_configs_name_the_field_that_is_out_of_range():
             FlattenConfig(**{field: value})
 
 
-def test_a_blocked_pick_gives_way_to_its_neighbour_and_a_worse_step_ends_the_episode(cache):
-    # displaced trousers, seed 1: the first-ranked node, on the swung-out leg's hem, cannot
-    # be started (the straight way up after the release is blocked, "straight line of
-    # 0.100 m is blocked"); its ring neighbour 3 nodes on, the same leg held elsewhere, is
-    # pulled instead of the next-ranked part, and lowers the error. Found with the arm stopping
-    # at each Cartesian waypoint and every motion beside the cloth, as here: the episode's
-    # logic is what this checks, not the timing
-    config = FlattenConfig(max_steps=3, timing="stop", robot_only_transits=False)
+def test_a_pick_blocked_from_its_ik_branch_runs_from_another_and_a_worse_step_ends(cache):
+    # displaced trousers, seed 1: the first-ranked node, on the swung-out leg's hem, could not
+    # be started from the arm's own IK branch (the straight way up after the release was
+    # blocked; its ring neighbour 3 nodes on was pulled instead); from the ready pose's IK
+    # branch it runs, and its pull lowers the error
     with make_scene("trousers", seed=1, state="displaced", cache=cache) as scene:
-        result = run_flatten_episode(scene, config, rng=2)
-    first_ranked = result.plan.steps[0].pick.node
+        result = run_flatten_episode(scene, FlattenConfig(max_steps=3), rng=2)
     assert result.steps[0].reason is None
-    ring = FlattenConfig().neighbour_steps
-    neighbours = {(first_ranked + k) % 64 for k in (ring, -ring)}
-    assert result.steps[0].pick_node in neighbours
+    assert result.steps[0].pick_node == result.plan.steps[0].pick.node
     assert result.errors[1] < result.errors[0]
     # its second pull slides the trousers (error up by more than the tolerated 10 %): the
     # third step is not attempted
