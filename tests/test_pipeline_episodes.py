@@ -104,6 +104,6 @@ def test_a_garment_already_flat_is_left_alone(cache):
         assert result.errors[0] <= FlattenConfig().flat_error_px
         assert "already flat" in result.stopped and not result.steps
         assert (scene.cloth.vertices() == before).all()  # the arm never moved it
-        # below the garment's error the threshold leaves the decision to the plan
-        strict = run_flatten_episode(scene, FlattenConfig(flat_error_px=0.0, max_steps=1))
-        assert strict.errors[0] > 0.0 and "already flat" not in (strict.stopped or "")
+    # a displaced garment, far from flat, is pulled (test_flattening_a_displaced_garment_...)
+    with pytest.raises(ConfigError, match="flat_error_px"):
+        FlattenConfig(flat_error_px=-1.0)
