@@ -17,8 +17,11 @@ from graphcloth.pipeline.grasping import grasp_targets
 from graphcloth.pipeline.perception import Observation, PerceptionError, surface_point
 from graphcloth.pipeline.results import StepResult
 from graphcloth.pipeline.scene import GarmentScene
+from graphcloth.pipeline.scoring import placement_error
 from planners.motion import (
     GripperEvent,
+    JointTrajectory,
+    MotionPlan,
     MotionPlanner,
     MotionPlanningError,
     PickAndPlace,
@@ -27,6 +30,8 @@ from planners.motion import (
 )
 from planners.task import Step
 from planners.timing import timed
+from robots.cloth_disturbances import MAX_SETTLE_S
+from robots.execution import GripperCallback
 from robots.simulation import Simulation
 
 __all__ = ["StepFailed", "StepNotStarted", "run_step"]
@@ -100,26 +105,41 @@ def run_step(
         if options.overfold > 0.0:
             releases.append(targets.place)
     record.timings.perception_s += grounding.seconds
-    planner = scene.planners[targets.arm]
-    try:
-        with timed() as planning:
-            motion, release = _first_reachable(
-                planner, targets.pick, releases, start=scene.arm_q(targets.arm),
-                options=options, seed=seed,
-            )  # fmt: skip
+    # the arm on the pick's side first; the other one where that one cannot make the carry
+    # (a long trousers fold runs the first arm out of collision-free IK near the place)
+    arms = (targets.arm, *(arm for arm in scene.planners if arm != targets.arm))
+    errors: list[MotionPlanningError] = []
+    with timed() as planning:
+        for arm in arms:
+            planner = scene.planners[arm]
+            try:
+                motion, release = _first_reachable(
+                    planner, targets.pick, releases, start=scene.arm_q(arm), options=options,
+                    seed=seed,
+                )  # fmt: skip
+                back = planner.plan(
+                    motion.end_q, scene.home[arm], timeout_s=options.timeout_s, rng=seed + 2
+                )
+            except MotionPlanningError as error:
+                errors.append(error)
+                continue
+            record.arm = arm
             record.release_m = release.tolist()
-            back = planner.plan(
-                motion.end_q, scene.home[targets.arm], timeout_s=options.timeout_s, rng=seed + 2
-            )
-    except MotionPlanningError as error:
+            break
+    record.timings.motion_planning_s += planning.seconds
+    if len(errors) == len(arms):
+        error = errors[0]
         raise StepNotStarted(f"motion planning: {type(error).__name__}: {error}") from error
-    finally:
-        record.timings.motion_planning_s += planning.seconds
     grasp_problem: list[str] = []
     hold_offset: list[float] = []
+    # the garment vertex under the place target, as the step's view saw it
+    vertices = scene.cloth.vertices()
+    under = int(np.argmin(np.linalg.norm(vertices[:, :2] - targets.place[:2], axis=1)))
+    under_seen = vertices[under].copy()
 
     def on_gripper(event: GripperEvent, simulation: Simulation) -> None:
         site = scene.grasp_site(event.arm)
+        vertices = scene.cloth.vertices()
         if event.action == "close":
             held = scene.cloth.grasp(
                 event.arm, site, options.grasp_radius, top_layer=options.top_layer
@@ -132,10 +152,15 @@ def run_step(
                 return
             # held vertices come nearest first
             record.grasped_vertex = held[0]
-            hold_offset.append(float(np.linalg.norm(scene.cloth.vertices()[held[0]] - site[:3, 3])))
+            hold_offset.append(float(np.linalg.norm(vertices[held[0]] - site[:3, 3])))
+            record.grasp_offset_m = placement_error(vertices[held[0]], site[:3, 3])
         else:
+            record.gripper_error_m = placement_error(site[:3, 3], release)
+            record.place_drift_m = placement_error(vertices[under], under_seen)
             if record.grasped_vertex is not None:
-                gap = np.linalg.norm(scene.cloth.vertices()[record.grasped_vertex] - site[:3, 3])
+                held_at = vertices[record.grasped_vertex]
+                record.release_error_m = placement_error(held_at, targets.place)
+                gap = np.linalg.norm(held_at - site[:3, 3])
                 if gap > hold_offset[0] + options.slip_tolerance:
                     grasp_problem.append(
                         f"grasp slipped: the held vertex is {gap:.3f} m from the gripper, "
@@ -143,23 +168,99 @@ def run_step(
                     )
             scene.cloth.release(event.arm)
 
-    def frame(simulation: Simulation) -> None:
-        on_frame()
-
     try:
         with timed() as simulating:
-            for trajectory, callback in ((motion.trajectory, on_gripper), (back.trajectory, None)):
-                execute_trajectory(
-                    trajectory, scene.simulation, on_gripper_event=callback,
-                    on_frame=None if on_frame is None else frame,
-                    gripper_dwell_s=options.gripper_dwell_s,
-                    start_tolerance=options.tracking_tolerance,
-                )  # fmt: skip
-            scene.settle(options.settle_s)
+            if options.robot_only_transits:
+                _execute_beside_cloth(scene, motion, back, on_gripper, on_frame, options)
+            else:
+                _execute_with_cloth(scene, motion, back, on_gripper, on_frame, options)
     finally:
         record.timings.simulation_s += simulating.seconds
     if grasp_problem:
         raise StepFailed(grasp_problem[0])
+
+
+def _frames(on_frame: Callable[[], None] | None, scene: GarmentScene, robot: Simulation | None):
+    """An ``on_frame`` for execution (None without frames); frames of the robot-only scene
+    show the arm where it is there."""
+    if on_frame is None:
+        return None
+
+    def frame(simulation: Simulation) -> None:
+        if robot is not None:
+            scene.simulation.copy_robot_state(robot)
+        on_frame()
+
+    return frame
+
+
+def _execute_with_cloth(
+    scene: GarmentScene,
+    motion: PickAndPlace,
+    back: MotionPlan,
+    on_gripper: GripperCallback,
+    on_frame: Callable[[], None] | None,
+    options: StepOptions,
+) -> None:
+    """The whole step in the garment scene: pick and place, way home, settling."""
+    for trajectory, callback in ((motion.trajectory, on_gripper), (back.trajectory, None)):
+        execute_trajectory(
+            trajectory, scene.simulation, on_gripper_event=callback,
+            on_frame=_frames(on_frame, scene, None), gripper_dwell_s=options.gripper_dwell_s,
+            start_tolerance=options.tracking_tolerance,
+        )  # fmt: skip
+    scene.settle(options.settle_s)
+
+
+def _execute_beside_cloth(
+    scene: GarmentScene,
+    motion: PickAndPlace,
+    back: MotionPlan,
+    on_gripper: GripperCallback,
+    on_frame: Callable[[], None] | None,
+    options: StepOptions,
+) -> None:
+    """The empty-handed motions in the robot-only scene, the carry beside the cloth.
+
+    The way to the grasp and the gripper's closing run in :attr:`GarmentScene.robot_simulation`
+    (the resting cloth cannot feel them); the carry, from the grasp to the release, runs in
+    the garment scene; once the cloth is let go it settles for as long as the rest of the
+    step took before (the gripper opening, the retreat, the way home and the settling; it
+    stops once at rest), and the arm opens, retreats and goes home in the robot-only scene.
+    Video frames show the arm where it is in either scene.
+    """
+    robot = scene.robot_simulation
+    close, release = motion.trajectory.gripper_events
+    to_grasp, rest = motion.trajectory.split(close.time)
+    carry, away = rest.split(release.time)
+    # the release itself happens beside the cloth; the robot-only scene opens the gripper
+    away = JointTrajectory(
+        away.joint_names, away.times, away.positions, away.velocities,
+        (GripperEvent(float(away.times[0]), release.arm, release.action),),
+    )  # fmt: skip
+
+    def on_close(event: GripperEvent, simulation: Simulation) -> None:
+        scene.simulation.copy_robot_state(robot)
+        on_gripper(event, scene.simulation)
+
+    run = {
+        "gripper_dwell_s": options.gripper_dwell_s,
+        "start_tolerance": options.tracking_tolerance,
+    }
+    robot.copy_robot_state(scene.simulation)
+    execute_trajectory(
+        to_grasp, robot, on_gripper_event=on_close, on_frame=_frames(on_frame, scene, robot), **run
+    )
+    scene.simulation.copy_robot_state(robot)
+    carried = JointTrajectory(carry.joint_names, carry.times, carry.positions, carry.velocities)
+    execute_trajectory(carried, scene.simulation, on_frame=_frames(on_frame, scene, None), **run)
+    on_gripper(release, scene.simulation)
+    rest_s = options.gripper_dwell_s + away.duration + back.trajectory.duration + options.settle_s
+    scene.settle(min(rest_s, MAX_SETTLE_S))
+    robot.copy_robot_state(scene.simulation)
+    for trajectory in (away, back.trajectory):
+        execute_trajectory(trajectory, robot, on_frame=_frames(on_frame, scene, robot), **run)
+    scene.simulation.copy_robot_state(robot)
 
 
 def _first_reachable(
@@ -174,14 +275,19 @@ def _first_reachable(
     """The pick and place from ``pick`` to the first of ``releases`` the arm can reach, and
     that release.
 
-    Raises the last one's :class:`~planners.motion.MotionPlanningError` if none is reachable.
+    Each release is tried from the arm's IK branch where it stands, then from the ready
+    pose's (a carry that ran the elbow into Baxter's head from one branch clears it from the
+    other). Raises the last one's :class:`~planners.motion.MotionPlanningError` if none is
+    reachable.
     """
-    for release in releases[:-1]:
+    attempts = [(release, ik) for release in releases for ik in (None, planner.robot.neutral())]
+    for release, ik in attempts[:-1]:
         try:
-            return _pick_and_place(planner, pick, release, start, options, seed), release
+            return _pick_and_place(planner, pick, release, start, options, seed, ik), release
         except MotionPlanningError:
             continue
-    return _pick_and_place(planner, pick, releases[-1], start, options, seed), releases[-1]
+    release, ik = attempts[-1]
+    return _pick_and_place(planner, pick, release, start, options, seed, ik), release
 
 
 def _pick_and_place(
@@ -191,10 +297,11 @@ def _pick_and_place(
     start: np.ndarray,
     options: StepOptions,
     seed: int,
+    ik_start: np.ndarray | None,
 ) -> PickAndPlace:
     return pick_and_place(
         planner, pick, release, start=start, carry=options.carry, timeout_s=options.timeout_s,
-        rng=seed,
+        rng=seed, timing=options.timing, ik_start=ik_start,
     )  # fmt: skip
 
 
