@@ -180,6 +180,22 @@ def check_vector(value: Any, name: str, *, length: int, nonzero: bool = False) -
     return array
 
 
+def check_image_size(value: Any, name: str, *, maximum: int = 8192) -> tuple[int, int]:
+    """``value`` as ``(width, height)`` in pixels: two integers in ``[32, maximum]``.
+
+    Raises
+    ------
+    TypeError
+        ``value`` is not two numbers.
+    ValueError
+        Not two whole numbers in range.
+    """
+    width, height = check_vector(value, name, length=2)
+    if not (32 <= width <= maximum and 32 <= height <= maximum) or width % 1 or height % 1:
+        raise ArgumentValueError(f"{name} must be integers in [32, {maximum}], got {value}")
+    return int(width), int(height)
+
+
 def as_float_array(value: Any, name: str) -> np.ndarray:
     """``value`` as a float64 array (any shape), or :class:`ArgumentTypeError` naming ``name``
     when it holds something that is not a number (a string, a mapping, ragged lists).

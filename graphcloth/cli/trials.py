@@ -4,6 +4,8 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
+from typing import Any
 
 from graphcloth.trials import LOCAL_RAY, TrialRunner
 
@@ -36,3 +38,16 @@ def trial_runner(args: argparse.Namespace) -> TrialRunner:
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
     return TrialRunner(ray=args.ray, workers=args.workers, fresh=args.fresh, verbose=args.verbose)
+
+
+def sized(size: Any, **options: int | None) -> Any:
+    """The experiment size dataclass ``size`` with the options the user gave (None: the
+    size's own value); a value the size refuses is a usage error."""
+    from graphcloth.cli import UsageError
+
+    try:
+        return dataclasses.replace(
+            size, **{name: value for name, value in options.items() if value is not None}
+        )
+    except ValueError as error:
+        raise UsageError(str(error)) from error

@@ -11,6 +11,7 @@ from robots.checks import (
     ArgumentValueError,
     as_seed,
     check_choice,
+    check_image_size,
     check_integer,
     check_number,
     check_vector,
@@ -141,11 +142,7 @@ class BinPickConfig:
         # OMPL and MuJoCo take 32-bit seeds; the episode plans with seed + 1 and up
         check_integer(self.seed, "seed", maximum=MAX_SEED)
         for name in ("image_size", "video_size"):
-            width, height = check_vector(getattr(self, name), name, length=2)
-            if not (32 <= width <= 4096 and 32 <= height <= 4096) or width % 1 or height % 1:
-                raise ArgumentValueError(
-                    f"{name} must be integers in [32, 4096], got {getattr(self, name)}"
-                )
+            check_image_size(getattr(self, name), name, maximum=4096)
 
     @property
     def picks(self) -> int:

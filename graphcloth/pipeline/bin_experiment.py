@@ -212,19 +212,11 @@ def _run(args: argparse.Namespace) -> int:
     import json
 
     from graphcloth.cli import UsageError
-    from graphcloth.cli.trials import trial_runner
+    from graphcloth.cli.trials import sized, trial_runner
     from graphcloth.learn.reports import write_csv
     from graphcloth.pipeline.provenance import provenance
 
-    size = QUICK_BIN if args.quick else FULL_BIN
-    try:
-        size = replace(
-            size,
-            trials=size.trials if args.trials is None else args.trials,
-            items=size.items if args.items is None else args.items,
-        )
-    except ValueError as error:
-        raise UsageError(str(error)) from error
+    size = sized(QUICK_BIN if args.quick else FULL_BIN, trials=args.trials, items=args.items)
     try:
         check_integer(args.seed, "--seed", minimum=0, maximum=MAX_SEED - size.trials)
     except ValueError as error:

@@ -6,7 +6,7 @@ or on Ray (:mod:`graphcloth.trials`)."""
 from __future__ import annotations
 
 import argparse
-from dataclasses import asdict, replace
+from dataclasses import asdict
 from pathlib import Path
 
 from graphcloth.pipeline.storage_experiment import (
@@ -95,19 +95,12 @@ def _run_storage(args: argparse.Namespace) -> int:
     import json
 
     from graphcloth.cli import UsageError
-    from graphcloth.cli.trials import trial_runner
+    from graphcloth.cli.trials import sized, trial_runner
     from graphcloth.learn.reports import write_csv
     from graphcloth.pipeline.provenance import provenance
 
     size = QUICK_STORAGE if args.quick else FULL_STORAGE
-    try:
-        size = replace(
-            size,
-            trials=size.trials if args.trials is None else args.trials,
-            items=size.items if args.items is None else args.items,
-        )
-    except ValueError as error:
-        raise UsageError(str(error)) from error
+    size = sized(size, trials=args.trials, items=args.items)
     if args.seed < 0:
         raise UsageError(f"--seed must be >= 0, got {args.seed}")
     for name in args.segmentations:

@@ -12,6 +12,7 @@ from robots.checks import (
     ArgumentValueError,
     as_seed,
     check_choice,
+    check_image_size,
     check_integer,
     check_number,
     check_vector,
@@ -148,11 +149,7 @@ class StoreConfig:
         check_integer(self.min_area_px, "min_area_px", minimum=1)
         as_seed(self.seed, name="StoreConfig.seed")
         for name in ("image_size", "video_size"):
-            width, height = check_vector(getattr(self, name), name, length=2)
-            if not (32 <= width <= 8192 and 32 <= height <= 8192) or width % 1 or height % 1:
-                raise ArgumentValueError(
-                    f"{name} must be integers in [32, 8192], got {getattr(self, name)}"
-                )
+            check_image_size(getattr(self, name), name)
 
     @property
     def attempts(self) -> int:
