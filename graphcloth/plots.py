@@ -160,6 +160,8 @@ def render_report(folder: str | Path, *, out: str | Path | None = None) -> Repor
     """Draw every picture the output folder ``folder`` has the inputs for.
 
     Looks for ``fold.json`` and ``flatten.json`` (``experiment fold|flatten``),
+    ``segmentation.json``, ``storage.json``, ``bin_picking.json`` and the sorting table's
+    ``result.json`` (``experiment segmentation|storage|bin-picking|sorting``),
     ``representations.csv``, ``metrics.json`` files anywhere below (``train``), and motion
     benchmark rows: CSV files with a ``planner`` column (``bench motion --out``) or trial
     records with benchmark rows (``bench motion --records``).
@@ -247,4 +249,89 @@ def _render_report(folder: Path, out: str | Path | None) -> Report:
         figures.append(draw_motion_distributions(motion, out / "motion.png"))
     else:
         missing.append("motion benchmark rows")
+    for name, charts in _PILE_TABLES.items():
+        table = folder / name
+        document = json.loads(table.read_text()) if table.exists() else {}
+        rows = document.get("rows") or []
+        if name == "result.json" and not (rows and "protocol" in rows[0]):
+            rows = []  # an episode's result, not the sorting table
+        if not rows:
+            missing.append(name)
+            continue
+        for stem, chart in charts.items():
+            figures.append(chart(rows, out / f"{stem}.png"))
     return Report(figures=figures, missing=missing)
+
+
+def _named(rows: Sequence[dict], *keys: str) -> list[dict]:
+    return [{**row, "name": " / ".join(str(row[key]) for key in keys)} for row in rows]
+
+
+def _study_of(rows: Sequence[dict], key: str, scale: float = 1.0) -> dict[str, float]:
+    return {row["name"]: scale * row[key] for row in rows if row.get(key) is not None}
+
+
+def _segmentation_chart(rows: Sequence[dict], path: Path) -> Path:
+    named = [{**row, "mfdr_pct": 100 * row["mfdr"]} for row in _named(rows, "method")]
+    return draw_table_against_study(
+        named, label="name", value="mfdr_pct", study=_study_of(named, "study_mfdr", 100.0),
+        path=path, ylabel="mFDR (%, lower is better)",
+        title="segmentation: ours (rendered piles) vs study (real piles)",
+    )  # fmt: skip
+
+
+def _coverage_chart(rows: Sequence[dict], path: Path) -> Path:
+    named = [{**row, "coverage_pct": 100 * row["coverage"]} for row in _named(rows, "method")]
+    return draw_table_against_study(
+        named, label="name", value="coverage_pct", study={}, path=path,
+        ylabel="coverage (%, FDR is read beside it)", title="segmentation: coverage per item",
+    )  # fmt: skip
+
+
+def _storage_chart(rows: Sequence[dict], path: Path) -> Path:
+    named = _named(rows, "table", "segmentation", "strategy")
+    return draw_table_against_study(
+        named, label="name", value="success_pct", study=_study_of(named, "study_pct"),
+        path=path, ylabel="storage success (%)",
+        title="storage: ours (simulated) vs study (real Baxter)",
+    )  # fmt: skip
+
+
+def _bin_picking_chart(rows: Sequence[dict], path: Path) -> Path:
+    named = [{**row, "study_pct": 99.0} for row in _named(rows, "detection", "motion")]
+    return draw_table_against_study(
+        named, label="name", value="success_pct", study=_study_of(named, "study_pct"),
+        path=path, ylabel="picks with exactly one item (%)",
+        title="bin picking: ours (simulated) vs study (real robot, 650 items)",
+    )  # fmt: skip
+
+
+def _sorting_chart(protocol: str, column: str, study: float, ylabel: str):
+    def chart(rows: Sequence[dict], path: Path) -> Path:
+        named = _named([r for r in rows if r["protocol"].startswith(protocol)], "combination")
+        return draw_table_against_study(
+            named, label="name", value=column,
+            study={row["name"]: study for row in named}, path=path, ylabel=ylabel,
+            title=f"sorting, {protocol}: ours (simulated) vs study's best (real items)",
+        )  # fmt: skip
+
+    return chart
+
+
+#: The pile experiments' tables (file in the output folder -> PNG stem -> chart).
+_PILE_TABLES = {
+    "segmentation.json": {"segmentation": _segmentation_chart, "coverage": _coverage_chart},
+    "storage.json": {"storage": _storage_chart},
+    "bin_picking.json": {"bin_picking": _bin_picking_chart},
+    "result.json": {
+        "sorting_single_view": _sorting_chart(
+            "leave-one-out (image)", "single_view", 62.83, "single-view 1-NN accuracy (%)"
+        ),
+        "sorting_all_views": _sorting_chart(
+            "train-test",
+            "all_views_summed",
+            100.0,
+            "all views, summed rule (%)",
+        ),
+    },
+}
