@@ -42,6 +42,15 @@ def test_a_rerun_takes_the_records_up_and_fresh_starts_over(tmp_path):
     assert {k: r.finished_at for k, r in load_records(tmp_path).items()} == {
         k: r.finished_at for k, r in records.items()
     }
+    # a method whose trial fails is left out of the table and named; the others stay
+    (tmp_path / "trials" / "supervised.json").unlink()
+    (tmp_path / "supervised.json").write_text(json.dumps({"training_scenes": ["other"]}))
+    partial = segmentation_experiment(SOURCE, tmp_path, runner=runner, **OPTIONS)
+    assert [row.method for row in partial] == [m for m in METHODS if m != "supervised"]
+    assert list(json.loads((tmp_path / "segmentation.json").read_text())["failed"]) == [
+        "supervised"
+    ]
+    assert "Failed" in (tmp_path / "segmentation.md").read_text()
     # another seed with the same folder is refused, not mixed in
     with pytest.raises(ValueError, match="another config or seed"):
         segmentation_experiment(SOURCE, tmp_path, runner=runner, **{**OPTIONS, "seed": 4})

@@ -262,12 +262,14 @@ def segmentation_experiment(
     }
     trials = [Trial(key=name, seed=seed, config={"method": name, **common}) for name in METHODS]
     run = runner.run(method_trial, trials, out)
-    failed = [f"{r.key}: {r.failure}" for r in run.failed]
-    if failed:
-        raise StateError(f"segmentation trials failed (rerun to retry them): {'; '.join(failed)}")
+    failed = {record.key: record.failure for record in run.failed}
+    if len(failed) == len(METHODS):
+        raise StateError(f"every segmentation trial failed (rerun to retry them): {failed}")
     outcomes = run.outcomes
-    rows = [Row(**outcomes[name]["row"]) for name in METHODS]
-    calibrations = {n: outcomes[n]["calibration"] for n in METHODS if outcomes[n]["calibration"]}
+    # a method that failed is left out of the table and named in it; a rerun retries it
+    done = [name for name in METHODS if name in outcomes]
+    rows = [Row(**outcomes[name]["row"]) for name in done]
+    calibrations = {n: outcomes[n]["calibration"] for n in done if outcomes[n]["calibration"]}
     document = {
         "source": source.describe(),
         "train_scenes": len(fit),
@@ -281,13 +283,16 @@ def segmentation_experiment(
         "study": STUDY_MFDR,
         "calibration": calibrations,
         "rows": [asdict(row) for row in rows],
+        "failed": failed,
     }
     (out / "segmentation.json").write_text(json.dumps(document, indent=2) + "\n")
     table = markdown_table(rows, source=source.describe())
+    if failed:
+        table += f"\n\nFailed (left out; a rerun retries them): {failed}"
     (out / "segmentation.md").write_text(table + "\n")
     shown = val[: size.overlay_scenes]
     labels = {}
-    for name in METHODS:
+    for name in done:
         model = (
             FelzenszwalbSegmenter()
             if name == "felzenszwalb"
