@@ -26,3 +26,17 @@ def one_thread():
     torch.set_num_threads(1)
     yield
     torch.set_num_threads(threads)
+
+
+@pytest.fixture(scope="session")
+def local_ray():
+    """One local Ray with two workers for every test that runs trials on Ray (Ray refuses a
+    second ``ray.init`` in one process); shut down at the end of the run."""
+    ray = pytest.importorskip(
+        "ray", reason="Ray is the optional [ray] extra (make test installs it)"
+    )
+    from graphcloth.trials import init_local_ray
+
+    init_local_ray(workers=2)
+    yield ray
+    ray.shutdown()

@@ -161,21 +161,6 @@ def test_storage_workcell_both_arms_reach_the_pile_and_their_own_basket():
         planner.solve_ik(np.array([*basket, rim + config.release_height + 0.1]), q0=start, rng=0)
 
 
-@pytest.fixture(scope="module")
-def local_ray():
-    from graphcloth.trials import init_local_ray
-
-    ray = pytest.importorskip(
-        "ray", reason="Ray is the optional [ray] extra (make test installs it)"
-    )
-    started = not ray.is_initialized()
-    if started:
-        init_local_ray(workers=1)
-    yield
-    if started:
-        ray.shutdown()
-
-
 def test_storage_table_on_ray_equals_the_serial_run_and_resumes(local_ray, tmp_path):
     # one 1-item episode of one grasp: the smallest storage trial (about 20 s of CPU each)
     size = replace(QUICK_STORAGE, items=1)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from graphcloth.motion_trials import motion_rows, motion_trials
-from graphcloth.trials import LOCAL_RAY, Trial, TrialRunner, init_local_ray, load_records
+from graphcloth.trials import LOCAL_RAY, Trial, TrialRunner, load_records
 from planners.problems.library import load_problem_set
 from planners.testing.benchmark import benchmark_trial
 
@@ -18,13 +18,6 @@ ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
 
 #: Columns of a benchmark row that do not depend on timing.
 SEEDED = ("planner", "problem", "run", "success", "path_length", "collision_free", "error")
-
-
-@pytest.fixture(scope="session")
-def local_ray():
-    init_local_ray(workers=2)
-    yield
-    ray.shutdown()
 
 
 def _seeded(rows):

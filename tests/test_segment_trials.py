@@ -11,7 +11,7 @@ import pytest
 
 from graphcloth.segment.experiment import ExperimentSize
 from graphcloth.segment.runs import METHODS, SceneSource, segmentation_experiment
-from graphcloth.trials import LOCAL_RAY, TrialRunner, init_local_ray, load_records
+from graphcloth.trials import LOCAL_RAY, TrialRunner, load_records
 
 #: Minutes would be needed to learn anything; these sizes only exercise every step.
 TINY = ExperimentSize(
@@ -61,20 +61,13 @@ def test_a_rerun_takes_the_records_up_and_fresh_starts_over(tmp_path):
     assert [row.method for row in fresh] == list(METHODS)
 
 
-def test_the_table_on_ray_equals_the_serial_one(tmp_path):
-    pytest.importorskip("ray", reason="Ray is the optional [ray] extra (make test installs it)")
-    import ray
-
+def test_the_table_on_ray_equals_the_serial_one(local_ray, tmp_path):
     serial = segmentation_experiment(
         SOURCE, tmp_path / "serial", runner=TrialRunner(progress=False), **OPTIONS
     )
-    init_local_ray(workers=2)
-    try:
-        on_ray = segmentation_experiment(
-            SOURCE, tmp_path / "ray", runner=TrialRunner(ray=LOCAL_RAY, progress=False), **OPTIONS
-        )
-    finally:
-        ray.shutdown()
+    on_ray = segmentation_experiment(
+        SOURCE, tmp_path / "ray", runner=TrialRunner(ray=LOCAL_RAY, progress=False), **OPTIONS
+    )
     assert _seeded(on_ray) == _seeded(serial)
     hosts = {r.host for r in load_records(tmp_path / "ray").values()}
     assert all(host.split(":")[1] != str(__import__("os").getpid()) for host in hosts)
