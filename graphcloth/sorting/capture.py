@@ -20,7 +20,7 @@ import numpy as np
 
 from graphcloth.sorting.experiment import SilhouetteSet, SortingSize
 from graphcloth.trials import TRIALS_FOLDER, Trial, TrialRunner
-from robots.checks import ArgumentTypeError, ArgumentValueError, StateError
+from robots.checks import ArgumentTypeError, ArgumentValueError, StateError, as_generator
 
 __all__ = ["ITEMS_FOLDER", "capture_item", "capture_item_trial", "capture_silhouettes"]
 
@@ -69,7 +69,7 @@ def capture_item_trial(config: dict, seed: int, *, root: str) -> dict:
     import time
 
     size = _size_from_json(config["size"])
-    rng = np.random.default_rng(seed)
+    rng = as_generator(seed, name="capture_item_trial")
     start = time.perf_counter()
     views = capture_item(config["category"], int(rng.integers(2**31)), size, rng=rng)
     path = Path(root) / ITEMS_FOLDER / f"{config['category']}-{config['k']}.npz"
