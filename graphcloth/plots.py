@@ -160,7 +160,8 @@ def render_report(folder: str | Path, *, out: str | Path | None = None) -> Repor
     """Draw every picture the output folder ``folder`` has the inputs for.
 
     Looks for ``fold.json`` and ``flatten.json`` (``experiment fold|flatten``),
-    ``segmentation.json``, ``storage.json``, ``bin_picking.json`` and the sorting table's
+    ``augmentations_<graph>.csv`` (a structure x feature heatmap), ``segmentation.json``,
+    ``storage.json``, ``bin_picking.json`` and the sorting table's
     ``result.json`` (``experiment segmentation|storage|bin-picking|sorting``),
     ``representations.csv``, ``metrics.json`` files anywhere below (``train``), and motion
     benchmark rows: CSV files with a ``planner`` column (``bench motion --out``) or trial
@@ -228,6 +229,17 @@ def _render_report(folder: Path, out: str | Path | None) -> Report:
         )
     else:
         missing.append(representations.name)
+    from graphcloth.learn.reports import draw_heatmap
+
+    for grid in sorted(folder.glob("augmentations_*.csv")):
+        with grid.open() as handle:
+            cells = [
+                row for row in csv.DictReader(handle) if not math.isnan(_number(row["linear_top1"]))
+            ]
+        if cells:
+            path = out / f"{grid.stem}.png"
+            draw_heatmap(cells, "linear_top1", path, title=f"MVGRL linear top-1 (%), {grid.stem}")
+            figures.append(path)
     curves = sorted(folder.rglob("metrics.json"))
     for index, metrics in enumerate(curves):
         losses = json.loads(metrics.read_text()).get("losses", [])

@@ -80,3 +80,14 @@ def test_an_episode_result_is_not_taken_for_the_sorting_table(tmp_path):
     (tmp_path / "result.json").write_text(json.dumps({"success": True, "grasps": []}))
     report = render_report(tmp_path)
     assert report.figures == [] and "result.json" in report.missing
+
+
+def test_an_augmentation_grid_is_drawn_as_a_heatmap_without_its_failed_cells(tmp_path):
+    lines = ["structure,feature,linear_top1"]
+    lines += [f"{s},{f},{10 * i + j}" for i, s in enumerate(("none", "ppr")) for j, f in
+              enumerate(("none", "flip"))]  # fmt: skip
+    lines.append("heat,flip,")  # a failed trial's cell
+    (tmp_path / "augmentations_contour.csv").write_text("\n".join(lines) + "\n")
+    report = render_report(tmp_path)
+    assert [path.name for path in report.figures] == ["augmentations_contour.png"]
+    assert np.asarray(Image.open(report.figures[0]).convert("L")).std() > 10
