@@ -44,9 +44,12 @@ def test_two_item_episode_stores_an_item_and_records_it(tmp_path):
     assert result["items"] == 2
     assert result["items_stored"] >= 1
     assert result["success"] == (result["items_stored"] == 2)
-    # the attempt budget (--attempts 3) bounds the grasps; one grasp may store two items
-    # (a double grasp)
-    assert 1 <= len(result["grasps"]) <= 3
+    # the episode stops once the table is clear, else when the budget (--attempts 3) is
+    # spent; one grasp may store two items (a double grasp)
+    if result["success"]:
+        assert result["grasps"][-1]["stored_items"], "went on after the table was clear"
+    else:
+        assert len(result["grasps"]) == 3
     shares = [item["basket_share"] for item in result["final_items"]]
     assert len(shares) == 2 and sum(q >= 0.8 for q in shares) == result["items_stored"]
     # recorded in order

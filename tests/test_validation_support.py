@@ -91,15 +91,20 @@ def refused_naming(error: BaseException | None, name: str) -> None:
 @given(ODD_NUMBERS)
 @PROPERTY
 def test_check_number_refuses_what_is_outside_the_range(value):
+    # the oracle, written out apart from check_number: a finite real number in [1, 100]
+    in_range = (
+        isinstance(value, int | float)
+        and not isinstance(value, bool)
+        and math.isfinite(value)
+        and 1.0 <= value <= 100.0
+    )
     try:
         number = check_number(value, "spacing", minimum=1.0, maximum=100.0)
     except ValueError as error:
         assert "spacing must" in str(error) and "[1, 100]" in str(error)
-        assert not (isinstance(value, int | float) and 1.0 <= value <= 100.0)
+        assert not in_range, f"{value!r} is in the range but was refused"
     else:
-        # accepted: the value itself was a number in the range, returned as that float
-        assert isinstance(value, int | float) and not isinstance(value, bool)
-        assert 1.0 <= value <= 100.0
+        assert in_range, f"{value!r} is outside the range but was accepted"
         assert isinstance(number, float) and number == float(value)
 
 

@@ -28,19 +28,12 @@ from graphcloth.pipeline.provenance import provenance
 from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
 from graphcloth.pipeline.runner import run_episode
 from graphcloth.pipeline.store_results import StoreView
+from graphcloth.pipeline.storing import named_segmenter
 from planners.motion import MotionPlanningError, execute_trajectory
 from planners.motion.ompl_planning import ompl_seed
 from planners.timing import timed
 
 __all__ = ["BinPickRecorder", "BinPickResult", "PickOutcome", "run_bin_pick_episode"]
-
-
-def _segmenter(name: str):
-    if name == "felzenszwalb":
-        from graphcloth.segment.methods import FelzenszwalbSegmenter
-
-        return FelzenszwalbSegmenter()
-    return None  # "oracle": the renderer's labels
 
 
 def run_bin_pick_episode(
@@ -72,7 +65,7 @@ def run_bin_pick_episode(
     """
     config = scene.config
     if segmenter is None:
-        segmenter = _segmenter(config.detection)
+        segmenter = named_segmenter(config.detection)
         method = config.detection
     else:
         method = getattr(segmenter, "name", "custom")

@@ -54,7 +54,9 @@ LOWEST_GRASP_HEIGHT = 0.024
 _AREA_ERROR = re.compile(r"area (\d+)\b")
 
 
-def _segmenter(name: str):
+def named_segmenter(name: str):
+    """The segmenter an episode config names: Felzenszwalb's, or None for ``"oracle"`` (the
+    renderer's labels)."""
     if name == "felzenszwalb":
         from graphcloth.segment.methods import FelzenszwalbSegmenter
 
@@ -89,7 +91,7 @@ def run_store_episode(
     StoreResult
     """
     config = scene.config
-    segmenter = _segmenter(config.segmentation) if segmenter is None else segmenter
+    segmenter = named_segmenter(config.segmentation) if segmenter is None else segmenter
     seed = ompl_seed(rng)
     method = config.segmentation if segmenter is None else getattr(segmenter, "name", "custom")
     result = StoreResult(items=config.items)

@@ -11,13 +11,13 @@ missing.
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 import functools
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from graphcloth.pipeline.config import config_from_mapping, config_to_json
 from graphcloth.sorting.experiment import SilhouetteSet, SortingSize
 from graphcloth.trials import TRIALS_FOLDER, Trial, TrialRunner
 from robots.checks import ArgumentTypeError, ArgumentValueError, StateError, as_generator
@@ -68,7 +68,7 @@ def capture_item_trial(config: dict, seed: int, *, root: str) -> dict:
     """
     import time
 
-    size = _size_from_json(config["size"])
+    size = config_from_mapping(SortingSize, config["size"])
     rng = as_generator(seed, name="capture_item_trial")
     start = time.perf_counter()
     views = capture_item(config["category"], int(rng.integers(2**31)), size, rng=rng)
@@ -141,7 +141,7 @@ def capture_silhouettes(
             Trial(
                 f"{category}-{k}",
                 int(np.random.default_rng([int(seed), k, c]).integers(2**31)),
-                {"size": _size_to_json(size), "category": category, "k": k},
+                {"size": config_to_json(size), "category": category, "k": k},
             )
             for k in range(count)
             for c, category in enumerate(size.categories)
@@ -176,13 +176,3 @@ def _assemble(root: Path, trials: list[Trial], outcomes: dict[str, dict]) -> Sil
         seconds_per_item=float(np.mean([outcomes[t.key]["wall_s"] for t in trials])),
         speeds=np.concatenate(speeds),
     )
-
-
-def _size_to_json(size: SortingSize) -> dict:
-    document = dataclasses.asdict(size)
-    document["categories"] = list(size.categories)
-    return document
-
-
-def _size_from_json(document: dict) -> SortingSize:
-    return SortingSize(**{**document, "categories": tuple(document["categories"])})
