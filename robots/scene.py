@@ -92,6 +92,10 @@ class Table:
         ]
 
 
+#: How far below the surface a basket stands on cloth inside its walls still counts as in it, m.
+SUNK_CLOTH = 0.03
+
+
 @dataclass(frozen=True)
 class Basket:
     """An open box (floor and four walls) standing on the table top.
@@ -109,6 +113,20 @@ class Basket:
     center_xy: tuple[float, float] = (0.7, -0.6)
     size: tuple[float, float, float] = (0.3, 0.3, 0.12)
     wall: float = 0.01
+
+    def interior(self, base_z: float) -> tuple[np.ndarray, np.ndarray]:
+        """The box that counts as inside the basket standing on a surface at ``base_z``:
+        world ``(low, high)`` corners, metres, each (3,).
+
+        Within its outer walls, from :data:`SUNK_CLOTH` below the surface (coarse cloth
+        pressed onto the floor by items dropped on it sinks a few millimetres through floor and
+        table; 6 mm was seen) to 5 cm above its rim (an item hanging over the rim is still in).
+        """
+        half = np.array(self.size[:2]) / 2.0
+        center = np.asarray(self.center_xy, dtype=float)
+        low = np.array([*(center - half), base_z - SUNK_CLOTH])
+        high = np.array([*(center + half), base_z + self.size[2] + 0.05])
+        return low, high
 
     def parts(self, base_z: float, *, one_body: bool = True) -> list[Obstacle]:
         """Floor and walls as obstacles, on a surface at height ``base_z`` (metres).

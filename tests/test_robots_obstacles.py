@@ -75,3 +75,19 @@ def test_mujoco_geoms_follow_bodies_and_refuse_repeated_names(tmp_path):
         add_obstacles_to_spec(spec, obstacles[3:])
     with pytest.raises(ValueError, match="already has a body named 'shelf'"):
         add_obstacles_to_spec(spec, [Obstacle("other", "sphere", (0.1,), (2, 0, 0), body="shelf")])
+
+
+def test_a_basket_interior_holds_sunk_cloth_and_not_cloth_beside_it():
+    from robots.scene import Basket
+
+    basket = Basket(center_xy=(0.6, -0.5), size=(0.3, 0.2, 0.12))
+    low, high = basket.interior(-0.2)
+
+    def inside(point):
+        return bool(np.all((np.asarray(point) >= low) & (np.asarray(point) <= high)))
+
+    assert inside([0.6, -0.5, -0.206])  # pressed 6 mm into the floor, as seen in storage
+    assert inside([0.74, -0.41, -0.2 + 0.12 + 0.04])  # hanging just over the rim
+    assert not inside([0.76, -0.5, -0.19])  # beyond the +x wall (half length 0.15)
+    assert not inside([0.6, -0.39, -0.19])  # beyond the +y wall (half width 0.1)
+    assert not inside([0.6, -0.5, -0.25])  # under the table, not in the basket

@@ -4,15 +4,13 @@ cameras, and which items the baskets hold."""
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
 
 from graphcloth.pipeline.scoring import covered_area
 from graphcloth.pipeline.store_config import StoreConfig
-
-#: How far below the table top a vertex within a basket's walls still counts as inside it, m.
-_SUNK = 0.03
 
 
 class StoreScene:
@@ -56,17 +54,10 @@ class StoreScene:
         self.workcell = self.world.workcell
         basket = self.workcell.basket
         top = self.workcell.table.top_z
-        half = np.array(basket.size[:2]) / 2.0
-        self.baskets = {}
-        for arm, center in STORAGE_BASKETS.items():
-            center = np.asarray(center, dtype=float)
-            # the box reaches below the basket's 1 cm floor: coarse cloth pressed by the items
-            # dropped on it sinks a few millimetres into floor and table (vertices seen 6 mm
-            # below the table top), and is still in the basket
-            self.baskets[arm] = (
-                np.array([*(center - half), top - _SUNK]),
-                np.array([*(center + half), top + basket.size[2] + 0.05]),
-            )
+        self.baskets = {
+            arm: dataclasses.replace(basket, center_xy=tuple(center)).interior(top)
+            for arm, center in STORAGE_BASKETS.items()
+        }
         self.rim_z = top + basket.size[2]
         self.home = {arm: np.array(PARKED_POSE[arm], dtype=float) for arm in ARMS}
         self.planners: dict[str, Any] = {}

@@ -204,14 +204,7 @@ class SortScene:
 
     def in_basket(self) -> np.ndarray:
         """Which items lie in the basket (at least 80 % of their vertices), (K,) bool."""
-        basket = self.workcell.basket
-        half = np.array(basket.size[:2]) / 2.0
-        center = np.asarray(basket.center_xy, dtype=float)
-        # 1 cm below the top: cloth at rest on the basket's floor sits a fraction of a
-        # millimetre into it
-        low = np.array([*(center - half), self.table_top_z - 0.01])
-        high = np.array([*(center + half), self.table_top_z + basket.size[2] + 0.05])
-        return self.pile.share_inside(low, high) >= 0.8
+        return self.pile.share_inside(*self.workcell.basket.interior(self.table_top_z)) >= 0.8
 
     def basket_point(self) -> np.ndarray:
         """Where the grasp frame lets a sorted item go: above the basket's centre, m."""
