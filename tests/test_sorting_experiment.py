@@ -35,13 +35,24 @@ def test_separable_categories_are_sorted_by_every_protocol(tmp_path):
     silhouettes = _set(np.random.default_rng(0))
     result = sorting_experiment(silhouettes, train_items=2)
     assert result.views == 24 and result.items == 6
-    protocols = {r.protocol for r in result.rows}
-    assert len(protocols) == 3 and len(result.rows) == 3 * 8
+    protocols = list(dict.fromkeys(r.protocol for r in result.rows))
+    assert len(protocols) == 5 and len(result.rows) == 5 * 8
     for row in result.rows:
         if row.combination in ("Area", "Binary edges", "Combo A"):
             assert row.single_view == 100.0, row
     best = result.best("leave-one-item-out", "all_views")
     assert best.all_views == 100.0
+    assert result.best("leave-one-item-out", "all_views_rescaled").all_views_rescaled == 100.0
+    # every split of 2 of the 3 items: 3 splits, the mean between the worst and the best
+    mean, worst = protocols[3:]
+    assert mean == "every train-test split (mean of 3)" and worst.startswith("every")
+    rows = {(r.protocol, r.combination): r for r in result.rows}
+    for name in ("Area", "Eccentricity", "Canny edges", "Combo D"):
+        m, w, first = rows[mean, name], rows[worst, name], rows[protocols[2], name]
+        assert w.single_view <= m.single_view and w.all_views_vote <= m.all_views_vote
+        # the fixed train-test split (items 0 and 1) is one of the three
+        assert w.all_views_summed <= first.all_views_summed
+        assert w.all_views_rescaled <= first.all_views_rescaled
     path = tmp_path / "s.npz"
     silhouettes.save(path)
     loaded = SilhouetteSet.load(path)
@@ -65,7 +76,8 @@ def test_cli_reuses_saved_silhouettes(tmp_path):
     )
     assert code == 0
     result = json.loads((out / "result.json").read_text())
-    assert result["views"] == 24 and len(result["rows"]) == 24
+    assert result["views"] == 24 and len(result["rows"]) == 40
+    assert {"all_views_rescaled", "all_views_vote"} <= set(result["rows"][-1])
     assert "62.83" in (out / "sorting.md").read_text()
 
 

@@ -110,7 +110,9 @@ def register_sim(commands: argparse._SubParsersAction) -> None:
         "captured here in the hanging rig (2 items per category, 3 grasps; other shapes)",
     )  # fmt: skip
     parser.add_argument("--combination", default=None, help="feature combination (Combo D)")
-    parser.add_argument("--rule", default=None, help="all-views rule: closest, summed, vote")
+    parser.add_argument(
+        "--rule", default=None, help="all-views rule: closest, summed (default), vote, rescaled"
+    )
     parser.add_argument("--no-video", action="store_true", help="skip the MP4 video")
     parser.set_defaults(func=run_sim_sort)
 

@@ -9,6 +9,7 @@ import numpy as np
 
 from graphcloth.sorting.features import (
     COMBINATIONS,
+    ITEM_RULES,
     classify_items,
     combined_distance,
     describe_silhouette,
@@ -16,7 +17,12 @@ from graphcloth.sorting.features import (
     nearest_neighbour,
     pairwise_features,
 )
+from graphcloth.sorting.rescaled import rescaled_items
 from robots.checks import ArgumentValueError, check_choice
+
+#: Every all-views rule an item can be classified by: :data:`ITEM_RULES` on the combined
+#: distances, and ``"rescaled"`` (:func:`graphcloth.sorting.rescaled.rescaled_items`).
+VIEW_RULES: tuple[str, ...] = (*ITEM_RULES, "rescaled")
 
 
 @dataclass(frozen=True)
@@ -58,7 +64,7 @@ def classify_views(
     combination : str
         A key of :data:`graphcloth.sorting.features.COMBINATIONS`.
     rule : str
-        :data:`graphcloth.sorting.features.ITEM_RULES`.
+        One of :data:`VIEW_RULES`.
 
     Raises
     ------
@@ -67,6 +73,7 @@ def classify_views(
         database's, or an unknown combination or rule.
     """
     check_choice(combination, "combination", tuple(COMBINATIONS))
+    check_choice(rule, "rule", VIEW_RULES)
     if len(masks) == 0 or len(masks) != len(greys):
         raise ArgumentValueError(
             f"need one grey per silhouette and at least one, got {len(masks)} and {len(greys)}"
@@ -79,13 +86,17 @@ def classify_views(
     stored = [
         describe_silhouette(m, grey=g) for m, g in zip(database.masks, database.greys, strict=True)
     ]
-    scale = feature_scale(pairwise_features(stored, stored))
-    distance = combined_distance(
-        pairwise_features(queries, stored), scale, COMBINATIONS[combination]
-    )
+    database_features = pairwise_features(stored, stored)
+    features = pairwise_features(queries, stored)
+    weights = COMBINATIONS[combination]
+    distance = combined_distance(features, feature_scale(database_features), weights)
     labels = np.asarray(database.categories, dtype=object)
     views = nearest_neighbour(distance, labels)
-    predicted = classify_items(distance, labels, ["item"] * len(queries), rule=rule)[0]
+    groups = ["item"] * len(queries)
+    if rule == "rescaled":
+        predicted = rescaled_items(features, database_features, labels, groups, weights)[0]
+    else:
+        predicted = classify_items(distance, labels, groups, rule=rule)[0]
     return ItemClassification(
         predicted=str(predicted),
         view_predictions=[str(p) for p in views.predicted],

@@ -10,14 +10,21 @@ between all pairs. Protocols:
 - *leave-one-item-out*: each view (or item) against the views of all other items;
 - *train-test*: ``train_items`` items per category in the database, the rest as queries.
 
+- *every train-test split*: the train-test protocol over every choice of ``train_items`` of
+  the item indices (the same indices in every category; 10 splits of 3 out of 5), reported as
+  the mean and the worst split, so that one split's luck (2 test items per category) shows.
+
 "single view": one prediction per view; "all views": one per item from all its views, by the
-study's rule (the category of the closest database view over all the item's views) and by
-two rules that let every view count (:func:`graphcloth.sorting.features.classify_items`:
-distances to each category summed over the views; a vote of the views' 1-NN labels).
+study's rule (the category of the closest database view over all the item's views), by two
+rules that let every view count (:func:`graphcloth.sorting.features.classify_items`:
+distances to each category summed over the views; a vote of the views' 1-NN labels) and by
+the summed rule re-decided between the two nearest categories with the features rescaled over
+them (:func:`graphcloth.sorting.rescaled.rescaled_items`).
 """
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -35,6 +42,7 @@ from graphcloth.sorting.features import (
     nearest_neighbour,
     pairwise_features,
 )
+from graphcloth.sorting.rescaled import rescaled_items
 from robots.checks import ArgumentValueError
 
 SORTING_CATEGORIES: tuple[str, ...] = (
@@ -151,7 +159,8 @@ class SortingRow:
     """One combination's accuracy under one protocol, percent (NaN: not measured).
 
     ``all_views`` is the study's rule (closest view), ``all_views_summed`` and
-    ``all_views_vote`` the rules of :func:`~graphcloth.sorting.features.classify_items`.
+    ``all_views_vote`` the rules of :func:`~graphcloth.sorting.features.classify_items`,
+    ``all_views_rescaled`` :func:`~graphcloth.sorting.rescaled.rescaled_items`.
     """
 
     protocol: str
@@ -160,6 +169,7 @@ class SortingRow:
     all_views: float
     all_views_summed: float = float("nan")
     all_views_vote: float = float("nan")
+    all_views_rescaled: float = float("nan")
 
 
 @dataclass(frozen=True)
@@ -182,7 +192,7 @@ class SortingResult:
 def _accuracies(
     combinations: dict[str, tuple[float, ...]],
     features: np.ndarray,
-    scale: np.ndarray,
+    database_features: np.ndarray,
     db_labels: np.ndarray,
     query_labels: np.ndarray,
     query_items: np.ndarray,
@@ -190,26 +200,48 @@ def _accuracies(
     *,
     all_views: bool,
 ) -> dict[str, tuple[float, ...]]:
+    """Per combination: single view, then closest, summed, vote and rescaled (percent)."""
     item_names, first = np.unique(query_items, return_index=True)
     item_truth = query_labels[np.sort(first)].astype(object)
+    scale = feature_scale(database_features)
     out = {}
     for name, weights in combinations.items():
         distance = combined_distance(features, scale, weights)
         single = nearest_neighbour(distance, db_labels, exclude=exclude).accuracy(query_labels)
-        many = [float("nan")] * len(ITEM_RULES)
+        many = [float("nan")] * (len(ITEM_RULES) + 1)
         if all_views:
-            many = [
-                100.0
-                * float(
-                    np.mean(
-                        classify_items(distance, db_labels, query_items, rule=rule, exclude=exclude)
-                        == item_truth
-                    )
-                )
+            predictions = [
+                classify_items(distance, db_labels, query_items, rule=rule, exclude=exclude)
                 for rule in ITEM_RULES
             ]
+            predictions.append(
+                rescaled_items(
+                    features, database_features, db_labels, query_items, weights, exclude=exclude
+                )
+            )
+            many = [100.0 * float(np.mean(p == item_truth)) for p in predictions]
         out[name] = (100.0 * single, *many)
     return out
+
+
+def _train_test(
+    combinations: dict[str, tuple[float, ...]],
+    features: np.ndarray,
+    labels: np.ndarray,
+    items: np.ndarray,
+    train: np.ndarray,
+) -> dict[str, tuple[float, ...]]:
+    """:func:`_accuracies` with the views of ``train`` (bool, (N,)) as the database."""
+    return _accuracies(
+        combinations,
+        features[np.ix_(~train, train)],
+        features[np.ix_(train, train)],
+        labels[train],
+        labels[~train],
+        items[~train],
+        None,
+        all_views=True,
+    )
 
 
 def sorting_experiment(
@@ -253,13 +285,12 @@ def sorting_experiment(
     rows = []
     same_image = np.eye(len(labels), dtype=bool)
     same_item = items[:, None] == items[None, :]
-    scale = feature_scale(features)
     protocols = {
         "leave-one-out (image)": _accuracies(
-            combinations, features, scale, labels, labels, items, same_image, all_views=False
+            combinations, features, features, labels, labels, items, same_image, all_views=False
         ),
         "leave-one-item-out": _accuracies(
-            combinations, features, scale, labels, labels, items, same_item, all_views=True
+            combinations, features, features, labels, labels, items, same_item, all_views=True
         ),
     }
     index = np.array([int(s.rsplit("/", 1)[1]) for s in items])
@@ -269,20 +300,21 @@ def sorting_experiment(
             raise ArgumentValueError(
                 f"category {category!r} has no item beyond the {train_items} trained"
             )
-    train_features = features[np.ix_(train, train)]
-    protocols[f"train-test ({train_items} items per category in training)"] = _accuracies(
-        combinations,
-        features[np.ix_(~train, train)],
-        feature_scale(train_features),
-        labels[train],
-        labels[~train],
-        items[~train],
-        None,
-        all_views=True,
+    protocols[f"train-test ({train_items} items per category in training)"] = _train_test(
+        combinations, features, labels, items, train
     )
+    # every choice of the trained item indices; the first is the protocol above
+    splits = [
+        _train_test(combinations, features, labels, items, np.isin(index, chosen))
+        for chosen in itertools.combinations(np.unique(index).tolist(), train_items)
+    ]
+    for what, reduce in (("mean", np.mean), ("worst", np.min)):
+        protocols[f"every train-test split ({what} of {len(splits)})"] = {
+            name: tuple(reduce([split[name] for split in splits], axis=0)) for name in combinations
+        }
     for protocol, accuracies in protocols.items():
-        for name, (single, closest, summed, vote) in accuracies.items():
-            rows.append(SortingRow(protocol, name, single, closest, summed, vote))
+        for name, (single, closest, summed, vote, rescaled) in accuracies.items():
+            rows.append(SortingRow(protocol, name, single, closest, summed, vote, rescaled))
     return SortingResult(
         rows=rows,
         views=len(labels),
@@ -300,18 +332,23 @@ def markdown_tables(result: SortingResult, *, seconds_per_item: float) -> str:
             f"### {protocol}",
             "",
             f"| combination | single view % | all {views_per_item} views, closest view % "
-            "| summed % | vote % |",
-            "|---|---|---|---|---|",
+            "| summed % | vote % | rescaled % |",
+            "|---|---|---|---|---|---|",
         ]
         for r in (r for r in result.rows if r.protocol == protocol):
             many = [
                 "-" if np.isnan(v) else f"{v:.2f}"
-                for v in (r.all_views, r.all_views_summed, r.all_views_vote)
+                for v in (
+                    r.all_views,
+                    r.all_views_summed,
+                    r.all_views_vote,
+                    r.all_views_rescaled,
+                )
             ]
             lines.append(f"| {r.combination} | {r.single_view:.2f} | " + " | ".join(many) + " |")
         lines += [
             f"| *study (best combination)* | *{STUDY_SINGLE_VIEW:.2f}* | *{STUDY_ALL_VIEWS:.0f}* "
-            "| | |",
+            "| | | |",
             "",
         ]
     lines += [
@@ -334,6 +371,9 @@ def rows_as_dicts(rows: Sequence[SortingRow]) -> list[dict[str, object]]:
             "all_views": None if np.isnan(r.all_views) else r.all_views,
             "all_views_summed": None if np.isnan(r.all_views_summed) else r.all_views_summed,
             "all_views_vote": None if np.isnan(r.all_views_vote) else r.all_views_vote,
+            "all_views_rescaled": (
+                None if np.isnan(r.all_views_rescaled) else r.all_views_rescaled
+            ),
         }
         for r in rows
     ]
