@@ -53,6 +53,15 @@ def test_separable_categories_are_sorted_by_every_protocol(tmp_path):
         # the fixed train-test split (items 0 and 1) is one of the three
         assert w.all_views_summed <= first.all_views_summed
         assert w.all_views_rescaled <= first.all_views_rescaled
+    # item confusions: 6 items leave-one-item-out, 2 per split x 3 splits; the separable
+    # categories' items all on the diagonal by the rescaled rule, as its accuracy says
+    assert result.categories == ("round", "tall")
+    counts = {p: int(m["Combo D, summed"].sum()) for p, m in result.confusions.items()}
+    assert list(counts.values()) == [6, 2, 6]
+    for protocol, matrices in result.confusions.items():
+        rescaled = rows[protocol.replace("3 together", "mean of 3"), "Combo B"].all_views_rescaled
+        matrix = matrices["Combo B, rescaled"]
+        assert 100.0 * np.trace(matrix) / matrix.sum() == pytest.approx(rescaled)
     path = tmp_path / "s.npz"
     silhouettes.save(path)
     loaded = SilhouetteSet.load(path)
@@ -78,6 +87,7 @@ def test_cli_reuses_saved_silhouettes(tmp_path):
     result = json.loads((out / "result.json").read_text())
     assert result["views"] == 24 and len(result["rows"]) == 40
     assert {"all_views_rescaled", "all_views_vote"} <= set(result["rows"][-1])
+    assert result["confusions"]["categories"] == ["round", "tall"]
     assert "62.83" in (out / "sorting.md").read_text()
 
 

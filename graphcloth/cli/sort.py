@@ -42,14 +42,8 @@ def register_experiment(commands: argparse._SubParsersAction) -> None:
 
 def run_sorting(args: argparse.Namespace) -> int:
     from graphcloth.sorting.capture import capture_silhouettes
-    from graphcloth.sorting.experiment import (
-        FULL,
-        QUICK,
-        SilhouetteSet,
-        markdown_tables,
-        rows_as_dicts,
-        sorting_experiment,
-    )
+    from graphcloth.sorting.experiment import FULL, QUICK, SilhouetteSet, sorting_experiment
+    from graphcloth.sorting.tables import confusions_as_json, markdown_tables, rows_as_dicts
 
     size = QUICK if args.quick else FULL
     if args.train_items is not None and args.silhouettes is None:
@@ -85,6 +79,7 @@ def run_sorting(args: argparse.Namespace) -> int:
         "seconds_per_item_capture": silhouettes.seconds_per_item,
         "seconds_features_and_1nn": result.feature_seconds,
         "rows": rows_as_dicts(result.rows),
+        "confusions": confusions_as_json(result),
     }
     (args.out / "result.json").write_text(json.dumps(summary, indent=2))
     print(tables, end="")

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import itertools
 import time
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -172,14 +171,35 @@ class SortingRow:
     all_views_rescaled: float = float("nan")
 
 
+#: (combination, all-views rule) pairs whose item confusion matrices are kept: the episode's
+#: default and the rescaled rule on Combo B (chosen on seed 1's views, before seed 2).
+CONFUSION_PAIRS: tuple[tuple[str, str], ...] = (("Combo D", "summed"), ("Combo B", "rescaled"))
+
+
 @dataclass(frozen=True)
 class SortingResult:
-    """All rows, and the seconds the features and 1-NN took."""
+    """All rows, item confusion matrices, and the seconds the features and 1-NN took.
+
+    Attributes
+    ----------
+    rows : list of SortingRow
+    views, items : int
+    feature_seconds : float
+        Wall seconds of the descriptors, the features and every protocol's 1-NN.
+    categories : tuple of str
+        Order of the confusion matrices' rows (true) and columns (predicted).
+    confusions : dict
+        ``{protocol: {"<combination>, <rule>": (C, C) int array}}`` of items, for the
+        :data:`CONFUSION_PAIRS` under every all-views protocol ("every train-test split (N
+        together)": the items of all N splits).
+    """
 
     rows: list[SortingRow]
     views: int
     items: int
     feature_seconds: float
+    categories: tuple[str, ...] = ()
+    confusions: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
 
     def best(self, protocol: str, column: str) -> SortingRow:
         """The row of `protocol` with the highest `column` (a :class:`SortingRow` field)."""
@@ -187,6 +207,23 @@ class SortingResult:
         if not rows:
             raise ArgumentValueError(f"no rows for protocol {protocol!r}")
         return max(rows, key=lambda r: np.nan_to_num(getattr(r, column), nan=-1.0))
+
+
+@dataclass(frozen=True)
+class _Measured:
+    """One protocol: per combination (single, closest, summed, vote, rescaled) in percent, and
+    the item confusion matrices of :data:`CONFUSION_PAIRS`."""
+
+    accuracies: dict[str, tuple[float, ...]]
+    confusions: dict[str, np.ndarray]
+
+
+def _confusion(truth: np.ndarray, predicted: np.ndarray, categories: np.ndarray) -> np.ndarray:
+    """(C, C) counts of items of true category i predicted as j."""
+    index = {c: i for i, c in enumerate(categories.tolist())}
+    matrix = np.zeros((len(categories), len(categories)), dtype=np.int64)
+    np.add.at(matrix, ([index[t] for t in truth], [index[p] for p in predicted]), 1)
+    return matrix
 
 
 def _accuracies(
@@ -199,16 +236,17 @@ def _accuracies(
     exclude: np.ndarray | None,
     *,
     all_views: bool,
-) -> dict[str, tuple[float, ...]]:
-    """Per combination: single view, then closest, summed, vote and rescaled (percent)."""
+) -> _Measured:
     item_names, first = np.unique(query_items, return_index=True)
     item_truth = query_labels[np.sort(first)].astype(object)
+    categories = np.unique(np.concatenate([db_labels, query_labels]).astype(str))
     scale = feature_scale(database_features)
-    out = {}
+    rules = (*ITEM_RULES, "rescaled")
+    out, confusions = {}, {}
     for name, weights in combinations.items():
         distance = combined_distance(features, scale, weights)
         single = nearest_neighbour(distance, db_labels, exclude=exclude).accuracy(query_labels)
-        many = [float("nan")] * (len(ITEM_RULES) + 1)
+        many = [float("nan")] * len(rules)
         if all_views:
             predictions = [
                 classify_items(distance, db_labels, query_items, rule=rule, exclude=exclude)
@@ -220,8 +258,12 @@ def _accuracies(
                 )
             )
             many = [100.0 * float(np.mean(p == item_truth)) for p in predictions]
+            for pair in CONFUSION_PAIRS:
+                if pair[0] == name:
+                    predicted = predictions[rules.index(pair[1])]
+                    confusions[", ".join(pair)] = _confusion(item_truth, predicted, categories)
         out[name] = (100.0 * single, *many)
-    return out
+    return _Measured(out, confusions)
 
 
 def _train_test(
@@ -230,7 +272,7 @@ def _train_test(
     labels: np.ndarray,
     items: np.ndarray,
     train: np.ndarray,
-) -> dict[str, tuple[float, ...]]:
+) -> _Measured:
     """:func:`_accuracies` with the views of ``train`` (bool, (N,)) as the database."""
     return _accuracies(
         combinations,
@@ -247,7 +289,7 @@ def _train_test(
 def sorting_experiment(
     silhouettes: SilhouetteSet, *, train_items: int, embeddings: np.ndarray | None = None
 ) -> SortingResult:
-    """The three protocols over every combination.
+    """Every protocol over every combination (see the module docstring).
 
     Parameters
     ----------
@@ -309,71 +351,25 @@ def sorting_experiment(
         for chosen in itertools.combinations(np.unique(index).tolist(), train_items)
     ]
     for what, reduce in (("mean", np.mean), ("worst", np.min)):
-        protocols[f"every train-test split ({what} of {len(splits)})"] = {
-            name: tuple(reduce([split[name] for split in splits], axis=0)) for name in combinations
-        }
-    for protocol, accuracies in protocols.items():
-        for name, (single, closest, summed, vote, rescaled) in accuracies.items():
+        protocols[f"every train-test split ({what} of {len(splits)})"] = _Measured(
+            {
+                name: tuple(reduce([split.accuracies[name] for split in splits], axis=0))
+                for name in combinations
+            },
+            {},
+        )
+    confusions = {p: m.confusions for p, m in protocols.items() if m.confusions}
+    confusions[f"every train-test split ({len(splits)} together)"] = {
+        pair: sum(split.confusions[pair] for split in splits) for pair in splits[0].confusions
+    }
+    for protocol, measured in protocols.items():
+        for name, (single, closest, summed, vote, rescaled) in measured.accuracies.items():
             rows.append(SortingRow(protocol, name, single, closest, summed, vote, rescaled))
     return SortingResult(
         rows=rows,
         views=len(labels),
         items=len(np.unique(items)),
         feature_seconds=time.perf_counter() - start,
+        categories=tuple(np.unique(labels.astype(str)).tolist()),
+        confusions=confusions,
     )
-
-
-def markdown_tables(result: SortingResult, *, seconds_per_item: float) -> str:
-    """One markdown table per protocol, the study's figures beside."""
-    lines = []
-    views_per_item = result.views // result.items
-    for protocol in dict.fromkeys(r.protocol for r in result.rows):
-        lines += [
-            f"### {protocol}",
-            "",
-            f"| combination | single view % | all {views_per_item} views, closest view % "
-            "| summed % | vote % | rescaled % |",
-            "|---|---|---|---|---|---|",
-        ]
-        for r in (r for r in result.rows if r.protocol == protocol):
-            many = [
-                "-" if np.isnan(v) else f"{v:.2f}"
-                for v in (
-                    r.all_views,
-                    r.all_views_summed,
-                    r.all_views_vote,
-                    r.all_views_rescaled,
-                )
-            ]
-            lines.append(f"| {r.combination} | {r.single_view:.2f} | " + " | ".join(many) + " |")
-        lines += [
-            f"| *study (best combination)* | *{STUDY_SINGLE_VIEW:.2f}* | *{STUDY_ALL_VIEWS:.0f}* "
-            "| | | |",
-            "",
-        ]
-    lines += [
-        f"{result.items} items, {result.views} views. Seconds per item: "
-        f"{seconds_per_item:.1f} s capture (simulation + rendering) + "
-        f"{result.feature_seconds / result.items:.2f} s features and 1-NN "
-        f"(study: about {STUDY_SECONDS_PER_ITEM:.0f} s per item).",
-        "",
-    ]
-    return "\n".join(lines)
-
-
-def rows_as_dicts(rows: Sequence[SortingRow]) -> list[dict[str, object]]:
-    """JSON-ready rows (NaN as None)."""
-    return [
-        {
-            "protocol": r.protocol,
-            "combination": r.combination,
-            "single_view": r.single_view,
-            "all_views": None if np.isnan(r.all_views) else r.all_views,
-            "all_views_summed": None if np.isnan(r.all_views_summed) else r.all_views_summed,
-            "all_views_vote": None if np.isnan(r.all_views_vote) else r.all_views_vote,
-            "all_views_rescaled": (
-                None if np.isnan(r.all_views_rescaled) else r.all_views_rescaled
-            ),
-        }
-        for r in rows
-    ]
