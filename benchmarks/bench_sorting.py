@@ -7,7 +7,14 @@ transforms looked up at the edge pixels), beside the same Hausdorff distances fr
 silhouettes; the two must agree exactly (both are exact on the pixel grid). The loop is timed
 on a subset of pairs and scaled to N^2.
 
-Run: ``python benchmarks/bench_sorting.py [--quick]``. One thread.
+With ``--per-item DB.npz`` it times one item instead, in CPU seconds of this process: the
+capture of one full-size item (10 grasps, 20 views of 256 px, as ``experiment sorting``) and
+its classification against the stored views ``DB.npz`` (:func:`graphcloth.sorting.classify.
+classify_views`, which also computes the database's own pairs) by Combo D summed and by
+Combo B rescaled.
+
+Run: ``python benchmarks/bench_sorting.py [--quick] [--per-item DB.npz [--category C]]``.
+One thread.
 """
 
 from __future__ import annotations
@@ -39,10 +46,37 @@ def _blobs(n: int, size: int, rng: np.random.Generator) -> list[np.ndarray]:
     return masks
 
 
+def per_item(database_path: str, category: str) -> None:
+    """Capture one item and classify it; CPU seconds of each step."""
+    from graphcloth.sorting.capture import capture_item
+    from graphcloth.sorting.classify import classify_views
+    from graphcloth.sorting.experiment import FULL, SilhouetteSet
+
+    database = SilhouetteSet.load(database_path)
+    start = time.process_time()
+    views = capture_item(category, 12345, FULL, rng=np.random.default_rng(7))
+    capture_s = time.process_time() - start
+    masks = [m for v in views for m in (v.front_mask, v.side_mask)]
+    greys = [g for v in views for g in (v.front_grey, v.side_grey)]
+    print(f"capture of one {category}: {len(masks)} views, {capture_s:.1f} s CPU")
+    for combination, rule in (("Combo D", "summed"), ("Combo B", "rescaled")):
+        start = time.process_time()
+        found = classify_views(masks, greys, database, combination=combination, rule=rule)
+        print(
+            f"classify against {len(database.masks)} views, {combination} {rule}: "
+            f"{time.process_time() - start:.1f} s CPU -> {found.predicted}"
+        )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--per-item", default=None, help="stored views (.npz) to classify against")
+    parser.add_argument("--category", default="long-sleeve-top", help="with --per-item")
     args = parser.parse_args()
+    if args.per_item is not None:
+        per_item(args.per_item, args.category)
+        return
     n, size, loop_pairs = (60, 64, 300) if args.quick else (300, 128, 1000)
     rng = np.random.default_rng(0)
     masks = _blobs(n, size, rng)
