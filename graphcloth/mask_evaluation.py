@@ -1,0 +1,91 @@
+"""Mask robustness: IoU of :func:`graphcloth.photo_mask.estimate_garment_mask` with the rendered
+ground truth under each photographic corruption of :mod:`graphcloth.garments.photo`.
+
+The figures of the README's mask row come from :func:`evaluate_masks` on held-out seeds
+5000-5099 (``python benchmarks/bench_masks.py``); the mask's constants were tuned on seeds
+0-39 only (``--seeds 0 40``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from graphcloth.garments import CATEGORIES, sample_garment
+from graphcloth.garments.photo import CORRUPTIONS, corrupt_photo
+from graphcloth.masks import MaskError
+from graphcloth.photo_mask import estimate_garment_mask
+from robots.checks import ArgumentValueError
+
+__all__ = ["MaskScores", "evaluate_masks"]
+
+
+@dataclass(frozen=True)
+class MaskScores:
+    """Per-image results of one corruption (or of all together).
+
+    Attributes
+    ----------
+    kind : str
+        A name of :data:`graphcloth.garments.photo.CORRUPTIONS`, or ``"all"``.
+    seeds : (N,) int
+        The garment seeds (the corruption is drawn from ``1000 + seed``).
+    ious : (N,) float
+        IoU of each estimated mask with the true mask; 0 where the mask was refused.
+    doubtful : (N,) bool
+        Whether each estimate listed a doubt (a refusal counts as doubtful).
+    """
+
+    kind: str
+    seeds: np.ndarray
+    ious: np.ndarray
+    doubtful: np.ndarray
+
+    def share_at_least(self, level: float) -> float:
+        """Share of images whose IoU is at least ``level``."""
+        return float(np.mean(self.ious >= level))
+
+
+def evaluate_masks(
+    seeds: range, *, kinds: tuple[str, ...] = (*CORRUPTIONS, "all"), image_size: int = 160
+) -> list[MaskScores]:
+    """IoU of the photograph mask on garments ``seeds`` (category ``seed % 11``) under each
+    corruption in ``kinds`` (``"all"``: every corruption at once), at ``image_size`` pixels
+    square.
+
+    Raises
+    ------
+    robots.checks.ArgumentValueError
+        An unknown corruption name or an empty seed range.
+    """
+    unknown = set(kinds) - {*CORRUPTIONS, "all"}
+    if unknown:
+        raise ArgumentValueError(f"unknown corruptions {sorted(unknown)}")
+    if len(seeds) == 0:
+        raise ArgumentValueError(f"seeds must not be empty, got {seeds!r}")
+    garments = [
+        sample_garment(
+            CATEGORIES[seed % len(CATEGORIES)], rng=seed, image_size=(image_size, image_size)
+        )
+        for seed in seeds
+    ]
+    results = []
+    for kind in kinds:
+        applied = CORRUPTIONS if kind == "all" else (kind,)
+        ious, doubtful = [], []
+        for seed, garment in zip(seeds, garments, strict=True):
+            image = corrupt_photo(garment.image, garment.mask, rng=1000 + seed, kinds=applied)
+            try:
+                estimate = estimate_garment_mask(image)
+            except MaskError:
+                ious.append(0.0)
+                doubtful.append(True)
+                continue
+            union = (estimate.mask | garment.mask).sum()
+            ious.append(float((estimate.mask & garment.mask).sum() / union))
+            doubtful.append(estimate.doubtful)
+        results.append(
+            MaskScores(kind, np.array(list(seeds)), np.array(ious), np.array(doubtful, bool))
+        )
+    return results
