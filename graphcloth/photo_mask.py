@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from graphcloth.mask_boundary import replace_boundary
 from graphcloth.masks import MaskError, fill_holes, validate_image
 from robots.checks import ArgumentTypeError, check_integer, check_number
 
@@ -169,17 +170,23 @@ def estimate_garment_mask(
     doubts.extend(_shape_doubts(region))
     if refined and scale < 1.0:
         full = cv2.resize(region.astype(np.float32), (w, h), interpolation=cv2.INTER_LINEAR)
-        return MaskEstimate(_one_garment(full > 0.5), confidence, tuple(doubts))
-    if scale == 1.0:
-        return MaskEstimate(_one_garment(region), confidence, tuple(doubts))
-    # Full resolution: the boundary from the upsampled distance map, near the region found.
-    full_distance = cv2.resize(sharp, (w, h), interpolation=cv2.INTER_LINEAR)
-    full_region = cv2.resize(region.view(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST)
-    band = np.ones((2 * max(int(round(1.5 / scale)), 1) + 1,) * 2, np.uint8)
-    near = cv2.dilate(full_region, band) > 0
-    inside = cv2.erode(full_region, band) > 0
-    mask = _one_garment(((full_distance > edge_level) & near) | inside)
-    return MaskEstimate(mask, confidence, tuple(doubts))
+        mask = full > 0.5
+    elif scale == 1.0:
+        mask = region
+    else:
+        # Full resolution: the boundary from the upsampled distance map, near the region found.
+        full_distance = cv2.resize(sharp, (w, h), interpolation=cv2.INTER_LINEAR)
+        full_region = cv2.resize(region.view(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST)
+        band = np.ones((2 * max(int(round(1.5 / scale)), 1) + 1,) * 2, np.uint8)
+        near = cv2.dilate(full_region, band) > 0
+        inside = cv2.erode(full_region, band) > 0
+        mask = ((full_distance > edge_level) & near) | inside
+    if not jpeg:
+        # Each rim and halo pixel by its own mix of garment and table colour: the distance
+        # thresholds took dark garments' rims for shadow and bright ones' halos for garment.
+        # Strong JPEG smears colour across the boundary's blocks: its boundary stays.
+        mask = replace_boundary(image, mask)
+    return MaskEstimate(_one_garment(mask), confidence, tuple(doubts))
 
 
 def _one_garment(mask: np.ndarray) -> np.ndarray:

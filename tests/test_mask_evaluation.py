@@ -63,3 +63,52 @@ def test_blockiness_in_integers_matches_the_float_reference():
     jpeg = corrupt_photo(garment.image, garment.mask, rng=2, kinds=("jpeg",))
     for image in (garment.image, jpeg):
         assert _blockiness(image) == pytest.approx(_blockiness_in_float(image), rel=1e-6)
+
+
+def _blended(garment_colour, table_colour, shadow: float = 0.0):
+    """A 60 x 60 image: a square garment (rows and columns 20-39) on a table, its edge mixed
+    as a lens would (Gaussian, sigma 0.6), the table darkened by ``shadow`` right of it."""
+    import cv2
+
+    mask = np.zeros((60, 60), bool)
+    mask[20:40, 20:40] = True
+    table = np.broadcast_to(np.float32(table_colour), (60, 60, 3)).copy()
+    table[18:42, 40:46] *= 1.0 - shadow  # a sharp cast shadow touching the right edge
+    alpha = cv2.GaussianBlur(mask.astype(np.float32), (3, 3), 0.6)[..., None]
+    image = table + alpha * (np.float32(garment_colour) - table)
+    return np.clip(image, 0, 255).astype(np.uint8), mask
+
+
+def test_the_rim_of_a_dark_garment_and_the_halo_of_a_bright_one_are_re_placed():
+    from graphcloth.mask_boundary import replace_boundary
+
+    cross = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], np.uint8)
+    import cv2
+
+    # A dark garment, its rim lost (the mask one pixel too small): the rim comes back.
+    image, mask = _blended((25, 20, 30), (190, 225, 205))
+    eroded = cv2.erode(mask.view(np.uint8), cross).astype(bool)
+    restored = replace_boundary(image, eroded)
+    # Every pixel next to (4-connected) the mask given is re-decided: all of the rim but the
+    # square's four corners, which touch the eroded square only diagonally.
+    wrong = np.argwhere(restored != mask)
+    assert {tuple(p) for p in wrong} <= {(20, 20), (20, 39), (39, 20), (39, 39)}
+    assert restored.sum() > eroded.sum() + 60
+    # A bright garment with a one-pixel halo of table taken: the halo goes.
+    image, mask = _blended((250, 245, 240), (120, 90, 80))
+    dilated = cv2.dilate(mask.view(np.uint8), cross).astype(bool)
+    np.testing.assert_array_equal(replace_boundary(image, dilated), mask)
+
+
+def test_a_cast_shadow_next_to_a_dark_garment_stays_table():
+    import cv2
+
+    from graphcloth.mask_boundary import replace_boundary
+
+    # Table darkened to 45 % beside the garment: darker table, not garment, though darker
+    # than the half-way colour between table and garment.
+    image, mask = _blended((60, 30, 30), (180, 200, 230), shadow=0.55)
+    dilated = cv2.dilate(mask.view(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+    found = replace_boundary(image, dilated)
+    assert not found[:, 40:].any()
+    np.testing.assert_array_equal(found, mask)
