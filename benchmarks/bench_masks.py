@@ -4,7 +4,8 @@ For garments of every category at 160x160 this prints, for each corruption of
 :mod:`graphcloth.garments.photo` and for all of them together, the IoU of
 :func:`graphcloth.photo_mask.estimate_garment_mask` with the true mask (min, p5, mean, share
 >= 0.9 and >= 0.97, share doubtful) and the seeds of the worst images. Held-out seeds
-5000-5099 by default; the mask was tuned on seeds 0-39 (``--seeds 0 40``).
+5000-5099 by default; the mask was tuned on seeds 0-39 and 200-299
+(``--seeds 0 40``, ``--seeds 200 300``).
 
 Run: ``python benchmarks/bench_masks.py [--seeds FIRST STOP]``.
 """

@@ -3,7 +3,7 @@ ground truth under each photographic corruption of :mod:`graphcloth.garments.pho
 
 The figures of the README's mask row come from :func:`evaluate_masks` on held-out seeds
 5000-5099 (``python benchmarks/bench_masks.py``); the mask's constants were tuned on seeds
-0-39 only (``--seeds 0 40``).
+0-39 and 200-299 only (``--seeds 0 40``, ``--seeds 200 300``).
 """
 
 from __future__ import annotations

@@ -71,7 +71,10 @@ def estimate_garment_mask(
     spreads are garment; a morphological opening and closing clean them, the largest region is
     kept and its holes are filled. The statistics and clean-up run on an image of at most
     ``work_size`` pixels a side; the boundary is then placed at full resolution on the
-    bilinearly upsampled distance map.
+    bilinearly upsampled distance map, and each pixel of its rim and halo is re-decided by its
+    own mix of the garment's and the table's colours next to it
+    (:func:`graphcloth.mask_boundary.replace_boundary`; not under strong JPEG, whose blocks
+    smear colour across the boundary).
 
     Parameters
     ----------
