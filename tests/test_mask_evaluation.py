@@ -112,3 +112,13 @@ def test_a_cast_shadow_next_to_a_dark_garment_stays_table():
     found = replace_boundary(image, dilated)
     assert not found[:, 40:].any()
     np.testing.assert_array_equal(found, mask)
+
+
+def test_dark_garments_keep_their_rim_in_a_photograph():
+    # Tuning seeds whose near-black garments lost a one-pixel ring all round to "shadow"
+    # (IoU 0.93-0.95 before the rim was re-placed pixel by pixel).
+    for category, seed in (("short-sleeve-top", 242), ("vest", 333), ("short-sleeve-dress", 370)):
+        garment = sample_garment(category, rng=seed)
+        mask = estimate_garment_mask(garment.image).mask
+        iou = np.logical_and(mask, garment.mask).sum() / np.logical_or(mask, garment.mask).sum()
+        assert iou > 0.98, (category, seed, iou)
