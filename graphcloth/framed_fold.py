@@ -42,6 +42,9 @@ _AXIS_SEARCH_DEG = 4.0
 _AXIS_SIZE = 48.0
 # Legged garments: only leaves below this share of the height (their legs) are mirrored.
 _LEGS_BELOW = 0.5
+# A leg's opening lies in this lowest share of the garment's height (the legs plan's own
+# window is the lowest quarter of the skeleton's, which spans less than the mask).
+_LEG_OPENING = 0.15
 # Douglas-Peucker tolerance, share of the perimeter, of a towel's hull polygon.
 _HULL_TOLERANCE = 0.02
 
@@ -193,6 +196,42 @@ def with_mirrored_leaves(
     return graph, added
 
 
+def _with_leg_ends(skeleton: nx.Graph, mask: np.ndarray, up: tuple[float, float]) -> nx.Graph:
+    """A legged garment's skeleton with a leaf at each leg's opening.
+
+    Where the legs lie close together (one swung in towards the other), the skeleton can
+    miss a leg: the slit between them is too thin to keep its branch, and its mirror image
+    falls on the other leg, so :func:`with_mirrored_leaves` adds nothing. When every leaf
+    in the skeleton's lowest quarter lies on one side of the mask's centroid, a leaf is
+    added at the other side's outer cuff corner: the garment pixel of the lowest
+    ``_LEG_OPENING`` of the garment's height farthest out and down on that side.
+    """
+    rotation = _rotation(up)
+    boundary, centre, _ = _boundary(mask)
+    local = (boundary - centre) @ rotation.T
+    nodes = {
+        n: (np.asarray(pos, np.float64) - centre) @ rotation.T
+        for n, pos in skeleton.nodes(data="pos")
+    }
+    heights = [float(xy[1]) for xy in nodes.values()]
+    low = max(heights) - 0.25 * (max(heights) - min(heights))
+    sides = {
+        float(np.sign(nodes[n][0]))
+        for n, kind in skeleton.nodes(data="kind")
+        if kind == "leaf" and nodes[n][1] >= low
+    }
+    if len(sides) != 1:
+        return skeleton  # both legs have a leaf (or neither: the plan says so)
+    side = -sides.pop()
+    opening = local[:, 1] >= local[:, 1].max() - _LEG_OPENING * float(np.ptp(local[:, 1]))
+    if not (side * local[opening, 0] > 0).any():
+        return skeleton
+    reach = np.where(opening, side * local[:, 0] + local[:, 1], -np.inf)
+    graph = skeleton.copy()
+    _add_leaf(graph, boundary[int(np.argmax(reach))])
+    return graph
+
+
 def _towel_corner(
     pixels: np.ndarray, outline: np.ndarray, box: np.ndarray, k: int, size: float
 ) -> tuple[np.ndarray, bool]:
@@ -331,6 +370,6 @@ def plan_in_frame(
     if category == TOWEL:
         return FoldInFrame(skeleton, plan, doubts)
     if category in ("trousers", "shorts"):
-        skeleton = with_leg_corners(skeleton, mask, up=up)
+        skeleton = with_leg_corners(_with_leg_ends(skeleton, mask, up), mask, up=up)
         return FoldInFrame(skeleton, legs_fold_plan(skeleton, category=category, up=up), doubts)
     return FoldInFrame(skeleton, fold_plan(skeleton, category=category, up=up), doubts)

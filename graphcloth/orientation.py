@@ -46,6 +46,26 @@ _VIEW_SCALE = 0.45
 _GRID_STEP_DEG = 10.0
 # How much less upright (probability) a symmetry axis's view may look and still be chosen.
 _AXIS_PREFERENCE = 0.1
+# Categories whose top edge is straight (a waist, a towel's side), and those with a neckline.
+_STRAIGHT_TOPPED = ("skirt", "towel")
+_NECKED = (
+    "short-sleeve-top",
+    "long-sleeve-top",
+    "long-sleeve-outwear",
+    "vest",
+    "short-sleeve-dress",
+    "vest-dress",
+)
+# A neckline at least this deep (share of the square root of the area) is no waist or towel
+# side: cap-sleeved tops (sleeves that barely leave the body) are 0.032-0.134 deep, skirts
+# and towels at most 0.019 and 0.040 (tuning seeds 200000-200059, every state).
+_NECK_DEPTH = 0.03
+# ... and the classifier must give the necked categories together at least this probability:
+# the cap-sleeved tops it took for skirts or towels had 0.019-0.30, the skirts and towels
+# with a dip as deep (drape, ragged outline) at most 0.001 (same seeds).
+_NECKED_PROBABILITY = 0.01
+# The neckline is looked for within this share of the garment's width about its centre.
+_NECK_BAND = 0.12
 
 
 @dataclass(frozen=True)
@@ -208,6 +228,48 @@ def _symmetry_axes(prepared: _Prepared, *, n_axes: int, step_deg: float) -> np.n
     return np.array([*chosen, principal])
 
 
+def neck_depth(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
+    """How deep the top edge dips at the garment's centre line, in the frame of ``up``.
+
+    The outline's top profile (its highest point at each position across) is read in the
+    middle ``_NECK_BAND`` of the width either side of the centroid and beside it: the depth
+    is the middle's median height below the lower of the two shoulders' highest points. A
+    neckline makes it positive; a straight waist or towel side about 0, a collar or hood
+    rising above the shoulders negative.
+
+    Parameters
+    ----------
+    mask : (H, W) bool
+    up : (float, float)
+        Image coordinates, from the garment's bottom to its top.
+
+    Returns
+    -------
+    float
+        Depth as a share of the square root of the garment's area.
+    """
+    mask = validate_mask(mask)
+    contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    points = np.concatenate([c[:, 0] for c in contours]).astype(np.float64)
+    ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
+    # The fold planner's garment frame: up to -y.
+    frame = points @ np.array([[-uy, ux], [-ux, -uy]]).T
+    ys, xs = np.nonzero(mask)
+    across_centre = float(np.mean(np.column_stack([xs, ys]) @ np.array([-uy, ux])))
+    across = frame[:, 0] - across_centre
+    columns = np.rint(across).astype(np.int64)
+    order = np.argsort(columns, kind="stable")
+    positions, first = np.unique(columns[order], return_index=True)
+    top = np.minimum.reduceat(frame[order, 1], first)
+    band = _NECK_BAND * float(np.ptp(across))
+    middle = top[np.abs(positions) < band]
+    left, right = top[positions <= -band], top[positions >= band]
+    if not len(middle) or not len(left) or not len(right):
+        return 0.0
+    shoulder = max(float(left.min()), float(right.min()))
+    return (float(np.median(middle)) - shoulder) / float(np.sqrt(mask.sum()))
+
+
 def estimate_frame(
     mask: np.ndarray,
     *,
@@ -263,6 +325,13 @@ def estimate_frame(
         per_category = category_model.probabilities(views[best : best + 1])[0]
         categories = category_model.categories
     category = categories[int(np.argmax(per_category))]
+    if category in _STRAIGHT_TOPPED and category_model is None:
+        # Sleeves that barely leave the body make a top look like a skirt or a towel at 32
+        # pixels; its neckline, a few pixels deep, tells it from them.
+        angle, per_category = _necked_instead(
+            mask, prepared, classifier, angle, category, per_category
+        )
+        category = categories[int(np.argmax(per_category))]
     confidence = float(per_category.max())
     orientation = Orientation(
         up=tuple(float(v) for v in up_vector(angle)),
@@ -279,3 +348,30 @@ def estimate_frame(
         classifier="mask-mlp" if category_model is None else "simclr-binary",
     )
     return GarmentFrame(orientation, estimate)
+
+
+def _necked_instead(
+    mask: np.ndarray,
+    prepared: _Prepared,
+    classifier: MaskClassifier,
+    angle: float,
+    category: str,
+    per_category: np.ndarray,
+) -> tuple[float, np.ndarray]:
+    """For a garment taken for a skirt or towel at ``angle`` (``per_category``: the
+    probabilities of its view there): where the necked categories have together at least
+    ``_NECKED_PROBABILITY`` and either end of the up axis has a neckline (:func:`neck_depth`
+    at least ``_NECK_DEPTH``), the up angle towards it and the category probabilities of its
+    view limited to the necked categories (renormalised); else ``angle`` and
+    ``per_category``, unchanged."""
+    necked = np.array([c in _NECKED for c in classifier.categories])
+    if float(per_category[necked].sum()) < _NECKED_PROBABILITY:
+        return angle, per_category
+    turns = (0.0, 180.0)
+    depths = [neck_depth(mask, up_vector(angle + turn)) for turn in turns]
+    if max(depths) < _NECK_DEPTH:
+        return angle, per_category
+    angle = (angle + turns[int(np.argmax(depths))]) % 360.0
+    upright = classifier.probabilities(_view(prepared, up_vector(angle))[None])[0, :, 0]
+    upright = np.where(necked, upright, 0.0)
+    return angle, upright / max(float(upright.sum()), 1e-12)

@@ -141,6 +141,20 @@ def test_leg_corners_are_added_where_pruning_left_one_leaf():
     assert grown >= 3
 
 
+def test_a_leg_the_skeleton_missed_gets_its_end_back():
+    # Tuning seeds 200053 and 200059: one leg swung in against the other leaves a slit too
+    # thin for the skeleton to keep that leg's branch.
+    for seed in (200_053, 200_059):
+        lying = sample_lying_garment("trousers", rng=seed, state="leg_swing")
+        garment = lying.garment
+        up = tuple(lying.up)
+        planned = plan_in_frame(garment.mask, "trousers", up)
+        assert _plan_right(planned.plan, garment.keypoints, "trousers", garment.mask.sum())
+        skeleton = skeleton_graph(garment.mask, inner_spacing=0.25 * np.sqrt(garment.mask.sum()))
+        with pytest.raises(PlanError, match="a leaf at each leg's opening"):
+            legs_fold_plan(with_leg_corners(skeleton, garment.mask, up=up), "trousers", up=up)
+
+
 def test_plans_refuse_graphs_they_cannot_fold():
     lying = sample_lying_garment("towel", rng=1)
     skeleton = skeleton_graph(lying.garment.mask)

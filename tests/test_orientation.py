@@ -3,12 +3,14 @@
 import numpy as np
 import pytest
 
+from graphcloth import orientation
 from graphcloth.garments.states import sample_lying_garment
 from graphcloth.masks import MaskError
 from graphcloth.orientation import (
     Orientation,
     canonical_view,
     estimate_frame,
+    neck_depth,
     symmetry_axes,
     up_vector,
 )
@@ -90,3 +92,23 @@ def test_the_frame_goes_into_plan_json():
     assert document["category"] == frame.category.category
     assert document["mirrored"] is None and "as worn" in document["left_right"]
     np.testing.assert_allclose(document["up"], frame.orientation.up)
+
+
+def test_a_neckline_is_deep_and_a_waist_or_towel_side_is_not():
+    for seed in range(300_000, 300_006):
+        top = sample_lying_garment("short-sleeve-top", rng=seed, state="short_sleeves")
+        assert neck_depth(top.garment.mask, top.up) >= orientation._NECK_DEPTH, seed
+        for category in ("skirt", "towel"):
+            lying = sample_lying_garment(category, rng=seed)
+            for up in (lying.up, -lying.up):
+                assert neck_depth(lying.garment.mask, up) < orientation._NECK_DEPTH, seed
+
+
+def test_a_cap_sleeved_top_taken_for_a_skirt_is_told_by_its_neckline(monkeypatch):
+    # Tuning seed 200024: sleeves so short that the classifier alone says skirt.
+    lying = sample_lying_garment("short-sleeve-top", rng=200_024, state="short_sleeves")
+    frame = estimate_frame(lying.garment.mask)
+    assert frame.category.category == "short-sleeve-top"
+    assert _error_deg(frame.orientation.up, lying.up) < 10.0
+    monkeypatch.setattr(orientation, "_NECK_DEPTH", np.inf)
+    assert estimate_frame(lying.garment.mask).category.category == "skirt"

@@ -114,3 +114,20 @@ def test_graphs_without_usable_leaves_are_refused():
         fold_plan(line, category="cape")
     with pytest.raises(ValueError, match="up must be a non-zero direction"):
         fold_plan(line, up=(0.0, 0.0))
+
+
+def test_a_long_sleeve_hanging_lowest_is_still_a_sleeve():
+    # 27.148 + 1.0 * (61.008 - 27.148) rounds below 61.008: a sleeve zone of "the whole
+    # height" computed so left the lowest leaf out, and the hem corner beside a long sleeve
+    # hanging down was picked as that sleeve.
+    assert 27.148 + 1.0 * (61.008 - 27.148) < 61.008
+    positions = [(50.0, 40.0), (10.0, 40.0), (45.0, 27.148), (55.0, 30.0)]
+    positions += [(30.0, 60.0), (70.0, 60.0), (95.0, 61.008)]
+    star = nx.star_graph(len(positions) - 1)
+    for n, pos in enumerate(positions):
+        star.nodes[n].update(pos=pos, kind="junction" if n == 0 else "leaf")
+    for a, b in star.edges:
+        star.edges[a, b]["length"] = float(np.hypot(*np.subtract(positions[a], positions[b])))
+    star.graph["image_size"] = (100, 70)
+    plan = fold_plan(star, category="long-sleeve-top")
+    assert [step.pick.node for step in plan.steps] == [1, 6, 4]

@@ -129,8 +129,13 @@ def _roles(
         roles[role] = chosen
 
     if category in _SLEEVED:
-        y_limit = min(map(y, leaves)) + _SLEEVE_ZONE.get(category, 1.0) * (
-            max(map(y, leaves)) - min(map(y, leaves))
+        zone = _SLEEVE_ZONE.get(category)
+        # No zone: every leaf (min + 1.0 * (max - min) can round below max and leave out
+        # the lowest leaf, a sleeve hanging down beside the hem).
+        y_limit = (
+            np.inf
+            if zone is None
+            else min(map(y, leaves)) + zone * (max(map(y, leaves)) - min(map(y, leaves)))
         )
         take("sleeve_left", [n for n in remaining if y(n) <= y_limit], x)
         take("sleeve_right", [n for n in remaining if y(n) <= y_limit], lambda n: -x(n))
