@@ -10,7 +10,7 @@ classifier side by side; then mask IoU under each photographic corruption (seeds
 5000, kept out of the masks' tuning on seeds 0-39); then the time of the frame estimate
 beside scikit-image's ``skeletonize`` + skan's graph on the same masks, one BLAS thread.
 
-Run: ``python benchmarks/bench_orientation.py [--quick]``.
+Run: ``python benchmarks/bench_orientation.py [--quick] [--n N] [--plans-only]``.
 """
 
 from __future__ import annotations
@@ -119,13 +119,21 @@ def _timing(n: int) -> None:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="10 garments per row")
+    parser.add_argument("--n", type=int, default=None, help="garments per row (default 100)")
+    parser.add_argument(
+        "--plans-only", action="store_true", help="only the plans table (seeds from 100000)"
+    )
     args = parser.parse_args(argv)
-    n = 10 if args.quick else 100
+    n = args.n if args.n is not None else 10 if args.quick else 100
+    if n < 1:
+        parser.error(f"--n must be at least 1, got {n}")
     # One BLAS thread, as the other benchmarks use one torch thread: the classifier's small
     # matrix products only lose to thread start-up, badly so on a busy machine.
     torch.set_num_threads(1)
     with threadpool_limits(1):
         _table(n)
+        if args.plans_only:
+            return 0
         _categories(n // 2)
         _masks(n)
         _timing(max(n // 5, 5))

@@ -34,6 +34,7 @@ __all__ = [
     "Orientation",
     "canonical_view",
     "estimate_frame",
+    "neck_depth",
     "symmetry_axes",
     "up_vector",
 ]
@@ -290,6 +291,12 @@ def estimate_frame(
         Read the category from this classifier on the SimCLR encoder's features of the
         upright view (:mod:`graphcloth.learn.category_encoder`) instead of from the mask
         classifier; up is the mask classifier's either way.
+
+    A garment the mask classifier takes for a skirt or a towel is looked at once more:
+    sleeves that barely leave the body make a top look like either at 32 pixels, and where
+    one end of its up axis has a neckline (:func:`neck_depth`) and the classifier gives the
+    necked categories a little probability, it is the likeliest of those, up towards the
+    neckline (the encoder classifier's category is left as it says).
 
     Returns
     -------
