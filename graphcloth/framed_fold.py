@@ -351,8 +351,9 @@ def plan_in_frame(
     Leaves are first added where a part lies folded under (:func:`with_mirrored_leaves`;
     towels mirrored across both axes). Towels fold corners onto corners, each corner the leaf
     nearest the towel's bounding-box corner in its frame; legged garments by
-    :func:`planners.task.fold_bottoms.legs_fold_plan` (with their outer cuff corners added,
-    see :func:`planners.task.fold_bottoms.with_leg_corners`); the rest by
+    :func:`planners.task.fold_bottoms.legs_fold_plan` (with a leaf put at a leg the skeleton
+    missed, see :func:`_with_leg_ends`, and their outer cuff corners added, see
+    :func:`planners.task.fold_bottoms.with_leg_corners`); the rest by
     :func:`planners.task.fold_plan`. ``inner_spacing`` is a share of the area's square root.
     """
     skeleton = skeleton_graph(mask, inner_spacing=inner_spacing * float(np.sqrt(mask.sum())))
