@@ -42,3 +42,46 @@ def test_the_tuning_scenes_are_the_last_training_scenes_and_one_is_left_to_train
     assert fit == list(range(26)) and tune == list(range(26, 36))
     assert split_tuning([0, 1], 0.9) == ([0], [1])
     assert split_tuning(scenes, 0.0) == (scenes, [])
+
+
+class _JoiningSegmenter:
+    """Areas that depend on ``config.fragment_join`` as fragment joining would make them.
+
+    No joining: half of item 1; a similarity under 0.95: items 1 and 2 in one area (FDR 0.5);
+    0.95 or more: all of item 1.
+    """
+
+    name = "t"
+
+    def __init__(self) -> None:
+        from graphcloth.segment.settings import SegmenterConfig
+
+        self.config = SegmenterConfig(fragment_join=0.9)
+
+    def segment(self, rgb, depth=None):
+        labels = np.zeros((20, 30), np.int32)
+        join = self.config.fragment_join
+        if join is None:
+            labels[:, :5] = 1
+        elif join < 0.95:
+            labels[:, :20] = 1
+        else:
+            labels[:, :10] = 1
+        return Segmentation(labels, np.array([0.8]), "t")
+
+
+def test_calibrate_chooses_the_joining_of_most_coverage_within_target():
+    from graphcloth.segment.calibrate import calibrate
+    from graphcloth.segment.data import PileScene
+
+    _, instances = _scene()
+    scene = PileScene(
+        rgb=np.zeros((20, 30, 3), np.uint8), depth=np.ones((20, 30), np.float32),
+        instances=instances, categories=("towel", "top", "shorts"), name="t",
+    )  # fmt: skip
+    segmenter, chosen = calibrate(_JoiningSegmenter(), [scene], target_fdr=0.005)
+    assert chosen.fragment_join == 0.95 and segmenter.config.fragment_join == 0.95
+    assert chosen.mfdr == 0.0 and chosen.coverage == pytest.approx(1 / 3)
+    # a lax target lets the merged area in: as much coverage, and the most joining comes first
+    _, lax = calibrate(_JoiningSegmenter(), [scene], target_fdr=0.5)
+    assert lax.fragment_join is not None and lax.fragment_join < 0.95

@@ -21,6 +21,9 @@ from .interface import Segmentation
 from .metrics import score_image, summarise
 from .refine import drop_unsure_areas
 
+#: fragment-joining similarities :func:`calibrate` tries (cosine of mean patch embeddings)
+JOIN_GRID = (0.9, 0.93, 0.95, 0.97, 0.99)
+
 
 @dataclass(frozen=True)
 class Calibration:
@@ -32,6 +35,8 @@ class Calibration:
     mfdr, coverage : float, on the tuning scenes at that threshold
     uncalibrated_mfdr, uncalibrated_coverage : float, on the tuning scenes with every area kept
     scenes : int, tuning scenes
+    fragment_join : float or None, the fragment-joining similarity chosen with it (None: no
+        joining chosen, or a segmenter without it)
     """
 
     min_confidence: float
@@ -40,6 +45,7 @@ class Calibration:
     uncalibrated_mfdr: float
     uncalibrated_coverage: float
     scenes: int
+    fragment_join: float | None = None
 
 
 def choose_min_confidence(
@@ -111,7 +117,9 @@ def calibrate(segmenter, scenes: list[PileScene], *, target_fdr: float):
     """``segmenter`` with its ``min_confidence`` chosen on ``scenes``, and the :class:`Calibration`.
 
     Methods without a configurable confidence (no ``config.min_confidence``) come back as they
-    are, with None.
+    are, with None. A segmenter that joins fragments (``config.fragment_join`` not None) has
+    its joining similarity chosen too, from no joining and :data:`JOIN_GRID`: the pair
+    (similarity, least confidence) of most tuning coverage within ``target_fdr``.
 
     Parameters
     ----------
@@ -124,13 +132,23 @@ def calibrate(segmenter, scenes: list[PileScene], *, target_fdr: float):
         return segmenter, None
     if not scenes:
         raise ArgumentValueError("calibrate needs at least one tuning scene")
-    segmenter.config = replace(config, min_confidence=0.0)
-    try:
-        found = [segmenter.segment(scene.rgb, scene.depth) for scene in scenes]
-    finally:
-        segmenter.config = config
-    calibration = choose_min_confidence(
-        found, [scene.instances for scene in scenes], target_fdr=target_fdr
-    )
-    segmenter.config = replace(config, min_confidence=calibration.min_confidence)
-    return segmenter, calibration
+    joining = getattr(config, "fragment_join", None) is not None
+    joins = [None, *JOIN_GRID] if joining else [None]
+    best = None
+    for join in joins:
+        trial = {"fragment_join": join} if joining else {}
+        segmenter.config = replace(config, min_confidence=0.0, **trial)
+        try:
+            found = [segmenter.segment(scene.rgb, scene.depth) for scene in scenes]
+        finally:
+            segmenter.config = config
+        chosen = choose_min_confidence(
+            found, [scene.instances for scene in scenes], target_fdr=target_fdr
+        )
+        chosen = replace(chosen, fragment_join=join)
+        # most coverage; among equals the first (no joining, then the most joining)
+        if best is None or chosen.coverage > best.coverage:
+            best = chosen
+    joined = {"fragment_join": best.fragment_join} if joining else {}
+    segmenter.config = replace(config, min_confidence=best.min_confidence, **joined)
+    return segmenter, best

@@ -64,7 +64,7 @@ def check_rgb(rgb: np.ndarray) -> np.ndarray:
 
 
 def relabel_areas(
-    areas: np.ndarray, scores: np.ndarray, *, min_area: int, method: str
+    areas: np.ndarray, scores: np.ndarray, *, min_area: int, method: str, split: bool = True
 ) -> Segmentation:
     """Keep the connected areas of at least ``min_area`` pixels, numbered 1..K by size.
 
@@ -78,10 +78,17 @@ def relabel_areas(
     min_area : int
         Smaller parts are set to 0, pixels.
     method : str
+    split : bool, each connected part is an area (True) or each value is one (False: areas
+        whose parts belong together, e.g. joined fragments across an edge zone)
     """
     from skimage.measure import label
 
-    parts = label(areas, background=0, connectivity=2)
+    if split:
+        parts = label(areas, background=0, connectivity=2)
+    else:
+        parts = np.unique(areas, return_inverse=True)[1].reshape(np.shape(areas))
+        if not (np.asarray(areas) == 0).any():
+            parts = parts + 1  # no background: value 0 of the inverse is a real area
     sizes = np.bincount(parts.ravel())
     sizes[0] = 0
     keep = np.flatnonzero(sizes >= min_area)

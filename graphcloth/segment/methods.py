@@ -49,6 +49,7 @@ from .felzenszwalb import FelzenszwalbSegmenter
 from .interface import Segmentation, check_rgb, relabel_areas
 from .losses import weighted_cross_entropy
 from .pseudo_labels import background_clusters, cluster_patches
+from .regions import vote_areas
 from .settings import DEFAULT_CONFIG, SegmenterConfig
 
 # the baseline and the settings lived here first; their users import them from this module
@@ -120,7 +121,9 @@ class NetworkSegmenter(nn.Module):
             crop_roi(rgb, config.roi), config.working_size, interpolation=cv2.INTER_AREA
         )
         self.eval()
-        logits = self(normalise_images(torch.from_numpy(small)[None]))[0]
+        inputs = normalise_images(torch.from_numpy(small)[None])
+        features = self.encoder(inputs)
+        logits = self.decoder(features, inputs)[0]
         softmax = torch.softmax(logits, dim=0)
         probability, classes = softmax.max(dim=0)
         probability, classes = probability.numpy(), classes.numpy()
@@ -149,7 +152,10 @@ class NetworkSegmenter(nn.Module):
         use_depth = roi_depth is not None and config.depth_step_m > 0
         use_depth &= not (voting and config.fragment_join_steps)
         if voting:
-            areas = vote_areas(areas, crop_roi(rgb, config.roi), roi_depth, on_cloth, config)
+            areas = vote_areas(
+                areas, crop_roi(rgb, config.roi), roi_depth, on_cloth, config,
+                features=features[0].numpy(),
+            )  # fmt: skip
         areas = split_areas(
             areas,
             roi_depth if use_depth else None,
@@ -169,7 +175,11 @@ class NetworkSegmenter(nn.Module):
                 areas, regions, purity=config.fill_purity, support=config.fill_support
             )
         min_area = max(int(np.ceil(config.min_area * areas.size)), 1)
-        found = relabel_areas(areas, probability, min_area=min_area, method=self.name)
+        # joined fragments are one area even where an edge zone leaves them unconnected
+        joined = voting and config.fragment_areas and config.fragment_join is not None
+        found = relabel_areas(
+            areas, probability, min_area=min_area, method=self.name, split=not joined
+        )
         found = drop_unsure_areas(found, min_confidence=config.min_confidence)
         labels = np.zeros((height, width), dtype=np.int32)
         labels[y : y + h, x : x + w] = found.labels
@@ -227,51 +237,6 @@ class NetworkSegmenter(nn.Module):
             f"NetworkSegmenter(name={self.name!r}, classes={len(self.area_classes)}, "
             f"cloth_classes={int(self.area_classes.sum())}, threshold={self.config.threshold})"
         )
-
-
-def vote_areas(
-    classes: np.ndarray,
-    rgb: np.ndarray,
-    depth: np.ndarray,
-    on_cloth: np.ndarray,
-    config: SegmenterConfig,
-) -> np.ndarray:
-    """Fragment votes (:mod:`graphcloth.segment.regions`) on a class map, with its settings.
-
-    Parameters
-    ----------
-    classes : (H, W) int, 0 = unclaimed, c + 1 = class c claimed
-    rgb : (H, W, 3) uint8, depth : (H, W) float metres, on_cloth : (H, W) bool
-
-    Returns
-    -------
-    (H, W) int, the voted class map, one-pixel colour edges inside one class closed
-    """
-    from .regions import close_edges, cloth_fragments, vote_fragments
-
-    # without depth steps the fragments are bounded by colour alone (depth_step_m = 0)
-    step = config.depth_step_m if config.depth_step_m > 0 else float(np.ptp(depth)) + 1.0
-    fragments, steps = cloth_fragments(
-        rgb,
-        depth,
-        on_cloth,
-        step_m=step,
-        delta_e=float(config.fragment_delta_e),
-        blur_px=config.fragment_blur_px,
-    )
-    if config.fragment_areas:
-        # one class per fragment: the vote keeps the fragments that are cloth
-        classes = np.where((classes > 0) & (fragments > 0), fragments, 0)
-    voted = vote_fragments(
-        np.where(on_cloth, classes, 0),
-        fragments,
-        purity=config.fragment_purity,
-        support=config.fragment_support,
-        min_px=config.fragment_min_px,
-    )
-    if config.fragment_areas:
-        return voted
-    return close_edges(voted, on_cloth if config.fragment_join_steps else on_cloth & ~steps)
 
 
 def crop_roi(image: np.ndarray, roi: tuple[int, int, int, int] | None) -> np.ndarray:

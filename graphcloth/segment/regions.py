@@ -21,7 +21,9 @@ import numpy as np
 
 from robots.checks import ArgumentValueError, check_integer, check_number
 
+from .joining import fill_near, fragment_feature_sums, fragment_pairs, join_fragments
 from .refine import depth_steps
+from .settings import SegmenterConfig
 
 
 def colour_edges(rgb: np.ndarray, *, delta_e: float, blur_px: int = 1) -> np.ndarray:
@@ -176,3 +178,69 @@ def close_edges(classes: np.ndarray, fillable: np.ndarray) -> np.ndarray:
     low = cv2.erode(np.where(classes > 0, as_float, np.float32(np.inf)), kernel)
     fill = (classes == 0) & fillable & (high > 0) & (high == low)
     return np.where(fill, high.astype(classes.dtype), classes)
+
+
+def vote_areas(
+    classes: np.ndarray,
+    rgb: np.ndarray,
+    depth: np.ndarray,
+    on_cloth: np.ndarray,
+    config: SegmenterConfig,
+    *,
+    features: np.ndarray | None = None,
+) -> np.ndarray:
+    """Fragment votes on a class map (:func:`vote_fragments`), with its settings.
+
+    With ``fragment_areas``, the kept fragments (voted cloth, or with ``cloth_from_depth``
+    every fragment above the table) are areas; with ``fragment_join`` they are joined by
+    ``features`` (:mod:`graphcloth.segment.joining`), and ``fragment_fill_px`` gives the edge
+    pixels next to an area its label.
+
+    Parameters
+    ----------
+    classes : (H, W) int, 0 = unclaimed, c + 1 = class c claimed
+    rgb : (H, W, 3) uint8, depth : (H, W) float metres, on_cloth : (H, W) bool
+    features : (D, h, w) patch features of the view (needed by ``fragment_join``)
+
+    Returns
+    -------
+    (H, W) int, the voted class map, one-pixel colour edges inside one class closed
+    """
+    # without depth steps the fragments are bounded by colour alone (depth_step_m = 0)
+    step = config.depth_step_m if config.depth_step_m > 0 else float(np.ptp(depth)) + 1.0
+    fragments, steps = cloth_fragments(
+        rgb,
+        depth,
+        on_cloth,
+        step_m=step,
+        delta_e=float(config.fragment_delta_e),
+        blur_px=config.fragment_blur_px,
+    )
+    if config.fragment_areas:
+        # one class per fragment: the vote keeps the fragments that are cloth (or, from depth,
+        # every fragment: the decoder's certainty is then only the areas' confidence)
+        cloth = on_cloth if config.cloth_from_depth else classes > 0
+        classes = np.where(cloth & (fragments > 0), fragments, 0)
+    voted = vote_fragments(
+        np.where(on_cloth, classes, 0),
+        fragments,
+        purity=config.fragment_purity,
+        support=config.fragment_support,
+        min_px=config.fragment_min_px,
+    )
+    if config.fragment_areas:
+        if config.fragment_join is not None:
+            if features is None:
+                raise ArgumentValueError("fragment_join needs the view's patch features")
+            pairs, share = fragment_pairs(
+                fragments, depth, step_m=step, reach_px=config.fragment_join_reach_px
+            )
+            kept = np.zeros(int(fragments.max(initial=0)) + 1, dtype=bool)
+            kept[np.unique(voted[voted > 0])] = True
+            group = join_fragments(
+                pairs, share, fragment_feature_sums(fragments, features), kept,
+                min_similarity=config.fragment_join, max_step_share=config.fragment_join_step_share,
+            )  # fmt: skip
+            voted = group[voted]
+        return fill_near(voted, on_cloth & ~steps, reach_px=config.fragment_fill_px)
+    return close_edges(voted, on_cloth if config.fragment_join_steps else on_cloth & ~steps)

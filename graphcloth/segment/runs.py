@@ -19,6 +19,7 @@ from typing import Any
 
 from robots.checks import ArgumentValueError, StateError, check_integer
 
+from .calibrate import JOIN_GRID
 from .data import PileScene
 from .experiment import (
     ExperimentSize,
@@ -35,9 +36,22 @@ METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 #: How every network method's classes become areas in the table, chosen on the tuning scenes
 #: of the quick rendered piles (``dataset piles --scenes 60 --seed 0``: training scenes 26-35,
 #: never the validation scenes): the decoder's classes did not follow the items' looks (a few
-#: classes cover most cloth), so each fragment between colour edges (Delta E 6) and depth steps
-#: that the decoder calls cloth is an area, with no extra margin.
-AREA_SETTINGS = {"fragment_delta_e": 6.0, "fragment_areas": True, "margin_px": 0}
+#: classes cover most cloth), so the cloth (from depth) is cut into fragments between colour
+#: edges (Delta E 6) and depth steps, neighbouring fragments of close patch embeddings with no
+#: depth step between them are joined (the similarity chosen per model on the tuning scenes,
+#: :data:`~graphcloth.segment.calibrate.JOIN_GRID`), the edge pixels next to an area join it,
+#: and the decoder's cloth probability is each area's confidence, thresholded on the tuning
+#: scenes. On the tuning scenes, with the models of the earlier table: 42.5 % coverage at
+#: 0.03 % mFDR without joining, 51.3 % at 0.41 % with it (Delta E 10, a blur or a 2-pixel fill
+#: claimed more but with mFDR the confidence could not bring under 0.5 % at that coverage).
+AREA_SETTINGS = {
+    "fragment_delta_e": 6.0,
+    "fragment_areas": True,
+    "margin_px": 0,
+    "cloth_from_depth": True,
+    "fragment_join": JOIN_GRID[0],
+    "fragment_fill_px": 1,
+}
 
 
 @dataclass(frozen=True)

@@ -62,6 +62,21 @@ class SegmenterConfig:
         With fragment votes: one class's fragments on both sides of a depth step join into
         one area (an item folded over itself stays whole, but two items of one look lying on
         each other merge); False keeps every depth step as a cut
+    cloth_from_depth : bool
+        With ``fragment_areas``: every fragment above the table (depth) is a candidate area,
+        not only those the decoder calls cloth; the decoder's cloth probability is then only
+        the areas' confidence, which the calibrated ``min_confidence`` thresholds (items
+        whose look fell into a background cluster are no longer dropped before that)
+    fragment_join : float in [-1, 1] or None
+        With ``fragment_areas``: neighbouring fragments whose mean patch embeddings have at
+        least this cosine similarity join into one area
+        (:func:`~graphcloth.segment.joining.join_fragments`; None = no joining)
+    fragment_join_step_share : float in [0, 1], most share of a shared boundary at a depth
+        step for a join
+    fragment_join_reach_px : int >= 1, fragments this close are neighbours that may join,
+        pixels (:func:`~graphcloth.segment.joining.fragment_pairs`)
+    fragment_fill_px : int >= 0, with ``fragment_areas``: unclaimed cloth pixels off the
+        depth steps within this distance of an area take its label, pixels
     """
 
     clusters: int = 24
@@ -88,6 +103,11 @@ class SegmenterConfig:
     fragment_min_px: int = 4
     fragment_areas: bool = False
     fragment_join_steps: bool = False
+    cloth_from_depth: bool = False
+    fragment_join: float | None = None
+    fragment_join_step_share: float = 0.05
+    fragment_join_reach_px: int = 4
+    fragment_fill_px: int = 0
 
     def __post_init__(self) -> None:
         if any(s % 16 or not 32 <= s <= 4096 for s in self.working_size):
@@ -125,6 +145,17 @@ class SegmenterConfig:
         check_integer(self.fragment_min_px, "fragment_min_px", minimum=1)
         if not isinstance(self.fragment_areas, bool):
             raise ArgumentTypeError(f"fragment_areas must be a bool, got {self.fragment_areas!r}")
+        if not isinstance(self.cloth_from_depth, bool):
+            raise ArgumentTypeError(
+                f"cloth_from_depth must be a bool, got {self.cloth_from_depth!r}"
+            )
+        if self.fragment_join is not None:
+            check_number(self.fragment_join, "fragment_join", minimum=-1.0, maximum=1.0)
+        check_number(
+            self.fragment_join_step_share, "fragment_join_step_share", minimum=0.0, maximum=1.0
+        )
+        check_integer(self.fragment_fill_px, "fragment_fill_px", minimum=0)
+        check_integer(self.fragment_join_reach_px, "fragment_join_reach_px", minimum=1)
         if not isinstance(self.fragment_join_steps, bool):
             raise ArgumentTypeError(
                 f"fragment_join_steps must be a bool, got {self.fragment_join_steps!r}"

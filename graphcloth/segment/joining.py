@@ -1,0 +1,205 @@
+"""Fragment joining: the fragments of one item made one area again, by the encoder's features.
+
+Colour edges cut a patterned or shaded item into several fragments
+(:func:`~graphcloth.segment.regions.cloth_fragments`), and an area that holds one fragment of
+an item covers only that share of it. The patch encoder sees texture over 16-pixel patches, so
+the fragments of one fabric have close mean patch embeddings where a colour edge inside a
+pattern lies, and farther ones where two fabrics meet. :func:`join_fragments` merges
+neighbouring fragments greedily, the closest pair first (cosine similarity of their mean
+embeddings, recomputed for the merged fragment: average linkage), while the pair is at least
+``min_similarity`` alike and their shared boundary has (almost) no depth step — a step is where
+one item lies on another, so it is never joined across, even for one look. The threshold is
+chosen on tuning scenes with the area confidence (:mod:`graphcloth.segment.calibrate`).
+:func:`fill_near` then gives the colour-edge pixels next to an area (both sides of an edge are
+edge pixels, so the one next to an area belongs to it) that area's label.
+"""
+
+from __future__ import annotations
+
+import heapq
+
+import cv2
+import numpy as np
+from scipy import ndimage
+
+from robots.checks import ArgumentValueError, check_integer, check_number
+
+
+def _offsets(reach_px: int) -> list[tuple[int, int]]:
+    """Offsets (dy >= 0) along rows, columns and diagonals, up to ``reach_px`` pixels away."""
+    diagonal = max(int(reach_px / np.sqrt(2.0)), 1)
+    straight = [(0, d) for d in range(1, reach_px + 1)] + [(d, 0) for d in range(1, reach_px + 1)]
+    return straight + [(d, e * d) for d in range(1, diagonal + 1) for e in (1, -1)]
+
+
+def _shifted(image: np.ndarray, dy: int, dx: int) -> tuple[np.ndarray, np.ndarray]:
+    """(image[p], image[p + (dy, dx)]) over every p where both lie in the image."""
+    h, w = image.shape
+    rows, cols = slice(0, h - dy), slice(max(0, -dx), w - max(0, dx))
+    moved_cols = slice(max(0, dx), w - max(0, -dx))
+    return image[rows, cols], image[dy:, moved_cols]
+
+
+def fragment_pairs(
+    fragments: np.ndarray, depth: np.ndarray, *, step_m: float, reach_px: int = 4
+) -> tuple[np.ndarray, np.ndarray]:
+    """Neighbouring fragments and the share of their boundary at a depth step.
+
+    Parameters
+    ----------
+    fragments : (H, W) int >= 0, 0 = no fragment
+    depth : (H, W) float, metres
+    step_m : float > 0, a depth difference above this across the boundary is a step, metres
+    reach_px : int >= 1, fragments this close (along rows, columns, diagonals) are neighbours,
+        pixels: a colour edge is 2 pixels wide (both sides marked), and the edge zones of a
+        checked or striped fabric wider (4 on the tuning scenes: +3 points of coverage
+        over 3 at the same mFDR)
+
+    Returns
+    -------
+    pairs : (P, 2) int64, fragment labels a < b
+    step_share : (P,) float in [0, 1], share of the pixel pairs across their boundary whose
+        depths differ by more than ``step_m``
+    """
+    fragments, depth = np.asarray(fragments), np.asarray(depth, dtype=np.float64)
+    if fragments.shape != depth.shape or fragments.ndim != 2:
+        raise ArgumentValueError(
+            f"fragments {fragments.shape} and depth {depth.shape} must be equal 2-D shapes"
+        )
+    check_number(step_m, "step_m", minimum=0.0, low_open=True)
+    check_integer(reach_px, "reach_px", minimum=1)
+    base = int(fragments.max(initial=0)) + 1
+    keys, steps = [], []
+    for dy, dx in _offsets(reach_px):
+        a, b = _shifted(fragments, dy, dx)
+        da, db = _shifted(depth, dy, dx)
+        across = (a > 0) & (b > 0) & (a != b)
+        low, high = np.minimum(a[across], b[across]), np.maximum(a[across], b[across])
+        keys.append(low.astype(np.int64) * base + high)
+        steps.append(np.abs(da[across] - db[across]) > step_m)
+    keys, steps = np.concatenate(keys), np.concatenate(steps)
+    unique, inverse = np.unique(keys, return_inverse=True)
+    share = np.bincount(inverse, weights=steps) / np.bincount(inverse)
+    return np.stack([unique // base, unique % base], axis=1), share
+
+
+def fragment_feature_sums(fragments: np.ndarray, features: np.ndarray) -> np.ndarray:
+    """Per-fragment sums of the patch features, brought (bilinearly) to the fragments' pixels.
+
+    Parameters
+    ----------
+    fragments : (H, W) int >= 0
+    features : (D, h, w) float, patch features of the same view
+
+    Returns
+    -------
+    (F + 1, D) float64, row f = the sum over fragment f's pixels (row 0: unfragmented pixels)
+    """
+    fragments, features = np.asarray(fragments), np.asarray(features, dtype=np.float32)
+    if features.ndim != 3 or fragments.ndim != 2:
+        raise ArgumentValueError(
+            f"features must be (D, h, w) and fragments (H, W), got {features.shape}, "
+            f"{fragments.shape}"
+        )
+    height, width = fragments.shape
+    count = int(fragments.max(initial=0)) + 1
+    flat = fragments.ravel()
+    sums = np.empty((count, features.shape[0]))
+    for channel, patch in enumerate(features):
+        dense = cv2.resize(patch, (width, height), interpolation=cv2.INTER_LINEAR)
+        sums[:, channel] = np.bincount(flat, weights=dense.ravel(), minlength=count)
+    return sums
+
+
+def join_fragments(
+    pairs: np.ndarray,
+    step_share: np.ndarray,
+    feature_sums: np.ndarray,
+    candidates: np.ndarray,
+    *,
+    min_similarity: float,
+    max_step_share: float,
+) -> np.ndarray:
+    """Greedy average-linkage joining of neighbouring candidate fragments.
+
+    Parameters
+    ----------
+    pairs, step_share : from :func:`fragment_pairs`
+    feature_sums : (F + 1, D), from :func:`fragment_feature_sums`
+    candidates : (F + 1,) bool, the fragments that may be joined (cloth)
+    min_similarity : float in [-1, 1], least cosine similarity of two groups' mean features
+    max_step_share : float in [0, 1], most share of a boundary at a depth step
+
+    Returns
+    -------
+    (F + 1,) int64, each fragment's group: the smallest fragment label in it
+    """
+    check_number(min_similarity, "min_similarity", minimum=-1.0, maximum=1.0)
+    check_number(max_step_share, "max_step_share", minimum=0.0, maximum=1.0)
+    candidates = np.asarray(candidates, dtype=bool)
+    sums = np.array(feature_sums, dtype=np.float64)
+    if len(candidates) != len(sums) or np.shape(pairs)[0] != len(step_share):
+        raise ArgumentValueError(
+            f"{len(candidates)} candidate flags, {len(sums)} feature rows, "
+            f"{np.shape(pairs)[0]} pairs and {len(step_share)} step shares do not agree"
+        )
+    group = np.arange(len(sums))
+    neighbours: dict[int, set[int]] = {}
+    for (a, b), share in zip(np.asarray(pairs), np.asarray(step_share), strict=True):
+        if candidates[a] and candidates[b] and share <= max_step_share:
+            neighbours.setdefault(int(a), set()).add(int(b))
+            neighbours.setdefault(int(b), set()).add(int(a))
+
+    def similarity(a: int, b: int) -> float:
+        x, y = sums[a], sums[b]
+        return float(x @ y / (np.linalg.norm(x) * np.linalg.norm(y) + 1e-12))
+
+    # a max-heap of (−similarity, a, b, versions); a merge bumps the version of its groups, so
+    # stale entries are skipped when they come up
+    version = np.zeros(len(sums), dtype=np.int64)
+    heap = [(-similarity(a, b), a, b, 0, 0) for a, nb in neighbours.items() for b in nb if a < b]
+    heapq.heapify(heap)
+    while heap:
+        negative, a, b, va, vb = heapq.heappop(heap)
+        if -negative < min_similarity:
+            break
+        if version[a] != va or version[b] != vb or group[a] != a or group[b] != b:
+            continue
+        keep, gone = min(a, b), max(a, b)
+        sums[keep] += sums[gone]
+        group[group == gone] = keep
+        version[keep] += 1
+        merged = (neighbours.pop(gone, set()) | neighbours.get(keep, set())) - {keep, gone}
+        neighbours[keep] = merged
+        for other in merged:
+            neighbours[other].discard(gone)
+            neighbours[other].add(keep)
+            low, high = min(keep, other), max(keep, other)
+            heapq.heappush(heap, (-similarity(low, high), low, high, version[low], version[high]))
+    return group
+
+
+def fill_near(labels: np.ndarray, fillable: np.ndarray, *, reach_px: int) -> np.ndarray:
+    """Unlabelled ``fillable`` pixels within ``reach_px`` of a label take the nearest label.
+
+    Parameters
+    ----------
+    labels : (H, W) int >= 0, 0 = unlabelled
+    fillable : (H, W) bool (e.g. cloth off the depth steps)
+    reach_px : int >= 0, Euclidean distance, pixels (1: the edge pixels next to an area)
+
+    Returns
+    -------
+    (H, W) int
+    """
+    labels, fillable = np.asarray(labels), np.asarray(fillable, dtype=bool)
+    if labels.shape != fillable.shape or labels.ndim != 2:
+        raise ArgumentValueError(
+            f"labels {labels.shape} and fillable {fillable.shape} must be equal 2-D shapes"
+        )
+    check_integer(reach_px, "reach_px", minimum=0)
+    if reach_px == 0 or not (labels > 0).any():
+        return labels
+    distance, (rows, cols) = ndimage.distance_transform_edt(labels == 0, return_indices=True)
+    near = (labels == 0) & fillable & (distance <= reach_px)
+    return np.where(near, labels[rows, cols], labels)

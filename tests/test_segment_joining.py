@@ -1,0 +1,105 @@
+"""Fragment joining by patch features, never across a depth step; edge pixels filled."""
+
+import numpy as np
+import pytest
+
+from graphcloth.segment.interface import relabel_areas
+from graphcloth.segment.joining import (
+    fill_near,
+    fragment_feature_sums,
+    fragment_pairs,
+    join_fragments,
+)
+from graphcloth.segment.metrics import score_image
+from robots.checks import ArgumentValueError
+
+
+def _striped_item_beside_another() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fragments 1, 2 (stripes of item 1, 2-pixel edge between) and 3 (item 2), 32x48 px.
+
+    Returns (fragments, instances, features (2, 2, 3) patch features: item 1's patches point
+    one way, item 2's the other).
+    """
+    fragments = np.zeros((32, 48), np.int32)
+    fragments[:, :14], fragments[:, 16:30], fragments[:, 34:] = 1, 2, 3
+    instances = np.zeros_like(fragments)
+    instances[:, :32], instances[:, 32:] = 1, 2
+    features = np.zeros((2, 2, 3), np.float32)
+    features[0, :, :2] = 1.0  # patches over columns 0-31
+    features[1, :, 2] = 1.0  # patches over columns 32-47
+    return fragments, instances, features
+
+
+def test_fragments_of_one_look_join_and_the_other_item_stays_apart():
+    fragments, instances, features = _striped_item_beside_another()
+    depth = np.full(fragments.shape, 1.0)
+    pairs, share = fragment_pairs(fragments, depth, step_m=0.004)
+    assert {tuple(p) for p in pairs} == {(1, 2)}  # fragment 3 is 4 px away: no neighbour
+    assert share.tolist() == [0.0]
+    sums = fragment_feature_sums(fragments, features)
+    group = join_fragments(
+        pairs, share, sums, np.array([False, True, True, True]),
+        min_similarity=0.9, max_step_share=0.05,
+    )  # fmt: skip
+    assert group[1] == group[2] != group[3]
+    areas = fill_near(group[fragments], fragments > 0, reach_px=1)
+    found = relabel_areas(areas, np.ones(areas.shape), min_area=1, method="t", split=False)
+    scores = score_image(found.labels, instances)
+    # the 2-px edge between the stripes lies off every fragment: not filled (not fillable)
+    assert [s.fdr for s in scores.items] == [0.0, 0.0]
+    assert scores.items[0].coverage == pytest.approx(28 / 32)
+
+
+def test_no_join_across_a_depth_step_or_below_the_similarity():
+    fragments, _, features = _striped_item_beside_another()
+    depth = np.full(fragments.shape, 1.0)
+    depth[:, 16:] = 0.99  # fragment 2 lies 1 cm over fragment 1
+    pairs, share = fragment_pairs(fragments, depth, step_m=0.004)
+    assert share[0] > 0.5
+    sums = fragment_feature_sums(fragments, features)
+    everything = np.ones(4, dtype=bool)
+    kept = join_fragments(pairs, share, sums, everything, min_similarity=0.9, max_step_share=0.05)
+    assert len(set(kept[1:].tolist())) == 3
+    flat = np.full(fragments.shape, 1.0)
+    pairs, share = fragment_pairs(fragments, flat, step_m=0.004)
+    sums[2] = [0.0, 1.0]  # fragment 2 now looks like another fabric
+    apart = join_fragments(pairs, share, sums, everything, min_similarity=0.9, max_step_share=0.05)
+    assert apart[1] != apart[2]
+    # a fragment that is not a candidate is never joined
+    alone = join_fragments(
+        pairs, share, fragment_feature_sums(fragments, features),
+        np.array([False, True, False, True]), min_similarity=0.9, max_step_share=0.05,
+    )  # fmt: skip
+    assert alone[1] != alone[2]
+
+
+def test_average_linkage_stops_a_chain_of_drifting_looks():
+    # 1 ~ 2 and 2 ~ 3 alike, but 1 and 3 not: after 1 + 2 join, 3 is too far from their mean
+    fragments = np.zeros((8, 30), np.int32)
+    fragments[:, :8], fragments[:, 10:18], fragments[:, 20:28] = 1, 2, 3
+    sums = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])  # cosines 0.71, 0.71, 0
+    pairs, share = fragment_pairs(fragments, np.ones(fragments.shape), step_m=0.004)
+    group = join_fragments(
+        pairs, share, sums, np.ones(4, dtype=bool), min_similarity=0.7, max_step_share=0.05
+    )
+    assert len(set(group[1:].tolist())) == 2
+
+
+def test_fill_near_takes_only_fillable_pixels_within_reach():
+    labels = np.zeros((5, 9), np.int32)
+    labels[:, :3] = 4
+    fillable = np.ones(labels.shape, dtype=bool)
+    fillable[0] = False
+    out = fill_near(labels, fillable, reach_px=1)
+    assert (out[1:, 3] == 4).all() and out[0, 3] == 0 and (out[:, 4:] == 0).all()
+    assert (fill_near(labels, fillable, reach_px=0) == labels).all()
+    with pytest.raises(ArgumentValueError, match="must be equal 2-D shapes"):
+        fill_near(labels, fillable[:, :3], reach_px=1)
+
+
+def test_unsplit_areas_keep_separated_parts_together():
+    areas = np.zeros((6, 12), np.int32)
+    areas[:, :3], areas[:, 6:9] = 7, 7
+    split = relabel_areas(areas, np.ones(areas.shape), min_area=1, method="t")
+    whole = relabel_areas(areas, np.ones(areas.shape), min_area=1, method="t", split=False)
+    assert split.n_areas == 2 and whole.n_areas == 1
