@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import heapq
 
-import cv2
 import numpy as np
 from scipy import ndimage
 
@@ -83,8 +82,27 @@ def fragment_pairs(
     return np.stack([unique // base, unique % base], axis=1), share
 
 
+def _linear_weights(size_out: int, size_in: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Bilinear resampling along one axis as OpenCV's INTER_LINEAR does it (pixel centres).
+
+    Returns (first source index, second source index, weight of the second), each
+    (size_out,); the first's weight is one minus the second's.
+    """
+    source = (np.arange(size_out) + 0.5) * (size_in / size_out) - 0.5
+    first = np.floor(source).astype(np.int64)
+    weight = source - first
+    weight[first < 0] = 0.0
+    first = np.clip(first, 0, size_in - 1)
+    weight[first >= size_in - 1] = 0.0
+    return first, np.minimum(first + 1, size_in - 1), weight
+
+
 def fragment_feature_sums(fragments: np.ndarray, features: np.ndarray) -> np.ndarray:
     """Per-fragment sums of the patch features, brought (bilinearly) to the fragments' pixels.
+
+    The bilinear upsampling is linear, so each fragment's sum is its pixels' interpolation
+    weights on the patch grid (four patches per pixel) times the patch features: one weighted
+    count over the pixels and one matrix product, not D upsampled images.
 
     Parameters
     ----------
@@ -95,20 +113,24 @@ def fragment_feature_sums(fragments: np.ndarray, features: np.ndarray) -> np.nda
     -------
     (F + 1, D) float64, row f = the sum over fragment f's pixels (row 0: unfragmented pixels)
     """
-    fragments, features = np.asarray(fragments), np.asarray(features, dtype=np.float32)
+    fragments, features = np.asarray(fragments), np.asarray(features, dtype=np.float64)
     if features.ndim != 3 or fragments.ndim != 2:
         raise ArgumentValueError(
             f"features must be (D, h, w) and fragments (H, W), got {features.shape}, "
             f"{fragments.shape}"
         )
-    height, width = fragments.shape
+    depth, rows, cols = features.shape
     count = int(fragments.max(initial=0)) + 1
-    flat = fragments.ravel()
-    sums = np.empty((count, features.shape[0]))
-    for channel, patch in enumerate(features):
-        dense = cv2.resize(patch, (width, height), interpolation=cv2.INTER_LINEAR)
-        sums[:, channel] = np.bincount(flat, weights=dense.ravel(), minlength=count)
-    return sums
+    top, bottom, down = _linear_weights(fragments.shape[0], rows)
+    left, right, across = _linear_weights(fragments.shape[1], cols)
+    weights = np.zeros(count * rows * cols)
+    base = fragments.astype(np.int64) * (rows * cols)
+    for row, row_weight in ((top, 1.0 - down), (bottom, down)):
+        for col, col_weight in ((left, 1.0 - across), (right, across)):
+            index = base + row[:, None] * cols + col[None, :]
+            share = row_weight[:, None] * col_weight[None, :]
+            weights += np.bincount(index.ravel(), weights=share.ravel(), minlength=weights.size)
+    return weights.reshape(count, rows * cols) @ features.reshape(depth, rows * cols).T
 
 
 def join_fragments(
