@@ -1,8 +1,9 @@
 """Segmentation inference per 640x480 frame: the reference method beside Felzenszwalb (k = 500).
 
 Times ``segment(rgb, depth)`` of the reference segmenter (ViT patch encoder + CNN decoder on
-the 320x320 workspace box, classes brought back to input pixels, fragment votes between colour
-edges and depth steps, depth-step cuts) and of ``FelzenszwalbSegmenter`` on the same frames —
+the 320x320 workspace box, classes brought back to input pixels, fragments between colour
+edges and depth steps, joined by their patch embeddings when the model's settings say so,
+depth-step cuts) and of ``FelzenszwalbSegmenter`` on the same frames —
 rendered piles with ``--data`` (their validation frames), stand-in piles otherwise — with torch
 on ``--threads`` threads, and prints wall and process CPU time (median / p90), the ratios and
 whether the 200 ms goal is met (on CPU time: on a machine shared with other jobs, wall time is

@@ -41,9 +41,10 @@ METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 #: depth step between them are joined (the similarity chosen per model on the tuning scenes,
 #: :data:`~graphcloth.segment.calibrate.JOIN_GRID`), the edge pixels next to an area join it,
 #: and the decoder's cloth probability is each area's confidence, thresholded on the tuning
-#: scenes. On the tuning scenes, with the models of the earlier table: 42.5 % coverage at
-#: 0.03 % mFDR without joining, 51.3 % at 0.41 % with it (Delta E 10, a blur or a 2-pixel fill
-#: claimed more but with mFDR the confidence could not bring under 0.5 % at that coverage).
+#: scenes. On the tuning scenes, with the previous pass's models: 42.5 % coverage at 0.03 %
+#: mFDR without joining, 54.1 % at 0.39 % with it (Delta E 10, a blur or a 2-pixel fill
+#: claimed more, at an mFDR the confidence could not bring under 0.5 % at that coverage); on
+#: the validation scenes it went over the target (README, segmentation).
 AREA_SETTINGS = {
     "fragment_delta_e": 6.0,
     "fragment_areas": True,
