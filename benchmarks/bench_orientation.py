@@ -1,4 +1,4 @@
-"""Fold plans with neither up nor category given; orientation, category and mask figures.
+"""Fold plans with neither up nor category given; orientation and category figures.
 
 On held-out garments (seeds from 100000; the classifier was trained on seed 0's stream) at
 uniformly random rotations, half of them back side up, and in the real states of
@@ -6,9 +6,9 @@ uniformly random rotations, half of them back side up, and in the real states of
 trousers, shorts and towels the share of plans whose every pick lies within 0.2 sqrt(area)
 of its keypoint, the orientation error (median, p90) and the category top-1; then category
 top-1 over every category and state, by the mask classifier and by the SimCLR encoder
-classifier side by side; then mask IoU under each photographic corruption (seeds from
-5000, kept out of the masks' tuning on seeds 0-39); then the time of the frame estimate
-beside scikit-image's ``skeletonize`` + skan's graph on the same masks, one BLAS thread.
+classifier side by side; then the time of the frame estimate beside scikit-image's
+``skeletonize`` + skan's graph on the same masks, one BLAS thread. The photograph mask's IoU
+under each corruption is ``benchmarks/bench_masks.py``'s.
 
 Run: ``python benchmarks/bench_orientation.py [--quick] [--n N] [--plans-only]``.
 """
@@ -26,12 +26,8 @@ from threadpoolctl import threadpool_limits
 
 from graphcloth.category import load_classifier
 from graphcloth.frame_evaluation import evaluate_categories, evaluate_frames
-from graphcloth.garments import CATEGORIES, sample_garment
-from graphcloth.garments.photo import CORRUPTIONS, corrupt_photo
 from graphcloth.garments.states import LYING_CATEGORIES, STATES, sample_lying_garment
-from graphcloth.masks import MaskError
 from graphcloth.orientation import estimate_frame
-from graphcloth.photo_mask import estimate_garment_mask
 
 
 def _table(n: int) -> None:
@@ -67,34 +63,6 @@ def _categories(n: int) -> None:
     for name in ("mask_top1", "encoder_top1"):
         values = [getattr(row, name) for row in rows]
         print(f"  {name:14s} mean {np.mean(values):6.1%}   worst row {min(values):6.1%}")
-
-
-def _masks(n: int) -> None:
-    print(f"\nmask IoU under photographic corruptions ({n} held-out images each, 160x160)")
-    print(
-        f"{'corruption':14s} {'min':>6s} {'p5':>6s} {'mean':>6s} {'>=0.9':>6s} {'>=0.97':>6s}"
-        f" {'doubtful':>8s}"
-    )
-    for kind in (*CORRUPTIONS, "all"):
-        kinds = CORRUPTIONS if kind == "all" else (kind,)
-        ious, doubtful = [], []
-        for seed in range(5000, 5000 + n):
-            garment = sample_garment(CATEGORIES[seed % len(CATEGORIES)], rng=seed)
-            image = corrupt_photo(garment.image, garment.mask, rng=1000 + seed, kinds=kinds)
-            try:
-                estimate = estimate_garment_mask(image)
-            except MaskError:
-                ious.append(0.0)
-                doubtful.append(True)
-                continue
-            mask = estimate.mask
-            ious.append(float((mask & garment.mask).sum() / (mask | garment.mask).sum()))
-            doubtful.append(estimate.doubtful)
-        ious = np.array(ious)
-        print(
-            f"{kind:14s} {ious.min():6.3f} {np.percentile(ious, 5):6.3f} {ious.mean():6.3f}"
-            f" {np.mean(ious >= 0.9):6.1%} {np.mean(ious >= 0.97):6.1%} {np.mean(doubtful):8.1%}"
-        )
 
 
 def _timing(n: int) -> None:
@@ -135,7 +103,6 @@ def main(argv: list[str] | None = None) -> int:
         if args.plans_only:
             return 0
         _categories(n // 2)
-        _masks(n)
         _timing(max(n // 5, 5))
     return 0
 
