@@ -7,7 +7,8 @@ For garments of every category at 160x160 this prints, for each corruption of
 5000-5099 by default; the mask was tuned on seeds 0-39 and 200-299
 (``--seeds 0 40``, ``--seeds 200 300``).
 
-Run: ``python benchmarks/bench_masks.py [--seeds FIRST STOP]``.
+Run: ``python benchmarks/bench_masks.py [--quick] [--seeds FIRST STOP]`` (``--quick``: the
+first 20 held-out seeds).
 """
 
 from __future__ import annotations
@@ -24,9 +25,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--seeds", nargs=2, type=int, default=(5000, 5100), metavar=("FIRST", "STOP")
     )
+    parser.add_argument("--quick", action="store_true", help="the first 20 seeds only")
     parser.add_argument("--kinds", nargs="+", default=None, help="corruptions (default: all)")
     args = parser.parse_args(argv)
     seeds = range(*args.seeds)
+    if args.quick:
+        seeds = seeds[:20]
     print(f"mask IoU under photographic corruptions, seeds {seeds.start}-{seeds.stop - 1}, 160x160")
     print(
         f"{'corruption':14s} {'min':>6s} {'p5':>6s} {'mean':>6s} {'>=0.9':>6s} {'>=0.97':>6s}"
