@@ -130,6 +130,8 @@ def bench_transforms(kind: str, graphs: list[Data], size: int, *, quick: bool) -
         f"{'transform':52s} {'batched ms':>10s} {'graphs/s':>9s} {'per-graph ms':>12s} "
         f"{'speed-up':>8s} {'/ Flip p=.5':>11s} {'/ Flip p=1':>10s} {'/ Jitter':>8s}"
     )
+    # speed-up: the graph-by-graph path's time over the batched one's, in this run.
+    structure_speedups, feature_ratios = [], []
     for name, seconds in peer.items():
         print(f"{name:52s} {seconds * 1e3:10.3f} {size / seconds:9.0f}")
     for transform in augmentations(kind):
@@ -141,6 +143,20 @@ def bench_transforms(kind: str, graphs: list[Data], size: int, *, quick: bool) -
             f"{repr(transform)[:52]:52s} {batched * 1e3:10.3f} {size / batched:9.0f} "
             f"{single * 1e3:12.2f} {single / batched:7.1f}x {batched / flip_half:10.1f}x "
             f"{batched / flip_all:9.1f}x {batched / jitter:7.1f}x"
+        )
+        if structure:
+            structure_speedups.append(single / batched)
+        else:
+            feature_ratios.append((batched / flip_half, batched / flip_all))
+    print(
+        f"feature augmentations, worst ratio to PyG RandomFlip (goal <= 5x): "
+        f"{max(r[0] for r in feature_ratios):.1f}x of p=.5, "
+        f"{max(r[1] for r in feature_ratios):.1f}x of p=1"
+    )
+    if structure_speedups:
+        print(
+            f"structure augmentations, smallest speed-up over graph by graph (goal >= 10x): "
+            f"{min(structure_speedups):.1f}x"
         )
 
 

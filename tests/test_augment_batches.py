@@ -19,8 +19,9 @@ from graphcloth.augment import (
     VerticalFlip,
     heat_matrix,
 )
+from graphcloth.augment.base import gather_rows, repeat_rows
 from graphcloth.augment.edges import straight_path
-from graphcloth.augment.random import mix64, uniform
+from graphcloth.augment.random import mix64, node_draws, uniform
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
 from graphcloth.graphs import contour_graph, from_pyg, skeleton_graph, to_pyg
 
@@ -84,6 +85,56 @@ def test_array_hash_equals_plain_integer_hash():
     # Roughly uniform and different between graphs.
     assert abs(float(draws.mean()) - 0.5) < 0.02
     assert not torch.equal(draws[0], draws[1])
+
+
+def reference_node_draws(key: int, graph_id: int, index: int, symmetric: bool) -> list[float]:
+    """Node ``index`` of graph ``graph_id``'s two draws by the module's rule, in plain Python
+    integers: the hash of (graph state + index * G), its low and high 32-bit halves."""
+    mask, golden = (1 << 64) - 1, 0x9E3779B97F4A7C15
+    state = reference_mix64((graph_id * golden + reference_mix64(key)) & mask)
+    hashed = reference_mix64((state + index * golden) & mask)
+    halves = [hashed & 0xFFFFFFFF, hashed >> 32]
+    if symmetric:
+        # Read as signed 32-bit words, their top 25 bits (Python's >> floors, as int32 >> does).
+        return [((v - (1 << 32) if v >= 1 << 31 else v) >> 7) / 2**24 for v in halves]
+    return [(v >> 8) / 2**24 for v in halves]
+
+
+@pytest.mark.parametrize("symmetric", [True, False])
+def test_node_draws_follow_the_rule_in_plain_integers(symmetric):
+    ids, ptr = np.array([5, 0, 12]), np.array([0, 3, 4, 9])
+    draws = node_draws(77, ids, ptr, symmetric=symmetric)
+    assert draws.shape == (9, 2) and draws.dtype == np.float32
+    for graph, (start, end) in enumerate(zip(ptr[:-1], ptr[1:], strict=True)):
+        for index in range(end - start):
+            expected = reference_node_draws(77, int(ids[graph]), index, symmetric)
+            assert draws[start + index].tolist() == expected
+    many = node_draws(3, np.arange(50), np.arange(0, 50 * 200 + 1, 200), symmetric=symmetric)
+    low = -1.0 if symmetric else 0.0
+    assert many.min() >= low and many.max() < 1.0
+    assert abs(float(many.mean()) - (low + 1.0) / 2) < 0.02
+    assert abs(np.corrcoef(many[:, 0], many[:, 1])[0, 1]) < 0.05
+
+
+@pytest.mark.parametrize(
+    "dtype, columns",
+    [
+        (torch.float32, 2),
+        (torch.float32, 4),
+        (torch.int64, 2),
+        (torch.int64, 1),
+        (torch.float64, 2),
+        (torch.bool, 3),
+    ],
+)
+def test_gathered_and_repeated_rows_equal_plain_indexing(dtype, columns):
+    generator = torch.Generator().manual_seed(columns)
+    table = (torch.randn(7, columns, generator=generator) * 100).to(dtype)
+    index = torch.randint(0, 7, (40,), generator=generator)
+    assert torch.equal(gather_rows(table, index), table[index])
+    counts = torch.tensor([0, 3, 1, 0, 5, 2, 4])
+    expected = torch.repeat_interleave(table, counts, dim=0)
+    assert torch.equal(repeat_rows(table, counts, int(counts.sum())), expected)
 
 
 def random_transforms() -> list:

@@ -189,6 +189,10 @@ def test_bad_inputs(contours, skeletons):
         HorizontalFlip()(no_pos)
     with pytest.raises(ValueError, match="empty"):
         VerticalFlip()(Data(pos=torch.zeros(0, 2), num_nodes=0, image_size=torch.tensor([[9, 9]])))
+    integer_positions = contours[0].clone()
+    integer_positions.pos = integer_positions.pos.long()
+    with pytest.raises(TypeError, match="float32 or float64"):
+        HorizontalFlip()(integer_positions)
     with pytest.raises(ValueError, match="graph_kind"):
         unknown = contours[0].clone()
         unknown.graph_kind = "mesh"

@@ -52,11 +52,22 @@ class BatchTransform(BaseTransform):
         """Transform the graphs ``where`` (None: all) of ``data`` (a private shallow copy)."""
 
 
+def attrs(data: Data) -> dict:
+    """The attributes of ``data`` (a ``Data`` or a ``Batch``) as PyG stores them, to read.
+
+    This is the store's own dict: one lookup per key, where ``data.get(key)`` and
+    ``data.key`` go through 6 and 12 interpreter-level calls (PyG's attribute machinery), most
+    of a feature augmentation's cost on a batch. Never write into it: set attributes through
+    ``data[key] = value``, which keeps PyG's caches right.
+    """
+    return data._store._mapping
+
+
 def every_graph(data: Data, where: torch.Tensor | None) -> torch.Tensor:
     """``where`` as a (B,) bool mask (None: all graphs)."""
     if where is not None:
         return where
-    num_graphs = int(data.num_graphs) if isinstance(data, Batch) else 1
+    num_graphs = len(attrs(data)["ptr"]) - 1 if isinstance(data, Batch) else 1
     return torch.ones(num_graphs, dtype=torch.bool, device=device_of(data))
 
 
@@ -71,7 +82,7 @@ def own_slices(data: Data) -> Data:
 def device_of(data: Data) -> torch.device:
     """The device of the graph's tensors (its positions, else its edges)."""
     for key in ("pos", "x", "edge_index"):
-        value = data.get(key)
+        value = attrs(data).get(key)
         if isinstance(value, torch.Tensor):
             return value.device
     return torch.device("cpu")
@@ -112,7 +123,7 @@ def require_nodes(data: Data) -> int:
 def node_graph(data: Data) -> tuple[torch.Tensor, torch.Tensor]:
     """``batch`` (N,): the graph of every node, and ``ptr`` (B + 1,): each graph's first node."""
     if isinstance(data, Batch):
-        return data.batch, data.ptr
+        return attrs(data)["batch"], attrs(data)["ptr"]
     num_nodes = require_nodes(data)
     device = device_of(data)
     return (
@@ -129,11 +140,11 @@ def graph_ids(data: Data) -> np.ndarray:
     ``graph_id`` draws the same alone and in any batch; without one, a lone graph draws as the
     first graph of a batch.
     """
-    ids = data.get("graph_id")
-    num_graphs = int(data.num_graphs) if isinstance(data, Batch) else 1
+    ids = attrs(data).get("graph_id")
+    num_graphs = len(attrs(data)["ptr"]) - 1 if isinstance(data, Batch) else 1
     if ids is None:
         return np.arange(num_graphs, dtype=np.int64)
-    ids = np.asarray(ids.cpu() if isinstance(ids, torch.Tensor) else ids).reshape(-1)
+    ids = (ids.cpu().numpy() if isinstance(ids, torch.Tensor) else np.asarray(ids)).reshape(-1)
     if len(ids) != num_graphs:
         raise ArgumentValueError(
             f"data.graph_id must hold one id per graph ({num_graphs}), got {len(ids)}"
@@ -145,9 +156,9 @@ def graph_ids(data: Data) -> np.ndarray:
 
 def graph_values(data: Data, key: str) -> list:
     """A non-tensor graph-level attribute (a string, say) as a list of B values."""
-    value = data.get(key)
+    value = attrs(data).get(key)
     if isinstance(data, Batch):
-        return list(value) if value is not None else [None] * int(data.num_graphs)
+        return list(value) if value is not None else [None] * (len(attrs(data)["ptr"]) - 1)
     return [value]
 
 
@@ -162,40 +173,100 @@ def set_graph_values(data: Data, key: str, values: list) -> None:
 
 
 def require_positions(data: Data) -> torch.Tensor:
-    """Node positions ``data.pos`` (N, 2) in pixels, checked for shape and count."""
-    pos = data.get("pos")
+    """Node positions ``data.pos`` (N, 2) float32 or float64, in pixels, checked for shape,
+    count and dtype."""
+    stored = attrs(data)
+    pos = stored.get("pos")
     if pos is None:
         raise ArgumentValueError("graph has no node positions (data.pos)")
-    num_nodes = int(data.num_nodes) if isinstance(data, Batch) else require_nodes(data)
+    num_nodes = len(stored["batch"]) if isinstance(data, Batch) else require_nodes(data)
     if pos.dim() != 2 or pos.shape[1] != 2 or pos.shape[0] != num_nodes:
         raise ArgumentValueError(
             f"data.pos must have shape ({num_nodes}, 2), got {tuple(pos.shape)}"
         )
+    if pos.dtype not in (torch.float32, torch.float64):
+        raise ArgumentTypeError(f"data.pos must be float32 or float64, got {pos.dtype}")
     return pos
 
 
-def require_image_sizes(data: Data) -> torch.Tensor:
-    """Image (width, height) of every graph, (B, 2) in pixels, from ``data.image_size``."""
-    size = data.get("image_size")
+def require_image_sizes(data: Data) -> np.ndarray:
+    """Image (width, height) of every graph, (B, 2) int64 on the host, in pixels, from
+    ``data.image_size`` (the per-graph tables a transform builds are made on the host)."""
+    stored = attrs(data)
+    size = stored.get("image_size")
     if size is None:
         raise ArgumentValueError(
             "graph has no data.image_size: it needs the image's width and height"
         )
-    num_graphs = int(data.num_graphs) if isinstance(data, Batch) else 1
+    size = size.cpu().numpy() if isinstance(size, torch.Tensor) else np.asarray(size)
     size = size.reshape(-1, 2)
+    num_graphs = len(stored["ptr"]) - 1 if isinstance(data, Batch) else 1
     if size.shape[0] != num_graphs:
         raise ArgumentValueError(
             f"data.image_size must be ({num_graphs}, 2), got {tuple(size.shape)}"
         )
-    if int(size.min()) <= 0:
+    if size.min() <= 0:
         raise ArgumentValueError(f"image sizes must be positive, got {size.tolist()}")
-    return size
+    return size.astype(np.int64, copy=False)
 
 
-def require_structure_free(data: Data, where: torch.Tensor, transform: str) -> None:
-    """Refuse graphs (among ``where``) whose edges were replaced by a structure augmentation."""
+def host_ptr(data: Data) -> np.ndarray:
+    """``ptr`` (B + 1,) int64 on the host: each graph's first node, then the node count."""
+    if isinstance(data, Batch):
+        return attrs(data)["ptr"].cpu().numpy()
+    return np.array([0, require_nodes(data)], dtype=np.int64)
+
+
+#: Dtypes as wide as a row of 2 or 4 float32s (or 1 or 2 int64s / float64s): see gather_rows.
+_WIDE_DTYPES = {8: torch.int64, 16: torch.complex128}
+
+
+def gather_rows(table: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
+    """Rows ``table[index]`` of a 2-D ``table`` (R, C), as ``table.index_select(0, index)``.
+
+    A row of 8 or 16 bytes is gathered as one element of a 1-D view of that width: the same
+    bytes, in one pass, at the cost of a 1-D gather (a (R, 2) float32 gather along dim 0 runs
+    an element-wise loop some 3x slower on the CPU).
+    """
+    if table.dtype == torch.float32 and table.shape[1] == 2 and table.is_contiguous():
+        return torch.view_as_real(torch.view_as_complex(table).index_select(0, index))
+    wide = _WIDE_DTYPES.get(table.shape[1] * table.element_size())
+    if wide is None or not table.is_contiguous():
+        return table.index_select(0, index)
+    rows = table.view(wide).view(-1).index_select(0, index)
+    return rows.view(table.dtype).view(-1, table.shape[1])
+
+
+def node_rows(table: np.ndarray, data: Data, device: torch.device) -> torch.Tensor:
+    """Every node's entry of a per-graph host ``table`` (B,) or (B, C): (N,) or (N, C), with
+    the table's dtype, on ``device`` (a full operand, as the element-wise kernels vectorise; a
+    broadcast (1, 2) row does not)."""
+    rows = torch.from_numpy(np.ascontiguousarray(table)).to(device)
+    if not isinstance(data, Batch):
+        return rows.expand(require_nodes(data), *rows.shape[1:])
+    batch = attrs(data)["batch"]
+    if rows.dim() == 1:
+        return rows.index_select(0, batch)
+    return gather_rows(rows, batch)
+
+
+def repeat_rows(table: torch.Tensor, counts: torch.Tensor, total: int) -> torch.Tensor:
+    """Row r of a 2-D ``table`` (R, C) repeated ``counts[r]`` times, rows in order: (total, C),
+    ``total`` being ``counts.sum()`` (rows of 8 or 16 bytes as in :func:`gather_rows`)."""
+    wide = _WIDE_DTYPES.get(table.shape[1] * table.element_size())
+    if wide is None or not table.is_contiguous():
+        return torch.repeat_interleave(table, counts, dim=0, output_size=total)
+    rows = torch.repeat_interleave(table.view(wide).view(-1), counts, output_size=total)
+    return rows.view(table.dtype).view(-1, table.shape[1])
+
+
+def require_structure_free(data: Data, where: torch.Tensor | None, transform: str) -> None:
+    """Refuse graphs (among ``where``, None: all) whose edges were replaced by a structure
+    augmentation."""
     structures = graph_values(data, "structure")
-    chosen = where.tolist()
+    if set(structures) <= {None, OWN_EDGES}:
+        return
+    chosen = [True] * len(structures) if where is None else where.tolist()
     for structure, act in zip(structures, chosen, strict=True):
         if act and structure not in (None, OWN_EDGES):
             raise ArgumentValueError(
@@ -264,5 +335,9 @@ def set_node_values(data: Data, values: dict[str, torch.Tensor]) -> None:
 def edge_lengths(pos: torch.Tensor, edge_index: torch.Tensor) -> torch.Tensor:
     """Euclidean length (pixels) of every edge as ``edge_attr``: float32 (E, 1)."""
     source, target = edge_index
-    difference = (pos.index_select(0, source) - pos.index_select(0, target)).to(torch.float32)
-    return torch.hypot(difference[:, 0], difference[:, 1])[:, None]
+    difference = (gather_rows(pos, source) - gather_rows(pos, target)).to(torch.float32)
+    # (d * d) @ ones(2, 1) is d_x^2 + d_y^2 in one contiguous pass (a column-wise hypot walks
+    # every other number, some 5x slower on the CPU); multiplying by 1 is exact, so a graph
+    # gets the same lengths alone and in any batch.
+    squared = difference.mul_(difference)
+    return (squared @ torch.ones(2, 1, device=pos.device)).sqrt_()

@@ -15,6 +15,7 @@ import numpy as np
 import torch
 from torch_geometric.data import Batch, Data
 
+from graphcloth.augment.base import attrs, repeat_rows
 from robots.checks import ArgumentValueError
 
 #: Name of the joined path points (P, 2) and of the points per path (E_u,).
@@ -24,7 +25,7 @@ PATH_SIZES = "path_sizes"
 
 def has_paths(data: Data) -> bool:
     """Whether ``data`` carries edge paths."""
-    return data.get(PATH_POINTS) is not None
+    return attrs(data).get(PATH_POINTS) is not None
 
 
 def straight_paths(starts: torch.Tensor, ends: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -128,7 +129,7 @@ def per_point(data: Data, table: torch.Tensor) -> torch.Tensor:
     if not isinstance(data, Batch):
         return table.expand(len(points), *table.shape[1:])
     counts = data._slice_dict[PATH_POINTS].diff().to(table.device)
-    return torch.repeat_interleave(table, counts, dim=0, output_size=len(points))
+    return repeat_rows(table, counts, len(points))
 
 
 def path_counts(data: Data) -> torch.Tensor:

@@ -8,8 +8,9 @@ from torch_geometric.data import Data
 
 from graphcloth.augment.base import (
     BatchTransform,
+    attrs,
     graph_ids,
-    node_graph,
+    node_rows,
     require_image_sizes,
     require_positions,
     set_node_values,
@@ -40,56 +41,62 @@ def flip_vertical(positions: np.ndarray, height: int) -> np.ndarray:
     return flipped
 
 
-def _mirrored_uniformly(
-    data: Data, pos: torch.Tensor, axis: int, size: np.ndarray
+def _mirrored(
+    data: Data, pos: torch.Tensor, axis: int, flip: np.ndarray | None, sizes: np.ndarray
 ) -> dict[str, torch.Tensor]:
-    """New ``pos`` (and ``x``) of graphs that all flip in images of one (width, height)."""
-    new_pos = pos.clone()
-    column = new_pos.select(1, axis).neg_().add_(int(size[axis]) - 1)
-    values = {"pos": new_pos}
-    if data.get("x") is not None:
+    """New ``pos`` (and ``x``) of ``data``: axis ``axis`` of the graphs that flip (``flip``
+    (B,), None: all) mirrored in their own images (``sizes`` (B, 2), pixels).
+
+    Positions are read as complex numbers z = x + iy (a view, no copy), so that the mirror is
+    a few contiguous element-wise operations instead of operations on every other number:
+    ``W - 1 - conj(z)`` mirrors x and ``conj(z) + i (H - 1)`` mirrors y (each new coordinate
+    has the one rounding of ``W - 1 - x``; the other is copied exactly).
+    """
+    z = torch.view_as_complex(pos.contiguous())
+    last = sizes[:, axis] - 1
+    mirrored = torch.conj_physical(z)
+    if (last == last[0]).all():
+        # One image size: the mirror is one number.
+        shift = float(last[0]) if axis == 0 else complex(0.0, float(last[0]))
+    else:
+        dtype = np.complex64 if z.dtype == torch.complex64 else np.complex128
+        shift = node_rows((last * (1 if axis == 0 else 1j)).astype(dtype), data, z.device)
+    if axis == 0:
+        mirrored.neg_()
+    mirrored.add_(shift)
+    if flip is not None:
+        mirrored = torch.where(node_rows(flip, data, z.device), mirrored, z)
+    values = {"pos": torch.view_as_real(mirrored)}
+    if attrs(data).get("x") is not None:
         # x is pos / image size, as graphs are built (the same float32 numbers).
-        values["x"] = data.x.clone()
-        values["x"].select(1, axis).copy_(column / int(size[axis]))
+        sizes = node_rows(sizes.astype(np.float32), data, pos.device)
+        values["x"] = normalised_positions(values["pos"], sizes)
     return values
 
 
-def _mirrored_by_graph(
-    data: Data, pos: torch.Tensor, axis: int, flip: np.ndarray, sizes: np.ndarray
-) -> dict[str, torch.Tensor]:
-    """New ``pos`` (and ``x``) of graphs flipped where ``flip`` (B,), each in its own image
-    (``sizes`` (B, 2))."""
-    # Per graph, on the host (a small table): v -> sign * v + shift mirrors the flipped
-    # axis (v -> W - 1 - v) of a flipped graph and keeps the rest; row 2 is the image size.
-    # One gather gives every node its graph's (sign, shift, size), each a contiguous (N, 2).
-    table = np.zeros((3, len(sizes), 2), np.float32)
-    table[0] = 1.0
-    table[0, :, axis] = np.where(flip, -1.0, 1.0)
-    table[1, :, axis] = np.where(flip, sizes[:, axis] - 1, 0)
-    table[2] = sizes
-    batch, _ = node_graph(data)
-    sign, shift, size = torch.from_numpy(table).to(pos.device, pos.dtype).index_select(1, batch)
-    values = {"pos": torch.addcmul(shift, sign, pos)}
-    if data.get("x") is not None:
-        # x is pos / image size, as graphs are built (the same float32 numbers).
-        values["x"] = values["pos"] / size
-    return values
-
-
-def _mirrored_points(data: Data, axis: int, last: np.ndarray) -> torch.Tensor:
-    """``path_points`` (P, 2) of ``data`` with coordinate ``axis`` of graph b's points mirrored
-    (``v -> last[b] - v``) where ``last[b] >= 0`` and kept where it is -1."""
+def _mirrored_points(
+    data: Data, axis: int, flip: np.ndarray | None, sizes: np.ndarray
+) -> torch.Tensor:
+    """``path_points`` (P, 2) int64 of ``data`` with coordinate ``axis`` of the points of every
+    graph that flips (``flip`` (B,), None: all) mirrored in its image of ``sizes`` (B,)
+    pixels."""
     points = data[PATH_POINTS]
     mirrored = points.clone()
     column = mirrored.select(1, axis)
-    if (last == last[0]).all():
-        # Every graph flips about the same pixel (one image size, all flipped): no gather.
-        if last[0] >= 0:
-            column.neg_().add_(int(last[0]))
+    if flip is None and (sizes == sizes[0]).all():
+        # Every graph flips about the same pixel: no gather.
+        column.neg_().add_(int(sizes[0]) - 1)
         return mirrored
-    # Per point, its graph's last pixel, or -1 where the graph keeps its paths.
-    point_last = per_point(data, torch.from_numpy(last).to(points))
-    column.copy_(torch.where(point_last >= 0, point_last - column, column))
+    # W - 1 - v = (v XOR -1) + W for a flipped graph's points and v = (v XOR 0) + 0 for the
+    # rest: integer XOR and add, which vectorise (an int64 multiply does not). One gather of
+    # the (B, 2) int64 rows (mask, add) gives every point its graph's row.
+    if flip is None:
+        flip = np.ones(len(sizes), bool)
+    table = np.zeros((len(sizes), 2), np.int64)
+    table[:, 0] = -flip.astype(np.int64)
+    table[:, 1] = np.where(flip, sizes, 0)
+    rows = per_point(data, torch.from_numpy(table).to(points.device))
+    column.bitwise_xor_(rows[:, 0]).add_(rows[:, 1])
     return mirrored
 
 
@@ -110,22 +117,20 @@ class _Flip(BatchTransform):
 
     def _apply(self, data: Data, where: torch.Tensor | None) -> Data:
         pos = require_positions(data)
-        sizes = require_image_sizes(data).cpu().numpy()
-        flip = np.ones(len(sizes), bool) if where is None else where.cpu().numpy()
-        if self.keys is not None:
-            flip = flip & (uniform_draws(self.keys.next_key(), graph_ids(data)) < self.p)
-        elif self.p == 0.0:
+        sizes = require_image_sizes(data)
+        if self.p == 0.0:
             return data
-        axis = self.axis
-        last = sizes[:, axis] - 1
-        if flip.all() and (sizes == sizes[:1]).all():
-            # Every graph flips in an image of one size: the mirror is one number, no gather.
-            values = _mirrored_uniformly(data, pos, axis, sizes[0])
-        else:
-            values = _mirrored_by_graph(data, pos, axis, flip, sizes)
+        # None: every graph flips (p = 1 on the whole batch), the common case, kept cheap.
+        flip = None if where is None else where.cpu().numpy()
+        if self.keys is not None:
+            coins = uniform_draws(self.keys.next_key(), graph_ids(data)) < self.p
+            flip = coins if flip is None else flip & coins
+        if flip is not None and not flip.any():
+            return data
+        values = _mirrored(data, pos, self.axis, flip, sizes)
         set_node_values(data, values)
         if has_paths(data):
-            data[PATH_POINTS] = _mirrored_points(data, axis, np.where(flip, last, -1))
+            data[PATH_POINTS] = _mirrored_points(data, self.axis, flip, sizes[:, self.axis])
         # Lengths (edge_attr) and propagation weights (edge_weight) are invariant under a mirror.
         return data
 
@@ -147,15 +152,17 @@ class HorizontalFlip(_Flip):
     rng : int, numpy Generator or torch Generator, optional
         Required when ``0 < p < 1``; draws follow :mod:`graphcloth.augment.random`'s rule.
 
-    Changes ``pos`` and the edge paths ``path_points`` (if present) of the flipped graphs, and
-    sets ``x`` (if present) to ``pos`` divided by the image size (the graphs' convention,
-    which leaves the x of a graph that is not flipped as it was built). Nothing else changes:
-    the set of attributes is the input's.
+    Changes ``pos`` (float32 or float64) and the edge paths ``path_points`` (if present) of
+    the flipped graphs, and sets ``x`` (if present) to ``pos`` divided by the image size for
+    every graph (the graphs' convention, which leaves the x of a graph that is not flipped as
+    it was built). Nothing else changes: the set of attributes is the input's.
 
-    Cost: one gather of a per-graph table for the nodes and, with paths, one per path point
-    (a skeleton graph has some 40 path pixels per node, so its paths cost more than its
-    nodes); none when every graph flips in an image of one size (the mirror is then one
-    number). The per-graph coins are drawn on the host.
+    Cost: a few element-wise operations on the positions read as complex numbers, one gather
+    of the per-graph image sizes for ``x``, and, where graphs of a batch flip differently or
+    have images of different sizes, one gather of a per-graph table (the coins are drawn on
+    the host). Edge paths add two integer operations on their points (a skeleton graph has
+    some 40 path pixels per node, so its paths cost more than its nodes) and, where graphs
+    flip differently, one repeat of a per-graph table to the points.
     """
 
     axis = 0

@@ -9,11 +9,14 @@ from torch_geometric.data import Data
 
 from graphcloth.augment.base import (
     BatchTransform,
+    attrs,
     edge_lengths,
-    every_graph,
+    gather_rows,
     graph_ids,
     graph_values,
+    host_ptr,
     node_graph,
+    node_rows,
     require_image_sizes,
     require_positions,
     require_structure_free,
@@ -29,11 +32,13 @@ from graphcloth.augment.edges import (
     straight_paths,
 )
 from graphcloth.augment.flips import normalised_positions
-from graphcloth.augment.random import KeySource, Rng, counter_draws, graph_states
+from graphcloth.augment.random import KeySource, Rng, node_draws
 from robots.checks import ArgumentValueError
 
 #: ``node_kind`` code of a leaf (:class:`graphcloth.graphs.attributes.NodeKind`).
 LEAF = 0
+#: The graph kinds a perturbation knows.
+_KINDS = frozenset({"skeleton", "contour"})
 
 
 def bounded_offsets(
@@ -126,8 +131,11 @@ def perturb_contour(
     return positions + bounded_offsets(bounds, rng=rng, symmetric=symmetric)
 
 
-def _leaf_parents(edge_index: torch.Tensor, is_leaf: torch.Tensor, num_nodes: int) -> torch.Tensor:
-    """Parent (N,) of every node marked in ``is_leaf`` (-1 elsewhere): its single neighbour.
+def _leaf_parents(
+    edge_index: torch.Tensor, is_leaf: torch.Tensor, num_nodes: int
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Every node marked in ``is_leaf`` (N,) and its parent, its single neighbour: two (L,)
+    tensors.
 
     Raises
     ------
@@ -135,17 +143,21 @@ def _leaf_parents(edge_index: torch.Tensor, is_leaf: torch.Tensor, num_nodes: in
         If a leaf does not have exactly one neighbour.
     """
     source, target = edge_index
-    from_leaf = is_leaf[source] & (source != target)
-    pairs = torch.unique(source[from_leaf] * num_nodes + target[from_leaf])
-    leaf, neighbour = pairs // num_nodes, pairs % num_nodes
+    from_leaf = is_leaf.index_select(0, source) & (source != target)
+    leaf, neighbour = source[from_leaf], target[from_leaf]
     counts = torch.bincount(leaf, minlength=num_nodes)
-    wrong = is_leaf & (counts != 1)
-    if bool(wrong.any()):
-        bad = int(torch.nonzero(wrong)[0])
-        raise ArgumentValueError(f"leaf node {bad} has {int(counts[bad])} neighbours, expected 1")
-    parents = torch.full((num_nodes,), -1, dtype=torch.long, device=edge_index.device)
-    parents[leaf] = neighbour
-    return parents
+    if not torch.equal(counts, is_leaf.long()):
+        # Not one edge out of every leaf: count distinct neighbours (repeated edges count once).
+        pairs = torch.unique(leaf * num_nodes + neighbour)
+        leaf, neighbour = pairs // num_nodes, pairs % num_nodes
+        counts = torch.bincount(leaf, minlength=num_nodes)
+        wrong = is_leaf & (counts != 1)
+        if bool(wrong.any()):
+            bad = int(torch.nonzero(wrong)[0])
+            raise ArgumentValueError(
+                f"leaf node {bad} has {int(counts[bad])} neighbours, expected 1"
+            )
+    return leaf, neighbour
 
 
 class PerturbNodes(BatchTransform):
@@ -157,8 +169,9 @@ class PerturbNodes(BatchTransform):
     - contour: every node moves by at most ``d(i, i + 1)`` per axis, ``i + 1`` being the next
       node of its own graph's ring (node ``N - 1``'s next is node 0).
 
-    Works on a ``Data`` or a whole ``Batch`` at once (one draw per node and axis, through
-    :mod:`graphcloth.augment.random`'s rule, so a graph moves the same alone or in a batch).
+    Works on a ``Data`` or a whole ``Batch`` at once (one hash per node gives its two axes'
+    draws, by :func:`graphcloth.augment.random.node_draws`'s rule, so a graph moves the same
+    alone or in a batch).
     ``edge_attr`` (lengths, px, (E, 1)) of every edge with a moved end is recomputed (a graph
     without ``edge_attr`` gets it for all edges); ``x`` (normalised positions), if present, is
     recomputed. ``edge_weight`` (a propagation weight) is kept. The set of attributes is the
@@ -170,8 +183,8 @@ class PerturbNodes(BatchTransform):
     rng : int, numpy Generator or torch Generator
         Source of randomness (required).
     symmetric : bool
-        Draw each axis' sign uniformly (offsets in ``[-d, d]``, default) or keep offsets in
-        ``[0, d]``.
+        Offsets per axis uniform in ``[-d, d)`` (default; the sign is uniform) or in
+        ``[0, d)``.
 
     Raises
     ------
@@ -185,88 +198,98 @@ class PerturbNodes(BatchTransform):
         self.symmetric = symmetric
 
     def _apply(self, data: Data, where: torch.Tensor | None) -> Data:
-        where = every_graph(data, where)
         pos = require_positions(data)
         sizes = require_image_sizes(data)
         require_structure_free(data, where, "PerturbNodes")
-        key = self.keys.next_key()
         kinds = graph_values(data, "graph_kind")
-        for kind in set(kinds):
-            if kind not in ("skeleton", "contour"):
-                raise ArgumentValueError(
-                    f"data.graph_kind must be 'skeleton' or 'contour', got {kind!r}"
-                )
-        device = pos.device
-        batch, ptr = node_graph(data)
-        num_nodes = pos.shape[0]
-        skeleton = torch.tensor([kind == "skeleton" for kind in kinds], device=device)
-        acting = where.index_select(0, batch)
-        node_skeleton = skeleton.index_select(0, batch)
-        edge_index = data.edge_index
-        targets = torch.zeros(num_nodes, dtype=torch.long, device=device)
-        moved = torch.zeros(num_nodes, dtype=torch.bool, device=device)
-        if bool((where & skeleton).any()):
-            if data.get("node_kind") is None:
-                raise ArgumentValueError(
-                    "skeleton perturbation needs data.node_kind to find the leaves"
-                )
-            is_leaf = (data.node_kind == LEAF) & node_skeleton & acting
-            leaf_count = torch.zeros(len(skeleton), dtype=torch.long, device=device)
-            leaf_count.index_add_(0, batch, is_leaf.long())
-            if bool((where & skeleton & (leaf_count == 0)).any()):
-                raise ArgumentValueError(
-                    "skeleton graph has no leaf nodes (node_kind 0) to perturb"
-                )
-            parents = _leaf_parents(edge_index, is_leaf, num_nodes)
-            targets = torch.where(is_leaf, parents, targets)
-            moved |= is_leaf
-        contour = acting & ~node_skeleton
-        if bool(contour.any()):
-            sizes_per_graph = ptr[1:] - ptr[:-1]
-            if bool((where & ~skeleton & (sizes_per_graph < 2)).any()):
-                raise ArgumentValueError("a contour needs at least 2 nodes to perturb")
-            # The next node along each graph's own ring: i + 1, or its graph's first node.
-            following = torch.arange(1, num_nodes + 1, device=device)
-            following[ptr[1:] - 1] = ptr[:-1]
-            targets = torch.where(contour, following, targets)
-            moved |= contour
-        step = (pos.index_select(0, targets) - pos).to(torch.float32)
-        bounds = torch.hypot(step[:, 0], step[:, 1]) * moved
-        # Node i's draw for axis a has counter 2 * (i - its graph's first node) + a; with
-        # ``symmetric`` the draw's first bit is the sign and the rest the magnitude. The draws
-        # are made on the host, where numpy's per-call cost is lower.
-        host_batch = batch.cpu().numpy()
-        local = np.arange(num_nodes) - ptr.cpu().numpy()[host_batch]
-        counter = local[:, None] * 2 + np.arange(2)
-        states = graph_states(key, graph_ids(data))[host_batch]
-        draws = counter_draws(states[:, None], counter)
-        if self.symmetric:
-            doubled = draws * 2
-            magnitude = doubled - np.floor(doubled)
-            draws = np.where(draws < 0.5, -magnitude, magnitude)
-        offsets = torch.from_numpy(draws).to(device) * bounds[:, None]
-        new_pos = pos + offsets.to(pos.dtype)
+        if not set(kinds) <= _KINDS:
+            bad = next(kind for kind in kinds if kind not in _KINDS)
+            raise ArgumentValueError(
+                f"data.graph_kind must be 'skeleton' or 'contour', got {bad!r}"
+            )
+        key = self.keys.next_key()
+        stored = attrs(data)
+        ptr = host_ptr(data)
+        targets, moved = _targets(data, pos, ptr, kinds, where)
+        # Node i may move by |pos[t] - pos[i]| per axis, t its target (itself where it stays,
+        # which bounds it to 0). (d * d) @ ones(2, 2) puts d_x^2 + d_y^2 in both columns: a
+        # full (N, 2) operand for the draws (multiplying by 1 is exact, as in edge_lengths).
+        step = gather_rows(pos, targets) - pos
+        step.mul_(step)
+        bounds = (step @ torch.ones(2, 2, dtype=pos.dtype, device=pos.device)).sqrt_()
+        draws = node_draws(key, graph_ids(data), ptr, symmetric=self.symmetric)
+        new_pos = torch.from_numpy(draws).to(pos.device, pos.dtype).mul_(bounds).add_(pos)
         values = {"pos": new_pos}
-        if data.get("x") is not None:
-            node_sizes = sizes.index_select(0, batch)
-            values["x"] = torch.where(
-                moved[:, None], normalised_positions(new_pos, node_sizes), data.x
+        x = stored.get("x")
+        if x is not None:
+            node_sizes = node_rows(sizes.astype(np.float32), data, pos.device)
+            normalised = normalised_positions(new_pos, node_sizes)
+            values["x"] = (
+                normalised if moved is None else torch.where(moved[:, None], normalised, x)
             )
         set_node_values(data, values)
-        source, target = edge_index
-        touched = moved.index_select(0, source) | moved.index_select(0, target)
-        lengths = data.get("edge_attr")
-        if lengths is None:
-            lengths = edge_lengths(new_pos, edge_index)
-        else:
-            lengths = torch.where(touched[:, None], edge_lengths(new_pos, edge_index), lengths)
+        edge_index = stored["edge_index"]
+        lengths = edge_lengths(new_pos, edge_index)
+        old = stored.get("edge_attr")
+        if old is not None and moved is not None:
+            touched = moved.index_select(0, edge_index[0]) | moved.index_select(0, edge_index[1])
+            lengths = torch.where(touched[:, None], lengths, old)
         set_edge_values(data, {"edge_attr": lengths})
-        if has_paths(data) and bool(moved.any()):
-            _redraw_moved_paths(data, new_pos, moved)
+        if has_paths(data):
+            if moved is None:
+                moved = torch.ones(len(pos), dtype=torch.bool, device=pos.device)
+            if bool(moved.any()):
+                _redraw_moved_paths(data, new_pos, moved)
         return data
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(symmetric={self.symmetric})"
+
+
+def _targets(
+    data: Data, pos: torch.Tensor, ptr: np.ndarray, kinds: list, where: torch.Tensor | None
+) -> tuple[torch.Tensor, torch.Tensor | None]:
+    """Each node's target (N,) (its parent for a leaf, the next node of its ring for a
+    contour node, itself where it stays) and which nodes move (N,) bool, None for all."""
+    num_nodes = len(pos)
+    device = pos.device
+    acting = np.ones(len(kinds), bool) if where is None else where.cpu().numpy()
+    if len(set(kinds)) == 1:
+        skeleton = np.full(len(kinds), kinds[0] == "skeleton")
+    else:
+        skeleton = np.array([kind == "skeleton" for kind in kinds])
+    counts = np.diff(ptr)
+    contour = acting & ~skeleton
+    if contour.any() and (counts[contour] < 2).any():
+        raise ArgumentValueError("a contour needs at least 2 nodes to perturb")
+    # The next node along each graph's own ring: i + 1, or its graph's first node; made on
+    # the host (a function of ptr only).
+    targets = np.arange(1, num_nodes + 1)
+    targets[ptr[1:] - 1] = ptr[:-1]
+    if contour.all():
+        return torch.from_numpy(targets).to(device), None
+    node_contour = np.repeat(contour, counts)
+    targets = np.where(node_contour, targets, np.arange(num_nodes))
+    targets = torch.from_numpy(targets).to(device)
+    moved = torch.from_numpy(node_contour).to(device)
+    leafy = acting & skeleton
+    if leafy.any():
+        node_kind = attrs(data).get("node_kind")
+        if node_kind is None:
+            raise ArgumentValueError(
+                "skeleton perturbation needs data.node_kind to find the leaves"
+            )
+        is_leaf = node_kind == LEAF
+        if not leafy.all():
+            is_leaf &= torch.from_numpy(np.repeat(leafy, counts)).to(device)
+        batch, _ = node_graph(data)
+        leaves_per_graph = torch.bincount(batch[is_leaf], minlength=len(kinds)).cpu().numpy()
+        if (leaves_per_graph[leafy] == 0).any():
+            raise ArgumentValueError("skeleton graph has no leaf nodes (node_kind 0) to perturb")
+        leaf, parent = _leaf_parents(attrs(data)["edge_index"], is_leaf, num_nodes)
+        targets[leaf] = parent
+        moved |= is_leaf
+    return targets, moved
 
 
 def _redraw_moved_paths(data: Data, pos: torch.Tensor, moved: torch.Tensor) -> None:

@@ -11,9 +11,11 @@ whether g is transformed alone or in a batch of any size or order, and on any de
 The hash is SplitMix64's finaliser ``mix64``, in numpy uint64 arithmetic (which wraps, as the
 hash needs) on the host: per-graph and per-node counters are small arrays, for which numpy's
 per-call cost is a fraction of torch's; the draws are then moved to the input's device. A
-graph's draw is ``mix64(id * G + mix64(key))``; a node's adds a second round,
-``mix64(graph's state + counter * G)``, with G the 64-bit golden-ratio constant; the draw is
-the state's top 24 bits over 2**24.
+graph's state is ``mix64(id * G + mix64(key))``, with G the 64-bit golden-ratio constant; a
+per-graph draw (a coin) is the state's top 24 bits over 2**24. A node's hash is
+``mix64(graph's state + j * G)``, j being the node's index within its graph; its two 32-bit
+halves are its two draws (axis 0 from the low half, axis 1 from the high): see
+:func:`node_draws`. One hash per node, not per node and axis, halves the host work.
 """
 
 from __future__ import annotations
@@ -33,14 +35,28 @@ _SHIFTS = np.uint64(30), np.uint64(27), np.uint64(31), np.uint64(40)
 _FACTORS = np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
 _GOLDEN64 = np.uint64(_GOLDEN)
 _SCALE = np.float32(1.0 / (1 << 24))
+#: Shifts that keep 25 signed (symmetric draws) or 24 unsigned bits of a 32-bit half.
+_SIGNED_SHIFT, _UNSIGNED_SHIFT = np.int32(7), np.uint32(8)
+#: ``j * G`` for j = 0, 1, ... (grown on demand): the node-index part of every node's hash, a
+#: constant table (it depends on nothing but j), kept so that a call does not remake it.
+_WEYL = np.zeros(0, dtype=np.uint64)
 
 
 def mix64(x: np.ndarray) -> np.ndarray:
-    """The SplitMix64 finaliser: a bijective 64-bit hash of uint64 values."""
-    x = np.asarray(x, dtype=np.uint64)
-    x = (x ^ (x >> _SHIFTS[0])) * _FACTORS[0]
-    x = (x ^ (x >> _SHIFTS[1])) * _FACTORS[1]
-    return x ^ (x >> _SHIFTS[2])
+    """The SplitMix64 finaliser: a bijective 64-bit hash of uint64 values (a new array)."""
+    x = np.array(x, dtype=np.uint64)
+    if x.ndim == 0:
+        return np.uint64(_mix64_int(int(x)))
+    # In place on the copy: a node-sized hash is a hot path, and each temporary costs.
+    shifted = x >> _SHIFTS[0]
+    x ^= shifted
+    x *= _FACTORS[0]
+    np.right_shift(x, _SHIFTS[1], out=shifted)
+    x ^= shifted
+    x *= _FACTORS[1]
+    np.right_shift(x, _SHIFTS[2], out=shifted)
+    x ^= shifted
+    return x
 
 
 def _mix64_int(x: int) -> int:
@@ -83,6 +99,50 @@ def counter_draws(states: np.ndarray, counter: np.ndarray | None = None) -> np.n
     if counter is not None:
         states = mix64(states + np.asarray(counter).astype(np.uint64) * _GOLDEN64)
     return (states >> _SHIFTS[3]).astype(np.float32) * _SCALE
+
+
+def _weyl(count: int) -> np.ndarray:
+    """``j * G`` (uint64, wrapping) for j in ``range(count)``."""
+    global _WEYL
+    if len(_WEYL) < count:
+        _WEYL = np.arange(max(count, 2 * len(_WEYL)), dtype=np.uint64) * _GOLDEN64
+    return _WEYL[:count]
+
+
+def node_draws(key: int, graph: np.ndarray, ptr: np.ndarray, *, symmetric: bool) -> np.ndarray:
+    """Two uniform float32 draws per node (one per axis), on the host, by this module's rule.
+
+    Parameters
+    ----------
+    key : int
+        The call's key (:meth:`KeySource.next_key`).
+    graph : int array, shape (B,)
+        Id of every graph (non-negative).
+    ptr : int array, shape (B + 1,)
+        First node of every graph, then the node count N (a batch's ``ptr``).
+    symmetric : bool
+        Draws in [-1, 1) (a 32-bit half's top 25 bits, read signed, over 2**24) or in [0, 1)
+        (its top 24 bits, unsigned, over 2**24).
+
+    Returns
+    -------
+    ndarray float32, shape (N, 2)
+        Row i holds node i's draws; they depend on (key, its graph's id, its index within its
+        graph) only.
+    """
+    ptr = np.asarray(ptr, dtype=np.int64)
+    # Node j of graph g hashes state_g + j * G = (state_g - first_g * G) + i * G, i being its
+    # index in the batch: one repeat per graph and one add per node.
+    shifted = graph_states(key, graph) - ptr[:-1].astype(np.uint64) * _GOLDEN64
+    hashes = mix64(np.repeat(shifted, np.diff(ptr)) + _weyl(int(ptr[-1])))
+    # The halves read as little-endian 32-bit words, whatever the host's byte order.
+    halves = hashes.astype("<u8", copy=False)
+    if symmetric:
+        draws = (halves.view("<i4").reshape(-1, 2) >> _SIGNED_SHIFT).astype(np.float32)
+    else:
+        draws = (halves.view("<u4").reshape(-1, 2) >> _UNSIGNED_SHIFT).astype(np.float32)
+    draws *= _SCALE
+    return draws
 
 
 def uniform(
