@@ -5,8 +5,9 @@ The rule. A random transform made with ``rng`` takes one 64-bit *key* per call f
 torch Generator is drawn from directly). Every number a graph uses in that call is then a hash
 of (key, the graph's id, the number's counter): the graph's id is ``data.graph_id`` if set, else
 its index in the batch (see :func:`graphcloth.augment.base.graph_ids`); the counter names the
-draw (node, axis). So the k-th call of a transform made with seed s gives graph g the same draws
-whether g is transformed alone or in a batch of any size or order, and on any device.
+draw (a node's index within its graph; none for a per-graph coin). So the k-th call of a
+transform made with seed s gives graph g the same draws whether g is transformed alone or in a
+batch of any size or order, and on any device.
 
 The hash is SplitMix64's finaliser ``mix64``, in numpy uint64 arithmetic (which wraps, as the
 hash needs) on the host: per-graph and per-node counters are small arrays, for which numpy's
