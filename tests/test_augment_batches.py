@@ -20,7 +20,7 @@ from graphcloth.augment import (
     heat_matrix,
 )
 from graphcloth.augment.base import gather_rows, repeat_rows
-from graphcloth.augment.edges import straight_path
+from graphcloth.augment.edges import straight_path, straight_paths
 from graphcloth.augment.random import mix64, node_draws, uniform
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
 from graphcloth.graphs import contour_graph, from_pyg, skeleton_graph, to_pyg
@@ -284,6 +284,29 @@ def test_straight_paths_join_their_rounded_ends():
     assert np.array_equal(path[0], [3, 8]) and np.array_equal(path[-1], [12, 2])
     steps = np.abs(np.diff(path, axis=0))
     assert np.all(steps.max(axis=1) == 1)  # 8-connected, no repeats, no gaps
+
+
+def reference_straight_path(start: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """One segment's pixel path by its definition, in numpy: ceil(max |d|) + 1 samples (at
+    least 2), rounded half to even, the last the rounded end, consecutive repeats removed."""
+    count = max(int(np.ceil(np.abs(end - start).max())) + 1, 2)
+    samples = np.round(start + np.arange(count)[:, None] / (count - 1) * (end - start))
+    samples[-1] = np.round(end)
+    keep = np.ones(count, bool)
+    keep[1:] = np.any(samples[1:] != samples[:-1], axis=1)
+    return samples[keep].astype(np.int64)
+
+
+def test_straight_paths_of_many_segments_equal_each_by_its_definition():
+    rng = np.random.default_rng(4)
+    starts = rng.uniform(-20, 180, size=(60, 2))
+    ends = rng.uniform(-20, 180, size=(60, 2))
+    ends[:5] = starts[:5]  # zero-length segments: two equal samples, one point
+    starts[5:10] = np.round(starts[5:10]) + 0.5  # halves round to even
+    points, sizes = straight_paths(torch.from_numpy(starts), torch.from_numpy(ends))
+    paths = points.split(sizes.tolist())
+    for start, end, path in zip(starts, ends, paths, strict=True):
+        assert np.array_equal(path.numpy(), reference_straight_path(start, end))
 
 
 def test_heat_kernel_keeps_isolated_nodes_apart():

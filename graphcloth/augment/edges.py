@@ -45,8 +45,8 @@ def straight_paths(starts: torch.Tensor, ends: torch.Tensor) -> tuple[torch.Tens
     sizes : Tensor int64, shape (M,)
         The number of points of each path.
     """
-    starts = starts.reshape(-1, 2).to(torch.float64)
-    ends = ends.reshape(-1, 2).to(starts)
+    starts = starts.reshape(-1, 2).to(torch.float64).contiguous()
+    ends = ends.reshape(-1, 2).to(starts).contiguous()
     device = starts.device
     if len(starts) == 0:
         empty = torch.zeros(0, dtype=torch.long, device=device)
@@ -54,19 +54,30 @@ def straight_paths(starts: torch.Tensor, ends: torch.Tensor) -> tuple[torch.Tens
     delta = ends - starts
     steps = (delta.abs().amax(dim=1).ceil().long() + 1).clamp(min=2)
     total = int(steps.sum())
-    segment = torch.repeat_interleave(torch.arange(len(starts), device=device), steps)
+    segment = torch.repeat_interleave(
+        torch.arange(len(starts), device=device), steps, output_size=total
+    )
     first = torch.cumsum(steps, 0) - steps
-    index = torch.arange(total, device=device) - first[segment]
-    fraction = index.to(torch.float64) / (steps[segment] - 1)
-    points = torch.round(starts[segment] + fraction[:, None] * delta[segment]).long()
+    index = torch.arange(total, device=device) - first.index_select(0, segment)
+    fraction = index.to(torch.float64) / (steps.index_select(0, segment) - 1)
+    # Points as complex numbers x + iy: every per-point operation is on one contiguous 1-D
+    # tensor (a (P, 2) one walks pairs, several times slower on the CPU). The real fraction
+    # times a complex step has an exactly zero cross term, so each coordinate is
+    # start + fraction * step, as computed coordinate by coordinate.
+    along = torch.view_as_complex(delta).index_select(0, segment) * fraction
+    points = torch.round(
+        torch.view_as_real(torch.view_as_complex(starts).index_select(0, segment) + along)
+    )
+    joined = torch.view_as_complex(points)
     last = first + steps - 1
-    points[last] = torch.round(ends).long()
+    joined[last] = torch.view_as_complex(torch.round(ends))
+    # Rounded coordinates are whole numbers, so comparing them as floats is exact.
     keep = torch.ones(total, dtype=torch.bool, device=device)
-    keep[1:] = (points[1:] != points[:-1]).any(dim=1)
+    keep[1:] = joined[1:] != joined[:-1]
     keep[first] = True
     sizes = torch.zeros(len(starts), dtype=torch.long, device=device)
     sizes.index_add_(0, segment, keep.long())
-    return points[keep], sizes
+    return torch.view_as_real(joined[keep]).long(), sizes
 
 
 def straight_path(start: np.ndarray, end: np.ndarray) -> np.ndarray:
