@@ -53,14 +53,14 @@ class BatchTransform(BaseTransform):
 
 
 def attrs(data: Data) -> dict:
-    """The attributes of ``data`` (a ``Data`` or a ``Batch``) as PyG stores them, to read.
+    """The attributes of ``data`` (a ``Data`` or a ``Batch``) as one dict, to read.
 
-    This is the store's own dict: one lookup per key, where ``data.get(key)`` and
-    ``data.key`` go through 6 and 12 interpreter-level calls (PyG's attribute machinery), most
-    of a feature augmentation's cost on a batch. Never write into it: set attributes through
-    ``data[key] = value``, which keeps PyG's caches right.
+    ``Data.to_dict`` is a shallow copy of PyG's store (under a microsecond): one lookup per key
+    after it, where ``data.get(key)`` and ``data.key`` go through 6 and 12 interpreter-level
+    calls (PyG's attribute machinery), most of a feature augmentation's cost on a batch.
+    Attributes are set through ``data[key] = value``, which keeps PyG's caches right.
     """
-    return data._store._mapping
+    return data.to_dict()
 
 
 def every_graph(data: Data, where: torch.Tensor | None) -> torch.Tensor:
