@@ -23,6 +23,26 @@ Baxter's gripper geometry (:data:`BAXTER_GRIPPER`, from the URDF of example-robo
 
 The finger volume is the box between the open pads: |x| <= 0.021, |y| <= 0.0303 and
 |z| <= 0.0185 m in the grasp frame (z out of the gripper, y the closing direction).
+
+What a pinch into cloth holds (``depth=None``)
+----------------------------------------------
+The pile's cloth does not collide with the robot (:func:`robots.pile.add_pile`), so the open
+fingers descend into the pile to wherever the motion puts them, and their lower ends (the
+fingertips, ``pad_length / 2`` below the grasp frame) end up at the height the descent chose.
+Closing, the pads sweep the 6 cm between them and gather every layer that reaches above the
+fingertips; the cloth below them is not touched. A simulated cloth layer is a mesh with a
+collision radius ``r`` (:attr:`robots.cloth.Fabric.radius`, 3 mm) on either side, and the
+renderer draws it with that thickness: the depth camera sees a layer's top at its mesh plus
+``r`` (measured +3.0 mm). Two layers in contact lie ``2 r`` apart (mesh to mesh), so under a
+seen top surface at height ``h`` the next layer reaches at most ``h - 2 r``. Fingertips at
+``h - p`` hold the top layer for ``p > 0`` and the one under it too for ``p >= 2 r``:
+:func:`fingertip_depth` takes the middle of that window, ``p = r`` (half the spacing), which
+leaves ``r`` either side for the error of the seen height. By hand: two layers in contact,
+meshes 6 mm apart, the top one seen at ``h``; fingertips 3 mm into it are at ``h - 3`` mm,
+the top of the lower layer at ``h - 6`` mm, so one item is held
+(``tests/test_robots_pile_grasp.py``). Where the cloth is not flat, which descent holds one
+item depends on everything under the pads: :mod:`graphcloth.pipeline.bin_pinch` chooses it
+from the depth image.
 """
 
 from __future__ import annotations
@@ -42,6 +62,7 @@ __all__ = [
     "PileGrasp",
     "close_gripper",
     "fingers_volume",
+    "fingertip_depth",
     "open_gripper",
 ]
 
@@ -114,6 +135,30 @@ def fingers_volume(
     return np.all(np.abs(local) <= half, axis=1)
 
 
+def fingertip_depth(layer_spacing: float) -> float:
+    """How far below a seen top surface the fingertips go to pinch that layer alone, m.
+
+    The top layer is held for any depth above 0 and the next layer under it from
+    ``layer_spacing`` on (the drop between the two layers' tops); this is the middle of that
+    window, which leaves half the spacing either side for the error of the seen height
+    (module docstring). For the simulated cloth, layers in contact lie ``2 r`` apart
+    (:attr:`robots.cloth.Fabric.radius` ``r`` = 3 mm): 3 mm.
+
+    Parameters
+    ----------
+    layer_spacing : float
+        Smallest vertical distance between two stacked layers' tops, m (> 0).
+
+    Returns
+    -------
+    float
+        ``layer_spacing / 2``, m.
+    """
+    if not (np.isfinite(layer_spacing) and layer_spacing > 0.0):
+        raise ArgumentValueError(f"layer spacing must be positive, got {layer_spacing}")
+    return 0.5 * float(layer_spacing)
+
+
 @dataclass(frozen=True)
 class PileGrasp:
     """What one closing of the gripper holds.
@@ -174,7 +219,7 @@ def close_gripper(
     site_pose: np.ndarray,
     *,
     geometry: GripperGeometry = BAXTER_GRIPPER,
-    depth: float = 0.012,
+    depth: float | None = 0.012,
     cloth_radius: float = 0.003,
 ) -> PileGrasp:
     """Close a gripper on a pile: hold every item's cloth squeezed between the fingertip pads.
@@ -190,9 +235,12 @@ def close_gripper(
         (``Simulation.site_pose(grasp_site_name(arm))``).
     geometry : GripperGeometry
         Default :data:`BAXTER_GRIPPER`.
-    depth : float
+    depth : float or None
         The pads hold the vertices within this height below the highest cloth vertex in the
-        finger volume, m (> 0): the layers they squeeze.
+        finger volume, m (> 0): the layers they squeeze. ``None``: every layer that reaches
+        above the fingertips is held (a vertex at most ``cloth_radius`` below the pads' lower
+        ends), so the depth held is the one the descent put the fingertips at
+        (:func:`fingertip_depth` for the descent that pinches one layer).
     cloth_radius : float
         Half the cloth's thickness (:attr:`robots.cloth.Fabric.radius`), m: a vertex is
         between the pads when its layer reaches into the finger volume.
@@ -209,8 +257,8 @@ def close_gripper(
     """
     check_arm(arm)
     pose = _check_pose(site_pose)
-    if not (np.isfinite(depth) and depth > 0.0):
-        raise ArgumentValueError(f"grasp depth must be positive, got {depth}")
+    if depth is not None and not (np.isfinite(depth) and depth > 0.0):
+        raise ArgumentValueError(f"grasp depth must be positive or None, got {depth}")
     model, data = pile.model, pile.data
     slots = []
     for k, cloth in enumerate(pile.clothes):
@@ -238,7 +286,7 @@ def close_gripper(
     held: dict[int, tuple[int, ...]] = {}
     for k in between:
         points, corners = surfaces[k]
-        squeezed = inside[k] & (points[:, 2] >= top_z - depth)
+        squeezed = inside[k] if depth is None else inside[k] & (points[:, 2] >= top_z - depth)
         if not squeezed.any():
             continue
         # the vertices of the squeezed triangles, nearest the grasp point first
@@ -257,8 +305,11 @@ def close_gripper(
     return PileGrasp(arm, tuple(sorted(held)), held, between, top_z)
 
 
-#: Barycentric weights (S, 3) of the points spread over each triangle: a grid of 5 per side.
-_GRID = 5
+#: Barycentric weights (S, 3) of the points spread over each triangle: a grid of 17 per side,
+#: so that on a 5 cm mesh edge they lie 3.1 mm apart, about the cloth's radius (the margin
+#: by which a point reaches the pads): the surface has no gap the pads could close on
+#: unseen (5 per side, 1.25 cm apart, missed a layer at the pads' edge).
+_GRID = 17
 _WEIGHTS = np.array(
     [(i, j, _GRID - 1 - i - j) for i in range(_GRID) for j in range(_GRID - i)], dtype=float
 ) / (_GRID - 1)

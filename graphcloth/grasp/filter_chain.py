@@ -9,7 +9,10 @@ The filters run in this order, each on what the one before left:
    low ones the table seen through a gap);
 4. ``others`` — points within ``other_margin`` px of another area;
 5. ``failed`` — points within ``failed_radius`` px of a recently failed grasp;
-6. ``obstacle`` — points whose vertical approach would hit the bin or basket.
+6. ``obstacle`` — points whose vertical approach would hit the bin or basket;
+7. ``pinch`` — points where the gripper closing on the item would take another item too
+   (a test of the point and the item's pixels, e.g.
+   :meth:`graphcloth.pipeline.bin_pinch.PinchDescent.tips`).
 
 Then the remaining point nearest the centroid of what remains is the grasp point.
 
@@ -49,11 +52,14 @@ __all__ = [
 ]
 
 #: Filter names, in the order they run.
-FILTERS = ("depth", "box_edge", "height", "others", "failed", "obstacle")
+FILTERS = ("depth", "box_edge", "height", "others", "failed", "obstacle", "pinch")
 
 #: ``obstacle`` as a callable: pixels (N, 2) as (x, y) and their depths (N,) in metres ->
 #: bool (N,), True where a vertical approach to the point would collide.
 ObstacleTest = Callable[[np.ndarray, np.ndarray], np.ndarray]
+#: ``pinch``: pixels (N, 2) as (x, y) and the item's pixels (H, W) bool -> bool (N,), True
+#: where closing the gripper there would hold another item too.
+PinchTest = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 
 @dataclass(frozen=True, eq=False)
@@ -159,6 +165,7 @@ def filter_points(
     obstacle_margin: float = 0.0,
     box: Box | None = None,
     heights: np.ndarray | None = None,
+    pinch: PinchTest | None = None,
 ) -> FilterResult:
     """Run the filter chain over an area's points.
 
@@ -195,6 +202,9 @@ def filter_points(
     heights : np.ndarray of float, shape (H, W), or None
         Height of each pixel's 3-D point (e.g. world z, metres) for the ``height`` filter;
         default ``-depth`` (a camera looking straight down).
+    pinch : callable or None
+        ``(xy (N, 2) px, area (H, W) bool) -> bool (N,)``, True where a grasp there would
+        hold another item too (default none).
 
     Returns
     -------
@@ -282,6 +292,15 @@ def filter_points(
         collides = np.zeros_like(kept)
         collides[r[hits], c[hits]] = True
     apply("obstacle", collides)
+
+    if pinch is not None:
+        r, c = np.nonzero(kept)
+        hits = np.asarray(pinch(np.stack([c, r], axis=1).astype(np.float64), area))
+        if hits.shape != r.shape or hits.dtype != bool:
+            raise GraspError(f"pinch test must return bool of shape {r.shape}, got {hits.shape}")
+        takes_more = np.zeros_like(kept)
+        takes_more[r[hits], c[hits]] = True
+        apply("pinch", takes_more)
     return FilterResult(kept=kept, remaining=tuple(remaining))
 
 

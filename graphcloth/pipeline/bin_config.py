@@ -63,10 +63,12 @@ class BinPickConfig:
     wall_clearance : float
         Points whose world (x, y) is closer than this to a cart wall are dropped (the fingers
         and wrist would meet the wall on the way down), m.
-    grasp_depth : float
-        The fingers hold the cloth within this depth of the top surface between them, m.
-    pinch_depth : float
-        The grasp frame goes this far below the seen surface, m (>= 0).
+    layer_spacing : float
+        Smallest vertical distance between the tops of two stacked cloth layers, m (> 0):
+        twice the simulated cloth's radius (:attr:`robots.cloth.Fabric.radius`, layers in
+        contact). The fingertips go half of it below the item's highest seen point in the
+        pads' footprint (:mod:`graphcloth.pipeline.bin_pinch`), and the gripper holds every
+        layer reaching above them (:func:`robots.pile_grasp.close_gripper` ``depth=None``).
     lowest_grasp : float
         The grasp frame stays at least this far above the cart's floor, m (the fingertips
         reach 1.85 cm below it).
@@ -100,8 +102,9 @@ class BinPickConfig:
     other_margin: float = 8.0
     failed_radius: float = 8.0
     wall_clearance: float = 0.06
-    grasp_depth: float = 0.012
-    pinch_depth: float = 0.01
+    # 2 x robots.cloth.Fabric().radius (3 mm; a test holds them equal), written out so that
+    # the settings need not import MuJoCo
+    layer_spacing: float = 0.006
     lowest_grasp: float = 0.024
     above_cart: float = 0.08
     approach_height: float = 0.06
@@ -118,7 +121,7 @@ class BinPickConfig:
         for name in (
             "scale",
             "edge_length",
-            "grasp_depth",
+            "layer_spacing",
             "above_cart",
             "approach_height",
             "release_height",
@@ -126,7 +129,7 @@ class BinPickConfig:
             "timeout_s",
         ):
             check_number(getattr(self, name), name, minimum=0.0, low_open=True)
-        for name in ("pinch_depth", "lowest_grasp", "wall_clearance", "other_margin"):
+        for name in ("lowest_grasp", "wall_clearance", "other_margin"):
             check_number(getattr(self, name), name, minimum=0.0)
         check_number(self.failed_radius, "failed_radius", minimum=0.0)
         check_number(self.edge_margin, "edge_margin", minimum=0.0, maximum=0.5, high_open=True)

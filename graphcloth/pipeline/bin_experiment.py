@@ -200,6 +200,10 @@ def register_bin_experiment(experiment_subparsers: argparse._SubParsersAction) -
     parser.add_argument("--trials", type=int, help="trials per row (overrides the size)")
     parser.add_argument("--items", type=int, help="garments per cart (overrides the size)")
     parser.add_argument(
+        "--detection", action="append", choices=sorted({d for d, _ in BIN_ROWS}),
+        help="keep only this detection's rows (repeatable; default every row of the size)",
+    )  # fmt: skip
+    parser.add_argument(
         "--config", type=Path, default=None,
         help="TOML or JSON file of BinPickConfig fields for every episode (items, mesh, "
         "images, detection, motion and seed come from the size, the row and the trial)",
@@ -217,6 +221,8 @@ def _run(args: argparse.Namespace) -> int:
     from graphcloth.pipeline.provenance import provenance
 
     size = sized(QUICK_BIN if args.quick else FULL_BIN, trials=args.trials, items=args.items)
+    if args.detection:
+        size = replace(size, rows=tuple(r for r in size.rows if r[0] in args.detection))
     try:
         check_integer(args.seed, "--seed", minimum=0, maximum=MAX_SEED - size.trials)
     except ValueError as error:

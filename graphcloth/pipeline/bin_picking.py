@@ -3,12 +3,15 @@
 ``overhead RGB-D -> segmentation (Felzenszwalb, or the renderer's labels) -> one box per item
 in the cart -> boxes topmost first (mean height of their 3-D points) -> per box the filter
 chain (invalid depth, box edge, height percentiles, other boxes, the last failed grasp,
-the cart's walls) -> the point nearest the centroid of what remains -> the picking motion
-(:mod:`graphcloth.pipeline.bin_motion`; on a planning failure the next box) -> a parallel
-gripper closing on the cart's cloth (:func:`robots.pile_grasp.close_gripper`: every layer
-between the pads within ``grasp_depth`` of the top is held, so double and empty grasps
-happen) -> release over the drop-off mat -> home -> look again``, until the cart is empty, no
-box keeps a grasp point, or the pick budget is spent. A pick succeeds when exactly one item
+the cart's walls, a pinch that would take another item too) -> the point nearest the
+centroid of what remains -> the picking motion (:mod:`graphcloth.pipeline.bin_motion`; on a
+planning failure the next box) -> a parallel gripper closing on the cart's cloth with its
+fingertips where the descent put them (:mod:`graphcloth.pipeline.bin_pinch`: the middle of
+the heights that pinch the item alone, half a layer spacing into a flat item;
+:func:`robots.pile_grasp.close_gripper` holds every layer reaching above the fingertips, so
+double and empty grasps happen) -> release over the drop-off mat -> home -> look again``,
+until the cart is empty, no box keeps a grasp point, or the pick budget is spent. A pick
+succeeds when exactly one item
 leaves the cart. The episode runs on :func:`graphcloth.pipeline.runner.run_episode`.
 """
 
@@ -142,14 +145,32 @@ class _BinPickTask:
             return view.labels.astype(np.int32)
         return np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
 
-    def _filters(self, view) -> dict[str, Any]:
+    def _descent(self, view, heights: np.ndarray):
+        from graphcloth.pipeline.bin_pinch import PinchDescent
+        from robots.pile_grasp import BAXTER_GRIPPER, fingertip_depth
+
+        scene, config = self.scene, self.scene.config
+        rows, cols = np.indices(heights.shape)
+        world = np.full((*heights.shape, 3), np.nan)
+        valid = np.isfinite(heights)
+        world[valid] = view.camera.pixel_to_world(cols[valid], rows[valid], view.depth[valid])
+        lowest = scene.cart.floor_z + config.lowest_grasp - BAXTER_GRIPPER.pad_length / 2.0
+        return PinchDescent(
+            world, view.camera.focal, view.depth, fingertip_depth(config.layer_spacing), lowest
+        )
+
+    def _filters(self, view, descent) -> dict[str, Any]:
         config, scene = self.scene.config, self.scene
 
         def collides(xy: np.ndarray, depth: np.ndarray) -> np.ndarray:
             points = view.camera.pixel_to_world(xy[:, 0], xy[:, 1], depth)
             return scene.wall_distance(points) < config.wall_clearance
 
+        def takes_more(xy: np.ndarray, own: np.ndarray) -> np.ndarray:
+            return np.isnan(descent.tips(xy, own))
+
         return {
+            "pinch": takes_more,
             "edge_margin": config.edge_margin,
             "height_percentiles": config.height_percentiles,
             "other_margin": config.other_margin,
@@ -162,13 +183,16 @@ class _BinPickTask:
         """The first box (topmost first) that keeps a grasp point and whose motion plans;
         None (the reason in ``outcome``) when no box does."""
         from graphcloth.grasp.filter_chain import grasp_boxes
+        from robots.pile_grasp import BAXTER_GRIPPER
 
         scene, config = self.scene, self.scene.config
+        descent = self._descent(view, heights)
+        filters = self._filters(view, descent)
         left = list(range(len(boxes)))
         while left:
             try:
                 chosen = grasp_boxes(
-                    [boxes[i] for i in left], view.depth, heights=heights, **self._filters(view)
+                    [boxes[i] for i in left], view.depth, heights=heights, **filters
                 )
             except GraspError as error:
                 outcome.reason = str(error)
@@ -177,8 +201,9 @@ class _BinPickTask:
             index = left[chosen.box]
             best = chosen.points.best
             surface = view.camera.pixel_to_world(best.xy[0], best.xy[1], best.depth)
-            lowest = scene.cart.floor_z + config.lowest_grasp
-            grasp = np.array([surface[0], surface[1], max(surface[2] - config.pinch_depth, lowest)])
+            # the pinch filter kept this point, so its fingertip height is finite
+            tip = float(descent.tips(np.array([best.xy]), boxes[index].pixels(heights.shape))[0])
+            grasp = np.array([surface[0], surface[1], tip + BAXTER_GRIPPER.pad_length / 2.0])
             release = np.array(
                 [*scene.drop_off.center_xy, scene.workcell.table.top_z + config.release_height]
             )
@@ -243,9 +268,7 @@ class _BinPickTask:
 
         def on_gripper(event, simulation) -> None:
             if event.action == "close":
-                grasp = close_gripper(
-                    scene.pile, event.arm, scene.grasp_site(), depth=config.grasp_depth
-                )
+                grasp = close_gripper(scene.pile, event.arm, scene.grasp_site(), depth=None)
                 held.append(grasp.items)
             else:
                 open_gripper(scene.pile, event.arm)
