@@ -50,15 +50,31 @@ def test_both_picking_motions_reach_the_grasp_inside_the_walls(planner_and_cart,
         assert np.isclose(entry[2], grasp[2] + 0.06) and entry[2] < cart.rim_z
 
 
-def test_the_experiment_runs_its_trials_once_and_tabulates_them(tmp_path):
+#: The smallest experiment: one cart of one garment, one pick, the oracle and the planner.
+_SMALL = {"trials": 1, "items": 1, "edge_length": 0.05, "image_size": (160, 120),
+          "rows": (("oracle", "planner"),)}  # fmt: skip
+_SMALL_CONFIG = BinPickConfig(max_picks=1, video_size=(96, 72))
+
+
+@pytest.fixture(scope="module")
+def serial_run(tmp_path_factory):
+    """The small experiment run serially once (its rows and output folder), for the serial
+    and the Ray test."""
+    from graphcloth.pipeline.bin_experiment import BinSize, bin_picking_experiment
+    from graphcloth.trials import TrialRunner
+
+    out = tmp_path_factory.mktemp("bin_serial")
+    rows = bin_picking_experiment(BinSize(**_SMALL), rng=7, config=_SMALL_CONFIG, out=out,
+                                  runner=TrialRunner(progress=False))  # fmt: skip
+    return rows, out
+
+
+def test_the_experiment_runs_its_trials_once_and_tabulates_them(serial_run):
     from graphcloth.pipeline.bin_experiment import BinSize, bin_picking_experiment
     from graphcloth.trials import TrialRunner, load_records
 
-    size = BinSize(trials=1, items=1, edge_length=0.05, image_size=(160, 120),
-                   rows=(("oracle", "planner"),))  # fmt: skip
-    config = BinPickConfig(max_picks=1, video_size=(96, 72))
-    rows = bin_picking_experiment(size, rng=7, config=config, out=tmp_path,
-                                  runner=TrialRunner(progress=False))  # fmt: skip
+    size, config = BinSize(**_SMALL), _SMALL_CONFIG
+    rows, tmp_path = serial_run
     records = load_records(tmp_path)
     assert list(records) == ["oracle-planner-s7"]
     outcome = records["oracle-planner-s7"].outcome
@@ -73,6 +89,30 @@ def test_the_experiment_runs_its_trials_once_and_tabulates_them(tmp_path):
                                    runner=TrialRunner(progress=False))  # fmt: skip
     assert again == rows
     assert json.loads((tmp_path / "trials" / "oracle-planner-s7.json").read_text())["seed"] == 7
+
+
+def test_the_experiments_trials_on_ray_equal_the_serial_run(serial_run, local_ray, tmp_path):
+    """The same trial on a Ray worker: the same picks and table (wall seconds aside)."""
+    from graphcloth.pipeline.bin_experiment import BinSize, bin_picking_experiment
+    from graphcloth.trials import LOCAL_RAY, TrialRunner, load_records
+
+    serial, serial_out = serial_run
+    on_ray = bin_picking_experiment(
+        BinSize(**_SMALL), rng=7, config=_SMALL_CONFIG, out=tmp_path,
+        runner=TrialRunner(ray=LOCAL_RAY, progress=False),
+    )  # fmt: skip
+
+    def timeless(rows):
+        return [{k: v for k, v in r.items() if k != "wall_s_per_pick"} for r in rows]
+
+    assert timeless(on_ray) == timeless(serial)
+    assert on_ray[0]["picks"] == 1 and on_ray[0]["failed"] == 0
+    (ray_record,) = load_records(tmp_path).values()
+    (serial_record,) = load_records(serial_out).values()
+    for ours, theirs in zip(ray_record.outcome["picks"], serial_record.outcome["picks"],
+                            strict=True):  # fmt: skip
+        for key in ("grasp_m", "held_items", "removed_items", "robot_time_s", "success"):
+            assert ours[key] == theirs[key], key
 
 
 @pytest.mark.parametrize(

@@ -36,7 +36,14 @@ from planners.motion import MotionPlanningError, execute_trajectory
 from planners.motion.ompl_planning import ompl_seed
 from planners.timing import timed
 
-__all__ = ["BinPickRecorder", "BinPickResult", "PickOutcome", "run_bin_pick_episode"]
+__all__ = [
+    "BinPickRecorder",
+    "BinPickResult",
+    "PickOutcome",
+    "chain_filters",
+    "pinch_descent",
+    "run_bin_pick_episode",
+]
 
 
 def run_bin_pick_episode(
@@ -83,6 +90,54 @@ def run_bin_pick_episode(
     run_episode(scene, task, result.episode)
     result.items_left = int(scene.in_cart().sum())
     return result
+
+
+def pinch_descent(scene: BinScene, view, heights: np.ndarray):
+    """The :class:`~graphcloth.pipeline.bin_pinch.PinchDescent` of an overhead view: the
+    scene's layer spacing, the fingertips' lowest reach from the arm's lowest grasp.
+
+    Parameters
+    ----------
+    scene : BinScene
+    view : robots.pile.PileView
+    heights : np.ndarray, shape (H, W)
+        World z of each pixel, m (:meth:`BinScene.heights`).
+    """
+    from graphcloth.pipeline.bin_pinch import PinchDescent
+    from robots.pile_grasp import BAXTER_GRIPPER
+
+    config = scene.config
+    rows, cols = np.indices(heights.shape)
+    world = np.full((*heights.shape, 3), np.nan)
+    valid = np.isfinite(heights)
+    world[valid] = view.camera.pixel_to_world(cols[valid], rows[valid], view.depth[valid])
+    lowest = scene.cart.floor_z + config.lowest_grasp - BAXTER_GRIPPER.pad_length / 2.0
+    return PinchDescent(world, view.camera.focal, view.depth, config.layer_spacing, lowest)
+
+
+def chain_filters(
+    scene: BinScene, view, descent, failed: tuple[float, float] | None = None
+) -> dict[str, Any]:
+    """The filter chain's options of a pick (:func:`graphcloth.grasp.filter_chain.grasp_boxes`):
+    the scene's margins, the last failed grasp pixel, the cart's walls and the pinch."""
+    config = scene.config
+
+    def collides(xy: np.ndarray, depth: np.ndarray) -> np.ndarray:
+        points = view.camera.pixel_to_world(xy[:, 0], xy[:, 1], depth)
+        return scene.wall_distance(points) < config.wall_clearance
+
+    def takes_more(xy: np.ndarray, own: np.ndarray) -> np.ndarray:
+        return np.isnan(descent.tips(xy, own))
+
+    return {
+        "pinch": takes_more,
+        "edge_margin": config.edge_margin,
+        "height_percentiles": config.height_percentiles,
+        "other_margin": config.other_margin,
+        "failed": [] if failed is None else [failed],
+        "failed_radius": config.failed_radius,
+        "obstacle": collides,
+    }
 
 
 class _BinPickTask:
@@ -145,40 +200,6 @@ class _BinPickTask:
             return view.labels.astype(np.int32)
         return np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
 
-    def _descent(self, view, heights: np.ndarray):
-        from graphcloth.pipeline.bin_pinch import PinchDescent
-        from robots.pile_grasp import BAXTER_GRIPPER, fingertip_depth
-
-        scene, config = self.scene, self.scene.config
-        rows, cols = np.indices(heights.shape)
-        world = np.full((*heights.shape, 3), np.nan)
-        valid = np.isfinite(heights)
-        world[valid] = view.camera.pixel_to_world(cols[valid], rows[valid], view.depth[valid])
-        lowest = scene.cart.floor_z + config.lowest_grasp - BAXTER_GRIPPER.pad_length / 2.0
-        return PinchDescent(
-            world, view.camera.focal, view.depth, fingertip_depth(config.layer_spacing), lowest
-        )
-
-    def _filters(self, view, descent) -> dict[str, Any]:
-        config, scene = self.scene.config, self.scene
-
-        def collides(xy: np.ndarray, depth: np.ndarray) -> np.ndarray:
-            points = view.camera.pixel_to_world(xy[:, 0], xy[:, 1], depth)
-            return scene.wall_distance(points) < config.wall_clearance
-
-        def takes_more(xy: np.ndarray, own: np.ndarray) -> np.ndarray:
-            return np.isnan(descent.tips(xy, own))
-
-        return {
-            "pinch": takes_more,
-            "edge_margin": config.edge_margin,
-            "height_percentiles": config.height_percentiles,
-            "other_margin": config.other_margin,
-            "failed": [] if self.failed is None else [self.failed],
-            "failed_radius": config.failed_radius,
-            "obstacle": collides,
-        }
-
     def _choose(self, k, view, heights, boxes, outcome):
         """The first box (topmost first) that keeps a grasp point and whose motion plans;
         None (the reason in ``outcome``) when no box does."""
@@ -186,8 +207,8 @@ class _BinPickTask:
         from robots.pile_grasp import BAXTER_GRIPPER
 
         scene, config = self.scene, self.scene.config
-        descent = self._descent(view, heights)
-        filters = self._filters(view, descent)
+        descent = pinch_descent(scene, view, heights)
+        filters = chain_filters(scene, view, descent, self.failed)
         left = list(range(len(boxes)))
         while left:
             try:
