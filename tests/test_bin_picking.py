@@ -76,4 +76,10 @@ def test_bin_pick_config_refuses_odd_values():
     with pytest.raises(ConfigError, match="unknown BinPickConfig field"):
         BinPickConfig.from_mapping({"itmes": 3})
     assert BinPickConfig(items=4).picks == 8 and BinPickConfig(max_picks=3).picks == 3
+    # the default layer spacing is that of the simulated cloth: two radii, layers in contact
+    from robots.cloth import Fabric
+
+    assert BinPickConfig().layer_spacing == pytest.approx(2 * Fabric().radius)
+    with pytest.raises(ArgumentValueError, match="layer_spacing"):
+        BinPickConfig(layer_spacing=0.0)
     assert BinPickConfig.from_mapping(BinPickConfig().to_json()) == BinPickConfig()

@@ -204,6 +204,10 @@ def register_bin_experiment(experiment_subparsers: argparse._SubParsersAction) -
         help="keep only this detection's rows (repeatable; default every row of the size)",
     )  # fmt: skip
     parser.add_argument(
+        "--motion", action="append", choices=sorted({m for _, m in BIN_ROWS}),
+        help="keep only this motion's rows (repeatable; default every row of the size)",
+    )  # fmt: skip
+    parser.add_argument(
         "--config", type=Path, default=None,
         help="TOML or JSON file of BinPickConfig fields for every episode (items, mesh, "
         "images, detection, motion and seed come from the size, the row and the trial)",
@@ -221,8 +225,11 @@ def _run(args: argparse.Namespace) -> int:
     from graphcloth.pipeline.provenance import provenance
 
     size = sized(QUICK_BIN if args.quick else FULL_BIN, trials=args.trials, items=args.items)
-    if args.detection:
-        size = replace(size, rows=tuple(r for r in size.rows if r[0] in args.detection))
+    for column, kept in enumerate((args.detection, args.motion)):
+        if kept:
+            size = replace(size, rows=tuple(r for r in size.rows if r[column] in kept))
+    if not size.rows:
+        raise UsageError("--detection and --motion leave no row of the experiment")
     try:
         check_integer(args.seed, "--seed", minimum=0, maximum=MAX_SEED - size.trials)
     except ValueError as error:
