@@ -2,7 +2,7 @@
 renderer's labels; box quality and what the first pick's pinch would hold.
 
 Run: ``PYTHONPATH=. python benchmarks/bench_bin_detector.py [--train 12] [--carts 100 110]
-[--items 3]``.
+[--items 3] [--band 1]``.
 
 The detector (:class:`graphcloth.pipeline.bin_learned.PixelDetector`) is trained on carts of
 seeds 1000000.. (apart from the tuning carts 0-19 and the held-out 100+). On each evaluated
@@ -27,17 +27,9 @@ import time
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
+from bench_bin_pinch import _pose  # noqa: E402  (run from benchmarks/: the same folder)
 
 TRAIN_SEED = 1_000_000
-
-
-def _pose(xyz: np.ndarray, yaw: float) -> np.ndarray:
-    """Grasp frame pointing down at ``xyz``, its closing direction at ``yaw`` about z."""
-    c, s = np.cos(yaw), np.sin(yaw)
-    pose = np.eye(4)
-    pose[:3, 0], pose[:3, 1], pose[:3, 2] = [c, s, 0.0], [s, -c, 0.0], [0.0, 0.0, -1.0]
-    pose[:3, 3] = xyz
-    return pose
 
 
 def _match(boxes, labels: np.ndarray, keep: np.ndarray, min_pixels: int) -> tuple[int, int, int]:
@@ -99,6 +91,7 @@ def main() -> None:
     parser.add_argument("--train", type=int, default=12, help="rendered training carts")
     parser.add_argument("--carts", type=int, nargs=2, default=(100, 110), help="seeds [a, b)")
     parser.add_argument("--items", type=int, default=3)
+    parser.add_argument("--band", type=int, default=1, help="boundary band, pixels")
     parser.add_argument("--out", default=None, help="JSON of the rows")
     args = parser.parse_args()
 
@@ -106,7 +99,7 @@ def main() -> None:
     views = rendered_carts(range(TRAIN_SEED, TRAIN_SEED + args.train), items=args.items)
     render_s = time.process_time() - start
     start = time.process_time()
-    detector = PixelDetector.train(views, rng=0)
+    detector = PixelDetector.train(views, band=args.band, rng=0)
     train_s = time.process_time() - start
     methods = {"felzenszwalb": FelzenszwalbSegmenter(), "learned": detector, "oracle": None}
     tally = {m: {"visible": 0, "matched": 0, "boxes": 0, "boxes_matched": 0, "holds": [],

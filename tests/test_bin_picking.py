@@ -53,7 +53,10 @@ def test_a_quick_bin_picking_episode_runs_end_to_end(tmp_path):
     assert result.items_left == int(left.sum()) == 2 - len(pick.removed_items)
     assert pick.success == (len(pick.removed_items) == 1)
     assert pick.double == (len(pick.held_items) > 1) and pick.empty == (not pick.held_items)
-    assert set(pick.removed_items) <= set(pick.held_items)
+    # the pinch holds one item here; an item lying on it can leave the cart with it (dragged
+    # out, not held), and what reached the mat left the cart
+    assert len(pick.held_items) == 1
+    assert set(pick.delivered_items) <= set(pick.removed_items)
     document = json.loads(written["result"].read_text())
     assert document["scores"]["picks"] == 1 and document["scores"]["study"]["success_pct"] == 99.0
     for name in ("view_0_rgb.png", "view_0_boxes.png", "plan_0.json", "motion_0.json"):
