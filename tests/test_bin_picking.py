@@ -53,7 +53,10 @@ def test_a_quick_bin_picking_episode_runs_end_to_end(tmp_path):
     assert result.items_left == int(left.sum()) == 2 - len(pick.removed_items)
     assert pick.success == (len(pick.removed_items) == 1)
     assert pick.double == (len(pick.held_items) > 1) and pick.empty == (not pick.held_items)
-    assert set(pick.removed_items) <= set(pick.held_items)
+    # the pinch holds one item here; an item lying on it can leave the cart with it (dragged
+    # out, not held), and what reached the mat left the cart
+    assert len(pick.held_items) == 1
+    assert set(pick.delivered_items) <= set(pick.removed_items)
     document = json.loads(written["result"].read_text())
     assert document["scores"]["picks"] == 1 and document["scores"]["study"]["success_pct"] == 99.0
     for name in ("view_0_rgb.png", "view_0_boxes.png", "plan_0.json", "motion_0.json"):
@@ -76,4 +79,10 @@ def test_bin_pick_config_refuses_odd_values():
     with pytest.raises(ConfigError, match="unknown BinPickConfig field"):
         BinPickConfig.from_mapping({"itmes": 3})
     assert BinPickConfig(items=4).picks == 8 and BinPickConfig(max_picks=3).picks == 3
+    # the default layer spacing is that of the simulated cloth: two radii, layers in contact
+    from robots.cloth import Fabric
+
+    assert BinPickConfig().layer_spacing == pytest.approx(2 * Fabric().radius)
+    with pytest.raises(ArgumentValueError, match="layer_spacing"):
+        BinPickConfig(layer_spacing=0.0)
     assert BinPickConfig.from_mapping(BinPickConfig().to_json()) == BinPickConfig()

@@ -3,12 +3,15 @@
 ``overhead RGB-D -> segmentation (Felzenszwalb, or the renderer's labels) -> one box per item
 in the cart -> boxes topmost first (mean height of their 3-D points) -> per box the filter
 chain (invalid depth, box edge, height percentiles, other boxes, the last failed grasp,
-the cart's walls) -> the point nearest the centroid of what remains -> the picking motion
-(:mod:`graphcloth.pipeline.bin_motion`; on a planning failure the next box) -> a parallel
-gripper closing on the cart's cloth (:func:`robots.pile_grasp.close_gripper`: every layer
-between the pads within ``grasp_depth`` of the top is held, so double and empty grasps
-happen) -> release over the drop-off mat -> home -> look again``, until the cart is empty, no
-box keeps a grasp point, or the pick budget is spent. A pick succeeds when exactly one item
+the cart's walls, a pinch that would take another item too) -> the point nearest the
+centroid of what remains -> the picking motion (:mod:`graphcloth.pipeline.bin_motion`; on a
+planning failure the next box) -> a parallel gripper closing on the cart's cloth with its
+fingertips where the descent put them (:mod:`graphcloth.pipeline.bin_pinch`: the middle of
+the heights that pinch the item alone, half a layer spacing into a flat item;
+:func:`robots.pile_grasp.close_gripper` holds every layer reaching above the fingertips, so
+double and empty grasps happen) -> release over the drop-off mat -> home -> look again``,
+until the cart is empty, no box keeps a grasp point, or the pick budget is spent. A pick
+succeeds when exactly one item
 leaves the cart. The episode runs on :func:`graphcloth.pipeline.runner.run_episode`.
 """
 
@@ -33,7 +36,14 @@ from planners.motion import MotionPlanningError, execute_trajectory
 from planners.motion.ompl_planning import ompl_seed
 from planners.timing import timed
 
-__all__ = ["BinPickRecorder", "BinPickResult", "PickOutcome", "run_bin_pick_episode"]
+__all__ = [
+    "BinPickRecorder",
+    "BinPickResult",
+    "PickOutcome",
+    "chain_filters",
+    "pinch_descent",
+    "run_bin_pick_episode",
+]
 
 
 def run_bin_pick_episode(
@@ -80,6 +90,54 @@ def run_bin_pick_episode(
     run_episode(scene, task, result.episode)
     result.items_left = int(scene.in_cart().sum())
     return result
+
+
+def pinch_descent(scene: BinScene, view, heights: np.ndarray):
+    """The :class:`~graphcloth.pipeline.bin_pinch.PinchDescent` of an overhead view: the
+    scene's layer spacing, the fingertips' lowest reach from the arm's lowest grasp.
+
+    Parameters
+    ----------
+    scene : BinScene
+    view : robots.pile.PileView
+    heights : np.ndarray, shape (H, W)
+        World z of each pixel, m (:meth:`BinScene.heights`).
+    """
+    from graphcloth.pipeline.bin_pinch import PinchDescent
+    from robots.pile_grasp import BAXTER_GRIPPER
+
+    config = scene.config
+    rows, cols = np.indices(heights.shape)
+    world = np.full((*heights.shape, 3), np.nan)
+    valid = np.isfinite(heights)
+    world[valid] = view.camera.pixel_to_world(cols[valid], rows[valid], view.depth[valid])
+    lowest = scene.cart.floor_z + config.lowest_grasp - BAXTER_GRIPPER.pad_length / 2.0
+    return PinchDescent(world, view.camera.focal, view.depth, config.layer_spacing, lowest)
+
+
+def chain_filters(
+    scene: BinScene, view, descent, failed: tuple[float, float] | None = None
+) -> dict[str, Any]:
+    """The filter chain's options of a pick (:func:`graphcloth.grasp.filter_chain.grasp_boxes`):
+    the scene's margins, the last failed grasp pixel, the cart's walls and the pinch."""
+    config = scene.config
+
+    def collides(xy: np.ndarray, depth: np.ndarray) -> np.ndarray:
+        points = view.camera.pixel_to_world(xy[:, 0], xy[:, 1], depth)
+        return scene.wall_distance(points) < config.wall_clearance
+
+    def takes_more(xy: np.ndarray, own: np.ndarray) -> np.ndarray:
+        return np.isnan(descent.tips(xy, own))
+
+    return {
+        "pinch": takes_more,
+        "edge_margin": config.edge_margin,
+        "height_percentiles": config.height_percentiles,
+        "other_margin": config.other_margin,
+        "failed": [] if failed is None else [failed],
+        "failed_radius": config.failed_radius,
+        "obstacle": collides,
+    }
 
 
 class _BinPickTask:
@@ -142,33 +200,20 @@ class _BinPickTask:
             return view.labels.astype(np.int32)
         return np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
 
-    def _filters(self, view) -> dict[str, Any]:
-        config, scene = self.scene.config, self.scene
-
-        def collides(xy: np.ndarray, depth: np.ndarray) -> np.ndarray:
-            points = view.camera.pixel_to_world(xy[:, 0], xy[:, 1], depth)
-            return scene.wall_distance(points) < config.wall_clearance
-
-        return {
-            "edge_margin": config.edge_margin,
-            "height_percentiles": config.height_percentiles,
-            "other_margin": config.other_margin,
-            "failed": [] if self.failed is None else [self.failed],
-            "failed_radius": config.failed_radius,
-            "obstacle": collides,
-        }
-
     def _choose(self, k, view, heights, boxes, outcome):
         """The first box (topmost first) that keeps a grasp point and whose motion plans;
         None (the reason in ``outcome``) when no box does."""
         from graphcloth.grasp.filter_chain import grasp_boxes
+        from robots.pile_grasp import BAXTER_GRIPPER
 
         scene, config = self.scene, self.scene.config
+        descent = pinch_descent(scene, view, heights)
+        filters = chain_filters(scene, view, descent, self.failed)
         left = list(range(len(boxes)))
         while left:
             try:
                 chosen = grasp_boxes(
-                    [boxes[i] for i in left], view.depth, heights=heights, **self._filters(view)
+                    [boxes[i] for i in left], view.depth, heights=heights, **filters
                 )
             except GraspError as error:
                 outcome.reason = str(error)
@@ -177,8 +222,9 @@ class _BinPickTask:
             index = left[chosen.box]
             best = chosen.points.best
             surface = view.camera.pixel_to_world(best.xy[0], best.xy[1], best.depth)
-            lowest = scene.cart.floor_z + config.lowest_grasp
-            grasp = np.array([surface[0], surface[1], max(surface[2] - config.pinch_depth, lowest)])
+            # the pinch filter kept this point, so its fingertip height is finite
+            tip = float(descent.tips(np.array([best.xy]), boxes[index].pixels(heights.shape))[0])
+            grasp = np.array([surface[0], surface[1], tip + BAXTER_GRIPPER.pad_length / 2.0])
             release = np.array(
                 [*scene.drop_off.center_xy, scene.workcell.table.top_z + config.release_height]
             )
@@ -243,9 +289,7 @@ class _BinPickTask:
 
         def on_gripper(event, simulation) -> None:
             if event.action == "close":
-                grasp = close_gripper(
-                    scene.pile, event.arm, scene.grasp_site(), depth=config.grasp_depth
-                )
+                grasp = close_gripper(scene.pile, event.arm, scene.grasp_site(), depth=None)
                 held.append(grasp.items)
             else:
                 open_gripper(scene.pile, event.arm)
