@@ -120,3 +120,9 @@ def test_an_infinite_planning_time_means_until_solved():
     assert FoldConfig(timeout_s=float("inf")).timeout_s == float("inf")
     with pytest.raises(ConfigError, match=r"timeout_s must be in \(0, inf\]"):
         FoldConfig(timeout_s=float("nan"))
+
+
+def test_a_release_pause_is_a_non_negative_time_passed_to_the_step():
+    assert FoldConfig(release_pause_s=0.25).step_options().release_pause_s == 0.25
+    with pytest.raises(ConfigError, match=r"FoldConfig\.release_pause_s"):
+        FoldConfig(release_pause_s=-0.1)

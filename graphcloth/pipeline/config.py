@@ -81,6 +81,13 @@ class StepOptions:
     robot_only_transits : bool
         Run the empty-handed motions in the scene without the garment
         (:attr:`~graphcloth.pipeline.scene.GarmentScene.robot_simulation`; default False).
+    release_pause_s : float
+        The arm holds still at the release point this long before letting go, simulated
+        seconds (default 0; it stops sooner once the cloth rests).
+    short_releases_m : tuple of float
+        Where neither the over-folded release nor the target itself is reachable, the release
+        is tried this far short of the target along the carry, in order, metres (default
+        none).
     """
 
     carry: Carry
@@ -96,6 +103,8 @@ class StepOptions:
     settle_s: float
     timing: str = "stop"
     robot_only_transits: bool = False
+    release_pause_s: float = 0.0
+    short_releases_m: tuple[float, ...] = ()
 
 
 def _number(config: object, name: str) -> float | None:
@@ -147,6 +156,12 @@ def _check_common(config: FoldConfig | FlattenConfig) -> None:
     _flags(config, "robot_only_transits")
 
 
+#: A fold whose target lies at the edge of the arm's reach is released this far short of it,
+#: metres, where nothing nearer is reachable (trousers' waist, 0.46 m from the hem: the right
+#: arm's carry ran out of IK in its last 2 cm; within the place radius).
+FOLD_SHORT_RELEASES_M = (0.01, 0.02)
+
+
 @dataclass(frozen=True)
 class FoldConfig:
     """How a fold episode perceives, carries and scores (:func:`run_fold_episode`).
@@ -182,8 +197,17 @@ class FoldConfig:
         The gripper releases this far beyond the place target, along the way from the pick,
         metres (default 0.015): a released fold springs back towards its pick by about the
         cloth's elastogravity length ``(B / (rho g)) ** (1 / 3)``, 1.0 cm for the default
-        fabric, more where the folded part is large. A release beyond the arm's reach falls
-        back to the target itself. The step is still scored against the target.
+        fabric, more where the folded part is large. A release beyond the arm's reach, or one
+        the overhead view does not see over the garment (a part let go over the bare table
+        slides off the layers under it), falls back to the target itself. The step is still
+        scored against the target.
+    release_pause_s : float
+        The arm holds still at the release point this long before the gripper lets go,
+        simulated seconds (default 0; it stops sooner once the cloth rests): the part
+        hanging from the gripper stops swinging first. On the tuning seeds (short sleeve top
+        1 and 2, long sleeve top 2) 0.5 s cut the held node's mean move after the release
+        from 3.1 to 2.1 cm and placed 8/11 folds against 5/11, but not on the held-out seeds
+        100-104 (README, "The release"), hence not the default.
     lift_height : float
         Highest rise of an arc, height of a line carry, metres (default 0.1).
     release_height : float
@@ -226,6 +250,7 @@ class FoldConfig:
     grasp_radius: float = 0.04
     carry: str = "arc"
     overfold: float = 0.015
+    release_pause_s: float = 0.0
     lift_height: float = 0.1
     release_height: float = 0.01
     timeout_s: float = 1.0
@@ -250,7 +275,7 @@ class FoldConfig:
             raise ConfigError(f"FoldConfig.carry must be one of {CARRY_KINDS}, got {self.carry!r}")
         _check_common(self)
         _positive(self, "snap_radius_px", "place_radius")
-        _non_negative(self, "overfold")
+        _non_negative(self, "overfold", "release_pause_s")
 
     def step_options(self) -> StepOptions:
         """The options of one fold step."""
@@ -263,7 +288,8 @@ class FoldConfig:
             overfold=self.overfold, top_layer=None, max_carry=None, timeout_s=self.timeout_s,
             gripper_dwell_s=self.gripper_dwell_s, tracking_tolerance=self.tracking_tolerance,
             slip_tolerance=self.slip_tolerance, settle_s=self.settle_s, timing=self.timing,
-            robot_only_transits=self.robot_only_transits,
+            robot_only_transits=self.robot_only_transits, release_pause_s=self.release_pause_s,
+            short_releases_m=FOLD_SHORT_RELEASES_M,
         )  # fmt: skip
 
     def to_json(self) -> dict[str, Any]:

@@ -98,12 +98,7 @@ def run_step(
         record.arm = targets.arm
         record.pick_target_m = targets.pick.tolist()
         record.place_target_m = targets.place.tolist()
-        # an over-folded release can lie beyond the arm's reach (trousers' waist): then release
-        # over the target itself
-        direction = _horizontal_direction(targets.pick, targets.place)
-        releases = [targets.place + options.overfold * direction]
-        if options.overfold > 0.0:
-            releases.append(targets.place)
+        releases = _releases(observation, targets.pick, targets.place, options)
     record.timings.perception_s += grounding.seconds
     # the arm on the pick's side first; the other one where that one cannot make the carry
     # (a long trousers fold runs the first arm out of collision-free IK near the place)
@@ -202,14 +197,44 @@ def _execute_with_cloth(
     on_frame: Callable[[], None] | None,
     options: StepOptions,
 ) -> None:
-    """The whole step in the garment scene: pick and place, way home, settling."""
-    for trajectory, callback in ((motion.trajectory, on_gripper), (back.trajectory, None)):
-        execute_trajectory(
-            trajectory, scene.simulation, on_gripper_event=callback,
-            on_frame=_frames(on_frame, scene, None), gripper_dwell_s=options.gripper_dwell_s,
-            start_tolerance=options.tracking_tolerance,
-        )  # fmt: skip
+    """The whole step in the garment scene: pick and place (holding still before the
+    release, :func:`_hold_before_release`), way home, settling."""
+    carry, away = _split_at_release(motion.trajectory)
+    run = {
+        "on_gripper_event": on_gripper, "on_frame": _frames(on_frame, scene, None),
+        "gripper_dwell_s": options.gripper_dwell_s, "start_tolerance": options.tracking_tolerance,
+    }  # fmt: skip
+    execute_trajectory(carry, scene.simulation, **run)
+    _hold_before_release(scene, options)
+    for trajectory in (away, back.trajectory):
+        execute_trajectory(trajectory, scene.simulation, **run)
     scene.settle(options.settle_s)
+
+
+def _split_at_release(trajectory: JointTrajectory) -> tuple[JointTrajectory, JointTrajectory]:
+    """A pick and place up to its release (with the grasp's event only) and from there on
+    (the release's event at its start)."""
+    close, release = trajectory.gripper_events
+    carry, away = trajectory.split(release.time)
+    carry = JointTrajectory(
+        carry.joint_names, carry.times, carry.positions, carry.velocities, (close,)
+    )
+    away = JointTrajectory(
+        away.joint_names, away.times, away.positions, away.velocities,
+        (GripperEvent(float(away.times[0]), release.arm, release.action),),
+    )  # fmt: skip
+    return carry, away
+
+
+def _hold_before_release(scene: GarmentScene, options: StepOptions) -> None:
+    """Hold the arm still at the release point for ``options.release_pause_s`` (less once
+    the cloth rests), the held part still held.
+
+    The carry stops at its release point, but the part that hangs from the gripper still
+    swings: let go at once, it lands where its swing carries it.
+    """
+    if options.release_pause_s > 0.0:
+        scene.settle(options.release_pause_s)
 
 
 def _execute_beside_cloth(
@@ -231,13 +256,9 @@ def _execute_beside_cloth(
     """
     robot = scene.robot_simulation
     close, release = motion.trajectory.gripper_events
-    to_grasp, rest = motion.trajectory.split(close.time)
-    carry, away = rest.split(release.time)
     # the release itself happens beside the cloth; the robot-only scene opens the gripper
-    away = JointTrajectory(
-        away.joint_names, away.times, away.positions, away.velocities,
-        (GripperEvent(float(away.times[0]), release.arm, release.action),),
-    )  # fmt: skip
+    pick_and_carry, away = _split_at_release(motion.trajectory)
+    to_grasp, carry = pick_and_carry.split(close.time)
 
     def on_close(event: GripperEvent, simulation: Simulation) -> None:
         scene.simulation.copy_robot_state(robot)
@@ -254,6 +275,7 @@ def _execute_beside_cloth(
     scene.simulation.copy_robot_state(robot)
     carried = JointTrajectory(carry.joint_names, carry.times, carry.positions, carry.velocities)
     execute_trajectory(carried, scene.simulation, on_frame=_frames(on_frame, scene, None), **run)
+    _hold_before_release(scene, options)
     on_gripper(release, scene.simulation)
     rest_s = options.gripper_dwell_s + away.duration + back.trajectory.duration + options.settle_s
     scene.settle(min(rest_s, MAX_SETTLE_S))
@@ -303,6 +325,34 @@ def _pick_and_place(
         planner, pick, release, start=start, carry=options.carry, timeout_s=options.timeout_s,
         rng=seed, timing=options.timing, ik_start=ik_start,
     )  # fmt: skip
+
+
+def _releases(
+    observation: Observation, pick: np.ndarray, place: np.ndarray, options: StepOptions
+) -> list[np.ndarray]:
+    """Release points (3,) to try in order for a carry from ``pick`` to ``place``, metres.
+
+    First ``options.overfold`` beyond the place, away from the pick, where the overhead view
+    sees the garment there (beyond its edge the held part, let go over the table, slides off
+    the layers under it: trousers' hems placed on the waistband slid 7 cm on); then the place
+    itself (an over-folded release can lie beyond the arm's reach); then the
+    ``options.short_releases_m`` short of it (a target at the edge of the reach).
+    """
+    direction = _horizontal_direction(pick, place)
+    releases = [place]
+    overfolded = place + options.overfold * direction
+    if options.overfold > 0.0 and _on_garment(observation, overfolded):
+        releases.insert(0, overfolded)
+    return releases + [place - short * direction for short in options.short_releases_m]
+
+
+def _on_garment(observation: Observation, point: np.ndarray) -> bool:
+    """Whether the overhead view sees the garment at the world ``point`` (3,) (False outside
+    the image)."""
+    u, v, _ = observation.camera.world_to_pixel(np.asarray(point, dtype=float))
+    col, row = int(round(float(u))), int(round(float(v)))
+    height, width = observation.mask.shape
+    return bool(0 <= row < height and 0 <= col < width and observation.mask[row, col])
 
 
 def _horizontal_direction(start: np.ndarray, end: np.ndarray) -> np.ndarray:
