@@ -199,8 +199,9 @@ class FoldConfig:
         cloth's elastogravity length ``(B / (rho g)) ** (1 / 3)``, 1.0 cm for the default
         fabric, more where the folded part is large. A release beyond the arm's reach, or one
         the overhead view does not see over the garment (a part let go over the bare table
-        slides off the layers under it), falls back to the target itself. The step is still
-        scored against the target.
+        slides off the layers under it), falls back to the target itself, and one beyond
+        reach there to :data:`FOLD_SHORT_RELEASES_M` short of it. The step is still scored
+        against the target.
     release_pause_s : float
         The arm holds still at the release point this long before the gripper lets go,
         simulated seconds (default 0; it stops sooner once the cloth rests): the part
