@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import torch
-from torch_geometric.data import Data
+from torch_geometric.data import Batch, Data
 
 from graphcloth.augment.base import (
     BatchTransform,
@@ -16,6 +16,7 @@ from graphcloth.augment.base import (
     set_node_values,
 )
 from graphcloth.augment.edges import PATH_POINTS, has_paths, per_point
+from graphcloth.augment.fused import flip_kernel, fused_for
 from graphcloth.augment.random import KeySource, Rng, uniform_draws
 from robots.checks import ArgumentValueError
 
@@ -100,6 +101,48 @@ def _mirrored_points(
     return mirrored
 
 
+def _flip_fused(
+    data: Data, pos: torch.Tensor, axis: int, flip: np.ndarray | None, sizes: np.ndarray
+) -> None:
+    """The flip of :meth:`_Flip._apply` on CPU tensors, in one call of
+    :func:`graphcloth.augment.fused.flip_kernel` (equal to :func:`_mirrored` and
+    :func:`_mirrored_points`)."""
+    stored = attrs(data)
+    if flip is None:
+        flip = np.ones(len(sizes), bool)
+    points = stored.get(PATH_POINTS)
+    if isinstance(data, Batch):
+        batch = stored["batch"].numpy()
+        point_ptr = data._slice_dict[PATH_POINTS].numpy() if points is not None else _NO_POINTS
+    else:
+        batch = np.zeros(len(pos), np.int64)
+        point_ptr = np.array([0, 0 if points is None else len(points)], np.int64)
+    want_x = stored.get("x") is not None
+    host = pos.numpy()
+    new_pos, x, new_points = flip_kernel(
+        host,
+        batch,
+        flip,
+        (sizes[:, axis] - 1).astype(host.dtype),
+        sizes.astype(np.float32),
+        want_x,
+        _NO_PATH if points is None else points.numpy(),
+        point_ptr,
+        axis,
+    )
+    values = {"pos": torch.from_numpy(new_pos)}
+    if want_x:
+        values["x"] = torch.from_numpy(x)
+    set_node_values(data, values)
+    if points is not None:
+        data[PATH_POINTS] = torch.from_numpy(new_points)
+
+
+#: The path arguments of :func:`flip_kernel` for a graph without paths.
+_NO_PATH = np.zeros((0, 2), np.int64)
+_NO_POINTS = np.zeros(1, np.int64)
+
+
 def normalised_positions(pos: torch.Tensor, sizes: torch.Tensor) -> torch.Tensor:
     """Positions (N, 2) divided by their graph's image (width, height) ``sizes`` (N, 2)."""
     return pos.to(torch.float32) / sizes.to(torch.float32)
@@ -126,6 +169,9 @@ class _Flip(BatchTransform):
             coins = uniform_draws(self.keys.next_key(), graph_ids(data)) < self.p
             flip = coins if flip is None else flip & coins
         if flip is not None and not flip.any():
+            return data
+        if fused_for(pos):
+            _flip_fused(data, pos, self.axis, flip, sizes)
             return data
         values = _mirrored(data, pos, self.axis, flip, sizes)
         set_node_values(data, values)
