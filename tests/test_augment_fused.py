@@ -5,7 +5,7 @@ import pytest
 import torch
 from torch_geometric.data import Batch, Data
 
-from graphcloth.augment import HorizontalFlip, VerticalFlip, fused
+from graphcloth.augment import HorizontalFlip, PerturbNodes, VerticalFlip, fused
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
 from graphcloth.graphs import contour_graph, skeleton_graph, to_pyg
 
@@ -82,6 +82,33 @@ def test_fused_flip_equals_the_torch_path(graphs, flip, p, seed, monkeypatch):
     del lone.x
     assert_identical(*both_paths(make, lone, monkeypatch))
     assert_identical(*both_paths(make, graphs[seed], monkeypatch))
+
+
+@pytest.mark.parametrize("symmetric", [True, False])
+@pytest.mark.parametrize("seed", range(3))
+def test_fused_perturbation_equals_the_torch_path(graphs, symmetric, seed, monkeypatch):
+    dtype = torch.float64 if seed == 2 else torch.float32
+    batch = random_batch(graphs, seed, dtype)
+    make = lambda: PerturbNodes(rng=seed, symmetric=symmetric)  # noqa: E731
+    kernel, reference = both_paths(make, batch, monkeypatch)
+    assert_identical(kernel, reference)
+    assert not torch.equal(kernel.pos, batch.pos)
+    # A lone graph; one without x and edge_attr (its lengths are all new).
+    assert_identical(*both_paths(make, graphs[seed], monkeypatch))
+    bare = graphs[seed].clone()
+    del bare.x, bare.edge_attr
+    assert_identical(*both_paths(make, bare, monkeypatch))
+
+
+def test_fused_perturbation_of_some_graphs_equals_the_torch_path(graphs, monkeypatch):
+    # Only the graphs a RandomChoice branch picks move: x and lengths kept for the others.
+    batch = random_batch(graphs, 5, torch.float32)
+    where = torch.tensor([i % 2 == 0 for i in range(batch.num_graphs)])
+    make = lambda: lambda data: PerturbNodes(rng=4)._apply(data.clone(), where)  # noqa: E731
+    kernel, reference = both_paths(make, batch, monkeypatch)
+    assert_identical(kernel, reference)
+    moved = ~torch.isclose(kernel.pos, batch.pos).all(dim=1)
+    assert moved.any() and not moved[~where[batch.batch]].any()
 
 
 def test_fused_path_is_taken_only_for_plain_cpu_tensors(graphs):

@@ -82,3 +82,116 @@ def flip_kernel(pos, batch, flip, last, sizes, want_x, points, point_ptr, axis):
             for k in range(point_ptr[graph], point_ptr[graph + 1]):
                 mirrored[k, axis] = top - points[k, axis]
     return out, x, mirrored
+
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_FACTOR_1, _FACTOR_2 = np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
+_LOW_HALF = np.uint64(0xFFFFFFFF)
+_SCALE = np.float32(1.0 / (1 << 24))
+
+
+@njit(cache=True)
+def _mix64(x):
+    """SplitMix64's finaliser of one uint64 (as :func:`graphcloth.augment.random.mix64`)."""
+    x = (x ^ (x >> np.uint64(30))) * _FACTOR_1
+    x = (x ^ (x >> np.uint64(27))) * _FACTOR_2
+    return x ^ (x >> np.uint64(31))
+
+
+@njit(cache=True)
+def _half_draw(half, symmetric):
+    """The draw of one 32-bit half (an int64 in [0, 2**32)) of a node's hash: its top 25 bits
+    read signed, or its top 24 bits unsigned, over 2**24 (as :func:`node_draws`)."""
+    if symmetric:
+        if half >= 1 << 31:
+            half -= 1 << 32
+        return np.float32(half >> 7) * _SCALE
+    return np.float32(half >> 8) * _SCALE
+
+
+@njit(cache=True)
+def squared_steps(pos, targets):
+    """``dx * dx + dy * dy`` (N,), in pos's dtype, of every node's step ``pos[target] - pos[i]``
+    (the square of its bound: torch takes the square root, see :func:`perturb_kernel`)."""
+    squares = np.empty(pos.shape[0], pos.dtype)
+    for i in range(pos.shape[0]):
+        t = targets[i]
+        dx = pos[t, 0] - pos[i, 0]
+        dy = pos[t, 1] - pos[i, 1]
+        squares[i] = dx * dx + dy * dy
+    return squares
+
+
+@njit(cache=True)
+def perturb_kernel(
+    pos, bounds, moved, batch, ptr, graph_ids, key_hash, symmetric, sizes, x, edge_index
+):
+    """Move every node by its draws times its bound, with its ``x`` and its edges' lengths.
+
+    Parameters
+    ----------
+    pos : ndarray float32 or float64, shape (N, 2)
+        Node positions (pixels).
+    bounds : ndarray, pos's dtype, shape (N,)
+        Each node's bound per axis (pixels): the square root of :func:`squared_steps`.
+    moved : ndarray bool, shape (N,)
+        Nodes that move (the others keep ``x``).
+    batch : ndarray int64, shape (N,)
+        Graph of every node (for its image size).
+    ptr : ndarray int64, shape (B + 1,)
+        First node of every graph, then N (for the node's index within its graph).
+    graph_ids : ndarray int64, shape (B,)
+        Id of every graph.
+    key_hash : uint64
+        ``mix64(key)`` of the call's key (:func:`graphcloth.augment.random.key_hash`).
+    symmetric : bool
+        Draws in [-1, 1) or in [0, 1).
+    sizes : ndarray float32, shape (B, 2)
+        Image (width, height) of every graph.
+    x : ndarray float32, shape (N, 2) or (0, 2)
+        The old ``x`` (none: shape (0, 2), and none comes back).
+    edge_index : ndarray int64, shape (2, E)
+
+    Returns
+    -------
+    tuple of ndarray
+        New ``pos`` (N, 2), ``x`` float32 (N, 2) (or (0, 2)), every edge's squared length
+        float32 (E, 1) and whether it has a moved end (E,) bool.
+
+    Each number is made as :class:`~graphcloth.augment.perturb.PerturbNodes`'s torch path
+    makes it: the new coordinate is ``draw * bound + v`` with two roundings, a squared length
+    ``dx * dx + dy * dy`` of float32 differences. Square roots are left to torch: its float32
+    ``sqrt`` on the CPU is not always the correctly rounded one (numpy's and numba's are), and
+    the two paths must give the same numbers.
+    """
+    num_nodes = pos.shape[0]
+    out = np.empty_like(pos)
+    for graph in range(len(ptr) - 1):
+        state = _mix64(np.uint64(graph_ids[graph]) * _GOLDEN + key_hash)
+        for i in range(ptr[graph], ptr[graph + 1]):
+            hashed = _mix64(state + np.uint64(i - ptr[graph]) * _GOLDEN)
+            low = np.int64(hashed & _LOW_HALF)
+            high = np.int64(hashed >> np.uint64(32))
+            # A float32 draw times a float64 bound is promoted exactly, as the reference's
+            # .to(dtype); the product is rounded to pos's dtype before the add.
+            out[i, 0] = _half_draw(low, symmetric) * bounds[i]
+            out[i, 1] = _half_draw(high, symmetric) * bounds[i]
+            out[i, 0] += pos[i, 0]
+            out[i, 1] += pos[i, 1]
+    new_x = x.copy()
+    if x.shape[0] > 0:
+        for i in range(num_nodes):
+            if moved[i]:
+                graph = batch[i]
+                new_x[i, 0] = np.float32(out[i, 0]) / sizes[graph, 0]
+                new_x[i, 1] = np.float32(out[i, 1]) / sizes[graph, 1]
+    num_edges = edge_index.shape[1]
+    squares = np.empty((num_edges, 1), np.float32)
+    touched = np.empty(num_edges, np.bool_)
+    for e in range(num_edges):
+        s, t = edge_index[0, e], edge_index[1, e]
+        touched[e] = moved[s] or moved[t]
+        dx = np.float32(out[s, 0] - out[t, 0])
+        dy = np.float32(out[s, 1] - out[t, 1])
+        squares[e, 0] = dx * dx + dy * dy
+    return out, new_x, squares, touched

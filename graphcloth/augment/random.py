@@ -92,7 +92,13 @@ def graph_states(key: int, graph: np.ndarray) -> np.ndarray:
     """The hash state uint64 of every graph id of ``graph`` in the call of ``key``: the part of
     :func:`uniform_draws` shared by all draws of a graph (compute it once per graph)."""
     state = np.asarray(graph).astype(np.uint64) * _GOLDEN64
-    return mix64(state + np.uint64(_mix64_int(int(key) & _MASK64)))
+    return mix64(state + key_hash(key))
+
+
+def key_hash(key: int) -> np.uint64:
+    """``mix64(key)`` (the key taken modulo 2**64): the part of every graph's state shared by
+    all graphs of a call."""
+    return np.uint64(_mix64_int(int(key) & _MASK64))
 
 
 def counter_draws(states: np.ndarray, counter: np.ndarray | None = None) -> np.ndarray:
