@@ -41,6 +41,7 @@ from graphcloth.augment import (
     PPRDiffusion,
     RandomChoice,
     VerticalFlip,
+    fused,
 )
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
 from graphcloth.graphs import contour_graph, skeleton_graph, to_pyg
@@ -134,10 +135,22 @@ def bench_transforms(kind: str, graphs: list[Data], size: int, *, quick: bool) -
     structure_speedups, feature_ratios = [], []
     for name, seconds in peer.items():
         print(f"{name:52s} {seconds * 1e3:10.3f} {size / seconds:9.0f}")
+    torch_times = []
     for transform in augmentations(kind):
         structure = "Diffusion" in repr(transform) or "Choice" in repr(transform)
         repeats = 2 if structure else fast
+        # The first call of seconds_per_call is a warm-up: it compiles (or loads from numba's
+        # cache) the fused kernels before any timing.
         batched = seconds_per_call(transform, batch, repeats=repeats, rounds=3 if quick else 5)
+        if not structure:
+            # The torch path of the same transform (what the CPU ran before the fused
+            # kernels), in the same run.
+            fused.ENABLED = False
+            try:
+                reference = seconds_per_call(transform, batch, repeats=repeats, rounds=3)
+            finally:
+                fused.ENABLED = True
+            torch_times.append((repr(transform), reference, batched))
         single = seconds_per_call(graph_by_graph(transform), batch, repeats=1, rounds=3)
         print(
             f"{repr(transform)[:52]:52s} {batched * 1e3:10.3f} {size / batched:9.0f} "
@@ -148,6 +161,12 @@ def bench_transforms(kind: str, graphs: list[Data], size: int, *, quick: bool) -
             structure_speedups.append(single / batched)
         else:
             feature_ratios.append((batched / flip_half, batched / flip_all))
+    print(f"{'fused CPU kernels against the torch path (same run)':52s}")
+    for name, reference, batched in torch_times:
+        print(
+            f"  {name[:50]:50s} torch {reference * 1e3:7.3f} ms ({reference / flip_all:5.1f}x "
+            f"Flip p=1) -> fused {batched * 1e3:7.3f} ms ({batched / flip_all:5.1f}x)"
+        )
     print(
         f"feature augmentations, worst ratio to PyG RandomFlip (goal <= 5x): "
         f"{max(r[0] for r in feature_ratios):.1f}x of p=.5, "
