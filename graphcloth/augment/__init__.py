@@ -4,7 +4,9 @@ Structure augmentations replace a graph's edges (``PPRDiffusion``, ``HeatDiffusi
 ``LeafDiffusion``); feature augmentations move node positions (``PerturbNodes``,
 ``HorizontalFlip``, ``VerticalFlip``). Every transform copies its input and works on a ``Data``
 or on a whole ``Batch`` at once (per-graph image sizes and draws through ``batch`` / ``ptr``,
-no loop over graphs), on the input's device. Random transforms take ``rng`` (an int seed, a
+no loop over graphs), on the input's device; feature augmentations of CPU tensors run fused
+numba kernels (:mod:`graphcloth.augment.fused`), tested equal to the torch path other devices
+take. Random transforms take ``rng`` (an int seed, a
 numpy or a torch Generator); a graph draws the same alone or in any batch (the rule is in
 :mod:`graphcloth.augment.random`). Whatever each graph draws, every graph of an output has the
 same attributes, so that every composition collates. Edge lengths (pixels) live in

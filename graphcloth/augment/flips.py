@@ -1,4 +1,9 @@
-"""Horizontal and vertical flips of node positions about each graph's own image."""
+"""Horizontal and vertical flips of node positions about each graph's own image.
+
+CPU tensors take one fused kernel (:mod:`graphcloth.augment.fused`); other devices the torch
+operations of :func:`_mirrored` and :func:`_mirrored_points`, the reference the kernel is
+tested equal to, bit for bit.
+"""
 
 from __future__ import annotations
 
@@ -203,12 +208,15 @@ class HorizontalFlip(_Flip):
     every graph (the graphs' convention, which leaves the x of a graph that is not flipped as
     it was built). Nothing else changes: the set of attributes is the input's.
 
-    Cost: a few element-wise operations on the positions read as complex numbers, one gather
-    of the per-graph image sizes for ``x``, and, where graphs of a batch flip differently or
-    have images of different sizes, one gather of a per-graph table (the coins are drawn on
-    the host). Edge paths add two integer operations on their points (a skeleton graph has
-    some 40 path pixels per node, so its paths cost more than its nodes) and, where graphs
-    flip differently, one repeat of a per-graph table to the points.
+    Cost: on CPU tensors, one call of the fused kernel
+    :func:`graphcloth.augment.fused.flip_kernel` (pos, x and path points in one pass). On
+    other devices (the torch path, which the CPU kernel is tested equal to): a few element-wise
+    operations on the positions read as complex numbers, one gather of the per-graph image
+    sizes for ``x``, and, where graphs of a batch flip differently or have images of different
+    sizes, one gather of a per-graph table. Edge paths add two integer operations on their
+    points (a skeleton graph has some 40 path pixels per node, so its paths cost more than its
+    nodes) and, where graphs flip differently, one repeat of a per-graph table to the points.
+    The coins are drawn on the host on every device.
     """
 
     axis = 0
