@@ -39,6 +39,8 @@ FOLD_CARRY_ACCELERATION = 0.5
 #: The same for a flattening drag (:attr:`FlattenConfig.carry_speed`).
 FLATTEN_CARRY_SPEED = 0.1
 FLATTEN_CARRY_ACCELERATION = 0.5
+#: The risk of a flatten step, pixels of ``e`` (:attr:`FlattenConfig.step_risk_px`).
+FLATTEN_STEP_RISK_PX = 2.0
 
 
 class ConfigError(ValueError):
@@ -343,6 +345,10 @@ class FlattenConfig:
         A garment whose error ``e`` is at most this (pixels, >= 0) in the first view is left
         alone: it is flat within what a pull can improve (default 10; a trousers episode that
         started at 9.7 px more than doubled it in its first step).
+    step_risk_px : float or None
+        A step is taken only when the plan predicts it to lower ``e`` by at least this
+        (pixels, > 0; :func:`planners.task.predicted_flatten_error`); when no candidate pull
+        does, the episode stops and says so. None: every planned step is taken.
     on_failure : str
         After a failed step: ``"continue"`` (default) or ``"stop"``.
     grasp_radius : float
@@ -380,6 +386,7 @@ class FlattenConfig:
     stop_when_worse: bool = True
     worse_tolerance: float = 0.1
     flat_error_px: float = 10.0
+    step_risk_px: float | None = FLATTEN_STEP_RISK_PX
     on_failure: str = "continue"
     grasp_radius: float = 0.04
     lift_height: float = 0.03
@@ -410,7 +417,7 @@ class FlattenConfig:
         if not isinstance(self.match, str) or self.match not in MATCHES:
             raise ConfigError(f"FlattenConfig.match must be one of {MATCHES}, got {self.match!r}")
         _check_common(self)
-        _positive(self, "top_layer", "max_carry")
+        _positive(self, "top_layer", "max_carry", "step_risk_px")
 
     def step_options(self) -> StepOptions:
         """The options of one flatten step (a low line carry)."""

@@ -20,7 +20,7 @@ import numpy as np
 from graphcloth.graphs import GraphError, contour_graph
 from graphcloth.masks import MaskError
 from graphcloth.pipeline.config import FlattenConfig, config_or_default
-from graphcloth.pipeline.perception import Observation, PerceptionError
+from graphcloth.pipeline.perception import Observation, PerceptionError, surface_point
 from graphcloth.pipeline.provenance import provenance
 from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
 from graphcloth.pipeline.runner import PerceptionRecord, run_episode
@@ -37,11 +37,12 @@ from planners.task import (
     flatten_plan,
     flatten_score,
     match_nodes,
+    predicted_flatten_error,
 )
 from planners.timing import timed
 from robots.checks import ArgumentValueError
 
-__all__ = ["run_flatten_episode"]
+__all__ = ["predicted_step_error", "run_flatten_episode", "worth_the_risk"]
 
 
 def run_flatten_episode(
@@ -87,6 +88,84 @@ def run_flatten_episode(
     )
     task = _FlattenTask(scene, config, target_mask, seed, on_frame, on_perception)
     return run_episode(scene, task, result)
+
+
+def predicted_step_error(
+    observation: Observation,
+    current: nx.Graph,
+    goal: nx.Graph,
+    step: Step,
+    max_carry: float | None,
+) -> float:
+    """The plan's own prediction of the error ``e`` after ``step`` (pixels).
+
+    :func:`planners.task.predicted_flatten_error` with the carry cut to ``max_carry`` metres
+    as :func:`~graphcloth.pipeline.step.run_step` cuts it, converted to pixels by the ratio
+    of the pull's pixel length to the horizontal distance of its grounded surface points.
+
+    Parameters
+    ----------
+    observation : Observation
+        The view ``current`` was taken from.
+    current, goal : nx.Graph
+        Contour graphs of the garment now and of its target (same node count).
+    step : Step
+        Pick node of ``current``, place pixel on the target contour.
+    max_carry : float or None
+        As :attr:`FlattenConfig.max_carry` (metres); None: the whole pull.
+    """
+    carry_px = None
+    if max_carry is not None:
+        try:
+            pick = surface_point(observation, step.pick.xy)
+            place = surface_point(observation, step.place.xy)
+        except PerceptionError:
+            # this step cannot be grounded, so it will not start: predict the whole pull
+            pick = place = None
+        if pick is not None:
+            metres = float(np.hypot(*(place[:2] - pick[:2])))
+            pixels = float(np.hypot(*np.subtract(step.place.xy, step.pick.xy)))
+            if metres > 0.0 and pixels > 0.0:
+                carry_px = max_carry * pixels / metres
+    return predicted_flatten_error(current, goal, step, carry_px=carry_px)
+
+
+def worth_the_risk(
+    steps: list[Step], before_px: float, predicted_px: list[float], risk_px: float
+) -> tuple[list[Step], str | None]:
+    """The steps whose predicted gain ``before_px - predicted_px`` is at least ``risk_px``.
+
+    Parameters
+    ----------
+    steps : list of Step
+        Candidate pulls, best-ranked first.
+    before_px : float
+        The error ``e`` now, pixels.
+    predicted_px : list of float
+        Each step's predicted ``e`` after it (:func:`predicted_step_error`), pixels.
+    risk_px : float
+        The gain (pixels) a step must be predicted to make to be worth taking.
+
+    Returns
+    -------
+    kept : list of Step
+        In their order.
+    why : str or None
+        With no step kept: the best of them, its predicted gain and the risk it fell short of.
+    """
+    if len(predicted_px) != len(steps):
+        raise ArgumentValueError(
+            f"one predicted error per step: {len(predicted_px)} for {len(steps)} steps"
+        )
+    gains = [before_px - predicted for predicted in predicted_px]
+    kept = [step for step, gain in zip(steps, gains, strict=True) if gain >= risk_px]
+    if kept or not steps:
+        return kept, None
+    best = int(np.argmax(gains))
+    return kept, (
+        f"its best pull (node {steps[best].pick.node}) is predicted to gain {gains[best]:.1f} "
+        f"px of e = {before_px:.1f} px, below the risk of a step, {risk_px} px"
+    )
 
 
 class _FlattenTask:
@@ -171,6 +250,10 @@ class _FlattenTask:
             self.pending = []
         else:
             tried, self.pending = self.pending[:1], self.pending[1:]
+        if config.step_risk_px is not None:
+            tried = self._worth_their_risk(k, tried, observation, current, result)
+            if not tried:
+                return None
         record = self._run_first_feasible(k, tried, result, observation, timings)
         self._score(record, result)
         return record
@@ -201,6 +284,26 @@ class _FlattenTask:
             except (PerceptionError, GraphError) as error:
                 record.reason = record.reason or f"perception after the step: {error}"
         record.timings.perception_s += perceiving.seconds
+
+    def _worth_their_risk(
+        self,
+        k: int,
+        steps: list[Step],
+        observation: Observation,
+        current: nx.Graph,
+        result: EpisodeResult,
+    ) -> list[Step]:
+        """The steps worth their risk (:func:`worth_the_risk`); with none, the episode's
+        stop reason."""
+        max_carry = self.config.max_carry
+        predicted = [
+            predicted_step_error(observation, current, self.goal, step, max_carry) for step in steps
+        ]
+        before = flatten_error(current, self.goal)
+        kept, why = worth_the_risk(steps, before, predicted, self.config.step_risk_px)
+        if why is not None:
+            result.stopped = f"step {k} not taken: {why}"
+        return kept
 
     def _with_ring_neighbours(
         self, steps: list[Step], current: nx.Graph, matched: Correspondence

@@ -14,6 +14,7 @@ from planners.task.flatten import (
     match_nodes,
     warped_correspondence,
 )
+from planners.task.flatten_gain import predicted_flatten_error
 from planners.task.fold import FOLD_STEPS, fold_plan, leaf_parent
 from planners.task.pick import (
     Pick,
@@ -55,5 +56,6 @@ __all__ = [
     "leaf_parent",
     "load_plan",
     "pick_plan",
+    "predicted_flatten_error",
     "warped_correspondence",
 ]

@@ -1,0 +1,107 @@
+"""A flatten step's predicted gain and the rule that a step not worth its risk is not taken."""
+
+import numpy as np
+import pytest
+
+from graphcloth.pipeline.config import ConfigError, FlattenConfig
+from graphcloth.pipeline.flattening import worth_the_risk
+from planners.task import PlanError, Step, Target, flatten_error, predicted_flatten_error
+from robots.checks import ArgumentValueError
+
+# a 64-node circle of radius 60 px, the target outline
+ANGLES = np.linspace(0.0, 2.0 * np.pi, 64, endpoint=False)
+TARGET = np.c_[100 + 60 * np.cos(ANGLES), 100 + 60 * np.sin(ANGLES)]
+
+
+def _flap(centre: int, offset: tuple[float, float], width: int = 8) -> np.ndarray:
+    """The target with the part around ``centre`` folded in by ``offset``, falling off
+    linearly over ``width`` ring steps (as a pull drags it)."""
+    current = TARGET.copy()
+    for k in range(-width, width + 1):
+        current[(centre + k) % 64] += np.multiply(offset, 1 - abs(k) / (width + 1))
+    return current
+
+
+def _pull(current: np.ndarray, node: int) -> Step:
+    return Step(Target(node, tuple(current[node])), Target(node, tuple(TARGET[node])))
+
+
+def test_pulling_a_folded_in_flap_back_is_predicted_to_flatten_it():
+    current = _flap(0, (-30.0, 0.0))  # the flap at angle 0 pushed 30 px towards the centre
+    before = flatten_error(current, TARGET)
+    assert before > 3.0
+    # pulled out by its centre node, the flap lies flat again
+    assert predicted_flatten_error(current, TARGET, _pull(current, 0)) == pytest.approx(
+        0.0, abs=1e-6
+    )
+    # a pull cut to 10 px of the 30 leaves two thirds of the flap's error
+    cut = predicted_flatten_error(current, TARGET, _pull(current, 0), carry_px=10.0)
+    assert cut == pytest.approx(before * 2 / 3, rel=1e-6)
+    # pulling a node off the flap (it is on its target) predicts no gain
+    assert predicted_flatten_error(current, TARGET, _pull(current, 32)) == pytest.approx(before)
+
+
+def test_a_lone_node_off_its_target_is_predicted_to_gain_little():
+    current = TARGET.copy()
+    current[10] += (0.0, 20.0)  # one node 20 px off: e = 20 / 64 px
+    before = flatten_error(current, TARGET)
+    assert before == pytest.approx(20.0 / 64)
+    # the pull drags the node's neighbours off their targets: predicted worse, not better
+    assert predicted_flatten_error(current, TARGET, _pull(current, 10)) > before
+    # with no drag the node alone comes back
+    assert predicted_flatten_error(current, TARGET, _pull(current, 10), drag=0) == pytest.approx(
+        0.0
+    )
+
+
+def test_prediction_checks_its_arguments():
+    with pytest.raises(PlanError, match="pick node 64"):
+        predicted_flatten_error(TARGET, TARGET, Step(Target(64, (0, 0)), Target(0, (0, 0))))
+    with pytest.raises(PlanError, match="node count"):
+        predicted_flatten_error(TARGET[:32], TARGET, _pull(TARGET, 0))
+    with pytest.raises(ValueError, match="carry_px"):
+        predicted_flatten_error(TARGET, TARGET, _pull(TARGET, 0), carry_px=0.0)
+
+
+def test_a_step_predicted_to_gain_less_than_its_risk_is_refused_with_the_reason():
+    flap = _flap(0, (-30.0, 0.0))
+    current = flap.copy()
+    current[32] += (0.0, 2.0)  # and a node on the other side barely off
+    before = flatten_error(current, TARGET)
+    steps = [_pull(current, 32), _pull(current, 0)]
+    predicted = [predicted_flatten_error(current, TARGET, step) for step in steps]
+    # the flap's pull gains several pixels, the lone node's nothing: only the flap's is kept
+    kept, why = worth_the_risk(steps, before, predicted, risk_px=2.0)
+    assert kept == [steps[1]] and why is None
+    # cut to 1 px of carry neither pull is worth a 2 px risk: none kept, the reason says why
+    short = [predicted_flatten_error(current, TARGET, s, carry_px=1.0) for s in steps]
+    kept, why = worth_the_risk(steps, before, short, risk_px=2.0)
+    assert kept == []
+    gain = before - short[1]
+    assert 0.0 < gain < 2.0
+    assert "node 0" in why and f"gain {gain:.1f} px" in why and "below the risk" in why
+    with pytest.raises(ArgumentValueError, match="one predicted error per step"):
+        worth_the_risk(steps, before, predicted[:1], risk_px=2.0)
+
+
+def test_the_risk_is_positive_or_off():
+    assert FlattenConfig(step_risk_px=None).step_risk_px is None
+    with pytest.raises(ConfigError, match="step_risk_px"):
+        FlattenConfig(step_risk_px=0.0)
+
+
+@pytest.mark.slow
+def test_a_displaced_garment_is_left_as_it_lies_when_no_pull_is_worth_the_risk(cache):
+    # about 25 s on 2 loaded cores: building the MuJoCo scene and rendering its first view
+    from graphcloth.pipeline.flattening import run_flatten_episode
+    from graphcloth.pipeline.scene import make_scene
+
+    # a risk no 5 cm pull can meet: the episode plans, predicts, and stops before the arm moves
+    with make_scene("short-sleeve-top", seed=1, state="displaced", cache=cache) as scene:
+        before = scene.cloth.vertices().copy()
+        result = run_flatten_episode(scene, FlattenConfig(max_steps=1, step_risk_px=50.0))
+        assert (scene.cloth.vertices() == before).all()
+    assert result.errors[0] > FlattenConfig().flat_error_px and not result.steps
+    document = result.to_json()
+    assert document["stopped"].startswith("step 0 not taken: its best pull (node ")
+    assert "below the risk of a step, 50.0 px" in document["stopped"]
