@@ -17,7 +17,7 @@ import numpy as np
 import torch
 
 from graphcloth.graphs import contour_graph
-from graphcloth.pipeline.config import FlattenConfig
+from graphcloth.pipeline.config import FLATTEN_STEP_RISK_PX, FlattenConfig
 from graphcloth.pipeline.flattening import predicted_step_error, run_flatten_episode
 from graphcloth.pipeline.scene import make_scene
 from planners.task import Step, Target
@@ -78,6 +78,15 @@ def main() -> None:
         f"shortfall (predicted - measured gain): median {np.median(shortfall):.2f}, "
         f"mean {shortfall.mean():.2f}, 75th percentile {np.percentile(shortfall, 75):.2f} px"
     )
+    for name, chosen in (
+        (f"predicted gain < {FLATTEN_STEP_RISK_PX} px", gain < FLATTEN_STEP_RISK_PX),
+        (f"predicted gain >= {FLATTEN_STEP_RISK_PX} px", gain >= FLATTEN_STEP_RISK_PX),
+    ):
+        if chosen.any():
+            print(
+                f"{name}: {chosen.sum()} steps, measured gain mean {real[chosen].mean():.2f} px, "
+                f"{(real[chosen] < 0).sum()} raised e"
+            )
     if len(rows) > 2:
         print(f"correlation predicted/measured gain {np.corrcoef(gain, real)[0, 1]:.2f}")
 

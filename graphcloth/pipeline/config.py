@@ -39,8 +39,10 @@ FOLD_CARRY_ACCELERATION = 0.5
 #: The same for a flattening drag (:attr:`FlattenConfig.carry_speed`).
 FLATTEN_CARRY_SPEED = 0.1
 FLATTEN_CARRY_ACCELERATION = 0.5
-#: The risk of a flatten step, pixels of ``e`` (:attr:`FlattenConfig.step_risk_px`).
-FLATTEN_STEP_RISK_PX = 2.0
+#: The risk of a flatten step, pixels of ``e`` (:attr:`FlattenConfig.step_risk_px`): on the
+#: tuning seeds 0-4 (displaced, 2 steps, ``benchmarks/flatten_risk.py``), the steps predicted
+#: to gain less than this gained nothing on average and most of them raised ``e``.
+FLATTEN_STEP_RISK_PX = 1.5
 
 
 class ConfigError(ValueError):
