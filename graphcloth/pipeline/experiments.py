@@ -300,12 +300,16 @@ def flatten_trial(config: dict[str, object], seed: int) -> dict[str, object]:
 def flatten_table(run: TrialRun, categories: Sequence[str] = STUDY_CATEGORIES) -> list[dict]:
     """The flattening table from the trials' records: one row per category,
     :data:`FLATTEN_COLUMNS` (scores of the stable trials): the final score's mean, sd and
-    max, and the mean score after the first step."""
+    max, and the mean score after the first step.
+
+    A stable trial with no scored step (the garment left alone as already flat, or every step
+    refused as not worth its risk) scores 0: it ends as it began. Leaving it out would raise
+    the mean by whatever the gate declined to try."""
     rows = []
     for category, records in _by_category(run, categories).items():
         results = [r.outcome for r in records if not r.failed]
         stable = [r for r in results if r["unstable"] is None]
-        scores = [r["score"] for r in stable if r["score"] is not None]
+        scores = [0.0 if r["score"] is None else r["score"] for r in stable]
         first = [r["scores"][0] for r in stable if r["scores"]]
         coverage = [r["final_coverage"] for r in stable if r["final_coverage"] is not None]
         rows.append(
