@@ -4,9 +4,8 @@ motion (the study's in-cart waypoints or the planner alone), the grasp model, th
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
-from graphcloth.pipeline.config import config_from_mapping, config_to_json
+from graphcloth.pipeline.config import JsonConfig
 from robots.checks import (
     ArgumentValueError,
     as_seed,
@@ -32,7 +31,7 @@ BIN_MOTIONS = ("waypoints", "planner")
 
 
 @dataclass(frozen=True)
-class BinPickConfig:
+class BinPickConfig(JsonConfig):
     """How a bin-picking episode is built and run.
 
     Attributes
@@ -151,12 +150,3 @@ class BinPickConfig:
     def picks(self) -> int:
         """The pick budget: ``max_picks``, or twice the items."""
         return 2 * self.items if self.max_picks is None else self.max_picks
-
-    def to_json(self) -> dict[str, Any]:
-        """Plain JSON types."""
-        return config_to_json(self)
-
-    @classmethod
-    def from_mapping(cls, values: dict[str, Any]) -> BinPickConfig:
-        """From a mapping of field names (unknown names raise :class:`ConfigError`)."""
-        return config_from_mapping(cls, values)

@@ -14,7 +14,7 @@ import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, Self, TypeVar
 
 from graphcloth.pipeline.results import FAILURE_POLICIES
 from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS
@@ -47,6 +47,20 @@ FLATTEN_STEP_RISK_PX = 1.5
 
 class ConfigError(ValueError):
     """A config value out of range, an unknown field, or an unreadable config file."""
+
+
+class JsonConfig:
+    """``to_json`` / ``from_mapping`` for a config dataclass: its fields as plain JSON types,
+    and back (unknown fields are an error). The episode configs inherit it."""
+
+    def to_json(self) -> dict[str, Any]:
+        """The fields as a JSON-ready dict (what ``result.json`` records)."""
+        return config_to_json(self)
+
+    @classmethod
+    def from_mapping(cls, values: dict[str, Any]) -> Self:
+        """A config from ``{field: value}``; unknown fields raise :class:`ConfigError`."""
+        return config_from_mapping(cls, values)
 
 
 @dataclass(frozen=True)
@@ -167,7 +181,7 @@ FOLD_SHORT_RELEASES_M = (0.01, 0.02)
 
 
 @dataclass(frozen=True)
-class FoldConfig:
+class FoldConfig(JsonConfig):
     """How a fold episode perceives, carries and scores (:func:`run_fold_episode`).
 
     Attributes
@@ -297,18 +311,9 @@ class FoldConfig:
             short_releases_m=FOLD_SHORT_RELEASES_M,
         )  # fmt: skip
 
-    def to_json(self) -> dict[str, Any]:
-        """The fields as a JSON-ready dict (what ``result.json`` records)."""
-        return config_to_json(self)
-
-    @classmethod
-    def from_mapping(cls, values: dict[str, Any]) -> FoldConfig:
-        """A config from ``{field: value}``; unknown fields are an error."""
-        return config_from_mapping(cls, values)
-
 
 @dataclass(frozen=True)
-class FlattenConfig:
+class FlattenConfig(JsonConfig):
     """How a flatten episode perceives, plans, carries and stops (:func:`run_flatten_episode`).
 
     Attributes
@@ -435,15 +440,6 @@ class FlattenConfig:
             slip_tolerance=self.slip_tolerance, settle_s=self.settle_s, timing=self.timing,
             robot_only_transits=self.robot_only_transits,
         )  # fmt: skip
-
-    def to_json(self) -> dict[str, Any]:
-        """The fields as a JSON-ready dict (what ``result.json`` records)."""
-        return config_to_json(self)
-
-    @classmethod
-    def from_mapping(cls, values: dict[str, Any]) -> FlattenConfig:
-        """A config from ``{field: value}``; unknown fields are an error."""
-        return config_from_mapping(cls, values)
 
 
 Config = TypeVar("Config", FoldConfig, FlattenConfig)

@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
-from graphcloth.pipeline.config import config_from_mapping, config_to_json
+from graphcloth.pipeline.config import JsonConfig
 from robots.checks import (
     ArgumentValueError,
     as_seed,
@@ -28,7 +27,7 @@ SEGMENTATIONS = ("felzenszwalb", "oracle")
 
 
 @dataclass(frozen=True)
-class StoreConfig:
+class StoreConfig(JsonConfig):
     """How a storage episode is built and run.
 
     Attributes
@@ -155,12 +154,3 @@ class StoreConfig:
     def attempts(self) -> int:
         """The attempt budget: ``max_attempts``, or twice the items."""
         return 2 * self.items if self.max_attempts is None else self.max_attempts
-
-    def to_json(self) -> dict[str, Any]:
-        """Plain JSON types."""
-        return config_to_json(self)
-
-    @classmethod
-    def from_mapping(cls, values: dict[str, Any]) -> StoreConfig:
-        """From a mapping of field names (unknown names raise :class:`ConfigError`)."""
-        return config_from_mapping(cls, values)
