@@ -223,10 +223,10 @@ def bench_training_step(graphs: list[Data], *, quick: bool) -> None:
     print(f"(collating the batch once, if not already a Batch: {collate_seconds * 1e3:.2f} ms)")
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="batches of 64 only, fewer repeats")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     torch.set_num_threads(1)
     sizes = [64] if args.quick else [64, 256]
     contours = garment_graphs("contour", max(sizes), seed=0)

@@ -1,7 +1,7 @@
 """Bin-picking detection rows: Felzenszwalb, the pixel detector trained on rendered carts, the
 renderer's labels; box quality and what the first pick's pinch would hold.
 
-Run: ``PYTHONPATH=. python benchmarks/bench_bin_detector.py [--train 12] [--carts 100 110]
+Run: ``PYTHONPATH=. python benchmarks/bench_bin_detector.py [--quick] [--train 12] [--carts 100 110]
 [--items 3] [--band 1]``.
 
 The detector (:class:`graphcloth.pipeline.bin_learned.PixelDetector`) is trained on carts of
@@ -77,7 +77,7 @@ def _first_pinch(scene, view, heights, boxes) -> list[int] | None:
     ]
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     import torch
 
     from graphcloth.pipeline.bin_config import BinPickConfig
@@ -93,7 +93,10 @@ def main() -> None:
     parser.add_argument("--items", type=int, default=3)
     parser.add_argument("--band", type=int, default=1, help="boundary band, pixels")
     parser.add_argument("--out", default=None, help="JSON of the rows")
-    args = parser.parse_args()
+    parser.add_argument("--quick", action="store_true", help="4 training carts, carts 100-102")
+    args = parser.parse_args(argv)
+    if args.quick:
+        args.train, args.carts = 4, (100, 103)
 
     start = time.process_time()
     views = rendered_carts(range(TRAIN_SEED, TRAIN_SEED + args.train), items=args.items)

@@ -1,6 +1,7 @@
 """What the first pick's pinch holds per layer spacing, with and without the pinch filter.
 
-Run: ``PYTHONPATH=. python benchmarks/bench_bin_pinch.py [--carts 0 20] [--detection oracle]``.
+Run: ``PYTHONPATH=. python benchmarks/bench_bin_pinch.py [--quick] [--carts 0 20]
+[--detection oracle]``.
 
 For each cart (3 garments, the bin-picking defaults) the first pick is chosen as the episode
 chooses it (:func:`graphcloth.pipeline.bin_picking.chain_filters`) with
@@ -38,7 +39,7 @@ def _pose(xyz: np.ndarray, yaw: float) -> np.ndarray:
     return pose
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     import torch
 
     from graphcloth.grasp.base import GraspError
@@ -55,7 +56,10 @@ def main() -> None:
     parser.add_argument("--carts", type=int, nargs=2, default=(0, 20), help="seeds [a, b)")
     parser.add_argument("--detection", default="oracle", choices=("oracle", "felzenszwalb"))
     parser.add_argument("--drift", type=float, default=None, help="simulated seconds")
-    args = parser.parse_args()
+    parser.add_argument("--quick", action="store_true", help="carts 0-2 only")
+    args = parser.parse_args(argv)
+    if args.quick:
+        args.carts = (0, 3)
     if args.drift is not None:
         _drift(range(*args.carts), args.drift)
         return

@@ -82,14 +82,14 @@ def _verdict(ok: bool) -> str:
     return "PASS" if ok else "short"
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="16 problems, 120 plans, 1 round")
     parser.add_argument("--rounds", type=int, default=None, help="rounds (default 2; quick 1)")
     parser.add_argument("--runs", type=int, default=None, help="plans per trial (400; quick 120)")
     # Far above any plan's time (ms to 0.5 s): a plan cut short by a busy core would differ.
     parser.add_argument("--timeout", type=float, default=10.0, help="planning limit per plan, s")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     rounds = args.rounds or (1 if args.quick else 2)
     runs = args.runs or (120 if args.quick else 400)
     import ray

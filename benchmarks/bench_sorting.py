@@ -68,12 +68,12 @@ def per_item(database_path: str, category: str) -> None:
         )
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--per-item", default=None, help="stored views (.npz) to classify against")
     parser.add_argument("--category", default="long-sleeve-top", help="with --per-item")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     if args.per_item is not None:
         per_item(args.per_item, args.category)
         return

@@ -52,10 +52,10 @@ def _buffered_mp4v(frames, path: Path) -> None:
     writer.release()
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="60 frames instead of 300")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     n = 60 if args.quick else 300
     base = _base_frame()
     print(f"{n} frames of {base.shape[1]}x{base.shape[0]} RGB")
