@@ -19,7 +19,7 @@ from graphcloth.augment import (
     VerticalFlip,
     heat_matrix,
 )
-from graphcloth.augment.base import gather_rows, repeat_rows
+from graphcloth.augment.base import attrs, gather_rows, repeat_rows
 from graphcloth.augment.edges import straight_path, straight_paths
 from graphcloth.augment.random import mix64, node_draws, uniform
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
@@ -145,6 +145,16 @@ def random_transforms() -> list:
         RandomChoice([HorizontalFlip(), PerturbNodes(rng=4), PPRDiffusion(top_k=6)], rng=5),
         Compose([PerturbNodes(rng=6), RandomChoice([VerticalFlip(), HeatDiffusion(t=2)], rng=7)]),
     ]
+
+
+def test_the_store_read_holds_what_to_dict_returns(skeletons):
+    """``attrs`` reads PyG's store dict directly (a private name): this fails if PyG moves it."""
+    for data in (skeletons[0], Batch.from_data_list(skeletons[:3])):
+        read, copied = attrs(data), data.to_dict()
+        # to_dict adds a batch's per-graph node counts, kept outside the store
+        assert set(copied) - set(read) <= {"_num_nodes"}
+        assert all(read[key] is copied[key] for key in read)
+        assert read["pos"] is data.pos
 
 
 @pytest.mark.parametrize("index", range(5))

@@ -53,14 +53,17 @@ class BatchTransform(BaseTransform):
 
 
 def attrs(data: Data) -> dict:
-    """The attributes of ``data`` (a ``Data`` or a ``Batch``) as one dict, to read.
+    """The attributes of ``data`` (a ``Data`` or a ``Batch``) as PyG stores them, to read.
 
-    ``Data.to_dict`` is a shallow copy of PyG's store (under a microsecond): one lookup per key
-    after it, where ``data.get(key)`` and ``data.key`` go through 6 and 12 interpreter-level
-    calls (PyG's attribute machinery), most of a feature augmentation's cost on a batch.
-    Attributes are set through ``data[key] = value``, which keeps PyG's caches right.
+    This is the store's own dict (PyG's ``data._store._mapping``, the dict that
+    ``Data.to_dict`` copies): one lookup per key, where ``data.get(key)`` and ``data.key`` go
+    through 6 and 12 interpreter-level calls. A transform reads it 5-10 times per call, so the
+    copy ``to_dict`` makes would cost 5 % of a batched flip and 14 % of a perturbation;
+    ``tests/test_augment_batches.py`` checks that it holds what ``to_dict`` returns. Never
+    write into it: set attributes through ``data[key] = value``, which keeps PyG's caches
+    right.
     """
-    return data.to_dict()
+    return data._store._mapping
 
 
 def every_graph(data: Data, where: torch.Tensor | None) -> torch.Tensor:
