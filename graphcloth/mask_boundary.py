@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
+from numba import njit
 
 __all__ = ["replace_boundary"]
 
@@ -61,23 +62,11 @@ def replace_boundary(image: np.ndarray, region: np.ndarray) -> np.ndarray:
     inner = cv2.erode(r, cross)
     outer = 1 - cv2.dilate(r, cross)
     ys, xs = np.nonzero((inner == 0) & (outer == 0))
-    box_height, box_width = r.shape
-    # The mean colours of the interior and exterior pixels in each band pixel's window:
-    # summed offset by offset over the band's few pixels, not filtered over the whole box.
+    box_width = r.shape[1]
+    # The mean colours of the interior and exterior pixels in each band pixel's window,
+    # summed over the band's few pixels only, not filtered over the whole box.
     colours = np.ascontiguousarray(image[y0:y1, x0:x1]).reshape(-1, 3)
-    references = (inner.reshape(-1).astype(np.float32), outer.reshape(-1).astype(np.float32))
-    sums = np.zeros((2, len(ys), 3), np.float32)
-    counts = np.zeros((2, len(ys)), np.float32)
-    half = _WINDOW // 2
-    for dy in range(-half, half + 1):
-        rows = np.clip(ys + dy, 0, box_height - 1) * box_width
-        for dx in range(-half, half + 1):
-            at = rows + np.clip(xs + dx, 0, box_width - 1)
-            colour = colours[at].astype(np.float32)
-            for k, reference in enumerate(references):
-                weight = reference[at]
-                sums[k] += colour * weight[:, None]
-                counts[k] += weight
+    sums, counts = _window_sums(colours, inner, outer, ys, xs, _WINDOW // 2)
     known = (counts[0] > 0.5) & (counts[1] > 0.5)
     one = np.float32(1.0)
     p = colours[ys[known] * box_width + xs[known]].astype(np.float32) + one
@@ -96,3 +85,38 @@ def replace_boundary(image: np.ndarray, region: np.ndarray) -> np.ndarray:
     out = region.copy()
     out[ys[known] + y0, xs[known] + x0] = share > 0.5
     return out
+
+
+@njit(cache=True)
+def _window_sums(
+    colours: np.ndarray,
+    inner: np.ndarray,
+    outer: np.ndarray,
+    ys: np.ndarray,
+    xs: np.ndarray,
+    half: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per band pixel ``(ys[i], xs[i])``: the summed RGB ``sums[k, i]`` (float32 (2, N, 3))
+    and the count ``counts[k, i]`` (float32 (2, N)) of the interior (k = 0, ``inner`` set) and
+    exterior (k = 1, ``outer`` set) pixels of the (2 half + 1)^2 window around it, the window
+    clamped to the box. ``colours`` is the box's (rows * cols, 3) uint8 RGB. The sums are of
+    integers below 2^24, exact in float32 in any order."""
+    rows, cols = inner.shape
+    n = len(ys)
+    sums = np.zeros((2, n, 3), np.float32)
+    counts = np.zeros((2, n), np.float32)
+    for i in range(n):
+        for dy in range(-half, half + 1):
+            row = min(max(ys[i] + dy, 0), rows - 1)
+            for dx in range(-half, half + 1):
+                col = min(max(xs[i] + dx, 0), cols - 1)
+                at = row * cols + col
+                if inner[row, col]:
+                    counts[0, i] += 1.0
+                    for c in range(3):
+                        sums[0, i, c] += colours[at, c]
+                if outer[row, col]:
+                    counts[1, i] += 1.0
+                    for c in range(3):
+                        sums[1, i, c] += colours[at, c]
+    return sums, counts

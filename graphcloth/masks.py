@@ -16,6 +16,7 @@ from graphcloth.io import read_grey
 
 __all__ = [
     "MaskError",
+    "component_areas",
     "fill_holes",
     "garment_mask",
     "load_mask",
@@ -26,6 +27,18 @@ __all__ = [
 
 class MaskError(ValueError):
     """An image or mask that cannot give one garment mask."""
+
+
+def component_areas(binary: np.ndarray, connectivity: int) -> tuple[int, np.ndarray, np.ndarray]:
+    """Label the connected regions of a ``uint8`` ``(H, W)`` image (non-zero is foreground).
+
+    Returns the number of labels (the background, 0, included), the ``int32`` ``(H, W)``
+    labels and each label's area in pixels (``(count,)``, the background's first): the labels
+    and areas of ``cv2.connectedComponentsWithStats``, about three times faster, since
+    OpenCV's statistics pass costs twice its labelling and only the areas are used.
+    """
+    count, labels = cv2.connectedComponents(binary, connectivity=connectivity)
+    return count, labels, np.bincount(labels.reshape(-1), minlength=count)
 
 
 def validate_image(image: np.ndarray) -> np.ndarray:
@@ -169,10 +182,10 @@ def garment_mask(
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
     binary = cv2.morphologyEx(binary, cv2.MORPH_OPEN, kernel)
     binary = cv2.morphologyEx(binary, cv2.MORPH_CLOSE, kernel)
-    count, labels, stats, _ = cv2.connectedComponentsWithStats(binary, connectivity=8)
+    count, labels, areas = component_areas(binary, 8)
     if count < 2:
         raise MaskError("no garment found in the image")
-    areas = stats[1:, cv2.CC_STAT_AREA]
+    areas = areas[1:]
     order = np.argsort(areas)[::-1]
     largest = int(areas[order[0]])
     if largest < min_area_fraction * sh * sw:
@@ -223,13 +236,12 @@ def fill_holes(mask: np.ndarray, *, max_area: float | None = None) -> np.ndarray
         filled[box] = flooded[1:-1, 1:-1] != 2
         return filled
     inverse = np.pad(~mask[box], 1, constant_values=True).astype(np.uint8)
-    count, labels, stats, _ = cv2.connectedComponentsWithStats(inverse, connectivity=4)
+    count, labels, areas = component_areas(inverse, 4)
     outside = labels[0, 0]
     holes = np.ones(count, bool)
     holes[0] = False  # label 0 is the garment itself in the inverse image
     holes[outside] = False
-    if max_area is not None:
-        holes &= stats[:, cv2.CC_STAT_AREA] < max_area
+    holes &= areas < max_area
     filled = mask.copy()
     filled[box] |= holes[labels[1:-1, 1:-1]]
     return filled

@@ -13,7 +13,7 @@ import cv2
 import numpy as np
 
 from graphcloth.mask_boundary import replace_boundary
-from graphcloth.masks import MaskError, fill_holes, validate_image
+from graphcloth.masks import MaskError, component_areas, fill_holes, validate_image
 from robots.checks import ArgumentTypeError, check_integer, check_number
 
 __all__ = ["MaskEstimate", "estimate_garment_mask"]
@@ -354,14 +354,14 @@ def _largest_region(
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
     binary = cv2.morphologyEx(binary.astype(np.uint8), cv2.MORPH_OPEN, kernel)
     binary = cv2.morphologyEx(binary, cv2.MORPH_CLOSE, kernel)
-    count, labels, stats, _ = cv2.connectedComponentsWithStats(binary, connectivity=8)
+    count, labels, areas = component_areas(binary, 8)
     if count < 2:
         raise MaskError(
             "no garment found: nothing in the image differs from its frame (the frame is the "
             "background sample: a garment that covers the frame, or an image without one, "
             "gives this)"
         )
-    areas = stats[1:, cv2.CC_STAT_AREA]
+    areas = areas[1:]
     order = np.argsort(areas)[::-1]
     largest = int(areas[order[0]])
     if largest < min_area_fraction * sh * sw:
@@ -396,10 +396,10 @@ def _grab_cut(image: np.ndarray, region: np.ndarray) -> np.ndarray:
     cv2.setRNGSeed(0)
     cv2.grabCut(bgr, seeds, None, *models, 3, cv2.GC_INIT_WITH_MASK)
     garment = ((seeds == cv2.GC_FGD) | (seeds == cv2.GC_PR_FGD)).astype(np.uint8)
-    count, labels, stats, _ = cv2.connectedComponentsWithStats(garment, connectivity=8)
+    count, labels, areas = component_areas(garment, 8)
     if count < 2:
         return region
-    return fill_holes(labels == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA])))
+    return fill_holes(labels == 1 + int(np.argmax(areas[1:])))
 
 
 def _stability(distance: np.ndarray, threshold: float, region: np.ndarray) -> float:

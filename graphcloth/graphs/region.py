@@ -21,7 +21,7 @@ import cv2
 import numpy as np
 
 from graphcloth.graphs.attributes import GraphError
-from graphcloth.masks import validate_mask
+from graphcloth.masks import component_areas, validate_mask
 
 __all__ = ["MIN_WIDTH", "SPECK_SHARE", "single_garment"]
 
@@ -57,10 +57,8 @@ def single_garment(mask: np.ndarray) -> np.ndarray:
     # a photograph), and paste the garment back.
     x, y, w, h = cv2.boundingRect(mask.view(np.uint8))
     box = (slice(y, y + h), slice(x, x + w))
-    n_labels, labels, stats, _ = cv2.connectedComponentsWithStats(
-        np.ascontiguousarray(mask[box]).view(np.uint8), connectivity=8
-    )
-    areas = stats[1:, cv2.CC_STAT_AREA]
+    _, labels, areas = component_areas(np.ascontiguousarray(mask[box]).view(np.uint8), 8)
+    areas = areas[1:]
     parts = np.flatnonzero(areas >= SPECK_SHARE * areas.max())
     if len(parts) > 1:
         raise GraphError(
