@@ -167,20 +167,40 @@ def _prepare(mask: np.ndarray) -> _Prepared:
 
 def _view(prepared: _Prepared, up: np.ndarray | tuple[float, float]) -> np.ndarray:
     ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
+    return _warp(prepared, np.array([ux]), np.array([uy]))[0]
+
+
+def _views(prepared: _Prepared, angles: np.ndarray | list[float]) -> np.ndarray:
+    """The views (N, VIEW_SIZE, VIEW_SIZE) float32 at ``angles`` (degrees, see
+    :func:`up_vector`): those of :func:`_view` at each angle's up vector, made in one batch
+    (this runs about a hundred times per frame estimate)."""
+    theta = np.deg2rad(np.asarray(angles, np.float64))
+    ux, uy = np.sin(theta), -np.cos(theta)
+    norm = np.hypot(ux, uy)
+    return _warp(prepared, ux / norm, uy / norm)
+
+
+def _warp(prepared: _Prepared, ux: np.ndarray, uy: np.ndarray) -> np.ndarray:
+    """The views (N, VIEW_SIZE, VIEW_SIZE) float32 with unit up vectors ``(ux, uy)`` (N,)."""
     scale = _VIEW_SCALE * VIEW_SIZE / prepared.size
     # Rotation taking (ux, uy) to (0, -1), as in the fold planner's garment frame, scaled,
-    # and the offset that puts the centroid at the view's centre (written out: this runs
-    # about a hundred times per frame estimate).
+    # and the offset that puts the centroid at the view's centre.
     a, b, c, d = -uy * scale, ux * scale, -ux * scale, -uy * scale
     cx, cy = prepared.centre
     half = 0.5 * (VIEW_SIZE - 1)
-    matrix = np.array(
-        [[a, b, half - a * cx - b * cy], [c, d, half - c * cx - d * cy]], dtype=np.float32
-    )
-    view = cv2.warpAffine(prepared.source, matrix, (VIEW_SIZE, VIEW_SIZE), flags=cv2.INTER_LINEAR)
+    matrices = np.stack(
+        [a, b, half - a * cx - b * cy, c, d, half - c * cx - d * cy], axis=1
+    ).astype(np.float32)
+    views = np.empty((len(ux), VIEW_SIZE, VIEW_SIZE), np.float32)
+    for view, matrix in zip(views, matrices.reshape(-1, 2, 3), strict=True):
+        cv2.warpAffine(
+            prepared.source, matrix, (VIEW_SIZE, VIEW_SIZE), dst=view, flags=cv2.INTER_LINEAR
+        )
     # Gaussian tails leave denormal floats, which slow matrix products a hundredfold.
-    cv2.threshold(view, 1e-6, 0.0, cv2.THRESH_TOZERO, dst=view)
-    return cv2.min(view, 1.0, dst=view)
+    flat = views.reshape(-1, VIEW_SIZE)
+    cv2.threshold(flat, 1e-6, 0.0, cv2.THRESH_TOZERO, dst=flat)
+    cv2.min(flat, 1.0, dst=flat)
+    return views
 
 
 def canonical_view(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> np.ndarray:
@@ -201,20 +221,23 @@ def symmetry_axes(mask: np.ndarray, *, n_axes: int = 2, step_deg: float = 3.0) -
 
 
 def _symmetry_axes(prepared: _Prepared, *, n_axes: int, step_deg: float) -> np.ndarray:
-    def score(angle: float) -> float:
-        view = _view(prepared, up_vector(angle))
-        mirror = view[:, ::-1]
-        return float(np.minimum(view, mirror).sum() / max(np.maximum(view, mirror).sum(), 1e-9))
+    def scores_at(angles: np.ndarray) -> np.ndarray:
+        views = _views(prepared, angles)
+        mirrors = views[:, :, ::-1]
+        n_views = len(views)
+        low = np.minimum(views, mirrors).reshape(n_views, -1).sum(axis=1)
+        high = np.maximum(views, mirrors).reshape(n_views, -1).sum(axis=1)
+        return (low / np.maximum(high, np.float32(1e-9))).astype(np.float64)
 
     angles = np.arange(0.0, 180.0, step_deg)
-    scores = np.array([score(a) for a in angles])
+    scores = scores_at(angles)
     n = len(angles)
     peaks = [i for i in range(n) if scores[i] >= max(scores[i - 1], scores[(i + 1) % n])]
     peaks.sort(key=lambda i: -scores[i])
     chosen: list[float] = []
     for i in peaks:
         fine = angles[i] + np.arange(-step_deg, step_deg + 0.5, 1.0)
-        best = float(fine[int(np.argmax([score(a) for a in fine]))]) % 180.0
+        best = float(fine[int(np.argmax(scores_at(fine)))]) % 180.0
         if all(min(abs(best - c), 180.0 - abs(best - c)) >= 20.0 for c in chosen):
             chosen.append(best)
         if len(chosen) == n_axes:
@@ -314,7 +337,7 @@ def estimate_frame(
     symmetric = [(axis + turn) % 360.0 for axis in axes for turn in (0, 90, 180, 270)]
     # A sleeve folded under breaks the symmetry: every _GRID_STEP_DEG is a candidate too.
     candidates = symmetric + list(np.arange(0.0, 360.0, _GRID_STEP_DEG))
-    views = np.stack([_view(prepared, up_vector(a)) for a in candidates])
+    views = _views(prepared, candidates)
     # probabilities: (n_views, n_categories, 5 turns); turn 0 is upright.
     probabilities = classifier.probabilities(views)
     upright = probabilities[:, :, 0]
