@@ -208,3 +208,23 @@ def test_bad_options():
         skeleton_graph(mask, resolution=8)
     with pytest.raises(ValueError, match="inner_spacing must be in \\[1, inf\\)"):
         skeleton_graph(mask, inner_spacing=0)
+
+
+def test_traced_paths_cover_random_skeletons_in_eight_connected_steps():
+    # Dense random pixels: junction clusters, touching nodes, loops and staircases at once.
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        skeleton = rng.random((30, 40)) < 0.35
+        traced = trace_skeleton(skeleton)
+        nodes = {(int(x), int(y)) for x, y in traced.positions}
+        assert all(skeleton[y, x] for x, y in nodes), "every node lies on the skeleton"
+        pairs = set()
+        for u, v, path in traced.edges:
+            assert u < v and (u, v) not in pairs, "a simple graph, lower node id first"
+            pairs.add((u, v))
+            assert skeleton[path[:, 1], path[:, 0]].all()
+            assert (np.abs(np.diff(path, axis=0)).max(axis=1) == 1).all(), "8-connected steps"
+        # Every end point and isolated pixel (no other pixel among its 8 neighbours) is a node.
+        count = cv2.filter2D(skeleton.view(np.uint8), -1, np.ones((3, 3)), borderType=0)
+        ends = np.argwhere(skeleton & (count <= 2))
+        assert len(ends) and all((int(c), int(r)) in nodes for r, c in ends)

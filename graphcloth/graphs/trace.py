@@ -18,11 +18,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 __all__ = ["PixelGraph", "trace_skeleton"]
 
-_OFFSETS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
-_DIAGONALS = [(dr, dc) for dr, dc in _OFFSETS if dr and dc]
+# The 8 neighbour offsets (row, col), in the order their pixel indices are collected.
+_OFFSETS = np.array([(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)])
 
 
 @dataclass(frozen=True)
@@ -43,119 +44,187 @@ class PixelGraph:
     edges: list[tuple[int, int, np.ndarray]]
 
 
-def _pixel_neighbours(skeleton: np.ndarray) -> tuple[np.ndarray, list[list[int]]]:
-    """Pixel coordinates ``(P, 2)`` as (row, col) and each pixel's neighbours, ascending."""
-    padded = np.pad(skeleton, 1)
-    rows, cols = np.nonzero(padded)
-    index = -np.ones(padded.shape, np.int64)
-    index[rows, cols] = np.arange(rows.size)
-    around = {(dr, dc): index[rows + dr, cols + dc] for dr, dc in _OFFSETS}
-    # A diagonal step is redundant when an orthogonal two-step path joins the same pixels.
-    for dr, dc in _DIAGONALS:
-        bridged = (around[(dr, 0)] >= 0) | (around[(0, dc)] >= 0)
-        around[(dr, dc)] = np.where(bridged, -1, around[(dr, dc)])
-    table = np.sort(np.stack([around[offset] for offset in _OFFSETS], axis=1), axis=1)
-    # Plain lists: the walks visit pixels one at a time, where numpy scalars are slow.
-    neighbours = [[q for q in row if q >= 0] for row in table.tolist()]
-    return np.stack([rows - 1, cols - 1], axis=1), neighbours
-
-
-def _junction_clusters(junction: list[int], neighbours: list[list[int]]) -> list[list[int]]:
-    """Groups of junction pixels joined through each other (connected components)."""
-    is_junction = set(junction)
-    seen: set[int] = set()
-    clusters = []
-    for seed in junction:
-        if seed in seen:
-            continue
-        seen.add(seed)
-        cluster, frontier = [], [seed]
-        while frontier:
-            pixel = frontier.pop()
-            cluster.append(pixel)
-            for other in neighbours[pixel]:
-                if other in is_junction and other not in seen:
-                    seen.add(other)
-                    frontier.append(other)
-        clusters.append(sorted(cluster))
-    return clusters
-
-
 def trace_skeleton(skeleton: np.ndarray) -> PixelGraph:
     """Trace the nodes and edges of a thin ``bool`` skeleton image of shape ``(H, W)``.
 
     Nodes are end points (degree 1), isolated pixels (degree 0), junction clusters (degree
     >= 3) and, for closed loops without any of these, three points evenly spaced on the loop.
     """
-    coords, neighbours = _pixel_neighbours(np.asarray(skeleton, bool))
-    n_pixels = coords.shape[0]
-    if n_pixels == 0:
+    padded = np.pad(np.asarray(skeleton, bool), 1).view(np.uint8)
+    coords, positions, ends, path_pixels, path_starts = _trace(padded, _OFFSETS)
+    if coords.shape[0] == 0:
         return PixelGraph(np.zeros((0, 2)), [])
-    degree = np.array([len(row) for row in neighbours])
+    edges = [
+        (int(u), int(v), path_pixels[path_starts[k] : path_starts[k + 1]])
+        for k, (u, v) in enumerate(ends.tolist())
+    ]
+    return _simple_graph(positions, edges, coords[:, ::-1])
 
-    node_of = -np.ones(n_pixels, np.int64)
-    node_pixels: list[np.ndarray] = []
-    for members in _junction_clusters(np.flatnonzero(degree >= 3).tolist(), neighbours):
-        node_of[members] = len(node_pixels)
-        node_pixels.append(np.array(members))
-    for p in np.flatnonzero(degree <= 1):
-        node_of[p] = len(node_pixels)
-        node_pixels.append(np.array([p]))
 
-    edges: list[tuple[int, int, list[int]]] = []
-    visited = [False] * n_pixels
-    direct_pairs: set[tuple[int, int]] = set()
-    node_ids = node_of.tolist()
-    for start in np.flatnonzero(node_of >= 0).tolist():
-        for first in neighbours[start]:
-            if node_ids[first] >= 0:
-                a, b = node_ids[start], node_ids[first]
-                pair = (min(a, b), max(a, b))
-                if a != b and pair not in direct_pairs:
-                    direct_pairs.add(pair)
-                    edges.append((a, b, [start, first]))
+@njit(cache=True)
+def _trace(padded: np.ndarray, offsets: np.ndarray):
+    """The tracing of :func:`trace_skeleton` on a skeleton with a one-pixel empty frame
+    (``uint8`` (H + 2, W + 2)): the pixels' (row, col) in the unpadded image ``(P, 2)``, in
+    raster order; the node positions ``(N, 2)`` (x, y); the edges' node pairs ``(E, 2)`` and
+    their pixel paths, concatenated (pixel indices) with their start offsets ``(E + 1,)``.
+
+    Each pixel's neighbours are its 8 neighbours less the diagonal ones that an orthogonal
+    neighbour of both bridges (staircases), in ascending pixel order. Junction pixels
+    (degree >= 3) joined through each other form one node, numbered first (by their first
+    pixel), then end points and isolated pixels; node pixels that touch get a two-pixel
+    edge; every other edge is a walk from a node pixel along degree-2 pixels; loops of
+    degree-2 pixels left over get three nodes."""
+    height, width = padded.shape
+    index = np.full((height, width), -1, np.int64)
+    n = 0
+    for r in range(height):
+        for c in range(width):
+            if padded[r, c]:
+                index[r, c] = n
+                n += 1
+    rows = np.empty(n, np.int64)
+    cols = np.empty(n, np.int64)
+    for r in range(height):
+        for c in range(width):
+            if index[r, c] >= 0:
+                rows[index[r, c]] = r
+                cols[index[r, c]] = c
+    neighbours = np.full((n, 8), -1, np.int64)
+    degree = np.zeros(n, np.int64)
+    for p in range(n):
+        r, c = rows[p], cols[p]
+        k = 0
+        for o in range(8):
+            dr, dc = offsets[o, 0], offsets[o, 1]
+            q = index[r + dr, c + dc]
+            if q < 0:
+                continue
+            if dr != 0 and dc != 0 and (index[r + dr, c] >= 0 or index[r, c + dc] >= 0):
+                continue  # a staircase step: an orthogonal two-step path joins the pixels
+            neighbours[p, k] = q
+            k += 1
+        neighbours[p, :k] = np.sort(neighbours[p, :k])
+        degree[p] = k
+
+    node_of = np.full(n, -1, np.int64)
+    members = [0]
+    member_starts = [0]
+    members.pop()
+    seen = np.zeros(n, np.bool_)
+    for seed in range(n):
+        if degree[seed] < 3 or seen[seed]:
+            continue
+        seen[seed] = True
+        frontier = [seed]
+        cluster = []
+        while frontier:
+            pixel = frontier.pop()
+            cluster.append(pixel)
+            for j in range(degree[pixel]):
+                other = neighbours[pixel, j]
+                if degree[other] >= 3 and not seen[other]:
+                    seen[other] = True
+                    frontier.append(other)
+        cluster.sort()
+        for pixel in cluster:
+            node_of[pixel] = len(member_starts) - 1
+            members.append(pixel)
+        member_starts.append(len(members))
+    for p in range(n):
+        if degree[p] <= 1:
+            node_of[p] = len(member_starts) - 1
+            members.append(p)
+            member_starts.append(len(members))
+
+    ends = [(0, 0)]
+    ends.pop()
+    path = [0]
+    path.pop()
+    path_starts = [0]
+    visited = np.zeros(n, np.bool_)
+    direct = {-1}
+    n_nodes = len(member_starts) - 1
+    for start in range(n):
+        if node_of[start] < 0:
+            continue
+        for j in range(degree[start]):
+            first = neighbours[start, j]
+            if node_of[first] >= 0:
+                a, b = node_of[start], node_of[first]
+                key = min(a, b) * n_nodes + max(a, b)
+                if a != b and key not in direct:
+                    direct.add(key)
+                    ends.append((a, b))
+                    path.append(start)
+                    path.append(first)
+                    path_starts.append(len(path))
                 continue
             if visited[first]:
                 continue
-            path = [start, first]
+            path.append(start)
+            path.append(first)
             previous, current = start, first
-            while node_ids[current] < 0:
+            while node_of[current] < 0:
                 visited[current] = True
-                a, b = neighbours[current]
+                a, b = neighbours[current, 0], neighbours[current, 1]
                 previous, current = current, (b if a == previous else a)
                 path.append(current)
-            edges.append((node_ids[start], node_ids[current], path))
+            ends.append((node_of[start], node_of[current]))
+            path_starts.append(len(path))
 
-    unvisited = (degree == 2) & ~np.array(visited) & (node_of < 0)
-    for seed in np.flatnonzero(unvisited).tolist():
-        if visited[seed]:
+    for seed in range(n):
+        if degree[seed] != 2 or visited[seed] or node_of[seed] >= 0:
             continue
         loop = [seed]
         visited[seed] = True
-        previous, current = seed, neighbours[seed][0]
+        previous, current = seed, neighbours[seed, 0]
         while current != seed:
             visited[current] = True
             loop.append(current)
-            a, b = neighbours[current]
+            a, b = neighbours[current, 0], neighbours[current, 1]
             previous, current = current, (b if a == previous else a)
-        thirds = [loop[0], loop[len(loop) // 3], loop[(2 * len(loop)) // 3]]
+        size = len(loop)
+        cut = (0, size // 3, (2 * size) // 3, size)
         ids = []
-        for p in thirds:
-            node_of[p] = len(node_pixels)
-            node_pixels.append(np.array([p]))
-            ids.append(node_of[p])
-        cut = [0, len(loop) // 3, (2 * len(loop)) // 3, len(loop)]
-        closed = loop + [loop[0]]
         for k in range(3):
-            edges.append((ids[k], ids[(k + 1) % 3], closed[cut[k] : cut[k + 1] + 1]))
+            node_of[loop[cut[k]]] = len(member_starts) - 1
+            ids.append(len(member_starts) - 1)
+            members.append(loop[cut[k]])
+            member_starts.append(len(members))
+        loop.append(loop[0])
+        for k in range(3):
+            ends.append((ids[k], ids[(k + 1) % 3]))
+            for i in range(cut[k], cut[k + 1] + 1):
+                path.append(loop[i])
+            path_starts.append(len(path))
 
-    xy = coords[:, ::-1].astype(np.float64)
-    positions = []
-    for members in node_pixels:
-        centroid = xy[members].mean(axis=0)
-        nearest = members[np.argmin(((xy[members] - centroid) ** 2).sum(axis=1))]
-        positions.append(xy[nearest])
-    return _simple_graph(np.array(positions), edges, coords[:, ::-1])
+    # Each node at its pixel nearest its pixels' centroid (the first such pixel).
+    n_nodes = len(member_starts) - 1
+    positions = np.empty((n_nodes, 2), np.float64)
+    for node in range(n_nodes):
+        lo, hi = member_starts[node], member_starts[node + 1]
+        cx, cy = 0.0, 0.0
+        for i in range(lo, hi):
+            cx += float(cols[members[i]] - 1)
+            cy += float(rows[members[i]] - 1)
+        cx /= hi - lo
+        cy /= hi - lo
+        best, best_distance = members[lo], np.inf
+        for i in range(lo, hi):
+            dx = float(cols[members[i]] - 1) - cx
+            dy = float(rows[members[i]] - 1) - cy
+            distance = dx * dx + dy * dy
+            if distance < best_distance:
+                best, best_distance = members[i], distance
+        positions[node, 0] = float(cols[best] - 1)
+        positions[node, 1] = float(rows[best] - 1)
+    coords = np.empty((n, 2), np.int64)
+    coords[:, 0] = rows - 1
+    coords[:, 1] = cols - 1
+    end_pairs = np.empty((len(ends), 2), np.int64)
+    for k in range(len(ends)):
+        end_pairs[k, 0], end_pairs[k, 1] = ends[k]
+    return coords, positions, end_pairs, np.array(path, np.int64), np.array(path_starts, np.int64)
 
 
 def _simple_graph(
