@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
+from numba import njit
 from scipy import ndimage
 from skimage.morphology import skeletonize
 
@@ -74,24 +75,59 @@ def medial_skeleton(
         return skeleton
     if distance is None:
         distance = cv2.distanceTransform(mask.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_5)
-    near_skeleton = cv2.dilate(skeleton.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
-    skeleton_pixels = np.argwhere(skeleton)
-    climbs = np.zeros(skeleton.shape, np.uint8)
-    for row, col in corners:
+    near_skeleton = cv2.dilate(skeleton.view(np.uint8), np.ones((3, 3), np.uint8))
+    climbs, joins = _climb(
+        mask.view(np.uint8), distance, near_skeleton, np.argwhere(skeleton), corners, _STEPS
+    )
+    for row, col, to_row, to_col in joins.tolist():
+        # A ridge top off the thinned skeleton: joined straight to the skeleton.
+        cv2.line(climbs, (col, row), (to_col, to_row), 1)
+    # The climbs are 8-connected one-pixel paths that stop next to the skeleton, so the union
+    # stays thin; the tracer merges the junction pixels where they meet.
+    return skeleton | (climbs.view(bool) & mask)
+
+
+@njit(cache=True)
+def _climb(
+    mask: np.ndarray,
+    distance: np.ndarray,
+    near_skeleton: np.ndarray,
+    skeleton_pixels: np.ndarray,
+    corners: np.ndarray,
+    steps: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """From each corner pixel (row, col) of ``corners`` on the mask, the climb up the
+    distance transform to the first pixel next to the skeleton (``near_skeleton`` set), each
+    step to the neighbour of largest distance (the first in ``steps`` order on ties): the
+    ``uint8`` image of the climbs, and for each climb that stops on a ridge top off the
+    skeleton, (row, col, skeleton row, skeleton col) of the straight join to be drawn to the
+    nearest skeleton pixel (the first of ``skeleton_pixels`` on ties), ``(J, 4)``."""
+    climbs = np.zeros(mask.shape, np.uint8)
+    joins = np.empty((len(corners), 4), np.int64)
+    n_joins = 0
+    for k in range(len(corners)):
+        row, col = corners[k, 0], corners[k, 1]
         if not mask[row, col]:
             continue
         while not near_skeleton[row, col]:
             climbs[row, col] = 1
-            candidates = _STEPS + (row, col)
-            values = distance[candidates[:, 0], candidates[:, 1]]
-            best = int(np.argmax(values))
-            if values[best] <= distance[row, col]:
-                # A ridge top off the thinned skeleton: join it straight to the skeleton.
-                nearest = skeleton_pixels[np.argmin(((skeleton_pixels - (row, col)) ** 2).sum(1))]
-                cv2.line(climbs, (int(col), int(row)), (int(nearest[1]), int(nearest[0])), 1)
+            best, best_value = 0, distance[row + steps[0, 0], col + steps[0, 1]]
+            for s in range(1, len(steps)):
+                value = distance[row + steps[s, 0], col + steps[s, 1]]
+                if value > best_value:
+                    best, best_value = s, value
+            if best_value <= distance[row, col]:
+                nearest, nearest_distance = 0, -1
+                for i in range(len(skeleton_pixels)):
+                    dr = skeleton_pixels[i, 0] - row
+                    dc = skeleton_pixels[i, 1] - col
+                    if nearest_distance < 0 or dr * dr + dc * dc < nearest_distance:
+                        nearest, nearest_distance = i, dr * dr + dc * dc
+                joins[n_joins, 0], joins[n_joins, 1] = row, col
+                joins[n_joins, 2] = skeleton_pixels[nearest, 0]
+                joins[n_joins, 3] = skeleton_pixels[nearest, 1]
+                n_joins += 1
                 break
-            row, col = candidates[best]
+            row, col = row + steps[best, 0], col + steps[best, 1]
         climbs[row, col] = 1
-    # The climbs are 8-connected one-pixel paths that stop next to the skeleton, so the union
-    # stays thin; the tracer merges the junction pixels where they meet.
-    return skeleton | (climbs.astype(bool) & mask)
+    return climbs, joins[:n_joins]
