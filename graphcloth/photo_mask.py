@@ -14,6 +14,7 @@ import numpy as np
 
 from graphcloth.mask_boundary import replace_boundary
 from graphcloth.masks import MaskError, component_areas, fill_holes, validate_image
+from graphcloth.table_distance import median, table_distances
 from robots.checks import ArgumentTypeError, check_integer, check_number
 
 __all__ = ["MaskEstimate", "estimate_garment_mask"]
@@ -64,7 +65,7 @@ def estimate_garment_mask(
     JPEG blocks. Each pixel's distance to that model is measured in units of the background's
     own robust spread, so that a textured table does not become garment, and in two parts:
     chromaticity (colour with brightness divided out) and brightness. A cast shadow is darker
-    table of the same chromaticity: pixels down to ``_SHADOW_DARKEST`` of the table's
+    table of the same chromaticity: pixels down to ``SHADOW_DARKEST`` of the table's
     brightness count as table when their chromaticity is the table's. (When that would leave
     less than half of what brightness finds, the garment itself is shadow-coloured, grey on
     grey, say: brightness is used and the estimate says so.) Pixels farther than ``threshold``
@@ -156,7 +157,7 @@ def estimate_garment_mask(
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
     # The boundary lies half-way between background and garment: boundary pixels mix both
     # colours, and the low threshold alone would take in that one-pixel halo.
-    edge_level = max(level, 0.5 * float(np.median(sharp[region][::7])))
+    edge_level = max(level, 0.5 * float(median(sharp[region][::7])))
     region = fill_holes(region)
     rim = region & ~cv2.erode(region.view(np.uint8), kernel).astype(bool)
     region &= ~(rim & (sharp <= edge_level))
@@ -204,8 +205,6 @@ def _one_garment(mask: np.ndarray) -> np.ndarray:
         raise MaskError(f"the garment mask found breaks the one-garment rule: {error}") from error
 
 
-# A cast shadow keeps at least this share of the table's brightness (a lamp, not a wall).
-_SHADOW_DARKEST = 0.35
 # Floors on the background's spreads: a flat synthetic backdrop has none. JPEG quantises
 # the chromaticity of flat table patches by more, block by block.
 _CHROMA_FLOOR = 0.004
@@ -225,7 +224,6 @@ _STRIPE = 0.06
 # of its area), whose pixels are unlike the table, are closed: dark stripes or checks at the
 # edge look like the table in shadow.
 _NOTCH = 0.02
-_LOG_BRIGHTNESS_FLOOR = 0.02
 
 
 def _level(distance: np.ndarray, threshold: float) -> float:
@@ -254,51 +252,9 @@ def _distances(
     rgb = cv2.medianBlur(small, 3).astype(np.float32)
     smooth = cv2.GaussianBlur(rgb, (0, 0), max(0.8, 0.004 * max(sh, sw)))
     return (
-        _table_distances(smooth, border, chroma_floor),
-        _table_distances(rgb, border, chroma_floor),
+        table_distances(smooth, border, chroma_floor),
+        table_distances(rgb, border, chroma_floor),
     )
-
-
-def _table_distances(
-    rgb: np.ndarray, border: int, chroma_floor: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """The shadow-allowing and plain distances of :func:`_distances` for one float32 RGB
-    image (H, W, 3), its background modelled from a frame ``border`` pixels wide."""
-    rgb = rgb + np.float32(1.0)
-    # Channel planes, each contiguous: per-pixel arithmetic on (H, W, 3) strides is slower.
-    red, green, blue = cv2.split(rgb)
-    total = red + green + blue
-    chroma = (red / total, green / total)
-    log_total = cv2.log(total)
-
-    def frame(values: np.ndarray) -> np.ndarray:
-        parts = [values[:border], values[-border:], values[:, :border], values[:, -border:]]
-        return np.concatenate([p.reshape(-1) for p in parts])
-
-    log_frame = frame(log_total)
-    scaled = []
-    for plane in chroma:
-        plane_frame = frame(plane)
-        centre = np.median(plane_frame)
-        spread = max(np.median(np.abs(plane_frame - centre)) * 1.4826, chroma_floor)
-        scaled.append((plane - np.float32(centre)) / np.float32(spread))
-    log_centre = float(np.median(log_frame))
-    log_spread = max(
-        float(np.median(np.abs(log_frame - log_centre))) * 1.4826, _LOG_BRIGHTNESS_FLOOR
-    )
-    colour = cv2.magnitude(scaled[0], scaled[1])
-    relative = log_total - np.float32(log_centre)
-    # Chromaticity is noisier where the light is low: the noise is divided by less light,
-    # by exp(-relative), which is at least 1 below the table's brightness and at most
-    # 1 / _SHADOW_DARKEST.
-    darkest = np.float32(np.log(_SHADOW_DARKEST))
-    dimmed = colour * np.exp(np.clip(relative, darkest, np.float32(0.0)))
-    # Brightness above the table's, or below its darkest shadow.
-    excess = np.maximum(relative, np.float32(0.0)) + np.minimum(relative - darkest, np.float32(0.0))
-    shadowless = cv2.magnitude(dimmed, excess * np.float32(1.0 / log_spread))
-    # Without shadows allowed for, brightness counts a third: the table's grain and light.
-    plain = cv2.magnitude(colour, relative * np.float32(1.0 / (3.0 * log_spread)))
-    return shadowless, plain
 
 
 def _without_table_patches(
@@ -309,7 +265,7 @@ def _without_table_patches(
     (a texture's stripes or checks close to the table's colour stay garment), the largest
     part, holes filled. The region itself when the cut would keep less than half of it."""
     filled = fill_holes(region)
-    cut = max(level, share * float(np.median(distance[region][::7])))
+    cut = max(level, share * float(median(distance[region][::7])))
     reach = max(1, int(round(_STRIPE * np.sqrt(filled.sum()))))
     disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * reach + 1,) * 2)
     kept = cv2.morphologyEx(((distance > cut) & filled).view(np.uint8), cv2.MORPH_CLOSE, disc)

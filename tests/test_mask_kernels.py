@@ -3,8 +3,10 @@
 import cv2
 import numpy as np
 
+from graphcloth.garments import CATEGORIES, sample_garment
 from graphcloth.mask_boundary import _window_sums, replace_boundary
 from graphcloth.masks import component_areas
+from graphcloth.table_distance import SHADOW_DARKEST, median, table_distances
 
 
 def _blobs(seed: int, shape=(90, 120)) -> np.ndarray:
@@ -56,3 +58,50 @@ def test_replace_boundary_moves_a_shifted_edge_back():
     truth = np.zeros_like(region)
     truth[15:45, 20:50] = True
     np.testing.assert_array_equal(fixed, truth)
+
+
+def _numpy_table_distances(rgb, border, chroma_floor):
+    """The table distances as plain numpy expressions (the kernels' reference)."""
+    rgb = rgb + np.float32(1.0)
+    red, green, blue = cv2.split(rgb)
+    total = red + green + blue
+    log_total = cv2.log(total)
+
+    def frame(values):
+        parts = [values[:border], values[-border:], values[:, :border], values[:, -border:]]
+        return np.concatenate([p.reshape(-1) for p in parts])
+
+    scaled = []
+    for plane in (red / total, green / total):
+        values = frame(plane)
+        centre = np.median(values)
+        spread = max(np.median(np.abs(values - centre)) * 1.4826, chroma_floor)
+        scaled.append((plane - np.float32(centre)) / np.float32(spread))
+    log_frame = frame(log_total)
+    log_centre = float(np.median(log_frame))
+    log_spread = max(float(np.median(np.abs(log_frame - log_centre))) * 1.4826, 0.02)
+    colour = cv2.magnitude(*scaled)
+    relative = log_total - np.float32(log_centre)
+    darkest = np.float32(np.log(SHADOW_DARKEST))
+    dimmed = colour * np.exp(np.clip(relative, darkest, np.float32(0.0)))
+    excess = np.maximum(relative, 0) + np.minimum(relative - darkest, 0)
+    shadowless = cv2.magnitude(dimmed, excess * np.float32(1.0 / log_spread))
+    plain = cv2.magnitude(colour, relative * np.float32(1.0 / (3.0 * log_spread)))
+    return shadowless, plain
+
+
+def test_table_distances_are_the_numpy_expressions():
+    rng = np.random.default_rng(5)
+    for seed in range(3):
+        garment = sample_garment(CATEGORIES[seed], rng=seed, image_size=(120, 90))
+        rgb = cv2.GaussianBlur(garment.image.astype(np.float32), (0, 0), 1.0)
+        for chroma_floor in (0.004, 0.008):
+            fast = table_distances(rgb, 2, chroma_floor)
+            reference = _numpy_table_distances(rgb, 2, chroma_floor)
+            for ours, expected in zip(fast, reference, strict=True):
+                # OpenCV's log and magnitude round by a unit in the last place or so
+                # differently with the buffer's alignment: equal to float32 rounding.
+                np.testing.assert_allclose(ours, expected, rtol=1e-6, atol=1e-6)
+    for n in (1, 2, 7, 8, 101, 1000):
+        values = rng.random(n).astype(np.float32)
+        assert median(values) == np.median(values) and median(values).dtype == np.float32
