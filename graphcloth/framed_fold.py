@@ -72,10 +72,15 @@ def _boundary(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     of its area (pixels). Far fewer points than the mask's pixels, for nearest-pixel and
     extreme-pixel searches."""
     contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_LIST, cv2.CHAIN_APPROX_NONE)
-    boundary = np.concatenate([c[:, 0] for c in contours]).astype(np.float64)
-    moments = cv2.moments(mask.view(np.uint8), binaryImage=True)
-    centre = np.array([moments["m10"], moments["m01"]]) / moments["m00"]
-    return boundary, centre, float(np.sqrt(moments["m00"]))
+    points = np.concatenate([c[:, 0] for c in contours])
+    # The moments of the garment's bounding box, shifted: the same integer sums, without
+    # the empty rest of the image.
+    (x0, y0), (x1, y1) = points.min(axis=0), points.max(axis=0)
+    box = np.ascontiguousarray(mask[y0 : y1 + 1, x0 : x1 + 1]).view(np.uint8)
+    moments = cv2.moments(box, binaryImage=True)
+    area = moments["m00"]
+    centre = np.array([moments["m10"] + x0 * area, moments["m01"] + y0 * area]) / area
+    return points.astype(np.float64), centre, float(np.sqrt(area))
 
 
 def _add_leaf(graph: nx.Graph, xy: np.ndarray) -> int:
@@ -102,7 +107,7 @@ def _mirror_axis(
     """The direction within ``_AXIS_SEARCH_DEG`` of ``up`` along which the mask, mirrored
     across the line through ``centre``, overlaps itself most: an estimated up a few degrees
     off would mirror far leaves off the garment."""
-    scale = min(1.0, _AXIS_SIZE / np.sqrt(mask.sum()))
+    scale = min(1.0, _AXIS_SIZE / np.sqrt(np.count_nonzero(mask)))
     source = mask.astype(np.float32)
     if scale < 1.0:
         source = cv2.resize(source, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
@@ -356,7 +361,8 @@ def plan_in_frame(
     :func:`planners.task.fold_bottoms.with_leg_corners`); the rest by
     :func:`planners.task.fold_plan`. ``inner_spacing`` is a share of the area's square root.
     """
-    skeleton = skeleton_graph(mask, inner_spacing=inner_spacing * float(np.sqrt(mask.sum())))
+    size = float(np.sqrt(np.count_nonzero(mask)))
+    skeleton = skeleton_graph(mask, inner_spacing=inner_spacing * size)
     if category == TOWEL:
         skeleton, plan, added = _towel_plan(skeleton, mask, up)
     else:
