@@ -56,67 +56,93 @@ def replace_boundary(image: np.ndarray, region: np.ndarray) -> np.ndarray:
     height, width = region.shape
     y0, x0 = max(y - margin, 0), max(x - margin, 0)
     y1, x1 = min(y + h + margin, height), min(x + w + margin, width)
-    r = np.ascontiguousarray(region[y0:y1, x0:x1]).view(np.uint8)
-    cross = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
-    # Interior: garment pixels whose four neighbours are garment; exterior likewise.
-    inner = cv2.erode(r, cross)
-    outer = 1 - cv2.dilate(r, cross)
-    ys, xs = np.nonzero((inner == 0) & (outer == 0))
-    box_width = r.shape[1]
-    # The mean colours of the interior and exterior pixels in each band pixel's window,
-    # summed over the band's few pixels only, not filtered over the whole box.
+    box = np.ascontiguousarray(region[y0:y1, x0:x1]).view(np.uint8)
     colours = np.ascontiguousarray(image[y0:y1, x0:x1]).reshape(-1, 3)
-    sums, counts = _window_sums(colours, inner, outer, ys, xs, _WINDOW // 2)
-    known = (counts[0] > 0.5) & (counts[1] > 0.5)
-    one = np.float32(1.0)
-    p = colours[ys[known] * box_width + xs[known]].astype(np.float32) + one
-    g = sums[0][known] / counts[0][known][:, None] + one
-    t = sums[1][known] / counts[1][known][:, None] + one
-    gg, tt, gt = (g * g).sum(1), (t * t).sum(1), (g * t).sum(1)
-    gp, tp = (g * p).sum(1), (t * p).sum(1)
-    det = gg * tt - gt * gt
-    a = (tt * gp - gt * tp) / np.maximum(det, 1e-6)
-    b = (gg * tp - gt * gp) / np.maximum(det, 1e-6)
-    total = a + b
-    share = np.where(a <= 0, 0.0, np.where(b < 0, 1.0, a / np.where(total > 0, total, 1.0)))
-    d = g - t
-    along = ((p - t) * d).sum(1) / np.maximum((d * d).sum(1), 1e-6)
-    share = np.where(det > _MIN_SINE**2 * gg * tt, share, along)
     out = region.copy()
-    out[ys[known] + y0, xs[known] + x0] = share > 0.5
+    out[y0:y1, x0:x1] = _redecide(colours, box, _WINDOW // 2, np.float32(_MIN_SINE**2)).view(bool)
     return out
 
 
-@njit(cache=True)
-def _window_sums(
-    colours: np.ndarray,
-    inner: np.ndarray,
-    outer: np.ndarray,
-    ys: np.ndarray,
-    xs: np.ndarray,
-    half: int,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Per band pixel ``(ys[i], xs[i])``: the summed RGB ``sums[k, i]`` (float32 (2, N, 3))
-    and the count ``counts[k, i]`` (float32 (2, N)) of the interior (k = 0, ``inner`` set) and
-    exterior (k = 1, ``outer`` set) pixels of the (2 half + 1)^2 window around it, the window
-    clamped to the box. ``colours`` is the box's (rows * cols, 3) uint8 RGB. The sums are of
-    integers below 2^24, exact in float32 in any order."""
-    rows, cols = inner.shape
-    n = len(ys)
-    sums = np.zeros((2, n, 3), np.float32)
-    counts = np.zeros((2, n), np.float32)
-    for i in range(n):
-        for dy in range(-half, half + 1):
-            row = min(max(ys[i] + dy, 0), rows - 1)
-            for dx in range(-half, half + 1):
-                col = min(max(xs[i] + dx, 0), cols - 1)
-                at = row * cols + col
-                if inner[row, col]:
-                    counts[0, i] += 1.0
-                    for c in range(3):
-                        sums[0, i, c] += colours[at, c]
-                if outer[row, col]:
-                    counts[1, i] += 1.0
-                    for c in range(3):
-                        sums[1, i, c] += colours[at, c]
-    return sums, counts
+@njit(cache=True, error_model="numpy")
+def _redecide(
+    colours: np.ndarray, region: np.ndarray, half: int, min_sine_squared: np.float32
+) -> np.ndarray:
+    """The box ``region`` (uint8 (h, w), 0/1) with each rim and halo pixel re-decided from
+    the box's RGB ``colours`` ((h * w, 3) uint8), in float32 as :func:`replace_boundary`
+    describes: interior pixels are garment pixels whose four neighbours in the box are
+    garment, exterior ones likewise table; band pixels are the rest. The window means are of
+    integer sums below 2^24, exact in float32; the fit's arithmetic is numpy's, operation by
+    operation (no fused multiply-adds)."""
+    rows, cols = region.shape
+    inner = np.zeros((rows, cols), np.bool_)
+    outer = np.zeros((rows, cols), np.bool_)
+    for i in range(rows):
+        for j in range(cols):
+            every = any_set = region[i, j] != 0
+            for di, dj in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+                ni, nj = i + di, j + dj
+                if 0 <= ni < rows and 0 <= nj < cols:
+                    value = region[ni, nj] != 0
+                    every &= value
+                    any_set |= value
+            inner[i, j] = every
+            outer[i, j] = not any_set
+    out = region.copy()
+    one = np.float32(1.0)
+    floor = np.float32(1e-6)
+    garment = np.zeros(3, np.float32)
+    table = np.zeros(3, np.float32)
+    for i in range(rows):
+        for j in range(cols):
+            if inner[i, j] or outer[i, j]:
+                continue
+            garment[:] = 0.0
+            table[:] = 0.0
+            n_garment = n_table = np.float32(0.0)
+            # The window, clamped to the box.
+            for dy in range(-half, half + 1):
+                row = min(max(i + dy, 0), rows - 1)
+                for dx in range(-half, half + 1):
+                    col = min(max(j + dx, 0), cols - 1)
+                    at = row * cols + col
+                    if inner[row, col]:
+                        n_garment += one
+                        for c in range(3):
+                            garment[c] += colours[at, c]
+                    if outer[row, col]:
+                        n_table += one
+                        for c in range(3):
+                            table[c] += colours[at, c]
+            if n_garment <= 0.5 or n_table <= 0.5:
+                continue  # no garment or no table colour near: the pixel keeps its value
+            at = i * cols + j
+            p0 = np.float32(colours[at, 0]) + one
+            p1 = np.float32(colours[at, 1]) + one
+            p2 = np.float32(colours[at, 2]) + one
+            g0 = garment[0] / n_garment + one
+            g1 = garment[1] / n_garment + one
+            g2 = garment[2] / n_garment + one
+            t0 = table[0] / n_table + one
+            t1 = table[1] / n_table + one
+            t2 = table[2] / n_table + one
+            gg = g0 * g0 + g1 * g1 + g2 * g2
+            tt = t0 * t0 + t1 * t1 + t2 * t2
+            gt = g0 * t0 + g1 * t1 + g2 * t2
+            gp = g0 * p0 + g1 * p1 + g2 * p2
+            tp = t0 * p0 + t1 * p1 + t2 * p2
+            det = gg * tt - gt * gt
+            a = (tt * gp - gt * tp) / max(det, floor)
+            b = (gg * tp - gt * gp) / max(det, floor)
+            total = a + b
+            if a <= 0:
+                share = np.float32(0.0)
+            elif b < 0:
+                share = one
+            else:
+                share = a / (total if total > 0 else one)
+            if not det > min_sine_squared * gg * tt:
+                d0, d1, d2 = g0 - t0, g1 - t1, g2 - t2
+                along = (p0 - t0) * d0 + (p1 - t1) * d1 + (p2 - t2) * d2
+                share = along / max(d0 * d0 + d1 * d1 + d2 * d2, floor)
+            out[i, j] = share > 0.5
+    return out

@@ -4,7 +4,7 @@ import cv2
 import numpy as np
 
 from graphcloth.garments import CATEGORIES, sample_garment
-from graphcloth.mask_boundary import _window_sums, replace_boundary
+from graphcloth.mask_boundary import replace_boundary
 from graphcloth.masks import component_areas
 from graphcloth.table_distance import SHADOW_DARKEST, median, table_distances
 
@@ -26,26 +26,53 @@ def test_component_areas_are_opencvs_labels_and_areas():
             np.testing.assert_array_equal(areas, expected[2][:, cv2.CC_STAT_AREA])
 
 
-def test_window_sums_are_box_filters_with_the_border_replicated():
-    rng = np.random.default_rng(3)
-    region = _blobs(7)
-    colours = rng.integers(0, 256, (*region.shape, 3), dtype=np.uint8)
-    inner = cv2.erode(region, np.ones((3, 3), np.uint8))
-    outer = 1 - cv2.dilate(region, np.ones((3, 3), np.uint8))
+def _numpy_replace_boundary(image, region):
+    """The boundary re-decided by numpy expressions over the whole image: the kernel's
+    reference (window sums by box filters with the border replicated)."""
+    r = region.view(np.uint8)
+    cross = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
+    inner, outer = cv2.erode(r, cross), 1 - cv2.dilate(r, cross)
     ys, xs = np.nonzero((inner == 0) & (outer == 0))
-    sums, counts = _window_sums(colours.reshape(-1, 3), inner, outer, ys, xs, 2)
-    for k, reference in enumerate((inner, outer)):
-        weighted = colours.astype(np.float64) * reference[..., None]
-        box = cv2.boxFilter(weighted, -1, (5, 5), normalize=False, borderType=cv2.BORDER_REPLICATE)
-        total = cv2.boxFilter(
-            reference.astype(np.float64),
-            -1,
-            (5, 5),
-            normalize=False,
-            borderType=cv2.BORDER_REPLICATE,
-        )
-        np.testing.assert_array_equal(sums[k], box[ys, xs])
-        np.testing.assert_array_equal(counts[k], total[ys, xs])
+
+    def window_sum(values):
+        box = cv2.boxFilter(values, -1, (5, 5), normalize=False, borderType=cv2.BORDER_REPLICATE)
+        return box[ys, xs].astype(np.float32)  # integer sums: exact in float32
+
+    colours = image.astype(np.float64)
+    g_sum, g_count = window_sum(colours * inner[..., None]), window_sum(inner.astype(np.float64))
+    t_sum, t_count = window_sum(colours * outer[..., None]), window_sum(outer.astype(np.float64))
+    known = (g_count > 0.5) & (t_count > 0.5)
+    one = np.float32(1.0)
+    p = image[ys[known], xs[known]].astype(np.float32) + one
+    g = g_sum[known] / g_count[known][:, None] + one
+    t = t_sum[known] / t_count[known][:, None] + one
+    gg, tt, gt = (g * g).sum(1), (t * t).sum(1), (g * t).sum(1)
+    gp, tp = (g * p).sum(1), (t * p).sum(1)
+    det = gg * tt - gt * gt
+    a = (tt * gp - gt * tp) / np.maximum(det, 1e-6)
+    b = (gg * tp - gt * gp) / np.maximum(det, 1e-6)
+    total = a + b
+    share = np.where(a <= 0, 0.0, np.where(b < 0, 1.0, a / np.where(total > 0, total, 1.0)))
+    d = g - t
+    along = ((p - t) * d).sum(1) / np.maximum((d * d).sum(1), 1e-6)
+    share = np.where(det > 0.05**2 * gg * tt, share, along)
+    out = region.copy()
+    out[ys[known], xs[known]] = share > 0.5
+    return out
+
+
+def test_replace_boundary_is_the_numpy_fit_on_every_band_pixel():
+    rng = np.random.default_rng(3)
+    for seed in range(6):
+        region = _blobs(seed).astype(bool)
+        # Garment and table colours with noise, and random ones: every branch of the fit.
+        image = np.where(region[..., None], (70, 110, 160), (215, 210, 200)).astype(np.float64)
+        image += rng.normal(0, 8 + 30 * seed, image.shape)
+        image = np.clip(image, 0, 255).astype(np.uint8)
+        shifted = np.roll(region, seed % 3 - 1, axis=1)
+        expected = _numpy_replace_boundary(image, shifted)
+        np.testing.assert_array_equal(replace_boundary(image, shifted), expected)
+        assert (expected != shifted).any(), "the fit moves some band pixels"
 
 
 def test_replace_boundary_moves_a_shifted_edge_back():
