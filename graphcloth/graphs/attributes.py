@@ -35,6 +35,8 @@ class GraphError(ValueError):
 
 def quantize(value: np.ndarray | float) -> np.ndarray | float:
     """Round to the nearest multiple of :data:`QUANTUM` (pixels), as float64."""
+    if isinstance(value, float):  # a length: one scalar ufunc, not an array round trip
+        return float(np.rint(value / QUANTUM) * QUANTUM)
     rounded = np.round(np.asarray(value, np.float64) / QUANTUM) * QUANTUM
     return float(rounded) if np.ndim(rounded) == 0 else rounded
 
@@ -65,8 +67,11 @@ def relabel_by_position(graph: nx.Graph) -> nx.Graph:
         attributes = dict(data)
         if PATH in attributes:
             path = np.asarray(attributes[PATH], np.float64)
-            start = np.asarray(graph.nodes[u][POS])
-            if np.sum((path[0] - start) ** 2) > np.sum((path[-1] - start) ** 2):
+            # Which end lies nearer u, in plain floats (the same squares and sums as numpy's).
+            x, y = graph.nodes[u][POS]
+            (ax, ay), (bx, by) = path[0].tolist(), path[-1].tolist()
+            ax, ay, bx, by = ax - x, ay - y, bx - x, by - y
+            if ax * ax + ay * ay > bx * bx + by * by:
                 path = path[::-1]
             if a > b:
                 path = path[::-1]

@@ -241,9 +241,14 @@ def _merge_close_junctions(graph: nx.Graph) -> None:
         graph.remove_node(drop)
 
 
-def _add_branch(graph: nx.Graph, u: int, v: int, path: np.ndarray) -> None:
-    """Join ``u`` and ``v`` by a branch along ``path`` ((K, 2) input pixels), with its length."""
-    graph.add_edge(u, v, **{PATH: path, LENGTH: polyline_length(path)})
+def _add_branch(
+    graph: nx.Graph, u: int, v: int, path: np.ndarray, length: float | None = None
+) -> None:
+    """Join ``u`` and ``v`` by a branch along ``path`` ((K, 2) input pixels), with its length
+    (``length``, when the caller has summed its steps already)."""
+    if length is None:
+        length = polyline_length(path)
+    graph.add_edge(u, v, **{PATH: path, LENGTH: length})
 
 
 def _dissolve(graph: nx.Graph, node: int) -> None:
@@ -287,7 +292,10 @@ def _finish(graph: nx.Graph, inner_spacing: float | None) -> None:
             ends.append(v)
             bounds = [0, *cuts, len(path) - 1]
             for k in range(len(ends) - 1):
-                _add_branch(graph, ends[k], ends[k + 1], path[bounds[k] : bounds[k + 1] + 1])
+                lo, hi = bounds[k], bounds[k + 1]
+                # The sub-path's steps are these: the same sum as polyline_length's.
+                length = float(steps[lo:hi].sum())
+                _add_branch(graph, ends[k], ends[k + 1], path[lo : hi + 1], length)
     for node in graph.nodes:
         degree = graph.degree[node]
         kind = (
