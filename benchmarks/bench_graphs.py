@@ -2,8 +2,9 @@
 
 For synthetic garments of every category at 640x480 (width x height) this times each stage of
 two paths (median and p90, ms of thread CPU time, one thread): the whole photograph path
-with orientation and category found (:func:`graphcloth.planning.fold_plan_from_image` with no
-options: the photograph mask, the frame, the plan in that frame), and the plain path with up
+with orientation and category found (:func:`graphcloth.planning.fold_plan_from_image` with
+neither up nor category: the photograph mask, the frame, the plan in that frame; the shipped
+category classifier read once, as a caller planning on many images does), and the plain path with up
 and category given (the plain mask, the skeleton, :func:`planners.task.fold_plan`); and, on
 the same masks, scikit-image's ``skeletonize`` followed by skan's ``Skeleton`` +
 ``summarize`` -- the usual skeleton-graph route -- and prints both ratios. Faithfulness of
@@ -95,7 +96,10 @@ def _main(seeds: range) -> int:
                 try:
                     _, t_framed = _timed(plan_in_frame, estimate.mask, found_category, up)
                     _, t_whole = _timed(
-                        fold_plan_from_image, garment.image, accept_doubtful_mask=True
+                        fold_plan_from_image,
+                        garment.image,
+                        accept_doubtful_mask=True,
+                        classifier=classifier,
                     )
                 except (PlanError, GraphError):
                     t_framed = t_whole = float("nan")

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import networkx as nx
 import numpy as np
 
+from graphcloth.category import MaskClassifier
 from graphcloth.graphs import contour_graph, skeleton_graph
 from graphcloth.masks import MaskError, garment_mask, validate_mask
 from graphcloth.orientation import GarmentFrame, estimate_frame
@@ -93,6 +94,7 @@ def fold_plan_from_image(
     inner_spacing: float | None = 0.25,
     accept_doubtful_mask: bool = False,
     category_model: EncoderClassifier | None = None,
+    classifier: MaskClassifier | None = None,
 ) -> FoldPlanFromImage:
     """Plan the folds of the garment in ``image`` (RGB ``(H, W, 3)`` uint8, or a bool mask).
 
@@ -109,7 +111,9 @@ def fold_plan_from_image(
     branches, so that folds that end mid-garment have a node to place on. ``category_model``
     (a :class:`graphcloth.learn.category_encoder.EncoderClassifier`) finds the category from
     the SimCLR encoder's features instead of the mask classifier (see
-    :func:`graphcloth.orientation.estimate_frame`).
+    :func:`graphcloth.orientation.estimate_frame`). ``classifier`` is the mask classifier
+    (:func:`graphcloth.category.load_classifier`; ``None`` reads the shipped one, about 4 ms,
+    on every call: pass it when planning on many images).
     """
     doubts: list[str] = []
     mask_estimate = None
@@ -133,7 +137,7 @@ def fold_plan_from_image(
         )
     from graphcloth.framed_fold import plan_in_frame  # it imports planners' fold modules
 
-    frame = estimate_frame(mask, category_model=category_model)
+    frame = estimate_frame(mask, classifier=classifier, category_model=category_model)
     if up is None:
         up = frame.orientation.up
     if category is None:
