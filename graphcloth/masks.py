@@ -11,6 +11,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+from numba import njit
 
 from graphcloth.io import read_grey
 
@@ -34,11 +35,24 @@ def component_areas(binary: np.ndarray, connectivity: int) -> tuple[int, np.ndar
 
     Returns the number of labels (the background, 0, included), the ``int32`` ``(H, W)``
     labels and each label's area in pixels (``(count,)``, the background's first): the labels
-    and areas of ``cv2.connectedComponentsWithStats``, about three times faster, since
-    OpenCV's statistics pass costs twice its labelling and only the areas are used.
+    and areas of ``cv2.connectedComponentsWithStats``, several times faster: OpenCV's
+    statistics pass costs several labellings, and only the areas are used.
     """
     count, labels = cv2.connectedComponents(binary, connectivity=connectivity)
-    return count, labels, np.bincount(labels.reshape(-1), minlength=count)
+    return count, labels, _label_areas(labels, count)
+
+
+@njit(cache=True)
+def _label_areas(labels: np.ndarray, count: int) -> np.ndarray:
+    """How many pixels of the int32 ``labels`` (H, W) hold each label ``0..count-1``: the
+    counts ``np.bincount`` gives, without its conversion of the labels to int64."""
+    # Four tallies, one per column modulo 4: neighbouring pixels mostly share a label, and
+    # one tally would make each increment wait for the one before.
+    tallies = np.zeros((4, count), np.int64)
+    for i in range(labels.shape[0]):
+        for j in range(labels.shape[1]):
+            tallies[j & 3, labels[i, j]] += 1
+    return tallies.sum(axis=0)
 
 
 def validate_image(image: np.ndarray) -> np.ndarray:
