@@ -9,6 +9,7 @@ from graphcloth.segment.joining import (
     fragment_feature_sums,
     fragment_pairs,
     join_fragments,
+    link_confidence,
 )
 from graphcloth.segment.metrics import score_image
 from robots.checks import ArgumentValueError
@@ -33,12 +34,12 @@ def _striped_item_beside_another() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def test_fragments_of_one_look_join_and_the_other_item_stays_apart():
     fragments, instances, features = _striped_item_beside_another()
     depth = np.full(fragments.shape, 1.0)
-    pairs, share = fragment_pairs(fragments, depth, step_m=0.004)
+    pairs, share, counts = fragment_pairs(fragments, depth, step_m=0.004)
     assert {tuple(p) for p in pairs} == {(1, 2)}  # fragment 3 is 4 px away: no neighbour
     assert share.tolist() == [0.0]
     sums = fragment_feature_sums(fragments, features)
-    group = join_fragments(
-        pairs, share, sums, np.array([False, True, True, True]),
+    group, _ = join_fragments(
+        pairs, share, counts, sums, np.array([False, True, True, True]),
         min_similarity=0.9, max_step_share=0.05,
     )  # fmt: skip
     assert group[1] == group[2] != group[3]
@@ -54,20 +55,21 @@ def test_no_join_across_a_depth_step_or_below_the_similarity():
     fragments, _, features = _striped_item_beside_another()
     depth = np.full(fragments.shape, 1.0)
     depth[:, 16:] = 0.99  # fragment 2 lies 1 cm over fragment 1
-    pairs, share = fragment_pairs(fragments, depth, step_m=0.004)
+    pairs, share, counts = fragment_pairs(fragments, depth, step_m=0.004)
     assert share[0] > 0.5
     sums = fragment_feature_sums(fragments, features)
     everything = np.ones(4, dtype=bool)
-    kept = join_fragments(pairs, share, sums, everything, min_similarity=0.9, max_step_share=0.05)
+    lax = {"min_similarity": 0.9, "max_step_share": 0.05}
+    kept, _ = join_fragments(pairs, share, counts, sums, everything, **lax)
     assert len(set(kept[1:].tolist())) == 3
     flat = np.full(fragments.shape, 1.0)
-    pairs, share = fragment_pairs(fragments, flat, step_m=0.004)
+    pairs, share, counts = fragment_pairs(fragments, flat, step_m=0.004)
     sums[2] = [0.0, 1.0]  # fragment 2 now looks like another fabric
-    apart = join_fragments(pairs, share, sums, everything, min_similarity=0.9, max_step_share=0.05)
+    apart, _ = join_fragments(pairs, share, counts, sums, everything, **lax)
     assert apart[1] != apart[2]
     # a fragment that is not a candidate is never joined
-    alone = join_fragments(
-        pairs, share, fragment_feature_sums(fragments, features),
+    alone, _ = join_fragments(
+        pairs, share, counts, fragment_feature_sums(fragments, features),
         np.array([False, True, False, True]), min_similarity=0.9, max_step_share=0.05,
     )  # fmt: skip
     assert alone[1] != alone[2]
@@ -78,9 +80,9 @@ def test_average_linkage_stops_a_chain_of_drifting_looks():
     fragments = np.zeros((8, 30), np.int32)
     fragments[:, :8], fragments[:, 10:18], fragments[:, 20:28] = 1, 2, 3
     sums = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])  # cosines 0.71, 0.71, 0
-    pairs, share = fragment_pairs(fragments, np.ones(fragments.shape), step_m=0.004)
-    group = join_fragments(
-        pairs, share, sums, np.ones(4, dtype=bool), min_similarity=0.7, max_step_share=0.05
+    pairs, share, counts = fragment_pairs(fragments, np.ones(fragments.shape), step_m=0.004)
+    group, _ = join_fragments(
+        pairs, share, counts, sums, np.ones(4, dtype=bool), min_similarity=0.7, max_step_share=0.05
     )
     assert len(set(group[1:].tolist())) == 2
 
@@ -103,3 +105,56 @@ def test_unsplit_areas_keep_separated_parts_together():
     split = relabel_areas(areas, np.ones(areas.shape), min_area=1, method="t")
     whole = relabel_areas(areas, np.ones(areas.shape), min_area=1, method="t", split=False)
     assert split.n_areas == 2 and whole.n_areas == 1
+
+
+def test_weakest_link_is_the_least_similarity_a_group_was_joined_at():
+    # 1-2 alike (cosine 1), 2-3 less (0.8 with the mean of 1 + 2); 4 apart from everything
+    fragments = np.zeros((8, 40), np.int32)
+    fragments[:, :8], fragments[:, 10:18], fragments[:, 20:28], fragments[:, 30:38] = 1, 2, 3, 4
+    sums = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.8, 0.6, 0.0],
+                     [0.0, 0.0, 1.0]])  # fmt: skip
+    pairs, share, counts = fragment_pairs(fragments, np.ones(fragments.shape), step_m=0.004)
+    group, weakest = join_fragments(
+        pairs, share, counts, sums, np.ones(5, dtype=bool), min_similarity=0.7, max_step_share=0.05
+    )
+    assert group[1] == group[2] == group[3] == 1 and group[4] == 4
+    assert weakest[1] == pytest.approx(0.8)  # the 2-3 join, not the sure 1-2 one
+    assert weakest[4] == 1.0  # joined nothing
+    sure = link_confidence(weakest, 0.7)
+    assert sure[1] == pytest.approx(0.5 + 0.5 * 0.1 / 0.3) and sure[4] == 1.0
+    # a stricter joining stops before the doubtful link: 1 + 2 only, and sure
+    group, weakest = join_fragments(
+        pairs, share, counts, sums, np.ones(5, dtype=bool), min_similarity=0.9, max_step_share=0.05
+    )
+    assert group[3] == 3 and link_confidence(weakest, 0.9)[1] == pytest.approx(1.0)
+    assert link_confidence(np.ones(3), 1.0).tolist() == [1.0, 1.0, 1.0]
+    with pytest.raises(ArgumentValueError, match="weakest links must lie in"):
+        link_confidence(np.array([0.5]), 0.7)
+
+
+def test_a_joined_group_does_not_join_across_a_boundary_that_is_mostly_a_step():
+    # fragment 3 (another item, one look with 1 and 2) lies over fragment 2 along its whole
+    # length (a depth step) and touches fragment 1 only at one flat corner. Pair 1-3 alone is
+    # flat; the boundary of the group 1 + 2 with 3 is mostly a step, so 3 stays apart.
+    fragments = np.zeros((20, 20), np.int32)
+    fragments[:10, :8], fragments[:10, 10:], fragments[12:, 10:] = 1, 2, 3
+    depth = np.full(fragments.shape, 1.0)
+    depth[10:, 8:] = 0.99  # 3 (and the edge zone beside it) 1 cm nearer the camera
+    depth[10:12, :10] = 1.0
+    fragments[12:, 4:8] = 3  # the corner of 3 that reaches 1 at one height
+    depth[12:, 4:10] = 1.0
+    pairs, share, counts = fragment_pairs(fragments, depth, step_m=0.004)
+    lookup = {tuple(p): (s, c) for p, s, c in zip(pairs.tolist(), share, counts, strict=True)}
+    assert lookup[(1, 3)][0] <= 0.05 and lookup[(2, 3)][0] > 0.5 and lookup[(1, 2)][0] == 0.0
+    sums = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 0.0]])
+    group, _ = join_fragments(
+        pairs, share, counts, sums, np.ones(4, dtype=bool), min_similarity=0.9,
+        max_step_share=0.05,
+    )  # fmt: skip
+    assert group[1] == group[2] == 1 and group[3] == 3
+    # with a lax step share the whole boundary passes, and 3 joins too
+    lax, _ = join_fragments(
+        pairs, share, counts, sums, np.ones(4, dtype=bool), min_similarity=0.9,
+        max_step_share=1.0,
+    )  # fmt: skip
+    assert lax[3] == 1

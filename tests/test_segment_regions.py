@@ -95,12 +95,12 @@ def test_fragment_areas_part_items_that_one_class_covers():
     on_cloth = instances > 0
     collapsed = np.where(on_cloth, 1, 0)  # a decoder that calls all cloth one class
     by_class = SegmenterConfig(fragment_delta_e=10.0, margin_px=0)
-    merged = vote_areas(collapsed, rgb, depth, on_cloth, by_class)
+    merged, _ = vote_areas(collapsed, rgb, depth, on_cloth, by_class)
     one = score_image(relabel_areas(merged, np.ones(merged.shape), min_area=1, method="t").labels,
                       instances)  # fmt: skip
     assert max(s.fdr for s in one.items) > 0.4  # one area over both items
     own = SegmenterConfig(fragment_delta_e=10.0, margin_px=0, fragment_areas=True)
-    parted = vote_areas(collapsed, rgb, depth, on_cloth, own)
+    parted, _ = vote_areas(collapsed, rgb, depth, on_cloth, own)
     two = score_image(relabel_areas(parted, np.ones(parted.shape), min_area=1, method="t").labels,
                       instances)  # fmt: skip
     assert all(s.fdr == 0.0 and s.coverage > 0.8 for s in two.items)

@@ -41,7 +41,7 @@ def _shifted(image: np.ndarray, dy: int, dx: int) -> tuple[np.ndarray, np.ndarra
 
 def fragment_pairs(
     fragments: np.ndarray, depth: np.ndarray, *, step_m: float, reach_px: int = 4
-) -> tuple[np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Neighbouring fragments and the share of their boundary at a depth step.
 
     Parameters
@@ -59,6 +59,8 @@ def fragment_pairs(
     pairs : (P, 2) int64, fragment labels a < b
     step_share : (P,) float in [0, 1], share of the pixel pairs across their boundary whose
         depths differ by more than ``step_m``
+    counts : (P,) int64 >= 1, the pixel pairs across their boundary (its length, weighted by
+        the offsets within reach)
     """
     fragments, depth = np.asarray(fragments), np.asarray(depth, dtype=np.float64)
     if fragments.shape != depth.shape or fragments.ndim != 2:
@@ -78,8 +80,9 @@ def fragment_pairs(
         steps.append(np.abs(da[across] - db[across]) > step_m)
     keys, steps = np.concatenate(keys), np.concatenate(steps)
     unique, inverse = np.unique(keys, return_inverse=True)
-    share = np.bincount(inverse, weights=steps) / np.bincount(inverse)
-    return np.stack([unique // base, unique % base], axis=1), share
+    counts = np.bincount(inverse)
+    share = np.bincount(inverse, weights=steps) / counts
+    return np.stack([unique // base, unique % base], axis=1), share, counts.astype(np.int64)
 
 
 def _linear_weights(size_out: int, size_in: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -136,17 +139,27 @@ def fragment_feature_sums(fragments: np.ndarray, features: np.ndarray) -> np.nda
 def join_fragments(
     pairs: np.ndarray,
     step_share: np.ndarray,
+    counts: np.ndarray,
     feature_sums: np.ndarray,
     candidates: np.ndarray,
     *,
     min_similarity: float,
     max_step_share: float,
-) -> np.ndarray:
+) -> tuple[np.ndarray, np.ndarray]:
     """Greedy average-linkage joining of neighbouring candidate fragments.
+
+    Two groups join, the most alike first, while their mean features are at least
+    ``min_similarity`` alike and at most ``max_step_share`` of the boundary *between the two
+    groups* is a depth step. The boundary of a joined group is the sum of its fragments'
+    boundaries, so the step share is that of the whole boundary: a group that reaches an item
+    across a short flat stretch beside a long step (one item lying on another, touching it at
+    one height at a corner) does not join it. (Checking only the fragment pairs that first
+    touched let such joins through: on the tuning scenes 26-35 that cost 0.39 % mFDR against
+    0.22 % at the same coverage; on the fit scenes 0-25, 0.94 % against 0.26 %.)
 
     Parameters
     ----------
-    pairs, step_share : from :func:`fragment_pairs`
+    pairs, step_share, counts : from :func:`fragment_pairs`
     feature_sums : (F + 1, D), from :func:`fragment_feature_sums`
     candidates : (F + 1,) bool, the fragments that may be joined (cloth)
     min_similarity : float in [-1, 1], least cosine similarity of two groups' mean features
@@ -154,51 +167,108 @@ def join_fragments(
 
     Returns
     -------
-    (F + 1,) int64, each fragment's group: the smallest fragment label in it
+    group : (F + 1,) int64, each fragment's group: the smallest fragment label in it
+    weakest : (F + 1,) float64, at each group's label the least similarity among the joins
+        that made it (its weakest link, in [``min_similarity``, 1]); 1.0 for a fragment that
+        joined nothing and at labels that are no group's
     """
     check_number(min_similarity, "min_similarity", minimum=-1.0, maximum=1.0)
     check_number(max_step_share, "max_step_share", minimum=0.0, maximum=1.0)
     candidates = np.asarray(candidates, dtype=bool)
     sums = np.array(feature_sums, dtype=np.float64)
-    if len(candidates) != len(sums) or np.shape(pairs)[0] != len(step_share):
+    pairs, step_share, counts = np.asarray(pairs), np.asarray(step_share), np.asarray(counts)
+    if (
+        len(candidates) != len(sums)
+        or pairs.shape[0] != len(step_share)
+        or len(counts) != len(step_share)
+    ):
         raise ArgumentValueError(
-            f"{len(candidates)} candidate flags, {len(sums)} feature rows, "
-            f"{np.shape(pairs)[0]} pairs and {len(step_share)} step shares do not agree"
+            f"{len(candidates)} candidate flags, {len(sums)} feature rows, {pairs.shape[0]} "
+            f"pairs, {len(step_share)} step shares and {len(counts)} counts do not agree"
         )
     group = np.arange(len(sums))
+    weakest = np.ones(len(sums))
+    # boundary[(a, b)] = [pixel pairs across it, those at a depth step], a < b
+    boundary: dict[tuple[int, int], list[float]] = {}
     neighbours: dict[int, set[int]] = {}
-    for (a, b), share in zip(np.asarray(pairs), np.asarray(step_share), strict=True):
-        if candidates[a] and candidates[b] and share <= max_step_share:
-            neighbours.setdefault(int(a), set()).add(int(b))
-            neighbours.setdefault(int(b), set()).add(int(a))
+    for (a, b), share, count in zip(pairs, step_share, counts, strict=True):
+        if candidates[a] and candidates[b]:
+            a, b = int(a), int(b)
+            boundary[(a, b)] = [float(count), float(share) * float(count)]
+            neighbours.setdefault(a, set()).add(b)
+            neighbours.setdefault(b, set()).add(a)
 
     def similarity(a: int, b: int) -> float:
         x, y = sums[a], sums[b]
         return float(x @ y / (np.linalg.norm(x) * np.linalg.norm(y) + 1e-12))
 
-    # a max-heap of (−similarity, a, b, versions); a merge bumps the version of its groups, so
+    def push(a: int, b: int) -> None:
+        count, stepped = boundary[(a, b)]
+        if stepped <= max_step_share * count:
+            heapq.heappush(heap, (-similarity(a, b), a, b, version[a], version[b]))
+
+    # a max-heap of (−similarity, a, b, versions); a join bumps the version of its group, so
     # stale entries are skipped when they come up
     version = np.zeros(len(sums), dtype=np.int64)
-    heap = [(-similarity(a, b), a, b, 0, 0) for a, nb in neighbours.items() for b in nb if a < b]
-    heapq.heapify(heap)
+    heap: list = []
+    for a, b in boundary:
+        push(a, b)
     while heap:
         negative, a, b, va, vb = heapq.heappop(heap)
         if -negative < min_similarity:
             break
         if version[a] != va or version[b] != vb or group[a] != a or group[b] != b:
             continue
-        keep, gone = min(a, b), max(a, b)
+        keep, gone = a, b  # a < b: the group keeps the smaller label
         sums[keep] += sums[gone]
+        weakest[keep] = min(weakest[keep], weakest[gone], -negative)
+        weakest[gone] = 1.0
         group[group == gone] = keep
         version[keep] += 1
+        del boundary[(keep, gone)]
         merged = (neighbours.pop(gone, set()) | neighbours.get(keep, set())) - {keep, gone}
         neighbours[keep] = merged
         for other in merged:
             neighbours[other].discard(gone)
             neighbours[other].add(keep)
             low, high = min(keep, other), max(keep, other)
-            heapq.heappush(heap, (-similarity(low, high), low, high, version[low], version[high]))
-    return group
+            moved = boundary.pop((min(gone, other), max(gone, other)), None)
+            if moved is not None:
+                total = boundary.setdefault((low, high), [0.0, 0.0])
+                total[0] += moved[0]
+                total[1] += moved[1]
+            push(low, high)
+    return group, weakest
+
+
+def link_confidence(weakest: np.ndarray, min_similarity: float) -> np.ndarray:
+    """A joined area's confidence in its weakest link, on the cloth probability's scale.
+
+    A join made just at ``min_similarity`` is as doubtful as a pixel at the decoder's 0.5
+    cloth threshold, one of identical looks (similarity 1) is sure: the confidence rises
+    linearly from 0.5 to 1 between them. An area's confidence is then the lesser of its mean
+    cloth probability and this, so that the calibrated threshold can drop the joined areas
+    whose doubtful link may straddle two items, and keep their sure neighbours (a stricter
+    ``min_similarity`` would instead split every area at that similarity).
+
+    Parameters
+    ----------
+    weakest : (N,) float in [``min_similarity``, 1], from :func:`join_fragments`
+    min_similarity : float in [-1, 1], the joining's similarity
+
+    Returns
+    -------
+    (N,) float in [0.5, 1]
+    """
+    weakest = np.asarray(weakest, dtype=np.float64)
+    check_number(min_similarity, "min_similarity", minimum=-1.0, maximum=1.0)
+    if (weakest < min_similarity - 1e-12).any() or (weakest > 1.0 + 1e-12).any():
+        raise ArgumentValueError(
+            f"weakest links must lie in [{min_similarity}, 1], got {weakest.min()}..{weakest.max()}"
+        )
+    if min_similarity >= 1.0:
+        return np.ones_like(weakest)  # only identical looks join: every link is sure
+    return 0.5 + 0.5 * (weakest - min_similarity) / (1.0 - min_similarity)
 
 
 def fill_near(labels: np.ndarray, fillable: np.ndarray, *, reach_px: int) -> np.ndarray:

@@ -151,8 +151,9 @@ class NetworkSegmenter(nn.Module):
             areas = np.where(on_cloth, areas, 0)
         use_depth = roi_depth is not None and config.depth_step_m > 0
         use_depth &= not (voting and config.fragment_join_steps)
+        links = None
         if voting:
-            areas = vote_areas(
+            areas, links = vote_areas(
                 areas, crop_roi(rgb, config.roi), roi_depth, on_cloth, config,
                 features=features[0].numpy(),
             )  # fmt: skip
@@ -180,6 +181,8 @@ class NetworkSegmenter(nn.Module):
         found = relabel_areas(
             areas, probability, min_area=min_area, method=self.name, split=not joined
         )
+        if joined and config.fragment_link_confidence:
+            found = replace(found, confidence=_weakest_link(found, links))
         found = drop_unsure_areas(found, min_confidence=config.min_confidence)
         labels = np.zeros((height, width), dtype=np.int32)
         labels[y : y + h, x : x + w] = found.labels
@@ -237,6 +240,13 @@ class NetworkSegmenter(nn.Module):
             f"NetworkSegmenter(name={self.name!r}, classes={len(self.area_classes)}, "
             f"cloth_classes={int(self.area_classes.sum())}, threshold={self.config.threshold})"
         )
+
+
+def _weakest_link(found: Segmentation, links: np.ndarray) -> np.ndarray:
+    """Each area's confidence capped by its weakest join's (one value over a joined area)."""
+    values, first = np.unique(found.labels.ravel(), return_index=True)
+    capped = links.ravel()[first[values > 0]]
+    return np.minimum(found.confidence, capped)
 
 
 def crop_roi(image: np.ndarray, roi: tuple[int, int, int, int] | None) -> np.ndarray:

@@ -21,7 +21,13 @@ import numpy as np
 
 from robots.checks import ArgumentValueError, check_integer, check_number
 
-from .joining import fill_near, fragment_feature_sums, fragment_pairs, join_fragments
+from .joining import (
+    fill_near,
+    fragment_feature_sums,
+    fragment_pairs,
+    join_fragments,
+    link_confidence,
+)
 from .refine import depth_steps
 from .settings import SegmenterConfig
 
@@ -188,7 +194,7 @@ def vote_areas(
     config: SegmenterConfig,
     *,
     features: np.ndarray | None = None,
-) -> np.ndarray:
+) -> tuple[np.ndarray, np.ndarray]:
     """Fragment votes on a class map (:func:`vote_fragments`), with its settings.
 
     With ``fragment_areas``, the kept fragments (voted cloth, or with ``cloth_from_depth``
@@ -204,7 +210,9 @@ def vote_areas(
 
     Returns
     -------
-    (H, W) int, the voted class map, one-pixel colour edges inside one class closed
+    areas : (H, W) int, the voted class map, one-pixel colour edges inside one class closed
+    links : (H, W) float in [0.5, 1], at each pixel of a joined area the confidence in that
+        area's weakest link (:func:`~graphcloth.segment.joining.link_confidence`); 1 elsewhere
     """
     # without depth steps the fragments are bounded by colour alone (depth_step_m = 0)
     step = config.depth_step_m if config.depth_step_m > 0 else float(np.ptp(depth)) + 1.0
@@ -232,15 +240,20 @@ def vote_areas(
         if config.fragment_join is not None:
             if features is None:
                 raise ArgumentValueError("fragment_join needs the view's patch features")
-            pairs, share = fragment_pairs(
+            pairs, share, counts = fragment_pairs(
                 fragments, depth, step_m=step, reach_px=config.fragment_join_reach_px
             )
             kept = np.zeros(int(fragments.max(initial=0)) + 1, dtype=bool)
             kept[np.unique(voted[voted > 0])] = True
-            group = join_fragments(
-                pairs, share, fragment_feature_sums(fragments, features), kept,
+            group, weakest = join_fragments(
+                pairs, share, counts, fragment_feature_sums(fragments, features), kept,
                 min_similarity=config.fragment_join, max_step_share=config.fragment_join_step_share,
             )  # fmt: skip
             voted = group[voted]
-        return fill_near(voted, on_cloth & ~steps, reach_px=config.fragment_fill_px)
-    return close_edges(voted, on_cloth if config.fragment_join_steps else on_cloth & ~steps)
+            sure = link_confidence(weakest, config.fragment_join)
+        else:
+            sure = np.ones(int(fragments.max(initial=0)) + 1)
+        filled = fill_near(voted, on_cloth & ~steps, reach_px=config.fragment_fill_px)
+        return filled, sure[filled]
+    closed = close_edges(voted, on_cloth if config.fragment_join_steps else on_cloth & ~steps)
+    return closed, np.ones(closed.shape)

@@ -75,6 +75,11 @@ class SegmenterConfig:
         step for a join
     fragment_join_reach_px : int >= 1, fragments this close are neighbours that may join,
         pixels (:func:`~graphcloth.segment.joining.fragment_pairs`)
+    fragment_link_confidence : bool
+        With ``fragment_join``: a joined area's confidence is the lesser of its mean cloth
+        probability and the confidence in its weakest join
+        (:func:`~graphcloth.segment.joining.link_confidence`), so that the calibrated
+        ``min_confidence`` drops doubtful joined areas first
     fragment_fill_px : int >= 0, with ``fragment_areas``: unclaimed cloth pixels off the
         depth steps within this distance of an area take its label, pixels
     """
@@ -107,6 +112,7 @@ class SegmenterConfig:
     fragment_join: float | None = None
     fragment_join_step_share: float = 0.05
     fragment_join_reach_px: int = 4
+    fragment_link_confidence: bool = False
     fragment_fill_px: int = 0
 
     def __post_init__(self) -> None:
@@ -156,6 +162,10 @@ class SegmenterConfig:
         )
         check_integer(self.fragment_fill_px, "fragment_fill_px", minimum=0)
         check_integer(self.fragment_join_reach_px, "fragment_join_reach_px", minimum=1)
+        if not isinstance(self.fragment_link_confidence, bool):
+            raise ArgumentTypeError(
+                f"fragment_link_confidence must be a bool, got {self.fragment_link_confidence!r}"
+            )
         if not isinstance(self.fragment_join_steps, bool):
             raise ArgumentTypeError(
                 f"fragment_join_steps must be a bool, got {self.fragment_join_steps!r}"
