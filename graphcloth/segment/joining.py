@@ -7,9 +7,11 @@ the fragments of one fabric have close mean patch embeddings where a colour edge
 pattern lies, and farther ones where two fabrics meet. :func:`join_fragments` merges
 neighbouring fragments greedily, the closest pair first (cosine similarity of their mean
 embeddings, recomputed for the merged fragment: average linkage), while the pair is at least
-``min_similarity`` alike and their shared boundary has (almost) no depth step — a step is where
-one item lies on another, so it is never joined across, even for one look. The threshold is
-chosen on tuning scenes with the area confidence (:mod:`graphcloth.segment.calibrate`).
+``min_similarity`` alike and the whole boundary between the two groups has (almost) no depth
+step — a step is where one item lies on another, so it is never joined across, even for one
+look. Each joined area keeps its weakest link (:func:`link_confidence`), which caps its
+confidence. The threshold is chosen on tuning scenes with the area confidence
+(:mod:`graphcloth.segment.calibrate`).
 :func:`fill_near` then gives the colour-edge pixels next to an area (both sides of an edge are
 edge pixels, so the one next to an area belongs to it) that area's label.
 """

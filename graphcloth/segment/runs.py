@@ -44,10 +44,12 @@ METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 #: scenes. On the tuning scenes, with the previous pass's models: 42.5 % coverage at 0.03 %
 #: mFDR without joining, 54.1 % at 0.39 % with it (Delta E 10, a blur or a 2-pixel fill
 #: claimed more, at an mFDR the confidence could not bring under 0.5 % at that coverage); on
-#: the validation scenes it went over the target (README, segmentation). A joined area's
-#: confidence is capped by its weakest join's (``fragment_link_confidence``): on the same
-#: tuning scenes, where the joining alone misses the target, the threshold then keeps
-#: 25-29 % coverage within it instead of 4-12 %.
+#: the validation scenes it went over the target (README, segmentation). Since then a join
+#: checks the depth steps along the whole boundary between the two groups (0.22 % against 0.39 %
+#: on the tuning scenes at joining 0.97, same coverage), and a joined area's confidence is
+#: capped by its weakest join's (``fragment_link_confidence``): where the joining alone misses
+#: the target, the threshold then keeps 26-29 % coverage within it on the tuning and fit
+#: scenes instead of 4-8 % (measured with the previous joining rule).
 AREA_SETTINGS = {
     "fragment_delta_e": 6.0,
     "fragment_areas": True,
