@@ -104,3 +104,34 @@ def test_fragment_areas_part_items_that_one_class_covers():
     two = score_image(relabel_areas(parted, np.ones(parted.shape), min_area=1, method="t").labels,
                       instances)  # fmt: skip
     assert all(s.fdr == 0.0 and s.coverage > 0.8 for s in two.items)
+
+
+def test_joined_areas_carry_their_weakest_link_and_single_fragments_are_sure():
+    from graphcloth.segment.joining import fragment_feature_sums, link_confidence
+    from graphcloth.segment.methods import SegmenterConfig, vote_areas
+
+    rgb, depth, instances = _two_items_touching()
+    rgb[5:35, 5:17] = (220, 120, 40)  # item 1 in two stripes: two fragments of one look
+    on_cloth = instances > 0
+    # patch features over 10x15-px cells: item 1's one way, item 2's another (the bilinear
+    # upsampling blends them near column 30, so the stripes' means differ a little)
+    features = np.zeros((2, 4, 4), np.float32)
+    features[0, :, :2], features[1, :, :2] = 1.0, 0.3
+    features[1, :, 2:] = 1.0
+    config = SegmenterConfig(
+        fragment_delta_e=10.0, margin_px=0, fragment_areas=True, cloth_from_depth=True,
+        fragment_join=0.9, fragment_fill_px=1, fragment_link_confidence=True,
+    )  # fmt: skip
+    areas, links = vote_areas(
+        np.where(on_cloth, 1, 0), rgb, depth, on_cloth, config, features=features
+    )
+    assert areas[20, 8] == areas[20, 25] != areas[20, 45]  # the stripes joined, item 2 apart
+    fragments, _ = cloth_fragments(rgb, depth, on_cloth, step_m=0.004, delta_e=10.0, blur_px=0)
+    sums = fragment_feature_sums(fragments, features)
+    x, y = sums[fragments[20, 8]], sums[fragments[20, 25]]
+    cosine = float(x @ y / np.linalg.norm(x) / np.linalg.norm(y))
+    assert 0.9 <= cosine < 1.0
+    # the joined area is as sure as its one join; item 2 joined nothing: sure
+    expected = link_confidence(np.array([cosine]), 0.9)[0]
+    assert links[20, 8] == links[20, 25] == pytest.approx(expected) and expected < 1.0
+    assert links[20, 45] == 1.0
