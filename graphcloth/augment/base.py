@@ -70,7 +70,7 @@ def every_graph(data: Data, where: torch.Tensor | None) -> torch.Tensor:
     """``where`` as a (B,) bool mask (None: all graphs)."""
     if where is not None:
         return where
-    num_graphs = len(attrs(data)["ptr"]) - 1 if isinstance(data, Batch) else 1
+    num_graphs = attrs(data)["ptr"].shape[0] - 1 if isinstance(data, Batch) else 1
     return torch.ones(num_graphs, dtype=torch.bool, device=device_of(data))
 
 
@@ -144,7 +144,7 @@ def graph_ids(data: Data) -> np.ndarray:
     first graph of a batch.
     """
     ids = attrs(data).get("graph_id")
-    num_graphs = len(attrs(data)["ptr"]) - 1 if isinstance(data, Batch) else 1
+    num_graphs = attrs(data)["ptr"].shape[0] - 1 if isinstance(data, Batch) else 1
     if ids is None:
         return np.arange(num_graphs, dtype=np.int64)
     ids = (ids.cpu().numpy() if isinstance(ids, torch.Tensor) else np.asarray(ids)).reshape(-1)
@@ -161,7 +161,7 @@ def graph_values(data: Data, key: str) -> list:
     """A non-tensor graph-level attribute (a string, say) as a list of B values."""
     value = attrs(data).get(key)
     if isinstance(data, Batch):
-        return list(value) if value is not None else [None] * (len(attrs(data)["ptr"]) - 1)
+        return list(value) if value is not None else [None] * (attrs(data)["ptr"].shape[0] - 1)
     return [value]
 
 
@@ -182,7 +182,7 @@ def require_positions(data: Data) -> torch.Tensor:
     pos = stored.get("pos")
     if pos is None:
         raise ArgumentValueError("graph has no node positions (data.pos)")
-    num_nodes = len(stored["batch"]) if isinstance(data, Batch) else require_nodes(data)
+    num_nodes = stored["batch"].shape[0] if isinstance(data, Batch) else require_nodes(data)
     if pos.dim() != 2 or pos.shape[1] != 2 or pos.shape[0] != num_nodes:
         raise ArgumentValueError(
             f"data.pos must have shape ({num_nodes}, 2), got {tuple(pos.shape)}"
@@ -203,7 +203,7 @@ def require_image_sizes(data: Data) -> np.ndarray:
         )
     size = size.cpu().numpy() if isinstance(size, torch.Tensor) else np.asarray(size)
     size = size.reshape(-1, 2)
-    num_graphs = len(stored["ptr"]) - 1 if isinstance(data, Batch) else 1
+    num_graphs = stored["ptr"].shape[0] - 1 if isinstance(data, Batch) else 1
     if size.shape[0] != num_graphs:
         raise ArgumentValueError(
             f"data.image_size must be ({num_graphs}, 2), got {tuple(size.shape)}"
@@ -317,10 +317,30 @@ def set_edges(
     set_edge_values(data, values)
 
 
+def put(data: Data, values: dict[str, torch.Tensor]) -> None:
+    """Set attributes of ``data`` to the tensors ``values``, as ``data[key] = value`` does.
+
+    PyG's store setter (``BaseStorage.__setitem__``) forgets the key in the store's cached
+    attribute kinds, then writes the store dict. This does the same two steps, but reads the
+    cache from the store's ``__dict__``: a shallow copy (every transform's input) has no
+    cache, and PyG's ``getattr`` of the missing cache goes through a raised and caught
+    ``AttributeError``, 4-5 us per key, a tenth of a flip. ``tests/test_augment_batches.py``
+    checks that both leave the same store.
+    """
+    store = data._store
+    caches = store.__dict__.get("_cached_attr")
+    mapping = store._mapping
+    for key, value in values.items():
+        if caches:
+            for cache in caches.values():
+                cache.discard(key)
+        mapping[key] = value
+
+
 def set_edge_values(data: Data, values: dict[str, torch.Tensor]) -> None:
     """Set edge-level tensors (E, ...) of ``data`` (new keys get edge slices in a batch)."""
-    for key, value in values.items():
-        data[key] = value
+    put(data, values)
+    for key in values:
         if isinstance(data, Batch) and key not in data._slice_dict:
             data._slice_dict[key] = data._slice_dict["edge_index"]
             data._inc_dict[key] = torch.zeros(int(data.num_graphs), dtype=torch.long)
@@ -328,8 +348,8 @@ def set_edge_values(data: Data, values: dict[str, torch.Tensor]) -> None:
 
 def set_node_values(data: Data, values: dict[str, torch.Tensor]) -> None:
     """Set node-level tensors (N, ...) of ``data`` (new keys get node slices in a batch)."""
-    for key, value in values.items():
-        data[key] = value
+    put(data, values)
+    for key in values:
         if isinstance(data, Batch) and key not in data._slice_dict:
             data._slice_dict[key] = data.ptr.cpu()
             data._inc_dict[key] = torch.zeros(int(data.num_graphs), dtype=torch.long)

@@ -120,8 +120,8 @@ def _flip_fused(
         batch = stored["batch"].numpy()
         point_ptr = data._slice_dict[PATH_POINTS].numpy() if points is not None else _NO_POINTS
     else:
-        batch = np.zeros(len(pos), np.int64)
-        point_ptr = np.array([0, 0 if points is None else len(points)], np.int64)
+        batch = np.zeros(pos.shape[0], np.int64)
+        point_ptr = np.array([0, 0 if points is None else points.shape[0]], np.int64)
     want_x = stored.get("x") is not None
     host = pos.numpy()
     new_pos, x, new_points = flip_kernel(

@@ -109,23 +109,8 @@ def _half_draw(half, symmetric):
     return np.float32(half >> 8) * _SCALE
 
 
-@njit(cache=True)
-def squared_steps(pos, targets):
-    """``dx * dx + dy * dy`` (N,), in pos's dtype, of every node's step ``pos[target] - pos[i]``
-    (the square of its bound: torch takes the square root, see :func:`perturb_kernel`)."""
-    squares = np.empty(pos.shape[0], pos.dtype)
-    for i in range(pos.shape[0]):
-        t = targets[i]
-        dx = pos[t, 0] - pos[i, 0]
-        dy = pos[t, 1] - pos[i, 1]
-        squares[i] = dx * dx + dy * dy
-    return squares
-
-
-@njit(cache=True)
-def perturb_kernel(
-    pos, bounds, moved, batch, ptr, graph_ids, key_hash, symmetric, sizes, x, edge_index
-):
+@njit(cache=True, error_model="numpy")
+def perturb_kernel(pos, bounds, moved, ptr, graph_ids, key_hash, symmetric, sizes, x, edge_index):
     """Move every node by its draws times its bound, with its ``x`` and its edges' lengths.
 
     Parameters
@@ -133,13 +118,12 @@ def perturb_kernel(
     pos : ndarray float32 or float64, shape (N, 2)
         Node positions (pixels).
     bounds : ndarray, pos's dtype, shape (N,)
-        Each node's bound per axis (pixels): the square root of :func:`squared_steps`.
+        Each node's bound per axis (pixels): the square root of
+        :func:`graphcloth.augment.fused_paths.perturb_targets`'s squares.
     moved : ndarray bool, shape (N,)
         Nodes that move (the others keep ``x``).
-    batch : ndarray int64, shape (N,)
-        Graph of every node (for its image size).
     ptr : ndarray int64, shape (B + 1,)
-        First node of every graph, then N (for the node's index within its graph).
+        First node of every graph, then N.
     graph_ids : ndarray int64, shape (B,)
         Id of every graph.
     key_hash : uint64
@@ -147,16 +131,16 @@ def perturb_kernel(
     symmetric : bool
         Draws in [-1, 1) or in [0, 1).
     sizes : ndarray float32, shape (B, 2)
-        Image (width, height) of every graph.
+        Image (width, height) of every graph (positive: divisions are not checked).
     x : ndarray float32, shape (N, 2) or (0, 2)
         The old ``x`` (none: shape (0, 2), and none comes back).
     edge_index : ndarray int64, shape (2, E)
 
     Returns
     -------
-    tuple of ndarray
+    tuple
         New ``pos`` (N, 2), ``x`` float32 (N, 2) (or (0, 2)), every edge's squared length
-        float32 (E, 1) and whether it has a moved end (E,) bool.
+        float32 (E, 1), whether it has a moved end (E,) bool, and whether every edge has one.
 
     Each number is made as :class:`~graphcloth.augment.perturb.PerturbNodes`'s torch path
     makes it: the new coordinate is ``draw * bound + v`` with two roundings, a squared length
@@ -164,10 +148,12 @@ def perturb_kernel(
     ``sqrt`` on the CPU is not always the correctly rounded one (numpy's and numba's are), and
     the two paths must give the same numbers.
     """
-    num_nodes = pos.shape[0]
+    want_x = x.shape[0] > 0
     out = np.empty_like(pos)
+    new_x = np.empty_like(x)
     for graph in range(len(ptr) - 1):
         state = _mix64(np.uint64(graph_ids[graph]) * _GOLDEN + key_hash)
+        width, height = sizes[graph, 0], sizes[graph, 1]
         for i in range(ptr[graph], ptr[graph + 1]):
             hashed = _mix64(state + np.uint64(i - ptr[graph]) * _GOLDEN)
             low = np.int64(hashed & _LOW_HALF)
@@ -178,20 +164,21 @@ def perturb_kernel(
             out[i, 1] = _half_draw(high, symmetric) * bounds[i]
             out[i, 0] += pos[i, 0]
             out[i, 1] += pos[i, 1]
-    new_x = x.copy()
-    if x.shape[0] > 0:
-        for i in range(num_nodes):
-            if moved[i]:
-                graph = batch[i]
-                new_x[i, 0] = np.float32(out[i, 0]) / sizes[graph, 0]
-                new_x[i, 1] = np.float32(out[i, 1]) / sizes[graph, 1]
+            if want_x:
+                if moved[i]:
+                    new_x[i, 0] = np.float32(out[i, 0]) / width
+                    new_x[i, 1] = np.float32(out[i, 1]) / height
+                else:
+                    new_x[i, 0], new_x[i, 1] = x[i, 0], x[i, 1]
     num_edges = edge_index.shape[1]
     squares = np.empty((num_edges, 1), np.float32)
     touched = np.empty(num_edges, np.bool_)
+    every = True
     for e in range(num_edges):
         s, t = edge_index[0, e], edge_index[1, e]
         touched[e] = moved[s] or moved[t]
+        every &= touched[e]
         dx = np.float32(out[s, 0] - out[t, 0])
         dy = np.float32(out[s, 1] - out[t, 1])
         squares[e, 0] = dx * dx + dy * dy
-    return out, new_x, squares, touched
+    return out, new_x, squares, touched, every

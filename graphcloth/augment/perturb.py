@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 import torch
-from torch_geometric.data import Batch, Data
+from torch_geometric.data import Data
 
 from graphcloth.augment.base import (
     BatchTransform,
@@ -39,8 +39,9 @@ from graphcloth.augment.edges import (
     straight_paths,
 )
 from graphcloth.augment.flips import normalised_positions
-from graphcloth.augment.fused import fused_for, perturb_kernel, squared_steps
-from graphcloth.augment.random import KeySource, Rng, key_hash, node_draws
+from graphcloth.augment.fused import fused_for
+from graphcloth.augment.perturb_fused import perturb_fused
+from graphcloth.augment.random import KeySource, Rng, node_draws
 from robots.checks import ArgumentValueError
 
 #: ``node_kind`` code of a leaf (:class:`graphcloth.graphs.attributes.NodeKind`).
@@ -217,13 +218,17 @@ class PerturbNodes(BatchTransform):
             )
         key = self.keys.next_key()
         stored = attrs(data)
-        ptr = host_ptr(data)
-        targets, moved = _targets(data, pos, ptr, kinds, where)
+        if len(set(kinds)) == 1:
+            skeleton = np.full(len(kinds), kinds[0] == "skeleton")
+        else:
+            skeleton = np.array([kind == "skeleton" for kind in kinds])
         if _fusable(stored, pos):
-            new_pos = self._perturb_fused(data, stored, pos, ptr, key, targets, moved, sizes)
-            if has_paths(data):
-                _redraw_paths(data, new_pos, moved)
+            perturb_fused(
+                data, stored, pos, sizes, graph_ids(data), skeleton, where, key, self.symmetric
+            )
             return data
+        ptr = host_ptr(data)
+        targets, moved = _targets(data, pos, ptr, skeleton, where)
         # Node i may move by |pos[t] - pos[i]| per axis, t its target (itself where it stays,
         # which bounds it to 0). (d * d) @ ones(2, 2) puts d_x^2 + d_y^2 in both columns: a
         # full (N, 2) operand for the draws (multiplying by 1 is exact, as in edge_lengths).
@@ -252,70 +257,19 @@ class PerturbNodes(BatchTransform):
             _redraw_paths(data, new_pos, moved)
         return data
 
-    def _perturb_fused(
-        self,
-        data: Data,
-        stored: dict,
-        pos: torch.Tensor,
-        ptr: np.ndarray,
-        key: int,
-        targets: torch.Tensor,
-        moved: torch.Tensor | None,
-        sizes: np.ndarray,
-    ) -> torch.Tensor:
-        """Set ``pos``, ``x`` and ``edge_attr`` of ``data`` as :meth:`_apply`'s torch path
-        does, in one call of :func:`graphcloth.augment.fused.perturb_kernel`; the new ``pos``
-        comes back."""
-        num_nodes = len(pos)
-        x, old = stored.get("x"), stored.get("edge_attr")
-        if isinstance(data, Batch):
-            batch = stored["batch"].numpy()
-        else:
-            batch = np.zeros(num_nodes, np.int64)
-        host = pos.numpy()
-        # torch.sqrt, as the torch path takes it (see perturb_kernel).
-        bounds = torch.from_numpy(squared_steps(host, targets.numpy())).sqrt_()
-        moved_nodes = np.ones(num_nodes, bool) if moved is None else moved.numpy()
-        new_pos, new_x, squares, touched = perturb_kernel(
-            host,
-            bounds.numpy(),
-            moved_nodes,
-            batch,
-            ptr,
-            graph_ids(data),
-            key_hash(key),
-            self.symmetric,
-            sizes.astype(np.float32),
-            _NO_ROWS if x is None else x.numpy(),
-            stored["edge_index"].numpy(),
-        )
-        new_pos = torch.from_numpy(new_pos)
-        values = {"pos": new_pos}
-        if x is not None:
-            values["x"] = torch.from_numpy(new_x)
-        set_node_values(data, values)
-        lengths = torch.from_numpy(squares).sqrt_()
-        if old is not None and moved is not None:
-            lengths = torch.where(torch.from_numpy(touched)[:, None], lengths, old)
-        set_edge_values(data, {"edge_attr": lengths})
-        return new_pos
-
     def __repr__(self) -> str:
         return f"{type(self).__name__}(symmetric={self.symmetric})"
 
 
 def _targets(
-    data: Data, pos: torch.Tensor, ptr: np.ndarray, kinds: list, where: torch.Tensor | None
+    data: Data, pos: torch.Tensor, ptr: np.ndarray, skeleton: np.ndarray, where: torch.Tensor | None
 ) -> tuple[torch.Tensor, torch.Tensor | None]:
     """Each node's target (N,) (its parent for a leaf, the next node of its ring for a
-    contour node, itself where it stays) and which nodes move (N,) bool, None for all."""
+    contour node, itself where it stays) and which nodes move (N,) bool, None for all
+    (``skeleton`` (B,) bool: the skeleton graphs)."""
     num_nodes = len(pos)
     device = pos.device
-    acting = np.ones(len(kinds), bool) if where is None else where.cpu().numpy()
-    if len(set(kinds)) == 1:
-        skeleton = np.full(len(kinds), kinds[0] == "skeleton")
-    else:
-        skeleton = np.array([kind == "skeleton" for kind in kinds])
+    acting = np.ones(len(skeleton), bool) if where is None else where.cpu().numpy()
     counts = np.diff(ptr)
     contour = acting & ~skeleton
     if contour.any() and (counts[contour] < 2).any():
@@ -341,7 +295,7 @@ def _targets(
         if not leafy.all():
             is_leaf &= torch.from_numpy(np.repeat(leafy, counts)).to(device)
         batch, _ = node_graph(data)
-        leaves_per_graph = torch.bincount(batch[is_leaf], minlength=len(kinds)).cpu().numpy()
+        leaves_per_graph = torch.bincount(batch[is_leaf], minlength=len(skeleton)).cpu().numpy()
         if (leaves_per_graph[leafy] == 0).any():
             raise ArgumentValueError("skeleton graph has no leaf nodes (node_kind 0) to perturb")
         leaf, parent = _leaf_parents(attrs(data)["edge_index"], is_leaf, num_nodes)
@@ -355,12 +309,8 @@ def _fusable(stored: dict, pos: torch.Tensor) -> bool:
     absent or float32 (N, 2), the rows the kernel writes."""
     x = stored.get("x")
     return fused_for(pos) and (
-        x is None or (x.dtype == torch.float32 and tuple(x.shape) == (len(pos), 2))
+        x is None or (x.dtype == torch.float32 and tuple(x.shape) == (pos.shape[0], 2))
     )
-
-
-#: Stand-in of :func:`perturb_kernel`'s ``x`` for a graph without one.
-_NO_ROWS = np.zeros((0, 2), np.float32)
 
 
 def _redraw_paths(data: Data, pos: torch.Tensor, moved: torch.Tensor | None) -> None:

@@ -1,0 +1,215 @@
+"""Fused CPU kernels of a node perturbation's graph work: its targets and its redrawn paths.
+
+:func:`perturb_targets` finds every node's target (a skeleton leaf's parent, a contour node's
+next node) and the square of its bound; :func:`redraw_paths` redraws straight the pixel paths
+of the edges with a moved end and joins them with the others. Each does in one compiled pass
+what :func:`graphcloth.augment.perturb._targets` and ``_redraw_moved_paths`` (with
+:func:`graphcloth.augment.edges.straight_paths`) do with torch operations, number for number:
+``tests/test_augment_fused.py`` checks both paths equal bit for bit (see
+:mod:`graphcloth.augment.fused` for why there are two).
+
+Errors come back as codes (a kernel does not build messages); the caller raises them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+#: Error codes of :func:`perturb_targets` (0: none).
+SHORT_CONTOUR, NO_LEAVES, LEAF_NEIGHBOURS = 1, 2, 3
+#: Error codes of :func:`redraw_paths` (0: none).
+PATH_COUNT, POINT_COUNT = 1, 2
+
+
+@njit(cache=True)
+def perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index):
+    """Every node's target, whether it moves, and the square of its bound.
+
+    Parameters
+    ----------
+    pos : ndarray float32 or float64, shape (N, 2)
+        Node positions (pixels).
+    ptr : ndarray int64, shape (B + 1,)
+        First node of every graph, then N.
+    acting : ndarray bool, shape (B,)
+        Graphs the perturbation moves.
+    skeleton : ndarray bool, shape (B,)
+        Skeleton graphs (the others are contours).
+    node_kind : ndarray int64, shape (N,) or (0,)
+        Node kinds (0: a leaf); read only for the skeletons that act.
+    edge_index : ndarray int64, shape (2, E)
+
+    Returns
+    -------
+    targets : ndarray int64, shape (N,)
+        A leaf's parent (its one neighbour), a contour node's next node in its graph's ring
+        (the last node's is the first), every other node itself.
+    moved : ndarray bool, shape (N,)
+    squares : ndarray, pos's dtype, shape (N,)
+        ``dx * dx + dy * dy`` of ``pos[target] - pos[i]``: the bound's square (torch takes the
+        square root; see :func:`graphcloth.augment.fused.perturb_kernel`).
+    error : ndarray int64, shape (3,)
+        Code (:data:`SHORT_CONTOUR`, :data:`NO_LEAVES`, :data:`LEAF_NEIGHBOURS`, or 0), then
+        the graph (or the first bad leaf) and, for a leaf, its number of distinct neighbours.
+        Checks run in that order, as the torch path's.
+    """
+    num_nodes = pos.shape[0]
+    targets = np.arange(num_nodes)
+    moved = np.zeros(num_nodes, np.bool_)
+    squares = np.zeros(num_nodes, pos.dtype)
+    error = np.zeros(3, np.int64)
+    for graph in range(len(ptr) - 1):
+        if acting[graph] and not skeleton[graph] and ptr[graph + 1] - ptr[graph] < 2:
+            error[0], error[1] = SHORT_CONTOUR, graph
+            return targets, moved, squares, error
+    is_leaf = np.zeros(num_nodes, np.bool_)
+    for graph in range(len(ptr) - 1):
+        start, end = ptr[graph], ptr[graph + 1]
+        if not acting[graph]:
+            continue
+        if not skeleton[graph]:
+            for i in range(start, end - 1):
+                targets[i] = i + 1
+            targets[end - 1] = start
+            moved[start:end] = True
+            continue
+        leaves = 0
+        for i in range(start, end):
+            if node_kind[i] == 0:
+                is_leaf[i] = True
+                leaves += 1
+        if leaves == 0:
+            error[0], error[1] = NO_LEAVES, graph
+            return targets, moved, squares, error
+    # A leaf's parent: its one neighbour (repeated edges count once; self-loops not at all).
+    conflict = np.zeros(num_nodes, np.bool_)
+    for e in range(edge_index.shape[1]):
+        s, t = edge_index[0, e], edge_index[1, e]
+        if is_leaf[s] and s != t:
+            if targets[s] == s:
+                targets[s] = t
+            elif targets[s] != t:
+                conflict[s] = True
+    for i in range(num_nodes):
+        if is_leaf[i]:
+            if conflict[i] or targets[i] == i:
+                error[0], error[1], error[2] = LEAF_NEIGHBOURS, i, _neighbours(edge_index, i)
+                return targets, moved, squares, error
+            moved[i] = True
+    for i in range(num_nodes):
+        t = targets[i]
+        dx = pos[t, 0] - pos[i, 0]
+        dy = pos[t, 1] - pos[i, 1]
+        squares[i] = dx * dx + dy * dy
+    return targets, moved, squares, error
+
+
+@njit(cache=True)
+def _neighbours(edge_index, node):
+    """Number of distinct neighbours of ``node`` (as a source, self-loops left out)."""
+    seen = set()
+    for e in range(edge_index.shape[1]):
+        if edge_index[0, e] == node and edge_index[1, e] != node:
+            seen.add(edge_index[1, e])
+    return len(seen)
+
+
+@njit(cache=True)
+def _steps(pos, s, t):
+    """Samples of the straight path from node ``s`` to node ``t``: ``ceil(max |d|) + 1``, at
+    least 2 (in float64, as :func:`graphcloth.augment.edges.straight_paths`)."""
+    dx = abs(np.float64(pos[t, 0]) - np.float64(pos[s, 0]))
+    dy = abs(np.float64(pos[t, 1]) - np.float64(pos[s, 1]))
+    return max(np.int64(np.ceil(max(dx, dy))) + 1, 2)
+
+
+@njit(cache=True)
+def redraw_paths(pos, edge_index, moved, points, sizes, path_ptr):
+    """The edge paths with every path of an edge with a moved end redrawn straight.
+
+    Parameters
+    ----------
+    pos : ndarray float32 or float64, shape (N, 2)
+        The new node positions (pixels).
+    edge_index : ndarray int64, shape (2, E)
+        Edges; path k belongs to the k-th edge with ``source < target``.
+    moved : ndarray bool, shape (N,)
+    points : ndarray int64, shape (P, 2)
+        The old paths' pixels, one path after the other.
+    sizes : ndarray int64, shape (E_u,)
+        Points of every old path.
+    path_ptr : ndarray int64, shape (B + 1,)
+        First path of every graph, then E_u.
+
+    Returns
+    -------
+    points : ndarray int64, shape (P', 2)
+    sizes : ndarray int64, shape (E_u,)
+    point_ptr : ndarray int64, shape (B + 1,)
+        First point of every graph's paths, then P'.
+    error : int
+        :data:`PATH_COUNT` (not one path per undirected edge), :data:`POINT_COUNT` (the sizes do
+        not add up to the points) or 0.
+
+    A redrawn path is :func:`graphcloth.augment.edges.straight_paths`'s, number for number:
+    sample j of ``steps`` is ``rint(start + d * (j / (steps - 1)))`` per axis in float64, the
+    last one ``rint(end)``, a sample equal to the one before it dropped.
+    """
+    num_paths = len(sizes)
+    empty = np.zeros((0, 2), np.int64)
+    upper = 0
+    for e in range(edge_index.shape[1]):
+        if edge_index[0, e] < edge_index[1, e]:
+            upper += 1
+    if upper != num_paths:
+        return empty, sizes, path_ptr, PATH_COUNT
+    first = np.empty(num_paths, np.int64)
+    total = 0
+    for k in range(num_paths):
+        first[k] = total
+        total += sizes[k]
+    if total != points.shape[0]:
+        return empty, sizes, path_ptr, POINT_COUNT
+    capacity = 0
+    k = 0
+    for e in range(edge_index.shape[1]):
+        s, t = edge_index[0, e], edge_index[1, e]
+        if s < t:
+            capacity += _steps(pos, s, t) if moved[s] or moved[t] else sizes[k]
+            k += 1
+    out = np.empty((capacity, 2), np.int64)
+    new_sizes = np.empty(num_paths, np.int64)
+    written = 0
+    k = 0
+    for e in range(edge_index.shape[1]):
+        s, t = edge_index[0, e], edge_index[1, e]
+        if s >= t:
+            continue
+        begin = written
+        if moved[s] or moved[t]:
+            x0, y0 = np.float64(pos[s, 0]), np.float64(pos[s, 1])
+            dx, dy = np.float64(pos[t, 0]) - x0, np.float64(pos[t, 1]) - y0
+            steps = _steps(pos, s, t)
+            for j in range(steps):
+                if j == steps - 1:
+                    px, py = np.rint(np.float64(pos[t, 0])), np.rint(np.float64(pos[t, 1]))
+                else:
+                    fraction = np.float64(j) / np.float64(steps - 1)
+                    px, py = np.rint(x0 + dx * fraction), np.rint(y0 + dy * fraction)
+                qx, qy = np.int64(px), np.int64(py)
+                if j == 0 or qx != out[written - 1, 0] or qy != out[written - 1, 1]:
+                    out[written, 0], out[written, 1] = qx, qy
+                    written += 1
+        else:
+            out[written : written + sizes[k]] = points[first[k] : first[k] + sizes[k]]
+            written += sizes[k]
+        new_sizes[k] = written - begin
+        k += 1
+    point_ptr = np.zeros(len(path_ptr), np.int64)
+    for graph in range(len(path_ptr) - 1):
+        count = 0
+        for k in range(path_ptr[graph], path_ptr[graph + 1]):
+            count += new_sizes[k]
+        point_ptr[graph + 1] = point_ptr[graph] + count
+    return out[:written], new_sizes, point_ptr, 0
