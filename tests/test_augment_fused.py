@@ -46,6 +46,14 @@ def both_paths(make, data: Data, monkeypatch) -> tuple[Data, Data]:
 
 def assert_identical(a: Data, b: Data) -> None:
     assert sorted(a.keys()) == sorted(b.keys())
+    if isinstance(a, Batch):
+        # The slice tables too: they tell the graphs apart in to_data_list.
+        for table in ("_slice_dict", "_inc_dict"):
+            left, right = getattr(a, table), getattr(b, table)
+            assert sorted(left) == sorted(right), table
+            for key, value in left.items():
+                assert (value is None) == (right[key] is None), key
+                assert value is None or torch.equal(value, right[key]), (table, key)
     for key in a.keys():
         if isinstance(a[key], torch.Tensor):
             assert a[key].dtype == b[key].dtype, key
@@ -67,7 +75,7 @@ def random_batch(graphs: list[Data], seed: int, dtype: torch.dtype) -> Batch:
 
 
 @pytest.mark.parametrize("flip", [HorizontalFlip, VerticalFlip])
-@pytest.mark.parametrize("p", [0.5, 1.0])
+@pytest.mark.parametrize("p", [0.3, 0.5, 1.0])
 @pytest.mark.parametrize("seed", range(3))
 def test_fused_flip_equals_the_torch_path(graphs, flip, p, seed, monkeypatch):
     dtype = torch.float64 if seed == 2 else torch.float32

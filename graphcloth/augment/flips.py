@@ -16,6 +16,7 @@ from graphcloth.augment.base import (
     attrs,
     graph_ids,
     node_rows,
+    put,
     require_image_sizes,
     require_positions,
     set_node_values,
@@ -107,43 +108,54 @@ def _mirrored_points(
 
 
 def _flip_fused(
-    data: Data, pos: torch.Tensor, axis: int, flip: np.ndarray | None, sizes: np.ndarray
+    data: Data,
+    pos: torch.Tensor,
+    axis: int,
+    where: torch.Tensor | None,
+    keys: KeySource | None,
+    p: float,
+    sizes: np.ndarray,
 ) -> None:
-    """The flip of :meth:`_Flip._apply` on CPU tensors, in one call of
-    :func:`graphcloth.augment.fused.flip_kernel` (equal to :func:`_mirrored` and
-    :func:`_mirrored_points`)."""
+    """The flip of :meth:`_Flip._apply` on CPU tensors: the coins, ``pos``, ``x`` and path
+    points in one call of :func:`graphcloth.augment.fused.flip_kernel` (equal to the torch
+    path's coins, :func:`_mirrored` and :func:`_mirrored_points`)."""
     stored = attrs(data)
-    if flip is None:
-        flip = np.ones(len(sizes), bool)
     points = stored.get(PATH_POINTS)
     if isinstance(data, Batch):
-        batch = stored["batch"].numpy()
+        ptr = stored["ptr"].numpy()
         point_ptr = data._slice_dict[PATH_POINTS].numpy() if points is not None else _NO_POINTS
     else:
-        batch = np.zeros(pos.shape[0], np.int64)
-        point_ptr = np.array([0, 0 if points is None else points.shape[0]], np.int64)
+        ptr = np.array([0, pos.shape[0]])
+        point_ptr = np.array([0, 0 if points is None else points.shape[0]])
     want_x = stored.get("x") is not None
-    host = pos.numpy()
-    new_pos, x, new_points = flip_kernel(
-        host,
-        batch,
-        flip,
-        (sizes[:, axis] - 1).astype(host.dtype),
-        sizes.astype(np.float32),
+    new_pos, x, new_points, flipped = flip_kernel(
+        pos.numpy(),
+        ptr,
+        _ALL if where is None else where.numpy(),
+        -1 if keys is None else keys.next_key(),
+        np.float32(p),
+        _NO_IDS if keys is None else graph_ids(data),
+        sizes,
         want_x,
         _NO_PATH if points is None else points.numpy(),
         point_ptr,
         axis,
     )
+    if not flipped:
+        # No graph flips: the input as it was, as on the torch path.
+        return
     values = {"pos": torch.from_numpy(new_pos)}
     if want_x:
         values["x"] = torch.from_numpy(x)
-    set_node_values(data, values)
     if points is not None:
-        data[PATH_POINTS] = torch.from_numpy(new_points)
+        # Path points keep their slices: put, not set_node_values.
+        put(data, {PATH_POINTS: torch.from_numpy(new_points)})
+    set_node_values(data, values)
 
 
-#: The path arguments of :func:`flip_kernel` for a graph without paths.
+#: The arguments of :func:`flip_kernel` for every graph acting, no graph ids, no paths.
+_ALL = np.zeros(0, bool)
+_NO_IDS = np.zeros(0, np.int64)
 _NO_PATH = np.zeros((0, 2), np.int64)
 _NO_POINTS = np.zeros(1, np.int64)
 
@@ -168,15 +180,15 @@ class _Flip(BatchTransform):
         sizes = require_image_sizes(data)
         if self.p == 0.0:
             return data
+        if fused_for(pos):
+            _flip_fused(data, pos, self.axis, where, self.keys, self.p, sizes)
+            return data
         # None: every graph flips (p = 1 on the whole batch), the common case, kept cheap.
         flip = None if where is None else where.cpu().numpy()
         if self.keys is not None:
             coins = uniform_draws(self.keys.next_key(), graph_ids(data)) < self.p
             flip = coins if flip is None else flip & coins
         if flip is not None and not flip.any():
-            return data
-        if fused_for(pos):
-            _flip_fused(data, pos, self.axis, flip, sizes)
             return data
         values = _mirrored(data, pos, self.axis, flip, sizes)
         set_node_values(data, values)

@@ -34,56 +34,6 @@ def fused_for(tensor: torch.Tensor) -> bool:
     return ENABLED and tensor.device.type == "cpu" and not tensor.requires_grad
 
 
-@njit(cache=True)
-def flip_kernel(pos, batch, flip, last, sizes, want_x, points, point_ptr, axis):
-    """Mirror coordinate ``axis`` of the graphs that flip, with their ``x`` and path points.
-
-    Parameters
-    ----------
-    pos : ndarray float32 or float64, shape (N, 2)
-        Node positions (pixels).
-    batch : ndarray int64, shape (N,)
-        Graph of every node.
-    flip : ndarray bool, shape (B,)
-        Whether each graph flips.
-    last : ndarray, pos's dtype, shape (B,)
-        Each graph's image size along ``axis`` minus 1 (pixels): the mirror is ``last - v``.
-    sizes : ndarray float32, shape (B, 2)
-        Each graph's image (width, height), for ``x = pos / size``.
-    want_x : bool
-        Whether to write ``x`` (else an empty (0, 2) array comes back).
-    points : ndarray int64, shape (P, 2)
-        Edge path pixels (P = 0 without paths).
-    point_ptr : ndarray int64, shape (B + 1,)
-        First path point of every graph, then P.
-    axis : int
-        0 (horizontal flip, x) or 1 (vertical flip, y).
-
-    Returns
-    -------
-    tuple of ndarray
-        New ``pos`` (N, 2), ``x`` float32 (N, 2) (or (0, 2)) and ``points`` (P, 2).
-    """
-    out = pos.copy()
-    x = np.empty((pos.shape[0] if want_x else 0, 2), np.float32)
-    for i in range(pos.shape[0]):
-        graph = batch[i]
-        if flip[graph]:
-            out[i, axis] = last[graph] - pos[i, axis]
-        if want_x:
-            x[i, 0] = np.float32(out[i, 0]) / sizes[graph, 0]
-            x[i, 1] = np.float32(out[i, 1]) / sizes[graph, 1]
-    mirrored = points.copy()
-    # Without paths point_ptr is not read (it may be shorter than B + 1).
-    for graph in range(len(flip) if points.shape[0] > 0 else 0):
-        if flip[graph]:
-            # An int64 image size minus 1: the same integer as the reference's W - 1 - v.
-            top = np.int64(last[graph])
-            for k in range(point_ptr[graph], point_ptr[graph + 1]):
-                mirrored[k, axis] = top - points[k, axis]
-    return out, x, mirrored
-
-
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _FACTOR_1, _FACTOR_2 = np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
 _LOW_HALF = np.uint64(0xFFFFFFFF)
@@ -110,7 +60,84 @@ def _half_draw(half, symmetric):
 
 
 @njit(cache=True, error_model="numpy")
-def perturb_kernel(pos, bounds, moved, ptr, graph_ids, key_hash, symmetric, sizes, x, edge_index):
+def flip_kernel(pos, ptr, acting, key, p, graph_ids, sizes, want_x, points, point_ptr, axis):
+    """Mirror coordinate ``axis`` of the graphs that flip, with their ``x`` and path points.
+
+    Parameters
+    ----------
+    pos : ndarray float32 or float64, shape (N, 2)
+        Node positions (pixels).
+    ptr : ndarray int64, shape (B + 1,)
+        First node of every graph, then N.
+    acting : ndarray bool, shape (B,) or (0,)
+        Graphs that may flip (empty: all).
+    key : int
+        The call's key (:meth:`graphcloth.augment.random.KeySource.next_key`), or -1: no coin,
+        every graph that acts flips.
+    p : float32
+        Probability of flipping: a graph flips where its coin, the top 24 bits of its state
+        over 2**24 (:func:`graphcloth.augment.random.uniform_draws`), is below ``p``.
+    graph_ids : ndarray int64, shape (B,) (read only with a key)
+        Id of every graph.
+    sizes : ndarray int64, shape (B, 2)
+        Each graph's image (width, height) (pixels, positive: divisions are not checked).
+    want_x : bool
+        Whether to write ``x = pos / size`` (else an empty (0, 2) array comes back).
+    points : ndarray int64, shape (P, 2)
+        Edge path pixels (P = 0 without paths; then ``point_ptr`` is not read).
+    point_ptr : ndarray int64, shape (B + 1,)
+        First path point of every graph, then P.
+    axis : int
+        0 (horizontal flip, x) or 1 (vertical flip, y).
+
+    Returns
+    -------
+    tuple
+        New ``pos`` (N, 2), ``x`` float32 (N, 2) (or (0, 2)), ``points`` (P, 2), and the
+        number of graphs that flipped.
+
+    The mirror ``W - 1 - v`` is taken in float64 and rounded once to pos's dtype: the exact
+    difference of two float32 numbers rounded to float32, as the torch path's float32
+    subtraction (a double rounding through 53 bits is exact for a subtraction).
+    """
+    num_graphs = len(ptr) - 1
+    hashed_key = _mix64(np.uint64(max(key, 0)))
+    out = pos.copy()
+    x = np.empty((pos.shape[0] if want_x else 0, 2), np.float32)
+    mirrored = points.copy()
+    flipped = 0
+    for graph in range(num_graphs):
+        flip = acting.shape[0] == 0 or acting[graph]
+        if flip and key >= 0:
+            state = _mix64(np.uint64(graph_ids[graph]) * _GOLDEN + hashed_key)
+            flip = np.float32(state >> np.uint64(40)) * _SCALE < p
+        top = sizes[graph, axis] - 1
+        if flip:
+            flipped += 1
+            for i in range(ptr[graph], ptr[graph + 1]):
+                out[i, axis] = np.float64(top) - np.float64(pos[i, axis])
+            if points.shape[0] > 0:
+                for k in range(point_ptr[graph], point_ptr[graph + 1]):
+                    mirrored[k, axis] = top - points[k, axis]
+        if want_x:
+            width, height = np.float32(sizes[graph, 0]), np.float32(sizes[graph, 1])
+            for i in range(ptr[graph], ptr[graph + 1]):
+                x[i, 0] = np.float32(out[i, 0]) / width
+                x[i, 1] = np.float32(out[i, 1]) / height
+    return out, x, mirrored, flipped
+
+
+@njit(cache=True)
+def keep_lengths(lengths, old, touched):
+    """Write ``old[e]`` into ``lengths[e]`` (both float32 (E, 1)) for every edge not
+    ``touched``: the torch path's ``torch.where(touched[:, None], lengths, old)``, in place."""
+    for e in range(touched.shape[0]):
+        if not touched[e]:
+            lengths[e, 0] = old[e, 0]
+
+
+@njit(cache=True, error_model="numpy")
+def perturb_kernel(pos, bounds, moved, ptr, graph_ids, key, symmetric, sizes, x, edge_index):
     """Move every node by its draws times its bound, with its ``x`` and its edges' lengths.
 
     Parameters
@@ -126,8 +153,8 @@ def perturb_kernel(pos, bounds, moved, ptr, graph_ids, key_hash, symmetric, size
         First node of every graph, then N.
     graph_ids : ndarray int64, shape (B,)
         Id of every graph.
-    key_hash : uint64
-        ``mix64(key)`` of the call's key (:func:`graphcloth.augment.random.key_hash`).
+    key : int
+        The call's key (non-negative, :meth:`graphcloth.augment.random.KeySource.next_key`).
     symmetric : bool
         Draws in [-1, 1) or in [0, 1).
     sizes : ndarray float32, shape (B, 2)
@@ -149,6 +176,7 @@ def perturb_kernel(pos, bounds, moved, ptr, graph_ids, key_hash, symmetric, size
     the two paths must give the same numbers.
     """
     want_x = x.shape[0] > 0
+    key_hash = _mix64(np.uint64(key))
     out = np.empty_like(pos)
     new_x = np.empty_like(x)
     for graph in range(len(ptr) - 1):

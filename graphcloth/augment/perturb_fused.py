@@ -22,7 +22,7 @@ from torch_geometric.data import Batch, Data
 
 from graphcloth.augment.base import put, set_edge_values, set_node_values
 from graphcloth.augment.edges import PATH_POINTS, PATH_SIZES
-from graphcloth.augment.fused import perturb_kernel
+from graphcloth.augment.fused import keep_lengths, perturb_kernel
 from graphcloth.augment.fused_paths import (
     NO_LEAVES,
     PATH_COUNT,
@@ -30,7 +30,6 @@ from graphcloth.augment.fused_paths import (
     perturb_targets,
     redraw_paths,
 )
-from graphcloth.augment.random import key_hash
 from robots.checks import ArgumentValueError
 
 #: Stand-ins of a missing ``x`` / ``node_kind`` (the kernels take arrays).
@@ -103,7 +102,7 @@ def perturb_fused(
         moved,
         ptr,
         ids,
-        key_hash(key),
+        key,
         symmetric,
         sizes.astype(np.float32),
         _NO_ROWS if x is None else x.numpy(),
@@ -115,7 +114,11 @@ def perturb_fused(
     set_node_values(data, values)
     lengths = torch.from_numpy(lengths).sqrt_()
     if old is not None and not every:
-        lengths = torch.where(torch.from_numpy(touched)[:, None], lengths, old)
+        if old.dtype == torch.float32 and old.shape == lengths.shape:
+            keep_lengths(lengths.numpy(), old.numpy(), touched)
+        else:
+            # Another dtype or shape: torch's promotion and broadcasting, as the torch path.
+            lengths = torch.where(torch.from_numpy(touched)[:, None], lengths, old)
     set_edge_values(data, {"edge_attr": lengths})
     points = stored.get(PATH_POINTS)
     if points is not None and moved.any():

@@ -200,7 +200,11 @@ class KeySource:
         )
 
     def next_key(self) -> int:
-        """The key of the next call."""
+        """The key of the next call: ``integers(0, 2**63)`` of a numpy generator, a
+        ``randint(0, 2**62)`` of a torch one."""
         if isinstance(self.generator, torch.Generator):
             return int(torch.randint(0, 1 << 62, (1,), generator=self.generator))
-        return int(self.generator.integers(0, 1 << 63))
+        # numpy's integers(0, 2**63) is its next raw 64-bit word shifted right once (Lemire's
+        # bounded draw for a power-of-two range never rejects); the raw word costs a fifth of
+        # the call. tests/test_augment_batches.py checks the two agree.
+        return int(self.generator.bit_generator.random_raw()) >> 1
