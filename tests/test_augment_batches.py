@@ -19,9 +19,9 @@ from graphcloth.augment import (
     VerticalFlip,
     heat_matrix,
 )
-from graphcloth.augment.base import attrs, gather_rows, repeat_rows
+from graphcloth.augment.base import attrs, gather_rows, put, repeat_rows
 from graphcloth.augment.edges import straight_path, straight_paths
-from graphcloth.augment.random import mix64, node_draws, uniform
+from graphcloth.augment.random import KeySource, mix64, node_draws, uniform
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
 from graphcloth.graphs import contour_graph, from_pyg, skeleton_graph, to_pyg
 
@@ -155,6 +155,36 @@ def test_the_store_read_holds_what_to_dict_returns(skeletons):
         assert set(copied) - set(read) <= {"_num_nodes"}
         assert all(read[key] is copied[key] for key in read)
         assert read["pos"] is data.pos
+
+
+@pytest.mark.parametrize(
+    "bits",
+    [np.random.PCG64, np.random.PCG64DXSM, np.random.Philox, np.random.SFC64, np.random.MT19937],
+)
+def test_keys_are_numpys_integers_below_two_to_the_63(bits):
+    """next_key reads the raw word that numpy's integers(0, 2**63) shifts: the same keys."""
+    keys = KeySource(np.random.Generator(bits(11)), "test")
+    reference = np.random.Generator(bits(11))
+    for _ in range(200):
+        assert keys.next_key() == int(reference.integers(0, 1 << 63))
+        # Other draws in between advance both alike.
+        assert keys.generator.random() == reference.random()
+
+
+def test_put_leaves_the_store_as_pyg_setitem_does(skeletons):
+    """put writes the store dict and forgets the key's cached kind, as data[key] = value."""
+    for data in (skeletons[0], Batch.from_data_list(skeletons[:3])):
+        data.is_node_attr("pos")  # fills PyG's cache of attribute kinds
+        ours, theirs = data.clone(), data.clone()
+        ours.is_node_attr("pos"), theirs.is_node_attr("pos")
+        moved, extra = ours.pos + 1, ours.pos[:, :1] * 2
+        put(ours, {"pos": moved, "extra": extra})
+        theirs["pos"], theirs["extra"] = moved, extra
+        assert attrs(ours).keys() == attrs(theirs).keys()
+        assert all(attrs(ours)[key] is attrs(theirs)[key] for key in ("pos", "extra"))
+        cached = lambda d: {k: set(v) for k, v in d._store.__dict__.get("_cached_attr", {}).items()}  # noqa: E731
+        assert cached(ours) == cached(theirs)
+        assert "pos" not in set().union(*cached(ours).values())
 
 
 @pytest.mark.parametrize("index", range(5))

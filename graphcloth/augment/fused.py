@@ -157,7 +157,7 @@ def perturb_kernel(pos, bounds, moved, ptr, graph_ids, key, symmetric, sizes, x,
         The call's key (non-negative, :meth:`graphcloth.augment.random.KeySource.next_key`).
     symmetric : bool
         Draws in [-1, 1) or in [0, 1).
-    sizes : ndarray float32, shape (B, 2)
+    sizes : ndarray int64, shape (B, 2)
         Image (width, height) of every graph (positive: divisions are not checked).
     x : ndarray float32, shape (N, 2) or (0, 2)
         The old ``x`` (none: shape (0, 2), and none comes back).
@@ -180,10 +180,12 @@ def perturb_kernel(pos, bounds, moved, ptr, graph_ids, key, symmetric, sizes, x,
     out = np.empty_like(pos)
     new_x = np.empty_like(x)
     for graph in range(len(ptr) - 1):
-        state = _mix64(np.uint64(graph_ids[graph]) * _GOLDEN + key_hash)
-        width, height = sizes[graph, 0], sizes[graph, 1]
+        # Node j's hash is mix64(state + j * G): the Weyl sum grows by G per node.
+        weyl = _mix64(np.uint64(graph_ids[graph]) * _GOLDEN + key_hash)
+        width, height = np.float32(sizes[graph, 0]), np.float32(sizes[graph, 1])
         for i in range(ptr[graph], ptr[graph + 1]):
-            hashed = _mix64(state + np.uint64(i - ptr[graph]) * _GOLDEN)
+            hashed = _mix64(weyl)
+            weyl += _GOLDEN
             low = np.int64(hashed & _LOW_HALF)
             high = np.int64(hashed >> np.uint64(32))
             # A float32 draw times a float64 bound is promoted exactly, as the reference's

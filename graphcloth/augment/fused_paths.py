@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 
 #: Error codes of :func:`perturb_targets` (0: none).
-SHORT_CONTOUR, NO_LEAVES, LEAF_NEIGHBOURS = 1, 2, 3
+SHORT_CONTOUR, NO_LEAVES, BAD_EDGE, LEAF_NEIGHBOURS = 1, 2, 3, 4
 #: Error codes of :func:`redraw_paths` (0: none).
 PATH_COUNT, POINT_COUNT = 1, 2
 
@@ -32,12 +32,13 @@ def perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index):
         Node positions (pixels).
     ptr : ndarray int64, shape (B + 1,)
         First node of every graph, then N.
-    acting : ndarray bool, shape (B,)
-        Graphs the perturbation moves.
+    acting : ndarray bool, shape (B,) or (0,)
+        Graphs the perturbation moves (empty: all).
     skeleton : ndarray bool, shape (B,)
         Skeleton graphs (the others are contours).
     node_kind : ndarray int64, shape (N,) or (0,)
-        Node kinds (0: a leaf); read only for the skeletons that act.
+        Node kinds (0: a leaf); read only for the skeletons that act (the caller checks its
+        length).
     edge_index : ndarray int64, shape (2, E)
 
     Returns
@@ -50,23 +51,27 @@ def perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index):
         ``dx * dx + dy * dy`` of ``pos[target] - pos[i]``: the bound's square (torch takes the
         square root; see :func:`graphcloth.augment.fused.perturb_kernel`).
     error : ndarray int64, shape (3,)
-        Code (:data:`SHORT_CONTOUR`, :data:`NO_LEAVES`, :data:`LEAF_NEIGHBOURS`, or 0), then
-        the graph (or the first bad leaf) and, for a leaf, its number of distinct neighbours.
-        Checks run in that order, as the torch path's.
+        Code (:data:`SHORT_CONTOUR`, :data:`NO_LEAVES`, :data:`BAD_EDGE`,
+        :data:`LEAF_NEIGHBOURS`, or 0), then the graph (the edge, the first bad leaf) and the
+        edge's end out of range (the leaf's number of distinct neighbours). Checks run in that
+        order; the torch path's come in the same order (its indexing raises for a bad end).
     """
     num_nodes = pos.shape[0]
     targets = np.arange(num_nodes)
     moved = np.zeros(num_nodes, np.bool_)
     squares = np.zeros(num_nodes, pos.dtype)
     error = np.zeros(3, np.int64)
+    every = acting.shape[0] == 0
     for graph in range(len(ptr) - 1):
-        if acting[graph] and not skeleton[graph] and ptr[graph + 1] - ptr[graph] < 2:
+        acts = every or acting[graph]
+        if acts and not skeleton[graph] and ptr[graph + 1] - ptr[graph] < 2:
             error[0], error[1] = SHORT_CONTOUR, graph
             return targets, moved, squares, error
     is_leaf = np.zeros(num_nodes, np.bool_)
+    any_leaf = False
     for graph in range(len(ptr) - 1):
         start, end = ptr[graph], ptr[graph + 1]
-        if not acting[graph]:
+        if not (every or acting[graph]):
             continue
         if not skeleton[graph]:
             for i in range(start, end - 1):
@@ -82,16 +87,27 @@ def perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index):
         if leaves == 0:
             error[0], error[1] = NO_LEAVES, graph
             return targets, moved, squares, error
+        any_leaf = True
+    # The kernels index arrays by edge ends unchecked: refuse ends outside the nodes first.
+    for e in range(edge_index.shape[1]):
+        s, t = edge_index[0, e], edge_index[1, e]
+        if s < 0 or t < 0 or s >= num_nodes or t >= num_nodes:
+            error[0], error[1], error[2] = (
+                BAD_EDGE,
+                e,
+                max(s, t) if s >= 0 and t >= 0 else min(s, t),
+            )
+            return targets, moved, squares, error
     # A leaf's parent: its one neighbour (repeated edges count once; self-loops not at all).
     conflict = np.zeros(num_nodes, np.bool_)
-    for e in range(edge_index.shape[1]):
+    for e in range(edge_index.shape[1] if any_leaf else 0):
         s, t = edge_index[0, e], edge_index[1, e]
         if is_leaf[s] and s != t:
             if targets[s] == s:
                 targets[s] = t
             elif targets[s] != t:
                 conflict[s] = True
-    for i in range(num_nodes):
+    for i in range(num_nodes if any_leaf else 0):
         if is_leaf[i]:
             if conflict[i] or targets[i] == i:
                 error[0], error[1], error[2] = LEAF_NEIGHBOURS, i, _neighbours(edge_index, i)

@@ -24,6 +24,7 @@ from graphcloth.augment.base import put, set_edge_values, set_node_values
 from graphcloth.augment.edges import PATH_POINTS, PATH_SIZES
 from graphcloth.augment.fused import keep_lengths, perturb_kernel
 from graphcloth.augment.fused_paths import (
+    BAD_EDGE,
     NO_LEAVES,
     PATH_COUNT,
     SHORT_CONTOUR,
@@ -35,6 +36,8 @@ from robots.checks import ArgumentValueError
 #: Stand-ins of a missing ``x`` / ``node_kind`` (the kernels take arrays).
 _NO_ROWS = np.zeros((0, 2), np.float32)
 _NO_KINDS = np.zeros(0, np.int64)
+#: :func:`perturb_targets`'s ``acting`` for every graph.
+_ALL = np.zeros(0, bool)
 
 
 def perturb_fused(
@@ -80,14 +83,18 @@ def perturb_fused(
         edges.
     """
     ptr = stored["ptr"].numpy() if isinstance(data, Batch) else np.array([0, pos.shape[0]])
-    acting = np.ones(len(skeleton), bool) if where is None else where.numpy()
+    acting = _ALL if where is None else where.numpy()
     kinds = stored.get("node_kind")
     if kinds is None:
-        if (acting & skeleton).any():
+        if (skeleton if where is None else acting & skeleton).any():
             raise ArgumentValueError(
                 "skeleton perturbation needs data.node_kind to find the leaves"
             )
         kinds = _NO_KINDS
+    elif kinds.shape != (pos.shape[0],):
+        raise ArgumentValueError(
+            f"data.node_kind must have shape ({pos.shape[0]},), got {tuple(kinds.shape)}"
+        )
     else:
         kinds = kinds.numpy()
     host = pos.numpy()
@@ -104,7 +111,7 @@ def perturb_fused(
         ids,
         key,
         symmetric,
-        sizes.astype(np.float32),
+        sizes,
         _NO_ROWS if x is None else x.numpy(),
         edge_index,
     )
@@ -134,6 +141,8 @@ def _target_error(error: np.ndarray) -> ArgumentValueError:
         return ArgumentValueError(
             f"skeleton graph has no leaf nodes (node_kind 0) to perturb (graph {index})"
         )
+    if code == BAD_EDGE:
+        return ArgumentValueError(f"edge {index} has an end {count} outside the graph's nodes")
     # LEAF_NEIGHBOURS, the one code left.
     return ArgumentValueError(f"leaf node {index} has {count} neighbours, expected 1")
 

@@ -169,6 +169,10 @@ def uniform(
     return torch.from_numpy(np.ascontiguousarray(draws)).to(device)
 
 
+#: numpy bit generators whose raw word (``random_raw``) is the 64-bit word they draw from.
+_RAW64 = (np.random.PCG64, np.random.PCG64DXSM, np.random.Philox, np.random.SFC64)
+
+
 class KeySource:
     """One key per call of a random transform, from a seed or a generator.
 
@@ -198,13 +202,18 @@ class KeySource:
             if isinstance(rng, int | np.integer)
             else rng
         )
+        # numpy's integers(0, 2**63) is the generator's next 64-bit word shifted right once
+        # (Lemire's bounded draw never rejects in a power-of-two range); reading the raw word
+        # costs a fifth of the call. Only bit generators whose raw word is 64 bits (MT19937's
+        # is 32). tests/test_augment_batches.py checks that the keys agree.
+        bits = getattr(self.generator, "bit_generator", None)
+        self._raw64 = bits.random_raw if isinstance(bits, _RAW64) else None
 
     def next_key(self) -> int:
         """The key of the next call: ``integers(0, 2**63)`` of a numpy generator, a
         ``randint(0, 2**62)`` of a torch one."""
         if isinstance(self.generator, torch.Generator):
             return int(torch.randint(0, 1 << 62, (1,), generator=self.generator))
-        # numpy's integers(0, 2**63) is its next raw 64-bit word shifted right once (Lemire's
-        # bounded draw for a power-of-two range never rejects); the raw word costs a fifth of
-        # the call. tests/test_augment_batches.py checks the two agree.
-        return int(self.generator.bit_generator.random_raw()) >> 1
+        if self._raw64 is not None:
+            return int(self._raw64()) >> 1
+        return int(self.generator.integers(0, 1 << 63))
