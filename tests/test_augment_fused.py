@@ -8,6 +8,7 @@ from torch_geometric.data import Batch, Data
 from graphcloth.augment import HorizontalFlip, PerturbNodes, VerticalFlip, fused
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
 from graphcloth.graphs import contour_graph, skeleton_graph, to_pyg
+from robots.checks import ArgumentValueError
 
 
 def garment_graphs(kind: str, seed: int) -> list[Data]:
@@ -123,3 +124,73 @@ def test_fused_path_is_taken_only_for_plain_cpu_tensors(graphs):
     pos = graphs[0].pos
     assert fused.fused_for(pos) == fused.ENABLED
     assert not fused.fused_for(pos.clone().requires_grad_())
+
+
+def test_redrawn_paths_equal_straight_paths_on_random_segments():
+    """redraw_paths redraws the moved edges' paths as straight_paths draws them (half-pixel
+    ends included, where rounding ties to even) and keeps the others' points."""
+    from graphcloth.augment.edges import straight_paths
+    from graphcloth.augment.fused_paths import redraw_paths
+
+    rng = np.random.default_rng(0)
+    for dtype in (np.float32, np.float64):
+        pos = (rng.integers(-40, 200, (30, 2)) / 2).astype(dtype)  # halves: ties
+        pos[:10] += rng.uniform(-3, 3, (10, 2)).astype(dtype)
+        upper = np.array([(u, v) for u in range(30) for v in range(u + 1, 30) if (u * v) % 7 == 1])
+        edge_index = np.concatenate([upper.T, upper.T[::-1]], axis=1)
+        moved = rng.random(30) < 0.5
+        old_points, old_sizes = straight_paths(
+            torch.from_numpy(pos[upper[:, 0]] + 1), torch.from_numpy(pos[upper[:, 1]] - 1)
+        )
+        path_ptr = np.array([0, 20, len(upper)])
+        points, sizes, point_ptr, error = redraw_paths(
+            pos, edge_index, moved, old_points.numpy(), old_sizes.numpy(), path_ptr
+        )
+        assert error == 0
+        paths = torch.from_numpy(points).split(sizes.tolist())
+        old = old_points.split(old_sizes.tolist())
+        fresh_points, fresh_sizes = straight_paths(
+            torch.from_numpy(pos[upper[:, 0]]), torch.from_numpy(pos[upper[:, 1]])
+        )
+        fresh = fresh_points.split(fresh_sizes.tolist())
+        for k, (u, v) in enumerate(upper):
+            expected = fresh[k] if moved[u] or moved[v] else old[k]
+            assert torch.equal(paths[k], expected), k
+        assert point_ptr.tolist() == [0, int(sizes[:20].sum()), len(points)]
+
+
+@pytest.mark.parametrize(
+    "kind, fault",
+    [
+        ("skeleton", "two parents"),
+        ("skeleton", "no leaves"),
+        ("skeleton", "edge end"),
+        ("contour", "short contour"),
+        ("contour", "edge end"),
+    ],
+)
+def test_fused_perturbation_refuses_what_the_torch_path_refuses(kind, fault, monkeypatch):
+    data = garment_graphs(kind, seed=3)[0]
+    if fault == "two parents":
+        leaf = int(torch.nonzero(data.node_kind == 0)[0])
+        other = int((data.edge_index[1][data.edge_index[0] == leaf][0] + 1) % data.num_nodes)
+        data.edge_index = torch.cat([data.edge_index, torch.tensor([[leaf], [other]])], dim=1)
+        data.edge_attr = torch.cat([data.edge_attr, torch.ones(1, 1)])
+    elif fault == "no leaves":
+        data.node_kind = torch.ones_like(data.node_kind)
+    elif fault == "short contour":
+        data = Batch.from_data_list([data, data.subgraph(torch.tensor([0]))])
+    else:
+        data.edge_index = data.edge_index.clone()
+        data.edge_index[1, 3] = data.num_nodes + 5
+    errors = []
+    for enabled in (True, False):
+        monkeypatch.setattr(fused, "ENABLED", enabled)
+        with pytest.raises((ArgumentValueError, IndexError, RuntimeError)) as raised:
+            PerturbNodes(rng=0)(data)
+        errors.append(raised.value)
+    # The fused path words every refusal; the torch path's indexing raises for a bad end.
+    assert isinstance(errors[0], ArgumentValueError)
+    if fault != "edge end":
+        assert type(errors[0]) is type(errors[1])
+        assert str(errors[1]).split(" (graph")[0] in str(errors[0])

@@ -53,9 +53,9 @@ def _half_draw(half, symmetric):
     """The draw of one 32-bit half (an int64 in [0, 2**32)) of a node's hash: its top 25 bits
     read signed, or its top 24 bits unsigned, over 2**24 (as :func:`node_draws`)."""
     if symmetric:
-        if half >= 1 << 31:
-            half -= 1 << 32
-        return np.float32(half >> 7) * _SCALE
+        # The half read as a signed 32-bit word by truncation, not by a test on its sign bit:
+        # that branch goes either way at random, a misprediction every other draw.
+        return np.float32(np.int32(half) >> np.int32(7)) * _SCALE
     return np.float32(half >> 8) * _SCALE
 
 

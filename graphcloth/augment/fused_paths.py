@@ -165,8 +165,9 @@ def redraw_paths(pos, edge_index, moved, points, sizes, path_ptr):
     point_ptr : ndarray int64, shape (B + 1,)
         First point of every graph's paths, then P'.
     error : int
-        :data:`PATH_COUNT` (not one path per undirected edge), :data:`POINT_COUNT` (the sizes do
-        not add up to the points) or 0.
+        :data:`PATH_COUNT` (not one path per undirected edge, or graphs' paths that do not add
+        up to them), :data:`POINT_COUNT` (a negative size, or sizes that do not add up to the
+        points) or 0.
 
     A redrawn path is :func:`graphcloth.augment.edges.straight_paths`'s, number for number:
     sample j of ``steps`` is ``rint(start + d * (j / (steps - 1)))`` per axis in float64, the
@@ -178,24 +179,36 @@ def redraw_paths(pos, edge_index, moved, points, sizes, path_ptr):
     for e in range(edge_index.shape[1]):
         if edge_index[0, e] < edge_index[1, e]:
             upper += 1
-    if upper != num_paths:
+    if upper != num_paths or path_ptr[len(path_ptr) - 1] != num_paths:
         return empty, sizes, path_ptr, PATH_COUNT
     first = np.empty(num_paths, np.int64)
     total = 0
     for k in range(num_paths):
+        if sizes[k] < 0:
+            return empty, sizes, path_ptr, POINT_COUNT
         first[k] = total
         total += sizes[k]
     if total != points.shape[0]:
         return empty, sizes, path_ptr, POINT_COUNT
     capacity = 0
+    longest = 0
     k = 0
     for e in range(edge_index.shape[1]):
         s, t = edge_index[0, e], edge_index[1, e]
         if s < t:
-            capacity += _steps(pos, s, t) if moved[s] or moved[t] else sizes[k]
+            if moved[s] or moved[t]:
+                steps = _steps(pos, s, t)
+                capacity += steps
+                longest = max(longest, steps)
+            else:
+                capacity += sizes[k]
             k += 1
     out = np.empty((capacity, 2), np.int64)
     new_sizes = np.empty(num_paths, np.int64)
+    # One path's samples (a small buffer, reused: fresh memory costs page faults), each axis
+    # contiguous, made by a loop without a branch.
+    sample_x = np.empty(longest, np.float64)
+    sample_y = np.empty(longest, np.float64)
     written = 0
     k = 0
     for e in range(edge_index.shape[1]):
@@ -207,16 +220,25 @@ def redraw_paths(pos, edge_index, moved, points, sizes, path_ptr):
             x0, y0 = np.float64(pos[s, 0]), np.float64(pos[s, 1])
             dx, dy = np.float64(pos[t, 0]) - x0, np.float64(pos[t, 1]) - y0
             steps = _steps(pos, s, t)
+            last = np.float64(steps - 1)
             for j in range(steps):
-                if j == steps - 1:
-                    px, py = np.rint(np.float64(pos[t, 0])), np.rint(np.float64(pos[t, 1]))
-                else:
-                    fraction = np.float64(j) / np.float64(steps - 1)
-                    px, py = np.rint(x0 + dx * fraction), np.rint(y0 + dy * fraction)
-                qx, qy = np.int64(px), np.int64(py)
-                if j == 0 or qx != out[written - 1, 0] or qy != out[written - 1, 1]:
-                    out[written, 0], out[written, 1] = qx, qy
-                    written += 1
+                fraction = np.float64(j) / last
+                sample_x[j] = np.rint(x0 + dx * fraction)
+                sample_y[j] = np.rint(y0 + dy * fraction)
+            sample_x[steps - 1] = np.rint(np.float64(pos[t, 0]))
+            sample_y[steps - 1] = np.rint(np.float64(pos[t, 1]))
+            # Keep a sample unless it repeats the one before: written always, kept by moving
+            # on (no branch to mispredict on a slope's irregular repeats).
+            # (A dropped sample equals the one before it, so comparing raw neighbours is
+            # comparing with the last one kept.)
+            px, py = np.int64(sample_x[0]), np.int64(sample_y[0])
+            out[written, 0], out[written, 1] = px, py
+            written += 1
+            for j in range(1, steps):
+                qx, qy = np.int64(sample_x[j]), np.int64(sample_y[j])
+                out[written, 0], out[written, 1] = qx, qy
+                written += (qx != px) | (qy != py)
+                px, py = qx, qy
         else:
             out[written : written + sizes[k]] = points[first[k] : first[k] + sizes[k]]
             written += sizes[k]

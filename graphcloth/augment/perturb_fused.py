@@ -184,4 +184,6 @@ def _redraw(
         # The slices edges.set_paths gives (the paths per graph are as they were).
         data._slice_dict[PATH_POINTS] = torch.from_numpy(point_ptr)
         for key in (PATH_POINTS, PATH_SIZES):
-            data._inc_dict[key] = torch.zeros(len(path_ptr) - 1, dtype=torch.long)
+            # Paths concatenate without an increment: a collated batch already has these.
+            if data._inc_dict.get(key) is None:
+                data._inc_dict[key] = torch.zeros(len(path_ptr) - 1, dtype=torch.long)
