@@ -221,14 +221,14 @@ class HorizontalFlip(_Flip):
     it was built). Nothing else changes: the set of attributes is the input's.
 
     Cost: on CPU tensors, one call of the fused kernel
-    :func:`graphcloth.augment.fused.flip_kernel` (pos, x and path points in one pass). On
+    :func:`graphcloth.augment.fused.flip_kernel` (coins, pos, x and path points in one pass). On
     other devices (the torch path, which the CPU kernel is tested equal to): a few element-wise
     operations on the positions read as complex numbers, one gather of the per-graph image
     sizes for ``x``, and, where graphs of a batch flip differently or have images of different
     sizes, one gather of a per-graph table. Edge paths add two integer operations on their
     points (a skeleton graph has some 40 path pixels per node, so its paths cost more than its
     nodes) and, where graphs flip differently, one repeat of a per-graph table to the points.
-    The coins are drawn on the host on every device.
+    The coins are drawn on the host on every device (on CPU tensors, inside the kernel).
     """
 
     axis = 0

@@ -4,11 +4,12 @@ Why two paths. On a batch of 64 graphs a flip or a perturbation does little arit
 with torch operations its cost is the interpreter's (some 120-170 Python-level calls per flip,
 300-500 per perturbation, against 57 for PyG's ``RandomFlip``). On CPU tensors the transforms
 therefore hand numpy views of their tensors (``Tensor.numpy()``, no copy) and small per-graph
-tables to one numba kernel of this module, which writes every output in one pass. The torch
-code stays the path for every other device (CUDA) and is the reference: the tests check that
-both paths give bit-for-bit equal results on random batches (each kernel does the reference's
-operations in the reference's order and dtype, with no fused multiply-add: numba does not
-contract ``a * b + c`` unless asked to).
+tables to one numba kernel of this module, which writes every output in one pass (a flip draws
+its coins there too; a perturbation's graph work is in :mod:`graphcloth.augment.fused_paths`).
+The torch code stays the path for every other device (CUDA) and is the reference: the tests
+check that both paths give bit-for-bit equal results on random batches (each kernel does the
+reference's operations in the reference's order and dtype, with no fused multiply-add: numba
+does not contract ``a * b + c`` unless asked to).
 
 The CPU kernels are used for CPU tensors that do not require gradients, unless the
 environment variable ``GRAPHCLOTH_FUSED`` is ``0`` when this module is imported (then

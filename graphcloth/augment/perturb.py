@@ -1,11 +1,10 @@
 """Node perturbation: skeleton leaves move within the distance to their parent, contour nodes
 within the distance to the next node along the contour.
 
-On CPU tensors the draws, bounds, ``x`` and edge lengths come from the fused kernels of
-:mod:`graphcloth.augment.fused` (square roots by torch); other devices take the torch
-operations of :meth:`PerturbNodes._apply`, the reference the kernels are tested equal to, bit
-for bit. Finding the targets (leaf parents) and redrawing edge paths are torch operations on
-every device.
+On CPU tensors the whole call runs in fused kernels (:mod:`graphcloth.augment.perturb_fused`:
+targets and leaf parents, draws, bounds, ``x``, edge lengths and redrawn paths, square roots by
+torch); other devices take the torch operations of :meth:`PerturbNodes._apply`, the reference
+the kernels are tested equal to, bit for bit.
 """
 
 from __future__ import annotations
