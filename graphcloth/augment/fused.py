@@ -105,7 +105,12 @@ def flip_kernel(pos, ptr, acting, key, p, graph_ids, sizes, want_x, points, poin
     hashed_key = _mix64(np.uint64(max(key, 0)))
     out = pos.copy()
     x = np.empty((pos.shape[0] if want_x else 0, 2), np.float32)
-    mirrored = points.copy()
+    # Each graph's points are copied or mirrored, in one pass over them (a skeleton graph
+    # has some 40 path points per node: they are most of a flip's memory traffic).
+    mirrored = np.empty_like(points)
+    other = 1 - axis
+    done = point_ptr[num_graphs] if points.shape[0] > 0 else 0
+    mirrored[done:] = points[done:]
     flipped = 0
     for graph in range(num_graphs):
         flip = acting.shape[0] == 0 or acting[graph]
@@ -120,6 +125,10 @@ def flip_kernel(pos, ptr, acting, key, p, graph_ids, sizes, want_x, points, poin
             if points.shape[0] > 0:
                 for k in range(point_ptr[graph], point_ptr[graph + 1]):
                     mirrored[k, axis] = top - points[k, axis]
+                    mirrored[k, other] = points[k, other]
+        elif points.shape[0] > 0:
+            for k in range(point_ptr[graph], point_ptr[graph + 1]):
+                mirrored[k, 0], mirrored[k, 1] = points[k, 0], points[k, 1]
         if want_x:
             width, height = np.float32(sizes[graph, 0]), np.float32(sizes[graph, 1])
             for i in range(ptr[graph], ptr[graph + 1]):
