@@ -177,7 +177,8 @@ def perturb_kernel(pos, bounds, moved, ptr, graph_ids, key, symmetric, sizes, x,
     -------
     tuple
         New ``pos`` (N, 2), ``x`` float32 (N, 2) (or (0, 2)), every edge's squared length
-        float32 (E, 1), whether it has a moved end (E,) bool, and whether every edge has one.
+        float32 (E, 1), whether it has a moved end (E,) bool, and 1 where every edge has one,
+        0 where not, or ``-1 - e`` for an edge ``e`` with an end outside the nodes.
 
     Each number is made as :class:`~graphcloth.augment.perturb.PerturbNodes`'s torch path
     makes it: the new coordinate is ``draw * bound + v`` with two roundings, a squared length
@@ -214,11 +215,16 @@ def perturb_kernel(pos, bounds, moved, ptr, graph_ids, key, symmetric, sizes, x,
     squares = np.empty((num_edges, 1), np.float32)
     touched = np.empty(num_edges, np.bool_)
     every = True
+    num_nodes = pos.shape[0]
     for e in range(num_edges):
         s, t = edge_index[0, e], edge_index[1, e]
+        if s < 0 or t < 0 or s >= num_nodes or t >= num_nodes:
+            # An end outside the nodes (perturb_targets checks them only where it searches
+            # leaves): the caller raises on the returned edge.
+            return out, new_x, squares, touched, -1 - e
         touched[e] = moved[s] or moved[t]
         every &= touched[e]
         dx = np.float32(out[s, 0] - out[t, 0])
         dy = np.float32(out[s, 1] - out[t, 1])
         squares[e, 0] = dx * dx + dy * dy
-    return out, new_x, squares, touched, every
+    return out, new_x, squares, touched, 1 if every else 0

@@ -55,6 +55,7 @@ def perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index):
         :data:`LEAF_NEIGHBOURS`, or 0), then the graph (the edge, the first bad leaf) and the
         edge's end out of range (the leaf's number of distinct neighbours). Checks run in that
         order; the torch path's come in the same order (its indexing raises for a bad end).
+        Edge ends are checked here only where a leaf is searched (else by ``perturb_kernel``).
     """
     num_nodes = pos.shape[0]
     targets = np.arange(num_nodes)
@@ -88,8 +89,10 @@ def perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index):
             error[0], error[1] = NO_LEAVES, graph
             return targets, moved, squares, error
         any_leaf = True
-    # The kernels index arrays by edge ends unchecked: refuse ends outside the nodes first.
-    for e in range(edge_index.shape[1]):
+    # The kernels index arrays by edge ends unchecked: refuse ends outside the nodes before
+    # the leaf search reads them (without leaves, perturb_kernel checks them in its own pass
+    # over the edges, which saves a pass over them here).
+    for e in range(edge_index.shape[1] if any_leaf else 0):
         s, t = edge_index[0, e], edge_index[1, e]
         if s < 0 or t < 0 or s >= num_nodes or t >= num_nodes:
             error[0], error[1], error[2] = (

@@ -115,12 +115,16 @@ def perturb_fused(
         _NO_ROWS if x is None else x.numpy(),
         edge_index,
     )
+    if every < 0:
+        bad = -1 - every
+        ends = edge_index[:, bad].tolist()
+        raise ArgumentValueError(f"edge {bad} has an end outside the graph's nodes: {ends}")
     values = {"pos": torch.from_numpy(new_pos)}
     if x is not None:
         values["x"] = torch.from_numpy(new_x)
     set_node_values(data, values)
     lengths = torch.from_numpy(lengths).sqrt_()
-    if old is not None and not every:
+    if old is not None and every == 0:
         if old.dtype == torch.float32 and old.shape == lengths.shape:
             keep_lengths(lengths.numpy(), old.numpy(), touched)
         else:
