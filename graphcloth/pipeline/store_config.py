@@ -56,14 +56,14 @@ class StoreConfig(JsonConfig):
     max_attempts : int or None
         Attempt budget: grasps tried (planned or not) before the episode gives up; default
         twice the number of items.
-    grasp_depth : float
-        The fingers hold the cloth within this depth of the top surface between them, m
-        (:func:`robots.pile_grasp.close_gripper`).
-    pinch_depth : float
-        The grasp frame goes this far below the seen surface, m (>= 0): 0.02, about the
-        pads' half length (18.5 mm), so that the pads reach past the seen top layer even where
-        the fingers press it down or the arm lags its plan; the held layers stay those within
-        ``grasp_depth`` of the top. Never below the lowest grasp height above the table.
+    layer_spacing : float
+        Smallest vertical distance between two stacked layers' tops, m (> 0; 0.006: the
+        simulated cloth's 3 mm radius on either side of two meshes in contact), the same
+        gripper model as bin picking (:mod:`graphcloth.pipeline.store_pinch`): the
+        fingertips go to the middle of the heights that pinch the item alone (half the
+        spacing into a flat item), never lower than the lowest grasp height above the table
+        allows, and the gripper holds every layer reaching above them
+        (:func:`robots.pile_grasp.close_gripper` with ``depth=None``).
     grasp_yaws : tuple of (float or None)
         Gripper yaws tried in turn, per arm, until a pick-and-place is planned, rad (None: the
         yaw IK finds from the arm's pose): a straight lift can run into a joint limit from
@@ -98,8 +98,7 @@ class StoreConfig(JsonConfig):
     graph: str = "skeleton"
     min_area_px: int = 80
     max_attempts: int | None = None
-    grasp_depth: float = 0.012
-    pinch_depth: float = 0.02
+    layer_spacing: float = 0.006
     grasp_yaws: tuple[float | None, ...] = (None, 0.0, 1.5707963267948966)
     failed_radius: float = 0.04
     lift_height: float = 0.25
@@ -123,14 +122,13 @@ class StoreConfig(JsonConfig):
         check_choice(self.graph, "graph", ("skeleton", "contour", "none"))
         for name in (
             "edge_length",
-            "grasp_depth",
+            "layer_spacing",
             "lift_height",
             "release_height",
             "settle_s",
             "failed_radius",
         ):
             check_number(getattr(self, name), name, minimum=0.0, low_open=True)
-        check_number(self.pinch_depth, "pinch_depth", minimum=0.0)
         check_number(self.stored_share, "stored_share", minimum=0.0, maximum=1.0, low_open=True)
         if not isinstance(self.grasp_yaws, tuple | list) or not self.grasp_yaws:
             raise ArgumentValueError(

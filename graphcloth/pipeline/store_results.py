@@ -70,6 +70,12 @@ class GraspOutcome:
         Why the arm found no way home after the release (it then stays where it is).
     grasp_height_m : float or None
         Height of the grasp frame above the table top as the fingers closed, m.
+    fingertips_m : float or None
+        Planned height of the fingertips above the table top, m
+        (:meth:`~graphcloth.pipeline.store_pinch.StorePinch.fingertips`).
+    pinched : bool or None
+        The depth image left a fingertip height that holds the seen item alone (False: the
+        window was empty and the fingertips went half a layer spacing into the point).
     reason : str or None
         Why nothing was stored (planning, empty grasp, dropped on the way).
     wall_time_s : float
@@ -91,6 +97,8 @@ class GraspOutcome:
     arm: str | None = None
     home_failure: str | None = None
     grasp_height_m: float | None = None
+    fingertips_m: float | None = None
+    pinched: bool | None = None
     reason: str | None = None
     wall_time_s: float = 0.0
     robot_time_s: float = 0.0
@@ -111,6 +119,8 @@ class GraspOutcome:
             "arm": self.arm,
             "home_failure": self.home_failure,
             "grasp_height_m": self.grasp_height_m,
+            "fingertips_m": self.fingertips_m,
+            "pinched": self.pinched,
             "reason": self.reason,
             "wall_time_s": self.wall_time_s,
             "robot_time_s": self.robot_time_s,

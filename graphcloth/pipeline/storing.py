@@ -2,11 +2,12 @@
 
 ``overhead RGB-D -> segment -> pick plan (one grasp point per area, top of the pile first)
 -> grasp with the arm on the grasp point's side (a parallel gripper closing on the pile,
-robots.pile_grasp) -> lift -> OMPL transit to above that arm's basket -> lower -> release ->
-home -> perceive again``, until every item is in a basket, no cloth area is left on the table
-within the arms' reach, or the attempt budget (:attr:`StoreConfig.attempts`, twice the items
-by default) is spent. Success as in the study: every item ends inside a basket
-(:meth:`robots.pile.Pile.share_inside`, at least ``stored_share`` of its vertices). The
+robots.pile_grasp, its fingertips where bin picking's pinch model puts them:
+graphcloth.pipeline.store_pinch) -> lift -> OMPL transit to above that arm's basket -> lower
+-> release -> home -> perceive again``, until every item is in a basket, no cloth area is left
+on the table within the arms' reach, or the attempt budget (:attr:`StoreConfig.attempts`,
+twice the items by default) is spent. Success as in the study: every item ends inside a
+basket (:meth:`robots.pile.Pile.share_inside`, at least ``stored_share`` of its vertices). The
 workcell (:func:`graphcloth.pipeline.workcell.storage_workcell`) lays the pile between the
 arms where both reach, with a basket beside it on each side.
 
@@ -27,6 +28,7 @@ import numpy as np
 from graphcloth.pipeline.provenance import provenance
 from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
 from graphcloth.pipeline.runner import run_episode
+from graphcloth.pipeline.store_pinch import StorePinch
 from graphcloth.pipeline.store_results import GraspOutcome, StoreRecorder, StoreResult, StoreView
 from graphcloth.pipeline.store_scene import StoreScene
 from planners.motion import Carry, MotionPlanningError, execute_trajectory, pick_and_place
@@ -134,10 +136,15 @@ class _StoreTask:
         with timed() as attempt_time:
             with timed() as perceiving:
                 view = scene.view()
-                areas = self._areas(view)
+                labels = self._labels(view)
+                areas = self._areas(view, labels)
             timings.perception_s = perceiving.seconds
             with timed() as planning:
-                plan, reason = self._plan(areas, view)
+                pinch = StorePinch.of_view(
+                    view, labels, layer_spacing=config.layer_spacing,
+                    lowest_grasp_z=scene.table_top_z + LOWEST_GRASP_HEIGHT,
+                )  # fmt: skip
+                plan, reason = self._plan(areas, view, pinch)
             timings.task_planning_s = planning.seconds
             if self.on_view is not None:
                 self.on_view(StoreView(k, view.rgb, view.depth, view.labels, areas, plan))
@@ -151,7 +158,9 @@ class _StoreTask:
             seen = int(view.labels[y, x])
             outcome.intended_item = seen - 1 if seen > 0 else None
             record = StepResult(k, pick.pick.node, -1, pick.pick.xy, pick.pick.xy, timings=timings)
-            self._execute(k, pick, outcome, record)
+            tip, outcome.pinched = pinch.fingertips(pick.pick.xy, areas == pick.area)
+            outcome.fingertips_m = tip - scene.table_top_z
+            self._execute(k, pick, tip, outcome, record)
         outcome.wall_time_s = attempt_time.seconds
         if not outcome.success:
             self.failed.append(pick.pick.xy)
@@ -165,11 +174,14 @@ class _StoreTask:
             return "every item is in the basket"
         return None
 
-    def _areas(self, view) -> np.ndarray:
+    def _labels(self, view) -> np.ndarray:
         if self.segmenter is None:
-            labels = view.labels.astype(np.int32)
-        else:
-            labels = np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
+            return view.labels.astype(np.int32)
+        return np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
+
+    def _areas(self, view, labels: np.ndarray) -> np.ndarray:
+        """The areas grasped from: ``labels`` on the table within reach, away from the
+        failed grasps."""
         keep = self.scene.on_table(view.depth, view.camera)
         # a grasp point that failed is not tried again: every strategy then picks elsewhere
         # in its area (the table's scale: camera focal length / distance to the table)
@@ -179,10 +191,13 @@ class _StoreTask:
             keep &= (cols - x) ** 2 + (rows - y) ** 2 > radius**2
         return np.where(keep, labels, 0)
 
-    def _plan(self, areas: np.ndarray, view) -> tuple[PickPlan | None, str | None]:
+    def _plan(
+        self, areas: np.ndarray, view, pinch: StorePinch
+    ) -> tuple[PickPlan | None, str | None]:
         """A pick plan over the areas; an area the strategy or its graph cannot handle is
         left out (its error kept); where no area is left, the plan is made without graphs,
-        then with the fallback strategy."""
+        then with the fallback strategy. The filter chain drops the points no descent pinches
+        the item alone at (its ``pinch`` filter, as in bin picking)."""
         from graphcloth.grasp import plan_picks
 
         config, scene = self.scene.config, self.scene
@@ -196,12 +211,13 @@ class _StoreTask:
         for strategy in strategies:
             for graph in dict.fromkeys((config.graph, "none")):
                 remaining = areas.copy()
+                options = {"pinch": pinch.takes_more} if strategy == "filter_chain" else {}
                 while True:
                     try:
                         return plan_picks(
                             remaining, view.depth, camera=view.camera, place=place,
                             strategy=strategy, graph=graph, min_pixels=config.min_area_px,
-                            failed=self.failed,
+                            failed=self.failed, **options,
                         ).plan, None  # fmt: skip
                     except ValueError as error:
                         left_out.append(f"{strategy}: {error}")
@@ -211,13 +227,15 @@ class _StoreTask:
                         remaining[remaining == int(named.group(1))] = 0
         return None, "; ".join(dict.fromkeys(left_out))
 
-    def _execute(self, k: int, pick, outcome: GraspOutcome, record: StepResult) -> None:
-        from robots.pile_grasp import close_gripper, open_gripper
+    def _execute(self, k: int, pick, tip: float, outcome: GraspOutcome, record: StepResult) -> None:
+        """Pick at the plan's first point with the fingertips at world height ``tip`` (m),
+        carry, release, go home."""
+        from robots.pile_grasp import BAXTER_GRIPPER, close_gripper, open_gripper
 
         config, scene = self.scene.config, self.scene
         surface = np.asarray(pick.world, dtype=float)
-        lowest = scene.table_top_z + LOWEST_GRASP_HEIGHT
-        target = np.array([surface[0], surface[1], max(surface[2] - config.pinch_depth, lowest)])
+        # the fingertips' lowest reach came from LOWEST_GRASP_HEIGHT, so the frame is above it
+        target = np.array([surface[0], surface[1], tip + BAXTER_GRIPPER.pad_length / 2.0])
         # the arm on the item's side picks it and drops it in its own basket; where that arm
         # finds no motion, the other arm (and its basket) is tried
         first = "left" if target[1] >= 0.0 else "right"
@@ -252,7 +270,7 @@ class _StoreTask:
         def on_gripper(event, simulation) -> None:
             if event.action == "close":
                 site = scene.grasp_site(event.arm)
-                grasp = close_gripper(scene.pile, event.arm, site, depth=config.grasp_depth)
+                grasp = close_gripper(scene.pile, event.arm, site, depth=None)
                 held.append(grasp.items)
                 outcome.grasp_height_m = float(site[2, 3] - scene.table_top_z)
             else:
