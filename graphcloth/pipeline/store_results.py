@@ -76,6 +76,10 @@ class GraspOutcome:
     pinched : bool or None
         The depth image left a fingertip height that holds the seen item alone (False: the
         window was empty and the fingertips went half a layer spacing into the point).
+    cloth_top_m : float or None
+        Height above the table top of the highest point of the cloth's mesh between the
+        pads as they closed, m (None: no cloth there); more than the cloth's radius below
+        the fingertips, nothing is held (the cloth sank or slid after the view).
     reason : str or None
         Why nothing was stored (planning, empty grasp, dropped on the way).
     wall_time_s : float
@@ -99,6 +103,7 @@ class GraspOutcome:
     grasp_height_m: float | None = None
     fingertips_m: float | None = None
     pinched: bool | None = None
+    cloth_top_m: float | None = None
     reason: str | None = None
     wall_time_s: float = 0.0
     robot_time_s: float = 0.0
@@ -121,6 +126,7 @@ class GraspOutcome:
             "grasp_height_m": self.grasp_height_m,
             "fingertips_m": self.fingertips_m,
             "pinched": self.pinched,
+            "cloth_top_m": self.cloth_top_m,
             "reason": self.reason,
             "wall_time_s": self.wall_time_s,
             "robot_time_s": self.robot_time_s,

@@ -273,6 +273,8 @@ class _StoreTask:
                 grasp = close_gripper(scene.pile, event.arm, site, depth=None)
                 held.append(grasp.items)
                 outcome.grasp_height_m = float(site[2, 3] - scene.table_top_z)
+                if grasp.top_z is not None:
+                    outcome.cloth_top_m = float(grasp.top_z - scene.table_top_z)
             else:
                 open_gripper(scene.pile, event.arm)
 
