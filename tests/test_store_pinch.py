@@ -105,3 +105,29 @@ def test_store_config_states_the_layer_spacing():
     assert StoreConfig().layer_spacing == SPACING
     with pytest.raises(ValueError, match="layer_spacing"):
         StoreConfig(layer_spacing=0.0)
+
+
+def test_a_storage_grasp_closes_with_the_fingertips_the_pinch_chose():
+    # one 1-item episode of one grasp (about 20 s of CPU), the filter chain keeping only the
+    # points where a descent pinches the item alone
+    from graphcloth.pipeline.store_scene import StoreScene
+    from graphcloth.pipeline.storing import LOWEST_GRASP_HEIGHT, run_store_episode
+    from robots.pile_grasp import BAXTER_GRIPPER
+
+    config = StoreConfig(
+        items=1, edge_length=0.08, image_size=(160, 120), video_size=(32, 32),
+        segmentation="oracle", strategy="filter_chain", fallback_strategy=None,
+        max_attempts=1, seed=3,
+    )  # fmt: skip
+    with StoreScene(config) as scene:
+        (grasp,) = run_store_episode(scene, rng=4).to_json()["grasps"]
+    half = BAXTER_GRIPPER.pad_length / 2.0
+    assert grasp["strategy"] == "filter_chain" and grasp["pinched"]
+    assert grasp["fingertips_m"] >= LOWEST_GRASP_HEIGHT - half - 1e-9
+    # the arm took the fingertips where the descent put them (its tracking within 5 mm)
+    assert grasp["grasp_height_m"] - half == pytest.approx(grasp["fingertips_m"], abs=0.005)
+    # the gripper holds what reaches above its fingertips (the cloth's 3 mm radius)
+    assert (grasp["cloth_top_m"] is None) == grasp["empty"]
+    if not grasp["empty"]:
+        assert grasp["cloth_top_m"] >= grasp["grasp_height_m"] - half - 0.003 - 1e-6
+        assert grasp["held_items"] == [0]
