@@ -12,6 +12,12 @@ import numpy as np
 from graphcloth.pipeline.scoring import covered_area
 from graphcloth.pipeline.store_config import StoreConfig
 
+#: How far outside a basket's walls a seen point still counts as the basket, m: the pixels
+#: that see a wall's outer face back-project onto the face's plane (Felzenszwalb took that
+#: strip for cloth, and a grasp there is empty), well under the 3 mm cloth radius by which
+#: cloth lying on the face is seen off it.
+WALL_FACE_TOLERANCE = 0.001
+
 
 class StoreScene:
     """Baxter, the table, the basket and a settled pile of ``config.items`` (call ``close``).
@@ -143,10 +149,15 @@ class StoreScene:
             near_basket = np.zeros(depth.shape, dtype=bool)
             # only what lies within a basket's walls is left out: cloth hanging over a wall
             # onto the table is picked again (a 3 cm margin left such items on the table,
-            # unseen, in 2 of 10 held-out episodes)
+            # unseen, in 2 of 10 held-out episodes); the walls' outer faces, which the camera
+            # sees from above at a slant, lie on the box's boundary and the back-projection
+            # puts them 1e-7 m outside it: WALL_FACE_TOLERANCE leaves them out (cloth on a
+            # face is seen its radius or more away from it)
             for low, high in self.baskets.values():
                 near_basket |= np.all(
-                    (points[..., :2] >= low[:2]) & (points[..., :2] <= high[:2]), axis=-1
+                    (points[..., :2] >= low[:2] - WALL_FACE_TOLERANCE)
+                    & (points[..., :2] <= high[:2] + WALL_FACE_TOLERANCE),
+                    axis=-1,
                 )
             reach = self.config.reach_x
             if reach is not None:
