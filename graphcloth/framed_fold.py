@@ -23,7 +23,7 @@ import numpy as np
 
 from graphcloth.garments.towel import TOWEL
 from graphcloth.graphs import skeleton_graph
-from planners.task import Plan, fold_plan
+from planners.task import Plan, fold_plan, leaf_parent
 from planners.task.fold_bottoms import legs_fold_plan, with_leg_corners
 from planners.task.fold_towel import TOWEL_STEPS
 from planners.task.plan import Step, Target
@@ -45,6 +45,11 @@ _LEGS_BELOW = 0.5
 # A leg's opening lies in this lowest share of the garment's height (the legs plan's own
 # window is the lowest quarter of the skeleton's, which spans less than the mask).
 _LEG_OPENING = 0.15
+# Two missing leaves on opposite sides whose branches are at least this long (share of the
+# square root of the area) and this near each other's length end limbs swung, not folded.
+_LIMB = 0.15
+_LIMB_RATIO = 0.6
+_SWING_REACH = 0.8
 # Douglas-Peucker tolerance, share of the perimeter, of a towel's hull polygon.
 _HULL_TOLERANCE = 0.02
 
@@ -171,7 +176,9 @@ def with_mirrored_leaves(
     leaves = [n for n, kind in skeleton.nodes(data="kind") if kind == "leaf"]
     heights = boundary @ rotation[1]
     top = float(heights.min()) + below * float(np.ptp(heights))
-    added: list[int] = []
+    # Each leaf whose mirror image lies off the garment, with the garment pixel nearest that
+    # image (where a part folded under ends) and its side of the centre line.
+    off: dict[int, tuple[np.ndarray, np.ndarray, float]] = {}
     for leaf in leaves:
         if float(np.asarray(skeleton.nodes[leaf]["pos"], np.float64) @ rotation[1]) < top:
             continue
@@ -184,9 +191,13 @@ def with_mirrored_leaves(
         # The garment pixel nearest a point off the garment is a boundary pixel.
         distance = np.linalg.norm(boundary - ((x, y) if inside else image), axis=1)
         nearest = int(np.argmin(distance))
-        if distance[nearest] <= missing * size:
+        if distance[nearest] > missing * size:
+            off[leaf] = (image, boundary[nearest], float(np.sign(local[0])))
+    swung = _swung_limbs(skeleton, off, size)
+    added: list[int] = []
+    for leaf, (_, edge, _) in off.items():
+        if leaf in swung:
             continue
-        edge = boundary[nearest]
         positions = np.array([graph.nodes[n]["pos"] for n in graph.nodes], np.float64)
         leaf_nodes = [n for n, kind in graph.nodes(data="kind") if kind == "leaf"]
         leaf_xy = positions[leaf_nodes]
@@ -194,6 +205,46 @@ def with_mirrored_leaves(
             continue
         added.append(_add_leaf(graph, edge))
     return graph, added
+
+
+def _branch_length(skeleton: nx.Graph, leaf: int) -> float:
+    """Length (pixels) along the skeleton from ``leaf`` to the junction its branch grows from."""
+    parent = leaf_parent(skeleton, leaf)
+    return float(nx.shortest_path_length(skeleton, leaf, parent, weight="length"))
+
+
+def _swung_limbs(
+    skeleton: nx.Graph, off: dict[int, tuple[np.ndarray, np.ndarray, float]], size: float
+) -> set[int]:
+    """The leaves of ``off`` (leaf -> (mirror image, edge pixel, side of the centre line),
+    pixels) that end a limb swung out of its mirror's place rather than one folded under.
+
+    A limb swung about its root (a sleeve turned along the body or up, a leg turned in)
+    moves its end off its mirror's place, and the other limb's end then mirrors off the
+    garment too: both ends' mirror images miss, on opposite sides, both branches are
+    limb-long, and each end lies near the other's mirror image (turned about the root by at
+    most a third of a turn: about half a limb away). A part folded under leaves a stub whose
+    mirror image lies on the other limb, so only the whole limb's end misses. Pairs of
+    missing leaves on opposite sides whose branches are both at least ``_LIMB`` sqrt(area)
+    long and within ``_LIMB_RATIO`` of each other's length, each within ``_SWING_REACH``
+    branch lengths of the other's mirror image, are such limbs: no leaf is added for them.
+    """
+    lengths = {leaf: _branch_length(skeleton, leaf) for leaf in off}
+    position = {leaf: np.asarray(skeleton.nodes[leaf]["pos"], np.float64) for leaf in off}
+    swung: set[int] = set()
+    for a, (image_a, _, side_a) in off.items():
+        for b, (image_b, _, side_b) in off.items():
+            la, lb = lengths[a], lengths[b]
+            reach = _SWING_REACH * max(la, lb)
+            if (
+                side_a * side_b < 0
+                and min(la, lb) >= _LIMB * size
+                and min(la, lb) >= _LIMB_RATIO * max(la, lb)
+                and np.linalg.norm(image_a - position[b]) <= reach
+                and np.linalg.norm(image_b - position[a]) <= reach
+            ):
+                swung.update((a, b))
+    return swung
 
 
 def _with_leg_ends(skeleton: nx.Graph, mask: np.ndarray, up: tuple[float, float]) -> nx.Graph:
