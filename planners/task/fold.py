@@ -25,6 +25,8 @@ branches do not change the plan.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import networkx as nx
 import numpy as np
 
@@ -42,6 +44,12 @@ _LEGGED = ("trousers", "shorts")
 # a dress's hem flares wider than its short sleeves, and so can a top's hem (drape, flare)
 # when its sleeves barely leave the body.
 _SLEEVE_ZONE = {"short-sleeve-dress": 0.5, "short-sleeve-top": 0.6}
+# A long sleeve's most lateral leaf in this top share of the garment's height may be a
+# shoulder corner; a leaf as far out within this share of the height, lower, is then the
+# sleeve's end (tuned on sleeve_swing and sleeve_under seeds 0-199, see
+# :func:`_long_sleeve_candidates`).
+_SHOULDER_ZONE = 0.3
+_SWUNG_OUT = 0.05
 
 # (pick role, place role) per category; "parent" places a leaf on its parent node.
 FOLD_STEPS: dict[str, tuple[tuple[str, str], ...]] = {
@@ -102,6 +110,28 @@ def _garment_frame(positions: np.ndarray, up: tuple[float, float]) -> np.ndarray
     return positions @ rotation.T
 
 
+def _long_sleeve_candidates(
+    candidates: list[int],
+    out: Callable[[int], float],
+    y: Callable[[int], float],
+    top: float,
+    height: float,
+) -> list[int]:
+    """The leaves that may be a long sleeve's end on one side; the lowest of them is taken.
+
+    That is the most lateral leaf (``out``: how far out on the side), unless it lies in the
+    top ``_SHOULDER_ZONE`` of the garment's ``height`` (below ``top``, the frame's least
+    ``y``): then it may be a shoulder's corner
+    left sticking out by a sleeve swung down along the body, whose end lies lower, about
+    as far out (within ``_SWUNG_OUT`` of the height), near the hem. A sleeve folded under
+    leaves its stub lower down on its side, where the hem corner is farther in.
+    """
+    lateral = max(candidates, key=out)
+    if y(lateral) > top + _SHOULDER_ZONE * height:
+        return [lateral]
+    return [n for n in candidates if out(n) >= out(lateral) - _SWUNG_OUT * height]
+
+
 def _roles(
     category: str, skeleton: nx.Graph, leaves: list[int], frame: dict[int, np.ndarray]
 ) -> dict[str, int]:
@@ -137,8 +167,15 @@ def _roles(
             if zone is None
             else min(map(y, leaves)) + zone * (max(map(y, leaves)) - min(map(y, leaves)))
         )
-        take("sleeve_left", [n for n in remaining if y(n) <= y_limit], x)
-        take("sleeve_right", [n for n in remaining if y(n) <= y_limit], lambda n: -x(n))
+        top, height = min(map(y, frame)), max(map(y, frame)) - min(map(y, frame))
+        for role, out in (("sleeve_left", lambda n: -x(n)), ("sleeve_right", x)):
+            candidates = [n for n in remaining if y(n) <= y_limit]
+            if zone is None and candidates:
+                # Long sleeves: the lowest of the leaves that may be the sleeve's end.
+                candidates = _long_sleeve_candidates(candidates, out, y, top, height)
+                take(role, candidates, lambda n: -y(n))
+            else:
+                take(role, candidates, lambda n, out=out: -out(n))
     if category == "socks":
         # The cuff's leaves are near the top; the toe sticks out sideways from the leg, far
         # below the cuff, where the heel is below it without sticking out.
