@@ -23,7 +23,8 @@ import numpy as np
 
 from graphcloth.garments.towel import TOWEL
 from graphcloth.graphs import skeleton_graph
-from planners.task import Plan, fold_plan, leaf_parent
+from graphcloth.swung_limbs import swung_limbs
+from planners.task import Plan, fold_plan
 from planners.task.fold_bottoms import legs_fold_plan, with_leg_corners
 from planners.task.fold_towel import TOWEL_STEPS
 from planners.task.plan import Step, Target
@@ -45,11 +46,11 @@ _LEGS_BELOW = 0.5
 # A leg's opening lies in this lowest share of the garment's height (the legs plan's own
 # window is the lowest quarter of the skeleton's, which spans less than the mask).
 _LEG_OPENING = 0.15
-# Two missing leaves on opposite sides whose branches are at least this long (share of the
-# square root of the area) and this near each other's length end limbs swung, not folded.
-_LIMB = 0.15
-_LIMB_RATIO = 0.6
-_SWING_REACH = 0.8
+# A long-sleeved plan's hem pick moves to the garment's corner within this reach of its leaf
+# when the corner lies farther than the second share from it (shares of the square root of
+# the area; tuned on long sleeve tops' states, seeds 0-199, see :func:`_hem_at_corner`).
+_HEM_REACH = 0.15
+_HEM_MOVED = 0.05
 # Douglas-Peucker tolerance, share of the perimeter, of a towel's hull polygon.
 _HULL_TOLERANCE = 0.02
 
@@ -193,7 +194,7 @@ def with_mirrored_leaves(
         nearest = int(np.argmin(distance))
         if distance[nearest] > missing * size:
             off[leaf] = (image, boundary[nearest], float(np.sign(local[0])))
-    swung = _swung_limbs(skeleton, off, size)
+    swung = swung_limbs(skeleton, off, size)
     added: list[int] = []
     for leaf, (_, edge, _) in off.items():
         if leaf in swung:
@@ -205,46 +206,6 @@ def with_mirrored_leaves(
             continue
         added.append(_add_leaf(graph, edge))
     return graph, added
-
-
-def _branch_length(skeleton: nx.Graph, leaf: int) -> float:
-    """Length (pixels) along the skeleton from ``leaf`` to the junction its branch grows from."""
-    parent = leaf_parent(skeleton, leaf)
-    return float(nx.shortest_path_length(skeleton, leaf, parent, weight="length"))
-
-
-def _swung_limbs(
-    skeleton: nx.Graph, off: dict[int, tuple[np.ndarray, np.ndarray, float]], size: float
-) -> set[int]:
-    """The leaves of ``off`` (leaf -> (mirror image, edge pixel, side of the centre line),
-    pixels) that end a limb swung out of its mirror's place rather than one folded under.
-
-    A limb swung about its root (a sleeve turned along the body or up, a leg turned in)
-    moves its end off its mirror's place, and the other limb's end then mirrors off the
-    garment too: both ends' mirror images miss, on opposite sides, both branches are
-    limb-long, and each end lies near the other's mirror image (turned about the root by at
-    most a third of a turn: about half a limb away). A part folded under leaves a stub whose
-    mirror image lies on the other limb, so only the whole limb's end misses. Pairs of
-    missing leaves on opposite sides whose branches are both at least ``_LIMB`` sqrt(area)
-    long and within ``_LIMB_RATIO`` of each other's length, each within ``_SWING_REACH``
-    branch lengths of the other's mirror image, are such limbs: no leaf is added for them.
-    """
-    lengths = {leaf: _branch_length(skeleton, leaf) for leaf in off}
-    position = {leaf: np.asarray(skeleton.nodes[leaf]["pos"], np.float64) for leaf in off}
-    swung: set[int] = set()
-    for a, (image_a, _, side_a) in off.items():
-        for b, (image_b, _, side_b) in off.items():
-            la, lb = lengths[a], lengths[b]
-            reach = _SWING_REACH * max(la, lb)
-            if (
-                side_a * side_b < 0
-                and min(la, lb) >= _LIMB * size
-                and min(la, lb) >= _LIMB_RATIO * max(la, lb)
-                and np.linalg.norm(image_a - position[b]) <= reach
-                and np.linalg.norm(image_b - position[a]) <= reach
-            ):
-                swung.update((a, b))
-    return swung
 
 
 def _with_leg_ends(skeleton: nx.Graph, mask: np.ndarray, up: tuple[float, float]) -> nx.Graph:
@@ -424,4 +385,37 @@ def plan_in_frame(
     if category in ("trousers", "shorts"):
         skeleton = with_leg_corners(_with_leg_ends(skeleton, mask, up), mask, up=up)
         return FoldInFrame(skeleton, legs_fold_plan(skeleton, category=category, up=up), doubts)
-    return FoldInFrame(skeleton, fold_plan(skeleton, category=category, up=up), doubts)
+    plan = fold_plan(skeleton, category=category, up=up)
+    if category in ("long-sleeve-top", "long-sleeve-outwear"):
+        # Its last step picks the hem corner; the leaf there can end off the corner.
+        skeleton, plan = _hem_at_corner(skeleton, plan, mask, up)
+    return FoldInFrame(skeleton, plan, doubts)
+
+
+def _hem_at_corner(
+    skeleton: nx.Graph, plan: Plan, mask: np.ndarray, up: tuple[float, float]
+) -> tuple[nx.Graph, Plan]:
+    """A long-sleeved plan whose last step (the hem corner onto the top) picks the corner.
+
+    A sleeve lying on the hem corner, or a leaf put at a fold's edge near it, can end the
+    skeleton a little off the corner. The corner is the garment pixel within
+    ``_HEM_REACH * sqrt(area)`` of the hem leaf farthest out and down on its side (in the
+    frame of ``up``); where that lies more than ``_HEM_MOVED * sqrt(area)`` from the leaf,
+    a leaf is added there and picked instead. Returns the skeleton (a copy when a leaf was
+    added) and the plan.
+    """
+    rotation = _rotation(up)
+    boundary, centre, size = _boundary(mask)
+    local = (boundary - centre) @ rotation.T
+    *first, last = plan.steps
+    xy = np.asarray(last.pick.xy, np.float64)
+    side = float(np.sign(((xy - centre) @ rotation.T)[0]))
+    near = np.linalg.norm(boundary - xy, axis=1) <= _HEM_REACH * size
+    reach = np.where(near, side * local[:, 0] + local[:, 1], -np.inf)
+    corner = boundary[int(np.argmax(reach))]
+    if not near.any() or np.linalg.norm(corner - xy) <= _HEM_MOVED * size:
+        return skeleton, plan
+    graph = skeleton.copy()
+    leaf = _add_leaf(graph, corner)
+    step = Step(Target(leaf, (float(corner[0]), float(corner[1]))), last.place)
+    return graph, Plan(plan.kind, plan.category, plan.image_size, (*first, step))
