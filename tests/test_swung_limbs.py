@@ -1,0 +1,51 @@
+"""Limbs swung out of their mirror's place, and long sleeves swung down along the body."""
+
+import networkx as nx
+import numpy as np
+
+from graphcloth.swung_limbs import swung_limbs
+from planners.task import fold_plan
+
+
+def _star(ends: dict[int, tuple[float, float]], centre=(100.0, 100.0)) -> nx.Graph:
+    """A skeleton graph: a junction (node 0) at ``centre`` and one straight branch to each
+    leaf of ``ends`` (node -> (x, y) pixels), plus a short stub so node 0 is a junction."""
+    graph = nx.Graph(image_size=(200, 200), kind="skeleton")
+    graph.add_node(0, pos=centre, kind="junction")
+    for node, xy in ends.items():
+        graph.add_node(node, pos=xy, kind="leaf")
+        length = float(np.hypot(xy[0] - centre[0], xy[1] - centre[1]))
+        graph.add_edge(0, node, path=[list(map(int, centre)), list(map(int, xy))], length=length)
+    return graph
+
+
+def test_two_limb_long_ends_off_their_mirrors_on_opposite_sides_are_swung():
+    # Left sleeve end at (40, 90); the right one swung down to (150, 140). Each lies near
+    # the other's mirror image across x = 100 (about 20 px), both branches ~60 px long.
+    graph = _star({1: (40.0, 90.0), 2: (150.0, 140.0), 3: (100.0, 160.0)})
+    off = {
+        1: (np.array([160.0, 90.0]), np.array([150.0, 100.0]), 1.0),
+        2: (np.array([50.0, 140.0]), np.array([60.0, 130.0]), -1.0),
+    }
+    assert swung_limbs(graph, off, size=100.0) == {1, 2}
+
+
+def test_a_stub_folded_under_is_no_swung_limb():
+    # The right sleeve folded under: a 12 px stub, whose branch is far shorter than the
+    # left sleeve's, so the left end's missing mirror is a part folded under.
+    graph = _star({1: (40.0, 90.0), 2: (112.0, 96.0), 3: (100.0, 160.0)})
+    off = {
+        1: (np.array([160.0, 90.0]), np.array([115.0, 95.0]), 1.0),
+        2: (np.array([88.0, 96.0]), np.array([90.0, 96.0]), -1.0),
+    }
+    assert swung_limbs(graph, off, size=100.0) == set()
+
+
+def test_a_long_sleeve_swung_down_is_picked_at_its_end_not_at_the_shoulder_corner():
+    # Up is -y. The left sleeve sticks out at (20, 60); on the right the shoulder corner
+    # (150, 22) is the most lateral leaf, high up, and the sleeve's end lies swung down
+    # along the body at (147, 170), about as far out, beside the hem corner (130, 180).
+    ends = {1: (20.0, 60.0), 2: (150.0, 22.0), 3: (147.0, 170.0), 4: (70.0, 180.0)}
+    ends[5] = (130.0, 185.0)
+    plan = fold_plan(_star(ends), category="long-sleeve-top")
+    assert [step.pick.node for step in plan.steps[:2]] == [1, 3]
