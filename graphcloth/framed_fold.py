@@ -23,6 +23,7 @@ import numpy as np
 
 from graphcloth.garments.towel import TOWEL
 from graphcloth.graphs import skeleton_graph
+from graphcloth.swung_limbs import swung_limbs
 from planners.task import Plan, fold_plan
 from planners.task.fold_bottoms import legs_fold_plan, with_leg_corners
 from planners.task.fold_towel import TOWEL_STEPS
@@ -45,6 +46,11 @@ _LEGS_BELOW = 0.5
 # A leg's opening lies in this lowest share of the garment's height (the legs plan's own
 # window is the lowest quarter of the skeleton's, which spans less than the mask).
 _LEG_OPENING = 0.15
+# A long-sleeved plan's hem pick moves to the garment's corner within this reach of its leaf
+# when the corner lies farther than the second share from it (shares of the square root of
+# the area; tuned on long sleeve tops' states, seeds 0-199, see :func:`_hem_at_corner`).
+_HEM_REACH = 0.15
+_HEM_MOVED = 0.05
 # Douglas-Peucker tolerance, share of the perimeter, of a towel's hull polygon.
 _HULL_TOLERANCE = 0.02
 
@@ -176,7 +182,9 @@ def with_mirrored_leaves(
     leaves = [n for n, kind in skeleton.nodes(data="kind") if kind == "leaf"]
     heights = boundary @ rotation[1]
     top = float(heights.min()) + below * float(np.ptp(heights))
-    added: list[int] = []
+    # Each leaf whose mirror image lies off the garment, with the garment pixel nearest that
+    # image (where a part folded under ends) and its side of the centre line.
+    off: dict[int, tuple[np.ndarray, np.ndarray, float]] = {}
     for leaf in leaves:
         if float(np.asarray(skeleton.nodes[leaf]["pos"], np.float64) @ rotation[1]) < top:
             continue
@@ -189,9 +197,13 @@ def with_mirrored_leaves(
         # The garment pixel nearest a point off the garment is a boundary pixel.
         distance = np.linalg.norm(boundary - ((x, y) if inside else image), axis=1)
         nearest = int(np.argmin(distance))
-        if distance[nearest] <= missing * size:
+        if distance[nearest] > missing * size:
+            off[leaf] = (image, boundary[nearest], float(np.sign(local[0])))
+    swung = swung_limbs(skeleton, off, size)
+    added: list[int] = []
+    for leaf, (_, edge, _) in off.items():
+        if leaf in swung:
             continue
-        edge = boundary[nearest]
         positions = np.array([graph.nodes[n]["pos"] for n in graph.nodes], np.float64)
         leaf_nodes = [n for n, kind in graph.nodes(data="kind") if kind == "leaf"]
         leaf_xy = positions[leaf_nodes]
@@ -379,4 +391,37 @@ def plan_in_frame(
     if category in ("trousers", "shorts"):
         skeleton = with_leg_corners(_with_leg_ends(skeleton, mask, up), mask, up=up)
         return FoldInFrame(skeleton, legs_fold_plan(skeleton, category=category, up=up), doubts)
-    return FoldInFrame(skeleton, fold_plan(skeleton, category=category, up=up), doubts)
+    plan = fold_plan(skeleton, category=category, up=up)
+    if category in ("long-sleeve-top", "long-sleeve-outwear"):
+        # Its last step picks the hem corner; the leaf there can end off the corner.
+        skeleton, plan = _hem_at_corner(skeleton, plan, mask, up)
+    return FoldInFrame(skeleton, plan, doubts)
+
+
+def _hem_at_corner(
+    skeleton: nx.Graph, plan: Plan, mask: np.ndarray, up: tuple[float, float]
+) -> tuple[nx.Graph, Plan]:
+    """A long-sleeved plan whose last step (the hem corner onto the top) picks the corner.
+
+    A sleeve lying on the hem corner, or a leaf put at a fold's edge near it, can end the
+    skeleton a little off the corner. The corner is the garment pixel within
+    ``_HEM_REACH * sqrt(area)`` of the hem leaf farthest out and down on its side (in the
+    frame of ``up``); where that lies more than ``_HEM_MOVED * sqrt(area)`` from the leaf,
+    a leaf is added there and picked instead. Returns the skeleton (a copy when a leaf was
+    added) and the plan.
+    """
+    rotation = _rotation(up)
+    boundary, centre, size = _boundary(mask)
+    local = (boundary - centre) @ rotation.T
+    *first, last = plan.steps
+    xy = np.asarray(last.pick.xy, np.float64)
+    side = float(np.sign(((xy - centre) @ rotation.T)[0]))
+    near = np.linalg.norm(boundary - xy, axis=1) <= _HEM_REACH * size
+    reach = np.where(near, side * local[:, 0] + local[:, 1], -np.inf)
+    corner = boundary[int(np.argmax(reach))]
+    if not near.any() or np.linalg.norm(corner - xy) <= _HEM_MOVED * size:
+        return skeleton, plan
+    graph = skeleton.copy()
+    leaf = _add_leaf(graph, corner)
+    step = Step(Target(leaf, (float(corner[0]), float(corner[1]))), last.place)
+    return graph, Plan(plan.kind, plan.category, plan.image_size, (*first, step))
