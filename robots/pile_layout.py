@@ -170,6 +170,7 @@ def sample_pile_layout(
     fold_radius: tuple[float, float] = (0.01, 0.025),
     max_tilt: float = np.radians(30.0),
     bounds: tuple[Sequence[float], Sequence[float]] | None = None,
+    avoid: Sequence[tuple[Sequence[float], Sequence[float]]] = (),
 ) -> list[ItemDrop]:
     """Draw a drop (position, yaw, folds, tilt) per item, so that the items overlap.
 
@@ -191,6 +192,9 @@ def sample_pile_layout(
     bounds : ((float, float), (float, float)), optional
         World (x, y) low and high corners that each flat outline, as placed, must lie in
         (the table top, less a margin); position and yaw are drawn again until it does.
+    avoid : sequence of ((float, float), (float, float))
+        World (x, y) low and high corners of boxes that no flat outline, as placed, may touch
+        (the footprints of baskets standing on the table); drawn again until none does.
 
     Returns
     -------
@@ -200,7 +204,7 @@ def sample_pile_layout(
     Raises
     ------
     ValueError
-        Bad ranges, or an item that fits ``bounds`` in none of 100 draws.
+        Bad ranges, or an item that fits ``bounds`` and clears ``avoid`` in none of 100 draws.
     """
     generator = as_generator(rng, name="sample_pile_layout")
     if spread < 0.0 or max_folds < 0 or not 0.0 <= max_tilt < np.pi / 2:
@@ -231,7 +235,7 @@ def sample_pile_layout(
                     radius=float(generator.uniform(low, high)),
                 )
             )
-        position, yaw = _place(outline, generator, center, spread, bounds)
+        position, yaw = _place(outline, generator, center, spread, bounds, avoid)
         drops.append(
             ItemDrop(
                 position=position,
@@ -250,21 +254,32 @@ def _place(
     center: Sequence[float],
     spread: float,
     bounds: tuple[Sequence[float], Sequence[float]] | None,
+    avoid: Sequence[tuple[Sequence[float], Sequence[float]]],
 ) -> tuple[tuple[float, float], float]:
-    """A position and yaw near ``center`` that keep the flat outline within ``bounds``."""
+    """A position and yaw near ``center`` that keep the flat outline within ``bounds`` and off
+    every box of ``avoid``."""
+    from shapely import Polygon, box
+
+    boxes = [box(*low, *high) for low, high in avoid]
     for _ in range(100):
         offset = rng.normal(0.0, spread, size=2) if spread > 0 else np.zeros(2)
         position = np.asarray(center, dtype=float) + offset
         yaw = rng.uniform(-np.pi, np.pi)
-        if bounds is None:
+        if bounds is None and not boxes:
             break
         rotation = np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])
         placed = outline @ rotation.T + position
-        if np.all(placed >= np.asarray(bounds[0])) and np.all(placed <= np.asarray(bounds[1])):
+        inside = bounds is None or (
+            np.all(placed >= np.asarray(bounds[0])) and np.all(placed <= np.asarray(bounds[1]))
+        )
+        # a polygon test, not a vertex test: a coarse outline's edge can cross a thin wall
+        # with no vertex inside it
+        if inside and not any(Polygon(placed).intersects(b) for b in boxes):
             break
     else:
         raise ArgumentValueError(
-            f"no placement near {tuple(center)} keeps the item within {bounds}"
+            f"no placement near {tuple(center)} keeps the item within {bounds} and off "
+            f"the boxes {[(tuple(low), tuple(high)) for low, high in avoid]}"
         )
     return (float(position[0]), float(position[1])), float(yaw)
 

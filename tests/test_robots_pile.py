@@ -103,6 +103,23 @@ def test_layout_is_seeded_and_keeps_items_within_bounds():
         sample_pile_layout(items, 5, center=(0.0, 0.0), bounds=((-0.1, -0.1), (0.1, 0.1)))
 
 
+def test_layout_keeps_flat_outlines_off_the_avoided_boxes():
+    from shapely import Polygon, box
+
+    items = _items()
+    # a thin wall through the pile's centre, and a box beside it: no outline may touch either,
+    # even where an edge crosses the wall between two outline points
+    avoid = [((-0.005, -0.5), (0.005, 0.5)), ((0.15, -0.05), (0.25, 0.05))]
+    for seed in range(5):
+        drops = sample_pile_layout(items, seed, center=(0.0, 0.0), spread=0.15, avoid=avoid)
+        for item, drop in zip(items, drops, strict=True):
+            c, s = np.cos(drop.yaw), np.sin(drop.yaw)
+            placed = Polygon(item.outline_m @ np.array([[c, -s], [s, c]]).T + drop.position)
+            assert not any(placed.intersects(box(*low, *high)) for low, high in avoid)
+    with pytest.raises(ValueError, match="off the boxes"):
+        sample_pile_layout(items, 5, center=(0.0, 0.0), avoid=[((-1.0, -1.0), (1.0, 1.0))])
+
+
 def test_start_state_stacks_items_without_contact():
     items = _items()
     drops = sample_pile_layout(items, 3, center=(0.0, 0.0), spread=0.0)
