@@ -11,7 +11,7 @@ thickness, plus discrete-hinge bending of rigidity ``E t^3 / (12 (1 - nu^2))``) 
 damping. Flex elasticity is integrated implicitly only by MuJoCo's ``discrete`` integrator, so
 :func:`add_garment` switches the whole model to it (Baxter's position actuators track as well
 under it), to elliptic friction cones (fewer constraint rows for the many cloth contacts) and
-to the CG solver (faster than Newton with hundreds of vertex dofs).
+to the constraint solver of :attr:`ClothSolver.method` (CG unless told).
 Contacts: the triangles, thickened by :attr:`Fabric.radius`, collide with the table,
 the basket and the robot, with Coulomb friction; self-collision of the cloth is optional.
 
@@ -79,6 +79,8 @@ ROBOTLESS_CONAFFINITY = 4 | 1
 #: accepts it.
 TABLE_PLANE_CONTYPE = 8
 _SPAWN_GAP = 0.005
+#: :attr:`ClothSolver.method` -> MuJoCo solver.
+SOLVER_METHODS = {"cg": mujoco.mjtSolver.mjSOL_CG, "newton": mujoco.mjtSolver.mjSOL_NEWTON}
 
 
 @dataclass(frozen=True)
@@ -144,9 +146,10 @@ class Fabric:
 class ClothSolver:
     """MuJoCo solver settings :func:`add_garment` gives the whole scene (they are global).
 
-    The defaults are the settings used before this class existed: every faster setting below
-    changed fold placement on the seeds it was checked on (README, ``benchmarks/bench_sim.py``
-    for the speed), so each is an option, not a default.
+    The defaults are the settings used before this class existed, and those of piles and
+    carts; every faster setting below changes placements (the cloth is chaotic), so each is
+    an option here. The fold and flatten workcell picks its own
+    (``graphcloth.pipeline.scene.FOLD_SOLVER``; README "Speed", ``benchmarks/bench_sim.py``).
 
     Attributes
     ----------
@@ -169,7 +172,12 @@ class ClothSolver:
         Speed below which a tree counts as resting, m/s (MuJoCo ``opt.sleep_tolerance``, > 0).
     timestep : float, optional
         Simulation time step, s (> 0); default: keep the scene's (Baxter's 2 ms). 4 ms steps a
-        carry ~2x faster per simulated second; its effect on fold placement is not measured.
+        carry ~2x faster per simulated second.
+    method : str
+        Constraint solver: ``"cg"`` (MuJoCo's conjugate gradient, the default of piles and
+        carts) or ``"newton"``. At 4 ms steps CG at tolerance 1e-6 left the cloth jittering,
+        never at rest; Newton converges in a few iterations and lets the settling stop
+        (``benchmarks/bench_sim.py``).
     """
 
     tolerance: float = 1e-8
@@ -177,6 +185,7 @@ class ClothSolver:
     sleep: bool = False
     sleep_tolerance: float = 1e-3
     timestep: float | None = None
+    method: str = "cg"
 
     def __post_init__(self) -> None:
         for name in ("tolerance", "sleep_tolerance"):
@@ -185,6 +194,10 @@ class ClothSolver:
         check_flag(self.sleep, "solver sleep")
         if self.timestep is not None:
             check_number(self.timestep, "solver timestep", minimum=0.0, maximum=1.0, low_open=True)
+        if self.method not in SOLVER_METHODS:
+            raise ArgumentValueError(
+                f"solver method must be one of {tuple(SOLVER_METHODS)}, got {self.method!r}"
+            )
 
     def apply(self, spec: mujoco.MjSpec) -> None:
         """Set these options on ``spec`` (before ``compile``)."""
@@ -193,6 +206,7 @@ class ClothSolver:
         spec.option.tolerance = self.tolerance
         spec.option.iterations = self.iterations
         spec.option.sleep_tolerance = self.sleep_tolerance
+        spec.option.solver = SOLVER_METHODS[self.method]
         sleep = int(mujoco.mjtEnableBit.mjENBL_SLEEP)
         if self.sleep:
             spec.option.enableflags |= sleep
@@ -424,8 +438,6 @@ def add_garment(
     # cloth lies on the table with several contacts per triangle: elliptic friction cones
     # need a quarter fewer constraint rows than pyramidal ones at condim 3
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
-    # with hundreds of slide dofs, CG steps ~1.3x faster than Newton (bench_sim.py)
-    spec.option.solver = mujoco.mjtSolver.mjSOL_CG
     return ClothGarment(
         name=name,
         rest_vertices=vertices,

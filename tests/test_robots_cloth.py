@@ -234,11 +234,13 @@ def test_solver_settings_reach_the_model_and_bad_ones_are_rejected(cache):
     model, _ = _scene(cache, U_SHAPE, position=(1.0, 0.2), grasp_bodies={})
     assert model.opt.tolerance == ClothSolver().tolerance
     assert not model.opt.enableflags & SLEEP
-    fast = ClothSolver(tolerance=1e-6, sleep=True, timestep=0.004)
+    assert model.opt.solver == mujoco.mjtSolver.mjSOL_CG  # piles' and carts' default
+    fast = ClothSolver(tolerance=1e-6, sleep=True, timestep=0.004, method="newton")
     loose, garment = _scene(cache, U_SHAPE, position=(1.0, 0.2), grasp_bodies={}, solver=fast)
     assert loose.opt.tolerance == 1e-6
     assert loose.opt.enableflags & SLEEP
     assert loose.opt.timestep == 0.004
+    assert loose.opt.solver == mujoco.mjtSolver.mjSOL_NEWTON
     # the cloth's constraints' time constant follows the time step
     drag_id = mujoco.mj_name2id(loose, mujoco.mjtObj.mjOBJ_EQUALITY, garment.drag_equality)
     assert loose.eq_solref[drag_id, 0] == pytest.approx(0.008)
@@ -247,6 +249,7 @@ def test_solver_settings_reach_the_model_and_bad_ones_are_rejected(cache):
         ({"iterations": 0}, "iterations"),
         ({"sleep_tolerance": -1.0}, "sleep_tolerance"),
         ({"timestep": 0.0}, "timestep"),
+        ({"method": "pgs"}, "method"),
     )
     for bad, message in bad_settings:
         with pytest.raises(ValueError, match=message):
