@@ -30,6 +30,11 @@ from robots.simulation import Simulation
 __all__ = ["GARMENT_STATES", "VIDEO_CAMERA", "GarmentScene", "SceneConfig", "make_scene"]
 
 GARMENT_STATES = ("flat", "displaced", "crumpled")
+#: The fold and flatten workcell's solver: 4 ms steps solved by Newton (CG at 4 ms left the
+#: cloth jittering, never at rest). With the 4 cm mesh a fold step costs about a third of
+#: the CPU of 2 ms CG steps on a 3 cm mesh (README "Speed", ``benchmarks/bench_sim.py``).
+#: Piles and carts keep :class:`ClothSolver`'s defaults.
+FOLD_SOLVER = ClothSolver(timestep=0.004, method="newton")
 
 
 @dataclass(frozen=True)
@@ -77,10 +82,10 @@ class SceneConfig:
     scale: float = 0.45
     max_half_length: float = 0.2
     position: tuple[float, float] = (0.68, 0.0)
-    edge_length: float = 0.03
+    edge_length: float = 0.04
     self_collision: bool = True
     table_plane: bool = False
-    solver: ClothSolver = ClothSolver()
+    solver: ClothSolver = FOLD_SOLVER
     settle_s: float = 1.0
     image_size: tuple[int, int] = (640, 480)
     video_size: tuple[int, int] = (320, 240)
