@@ -11,12 +11,18 @@ from graphcloth.pipeline.flattening import run_flatten_episode
 from graphcloth.pipeline.folding import run_fold_episode
 from graphcloth.pipeline.scene import make_scene
 from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS
+from robots.cloth import ClothSolver
 
 pytestmark = pytest.mark.slow
+#: The scene options before the 4 cm mesh and 4 ms Newton steps became the defaults.
+THREE_CM_CG = {"edge_length": 0.03, "solver": ClothSolver()}
 
 
 def test_fold_of_a_flat_short_sleeve_top_places_most_nodes(cache):
-    with make_scene("short-sleeve-top", seed=0, cache=cache) as scene:
+    # on the 3 cm mesh with 2 ms CG steps, the scene this was written for: there this seed
+    # places 4/4; the faster default (4 cm, 4 ms Newton) places 2/4 here, and 11/20 over the
+    # held-out seeds 100-104 where this scene placed 9/20 (README, "Speed, fourth pass")
+    with make_scene("short-sleeve-top", seed=0, cache=cache, **THREE_CM_CG) as scene:
         result = run_fold_episode(scene, category="short-sleeve-top")
     assert result.unstable is None
     assert len(result.plan) == 4
@@ -85,7 +91,9 @@ def test_a_pick_blocked_from_its_ik_branch_runs_from_another_and_a_worse_step_en
     # be started from the arm's own IK branch (the straight way up after the release was
     # blocked; its ring neighbour 3 nodes on was pulled instead); from the ready pose's IK
     # branch it runs, and its pull lowers the error
-    with make_scene("trousers", seed=1, state="displaced", cache=cache) as scene:
+    # (on the 3 cm mesh with 2 ms CG steps, the scene where that happens: the default's drag
+    # leaves the trousers elsewhere)
+    with make_scene("trousers", seed=1, state="displaced", cache=cache, **THREE_CM_CG) as scene:
         result = run_flatten_episode(scene, FlattenConfig(max_steps=3), rng=2)
     assert result.steps[0].reason is None
     assert result.steps[0].pick_node == result.plan.steps[0].pick.node
