@@ -59,15 +59,16 @@ class SceneConfig:
     position : tuple of float
         World (x, y) of the garment's centre, metres.
     edge_length : float
-        Cloth mesh resolution, metres.
+        Cloth mesh resolution, metres (4 cm: 3 cm cost 2-3x the CPU per fold step, README
+        "Speed, fourth pass").
     self_collision : bool
         Whether the cloth collides with itself (:class:`robots.cloth.Fabric`).
     table_plane : bool
         Whether the cloth meets the table top as a plane, vertex by vertex
         (:func:`robots.cloth.add_garment`'s ``table_plane``), instead of its box.
     solver : ClothSolver
-        MuJoCo solver settings (:class:`robots.cloth.ClothSolver`: faster options, off by
-        default).
+        MuJoCo solver settings (:class:`robots.cloth.ClothSolver`); default
+        :data:`FOLD_SOLVER`, 4 ms Newton steps (``ClothSolver()``: the 2 ms CG steps before).
     settle_s : float
         Simulated seconds the garment settles after being placed or disturbed.
     image_size : tuple of int
