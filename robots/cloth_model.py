@@ -47,6 +47,7 @@ import mujoco
 import numpy as np
 
 from robots.checks import (
+    ArgumentTypeError,
     ArgumentValueError,
     check_flag,
     check_integer,
@@ -175,9 +176,9 @@ class ClothSolver:
         carry ~2x faster per simulated second.
     method : str
         Constraint solver: ``"cg"`` (MuJoCo's conjugate gradient, the default of piles and
-        carts) or ``"newton"``. At 4 ms steps CG at tolerance 1e-6 left the cloth jittering,
-        never at rest; Newton converges in a few iterations and lets the settling stop
-        (``benchmarks/bench_sim.py``).
+        carts) or ``"newton"``. At 4 ms steps CG at tolerance 1e-6 left the folded cloth
+        jittering, never at rest; Newton at 4 ms let it rest in most fold steps
+        (``benchmarks/bench_sim.py``, README "Speed, fourth pass").
     """
 
     tolerance: float = 1e-8
@@ -194,6 +195,8 @@ class ClothSolver:
         check_flag(self.sleep, "solver sleep")
         if self.timestep is not None:
             check_number(self.timestep, "solver timestep", minimum=0.0, maximum=1.0, low_open=True)
+        if not isinstance(self.method, str):
+            raise ArgumentTypeError(f"solver method must be a str, got {self.method!r}")
         if self.method not in SOLVER_METHODS:
             raise ArgumentValueError(
                 f"solver method must be one of {tuple(SOLVER_METHODS)}, got {self.method!r}"

@@ -254,6 +254,8 @@ def test_solver_settings_reach_the_model_and_bad_ones_are_rejected(cache):
     for bad, message in bad_settings:
         with pytest.raises(ValueError, match=message):
             ClothSolver(**bad)
+    with pytest.raises(TypeError, match="method"):
+        ClothSolver(method=3)
 
 
 def test_resting_cloth_sleeps_and_a_pin_wakes_it(cache):
