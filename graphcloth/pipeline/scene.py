@@ -30,6 +30,11 @@ from robots.simulation import Simulation
 __all__ = ["GARMENT_STATES", "VIDEO_CAMERA", "GarmentScene", "SceneConfig", "make_scene"]
 
 GARMENT_STATES = ("flat", "displaced", "crumpled")
+#: The fold and flatten workcell's solver: 4 ms steps solved by Newton (CG at 4 ms left the
+#: cloth jittering, never at rest). With the 4 cm mesh a fold step costs about a third of
+#: the CPU of 2 ms CG steps on a 3 cm mesh (README "Speed", ``benchmarks/bench_sim.py``).
+#: Piles and carts keep :class:`ClothSolver`'s defaults.
+FOLD_SOLVER = ClothSolver(timestep=0.004, method="newton")
 
 
 @dataclass(frozen=True)
@@ -54,15 +59,16 @@ class SceneConfig:
     position : tuple of float
         World (x, y) of the garment's centre, metres.
     edge_length : float
-        Cloth mesh resolution, metres.
+        Cloth mesh resolution, metres (4 cm: 3 cm cost 2-3x the CPU per fold step, README
+        "Speed, fourth pass").
     self_collision : bool
         Whether the cloth collides with itself (:class:`robots.cloth.Fabric`).
     table_plane : bool
         Whether the cloth meets the table top as a plane, vertex by vertex
         (:func:`robots.cloth.add_garment`'s ``table_plane``), instead of its box.
     solver : ClothSolver
-        MuJoCo solver settings (:class:`robots.cloth.ClothSolver`: faster options, off by
-        default).
+        MuJoCo solver settings (:class:`robots.cloth.ClothSolver`); default
+        :data:`FOLD_SOLVER`, 4 ms Newton steps (``ClothSolver()``: the 2 ms CG steps before).
     settle_s : float
         Simulated seconds the garment settles after being placed or disturbed.
     image_size : tuple of int
@@ -77,10 +83,10 @@ class SceneConfig:
     scale: float = 0.45
     max_half_length: float = 0.2
     position: tuple[float, float] = (0.68, 0.0)
-    edge_length: float = 0.03
+    edge_length: float = 0.04
     self_collision: bool = True
     table_plane: bool = False
-    solver: ClothSolver = ClothSolver()
+    solver: ClothSolver = FOLD_SOLVER
     settle_s: float = 1.0
     image_size: tuple[int, int] = (640, 480)
     video_size: tuple[int, int] = (320, 240)
