@@ -1,6 +1,7 @@
 """Bin picking end to end: a small cart, a coarse mesh, Baxter picks out of it in MuJoCo."""
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -10,8 +11,12 @@ from graphcloth.pipeline.config import ConfigError
 
 
 def _config(**changes) -> BinPickConfig:
-    # two garments at 5 cm, small images, one pick: the whole episode in about half a minute
-    values = dict(items=2, image_size=(160, 120), video_size=(96, 72), max_picks=1, seed=0)
+    # two garments at 5 cm, small images, one pick, at most 1.5 s waiting for rest before
+    # each picture: the whole episode in about half a minute
+    values = dict(
+        items=2, image_size=(160, 120), video_size=(96, 72), max_picks=1, seed=0,
+        rest_cap_s=1.5,
+    )  # fmt: skip
     return BinPickConfig(**{**values, **changes})
 
 
@@ -44,6 +49,11 @@ def test_a_quick_bin_picking_episode_runs_end_to_end(tmp_path):
     assert result.episode.scored and len(result.picks) == 1
     pick = result.picks[0]
     assert pick.boxes >= 1 and pick.box is not None
+    # the picture waited for rest, within the cap; a picture at the cap says so
+    assert 0.0 < pick.rest["seconds"] <= 1.5 + 1e-9
+    assert (pick.rest_note is None) == pick.rest["at_rest"]
+    assert pick.rest["at_rest"] == (pick.rest["speed"] < 0.002)
+    assert result.settled_s == pytest.approx(scene.settled_s + pick.rest["seconds"])
     # the grasp point lies in the grasped box, at the item the renderer saw there
     x0, y0, x1, y1 = pick.box
     assert x0 <= pick.pick_xy[0] <= x1 and y0 <= pick.pick_xy[1] <= y1
@@ -69,6 +79,27 @@ def test_a_quick_bin_picking_episode_runs_end_to_end(tmp_path):
     assert "video" in written
 
 
+def test_the_rest_wait_stops_at_rest_or_at_its_cap_and_says_why():
+    from graphcloth.pipeline.bin_scene import BinScene, Rest
+
+    # no wait: the picture right after the fall, marked as not measured
+    with BinScene(_config(items=1, rest_cap_s=0.0)) as scene:
+        assert scene.rest.seconds == 0.0 and not scene.rest.at_rest
+        assert "0.00 s cap" in scene.rest.note(0.002)
+        # a short cap, a strict rest: the wait runs to the cap and the note gives the speed
+        strict = replace(scene.config, rest_speed=1e-9, rest_cap_s=1.0)
+        scene.config = strict
+        rest = scene.come_to_rest()
+        assert rest.seconds == pytest.approx(strict.rest_cap_s) and not rest.at_rest
+        assert f"{1000 * rest.speed:.1f} mm/s" in rest.note(strict.rest_speed)
+        # a loose rest: one window is enough
+        scene.config = replace(strict, rest_speed=10.0)
+        rest = scene.come_to_rest()
+        assert rest.at_rest and rest.seconds == pytest.approx(strict.rest_window_s)
+        assert rest.note(10.0) is None
+    assert Rest(1.0, 0.001, True).to_json() == {"seconds": 1.0, "speed": 0.001, "at_rest": True}
+
+
 def test_bin_pick_config_refuses_odd_values():
     from robots.checks import ArgumentValueError
 
@@ -85,4 +116,8 @@ def test_bin_pick_config_refuses_odd_values():
     assert BinPickConfig().layer_spacing == pytest.approx(2 * Fabric().radius)
     with pytest.raises(ArgumentValueError, match="layer_spacing"):
         BinPickConfig(layer_spacing=0.0)
+    with pytest.raises(ArgumentValueError, match="rest_cap_s"):
+        BinPickConfig(rest_cap_s=-1.0)
+    with pytest.raises(ArgumentValueError, match="rest_speed"):
+        BinPickConfig(rest_speed=0.0)
     assert BinPickConfig.from_mapping(BinPickConfig().to_json()) == BinPickConfig()

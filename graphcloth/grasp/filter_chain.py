@@ -405,6 +405,7 @@ def grasp_boxes(
     heights: np.ndarray | None = None,
     count: int = 5,
     separation: float = 5.0,
+    order: Sequence[int] | None = None,
     **filters: object,
 ) -> BoxGrasp:
     """The bin-picking grasp: boxes topmost first, the filter chain in each, the first that
@@ -421,6 +422,9 @@ def grasp_boxes(
         and drives the ``height`` filter.
     count, separation
         As :func:`grasp_filter_chain`.
+    order : sequence of int, optional
+        The boxes' indices in the order to try them (each once); default topmost first
+        (:func:`order_boxes`).
     **filters
         Keyword options of :func:`filter_points` but ``others`` and ``box`` (each box's
         ``others`` are the other boxes' pixels).
@@ -447,7 +451,11 @@ def grasp_boxes(
         heights = np.where(valid_depth(depth), -np.asarray(depth, dtype=np.float64), np.nan)
     heights = np.asarray(heights, dtype=np.float64)
     pixels = [box.pixels(shape) for box in boxes]
-    order = tuple(order_boxes(boxes, heights))
+    if order is None:
+        order = tuple(order_boxes(boxes, heights))
+    elif sorted(order) != list(range(len(boxes))):
+        raise GraspError(f"order must hold each of the {len(boxes)} boxes once, got {order}")
+    order = tuple(int(i) for i in order)
     skipped: list[tuple[int, str]] = []
     for index in order:
         others = np.zeros(shape, dtype=bool)

@@ -10,6 +10,7 @@ from robots.checks import (
     ArgumentValueError,
     as_seed,
     check_choice,
+    check_flag,
     check_image_size,
     check_integer,
     check_number,
@@ -59,6 +60,10 @@ class BinPickConfig(JsonConfig):
         Points within this distance of another box's item are dropped, pixels.
     failed_radius : float
         Points within this distance of the last failed grasp are dropped, pixels.
+    covered_last : bool
+        Boxes whose item another lies on (:func:`graphcloth.pipeline.bin_cover.covered_boxes`,
+        half the layer spacing higher across their border) are tried after the free ones
+        (False: topmost first alone, the study's order).
     wall_clearance : float
         Points whose world (x, y) is closer than this to a cart wall are dropped (the fingers
         and wrist would meet the wall on the way down), m.
@@ -79,6 +84,19 @@ class BinPickConfig(JsonConfig):
         The grasp frame lets go this far above the drop-off mat, m (> 0).
     settle_s : float
         Longest settling after each release, simulated s (> 0).
+    rest_speed : float
+        Before each overhead picture the cart's cloth is simulated on (the robot still, no
+        air drag, the working time step) until every vertex moved less than ``rest_speed``
+        times ``rest_window_s`` over the last window, m/s (> 0;
+        :meth:`~graphcloth.pipeline.bin_scene.BinScene.come_to_rest`): the first view once saw
+        cloth that then fell 12-33 mm before the fingers closed.
+    rest_window_s : float
+        The window the rest test measures each vertex's move over, simulated s (> 0): long
+        enough that a vertex jittering in contact does not count as moving.
+    rest_cap_s : float
+        Longest wait for rest before a picture, simulated s (>= 0; 0: no wait, the picture
+        right after the fall or the settling after a release); a cart still moving then is
+        pictured anyway and the pick records why (``PickOutcome.rest_note``).
     timeout_s : float
         Time limit of each OMPL plan, s.
     max_picks : int or None
@@ -100,6 +118,7 @@ class BinPickConfig(JsonConfig):
     height_percentiles: tuple[float, float] = (10.0, 90.0)
     other_margin: float = 8.0
     failed_radius: float = 8.0
+    covered_last: bool = True
     wall_clearance: float = 0.06
     # 2 x robots.cloth.Fabric().radius (3 mm; a test holds them equal), written out so that
     # the settings need not import MuJoCo
@@ -109,6 +128,9 @@ class BinPickConfig(JsonConfig):
     approach_height: float = 0.06
     release_height: float = 0.2
     settle_s: float = 1.0
+    rest_speed: float = 0.002
+    rest_window_s: float = 0.5
+    rest_cap_s: float = 8.0
     timeout_s: float = 2.0
     max_picks: int | None = None
     seed: int = 0
@@ -117,6 +139,7 @@ class BinPickConfig(JsonConfig):
         check_integer(self.items, "items", minimum=1, maximum=60)
         check_choice(self.detection, "detection", BIN_DETECTIONS)
         check_choice(self.motion, "motion", BIN_MOTIONS)
+        check_flag(self.covered_last, "covered_last")
         for name in (
             "scale",
             "edge_length",
@@ -125,10 +148,12 @@ class BinPickConfig(JsonConfig):
             "approach_height",
             "release_height",
             "settle_s",
+            "rest_speed",
+            "rest_window_s",
             "timeout_s",
         ):
             check_number(getattr(self, name), name, minimum=0.0, low_open=True)
-        for name in ("lowest_grasp", "wall_clearance", "other_margin"):
+        for name in ("lowest_grasp", "wall_clearance", "other_margin", "rest_cap_s"):
             check_number(getattr(self, name), name, minimum=0.0)
         check_number(self.failed_radius, "failed_radius", minimum=0.0)
         check_number(self.edge_margin, "edge_margin", minimum=0.0, maximum=0.5, high_open=True)

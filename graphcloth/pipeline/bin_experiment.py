@@ -48,7 +48,7 @@ BIN_ROWS = (
 BIN_COLUMNS = (
     "detection", "motion", "trials", "failed", "unstable", "items", "picks", "successes",
     "success_pct", "double_grasps", "empty_grasps", "items_removed", "sim_s_per_pick",
-    "wall_s_per_pick",
+    "wall_s_per_pick", "settle_s_per_cart", "views_moving",
 )  # fmt: skip
 
 
@@ -161,6 +161,9 @@ def _row(detection: str, motion: str, records: list) -> dict[str, Any]:
         "items_removed": sum(o["items"] - o["items_left"] for o in scored),
         "sim_s_per_pick": mean(p["robot_time_s"] for p in executed),
         "wall_s_per_pick": mean(p["wall_time_s"] for p in picks),
+        # simulated seconds from the drop to the first picture; pictures taken at the rest cap
+        "settle_s_per_cart": mean(o["settled_s"] for o in scored),
+        "views_moving": sum(p.get("rest_note") is not None for p in picks),
     }
 
 
@@ -174,7 +177,7 @@ def bin_picking_markdown(rows: list[dict[str, Any]], *, size: BinSize, seed: int
         "failed": "-", "unstable": "-", "items": STUDY["items"], "picks": "-", "successes": "-",
         "success_pct": STUDY["success_pct"], "double_grasps": STUDY["double_grasps"],
         "empty_grasps": "-", "items_removed": "-", "sim_s_per_pick": STUDY["seconds_per_pick"],
-        "wall_s_per_pick": "-",
+        "wall_s_per_pick": "-", "settle_s_per_cart": "-", "views_moving": "-",
     }  # fmt: skip
     text = (
         f"# Bin picking in simulation ({size.trials} trial(s) per row, carts of {size.items} "

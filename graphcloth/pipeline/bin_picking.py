@@ -1,7 +1,8 @@
 """The bin-picking episode: Baxter picks garments out of a cart one at a time.
 
 ``overhead RGB-D -> segmentation (Felzenszwalb, or the renderer's labels) -> one box per item
-in the cart -> boxes topmost first (mean height of their 3-D points) -> per box the filter
+in the cart -> boxes topmost first (mean height of their 3-D points), those another item lies
+on last (:mod:`graphcloth.pipeline.bin_cover`) -> per box the filter
 chain (invalid depth, box edge, height percentiles, other boxes, the last failed grasp,
 the cart's walls, a pinch that would take another item too) -> the point nearest the
 centroid of what remains -> the picking motion (:mod:`graphcloth.pipeline.bin_motion`; on a
@@ -23,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from graphcloth.grasp.base import GraspError
+from graphcloth.pipeline.bin_cover import covered_boxes, free_first_order
 from graphcloth.pipeline.bin_detect import detect_boxes, draw_boxes
 from graphcloth.pipeline.bin_motion import plan_pick_motion
 from graphcloth.pipeline.bin_results import BinPickRecorder, BinPickResult, PickOutcome
@@ -80,7 +82,7 @@ def run_bin_pick_episode(
     else:
         method = getattr(segmenter, "name", "custom")
     seed = ompl_seed(rng)
-    result = BinPickResult(items=config.items, settled_s=scene.settled_s)
+    result = BinPickResult(items=config.items, settled_s=scene.settled_s + scene.rest.seconds)
     result.episode.provenance = provenance(
         config=config.to_json(),
         seeds={"cart": config.seed, "episode": seed},
@@ -147,6 +149,7 @@ class _BinPickTask:
         self.scene, self.segmenter, self.seed, self.result = scene, segmenter, seed, result
         self.on_frame, self.recorder = on_frame, recorder
         self.failed: tuple[float, float] | None = None  # the last failed grasp pixel
+        self.rest = scene.rest  # how the cloth came to rest before the next picture
         self._chosen_box: int | None = None
 
     def begin(self, result: EpisodeResult) -> bool:
@@ -160,18 +163,25 @@ class _BinPickTask:
             result.stopped = f"pick budget of {config.picks} spent"
             return None
         outcome = PickOutcome(k)
+        outcome.rest = self.rest.to_json()
+        outcome.rest_note = self.rest.note(config.rest_speed)
         timings = StepTimings()
         with timed() as pick_time:
             with timed() as perceiving:
                 view = scene.view()
                 heights = scene.heights(view)
-                boxes = detect_boxes(
-                    self._labels(view), scene.cart_contents(view), min_pixels=config.min_box_px
-                )
+                labels, inside = self._labels(view), scene.cart_contents(view)
+                boxes = detect_boxes(labels, inside, min_pixels=config.min_box_px)
+                covered = np.zeros(len(boxes), dtype=bool)
+                if config.covered_last:
+                    cloth = inside & (labels > 0)
+                    step = config.layer_spacing / 2.0
+                    covered = covered_boxes(boxes, cloth, heights, step=step)
             timings.perception_s = perceiving.seconds
             outcome.boxes = len(boxes)
+            outcome.covered = [int(i) for i in np.flatnonzero(covered)]
             with timed() as planning:
-                chosen = self._choose(k, view, heights, boxes, outcome)
+                chosen = self._choose(k, view, heights, boxes, covered, outcome)
             timings.motion_planning_s = planning.seconds
             outcome.planning_s = planning.seconds
             self._record_view(k, view, boxes, chosen, outcome)
@@ -200,9 +210,10 @@ class _BinPickTask:
             return view.labels.astype(np.int32)
         return np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
 
-    def _choose(self, k, view, heights, boxes, outcome):
-        """The first box (topmost first) that keeps a grasp point and whose motion plans;
-        None (the reason in ``outcome``) when no box does."""
+    def _choose(self, k, view, heights, boxes, covered, outcome):
+        """The first box (free ones topmost first, then covered ones topmost first) that
+        keeps a grasp point and whose motion plans; None (the reason in ``outcome``) when no
+        box does."""
         from graphcloth.grasp.filter_chain import grasp_boxes
         from robots.pile_grasp import BAXTER_GRIPPER
 
@@ -212,9 +223,9 @@ class _BinPickTask:
         left = list(range(len(boxes)))
         while left:
             try:
-                chosen = grasp_boxes(
-                    [boxes[i] for i in left], view.depth, heights=heights, **filters
-                )
+                kept = [boxes[i] for i in left]
+                order = free_first_order(kept, heights, covered[left])
+                chosen = grasp_boxes(kept, view.depth, heights=heights, order=order, **filters)
             except GraspError as error:
                 outcome.reason = str(error)
                 return None
@@ -306,6 +317,7 @@ class _BinPickTask:
             )  # fmt: skip
             outcome.robot_time_s = float(data.time - start)
             scene.pile.settle(scene.simulation, config.settle_s, min_seconds=0.2)
+            self.rest = scene.come_to_rest()
         record.timings.simulation_s = simulating.seconds
         items = list(held[0]) if held else []
         outcome.held_items = items

@@ -35,6 +35,9 @@ class PickOutcome:
         From 0.
     boxes : int
         Boxes detected in the view.
+    covered : list of int
+        Boxes another item lies on (:func:`graphcloth.pipeline.bin_cover.covered_boxes`),
+        tried after the others.
     box : list of int or None
         (x0, y0, x1, y1) of the box grasped, pixels.
     skipped : list of str
@@ -56,6 +59,11 @@ class PickOutcome:
         Exactly one item left the cart; more than one was held; nothing was held.
     reason : str or None
         Why the pick failed (nothing to grasp, planning, empty or double grasp, dropped).
+    rest : dict or None
+        How the cloth came to rest before this pick's picture
+        (:meth:`graphcloth.pipeline.bin_scene.Rest.to_json`: seconds, speed m/s, at_rest).
+    rest_note : str or None
+        Why the picture saw moving cloth (the rest cap was hit); None when at rest.
     planning_s, wall_time_s, robot_time_s : float
         OMPL planning, the whole pick (perception to settling), and the simulated robot time
         of the cycle (home -> grasp -> release -> home), s.
@@ -63,6 +71,7 @@ class PickOutcome:
 
     pick: int
     boxes: int = 0
+    covered: list[int] = field(default_factory=list)
     box: list[int] | None = None
     skipped: list[str] = field(default_factory=list)
     pick_xy: tuple[float, float] | None = None
@@ -75,6 +84,8 @@ class PickOutcome:
     double: bool = False
     empty: bool = False
     reason: str | None = None
+    rest: dict[str, Any] | None = None
+    rest_note: str | None = None
     planning_s: float = 0.0
     wall_time_s: float = 0.0
     robot_time_s: float = 0.0
@@ -104,7 +115,9 @@ class BinPickResult:
     episode : EpisodeResult
         ``kind="bin-pick"``: one step per pick, wall time, stop reason, provenance.
     settled_s : float
-        Simulated seconds the garments took to settle in the cart.
+        Simulated seconds the garments took to settle in the cart: their fall (until every
+        vertex is slower than 5 cm/s, with air drag) and the wait until the cloth is at rest
+        before the first picture.
     """
 
     items: int
@@ -132,6 +145,7 @@ class BinPickResult:
             "items_removed": self.items - self.items_left,
             "sim_s_per_pick": mean(p.robot_time_s for p in executed),
             "wall_s_per_pick": mean(p.wall_time_s for p in self.picks),
+            "views_moving": sum(p.rest_note is not None for p in self.picks),
             "study": STUDY,
         }
 
