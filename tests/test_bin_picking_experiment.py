@@ -53,7 +53,8 @@ def test_both_picking_motions_reach_the_grasp_inside_the_walls(planner_and_cart,
 #: The smallest experiment: one cart of one garment, one pick, the oracle and the planner.
 _SMALL = {"trials": 1, "items": 1, "edge_length": 0.05, "image_size": (160, 120),
           "rows": (("oracle", "planner"),)}  # fmt: skip
-_SMALL_CONFIG = BinPickConfig(max_picks=1, video_size=(96, 72))
+# at most 1.5 s waiting for rest before each picture (the default's 8 s cost the suite time)
+_SMALL_CONFIG = BinPickConfig(max_picks=1, video_size=(96, 72), rest_cap_s=1.5)
 
 
 @pytest.fixture(scope="module")
@@ -84,6 +85,9 @@ def test_the_experiment_runs_its_trials_once_and_tabulates_them(serial_run):
     assert row["picks"] == len(outcome["picks"]) == 1
     assert row["successes"] == sum(p["success"] for p in outcome["picks"])
     assert row["items_removed"] == 1 - outcome["items_left"]
+    # the settling to the first picture, and the pictures taken at the rest cap
+    assert row["settle_s_per_cart"] == pytest.approx(outcome["settled_s"], abs=0.01)
+    assert row["views_moving"] == sum(p["rest_note"] is not None for p in outcome["picks"])
     # a rerun finds the record and runs nothing: the same table
     again = bin_picking_experiment(size, rng=7, config=config, out=tmp_path,
                                    runner=TrialRunner(progress=False))  # fmt: skip
