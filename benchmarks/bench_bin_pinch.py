@@ -164,7 +164,8 @@ def _delayed(seeds, seconds: float, segmenter, rest: dict) -> None:
             )
             inside = scene.cart_contents(view)
             boxes = detect_boxes(labels, inside, min_pixels=60)
-            covered = covered_boxes(boxes, inside & (labels > 0), heights, step=0.003)
+            step = scene.config.layer_spacing / 2.0
+            covered = covered_boxes(boxes, inside & (labels > 0), heights, step=step)
             descent = pinch_descent(scene, view, heights)
             chosen = grasp_boxes(
                 boxes, view.depth, heights=heights, order=free_first_order(boxes, heights, covered),
