@@ -81,13 +81,7 @@ def main(argv: list[str] | None = None) -> None:
     holds: dict[tuple[int, bool], list[int]] = {}
     for seed in range(*args.carts):
         with BinScene(BinPickConfig(items=3, seed=seed)) as scene:
-            view = scene.view()
-            heights = scene.heights(view)
-            labels = (
-                view.labels.astype(np.int32)
-                if segmenter is None
-                else np.asarray(segmenter.segment(view.rgb, view.depth).labels)
-            )
+            view, heights, labels = _look(scene, segmenter)
             boxes = detect_boxes(labels, scene.cart_contents(view), min_pixels=60)
             points = _item_points(scene)
             base = scene.config
@@ -119,6 +113,17 @@ def main(argv: list[str] | None = None) -> None:
         held = np.array(held)
         print(f"| {spacing} mm | {'yes' if pinch else 'no'} | {(held == 1).sum()}/{len(held)} | "
               f"{(held > 1).sum()} | {(held == 0).sum()} |")  # fmt: skip
+
+
+def _look(scene, segmenter):
+    """The overhead view, its heights (H, W) m and its labels (H, W): the segmenter's, or the
+    renderer's where it is None."""
+    view = scene.view()
+    if segmenter is None:
+        labels = view.labels.astype(np.int32)
+    else:
+        labels = np.asarray(segmenter.segment(view.rgb, view.depth).labels)
+    return view, scene.heights(view), labels
 
 
 def _item_points(scene) -> list[np.ndarray]:
@@ -155,13 +160,7 @@ def _delayed(seeds, seconds: float, segmenter, rest: dict) -> None:
     print("|---|---|---|---|---|")
     for seed in seeds:
         with BinScene(BinPickConfig(items=3, seed=seed, **rest)) as scene:
-            view = scene.view()
-            heights = scene.heights(view)
-            labels = (
-                view.labels.astype(np.int32)
-                if segmenter is None
-                else np.asarray(segmenter.segment(view.rgb, view.depth).labels)
-            )
+            view, heights, labels = _look(scene, segmenter)
             inside = scene.cart_contents(view)
             boxes = detect_boxes(labels, inside, min_pixels=60)
             step = scene.config.layer_spacing / 2.0
