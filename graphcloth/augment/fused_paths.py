@@ -28,10 +28,9 @@ def perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index):
 
     Parameters
     ----------
-    pos : ndarray float32 or float64, shape (N, 2)
-        Node positions (pixels).
-    ptr : ndarray int64, shape (B + 1,)
-        First node of every graph, then N.
+    pos, ptr : ndarray
+        Node positions (N, 2) in pixels and the graphs' first nodes (B + 1,), as in
+        :func:`graphcloth.augment.fused.flip_kernel`.
     acting : ndarray bool, shape (B,) or (0,)
         Graphs the perturbation moves (empty: all).
     skeleton : ndarray bool, shape (B,)
