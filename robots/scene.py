@@ -278,6 +278,36 @@ class Workcell:
             pinhole.width, pinhole.height, pinhole.fovy_deg, pinhole.pose, camera.near, camera.far
         )
 
+    def footprints_on_table(self, margin: float = 0.0) -> list[tuple[np.ndarray, np.ndarray]]:
+        """World (x, y) boxes of what stands on the table top: the basket and every box
+        obstacle whose bottom lies on the top (e.g. a second basket's floor and walls).
+
+        Parameters
+        ----------
+        margin : float
+            Grown by this much on every side, m (>= 0).
+
+        Returns
+        -------
+        list of (ndarray, ndarray)
+            ``(low, high)`` corners, each (2,), m.
+        """
+        if not margin >= 0.0:
+            raise ArgumentValueError(f"margin must be >= 0, got {margin}")
+        top = self.table.top_z
+        boxes = []
+        if self.basket is not None:
+            boxes.append(_footprint(self.basket))
+        for part in self.obstacles:
+            if part.shape == "box" and abs(part.position[2] - part.size[2] / 2.0 - top) < 1e-3:
+                # upright parts (no roll or pitch): yaw alone turns the footprint
+                c, s = abs(np.cos(part.rpy[2])), abs(np.sin(part.rpy[2]))
+                hx, hy = part.size[0] / 2.0, part.size[1] / 2.0
+                half = np.array([c * hx + s * hy, s * hx + c * hy])
+                center = np.asarray(part.position[:2], dtype=float)
+                boxes.append((center - half, center + half))
+        return [(low - margin, high + margin) for low, high in boxes]
+
 
 def _footprint(box: Basket) -> tuple[np.ndarray, np.ndarray]:
     half = np.array(box.size[:2]) / 2

@@ -195,3 +195,25 @@ def test_bad_input_is_rejected():
         PileItem(square[:2], "towel", ClothLook((0.5, 0.5, 0.5)))
     with pytest.raises(ValueError, match="drops"):
         add_pile(_table_spec(), [PileItem(square, "towel", ClothLook((0.5, 0.5, 0.5)))], [])
+
+
+def test_storage_workcell_footprints_cover_both_baskets():
+    from shapely import box, unary_union
+
+    from graphcloth.pipeline.workcell import (
+        STORAGE_BASKET_SIZE,
+        STORAGE_BASKETS,
+        STORAGE_PILE_CENTER,
+        storage_workcell,
+    )
+
+    boxes = storage_workcell().footprints_on_table(margin=0.01)
+    covered = unary_union([box(*low, *high) for low, high in boxes])
+    half = np.array(STORAGE_BASKET_SIZE[:2]) / 2.0
+    for center in STORAGE_BASKETS.values():
+        basket = box(*(np.asarray(center) - half - 0.01), *(np.asarray(center) + half + 0.01))
+        assert covered.contains(basket.buffer(-1e-9))
+    # the pile's centre between the baskets is free, and a negative margin is refused
+    assert not covered.contains(box(*STORAGE_PILE_CENTER, *STORAGE_PILE_CENTER).buffer(0.05))
+    with pytest.raises(ValueError, match="margin"):
+        storage_workcell().footprints_on_table(margin=-0.01)

@@ -281,29 +281,6 @@ def _table_bounds(workcell, *, margin: float) -> tuple[tuple[float, float], tupl
     return low, high
 
 
-def _basket_footprints(workcell, *, margin: float) -> list[tuple[np.ndarray, np.ndarray]]:
-    """World (x, y) boxes, grown by ``margin``, of what stands on the table: the workcell's
-    basket and the box obstacles whose bottom is on the table top (the storage workcell's
-    second basket)."""
-    top = workcell.table.top_z
-    boxes = []
-    if workcell.basket is not None:
-        low, high = workcell.basket.interior(top)
-        boxes.append((low[:2] - margin, high[:2] + margin))
-    for part in workcell.obstacles:
-        if part.shape == "box" and abs(part.position[2] - part.size[2] / 2.0 - top) < 1e-3:
-            # the parts stand upright (no roll or pitch), so yaw alone turns their footprint
-            half = _yawed_half_extent(np.asarray(part.size[:2]) / 2.0, part.rpy[2])
-            center = np.asarray(part.position[:2])
-            boxes.append((center - half - margin, center + half + margin))
-    return boxes
-
-
-def _yawed_half_extent(half: np.ndarray, yaw: float) -> np.ndarray:
-    c, s = abs(np.cos(yaw)), abs(np.sin(yaw))
-    return np.array([c * half[0] + s * half[1], s * half[0] + c * half[1]])
-
-
 def _parked(simulation) -> None:
     from robots.baxter import ARMS, PARKED_POSE, arm_joint_names
 
@@ -375,7 +352,7 @@ def build_pile_world(config: PileConfig, seed: int, index: int, *, workcell=None
         max_folds=config.max_folds,
         max_tilt=np.radians(config.max_tilt_deg),
         bounds=_table_bounds(workcell, margin=0.02),
-        avoid=_basket_footprints(workcell, margin=0.02),
+        avoid=workcell.footprints_on_table(margin=0.02),
     )
     pile_spec = add_pile(spec, items, drops, look_seed=int(rng.integers(2**31)))
     model = spec.compile()
