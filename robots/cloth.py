@@ -1,9 +1,11 @@
 """Garments as MuJoCo cloth, in one import: building, the runtime handle, disturbances.
 
-The work is done in three modules, one job each:
+The work is done in four modules, one job each:
 
+- :mod:`robots.cloth_materials`: :class:`Fabric` (a garment's mesh and material) and
+  :class:`ClothSolver` (the scene's time step and solver);
 - :mod:`robots.cloth_model`: the cloth model and :func:`add_garment`, which adds a garment
-  to a scene spec (:class:`Fabric`, :class:`ClothGarment`);
+  to a scene spec (:class:`ClothGarment`);
 - :mod:`robots.cloth_runtime`: :class:`Cloth`, the handle on a compiled garment (vertices,
   grasp, release, masks);
 - :mod:`robots.cloth_disturbances`: :func:`settle`, :func:`drag`, :func:`crumple`.
