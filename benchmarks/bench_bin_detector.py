@@ -52,7 +52,7 @@ def _match(boxes, labels: np.ndarray, keep: np.ndarray, min_pixels: int) -> tupl
 def _first_pinch(scene, view, heights, boxes) -> list[int] | None:
     """Items held at each of four yaws by the first pick's pinch; None: no grasp point."""
     from graphcloth.grasp.base import GraspError
-    from graphcloth.grasp.filter_chain import grasp_boxes
+    from graphcloth.grasp.box_grasps import grasp_boxes
     from graphcloth.pipeline.bin_picking import chain_filters, pinch_descent
     from robots.pile_grasp import BAXTER_GRIPPER, _surface_points, fingers_volume
 

@@ -49,7 +49,7 @@ def main(argv: list[str] | None = None) -> None:
     import torch
 
     from graphcloth.grasp.base import GraspError
-    from graphcloth.grasp.filter_chain import grasp_boxes
+    from graphcloth.grasp.box_grasps import grasp_boxes
     from graphcloth.pipeline.bin_config import BinPickConfig
     from graphcloth.pipeline.bin_detect import detect_boxes
     from graphcloth.pipeline.bin_picking import chain_filters, pinch_descent
@@ -147,7 +147,7 @@ def _held(centre: np.ndarray, points: list[np.ndarray]) -> list[int]:
 
 
 def _delayed(seeds, seconds: float, segmenter, rest: dict) -> None:
-    from graphcloth.grasp.filter_chain import grasp_boxes
+    from graphcloth.grasp.box_grasps import grasp_boxes
     from graphcloth.pipeline.bin_config import BinPickConfig
     from graphcloth.pipeline.bin_cover import covered_boxes, free_first_order
     from graphcloth.pipeline.bin_detect import detect_boxes

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from graphcloth.grasp.base import GraspError
-from graphcloth.grasp.filter_chain import Box, grasp_boxes
+from graphcloth.grasp.box_grasps import grasp_boxes
+from graphcloth.grasp.filter_chain import Box
 from graphcloth.pipeline.bin_cover import covered_boxes, free_first_order
 from robots.checks import ArgumentValueError
 

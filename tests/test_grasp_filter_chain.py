@@ -104,7 +104,8 @@ def _two_items() -> tuple[np.ndarray, np.ndarray, list]:
 
 
 def test_boxes_topmost_first_and_the_chain_drops_box_edges_and_the_failed_grasp():
-    from graphcloth.grasp.filter_chain import box_heights, filter_points, grasp_boxes, order_boxes
+    from graphcloth.grasp.box_grasps import box_heights, grasp_boxes, order_boxes
+    from graphcloth.grasp.filter_chain import filter_points
 
     depth, heights, boxes = _two_items()
     assert np.allclose(box_heights(boxes, heights), [-0.95, -0.90])
@@ -129,7 +130,7 @@ def test_boxes_topmost_first_and_the_chain_drops_box_edges_and_the_failed_grasp(
 
 
 def test_a_box_emptied_by_a_filter_passes_to_the_next_box():
-    from graphcloth.grasp.filter_chain import GraspError, grasp_boxes
+    from graphcloth.grasp.box_grasps import GraspError, grasp_boxes
 
     depth, heights, boxes = _two_items()
     # the top box's only point is its centre: a failed grasp there empties it

@@ -17,8 +17,9 @@ The filters run in this order, each on what the one before left:
 Then the remaining point nearest the centroid of what remains is the grasp point.
 
 For bin picking the chain runs over detection boxes (:class:`Box`, one per item):
-:func:`order_boxes` sorts them by the mean height of their 3-D points, the topmost first, and
-:func:`grasp_boxes` runs the chain on each in that order (``box_edge`` on the box itself,
+:func:`graphcloth.grasp.box_grasps.order_boxes` sorts them by the mean height of their 3-D
+points, the topmost first, and :func:`graphcloth.grasp.box_grasps.grasp_boxes` runs the chain on
+each in that order (``box_edge`` on the box itself,
 ``others`` on the other boxes' pixels) until one keeps a point; the boxes it passed over are
 returned with the filter that emptied them.
 """
@@ -42,13 +43,9 @@ from graphcloth.grasp.base import (
 __all__ = [
     "FILTERS",
     "Box",
-    "BoxGrasp",
     "FilterResult",
-    "box_heights",
     "filter_points",
-    "grasp_boxes",
     "grasp_filter_chain",
-    "order_boxes",
 ]
 
 #: Filter names, in the order they run.
@@ -342,134 +339,3 @@ def grasp_filter_chain(
     scores = -np.linalg.norm(xy - xy.mean(axis=0), axis=1)
     _, depth = check_area_depth(area, depth)
     return rank_points(xy, scores, depth, "filter_chain", count=count, separation=separation)
-
-
-def box_heights(boxes: Sequence[Box], heights: np.ndarray) -> np.ndarray:
-    """Mean height of each box's 3-D points (its pixels with a finite height), (B,).
-
-    Parameters
-    ----------
-    boxes : sequence of Box
-    heights : np.ndarray of float, shape (H, W)
-        Height of each pixel's 3-D point (world z, m; NaN where the depth is invalid).
-
-    Returns
-    -------
-    np.ndarray, shape (B,)
-        -inf for a box without a finite height.
-    """
-    heights = np.asarray(heights, dtype=np.float64)
-    if heights.ndim != 2:
-        raise GraspError(f"heights must be 2-D (H, W), got shape {heights.shape}")
-    means = []
-    for box in boxes:
-        values = heights[box.pixels(heights.shape)]
-        values = values[np.isfinite(values)]
-        means.append(float(values.mean()) if values.size else -np.inf)
-    return np.asarray(means, dtype=np.float64)
-
-
-def order_boxes(boxes: Sequence[Box], heights: np.ndarray) -> list[int]:
-    """Indices of ``boxes``, the highest mean height (:func:`box_heights`) first; ties by
-    index."""
-    means = box_heights(boxes, heights)
-    return sorted(range(len(boxes)), key=lambda i: (-means[i], i))
-
-
-@dataclass(frozen=True)
-class BoxGrasp:
-    """The grasp :func:`grasp_boxes` chose.
-
-    Attributes
-    ----------
-    box : int
-        Index of the box grasped (in the boxes given).
-    points : GraspPoints
-        Its ranked candidates (strategy ``"filter_chain"``).
-    order : tuple of int
-        The boxes in the order they were tried (topmost first).
-    skipped : tuple of (int, str)
-        The boxes tried before it and why each gave no point (the filter that emptied it).
-    """
-
-    box: int
-    points: GraspPoints
-    order: tuple[int, ...]
-    skipped: tuple[tuple[int, str], ...]
-
-
-def grasp_boxes(
-    boxes: Sequence[Box],
-    depth: np.ndarray,
-    *,
-    heights: np.ndarray | None = None,
-    count: int = 5,
-    separation: float = 5.0,
-    order: Sequence[int] | None = None,
-    **filters: object,
-) -> BoxGrasp:
-    """The bin-picking grasp: boxes topmost first, the filter chain in each, the first that
-    keeps a point gives the point nearest the centroid of what it kept.
-
-    Parameters
-    ----------
-    boxes : sequence of Box
-        One per detected item.
-    depth : np.ndarray of float, shape (H, W)
-        Metres.
-    heights : np.ndarray of float, shape (H, W), or None
-        Height of each pixel's 3-D point (world z, m); default ``-depth``. Orders the boxes
-        and drives the ``height`` filter.
-    count, separation
-        As :func:`grasp_filter_chain`.
-    order : sequence of int, optional
-        The boxes' indices in the order to try them (each once); default topmost first
-        (:func:`order_boxes`).
-    **filters
-        Keyword options of :func:`filter_points` but ``others`` and ``box`` (each box's
-        ``others`` are the other boxes' pixels).
-
-    Returns
-    -------
-    BoxGrasp
-
-    Raises
-    ------
-    GraspError
-        No box, bad inputs, or every box emptied by a filter (each named).
-    """
-    if not boxes:
-        raise GraspError("no detection box to grasp")
-    for name in ("others", "box"):
-        if name in filters:
-            raise GraspError(f"grasp_boxes sets {name!r} itself; do not pass it")
-    depth = np.asarray(depth)
-    if depth.ndim != 2:
-        raise GraspError(f"depth must be 2-D (H, W), got shape {depth.shape}")
-    shape = depth.shape
-    if heights is None:
-        heights = np.where(valid_depth(depth), -np.asarray(depth, dtype=np.float64), np.nan)
-    heights = np.asarray(heights, dtype=np.float64)
-    pixels = [box.pixels(shape) for box in boxes]
-    if order is None:
-        order = tuple(order_boxes(boxes, heights))
-    elif sorted(order) != list(range(len(boxes))):
-        raise GraspError(f"order must hold each of the {len(boxes)} boxes once, got {order}")
-    order = tuple(int(i) for i in order)
-    skipped: list[tuple[int, str]] = []
-    for index in order:
-        others = np.zeros(shape, dtype=bool)
-        for j, other in enumerate(pixels):
-            if j != index:
-                others |= other
-        try:
-            points = grasp_filter_chain(
-                pixels[index], depth, count=count, separation=separation,
-                others=others, box=boxes[index], heights=heights, **filters,
-            )  # fmt: skip
-        except GraspError as error:
-            skipped.append((index, str(error)))
-            continue
-        return BoxGrasp(index, points, order, tuple(skipped))
-    reasons = "; ".join(f"box {i}: {why}" for i, why in skipped)
-    raise GraspError(f"no box keeps a grasp point ({reasons})")

@@ -7,7 +7,7 @@ lies on shows where their visible parts meet: across the border the other side i
 about a layer (two layers in contact lie ``layer_spacing`` apart). :func:`covered_boxes` marks
 a box whose part borders, over at least ``min_pixels`` pixels, cloth of another segment more
 than half a layer spacing higher than the box's own cloth beside it.
-:func:`free_first_order` orders the boxes for :func:`graphcloth.grasp.filter_chain.grasp_boxes`:
+:func:`free_first_order` orders the boxes for :func:`graphcloth.grasp.box_grasps.grasp_boxes`:
 those marked free topmost first, then the covered ones topmost first (nothing is dropped: when
 only covered items are left they are picked too).
 
@@ -22,7 +22,8 @@ from collections.abc import Sequence
 import numpy as np
 from scipy import ndimage
 
-from graphcloth.grasp.filter_chain import Box, order_boxes
+from graphcloth.grasp.box_grasps import order_boxes
+from graphcloth.grasp.filter_chain import Box
 from robots.checks import ArgumentValueError, check_integer, check_number
 
 __all__ = ["covered_boxes", "free_first_order"]

@@ -120,7 +120,7 @@ def pinch_descent(scene: BinScene, view, heights: np.ndarray):
 def chain_filters(
     scene: BinScene, view, descent, failed: tuple[float, float] | None = None
 ) -> dict[str, Any]:
-    """The filter chain's options of a pick (:func:`graphcloth.grasp.filter_chain.grasp_boxes`):
+    """The filter chain's options of a pick (:func:`graphcloth.grasp.box_grasps.grasp_boxes`):
     the scene's margins, the last failed grasp pixel, the cart's walls and the pinch."""
     config = scene.config
 
@@ -214,7 +214,7 @@ class _BinPickTask:
         """The first box (free ones topmost first, then covered ones topmost first) that
         keeps a grasp point and whose motion plans; None (the reason in ``outcome``) when no
         box does."""
-        from graphcloth.grasp.filter_chain import grasp_boxes
+        from graphcloth.grasp.box_grasps import grasp_boxes
         from robots.pile_grasp import BAXTER_GRIPPER
 
         scene, config = self.scene, self.scene.config
