@@ -15,6 +15,7 @@ measured side by side on held-out garments this MLP is the better, so it is the 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -107,6 +108,10 @@ class MaskClassifier:
 def load_classifier(path: str | Path | None = None) -> MaskClassifier:
     """Read a classifier written by :meth:`MaskClassifier.save` (``None``: the shipped one).
 
+    A file is read once per modification time: every plan made without a classifier asks for
+    the shipped one, and reading it costs about 4 ms, a fifth of a whole image-to-plan call.
+    The arrays returned are read-only, since callers share them.
+
     Raises
     ------
     FileNotFoundError
@@ -114,12 +119,18 @@ def load_classifier(path: str | Path | None = None) -> MaskClassifier:
     robots.checks.ArgumentValueError
         If it is not a classifier file.
     """
-    from safetensors import safe_open
-
     path = Path(path) if path is not None else DEFAULT_WEIGHTS
     if not path.is_file():
         raise FileNotFoundError(f"no classifier weights at {path}")
-    with safe_open(str(path), framework="numpy") as handle:
+    return _read_classifier(str(path.resolve()), path.stat().st_mtime_ns)
+
+
+@lru_cache(maxsize=8)
+def _read_classifier(path: str, mtime_ns: int) -> MaskClassifier:
+    """The classifier in ``path`` as it was at ``mtime_ns`` (the cache key)."""
+    from safetensors import safe_open
+
+    with safe_open(path, framework="numpy") as handle:
         metadata = handle.metadata() or {}
         if "categories" not in metadata:
             raise ArgumentValueError(f"{path} is not a category classifier file (no categories)")
@@ -129,6 +140,8 @@ def load_classifier(path: str | Path | None = None) -> MaskClassifier:
     # Weights this small are denormal floats, which slow matrix products many times over
     # and change no probability: flush them to zero.
     weights = tuple(np.where(np.abs(w) < 1e-30, np.float32(0.0), w) for w in weights)
+    for array in (*weights, *biases):
+        array.flags.writeable = False
     categories = tuple(metadata["categories"].split(","))
     if weights[-1].shape[1] != len(categories) * _TURNS:
         raise ArgumentValueError(

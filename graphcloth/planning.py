@@ -112,8 +112,8 @@ def fold_plan_from_image(
     (a :class:`graphcloth.learn.category_encoder.EncoderClassifier`) finds the category from
     the SimCLR encoder's features instead of the mask classifier (see
     :func:`graphcloth.orientation.estimate_frame`). ``classifier`` is the mask classifier
-    (:func:`graphcloth.category.load_classifier`; ``None`` reads the shipped one, about 4 ms,
-    on every call: pass it when planning on many images).
+    (:func:`graphcloth.category.load_classifier`; ``None``: the shipped one, read
+    once per process).
     """
     doubts: list[str] = []
     mask_estimate = None
