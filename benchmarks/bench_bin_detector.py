@@ -56,7 +56,7 @@ def _first_pinch(scene, view, heights, boxes) -> list[int] | None:
     from graphcloth.pipeline.bin_picking import chain_filters, pinch_descent
     from robots.pile_grasp import BAXTER_GRIPPER, _surface_points, fingers_volume
 
-    descent = pinch_descent(scene, view, heights)
+    descent = pinch_descent(scene, view)
     try:
         chosen = grasp_boxes(boxes, view.depth, heights=heights,
                              **chain_filters(scene, view, descent))  # fmt: skip

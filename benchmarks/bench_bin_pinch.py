@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> None:
             for spacing in SPACINGS_MM:
                 for pinch in (True, False):
                     scene.config = replace(base, layer_spacing=spacing / 1000.0)
-                    descent = pinch_descent(scene, view, heights)
+                    descent = pinch_descent(scene, view)
                     filters = chain_filters(scene, view, descent)
                     if not pinch:
                         filters.pop("pinch")
@@ -165,7 +165,7 @@ def _delayed(seeds, seconds: float, segmenter, rest: dict) -> None:
             boxes = detect_boxes(labels, inside, min_pixels=60)
             step = scene.config.layer_spacing / 2.0
             covered = covered_boxes(boxes, inside & (labels > 0), heights, step=step)
-            descent = pinch_descent(scene, view, heights)
+            descent = pinch_descent(scene, view)
             chosen = grasp_boxes(
                 boxes, view.depth, heights=heights, order=free_first_order(boxes, heights, covered),
                 **chain_filters(scene, view, descent),

@@ -178,6 +178,30 @@ class PinholeCamera:
         camera_points = np.stack([x, y, -depth_arr], axis=-1)
         return camera_points @ self.pose[:3, :3].T + self.pose[:3, 3]
 
+    def depth_to_points(self, depth: np.ndarray) -> np.ndarray:
+        """Every pixel of a depth image back-projected to its world point.
+
+        Parameters
+        ----------
+        depth : array_like, shape (H, W)
+            Distance along the optical axis, metres; a pixel with no valid depth (NaN, inf,
+            <= 0: nothing seen) has no point.
+
+        Returns
+        -------
+        np.ndarray, shape (H, W, 3)
+            World points, metres; NaN where the depth is invalid.
+        """
+        depth = np.asarray(depth, dtype=float)
+        if depth.ndim != 2:
+            raise ArgumentValueError(f"depth must be an (H, W) image, got shape {depth.shape}")
+        with np.errstate(invalid="ignore"):
+            valid = np.isfinite(depth) & (depth > 0.0)
+        rows, cols = np.nonzero(valid)
+        points = np.full((*depth.shape, 3), np.nan)
+        points[rows, cols] = self.pixel_to_world(cols, rows, depth[rows, cols])
+        return points
+
     def world_to_pixel(self, points: np.ndarray | Sequence[float]) -> np.ndarray:
         """Project world points into the image.
 

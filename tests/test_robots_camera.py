@@ -50,6 +50,22 @@ def test_pixel_world_round_trip():
     np.testing.assert_allclose(centre, camera.pose[:3, 3] + axis, atol=1e-12)
 
 
+def test_depth_image_back_projects_every_seen_pixel():
+    camera = PinholeCamera(8, 6, 60.0, look_at([0.2, -0.1, 1.0], [0.9, 0.1, -0.15]))
+    depth = np.random.default_rng(3).uniform(0.6, 3.0, (6, 8))
+    depth[1, 2], depth[4, 5], depth[0, 7] = np.nan, 0.0, np.inf
+    points = camera.depth_to_points(depth)
+    assert points.shape == (6, 8, 3)
+    unseen = np.zeros((6, 8), dtype=bool)
+    unseen[1, 2] = unseen[4, 5] = unseen[0, 7] = True
+    assert np.all(np.isnan(points[unseen])) and np.all(np.isfinite(points[~unseen]))
+    rows, cols = np.nonzero(~unseen)
+    pixels = camera.world_to_pixel(points[rows, cols])
+    np.testing.assert_allclose(pixels, np.stack([cols, rows, depth[rows, cols]], 1), atol=1e-9)
+    with pytest.raises(ValueError, match="image"):
+        camera.depth_to_points(depth.ravel())
+
+
 def test_default_camera_matches_the_workcell(rendered):
     _, rgb, depth, _, camera = rendered
     assert rgb.shape == (480, 640, 3) and rgb.dtype == np.uint8

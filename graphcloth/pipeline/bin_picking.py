@@ -94,7 +94,7 @@ def run_bin_pick_episode(
     return result
 
 
-def pinch_descent(scene: BinScene, view, heights: np.ndarray):
+def pinch_descent(scene: BinScene, view):
     """The :class:`~graphcloth.pipeline.bin_pinch.PinchDescent` of an overhead view: the
     scene's layer spacing, the fingertips' lowest reach from the arm's lowest grasp.
 
@@ -102,17 +102,12 @@ def pinch_descent(scene: BinScene, view, heights: np.ndarray):
     ----------
     scene : BinScene
     view : robots.pile.PileView
-    heights : np.ndarray, shape (H, W)
-        World z of each pixel, m (:meth:`BinScene.heights`).
     """
     from graphcloth.pipeline.bin_pinch import PinchDescent
     from robots.pile_grasp import BAXTER_GRIPPER
 
     config = scene.config
-    rows, cols = np.indices(heights.shape)
-    world = np.full((*heights.shape, 3), np.nan)
-    valid = np.isfinite(heights)
-    world[valid] = view.camera.pixel_to_world(cols[valid], rows[valid], view.depth[valid])
+    world = view.camera.depth_to_points(view.depth)
     lowest = scene.cart.floor_z + config.lowest_grasp - BAXTER_GRIPPER.pad_length / 2.0
     return PinchDescent(world, view.camera.focal, view.depth, config.layer_spacing, lowest)
 
@@ -218,7 +213,7 @@ class _BinPickTask:
         from robots.pile_grasp import BAXTER_GRIPPER
 
         scene, config = self.scene, self.scene.config
-        descent = pinch_descent(scene, view, heights)
+        descent = pinch_descent(scene, view)
         filters = chain_filters(scene, view, descent, self.failed)
         left = list(range(len(boxes)))
         while left:

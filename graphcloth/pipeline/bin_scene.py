@@ -198,12 +198,7 @@ class BinScene:
 
     def heights(self, view) -> np.ndarray:
         """World z of each pixel's 3-D point, (H, W) m (NaN where the depth is invalid)."""
-        depth = view.depth
-        rows, cols = np.indices(depth.shape)
-        valid = np.isfinite(depth) & (depth > 0)
-        z = np.full(depth.shape, np.nan)
-        z[valid] = view.camera.pixel_to_world(cols[valid], rows[valid], depth[valid])[:, 2]
-        return z
+        return view.camera.depth_to_points(view.depth)[..., 2]
 
     def cart_contents(
         self, view, *, above_floor: float = 0.002, off_walls: float = 0.008

@@ -73,11 +73,7 @@ class StorePinch:
                 f"labels must be an integer image of shape {depth.shape}, got "
                 f"{labels.dtype} {labels.shape}"
             )
-        rows, cols = np.indices(depth.shape)
-        with np.errstate(invalid="ignore"):
-            valid = np.isfinite(depth) & (depth > 0.0)
-        world = np.full((*depth.shape, 3), np.nan)
-        world[valid] = view.camera.pixel_to_world(cols[valid], rows[valid], depth[valid])
+        world = view.camera.depth_to_points(depth)
         lowest_tip = float(lowest_grasp_z) - BAXTER_GRIPPER.pad_length / 2.0
         descent = PinchDescent(world, view.camera.focal, depth, layer_spacing, lowest_tip)
         return cls(descent, labels)

@@ -135,10 +135,8 @@ class StoreScene:
         """Pixels (H, W) bool that see the table top outside the baskets and, where
         ``config.reach_x`` is set, within that band of world x (where the arms reach down to
         the table)."""
-        rows, cols = np.indices(depth.shape)
-        valid = np.isfinite(depth) & (depth > 0)
-        points = np.full((*depth.shape, 3), np.nan)
-        points[valid] = camera.pixel_to_world(cols[valid], rows[valid], depth[valid])
+        points = camera.depth_to_points(depth)
+        valid = np.isfinite(points[..., 2])
         table = self.workcell.table
         x, y = points[..., 0], points[..., 1]
         with np.errstate(invalid="ignore"):
