@@ -197,10 +197,9 @@ class SortScene:
 
     def table_xy(self, camera, shape: tuple[int, int]) -> np.ndarray:
         """World (x, y) (H, W, 2) where each pixel's ray meets the table top, m."""
-        rows, cols = np.indices(shape)
+        # The overhead camera looks straight down, so the table is at one depth.
         depth = np.full(shape, camera.pose[2, 3] - self.table_top_z)
-        points = camera.pixel_to_world(cols.ravel(), rows.ravel(), depth.ravel())
-        return np.asarray(points)[:, :2].reshape(*shape, 2)
+        return camera.depth_to_points(depth)[..., :2]
 
     def in_basket(self) -> np.ndarray:
         """Which items lie in the basket (at least 80 % of their vertices), (K,) bool."""
