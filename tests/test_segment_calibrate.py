@@ -85,3 +85,28 @@ def test_calibrate_chooses_the_joining_of_most_coverage_within_target():
     # a lax target lets the merged area in: as much coverage, and the most joining comes first
     _, lax = calibrate(_JoiningSegmenter(), [scene], target_fdr=0.5)
     assert lax.fragment_join is not None and lax.fragment_join < 0.95
+
+
+def test_the_mfdr_standard_error_is_clustered_by_image_and_widens_the_margin():
+    from graphcloth.segment.calibrate import mfdr_standard_error
+    from graphcloth.segment.metrics import ImageScores, ItemScore
+
+    def image(*fdrs: float) -> ImageScores:
+        items = tuple(ItemScore(k + 1, k + 1, f, 1.0, 1.0, 10) for k, f in enumerate(fdrs))
+        return ImageScores(items=items, pixel_accuracy=1.0, unmatched_area_px=0, predicted_px=10)
+
+    # two images of two items: summed FDRs 0.2 and 0 around a mean of 0.05 per item
+    se = mfdr_standard_error([image(0.1, 0.1), image(0.0, 0.0)])
+    assert se == pytest.approx(np.sqrt(2 * (0.1**2 + 0.1**2)) / 4)
+    assert mfdr_standard_error([image(0.1, 0.0)]) == 0.0
+    assert mfdr_standard_error([image(0.02, 0.02), image(0.02, 0.02)]) == pytest.approx(0.0)
+    # one scene with the spilled area (summed FDR 0.5 over 3 items), one clean: mFDR 0.083,
+    # standard error 0.083; a 10 % target keeps the spilled area, unless one error is added
+    found, instances = _scene()
+    clean = Segmentation((found.labels == 1).astype(np.int32), np.array([0.93]), "t")
+    pair = ([found, clean], [instances, instances])
+    kept = choose_min_confidence(*pair, target_fdr=0.1)
+    assert kept.min_confidence <= 0.71 and kept.mfdr == pytest.approx(0.5 / 6)
+    assert kept.mfdr_se == pytest.approx(0.5 / 6)
+    careful = choose_min_confidence(*pair, target_fdr=0.1, margin_se=1.0)
+    assert careful.min_confidence > 0.71 and careful.mfdr == 0.0

@@ -34,7 +34,7 @@ def _striped_item_beside_another() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def test_fragments_of_one_look_join_and_the_other_item_stays_apart():
     fragments, instances, features = _striped_item_beside_another()
     depth = np.full(fragments.shape, 1.0)
-    pairs, share, counts = fragment_pairs(fragments, depth, step_m=0.004)
+    pairs, share, counts, _ = fragment_pairs(fragments, depth, step_m=0.004)
     assert {tuple(p) for p in pairs} == {(1, 2)}  # fragment 3 is 4 px away: no neighbour
     assert share.tolist() == [0.0]
     sums = fragment_feature_sums(fragments, features)
@@ -55,7 +55,7 @@ def test_no_join_across_a_depth_step_or_below_the_similarity():
     fragments, _, features = _striped_item_beside_another()
     depth = np.full(fragments.shape, 1.0)
     depth[:, 16:] = 0.99  # fragment 2 lies 1 cm over fragment 1
-    pairs, share, counts = fragment_pairs(fragments, depth, step_m=0.004)
+    pairs, share, counts, _ = fragment_pairs(fragments, depth, step_m=0.004)
     assert share[0] > 0.5
     sums = fragment_feature_sums(fragments, features)
     everything = np.ones(4, dtype=bool)
@@ -63,7 +63,7 @@ def test_no_join_across_a_depth_step_or_below_the_similarity():
     kept, _ = join_fragments(pairs, share, counts, sums, everything, **lax)
     assert len(set(kept[1:].tolist())) == 3
     flat = np.full(fragments.shape, 1.0)
-    pairs, share, counts = fragment_pairs(fragments, flat, step_m=0.004)
+    pairs, share, counts, _ = fragment_pairs(fragments, flat, step_m=0.004)
     sums[2] = [0.0, 1.0]  # fragment 2 now looks like another fabric
     apart, _ = join_fragments(pairs, share, counts, sums, everything, **lax)
     assert apart[1] != apart[2]
@@ -80,7 +80,7 @@ def test_average_linkage_stops_a_chain_of_drifting_looks():
     fragments = np.zeros((8, 30), np.int32)
     fragments[:, :8], fragments[:, 10:18], fragments[:, 20:28] = 1, 2, 3
     sums = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])  # cosines 0.71, 0.71, 0
-    pairs, share, counts = fragment_pairs(fragments, np.ones(fragments.shape), step_m=0.004)
+    pairs, share, counts, _ = fragment_pairs(fragments, np.ones(fragments.shape), step_m=0.004)
     group, _ = join_fragments(
         pairs, share, counts, sums, np.ones(4, dtype=bool), min_similarity=0.7, max_step_share=0.05
     )
@@ -113,7 +113,7 @@ def test_weakest_link_is_the_least_similarity_a_group_was_joined_at():
     fragments[:, :8], fragments[:, 10:18], fragments[:, 20:28], fragments[:, 30:38] = 1, 2, 3, 4
     sums = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.8, 0.6, 0.0],
                      [0.0, 0.0, 1.0]])  # fmt: skip
-    pairs, share, counts = fragment_pairs(fragments, np.ones(fragments.shape), step_m=0.004)
+    pairs, share, counts, _ = fragment_pairs(fragments, np.ones(fragments.shape), step_m=0.004)
     group, weakest = join_fragments(
         pairs, share, counts, sums, np.ones(5, dtype=bool), min_similarity=0.7, max_step_share=0.05
     )
@@ -143,7 +143,7 @@ def test_a_joined_group_does_not_join_across_a_boundary_that_is_mostly_a_step():
     depth[10:12, :10] = 1.0
     fragments[12:, 4:8] = 3  # the corner of 3 that reaches 1 at one height
     depth[12:, 4:10] = 1.0
-    pairs, share, counts = fragment_pairs(fragments, depth, step_m=0.004)
+    pairs, share, counts, _ = fragment_pairs(fragments, depth, step_m=0.004)
     lookup = {tuple(p): (s, c) for p, s, c in zip(pairs.tolist(), share, counts, strict=True)}
     assert lookup[(1, 3)][0] <= 0.05 and lookup[(2, 3)][0] > 0.5 and lookup[(1, 2)][0] == 0.0
     sums = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 0.0]])
@@ -158,3 +158,49 @@ def test_a_joined_group_does_not_join_across_a_boundary_that_is_mostly_a_step():
         max_step_share=1.0,
     )  # fmt: skip
     assert lax[3] == 1
+
+
+def _fold(step_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fragment 2 (a top layer) lies ``step_m`` over fragment 1 along half their boundary.
+
+    Rows 0-7 are the top layer's free edge, lying on the lower one; along rows 8-15 (the fold
+    edge) the depth does not jump. Returns (fragments, depth, feature sums: both one look).
+    """
+    fragments = np.zeros((16, 24), np.int32)
+    fragments[:, :10], fragments[:, 12:] = 1, 2
+    depth = np.full(fragments.shape, 1.0)
+    depth[:8, 11:] = 1.0 - step_m
+    return fragments, depth, np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.01]])
+
+
+def test_fragment_pairs_give_the_mean_depth_gap_across_the_boundary():
+    fragments, depth, _ = _fold(0.006)
+    pairs, share, counts, gaps = fragment_pairs(fragments, depth, step_m=0.004)
+    # pixel pairs across the free edge differ by 6 mm, those across the fold edge by none
+    assert pairs.tolist() == [[1, 2]] and 0.3 < share[0] < 0.7
+    assert gaps[0] == pytest.approx(0.006 * share[0])
+
+
+def test_a_fold_joins_across_a_small_step_but_a_layer_on_a_thick_pile_does_not():
+    everything = np.ones(3, dtype=bool)
+    rules = {"min_similarity": 0.9, "max_step_share": 0.05, "fold_gap_m": 0.005}
+    for step_m, joins in ((0.006, True), (0.03, False)):
+        fragments, depth, sums = _fold(step_m)
+        pairs, share, counts, gaps = fragment_pairs(fragments, depth, step_m=0.004)
+        assert share[0] > 0.05  # a step: never joined without the fold rule
+        plain, _ = join_fragments(pairs, share, counts, sums, everything, **rules)
+        assert plain[2] == 2
+        fold, weakest = join_fragments(
+            pairs, share, counts, sums, everything, gaps=gaps, fold_similarity=0.99, **rules
+        )
+        assert bool(fold[2] == 1) is joins, step_m
+    # two looks at a small step stay apart: the fold needs its own (stricter) similarity
+    fragments, depth, sums = _fold(0.006)
+    pairs, share, counts, gaps = fragment_pairs(fragments, depth, step_m=0.004)
+    sums[2] = [1.0, 0.3]  # cosine 0.96: enough for a flat join, not for a fold
+    apart, _ = join_fragments(
+        pairs, share, counts, sums, everything, gaps=gaps, fold_similarity=0.99, **rules
+    )
+    assert apart[2] == 2
+    with pytest.raises(ArgumentValueError, match="needs the pairs' depth gaps"):
+        join_fragments(pairs, share, counts, sums, everything, fold_similarity=0.99, **rules)

@@ -71,6 +71,13 @@ def register_experiment(commands: argparse._SubParsersAction) -> None:
         metavar=("X", "Y", "W", "H"),
         help="workspace box of the input images that is segmented (default: all of it)",
     )
+    parser.add_argument(
+        "--tune-data",
+        type=Path,
+        default=None,
+        help="a second pile dataset (another seed) whose scenes are tuning scenes too, with "
+        "the tuning share of --data's training scenes (default: none)",
+    )
     _scene_options(parser)
     add_trial_options(parser)
     parser.set_defaults(func=run_experiment)
@@ -92,6 +99,7 @@ def run_experiment(args: argparse.Namespace) -> int:
         train_scenes=size.train_scenes,
         val_scenes=size.val_scenes,
         seed=args.seed,
+        tune_data=None if args.tune_data is None else str(args.tune_data.resolve()),
     )
     rows = segmentation_experiment(
         source,

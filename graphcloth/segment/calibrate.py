@@ -6,6 +6,13 @@ confidence is enough is a property of the trained model, not of the method: it i
 threshold that claims the most while the tuning scenes' mFDR stays within ``target_fdr``.
 An empty prediction has FDR 0, so a threshold that meets the target always exists; what the
 target costs is the coverage, which is reported beside it.
+
+The tuning mFDR is itself an estimate: with ``margin_se`` the rule holds the mFDR *plus that
+many standard errors* within the target (:func:`mfdr_standard_error`, clustered by scene:
+the items of one pile share its errors). The previous pass chose at 0.49 % on 10 tuning
+scenes and met 0.83 % on the validation scenes; on 50 tuning scenes the standard error is
+still about 0.15 points at 0.3-0.5 % (scenes 26-35 of ``piles60`` and 0-39 of the seed-1000
+set), so the choice at the edge of the target is a coin toss.
 """
 
 from __future__ import annotations
@@ -23,6 +30,9 @@ from .refine import drop_unsure_areas
 
 #: fragment-joining similarities :func:`calibrate` tries (cosine of mean patch embeddings)
 JOIN_GRID = (0.9, 0.93, 0.95, 0.97, 0.99)
+#: similarities for joins across a depth step (folds) :func:`calibrate` tries with each joining
+#: (None: never across a step)
+FOLD_GRID = (None, 0.995)
 
 
 @dataclass(frozen=True)
@@ -35,8 +45,11 @@ class Calibration:
     mfdr, coverage : float, on the tuning scenes at that threshold
     uncalibrated_mfdr, uncalibrated_coverage : float, on the tuning scenes with every area kept
     scenes : int, tuning scenes
+    mfdr_se : float, the standard error of ``mfdr`` (:func:`mfdr_standard_error`)
     fragment_join : float or None, the fragment-joining similarity chosen with it (None: no
         joining chosen, or a segmenter without it)
+    fragment_fold_join : float or None, the similarity chosen for joins across a depth step
+        (None: none chosen)
     """
 
     min_confidence: float
@@ -46,6 +59,34 @@ class Calibration:
     uncalibrated_coverage: float
     scenes: int
     fragment_join: float | None = None
+    fragment_fold_join: float | None = None
+    mfdr_se: float = 0.0
+
+
+def mfdr_standard_error(scores: list) -> float:
+    """Standard error of the mFDR over the items of ``scores``, clustered by image.
+
+    The mFDR is a ratio: the summed item FDRs over the item count. Its variance across images
+    (the sampling unit: one pile's items share its look-alikes and layering) is the
+    cluster-robust one, ``m / (m - 1) * sum_i (S_i - n_i * mFDR)^2 / N^2`` with ``S_i`` the
+    summed FDR and ``n_i`` the items of image ``i``, ``N`` all items, ``m`` images.
+
+    Parameters
+    ----------
+    scores : list of :class:`~graphcloth.segment.metrics.ImageScores`
+
+    Returns
+    -------
+    float >= 0 (0 for a single image)
+    """
+    sums = np.array([sum(item.fdr for item in image.items) for image in scores])
+    counts = np.array([len(image.items) for image in scores], dtype=np.float64)
+    total = counts.sum()
+    if len(scores) < 2 or total == 0:
+        return 0.0
+    mfdr = sums.sum() / total
+    spread = np.sum((sums - counts * mfdr) ** 2) * len(scores) / (len(scores) - 1)
+    return float(np.sqrt(spread) / total)
 
 
 def choose_min_confidence(
@@ -54,6 +95,7 @@ def choose_min_confidence(
     *,
     target_fdr: float,
     step: float = 0.01,
+    margin_se: float = 0.0,
 ) -> Calibration:
     """The least area-confidence threshold (on a ``step`` grid) of most coverage within target.
 
@@ -63,6 +105,8 @@ def choose_min_confidence(
     instances : their ground-truth instance images (H, W) int
     target_fdr : float in [0, 1], the mFDR the threshold may not exceed
     step : float in (0, 1], grid of the thresholds tried
+    margin_se : float >= 0, the mFDR plus this many of its standard errors may not exceed
+        ``target_fdr`` (0: the mFDR alone)
 
     Returns
     -------
@@ -72,6 +116,7 @@ def choose_min_confidence(
         raise ArgumentValueError(f"{len(found)} segmentations for {len(instances)} scenes")
     check_number(target_fdr, "target_fdr", minimum=0.0, maximum=1.0)
     check_number(step, "step", minimum=0.0, maximum=1.0, low_open=True)
+    check_number(margin_se, "margin_se", minimum=0.0)
     confidences = np.concatenate([f.confidence for f in found] + [np.zeros(1)])
     # Only thresholds at (the grid points just below) some area's confidence change anything.
     grid = np.unique(np.floor(confidences / step) * step)
@@ -86,10 +131,11 @@ def choose_min_confidence(
             drop_unsure_areas(f, min_confidence=threshold) if threshold <= 1.0 else _empty(f)
             for f in found
         ]
-        s = summarise([score_image(k.labels, i) for k, i in zip(kept, instances, strict=True)])
-        results.append((float(threshold), s.mfdr, s.coverage))
+        scores = [score_image(k.labels, i) for k, i in zip(kept, instances, strict=True)]
+        s = summarise(scores)
+        results.append((float(threshold), s.mfdr, s.coverage, mfdr_standard_error(scores)))
     first = results[0]
-    within = [r for r in results if r[1] <= target_fdr]
+    within = [r for r in results if r[1] + margin_se * r[3] <= target_fdr]
     # most coverage; among equals the least threshold (results are in rising threshold order)
     best = max(within, key=lambda r: (r[2], -r[0]))
     return Calibration(
@@ -99,6 +145,7 @@ def choose_min_confidence(
         uncalibrated_mfdr=first[1],
         uncalibrated_coverage=first[2],
         scenes=len(found),
+        mfdr_se=best[3],
     )
 
 
@@ -113,19 +160,21 @@ def _empty(found: Segmentation) -> Segmentation:
     return replace(found, labels=np.zeros_like(found.labels), confidence=found.confidence[:0])
 
 
-def calibrate(segmenter, scenes: list[PileScene], *, target_fdr: float):
+def calibrate(segmenter, scenes: list[PileScene], *, target_fdr: float, margin_se: float = 0.0):
     """``segmenter`` with its ``min_confidence`` chosen on ``scenes``, and the :class:`Calibration`.
 
     Methods without a configurable confidence (no ``config.min_confidence``) come back as they
     are, with None. A segmenter that joins fragments (``config.fragment_join`` not None) has
-    its joining similarity chosen too, from no joining and :data:`JOIN_GRID`: the pair
-    (similarity, least confidence) of most tuning coverage within ``target_fdr``.
+    its joining similarity chosen too, from no joining and :data:`JOIN_GRID`, each with the
+    fold similarities of :data:`FOLD_GRID` (``fragment_fold_join``): the setting (similarity,
+    fold similarity, least confidence) of most tuning coverage within ``target_fdr``.
 
     Parameters
     ----------
     segmenter : a :class:`~graphcloth.segment.methods.NetworkSegmenter` (or any Segmenter)
     scenes : tuning scenes (not validation scenes)
     target_fdr : float in [0, 1]
+    margin_se : float >= 0, see :func:`choose_min_confidence`
     """
     config = getattr(segmenter, "config", None)
     if config is None or not hasattr(config, "min_confidence"):
@@ -133,22 +182,29 @@ def calibrate(segmenter, scenes: list[PileScene], *, target_fdr: float):
     if not scenes:
         raise ArgumentValueError("calibrate needs at least one tuning scene")
     joining = getattr(config, "fragment_join", None) is not None
-    joins = [None, *JOIN_GRID] if joining else [None]
+    settings = [(None, None)]
+    if joining:
+        settings += [(join, fold) for join in JOIN_GRID for fold in FOLD_GRID]
     best = None
-    for join in joins:
-        trial = {"fragment_join": join} if joining else {}
+    for join, fold in settings:
+        trial = {"fragment_join": join, "fragment_fold_join": fold} if joining else {}
         segmenter.config = replace(config, min_confidence=0.0, **trial)
         try:
             found = [segmenter.segment(scene.rgb, scene.depth) for scene in scenes]
         finally:
             segmenter.config = config
         chosen = choose_min_confidence(
-            found, [scene.instances for scene in scenes], target_fdr=target_fdr
-        )
-        chosen = replace(chosen, fragment_join=join)
-        # most coverage; among equals the first (no joining, then the most joining)
+            found, [scene.instances for scene in scenes], target_fdr=target_fdr,
+            margin_se=margin_se,
+        )  # fmt: skip
+        chosen = replace(chosen, fragment_join=join, fragment_fold_join=fold)
+        # most coverage; among equals the first (no joining, then the most joining, no folds
+        # before folds)
         if best is None or chosen.coverage > best.coverage:
             best = chosen
-    joined = {"fragment_join": best.fragment_join} if joining else {}
+    joined = {}
+    if joining:
+        joined = {"fragment_join": best.fragment_join}
+        joined["fragment_fold_join"] = best.fragment_fold_join
     segmenter.config = replace(config, min_confidence=best.min_confidence, **joined)
     return segmenter, best

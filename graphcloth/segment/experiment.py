@@ -57,6 +57,10 @@ class ExperimentSize:
     tune_share : float in [0, 1), share of the training scenes (the last ones) kept out of
         training to choose the confidence thresholds (0: none chosen)
     target_fdr : float in [0, 1], the tuning mFDR the thresholds are chosen for (the goal's 0.5 %)
+    fdr_margin_se : float >= 0, the tuning mFDR plus this many standard errors must meet
+        ``target_fdr`` (:func:`~graphcloth.segment.calibrate.choose_min_confidence`): one, so
+        that the choice is not made at the target's edge, where the previous pass's 10
+        tuning scenes chose 0.49 % and the validation scenes gave 0.83 %
     """
 
     train_scenes: int
@@ -68,12 +72,15 @@ class ExperimentSize:
     overlay_scenes: int = 3
     tune_share: float = 0.28
     target_fdr: float = 0.005
+    fdr_margin_se: float = 1.0
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.tune_share < 1.0:
             raise ArgumentValueError(f"tune_share must be in [0, 1), got {self.tune_share}")
         if not 0.0 <= self.target_fdr <= 1.0:
             raise ArgumentValueError(f"target_fdr must be in [0, 1], got {self.target_fdr}")
+        if self.fdr_margin_se < 0:
+            raise ArgumentValueError(f"fdr_margin_se must be >= 0, got {self.fdr_margin_se}")
 
 
 # 36 training scenes: 26 to train on (2 batches of 16 per epoch), 10 to tune on; 40 epochs

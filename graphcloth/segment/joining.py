@@ -8,10 +8,11 @@ pattern lies, and farther ones where two fabrics meet. :func:`join_fragments` me
 neighbouring fragments greedily, the closest pair first (cosine similarity of their mean
 embeddings, recomputed for the merged fragment: average linkage), while the pair is at least
 ``min_similarity`` alike and the whole boundary between the two groups has (almost) no depth
-step — a step is where one item lies on another, so it is never joined across, even for one
-look. Each joined area keeps its weakest link (:func:`link_confidence`), which caps its
-confidence. The threshold is chosen on tuning scenes with the area confidence
-(:mod:`graphcloth.segment.calibrate`).
+step — a step is where one item lies on another, so it is not joined across, even for one
+look, unless the step is a fold's (``fold_similarity``: near-identical looks and a mean depth
+difference along the boundary of about one cloth layer). Each joined area keeps its weakest
+link (:func:`link_confidence`), which caps its confidence. The threshold is chosen on tuning
+scenes with the area confidence (:mod:`graphcloth.segment.calibrate`).
 :func:`fill_near` then gives the colour-edge pixels next to an area (both sides of an edge are
 edge pixels, so the one next to an area belongs to it) that area's label.
 """
@@ -43,8 +44,8 @@ def _shifted(image: np.ndarray, dy: int, dx: int) -> tuple[np.ndarray, np.ndarra
 
 def fragment_pairs(
     fragments: np.ndarray, depth: np.ndarray, *, step_m: float, reach_px: int = 4
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Neighbouring fragments and the share of their boundary at a depth step.
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Neighbouring fragments, the share of their boundary at a depth step and its mean gap.
 
     Parameters
     ----------
@@ -63,6 +64,9 @@ def fragment_pairs(
         depths differ by more than ``step_m``
     counts : (P,) int64 >= 1, the pixel pairs across their boundary (its length, weighted by
         the offsets within reach)
+    gaps : (P,) float >= 0, mean depth difference over the pixel pairs across their boundary,
+        metres (a fold's two layers meet at about two cloth thicknesses, mostly within the
+        step; an item lying on another shows the whole layer beneath it)
     """
     fragments, depth = np.asarray(fragments), np.asarray(depth, dtype=np.float64)
     if fragments.shape != depth.shape or fragments.ndim != 2:
@@ -72,19 +76,21 @@ def fragment_pairs(
     check_number(step_m, "step_m", minimum=0.0, low_open=True)
     check_integer(reach_px, "reach_px", minimum=1)
     base = int(fragments.max(initial=0)) + 1
-    keys, steps = [], []
+    keys, gaps = [], []
     for dy, dx in _offsets(reach_px):
         a, b = _shifted(fragments, dy, dx)
         da, db = _shifted(depth, dy, dx)
         across = (a > 0) & (b > 0) & (a != b)
         low, high = np.minimum(a[across], b[across]), np.maximum(a[across], b[across])
         keys.append(low.astype(np.int64) * base + high)
-        steps.append(np.abs(da[across] - db[across]) > step_m)
-    keys, steps = np.concatenate(keys), np.concatenate(steps)
+        gaps.append(np.abs(da[across] - db[across]))
+    keys, gaps = np.concatenate(keys), np.concatenate(gaps)
     unique, inverse = np.unique(keys, return_inverse=True)
     counts = np.bincount(inverse)
-    share = np.bincount(inverse, weights=steps) / counts
-    return np.stack([unique // base, unique % base], axis=1), share, counts.astype(np.int64)
+    share = np.bincount(inverse, weights=gaps > step_m) / counts
+    mean_gap = np.bincount(inverse, weights=gaps) / counts
+    pairs = np.stack([unique // base, unique % base], axis=1)
+    return pairs, share, counts.astype(np.int64), mean_gap
 
 
 def _linear_weights(size_out: int, size_in: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -147,6 +153,9 @@ def join_fragments(
     *,
     min_similarity: float,
     max_step_share: float,
+    gaps: np.ndarray | None = None,
+    fold_similarity: float | None = None,
+    fold_gap_m: float = 0.005,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Greedy average-linkage joining of neighbouring candidate fragments.
 
@@ -166,6 +175,17 @@ def join_fragments(
     candidates : (F + 1,) bool, the fragments that may be joined (cloth)
     min_similarity : float in [-1, 1], least cosine similarity of two groups' mean features
     max_step_share : float in [0, 1], most share of a boundary at a depth step
+    gaps : (P,) float >= 0 or None, from :func:`fragment_pairs`, metres (needed by
+        ``fold_similarity``)
+    fold_similarity : float in [-1, 1] or None
+        Two groups whose boundary is at a depth step still join (a fold: one item's top layer
+        lying on its own lower layer) when they are at least this alike *and* the mean depth
+        difference across their whole boundary is at most ``fold_gap_m``. A fold's layers
+        meet along the fold edge, where the depth does not jump, and lie one cloth layer
+        apart; a second item on top shows a step along all its edge, often over a thicker
+        pile beneath. None: never join across a step
+    fold_gap_m : float > 0, metres (on the fit and tuning scenes, fragment pairs of one item
+        across a step: median 5 mm; of two items: 12 mm)
 
     Returns
     -------
@@ -176,6 +196,12 @@ def join_fragments(
     """
     check_number(min_similarity, "min_similarity", minimum=-1.0, maximum=1.0)
     check_number(max_step_share, "max_step_share", minimum=0.0, maximum=1.0)
+    check_number(fold_gap_m, "fold_gap_m", minimum=0.0, low_open=True)
+    if fold_similarity is not None:
+        check_number(fold_similarity, "fold_similarity", minimum=-1.0, maximum=1.0)
+        if gaps is None:
+            raise ArgumentValueError("fold_similarity needs the pairs' depth gaps")
+    gaps = np.zeros(len(step_share)) if gaps is None else np.asarray(gaps, dtype=np.float64)
     candidates = np.asarray(candidates, dtype=bool)
     sums = np.array(feature_sums, dtype=np.float64)
     pairs, step_share, counts = np.asarray(pairs), np.asarray(step_share), np.asarray(counts)
@@ -183,20 +209,23 @@ def join_fragments(
         len(candidates) != len(sums)
         or pairs.shape[0] != len(step_share)
         or len(counts) != len(step_share)
+        or len(gaps) != len(step_share)
     ):
         raise ArgumentValueError(
             f"{len(candidates)} candidate flags, {len(sums)} feature rows, {pairs.shape[0]} "
-            f"pairs, {len(step_share)} step shares and {len(counts)} counts do not agree"
+            f"pairs, {len(step_share)} step shares, {len(counts)} counts and {len(gaps)} gaps "
+            "do not agree"
         )
     group = np.arange(len(sums))
     weakest = np.ones(len(sums))
-    # boundary[(a, b)] = [pixel pairs across it, those at a depth step], a < b
+    # boundary[(a, b)] = [pixel pairs across it, those at a depth step, their summed depth
+    # differences], a < b
     boundary: dict[tuple[int, int], list[float]] = {}
     neighbours: dict[int, set[int]] = {}
-    for (a, b), share, count in zip(pairs, step_share, counts, strict=True):
+    for (a, b), share, count, gap in zip(pairs, step_share, counts, gaps, strict=True):
         if candidates[a] and candidates[b]:
             a, b = int(a), int(b)
-            boundary[(a, b)] = [float(count), float(share) * float(count)]
+            boundary[(a, b)] = [float(count), float(share) * float(count), float(gap) * count]
             neighbours.setdefault(a, set()).add(b)
             neighbours.setdefault(b, set()).add(a)
 
@@ -205,9 +234,12 @@ def join_fragments(
         return float(x @ y / (np.linalg.norm(x) * np.linalg.norm(y) + 1e-12))
 
     def push(a: int, b: int) -> None:
-        count, stepped = boundary[(a, b)]
-        if stepped <= max_step_share * count:
-            heapq.heappush(heap, (-similarity(a, b), a, b, version[a], version[b]))
+        count, stepped, gap = boundary[(a, b)]
+        alike = similarity(a, b)
+        flat = stepped <= max_step_share * count
+        fold = fold_similarity is not None and alike >= fold_similarity
+        if flat or (fold and gap <= fold_gap_m * count):
+            heapq.heappush(heap, (-alike, a, b, version[a], version[b]))
 
     # a max-heap of (−similarity, a, b, versions); a join bumps the version of its group, so
     # stale entries are skipped when they come up
@@ -236,9 +268,9 @@ def join_fragments(
             low, high = min(keep, other), max(keep, other)
             moved = boundary.pop((min(gone, other), max(gone, other)), None)
             if moved is not None:
-                total = boundary.setdefault((low, high), [0.0, 0.0])
-                total[0] += moved[0]
-                total[1] += moved[1]
+                total = boundary.setdefault((low, high), [0.0, 0.0, 0.0])
+                for k in range(3):
+                    total[k] += moved[k]
             push(low, high)
     return group, weakest
 

@@ -240,7 +240,7 @@ def vote_areas(
         if config.fragment_join is not None:
             if features is None:
                 raise ArgumentValueError("fragment_join needs the view's patch features")
-            pairs, share, counts = fragment_pairs(
+            pairs, share, counts, gaps = fragment_pairs(
                 fragments, depth, step_m=step, reach_px=config.fragment_join_reach_px
             )
             kept = np.zeros(int(fragments.max(initial=0)) + 1, dtype=bool)
@@ -248,6 +248,8 @@ def vote_areas(
             group, weakest = join_fragments(
                 pairs, share, counts, fragment_feature_sums(fragments, features), kept,
                 min_similarity=config.fragment_join, max_step_share=config.fragment_join_step_share,
+                gaps=gaps, fold_similarity=config.fragment_fold_join,
+                fold_gap_m=config.fragment_fold_gap_m,
             )  # fmt: skip
             voted = group[voted]
             sure = link_confidence(weakest, config.fragment_join)

@@ -49,7 +49,9 @@ METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 #: on the tuning scenes at joining 0.97, same coverage), and a joined area's confidence is
 #: capped by its weakest join's (``fragment_link_confidence``): where the joining alone misses
 #: the target, the threshold then keeps 26-29 % coverage within it on the tuning and fit
-#: scenes instead of 4-8 % (measured with the previous joining rule).
+#: scenes instead of 4-8 % (measured with the previous joining rule). The calibration also
+#: chooses whether groups join across a fold's depth step
+#: (:data:`~graphcloth.segment.calibrate.FOLD_GRID`), with one standard error of margin.
 AREA_SETTINGS = {
     "fragment_delta_e": 6.0,
     "fragment_areas": True,
@@ -71,6 +73,9 @@ class SceneSource:
     train_scenes, val_scenes : int, at most this many scenes of each split (in index order)
     seed : int, the synthetic piles' seed (unused with ``data``)
     image_size : (width, height) of synthetic piles, pixels
+    tune_data : str or None, a second ``graphcloth dataset piles`` folder (drawn with another
+        seed) whose scenes, both splits, are tuning scenes too: the thresholds and joinings
+        are chosen on them with the tuning share of the training scenes (None: none)
     """
 
     data: str | None
@@ -78,6 +83,7 @@ class SceneSource:
     val_scenes: int
     seed: int = 0
     image_size: tuple[int, int] = (320, 240)
+    tune_data: str | None = None
 
     def load(self) -> tuple[list[PileScene], list[PileScene]]:
         """(training scenes, validation scenes)."""
@@ -92,6 +98,14 @@ class SceneSource:
         return synthetic_split(
             self.train_scenes, self.val_scenes, rng=self.seed, image_size=self.image_size
         )
+
+    def load_tuning(self) -> list[PileScene]:
+        """The extra tuning scenes of ``tune_data`` (both its splits; none without it)."""
+        from .data import load_piles
+
+        if self.tune_data is None:
+            return []
+        return load_piles(self.tune_data, split="train") + load_piles(self.tune_data, split="val")
 
     def describe(self) -> str:
         if self.data is not None:
@@ -138,8 +152,10 @@ def method_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
     torch.set_num_threads(int(config["threads"]))
     name, out = config["method"], Path(config["out"])
     size = ExperimentSize(**config["size"])
-    train, val = SceneSource.from_json(config["scenes"]).load()
+    source = SceneSource.from_json(config["scenes"])
+    train, val = source.load()
     fit, tune = split_tuning(train, size.tune_share)
+    tune = tune + source.load_tuning()
     if name == "felzenszwalb":
         row, _ = evaluate(FelzenszwalbSegmenter(), val)
         return {"row": asdict(row), "calibration": None}
@@ -163,7 +179,9 @@ def method_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
         (out / f"{name}.json").write_text(json.dumps({"training_scenes": names}) + "\n")
     calibration = None
     if tune:
-        model, found = calibrate(model, tune, target_fdr=size.target_fdr)
+        model, found = calibrate(
+            model, tune, target_fdr=size.target_fdr, margin_se=size.fdr_margin_se
+        )
         calibration = asdict(found)
         model.save(path)  # with the chosen threshold, for ``graphcloth segment --model``
     row, _ = evaluate(model, val)
@@ -256,6 +274,9 @@ def segmentation_experiment(
     names = {scene.name for scene in train}
     if any(scene.name in names for scene in val):
         raise ArgumentValueError("a validation scene is also a training scene")
+    extra = source.load_tuning()
+    if any(scene.name in names or scene.name in {v.name for v in val} for scene in extra):
+        raise ArgumentValueError("an extra tuning scene is also a training or validation scene")
     for scene in train + val:
         crop_roi(scene.rgb, roi)  # refuses a box that leaves an image
     out = Path(out)
@@ -266,6 +287,7 @@ def segmentation_experiment(
             for suffix in (".safetensors", ".json"):
                 (out / f"{name}{suffix}").unlink(missing_ok=True)
     fit, tune = split_tuning(train, size.tune_share)
+    tune = tune + extra
     seed = check_integer(seed, "seed", minimum=0)
     encoder = _encoder(
         fit, out, size=size, seed=seed, encoder_path=encoder_path, roi=roi,

@@ -73,6 +73,12 @@ class SegmenterConfig:
         (:func:`~graphcloth.segment.joining.join_fragments`; None = no joining)
     fragment_join_step_share : float in [0, 1], most share of a shared boundary at a depth
         step for a join
+    fragment_fold_join : float in [-1, 1] or None
+        With ``fragment_join``: groups whose boundary is at a depth step still join (an item
+        folded over itself) when their mean patch embeddings are at least this alike and the
+        mean depth difference across their boundary is at most ``fragment_fold_gap_m``
+        (:func:`~graphcloth.segment.joining.join_fragments`; None = never across a step)
+    fragment_fold_gap_m : float > 0, metres
     fragment_join_reach_px : int >= 1, fragments this close are neighbours that may join,
         pixels (:func:`~graphcloth.segment.joining.fragment_pairs`)
     fragment_link_confidence : bool
@@ -111,6 +117,8 @@ class SegmenterConfig:
     cloth_from_depth: bool = False
     fragment_join: float | None = None
     fragment_join_step_share: float = 0.05
+    fragment_fold_join: float | None = None
+    fragment_fold_gap_m: float = 0.005
     fragment_join_reach_px: int = 4
     fragment_link_confidence: bool = False
     fragment_fill_px: int = 0
@@ -160,6 +168,9 @@ class SegmenterConfig:
         check_number(
             self.fragment_join_step_share, "fragment_join_step_share", minimum=0.0, maximum=1.0
         )
+        if self.fragment_fold_join is not None:
+            check_number(self.fragment_fold_join, "fragment_fold_join", minimum=-1.0, maximum=1.0)
+        check_number(self.fragment_fold_gap_m, "fragment_fold_gap_m", minimum=0.0, low_open=True)
         check_integer(self.fragment_fill_px, "fragment_fill_px", minimum=0)
         check_integer(self.fragment_join_reach_px, "fragment_join_reach_px", minimum=1)
         if not isinstance(self.fragment_link_confidence, bool):
