@@ -21,8 +21,11 @@ import cv2
 import networkx as nx
 import numpy as np
 
+from graphcloth.frame_geometry import add_leaf, boundary_points, frame_rotation
 from graphcloth.garments.towel import TOWEL
 from graphcloth.graphs import skeleton_graph
+from graphcloth.limb_picks import hem_at_corner, sleeves_at_cuffs
+from graphcloth.skeleton_ends import without_end_rings
 from graphcloth.swung_limbs import swung_limbs
 from planners.task import Plan, fold_plan
 from planners.task.fold_bottoms import legs_fold_plan, with_leg_corners
@@ -46,11 +49,6 @@ _LEGS_BELOW = 0.5
 # A leg's opening lies in this lowest share of the garment's height (the legs plan's own
 # window is the lowest quarter of the skeleton's, which spans less than the mask).
 _LEG_OPENING = 0.15
-# A long-sleeved plan's hem pick moves to the garment's corner within this reach of its leaf
-# when the corner lies farther than the second share from it (shares of the square root of
-# the area; tuned on long sleeve tops' states, seeds 0-199, see :func:`_hem_at_corner`).
-_HEM_REACH = 0.15
-_HEM_MOVED = 0.05
 # Douglas-Peucker tolerance, share of the perimeter, of a towel's hull polygon.
 _HULL_TOLERANCE = 0.02
 
@@ -64,47 +62,6 @@ class FoldInFrame:
     skeleton: nx.Graph
     plan: Plan
     doubts: tuple[str, ...] = ()
-
-
-def _rotation(up: tuple[float, float]) -> np.ndarray:
-    """Rotation taking ``up`` (image coordinates) to (0, -1): the garment's frame."""
-    ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
-    return np.array([[-uy, ux], [-ux, -uy]])
-
-
-def _boundary(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
-    """The mask's boundary pixels (K, 2) (x, y) float64 (every contour, holes' too: the
-    garment pixels nearest anything off the garment), its centroid (2,) and the square root
-    of its area (pixels). Far fewer points than the mask's pixels, for nearest-pixel and
-    extreme-pixel searches."""
-    contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_LIST, cv2.CHAIN_APPROX_NONE)
-    points = np.concatenate([c[:, 0] for c in contours])
-    # The moments of the garment's bounding box, shifted: the same integer sums, without
-    # the empty rest of the image.
-    (x0, y0), (x1, y1) = points.min(axis=0), points.max(axis=0)
-    box = np.ascontiguousarray(mask[y0 : y1 + 1, x0 : x1 + 1]).view(np.uint8)
-    moments = cv2.moments(box, binaryImage=True)
-    area = moments["m00"]
-    centre = np.array([moments["m10"] + x0 * area, moments["m01"] + y0 * area]) / area
-    return points.astype(np.float64), centre, float(np.sqrt(area))
-
-
-def _add_leaf(graph: nx.Graph, xy: np.ndarray) -> int:
-    """Join a new leaf at ``xy`` (pixels) to the nearest node by a straight edge."""
-    nodes = list(graph.nodes)
-    positions = np.array([graph.nodes[n]["pos"] for n in nodes], np.float64)
-    nearest = nodes[int(np.argmin(np.linalg.norm(positions - xy, axis=1)))]
-    start = positions[nodes.index(nearest)]
-    steps = max(int(np.ceil(np.abs(xy - start).max())), 1)
-    path = np.rint(start + np.linspace(0.0, 1.0, steps + 1)[:, None] * (xy - start))
-    new = graph.number_of_nodes()
-    graph.add_node(new, pos=(float(xy[0]), float(xy[1])), kind="leaf")
-    graph.add_edge(
-        nearest, new, path=path.astype(int).tolist(), length=float(np.linalg.norm(xy - start))
-    )
-    if graph.nodes[nearest]["kind"] == "leaf":
-        graph.nodes[nearest]["kind"] = "inner"
-    return new
 
 
 def _mirror_axis(
@@ -174,8 +131,8 @@ def with_mirrored_leaves(
     missing = check_number(missing, "missing", minimum=0.0, low_open=True)
     near = check_number(near, "near", minimum=0.0, low_open=True)
     below = check_number(below, "below", minimum=0.0, maximum=1.0, high_open=True)
-    boundary, centre, size = _boundary(mask)
-    rotation = _rotation(_mirror_axis(mask, up, centre))
+    boundary, centre, size = boundary_points(mask)
+    rotation = frame_rotation(_mirror_axis(mask, up, centre))
     height, width = mask.shape
     flip = np.array([-1.0, 1.0])
     graph = skeleton.copy()
@@ -209,7 +166,7 @@ def with_mirrored_leaves(
         leaf_xy = positions[leaf_nodes]
         if len(leaf_nodes) and np.linalg.norm(leaf_xy - edge, axis=1).min() < near * size:
             continue
-        added.append(_add_leaf(graph, edge))
+        added.append(add_leaf(graph, edge, mask))
     return graph, added
 
 
@@ -223,8 +180,8 @@ def _with_leg_ends(skeleton: nx.Graph, mask: np.ndarray, up: tuple[float, float]
     added at the other side's outer cuff corner: the garment pixel of the lowest
     ``_LEG_OPENING`` of the garment's height farthest out and down on that side.
     """
-    rotation = _rotation(up)
-    boundary, centre, _ = _boundary(mask)
+    rotation = frame_rotation(up)
+    boundary, centre, _ = boundary_points(mask)
     local = (boundary - centre) @ rotation.T
     nodes = {
         n: (np.asarray(pos, np.float64) - centre) @ rotation.T
@@ -245,7 +202,7 @@ def _with_leg_ends(skeleton: nx.Graph, mask: np.ndarray, up: tuple[float, float]
         return skeleton
     reach = np.where(opening, side * local[:, 0] + local[:, 1], -np.inf)
     graph = skeleton.copy()
-    _add_leaf(graph, boundary[int(np.argmax(reach))])
+    add_leaf(graph, boundary[int(np.argmax(reach))], mask)
     return graph
 
 
@@ -299,7 +256,7 @@ def _towel_plan(
     """
     # The garment pixels nearest the rectangle's corners and a cut's middle are boundary
     # pixels, and so is the rectangle's hull.
-    pixels, _, size = _boundary(mask)
+    pixels, _, size = boundary_points(mask)
     box = cv2.boxPoints(cv2.minAreaRect(pixels.astype(np.float32))).astype(np.float64)
     contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     outline = max(contours, key=cv2.contourArea)
@@ -312,7 +269,7 @@ def _towel_plan(
     outline = outline[:, 0].astype(np.float64)
     # The rectangle's corners in the towel's frame, about its centre: the corner farthest
     # along a role's diagonal is that role's.
-    local = (box - box.mean(axis=0)) @ _rotation(up).T
+    local = (box - box.mean(axis=0)) @ frame_rotation(up).T
     graph = skeleton.copy()
     corners: dict[str, int] = {}
     added: list[int] = []
@@ -342,7 +299,7 @@ def _towel_plan(
         # A cut corner's branch ends at one end of the cut, if anywhere: its leaf must be
         # at the cut's middle, the corner folded under.
         if chosen is None or distance[chosen] >= (0.5 if cut else 1.0) * near * size:
-            chosen = _add_leaf(graph, edge)
+            chosen = add_leaf(graph, edge, mask)
             added.append(chosen)
         corners[role] = chosen
     skeleton = graph
@@ -374,7 +331,7 @@ def plan_in_frame(
     :func:`planners.task.fold_plan`. ``inner_spacing`` is a share of the area's square root.
     """
     size = float(np.sqrt(np.count_nonzero(mask)))
-    skeleton = skeleton_graph(mask, inner_spacing=inner_spacing * size)
+    skeleton = without_end_rings(skeleton_graph(mask, inner_spacing=inner_spacing * size), size)
     if category == TOWEL:
         skeleton, plan, added = _towel_plan(skeleton, mask, up)
     else:
@@ -392,36 +349,9 @@ def plan_in_frame(
         skeleton = with_leg_corners(_with_leg_ends(skeleton, mask, up), mask, up=up)
         return FoldInFrame(skeleton, legs_fold_plan(skeleton, category=category, up=up), doubts)
     plan = fold_plan(skeleton, category=category, up=up)
+    if category in ("short-sleeve-top", "short-sleeve-dress"):
+        skeleton, plan = sleeves_at_cuffs(skeleton, plan, mask, up)
     if category in ("long-sleeve-top", "long-sleeve-outwear"):
         # Its last step picks the hem corner; the leaf there can end off the corner.
-        skeleton, plan = _hem_at_corner(skeleton, plan, mask, up)
+        skeleton, plan = hem_at_corner(skeleton, plan, mask, up)
     return FoldInFrame(skeleton, plan, doubts)
-
-
-def _hem_at_corner(
-    skeleton: nx.Graph, plan: Plan, mask: np.ndarray, up: tuple[float, float]
-) -> tuple[nx.Graph, Plan]:
-    """A long-sleeved plan whose last step (the hem corner onto the top) picks the corner.
-
-    A sleeve lying on the hem corner, or a leaf put at a fold's edge near it, can end the
-    skeleton a little off the corner. The corner is the garment pixel within
-    ``_HEM_REACH * sqrt(area)`` of the hem leaf farthest out and down on its side (in the
-    frame of ``up``); where that lies more than ``_HEM_MOVED * sqrt(area)`` from the leaf,
-    a leaf is added there and picked instead. Returns the skeleton (a copy when a leaf was
-    added) and the plan.
-    """
-    rotation = _rotation(up)
-    boundary, centre, size = _boundary(mask)
-    local = (boundary - centre) @ rotation.T
-    *first, last = plan.steps
-    xy = np.asarray(last.pick.xy, np.float64)
-    side = float(np.sign(((xy - centre) @ rotation.T)[0]))
-    near = np.linalg.norm(boundary - xy, axis=1) <= _HEM_REACH * size
-    reach = np.where(near, side * local[:, 0] + local[:, 1], -np.inf)
-    corner = boundary[int(np.argmax(reach))]
-    if not near.any() or np.linalg.norm(corner - xy) <= _HEM_MOVED * size:
-        return skeleton, plan
-    graph = skeleton.copy()
-    leaf = _add_leaf(graph, corner)
-    step = Step(Target(leaf, (float(corner[0]), float(corner[1]))), last.place)
-    return graph, Plan(plan.kind, plan.category, plan.image_size, (*first, step))

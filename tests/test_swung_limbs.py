@@ -52,8 +52,8 @@ def test_a_long_sleeve_swung_down_is_picked_at_its_end_not_at_the_shoulder_corne
 
 
 def test_a_long_sleeved_plans_hem_pick_moves_onto_the_corner_near_its_leaf():
-    from graphcloth.framed_fold import _hem_at_corner
     from graphcloth.graphs import skeleton_graph
+    from graphcloth.limb_picks import hem_at_corner
     from planners.task.plan import Plan, Step, Target
 
     mask = np.zeros((200, 200), bool)
@@ -61,7 +61,7 @@ def test_a_long_sleeved_plans_hem_pick_moves_onto_the_corner_near_its_leaf():
     skeleton = skeleton_graph(mask)
     off_corner = Step(Target(0, (130.0, 170.0)), Target(1, (70.0, 50.0)))
     plan = Plan("fold", "long-sleeve-top", (200, 200), (off_corner,))
-    graph, moved = _hem_at_corner(skeleton, plan, mask, (0.0, -1.0))
+    graph, moved = hem_at_corner(skeleton, plan, mask, (0.0, -1.0))
     pick = moved.steps[-1].pick
     assert np.hypot(pick.xy[0] - 139, pick.xy[1] - 179) <= 1.5
     assert graph.nodes[pick.node]["kind"] == "leaf" and pick.node not in skeleton
@@ -69,4 +69,4 @@ def test_a_long_sleeved_plans_hem_pick_moves_onto_the_corner_near_its_leaf():
     # A pick already at the corner stays.
     at_corner = Step(Target(0, (138.0, 178.0)), off_corner.place)
     kept = Plan("fold", "long-sleeve-top", (200, 200), (at_corner,))
-    assert _hem_at_corner(skeleton, kept, mask, (0.0, -1.0))[1] is kept
+    assert hem_at_corner(skeleton, kept, mask, (0.0, -1.0))[1] is kept

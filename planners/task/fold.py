@@ -50,6 +50,12 @@ _SLEEVE_ZONE = {"short-sleeve-dress": 0.5, "short-sleeve-top": 0.6}
 # :func:`_long_sleeve_candidates`).
 _SHOULDER_ZONE = 0.3
 _SWUNG_OUT = 0.05
+# A long sleeve swung down past the hem ends in a fork whose other corner can be the lowest
+# leaf on its side: hem corners are looked for farther than this share of the garment's
+# height from the sleeve's end, where there is such a leaf on that side (tuned on
+# sleeve_swing seeds 0-199).
+_CUFF = 0.2
+_LONG_SLEEVED = ("long-sleeve-top", "long-sleeve-outwear")
 
 # (pick role, place role) per category; "parent" places a leaf on its parent node.
 FOLD_STEPS: dict[str, tuple[tuple[str, str], ...]] = {
@@ -210,13 +216,20 @@ def _roles(
         # A hem corner lies in the garment's lower half: where a sleeve hanging beside it
         # took its leaf, the highest leaf left on that side is a neck corner, not the hem.
         middle = 0.5 * (min(map(y, frame)) + max(map(y, frame)))
+        span = max(map(y, frame)) - min(map(y, frame))
         low = [n for n in remaining if y(n) > middle or category in _BOTTOMS]
         for side, on_side in (
             ("left", lambda n: x(n) < centre_x),
             ("right", lambda n: x(n) >= centre_x),
         ):
-            take(f"{lowest}_{side}", [n for n in low if on_side(n)], lambda n: -y(n))
+            on = [n for n in low if on_side(n)]
             sleeve = roles.get(f"sleeve_{side}")
+            if sleeve is not None and category in _LONG_SLEEVED:
+                # The hem corner is the lowest leaf off the sleeve's cuff.
+                on = [
+                    n for n in on if np.linalg.norm(frame[n] - frame[sleeve]) > _CUFF * span
+                ] or on
+            take(f"{lowest}_{side}", on, lambda n: -y(n))
             if f"{lowest}_{side}" not in roles and sleeve is not None and y(sleeve) > middle:
                 # The sleeve lies on the hem corner and its branch is the corner's too: the
                 # corner is picked where the sleeve's end lay, once the sleeve is folded.

@@ -35,22 +35,27 @@ def _frame(skeleton: nx.Graph, up: tuple[float, float]) -> dict[int, np.ndarray]
 
 def _legs(skeleton: nx.Graph, frame: dict[int, np.ndarray]) -> tuple[list[int], list[int]]:
     """The leaves at each leg's opening, (left leg's, right leg's): the leaves in the lowest
-    quarter of the garment, on either side of the middle of their span (the outer corners
-    are its ends; the inner corners lie either side of the gap between the legs)."""
+    quarter of the garment, split, in their left-to-right order, between the neighbours
+    farthest apart along the skeleton. A fork's two corners are a cuff's width apart along
+    it; going from one leg to the other climbs to the crotch and back. (The middle of their
+    span misleads where a leg swung in brings one leg's fork over the other's side.)"""
     leaves = [n for n, kind in skeleton.nodes(data="kind") if kind == "leaf"]
     ys = [p[1] for p in frame.values()]
     low = max(ys) - 0.25 * (max(ys) - min(ys))
-    bottom = [n for n in leaves if frame[n][1] >= low]
-    xs = [frame[n][0] for n in bottom]
-    middle = 0.5 * (min(xs, default=0.0) + max(xs, default=0.0))
-    left = [n for n in bottom if frame[n][0] < middle]
-    right = [n for n in bottom if frame[n][0] >= middle]
-    if not left or not right:
+    bottom = sorted((n for n in leaves if frame[n][1] >= low), key=lambda n: frame[n][0])
+    if len(bottom) < 2:
         raise PlanError(
             "a legs fold plan needs a leaf at each leg's opening; the skeleton's lowest quarter"
-            f" has {len(bottom)} leaves, {len(left)} on the left and {len(right)} on the right"
+            f" has {len(bottom)} leaves"
         )
-    return left, right
+    apart = []
+    for a, b in zip(bottom[:-1], bottom[1:], strict=True):
+        try:
+            apart.append(nx.shortest_path_length(skeleton, a, b, weight="length"))
+        except nx.NetworkXNoPath:
+            apart.append(np.inf)  # two pieces: they are apart
+    split = int(np.argmax(apart)) + 1
+    return bottom[:split], bottom[split:]
 
 
 def with_leg_corners(

@@ -1,0 +1,66 @@
+"""Geometry shared by the planners in a garment's frame: the frame's rotation, a mask's
+boundary pixels, and a leaf added to a skeleton graph where a plan must pick."""
+
+from __future__ import annotations
+
+import cv2
+import networkx as nx
+import numpy as np
+
+__all__ = ["add_leaf", "boundary_points", "frame_rotation"]
+
+
+def frame_rotation(up: tuple[float, float]) -> np.ndarray:
+    """Rotation taking ``up`` (image coordinates) to (0, -1): the garment's frame."""
+    ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
+    return np.array([[-uy, ux], [-ux, -uy]])
+
+
+def boundary_points(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """The mask's boundary pixels (K, 2) (x, y) float64 (every contour, holes' too: the
+    garment pixels nearest anything off the garment), its centroid (2,) and the square root
+    of its area (pixels). Far fewer points than the mask's pixels, for nearest-pixel and
+    extreme-pixel searches."""
+    contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_LIST, cv2.CHAIN_APPROX_NONE)
+    points = np.concatenate([c[:, 0] for c in contours])
+    # The moments of the garment's bounding box, shifted: the same integer sums, without
+    # the empty rest of the image.
+    (x0, y0), (x1, y1) = points.min(axis=0), points.max(axis=0)
+    box = np.ascontiguousarray(mask[y0 : y1 + 1, x0 : x1 + 1]).view(np.uint8)
+    moments = cv2.moments(box, binaryImage=True)
+    area = moments["m00"]
+    centre = np.array([moments["m10"] + x0 * area, moments["m01"] + y0 * area]) / area
+    return points.astype(np.float64), centre, float(np.sqrt(area))
+
+
+def add_leaf(graph: nx.Graph, xy: np.ndarray, mask: np.ndarray) -> int:
+    """Join a new leaf at ``xy`` (pixels) by a straight edge to the nearest node it can reach
+    across the garment (``mask``): the nearest node outright can lie across a gap (a sleeve's
+    end beside the hem corner folded under), and joining the leaf there would make that
+    sleeve's end an inner node. Where no node can (a mask too thin for a straight line), the
+    nearest one."""
+    nodes = list(graph.nodes)
+    positions = np.array([graph.nodes[n]["pos"] for n in nodes], np.float64)
+    order = np.argsort(np.linalg.norm(positions - xy, axis=1), kind="stable")
+    nearest = nodes[int(order[0])]
+    height, width = mask.shape
+    for index in order:
+        start = positions[index]
+        steps = max(int(np.ceil(np.abs(xy - start).max())), 1)
+        line = np.rint(start + np.linspace(0.0, 1.0, steps + 1)[:, None] * (xy - start)).astype(int)
+        x = np.clip(line[:, 0], 0, width - 1)
+        y = np.clip(line[:, 1], 0, height - 1)
+        if mask[y, x].all():
+            nearest = nodes[int(index)]
+            break
+    start = np.asarray(graph.nodes[nearest]["pos"], np.float64)
+    steps = max(int(np.ceil(np.abs(xy - start).max())), 1)
+    path = np.rint(start + np.linspace(0.0, 1.0, steps + 1)[:, None] * (xy - start))
+    new = graph.number_of_nodes()
+    graph.add_node(new, pos=(float(xy[0]), float(xy[1])), kind="leaf")
+    graph.add_edge(
+        nearest, new, path=path.astype(int).tolist(), length=float(np.linalg.norm(xy - start))
+    )
+    if graph.nodes[nearest]["kind"] == "leaf":
+        graph.nodes[nearest]["kind"] = "inner"
+    return new
