@@ -36,6 +36,13 @@ from robots.simulation import Simulation
 
 __all__ = ["StepFailed", "StepNotStarted", "run_step"]
 
+#: Simulated seconds between the executor's contact readings, s. A step reads no contacts
+#: from its executions (it judges the grasp by the held vertex), and the executor's default
+#: (10 ms: every 2-3 steps, one ``Simulation.track`` call and one contact read each) cost
+#: ~0.3 CPU s of Python per fold step, most of it in the robot-only scene's 6-8 simulated
+#: s. The arm is driven the same whatever the reading period (``execute_motion``).
+CONTACT_PERIOD_S = 0.2
+
 
 class StepFailed(Exception):
     """A step could not be completed; its message is the reason."""
@@ -203,6 +210,7 @@ def _execute_with_cloth(
     run = {
         "on_gripper_event": on_gripper, "on_frame": _frames(on_frame, scene, None),
         "gripper_dwell_s": options.gripper_dwell_s, "start_tolerance": options.tracking_tolerance,
+        "contact_period_s": CONTACT_PERIOD_S,
     }  # fmt: skip
     execute_trajectory(carry, scene.simulation, **run)
     _hold_before_release(scene, options)
@@ -267,6 +275,7 @@ def _execute_beside_cloth(
     run = {
         "gripper_dwell_s": options.gripper_dwell_s,
         "start_tolerance": options.tracking_tolerance,
+        "contact_period_s": CONTACT_PERIOD_S,
     }
     robot.copy_robot_state(scene.simulation)
     execute_trajectory(
