@@ -243,6 +243,7 @@ FOLD_CONFIGS = {
     "before": ({"timing": "stop", "robot_only_transits": False}, TODAY_SCENE),
     "today": ({}, TODAY_SCENE),
     "now": ({}, {}),
+    "carry-0.3": ({"carry_speed": 0.3}, {}),
     "e04": ({}, {"edge_length": 0.04, "solver": ClothSolver()}),
     "newton": ({}, {"edge_length": 0.03, "solver": ClothSolver(method="newton")}),
     "n-4ms": ({}, {"edge_length": 0.03, "solver": ClothSolver(timestep=0.004, method="newton")}),
@@ -304,6 +305,7 @@ def fold_steps(
             value = getattr(step, key)
             row[key] = np.nan if value is None else 100 * value
         row["cause"] = step.cause or "-"
+        row["rest"] = step.rest or "-"
     return rows
 
 
@@ -320,7 +322,7 @@ def fold_step_table(
     print(f"{'config':>7} {'garment':>17} {'seed':>4} {'step':>4} {'CPU s':>6} "
           f"{'solver':>6} {'collide':>7} {'other':>6} {'robot':>5} {'rest':>5} "
           f"{'cloth sim s':>11} {'robot sim s':>11} {'error cm':>8} {'grasp off':>9} "
-          f"{'at release':>10} {'drift':>6}  cause")  # fmt: skip
+          f"{'at release':>10} {'drift':>6}  cause; rest after the release")  # fmt: skip
     totals = {label: [] for label in configs}
     placed = {label: 0 for label in configs}
     for garment in garments:
@@ -335,7 +337,7 @@ def fold_step_table(
                         f"{row['other_cpu']:6.2f} {row['robot_cpu']:5.2f} {row['rest_cpu']:5.2f} "
                         f"{row['cloth_s']:11.2f} {row['robot_s']:11.2f} {row['error_cm']:8.2f} "
                         f"{row['grasp_offset_m']:9.2f} {row['release_error_m']:10.2f} "
-                        f"{row['place_drift_m']:6.2f}  {row['cause']}"
+                        f"{row['place_drift_m']:6.2f}  {row['cause']}; {row['rest']}"
                     )
     parts = ("constraint_cpu", "collision_cpu", "other_cpu", "robot_cpu", "rest_cpu")
     for label, steps in totals.items():

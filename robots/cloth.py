@@ -8,13 +8,22 @@ The work is done in four modules, one job each:
   to a scene spec (:class:`ClothGarment`);
 - :mod:`robots.cloth_runtime`: :class:`Cloth`, the handle on a compiled garment (vertices,
   grasp, release, masks);
-- :mod:`robots.cloth_disturbances`: :func:`settle`, :func:`drag`, :func:`crumple`.
+- :mod:`robots.cloth_disturbances`: :func:`settle`, :func:`come_to_rest`, :func:`drag`,
+  :func:`crumple`.
 
 Segmentation renders that cloth masks are read from come from
 :func:`robots.rendering.render_objects`.
 """
 
-from robots.cloth_disturbances import Disturbance, SimulationLike, crumple, drag, settle
+from robots.cloth_disturbances import (
+    Disturbance,
+    Rest,
+    SimulationLike,
+    come_to_rest,
+    crumple,
+    drag,
+    settle,
+)
 from robots.cloth_model import (
     GRASP_BODIES,
     ROBOTLESS_CONAFFINITY,
@@ -38,8 +47,10 @@ __all__ = [
     "ClothSolver",
     "Disturbance",
     "Fabric",
+    "Rest",
     "SimulationLike",
     "add_garment",
+    "come_to_rest",
     "crumple",
     "drag",
     "render_objects",

@@ -106,6 +106,10 @@ class StepResult:
     place_drift_m : float or None
         How far the garment under the place target moved (horizontally) from the view the
         step was planned on to the release, metres.
+    rest : str or None
+        How the cloth's settling after the release ended (:meth:`robots.cloth.Rest.note`:
+        which rest test, or the cap, after how many simulated seconds); None if the step did
+        not run.
     timings : StepTimings
     """
 
@@ -131,6 +135,7 @@ class StepResult:
     gripper_error_m: float | None = None
     release_error_m: float | None = None
     place_drift_m: float | None = None
+    rest: str | None = None
     timings: StepTimings = field(default_factory=StepTimings)
 
     @property
@@ -163,6 +168,7 @@ class StepResult:
                 "gripper_error_m": self.gripper_error_m,
                 "release_error_m": self.release_error_m,
                 "place_drift_m": self.place_drift_m,
+                "rest": self.rest,
                 "timings": self.timings.to_json(),
             }
         )

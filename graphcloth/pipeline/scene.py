@@ -21,7 +21,16 @@ from graphcloth.pipeline.workcell import VIDEO_CAMERA, pipeline_spec, pipeline_w
 from planners.motion import MotionPlanner
 from robots.baxter import ARMS, PARKED_POSE, arm_joint_names, load_baxter
 from robots.checks import ArgumentValueError, as_generator, as_seed, check_number, check_vector
-from robots.cloth import Cloth, ClothSolver, Fabric, add_garment, crumple, drag, settle
+from robots.cloth import (
+    Cloth,
+    ClothSolver,
+    Fabric,
+    Rest,
+    add_garment,
+    come_to_rest,
+    crumple,
+    drag,
+)
 from robots.mujoco_baxter import grasp_site_name
 from robots.rendering import CameraRenderer
 from robots.scene import OVERHEAD_CAMERA, workcell_obstacles
@@ -35,6 +44,13 @@ GARMENT_STATES = ("flat", "displaced", "crumpled")
 #: the CPU of 2 ms CG steps on a 3 cm mesh (README "Speed", ``benchmarks/bench_sim.py``).
 #: Piles and carts keep :class:`ClothSolver`'s defaults.
 FOLD_SOLVER = ClothSolver(timestep=0.004, method="newton")
+#: The garment rests once every vertex is slower than this, m/s (the test before the window).
+REST_INSTANT_SPEED = 0.01
+#: ... or once every vertex moved slower than this on average over :data:`REST_WINDOW_S`, m/s
+#: (1 mm in 0.25 s: a vertex that jitters on the spot in contact does not hold the wait up).
+REST_SPEED = 0.004
+#: The window of that test, s.
+REST_WINDOW_S = 0.25
 
 
 @dataclass(frozen=True)
@@ -210,9 +226,23 @@ class GarmentScene:
         """Height of the table top, metres."""
         return self.workcell.table.top_z
 
-    def settle(self, duration: float) -> None:
-        """Let the garment come to rest, for at most ``duration`` simulated seconds."""
-        settle(self.simulation, duration, cloth=self.cloth)
+    def settle(self, duration: float) -> Rest:
+        """Let the garment come to rest, for at most ``duration`` simulated seconds.
+
+        It rests once every vertex is slower than :data:`REST_INSTANT_SPEED`, or once every
+        vertex moved less than :data:`REST_SPEED` x :data:`REST_WINDOW_S` over the last
+        :data:`REST_WINDOW_S` (:func:`robots.cloth.come_to_rest`): the second catches a
+        cloth that has stopped but for a few vertices jittering in contact.
+
+        Returns
+        -------
+        robots.cloth.Rest
+            How long it waited and which test (or the cap) ended the wait.
+        """
+        return come_to_rest(
+            self.simulation, self.cloth, duration, window_s=REST_WINDOW_S, rest_speed=REST_SPEED,
+            instant_speed=REST_INSTANT_SPEED,
+        )  # fmt: skip
 
     def arm_q(self, arm: str) -> np.ndarray:
         """Current configuration of one arm, radians (shape (7,))."""

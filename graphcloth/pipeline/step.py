@@ -30,7 +30,7 @@ from planners.motion import (
 )
 from planners.task import Step
 from planners.timing import timed
-from robots.cloth_disturbances import MAX_SETTLE_S
+from robots.cloth_disturbances import MAX_SETTLE_S, Rest
 from robots.execution import GripperCallback
 from robots.simulation import Simulation
 
@@ -173,9 +173,10 @@ def run_step(
     try:
         with timed() as simulating:
             if options.robot_only_transits:
-                _execute_beside_cloth(scene, motion, back, on_gripper, on_frame, options)
+                rest = _execute_beside_cloth(scene, motion, back, on_gripper, on_frame, options)
             else:
-                _execute_with_cloth(scene, motion, back, on_gripper, on_frame, options)
+                rest = _execute_with_cloth(scene, motion, back, on_gripper, on_frame, options)
+        record.rest = rest.note()
     finally:
         record.timings.simulation_s += simulating.seconds
     if grasp_problem:
@@ -203,9 +204,9 @@ def _execute_with_cloth(
     on_gripper: GripperCallback,
     on_frame: Callable[[], None] | None,
     options: StepOptions,
-) -> None:
+) -> Rest:
     """The whole step in the garment scene: pick and place (holding still before the
-    release, :func:`_hold_before_release`), way home, settling."""
+    release, :func:`_hold_before_release`), way home, settling (returned)."""
     carry, away = _split_at_release(motion.trajectory)
     run = {
         "on_gripper_event": on_gripper, "on_frame": _frames(on_frame, scene, None),
@@ -216,7 +217,7 @@ def _execute_with_cloth(
     _hold_before_release(scene, options)
     for trajectory in (away, back.trajectory):
         execute_trajectory(trajectory, scene.simulation, **run)
-    scene.settle(options.settle_s)
+    return scene.settle(options.settle_s)
 
 
 def _split_at_release(trajectory: JointTrajectory) -> tuple[JointTrajectory, JointTrajectory]:
@@ -252,7 +253,7 @@ def _execute_beside_cloth(
     on_gripper: GripperCallback,
     on_frame: Callable[[], None] | None,
     options: StepOptions,
-) -> None:
+) -> Rest:
     """The empty-handed motions in the robot-only scene, the carry beside the cloth.
 
     The way to the grasp and the gripper's closing run in :attr:`GarmentScene.robot_simulation`
@@ -260,7 +261,8 @@ def _execute_beside_cloth(
     the garment scene; once the cloth is let go it settles for as long as the rest of the
     step took before (the gripper opening, the retreat, the way home and the settling; it
     stops once at rest), and the arm opens, retreats and goes home in the robot-only scene.
-    Video frames show the arm where it is in either scene.
+    Video frames show the arm where it is in either scene. Returns how the cloth's
+    settling after the release ended.
     """
     robot = scene.robot_simulation
     close, release = motion.trajectory.gripper_events
@@ -287,11 +289,12 @@ def _execute_beside_cloth(
     _hold_before_release(scene, options)
     on_gripper(release, scene.simulation)
     rest_s = options.gripper_dwell_s + away.duration + back.trajectory.duration + options.settle_s
-    scene.settle(min(rest_s, MAX_SETTLE_S))
+    rest = scene.settle(min(rest_s, MAX_SETTLE_S))
     robot.copy_robot_state(scene.simulation)
     for trajectory in (away, back.trajectory):
         execute_trajectory(trajectory, robot, on_frame=_frames(on_frame, scene, robot), **run)
     scene.simulation.copy_robot_state(robot)
+    return rest
 
 
 def _first_reachable(
