@@ -243,7 +243,6 @@ FOLD_CONFIGS = {
     "before": ({"timing": "stop", "robot_only_transits": False}, TODAY_SCENE),
     "today": ({}, TODAY_SCENE),
     "now": ({}, {}),
-    "carry-0.3": ({"carry_speed": 0.3}, {}),
     "e04": ({}, {"edge_length": 0.04, "solver": ClothSolver()}),
     "newton": ({}, {"edge_length": 0.03, "solver": ClothSolver(method="newton")}),
     "n-4ms": ({}, {"edge_length": 0.03, "solver": ClothSolver(timestep=0.004, method="newton")}),
