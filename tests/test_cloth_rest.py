@@ -24,10 +24,15 @@ def dropped(cache):
     return spec.compile(), garment
 
 
-def test_a_falling_cloth_waits_its_cap(dropped):
+def _fresh(dropped):
+    """A new state of the dropped garment's model: (model, data, cloth)."""
     model, garment = dropped
     data = mujoco.MjData(model)
-    cloth = Cloth(model, data, garment)
+    return model, data, Cloth(model, data, garment)
+
+
+def test_a_falling_cloth_waits_its_cap(dropped):
+    model, data, cloth = _fresh(dropped)
     rest = come_to_rest((model, data), cloth, 0.1, window_s=0.05, rest_speed=0.004)
     assert rest.test == "cap" and not rest.at_rest
     assert rest.seconds == pytest.approx(0.1)
@@ -36,9 +41,7 @@ def test_a_falling_cloth_waits_its_cap(dropped):
 
 
 def test_the_window_test_ends_the_wait_once_the_cloth_stopped(dropped):
-    model, garment = dropped
-    data = mujoco.MjData(model)
-    cloth = Cloth(model, data, garment)
+    model, data, cloth = _fresh(dropped)
     rest = come_to_rest((model, data), cloth, 5.0, window_s=0.25, rest_speed=0.004)
     assert rest.test == "window" and rest.at_rest
     assert 0.25 < rest.seconds < 5.0  # it had to fall 10 cm first
@@ -51,9 +54,7 @@ def test_the_window_test_ends_the_wait_once_the_cloth_stopped(dropped):
 
 
 def test_an_instant_speed_ends_the_wait_before_a_window(dropped):
-    model, garment = dropped
-    data = mujoco.MjData(model)
-    cloth = Cloth(model, data, garment)
+    model, data, cloth = _fresh(dropped)
     # every vertex is slower than 100 m/s at once: the first check (0.05 s) ends it
     rest = come_to_rest((model, data), cloth, 2.0, window_s=0.5, instant_speed=100.0)
     assert rest.test == "speed" and rest.at_rest
@@ -65,9 +66,7 @@ def test_an_instant_speed_ends_the_wait_before_a_window(dropped):
     "bad", [{"cap_s": -1.0}, {"window_s": 0.0}, {"rest_speed": 0.0}, {"instant_speed": -0.1}]
 )
 def test_bad_rest_settings_are_refused(dropped, bad):
-    model, garment = dropped
-    data = mujoco.MjData(model)
-    cloth = Cloth(model, data, garment)
+    model, data, cloth = _fresh(dropped)
     settings = {"cap_s": 1.0, **bad}
     cap = settings.pop("cap_s")
     with pytest.raises(ArgumentValueError):

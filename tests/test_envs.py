@@ -51,11 +51,14 @@ def test_fold_step_runs_the_planned_fold_and_scores_its_node(scene_options):
         assert observation["depth"].shape == (120, 160)
         assert start["category"] == "trousers" and start["coverage"] == pytest.approx(1.0)
         action = env.planned_action()
+        before = env.scene.cloth.vertices().copy()
         after, reward, terminated, truncated, info = env.step(action)
-        # the pick-and-place ran and moved the cloth: the coverage and the view changed (whether
-        # this fold lands well is the accuracy question of the episodes, not of the env)
+        # the pick-and-place ran and moved the cloth: the held part travelled and the view
+        # changed (whether this fold lands well is the accuracy question of the episodes, not
+        # of the env; on this 5 cm mesh the coverage, cells within 1 cm of a vertex, can stay
+        # within 0.2 % of its start after a fold)
         assert info["reason"] is None
-        assert abs(info["coverage"] - start["coverage"]) > 0.005
+        assert np.linalg.norm(env.scene.cloth.vertices() - before, axis=1).max() > 0.05
         assert not np.array_equal(after["rgb"], observation["rgb"])
         # the reward is the study's node placement: 1 exactly when the held vertex ended
         # within the place radius

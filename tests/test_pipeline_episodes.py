@@ -34,11 +34,15 @@ def test_fold_of_a_flat_short_sleeve_top_places_most_nodes(cache):
         if step.reason is None:
             assert step.grasped_vertex is not None
             assert (step.error_m <= DEFAULT_PLACE_RADIUS) == step.placed_correctly
+        if step.grasped_vertex is not None:
+            # how the settling after the release ended: one of the rest tests, or the cap
+            assert step.rest.startswith(("at rest (", "still moving at the cap"))
     # folding the sleeves and hem over the body makes the garment smaller seen from above
     assert result.final_coverage < result.initial_coverage
     document = result.to_json()
     assert document["wall_time_s"] > 0
     assert set(document["steps"][0]["timings"]) >= {"perception_s", "simulation_s"}
+    assert document["steps"][0]["rest"] == result.steps[0].rest
     # what reproduces it: the settings, the seeds and the versions
     record = document["provenance"]
     assert record["config"]["overfold"] == 0.015 and record["config"]["carry"] == "arc"
