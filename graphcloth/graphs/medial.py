@@ -1,11 +1,12 @@
 """A medial skeleton that keeps the branches into convex corners.
 
-Thinning (Zhang-Suen, :func:`skimage.morphology.skeletonize`) is fast and keeps the topology,
-but it erodes corners, so a shirt's hem corners get no branch of their own, although the medial
-axis (points equidistant to the boundary) has one: the ridge of the distance transform running
-from the corner along its bisector. :func:`medial_skeleton` adds those ridges back: from each
-sharp convex corner of the outline it climbs the distance transform until it meets the thinned
-skeleton and draws the climb into it.
+Thinning (Zhang-Suen, :func:`graphcloth.graphs.thinning.thin`: scikit-image's ``skeletonize``,
+pixel for pixel) is fast and keeps the topology, but it erodes corners, so a shirt's hem
+corners get no branch of their own, although the medial axis (points equidistant to the
+boundary) has one: the ridge of the distance transform running from the corner along its
+bisector. :func:`medial_skeleton` adds those ridges back: from each sharp convex corner of the
+outline it climbs the distance transform until it meets the thinned skeleton and draws the
+climb into it.
 """
 
 from __future__ import annotations
@@ -14,8 +15,8 @@ import cv2
 import numpy as np
 from numba import njit
 from scipy import ndimage
-from skimage.morphology import skeletonize
 
+from graphcloth.graphs.thinning import thin
 from robots.geometry import signed_area
 
 __all__ = ["convex_corners", "medial_skeleton"]
@@ -69,7 +70,7 @@ def medial_skeleton(
     The mask must not touch the image border (pad it first). ``distance`` is the mask's
     Euclidean distance transform, if the caller has it already.
     """
-    skeleton = skeletonize(mask)
+    skeleton = thin(mask)
     corners = convex_corners(mask, max_angle_deg=max_corner_angle_deg)
     if corners.size == 0 or not skeleton.any():
         return skeleton
