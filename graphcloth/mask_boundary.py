@@ -74,57 +74,59 @@ def _redecide(
     integer sums below 2^24, exact in float32; the fit's arithmetic is numpy's, operation by
     operation (no fused multiply-adds)."""
     rows, cols = region.shape
-    inner = np.zeros((rows, cols), np.bool_)
-    outer = np.zeros((rows, cols), np.bool_)
+    # Each pixel's part: 1 interior (garment), 2 exterior (table), 0 the band between.
+    part = np.empty((rows, cols), np.uint8)
     for i in range(rows):
+        up, down = max(i - 1, 0), min(i + 1, rows - 1)
         for j in range(cols):
-            every = any_set = region[i, j] != 0
-            for di, dj in ((-1, 0), (1, 0), (0, -1), (0, 1)):
-                ni, nj = i + di, j + dj
-                if 0 <= ni < rows and 0 <= nj < cols:
-                    value = region[ni, nj] != 0
-                    every &= value
-                    any_set |= value
-            inner[i, j] = every
-            outer[i, j] = not any_set
+            # A neighbour outside the box does not count: the clamped index reads the pixel
+            # itself, which changes neither "all four set" nor "none set".
+            left, right = max(j - 1, 0), min(j + 1, cols - 1)
+            count = (
+                region[i, j] + region[up, j] + region[down, j] + region[i, left] + region[i, right]
+            )
+            part[i, j] = 1 if count == 5 else 2 if count == 0 else 0
     out = region.copy()
     one = np.float32(1.0)
     floor = np.float32(1e-6)
-    garment = np.zeros(3, np.float32)
-    table = np.zeros(3, np.float32)
     for i in range(rows):
         for j in range(cols):
-            if inner[i, j] or outer[i, j]:
+            if part[i, j] != 0:
                 continue
-            garment[:] = 0.0
-            table[:] = 0.0
-            n_garment = n_table = np.float32(0.0)
-            # The window, clamped to the box.
+            # Integer sums over the window (clamped to the box): exact, as float32 sums of
+            # these integers were.
+            n_garment = n_table = 0
+            garment0 = garment1 = garment2 = table0 = table1 = table2 = 0
             for dy in range(-half, half + 1):
                 row = min(max(i + dy, 0), rows - 1)
                 for dx in range(-half, half + 1):
                     col = min(max(j + dx, 0), cols - 1)
                     at = row * cols + col
-                    if inner[row, col]:
-                        n_garment += one
-                        for c in range(3):
-                            garment[c] += colours[at, c]
-                    if outer[row, col]:
-                        n_table += one
-                        for c in range(3):
-                            table[c] += colours[at, c]
-            if n_garment <= 0.5 or n_table <= 0.5:
+                    kind = part[row, col]
+                    if kind == 1:
+                        n_garment += 1
+                        garment0 += colours[at, 0]
+                        garment1 += colours[at, 1]
+                        garment2 += colours[at, 2]
+                    elif kind == 2:
+                        n_table += 1
+                        table0 += colours[at, 0]
+                        table1 += colours[at, 1]
+                        table2 += colours[at, 2]
+            if n_garment == 0 or n_table == 0:
                 continue  # no garment or no table colour near: the pixel keeps its value
             at = i * cols + j
             p0 = np.float32(colours[at, 0]) + one
             p1 = np.float32(colours[at, 1]) + one
             p2 = np.float32(colours[at, 2]) + one
-            g0 = garment[0] / n_garment + one
-            g1 = garment[1] / n_garment + one
-            g2 = garment[2] / n_garment + one
-            t0 = table[0] / n_table + one
-            t1 = table[1] / n_table + one
-            t2 = table[2] / n_table + one
+            count = np.float32(n_garment)
+            g0 = np.float32(garment0) / count + one
+            g1 = np.float32(garment1) / count + one
+            g2 = np.float32(garment2) / count + one
+            count = np.float32(n_table)
+            t0 = np.float32(table0) / count + one
+            t1 = np.float32(table1) / count + one
+            t2 = np.float32(table2) / count + one
             gg = g0 * g0 + g1 * g1 + g2 * g2
             tt = t0 * t0 + t1 * t1 + t2 * t2
             gt = g0 * t0 + g1 * t1 + g2 * t2
