@@ -57,22 +57,31 @@ def single_garment(mask: np.ndarray) -> np.ndarray:
     # a photograph), and paste the garment back.
     x, y, w, h = cv2.boundingRect(mask.view(np.uint8))
     box = (slice(y, y + h), slice(x, x + w))
-    _, labels, areas = component_areas(np.ascontiguousarray(mask[box]).view(np.uint8), 8)
-    areas = areas[1:]
-    parts = np.flatnonzero(areas >= SPECK_SHARE * areas.max())
-    if len(parts) > 1:
-        raise GraphError(
-            f"mask has {len(parts)} separate regions of {sorted(areas[parts].tolist())[::-1]} px;"
-            " expected one garment"
-        )
-    garment = np.zeros_like(mask)
-    garment[box] = labels == parts[0] + 1
+    pixels = np.ascontiguousarray(mask[box]).view(np.uint8)
+    # Most masks are one region already: the outer borders of its 8-connected regions (the
+    # top level of OpenCV's two-level contour hierarchy, islands in holes included) say so
+    # in about a third of a labelling's time.
+    _, hierarchy = cv2.findContours(pixels, cv2.RETR_CCOMP, cv2.CHAIN_APPROX_SIMPLE)
+    if int(np.count_nonzero(hierarchy[0, :, 3] < 0)) == 1:
+        garment = mask.copy()
+        area = int(np.count_nonzero(pixels))
+    else:
+        _, labels, areas = component_areas(pixels, 8)
+        areas = areas[1:]
+        parts = np.flatnonzero(areas >= SPECK_SHARE * areas.max())
+        if len(parts) > 1:
+            raise GraphError(
+                f"mask has {len(parts)} separate regions of"
+                f" {sorted(areas[parts].tolist())[::-1]} px; expected one garment"
+            )
+        garment = np.zeros_like(mask)
+        garment[box] = labels == parts[0] + 1
+        area = int(areas[parts[0]])
     kernel = np.ones((MIN_WIDTH, MIN_WIDTH), np.uint8)
     if not cv2.erode(
         garment[box].view(np.uint8), kernel, borderType=cv2.BORDER_CONSTANT, borderValue=0
     ).any():
         raise GraphError(
-            f"garment is too small: {int(areas[parts[0]])} px, narrower than {MIN_WIDTH} px"
-            " everywhere"
+            f"garment is too small: {area} px, narrower than {MIN_WIDTH} px everywhere"
         )
     return garment
