@@ -2,10 +2,11 @@
 
 import cv2
 import numpy as np
+from scipy import ndimage
 
 from graphcloth.garments import CATEGORIES, sample_garment
 from graphcloth.mask_boundary import replace_boundary
-from graphcloth.masks import component_areas
+from graphcloth.masks import component_areas, fill_holes
 from graphcloth.table_distance import SHADOW_DARKEST, median, table_distances
 
 
@@ -132,3 +133,19 @@ def test_table_distances_are_the_numpy_expressions():
     for n in (1, 2, 7, 8, 101, 1000):
         values = rng.random(n).astype(np.float32)
         assert median(values) == np.median(values) and median(values).dtype == np.float32
+
+
+def test_fill_holes_is_scipys_with_and_without_an_area_limit():
+    rng = np.random.default_rng(4)
+    for _ in range(200):
+        h, w = (int(v) for v in rng.integers(2, 40, 2))
+        noise = rng.random((h, w)).astype(np.float32)
+        mask = cv2.GaussianBlur(noise, (0, 0), float(rng.uniform(0.5, 3.0))) > 0.5
+        np.testing.assert_array_equal(fill_holes(mask), ndimage.binary_fill_holes(mask))
+        # Holes (background regions off the border, 4-connected) below 6 px only.
+        labels, count = ndimage.label(~np.pad(mask, 1))
+        areas = np.bincount(labels.ravel(), minlength=count + 1)
+        small = (areas < 6) & (np.arange(count + 1) != labels[0, 0])
+        small[0] = False
+        expected = mask | small[labels[1:-1, 1:-1]]
+        np.testing.assert_array_equal(fill_holes(mask, max_area=6), expected)
