@@ -13,7 +13,9 @@
 
 Run: ``python benchmarks/bench_augment.py [--quick]``. One thread throughout; times are the
 thread's CPU time (the machine may be shared: on an idle one it is the wall time), the median
-of rounds of repeated calls, every ratio between figures of the same run.
+of rounds of repeated calls, every ratio between figures of the same run. A feature
+augmentation's ratio to PyG's ``RandomFlip(p=1)`` (its fused and its torch path) is the median
+of per-round ratios, the three timed in turn within each round (:func:`interleaved`).
 """
 
 from __future__ import annotations
@@ -95,6 +97,44 @@ def seconds_per_call(function, argument, *, repeats: int, rounds: int = 5) -> fl
     return statistics.median(times)
 
 
+def interleaved(
+    functions: list, argument, *, repeats: int, rounds: int
+) -> list[tuple[float, float]]:
+    """(median seconds per call, median ratio to ``functions[0]``) of each function, timed in
+    turn within every round (as :func:`seconds_per_call`): the machine's load moves between
+    rounds, and a ratio of two figures taken in the same round moves far less than a ratio of
+    figures taken seconds apart."""
+    for function in functions:
+        function(argument)
+    times = [[] for _ in functions]
+    for _ in range(rounds):
+        for column, function in zip(times, functions, strict=True):
+            start = time.thread_time()
+            for _ in range(repeats):
+                function(argument)
+            column.append((time.thread_time() - start) / repeats)
+    return [
+        (
+            statistics.median(column),
+            statistics.median(t / base for t, base in zip(column, times[0], strict=True)),
+        )
+        for column in times
+    ]
+
+
+def torch_path(transform):
+    """The transform on the torch path (what the CPU ran before the fused kernels)."""
+
+    def call(batch):
+        fused.ENABLED = False
+        try:
+            return transform(batch)
+        finally:
+            fused.ENABLED = True
+
+    return call
+
+
 def graph_by_graph(transform):
     """The transform applied to each graph of a batch on its own, then re-batched."""
     return lambda batch: Batch.from_data_list([transform(g) for g in batch.to_data_list()])
@@ -138,34 +178,35 @@ def bench_transforms(kind: str, graphs: list[Data], size: int, *, quick: bool) -
     torch_times = []
     for transform in augmentations(kind):
         structure = "Diffusion" in repr(transform) or "Choice" in repr(transform)
-        repeats = 2 if structure else fast
-        # The first call of seconds_per_call is a warm-up: it compiles (or loads from numba's
-        # cache) the fused kernels before any timing.
-        batched = seconds_per_call(transform, batch, repeats=repeats, rounds=3 if quick else 5)
-        if not structure:
-            # The torch path of the same transform (what the CPU ran before the fused
-            # kernels), in the same run.
-            fused.ENABLED = False
-            try:
-                reference = seconds_per_call(transform, batch, repeats=repeats, rounds=3)
-            finally:
-                fused.ENABLED = True
-            torch_times.append((repr(transform), reference, batched))
+        if structure:
+            batched = seconds_per_call(transform, batch, repeats=2, rounds=3 if quick else 5)
+            to_flip = batched / flip_all
+        else:
+            # PyG's flip, the fused path and the torch path of the transform timed in turn in
+            # every round; the first calls are the warm-up (they compile, or load from numba's
+            # cache, the fused kernels).
+            (_, _), (batched, to_flip), (reference, torch_to_flip) = interleaved(
+                [peers["PyG RandomFlip(0, p=1)"], transform, torch_path(transform)],
+                batch,
+                repeats=fast,
+                rounds=5 if quick else 9,
+            )
+            torch_times.append((repr(transform), reference, torch_to_flip, batched, to_flip))
         single = seconds_per_call(graph_by_graph(transform), batch, repeats=1, rounds=3)
         print(
             f"{repr(transform)[:52]:52s} {batched * 1e3:10.3f} {size / batched:9.0f} "
             f"{single * 1e3:12.2f} {single / batched:7.1f}x {batched / flip_half:10.1f}x "
-            f"{batched / flip_all:9.1f}x {batched / jitter:7.1f}x"
+            f"{to_flip:9.1f}x {batched / jitter:7.1f}x"
         )
         if structure:
             structure_speedups.append(single / batched)
         else:
-            feature_ratios.append((batched / flip_half, batched / flip_all))
+            feature_ratios.append((batched / flip_half, to_flip))
     print(f"{'fused CPU kernels against the torch path (same run)':52s}")
-    for name, reference, batched in torch_times:
+    for name, reference, torch_to_flip, batched, to_flip in torch_times:
         print(
-            f"  {name[:50]:50s} torch {reference * 1e3:7.3f} ms ({reference / flip_all:5.1f}x "
-            f"Flip p=1) -> fused {batched * 1e3:7.3f} ms ({batched / flip_all:5.1f}x)"
+            f"  {name[:50]:50s} torch {reference * 1e3:7.3f} ms ({torch_to_flip:5.1f}x "
+            f"Flip p=1) -> fused {batched * 1e3:7.3f} ms ({to_flip:5.1f}x)"
         )
     print(
         f"feature augmentations, worst ratio to PyG RandomFlip (goal <= 5x): "

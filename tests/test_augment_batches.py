@@ -1,6 +1,8 @@
 """Augmentations on whole batches: per-graph draws and image sizes, the same graph alone or in
 any batch, compositions that always collate, and the same results on every device."""
 
+import copy
+
 import numpy as np
 import pytest
 import torch
@@ -19,7 +21,7 @@ from graphcloth.augment import (
     VerticalFlip,
     heat_matrix,
 )
-from graphcloth.augment.base import attrs, gather_rows, put, repeat_rows
+from graphcloth.augment.base import attrs, gather_rows, put, repeat_rows, slice_tables
 from graphcloth.augment.edges import straight_path, straight_paths
 from graphcloth.augment.random import KeySource, mix64, node_draws, uniform
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
@@ -155,6 +157,16 @@ def test_the_store_read_holds_what_to_dict_returns(skeletons):
         assert set(copied) - set(read) <= {"_num_nodes"}
         assert all(read[key] is copied[key] for key in read)
         assert read["pos"] is data.pos
+
+
+def test_slice_tables_are_the_batchs_own(skeletons):
+    """slice_tables reads a batch's tables from PyG's store (private names): the same dicts
+    as batch._slice_dict and batch._inc_dict, kept by a shallow copy."""
+    batch = Batch.from_data_list(skeletons[:3])
+    for data in (batch, copy.copy(batch)):
+        slices, increments = slice_tables(data)
+        assert slices is data._slice_dict and increments is data._inc_dict
+        assert torch.equal(slices["pos"], batch.ptr)
 
 
 @pytest.mark.parametrize(

@@ -5,7 +5,8 @@ import pytest
 import torch
 from torch_geometric.data import Batch, Data
 
-from graphcloth.augment import HorizontalFlip, PerturbNodes, VerticalFlip, fused
+from graphcloth.augment import Compose, HorizontalFlip, PerturbNodes, VerticalFlip, fused
+from graphcloth.augment.base import own_slices, rounded_sqrt
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
 from graphcloth.graphs import contour_graph, skeleton_graph, to_pyg
 from robots.checks import ArgumentValueError
@@ -96,8 +97,7 @@ def test_fused_flip_equals_the_torch_path(graphs, flip, p, seed, monkeypatch):
 @pytest.mark.parametrize("symmetric", [True, False])
 @pytest.mark.parametrize("seed", range(3))
 def test_fused_perturbation_equals_the_torch_path(graphs, symmetric, seed, monkeypatch):
-    dtype = torch.float64 if seed == 2 else torch.float32
-    batch = random_batch(graphs, seed, dtype)
+    batch = random_batch(graphs, seed, torch.float32)
     make = lambda: PerturbNodes(rng=seed, symmetric=symmetric)  # noqa: E731
     kernel, reference = both_paths(make, batch, monkeypatch)
     assert_identical(kernel, reference)
@@ -107,6 +107,60 @@ def test_fused_perturbation_equals_the_torch_path(graphs, symmetric, seed, monke
     bare = graphs[seed].clone()
     del bare.x, bare.edge_attr
     assert_identical(*both_paths(make, bare, monkeypatch))
+
+
+def test_float64_positions_perturb_as_float32_ones_up_to_rounding(graphs):
+    """float64 positions take the torch path (no wider type to round square roots through):
+    the same draws, so the float32 result up to float32 rounding, in float64."""
+    batch = random_batch(graphs, 7, torch.float32)
+    wide = batch.clone()
+    wide.pos = wide.pos.double()
+    narrow_out, wide_out = PerturbNodes(rng=8)(batch), PerturbNodes(rng=8)(wide)
+    assert wide_out.pos.dtype == torch.float64
+    assert torch.allclose(wide_out.pos, narrow_out.pos.double(), rtol=0, atol=1e-3)
+    assert not torch.equal(wide_out.pos, wide.pos)
+    assert torch.allclose(wide_out.edge_attr, narrow_out.edge_attr, rtol=1e-5, atol=1e-4)
+
+
+@pytest.mark.parametrize("flip", [HorizontalFlip, VerticalFlip])
+@pytest.mark.parametrize("p", [0.0, 0.5, 1.0])
+@pytest.mark.parametrize("masked", [False, True])
+def test_fused_perturbation_then_flip_equals_the_torch_path(graphs, flip, p, masked, monkeypatch):
+    """Compose runs a perturbation and the flip after it as one kernel call: the numbers, the
+    keys drawn and the slice tables of the two applied one after the other on the torch path."""
+    batch = random_batch(graphs, 11, torch.float32)
+    where = torch.tensor([i % 3 != 1 for i in range(batch.num_graphs)]) if masked else None
+
+    def composed():
+        return Compose([PerturbNodes(rng=12), flip(p, rng=13) if 0 < p < 1 else flip(p)])
+
+    def make():
+        if where is None:
+            return composed()
+        return lambda data: composed()._apply(own_slices(data.clone()), where)
+
+    kernel, reference = both_paths(make, batch, monkeypatch)
+    assert_identical(kernel, reference)
+    assert not torch.equal(kernel.pos, batch.pos)
+    # A lone graph, with its x and lengths, and without them.
+    bare = graphs[1].clone()
+    del bare.x, bare.edge_attr
+    for lone in (graphs[1], bare):
+        assert_identical(*both_paths(composed, lone, monkeypatch))
+
+
+def test_rounded_sqrt_is_the_correctly_rounded_square_root():
+    """float32 square roots through float64 are numpy's (correctly rounded) ones, on values of
+    every magnitude the kernels see (squared pixel distances) and on random bit patterns."""
+    rng = np.random.default_rng(0)
+    values = np.concatenate(
+        [
+            (rng.random(200_000) * 10.0 ** rng.integers(-6, 9, 200_000)).astype(np.float32),
+            rng.integers(0, 0x7F800000, 200_000, dtype=np.uint32).view(np.float32),
+            np.arange(0, 5000, dtype=np.float32),
+        ]
+    )
+    assert np.array_equal(rounded_sqrt(torch.from_numpy(values)).numpy(), np.sqrt(values))
 
 
 def test_fused_perturbation_of_some_graphs_equals_the_torch_path(graphs, monkeypatch):

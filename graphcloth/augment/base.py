@@ -77,9 +77,22 @@ def every_graph(data: Data, where: torch.Tensor | None) -> torch.Tensor:
 def own_slices(data: Data) -> Data:
     """``data`` with its own copy of a batch's slice tables (a shallow copy shares them)."""
     if isinstance(data, Batch):
-        data._slice_dict = dict(data._slice_dict)
-        data._inc_dict = dict(data._inc_dict)
+        tables = data._store.__dict__
+        tables["_slice_dict"] = dict(tables["_slice_dict"])
+        tables["_inc_dict"] = dict(tables["_inc_dict"])
     return data
+
+
+def slice_tables(data: Batch) -> tuple[dict, dict]:
+    """A batch's slice and increment tables (``batch._slice_dict``, ``batch._inc_dict``), to
+    read and to write.
+
+    PyG keeps them in the store's ``__dict__``; ``batch._slice_dict`` reaches them through
+    ``Data.__getattr__``, about 1 us a read, and a transform reads them several times a call.
+    ``tests/test_augment_batches.py`` checks that both give the same dicts.
+    """
+    tables = data._store.__dict__
+    return tables["_slice_dict"], tables["_inc_dict"]
 
 
 def device_of(data: Data) -> torch.device:
@@ -339,20 +352,26 @@ def put(data: Data, values: dict[str, torch.Tensor]) -> None:
 
 def set_edge_values(data: Data, values: dict[str, torch.Tensor]) -> None:
     """Set edge-level tensors (E, ...) of ``data`` (new keys get edge slices in a batch)."""
-    put(data, values)
-    for key in values:
-        if isinstance(data, Batch) and key not in data._slice_dict:
-            data._slice_dict[key] = data._slice_dict["edge_index"]
-            data._inc_dict[key] = torch.zeros(int(data.num_graphs), dtype=torch.long)
+    _set_level(data, values, "edge_index")
 
 
 def set_node_values(data: Data, values: dict[str, torch.Tensor]) -> None:
     """Set node-level tensors (N, ...) of ``data`` (new keys get node slices in a batch)."""
+    _set_level(data, values, None)
+
+
+def _set_level(data: Data, values: dict[str, torch.Tensor], like: str | None) -> None:
+    """Set ``values``; in a batch, a new key gets the slices of key ``like`` (None: the
+    nodes', ``ptr``) and no increment."""
     put(data, values)
+    if not isinstance(data, Batch):
+        return
+    slices, increments = slice_tables(data)
     for key in values:
-        if isinstance(data, Batch) and key not in data._slice_dict:
-            data._slice_dict[key] = data.ptr.cpu()
-            data._inc_dict[key] = torch.zeros(int(data.num_graphs), dtype=torch.long)
+        if key not in slices:
+            ptr = attrs(data)["ptr"]
+            slices[key] = ptr.cpu() if like is None else slices[like]
+            increments[key] = torch.zeros(ptr.shape[0] - 1, dtype=torch.long)
 
 
 def edge_lengths(pos: torch.Tensor, edge_index: torch.Tensor) -> torch.Tensor:
@@ -363,4 +382,22 @@ def edge_lengths(pos: torch.Tensor, edge_index: torch.Tensor) -> torch.Tensor:
     # every other number, some 5x slower on the CPU); multiplying by 1 is exact, so a graph
     # gets the same lengths alone and in any batch.
     squared = difference.mul_(difference)
-    return (squared @ torch.ones(2, 1, device=pos.device)).sqrt_()
+    return rounded_sqrt(squared @ torch.ones(2, 1, device=pos.device))
+
+
+def rounded_sqrt(values: torch.Tensor) -> torch.Tensor:
+    """Square roots of non-negative ``values`` (any shape); float32 ones correctly rounded on
+    every device.
+
+    torch 2.13's CPU float32 ``sqrt`` is off the correctly rounded result by one ulp for
+    some 16 % of inputs (CUDA's and numpy's are correctly rounded). A float32 number's square
+    root taken in float64 and rounded to float32 is the correctly rounded one (float64 has more
+    than twice float32's precision, and a square root never lies on a float32 rounding tie), so
+    float32 values go through float64: then the fused CPU kernels
+    (:mod:`graphcloth.augment.fused`), which round the same way, give the same numbers. Other
+    dtypes take their own ``sqrt`` (float64 has no wider type; the fused kernels leave
+    float64 positions to the torch path).
+    """
+    if values.dtype == torch.float32:
+        return values.to(torch.float64).sqrt_().to(torch.float32)
+    return values.sqrt()

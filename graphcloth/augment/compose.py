@@ -9,6 +9,8 @@ import torch
 from torch_geometric.data import Data
 
 from graphcloth.augment.base import BatchTransform, every_graph, graph_ids
+from graphcloth.augment.flips import _Flip
+from graphcloth.augment.perturb import PerturbNodes
 from graphcloth.augment.random import KeySource, Rng, uniform
 from robots.checks import ArgumentTypeError, ArgumentValueError
 
@@ -25,7 +27,9 @@ class Compose(BatchTransform):
         ``Compose`` can be a branch of :class:`RandomChoice` only if all its transforms are
         graphcloth transforms.
 
-    The output's attributes are those the transforms give, in order.
+    The output's attributes are those the transforms give, in order. A
+    :class:`~graphcloth.augment.perturb.PerturbNodes` followed by a flip runs as one call
+    (:meth:`~graphcloth.augment.perturb.PerturbNodes.apply_then_flip`: the same result).
     """
 
     def __init__(self, transforms: Sequence[Transform]) -> None:
@@ -39,8 +43,19 @@ class Compose(BatchTransform):
 
     def _apply(self, data: Data, where: torch.Tensor | None) -> Data:
         whole = where is None or bool(where.all())
-        for transform in self.transforms:
-            if isinstance(transform, BatchTransform):
+        index, count = 0, len(self.transforms)
+        while index < count:
+            transform = self.transforms[index]
+            index += 1
+            if (
+                isinstance(transform, PerturbNodes)
+                and index < count
+                and isinstance(self.transforms[index], _Flip)
+            ):
+                # A perturbation and the flip after it: one kernel call on CPU tensors.
+                data = transform.apply_then_flip(data, where, self.transforms[index])
+                index += 1
+            elif isinstance(transform, BatchTransform):
                 data = transform._apply(data, where)
             elif whole:
                 data = transform(data)

@@ -20,9 +20,10 @@ from graphcloth.augment.base import (
     require_image_sizes,
     require_positions,
     set_node_values,
+    slice_tables,
 )
 from graphcloth.augment.edges import PATH_POINTS, has_paths, per_point
-from graphcloth.augment.fused import flip_kernel, fused_for
+from graphcloth.augment.fused import NO_FLIP, flip_kernel, fused_for
 from graphcloth.augment.random import KeySource, Rng, uniform_draws
 from robots.checks import ArgumentValueError
 
@@ -123,7 +124,7 @@ def _flip_fused(
     points = stored.get(PATH_POINTS)
     if isinstance(data, Batch):
         ptr = stored["ptr"].numpy()
-        point_ptr = data._slice_dict[PATH_POINTS].numpy() if points is not None else _NO_POINTS
+        point_ptr = slice_tables(data)[0][PATH_POINTS].numpy() if points is not None else _NO_POINTS
     else:
         ptr = np.array([0, pos.shape[0]])
         point_ptr = np.array([0, 0 if points is None else points.shape[0]])
@@ -196,6 +197,14 @@ class _Flip(BatchTransform):
             data[PATH_POINTS] = _mirrored_points(data, self.axis, flip, sizes[:, self.axis])
         # Lengths (edge_attr) and propagation weights (edge_weight) are invariant under a mirror.
         return data
+
+    def kernel_flip(self) -> tuple[int, float, int]:
+        """This flip as :func:`graphcloth.augment.fused.perturb_kernel` takes one after a
+        perturbation: (key, p, axis), drawing the call's key as :meth:`_apply` does (key -1:
+        every graph flips; :data:`~graphcloth.augment.fused.NO_FLIP` for p = 0)."""
+        if self.p == 0.0:
+            return NO_FLIP, 0.0, self.axis
+        return -1 if self.keys is None else self.keys.next_key(), self.p, self.axis
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(p={self.p})"

@@ -1,15 +1,18 @@
-"""Fused CPU kernels of the feature augmentations: one compiled pass per call.
+"""Fused CPU kernels of the feature augmentations: one compiled call per transform call.
 
 Why two paths. On a batch of 64 graphs a flip or a perturbation does little arithmetic; written
 with torch operations its cost is the interpreter's (some 120-170 Python-level calls per flip,
 300-500 per perturbation, against 57 for PyG's ``RandomFlip``). On CPU tensors the transforms
 therefore hand numpy views of their tensors (``Tensor.numpy()``, no copy) and small per-graph
-tables to one numba kernel of this module, which writes every output in one pass (a flip draws
-its coins there too; a perturbation's graph work is in :mod:`graphcloth.augment.fused_paths`).
-The torch code stays the path for every other device (CUDA) and is the reference: the tests
-check that both paths give bit-for-bit equal results on random batches (each kernel does the
-reference's operations in the reference's order and dtype, with no fused multiply-add: numba
-does not contract ``a * b + c`` unless asked to).
+tables to one numba kernel call of this module, which writes every output (a flip draws its
+coins there too; a perturbation, :func:`perturb_kernel`, also its leaf-parent search and its
+redrawn paths, from :mod:`graphcloth.augment.fused_paths`, and the flip that follows it in a
+composition). The torch code stays the path for every other device (CUDA) and is the
+reference: the tests check that both paths give bit-for-bit equal results on random batches
+(each kernel does the reference's operations in the reference's order and dtype, with no fused
+multiply-add: numba does not contract ``a * b + c`` unless asked to). Square roots are
+correctly rounded on both paths (:func:`graphcloth.augment.base.rounded_sqrt`; numba's are),
+which is what lets a perturbation be one kernel with no torch call inside.
 
 The CPU kernels are used for CPU tensors that do not require gradients, unless the
 environment variable ``GRAPHCLOTH_FUSED`` is ``0`` when this module is imported (then
@@ -25,6 +28,14 @@ import os
 import numpy as np
 import torch
 from numba import njit
+
+from graphcloth.augment.fused_paths import (
+    BAD_EDGE,
+    PATH_ERRORS,
+    graph_point_ptr,
+    perturb_targets,
+    redraw_paths,
+)
 
 #: Whether CPU tensors take the fused kernels (``GRAPHCLOTH_FUSED=0`` turns them off).
 ENABLED = os.environ.get("GRAPHCLOTH_FUSED", "1") != "0"
@@ -137,94 +148,171 @@ def flip_kernel(pos, ptr, acting, key, p, graph_ids, sizes, want_x, points, poin
     return out, x, mirrored, flipped
 
 
-@njit(cache=True)
-def keep_lengths(lengths, old, touched):
-    """Write ``old[e]`` into ``lengths[e]`` (both float32 (E, 1)) for every edge not
-    ``touched``: the torch path's ``torch.where(touched[:, None], lengths, old)``, in place."""
-    for e in range(touched.shape[0]):
-        if not touched[e]:
-            lengths[e, 0] = old[e, 0]
+#: ``flip_key`` of :func:`perturb_kernel` for no flip after the perturbation.
+NO_FLIP = -2
+#: :func:`perturb_kernel`'s codes of an image size that is not positive and of a negative
+#: graph id (after :func:`~graphcloth.augment.fused_paths.perturb_targets`'s).
+BAD_SIZE, BAD_ID = 5, 6
 
 
 @njit(cache=True, error_model="numpy")
-def perturb_kernel(pos, bounds, moved, ptr, graph_ids, key, symmetric, sizes, x, edge_index):
-    """Move every node by its draws times its bound, with its ``x`` and its edges' lengths.
+def perturb_kernel(
+    pos,
+    ptr,
+    acting,
+    skeleton,
+    node_kind,
+    edge_index,
+    graph_ids,
+    key,
+    symmetric,
+    sizes,
+    x,
+    old_lengths,
+    points,
+    path_sizes,
+    path_ptr,
+    flip_key,
+    flip_p,
+    flip_axis,
+):
+    """A whole node perturbation, and the flip after it in a composition, in one call.
 
     Parameters
     ----------
-    pos : ndarray float32 or float64, shape (N, 2)
+    pos : ndarray float32, shape (N, 2)
         Node positions (pixels).
-    bounds : ndarray, pos's dtype, shape (N,)
-        Each node's bound per axis (pixels): the square root of
-        :func:`graphcloth.augment.fused_paths.perturb_targets`'s squares.
-    moved : ndarray bool, shape (N,)
-        Nodes that move (the others keep ``x``).
-    ptr : ndarray int64, shape (B + 1,)
-        First node of every graph, then N.
-    graph_ids : ndarray int64, shape (B,)
-        Id of every graph.
+    ptr, acting, skeleton, node_kind, edge_index
+        As :func:`graphcloth.augment.fused_paths.perturb_targets` takes them.
+    graph_ids : ndarray int64, shape (B,) or (0,)
+        Id of every graph (empty: its index in the batch).
     key : int
-        The call's key (non-negative, :meth:`graphcloth.augment.random.KeySource.next_key`).
+        The perturbation's key (non-negative, :meth:`graphcloth.augment.random.KeySource.next_key`).
     symmetric : bool
         Draws in [-1, 1) or in [0, 1).
     sizes : ndarray int64, shape (B, 2)
-        Image (width, height) of every graph (positive: divisions are not checked).
+        Image (width, height) of every graph (checked positive: :data:`BAD_SIZE`).
     x : ndarray float32, shape (N, 2) or (0, 2)
         The old ``x`` (none: shape (0, 2), and none comes back).
-    edge_index : ndarray int64, shape (2, E)
+    old_lengths : ndarray float32, shape (E, 1) or (0, 1)
+        The old ``edge_attr`` (kept for the edges without a moved end), or none.
+    points, path_sizes, path_ptr : ndarray int64, shapes (P, 2), (E_u,), (B + 1,)
+        Edge paths, as :func:`graphcloth.augment.fused_paths.redraw_paths` takes them; without
+        paths, ``path_ptr`` is empty.
+    flip_key : int
+        :data:`NO_FLIP`; or a flip of ``flip_axis`` after the perturbation, of the graphs that
+        act: all of them (-1) or those whose coin (``flip_key``, ``flip_p``) says so, as
+        :func:`flip_kernel` flips.
+    flip_p : float32
+    flip_axis : int
 
     Returns
     -------
     tuple
-        New ``pos`` (N, 2), ``x`` float32 (N, 2) (or (0, 2)), every edge's squared length
-        float32 (E, 1), whether it has a moved end (E,) bool, and 1 where every edge has one,
-        0 where not, or ``-1 - e`` for an edge ``e`` with an end outside the nodes.
+        ``pos`` (N, 2), ``x`` float32 (N, 2) (or (0, 2)), ``edge_attr`` float32 (E, 1), path
+        points (P', 2), path sizes (E_u,) and each graph's first point (B + 1,) (the input's
+        where no path was redrawn), whether paths were redrawn, the number of graphs flipped,
+        and an error (code, index, value: :data:`BAD_SIZE`, :data:`BAD_ID`,
+        :func:`perturb_targets`'s codes, :data:`~graphcloth.augment.fused_paths.BAD_EDGE` for
+        any edge, or a
+        :func:`redraw_paths` code plus :data:`~graphcloth.augment.fused_paths.PATH_ERRORS`).
 
     Each number is made as :class:`~graphcloth.augment.perturb.PerturbNodes`'s torch path
-    makes it: the new coordinate is ``draw * bound + v`` with two roundings, a squared length
-    ``dx * dx + dy * dy`` of float32 differences. Square roots are left to torch: its float32
-    ``sqrt`` on the CPU is not always the correctly rounded one (numpy's and numba's are), and
-    the two paths must give the same numbers.
+    makes it, and the flip as :func:`flip_kernel`: a bound is the square root of its float32
+    square taken in float64 and rounded to float32 (as
+    :func:`graphcloth.augment.base.rounded_sqrt`), the new coordinate ``draw * bound + v``
+    with two roundings, an edge's length the rounded square root of ``dx * dx + dy * dy`` of
+    float32 differences; edges without a moved end keep their old length, paths without a
+    moved end their points (copied a run at a time).
     """
+    num_graphs, num_nodes, num_edges = len(ptr) - 1, pos.shape[0], edge_index.shape[1]
+    out = pos.copy()
+    new_x = x.copy()
+    lengths = np.empty((num_edges, 1), np.float32)
+    new_points, new_sizes, point_ptr = points, path_sizes, path_ptr
+    indexed = graph_ids.shape[0] == 0
+    for graph in range(num_graphs):
+        if sizes[graph, 0] <= 0 or sizes[graph, 1] <= 0 or (not indexed and graph_ids[graph] < 0):
+            error = np.zeros(3, np.int64)
+            error[0] = BAD_SIZE if sizes[graph, 0] <= 0 or sizes[graph, 1] <= 0 else BAD_ID
+            return out, new_x, lengths, new_points, new_sizes, point_ptr, False, 0, error
+    _, moved, squares, error = perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index)
+    if error[0]:
+        return out, new_x, lengths, new_points, new_sizes, point_ptr, False, 0, error
     want_x = x.shape[0] > 0
     key_hash = _mix64(np.uint64(key))
-    out = np.empty_like(pos)
-    new_x = np.empty_like(x)
-    for graph in range(len(ptr) - 1):
+    any_moved = False
+    for graph in range(num_graphs):
         # Node j's hash is mix64(state + j * G): the Weyl sum grows by G per node.
-        weyl = _mix64(np.uint64(graph_ids[graph]) * _GOLDEN + key_hash)
+        gid = graph if indexed else graph_ids[graph]
+        weyl = _mix64(np.uint64(gid) * _GOLDEN + key_hash)
         width, height = np.float32(sizes[graph, 0]), np.float32(sizes[graph, 1])
         for i in range(ptr[graph], ptr[graph + 1]):
             hashed = _mix64(weyl)
             weyl += _GOLDEN
-            low = np.int64(hashed & _LOW_HALF)
-            high = np.int64(hashed >> np.uint64(32))
-            # A float32 draw times a float64 bound is promoted exactly, as the reference's
-            # .to(dtype); the product is rounded to pos's dtype before the add.
-            out[i, 0] = _half_draw(low, symmetric) * bounds[i]
-            out[i, 1] = _half_draw(high, symmetric) * bounds[i]
+            if not moved[i]:
+                # Bound 0: the reference's draw * 0 + v is v (up to the sign of a zero).
+                continue
+            any_moved = True
+            bound = np.float32(np.sqrt(np.float64(squares[i])))
+            # The product is rounded to float32 before the add, as the reference's.
+            out[i, 0] = _half_draw(np.int64(hashed & _LOW_HALF), symmetric) * bound
+            out[i, 1] = _half_draw(np.int64(hashed >> np.uint64(32)), symmetric) * bound
             out[i, 0] += pos[i, 0]
             out[i, 1] += pos[i, 1]
             if want_x:
-                if moved[i]:
-                    new_x[i, 0] = np.float32(out[i, 0]) / width
-                    new_x[i, 1] = np.float32(out[i, 1]) / height
-                else:
-                    new_x[i, 0], new_x[i, 1] = x[i, 0], x[i, 1]
-    num_edges = edge_index.shape[1]
-    squares = np.empty((num_edges, 1), np.float32)
-    touched = np.empty(num_edges, np.bool_)
-    every = True
-    num_nodes = pos.shape[0]
+                new_x[i, 0] = np.float32(out[i, 0]) / width
+                new_x[i, 1] = np.float32(out[i, 1]) / height
+    keep = old_lengths.shape[0] > 0
     for e in range(num_edges):
         s, t = edge_index[0, e], edge_index[1, e]
         if s < 0 or t < 0 or s >= num_nodes or t >= num_nodes:
-            # An end outside the nodes (perturb_targets checks them only where it searches
-            # leaves): the caller raises on the returned edge.
-            return out, new_x, squares, touched, -1 - e
-        touched[e] = moved[s] or moved[t]
-        every &= touched[e]
-        dx = np.float32(out[s, 0] - out[t, 0])
-        dy = np.float32(out[s, 1] - out[t, 1])
-        squares[e, 0] = dx * dx + dy * dy
-    return out, new_x, squares, touched, 1 if every else 0
+            error[0], error[1] = BAD_EDGE, e
+            error[2] = max(s, t) if s >= 0 and t >= 0 else min(s, t)
+            return out, new_x, lengths, new_points, new_sizes, point_ptr, False, 0, error
+        if keep and not (moved[s] or moved[t]):
+            lengths[e, 0] = old_lengths[e, 0]
+        else:
+            dx = np.float32(out[s, 0] - out[t, 0])
+            dy = np.float32(out[s, 1] - out[t, 1])
+            lengths[e, 0] = np.float32(np.sqrt(np.float64(dx * dx + dy * dy)))
+    with_paths = path_ptr.shape[0] > 0
+    redrawn = with_paths and any_moved
+    if redrawn:
+        new_points, new_sizes, point_ptr, code = redraw_paths(
+            out, edge_index, moved, points, path_sizes, path_ptr
+        )
+        if code:
+            error[0] = PATH_ERRORS + code
+            return out, new_x, lengths, new_points, new_sizes, point_ptr, False, 0, error
+    flipped = 0
+    if flip_key == NO_FLIP:
+        return out, new_x, lengths, new_points, new_sizes, point_ptr, redrawn, 0, error
+    if with_paths and not redrawn:
+        new_points = points.copy()
+        point_ptr = graph_point_ptr(path_sizes, path_ptr)
+    hashed_key = _mix64(np.uint64(max(flip_key, 0)))
+    axis = flip_axis
+    for graph in range(num_graphs):
+        flip = acting.shape[0] == 0 or acting[graph]
+        if flip and flip_key >= 0:
+            gid = graph if indexed else graph_ids[graph]
+            state = _mix64(np.uint64(gid) * _GOLDEN + hashed_key)
+            flip = np.float32(state >> np.uint64(40)) * _SCALE < flip_p
+        if not flip:
+            continue
+        flipped += 1
+        top = sizes[graph, axis] - 1
+        for i in range(ptr[graph], ptr[graph + 1]):
+            out[i, axis] = np.float64(top) - np.float64(out[i, axis])
+        if with_paths:
+            for k in range(point_ptr[graph], point_ptr[graph + 1]):
+                new_points[k, axis] = top - new_points[k, axis]
+    if flipped and want_x:
+        # A flip sets x = pos / size for every graph (flip_kernel).
+        for graph in range(num_graphs):
+            width, height = np.float32(sizes[graph, 0]), np.float32(sizes[graph, 1])
+            for i in range(ptr[graph], ptr[graph + 1]):
+                new_x[i, 0] = np.float32(out[i, 0]) / width
+                new_x[i, 1] = np.float32(out[i, 1]) / height
+    return out, new_x, lengths, new_points, new_sizes, point_ptr, redrawn, flipped, error

@@ -2,7 +2,9 @@
 
 :func:`perturb_targets` finds every node's target (a skeleton leaf's parent, a contour node's
 next node) and the square of its bound; :func:`redraw_paths` redraws straight the pixel paths
-of the edges with a moved end and joins them with the others. Each does in one compiled pass
+of the edges with a moved end and joins them with the others (paths without a moved end are
+copied, a run of them at a time, not redrawn). Both run inside
+:func:`graphcloth.augment.fused.perturb_kernel`'s one call. Each does in one compiled pass
 what :func:`graphcloth.augment.perturb._targets` and ``_redraw_moved_paths`` (with
 :func:`graphcloth.augment.edges.straight_paths`) do with torch operations, number for number:
 ``tests/test_augment_fused.py`` checks both paths equal bit for bit (see
@@ -20,6 +22,9 @@ from numba import njit
 SHORT_CONTOUR, NO_LEAVES, BAD_EDGE, LEAF_NEIGHBOURS = 1, 2, 3, 4
 #: Error codes of :func:`redraw_paths` (0: none).
 PATH_COUNT, POINT_COUNT = 1, 2
+#: What :func:`graphcloth.augment.fused.perturb_kernel` adds to a :func:`redraw_paths` code
+#: (its codes then follow :func:`perturb_targets`'s).
+PATH_ERRORS = 10
 
 
 @njit(cache=True)
@@ -133,7 +138,7 @@ def _neighbours(edge_index, node):
     return len(seen)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _steps(pos, s, t):
     """Samples of the straight path from node ``s`` to node ``t``: ``ceil(max |d|) + 1``, at
     least 2 (in float64, as :func:`graphcloth.augment.edges.straight_paths`)."""
@@ -142,7 +147,7 @@ def _steps(pos, s, t):
     return max(np.int64(np.ceil(max(dx, dy))) + 1, 2)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def redraw_paths(pos, edge_index, moved, points, sizes, path_ptr):
     """The edge paths with every path of an edge with a moved end redrawn straight.
 
@@ -192,64 +197,78 @@ def redraw_paths(pos, edge_index, moved, points, sizes, path_ptr):
         total += sizes[k]
     if total != points.shape[0]:
         return empty, sizes, path_ptr, POINT_COUNT
+    # Each moved path's samples (its steps; 0 for a path kept), counted first so that the
+    # output is allocated once.
+    steps_of = np.zeros(num_paths, np.int64)
     capacity = 0
-    longest = 0
     k = 0
     for e in range(edge_index.shape[1]):
         s, t = edge_index[0, e], edge_index[1, e]
         if s < t:
             if moved[s] or moved[t]:
-                steps = _steps(pos, s, t)
-                capacity += steps
-                longest = max(longest, steps)
+                steps_of[k] = _steps(pos, s, t)
+                capacity += steps_of[k]
             else:
                 capacity += sizes[k]
             k += 1
     out = np.empty((capacity, 2), np.int64)
     new_sizes = np.empty(num_paths, np.int64)
-    # One path's samples (a small buffer, reused: fresh memory costs page faults), each axis
-    # contiguous, made by a loop without a branch.
-    sample_x = np.empty(longest, np.float64)
-    sample_y = np.empty(longest, np.float64)
     written = 0
     k = 0
+    # Paths without a moved end are copied a run of consecutive paths at a time: the run
+    # [run_start, run_start + run_points) of the old points.
+    run_start, run_points = 0, 0
     for e in range(edge_index.shape[1]):
         s, t = edge_index[0, e], edge_index[1, e]
         if s >= t:
             continue
+        steps = steps_of[k]
+        if steps == 0:
+            if run_points == 0:
+                run_start = first[k]
+            run_points += sizes[k]
+            new_sizes[k] = sizes[k]
+            k += 1
+            continue
+        if run_points:
+            out[written : written + run_points] = points[run_start : run_start + run_points]
+            written += run_points
+            run_points = 0
         begin = written
-        if moved[s] or moved[t]:
-            x0, y0 = np.float64(pos[s, 0]), np.float64(pos[s, 1])
-            dx, dy = np.float64(pos[t, 0]) - x0, np.float64(pos[t, 1]) - y0
-            steps = _steps(pos, s, t)
-            last = np.float64(steps - 1)
-            for j in range(steps):
+        x0, y0 = np.float64(pos[s, 0]), np.float64(pos[s, 1])
+        dx, dy = np.float64(pos[t, 0]) - x0, np.float64(pos[t, 1]) - y0
+        last = np.float64(steps - 1)
+        # Sample 0 is the rounded start (x0 + d * 0), the last the rounded end. Every sample
+        # is written and kept by moving on unless it repeats the one before (a dropped sample
+        # equals the one before it, so comparing raw neighbours is comparing with the last
+        # one kept): no branch to mispredict on a slope's irregular repeats.
+        px, py = np.rint(x0), np.rint(y0)
+        out[written, 0], out[written, 1] = np.int64(px), np.int64(py)
+        written += 1
+        for j in range(1, steps):
+            if j < steps - 1:
                 fraction = np.float64(j) / last
-                sample_x[j] = np.rint(x0 + dx * fraction)
-                sample_y[j] = np.rint(y0 + dy * fraction)
-            sample_x[steps - 1] = np.rint(np.float64(pos[t, 0]))
-            sample_y[steps - 1] = np.rint(np.float64(pos[t, 1]))
-            # Keep a sample unless it repeats the one before: written always, kept by moving
-            # on (no branch to mispredict on a slope's irregular repeats).
-            # (A dropped sample equals the one before it, so comparing raw neighbours is
-            # comparing with the last one kept.)
-            px, py = np.int64(sample_x[0]), np.int64(sample_y[0])
-            out[written, 0], out[written, 1] = px, py
-            written += 1
-            for j in range(1, steps):
-                qx, qy = np.int64(sample_x[j]), np.int64(sample_y[j])
-                out[written, 0], out[written, 1] = qx, qy
-                written += (qx != px) | (qy != py)
-                px, py = qx, qy
-        else:
-            out[written : written + sizes[k]] = points[first[k] : first[k] + sizes[k]]
-            written += sizes[k]
+                qx, qy = np.rint(x0 + dx * fraction), np.rint(y0 + dy * fraction)
+            else:
+                qx, qy = np.rint(np.float64(pos[t, 0])), np.rint(np.float64(pos[t, 1]))
+            out[written, 0], out[written, 1] = np.int64(qx), np.int64(qy)
+            written += (qx != px) | (qy != py)
+            px, py = qx, qy
         new_sizes[k] = written - begin
         k += 1
+    out[written : written + run_points] = points[run_start : run_start + run_points]
+    written += run_points
+    return out[:written], new_sizes, graph_point_ptr(new_sizes, path_ptr), 0
+
+
+@njit(cache=True)
+def graph_point_ptr(sizes, path_ptr):
+    """First path point (B + 1,) of every graph, then P, from the points of each path
+    ``sizes`` (E_u,) and every graph's first path ``path_ptr`` (B + 1,)."""
     point_ptr = np.zeros(len(path_ptr), np.int64)
     for graph in range(len(path_ptr) - 1):
         count = 0
         for k in range(path_ptr[graph], path_ptr[graph + 1]):
-            count += new_sizes[k]
+            count += sizes[k]
         point_ptr[graph + 1] = point_ptr[graph] + count
-    return out[:written], new_sizes, point_ptr, 0
+    return point_ptr

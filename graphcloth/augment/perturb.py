@@ -1,10 +1,11 @@
 """Node perturbation: skeleton leaves move within the distance to their parent, contour nodes
 within the distance to the next node along the contour.
 
-On CPU tensors the whole call runs in fused kernels (:mod:`graphcloth.augment.perturb_fused`:
-targets and leaf parents, draws, bounds, ``x``, edge lengths and redrawn paths, square roots by
-torch); other devices take the torch operations of :meth:`PerturbNodes._apply`, the reference
-the kernels are tested equal to, bit for bit.
+On float32 CPU tensors the whole call is one fused kernel call
+(:mod:`graphcloth.augment.perturb_fused`: targets and leaf parents, draws, bounds, ``x``, edge
+lengths, redrawn paths, and a flip that follows in a composition); other devices and float64
+positions take the torch operations of :meth:`PerturbNodes.apply_then_flip`, the reference the
+kernel is tested equal to, bit for bit.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from graphcloth.augment.base import (
     require_image_sizes,
     require_positions,
     require_structure_free,
+    rounded_sqrt,
     set_edge_values,
     set_node_values,
 )
@@ -37,16 +39,20 @@ from graphcloth.augment.edges import (
     set_paths,
     straight_paths,
 )
-from graphcloth.augment.flips import normalised_positions
-from graphcloth.augment.fused import fused_for
-from graphcloth.augment.perturb_fused import perturb_fused
+from graphcloth.augment.flips import _Flip, normalised_positions
+from graphcloth.augment.fused import NO_FLIP, fused_for
+from graphcloth.augment.perturb_fused import (
+    KINDS,
+    batch_inputs,
+    fusable,
+    perturb_fused,
+    skeletons,
+)
 from graphcloth.augment.random import KeySource, Rng, node_draws
 from robots.checks import ArgumentValueError
 
 #: ``node_kind`` code of a leaf (:class:`graphcloth.graphs.attributes.NodeKind`).
 LEAF = 0
-#: The graph kinds a perturbation knows.
-_KINDS = frozenset({"skeleton", "contour"})
 
 
 def bounded_offsets(
@@ -206,24 +212,46 @@ class PerturbNodes(BatchTransform):
         self.symmetric = symmetric
 
     def _apply(self, data: Data, where: torch.Tensor | None) -> Data:
-        pos = require_positions(data)
-        sizes = require_image_sizes(data)
-        require_structure_free(data, where, "PerturbNodes")
-        kinds = graph_values(data, "graph_kind")
-        if not set(kinds) <= _KINDS:
-            bad = next(kind for kind in kinds if kind not in _KINDS)
-            raise ArgumentValueError(
-                f"data.graph_kind must be 'skeleton' or 'contour', got {bad!r}"
-            )
-        key = self.keys.next_key()
+        return self.apply_then_flip(data, where, None)
+
+    def apply_then_flip(self, data: Data, where: torch.Tensor | None, flip: _Flip | None) -> Data:
+        """This perturbation of the graphs ``where`` (None: all) of ``data``, then ``flip``'s
+        ``_apply`` (a :class:`HorizontalFlip` or :class:`VerticalFlip`, or None), as
+        :class:`~graphcloth.augment.compose.Compose` applies the two one after the other; on
+        float32 CPU tensors both in one kernel call (the same numbers, the same keys drawn in
+        the same order)."""
         stored = attrs(data)
-        if len(set(kinds)) == 1:
-            skeleton = np.full(len(kinds), kinds[0] == "skeleton")
+        quick = batch_inputs(data, stored)
+        if quick is None:
+            pos = require_positions(data)
+            sizes = require_image_sizes(data)
+            require_structure_free(data, where, "PerturbNodes")
+            kinds = graph_values(data, "graph_kind")
+            if not set(kinds) <= KINDS:
+                bad = next(kind for kind in kinds if kind not in KINDS)
+                raise ArgumentValueError(
+                    f"data.graph_kind must be 'skeleton' or 'contour', got {bad!r}"
+                )
+            skeleton = skeletons(kinds)
+            fused = fused_for(pos) and fusable(stored, pos)
+            ids = graph_ids(data) if fused else None
         else:
-            skeleton = np.array([kind == "skeleton" for kind in kinds])
-        if _fusable(stored, pos):
+            pos, sizes, ids, skeleton = quick
+            fused = True
+        key = self.keys.next_key()
+        if fused:
+            # The flip's key after this one's, as when it is applied after.
             perturb_fused(
-                data, stored, pos, sizes, graph_ids(data), skeleton, where, key, self.symmetric
+                data,
+                stored,
+                pos,
+                sizes,
+                ids,
+                skeleton,
+                where,
+                key,
+                self.symmetric,
+                (NO_FLIP, 0.0, 0) if flip is None else flip.kernel_flip(),
             )
             return data
         ptr = host_ptr(data)
@@ -233,7 +261,7 @@ class PerturbNodes(BatchTransform):
         # full (N, 2) operand for the draws (multiplying by 1 is exact, as in edge_lengths).
         step = gather_rows(pos, targets) - pos
         step.mul_(step)
-        bounds = (step @ torch.ones(2, 2, dtype=pos.dtype, device=pos.device)).sqrt_()
+        bounds = rounded_sqrt(step @ torch.ones(2, 2, dtype=pos.dtype, device=pos.device))
         draws = node_draws(key, graph_ids(data), ptr, symmetric=self.symmetric)
         new_pos = torch.from_numpy(draws).to(pos.device, pos.dtype).mul_(bounds).add_(pos)
         values = {"pos": new_pos}
@@ -254,7 +282,7 @@ class PerturbNodes(BatchTransform):
         set_edge_values(data, {"edge_attr": lengths})
         if has_paths(data):
             _redraw_paths(data, new_pos, moved)
-        return data
+        return data if flip is None else flip._apply(data, where)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(symmetric={self.symmetric})"
@@ -301,15 +329,6 @@ def _targets(
         targets[leaf] = parent
         moved |= is_leaf
     return targets, moved
-
-
-def _fusable(stored: dict, pos: torch.Tensor) -> bool:
-    """Whether the fused kernel makes exactly the torch path's result: CPU tensors, and ``x``
-    absent or float32 (N, 2), the rows the kernel writes."""
-    x = stored.get("x")
-    return fused_for(pos) and (
-        x is None or (x.dtype == torch.float32 and tuple(x.shape) == (pos.shape[0], 2))
-    )
 
 
 def _redraw_paths(data: Data, pos: torch.Tensor, moved: torch.Tensor | None) -> None:

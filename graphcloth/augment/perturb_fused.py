@@ -1,17 +1,14 @@
-"""The node perturbation of :class:`~graphcloth.augment.perturb.PerturbNodes` on CPU tensors:
-four compiled passes around two torch square roots.
+"""The node perturbation of :class:`~graphcloth.augment.perturb.PerturbNodes` on CPU tensors,
+with the flip after it in a composition: one call of
+:func:`graphcloth.augment.fused.perturb_kernel`.
 
-1. :func:`~graphcloth.augment.fused_paths.perturb_targets`: every node's target and bound's
-   square (the torch path's ``_targets``, leaf-parent search included);
-2. torch's ``sqrt`` of the squares (torch's float32 ``sqrt`` is not always numpy's: see
-   :mod:`graphcloth.augment.fused`);
-3. :func:`~graphcloth.augment.fused.perturb_kernel`: draws, positions, ``x``, the edges'
-   squared lengths, then torch's ``sqrt`` of those;
-4. :func:`~graphcloth.augment.fused_paths.redraw_paths` for graphs with edge paths.
-
-The attribute store is read once (:func:`graphcloth.augment.base.attrs`) and every tensor is
-handed over as a numpy view (no copy). The result equals the torch path's bit for bit
-(``tests/test_augment_fused.py``).
+The kernel finds every node's target (leaf parents included), draws, bounds, moves the nodes,
+writes ``x``, the edge lengths and the redrawn paths, and flips, all in one pass over the
+batch: the attribute store is read once (:func:`graphcloth.augment.base.attrs`), every tensor
+is handed over as a numpy view (no copy), and the results are set without PyG's cache lookup
+(:func:`graphcloth.augment.base.put`). The result equals the torch path's bit for bit
+(``tests/test_augment_fused.py``); positions must be float32 (see
+:func:`graphcloth.augment.base.rounded_sqrt` for why float64 ones take the torch path).
 """
 
 from __future__ import annotations
@@ -20,24 +17,109 @@ import numpy as np
 import torch
 from torch_geometric.data import Batch, Data
 
-from graphcloth.augment.base import put, set_edge_values, set_node_values
+from graphcloth.augment.base import (
+    OWN_EDGES,
+    graph_ids,
+    put,
+    require_image_sizes,
+    set_edge_values,
+    slice_tables,
+)
 from graphcloth.augment.edges import PATH_POINTS, PATH_SIZES
-from graphcloth.augment.fused import keep_lengths, perturb_kernel
+from graphcloth.augment.fused import BAD_ID, BAD_SIZE, NO_FLIP, fused_for, perturb_kernel
 from graphcloth.augment.fused_paths import (
     BAD_EDGE,
     NO_LEAVES,
     PATH_COUNT,
+    PATH_ERRORS,
     SHORT_CONTOUR,
-    perturb_targets,
-    redraw_paths,
 )
 from robots.checks import ArgumentValueError
 
-#: Stand-ins of a missing ``x`` / ``node_kind`` (the kernels take arrays).
+#: Stand-ins of a missing ``x`` / ``node_kind`` / ``edge_attr`` / paths (the kernel takes
+#: arrays).
 _NO_ROWS = np.zeros((0, 2), np.float32)
 _NO_KINDS = np.zeros(0, np.int64)
-#: :func:`perturb_targets`'s ``acting`` for every graph.
+_NO_LENGTHS = np.zeros((0, 1), np.float32)
+_NO_POINTS = np.zeros((0, 2), np.int64)
+_NO_PTR = np.zeros(0, np.int64)
+#: The kernel's ``acting`` for every graph, and its ``graph_ids`` for ids that are batch
+#: indices.
 _ALL = np.zeros(0, bool)
+_INDEXED = np.zeros(0, np.int64)
+#: The graph kinds a perturbation knows.
+KINDS = frozenset({"skeleton", "contour"})
+
+
+def batch_inputs(
+    data: Data, stored: dict
+) -> tuple[torch.Tensor, np.ndarray, np.ndarray, np.ndarray] | None:
+    """``(pos, sizes, ids, skeleton)`` of a CPU batch that the fused kernel takes as it is
+    (the arguments of :func:`perturb_fused`), or None where an input needs the full checks
+    of the torch path's (``require_positions``, ``require_image_sizes``, ``graph_ids``...).
+
+    The batch's own tensors are handed over: float32 ``pos`` (N, 2), int64 ``image_size``
+    (B, 2) and ``graph_id`` (B,) (absent: ids are batch indices, the kernel's empty ``ids``),
+    every ``graph_kind`` known and no ``structure`` but the garment's own edges. The kernel
+    checks the sizes' and ids' signs (:data:`~graphcloth.augment.fused.BAD_SIZE`,
+    :data:`~graphcloth.augment.fused.BAD_ID`): the many small checks are most of a call's
+    Python time.
+    """
+    pos, size, ids = stored.get("pos"), stored.get("image_size"), stored.get("graph_id")
+    if not (
+        isinstance(data, Batch) and isinstance(pos, torch.Tensor) and isinstance(size, torch.Tensor)
+    ):
+        return None
+    num_graphs = stored["ptr"].shape[0] - 1
+    if (
+        pos.dim() != 2
+        or pos.shape != (stored["batch"].shape[0], 2)
+        or size.dtype != torch.int64
+        or size.shape != (num_graphs, 2)
+        or not (ids is None or (isinstance(ids, torch.Tensor) and ids.dtype == torch.int64))
+        or not (fused_for(pos) and fusable(stored, pos))
+    ):
+        return None
+    kinds, structures = stored.get("graph_kind"), stored.get("structure")
+    if kinds is None or not set(kinds) <= KINDS:
+        return None
+    if structures is not None and not set(structures) <= {None, OWN_EDGES}:
+        return None
+    if ids is None:
+        ids = _INDEXED
+    elif ids.shape == (num_graphs,) and ids.device.type == "cpu":
+        ids = ids.numpy()
+    else:
+        return None
+    if size.device.type != "cpu":
+        return None
+    return pos, size.numpy(), ids, skeletons(kinds)
+
+
+def skeletons(kinds: list) -> np.ndarray:
+    """Which graphs (B,) bool of ``graph_kind`` values ``kinds`` are skeletons."""
+    if all(kind == kinds[0] for kind in kinds):
+        return np.full(len(kinds), kinds[0] == "skeleton")
+    return np.array([kind == "skeleton" for kind in kinds])
+
+
+def fusable(stored: dict, pos: torch.Tensor) -> bool:
+    """Whether the fused kernel makes exactly the torch path's result for attributes
+    ``stored`` and positions ``pos``: float32 positions (see the module's docstring), ``x``
+    absent or float32 (N, 2) and ``edge_attr`` absent or float32 (E, 1), the rows the kernel
+    writes."""
+    x, lengths = stored.get("x"), stored.get("edge_attr")
+    return (
+        pos.dtype == torch.float32
+        and (x is None or (x.dtype == torch.float32 and x.shape == pos.shape))
+        and (
+            lengths is None
+            or (
+                lengths.dtype == torch.float32
+                and lengths.shape == (stored["edge_index"].shape[1], 1)
+            )
+        )
+    )
 
 
 def perturb_fused(
@@ -50,6 +132,7 @@ def perturb_fused(
     where: torch.Tensor | None,
     key: int,
     symmetric: bool,
+    flip: tuple[int, float, int] = (NO_FLIP, 0.0, 0),
 ) -> None:
     """Perturb the graphs ``where`` (None: all) of ``data`` in place of the torch path.
 
@@ -59,13 +142,13 @@ def perturb_fused(
         The transform's private shallow copy; its ``pos``, ``x``, ``edge_attr`` and edge paths
         are replaced.
     stored : dict
-        ``attrs(data)``, read once by the caller.
-    pos : Tensor float32 or float64, shape (N, 2)
+        ``attrs(data)``, read once by the caller (:func:`fusable` holds).
+    pos : Tensor float32, shape (N, 2)
         Node positions (pixels), on the CPU.
     sizes : ndarray int64, shape (B, 2)
         Image (width, height) of every graph (pixels).
-    ids : ndarray int64, shape (B,)
-        Graph ids (:func:`graphcloth.augment.base.graph_ids`).
+    ids : ndarray int64, shape (B,) or (0,)
+        Graph ids (:func:`graphcloth.augment.base.graph_ids`; empty: the batch indices).
     skeleton : ndarray bool, shape (B,)
         Skeleton graphs (the others are contours).
     where : Tensor bool, shape (B,), or None
@@ -74,15 +157,21 @@ def perturb_fused(
         The call's key.
     symmetric : bool
         Draws in [-1, 1) or [0, 1).
+    flip : (key, p, axis)
+        The flip that follows in a composition: its key (-1 for p = 1), probability and axis
+        (:func:`~graphcloth.augment.fused.perturb_kernel`'s ``flip_*``), or none
+        (:data:`~graphcloth.augment.fused.NO_FLIP`).
 
     Raises
     ------
     ValueError
         As the torch path: a contour of fewer than 2 nodes, a skeleton without ``node_kind``
-        or without leaves, a leaf without exactly one neighbour, paths that do not match the
-        edges.
+        or without leaves, a leaf without exactly one neighbour, an edge end outside the
+        nodes, paths that do not match the edges.
     """
-    ptr = stored["ptr"].numpy() if isinstance(data, Batch) else np.array([0, pos.shape[0]])
+    batched = isinstance(data, Batch)
+    num_nodes = pos.shape[0]
+    ptr = stored["ptr"].numpy() if batched else np.array([0, num_nodes])
     acting = _ALL if where is None else where.numpy()
     kinds = stored.get("node_kind")
     if kinds is None:
@@ -91,54 +180,98 @@ def perturb_fused(
                 "skeleton perturbation needs data.node_kind to find the leaves"
             )
         kinds = _NO_KINDS
-    elif kinds.shape != (pos.shape[0],):
+    elif kinds.shape != (num_nodes,):
         raise ArgumentValueError(
-            f"data.node_kind must have shape ({pos.shape[0]},), got {tuple(kinds.shape)}"
+            f"data.node_kind must have shape ({num_nodes},), got {tuple(kinds.shape)}"
         )
     else:
         kinds = kinds.numpy()
-    host = pos.numpy()
+    x, old, points = stored.get("x"), stored.get("edge_attr"), stored.get(PATH_POINTS)
+    if points is None:
+        path_points, path_sizes, path_ptr = _NO_POINTS, _NO_PTR, _NO_PTR
+    else:
+        path_points, path_sizes = _paths(stored, points)
+        path_ptr = (
+            slice_tables(data)[0][PATH_SIZES].numpy()
+            if batched
+            else np.array([0, len(path_sizes)], np.int64)
+        )
     edge_index = stored["edge_index"].numpy()
-    targets, moved, squares, error = perturb_targets(host, ptr, acting, skeleton, kinds, edge_index)
-    if error[0]:
-        raise _target_error(error)
-    x, old = stored.get("x"), stored.get("edge_attr")
-    new_pos, new_x, lengths, touched, every = perturb_kernel(
-        host,
-        torch.from_numpy(squares).sqrt_().numpy(),
-        moved,
-        ptr,
-        ids,
-        key,
-        symmetric,
-        sizes,
-        _NO_ROWS if x is None else x.numpy(),
-        edge_index,
+    new_pos, new_x, lengths, new_points, new_sizes, point_ptr, redrawn, flipped, error = (
+        perturb_kernel(
+            pos.numpy(),
+            ptr,
+            acting,
+            skeleton,
+            kinds,
+            edge_index,
+            ids,
+            key,
+            symmetric,
+            sizes,
+            _NO_ROWS if x is None else x.numpy(),
+            _NO_LENGTHS if old is None else old.numpy(),
+            path_points,
+            path_sizes,
+            path_ptr,
+            flip[0],
+            np.float32(flip[1]),
+            flip[2],
+        )
     )
-    if every < 0:
-        bad = -1 - every
-        ends = edge_index[:, bad].tolist()
-        raise ArgumentValueError(f"edge {bad} has an end outside the graph's nodes: {ends}")
-    values = {"pos": torch.from_numpy(new_pos)}
+    if error[0] in (BAD_SIZE, BAD_ID):
+        # The full checks word the error (and raise it).
+        require_image_sizes(data)
+        graph_ids(data)
+    if error[0]:
+        raise _kernel_error(error, edge_index, path_points, path_sizes)
+    # pos, x and the paths are the input's keys (they have their slices); edge_attr may be
+    # new: one put, then edge slices for it.
+    values = {"pos": torch.from_numpy(new_pos), "edge_attr": torch.from_numpy(lengths)}
     if x is not None:
         values["x"] = torch.from_numpy(new_x)
-    set_node_values(data, values)
-    lengths = torch.from_numpy(lengths).sqrt_()
-    if old is not None and every == 0:
-        if old.dtype == torch.float32 and old.shape == lengths.shape:
-            keep_lengths(lengths.numpy(), old.numpy(), touched)
-        else:
-            # Another dtype or shape: torch's promotion and broadcasting, as the torch path.
-            lengths = torch.where(torch.from_numpy(touched)[:, None], lengths, old)
-    set_edge_values(data, {"edge_attr": lengths})
-    points = stored.get(PATH_POINTS)
-    if points is not None and moved.any():
-        _redraw(data, stored, new_pos, edge_index, moved, points)
+    if redrawn or (flipped and points is not None):
+        # Redrawn paths, or mirrored points in the same slices.
+        values[PATH_POINTS] = torch.from_numpy(new_points)
+    if redrawn:
+        values[PATH_SIZES] = torch.from_numpy(new_sizes)
+    put(data, values)
+    if batched:
+        slices = slice_tables(data)[0]
+        if "edge_attr" not in slices:
+            set_edge_values(data, {"edge_attr": values["edge_attr"]})
+        if redrawn:
+            _path_slices(data, point_ptr, len(path_ptr) - 1)
 
 
-def _target_error(error: np.ndarray) -> ArgumentValueError:
-    """The error of a :func:`perturb_targets` code, worded as the torch path's."""
-    code, index, count = (int(v) for v in error)
+def _paths(stored: dict, points: torch.Tensor) -> tuple[np.ndarray, np.ndarray]:
+    """The edge paths' points (P, 2) and sizes (E_u,) as numpy views, checked for shape."""
+    sizes = stored.get(PATH_SIZES)
+    if sizes is None or sizes.dim() != 1 or points.dim() != 2 or points.shape[1] != 2:
+        raise ArgumentValueError(
+            f"edge paths need {PATH_POINTS} (P, 2) and {PATH_SIZES} (E,) tensors, got shapes "
+            f"{tuple(points.shape)} and {None if sizes is None else tuple(sizes.shape)}"
+        )
+    return points.numpy(), sizes.numpy()
+
+
+def _path_slices(data: Batch, point_ptr: np.ndarray, num_graphs: int) -> None:
+    """The slices edges.set_paths gives a batch whose paths were redrawn (each graph keeps
+    its paths; its points are ``point_ptr``'s)."""
+    slices, increments = slice_tables(data)
+    slices[PATH_POINTS] = torch.from_numpy(point_ptr)
+    for key in (PATH_POINTS, PATH_SIZES):
+        # Paths concatenate without an increment: a collated batch already has these.
+        if increments.get(key) is None:
+            increments[key] = torch.zeros(num_graphs, dtype=torch.long)
+
+
+def _kernel_error(
+    error: np.ndarray, edge_index: np.ndarray, points: np.ndarray, sizes: np.ndarray
+) -> ArgumentValueError:
+    """The error of a :func:`~graphcloth.augment.fused.perturb_kernel` code, worded as the
+    torch path's."""
+    code, index, value = (int(v) for v in error)
     if code == SHORT_CONTOUR:
         return ArgumentValueError(f"a contour needs at least 2 nodes to perturb (graph {index})")
     if code == NO_LEAVES:
@@ -146,48 +279,15 @@ def _target_error(error: np.ndarray) -> ArgumentValueError:
             f"skeleton graph has no leaf nodes (node_kind 0) to perturb (graph {index})"
         )
     if code == BAD_EDGE:
-        return ArgumentValueError(f"edge {index} has an end {count} outside the graph's nodes")
-    # LEAF_NEIGHBOURS, the one code left.
-    return ArgumentValueError(f"leaf node {index} has {count} neighbours, expected 1")
-
-
-def _redraw(
-    data: Data,
-    stored: dict,
-    pos: np.ndarray,
-    edge_index: np.ndarray,
-    moved: np.ndarray,
-    points: torch.Tensor,
-) -> None:
-    """Redraw the paths of the edges with a moved end, in one call of
-    :func:`~graphcloth.augment.fused_paths.redraw_paths`, and set the batch's path slices."""
-    sizes = stored.get(PATH_SIZES)
-    if sizes is None or sizes.dim() != 1 or points.dim() != 2 or points.shape[1] != 2:
-        raise ArgumentValueError(
-            f"edge paths need {PATH_POINTS} (P, 2) and {PATH_SIZES} (E,) tensors, got shapes "
-            f"{tuple(points.shape)} and {None if sizes is None else tuple(sizes.shape)}"
-        )
-    batched = isinstance(data, Batch)
-    path_ptr = (
-        data._slice_dict[PATH_SIZES].numpy() if batched else np.array([0, len(sizes)], np.int64)
-    )
-    new_points, new_sizes, point_ptr, error = redraw_paths(
-        pos, edge_index, moved, points.numpy(), sizes.numpy(), path_ptr
-    )
-    if error == PATH_COUNT:
+        return ArgumentValueError(f"edge {index} has an end {value} outside the graph's nodes")
+    if code == PATH_ERRORS + PATH_COUNT:
         upper = int((edge_index[0] < edge_index[1]).sum())
-        raise ArgumentValueError(
+        return ArgumentValueError(
             f"{PATH_SIZES} has {len(sizes)} paths for {upper} undirected edges"
         )
-    if error:
-        raise ArgumentValueError(
+    if code > PATH_ERRORS:
+        return ArgumentValueError(
             f"{PATH_SIZES} adds up to {int(sizes.sum())} points, {PATH_POINTS} has {len(points)}"
         )
-    put(data, {PATH_POINTS: torch.from_numpy(new_points), PATH_SIZES: torch.from_numpy(new_sizes)})
-    if batched:
-        # The slices edges.set_paths gives (the paths per graph are as they were).
-        data._slice_dict[PATH_POINTS] = torch.from_numpy(point_ptr)
-        for key in (PATH_POINTS, PATH_SIZES):
-            # Paths concatenate without an increment: a collated batch already has these.
-            if data._inc_dict.get(key) is None:
-                data._inc_dict[key] = torch.zeros(len(path_ptr) - 1, dtype=torch.long)
+    # LEAF_NEIGHBOURS, the one code left.
+    return ArgumentValueError(f"leaf node {index} has {value} neighbours, expected 1")
