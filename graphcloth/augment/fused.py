@@ -226,8 +226,9 @@ def perturb_kernel(
     moved end their points (copied a run at a time).
     """
     num_graphs, num_nodes, num_edges = len(ptr) - 1, pos.shape[0], edge_index.shape[1]
-    out = pos.copy()
-    new_x = x.copy()
+    # Every row of out and new_x is written below (a copy first would be a second pass).
+    out = np.empty_like(pos)
+    new_x = np.empty_like(x)
     lengths = np.empty((num_edges, 1), np.float32)
     new_points, new_sizes, point_ptr = points, path_sizes, path_ptr
     indexed = graph_ids.shape[0] == 0
@@ -236,7 +237,7 @@ def perturb_kernel(
             error = np.zeros(3, np.int64)
             error[0] = BAD_SIZE if sizes[graph, 0] <= 0 or sizes[graph, 1] <= 0 else BAD_ID
             return out, new_x, lengths, new_points, new_sizes, point_ptr, False, 0, error
-    _, moved, squares, error = perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index)
+    moved, squares, error = perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index)
     if error[0]:
         return out, new_x, lengths, new_points, new_sizes, point_ptr, False, 0, error
     want_x = x.shape[0] > 0
@@ -252,17 +253,19 @@ def perturb_kernel(
             weyl += _GOLDEN
             if not moved[i]:
                 # Bound 0: the reference's draw * 0 + v is v (up to the sign of a zero).
+                out[i, 0], out[i, 1] = pos[i, 0], pos[i, 1]
+                if want_x:
+                    new_x[i, 0], new_x[i, 1] = x[i, 0], x[i, 1]
                 continue
             any_moved = True
             bound = np.float32(np.sqrt(np.float64(squares[i])))
             # The product is rounded to float32 before the add, as the reference's.
-            out[i, 0] = _half_draw(np.int64(hashed & _LOW_HALF), symmetric) * bound
-            out[i, 1] = _half_draw(np.int64(hashed >> np.uint64(32)), symmetric) * bound
-            out[i, 0] += pos[i, 0]
-            out[i, 1] += pos[i, 1]
+            first = _half_draw(np.int64(hashed & _LOW_HALF), symmetric) * bound + pos[i, 0]
+            second = _half_draw(np.int64(hashed >> np.uint64(32)), symmetric) * bound + pos[i, 1]
+            out[i, 0], out[i, 1] = first, second
             if want_x:
-                new_x[i, 0] = np.float32(out[i, 0]) / width
-                new_x[i, 1] = np.float32(out[i, 1]) / height
+                new_x[i, 0] = first / width
+                new_x[i, 1] = second / height
     keep = old_lengths.shape[0] > 0
     for e in range(num_edges):
         s, t = edge_index[0, e], edge_index[1, e]

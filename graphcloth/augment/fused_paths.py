@@ -29,7 +29,7 @@ PATH_ERRORS = 10
 
 @njit(cache=True)
 def perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index):
-    """Every node's target, whether it moves, and the square of its bound.
+    """Which nodes move, and the square of each node's bound (its distance to its target).
 
     Parameters
     ----------
@@ -47,13 +47,12 @@ def perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index):
 
     Returns
     -------
-    targets : ndarray int64, shape (N,)
-        A leaf's parent (its one neighbour), a contour node's next node in its graph's ring
-        (the last node's is the first), every other node itself.
     moved : ndarray bool, shape (N,)
     squares : ndarray, pos's dtype, shape (N,)
-        ``dx * dx + dy * dy`` of ``pos[target] - pos[i]``: the bound's square (torch takes the
-        square root; see :func:`graphcloth.augment.fused.perturb_kernel`).
+        ``dx * dx + dy * dy`` of ``pos[target] - pos[i]``, the target being a leaf's parent
+        (its one neighbour) or a contour node's next node in its graph's ring (the last
+        node's is the first); 0 for a node that stays. The bound's square (see
+        :func:`graphcloth.augment.fused.perturb_kernel` for its root).
     error : ndarray int64, shape (3,)
         Code (:data:`SHORT_CONTOUR`, :data:`NO_LEAVES`, :data:`BAD_EDGE`,
         :data:`LEAF_NEIGHBOURS`, or 0), then the graph (the edge, the first bad leaf) and the
@@ -62,7 +61,6 @@ def perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index):
         Edge ends are checked here only where a leaf is searched (else by ``perturb_kernel``).
     """
     num_nodes = pos.shape[0]
-    targets = np.arange(num_nodes)
     moved = np.zeros(num_nodes, np.bool_)
     squares = np.zeros(num_nodes, pos.dtype)
     error = np.zeros(3, np.int64)
@@ -71,32 +69,48 @@ def perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index):
         acts = every or acting[graph]
         if acts and not skeleton[graph] and ptr[graph + 1] - ptr[graph] < 2:
             error[0], error[1] = SHORT_CONTOUR, graph
-            return targets, moved, squares, error
-    is_leaf = np.zeros(num_nodes, np.bool_)
+            return moved, squares, error
     any_leaf = False
     for graph in range(len(ptr) - 1):
         start, end = ptr[graph], ptr[graph + 1]
         if not (every or acting[graph]):
             continue
         if not skeleton[graph]:
-            for i in range(start, end - 1):
-                targets[i] = i + 1
-            targets[end - 1] = start
-            moved[start:end] = True
+            # A contour node's target is the next node (the last one's, the first).
+            for i in range(start, end):
+                t = i + 1 if i + 1 < end else start
+                dx = pos[t, 0] - pos[i, 0]
+                dy = pos[t, 1] - pos[i, 1]
+                squares[i] = dx * dx + dy * dy
+                moved[i] = True
             continue
         leaves = 0
         for i in range(start, end):
-            if node_kind[i] == 0:
-                is_leaf[i] = True
-                leaves += 1
+            leaves += node_kind[i] == 0
         if leaves == 0:
             error[0], error[1] = NO_LEAVES, graph
-            return targets, moved, squares, error
+            return moved, squares, error
         any_leaf = True
+    if any_leaf:
+        _leaf_bounds(pos, ptr, acting, skeleton, node_kind, edge_index, moved, squares, error)
+    return moved, squares, error
+
+
+@njit(cache=True)
+def _leaf_bounds(pos, ptr, acting, skeleton, node_kind, edge_index, moved, squares, error):
+    """:func:`perturb_targets`'s leaves: each acting skeleton's leaves get ``moved`` and the
+    square of the distance to their parent, or ``error`` its code."""
+    num_nodes = pos.shape[0]
+    every = acting.shape[0] == 0
+    is_leaf = np.zeros(num_nodes, np.bool_)
+    for graph in range(len(ptr) - 1):
+        if skeleton[graph] and (every or acting[graph]):
+            for i in range(ptr[graph], ptr[graph + 1]):
+                is_leaf[i] = node_kind[i] == 0
     # The kernels index arrays by edge ends unchecked: refuse ends outside the nodes before
     # the leaf search reads them (without leaves, perturb_kernel checks them in its own pass
     # over the edges, which saves a pass over them here).
-    for e in range(edge_index.shape[1] if any_leaf else 0):
+    for e in range(edge_index.shape[1]):
         s, t = edge_index[0, e], edge_index[1, e]
         if s < 0 or t < 0 or s >= num_nodes or t >= num_nodes:
             error[0], error[1], error[2] = (
@@ -104,28 +118,26 @@ def perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index):
                 e,
                 max(s, t) if s >= 0 and t >= 0 else min(s, t),
             )
-            return targets, moved, squares, error
+            return
     # A leaf's parent: its one neighbour (repeated edges count once; self-loops not at all).
+    parent = np.full(num_nodes, -1, np.int64)
     conflict = np.zeros(num_nodes, np.bool_)
-    for e in range(edge_index.shape[1] if any_leaf else 0):
+    for e in range(edge_index.shape[1]):
         s, t = edge_index[0, e], edge_index[1, e]
         if is_leaf[s] and s != t:
-            if targets[s] == s:
-                targets[s] = t
-            elif targets[s] != t:
+            if parent[s] < 0:
+                parent[s] = t
+            elif parent[s] != t:
                 conflict[s] = True
-    for i in range(num_nodes if any_leaf else 0):
-        if is_leaf[i]:
-            if conflict[i] or targets[i] == i:
-                error[0], error[1], error[2] = LEAF_NEIGHBOURS, i, _neighbours(edge_index, i)
-                return targets, moved, squares, error
-            moved[i] = True
     for i in range(num_nodes):
-        t = targets[i]
-        dx = pos[t, 0] - pos[i, 0]
-        dy = pos[t, 1] - pos[i, 1]
-        squares[i] = dx * dx + dy * dy
-    return targets, moved, squares, error
+        if is_leaf[i]:
+            if conflict[i] or parent[i] < 0:
+                error[0], error[1], error[2] = LEAF_NEIGHBOURS, i, _neighbours(edge_index, i)
+                return
+            moved[i] = True
+            dx = pos[parent[i], 0] - pos[i, 0]
+            dy = pos[parent[i], 1] - pos[i, 1]
+            squares[i] = dx * dx + dy * dy
 
 
 @njit(cache=True)
