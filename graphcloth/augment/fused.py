@@ -241,6 +241,21 @@ def perturb_kernel(
     if error[0]:
         return out, new_x, lengths, new_points, new_sizes, point_ptr, False, 0, error
     want_x = x.shape[0] > 0
+    # The flip's coins first: where a graph flips, every x comes from the flipped positions
+    # (flip_kernel's rule), so the perturbation's own x is not written at all.
+    flips = np.zeros(num_graphs, np.bool_)
+    flipped = 0
+    if flip_key != NO_FLIP:
+        hashed_key = _mix64(np.uint64(max(flip_key, 0)))
+        for graph in range(num_graphs):
+            flip = acting.shape[0] == 0 or acting[graph]
+            if flip and flip_key >= 0:
+                gid = graph if indexed else graph_ids[graph]
+                state = _mix64(np.uint64(gid) * _GOLDEN + hashed_key)
+                flip = np.float32(state >> np.uint64(40)) * _SCALE < flip_p
+            flips[graph] = flip
+            flipped += flip
+    x_now = want_x and flipped == 0
     key_hash = _mix64(np.uint64(key))
     any_moved = False
     for graph in range(num_graphs):
@@ -254,7 +269,7 @@ def perturb_kernel(
             if not moved[i]:
                 # Bound 0: the reference's draw * 0 + v is v (up to the sign of a zero).
                 out[i, 0], out[i, 1] = pos[i, 0], pos[i, 1]
-                if want_x:
+                if x_now:
                     new_x[i, 0], new_x[i, 1] = x[i, 0], x[i, 1]
                 continue
             any_moved = True
@@ -263,7 +278,7 @@ def perturb_kernel(
             first = _half_draw(np.int64(hashed & _LOW_HALF), symmetric) * bound + pos[i, 0]
             second = _half_draw(np.int64(hashed >> np.uint64(32)), symmetric) * bound + pos[i, 1]
             out[i, 0], out[i, 1] = first, second
-            if want_x:
+            if x_now:
                 new_x[i, 0] = first / width
                 new_x[i, 1] = second / height
     keep = old_lengths.shape[0] > 0
@@ -288,34 +303,23 @@ def perturb_kernel(
         if code:
             error[0] = PATH_ERRORS + code
             return out, new_x, lengths, new_points, new_sizes, point_ptr, False, 0, error
-    flipped = 0
-    if flip_key == NO_FLIP:
+    if flipped == 0:
         return out, new_x, lengths, new_points, new_sizes, point_ptr, redrawn, 0, error
     if with_paths and not redrawn:
         new_points = points.copy()
         point_ptr = graph_point_ptr(path_sizes, path_ptr)
-    hashed_key = _mix64(np.uint64(max(flip_key, 0)))
     axis = flip_axis
     for graph in range(num_graphs):
-        flip = acting.shape[0] == 0 or acting[graph]
-        if flip and flip_key >= 0:
-            gid = graph if indexed else graph_ids[graph]
-            state = _mix64(np.uint64(gid) * _GOLDEN + hashed_key)
-            flip = np.float32(state >> np.uint64(40)) * _SCALE < flip_p
-        if not flip:
-            continue
-        flipped += 1
+        width, height = np.float32(sizes[graph, 0]), np.float32(sizes[graph, 1])
         top = sizes[graph, axis] - 1
         for i in range(ptr[graph], ptr[graph + 1]):
-            out[i, axis] = np.float64(top) - np.float64(out[i, axis])
-        if with_paths:
-            for k in range(point_ptr[graph], point_ptr[graph + 1]):
-                new_points[k, axis] = top - new_points[k, axis]
-    if flipped and want_x:
-        # A flip sets x = pos / size for every graph (flip_kernel).
-        for graph in range(num_graphs):
-            width, height = np.float32(sizes[graph, 0]), np.float32(sizes[graph, 1])
-            for i in range(ptr[graph], ptr[graph + 1]):
+            if flips[graph]:
+                out[i, axis] = np.float64(top) - np.float64(out[i, axis])
+            if want_x:
+                # A flip sets x = pos / size for every graph (flip_kernel).
                 new_x[i, 0] = np.float32(out[i, 0]) / width
                 new_x[i, 1] = np.float32(out[i, 1]) / height
+        if with_paths and flips[graph]:
+            for k in range(point_ptr[graph], point_ptr[graph + 1]):
+                new_points[k, axis] = top - new_points[k, axis]
     return out, new_x, lengths, new_points, new_sizes, point_ptr, redrawn, flipped, error
