@@ -74,10 +74,23 @@ class StoreConfig(JsonConfig):
         The held cloth rises this far above the pick before the transit, m (> 0).
     release_height : float
         The grasp frame lets go this far above the basket's rim, m (> 0).
+    release_offset : tuple of float
+        Where over the basket the grasp frame lets go, from the basket's centre, m, each at
+        most 0.1 m (the baskets are 0.3 m wide,
+        :data:`~graphcloth.pipeline.workcell.STORAGE_BASKET_SIZE`): along world x (negative:
+        towards the back wall, on Baxter's side) and along y away from the pile (towards the
+        basket's outer wall). Cloth let go from 0.15 m over the centre came to hang over the
+        front wall (+x) in held-out trials; the item trails behind the gripper on the way from
+        the pile, so its far end lands nearer the inner wall.
     reach_x : tuple of float or None
         Band of world x where grasp points are chosen, m: the cloth seen beyond it is left out
         of the areas (the arms reach top-down to the table for x 0.45-0.80 m,
         :data:`graphcloth.pipeline.workcell.STORAGE_PILE_CENTER`); None: anywhere.
+    rim_band : float
+        Where the table holds no cloth area any more, the cloth seen above a basket's rim
+        within this distance inside its walls is grasped again and let go of over the basket
+        (:meth:`~graphcloth.pipeline.store_scene.StoreScene.on_rim`), m (> 0); areas there
+        need a quarter of ``min_area_px``.
     stored_share : float
         An item is stored when this share of its vertices lies inside the basket, in (0, 1].
     settle_s : float
@@ -102,8 +115,10 @@ class StoreConfig(JsonConfig):
     grasp_yaws: tuple[float | None, ...] = (None, 0.0, 1.5707963267948966)
     failed_radius: float = 0.04
     lift_height: float = 0.25
-    release_height: float = 0.15
+    release_height: float = 0.06
+    release_offset: tuple[float, float] = (-0.04, 0.03)
     reach_x: tuple[float, float] | None = (0.45, 0.78)
+    rim_band: float = 0.04
     stored_share: float = 0.8
     settle_s: float = 1.5
     timeout_s: float = 2.0
@@ -127,6 +142,7 @@ class StoreConfig(JsonConfig):
             "release_height",
             "settle_s",
             "failed_radius",
+            "rim_band",
         ):
             check_number(getattr(self, name), name, minimum=0.0, low_open=True)
         check_number(self.stored_share, "stored_share", minimum=0.0, maximum=1.0, low_open=True)
@@ -137,6 +153,9 @@ class StoreConfig(JsonConfig):
         for yaw in self.grasp_yaws:
             if yaw is not None:
                 check_number(yaw, "grasp_yaws[i]", minimum=-np.pi, maximum=np.pi)
+        offset = check_vector(self.release_offset, "release_offset", length=2)
+        if np.abs(offset).max() > 0.1:
+            raise ArgumentValueError(f"release_offset must be within 0.1 m, got {offset.tolist()}")
         if self.reach_x is not None:
             low, high = check_vector(self.reach_x, "reach_x", length=2)
             if not low < high:

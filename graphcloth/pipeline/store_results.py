@@ -55,10 +55,16 @@ class GraspOutcome:
         Grasp strategy that chose the point (the fallback's name where it did).
     intended_item : int or None
         Item seen on top at the grasp pixel (0-based; None: the table).
+    rim : bool
+        The grasp was on cloth hanging over a basket's rim (no area was left on the table).
     held_items : list of int
         Items the fingers held.
     stored_items : list of int
         Items that entered the basket during this attempt.
+    fallen_items : list of int
+        Items that fell off the table onto the floor during this attempt
+        (:meth:`~graphcloth.pipeline.store_scene.StoreScene.fallen`): out of reach, the
+        episode can no longer succeed.
     success : bool
         At least one item entered the basket.
     empty, double, wrong_item : bool
@@ -80,6 +86,11 @@ class GraspOutcome:
         Height above the table top of the highest point of the cloth's mesh between the
         pads as they closed, m (None: no cloth there); more than the cloth's radius below
         the fingertips, nothing is held (the cloth sank or slid after the view).
+    cloth_under_m : float or None
+        Height above the table top of the highest cloth vertex under the pads' footprint as
+        they closed, at any height, m (None: none): for an empty grasp, how far the cloth lay
+        below the fingertips (the pile kept settling after the look: a freshly dropped
+        7-item pile's top sinks about 4 mm/s).
     reason : str or None
         Why nothing was stored (planning, empty grasp, dropped on the way).
     wall_time_s : float
@@ -92,8 +103,10 @@ class GraspOutcome:
     area: int | None = None
     strategy: str | None = None
     intended_item: int | None = None
+    rim: bool = False
     held_items: list[int] = field(default_factory=list)
     stored_items: list[int] = field(default_factory=list)
+    fallen_items: list[int] = field(default_factory=list)
     success: bool = False
     empty: bool = False
     double: bool = False
@@ -104,6 +117,7 @@ class GraspOutcome:
     fingertips_m: float | None = None
     pinched: bool | None = None
     cloth_top_m: float | None = None
+    cloth_under_m: float | None = None
     reason: str | None = None
     wall_time_s: float = 0.0
     robot_time_s: float = 0.0
@@ -115,8 +129,10 @@ class GraspOutcome:
             "area": self.area,
             "strategy": self.strategy,
             "intended_item": self.intended_item,
+            "rim": self.rim,
             "held_items": [int(k) for k in self.held_items],
             "stored_items": [int(k) for k in self.stored_items],
+            "fallen_items": [int(k) for k in self.fallen_items],
             "success": self.success,
             "empty": self.empty,
             "double": self.double,
@@ -127,6 +143,7 @@ class GraspOutcome:
             "fingertips_m": self.fingertips_m,
             "pinched": self.pinched,
             "cloth_top_m": self.cloth_top_m,
+            "cloth_under_m": self.cloth_under_m,
             "reason": self.reason,
             "wall_time_s": self.wall_time_s,
             "robot_time_s": self.robot_time_s,
@@ -142,6 +159,8 @@ class StoreResult:
     items : int
     items_stored : int
         Items inside the basket at the end.
+    items_fallen : list of int
+        Items on the floor at the end (fallen off the table: dropped, dragged or knocked).
     grasps : list of GraspOutcome
     final_items : list of dict
         Where each item ended: ``center_m`` (mean of its vertices, world, m) and
@@ -152,6 +171,7 @@ class StoreResult:
 
     items: int
     items_stored: int = 0
+    items_fallen: list[int] = field(default_factory=list)
     grasps: list[GraspOutcome] = field(default_factory=list)
     final_items: list[dict[str, Any]] = field(default_factory=list)
     episode: EpisodeResult = field(default_factory=lambda: EpisodeResult("store", None))
@@ -167,6 +187,7 @@ class StoreResult:
             "success": self.success,
             "items_stored": self.items_stored,
             "items": self.items,
+            "items_fallen": [int(k) for k in self.items_fallen],
             "grasps": [g.to_json() for g in self.grasps],
             "final_items": self.final_items,
             "wall_time_s": self.episode.wall_time_s,

@@ -17,6 +17,13 @@ from graphcloth.pipeline.store_config import StoreConfig
 #: strip for cloth, and a grasp there is empty), well under the 3 mm cloth radius by which
 #: cloth lying on the face is seen off it.
 WALL_FACE_TOLERANCE = 0.001
+#: How far above a basket's rim a seen point must lie to be cloth on the rim, m: under the
+#: 3 mm cloth radius, over the back-projection's error on the bare wall top.
+RIM_CLEARANCE = 0.002
+#: An item has fallen off the table when most of its vertices lie this far or more below the
+#: table top, m: no arm reaches it there (the floor lies 0.75 m lower), so the episode cannot
+#: succeed any more; cloth draped over the table's edge stays above it.
+FALLEN_DEPTH = 0.1
 
 
 class StoreScene:
@@ -108,6 +115,14 @@ class StoreScene:
         low, high = self.baskets[arm]
         return (low[:2] + high[:2]) / 2.0
 
+    def release_xy(self, arm: str) -> np.ndarray:
+        """World (x, y) over the arm's basket where the gripper lets go, m: its centre moved by
+        ``config.release_offset`` (along x; along y away from the pile, towards the outer wall)."""
+        dx, outward = self.config.release_offset
+        center = self.basket_xy(arm)
+        side = np.sign(center[1] - self.pile_config.center[1])
+        return center + np.array([dx, side * outward])
+
     def basket_shares(self) -> np.ndarray:
         """Share of each item's vertices inside the basket that holds most of it, (K,)."""
         shares = [self.pile.share_inside(low, high) for low, high in self.baskets.values()]
@@ -116,6 +131,12 @@ class StoreScene:
     def stored(self) -> np.ndarray:
         """Which items are inside a basket (either), (K,) bool."""
         return self.basket_shares() >= self.config.stored_share
+
+    def fallen(self) -> np.ndarray:
+        """Which items have fallen off the table (most vertices :data:`FALLEN_DEPTH` or more
+        below its top), (K,) bool."""
+        below = self.table_top_z - FALLEN_DEPTH
+        return np.array([np.mean(v[:, 2] < below) > 0.5 for v in self.pile.vertices()])
 
     def _table_area(self, stored: np.ndarray) -> float:
         left = [v for v, done in zip(self.pile.vertices(), stored, strict=True) if not done]
@@ -161,6 +182,30 @@ class StoreScene:
             if reach is not None:
                 inside &= (x >= reach[0]) & (x <= reach[1])
         return valid & inside & ~near_basket
+
+    def on_rim(self, depth: np.ndarray, camera) -> np.ndarray:
+        """Pixels (H, W) bool that see cloth lying over a basket's rim: within
+        ``config.rim_band`` inside a basket's walls and seen above the rim (cloth on a wall's
+        top lies its radius, 3 mm, or more above it; the bare top is seen at the rim).
+
+        An item let go of over the basket can come to hang over a wall, most of it outside
+        (beyond the arms' reach where it is the front wall): the part on the rim is where it
+        is grasped again.
+        """
+        points = camera.depth_to_points(depth)
+        x, y, z = points[..., 0], points[..., 1], points[..., 2]
+        band = self.config.rim_band
+        rim = np.zeros(depth.shape, dtype=bool)
+        with np.errstate(invalid="ignore"):
+            above = z > self.rim_z + RIM_CLEARANCE
+            for low, high in self.baskets.values():
+                within = (x >= low[0]) & (x <= high[0]) & (y >= low[1]) & (y <= high[1])
+                core = (
+                    (x > low[0] + band) & (x < high[0] - band)
+                    & (y > low[1] + band) & (y < high[1] - band)
+                )  # fmt: skip
+                rim |= within & ~core & above
+        return rim
 
     def video_frame(self) -> np.ndarray:
         """RGB frame (H, W, 3) uint8 from the video camera."""

@@ -105,6 +105,7 @@ def run_store_episode(
     task = _StoreTask(scene, segmenter, seed, result, on_frame, on_view)
     run_episode(scene, task, result.episode)
     result.items_stored = int(scene.stored().sum())
+    result.items_fallen = [int(i) for i in np.flatnonzero(scene.fallen())]
     shares = scene.basket_shares()
     result.final_items = [
         {"center_m": np.round(v.mean(axis=0), 3).tolist(), "basket_share": round(float(q), 3)}
@@ -128,6 +129,10 @@ class _StoreTask:
         config, scene = self.scene.config, self.scene
         if scene.stored().all():
             return None
+        if (scene.stored() | scene.fallen()).all():
+            fallen = np.flatnonzero(scene.fallen()).tolist()
+            result.stopped = f"items {fallen} fell off the table onto the floor, out of reach"
+            return None
         if k >= config.attempts:
             result.stopped = f"attempt budget of {config.attempts} spent"
             return None
@@ -144,12 +149,26 @@ class _StoreTask:
                     view, labels, layer_spacing=config.layer_spacing,
                     lowest_grasp_z=scene.table_top_z + LOWEST_GRASP_HEIGHT,
                 )  # fmt: skip
-                plan, reason = self._plan(areas, view, pinch)
+                plan, reason = self._plan(areas, view, pinch, config.min_area_px)
+                if plan is None:
+                    # the table is clear: cloth hanging over a basket's rim is grasped again
+                    rim = self._areas(view, labels, rim=True)
+                    plan, on_rim = self._plan(rim, view, pinch, max(1, config.min_area_px // 4))
+                    if plan is None:
+                        reason = f"{reason}; on the baskets' rims: {on_rim}"
+                    else:
+                        areas, outcome.rim = rim, True
             timings.task_planning_s = planning.seconds
             if self.on_view is not None:
                 self.on_view(StoreView(k, view.rgb, view.depth, view.labels, areas, plan))
             if plan is None:
-                result.stopped = f"no cloth area left on the table before attempt {k}: {reason}"
+                result.stopped = (
+                    f"no cloth area left on the table or a basket's rim before attempt {k}: "
+                    f"{reason}"
+                )  # fmt: skip
+                fallen = np.flatnonzero(scene.fallen()).tolist()
+                if fallen:
+                    result.stopped += f" (items {fallen} fell off the table onto the floor)"
                 return None
             pick = plan.steps[0]
             outcome.pick_xy, outcome.area = pick.pick.xy, pick.area
@@ -179,10 +198,13 @@ class _StoreTask:
             return view.labels.astype(np.int32)
         return np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
 
-    def _areas(self, view, labels: np.ndarray) -> np.ndarray:
-        """The areas grasped from: ``labels`` on the table within reach, away from the
-        failed grasps."""
-        keep = self.scene.on_table(view.depth, view.camera)
+    def _areas(self, view, labels: np.ndarray, *, rim: bool = False) -> np.ndarray:
+        """The areas grasped from: ``labels`` on the table within reach (``rim``: on a
+        basket's rim), away from the failed grasps."""
+        if rim:
+            keep = self.scene.on_rim(view.depth, view.camera)
+        else:
+            keep = self.scene.on_table(view.depth, view.camera)
         # a grasp point that failed is not tried again: every strategy then picks elsewhere
         # in its area (the table's scale: camera focal length / distance to the table)
         radius = self.scene.config.failed_radius * view.camera.focal / np.nanmedian(view.depth)
@@ -192,7 +214,7 @@ class _StoreTask:
         return np.where(keep, labels, 0)
 
     def _plan(
-        self, areas: np.ndarray, view, pinch: StorePinch
+        self, areas: np.ndarray, view, pinch: StorePinch, min_pixels: int
     ) -> tuple[PickPlan | None, str | None]:
         """A pick plan over the areas; an area the strategy or its graph cannot handle is
         left out (its error kept); where no area is left, the plan is made without graphs,
@@ -216,7 +238,7 @@ class _StoreTask:
                     try:
                         return plan_picks(
                             remaining, view.depth, camera=view.camera, place=place,
-                            strategy=strategy, graph=graph, min_pixels=config.min_area_px,
+                            strategy=strategy, graph=graph, min_pixels=min_pixels,
                             failed=self.failed, **options,
                         ).plan, None  # fmt: skip
                     except ValueError as error:
@@ -242,7 +264,7 @@ class _StoreTask:
         other = "left" if first == "right" else "right"
         tried: list[str] = []
         for arm, yaw in [(a, yaw) for a in (first, other) for yaw in config.grasp_yaws]:
-            place = np.array([*scene.basket_xy(arm), scene.rim_z + config.release_height])
+            place = np.array([*scene.release_xy(arm), scene.rim_z + config.release_height])
             planner = scene.planner(arm)
             try:
                 with timed() as planning:
@@ -264,7 +286,7 @@ class _StoreTask:
         record.arm = arm
         record.pick_target_m, record.place_target_m = target.tolist(), place.tolist()
         record.release_m = place.tolist()
-        before = scene.stored()
+        before, on_table = scene.stored(), ~scene.fallen()
         held: list[tuple[int, ...]] = []
 
         def on_gripper(event, simulation) -> None:
@@ -273,6 +295,9 @@ class _StoreTask:
                 grasp = close_gripper(scene.pile, event.arm, site, depth=None)
                 held.append(grasp.items)
                 outcome.grasp_height_m = float(site[2, 3] - scene.table_top_z)
+                under = _cloth_under(scene.pile, site)
+                if under is not None:
+                    outcome.cloth_under_m = under - scene.table_top_z
                 if grasp.top_z is not None:
                     outcome.cloth_top_m = float(grasp.top_z - scene.table_top_z)
             else:
@@ -307,6 +332,7 @@ class _StoreTask:
         items = list(held[0]) if held else []
         outcome.held_items = items
         outcome.stored_items = [int(i) for i in np.flatnonzero(scene.stored() & ~before)]
+        outcome.fallen_items = [int(i) for i in np.flatnonzero(scene.fallen() & on_table)]
         outcome.success = bool(outcome.stored_items)
         outcome.empty = not items
         outcome.double = len(items) > 1
@@ -314,8 +340,35 @@ class _StoreTask:
         record.placed_correctly = outcome.success
         if outcome.empty:
             outcome.reason = "empty grasp: no cloth between the fingertip pads"
+            if outcome.cloth_under_m is not None:
+                gap = outcome.fingertips_m - outcome.cloth_under_m
+                outcome.reason += (
+                    f"; the cloth under them lay {gap:.3f} m below the planned fingertips"
+                )
         elif not outcome.success:
             outcome.reason = f"items {items} held but none ended in the basket"
+        if outcome.fallen_items:
+            fell = f"items {outcome.fallen_items} fell off the table onto the floor"
+            outcome.reason = fell if outcome.reason is None else f"{outcome.reason}; {fell}"
+
+
+def _cloth_under(pile, site: np.ndarray) -> float | None:
+    """World height (m) of the highest cloth under the open pads' footprint (any height;
+    grown by the cloth's 3 mm radius), None where no cloth lies under them. The cloth is its
+    surface, as :func:`robots.pile_grasp.close_gripper` sees it (mesh edges are longer than
+    the pads are wide)."""
+    from robots.pile_grasp import BAXTER_GRIPPER, _surface_points
+
+    points = np.concatenate(
+        [
+            _surface_points(v, cloth.garment.triangles)[0]
+            for v, cloth in zip(pile.vertices(), pile.clothes, strict=True)
+        ]
+    )
+    local = (points - site[:3, 3]) @ site[:3, :3]
+    half = np.array([BAXTER_GRIPPER.pad_width, BAXTER_GRIPPER.opening]) / 2.0 + 0.003
+    under = np.all(np.abs(local[:, :2]) <= half, axis=1)
+    return float(points[under, 2].max()) if under.any() else None
 
 
 def _top_down(position: np.ndarray, yaw: float | None) -> np.ndarray:

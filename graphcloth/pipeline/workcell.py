@@ -11,13 +11,14 @@ import numpy as np
 
 from robots.camera import look_at
 from robots.geometry import UP, quaternion_from_rotation
-from robots.scene import Basket, OverheadCamera, Workcell, workcell_spec
+from robots.scene import Basket, OverheadCamera, Table, Workcell, workcell_spec
 
 __all__ = [
     "OVERHEAD_HEIGHT",
     "STORAGE_BASKETS",
     "STORAGE_BASKET_SIZE",
     "STORAGE_PILE_CENTER",
+    "STORAGE_TABLE_X",
     "VIDEO_CAMERA",
     "add_video_camera",
     "even_lighting",
@@ -68,13 +69,20 @@ STORAGE_PILE_CENTER = (0.65, 0.0)
 STORAGE_BASKETS = {"right": (0.63, -0.57), "left": (0.63, 0.57)}
 #: Outer size of each storage basket (x, y, z), m: the workcell's default basket.
 STORAGE_BASKET_SIZE = (0.3, 0.3, 0.12)
+#: The storage table's extent along x, m: the default table's (from x = 0.45) reaches 0.15 m
+#: further towards Baxter. A settled 7-item pile keeps spreading as it creeps (an item's
+#: nearest vertex moved from x 0.489 to 0.456 m in 11 simulated seconds on tuning pile 402),
+#: and items let go of over the default table's front edge fell to the floor (held-out pile
+#: 521); the arms' parked poses stay clear of the longer top.
+STORAGE_TABLE_X = (0.30, 1.45)
 
 
 def storage_workcell(
     image_size: tuple[int, int] = (320, 240), *, camera_height: float = 0.95
 ) -> Workcell:
-    """The storage workcell: the table, a basket per arm (:data:`STORAGE_BASKETS`) and the
-    overhead camera above the pile's centre (:data:`STORAGE_PILE_CENTER`).
+    """The storage workcell: the table (:data:`STORAGE_TABLE_X`), a basket per arm
+    (:data:`STORAGE_BASKETS`) and the overhead camera above the pile's centre
+    (:data:`STORAGE_PILE_CENTER`).
 
     The right arm's basket is the workcell's ``basket``; the left arm's is the same box among
     its ``obstacles``, its parts named ``basket_left_*`` in a body ``basket_left`` (planners
@@ -96,12 +104,13 @@ def storage_workcell(
         height=height,
     )
     right = Basket(center_xy=STORAGE_BASKETS["right"], size=STORAGE_BASKET_SIZE)
-    top = Workcell(basket=None).table.top_z
+    table = Table(x_range=STORAGE_TABLE_X)
+    top = table.top_z
     left = tuple(
         replace(part, name=part.name.replace("basket", "basket_left", 1), body="basket_left")
         for part in Basket(center_xy=STORAGE_BASKETS["left"], size=STORAGE_BASKET_SIZE).parts(top)
     )
-    return Workcell(basket=right, obstacles=left, camera=camera)
+    return Workcell(table=table, basket=right, obstacles=left, camera=camera)
 
 
 def add_video_camera(spec: mujoco.MjSpec, workcell: Workcell) -> None:
