@@ -4,16 +4,19 @@
 -> grasp with the arm on the grasp point's side (a parallel gripper closing on the pile,
 robots.pile_grasp, its fingertips where bin picking's pinch model puts them:
 graphcloth.pipeline.store_pinch) -> lift -> OMPL transit to above that arm's basket -> lower
--> release -> home -> perceive again``, until every item is in a basket, no cloth area is left
-on the table within the arms' reach, or the attempt budget (:attr:`StoreConfig.attempts`,
-twice the items by default) is spent. Success as in the study: every item ends inside a
+-> release (6 cm over the rim, off the basket's centre towards its back and outer walls)
+-> home -> perceive again``, until every item is in a basket, every item left is on the
+floor, no cloth area is left on the table within the arms' reach nor on a basket's rim (cloth
+hanging over a wall, grasped again once the table is clear), or the attempt budget
+(:attr:`StoreConfig.attempts`, twice the items by default) is spent. Success as in the study: every item ends inside a
 basket (:meth:`robots.pile.Pile.share_inside`, at least ``stored_share`` of its vertices). The
 workcell (:func:`graphcloth.pipeline.workcell.storage_workcell`) lays the pile between the
 arms where both reach, with a basket beside it on each side.
 
 Each attempt is one :class:`GraspOutcome`: which items the fingers held (an empty grasp, a
 double grasp, the wrong item: not the item seen at the grasp pixel), which ended in the
-basket, the reason of a failure, its wall time and its simulated robot time. The episode runs
+basket, which fell off the table onto the floor, the reason of a failure, its wall time and
+its simulated robot time. The episode runs
 on :func:`graphcloth.pipeline.runner.run_episode`, as fold and flatten do.
 """
 
