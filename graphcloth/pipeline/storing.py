@@ -8,8 +8,9 @@ graphcloth.pipeline.store_pinch) -> lift -> OMPL transit to above that arm's bas
 -> home -> perceive again``, until every item is in a basket, every item left is on the
 floor, no cloth area is left on the table within the arms' reach nor on a basket's rim (cloth
 hanging over a wall, grasped again once the table is clear), or the attempt budget
-(:attr:`StoreConfig.attempts`, twice the items by default) is spent. Success as in the study: every item ends inside a
-basket (:meth:`robots.pile.Pile.share_inside`, at least ``stored_share`` of its vertices). The
+(:attr:`StoreConfig.attempts`, twice the items by default) is spent. Success as in the
+study: every item ends inside a basket (:meth:`robots.pile.Pile.share_inside`, at least
+``stored_share`` of its vertices). The
 workcell (:func:`graphcloth.pipeline.workcell.storage_workcell`) lays the pile between the
 arms where both reach, with a basket beside it on each side.
 

@@ -57,8 +57,9 @@ def pipeline_workcell(
 
 
 #: Where the storage pile is dropped, world (x, y), m: centred between Baxter's arms and as near
-#: as the default table's front edge (x = 0.45) let a hand-towel-sized item lie flat. Top-down grasps at
-#: the table (Pinocchio IK, then a 10 cm straight descent, collision-free) reach x 0.45-0.80 m
+#: as the default table's front edge (x = 0.45) let a hand-towel-sized item lie flat. Top-down
+#: grasps at the table (Pinocchio IK, then a 10 cm straight descent, collision-free) reach x
+#: 0.45-0.80 m
 #: with the arm on the item's side for |y| <= 0.4 m; beyond x 0.85 neither arm reaches
 #: (a 5 cm grid of IK solves with the storage planners; tests/test_pipeline_store.py checks the
 #: pile centre and the baskets).
