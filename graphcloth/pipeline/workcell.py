@@ -59,10 +59,9 @@ def pipeline_workcell(
 #: Where the storage pile is dropped, world (x, y), m: centred between Baxter's arms and as near
 #: as the default table's front edge (x = 0.45) let a hand-towel-sized item lie flat. Top-down
 #: grasps at the table (Pinocchio IK, then a 10 cm straight descent, collision-free) reach x
-#: 0.45-0.80 m
-#: with the arm on the item's side for |y| <= 0.4 m; beyond x 0.85 neither arm reaches
-#: (a 5 cm grid of IK solves with the storage planners; tests/test_pipeline_store.py checks the
-#: pile centre and the baskets).
+#: 0.45-0.80 m with the arm on the item's side for |y| <= 0.4 m; beyond x 0.85 neither arm
+#: reaches (a 5 cm grid of IK solves with the storage planners; tests/test_pipeline_store.py
+#: checks the pile centre and the baskets).
 STORAGE_PILE_CENTER = (0.65, 0.0)
 #: Centre (x, y) of each arm's basket on the table, m: beside the pile on the arm's side, its
 #: inner wall 0.42 m from the middle (clear of the pile's items), and within that arm's reach
