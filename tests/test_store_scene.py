@@ -28,6 +28,24 @@ def _world(view) -> np.ndarray:
     return view.camera.depth_to_points(view.depth)
 
 
+def _lowered(scene, drop: float):
+    """Move the scene's only item ``drop`` m down (its slide joints); returns the saved qpos."""
+    model, data = scene.simulation.model, scene.simulation.data
+    saved = data.qpos.copy()
+    for body in scene.pile.clothes[0].body_ids:
+        first = model.body_jntadr[body]
+        for joint in range(first, first + model.body_jntnum[body]):
+            if np.allclose(model.jnt_axis[joint], [0.0, 0.0, 1.0]):
+                data.qpos[model.jnt_qposadr[joint]] -= drop
+    mujoco.mj_kinematics(model, data)
+    return saved
+
+
+def _restore(scene, saved: np.ndarray) -> None:
+    scene.simulation.data.qpos[:] = saved
+    mujoco.mj_kinematics(scene.simulation.model, scene.simulation.data)
+
+
 def test_the_baskets_outer_wall_faces_are_left_out_and_the_cloth_kept(scene):
     view = scene.view()
     keep = scene.on_table(view.depth, view.camera)
@@ -61,22 +79,13 @@ def test_cloth_on_a_baskets_rim_is_seen_there_and_the_bare_rim_is_not(scene):
 
 
 def test_an_item_below_the_table_top_has_fallen_off(scene):
-    model, data = scene.simulation.model, scene.simulation.data
-    saved = data.qpos.copy()
     assert not scene.fallen().any()
-    cloth = scene.pile.clothes[0]
+    saved = _lowered(scene, FALLEN_DEPTH + 0.05)
     try:
-        for body in cloth.body_ids:
-            first = model.body_jntadr[body]
-            for joint in range(first, first + model.body_jntnum[body]):
-                if np.allclose(model.jnt_axis[joint], [0.0, 0.0, 1.0]):
-                    data.qpos[model.jnt_qposadr[joint]] -= FALLEN_DEPTH + 0.05
-        mujoco.mj_kinematics(model, data)
         assert scene.fallen().all()
         assert not scene.stored().any()
     finally:
-        data.qpos[:] = saved
-        mujoco.mj_kinematics(model, data)
+        _restore(scene, saved)
     assert not scene.fallen().any()
 
 
@@ -117,3 +126,51 @@ def test_store_config_refuses_a_release_off_the_basket_and_a_bad_rim_band():
         StoreConfig(rim_band=0.0)
     moved = StoreConfig(release_offset=(0.05, -0.02))
     assert StoreConfig.from_mapping(moved.to_json()) == moved
+
+
+def test_an_episode_with_every_item_left_on_the_floor_stops_and_says_so(scene):
+    from graphcloth.pipeline.results import EpisodeResult
+    from graphcloth.pipeline.store_results import StoreResult
+    from graphcloth.pipeline.storing import _StoreTask
+
+    saved = _lowered(scene, 0.5)
+    try:
+        task = _StoreTask(scene, None, 1, StoreResult(items=1), None, None)
+        record = EpisodeResult("store", None)
+        assert task.run_step(0, record) is None
+        assert "items [0] fell off the table onto the floor" in record.stopped
+        assert not task.result.grasps, "no grasp tried"
+    finally:
+        _restore(scene, saved)
+
+
+def test_cloth_over_a_rim_gets_a_pick_on_the_rim(scene):
+    from dataclasses import replace
+
+    from graphcloth.pipeline.store_pinch import StorePinch
+    from graphcloth.pipeline.store_results import StoreResult
+    from graphcloth.pipeline.storing import LOWEST_GRASP_HEIGHT, _StoreTask
+
+    view = scene.view()
+    world = _world(view)
+    # cloth 6 mm thick over the top of the right basket's pile-side wall, its own area
+    low, high = scene.baskets["right"]
+    wall = np.isclose(world[..., 2], scene.rim_z, atol=1e-3) & (world[..., 1] > high[1] - 0.03)
+    assert wall.sum() > 20
+    depth = view.depth.copy()
+    depth[wall] -= 0.006
+    labels = np.where(wall, 1, 0).astype(np.int32)
+    covered = replace(view, depth=depth, labels=labels.astype(np.uint8))
+    task = _StoreTask(scene, None, 1, StoreResult(items=1), None, None)
+    assert not task._areas(covered, labels).any(), "not table"
+    rim = task._areas(covered, labels, rim=True)
+    assert (rim > 0).sum() == wall.sum()
+    pinch = StorePinch.of_view(
+        covered, labels, layer_spacing=0.006,
+        lowest_grasp_z=scene.table_top_z + LOWEST_GRASP_HEIGHT,
+    )  # fmt: skip
+    plan, reason = task._plan(rim, covered, pinch, 10)
+    assert plan is not None, reason
+    x, y = (int(round(c)) for c in plan.steps[0].pick.xy)
+    assert wall[y, x]
+    assert plan.steps[0].world[2] == pytest.approx(scene.rim_z + 0.006, abs=0.003)
