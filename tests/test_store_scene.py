@@ -1,31 +1,176 @@
-"""The storage scene's table mask: the baskets' walls seen from above are not table to pick
-from (their outer faces back-project onto the basket's boundary), the cloth on the table is."""
+"""The storage scene: its table mask (the baskets' walls seen from above are not table to pick
+from, the cloth on the table is), the cloth over a basket's rim that is grasped again, the items
+fallen off the table, where the gripper lets go and the table that reaches towards Baxter."""
 
+import mujoco
 import numpy as np
+import pytest
 
 from graphcloth.pipeline.store_config import StoreConfig
-from graphcloth.pipeline.store_scene import StoreScene
+from graphcloth.pipeline.store_scene import FALLEN_DEPTH, StoreScene
+from graphcloth.pipeline.storing import _cloth_under
+from graphcloth.pipeline.workcell import STORAGE_TABLE_X
 
 
-def test_the_baskets_outer_wall_faces_are_left_out_and_the_cloth_kept():
+@pytest.fixture(scope="module")
+def scene():
     # a 1-item quick scene (about 10 s of CPU); the camera above the pile sees the faces of
-    # both baskets' inner walls (y = -0.42 and 0.42 m), 1-12 cm above the table; no reach
-    # band, so every cloth pixel is table to pick from
+    # both baskets' inner walls (y = -0.42 and 0.42 m), 1-12 cm above the table, and their
+    # tops; no reach band, so every cloth pixel is table to pick from
     config = StoreConfig(
         items=1, edge_length=0.08, image_size=(160, 120), video_size=(32, 32), reach_x=None
     )
-    with StoreScene(config) as scene:
-        view = scene.view()
-        keep = scene.on_table(view.depth, view.camera)
-        top = scene.table_top_z
-        # the pile-side walls: the right basket's high y, the left basket's low y
-        walls = (scene.baskets["right"][1][1], scene.baskets["left"][0][1])
-    rows, cols = np.indices(view.depth.shape)
-    world = view.camera.pixel_to_world(cols.ravel(), rows.ravel(), view.depth.ravel())
-    world = world.reshape(*view.depth.shape, 3)
+    with StoreScene(config) as built:
+        yield built
+
+
+def _world(view) -> np.ndarray:
+    return view.camera.depth_to_points(view.depth)
+
+
+def _lowered(scene, drop: float):
+    """Move the scene's only item ``drop`` m down (its slide joints); returns the saved qpos."""
+    model, data = scene.simulation.model, scene.simulation.data
+    saved = data.qpos.copy()
+    for body in scene.pile.clothes[0].body_ids:
+        first = model.body_jntadr[body]
+        for joint in range(first, first + model.body_jntnum[body]):
+            if np.allclose(model.jnt_axis[joint], [0.0, 0.0, 1.0]):
+                data.qpos[model.jnt_qposadr[joint]] -= drop
+    mujoco.mj_kinematics(model, data)
+    return saved
+
+
+def _restore(scene, saved: np.ndarray) -> None:
+    scene.simulation.data.qpos[:] = saved
+    mujoco.mj_kinematics(scene.simulation.model, scene.simulation.data)
+
+
+def test_the_baskets_outer_wall_faces_are_left_out_and_the_cloth_kept(scene):
+    view = scene.view()
+    keep = scene.on_table(view.depth, view.camera)
+    top = scene.table_top_z
+    # the pile-side walls: the right basket's high y, the left basket's low y
+    walls = (scene.baskets["right"][1][1], scene.baskets["left"][0][1])
+    world = _world(view)
     raised = (world[..., 2] > top + 0.01) & (view.labels == 0)
     face = raised & np.isclose(world[..., 1:2], walls, atol=1e-4).any(axis=-1)
     assert face.sum() > 50, "the walls' faces are in view"
     assert not (keep & raised).any()
     cloth = view.labels > 0
     assert (keep & cloth).sum() == cloth.sum()
+
+
+def test_cloth_on_a_baskets_rim_is_seen_there_and_the_bare_rim_is_not(scene):
+    view = scene.view()
+    world = _world(view)
+    wall_tops = np.isclose(world[..., 2], scene.rim_z, atol=1e-3)
+    assert wall_tops.sum() > 50, "the walls' tops are in view"
+    assert not scene.on_rim(view.depth, view.camera).any(), "bare walls and table"
+    # cloth 6 mm thick on the wall tops: seen 6 mm nearer the camera above them (the camera
+    # looks down, so the depth along its axis drops by about that much)
+    covered = view.depth.copy()
+    covered[wall_tops] -= 0.006
+    rim = scene.on_rim(covered, view.camera)
+    assert rim[wall_tops].all()
+    assert not (rim & ~wall_tops).any()
+    # and it is not table to pick from
+    assert not (scene.on_table(covered, view.camera) & wall_tops).any()
+
+
+def test_an_item_below_the_table_top_has_fallen_off(scene):
+    assert not scene.fallen().any()
+    saved = _lowered(scene, FALLEN_DEPTH + 0.05)
+    try:
+        assert scene.fallen().all()
+        assert not scene.stored().any()
+    finally:
+        _restore(scene, saved)
+    assert not scene.fallen().any()
+
+
+def test_the_gripper_lets_go_towards_the_back_and_outer_walls(scene):
+    dx, outward = scene.config.release_offset
+    assert dx < 0.0 and outward > 0.0
+    for arm in ("left", "right"):
+        center, release = scene.basket_xy(arm), scene.release_xy(arm)
+        low, high = scene.baskets[arm]
+        assert np.all(release > low[:2]) and np.all(release < high[:2])
+        assert release[0] == pytest.approx(center[0] + dx)
+        # away from the pile (y = 0): further out than the centre
+        assert abs(release[1]) == pytest.approx(abs(center[1]) + outward)
+
+
+def test_the_storage_table_reaches_towards_baxter(scene):
+    assert scene.workcell.table.x_range == STORAGE_TABLE_X
+    # the default table starts at x = 0.45, where the arms' top-down reach begins
+    assert STORAGE_TABLE_X[0] < StoreConfig().reach_x[0] == 0.45
+
+
+def test_the_cloth_under_open_pads_is_found_at_any_height(scene):
+    item = scene.pile.vertices()[0]
+    site = np.eye(4)
+    site[:3, :3] = np.diag([1.0, -1.0, -1.0])  # pointing down
+    site[:3, 3] = [*item[:, :2].mean(axis=0), item[:, 2].max() + 0.2]
+    under = _cloth_under(scene.pile, site)
+    assert under is not None and under <= item[:, 2].max() + 1e-9
+    assert under > scene.table_top_z
+    site[:3, 3] = [2.0, 0.0, 0.0]  # off the table
+    assert _cloth_under(scene.pile, site) is None
+
+
+def test_store_config_refuses_a_release_off_the_basket_and_a_bad_rim_band():
+    with pytest.raises(ValueError, match="release_offset"):
+        StoreConfig(release_offset=(0.2, 0.0))
+    with pytest.raises(ValueError, match="rim_band"):
+        StoreConfig(rim_band=0.0)
+    moved = StoreConfig(release_offset=(0.05, -0.02))
+    assert StoreConfig.from_mapping(moved.to_json()) == moved
+
+
+def test_an_episode_with_every_item_left_on_the_floor_stops_and_says_so(scene):
+    from graphcloth.pipeline.results import EpisodeResult
+    from graphcloth.pipeline.store_results import StoreResult
+    from graphcloth.pipeline.storing import _StoreTask
+
+    saved = _lowered(scene, 0.5)
+    try:
+        task = _StoreTask(scene, None, 1, StoreResult(items=1), None, None)
+        record = EpisodeResult("store", None)
+        assert task.run_step(0, record) is None
+        assert "items [0] fell off the table onto the floor" in record.stopped
+        assert not task.result.grasps, "no grasp tried"
+    finally:
+        _restore(scene, saved)
+
+
+def test_cloth_over_a_rim_gets_a_pick_on_the_rim(scene):
+    from dataclasses import replace
+
+    from graphcloth.pipeline.store_pinch import StorePinch
+    from graphcloth.pipeline.store_results import StoreResult
+    from graphcloth.pipeline.storing import LOWEST_GRASP_HEIGHT, _StoreTask
+
+    view = scene.view()
+    world = _world(view)
+    # cloth 6 mm thick over the top of the right basket's pile-side wall, its own area
+    low, high = scene.baskets["right"]
+    wall = np.isclose(world[..., 2], scene.rim_z, atol=1e-3) & (world[..., 1] > high[1] - 0.03)
+    assert wall.sum() > 20
+    depth = view.depth.copy()
+    depth[wall] -= 0.006
+    labels = np.where(wall, 1, 0).astype(np.int32)
+    covered = replace(view, depth=depth, labels=labels.astype(np.uint8))
+    task = _StoreTask(scene, None, 1, StoreResult(items=1), None, None)
+    assert not task._areas(covered, labels).any(), "not table"
+    rim = task._areas(covered, labels, rim=True)
+    assert (rim > 0).sum() == wall.sum()
+    pinch = StorePinch.of_view(
+        covered, labels, layer_spacing=0.006,
+        lowest_grasp_z=scene.table_top_z + LOWEST_GRASP_HEIGHT,
+    )  # fmt: skip
+    plan, reason = task._plan(rim, covered, pinch, 10)
+    assert plan is not None, reason
+    x, y = (int(round(c)) for c in plan.steps[0].pick.xy)
+    assert wall[y, x]
+    assert plan.steps[0].world[2] == pytest.approx(scene.rim_z + 0.006, abs=0.003)
