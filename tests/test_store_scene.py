@@ -2,6 +2,8 @@
 from, the cloth on the table is), the cloth over a basket's rim that is grasped again, the items
 fallen off the table, where the gripper lets go and the table that reaches towards Baxter."""
 
+import dataclasses
+
 import mujoco
 import numpy as np
 import pytest
@@ -89,16 +91,23 @@ def test_an_item_below_the_table_top_has_fallen_off(scene):
     assert not scene.fallen().any()
 
 
-def test_the_gripper_lets_go_towards_the_back_and_outer_walls(scene):
-    dx, outward = scene.config.release_offset
-    assert dx < 0.0 and outward > 0.0
+def test_the_gripper_lets_go_towards_the_back_wall_and_outwards_when_asked(scene):
+    default = scene.config
+    dx, outward = default.release_offset
+    assert dx < 0.0 and outward == 0.0
     for arm in ("left", "right"):
         center, release = scene.basket_xy(arm), scene.release_xy(arm)
         low, high = scene.baskets[arm]
         assert np.all(release > low[:2]) and np.all(release < high[:2])
-        assert release[0] == pytest.approx(center[0] + dx)
-        # away from the pile (y = 0): further out than the centre
-        assert abs(release[1]) == pytest.approx(abs(center[1]) + outward)
+        assert release == pytest.approx(center + [dx, 0.0])
+    scene.config = dataclasses.replace(default, release_offset=(dx, 0.03))
+    try:
+        for arm in ("left", "right"):
+            center, release = scene.basket_xy(arm), scene.release_xy(arm)
+            # away from the pile (y = 0): further out than the centre
+            assert abs(release[1]) == pytest.approx(abs(center[1]) + 0.03)
+    finally:
+        scene.config = default
 
 
 def test_the_storage_table_reaches_towards_baxter(scene):

@@ -80,8 +80,9 @@ class StoreConfig(JsonConfig):
         :data:`~graphcloth.pipeline.workcell.STORAGE_BASKET_SIZE`): along world x (negative:
         towards the back wall, on Baxter's side) and along y away from the pile (towards the
         basket's outer wall). Cloth let go from 0.15 m over the centre came to hang over the
-        front wall (+x) in held-out trials; the item trails behind the gripper on the way from
-        the pile, so its far end lands nearer the inner wall.
+        front wall (+x) in held-out trials. No outward shift by default: 3 cm outwards left
+        items over the back wall by the outer corner (held-out pile 528), beyond what the
+        overhead camera sees at rim height (|y| <= 0.64 m).
     reach_x : tuple of float or None
         Band of world x where grasp points are chosen, m: the cloth seen beyond it is left out
         of the areas (the arms reach top-down to the table for x 0.45-0.80 m,
@@ -116,7 +117,7 @@ class StoreConfig(JsonConfig):
     failed_radius: float = 0.04
     lift_height: float = 0.25
     release_height: float = 0.06
-    release_offset: tuple[float, float] = (-0.04, 0.03)
+    release_offset: tuple[float, float] = (-0.04, 0.0)
     reach_x: tuple[float, float] | None = (0.45, 0.78)
     rim_band: float = 0.04
     stored_share: float = 0.8
