@@ -74,3 +74,20 @@ def test_the_arms_lowest_reach_leaves_no_pinch_on_an_item_below_it():
     assert np.isnan(tip)
     (tip,) = _descent(z, lowest=0.008).tips(np.array([[60.0, 60.0]]), own)
     assert tip == pytest.approx(0.008)
+
+
+def test_a_bite_drops_a_pinch_the_lowest_reach_leaves_shallow():
+    z, own = _scene(0.0, 50)  # a flat item, its top at 10 mm
+    rows, cols = np.indices(z.shape)
+    world = np.stack([cols * 0.001, rows * 0.001, z], axis=-1)
+    # the lowest reach 0.5 mm under the top: a pinch without a bite, none with 1.5 mm
+    shallow = PinchDescent(world, 1000.0, np.ones(z.shape), 0.006, 0.0095)
+    (tip,) = shallow.tips(np.array([[60.0, 60.0]]), own)
+    assert tip == pytest.approx(0.0095)
+    bitten = PinchDescent(world, 1000.0, np.ones(z.shape), 0.006, 0.0095, bite=0.0015)
+    assert np.isnan(bitten.tips(np.array([[60.0, 60.0]]), own)).all()
+    # half a spacing in, as without the bite, where the reach allows it
+    deep = PinchDescent(world, 1000.0, np.ones(z.shape), 0.006, -1.0, bite=0.0015)
+    assert deep.tips(np.array([[60.0, 60.0]]), own)[0] == pytest.approx(0.007)
+    with pytest.raises(ValueError, match="bite"):
+        PinchDescent(world, 1000.0, np.ones(z.shape), 0.006, -1.0, bite=-0.001)

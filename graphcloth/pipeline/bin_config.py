@@ -80,6 +80,32 @@ class BinPickConfig(JsonConfig):
         The waypoints above the grasp are this far above the cart's rim, m (> 0).
     approach_height : float
         ``"planner"`` motion: the straight descent onto the grasp and lift after it, m (> 0).
+    lift_height : float or None
+        ``"planner"`` motion: the straight lift after the grasp, m (> 0; None:
+        ``approach_height``). The ``"waypoints"`` motion lifts to its waypoint.
+    straight_speed : float or None
+        The straight descent and lift pass through their 1 cm steps at most this fast, m/s
+        (> 0; None: they stop at every step;
+        :func:`~graphcloth.pipeline.bin_motion.plan_pick_motion`).
+    lift_speed : float or None
+        The lift's first ``approach_height`` at most this fast, m/s (> 0, needs
+        ``straight_speed``; None: ``straight_speed``): cloth lying on the held item has time
+        to slide off it.
+    lift_hold_s : float
+        The arm holds still this long at the end of the lift, simulated s (>= 0): what hangs
+        from the held item loosely falls back before the carry (and the drag check looks).
+    drag_check : bool
+        After the lift, look again and compare each box with the pick's picture
+        (:func:`graphcloth.pipeline.bin_drag.drag_check`); when another box's cloth came up,
+        open the gripper over the cart, go home and choose again.
+    drag_drop : float
+        The drag check's height drop that marks a pixel's cloth as gone, m (> 0).
+    drag_share : float
+        The share of a box's uncovered pixels gone that marks it dragged (0 < share <= 1).
+    min_bite : float
+        The fingertips go at least this far below the item's highest point seen between the
+        pads, m (>= 0): a pinch shallower than that (a flat layer on the cart's floor, where
+        the frame cannot go lower) closes beside the cloth.
     release_height : float
         The grasp frame lets go this far above the drop-off mat, m (> 0).
     settle_s : float
@@ -126,6 +152,14 @@ class BinPickConfig(JsonConfig):
     lowest_grasp: float = 0.024
     above_cart: float = 0.08
     approach_height: float = 0.06
+    lift_height: float | None = None
+    straight_speed: float | None = None
+    lift_speed: float | None = None
+    lift_hold_s: float = 0.0
+    drag_check: bool = False
+    drag_drop: float = 0.02
+    drag_share: float = 0.5
+    min_bite: float = 0.0
     release_height: float = 0.2
     settle_s: float = 1.0
     rest_speed: float = 0.002
@@ -140,6 +174,15 @@ class BinPickConfig(JsonConfig):
         check_choice(self.detection, "detection", BIN_DETECTIONS)
         check_choice(self.motion, "motion", BIN_MOTIONS)
         check_flag(self.covered_last, "covered_last")
+        check_flag(self.drag_check, "drag_check")
+        for name in ("lift_height", "straight_speed", "lift_speed"):
+            if getattr(self, name) is not None:
+                check_number(getattr(self, name), name, minimum=0.0, low_open=True)
+        if self.lift_speed is not None and self.straight_speed is None:
+            raise ArgumentValueError(
+                f"lift_speed {self.lift_speed} m/s needs straight_speed, got None"
+            )
+        check_number(self.drag_share, "drag_share", minimum=0.0, maximum=1.0, low_open=True)
         for name in (
             "scale",
             "edge_length",
@@ -151,9 +194,13 @@ class BinPickConfig(JsonConfig):
             "rest_speed",
             "rest_window_s",
             "timeout_s",
+            "drag_drop",
         ):
             check_number(getattr(self, name), name, minimum=0.0, low_open=True)
-        for name in ("lowest_grasp", "wall_clearance", "other_margin", "rest_cap_s"):
+        for name in (
+            "lowest_grasp", "wall_clearance", "other_margin", "rest_cap_s", "lift_hold_s",
+            "min_bite",
+        ):  # fmt: skip
             check_number(getattr(self, name), name, minimum=0.0)
         check_number(self.failed_radius, "failed_radius", minimum=0.0)
         check_number(self.edge_margin, "edge_margin", minimum=0.0, maximum=0.5, high_open=True)

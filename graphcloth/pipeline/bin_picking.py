@@ -109,7 +109,9 @@ def pinch_descent(scene: BinScene, view):
     config = scene.config
     world = view.camera.depth_to_points(view.depth)
     lowest = scene.cart.floor_z + config.lowest_grasp - BAXTER_GRIPPER.pad_length / 2.0
-    return PinchDescent(world, view.camera.focal, view.depth, config.layer_spacing, lowest)
+    return PinchDescent(
+        world, view.camera.focal, view.depth, config.layer_spacing, lowest, bite=config.min_bite
+    )
 
 
 def chain_filters(
@@ -146,6 +148,8 @@ class _BinPickTask:
         self.failed: tuple[float, float] | None = None  # the last failed grasp pixel
         self.rest = scene.rest  # how the cloth came to rest before the next picture
         self._chosen_box: int | None = None
+        # the chosen pick's picture: heights (H, W) and each box's pixels (the drag check's)
+        self._looked: tuple[np.ndarray, list[np.ndarray]] | None = None
 
     def begin(self, result: EpisodeResult) -> bool:
         return True
@@ -238,8 +242,9 @@ class _BinPickTask:
                 motion = plan_pick_motion(
                     scene.planner, grasp, release, start=scene.arm_q(), home=scene.home,
                     mode=config.motion, waypoint_z=scene.cart.rim_z + config.above_cart,
-                    approach_height=config.approach_height, timeout_s=config.timeout_s,
-                    rng=self.seed + 5 * k,
+                    approach_height=config.approach_height, lift_height=config.lift_height,
+                    straight_speed=config.straight_speed, lift_speed=config.lift_speed,
+                    timeout_s=config.timeout_s, rng=self.seed + 5 * k,
                 )  # fmt: skip
             except MotionPlanningError as error:
                 outcome.skipped.append(f"box {index}: motion: {type(error).__name__}: {error}")
@@ -252,6 +257,7 @@ class _BinPickTask:
             seen = int(view.labels[y, x])
             outcome.intended_item = seen - 1 if seen > 0 else None
             self._chosen_box = index
+            self._looked = (heights, [box.pixels(heights.shape) for box in boxes])
             return grasp, motion, best.xy
         outcome.reason = "no box's pick could be planned"
         return None
@@ -292,9 +298,11 @@ class _BinPickTask:
         before = scene.in_cart()
         on_mat = scene.on_drop_off()
         held: list[tuple[int, ...]] = []
+        closed_at: list[np.ndarray] = []  # the cloth's vertices as the fingers closed
 
         def on_gripper(event, simulation) -> None:
             if event.action == "close":
+                closed_at.append(np.concatenate(scene.pile.vertices()))
                 grasp = close_gripper(scene.pile, event.arm, scene.grasp_site(), depth=None)
                 held.append(grasp.items)
             else:
@@ -303,13 +311,37 @@ class _BinPickTask:
         def frame(simulation) -> None:
             self.on_frame()
 
+        def run(trajectory) -> None:
+            execute_trajectory(
+                trajectory, scene.simulation, on_gripper_event=on_gripper,
+                on_frame=None if self.on_frame is None else frame,
+            )  # fmt: skip
+
         data = scene.simulation.data
         with timed() as simulating:
             start = data.time
-            execute_trajectory(
-                motion.trajectory, scene.simulation, on_gripper_event=on_gripper,
-                on_frame=None if self.on_frame is None else frame,
-            )  # fmt: skip
+            if config.drag_check or config.lift_hold_s > 0.0:
+                lift, carry = motion.split_at_lift()
+                run(lift)
+                if config.lift_hold_s > 0.0:  # the arm still, what hangs loosely falls back
+                    scene.pile.settle(
+                        scene.simulation, config.lift_hold_s, rest_speed=1e-12,
+                        min_seconds=config.lift_hold_s, air_drag=0.0,
+                    )  # fmt: skip
+                outcome.lifted_items = self._came_up(closed_at)
+                outcome.lift_load_n = self._load()
+                # looked at whenever the lift stops (recorded); acted on with drag_check
+                seen = bool(held and held[0]) and self._dragged(outcome)
+                if config.drag_check and seen:
+                    open_gripper(scene.pile, ARM)
+                    outcome.released = True
+                    carry = scene.planner.plan(
+                        scene.arm_q(), scene.home, timeout_s=config.timeout_s,
+                        rng=self.seed + 5 * outcome.pick + 3,
+                    ).trajectory  # fmt: skip
+                run(carry)
+            else:
+                run(motion.trajectory)
             outcome.robot_time_s = float(data.time - start)
             scene.pile.settle(scene.simulation, config.settle_s, min_seconds=0.2)
             self.rest = scene.come_to_rest()
@@ -323,7 +355,51 @@ class _BinPickTask:
         outcome.empty = not items
         if outcome.empty:
             outcome.reason = "empty grasp: no cloth between the fingertip pads"
+        elif outcome.released:
+            boxes = outcome.drag["dragged"] if outcome.drag else []
+            outcome.reason = f"drag seen after the lift (boxes {boxes}): released into the cart"
         elif not outcome.removed_items:
             outcome.reason = f"items {items} held but none left the cart"
         elif not outcome.success:
             outcome.reason = f"items {outcome.removed_items} left the cart together"
+
+    def _dragged(self, outcome: PickOutcome) -> bool:
+        """The robot's drag check: the overhead depth after the lift against the pick's
+        picture (:func:`graphcloth.pipeline.bin_drag.drag_check`)."""
+        from graphcloth.pipeline.bin_drag import drag_check
+
+        scene, config = self.scene, self.scene.config
+        heights, parts = self._looked
+        after = scene.heights(scene.view())
+        check = drag_check(
+            heights, after, parts, self._chosen_box, drop=config.drag_drop,
+            share=config.drag_share, min_seen=max(1, config.min_box_px // 2),
+        )  # fmt: skip
+        outcome.drag = check.to_json()
+        with np.errstate(invalid="ignore"):  # the arm and the hanging item, seen higher
+            outcome.drag["hanging_px"] = int(np.sum(after > heights + config.drag_drop))
+        return check.seen
+
+    def _load(self) -> float:
+        """The wrist's reading of the hanging cloth's weight, N (:func:`gripper_load`)."""
+        import mujoco
+
+        from graphcloth.pipeline.bin_drag import gripper_load
+
+        pile, model = self.scene.pile, self.scene.simulation.model
+        ids = [
+            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, name)
+            for cloth in pile.clothes
+            for name in cloth.garment.grasp_equalities.get(ARM, ())
+        ]
+        return round(gripper_load(model, self.scene.simulation.data, ids), 4)
+
+    def _came_up(self, closed_at: list[np.ndarray]) -> list[int]:
+        """Ground truth for scoring the drag check (the simulator's, not the robot's): items
+        with a tenth of their vertices 3 cm or more above where they were at the close."""
+        if not closed_at:
+            return []
+        now = self.scene.pile.vertices()
+        sizes = np.cumsum([0] + [len(v) for v in now])
+        rise = np.concatenate(now)[:, 2] - closed_at[0][:, 2]
+        return [k for k in range(len(now)) if np.mean(rise[sizes[k] : sizes[k + 1]] >= 0.03) >= 0.1]

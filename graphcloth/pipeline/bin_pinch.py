@@ -64,6 +64,10 @@ class PinchDescent:
     inner : float
         Radius of what lies between the pads at every yaw, m (> 0, at most ``footprint``);
         default :data:`INNER_RADIUS`.
+    bite : float
+        The fingertips must go at least this far below the item's highest point between the
+        pads, m (>= 0; default 0): where the lowest reach leaves a shallower pinch there is
+        none.
     """
 
     world: np.ndarray
@@ -73,6 +77,7 @@ class PinchDescent:
     lowest_tip: float
     footprint: float = FOOTPRINT_RADIUS
     inner: float = INNER_RADIUS
+    bite: float = 0.0
 
     def __post_init__(self) -> None:
         world = np.asarray(self.world, dtype=float)
@@ -90,6 +95,8 @@ class PinchDescent:
             raise ArgumentValueError(
                 f"inner radius {self.inner} m exceeds the footprint {self.footprint} m"
             )
+        if not (np.isfinite(self.bite) and self.bite >= 0.0):
+            raise ArgumentValueError(f"bite must be >= 0, got {self.bite}")
         if not np.isfinite(self.lowest_tip):
             raise ArgumentValueError(f"lowest_tip must be finite, got {self.lowest_tip}")
         object.__setattr__(self, "world", world)
@@ -137,6 +144,6 @@ class PinchDescent:
             if theirs.any():
                 lower = max(lower, float(heights[theirs].max()))
             tip = max(0.5 * (lower + upper), self.lowest_tip)
-            if lower < tip < upper:
+            if lower < tip < upper - self.bite:
                 tips[n] = tip
         return tips

@@ -64,6 +64,16 @@ class PickOutcome:
         (:meth:`graphcloth.pipeline.bin_scene.Rest.to_json`: seconds, speed m/s, at_rest).
     rest_note : str or None
         Why the picture saw moving cloth (the rest cap was hit); None when at rest.
+    lifted_items : list of int or None
+        Items risen 3 cm or more at the end of the lift (the simulator's record, for scoring
+        the drag check; None: the lift was not looked at).
+    drag : dict or None
+        The drag check's look (:meth:`graphcloth.pipeline.bin_drag.DragCheck.to_json`).
+    lift_load_n : float or None
+        The vertical force the gripper holds at the end of the lift, N (a wrist force
+        sensor's reading of the hanging cloth; None: not looked at).
+    released : bool
+        The drag check saw another box's cloth come up and the gripper opened over the cart.
     planning_s, wall_time_s, robot_time_s : float
         OMPL planning, the whole pick (perception to settling), and the simulated robot time
         of the cycle (home -> grasp -> release -> home), s.
@@ -86,6 +96,10 @@ class PickOutcome:
     reason: str | None = None
     rest: dict[str, Any] | None = None
     rest_note: str | None = None
+    lifted_items: list[int] | None = None
+    drag: dict[str, Any] | None = None
+    lift_load_n: float | None = None
+    released: bool = False
     planning_s: float = 0.0
     wall_time_s: float = 0.0
     robot_time_s: float = 0.0
@@ -142,6 +156,8 @@ class BinPickResult:
             "success_pct": round(100.0 * successes / len(self.picks), 1) if self.picks else None,
             "double_grasps": sum(p.double for p in self.picks),
             "empty_grasps": sum(p.empty for p in self.picks),
+            "dragged": sum(len(p.held_items) == 1 and len(p.removed_items) > 1 for p in self.picks),
+            "released": sum(p.released for p in self.picks),
             "items_removed": self.items - self.items_left,
             "sim_s_per_pick": mean(p.robot_time_s for p in executed),
             "wall_s_per_pick": mean(p.wall_time_s for p in self.picks),
