@@ -68,3 +68,30 @@ def test_the_check_refuses_odd_arguments(kwargs):
         drag_check(before, before, parts, **arguments)
     with pytest.raises(ArgumentValueError, match="one shape"):
         drag_check(before, before[:, :10], parts, 0)
+
+
+def test_the_wrist_reads_the_weight_hanging_from_its_equalities():
+    import mujoco
+
+    from graphcloth.pipeline.bin_drag import gripper_load
+
+    # two 10 g and 5 g balls, each hanging from the world by a connect equality; only the
+    # first one's equality is the gripper's
+    model = mujoco.MjModel.from_xml_string(
+        """<mujoco><worldbody>
+        <body name="a" pos="0 0 1"><freejoint/><geom size="0.01" mass="0.01"/></body>
+        <body name="b" pos="1 0 1"><freejoint/><geom size="0.01" mass="0.005"/></body>
+        </worldbody><equality>
+        <connect body1="world" body2="a" anchor="0 0 1"/>
+        <connect body1="world" body2="b" anchor="1 0 1"/>
+        </equality></mujoco>"""
+    )
+    data = mujoco.MjData(model)
+    for _ in range(500):
+        mujoco.mj_step(model, data)
+    g = -model.opt.gravity[2]
+    assert gripper_load(model, data, [0]) == pytest.approx(0.01 * g, rel=0.02)
+    assert gripper_load(model, data, [0, 1]) == pytest.approx(0.015 * g, rel=0.02)
+    data.eq_active[1] = 0
+    mujoco.mj_step(model, data)
+    assert gripper_load(model, data, [0, 1]) == pytest.approx(0.01 * g, rel=0.02)

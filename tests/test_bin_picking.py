@@ -121,3 +121,15 @@ def test_bin_pick_config_refuses_odd_values():
     with pytest.raises(ArgumentValueError, match="rest_speed"):
         BinPickConfig(rest_speed=0.0)
     assert BinPickConfig.from_mapping(BinPickConfig().to_json()) == BinPickConfig()
+    with pytest.raises(ArgumentValueError, match="lift_speed .* needs straight_speed"):
+        BinPickConfig(lift_speed=0.02)
+    for name in ("straight_speed", "lift_height", "drag_load", "drag_drop"):
+        with pytest.raises(ArgumentValueError, match=name):
+            BinPickConfig(**{name: 0.0})
+    for name in ("lift_hold_s", "min_bite"):
+        with pytest.raises(ArgumentValueError, match=name):
+            BinPickConfig(**{name: -0.001})
+    with pytest.raises(ArgumentValueError, match="drag_share"):
+        BinPickConfig(drag_share=1.5)
+    looked = BinPickConfig(straight_speed=0.1, lift_speed=0.02, drag_check=True, drag_load=0.12)
+    assert BinPickConfig.from_mapping(looked.to_json()) == looked

@@ -102,6 +102,11 @@ class BinPickConfig(JsonConfig):
         The drag check's height drop that marks a pixel's cloth as gone, m (> 0).
     drag_share : float
         The share of a box's uncovered pixels gone that marks it dragged (0 < share <= 1).
+    drag_load : float or None
+        The drag check also counts a drag when the wrist reads more than this weight of
+        hanging cloth at the end of the lift, N (> 0; None: the look alone): more than the
+        heaviest single garment (tuning carts 0-19: 3.7-12.2 g a garment, two together at
+        least 10.8 g).
     min_bite : float
         The fingertips go at least this far below the item's highest point seen between the
         pads, m (>= 0): a pinch shallower than that (a flat layer on the cart's floor, where
@@ -159,6 +164,7 @@ class BinPickConfig(JsonConfig):
     drag_check: bool = False
     drag_drop: float = 0.02
     drag_share: float = 0.5
+    drag_load: float | None = None
     min_bite: float = 0.0
     release_height: float = 0.2
     settle_s: float = 1.0
@@ -175,7 +181,7 @@ class BinPickConfig(JsonConfig):
         check_choice(self.motion, "motion", BIN_MOTIONS)
         check_flag(self.covered_last, "covered_last")
         check_flag(self.drag_check, "drag_check")
-        for name in ("lift_height", "straight_speed", "lift_speed"):
+        for name in ("lift_height", "straight_speed", "lift_speed", "drag_load"):
             if getattr(self, name) is not None:
                 check_number(getattr(self, name), name, minimum=0.0, low_open=True)
         if self.lift_speed is not None and self.straight_speed is None:

@@ -35,6 +35,7 @@ from graphcloth.pipeline.runner import run_episode
 from graphcloth.pipeline.store_results import StoreView
 from graphcloth.pipeline.storing import named_segmenter
 from planners.motion import MotionPlanningError, execute_trajectory
+from planners.motion.execute import EXECUTION_START_TOLERANCE
 from planners.motion.ompl_planning import ompl_seed
 from planners.timing import timed
 
@@ -46,6 +47,9 @@ __all__ = [
     "pinch_descent",
     "run_bin_pick_episode",
 ]
+
+#: How far the arm may be from the carry's first knot after the lift and the look, rad.
+CARRY_START_TOLERANCE = 0.01
 
 
 def run_bin_pick_episode(
@@ -150,6 +154,7 @@ class _BinPickTask:
         self._chosen_box: int | None = None
         # the chosen pick's picture: heights (H, W) and each box's pixels (the drag check's)
         self._looked: tuple[np.ndarray, list[np.ndarray]] | None = None
+        self._released_last = False  # the last pick was let go over the cart
 
     def begin(self, result: EpisodeResult) -> bool:
         return True
@@ -311,10 +316,10 @@ class _BinPickTask:
         def frame(simulation) -> None:
             self.on_frame()
 
-        def run(trajectory) -> None:
+        def run(trajectory, tolerance: float = EXECUTION_START_TOLERANCE) -> None:
             execute_trajectory(
                 trajectory, scene.simulation, on_gripper_event=on_gripper,
-                on_frame=None if self.on_frame is None else frame,
+                on_frame=None if self.on_frame is None else frame, start_tolerance=tolerance,
             )  # fmt: skip
 
         data = scene.simulation.data
@@ -332,14 +337,22 @@ class _BinPickTask:
                 outcome.lift_load_n = self._load()
                 # looked at whenever the lift stops (recorded); acted on with drag_check
                 seen = bool(held and held[0]) and self._dragged(outcome)
-                if config.drag_check and seen:
+                heavy = config.drag_load is not None and outcome.lift_load_n > config.drag_load
+                outcome.heavy = bool(held and held[0]) and heavy
+                seen = seen or outcome.heavy
+                # one release in a row: the pick after one carries what it holds (a pair
+                # that came up twice is caught together, and releasing it again spends the
+                # budget for nothing)
+                if config.drag_check and seen and not self._released_last:
                     open_gripper(scene.pile, ARM)
                     outcome.released = True
                     carry = scene.planner.plan(
                         scene.arm_q(), scene.home, timeout_s=config.timeout_s,
                         rng=self.seed + 5 * outcome.pick + 3,
                     ).trajectory  # fmt: skip
-                run(carry)
+                # the carry starts where the lift stopped, up to the arm's tracking lag under
+                # the cloth's pull (a few mrad), not from a fresh start
+                run(carry, tolerance=CARRY_START_TOLERANCE)
             else:
                 run(motion.trajectory)
             outcome.robot_time_s = float(data.time - start)
@@ -348,6 +361,7 @@ class _BinPickTask:
         record.timings.simulation_s = simulating.seconds
         items = list(held[0]) if held else []
         outcome.held_items = items
+        self._released_last = outcome.released
         outcome.removed_items = [int(i) for i in np.flatnonzero(before & ~scene.in_cart())]
         outcome.delivered_items = [int(i) for i in np.flatnonzero(~on_mat & scene.on_drop_off())]
         outcome.success = len(outcome.removed_items) == 1
@@ -357,7 +371,10 @@ class _BinPickTask:
             outcome.reason = "empty grasp: no cloth between the fingertip pads"
         elif outcome.released:
             boxes = outcome.drag["dragged"] if outcome.drag else []
-            outcome.reason = f"drag seen after the lift (boxes {boxes}): released into the cart"
+            outcome.reason = (
+                f"drag seen after the lift (boxes {boxes} emptied; wrist "
+                f"{outcome.lift_load_n:.3f} N, limit {config.drag_load}): released into the cart"
+            )
         elif not outcome.removed_items:
             outcome.reason = f"items {items} held but none left the cart"
         elif not outcome.success:

@@ -72,6 +72,8 @@ class PickOutcome:
     lift_load_n : float or None
         The vertical force the gripper holds at the end of the lift, N (a wrist force
         sensor's reading of the hanging cloth; None: not looked at).
+    heavy : bool
+        The wrist read more than ``BinPickConfig.drag_load`` at the end of the lift.
     released : bool
         The drag check saw another box's cloth come up and the gripper opened over the cart.
     planning_s, wall_time_s, robot_time_s : float
@@ -99,6 +101,7 @@ class PickOutcome:
     lifted_items: list[int] | None = None
     drag: dict[str, Any] | None = None
     lift_load_n: float | None = None
+    heavy: bool = False
     released: bool = False
     planning_s: float = 0.0
     wall_time_s: float = 0.0
