@@ -24,6 +24,8 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 VARIANTS = {
     # the lift as it is; the arm stops 1 ms at its end so that the check looks
     "now": {"lift_hold_s": 0.001},
+    # the same, topmost first alone (the study's order), not the covered boxes last
+    "uncovered": {"lift_hold_s": 0.001, "covered_last": False},
     "slow-hold": {
         "straight_speed": 0.1, "lift_speed": 0.02, "lift_hold_s": 1.0, "lift_height": 0.2,
     },

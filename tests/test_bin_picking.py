@@ -133,3 +133,31 @@ def test_bin_pick_config_refuses_odd_values():
         BinPickConfig(drag_share=1.5)
     looked = BinPickConfig(straight_speed=0.1, lift_speed=0.02, drag_check=True, drag_load=0.12)
     assert BinPickConfig.from_mapping(looked.to_json()) == looked
+
+
+def test_a_drag_check_releases_over_the_cart_once_then_carries():
+    """A weight limit below any garment's: the first pick is let go over the cart after the
+    lift (the wrist read the held item's weight), the next one carries what it holds."""
+    from graphcloth.pipeline.bin_picking import run_bin_pick_episode
+    from graphcloth.pipeline.bin_scene import BinScene
+
+    config = _config(
+        detection="oracle", motion="planner", max_picks=2, straight_speed=0.1,
+        lift_hold_s=0.5, drag_check=True, drag_load=1e-4,
+    )  # fmt: skip
+    with BinScene(config) as scene:
+        masses = [
+            float(scene.simulation.model.body_mass[c.body_ids].sum()) for c in scene.pile.clothes
+        ]
+        result = run_bin_pick_episode(scene, rng=1)
+    first, second = result.picks
+    assert len(first.held_items) == 1 and first.heavy and first.released
+    assert first.removed_items == [] and not first.success and "released" in first.reason
+    # after the hold the wrist reads the hanging item's weight, and the simulator saw it rise
+    (item,) = first.held_items
+    assert first.lift_load_n == pytest.approx(9.81 * masses[item], rel=0.15)
+    assert item in first.lifted_items
+    assert first.drag is not None and len(first.drag["vacated"]) == first.boxes
+    # one release in a row: the second pick, as heavy, is carried out
+    assert second.held_items and second.heavy and not second.released
+    assert result.to_json()["scores"]["released"] == 1

@@ -12,7 +12,9 @@ picture (:mod:`graphcloth.pipeline.bin_picking`).
 
 What it cannot see: a second item hidden under the held one (it lifts with it unseen), and
 a box of the held item itself (a segmentation that cut one item into two parts flags the
-other part; the episode then releases an item it held alone).
+other part; the episode then releases an item it held alone). Beside the look,
+:func:`gripper_load` is what a wrist force sensor reads of the hanging cloth's weight; the
+episode compares it with ``BinPickConfig.drag_load`` (more than one garment's weight).
 """
 
 from __future__ import annotations

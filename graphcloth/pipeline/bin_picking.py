@@ -346,10 +346,13 @@ class _BinPickTask:
                 if config.drag_check and seen and not self._released_last:
                     open_gripper(scene.pile, ARM)
                     outcome.released = True
-                    carry = scene.planner.plan(
-                        scene.arm_q(), scene.home, timeout_s=config.timeout_s,
-                        rng=self.seed + 5 * outcome.pick + 3,
-                    ).trajectory  # fmt: skip
+                    try:
+                        carry = scene.planner.plan(
+                            scene.arm_q(), scene.home, timeout_s=config.timeout_s,
+                            rng=self.seed + 5 * outcome.pick + 3,
+                        ).trajectory  # fmt: skip
+                    except MotionPlanningError as error:  # home by way of the release pose
+                        outcome.drag["home"] = f"{type(error).__name__}: {error}"
                 # the carry starts where the lift stopped, up to the arm's tracking lag under
                 # the cloth's pull (a few mrad), not from a fresh start
                 run(carry, tolerance=CARRY_START_TOLERANCE)
