@@ -121,3 +121,44 @@ def test_bin_pick_config_refuses_odd_values():
     with pytest.raises(ArgumentValueError, match="rest_speed"):
         BinPickConfig(rest_speed=0.0)
     assert BinPickConfig.from_mapping(BinPickConfig().to_json()) == BinPickConfig()
+    with pytest.raises(ArgumentValueError, match="lift_speed .* needs straight_speed"):
+        BinPickConfig(lift_speed=0.02)
+    for name in ("straight_speed", "lift_height", "drag_load", "drag_drop"):
+        with pytest.raises(ArgumentValueError, match=name):
+            BinPickConfig(**{name: 0.0})
+    for name in ("lift_hold_s", "min_bite"):
+        with pytest.raises(ArgumentValueError, match=name):
+            BinPickConfig(**{name: -0.001})
+    with pytest.raises(ArgumentValueError, match="drag_share"):
+        BinPickConfig(drag_share=1.5)
+    looked = BinPickConfig(straight_speed=0.1, lift_speed=0.02, drag_check=True, drag_load=0.12)
+    assert BinPickConfig.from_mapping(looked.to_json()) == looked
+
+
+def test_a_drag_check_releases_over_the_cart_once_then_carries():
+    """A weight limit below any garment's: the first pick is let go over the cart after the
+    lift (the wrist read the held item's weight), the next one carries what it holds."""
+    from graphcloth.pipeline.bin_picking import run_bin_pick_episode
+    from graphcloth.pipeline.bin_scene import BinScene
+
+    config = _config(
+        detection="oracle", motion="planner", max_picks=2, straight_speed=0.1,
+        lift_hold_s=0.5, drag_check=True, drag_load=1e-4,
+    )  # fmt: skip
+    with BinScene(config) as scene:
+        masses = [
+            float(scene.simulation.model.body_mass[c.body_ids].sum()) for c in scene.pile.clothes
+        ]
+        result = run_bin_pick_episode(scene, rng=1)
+    first, second = result.picks
+    assert len(first.held_items) == 1 and first.heavy and first.released
+    assert first.removed_items == [] and not first.success and "released" in first.reason
+    # after the hold the wrist reads about the held item's weight (give or take the part
+    # still lying on the pile and what lies on it), and the simulator saw it rise
+    (item,) = first.held_items
+    assert 0.5 < first.lift_load_n / (9.81 * masses[item]) < 1.5
+    assert item in first.lifted_items
+    assert first.drag is not None and len(first.drag["vacated"]) == first.boxes
+    # one release in a row: the second pick is carried out, heavy as it is when it holds cloth
+    assert not second.released and second.heavy == bool(second.held_items)
+    assert result.to_json()["scores"]["released"] == 1
