@@ -54,7 +54,7 @@ def _first_pinch(scene, view, heights, boxes) -> list[int] | None:
     from graphcloth.grasp.base import GraspError
     from graphcloth.grasp.box_grasps import grasp_boxes
     from graphcloth.pipeline.bin_picking import chain_filters, pinch_descent
-    from robots.pile_grasp import BAXTER_GRIPPER, _surface_points, fingers_volume
+    from robots.pile_grasp import BAXTER_GRIPPER, fingers_volume, surface_points
 
     descent = pinch_descent(scene, view)
     try:
@@ -67,7 +67,7 @@ def _first_pinch(scene, view, heights, boxes) -> list[int] | None:
     surface = view.camera.pixel_to_world(best.xy[0], best.xy[1], best.depth)
     centre = np.array([surface[0], surface[1], tip + BAXTER_GRIPPER.pad_length / 2.0])
     points = [
-        _surface_points(v, c.garment.triangles)[0]
+        surface_points(v, c.garment.triangles)[0]
         for v, c in zip(scene.pile.vertices(), scene.pile.clothes, strict=True)
     ]
     radius = scene.pile.clothes[0].garment.fabric.radius

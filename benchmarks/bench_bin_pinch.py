@@ -128,10 +128,10 @@ def _look(scene, segmenter):
 
 def _item_points(scene) -> list[np.ndarray]:
     """Each item's surface points, as the grasp model samples them."""
-    from robots.pile_grasp import _surface_points
+    from robots.pile_grasp import surface_points
 
     return [
-        _surface_points(v, c.garment.triangles)[0]
+        surface_points(v, c.garment.triangles)[0]
         for v, c in zip(scene.pile.vertices(), scene.pile.clothes, strict=True)
     ]
 

@@ -64,6 +64,7 @@ __all__ = [
     "fingers_volume",
     "fingertip_depth",
     "open_gripper",
+    "surface_points",
 ]
 
 
@@ -274,7 +275,7 @@ def close_gripper(
     # the cloth between the pads is its surface, not only its vertices (a mesh edge can be
     # longer than the pads are wide): points spread over every triangle stand for it
     surfaces = [
-        _surface_points(p, cloth.garment.triangles)
+        surface_points(p, cloth.garment.triangles)
         for p, cloth in zip(positions, pile.clothes, strict=True)
     ]
     inside = [fingers_volume(points, pose, geometry, margin=cloth_radius) for points, _ in surfaces]
@@ -315,9 +316,26 @@ _WEIGHTS = np.array(
 ) / (_GRID - 1)
 
 
-def _surface_points(vertices: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Points spread over every triangle (T * S, 3) and, per point, its triangle's corner
-    vertex ids (T * S, 3)."""
+def surface_points(vertices: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Points spread evenly over every triangle of a cloth: the surface the pads close on.
+
+    Mesh edges are longer than Baxter's pads are wide, so the vertices alone would let the
+    pads close on a gap between them.
+
+    Parameters
+    ----------
+    vertices : np.ndarray, shape (V, 3)
+        The cloth's vertex positions, m.
+    triangles : np.ndarray, shape (T, 3)
+        Vertex ids of each triangle.
+
+    Returns
+    -------
+    points : np.ndarray, shape (T * S, 3)
+        Points on the triangles, m (S per triangle, a barycentric grid).
+    corners : np.ndarray, shape (T * S, 3)
+        Per point, its triangle's vertex ids.
+    """
     corners = np.asarray(triangles, dtype=int)
     points = np.einsum("sc,tcd->tsd", _WEIGHTS, vertices[corners]).reshape(-1, 3)
     return points, np.repeat(corners, len(_WEIGHTS), axis=0)

@@ -361,11 +361,11 @@ def _cloth_under(pile, site: np.ndarray) -> float | None:
     grown by the cloth's 3 mm radius), None where no cloth lies under them. The cloth is its
     surface, as :func:`robots.pile_grasp.close_gripper` sees it (mesh edges are longer than
     the pads are wide)."""
-    from robots.pile_grasp import BAXTER_GRIPPER, _surface_points
+    from robots.pile_grasp import BAXTER_GRIPPER, surface_points
 
     points = np.concatenate(
         [
-            _surface_points(v, cloth.garment.triangles)[0]
+            surface_points(v, cloth.garment.triangles)[0]
             for v, cloth in zip(pile.vertices(), pile.clothes, strict=True)
         ]
     )
