@@ -25,7 +25,6 @@ from graphcloth.frame_geometry import add_leaf, boundary_points, frame_rotation
 from graphcloth.garments.towel import TOWEL
 from graphcloth.graphs import skeleton_graph
 from graphcloth.limb_picks import hem_at_corner, sleeves_at_cuffs
-from graphcloth.skeleton_ends import without_end_rings
 from graphcloth.swung_limbs import swung_limbs
 from planners.task import Plan, fold_plan
 from planners.task.fold_bottoms import legs_fold_plan, with_leg_corners
@@ -331,7 +330,7 @@ def plan_in_frame(
     :func:`planners.task.fold_plan`. ``inner_spacing`` is a share of the area's square root.
     """
     size = float(np.sqrt(np.count_nonzero(mask)))
-    skeleton = without_end_rings(skeleton_graph(mask, inner_spacing=inner_spacing * size), size)
+    skeleton = skeleton_graph(mask, inner_spacing=inner_spacing * size)
     if category == TOWEL:
         skeleton, plan, added = _towel_plan(skeleton, mask, up)
     else:

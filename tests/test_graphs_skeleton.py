@@ -4,9 +4,12 @@ import cv2
 import networkx as nx
 import numpy as np
 import pytest
+from scipy import ndimage
 
 from graphcloth.garments import CATEGORIES, sample_garment
+from graphcloth.garments.states import sample_lying_garment
 from graphcloth.graphs import GraphError, leaves, skeleton_graph
+from graphcloth.graphs.medial import close_artefact_loops
 from graphcloth.graphs.trace import trace_skeleton
 from graphcloth.masks import MaskError
 
@@ -129,6 +132,45 @@ def test_small_holes_do_not_make_loops_but_a_large_hole_does():
     graph = skeleton_graph(with_large, max_hole_area=0)
     assert len(nx.cycle_basis(graph)) == 1, "the loop around a real hole is kept"
     assert nx.is_connected(graph)
+
+
+def test_a_loop_round_no_hole_closes_into_its_branch_end_and_one_round_a_hole_stays():
+    mask = np.zeros((20, 40), bool)
+    mask[2:18, 2:38] = True
+    # A line whose end a climb closed into a diamond round one garment pixel (10, 21).
+    skeleton = np.zeros_like(mask)
+    skeleton[10, 5:21] = True
+    skeleton[9, 21] = skeleton[11, 21] = skeleton[10, 22] = True
+    closed = close_artefact_loops(skeleton, mask)
+    assert ndimage.label(~closed)[1] == 1, "no region is enclosed any more"
+    traced = trace_skeleton(closed)
+    assert len(traced.edges) == 1 and len(traced.positions) == 2
+    ends = sorted(traced.positions[:, 0].tolist())
+    assert ends[0] == 5 and ends[1] >= 21, "the branch keeps its end where the ring was"
+    # The same, with a loop round a hole of the mask joined to it: the loop stays.
+    holed = mask.copy()
+    holed[8:13, 28:33] = False
+    ringed = skeleton.copy()
+    ringed[6, 26:35] = ringed[14, 26:35] = ringed[6:15, 26] = ringed[6:15, 34] = True
+    ringed[10, 23:26] = True
+    closed = close_artefact_loops(ringed, holed)
+    regions, n_regions = ndimage.label(~closed)
+    assert n_regions == 2 and regions[10, 30] != regions[0, 0], "the hole is still ringed"
+    # A skeleton without such loops is returned as it is.
+    assert close_artefact_loops(closed, holed) is closed
+
+
+def test_a_sleeve_end_closed_into_a_ring_by_thinning_is_a_leaf():
+    # Tuning seed 10: the left cuff's corner climb met a thinned spur's end and closed a
+    # ring a pixel round there (the plans' skeletons had no leaf at that sleeve).
+    garment = sample_lying_garment("long-sleeve-top", rng=10, state="flat").garment
+    size = float(np.sqrt(garment.mask.sum()))
+    graph = skeleton_graph(garment.mask, inner_spacing=0.25 * size)
+    assert nx.is_tree(graph)
+    ends = np.array([graph.nodes[n]["pos"] for n in leaves(graph)])
+    for name in ("sleeve_end_left", "sleeve_end_right"):
+        gap = np.linalg.norm(ends - garment.keypoints[name], axis=1).min()
+        assert gap < 0.1 * size, name
 
 
 def test_junction_pixel_cluster_becomes_one_node():

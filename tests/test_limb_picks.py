@@ -1,5 +1,5 @@
-"""Pick corrections in a garment's frame: rings at branch ends, leaves joined across the
-garment, legs told apart along the skeleton, cap sleeves' cuffs, long sleeves' forks."""
+"""Pick corrections in a garment's frame: leaves joined across the garment, legs told apart
+along the skeleton, cap sleeves' cuffs, long sleeves' forks."""
 
 import networkx as nx
 import numpy as np
@@ -7,7 +7,6 @@ import numpy as np
 from graphcloth.frame_geometry import add_leaf
 from graphcloth.graphs import skeleton_graph
 from graphcloth.limb_picks import sleeves_at_cuffs
-from graphcloth.skeleton_ends import without_end_rings
 from planners.task import fold_plan
 from planners.task.fold_bottoms import _legs, legs_fold_plan
 from planners.task.plan import Plan, Step, Target
@@ -26,29 +25,6 @@ def _graph(nodes: dict[int, tuple[tuple[float, float], str]], edges) -> nx.Graph
             length=float(np.linalg.norm(pa - pb)),
         )
     return graph
-
-
-def test_a_tiny_ring_at_a_branch_end_becomes_its_leaf_and_a_ring_through_the_body_stays():
-    # A branch 0-1-2 ends in a 3-node ring (2, 3, 4) a few pixels round; node 0 is a leaf.
-    nodes = {
-        0: ((20.0, 100.0), "leaf"),
-        1: ((60.0, 100.0), "inner"),
-        2: ((100.0, 100.0), "junction"),
-        3: ((103.0, 99.0), "inner"),
-        4: ((103.0, 101.0), "inner"),
-    }
-    graph = _graph(nodes, [(0, 1), (1, 2), (2, 3), (3, 4), (4, 2)])
-    fixed = without_end_rings(graph, size=100.0)
-    assert set(fixed.nodes) == set(range(4)) and nx.is_tree(fixed)
-    leaves = sorted(fixed.nodes[n]["pos"] for n in fixed if fixed.nodes[n]["kind"] == "leaf")
-    assert leaves[0] == (20.0, 100.0) and leaves[1][0] == 103.0
-    assert all(fixed.degree[n] == 1 for n in fixed if fixed.nodes[n]["kind"] == "leaf")
-    # The same ring, larger than a tenth of the size: a hole, kept.
-    assert without_end_rings(graph, size=20.0).number_of_edges() == graph.number_of_edges()
-    # A ring joined to the rest at two nodes (a hole in the body) stays whatever its size.
-    nodes[5] = ((140.0, 100.0), "leaf")
-    through = _graph(nodes, [(0, 1), (1, 2), (2, 3), (3, 4), (4, 2), (3, 5)])
-    assert without_end_rings(through, size=100.0).number_of_nodes() == 6
 
 
 def test_an_added_leaf_joins_a_node_it_reaches_across_the_garment_not_one_across_a_gap():

@@ -6,7 +6,9 @@ corners get no branch of their own, although the medial axis (points equidistant
 boundary) has one: the ridge of the distance transform running from the corner along its
 bisector. :func:`medial_skeleton` adds those ridges back: from each sharp convex corner of the
 outline it climbs the distance transform until it meets the thinned skeleton and draws the
-climb into it.
+climb into it. A climb that stops beside the end of a short thinned spur can close a loop a
+pixel or two round; a loop around no hole of the mask is no part of the medial axis, so
+:func:`close_artefact_loops` fills it and thins the skeleton again.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from scipy import ndimage
 from graphcloth.graphs.thinning import thin
 from robots.geometry import signed_area
 
-__all__ = ["convex_corners", "medial_skeleton"]
+__all__ = ["close_artefact_loops", "convex_corners", "medial_skeleton"]
 
 _STEPS = np.array([(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)])
 
@@ -85,7 +87,44 @@ def medial_skeleton(
         cv2.line(climbs, (col, row), (to_col, to_row), 1)
     # The climbs are 8-connected one-pixel paths that stop next to the skeleton, so the union
     # stays thin; the tracer merges the junction pixels where they meet.
-    return skeleton | (climbs.view(bool) & mask)
+    return close_artefact_loops(skeleton | (climbs.view(bool) & mask), mask)
+
+
+def close_artefact_loops(skeleton: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """``skeleton`` with every loop that encloses no hole of ``mask`` filled and thinned away.
+
+    Thinning keeps a mask's topology, so each loop of its skeleton goes round a hole of the
+    mask. A corner's climb that ends diagonally beside a thinned spur's end closes a loop
+    round a pixel or two of garment instead (without it that limb's end is a ring, not a
+    leaf); such loops are the 4-connected regions off the skeleton that do not reach the
+    image border and hold no pixel outside the mask.
+
+    Parameters
+    ----------
+    skeleton, mask : numpy.ndarray
+        ``bool`` ``(H, W)`` skeleton and the mask it was drawn in (not touching the border).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``bool`` ``(H, W)``: ``skeleton`` itself when it has no such loop, else the loops
+        filled and thinned (:func:`graphcloth.graphs.thinning.thin`) within two pixels of
+        them, the rest as it was.
+    """
+    # 4-connected background regions: a diagonal gap between two skeleton pixels is no way
+    # out of a loop of the 8-connected skeleton.
+    regions, _ = ndimage.label(~skeleton)
+    border = np.unique(np.concatenate([regions[0], regions[-1], regions[:, 0], regions[:, -1]]))
+    # Regions holding a pixel off the mask (the outside, a hole of the mask) are real.
+    real = np.unique(regions[~mask & ~skeleton])
+    enclosed = np.setdiff1d(np.arange(1, regions.max() + 1), np.union1d(border, real))
+    if enclosed.size == 0:
+        return skeleton
+    filled = np.isin(regions, enclosed)
+    # Thinned again only round the loops: thinning a skeleton again moves pixels elsewhere
+    # too (staircase corners, junction clusters), which changes graphs that had no loop.
+    near = cv2.dilate(filled.view(np.uint8), np.ones((5, 5), np.uint8)).view(bool)
+    return np.where(near, thin(skeleton | filled), skeleton)
 
 
 @njit(cache=True)
