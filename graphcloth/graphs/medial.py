@@ -113,16 +113,18 @@ def close_artefact_loops(skeleton: np.ndarray, mask: np.ndarray) -> np.ndarray:
     """
     # 4-connected background regions: a diagonal gap between two skeleton pixels is no way
     # out of a loop of the 8-connected skeleton.
-    regions, _ = ndimage.label(~skeleton)
+    n_labels, regions = cv2.connectedComponents((~skeleton).view(np.uint8), connectivity=4)
+    if n_labels <= 2:
+        return skeleton  # label 0 is the skeleton, 1 the outside: no loop at all
     border = np.unique(np.concatenate([regions[0], regions[-1], regions[:, 0], regions[:, -1]]))
     # Regions holding a pixel off the mask (the outside, a hole of the mask) are real.
     real = np.unique(regions[~mask & ~skeleton])
-    enclosed = np.setdiff1d(np.arange(1, regions.max() + 1), np.union1d(border, real))
+    enclosed = np.setdiff1d(np.arange(1, n_labels), np.union1d(border, real))
     if enclosed.size == 0:
         return skeleton
     filled = np.isin(regions, enclosed)
-    # Thinned again only round the loops: thinning a skeleton again moves pixels elsewhere
-    # too (staircase corners, junction clusters), which changes graphs that had no loop.
+    # Thinned again only round the loops: thinning the whole skeleton again also moves
+    # pixels far from them (staircase corners, junction clusters).
     near = cv2.dilate(filled.view(np.uint8), np.ones((5, 5), np.uint8)).view(bool)
     return np.where(near, thin(skeleton | filled), skeleton)
 
