@@ -7,7 +7,7 @@ first lift and a hold at its end, where the robot's drag check
 (:func:`graphcloth.pipeline.bin_drag.drag_check`) looks at the cart and is scored against the
 simulator's record of which items came up.
 
-    PYTHONPATH=. python benchmarks/bench_bin_drag.py --carts 0 10 --motion planner
+    PYTHONPATH=. python benchmarks/bench_bin_drag.py [--quick] [--carts 0 10] [--motion planner]
 """
 
 from __future__ import annotations
@@ -32,14 +32,17 @@ VARIANTS = {
 }  # fmt: skip
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="cart 0 only")
     parser.add_argument("--carts", type=int, nargs=2, default=(0, 10), metavar=("A", "B"))
     parser.add_argument("--motion", default="planner", choices=("planner", "waypoints"))
     parser.add_argument("--items", type=int, default=3)
     parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     parser.add_argument("--detection", default="felzenszwalb")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
+    if args.quick:
+        args.carts = (0, 1)
 
     import mujoco
     import torch
