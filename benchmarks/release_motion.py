@@ -6,7 +6,7 @@ fields to change). Tuning seeds only: the held-out figures come from
 ``graphcloth experiment fold``.
 
 One simulated fold episode; for each step the held vertex is followed from the release to the
-end of the settling (sampled every 0.1 simulated s). One JSON line: the episode's CPU seconds
+end of the settling (sampled every 0.05 simulated s). One JSON line: the episode's CPU seconds
 (``time.process_time``), its fraction placed, and per step (cm): the final placement error,
 the held vertex's height above the table at the release and at the end, how far it moved after
 the release (``move``; ``move_along``: along the carry, from pick towards place, negative =
@@ -28,36 +28,45 @@ from graphcloth.pipeline.config import FoldConfig
 from graphcloth.pipeline.folding import run_fold_episode
 from graphcloth.pipeline.scene import make_scene
 
-#: Simulated seconds between samples of the held vertex while the cloth settles.
-SAMPLE_S = 0.1
-
 
 def _follow_releases(scene) -> list[dict]:
-    """Wrap the scene's release and settling so that each release's vertex path is recorded."""
-    cloth, settle = scene.cloth, scene.settle
-    release = cloth.release
+    """Wrap the scene's release and settling so that each release's vertex path is recorded.
+
+    The settling itself runs as in the episode (one wait, its own rest test); the held
+    vertex is read after each of its simulation steps' chunks (every 0.05 simulated s).
+    """
+    cloth, settle, simulation = scene.cloth, scene.settle, scene.simulation
+    release, step = cloth.release, simulation.step
     paths: list[dict] = []
     pending: dict = {}
 
     def recording_release(arm: str) -> list[int]:
         held = cloth.grasped(arm)
         if held:
-            pending.update(vertex=held[0], path=[cloth.vertices()[held[0]].copy()])
+            pending.update(vertex=held[0], path=[cloth.vertices()[held[0]].copy()],
+                           times=[simulation.time])  # fmt: skip
         return release(arm)
 
-    def recording_settle(duration: float) -> None:
-        if not pending:
-            settle(duration)
-            return
-        done = 0.0
-        while done < duration - 1e-9:
-            settle(min(SAMPLE_S, duration - done))
-            done += SAMPLE_S
+    def recording_step(n: int = 1) -> None:
+        step(n)
+        if pending.get("settling"):
             pending["path"].append(cloth.vertices()[pending["vertex"]].copy())
-        paths.append({**pending, "path": np.array(pending["path"])})
-        pending.clear()
+            pending["times"].append(simulation.time)
+
+    def recording_settle(duration: float):
+        if "vertex" not in pending:
+            return settle(duration)
+        pending["settling"] = True
+        try:
+            return settle(duration)
+        finally:
+            times = np.array(pending["times"])
+            paths.append({"vertex": pending["vertex"], "path": np.array(pending["path"]),
+                          "times": times - times[0]})  # fmt: skip
+            pending.clear()
 
     cloth.release = recording_release
+    simulation.step = recording_step
     scene.settle = recording_settle
     return paths
 
@@ -70,7 +79,8 @@ def _step_row(step, path: dict | None, table_z: float) -> dict:
     target, pick = np.array(step.place_target_m), np.array(step.pick_target_m)
     along = (target - pick)[:2] / np.linalg.norm((target - pick)[:2])
     move = points[-1, :2] - points[0, :2]
-    early = points[min(2, len(points) - 1), :2] - points[0, :2]
+    at = min(int(np.searchsorted(path["times"], 0.2 - 1e-9)), len(points) - 1)
+    early = points[at, :2] - points[0, :2]
     row.update(
         z_release=points[0, 2] - table_z,
         z_end=points[-1, 2] - table_z,

@@ -97,3 +97,28 @@ def test_cartesian_waypoints_pass_through_every_corner(planner):
         planner.cartesian_waypoints(start, corners[:, :2])
     with pytest.raises(InvalidPath, match="blocked"):
         planner.cartesian_waypoints(start, corners[:1] - np.array([0.0, 0.0, 0.5]))
+
+
+def test_a_slow_end_caps_the_grasp_frame_speed_over_the_last_centimetres(planner):
+    start = load_problem("table_pick_place/01").goal.copy()
+    origin = planner.robot.forward_kinematics(start)[:3, 3]
+    path = planner.cartesian_waypoints(start, origin + np.array([[0.0, 0.2, 0.0]]), step=0.01)
+    fast = planner.time_path(path, through=True, tool_speed=0.2, tool_acceleration=0.5)
+    slow = planner.time_path(
+        path, through=True, tool_speed=0.2, tool_acceleration=0.5, tool_end=(0.05, 0.03)
+    )
+    times = np.linspace(0.0, slow.duration, 2000)
+    tool = np.array([planner.robot.forward_kinematics(q)[:3, 3] for q in
+                     slow.sample(times).positions])  # fmt: skip
+    speeds = np.linalg.norm(np.diff(tool, axis=0), axis=1) / np.diff(times)
+    left = np.linalg.norm(tool[1:] - tool[-1], axis=1)
+    # within 5 cm of the end at most 3 cm/s; before it the 20 cm/s of the rest of the carry
+    assert speeds[left < 0.045].max() <= 0.03 * 1.05
+    assert speeds[left > 0.1].max() > 0.15
+    # 5 cm at 3 cm/s instead of ~20: about 1.4 s longer
+    assert 1.0 < slow.duration - fast.duration < 2.0
+    np.testing.assert_allclose(slow.positions[-1], fast.positions[-1])
+    with pytest.raises(ValueError, match="tool_end"):
+        planner.time_path(path, through=True, tool_end=(0.05, 0.0))
+    with pytest.raises(ValueError, match="need through"):
+        planner.time_path(path, tool_end=(0.05, 0.03))

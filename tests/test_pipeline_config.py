@@ -140,3 +140,16 @@ def test_a_release_pause_is_a_non_negative_time_passed_to_the_step():
     assert FoldConfig(release_pause_s=0.25).step_options().release_pause_s == 0.25
     with pytest.raises(ConfigError, match=r"FoldConfig\.release_pause_s"):
         FoldConfig(release_pause_s=-0.1)
+
+
+def test_a_slow_opening_and_a_slower_carry_end_are_passed_to_the_step():
+    options = FoldConfig(release_open_s=0.4, carry_end_speed=0.05).step_options()
+    assert options.release_open_s == 0.4
+    assert (options.carry.end_speed, options.carry.end_length) == (0.05, 0.05)
+    assert FlattenConfig().step_options().release_open_s == 0.0
+    with pytest.raises(ConfigError, match=r"FoldConfig\.release_open_s"):
+        FoldConfig(release_open_s=-0.1)
+    with pytest.raises(ConfigError, match=r"FoldConfig\.carry_end_speed"):
+        FoldConfig(carry_end_speed=0.0)
+    with pytest.raises(ValueError, match="end_length"):
+        Carry("arc", end_length=0.0)

@@ -102,6 +102,9 @@ class StepOptions:
     release_pause_s : float
         The arm holds still at the release point this long before letting go, simulated
         seconds (default 0; it stops sooner once the cloth rests).
+    release_open_s : float
+        The hold on the cloth eases over this long before it lets go, simulated seconds
+        (default 0: at once; :func:`graphcloth.pipeline.step.ease_release`).
     short_releases_m : tuple of float
         Where neither the over-folded release nor the target itself is reachable, the release
         is tried this far short of the target along the carry, in order, metres (default
@@ -122,6 +125,7 @@ class StepOptions:
     timing: str = "stop"
     robot_only_transits: bool = False
     release_pause_s: float = 0.0
+    release_open_s: float = 0.0
     short_releases_m: tuple[float, ...] = ()
 
 
@@ -227,6 +231,9 @@ class FoldConfig(JsonConfig):
         1 and 2, long sleeve top 2) 0.5 s cut the held node's mean move after the release
         from 3.1 to 2.1 cm and placed 8/11 folds against 5/11, but not on the held-out seeds
         100-104 (README, "The release"), hence not the default.
+    release_open_s : float
+        The gripper opens slowly: its hold on the cloth eases over this long before it lets
+        go, simulated seconds (default 0: at once; :func:`graphcloth.pipeline.step.ease_release`).
     lift_height : float
         Highest rise of an arc, height of a line carry, metres (default 0.1).
     release_height : float
@@ -259,6 +266,11 @@ class FoldConfig(JsonConfig):
         With ``timing="through"``, the grasp point carries the held part at most this fast,
         m/s, and changes speed at most this fast, m/s^2 (:class:`planners.motion.Carry`);
         None: the joint limits alone.
+    carry_end_speed : float or None
+        With ``timing="through"``, the grasp point slows to at most this speed, m/s, over the
+        carry's last ``carry_end_length`` metres (default None: no slower end).
+    carry_end_length : float
+        Metres (default 0.05).
     """
 
     up: tuple[float, float] = (0.0, -1.0)
@@ -270,6 +282,7 @@ class FoldConfig(JsonConfig):
     carry: str = "arc"
     overfold: float = 0.015
     release_pause_s: float = 0.0
+    release_open_s: float = 0.0
     lift_height: float = 0.1
     release_height: float = 0.01
     timeout_s: float = 1.0
@@ -281,6 +294,8 @@ class FoldConfig(JsonConfig):
     robot_only_transits: bool = True
     carry_speed: float | None = FOLD_CARRY_SPEED
     carry_acceleration: float | None = FOLD_CARRY_ACCELERATION
+    carry_end_speed: float | None = None
+    carry_end_length: float = 0.05
 
     def __post_init__(self) -> None:
         try:
@@ -294,21 +309,23 @@ class FoldConfig(JsonConfig):
             raise ConfigError(f"FoldConfig.carry must be one of {CARRY_KINDS}, got {self.carry!r}")
         _check_common(self)
         _positive(self, "snap_radius_px", "place_radius")
-        _non_negative(self, "overfold", "release_pause_s")
+        _non_negative(self, "overfold", "release_pause_s", "release_open_s")
+        _positive(self, "carry_end_speed", "carry_end_length")
 
     def step_options(self) -> StepOptions:
         """The options of one fold step."""
         return StepOptions(
             carry=Carry(
                 self.carry, lift_height=self.lift_height, speed=self.carry_speed,
-                acceleration=self.carry_acceleration,
+                acceleration=self.carry_acceleration, end_speed=self.carry_end_speed,
+                end_length=self.carry_end_length,
             ),
             grasp_radius=self.grasp_radius, release_height=self.release_height,
             overfold=self.overfold, top_layer=None, max_carry=None, timeout_s=self.timeout_s,
             gripper_dwell_s=self.gripper_dwell_s, tracking_tolerance=self.tracking_tolerance,
             slip_tolerance=self.slip_tolerance, settle_s=self.settle_s, timing=self.timing,
             robot_only_transits=self.robot_only_transits, release_pause_s=self.release_pause_s,
-            short_releases_m=FOLD_SHORT_RELEASES_M,
+            release_open_s=self.release_open_s, short_releases_m=FOLD_SHORT_RELEASES_M,
         )  # fmt: skip
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+import mujoco
 import numpy as np
 
 from graphcloth.pipeline.config import StepOptions
@@ -34,7 +35,7 @@ from robots.cloth_disturbances import MAX_SETTLE_S, Rest
 from robots.execution import GripperCallback
 from robots.simulation import Simulation
 
-__all__ = ["StepFailed", "StepNotStarted", "run_step"]
+__all__ = ["StepFailed", "StepNotStarted", "ease_release", "run_step"]
 
 #: Simulated seconds between the executor's contact readings, s. A step reads no contacts
 #: from its executions (it judges the grasp by the held vertex), and the executor's default
@@ -42,6 +43,13 @@ __all__ = ["StepFailed", "StepNotStarted", "run_step"]
 #: ~0.3 CPU s of Python per fold step, most of it in the robot-only scene's 6-8 simulated
 #: s. The arm is driven the same whatever the reading period (``execute_motion``).
 CONTACT_PERIOD_S = 0.2
+
+#: A slow opening (:func:`ease_release`) softens the hold in stages this long, simulated s,
+#: up to this time constant of the grasp's ``connect`` constraints, s (they hold with twice
+#: the time step, 8 ms): at 0.25 s the held vertices follow the gripper like a loose,
+#: critically damped spring, so that the fold settles into its crease before it is let go.
+EASE_STAGE_S = 0.05
+EASE_TIMECONST_S = 0.25
 
 
 class StepFailed(Exception):
@@ -214,7 +222,7 @@ def _execute_with_cloth(
         "contact_period_s": CONTACT_PERIOD_S,
     }  # fmt: skip
     execute_trajectory(carry, scene.simulation, **run)
-    _hold_before_release(scene, options)
+    _hold_before_release(scene, motion.trajectory.gripper_events[1].arm, options)
     for trajectory in (away, back.trajectory):
         execute_trajectory(trajectory, scene.simulation, **run)
     return scene.settle(options.settle_s)
@@ -235,15 +243,47 @@ def _split_at_release(trajectory: JointTrajectory) -> tuple[JointTrajectory, Joi
     return carry, away
 
 
-def _hold_before_release(scene: GarmentScene, options: StepOptions) -> None:
+def _hold_before_release(scene: GarmentScene, arm: str, options: StepOptions) -> None:
     """Hold the arm still at the release point for ``options.release_pause_s`` (less once
-    the cloth rests), the held part still held.
+    the cloth rests), the held part still held, then ease the hold over
+    ``options.release_open_s`` (:func:`ease_release`).
 
     The carry stops at its release point, but the part that hangs from the gripper still
     swings: let go at once, it lands where its swing carries it.
     """
     if options.release_pause_s > 0.0:
         scene.settle(options.release_pause_s)
+    if options.release_open_s > 0.0:
+        ease_release(scene, arm, options.release_open_s)
+
+
+def ease_release(scene: GarmentScene, arm: str, seconds: float) -> None:
+    """Open the gripper slowly: soften its hold on the cloth over ``seconds`` (simulated).
+
+    A grasp holds its vertices by stiff ``connect`` constraints; letting go at once frees
+    the fold's bent crease in one instant and it springs back. Here the constraints' time
+    constant grows geometrically, stage by stage (:data:`EASE_STAGE_S`), up to
+    :data:`EASE_TIMECONST_S`, the arm still, so that the held vertices drift to where the
+    cloth holds them before they are free. The hold stays on (the caller lets go) and the
+    constraints' stiffness is restored afterwards for the next grasp.
+    """
+    model = scene.simulation.model
+    names = scene.cloth.garment.grasp_equalities[arm]
+    held = [
+        e for e in (mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, n) for n in names)
+        if scene.simulation.data.eq_active[e]
+    ]  # fmt: skip
+    stages = max(1, int(round(seconds / EASE_STAGE_S)))
+    # whole time steps, as evenly as they go
+    ends = np.round(np.linspace(0.0, seconds / model.opt.timestep, stages + 1)).astype(int)
+    stiff = model.eq_solref[held].copy()
+    try:
+        for stage, steps in enumerate(np.diff(ends), start=1):
+            scale = (EASE_TIMECONST_S / stiff[:, 0]) ** (stage / stages)
+            model.eq_solref[held, 0] = stiff[:, 0] * scale
+            scene.simulation.step(int(steps))
+    finally:
+        model.eq_solref[held] = stiff
 
 
 def _execute_beside_cloth(
@@ -286,7 +326,7 @@ def _execute_beside_cloth(
     scene.simulation.copy_robot_state(robot)
     carried = JointTrajectory(carry.joint_names, carry.times, carry.positions, carry.velocities)
     execute_trajectory(carried, scene.simulation, on_frame=_frames(on_frame, scene, None), **run)
-    _hold_before_release(scene, options)
+    _hold_before_release(scene, release.arm, options)
     on_gripper(release, scene.simulation)
     rest_s = options.gripper_dwell_s + away.duration + back.trajectory.duration + options.settle_s
     rest = scene.settle(min(rest_s, MAX_SETTLE_S))

@@ -56,19 +56,31 @@ class Carry:
         waypoints (``timing="through"``), the held object's grasp point moves at most this
         fast (m/s) and changes its speed at most this fast (m/s^2) on the Cartesian part of
         the carry; None (default): only the joint limits bound them. Positive.
+    end_speed : float or None
+        With ``timing="through"``: over the carry's last ``end_length`` metres the grasp
+        point moves at most this fast, m/s (> 0): the part hanging from the gripper is not
+        swung onto the place by the carry's last deceleration. None (default): no slower end.
+    end_length : float
+        Length of the slower end, metres along the grasp point's path (> 0; default 0.05).
     """
 
     kind: str = "transit"
     lift_height: float = 0.1
     speed: float | None = None
     acceleration: float | None = None
+    end_speed: float | None = None
+    end_length: float = 0.05
 
     def __post_init__(self) -> None:
         if self.kind not in CARRY_KINDS:
             raise ArgumentValueError(f"carry kind must be one of {CARRY_KINDS}, got {self.kind!r}")
         if not self.lift_height > 0.0:
             raise ArgumentValueError(f"lift_height must be positive, got {self.lift_height}")
-        for name in ("speed", "acceleration"):
+        if not (isinstance(self.end_length, int | float) and 0.0 < self.end_length < inf):
+            raise ArgumentValueError(
+                f"carry end_length must be positive and finite, got {self.end_length!r}"
+            )
+        for name in ("speed", "acceleration", "end_speed"):
             value = getattr(self, name)
             if value is not None and not (isinstance(value, int | float) and 0.0 < value < inf):
                 raise ArgumentValueError(

@@ -143,14 +143,17 @@ def pick_and_place(
     descend = planner.cartesian_path(pre_pick, -approach_height * UP)
     through = timing == "through"
 
-    def timed(move: np.ndarray, *, held: bool = False):
+    def timed(move: np.ndarray, *, held: bool = False, last: bool = False):
         if not through:
             return planner.time_path(move)
         if not held:
             return planner.time_path(move, through=True)
+        # only the move onto the place slows down at its end
+        end = None if carry.end_speed is None or not last else (carry.end_length, carry.end_speed)
         return planner.time_path(
-            move, through=True, tool_speed=carry.speed, tool_acceleration=carry.acceleration
-        )
+            move, through=True, tool_speed=carry.speed, tool_acceleration=carry.acceleration,
+            tool_end=end,
+        )  # fmt: skip
 
     # "stop": each Cartesian move is timed alone, so that the arm stops at the carry's corners
     transits: tuple[MotionPlan, ...] = ()
@@ -161,7 +164,7 @@ def pick_and_place(
         to_place = planner.plan(lift[-1], pre_place, timeout_s=timeout_s, rng=seed + 1)
         transits = (to_place,)
         moves = [lift, lower]
-        carried = [timed(lift, held=True), to_place.trajectory, timed(lower, held=True)]
+        carried = [timed(lift, held=True), to_place.trajectory, timed(lower, held=True, last=True)]
     else:
         if carry.kind == "arc":
             waypoints = arc_waypoints(pick, place, height=carry.lift_height)
@@ -174,7 +177,9 @@ def pick_and_place(
                 moves = [np.vstack([moves[0], moves[1][1:], moves[2][1:]])]
         else:  # "drag"
             moves = [planner.cartesian_path(descend[-1], place - pick)]
-        carried = [timed(move, held=True) for move in moves]
+        carried = [
+            timed(move, held=True, last=index == len(moves) - 1) for index, move in enumerate(moves)
+        ]
     release_q = moves[-1][-1]
     retreat = planner.cartesian_path(release_q, approach_height * UP)
     to_pick = planner.plan(start, pre_pick, timeout_s=timeout_s, rng=seed)

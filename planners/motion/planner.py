@@ -196,6 +196,7 @@ class MotionPlanner:
         through: bool = False,
         tool_speed: float | None = None,
         tool_acceleration: float | None = None,
+        tool_end: tuple[float, float] | None = None,
     ) -> JointTrajectory:
         """Timed trajectory through a path within this planner's velocity/acceleration limits.
 
@@ -211,6 +212,10 @@ class MotionPlanner:
         tool_speed, tool_acceleration : float, optional
             With ``through``: the grasp frame moves at most this fast (m/s) and speeds up or
             slows down along the path at most this fast (m/s^2), segment by segment.
+        tool_end : (float, float), optional
+            With ``through``: ``(length, speed)``, the grasp frame moves at most ``speed``
+            (m/s, > 0) on the segments that end within ``length`` (m, > 0) of the path's end,
+            measured along its grasp-frame path (a carry that slows down onto its place).
 
         Raises
         ------
@@ -220,14 +225,16 @@ class MotionPlanner:
         if not isinstance(through, bool):
             raise ArgumentTypeError(f"through must be True or False, got {through!r}")
         if not through:
-            if tool_speed is not None or tool_acceleration is not None:
-                raise ArgumentValueError("tool_speed and tool_acceleration need through=True")
+            if tool_speed is not None or tool_acceleration is not None or tool_end is not None:
+                raise ArgumentValueError(
+                    "tool_speed, tool_acceleration and tool_end need through=True"
+                )
             return time_parameterise(
                 path, self.robot.joint_names, self.velocity_limit, self.acceleration_limit
             )
         points = merged_waypoints(path)
         caps = {}
-        if tool_speed is not None or tool_acceleration is not None:
+        if tool_speed is not None or tool_acceleration is not None or tool_end is not None:
             tool = np.array([self.robot.forward_kinematics(q)[:3, 3] for q in points])
             # joint-space length per metre of grasp-frame travel, segment by segment
             with np.errstate(divide="ignore"):
@@ -240,6 +247,10 @@ class MotionPlanner:
             ):
                 if limit is not None:
                     caps[key] = check_number(limit, key, minimum=0.0, low_open=True) * ratio
+            if tool_end is not None:
+                caps["segment_speed_limit"] = _slow_end(
+                    tool, ratio, caps.get("segment_speed_limit"), tool_end
+                )
         trajectory = time_parameterise_through(
             points, self.robot.joint_names, self.velocity_limit, self.acceleration_limit, **caps
         )
@@ -473,3 +484,21 @@ class MotionPlanner:
                 raise InvalidPath(f"{where} is blocked at {done:.3f} m: {why}")
             path.append(q)
         return np.array(path)
+
+
+def _slow_end(
+    tool: np.ndarray, ratio: np.ndarray, caps: np.ndarray | None, tool_end: tuple[float, float]
+) -> np.ndarray:
+    """Per-segment path-speed caps (M,) with the segments that end within ``tool_end``'s
+    length of the end of the grasp-frame path ``tool`` (M + 1, 3) capped at its speed."""
+    if len(tool_end) != 2:
+        raise ArgumentValueError(f"tool_end must be (length, speed), got {tool_end!r}")
+    length = check_number(tool_end[0], "tool_end length", minimum=0.0, low_open=True)
+    speed = check_number(tool_end[1], "tool_end speed", minimum=0.0, low_open=True)
+    steps = np.linalg.norm(np.diff(tool, axis=0), axis=1)
+    # grasp-frame distance from each segment's end to the path's end
+    remaining = np.cumsum(steps[::-1])[::-1] - steps
+    capped = np.full(len(steps), np.inf) if caps is None else np.array(caps, dtype=float)
+    slow = remaining < length
+    capped[slow] = np.minimum(capped[slow], speed * ratio[slow])
+    return capped
