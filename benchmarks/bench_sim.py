@@ -254,6 +254,10 @@ FOLD_CONFIGS = {
         {},
         {"edge_length": 0.03, "table_plane": True, "solver": ClothSolver(timestep=0.004)},
     ),
+    # the release laid onto the layer under the place (README, "Laying a fold down")
+    "low-rel": ({"release_height": 0.004}, {}),
+    "eased": ({"release_open_s": 0.3}, {}),
+    "no-over": ({"overfold": 0.0}, {}),
 }
 
 

@@ -234,6 +234,9 @@ class FoldConfig(JsonConfig):
     release_open_s : float
         The gripper opens slowly: its hold on the cloth eases over this long before it lets
         go, simulated seconds (default 0: at once; :func:`graphcloth.pipeline.step.ease_release`).
+        0.3 s placed 19/40 short sleeve top folds on tuning seeds 0-9, as the defaults did: a
+        fold that misses unfolds over the whole settling, not only as it is let go (README,
+        "Laying a fold down"), hence not the default.
     lift_height : float
         Highest rise of an arc, height of a line carry, metres (default 0.1).
     release_height : float
@@ -268,7 +271,9 @@ class FoldConfig(JsonConfig):
         None: the joint limits alone.
     carry_end_speed : float or None
         With ``timing="through"``, the grasp point slows to at most this speed, m/s, over the
-        carry's last ``carry_end_length`` metres (default None: no slower end).
+        carry's last ``carry_end_length`` metres (default None: no slower end). 0.05 m/s over
+        5 cm placed 8/20 short sleeve top folds on tuning seeds 0-4, as the defaults did, at
+        1.28x the CPU (README, "Laying a fold down").
     carry_end_length : float
         Metres (default 0.05).
     """

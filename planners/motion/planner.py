@@ -25,6 +25,7 @@ from planners.motion.shortcut import path_length, shorten_path
 from planners.motion.time_parameterisation import (
     default_acceleration_limit,
     merged_waypoints,
+    slow_end_caps,
     time_parameterise,
     time_parameterise_through,
 )
@@ -248,7 +249,7 @@ class MotionPlanner:
                 if limit is not None:
                     caps[key] = check_number(limit, key, minimum=0.0, low_open=True) * ratio
             if tool_end is not None:
-                caps["segment_speed_limit"] = _slow_end(
+                caps["segment_speed_limit"] = slow_end_caps(
                     tool, ratio, caps.get("segment_speed_limit"), tool_end
                 )
         trajectory = time_parameterise_through(
@@ -484,21 +485,3 @@ class MotionPlanner:
                 raise InvalidPath(f"{where} is blocked at {done:.3f} m: {why}")
             path.append(q)
         return np.array(path)
-
-
-def _slow_end(
-    tool: np.ndarray, ratio: np.ndarray, caps: np.ndarray | None, tool_end: tuple[float, float]
-) -> np.ndarray:
-    """Per-segment path-speed caps (M,) with the segments that end within ``tool_end``'s
-    length of the end of the grasp-frame path ``tool`` (M + 1, 3) capped at its speed."""
-    if len(tool_end) != 2:
-        raise ArgumentValueError(f"tool_end must be (length, speed), got {tool_end!r}")
-    length = check_number(tool_end[0], "tool_end length", minimum=0.0, low_open=True)
-    speed = check_number(tool_end[1], "tool_end speed", minimum=0.0, low_open=True)
-    steps = np.linalg.norm(np.diff(tool, axis=0), axis=1)
-    # grasp-frame distance from each segment's end to the path's end
-    remaining = np.cumsum(steps[::-1])[::-1] - steps
-    capped = np.full(len(steps), np.inf) if caps is None else np.array(caps, dtype=float)
-    slow = remaining < length
-    capped[slow] = np.minimum(capped[slow], speed * ratio[slow])
-    return capped

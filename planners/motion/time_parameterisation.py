@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planners.motion.trajectory import JointTrajectory
-from robots.checks import ArgumentValueError, as_float_array
+from robots.checks import ArgumentValueError, as_float_array, check_number
 
 #: The URDF gives velocity limits only; accelerations are bounded by reaching full speed in
 #: this many seconds from rest (acceleration limit = velocity limit / this).
@@ -332,3 +332,38 @@ def time_parameterise_through(
             velocities.append(speed[i + 1] * units[i + 1])
     positions[-1] = points[-1]
     return JointTrajectory(names, np.array(times), np.array(positions), np.array(velocities))
+
+
+def slow_end_caps(
+    tool: np.ndarray, ratio: np.ndarray, caps: np.ndarray | None, tool_end: tuple[float, float]
+) -> np.ndarray:
+    """Per-segment path-speed caps with a slower end, for :func:`time_parameterise_through`.
+
+    Parameters
+    ----------
+    tool : np.ndarray, shape (M + 1, 3)
+        The grasp frame at the path's waypoints, metres.
+    ratio : np.ndarray, shape (M,)
+        Joint-space length per metre of grasp-frame travel on each segment, rad/m.
+    caps : np.ndarray, shape (M,), optional
+        Path-speed caps already set, rad/s (default none).
+    tool_end : (float, float)
+        ``(length, speed)``: the segments that end within ``length`` metres (> 0) of the
+        path's end, along ``tool``, are capped at a grasp-frame ``speed``, m/s (> 0).
+
+    Returns
+    -------
+    np.ndarray, shape (M,)
+        Path-speed caps, rad/s (inf where nothing caps a segment).
+    """
+    if len(tool_end) != 2:
+        raise ArgumentValueError(f"tool_end must be (length, speed), got {tool_end!r}")
+    length = check_number(tool_end[0], "tool_end length", minimum=0.0, low_open=True)
+    speed = check_number(tool_end[1], "tool_end speed", minimum=0.0, low_open=True)
+    steps = np.linalg.norm(np.diff(tool, axis=0), axis=1)
+    # grasp-frame distance from each segment's end to the path's end
+    remaining = np.cumsum(steps[::-1])[::-1] - steps
+    capped = np.full(len(steps), np.inf) if caps is None else np.array(caps, dtype=float)
+    slow = remaining < length
+    capped[slow] = np.minimum(capped[slow], speed * ratio[slow])
+    return capped
