@@ -151,5 +151,7 @@ def test_a_slow_opening_and_a_slower_carry_end_are_passed_to_the_step():
         FoldConfig(release_open_s=-0.1)
     with pytest.raises(ConfigError, match=r"FoldConfig\.carry_end_speed"):
         FoldConfig(carry_end_speed=0.0)
+    with pytest.raises(ConfigError, match=r"carry_end_speed needs timing 'through'"):
+        FoldConfig(carry_end_speed=0.05, timing="stop")
     with pytest.raises(ValueError, match="end_length"):
         Carry("arc", end_length=0.0)

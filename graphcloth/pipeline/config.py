@@ -316,6 +316,10 @@ class FoldConfig(JsonConfig):
         _positive(self, "snap_radius_px", "place_radius")
         _non_negative(self, "overfold", "release_pause_s", "release_open_s")
         _positive(self, "carry_end_speed", "carry_end_length")
+        if self.carry_end_speed is not None and self.timing != "through":
+            raise ConfigError(
+                f"FoldConfig.carry_end_speed needs timing 'through', got timing {self.timing!r}"
+            )
 
     def step_options(self) -> StepOptions:
         """The options of one fold step."""
