@@ -24,6 +24,7 @@ import numpy as np
 
 from graphcloth.category import CategoryEstimate, MaskClassifier, load_classifier
 from graphcloth.masks import validate_mask
+from graphcloth.shape_cues import neck_depth, strap_share
 
 if TYPE_CHECKING:  # torch is imported only where the encoder classifier is used
     from graphcloth.learn.category_encoder import EncoderClassifier
@@ -65,8 +66,12 @@ _NECK_DEPTH = 0.03
 # the cap-sleeved tops it took for skirts or towels had 0.019-0.30, the skirts and towels
 # with a dip as deep (drape, ragged outline) at most 0.001 (same seeds).
 _NECKED_PROBABILITY = 0.01
-# The neckline is looked for within this share of the garment's width about its centre.
-_NECK_BAND = 0.12
+# A garment taken for a towel with a strap sticking out (:func:`strap_share`) of at least this
+# share of its area is one of the categories that are worn with a belt: the belted skirts
+# the classifier took for towels had 0.012-0.026, towels at most 0.003 (tuning seeds
+# 200000-200039, every state, masks and rendered images).
+_STRAP_SHARE = 0.005
+_BELTED = ("skirt", "trousers", "shorts")
 
 
 @dataclass(frozen=True)
@@ -252,48 +257,6 @@ def _symmetry_axes(prepared: _Prepared, *, n_axes: int, step_deg: float) -> np.n
     return np.array([*chosen, principal])
 
 
-def neck_depth(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
-    """How deep the top edge dips at the garment's centre line, in the frame of ``up``.
-
-    The outline's top profile (its highest point at each position across) is read in the
-    middle ``_NECK_BAND`` of the width either side of the centroid and beside it: the depth
-    is the middle's median height below the lower of the two shoulders' highest points. A
-    neckline makes it positive; a straight waist or towel side about 0, a collar or hood
-    rising above the shoulders negative.
-
-    Parameters
-    ----------
-    mask : (H, W) bool
-    up : (float, float)
-        Image coordinates, from the garment's bottom to its top.
-
-    Returns
-    -------
-    float
-        Depth as a share of the square root of the garment's area.
-    """
-    mask = validate_mask(mask)
-    contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    points = np.concatenate([c[:, 0] for c in contours]).astype(np.float64)
-    ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
-    # The fold planner's garment frame: up to -y.
-    frame = points @ np.array([[-uy, ux], [-ux, -uy]]).T
-    ys, xs = np.nonzero(mask)
-    across_centre = float(np.mean(np.column_stack([xs, ys]) @ np.array([-uy, ux])))
-    across = frame[:, 0] - across_centre
-    columns = np.rint(across).astype(np.int64)
-    order = np.argsort(columns, kind="stable")
-    positions, first = np.unique(columns[order], return_index=True)
-    top = np.minimum.reduceat(frame[order, 1], first)
-    band = _NECK_BAND * float(np.ptp(across))
-    middle = top[np.abs(positions) < band]
-    left, right = top[positions <= -band], top[positions >= band]
-    if not len(middle) or not len(left) or not len(right):
-        return 0.0
-    shoulder = max(float(left.min()), float(right.min()))
-    return (float(np.median(middle)) - shoulder) / float(np.sqrt(mask.sum()))
-
-
 def estimate_frame(
     mask: np.ndarray,
     *,
@@ -319,7 +282,10 @@ def estimate_frame(
     sleeves that barely leave the body make a top look like either at 32 pixels, and where
     one end of its up axis has a neckline (:func:`neck_depth`) and the classifier gives the
     necked categories a little probability, it is the likeliest of those, up towards the
-    neckline (the encoder classifier's category is left as it says).
+    neckline. One still taken for a towel with a strap sticking out (:func:`strap_share`: a
+    belt's free end, lost at 32 pixels) is the likeliest of the belted categories (skirt,
+    trousers, shorts), up from their views. The encoder classifier's category is left as it
+    says.
 
     Returns
     -------
@@ -341,13 +307,7 @@ def estimate_frame(
     # probabilities: (n_views, n_categories, 5 turns); turn 0 is upright.
     probabilities = classifier.probabilities(views)
     upright = probabilities[:, :, 0]
-    scores = upright.sum(axis=1)
-    best = int(np.argmax(scores))
-    # A symmetry axis places up to a degree, the grid to half its step: prefer the axis when
-    # the classifier finds it about as upright.
-    on_axis = int(np.argmax(scores[: len(symmetric)]))
-    if scores[on_axis] >= scores[best] - _AXIS_PREFERENCE:
-        best = on_axis
+    best = _best_view(upright.sum(axis=1), len(symmetric))
     angle = float(candidates[best])
     per_category = upright[best] / max(float(upright[best].sum()), 1e-12)
     categories = classifier.categories
@@ -361,6 +321,15 @@ def estimate_frame(
         angle, per_category = _necked_instead(
             mask, prepared, classifier, angle, category, per_category
         )
+        category = categories[int(np.argmax(per_category))]
+    if category == "towel" and category_model is None and strap_share(mask) >= _STRAP_SHARE:
+        # A belt's free end, a few pixels wide, is lost at 32 pixels and a belted skirt can
+        # look like a towel; a towel has no strap: the likeliest belted category instead.
+        belted = np.array([c in _BELTED for c in categories])
+        best = _best_view(upright[:, belted].sum(axis=1), len(symmetric))
+        angle = float(candidates[best])
+        per_category = np.where(belted, upright[best], 0.0)
+        per_category = per_category / max(float(per_category.sum()), 1e-12)
         category = categories[int(np.argmax(per_category))]
     confidence = float(per_category.max())
     orientation = Orientation(
@@ -378,6 +347,16 @@ def estimate_frame(
         classifier="mask-mlp" if category_model is None else "simclr-binary",
     )
     return GarmentFrame(orientation, estimate)
+
+
+def _best_view(scores: np.ndarray, n_symmetric: int) -> int:
+    """The candidate view that looks most upright (``scores`` (N,): upright probability of
+    the categories considered), or the best symmetry axis's (the first ``n_symmetric``)
+    when it looks about as upright: an axis places up to a degree, the grid to half its
+    step."""
+    best = int(np.argmax(scores))
+    on_axis = int(np.argmax(scores[:n_symmetric]))
+    return on_axis if scores[on_axis] >= scores[best] - _AXIS_PREFERENCE else best
 
 
 def _necked_instead(

@@ -112,3 +112,16 @@ def test_a_cap_sleeved_top_taken_for_a_skirt_is_told_by_its_neckline(monkeypatch
     assert _error_deg(frame.orientation.up, lying.up) < 10.0
     monkeypatch.setattr(orientation, "_NECK_DEPTH", np.inf)
     assert estimate_frame(lying.garment.mask).category.category == "skirt"
+
+
+def test_a_belted_skirt_taken_for_a_towel_is_told_by_its_strap(monkeypatch):
+    # Tuning seed 200012: a short wide skirt whose belt end the 32-pixel view loses, so that
+    # the classifier alone says towel.
+    lying = sample_lying_garment("skirt", rng=200_012, state="belt")
+    frame = estimate_frame(lying.garment.mask)
+    assert frame.category.category == "skirt"
+    assert set(frame.category.probabilities) >= {"skirt", "towel"}
+    assert frame.category.probabilities["towel"] == 0.0
+    assert _error_deg(frame.orientation.up, lying.up) < 20.0
+    monkeypatch.setattr(orientation, "_STRAP_SHARE", np.inf)
+    assert estimate_frame(lying.garment.mask).category.category == "towel"
