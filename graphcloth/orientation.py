@@ -67,9 +67,9 @@ _NECK_DEPTH = 0.03
 # with a dip as deep (drape, ragged outline) at most 0.001 (same seeds).
 _NECKED_PROBABILITY = 0.01
 # A garment taken for a towel with a strap sticking out (:func:`strap_share`) of at least this
-# share of its area is one of the categories that are worn with a belt: the belted skirts
-# the classifier took for towels had 0.012-0.026, towels at most 0.003 (tuning seeds
-# 200000-200039, every state, masks and rendered images).
+# share of its area is one of the categories worn with a belt: the belted skirts the
+# classifier took for towels had straps of 0.012-0.026, no towel had one (tuning seeds
+# 200000-200199, every towel state, masks and rendered images: 1599 masks).
 _STRAP_SHARE = 0.005
 _BELTED = ("skirt", "trousers", "shorts")
 

@@ -24,12 +24,13 @@ __all__ = ["neck_depth", "strap_share"]
 # The neckline is looked for within this share of the garment's width about its centre.
 _NECK_BAND = 0.12
 # A strap is what an opening by a disk of this radius (share of the square root of the area)
-# cuts off, at least this many times as long as it is wide: a belt's free end is 2.5-4 cm
-# wide, 0.05-0.08 of a skirt's square root of area, and 2-8 times as long as wide; what the
-# opening cuts off a towel's corners and jagged or draped edges is at most 1.5 times as long
-# (tuning seeds 200000-200039, every towel state).
+# cuts off, reaching at least this far (same unit) beyond what the opening keeps: a belt's
+# free end is 2.5-4 cm wide, 0.05-0.08 of a skirt's square root of area, and hangs out 10-25
+# cm; what the opening cuts off a towel's corners and its jagged, slanted or draped edges are
+# slivers along the outline, within about the radius of what it keeps (tuning seeds
+# 200000-200199, every towel state, masks and rendered images).
 _STRAP_RADIUS = 0.05
-_STRAP_ELONGATION = 2.5
+_STRAP_REACH = 0.1
 
 
 def neck_depth(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
@@ -76,8 +77,8 @@ def neck_depth(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
 
 def strap_share(mask: np.ndarray) -> float:
     """The share of the garment's area in its largest strap: a part too narrow for a disk of
-    radius ``_STRAP_RADIUS * sqrt(area)`` (a morphological opening cuts it off) and at least
-    ``_STRAP_ELONGATION`` times as long as it is wide (its minimum-area rectangle's sides).
+    radius ``_STRAP_RADIUS * sqrt(area)`` (a morphological opening cuts it off) that reaches
+    at least ``_STRAP_REACH * sqrt(area)`` beyond what the opening keeps.
 
     Parameters
     ----------
@@ -91,15 +92,17 @@ def strap_share(mask: np.ndarray) -> float:
     mask = validate_mask(mask)
     pixels = mask.view(np.uint8)
     area = int(np.count_nonzero(pixels))
-    radius = max(1, int(round(_STRAP_RADIUS * np.sqrt(area))))
+    size = float(np.sqrt(area))
+    radius = max(1, int(round(_STRAP_RADIUS * size)))
     disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
-    cut = pixels & (1 - cv2.morphologyEx(pixels, cv2.MORPH_OPEN, disk))
+    kept = cv2.morphologyEx(pixels, cv2.MORPH_OPEN, disk)
+    cut = pixels & (1 - kept)
     n, labels, stats, _ = cv2.connectedComponentsWithStats(cut, connectivity=8)
-    best = 0
-    for label in np.argsort(stats[1:, cv2.CC_STAT_AREA])[::-1] + 1:
-        ys, xs = np.nonzero(labels == label)
-        _, sides, _ = cv2.minAreaRect(np.column_stack([xs, ys]).astype(np.float32))
-        if max(sides) >= _STRAP_ELONGATION * max(min(sides), 1.0):
-            best = int(stats[label, cv2.CC_STAT_AREA])
-            break  # the largest elongated piece
-    return best / area
+    if n <= 1:
+        return 0.0
+    # How far each cut pixel lies from what the opening keeps.
+    beyond = cv2.distanceTransform(1 - kept, cv2.DIST_L2, 3)
+    reach = np.zeros(n, np.float32)
+    np.maximum.at(reach, labels[cut > 0], beyond[cut > 0])
+    straps = np.flatnonzero(reach[1:] >= _STRAP_REACH * size) + 1
+    return float(stats[straps, cv2.CC_STAT_AREA].max()) / area if len(straps) else 0.0

@@ -28,15 +28,18 @@ def test_a_towel_has_no_strap_in_any_state(state):
         assert strap_share(mask) < 0.004, seed
 
 
-def test_a_strap_must_be_long_and_narrow():
+def test_a_strap_is_narrow_and_reaches_out():
     mask = np.zeros((120, 160), bool)
     mask[20:100, 30:110] = True  # a square body, sqrt(area) 80 px: radius 4 px
-    assert strap_share(mask) < 0.004
+    assert strap_share(mask) == 0.0
     bump = mask.copy()
-    bump[50:62, 110:122] = True  # a square bump as wide as long: not a strap
-    assert strap_share(bump) < 0.004
+    bump[50:62, 110:122] = True  # a bump as wide as long: the opening keeps it
+    assert strap_share(bump) == 0.0
+    sliver = mask.copy()
+    sliver[17:20, 40:100] = True  # a step 3 px high along the top edge: cut, but it stays
+    assert strap_share(sliver) == 0.0
     strap = mask.copy()
-    strap[54:58, 110:140] = True  # 4 px wide, 30 px long
+    strap[54:58, 110:140] = True  # 4 px wide, 30 px out
     assert 0.01 < strap_share(strap) < 0.03
 
 
