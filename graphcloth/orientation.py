@@ -35,7 +35,6 @@ __all__ = [
     "Orientation",
     "canonical_view",
     "estimate_frame",
-    "neck_depth",
     "symmetry_axes",
     "up_vector",
 ]

@@ -10,10 +10,10 @@ from graphcloth.orientation import (
     Orientation,
     canonical_view,
     estimate_frame,
-    neck_depth,
     symmetry_axes,
     up_vector,
 )
+from graphcloth.shape_cues import neck_depth
 
 # Seeds far from the classifier's training stream and from the evaluation's (100000...).
 SEEDS = range(300_000, 300_008)
