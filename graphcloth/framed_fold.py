@@ -25,6 +25,7 @@ from graphcloth.frame_geometry import add_leaf, boundary_points, frame_rotation
 from graphcloth.garments.towel import TOWEL
 from graphcloth.graphs import skeleton_graph
 from graphcloth.limb_picks import hem_at_corner, sleeves_at_cuffs
+from graphcloth.mask_resize import shrink_mask
 from graphcloth.swung_limbs import swung_limbs
 from planners.task import Plan, fold_plan
 from planners.task.fold_bottoms import legs_fold_plan, with_leg_corners
@@ -70,9 +71,10 @@ def _mirror_axis(
     across the line through ``centre``, overlaps itself most: an estimated up a few degrees
     off would mirror far leaves off the garment."""
     scale = min(1.0, _AXIS_SIZE / np.sqrt(np.count_nonzero(mask)))
+    # OpenCV's INTER_AREA values, summed over the garment's box only.
     source = mask.astype(np.float32)
     if scale < 1.0:
-        source = cv2.resize(source, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
+        source = shrink_mask(np.asarray(mask, bool), factor=scale)
     c = centre * scale
     base = np.arctan2(up[1], up[0])
     best, best_overlap = np.asarray(up, np.float64), -1.0

@@ -23,6 +23,7 @@ import cv2
 import numpy as np
 
 from graphcloth.category import CategoryEstimate, MaskClassifier, load_classifier
+from graphcloth.mask_resize import shrink_mask
 from graphcloth.masks import validate_mask
 
 if TYPE_CHECKING:  # torch is imported only where the encoder classifier is used
@@ -151,9 +152,8 @@ _PREPARED_SIZE = 2.0 * _VIEW_SCALE * VIEW_SIZE
 def _prepare(mask: np.ndarray) -> _Prepared:
     area = float(np.count_nonzero(mask))
     factor = min(1.0, _PREPARED_SIZE / np.sqrt(area))
-    source = mask.astype(np.float32)
-    if factor < 1.0:
-        source = cv2.resize(source, None, fx=factor, fy=factor, interpolation=cv2.INTER_AREA)
+    # OpenCV's INTER_AREA values, summed over the garment's box only.
+    source = shrink_mask(mask, factor=factor) if factor < 1.0 else mask.astype(np.float32)
     # Anti-aliasing: blur to about the view's pixel before sampling it.
     total = float(source.sum())
     scale = _VIEW_SCALE * VIEW_SIZE / np.sqrt(total)
