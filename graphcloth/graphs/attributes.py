@@ -10,6 +10,8 @@ PyTorch Geometric and JSON unchanged.
 
 from __future__ import annotations
 
+import math
+
 import networkx as nx
 import numpy as np
 
@@ -23,6 +25,7 @@ __all__ = [
     "leaves",
     "node_positions",
     "quantize",
+    "quantize_float",
     "relabel_by_position",
 ]
 
@@ -35,10 +38,20 @@ class GraphError(ValueError):
 
 def quantize(value: np.ndarray | float) -> np.ndarray | float:
     """Round to the nearest multiple of :data:`QUANTUM` (pixels), as float64."""
-    if isinstance(value, float):  # a length: one scalar ufunc, not an array round trip
-        return float(np.rint(value / QUANTUM) * QUANTUM)
+    if isinstance(value, float):  # a length: plain float arithmetic, no array round trip
+        return quantize_float(value)
     rounded = np.round(np.asarray(value, np.float64) / QUANTUM) * QUANTUM
     return float(rounded) if np.ndim(rounded) == 0 else rounded
+
+
+def quantize_float(value: float) -> float:
+    """:func:`quantize` of one float, bit for bit: the quantum is a power of two, so dividing
+    by it is exact, and Python's ``round`` rounds half to even as ``np.rint`` does (the sign
+    of a zero kept as numpy keeps it)."""
+    if not math.isfinite(value):
+        return float(np.rint(value / QUANTUM) * QUANTUM)
+    steps = round(value / QUANTUM)
+    return steps * QUANTUM if steps else math.copysign(0.0, value)
 
 
 def node_positions(graph: nx.Graph) -> np.ndarray:

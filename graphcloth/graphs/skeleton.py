@@ -6,7 +6,7 @@ import cv2
 import networkx as nx
 import numpy as np
 
-from graphcloth.graphs.attributes import GraphError, quantize, relabel_by_position
+from graphcloth.graphs.attributes import GraphError, quantize_float, relabel_by_position
 from graphcloth.graphs.medial import medial_skeleton
 from graphcloth.graphs.region import single_garment
 from graphcloth.graphs.trace import trace_skeleton
@@ -15,7 +15,6 @@ from graphcloth.masks import fill_holes
 from planners.task.checks import check_category_name
 from planners.task.schema import CATEGORY, IMAGE_SIZE, KIND, LENGTH, PATH, POS, GraphKind, NodeKind
 from robots.checks import check_integer, check_number
-from robots.geometry import polyline_length
 
 __all__ = ["MAX_SMOOTH_SIGMA", "skeleton_graph"]
 
@@ -156,7 +155,7 @@ def skeleton_graph(
         graph.add_node(
             node,
             **{
-                POS: tuple(quantize(_into_mask(mask, xy, reach)).tolist()),
+                POS: _quantized_xy(_into_mask(mask, xy, reach)),
                 "radius": float(distance[row, col]) * 0.5 * (sx + sy),
             },
         )
@@ -170,6 +169,12 @@ def skeleton_graph(
         {KIND: GraphKind.SKELETON.value, IMAGE_SIZE: (width, height), CATEGORY: category}
     )
     return relabel_by_position(graph)
+
+
+def _quantized_xy(xy: np.ndarray) -> tuple[float, float]:
+    """``tuple(quantize(xy).tolist())`` for one (2,) position, in plain floats."""
+    x, y = xy.tolist()
+    return quantize_float(x), quantize_float(y)
 
 
 def _into_mask(mask: np.ndarray, xy: np.ndarray, reach: int) -> np.ndarray:
@@ -249,7 +254,9 @@ def _add_branch(
     """Join ``u`` and ``v`` by a branch along ``path`` ((K, 2) input pixels), with its length
     (``length``, when the caller has summed its steps already)."""
     if length is None:
-        length = polyline_length(path)
+        # polyline_length's sum, the same numpy operations, without its argument checks.
+        steps = np.diff(path, axis=0)
+        length = float(np.sqrt((steps * steps).sum(axis=1)).sum())
     graph.add_edge(u, v, **{PATH: path, LENGTH: length})
 
 
@@ -274,6 +281,8 @@ def _oriented(graph: nx.Graph, u: int, v: int) -> np.ndarray:
 def _finish(graph: nx.Graph, inner_spacing: float | None) -> None:
     """Add inner nodes, then set node kinds and quantise edge lengths."""
     if inner_spacing is not None:
+        # New nodes are numbered on from the largest (networkx keeps no such counter).
+        next_node = max(graph.nodes, default=-1) + 1
         for u, v in list(graph.edges):
             path = _oriented(graph, u, v)
             steps = np.linalg.norm(np.diff(path, axis=0), axis=1)
@@ -288,8 +297,9 @@ def _finish(graph: nx.Graph, inner_spacing: float | None) -> None:
             graph.remove_edge(u, v)
             ends = [u]
             for c in cuts:
-                new = max(graph.nodes) + 1
-                graph.add_node(new, **{POS: tuple(quantize(path[c]).tolist())})
+                new = next_node
+                next_node += 1
+                graph.add_node(new, **{POS: _quantized_xy(path[c])})
                 ends.append(new)
             ends.append(v)
             bounds = [0, *cuts, len(path) - 1]
@@ -307,4 +317,5 @@ def _finish(graph: nx.Graph, inner_spacing: float | None) -> None:
         graph.nodes[node].pop("radius", None)
     # Paths are oriented from the lower node id when the nodes are renumbered.
     for u, v in graph.edges:
-        graph.edges[u, v][LENGTH] = quantize(graph.edges[u, v][LENGTH])
+        data = graph.edges[u, v]
+        data[LENGTH] = quantize_float(float(data[LENGTH]))
