@@ -116,15 +116,22 @@ def _shrink(mask, out_h, out_w, scale_x, scale_y, row0, row1, col0, col1):
     """OpenCV's ``ResizeArea_Invoker`` on a 0/1 image whose non-zero pixels lie in rows
     ``row0..row1`` and columns ``col0..col1``: each source row's weighted sums into its
     output columns (``line``), added row by row into the output row (``total``), in float32
-    and in OpenCV's order; outside the box every term is an exact zero and is skipped."""
+    and in OpenCV's order; outside the box every term is an exact zero and is skipped (a
+    garment's box at about 60 px costs about 0.3 ms against OpenCV's 0.8 ms for a 640 x 480
+    mask; on a crop to the box, OpenCV's own loop is faster)."""
     x_target, x_source, x_weight = _area_table(mask.shape[1], out_w, scale_x)
     y_target, y_source, y_weight = _area_table(mask.shape[0], out_h, scale_y)
     out = np.zeros((out_h, out_w), np.float32)
     k0 = np.searchsorted(x_source, col0)
     k1 = np.searchsorted(x_source, col1, side="right")
     d0, d1 = x_target[k0], x_target[k1 - 1] + 1
+    # Each output column's entries of the table: k in first[i]..first[i + 1] - 1 for column
+    # d0 + i, summed in a register in the table's order (OpenCV adds them one by one into a
+    # zeroed buffer: the same sums).
+    first = np.searchsorted(x_target, np.arange(d0, d1 + 1))
     line = np.zeros(out_w, np.float32)
     total = np.zeros(out_w, np.float32)
+    zero = np.float32(0.0)
     previous = y_target[0]
     for j in range(len(y_target)):
         beta = y_weight[j]
@@ -132,14 +139,17 @@ def _shrink(mask, out_h, out_w, scale_x, scale_y, row0, row1, col0, col1):
         sy = y_source[j]
         inside = row0 <= sy <= row1
         if inside:
-            line[d0:d1] = 0
-            for k in range(k0, k1):
-                if mask[sy, x_source[k]]:
-                    line[x_target[k]] += x_weight[k]
+            row = mask[sy]
+            for i in range(d1 - d0):
+                value = zero
+                for k in range(first[i], first[i + 1]):
+                    if row[x_source[k]]:
+                        value += x_weight[k]
+                line[d0 + i] = value
         if dy != previous:
             for dx in range(d0, d1):
                 out[previous, dx] = total[dx]
-                total[dx] = beta * line[dx] if inside else np.float32(0.0)
+                total[dx] = beta * line[dx] if inside else zero
             previous = dy
         elif inside:
             for dx in range(d0, d1):

@@ -10,7 +10,6 @@ from graphcloth.graphs.attributes import GraphError, quantize_float, relabel_by_
 from graphcloth.graphs.medial import medial_skeleton
 from graphcloth.graphs.region import single_garment
 from graphcloth.graphs.trace import trace_skeleton
-from graphcloth.mask_resize import shrink_mask
 from graphcloth.masks import fill_holes
 from planners.task.checks import check_category_name
 from planners.task.schema import CATEGORY, IMAGE_SIZE, KIND, LENGTH, PATH, POS, GraphKind, NodeKind
@@ -108,11 +107,10 @@ def skeleton_graph(
     scale = 1.0
     if resolution is not None and max(box_w, box_h) > resolution:
         scale = resolution / max(box_w, box_h)
+    work = crop.astype(np.float32)
     if scale != 1.0:
         size = (max(round(box_w * scale), 1), max(round(box_h * scale), 1))
-        work = shrink_mask(np.ascontiguousarray(crop), size=size)
-    else:
-        work = crop.astype(np.float32)
+        work = cv2.resize(work, size, interpolation=cv2.INTER_AREA)
     if smooth_sigma > 0:
         # The blur rounds off outline noise (it also rounds concave corners such as armpits
         # by about smooth_sigma working pixels, which the fold plans were tuned with).
