@@ -268,11 +268,22 @@ def _without_table_patches(
     cut = max(level, share * float(median(distance[region][::7])))
     reach = max(1, int(round(_STRIPE * np.sqrt(filled.sum()))))
     disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * reach + 1,) * 2)
-    kept = cv2.morphologyEx(((distance > cut) & filled).view(np.uint8), cv2.MORPH_CLOSE, disc)
+    # Only pixels of ``filled`` are kept: the closing there sees no farther than ``reach``
+    # beyond its box, and the 3 x 3 clean-up 2 px, so it runs on the box grown by that much
+    # (OpenCV's morphology leaves out what lies beyond the image: the same values).
+    x, y, w, h = cv2.boundingRect(filled.view(np.uint8))
+    grow = reach + 2
+    y0, x0 = max(y - grow, 0), max(x - grow, 0)
+    box = (slice(y0, y + h + grow), slice(x0, x + w + grow))
+    inside = filled[box]
+    kept = cv2.morphologyEx(((distance[box] > cut) & inside).view(np.uint8), cv2.MORPH_CLOSE, disc)
     try:
-        kept = fill_holes(_largest_region(kept.astype(bool) & filled, 0.0, 1.0))
+        part = _largest_region(kept.astype(bool) & inside, 0.0, 1.0)
     except MaskError:
         return region  # nothing clears the cut
+    kept = np.zeros_like(filled)
+    kept[box] = part
+    kept = fill_holes(kept)
     return kept if kept.sum() >= 0.5 * filled.sum() else region
 
 
@@ -310,7 +321,14 @@ def _largest_region(
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
     binary = cv2.morphologyEx(binary.astype(np.uint8), cv2.MORPH_OPEN, kernel)
     binary = cv2.morphologyEx(binary, cv2.MORPH_CLOSE, kernel)
-    count, labels, areas = component_areas(binary, 8)
+    # Regions lie within the cleaned image's bounding box: label only that (the same labels,
+    # in the same raster order, and areas), and paste the region back.
+    x, y, w, h = cv2.boundingRect(binary)
+    box = (slice(y, y + h), slice(x, x + w))
+    if w == 0:  # nothing left: the background alone
+        count, labels, areas = 1, None, np.zeros(1, np.int64)
+    else:
+        count, labels, areas = component_areas(np.ascontiguousarray(binary[box]), 8)
     if count < 2:
         raise MaskError(
             "no garment found: nothing in the image differs from its frame (the frame is the "
@@ -332,7 +350,9 @@ def _largest_region(
             f"several large regions found ({areas[order[1]] / largest:.0%} and 100% of the"
             " largest): expected one garment"
         )
-    return labels == order[0] + 1
+    region = np.zeros((sh, sw), bool)
+    region[box] = labels == order[0] + 1
+    return region
 
 
 def _grab_cut(image: np.ndarray, region: np.ndarray) -> np.ndarray:
