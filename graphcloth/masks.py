@@ -19,6 +19,7 @@ __all__ = [
     "MaskError",
     "component_areas",
     "fill_holes",
+    "framed",
     "garment_mask",
     "load_mask",
     "validate_image",
@@ -244,12 +245,12 @@ def fill_holes(mask: np.ndarray, *, max_area: float | None = None) -> np.ndarray
     if max_area is None:
         # Every hole is filled: flood the background from the frame (4-connected, as the
         # labelling below) and take what it does not reach, about 4x faster than labelling.
-        flooded = _framed(mask[box], 0)
+        flooded = framed(mask[box], 0)
         cv2.floodFill(flooded, None, (0, 0), 2, flags=4)
         filled = mask.copy()
         filled[box] = flooded[1:-1, 1:-1] != 2
         return filled
-    inverse = _framed(~mask[box], 1)
+    inverse = framed(~mask[box], 1)
     count, labels, areas = component_areas(inverse, 4)
     outside = labels[0, 0]
     holes = np.ones(count, bool)
@@ -261,8 +262,10 @@ def fill_holes(mask: np.ndarray, *, max_area: float | None = None) -> np.ndarray
     return filled
 
 
-def _framed(part: np.ndarray, value: int) -> np.ndarray:
+def framed(part: np.ndarray, value: int) -> np.ndarray:
     """``uint8`` 0/1 copy of the ``bool`` array ``part`` inside a one-pixel frame of ``value``
     (what ``np.pad(part, 1, constant_values=value).astype(np.uint8)`` gives, ~5x faster)."""
     pixels = np.ascontiguousarray(part).view(np.uint8)
+    if pixels.size == 0:  # OpenCV refuses an empty image
+        return np.pad(pixels, 1, constant_values=value)
     return cv2.copyMakeBorder(pixels, 1, 1, 1, 1, cv2.BORDER_CONSTANT, value=value)

@@ -10,7 +10,7 @@ from graphcloth.graphs.attributes import GraphError, quantize_float, relabel_by_
 from graphcloth.graphs.medial import medial_skeleton
 from graphcloth.graphs.region import single_garment
 from graphcloth.graphs.trace import trace_skeleton
-from graphcloth.masks import fill_holes
+from graphcloth.masks import fill_holes, framed
 from planners.task.checks import check_category_name
 from planners.task.schema import CATEGORY, IMAGE_SIZE, KIND, LENGTH, PATH, POS, GraphKind, NodeKind
 from robots.checks import check_integer, check_number
@@ -116,7 +116,7 @@ def skeleton_graph(
         # by about smooth_sigma working pixels, which the fold plans were tuned with).
         work = cv2.GaussianBlur(work, (0, 0), smooth_sigma)
     inside = work > 0.5
-    work = np.pad(inside, 1)
+    work = framed(inside, 0).view(bool)
     n_regions, _ = cv2.connectedComponents(work.view(np.uint8), connectivity=8)
     # The garment passed the one-garment rule; smoothing at the working resolution can still
     # cut a thin part off or erase a thin garment.

@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from graphcloth.masks import framed
+
 __all__ = ["thin"]
 
 # For each of the 256 neighbourhoods of a set pixel -- the sum of 1 (up-left), 2 (up),
@@ -50,7 +52,7 @@ def thin(mask: np.ndarray) -> np.ndarray:
     (H, W) bool
         The skeleton :func:`skimage.morphology.skeletonize` gives for ``mask``.
     """
-    padded = np.pad(np.asarray(mask).astype(bool), 1).view(np.uint8)
+    padded = framed(np.asarray(mask).astype(bool), 0)
     return _thin(padded, _TABLE)[1:-1, 1:-1].view(bool)
 
 

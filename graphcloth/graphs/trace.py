@@ -20,6 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from graphcloth.masks import framed
+
 __all__ = ["PixelGraph", "trace_skeleton"]
 
 # The 8 neighbour offsets (row, col), in the order their pixel indices are collected.
@@ -50,7 +52,7 @@ def trace_skeleton(skeleton: np.ndarray) -> PixelGraph:
     Nodes are end points (degree 1), isolated pixels (degree 0), junction clusters (degree
     >= 3) and, for closed loops without any of these, three points evenly spaced on the loop.
     """
-    padded = np.pad(np.asarray(skeleton, bool), 1).view(np.uint8)
+    padded = framed(np.asarray(skeleton, bool), 0)
     coords, positions, ends, path_pixels, path_starts = _trace(padded, _OFFSETS)
     if coords.shape[0] == 0:
         return PixelGraph(np.zeros((0, 2)), [])
