@@ -271,9 +271,12 @@ def _dissolve(graph: nx.Graph, node: int) -> None:
 def _oriented(graph: nx.Graph, u: int, v: int) -> np.ndarray:
     """The path of edge (u, v) running from ``u`` to ``v``."""
     path = graph.edges[u, v][PATH]
-    start = np.asarray(graph.nodes[u][POS])
-    first, last = path[0], path[-1]
-    return path if np.sum((first - start) ** 2) <= np.sum((last - start) ** 2) else path[::-1]
+    # Squared distances of the path's ends from u, in plain floats (numpy's same products
+    # and sums of two).
+    x, y = graph.nodes[u][POS]
+    (ax, ay), (bx, by) = path[0].tolist(), path[-1].tolist()
+    ax, ay, bx, by = ax - x, ay - y, bx - x, by - y
+    return path if ax * ax + ay * ay <= bx * bx + by * by else path[::-1]
 
 
 def _finish(graph: nx.Graph, inner_spacing: float | None) -> None:
@@ -283,14 +286,16 @@ def _finish(graph: nx.Graph, inner_spacing: float | None) -> None:
         next_node = max(graph.nodes, default=-1) + 1
         for u, v in list(graph.edges):
             path = _oriented(graph, u, v)
-            steps = np.linalg.norm(np.diff(path, axis=0), axis=1)
+            # np.linalg.norm(..., axis=1)'s own operations, without its dispatch.
+            deltas = np.diff(path, axis=0)
+            steps = np.sqrt((deltas * deltas).sum(axis=1))
             arc = np.concatenate([[0.0], np.cumsum(steps)])
             n_inner = int(arc[-1] // inner_spacing)
             if arc[-1] - n_inner * inner_spacing < 0.5 * inner_spacing:
                 n_inner -= 1  # no inner node crowding the end node
             if n_inner <= 0:
                 continue
-            cuts = [int(np.searchsorted(arc, k * inner_spacing)) for k in range(1, n_inner + 1)]
+            cuts = np.searchsorted(arc, np.arange(1, n_inner + 1) * inner_spacing).tolist()
             cuts = sorted(set(c for c in cuts if 0 < c < len(path) - 1))
             graph.remove_edge(u, v)
             ends = [u]
