@@ -178,19 +178,52 @@ def estimate_garment_mask(
     elif scale == 1.0:
         mask = region
     else:
-        # Full resolution: the boundary from the upsampled distance map, near the region found.
-        full_distance = cv2.resize(sharp, (w, h), interpolation=cv2.INTER_LINEAR)
-        full_region = cv2.resize(region.view(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST)
-        band = np.ones((2 * max(int(round(1.5 / scale)), 1) + 1,) * 2, np.uint8)
-        near = cv2.dilate(full_region, band) > 0
-        inside = cv2.erode(full_region, band) > 0
-        mask = ((full_distance > edge_level) & near) | inside
+        mask = _full_resolution(sharp, region, edge_level, (h, w), scale)
     if not jpeg:
         # Each rim and halo pixel by its own mix of garment and table colour: the distance
         # thresholds took dark garments' rims for shadow and bright ones' halos for garment.
         # Strong JPEG smears colour across the boundary's blocks: its boundary stays.
         mask = replace_boundary(image, mask)
     return MaskEstimate(_one_garment(mask), confidence, tuple(doubts))
+
+
+def _full_resolution(
+    sharp: np.ndarray, region: np.ndarray, edge_level: float, shape: tuple[int, int], scale: float
+) -> np.ndarray:
+    """The mask at full resolution ``shape`` (H, W): the boundary from the upsampled distance
+    map ``sharp``, near the ``region`` found (both at the working resolution).
+
+    Where the working image is the full one shrunk by a power of two, only the region's box
+    (and a margin for the band and the interpolation) is upsampled: each output pixel's
+    source position and weights are the same in the box as in the whole image, so the values
+    are too (``tests/test_photo_mask_full.py`` compares both)."""
+    h, w = shape
+    sh, sw = region.shape
+    band = np.ones((2 * max(int(round(1.5 / scale)), 1) + 1,) * 2, np.uint8)
+    factor = w // sw
+    x, y, box_w, box_h = cv2.boundingRect(region.view(np.uint8))
+    exact = factor in (2, 4, 8) and w == factor * sw and h == factor * sh and box_w > 0
+    if exact:
+        # Margin, working pixels: the band's reach and two pixels of interpolation.
+        margin = -(-band.shape[0] // (2 * factor)) + 2
+        y0, x0 = max(y - margin, 0), max(x - margin, 0)
+        y1, x1 = min(y + box_h + margin, sh), min(x + box_w + margin, sw)
+        part = (slice(y0, y1), slice(x0, x1))
+        size = (factor * (x1 - x0), factor * (y1 - y0))
+    else:
+        part, size = (slice(None), slice(None)), (w, h)
+    source = np.ascontiguousarray(sharp[part])
+    full_distance = cv2.resize(source, size, interpolation=cv2.INTER_LINEAR)
+    seed = np.ascontiguousarray(region[part]).view(np.uint8)
+    full_region = cv2.resize(seed, size, interpolation=cv2.INTER_NEAREST)
+    near = cv2.dilate(full_region, band) > 0
+    inside = cv2.erode(full_region, band) > 0
+    found = ((full_distance > edge_level) & near) | inside
+    if not exact:
+        return found
+    mask = np.zeros((h, w), bool)
+    mask[factor * y0 : factor * y1, factor * x0 : factor * x1] = found
+    return mask
 
 
 def _one_garment(mask: np.ndarray) -> np.ndarray:
