@@ -178,19 +178,52 @@ def estimate_garment_mask(
     elif scale == 1.0:
         mask = region
     else:
-        # Full resolution: the boundary from the upsampled distance map, near the region found.
-        full_distance = cv2.resize(sharp, (w, h), interpolation=cv2.INTER_LINEAR)
-        full_region = cv2.resize(region.view(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST)
-        band = np.ones((2 * max(int(round(1.5 / scale)), 1) + 1,) * 2, np.uint8)
-        near = cv2.dilate(full_region, band) > 0
-        inside = cv2.erode(full_region, band) > 0
-        mask = ((full_distance > edge_level) & near) | inside
+        mask = _full_resolution(sharp, region, edge_level, (h, w), scale)
     if not jpeg:
         # Each rim and halo pixel by its own mix of garment and table colour: the distance
         # thresholds took dark garments' rims for shadow and bright ones' halos for garment.
         # Strong JPEG smears colour across the boundary's blocks: its boundary stays.
         mask = replace_boundary(image, mask)
     return MaskEstimate(_one_garment(mask), confidence, tuple(doubts))
+
+
+def _full_resolution(
+    sharp: np.ndarray, region: np.ndarray, edge_level: float, shape: tuple[int, int], scale: float
+) -> np.ndarray:
+    """The mask at full resolution ``shape`` (H, W): the boundary from the upsampled distance
+    map ``sharp``, near the ``region`` found (both at the working resolution).
+
+    Where the working image is the full one shrunk by a power of two, only the region's box
+    (and a margin for the band and the interpolation) is upsampled: each output pixel's
+    source position and weights are the same in the box as in the whole image, so the values
+    are too (``tests/test_photo_mask_full.py`` compares both)."""
+    h, w = shape
+    sh, sw = region.shape
+    band = np.ones((2 * max(int(round(1.5 / scale)), 1) + 1,) * 2, np.uint8)
+    factor = w // sw
+    x, y, box_w, box_h = cv2.boundingRect(region.view(np.uint8))
+    exact = factor in (2, 4, 8) and w == factor * sw and h == factor * sh and box_w > 0
+    if exact:
+        # Margin, working pixels: the band's reach and two pixels of interpolation.
+        margin = -(-band.shape[0] // (2 * factor)) + 2
+        y0, x0 = max(y - margin, 0), max(x - margin, 0)
+        y1, x1 = min(y + box_h + margin, sh), min(x + box_w + margin, sw)
+        part = (slice(y0, y1), slice(x0, x1))
+        size = (factor * (x1 - x0), factor * (y1 - y0))
+    else:
+        part, size = (slice(None), slice(None)), (w, h)
+    source = np.ascontiguousarray(sharp[part])
+    full_distance = cv2.resize(source, size, interpolation=cv2.INTER_LINEAR)
+    seed = np.ascontiguousarray(region[part]).view(np.uint8)
+    full_region = cv2.resize(seed, size, interpolation=cv2.INTER_NEAREST)
+    near = cv2.dilate(full_region, band) > 0
+    inside = cv2.erode(full_region, band) > 0
+    found = ((full_distance > edge_level) & near) | inside
+    if not exact:
+        return found
+    mask = np.zeros((h, w), bool)
+    mask[factor * y0 : factor * y1, factor * x0 : factor * x1] = found
+    return mask
 
 
 def _one_garment(mask: np.ndarray) -> np.ndarray:
@@ -268,11 +301,22 @@ def _without_table_patches(
     cut = max(level, share * float(median(distance[region][::7])))
     reach = max(1, int(round(_STRIPE * np.sqrt(filled.sum()))))
     disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * reach + 1,) * 2)
-    kept = cv2.morphologyEx(((distance > cut) & filled).view(np.uint8), cv2.MORPH_CLOSE, disc)
+    # Only pixels of ``filled`` are kept: the closing there sees no farther than ``reach``
+    # beyond its box, and the 3 x 3 clean-up 2 px, so it runs on the box grown by that much
+    # (OpenCV's morphology leaves out what lies beyond the image: the same values).
+    x, y, w, h = cv2.boundingRect(filled.view(np.uint8))
+    grow = reach + 2
+    y0, x0 = max(y - grow, 0), max(x - grow, 0)
+    box = (slice(y0, y + h + grow), slice(x0, x + w + grow))
+    inside = filled[box]
+    kept = cv2.morphologyEx(((distance[box] > cut) & inside).view(np.uint8), cv2.MORPH_CLOSE, disc)
     try:
-        kept = fill_holes(_largest_region(kept.astype(bool) & filled, 0.0, 1.0))
+        part = _largest_region(kept.astype(bool) & inside, 0.0, 1.0)
     except MaskError:
         return region  # nothing clears the cut
+    kept = np.zeros_like(filled)
+    kept[box] = part
+    kept = fill_holes(kept)
     return kept if kept.sum() >= 0.5 * filled.sum() else region
 
 
@@ -310,7 +354,14 @@ def _largest_region(
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
     binary = cv2.morphologyEx(binary.astype(np.uint8), cv2.MORPH_OPEN, kernel)
     binary = cv2.morphologyEx(binary, cv2.MORPH_CLOSE, kernel)
-    count, labels, areas = component_areas(binary, 8)
+    # Regions lie within the cleaned image's bounding box: label only that (the same labels,
+    # in the same raster order, and areas), and paste the region back.
+    x, y, w, h = cv2.boundingRect(binary)
+    box = (slice(y, y + h), slice(x, x + w))
+    if w == 0:  # nothing left: the background alone
+        count, labels, areas = 1, None, np.zeros(1, np.int64)
+    else:
+        count, labels, areas = component_areas(np.ascontiguousarray(binary[box]), 8)
     if count < 2:
         raise MaskError(
             "no garment found: nothing in the image differs from its frame (the frame is the "
@@ -332,7 +383,9 @@ def _largest_region(
             f"several large regions found ({areas[order[1]] / largest:.0%} and 100% of the"
             " largest): expected one garment"
         )
-    return labels == order[0] + 1
+    region = np.zeros((sh, sw), bool)
+    region[box] = labels == order[0] + 1
+    return region
 
 
 def _grab_cut(image: np.ndarray, region: np.ndarray) -> np.ndarray:

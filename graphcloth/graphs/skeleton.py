@@ -6,15 +6,14 @@ import cv2
 import networkx as nx
 import numpy as np
 
-from graphcloth.graphs.attributes import GraphError, quantize, relabel_by_position
+from graphcloth.graphs.attributes import GraphError, quantize_float, relabel_by_position
 from graphcloth.graphs.medial import medial_skeleton
 from graphcloth.graphs.region import single_garment
 from graphcloth.graphs.trace import trace_skeleton
-from graphcloth.masks import fill_holes
+from graphcloth.masks import fill_holes, framed
 from planners.task.checks import check_category_name
 from planners.task.schema import CATEGORY, IMAGE_SIZE, KIND, LENGTH, PATH, POS, GraphKind, NodeKind
 from robots.checks import check_integer, check_number
-from robots.geometry import polyline_length
 
 __all__ = ["MAX_SMOOTH_SIGMA", "skeleton_graph"]
 
@@ -117,7 +116,7 @@ def skeleton_graph(
         # by about smooth_sigma working pixels, which the fold plans were tuned with).
         work = cv2.GaussianBlur(work, (0, 0), smooth_sigma)
     inside = work > 0.5
-    work = np.pad(inside, 1)
+    work = framed(inside, 0).view(bool)
     n_regions, _ = cv2.connectedComponents(work.view(np.uint8), connectivity=8)
     # The garment passed the one-garment rule; smoothing at the working resolution can still
     # cut a thin part off or erase a thin garment.
@@ -154,7 +153,7 @@ def skeleton_graph(
         graph.add_node(
             node,
             **{
-                POS: tuple(quantize(_into_mask(mask, xy, reach)).tolist()),
+                POS: _quantized_xy(_into_mask(mask, xy, reach)),
                 "radius": float(distance[row, col]) * 0.5 * (sx + sy),
             },
         )
@@ -168,6 +167,12 @@ def skeleton_graph(
         {KIND: GraphKind.SKELETON.value, IMAGE_SIZE: (width, height), CATEGORY: category}
     )
     return relabel_by_position(graph)
+
+
+def _quantized_xy(xy: np.ndarray) -> tuple[float, float]:
+    """``tuple(quantize(xy).tolist())`` for one (2,) position, in plain floats."""
+    x, y = xy.tolist()
+    return quantize_float(x), quantize_float(y)
 
 
 def _into_mask(mask: np.ndarray, xy: np.ndarray, reach: int) -> np.ndarray:
@@ -247,7 +252,9 @@ def _add_branch(
     """Join ``u`` and ``v`` by a branch along ``path`` ((K, 2) input pixels), with its length
     (``length``, when the caller has summed its steps already)."""
     if length is None:
-        length = polyline_length(path)
+        # polyline_length's sum, the same numpy operations, without its argument checks.
+        steps = np.diff(path, axis=0)
+        length = float(np.sqrt((steps * steps).sum(axis=1)).sum())
     graph.add_edge(u, v, **{PATH: path, LENGTH: length})
 
 
@@ -264,30 +271,38 @@ def _dissolve(graph: nx.Graph, node: int) -> None:
 def _oriented(graph: nx.Graph, u: int, v: int) -> np.ndarray:
     """The path of edge (u, v) running from ``u`` to ``v``."""
     path = graph.edges[u, v][PATH]
-    start = np.asarray(graph.nodes[u][POS])
-    first, last = path[0], path[-1]
-    return path if np.sum((first - start) ** 2) <= np.sum((last - start) ** 2) else path[::-1]
+    # Squared distances of the path's ends from u, in plain floats (numpy's same products
+    # and sums of two).
+    x, y = graph.nodes[u][POS]
+    (ax, ay), (bx, by) = path[0].tolist(), path[-1].tolist()
+    ax, ay, bx, by = ax - x, ay - y, bx - x, by - y
+    return path if ax * ax + ay * ay <= bx * bx + by * by else path[::-1]
 
 
 def _finish(graph: nx.Graph, inner_spacing: float | None) -> None:
     """Add inner nodes, then set node kinds and quantise edge lengths."""
     if inner_spacing is not None:
+        # New nodes are numbered on from the largest (networkx keeps no such counter).
+        next_node = max(graph.nodes, default=-1) + 1
         for u, v in list(graph.edges):
             path = _oriented(graph, u, v)
-            steps = np.linalg.norm(np.diff(path, axis=0), axis=1)
+            # np.linalg.norm(..., axis=1)'s own operations, without its dispatch.
+            deltas = np.diff(path, axis=0)
+            steps = np.sqrt((deltas * deltas).sum(axis=1))
             arc = np.concatenate([[0.0], np.cumsum(steps)])
             n_inner = int(arc[-1] // inner_spacing)
             if arc[-1] - n_inner * inner_spacing < 0.5 * inner_spacing:
                 n_inner -= 1  # no inner node crowding the end node
             if n_inner <= 0:
                 continue
-            cuts = [int(np.searchsorted(arc, k * inner_spacing)) for k in range(1, n_inner + 1)]
+            cuts = np.searchsorted(arc, np.arange(1, n_inner + 1) * inner_spacing).tolist()
             cuts = sorted(set(c for c in cuts if 0 < c < len(path) - 1))
             graph.remove_edge(u, v)
             ends = [u]
             for c in cuts:
-                new = max(graph.nodes) + 1
-                graph.add_node(new, **{POS: tuple(quantize(path[c]).tolist())})
+                new = next_node
+                next_node += 1
+                graph.add_node(new, **{POS: _quantized_xy(path[c])})
                 ends.append(new)
             ends.append(v)
             bounds = [0, *cuts, len(path) - 1]
@@ -305,4 +320,5 @@ def _finish(graph: nx.Graph, inner_spacing: float | None) -> None:
         graph.nodes[node].pop("radius", None)
     # Paths are oriented from the lower node id when the nodes are renumbered.
     for u, v in graph.edges:
-        graph.edges[u, v][LENGTH] = quantize(graph.edges[u, v][LENGTH])
+        data = graph.edges[u, v]
+        data[LENGTH] = quantize_float(float(data[LENGTH]))
