@@ -25,8 +25,7 @@ from robots.checks import ArgumentValueError, check_number
 
 from .data import PileScene
 from .interface import Segmentation
-from .metrics import score_image, summarise
-from .refine import drop_unsure_areas
+from .metrics import joint_counts, keep_areas, score_counts, summarise
 
 #: fragment-joining similarities :func:`calibrate` tries (cosine of mean patch embeddings)
 JOIN_GRID = (0.9, 0.93, 0.95, 0.97, 0.99)
@@ -117,23 +116,56 @@ def choose_min_confidence(
     check_number(target_fdr, "target_fdr", minimum=0.0, maximum=1.0)
     check_number(step, "step", minimum=0.0, maximum=1.0, low_open=True)
     check_number(margin_se, "margin_se", minimum=0.0)
-    confidences = np.concatenate([f.confidence for f in found] + [np.zeros(1)])
+    counts = [
+        (joint_counts(f.labels, i), f.confidence) for f, i in zip(found, instances, strict=True)
+    ]
+    return choose_from_counts(counts, target_fdr=target_fdr, step=step, margin_se=margin_se)
+
+
+def threshold_curve(
+    counts: list[tuple[np.ndarray, np.ndarray]], *, step: float = 0.01
+) -> list[tuple[float, float, float, float]]:
+    """mFDR and coverage at every area-confidence threshold that changes what is kept.
+
+    Parameters
+    ----------
+    counts : per scene, the item-by-area pixel counts
+        (:func:`~graphcloth.segment.metrics.joint_counts`) and the areas' confidences (K,)
+    step : float in (0, 1], grid of the thresholds tried
+
+    Returns
+    -------
+    list of (threshold, mFDR, coverage, mFDR standard error) in rising threshold order; the
+    last threshold (1 + step) keeps nothing
+    """
+    if not counts:
+        raise ArgumentValueError("threshold_curve needs at least one scene")
+    check_number(step, "step", minimum=0.0, maximum=1.0, low_open=True)
+    confidences = np.concatenate([c for _, c in counts] + [np.zeros(1)])
     # Only thresholds at (the grid points just below) some area's confidence change anything.
     grid = np.unique(np.floor(confidences / step) * step)
     grid = np.append(grid, 1.0 + step)  # drops every area: FDR 0, always within target
-    # FDR and coverage only see the areas and the items: score their bounding box, not the table
-    boxes = [_box((f.labels > 0) | (i > 0)) for f, i in zip(found, instances, strict=True)]
-    found = [replace(f, labels=f.labels[b]) for f, b in zip(found, boxes, strict=True)]
-    instances = [np.asarray(i)[b] for i, b in zip(instances, boxes, strict=True)]
     results = []
     for threshold in grid:
-        kept = [
-            drop_unsure_areas(f, min_confidence=threshold) if threshold <= 1.0 else _empty(f)
-            for f in found
-        ]
-        scores = [score_image(k.labels, i) for k, i in zip(kept, instances, strict=True)]
+        # scoring the counts with the dropped areas as background equals scoring the label
+        # images with drop_unsure_areas, without redrawing them at every threshold
+        scores = [score_counts(keep_areas(joint, conf >= threshold)) for joint, conf in counts]
         s = summarise(scores)
         results.append((float(threshold), s.mfdr, s.coverage, mfdr_standard_error(scores)))
+    return results
+
+
+def choose_from_counts(
+    counts: list[tuple[np.ndarray, np.ndarray]],
+    *,
+    target_fdr: float,
+    step: float = 0.01,
+    margin_se: float = 0.0,
+) -> Calibration:
+    """:func:`choose_min_confidence` from each scene's item-by-area counts and confidences."""
+    check_number(target_fdr, "target_fdr", minimum=0.0, maximum=1.0)
+    check_number(margin_se, "margin_se", minimum=0.0)
+    results = threshold_curve(counts, step=step)
     first = results[0]
     within = [r for r in results if r[1] + margin_se * r[3] <= target_fdr]
     # most coverage; among equals the least threshold (results are in rising threshold order)
@@ -144,20 +176,9 @@ def choose_min_confidence(
         coverage=best[2],
         uncalibrated_mfdr=first[1],
         uncalibrated_coverage=first[2],
-        scenes=len(found),
+        scenes=len(counts),
         mfdr_se=best[3],
     )
-
-
-def _box(mask: np.ndarray) -> tuple[slice, slice]:
-    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
-    if not len(rows):
-        return slice(0, 1), slice(0, 1)
-    return slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1)
-
-
-def _empty(found: Segmentation) -> Segmentation:
-    return replace(found, labels=np.zeros_like(found.labels), confidence=found.confidence[:0])
 
 
 def calibrate(segmenter, scenes: list[PileScene], *, target_fdr: float, margin_se: float = 0.0):
@@ -185,18 +206,13 @@ def calibrate(segmenter, scenes: list[PileScene], *, target_fdr: float, margin_s
     settings = [(None, None)]
     if joining:
         settings += [(join, fold) for join in JOIN_GRID for fold in FOLD_GRID]
+    counts = segmentation_counts(segmenter, scenes, settings=[
+        {"fragment_join": join, "fragment_fold_join": fold} if joining else {}
+        for join, fold in settings
+    ])  # fmt: skip
     best = None
-    for join, fold in settings:
-        trial = {"fragment_join": join, "fragment_fold_join": fold} if joining else {}
-        segmenter.config = replace(config, min_confidence=0.0, **trial)
-        try:
-            found = [segmenter.segment(scene.rgb, scene.depth) for scene in scenes]
-        finally:
-            segmenter.config = config
-        chosen = choose_min_confidence(
-            found, [scene.instances for scene in scenes], target_fdr=target_fdr,
-            margin_se=margin_se,
-        )  # fmt: skip
+    for (join, fold), found in zip(settings, counts, strict=True):
+        chosen = choose_from_counts(found, target_fdr=target_fdr, margin_se=margin_se)
         chosen = replace(chosen, fragment_join=join, fragment_fold_join=fold)
         # most coverage; among equals the first (no joining, then the most joining, no folds
         # before folds)
@@ -208,3 +224,36 @@ def calibrate(segmenter, scenes: list[PileScene], *, target_fdr: float, margin_s
         joined["fragment_fold_join"] = best.fragment_fold_join
     segmenter.config = replace(config, min_confidence=best.min_confidence, **joined)
     return segmenter, best
+
+
+def segmentation_counts(
+    segmenter, scenes: list[PileScene], *, settings: list[dict]
+) -> list[list[tuple[np.ndarray, np.ndarray]]]:
+    """Per inference setting, per scene: the item-by-area counts and the areas' confidences.
+
+    Every area is kept (``min_confidence`` 0). The network runs once per scene
+    (:meth:`~graphcloth.segment.methods.NetworkSegmenter.network_outputs`), not once per
+    setting; the segmenter's config is left as it was.
+
+    Parameters
+    ----------
+    segmenter : a :class:`~graphcloth.segment.methods.NetworkSegmenter` (or any Segmenter
+        with a ``config``)
+    scenes : PileScene list
+    settings : SegmenterConfig fields that act at inference only, one dict per setting
+    """
+    config = segmenter.config
+    counts: list[list[tuple[np.ndarray, np.ndarray]]] = [[] for _ in settings]
+    try:
+        for scene in scenes:
+            # a segmenter without a network (or one that does not expose it) runs whole
+            cached = {}
+            if hasattr(segmenter, "network_outputs"):
+                cached = {"outputs": segmenter.network_outputs(scene.rgb)}
+            for setting, found in zip(settings, counts, strict=True):
+                segmenter.config = replace(config, min_confidence=0.0, **setting)
+                area = segmenter.segment(scene.rgb, scene.depth, **cached)
+                found.append((joint_counts(area.labels, scene.instances), area.confidence))
+    finally:
+        segmenter.config = config
+    return counts

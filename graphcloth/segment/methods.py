@@ -99,8 +99,35 @@ class NetworkSegmenter(nn.Module):
         return self.decoder(self.encoder(images), images)
 
     @torch.no_grad()
-    def segment(self, rgb: np.ndarray, depth: np.ndarray | None = None) -> Segmentation:
+    def network_outputs(self, rgb: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
+        """The encoder's patch features (D, h, w) and the decoder's class probabilities
+        (C, H', W') at the working size, for an (H, W, 3) uint8 RGB image.
+
+        They depend on the weights, ``roi`` and ``working_size`` only, so that a caller trying
+        several inference settings on one image (:func:`~graphcloth.segment.calibrate.calibrate`)
+        runs the network once and passes them to :meth:`segment`.
+        """
+        config = self.config
+        small = cv2.resize(
+            crop_roi(check_rgb(rgb), config.roi), config.working_size, interpolation=cv2.INTER_AREA
+        )
+        self.eval()
+        inputs = normalise_images(torch.from_numpy(small)[None])
+        features = self.encoder(inputs)
+        return features[0], torch.softmax(self.decoder(features, inputs)[0], dim=0)
+
+    @torch.no_grad()
+    def segment(
+        self,
+        rgb: np.ndarray,
+        depth: np.ndarray | None = None,
+        *,
+        outputs: tuple[torch.Tensor, torch.Tensor] | None = None,
+    ) -> Segmentation:
         """Segment an (H, W, 3) uint8 RGB image; depth ((H, W) metres) splits layered items.
+
+        ``outputs``: :meth:`network_outputs` of this image with the same weights (None: run
+        the network here).
 
         Classes are predicted at the working size and brought back to the input's pixels;
         there, the bands along class changes and depth steps are set to 0
@@ -117,14 +144,7 @@ class NetworkSegmenter(nn.Module):
         if depth is not None and np.shape(depth) != (height, width):
             raise ArgumentValueError(f"depth {np.shape(depth)} must match rgb {(height, width)}")
         config = self.config
-        small = cv2.resize(
-            crop_roi(rgb, config.roi), config.working_size, interpolation=cv2.INTER_AREA
-        )
-        self.eval()
-        inputs = normalise_images(torch.from_numpy(small)[None])
-        features = self.encoder(inputs)
-        logits = self.decoder(features, inputs)[0]
-        softmax = torch.softmax(logits, dim=0)
+        features, softmax = self.network_outputs(rgb) if outputs is None else outputs
         probability, classes = softmax.max(dim=0)
         probability, classes = probability.numpy(), classes.numpy()
         claimed = self.area_classes[classes] & (probability >= config.threshold)
@@ -155,7 +175,7 @@ class NetworkSegmenter(nn.Module):
         if voting:
             areas, links = vote_areas(
                 areas, crop_roi(rgb, config.roi), roi_depth, on_cloth, config,
-                features=features[0].numpy(),
+                features=features.numpy(),
             )  # fmt: skip
         areas = split_areas(
             areas,

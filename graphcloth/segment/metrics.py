@@ -75,8 +75,17 @@ def score_image(labels: np.ndarray, instances: np.ndarray) -> ImageScores:
     -------
     ImageScores
     """
-    from scipy.optimize import linear_sum_assignment
+    return score_counts(joint_counts(labels, instances))
 
+
+def joint_counts(labels: np.ndarray, instances: np.ndarray) -> np.ndarray:
+    """(N + 1, K + 1) int: pixels of item i (row 0: no item) in area k (column 0: none).
+
+    Parameters
+    ----------
+    labels : (H, W) int, 0 = not cloth / not sure, 1..K = predicted areas
+    instances : (H, W) int, 0 = no item, 1..N = visible items
+    """
     labels = np.asarray(labels)
     instances = np.asarray(instances)
     if labels.shape != instances.shape or labels.ndim != 2:
@@ -94,6 +103,52 @@ def score_image(labels: np.ndarray, instances: np.ndarray) -> ImageScores:
         instances.ravel().astype(np.int64) * (n_areas + 1) + labels.ravel(),
         minlength=(n_items + 1) * (n_areas + 1),
     ).reshape(n_items + 1, n_areas + 1)
+    return joint
+
+
+def keep_areas(joint: np.ndarray, keep: np.ndarray) -> np.ndarray:
+    """The counts of :func:`score_counts` once the areas not in ``keep`` are dropped.
+
+    A dropped area's pixels become background (column 0), as
+    :func:`~graphcloth.segment.refine.drop_unsure_areas` sets them; the kept areas keep their
+    order. Scoring these counts equals scoring the label image with the areas dropped.
+
+    Parameters
+    ----------
+    joint : (N + 1, K + 1) int, pixels of item i (0 = none) in area k (0 = none)
+    keep : (K,) bool, areas 1..K kept
+
+    Returns
+    -------
+    (N + 1, K' + 1) int, K' = ``keep.sum()``
+    """
+    joint = np.asarray(joint)
+    keep = np.asarray(keep, dtype=bool)
+    if joint.ndim != 2 or keep.shape != (joint.shape[1] - 1,):
+        raise ArgumentValueError(
+            f"keep {keep.shape} must flag the {joint.shape[1] - 1} areas of joint {joint.shape}"
+        )
+    background = joint[:, :1] + joint[:, 1:][:, ~keep].sum(axis=1, keepdims=True)
+    return np.concatenate([background, joint[:, 1:][:, keep]], axis=1)
+
+
+def score_counts(joint: np.ndarray) -> ImageScores:
+    """:func:`score_image` from the joint pixel counts of items (rows) and areas (columns).
+
+    Parameters
+    ----------
+    joint : (N + 1, K + 1) int, pixels of item i (row 0: no item) in area k (column 0: none)
+
+    Returns
+    -------
+    ImageScores
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    joint = np.asarray(joint)
+    if joint.ndim != 2 or joint.shape[0] < 1 or joint.shape[1] < 1 or joint.min(initial=0) < 0:
+        raise ArgumentValueError(f"joint must be a 2-D table of counts, got {joint.shape}")
+    n_items, n_areas = joint.shape[0] - 1, joint.shape[1] - 1
     item_px = joint.sum(axis=1)
     area_px = joint.sum(axis=0)
     overlap = joint[1:, 1:].astype(np.float64)
@@ -126,7 +181,7 @@ def score_image(labels: np.ndarray, instances: np.ndarray) -> ImageScores:
     unmatched = sum(int(area_px[a]) for a in range(1, n_areas + 1) if a not in matched)
     return ImageScores(
         items=tuple(items),
-        pixel_accuracy=right / labels.size,
+        pixel_accuracy=right / max(int(joint.sum()), 1),
         unmatched_area_px=unmatched,
         predicted_px=int(area_px[1:].sum()),
     )

@@ -140,11 +140,13 @@ def method_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
     :class:`~graphcloth.segment.experiment.ExperimentSize` as JSON), ``out``, ``encoder``
     (the encoder file), ``working_size``, ``roi``, ``inference``, ``threads``.
 
-    Returns ``{"row": Row as JSON, "calibration": Calibration as JSON or None}``.
+    Returns ``{"row": Row as JSON, "calibration": Calibration as JSON or None, "curve": the
+    method's mFDR-coverage curve on the validation scenes}`` (:mod:`graphcloth.segment.matched`).
     """
     import torch
 
     from .calibrate import calibrate
+    from .matched import felzenszwalb_curve, network_curve
     from .methods import FelzenszwalbSegmenter, train_pseudo_label_segmenter
     from .pretrain import load_encoder
     from .supervised import train_supervised_segmenter
@@ -158,7 +160,7 @@ def method_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
     tune = tune + source.load_tuning()
     if name == "felzenszwalb":
         row, _ = evaluate(FelzenszwalbSegmenter(), val)
-        return {"row": asdict(row), "calibration": None}
+        return {"row": asdict(row), "calibration": None, "curve": felzenszwalb_curve(val)}
     settings = _config(config["size"], config["working_size"], config["roi"], config["inference"])
     names = [scene.name for scene in fit]
     path = out / f"{name}.safetensors"
@@ -185,7 +187,7 @@ def method_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
         calibration = asdict(found)
         model.save(path)  # with the chosen threshold, for ``graphcloth segment --model``
     row, _ = evaluate(model, val)
-    return {"row": asdict(row), "calibration": calibration}
+    return {"row": asdict(row), "calibration": calibration, "curve": network_curve(model, val)}
 
 
 def _encoder(
@@ -313,6 +315,8 @@ def segmentation_experiment(
     done = [name for name in METHODS if name in outcomes]
     rows = [Row(**outcomes[name]["row"]) for name in done]
     calibrations = {n: outcomes[n]["calibration"] for n in done if outcomes[n]["calibration"]}
+    curves = {n: outcomes[n]["curve"] for n in done if "curve" in outcomes[n]}
+    matched = _matched(rows, curves)
     document = {
         "source": source.describe(),
         "train_scenes": len(fit),
@@ -326,10 +330,14 @@ def segmentation_experiment(
         "study": STUDY_MFDR,
         "calibration": calibrations,
         "rows": [asdict(row) for row in rows],
+        "curves": curves,
+        "matched": matched,
         "failed": failed,
     }
     (out / "segmentation.json").write_text(json.dumps(document, indent=2) + "\n")
     table = markdown_table(rows, source=source.describe())
+    if matched:
+        table += "\n\n" + matched_table(matched)
     if failed:
         table += f"\n\nFailed (left out; a rerun retries them): {failed}"
     (out / "segmentation.md").write_text(table + "\n")
@@ -344,3 +352,40 @@ def segmentation_experiment(
         labels[name] = [model.segment(scene.rgb, scene.depth).labels for scene in shown]
     write_image(overlay_grid(shown, labels), out / "overlays.png")
     return rows
+
+
+def _matched(rows: list[Row], curves: dict[str, list]) -> dict[str, Any]:
+    """Every method's mFDR at ours' validation coverage (and at 60 %), from its curve."""
+    from .matched import mfdr_at_coverage
+
+    ours = next((row for row in rows if row.method == "ours"), None)
+    if ours is None or not curves:
+        return {}
+    at = {"ours_coverage": ours.coverage, "goal_coverage": 0.6}
+    return {
+        **at,
+        "mfdr": {
+            name: {key: mfdr_at_coverage(curve, value) for key, value in at.items()}
+            for name, curve in curves.items()
+        },
+    }
+
+
+def matched_table(matched: dict[str, Any]) -> str:
+    """The matched-coverage comparison as markdown (None: the curve never claims that much)."""
+
+    def cell(value):
+        return "-" if value is None else f"{100 * value:.2f}%"
+
+    lines = [
+        f"mFDR at matched coverage (validation curves): at ours' coverage "
+        f"({100 * matched['ours_coverage']:.1f}%) and at 60%",
+        "",
+        "| method | mFDR at ours' coverage | mFDR at 60% coverage |",
+        "|---|---|---|",
+    ]
+    for name, values in matched["mfdr"].items():
+        lines.append(
+            f"| {name} | {cell(values['ours_coverage'])} | {cell(values['goal_coverage'])} |"
+        )
+    return "\n".join(lines)
