@@ -110,3 +110,17 @@ def test_the_mfdr_standard_error_is_clustered_by_image_and_widens_the_margin():
     assert kept.mfdr_se == pytest.approx(0.5 / 6)
     careful = choose_min_confidence(*pair, target_fdr=0.1, margin_se=1.0)
     assert careful.min_confidence > 0.71 and careful.mfdr == 0.0
+
+
+def test_the_threshold_curve_runs_from_every_area_kept_to_none():
+    from graphcloth.segment.calibrate import threshold_curve
+    from graphcloth.segment.metrics import joint_counts
+
+    found, instances = _scene()
+    curve = threshold_curve([(joint_counts(found.labels, instances), found.confidence)])
+    thresholds = [point[0] for point in curve]
+    assert thresholds == sorted(thresholds)
+    assert curve[0][1] > 0.1 and curve[0][2] > 0.5  # both areas kept: the spilling one too
+    assert curve[-1][1:3] == (0.0, 0.0)  # the last threshold keeps nothing
+    # coverage never rises as the threshold does
+    assert all(a[2] >= b[2] for a, b in zip(curve[:-1], curve[1:], strict=True))

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from graphcloth.segment.metrics import score_image, summarise
+from robots.checks import ArgumentValueError
 
 
 def _two_items() -> np.ndarray:
@@ -78,3 +79,28 @@ def test_bad_label_images_are_refused():
         score_image(np.zeros((5, 5), dtype=np.int32), instances)
     with pytest.raises(ValueError, match="non-negative integer"):
         score_image(np.zeros((10, 10), dtype=np.float32), instances)
+
+
+def test_scoring_counts_with_areas_dropped_equals_scoring_the_redrawn_image():
+    from graphcloth.segment.interface import Segmentation
+    from graphcloth.segment.metrics import joint_counts, keep_areas, score_counts
+    from graphcloth.segment.refine import drop_unsure_areas
+
+    rng = np.random.default_rng(3)
+    instances = rng.integers(0, 4, size=(30, 40)).astype(np.int32)
+    labels = rng.integers(0, 6, size=(30, 40)).astype(np.int32)
+    found = Segmentation(labels, np.array([0.9, 0.2, 0.6, 0.4, 0.8]), "t")
+    joint = joint_counts(labels, instances)
+    assert joint.shape == (4, 6) and joint.sum() == labels.size
+    for threshold in (0.0, 0.5, 0.85, 1.0):
+        kept = drop_unsure_areas(found, min_confidence=threshold)
+        redrawn = score_image(kept.labels, instances)
+        counted = score_counts(keep_areas(joint, found.confidence >= threshold))
+        assert counted.items == redrawn.items
+        assert counted.pixel_accuracy == pytest.approx(redrawn.pixel_accuracy)
+        assert (counted.unmatched_area_px, counted.predicted_px) == (
+            redrawn.unmatched_area_px,
+            redrawn.predicted_px,
+        )
+    with pytest.raises(ArgumentValueError):
+        keep_areas(joint, np.ones(3, bool))

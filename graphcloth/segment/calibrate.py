@@ -202,10 +202,7 @@ def calibrate(segmenter, scenes: list[PileScene], *, target_fdr: float, margin_s
         return segmenter, None
     if not scenes:
         raise ArgumentValueError("calibrate needs at least one tuning scene")
-    joining = getattr(config, "fragment_join", None) is not None
-    settings = [(None, None)]
-    if joining:
-        settings += [(join, fold) for join in JOIN_GRID for fold in FOLD_GRID]
+    joining, settings = joining_settings(config)
     counts = segmentation_counts(segmenter, scenes, settings=[
         {"fragment_join": join, "fragment_fold_join": fold} if joining else {}
         for join, fold in settings
@@ -224,6 +221,19 @@ def calibrate(segmenter, scenes: list[PileScene], *, target_fdr: float, margin_s
         joined["fragment_fold_join"] = best.fragment_fold_join
     segmenter.config = replace(config, min_confidence=best.min_confidence, **joined)
     return segmenter, best
+
+
+def joining_settings(config) -> tuple[bool, list[tuple[float | None, float | None]]]:
+    """Whether ``config`` joins fragments, and the (joining, fold joining) pairs tried.
+
+    No joining first, then each of :data:`JOIN_GRID` with each of :data:`FOLD_GRID`; a
+    config that does not join fragments has the one setting (None, None).
+    """
+    joining = getattr(config, "fragment_join", None) is not None
+    settings: list[tuple[float | None, float | None]] = [(None, None)]
+    if joining:
+        settings += [(join, fold) for join in JOIN_GRID for fold in FOLD_GRID]
+    return joining, settings
 
 
 def segmentation_counts(

@@ -3,17 +3,18 @@
 Each calibrated row of the table stands at the setting its own tuning figures chose; a model
 whose tuning scenes chose to keep almost nothing (the supervised row at 3.7 % coverage) then
 has a low mFDR that says nothing of how it errs where it claims as much as ours. So beside the
-rows, each method's mFDR-coverage curve is measured on the same validation scenes: a network
-method's over its area-confidence threshold (at the joining its calibration chose), and
-Felzenszwalb's, which has no confidence, over its scale ``k``. A method's mFDR at a coverage
-is the least mFDR of its curve's points that claim at least that coverage (None when no point
-reaches it): the best the method can do there, whichever setting gives it. The curves are a
-comparison on the validation scenes, not a choice: no setting of the table is taken from them.
+rows, each method's mFDR-coverage points are measured on the same validation scenes: a network
+method's over every setting its calibration chooses among (joining, fold joining, area
+confidence threshold), and Felzenszwalb's, which has no confidence, over its scale ``k``. A
+method's mFDR at a coverage is the least mFDR of its points that claim at least that coverage
+(None when none reaches it): the best the method can do there, whichever setting gives it.
+The points are a comparison on the validation scenes, not a choice: no setting of the table
+is taken from them.
 """
 
 from __future__ import annotations
 
-from .calibrate import segmentation_counts, threshold_curve
+from .calibrate import joining_settings, segmentation_counts, threshold_curve
 from .data import PileScene
 from .felzenszwalb import FelzenszwalbSegmenter
 from .metrics import joint_counts, score_counts, summarise
@@ -22,17 +23,31 @@ from .metrics import joint_counts, score_counts, summarise
 FELZENSZWALB_SCALES = (125.0, 250.0, 500.0, 1000.0, 2000.0)
 
 
-def network_curve(segmenter, scenes: list[PileScene]) -> list[list[float]]:
-    """[threshold, mFDR, coverage, mFDR standard error] at every area-confidence threshold.
+def network_curve(segmenter, scenes: list[PileScene]) -> list[list]:
+    """[threshold, mFDR, coverage, mFDR s.e., joining, fold joining] at every setting.
+
+    The settings are those :func:`~graphcloth.segment.calibrate.calibrate` chooses among: no
+    joining and each joining of :data:`~graphcloth.segment.calibrate.JOIN_GRID` with each fold
+    joining of :data:`~graphcloth.segment.calibrate.FOLD_GRID` (only the segmenter's own
+    setting when it does not join fragments), each at every area-confidence threshold.
 
     Parameters
     ----------
-    segmenter : a calibrated :class:`~graphcloth.segment.methods.NetworkSegmenter` (its
-        joining is kept; its own ``min_confidence`` is replaced by each threshold)
+    segmenter : a :class:`~graphcloth.segment.methods.NetworkSegmenter`
     scenes : the scenes scored (validation scenes)
     """
-    (counts,) = segmentation_counts(segmenter, scenes, settings=[{}])
-    return [list(point) for point in threshold_curve(counts)]
+    joining, settings = joining_settings(segmenter.config)
+    fields = [
+        {"fragment_join": join, "fragment_fold_join": fold} if joining else {}
+        for join, fold in settings
+    ]
+    counts = segmentation_counts(segmenter, scenes, settings=fields)
+    curve = []
+    for (join, fold), found in zip(settings, counts, strict=True):
+        if not joining:
+            join = fold = None
+        curve += [[*point, join, fold] for point in threshold_curve(found)]
+    return curve
 
 
 def felzenszwalb_curve(

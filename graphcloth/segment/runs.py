@@ -140,13 +140,11 @@ def method_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
     :class:`~graphcloth.segment.experiment.ExperimentSize` as JSON), ``out``, ``encoder``
     (the encoder file), ``working_size``, ``roi``, ``inference``, ``threads``.
 
-    Returns ``{"row": Row as JSON, "calibration": Calibration as JSON or None, "curve": the
-    method's mFDR-coverage curve on the validation scenes}`` (:mod:`graphcloth.segment.matched`).
+    Returns ``{"row": Row as JSON, "calibration": Calibration as JSON or None}``.
     """
     import torch
 
     from .calibrate import calibrate
-    from .matched import felzenszwalb_curve, network_curve
     from .methods import FelzenszwalbSegmenter, train_pseudo_label_segmenter
     from .pretrain import load_encoder
     from .supervised import train_supervised_segmenter
@@ -160,7 +158,7 @@ def method_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
     tune = tune + source.load_tuning()
     if name == "felzenszwalb":
         row, _ = evaluate(FelzenszwalbSegmenter(), val)
-        return {"row": asdict(row), "calibration": None, "curve": felzenszwalb_curve(val)}
+        return {"row": asdict(row), "calibration": None}
     settings = _config(config["size"], config["working_size"], config["roi"], config["inference"])
     names = [scene.name for scene in fit]
     path = out / f"{name}.safetensors"
@@ -187,7 +185,7 @@ def method_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
         calibration = asdict(found)
         model.save(path)  # with the chosen threshold, for ``graphcloth segment --model``
     row, _ = evaluate(model, val)
-    return {"row": asdict(row), "calibration": calibration, "curve": network_curve(model, val)}
+    return {"row": asdict(row), "calibration": calibration}
 
 
 def _encoder(
@@ -315,7 +313,9 @@ def segmentation_experiment(
     done = [name for name in METHODS if name in outcomes]
     rows = [Row(**outcomes[name]["row"]) for name in done]
     calibrations = {n: outcomes[n]["calibration"] for n in done if outcomes[n]["calibration"]}
-    curves = {n: outcomes[n]["curve"] for n in done if "curve" in outcomes[n]}
+    # the curves come from the saved (calibrated) models, as the overlays do: a rerun that
+    # takes the trials' records up measures them again without recalibrating
+    curves = method_curves(done, out, val)
     matched = _matched(rows, curves)
     document = {
         "source": source.describe(),
@@ -352,6 +352,19 @@ def segmentation_experiment(
         labels[name] = [model.segment(scene.rgb, scene.depth).labels for scene in shown]
     write_image(overlay_grid(shown, labels), out / "overlays.png")
     return rows
+
+
+def method_curves(names: list[str], out: Path, scenes: list[PileScene]) -> dict[str, list]:
+    """Each method's mFDR-coverage points on ``scenes`` (:mod:`graphcloth.segment.matched`)."""
+    from .matched import felzenszwalb_curve, network_curve
+    from .methods import NetworkSegmenter
+
+    return {
+        name: felzenszwalb_curve(scenes)
+        if name == "felzenszwalb"
+        else network_curve(NetworkSegmenter.load(out / f"{name}.safetensors"), scenes)
+        for name in names
+    }
 
 
 def _matched(rows: list[Row], curves: dict[str, list]) -> dict[str, Any]:
