@@ -69,6 +69,35 @@ def test_saved_segmenter_gives_the_same_areas(piles, trained):
     assert np.array_equal(loaded.segment(val[0].rgb).labels, segmenter.segment(val[0].rgb).labels)
 
 
+def test_the_network_outputs_given_to_segment_give_its_own_areas(piles, trained):
+    from dataclasses import replace
+
+    from graphcloth.segment.calibrate import segmentation_counts
+    from graphcloth.segment.metrics import joint_counts
+
+    _, val = piles
+    segmenter, _ = trained
+    scene = val[1]
+    outputs = segmenter.network_outputs(scene.rgb)
+    assert outputs[0].ndim == 3 and outputs[1].shape[1:] == (SIZE[1], SIZE[0])
+    given = segmenter.segment(scene.rgb, scene.depth, outputs=outputs)
+    own = segmenter.segment(scene.rgb, scene.depth)
+    assert np.array_equal(given.labels, own.labels)
+    assert np.allclose(given.confidence, own.confidence)
+    # the counts of two settings come from one network pass, each equal to its own segment
+    config = segmenter.config
+    settings = [{"threshold": 0.3}, {"threshold": 0.9}]
+    counts = segmentation_counts(segmenter, [scene], settings=settings)
+    assert segmenter.config == config  # left as it was
+    for setting, ((joint, confidence),) in zip(settings, counts, strict=True):
+        segmenter.config = replace(config, **setting)
+        found = segmenter.segment(scene.rgb, scene.depth)
+        segmenter.config = config
+        assert np.array_equal(joint, joint_counts(found.labels, scene.instances))
+        assert np.allclose(confidence, found.confidence)
+    assert counts[0][0][0][:, 1:].sum() >= counts[1][0][0][:, 1:].sum()  # 0.3 claims more
+
+
 def test_encoder_round_trips_and_loads_dino_style_checkpoints(tmp_path):
     encoder = PatchEncoder(TINY)
     save_encoder(tmp_path / "encoder.safetensors", encoder, losses=[1.0])
