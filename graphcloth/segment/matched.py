@@ -1,0 +1,80 @@
+"""Every method's mFDR at a matched coverage: the comparison a calibrated row cannot give.
+
+Each calibrated row of the table stands at the setting its own tuning figures chose; a model
+whose tuning scenes chose to keep almost nothing (the supervised row at 3.7 % coverage) then
+has a low mFDR that says nothing of how it errs where it claims as much as ours. So beside the
+rows, each method's mFDR-coverage points are measured on the same validation scenes: a network
+method's over every setting its calibration chooses among (joining, fold joining, area
+confidence threshold), and Felzenszwalb's, which has no confidence, over its scale ``k``. A
+method's mFDR at a coverage is the least mFDR of its points that claim at least that coverage
+(None when none reaches it): the best the method can do there, whichever setting gives it.
+The points are a comparison on the validation scenes, not a choice: no setting of the table
+is taken from them.
+"""
+
+from __future__ import annotations
+
+from .calibrate import joining_settings, segmentation_counts, threshold_curve
+from .data import PileScene
+from .felzenszwalb import FelzenszwalbSegmenter
+from .metrics import joint_counts, score_counts, summarise
+
+#: Felzenszwalb scales tried for its curve (the table's row is the study's k = 500)
+FELZENSZWALB_SCALES = (125.0, 250.0, 500.0, 1000.0, 2000.0)
+
+
+def network_curve(segmenter, scenes: list[PileScene]) -> list[list]:
+    """[threshold, mFDR, coverage, mFDR s.e., joining, fold joining] at every setting.
+
+    The settings are those :func:`~graphcloth.segment.calibrate.calibrate` chooses among: no
+    joining and each joining of :data:`~graphcloth.segment.calibrate.JOIN_GRID` with each fold
+    joining of :data:`~graphcloth.segment.calibrate.FOLD_GRID` (only the segmenter's own
+    setting when it does not join fragments), each at every area-confidence threshold.
+
+    Parameters
+    ----------
+    segmenter : a :class:`~graphcloth.segment.methods.NetworkSegmenter`
+    scenes : the scenes scored (validation scenes)
+    """
+    joining, settings = joining_settings(segmenter.config)
+    fields = [
+        {"fragment_join": join, "fragment_fold_join": fold} if joining else {}
+        for join, fold in settings
+    ]
+    counts = segmentation_counts(segmenter, scenes, settings=fields)
+    curve = []
+    for (join, fold), found in zip(settings, counts, strict=True):
+        if not joining:
+            join = fold = None
+        curve += [[*point, join, fold] for point in threshold_curve(found)]
+    return curve
+
+
+def felzenszwalb_curve(
+    scenes: list[PileScene], scales: tuple[float, ...] = FELZENSZWALB_SCALES
+) -> list[list[float]]:
+    """[k, mFDR, coverage, 0.0] for each Felzenszwalb scale ``k`` (no confidence to vary)."""
+    curve = []
+    for k in scales:
+        segmenter = FelzenszwalbSegmenter(k=k)
+        scores = [
+            score_counts(
+                joint_counts(segmenter.segment(scene.rgb, scene.depth).labels, scene.instances)
+            )
+            for scene in scenes
+        ]
+        summary = summarise(scores)
+        curve.append([float(k), summary.mfdr, summary.coverage, 0.0])
+    return curve
+
+
+def mfdr_at_coverage(curve: list[list[float]], coverage: float) -> float | None:
+    """The least mFDR of the ``curve`` points that claim at least ``coverage`` (None: none).
+
+    Parameters
+    ----------
+    curve : [setting, mFDR, coverage, ...] points
+    coverage : float in [0, 1], mean coverage per item
+    """
+    reached = [point[1] for point in curve if point[2] >= coverage]
+    return min(reached) if reached else None
