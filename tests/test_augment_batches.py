@@ -19,6 +19,7 @@ from graphcloth.augment import (
     PPRDiffusion,
     RandomChoice,
     VerticalFlip,
+    draw_paths,
     heat_matrix,
 )
 from graphcloth.augment.base import attrs, gather_rows, put, repeat_rows, slice_tables
@@ -278,7 +279,8 @@ def test_edge_paths_stay_with_their_graphs_and_edges(skeletons):
     for part in parts:
         # One path per undirected edge, each running between its edge's nodes.
         pairs = part.edge_index[:, part.edge_index[0] < part.edge_index[1]].t().tolist()
-        paths = part.path_points.split(part.path_sizes.tolist())
+        drawn = draw_paths(part)
+        paths = drawn.path_points.split(drawn.path_sizes.tolist())
         assert len(paths) == len(pairs)
         for (u, v), path in zip(pairs, paths, strict=True):
             assert (path[0] - part.pos[u]).abs().max() <= 1.0
@@ -288,6 +290,12 @@ def test_edge_paths_stay_with_their_graphs_and_edges(skeletons):
     again = Batch.from_data_list(parts)
     assert torch.equal(again.path_points, out.path_points)
     assert torch.equal(again.path_sizes, out.path_sizes)
+    # Drawn as a batch, each graph's paths are its own drawn alone (slices included).
+    drawn = draw_paths(out)
+    for part, drawn_part in zip(parts, drawn.to_data_list(), strict=True):
+        alone = draw_paths(part)
+        assert torch.equal(alone.path_points, drawn_part.path_points)
+        assert torch.equal(alone.path_sizes, drawn_part.path_sizes)
 
 
 @pytest.mark.parametrize("seed", range(12))

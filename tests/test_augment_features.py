@@ -17,6 +17,7 @@ from graphcloth.augment import (
     RandomChoice,
     VerticalFlip,
     add_leaf_edges,
+    draw_paths,
     flip_horizontal,
     perturb_contour,
 )
@@ -101,14 +102,20 @@ def test_skeleton_perturbation_moves_only_leaves_within_parent_distance(skeleton
             else:
                 assert out.edge_attr[e, 0] == data.edge_attr[e, 0]
         assert torch.allclose(out.x, out.pos / data.image_size.float())
-        # A moved leaf's edge path now ends at the leaf's new pixel.
+        # A moved leaf's edge path is stored by its ends (no points), and drawn it ends at
+        # the leaf's new pixel; the other paths keep their points.
         pairs = sorted({(min(u, v), max(u, v)) for u, v in out.edge_index.t().tolist()})
-        paths = out.path_points.split(out.path_sizes.tolist())
-        for (u, v), path in zip(pairs, paths, strict=True):
+        drawn = draw_paths(out)
+        paths = drawn.path_points.split(drawn.path_sizes.tolist())
+        before = data.path_points.split(data.path_sizes.tolist())
+        for k, ((u, v), path) in enumerate(zip(pairs, paths, strict=True)):
             if v in parents or u in parents:
+                assert out.path_sizes[k] == 0
                 leaf = v if v in parents else u
                 end = path[-1] if leaf == v else path[0]
                 assert (end - out.pos[leaf]).abs().max() <= 0.5
+            else:
+                assert torch.equal(path, before[k])
 
 
 def test_non_negative_offsets_option(skeletons):

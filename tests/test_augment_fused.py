@@ -5,8 +5,16 @@ import pytest
 import torch
 from torch_geometric.data import Batch, Data
 
-from graphcloth.augment import Compose, HorizontalFlip, PerturbNodes, VerticalFlip, fused
+from graphcloth.augment import (
+    Compose,
+    HorizontalFlip,
+    PerturbNodes,
+    VerticalFlip,
+    fused,
+    fused_paths,
+)
 from graphcloth.augment.base import own_slices, rounded_sqrt
+from graphcloth.augment.edges import drawn_paths, straight_paths, straighten_paths
 from graphcloth.garments import REP_FASHION_CATEGORIES, sample_garment
 from graphcloth.graphs import contour_graph, skeleton_graph, to_pyg
 from robots.checks import ArgumentValueError
@@ -180,12 +188,11 @@ def test_fused_path_is_taken_only_for_plain_cpu_tensors(graphs):
     assert not fused.fused_for(pos.clone().requires_grad_())
 
 
-def test_redrawn_paths_equal_straight_paths_on_random_segments():
-    """redraw_paths redraws the moved edges' paths as straight_paths draws them (half-pixel
-    ends included, where rounding ties to even) and keeps the others' points."""
-    from graphcloth.augment.edges import straight_paths
-    from graphcloth.augment.fused_paths import redraw_paths
-
+def test_straightened_paths_draw_as_straight_paths_on_random_segments():
+    """straighten_paths (the kernel) and edges.straighten_paths (torch) store the moved edges'
+    paths by their ends and keep the others' points; drawn (edges.drawn_paths), every moved
+    path is what straight_paths draws between its nodes (half-pixel ends included, where
+    rounding ties to even)."""
     rng = np.random.default_rng(0)
     for dtype in (np.float32, np.float64):
         pos = (rng.integers(-40, 200, (30, 2)) / 2).astype(dtype)  # halves: ties
@@ -197,20 +204,31 @@ def test_redrawn_paths_equal_straight_paths_on_random_segments():
             torch.from_numpy(pos[upper[:, 0]] + 1), torch.from_numpy(pos[upper[:, 1]] - 1)
         )
         path_ptr = np.array([0, 20, len(upper)])
-        points, sizes, point_ptr, error = redraw_paths(
-            pos, edge_index, moved, old_points.numpy(), old_sizes.numpy(), path_ptr
+        points, sizes, point_ptr, error = fused_paths.straighten_paths(
+            edge_index, moved, old_points.numpy(), old_sizes.numpy(), path_ptr
         )
         assert error == 0
-        paths = torch.from_numpy(points).split(sizes.tolist())
+        straight = torch.from_numpy(moved[upper[:, 0]] | moved[upper[:, 1]])
+        torch_points, torch_sizes = straighten_paths(old_points, old_sizes, straight)
+        assert torch.equal(torch.from_numpy(points), torch_points)
+        assert torch.equal(torch.from_numpy(sizes), torch_sizes)
+        assert point_ptr.tolist() == [0, int(sizes[:20].sum()), len(points)]
+        data = Data(
+            pos=torch.from_numpy(pos),
+            edge_index=torch.from_numpy(edge_index),
+            path_points=torch.from_numpy(points),
+            path_sizes=torch.from_numpy(sizes),
+        )
+        drawn_points, drawn_sizes = drawn_paths(data)
+        paths = drawn_points.split(drawn_sizes.tolist())
         old = old_points.split(old_sizes.tolist())
         fresh_points, fresh_sizes = straight_paths(
             torch.from_numpy(pos[upper[:, 0]]), torch.from_numpy(pos[upper[:, 1]])
         )
         fresh = fresh_points.split(fresh_sizes.tolist())
-        for k, (u, v) in enumerate(upper):
-            expected = fresh[k] if moved[u] or moved[v] else old[k]
+        for k in range(len(upper)):
+            expected = fresh[k] if straight[k] else old[k]
             assert torch.equal(paths[k], expected), k
-        assert point_ptr.tolist() == [0, int(sizes[:20].sum()), len(points)]
 
 
 @pytest.mark.parametrize(

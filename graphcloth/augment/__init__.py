@@ -10,8 +10,10 @@ take. Random transforms take ``rng`` (an int seed, a
 numpy or a torch Generator); a graph draws the same alone or in any batch (the rule is in
 :mod:`graphcloth.augment.random`). Whatever each graph draws, every graph of an output has the
 same attributes, so that every composition collates. Edge lengths (pixels) live in
-``edge_attr`` (E, 1); ``edge_weight`` is a propagation weight (diffusion coefficients). The
-plain functions work on numpy arrays and networkx graphs.
+``edge_attr`` (E, 1); ``edge_weight`` is a propagation weight (diffusion coefficients). A
+perturbed edge's path is stored by its ends (:mod:`graphcloth.augment.edges`): read paths'
+pixels through :func:`draw_paths`. The plain functions work on numpy arrays and networkx
+graphs.
 """
 
 from graphcloth.augment.compose import Compose, RandomChoice
@@ -28,6 +30,7 @@ from graphcloth.augment.diffusion import (
     top_k_sparsify,
 )
 from graphcloth.augment.diffusion_transforms import HeatDiffusion, PPRDiffusion
+from graphcloth.augment.edges import draw_paths
 from graphcloth.augment.flips import HorizontalFlip, VerticalFlip, flip_horizontal, flip_vertical
 from graphcloth.augment.leaves import LeafDiffusion, add_leaf_edges, leaf_pairs
 from graphcloth.augment.perturb import (
@@ -51,6 +54,7 @@ __all__ = [
     "adjacency_matrix",
     "adjacency_of_graph",
     "bounded_offsets",
+    "draw_paths",
     "flip_horizontal",
     "flip_vertical",
     "heat_dense",

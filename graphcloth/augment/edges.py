@@ -7,15 +7,26 @@ A skeleton graph's edge paths (see :mod:`graphcloth.graphs.pyg`) are two plain t
 collates and separates them as they are; in a ``Batch`` the slice tables tell each graph's
 points and paths apart. A transform thus maps, gathers or replaces the points of all graphs
 with a few tensor operations, without a list per edge or per graph.
+
+A path of size 0 is a *straight* path stored by its two ends, its edge's nodes: the pixels of
+:func:`straight_paths` from ``pos[u]`` to ``pos[v]`` as the nodes are now, drawn when read
+(:func:`drawn_paths`, :func:`draw_paths`). A node perturbation leaves the paths of the edges
+whose ends it moved so (:func:`straighten_paths`): the work of a moved path is then one number,
+not the 40-odd pixels a skeleton path has, and a flip or any later move of its nodes carries
+the path along with no work at all. Read the pixels of every path through :func:`draw_paths`
+(``data.path_points.split(data.path_sizes.tolist())`` gives an empty tensor for a straight
+path); :func:`graphcloth.graphs.pyg.from_pyg` draws them.
 """
 
 from __future__ import annotations
+
+import copy
 
 import numpy as np
 import torch
 from torch_geometric.data import Batch, Data
 
-from graphcloth.augment.base import attrs, repeat_rows
+from graphcloth.augment.base import attrs, own_slices, repeat_rows
 from robots.checks import ArgumentValueError
 
 #: Name of the joined path points (P, 2) and of the points per path (E_u,).
@@ -132,6 +143,63 @@ def paths_of(data: Data, undirected_edges: int) -> tuple[torch.Tensor, torch.Ten
             f"{PATH_SIZES} adds up to {int(sizes.sum())} points, {PATH_POINTS} has {len(points)}"
         )
     return points, sizes
+
+
+def straighten_paths(
+    points: torch.Tensor, sizes: torch.Tensor, straight: torch.Tensor
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Paths ``points`` (P, 2) / ``sizes`` (E_u,) with the paths ``straight`` (E_u,) bool
+    made straight: stored by their ends (size 0, no points); the others kept as they are.
+    Returns ``(points (P', 2), sizes (E_u,))``."""
+    kept = sizes.masked_fill(straight, 0)
+    if len(points) == 0:
+        return points, kept
+    keep = torch.repeat_interleave(~straight, sizes, output_size=len(points))
+    return points[keep], kept
+
+
+def drawn_paths(data: Data) -> tuple[torch.Tensor, torch.Tensor]:
+    """Every edge path of ``data`` with its pixels: ``(path_points (P', 2), path_sizes
+    (E_u,))``, the stored paths as they are and each straight one (size 0) drawn by
+    :func:`straight_paths` between its edge's nodes' positions ``pos``.
+
+    Raises
+    ------
+    ValueError
+        As :func:`paths_of`, or if ``data`` has no edge paths.
+    """
+    stored = attrs(data)
+    if stored.get(PATH_POINTS) is None:
+        raise ArgumentValueError("data has no edge paths (path_points) to draw")
+    source, target = stored["edge_index"]
+    upper = source < target
+    u, v = source[upper], target[upper]
+    points, sizes = paths_of(data, len(u))
+    straight = torch.nonzero(sizes == 0).flatten()
+    if len(straight) == 0:
+        return points, sizes
+    pos = stored["pos"]
+    fresh_points, fresh_sizes = straight_paths(
+        pos.index_select(0, u[straight]), pos.index_select(0, v[straight])
+    )
+    # Path e is its own (index e) or, straight, its drawn one (indices after the stored ones).
+    pick = torch.arange(len(sizes), device=sizes.device)
+    pick[straight] = len(sizes) + torch.arange(len(straight), device=sizes.device)
+    return gather_paths(torch.cat([points, fresh_points]), torch.cat([sizes, fresh_sizes]), pick)
+
+
+def draw_paths(data: Data) -> Data:
+    """A shallow copy of ``data`` (a ``Data`` or a ``Batch``) whose every edge path holds its
+    pixels (:func:`drawn_paths`; a batch's path slices follow); ``data`` itself if it has
+    no straight path stored by its ends, or no paths."""
+    sizes = attrs(data).get(PATH_SIZES)
+    if sizes is None or bool((sizes != 0).all()):
+        return data
+    points, sizes = drawn_paths(data)
+    # A shallow copy shares the slice tables, which set_paths writes: own_slices copies them.
+    drawn = own_slices(copy.copy(data))
+    set_paths(drawn, points, sizes, path_counts(drawn))
+    return drawn
 
 
 def per_point(data: Data, table: torch.Tensor) -> torch.Tensor:

@@ -6,7 +6,7 @@ with torch operations its cost is the interpreter's (some 120-170 Python-level c
 therefore hand numpy views of their tensors (``Tensor.numpy()``, no copy) and small per-graph
 tables to one numba kernel call of this module, which writes every output (a flip draws its
 coins there too; a perturbation, :func:`perturb_kernel`, also its leaf-parent search and its
-redrawn paths, from :mod:`graphcloth.augment.fused_paths`, and the flip that follows it in a
+straight paths, from :mod:`graphcloth.augment.fused_paths`, and the flip that follows it in a
 composition). The torch code stays the path for every other device (CUDA) and is the
 reference: the tests check that both paths give bit-for-bit equal results on random batches
 (each kernel does the reference's operations in the reference's order and dtype, with no fused
@@ -34,7 +34,7 @@ from graphcloth.augment.fused_paths import (
     PATH_ERRORS,
     graph_point_ptr,
     perturb_targets,
-    redraw_paths,
+    straighten_paths,
 )
 
 #: Whether CPU tensors take the fused kernels (``GRAPHCLOTH_FUSED=0`` turns them off).
@@ -197,8 +197,8 @@ def perturb_kernel(
     old_lengths : ndarray float32, shape (E, 1) or (0, 1)
         The old ``edge_attr`` (kept for the edges without a moved end), or none.
     points, path_sizes, path_ptr : ndarray int64, shapes (P, 2), (E_u,), (B + 1,)
-        Edge paths, as :func:`graphcloth.augment.fused_paths.redraw_paths` takes them; without
-        paths, ``path_ptr`` is empty.
+        Edge paths, as :func:`graphcloth.augment.fused_paths.straighten_paths` takes them;
+        without paths, ``path_ptr`` is empty.
     flip_key : int
         :data:`NO_FLIP`; or a flip of ``flip_axis`` after the perturbation, of the graphs that
         act: all of them (-1) or those whose coin (``flip_key``, ``flip_p``) says so, as
@@ -211,11 +211,12 @@ def perturb_kernel(
     tuple
         ``pos`` (N, 2), ``x`` float32 (N, 2) (or (0, 2)), ``edge_attr`` float32 (E, 1), path
         points (P', 2), path sizes (E_u,) and each graph's first point (B + 1,) (the input's
-        where no path was redrawn), whether paths were redrawn, the number of graphs flipped,
+        where no path was made straight), whether paths were made straight, the number of
+        graphs flipped,
         and an error (code, index, value: :data:`BAD_SIZE`, :data:`BAD_ID`,
         :func:`perturb_targets`'s codes, :data:`~graphcloth.augment.fused_paths.BAD_EDGE` for
         any edge, or a
-        :func:`redraw_paths` code plus :data:`~graphcloth.augment.fused_paths.PATH_ERRORS`).
+        :func:`straighten_paths` code plus :data:`~graphcloth.augment.fused_paths.PATH_ERRORS`).
 
     Each number is made as :class:`~graphcloth.augment.perturb.PerturbNodes`'s torch path
     makes it, and the flip as :func:`flip_kernel`: a bound is the square root of its float32
@@ -223,7 +224,9 @@ def perturb_kernel(
     :func:`graphcloth.augment.base.rounded_sqrt`), the new coordinate ``draw * bound + v``
     with two roundings, an edge's length the rounded square root of ``dx * dx + dy * dy`` of
     float32 differences; edges without a moved end keep their old length, paths without a
-    moved end their points (copied a run at a time).
+    moved end their points (copied a run at a time); the others become straight, stored by
+    their ends (:mod:`graphcloth.augment.edges`), so that a flip after it mirrors only the
+    points kept.
     """
     num_graphs, num_nodes, num_edges = len(ptr) - 1, pos.shape[0], edge_index.shape[1]
     # Every row of out and new_x is written below (a copy first would be a second pass).
@@ -295,17 +298,17 @@ def perturb_kernel(
             dy = np.float32(out[s, 1] - out[t, 1])
             lengths[e, 0] = np.float32(np.sqrt(np.float64(dx * dx + dy * dy)))
     with_paths = path_ptr.shape[0] > 0
-    redrawn = with_paths and any_moved
-    if redrawn:
-        new_points, new_sizes, point_ptr, code = redraw_paths(
-            out, edge_index, moved, points, path_sizes, path_ptr
+    straightened = with_paths and any_moved
+    if straightened:
+        new_points, new_sizes, point_ptr, code = straighten_paths(
+            edge_index, moved, points, path_sizes, path_ptr
         )
         if code:
             error[0] = PATH_ERRORS + code
             return out, new_x, lengths, new_points, new_sizes, point_ptr, False, 0, error
     if flipped == 0:
-        return out, new_x, lengths, new_points, new_sizes, point_ptr, redrawn, 0, error
-    if with_paths and not redrawn:
+        return out, new_x, lengths, new_points, new_sizes, point_ptr, straightened, 0, error
+    if with_paths and not straightened:
         new_points = points.copy()
         point_ptr = graph_point_ptr(path_sizes, path_ptr)
     axis = flip_axis
@@ -322,4 +325,4 @@ def perturb_kernel(
         if with_paths and flips[graph]:
             for k in range(point_ptr[graph], point_ptr[graph + 1]):
                 new_points[k, axis] = top - new_points[k, axis]
-    return out, new_x, lengths, new_points, new_sizes, point_ptr, redrawn, flipped, error
+    return out, new_x, lengths, new_points, new_sizes, point_ptr, straightened, flipped, error

@@ -1,12 +1,12 @@
-"""Fused CPU kernels of a node perturbation's graph work: its targets and its redrawn paths.
+"""Fused CPU kernels of a node perturbation's graph work: its targets and its straight paths.
 
 :func:`perturb_targets` finds every node's target (a skeleton leaf's parent, a contour node's
-next node) and the square of its bound; :func:`redraw_paths` redraws straight the pixel paths
-of the edges with a moved end and joins them with the others (paths without a moved end are
-copied, a run of them at a time, not redrawn). Both run inside
+next node) and the square of its bound; :func:`straighten_paths` makes straight the paths of
+the edges with a moved end (stored by their ends, :mod:`graphcloth.augment.edges`) and keeps
+the others (copied, a run of them at a time). Both run inside
 :func:`graphcloth.augment.fused.perturb_kernel`'s one call. Each does in one compiled pass
-what :func:`graphcloth.augment.perturb._targets` and ``_redraw_moved_paths`` (with
-:func:`graphcloth.augment.edges.straight_paths`) do with torch operations, number for number:
+what :func:`graphcloth.augment.perturb._targets` and ``_straighten_moved_paths`` (with
+:func:`graphcloth.augment.edges.straighten_paths`) do with torch operations, number for number:
 ``tests/test_augment_fused.py`` checks both paths equal bit for bit (see
 :mod:`graphcloth.augment.fused` for why there are two).
 
@@ -20,9 +20,9 @@ from numba import njit
 
 #: Error codes of :func:`perturb_targets` (0: none).
 SHORT_CONTOUR, NO_LEAVES, BAD_EDGE, LEAF_NEIGHBOURS = 1, 2, 3, 4
-#: Error codes of :func:`redraw_paths` (0: none).
+#: Error codes of :func:`straighten_paths` (0: none).
 PATH_COUNT, POINT_COUNT = 1, 2
-#: What :func:`graphcloth.augment.fused.perturb_kernel` adds to a :func:`redraw_paths` code
+#: What :func:`graphcloth.augment.fused.perturb_kernel` adds to a :func:`straighten_paths` code
 #: (its codes then follow :func:`perturb_targets`'s).
 PATH_ERRORS = 10
 
@@ -150,23 +150,13 @@ def _neighbours(edge_index, node):
     return len(seen)
 
 
-@njit(cache=True, error_model="numpy")
-def _steps(pos, s, t):
-    """Samples of the straight path from node ``s`` to node ``t``: ``ceil(max |d|) + 1``, at
-    least 2 (in float64, as :func:`graphcloth.augment.edges.straight_paths`)."""
-    dx = abs(np.float64(pos[t, 0]) - np.float64(pos[s, 0]))
-    dy = abs(np.float64(pos[t, 1]) - np.float64(pos[s, 1]))
-    return max(np.int64(np.ceil(max(dx, dy))) + 1, 2)
-
-
-@njit(cache=True, error_model="numpy")
-def redraw_paths(pos, edge_index, moved, points, sizes, path_ptr):
-    """The edge paths with every path of an edge with a moved end redrawn straight.
+@njit(cache=True)
+def straighten_paths(edge_index, moved, points, sizes, path_ptr):
+    """The edge paths with every path of an edge with a moved end made straight: stored by its
+    ends, size 0 and no points (:mod:`graphcloth.augment.edges`).
 
     Parameters
     ----------
-    pos : ndarray float32 or float64, shape (N, 2)
-        The new node positions (pixels).
     edge_index : ndarray int64, shape (2, E)
         Edges; path k belongs to the k-th edge with ``source < target``.
     moved : ndarray bool, shape (N,)
@@ -180,6 +170,8 @@ def redraw_paths(pos, edge_index, moved, points, sizes, path_ptr):
     Returns
     -------
     points : ndarray int64, shape (P', 2)
+        The kept paths' pixels (those without a moved end), copied a run of consecutive
+        paths at a time.
     sizes : ndarray int64, shape (E_u,)
     point_ptr : ndarray int64, shape (B + 1,)
         First point of every graph's paths, then P'.
@@ -188,9 +180,8 @@ def redraw_paths(pos, edge_index, moved, points, sizes, path_ptr):
         up to them), :data:`POINT_COUNT` (a negative size, or sizes that do not add up to the
         points) or 0.
 
-    A redrawn path is :func:`graphcloth.augment.edges.straight_paths`'s, number for number:
-    sample j of ``steps`` is ``rint(start + d * (j / (steps - 1)))`` per axis in float64, the
-    last one ``rint(end)``, a sample equal to the one before it dropped.
+    As :func:`graphcloth.augment.edges.straighten_paths` of the paths whose edge has a moved
+    end, number for number.
     """
     num_paths = len(sizes)
     empty = np.zeros((0, 2), np.int64)
@@ -200,77 +191,38 @@ def redraw_paths(pos, edge_index, moved, points, sizes, path_ptr):
             upper += 1
     if upper != num_paths or path_ptr[len(path_ptr) - 1] != num_paths:
         return empty, sizes, path_ptr, PATH_COUNT
-    first = np.empty(num_paths, np.int64)
     total = 0
     for k in range(num_paths):
         if sizes[k] < 0:
             return empty, sizes, path_ptr, POINT_COUNT
-        first[k] = total
         total += sizes[k]
     if total != points.shape[0]:
         return empty, sizes, path_ptr, POINT_COUNT
-    # Each moved path's samples (its steps; 0 for a path kept), counted first so that the
-    # output is allocated once.
-    steps_of = np.zeros(num_paths, np.int64)
+    new_sizes = np.empty(num_paths, np.int64)
     capacity = 0
     k = 0
     for e in range(edge_index.shape[1]):
         s, t = edge_index[0, e], edge_index[1, e]
         if s < t:
-            if moved[s] or moved[t]:
-                steps_of[k] = _steps(pos, s, t)
-                capacity += steps_of[k]
-            else:
-                capacity += sizes[k]
+            new_sizes[k] = 0 if moved[s] or moved[t] else sizes[k]
+            capacity += new_sizes[k]
             k += 1
     out = np.empty((capacity, 2), np.int64)
-    new_sizes = np.empty(num_paths, np.int64)
-    written = 0
-    k = 0
-    # Paths without a moved end are copied a run of consecutive paths at a time: the run
-    # [run_start, run_start + run_points) of the old points.
-    run_start, run_points = 0, 0
-    for e in range(edge_index.shape[1]):
-        s, t = edge_index[0, e], edge_index[1, e]
-        if s >= t:
-            continue
-        steps = steps_of[k]
-        if steps == 0:
+    # Kept paths are copied a run of consecutive ones at a time: the run [run_start,
+    # run_start + run_points) of the old points.
+    written, read, run_start, run_points = 0, 0, 0, 0
+    for k in range(num_paths):
+        if new_sizes[k] == sizes[k]:
             if run_points == 0:
-                run_start = first[k]
+                run_start = read
             run_points += sizes[k]
-            new_sizes[k] = sizes[k]
-            k += 1
-            continue
-        if run_points:
+        elif run_points:
             out[written : written + run_points] = points[run_start : run_start + run_points]
             written += run_points
             run_points = 0
-        begin = written
-        x0, y0 = np.float64(pos[s, 0]), np.float64(pos[s, 1])
-        dx, dy = np.float64(pos[t, 0]) - x0, np.float64(pos[t, 1]) - y0
-        last = np.float64(steps - 1)
-        # Sample 0 is the rounded start (x0 + d * 0), the last the rounded end. Every sample
-        # is written and kept by moving on unless it repeats the one before (a dropped sample
-        # equals the one before it, so comparing raw neighbours is comparing with the last
-        # one kept): no branch to mispredict on a slope's irregular repeats.
-        px, py = np.rint(x0), np.rint(y0)
-        out[written, 0], out[written, 1] = np.int64(px), np.int64(py)
-        written += 1
-        for j in range(1, steps):
-            if j < steps - 1:
-                fraction = np.float64(j) / last
-                qx, qy = np.rint(x0 + dx * fraction), np.rint(y0 + dy * fraction)
-            else:
-                qx, qy = np.rint(np.float64(pos[t, 0])), np.rint(np.float64(pos[t, 1]))
-            out[written, 0], out[written, 1] = np.int64(qx), np.int64(qy)
-            written += (qx != px) | (qy != py)
-            px, py = qx, qy
-        new_sizes[k] = written - begin
-        k += 1
+        read += sizes[k]
     out[written : written + run_points] = points[run_start : run_start + run_points]
-    written += run_points
-    return out[:written], new_sizes, graph_point_ptr(new_sizes, path_ptr), 0
+    return out, new_sizes, graph_point_ptr(new_sizes, path_ptr), 0
 
 
 @njit(cache=True)

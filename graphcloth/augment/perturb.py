@@ -3,7 +3,7 @@ within the distance to the next node along the contour.
 
 On float32 CPU tensors the whole call is one fused kernel call
 (:mod:`graphcloth.augment.perturb_fused`: targets and leaf parents, draws, bounds, ``x``, edge
-lengths, redrawn paths, and a flip that follows in a composition); other devices and float64
+lengths, straight paths, and a flip that follows in a composition); other devices and float64
 positions take the torch operations of :meth:`PerturbNodes.apply_then_flip`, the reference the
 kernel is tested equal to, bit for bit.
 """
@@ -32,12 +32,11 @@ from graphcloth.augment.base import (
     set_node_values,
 )
 from graphcloth.augment.edges import (
-    gather_paths,
     has_paths,
     path_counts,
     paths_of,
     set_paths,
-    straight_paths,
+    straighten_paths,
 )
 from graphcloth.augment.flips import _Flip, normalised_positions
 from graphcloth.augment.fused import NO_FLIP, fused_for
@@ -179,7 +178,9 @@ class PerturbNodes(BatchTransform):
 
     - skeleton: each leaf (``node_kind == 0``) moves by an offset whose magnitude per axis is
       uniform in ``[0, d(leaf, parent)]``; other nodes stay. The moved edges become straight
-      segments: their paths (``path_points``, ``path_sizes``) are redrawn.
+      segments: their paths (``path_points``, ``path_sizes``) are stored by their ends (size 0,
+      no points; :mod:`graphcloth.augment.edges`, whose
+      :func:`~graphcloth.augment.edges.draw_paths` gives their pixels).
     - contour: every node moves by at most ``d(i, i + 1)`` per axis, ``i + 1`` being the next
       node of its own graph's ring (node ``N - 1``'s next is node 0).
 
@@ -284,7 +285,7 @@ class PerturbNodes(BatchTransform):
             lengths = torch.where(touched[:, None], lengths, old)
         set_edge_values(data, {"edge_attr": lengths})
         if has_paths(data):
-            _redraw_paths(data, new_pos, moved)
+            _straighten_moved_paths(data, moved)
         return data if flip is None else flip._apply(data, where)
 
     def __repr__(self) -> str:
@@ -334,26 +335,16 @@ def _targets(
     return targets, moved
 
 
-def _redraw_paths(data: Data, pos: torch.Tensor, moved: torch.Tensor | None) -> None:
-    """Redraw the paths of the edges with a moved end (``moved`` (N,), None: all nodes)."""
-    if moved is None:
-        moved = torch.ones(len(pos), dtype=torch.bool, device=pos.device)
-    if bool(moved.any()):
-        _redraw_moved_paths(data, pos, moved)
-
-
-def _redraw_moved_paths(data: Data, pos: torch.Tensor, moved: torch.Tensor) -> None:
-    """Redraw straight the paths of the edges of ``data`` that have a moved end."""
-    source, target = data.edge_index
+def _straighten_moved_paths(data: Data, moved: torch.Tensor | None) -> None:
+    """Make straight, stored by their ends (:func:`graphcloth.augment.edges.straighten_paths`),
+    the paths of the edges of ``data`` with a moved end (``moved`` (N,), None: all nodes)."""
+    if moved is not None and not bool(moved.any()):
+        return
+    source, target = attrs(data)["edge_index"]
     upper = source < target
-    u, v = source[upper], target[upper]
-    points, sizes = paths_of(data, len(u))
-    redrawn = torch.nonzero(moved.index_select(0, u) | moved.index_select(0, v)).flatten()
-    fresh_points, fresh_sizes = straight_paths(pos[u[redrawn]], pos[v[redrawn]])
-    # Path e is its own (index e) or, redrawn, its fresh one (indices after the old paths).
-    pick = torch.arange(len(sizes), device=sizes.device)
-    pick[redrawn] = len(sizes) + torch.arange(len(redrawn), device=sizes.device)
-    joined, joined_sizes = gather_paths(
-        torch.cat([points, fresh_points]), torch.cat([sizes, fresh_sizes]), pick
-    )
-    set_paths(data, joined, joined_sizes, path_counts(data))
+    points, sizes = paths_of(data, int(upper.sum()))
+    if moved is None:
+        straight = torch.ones(len(sizes), dtype=torch.bool, device=sizes.device)
+    else:
+        straight = moved.index_select(0, source[upper]) | moved.index_select(0, target[upper])
+    set_paths(data, *straighten_paths(points, sizes, straight), path_counts(data))

@@ -3,7 +3,7 @@ with the flip after it in a composition: one call of
 :func:`graphcloth.augment.fused.perturb_kernel`.
 
 The kernel finds every node's target (leaf parents included), draws, bounds, moves the nodes,
-writes ``x``, the edge lengths and the redrawn paths, and flips, all in one pass over the
+writes ``x``, the edge lengths and the straight paths, and flips, all in one pass over the
 batch: the attribute store is read once (:func:`graphcloth.augment.base.attrs`), every tensor
 is handed over as a numpy view (no copy), and the results are set without PyG's cache lookup
 (:func:`graphcloth.augment.base.put`). The result equals the torch path's bit for bit
@@ -197,7 +197,7 @@ def perturb_fused(
             else np.array([0, len(path_sizes)], np.int64)
         )
     edge_index = stored["edge_index"].numpy()
-    new_pos, new_x, lengths, new_points, new_sizes, point_ptr, redrawn, flipped, error = (
+    new_pos, new_x, lengths, new_points, new_sizes, point_ptr, straightened, flipped, error = (
         perturb_kernel(
             pos.numpy(),
             ptr,
@@ -230,17 +230,17 @@ def perturb_fused(
     values = {"pos": torch.from_numpy(new_pos), "edge_attr": torch.from_numpy(lengths)}
     if x is not None:
         values["x"] = torch.from_numpy(new_x)
-    if redrawn or (flipped and points is not None):
+    if straightened or (flipped and points is not None):
         # Redrawn paths, or mirrored points in the same slices.
         values[PATH_POINTS] = torch.from_numpy(new_points)
-    if redrawn:
+    if straightened:
         values[PATH_SIZES] = torch.from_numpy(new_sizes)
     put(data, values)
     if batched:
         slices = slice_tables(data)[0]
         if "edge_attr" not in slices:
             set_edge_values(data, {"edge_attr": values["edge_attr"]})
-        if redrawn:
+        if straightened:
             _path_slices(data, point_ptr, len(path_ptr) - 1)
 
 
@@ -256,7 +256,7 @@ def _paths(stored: dict, points: torch.Tensor) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _path_slices(data: Batch, point_ptr: np.ndarray, num_graphs: int) -> None:
-    """The slices edges.set_paths gives a batch whose paths were redrawn (each graph keeps
+    """The slices edges.set_paths gives a batch whose paths were made straight (each graph keeps
     its paths; its points are ``point_ptr``'s)."""
     slices, increments = slice_tables(data)
     slices[PATH_POINTS] = torch.from_numpy(point_ptr)
