@@ -116,6 +116,10 @@ def test_skeleton_perturbation_moves_only_leaves_within_parent_distance(skeleton
                 assert (end - out.pos[leaf]).abs().max() <= 0.5
             else:
                 assert torch.equal(path, before[k])
+        # from_pyg draws them too.
+        graph = from_pyg(out)
+        for (u, v), path in zip(pairs, paths, strict=True):
+            assert graph.edges[u, v]["path"] == path.tolist()
 
 
 def test_non_negative_offsets_option(skeletons):

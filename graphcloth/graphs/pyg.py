@@ -16,7 +16,9 @@
   pixel paths (x, y) of the undirected edges ``(u, v)``, ``u < v``, in the order those pairs
   appear in ``edge_index``, joined one after the other, and the number of points of each.
   Plain tensors that PyG concatenates without an increment, so a ``Batch`` joins and splits
-  them as they are (and a transform maps them with a few tensor operations).
+  them as they are (and a transform maps them with a few tensor operations). A path of size 0
+  is a straight one stored by its ends (a node perturbation leaves moved edges so; see
+  :mod:`graphcloth.augment.edges`); :func:`from_pyg` draws it.
 
 Positions and lengths are multiples of 1/256 px, so float32 holds them exactly and
 ``from_pyg(to_pyg(g))`` equals ``g``.
@@ -157,6 +159,12 @@ def _paths(data: Data) -> list[np.ndarray]:
         return []
     if sizes is None or int(sizes.sum()) != len(points):
         raise GraphError("path_sizes must give the number of points of every path in path_points")
+    if bool((sizes == 0).any()):
+        # Straight paths stored by their ends (a node perturbation's): drawn from the nodes.
+        # Imported here: the augmentation layer defines them, and importing it loads numba.
+        from graphcloth.augment.edges import drawn_paths
+
+        points, sizes = drawn_paths(data)
     return np.split(points.numpy(), np.cumsum(sizes.numpy())[:-1])
 
 
