@@ -266,17 +266,28 @@ def perturb_kernel(
         gid = graph if indexed else graph_ids[graph]
         weyl = _mix64(np.uint64(gid) * _GOLDEN + key_hash)
         width, height = np.float32(sizes[graph, 0]), np.float32(sizes[graph, 1])
-        for i in range(ptr[graph], ptr[graph + 1]):
+        start, end = ptr[graph], ptr[graph + 1]
+        # An acting contour's node moves within its distance to the next node of the ring
+        # (the last node's, the first), read here rather than in perturb_targets.
+        ring = not skeleton[graph] and (acting.shape[0] == 0 or acting[graph])
+        for i in range(start, end):
             hashed = _mix64(weyl)
             weyl += _GOLDEN
-            if not moved[i]:
+            if ring:
+                t = i + 1 if i + 1 < end else start
+                dx = pos[t, 0] - pos[i, 0]
+                dy = pos[t, 1] - pos[i, 1]
+                square = dx * dx + dy * dy
+            elif moved[i]:
+                square = squares[i]
+            else:
                 # Bound 0: the reference's draw * 0 + v is v (up to the sign of a zero).
                 out[i, 0], out[i, 1] = pos[i, 0], pos[i, 1]
                 if x_now:
                     new_x[i, 0], new_x[i, 1] = x[i, 0], x[i, 1]
                 continue
             any_moved = True
-            bound = np.float32(np.sqrt(np.float64(squares[i])))
+            bound = np.float32(np.sqrt(np.float64(square)))
             # The product is rounded to float32 before the add, as the reference's.
             first = _half_draw(np.int64(hashed & _LOW_HALF), symmetric) * bound + pos[i, 0]
             second = _half_draw(np.int64(hashed >> np.uint64(32)), symmetric) * bound + pos[i, 1]

@@ -49,10 +49,12 @@ def perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index):
     -------
     moved : ndarray bool, shape (N,)
     squares : ndarray, pos's dtype, shape (N,)
-        ``dx * dx + dy * dy`` of ``pos[target] - pos[i]``, the target being a leaf's parent
-        (its one neighbour) or a contour node's next node in its graph's ring (the last
-        node's is the first); 0 for a node that stays. The bound's square (see
-        :func:`graphcloth.augment.fused.perturb_kernel` for its root).
+        ``dx * dx + dy * dy`` of ``pos[parent] - pos[i]`` for a skeleton's leaf, its bound's
+        square (see :func:`graphcloth.augment.fused.perturb_kernel` for its root); 0 for the
+        other nodes. A contour node's target, its next node in its graph's ring (the last
+        node's is the first), is read by :func:`~graphcloth.augment.fused.perturb_kernel` in
+        its own pass over the nodes (a pass here to write the squares and one there to read
+        them was a sixth of a contour perturbation).
     error : ndarray int64, shape (3,)
         Code (:data:`SHORT_CONTOUR`, :data:`NO_LEAVES`, :data:`BAD_EDGE`,
         :data:`LEAF_NEIGHBOURS`, or 0), then the graph (the edge, the first bad leaf) and the
@@ -76,13 +78,7 @@ def perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index):
         if not (every or acting[graph]):
             continue
         if not skeleton[graph]:
-            # A contour node's target is the next node (the last one's, the first).
-            for i in range(start, end):
-                t = i + 1 if i + 1 < end else start
-                dx = pos[t, 0] - pos[i, 0]
-                dy = pos[t, 1] - pos[i, 1]
-                squares[i] = dx * dx + dy * dy
-                moved[i] = True
+            moved[start:end] = True
             continue
         leaves = 0
         for i in range(start, end):

@@ -231,12 +231,12 @@ class PerturbNodes(BatchTransform):
             sizes = require_image_sizes(data)
             require_structure_free(data, where, "PerturbNodes")
             kinds = graph_values(data, "graph_kind")
-            if not set(kinds) <= KINDS:
+            skeleton = skeletons(kinds)
+            if skeleton is None:
                 bad = next(kind for kind in kinds if kind not in KINDS)
                 raise ArgumentValueError(
                     f"data.graph_kind must be 'skeleton' or 'contour', got {bad!r}"
                 )
-            skeleton = skeletons(kinds)
             fused = fused_for(pos) and fusable(stored, pos)
             ids = graph_ids(data) if fused else None
         else:

@@ -81,9 +81,13 @@ def batch_inputs(
     ):
         return None
     kinds, structures = stored.get("graph_kind"), stored.get("structure")
-    if kinds is None or not set(kinds) <= KINDS:
+    skeleton = skeletons(kinds) if isinstance(kinds, list) else None
+    if skeleton is None:
         return None
-    if structures is not None and not set(structures) <= {None, OWN_EDGES}:
+    if structures is not None and (
+        not isinstance(structures, list)
+        or structures.count(None) + structures.count(OWN_EDGES) != len(structures)
+    ):
         return None
     if ids is None:
         ids = _INDEXED
@@ -93,13 +97,21 @@ def batch_inputs(
         return None
     if size.device.type != "cpu":
         return None
-    return pos, size.numpy(), ids, skeletons(kinds)
+    return pos, size.numpy(), ids, skeleton
 
 
-def skeletons(kinds: list) -> np.ndarray:
-    """Which graphs (B,) bool of ``graph_kind`` values ``kinds`` are skeletons."""
-    if all(kind == kinds[0] for kind in kinds):
-        return np.full(len(kinds), kinds[0] == "skeleton")
+def skeletons(kinds: list) -> np.ndarray | None:
+    """Which graphs (B,) bool of ``graph_kind`` values ``kinds`` are skeletons; None where a
+    kind is not one of :data:`KINDS`.
+
+    Counted with ``list.count`` (a loop in C): a generator over the kinds of 256 graphs took
+    some 13 us, a tenth of a call.
+    """
+    count = kinds.count("skeleton")
+    if count + kinds.count("contour") != len(kinds):
+        return None
+    if count in (0, len(kinds)):
+        return np.full(len(kinds), count > 0)
     return np.array([kind == "skeleton" for kind in kinds])
 
 
