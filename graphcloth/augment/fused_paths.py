@@ -103,11 +103,14 @@ def _leaf_bounds(pos, ptr, acting, skeleton, node_kind, edge_index, moved, squar
         if skeleton[graph] and (every or acting[graph]):
             for i in range(ptr[graph], ptr[graph + 1]):
                 is_leaf[i] = node_kind[i] == 0
-    # The kernels index arrays by edge ends unchecked: refuse ends outside the nodes before
-    # the leaf search reads them (without leaves, perturb_kernel checks them in its own pass
-    # over the edges, which saves a pass over them here).
+    # A leaf's parent: its one neighbour (repeated edges count once; self-loops not at all).
+    parent = np.full(num_nodes, -1, np.int64)
+    conflict = np.zeros(num_nodes, np.bool_)
     for e in range(edge_index.shape[1]):
         s, t = edge_index[0, e], edge_index[1, e]
+        # The kernels index arrays by edge ends unchecked: an end outside the nodes is
+        # refused before it is read (the first such edge; without leaves, perturb_kernel
+        # checks them in its own pass over the edges).
         if s < 0 or t < 0 or s >= num_nodes or t >= num_nodes:
             error[0], error[1], error[2] = (
                 BAD_EDGE,
@@ -115,11 +118,6 @@ def _leaf_bounds(pos, ptr, acting, skeleton, node_kind, edge_index, moved, squar
                 max(s, t) if s >= 0 and t >= 0 else min(s, t),
             )
             return
-    # A leaf's parent: its one neighbour (repeated edges count once; self-loops not at all).
-    parent = np.full(num_nodes, -1, np.int64)
-    conflict = np.zeros(num_nodes, np.bool_)
-    for e in range(edge_index.shape[1]):
-        s, t = edge_index[0, e], edge_index[1, e]
         if is_leaf[s] and s != t:
             if parent[s] < 0:
                 parent[s] = t
@@ -181,28 +179,23 @@ def straighten_paths(edge_index, moved, points, sizes, path_ptr):
     """
     num_paths = len(sizes)
     empty = np.zeros((0, 2), np.int64)
-    upper = 0
-    for e in range(edge_index.shape[1]):
-        if edge_index[0, e] < edge_index[1, e]:
-            upper += 1
-    if upper != num_paths or path_ptr[len(path_ptr) - 1] != num_paths:
-        return empty, sizes, path_ptr, PATH_COUNT
-    total = 0
-    for k in range(num_paths):
-        if sizes[k] < 0:
-            return empty, sizes, path_ptr, POINT_COUNT
-        total += sizes[k]
-    if total != points.shape[0]:
-        return empty, sizes, path_ptr, POINT_COUNT
+    # One pass over the edges: each path's new size, and the checks (paths per edge first).
     new_sizes = np.empty(num_paths, np.int64)
-    capacity = 0
-    k = 0
+    k, capacity, total, negative = 0, 0, 0, False
     for e in range(edge_index.shape[1]):
         s, t = edge_index[0, e], edge_index[1, e]
         if s < t:
-            new_sizes[k] = 0 if moved[s] or moved[t] else sizes[k]
-            capacity += new_sizes[k]
+            if k < num_paths:
+                size = sizes[k]
+                negative |= size < 0
+                total += size
+                new_sizes[k] = 0 if moved[s] or moved[t] else size
+                capacity += new_sizes[k]
             k += 1
+    if k != num_paths or path_ptr[len(path_ptr) - 1] != num_paths:
+        return empty, sizes, path_ptr, PATH_COUNT
+    if negative or total != points.shape[0]:
+        return empty, sizes, path_ptr, POINT_COUNT
     out = np.empty((capacity, 2), np.int64)
     # Kept paths are copied a run of consecutive ones at a time: the run [run_start,
     # run_start + run_points) of the old points.
