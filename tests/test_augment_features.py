@@ -21,6 +21,7 @@ from graphcloth.augment import (
     flip_horizontal,
     perturb_contour,
 )
+from graphcloth.augment.edges import drawn_paths
 from graphcloth.garments import sample_garment
 from graphcloth.graphs import contour_graph, from_pyg, skeleton_graph, to_pyg
 
@@ -223,3 +224,18 @@ def test_compose_and_random_choice(skeletons):
     assert torch.equal(again(data).pos, first.pos)
     with pytest.raises(ValueError, match="weights"):
         RandomChoice([HorizontalFlip()], rng=0, weights=[1.0, 2.0])
+
+
+def test_draw_paths_keeps_stored_paths_and_refuses_graphs_it_cannot_draw(skeletons):
+    data = skeletons[0]
+    # Nothing stored by its ends: the graph itself, no copy.
+    assert draw_paths(data) is data
+    bare = data.clone()
+    del bare.path_points, bare.path_sizes
+    assert draw_paths(bare) is bare
+    with pytest.raises(ValueError, match="no edge paths"):
+        drawn_paths(bare)
+    unplaced = PerturbNodes(rng=0)(data)
+    del unplaced.pos
+    with pytest.raises(ValueError, match="no pos"):
+        drawn_paths(unplaced)

@@ -166,7 +166,7 @@ def drawn_paths(data: Data) -> tuple[torch.Tensor, torch.Tensor]:
     Raises
     ------
     ValueError
-        As :func:`paths_of`, or if ``data`` has no edge paths.
+        As :func:`paths_of`, if ``data`` has no edge paths, or straight ones but no ``pos``.
     """
     stored = attrs(data)
     if stored.get(PATH_POINTS) is None:
@@ -178,7 +178,9 @@ def drawn_paths(data: Data) -> tuple[torch.Tensor, torch.Tensor]:
     straight = torch.nonzero(sizes == 0).flatten()
     if len(straight) == 0:
         return points, sizes
-    pos = stored["pos"]
+    pos = stored.get("pos")
+    if pos is None:
+        raise ArgumentValueError("data has straight edge paths (size 0) but no pos to draw them")
     fresh_points, fresh_sizes = straight_paths(
         pos.index_select(0, u[straight]), pos.index_select(0, v[straight])
     )
