@@ -17,9 +17,11 @@ from graphcloth.augment import (
     RandomChoice,
     VerticalFlip,
     add_leaf_edges,
+    draw_paths,
     flip_horizontal,
     perturb_contour,
 )
+from graphcloth.augment.edges import drawn_paths
 from graphcloth.garments import sample_garment
 from graphcloth.graphs import contour_graph, from_pyg, skeleton_graph, to_pyg
 
@@ -101,14 +103,24 @@ def test_skeleton_perturbation_moves_only_leaves_within_parent_distance(skeleton
             else:
                 assert out.edge_attr[e, 0] == data.edge_attr[e, 0]
         assert torch.allclose(out.x, out.pos / data.image_size.float())
-        # A moved leaf's edge path now ends at the leaf's new pixel.
+        # A moved leaf's edge path is stored by its ends (no points), and drawn it ends at
+        # the leaf's new pixel; the other paths keep their points.
         pairs = sorted({(min(u, v), max(u, v)) for u, v in out.edge_index.t().tolist()})
-        paths = out.path_points.split(out.path_sizes.tolist())
-        for (u, v), path in zip(pairs, paths, strict=True):
+        drawn = draw_paths(out)
+        paths = drawn.path_points.split(drawn.path_sizes.tolist())
+        before = data.path_points.split(data.path_sizes.tolist())
+        for k, ((u, v), path) in enumerate(zip(pairs, paths, strict=True)):
             if v in parents or u in parents:
+                assert out.path_sizes[k] == 0
                 leaf = v if v in parents else u
                 end = path[-1] if leaf == v else path[0]
                 assert (end - out.pos[leaf]).abs().max() <= 0.5
+            else:
+                assert torch.equal(path, before[k])
+        # from_pyg draws them too.
+        graph = from_pyg(out)
+        for (u, v), path in zip(pairs, paths, strict=True):
+            assert graph.edges[u, v]["path"] == path.tolist()
 
 
 def test_non_negative_offsets_option(skeletons):
@@ -212,3 +224,18 @@ def test_compose_and_random_choice(skeletons):
     assert torch.equal(again(data).pos, first.pos)
     with pytest.raises(ValueError, match="weights"):
         RandomChoice([HorizontalFlip()], rng=0, weights=[1.0, 2.0])
+
+
+def test_draw_paths_keeps_stored_paths_and_refuses_graphs_it_cannot_draw(skeletons):
+    data = skeletons[0]
+    # Nothing stored by its ends: the graph itself, no copy.
+    assert draw_paths(data) is data
+    bare = data.clone()
+    del bare.path_points, bare.path_sizes
+    assert draw_paths(bare) is bare
+    with pytest.raises(ValueError, match="no edge paths"):
+        drawn_paths(bare)
+    unplaced = PerturbNodes(rng=0)(data)
+    del unplaced.pos
+    with pytest.raises(ValueError, match="no pos"):
+        drawn_paths(unplaced)

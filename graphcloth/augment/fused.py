@@ -6,7 +6,7 @@ with torch operations its cost is the interpreter's (some 120-170 Python-level c
 therefore hand numpy views of their tensors (``Tensor.numpy()``, no copy) and small per-graph
 tables to one numba kernel call of this module, which writes every output (a flip draws its
 coins there too; a perturbation, :func:`perturb_kernel`, also its leaf-parent search and its
-redrawn paths, from :mod:`graphcloth.augment.fused_paths`, and the flip that follows it in a
+straight paths, from :mod:`graphcloth.augment.fused_paths`, and the flip that follows it in a
 composition). The torch code stays the path for every other device (CUDA) and is the
 reference: the tests check that both paths give bit-for-bit equal results on random batches
 (each kernel does the reference's operations in the reference's order and dtype, with no fused
@@ -34,7 +34,7 @@ from graphcloth.augment.fused_paths import (
     PATH_ERRORS,
     graph_point_ptr,
     perturb_targets,
-    redraw_paths,
+    straighten_paths,
 )
 
 #: Whether CPU tensors take the fused kernels (``GRAPHCLOTH_FUSED=0`` turns them off).
@@ -197,8 +197,8 @@ def perturb_kernel(
     old_lengths : ndarray float32, shape (E, 1) or (0, 1)
         The old ``edge_attr`` (kept for the edges without a moved end), or none.
     points, path_sizes, path_ptr : ndarray int64, shapes (P, 2), (E_u,), (B + 1,)
-        Edge paths, as :func:`graphcloth.augment.fused_paths.redraw_paths` takes them; without
-        paths, ``path_ptr`` is empty.
+        Edge paths, as :func:`graphcloth.augment.fused_paths.straighten_paths` takes them;
+        without paths, ``path_ptr`` is empty.
     flip_key : int
         :data:`NO_FLIP`; or a flip of ``flip_axis`` after the perturbation, of the graphs that
         act: all of them (-1) or those whose coin (``flip_key``, ``flip_p``) says so, as
@@ -211,11 +211,12 @@ def perturb_kernel(
     tuple
         ``pos`` (N, 2), ``x`` float32 (N, 2) (or (0, 2)), ``edge_attr`` float32 (E, 1), path
         points (P', 2), path sizes (E_u,) and each graph's first point (B + 1,) (the input's
-        where no path was redrawn), whether paths were redrawn, the number of graphs flipped,
+        where no path was made straight), whether paths were made straight, the number of
+        graphs flipped,
         and an error (code, index, value: :data:`BAD_SIZE`, :data:`BAD_ID`,
         :func:`perturb_targets`'s codes, :data:`~graphcloth.augment.fused_paths.BAD_EDGE` for
         any edge, or a
-        :func:`redraw_paths` code plus :data:`~graphcloth.augment.fused_paths.PATH_ERRORS`).
+        :func:`straighten_paths` code plus :data:`~graphcloth.augment.fused_paths.PATH_ERRORS`).
 
     Each number is made as :class:`~graphcloth.augment.perturb.PerturbNodes`'s torch path
     makes it, and the flip as :func:`flip_kernel`: a bound is the square root of its float32
@@ -223,12 +224,15 @@ def perturb_kernel(
     :func:`graphcloth.augment.base.rounded_sqrt`), the new coordinate ``draw * bound + v``
     with two roundings, an edge's length the rounded square root of ``dx * dx + dy * dy`` of
     float32 differences; edges without a moved end keep their old length, paths without a
-    moved end their points (copied a run at a time).
+    moved end their points (copied a run at a time); the others become straight, stored by
+    their ends (:mod:`graphcloth.augment.edges`), so that a flip after it mirrors only the
+    points kept.
     """
     num_graphs, num_nodes, num_edges = len(ptr) - 1, pos.shape[0], edge_index.shape[1]
     # Every row of out and new_x is written below (a copy first would be a second pass).
-    out = np.empty_like(pos)
-    new_x = np.empty_like(x)
+    # C-ordered (their rows are read as one flat run by _normalise).
+    out = np.empty((num_nodes, 2), pos.dtype)
+    new_x = np.empty((x.shape[0], 2), np.float32)
     lengths = np.empty((num_edges, 1), np.float32)
     new_points, new_sizes, point_ptr = points, path_sizes, path_ptr
     indexed = graph_ids.shape[0] == 0
@@ -255,32 +259,44 @@ def perturb_kernel(
                 flip = np.float32(state >> np.uint64(40)) * _SCALE < flip_p
             flips[graph] = flip
             flipped += flip
-    x_now = want_x and flipped == 0
     key_hash = _mix64(np.uint64(key))
-    any_moved = False
+    any_moved, stayed = False, 0
     for graph in range(num_graphs):
         # Node j's hash is mix64(state + j * G): the Weyl sum grows by G per node.
         gid = graph if indexed else graph_ids[graph]
         weyl = _mix64(np.uint64(gid) * _GOLDEN + key_hash)
-        width, height = np.float32(sizes[graph, 0]), np.float32(sizes[graph, 1])
-        for i in range(ptr[graph], ptr[graph + 1]):
+        start, end = ptr[graph], ptr[graph + 1]
+        # An acting contour's node moves within its distance to the next node of the ring
+        # (the last node's, the first), read here rather than in perturb_targets.
+        ring = not skeleton[graph] and (acting.shape[0] == 0 or acting[graph])
+        for i in range(start, end):
             hashed = _mix64(weyl)
             weyl += _GOLDEN
-            if not moved[i]:
+            if ring:
+                t = i + 1 if i + 1 < end else start
+                dx = pos[t, 0] - pos[i, 0]
+                dy = pos[t, 1] - pos[i, 1]
+                square = dx * dx + dy * dy
+            elif moved[i]:
+                square = squares[i]
+            else:
                 # Bound 0: the reference's draw * 0 + v is v (up to the sign of a zero).
                 out[i, 0], out[i, 1] = pos[i, 0], pos[i, 1]
-                if x_now:
-                    new_x[i, 0], new_x[i, 1] = x[i, 0], x[i, 1]
+                stayed += 1
                 continue
             any_moved = True
-            bound = np.float32(np.sqrt(np.float64(squares[i])))
+            bound = np.float32(np.sqrt(np.float64(square)))
             # The product is rounded to float32 before the add, as the reference's.
             first = _half_draw(np.int64(hashed & _LOW_HALF), symmetric) * bound + pos[i, 0]
             second = _half_draw(np.int64(hashed >> np.uint64(32)), symmetric) * bound + pos[i, 1]
             out[i, 0], out[i, 1] = first, second
-            if x_now:
-                new_x[i, 0] = first / width
-                new_x[i, 1] = second / height
+    if want_x and flipped == 0:
+        # x = pos / size where a node moved; a node that stays keeps its x.
+        _normalise(out, ptr, sizes, new_x)
+        if stayed:
+            for i in range(num_nodes):
+                if not moved[i]:
+                    new_x[i, 0], new_x[i, 1] = x[i, 0], x[i, 1]
     keep = old_lengths.shape[0] > 0
     for e in range(num_edges):
         s, t = edge_index[0, e], edge_index[1, e]
@@ -295,31 +311,50 @@ def perturb_kernel(
             dy = np.float32(out[s, 1] - out[t, 1])
             lengths[e, 0] = np.float32(np.sqrt(np.float64(dx * dx + dy * dy)))
     with_paths = path_ptr.shape[0] > 0
-    redrawn = with_paths and any_moved
-    if redrawn:
-        new_points, new_sizes, point_ptr, code = redraw_paths(
-            out, edge_index, moved, points, path_sizes, path_ptr
+    straightened = with_paths and any_moved
+    if straightened:
+        new_points, new_sizes, point_ptr, code = straighten_paths(
+            edge_index, moved, points, path_sizes, path_ptr
         )
         if code:
             error[0] = PATH_ERRORS + code
             return out, new_x, lengths, new_points, new_sizes, point_ptr, False, 0, error
     if flipped == 0:
-        return out, new_x, lengths, new_points, new_sizes, point_ptr, redrawn, 0, error
-    if with_paths and not redrawn:
+        return out, new_x, lengths, new_points, new_sizes, point_ptr, straightened, 0, error
+    if with_paths and not straightened:
         new_points = points.copy()
         point_ptr = graph_point_ptr(path_sizes, path_ptr)
     axis = flip_axis
     for graph in range(num_graphs):
-        width, height = np.float32(sizes[graph, 0]), np.float32(sizes[graph, 1])
+        if not flips[graph]:
+            continue
         top = sizes[graph, axis] - 1
         for i in range(ptr[graph], ptr[graph + 1]):
-            if flips[graph]:
-                out[i, axis] = np.float64(top) - np.float64(out[i, axis])
-            if want_x:
-                # A flip sets x = pos / size for every graph (flip_kernel).
-                new_x[i, 0] = np.float32(out[i, 0]) / width
-                new_x[i, 1] = np.float32(out[i, 1]) / height
-        if with_paths and flips[graph]:
+            out[i, axis] = np.float64(top) - np.float64(out[i, axis])
+        if with_paths:
             for k in range(point_ptr[graph], point_ptr[graph + 1]):
                 new_points[k, axis] = top - new_points[k, axis]
-    return out, new_x, lengths, new_points, new_sizes, point_ptr, redrawn, flipped, error
+    if want_x:
+        # A flip sets x = pos / size for every graph (flip_kernel).
+        _normalise(out, ptr, sizes, new_x)
+    return out, new_x, lengths, new_points, new_sizes, point_ptr, straightened, flipped, error
+
+
+@njit(cache=True, error_model="numpy")
+def _normalise(out, ptr, sizes, new_x):
+    """Write ``new_x = out / (width, height)`` of each node's graph (``out``, ``new_x`` C-ordered
+    (N, 2), float32 quotients).
+
+    The divisors are laid out beside the coordinates first, so that the divisions are one
+    contiguous loop, which the compiler turns into vector divisions: one float32 division at a
+    time was some 40 us of a perturbation of 256 contours (16,384 nodes), this some 18 us.
+    """
+    flat_out, flat_x = out.reshape(-1), new_x.reshape(-1)
+    divisors = np.empty(flat_out.shape[0], np.float32)
+    for graph in range(len(ptr) - 1):
+        width, height = np.float32(sizes[graph, 0]), np.float32(sizes[graph, 1])
+        for i in range(ptr[graph], ptr[graph + 1]):
+            divisors[2 * i] = width
+            divisors[2 * i + 1] = height
+    for j in range(flat_out.shape[0]):
+        flat_x[j] = np.float32(flat_out[j]) / divisors[j]
