@@ -13,8 +13,13 @@ its classification against the stored views ``DB.npz`` (:func:`graphcloth.sortin
 classify_views`, which also computes the database's own pairs) by Combo D summed and by
 Combo B rescaled.
 
-Run: ``python benchmarks/bench_sorting.py [--quick] [--per-item DB.npz [--category C]]``.
-One thread.
+With ``--coarsen DB.npz --seed S`` it undoes the zoom of stored views
+(``experiment sorting --fit``): each view is resampled to the fixed framing's pixels (area
+averaging, the mask kept where at least half a pixel is cloth) and the tables are computed on
+those, so that what the zoom adds can be told from what the rest of the capture adds.
+
+Run: ``python benchmarks/bench_sorting.py [--quick] [--per-item DB.npz [--category C]]
+[--coarsen DB.npz --seed S]``. One thread.
 """
 
 from __future__ import annotations
@@ -68,12 +73,56 @@ def per_item(database_path: str, category: str) -> None:
         )
 
 
+def coarsened(views):
+    """``views`` (a zoomed :class:`~graphcloth.sorting.experiment.SilhouetteSet`) at zoom 1."""
+    import cv2
+
+    from graphcloth.sorting.experiment import SilhouetteSet
+    from robots.hanging import SilhouetteFraming
+
+    base = SilhouetteFraming(image_size=views.masks.shape[1]).pixel_size()
+    zooms = base / views.pixel_sizes
+    side = int(np.ceil(views.masks.shape[1] / zooms.min())) + 2
+    masks = np.zeros((len(zooms), side, side), dtype=bool)
+    greys = np.zeros((len(zooms), side, side), dtype=np.uint8)
+    for i, zoom in enumerate(zooms):
+        n = max(int(round(views.masks.shape[1] / zoom)), 1)
+        cover = cv2.resize(views.masks[i].astype(np.float32), (n, n), interpolation=cv2.INTER_AREA)
+        grey = cv2.resize(views.greys[i], (n, n), interpolation=cv2.INTER_AREA)
+        at = (side - n) // 2
+        masks[i, at : at + n, at : at + n] = cover >= 0.5
+        greys[i, at : at + n, at : at + n] = np.where(cover >= 0.5, grey, 0)
+    return SilhouetteSet(
+        masks=masks,
+        greys=greys,
+        categories=views.categories,
+        items=views.items,
+        seconds_per_item=views.seconds_per_item,
+        pixel_sizes=np.full(len(zooms), base),
+    )
+
+
+def coarsen(database_path: str, seed: int) -> None:
+    """Tables of the stored views resampled to zoom 1 (markdown to stdout)."""
+    from graphcloth.sorting.experiment import SilhouetteSet, sorting_experiment
+    from graphcloth.sorting.tables import markdown_tables
+
+    views = coarsened(SilhouetteSet.load(database_path))
+    print(f"# {database_path} (seed {seed}) at zoom 1, {views.masks.shape[1]} px canvas\n")
+    print(markdown_tables(sorting_experiment(views, train_items=3), seconds_per_item=0.0))
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--per-item", default=None, help="stored views (.npz) to classify against")
     parser.add_argument("--category", default="long-sleeve-top", help="with --per-item")
+    parser.add_argument("--coarsen", default=None, help="zoomed stored views (.npz) at zoom 1")
+    parser.add_argument("--seed", type=int, default=None, help="with --coarsen: the views' seed")
     args = parser.parse_args(argv)
+    if args.coarsen is not None:
+        coarsen(args.coarsen, args.seed)
+        return
     if args.per_item is not None:
         per_item(args.per_item, args.category)
         return

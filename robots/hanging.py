@@ -22,6 +22,14 @@ waits until the fastest vertex is slower than :attr:`HangSettling.rest_speed`
 Both cameras stand where :class:`SilhouetteFraming` says, relative to the hanging point and
 scaled with the item: a pinhole image of a scene scaled by ``s`` about the camera is the
 same image, so silhouettes of items at pile scale (0.45) and of full-size items compare.
+
+With :attr:`SilhouetteFraming.fit` each photograph is zoomed onto the hanging item, as a
+zoom lens framed on the item's bounding box would: the item's projected mesh is boxed in the
+fixed framing's image and the camera's focal length and principal point are set so that the
+box's larger side fills ``fit`` of the image (:func:`zoom_camera`). The picture is then the
+fixed framing's, magnified ``zoom`` times about the box's centre: the same perspective, and
+small items get more pixels. Each view records its zoom, so sizes stay metric
+(:meth:`SilhouetteFraming.pixel_size`).
 """
 
 from __future__ import annotations
@@ -36,6 +44,7 @@ from robots.checks import ArgumentValueError, as_generator
 from robots.cloth_disturbances import settle
 from robots.cloth_model import TABLE_TOP_GEOM, ClothGarment, Fabric, add_garment
 from robots.cloth_runtime import Cloth
+from robots.hanging_zoom import zoomed
 from robots.rendering import CameraRenderer
 
 FRONT_CAMERA = "hang_front"
@@ -61,6 +70,12 @@ class SilhouetteFraming:
         Square image side, pixels.
     scale : float
         Item (and framing) scale: 1 for full-size items, 0.45 for the pile's.
+    fit : float in (0, 1], optional
+        Zoom each photograph so that the item's bounding box's larger side fills this share
+        of the image (:func:`zoom_camera`); None: the fixed framing (zoom 1).
+    zoom_limits : (float, float)
+        Least and largest zoom with ``fit`` (below 1: an item larger than the fixed frame is
+        seen whole).
     """
 
     distance: float = 1.45
@@ -68,6 +83,8 @@ class SilhouetteFraming:
     fovy: float = 45.0
     image_size: int = 256
     scale: float = 1.0
+    fit: float | None = None
+    zoom_limits: tuple[float, float] = (0.5, 4.0)
 
     def __post_init__(self) -> None:
         for name in ("distance", "drop", "fovy", "scale"):
@@ -80,6 +97,28 @@ class SilhouetteFraming:
             raise ArgumentValueError(
                 f"image_size must be at least 16 pixels, got {self.image_size}"
             )
+        if self.fit is not None and not (np.isfinite(self.fit) and 0 < self.fit <= 1):
+            raise ArgumentValueError(f"framing fit must be in (0, 1] or None, got {self.fit}")
+        low, high = self.zoom_limits
+        if not (np.isfinite(low) and np.isfinite(high) and 0 < low <= 1 <= high):
+            raise ArgumentValueError(
+                f"zoom_limits must be (low, high) with 0 < low <= 1 <= high, got {self.zoom_limits}"
+            )
+
+    @property
+    def focal_pixels(self) -> float:
+        """Focal length of the fixed framing (zoom 1), pixels."""
+        return 0.5 * self.image_size / float(np.tan(np.radians(self.fovy) / 2))
+
+    def pixel_size(self, zoom: float = 1.0) -> float:
+        """Side of one pixel at the hanging point's distance, m, for a full-size item.
+
+        The same for every item of any :attr:`scale` (the framing scales with the item), so
+        silhouette areas and distances times this are in full-size metres.
+        """
+        if not (np.isfinite(zoom) and zoom > 0):
+            raise ArgumentValueError(f"zoom must be positive, got {zoom}")
+        return self.distance / (self.focal_pixels * zoom)
 
     def camera_poses(
         self, hang_point: np.ndarray | Sequence[float], facing: np.ndarray | Sequence[float]
@@ -219,6 +258,9 @@ class HangingView:
         Fastest vertex as each photograph was taken (front, side), m/s: the swing left.
     hang_s : tuple of float
         Simulated seconds the item hung before each photograph, s.
+    zooms : tuple of float
+        Each photograph's zoom over the fixed framing (front, side; 1 without
+        :attr:`SilhouetteFraming.fit`): a pixel is ``framing.pixel_size(zoom)`` wide.
     """
 
     vertex: int
@@ -228,6 +270,7 @@ class HangingView:
     side_grey: np.ndarray
     speeds: tuple[float, float] = (float("nan"), float("nan"))
     hang_s: tuple[float, float] = (float("nan"), float("nan"))
+    zooms: tuple[float, float] = (1.0, 1.0)
 
 
 @dataclass(frozen=True)
@@ -413,8 +456,10 @@ def capture_hanging_views(
         _carry(model, data, cloth, start, rig.hang_point, timing.lift, timing.steps_per_check)
         # a point pin carries no torque: the two cameras see the same rest, photographed once
         hung, speed = hang_still(model, data, cloth, timing)
-        front_mask, front_grey = _view(renderer, data, cloth, FRONT_CAMERA)
-        side_mask, side_grey = _view(renderer, data, cloth, SIDE_CAMERA)
+        cameras = (FRONT_CAMERA, SIDE_CAMERA)
+        with zoomed(model, data, cameras, cloth.vertices(), rig.framing) as zooms:
+            front_mask, front_grey = _view(renderer, data, cloth, FRONT_CAMERA)
+            side_mask, side_grey = _view(renderer, data, cloth, SIDE_CAMERA)
         if not front_mask.any() or not side_mask.any():
             raise ArgumentValueError(
                 f"grasp at vertex {vertex}: a camera sees no cloth (check the rig)"
@@ -428,6 +473,7 @@ def capture_hanging_views(
                 side_grey=side_grey,
                 speeds=(speed, speed),
                 hang_s=(hung, hung),
+                zooms=(zooms[0], zooms[1]),
             )
         )
         # lower the item to just above the table before letting go, as the arm would

@@ -36,6 +36,20 @@ def register_experiment(commands: argparse._SubParsersAction) -> None:
         help="add f5: MVGRL embeddings of the contour graphs (trained here, without labels)",
     )
     parser.add_argument("--epochs", type=int, default=20, help="MVGRL epochs (with --mvgrl)")
+    parser.add_argument(
+        "--fit",
+        type=float,
+        default=None,
+        help="zoom each photograph onto the item, its bounding box filling this share of the "
+        "image (0-1; default: the fixed framing)",
+    )
+    parser.add_argument(
+        "--edges-across",
+        type=int,
+        default=None,
+        help="mesh each item with at least this many triangle sides across (small items "
+        "finer, 4 cm at the finest; default: 8 cm for every item)",
+    )
     add_trial_options(parser)
     parser.set_defaults(func=run_sorting)
 
@@ -49,6 +63,8 @@ def run_sorting(args: argparse.Namespace) -> int:
     if args.train_items is not None and args.silhouettes is None:
         # refused before the capture (minutes), not after it
         size = dataclasses.replace(size, train_items=args.train_items)
+    if args.fit is not None or args.edges_across is not None:
+        size = dataclasses.replace(size, fit=args.fit, edges_across=args.edges_across)
     args.out.mkdir(parents=True, exist_ok=True)
     if args.silhouettes is not None:
         silhouettes = SilhouetteSet.load(args.silhouettes)

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from graphcloth.pipeline.config import config_from_mapping, config_to_json
-from graphcloth.sorting.experiment import SilhouetteSet, SortingSize
+from graphcloth.sorting.experiment import SilhouetteSet, SortingSize, mesh_edge
 from graphcloth.trials import TRIALS_FOLDER, Trial, TrialRunner
 from robots.checks import ArgumentTypeError, ArgumentValueError, StateError, as_generator
 
@@ -44,12 +44,14 @@ def capture_item(category: str, shape_seed: int, size: SortingSize, *, rng) -> l
     )
     from robots.rendering import CameraRenderer
 
-    rig = HangingRig(framing=SilhouetteFraming(image_size=size.image_size, scale=size.scale))
+    framing = SilhouetteFraming(image_size=size.image_size, scale=size.scale, fit=size.fit)
+    rig = HangingRig(framing=framing)
     spec = hanging_spec(rig)
     shape = sample_shape(category, rng=shape_seed)
     # self-collision off: ~3x faster, and a hanging item seldom folds onto itself
-    fabric = Fabric(edge_length=size.edge_length, self_collision=False)
-    garment = add_hanging_garment(spec, shape.outline * size.scale, fabric=fabric)
+    outline = shape.outline * size.scale
+    fabric = Fabric(edge_length=mesh_edge(size, outline), self_collision=False)
+    garment = add_hanging_garment(spec, outline, fabric=fabric)
     model = spec.compile()
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
@@ -63,15 +65,19 @@ def capture_item_trial(config: dict, seed: int, *, root: str) -> dict:
     """Trial function of one item: capture its views and write them under ``root``.
 
     ``config`` holds the :class:`SortingSize` (``"size"``, JSON), the item's ``category`` and
-    index ``k``. Returns the views file (relative to ``root``), the view count and the fastest
-    vertex at the photographs (m/s).
+    index ``k``. Returns the views file (relative to ``root``), the view count and the wall
+    seconds; the file holds the masks, greys, the fastest vertex at each photograph (m/s) and
+    each view's pixel size (m, full-size, :meth:`robots.hanging.SilhouetteFraming.pixel_size`).
     """
     import time
+
+    from robots.hanging import SilhouetteFraming
 
     size = config_from_mapping(SortingSize, config["size"])
     rng = as_generator(seed, name="capture_item_trial")
     start = time.perf_counter()
     views = capture_item(config["category"], int(rng.integers(2**31)), size, rng=rng)
+    framing = SilhouetteFraming(image_size=size.image_size, scale=size.scale, fit=size.fit)
     path = Path(root) / ITEMS_FOLDER / f"{config['category']}-{config['k']}.npz"
     path.parent.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(
@@ -79,6 +85,7 @@ def capture_item_trial(config: dict, seed: int, *, root: str) -> dict:
         masks=np.stack([mask for view in views for mask in (view.front_mask, view.side_mask)]),
         greys=np.stack([grey for view in views for grey in (view.front_grey, view.side_grey)]),
         speeds=np.array([speed for view in views for speed in view.speeds], dtype=np.float64),
+        pixel_sizes=np.array([framing.pixel_size(z) for view in views for z in view.zooms]),
     )
     return {
         "path": path.relative_to(root).as_posix(),
@@ -159,12 +166,13 @@ def capture_silhouettes(
 
 
 def _assemble(root: Path, trials: list[Trial], outcomes: dict[str, dict]) -> SilhouetteSet:
-    masks, greys, speeds, categories, items = [], [], [], [], []
+    masks, greys, speeds, sizes, categories, items = [], [], [], [], [], []
     for trial in trials:
         with np.load(root / outcomes[trial.key]["path"]) as views:
             masks.append(views["masks"])
             greys.append(views["greys"])
             speeds.append(views["speeds"])
+            sizes.append(views["pixel_sizes"])
         count = len(masks[-1])
         categories += [trial.config["category"]] * count
         items += [f"{trial.config['category']}/{trial.config['k']}"] * count
@@ -175,4 +183,5 @@ def _assemble(root: Path, trials: list[Trial], outcomes: dict[str, dict]) -> Sil
         items=np.array(items, dtype=str),
         seconds_per_item=float(np.mean([outcomes[t.key]["wall_s"] for t in trials])),
         speeds=np.concatenate(speeds),
+        pixel_sizes=np.concatenate(sizes),
     )

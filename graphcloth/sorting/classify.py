@@ -51,6 +51,7 @@ def classify_views(
     *,
     combination: str = "Combo D",
     rule: str = "summed",
+    pixel_size: float | None = None,
 ) -> ItemClassification:
     """One item's category from its views, 1-NN against ``database``.
 
@@ -65,12 +66,17 @@ def classify_views(
         A key of :data:`graphcloth.sorting.features.COMBINATIONS`.
     rule : str
         One of :data:`VIEW_RULES`.
+    pixel_size : float, optional
+        Side of one pixel of the views, m, for a full-size item
+        (:meth:`robots.hanging.SilhouetteFraming.pixel_size`); needed where the database
+        holds pixel sizes, and then features are metric.
 
     Raises
     ------
     ValueError
         No view, views and greys of different counts, views of another size than the
-        database's, or an unknown combination or rule.
+        database's, an unknown combination or rule, or a database with pixel sizes and no
+        ``pixel_size`` (or the other way round).
     """
     check_choice(combination, "combination", tuple(COMBINATIONS))
     check_choice(rule, "rule", VIEW_RULES)
@@ -82,10 +88,17 @@ def classify_views(
         raise ArgumentValueError(
             f"views are {np.asarray(masks[0]).shape}, the database's {database.masks.shape[1:]}"
         )
-    queries = [describe_silhouette(m, grey=g) for m, g in zip(masks, greys, strict=True)]
-    stored = [
-        describe_silhouette(m, grey=g) for m, g in zip(database.masks, database.greys, strict=True)
+    if (pixel_size is None) != (database.pixel_sizes is None):
+        held = "without" if database.pixel_sizes is None else "with"
+        raise ArgumentValueError(
+            "the views and the database must both have pixel sizes or neither: got "
+            f"pixel_size={pixel_size} and a database {held} them"
+        )
+    size = 1.0 if pixel_size is None else 1e3 * pixel_size  # mm, as SilhouetteSet.descriptors
+    queries = [
+        describe_silhouette(m, grey=g, pixel_size=size) for m, g in zip(masks, greys, strict=True)
     ]
+    stored = database.descriptors()
     database_features = pairwise_features(stored, stored)
     features = pairwise_features(queries, stored)
     weights = COMBINATIONS[combination]

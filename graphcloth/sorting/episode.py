@@ -90,8 +90,15 @@ def run_sort_episode(
     for index in range(config.items):
         item = episode.sort_one(index)
         if item.masks:
+            # a database stored before views had pixel sizes is compared in pixels
+            size = None if database.pixel_sizes is None else config.framing.pixel_size()
             c = classify_views(
-                item.masks, item.greys, database, combination=config.combination, rule=config.rule
+                item.masks,
+                item.greys,
+                database,
+                combination=config.combination,
+                rule=config.rule,
+                pixel_size=size,
             )
             item.predicted, item.view_predictions = c.predicted, c.view_predictions
         result.items.append(item)

@@ -53,6 +53,10 @@ SORTING_CATEGORIES: tuple[str, ...] = (
     "underwear",
 )
 
+#: Shortest mesh triangle side with :attr:`SortingSize.edges_across`, m (the 4 cm mesh of
+#: ``sim sort --quick``; finer meshes were not tried in the rig).
+SMALLEST_EDGE = 0.04
+
 # The study's figures (its best feature combination from one view; all 20 views).
 STUDY_SINGLE_VIEW = 62.83
 STUDY_ALL_VIEWS = 100.0
@@ -77,6 +81,14 @@ class SortingSize:
     categories : tuple of str
     scale : float
         Item size relative to the sampled full size (the cameras' framing scales with it).
+    fit : float in (0, 1], optional
+        Zoom each photograph onto the item, its bounding box's larger side filling this share
+        of the image (:attr:`robots.hanging.SilhouetteFraming.fit`); None: the fixed framing.
+    edges_across : int, optional
+        Mesh an item with at least this many triangle sides across its larger flat extent
+        (side ``extent / edges_across``, at most ``edge_length``, at least
+        :data:`SMALLEST_EDGE`): small items are not drawn as a few coarse facets. None:
+        ``edge_length`` for every item.
     """
 
     items_per_category: int
@@ -86,8 +98,12 @@ class SortingSize:
     edge_length: float = 0.08
     categories: tuple[str, ...] = field(default=SORTING_CATEGORIES)
     scale: float = 1.0
+    fit: float | None = None
+    edges_across: int | None = None
 
     def __post_init__(self) -> None:
+        if self.edges_across is not None and self.edges_across < 1:
+            raise ArgumentValueError(f"edges_across must be >= 1, got {self.edges_across}")
         if self.items_per_category < 2 or self.grasps < 1:
             raise ArgumentValueError(
                 f"need >= 2 items per category and >= 1 grasp, got {self.items_per_category} "
@@ -97,6 +113,17 @@ class SortingSize:
             raise ArgumentValueError(
                 f"train_items must be in 1..{self.items_per_category - 1}, got {self.train_items}"
             )
+
+
+def mesh_edge(size: SortingSize, outline: np.ndarray) -> float:
+    """Mesh triangle side of one item, m (:attr:`SortingSize.edges_across`).
+
+    ``outline``: the item's flat outline (P, 2), m, at ``size.scale``.
+    """
+    if size.edges_across is None:
+        return size.edge_length
+    extent = float(np.ptp(np.asarray(outline, dtype=float), axis=0).max())
+    return min(size.edge_length, max(SMALLEST_EDGE, extent / size.edges_across))
 
 
 FULL = SortingSize(items_per_category=5, grasps=10, train_items=3)
@@ -118,6 +145,10 @@ class SilhouetteSet:
         Wall seconds of simulation and rendering per item.
     speeds : np.ndarray of float, shape (N,), optional
         Fastest vertex as each view was photographed, m/s (the swing left; NaN: unknown).
+    pixel_sizes : np.ndarray of float, shape (N,), optional
+        Side of one pixel of each view at the hanging point's distance, m, for a full-size
+        item (:meth:`robots.hanging.SilhouetteFraming.pixel_size` at the view's zoom); None
+        (sets stored before zooming): features in pixels.
     """
 
     masks: np.ndarray
@@ -126,6 +157,15 @@ class SilhouetteSet:
     items: np.ndarray
     seconds_per_item: float
     speeds: np.ndarray | None = None
+    pixel_sizes: np.ndarray | None = None
+
+    def descriptors(self) -> list[SilhouetteDescriptor]:
+        """Every view described (:func:`describe_silhouette`), sizes in mm where known."""
+        sizes = np.ones(len(self.masks)) if self.pixel_sizes is None else 1e3 * self.pixel_sizes
+        return [
+            describe_silhouette(m, grey=g, pixel_size=float(s))
+            for m, g, s in zip(self.masks, self.greys, sizes, strict=True)
+        ]
 
     def save(self, path) -> None:
         """Write a compressed ``.npz``."""
@@ -137,6 +177,7 @@ class SilhouetteSet:
             items=self.items.astype(str),
             seconds_per_item=self.seconds_per_item,
             speeds=np.full(len(self.masks), np.nan) if self.speeds is None else self.speeds,
+            **({} if self.pixel_sizes is None else {"pixel_sizes": self.pixel_sizes}),
         )
 
     @classmethod
@@ -150,6 +191,7 @@ class SilhouetteSet:
                 items=f["items"],
                 seconds_per_item=float(f["seconds_per_item"]),
                 speeds=f["speeds"] if "speeds" in f.files else None,
+                pixel_sizes=f["pixel_sizes"] if "pixel_sizes" in f.files else None,
             )
 
 
@@ -307,10 +349,7 @@ def sorting_experiment(
         If a category has no more than `train_items` items.
     """
     start = time.perf_counter()
-    descriptors: list[SilhouetteDescriptor] = [
-        describe_silhouette(m, grey=g)
-        for m, g in zip(silhouettes.masks, silhouettes.greys, strict=True)
-    ]
+    descriptors = silhouettes.descriptors()
     features = pairwise_features(descriptors, descriptors)
     combinations = dict(COMBINATIONS)
     if embeddings is not None:

@@ -2,10 +2,10 @@
 
 Between a query silhouette Q and a database one D:
 
-- f1 = |area_Q - area_D| (pixels),
+- f1 = |area_Q - area_D| (square pixel sizes),
 - f2 = |eccentricity_Q - eccentricity_D| (of the mask's second moments),
-- f3 = Hausdorff distance between the silhouettes' binary edges (pixels),
-- f4 = Hausdorff distance between the Canny edges of the grey images (pixels),
+- f3 = Hausdorff distance between the silhouettes' binary edges (pixel sizes),
+- f4 = Hausdorff distance between the Canny edges of the grey images (pixel sizes),
 
 each divided by its 95th percentile over the database pairs (a robust maximum), then summed
 with a combination's weights; the class is that of the nearest database silhouette (1-NN).
@@ -13,6 +13,11 @@ Edge points are taken relative to the silhouette's centroid, so that the Hausdor
 compare shapes, not positions in the image. Hausdorff distances are exact on the pixel grid
 and vectorised with Euclidean distance transforms: the directed distance from Q to D is the
 largest value of D's distance transform at Q's edge pixels.
+
+Each silhouette carries its pixel's size (1 unless said; a zoomed photograph's pixels are
+smaller, :class:`robots.hanging.SilhouetteFraming`), so that areas and distances are metric
+whatever each view's zoom. Silhouettes of different pixel sizes are compared on one grid of
+the smallest size (:func:`graphcloth.sorting.hausdorff.hausdorff`).
 """
 
 from __future__ import annotations
@@ -22,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from graphcloth.sorting.hausdorff import hausdorff
 from robots.checks import ArgumentValueError, check_number
 
 FEATURE_NAMES: tuple[str, ...] = ("area", "eccentricity", "binary_edges", "canny_edges")
@@ -53,12 +59,15 @@ class SilhouetteDescriptor:
         (row, column) of the mask's boundary pixels, relative to the rounded centroid.
     canny_edges : np.ndarray of int64, shape (C, 2)
         (row, column) of the grey image's Canny edge pixels, relative to the same centroid.
+    pixel_size : float
+        Side of one pixel (any length unit; the area is in its square, the edges in pixels).
     """
 
     area: float
     eccentricity: float
     binary_edges: np.ndarray
     canny_edges: np.ndarray
+    pixel_size: float = 1.0
 
 
 def describe_silhouette(
@@ -67,6 +76,7 @@ def describe_silhouette(
     grey: np.ndarray | None = None,
     canny_low: float = 50.0,
     canny_high: float = 150.0,
+    pixel_size: float = 1.0,
 ) -> SilhouetteDescriptor:
     """Area, eccentricity and centred edge pixels of one silhouette.
 
@@ -80,6 +90,8 @@ def describe_silhouette(
         as 0 / 255 (its Canny edges are then its outline).
     canny_low, canny_high : float
         Canny hysteresis thresholds, grey levels.
+    pixel_size : float
+        Side of one pixel (> 0): the area is the pixel count times its square.
 
     Returns
     -------
@@ -116,6 +128,9 @@ def describe_silhouette(
     padded = np.pad(mask, 1)
     inner = padded[:-2, 1:-1] & padded[2:, 1:-1] & padded[1:-1, :-2] & padded[1:-1, 2:] & mask
     boundary = mask & ~inner
+    pixel_size = check_number(pixel_size, "pixel_size", minimum=0.0)
+    if pixel_size <= 0:
+        raise ArgumentValueError(f"pixel_size must be positive, got {pixel_size}")
     canny_low = check_number(canny_low, "canny_low", minimum=0.0)
     canny_high = check_number(canny_high, "canny_high", minimum=canny_low)
     # the item is lifted off its black background (grey levels 64..255 on the cloth), so that
@@ -127,41 +142,12 @@ def describe_silhouette(
         raise ArgumentValueError("the grey image has no Canny edge at these thresholds")
     origin = np.round(centre).astype(np.int64)
     return SilhouetteDescriptor(
-        area=float(len(rows)),
+        area=float(len(rows)) * pixel_size**2,
         eccentricity=eccentricity,
         binary_edges=np.argwhere(boundary).astype(np.int64) - origin,
         canny_edges=np.argwhere(canny).astype(np.int64) - origin,
+        pixel_size=pixel_size,
     )
-
-
-def _distance_stack(point_sets: Sequence[np.ndarray], half: np.ndarray) -> np.ndarray:
-    """Euclidean distance transforms, float32 (N, 2 half_r + 1, 2 half_c + 1), of centred sets."""
-    from scipy.ndimage import distance_transform_edt
-
-    shape = tuple(int(v) for v in 2 * half + 1)
-    stack = np.empty((len(point_sets), *shape), dtype=np.float32)
-    for i, points in enumerate(point_sets):
-        grid = np.ones(shape, dtype=bool)
-        grid[points[:, 0] + half[0], points[:, 1] + half[1]] = False
-        stack[i] = distance_transform_edt(grid)
-    return stack
-
-
-def _hausdorff(queries: Sequence[np.ndarray], database: Sequence[np.ndarray]) -> np.ndarray:
-    """Hausdorff distances (Nq, Nd) between centred pixel sets, pixels."""
-    everything = list(queries) + list(database)
-    half = np.max([np.abs(p).max(axis=0) for p in everything], axis=0) + 1
-    query_dt = _distance_stack(queries, half)
-    database_dt = _distance_stack(database, half)
-    d_points = np.concatenate(database) + half
-    starts = np.cumsum([0] + [len(p) for p in database[:-1]])
-    out = np.empty((len(queries), len(database)), dtype=np.float64)
-    for i, points in enumerate(queries):
-        q = points + half
-        q_to_d = database_dt[:, q[:, 0], q[:, 1]].max(axis=1)
-        d_to_q = np.maximum.reduceat(query_dt[i][d_points[:, 0], d_points[:, 1]], starts)
-        out[i] = np.maximum(q_to_d, d_to_q)
-    return out
 
 
 def pairwise_features(
@@ -177,7 +163,8 @@ def pairwise_features(
     Returns
     -------
     np.ndarray of float64, shape (Nq, Nd, 4)
-        f1..f4 in the order of :data:`FEATURE_NAMES` (pixels; eccentricity unitless).
+        f1..f4 in the order of :data:`FEATURE_NAMES` (the descriptors' pixel sizes, squared
+        for the area; eccentricity unitless).
 
     Raises
     ------
@@ -193,12 +180,20 @@ def pairwise_features(
     area_d = np.array([d.area for d in database])
     ecc_q = np.array([q.eccentricity for q in queries])
     ecc_d = np.array([d.eccentricity for d in database])
+    same = queries is database
+    sizes_q = [q.pixel_size for q in queries]
+    sizes_d = sizes_q if same else [d.pixel_size for d in database]
+
+    def edges(name: str) -> np.ndarray:
+        q = [getattr(s, name) for s in queries]
+        return hausdorff(q, q if same else [getattr(s, name) for s in database], sizes_q, sizes_d)
+
     return np.stack(
         [
             np.abs(area_q[:, None] - area_d[None]),
             np.abs(ecc_q[:, None] - ecc_d[None]),
-            _hausdorff([q.binary_edges for q in queries], [d.binary_edges for d in database]),
-            _hausdorff([q.canny_edges for q in queries], [d.canny_edges for d in database]),
+            edges("binary_edges"),
+            edges("canny_edges"),
         ],
         axis=-1,
     )
