@@ -37,6 +37,13 @@ def register_experiment(commands: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--epochs", type=int, default=20, help="MVGRL epochs (with --mvgrl)")
     parser.add_argument(
+        "--database",
+        type=Path,
+        default=None,
+        help="with --silhouettes: classify those items against these stored views (another "
+        "capture, e.g. a tuning seed) instead of the study's protocols",
+    )
+    parser.add_argument(
         "--fit",
         type=float,
         default=None,
@@ -57,8 +64,9 @@ def register_experiment(commands: argparse._SubParsersAction) -> None:
 def run_sorting(args: argparse.Namespace) -> int:
     from graphcloth.sorting.capture import capture_silhouettes
     from graphcloth.sorting.experiment import FULL, QUICK, SilhouetteSet, sorting_experiment
-    from graphcloth.sorting.tables import confusions_as_json, markdown_tables, rows_as_dicts
 
+    if args.database is not None and (args.silhouettes is None or args.mvgrl):
+        raise SystemExit("--database needs --silhouettes (and takes no --mvgrl)")
     size = QUICK if args.quick else FULL
     if args.train_items is not None and args.silhouettes is None:
         # refused before the capture (minutes), not after it
@@ -75,6 +83,11 @@ def run_sorting(args: argparse.Namespace) -> int:
         )
         silhouettes.save(args.out / "silhouettes.npz")
     train_items = size.train_items if args.train_items is None else args.train_items
+    if args.database is not None:
+        from graphcloth.sorting.held_out import database_experiment
+
+        result = database_experiment(silhouettes, SilhouetteSet.load(args.database))
+        return _write_tables(args, result, silhouettes.seconds_per_item)
     embeddings = None
     if args.mvgrl:
         import torch
@@ -84,15 +97,23 @@ def run_sorting(args: argparse.Namespace) -> int:
         torch.set_num_threads(1)
         embeddings = contour_embeddings(silhouettes.masks, epochs=args.epochs, rng=args.seed)
     result = sorting_experiment(silhouettes, train_items=train_items, embeddings=embeddings)
+    return _write_tables(args, result, silhouettes.seconds_per_item)
+
+
+def _write_tables(args: argparse.Namespace, result, seconds_per_item: float) -> int:
+    """``sorting.md`` and ``result.json`` under ``args.out``; the tables printed."""
+    from graphcloth.sorting.tables import confusions_as_json, markdown_tables, rows_as_dicts
+
     title = f"# Laundry sorting ({'quick' if args.quick else 'full'}, seed {args.seed})\n\n"
-    tables = markdown_tables(result, seconds_per_item=silhouettes.seconds_per_item)
+    tables = markdown_tables(result, seconds_per_item=seconds_per_item)
     (args.out / "sorting.md").write_text(title + tables)
     summary = {
         "seed": args.seed,
         "quick": args.quick,
         "items": result.items,
         "views": result.views,
-        "seconds_per_item_capture": silhouettes.seconds_per_item,
+        "seconds_per_item_capture": seconds_per_item,
+        "database": None if args.database is None else str(args.database),
         "seconds_features_and_1nn": result.feature_seconds,
         "rows": rows_as_dicts(result.rows),
         "confusions": confusions_as_json(result),
