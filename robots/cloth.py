@@ -8,8 +8,9 @@ The work is done in four modules, one job each:
   to a scene spec (:class:`ClothGarment`);
 - :mod:`robots.cloth_runtime`: :class:`Cloth`, the handle on a compiled garment (vertices,
   grasp, release, masks);
-- :mod:`robots.cloth_disturbances`: :func:`settle`, :func:`come_to_rest`, :func:`drag`,
-  :func:`crumple`.
+- :mod:`robots.cloth_disturbances`: :func:`settle`, :func:`drag`, :func:`crumple`.
+
+The wait until cloth has stopped moving (a garment's, a pile's) is :mod:`robots.rest`.
 
 Segmentation renders that cloth masks are read from come from
 :func:`robots.rendering.render_objects`.
@@ -17,9 +18,7 @@ Segmentation renders that cloth masks are read from come from
 
 from robots.cloth_disturbances import (
     Disturbance,
-    Rest,
     SimulationLike,
-    come_to_rest,
     crumple,
     drag,
     settle,
@@ -47,10 +46,8 @@ __all__ = [
     "ClothSolver",
     "Disturbance",
     "Fabric",
-    "Rest",
     "SimulationLike",
     "add_garment",
-    "come_to_rest",
     "crumple",
     "drag",
     "render_objects",

@@ -7,7 +7,6 @@ choices come from ``rng`` (a seed or a ``numpy.random.Generator``).
 
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import dataclass
 
 import mujoco
@@ -34,21 +33,31 @@ MAX_DROPS = 100
 #: so that a 1 mm/s drag of 20 cm would take 100,000 steps.
 MIN_SPEED, MAX_SPEED = 0.05, 5.0
 
-__all__ = ["Disturbance", "Rest", "SimulationLike", "come_to_rest", "crumple", "drag", "settle"]
+__all__ = [
+    "MAX_SETTLE_S",
+    "Disturbance",
+    "SimulationLike",
+    "crumple",
+    "drag",
+    "model_and_data",
+    "settle",
+    "step_target",
+]
 
 #: What a disturbance steps: a :class:`robots.simulation.Simulation`, or a bare compiled model
 #: and its data (a scene without a robot).
 SimulationLike = Simulation | tuple[mujoco.MjModel, mujoco.MjData]
 
 
-def _model_data(target: SimulationLike) -> tuple[mujoco.MjModel, mujoco.MjData]:
+def model_and_data(target: SimulationLike) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """The compiled model and data a :data:`SimulationLike` steps."""
     if isinstance(target, Simulation):
         return target.model, target.data
     model, data = target
     return model, data
 
 
-def _step(target: SimulationLike, n: int) -> None:
+def step_target(target: SimulationLike, n: int) -> None:
     """Advance ``n`` steps; raise :class:`robots.simulation.SimulationError` on divergence."""
     if isinstance(target, Simulation):
         target.step(n)
@@ -89,127 +98,19 @@ def settle(
     """
     seconds = check_number(seconds, "settle time", minimum=0.0, maximum=MAX_SETTLE_S)
     rest_speed = check_number(rest_speed, "rest_speed", minimum=0.0)
-    model, data = _model_data(target)
+    model, data = model_and_data(target)
     chunk = max(1, int(round(0.05 / model.opt.timestep)))
     total = int(round(seconds / model.opt.timestep))
     done = 0
     while done < total:
         n = min(chunk, total - done)
-        _step(target, n)
+        step_target(target, n)
         done += n
         if cloth is not None:
             cloth.check_finite()
             if np.max(np.linalg.norm(cloth.velocities(), axis=1)) < rest_speed:
                 break
     return done * model.opt.timestep
-
-
-@dataclass(frozen=True)
-class Rest:
-    """How a :func:`come_to_rest` wait ended.
-
-    Attributes
-    ----------
-    seconds : float
-        Simulated seconds waited.
-    speed : float
-        The fastest vertex's mean speed over the last whole window, m/s (its move over the
-        window / the window); NaN if no whole window ran.
-    test : str
-        What ended the wait: ``"speed"`` (every vertex slower than the instant speed),
-        ``"window"`` (every vertex moved less than the rest speed over the window) or
-        ``"cap"`` (the cap; the cloth was still moving).
-    """
-
-    seconds: float
-    speed: float
-    test: str
-
-    @property
-    def at_rest(self) -> bool:
-        """Whether the cloth came to rest before the cap."""
-        return self.test != "cap"
-
-    def note(self) -> str:
-        """The wait in words, e.g. for a step's record."""
-        state = f"at rest ({self.test} test)" if self.at_rest else "still moving at the cap"
-        return f"{state} after {self.seconds:.2f} s, fastest vertex {1000 * self.speed:.1f} mm/s"
-
-
-def come_to_rest(
-    target: SimulationLike,
-    cloth: Cloth,
-    cap_s: float,
-    *,
-    window_s: float = 0.25,
-    rest_speed: float = 0.004,
-    instant_speed: float | None = None,
-) -> Rest:
-    """Let the scene evolve with the current controls until the cloth as a whole has stopped.
-
-    Every 0.05 s the wait compares each vertex with where it was ``window_s`` before; it ends
-    once every vertex moved less than ``rest_speed * window_s`` over that window, once every
-    vertex is slower than ``instant_speed`` at that instant (if given), or at ``cap_s``.
-
-    Why a window: a vertex in contact with the table or another layer can jitter on the spot
-    faster than an instant test allows long after the garment stopped (fold steps waited
-    their whole cap for one); what the next view and the placement error see is where the
-    cloth has gone, its move over a window.
-
-    Parameters
-    ----------
-    target : Simulation or (MjModel, MjData)
-    cloth : Cloth
-    cap_s : float
-        Longest wait, simulated s, in [0, :data:`MAX_SETTLE_S`] (0: nothing happens).
-    window_s : float
-        Window of the move test, s, in [0.05, 5] (rounded to a multiple of 0.05 s).
-    rest_speed : float
-        Mean speed over a window below which a vertex rests, m/s (> 0).
-    instant_speed : float, optional
-        Also rest once every vertex is slower than this at an instant, m/s (>= 0; the test
-        of :func:`settle`).
-
-    Returns
-    -------
-    Rest
-        Also when the cap ends the wait (``test`` ``"cap"``).
-
-    Raises
-    ------
-    robots.simulation.SimulationError
-        If the simulation diverges.
-    robots.checks.ArgumentValueError, robots.checks.ArgumentTypeError
-        A parameter out of range.
-    """
-    cap_s = check_number(cap_s, "rest cap", minimum=0.0, maximum=MAX_SETTLE_S)
-    window_s = check_number(window_s, "rest window", minimum=0.05, maximum=5.0)
-    rest_speed = check_number(rest_speed, "rest speed", minimum=0.0, low_open=True)
-    if instant_speed is not None:
-        instant_speed = check_number(instant_speed, "instant rest speed", minimum=0.0)
-    model, _ = _model_data(target)
-    dt = model.opt.timestep
-    chunk = max(1, int(round(0.05 / dt)))
-    chunks = max(1, int(round(window_s / (chunk * dt))))
-    total = int(round(cap_s / dt))
-    # (step, positions) at the last chunks + 1 chunk ends: the oldest is one window back
-    seen: deque[tuple[int, np.ndarray]] = deque([(0, cloth.vertices())], maxlen=chunks + 1)
-    done, speed = 0, float("nan")
-    while done < total:
-        n = min(chunk, total - done)
-        _step(target, n)
-        done += n
-        cloth.check_finite()
-        seen.append((done, cloth.vertices()))
-        if len(seen) == chunks + 1:
-            (first, before), (_, after) = seen[0], seen[-1]
-            speed = float(np.linalg.norm(after - before, axis=1).max()) / ((done - first) * dt)
-            if speed < rest_speed:
-                return Rest(done * dt, speed, "window")
-        if instant_speed is not None:
-            if np.max(np.linalg.norm(cloth.velocities(), axis=1)) < instant_speed:
-                return Rest(done * dt, speed, "speed")
-    return Rest(done * dt, speed, "cap")
 
 
 @dataclass(frozen=True)
@@ -224,7 +125,7 @@ class Disturbance:
 def _move_anchor(target: SimulationLike, cloth: Cloth, vertex: int, waypoints: np.ndarray,
                  speed: float) -> None:  # fmt: skip
     """Pull one vertex through waypoints (world, m) at ``speed`` (m/s) by the drag constraint."""
-    model, _ = _model_data(target)
+    model, _ = model_and_data(target)
     dt = model.opt.timestep
     cloth.pin_vertex(vertex, waypoints[0])
     try:
@@ -232,7 +133,7 @@ def _move_anchor(target: SimulationLike, cloth: Cloth, vertex: int, waypoints: n
             steps = max(1, int(np.ceil(np.linalg.norm(end - start) / (speed * dt))))
             for k in range(1, steps + 1):
                 cloth.move_pin(start + (end - start) * k / steps)
-                _step(target, 1)
+                step_target(target, 1)
     finally:
         cloth.unpin()
     cloth.check_finite()

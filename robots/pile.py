@@ -330,6 +330,11 @@ class Pile:
         """Each item's vertex positions, world frame, m, shape (V_k, 3)."""
         return [cloth.vertices() for cloth in self.clothes]
 
+    def all_vertices(self) -> np.ndarray:
+        """Every item's vertex positions in one array, world frame, m, shape (sum V_k, 3):
+        the source a rest wait watches (:func:`robots.rest.come_to_rest`)."""
+        return np.concatenate(self.vertices())
+
     def max_speed(self) -> float:
         """Fastest vertex of any item, m/s."""
         return max(float(np.linalg.norm(c.velocities(), axis=1).max()) for c in self.clothes)

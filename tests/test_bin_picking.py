@@ -80,24 +80,23 @@ def test_a_quick_bin_picking_episode_runs_end_to_end(tmp_path):
 
 
 def test_the_rest_wait_stops_at_rest_or_at_its_cap_and_says_why():
-    from graphcloth.pipeline.bin_scene import BinScene, Rest
+    from graphcloth.pipeline.bin_scene import BinScene
 
     # no wait: the picture right after the fall, marked as not measured
     with BinScene(_config(items=1, rest_cap_s=0.0)) as scene:
         assert scene.rest.seconds == 0.0 and not scene.rest.at_rest
-        assert "0.00 s cap" in scene.rest.note(0.002)
+        assert "still moving at the cap after 0.00 s" in scene.rest.note()
         # a short cap, a strict rest: the wait runs to the cap and the note gives the speed
         strict = replace(scene.config, rest_speed=1e-9, rest_cap_s=1.0)
         scene.config = strict
         rest = scene.come_to_rest()
         assert rest.seconds == pytest.approx(strict.rest_cap_s) and not rest.at_rest
-        assert f"{1000 * rest.speed:.1f} mm/s" in rest.note(strict.rest_speed)
+        assert f"{1000 * rest.speed:.1f} mm/s" in rest.note()
         # a loose rest: one window is enough
         scene.config = replace(strict, rest_speed=10.0)
         rest = scene.come_to_rest()
-        assert rest.at_rest and rest.seconds == pytest.approx(strict.rest_window_s)
-        assert rest.note(10.0) is None
-    assert Rest(1.0, 0.001, True).to_json() == {"seconds": 1.0, "speed": 0.001, "at_rest": True}
+        assert rest.at_rest and rest.test == "window"
+        assert rest.seconds == pytest.approx(strict.rest_window_s)
 
 
 def test_bin_pick_config_refuses_odd_values():

@@ -168,7 +168,7 @@ class _BinPickTask:
             return None
         outcome = PickOutcome(k)
         outcome.rest = self.rest.to_json()
-        outcome.rest_note = self.rest.note(config.rest_speed)
+        outcome.rest_note = None if self.rest.at_rest else self.rest.note()
         timings = StepTimings()
         with timed() as pick_time:
             with timed() as perceiving:

@@ -61,7 +61,7 @@ class PickOutcome:
         Why the pick failed (nothing to grasp, planning, empty or double grasp, dropped).
     rest : dict or None
         How the cloth came to rest before this pick's picture
-        (:meth:`graphcloth.pipeline.bin_scene.Rest.to_json`: seconds, speed m/s, at_rest).
+        (:meth:`robots.rest.Rest.to_json`: seconds, speed m/s, test, at_rest).
     rest_note : str or None
         Why the picture saw moving cloth (the rest cap was hit); None when at rest.
     lifted_items : list of int or None

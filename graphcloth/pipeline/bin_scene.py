@@ -3,14 +3,14 @@ overhead RGB-D camera over the cart, the right arm's motion planner with the car
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from graphcloth.pipeline.bin_config import BinPickConfig
+from robots.rest import Rest, come_to_rest
 
-__all__ = ["ARM", "BinScene", "Rest", "cart_categories"]
+__all__ = ["ARM", "BinScene", "cart_categories"]
 
 #: The arm that picks: the cart stands at Baxter's front right.
 ARM = "right"
@@ -21,38 +21,6 @@ def cart_categories(items: int) -> tuple[str, ...]:
     from graphcloth.datasets.pile_scenes import REFERENCE_ITEMS
 
     return tuple(REFERENCE_ITEMS[k % len(REFERENCE_ITEMS)] for k in range(items))
-
-
-@dataclass(frozen=True)
-class Rest:
-    """How the cart's cloth came to rest before a picture (:meth:`BinScene.come_to_rest`).
-
-    Attributes
-    ----------
-    seconds : float
-        Simulated seconds waited, s.
-    speed : float
-        The fastest vertex's move over the last window divided by the window, m/s.
-    at_rest : bool
-        ``speed`` fell below the config's ``rest_speed`` within its ``rest_cap_s``.
-    """
-
-    seconds: float
-    speed: float
-    at_rest: bool
-
-    def note(self, rest_speed: float) -> str | None:
-        """Why the picture saw moving cloth (None when at rest)."""
-        if self.at_rest:
-            return None
-        return (
-            f"cart not at rest after the {self.seconds:.2f} s cap: the fastest vertex moved "
-            f"{1000 * self.speed:.1f} mm/s over the last window (rest: below "
-            f"{1000 * rest_speed:.1f} mm/s; nan: not measured)"
-        )
-
-    def to_json(self) -> dict[str, Any]:
-        return {"seconds": self.seconds, "speed": self.speed, "at_rest": self.at_rest}
 
 
 class BinScene:
@@ -119,35 +87,25 @@ class BinScene:
 
     def come_to_rest(self) -> Rest:
         """Simulate the scene as it is (the robot still, no air drag, the working time step)
-        in windows of ``config.rest_window_s`` until every cloth vertex moved less than
-        ``config.rest_speed`` times the window over the last one, or ``config.rest_cap_s``
-        has passed.
+        until every cloth vertex moved less than ``config.rest_speed`` times
+        ``config.rest_window_s`` over the last window (:func:`robots.rest.come_to_rest`,
+        the window sliding by 0.05 s), or ``config.rest_cap_s`` has passed.
 
-        Why windows: a vertex in contact jitters at a few mm/s on the spot, so its speed at
+        Why a window: a vertex in contact jitters at a few mm/s on the spot, so its speed at
         an instant never drops to 1 mm/s; what the fingers meet is where the cloth has gone,
         its move over a window.
 
         Returns
         -------
-        Rest
-            Also when the cap is hit (``at_rest`` False; :meth:`Rest.note` says so).
+        robots.rest.Rest
+            Also when the cap is hit (``at_rest`` False; :meth:`~robots.rest.Rest.note`
+            says so).
         """
         config = self.config
-        window = config.rest_window_s
-        waited, speed = 0.0, float("nan")  # nan: not measured (a cap of 0)
-        before = np.concatenate(self.pile.vertices())
-        while waited < config.rest_cap_s - 1e-9:
-            step = min(window, config.rest_cap_s - waited)
-            # rest_speed ~0: settle runs the whole window (the test is on moves, below)
-            waited += self.pile.settle(
-                self.simulation, step, rest_speed=1e-12, min_seconds=step, air_drag=0.0
-            )
-            after = np.concatenate(self.pile.vertices())
-            speed = float(np.linalg.norm(after - before, axis=1).max()) / step
-            before = after
-            if speed < config.rest_speed:
-                return Rest(waited, speed, True)
-        return Rest(waited, speed, False)
+        return come_to_rest(
+            self.simulation, self.pile.all_vertices, config.rest_cap_s,
+            window_s=config.rest_window_s, rest_speed=config.rest_speed,
+        )  # fmt: skip
 
     @property
     def planner(self):

@@ -107,7 +107,7 @@ class StepResult:
         How far the garment under the place target moved (horizontally) from the view the
         step was planned on to the release, metres.
     rest : str or None
-        How the cloth's settling after the release ended (:meth:`robots.cloth.Rest.note`:
+        How the cloth's settling after the release ended (:meth:`robots.rest.Rest.note`:
         which rest test, or the cap, after how many simulated seconds); None if the step did
         not run.
     timings : StepTimings

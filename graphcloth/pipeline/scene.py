@@ -25,14 +25,13 @@ from robots.cloth import (
     Cloth,
     ClothSolver,
     Fabric,
-    Rest,
     add_garment,
-    come_to_rest,
     crumple,
     drag,
 )
 from robots.mujoco_baxter import grasp_site_name
 from robots.rendering import CameraRenderer
+from robots.rest import Rest, come_to_rest
 from robots.scene import OVERHEAD_CAMERA, workcell_obstacles
 from robots.simulation import Simulation
 
@@ -231,17 +230,18 @@ class GarmentScene:
 
         It rests once every vertex is slower than :data:`REST_INSTANT_SPEED`, or once every
         vertex moved less than :data:`REST_SPEED` x :data:`REST_WINDOW_S` over the last
-        :data:`REST_WINDOW_S` (:func:`robots.cloth.come_to_rest`): the second catches a
+        :data:`REST_WINDOW_S` (:func:`robots.rest.come_to_rest`): the second catches a
         cloth that has stopped but for a few vertices jittering in contact.
 
         Returns
         -------
-        robots.cloth.Rest
+        robots.rest.Rest
             How long it waited and which test (or the cap) ended the wait.
         """
         return come_to_rest(
-            self.simulation, self.cloth, duration, window_s=REST_WINDOW_S, rest_speed=REST_SPEED,
-            instant_speed=REST_INSTANT_SPEED,
+            self.simulation, self.cloth.vertices, duration, window_s=REST_WINDOW_S,
+            rest_speed=REST_SPEED, instant_speed=REST_INSTANT_SPEED,
+            velocities=self.cloth.velocities,
         )  # fmt: skip
 
     def arm_q(self, arm: str) -> np.ndarray:

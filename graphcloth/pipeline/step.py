@@ -30,8 +30,9 @@ from planners.motion import (
 )
 from planners.task import Step
 from planners.timing import timed
-from robots.cloth_disturbances import MAX_SETTLE_S, Rest
+from robots.cloth_disturbances import MAX_SETTLE_S
 from robots.execution import GripperCallback
+from robots.rest import Rest
 from robots.simulation import Simulation
 
 __all__ = ["StepFailed", "StepNotStarted", "run_step"]

@@ -96,6 +96,18 @@ class StoreConfig(JsonConfig):
         An item is stored when this share of its vertices lies inside the basket, in (0, 1].
     settle_s : float
         Longest settling after each release, simulated s (> 0).
+    rest_speed : float
+        Before every overhead picture the pile is simulated on (the arms parked, no air
+        drag, the working time step) until every vertex moved less than ``rest_speed`` times
+        ``rest_window_s`` over the last window, m/s (> 0;
+        :meth:`~graphcloth.pipeline.store_scene.StoreScene.come_to_rest`,
+        :func:`robots.rest.come_to_rest`): a pile pictured right after its settling sank
+        5-20 mm under the first grasp point before the fingers closed.
+    rest_window_s : float
+        The window of that test, simulated s, in [0.05, 5].
+    rest_cap_s : float
+        Longest wait for rest before a picture, simulated s, in [0, 60] (0: no wait); a pile
+        still moving then is pictured anyway and the grasp records it (``GraspOutcome.rest``).
     timeout_s : float
         Time limit of each OMPL transit, s.
     seed : int
@@ -122,6 +134,9 @@ class StoreConfig(JsonConfig):
     rim_band: float = 0.04
     stored_share: float = 0.8
     settle_s: float = 1.5
+    rest_speed: float = 0.002
+    rest_window_s: float = 0.5
+    rest_cap_s: float = 6.0
     timeout_s: float = 2.0
     seed: int = 0
 
@@ -144,8 +159,11 @@ class StoreConfig(JsonConfig):
             "settle_s",
             "failed_radius",
             "rim_band",
+            "rest_speed",
         ):
             check_number(getattr(self, name), name, minimum=0.0, low_open=True)
+        check_number(self.rest_window_s, "rest_window_s", minimum=0.05, maximum=5.0)
+        check_number(self.rest_cap_s, "rest_cap_s", minimum=0.0, maximum=60.0)
         check_number(self.stored_share, "stored_share", minimum=0.0, maximum=1.0, low_open=True)
         if not isinstance(self.grasp_yaws, tuple | list) or not self.grasp_yaws:
             raise ArgumentValueError(

@@ -91,6 +91,9 @@ class GraspOutcome:
         they closed, at any height, m (None: none): for an empty grasp, how far the cloth lay
         below the fingertips (the pile kept settling after the look: a freshly dropped
         7-item pile's top sinks about 4 mm/s).
+    rest : dict or None
+        How the pile came to rest before this attempt's picture
+        (:meth:`robots.rest.Rest.to_json`: seconds, speed m/s, test, at_rest).
     reason : str or None
         Why nothing was stored (planning, empty grasp, dropped on the way).
     wall_time_s : float
@@ -118,6 +121,7 @@ class GraspOutcome:
     pinched: bool | None = None
     cloth_top_m: float | None = None
     cloth_under_m: float | None = None
+    rest: dict[str, Any] | None = None
     reason: str | None = None
     wall_time_s: float = 0.0
     robot_time_s: float = 0.0
@@ -144,6 +148,7 @@ class GraspOutcome:
             "pinched": self.pinched,
             "cloth_top_m": self.cloth_top_m,
             "cloth_under_m": self.cloth_under_m,
+            "rest": self.rest,
             "reason": self.reason,
             "wall_time_s": self.wall_time_s,
             "robot_time_s": self.robot_time_s,

@@ -11,6 +11,7 @@ import numpy as np
 
 from graphcloth.pipeline.scoring import covered_area
 from graphcloth.pipeline.store_config import StoreConfig
+from robots.rest import Rest, come_to_rest
 
 #: How far outside a basket's walls a seen point still counts as the basket, m: the pixels
 #: that see a wall's outer face back-project onto the face's plane (Felzenszwalb took that
@@ -145,6 +146,24 @@ class StoreScene:
     def coverage(self) -> float:
         """Table area the items not yet stored cover / what the whole pile covered at first."""
         return self._table_area(self.stored()) / self.initial_area
+
+    def come_to_rest(self) -> Rest:
+        """Simulate the scene as it is (the arms still, no air drag, the working time step)
+        until every cloth vertex moved less than ``config.rest_speed`` times
+        ``config.rest_window_s`` over the last window, or ``config.rest_cap_s`` has passed
+        (:func:`robots.rest.come_to_rest`): the settling after a drop or a release ends at
+        5 cm/s, and the pile then went on sinking 5-20 mm before the next grasp closed.
+
+        Returns
+        -------
+        robots.rest.Rest
+            Also when the cap is hit (``at_rest`` False).
+        """
+        config = self.config
+        return come_to_rest(
+            self.simulation, self.pile.all_vertices, config.rest_cap_s,
+            window_s=config.rest_window_s, rest_speed=config.rest_speed,
+        )  # fmt: skip
 
     def view(self):
         """The overhead :class:`~robots.pile.PileView` (RGB, depth, ground-truth labels)."""

@@ -143,6 +143,10 @@ class _StoreTask:
         timings = StepTimings()
         outcome = GraspOutcome(k)
         with timed() as attempt_time:
+            with timed() as resting:
+                rest = scene.come_to_rest()  # the picture sees where the cloth stays
+            outcome.rest = rest.to_json()
+            timings.simulation_s += resting.seconds
             with timed() as perceiving:
                 view = scene.view()
                 labels = self._labels(view)
