@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graphcloth.pipeline.config import JsonConfig
+from graphcloth.pipeline.config import FOLD_CARRY_ACCELERATION, FOLD_CARRY_SPEED, JsonConfig
 from robots.checks import (
     ArgumentValueError,
     as_seed,
@@ -72,6 +72,16 @@ class StoreConfig(JsonConfig):
         A grasp point that failed is not chosen again within this distance, m (> 0).
     lift_height : float
         The held cloth rises this far above the pick before the transit, m (> 0).
+    timing : str
+        How the straight moves (descent, lift, lowering onto the basket, retreat) are timed
+        (:func:`planners.motion.pick_and_place`): ``"through"`` (default) through their 1 cm
+        IK waypoints at speed, the held cloth's grasp point within ``carry_speed`` and
+        ``carry_acceleration``; ``"stop"``: at rest at each waypoint (about 5 s more robot
+        time per grasp: single grasps took 15.4-16.5 s, goal 15 s).
+    carry_speed, carry_acceleration : float
+        With ``timing="through"``, the held cloth's grasp point moves at most this fast,
+        m/s, and changes speed at most this fast, m/s^2, on the lift and the lowering (the
+        fold's carry limits, :data:`graphcloth.pipeline.config.FOLD_CARRY_SPEED`).
     release_height : float
         The grasp frame lets go this far above the basket's rim, m (> 0).
     release_offset : tuple of float
@@ -91,7 +101,13 @@ class StoreConfig(JsonConfig):
         Where the table holds no cloth area any more, the cloth seen above a basket's rim
         within this distance inside its walls is grasped again and let go of over the basket
         (:meth:`~graphcloth.pipeline.store_scene.StoreScene.on_rim`), m (> 0); areas there
-        need a quarter of ``min_area_px``.
+        need a quarter of ``min_area_px``. An area seen there also counts with its part
+        inside the basket, at least ``basket_margin`` from the walls
+        (:meth:`~graphcloth.pipeline.store_scene.StoreScene.in_basket`): an item hanging over
+        a wall shows only about a centimetre of it on the wall's top.
+    basket_margin : float
+        Grasp points inside a basket keep this far from its walls' outer faces, m (> 0;
+        0.05: the open fingers reach 37 mm from the grasp point across, and the wall is 1 cm).
     stored_share : float
         An item is stored when this share of its vertices lies inside the basket, in (0, 1].
     settle_s : float
@@ -128,15 +144,19 @@ class StoreConfig(JsonConfig):
     grasp_yaws: tuple[float | None, ...] = (None, 0.0, 1.5707963267948966)
     failed_radius: float = 0.04
     lift_height: float = 0.25
+    timing: str = "through"
+    carry_speed: float = FOLD_CARRY_SPEED
+    carry_acceleration: float = FOLD_CARRY_ACCELERATION
     release_height: float = 0.06
     release_offset: tuple[float, float] = (-0.04, 0.0)
     reach_x: tuple[float, float] | None = (0.45, 0.78)
     rim_band: float = 0.04
+    basket_margin: float = 0.05
     stored_share: float = 0.8
     settle_s: float = 1.5
     rest_speed: float = 0.002
     rest_window_s: float = 0.5
-    rest_cap_s: float = 6.0
+    rest_cap_s: float = 8.0
     timeout_s: float = 2.0
     seed: int = 0
 
@@ -151,14 +171,20 @@ class StoreConfig(JsonConfig):
         check_choice(self.strategy, "strategy", tuple(STRATEGIES))
         check_choice(self.fallback_strategy, "fallback_strategy", (*STRATEGIES, None))
         check_choice(self.graph, "graph", ("skeleton", "contour", "none"))
+        from planners.motion.carries import TIMINGS
+
+        check_choice(self.timing, "timing", TIMINGS)
         for name in (
             "edge_length",
             "layer_spacing",
             "lift_height",
+            "carry_speed",
+            "carry_acceleration",
             "release_height",
             "settle_s",
             "failed_radius",
             "rim_band",
+            "basket_margin",
             "rest_speed",
         ):
             check_number(getattr(self, name), name, minimum=0.0, low_open=True)

@@ -226,6 +226,32 @@ class StoreScene:
                 rim |= within & ~core & above
         return rim
 
+    def in_basket(self, depth: np.ndarray, camera) -> np.ndarray:
+        """Pixels (H, W) bool that see cloth lying in a basket where the gripper goes down
+        freely: within its walls, at least ``config.basket_margin`` from their outer faces,
+        seen above its floor (by more than :data:`RIM_CLEARANCE`: cloth lies its 3 mm radius or
+        more above the floor, the bare floor is seen on it).
+
+        Together with :meth:`on_rim` this finds the item hanging over a wall (40-80 % of its
+        vertices inside the basket, tuning piles and the trial records, README): its part on
+        the rim is about a centimetre of wall top, too little to pick, but the part inside is
+        where it is lifted back into the basket from
+        (:meth:`graphcloth.pipeline.storing.run_store_episode`).
+        """
+        points = camera.depth_to_points(depth)
+        x, y, z = points[..., 0], points[..., 1], points[..., 2]
+        margin = self.config.basket_margin
+        floor_top = self.table_top_z + self.workcell.basket.wall
+        inside = np.zeros(depth.shape, dtype=bool)
+        with np.errstate(invalid="ignore"):
+            for low, high in self.baskets.values():
+                inside |= (
+                    (x > low[0] + margin) & (x < high[0] - margin)
+                    & (y > low[1] + margin) & (y < high[1] - margin)
+                )  # fmt: skip
+            inside &= z > floor_top + RIM_CLEARANCE
+        return inside
+
     def video_frame(self) -> np.ndarray:
         """RGB frame (H, W, 3) uint8 from the video camera."""
         from graphcloth.pipeline.workcell import VIDEO_CAMERA

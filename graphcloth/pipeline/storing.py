@@ -159,8 +159,14 @@ class _StoreTask:
                 )  # fmt: skip
                 plan, reason = self._plan(areas, view, pinch, config.min_area_px)
                 if plan is None:
-                    # the table is clear: cloth hanging over a basket's rim is grasped again
+                    # the table is clear: cloth hanging over a basket's rim is grasped again,
+                    # on the rim or inside the basket (no lower than above its floor)
                     rim = self._areas(view, labels, rim=True)
+                    pinch = StorePinch.of_view(
+                        view, labels, layer_spacing=config.layer_spacing,
+                        lowest_grasp_z=scene.table_top_z + scene.workcell.basket.wall
+                        + LOWEST_GRASP_HEIGHT,
+                    )  # fmt: skip
                     plan, on_rim = self._plan(rim, view, pinch, max(1, config.min_area_px // 4))
                     if plan is None:
                         reason = f"{reason}; on the baskets' rims: {on_rim}"
@@ -208,9 +214,13 @@ class _StoreTask:
 
     def _areas(self, view, labels: np.ndarray, *, rim: bool = False) -> np.ndarray:
         """The areas grasped from: ``labels`` on the table within reach (``rim``: on a
-        basket's rim), away from the failed grasps."""
+        basket's rim, and inside the basket those areas' parts away from its walls), away
+        from the failed grasps."""
         if rim:
             keep = self.scene.on_rim(view.depth, view.camera)
+            # an area seen on a rim hangs over the wall: its part inside the basket counts too
+            over = np.setdiff1d(np.unique(labels[keep]), [0])
+            keep |= self.scene.in_basket(view.depth, view.camera) & np.isin(labels, over)
         else:
             keep = self.scene.on_table(view.depth, view.camera)
         # a grasp point that failed is not tried again: every strategy then picks elsewhere
@@ -278,8 +288,11 @@ class _StoreTask:
                 with timed() as planning:
                     motion = pick_and_place(
                         planner, _top_down(target, yaw), place, start=scene.arm_q(arm),
-                        carry=Carry("transit", lift_height=config.lift_height),
-                        timeout_s=config.timeout_s, rng=self.seed + 3 * k,
+                        carry=Carry(
+                            "transit", lift_height=config.lift_height, speed=config.carry_speed,
+                            acceleration=config.carry_acceleration,
+                        ),
+                        timeout_s=config.timeout_s, rng=self.seed + 3 * k, timing=config.timing,
                     )  # fmt: skip
                 break
             except MotionPlanningError as error:
