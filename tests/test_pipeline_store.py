@@ -62,6 +62,11 @@ def test_two_item_episode_stores_an_item_and_records_it(tmp_path):
         if grasp["robot_time_s"] > 0:
             assert grasp["arm"] in ("left", "right")
         assert grasp["empty"] == (not grasp["held_items"]) or grasp["reason"].startswith("motion")
+        # every picture waited for rest, within the cap (at rest or at it, never beyond)
+        rest = grasp["rest"]
+        assert 0.0 < rest["seconds"] <= StoreConfig().rest_cap_s + 1e-9
+        assert rest["at_rest"] == (rest["test"] == "window")
+        assert rest["at_rest"] == (rest["speed"] < StoreConfig().rest_speed)
     first = result["grasps"][0]
     if first["success"]:
         # what went into the basket was held by the fingers
@@ -87,6 +92,14 @@ def test_store_config_refuses_bad_settings():
         StoreConfig(grasp_yaws=())
     with pytest.raises(ValueError, match="grasp_yaws"):
         StoreConfig(grasp_yaws=(None, 7.0))
+    with pytest.raises(ValueError, match="timing"):
+        StoreConfig(timing="fast")
+    with pytest.raises(ValueError, match="rest_window_s"):
+        StoreConfig(rest_window_s=0.01)
+    with pytest.raises(ValueError, match="rest_cap_s"):
+        StoreConfig(rest_cap_s=-1.0)
+    with pytest.raises(ValueError, match="basket_margin"):
+        StoreConfig(basket_margin=0.0)
     with pytest.raises(ValueError, match="unknown StoreConfig field"):
         StoreConfig.from_mapping({"itemz": 3})
     assert StoreConfig(items=3).attempts == 6

@@ -183,3 +183,44 @@ def test_cloth_over_a_rim_gets_a_pick_on_the_rim(scene):
     x, y = (int(round(c)) for c in plan.steps[0].pick.xy)
     assert wall[y, x]
     assert plan.steps[0].world[2] == pytest.approx(scene.rim_z + 0.006, abs=0.003)
+
+
+def test_cloth_over_a_wall_is_picked_from_its_part_inside_the_basket(scene):
+    from dataclasses import replace
+
+    from graphcloth.pipeline.store_results import StoreResult
+    from graphcloth.pipeline.storing import _StoreTask
+
+    view = scene.view()
+    world = _world(view)
+    x, y, z = world[..., 0], world[..., 1], world[..., 2]
+    low, high = scene.baskets["right"]
+    margin = scene.config.basket_margin
+    floor = (x > low[0]) & (x < high[0]) & (y > low[1]) & (y < high[1])
+    floor &= np.isclose(z, scene.table_top_z + scene.workcell.basket.wall, atol=1e-3)
+    assert floor.sum() > 50, "the right basket's floor is in view"
+    assert not scene.in_basket(view.depth, view.camera).any(), "a bare floor is no cloth"
+    # an item over the pile-side wall: 6 mm on its top, lying 2 cm deep inside along it
+    wall = np.isclose(z, scene.rim_z, atol=1e-3) & (y > high[1] - 0.03) & (x > low[0])
+    inner = floor & (y > high[1] - 0.16)
+    depth = view.depth.copy()
+    depth[wall] -= 0.006
+    depth[inner] -= 0.02
+    # a second item lies inside alone, by the far wall: stored, not picked again
+    alone = floor & (y < low[1] + 0.12)
+    depth[alone] -= 0.02
+    labels = np.zeros(depth.shape, dtype=np.int32)
+    labels[wall | inner], labels[alone] = 1, 2
+    covered = replace(view, depth=depth, labels=labels.astype(np.uint8))
+    seen = scene.in_basket(depth, view.camera)
+    seen_world = view.camera.depth_to_points(depth)[seen]
+    assert seen[inner].any() and seen[alone].any()
+    # only where the open fingers clear the walls
+    assert np.all(seen_world[:, 1] > low[1] + margin)
+    assert np.all(seen_world[:, 1] < high[1] - margin)
+    task = _StoreTask(scene, None, 1, StoreResult(items=1), None, None)
+    assert not task._areas(covered, labels).any(), "none of it is table"
+    rim = task._areas(covered, labels, rim=True)
+    assert set(np.unique(rim)) == {0, 1}, "the item inside alone is left"
+    assert (rim[inner] == 1).sum() == (seen & inner).sum() > 0
+    assert (rim[wall] == 1).all()
