@@ -11,6 +11,7 @@ import numpy as np
 
 from graphcloth.pipeline.scoring import covered_area
 from graphcloth.pipeline.store_config import StoreConfig
+from robots.rest import Rest, come_to_rest
 
 #: How far outside a basket's walls a seen point still counts as the basket, m: the pixels
 #: that see a wall's outer face back-project onto the face's plane (Felzenszwalb took that
@@ -146,6 +147,24 @@ class StoreScene:
         """Table area the items not yet stored cover / what the whole pile covered at first."""
         return self._table_area(self.stored()) / self.initial_area
 
+    def come_to_rest(self) -> Rest:
+        """Simulate the scene as it is (the arms still, no air drag, the working time step)
+        until every cloth vertex moved less than ``config.rest_speed`` times
+        ``config.rest_window_s`` over the last window, or ``config.rest_cap_s`` has passed
+        (:func:`robots.rest.come_to_rest`): the settling after a drop or a release ends at
+        5 cm/s, and the pile then went on sinking 5-20 mm before the next grasp closed.
+
+        Returns
+        -------
+        robots.rest.Rest
+            Also when the cap is hit (``at_rest`` False).
+        """
+        config = self.config
+        return come_to_rest(
+            self.simulation, self.pile.all_vertices, config.rest_cap_s,
+            window_s=config.rest_window_s, rest_speed=config.rest_speed,
+        )  # fmt: skip
+
     def view(self):
         """The overhead :class:`~robots.pile.PileView` (RGB, depth, ground-truth labels)."""
         from robots.scene import OVERHEAD_CAMERA
@@ -206,6 +225,32 @@ class StoreScene:
                 )  # fmt: skip
                 rim |= within & ~core & above
         return rim
+
+    def in_basket(self, depth: np.ndarray, camera) -> np.ndarray:
+        """Pixels (H, W) bool that see cloth lying in a basket where the gripper goes down
+        freely: within its walls, at least ``config.basket_margin`` from their outer faces,
+        seen above its floor (by more than :data:`RIM_CLEARANCE`: cloth lies its 3 mm radius or
+        more above the floor, the bare floor is seen on it).
+
+        Together with :meth:`on_rim` this finds the item hanging over a wall (40-80 % of its
+        vertices inside the basket, tuning piles and the trial records, README): its part on
+        the rim is about a centimetre of wall top, too little to pick, but the part inside is
+        where it is lifted back into the basket from
+        (:meth:`graphcloth.pipeline.storing.run_store_episode`).
+        """
+        points = camera.depth_to_points(depth)
+        x, y, z = points[..., 0], points[..., 1], points[..., 2]
+        margin = self.config.basket_margin
+        floor_top = self.table_top_z + self.workcell.basket.wall
+        inside = np.zeros(depth.shape, dtype=bool)
+        with np.errstate(invalid="ignore"):
+            for low, high in self.baskets.values():
+                inside |= (
+                    (x > low[0] + margin) & (x < high[0] - margin)
+                    & (y > low[1] + margin) & (y < high[1] - margin)
+                )  # fmt: skip
+            inside &= z > floor_top + RIM_CLEARANCE
+        return inside
 
     def video_frame(self) -> np.ndarray:
         """RGB frame (H, W, 3) uint8 from the video camera."""
