@@ -40,3 +40,36 @@ def local_ray():
     init_local_ray(workers=2)
     yield ray
     ray.shutdown()
+
+
+@pytest.fixture
+def ellipse_silhouettes():
+    """Make a :class:`~graphcloth.sorting.experiment.SilhouetteSet` of jittered ellipses, 4
+    views per item: ``make(rng, shapes={category: (a, b)}, items=, size=, jitter=, zoom=None)``
+    (semi-axes a, b in pixels before the zoom; with a zoom the views carry pixel sizes of
+    4 mm / zoom)."""
+    import numpy as np
+
+    from graphcloth.sorting.experiment import SilhouetteSet
+
+    def make(rng, *, shapes, items, size, jitter, zoom=None):
+        r, c = np.mgrid[:size, :size]
+        masks, categories, names = [], [], []
+        for category, axes in shapes.items():
+            for k in range(items):
+                for _ in range(4):
+                    a, b = ((zoom or 1.0) * (v + rng.uniform(-jitter, jitter)) for v in axes)
+                    masks.append(((r - size / 2) / a) ** 2 + ((c - size / 2) / b) ** 2 <= 1.0)
+                    categories.append(category)
+                    names.append(f"{category}/{k}")
+        masks = np.stack(masks)
+        return SilhouetteSet(
+            masks=masks,
+            greys=masks.astype(np.uint8) * 200,
+            categories=np.array(categories),
+            items=np.array(names),
+            seconds_per_item=0.0,
+            pixel_sizes=None if zoom is None else np.full(len(masks), 0.004 / zoom),
+        )
+
+    return make

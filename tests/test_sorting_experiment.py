@@ -6,33 +6,17 @@ import pytest
 from graphcloth.cli import main
 from graphcloth.sorting.experiment import SilhouetteSet, SortingSize, sorting_experiment
 
-
-def _ellipse(size: int, a: float, b: float) -> np.ndarray:
-    r, c = np.mgrid[:size, :size]
-    return ((r - size / 2) / a) ** 2 + ((c - size / 2) / b) ** 2 <= 1.0
-
-
-def _set(rng: np.random.Generator) -> SilhouetteSet:
-    """Two categories far apart in shape (tall vs. round), 3 items x 4 views, jittered."""
-    masks, cats, items = [], [], []
-    for category, (a, b) in {"tall": (20.0, 6.0), "round": (14.0, 14.0)}.items():
-        for k in range(3):
-            for _ in range(4):
-                masks.append(_ellipse(48, a + rng.uniform(-1, 1), b + rng.uniform(-1, 1)))
-                cats.append(category)
-                items.append(f"{category}/{k}")
-    masks = np.stack(masks)
-    return SilhouetteSet(
-        masks=masks,
-        greys=masks.astype(np.uint8) * 200,
-        categories=np.array(cats),
-        items=np.array(items),
-        seconds_per_item=0.0,
-    )
+# two categories far apart in shape (tall vs. round), 3 items x 4 views, jittered by 1 px
+_SET = {
+    "shapes": {"tall": (20.0, 6.0), "round": (14.0, 14.0)},
+    "items": 3,
+    "size": 48,
+    "jitter": 1.0,
+}
 
 
-def test_separable_categories_are_sorted_by_every_protocol(tmp_path):
-    silhouettes = _set(np.random.default_rng(0))
+def test_separable_categories_are_sorted_by_every_protocol(tmp_path, ellipse_silhouettes):
+    silhouettes = ellipse_silhouettes(np.random.default_rng(0), **_SET)
     result = sorting_experiment(silhouettes, train_items=2)
     assert result.views == 24 and result.items == 6
     protocols = list(dict.fromkeys(r.protocol for r in result.rows))
@@ -69,8 +53,8 @@ def test_separable_categories_are_sorted_by_every_protocol(tmp_path):
     assert list(loaded.items) == list(silhouettes.items)
 
 
-def test_cli_reuses_saved_silhouettes(tmp_path):
-    _set(np.random.default_rng(1)).save(tmp_path / "s.npz")
+def test_cli_reuses_saved_silhouettes(tmp_path, ellipse_silhouettes):
+    ellipse_silhouettes(np.random.default_rng(1), **_SET).save(tmp_path / "s.npz")
     out = tmp_path / "out"
     code = main(
         [
@@ -91,20 +75,20 @@ def test_cli_reuses_saved_silhouettes(tmp_path):
     assert "62.83" in (out / "sorting.md").read_text()
 
 
-def test_sizes_and_too_few_items_raise():
+def test_sizes_and_too_few_items_raise(ellipse_silhouettes):
     with pytest.raises(ValueError, match="train_items"):
         SortingSize(items_per_category=3, grasps=2, train_items=3)
     with pytest.raises(ValueError, match="beyond"):
-        sorting_experiment(_set(np.random.default_rng(0)), train_items=3)
+        sorting_experiment(ellipse_silhouettes(np.random.default_rng(0), **_SET), train_items=3)
 
 
-def test_mvgrl_embeddings_add_a_fifth_feature():
+def test_mvgrl_embeddings_add_a_fifth_feature(ellipse_silhouettes):
     import torch
 
     from graphcloth.sorting.embedding import contour_embeddings
 
     torch.set_num_threads(1)
-    silhouettes = _set(np.random.default_rng(2))
+    silhouettes = ellipse_silhouettes(np.random.default_rng(2), **_SET)
     embeddings = contour_embeddings(silhouettes.masks, epochs=2, hidden=16, rng=0)
     assert embeddings.shape == (24, 16) and np.all(np.isfinite(embeddings))
     result = sorting_experiment(silhouettes, train_items=2, embeddings=embeddings)
