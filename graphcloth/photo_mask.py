@@ -165,6 +165,8 @@ def estimate_garment_mask(
     disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * reach + 1,) * 2)
     closed = cv2.morphologyEx(region.view(np.uint8), cv2.MORPH_CLOSE, disc).astype(bool)
     region |= closed & (plain > plain_level)
+    # After the notch closing, which would fill a narrow slit back.
+    region = _without_table_slits(region, sharp <= level)
     confidence = _stability(distance, level, region)
     if confidence < min_confidence:
         doubts.append(f"low confidence {confidence:.2f}: the mask changes with the threshold")
@@ -257,6 +259,13 @@ _STRIPE = 0.06
 # of its area), whose pixels are unlike the table, are closed: dark stripes or checks at the
 # edge look like the table in shadow.
 _NOTCH = 0.02
+# Table reaching into the region from outside (see _without_table_slits) is cut out where it
+# is no wider than twice _SLIT of the garment's size (the square root of its area), covers
+# at least _SLIT_AREA of its area (noise at the outline carves specks), and only when the cut
+# keeps _SLIT_KEPT of the region.
+_SLIT = 0.04
+_SLIT_AREA = 0.02
+_SLIT_KEPT = 0.8
 
 
 def _level(distance: np.ndarray, threshold: float) -> float:
@@ -318,6 +327,46 @@ def _without_table_patches(
     kept[box] = part
     kept = fill_holes(kept)
     return kept if kept.sum() >= 0.5 * filled.sum() else region
+
+
+def _without_table_slits(region: np.ndarray, table: np.ndarray) -> np.ndarray:
+    """The region less the table that reaches into it from outside: its ``table`` pixels
+    ((H, W) bool, those whose unsmoothed distance is the table's) joined (8-connected) through
+    such pixels to the table outside or to the region's rim, in parts no wider than twice
+    ``_SLIT`` of the garment's size (the square root of its area) and at least ``_SLIT_AREA``
+    of its area.
+
+    The smoothing that finds the garment blurs a slit a few pixels wide (trousers with their
+    legs close) into garment; unsmoothed, its pixels are the table's. The rim counts as
+    outside: a mixed pixel there can close a slit's mouth. Table-coloured stripes inside the
+    garment are not joined to the outside, and table-coloured patches reaching the outline
+    are wider or smaller: both stay. The region itself when the cut would split it or keep less than
+    ``_SLIT_KEPT`` of it."""
+    rim = ~cv2.erode(region.view(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+    open_to_table = ~region | table
+    _, labels = cv2.connectedComponents(open_to_table.view(np.uint8), connectivity=8)
+    outside = np.unique(labels[rim & open_to_table])
+    carved = region & table & np.isin(labels, outside[outside > 0])
+    if not carved.any():
+        return region
+    # Each carved part's widest point (twice its pixels' largest distance from the rest) and
+    # its area: noise and table-like texture at the outline make small or wide parts.
+    depth = cv2.distanceTransform(carved.view(np.uint8), cv2.DIST_L2, 3)
+    count, parts = cv2.connectedComponents(carved.view(np.uint8), connectivity=8)
+    deepest = np.zeros(count, np.float32)
+    np.maximum.at(deepest, parts[carved], depth[carved])
+    sizes = np.bincount(parts[carved], minlength=count)
+    slit = (deepest <= _SLIT * np.sqrt(region.sum())) & (sizes >= _SLIT_AREA * region.sum())
+    carved &= slit[parts]
+    if not carved.any():
+        return region
+    kept = region & ~carved
+    pieces, labels, areas = component_areas(kept.view(np.uint8), 8)
+    largest = int(areas[1:].max()) if pieces > 1 else 0
+    # Specks the cut leaves (up to 1 % of the region) are dropped; larger pieces mean a split.
+    if largest < _SLIT_KEPT * region.sum() or largest < areas[1:].sum() - 0.01 * region.sum():
+        return region
+    return labels == 1 + int(np.argmax(areas[1:]))
 
 
 def _blockiness(image: np.ndarray) -> float:
