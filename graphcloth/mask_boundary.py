@@ -1,4 +1,5 @@
 """Re-placing a garment mask's boundary pixel by pixel: is each pixel more garment than table?
+And cutting out the table that reaches into a mask from outside (a slit between legs).
 
 A boundary pixel of a photograph mixes the garment's colour with the table's (the lens and the
 sensor blur the edge). Its mask value is whether the garment's share of that mix exceeds a
@@ -14,7 +15,9 @@ import cv2
 import numpy as np
 from numba import njit
 
-__all__ = ["replace_boundary"]
+from graphcloth.masks import component_areas
+
+__all__ = ["replace_boundary", "without_table_slits"]
 
 # Local colour means are over this window (pixels, full resolution) around each pixel.
 _WINDOW = 5
@@ -22,6 +25,14 @@ _WINDOW = 5
 # only brightness differs) a darker table cannot be told from garment: there the share is
 # measured along the line between the two colours.
 _MIN_SINE = 0.05
+
+# Table reaching into the region from outside (see without_table_slits) is cut out where it
+# is no wider than twice _SLIT of the garment's size (the square root of its area), covers
+# at least _SLIT_AREA of its area (noise at the outline carves specks), and only when the cut
+# keeps _SLIT_KEPT of the region.
+_SLIT = 0.04
+_SLIT_AREA = 0.02
+_SLIT_KEPT = 0.8
 
 
 def replace_boundary(image: np.ndarray, region: np.ndarray) -> np.ndarray:
@@ -61,6 +72,46 @@ def replace_boundary(image: np.ndarray, region: np.ndarray) -> np.ndarray:
     out = region.copy()
     out[y0:y1, x0:x1] = _redecide(colours, box, _WINDOW // 2, np.float32(_MIN_SINE**2)).view(bool)
     return out
+
+
+def without_table_slits(region: np.ndarray, table: np.ndarray) -> np.ndarray:
+    """The garment mask ``region`` ((H, W) bool) less the table that reaches into it from
+    outside: its ``table`` pixels ((H, W) bool, those whose unsmoothed distance is the
+    table's) joined (8-connected) through such pixels to the table outside or to the region's
+    rim, in parts no wider than twice ``_SLIT`` of the garment's size (the square root of its
+    area, pixels) and at least ``_SLIT_AREA`` of its area. Returns an (H, W) bool mask.
+
+    The smoothing that finds the garment blurs a slit a few pixels wide (trousers with their
+    legs close) into garment; unsmoothed, its pixels are the table's. The rim counts as
+    outside: a mixed pixel there can close a slit's mouth. Table-coloured stripes inside the
+    garment are not joined to the outside, and table-coloured patches reaching the outline
+    are wider or smaller: both stay. The region itself when the cut would split it or keep
+    less than ``_SLIT_KEPT`` of it."""
+    rim = ~cv2.erode(region.view(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+    open_to_table = ~region | table
+    _, labels = cv2.connectedComponents(open_to_table.view(np.uint8), connectivity=8)
+    outside = np.unique(labels[rim & open_to_table])
+    carved = region & table & np.isin(labels, outside[outside > 0])
+    if not carved.any():
+        return region
+    # Each carved part's widest point (twice its pixels' largest distance from the rest) and
+    # its area: noise and table-like texture at the outline make small or wide parts.
+    depth = cv2.distanceTransform(carved.view(np.uint8), cv2.DIST_L2, 3)
+    count, parts = cv2.connectedComponents(carved.view(np.uint8), connectivity=8)
+    deepest = np.zeros(count, np.float32)
+    np.maximum.at(deepest, parts[carved], depth[carved])
+    sizes = np.bincount(parts[carved], minlength=count)
+    slit = (deepest <= _SLIT * np.sqrt(region.sum())) & (sizes >= _SLIT_AREA * region.sum())
+    carved &= slit[parts]
+    if not carved.any():
+        return region
+    kept = region & ~carved
+    pieces, labels, areas = component_areas(kept.view(np.uint8), 8)
+    largest = int(areas[1:].max()) if pieces > 1 else 0
+    # Specks the cut leaves (up to 1 % of the region) are dropped; larger pieces mean a split.
+    if largest < _SLIT_KEPT * region.sum() or largest < areas[1:].sum() - 0.01 * region.sum():
+        return region
+    return labels == 1 + int(np.argmax(areas[1:]))
 
 
 @njit(cache=True, error_model="numpy")

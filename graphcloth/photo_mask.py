@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from graphcloth.mask_boundary import replace_boundary
+from graphcloth.mask_boundary import replace_boundary, without_table_slits
 from graphcloth.masks import MaskError, component_areas, fill_holes, validate_image
 from graphcloth.table_distance import median, table_distances
 from robots.checks import ArgumentTypeError, check_integer, check_number
@@ -70,10 +70,12 @@ def estimate_garment_mask(
     less than half of what brightness finds, the garment itself is shadow-coloured, grey on
     grey, say: brightness is used and the estimate says so.) Pixels farther than ``threshold``
     spreads are garment; a morphological opening and closing clean them, the largest region is
-    kept and its holes are filled. The statistics and clean-up run on an image of at most
-    ``work_size`` pixels a side; the boundary is then placed at full resolution on the
-    bilinearly upsampled distance map, and each pixel of its rim and halo is re-decided by its
-    own mix of the garment's and the table's colours next to it
+    kept and its holes are filled, and the table that reaches into it from outside (a slit
+    between legs that the smoothing filled) is cut out again
+    (:func:`graphcloth.mask_boundary.without_table_slits`). The statistics and clean-up run
+    on an image of at most ``work_size`` pixels a side; the boundary is then placed at full
+    resolution on the bilinearly upsampled distance map, and each pixel of its rim and halo is
+    re-decided by its own mix of the garment's and the table's colours next to it
     (:func:`graphcloth.mask_boundary.replace_boundary`; not under strong JPEG, whose blocks
     smear colour across the boundary).
 
@@ -166,7 +168,7 @@ def estimate_garment_mask(
     closed = cv2.morphologyEx(region.view(np.uint8), cv2.MORPH_CLOSE, disc).astype(bool)
     region |= closed & (plain > plain_level)
     # After the notch closing, which would fill a narrow slit back.
-    region = _without_table_slits(region, sharp <= level)
+    region = without_table_slits(region, sharp <= level)
     confidence = _stability(distance, level, region)
     if confidence < min_confidence:
         doubts.append(f"low confidence {confidence:.2f}: the mask changes with the threshold")
@@ -259,13 +261,6 @@ _STRIPE = 0.06
 # of its area), whose pixels are unlike the table, are closed: dark stripes or checks at the
 # edge look like the table in shadow.
 _NOTCH = 0.02
-# Table reaching into the region from outside (see _without_table_slits) is cut out where it
-# is no wider than twice _SLIT of the garment's size (the square root of its area), covers
-# at least _SLIT_AREA of its area (noise at the outline carves specks), and only when the cut
-# keeps _SLIT_KEPT of the region.
-_SLIT = 0.04
-_SLIT_AREA = 0.02
-_SLIT_KEPT = 0.8
 
 
 def _level(distance: np.ndarray, threshold: float) -> float:
@@ -327,46 +322,6 @@ def _without_table_patches(
     kept[box] = part
     kept = fill_holes(kept)
     return kept if kept.sum() >= 0.5 * filled.sum() else region
-
-
-def _without_table_slits(region: np.ndarray, table: np.ndarray) -> np.ndarray:
-    """The region less the table that reaches into it from outside: its ``table`` pixels
-    ((H, W) bool, those whose unsmoothed distance is the table's) joined (8-connected) through
-    such pixels to the table outside or to the region's rim, in parts no wider than twice
-    ``_SLIT`` of the garment's size (the square root of its area) and at least ``_SLIT_AREA``
-    of its area.
-
-    The smoothing that finds the garment blurs a slit a few pixels wide (trousers with their
-    legs close) into garment; unsmoothed, its pixels are the table's. The rim counts as
-    outside: a mixed pixel there can close a slit's mouth. Table-coloured stripes inside the
-    garment are not joined to the outside, and table-coloured patches reaching the outline
-    are wider or smaller: both stay. The region itself when the cut would split it or keep less than
-    ``_SLIT_KEPT`` of it."""
-    rim = ~cv2.erode(region.view(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
-    open_to_table = ~region | table
-    _, labels = cv2.connectedComponents(open_to_table.view(np.uint8), connectivity=8)
-    outside = np.unique(labels[rim & open_to_table])
-    carved = region & table & np.isin(labels, outside[outside > 0])
-    if not carved.any():
-        return region
-    # Each carved part's widest point (twice its pixels' largest distance from the rest) and
-    # its area: noise and table-like texture at the outline make small or wide parts.
-    depth = cv2.distanceTransform(carved.view(np.uint8), cv2.DIST_L2, 3)
-    count, parts = cv2.connectedComponents(carved.view(np.uint8), connectivity=8)
-    deepest = np.zeros(count, np.float32)
-    np.maximum.at(deepest, parts[carved], depth[carved])
-    sizes = np.bincount(parts[carved], minlength=count)
-    slit = (deepest <= _SLIT * np.sqrt(region.sum())) & (sizes >= _SLIT_AREA * region.sum())
-    carved &= slit[parts]
-    if not carved.any():
-        return region
-    kept = region & ~carved
-    pieces, labels, areas = component_areas(kept.view(np.uint8), 8)
-    largest = int(areas[1:].max()) if pieces > 1 else 0
-    # Specks the cut leaves (up to 1 % of the region) are dropped; larger pieces mean a split.
-    if largest < _SLIT_KEPT * region.sum() or largest < areas[1:].sum() - 0.01 * region.sum():
-        return region
-    return labels == 1 + int(np.argmax(areas[1:]))
 
 
 def _blockiness(image: np.ndarray) -> float:
