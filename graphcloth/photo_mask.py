@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from graphcloth.mask_boundary import replace_boundary
+from graphcloth.mask_boundary import replace_boundary, without_table_slits
 from graphcloth.masks import MaskError, component_areas, fill_holes, validate_image
 from graphcloth.table_distance import median, table_distances
 from robots.checks import ArgumentTypeError, check_integer, check_number
@@ -70,10 +70,12 @@ def estimate_garment_mask(
     less than half of what brightness finds, the garment itself is shadow-coloured, grey on
     grey, say: brightness is used and the estimate says so.) Pixels farther than ``threshold``
     spreads are garment; a morphological opening and closing clean them, the largest region is
-    kept and its holes are filled. The statistics and clean-up run on an image of at most
-    ``work_size`` pixels a side; the boundary is then placed at full resolution on the
-    bilinearly upsampled distance map, and each pixel of its rim and halo is re-decided by its
-    own mix of the garment's and the table's colours next to it
+    kept and its holes are filled, and the table that reaches into it from outside (a slit
+    between legs that the smoothing filled) is cut out again
+    (:func:`graphcloth.mask_boundary.without_table_slits`). The statistics and clean-up run
+    on an image of at most ``work_size`` pixels a side; the boundary is then placed at full
+    resolution on the bilinearly upsampled distance map, and each pixel of its rim and halo is
+    re-decided by its own mix of the garment's and the table's colours next to it
     (:func:`graphcloth.mask_boundary.replace_boundary`; not under strong JPEG, whose blocks
     smear colour across the boundary).
 
@@ -165,6 +167,8 @@ def estimate_garment_mask(
     disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * reach + 1,) * 2)
     closed = cv2.morphologyEx(region.view(np.uint8), cv2.MORPH_CLOSE, disc).astype(bool)
     region |= closed & (plain > plain_level)
+    # After the notch closing, which would fill a narrow slit back.
+    region = without_table_slits(region, sharp <= level)
     confidence = _stability(distance, level, region)
     if confidence < min_confidence:
         doubts.append(f"low confidence {confidence:.2f}: the mask changes with the threshold")
