@@ -115,8 +115,9 @@ def test_a_slow_end_caps_the_grasp_frame_speed_over_the_last_centimetres(planner
     # within 5 cm of the end at most 3 cm/s; before it the 20 cm/s of the rest of the carry
     assert speeds[left < 0.045].max() <= 0.03 * 1.05
     assert speeds[left > 0.1].max() > 0.15
-    # 5 cm at 3 cm/s instead of ~20: about 1.4 s longer
-    assert 1.0 < slow.duration - fast.duration < 2.0
+    # the trajectories' own (planned) durations: 5 cm at 3 cm/s instead of 20 cm/s is
+    # 0.05 / 0.03 - 0.05 / 0.2 = 1.42 s longer, less what the ramps between speeds take
+    np.testing.assert_allclose(slow.duration - fast.duration, 0.05 / 0.03 - 0.05 / 0.2, rtol=0.3)
     np.testing.assert_allclose(slow.positions[-1], fast.positions[-1])
     with pytest.raises(ValueError, match="tool_end"):
         planner.time_path(path, through=True, tool_end=(0.05, 0.0))
