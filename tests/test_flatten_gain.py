@@ -5,7 +5,7 @@ import pytest
 
 from graphcloth.pipeline.config import ConfigError
 from graphcloth.pipeline.flatten_config import FlattenConfig
-from graphcloth.pipeline.flattening import worth_the_risk
+from graphcloth.pipeline.flattening import flat_enough, worth_the_risk
 from planners.task import PlanError, Step, Target, flatten_error, predicted_flatten_error
 from robots.checks import ArgumentValueError
 
@@ -83,6 +83,24 @@ def test_a_step_predicted_to_gain_less_than_its_risk_is_refused_with_the_reason(
     assert "node 0" in why and f"gain {gain:.1f} px" in why and "below the risk" in why
     with pytest.raises(ArgumentValueError, match="one predicted error per step"):
         worth_the_risk(steps, before, predicted[:1], risk_px=2.0)
+
+
+def test_ranked_by_gain_the_best_predicted_pull_comes_first():
+    current = _flap(10, (0.0, 25.0))
+    steps = [_pull(current, node) for node in (3, 10, 16)]
+    before = flatten_error(current, TARGET)
+    predicted = [before - 4.0, before - 20.0, None]
+    in_order, _ = worth_the_risk(steps, before, predicted, 2.0)
+    best_first, _ = worth_the_risk(steps, before, predicted, 2.0, best_first=True)
+    assert [s.pick.node for s in in_order] == [3, 10]
+    assert [s.pick.node for s in best_first] == [10, 3]
+
+
+def test_a_garment_flat_after_a_step_stops_the_episode_only_when_every_view_is_tested():
+    assert "already flat" in flat_enough(8.0, 0, flat_error_px=10.0, every_view=False)
+    assert flat_enough(12.0, 0, flat_error_px=10.0, every_view=True) is None
+    assert flat_enough(8.0, 2, flat_error_px=10.0, every_view=False) is None
+    assert "flat after 2 steps" in flat_enough(8.0, 2, flat_error_px=10.0, every_view=True)
 
 
 def test_the_risk_is_positive_or_off():

@@ -157,7 +157,12 @@ def predicted_step_error(
 
 
 def worth_the_risk(
-    steps: list[Step], before_px: float, predicted_px: list[float | None], risk_px: float
+    steps: list[Step],
+    before_px: float,
+    predicted_px: list[float | None],
+    risk_px: float,
+    *,
+    best_first: bool = False,
 ) -> tuple[list[Step], str | None]:
     """The steps whose predicted gain ``before_px - predicted_px`` is at least ``risk_px``.
 
@@ -172,11 +177,14 @@ def worth_the_risk(
         prediction) is not worth the risk.
     risk_px : float
         The gain (pixels) a step must be predicted to make to be worth taking.
+    best_first : bool
+        Return the kept steps by predicted gain, largest first (ties in their order),
+        instead of in their order (``FlattenConfig.rank_by_gain``).
 
     Returns
     -------
     kept : list of Step
-        In their order.
+        In their order, or best first.
     why : str or None
         With no step kept: the best of them, its predicted gain and the risk it fell short of.
     """
@@ -185,7 +193,8 @@ def worth_the_risk(
             f"one predicted error per step: {len(predicted_px)} for {len(steps)} steps"
         )
     gains = [-np.inf if predicted is None else before_px - predicted for predicted in predicted_px]
-    kept = [step for step, gain in zip(steps, gains, strict=True) if gain >= risk_px]
+    ranked = sorted(range(len(steps)), key=lambda i: -gains[i]) if best_first else range(len(steps))
+    kept = [steps[i] for i in ranked if gains[i] >= risk_px]
     if kept or not steps:
         return kept, None
     best = int(np.argmax(gains))
@@ -195,6 +204,29 @@ def worth_the_risk(
         f"its best pull (node {steps[best].pick.node}) is predicted to gain {gains[best]:.1f} "
         f"px of e = {before_px:.1f} px, below the risk of a step, {risk_px} px"
     )
+
+
+def flat_enough(error_px: float, k: int, *, flat_error_px: float, every_view: bool) -> str | None:
+    """Why an episode stops before step ``k`` because the garment is flat, or None.
+
+    Parameters
+    ----------
+    error_px : float
+        The error ``e`` in the view before step ``k``, pixels.
+    k : int
+        The step about to be planned (0: the first view).
+    flat_error_px : float
+        At most this ``e`` (pixels) is flat (``FlattenConfig.flat_error_px``).
+    every_view : bool
+        Test every view, not only the first (``FlattenConfig.stop_when_flat``).
+    """
+    if (k > 0 and not every_view) or error_px > flat_error_px:
+        return None
+    if k == 0:
+        return (
+            f"the garment is already flat: e = {error_px:.1f} px <= {flat_error_px} px, left alone"
+        )
+    return f"flat after {k} steps: e = {error_px:.1f} px <= {flat_error_px} px"
 
 
 class _FlattenTask:
@@ -248,11 +280,14 @@ class _FlattenTask:
             with timed() as planning:
                 if k == 0:
                     result.errors.append(flatten_error(current, self.goal))
-                if (k == 0 or config.stop_when_flat) and result.errors[-1] <= config.flat_error_px:
-                    result.stopped = (
-                        f"the garment is already flat: e = {result.errors[-1]:.1f} px <= "
-                        f"{config.flat_error_px} px, left alone"
-                    )
+                flat = flat_enough(
+                    result.errors[-1],
+                    k,
+                    flat_error_px=config.flat_error_px,
+                    every_view=config.stop_when_flat,
+                )
+                if flat is not None:
+                    result.stopped = flat
                     return None
                 if k == 0 or config.reperceive:
                     matched = match_nodes(current, self.goal, match=config.match)
@@ -335,13 +370,11 @@ class _FlattenTask:
             for step in steps
         ]
         before = flatten_error(current, self.goal)
-        kept, why = worth_the_risk(steps, before, predicted, config.step_risk_px)
+        kept, why = worth_the_risk(
+            steps, before, predicted, config.step_risk_px, best_first=config.rank_by_gain
+        )
         if why is not None:
             result.stopped = f"step {k} not taken: {why}"
-        if config.rank_by_gain:
-            # the kept steps all have a prediction
-            after = {id(step): p for step, p in zip(steps, predicted, strict=True)}
-            kept.sort(key=lambda step: after[id(step)])
         return kept
 
     def _with_ring_neighbours(
