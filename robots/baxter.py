@@ -17,7 +17,13 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from robots.assets import baxter_assets
+from robots.baxter_build import (
+    build_full_models,
+    full_configuration,
+    keep_pairs_with_moving,
+    moving_geometries,
+    pair_names,
+)
 from robots.baxter_joints import (
     ARMS,
     FINGER_OPEN,
@@ -46,85 +52,6 @@ __all__ = [
     "grasp_frame_name",
     "load_baxter",
 ]
-
-
-def _add_grasp_frames(model: pin.Model) -> None:
-    for arm in ARMS:
-        endpoint = model.getFrameId(f"{arm}_gripper")
-        parent = model.frames[endpoint]
-        offset = pin.SE3(np.eye(3), np.array([0.0, 0.0, -GRASP_POINT_BEHIND_ENDPOINT]))
-        model.addFrame(
-            pin.Frame(
-                grasp_frame_name(arm),
-                parent.parentJoint,
-                endpoint,
-                parent.placement * offset,
-                pin.FrameType.OP_FRAME,
-            )
-        )
-
-
-def _default_full_configuration(model: pin.Model, moving_arm: str | None) -> np.ndarray:
-    """Head straight, grippers open; the moving arm (or both) ready, any other arm parked."""
-    q = pin.neutral(model)
-    for arm in ARMS:
-        pose = READY_POSE[arm] if moving_arm in (None, arm) else PARKED_POSE[arm]
-        for name, value in zip(arm_joint_names(arm), pose, strict=True):
-            q[model.joints[model.getJointId(name)].idx_q] = value
-        for name, value in zip(finger_joint_names(arm), finger_positions(1.0), strict=True):
-            q[model.joints[model.getJointId(name)].idx_q] = value
-    return q
-
-
-def _full_configuration(
-    model: pin.Model,
-    moving_arm: str | None,
-    locked_q: Mapping[str, float] | np.ndarray | Sequence[float] | None,
-) -> np.ndarray:
-    q = _default_full_configuration(model, moving_arm)
-    if locked_q is None:
-        pass
-    elif isinstance(locked_q, Mapping):
-        for name, value in locked_q.items():
-            if not model.existJointName(name) or model.getJointId(name) == 0:
-                raise ArgumentValueError(f"locked_q names unknown joint {name!r}")
-            q[model.joints[model.getJointId(name)].idx_q] = float(value)
-    else:
-        given = np.asarray(locked_q, dtype=float)
-        if given.shape != (model.nq,):
-            raise ArgumentValueError(
-                f"locked_q must be a joint vector of shape ({model.nq},) for the whole robot, "
-                f"got shape {given.shape}"
-            )
-        q = given.copy()
-    if not np.all(np.isfinite(q)):
-        raise ArgumentValueError("locked_q contains non-finite values")
-    outside = (q < model.lowerPositionLimit - 1e-9) | (q > model.upperPositionLimit + 1e-9)
-    if np.any(outside):
-        names = [model.names[int(i) + 1] for i in np.flatnonzero(outside)]
-        raise ArgumentValueError(f"locked_q is outside the joint limits for {names}")
-    return q
-
-
-def _moving_geometries(geometry_model: pin.GeometryModel) -> set[int]:
-    """Indices of geometries attached to a joint (not to the fixed world)."""
-    return {i for i, g in enumerate(geometry_model.geometryObjects) if g.parentJoint != 0}
-
-
-def _keep_pairs_with_moving(geometry_model: pin.GeometryModel, pairs: set[tuple[str, str]]):
-    """Set the collision pairs to those of ``pairs`` with at least one moving geometry."""
-    geometry_model.removeAllCollisionPairs()
-    moving = _moving_geometries(geometry_model)
-    for first, second in sorted(pairs):
-        i = geometry_model.getGeometryId(first)
-        j = geometry_model.getGeometryId(second)
-        if i in moving or j in moving:
-            geometry_model.addCollisionPair(pin.CollisionPair(min(i, j), max(i, j)))
-
-
-def _pair_names(geometry_model: pin.GeometryModel) -> set[tuple[str, str]]:
-    objects = geometry_model.geometryObjects
-    return {(objects[p.first].name, objects[p.second].name) for p in geometry_model.collisionPairs}
 
 
 @dataclass(frozen=True)
@@ -377,7 +304,7 @@ class BaxterModel:
             An obstacle is not an :class:`~robots.obstacles.Obstacle`, or its name is taken.
         """
         geometry_model = self.collision_model.copy()
-        moving = sorted(_moving_geometries(geometry_model))
+        moving = sorted(moving_geometries(geometry_model))
         added = list(self.obstacles)
         for obstacle in obstacles:
             if not isinstance(obstacle, Obstacle):
@@ -408,25 +335,6 @@ class BaxterModel:
             effort_limit=self.effort_limit,
             obstacles=tuple(added),
         )
-
-
-def _build_full_models(
-    with_visuals: bool,
-) -> tuple[pin.Model, pin.GeometryModel, pin.GeometryModel | None]:
-    assets = baxter_assets()
-    urdf = str(assets.urdf)
-    package_dirs = [str(assets.package_dir)]
-    model = pin.buildModelFromUrdf(urdf)
-    _add_grasp_frames(model)
-    collision = pin.buildGeomFromUrdf(model, urdf, pin.COLLISION, package_dirs=package_dirs)
-    collision.addAllCollisionPairs()
-    pin.removeCollisionPairs(model, collision, str(assets.srdf))
-    visual = (
-        pin.buildGeomFromUrdf(model, urdf, pin.VISUAL, package_dirs=package_dirs)
-        if with_visuals
-        else None
-    )
-    return model, collision, visual
 
 
 def load_baxter(
@@ -463,18 +371,18 @@ def load_baxter(
     """
     if arm is not None:
         check_arm(arm)
-    model, collision, visual = _build_full_models(with_visuals)
-    reference_q = _full_configuration(model, arm, locked_q)
+    model, collision, visual = build_full_models(with_visuals)
+    reference_q = full_configuration(model, arm, locked_q)
     full_joint_names = tuple(model.names[i] for i in range(1, model.njoints))
     if arm is not None:
-        pairs = _pair_names(collision)
+        pairs = pair_names(collision)
         free = set(arm_joint_names(arm))
         locked = [model.getJointId(n) for n in model.names[1:] if n not in free]
         geometry_models = [collision] if visual is None else [collision, visual]
         model, reduced = pin.buildReducedModel(model, geometry_models, locked, reference_q)
         collision = reduced[0]
         visual = reduced[1] if visual is not None else None
-        _keep_pairs_with_moving(collision, pairs)
+        keep_pairs_with_moving(collision, pairs)
     names = [model.names[i] for i in range(1, model.njoints)]
     return BaxterModel(
         model=model,

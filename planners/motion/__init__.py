@@ -38,7 +38,7 @@ _EXPORTS = {
     "gravity_fold_waypoints": "planners.motion.carries",
     "PickAndPlace": "planners.motion.pick_place",
     "pick_and_place": "planners.motion.pick_place",
-    "MotionPlan": "planners.motion.planner",
+    "MotionPlan": "planners.motion.motion_plan",
     "MotionPlanner": "planners.motion.planner",
     "path_length": "planners.motion.shortcut",
     "shorten_path": "planners.motion.shortcut",

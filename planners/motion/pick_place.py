@@ -12,8 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from planners.motion.carries import TIMINGS, Carry, arc_waypoints, gravity_fold_waypoints
+from planners.motion.motion_plan import MotionPlan
 from planners.motion.ompl_planning import ompl_seed
-from planners.motion.planner import MotionPlan, MotionPlanner
+from planners.motion.planner import MotionPlanner
 from planners.motion.trajectory import GripperEvent, JointTrajectory, concatenate
 from robots.checks import ArgumentTypeError, ArgumentValueError
 from robots.geometry import UP

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from planners.motion.collision import DEFAULT_CLEARANCE, DEFAULT_RESOLUTION, CollisionChecker
@@ -14,6 +12,7 @@ from planners.motion.errors import (
     PlannerStatistics,
     StartInCollision,
 )
+from planners.motion.motion_plan import MotionPlan
 from planners.motion.ompl_planning import (
     check_planner_name,
     check_planner_range,
@@ -21,7 +20,7 @@ from planners.motion.ompl_planning import (
     ompl_seed,
     plan_joint_path,
 )
-from planners.motion.shortcut import path_length, shorten_path
+from planners.motion.shortcut import shorten_path
 from planners.motion.time_parameterisation import (
     default_acceleration_limit,
     merged_waypoints,
@@ -46,49 +45,6 @@ from robots.kinematics import IKError, solve_ik
 #: after tens of checked configurations; measured on the suite and random table scenes,
 #: 0.5 rad checks about half as many configurations per query (plan and shortcutting).
 RRT_CONNECT_RANGE = 0.5
-
-
-@dataclass(frozen=True, eq=False)
-class MotionPlan:
-    """A planned motion and what it cost.
-
-    Attributes
-    ----------
-    trajectory : JointTrajectory
-        Timed trajectory through ``path``, starting at time 0.
-    path : np.ndarray, shape (K, 7)
-        Post-processed waypoints, radians.
-    raw_path : np.ndarray, shape (R, 7)
-        Waypoints as the OMPL planner returned them.
-    statistics : PlannerStatistics
-        Planner name, status, planning time and checks made.
-    simplify_time_s : float
-        Seconds spent shortening the path.
-    parameterise_time_s : float
-        Seconds spent timing the path.
-    """
-
-    trajectory: JointTrajectory
-    path: np.ndarray
-    raw_path: np.ndarray
-    statistics: PlannerStatistics
-    simplify_time_s: float
-    parameterise_time_s: float
-
-    @property
-    def plan_time_s(self) -> float:
-        """Seconds spent in the OMPL planner."""
-        return self.statistics.plan_time_s
-
-    @property
-    def total_time_s(self) -> float:
-        """Planning + shortening + timing, seconds."""
-        return self.plan_time_s + self.simplify_time_s + self.parameterise_time_s
-
-    @property
-    def path_length(self) -> float:
-        """Joint-space length of ``path``, radians."""
-        return path_length(self.path)
 
 
 class MotionPlanner:
