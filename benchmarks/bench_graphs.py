@@ -16,7 +16,13 @@ Flatten plans: for pairs of garments of one category (two seeds: another shape a
 contour graphs (64 nodes), the error ``e`` and the plan with each node match -- the
 order-keeping warp that plans use by default against the best cyclic shift that ``e`` uses.
 
-Run: ``python benchmarks/bench_graphs.py [--quick]``.
+Garments whose plain mask is refused (:class:`~graphcloth.masks.MaskError`: the plain mask
+was made for rendered episodes, not every sampled garment) are counted, and left out of the
+plain path and the peer; the photograph path still times them.
+
+Run: ``python benchmarks/bench_graphs.py [--quick] [--first-seed N]``: the garment seeds
+``N..N+7`` (``N..N+1`` with ``--quick``); 0, the default, gives the tuning seeds 0-7, any
+other start a range nobody tuned on (the flatten pairs take ``seed`` and ``seed + 100``).
 """
 
 from __future__ import annotations
@@ -65,12 +71,63 @@ def _faithfulness(tips: np.ndarray, keypoints: dict[str, np.ndarray], radius: fl
     return int(found), len(extremity), int(spurs)
 
 
+def garment_seeds(first_seed: int, quick: bool) -> range:
+    """The garment seeds timed: ``first_seed`` and the next 7 (the next 1 when ``quick``)."""
+    if first_seed < 0:
+        raise ValueError(f"--first-seed must be >= 0, got {first_seed}")
+    return range(first_seed, first_seed + (2 if quick else 8))
+
+
+def _photo_path(image: np.ndarray, classifier) -> tuple[str, tuple[float, ...]] | None:
+    """The found category and the photograph path's stage times (s; NaN for the plan stages
+    where no plan is made), or ``None`` where no mask or frame comes out at all."""
+    try:
+        estimate, t_photo = _timed(estimate_garment_mask, image)
+        frame, t_frame = _timed(estimate_frame, estimate.mask, classifier=classifier)
+    except (MaskError, GraphError):
+        return None
+    up, found_category = frame.orientation.up, frame.category.category
+    try:
+        _, t_framed = _timed(plan_in_frame, estimate.mask, found_category, up)
+        _, t_whole = _timed(
+            fold_plan_from_image, image, accept_doubtful_mask=True, classifier=classifier
+        )
+    except (MaskError, PlanError, GraphError):
+        t_framed = t_whole = float("nan")
+    return found_category, (t_photo, t_frame, t_framed, t_whole)
+
+
+def _plain_path(image: np.ndarray, category: str):
+    """(skeleton graph, skan's graph, our stage times, the peer's stage times) on the plain
+    mask, or ``None`` where the plain mask is refused or no plain plan is made."""
+    try:
+        mask, t_mask = _timed(garment_mask, image)
+        skeleton, t_skel = _timed(fold_skeleton, mask, category=category)
+        _, t_plan = _timed(fold_plan, skeleton)
+    except (MaskError, PlanError, GraphError):
+        return None
+    thin, t_thin = _timed(skeletonize, mask)
+    start = time.thread_time()
+    graph = skan.Skeleton(thin)
+    skan.summarize(graph, separator="_")
+    t_skan = time.thread_time() - start
+    timings = (t_mask, t_skel, t_plan, t_mask + t_skel + t_plan)
+    return skeleton, graph, timings, (t_thin, t_skan, t_thin + t_skan)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="2 garments per category")
+    parser.add_argument(
+        "--first-seed",
+        type=int,
+        default=0,
+        help="first garment seed (default 0: the tuning seeds 0-7; another start: held out)",
+    )
     args = parser.parse_args(argv)
+    seeds = garment_seeds(args.first_seed, args.quick)
     with threadpool_limits(1):
-        return _main(range(2 if args.quick else 8))
+        return _main(seeds)
 
 
 def _main(seeds: range) -> int:
@@ -85,57 +142,51 @@ def _main(seeds: range) -> int:
     ours_fit = np.zeros(3, int)
     peer_fit = np.zeros(3, int)
     classifier = load_classifier()
-    right_category = failed = 0
+    right_category = failed = refused = 0
     for category in CATEGORIES:
         for seed in seeds:
             garment = sample_garment(category, rng=seed, image_size=(640, 480))
             for _ in range(2):  # the first pass warms caches; keep the second
-                estimate, t_photo = _timed(estimate_garment_mask, garment.image)
-                frame, t_frame = _timed(estimate_frame, estimate.mask, classifier=classifier)
-                up, found_category = frame.orientation.up, frame.category.category
-                try:
-                    _, t_framed = _timed(plan_in_frame, estimate.mask, found_category, up)
-                    _, t_whole = _timed(
-                        fold_plan_from_image,
-                        garment.image,
-                        accept_doubtful_mask=True,
-                        classifier=classifier,
-                    )
-                except (PlanError, GraphError):
-                    t_framed = t_whole = float("nan")
-                mask, t_mask = _timed(garment_mask, garment.image)
-                skeleton, t_skel = _timed(fold_skeleton, mask, category=category)
-                _, t_plan = _timed(fold_plan, skeleton)
-                thin, t_thin = _timed(skeletonize, mask)
-                start = time.thread_time()
-                graph = skan.Skeleton(thin)
-                skan.summarize(graph, separator="_")
-                t_skan = time.thread_time() - start
-            right_category += found_category == category
-            failed += bool(np.isnan(t_whole))
-            for name, t in zip(found, (t_photo, t_frame, t_framed, t_whole), strict=True):
-                if not np.isnan(t):
-                    found[name].append(t)
-            timings = (t_mask, t_skel, t_plan, t_mask + t_skel + t_plan)
+                photo = _photo_path(garment.image, classifier)
+                plain = _plain_path(garment.image, category)
+            if photo is None:
+                failed += 1
+            else:
+                found_category, photo_timings = photo
+                right_category += found_category == category
+                failed += bool(np.isnan(photo_timings[-1]))
+                for name, t in zip(found, photo_timings, strict=True):
+                    if not np.isnan(t):
+                        found[name].append(t)
+            if plain is None:
+                refused += 1
+                continue
+            skeleton, graph, timings, peer_timings = plain
             for name, t in zip(stages, timings, strict=True):
                 stages[name].append(t)
-            peer["skeletonize"].append(t_thin)
-            peer["skan Skeleton + summarize"].append(t_skan)
-            peer["skeletonize + skan"].append(t_thin + t_skan)
+            for name, t in zip(peer, peer_timings, strict=True):
+                peer[name].append(t)
             radius = 0.15 * np.sqrt(garment.mask.sum())
             ours = np.array([skeleton.nodes[n]["pos"] for n in leaves(skeleton)])
             ends = graph.coordinates[graph.degrees == 1][:, ::-1]
             ours_fit += _faithfulness(ours, garment.keypoints, radius)
             peer_fit += _faithfulness(ends, garment.keypoints, radius)
+    n_all = len(CATEGORIES) * len(seeds)
     n = len(stages["mask"])
-    print(f"{n} garments ({len(CATEGORIES)} categories), 640x480 images, thread CPU time")
     print(
-        f"ours, orientation and category found ({right_category}/{n} categories right,"
+        f"{n_all} garments ({len(CATEGORIES)} categories, seeds {seeds.start}-{seeds.stop - 1}),"
+        " 640x480 images, thread CPU time"
+    )
+    print(
+        f"ours, orientation and category found ({right_category}/{n_all} categories right,"
         f" {failed} without a plan):"
     )
     for name, samples in found.items():
         print(f"  {name:36s} {_stats(samples)}")
-    print("ours, up and category given:")
+    print(
+        f"ours, up and category given ({n} garments; {refused} left out: the plain mask"
+        " refused, or no plain plan):"
+    )
     for name, samples in stages.items():
         print(f"  {name:36s} {_stats(samples)}")
     print("peer (on the plain masks):")
