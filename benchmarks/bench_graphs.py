@@ -221,21 +221,21 @@ def bench_flatten(seeds: range) -> None:
                     garment_mask(sample_garment(category, rng=s, image_size=(640, 480)).image)
                     for s in (seed, seed + 100)
                 ]
-            except MaskError:  # the plain mask refuses a few renderings; not timed here
+                for _ in range(2):  # the first pass warms caches; keep the second
+                    start = time.thread_time()
+                    current, target = (contour_graph(m, n_nodes=64) for m in masks)
+                    t_graphs = time.thread_time() - start
+                    _, t_error = _timed(flatten_error, current, target)
+                    _, t_warp = _timed(flatten_plan, current, target, max_steps=3)
+                    _, t_shift = _timed(flatten_plan, current, target, max_steps=3, match="shift")
+            except (MaskError, GraphError, PlanError):  # a mask refused, several regions: not timed
                 refused += 1
                 continue
-            for _ in range(2):  # the first pass warms caches; keep the second
-                start = time.thread_time()
-                current, target = (contour_graph(m, n_nodes=64) for m in masks)
-                t_graphs = time.thread_time() - start
-                _, t_error = _timed(flatten_error, current, target)
-                _, t_warp = _timed(flatten_plan, current, target, max_steps=3)
-                _, t_shift = _timed(flatten_plan, current, target, max_steps=3, match="shift")
             for name, t in zip(stages, (t_graphs, t_error, t_warp, t_shift), strict=True):
                 stages[name].append(t)
     print(
         f"flatten plans, {len(stages['plan, warp'])} garment pairs, 64-node contours"
-        f" ({refused} pairs left out: a mask refused):"
+        f" ({refused} pairs left out: a mask refused or of several regions):"
     )
     for name, samples in stages.items():
         print(f"  {name:28s} {_stats(samples)}")

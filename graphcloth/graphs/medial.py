@@ -43,20 +43,57 @@ def convex_corners(
         arm = max(int(round(arm_fraction * n)), 3)
         if n < 2 * arm + 1:
             continue
-        before = np.roll(points, arm, axis=0) - points
-        after = np.roll(points, -arm, axis=0) - points
-        cosine = (before * after).sum(axis=1) / (
-            np.linalg.norm(before, axis=1) * np.linalg.norm(after, axis=1)
-        )
+        cosine, turn = _chord_cosines(points, arm)
         angle = np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0)))
-        turn = before[:, 0] * after[:, 1] - before[:, 1] * after[:, 0]
-        convex = turn * _orientation(points) < 0
-        is_minimum = angle <= ndimage.minimum_filter1d(angle, 2 * arm + 1, mode="wrap")
-        keep = convex & (angle < max_angle_deg) & is_minimum
-        # Plateaus of equal angle give several minima: keep the first of each run.
-        keep &= ~np.roll(keep, 1)
+        if np.isnan(angle).any():
+            # Chords of length zero (an outline that doubles back): scipy's filter keeps its
+            # own NaN rules.
+            is_minimum = angle <= ndimage.minimum_filter1d(angle, 2 * arm + 1, mode="wrap")
+            keep = (turn * _orientation(points) < 0) & (angle < max_angle_deg) & is_minimum
+            keep &= ~np.roll(keep, 1)
+        else:
+            keep = _first_minima(angle, turn * _orientation(points) < 0, max_angle_deg, arm)
         corners.append(points[keep][:, ::-1])
     return np.concatenate(corners).astype(np.int64) if corners else np.zeros((0, 2), np.int64)
+
+
+@njit(cache=True, error_model="numpy")  # 0 / 0 gives NaN, as in numpy
+def _chord_cosines(points: np.ndarray, arm: int) -> tuple[np.ndarray, np.ndarray]:
+    """For each point of the closed outline ``points`` ((N, 2) float64), the cosine of the
+    angle between its chords to the points ``arm`` steps before and after it, and their
+    cross product (the turn): numpy's ``np.roll`` chords, row sums and norms, the same
+    operations in the same order."""
+    n = len(points)
+    cosine = np.empty(n)
+    turn = np.empty(n)
+    for i in range(n):
+        j, k = (i - arm) % n, (i + arm) % n
+        bx, by = points[j, 0] - points[i, 0], points[j, 1] - points[i, 1]
+        ax, ay = points[k, 0] - points[i, 0], points[k, 1] - points[i, 1]
+        cosine[i] = (bx * ax + by * ay) / (np.sqrt(bx * bx + by * by) * np.sqrt(ax * ax + ay * ay))
+        turn[i] = bx * ay - by * ax
+    return cosine, turn
+
+
+@njit(cache=True)
+def _first_minima(angle: np.ndarray, convex: np.ndarray, max_angle: float, arm: int) -> np.ndarray:
+    """Convex points sharper than ``max_angle`` whose angle is the least within ``arm``
+    points either way round the outline (no NaN in ``angle``), the first of each run of
+    such points kept: the minimum filter (scipy's ``mode="wrap"``) and roll of
+    :func:`convex_corners`."""
+    n = len(angle)
+    corner = np.zeros(n, np.bool_)
+    for i in range(n):
+        if not convex[i] or not angle[i] < max_angle:
+            continue
+        least = angle[i]
+        for d in range(-arm, arm + 1):
+            least = min(least, angle[(i + d) % n])
+        corner[i] = angle[i] <= least
+    keep = np.zeros(n, np.bool_)
+    for i in range(n):
+        keep[i] = corner[i] and not corner[i - 1]
+    return keep
 
 
 def _orientation(polygon: np.ndarray) -> float:

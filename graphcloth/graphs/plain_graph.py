@@ -14,8 +14,8 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 import networkx as nx
+import numpy as np
 
-from graphcloth.graphs.attributes import path_from_lower
 from planners.task.schema import PATH, POS
 
 __all__ = ["PlainGraph"]
@@ -93,17 +93,49 @@ class PlainGraph:
         nodes = self.nodes
         order = sorted(nodes, key=lambda n: (nodes[n][POS][1], nodes[n][POS][0]))
         mapping = {old: new for new, old in enumerate(order)}
-        result = nx.Graph()
-        result.graph.update(graph_attributes)
-        result.add_nodes_from((mapping[old], nodes[old]) for old in order)
-        edges = []
-        for u, v, data in self.edges():
-            a, b = mapping[u], mapping[v]
+        # networkx's own dicts, filled as add_nodes_from and add_edges_from fill them (fresh
+        # attribute dicts, one shared by both directions of an edge), without their checks.
+        node_dicts = {mapping[old]: dict(nodes[old]) for old in order}
+        adj: dict[int, dict[int, dict]] = {new: {} for new in node_dicts}
+        edges = [(u, v, mapping[u], mapping[v], data) for u, v, data in self.edges()]
+        with_path = [
+            (data[PATH], nodes[u][POS], a > b) for u, _, a, b, data in edges if PATH in data
+        ]
+        paths = iter(_paths_from_lower(with_path))
+        for _, _, a, b, data in edges:
             attributes = dict(data)
             if PATH in attributes:
-                attributes[PATH] = path_from_lower(attributes[PATH], nodes[u][POS], a > b)
+                attributes[PATH] = next(paths)
             if a > b:
                 a, b = b, a
-            edges.append((a, b, attributes))
-        result.add_edges_from(edges)
+            datadict = adj[a].get(b, {})
+            datadict.update(attributes)
+            adj[a][b] = datadict
+            adj[b][a] = datadict
+        result = nx.Graph()
+        result.graph.update(graph_attributes)
+        result._node = node_dicts
+        result._adj = adj
         return result
+
+
+def _paths_from_lower(edges: list[tuple[np.ndarray, tuple[float, float], bool]]) -> list[list]:
+    """``path_from_lower(path, start, swap)`` (:mod:`graphcloth.graphs.attributes`) for each
+    ``(path, start, swap)`` of ``edges``: the same rounding and end test, one numpy pass for
+    all paths."""
+    if not edges:
+        return []
+    paths = [np.asarray(path, np.float64) for path, _, _ in edges]
+    joined = np.concatenate(paths)
+    points = np.rint(joined).astype(int).tolist()
+    bounds = np.cumsum([0] + [len(path) for path in paths]).tolist()
+    firsts = joined[bounds[:-1]].tolist()
+    lasts = joined[[b - 1 for b in bounds[1:]]].tolist()
+    result = []
+    for k, (_, (x, y), swap) in enumerate(edges):
+        (ax, ay), (bx, by) = firsts[k], lasts[k]
+        ax, ay, bx, by = ax - x, ay - y, bx - x, by - y
+        rows = points[bounds[k] : bounds[k + 1]]
+        # Run from the end nearer the start, then backwards when the new ids swap.
+        result.append(rows[::-1] if (ax * ax + ay * ay > bx * bx + by * by) != swap else rows)
+    return result

@@ -5,6 +5,7 @@ from __future__ import annotations
 import cv2
 import networkx as nx
 import numpy as np
+from numba import njit
 
 from graphcloth.graphs.attributes import GraphError, quantize_float
 from graphcloth.graphs.medial import medial_skeleton
@@ -149,19 +150,30 @@ def skeleton_graph(
     # Built in plain dicts (networkx's layout and orders) and turned into networkx once.
     graph = PlainGraph()
     reach = int(np.ceil(max(sx, sy))) + 1
-    for node, (xy, (col, row)) in enumerate(
-        zip(to_input(traced.positions), traced.positions.astype(int), strict=True)
+    positions = to_input(traced.positions)
+    rounded = np.rint(positions).astype(int).tolist()
+    for node, (xy, (x, y), (col, row)) in enumerate(
+        zip(positions, rounded, traced.positions.astype(int).tolist(), strict=True)
     ):
         graph.add_node(
             node,
             {
-                POS: _quantized_xy(_into_mask(mask, xy, reach)),
+                POS: _quantized_xy(_into_mask(mask, xy, x, y, reach)),
                 "radius": float(distance[row, col]) * 0.5 * (sx + sy),
             },
         )
-    for u, v, pixels in traced.edges:
-        path = to_input(pixels.astype(np.float64))
-        _add_branch(graph, u, v, path)
+    # Every branch's path and the lengths of its steps in one pass over all branches (the
+    # same elementwise operations; a branch's steps are a slice, summed as numpy sums it).
+    if traced.edges:
+        paths = to_input(np.concatenate([pixels for _, _, pixels in traced.edges]))
+        deltas = np.diff(paths, axis=0)
+        steps = np.sqrt((deltas * deltas).sum(axis=1))
+        start = 0
+        for u, v, pixels in traced.edges:
+            end = start + len(pixels)
+            length = float(steps[start : end - 1].sum())
+            graph.add_edge(u, v, {PATH: paths[start:end], LENGTH: length})
+            start = end
     _prune_spurs(graph, min_branch_length)
     _merge_close_junctions(graph)
     _finish(graph, inner_spacing)
@@ -176,10 +188,9 @@ def _quantized_xy(xy: np.ndarray) -> tuple[float, float]:
     return quantize_float(x), quantize_float(y)
 
 
-def _into_mask(mask: np.ndarray, xy: np.ndarray, reach: int) -> np.ndarray:
+def _into_mask(mask: np.ndarray, xy: np.ndarray, x: int, y: int, reach: int) -> np.ndarray:
     """``xy``, or the nearest garment pixel within ``reach`` px when the working-resolution
-    round trip put it just outside the garment."""
-    x, y = np.rint(xy).astype(int)
+    round trip put it just outside the garment (``x``, ``y``: ``xy`` rounded)."""
     height, width = mask.shape
     if 0 <= x < width and 0 <= y < height and mask[y, x]:
         return xy
@@ -279,6 +290,22 @@ def _oriented(graph: PlainGraph, u: int, v: int) -> np.ndarray:
     return path if ax * ax + ay * ay <= bx * bx + by * by else path[::-1]
 
 
+@njit(cache=True)
+def _steps_and_arc(path: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The lengths ``(K - 1,)`` of the steps of ``path`` ((K, 2) float64) and the arc length
+    ``(K,)`` at each of its points: ``np.sqrt((np.diff(path, axis=0) ** 2).sum(axis=1))`` and
+    the running sum ``np.cumsum`` gives after a 0, the same operations in the same order."""
+    n = len(path)
+    steps = np.empty(n - 1)
+    arc = np.empty(n)
+    arc[0] = 0.0
+    for i in range(n - 1):
+        dx, dy = path[i + 1, 0] - path[i, 0], path[i + 1, 1] - path[i, 1]
+        steps[i] = np.sqrt(dx * dx + dy * dy)
+        arc[i + 1] = arc[i] + steps[i]
+    return steps, arc
+
+
 def _finish(graph: PlainGraph, inner_spacing: float | None) -> None:
     """Add inner nodes, then set node kinds and quantise edge lengths."""
     if inner_spacing is not None:
@@ -286,10 +313,7 @@ def _finish(graph: PlainGraph, inner_spacing: float | None) -> None:
         next_node = max(graph.nodes, default=-1) + 1
         for u, v, _ in list(graph.edges()):
             path = _oriented(graph, u, v)
-            # np.linalg.norm(..., axis=1)'s own operations, without its dispatch.
-            deltas = np.diff(path, axis=0)
-            steps = np.sqrt((deltas * deltas).sum(axis=1))
-            arc = np.concatenate([[0.0], np.cumsum(steps)])
+            steps, arc = _steps_and_arc(path)
             n_inner = int(arc[-1] // inner_spacing)
             if arc[-1] - n_inner * inner_spacing < 0.5 * inner_spacing:
                 n_inner -= 1  # no inner node crowding the end node

@@ -39,6 +39,10 @@ _TABLE = (
 ).astype(np.uint8)
 
 
+# The bit (see ``_TABLE``) of the neighbour at offset (dr, dc), indexed [dr + 1, dc + 1].
+_BIT = np.array([[1, 2, 4], [128, 0, 8], [64, 32, 16]], np.int64)
+
+
 def thin(mask: np.ndarray) -> np.ndarray:
     """The one-pixel skeleton of a 2-D mask by Zhang-Suen thinning.
 
@@ -122,7 +126,9 @@ def _thin(image: np.ndarray, table: np.ndarray) -> np.ndarray:
                     r, c = gone_r[k] + dr, gone_c[k] + dc
                     if image[r, c] == 0:
                         continue
-                    codes[r, c] = _code(image, r, c)
+                    # The removed pixel's bit leaves the neighbour's number: the number of
+                    # the image after all removals once every removed neighbour has left.
+                    codes[r, c] -= _BIT[1 - dr, 1 - dc]
                     if not listed[r, c] and table[codes[r, c]] != 0:
                         cand_r[n], cand_c[n] = r, c
                         listed[r, c] = True
