@@ -1,4 +1,5 @@
-"""single_garment: the one-region shortcut gives what labelling gives."""
+"""single_garment: the one-region shortcut gives what labelling gives; garment_in_box the
+garment's own box and area, also where specks were dropped."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import numpy as np
 import pytest
 
 from graphcloth.graphs.attributes import GraphError
-from graphcloth.graphs.region import SPECK_SHARE, single_garment
+from graphcloth.graphs.region import SPECK_SHARE, garment_in_box, single_garment
 from graphcloth.masks import MaskError
 
 
@@ -67,3 +68,25 @@ def test_single_garment_drops_an_island_speck_in_a_hole():
     found = single_garment(mask)
     assert not found[19:21, 19:21].any()
     assert found.sum() == mask.sum() - 4
+
+
+def test_garment_in_box_gives_the_garments_own_box_and_area():
+    checked = dropped = 0
+    for mask in _masks(1, 400):
+        try:
+            garment, box, area = garment_in_box(mask)
+        except (GraphError, MaskError):
+            continue
+        np.testing.assert_array_equal(garment, single_garment(mask))
+        assert box == cv2.boundingRect(garment.view(np.uint8))
+        assert area == int(garment.sum())
+        checked += 1
+        dropped += bool((mask & ~garment).any())
+    assert checked > 80 and dropped >= 1
+    # A speck far off the garment: the garment's box, not the mask's.
+    mask = np.zeros((60, 80), bool)
+    mask[10:40, 20:50] = True
+    mask[55, 75] = True
+    garment, box, area = garment_in_box(mask)
+    assert not garment[55, 75]
+    assert box == (20, 10, 30, 30) and area == 900

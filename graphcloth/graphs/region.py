@@ -23,7 +23,7 @@ import numpy as np
 from graphcloth.graphs.attributes import GraphError
 from graphcloth.masks import component_areas, validate_mask
 
-__all__ = ["MIN_WIDTH", "SPECK_SHARE", "single_garment"]
+__all__ = ["MIN_WIDTH", "SPECK_SHARE", "garment_in_box", "single_garment"]
 
 #: A garment is at least this wide (pixels) somewhere.
 MIN_WIDTH = 3
@@ -52,6 +52,19 @@ def single_garment(mask: np.ndarray) -> np.ndarray:
     GraphError
         Several garments, or a garment that is too small (see the module docstring).
     """
+    return garment_in_box(mask)[0]
+
+
+def garment_in_box(mask: np.ndarray) -> tuple[np.ndarray, tuple[int, int, int, int], int]:
+    """:func:`single_garment` of ``mask``, with what it finds on the way.
+
+    Returns
+    -------
+    tuple
+        ``(garment, box, area)``: the garment (``bool`` ``(H, W)``), its bounding box
+        ``(x, y, w, h)`` in pixels (what ``cv2.boundingRect`` gives for it) and its area in
+        pixels. Raises as :func:`single_garment` does.
+    """
     mask = validate_mask(mask)
     # Regions lie within the mask's bounding box: label only that (a garment fills a share of
     # a photograph), and paste the garment back.
@@ -77,6 +90,10 @@ def single_garment(mask: np.ndarray) -> np.ndarray:
         garment = np.zeros_like(mask)
         garment[box] = labels == parts[0] + 1
         area = int(areas[parts[0]])
+        # Specks dropped: the garment's own box lies within the mask's.
+        gx, gy, w, h = cv2.boundingRect(garment[box].view(np.uint8))
+        x, y = x + gx, y + gy
+        box = (slice(y, y + h), slice(x, x + w))
     kernel = np.ones((MIN_WIDTH, MIN_WIDTH), np.uint8)
     if not cv2.erode(
         garment[box].view(np.uint8), kernel, borderType=cv2.BORDER_CONSTANT, borderValue=0
@@ -84,4 +101,4 @@ def single_garment(mask: np.ndarray) -> np.ndarray:
         raise GraphError(
             f"garment is too small: {area} px, narrower than {MIN_WIDTH} px everywhere"
         )
-    return garment
+    return garment, (x, y, w, h), area

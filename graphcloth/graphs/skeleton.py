@@ -10,7 +10,7 @@ from numba import njit
 from graphcloth.graphs.attributes import GraphError, quantize_float
 from graphcloth.graphs.medial import medial_skeleton
 from graphcloth.graphs.plain_graph import PlainGraph
-from graphcloth.graphs.region import single_garment
+from graphcloth.graphs.region import garment_in_box
 from graphcloth.graphs.trace import trace_skeleton
 from graphcloth.masks import fill_holes, framed
 from planners.task.checks import check_category_name
@@ -89,7 +89,7 @@ def skeleton_graph(
     TypeError, ValueError
         A parameter of the wrong type or outside its range (the message names it).
     """
-    mask = single_garment(mask)
+    mask, (x0, y0, box_w, box_h), pixel_area = garment_in_box(mask)
     if resolution is not None:
         resolution = check_integer(resolution, "resolution", minimum=32)
     if min_branch_length is not None:
@@ -101,9 +101,8 @@ def skeleton_graph(
     smooth_sigma = check_number(smooth_sigma, "smooth_sigma", minimum=0.0, maximum=MAX_SMOOTH_SIGMA)
     category = check_category_name(category)
     height, width = mask.shape
-    x0, y0, box_w, box_h = cv2.boundingRect(mask.view(np.uint8))
     crop = mask[y0 : y0 + box_h, x0 : x0 + box_w]
-    area = float(cv2.countNonZero(crop.view(np.uint8)))
+    area = float(pixel_area)
     if min_branch_length is None:
         min_branch_length = 0.08 * np.sqrt(area)
     scale = 1.0
