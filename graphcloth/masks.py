@@ -261,7 +261,8 @@ def fill_holes(mask: np.ndarray, *, max_area: float | None = None) -> np.ndarray
     holes[outside] = False
     holes &= areas < max_area
     filled = mask.copy()
-    filled[box] |= holes[labels[1:-1, 1:-1]]
+    if holes.any():  # most masks have no hole to fill: no lookup over the box then
+        filled[box] |= holes[labels[1:-1, 1:-1]]
     return filled
 
 

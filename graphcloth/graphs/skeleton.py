@@ -11,6 +11,7 @@ from graphcloth.graphs.attributes import GraphError, quantize_float
 from graphcloth.graphs.medial import medial_skeleton
 from graphcloth.graphs.plain_graph import PlainGraph
 from graphcloth.graphs.region import garment_in_box
+from graphcloth.graphs.summation import pairwise_sum
 from graphcloth.graphs.trace import trace_skeleton
 from graphcloth.masks import fill_holes, framed
 from planners.task.checks import check_category_name
@@ -165,14 +166,12 @@ def skeleton_graph(
     # same elementwise operations; a branch's steps are a slice, summed as numpy sums it).
     if traced.edges:
         paths = to_input(np.concatenate([pixels for _, _, pixels in traced.edges]))
-        deltas = np.diff(paths, axis=0)
-        steps = np.sqrt((deltas * deltas).sum(axis=1))
-        start = 0
-        for u, v, pixels in traced.edges:
-            end = start + len(pixels)
-            length = float(steps[start : end - 1].sum())
-            graph.add_edge(u, v, {PATH: paths[start:end], LENGTH: length})
-            start = end
+        bounds = np.cumsum([0] + [len(pixels) for _, _, pixels in traced.edges])
+        lengths = _branch_lengths(paths, bounds).tolist()
+        bounds = bounds.tolist()
+        for k, (u, v, _) in enumerate(traced.edges):
+            path = paths[bounds[k] : bounds[k + 1]]
+            graph.add_edge(u, v, {PATH: path, LENGTH: lengths[k]})
     _prune_spurs(graph, min_branch_length)
     _merge_close_junctions(graph)
     _finish(graph, inner_spacing)
@@ -290,19 +289,75 @@ def _oriented(graph: PlainGraph, u: int, v: int) -> np.ndarray:
 
 
 @njit(cache=True)
-def _steps_and_arc(path: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The lengths ``(K - 1,)`` of the steps of ``path`` ((K, 2) float64) and the arc length
-    ``(K,)`` at each of its points: ``np.sqrt((np.diff(path, axis=0) ** 2).sum(axis=1))`` and
-    the running sum ``np.cumsum`` gives after a 0, the same operations in the same order."""
-    n = len(path)
-    steps = np.empty(n - 1)
-    arc = np.empty(n)
-    arc[0] = 0.0
-    for i in range(n - 1):
-        dx, dy = path[i + 1, 0] - path[i, 0], path[i + 1, 1] - path[i, 1]
-        steps[i] = np.sqrt(dx * dx + dy * dy)
-        arc[i + 1] = arc[i] + steps[i]
-    return steps, arc
+def _branch_lengths(paths: np.ndarray, bounds: np.ndarray) -> np.ndarray:
+    """The length of each branch ``k`` of ``paths`` (rows ``bounds[k]:bounds[k + 1]``, (x,
+    y)): ``np.sqrt((np.diff(path, axis=0) ** 2).sum(axis=1)).sum()``, numpy's operations in
+    numpy's order."""
+    lengths = np.empty(len(bounds) - 1)
+    for k in range(len(bounds) - 1):
+        lo, hi = bounds[k], bounds[k + 1]
+        steps = np.empty(max(hi - lo - 1, 0))
+        for i in range(lo, hi - 1):
+            dx, dy = paths[i + 1, 0] - paths[i, 0], paths[i + 1, 1] - paths[i, 1]
+            steps[i - lo] = np.sqrt(dx * dx + dy * dy)
+        lengths[k] = pairwise_sum(steps)
+    return lengths
+
+
+@njit(cache=True)
+def _inner_cuts(
+    paths: np.ndarray, bounds: np.ndarray, spacing: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Where inner nodes cut each branch, every ``spacing`` pixels of arc length.
+
+    ``paths`` (P, 2) float64 holds the branches' oriented paths one after another, branch
+    ``k`` at rows ``bounds[k]:bounds[k + 1]``. Returns, per branch, whether it is split (at
+    least one inner node is due, even when every cut falls on an end); the cuts (indices
+    into the branch's path, ascending, distinct, off its ends) of branch ``k`` at
+    ``cuts[cut_starts[k]:cut_starts[k + 1]]``; and the lengths of its pieces at
+    ``lengths[cut_starts[k] + k:cut_starts[k + 1] + k + 1]``. The step lengths, arc (their
+    running sum), ``searchsorted`` and sums are numpy's operations in numpy's order
+    (:func:`graphcloth.graphs.summation.pairwise_sum`)."""
+    n_edges = len(bounds) - 1
+    split = np.zeros(n_edges, np.bool_)
+    cuts = np.empty(len(paths), np.int64)
+    cut_starts = np.zeros(n_edges + 1, np.int64)
+    lengths = np.empty(len(paths) + n_edges, np.float64)
+    n_cuts = 0
+    n_lengths = 0
+    for k in range(n_edges):
+        lo, n = bounds[k], bounds[k + 1] - bounds[k]
+        steps = np.empty(n - 1)
+        arc = np.empty(n)
+        arc[0] = 0.0
+        for i in range(n - 1):
+            dx = paths[lo + i + 1, 0] - paths[lo + i, 0]
+            dy = paths[lo + i + 1, 1] - paths[lo + i, 1]
+            steps[i] = np.sqrt(dx * dx + dy * dy)
+            arc[i + 1] = arc[i] + steps[i]
+        n_inner = int(arc[n - 1] // spacing)
+        if arc[n - 1] - n_inner * spacing < 0.5 * spacing:
+            n_inner -= 1  # no inner node crowding the end node
+        if n_inner > 0:
+            split[k] = True
+            piece_start = 0
+            at = 0  # searchsorted (left) of increasing targets: a forward scan
+            for j in range(1, n_inner + 1):
+                target = j * spacing
+                while at < n and arc[at] < target:
+                    at += 1
+                if 0 < at < n - 1 and (n_cuts == cut_starts[k] or cuts[n_cuts - 1] != at):
+                    cuts[n_cuts] = at
+                    n_cuts += 1
+                    lengths[n_lengths] = pairwise_sum(steps[piece_start:at])
+                    n_lengths += 1
+                    piece_start = at
+            lengths[n_lengths] = pairwise_sum(steps[piece_start : n - 1])
+        else:
+            lengths[n_lengths] = 0.0  # unsplit: its length stays the one it has
+        n_lengths += 1
+        cut_starts[k + 1] = n_cuts
+    return split, cuts[:n_cuts], cut_starts, lengths[:n_lengths]
 
 
 def _finish(graph: PlainGraph, inner_spacing: float | None) -> None:
@@ -310,30 +365,31 @@ def _finish(graph: PlainGraph, inner_spacing: float | None) -> None:
     if inner_spacing is not None:
         # New nodes are numbered on from the largest (networkx keeps no such counter).
         next_node = max(graph.nodes, default=-1) + 1
-        for u, v, _ in list(graph.edges()):
-            path = _oriented(graph, u, v)
-            steps, arc = _steps_and_arc(path)
-            n_inner = int(arc[-1] // inner_spacing)
-            if arc[-1] - n_inner * inner_spacing < 0.5 * inner_spacing:
-                n_inner -= 1  # no inner node crowding the end node
-            if n_inner <= 0:
+        edges = list(graph.edges())
+        paths = [_oriented(graph, u, v) for u, v, _ in edges]
+        if paths:
+            bounds = np.cumsum([0] + [len(path) for path in paths])
+            split, cuts, cut_starts, lengths = _inner_cuts(
+                np.concatenate(paths), bounds, float(inner_spacing)
+            )
+            split, cuts, cut_starts = split.tolist(), cuts.tolist(), cut_starts.tolist()
+        for k, ((u, v, _), path) in enumerate(zip(edges, paths, strict=True)):
+            if not split[k]:
                 continue
-            cuts = np.searchsorted(arc, np.arange(1, n_inner + 1) * inner_spacing).tolist()
-            cuts = sorted(set(c for c in cuts if 0 < c < len(path) - 1))
+            lo, hi = cut_starts[k], cut_starts[k + 1]
             graph.remove_edge(u, v)
             ends = [u]
-            for c in cuts:
-                new = next_node
+            for c in cuts[lo:hi]:
+                graph.add_node(next_node, {POS: _quantized_xy(path[c])})
+                ends.append(next_node)
                 next_node += 1
-                graph.add_node(new, {POS: _quantized_xy(path[c])})
-                ends.append(new)
             ends.append(v)
-            bounds = [0, *cuts, len(path) - 1]
-            for k in range(len(ends) - 1):
-                lo, hi = bounds[k], bounds[k + 1]
-                # The sub-path's steps are these: the same sum as polyline_length's.
-                length = float(steps[lo:hi].sum())
-                _add_branch(graph, ends[k], ends[k + 1], path[lo : hi + 1], length)
+            pieces = [0, *cuts[lo:hi], len(path) - 1]
+            for j in range(len(ends) - 1):
+                length = float(lengths[lo + k + j])
+                _add_branch(
+                    graph, ends[j], ends[j + 1], path[pieces[j] : pieces[j + 1] + 1], length
+                )
     for node, attributes in graph.nodes.items():
         degree = graph.degree(node)
         kind = (
