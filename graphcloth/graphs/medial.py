@@ -117,7 +117,7 @@ def medial_skeleton(
         distance = cv2.distanceTransform(mask.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_5)
     near_skeleton = cv2.dilate(skeleton.view(np.uint8), np.ones((3, 3), np.uint8))
     climbs, joins = _climb(
-        mask.view(np.uint8), distance, near_skeleton, np.argwhere(skeleton), corners, _STEPS
+        mask.view(np.uint8), distance, near_skeleton, skeleton.view(np.uint8), corners, _STEPS
     )
     for row, col, to_row, to_col in joins.tolist():
         # A ridge top off the thinned skeleton: joined straight to the skeleton.
@@ -171,7 +171,7 @@ def _climb(
     mask: np.ndarray,
     distance: np.ndarray,
     near_skeleton: np.ndarray,
-    skeleton_pixels: np.ndarray,
+    skeleton: np.ndarray,
     corners: np.ndarray,
     steps: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -180,7 +180,7 @@ def _climb(
     step to the neighbour of largest distance (the first in ``steps`` order on ties): the
     ``uint8`` image of the climbs, and for each climb that stops on a ridge top off the
     skeleton, (row, col, skeleton row, skeleton col) of the straight join to be drawn to the
-    nearest skeleton pixel (the first of ``skeleton_pixels`` on ties), ``(J, 4)``."""
+    nearest pixel of ``skeleton`` (the first in raster order on ties), ``(J, 4)``."""
     climbs = np.zeros(mask.shape, np.uint8)
     joins = np.empty((len(corners), 4), np.int64)
     n_joins = 0
@@ -196,15 +196,18 @@ def _climb(
                 if value > best_value:
                     best, best_value = s, value
             if best_value <= distance[row, col]:
-                nearest, nearest_distance = 0, -1
-                for i in range(len(skeleton_pixels)):
-                    dr = skeleton_pixels[i, 0] - row
-                    dc = skeleton_pixels[i, 1] - col
-                    if nearest_distance < 0 or dr * dr + dc * dc < nearest_distance:
-                        nearest, nearest_distance = i, dr * dr + dc * dc
+                # Joins are few: the skeleton is scanned for each, in raster order.
+                nearest_row, nearest_col, nearest_distance = 0, 0, -1
+                for r in range(skeleton.shape[0]):
+                    for c in range(skeleton.shape[1]):
+                        if not skeleton[r, c]:
+                            continue
+                        dr, dc = r - row, c - col
+                        if nearest_distance < 0 or dr * dr + dc * dc < nearest_distance:
+                            nearest_row, nearest_col = r, c
+                            nearest_distance = dr * dr + dc * dc
                 joins[n_joins, 0], joins[n_joins, 1] = row, col
-                joins[n_joins, 2] = skeleton_pixels[nearest, 0]
-                joins[n_joins, 3] = skeleton_pixels[nearest, 1]
+                joins[n_joins, 2], joins[n_joins, 3] = nearest_row, nearest_col
                 n_joins += 1
                 break
             row, col = row + steps[best, 0], col + steps[best, 1]

@@ -105,7 +105,14 @@ def _trace(padded: np.ndarray, offsets: np.ndarray):
                 continue  # a staircase step: an orthogonal two-step path joins the pixels
             neighbours[p, k] = q
             k += 1
-        neighbours[p, :k] = np.sort(neighbours[p, :k])
+        # Ascending pixel order: the offsets run in raster order, as the indices do, so the
+        # insertion sort (in place: np.sort would allocate for every pixel) moves nothing.
+        for i in range(1, k):
+            value, j = neighbours[p, i], i - 1
+            while j >= 0 and neighbours[p, j] > value:
+                neighbours[p, j + 1] = neighbours[p, j]
+                j -= 1
+            neighbours[p, j + 1] = value
         degree[p] = k
 
     node_of = np.full(n, -1, np.int64)
