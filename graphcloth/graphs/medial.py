@@ -43,20 +43,57 @@ def convex_corners(
         arm = max(int(round(arm_fraction * n)), 3)
         if n < 2 * arm + 1:
             continue
-        before = np.roll(points, arm, axis=0) - points
-        after = np.roll(points, -arm, axis=0) - points
-        cosine = (before * after).sum(axis=1) / (
-            np.linalg.norm(before, axis=1) * np.linalg.norm(after, axis=1)
-        )
+        cosine, turn = _chord_cosines(points, arm)
         angle = np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0)))
-        turn = before[:, 0] * after[:, 1] - before[:, 1] * after[:, 0]
-        convex = turn * _orientation(points) < 0
-        is_minimum = angle <= ndimage.minimum_filter1d(angle, 2 * arm + 1, mode="wrap")
-        keep = convex & (angle < max_angle_deg) & is_minimum
-        # Plateaus of equal angle give several minima: keep the first of each run.
-        keep &= ~np.roll(keep, 1)
+        if np.isnan(angle).any():
+            # Chords of length zero (an outline that doubles back): scipy's filter keeps its
+            # own NaN rules.
+            is_minimum = angle <= ndimage.minimum_filter1d(angle, 2 * arm + 1, mode="wrap")
+            keep = (turn * _orientation(points) < 0) & (angle < max_angle_deg) & is_minimum
+            keep &= ~np.roll(keep, 1)
+        else:
+            keep = _first_minima(angle, turn * _orientation(points) < 0, max_angle_deg, arm)
         corners.append(points[keep][:, ::-1])
     return np.concatenate(corners).astype(np.int64) if corners else np.zeros((0, 2), np.int64)
+
+
+@njit(cache=True, error_model="numpy")  # 0 / 0 gives NaN, as in numpy
+def _chord_cosines(points: np.ndarray, arm: int) -> tuple[np.ndarray, np.ndarray]:
+    """For each point of the closed outline ``points`` ((N, 2) float64), the cosine of the
+    angle between its chords to the points ``arm`` steps before and after it, and their
+    cross product (the turn): numpy's ``np.roll`` chords, row sums and norms, the same
+    operations in the same order."""
+    n = len(points)
+    cosine = np.empty(n)
+    turn = np.empty(n)
+    for i in range(n):
+        j, k = (i - arm) % n, (i + arm) % n
+        bx, by = points[j, 0] - points[i, 0], points[j, 1] - points[i, 1]
+        ax, ay = points[k, 0] - points[i, 0], points[k, 1] - points[i, 1]
+        cosine[i] = (bx * ax + by * ay) / (np.sqrt(bx * bx + by * by) * np.sqrt(ax * ax + ay * ay))
+        turn[i] = bx * ay - by * ax
+    return cosine, turn
+
+
+@njit(cache=True)
+def _first_minima(angle: np.ndarray, convex: np.ndarray, max_angle: float, arm: int) -> np.ndarray:
+    """Convex points sharper than ``max_angle`` whose angle is the least within ``arm``
+    points either way round the outline (no NaN in ``angle``), the first of each run of
+    such points kept: the minimum filter (scipy's ``mode="wrap"``) and roll of
+    :func:`convex_corners`."""
+    n = len(angle)
+    corner = np.zeros(n, np.bool_)
+    for i in range(n):
+        if not convex[i] or not angle[i] < max_angle:
+            continue
+        least = angle[i]
+        for d in range(-arm, arm + 1):
+            least = min(least, angle[(i + d) % n])
+        corner[i] = angle[i] <= least
+    keep = np.zeros(n, np.bool_)
+    for i in range(n):
+        keep[i] = corner[i] and not corner[i - 1]
+    return keep
 
 
 def _orientation(polygon: np.ndarray) -> float:
@@ -80,7 +117,7 @@ def medial_skeleton(
         distance = cv2.distanceTransform(mask.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_5)
     near_skeleton = cv2.dilate(skeleton.view(np.uint8), np.ones((3, 3), np.uint8))
     climbs, joins = _climb(
-        mask.view(np.uint8), distance, near_skeleton, np.argwhere(skeleton), corners, _STEPS
+        mask.view(np.uint8), distance, near_skeleton, skeleton.view(np.uint8), corners, _STEPS
     )
     for row, col, to_row, to_col in joins.tolist():
         # A ridge top off the thinned skeleton: joined straight to the skeleton.
@@ -134,7 +171,7 @@ def _climb(
     mask: np.ndarray,
     distance: np.ndarray,
     near_skeleton: np.ndarray,
-    skeleton_pixels: np.ndarray,
+    skeleton: np.ndarray,
     corners: np.ndarray,
     steps: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -143,7 +180,7 @@ def _climb(
     step to the neighbour of largest distance (the first in ``steps`` order on ties): the
     ``uint8`` image of the climbs, and for each climb that stops on a ridge top off the
     skeleton, (row, col, skeleton row, skeleton col) of the straight join to be drawn to the
-    nearest skeleton pixel (the first of ``skeleton_pixels`` on ties), ``(J, 4)``."""
+    nearest pixel of ``skeleton`` (the first in raster order on ties), ``(J, 4)``."""
     climbs = np.zeros(mask.shape, np.uint8)
     joins = np.empty((len(corners), 4), np.int64)
     n_joins = 0
@@ -159,15 +196,18 @@ def _climb(
                 if value > best_value:
                     best, best_value = s, value
             if best_value <= distance[row, col]:
-                nearest, nearest_distance = 0, -1
-                for i in range(len(skeleton_pixels)):
-                    dr = skeleton_pixels[i, 0] - row
-                    dc = skeleton_pixels[i, 1] - col
-                    if nearest_distance < 0 or dr * dr + dc * dc < nearest_distance:
-                        nearest, nearest_distance = i, dr * dr + dc * dc
+                # Joins are few: the skeleton is scanned for each, in raster order.
+                nearest_row, nearest_col, nearest_distance = 0, 0, -1
+                for r in range(skeleton.shape[0]):
+                    for c in range(skeleton.shape[1]):
+                        if not skeleton[r, c]:
+                            continue
+                        dr, dc = r - row, c - col
+                        if nearest_distance < 0 or dr * dr + dc * dc < nearest_distance:
+                            nearest_row, nearest_col = r, c
+                            nearest_distance = dr * dr + dc * dc
                 joins[n_joins, 0], joins[n_joins, 1] = row, col
-                joins[n_joins, 2] = skeleton_pixels[nearest, 0]
-                joins[n_joins, 3] = skeleton_pixels[nearest, 1]
+                joins[n_joins, 2], joins[n_joins, 3] = nearest_row, nearest_col
                 n_joins += 1
                 break
             row, col = row + steps[best, 0], col + steps[best, 1]

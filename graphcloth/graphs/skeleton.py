@@ -5,11 +5,13 @@ from __future__ import annotations
 import cv2
 import networkx as nx
 import numpy as np
+from numba import njit
 
 from graphcloth.graphs.attributes import GraphError, quantize_float
 from graphcloth.graphs.medial import medial_skeleton
 from graphcloth.graphs.plain_graph import PlainGraph
-from graphcloth.graphs.region import single_garment
+from graphcloth.graphs.region import garment_in_box
+from graphcloth.graphs.summation import pairwise_sum
 from graphcloth.graphs.trace import trace_skeleton
 from graphcloth.masks import fill_holes, framed
 from planners.task.checks import check_category_name
@@ -88,7 +90,7 @@ def skeleton_graph(
     TypeError, ValueError
         A parameter of the wrong type or outside its range (the message names it).
     """
-    mask = single_garment(mask)
+    mask, (x0, y0, box_w, box_h), pixel_area = garment_in_box(mask)
     if resolution is not None:
         resolution = check_integer(resolution, "resolution", minimum=32)
     if min_branch_length is not None:
@@ -100,9 +102,8 @@ def skeleton_graph(
     smooth_sigma = check_number(smooth_sigma, "smooth_sigma", minimum=0.0, maximum=MAX_SMOOTH_SIGMA)
     category = check_category_name(category)
     height, width = mask.shape
-    x0, y0, box_w, box_h = cv2.boundingRect(mask.view(np.uint8))
     crop = mask[y0 : y0 + box_h, x0 : x0 + box_w]
-    area = float(cv2.countNonZero(crop.view(np.uint8)))
+    area = float(pixel_area)
     if min_branch_length is None:
         min_branch_length = 0.08 * np.sqrt(area)
     scale = 1.0
@@ -149,19 +150,28 @@ def skeleton_graph(
     # Built in plain dicts (networkx's layout and orders) and turned into networkx once.
     graph = PlainGraph()
     reach = int(np.ceil(max(sx, sy))) + 1
-    for node, (xy, (col, row)) in enumerate(
-        zip(to_input(traced.positions), traced.positions.astype(int), strict=True)
+    positions = to_input(traced.positions)
+    rounded = np.rint(positions).astype(int).tolist()
+    for node, (xy, (x, y), (col, row)) in enumerate(
+        zip(positions, rounded, traced.positions.astype(int).tolist(), strict=True)
     ):
         graph.add_node(
             node,
             {
-                POS: _quantized_xy(_into_mask(mask, xy, reach)),
+                POS: _quantized_xy(_into_mask(mask, xy, x, y, reach)),
                 "radius": float(distance[row, col]) * 0.5 * (sx + sy),
             },
         )
-    for u, v, pixels in traced.edges:
-        path = to_input(pixels.astype(np.float64))
-        _add_branch(graph, u, v, path)
+    # Every branch's path and the lengths of its steps in one pass over all branches (the
+    # same elementwise operations; a branch's steps are a slice, summed as numpy sums it).
+    if traced.edges:
+        paths = to_input(np.concatenate([pixels for _, _, pixels in traced.edges]))
+        bounds = np.cumsum([0] + [len(pixels) for _, _, pixels in traced.edges])
+        lengths = _branch_lengths(paths, bounds).tolist()
+        bounds = bounds.tolist()
+        for k, (u, v, _) in enumerate(traced.edges):
+            path = paths[bounds[k] : bounds[k + 1]]
+            graph.add_edge(u, v, {PATH: path, LENGTH: lengths[k]})
     _prune_spurs(graph, min_branch_length)
     _merge_close_junctions(graph)
     _finish(graph, inner_spacing)
@@ -176,10 +186,9 @@ def _quantized_xy(xy: np.ndarray) -> tuple[float, float]:
     return quantize_float(x), quantize_float(y)
 
 
-def _into_mask(mask: np.ndarray, xy: np.ndarray, reach: int) -> np.ndarray:
+def _into_mask(mask: np.ndarray, xy: np.ndarray, x: int, y: int, reach: int) -> np.ndarray:
     """``xy``, or the nearest garment pixel within ``reach`` px when the working-resolution
-    round trip put it just outside the garment."""
-    x, y = np.rint(xy).astype(int)
+    round trip put it just outside the garment (``x``, ``y``: ``xy`` rounded)."""
     height, width = mask.shape
     if 0 <= x < width and 0 <= y < height and mask[y, x]:
         return xy
@@ -279,38 +288,108 @@ def _oriented(graph: PlainGraph, u: int, v: int) -> np.ndarray:
     return path if ax * ax + ay * ay <= bx * bx + by * by else path[::-1]
 
 
+@njit(cache=True)
+def _branch_lengths(paths: np.ndarray, bounds: np.ndarray) -> np.ndarray:
+    """The length of each branch ``k`` of ``paths`` (rows ``bounds[k]:bounds[k + 1]``, (x,
+    y)): ``np.sqrt((np.diff(path, axis=0) ** 2).sum(axis=1)).sum()``, numpy's operations in
+    numpy's order."""
+    lengths = np.empty(len(bounds) - 1)
+    for k in range(len(bounds) - 1):
+        lo, hi = bounds[k], bounds[k + 1]
+        steps = np.empty(max(hi - lo - 1, 0))
+        for i in range(lo, hi - 1):
+            dx, dy = paths[i + 1, 0] - paths[i, 0], paths[i + 1, 1] - paths[i, 1]
+            steps[i - lo] = np.sqrt(dx * dx + dy * dy)
+        lengths[k] = pairwise_sum(steps)
+    return lengths
+
+
+@njit(cache=True)
+def _inner_cuts(
+    paths: np.ndarray, bounds: np.ndarray, spacing: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Where inner nodes cut each branch, every ``spacing`` pixels of arc length.
+
+    ``paths`` (P, 2) float64 holds the branches' oriented paths one after another, branch
+    ``k`` at rows ``bounds[k]:bounds[k + 1]``. Returns, per branch, whether it is split (at
+    least one inner node is due, even when every cut falls on an end); the cuts (indices
+    into the branch's path, ascending, distinct, off its ends) of branch ``k`` at
+    ``cuts[cut_starts[k]:cut_starts[k + 1]]``; and the lengths of its pieces at
+    ``lengths[cut_starts[k] + k:cut_starts[k + 1] + k + 1]``. The step lengths, arc (their
+    running sum), ``searchsorted`` and sums are numpy's operations in numpy's order
+    (:func:`graphcloth.graphs.summation.pairwise_sum`)."""
+    n_edges = len(bounds) - 1
+    split = np.zeros(n_edges, np.bool_)
+    cuts = np.empty(len(paths), np.int64)
+    cut_starts = np.zeros(n_edges + 1, np.int64)
+    lengths = np.empty(len(paths) + n_edges, np.float64)
+    n_cuts = 0
+    n_lengths = 0
+    for k in range(n_edges):
+        lo, n = bounds[k], bounds[k + 1] - bounds[k]
+        steps = np.empty(n - 1)
+        arc = np.empty(n)
+        arc[0] = 0.0
+        for i in range(n - 1):
+            dx = paths[lo + i + 1, 0] - paths[lo + i, 0]
+            dy = paths[lo + i + 1, 1] - paths[lo + i, 1]
+            steps[i] = np.sqrt(dx * dx + dy * dy)
+            arc[i + 1] = arc[i] + steps[i]
+        n_inner = int(arc[n - 1] // spacing)
+        if arc[n - 1] - n_inner * spacing < 0.5 * spacing:
+            n_inner -= 1  # no inner node crowding the end node
+        if n_inner > 0:
+            split[k] = True
+            piece_start = 0
+            at = 0  # searchsorted (left) of increasing targets: a forward scan
+            for j in range(1, n_inner + 1):
+                target = j * spacing
+                while at < n and arc[at] < target:
+                    at += 1
+                if 0 < at < n - 1 and (n_cuts == cut_starts[k] or cuts[n_cuts - 1] != at):
+                    cuts[n_cuts] = at
+                    n_cuts += 1
+                    lengths[n_lengths] = pairwise_sum(steps[piece_start:at])
+                    n_lengths += 1
+                    piece_start = at
+            lengths[n_lengths] = pairwise_sum(steps[piece_start : n - 1])
+        else:
+            lengths[n_lengths] = 0.0  # unsplit: its length stays the one it has
+        n_lengths += 1
+        cut_starts[k + 1] = n_cuts
+    return split, cuts[:n_cuts], cut_starts, lengths[:n_lengths]
+
+
 def _finish(graph: PlainGraph, inner_spacing: float | None) -> None:
     """Add inner nodes, then set node kinds and quantise edge lengths."""
     if inner_spacing is not None:
         # New nodes are numbered on from the largest (networkx keeps no such counter).
         next_node = max(graph.nodes, default=-1) + 1
-        for u, v, _ in list(graph.edges()):
-            path = _oriented(graph, u, v)
-            # np.linalg.norm(..., axis=1)'s own operations, without its dispatch.
-            deltas = np.diff(path, axis=0)
-            steps = np.sqrt((deltas * deltas).sum(axis=1))
-            arc = np.concatenate([[0.0], np.cumsum(steps)])
-            n_inner = int(arc[-1] // inner_spacing)
-            if arc[-1] - n_inner * inner_spacing < 0.5 * inner_spacing:
-                n_inner -= 1  # no inner node crowding the end node
-            if n_inner <= 0:
+        edges = list(graph.edges())
+        paths = [_oriented(graph, u, v) for u, v, _ in edges]
+        if paths:
+            bounds = np.cumsum([0] + [len(path) for path in paths])
+            split, cuts, cut_starts, lengths = _inner_cuts(
+                np.concatenate(paths), bounds, float(inner_spacing)
+            )
+            split, cuts, cut_starts = split.tolist(), cuts.tolist(), cut_starts.tolist()
+        for k, ((u, v, _), path) in enumerate(zip(edges, paths, strict=True)):
+            if not split[k]:
                 continue
-            cuts = np.searchsorted(arc, np.arange(1, n_inner + 1) * inner_spacing).tolist()
-            cuts = sorted(set(c for c in cuts if 0 < c < len(path) - 1))
+            lo, hi = cut_starts[k], cut_starts[k + 1]
             graph.remove_edge(u, v)
             ends = [u]
-            for c in cuts:
-                new = next_node
+            for c in cuts[lo:hi]:
+                graph.add_node(next_node, {POS: _quantized_xy(path[c])})
+                ends.append(next_node)
                 next_node += 1
-                graph.add_node(new, {POS: _quantized_xy(path[c])})
-                ends.append(new)
             ends.append(v)
-            bounds = [0, *cuts, len(path) - 1]
-            for k in range(len(ends) - 1):
-                lo, hi = bounds[k], bounds[k + 1]
-                # The sub-path's steps are these: the same sum as polyline_length's.
-                length = float(steps[lo:hi].sum())
-                _add_branch(graph, ends[k], ends[k + 1], path[lo : hi + 1], length)
+            pieces = [0, *cuts[lo:hi], len(path) - 1]
+            for j in range(len(ends) - 1):
+                length = float(lengths[lo + k + j])
+                _add_branch(
+                    graph, ends[j], ends[j + 1], path[pieces[j] : pieces[j + 1] + 1], length
+                )
     for node, attributes in graph.nodes.items():
         degree = graph.degree(node)
         kind = (
