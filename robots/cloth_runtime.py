@@ -186,6 +186,34 @@ class Cloth:
             self.data.eq_active[equality] = 1
         return [int(v) for v in chosen]
 
+    def hold_at(self, arm: str, points: np.ndarray) -> None:
+        """Hold the arm's grasped vertices at world ``points`` relative to its gripper as it
+        stands now (their anchors in the gripper's frame move; takes effect as it steps).
+
+        Parameters
+        ----------
+        arm : str
+        points : np.ndarray, shape (H, 3)
+            One world point per held vertex, in :meth:`grasped`'s order, metres.
+
+        Raises
+        ------
+        ValueError
+            ``points`` not one finite 3-vector per held vertex.
+        """
+        equalities = self._arm_equalities(arm)
+        held = equalities[self.data.eq_active[equalities].astype(bool)]
+        points = np.asarray(points, dtype=float)
+        if points.shape != (len(held), 3) or not np.all(np.isfinite(points)):
+            raise ArgumentValueError(
+                f"points must be finite, shape ({len(held)}, 3) for the {arm} arm's held "
+                f"vertices, got shape {points.shape}"
+            )
+        for equality, point in zip(held, points, strict=True):
+            gripper = int(self.model.eq_obj1id[equality])
+            rotation = self.data.xmat[gripper].reshape(3, 3)
+            self.model.eq_data[equality, :3] = rotation.T @ (point - self.data.xpos[gripper])
+
     def release(self, arm: str) -> list[int]:
         """Let go of everything the arm holds; returns the released vertex ids."""
         held = self.grasped(arm)

@@ -105,6 +105,9 @@ class StepOptions:
     grasp_vertices : int or None
         Hold at most this many of the vertices in reach, nearest first (default None: every
         grasp slot; :meth:`robots.cloth_runtime.Cloth.grasp`'s ``most``).
+    turn_patch : bool
+        Turn the held patch over with the carry (:mod:`graphcloth.pipeline.patch_turn`;
+        default False: it keeps its offsets in the gripper's frame).
     """
 
     carry: Carry
@@ -124,6 +127,7 @@ class StepOptions:
     release_open_s: float = 0.0
     short_releases_m: tuple[float, ...] = ()
     grasp_vertices: int | None = None
+    turn_patch: bool = False
 
 
 def _number(config: object, name: str) -> float | None:
@@ -285,6 +289,11 @@ class FoldConfig(JsonConfig):
         The folds whose pick has one of these roles (:data:`planners.task.FOLD_STEPS`, e.g.
         ``"sleeve_left"``) hold only the nearest vertex, a pinch (``grasp_vertices`` 1), the
         others as ``grasp_vertices`` says (default empty: none).
+    turn_patch : bool
+        Turn the held patch over about the grasped vertex with the angle the arc has swept,
+        as a wrist roll lays it face down (:mod:`graphcloth.pipeline.patch_turn`; default
+        False: the patch keeps its offsets in the gripper's top-down frame, carried over
+        unturned).
     """
 
     up: tuple[float, float] = (0.0, -1.0)
@@ -312,6 +321,7 @@ class FoldConfig(JsonConfig):
     carry_end_length: float = 0.05
     grasp_vertices: int | None = None
     pinch_roles: tuple[str, ...] = ()
+    turn_patch: bool = False
 
     def __post_init__(self) -> None:
         try:
@@ -326,6 +336,7 @@ class FoldConfig(JsonConfig):
         check_common_fields(self)
         check_positive(self, "snap_radius_px", "place_radius")
         check_non_negative(self, "overfold", "release_pause_s", "release_open_s")
+        check_flags(self, "turn_patch")
         check_positive(self, "carry_end_speed", "carry_end_length")
         if self.carry_end_speed is not None and self.timing != "through":
             raise ConfigError(
@@ -359,7 +370,7 @@ class FoldConfig(JsonConfig):
             slip_tolerance=self.slip_tolerance, settle_s=self.settle_s, timing=self.timing,
             robot_only_transits=self.robot_only_transits, release_pause_s=self.release_pause_s,
             release_open_s=self.release_open_s, short_releases_m=FOLD_SHORT_RELEASES_M,
-            grasp_vertices=self.grasp_vertices,
+            grasp_vertices=self.grasp_vertices, turn_patch=self.turn_patch,
         )  # fmt: skip
 
 

@@ -15,6 +15,7 @@ import numpy as np
 
 from graphcloth.pipeline.config import StepOptions
 from graphcloth.pipeline.grasping import grasp_targets
+from graphcloth.pipeline.patch_turn import PatchTurn, carry_frames
 from graphcloth.pipeline.perception import Observation, PerceptionError, surface_point
 from graphcloth.pipeline.results import StepResult
 from graphcloth.pipeline.scene import GarmentScene
@@ -145,6 +146,7 @@ def run_step(
     hold_offset: list[float] = []
     # the garment vertex under the place target, as the step's view saw it
     vertices = scene.cloth.vertices()
+    turn = PatchTurn(scene.cloth, record.arm, targets.pick, release) if options.turn_patch else None
     under = int(np.argmin(np.linalg.norm(vertices[:, :2] - targets.place[:2], axis=1)))
     under_seen = vertices[under].copy()
 
@@ -166,6 +168,8 @@ def run_step(
             record.grasped_vertex = held[0]
             hold_offset.append(float(np.linalg.norm(vertices[held[0]] - site[:3, 3])))
             record.grasp_offset_m = placement_error(vertices[held[0]], site[:3, 3])
+            if turn is not None:
+                turn.hold(site[:3, 3], held)
         else:
             record.gripper_error_m = placement_error(site[:3, 3], release)
             record.place_drift_m = placement_error(vertices[under], under_seen)
@@ -183,9 +187,11 @@ def run_step(
     try:
         with timed() as simulating:
             if options.robot_only_transits:
-                rest = _execute_beside_cloth(scene, motion, back, on_gripper, on_frame, options)
+                rest = _execute_beside_cloth(
+                    scene, motion, back, on_gripper, on_frame, options, turn
+                )
             else:
-                rest = _execute_with_cloth(scene, motion, back, on_gripper, on_frame, options)
+                rest = _execute_with_cloth(scene, motion, back, on_gripper, on_frame, options, turn)
         record.rest = rest.note()
     finally:
         record.timings.simulation_s += simulating.seconds
@@ -214,6 +220,7 @@ def _execute_with_cloth(
     on_gripper: GripperCallback,
     on_frame: Callable[[], None] | None,
     options: StepOptions,
+    turn: PatchTurn | None = None,
 ) -> Rest:
     """The whole step in the garment scene: pick and place (holding still before the
     release, :func:`_hold_before_release`), way home, settling (returned)."""
@@ -223,7 +230,9 @@ def _execute_with_cloth(
         "gripper_dwell_s": options.gripper_dwell_s, "start_tolerance": options.tracking_tolerance,
         "contact_period_s": CONTACT_PERIOD_S,
     }  # fmt: skip
-    execute_trajectory(carry, scene.simulation, **run)
+    execute_trajectory(
+        carry, scene.simulation, **{**run, **carry_frames(run["on_frame"], turn, scene.grasp_site)}
+    )
     _hold_before_release(scene, motion.trajectory.gripper_events[1].arm, options)
     for trajectory in (away, back.trajectory):
         execute_trajectory(trajectory, scene.simulation, **run)
@@ -295,6 +304,7 @@ def _execute_beside_cloth(
     on_gripper: GripperCallback,
     on_frame: Callable[[], None] | None,
     options: StepOptions,
+    turn: PatchTurn | None = None,
 ) -> Rest:
     """The empty-handed motions in the robot-only scene, the carry beside the cloth.
 
@@ -327,7 +337,8 @@ def _execute_beside_cloth(
     )
     scene.simulation.copy_robot_state(robot)
     carried = JointTrajectory(carry.joint_names, carry.times, carry.positions, carry.velocities)
-    execute_trajectory(carried, scene.simulation, on_frame=_frames(on_frame, scene, None), **run)
+    frames = carry_frames(_frames(on_frame, scene, None), turn, scene.grasp_site)
+    execute_trajectory(carried, scene.simulation, **frames, **run)
     _hold_before_release(scene, release.arm, options)
     on_gripper(release, scene.simulation)
     rest_s = options.gripper_dwell_s + away.duration + back.trajectory.duration + options.settle_s
