@@ -264,6 +264,10 @@ FOLD_CONFIGS = {
     "patch": ({"pinch_roles": ()}, {}),
     # the sleeve folds pinching one vertex
     "pinch": ({"pinch_roles": ("sleeve_left", "sleeve_right")}, {}),
+    # the held patch turned over with the arc (graphcloth.pipeline.patch_turn)
+    "turn": ({"turn_patch": True}, {}),
+    # the sleeve folds' patches turned over
+    "turnsl": ({"turn_roles": ("sleeve_left", "sleeve_right")}, {}),
 }
 
 

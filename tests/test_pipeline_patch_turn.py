@@ -106,3 +106,24 @@ def test_the_turn_reaches_the_fold_steps_and_is_a_flag():
     for bad in (1, "yes", None):
         with pytest.raises(ConfigError, match=r"FoldConfig\.turn_patch"):
             FoldConfig(turn_patch=bad)
+
+
+def test_the_folds_of_the_turn_roles_turn_their_patch():
+    from graphcloth.pipeline.folding import _FoldTask
+
+    config = FoldConfig.from_mapping(
+        {"turn_roles": ["sleeve_left", "sleeve_right"], "pinch_roles": ["hem_left"]}
+    )
+    assert config.turn_roles == ("sleeve_left", "sleeve_right")
+    task = _FoldTask(None, config, "short-sleeve-top", 0, None, None)
+    # short sleeve top: both sleeves, then both hem corners (the first of them pinched)
+    assert [task._options(k).turn_patch for k in range(4)] == [True, True, False, False]
+    assert [task._options(k).grasp_vertices for k in range(4)] == [None, None, 1, None]
+    assert _FoldTask(None, config, "trousers", 0, None, None)._options(0).turn_patch is False
+    assert _FoldTask(None, config, None, 0, None, None)._options(0).turn_patch is False
+    # turn_patch turns every fold's patch
+    every = _FoldTask(None, FoldConfig(turn_patch=True), "trousers", 0, None, None)
+    assert every._options(1).turn_patch is True
+    for bad in ("sleeve_left", ("sleeve",), (1,)):
+        with pytest.raises(ConfigError, match=r"FoldConfig\.turn_roles"):
+            FoldConfig(turn_roles=bad)

@@ -294,6 +294,9 @@ class FoldConfig(JsonConfig):
         as a wrist roll lays it face down (:mod:`graphcloth.pipeline.patch_turn`; default
         False: the patch keeps its offsets in the gripper's top-down frame, carried over
         unturned).
+    turn_roles : tuple of str
+        The folds whose pick has one of these roles (:data:`planners.task.FOLD_STEPS`) turn
+        their patch as ``turn_patch`` does, whatever it says (default empty: none).
     """
 
     up: tuple[float, float] = (0.0, -1.0)
@@ -322,6 +325,7 @@ class FoldConfig(JsonConfig):
     grasp_vertices: int | None = None
     pinch_roles: tuple[str, ...] = ()
     turn_patch: bool = False
+    turn_roles: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         try:
@@ -348,13 +352,15 @@ class FoldConfig(JsonConfig):
                 f"FoldConfig.grasp_vertices must be None or an integer >= 1, got {held!r}"
             )
         roles = sorted({pick for steps in FOLD_STEPS.values() for pick, _ in steps})
-        if isinstance(self.pinch_roles, str) or not all(
-            isinstance(role, str) and role in roles for role in self.pinch_roles
-        ):
-            raise ConfigError(
-                f"FoldConfig.pinch_roles must be pick roles among {roles}, got {self.pinch_roles!r}"
-            )
-        object.__setattr__(self, "pinch_roles", tuple(self.pinch_roles))
+        for name in ("pinch_roles", "turn_roles"):
+            value = getattr(self, name)
+            if isinstance(value, str) or not all(
+                isinstance(role, str) and role in roles for role in value
+            ):
+                raise ConfigError(
+                    f"FoldConfig.{name} must be pick roles among {roles}, got {value!r}"
+                )
+            object.__setattr__(self, name, tuple(value))
 
     def step_options(self) -> StepOptions:
         """The options of one fold step."""

@@ -152,11 +152,16 @@ class _FoldTask:
 
     def _options(self, k: int) -> StepOptions:
         """Step ``k``'s options: a pinch where its pick's role is one of the config's
-        ``pinch_roles`` (the plan of a known category follows :data:`FOLD_STEPS`)."""
+        ``pinch_roles``, a turned patch where it is one of its ``turn_roles`` (the plan of a
+        known category follows :data:`FOLD_STEPS`)."""
         steps = FOLD_STEPS.get(self.category, ())
-        if k < len(steps) and steps[k][0] in self.config.pinch_roles:
-            return dataclasses.replace(self.options, grasp_vertices=1)
-        return self.options
+        role = steps[k][0] if k < len(steps) else None
+        options = self.options
+        if role in self.config.pinch_roles:
+            options = dataclasses.replace(options, grasp_vertices=1)
+        if role in self.config.turn_roles:
+            options = dataclasses.replace(options, turn_patch=True)
+        return options
 
     def stop_after(self, k: int, record: StepResult, result: EpisodeResult) -> str | None:
         return None
