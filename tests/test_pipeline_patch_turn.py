@@ -61,6 +61,10 @@ def test_a_turned_hold_lays_the_patch_reversed_about_the_grasped_vertex(cache):
         turn = PatchTurn(cloth, "left", grasped - 0.2 * toward, grasped)
         turn.hold(grasped, held)
         turn.update(grasped)
+        anchors = simulation.model.eq_data.copy()
+        # sliding back towards the pick does not turn it back (the most swept angle holds)
+        turn.update(grasped - 0.1 * toward)
+        np.testing.assert_array_equal(simulation.model.eq_data, anchors)
         simulation.step(100)
         end = cloth.vertices()[held]
         # the patch is reversed along the carry about the grasped vertex (the grasp point's

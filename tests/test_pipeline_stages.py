@@ -412,6 +412,36 @@ def test_arc_carry_lifts_the_held_cloth_over_in_the_vertical_plane(world, workce
         pick_and_place(planner, pick, place, start=start, carry="fling")
 
 
+def test_a_slid_back_arc_passes_the_place_and_comes_back_onto_it(workcell):
+    robot = load_baxter("left").add_obstacles(workcell_obstacles(workcell))
+    planner = MotionPlanner(robot)
+    pick = np.array([0.60, 0.18, workcell.table.top_z + 0.03])
+    place = np.array([0.68, 0.04, workcell.table.top_z + 0.03])
+    along = np.append((place - pick)[:2] / np.linalg.norm((place - pick)[:2]), 0.0)
+    start = np.array(PARKED_POSE["left"])
+    carry = Carry("arc", slide_back=0.03)
+    motion = pick_and_place(planner, pick, place, start=start, carry=carry, rng=3, timing="through")
+    close, release = motion.trajectory.gripper_events
+    times = np.linspace(close.time, release.time, 400)
+    positions, _ = motion.trajectory.sample(times)
+    columns = [motion.trajectory.joint_names.index(n) for n in arm_joint_names("left")]
+    held = np.array([robot.forward_kinematics(q[columns])[:3, 3] for q in positions])
+    beyond = (held - place) @ along
+    # 3 cm past the place at its height, then back onto it
+    assert beyond.max() == pytest.approx(0.03, abs=0.003)
+    assert abs(held[np.argmax(beyond), 2] - place[2]) < 0.003
+    np.testing.assert_allclose(held[-1], place, atol=0.003)
+    plain = pick_and_place(planner, pick, place, start=start, carry="arc", rng=3, timing="through")
+    close, release = plain.trajectory.gripper_events
+    positions, _ = plain.trajectory.sample(np.linspace(close.time, release.time, 400))
+    held = np.array([robot.forward_kinematics(q[columns])[:3, 3] for q in positions])
+    assert ((held - place) @ along).max() < 0.003
+    with pytest.raises(ValueError, match="slide_back"):
+        Carry("line", slide_back=0.03)
+    with pytest.raises(ValueError, match="slide_back"):
+        Carry("arc", slide_back=-0.01)
+
+
 def test_scene_config_rejects_bad_sizes():
     with pytest.raises(ValueError, match="max_half_length"):
         SceneConfig("trousers", max_half_length=0.0)

@@ -305,6 +305,9 @@ class FoldConfig(JsonConfig):
         Where neither the target nor the short releases are reachable (the trousers' waist,
         whose carries run out of collision-free IK in their last 1-5 cm), the target raised
         this far, in order, metres (each > 0; default empty: none).
+    slide_back : float
+        The arc ends this far beyond its release and slides back onto it, metres (>= 0;
+        default 0: it ends at the release; :class:`planners.motion.Carry`'s ``slide_back``).
     """
 
     up: tuple[float, float] = (0.0, -1.0)
@@ -335,6 +338,7 @@ class FoldConfig(JsonConfig):
     turn_patch: bool = False
     turn_roles: tuple[str, ...] = ()
     high_releases_m: tuple[float, ...] = ()
+    slide_back: float = 0.0
 
     def __post_init__(self) -> None:
         try:
@@ -348,7 +352,7 @@ class FoldConfig(JsonConfig):
             raise ConfigError(f"FoldConfig.carry must be one of {CARRY_KINDS}, got {self.carry!r}")
         check_common_fields(self)
         check_positive(self, "snap_radius_px", "place_radius")
-        check_non_negative(self, "overfold", "release_pause_s", "release_open_s")
+        check_non_negative(self, "overfold", "release_pause_s", "release_open_s", "slide_back")
         check_flags(self, "turn_patch")
         heights = self.high_releases_m
         if isinstance(heights, str | bytes) or not all(
@@ -386,7 +390,7 @@ class FoldConfig(JsonConfig):
             carry=Carry(
                 self.carry, lift_height=self.lift_height, speed=self.carry_speed,
                 acceleration=self.carry_acceleration, end_speed=self.carry_end_speed,
-                end_length=self.carry_end_length,
+                end_length=self.carry_end_length, slide_back=self.slide_back,
             ),
             grasp_radius=self.grasp_radius, release_height=self.release_height,
             overfold=self.overfold, top_layer=None, max_carry=None, timeout_s=self.timeout_s,

@@ -102,6 +102,7 @@ class PatchTurn:
         self.axis = np.cross([0.0, 0.0, 1.0], direction)
         self._pivot: np.ndarray | None = None  # the grasped vertex's offset from the grasp point
         self._patch: np.ndarray | None = None  # the held vertices' offsets from it
+        self._angle = 0.0  # the most swept so far: a carry that slides back does not unturn
 
     def hold(self, site_point: np.ndarray, held: list[int]) -> None:
         """Record the held vertices (nearest first) against the grasp point ``site_point``
@@ -114,11 +115,12 @@ class PatchTurn:
 
     def update(self, site_point: np.ndarray) -> None:
         """Hold the patch turned by the angle swept with the grasp point at ``site_point``
-        (3,); nothing before :meth:`hold` or once let go."""
+        (3,), or by the most swept so far where that is more; nothing before :meth:`hold` or
+        once let go."""
         if self._patch is None or not self.cloth.grasped(self.arm):
             return
-        angle = swept_angle(site_point, self.pick, self.place)
-        turned = turn_about(self._patch, self.axis, angle)
+        self._angle = max(self._angle, swept_angle(site_point, self.pick, self.place))
+        turned = turn_about(self._patch, self.axis, self._angle)
         self.cloth.hold_at(self.arm, np.asarray(site_point) + self._pivot + turned)
 
 

@@ -146,7 +146,11 @@ def run_step(
     hold_offset: list[float] = []
     # the garment vertex under the place target, as the step's view saw it
     vertices = scene.cloth.vertices()
-    turn = PatchTurn(scene.cloth, record.arm, targets.pick, release) if options.turn_patch else None
+    turn = None
+    if options.turn_patch:
+        # the arc ends beyond the release where it slides back onto it
+        beyond = release + options.carry.slide_back * _horizontal_direction(targets.pick, release)
+        turn = PatchTurn(scene.cloth, record.arm, targets.pick, beyond)
     under = int(np.argmin(np.linalg.norm(vertices[:, :2] - targets.place[:2], axis=1)))
     under_seen = vertices[under].copy()
 

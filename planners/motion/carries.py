@@ -70,6 +70,11 @@ class Carry:
         swung onto the place by the carry's last deceleration. None (default): no slower end.
     end_length : float
         Length of the slower end, metres along the grasp point's path (> 0; default 0.05).
+    slide_back : float
+        ``"arc"``, ``"gravity"``: the carry ends this far beyond the place, along the way from
+        the pick, and slides back onto it at the place's height, metres (>= 0; default 0: it
+        ends at the place). The flap is laid down past its crease, then eased back onto its
+        target over the layer under it.
     """
 
     kind: str = "transit"
@@ -78,6 +83,7 @@ class Carry:
     acceleration: float | None = None
     end_speed: float | None = None
     end_length: float = 0.05
+    slide_back: float = 0.0
 
     def __post_init__(self) -> None:
         if self.kind not in CARRY_KINDS:
@@ -87,6 +93,14 @@ class Carry:
         if not (isinstance(self.end_length, int | float) and 0.0 < self.end_length < inf):
             raise ArgumentValueError(
                 f"carry end_length must be positive and finite, got {self.end_length!r}"
+            )
+        if not (isinstance(self.slide_back, int | float) and 0.0 <= self.slide_back < inf):
+            raise ArgumentValueError(
+                f"carry slide_back must be non-negative and finite, got {self.slide_back!r}"
+            )
+        if self.slide_back > 0.0 and self.kind not in ("arc", "gravity"):
+            raise ArgumentValueError(
+                f"carry slide_back needs an arc or gravity carry, got kind {self.kind!r}"
             )
         for name in ("speed", "acceleration", "end_speed"):
             value = getattr(self, name)

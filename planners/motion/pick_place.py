@@ -57,6 +57,13 @@ def _above(target: np.ndarray, height: float) -> np.ndarray:
     return raised
 
 
+def _horizontal_unit(offset: np.ndarray) -> np.ndarray:
+    """The horizontal unit vector (3,) along ``offset`` (3,) (zero if it is vertical)."""
+    flat = np.array([offset[0], offset[1], 0.0])
+    length = float(np.linalg.norm(flat))
+    return flat / length if length > 0.0 else flat
+
+
 def _position(target: np.ndarray) -> np.ndarray:
     """The position (3,) of a pose (4, 4) or of a position (3,)."""
     target = np.asarray(target, dtype=np.float64)
@@ -168,8 +175,11 @@ def pick_and_place(
     else:
         if carry.kind in ("arc", "gravity"):
             curve = arc_waypoints if carry.kind == "arc" else gravity_fold_waypoints
-            waypoints = curve(pick, place, height=carry.lift_height)
+            beyond = place + carry.slide_back * _horizontal_unit(place - pick)
+            waypoints = curve(pick, beyond, height=carry.lift_height)
             moves = [planner.cartesian_waypoints(descend[-1], waypoints)]
+            if carry.slide_back > 0.0:
+                moves.append(planner.cartesian_path(moves[0][-1], place - beyond))
         elif carry.kind == "line":
             lift = planner.cartesian_path(descend[-1], carry.lift_height * UP)
             across = planner.cartesian_path(lift[-1], place - pick)
