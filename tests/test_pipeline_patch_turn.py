@@ -1,5 +1,6 @@
 """A held patch turned over with a fold's carry (:mod:`graphcloth.pipeline.patch_turn`)."""
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -61,10 +62,22 @@ def test_a_turned_hold_lays_the_patch_reversed_about_the_grasped_vertex(cache):
         turn = PatchTurn(cloth, "left", grasped - 0.2 * toward, grasped)
         turn.hold(grasped, held)
         turn.update(grasped)
-        anchors = simulation.model.eq_data.copy()
-        # sliding back towards the pick does not turn it back (the most swept angle holds)
+        model = simulation.model
+        active = [
+            e for e in (
+                mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, name)
+                for name in cloth.garment.grasp_equalities["left"]
+            ) if simulation.data.eq_active[e]
+        ]  # fmt: skip
+        assert len(active) == len(held)
+        anchors = simulation.model.eq_data[active, :3].copy()
+        # sliding back towards the pick does not turn it back (the most swept angle holds):
+        # the patch moves with the grasp point, every vertex alike
         turn.update(grasped - 0.1 * toward)
-        np.testing.assert_array_equal(simulation.model.eq_data, anchors)
+        shift = simulation.model.eq_data[active, :3] - anchors
+        np.testing.assert_allclose(shift, np.repeat(shift[:1], len(shift), axis=0), atol=1e-9)
+        assert np.linalg.norm(shift[0]) == pytest.approx(0.1)
+        turn.update(grasped)
         simulation.step(100)
         end = cloth.vertices()[held]
         # the patch is reversed along the carry about the grasped vertex (the grasp point's
