@@ -502,7 +502,7 @@ def test_a_miss_is_put_down_to_the_first_cause_the_step_met():
 def test_an_overfold_is_released_only_over_the_garment_and_a_short_release_comes_last(
     world, workcell
 ):
-    from graphcloth.pipeline.config import ConfigError, FoldConfig
+    from graphcloth.pipeline.config import FoldConfig
     from graphcloth.pipeline.step import _on_garment, _releases
 
     _, camera, rgb, depth = world
@@ -529,14 +529,6 @@ def test_an_overfold_is_released_only_over_the_garment_and_a_short_release_comes
     found = _releases(observation, edge - 0.1 * along_x, edge, options)
     np.testing.assert_allclose(found[0], edge, atol=1e-12)
     assert len(found) == 1 + len(shorts)
-    # the raised releases come after the short ones, straight above the place
-    raised = FoldConfig(high_releases_m=(0.04, 0.06)).step_options()
-    found = _releases(observation, edge - 0.1 * along_x, edge, raised)
-    assert len(found) == 3 + len(shorts)
-    np.testing.assert_allclose(found[-2:], [edge + [0.0, 0.0, 0.04], edge + [0.0, 0.0, 0.06]])
-    for bad in ((0.0,), (-0.01,), "0.05", (float("inf"),), (True,)):
-        with pytest.raises(ConfigError, match=r"FoldConfig\.high_releases_m"):
-            FoldConfig(high_releases_m=bad)
 
 
 def test_a_pick_and_place_splits_at_its_release_with_the_release_event_after_it():

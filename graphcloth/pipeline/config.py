@@ -108,9 +108,6 @@ class StepOptions:
     turn_patch : bool
         Turn the held patch over with the carry (:mod:`graphcloth.pipeline.patch_turn`;
         default False: it keeps its offsets in the gripper's frame).
-    high_releases_m : tuple of float
-        Where no release above is reachable, the place raised this far, in order, metres
-        (default none).
     """
 
     carry: Carry
@@ -131,7 +128,6 @@ class StepOptions:
     short_releases_m: tuple[float, ...] = ()
     grasp_vertices: int | None = None
     turn_patch: bool = False
-    high_releases_m: tuple[float, ...] = ()
 
 
 def _number(config: object, name: str) -> float | None:
@@ -301,10 +297,6 @@ class FoldConfig(JsonConfig):
     turn_roles : tuple of str
         The folds whose pick has one of these roles (:data:`planners.task.FOLD_STEPS`) turn
         their patch as ``turn_patch`` does, whatever it says (default empty: none).
-    high_releases_m : tuple of float
-        Where neither the target nor the short releases are reachable (the trousers' waist,
-        whose carries run out of collision-free IK in their last 1-5 cm), the target raised
-        this far, in order, metres (each > 0; default empty: none).
     slide_back : float
         The arc ends this far beyond its release and slides back onto it, metres (>= 0;
         default 0: it ends at the release; :class:`planners.motion.Carry`'s ``slide_back``).
@@ -337,7 +329,6 @@ class FoldConfig(JsonConfig):
     pinch_roles: tuple[str, ...] = ()
     turn_patch: bool = False
     turn_roles: tuple[str, ...] = ()
-    high_releases_m: tuple[float, ...] = ()
     slide_back: float = 0.0
 
     def __post_init__(self) -> None:
@@ -354,15 +345,6 @@ class FoldConfig(JsonConfig):
         check_positive(self, "snap_radius_px", "place_radius")
         check_non_negative(self, "overfold", "release_pause_s", "release_open_s", "slide_back")
         check_flags(self, "turn_patch")
-        heights = self.high_releases_m
-        if isinstance(heights, str | bytes) or not all(
-            isinstance(h, int | float) and not isinstance(h, bool) and 0.0 < h < math.inf
-            for h in heights
-        ):
-            raise ConfigError(
-                f"FoldConfig.high_releases_m must be positive finite heights, got {heights!r}"
-            )
-        object.__setattr__(self, "high_releases_m", tuple(float(h) for h in heights))
         check_positive(self, "carry_end_speed", "carry_end_length")
         if self.carry_end_speed is not None and self.timing != "through":
             raise ConfigError(
@@ -399,7 +381,6 @@ class FoldConfig(JsonConfig):
             robot_only_transits=self.robot_only_transits, release_pause_s=self.release_pause_s,
             release_open_s=self.release_open_s, short_releases_m=FOLD_SHORT_RELEASES_M,
             grasp_vertices=self.grasp_vertices, turn_patch=self.turn_patch,
-            high_releases_m=self.high_releases_m,
         )  # fmt: skip
 
 

@@ -405,16 +405,14 @@ def _releases(
     sees the garment there (beyond its edge the held part, let go over the table, slides off
     the layers under it: trousers' hems placed on the waistband slid 7 cm on); then the place
     itself (an over-folded release can lie beyond the arm's reach); then the
-    ``options.short_releases_m`` short of it (a target at the edge of the reach), then the
-    ``options.high_releases_m`` above it.
+    ``options.short_releases_m`` short of it (a target at the edge of the reach).
     """
     direction = _horizontal_direction(pick, place)
     releases = [place]
     overfolded = place + options.overfold * direction
     if options.overfold > 0.0 and _on_garment(observation, overfolded):
         releases.insert(0, overfolded)
-    releases += [place - short * direction for short in options.short_releases_m]
-    return releases + [place + [0.0, 0.0, high] for high in options.high_releases_m]
+    return releases + [place - short * direction for short in options.short_releases_m]
 
 
 def _on_garment(observation: Observation, point: np.ndarray) -> bool:
