@@ -268,6 +268,8 @@ FOLD_CONFIGS = {
     "turn": ({"turn_patch": True}, {}),
     # the sleeve folds' patches turned over
     "turnsl": ({"turn_roles": ("sleeve_left", "sleeve_right")}, {}),
+    # every patch turned, the arc 3 cm past its release and slid back onto it
+    "turnslide": ({"turn_patch": True, "slide_back": 0.03}, {}),
 }
 
 
