@@ -8,6 +8,7 @@ grasped vertex and the wall time of each stage.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 
 import mujoco
@@ -21,6 +22,7 @@ from graphcloth.pipeline.results import StepResult
 from graphcloth.pipeline.scene import GarmentScene
 from graphcloth.pipeline.scoring import placement_error
 from planners.motion import (
+    Carry,
     GripperEvent,
     JointTrajectory,
     MotionPlan,
@@ -125,7 +127,7 @@ def run_step(
         for arm in arms:
             planner = scene.planners[arm]
             try:
-                motion, release = _first_reachable(
+                motion, release, carry = _first_reachable(
                     planner, targets.pick, releases, start=scene.arm_q(arm), options=options,
                     seed=seed,
                 )  # fmt: skip
@@ -149,7 +151,7 @@ def run_step(
     turn = None
     if options.turn_patch:
         # the arc ends beyond the release where it slides back onto it
-        beyond = release + options.carry.slide_back * _horizontal_direction(targets.pick, release)
+        beyond = release + carry.slide_back * _horizontal_direction(targets.pick, release)
         turn = PatchTurn(scene.cloth, record.arm, targets.pick, beyond)
     under = int(np.argmin(np.linalg.norm(vertices[:, :2] - targets.place[:2], axis=1)))
     under_seen = vertices[under].copy()
@@ -362,23 +364,32 @@ def _first_reachable(
     start: np.ndarray,
     options: StepOptions,
     seed: int,
-) -> tuple[PickAndPlace, np.ndarray]:
-    """The pick and place from ``pick`` to the first of ``releases`` the arm can reach, and
-    that release.
+) -> tuple[PickAndPlace, np.ndarray, Carry]:
+    """The pick and place from ``pick`` to the first of ``releases`` the arm can reach, that
+    release and its carry.
 
-    Each release is tried from the arm's IK branch where it stands, then from the ready
-    pose's (a carry that ran the elbow into Baxter's head from one branch clears it from the
-    other). Raises the last one's :class:`~planners.motion.MotionPlanningError` if none is
-    reachable.
+    Each release is tried with ``options.carry``, then, where that slides back, without the
+    slide (whose arc ends beyond the release: at the edge of the reach, the trousers' waist,
+    it is the slide the arm cannot make); each from the arm's IK branch where it stands, then
+    from the ready pose's (a carry that ran the elbow into Baxter's head from one branch
+    clears it from the other). Raises the last one's
+    :class:`~planners.motion.MotionPlanningError` if none is reachable.
     """
-    attempts = [(release, ik) for release in releases for ik in (None, planner.robot.neutral())]
-    for release, ik in attempts[:-1]:
+    carries = [options.carry]
+    if options.carry.slide_back > 0.0:
+        carries.append(dataclasses.replace(options.carry, slide_back=0.0))
+    attempts = [
+        (release, carry, ik) for release in releases for carry in carries
+        for ik in (None, planner.robot.neutral())
+    ]  # fmt: skip
+    for release, carry, ik in attempts[:-1]:
         try:
-            return _pick_and_place(planner, pick, release, start, options, seed, ik), release
+            motion = _pick_and_place(planner, pick, release, start, options, carry, seed, ik)
+            return motion, release, carry
         except MotionPlanningError:
             continue
-    release, ik = attempts[-1]
-    return _pick_and_place(planner, pick, release, start, options, seed, ik), release
+    release, carry, ik = attempts[-1]
+    return _pick_and_place(planner, pick, release, start, options, carry, seed, ik), release, carry
 
 
 def _pick_and_place(
@@ -387,11 +398,12 @@ def _pick_and_place(
     release: np.ndarray,
     start: np.ndarray,
     options: StepOptions,
+    carry: Carry,
     seed: int,
     ik_start: np.ndarray | None,
 ) -> PickAndPlace:
     return pick_and_place(
-        planner, pick, release, start=start, carry=options.carry, timeout_s=options.timeout_s,
+        planner, pick, release, start=start, carry=carry, timeout_s=options.timeout_s,
         rng=seed, timing=options.timing, ik_start=ik_start,
     )  # fmt: skip
 
