@@ -442,6 +442,24 @@ def test_a_slid_back_arc_passes_the_place_and_comes_back_onto_it(workcell):
         Carry("arc", slide_back=-0.01)
 
 
+def test_a_slide_back_out_of_reach_falls_back_to_the_plain_arc(workcell):
+    from graphcloth.pipeline.config import FoldConfig
+    from graphcloth.pipeline.step import _first_reachable
+
+    planner = MotionPlanner(load_baxter("left").add_obstacles(workcell_obstacles(workcell)))
+    start = np.array(PARKED_POSE["left"])
+    options = FoldConfig(slide_back=0.03).step_options()
+    z = workcell.table.top_z + 0.03
+    # 3 cm past a place 0.83 m out the left arm's top-down reach ends; the place it reaches
+    for x, slid in ((0.78, 0.03), (0.83, 0.0)):
+        pick, place = np.array([x - 0.3, 0.1, z]), np.array([x, 0.1, z])
+        _, release, carry = _first_reachable(
+            planner, pick, [place], start=start, options=options, seed=3
+        )
+        np.testing.assert_array_equal(release, place)
+        assert carry.slide_back == slid and carry.kind == "arc"
+
+
 def test_scene_config_rejects_bad_sizes():
     with pytest.raises(ValueError, match="max_half_length"):
         SceneConfig("trousers", max_half_length=0.0)
