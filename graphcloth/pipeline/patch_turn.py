@@ -3,12 +3,12 @@
 A grasp holds its vertices at fixed offsets in the gripper's frame (:meth:`Cloth.grasp
 <robots.cloth_runtime.Cloth.grasp>`), and Baxter's top-down gripper keeps its orientation
 along the arc: a patch of several vertices is carried over translated, its inner vertices
-(towards the fold line at the pick) held beyond the grasped one at the place, a bunch the
-released flap springs back from (the record's "The grasp"). :class:`PatchTurn` turns the held
-offsets instead about the grasped vertex, about the horizontal axis parallel to the fold line,
-by the angle the carry has swept about the fold line (0 at the pick, pi at the place), so that
-the patch arrives face down, reversed along the carry, as a hand's wrist roll lays it. The
-roll is applied to the hold (the constraints' anchors), not to the arm's joints: the
+(towards the fold line at the pick) held beyond the grasped one at the place, bunching the
+flap there and dragging the garment under it (the record's "The grasp"). :class:`PatchTurn`
+turns the held offsets instead about the grasped vertex, about the horizontal axis parallel to
+the fold line, by the angle the carry has swept about the fold line (0 at the pick, pi at the
+place), so that the patch arrives face down, reversed along the carry, as a hand's wrist roll
+lays it. The roll is applied to the hold (the constraints' anchors), not to the arm's joints: the
 simulated fingers do not touch the cloth (``robot_contact=False``), so the arm's own
 orientation does not change what the cloth feels.
 """
