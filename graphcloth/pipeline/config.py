@@ -220,13 +220,19 @@ class FoldConfig(JsonConfig):
         Turn the held patch over about the grasped vertex with the angle the arc has swept,
         as a wrist roll lays it face down (:mod:`graphcloth.pipeline.patch_turn`; default
         False: the patch keeps its offsets in the gripper's top-down frame, carried over
-        unturned).
+        unturned). On the tuning seeds 0-9 it placed 35/40 sleeve folds of both tops against
+        26/40, 13/30 of their body folds against 19/30: let go, a turned body flap turns
+        back like a page unless the carry slides back (``slide_back``; the record's "Tenth
+        pass").
     turn_roles : tuple of str
         The folds whose pick has one of these roles (:data:`planners.task.FOLD_STEPS`) turn
         their patch as ``turn_patch`` does, whatever it says (default empty: none).
     slide_back : float
         The arc ends this far beyond its release and slides back onto it, metres (>= 0;
-        default 0: it ends at the release; :class:`planners.motion.Carry`'s ``slide_back``).
+        default 0: it ends at the release; :class:`planners.motion.Carry`'s ``slide_back``;
+        where the arm cannot make it, the plain arc). With ``turn_patch``, 0.03 placed 26/40,
+        27/30 and 12/20 on the tuning seeds 0-9 (short sleeve top, long sleeve top,
+        trousers; the defaults 21/40, 24/30, 11/20).
     """
 
     up: tuple[float, float] = (0.0, -1.0)
