@@ -264,6 +264,12 @@ FOLD_CONFIGS = {
     "patch": ({"pinch_roles": ()}, {}),
     # the sleeve folds pinching one vertex
     "pinch": ({"pinch_roles": ("sleeve_left", "sleeve_right")}, {}),
+    # the held patch turned over with the arc (graphcloth.pipeline.patch_turn)
+    "turn": ({"turn_patch": True}, {}),
+    # the sleeve folds' patches turned over
+    "turnsl": ({"turn_roles": ("sleeve_left", "sleeve_right")}, {}),
+    # every patch turned, the arc 3 cm past its release and slid back onto it
+    "turnslide": ({"turn_patch": True, "slide_back": 0.03}, {}),
 }
 
 

@@ -19,6 +19,7 @@ from typing import Any, Self, TypeVar
 
 from graphcloth.pipeline.results import FAILURE_POLICIES
 from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS
+from graphcloth.pipeline.step_options import StepOptions
 from planners.motion.carries import CARRY_KINDS, TIMINGS, Carry
 from planners.task import FOLD_STEPS
 from robots.checks import ArgumentTypeError
@@ -54,76 +55,6 @@ class JsonConfig:
     def from_mapping(cls, values: dict[str, Any]) -> Self:
         """A config from ``{field: value}``; unknown fields raise :class:`ConfigError`."""
         return config_from_mapping(cls, values)
-
-
-@dataclass(frozen=True)
-class StepOptions:
-    """How one pick-and-place step grounds, moves and checks (made by an episode config).
-
-    Attributes
-    ----------
-    carry : Carry
-        The carry of :func:`planners.motion.pick_and_place`.
-    grasp_radius : float
-        Garment vertices within this distance of the closed gripper's grasp point are held, m.
-    release_height : float
-        The gripper lets go this far above the surface under the place, metres.
-    overfold : float
-        The release lies this far beyond the place, away from the pick, metres (0: at it).
-    top_layer : float or None
-        Hold only the vertices within this height of the highest one in reach, metres.
-    max_carry : float or None
-        Carry a node at most this far towards its place in one step, metres.
-    timeout_s : float
-        OMPL time limit of each transit, seconds.
-    gripper_dwell_s : float
-        The arm holds still this long at each gripper event, seconds.
-    tracking_tolerance : float
-        Largest joint gap accepted between where the arm stopped and a trajectory's start,
-        radians.
-    slip_tolerance : float
-        A held vertex that ends this much farther from the gripper than at the grasp has
-        slipped, metres.
-    settle_s : float
-        Simulated time the cloth settles after a step, seconds.
-    timing : str
-        How the Cartesian moves are timed (:func:`planners.motion.pick_and_place`'s
-        ``timing``; default ``"stop"``).
-    robot_only_transits : bool
-        Run the empty-handed motions in the scene without the garment
-        (:attr:`~graphcloth.pipeline.scene.GarmentScene.robot_simulation`; default False).
-    release_pause_s : float
-        The arm holds still at the release point this long before letting go, simulated
-        seconds (default 0; it stops sooner once the cloth rests).
-    release_open_s : float
-        The hold on the cloth eases over this long before it lets go, simulated seconds
-        (default 0: at once; :func:`graphcloth.pipeline.step.ease_release`).
-    short_releases_m : tuple of float
-        Where neither the over-folded release nor the target itself is reachable, the release
-        is tried this far short of the target along the carry, in order, metres (default
-        none).
-    grasp_vertices : int or None
-        Hold at most this many of the vertices in reach, nearest first (default None: every
-        grasp slot; :meth:`robots.cloth_runtime.Cloth.grasp`'s ``most``).
-    """
-
-    carry: Carry
-    grasp_radius: float
-    release_height: float
-    overfold: float
-    top_layer: float | None
-    max_carry: float | None
-    timeout_s: float
-    gripper_dwell_s: float
-    tracking_tolerance: float
-    slip_tolerance: float
-    settle_s: float
-    timing: str = "stop"
-    robot_only_transits: bool = False
-    release_pause_s: float = 0.0
-    release_open_s: float = 0.0
-    short_releases_m: tuple[float, ...] = ()
-    grasp_vertices: int | None = None
 
 
 def _number(config: object, name: str) -> float | None:
@@ -285,6 +216,23 @@ class FoldConfig(JsonConfig):
         The folds whose pick has one of these roles (:data:`planners.task.FOLD_STEPS`, e.g.
         ``"sleeve_left"``) hold only the nearest vertex, a pinch (``grasp_vertices`` 1), the
         others as ``grasp_vertices`` says (default empty: none).
+    turn_patch : bool
+        Turn the held patch over about the grasped vertex with the angle the arc has swept,
+        as a wrist roll lays it face down (:mod:`graphcloth.pipeline.patch_turn`; default
+        False: the patch keeps its offsets in the gripper's top-down frame, carried over
+        unturned). On the tuning seeds 0-9 it placed 35/40 sleeve folds of both tops against
+        26/40, 13/30 of their body folds against 19/30: let go, a turned body flap turns
+        back like a page unless the carry slides back (``slide_back``; the record's "Tenth
+        pass").
+    turn_roles : tuple of str
+        The folds whose pick has one of these roles (:data:`planners.task.FOLD_STEPS`) turn
+        their patch as ``turn_patch`` does, whatever it says (default empty: none).
+    slide_back : float
+        The arc ends this far beyond its release and slides back onto it, metres (>= 0;
+        default 0: it ends at the release; :class:`planners.motion.Carry`'s ``slide_back``;
+        where the arm cannot make it, the plain arc). With ``turn_patch``, 0.03 placed 26/40,
+        27/30 and 12/20 on the tuning seeds 0-9 (short sleeve top, long sleeve top,
+        trousers; the defaults 21/40, 24/30, 11/20).
     """
 
     up: tuple[float, float] = (0.0, -1.0)
@@ -312,6 +260,9 @@ class FoldConfig(JsonConfig):
     carry_end_length: float = 0.05
     grasp_vertices: int | None = None
     pinch_roles: tuple[str, ...] = ()
+    turn_patch: bool = False
+    turn_roles: tuple[str, ...] = ()
+    slide_back: float = 0.0
 
     def __post_init__(self) -> None:
         try:
@@ -325,7 +276,8 @@ class FoldConfig(JsonConfig):
             raise ConfigError(f"FoldConfig.carry must be one of {CARRY_KINDS}, got {self.carry!r}")
         check_common_fields(self)
         check_positive(self, "snap_radius_px", "place_radius")
-        check_non_negative(self, "overfold", "release_pause_s", "release_open_s")
+        check_non_negative(self, "overfold", "release_pause_s", "release_open_s", "slide_back")
+        check_flags(self, "turn_patch")
         check_positive(self, "carry_end_speed", "carry_end_length")
         if self.carry_end_speed is not None and self.timing != "through":
             raise ConfigError(
@@ -337,13 +289,15 @@ class FoldConfig(JsonConfig):
                 f"FoldConfig.grasp_vertices must be None or an integer >= 1, got {held!r}"
             )
         roles = sorted({pick for steps in FOLD_STEPS.values() for pick, _ in steps})
-        if isinstance(self.pinch_roles, str) or not all(
-            isinstance(role, str) and role in roles for role in self.pinch_roles
-        ):
-            raise ConfigError(
-                f"FoldConfig.pinch_roles must be pick roles among {roles}, got {self.pinch_roles!r}"
-            )
-        object.__setattr__(self, "pinch_roles", tuple(self.pinch_roles))
+        for name in ("pinch_roles", "turn_roles"):
+            value = getattr(self, name)
+            if isinstance(value, str) or not all(
+                isinstance(role, str) and role in roles for role in value
+            ):
+                raise ConfigError(
+                    f"FoldConfig.{name} must be pick roles among {roles}, got {value!r}"
+                )
+            object.__setattr__(self, name, tuple(value))
 
     def step_options(self) -> StepOptions:
         """The options of one fold step."""
@@ -351,7 +305,7 @@ class FoldConfig(JsonConfig):
             carry=Carry(
                 self.carry, lift_height=self.lift_height, speed=self.carry_speed,
                 acceleration=self.carry_acceleration, end_speed=self.carry_end_speed,
-                end_length=self.carry_end_length,
+                end_length=self.carry_end_length, slide_back=self.slide_back,
             ),
             grasp_radius=self.grasp_radius, release_height=self.release_height,
             overfold=self.overfold, top_layer=None, max_carry=None, timeout_s=self.timeout_s,
@@ -359,7 +313,7 @@ class FoldConfig(JsonConfig):
             slip_tolerance=self.slip_tolerance, settle_s=self.settle_s, timing=self.timing,
             robot_only_transits=self.robot_only_transits, release_pause_s=self.release_pause_s,
             release_open_s=self.release_open_s, short_releases_m=FOLD_SHORT_RELEASES_M,
-            grasp_vertices=self.grasp_vertices,
+            grasp_vertices=self.grasp_vertices, turn_patch=self.turn_patch,
         )  # fmt: skip
 
 

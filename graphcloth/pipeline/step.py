@@ -8,6 +8,7 @@ grasped vertex and the wall time of each stage.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 
 import mujoco
@@ -15,11 +16,13 @@ import numpy as np
 
 from graphcloth.pipeline.config import StepOptions
 from graphcloth.pipeline.grasping import grasp_targets
+from graphcloth.pipeline.patch_turn import PatchTurn, carry_frames
 from graphcloth.pipeline.perception import Observation, PerceptionError, surface_point
 from graphcloth.pipeline.results import StepResult
 from graphcloth.pipeline.scene import GarmentScene
 from graphcloth.pipeline.scoring import placement_error
 from planners.motion import (
+    Carry,
     GripperEvent,
     JointTrajectory,
     MotionPlan,
@@ -124,7 +127,7 @@ def run_step(
         for arm in arms:
             planner = scene.planners[arm]
             try:
-                motion, release = _first_reachable(
+                motion, release, carry = _first_reachable(
                     planner, targets.pick, releases, start=scene.arm_q(arm), options=options,
                     seed=seed,
                 )  # fmt: skip
@@ -145,6 +148,11 @@ def run_step(
     hold_offset: list[float] = []
     # the garment vertex under the place target, as the step's view saw it
     vertices = scene.cloth.vertices()
+    turn = None
+    if options.turn_patch:
+        # the arc ends beyond the release where it slides back onto it
+        beyond = release + carry.slide_back * _horizontal_direction(targets.pick, release)
+        turn = PatchTurn(scene.cloth, record.arm, targets.pick, beyond)
     under = int(np.argmin(np.linalg.norm(vertices[:, :2] - targets.place[:2], axis=1)))
     under_seen = vertices[under].copy()
 
@@ -166,6 +174,8 @@ def run_step(
             record.grasped_vertex = held[0]
             hold_offset.append(float(np.linalg.norm(vertices[held[0]] - site[:3, 3])))
             record.grasp_offset_m = placement_error(vertices[held[0]], site[:3, 3])
+            if turn is not None:
+                turn.hold(site[:3, 3], held)
         else:
             record.gripper_error_m = placement_error(site[:3, 3], release)
             record.place_drift_m = placement_error(vertices[under], under_seen)
@@ -183,9 +193,11 @@ def run_step(
     try:
         with timed() as simulating:
             if options.robot_only_transits:
-                rest = _execute_beside_cloth(scene, motion, back, on_gripper, on_frame, options)
+                rest = _execute_beside_cloth(
+                    scene, motion, back, on_gripper, on_frame, options, turn
+                )
             else:
-                rest = _execute_with_cloth(scene, motion, back, on_gripper, on_frame, options)
+                rest = _execute_with_cloth(scene, motion, back, on_gripper, on_frame, options, turn)
         record.rest = rest.note()
     finally:
         record.timings.simulation_s += simulating.seconds
@@ -214,6 +226,7 @@ def _execute_with_cloth(
     on_gripper: GripperCallback,
     on_frame: Callable[[], None] | None,
     options: StepOptions,
+    turn: PatchTurn | None = None,
 ) -> Rest:
     """The whole step in the garment scene: pick and place (holding still before the
     release, :func:`_hold_before_release`), way home, settling (returned)."""
@@ -223,7 +236,9 @@ def _execute_with_cloth(
         "gripper_dwell_s": options.gripper_dwell_s, "start_tolerance": options.tracking_tolerance,
         "contact_period_s": CONTACT_PERIOD_S,
     }  # fmt: skip
-    execute_trajectory(carry, scene.simulation, **run)
+    execute_trajectory(
+        carry, scene.simulation, **{**run, **carry_frames(run["on_frame"], turn, scene.grasp_site)}
+    )
     _hold_before_release(scene, motion.trajectory.gripper_events[1].arm, options)
     for trajectory in (away, back.trajectory):
         execute_trajectory(trajectory, scene.simulation, **run)
@@ -295,6 +310,7 @@ def _execute_beside_cloth(
     on_gripper: GripperCallback,
     on_frame: Callable[[], None] | None,
     options: StepOptions,
+    turn: PatchTurn | None = None,
 ) -> Rest:
     """The empty-handed motions in the robot-only scene, the carry beside the cloth.
 
@@ -327,7 +343,8 @@ def _execute_beside_cloth(
     )
     scene.simulation.copy_robot_state(robot)
     carried = JointTrajectory(carry.joint_names, carry.times, carry.positions, carry.velocities)
-    execute_trajectory(carried, scene.simulation, on_frame=_frames(on_frame, scene, None), **run)
+    frames = carry_frames(_frames(on_frame, scene, None), turn, scene.grasp_site)
+    execute_trajectory(carried, scene.simulation, **frames, **run)
     _hold_before_release(scene, release.arm, options)
     on_gripper(release, scene.simulation)
     rest_s = options.gripper_dwell_s + away.duration + back.trajectory.duration + options.settle_s
@@ -347,23 +364,32 @@ def _first_reachable(
     start: np.ndarray,
     options: StepOptions,
     seed: int,
-) -> tuple[PickAndPlace, np.ndarray]:
-    """The pick and place from ``pick`` to the first of ``releases`` the arm can reach, and
-    that release.
+) -> tuple[PickAndPlace, np.ndarray, Carry]:
+    """The pick and place from ``pick`` to the first of ``releases`` the arm can reach, that
+    release and its carry.
 
-    Each release is tried from the arm's IK branch where it stands, then from the ready
-    pose's (a carry that ran the elbow into Baxter's head from one branch clears it from the
-    other). Raises the last one's :class:`~planners.motion.MotionPlanningError` if none is
-    reachable.
+    Each release is tried with ``options.carry``, then, where that slides back, without the
+    slide (whose arc ends beyond the release: at the edge of the reach, the trousers' waist,
+    it is the slide the arm cannot make); each from the arm's IK branch where it stands, then
+    from the ready pose's (a carry that ran the elbow into Baxter's head from one branch
+    clears it from the other). Raises the last one's
+    :class:`~planners.motion.MotionPlanningError` if none is reachable.
     """
-    attempts = [(release, ik) for release in releases for ik in (None, planner.robot.neutral())]
-    for release, ik in attempts[:-1]:
+    carries = [options.carry]
+    if options.carry.slide_back > 0.0:
+        carries.append(dataclasses.replace(options.carry, slide_back=0.0))
+    attempts = [
+        (release, carry, ik) for release in releases for carry in carries
+        for ik in (None, planner.robot.neutral())
+    ]  # fmt: skip
+    for release, carry, ik in attempts[:-1]:
         try:
-            return _pick_and_place(planner, pick, release, start, options, seed, ik), release
+            motion = _pick_and_place(planner, pick, release, start, options, carry, seed, ik)
+            return motion, release, carry
         except MotionPlanningError:
             continue
-    release, ik = attempts[-1]
-    return _pick_and_place(planner, pick, release, start, options, seed, ik), release
+    release, carry, ik = attempts[-1]
+    return _pick_and_place(planner, pick, release, start, options, carry, seed, ik), release, carry
 
 
 def _pick_and_place(
@@ -372,11 +398,12 @@ def _pick_and_place(
     release: np.ndarray,
     start: np.ndarray,
     options: StepOptions,
+    carry: Carry,
     seed: int,
     ik_start: np.ndarray | None,
 ) -> PickAndPlace:
     return pick_and_place(
-        planner, pick, release, start=start, carry=options.carry, timeout_s=options.timeout_s,
+        planner, pick, release, start=start, carry=carry, timeout_s=options.timeout_s,
         rng=seed, timing=options.timing, ik_start=ik_start,
     )  # fmt: skip
 
