@@ -75,9 +75,10 @@ _STRAP_SHARE = 0.005
 _BELTED = ("skirt", "trousers", "shorts")
 # A garment taken for a sleeveless category to which the classifier still gives its sleeved
 # counterpart at least this probability has sleeves that barely leave the body: the
-# cap-sleeved dresses it took for vest-dresses had 0.36-0.44, the vest-dresses it found
-# at most 0.0001 (tuning seeds 200000-200039, every state).
-_SLEEVED_PROBABILITY = 0.1
+# cap-sleeved dresses it took for vest-dresses had 0.36-0.44 (tuning seeds 200000-200039)
+# and, of those left at 0.1, 0.025 and 0.093 (seeds 200000-200139); the vest-dresses it
+# found, every state, at most 0.0029 (seeds 200000-200139).
+_SLEEVED_PROBABILITY = 0.01
 _SLEEVED_COUNTERPART = {"vest-dress": "short-sleeve-dress"}
 # Where the mask classifier's category is a long sleeve top or outwear, the pair classifier's
 # log-odds (:mod:`graphcloth.category_pair`) and this weight times the mask classifier's

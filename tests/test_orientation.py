@@ -139,6 +139,17 @@ def test_a_cap_sleeved_dress_taken_for_a_vest_dress_is_told_by_its_sleeved_share
     assert estimate_frame(lying.garment.mask).category.category == "vest-dress"
 
 
+def test_a_cap_sleeved_dress_with_a_small_sleeved_share_is_told_too(monkeypatch):
+    # Tuning seed 200063: the classifier gives a short sleeve dress 0.025 only, which the
+    # former threshold of 0.1 left a vest-dress.
+    lying = sample_lying_garment("short-sleeve-dress", rng=200_063, state="short_sleeves")
+    frame = estimate_frame(lying.garment.mask)
+    assert frame.category.category == "short-sleeve-dress"
+    assert _error_deg(frame.orientation.up, lying.up) < 10.0
+    monkeypatch.setattr(orientation, "_SLEEVED_PROBABILITY", 0.1)
+    assert estimate_frame(lying.garment.mask).category.category == "vest-dress"
+
+
 def test_a_vest_dress_with_a_shallow_neckline_stays_a_vest_dress():
     # Tuning seed 200011 (drape): the shallowest vest-dress neckline of the tuning seeds.
     lying = sample_lying_garment("vest-dress", rng=200_011, state="drape")
