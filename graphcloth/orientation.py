@@ -19,12 +19,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-import cv2
 import numpy as np
 
+from graphcloth.canonical_views import PreparedMask, canonical_view, prepare_mask, view_at, views_at
 from graphcloth.category import CategoryEstimate, MaskClassifier, load_classifier
 from graphcloth.category_pair import PAIR, PairClassifier, load_pair_classifier
-from graphcloth.mask_resize import shrink_mask
 from graphcloth.masks import validate_mask
 from graphcloth.shape_cues import neck_depth, strap_share
 
@@ -41,10 +40,6 @@ __all__ = [
     "up_vector",
 ]
 
-#: Side of the canonical views, pixels.
-VIEW_SIZE = 32
-# The square root of the garment's area spans this share of the view's side.
-_VIEW_SCALE = 0.45
 # Candidate up directions besides the symmetry axes: every this many degrees.
 _GRID_STEP_DEG = 10.0
 # How much less upright (probability) a symmetry axis's view may look and still be chosen.
@@ -67,6 +62,13 @@ _NECK_DEPTH = 0.03
 # the cap-sleeved tops it took for skirts or towels had 0.019-0.30, the skirts and towels
 # with a dip as deep (drape, ragged outline) at most 0.001 (same seeds).
 _NECKED_PROBABILITY = 0.01
+# A garment taken for a skirt whose top edge, at either end of its up axis, rises in the
+# middle at least this much above the sides (a negative :func:`neck_depth`, share of the
+# square root of the area) wears a collar: the collared short sleeve tops taken for skirts
+# measured -0.051 to -0.07 (3 of the 7 on tuning seeds 200000-200199, masks and rendered
+# images; the others -0.02 to -0.04), the skirts found, every state, at least -0.035
+# (seeds 200000-200139, 1600 masks).
+_COLLAR_RISE = 0.045
 # A garment taken for a towel with a strap sticking out (:func:`strap_share`) of at least this
 # share of its area is one of the categories worn with a belt: the belted skirts the
 # classifier took for towels had straps of 0.012-0.026, no towel had one (tuning seeds
@@ -152,81 +154,6 @@ def up_vector(angle_deg: float) -> np.ndarray:
     return np.array([np.sin(theta), -np.cos(theta)])
 
 
-@dataclass(frozen=True, eq=False)
-class _Prepared:
-    """A mask made ready for many views: downsampled (area-weighted), blurred to about a view
-    pixel; its centroid and the square root of its area, in its own pixels."""
-
-    source: np.ndarray
-    centre: np.ndarray
-    size: float
-
-
-# The prepared mask's square root of area, pixels: twice the view's, so that the view
-# resamples a finer image.
-_PREPARED_SIZE = 2.0 * _VIEW_SCALE * VIEW_SIZE
-
-
-def _prepare(mask: np.ndarray) -> _Prepared:
-    area = float(np.count_nonzero(mask))
-    factor = min(1.0, _PREPARED_SIZE / np.sqrt(area))
-    # OpenCV's INTER_AREA values, summed over the garment's box only.
-    source = shrink_mask(mask, factor=factor) if factor < 1.0 else mask.astype(np.float32)
-    # Anti-aliasing: blur to about the view's pixel before sampling it.
-    total = float(source.sum())
-    scale = _VIEW_SCALE * VIEW_SIZE / np.sqrt(total)
-    sigma = 0.5 / scale
-    if sigma > 0.7:
-        source = cv2.GaussianBlur(source, (0, 0), sigma)
-    ys, xs = np.indices(source.shape, dtype=np.float64)
-    centre = np.array([(xs * source).sum(), (ys * source).sum()]) / float(source.sum())
-    return _Prepared(source, centre, float(np.sqrt(total)))
-
-
-def _view(prepared: _Prepared, up: np.ndarray | tuple[float, float]) -> np.ndarray:
-    ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
-    return _warp(prepared, np.array([ux]), np.array([uy]))[0]
-
-
-def _views(prepared: _Prepared, angles: np.ndarray | list[float]) -> np.ndarray:
-    """The views (N, VIEW_SIZE, VIEW_SIZE) float32 at ``angles`` (degrees, see
-    :func:`up_vector`): those of :func:`_view` at each angle's up vector, made in one batch
-    (this runs about a hundred times per frame estimate)."""
-    theta = np.deg2rad(np.asarray(angles, np.float64))
-    ux, uy = np.sin(theta), -np.cos(theta)
-    norm = np.hypot(ux, uy)
-    return _warp(prepared, ux / norm, uy / norm)
-
-
-def _warp(prepared: _Prepared, ux: np.ndarray, uy: np.ndarray) -> np.ndarray:
-    """The views (N, VIEW_SIZE, VIEW_SIZE) float32 with unit up vectors ``(ux, uy)`` (N,)."""
-    scale = _VIEW_SCALE * VIEW_SIZE / prepared.size
-    # Rotation taking (ux, uy) to (0, -1), as in the fold planner's garment frame, scaled,
-    # and the offset that puts the centroid at the view's centre.
-    a, b, c, d = -uy * scale, ux * scale, -ux * scale, -uy * scale
-    cx, cy = prepared.centre
-    half = 0.5 * (VIEW_SIZE - 1)
-    matrices = np.stack(
-        [a, b, half - a * cx - b * cy, c, d, half - c * cx - d * cy], axis=1
-    ).astype(np.float32)
-    views = np.empty((len(ux), VIEW_SIZE, VIEW_SIZE), np.float32)
-    for view, matrix in zip(views, matrices.reshape(-1, 2, 3), strict=True):
-        cv2.warpAffine(
-            prepared.source, matrix, (VIEW_SIZE, VIEW_SIZE), dst=view, flags=cv2.INTER_LINEAR
-        )
-    # Gaussian tails leave denormal floats, which slow matrix products a hundredfold.
-    flat = views.reshape(-1, VIEW_SIZE)
-    cv2.threshold(flat, 1e-6, 0.0, cv2.THRESH_TOZERO, dst=flat)
-    cv2.min(flat, 1.0, dst=flat)
-    return views
-
-
-def canonical_view(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> np.ndarray:
-    """The mask turned upright (``up`` to the view's top), centred on its centroid and scaled
-    by the square root of its area: float32 ``(VIEW_SIZE, VIEW_SIZE)`` in [0, 1]."""
-    return _view(_prepare(validate_mask(mask)), up)
-
-
 def symmetry_axes(mask: np.ndarray, *, n_axes: int = 2, step_deg: float = 3.0) -> np.ndarray:
     """Angles (degrees in [0, 180)) of the mask's best reflection-symmetry axes, best first,
     then its principal axis: a candidate list for the up direction (each both ways).
@@ -235,12 +162,12 @@ def symmetry_axes(mask: np.ndarray, *, n_axes: int = 2, step_deg: float = 3.0) -
     view with its mirror image; the best ``n_axes`` local maxima, at least 20 degrees apart,
     are refined to a degree.
     """
-    return _symmetry_axes(_prepare(validate_mask(mask)), n_axes=n_axes, step_deg=step_deg)
+    return _symmetry_axes(prepare_mask(validate_mask(mask)), n_axes=n_axes, step_deg=step_deg)
 
 
-def _symmetry_axes(prepared: _Prepared, *, n_axes: int, step_deg: float) -> np.ndarray:
+def _symmetry_axes(prepared: PreparedMask, *, n_axes: int, step_deg: float) -> np.ndarray:
     def scores_at(angles: np.ndarray) -> np.ndarray:
-        views = _views(prepared, angles)
+        views = views_at(prepared, angles)
         mirrors = views[:, :, ::-1]
         n_views = len(views)
         low = np.minimum(views, mirrors).reshape(n_views, -1).sum(axis=1)
@@ -319,12 +246,12 @@ def estimate_frame(
     """
     mask = validate_mask(mask)
     classifier = classifier if classifier is not None else load_classifier()
-    prepared = _prepare(mask)
+    prepared = prepare_mask(mask)
     axes = _symmetry_axes(prepared, n_axes=2, step_deg=3.0)
     symmetric = [(axis + turn) % 360.0 for axis in axes for turn in (0, 90, 180, 270)]
     # A sleeve folded under breaks the symmetry: every _GRID_STEP_DEG is a candidate too.
     candidates = symmetric + list(np.arange(0.0, 360.0, _GRID_STEP_DEG))
-    views = _views(prepared, candidates)
+    views = views_at(prepared, candidates)
     # probabilities: (n_views, n_categories, 5 turns); turn 0 is upright.
     probabilities = classifier.probabilities(views)
     upright = probabilities[:, :, 0]
@@ -343,14 +270,22 @@ def estimate_frame(
             mask, prepared, classifier, angle, category, per_category
         )
         category = categories[int(np.argmax(per_category))]
+    if (
+        category == "skirt"
+        and category_model is None
+        and min(neck_depth(mask, up_vector(angle + turn)) for turn in (0.0, 180.0)) <= -_COLLAR_RISE
+    ):
+        # A shirt collar fills the neckline that the check above looks for, and a short
+        # sleeved top upside down can look like a skirt; a collar rises above the shoulders,
+        # a skirt's waist and hem do not: the likeliest necked category instead.
+        best, per_category = _restricted(upright, categories, _NECKED, len(symmetric))
+        angle = float(candidates[best])
+        category = categories[int(np.argmax(per_category))]
     if category == "towel" and category_model is None and strap_share(mask) >= _STRAP_SHARE:
         # A belt's free end, a few pixels wide, is lost at 32 pixels and a belted skirt can
         # look like a towel; a towel has no strap: the likeliest belted category instead.
-        belted = np.array([c in _BELTED for c in categories])
-        best = _best_view(upright[:, belted].sum(axis=1), len(symmetric))
+        best, per_category = _restricted(upright, categories, _BELTED, len(symmetric))
         angle = float(candidates[best])
-        per_category = np.where(belted, upright[best], 0.0)
-        per_category = per_category / max(float(per_category.sum()), 1e-12)
         category = categories[int(np.argmax(per_category))]
     sleeved = _SLEEVED_COUNTERPART.get(category)
     if sleeved is not None and category_model is None:
@@ -366,7 +301,9 @@ def estimate_frame(
         # A shirt collar or a hood makes a top and a jacket look alike at 32 pixels: the
         # classifier trained on those two alone has a second look.
         pair = pair_classifier if pair_classifier is not None else load_pair_classifier()
-        per_category = _pair_look(pair, _view(prepared, up_vector(angle)), categories, per_category)
+        per_category = _pair_look(
+            pair, view_at(prepared, up_vector(angle)), categories, per_category
+        )
         category = categories[int(np.argmax(per_category))]
     confidence = float(per_category.max())
     orientation = Orientation(
@@ -396,9 +333,21 @@ def _best_view(scores: np.ndarray, n_symmetric: int) -> int:
     return on_axis if scores[on_axis] >= scores[best] - _AXIS_PREFERENCE else best
 
 
+def _restricted(
+    upright: np.ndarray, categories: tuple[str, ...], allowed: tuple[str, ...], n_symmetric: int
+) -> tuple[int, np.ndarray]:
+    """The candidate view that looks most upright as one of the ``allowed`` categories
+    (``upright`` (N, n_categories): each view's upright probabilities; see
+    :func:`_best_view`) and its probabilities limited to them, renormalised."""
+    allowed_mask = np.array([c in allowed for c in categories])
+    best = _best_view(upright[:, allowed_mask].sum(axis=1), n_symmetric)
+    per_category = np.where(allowed_mask, upright[best], 0.0)
+    return best, per_category / max(float(per_category.sum()), 1e-12)
+
+
 def _necked_instead(
     mask: np.ndarray,
-    prepared: _Prepared,
+    prepared: PreparedMask,
     classifier: MaskClassifier,
     angle: float,
     category: str,
@@ -418,7 +367,7 @@ def _necked_instead(
     if max(depths) < _NECK_DEPTH:
         return angle, per_category
     angle = (angle + turns[int(np.argmax(depths))]) % 360.0
-    upright = classifier.probabilities(_view(prepared, up_vector(angle))[None])[0, :, 0]
+    upright = classifier.probabilities(view_at(prepared, up_vector(angle))[None])[0, :, 0]
     upright = np.where(necked, upright, 0.0)
     return angle, upright / max(float(upright.sum()), 1e-12)
 

@@ -114,6 +114,26 @@ def test_a_cap_sleeved_top_taken_for_a_skirt_is_told_by_its_neckline(monkeypatch
     assert estimate_frame(lying.garment.mask).category.category == "skirt"
 
 
+def test_a_collared_top_taken_for_a_skirt_is_told_by_its_collar(monkeypatch):
+    # Tuning seed 200045: a wide top with short sleeves whose collar fills the neckline; the
+    # classifier alone says skirt, upside down.
+    lying = sample_lying_garment("short-sleeve-top", rng=200_045, state="collar")
+    frame = estimate_frame(lying.garment.mask)
+    assert frame.category.category == "short-sleeve-top"
+    assert _error_deg(frame.orientation.up, lying.up) < 10.0
+    monkeypatch.setattr(orientation, "_COLLAR_RISE", np.inf)
+    assert estimate_frame(lying.garment.mask).category.category == "skirt"
+
+
+def test_a_skirts_waist_and_hem_do_not_rise_like_a_collar():
+    for state in ("flat", "corner_under", "waistband", "belt", "drape"):
+        for seed in SEEDS:
+            lying = sample_lying_garment("skirt", rng=seed, state=state)
+            for up in (lying.up, -lying.up):
+                depth = neck_depth(lying.garment.mask, up)
+                assert depth > -orientation._COLLAR_RISE, (state, seed)
+
+
 def test_a_belted_skirt_taken_for_a_towel_is_told_by_its_strap(monkeypatch):
     # Tuning seed 200012: a short wide skirt whose belt end the 32-pixel view loses, so that
     # the classifier alone says towel.
