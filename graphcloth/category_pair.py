@@ -6,8 +6,8 @@ jacket does, and a jacket's hood covers its standing collar as a hooded top's do
 classifier (:mod:`graphcloth.category`), trained on all 13 categories in every state, has
 few such garments of each and took a fifth of collared tops for outwear and of hooded outwear
 for tops (tuning seeds 200000-200139). This classifier sees the same 32 x 32 upright view
-but is trained on the two categories alone, on many more of them in every state (three
-networks from three seeds, their log-odds averaged), and says which of the two it is;
+but is trained on the two categories alone, on many more of them in every state (two
+networks from two seeds, their log-odds averaged), and says which of the two it is;
 :func:`graphcloth.orientation.estimate_frame` adds its log-odds to the mask classifier's
 where the mask classifier's category is one of the two. Shipped as
 ``graphcloth/data/category_pair_mlp.safetensors``; ``graphcloth train category
@@ -175,7 +175,7 @@ def pair_views(
 
 def train_pair_classifier(
     *,
-    seeds: tuple[int, ...] = (0, 1, 2),
+    seeds: tuple[int, ...] = (0, 1),
     n_per_state: int = 1500,
     hidden: tuple[int, ...] = (256, 128),
     max_epochs: int = 60,

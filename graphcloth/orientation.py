@@ -86,10 +86,8 @@ _SLEEVED_COUNTERPART = {"vest-dress": "short-sleeve-dress"}
 # log-odds (:mod:`graphcloth.category_pair`) and this weight times the mask classifier's
 # decide between the two: on tuning seeds 200000-200139 (both categories, every state, masks
 # and rendered images' masks: 4478) weights 0.5 and 1 made 103 and 77 garments right and 8
-# and 3 wrong with two networks; with three, weights 0.5, 0.25, 0.1 and 0 made 9, 22, 34 and
-# 34 more right than two networks at 0.5, and only 0 took any row down (hooded long sleeve
-# tops, one garment).
-_PAIR_MASK_WEIGHT = 0.1
+# and 3 wrong.
+_PAIR_MASK_WEIGHT = 0.5
 
 
 @dataclass(frozen=True)

@@ -302,8 +302,8 @@ def run_category(args: argparse.Namespace) -> int:
 
         out = args.out or DEFAULT_PAIR_WEIGHTS
         per_state = 1500 if args.per_category is None else args.per_category
-        # Three networks, seeded by --seed and the next two seeds (their log-odds averaged).
-        seeds = (args.seed, args.seed + 1, args.seed + 2)
+        # Two networks, seeded by --seed and the next seed (their log-odds averaged).
+        seeds = (args.seed, args.seed + 1)
         train_pair_classifier(seeds=seeds, n_per_state=per_state).save(out)
         print(f"wrote {out}")
         return 0
