@@ -65,9 +65,9 @@ _NECKED_PROBABILITY = 0.01
 # A garment taken for a skirt whose top edge, at either end of its up axis, rises in the
 # middle at least this much above the sides (a negative :func:`neck_depth`, share of the
 # square root of the area) wears a collar: the collared short sleeve tops taken for skirts
-# measured -0.051 to -0.07 (3 of the 7 on tuning seeds 200000-200199, masks and rendered
-# images; the others -0.02 to -0.04), the skirts found, every state, at least -0.035
-# (seeds 200000-200139, 1600 masks).
+# measured -0.051 to -0.07 (5 of the 7 masks and rendered images' masks on tuning seeds
+# 200000-200199; the other two -0.026 and -0.039), the skirts found, every state, at least
+# -0.035 (seeds 200000-200139, masks and rendered images' masks: about 1600).
 _COLLAR_RISE = 0.045
 # A garment taken for a towel with a strap sticking out (:func:`strap_share`) of at least this
 # share of its area is one of the categories worn with a belt: the belted skirts the
