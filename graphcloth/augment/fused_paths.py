@@ -3,7 +3,7 @@
 :func:`perturb_targets` finds every node's target (a skeleton leaf's parent, a contour node's
 next node) and the square of its bound; :func:`straighten_paths` makes straight the paths of
 the edges with a moved end (stored by their ends, :mod:`graphcloth.augment.edges`) and keeps
-the others (copied, a run of them at a time). Both run inside
+the others (copied). Both run inside
 :func:`graphcloth.augment.fused_perturb.perturb_kernel`'s one call. Each does in one compiled pass
 what :func:`graphcloth.augment.perturb._targets` and ``_straighten_moved_paths`` (with
 :func:`graphcloth.augment.edges.straighten_paths`) do with torch operations, number for number:
@@ -173,8 +173,7 @@ def straighten_paths(edge_index, moved, points, sizes, path_ptr):
     Returns
     -------
     points : ndarray int64, shape (P', 2)
-        The kept paths' pixels (those without a moved end), copied a run of consecutive
-        paths at a time.
+        The kept paths' pixels (those without a moved end).
     sizes : ndarray int64, shape (E_u,)
     point_ptr : ndarray int64, shape (B + 1,)
         First point of every graph's paths, then P'.
@@ -206,33 +205,18 @@ def straighten_paths(edge_index, moved, points, sizes, path_ptr):
     if negative or total != points.shape[0]:
         return empty, sizes, path_ptr, POINT_COUNT
     out = np.empty((capacity, 2), np.int64)
-    # Kept paths are copied a run of consecutive ones at a time: the run [run_start,
-    # run_start + run_points) of the old points.
-    written, read, run_start, run_points = 0, 0, 0, 0
+    # Kept paths copied one after the other, in this loop, as flat runs of 2 * size numbers
+    # with unsigned indices: a helper called per run of kept paths (some 170 runs on 256
+    # skeletons) took a reference to each array per call, some 2.5 us of the 7 this took.
+    source, target = points.reshape(-1), out.reshape(-1)
+    written, read, two = np.uint64(0), np.uint64(0), np.uint64(2)
     for k in range(num_paths):
-        if new_sizes[k] == sizes[k]:
-            if run_points == 0:
-                run_start = read
-            run_points += sizes[k]
-        elif run_points:
-            _copy_rows(points, run_start, out, written, run_points)
-            written += run_points
-            run_points = 0
-        read += sizes[k]
-    _copy_rows(points, run_start, out, written, run_points)
+        count = two * np.uint64(new_sizes[k])
+        for i in range(count):
+            target[written + i] = source[read + i]
+        written += count
+        read += two * np.uint64(sizes[k])
     return out, new_sizes, graph_point_ptr(new_sizes, path_ptr), 0
-
-
-@njit(cache=True)
-def _copy_rows(source, start, target, at, count):
-    """``target[at : at + count] = source[start : start + count]`` for (R, 2) arrays, as a
-    plain loop with unsigned indices (a slice assignment builds two views per call, and a
-    perturbation of 256 skeletons copies some 150 runs)."""
-    # Flat, contiguous runs of 2 * count numbers (the (R, 2) form copied pair by pair).
-    flat_source, flat_target = source.reshape(-1), target.reshape(-1)
-    shift = np.uint64(2 * at) - np.uint64(2 * start)
-    for i in range(np.uint64(2 * start), np.uint64(2 * (start + count))):
-        flat_target[i + shift] = flat_source[i]
 
 
 @njit(cache=True)

@@ -103,7 +103,7 @@ def perturb_kernel(
     new coordinate ``draw * bound + v`` with two roundings for every node (a node that stays
     has bound 0), an edge's length the rounded square root of ``dx * dx + dy * dy`` of float32
     differences; edges without a moved end keep their old length, paths without a moved end
-    their points (copied a run at a time); the others become straight, stored by their ends
+    their points (copied); the others become straight, stored by their ends
     (:mod:`graphcloth.augment.edges`). The square roots, the divisions of ``x`` and the
     draws each run as a loop of their own over contiguous arrays, which the compiler turns
     into vector instructions (one square root at a time was most of a contour's call).
