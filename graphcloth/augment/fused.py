@@ -49,8 +49,21 @@ def batch_arrays(
     data: Data, stored: dict, *, float64: bool
 ) -> tuple[torch.Tensor, np.ndarray, np.ndarray, np.ndarray] | None:
     """``(pos, ptr, sizes, ids)`` of a CPU ``Batch`` whose tensors the kernels take as they
-    are, numpy views of ``ptr`` (B + 1,), ``image_size`` (B, 2) int64 and ``graph_id`` (B,)
-    int64 (absent: :data:`INDEXED`); None where an input needs the full checks
+    are: :func:`batch_tensors`' with numpy views of ``ptr``, ``image_size`` and ``graph_id``
+    (absent: :data:`INDEXED`); None where :func:`batch_tensors` gives None."""
+    tensors = batch_tensors(data, stored, float64=float64)
+    if tensors is None:
+        return None
+    pos, ptr, size, ids = tensors
+    return pos, ptr.numpy(), size.numpy(), INDEXED if ids is None else ids.numpy()
+
+
+def batch_tensors(
+    data: Data, stored: dict, *, float64: bool
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor | None] | None:
+    """``(pos, ptr, sizes, ids)`` of a CPU ``Batch`` whose tensors the kernels take as they
+    are: ``pos``, ``ptr`` (B + 1,) int64, ``image_size`` (B, 2) int64 and ``graph_id`` (B,)
+    int64 (None where absent), all on the CPU; None where an input needs the full checks
     (``require_positions``, ``require_image_sizes``, ``graph_ids``).
 
     ``pos`` must be float32 (or float64 if ``float64``) (N, 2). The kernels check the sizes'
@@ -70,20 +83,18 @@ def batch_arrays(
         or size.shape != (ptr.shape[0] - 1, 2)
         or not fused_for(pos)
         or not size.is_cpu
+        or ptr.dtype != torch.int64
+        or not ptr.is_cpu
     ):
         return None
-    if ids is None:
-        ids = INDEXED
-    elif (
+    if ids is not None and not (
         isinstance(ids, torch.Tensor)
         and ids.dtype == torch.int64
         and ids.shape == (ptr.shape[0] - 1,)
         and ids.is_cpu
     ):
-        ids = ids.numpy()
-    else:
         return None
-    return pos, ptr.numpy(), size.numpy(), ids
+    return pos, ptr, size, ids
 
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)

@@ -1,14 +1,15 @@
 """The node perturbation of :class:`~graphcloth.augment.perturb.PerturbNodes` on CPU tensors,
 with the flip after it in a composition: one call of
-:func:`graphcloth.augment.fused_perturb.perturb_kernel`.
+:func:`graphcloth.augment.fused_perturb.perturb_kernel` (through
+:func:`graphcloth.augment.fused_at.perturb_at`).
 
 The kernel finds every node's target (leaf parents included), draws, bounds, moves the nodes,
 writes ``x``, the edge lengths and the straight paths, and flips, all in one pass over the
 batch: the attribute store is read once (:func:`graphcloth.augment.base.attrs`), every tensor
-is handed over as a numpy view (no copy), and the results are set without PyG's cache lookup
-(:func:`graphcloth.augment.base.put`). The result equals the torch path's bit for bit
-(``tests/test_augment_fused.py``); positions must be float32 (see
-:func:`graphcloth.augment.base.rounded_sqrt` for why float64 ones take the torch path).
+is handed over by its address (no copy, :mod:`graphcloth.augment.fused_at`), and the results
+are set without PyG's cache lookup (:func:`graphcloth.augment.base.put`). The result equals
+the torch path's bit for bit (``tests/test_augment_fused.py``); positions must be float32
+(see :func:`graphcloth.augment.base.rounded_sqrt` for why float64 ones take the torch path).
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ from graphcloth.augment.base import (
     slice_tables,
 )
 from graphcloth.augment.edges import PATH_POINTS, PATH_SIZES, mirror_flags, set_mirror
-from graphcloth.augment.fused import BAD_ID, BAD_SIZE, NO_FLIP, batch_arrays
+from graphcloth.augment.fused import BAD_ID, BAD_SIZE, NO_FLIP, batch_tensors
+from graphcloth.augment.fused_at import perturb_at
 from graphcloth.augment.fused_paths import (
     BAD_EDGE,
     NO_LEAVES,
@@ -36,35 +38,24 @@ from graphcloth.augment.fused_paths import (
     PATH_ERRORS,
     SHORT_CONTOUR,
 )
-from graphcloth.augment.fused_perturb import perturb_kernel
 from robots.checks import ArgumentValueError
 
-#: Stand-ins of a missing ``x`` / ``node_kind`` / ``edge_attr`` / paths (the kernel takes
-#: arrays).
-_NO_ROWS = np.zeros((0, 2), np.float32)
-_NO_KINDS = np.zeros(0, np.int64)
-_NO_LENGTHS = np.zeros((0, 1), np.float32)
-_NO_POINTS = np.zeros((0, 2), np.int64)
-_NO_PTR = np.zeros(0, np.int64)
-#: The kernel's ``acting`` for every graph, and its ``mirror`` for no flags.
-_ALL = np.zeros(0, bool)
-_NO_MIRROR = np.zeros((0, 2), bool)
 #: The graph kinds a perturbation knows.
 KINDS = frozenset({"skeleton", "contour"})
 
 
 def batch_inputs(
     data: Data, stored: dict
-) -> tuple[torch.Tensor, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor | None, np.ndarray] | None:
     """``(pos, ptr, sizes, ids, skeleton)`` of a CPU batch that the fused kernel takes as it
     is (the arguments of :func:`perturb_fused`), or None where an input needs the full checks
     of the torch path's (``require_positions``, ``require_image_sizes``, ``graph_ids``...).
 
-    The batch's own tensors are handed over (:func:`graphcloth.augment.fused.batch_arrays`,
+    The batch's own tensors are handed over (:func:`graphcloth.augment.fused.batch_tensors`,
     float32 ``pos``), every ``graph_kind`` known and no ``structure`` but the garment's own
     edges.
     """
-    arrays = batch_arrays(data, stored, float64=False)
+    arrays = batch_tensors(data, stored, float64=False)
     if arrays is None or not fusable(stored, arrays[0]):
         return None
     kinds, structures = stored.get("graph_kind"), stored.get("structure")
@@ -109,26 +100,39 @@ def fusable(stored: dict, pos: torch.Tensor) -> bool:
     """Whether the fused kernel makes exactly the torch path's result for attributes
     ``stored`` and positions ``pos``: float32 positions (see the module's docstring), ``x``
     absent or float32 (N, 2) and ``edge_attr`` absent or float32 (E, 1), the rows the kernel
-    writes; ``pos`` contiguous (the kernel reads it as one flat run)."""
+    writes; ``pos`` contiguous (the kernel reads it as one flat run); and every tensor the
+    kernel reads on the CPU, of the dtype it reads (int64 ``edge_index`` (2, E),
+    ``node_kind`` and edge paths: :data:`graphcloth.augment.fused_at.INPUTS`), as the kernel
+    reads them at their addresses."""
     x, lengths = stored.get("x"), stored.get("edge_attr")
+    edges, kinds = stored["edge_index"], stored.get("node_kind")
+    points, sizes = stored.get(PATH_POINTS), stored.get(PATH_SIZES)
     return (
         pos.dtype == torch.float32
         and pos.is_contiguous()
-        and (x is None or (x.dtype == torch.float32 and x.shape == pos.shape))
+        and edges.dtype == torch.int64
+        and edges.dim() == 2
+        and edges.shape[0] == 2
+        and edges.is_cpu
+        and (x is None or (x.dtype == torch.float32 and x.shape == pos.shape and x.is_cpu))
         and (
             lengths is None
             or (
                 lengths.dtype == torch.float32
-                and lengths.shape == (stored["edge_index"].shape[1], 1)
+                and lengths.shape == (edges.shape[1], 1)
+                and lengths.is_cpu
             )
         )
+        and (kinds is None or (kinds.dtype == torch.int64 and kinds.is_cpu))
+        and (points is None or (points.dtype == torch.int64 and points.is_cpu))
+        and (sizes is None or (sizes.dtype == torch.int64 and sizes.is_cpu))
     )
 
 
 def perturb_fused(
     data: Data,
     stored: dict,
-    inputs: tuple[torch.Tensor, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    inputs: tuple,
     where: torch.Tensor | None,
     key: int,
     symmetric: bool,
@@ -146,8 +150,9 @@ def perturb_fused(
     inputs : tuple
         ``(pos, ptr, sizes, ids, skeleton)``: node positions float32 (N, 2) (pixels, on the
         CPU), each graph's first node (B + 1,), image (width, height) int64 (B, 2) (pixels),
-        graph ids int64 (B,) (:func:`graphcloth.augment.base.graph_ids`; empty: the batch
-        indices) and which graphs (B,) bool are skeletons (the others are contours).
+        graph ids int64 (B,) (:func:`graphcloth.augment.base.graph_ids`; None: the batch
+        indices), tensors or numpy arrays on the host, and which graphs (B,) bool are
+        skeletons (the others are contours), a numpy array.
     where : Tensor bool, shape (B,), or None
         Graphs that move.
     key : int
@@ -168,55 +173,52 @@ def perturb_fused(
     """
     pos, ptr, sizes, ids, skeleton = inputs
     num_nodes = pos.shape[0]
-    acting = _ALL if where is None else where.numpy()
+    if where is not None and (where.dtype != torch.bool or where.shape != skeleton.shape):
+        raise ArgumentValueError(
+            f"where must be a ({len(skeleton)},) bool tensor, got {where.dtype} "
+            f"{tuple(where.shape)}"
+        )
     kinds = stored.get("node_kind")
     if kinds is None:
-        if (skeleton if where is None else acting & skeleton).any():
+        if (skeleton if where is None else where.numpy() & skeleton).any():
             raise ArgumentValueError(
                 "skeleton perturbation needs data.node_kind to find the leaves"
             )
-        kinds = _NO_KINDS
     elif kinds.shape != (num_nodes,):
         raise ArgumentValueError(
             f"data.node_kind must have shape ({num_nodes},), got {tuple(kinds.shape)}"
         )
-    else:
-        kinds = kinds.numpy()
     x, old, points = stored.get("x"), stored.get("edge_attr"), stored.get(PATH_POINTS)
-    mirror = None
-    if points is None:
-        path_points, path_sizes, path_ptr = _NO_POINTS, _NO_PTR, _NO_PTR
-    else:
-        path_points, path_sizes = _paths(stored, points)
+    mirror = path_sizes = path_ptr = None
+    if points is not None:
+        path_sizes = _path_sizes(stored, points)
         path_ptr = (
-            slice_tables(data)[0][PATH_SIZES].numpy()
+            slice_tables(data)[0][PATH_SIZES]
             if isinstance(data, Batch)
             else np.array([0, len(path_sizes)], np.int64)
         )
         # The flags are read only by a flip that follows.
         mirror = None if flip is None else mirror_flags(data)
-    edge_index = stored["edge_index"].numpy()
+    edge_index = stored["edge_index"]
     flip_key, flip_p, flip_axis = (NO_FLIP, 0.0, 0) if flip is None else flip
-    nodes, paths, straightened, flipped, new_mirror, error = perturb_kernel(
-        pos.numpy(),
-        ptr,
-        acting,
+    # Each input C-contiguous on the CPU (fusable, batch_tensors and the checks above say
+    # dtypes and shapes), held here for the call; its address and rows go to the kernel.
+    held = [
+        _contiguous(value)
+        for value in (pos, ptr, where, kinds, edge_index, ids, sizes, x, old)
+        + (points, path_sizes, path_ptr, mirror)
+    ]
+    rows = [0 if value is None else value.shape[0] for value in held]
+    rows[4] = edge_index.shape[1]
+    nodes, paths, straightened, flipped, new_mirror, error = perturb_at(
+        tuple([0 if value is None else value.data_ptr() for value in held]),
+        tuple(rows),
         skeleton,
-        kinds,
-        edge_index,
-        ids,
         key,
         symmetric,
-        sizes,
-        _NO_ROWS if x is None else x.numpy(),
-        _NO_LENGTHS if old is None else old.numpy(),
-        path_points,
-        path_sizes,
-        path_ptr,
         flip_key,
         np.float32(flip_p),
         flip_axis,
-        _NO_MIRROR if mirror is None else mirror.numpy(),
         flip is not None and points is not None,
     )
     if error[0] in (BAD_SIZE, BAD_ID):
@@ -224,7 +226,7 @@ def perturb_fused(
         require_image_sizes(data)
         graph_ids(data)
     if error[0]:
-        raise _kernel_error(error, edge_index, path_points, path_sizes)
+        raise _kernel_error(error, edge_index, points, path_sizes)
     (new_pos, new_x, lengths), (new_points, new_sizes, point_ptr) = nodes, paths
     # pos, x and the paths are the input's keys (they have their slices); edge_attr may be
     # new: one put, then edge slices for it.
@@ -245,15 +247,25 @@ def perturb_fused(
             _path_slices(data, point_ptr, len(path_ptr) - 1)
 
 
-def _paths(stored: dict, points: torch.Tensor) -> tuple[np.ndarray, np.ndarray]:
-    """The edge paths' points (P, 2) and sizes (E_u,) as numpy views, checked for shape."""
+def _path_sizes(stored: dict, points: torch.Tensor) -> torch.Tensor:
+    """The edge paths' sizes (E_u,), the paths' points (P, 2) and sizes checked for shape."""
     sizes = stored.get(PATH_SIZES)
     if sizes is None or sizes.dim() != 1 or points.dim() != 2 or points.shape[1] != 2:
         raise ArgumentValueError(
             f"edge paths need {PATH_POINTS} (P, 2) and {PATH_SIZES} (E,) tensors, got shapes "
             f"{tuple(points.shape)} and {None if sizes is None else tuple(sizes.shape)}"
         )
-    return points.numpy(), sizes.numpy()
+    return sizes
+
+
+def _contiguous(value: torch.Tensor | np.ndarray | None) -> torch.Tensor | None:
+    """``value`` as a C-contiguous tensor sharing its memory where it is one (None stays
+    None)."""
+    if value is None:
+        return None
+    if isinstance(value, np.ndarray):
+        return torch.from_numpy(np.ascontiguousarray(value))
+    return value if value.is_contiguous() else value.contiguous()
 
 
 def _path_slices(data: Batch, point_ptr: np.ndarray, num_graphs: int) -> None:
@@ -268,7 +280,10 @@ def _path_slices(data: Batch, point_ptr: np.ndarray, num_graphs: int) -> None:
 
 
 def _kernel_error(
-    error: np.ndarray, edge_index: np.ndarray, points: np.ndarray, sizes: np.ndarray
+    error: np.ndarray,
+    edge_index: torch.Tensor,
+    points: torch.Tensor | None,
+    sizes: torch.Tensor | None,
 ) -> ArgumentValueError:
     """The error of a :func:`~graphcloth.augment.fused_perturb.perturb_kernel` code, worded as the
     torch path's."""

@@ -1,0 +1,115 @@
+"""The fused perturbation kernel on tensors read at their addresses, not as numpy views.
+
+Why. A tensor handed to a numba kernel goes as a numpy view (``Tensor.numpy()``), one torch
+call of some 0.5 us, and the dispatcher then types and unpacks each array; a perturbation of a
+skeleton batch hands over a dozen tensors, some 8 us of a call of some 45 on 256 skeletons.
+A tensor's address (``Tensor.data_ptr()``) is some 0.05 us and an integer is the cheapest
+argument to dispatch: :func:`perturb_at` takes the address and the row count of each input,
+makes the arrays in the compiled code (``numba.carray``) and runs
+:func:`~graphcloth.augment.fused_perturb.perturb_kernel` on them, the same kernel (its result
+the same, number for number).
+
+The arrays it makes own nothing and are not bounds-checked, so the caller
+(:func:`graphcloth.augment.perturb_fused.perturb_fused`) hands over only C-contiguous CPU
+tensors of the dtypes below whose shapes it checked, and holds them until the call returns;
+no input comes back (an output is the kernel's own array, or a new empty one).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import carray, njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+from graphcloth.augment.fused_perturb import perturb_kernel
+
+#: The inputs in the order of :func:`perturb_at`'s ``addresses``: name, dtype, columns (0:
+#: one dimension).
+INPUTS = (
+    ("pos", np.float32, 2),
+    ("ptr", np.int64, 0),
+    ("acting", np.bool_, 0),
+    ("node_kind", np.int64, 0),
+    ("edge_index", np.int64, 0),
+    ("graph_ids", np.int64, 0),
+    ("sizes", np.int64, 2),
+    ("x", np.float32, 2),
+    ("old_lengths", np.float32, 1),
+    ("points", np.int64, 2),
+    ("path_sizes", np.int64, 0),
+    ("path_ptr", np.int64, 0),
+    ("mirror", np.bool_, 2),
+)
+
+
+@intrinsic
+def _pointer(typingctx, address):
+    """An integer address as a ``void *`` (for ``numba.carray``)."""
+    if not isinstance(address, types.Integer):
+        return None
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], cgutils.voidptr_t)
+
+    return types.voidptr(address), codegen
+
+
+@njit(cache=True, error_model="numpy")
+def perturb_at(addresses, rows, skeleton, key, symmetric, flip_key, flip_p, flip_axis, want_mirror):
+    """:func:`~graphcloth.augment.fused_perturb.perturb_kernel` on arrays at ``addresses``.
+
+    Parameters
+    ----------
+    addresses, rows : tuple of 13 int
+        Address and row count of each of :data:`INPUTS`, in that order (an input the kernel
+        takes empty: any address and 0 rows); ``edge_index``'s rows are its edges (it is
+        (2, E)), every other input is (rows,) or (rows, columns).
+    skeleton : ndarray bool, shape (B,)
+    key, symmetric, flip_key, flip_p, flip_axis, want_mirror
+        As :func:`~graphcloth.augment.fused_perturb.perturb_kernel` takes them.
+
+    Returns
+    -------
+    tuple
+        As :func:`~graphcloth.augment.fused_perturb.perturb_kernel`'s, but that the paths are
+        three empty arrays where no path was made straight (the kernel's would be its inputs).
+    """
+    pos = carray(_pointer(addresses[0]), (rows[0], 2), np.float32)
+    ptr = carray(_pointer(addresses[1]), rows[1], np.int64)
+    acting = carray(_pointer(addresses[2]), rows[2], np.bool_)
+    node_kind = carray(_pointer(addresses[3]), rows[3], np.int64)
+    edge_index = carray(_pointer(addresses[4]), (2, rows[4]), np.int64)
+    graph_ids = carray(_pointer(addresses[5]), rows[5], np.int64)
+    sizes = carray(_pointer(addresses[6]), (rows[6], 2), np.int64)
+    x = carray(_pointer(addresses[7]), (rows[7], 2), np.float32)
+    old_lengths = carray(_pointer(addresses[8]), (rows[8], 1), np.float32)
+    points = carray(_pointer(addresses[9]), (rows[9], 2), np.int64)
+    path_sizes = carray(_pointer(addresses[10]), rows[10], np.int64)
+    path_ptr = carray(_pointer(addresses[11]), rows[11], np.int64)
+    mirror = carray(_pointer(addresses[12]), (rows[12], 2), np.bool_)
+    nodes, paths, straightened, flipped, new_mirror, error = perturb_kernel(
+        pos,
+        ptr,
+        acting,
+        skeleton,
+        node_kind,
+        edge_index,
+        graph_ids,
+        key,
+        symmetric,
+        sizes,
+        x,
+        old_lengths,
+        points,
+        path_sizes,
+        path_ptr,
+        flip_key,
+        flip_p,
+        flip_axis,
+        mirror,
+        want_mirror,
+    )
+    if not straightened:
+        paths = (np.zeros((0, 2), np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64))
+    return nodes, paths, straightened, flipped, new_mirror, error
