@@ -212,8 +212,11 @@ class KeySource:
     def next_key(self) -> int:
         """The key of the next call: ``integers(0, 2**63)`` of a numpy generator, a
         ``randint(0, 2**62)`` of a torch one."""
-        if isinstance(self.generator, torch.Generator):
-            return int(torch.randint(0, 1 << 62, (1,), generator=self.generator))
+        # The raw word first: only a numpy generator has one, and a check of a torch
+        # Generator's type goes through its metaclass (some 0.2 us, a perturbation and flip
+        # draw two keys).
         if self._raw64 is not None:
             return int(self._raw64()) >> 1
+        if isinstance(self.generator, torch.Generator):
+            return int(torch.randint(0, 1 << 62, (1,), generator=self.generator))
         return int(self.generator.integers(0, 1 << 63))
