@@ -28,7 +28,13 @@ from graphcloth.augment.base import (
     set_edge_values,
     slice_tables,
 )
-from graphcloth.augment.edges import PATH_POINTS, PATH_SIZES, mirror_flags, set_mirror
+from graphcloth.augment.edges import (
+    PATH_MIRROR,
+    PATH_POINTS,
+    PATH_SIZES,
+    mirror_flags,
+    set_mirror,
+)
 from graphcloth.augment.fused import BAD_ID, BAD_SIZE, NO_FLIP, batch_tensors
 from graphcloth.augment.fused_at import perturb_at
 from graphcloth.augment.fused_paths import (
@@ -228,23 +234,25 @@ def perturb_fused(
     if error[0]:
         raise _kernel_error(error, edge_index, points, path_sizes)
     (new_pos, new_x, lengths), (new_points, new_sizes, point_ptr) = nodes, paths
-    # pos, x and the paths are the input's keys (they have their slices); edge_attr may be
-    # new: one put, then edge slices for it.
+    # pos, x, the paths and their flags are the input's keys where it has them (then they have
+    # their slices); edge_attr and the flags may be new: one put, then slices for them.
     values = {"pos": torch.from_numpy(new_pos), "edge_attr": torch.from_numpy(lengths)}
     if x is not None:
         values["x"] = torch.from_numpy(new_x)
     if straightened:
         values[PATH_POINTS] = torch.from_numpy(new_points)
         values[PATH_SIZES] = torch.from_numpy(new_sizes)
-    put(data, values)
     if flip is not None and points is not None and (flipped or mirror is None):
-        set_mirror(data, torch.from_numpy(new_mirror))
+        values[PATH_MIRROR] = torch.from_numpy(new_mirror)
+    put(data, values)
     if isinstance(data, Batch):
-        slices = slice_tables(data)[0]
+        slices, increments = slice_tables(data)
         if "edge_attr" not in slices:
             set_edge_values(data, {"edge_attr": values["edge_attr"]})
+        if PATH_MIRROR in values and PATH_MIRROR not in slices:
+            set_mirror(data, values[PATH_MIRROR])
         if straightened:
-            _path_slices(data, point_ptr, len(path_ptr) - 1)
+            _path_slices(slices, increments, point_ptr, len(path_ptr) - 1)
 
 
 def _path_sizes(stored: dict, points: torch.Tensor) -> torch.Tensor:
@@ -268,10 +276,10 @@ def _contiguous(value: torch.Tensor | np.ndarray | None) -> torch.Tensor | None:
     return value if value.is_contiguous() else value.contiguous()
 
 
-def _path_slices(data: Batch, point_ptr: np.ndarray, num_graphs: int) -> None:
-    """The slices edges.set_paths gives a batch whose paths were made straight (each graph keeps
-    its paths; its points are ``point_ptr``'s)."""
-    slices, increments = slice_tables(data)
+def _path_slices(slices: dict, increments: dict, point_ptr: np.ndarray, num_graphs: int) -> None:
+    """The slices edges.set_paths gives a batch (its ``slices`` and ``increments`` tables)
+    whose paths were made straight (each graph keeps its paths; its points are
+    ``point_ptr``'s)."""
     slices[PATH_POINTS] = torch.from_numpy(point_ptr)
     for key in (PATH_POINTS, PATH_SIZES):
         # Paths concatenate without an increment: a collated batch already has these.
