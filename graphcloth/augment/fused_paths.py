@@ -72,8 +72,28 @@ def perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index):
         if acts and not skeleton[graph] and ptr[graph + 1] - ptr[graph] < 2:
             error[0], error[1] = SHORT_CONTOUR, graph
             return moved, squares, error
+    num_graphs = len(ptr) - 1
+    is_leaf = np.zeros(num_nodes, np.bool_)
+    skeletons = every
+    for graph in range(num_graphs):
+        skeletons &= skeleton[graph]
+    if skeletons and num_graphs > 0:
+        # Every graph an acting skeleton: the leaves marked in one pass over the nodes, each
+        # graph's count read off a running count (a loop over each graph's few nodes ends
+        # once per graph, a mispredicted branch: some 1.5 us of 256 skeletons).
+        running = np.empty(num_nodes + 1, np.int64)
+        running[0] = 0
+        for i in range(num_nodes):
+            is_leaf[i] = node_kind[i] == 0
+            running[i + 1] = running[i] + is_leaf[i]
+        for graph in range(num_graphs):
+            if running[ptr[graph + 1]] - running[ptr[graph]] <= 0:
+                error[0], error[1] = NO_LEAVES, graph
+                return moved, squares, error
+        _leaf_bounds(pos, edge_index, is_leaf, moved, squares, error)
+        return moved, squares, error
     any_leaf = False
-    for graph in range(len(ptr) - 1):
+    for graph in range(num_graphs):
         start, end = ptr[graph], ptr[graph + 1]
         if not (every or acting[graph]):
             continue
@@ -82,27 +102,23 @@ def perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index):
             continue
         leaves = 0
         for i in range(start, end):
-            leaves += node_kind[i] == 0
+            is_leaf[i] = node_kind[i] == 0
+            leaves += is_leaf[i]
         if leaves == 0:
             error[0], error[1] = NO_LEAVES, graph
             return moved, squares, error
         any_leaf = True
     if any_leaf:
-        _leaf_bounds(pos, ptr, acting, skeleton, node_kind, edge_index, moved, squares, error)
+        _leaf_bounds(pos, edge_index, is_leaf, moved, squares, error)
     return moved, squares, error
 
 
 @njit(cache=True)
-def _leaf_bounds(pos, ptr, acting, skeleton, node_kind, edge_index, moved, squares, error):
-    """:func:`perturb_targets`'s leaves: each acting skeleton's leaves get ``moved`` and the
-    square of the distance to their parent, or ``error`` its code."""
+def _leaf_bounds(pos, edge_index, is_leaf, moved, squares, error):
+    """:func:`perturb_targets`'s leaves: each leaf of the acting skeletons (``is_leaf`` (N,)
+    bool) gets ``moved`` and the square of the distance to its parent, or ``error`` its
+    code."""
     num_nodes = pos.shape[0]
-    every = acting.shape[0] == 0
-    is_leaf = np.zeros(num_nodes, np.bool_)
-    for graph in range(len(ptr) - 1):
-        if skeleton[graph] and (every or acting[graph]):
-            for i in range(ptr[graph], ptr[graph + 1]):
-                is_leaf[i] = node_kind[i] == 0
     # The kernels index arrays by edge ends unchecked: an end outside the nodes is refused
     # before any is read (the first such edge; without leaves, perturb_kernel checks them in
     # its own pass over the edges). The smallest and largest end first, a loop without a
@@ -222,11 +238,17 @@ def straighten_paths(edge_index, moved, points, sizes, path_ptr):
 @njit(cache=True)
 def graph_point_ptr(sizes, path_ptr):
     """First path point (B + 1,) of every graph, then P, from the points of each path
-    ``sizes`` (E_u,) and every graph's first path ``path_ptr`` (B + 1,)."""
+    ``sizes`` (E_u,) and every graph's first path ``path_ptr`` (B + 1,).
+
+    Read off a running count of the points (a loop over each graph's few paths ends once per
+    graph, a mispredicted branch)."""
+    running = np.empty(len(sizes) + 1, np.int64)
+    running[0] = 0
+    for k in range(len(sizes)):
+        running[k + 1] = running[k] + sizes[k]
     point_ptr = np.zeros(len(path_ptr), np.int64)
     for graph in range(len(path_ptr) - 1):
-        count = 0
-        for k in range(path_ptr[graph], path_ptr[graph + 1]):
-            count += sizes[k]
+        first, last = path_ptr[graph], path_ptr[graph + 1]
+        count = running[last] - running[first] if last > first else 0
         point_ptr[graph + 1] = point_ptr[graph] + count
     return point_ptr
