@@ -296,3 +296,20 @@ def test_fused_contour_perturbation_refuses_a_bad_end_at_a_graph_boundary(positi
     data.edge_index[1, first] = -1
     with pytest.raises(ArgumentValueError, match=f"edge {first} has an end -1"):
         PerturbNodes(rng=0)(data)
+
+
+@pytest.mark.parametrize("change", ["non-contiguous edges", "int32 node kinds"])
+def test_fused_perturbation_of_other_layouts_equals_the_torch_path(change, monkeypatch):
+    # The kernel reads its inputs at their addresses (augment.fused_at): a tensor that is not
+    # C-contiguous is made so first, and one of a dtype the kernel does not read sends the
+    # call down the torch path; read as they lie, either would give other edges or leaves.
+    batch = random_batch(garment_graphs("skeleton", seed=11), 0, torch.float32)
+    if change == "non-contiguous edges":
+        batch.edge_index = batch.edge_index.t().contiguous().t()
+        assert not batch.edge_index.is_contiguous()
+    else:
+        batch.node_kind = batch.node_kind.to(torch.int32)
+    make = lambda: Compose([PerturbNodes(rng=4), HorizontalFlip(0.5, rng=5)])  # noqa: E731
+    kernel, reference = both_paths(make, batch, monkeypatch)
+    assert_identical(kernel, reference)
+    assert not torch.equal(kernel.pos, batch.pos)

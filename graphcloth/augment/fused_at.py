@@ -73,7 +73,8 @@ def perturb_at(addresses, rows, skeleton, key, symmetric, flip_key, flip_p, flip
     -------
     tuple
         As :func:`~graphcloth.augment.fused_perturb.perturb_kernel`'s, but that the paths are
-        three empty arrays where no path was made straight (the kernel's would be its inputs).
+        three empty arrays where no path was made straight (the kernel's would be its inputs)
+        and the error is a tuple of 3 ints (an array more to hand back costs some 0.3 us).
     """
     pos = carray(_pointer(addresses[0]), (rows[0], 2), np.float32)
     ptr = carray(_pointer(addresses[1]), rows[1], np.int64)
@@ -112,4 +113,4 @@ def perturb_at(addresses, rows, skeleton, key, symmetric, flip_key, flip_p, flip
     )
     if not straightened:
         paths = (np.zeros((0, 2), np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64))
-    return nodes, paths, straightened, flipped, new_mirror, error
+    return nodes, paths, straightened, flipped, new_mirror, (error[0], error[1], error[2])

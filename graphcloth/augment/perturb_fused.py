@@ -208,9 +208,12 @@ def perturb_fused(
     edge_index = stored["edge_index"]
     flip_key, flip_p, flip_axis = (NO_FLIP, 0.0, 0) if flip is None else flip
     # Each input C-contiguous on the CPU (fusable, batch_tensors and the checks above say
-    # dtypes and shapes), held here for the call; its address and rows go to the kernel.
+    # dtypes and shapes), held here for the call; its address and rows go to the kernel. A
+    # batch's tensors are already (tested inline: a call per input was some 0.7 us a call).
     held = [
-        _contiguous(value)
+        value
+        if value is None or (type(value) is torch.Tensor and value.is_contiguous())
+        else _contiguous(value)
         for value in (pos, ptr, where, kinds, edge_index, ids, sizes, x, old)
         + (points, path_sizes, path_ptr, mirror)
     ]
@@ -288,14 +291,14 @@ def _path_slices(slices: dict, increments: dict, point_ptr: np.ndarray, num_grap
 
 
 def _kernel_error(
-    error: np.ndarray,
+    error: tuple[int, int, int],
     edge_index: torch.Tensor,
     points: torch.Tensor | None,
     sizes: torch.Tensor | None,
 ) -> ArgumentValueError:
     """The error of a :func:`~graphcloth.augment.fused_perturb.perturb_kernel` code, worded as the
     torch path's."""
-    code, index, value = (int(v) for v in error)
+    code, index, value = error
     if code == SHORT_CONTOUR:
         return ArgumentValueError(f"a contour needs at least 2 nodes to perturb (graph {index})")
     if code == NO_LEAVES:
