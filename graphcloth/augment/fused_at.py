@@ -11,8 +11,9 @@ the same, number for number).
 
 The arrays it makes own nothing and are not bounds-checked, so the caller
 (:func:`graphcloth.augment.perturb_fused.perturb_fused`) hands over only C-contiguous CPU
-tensors of the dtypes below whose shapes it checked, and holds them until the call returns;
-no input comes back (an output is the kernel's own array, or a new empty one).
+tensors of the dtypes :func:`perturb_at` lists, whose shapes it checked, and holds them until
+the call returns; no input comes back (an output is the kernel's own array, or a new empty
+one).
 """
 
 from __future__ import annotations
@@ -23,24 +24,6 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 from graphcloth.augment.fused_perturb import perturb_kernel
-
-#: The inputs in the order of :func:`perturb_at`'s ``addresses``: name, dtype, columns (0:
-#: one dimension).
-INPUTS = (
-    ("pos", np.float32, 2),
-    ("ptr", np.int64, 0),
-    ("acting", np.bool_, 0),
-    ("node_kind", np.int64, 0),
-    ("edge_index", np.int64, 0),
-    ("graph_ids", np.int64, 0),
-    ("sizes", np.int64, 2),
-    ("x", np.float32, 2),
-    ("old_lengths", np.float32, 1),
-    ("points", np.int64, 2),
-    ("path_sizes", np.int64, 0),
-    ("path_ptr", np.int64, 0),
-    ("mirror", np.bool_, 2),
-)
 
 
 @intrinsic
@@ -62,9 +45,12 @@ def perturb_at(addresses, rows, skeleton, key, symmetric, flip_key, flip_p, flip
     Parameters
     ----------
     addresses, rows : tuple of 13 int
-        Address and row count of each of :data:`INPUTS`, in that order (an input the kernel
-        takes empty: any address and 0 rows); ``edge_index``'s rows are its edges (it is
-        (2, E)), every other input is (rows,) or (rows, columns).
+        Address and row count of each input, in this order: ``pos`` float32 (N, 2), ``ptr``
+        int64 (B + 1,), ``acting`` bool (B,), ``node_kind`` int64 (N,), ``edge_index`` int64
+        (2, E) (its rows: E), ``graph_ids`` int64 (B,), ``sizes`` int64 (B, 2), ``x`` float32
+        (N, 2), ``old_lengths`` float32 (E, 1), ``points`` int64 (P, 2), ``path_sizes`` int64
+        (E_u,), ``path_ptr`` int64 (B + 1,), ``mirror`` bool (B, 2); an input the kernel takes
+        empty: any address and 0 rows.
     skeleton : ndarray bool, shape (B,)
     key, symmetric, flip_key, flip_p, flip_axis, want_mirror
         As :func:`~graphcloth.augment.fused_perturb.perturb_kernel` takes them.

@@ -108,8 +108,8 @@ def fusable(stored: dict, pos: torch.Tensor) -> bool:
     absent or float32 (N, 2) and ``edge_attr`` absent or float32 (E, 1), the rows the kernel
     writes; ``pos`` contiguous (the kernel reads it as one flat run); and every tensor the
     kernel reads on the CPU, of the dtype it reads (int64 ``edge_index`` (2, E),
-    ``node_kind`` and edge paths: :data:`graphcloth.augment.fused_at.INPUTS`), as the kernel
-    reads them at their addresses."""
+    ``node_kind`` and edge paths: :func:`graphcloth.augment.fused_at.perturb_at`), as the
+    kernel reads them at their addresses."""
     x, lengths = stored.get("x"), stored.get("edge_attr")
     edges, kinds = stored["edge_index"], stored.get("node_kind")
     points, sizes = stored.get(PATH_POINTS), stored.get(PATH_SIZES)
