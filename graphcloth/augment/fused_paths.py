@@ -3,7 +3,7 @@
 :func:`perturb_targets` finds every node's target (a skeleton leaf's parent, a contour node's
 next node) and the square of its bound; :func:`straighten_paths` makes straight the paths of
 the edges with a moved end (stored by their ends, :mod:`graphcloth.augment.edges`) and keeps
-the others (copied, a run of them at a time). Both run inside
+the others (copied). Both run inside
 :func:`graphcloth.augment.fused_perturb.perturb_kernel`'s one call. Each does in one compiled pass
 what :func:`graphcloth.augment.perturb._targets` and ``_straighten_moved_paths`` (with
 :func:`graphcloth.augment.edges.straighten_paths`) do with torch operations, number for number:
@@ -72,8 +72,28 @@ def perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index):
         if acts and not skeleton[graph] and ptr[graph + 1] - ptr[graph] < 2:
             error[0], error[1] = SHORT_CONTOUR, graph
             return moved, squares, error
+    num_graphs = len(ptr) - 1
+    is_leaf = np.zeros(num_nodes, np.bool_)
+    skeletons = every
+    for graph in range(num_graphs):
+        skeletons &= skeleton[graph]
+    if skeletons and num_graphs > 0:
+        # Every graph an acting skeleton: the leaves marked in one pass over the nodes, each
+        # graph's count read off a running count (a loop over each graph's few nodes ends
+        # once per graph, a mispredicted branch: some 1.5 us of 256 skeletons).
+        running = np.empty(num_nodes + 1, np.int64)
+        running[0] = 0
+        for i in range(num_nodes):
+            is_leaf[i] = node_kind[i] == 0
+            running[i + 1] = running[i] + is_leaf[i]
+        for graph in range(num_graphs):
+            if running[ptr[graph + 1]] - running[ptr[graph]] <= 0:
+                error[0], error[1] = NO_LEAVES, graph
+                return moved, squares, error
+        _leaf_bounds(pos, edge_index, is_leaf, moved, squares, error)
+        return moved, squares, error
     any_leaf = False
-    for graph in range(len(ptr) - 1):
+    for graph in range(num_graphs):
         start, end = ptr[graph], ptr[graph + 1]
         if not (every or acting[graph]):
             continue
@@ -82,27 +102,23 @@ def perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index):
             continue
         leaves = 0
         for i in range(start, end):
-            leaves += node_kind[i] == 0
+            is_leaf[i] = node_kind[i] == 0
+            leaves += is_leaf[i]
         if leaves == 0:
             error[0], error[1] = NO_LEAVES, graph
             return moved, squares, error
         any_leaf = True
     if any_leaf:
-        _leaf_bounds(pos, ptr, acting, skeleton, node_kind, edge_index, moved, squares, error)
+        _leaf_bounds(pos, edge_index, is_leaf, moved, squares, error)
     return moved, squares, error
 
 
 @njit(cache=True)
-def _leaf_bounds(pos, ptr, acting, skeleton, node_kind, edge_index, moved, squares, error):
-    """:func:`perturb_targets`'s leaves: each acting skeleton's leaves get ``moved`` and the
-    square of the distance to their parent, or ``error`` its code."""
+def _leaf_bounds(pos, edge_index, is_leaf, moved, squares, error):
+    """:func:`perturb_targets`'s leaves: each leaf of the acting skeletons (``is_leaf`` (N,)
+    bool) gets ``moved`` and the square of the distance to its parent, or ``error`` its
+    code."""
     num_nodes = pos.shape[0]
-    every = acting.shape[0] == 0
-    is_leaf = np.zeros(num_nodes, np.bool_)
-    for graph in range(len(ptr) - 1):
-        if skeleton[graph] and (every or acting[graph]):
-            for i in range(ptr[graph], ptr[graph + 1]):
-                is_leaf[i] = node_kind[i] == 0
     # The kernels index arrays by edge ends unchecked: an end outside the nodes is refused
     # before any is read (the first such edge; without leaves, perturb_kernel checks them in
     # its own pass over the edges). The smallest and largest end first, a loop without a
@@ -173,8 +189,7 @@ def straighten_paths(edge_index, moved, points, sizes, path_ptr):
     Returns
     -------
     points : ndarray int64, shape (P', 2)
-        The kept paths' pixels (those without a moved end), copied a run of consecutive
-        paths at a time.
+        The kept paths' pixels (those without a moved end).
     sizes : ndarray int64, shape (E_u,)
     point_ptr : ndarray int64, shape (B + 1,)
         First point of every graph's paths, then P'.
@@ -206,43 +221,34 @@ def straighten_paths(edge_index, moved, points, sizes, path_ptr):
     if negative or total != points.shape[0]:
         return empty, sizes, path_ptr, POINT_COUNT
     out = np.empty((capacity, 2), np.int64)
-    # Kept paths are copied a run of consecutive ones at a time: the run [run_start,
-    # run_start + run_points) of the old points.
-    written, read, run_start, run_points = 0, 0, 0, 0
+    # Kept paths copied one after the other, in this loop, as flat runs of 2 * size numbers
+    # with unsigned indices: a helper called per run of kept paths (some 170 runs on 256
+    # skeletons) took a reference to each array per call, some 2.5 us of the 7 this took.
+    source, target = points.reshape(-1), out.reshape(-1)
+    written, read, two = np.uint64(0), np.uint64(0), np.uint64(2)
     for k in range(num_paths):
-        if new_sizes[k] == sizes[k]:
-            if run_points == 0:
-                run_start = read
-            run_points += sizes[k]
-        elif run_points:
-            _copy_rows(points, run_start, out, written, run_points)
-            written += run_points
-            run_points = 0
-        read += sizes[k]
-    _copy_rows(points, run_start, out, written, run_points)
+        count = two * np.uint64(new_sizes[k])
+        for i in range(count):
+            target[written + i] = source[read + i]
+        written += count
+        read += two * np.uint64(sizes[k])
     return out, new_sizes, graph_point_ptr(new_sizes, path_ptr), 0
-
-
-@njit(cache=True)
-def _copy_rows(source, start, target, at, count):
-    """``target[at : at + count] = source[start : start + count]`` for (R, 2) arrays, as a
-    plain loop with unsigned indices (a slice assignment builds two views per call, and a
-    perturbation of 256 skeletons copies some 150 runs)."""
-    # Flat, contiguous runs of 2 * count numbers (the (R, 2) form copied pair by pair).
-    flat_source, flat_target = source.reshape(-1), target.reshape(-1)
-    shift = np.uint64(2 * at) - np.uint64(2 * start)
-    for i in range(np.uint64(2 * start), np.uint64(2 * (start + count))):
-        flat_target[i + shift] = flat_source[i]
 
 
 @njit(cache=True)
 def graph_point_ptr(sizes, path_ptr):
     """First path point (B + 1,) of every graph, then P, from the points of each path
-    ``sizes`` (E_u,) and every graph's first path ``path_ptr`` (B + 1,)."""
+    ``sizes`` (E_u,) and every graph's first path ``path_ptr`` (B + 1,).
+
+    Read off a running count of the points (a loop over each graph's few paths ends once per
+    graph, a mispredicted branch)."""
+    running = np.empty(len(sizes) + 1, np.int64)
+    running[0] = 0
+    for k in range(len(sizes)):
+        running[k + 1] = running[k] + sizes[k]
     point_ptr = np.zeros(len(path_ptr), np.int64)
     for graph in range(len(path_ptr) - 1):
-        count = 0
-        for k in range(path_ptr[graph], path_ptr[graph + 1]):
-            count += sizes[k]
+        first, last = path_ptr[graph], path_ptr[graph + 1]
+        count = running[last] - running[first] if last > first else 0
         point_ptr[graph + 1] = point_ptr[graph] + count
     return point_ptr
