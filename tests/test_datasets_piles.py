@@ -132,7 +132,7 @@ def test_cli_writes_a_dataset(tmp_path, capsys):
 
 
 def test_an_item_narrower_than_two_edges_is_meshed_at_half_its_width():
-    from graphcloth.datasets.pile_scenes import build_pile_world
+    from graphcloth.datasets.pile_world import build_pile_world
     from robots.cloth_mesh import OutlineError, triangulate_outline
 
     towel = sample_pile_items([TOWEL], 5, edge_length=0.2)[0]

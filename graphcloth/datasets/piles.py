@@ -40,13 +40,11 @@ from graphcloth.datasets.pile_scenes import (
     TOWEL,
     PileConfig,
     PileScene,
-    PileWorld,
-    build_pile_world,
     generate_pile_scene,
     sample_pile_items,
-    settle_pile_world,
     towel_outline,
 )
+from graphcloth.datasets.pile_world import PileWorld, build_pile_world, settle_pile_world
 from graphcloth.trials import TRIALS_FOLDER, Trial, TrialRunner
 from robots.checks import ArgumentValueError
 
