@@ -5,6 +5,7 @@ import pytest
 
 from graphcloth.segment.interface import relabel_areas
 from graphcloth.segment.joining import (
+    fill_lower_edges,
     fill_near,
     fill_upper_edges,
     fragment_feature_sums,
@@ -226,3 +227,29 @@ def test_fill_upper_edges_gives_a_step_only_its_nearer_side_and_only_its_own_lay
     assert (flat[1:, 4] == 1).all() and (flat[1:, 5] == 2).all()  # no step: both sides fill
     with pytest.raises(ArgumentValueError, match="must be equal 2-D shapes"):
         fill_upper_edges(labels, depth[:, :3], step, step_m=0.004)
+
+
+def test_fill_lower_edges_takes_the_own_layer_where_the_colour_agrees_with_it_not_the_top():
+    # an upper item (left, 0.90 m, grey L 40) on a lower one (right, 0.91 m, L 60): columns 4
+    # and 5 are the step's sides; column 5 (the farther side) is the lower item's colour in
+    # rows 0-1, the upper item's in row 2 (its outline beyond the step), between in row 3
+    depth = np.where(np.arange(10)[None, :] < 5, 0.90, 0.91) * np.ones((4, 1))
+    lab = np.zeros((4, 10, 3))
+    lab[:, :5, 0], lab[:, 5:, 0] = 40.0, 60.0
+    lab[2, 5, 0], lab[3, 5, 0] = 40.0, 52.0
+    labels = np.zeros((4, 10), np.int32)
+    labels[:, :4], labels[:, 6:] = 1, 2
+    step = np.zeros(labels.shape, dtype=bool)
+    step[:, 4:6] = True
+    out = fill_lower_edges(labels, depth, lab, step, step_m=0.004, delta_e=6.0)
+    assert out[:, 5].tolist() == [2, 2, 0, 0]
+    assert (out[:, 4] == 0).all()  # the nearer side is fill_upper_edges' job
+    assert (out[~step] == labels[~step]).all()
+    wide = fill_lower_edges(labels, depth, lab, step, step_m=0.004, delta_e=15.0)
+    assert wide[:, 5].tolist() == [2, 2, 0, 2]  # within 15 and nearer its own layer's colour
+    flat = fill_lower_edges(
+        labels, np.full(depth.shape, 0.90), lab, step, step_m=0.004, delta_e=6.0
+    )
+    assert (flat == labels).all()  # no step: no farther side
+    with pytest.raises(ArgumentValueError, match="must share one 2-D shape"):
+        fill_lower_edges(labels, depth, lab[:, :3], step, step_m=0.004, delta_e=6.0)

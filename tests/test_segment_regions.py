@@ -160,3 +160,33 @@ def test_step_fill_gives_the_upper_item_its_occluding_edge_and_nothing_of_the_lo
     # both gain their edges on the table; item 1 its occluding edge as well
     gains = [b.coverage - a.coverage for a, b in zip(old.items, new.items, strict=True)]
     assert gains[0] > gains[1] > 0
+
+
+def test_far_fill_gives_the_lower_item_its_side_of_the_step_where_the_colour_is_its_own():
+    from graphcloth.segment.methods import SegmenterConfig, vote_areas
+
+    # item 1 (red) 8 mm above item 2 (blue): the step's farther side (column 30) is blue
+    rgb, _, instances = _two_items_touching()
+    depth = np.where(instances == 1, 0.922, np.where(instances == 2, 0.93, 0.95))
+    on_cloth = instances > 0
+    config = SegmenterConfig(
+        fragment_delta_e=10.0, margin_px=0, fragment_areas=True, cloth_from_depth=True,
+        fragment_step_fill=True,
+    )  # fmt: skip
+    before, _ = vote_areas(np.where(on_cloth, 1, 0), rgb, depth, on_cloth, config)
+    far = SegmenterConfig(**{**config.__dict__, "fragment_far_fill": True})
+    after, _ = vote_areas(np.where(on_cloth, 1, 0), rgb, depth, on_cloth, far)
+    upper, lower = after[20, 15], after[20, 45]
+    assert before[20, 30] == 0 and (after[5:35, 30] == lower).all()
+    assert (after[:, 29] == before[:, 29]).all() and after[20, 29] == upper
+    # the rendered outline of the item on top running a pixel beyond the step: red at a
+    # farther-side pixel is the upper item's, and stays 0
+    rgb[10:20, 30] = (200, 40, 40)
+    outline, _ = vote_areas(np.where(on_cloth, 1, 0), rgb, depth, on_cloth, far)
+    assert (outline[10:20, 30] == 0).all() and (outline[20:35, 30] == lower).all()
+    old, new = score_image(before, instances), score_image(after, instances)
+    assert all(s.fdr == 0.0 for s in old.items + new.items)
+    assert new.items[1].coverage > old.items[1].coverage
+    assert new.items[0].coverage == old.items[0].coverage
+    with pytest.raises(ValueError, match="fragment_far_fill needs"):
+        SegmenterConfig(fragment_far_fill=True)

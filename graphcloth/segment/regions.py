@@ -22,6 +22,7 @@ import numpy as np
 from robots.checks import ArgumentValueError, check_integer, check_number
 
 from .joining import (
+    fill_lower_edges,
     fill_near,
     fill_upper_edges,
     fragment_feature_sums,
@@ -54,8 +55,7 @@ def colour_edges(rgb: np.ndarray, *, delta_e: float, blur_px: int = 1) -> np.nda
     check_integer(blur_px, "blur_px", minimum=0)
     if blur_px:
         rgb = cv2.GaussianBlur(rgb, (2 * blur_px + 1,) * 2, 0)
-    lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(np.float32)
-    lab[..., 0] *= 100.0 / 255.0
+    lab = cielab(rgb)
     limit = np.float32(delta_e) ** 2
     across = np.sum(np.diff(lab, axis=1) ** 2, axis=2) > limit
     down = np.sum(np.diff(lab, axis=0) ** 2, axis=2) > limit
@@ -65,6 +65,13 @@ def colour_edges(rgb: np.ndarray, *, delta_e: float, blur_px: int = 1) -> np.nda
     edges[1:] |= down
     edges[:-1] |= down
     return edges
+
+
+def cielab(rgb: np.ndarray) -> np.ndarray:
+    """(H, W, 3) uint8 RGB -> (H, W, 3) float32 CIE Lab, L in 0..100 (OpenCV's conversion)."""
+    lab = cv2.cvtColor(np.asarray(rgb), cv2.COLOR_RGB2LAB).astype(np.float32)
+    lab[..., 0] *= 100.0 / 255.0
+    return lab
 
 
 def cloth_fragments(
@@ -259,6 +266,11 @@ def vote_areas(
         filled = fill_near(voted, on_cloth & ~steps, reach_px=config.fragment_fill_px)
         if config.fragment_step_fill:
             filled = fill_upper_edges(filled, depth, on_cloth & steps, step_m=step)
+        if config.fragment_far_fill:
+            filled = fill_lower_edges(
+                filled, depth, cielab(rgb), on_cloth & steps, step_m=step,
+                delta_e=float(config.fragment_delta_e),
+            )  # fmt: skip
         return filled, sure[filled]
     closed = close_edges(voted, on_cloth if config.fragment_join_steps else on_cloth & ~steps)
     return closed, np.ones(closed.shape)

@@ -91,7 +91,12 @@ class SegmenterConfig:
     fragment_step_fill : bool
         With ``fragment_areas``: the depth-step pixels on the nearer side of a step (the
         upper item's occluding edge) take the label of their own layer's neighbouring area
-        (:func:`~graphcloth.segment.joining.fill_upper_edges`); the farther side stays 0
+        (:func:`~graphcloth.segment.joining.fill_upper_edges`)
+    fragment_far_fill : bool
+        With ``fragment_areas``: the depth-step pixels on the farther side of a step take the
+        label of their own layer's neighbouring area where their colour is within
+        ``fragment_delta_e`` of it and closer to it than to the nearer side's
+        (:func:`~graphcloth.segment.joining.fill_lower_edges`); without it that side stays 0
     """
 
     clusters: int = 24
@@ -127,6 +132,7 @@ class SegmenterConfig:
     fragment_link_confidence: bool = False
     fragment_fill_px: int = 0
     fragment_step_fill: bool = False
+    fragment_far_fill: bool = False
 
     def __post_init__(self) -> None:
         if any(s % 16 or not 32 <= s <= 4096 for s in self.working_size):
@@ -186,6 +192,12 @@ class SegmenterConfig:
             raise ArgumentTypeError(
                 f"fragment_step_fill must be a bool, got {self.fragment_step_fill!r}"
             )
+        if not isinstance(self.fragment_far_fill, bool):
+            raise ArgumentTypeError(
+                f"fragment_far_fill must be a bool, got {self.fragment_far_fill!r}"
+            )
+        if self.fragment_far_fill and not (self.fragment_areas and self.fragment_delta_e):
+            raise ArgumentValueError("fragment_far_fill needs fragment_areas and fragment_delta_e")
         if not isinstance(self.fragment_join_steps, bool):
             raise ArgumentTypeError(
                 f"fragment_join_steps must be a bool, got {self.fragment_join_steps!r}"
