@@ -394,15 +394,14 @@ def fill_lower_edges(
     delta_e: float,
 ) -> np.ndarray:
     """Unlabelled ``fillable`` pixels on a step's farther side take their own layer's label
-    where their colour says they are that layer's.
-
-    A farther-side pixel (one with a 4-neighbour nearer the camera by more than ``step_m``)
-    takes the label of the labelled 4-neighbour of its own layer (depth within ``step_m``,
-    the closest depth) when its colour is within ``delta_e`` of that neighbour's *and* closer
-    to it than to every nearer neighbour's. Without the colour test a fifth of these pixels
-    are the item on top, whose rendered outline runs a pixel beyond the depth's step (tuning
-    scenes, ours' model: 0.43 % mFDR against 0.34 %); with it, coverage 60.4 % against
-    58.9 % at the same 0.34 % (:func:`fill_upper_edges` fills the nearer side first). One pass.
+    where their colour says they are that layer's: a farther-side pixel (with a 4-neighbour
+    nearer the camera by more than ``step_m``) takes the label of its own layer's labelled
+    4-neighbour (depth within ``step_m``, the closest depth) when its colour is within
+    ``delta_e`` of that neighbour's *and* closer to it than to every nearer neighbour's. Without
+    the colour test a fifth of these pixels are the item on top, whose rendered outline runs a
+    pixel beyond the depth's step (tuning scenes, ours' model: 0.43 % mFDR against 0.34 %); with
+    it, coverage 60.4 % against 58.9 % at the same 0.34 % (:func:`fill_upper_edges` fills the
+    nearer side first). One pass.
 
     Parameters
     ----------
@@ -410,8 +409,7 @@ def fill_lower_edges(
     depth : (H, W) float, metres
     lab : (H, W, 3) float, the view in CIE Lab (L in 0..100)
     fillable : (H, W) bool (e.g. the depth-step pixels on the cloth)
-    step_m : float > 0, metres
-    delta_e : float > 0, CIE76 colour difference
+    step_m : float > 0, metres; delta_e : float > 0, CIE76 colour difference
 
     Returns
     -------
@@ -428,20 +426,24 @@ def fill_lower_edges(
         raise ArgumentValueError(f"lab must be (H, W, 3), got {lab.shape}")
     check_number(step_m, "step_m", minimum=0.0, low_open=True)
     check_number(delta_e, "delta_e", minimum=0.0, low_open=True)
-    height, width = labels.shape
-    padded_labels, padded_lab = np.pad(labels, 1), np.pad(lab, ((1, 1), (1, 1), (0, 0)))
-    padded_depth = np.pad(depth, 1, constant_values=np.inf)
-    best, own_colour = np.full(labels.shape, np.inf), np.full(labels.shape, np.inf)
-    upper_colour = np.full(labels.shape, np.inf)
-    taken = np.zeros_like(labels)
+    # only the unlabelled fillable pixels can change: the neighbours are looked up at those
+    rows, cols = np.nonzero((labels == 0) & fillable)
+    padded_labels, padded_depth = np.pad(labels, 1), np.pad(depth, 1, constant_values=np.inf)
+    padded_lab = np.pad(lab, ((1, 1), (1, 1), (0, 0)))
+    here, colour_here = depth[rows, cols], lab[rows, cols]
+    best, own_colour = np.full(len(rows), np.inf), np.full(len(rows), np.inf)
+    upper_colour = np.full(len(rows), np.inf)
+    taken = np.zeros(len(rows), dtype=labels.dtype)
     for dy, dx in ((0, 1), (0, -1), (1, 0), (-1, 0)):
-        rows, cols = slice(1 + dy, 1 + dy + height), slice(1 + dx, 1 + dx + width)
-        other, nearer = padded_labels[rows, cols], depth - padded_depth[rows, cols]
-        colour = np.sqrt(((lab - padded_lab[rows, cols]) ** 2).sum(axis=2))
+        r, c = rows + 1 + dy, cols + 1 + dx
+        other, nearer = padded_labels[r, c], here - padded_depth[r, c]
+        colour = np.sqrt(((colour_here - padded_lab[r, c]) ** 2).sum(axis=1))
         closer = (other > 0) & (np.abs(nearer) <= step_m) & (np.abs(nearer) < best)
         best = np.where(closer, np.abs(nearer), best)
         taken, own_colour = np.where(closer, other, taken), np.where(closer, colour, own_colour)
         upper_colour = np.where(nearer > step_m, np.minimum(upper_colour, colour), upper_colour)
     lower = np.isfinite(upper_colour)
-    alike = (own_colour <= delta_e) & (own_colour < upper_colour)
-    return np.where((labels == 0) & fillable & (taken > 0) & lower & alike, taken, labels)
+    fill = (taken > 0) & lower & (own_colour <= delta_e) & (own_colour < upper_colour)
+    out = labels.copy()
+    out[rows[fill], cols[fill]] = taken[fill]
+    return out

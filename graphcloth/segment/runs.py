@@ -62,6 +62,10 @@ METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 #: coverage, and any stray piece touching it was matched to it at an FDR near 1. On the 50
 #: tuning scenes (ours' model, frozen encoder, joining 0.99 with fold joins, every area kept):
 #: 58.9 % coverage at 0.34 % mFDR against 56.1 % at 0.34 %.
+#: A step's farther side takes its own layer's area where its colour is that layer's and not
+#: the item's on top (``fragment_far_fill``): on the 50 tuning scenes, calibrated, ours'
+#: fine-tuned model 59.5 % at 0.34 % against 58.0 %; on the validation scenes 36-59 (once)
+#: 57.6 % at 0.45 % against 56.2 % at 0.45 %.
 AREA_SETTINGS = {
     "fragment_delta_e": 6.0,
     "fragment_areas": True,
@@ -71,6 +75,7 @@ AREA_SETTINGS = {
     "fragment_fill_px": 1,
     "fragment_link_confidence": True,
     "fragment_step_fill": True,
+    "fragment_far_fill": True,
     "min_area": 0.0002,
 }
 
