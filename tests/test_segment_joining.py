@@ -5,15 +5,14 @@ import pytest
 
 from graphcloth.segment.interface import relabel_areas
 from graphcloth.segment.joining import (
-    fill_lower_edges,
     fill_near,
-    fill_upper_edges,
     fragment_feature_sums,
     fragment_pairs,
     join_fragments,
     link_confidence,
 )
 from graphcloth.segment.metrics import score_image
+from graphcloth.segment.step_fills import fill_lower_edges, fill_upper_edges
 from robots.checks import ArgumentValueError
 
 

@@ -22,9 +22,7 @@ import numpy as np
 from robots.checks import ArgumentValueError, check_integer, check_number
 
 from .joining import (
-    fill_lower_edges,
     fill_near,
-    fill_upper_edges,
     fragment_feature_sums,
     fragment_pairs,
     join_fragments,
@@ -32,6 +30,7 @@ from .joining import (
 )
 from .refine import depth_steps
 from .settings import SegmenterConfig
+from .step_fills import fill_lower_edges, fill_upper_edges
 
 
 def colour_edges(rgb: np.ndarray, *, delta_e: float, blur_px: int = 1) -> np.ndarray:

@@ -91,12 +91,12 @@ class SegmenterConfig:
     fragment_step_fill : bool
         With ``fragment_areas``: the depth-step pixels on the nearer side of a step (the
         upper item's occluding edge) take the label of their own layer's neighbouring area
-        (:func:`~graphcloth.segment.joining.fill_upper_edges`)
+        (:func:`~graphcloth.segment.step_fills.fill_upper_edges`)
     fragment_far_fill : bool
         With ``fragment_areas``: the depth-step pixels on the farther side of a step take the
         label of their own layer's neighbouring area where their colour is within
         ``fragment_delta_e`` of it and closer to it than to the nearer side's
-        (:func:`~graphcloth.segment.joining.fill_lower_edges`); without it that side stays 0
+        (:func:`~graphcloth.segment.step_fills.fill_lower_edges`); without it that side stays 0
     """
 
     clusters: int = 24
