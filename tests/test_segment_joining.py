@@ -252,3 +252,40 @@ def test_fill_lower_edges_takes_the_own_layer_where_the_colour_agrees_with_it_no
     assert (flat == labels).all()  # no step: no farther side
     with pytest.raises(ArgumentValueError, match="must share one 2-D shape"):
         fill_lower_edges(labels, depth, lab[:, :3], step, step_m=0.004, delta_e=6.0)
+
+
+def test_textured_groups_join_at_the_texture_similarity_and_plain_ones_do_not():
+    # fragments 1, 2 (the two colours of a checked fabric, cosine 0.98) and 3, 4 (two parts of
+    # a plain item at the same cosine): only the textured pair joins at 0.97 under 0.99
+    fragments = np.zeros((8, 40), np.int32)
+    fragments[:, :8], fragments[:, 10:18], fragments[:, 22:30], fragments[:, 32:40] = 1, 2, 3, 4
+    angle = np.arccos(0.98)
+    sums = np.array([[0, 0], [1, 0], [np.cos(angle), np.sin(angle)], [1, 0], [0, 0]], float)
+    sums[4] = [np.cos(angle), np.sin(angle)]
+    pairs, share, counts, _ = fragment_pairs(fragments, np.ones(fragments.shape), step_m=0.004)
+    sizes = np.bincount(fragments.ravel(), minlength=5).astype(float)
+    density = np.array([0.0, 0.6, 0.5, 0.1, 0.1])  # mean edge density per fragment
+    textured = np.stack([density * sizes, sizes], axis=1)
+    every = np.ones(5, dtype=bool)
+    strict = {"min_similarity": 0.99, "max_step_share": 0.05}
+    plain, _ = join_fragments(pairs, share, counts, sums, every, **strict)
+    assert len(set(plain[1:].tolist())) == 4
+    group, weakest = join_fragments(
+        pairs, share, counts, sums, every, **strict, textured=textured, texture_similarity=0.97
+    )
+    assert group[1] == group[2] and group[3] != group[4]
+    assert weakest[1] == 0.99  # a texture join counts as made at the joining's similarity
+    # the densities must both reach texture_density
+    dense, _ = join_fragments(
+        pairs, share, counts, sums, every, **strict, textured=textured,
+        texture_similarity=0.97, texture_density=0.55,
+    )  # fmt: skip
+    assert dense[1] != dense[2]
+    # a texture similarity above the joining's never makes a textured join stricter
+    lax = {"min_similarity": 0.9, "max_step_share": 0.05}
+    loose, _ = join_fragments(
+        pairs, share, counts, sums, every, **lax, textured=textured, texture_similarity=0.99
+    )
+    assert loose[1] == loose[2] and loose[3] == loose[4]
+    with pytest.raises(ArgumentValueError, match="needs"):
+        join_fragments(pairs, share, counts, sums, every, **strict, texture_similarity=0.97)

@@ -190,3 +190,41 @@ def test_far_fill_gives_the_lower_item_its_side_of_the_step_where_the_colour_is_
     assert new.items[0].coverage == old.items[0].coverage
     with pytest.raises(ValueError, match="fragment_far_fill needs"):
         SegmenterConfig(fragment_far_fill=True)
+
+
+def test_texture_join_joins_the_checks_of_a_checked_item_and_edge_density_finds_them():
+    from graphcloth.segment.methods import SegmenterConfig, vote_areas
+    from graphcloth.segment.regions import edge_density
+
+    # a checked item (4-px checks of two colours) beside a plain one, one height; features: the
+    # checks' patches alike, the plain item's orthogonal to them, so that the checks next to it
+    # (bilinear features) fall below the strict joining's 0.999 and stay apart without texture
+    rgb = np.full((32, 64, 3), 128, np.uint8)
+    instances = np.zeros((32, 64), np.int32)
+    rows, cols = np.mgrid[0:32, 0:32]
+    checks = ((rows // 4 + cols // 4) % 2).astype(bool)
+    rgb[:, :32] = np.where(checks[..., None], (200, 60, 60), (60, 60, 200))
+    instances[:, :32], instances[:, 32:] = 1, 2
+    rgb[:, 34:] = (60, 200, 60)
+    depth = np.where(instances > 0, 0.93, 0.95)
+    on_cloth = instances > 0
+    density = edge_density(rgb, on_cloth, delta_e=10.0)
+    assert density[16, 8] >= 0.4 > density[16, 50]
+    features = np.zeros((3, 2, 4), np.float32)
+    features[0, :, :2], features[1, :, :2] = 1.0, 0.2  # the checks' patches
+    features[2, :, 2:] = 1.0  # the plain item's
+    config = SegmenterConfig(
+        fragment_delta_e=10.0, margin_px=0, fragment_areas=True, cloth_from_depth=True,
+        fragment_join=0.999, fragment_fill_px=1,
+    )  # fmt: skip
+    before, _ = vote_areas(
+        np.where(on_cloth, 1, 0), rgb, depth, on_cloth, config, features=features
+    )
+    textured = SegmenterConfig(**{**config.__dict__, "fragment_texture_join": 0.9})
+    after, _ = vote_areas(
+        np.where(on_cloth, 1, 0), rgb, depth, on_cloth, textured, features=features
+    )
+    assert len(np.unique(after[instances == 1])) < len(np.unique(before[instances == 1]))
+    old, new = score_image(before, instances), score_image(after, instances)
+    assert new.items[0].coverage > old.items[0].coverage
+    assert all(s.fdr == 0.0 for s in new.items)

@@ -156,6 +156,9 @@ def join_fragments(
     gaps: np.ndarray | None = None,
     fold_similarity: float | None = None,
     fold_gap_m: float = 0.005,
+    textured: np.ndarray | None = None,
+    texture_similarity: float | None = None,
+    texture_density: float = 0.4,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Greedy average-linkage joining of neighbouring candidate fragments.
 
@@ -186,6 +189,16 @@ def join_fragments(
         pile beneath. None: never join across a step
     fold_gap_m : float > 0, metres (on the fit and tuning scenes, fragment pairs of one item
         across a step: median 5 mm; of two items: 12 mm)
+    textured : (F + 1, 2) float or None, per fragment [its pixels' summed colour-edge density
+        (:func:`~graphcloth.segment.regions.edge_density`), its pixel count] (needed by
+        ``texture_similarity``; a group's density is its pixels' mean)
+    texture_similarity : float in [-1, 1] or None
+        Two groups whose mean edge densities are both at least ``texture_density`` join across
+        a flat boundary at this similarity where it is below ``min_similarity``: the checks or
+        stripes of a patterned fabric are fragments of two colours whose means differ more
+        than a plain item's parts do. Such a join counts as made at ``min_similarity`` in
+        ``weakest``. None: none
+    texture_density : float in [0, 1], share of colour-edge pixels around a group's pixels
 
     Returns
     -------
@@ -201,6 +214,12 @@ def join_fragments(
         check_number(fold_similarity, "fold_similarity", minimum=-1.0, maximum=1.0)
         if gaps is None:
             raise ArgumentValueError("fold_similarity needs the pairs' depth gaps")
+    if texture_similarity is not None:
+        check_number(texture_similarity, "texture_similarity", minimum=-1.0, maximum=1.0)
+        check_number(texture_density, "texture_density", minimum=0.0, maximum=1.0)
+        if textured is None or np.shape(textured) != (len(feature_sums), 2):
+            raise ArgumentValueError("texture_similarity needs (F + 1, 2) texture sums")
+    texture = None if texture_similarity is None else np.array(textured, dtype=np.float64)
     gaps = np.zeros(len(step_share)) if gaps is None else np.asarray(gaps, dtype=np.float64)
     candidates = np.asarray(candidates, dtype=bool)
     sums = np.array(feature_sums, dtype=np.float64)
@@ -233,11 +252,17 @@ def join_fragments(
         x, y = sums[a], sums[b]
         return float(x @ y / (np.linalg.norm(x) * np.linalg.norm(y) + 1e-12))
 
+    def least(a: int, b: int) -> float:
+        density = None if texture is None else texture[[a, b], 0] / texture[[a, b], 1]
+        if density is None or density.min() < texture_density:
+            return min_similarity
+        return min(texture_similarity, min_similarity)
+
     def push(a: int, b: int) -> None:
         count, stepped, gap = boundary[(a, b)]
         alike = similarity(a, b)
-        flat = stepped <= max_step_share * count
-        fold = fold_similarity is not None and alike >= fold_similarity
+        flat = stepped <= max_step_share * count and alike >= least(a, b)
+        fold = fold_similarity is not None and alike >= max(fold_similarity, min_similarity)
         if flat or (fold and gap <= fold_gap_m * count):
             heapq.heappush(heap, (-alike, a, b, version[a], version[b]))
 
@@ -249,13 +274,13 @@ def join_fragments(
         push(a, b)
     while heap:
         negative, a, b, va, vb = heapq.heappop(heap)
-        if -negative < min_similarity:
-            break
         if version[a] != va or version[b] != vb or group[a] != a or group[b] != b:
             continue
         keep, gone = a, b  # a < b: the group keeps the smaller label
         sums[keep] += sums[gone]
-        weakest[keep] = min(weakest[keep], weakest[gone], -negative)
+        if texture is not None:
+            texture[keep] += texture[gone]
+        weakest[keep] = min(weakest[keep], weakest[gone], max(-negative, min_similarity))
         weakest[gone] = 1.0
         group[group == gone] = keep
         version[keep] += 1

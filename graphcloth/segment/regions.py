@@ -73,6 +73,25 @@ def cielab(rgb: np.ndarray) -> np.ndarray:
     return lab
 
 
+def edge_density(
+    rgb: np.ndarray, on_cloth: np.ndarray, *, delta_e: float, blur_px: int = 0, radius_px: int = 5
+) -> np.ndarray:
+    """Share of the pixels within ``radius_px`` (a square) that are colour edges on the cloth.
+
+    A checked or striped fabric is dense with colour edges (both sides of every check's edge,
+    :func:`colour_edges`), a plain one only at its outline and shading: on the tuning scenes
+    joins between groups where this is at least 0.4 (within 5 px) found the checks' fragments.
+
+    Returns
+    -------
+    (H, W) float32 in [0, 1]
+    """
+    check_integer(radius_px, "radius_px", minimum=1)
+    edges = colour_edges(rgb, delta_e=delta_e, blur_px=blur_px) & np.asarray(on_cloth, dtype=bool)
+    side = 2 * radius_px + 1
+    return cv2.boxFilter(edges.astype(np.float32), -1, (side, side))
+
+
 def cloth_fragments(
     rgb: np.ndarray,
     depth: np.ndarray,
@@ -252,11 +271,23 @@ def vote_areas(
             )
             kept = np.zeros(int(fragments.max(initial=0)) + 1, dtype=bool)
             kept[np.unique(voted[voted > 0])] = True
+            textured = None
+            if config.fragment_texture_join is not None:
+                density = edge_density(
+                    rgb, on_cloth, delta_e=float(config.fragment_delta_e),
+                    blur_px=config.fragment_blur_px,
+                )  # fmt: skip
+                n = len(kept)
+                textured = np.stack([
+                    np.bincount(fragments.ravel(), weights=density.ravel(), minlength=n),
+                    np.bincount(fragments.ravel(), minlength=n).astype(np.float64),
+                ], axis=1)  # fmt: skip
             group, weakest = join_fragments(
                 pairs, share, counts, fragment_feature_sums(fragments, features), kept,
                 min_similarity=config.fragment_join, max_step_share=config.fragment_join_step_share,
                 gaps=gaps, fold_similarity=config.fragment_fold_join,
-                fold_gap_m=config.fragment_fold_gap_m,
+                fold_gap_m=config.fragment_fold_gap_m, textured=textured,
+                texture_similarity=config.fragment_texture_join,
             )  # fmt: skip
             voted = group[voted]
             sure = link_confidence(weakest, config.fragment_join)

@@ -71,6 +71,11 @@ class SegmenterConfig:
         With ``fragment_areas``: neighbouring fragments whose mean patch embeddings have at
         least this cosine similarity join into one area
         (:func:`~graphcloth.segment.joining.join_fragments`; None = no joining)
+    fragment_texture_join : float in [-1, 1] or None
+        With ``fragment_join``: groups where colour edges are dense (a checked or striped
+        fabric, :func:`~graphcloth.segment.regions.edge_density` at least 0.4 within 5 px) join
+        at this similarity where it is below ``fragment_join`` (``texture_similarity`` of
+        :func:`~graphcloth.segment.joining.join_fragments`); None: no such joins
     fragment_join_step_share : float in [0, 1], most share of a shared boundary at a depth
         step for a join
     fragment_fold_join : float in [-1, 1] or None
@@ -125,6 +130,7 @@ class SegmenterConfig:
     fragment_join_steps: bool = False
     cloth_from_depth: bool = False
     fragment_join: float | None = None
+    fragment_texture_join: float | None = None
     fragment_join_step_share: float = 0.05
     fragment_fold_join: float | None = None
     fragment_fold_gap_m: float = 0.005
@@ -176,6 +182,10 @@ class SegmenterConfig:
             )
         if self.fragment_join is not None:
             check_number(self.fragment_join, "fragment_join", minimum=-1.0, maximum=1.0)
+        if self.fragment_texture_join is not None:
+            check_number(
+                self.fragment_texture_join, "fragment_texture_join", minimum=-1.0, maximum=1.0
+            )
         check_number(
             self.fragment_join_step_share, "fragment_join_step_share", minimum=0.0, maximum=1.0
         )
