@@ -66,12 +66,16 @@ METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 #: the item's on top (``fragment_far_fill``): on the 50 tuning scenes, calibrated, ours'
 #: fine-tuned model 59.5 % at 0.34 % against 58.0 %; on the validation scenes 36-59 (once)
 #: 57.6 % at 0.45 % against 56.2 % at 0.45 %.
+#: Groups where colour edges are dense (checked or striped fabrics, whose checks are fragments
+#: of two colours) join at cosine 0.97 (``fragment_texture_join``): tuning, the fine-tuned
+#: model, 60.6 % at 0.34 % against 59.5 %; validation (once) 58.2 % at 0.45 % against 57.6 %.
 AREA_SETTINGS = {
     "fragment_delta_e": 6.0,
     "fragment_areas": True,
     "margin_px": 0,
     "cloth_from_depth": True,
     "fragment_join": JOIN_GRID[0],
+    "fragment_texture_join": 0.97,
     "fragment_fill_px": 1,
     "fragment_link_confidence": True,
     "fragment_step_fill": True,
