@@ -156,6 +156,9 @@ def join_fragments(
     gaps: np.ndarray | None = None,
     fold_similarity: float | None = None,
     fold_gap_m: float = 0.005,
+    textured: np.ndarray | None = None,
+    texture_similarity: float | None = None,
+    texture_density: float = 0.4,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Greedy average-linkage joining of neighbouring candidate fragments.
 
@@ -186,6 +189,16 @@ def join_fragments(
         pile beneath. None: never join across a step
     fold_gap_m : float > 0, metres (on the fit and tuning scenes, fragment pairs of one item
         across a step: median 5 mm; of two items: 12 mm)
+    textured : (F + 1, 2) float or None, per fragment [its pixels' summed colour-edge density
+        (:func:`~graphcloth.segment.regions.edge_density`), its pixel count] (needed by
+        ``texture_similarity``; a group's density is its pixels' mean)
+    texture_similarity : float in [-1, 1] or None
+        Two groups whose mean edge densities are both at least ``texture_density`` join across
+        a flat boundary at this similarity where it is below ``min_similarity``: the checks or
+        stripes of a patterned fabric are fragments of two colours whose means differ more
+        than a plain item's parts do. Such a join counts as made at ``min_similarity`` in
+        ``weakest``. None: none
+    texture_density : float in [0, 1], share of colour-edge pixels around a group's pixels
 
     Returns
     -------
@@ -201,6 +214,12 @@ def join_fragments(
         check_number(fold_similarity, "fold_similarity", minimum=-1.0, maximum=1.0)
         if gaps is None:
             raise ArgumentValueError("fold_similarity needs the pairs' depth gaps")
+    if texture_similarity is not None:
+        check_number(texture_similarity, "texture_similarity", minimum=-1.0, maximum=1.0)
+        check_number(texture_density, "texture_density", minimum=0.0, maximum=1.0)
+        if textured is None or np.shape(textured) != (len(feature_sums), 2):
+            raise ArgumentValueError("texture_similarity needs (F + 1, 2) texture sums")
+    texture = None if texture_similarity is None else np.array(textured, dtype=np.float64)
     gaps = np.zeros(len(step_share)) if gaps is None else np.asarray(gaps, dtype=np.float64)
     candidates = np.asarray(candidates, dtype=bool)
     sums = np.array(feature_sums, dtype=np.float64)
@@ -233,11 +252,17 @@ def join_fragments(
         x, y = sums[a], sums[b]
         return float(x @ y / (np.linalg.norm(x) * np.linalg.norm(y) + 1e-12))
 
+    def least(a: int, b: int) -> float:
+        density = None if texture is None else texture[[a, b], 0] / texture[[a, b], 1]
+        if density is None or density.min() < texture_density:
+            return min_similarity
+        return min(texture_similarity, min_similarity)
+
     def push(a: int, b: int) -> None:
         count, stepped, gap = boundary[(a, b)]
         alike = similarity(a, b)
-        flat = stepped <= max_step_share * count
-        fold = fold_similarity is not None and alike >= fold_similarity
+        flat = stepped <= max_step_share * count and alike >= least(a, b)
+        fold = fold_similarity is not None and alike >= max(fold_similarity, min_similarity)
         if flat or (fold and gap <= fold_gap_m * count):
             heapq.heappush(heap, (-alike, a, b, version[a], version[b]))
 
@@ -249,13 +274,13 @@ def join_fragments(
         push(a, b)
     while heap:
         negative, a, b, va, vb = heapq.heappop(heap)
-        if -negative < min_similarity:
-            break
         if version[a] != va or version[b] != vb or group[a] != a or group[b] != b:
             continue
         keep, gone = a, b  # a < b: the group keeps the smaller label
         sums[keep] += sums[gone]
-        weakest[keep] = min(weakest[keep], weakest[gone], -negative)
+        if texture is not None:
+            texture[keep] += texture[gone]
+        weakest[keep] = min(weakest[keep], weakest[gone], max(-negative, min_similarity))
         weakest[gone] = 1.0
         group[group == gone] = keep
         version[keep] += 1
@@ -329,56 +354,3 @@ def fill_near(labels: np.ndarray, fillable: np.ndarray, *, reach_px: int) -> np.
     distance, (rows, cols) = ndimage.distance_transform_edt(labels == 0, return_indices=True)
     near = (labels == 0) & fillable & (distance <= reach_px)
     return np.where(near, labels[rows, cols], labels)
-
-
-def fill_upper_edges(
-    labels: np.ndarray, depth: np.ndarray, fillable: np.ndarray, *, step_m: float
-) -> np.ndarray:
-    """Unlabelled ``fillable`` pixels on a step's nearer side take their own layer's label.
-
-    Both sides of a depth step are step pixels (:func:`~graphcloth.segment.refine.depth_steps`).
-    The nearer side is the upper item's occluding edge: on the tuning scenes 83 % of those
-    pixels are the item of their own depth. Each such pixel — one with no 4-neighbour nearer
-    the camera by more than ``step_m`` — takes the label of the labelled 4-neighbour whose
-    depth is closest to its own, if within ``step_m`` (its own layer). The farther side stays
-    0: 20 % of its pixels are not the item of their own depth (one item's folds, or the item
-    on top, whose rendered outline can run a pixel beyond the depth's step), and where the
-    item on top has no area of its own, filling them made a
-    neighbour's area touch it by a few pixels, which the one-to-one matching scores as that
-    item's area at FDR ~0.99 (tuning scenes, ours' model: 1.86 % mFDR against 0.35 % with the
-    farther side left at 0). One pass.
-
-    Parameters
-    ----------
-    labels : (H, W) int >= 0, 0 = unlabelled
-    depth : (H, W) float, metres
-    fillable : (H, W) bool (e.g. the depth-step pixels on the cloth)
-    step_m : float > 0, metres
-
-    Returns
-    -------
-    (H, W) int
-    """
-    labels, fillable = np.asarray(labels), np.asarray(fillable, dtype=bool)
-    depth = np.asarray(depth, dtype=np.float64)
-    if labels.shape != fillable.shape or labels.shape != depth.shape or labels.ndim != 2:
-        raise ArgumentValueError(
-            f"labels {labels.shape}, depth {depth.shape} and fillable {fillable.shape} must be "
-            "equal 2-D shapes"
-        )
-    check_number(step_m, "step_m", minimum=0.0, low_open=True)
-    best = np.full(labels.shape, np.inf)
-    taken = np.zeros_like(labels)
-    lower = np.zeros(labels.shape, dtype=bool)
-    padded_labels = np.pad(labels, 1)
-    padded_depth = np.pad(depth, 1, constant_values=np.inf)
-    height, width = labels.shape
-    for dy, dx in ((0, 1), (0, -1), (1, 0), (-1, 0)):
-        other = padded_labels[1 + dy : 1 + dy + height, 1 + dx : 1 + dx + width]
-        nearer = depth - padded_depth[1 + dy : 1 + dy + height, 1 + dx : 1 + dx + width]
-        gap = np.abs(nearer)
-        closer = (other > 0) & (gap <= step_m) & (gap < best)
-        best = np.where(closer, gap, best)
-        taken = np.where(closer, other, taken)
-        lower |= nearer > step_m
-    return np.where((labels == 0) & fillable & (taken > 0) & ~lower, taken, labels)

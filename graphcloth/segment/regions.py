@@ -23,7 +23,6 @@ from robots.checks import ArgumentValueError, check_integer, check_number
 
 from .joining import (
     fill_near,
-    fill_upper_edges,
     fragment_feature_sums,
     fragment_pairs,
     join_fragments,
@@ -31,6 +30,7 @@ from .joining import (
 )
 from .refine import depth_steps
 from .settings import SegmenterConfig
+from .step_fills import fill_lower_edges, fill_upper_edges
 
 
 def colour_edges(rgb: np.ndarray, *, delta_e: float, blur_px: int = 1) -> np.ndarray:
@@ -54,8 +54,7 @@ def colour_edges(rgb: np.ndarray, *, delta_e: float, blur_px: int = 1) -> np.nda
     check_integer(blur_px, "blur_px", minimum=0)
     if blur_px:
         rgb = cv2.GaussianBlur(rgb, (2 * blur_px + 1,) * 2, 0)
-    lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(np.float32)
-    lab[..., 0] *= 100.0 / 255.0
+    lab = cielab(rgb)
     limit = np.float32(delta_e) ** 2
     across = np.sum(np.diff(lab, axis=1) ** 2, axis=2) > limit
     down = np.sum(np.diff(lab, axis=0) ** 2, axis=2) > limit
@@ -65,6 +64,32 @@ def colour_edges(rgb: np.ndarray, *, delta_e: float, blur_px: int = 1) -> np.nda
     edges[1:] |= down
     edges[:-1] |= down
     return edges
+
+
+def cielab(rgb: np.ndarray) -> np.ndarray:
+    """(H, W, 3) uint8 RGB -> (H, W, 3) float32 CIE Lab, L in 0..100 (OpenCV's conversion)."""
+    lab = cv2.cvtColor(np.asarray(rgb), cv2.COLOR_RGB2LAB).astype(np.float32)
+    lab[..., 0] *= 100.0 / 255.0
+    return lab
+
+
+def edge_density(
+    rgb: np.ndarray, on_cloth: np.ndarray, *, delta_e: float, blur_px: int = 0, radius_px: int = 5
+) -> np.ndarray:
+    """Share of the pixels within ``radius_px`` (a square) that are colour edges on the cloth.
+
+    A checked or striped fabric is dense with colour edges (both sides of every check's edge,
+    :func:`colour_edges`), a plain one only at its outline and shading: on the tuning scenes
+    joins between groups where this is at least 0.4 (within 5 px) found the checks' fragments.
+
+    Returns
+    -------
+    (H, W) float32 in [0, 1]
+    """
+    check_integer(radius_px, "radius_px", minimum=1)
+    edges = colour_edges(rgb, delta_e=delta_e, blur_px=blur_px) & np.asarray(on_cloth, dtype=bool)
+    side = 2 * radius_px + 1
+    return cv2.boxFilter(edges.astype(np.float32), -1, (side, side))
 
 
 def cloth_fragments(
@@ -246,11 +271,23 @@ def vote_areas(
             )
             kept = np.zeros(int(fragments.max(initial=0)) + 1, dtype=bool)
             kept[np.unique(voted[voted > 0])] = True
+            textured = None
+            if config.fragment_texture_join is not None:
+                density = edge_density(
+                    rgb, on_cloth, delta_e=float(config.fragment_delta_e),
+                    blur_px=config.fragment_blur_px,
+                )  # fmt: skip
+                n = len(kept)
+                textured = np.stack([
+                    np.bincount(fragments.ravel(), weights=density.ravel(), minlength=n),
+                    np.bincount(fragments.ravel(), minlength=n).astype(np.float64),
+                ], axis=1)  # fmt: skip
             group, weakest = join_fragments(
                 pairs, share, counts, fragment_feature_sums(fragments, features), kept,
                 min_similarity=config.fragment_join, max_step_share=config.fragment_join_step_share,
                 gaps=gaps, fold_similarity=config.fragment_fold_join,
-                fold_gap_m=config.fragment_fold_gap_m,
+                fold_gap_m=config.fragment_fold_gap_m, textured=textured,
+                texture_similarity=config.fragment_texture_join,
             )  # fmt: skip
             voted = group[voted]
             sure = link_confidence(weakest, config.fragment_join)
@@ -259,6 +296,11 @@ def vote_areas(
         filled = fill_near(voted, on_cloth & ~steps, reach_px=config.fragment_fill_px)
         if config.fragment_step_fill:
             filled = fill_upper_edges(filled, depth, on_cloth & steps, step_m=step)
+        if config.fragment_far_fill:
+            filled = fill_lower_edges(
+                filled, depth, cielab(rgb), on_cloth & steps, step_m=step,
+                delta_e=float(config.fragment_delta_e),
+            )  # fmt: skip
         return filled, sure[filled]
     closed = close_edges(voted, on_cloth if config.fragment_join_steps else on_cloth & ~steps)
     return closed, np.ones(closed.shape)

@@ -71,6 +71,11 @@ class SegmenterConfig:
         With ``fragment_areas``: neighbouring fragments whose mean patch embeddings have at
         least this cosine similarity join into one area
         (:func:`~graphcloth.segment.joining.join_fragments`; None = no joining)
+    fragment_texture_join : float in [-1, 1] or None
+        With ``fragment_join``: groups where colour edges are dense (a checked or striped
+        fabric, :func:`~graphcloth.segment.regions.edge_density` at least 0.4 within 5 px) join
+        at this similarity where it is below ``fragment_join`` (``texture_similarity`` of
+        :func:`~graphcloth.segment.joining.join_fragments`); None: no such joins
     fragment_join_step_share : float in [0, 1], most share of a shared boundary at a depth
         step for a join
     fragment_fold_join : float in [-1, 1] or None
@@ -91,7 +96,12 @@ class SegmenterConfig:
     fragment_step_fill : bool
         With ``fragment_areas``: the depth-step pixels on the nearer side of a step (the
         upper item's occluding edge) take the label of their own layer's neighbouring area
-        (:func:`~graphcloth.segment.joining.fill_upper_edges`); the farther side stays 0
+        (:func:`~graphcloth.segment.step_fills.fill_upper_edges`)
+    fragment_far_fill : bool
+        With ``fragment_areas``: the depth-step pixels on the farther side of a step take the
+        label of their own layer's neighbouring area where their colour is within
+        ``fragment_delta_e`` of it and closer to it than to the nearer side's
+        (:func:`~graphcloth.segment.step_fills.fill_lower_edges`); without it that side stays 0
     """
 
     clusters: int = 24
@@ -120,6 +130,7 @@ class SegmenterConfig:
     fragment_join_steps: bool = False
     cloth_from_depth: bool = False
     fragment_join: float | None = None
+    fragment_texture_join: float | None = None
     fragment_join_step_share: float = 0.05
     fragment_fold_join: float | None = None
     fragment_fold_gap_m: float = 0.005
@@ -127,6 +138,7 @@ class SegmenterConfig:
     fragment_link_confidence: bool = False
     fragment_fill_px: int = 0
     fragment_step_fill: bool = False
+    fragment_far_fill: bool = False
 
     def __post_init__(self) -> None:
         if any(s % 16 or not 32 <= s <= 4096 for s in self.working_size):
@@ -170,6 +182,10 @@ class SegmenterConfig:
             )
         if self.fragment_join is not None:
             check_number(self.fragment_join, "fragment_join", minimum=-1.0, maximum=1.0)
+        if self.fragment_texture_join is not None:
+            check_number(
+                self.fragment_texture_join, "fragment_texture_join", minimum=-1.0, maximum=1.0
+            )
         check_number(
             self.fragment_join_step_share, "fragment_join_step_share", minimum=0.0, maximum=1.0
         )
@@ -186,6 +202,12 @@ class SegmenterConfig:
             raise ArgumentTypeError(
                 f"fragment_step_fill must be a bool, got {self.fragment_step_fill!r}"
             )
+        if not isinstance(self.fragment_far_fill, bool):
+            raise ArgumentTypeError(
+                f"fragment_far_fill must be a bool, got {self.fragment_far_fill!r}"
+            )
+        if self.fragment_far_fill and not (self.fragment_areas and self.fragment_delta_e):
+            raise ArgumentValueError("fragment_far_fill needs fragment_areas and fragment_delta_e")
         if not isinstance(self.fragment_join_steps, bool):
             raise ArgumentTypeError(
                 f"fragment_join_steps must be a bool, got {self.fragment_join_steps!r}"
