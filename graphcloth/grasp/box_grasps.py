@@ -76,6 +76,7 @@ def grasp_boxes(
     count: int = 5,
     separation: float = 5.0,
     order: Sequence[int] | None = None,
+    groups: Sequence[int] | None = None,
     **filters: object,
 ) -> BoxGrasp:
     """The bin-picking grasp: boxes topmost first, the filter chain in each, the first that
@@ -95,9 +96,12 @@ def grasp_boxes(
     order : sequence of int, optional
         The boxes' indices in the order to try them (each once); default topmost first
         (:func:`order_boxes`).
+    groups : sequence of int, optional
+        A group label per box: boxes of one group are one item's pieces and are not each
+        other's ``others`` (default: each box its own item).
     **filters
         Keyword options of :func:`filter_points` but ``others`` and ``box`` (each box's
-        ``others`` are the other boxes' pixels).
+        ``others`` are the pixels of the boxes outside its group).
 
     Returns
     -------
@@ -126,11 +130,16 @@ def grasp_boxes(
     elif sorted(order) != list(range(len(boxes))):
         raise GraspError(f"order must hold each of the {len(boxes)} boxes once, got {order}")
     order = tuple(int(i) for i in order)
+    if groups is None:
+        groups = range(len(boxes))
+    groups = [int(g) for g in groups]
+    if len(groups) != len(boxes):
+        raise GraspError(f"groups must hold one label per box ({len(boxes)}), got {len(groups)}")
     skipped: list[tuple[int, str]] = []
     for index in order:
         others = np.zeros(shape, dtype=bool)
         for j, other in enumerate(pixels):
-            if j != index:
+            if groups[j] != groups[index]:
                 others |= other
         try:
             points = grasp_filter_chain(

@@ -72,6 +72,10 @@ class BinPickConfig(JsonConfig):
         Boxes whose item another lies on (:func:`graphcloth.pipeline.bin_cover.covered_boxes`,
         half the layer spacing higher across their border) are tried after the free ones
         (False: topmost first alone, the study's order).
+    join_pieces : bool
+        Boxes that meet without a height step are one garment's pieces
+        (:func:`graphcloth.pipeline.bin_pieces.piece_groups`) and the ``others`` filter does
+        not keep them apart (False: every box is another item to every other).
     wall_clearance : float
         Points whose world (x, y) is closer than this to a cart wall are dropped (the fingers
         and wrist would meet the wall on the way down), m.
@@ -140,6 +144,11 @@ class BinPickConfig(JsonConfig):
         After a picture taken at the rest cap, the robot waits ``rest_window_s`` and looks
         again; grasp points whose pads' footprint saw a height change above this between the
         two pictures are dropped, m (> 0; None: no second look, the picture as it is).
+    bob_step : float or None
+        After a close that held nothing (the fingers closed fully), open, lower the grasp
+        frame this much and close again, down to the lowest grasp
+        (:func:`graphcloth.pipeline.bin_bob.bob_down`), m (> 0; None: the pick goes on
+        empty): cloth pictured still moving sinks on under the pads before they close.
     timeout_s : float
         Time limit of each OMPL plan, s.
     max_picks : int or None
@@ -167,6 +176,7 @@ class BinPickConfig(JsonConfig):
     other_margin: float = 8.0
     failed_radius: float = 8.0
     covered_last: bool = True
+    join_pieces: bool = False
     wall_clearance: float = 0.06
     # 2 x robots.cloth.Fabric().radius (3 mm; a test holds them equal), written out so that
     # the settings need not import MuJoCo
@@ -189,6 +199,7 @@ class BinPickConfig(JsonConfig):
     rest_window_s: float = 0.5
     rest_cap_s: float = 8.0
     moving_drop: float | None = None
+    bob_step: float | None = None
     timeout_s: float = 2.0
     max_picks: int | None = None
     # robots.cart.CART_FALL_AIR_DRAG (a test holds them equal), written out as layer_spacing
@@ -209,8 +220,16 @@ class BinPickConfig(JsonConfig):
                 f"detector_file must be a path string, got {self.detector_file!r}"
             )
         check_flag(self.covered_last, "covered_last")
+        check_flag(self.join_pieces, "join_pieces")
         check_flag(self.drag_check, "drag_check")
-        for name in ("lift_height", "straight_speed", "lift_speed", "drag_load", "moving_drop"):
+        for name in (
+            "lift_height",
+            "straight_speed",
+            "lift_speed",
+            "drag_load",
+            "moving_drop",
+            "bob_step",
+        ):
             if getattr(self, name) is not None:
                 check_number(getattr(self, name), name, minimum=0.0, low_open=True)
         if self.lift_speed is not None and self.straight_speed is None:

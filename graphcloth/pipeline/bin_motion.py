@@ -56,6 +56,15 @@ class PickMotion:
     planned_s: float
     lifted_s: float
 
+    @property
+    def closed_s(self) -> float:
+        """Time on ``trajectory`` of its ``close`` event, s."""
+        return next(e.time for e in self.trajectory.gripper_events if e.action == "close")
+
+    def split_at_close(self) -> tuple[JointTrajectory, JointTrajectory]:
+        """The cycle up to the grasp (its ``close`` event included) and the rest."""
+        return self.trajectory.split(self.closed_s)
+
     def split_at_lift(self) -> tuple[JointTrajectory, JointTrajectory]:
         """The cycle up to the end of the lift (its ``close`` event included) and the carry
         from there through the release back home."""

@@ -24,10 +24,12 @@ from typing import Any
 import numpy as np
 
 from graphcloth.grasp.base import GraspError
+from graphcloth.pipeline.bin_bob import bob_down
 from graphcloth.pipeline.bin_chain import chain_filters, pinch_descent
 from graphcloth.pipeline.bin_cover import covered_boxes, free_first_order
 from graphcloth.pipeline.bin_detect import detect_boxes, draw_boxes
 from graphcloth.pipeline.bin_motion import plan_pick_motion
+from graphcloth.pipeline.bin_pieces import piece_groups
 from graphcloth.pipeline.bin_results import BinPickRecorder, BinPickResult, PickOutcome
 from graphcloth.pipeline.bin_scene import ARM, BinScene
 from graphcloth.pipeline.provenance import provenance
@@ -145,17 +147,21 @@ class _BinPickTask:
                     cloth = inside & (labels > 0)
                     step = config.layer_spacing / 2.0
                     covered = covered_boxes(boxes, cloth, heights, step=step)
+                groups = np.arange(len(boxes))
+                if config.join_pieces:
+                    groups = piece_groups(boxes, heights, step=config.layer_spacing / 2.0)
+                    outcome.pieces = [int(g) for g in groups]
             timings.perception_s = perceiving.seconds
             outcome.boxes = len(boxes)
             outcome.covered = [int(i) for i in np.flatnonzero(covered)]
             with timed() as planning:
-                chosen = self._choose(k, view, heights, boxes, covered, moving, outcome)
+                chosen = self._choose(k, view, heights, boxes, covered, groups, moving, outcome)
                 if chosen is None and moving is not None and moving.any():
                     # everything near cloth still moving: choose as without the second look
                     # (it must not end the episode)
                     outcome.skipped.clear()
                     outcome.reason, outcome.moving_fallback = None, True
-                    chosen = self._choose(k, view, heights, boxes, covered, None, outcome)
+                    chosen = self._choose(k, view, heights, boxes, covered, groups, None, outcome)
             timings.motion_planning_s = planning.seconds
             outcome.planning_s = planning.seconds
             self._record_view(k, view, boxes, chosen, outcome)
@@ -199,10 +205,11 @@ class _BinPickTask:
             return view.labels.astype(np.int32)
         return np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
 
-    def _choose(self, k, view, heights, boxes, covered, moving, outcome):
+    def _choose(self, k, view, heights, boxes, covered, groups, moving, outcome):
         """The first box (free ones topmost first, then covered ones topmost first) that
-        keeps a grasp point and whose motion plans; None (the reason in ``outcome``) when no
-        box does."""
+        keeps a grasp point and whose motion plans, boxes of one group (one garment's
+        pieces) not each other's ``others``; None (the reason in ``outcome``) when no box
+        does."""
         from graphcloth.grasp.box_grasps import grasp_boxes
         from robots.pile_grasp import BAXTER_GRIPPER
 
@@ -214,7 +221,10 @@ class _BinPickTask:
             try:
                 kept = [boxes[i] for i in left]
                 order = free_first_order(kept, heights, covered[left])
-                chosen = grasp_boxes(kept, view.depth, heights=heights, order=order, **filters)
+                chosen = grasp_boxes(
+                    kept, view.depth, heights=heights, order=order, groups=groups[left],
+                    **filters,
+                )  # fmt: skip
             except GraspError as error:
                 outcome.reason = str(error)
                 return None
@@ -290,12 +300,16 @@ class _BinPickTask:
         held: list[tuple[int, ...]] = []
         closed_at: list[np.ndarray] = []  # the cloth's vertices as the fingers closed
 
+        def close() -> tuple[int, ...]:
+            closed_at.append(np.concatenate(scene.pile.vertices()))
+            outcome.closed_frame_m = [round(float(c), 5) for c in scene.grasp_site()[:3, 3]]
+            grasp = close_gripper(scene.pile, ARM, scene.grasp_site(), depth=None)
+            held.append(grasp.items)
+            return grasp.items
+
         def on_gripper(event, simulation) -> None:
             if event.action == "close":
-                closed_at.append(np.concatenate(scene.pile.vertices()))
-                outcome.closed_frame_m = [round(float(c), 5) for c in scene.grasp_site()[:3, 3]]
-                grasp = close_gripper(scene.pile, event.arm, scene.grasp_site(), depth=None)
-                held.append(grasp.items)
+                close()
             else:
                 open_gripper(scene.pile, event.arm)
 
@@ -311,9 +325,23 @@ class _BinPickTask:
         data = scene.simulation.data
         with timed() as simulating:
             start = data.time
+            trajectory, tolerance = motion.trajectory, EXECUTION_START_TOLERANCE
+            if config.bob_step is not None:
+                approach, trajectory = motion.split_at_close()
+                run(approach)
+                if not held[-1]:  # the fingers closed fully: lower and close again
+                    lowest = scene.cart.floor_z + config.lowest_grasp
+                    bob = bob_down(
+                        scene.planner, scene.arm_q, float(scene.grasp_site()[2, 3]), lowest,
+                        config.bob_step, run=run, close=close,
+                        release=lambda: open_gripper(scene.pile, ARM),
+                    )  # fmt: skip
+                    outcome.bobs, outcome.bob_depth_m = bob.closes, round(bob.depth_m, 5)
+                # the rest starts where the first close was, up to the arm's tracking lag
+                tolerance = CARRY_START_TOLERANCE
             if config.drag_check or config.lift_hold_s > 0.0:
-                lift, carry = motion.split_at_lift()
-                run(lift)
+                lift, carry = trajectory.split(motion.lifted_s)
+                run(lift, tolerance)
                 if config.lift_hold_s > 0.0:  # the arm still, what hangs loosely falls back
                     scene.pile.settle(
                         scene.simulation, config.lift_hold_s, rest_speed=1e-12,
@@ -322,9 +350,9 @@ class _BinPickTask:
                 outcome.lifted_items = self._came_up(closed_at)
                 outcome.lift_load_n = self._load()
                 # looked at whenever the lift stops (recorded); acted on with drag_check
-                seen = bool(held and held[0]) and self._dragged(outcome)
+                seen = bool(held and held[-1]) and self._dragged(outcome)
                 heavy = config.drag_load is not None and outcome.lift_load_n > config.drag_load
-                outcome.heavy = bool(held and held[0]) and heavy
+                outcome.heavy = bool(held and held[-1]) and heavy
                 seen = seen or outcome.heavy
                 # one release in a row: the pick after one carries what it holds (a pair
                 # that came up twice is caught together, and releasing it again spends the
@@ -343,12 +371,12 @@ class _BinPickTask:
                 # the cloth's pull (a few mrad), not from a fresh start
                 run(carry, tolerance=CARRY_START_TOLERANCE)
             else:
-                run(motion.trajectory)
+                run(trajectory, tolerance)
             outcome.robot_time_s = float(data.time - start)
             scene.pile.settle(scene.simulation, config.settle_s, min_seconds=0.2)
             self.rest = scene.come_to_rest()
         record.timings.simulation_s = simulating.seconds
-        items = list(held[0]) if held else []
+        items = list(held[-1]) if held else []
         outcome.held_items = items
         self._released_last = outcome.released
         outcome.removed_items = [int(i) for i in np.flatnonzero(before & ~scene.in_cart())]
@@ -402,10 +430,10 @@ class _BinPickTask:
 
     def _came_up(self, closed_at: list[np.ndarray]) -> list[int]:
         """Ground truth for scoring the drag check (the simulator's, not the robot's): items
-        with a tenth of their vertices 3 cm or more above where they were at the close."""
+        with a tenth of their vertices 3 cm or more above where they were at the (last) close."""
         if not closed_at:
             return []
         now = self.scene.pile.vertices()
         sizes = np.cumsum([0] + [len(v) for v in now])
-        rise = np.concatenate(now)[:, 2] - closed_at[0][:, 2]
+        rise = np.concatenate(now)[:, 2] - closed_at[-1][:, 2]
         return [k for k in range(len(now)) if np.mean(rise[sizes[k] : sizes[k + 1]] >= 0.03) >= 0.1]

@@ -38,6 +38,9 @@ class PickOutcome:
     covered : list of int
         Boxes another item lies on (:func:`graphcloth.pipeline.bin_cover.covered_boxes`),
         tried after the others.
+    pieces : list of int or None
+        With ``BinPickConfig.join_pieces``, each box's group: boxes of one group were taken for
+        one garment's pieces (:func:`graphcloth.pipeline.bin_pieces.piece_groups`).
     box : list of int or None
         (x0, y0, x1, y1) of the box grasped, pixels.
     skipped : list of str
@@ -82,6 +85,11 @@ class PickOutcome:
     moving_fallback : bool
         The second look's moving cloth left no grasp point in any box, and the point was
         chosen without it.
+    bobs : int
+        With ``BinPickConfig.bob_step``, after a first close on nothing: the closes after it
+        (:func:`graphcloth.pipeline.bin_bob.bob_down`).
+    bob_depth_m : float or None
+        How far below the first close the last one was, m (None: no bobbing).
     closed_frame_m : list of float or None
         Where the grasp frame was as the fingers closed (the simulator's), world m: beside
         ``grasp_m``, the arm's tracking error.
@@ -93,6 +101,7 @@ class PickOutcome:
     pick: int
     boxes: int = 0
     covered: list[int] = field(default_factory=list)
+    pieces: list[int] | None = None
     box: list[int] | None = None
     skipped: list[str] = field(default_factory=list)
     pick_xy: tuple[float, float] | None = None
@@ -114,6 +123,8 @@ class PickOutcome:
     released: bool = False
     moving_px: int | None = None
     moving_fallback: bool = False
+    bobs: int = 0
+    bob_depth_m: float | None = None
     closed_frame_m: list[float] | None = None
     planning_s: float = 0.0
     wall_time_s: float = 0.0
