@@ -90,3 +90,42 @@ def test_bad_inputs_are_refused():
     with pytest.raises(GraspError, match="groups"):
         grasp_boxes(boxes, 1.0 - heights, heights=heights, groups=[0, 0])
     assert piece_groups([], heights, step=0.003).shape == (0,)
+
+
+class _Strips:
+    """A segmentation that cuts the image into 6-pixel columns: one garment in pieces."""
+
+    name = "strips"
+
+    def segment(self, rgb, depth):
+        from graphcloth.segment.interface import Segmentation
+
+        columns = np.arange(rgb.shape[1]) // 6 + 1
+        labels = np.broadcast_to(columns, rgb.shape[:2]).astype(np.int32)
+        count = int(labels.max())
+        return Segmentation(labels, np.ones(count), "strips")
+
+
+def test_join_pieces_picks_the_last_garment_its_pieces_would_have_left():
+    """One garment cut into strips narrower than the others margin: without join_pieces no
+    box keeps a point and the episode stops before a pick; with it the garment is picked
+    (one scene, one pick)."""
+    from dataclasses import replace
+
+    from graphcloth.pipeline.bin_config import BinPickConfig
+    from graphcloth.pipeline.bin_picking import run_bin_pick_episode
+    from graphcloth.pipeline.bin_scene import BinScene
+
+    config = BinPickConfig(
+        items=1, image_size=(160, 120), video_size=(96, 72), max_picks=1, seed=0,
+        rest_cap_s=1.5, motion="planner", min_box_px=20,
+    )  # fmt: skip
+    with BinScene(config) as scene:
+        stopped = run_bin_pick_episode(scene, segmenter=_Strips(), rng=1)
+        assert stopped.picks == [] and "'others' removed every" in stopped.episode.stopped
+        assert scene.in_cart().all()
+        scene.config = replace(config, join_pieces=True)
+        result = run_bin_pick_episode(scene, segmenter=_Strips(), rng=1)
+    (pick,) = result.picks
+    assert pick.pieces is not None and len(set(pick.pieces)) < pick.boxes
+    assert pick.success and result.items_left == 0

@@ -97,8 +97,9 @@ def grasp_boxes(
         The boxes' indices in the order to try them (each once); default topmost first
         (:func:`order_boxes`).
     groups : sequence of int, optional
-        A group label per box: boxes of one group are one item's pieces and are not each
-        other's ``others`` (default: each box its own item).
+        A group label per box: boxes of one group are one item's pieces, not each other's
+        ``others``, and a ``pinch`` test gets the whole group's pixels as the item's
+        (default: each box its own item).
     **filters
         Keyword options of :func:`filter_points` but ``others`` and ``box`` (each box's
         ``others`` are the pixels of the boxes outside its group).
@@ -136,15 +137,26 @@ def grasp_boxes(
     if len(groups) != len(boxes):
         raise GraspError(f"groups must hold one label per box ({len(boxes)}), got {len(groups)}")
     skipped: list[tuple[int, str]] = []
+    pinch = filters.get("pinch")
     for index in order:
+        own = np.zeros(shape, dtype=bool)
         others = np.zeros(shape, dtype=bool)
         for j, other in enumerate(pixels):
-            if groups[j] != groups[index]:
+            if groups[j] == groups[index]:
+                own |= other
+            else:
                 others |= other
+        options = dict(filters)
+        if pinch is not None:  # the item the pinch must hold alone is the whole group
+
+            def group_pinch(xy, area, own=own):
+                return pinch(xy, own)
+
+            options["pinch"] = group_pinch
         try:
             points = grasp_filter_chain(
                 pixels[index], depth, count=count, separation=separation,
-                others=others, box=boxes[index], heights=heights, **filters,
+                others=others, box=boxes[index], heights=heights, **options,
             )  # fmt: skip
         except GraspError as error:
             skipped.append((index, str(error)))

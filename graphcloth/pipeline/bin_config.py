@@ -73,9 +73,12 @@ class BinPickConfig(JsonConfig):
         half the layer spacing higher across their border) are tried after the free ones
         (False: topmost first alone, the study's order).
     join_pieces : bool
-        Boxes that meet without a height step are one garment's pieces
-        (:func:`graphcloth.pipeline.bin_pieces.piece_groups`) and the ``others`` filter does
-        not keep them apart (False: every box is another item to every other).
+        When no box keeps a grasp point, choose again with boxes that meet without a height
+        step taken for one garment's pieces
+        (:func:`graphcloth.pipeline.bin_pieces.piece_groups`), which the ``others`` filter
+        does not keep apart (False: every box is another item to every other, and the pick
+        ends the episode). Only then: on tuning carts 0-7 the height alone joins 12 of 43
+        touching pairs of different garments (20 of 24 pairs of one garment's pieces).
     wall_clearance : float
         Points whose world (x, y) is closer than this to a cart wall are dropped (the fingers
         and wrist would meet the wall on the way down), m.

@@ -147,21 +147,26 @@ class _BinPickTask:
                     cloth = inside & (labels > 0)
                     step = config.layer_spacing / 2.0
                     covered = covered_boxes(boxes, cloth, heights, step=step)
-                groups = np.arange(len(boxes))
-                if config.join_pieces:
-                    groups = piece_groups(boxes, heights, step=config.layer_spacing / 2.0)
-                    outcome.pieces = [int(g) for g in groups]
             timings.perception_s = perceiving.seconds
             outcome.boxes = len(boxes)
             outcome.covered = [int(i) for i in np.flatnonzero(covered)]
             with timed() as planning:
-                chosen = self._choose(k, view, heights, boxes, covered, groups, moving, outcome)
+                chosen = self._choose(k, view, heights, boxes, covered, None, moving, outcome)
                 if chosen is None and moving is not None and moving.any():
                     # everything near cloth still moving: choose as without the second look
                     # (it must not end the episode)
                     outcome.skipped.clear()
                     outcome.reason, outcome.moving_fallback = None, True
-                    chosen = self._choose(k, view, heights, boxes, covered, groups, None, outcome)
+                    chosen = self._choose(k, view, heights, boxes, covered, None, None, outcome)
+                if chosen is None and config.join_pieces and len(boxes) > 1:
+                    # every box emptied: pieces of one garment (the last one in the cart, split
+                    # by the segmentation) take each other's points with the others filter
+                    groups = piece_groups(boxes, heights, step=config.layer_spacing / 2.0)
+                    outcome.pieces = [int(g) for g in groups]
+                    outcome.skipped.clear()
+                    outcome.reason = None
+                    moved = None if outcome.moving_fallback else moving
+                    chosen = self._choose(k, view, heights, boxes, covered, groups, moved, outcome)
             timings.motion_planning_s = planning.seconds
             outcome.planning_s = planning.seconds
             self._record_view(k, view, boxes, chosen, outcome)
@@ -207,9 +212,9 @@ class _BinPickTask:
 
     def _choose(self, k, view, heights, boxes, covered, groups, moving, outcome):
         """The first box (free ones topmost first, then covered ones topmost first) that
-        keeps a grasp point and whose motion plans, boxes of one group (one garment's
-        pieces) not each other's ``others``; None (the reason in ``outcome``) when no box
-        does."""
+        keeps a grasp point and whose motion plans, boxes of one of ``groups`` (one garment's
+        pieces; None: every box its own) not each other's ``others``; None (the reason in
+        ``outcome``) when no box does."""
         from graphcloth.grasp.box_grasps import grasp_boxes
         from robots.pile_grasp import BAXTER_GRIPPER
 
@@ -222,7 +227,8 @@ class _BinPickTask:
                 kept = [boxes[i] for i in left]
                 order = free_first_order(kept, heights, covered[left])
                 chosen = grasp_boxes(
-                    kept, view.depth, heights=heights, order=order, groups=groups[left],
+                    kept, view.depth, heights=heights, order=order,
+                    groups=None if groups is None else groups[left],
                     **filters,
                 )  # fmt: skip
             except GraspError as error:
@@ -232,8 +238,11 @@ class _BinPickTask:
             index = left[chosen.box]
             best = chosen.points.best
             surface = view.camera.pixel_to_world(best.xy[0], best.xy[1], best.depth)
-            # the pinch filter kept this point, so its fingertip height is finite
-            tip = float(descent.tips(np.array([best.xy]), boxes[index].pixels(heights.shape))[0])
+            # the pinch filter kept this point for the box's item (its group's pixels), so
+            # its fingertip height is finite
+            same = [index] if groups is None else np.flatnonzero(groups == groups[index])
+            own = np.any([boxes[j].pixels(heights.shape) for j in same], axis=0)
+            tip = float(descent.tips(np.array([best.xy]), own)[0])
             grasp = np.array([surface[0], surface[1], tip + BAXTER_GRIPPER.pad_length / 2.0])
             release = np.array(
                 [*scene.drop_off.center_xy, scene.workcell.table.top_z + config.release_height]

@@ -39,8 +39,9 @@ class PickOutcome:
         Boxes another item lies on (:func:`graphcloth.pipeline.bin_cover.covered_boxes`),
         tried after the others.
     pieces : list of int or None
-        With ``BinPickConfig.join_pieces``, each box's group: boxes of one group were taken for
-        one garment's pieces (:func:`graphcloth.pipeline.bin_pieces.piece_groups`).
+        With ``BinPickConfig.join_pieces``, when no box kept a point at first: each box's
+        group, boxes of one group taken for one garment's pieces in the second choice
+        (:func:`graphcloth.pipeline.bin_pieces.piece_groups`; None: no second choice).
     box : list of int or None
         (x0, y0, x1, y1) of the box grasped, pixels.
     skipped : list of str
