@@ -129,3 +129,4 @@ def test_join_pieces_picks_the_last_garment_its_pieces_would_have_left():
     (pick,) = result.picks
     assert pick.pieces is not None and len(set(pick.pieces)) < pick.boxes
     assert pick.success and result.items_left == 0
+    assert result.scores()["pieces_choices"] == 1 and stopped.scores()["pieces_choices"] == 0

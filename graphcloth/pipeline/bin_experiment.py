@@ -57,7 +57,7 @@ BIN_COLUMNS = (
     "detection", "motion", "trials", "failed", "unstable", "items", "picks", "successes",
     "success_pct", "double_grasps", "empty_grasps", "dragged", "released", "items_removed",
     "sim_s_per_pick",
-    "wall_s_per_pick", "settle_s_per_cart", "views_moving",
+    "wall_s_per_pick", "settle_s_per_cart", "views_moving", "bobbed", "pieces_choices",
 )  # fmt: skip
 
 
@@ -166,7 +166,7 @@ def bin_picking_experiment(
 TRIAL_COLUMNS = (
     "detection", "motion", "cart", "picks", "successes", "double_grasps", "empty_grasps",
     "dragged", "released", "items_removed", "sim_s_per_pick", "wall_s_per_pick",
-    "settle_s_per_cart", "views_moving", "trial_wall_min",
+    "settle_s_per_cart", "views_moving", "bobbed", "pieces_choices", "trial_wall_min",
 )  # fmt: skip
 
 
@@ -250,6 +250,10 @@ def _row(detection: str, motion: str, records: list) -> dict[str, Any]:
         # simulated seconds from the drop to the first picture; pictures taken at the rest cap
         "settle_s_per_cart": mean(o["settled_s"] for o in scored),
         "views_moving": sum(p.get("rest_note") is not None for p in picks),
+        # picks whose first close held nothing and went lower (bob_step); picks chosen with
+        # one garment's pieces joined (join_pieces)
+        "bobbed": sum(p.get("bobs", 0) > 0 for p in picks),
+        "pieces_choices": sum(p.get("pieces") is not None for p in picks),
     }
 
 
@@ -264,7 +268,8 @@ def bin_picking_markdown(rows: list[dict[str, Any]], *, size: BinSize, seed: int
         "success_pct": STUDY["success_pct"], "double_grasps": STUDY["double_grasps"],
         "empty_grasps": "-", "dragged": "-", "released": "-", "items_removed": "-",
         "sim_s_per_pick": STUDY["seconds_per_pick"],
-        "wall_s_per_pick": "-", "settle_s_per_cart": "-", "views_moving": "-",
+        "wall_s_per_pick": "-", "settle_s_per_cart": "-", "views_moving": "-", "bobbed": "-",
+        "pieces_choices": "-",
     }  # fmt: skip
     text = (
         f"# Bin picking in simulation ({size.trials} trial(s) per row, carts of {size.items} "

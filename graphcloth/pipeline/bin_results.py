@@ -189,6 +189,8 @@ class BinPickResult:
             "sim_s_per_pick": mean(p.robot_time_s for p in executed),
             "wall_s_per_pick": mean(p.wall_time_s for p in self.picks),
             "views_moving": sum(p.rest_note is not None for p in self.picks),
+            "bobbed": sum(p.bobs > 0 for p in self.picks),
+            "pieces_choices": sum(p.pieces is not None for p in self.picks),
             "study": STUDY,
         }
 
