@@ -2,12 +2,15 @@
 
 The fingertips go to a height set by the pick's picture (:mod:`graphcloth.pipeline.bin_pinch`,
 half a layer into the item's top). Cloth pictured still moving (at the rest cap) goes on
-sinking while the arm travels to it: on held-out carts 104 and 117 the first grasp closed
-above cloth that had been under the pads when pictured. A gripper that closes on nothing
-closes fully, which the robot reads from its fingers; it then opens, lowers the grasp frame
-by ``step`` and closes again, down to the lowest grasp, as the sorting study's robot bobs
-for the top item of its pile. Once something is held (or the lowest grasp is reached) the arm
-goes back up the same straight path, to where the pick's planned lift starts.
+sinking while the arm travels to it, and the pads close above it (held-out carts 104 and 117
+with the default 8 s cap; tuning carts 1, 4 and 5 pictured at a 1 s cap, where the item that
+had been pictured under the pads was found 6-12 mm lower). A gripper that closes on nothing
+closes fully, which the robot reads from its fingers; it then opens, lowers the grasp frame by
+``step`` and closes again, down to the lowest grasp, as the sorting study's robot bobs for the
+top item of its pile. A step of one layer spacing never passes a layer: the close before held
+nothing, so the fingertips were above the top layer, and one layer lower they reach it but not
+the layer under it. Once something is held (or the lowest grasp is reached) the arm goes back
+up the same straight path, to where the pick's planned lift starts.
 """
 
 from __future__ import annotations

@@ -77,8 +77,8 @@ class BinPickConfig(JsonConfig):
         step taken for one garment's pieces
         (:func:`graphcloth.pipeline.bin_pieces.piece_groups`), which the ``others`` filter
         does not keep apart (False: every box is another item to every other, and the pick
-        ends the episode). Only then: on tuning carts 0-7 the height alone joins 12 of 43
-        touching pairs of different garments (20 of 24 pairs of one garment's pieces).
+        ends the episode). Only then: on tuning carts 0-7 the height alone joins 12 of 42
+        touching pairs of different garments (20 of 25 pairs of one garment's pieces).
     wall_clearance : float
         Points whose world (x, y) is closer than this to a cart wall are dropped (the fingers
         and wrist would meet the wall on the way down), m.
