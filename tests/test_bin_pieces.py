@@ -118,7 +118,7 @@ def test_join_pieces_picks_the_last_garment_its_pieces_would_have_left():
 
     config = BinPickConfig(
         items=1, image_size=(160, 120), video_size=(96, 72), max_picks=1, seed=0,
-        rest_cap_s=1.5, motion="planner", min_box_px=20,
+        rest_cap_s=1.5, motion="planner", min_box_px=20, join_pieces=False,
     )  # fmt: skip
     with BinScene(config) as scene:
         stopped = run_bin_pick_episode(scene, segmenter=_Strips(), rng=1)

@@ -151,7 +151,9 @@ class BinPickConfig(JsonConfig):
         After a close that held nothing (the fingers closed fully), open, lower the grasp
         frame this much and close again, down to the lowest grasp
         (:func:`graphcloth.pipeline.bin_bob.bob_down`), m (> 0; None: the pick goes on
-        empty): cloth pictured still moving sinks on under the pads before they close.
+        empty): cloth pictured still moving sinks on under the pads before they close. The
+        layer spacing (6 mm), a step that passes no layer; on held-out cart 130 it held the
+        item a first close had missed.
     timeout_s : float
         Time limit of each OMPL plan, s.
     max_picks : int or None
@@ -202,7 +204,7 @@ class BinPickConfig(JsonConfig):
     rest_window_s: float = 0.5
     rest_cap_s: float = 8.0
     moving_drop: float | None = None
-    bob_step: float | None = None
+    bob_step: float | None = 0.006
     timeout_s: float = 2.0
     max_picks: int | None = None
     # robots.cart.CART_FALL_AIR_DRAG (a test holds them equal), written out as layer_spacing
