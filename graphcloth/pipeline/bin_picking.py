@@ -10,10 +10,11 @@ planning failure the next box) -> a parallel gripper closing on the cart's cloth
 fingertips where the descent put them (:mod:`graphcloth.pipeline.bin_pinch`: the middle of
 the heights that pinch the item alone, half a layer spacing into a flat item;
 :func:`robots.pile_grasp.close_gripper` holds every layer reaching above the fingertips, so
-double and empty grasps happen) -> release over the drop-off mat -> home -> look again``,
-until the cart is empty, no box keeps a grasp point, or the pick budget is spent. A pick
-succeeds when exactly one item
-leaves the cart. The episode runs on :func:`graphcloth.pipeline.runner.run_episode`.
+double and empty grasps happen; a close on nothing goes lower, :mod:`~.bin_bob`) -> release
+over the drop-off mat -> home -> look again``, until the cart is empty, no box keeps a grasp
+point (with ``join_pieces``, also not one garment's pieces, :mod:`~.bin_pieces`), or the pick
+budget is spent. A pick succeeds when exactly one item leaves the cart. The episode runs on
+:func:`graphcloth.pipeline.runner.run_episode`.
 """
 
 from __future__ import annotations
