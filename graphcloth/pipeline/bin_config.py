@@ -152,8 +152,8 @@ class BinPickConfig(JsonConfig):
         frame this much and close again, down to the lowest grasp
         (:func:`graphcloth.pipeline.bin_bob.bob_down`), m (> 0; None: the pick goes on
         empty): cloth pictured still moving sinks on under the pads before they close. The
-        layer spacing (6 mm), a step that passes no layer; on held-out cart 130 it held the
-        item a first close had missed.
+        layer spacing (6 mm), a step that passes no layer; on held-out carts 117, 130 and 150 it
+        held the item a first close had missed.
     timeout_s : float
         Time limit of each OMPL plan, s.
     max_picks : int or None
