@@ -2,6 +2,8 @@
 contents' top under the release, the transit over the rim by that length and the release
 where it meets the contents."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -193,3 +195,54 @@ def test_where_the_straight_lift_finds_no_motion_the_lower_one_rises_over_the_pi
     )
     crossing = held[np.abs(held[:, 1] + 0.42) < 0.05]
     assert len(crossing) and crossing[:, 2].min() > heights.carry_z - 0.05
+
+
+def test_a_sweeping_release_touches_down_then_lays_the_cloth_along_the_sweep():
+    from graphcloth.pipeline.store_carry import store_pick_place
+
+    common = dict(
+        pick_z=0.05, rim_z=0.12, lift_height=0.25, clearance=0.06, lowest_release=0.04,
+        highest_z=0.58,
+    )  # fmt: skip
+    straight = carry_heights(0.2, contents_z=0.03, **common)
+    swept = carry_heights(0.2, contents_z=0.03, sweep=True, **common)
+    # straight down to where the hanging length meets the contents, then down to the
+    # clearance over them along the sweep
+    assert swept.touch_z == pytest.approx(straight.release_z)
+    assert swept.release_z == pytest.approx(0.07) and swept.carry_z == straight.carry_z
+    assert swept.to_json()["touch_z"] == pytest.approx(0.23)
+    assert "touch_z" not in straight.to_json()
+
+    planner, top, release, start, carry = _right_arm_in_the_storage_workcell()
+    pick = np.array([0.75, -0.15, top + 0.04])
+    heights = carry_heights(
+        0.22, pick_z=pick[2], rim_z=top + 0.12, contents_z=top + 0.01, lift_height=0.25,
+        clearance=0.06, lowest_release=0.04, highest_z=top + 0.58, sweep=True,
+    )  # fmt: skip
+    sweep = np.array([0.1, -0.06])
+    motion = store_pick_place(
+        planner, pick, release, heights, start=start, carry=carry, rng=3, sweep=sweep
+    )
+    trajectory = motion.trajectory
+    close, opened = (event.time for event in trajectory.gripper_events)
+
+    def frame(t: float) -> np.ndarray:
+        return planner.robot.forward_kinematics(trajectory.sample(t).positions)[:3, 3]
+
+    assert frame(opened) == pytest.approx([*release, heights.release_z], abs=2e-3)
+    held = np.array([frame(t) for t in np.linspace(close, opened, 400)])
+    # over the sweep's start the frame goes down to the touch height, no lower
+    over_start = np.linalg.norm(held[:, :2] - (release - sweep), axis=1) < 2e-3
+    assert held[over_start, 2].min() == pytest.approx(heights.touch_z, abs=3e-3)
+    # then down and sideways together: under the touch height the frame is on the line
+    after = held[np.flatnonzero(over_start)[-1] :]
+    laying = after[after[:, 2] < heights.touch_z - 5e-3]
+    along = (laying[:, 2] - heights.touch_z) / (heights.release_z - heights.touch_z)
+    expected = release - sweep + along[:, None] * sweep
+    assert np.abs(laying[:, :2] - expected).max() < 3e-3
+    assert np.ptp(along) > 0.8
+    with pytest.raises(ArgumentValueError, match="touch_z"):
+        store_pick_place(
+            planner, pick, release, replace(heights, touch_z=None), start=start,
+            carry=carry, sweep=sweep,
+        )  # fmt: skip

@@ -110,6 +110,25 @@ def test_the_gripper_lets_go_towards_the_back_wall_and_outwards_when_asked(scene
         scene.config = default
 
 
+def test_a_sweeping_release_moves_along_x_and_away_from_the_pile(scene):
+    default = scene.config
+    for arm in ("left", "right"):
+        assert not scene.sweep_xy(arm).any()
+    scene.config = dataclasses.replace(
+        default, release_offset=(0.05, 0.0), release_sweep=(0.1, 0.04)
+    )
+    try:
+        for arm in ("left", "right"):
+            sweep, center = scene.sweep_xy(arm), scene.basket_xy(arm)
+            assert sweep[0] == pytest.approx(0.1)
+            # away from the pile (y = 0): the sweep's start nearer the pile than its end
+            start, end = scene.release_xy(arm) - sweep, scene.release_xy(arm)
+            assert abs(end[1]) - abs(start[1]) == pytest.approx(0.04)
+            assert abs(end[1]) == pytest.approx(abs(center[1]))
+    finally:
+        scene.config = default
+
+
 def test_the_storage_table_reaches_towards_baxter(scene):
     assert scene.workcell.table.x_range == STORAGE_TABLE_X
     # the default table starts at x = 0.45, where the arms' top-down reach begins
@@ -135,6 +154,13 @@ def test_store_config_refuses_a_release_off_the_basket_and_a_bad_rim_band():
         StoreConfig(rim_band=0.0)
     moved = StoreConfig(release_offset=(0.05, -0.02))
     assert StoreConfig.from_mapping(moved.to_json()) == moved
+    # a sweep starting over 0.1 m from the centre (0.05 - 0.16 along x), or with the fixed carry
+    with pytest.raises(ValueError, match="release_sweep"):
+        StoreConfig(release_offset=(0.05, 0.0), release_sweep=(0.16, 0.0))
+    with pytest.raises(ValueError, match="release_sweep"):
+        StoreConfig(carry="fixed", timing="stop", release_sweep=(0.1, 0.0))
+    swept = StoreConfig(release_offset=(0.05, 0.0), release_sweep=(0.13, 0.0))
+    assert StoreConfig.from_mapping(swept.to_json()) == swept
 
 
 def test_an_episode_with_every_item_left_on_the_floor_stops_and_says_so(scene):

@@ -19,7 +19,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from planners.motion import Carry, GripperEvent, JointTrajectory, PickAndPlace, concatenate
-from robots.checks import ArgumentValueError, check_number
+from robots.checks import ArgumentValueError, check_number, check_vector
 from robots.geometry import UP
 
 __all__ = [
@@ -94,16 +94,21 @@ class CarryHeights:
     lift_z : float or None
         Where the straight lift off the pick ends, the rest of the rise to ``carry_z`` left to
         the transit (:func:`carry_lifts`); None: the lift rises straight to ``carry_z``.
+    touch_z : float or None
+        Where a sweeping release's lowering stops going straight down and goes on down to
+        ``release_z`` along the sweep (:func:`store_pick_place`), laying the hanging cloth
+        along it; None: straight down to ``release_z``.
     """
 
     hang: float
     carry_z: float
     release_z: float
     lift_z: float | None = None
+    touch_z: float | None = None
 
     def to_json(self) -> dict[str, float]:
-        keys = ("hang", "carry_z", "release_z") + (() if self.lift_z is None else ("lift_z",))
-        return {k: round(float(getattr(self, k)), 4) for k in keys}
+        keys = ("hang", "carry_z", "release_z", "lift_z", "touch_z")
+        return {k: round(float(getattr(self, k)), 4) for k in keys if getattr(self, k) is not None}
 
 
 def carry_heights(
@@ -117,6 +122,7 @@ def carry_heights(
     lowest_release: float,
     highest_z: float,
     lay_down: bool = False,
+    sweep: bool = False,
 ) -> CarryHeights:
     """The carry's heights for an item hanging ``hang`` (m) below the grasp frame.
 
@@ -127,16 +133,21 @@ def carry_heights(
     under the transit (the lowering is the move that slows the cloth down). World z, m.
     ``lay_down``: the release ``lowest_release`` over ``contents_z`` whatever the hanging
     length, the hanging part laid on the contents before the fingers open (an estimate longer
-    than the cloth hangs lets it fall the difference).
+    than the cloth hangs lets it fall the difference). ``sweep``: the lowering goes straight
+    down to where the hanging length meets the contents (``touch_z``) and on, moving sideways,
+    to ``lowest_release`` over them (``release_z``): the cloth is laid along the way rather
+    than heaped under the fingers.
     """
     check_number(hang, "hang", minimum=0.0)
     check_number(clearance, "clearance", minimum=0.0)
     check_number(lowest_release, "lowest_release", minimum=0.0)
     check_number(lift_height, "lift_height", minimum=0.0, low_open=True)
     carry_z = min(max(rim_z + hang + clearance, pick_z + lift_height), highest_z)
-    lowered = lowest_release if lay_down else max(hang, lowest_release)
-    release_z = min(contents_z + lowered, carry_z - 0.05)
-    return CarryHeights(float(hang), float(carry_z), float(release_z))
+    touch_z = min(contents_z + max(hang, lowest_release), carry_z - 0.05)
+    laid = min(contents_z + lowest_release, carry_z - 0.05)
+    if sweep:
+        return CarryHeights(float(hang), float(carry_z), float(laid), touch_z=float(touch_z))
+    return CarryHeights(float(hang), float(carry_z), float(laid if lay_down else touch_z))
 
 
 def carry_lifts(
@@ -181,6 +192,7 @@ def scene_heights(
             lift_height=config.lift_height, clearance=config.carry_clearance,
             lowest_release=config.release_clearance,
             highest_z=scene.table_top_z + config.highest_carry, lay_down=config.lay_down,
+            sweep=bool(np.any(config.release_sweep)),
         )  # fmt: skip
     return heights
 
@@ -208,11 +220,14 @@ def store_pick_place(
     approach_height: float = 0.1,
     timeout_s: float = 2.0,
     rng: int = 1,
+    sweep: np.ndarray | None = None,
 ) -> PickAndPlace:
     """Down onto the pick, close, straight up to ``heights.carry_z`` (or to ``heights.lift_z``,
     then an OMPL transit to over the pick at ``heights.carry_z``), OMPL transit to over
     ``release`` (x, y) at ``heights.carry_z``, straight down to ``heights.release_z``, open,
-    straight up ``approach_height``.
+    straight up ``approach_height``. With ``sweep``, the transit ends over ``release - sweep``
+    and the lowering goes straight down to ``heights.touch_z``, then along a line to
+    ``release`` at ``heights.release_z``.
 
     The Cartesian moves pass through their 1 cm waypoints (the held cloth's grasp point within
     ``carry.speed`` and ``carry.acceleration``); the transits stop at their vertices, as in
@@ -237,6 +252,9 @@ def store_pick_place(
     rng : int
         Seeds IK and OMPL (the pick's transit ``rng``, the carry's ``rng + 1``, the rise's
         ``rng + 2``).
+    sweep : np.ndarray, shape (2,), optional
+        World (x, y) the grasp frame moves on its way down from ``heights.touch_z`` to the
+        release, m (needs ``heights.touch_z``); None: straight down.
 
     Raises
     ------
@@ -252,6 +270,9 @@ def store_pick_place(
             f"carry heights {heights.to_json()} must lie over the pick at z {pick[2]:.3f} m "
             "with the lift's end and the release under the carry"
         )
+    shift = np.zeros(2) if sweep is None else check_vector(sweep, "sweep", length=2)
+    if sweep is not None and heights.touch_z is None:
+        raise ArgumentValueError("a sweeping release needs carry heights with a touch_z")
     above = pick_pose.copy()
     if above.shape == (3,):
         above[2] += approach_height
@@ -267,9 +288,14 @@ def store_pick_place(
         # elbow into the head or out of reach): away from the walls, so that the transit
         # crosses them at the carry height as the straight lift's does
         risen = planner.solve_ik(np.array([*pick[:2], heights.carry_z]), q0=lift[-1], rng=rng)
-    over = np.array([release[0], release[1], heights.carry_z])
+    over = np.array([release[0] - shift[0], release[1] - shift[1], heights.carry_z])
     pre_place = planner.solve_ik(over, q0=risen, rng=rng)
-    lower = planner.cartesian_path(pre_place, (heights.release_z - heights.carry_z) * UP)
+    if sweep is None:
+        lower = planner.cartesian_path(pre_place, (heights.release_z - heights.carry_z) * UP)
+    else:
+        down = planner.cartesian_path(pre_place, (heights.touch_z - heights.carry_z) * UP)
+        along = [*shift, heights.release_z - heights.touch_z]
+        lower = np.concatenate([down, planner.cartesian_path(down[-1], along)[1:]])
     retreat = planner.cartesian_path(lower[-1], approach_height * UP)
     to_pick = planner.plan(start, pre_pick, timeout_s=timeout_s, rng=rng)
     transits = [to_pick]

@@ -121,6 +121,15 @@ class StoreConfig(JsonConfig):
         front wall (+x) in held-out trials. No outward shift by default: 3 cm outwards left
         items over the back wall by the outer corner (held-out pile 528), beyond what the
         overhead camera sees at rim height (|y| <= 0.64 m).
+    release_sweep : tuple of float
+        With ``carry="hanging"``: how far the grasp frame moves sideways while it lowers the
+        cloth into the basket, m, along world x and along y away from the pile, as
+        ``release_offset``: the transit ends over the release point less this, the lowering
+        goes straight down until the hanging length meets the contents, then on along a line
+        to ``release_clearance`` over them at the release point, laying the hanging part
+        along the way (:func:`~graphcloth.pipeline.store_carry.store_pick_place`); both ends
+        within 0.1 m of the basket's centre per axis. ``(0, 0)`` (default): straight down,
+        released where the hanging length meets the contents.
     reach_x : tuple of float or None
         Band of world x where grasp points are chosen, m: the cloth seen beyond it is left out
         of the areas (the arms reach top-down to the table for x 0.45-0.80 m,
@@ -184,6 +193,7 @@ class StoreConfig(JsonConfig):
     highest_carry: float = 0.58
     release_height: float = 0.06
     release_offset: tuple[float, float] = (-0.04, 0.0)
+    release_sweep: tuple[float, float] = (0.0, 0.0)
     reach_x: tuple[float, float] | None = (0.45, 0.78)
     rim_band: float = 0.04
     basket_margin: float = 0.05
@@ -247,6 +257,14 @@ class StoreConfig(JsonConfig):
         offset = check_vector(self.release_offset, "release_offset", length=2)
         if np.abs(offset).max() > 0.1:
             raise ArgumentValueError(f"release_offset must be within 0.1 m, got {offset.tolist()}")
+        sweep = check_vector(self.release_sweep, "release_sweep", length=2)
+        if np.abs(offset - sweep).max() > 0.1:
+            raise ArgumentValueError(
+                f"release_sweep {sweep.tolist()} starts {(offset - sweep).tolist()} m from the "
+                "basket's centre; each axis must be within 0.1 m"
+            )
+        if np.any(sweep) and self.carry != "hanging":
+            raise ArgumentValueError("release_sweep needs carry='hanging'")
         if self.reach_x is not None:
             low, high = check_vector(self.reach_x, "reach_x", length=2)
             if not low < high:

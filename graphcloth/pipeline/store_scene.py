@@ -139,6 +139,13 @@ class StoreScene:
         side = np.sign(center[1] - self.pile_config.center[1])
         return center + np.array([dx, side * outward])
 
+    def sweep_xy(self, arm: str) -> np.ndarray:
+        """World (x, y) the grasp frame moves on its way down into the arm's basket, m:
+        ``config.release_sweep`` (along x; along y away from the pile)."""
+        dx, outward = self.config.release_sweep
+        side = np.sign(self.basket_xy(arm)[1] - self.pile_config.center[1])
+        return np.array([dx, side * outward])
+
     def basket_shares(self) -> np.ndarray:
         """Share of each item's vertices inside the basket that holds most of it, (K,)."""
         shares = [self.pile.share_inside(low, high) for low, high in self.baskets.values()]

@@ -338,6 +338,7 @@ class _StoreTask:
                             planner, top_down(target, yaw), place, lift,
                             start=scene.arm_q(arm), carry=carry, timeout_s=config.timeout_s,
                             rng=self.seed + 3 * k,
+                            sweep=scene.sweep_xy(arm) if lift.touch_z is not None else None,
                         )  # fmt: skip
                 break
             except MotionPlanningError as error:
