@@ -61,6 +61,11 @@ def register_storage_experiment(experiment_subparsers: argparse._SubParsersActio
         help="train the network rows in the experiment on this many storage-workcell piles "
         "(seeds from 1000000, apart from the trials'), saved under OUT/models",
     )  # fmt: skip
+    parser.add_argument(
+        "--config", type=Path, default=None,
+        help="TOML or JSON file of StoreConfig fields every trial changes (items, mesh and "
+        "images come from the size, the pile seed from the trial)",
+    )  # fmt: skip
     add_trial_options(parser)
     parser.set_defaults(func=_run_storage)
 
@@ -109,6 +114,15 @@ def _run_storage(args: argparse.Namespace) -> int:
     for name in args.strategies:
         if name not in STRATEGY_ROWS:
             raise UsageError(f"unknown strategy row {name!r}; expected {STRATEGY_ROWS}")
+    config = None
+    if args.config is not None:
+        from graphcloth.pipeline.config import read_config_file
+        from graphcloth.pipeline.store_config import StoreConfig
+
+        try:
+            config = StoreConfig.from_mapping(read_config_file(args.config))
+        except (TypeError, ValueError) as error:
+            raise UsageError(f"--config {args.config}: {error}") from error
     runner = trial_runner(args)
     models = _models(args, size)
     rows_spec = {
@@ -118,7 +132,13 @@ def _run_storage(args: argparse.Namespace) -> int:
     }
     try:
         rows, run = storage_experiment(
-            size, rng=args.seed, models=models, out=args.out, runner=runner, **rows_spec
+            size,
+            rng=args.seed,
+            models=models,
+            out=args.out,
+            runner=runner,
+            config=config,
+            **rows_spec,
         )
     except ValueError as error:
         raise UsageError(str(error)) from error
