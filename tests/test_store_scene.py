@@ -129,6 +129,30 @@ def test_a_sweeping_release_moves_along_x_and_away_from_the_pile(scene):
         scene.config = default
 
 
+def test_the_table_behind_a_basket_is_grasped_from_when_asked(scene):
+    default = scene.config
+    view = scene.view()
+    world = _world(view)
+    x, y = world[..., 0], world[..., 1]
+    low, high = scene.baskets["right"]
+    behind = (x >= 0.39) & (x < 0.445) & (y > low[1] + 0.01) & (y < high[1] - 0.01)
+    middle = (x >= 0.39) & (x < 0.44) & (np.abs(y) < 0.2)  # in front of Baxter
+    assert behind.sum() > 10 and middle.sum() > 10, "the table behind the basket is in view"
+    try:
+        scene.config = dataclasses.replace(default, reach_x=(0.45, 0.78))
+        banded = scene.on_table(view.depth, view.camera)
+        scene.config = dataclasses.replace(default, reach_x=(0.45, 0.78), reach_behind=0.38)
+        reaching = scene.on_table(view.depth, view.camera)
+    finally:
+        scene.config = default
+    assert not banded[behind].any() and reaching[behind].all()
+    assert not reaching[middle].any()
+    # beyond the band's far end nothing changes
+    assert (reaching & (x > 0.78)).sum() == 0
+    with pytest.raises(ValueError, match="reach_behind"):
+        StoreConfig(reach_x=None, reach_behind=0.38)
+
+
 def test_the_storage_table_reaches_towards_baxter(scene):
     assert scene.workcell.table.x_range == STORAGE_TABLE_X
     # the default table starts at x = 0.45, where the arms' top-down reach begins

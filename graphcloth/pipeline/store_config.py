@@ -134,6 +134,13 @@ class StoreConfig(JsonConfig):
         Band of world x where grasp points are chosen, m: the cloth seen beyond it is left out
         of the areas (the arms reach top-down to the table for x 0.45-0.80 m,
         :data:`graphcloth.pipeline.workcell.STORAGE_PILE_CENTER`); None: anywhere.
+    reach_behind : float or None
+        With ``reach_x``: the table behind each basket (between its back wall and Baxter,
+        within its y range) is grasped from too, from this world x on, m (the arm on that side
+        reaches down to x 0.38 m there at y -0.57 to -0.65 m, at one or more of the three
+        yaws; in front of Baxter, x 0.45 m); None (default): the band applies there too.
+        Cloth that slid over a back wall after its release lay there, seen but left out of
+        the band (tuning pile 1000, README).
     rim_band : float
         Where the table holds no cloth area any more, the cloth seen above a basket's rim
         within this distance inside its walls is grasped again and let go of over the basket
@@ -195,6 +202,7 @@ class StoreConfig(JsonConfig):
     release_offset: tuple[float, float] = (-0.04, 0.0)
     release_sweep: tuple[float, float] = (0.0, 0.0)
     reach_x: tuple[float, float] | None = (0.45, 0.78)
+    reach_behind: float | None = None
     rim_band: float = 0.04
     basket_margin: float = 0.05
     stored_share: float = 0.8
@@ -269,6 +277,10 @@ class StoreConfig(JsonConfig):
             low, high = check_vector(self.reach_x, "reach_x", length=2)
             if not low < high:
                 raise ArgumentValueError(f"reach_x must be increasing, got {self.reach_x}")
+        if self.reach_behind is not None:
+            check_number(self.reach_behind, "reach_behind", minimum=0.0, maximum=1.0)
+            if self.reach_x is None:
+                raise ArgumentValueError("reach_behind needs a reach_x band")
         if self.max_attempts is not None:
             check_integer(self.max_attempts, "max_attempts", minimum=1, maximum=10_000)
         check_integer(self.min_area_px, "min_area_px", minimum=1)

@@ -196,7 +196,7 @@ class StoreScene:
     def on_table(self, depth: np.ndarray, camera) -> np.ndarray:
         """Pixels (H, W) bool that see the table top outside the baskets and, where
         ``config.reach_x`` is set, within that band of world x (where the arms reach down to
-        the table)."""
+        the table) or, with ``config.reach_behind``, behind a basket from that x on."""
         points = camera.depth_to_points(depth)
         valid = np.isfinite(points[..., 2])
         table = self.workcell.table
@@ -221,7 +221,15 @@ class StoreScene:
                 )
             reach = self.config.reach_x
             if reach is not None:
-                inside &= (x >= reach[0]) & (x <= reach[1])
+                band = (x >= reach[0]) & (x <= reach[1])
+                behind = self.config.reach_behind
+                if behind is not None:
+                    # cloth that slid over a basket's back wall lies on the table behind it,
+                    # seen (the wall hides only its outer face), where the arm on that side
+                    # reaches down further back than in front of Baxter
+                    for low, high in self.baskets.values():
+                        band |= (x >= behind) & (x < low[0]) & (y >= low[1]) & (y <= high[1])
+                inside &= band
         return valid & inside & ~near_basket
 
     def on_rim(self, depth: np.ndarray, camera) -> np.ndarray:
