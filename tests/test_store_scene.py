@@ -321,3 +321,54 @@ def test_cloth_hanging_down_a_walls_face_marks_the_cloth_inside_along_that_wall(
     task = _StoreTask(scene, None, 1, StoreResult(items=1), None, None)
     rim = task._areas(covered, labels, rim=True)
     assert (rim == 1).sum() == marked.sum()
+
+
+def _moved(scene, shift):
+    """Move the scene's only item by ``shift`` (x, y, z) m (its slide joints); returns the
+    saved qpos."""
+    model, data = scene.simulation.model, scene.simulation.data
+    saved = data.qpos.copy()
+    for body in scene.pile.clothes[0].body_ids:
+        first = model.body_jntadr[body]
+        for joint in range(first, first + model.body_jntnum[body]):
+            axis = np.flatnonzero(np.isclose(model.jnt_axis[joint], 1.0))
+            data.qpos[model.jnt_qposadr[joint]] += shift[int(axis[0])]
+    mujoco.mj_forward(model, data)
+    return saved
+
+
+def test_cloth_inside_a_basket_is_grasped_again_only_when_asked(scene):
+    from graphcloth.pipeline.results import EpisodeResult
+    from graphcloth.pipeline.storing import StoreResult, _StoreTask
+
+    default = scene.config
+    item = scene.pile.vertices()[0]
+    low, high = scene.baskets["right"]
+    # the item lying on the right basket's floor, partly beyond its front wall
+    floor = scene.table_top_z + scene.workcell.basket.wall
+    # from the back wall on, its part beyond the front wall outside the reach band
+    size = item.max(axis=0) - item.min(axis=0)
+    target = np.array(
+        [low[0] + 0.01 + size[0] / 2.0, high[1] - 0.005 - size[1] / 2.0, floor + 0.004]
+    )
+    saved = _moved(scene, target - [*item[:, :2].mean(axis=0), item[:, 2].min()])
+    executed = []
+    try:
+        for asked in (False, True):
+            scene.config = dataclasses.replace(
+                default, regrasp_inside=asked, rest_cap_s=0.0, segmentation="oracle",
+                stored_share=1.0, reach_x=(0.45, 0.78),
+            )  # fmt: skip
+            assert not scene.stored().any()
+            task = _StoreTask(scene, None, 1, StoreResult(items=1), None, None)
+            task._execute = lambda k, pick, *rest, asked=asked: executed.append((asked, pick.world))
+            episode = EpisodeResult("store", None)
+            record = task.run_step(0, episode)
+            assert (record is not None) == asked, episode.stopped
+    finally:
+        _restore(scene, saved)
+        scene.config = default
+    # without it the episode stops, nothing left to grasp; with it the pick lies inside
+    ((asked, world),) = executed
+    assert asked and np.all(world[:2] > low[:2]) and np.all(world[:2] < high[:2])
+    assert task.result.grasps[0].rim

@@ -151,6 +151,13 @@ class StoreConfig(JsonConfig):
         a wall shows only about a centimetre of it on the wall's top; so does the cloth inside
         along a wall that cloth is seen hanging down the outside of
         (:meth:`~graphcloth.pipeline.store_scene.StoreScene.over_wall`).
+    regrasp_inside : bool
+        Where no area is left on the table nor on a rim and the episode goes on (an item is
+        not yet in a basket), grasp the cloth seen inside a basket (away from its walls,
+        :meth:`~graphcloth.pipeline.store_scene.StoreScene.in_basket`; areas of a quarter of
+        ``min_area_px``) and let it go over the basket again (default False): items ended
+        over the outer walls, beyond the camera's view, with their part inside seen and
+        nothing on a rim (tuning pile 1000 with ``release_sweep``, README).
     basket_margin : float
         Grasp points inside a basket keep this far from its walls' outer faces, m (> 0;
         0.05: the open fingers reach 37 mm from the grasp point across, and the wall is 1 cm).
@@ -204,6 +211,7 @@ class StoreConfig(JsonConfig):
     reach_x: tuple[float, float] | None = (0.45, 0.78)
     reach_behind: float | None = None
     rim_band: float = 0.04
+    regrasp_inside: bool = False
     basket_margin: float = 0.05
     stored_share: float = 0.8
     settle_s: float = 1.5
@@ -235,8 +243,9 @@ class StoreConfig(JsonConfig):
             )
         check_number(self.carry_clearance, "carry_clearance", minimum=0.0)
         check_number(self.release_clearance, "release_clearance", minimum=0.0)
-        if not isinstance(self.lay_down, bool):
-            raise ArgumentValueError(f"lay_down must be a bool, got {self.lay_down!r}")
+        for flag in ("lay_down", "regrasp_inside"):
+            if not isinstance(getattr(self, flag), bool):
+                raise ArgumentValueError(f"{flag} must be a bool, got {getattr(self, flag)!r}")
         for name in (
             "edge_length",
             "layer_spacing",

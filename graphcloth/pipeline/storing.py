@@ -29,6 +29,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+import scipy.ndimage
 
 from graphcloth.pipeline.provenance import provenance
 from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
@@ -171,7 +172,7 @@ class _StoreTask:
                     # the table is clear: cloth hanging over a basket's rim is grasped again,
                     # on the rim or inside the basket (no lower than above its floor)
                     rim = self._areas(view, labels, rim=True)
-                    pinch = StorePinch.of_view(
+                    pinch = basket_pinch = StorePinch.of_view(
                         view, labels, layer_spacing=config.layer_spacing,
                         lowest_grasp_z=scene.table_top_z + scene.workcell.basket.wall
                         + LOWEST_GRASP_HEIGHT,
@@ -186,6 +187,16 @@ class _StoreTask:
                         plan, on_table = self._plan(areas, view, pinch, small)
                         if plan is None:
                             reason = f"{reason}; on the table, {small} pixels: {on_table}"
+                        if plan is None and config.regrasp_inside:
+                            # the rules see nothing left, yet items are out (the episode
+                            # goes on): what lies inside a basket, laid in again
+                            inside = self._areas(view, labels, inside=True)
+                            pinch = basket_pinch
+                            plan, within = self._plan(inside, view, pinch, small)
+                            if plan is None:
+                                reason = f"{reason}; inside the baskets: {within}"
+                            else:
+                                areas, outcome.rim = inside, True
                     else:
                         areas, outcome.rim = rim, True
             timings.task_planning_s = planning.seconds
@@ -232,11 +243,19 @@ class _StoreTask:
             return view.labels.astype(np.int32)
         return np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
 
-    def _areas(self, view, labels: np.ndarray, *, rim: bool = False) -> np.ndarray:
+    def _areas(
+        self, view, labels: np.ndarray, *, rim: bool = False, inside: bool = False
+    ) -> np.ndarray:
         """The areas grasped from: ``labels`` on the table within reach (``rim``: on a
-        basket's rim, and inside the basket those areas' parts away from its walls), away
-        from the failed grasps."""
-        if rim:
+        basket's rim, and inside the basket those areas' parts away from its walls;
+        ``inside``: the connected parts of the cloth seen inside the baskets, away from their
+        walls, whatever ``labels``), away from the failed grasps."""
+        if inside:
+            # the cloth seen there, in connected parts: Felzenszwalb's table removal drops
+            # every segment that touches the image's border, as the baskets' contents do
+            keep = self.scene.in_basket(view.depth, view.camera)
+            labels = scipy.ndimage.label(keep)[0]
+        elif rim:
             keep = self.scene.on_rim(view.depth, view.camera)
             # an area seen on a rim hangs over the wall: its part inside the basket counts too
             over = np.setdiff1d(np.unique(labels[keep]), [0])
