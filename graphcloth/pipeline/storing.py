@@ -172,10 +172,12 @@ class _StoreTask:
                     # the table is clear: cloth hanging over a basket's rim is grasped again,
                     # on the rim or inside the basket (no lower than above its floor)
                     rim = self._areas(view, labels, rim=True)
-                    pinch = basket_pinch = StorePinch.of_view(
+                    floor_grasp_z = (
+                        scene.table_top_z + scene.workcell.basket.wall + LOWEST_GRASP_HEIGHT
+                    )
+                    pinch = StorePinch.of_view(
                         view, labels, layer_spacing=config.layer_spacing,
-                        lowest_grasp_z=scene.table_top_z + scene.workcell.basket.wall
-                        + LOWEST_GRASP_HEIGHT,
+                        lowest_grasp_z=floor_grasp_z,
                     )  # fmt: skip
                     small = max(1, config.min_area_px // 4)
                     plan, on_rim = self._plan(rim, view, pinch, small)
@@ -191,7 +193,10 @@ class _StoreTask:
                             # the rules see nothing left, yet items are out (the episode
                             # goes on): what lies inside a basket, laid in again
                             inside = self._areas(view, labels, inside=True)
-                            pinch = basket_pinch
+                            pinch = StorePinch.of_view(
+                                view, inside, layer_spacing=config.layer_spacing,
+                                lowest_grasp_z=floor_grasp_z,
+                            )  # fmt: skip
                             plan, within = self._plan(inside, view, pinch, small)
                             if plan is None:
                                 reason = f"{reason}; inside the baskets: {within}"
