@@ -110,6 +110,49 @@ def test_the_gripper_lets_go_towards_the_back_wall_and_outwards_when_asked(scene
         scene.config = default
 
 
+def test_a_sweeping_release_moves_along_x_and_away_from_the_pile(scene):
+    default = scene.config
+    for arm in ("left", "right"):
+        assert not scene.sweep_xy(arm).any()
+    scene.config = dataclasses.replace(
+        default, release_offset=(0.05, 0.0), release_sweep=(0.1, 0.04)
+    )
+    try:
+        for arm in ("left", "right"):
+            sweep, center = scene.sweep_xy(arm), scene.basket_xy(arm)
+            assert sweep[0] == pytest.approx(0.1)
+            # away from the pile (y = 0): the sweep's start nearer the pile than its end
+            start, end = scene.release_xy(arm) - sweep, scene.release_xy(arm)
+            assert abs(end[1]) - abs(start[1]) == pytest.approx(0.04)
+            assert abs(end[1]) == pytest.approx(abs(center[1]))
+    finally:
+        scene.config = default
+
+
+def test_the_table_behind_a_basket_is_grasped_from_when_asked(scene):
+    default = scene.config
+    view = scene.view()
+    world = _world(view)
+    x, y = world[..., 0], world[..., 1]
+    low, high = scene.baskets["right"]
+    behind = (x >= 0.39) & (x < 0.445) & (y > low[1] + 0.01) & (y < high[1] - 0.01)
+    middle = (x >= 0.39) & (x < 0.44) & (np.abs(y) < 0.2)  # in front of Baxter
+    assert behind.sum() > 10 and middle.sum() > 10, "the table behind the basket is in view"
+    try:
+        scene.config = dataclasses.replace(default, reach_x=(0.45, 0.78))
+        banded = scene.on_table(view.depth, view.camera)
+        scene.config = dataclasses.replace(default, reach_x=(0.45, 0.78), reach_behind=0.38)
+        reaching = scene.on_table(view.depth, view.camera)
+    finally:
+        scene.config = default
+    assert not banded[behind].any() and reaching[behind].all()
+    assert not reaching[middle].any()
+    # beyond the band's far end nothing changes
+    assert (reaching & (x > 0.78)).sum() == 0
+    with pytest.raises(ValueError, match="reach_behind"):
+        StoreConfig(reach_x=None, reach_behind=0.38)
+
+
 def test_the_storage_table_reaches_towards_baxter(scene):
     assert scene.workcell.table.x_range == STORAGE_TABLE_X
     # the default table starts at x = 0.45, where the arms' top-down reach begins
@@ -135,6 +178,13 @@ def test_store_config_refuses_a_release_off_the_basket_and_a_bad_rim_band():
         StoreConfig(rim_band=0.0)
     moved = StoreConfig(release_offset=(0.05, -0.02))
     assert StoreConfig.from_mapping(moved.to_json()) == moved
+    # a sweep starting over 0.1 m from the centre (0.05 - 0.16 along x), or with the fixed carry
+    with pytest.raises(ValueError, match="release_sweep"):
+        StoreConfig(release_offset=(0.05, 0.0), release_sweep=(0.16, 0.0))
+    with pytest.raises(ValueError, match="release_sweep"):
+        StoreConfig(carry="fixed", timing="stop", release_sweep=(0.1, 0.0))
+    swept = StoreConfig(release_offset=(0.05, 0.0), release_sweep=(0.13, 0.0))
+    assert StoreConfig.from_mapping(swept.to_json()) == swept
 
 
 def test_an_episode_with_every_item_left_on_the_floor_stops_and_says_so(scene):
@@ -271,3 +321,54 @@ def test_cloth_hanging_down_a_walls_face_marks_the_cloth_inside_along_that_wall(
     task = _StoreTask(scene, None, 1, StoreResult(items=1), None, None)
     rim = task._areas(covered, labels, rim=True)
     assert (rim == 1).sum() == marked.sum()
+
+
+def _moved(scene, shift):
+    """Move the scene's only item by ``shift`` (x, y, z) m (its slide joints); returns the
+    saved qpos."""
+    model, data = scene.simulation.model, scene.simulation.data
+    saved = data.qpos.copy()
+    for body in scene.pile.clothes[0].body_ids:
+        first = model.body_jntadr[body]
+        for joint in range(first, first + model.body_jntnum[body]):
+            axis = np.flatnonzero(np.isclose(model.jnt_axis[joint], 1.0))
+            data.qpos[model.jnt_qposadr[joint]] += shift[int(axis[0])]
+    mujoco.mj_forward(model, data)
+    return saved
+
+
+def test_cloth_inside_a_basket_is_grasped_again_only_when_asked(scene):
+    from graphcloth.pipeline.results import EpisodeResult
+    from graphcloth.pipeline.storing import StoreResult, _StoreTask
+
+    default = scene.config
+    item = scene.pile.vertices()[0]
+    low, high = scene.baskets["right"]
+    # the item lying on the right basket's floor, partly beyond its front wall
+    floor = scene.table_top_z + scene.workcell.basket.wall
+    # from the back wall on, its part beyond the front wall outside the reach band
+    size = item.max(axis=0) - item.min(axis=0)
+    target = np.array(
+        [low[0] + 0.01 + size[0] / 2.0, high[1] - 0.005 - size[1] / 2.0, floor + 0.004]
+    )
+    saved = _moved(scene, target - [*item[:, :2].mean(axis=0), item[:, 2].min()])
+    executed = []
+    try:
+        for asked in (False, True):
+            scene.config = dataclasses.replace(
+                default, regrasp_inside=asked, rest_cap_s=0.0, segmentation="oracle",
+                stored_share=1.0, reach_x=(0.45, 0.78),
+            )  # fmt: skip
+            assert not scene.stored().any()
+            task = _StoreTask(scene, None, 1, StoreResult(items=1), None, None)
+            task._execute = lambda k, pick, *rest, asked=asked: executed.append((asked, pick.world))
+            episode = EpisodeResult("store", None)
+            record = task.run_step(0, episode)
+            assert (record is not None) == asked, episode.stopped
+    finally:
+        _restore(scene, saved)
+        scene.config = default
+    # without it the episode stops, nothing left to grasp; with it the pick lies inside
+    ((asked, world),) = executed
+    assert asked and np.all(world[:2] > low[:2]) and np.all(world[:2] < high[:2])
+    assert task.result.grasps[0].rim

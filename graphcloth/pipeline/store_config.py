@@ -121,10 +121,26 @@ class StoreConfig(JsonConfig):
         front wall (+x) in held-out trials. No outward shift by default: 3 cm outwards left
         items over the back wall by the outer corner (held-out pile 528), beyond what the
         overhead camera sees at rim height (|y| <= 0.64 m).
+    release_sweep : tuple of float
+        With ``carry="hanging"``: how far the grasp frame moves sideways while it lowers the
+        cloth into the basket, m, along world x and along y away from the pile, as
+        ``release_offset``: the transit ends over the release point less this, the lowering
+        goes straight down until the hanging length meets the contents, then on along a line
+        to ``release_clearance`` over them at the release point, laying the hanging part
+        along the way (:func:`~graphcloth.pipeline.store_carry.store_pick_place`); both ends
+        within 0.1 m of the basket's centre per axis. ``(0, 0)`` (default): straight down,
+        released where the hanging length meets the contents.
     reach_x : tuple of float or None
         Band of world x where grasp points are chosen, m: the cloth seen beyond it is left out
         of the areas (the arms reach top-down to the table for x 0.45-0.80 m,
         :data:`graphcloth.pipeline.workcell.STORAGE_PILE_CENTER`); None: anywhere.
+    reach_behind : float or None
+        With ``reach_x``: the table behind each basket (between its back wall and Baxter,
+        within its y range) is grasped from too, from this world x on, m (the arm on that side
+        reaches down to x 0.38 m there at y -0.57 to -0.65 m, at one or more of the three
+        yaws; in front of Baxter, x 0.45 m); None (default): the band applies there too.
+        Cloth that slid over a back wall after its release lay there, seen but left out of
+        the band (tuning pile 1000, README).
     rim_band : float
         Where the table holds no cloth area any more, the cloth seen above a basket's rim
         within this distance inside its walls is grasped again and let go of over the basket
@@ -135,6 +151,13 @@ class StoreConfig(JsonConfig):
         a wall shows only about a centimetre of it on the wall's top; so does the cloth inside
         along a wall that cloth is seen hanging down the outside of
         (:meth:`~graphcloth.pipeline.store_scene.StoreScene.over_wall`).
+    regrasp_inside : bool
+        Where no area is left on the table nor on a rim and the episode goes on (an item is
+        not yet in a basket), grasp the cloth seen inside a basket (away from its walls,
+        :meth:`~graphcloth.pipeline.store_scene.StoreScene.in_basket`; areas of a quarter of
+        ``min_area_px``) and let it go over the basket again (default False): items ended
+        over the outer walls, beyond the camera's view, with their part inside seen and
+        nothing on a rim (tuning pile 1000 with ``release_sweep``, README).
     basket_margin : float
         Grasp points inside a basket keep this far from its walls' outer faces, m (> 0;
         0.05: the open fingers reach 37 mm from the grasp point across, and the wall is 1 cm).
@@ -184,8 +207,11 @@ class StoreConfig(JsonConfig):
     highest_carry: float = 0.58
     release_height: float = 0.06
     release_offset: tuple[float, float] = (-0.04, 0.0)
+    release_sweep: tuple[float, float] = (0.0, 0.0)
     reach_x: tuple[float, float] | None = (0.45, 0.78)
+    reach_behind: float | None = None
     rim_band: float = 0.04
+    regrasp_inside: bool = False
     basket_margin: float = 0.05
     stored_share: float = 0.8
     settle_s: float = 1.5
@@ -217,8 +243,9 @@ class StoreConfig(JsonConfig):
             )
         check_number(self.carry_clearance, "carry_clearance", minimum=0.0)
         check_number(self.release_clearance, "release_clearance", minimum=0.0)
-        if not isinstance(self.lay_down, bool):
-            raise ArgumentValueError(f"lay_down must be a bool, got {self.lay_down!r}")
+        for flag in ("lay_down", "regrasp_inside"):
+            if not isinstance(getattr(self, flag), bool):
+                raise ArgumentValueError(f"{flag} must be a bool, got {getattr(self, flag)!r}")
         for name in (
             "edge_length",
             "layer_spacing",
@@ -247,10 +274,22 @@ class StoreConfig(JsonConfig):
         offset = check_vector(self.release_offset, "release_offset", length=2)
         if np.abs(offset).max() > 0.1:
             raise ArgumentValueError(f"release_offset must be within 0.1 m, got {offset.tolist()}")
+        sweep = check_vector(self.release_sweep, "release_sweep", length=2)
+        if np.abs(offset - sweep).max() > 0.1:
+            raise ArgumentValueError(
+                f"release_sweep {sweep.tolist()} starts {(offset - sweep).tolist()} m from the "
+                "basket's centre; each axis must be within 0.1 m"
+            )
+        if np.any(sweep) and self.carry != "hanging":
+            raise ArgumentValueError("release_sweep needs carry='hanging'")
         if self.reach_x is not None:
             low, high = check_vector(self.reach_x, "reach_x", length=2)
             if not low < high:
                 raise ArgumentValueError(f"reach_x must be increasing, got {self.reach_x}")
+        if self.reach_behind is not None:
+            check_number(self.reach_behind, "reach_behind", minimum=0.0, maximum=1.0)
+            if self.reach_x is None:
+                raise ArgumentValueError("reach_behind needs a reach_x band")
         if self.max_attempts is not None:
             check_integer(self.max_attempts, "max_attempts", minimum=1, maximum=10_000)
         check_integer(self.min_area_px, "min_area_px", minimum=1)

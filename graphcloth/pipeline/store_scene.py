@@ -139,6 +139,13 @@ class StoreScene:
         side = np.sign(center[1] - self.pile_config.center[1])
         return center + np.array([dx, side * outward])
 
+    def sweep_xy(self, arm: str) -> np.ndarray:
+        """World (x, y) the grasp frame moves on its way down into the arm's basket, m:
+        ``config.release_sweep`` (along x; along y away from the pile)."""
+        dx, outward = self.config.release_sweep
+        side = np.sign(self.basket_xy(arm)[1] - self.pile_config.center[1])
+        return np.array([dx, side * outward])
+
     def basket_shares(self) -> np.ndarray:
         """Share of each item's vertices inside the basket that holds most of it, (K,)."""
         shares = [self.pile.share_inside(low, high) for low, high in self.baskets.values()]
@@ -189,7 +196,7 @@ class StoreScene:
     def on_table(self, depth: np.ndarray, camera) -> np.ndarray:
         """Pixels (H, W) bool that see the table top outside the baskets and, where
         ``config.reach_x`` is set, within that band of world x (where the arms reach down to
-        the table)."""
+        the table) or, with ``config.reach_behind``, behind a basket from that x on."""
         points = camera.depth_to_points(depth)
         valid = np.isfinite(points[..., 2])
         table = self.workcell.table
@@ -214,7 +221,15 @@ class StoreScene:
                 )
             reach = self.config.reach_x
             if reach is not None:
-                inside &= (x >= reach[0]) & (x <= reach[1])
+                band = (x >= reach[0]) & (x <= reach[1])
+                behind = self.config.reach_behind
+                if behind is not None:
+                    # cloth that slid over a basket's back wall lies on the table behind it,
+                    # seen (the wall hides only its outer face), where the arm on that side
+                    # reaches down further back than in front of Baxter
+                    for low, high in self.baskets.values():
+                        band |= (x >= behind) & (x < low[0]) & (y >= low[1]) & (y <= high[1])
+                inside &= band
         return valid & inside & ~near_basket
 
     def on_rim(self, depth: np.ndarray, camera) -> np.ndarray:
