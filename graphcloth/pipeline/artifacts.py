@@ -74,7 +74,7 @@ def frame_video_camera(scene: GarmentScene, framing: VideoFraming) -> None:
 
     model, data = scene.simulation.model, scene.simulation.data
     camera = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, VIDEO_CAMERA)
-    target = np.array([*scene.config.position, scene.table_top_z + framing.target_height])
+    target = np.array([*scene.position, scene.table_top_z + framing.target_height])
     eye = target + np.asarray(framing.offset, float)
     model.cam_pos[camera] = eye
     model.cam_quat[camera] = quaternion_from_rotation(look_at(eye, target, up=UP)[:3, :3])

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -108,22 +108,33 @@ def fold_trials(
     rng: int | np.random.Generator = 0,
     cache: str | None = None,
     state: str = "flat",
+    scene: Mapping[str, object] | None = None,
 ) -> list[Trial]:
     """The folding table's trials: ``size.trials`` garment seeds per category (``s``,
     ``s + 1``, ... from ``rng``), keys ``"<category>-s<seed>"`` (``"...-<state>"`` for a
     start other than flat), run by :func:`fold_trial`; ``state`` is the garment's start
-    (:data:`~graphcloth.pipeline.scene.GARMENT_STATES`)."""
-    from graphcloth.pipeline.scene import GARMENT_STATES
+    (:data:`~graphcloth.pipeline.scene.GARMENT_STATES`); ``scene``: other
+    :class:`~graphcloth.pipeline.scene.SceneConfig` fields (e.g. ``far_edge_x``), JSON values."""
+    from graphcloth.pipeline.scene import GARMENT_STATES, SceneConfig
 
     if state not in GARMENT_STATES:
         raise ArgumentValueError(f"state must be one of {GARMENT_STATES}, got {state!r}")
     episode = _plain_config(FoldConfig() if config is None else config)
     suffix = "" if state == "flat" else f"-{state}"
+    extra = {} if not scene else {"scene": dict(scene)}
+    for category in categories:
+        SceneConfig(category, **_scene_fields(extra.get("scene", {})))  # raises on bad fields
     return [
         Trial(
             key=f"{category}-s{seed}{suffix}",
             seed=seed,
-            config={"category": category, "episode": episode, "cache": cache, "state": state},
+            config={
+                "category": category,
+                "episode": episode,
+                "cache": cache,
+                "state": state,
+                **extra,
+            },
         )
         for category in categories
         for seed in _trial_seeds(rng, size.trials)
@@ -144,10 +155,16 @@ def fold_trial(config: dict[str, object], seed: int) -> dict[str, object]:
     category = config["category"]
     episode = FoldConfig.from_mapping(config["episode"])
     state = config.get("state", "flat")  # trials recorded before the state was a choice
-    with make_scene(category, seed=seed, state=state, cache=config["cache"]) as scene:
+    fields = _scene_fields(config.get("scene", {}))
+    with make_scene(category, seed=seed, state=state, cache=config["cache"], **fields) as scene:
         result = run_fold_episode(scene, episode, category=category, rng=seed + 1)
     planned = len(result.plan) if result.plan is not None else 0
     return {**result.to_json(), "planned_steps": planned}
+
+
+def _scene_fields(scene: Mapping[str, object]) -> dict[str, object]:
+    """SceneConfig fields from JSON values: lists (JSON's tuples) become tuples."""
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in scene.items()}
 
 
 def _by_category(run: TrialRun, categories: Sequence[str]) -> dict[str, list[TrialRecord]]:
@@ -226,6 +243,7 @@ def fold_experiment(
     out: str | Path | None = None,
     runner: TrialRunner | None = None,
     state: str = "flat",
+    scene: Mapping[str, object] | None = None,
 ) -> ExperimentTable:
     """Fold garments, ``size.trials`` seeds per category (``s``, ``s + 1``, ... from
     ``rng``), each episode with ``config`` (default ``FoldConfig()``).
@@ -234,6 +252,8 @@ def fold_experiment(
     ----------
     state : str
         How each garment starts: ``"flat"`` (default), ``"displaced"`` or ``"crumpled"``.
+    scene : mapping, optional
+        Other :class:`~graphcloth.pipeline.scene.SceneConfig` fields of every scene.
     out : path, optional
         Output folder: each trial is recorded in ``out/trials/<key>.json`` as it finishes,
         and the trials already recorded there are not run again.
@@ -245,7 +265,9 @@ def fold_experiment(
     ExperimentTable
         :func:`fold_table` rows and the trials' records.
     """
-    trials = fold_trials(categories, size, config=config, rng=rng, cache=cache, state=state)
+    trials = fold_trials(
+        categories, size, config=config, rng=rng, cache=cache, state=state, scene=scene
+    )
     runner = TrialRunner(progress=False) if runner is None else runner
     run = runner.run(fold_trial, trials, out)
     return ExperimentTable(rows=fold_table(run, categories), run=run)
@@ -401,6 +423,10 @@ def register_experiments(experiment_subparsers: argparse._SubParsersAction) -> N
             parser.add_argument(
                 "--state", default="flat", help="how garments start: flat, displaced or crumpled"
             )
+            parser.add_argument(
+                "--scene", type=Path, default=None,
+                help="TOML or JSON file of SceneConfig fields to change (e.g. far_edge_x)",
+            )  # fmt: skip
         parser.set_defaults(func=_run_fold if name == "fold" else _run_flatten)
 
 
@@ -431,18 +457,20 @@ def _title(task: str, args: argparse.Namespace, size: SimulationTrials, table: E
 
 def _run_fold(args: argparse.Namespace) -> int:
     from graphcloth.cli.trials import trial_runner
+    from graphcloth.pipeline.config import read_config_file
 
     size = _size(args)
     config = _config(FoldConfig, args)
+    scene = {} if args.scene is None else read_config_file(args.scene)
     table = fold_experiment(
         args.garments, size, config=config, rng=args.seed, out=args.out,
-        runner=trial_runner(args), state=args.state,
+        runner=trial_runner(args), state=args.state, scene=scene,
     )  # fmt: skip
     title = _title("folding", args, size, table)
     print(write_table(table.rows, FOLD_COLUMNS, args.out, "fold", title), end="")
     write_provenance(
         table.rows, args.out, "fold", config=config, seeds={"first_garment": args.seed},
-        scene={"garments": args.garments, "trials": size.trials, "state": args.state},
+        scene={"garments": args.garments, "trials": size.trials, "state": args.state, **scene},
     )  # fmt: skip
     return 0
 

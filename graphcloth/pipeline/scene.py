@@ -32,10 +32,12 @@ from robots.cloth import (
 from robots.mujoco_baxter import grasp_site_name
 from robots.rendering import CameraRenderer
 from robots.rest import Rest, come_to_rest
-from robots.scene import OVERHEAD_CAMERA, workcell_obstacles
+from robots.scene import OVERHEAD_CAMERA, Table, workcell_obstacles
 from robots.simulation import Simulation
 
-__all__ = ["GARMENT_STATES", "VIDEO_CAMERA", "GarmentScene", "SceneConfig", "make_scene"]
+__all__ = [
+    "GARMENT_STATES", "VIDEO_CAMERA", "GarmentScene", "SceneConfig", "laid_position", "make_scene",
+]  # fmt: skip
 
 GARMENT_STATES = ("flat", "displaced", "crumpled")
 #: The fold and flatten workcell's solver: 4 ms steps solved by Newton (CG at 4 ms left the
@@ -77,7 +79,18 @@ class SceneConfig:
         towards and away from Baxter from its centre, metres (long trousers at ``scale``
         would hang over the table's near edge, 0.23 m from the centre).
     position : tuple of float
-        World (x, y) of the garment's centre, metres.
+        World (x, y) of the garment's centre, metres (before ``far_edge_x`` moves it).
+    far_edge_x : float or None
+        Where set, the garment is moved from ``position`` towards Baxter (never away) until
+        its far edge (the outline's largest world x) lies at most this far, metres: Baxter's
+        top-down reach at the grasp's lowest height ends near x 0.82 m over the garment's
+        middle (``benchmarks/fold_reach.py``), and the trousers' waist targets at the far
+        edge lie beyond it. A garment moved so far that its near edge would leave the table
+        raises (see ``table_x_range``). None: centred at ``position``.
+    table_x_range : tuple of float
+        The table top's extent along x, metres (:class:`robots.scene.Table`; default from
+        x 0.45): from 0.30 (the storage table's) a garment laid nearer still lies on it, and
+        Baxter reaches top-down from x 0.30.
     edge_length : float
         Cloth mesh resolution, metres (4 cm: 3 cm cost 2-3x the CPU per fold step, README
         "Speed, fourth pass").
@@ -106,6 +119,8 @@ class SceneConfig:
     scale: float = 0.45
     max_half_length: float = 0.2
     position: tuple[float, float] = (0.68, 0.0)
+    far_edge_x: float | None = None
+    table_x_range: tuple[float, float] = Table().x_range
     edge_length: float = 0.04
     self_collision: bool = True
     cloth_damping: float = FOLD_CLOTH_DAMPING
@@ -126,6 +141,11 @@ class SceneConfig:
         check_number(self.cloth_damping, "cloth_damping", minimum=0.0)
         check_number(self.settle_s, "settle_s", minimum=0.0, maximum=60.0)
         check_vector(self.position, "position", length=2)
+        if self.far_edge_x is not None:
+            check_number(self.far_edge_x, "far_edge_x")
+        near, far = check_vector(self.table_x_range, "table_x_range", length=2)
+        if not near < far:
+            raise ArgumentValueError(f"table_x_range must be increasing, got {self.table_x_range}")
         for name in ("image_size", "video_size"):
             width, height = check_vector(getattr(self, name), name, length=2)
             if not (16 <= width <= 4096 and 16 <= height <= 4096) or width % 1 or height % 1:
@@ -134,6 +154,38 @@ class SceneConfig:
                     f"{getattr(self, name)}"
                 )
         as_seed(self.seed, name="SceneConfig.seed")
+
+
+def laid_position(config: SceneConfig, outline: np.ndarray, scale: float) -> tuple[float, float]:
+    """World (x, y) of the garment's centre: ``config.position``, moved towards Baxter where
+    ``config.far_edge_x`` needs it.
+
+    Parameters
+    ----------
+    config : SceneConfig
+    outline : np.ndarray, shape (N, 2)
+        The garment's outline in its canonical frame (its y becomes world -x), unscaled.
+    scale : float
+        The scale it is built at.
+
+    Raises
+    ------
+    ArgumentValueError
+        The move would put the garment's near edge off the table (``config.table_x_range``).
+    """
+    x, y = (float(v) for v in config.position)
+    along = -scale * np.asarray(outline, dtype=float)[:, 1]  # world x about the centre
+    if config.far_edge_x is None or x + along.max() <= config.far_edge_x:
+        return x, y
+    x = config.far_edge_x - float(along.max())
+    near = x + float(along.min())
+    if near < config.table_x_range[0]:
+        raise ArgumentValueError(
+            f"with far_edge_x {config.far_edge_x} the garment's near edge lies at x {near:.3f} m, "
+            f"off the table (from x {config.table_x_range[0]}): lower table_x_range's start or "
+            "max_half_length"
+        )
+    return x, y
 
 
 def _parked_full_q(robot) -> np.ndarray:
@@ -149,6 +201,7 @@ class GarmentScene:
     """Baxter, the table, cameras and one cloth garment, compiled and simulated.
 
     Build it with :func:`make_scene`. Attributes: ``config``, ``scale`` (the one used),
+    ``position`` (the garment's centre, world (x, y), m: :func:`laid_position`),
     ``workcell``, ``simulation``, ``cloth``, ``planners`` (one :class:`MotionPlanner` per arm,
     the table as obstacle),
     ``home`` (each arm's parked configuration), ``region`` (table part of the overhead image),
@@ -159,10 +212,6 @@ class GarmentScene:
     def __init__(self, config: SceneConfig, *, cache: str | None = None) -> None:
         self.config = config
         width, height = config.image_size
-        self.workcell = pipeline_workcell(config.position, config.image_size)
-        spec = pipeline_spec(self.workcell, cache=cache)
-        spec.visual.global_.offwidth = max(width, config.video_size[0], 640)
-        spec.visual.global_.offheight = max(height, config.video_size[1], 480)
         shape = sample_shape(config.category, rng=config.seed)
         self.shape = shape
         # The overhead image mirrors the table (image right = world -y, image down = world
@@ -170,12 +219,19 @@ class GarmentScene:
         # the image as in its canonical frame, neck or waist away from Baxter.
         # the outline's y becomes the world x (towards and away from Baxter)
         self.scale = min(config.scale, config.max_half_length / np.abs(shape.outline[:, 1]).max())
+        self.position = laid_position(config, shape.outline, self.scale)
+        self.workcell = pipeline_workcell(
+            self.position, config.image_size, table_x_range=config.table_x_range
+        )
+        spec = pipeline_spec(self.workcell, cache=cache)
+        spec.visual.global_.offwidth = max(width, config.video_size[0], 640)
+        spec.visual.global_.offheight = max(height, config.video_size[1], 480)
         mirror = np.array([1.0, -1.0]) * self.scale
         self.garment = add_garment(
             spec,
             shape.outline * mirror,
             keypoints_m={name: point * mirror for name, point in shape.keypoints.items()},
-            position=config.position,
+            position=self.position,
             yaw=-np.pi / 2,
             fabric=Fabric(
                 edge_length=config.edge_length,

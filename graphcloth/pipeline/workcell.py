@@ -35,7 +35,10 @@ OVERHEAD_HEIGHT = 0.9
 
 
 def pipeline_workcell(
-    garment_xy: tuple[float, float], image_size: tuple[int, int] = (640, 480)
+    garment_xy: tuple[float, float],
+    image_size: tuple[int, int] = (640, 480),
+    *,
+    table_x_range: tuple[float, float] | None = None,
 ) -> Workcell:
     """The table without basket, the overhead camera centred 5 cm beyond the garment's centre.
 
@@ -45,6 +48,8 @@ def pipeline_workcell(
         World position of the garment's centre, metres.
     image_size : (int, int)
         Overhead image (width, height), pixels.
+    table_x_range : (float, float), optional
+        The table top's extent along x, metres (default :class:`robots.scene.Table`'s).
     """
     width, height = image_size
     camera = OverheadCamera(
@@ -53,7 +58,8 @@ def pipeline_workcell(
         width=width,
         height=height,
     )
-    return Workcell(basket=None, camera=camera)
+    table = Table() if table_x_range is None else Table(x_range=tuple(table_x_range))
+    return Workcell(table=table, basket=None, camera=camera)
 
 
 #: Where the storage pile is dropped, world (x, y), m: centred between Baxter's arms and as near

@@ -1,0 +1,84 @@
+"""A garment laid within Baxter's top-down reach: ``SceneConfig.far_edge_x`` and
+``table_x_range``, :func:`laid_position`, and the fold trials that carry them."""
+
+import numpy as np
+import pytest
+
+from graphcloth.garments import sample_shape
+from graphcloth.pipeline.experiments import SimulationTrials, fold_trials
+from graphcloth.pipeline.scene import SceneConfig, laid_position, make_scene
+from graphcloth.pipeline.workcell import pipeline_workcell
+from planners.motion import GoalUnreachable, MotionPlanner
+from robots.baxter import load_baxter
+from robots.checks import ArgumentValueError
+from robots.scene import workcell_obstacles
+
+NEAR = {"far_edge_x": 0.82, "table_x_range": (0.30, 1.45)}
+
+
+def _extent(config: SceneConfig, outline: np.ndarray, scale: float) -> tuple[float, float]:
+    x, _ = laid_position(config, outline, scale)
+    along = -scale * outline[:, 1]
+    return x + along.min(), x + along.max()
+
+
+def test_far_edge_moves_the_garment_towards_baxter_only_as_far_as_needed():
+    outline = sample_shape("trousers", rng=3).outline
+    scale = 0.2 / np.abs(outline[:, 1]).max()
+    near, far = _extent(SceneConfig("trousers"), outline, scale)
+    assert far == pytest.approx(0.88) and near == pytest.approx(0.48)
+    near, far = _extent(SceneConfig("trousers", **NEAR), outline, scale)
+    assert far == pytest.approx(0.82) and near == pytest.approx(0.42)
+    # a garment already within the far edge stays where it was put, never moved away
+    inside = SceneConfig("trousers", far_edge_x=0.95)
+    assert laid_position(inside, outline, scale) == (0.68, 0.0)
+
+
+def test_a_garment_moved_off_the_tables_near_edge_is_an_error():
+    outline = sample_shape("trousers", rng=3).outline
+    scale = 0.2 / np.abs(outline[:, 1]).max()
+    with pytest.raises(ArgumentValueError, match="off the table"):
+        laid_position(SceneConfig("trousers", far_edge_x=0.82), outline, scale)
+    with pytest.raises(ArgumentValueError, match="increasing"):
+        SceneConfig("trousers", table_x_range=(0.9, 0.3))
+
+
+def test_the_waist_edge_is_reachable_top_down_only_once_laid_nearer():
+    """The far edge's point over the garment's middle, at the grasp's lowest height: out of
+    Baxter's top-down reach where the trousers lie by default, within it once moved."""
+    reached = {}
+    for name, options in (("default", {}), ("near", NEAR)):
+        config = SceneConfig("trousers", **options)
+        outline = sample_shape("trousers", rng=3).outline
+        scale = min(config.scale, config.max_half_length / np.abs(outline[:, 1]).max())
+        x, _ = laid_position(config, outline, scale)
+        far = x + float((-scale * outline[:, 1]).max())
+        workcell = pipeline_workcell((x, 0.0), table_x_range=config.table_x_range)
+        planner = MotionPlanner(load_baxter("right").add_obstacles(workcell_obstacles(workcell)))
+        try:
+            planner.solve_ik(np.array([far - 0.01, -0.05, workcell.table.top_z + 0.025]), rng=0)
+            reached[name] = True
+        except GoalUnreachable:
+            reached[name] = False
+    assert reached == {"default": False, "near": True}
+
+
+def test_a_scene_laid_nearer_has_its_cloth_and_table_where_asked(cache):
+    with make_scene("trousers", seed=3, cache=cache, settle_s=0.1, **NEAR) as scene:
+        x = scene.cloth.vertices()[:, 0]
+        assert x.max() <= 0.825 and x.min() >= 0.41
+        assert scene.position[0] == pytest.approx(0.62)
+        assert scene.workcell.table.x_range == (0.30, 1.45)
+        assert scene.workcell.camera.center_xy[0] == pytest.approx(0.67)
+
+
+def test_fold_trials_carry_the_scene_fields_and_reject_unknown_ones():
+    size = SimulationTrials(trials=2, flatten_steps=1)
+    plain = fold_trials(["trousers"], size)
+    assert all("scene" not in trial.config for trial in plain)
+    moved = fold_trials(
+        ["trousers"], size, scene={"far_edge_x": 0.82, "table_x_range": [0.3, 1.45]}
+    )
+    assert [t.config["scene"]["far_edge_x"] for t in moved] == [0.82, 0.82]
+    with pytest.raises(TypeError):
+        fold_trials(["trousers"], size, scene={"far_edge": 0.82})
