@@ -86,7 +86,10 @@ class SceneConfig:
         top-down reach at the grasp's lowest height ends near x 0.82 m over the garment's
         middle (``benchmarks/fold_reach.py``), and the trousers' waist targets at the far
         edge lie beyond it. A garment moved so far that its near edge would leave the table
-        raises (see ``table_x_range``). None: centred at ``position``.
+        raises (see ``table_x_range``). None: centred at ``position``. With 0.82 and
+        ``max_half_length`` 0.18 the trousers placed 30/40 held-out flat nodes against 23/40
+        (seeds 140-159; README "Simulated folding"); not the default until the tops' folds
+        and the flattening are measured with it.
     table_x_range : tuple of float
         The table top's extent along x, metres (:class:`robots.scene.Table`; default from
         x 0.45): from 0.30 (the storage table's) a garment laid nearer still lies on it, and
