@@ -1,9 +1,12 @@
 """A garment laid within Baxter's top-down reach: ``SceneConfig.far_edge_x`` and
 ``table_x_range``, :func:`laid_position`, and the fold trials that carry them."""
 
+import json
+
 import numpy as np
 import pytest
 
+from graphcloth.cli import main
 from graphcloth.garments import sample_shape
 from graphcloth.pipeline.experiments import SimulationTrials, fold_trials
 from graphcloth.pipeline.scene import SceneConfig, laid_position, make_scene
@@ -80,5 +83,15 @@ def test_fold_trials_carry_the_scene_fields_and_reject_unknown_ones():
         ["trousers"], size, scene={"far_edge_x": 0.82, "table_x_range": [0.3, 1.45]}
     )
     assert [t.config["scene"]["far_edge_x"] for t in moved] == [0.82, 0.82]
-    with pytest.raises(TypeError):
+    with pytest.raises(ArgumentValueError, match="far_edge"):
         fold_trials(["trousers"], size, scene={"far_edge": 0.82})
+
+
+def test_experiment_fold_reads_its_scene_file(tmp_path, capsys):
+    """The file's fields reach the trials: an unknown one stops the command before any
+    episode runs (without ``--scene`` the same command would fold)."""
+    scene = tmp_path / "scene.json"
+    scene.write_text(json.dumps({"far_edge": 0.82}))
+    argv = ["experiment", "fold", "--garments", "trousers", "--trials", "1", "--scene", str(scene)]
+    assert main([*argv, "--out", str(tmp_path / "out")]) == 1
+    assert "far_edge" in capsys.readouterr().err

@@ -123,7 +123,10 @@ def fold_trials(
     suffix = "" if state == "flat" else f"-{state}"
     extra = {} if not scene else {"scene": dict(scene)}
     for category in categories:
-        SceneConfig(category, **_scene_fields(extra.get("scene", {})))  # raises on bad fields
+        try:
+            SceneConfig(category, **_scene_fields(extra.get("scene", {})))
+        except TypeError as error:
+            raise ArgumentValueError(f"scene: not a SceneConfig field ({error})") from error
     return [
         Trial(
             key=f"{category}-s{seed}{suffix}",
