@@ -10,9 +10,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from graphcloth.cli.sim_experiments import register_experiments
 from graphcloth.cli.train import add_threads_option, default_data_root, set_threads
 from graphcloth.cli.trials import add_trial_options, trial_runner
-from graphcloth.pipeline.experiments import register_experiments
 
 TABLE_COLUMNS = (
     "representation",
