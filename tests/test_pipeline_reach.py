@@ -1,5 +1,5 @@
 """A garment laid within Baxter's top-down reach: ``SceneConfig.far_edge_x`` and
-``table_x_range``, :func:`laid_position`, and the fold trials that carry them."""
+``table_x_range``, :func:`laid_position`, and the fold and flatten trials that carry them."""
 
 import json
 
@@ -8,7 +8,7 @@ import pytest
 
 from graphcloth.cli import main
 from graphcloth.garments import sample_shape
-from graphcloth.pipeline.experiments import SimulationTrials, fold_trials
+from graphcloth.pipeline.experiments import SimulationTrials, flatten_trials, fold_trials
 from graphcloth.pipeline.scene import SceneConfig, laid_position, make_scene
 from graphcloth.pipeline.workcell import pipeline_workcell
 from planners.motion import GoalUnreachable, MotionPlanner
@@ -95,3 +95,28 @@ def test_experiment_fold_reads_its_scene_file(tmp_path, capsys):
     argv = ["experiment", "fold", "--garments", "trousers", "--trials", "1", "--scene", str(scene)]
     assert main([*argv, "--out", str(tmp_path / "out")]) == 1
     assert "far_edge" in capsys.readouterr().err
+
+
+def test_flatten_trials_carry_the_scene_fields_and_reject_unknown_ones():
+    size = SimulationTrials(trials=2, flatten_steps=1)
+    assert all("scene" not in trial.config for trial in flatten_trials(["trousers"], size))
+    moved = flatten_trials(["trousers"], size, scene={"far_edge_x": 0.82})
+    assert [t.config["scene"] for t in moved] == [{"far_edge_x": 0.82}] * 2
+    with pytest.raises(ArgumentValueError, match="far_edge"):
+        flatten_trials(["trousers"], size, scene={"far_edge": 0.82})
+
+
+def test_experiment_flatten_builds_its_scenes_from_the_scene_file(tmp_path):
+    """The file's fields reach the scene each trial builds: a far edge so near that the
+    trousers' near edge would leave the table fails the trial where the scene is laid
+    (the defaults lay the same trousers on the table)."""
+    scene = tmp_path / "scene.json"
+    scene.write_text(json.dumps({"far_edge_x": 0.5}))
+    out = tmp_path / "out"
+    argv = ["experiment", "flatten", "--garments", "trousers", "--trials", "1", "--steps", "1"]
+    assert main([*argv, "--seed", "3", "--scene", str(scene), "--out", str(out)]) == 0
+    record = json.loads((out / "trials" / "trousers-s3.json").read_text())
+    assert record["config"]["scene"] == {"far_edge_x": 0.5}
+    assert "far_edge_x 0.5" in record["failure"] and "off the table" in record["failure"]
+    provenance = json.loads((out / "flatten.json").read_text())["provenance"]
+    assert provenance["scene"]["far_edge_x"] == 0.5

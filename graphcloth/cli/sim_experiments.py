@@ -66,16 +66,16 @@ def register_experiments(experiment_subparsers: argparse._SubParsersAction) -> N
         parser.add_argument("--trials", type=int, help="trials per garment (overrides the size)")
         add_config_option(parser)
         add_trial_options(parser)
+        parser.add_argument(
+            "--scene", type=Path, default=None,
+            help="TOML or JSON file of SceneConfig fields to change (e.g. far_edge_x)",
+        )  # fmt: skip
         if name == "flatten":
             parser.add_argument("--steps", type=int, help="most steps per trial (overrides)")
         else:
             parser.add_argument(
                 "--state", default="flat", help="how garments start: flat, displaced or crumpled"
             )
-            parser.add_argument(
-                "--scene", type=Path, default=None,
-                help="TOML or JSON file of SceneConfig fields to change (e.g. far_edge_x)",
-            )  # fmt: skip
         parser.set_defaults(func=_run_fold if name == "fold" else _run_flatten)
 
 
@@ -126,16 +126,19 @@ def _run_fold(args: argparse.Namespace) -> int:
 
 def _run_flatten(args: argparse.Namespace) -> int:
     from graphcloth.cli.trials import trial_runner
+    from graphcloth.pipeline.config import read_config_file
 
     size = _size(args)
     config = replace(_config(FlattenConfig, args), max_steps=size.flatten_steps)
+    scene = {} if args.scene is None else read_config_file(args.scene)
     table = flatten_experiment(
-        args.garments, size, config=config, rng=args.seed, out=args.out, runner=trial_runner(args)
-    )
+        args.garments, size, config=config, rng=args.seed, out=args.out,
+        runner=trial_runner(args), scene=scene,
+    )  # fmt: skip
     title = _title("flattening", args, size, table)
     print(write_table(table.rows, FLATTEN_COLUMNS, args.out, "flatten", title), end="")
     write_provenance(
         table.rows, args.out, "flatten", config=config, seeds={"first_garment": args.seed},
-        scene={"garments": args.garments, "trials": size.trials, "state": "displaced"},
+        scene={"garments": args.garments, "trials": size.trials, "state": "displaced", **scene},
     )  # fmt: skip
     return 0

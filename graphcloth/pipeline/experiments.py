@@ -111,18 +111,13 @@ def fold_trials(
     start other than flat), run by :func:`fold_trial`; ``state`` is the garment's start
     (:data:`~graphcloth.pipeline.scene.GARMENT_STATES`); ``scene``: other
     :class:`~graphcloth.pipeline.scene.SceneConfig` fields (e.g. ``far_edge_x``), JSON values."""
-    from graphcloth.pipeline.scene import GARMENT_STATES, SceneConfig
+    from graphcloth.pipeline.scene import GARMENT_STATES
 
     if state not in GARMENT_STATES:
         raise ArgumentValueError(f"state must be one of {GARMENT_STATES}, got {state!r}")
     episode = _plain_config(FoldConfig() if config is None else config)
     suffix = "" if state == "flat" else f"-{state}"
-    extra = {} if not scene else {"scene": dict(scene)}
-    for category in categories:
-        try:
-            SceneConfig(category, **_scene_fields(extra.get("scene", {})))
-        except TypeError as error:
-            raise ArgumentValueError(f"scene: not a SceneConfig field ({error})") from error
+    extra = _checked_scene(categories, scene)
     return [
         Trial(
             key=f"{category}-s{seed}{suffix}",
@@ -159,6 +154,22 @@ def fold_trial(config: dict[str, object], seed: int) -> dict[str, object]:
         result = run_fold_episode(scene, episode, category=category, rng=seed + 1)
     planned = len(result.plan) if result.plan is not None else 0
     return {**result.to_json(), "planned_steps": planned}
+
+
+def _checked_scene(
+    categories: Sequence[str], scene: Mapping[str, object] | None
+) -> dict[str, object]:
+    """A trial config's ``{"scene": ...}`` entry (empty without fields), checked by building
+    each category's :class:`~graphcloth.pipeline.scene.SceneConfig` before any trial runs."""
+    from graphcloth.pipeline.scene import SceneConfig
+
+    extra = {} if not scene else {"scene": dict(scene)}
+    for category in categories:
+        try:
+            SceneConfig(category, **_scene_fields(extra.get("scene", {})))
+        except TypeError as error:
+            raise ArgumentValueError(f"scene: not a SceneConfig field ({error})") from error
+    return extra
 
 
 def _scene_fields(scene: Mapping[str, object]) -> dict[str, object]:
@@ -280,10 +291,12 @@ def flatten_trials(
     rng: int | np.random.Generator = 0,
     state: str = "displaced",
     cache: str | None = None,
+    scene: Mapping[str, object] | None = None,
 ) -> list[Trial]:
-    """The flattening table's trials, as :func:`fold_trials`, each episode ``config`` with
-    ``max_steps = size.flatten_steps``; run by :func:`flatten_trial`."""
+    """The flattening table's trials, as :func:`fold_trials` (``scene`` too), each episode
+    ``config`` with ``max_steps = size.flatten_steps``; run by :func:`flatten_trial`."""
     episode = replace(FlattenConfig() if config is None else config, max_steps=size.flatten_steps)
+    extra = _checked_scene(categories, scene)
     return [
         Trial(
             key=f"{category}-s{seed}",
@@ -293,6 +306,7 @@ def flatten_trials(
                 "episode": _plain_config(episode),
                 "state": state,
                 "cache": cache,
+                **extra,
             },
         )
         for category in categories
@@ -312,8 +326,9 @@ def flatten_trial(config: dict[str, object], seed: int) -> dict[str, object]:
     from graphcloth.pipeline.scene import make_scene
 
     episode = FlattenConfig.from_mapping(config["episode"])
+    fields = _scene_fields(config.get("scene", {}))
     with make_scene(
-        config["category"], seed=seed, state=config["state"], cache=config["cache"]
+        config["category"], seed=seed, state=config["state"], cache=config["cache"], **fields
     ) as scene:
         result = run_flatten_episode(scene, episode, rng=seed + 1)
     return result.to_json()
@@ -362,18 +377,21 @@ def flatten_experiment(
     cache: str | None = None,
     out: str | Path | None = None,
     runner: TrialRunner | None = None,
+    scene: Mapping[str, object] | None = None,
 ) -> ExperimentTable:
     """Flatten disturbed garments, ``size.trials`` seeds per category, each episode with
     ``config`` (default ``FlattenConfig()``) for ``size.flatten_steps`` steps at most.
 
-    ``out`` and ``runner`` as in :func:`fold_experiment`.
+    ``out``, ``runner`` and ``scene`` as in :func:`fold_experiment`.
 
     Returns
     -------
     ExperimentTable
         :func:`flatten_table` rows and the trials' records.
     """
-    trials = flatten_trials(categories, size, config=config, rng=rng, state=state, cache=cache)
+    trials = flatten_trials(
+        categories, size, config=config, rng=rng, state=state, cache=cache, scene=scene
+    )
     runner = TrialRunner(progress=False) if runner is None else runner
     run = runner.run(flatten_trial, trials, out)
     return ExperimentTable(rows=flatten_table(run, categories), run=run)
