@@ -342,6 +342,7 @@ def load_baxter(
     *,
     locked_q: Mapping[str, float] | np.ndarray | Sequence[float] | None = None,
     with_visuals: bool = False,
+    finger_boxes: str = "urdf",
 ) -> BaxterModel:
     """Build Baxter's Pinocchio model, for the whole robot or one arm.
 
@@ -358,6 +359,10 @@ def load_baxter(
         an array gives the whole-robot configuration in URDF joint order.
     with_visuals : bool
         Also load the visual meshes (about 1.5 s); not needed for kinematics or collisions.
+    finger_boxes : {"urdf", "mesh"}
+        The finger bodies' collision boxes as the URDF writes them (reaching 1.65 mm below the
+        fingertip pads), or trimmed to the fingers' meshes so that the pads are the lowest
+        geometry (:func:`robots.baxter_build.trim_finger_boxes`).
 
     Returns
     -------
@@ -371,7 +376,7 @@ def load_baxter(
     """
     if arm is not None:
         check_arm(arm)
-    model, collision, visual = build_full_models(with_visuals)
+    model, collision, visual = build_full_models(with_visuals, finger_boxes)
     reference_q = full_configuration(model, arm, locked_q)
     full_joint_names = tuple(model.names[i] for i in range(1, model.njoints))
     if arm is not None:

@@ -21,7 +21,19 @@ from robots.baxter_joints import (
     finger_positions,
     grasp_frame_name,
 )
-from robots.checks import ArgumentValueError
+from robots.checks import ArgumentValueError, check_choice
+
+#: Where the finger's own mesh ends along the finger (``extended_narrow.DAE``'s bounds in the
+#: finger link's frame, z from 0 to 0.1120 m; the fingertip pad is a separate link below).
+FINGER_MESH_END = 0.1120
+
+#: The URDF's collision box of each finger body: (half sides, m), its centre 0.0615 m along the
+#: finger, so its far end at 0.11785 m, 5.85 mm past the finger's mesh and 1.65 mm past the
+#: fingertip pad's cylinder (the lowest point of the real finger).
+URDF_FINGER_BOX = (0.005, 0.00675, 0.05635)
+
+#: The finger collision boxes: ``"urdf"`` as written, ``"mesh"`` trimmed to the finger's mesh.
+FINGER_BOXES = ("urdf", "mesh")
 
 
 def add_grasp_frames(model: pin.Model) -> None:
@@ -108,11 +120,43 @@ def pair_names(geometry_model: pin.GeometryModel) -> set[tuple[str, str]]:
     return {(objects[p.first].name, objects[p.second].name) for p in geometry_model.collisionPairs}
 
 
+def trim_finger_boxes(collision: pin.GeometryModel) -> None:
+    """Shorten each finger body's collision box (``?_gripper_?_finger_0``) to end where the
+    finger's mesh ends (:data:`FINGER_MESH_END`), the near end kept.
+
+    The URDF's box reaches 1.65 mm below the fingertip pads, so top-down the box, not the pads,
+    meets a surface first; trimmed, the pads (their cylinders) are the lowest geometry, as on
+    the real gripper. ``collision`` is the whole robot's, before joints are locked (the boxes'
+    placements relative to their finger joints).
+    """
+    import coal
+
+    names = [f"{side}_gripper_{finger}_finger_0" for side in "lr" for finger in "lr"]
+    for name in names:
+        if not collision.existGeometryName(name):
+            raise ArgumentValueError(f"the collision model has no finger box {name!r}")
+        geometry = collision.geometryObjects[collision.getGeometryId(name)]
+        half = np.asarray(geometry.geometry.halfSide, dtype=np.float64)
+        if not np.allclose(half, URDF_FINGER_BOX, atol=1e-6):
+            raise ArgumentValueError(f"{name} is not the URDF's finger box: half sides {half}")
+        axis = geometry.placement.rotation[:, 2]  # the box's z: along the finger, to its tip
+        far_end = float(geometry.placement.translation @ axis) + half[2]
+        excess = far_end - FINGER_MESH_END
+        if not 0.0 < excess < half[2]:
+            raise ArgumentValueError(f"{name} ends at {far_end} m, not past the finger's mesh")
+        placement = pin.SE3(geometry.placement)
+        placement.translation = placement.translation - axis * excess / 2.0
+        geometry.placement = placement
+        geometry.geometry = coal.Box(*(2.0 * half[:2]), 2.0 * half[2] - excess)
+
+
 def build_full_models(
-    with_visuals: bool,
+    with_visuals: bool, finger_boxes: str = "urdf"
 ) -> tuple[pin.Model, pin.GeometryModel, pin.GeometryModel | None]:
     """The whole robot from the URDF: the model with grasp frames, the collision model with
-    every pair but the SRDF's disabled ones, and the visual model (None unless asked)."""
+    every pair but the SRDF's disabled ones (its finger boxes as ``finger_boxes`` says,
+    :data:`FINGER_BOXES`), and the visual model (None unless asked)."""
+    check_choice(finger_boxes, "finger_boxes", FINGER_BOXES)
     assets = baxter_assets()
     urdf = str(assets.urdf)
     package_dirs = [str(assets.package_dir)]
@@ -121,6 +165,8 @@ def build_full_models(
     collision = pin.buildGeomFromUrdf(model, urdf, pin.COLLISION, package_dirs=package_dirs)
     collision.addAllCollisionPairs()
     pin.removeCollisionPairs(model, collision, str(assets.srdf))
+    if finger_boxes == "mesh":
+        trim_finger_boxes(collision)
     visual = (
         pin.buildGeomFromUrdf(model, urdf, pin.VISUAL, package_dirs=package_dirs)
         if with_visuals

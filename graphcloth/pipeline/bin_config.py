@@ -90,7 +90,11 @@ class BinPickConfig(JsonConfig):
         layer reaching above them (:func:`robots.pile_grasp.close_gripper` ``depth=None``).
     lowest_grasp : float
         The grasp frame stays at least this far above the cart's floor, m (the fingertips
-        reach 1.85 cm below it).
+        reach 1.85 cm below it). 2.1 cm: the planner's descent keeps its 2 mm clearance from
+        the floor with the fingertip pads (the lowest finger geometry once the finger boxes
+        are trimmed to the fingers' meshes, :func:`robots.baxter_build.trim_finger_boxes`)
+        down to 2.05 cm; the fingertips 2.5 mm up, under a garment flat on the floor (mesh
+        3 mm up). The URDF's finger boxes stopped the descent at 2.2 cm, so 2.4 cm before.
     above_cart : float
         The waypoints above the grasp are this far above the cart's rim, m (> 0).
     approach_height : float
@@ -186,7 +190,7 @@ class BinPickConfig(JsonConfig):
     # 2 x robots.cloth.Fabric().radius (3 mm; a test holds them equal), written out so that
     # the settings need not import MuJoCo
     layer_spacing: float = 0.006
-    lowest_grasp: float = 0.024
+    lowest_grasp: float = 0.021
     above_cart: float = 0.08
     approach_height: float = 0.06
     lift_height: float | None = None
