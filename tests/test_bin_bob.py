@@ -57,8 +57,9 @@ def test_a_close_above_the_cloth_holds_nothing_and_bobbing_down_finds_the_item()
             release=lambda: open_gripper(scene.pile, ARM),
         )  # fmt: skip
         assert bob.items == (0,)
-        # it took at least the 2 cm (4 closes of 6 mm), not more than a layer past them
-        assert bob.closes >= 4 and 0.018 <= bob.depth_m <= 0.026
+        # it took the 2 cm less the 3 mm a vertex may lie under the pads (3 closes of 6 mm at
+        # least), not more than a layer past them
+        assert bob.closes >= 3 and 0.017 <= bob.depth_m <= 0.026
         # back up where the first close was, the item held
         assert abs(float(scene.grasp_site()[2, 3]) - first_z) < 0.003
         assert scene.pile.clothes[0].grasped(ARM)
