@@ -132,7 +132,7 @@ def test_a_flat_garment_on_the_cart_floor_is_picked_only_with_the_lower_reach(se
 
 
 def test_the_urdf_finger_boxes_block_the_descent_to_the_new_lowest_grasp():
-    from planners.motion import MotionPlanner
+    from planners.motion import MotionPlanner, MotionPlanningError
     from robots.baxter import load_baxter
     from robots.cart import cart_workcell
     from robots.scene import workcell_obstacles
@@ -146,7 +146,7 @@ def test_the_urdf_finger_boxes_block_the_descent_to_the_new_lowest_grasp():
         start = planner.solve_ik(np.array([*center, floor + 0.024]), rng=0)
         down = np.array([0.0, 0.0, -0.003])  # to the new lowest grasp, 2.1 cm
         if blocked:  # a finger box comes within the planner's 2 mm clearance of the floor
-            with pytest.raises(Exception, match="(?i)collid|block|clearance|unreachable"):
+            with pytest.raises(MotionPlanningError):
                 planner.cartesian_path(start, down, step=0.001)
         else:
             path = planner.cartesian_path(start, down, step=0.001)
