@@ -73,3 +73,46 @@ def ellipse_silhouettes():
         )
 
     return make
+
+
+@pytest.fixture
+def middle_pick():
+    """Aim a pick at a bin scene's single garment, at its middle pixel, as the episode aims:
+    ``aim(scene, frame_z) -> (tip, approach, run, close, release)``, with ``frame_z(tip)`` the
+    grasp frame's world height for the pinch descent's fingertip height ``tip`` (m); the
+    approach is the planned pick motion up to its close, and ``run(trajectory)``, ``close()``
+    (the items held) and ``release()`` act on the scene."""
+    import numpy as np
+
+    from graphcloth.pipeline.bin_chain import pinch_descent
+    from graphcloth.pipeline.bin_motion import plan_pick_motion
+    from graphcloth.pipeline.bin_scene import ARM
+    from planners.motion import execute_trajectory
+    from robots.pile_grasp import close_gripper, open_gripper
+
+    def aim(scene, frame_z):
+        view = scene.view()
+        own = view.labels > 0
+        rows, cols = np.nonzero(own)
+        xy = np.array([[np.median(cols), np.median(rows)]])
+        tip = float(pinch_descent(scene, view).tips(xy, own)[0])
+        surface = view.camera.pixel_to_world(
+            xy[0, 0], xy[0, 1], view.depth[int(xy[0, 1]), int(xy[0, 0])]
+        )
+        grasp = np.array([surface[0], surface[1], frame_z(tip)])
+        release = np.array([*scene.drop_off.center_xy, scene.workcell.table.top_z + 0.2])
+        motion = plan_pick_motion(
+            scene.planner, grasp, release, start=scene.arm_q(), home=scene.home,
+            mode="planner", rng=1,
+        )  # fmt: skip
+        approach, _ = motion.split_at_close()
+
+        def run(trajectory):
+            execute_trajectory(trajectory, scene.simulation)
+
+        def close():
+            return close_gripper(scene.pile, ARM, scene.grasp_site(), depth=None).items
+
+        return tip, approach, run, close, lambda: open_gripper(scene.pile, ARM)
+
+    return aim

@@ -8,13 +8,10 @@ from graphcloth.pipeline.bin_config import BinPickConfig
 from robots.checks import ArgumentValueError
 
 
-def test_a_close_above_the_cloth_holds_nothing_and_bobbing_down_finds_the_item():
+def test_a_close_above_the_cloth_holds_nothing_and_bobbing_down_finds_the_item(middle_pick):
     from graphcloth.pipeline.bin_bob import bob_down
-    from graphcloth.pipeline.bin_chain import pinch_descent
-    from graphcloth.pipeline.bin_motion import plan_pick_motion
     from graphcloth.pipeline.bin_scene import ARM, BinScene
-    from planners.motion import execute_trajectory
-    from robots.pile_grasp import BAXTER_GRIPPER, close_gripper, open_gripper
+    from robots.pile_grasp import BAXTER_GRIPPER
 
     # one garment, small images, no wait for rest: the scene in a few seconds
     config = BinPickConfig(
@@ -22,31 +19,12 @@ def test_a_close_above_the_cloth_holds_nothing_and_bobbing_down_finds_the_item()
         motion="planner",
     )  # fmt: skip
     with BinScene(config) as scene:
-        view = scene.view()
-        descent = pinch_descent(scene, view)
-        own = view.labels > 0
-        rows, cols = np.nonzero(own)
-        xy = np.array([[np.median(cols), np.median(rows)]])
-        tip = float(descent.tips(xy, own)[0])
-        assert np.isfinite(tip)
-        surface = view.camera.pixel_to_world(
-            xy[0, 0], xy[0, 1], view.depth[int(xy[0, 1]), int(xy[0, 0])]
-        )
         # the fingertips 2 cm above where the picture put them
-        grasp = np.array([surface[0], surface[1], tip + 0.02 + BAXTER_GRIPPER.pad_length / 2])
-        release = np.array([*scene.drop_off.center_xy, scene.workcell.table.top_z + 0.2])
-        motion = plan_pick_motion(
-            scene.planner, grasp, release, start=scene.arm_q(), home=scene.home,
-            mode="planner", rng=1,
-        )  # fmt: skip
-        approach, _ = motion.split_at_close()
+        tip, approach, run, close, release = middle_pick(
+            scene, lambda tip: tip + 0.02 + BAXTER_GRIPPER.pad_length / 2
+        )
+        assert np.isfinite(tip)
         assert approach.gripper_events[-1].action == "close"
-
-        def run(trajectory):
-            execute_trajectory(trajectory, scene.simulation)
-
-        def close():
-            return close_gripper(scene.pile, ARM, scene.grasp_site(), depth=None).items
 
         run(approach)
         first_z = float(scene.grasp_site()[2, 3])
@@ -54,7 +32,7 @@ def test_a_close_above_the_cloth_holds_nothing_and_bobbing_down_finds_the_item()
         lowest = scene.cart.floor_z + config.lowest_grasp
         bob = bob_down(
             scene.planner, scene.arm_q, first_z, lowest, 0.006, run=run, close=close,
-            release=lambda: open_gripper(scene.pile, ARM),
+            release=release,
         )  # fmt: skip
         assert bob.items == (0,)
         # it took the 2 cm less the 3 mm a vertex may lie under the pads (3 closes of 6 mm at

@@ -66,18 +66,15 @@ def test_finger_boxes_must_be_a_known_model():
 FAILED_CLOSE = 0.0245
 
 
-def _floor_pick(lowest_grasp: float, seed: int):
+def _floor_pick(middle_pick, lowest_grasp: float, seed: int):
     """One pick of a cart's single garment, lying flat on the floor, as the episode makes it:
     the pinch descent's fingertips at the garment's middle pixel (the grasp frame no lower
     than :data:`FAILED_CLOSE`), close, bob down to ``lowest_grasp``. Returns (items held, the
     garment's highest vertex over the floor, m)."""
     from graphcloth.pipeline.bin_bob import bob_down
-    from graphcloth.pipeline.bin_chain import pinch_descent
     from graphcloth.pipeline.bin_config import BinPickConfig
-    from graphcloth.pipeline.bin_motion import plan_pick_motion
-    from graphcloth.pipeline.bin_scene import ARM, BinScene
-    from planners.motion import execute_trajectory
-    from robots.pile_grasp import BAXTER_GRIPPER, close_gripper, open_gripper
+    from graphcloth.pipeline.bin_scene import BinScene
+    from robots.pile_grasp import BAXTER_GRIPPER
 
     config = BinPickConfig(
         items=1, image_size=(160, 120), video_size=(96, 72), seed=seed, rest_cap_s=0.0,
@@ -85,49 +82,28 @@ def _floor_pick(lowest_grasp: float, seed: int):
     )  # fmt: skip
     with BinScene(config) as scene:
         floor = scene.cart.floor_z
-        view = scene.view()
-        own = view.labels > 0
-        rows, cols = np.nonzero(own)
-        xy = np.array([[np.median(cols), np.median(rows)]])
-        tip = float(pinch_descent(scene, view).tips(xy, own)[0])
-        surface = view.camera.pixel_to_world(
-            xy[0, 0], xy[0, 1], view.depth[int(xy[0, 1]), int(xy[0, 0])]
+        _, approach, run, close, release = middle_pick(
+            scene, lambda tip: max(tip + BAXTER_GRIPPER.pad_length / 2, floor + FAILED_CLOSE)
         )
-        frame = max(tip + BAXTER_GRIPPER.pad_length / 2, floor + FAILED_CLOSE)
-        grasp = np.array([surface[0], surface[1], frame])
-        release = np.array([*scene.drop_off.center_xy, scene.workcell.table.top_z + 0.2])
-        motion = plan_pick_motion(
-            scene.planner, grasp, release, start=scene.arm_q(), home=scene.home,
-            mode="planner", rng=1,
-        )  # fmt: skip
-        approach, _ = motion.split_at_close()
-
-        def run(trajectory):
-            execute_trajectory(trajectory, scene.simulation)
-
-        def close():
-            return close_gripper(scene.pile, ARM, scene.grasp_site(), depth=None).items
-
         run(approach)
         held = close()
         if not held:
             held = bob_down(
                 scene.planner, scene.arm_q, float(scene.grasp_site()[2, 3]),
-                floor + lowest_grasp, config.bob_step, run=run, close=close,
-                release=lambda: open_gripper(scene.pile, ARM),
+                floor + lowest_grasp, config.bob_step, run=run, close=close, release=release,
             ).items  # fmt: skip
         return held, float(scene.pile.all_vertices()[:, 2].max()) - floor
 
 
 @pytest.mark.parametrize("seed", [3])
-def test_a_flat_garment_on_the_cart_floor_is_picked_only_with_the_lower_reach(seed):
+def test_a_flat_garment_on_the_cart_floor_is_picked_only_with_the_lower_reach(middle_pick, seed):
     from graphcloth.pipeline.bin_config import BinPickConfig
 
     assert BinPickConfig().lowest_grasp == 0.021
-    before, top = _floor_pick(0.024, seed)
+    before, top = _floor_pick(middle_pick, 0.024, seed)
     assert top < 0.004  # the premise: one flat layer (mesh 3 mm up), nothing standing
     assert before == ()  # the old reach: no room to bob, the fingertips over the mesh
-    after, _ = _floor_pick(0.021, seed)
+    after, _ = _floor_pick(middle_pick, 0.021, seed)
     assert after == (0,)
 
 
