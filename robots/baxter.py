@@ -342,7 +342,7 @@ def load_baxter(
     *,
     locked_q: Mapping[str, float] | np.ndarray | Sequence[float] | None = None,
     with_visuals: bool = False,
-    finger_boxes: str = "urdf",
+    finger_boxes: str = "mesh",
 ) -> BaxterModel:
     """Build Baxter's Pinocchio model, for the whole robot or one arm.
 
@@ -359,10 +359,11 @@ def load_baxter(
         an array gives the whole-robot configuration in URDF joint order.
     with_visuals : bool
         Also load the visual meshes (about 1.5 s); not needed for kinematics or collisions.
-    finger_boxes : {"urdf", "mesh"}
-        The finger bodies' collision boxes as the URDF writes them (reaching 1.65 mm below the
-        fingertip pads), or trimmed to the fingers' meshes so that the pads are the lowest
-        geometry (:func:`robots.baxter_build.trim_finger_boxes`).
+    finger_boxes : {"mesh", "urdf"}
+        The finger bodies' collision boxes trimmed to the fingers' meshes so that the pads are
+        the lowest geometry (:func:`robots.baxter_build.trim_finger_boxes`; the default: the
+        URDF's boxes reach 1.65 mm below the fingertip pads, so a descent onto a table or a
+        cart floor stops short of where the real fingers could go), or as the URDF writes them.
 
     Returns
     -------

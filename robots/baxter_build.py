@@ -151,7 +151,7 @@ def trim_finger_boxes(collision: pin.GeometryModel) -> None:
 
 
 def build_full_models(
-    with_visuals: bool, finger_boxes: str = "urdf"
+    with_visuals: bool, finger_boxes: str = "mesh"
 ) -> tuple[pin.Model, pin.GeometryModel, pin.GeometryModel | None]:
     """The whole robot from the URDF: the model with grasp frames, the collision model with
     every pair but the SRDF's disabled ones (its finger boxes as ``finger_boxes`` says,

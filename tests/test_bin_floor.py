@@ -43,7 +43,8 @@ def test_trimmed_finger_boxes_end_above_the_pads_the_urdf_ones_below():
     from robots.baxter import load_baxter
     from robots.kinematics import solve_ik
 
-    urdf, mesh = load_baxter("right"), load_baxter("right", finger_boxes="mesh")
+    urdf = load_baxter("right", finger_boxes="urdf")
+    mesh = load_baxter("right")
     # pointing down over the cart (one kinematics: the models differ in two boxes only)
     q = solve_ik(urdf, np.array([0.6, -0.4, -0.3]), mode="top_down", rng=0).q
     pads = _lowest_z(urdf, q, PADS)

@@ -115,8 +115,7 @@ class BinScene:
             from robots.baxter import load_baxter
             from robots.scene import workcell_obstacles
 
-            # the pads, not the URDF's longer finger boxes, meet the cart floor first
-            robot = load_baxter(ARM, finger_boxes="mesh")
+            robot = load_baxter(ARM)
             robot = robot.add_obstacles(workcell_obstacles(self.workcell))
             self._planner = MotionPlanner(robot)
         return self._planner
