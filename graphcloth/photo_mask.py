@@ -1,5 +1,5 @@
 """The garment mask of a photograph: cast shadows, JPEG blocks, noise and exposure handled, and
-how far the mask can be trusted (:class:`MaskEstimate`).
+how far the mask can be trusted (:class:`graphcloth.mask_doubts.MaskEstimate`, imported here too).
 
 :func:`graphcloth.masks.garment_mask` is the fast plain mask of rendered views; this module is
 the one for real photographs, which :func:`graphcloth.planning.fold_plan_from_image` uses.
@@ -7,46 +7,18 @@ the one for real photographs, which :func:`graphcloth.planning.fold_plan_from_im
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import cv2
 import numpy as np
 
 from graphcloth.block_steps import step_sums
 from graphcloth.disc_closing import close_by_disc
 from graphcloth.mask_boundary import replace_boundary, without_table_slits
+from graphcloth.mask_doubts import MaskEstimate, shape_doubts
 from graphcloth.masks import MaskError, component_areas, fill_holes, validate_image
 from graphcloth.table_distance import median, table_distances
 from robots.checks import ArgumentTypeError, check_integer, check_number
 
 __all__ = ["MaskEstimate", "estimate_garment_mask"]
-
-
-@dataclass(frozen=True, eq=False)
-class MaskEstimate:
-    """A garment mask with how far it can be trusted.
-
-    Attributes
-    ----------
-    mask : (H, W) bool
-        The garment.
-    confidence : float in [0, 1]
-        Agreement (IoU) of the masks found at 0.7 and 1.4 times the threshold: a garment that
-        stands out from its background gives the same mask at both; a doubtful one does not.
-    doubts : tuple of str
-        Why the mask is doubtful, in words (empty when it is not): low confidence, a shape that
-        is not garment-like, a garment cut by the image border, a garment coloured like the
-        table's shadow.
-    """
-
-    mask: np.ndarray
-    confidence: float
-    doubts: tuple[str, ...]
-
-    @property
-    def doubtful(self) -> bool:
-        """Whether a plan made on this mask should say so instead of being trusted."""
-        return bool(self.doubts)
 
 
 def estimate_garment_mask(
@@ -134,7 +106,7 @@ def estimate_garment_mask(
     jpeg = min(h, w) >= 16 and _blockiness(image) > _JPEG_BLOCKINESS
     chroma_floor = _JPEG_CHROMA_FLOOR if jpeg else _CHROMA_FLOOR
     (shadowless, plain), (sharp_shadowless, sharp_plain) = _distances(
-        small, b, chroma_floor=chroma_floor
+        small, b, chroma_floor=chroma_floor, segments=_JPEG_TONE_SEGMENTS if jpeg else 0
     )
     doubts: list[str] = []
     # Table patches lifted above the threshold (JPEG blocks, blur) lie well below the garment.
@@ -177,7 +149,7 @@ def estimate_garment_mask(
     refined = refine if refine is not None else confidence < min_confidence
     if refined:
         region = _grab_cut(small, region)
-    doubts.extend(_shape_doubts(region))
+    doubts.extend(shape_doubts(region))
     if refined and scale < 1.0:
         full = cv2.resize(region.astype(np.float32), (w, h), interpolation=cv2.INTER_LINEAR)
         mask = full > 0.5
@@ -251,6 +223,9 @@ _JPEG_CHROMA_FLOOR = 0.008
 # Blockiness (see _blockiness) above which an image is taken as strongly JPEG-compressed:
 # uncompressed renderings and photographs without blocks measure 0.8-1.3.
 _JPEG_BLOCKINESS = 1.4
+# Under strong JPEG the table is also modelled by the colours of this many parts of the frame
+# (two per side): JPEG turns its shading into flat terraces, which were taken for garment.
+_JPEG_TONE_SEGMENTS = 8
 # Pixels of the region found are kept where their distance exceeds this share of the
 # region's median distance: table patches that JPEG blocks or blur lift above the
 # threshold stay below it. JPEG-compressed images get the higher share.
@@ -278,21 +253,22 @@ def _level(distance: np.ndarray, threshold: float) -> float:
 
 
 def _distances(
-    small: np.ndarray, border: int, *, chroma_floor: float = _CHROMA_FLOOR
+    small: np.ndarray, border: int, *, chroma_floor: float = _CHROMA_FLOOR, segments: int = 0
 ) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
     """Per-pixel distances to the background, in its robust spreads, float32 (H, W) each:
     with shadows allowed for (chromaticity, and brightness outside what a shadow explains),
     and plain (chromaticity and brightness); first on the image smoothed over about a JPEG
     block at 160 pixels, against noise and block edges, for finding the garment, then
     without that smoothing, for placing its boundary. ``chroma_floor`` is the least
-    chromaticity spread the background is given."""
+    chromaticity spread the background is given; ``segments``, the frame's parts whose
+    colours may be further table tones (:func:`graphcloth.table_distance.table_distances`)."""
     sh, sw = small.shape[:2]
     # One median filter (against salt noise) for both: the smoothing comes after it.
     rgb = cv2.medianBlur(small, 3).astype(np.float32)
     smooth = cv2.GaussianBlur(rgb, (0, 0), max(0.8, 0.004 * max(sh, sw)))
     return (
-        table_distances(smooth, border, chroma_floor),
-        table_distances(rgb, border, chroma_floor),
+        table_distances(smooth, border, chroma_floor, segments=segments),
+        table_distances(rgb, border, chroma_floor, segments=segments),
     )
 
 
@@ -424,27 +400,3 @@ def _stability(distance: np.ndarray, threshold: float, region: np.ndarray) -> fl
             return 0.0
     low, high = masks
     return float((low & high).sum() / max((low | high).sum(), 1))
-
-
-def _shape_doubts(region: np.ndarray) -> list[str]:
-    """Reasons why a mask does not look like one garment lying flat."""
-    doubts = []
-    sh, sw = region.shape
-    if region[0].any() or region[-1].any() or region[:, 0].any() or region[:, -1].any():
-        doubts.append("the garment touches the image border: it may be cut off")
-    contours, _ = cv2.findContours(region.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    outline = max(contours, key=cv2.contourArea)
-    area = max(cv2.contourArea(outline), 1.0)
-    hull = max(cv2.contourArea(cv2.convexHull(outline)), 1.0)
-    # A flat garment is at least a third of its convex hull (trousers with spread legs are
-    # about half) and its outline is smooth: perimeter^2 / area ~ 20-60, noise gives far more.
-    if area / hull < 0.3:
-        doubts.append(f"shape not garment-like: it fills only {area / hull:.0%} of its hull")
-    roughness = cv2.arcLength(outline, True) ** 2 / area
-    if roughness > 150:
-        doubts.append(
-            f"shape not garment-like: a ragged outline (perimeter^2/area {roughness:.0f})"
-        )
-    if region.sum() > 0.9 * sh * sw:
-        doubts.append("the garment fills the image: the background may have been taken for it")
-    return doubts

@@ -17,11 +17,14 @@ import cv2
 import numpy as np
 from numba import njit
 
-__all__ = ["SHADOW_DARKEST", "median", "table_distances"]
+__all__ = ["SHADOW_DARKEST", "TONE_FAR", "median", "table_distances"]
 
 #: A cast shadow keeps at least this share of the table's brightness (a lamp, not a wall).
 SHADOW_DARKEST = 0.35
 _LOG_BRIGHTNESS_FLOOR = 0.02
+#: A part of the frame whose median colour lies at least this many spreads (the plain
+#: distance) from the whole frame's is a further table tone (see :func:`table_distances`).
+TONE_FAR = 3.0
 
 
 def median(values: np.ndarray) -> np.floating:
@@ -42,12 +45,20 @@ def _frame(values: np.ndarray, border: int) -> np.ndarray:
 
 
 def table_distances(
-    rgb: np.ndarray, border: int, chroma_floor: float
+    rgb: np.ndarray, border: int, chroma_floor: float, *, segments: int = 0
 ) -> tuple[np.ndarray, np.ndarray]:
     """The shadowless and plain distances (float32 (H, W) each, in robust spreads) of a
     float32 RGB image (H, W, 3), its table modelled from a frame ``border`` pixels wide;
     ``chroma_floor`` is the least chromaticity spread the table is given (a flat synthetic
-    backdrop has none)."""
+    backdrop has none).
+
+    ``segments`` (a multiple of 4; 0: none) splits each side of the frame into
+    ``segments / 4`` parts: the median colour of a part at least ``TONE_FAR`` spreads (the
+    plain distance) from the whole frame's is a further tone of the table, and each pixel's
+    distances are the least over the tones, the frame's own included. Strong JPEG turns a
+    table's gentle shading into flat terraces a quantisation step apart, and flattens the
+    frame so that its spreads are the floors: a terrace other than the frame's commonest lies
+    several spreads away, and was taken for garment (a band of table)."""
     total, red_share, green_share = _chromaticity(np.ascontiguousarray(rgb, np.float32))
     log_total = cv2.log(total)
     centres, spreads = [], []
@@ -59,19 +70,71 @@ def table_distances(
     log_frame = _frame(log_total, border)
     log_centre = float(median(log_frame))
     log_spread = max(float(median(np.abs(log_frame - log_centre))) * 1.4826, _LOG_BRIGHTNESS_FLOOR)
+    tones = [(centres[0], centres[1], np.float32(log_centre))]
+    if segments:
+        planes = (red_share, green_share, log_total)
+        for part in _segment_medians(planes, border, segments):
+            offsets = (part[0] - tones[0][0], part[1] - tones[0][1])
+            colour = np.hypot(offsets[0] / spreads[0], offsets[1] / spreads[1])
+            if np.hypot(colour, (part[2] - tones[0][2]) / log_spread) >= TONE_FAR:
+                tones.append(tuple(np.float32(value) for value in part))
+    shadowless = plain = None
+    for red_centre, green_centre, tone_log_centre in tones:
+        tone_shadowless, tone_plain = _tone_distances(
+            red_share,
+            green_share,
+            log_total,
+            (red_centre, green_centre, tone_log_centre),
+            (spreads[0], spreads[1], log_spread),
+        )
+        if shadowless is None:
+            shadowless, plain = tone_shadowless, tone_plain
+        else:
+            shadowless = np.minimum(shadowless, tone_shadowless)
+            plain = np.minimum(plain, tone_plain)
+    return shadowless, plain
+
+
+def _segment_medians(
+    planes: tuple[np.ndarray, ...], border: int, segments: int
+) -> list[tuple[float, ...]]:
+    """Per part of the frame (each side cut into ``segments / 4`` equal parts along it), the
+    median of each (H, W) plane over the part's pixels."""
+    height, width = planes[0].shape
+    per_side = max(segments // 4, 1)
+    out = []
+    for side in range(4):
+        length = width if side < 2 else height
+        for k in range(per_side):
+            along = slice(k * length // per_side, (k + 1) * length // per_side)
+            across = slice(None, border) if side % 2 == 0 else slice(-border, None)
+            cut = (across, along) if side < 2 else (along, across)
+            out.append(tuple(float(np.median(plane[cut])) for plane in planes))
+    return out
+
+
+def _tone_distances(
+    red_share: np.ndarray,
+    green_share: np.ndarray,
+    log_total: np.ndarray,
+    centre: tuple[np.float32, np.float32, np.float32],
+    spread: tuple[np.float32, np.float32, float],
+) -> tuple[np.ndarray, np.ndarray]:
+    """The shadowless and plain distances (float32 (H, W) each) to one table tone: its red
+    and green shares and log brightness ``centre``, in the ``spread`` of each."""
     darkest = np.float32(np.log(SHADOW_DARKEST))
     scaled_red, scaled_green, clipped, excess, brightness = _scaled(
         red_share,
         green_share,
         log_total,
-        centres[0],
-        spreads[0],
-        centres[1],
-        spreads[1],
-        np.float32(log_centre),
+        centre[0],
+        spread[0],
+        centre[1],
+        spread[1],
+        centre[2],
         darkest,
-        np.float32(1.0 / log_spread),
-        np.float32(1.0 / (3.0 * log_spread)),
+        np.float32(1.0 / spread[2]),
+        np.float32(1.0 / (3.0 * spread[2])),
     )
     colour = cv2.magnitude(scaled_red, scaled_green)
     # Chromaticity is noisier where the light is low: the noise is divided by less light,

@@ -163,3 +163,21 @@ def test_fill_holes_is_scipys_with_and_without_an_area_limit():
         small[0] = False
         expected = mask | small[labels[1:-1, 1:-1]]
         np.testing.assert_array_equal(fill_holes(mask, max_area=6), expected)
+
+
+def test_frame_tones_take_a_terrace_of_the_table_as_table():
+    # Strong JPEG leaves a table's shading as flat terraces: here the left third is 35 %
+    # brighter than the rest, a garment square in the middle.
+    rgb = np.empty((60, 60, 3), np.float32)
+    rgb[:] = (100.0, 90.0, 80.0)
+    rgb[:, :20] *= np.float32(1.35)
+    rgb[25:35, 30:40] = (200.0, 60.0, 50.0)
+    terrace, garment = (slice(None), slice(0, 20)), (slice(25, 35), slice(30, 40))
+    one_tone = table_distances(rgb, 2, 0.008)
+    tones = table_distances(rgb, 2, 0.008, segments=8)
+    for single, several in zip(one_tone, tones, strict=True):
+        assert single[terrace].min() > 4.0  # one frame tone: the terrace is garment-like
+        assert several[terrace].max() < 1e-3  # the terrace's own tone is in the frame
+        np.testing.assert_array_equal(several[garment] > 4.0, True)
+        # A pixel's distance is the least over the tones, the whole frame's included.
+        assert np.all(several <= single)

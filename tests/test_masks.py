@@ -167,6 +167,14 @@ def test_jpeg_blocks_are_found_and_the_table_patches_they_lift_stay_table():
     assert min(scores) > 0.9
 
 
+def test_a_terrace_of_table_under_strong_jpeg_stays_table():
+    # Seed 7 (a tuning seed): JPEG at quality 10-30 flattens the table's shading into two
+    # tones, the frame's commonest and a band down the left side; with the frame's one tone
+    # the band was garment (IoU 0.40).
+    ((garment, image),) = _corrupted(("jpeg",), [7])
+    assert _iou(estimate_garment_mask(image).mask, garment.mask) > 0.95
+
+
 def test_blur_keeps_the_boundary_where_it_was():
     scores = [
         _iou(estimate_garment_mask(image).mask, g.mask)
