@@ -9,6 +9,11 @@ For garments of every category at 160x160 this prints, for each corruption of
 
 Run: ``python benchmarks/bench_masks.py [--quick] [--seeds FIRST STOP]`` (``--quick``: the
 first 20 held-out seeds).
+
+``--plain``: instead, the plain mask of rendered views (:func:`graphcloth.masks.garment_mask`)
+on the clean 640x480 renderings of every category's garment ``--seeds`` (default the held-out
+9100000-9100039; tuned on 8000000-8000039 and 200-299): how many were refused, refused as
+doubtful, and returned wrong without a word (IoU < 0.9), with the worst returned.
 """
 
 from __future__ import annotations
@@ -17,20 +22,22 @@ import argparse
 
 import numpy as np
 
-from graphcloth.mask_evaluation import evaluate_masks
+from graphcloth.mask_evaluation import evaluate_masks, evaluate_plain_masks
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument(
-        "--seeds", nargs=2, type=int, default=(5000, 5100), metavar=("FIRST", "STOP")
-    )
+    parser.add_argument("--seeds", nargs=2, type=int, default=None, metavar=("FIRST", "STOP"))
     parser.add_argument("--quick", action="store_true", help="the first 20 seeds only")
     parser.add_argument("--kinds", nargs="+", default=None, help="corruptions (default: all)")
+    parser.add_argument("--plain", action="store_true", help="the plain mask of renderings")
     args = parser.parse_args(argv)
-    seeds = range(*args.seeds)
+    default = (9100000, 9100040) if args.plain else (5000, 5100)
+    seeds = range(*(default if args.seeds is None else args.seeds))
     if args.quick:
         seeds = seeds[:20]
+    if args.plain:
+        return _plain(seeds)
     print(f"mask IoU under photographic corruptions, seeds {seeds.start}-{seeds.stop - 1}, 160x160")
     print(
         f"{'corruption':14s} {'min':>6s} {'p5':>6s} {'mean':>6s} {'>=0.9':>6s} {'>=0.97':>6s}"
@@ -46,6 +53,27 @@ def main(argv: list[str] | None = None) -> int:
             f" {scores.share_at_least(0.9):6.1%} {scores.share_at_least(0.97):6.1%}"
             f" {scores.doubtful.mean():8.1%}  {listed}"
         )
+    return 0
+
+
+def _plain(seeds: range) -> int:
+    """Print the plain mask's refusals, doubts and silent errors on ``seeds``."""
+    scores = evaluate_plain_masks(seeds)
+    n = len(scores.outcomes)
+    wrong = scores.silently_wrong()
+    returned = scores.outcomes == "mask"
+    print(
+        f"plain mask (garment_mask) on clean 640x480 renderings, seeds {seeds.start}-"
+        f"{seeds.stop - 1}, every category ({n} images): refused "
+        f"{np.sum(scores.outcomes == 'refused')}, refused as doubtful "
+        f"{np.sum(scores.outcomes == 'doubtful')}, silently wrong (IoU < 0.9) {wrong.sum()}"
+    )
+    ious = scores.ious[returned]
+    worst = np.flatnonzero(returned)[np.argsort(ious)[:4]]
+    listed = " ".join(
+        f"{scores.seeds[i]} {scores.categories[i]} ({scores.ious[i]:.3f})" for i in worst
+    )
+    print(f"returned masks: IoU min {ious.min():.3f}, mean {ious.mean():.4f}; worst: {listed}")
     return 0
 
 

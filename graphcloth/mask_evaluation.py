@@ -1,5 +1,7 @@
 """Mask robustness: IoU of :func:`graphcloth.photo_mask.estimate_garment_mask` with the rendered
-ground truth under each photographic corruption of :mod:`graphcloth.garments.photo`.
+ground truth under each photographic corruption of :mod:`graphcloth.garments.photo`; and how
+often the plain mask of rendered views (:func:`graphcloth.masks.garment_mask`) is refused,
+refused as doubtful, or wrong without a word (:func:`evaluate_plain_masks`).
 
 The figures of the README's mask row come from :func:`evaluate_masks` on held-out seeds
 5000-5099 (``python benchmarks/bench_masks.py``); the mask's constants were tuned on seeds
@@ -14,11 +16,11 @@ import numpy as np
 
 from graphcloth.garments import CATEGORIES, sample_garment
 from graphcloth.garments.photo import CORRUPTIONS, corrupt_photo
-from graphcloth.masks import MaskError
+from graphcloth.masks import DoubtfulMaskError, MaskError, garment_mask
 from graphcloth.photo_mask import estimate_garment_mask
 from robots.checks import ArgumentValueError
 
-__all__ = ["MaskScores", "evaluate_masks"]
+__all__ = ["MaskScores", "PlainMaskScores", "evaluate_masks", "evaluate_plain_masks"]
 
 
 @dataclass(frozen=True)
@@ -89,3 +91,64 @@ def evaluate_masks(
             MaskScores(kind, np.array(list(seeds)), np.array(ious), np.array(doubtful, bool))
         )
     return results
+
+
+@dataclass(frozen=True)
+class PlainMaskScores:
+    """Per-image results of the plain mask on clean renderings.
+
+    Attributes
+    ----------
+    seeds : (N,) int
+        The garment seeds.
+    categories : (N,) str
+        Each image's category.
+    ious : (N,) float
+        IoU of each mask returned with the true mask; 0 where the mask was refused.
+    outcomes : (N,) str
+        ``"mask"`` (a mask returned), ``"refused"`` (no garment mask found) or
+        ``"doubtful"`` (a mask found, refused as doubtful: :class:`DoubtfulMaskError`).
+    """
+
+    seeds: np.ndarray
+    categories: np.ndarray
+    ious: np.ndarray
+    outcomes: np.ndarray
+
+    def silently_wrong(self, level: float = 0.9) -> np.ndarray:
+        """Which images got a mask returned whose IoU is below ``level``: (N,) bool."""
+        return (self.outcomes == "mask") & (self.ious < level)
+
+
+def evaluate_plain_masks(
+    seeds: range, *, image_size: tuple[int, int] = (640, 480)
+) -> PlainMaskScores:
+    """The plain mask :func:`graphcloth.masks.garment_mask` of the clean rendering of every
+    category's garment ``seeds`` at ``image_size`` (width, height; pixels): what was refused,
+    refused as doubtful, and each returned mask's IoU.
+
+    Raises
+    ------
+    robots.checks.ArgumentValueError
+        An empty seed range.
+    """
+    if len(seeds) == 0:
+        raise ArgumentValueError(f"seeds must not be empty, got {seeds!r}")
+    rows = []
+    for seed in seeds:
+        for category in CATEGORIES:
+            garment = sample_garment(category, rng=seed, image_size=image_size)
+            try:
+                mask = garment_mask(garment.image)
+            except DoubtfulMaskError:
+                rows.append((seed, category, 0.0, "doubtful"))
+                continue
+            except MaskError:
+                rows.append((seed, category, 0.0, "refused"))
+                continue
+            iou = float((mask & garment.mask).sum() / (mask | garment.mask).sum())
+            rows.append((seed, category, iou, "mask"))
+    columns = list(zip(*rows, strict=True))
+    return PlainMaskScores(
+        np.array(columns[0]), np.array(columns[1]), np.array(columns[2]), np.array(columns[3])
+    )

@@ -14,14 +14,18 @@ import numpy as np
 from numba import njit
 
 from graphcloth.io import read_grey
+from graphcloth.mask_doubts import MaskEstimate, shape_doubts
 
 __all__ = [
+    "DoubtfulMaskError",
     "MaskError",
     "component_areas",
     "fill_holes",
     "framed",
     "garment_mask",
+    "MIN_LIGHTNESS_AGREEMENT",
     "load_mask",
+    "plain_mask_estimate",
     "validate_image",
     "validate_mask",
 ]
@@ -29,6 +33,11 @@ __all__ = [
 
 class MaskError(ValueError):
     """An image or mask that cannot give one garment mask."""
+
+
+class DoubtfulMaskError(MaskError):
+    """A garment mask was found but is doubtful (the message lists why): refused rather than
+    returned, since a plan on it may be wrong without a word."""
 
 
 def component_areas(binary: np.ndarray, connectivity: int) -> tuple[int, np.ndarray, np.ndarray]:
@@ -119,6 +128,12 @@ def load_mask(path: str | Path) -> np.ndarray:
     return validate_mask(raw > 0)
 
 
+#: The plain mask is doubtful when its agreement (IoU) with the mask found with lightness
+#: at full weight is below this: a garment of the table's hue, darker or lighter (read as
+#: shadow), or table-coloured patches of its texture reaching its outline, left out.
+MIN_LIGHTNESS_AGREEMENT = 0.9
+
+
 def garment_mask(
     image: np.ndarray,
     *,
@@ -131,9 +146,71 @@ def garment_mask(
     """Segment the single garment in an RGB image of a garment on a table or plain background.
 
     The fast, plain colour-distance mask that the simulated episodes perceive with (their
-    rendered overhead views have no cast shadows, compression or exposure changes). For
-    photographs use :func:`graphcloth.photo_mask.estimate_garment_mask`, which also handles
-    cast shadows, JPEG blocks, noise and exposure, and says how far its mask can be trusted.
+    rendered overhead views have no cast shadows, compression or exposure changes):
+    :func:`plain_mask_estimate`'s mask. Where that is refused or doubtful, the photograph mask
+    (:func:`graphcloth.photo_mask.estimate_garment_mask`, with the same options), which models
+    the table's shadow and chromaticity, is taken instead, and refused in turn where it is
+    doubtful: a wrong mask raises rather than being returned. For photographs use
+    :func:`graphcloth.photo_mask.estimate_garment_mask` directly, which also handles cast
+    shadows, JPEG blocks, noise and exposure, and says how far its mask can be trusted.
+
+    Parameters
+    ----------
+    image, border, threshold, min_area_fraction, second_component_ratio, work_size
+        As for :func:`plain_mask_estimate`.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``bool`` mask of shape ``(H, W)``.
+
+    Raises
+    ------
+    MaskError
+        Neither mask found one garment (none, several large regions, a mask touching all
+        borders); :class:`DoubtfulMaskError` where the photograph mask is doubtful too (the
+        message lists every doubt).
+    """
+    options = dict(
+        border=border,
+        threshold=threshold,
+        min_area_fraction=min_area_fraction,
+        second_component_ratio=second_component_ratio,
+        work_size=work_size,
+    )
+    try:
+        plain = plain_mask_estimate(image, **options)
+    except MaskError as error:
+        reason = str(error)
+    else:
+        if not plain.doubtful:
+            return plain.mask
+        reason = "; ".join(plain.doubts)
+    # Imported here: graphcloth.photo_mask imports this module.
+    from graphcloth.photo_mask import estimate_garment_mask
+
+    try:
+        photo = estimate_garment_mask(image, **options)
+    except MaskError as error:
+        raise MaskError(f"no garment mask: plain: {reason}; photograph mask: {error}") from error
+    if photo.doubtful:
+        raise DoubtfulMaskError(
+            f"the garment mask found is doubtful: plain: {reason}; photograph mask: "
+            + "; ".join(photo.doubts)
+        )
+    return photo.mask
+
+
+def plain_mask_estimate(
+    image: np.ndarray,
+    *,
+    border: int = 4,
+    threshold: float = 4.0,
+    min_area_fraction: float = 0.01,
+    second_component_ratio: float = 0.25,
+    work_size: int = 320,
+) -> MaskEstimate:
+    """The plain mask of :func:`garment_mask`, with how far it can be trusted.
 
     The background colour is modelled from a frame of ``border`` pixels around the image (the
     garment must not cover the whole frame). Each pixel's distance to that model is measured in
@@ -144,6 +221,14 @@ def garment_mask(
     the largest region is kept and its holes are filled. The statistics and clean-up run on an
     image of at most ``work_size`` pixels a side; the boundary is then placed at full
     resolution on the bilinearly upsampled distance map.
+
+    The doubt check: the same region found with lightness at full weight. Where the garment has
+    the table's hue and differs from it in lightness only (a brown dress on a light-brown
+    table, read as the table in shadow), or where table-coloured patches of its texture reach
+    its outline, the down-weighted lightness leaves part of it out, and the two regions
+    disagree: below :data:`MIN_LIGHTNESS_AGREEMENT` (IoU) the estimate lists a doubt. A shape
+    that is not garment-like (:func:`graphcloth.mask_doubts.shape_doubts`) is a doubt too; a
+    garment touching the image border is not (a table region's crop may cut it).
 
     Parameters
     ----------
@@ -164,8 +249,9 @@ def garment_mask(
 
     Returns
     -------
-    numpy.ndarray
-        ``bool`` mask of shape ``(H, W)``.
+    graphcloth.mask_doubts.MaskEstimate
+        The ``bool`` ``(H, W)`` mask; its confidence, the agreement (IoU) of the region found
+        with the one found with lightness at full weight; its doubts.
 
     Raises
     ------
@@ -196,9 +282,44 @@ def garment_mask(
     channels = [lab[..., k].astype(np.float32) for k in range(3)]
     scaled = [(channels[k] - np.float32(centre[k])) * np.float32(weights[k]) for k in range(3)]
     distance = cv2.magnitude(cv2.magnitude(scaled[0], scaled[1]), scaled[2])
-    binary = (distance > threshold).astype(np.uint8)
+    region = _plain_region(distance > threshold, min_area_fraction, second_component_ratio)
+    # The boundary lies half-way between background and garment: boundary pixels mix both
+    # colours, and the low threshold alone would take in that one-pixel halo.
+    edge_level = max(threshold, 0.5 * float(np.median(distance[region][::7])))
+    region = fill_holes(region)
+    full = cv2.magnitude(cv2.magnitude(np.float32(3.0) * scaled[0], scaled[1]), scaled[2])
+    agreement = _lightness_agreement(region, full, threshold)
+    doubts = []
+    if agreement < MIN_LIGHTNESS_AGREEMENT:
+        doubts.append(
+            f"low confidence {agreement:.2f}: with lightness counted in full the garment's"
+            " region changes (a garment of the table's hue, darker or lighter, or"
+            " table-coloured patches at its edge)"
+        )
+    doubts.extend(shape_doubts(region, border=False))
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
-    binary = cv2.morphologyEx(binary, cv2.MORPH_OPEN, kernel)
+    rim = region & ~cv2.erode(region.view(np.uint8), kernel).astype(bool)
+    region &= ~(rim & (distance <= edge_level))
+    if scale == 1.0:
+        return MaskEstimate(validate_mask(region), agreement, tuple(doubts))
+    # Full resolution: the boundary from the upsampled distance map, near the region found.
+    full_distance = cv2.resize(distance, (w, h), interpolation=cv2.INTER_LINEAR)
+    full_region = cv2.resize(region.view(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST)
+    band = np.ones((2 * max(int(round(1.5 / scale)), 1) + 1,) * 2, np.uint8)
+    near = cv2.dilate(full_region, band) > 0
+    inside = cv2.erode(full_region, band) > 0
+    mask = validate_mask(((full_distance > edge_level) & near) | inside)
+    return MaskEstimate(mask, agreement, tuple(doubts))
+
+
+def _plain_region(
+    binary: np.ndarray, min_area_fraction: float, second_component_ratio: float
+) -> np.ndarray:
+    """The largest region of ``binary`` ((H, W) bool) after a 3 x 3 opening and closing;
+    :class:`MaskError` when there is none, it is too small, or a second one is large."""
+    sh, sw = binary.shape
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
+    binary = cv2.morphologyEx(binary.view(np.uint8), cv2.MORPH_OPEN, kernel)
     binary = cv2.morphologyEx(binary, cv2.MORPH_CLOSE, kernel)
     count, labels, areas = component_areas(binary, 8)
     if count < 2:
@@ -216,22 +337,20 @@ def garment_mask(
             f"several large regions found ({areas[order[1]] / largest:.0%} and 100% of the"
             " largest): expected one garment"
         )
-    region = labels == order[0] + 1
-    # The boundary lies half-way between background and garment: boundary pixels mix both
-    # colours, and the low threshold alone would take in that one-pixel halo.
-    edge_level = max(threshold, 0.5 * float(np.median(distance[region][::7])))
-    region = fill_holes(region)
-    rim = region & ~cv2.erode(region.view(np.uint8), kernel).astype(bool)
-    region &= ~(rim & (distance <= edge_level))
-    if scale == 1.0:
-        return validate_mask(region)
-    # Full resolution: the boundary from the upsampled distance map, near the region found.
-    full_distance = cv2.resize(distance, (w, h), interpolation=cv2.INTER_LINEAR)
-    full_region = cv2.resize(region.view(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST)
-    band = np.ones((2 * max(int(round(1.5 / scale)), 1) + 1,) * 2, np.uint8)
-    near = cv2.dilate(full_region, band) > 0
-    inside = cv2.erode(full_region, band) > 0
-    return validate_mask(((full_distance > edge_level) & near) | inside)
+    return labels == order[0] + 1
+
+
+def _lightness_agreement(region: np.ndarray, full: np.ndarray, threshold: float) -> float:
+    """IoU of the filled ``region`` with the filled largest region of ``full > threshold``
+    ((H, W) float32: the distance with lightness at full weight), 3 x 3 opened and closed."""
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
+    binary = cv2.morphologyEx((full > threshold).view(np.uint8), cv2.MORPH_OPEN, kernel)
+    binary = cv2.morphologyEx(binary, cv2.MORPH_CLOSE, kernel)
+    count, labels, areas = component_areas(binary, 8)
+    if count < 2:
+        return 0.0
+    other = fill_holes(labels == 1 + int(np.argmax(areas[1:])))
+    return float(np.count_nonzero(region & other) / max(np.count_nonzero(region | other), 1))
 
 
 def fill_holes(mask: np.ndarray, *, max_area: float | None = None) -> np.ndarray:

@@ -5,8 +5,8 @@ import pytest
 
 from graphcloth.garments import CATEGORIES, sample_garment
 from graphcloth.garments.photo import corrupt_photo
-from graphcloth.mask_evaluation import evaluate_masks
-from graphcloth.masks import MaskError
+from graphcloth.mask_evaluation import evaluate_masks, evaluate_plain_masks
+from graphcloth.masks import MaskError, garment_mask
 from graphcloth.photo_mask import _blockiness, estimate_garment_mask
 from graphcloth.planning import fold_plan_from_image
 from robots.checks import ArgumentValueError
@@ -27,6 +27,24 @@ def test_scores_are_the_iou_of_each_image():
         evaluate_masks(range(2), kinds=("fog",))
     with pytest.raises(ArgumentValueError, match="empty"):
         evaluate_masks(range(0))
+
+
+def test_plain_scores_count_refusals_doubts_and_silent_errors():
+    scores = evaluate_plain_masks(range(228, 229))
+    assert scores.categories.tolist() == list(CATEGORIES) and set(scores.seeds) == {228}
+    at = CATEGORIES.index("short-sleeve-dress")  # refused as doubtful (see test_masks.py)
+    assert scores.outcomes[at] == "doubtful" and scores.ious[at] == 0.0
+    returned = scores.outcomes == "mask"
+    assert returned.sum() >= 9 and np.all(scores.ious[returned] > 0.0)
+    # Recomputed independently for the first category.
+    garment = sample_garment(CATEGORIES[0], rng=228, image_size=(640, 480))
+    mask = garment_mask(garment.image)
+    expected = (mask & garment.mask).sum() / (mask | garment.mask).sum()
+    assert scores.ious[0] == pytest.approx(expected)
+    assert np.array_equal(scores.silently_wrong(1.01), returned)
+    assert not scores.silently_wrong(0.0).any()
+    with pytest.raises(ArgumentValueError, match="empty"):
+        evaluate_plain_masks(range(0))
 
 
 def test_a_plan_on_a_doubtful_photograph_mask_is_refused_unless_accepted():

@@ -7,7 +7,14 @@ import pytest
 from graphcloth.garments import CATEGORIES, render_garment, sample_garment
 from graphcloth.garments.photo import corrupt_photo
 from graphcloth.io import write_image
-from graphcloth.masks import MaskError, garment_mask, load_mask, validate_mask
+from graphcloth.masks import (
+    DoubtfulMaskError,
+    MaskError,
+    garment_mask,
+    load_mask,
+    plain_mask_estimate,
+    validate_mask,
+)
 from graphcloth.photo_mask import MaskEstimate, estimate_garment_mask
 
 
@@ -41,6 +48,35 @@ def test_colours_close_to_the_background_and_every_texture(texture):
         )
         image, truth = rendering.image, rendering.mask
         assert _iou(garment_mask(image), truth) > 0.9
+
+
+def test_the_plain_mask_says_how_far_it_can_be_trusted():
+    garment = sample_garment("trousers", rng=3, image_size=(640, 480))
+    estimate = plain_mask_estimate(garment.image)
+    assert not estimate.doubtful and estimate.confidence > 0.9
+    np.testing.assert_array_equal(estimate.mask, garment_mask(garment.image))
+
+
+def test_a_plain_mask_of_the_tables_hue_is_doubtful_and_the_photograph_mask_taken():
+    # Tuning seed 297: a top of the table's hue, darker, read as the table in shadow (IoU
+    # 0.34); with lightness at full weight the whole top differs from the table.
+    garment = sample_garment("short-sleeve-top", rng=297, image_size=(640, 480))
+    plain = plain_mask_estimate(garment.image)
+    assert _iou(plain.mask, garment.mask) < 0.5 and plain.confidence < 0.5
+    assert any("lightness" in doubt for doubt in plain.doubts)
+    # garment_mask does not return it: the photograph mask, confident here, instead.
+    assert not estimate_garment_mask(garment.image).doubtful
+    assert _iou(garment_mask(garment.image), garment.mask) > 0.95
+
+
+def test_a_doubtful_mask_is_refused_by_garment_mask():
+    # Tuning seed 228: the plain mask finds two large regions, the photograph mask one whose
+    # region changes with its threshold (confidence 0.01): refused as doubtful, not returned.
+    garment = sample_garment("short-sleeve-dress", rng=228, image_size=(640, 480))
+    with pytest.raises(MaskError, match="several large regions"):
+        plain_mask_estimate(garment.image)
+    with pytest.raises(DoubtfulMaskError, match="doubtful.*low confidence"):
+        garment_mask(garment.image)
 
 
 def test_load_mask_takes_the_file_as_is(tmp_path):
