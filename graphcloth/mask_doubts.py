@@ -1,8 +1,7 @@
 """How far a garment mask can be trusted: :class:`MaskEstimate` (a mask, its confidence and its
-doubts in words) and the shape checks that every mask function applies.
-
-Shared by the plain mask of rendered views (:func:`graphcloth.masks.plain_mask_estimate`) and
-the photograph mask (:func:`graphcloth.photo_mask.estimate_garment_mask`).
+doubts in words), shared by the plain mask of rendered views
+(:func:`graphcloth.masks.plain_mask_estimate`) and the photograph mask
+(:func:`graphcloth.photo_mask.estimate_garment_mask`), and the photograph mask's shape checks.
 """
 
 from __future__ import annotations
@@ -44,14 +43,12 @@ class MaskEstimate:
         return bool(self.doubts)
 
 
-def shape_doubts(region: np.ndarray, *, border: bool = True) -> list[str]:
+def shape_doubts(region: np.ndarray) -> list[str]:
     """Reasons why the ``bool`` ``(H, W)`` mask ``region`` does not look like one garment
-    lying flat (empty when it does). ``border``: also say so when it touches the image
-    border (it may be cut off)."""
+    lying flat, or may be cut off by the image border (empty when neither)."""
     doubts = []
     sh, sw = region.shape
-    touches = region[0].any() or region[-1].any() or region[:, 0].any() or region[:, -1].any()
-    if border and touches:
+    if region[0].any() or region[-1].any() or region[:, 0].any() or region[:, -1].any():
         doubts.append("the garment touches the image border: it may be cut off")
     contours, _ = cv2.findContours(region.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     outline = max(contours, key=cv2.contourArea)

@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from graphcloth.io import read_grey
-from graphcloth.mask_doubts import MaskEstimate, shape_doubts
+from graphcloth.mask_doubts import MaskEstimate
 
 __all__ = [
     "DoubtfulMaskError",
@@ -226,9 +226,9 @@ def plain_mask_estimate(
     the table's hue and differs from it in lightness only (a brown dress on a light-brown
     table, read as the table in shadow), or where table-coloured patches of its texture reach
     its outline, the down-weighted lightness leaves part of it out, and the two regions
-    disagree: below :data:`MIN_LIGHTNESS_AGREEMENT` (IoU) the estimate lists a doubt. A shape
-    that is not garment-like (:func:`graphcloth.mask_doubts.shape_doubts`) is a doubt too; a
-    garment touching the image border is not (a table region's crop may cut it).
+    disagree: below :data:`MIN_LIGHTNESS_AGREEMENT` (IoU) the estimate lists a doubt. (The
+    photograph mask's shape checks flagged no wrong mask this check missed on the tuning
+    images, and would add a tenth to the plain mask's time: not applied.)
 
     Parameters
     ----------
@@ -296,7 +296,6 @@ def plain_mask_estimate(
             " region changes (a garment of the table's hue, darker or lighter, or"
             " table-coloured patches at its edge)"
         )
-    doubts.extend(shape_doubts(region, border=False))
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
     rim = region & ~cv2.erode(region.view(np.uint8), kernel).astype(bool)
     region &= ~(rim & (distance <= edge_level))
