@@ -16,6 +16,7 @@ import numpy as np
 from numba import njit
 
 from graphcloth.masks import component_areas
+from graphcloth.table_distance import SHADOW_DARKEST
 
 __all__ = ["replace_boundary", "without_table_slits"]
 
@@ -59,7 +60,11 @@ def replace_boundary(image: np.ndarray, region: np.ndarray) -> np.ndarray:
     is fitted as :math:`a g + b t` by least squares: :math:`a` is the garment's share and
     :math:`b` the table's, in whatever light; the pixel is garment when :math:`a / (a + b) >
     1/2`. A shadowed table pixel fits as :math:`b < 1, a = 0`. Where :math:`g` and :math:`t`
-    are nearly parallel the share is the projection of :math:`p - t` on :math:`g - t`.
+    are nearly parallel the share is the projection of :math:`p - t` on :math:`g - t`. A pixel
+    darker than the deepest shadow (its RGB sum below
+    :data:`graphcloth.table_distance.SHADOW_DARKEST` times :math:`t`'s) is garment: a shadow
+    cannot make the table that dark, and a black stripe at the outline fits as a dim mix whose
+    table share is often the larger.
     """
     # Only the garment's bounding box (and a margin for the windows) is worked on.
     margin = _WINDOW // 2 + 2
@@ -70,7 +75,9 @@ def replace_boundary(image: np.ndarray, region: np.ndarray) -> np.ndarray:
     box = np.ascontiguousarray(region[y0:y1, x0:x1]).view(np.uint8)
     colours = np.ascontiguousarray(image[y0:y1, x0:x1]).reshape(-1, 3)
     out = region.copy()
-    out[y0:y1, x0:x1] = _redecide(colours, box, _WINDOW // 2, np.float32(_MIN_SINE**2)).view(bool)
+    out[y0:y1, x0:x1] = _redecide(
+        colours, box, _WINDOW // 2, np.float32(_MIN_SINE**2), np.float32(SHADOW_DARKEST)
+    ).view(bool)
     return out
 
 
@@ -134,12 +141,17 @@ def without_table_slits(region: np.ndarray, table: np.ndarray) -> np.ndarray:
 
 @njit(cache=True, error_model="numpy")
 def _redecide(
-    colours: np.ndarray, region: np.ndarray, half: int, min_sine_squared: np.float32
+    colours: np.ndarray,
+    region: np.ndarray,
+    half: int,
+    min_sine_squared: np.float32,
+    darkest: np.float32,
 ) -> np.ndarray:
     """The box ``region`` (uint8 (h, w), 0/1) with each rim and halo pixel re-decided from
     the box's RGB ``colours`` ((h * w, 3) uint8), in float32 as :func:`replace_boundary`
     describes: interior pixels are garment pixels whose four neighbours in the box are
-    garment, exterior ones likewise table; band pixels are the rest. The window means are of
+    garment, exterior ones likewise table; band pixels are the rest; a band pixel whose RGB
+    sum is below ``darkest`` times the table mean's is garment. The window means are of
     integer sums below 2^24, exact in float32; the fit's arithmetic is numpy's, operation by
     operation (no fused multiply-adds)."""
     rows, cols = region.shape
@@ -218,5 +230,9 @@ def _redecide(
                 d0, d1, d2 = g0 - t0, g1 - t1, g2 - t2
                 along = (p0 - t0) * d0 + (p1 - t1) * d1 + (p2 - t2) * d2
                 share = along / max(d0 * d0 + d1 * d1 + d2 * d2, floor)
+            if p0 + p1 + p2 < darkest * (t0 + t1 + t2):
+                # Darker than the deepest shadow of the table next to it: garment (a black
+                # stripe at the outline fits as a dim mix, the table's share often the larger).
+                share = one
             out[i, j] = share > 0.5
     return out

@@ -71,6 +71,7 @@ def _numpy_replace_boundary(image, region):
     d = g - t
     along = ((p - t) * d).sum(1) / np.maximum((d * d).sum(1), 1e-6)
     share = np.where(det > 0.05**2 * gg * tt, share, along)
+    share = np.where(p.sum(1) < np.float32(SHADOW_DARKEST) * t.sum(1), 1.0, share)
     out = region.copy()
     out[ys[known], xs[known]] = share > 0.5
     return out
@@ -88,6 +89,23 @@ def test_replace_boundary_is_the_numpy_fit_on_every_band_pixel():
         expected = _numpy_replace_boundary(image, shifted)
         np.testing.assert_array_equal(replace_boundary(image, shifted), expected)
         assert (expected != shifted).any(), "the fit moves some band pixels"
+
+
+def test_a_rim_darker_than_any_shadow_of_the_table_stays_garment():
+    # A purple garment square with a black stripe along its left edge, on a grey table: the
+    # black rim fits as a dim mix nearer the table's grey, but no shadow darkens the table
+    # below SHADOW_DARKEST of its brightness.
+    image = np.empty((40, 40, 3), np.uint8)
+    image[:] = (160, 160, 150)
+    image[10:30, 10:30] = (150, 30, 150)
+    image[10:30, 10] = (10, 10, 10)
+    region = np.zeros((40, 40), bool)
+    region[10:30, 10:30] = True
+    np.testing.assert_array_equal(replace_boundary(image, region), region)
+    # A table pixel in the deepest shadow the model allows, next to the garment, stays table.
+    shadowed = image.copy()
+    shadowed[10:30, 30] = (np.array([160, 160, 150]) * (SHADOW_DARKEST + 0.02)).astype(np.uint8)
+    np.testing.assert_array_equal(replace_boundary(shadowed, region), region)
 
 
 def test_replace_boundary_moves_a_shifted_edge_back():
