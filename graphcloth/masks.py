@@ -171,6 +171,10 @@ def garment_mask(
         borders); :class:`DoubtfulMaskError` where the photograph mask is doubtful too (the
         message lists every doubt).
     """
+    # Bad input is refused here, not handed to the photograph mask as a refusal.
+    image = validate_image(image)
+    if threshold <= 0:
+        raise MaskError(f"threshold must be positive, got {threshold}")
     options = dict(
         border=border,
         threshold=threshold,

@@ -129,6 +129,13 @@ def test_bad_images(image, match):
         garment_mask(image)
 
 
+def test_a_bad_threshold_is_refused_before_any_mask_is_tried():
+    image = sample_garment("vest", rng=0).image
+    for function in (garment_mask, plain_mask_estimate):
+        with pytest.raises(MaskError, match="threshold must be positive"):
+            function(image, threshold=0.0)
+
+
 def test_bad_masks():
     with pytest.raises(MaskError, match="0/1 or 0/255"):
         validate_mask(np.full((10, 10), 7, np.uint8))
