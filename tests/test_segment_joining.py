@@ -12,6 +12,7 @@ from graphcloth.segment.joining import (
     link_confidence,
 )
 from graphcloth.segment.metrics import score_image
+from graphcloth.segment.regions import local_colours
 from graphcloth.segment.step_fills import fill_lower_edges, fill_upper_edges
 from robots.checks import ArgumentValueError
 
@@ -289,3 +290,51 @@ def test_textured_groups_join_at_the_texture_similarity_and_plain_ones_do_not():
     assert loose[1] == loose[2] and loose[3] == loose[4]
     with pytest.raises(ArgumentValueError, match="needs"):
         join_fragments(pairs, share, counts, sums, every, **strict, texture_similarity=0.97)
+
+
+def test_textured_groups_of_one_colour_mixture_join_whatever_their_similarity():
+    # 1, 2: the two colours' checks of one fabric (cosine 0.9, the same mixture around them);
+    # 3, 4: two checked fabrics at the same cosine whose mixtures differ by Delta E 10
+    fragments = np.zeros((8, 40), np.int32)
+    fragments[:, :8], fragments[:, 10:18], fragments[:, 22:30], fragments[:, 32:40] = 1, 2, 3, 4
+    angle = np.arccos(0.9)
+    sums = np.array([[0, 0], [1, 0], [np.cos(angle), np.sin(angle)], [1, 0], [0, 0]], float)
+    sums[4] = [np.cos(angle), np.sin(angle)]
+    pairs, share, counts, _ = fragment_pairs(fragments, np.ones(fragments.shape), step_m=0.004)
+    sizes = np.bincount(fragments.ravel(), minlength=5).astype(float)
+    textured = np.stack([0.6 * sizes, sizes], axis=1)
+    mix = np.array([[0, 0, 0], [50, 10, 10], [51, 10, 10], [50, 10, 10], [60, 10, 10]], float)
+    mixtures = mix * sizes[:, None]
+    every = np.ones(5, dtype=bool)
+    strict = {"min_similarity": 0.99, "max_step_share": 0.05, "textured": textured}
+    group, weakest = join_fragments(
+        pairs, share, counts, sums, every, **strict, mixtures=mixtures, mixture_delta_e=6.0
+    )
+    assert group[1] == group[2] and group[3] != group[4]
+    assert weakest[1] == 0.99  # counted as made at the joining's similarity
+    none, _ = join_fragments(pairs, share, counts, sums, every, **strict)
+    assert len(set(none[1:].tolist())) == 4
+    # plain fragments (edge density under texture_density) never join on their mixture
+    plain = {**strict, "textured": np.stack([0.1 * sizes, sizes], axis=1)}
+    apart, _ = join_fragments(
+        pairs, share, counts, sums, every, **plain, mixtures=mixtures, mixture_delta_e=6.0
+    )
+    assert len(set(apart[1:].tolist())) == 4
+    with pytest.raises(ArgumentValueError, match="summed mixtures"):
+        join_fragments(pairs, share, counts, sums, every, **strict, mixture_delta_e=6.0)
+
+
+def test_local_colours_mix_a_stripes_two_colours():
+    lab = np.zeros((20, 40, 3), np.float32)
+    lab[..., 0] = np.where((np.arange(40) // 4) % 2 == 0, 20.0, 80.0)[None, :]
+    cloth = np.ones((20, 40), dtype=bool)
+    cloth[:, 36:] = False
+    mixed = local_colours(lab, cloth, radius_px=4)
+    # a 9-px square over stripes 4 px wide: about half of each colour at every pixel
+    inside = mixed[4:16, 8:28, 0]
+    assert np.abs(inside - 50.0).max() <= 60.0 / 9 + 1e-4 and inside.std() > 0
+    assert (np.abs(lab[4:16, 8:28, 0] - 50.0) == 30.0).all()  # the pixels themselves are not
+    # pixels off the cloth are not averaged in: next to them only the cloth's stripe counts
+    assert mixed[10, 35, 0] != local_colours(lab, np.ones_like(cloth), radius_px=4)[10, 35, 0]
+    with pytest.raises(ArgumentValueError, match="must be"):
+        local_colours(lab[:, :10], cloth, radius_px=4)

@@ -228,3 +228,50 @@ def test_texture_join_joins_the_checks_of_a_checked_item_and_edge_density_finds_
     old, new = score_image(before, instances), score_image(after, instances)
     assert new.items[0].coverage > old.items[0].coverage
     assert all(s.fdr == 0.0 for s in new.items)
+
+
+def test_mixture_join_joins_checks_of_unlike_embeddings_and_its_settings_act():
+    from graphcloth.segment.methods import SegmenterConfig, vote_areas
+
+    # the checked item of the test above, but every patch's features drawn apart (cosines far
+    # below any joining): only the two colours' mixture around each check can join them
+    rgb = np.full((32, 64, 3), 128, np.uint8)
+    instances = np.zeros((32, 64), np.int32)
+    rows, cols = np.mgrid[0:32, 0:32]
+    checks = ((rows // 4 + cols // 4) % 2).astype(bool)
+    rgb[:, :32] = np.where(checks[..., None], (200, 60, 60), (60, 60, 200))
+    instances[:, :32], instances[:, 32:] = 1, 2
+    rgb[:, 34:] = (60, 200, 60)
+    depth = np.where(instances > 0, 0.93, 0.95)
+    on_cloth = instances > 0
+    features = np.random.default_rng(0).normal(size=(16, 4, 8)).astype(np.float32)
+    config = SegmenterConfig(
+        fragment_delta_e=10.0, margin_px=0, fragment_areas=True, cloth_from_depth=True,
+        fragment_join=0.999, fragment_fill_px=1,
+    )  # fmt: skip
+
+    def areas(**change):
+        chosen = SegmenterConfig(**{**config.__dict__, **change})
+        found, _ = vote_areas(
+            np.where(on_cloth, 1, 0), rgb, depth, on_cloth, chosen, features=features
+        )
+        return found
+
+    def pieces(found):
+        return len(np.unique(found[instances == 1]))
+
+    before = areas()
+    mixed = areas(fragment_texture_delta_e=6.0, fragment_texture_radius_px=4)
+    assert pieces(mixed) < pieces(before) / 4
+    old, new = score_image(before, instances), score_image(mixed, instances)
+    assert new.items[0].coverage > old.items[0].coverage
+    assert all(s.fdr == 0.0 for s in new.items)
+    # a one-pixel square sees a check's own colour, not the mixture: far fewer joins
+    own = areas(fragment_texture_delta_e=6.0, fragment_texture_radius_px=1)
+    assert pieces(own) > 2 * pieces(mixed)
+    # the checks' edge density (about 0.45 within 5 px) under the least asked for: none
+    sparse = areas(fragment_texture_delta_e=6.0, fragment_texture_radius_px=4,
+                   fragment_texture_density=0.9)  # fmt: skip
+    assert pieces(sparse) == pieces(before)
+    with pytest.raises(ValueError, match="fragment_texture_delta_e"):
+        SegmenterConfig(fragment_texture_delta_e=0.0)

@@ -11,17 +11,17 @@ from graphcloth.segment.runs import SceneSource, segmentation_experiment
 from robots.checks import ArgumentValueError
 
 
-def _write_piles(root, *, train: int, val: int, seed: int) -> None:
-    """A pile dataset folder with the files ``load_piles`` reads (FORMAT.md), 32x24 px scenes."""
+def _write_piles(root, *, train: int, val: int, seed: int, shape=(24, 32)) -> None:
+    """A pile dataset folder with the files ``load_piles`` reads (FORMAT.md), ``shape`` px."""
     rng = np.random.default_rng(seed)
     entries = []
     for index in range(train + val):
         split = "train" if index < train else "val"
         folder = root / "scenes" / f"{index:06d}"
         folder.mkdir(parents=True)
-        cv2.imwrite(str(folder / "rgb.png"), rng.integers(0, 255, (24, 32, 3), dtype=np.uint8))
-        np.save(folder / "depth.npy", np.full((24, 32), 0.9, np.float32))
-        labels = np.zeros((24, 32), np.uint8)
+        cv2.imwrite(str(folder / "rgb.png"), rng.integers(0, 255, (*shape, 3), dtype=np.uint8))
+        np.save(folder / "depth.npy", np.full(shape, 0.9, np.float32))
+        labels = np.zeros(shape, np.uint8)
         labels[4:12, 4:20] = 1
         cv2.imwrite(str(folder / "labels.png"), labels)
         (folder / "scene.json").write_text(json.dumps({"items": [{"category": "towel"}]}))
@@ -45,4 +45,38 @@ def test_tuning_scenes_that_are_training_scenes_are_refused(tmp_path):
     source = SceneSource(data=same, train_scenes=3, val_scenes=2, tune_data=same)
     size = ExperimentSize(train_scenes=3, val_scenes=2, pretrain_epochs=1, decoder_epochs=1)
     with pytest.raises(ArgumentValueError, match="extra tuning scene is also a training"):
+        segmentation_experiment(source, tmp_path / "out", size=size, working_size=(32, 32))
+
+
+def test_holdout_scenes_are_scored_beside_the_validation_scenes(tmp_path):
+    from graphcloth.segment.runs import method_trial
+
+    _write_piles(tmp_path / "fresh", train=2, val=1, seed=5, shape=(40, 48))
+    source = SceneSource(
+        data=None, train_scenes=2, val_scenes=1, holdout_data=str(tmp_path / "fresh")
+    )
+    assert [s.name for s in source.load_holdout()] == [
+        "fresh/000000", "fresh/000001", "fresh/000002",
+    ]  # fmt: skip
+    assert SceneSource.from_json(source.to_json()) == source
+    size = ExperimentSize(train_scenes=2, val_scenes=1, pretrain_epochs=1, decoder_epochs=1)
+    config = {"method": "felzenszwalb", "scenes": source.to_json(), "size": size.__dict__,
+              "out": str(tmp_path), "threads": 1}  # fmt: skip
+    result = method_trial(config, seed=0)
+    # every held-out scene has one 8 x 16 item: its row differs from the synthetic validation's
+    assert result["holdout_row"]["method"] == "felzenszwalb"
+    assert result["holdout_row"]["coverage"] != result["row"]["coverage"]
+    alone = method_trial({**config, "scenes": {**source.to_json(), "holdout_data": None}}, 0)
+    assert alone["holdout_row"] is None and alone["row"] == {
+        **result["row"],
+        "ms_per_frame": alone["row"]["ms_per_frame"],
+    }
+
+
+def test_holdout_scenes_that_are_validation_scenes_are_refused(tmp_path):
+    _write_piles(tmp_path / "piles", train=3, val=2, seed=4)
+    same = str(tmp_path / "piles")
+    source = SceneSource(data=same, train_scenes=3, val_scenes=2, holdout_data=same)
+    size = ExperimentSize(train_scenes=3, val_scenes=2, pretrain_epochs=1, decoder_epochs=1)
+    with pytest.raises(ArgumentValueError, match="held-out scene of holdout_data is also"):
         segmentation_experiment(source, tmp_path / "out", size=size, working_size=(32, 32))

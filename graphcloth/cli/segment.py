@@ -85,6 +85,13 @@ def register_experiment(commands: argparse._SubParsersAction) -> None:
         help="a second pile dataset (another seed) whose scenes are tuning scenes too, with "
         "the tuning share of --data's training scenes (default: none)",
     )
+    parser.add_argument(
+        "--holdout-data",
+        type=Path,
+        default=None,
+        help="a third pile dataset (another seed) whose scenes, both splits, are scored as a "
+        "second held-out set beside --data's validation scenes (default: none)",
+    )
     _scene_options(parser)
     add_trial_options(parser)
     parser.set_defaults(func=run_experiment)
@@ -107,6 +114,7 @@ def run_experiment(args: argparse.Namespace) -> int:
         val_scenes=size.val_scenes,
         seed=args.seed,
         tune_data=None if args.tune_data is None else str(args.tune_data.resolve()),
+        holdout_data=None if args.holdout_data is None else str(args.holdout_data.resolve()),
     )
     rows = segmentation_experiment(
         source,

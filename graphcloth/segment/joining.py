@@ -159,6 +159,8 @@ def join_fragments(
     textured: np.ndarray | None = None,
     texture_similarity: float | None = None,
     texture_density: float = 0.4,
+    mixtures: np.ndarray | None = None,
+    mixture_delta_e: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Greedy average-linkage joining of neighbouring candidate fragments.
 
@@ -199,6 +201,17 @@ def join_fragments(
         than a plain item's parts do. Such a join counts as made at ``min_similarity`` in
         ``weakest``. None: none
     texture_density : float in [0, 1], share of colour-edge pixels around a group's pixels
+    mixtures : (F + 1, 3) float or None, per fragment its pixels' summed local mean colours
+        (:func:`~graphcloth.segment.regions.local_colours`, CIE Lab; a group's mixture is its
+        pixels' mean, divided by the pixel count of ``textured``; needed by ``mixture_delta_e``)
+    mixture_delta_e : float > 0 or None
+        Two groups whose mean edge densities are both at least ``texture_density`` also join
+        across a flat boundary, whatever their similarity, where their mixtures lie within
+        this CIE76 distance: a check of one colour and its neighbour of the other see the same
+        mixture of the fabric's two colours around them, which the mean embeddings of single
+        checks do not show (on the tuning scenes the mean embeddings of one checked item's
+        neighbouring checks had cosines down to 0.94). Such a join counts as made at
+        ``min_similarity`` in ``weakest``. None: none
 
     Returns
     -------
@@ -219,7 +232,16 @@ def join_fragments(
         check_number(texture_density, "texture_density", minimum=0.0, maximum=1.0)
         if textured is None or np.shape(textured) != (len(feature_sums), 2):
             raise ArgumentValueError("texture_similarity needs (F + 1, 2) texture sums")
-    texture = None if texture_similarity is None else np.array(textured, dtype=np.float64)
+    if mixture_delta_e is not None:
+        check_number(mixture_delta_e, "mixture_delta_e", minimum=0.0, low_open=True)
+        check_number(texture_density, "texture_density", minimum=0.0, maximum=1.0)
+        if textured is None or np.shape(textured) != (len(feature_sums), 2):
+            raise ArgumentValueError("mixture_delta_e needs (F + 1, 2) texture sums")
+        if mixtures is None or np.shape(mixtures) != (len(feature_sums), 3):
+            raise ArgumentValueError("mixture_delta_e needs (F + 1, 3) summed mixtures")
+    dense_joins = texture_similarity is not None or mixture_delta_e is not None
+    texture = np.array(textured, dtype=np.float64) if dense_joins else None
+    mixed = None if mixture_delta_e is None else np.array(mixtures, dtype=np.float64)
     gaps = np.zeros(len(step_share)) if gaps is None else np.asarray(gaps, dtype=np.float64)
     candidates = np.asarray(candidates, dtype=bool)
     sums = np.array(feature_sums, dtype=np.float64)
@@ -252,16 +274,26 @@ def join_fragments(
         x, y = sums[a], sums[b]
         return float(x @ y / (np.linalg.norm(x) * np.linalg.norm(y) + 1e-12))
 
+    def dense(a: int, b: int) -> bool:
+        return texture is not None and (texture[[a, b], 0] / texture[[a, b], 1]).min() >= (
+            texture_density
+        )
+
     def least(a: int, b: int) -> float:
-        density = None if texture is None else texture[[a, b], 0] / texture[[a, b], 1]
-        if density is None or density.min() < texture_density:
+        if texture_similarity is None or not dense(a, b):
             return min_similarity
         return min(texture_similarity, min_similarity)
+
+    def same_mixture(a: int, b: int) -> bool:
+        if mixed is None or not dense(a, b):
+            return False
+        means = mixed[[a, b]] / texture[[a, b], 1:2]
+        return bool(np.linalg.norm(means[0] - means[1]) <= mixture_delta_e)
 
     def push(a: int, b: int) -> None:
         count, stepped, gap = boundary[(a, b)]
         alike = similarity(a, b)
-        flat = stepped <= max_step_share * count and alike >= least(a, b)
+        flat = stepped <= max_step_share * count and (alike >= least(a, b) or same_mixture(a, b))
         fold = fold_similarity is not None and alike >= max(fold_similarity, min_similarity)
         if flat or (fold and gap <= fold_gap_m * count):
             heapq.heappush(heap, (-alike, a, b, version[a], version[b]))
@@ -280,6 +312,8 @@ def join_fragments(
         sums[keep] += sums[gone]
         if texture is not None:
             texture[keep] += texture[gone]
+        if mixed is not None:
+            mixed[keep] += mixed[gone]
         weakest[keep] = min(weakest[keep], weakest[gone], max(-negative, min_similarity))
         weakest[gone] = 1.0
         group[group == gone] = keep

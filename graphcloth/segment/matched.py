@@ -14,8 +14,12 @@ is taken from them.
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Any
+
 from .calibrate import joining_settings, segmentation_counts, threshold_curve
 from .data import PileScene
+from .experiment import Row
 from .felzenszwalb import FelzenszwalbSegmenter
 from .metrics import joint_counts, score_counts, summarise
 
@@ -78,3 +82,50 @@ def mfdr_at_coverage(curve: list[list[float]], coverage: float) -> float | None:
     """
     reached = [point[1] for point in curve if point[2] >= coverage]
     return min(reached) if reached else None
+
+
+def method_curves(names: list[str], out: Path, scenes: list[PileScene]) -> dict[str, list]:
+    """Each method's mFDR-coverage points on ``scenes`` (:mod:`graphcloth.segment.matched`)."""
+    from .methods import NetworkSegmenter
+
+    return {
+        name: felzenszwalb_curve(scenes)
+        if name == "felzenszwalb"
+        else network_curve(NetworkSegmenter.load(out / f"{name}.safetensors"), scenes)
+        for name in names
+    }
+
+
+def matched_coverage(rows: list[Row], curves: dict[str, list]) -> dict[str, Any]:
+    """Every method's mFDR at ours' validation coverage (and at 60 %), from its curve."""
+    ours = next((row for row in rows if row.method == "ours"), None)
+    if ours is None or not curves:
+        return {}
+    at = {"ours_coverage": ours.coverage, "goal_coverage": 0.6}
+    return {
+        **at,
+        "mfdr": {
+            name: {key: mfdr_at_coverage(curve, value) for key, value in at.items()}
+            for name, curve in curves.items()
+        },
+    }
+
+
+def matched_table(matched: dict[str, Any]) -> str:
+    """The matched-coverage comparison as markdown (None: the curve never claims that much)."""
+
+    def cell(value):
+        return "-" if value is None else f"{100 * value:.2f}%"
+
+    lines = [
+        f"mFDR at matched coverage (validation curves): at ours' coverage "
+        f"({100 * matched['ours_coverage']:.1f}%) and at 60%",
+        "",
+        "| method | mFDR at ours' coverage | mFDR at 60% coverage |",
+        "|---|---|---|",
+    ]
+    for name, values in matched["mfdr"].items():
+        lines.append(
+            f"| {name} | {cell(values['ours_coverage'])} | {cell(values['goal_coverage'])} |"
+        )
+    return "\n".join(lines)

@@ -92,6 +92,33 @@ def edge_density(
     return cv2.boxFilter(edges.astype(np.float32), -1, (side, side))
 
 
+def local_colours(lab: np.ndarray, on_cloth: np.ndarray, *, radius_px: int) -> np.ndarray:
+    """Each pixel's mean colour over the cloth pixels within ``radius_px`` (a square).
+
+    On a checked or striped fabric whose period is about the square's side, this is the mix
+    of its two colours at every pixel of either, where the pixel's own colour is one of them.
+
+    Parameters
+    ----------
+    lab : (H, W, 3) float, CIE Lab (:func:`cielab`)
+    on_cloth : (H, W) bool, the pixels averaged over
+    radius_px : int >= 1, pixels
+
+    Returns
+    -------
+    (H, W, 3) float32, CIE Lab (0 where no cloth pixel is within reach)
+    """
+    lab, on_cloth = np.asarray(lab, dtype=np.float32), np.asarray(on_cloth, dtype=bool)
+    if lab.shape != (*on_cloth.shape, 3):
+        raise ArgumentValueError(f"lab {lab.shape} must be (H, W, 3) of on_cloth {on_cloth.shape}")
+    check_integer(radius_px, "radius_px", minimum=1)
+    side = (2 * radius_px + 1,) * 2
+    weight = on_cloth.astype(np.float32)
+    total = cv2.boxFilter(weight, -1, side, normalize=False)
+    sums = cv2.boxFilter(lab * weight[..., None], -1, side, normalize=False)
+    return sums / np.maximum(total, 1.0)[..., None]
+
+
 def cloth_fragments(
     rgb: np.ndarray,
     depth: np.ndarray,
@@ -271,23 +298,32 @@ def vote_areas(
             )
             kept = np.zeros(int(fragments.max(initial=0)) + 1, dtype=bool)
             kept[np.unique(voted[voted > 0])] = True
-            textured = None
-            if config.fragment_texture_join is not None:
+            textured = mixtures = None
+            n, flat = len(kept), fragments.ravel()
+            if config.fragment_texture_join is not None or config.fragment_texture_delta_e:
                 density = edge_density(
                     rgb, on_cloth, delta_e=float(config.fragment_delta_e),
                     blur_px=config.fragment_blur_px,
                 )  # fmt: skip
-                n = len(kept)
                 textured = np.stack([
-                    np.bincount(fragments.ravel(), weights=density.ravel(), minlength=n),
-                    np.bincount(fragments.ravel(), minlength=n).astype(np.float64),
+                    np.bincount(flat, weights=density.ravel(), minlength=n),
+                    np.bincount(flat, minlength=n).astype(np.float64),
                 ], axis=1)  # fmt: skip
+            if config.fragment_texture_delta_e is not None:
+                mix = local_colours(
+                    cielab(rgb), on_cloth, radius_px=config.fragment_texture_radius_px
+                ).reshape(-1, 3)
+                mixtures = np.stack(
+                    [np.bincount(flat, weights=mix[:, k], minlength=n) for k in range(3)], axis=1
+                )
             group, weakest = join_fragments(
                 pairs, share, counts, fragment_feature_sums(fragments, features), kept,
                 min_similarity=config.fragment_join, max_step_share=config.fragment_join_step_share,
                 gaps=gaps, fold_similarity=config.fragment_fold_join,
                 fold_gap_m=config.fragment_fold_gap_m, textured=textured,
-                texture_similarity=config.fragment_texture_join,
+                texture_similarity=config.fragment_texture_join, mixtures=mixtures,
+                mixture_delta_e=config.fragment_texture_delta_e,
+                texture_density=config.fragment_texture_density,
             )  # fmt: skip
             voted = group[voted]
             sure = link_confidence(weakest, config.fragment_join)

@@ -30,6 +30,7 @@ from .experiment import (
     overlay_grid,
     split_tuning,
 )
+from .matched import matched_coverage, matched_table, method_curves
 
 METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 
@@ -97,6 +98,9 @@ class SceneSource:
     tune_data : str or None, a second ``graphcloth dataset piles`` folder (drawn with another
         seed) whose scenes, both splits, are tuning scenes too: the thresholds and joinings
         are chosen on them with the tuning share of the training scenes (None: none)
+    holdout_data : str or None, a third ``graphcloth dataset piles`` folder (another seed)
+        whose scenes, both splits, are scored as a second held-out set beside the validation
+        scenes, once the choices are made (None: none)
     """
 
     data: str | None
@@ -105,6 +109,7 @@ class SceneSource:
     seed: int = 0
     image_size: tuple[int, int] = (320, 240)
     tune_data: str | None = None
+    holdout_data: str | None = None
 
     def load(self) -> tuple[list[PileScene], list[PileScene]]:
         """(training scenes, validation scenes)."""
@@ -127,6 +132,16 @@ class SceneSource:
         if self.tune_data is None:
             return []
         return load_piles(self.tune_data, split="train") + load_piles(self.tune_data, split="val")
+
+    def load_holdout(self) -> list[PileScene]:
+        """The second held-out set's scenes (both splits of ``holdout_data``; none without it)."""
+        from .data import load_piles
+
+        if self.holdout_data is None:
+            return []
+        return load_piles(self.holdout_data, split="train") + load_piles(
+            self.holdout_data, split="val"
+        )
 
     def describe(self) -> str:
         if self.data is not None:
@@ -161,7 +176,8 @@ def method_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
     :class:`~graphcloth.segment.experiment.ExperimentSize` as JSON), ``out``, ``encoder``
     (the encoder file), ``working_size``, ``roi``, ``inference``, ``threads``.
 
-    Returns ``{"row": Row as JSON, "calibration": Calibration as JSON or None}``.
+    Returns ``{"row": Row as JSON, "calibration": Calibration as JSON or None, "holdout_row":
+    the row on ``SceneSource.load_holdout``'s scenes as JSON, or None without them}``.
     """
     import torch
 
@@ -177,9 +193,15 @@ def method_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
     train, val = source.load()
     fit, tune = split_tuning(train, size.tune_share)
     tune = tune + source.load_tuning()
+    holdout = source.load_holdout()
+
+    def scored(segmenter, calibration) -> dict[str, Any]:
+        row, _ = evaluate(segmenter, val)
+        other = asdict(evaluate(segmenter, holdout)[0]) if holdout else None
+        return {"row": asdict(row), "calibration": calibration, "holdout_row": other}
+
     if name == "felzenszwalb":
-        row, _ = evaluate(FelzenszwalbSegmenter(), val)
-        return {"row": asdict(row), "calibration": None}
+        return scored(FelzenszwalbSegmenter(), None)
     settings = _config(config["size"], config["working_size"], config["roi"], config["inference"])
     names = [scene.name for scene in fit]
     path = out / f"{name}.safetensors"
@@ -205,8 +227,7 @@ def method_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
         )
         calibration = asdict(found)
         model.save(path)  # with the chosen threshold, for ``graphcloth segment --model``
-    row, _ = evaluate(model, val)
-    return {"row": asdict(row), "calibration": calibration}
+    return scored(model, calibration)
 
 
 def _encoder(
@@ -298,6 +319,12 @@ def segmentation_experiment(
     extra = source.load_tuning()
     if any(scene.name in names or scene.name in {v.name for v in val} for scene in extra):
         raise ArgumentValueError("an extra tuning scene is also a training or validation scene")
+    holdout = source.load_holdout()
+    seen = names | {scene.name for scene in val + extra}
+    if any(scene.name in seen for scene in holdout):
+        raise ArgumentValueError(
+            "a held-out scene of holdout_data is also a training, tuning or validation scene"
+        )
     for scene in train + val:
         crop_roi(scene.rgb, roi)  # refuses a box that leaves an image
     out = Path(out)
@@ -334,10 +361,13 @@ def segmentation_experiment(
     done = [name for name in METHODS if name in outcomes]
     rows = [Row(**outcomes[name]["row"]) for name in done]
     calibrations = {n: outcomes[n]["calibration"] for n in done if outcomes[n]["calibration"]}
+    holdout_rows = [
+        Row(**outcomes[n]["holdout_row"]) for n in done if outcomes[n].get("holdout_row")
+    ]
     # the curves come from the saved (calibrated) models, as the overlays do: a rerun that
     # takes the trials' records up measures them again without recalibrating
     curves = method_curves(done, out, val)
-    matched = _matched(rows, curves)
+    matched = matched_coverage(rows, curves)
     document = {
         "source": source.describe(),
         "train_scenes": len(fit),
@@ -351,12 +381,18 @@ def segmentation_experiment(
         "study": STUDY_MFDR,
         "calibration": calibrations,
         "rows": [asdict(row) for row in rows],
+        "holdout_scenes": len(holdout),
+        "holdout_rows": [asdict(row) for row in holdout_rows],
         "curves": curves,
         "matched": matched,
         "failed": failed,
     }
     (out / "segmentation.json").write_text(json.dumps(document, indent=2) + "\n")
     table = markdown_table(rows, source=source.describe())
+    if holdout_rows:
+        table += "\n\n" + markdown_table(
+            holdout_rows, source=f"held-out rendered piles {source.holdout_data} (both splits)"
+        )
     if matched:
         table += "\n\n" + matched_table(matched)
     if failed:
@@ -373,53 +409,3 @@ def segmentation_experiment(
         labels[name] = [model.segment(scene.rgb, scene.depth).labels for scene in shown]
     write_image(overlay_grid(shown, labels), out / "overlays.png")
     return rows
-
-
-def method_curves(names: list[str], out: Path, scenes: list[PileScene]) -> dict[str, list]:
-    """Each method's mFDR-coverage points on ``scenes`` (:mod:`graphcloth.segment.matched`)."""
-    from .matched import felzenszwalb_curve, network_curve
-    from .methods import NetworkSegmenter
-
-    return {
-        name: felzenszwalb_curve(scenes)
-        if name == "felzenszwalb"
-        else network_curve(NetworkSegmenter.load(out / f"{name}.safetensors"), scenes)
-        for name in names
-    }
-
-
-def _matched(rows: list[Row], curves: dict[str, list]) -> dict[str, Any]:
-    """Every method's mFDR at ours' validation coverage (and at 60 %), from its curve."""
-    from .matched import mfdr_at_coverage
-
-    ours = next((row for row in rows if row.method == "ours"), None)
-    if ours is None or not curves:
-        return {}
-    at = {"ours_coverage": ours.coverage, "goal_coverage": 0.6}
-    return {
-        **at,
-        "mfdr": {
-            name: {key: mfdr_at_coverage(curve, value) for key, value in at.items()}
-            for name, curve in curves.items()
-        },
-    }
-
-
-def matched_table(matched: dict[str, Any]) -> str:
-    """The matched-coverage comparison as markdown (None: the curve never claims that much)."""
-
-    def cell(value):
-        return "-" if value is None else f"{100 * value:.2f}%"
-
-    lines = [
-        f"mFDR at matched coverage (validation curves): at ours' coverage "
-        f"({100 * matched['ours_coverage']:.1f}%) and at 60%",
-        "",
-        "| method | mFDR at ours' coverage | mFDR at 60% coverage |",
-        "|---|---|---|",
-    ]
-    for name, values in matched["mfdr"].items():
-        lines.append(
-            f"| {name} | {cell(values['ours_coverage'])} | {cell(values['goal_coverage'])} |"
-        )
-    return "\n".join(lines)

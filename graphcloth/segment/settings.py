@@ -76,6 +76,17 @@ class SegmenterConfig:
         fabric, :func:`~graphcloth.segment.regions.edge_density` at least 0.4 within 5 px) join
         at this similarity where it is below ``fragment_join`` (``texture_similarity`` of
         :func:`~graphcloth.segment.joining.join_fragments`); None: no such joins
+    fragment_texture_delta_e : float > 0 or None
+        With ``fragment_join``: groups where colour edges are dense also join, whatever their
+        embeddings' similarity, where the mean colours around their pixels (within
+        ``fragment_texture_radius_px``, :func:`~graphcloth.segment.regions.local_colours`)
+        are within this CIE76 distance: one patterned fabric's two colours, mixed
+        (``mixture_delta_e`` of :func:`~graphcloth.segment.joining.join_fragments`); None:
+        no such joins
+    fragment_texture_radius_px : int >= 1, input pixels
+    fragment_texture_density : float in [0, 1], least mean colour-edge density of both groups
+        for a texture join (``texture_density`` of
+        :func:`~graphcloth.segment.joining.join_fragments`)
     fragment_join_step_share : float in [0, 1], most share of a shared boundary at a depth
         step for a join
     fragment_fold_join : float in [-1, 1] or None
@@ -131,6 +142,9 @@ class SegmenterConfig:
     cloth_from_depth: bool = False
     fragment_join: float | None = None
     fragment_texture_join: float | None = None
+    fragment_texture_delta_e: float | None = None
+    fragment_texture_radius_px: int = 6
+    fragment_texture_density: float = 0.4
     fragment_join_step_share: float = 0.05
     fragment_fold_join: float | None = None
     fragment_fold_gap_m: float = 0.005
@@ -186,6 +200,15 @@ class SegmenterConfig:
             check_number(
                 self.fragment_texture_join, "fragment_texture_join", minimum=-1.0, maximum=1.0
             )
+        if self.fragment_texture_delta_e is not None:
+            check_number(
+                self.fragment_texture_delta_e, "fragment_texture_delta_e", minimum=0.0,
+                low_open=True,
+            )  # fmt: skip
+        check_integer(self.fragment_texture_radius_px, "fragment_texture_radius_px", minimum=1)
+        check_number(
+            self.fragment_texture_density, "fragment_texture_density", minimum=0.0, maximum=1.0
+        )
         check_number(
             self.fragment_join_step_share, "fragment_join_step_share", minimum=0.0, maximum=1.0
         )
