@@ -392,27 +392,9 @@ def test_mixture_joins_across_a_step_only_when_asked():
     assert across[1] == across[2]
 
 
-def test_far_pairs_join_only_by_their_mixture():
-    # two pieces of one checked item 8 px apart (an item lies across it), identical mixtures;
-    # and two plain pieces as far apart with identical embeddings
-    fragments = np.zeros((8, 60), np.int32)
-    fragments[:, :8], fragments[:, 16:24], fragments[:, 32:40], fragments[:, 48:56] = 1, 2, 3, 4
-    sums = np.array([[0, 0], [1, 0], [0, 1], [1, 1], [1, 1]], float)
-    depth = np.full(fragments.shape, 0.9)
-    near = fragment_pairs(fragments, depth, step_m=0.004)
-    far = fragment_pairs(fragments, depth, step_m=0.004, reach_px=12)[:3]
-    assert len(near[0]) == 0 and len(far[0]) == 3
-    sizes = np.bincount(fragments.ravel(), minlength=5).astype(float)
-    density = np.array([0.0, 0.6, 0.6, 0.1, 0.1])
-    mixture = {
-        "textured": np.stack([density * sizes, sizes], axis=1),
-        "mixtures": np.array([[0, 0, 0]] + [[50, 10, 10]] * 4, float) * sizes[:, None],
-        "mixture_delta_e": 6.0,
-    }
-    every = np.ones(5, dtype=bool)
-    strict = {"min_similarity": 0.99, "max_step_share": 0.05}
-    group, _ = join_fragments(*near[:3], sums, every, **strict, **mixture, far=far)
-    assert group[1] == group[2]  # the checked item's pieces
-    assert len({group[2], group[3], group[4]}) == 3  # plain pieces never join from afar
-    alone, _ = join_fragments(*near[:3], sums, every, **strict, **mixture)
-    assert len(set(alone[1:].tolist())) == 4
+def test_fragment_pairs_reach_beyond_the_image_finds_what_lies_within_it():
+    fragments = np.zeros((6, 40), np.int32)
+    fragments[:, :8], fragments[:, 16:24] = 1, 2
+    pairs, _, counts, _ = fragment_pairs(fragments, np.full(fragments.shape, 0.9), step_m=0.004,
+                                         reach_px=12)  # fmt: skip
+    assert pairs.tolist() == [[1, 2]] and counts[0] > 0

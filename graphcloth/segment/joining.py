@@ -166,7 +166,6 @@ def join_fragments(
     mixture_steps: bool = False,
     colours: np.ndarray | None = None,
     colour_delta_e: float | None = None,
-    far: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Greedy average-linkage joining of neighbouring candidate fragments.
 
@@ -227,9 +226,6 @@ def join_fragments(
         the texture rules (both dense): two plain items of close colours whose embeddings are
         alike meet at a faint colour step, while one plain item's parts keep its colour
         (None: no such test)
-    far : (pairs, step_share, counts) or None, from :func:`fragment_pairs` with a longer
-        reach: fragments that close but not neighbours may join by their mixture alone (the
-        pieces of a patterned item on either side of an item lying across it); None: none
 
     Returns
     -------
@@ -283,18 +279,13 @@ def join_fragments(
     group = np.arange(len(sums))
     weakest = np.ones(len(sums))
     # boundary[(a, b)] = [pixel pairs across it, those at a depth step, their summed depth
-    # differences, those within the joining's reach (0: ``far`` only)], a < b
+    # differences], a < b
     boundary: dict[tuple[int, int], list[float]] = {}
     neighbours: dict[int, set[int]] = {}
-    far_pairs = [] if far is None or mixed is None else zip(*far, strict=True)
-    entries = [
-        (a, b, share, count, gap, count)
-        for (a, b), share, count, gap in zip(pairs, step_share, counts, gaps, strict=True)
-    ] + [(a, b, share, count, 0.0, 0) for (a, b), share, count in far_pairs]
-    for a, b, share, count, gap, near in entries:
-        a, b = int(a), int(b)
-        if candidates[a] and candidates[b] and (a, b) not in boundary:
-            boundary[(a, b)] = [float(count), float(share) * count, float(gap) * count, near]
+    for (a, b), share, count, gap in zip(pairs, step_share, counts, gaps, strict=True):
+        if candidates[a] and candidates[b]:
+            a, b = int(a), int(b)
+            boundary[(a, b)] = [float(count), float(share) * float(count), float(gap) * count]
             neighbours.setdefault(a, set()).add(b)
             neighbours.setdefault(b, set()).add(a)
 
@@ -325,13 +316,12 @@ def join_fragments(
         return bool(np.linalg.norm(means[0] - means[1]) > colour_delta_e)
 
     def push(a: int, b: int) -> None:
-        count, stepped, gap, near = boundary[(a, b)]
+        count, stepped, gap = boundary[(a, b)]
         alike = similarity(a, b)
         flat = stepped <= max_step_share * count
         mixture = same_mixture(a, b) and (flat or mixture_steps)
         fold = fold_similarity is not None and alike >= max(fold_similarity, min_similarity)
         by_look = (flat and alike >= least(a, b)) or (fold and gap <= fold_gap_m * count)
-        by_look &= near > 0
         if mixture or (by_look and not unlike(a, b)):
             heapq.heappush(heap, (-alike, a, b, version[a], version[b]))
 
@@ -366,8 +356,8 @@ def join_fragments(
             low, high = min(keep, other), max(keep, other)
             moved = boundary.pop((min(gone, other), max(gone, other)), None)
             if moved is not None:
-                total = boundary.setdefault((low, high), [0.0, 0.0, 0.0, 0.0])
-                for k in range(4):
+                total = boundary.setdefault((low, high), [0.0, 0.0, 0.0])
+                for k in range(3):
                     total[k] += moved[k]
             push(low, high)
     return group, weakest

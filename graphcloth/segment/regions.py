@@ -309,11 +309,7 @@ def vote_areas(
                     np.bincount(flat, weights=density.ravel(), minlength=n),
                     np.bincount(flat, minlength=n).astype(np.float64),
                 ], axis=1)  # fmt: skip
-            colours = far = None
-            if config.fragment_texture_delta_e and config.fragment_texture_reach_px:
-                far = fragment_pairs(
-                    fragments, depth, step_m=step, reach_px=config.fragment_texture_reach_px
-                )[:3]
+            colours = None
             if config.fragment_join_delta_e is not None:
                 lab = cielab(rgb).reshape(-1, 3)
                 colours = np.stack(
@@ -337,7 +333,7 @@ def vote_areas(
                 mixture_delta_e=config.fragment_texture_delta_e,
                 texture_density=config.fragment_texture_density,
                 mixture_steps=config.fragment_texture_steps, colours=colours,
-                colour_delta_e=config.fragment_join_delta_e, far=far,
+                colour_delta_e=config.fragment_join_delta_e,
             )  # fmt: skip
             voted = group[voted]
             sure = link_confidence(weakest, config.fragment_join)

@@ -84,10 +84,6 @@ class SegmenterConfig:
         (``mixture_delta_e`` of :func:`~graphcloth.segment.joining.join_fragments`); None:
         no such joins
     fragment_texture_radius_px : int >= 1, input pixels
-    fragment_texture_reach_px : int >= 0, with ``fragment_texture_delta_e``: groups this
-        close (not only neighbours) join by their mixture (``far`` of
-        :func:`~graphcloth.segment.joining.join_fragments`: a patterned item's pieces on
-        either side of an item lying across it); 0: neighbours only
     fragment_texture_steps : bool, with ``fragment_texture_delta_e``: those joins also across
         a depth step (``mixture_steps`` of :func:`~graphcloth.segment.joining.join_fragments`)
     fragment_texture_density : float in [0, 1], least mean colour-edge density of both groups
@@ -156,7 +152,6 @@ class SegmenterConfig:
     fragment_texture_radius_px: int = 6
     fragment_texture_density: float = 0.4
     fragment_texture_steps: bool = False
-    fragment_texture_reach_px: int = 0
     fragment_join_delta_e: float | None = None
     fragment_join_step_share: float = 0.05
     fragment_fold_join: float | None = None
@@ -219,7 +214,6 @@ class SegmenterConfig:
                 low_open=True,
             )  # fmt: skip
         check_integer(self.fragment_texture_radius_px, "fragment_texture_radius_px", minimum=1)
-        check_integer(self.fragment_texture_reach_px, "fragment_texture_reach_px", minimum=0)
         if self.fragment_join_delta_e is not None:
             check_number(
                 self.fragment_join_delta_e, "fragment_join_delta_e", minimum=0.0, low_open=True
