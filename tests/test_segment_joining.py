@@ -340,35 +340,6 @@ def test_local_colours_mix_a_stripes_two_colours():
         local_colours(lab[:, :10], cloth, radius_px=4)
 
 
-def test_colour_test_keeps_alike_plain_groups_of_other_colours_apart():
-    # two plain fragments of near-identical embeddings (cosine 0.999) whose mean colours
-    # differ by Delta E 5 (two look-alike items) and a third, Delta E 1 from the second
-    fragments = np.zeros((8, 30), np.int32)
-    fragments[:, :8], fragments[:, 10:18], fragments[:, 20:28] = 1, 2, 3
-    sums = np.array([[0, 0], [1, 0], [1, 0.045], [1, 0.05]], float)
-    pairs, share, counts, _ = fragment_pairs(fragments, np.ones(fragments.shape), step_m=0.004)
-    sizes = np.bincount(fragments.ravel(), minlength=4).astype(float)
-    colours = np.array([[0, 0, 0, 1], [50, 0, 0, 1], [55, 0, 0, 1], [56, 0, 0, 1]], float)
-    colours *= sizes[:, None]
-    every = np.ones(4, dtype=bool)
-    strict = {"min_similarity": 0.99, "max_step_share": 0.05}
-    alone, _ = join_fragments(pairs, share, counts, sums, every, **strict)
-    assert alone[1] == alone[2] == alone[3]
-    tested, _ = join_fragments(
-        pairs, share, counts, sums, every, **strict, colours=colours, colour_delta_e=4.0
-    )
-    assert tested[1] != tested[2] and tested[2] == tested[3]
-    # dense (textured) groups are judged by the texture rules, not by their mean colours
-    textured = np.stack([0.6 * sizes, sizes], axis=1)
-    dense, _ = join_fragments(
-        pairs, share, counts, sums, every, **strict, colours=colours, colour_delta_e=4.0,
-        textured=textured, texture_similarity=0.97,
-    )  # fmt: skip
-    assert dense[1] == dense[2] == dense[3]
-    with pytest.raises(ArgumentValueError, match="colour sums"):
-        join_fragments(pairs, share, counts, sums, every, **strict, colour_delta_e=4.0)
-
-
 def test_mixture_joins_across_a_step_only_when_asked():
     fragments = np.zeros((8, 20), np.int32)
     fragments[:, :8], fragments[:, 10:18] = 1, 2

@@ -164,8 +164,6 @@ def join_fragments(
     mixtures: np.ndarray | None = None,
     mixture_delta_e: float | None = None,
     mixture_steps: bool = False,
-    colours: np.ndarray | None = None,
-    colour_delta_e: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Greedy average-linkage joining of neighbouring candidate fragments.
 
@@ -219,13 +217,6 @@ def join_fragments(
         ``min_similarity`` in ``weakest``. None: none
     mixture_steps : bool, such joins also across a depth step (a patterned item folded over
         itself; two items of one pattern and both its colours are rare)
-    colours : (F + 1, 4) float or None, per fragment its pixels' summed CIE Lab colour and
-        its pixel count (needed by ``colour_delta_e``)
-    colour_delta_e : float > 0 or None
-        Two groups whose mean colours differ by more than this CIE76 distance join only by
-        the texture rules (both dense): two plain items of close colours whose embeddings are
-        alike meet at a faint colour step, while one plain item's parts keep its colour
-        (None: no such test)
 
     Returns
     -------
@@ -253,11 +244,6 @@ def join_fragments(
             raise ArgumentValueError("mixture_delta_e needs (F + 1, 2) texture sums")
         if mixtures is None or np.shape(mixtures) != (len(feature_sums), 3):
             raise ArgumentValueError("mixture_delta_e needs (F + 1, 3) summed mixtures")
-    if colour_delta_e is not None:
-        check_number(colour_delta_e, "colour_delta_e", minimum=0.0, low_open=True)
-        if colours is None or np.shape(colours) != (len(feature_sums), 4):
-            raise ArgumentValueError("colour_delta_e needs (F + 1, 4) colour sums")
-    tinted = None if colour_delta_e is None else np.array(colours, dtype=np.float64)
     dense_joins = texture_similarity is not None or mixture_delta_e is not None
     texture = np.array(textured, dtype=np.float64) if dense_joins else None
     mixed = None if mixture_delta_e is None else np.array(mixtures, dtype=np.float64)
@@ -309,12 +295,6 @@ def join_fragments(
         means = mixed[[a, b]] / texture[[a, b], 1:2]
         return bool(np.linalg.norm(means[0] - means[1]) <= mixture_delta_e)
 
-    def unlike(a: int, b: int) -> bool:
-        if tinted is None or dense(a, b):
-            return False
-        means = tinted[[a, b], :3] / np.maximum(tinted[[a, b], 3:], 1.0)
-        return bool(np.linalg.norm(means[0] - means[1]) > colour_delta_e)
-
     def push(a: int, b: int) -> None:
         count, stepped, gap = boundary[(a, b)]
         alike = similarity(a, b)
@@ -322,7 +302,7 @@ def join_fragments(
         mixture = same_mixture(a, b) and (flat or mixture_steps)
         fold = fold_similarity is not None and alike >= max(fold_similarity, min_similarity)
         by_look = (flat and alike >= least(a, b)) or (fold and gap <= fold_gap_m * count)
-        if mixture or (by_look and not unlike(a, b)):
+        if mixture or by_look:
             heapq.heappush(heap, (-alike, a, b, version[a], version[b]))
 
     # a max-heap of (−similarity, a, b, versions); a join bumps the version of its group, so
@@ -341,8 +321,6 @@ def join_fragments(
             texture[keep] += texture[gone]
         if mixed is not None:
             mixed[keep] += mixed[gone]
-        if tinted is not None:
-            tinted[keep] += tinted[gone]
         weakest[keep] = min(weakest[keep], weakest[gone], max(-negative, min_similarity))
         weakest[gone] = 1.0
         group[group == gone] = keep

@@ -309,14 +309,6 @@ def vote_areas(
                     np.bincount(flat, weights=density.ravel(), minlength=n),
                     np.bincount(flat, minlength=n).astype(np.float64),
                 ], axis=1)  # fmt: skip
-            colours = None
-            if config.fragment_join_delta_e is not None:
-                lab = cielab(rgb).reshape(-1, 3)
-                colours = np.stack(
-                    [np.bincount(flat, weights=lab[:, k], minlength=n) for k in range(3)]
-                    + [np.bincount(flat, minlength=n).astype(np.float64)],
-                    axis=1,
-                )
             if config.fragment_texture_delta_e is not None:
                 mix = local_colours(
                     cielab(rgb), on_cloth, radius_px=config.fragment_texture_radius_px
@@ -332,8 +324,7 @@ def vote_areas(
                 texture_similarity=config.fragment_texture_join, mixtures=mixtures,
                 mixture_delta_e=config.fragment_texture_delta_e,
                 texture_density=config.fragment_texture_density,
-                mixture_steps=config.fragment_texture_steps, colours=colours,
-                colour_delta_e=config.fragment_join_delta_e,
+                mixture_steps=config.fragment_texture_steps,
             )  # fmt: skip
             voted = group[voted]
             sure = link_confidence(weakest, config.fragment_join)

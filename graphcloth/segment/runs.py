@@ -70,13 +70,21 @@ METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 #: Groups where colour edges are dense (checked or striped fabrics, whose checks are fragments
 #: of two colours) join at cosine 0.97 (``fragment_texture_join``): tuning, the fine-tuned
 #: model, 60.6 % at 0.34 % against 59.5 %; validation (once) 58.2 % at 0.45 % against 57.6 %.
+#: Colour edges from Delta E 4 (was 6): two of the three look-alike areas that held 0.93 of
+#: the tuning scenes' summed item FDR 1.18 lay on two items whose boundary inside the area is
+#: a colour step of Delta E 3-6; textured groups also join where the mean colours around their
+#: pixels (6 px) are within Delta E 6, across depth steps too (``fragment_texture_delta_e``,
+#: ``fragment_texture_steps``): tuning, ours' fine-tuned model calibrated, 60.6 % at
+#: 0.34 +- 0.16 % against 61.0 % at 0.27 +- 0.14 %.
 AREA_SETTINGS = {
-    "fragment_delta_e": 6.0,
+    "fragment_delta_e": 4.0,
     "fragment_areas": True,
     "margin_px": 0,
     "cloth_from_depth": True,
     "fragment_join": JOIN_GRID[0],
     "fragment_texture_join": 0.97,
+    "fragment_texture_delta_e": 6.0,
+    "fragment_texture_steps": True,
     "fragment_fill_px": 1,
     "fragment_link_confidence": True,
     "fragment_step_fill": True,

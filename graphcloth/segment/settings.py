@@ -89,10 +89,6 @@ class SegmenterConfig:
     fragment_texture_density : float in [0, 1], least mean colour-edge density of both groups
         for a texture join (``texture_density`` of
         :func:`~graphcloth.segment.joining.join_fragments`)
-    fragment_join_delta_e : float > 0 or None
-        With ``fragment_join``: groups whose mean colours differ by more than this CIE76
-        distance join only by the texture rules (``colour_delta_e`` of
-        :func:`~graphcloth.segment.joining.join_fragments`); None: no colour test
     fragment_join_step_share : float in [0, 1], most share of a shared boundary at a depth
         step for a join
     fragment_fold_join : float in [-1, 1] or None
@@ -152,7 +148,6 @@ class SegmenterConfig:
     fragment_texture_radius_px: int = 6
     fragment_texture_density: float = 0.4
     fragment_texture_steps: bool = False
-    fragment_join_delta_e: float | None = None
     fragment_join_step_share: float = 0.05
     fragment_fold_join: float | None = None
     fragment_fold_gap_m: float = 0.005
@@ -214,10 +209,6 @@ class SegmenterConfig:
                 low_open=True,
             )  # fmt: skip
         check_integer(self.fragment_texture_radius_px, "fragment_texture_radius_px", minimum=1)
-        if self.fragment_join_delta_e is not None:
-            check_number(
-                self.fragment_join_delta_e, "fragment_join_delta_e", minimum=0.0, low_open=True
-            )
         if not isinstance(self.fragment_texture_steps, bool):
             raise ArgumentTypeError(
                 f"fragment_texture_steps must be a bool, got {self.fragment_texture_steps!r}"
