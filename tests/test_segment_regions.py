@@ -275,3 +275,33 @@ def test_mixture_join_joins_checks_of_unlike_embeddings_and_its_settings_act():
     assert pieces(sparse) == pieces(before)
     with pytest.raises(ValueError, match="fragment_texture_delta_e"):
         SegmenterConfig(fragment_texture_delta_e=0.0)
+
+
+def test_mixture_joins_cross_a_patterned_items_own_depth_step_only_when_asked():
+    from graphcloth.segment.methods import SegmenterConfig, vote_areas
+
+    # a checked item folded over itself: its right half 1 cm nearer, a step through it
+    rgb = np.full((32, 64, 3), 128, np.uint8)
+    rows, cols = np.mgrid[0:32, 0:64]
+    checks = ((rows // 4 + cols // 4) % 2).astype(bool)
+    rgb[:] = np.where(checks[..., None], (200, 60, 60), (60, 60, 200))
+    depth = np.where(cols >= 32, 0.92, 0.93)
+    on_cloth = np.ones((32, 64), dtype=bool)
+    features = np.random.default_rng(1).normal(size=(16, 4, 8)).astype(np.float32)
+    config = SegmenterConfig(
+        fragment_delta_e=10.0, margin_px=0, fragment_areas=True, cloth_from_depth=True,
+        fragment_join=0.999, fragment_fill_px=1, fragment_texture_delta_e=6.0,
+        fragment_texture_radius_px=4,
+    )  # fmt: skip
+
+    def halves(**change):
+        chosen = SegmenterConfig(**{**config.__dict__, **change})
+        found, _ = vote_areas(np.ones((32, 64), int), rgb, depth, on_cloth, chosen,
+                              features=features)  # fmt: skip
+        left, right = set(found[:, 4:28].ravel()) - {0}, set(found[:, 36:60].ravel()) - {0}
+        return left, right
+
+    left, right = halves()
+    assert not left & right  # each half joined on its own, the step kept
+    left, right = halves(fragment_texture_steps=True)
+    assert left == right and len(left) == 1
