@@ -8,7 +8,10 @@ fold should take:
   of the cuff's width or more from the cuff's middle: :func:`sleeves_at_cuffs` moves it to
   the middle of the garment's edge farthest out near that leaf;
 - a long sleeve lying on the hem corner, or a leaf put at a fold's edge near it, can end
-  the skeleton off that corner: :func:`hem_at_corner` moves the hem pick onto it.
+  the skeleton off that corner: :func:`hem_at_corner` moves the hem pick onto it;
+- a long sleeve swung down along the body can end past the hem corner, or take the corner's
+  leaf: the hem pick is then the sleeve's end, and :func:`hem_at_corner` finds the corner
+  along the hem's own edge instead.
 
 Each moved pick is a new leaf joined to the skeleton (a copy), so the plan still names
 skeleton nodes.
@@ -16,6 +19,7 @@ skeleton nodes.
 
 from __future__ import annotations
 
+import cv2
 import networkx as nx
 import numpy as np
 
@@ -30,6 +34,16 @@ __all__ = ["hem_at_corner", "sleeves_at_cuffs"]
 # the area; tuned on long sleeve tops' states, seeds 0-199, see :func:`hem_at_corner`).
 _HEM_REACH = 0.15
 _HEM_MOVED = 0.05
+# A hem pick this close to its side's sleeve pick (same unit) is that sleeve's end, swung
+# down along the body: the corner is then walked to along the hem's edge, from its lowest
+# point in the band of the side between the last two shares of the area's square root out
+# from the centre line, to where the outline turns more than _HEM_TURN_DEG from the hem's
+# direction (the chord of its first _HEM_CHORD, tangents over _HEM_TANGENT).
+_HEM_ON_SLEEVE = 0.12
+_HEM_START = (0.05, 0.2)
+_HEM_CHORD = 0.1
+_HEM_TANGENT = 0.08
+_HEM_TURN_DEG = 40.0
 # A short sleeve's cuff: the garment's edge within this reach of the sleeve's leaf, this
 # close to the farthest out of it (across the garment's centre line); the pick moves to its
 # middle when that lies farther than the last share from the leaf (shares of the square root
@@ -116,8 +130,11 @@ def hem_at_corner(
     skeleton a little off the corner. The corner is the garment pixel within
     ``_HEM_REACH * sqrt(area)`` of the hem leaf farthest out and down on its side (in the
     frame of ``up``); where that lies more than ``_HEM_MOVED * sqrt(area)`` from the leaf,
-    a leaf is added there and picked instead. Returns the skeleton (a copy when a leaf was
-    added) and the plan. ``boundary``: as for :func:`sleeves_at_cuffs`.
+    a leaf is added there and picked instead. Where the hem pick lies within
+    ``_HEM_ON_SLEEVE * sqrt(area)`` of its side's sleeve pick (a sleeve swung down along the
+    body, ending past the hem corner or on its leaf), the corner is walked to along the
+    hem's edge instead (:func:`_hem_edge_corner`). Returns the skeleton (a copy when a leaf
+    was added) and the plan. ``boundary``: as for :func:`sleeves_at_cuffs`.
     """
     rotation = frame_rotation(up)
     boundary, centre, size = boundary if boundary is not None else boundary_points(mask)
@@ -125,12 +142,65 @@ def hem_at_corner(
     *first, last = plan.steps
     xy = np.asarray(last.pick.xy, np.float64)
     side = float(np.sign(((xy - centre) @ rotation.T)[0]))
-    near = np.linalg.norm(boundary - xy, axis=1) <= _HEM_REACH * size
-    reach = np.where(near, side * local[:, 0] + local[:, 1], -np.inf)
-    corner = boundary[int(np.argmax(reach))]
-    if not near.any() or np.linalg.norm(corner - xy) <= _HEM_MOVED * size:
+    sleeves = [np.asarray(step.pick.xy, np.float64) for step in first]
+    on_sleeve = any(
+        np.linalg.norm(sleeve - xy) <= _HEM_ON_SLEEVE * size
+        and float(np.sign(((sleeve - centre) @ rotation.T)[0])) == side
+        for sleeve in sleeves
+    )
+    corner = _hem_edge_corner(mask, rotation, centre, size, side) if on_sleeve else None
+    if corner is None:
+        near = np.linalg.norm(boundary - xy, axis=1) <= _HEM_REACH * size
+        reach = np.where(near, side * local[:, 0] + local[:, 1], -np.inf)
+        corner = boundary[int(np.argmax(reach))]
+        if not near.any():
+            return skeleton, plan
+    if np.linalg.norm(corner - xy) <= _HEM_MOVED * size:
         return skeleton, plan
     graph = skeleton.copy()
     leaf = add_leaf(graph, corner, mask)
     step = Step(Target(leaf, (float(corner[0]), float(corner[1]))), last.place)
     return graph, Plan(plan.kind, plan.category, plan.image_size, (*first, step))
+
+
+def _hem_edge_corner(
+    mask: np.ndarray, rotation: np.ndarray, centre: np.ndarray, size: float, side: float
+) -> np.ndarray | None:
+    """The hem's corner on ``side`` (+1: the garment's right) found along the hem's edge.
+
+    From the outline's lowest point (in the frame ``rotation``, about ``centre``; the
+    innermost of those within a pixel of it) in the band ``_HEM_START`` of the side, the
+    outline is walked outwards along the hem until its tangent turns more than
+    ``_HEM_TURN_DEG`` from the hem's first chord: the corner is the point walked farthest
+    along that chord. A sleeve lying past the corner leaves the hem there (up its slit, or
+    down its inner edge). ``None`` when the band has no outline.
+    """
+    contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    outline = max(contours, key=cv2.contourArea)[:, 0].astype(np.float64)
+    local = (outline - centre) @ rotation.T
+    n = len(local)
+    out = side * local[:, 0]
+    band = (out >= _HEM_START[0] * size) & (out <= _HEM_START[1] * size)
+    if not band.any():
+        return None
+    # The innermost of the band's lowest points (within a pixel): a chord from there runs
+    # along the hem, not round its corner.
+    low = band & (local[:, 1] >= float(local[band, 1].max()) - 1.0)
+    start = int(np.argmin(np.where(low, out, np.inf)))
+    tangent = max(2, int(round(_HEM_TANGENT * size)))
+    chord = max(tangent, int(round(_HEM_CHORD * size)))
+    # The way round the outline that heads out on this side.
+    step = 1 if out[(start + chord) % n] > out[(start - chord) % n] else -1
+    direction = local[(start + step * chord) % n] - local[start]
+    direction = direction / max(float(np.linalg.norm(direction)), 1e-12)
+    cosine = np.cos(np.deg2rad(_HEM_TURN_DEG))
+    walked = [start]
+    for k in range(1, n):
+        i = (start + step * k) % n
+        ahead = local[(i + step * tangent) % n] - local[i]
+        if float(ahead @ direction) < cosine * float(np.linalg.norm(ahead)):
+            break
+        walked.append(i)
+    walked += [(walked[-1] + step * k) % n for k in range(1, tangent + 1)]
+    along = (local[walked] - local[start]) @ direction
+    return outline[walked[int(np.argmax(along))]]

@@ -89,3 +89,50 @@ def test_a_long_sleeved_plans_hem_pick_moves_onto_the_corner_near_its_leaf():
     at_corner = Step(Target(0, (138.0, 178.0)), off_corner.place)
     kept = Plan("fold", "long-sleeve-top", (200, 200), (at_corner,))
     assert hem_at_corner(skeleton, kept, mask, (0.0, -1.0))[1] is kept
+
+
+def test_a_hem_pick_on_a_sleeve_swung_past_the_hem_corner_moves_along_the_hem():
+    from graphcloth.graphs import skeleton_graph
+    from graphcloth.limb_picks import hem_at_corner
+    from planners.task.plan import Plan, Step, Target
+
+    # Up is -y. A body 60-140 x 40-160 (its lower left corner is pixel (60, 159)) with a
+    # left sleeve hanging from the shoulder down beside it, a slit apart, to y = 190: the
+    # plan picks the sleeve's end for the sleeve and for the hem corner.
+    mask = np.zeros((200, 200), bool)
+    mask[40:160, 60:140] = True
+    mask[40:55, 40:60] = True
+    mask[40:190, 40:56] = True
+    skeleton = skeleton_graph(mask)
+    end = Target(0, (48.0, 189.0))
+    sleeve = Step(end, Target(1, (70.0, 50.0)))
+    other = Step(Target(2, (150.0, 60.0)), Target(1, (130.0, 50.0)))
+    hem = Step(end, Target(3, (70.0, 45.0)))
+    plan = Plan("fold", "long-sleeve-top", (200, 200), (sleeve, other, hem))
+    _, moved = hem_at_corner(skeleton, plan, mask, (0.0, -1.0))
+    pick = moved.steps[-1].pick.xy
+    assert np.hypot(pick[0] - 60, pick[1] - 159) <= 2.0
+    assert moved.steps[:2] == plan.steps[:2]
+
+
+def test_a_long_sleeve_top_with_a_sleeve_swung_down_past_its_hem_is_folded_at_the_hem_corner(
+    monkeypatch,
+):
+    from graphcloth import limb_picks
+    from graphcloth.frame_evaluation import _plan_right
+    from graphcloth.framed_fold import plan_in_frame
+    from graphcloth.garments.states import sample_lying_garment
+    from graphcloth.orientation import estimate_frame
+
+    # Tuning seed 200136: the swung sleeve took the hem corner's leaf.
+    garment = sample_lying_garment("long-sleeve-top", rng=200_136, state="sleeve_swing").garment
+    frame = estimate_frame(garment.mask)
+    area = float(garment.mask.sum())
+
+    def right() -> bool:
+        plan = plan_in_frame(garment.mask, frame.category.category, frame.orientation.up).plan
+        return _plan_right(plan, garment.keypoints, "long-sleeve-top", area)
+
+    assert right()
+    monkeypatch.setattr(limb_picks, "_hem_edge_corner", lambda *args: None)
+    assert not right()
