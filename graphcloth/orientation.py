@@ -25,7 +25,7 @@ from graphcloth.canonical_views import PreparedMask, canonical_view, prepare_mas
 from graphcloth.category import CategoryEstimate, MaskClassifier, load_classifier
 from graphcloth.category_pair import PAIR, PairClassifier, load_pair_classifier
 from graphcloth.masks import validate_mask
-from graphcloth.shape_cues import neck_depth, strap_share
+from graphcloth.shape_cues import hem_notch, neck_depth, strap_share
 
 if TYPE_CHECKING:  # torch is imported only where the encoder classifier is used
     from graphcloth.learn.category_encoder import EncoderClassifier
@@ -88,6 +88,14 @@ _SLEEVED_COUNTERPART = {"vest-dress": "short-sleeve-dress"}
 # and rendered images' masks: 4478) weights 0.5 and 1 made 103 and 77 garments right and 8
 # and 3 wrong.
 _PAIR_MASK_WEIGHT = 0.5
+# A jacket's front panels part at the hem (0-6 cm), a pixel or two at 32 pixels: a hem notch
+# (:func:`hem_notch`) deeper than this share of the square root of the area adds this many
+# log-odds of outwear per unit of depth beyond it. Long sleeve tops' notches measured at
+# most 0.016 on masks (0.025 ragged), outwear's median 0.02; on tuning seeds 200000-200139
+# (both categories, every state, masks and rendered images' masks: 4478) 0.015 and 400 made
+# 27 more right and no row worse (0.012 and 200: 25; 0.015 and 1000: 34, one row worse).
+_NOTCH_FREE = 0.015
+_NOTCH_ODDS = 400.0
 
 
 @dataclass(frozen=True)
@@ -233,7 +241,8 @@ def estimate_frame(
     sleeves: the likeliest category but the vest-dress. One taken for a long sleeve top or
     long sleeve outwear is one or the other as the pair classifier and the mask classifier
     say together (their log-odds summed, the mask classifier's weighted by
-    ``_PAIR_MASK_WEIGHT``). The encoder classifier's category is left as it says.
+    ``_PAIR_MASK_WEIGHT``), with a jacket's front split read from the full mask
+    (:func:`hem_notch`). The encoder classifier's category is left as it says.
 
     Returns
     -------
@@ -301,8 +310,9 @@ def estimate_frame(
         # A shirt collar or a hood makes a top and a jacket look alike at 32 pixels: the
         # classifier trained on those two alone has a second look.
         pair = pair_classifier if pair_classifier is not None else load_pair_classifier()
+        notch = max(hem_notch(mask, up_vector(angle)) - _NOTCH_FREE, 0.0)
         per_category = _pair_look(
-            pair, view_at(prepared, up_vector(angle)), categories, per_category
+            pair, view_at(prepared, up_vector(angle)), categories, per_category, notch
         )
         category = categories[int(np.argmax(per_category))]
     confidence = float(per_category.max())
@@ -373,17 +383,23 @@ def _necked_instead(
 
 
 def _pair_look(
-    pair: PairClassifier, view: np.ndarray, categories: tuple[str, ...], per_category: np.ndarray
+    pair: PairClassifier,
+    view: np.ndarray,
+    categories: tuple[str, ...],
+    per_category: np.ndarray,
+    notch: float,
 ) -> np.ndarray:
     """``per_category`` with the two categories of ``pair`` sharing their summed probability
     as the pair classifier's log-odds on ``view`` plus ``_PAIR_MASK_WEIGHT`` times theirs
-    in ``per_category`` say."""
+    in ``per_category`` plus ``_NOTCH_ODDS`` times ``notch`` (the hem notch's depth beyond
+    ``_NOTCH_FREE``) say."""
     first, second = (categories.index(c) for c in pair.categories)
     total = float(per_category[first] + per_category[second])
     mask_odds = np.log(max(float(per_category[second]), 1e-12)) - np.log(
         max(float(per_category[first]), 1e-12)
     )
     odds = float(pair.log_odds(view[None])[0]) + _PAIR_MASK_WEIGHT * mask_odds
+    odds += _NOTCH_ODDS * notch
     share = 1.0 / (1.0 + np.exp(-np.clip(odds, -50.0, 50.0)))
     shared = per_category.copy()
     shared[first], shared[second] = total * (1.0 - share), total * share

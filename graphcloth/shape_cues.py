@@ -9,7 +9,9 @@ more:
 - :func:`neck_depth`: how deep the top edge dips at the centre line (a neckline; a waist or a
   towel's side is straight);
 - :func:`strap_share`: the largest strap sticking out of the garment (a belt's free end; a
-  towel has none).
+  towel has none);
+- :func:`hem_notch`: how far the hem rises into the garment at its middle (a jacket's front
+  panels parting at the hem, a few centimetres; a top's hem is straight).
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ import numpy as np
 
 from graphcloth.masks import validate_mask
 
-__all__ = ["neck_depth", "strap_share"]
+__all__ = ["hem_notch", "neck_depth", "strap_share"]
 
 # The neckline is looked for within this share of the garment's width about its centre.
 _NECK_BAND = 0.12
@@ -34,6 +36,10 @@ _SUBDIVISIONS = 3
 # 200000-200199, every towel state, masks and rendered images).
 _STRAP_RADIUS = 0.05
 _STRAP_REACH = 0.1
+# A hem's notch is looked for within this share of the square root of the area either side
+# of the centre line, against the hem's level from there out to the second share: a jacket's
+# front split is 4 cm wide at the hem, about 0.05 of it.
+_NOTCH_BAND = (0.05, 0.2)
 
 
 def neck_depth(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
@@ -59,6 +65,56 @@ def neck_depth(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
         Depth as a share of the square root of the garment's area.
     """
     mask = validate_mask(mask)
+    positions, top, width = _top_profile(mask, up)
+    band = _NECK_BAND * width
+    middle = top[np.abs(positions) < band]
+    left, right = top[positions <= -band], top[positions >= band]
+    if not len(middle) or not len(left) or not len(right):
+        return 0.0
+    shoulder = max(float(left.min()), float(right.min()))
+    return (float(np.median(middle)) - shoulder) / float(np.sqrt(mask.sum()))
+
+
+def hem_notch(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
+    """How far the hem rises into the garment at its centre line, in the frame of ``up``.
+
+    The outline's bottom profile (as :func:`neck_depth` reads the top one) is read within
+    ``_NOTCH_BAND[0] * sqrt(area)`` of the centroid's line: the notch is how far its highest
+    point there lies above the median of the hem beside it, out to ``_NOTCH_BAND[1] *
+    sqrt(area)``. A jacket's front panels parting at the hem make it positive; a straight
+    hem gives about 0.
+
+    Parameters
+    ----------
+    mask : (H, W) bool
+    up : (float, float)
+        Image coordinates, from the garment's bottom to its top.
+
+    Returns
+    -------
+    float
+        Height as a share of the square root of the garment's area (0 when the profile has
+        no column in either band).
+    """
+    mask = validate_mask(mask)
+    # The bottom profile is the top one of the garment turned upside down.
+    positions, bottom, _ = _top_profile(mask, -np.asarray(up, np.float64))
+    size = float(np.sqrt(mask.sum()))
+    distance = np.abs(positions)
+    middle = bottom[distance <= _NOTCH_BAND[0] * size]
+    beside = bottom[(distance > _NOTCH_BAND[0] * size) & (distance <= _NOTCH_BAND[1] * size)]
+    if not len(middle) or not len(beside):
+        return 0.0
+    # Upside down, a notch rising into the garment lies lower (larger y) than the hem.
+    return (float(middle.max()) - float(np.median(beside))) / size
+
+
+def _top_profile(
+    mask: np.ndarray, up: np.ndarray | tuple[float, float]
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """The outline's top profile in the frame of ``up``: pixel-wide columns across (their
+    positions from the centroid's line, pixels), the highest point's height in each (the
+    frame's y, up to -y) and the outline's width across (pixels)."""
     contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     points = np.concatenate([_subdivided(c[:, 0].astype(np.float64)) for c in contours])
     ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
@@ -70,14 +126,7 @@ def neck_depth(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
     columns = np.rint(across).astype(np.int64)
     order = np.argsort(columns, kind="stable")
     positions, first = np.unique(columns[order], return_index=True)
-    top = np.minimum.reduceat(frame[order, 1], first)
-    band = _NECK_BAND * float(np.ptp(across))
-    middle = top[np.abs(positions) < band]
-    left, right = top[positions <= -band], top[positions >= band]
-    if not len(middle) or not len(left) or not len(right):
-        return 0.0
-    shoulder = max(float(left.min()), float(right.min()))
-    return (float(np.median(middle)) - shoulder) / float(np.sqrt(mask.sum()))
+    return positions, np.minimum.reduceat(frame[order, 1], first), float(np.ptp(across))
 
 
 def _subdivided(outline: np.ndarray) -> np.ndarray:

@@ -170,6 +170,17 @@ def test_a_cap_sleeved_dress_with_a_small_sleeved_share_is_told_too(monkeypatch)
     assert estimate_frame(lying.garment.mask).category.category == "vest-dress"
 
 
+def test_a_hooded_jacket_taken_for_a_top_is_told_by_its_front_split(monkeypatch):
+    # Tuning seed 200043: the hood covers the jacket's standing collar, and the pair and
+    # mask classifiers alone say long sleeve top; its front panels part at the hem.
+    lying = sample_lying_garment("long-sleeve-outwear", rng=200_043, state="hood")
+    frame = estimate_frame(lying.garment.mask)
+    assert frame.category.category == "long-sleeve-outwear"
+    assert _error_deg(frame.orientation.up, lying.up) < 10.0
+    monkeypatch.setattr(orientation, "_NOTCH_ODDS", 0.0)
+    assert estimate_frame(lying.garment.mask).category.category == "long-sleeve-top"
+
+
 def test_a_vest_dress_with_a_shallow_neckline_stays_a_vest_dress():
     # Tuning seed 200011 (drape): the shallowest vest-dress neckline of the tuning seeds.
     lying = sample_lying_garment("vest-dress", rng=200_011, state="drape")

@@ -7,7 +7,7 @@ import pytest
 
 from graphcloth.garments.states import STATES, sample_lying_garment, state_applies
 from graphcloth.masks import MaskError
-from graphcloth.shape_cues import _NECK_BAND, neck_depth, strap_share
+from graphcloth.shape_cues import _NECK_BAND, hem_notch, neck_depth, strap_share
 
 # Seeds away from the tuning seeds (200000...) and the held-out ones (100000...).
 SEEDS = range(300_000, 300_004)
@@ -83,6 +83,38 @@ def test_a_garments_neck_depth_does_not_depend_on_its_rotation():
             outline, up = lying.garment.outline, lying.up
             depths = [neck_depth(*_turned(outline, up, degrees)) for degrees in range(0, 90, 10)]
             assert np.ptp(depths) < 0.02, (state, seed)
+
+
+def test_a_hems_notch_is_measured_at_the_centre_line_and_a_straight_hem_has_none():
+    # A 100 x 120 px body whose hem rises 8 px in a V 12 px wide at the middle (a jacket's
+    # front split); its top edge is straight.
+    width, height, rise = 100.0, 120.0, 8.0
+    outline = np.array(
+        [
+            (-width / 2, 0.0),
+            (width / 2, 0.0),
+            (width / 2, height),
+            (6.0, height),
+            (0.0, height - rise),
+            (-6.0, height),
+            (-width / 2, height),
+        ]
+    )
+    for degrees in range(0, 360, 30):
+        mask, up = _turned(outline, (0.0, -1.0), degrees)
+        size = np.sqrt(mask.sum())
+        assert abs(hem_notch(mask, up) - rise / size) < 1.5 / size, degrees
+        assert abs(hem_notch(mask, -up)) < 1.0 / size, degrees  # the straight top edge
+
+
+def test_a_long_sleeve_tops_hem_has_no_notch_and_a_split_jackets_has():
+    for state in ("flat", "collar", "hood", "drape"):
+        for seed in SEEDS:
+            lying = sample_lying_garment("long-sleeve-top", rng=seed, state=state)
+            assert hem_notch(lying.garment.mask, lying.up) < 0.015, (state, seed)
+    # Tuning seed 200043: a hooded jacket whose front panels part 5 cm at the hem.
+    lying = sample_lying_garment("long-sleeve-outwear", rng=200_043, state="hood")
+    assert hem_notch(lying.garment.mask, lying.up) > 0.04
 
 
 def test_bad_masks_are_refused():
