@@ -25,7 +25,7 @@ from graphcloth.canonical_views import PreparedMask, canonical_view, prepare_mas
 from graphcloth.category import CategoryEstimate, MaskClassifier, load_classifier
 from graphcloth.category_pair import PAIR, PairClassifier, load_pair_classifier
 from graphcloth.masks import validate_mask
-from graphcloth.shape_cues import hem_notch, neck_depth, strap_share
+from graphcloth.shape_cues import hem_notch, neck_depth, strap_share, top_band_width
 
 if TYPE_CHECKING:  # torch is imported only where the encoder classifier is used
     from graphcloth.learn.category_encoder import EncoderClassifier
@@ -96,6 +96,16 @@ _PAIR_MASK_WEIGHT = 0.5
 # 27 more right and no row worse (0.012 and 200: 25; 0.015 and 1000: 34, one row worse).
 _NOTCH_FREE = 0.015
 _NOTCH_ODDS = 400.0
+# A shirt collar spreads past the neck, a jacket's standing collar stops short of it: a top
+# band (:func:`top_band_width`) wider than this share of the square root of the area takes
+# this many log-odds of outwear per unit of width beyond it, where the top does not rise
+# like a hood (:func:`neck_depth` at least _HOOD_RISE; collars measured -0.11 at most,
+# hoods mostly -0.3). Collared long sleeve tops measured 0.23-0.42, outwear 95 % under 0.27;
+# on the tuning seeds above, with the notch, 0.25 and 50 made 18 more right and no row
+# worse (100 and 200: 17 and 18, rows worse; 0.27 and 100: 15, one worse).
+_BAND_FREE = 0.25
+_BAND_ODDS = 50.0
+_HOOD_RISE = -0.15
 
 
 @dataclass(frozen=True)
@@ -241,8 +251,9 @@ def estimate_frame(
     sleeves: the likeliest category but the vest-dress. One taken for a long sleeve top or
     long sleeve outwear is one or the other as the pair classifier and the mask classifier
     say together (their log-odds summed, the mask classifier's weighted by
-    ``_PAIR_MASK_WEIGHT``), with a jacket's front split read from the full mask
-    (:func:`hem_notch`). The encoder classifier's category is left as it says.
+    ``_PAIR_MASK_WEIGHT``), with a jacket's front split and a shirt collar's width read
+    from the full mask (:func:`hem_notch`, :func:`top_band_width`). The encoder
+    classifier's category is left as it says.
 
     Returns
     -------
@@ -310,9 +321,12 @@ def estimate_frame(
         # A shirt collar or a hood makes a top and a jacket look alike at 32 pixels: the
         # classifier trained on those two alone has a second look.
         pair = pair_classifier if pair_classifier is not None else load_pair_classifier()
-        notch = max(hem_notch(mask, up_vector(angle)) - _NOTCH_FREE, 0.0)
         per_category = _pair_look(
-            pair, view_at(prepared, up_vector(angle)), categories, per_category, notch
+            pair,
+            view_at(prepared, up_vector(angle)),
+            categories,
+            per_category,
+            _outwear_cue_odds(mask, up_vector(angle)),
         )
         category = categories[int(np.argmax(per_category))]
     confidence = float(per_category.max())
@@ -387,20 +401,29 @@ def _pair_look(
     view: np.ndarray,
     categories: tuple[str, ...],
     per_category: np.ndarray,
-    notch: float,
+    cue_odds: float,
 ) -> np.ndarray:
     """``per_category`` with the two categories of ``pair`` sharing their summed probability
     as the pair classifier's log-odds on ``view`` plus ``_PAIR_MASK_WEIGHT`` times theirs
-    in ``per_category`` plus ``_NOTCH_ODDS`` times ``notch`` (the hem notch's depth beyond
-    ``_NOTCH_FREE``) say."""
+    in ``per_category`` plus ``cue_odds`` (:func:`_outwear_cue_odds`) say."""
     first, second = (categories.index(c) for c in pair.categories)
     total = float(per_category[first] + per_category[second])
     mask_odds = np.log(max(float(per_category[second]), 1e-12)) - np.log(
         max(float(per_category[first]), 1e-12)
     )
     odds = float(pair.log_odds(view[None])[0]) + _PAIR_MASK_WEIGHT * mask_odds
-    odds += _NOTCH_ODDS * notch
+    odds += cue_odds
     share = 1.0 / (1.0 + np.exp(-np.clip(odds, -50.0, 50.0)))
     shared = per_category.copy()
     shared[first], shared[second] = total * (1.0 - share), total * share
     return shared
+
+
+def _outwear_cue_odds(mask: np.ndarray, up: np.ndarray) -> float:
+    """Log-odds of outwear over a long sleeve top from what the 32-pixel view loses: a hem
+    notch (a jacket's front split) beyond ``_NOTCH_FREE``, and, where the top does not rise
+    like a hood, a top band wider than ``_BAND_FREE`` (a shirt collar) against it."""
+    odds = _NOTCH_ODDS * max(hem_notch(mask, up) - _NOTCH_FREE, 0.0)
+    if neck_depth(mask, up) >= _HOOD_RISE:
+        odds -= _BAND_ODDS * max(top_band_width(mask, up) - _BAND_FREE, 0.0)
+    return odds

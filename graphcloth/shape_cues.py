@@ -11,7 +11,9 @@ more:
 - :func:`strap_share`: the largest strap sticking out of the garment (a belt's free end; a
   towel has none);
 - :func:`hem_notch`: how far the hem rises into the garment at its middle (a jacket's front
-  panels parting at the hem, a few centimetres; a top's hem is straight).
+  panels parting at the hem, a few centimetres; a top's hem is straight);
+- :func:`top_band_width`: how wide the garment's highest band is (a shirt collar spreads
+  past the neck, a jacket's standing collar stops short of it).
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ import numpy as np
 
 from graphcloth.masks import validate_mask
 
-__all__ = ["hem_notch", "neck_depth", "strap_share"]
+__all__ = ["hem_notch", "neck_depth", "strap_share", "top_band_width"]
 
 # The neckline is looked for within this share of the garment's width about its centre.
 _NECK_BAND = 0.12
@@ -40,6 +42,9 @@ _STRAP_REACH = 0.1
 # of the centre line, against the hem's level from there out to the second share: a jacket's
 # front split is 4 cm wide at the hem, about 0.05 of it.
 _NOTCH_BAND = (0.05, 0.2)
+# The top band: the columns whose top lies within this share of the square root of the area
+# below the garment's highest point (a collar stands 2-5 cm, 0.03-0.07 of it).
+_TOP_BAND = 0.02
 
 
 def neck_depth(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
@@ -107,6 +112,29 @@ def hem_notch(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
         return 0.0
     # Upside down, a notch rising into the garment lies lower (larger y) than the hem.
     return (float(middle.max()) - float(np.median(beside))) / size
+
+
+def top_band_width(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
+    """How wide the garment's highest band is, in the frame of ``up``: the pixel-wide columns
+    of the outline's top profile (as :func:`neck_depth` reads it) within ``_TOP_BAND *
+    sqrt(area)`` of its highest point, as a share of the square root of the area. A shirt
+    collar lying flat spreads a little past the neck; a jacket's standing collar is narrower
+    than its neck, on a wider body.
+
+    Parameters
+    ----------
+    mask : (H, W) bool
+    up : (float, float)
+        Image coordinates, from the garment's bottom to its top.
+
+    Returns
+    -------
+    float
+    """
+    mask = validate_mask(mask)
+    _, top, _ = _top_profile(mask, up)
+    size = float(np.sqrt(mask.sum()))
+    return float(np.count_nonzero(top <= top.min() + _TOP_BAND * size)) / size
 
 
 def _top_profile(

@@ -31,7 +31,11 @@ def _silent(pair: PairClassifier) -> PairClassifier:
     return PairClassifier(pair.categories, networks)
 
 
-def test_collared_tops_and_hooded_outwear_are_told_apart_better_with_the_pair():
+def test_collared_tops_and_hooded_outwear_are_told_apart_better_with_the_pair(monkeypatch):
+    from graphcloth import orientation
+
+    # The pair alone: the full mask's cues (a hem notch, a collar's width) left out.
+    monkeypatch.setattr(orientation, "_outwear_cue_odds", lambda mask, up: 0.0)
     pair = load_pair_classifier()
     right = {"with": 0, "without": 0}
     for category, state in ((PAIR[0], "collar"), (PAIR[1], "hood")):

@@ -181,6 +181,17 @@ def test_a_hooded_jacket_taken_for_a_top_is_told_by_its_front_split(monkeypatch)
     assert estimate_frame(lying.garment.mask).category.category == "long-sleeve-top"
 
 
+def test_a_collared_top_taken_for_a_jacket_is_told_by_its_collars_width(monkeypatch):
+    # Tuning seed 200055: a shirt collar lying flat stands like a jacket's, and the pair and
+    # mask classifiers alone say long sleeve outwear; the collar spreads past the neck.
+    lying = sample_lying_garment("long-sleeve-top", rng=200_055, state="collar")
+    frame = estimate_frame(lying.garment.mask)
+    assert frame.category.category == "long-sleeve-top"
+    assert _error_deg(frame.orientation.up, lying.up) < 10.0
+    monkeypatch.setattr(orientation, "_BAND_ODDS", 0.0)
+    assert estimate_frame(lying.garment.mask).category.category == "long-sleeve-outwear"
+
+
 def test_a_vest_dress_with_a_shallow_neckline_stays_a_vest_dress():
     # Tuning seed 200011 (drape): the shallowest vest-dress neckline of the tuning seeds.
     lying = sample_lying_garment("vest-dress", rng=200_011, state="drape")

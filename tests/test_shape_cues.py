@@ -7,7 +7,7 @@ import pytest
 
 from graphcloth.garments.states import STATES, sample_lying_garment, state_applies
 from graphcloth.masks import MaskError
-from graphcloth.shape_cues import _NECK_BAND, hem_notch, neck_depth, strap_share
+from graphcloth.shape_cues import _NECK_BAND, hem_notch, neck_depth, strap_share, top_band_width
 
 # Seeds away from the tuning seeds (200000...) and the held-out ones (100000...).
 SEEDS = range(300_000, 300_004)
@@ -115,6 +115,29 @@ def test_a_long_sleeve_tops_hem_has_no_notch_and_a_split_jackets_has():
     # Tuning seed 200043: a hooded jacket whose front panels part 5 cm at the hem.
     lying = sample_lying_garment("long-sleeve-outwear", rng=200_043, state="hood")
     assert hem_notch(lying.garment.mask, lying.up) > 0.04
+
+
+def test_a_top_bands_width_is_that_of_the_part_standing_highest():
+    # A 100 x 120 px body with a band 30 px wide standing 8 px above its top edge (a collar).
+    outline = np.array(
+        [
+            (-50.0, 0.0),
+            (-15.0, 0.0),
+            (-15.0, -8.0),
+            (15.0, -8.0),
+            (15.0, 0.0),
+            (50.0, 0.0),
+            (50.0, 120.0),
+            (-50.0, 120.0),
+        ]
+    )
+    for degrees in range(0, 360, 30):
+        mask, up = _turned(outline, (0.0, -1.0), degrees)
+        size = np.sqrt(mask.sum())
+        assert abs(top_band_width(mask, up) - 30.0 / size) < 3.0 / size, degrees
+    # Upside down, the highest part is the whole straight hem.
+    mask, up = _turned(outline, (0.0, -1.0), 0)
+    assert abs(top_band_width(mask, -up) - 100.0 / np.sqrt(mask.sum())) < 0.02
 
 
 def test_bad_masks_are_refused():
