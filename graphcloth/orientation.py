@@ -25,7 +25,13 @@ from graphcloth.canonical_views import PreparedMask, canonical_view, prepare_mas
 from graphcloth.category import CategoryEstimate, MaskClassifier, load_classifier
 from graphcloth.category_pair import PAIR, PairClassifier, load_pair_classifier
 from graphcloth.masks import validate_mask
-from graphcloth.shape_cues import hem_notch, neck_depth, strap_share, top_band_width
+from graphcloth.shape_cues import (
+    hem_notch,
+    neck_depth,
+    shoulder_spread,
+    strap_share,
+    top_band_width,
+)
 
 if TYPE_CHECKING:  # torch is imported only where the encoder classifier is used
     from graphcloth.learn.category_encoder import EncoderClassifier
@@ -81,6 +87,10 @@ _BELTED = ("skirt", "trousers", "shorts")
 # and, of those left at 0.1, 0.025 and 0.093 (seeds 200000-200139); the vest-dresses it
 # found, every state, at most 0.0029 (seeds 200000-200139).
 _SLEEVED_PROBABILITY = 0.01
+# ... or whose shoulders spread at least this much past its chest (:func:`shoulder_spread`):
+# the vest-dresses found, every state, measured at most 1.033, the cap-sleeved dresses still
+# taken for vest-dresses 1.07-1.12 (tuning seeds 200000-200139, masks).
+_SHOULDER_SPREAD = 1.05
 _SLEEVED_COUNTERPART = {"vest-dress": "short-sleeve-dress"}
 # Where the mask classifier's category is a long sleeve top or outwear, the pair classifier's
 # log-odds (:mod:`graphcloth.category_pair`) and this weight times the mask classifier's
@@ -247,8 +257,9 @@ def estimate_frame(
     neckline. One still taken for a towel with a strap sticking out (:func:`strap_share`: a
     belt's free end, lost at 32 pixels) is the likeliest of the belted categories (skirt,
     trousers, shorts), up from their views. One taken for a vest-dress to which the
-    classifier still gives a short sleeve dress at least ``_SLEEVED_PROBABILITY`` has cap
-    sleeves: the likeliest category but the vest-dress. One taken for a long sleeve top or
+    classifier still gives a short sleeve dress at least ``_SLEEVED_PROBABILITY``, or whose
+    shoulders spread past its chest (:func:`shoulder_spread`), has cap sleeves: the
+    likeliest category but the vest-dress. One taken for a long sleeve top or
     long sleeve outwear is one or the other as the pair classifier and the mask classifier
     say together (their log-odds summed, the mask classifier's weighted by
     ``_PAIR_MASK_WEIGHT``), with a jacket's front split and a shirt collar's width read
@@ -310,7 +321,10 @@ def estimate_frame(
     sleeved = _SLEEVED_COUNTERPART.get(category)
     if sleeved is not None and category_model is None:
         index = categories.index(sleeved)
-        if per_category[index] >= _SLEEVED_PROBABILITY:
+        if (
+            per_category[index] >= _SLEEVED_PROBABILITY
+            or shoulder_spread(mask, up_vector(angle)) >= _SHOULDER_SPREAD
+        ):
             # Cap sleeves are a pixel or two at 32 pixels: the likeliest category but the
             # sleeveless one (its sleeved counterpart on every tuning case).
             per_category = per_category.copy()

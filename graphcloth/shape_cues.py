@@ -13,7 +13,9 @@ more:
 - :func:`hem_notch`: how far the hem rises into the garment at its middle (a jacket's front
   panels parting at the hem, a few centimetres; a top's hem is straight);
 - :func:`top_band_width`: how wide the garment's highest band is (a shirt collar spreads
-  past the neck, a jacket's standing collar stops short of it).
+  past the neck, a jacket's standing collar stops short of it);
+- :func:`shoulder_spread`: how wide the garment is just below its top against its chest
+  (cap sleeves stick out at the shoulders, a vest-dress's straps scoop in).
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ import numpy as np
 
 from graphcloth.masks import validate_mask
 
-__all__ = ["hem_notch", "neck_depth", "strap_share", "top_band_width"]
+__all__ = ["hem_notch", "neck_depth", "shoulder_spread", "strap_share", "top_band_width"]
 
 # The neckline is looked for within this share of the garment's width about its centre.
 _NECK_BAND = 0.12
@@ -45,6 +47,10 @@ _NOTCH_BAND = (0.05, 0.2)
 # The top band: the columns whose top lies within this share of the square root of the area
 # below the garment's highest point (a collar stands 2-5 cm, 0.03-0.07 of it).
 _TOP_BAND = 0.02
+# The shoulders' width is read this share of the garment's height below its top, the chest's
+# as the wider at these two (a dress's armpit lies 0.2-0.3 of its height down).
+_SHOULDER_LEVEL = 0.06
+_CHEST_LEVELS = (0.25, 0.3)
 
 
 def neck_depth(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
@@ -135,6 +141,37 @@ def top_band_width(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> fl
     _, top, _ = _top_profile(mask, up)
     size = float(np.sqrt(mask.sum()))
     return float(np.count_nonzero(top <= top.min() + _TOP_BAND * size)) / size
+
+
+def shoulder_spread(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
+    """The garment's width across ``_SHOULDER_LEVEL`` of its height below its top over the
+    wider of its widths at ``_CHEST_LEVELS``, in the frame of ``up`` (each the extent of the
+    garment's pixels within a pixel of that height). Sleeves, however short, stick out past
+    the chest at the shoulders; a sleeveless garment's straps scoop in.
+
+    Parameters
+    ----------
+    mask : (H, W) bool
+    up : (float, float)
+        Image coordinates, from the garment's bottom to its top.
+
+    Returns
+    -------
+    float
+        0 when a level has no pixel.
+    """
+    mask = validate_mask(mask)
+    ys, xs = np.nonzero(mask)
+    ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
+    frame = np.column_stack([xs, ys]).astype(np.float64) @ np.array([[-uy, ux], [-ux, -uy]]).T
+    top, height = float(frame[:, 1].min()), float(np.ptp(frame[:, 1]))
+
+    def width(level: float) -> float:
+        row = np.abs(frame[:, 1] - (top + level * height)) <= 1.0
+        return float(np.ptp(frame[row, 0])) if row.any() else 0.0
+
+    chest = max(width(level) for level in _CHEST_LEVELS)
+    return width(_SHOULDER_LEVEL) / chest if chest > 0.0 else 0.0
 
 
 def _top_profile(

@@ -167,6 +167,7 @@ def test_a_cap_sleeved_dress_with_a_small_sleeved_share_is_told_too(monkeypatch)
     assert frame.category.category == "short-sleeve-dress"
     assert _error_deg(frame.orientation.up, lying.up) < 10.0
     monkeypatch.setattr(orientation, "_SLEEVED_PROBABILITY", 0.1)
+    monkeypatch.setattr(orientation, "_SHOULDER_SPREAD", np.inf)  # the share alone
     assert estimate_frame(lying.garment.mask).category.category == "vest-dress"
 
 
@@ -190,6 +191,16 @@ def test_a_collared_top_taken_for_a_jacket_is_told_by_its_collars_width(monkeypa
     assert _error_deg(frame.orientation.up, lying.up) < 10.0
     monkeypatch.setattr(orientation, "_BAND_ODDS", 0.0)
     assert estimate_frame(lying.garment.mask).category.category == "long-sleeve-outwear"
+
+
+def test_a_cap_sleeved_dress_taken_for_a_vest_dress_is_told_by_its_shoulders(monkeypatch):
+    # Tuning seed 200078: the classifier gives a short sleeve dress 0.002 only; the cap
+    # sleeves stick out past the chest.
+    lying = sample_lying_garment("short-sleeve-dress", rng=200_078, state="short_sleeves")
+    frame = estimate_frame(lying.garment.mask)
+    assert frame.category.category == "short-sleeve-dress"
+    monkeypatch.setattr(orientation, "_SHOULDER_SPREAD", np.inf)
+    assert estimate_frame(lying.garment.mask).category.category == "vest-dress"
 
 
 def test_a_vest_dress_with_a_shallow_neckline_stays_a_vest_dress():

@@ -7,7 +7,14 @@ import pytest
 
 from graphcloth.garments.states import STATES, sample_lying_garment, state_applies
 from graphcloth.masks import MaskError
-from graphcloth.shape_cues import _NECK_BAND, hem_notch, neck_depth, strap_share, top_band_width
+from graphcloth.shape_cues import (
+    _NECK_BAND,
+    hem_notch,
+    neck_depth,
+    shoulder_spread,
+    strap_share,
+    top_band_width,
+)
 
 # Seeds away from the tuning seeds (200000...) and the held-out ones (100000...).
 SEEDS = range(300_000, 300_004)
@@ -138,6 +145,20 @@ def test_a_top_bands_width_is_that_of_the_part_standing_highest():
     # Upside down, the highest part is the whole straight hem.
     mask, up = _turned(outline, (0.0, -1.0), 0)
     assert abs(top_band_width(mask, -up) - 100.0 / np.sqrt(mask.sum())) < 0.02
+
+
+def test_cap_sleeves_spread_past_the_chest_and_a_vest_dresss_straps_do_not():
+    # 100 px tall: a body 40 px wide whose top 10 px are 60 px wide (cap sleeves), against one
+    # whose top 10 px are 24 px wide (straps).
+    for top_width, expected in ((60, 1.5), (24, 0.6)):
+        mask = np.zeros((140, 140), bool)
+        mask[20:120, 50:90] = True
+        mask[20:30, 70 - top_width // 2 : 70 + top_width // 2] = True
+        mask[20:30, 50:90] &= np.abs(np.arange(50, 90) - 69.5) < top_width / 2
+        # Measured across the pixels' centres: widths one pixel under the columns'.
+        assert shoulder_spread(mask, (0.0, -1.0)) == pytest.approx(
+            (top_width - 1) / 39, abs=1e-9
+        ), expected
 
 
 def test_bad_masks_are_refused():
