@@ -26,11 +26,10 @@ from graphcloth.category import CategoryEstimate, MaskClassifier, load_classifie
 from graphcloth.category_pair import PAIR, PairClassifier, load_pair_classifier
 from graphcloth.masks import validate_mask
 from graphcloth.shape_cues import (
-    hem_notch,
     neck_depth,
+    outwear_cues,
     shoulder_spread,
     strap_share,
-    top_band_width,
 )
 
 if TYPE_CHECKING:  # torch is imported only where the encoder classifier is used
@@ -99,7 +98,7 @@ _SLEEVED_COUNTERPART = {"vest-dress": "short-sleeve-dress"}
 # and 3 wrong.
 _PAIR_MASK_WEIGHT = 0.5
 # A jacket's front panels part at the hem (0-6 cm), a pixel or two at 32 pixels: a hem notch
-# (:func:`hem_notch`) deeper than this share of the square root of the area adds this many
+# (`shape_cues.hem_notch`) deeper than this share of the square root of the area adds this many
 # log-odds of outwear per unit of depth beyond it. Long sleeve tops' notches measured at
 # most 0.016 on masks (0.025 ragged), outwear's median 0.02; on tuning seeds 200000-200139
 # (both categories, every state, masks and rendered images' masks: 4478) 0.015 and 400 made
@@ -107,7 +106,7 @@ _PAIR_MASK_WEIGHT = 0.5
 _NOTCH_FREE = 0.015
 _NOTCH_ODDS = 400.0
 # A shirt collar spreads past the neck, a jacket's standing collar stops short of it: a top
-# band (:func:`top_band_width`) wider than this share of the square root of the area takes
+# band (`shape_cues.top_band_width`) wider than this share of the square root of the area takes
 # this many log-odds of outwear per unit of width beyond it, where the top does not rise
 # like a hood (:func:`neck_depth` at least _HOOD_RISE; collars measured -0.11 at most,
 # hoods mostly -0.3). Collared long sleeve tops measured 0.23-0.42, outwear 95 % under 0.27;
@@ -263,7 +262,7 @@ def estimate_frame(
     long sleeve outwear is one or the other as the pair classifier and the mask classifier
     say together (their log-odds summed, the mask classifier's weighted by
     ``_PAIR_MASK_WEIGHT``), with a jacket's front split and a shirt collar's width read
-    from the full mask (:func:`hem_notch`, :func:`top_band_width`). The encoder
+    from the full mask (:func:`~graphcloth.shape_cues.outwear_cues`). The encoder
     classifier's category is left as it says.
 
     Returns
@@ -437,7 +436,8 @@ def _outwear_cue_odds(mask: np.ndarray, up: np.ndarray) -> float:
     """Log-odds of outwear over a long sleeve top from what the 32-pixel view loses: a hem
     notch (a jacket's front split) beyond ``_NOTCH_FREE``, and, where the top does not rise
     like a hood, a top band wider than ``_BAND_FREE`` (a shirt collar) against it."""
-    odds = _NOTCH_ODDS * max(hem_notch(mask, up) - _NOTCH_FREE, 0.0)
-    if neck_depth(mask, up) >= _HOOD_RISE:
-        odds -= _BAND_ODDS * max(top_band_width(mask, up) - _BAND_FREE, 0.0)
+    notch, neck, band = outwear_cues(mask, up)
+    odds = _NOTCH_ODDS * max(notch - _NOTCH_FREE, 0.0)
+    if neck >= _HOOD_RISE:
+        odds -= _BAND_ODDS * max(band - _BAND_FREE, 0.0)
     return odds

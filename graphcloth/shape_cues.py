@@ -20,12 +20,21 @@ more:
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import cv2
 import numpy as np
 
 from graphcloth.masks import validate_mask
 
-__all__ = ["hem_notch", "neck_depth", "shoulder_spread", "strap_share", "top_band_width"]
+__all__ = [
+    "hem_notch",
+    "neck_depth",
+    "outwear_cues",
+    "shoulder_spread",
+    "strap_share",
+    "top_band_width",
+]
 
 # The neckline is looked for within this share of the garment's width about its centre.
 _NECK_BAND = 0.12
@@ -75,15 +84,18 @@ def neck_depth(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
     float
         Depth as a share of the square root of the garment's area.
     """
-    mask = validate_mask(mask)
-    positions, top, width = _top_profile(mask, up)
-    band = _NECK_BAND * width
+    return _neck_depth(_profile(validate_mask(mask), up))
+
+
+def _neck_depth(profile: _Profile) -> float:
+    positions, top = profile.positions, profile.top
+    band = _NECK_BAND * profile.width
     middle = top[np.abs(positions) < band]
     left, right = top[positions <= -band], top[positions >= band]
     if not len(middle) or not len(left) or not len(right):
         return 0.0
     shoulder = max(float(left.min()), float(right.min()))
-    return (float(np.median(middle)) - shoulder) / float(np.sqrt(mask.sum()))
+    return (float(np.median(middle)) - shoulder) / profile.size
 
 
 def hem_notch(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
@@ -107,17 +119,19 @@ def hem_notch(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
         Height as a share of the square root of the garment's area (0 when the profile has
         no column in either band).
     """
-    mask = validate_mask(mask)
-    # The bottom profile is the top one of the garment turned upside down.
-    positions, bottom, _ = _top_profile(mask, -np.asarray(up, np.float64))
-    size = float(np.sqrt(mask.sum()))
-    distance = np.abs(positions)
-    middle = bottom[distance <= _NOTCH_BAND[0] * size]
-    beside = bottom[(distance > _NOTCH_BAND[0] * size) & (distance <= _NOTCH_BAND[1] * size)]
+    return _hem_notch(_profile(validate_mask(mask), up))
+
+
+def _hem_notch(profile: _Profile) -> float:
+    distance, size = np.abs(profile.positions), profile.size
+    middle = profile.bottom[distance <= _NOTCH_BAND[0] * size]
+    beside = profile.bottom[
+        (distance > _NOTCH_BAND[0] * size) & (distance <= _NOTCH_BAND[1] * size)
+    ]
     if not len(middle) or not len(beside):
         return 0.0
-    # Upside down, a notch rising into the garment lies lower (larger y) than the hem.
-    return (float(middle.max()) - float(np.median(beside))) / size
+    # A notch rising into the garment lies higher (smaller y) than the hem beside it.
+    return (float(np.median(beside)) - float(middle.min())) / size
 
 
 def top_band_width(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
@@ -137,10 +151,22 @@ def top_band_width(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> fl
     -------
     float
     """
-    mask = validate_mask(mask)
-    _, top, _ = _top_profile(mask, up)
-    size = float(np.sqrt(mask.sum()))
-    return float(np.count_nonzero(top <= top.min() + _TOP_BAND * size)) / size
+    return _top_band_width(_profile(validate_mask(mask), up))
+
+
+def _top_band_width(profile: _Profile) -> float:
+    top = profile.top
+    return float(np.count_nonzero(top <= top.min() + _TOP_BAND * profile.size)) / profile.size
+
+
+def outwear_cues(
+    mask: np.ndarray, up: np.ndarray | tuple[float, float]
+) -> tuple[float, float, float]:
+    """:func:`hem_notch`, :func:`neck_depth` and :func:`top_band_width` of ``mask`` in the
+    frame of ``up``, from one reading of its outline (the same values, a third of the
+    work)."""
+    profile = _profile(validate_mask(mask), up)
+    return _hem_notch(profile), _neck_depth(profile), _top_band_width(profile)
 
 
 def shoulder_spread(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
@@ -174,24 +200,42 @@ def shoulder_spread(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> f
     return width(_SHOULDER_LEVEL) / chest if chest > 0.0 else 0.0
 
 
-def _top_profile(
-    mask: np.ndarray, up: np.ndarray | tuple[float, float]
-) -> tuple[np.ndarray, np.ndarray, float]:
-    """The outline's top profile in the frame of ``up``: pixel-wide columns across (their
-    positions from the centroid's line, pixels), the highest point's height in each (the
-    frame's y, up to -y) and the outline's width across (pixels)."""
+@dataclass(frozen=True)
+class _Profile:
+    """The outline's top and bottom profiles in a garment's frame: pixel-wide columns across
+    (``positions``, pixels from the centroid's line), the highest (``top``) and lowest
+    (``bottom``) point's height in each (the frame's y, up to -y), the outline's ``width``
+    across (pixels) and the square root of the mask's area (``size``)."""
+
+    positions: np.ndarray
+    top: np.ndarray
+    bottom: np.ndarray
+    width: float
+    size: float
+
+
+def _profile(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> _Profile:
     contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     points = np.concatenate([_subdivided(c[:, 0].astype(np.float64)) for c in contours])
     ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
     # The fold planner's garment frame: up to -y.
     frame = points @ np.array([[-uy, ux], [-ux, -uy]]).T
-    ys, xs = np.nonzero(mask)
-    across_centre = float(np.mean(np.column_stack([xs, ys]) @ np.array([-uy, ux])))
+    # The centroid from the mask's moments: integer sums, without listing its pixels.
+    moments = cv2.moments(mask.view(np.uint8), binaryImage=True)
+    area = moments["m00"]
+    across_centre = (-uy * moments["m10"] + ux * moments["m01"]) / area
     across = frame[:, 0] - across_centre
     columns = np.rint(across).astype(np.int64)
     order = np.argsort(columns, kind="stable")
     positions, first = np.unique(columns[order], return_index=True)
-    return positions, np.minimum.reduceat(frame[order, 1], first), float(np.ptp(across))
+    heights = frame[order, 1]
+    return _Profile(
+        positions,
+        np.minimum.reduceat(heights, first),
+        np.maximum.reduceat(heights, first),
+        float(np.ptp(across)),
+        float(np.sqrt(area)),
+    )
 
 
 def _subdivided(outline: np.ndarray) -> np.ndarray:
