@@ -25,7 +25,12 @@ from graphcloth.canonical_views import PreparedMask, canonical_view, prepare_mas
 from graphcloth.category import CategoryEstimate, MaskClassifier, load_classifier
 from graphcloth.category_pair import PAIR, PairClassifier, load_pair_classifier
 from graphcloth.masks import validate_mask
-from graphcloth.shape_cues import neck_depth, strap_share
+from graphcloth.shape_cues import (
+    neck_depth,
+    outwear_cues,
+    shoulder_spread,
+    strap_share,
+)
 
 if TYPE_CHECKING:  # torch is imported only where the encoder classifier is used
     from graphcloth.learn.category_encoder import EncoderClassifier
@@ -81,6 +86,10 @@ _BELTED = ("skirt", "trousers", "shorts")
 # and, of those left at 0.1, 0.025 and 0.093 (seeds 200000-200139); the vest-dresses it
 # found, every state, at most 0.0029 (seeds 200000-200139).
 _SLEEVED_PROBABILITY = 0.01
+# ... or whose shoulders spread at least this much past its chest (:func:`shoulder_spread`):
+# the vest-dresses found, every state, measured at most 1.033, the cap-sleeved dresses still
+# taken for vest-dresses 1.07-1.12 (tuning seeds 200000-200139, masks).
+_SHOULDER_SPREAD = 1.05
 _SLEEVED_COUNTERPART = {"vest-dress": "short-sleeve-dress"}
 # Where the mask classifier's category is a long sleeve top or outwear, the pair classifier's
 # log-odds (:mod:`graphcloth.category_pair`) and this weight times the mask classifier's
@@ -88,6 +97,24 @@ _SLEEVED_COUNTERPART = {"vest-dress": "short-sleeve-dress"}
 # and rendered images' masks: 4478) weights 0.5 and 1 made 103 and 77 garments right and 8
 # and 3 wrong.
 _PAIR_MASK_WEIGHT = 0.5
+# A jacket's front panels part at the hem (0-6 cm), a pixel or two at 32 pixels: a hem notch
+# (`shape_cues.hem_notch`) deeper than this share of the square root of the area adds this many
+# log-odds of outwear per unit of depth beyond it. Long sleeve tops' notches measured at
+# most 0.016 on masks (0.025 ragged), outwear's median 0.02; on tuning seeds 200000-200139
+# (both categories, every state, masks and rendered images' masks: 4478) 0.015 and 400 made
+# 27 more right and no row worse (0.012 and 200: 25; 0.015 and 1000: 34, one row worse).
+_NOTCH_FREE = 0.015
+_NOTCH_ODDS = 400.0
+# A shirt collar spreads past the neck, a jacket's standing collar stops short of it: a top
+# band (`shape_cues.top_band_width`) wider than this share of the square root of the area takes
+# this many log-odds of outwear per unit of width beyond it, where the top does not rise
+# like a hood (:func:`neck_depth` at least _HOOD_RISE; collars measured -0.11 at most,
+# hoods mostly -0.3). Collared long sleeve tops measured 0.23-0.42, outwear 95 % under 0.27;
+# on the tuning seeds above, with the notch, 0.25 and 50 made 18 more right and no row
+# worse (100 and 200: 17 and 18, rows worse; 0.27 and 100: 15, one worse).
+_BAND_FREE = 0.25
+_BAND_ODDS = 50.0
+_HOOD_RISE = -0.15
 
 
 @dataclass(frozen=True)
@@ -229,11 +256,14 @@ def estimate_frame(
     neckline. One still taken for a towel with a strap sticking out (:func:`strap_share`: a
     belt's free end, lost at 32 pixels) is the likeliest of the belted categories (skirt,
     trousers, shorts), up from their views. One taken for a vest-dress to which the
-    classifier still gives a short sleeve dress at least ``_SLEEVED_PROBABILITY`` has cap
-    sleeves: the likeliest category but the vest-dress. One taken for a long sleeve top or
+    classifier still gives a short sleeve dress at least ``_SLEEVED_PROBABILITY``, or whose
+    shoulders spread past its chest (:func:`shoulder_spread`), has cap sleeves: the
+    likeliest category but the vest-dress. One taken for a long sleeve top or
     long sleeve outwear is one or the other as the pair classifier and the mask classifier
     say together (their log-odds summed, the mask classifier's weighted by
-    ``_PAIR_MASK_WEIGHT``). The encoder classifier's category is left as it says.
+    ``_PAIR_MASK_WEIGHT``), with a jacket's front split and a shirt collar's width read
+    from the full mask (:func:`~graphcloth.shape_cues.outwear_cues`). The encoder
+    classifier's category is left as it says.
 
     Returns
     -------
@@ -290,7 +320,10 @@ def estimate_frame(
     sleeved = _SLEEVED_COUNTERPART.get(category)
     if sleeved is not None and category_model is None:
         index = categories.index(sleeved)
-        if per_category[index] >= _SLEEVED_PROBABILITY:
+        if (
+            per_category[index] >= _SLEEVED_PROBABILITY
+            or shoulder_spread(mask, up_vector(angle)) >= _SHOULDER_SPREAD
+        ):
             # Cap sleeves are a pixel or two at 32 pixels: the likeliest category but the
             # sleeveless one (its sleeved counterpart on every tuning case).
             per_category = per_category.copy()
@@ -302,7 +335,11 @@ def estimate_frame(
         # classifier trained on those two alone has a second look.
         pair = pair_classifier if pair_classifier is not None else load_pair_classifier()
         per_category = _pair_look(
-            pair, view_at(prepared, up_vector(angle)), categories, per_category
+            pair,
+            view_at(prepared, up_vector(angle)),
+            categories,
+            per_category,
+            _outwear_cue_odds(mask, up_vector(angle)),
         )
         category = categories[int(np.argmax(per_category))]
     confidence = float(per_category.max())
@@ -373,18 +410,34 @@ def _necked_instead(
 
 
 def _pair_look(
-    pair: PairClassifier, view: np.ndarray, categories: tuple[str, ...], per_category: np.ndarray
+    pair: PairClassifier,
+    view: np.ndarray,
+    categories: tuple[str, ...],
+    per_category: np.ndarray,
+    cue_odds: float,
 ) -> np.ndarray:
     """``per_category`` with the two categories of ``pair`` sharing their summed probability
     as the pair classifier's log-odds on ``view`` plus ``_PAIR_MASK_WEIGHT`` times theirs
-    in ``per_category`` say."""
+    in ``per_category`` plus ``cue_odds`` (:func:`_outwear_cue_odds`) say."""
     first, second = (categories.index(c) for c in pair.categories)
     total = float(per_category[first] + per_category[second])
     mask_odds = np.log(max(float(per_category[second]), 1e-12)) - np.log(
         max(float(per_category[first]), 1e-12)
     )
     odds = float(pair.log_odds(view[None])[0]) + _PAIR_MASK_WEIGHT * mask_odds
+    odds += cue_odds
     share = 1.0 / (1.0 + np.exp(-np.clip(odds, -50.0, 50.0)))
     shared = per_category.copy()
     shared[first], shared[second] = total * (1.0 - share), total * share
     return shared
+
+
+def _outwear_cue_odds(mask: np.ndarray, up: np.ndarray) -> float:
+    """Log-odds of outwear over a long sleeve top from what the 32-pixel view loses: a hem
+    notch (a jacket's front split) beyond ``_NOTCH_FREE``, and, where the top does not rise
+    like a hood, a top band wider than ``_BAND_FREE`` (a shirt collar) against it."""
+    notch, neck, band = outwear_cues(mask, up)
+    odds = _NOTCH_ODDS * max(notch - _NOTCH_FREE, 0.0)
+    if neck >= _HOOD_RISE:
+        odds -= _BAND_ODDS * max(band - _BAND_FREE, 0.0)
+    return odds

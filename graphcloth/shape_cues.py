@@ -9,17 +9,32 @@ more:
 - :func:`neck_depth`: how deep the top edge dips at the centre line (a neckline; a waist or a
   towel's side is straight);
 - :func:`strap_share`: the largest strap sticking out of the garment (a belt's free end; a
-  towel has none).
+  towel has none);
+- :func:`hem_notch`: how far the hem rises into the garment at its middle (a jacket's front
+  panels parting at the hem, a few centimetres; a top's hem is straight);
+- :func:`top_band_width`: how wide the garment's highest band is (a shirt collar spreads
+  past the neck, a jacket's standing collar stops short of it);
+- :func:`shoulder_spread`: how wide the garment is just below its top against its chest
+  (cap sleeves stick out at the shoulders, a vest-dress's straps scoop in).
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import cv2
 import numpy as np
 
 from graphcloth.masks import validate_mask
 
-__all__ = ["neck_depth", "strap_share"]
+__all__ = [
+    "hem_notch",
+    "neck_depth",
+    "outwear_cues",
+    "shoulder_spread",
+    "strap_share",
+    "top_band_width",
+]
 
 # The neckline is looked for within this share of the garment's width about its centre.
 _NECK_BAND = 0.12
@@ -34,6 +49,17 @@ _SUBDIVISIONS = 3
 # 200000-200199, every towel state, masks and rendered images).
 _STRAP_RADIUS = 0.05
 _STRAP_REACH = 0.1
+# A hem's notch is looked for within this share of the square root of the area either side
+# of the centre line, against the hem's level from there out to the second share: a jacket's
+# front split is 4 cm wide at the hem, about 0.05 of it.
+_NOTCH_BAND = (0.05, 0.2)
+# The top band: the columns whose top lies within this share of the square root of the area
+# below the garment's highest point (a collar stands 2-5 cm, 0.03-0.07 of it).
+_TOP_BAND = 0.02
+# The shoulders' width is read this share of the garment's height below its top, the chest's
+# as the wider at these two (a dress's armpit lies 0.2-0.3 of its height down).
+_SHOULDER_LEVEL = 0.06
+_CHEST_LEVELS = (0.25, 0.3)
 
 
 def neck_depth(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
@@ -58,26 +84,158 @@ def neck_depth(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
     float
         Depth as a share of the square root of the garment's area.
     """
-    mask = validate_mask(mask)
-    contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    points = np.concatenate([_subdivided(c[:, 0].astype(np.float64)) for c in contours])
-    ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
-    # The fold planner's garment frame: up to -y.
-    frame = points @ np.array([[-uy, ux], [-ux, -uy]]).T
-    ys, xs = np.nonzero(mask)
-    across_centre = float(np.mean(np.column_stack([xs, ys]) @ np.array([-uy, ux])))
-    across = frame[:, 0] - across_centre
-    columns = np.rint(across).astype(np.int64)
-    order = np.argsort(columns, kind="stable")
-    positions, first = np.unique(columns[order], return_index=True)
-    top = np.minimum.reduceat(frame[order, 1], first)
-    band = _NECK_BAND * float(np.ptp(across))
+    return _neck_depth(_profile(validate_mask(mask), up))
+
+
+def _neck_depth(profile: _Profile) -> float:
+    positions, top = profile.positions, profile.top
+    band = _NECK_BAND * profile.width
     middle = top[np.abs(positions) < band]
     left, right = top[positions <= -band], top[positions >= band]
     if not len(middle) or not len(left) or not len(right):
         return 0.0
     shoulder = max(float(left.min()), float(right.min()))
-    return (float(np.median(middle)) - shoulder) / float(np.sqrt(mask.sum()))
+    return (float(np.median(middle)) - shoulder) / profile.size
+
+
+def hem_notch(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
+    """How far the hem rises into the garment at its centre line, in the frame of ``up``.
+
+    The outline's bottom profile (as :func:`neck_depth` reads the top one) is read within
+    ``_NOTCH_BAND[0] * sqrt(area)`` of the centroid's line: the notch is how far its highest
+    point there lies above the median of the hem beside it, out to ``_NOTCH_BAND[1] *
+    sqrt(area)``. A jacket's front panels parting at the hem make it positive; a straight
+    hem gives about 0.
+
+    Parameters
+    ----------
+    mask : (H, W) bool
+    up : (float, float)
+        Image coordinates, from the garment's bottom to its top.
+
+    Returns
+    -------
+    float
+        Height as a share of the square root of the garment's area (0 when the profile has
+        no column in either band).
+    """
+    return _hem_notch(_profile(validate_mask(mask), up))
+
+
+def _hem_notch(profile: _Profile) -> float:
+    distance, size = np.abs(profile.positions), profile.size
+    middle = profile.bottom[distance <= _NOTCH_BAND[0] * size]
+    beside = profile.bottom[
+        (distance > _NOTCH_BAND[0] * size) & (distance <= _NOTCH_BAND[1] * size)
+    ]
+    if not len(middle) or not len(beside):
+        return 0.0
+    # A notch rising into the garment lies higher (smaller y) than the hem beside it.
+    return (float(np.median(beside)) - float(middle.min())) / size
+
+
+def top_band_width(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
+    """How wide the garment's highest band is, in the frame of ``up``: the pixel-wide columns
+    of the outline's top profile (as :func:`neck_depth` reads it) within ``_TOP_BAND *
+    sqrt(area)`` of its highest point, as a share of the square root of the area. A shirt
+    collar lying flat spreads a little past the neck; a jacket's standing collar is narrower
+    than its neck, on a wider body.
+
+    Parameters
+    ----------
+    mask : (H, W) bool
+    up : (float, float)
+        Image coordinates, from the garment's bottom to its top.
+
+    Returns
+    -------
+    float
+    """
+    return _top_band_width(_profile(validate_mask(mask), up))
+
+
+def _top_band_width(profile: _Profile) -> float:
+    top = profile.top
+    return float(np.count_nonzero(top <= top.min() + _TOP_BAND * profile.size)) / profile.size
+
+
+def outwear_cues(
+    mask: np.ndarray, up: np.ndarray | tuple[float, float]
+) -> tuple[float, float, float]:
+    """:func:`hem_notch`, :func:`neck_depth` and :func:`top_band_width` of ``mask`` in the
+    frame of ``up``, from one reading of its outline (the same values, a third of the
+    work)."""
+    profile = _profile(validate_mask(mask), up)
+    return _hem_notch(profile), _neck_depth(profile), _top_band_width(profile)
+
+
+def shoulder_spread(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> float:
+    """The garment's width across ``_SHOULDER_LEVEL`` of its height below its top over the
+    wider of its widths at ``_CHEST_LEVELS``, in the frame of ``up`` (each the extent of the
+    garment's pixels within a pixel of that height). Sleeves, however short, stick out past
+    the chest at the shoulders; a sleeveless garment's straps scoop in.
+
+    Parameters
+    ----------
+    mask : (H, W) bool
+    up : (float, float)
+        Image coordinates, from the garment's bottom to its top.
+
+    Returns
+    -------
+    float
+        0 when a level has no pixel.
+    """
+    mask = validate_mask(mask)
+    ys, xs = np.nonzero(mask)
+    ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
+    frame = np.column_stack([xs, ys]).astype(np.float64) @ np.array([[-uy, ux], [-ux, -uy]]).T
+    top, height = float(frame[:, 1].min()), float(np.ptp(frame[:, 1]))
+
+    def width(level: float) -> float:
+        row = np.abs(frame[:, 1] - (top + level * height)) <= 1.0
+        return float(np.ptp(frame[row, 0])) if row.any() else 0.0
+
+    chest = max(width(level) for level in _CHEST_LEVELS)
+    return width(_SHOULDER_LEVEL) / chest if chest > 0.0 else 0.0
+
+
+@dataclass(frozen=True)
+class _Profile:
+    """The outline's top and bottom profiles in a garment's frame: pixel-wide columns across
+    (``positions``, pixels from the centroid's line), the highest (``top``) and lowest
+    (``bottom``) point's height in each (the frame's y, up to -y), the outline's ``width``
+    across (pixels) and the square root of the mask's area (``size``)."""
+
+    positions: np.ndarray
+    top: np.ndarray
+    bottom: np.ndarray
+    width: float
+    size: float
+
+
+def _profile(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> _Profile:
+    contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    points = np.concatenate([_subdivided(c[:, 0].astype(np.float64)) for c in contours])
+    ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
+    # The fold planner's garment frame: up to -y.
+    frame = points @ np.array([[-uy, ux], [-ux, -uy]]).T
+    # The centroid from the mask's moments: integer sums, without listing its pixels.
+    moments = cv2.moments(mask.view(np.uint8), binaryImage=True)
+    area = moments["m00"]
+    across_centre = (-uy * moments["m10"] + ux * moments["m01"]) / area
+    across = frame[:, 0] - across_centre
+    columns = np.rint(across).astype(np.int64)
+    order = np.argsort(columns, kind="stable")
+    positions, first = np.unique(columns[order], return_index=True)
+    heights = frame[order, 1]
+    return _Profile(
+        positions,
+        np.minimum.reduceat(heights, first),
+        np.maximum.reduceat(heights, first),
+        float(np.ptp(across)),
+        float(np.sqrt(area)),
+    )
 
 
 def _subdivided(outline: np.ndarray) -> np.ndarray:

@@ -7,7 +7,14 @@ import pytest
 
 from graphcloth.garments.states import STATES, sample_lying_garment, state_applies
 from graphcloth.masks import MaskError
-from graphcloth.shape_cues import _NECK_BAND, neck_depth, strap_share
+from graphcloth.shape_cues import (
+    _NECK_BAND,
+    hem_notch,
+    neck_depth,
+    shoulder_spread,
+    strap_share,
+    top_band_width,
+)
 
 # Seeds away from the tuning seeds (200000...) and the held-out ones (100000...).
 SEEDS = range(300_000, 300_004)
@@ -83,6 +90,75 @@ def test_a_garments_neck_depth_does_not_depend_on_its_rotation():
             outline, up = lying.garment.outline, lying.up
             depths = [neck_depth(*_turned(outline, up, degrees)) for degrees in range(0, 90, 10)]
             assert np.ptp(depths) < 0.02, (state, seed)
+
+
+def test_a_hems_notch_is_measured_at_the_centre_line_and_a_straight_hem_has_none():
+    # A 100 x 120 px body whose hem rises 8 px in a V 12 px wide at the middle (a jacket's
+    # front split); its top edge is straight.
+    width, height, rise = 100.0, 120.0, 8.0
+    outline = np.array(
+        [
+            (-width / 2, 0.0),
+            (width / 2, 0.0),
+            (width / 2, height),
+            (6.0, height),
+            (0.0, height - rise),
+            (-6.0, height),
+            (-width / 2, height),
+        ]
+    )
+    for degrees in range(0, 360, 30):
+        mask, up = _turned(outline, (0.0, -1.0), degrees)
+        size = np.sqrt(mask.sum())
+        assert abs(hem_notch(mask, up) - rise / size) < 1.5 / size, degrees
+        assert abs(hem_notch(mask, -up)) < 1.0 / size, degrees  # the straight top edge
+
+
+def test_a_long_sleeve_tops_hem_has_no_notch_and_a_split_jackets_has():
+    for state in ("flat", "collar", "hood", "drape"):
+        for seed in SEEDS:
+            lying = sample_lying_garment("long-sleeve-top", rng=seed, state=state)
+            assert hem_notch(lying.garment.mask, lying.up) < 0.015, (state, seed)
+    # Tuning seed 200043: a hooded jacket whose front panels part 5 cm at the hem.
+    lying = sample_lying_garment("long-sleeve-outwear", rng=200_043, state="hood")
+    assert hem_notch(lying.garment.mask, lying.up) > 0.04
+
+
+def test_a_top_bands_width_is_that_of_the_part_standing_highest():
+    # A 100 x 120 px body with a band 30 px wide standing 8 px above its top edge (a collar).
+    outline = np.array(
+        [
+            (-50.0, 0.0),
+            (-15.0, 0.0),
+            (-15.0, -8.0),
+            (15.0, -8.0),
+            (15.0, 0.0),
+            (50.0, 0.0),
+            (50.0, 120.0),
+            (-50.0, 120.0),
+        ]
+    )
+    for degrees in range(0, 360, 30):
+        mask, up = _turned(outline, (0.0, -1.0), degrees)
+        size = np.sqrt(mask.sum())
+        assert abs(top_band_width(mask, up) - 30.0 / size) < 3.0 / size, degrees
+    # Upside down, the highest part is the whole straight hem.
+    mask, up = _turned(outline, (0.0, -1.0), 0)
+    assert abs(top_band_width(mask, -up) - 100.0 / np.sqrt(mask.sum())) < 0.02
+
+
+def test_cap_sleeves_spread_past_the_chest_and_a_vest_dresss_straps_do_not():
+    # 100 px tall: a body 40 px wide whose top 10 px are 60 px wide (cap sleeves), against one
+    # whose top 10 px are 24 px wide (straps).
+    for top_width, expected in ((60, 1.5), (24, 0.6)):
+        mask = np.zeros((140, 140), bool)
+        mask[20:120, 50:90] = True
+        mask[20:30, 70 - top_width // 2 : 70 + top_width // 2] = True
+        mask[20:30, 50:90] &= np.abs(np.arange(50, 90) - 69.5) < top_width / 2
+        # Measured across the pixels' centres: widths one pixel under the columns'.
+        assert shoulder_spread(mask, (0.0, -1.0)) == pytest.approx(
+            (top_width - 1) / 39, abs=1e-9
+        ), expected
 
 
 def test_bad_masks_are_refused():
