@@ -22,6 +22,7 @@ import torch
 from torch_geometric.data import Batch, Data
 from torch_geometric.transforms import BaseTransform
 
+from graphcloth.augment.shallow import shallow_copy
 from robots.checks import ArgumentTypeError, ArgumentValueError
 
 #: Value of ``data.structure`` for a graph that keeps the garment's own edges.
@@ -36,8 +37,16 @@ class BatchTransform(BaseTransform):
     graphs to transform, or None for all of them (the common case, kept cheap).
     """
 
+    def __call__(self, data: Data) -> Data:
+        """The transform of a shallow copy of ``data`` (as PyG's ``BaseTransform.__call__``;
+        :func:`graphcloth.augment.shallow.shallow_copy`, a batch's slice tables its own)."""
+        copied = shallow_copy(data)
+        if Batch in type(copied).__mro__:
+            return self._apply(copied, None)
+        return self.forward(copied)
+
     def forward(self, data: Data) -> Data:
-        # Calling the transform (BaseTransform.__call__) has made ``data`` a shallow copy.
+        # ``data`` is a shallow copy (made by __call__, or by PyG's BaseTransform.__call__).
         # A Batch first: it is a Data, and PyG's isinstance checks are some 0.2 us each.
         if isinstance(data, Batch):
             # A batch's empty graphs are refused by the transforms they would break

@@ -44,18 +44,19 @@ class Compose(BatchTransform):
     def _apply(self, data: Data, where: torch.Tensor | None) -> Data:
         whole = where is None or bool(where.all())
         index, count = 0, len(self.transforms)
+        # Class tests through the MRO: isinstance goes through PyG's ABCMeta (some 0.2 us).
         while index < count:
             transform = self.transforms[index]
             index += 1
             if (
-                isinstance(transform, PerturbNodes)
+                PerturbNodes in type(transform).__mro__
                 and index < count
-                and isinstance(self.transforms[index], _Flip)
+                and _Flip in type(self.transforms[index]).__mro__
             ):
                 # A perturbation and the flip after it: one kernel call on CPU tensors.
                 data = transform.apply_then_flip(data, where, self.transforms[index])
                 index += 1
-            elif isinstance(transform, BatchTransform):
+            elif BatchTransform in type(transform).__mro__:
                 data = transform._apply(data, where)
             elif whole:
                 data = transform(data)

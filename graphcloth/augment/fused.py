@@ -71,26 +71,29 @@ def batch_tensors(
     are most of a flip's Python time.
     """
     pos, size, ids = stored.get("pos"), stored.get("image_size"), stored.get("graph_id")
+    # Class tests by type and through the MRO: isinstance goes through torch's and PyG's
+    # metaclasses (some 0.2 us each); a subclass of Tensor takes the full checks.
     if not (
-        isinstance(data, Batch) and isinstance(pos, torch.Tensor) and isinstance(size, torch.Tensor)
+        Batch in type(data).__mro__ and type(pos) is torch.Tensor and type(size) is torch.Tensor
     ):
         return None
     ptr = stored["ptr"]
+    num_graphs = ptr.shape[0] - 1
     if (
-        not (pos.dtype == torch.float32 or (float64 and pos.dtype == torch.float64))
+        not (pos.dtype is torch.float32 or (float64 and pos.dtype is torch.float64))
         or pos.shape != (stored["batch"].shape[0], 2)
-        or size.dtype != torch.int64
-        or size.shape != (ptr.shape[0] - 1, 2)
-        or not fused_for(pos)
+        or size.dtype is not torch.int64
+        or size.shape != (num_graphs, 2)
+        or not (ENABLED and pos.is_cpu and not pos.requires_grad)
         or not size.is_cpu
-        or ptr.dtype != torch.int64
+        or ptr.dtype is not torch.int64
         or not ptr.is_cpu
     ):
         return None
     if ids is not None and not (
-        isinstance(ids, torch.Tensor)
-        and ids.dtype == torch.int64
-        and ids.shape == (ptr.shape[0] - 1,)
+        type(ids) is torch.Tensor
+        and ids.dtype is torch.int64
+        and ids.shape == (num_graphs,)
         and ids.is_cpu
     ):
         return None

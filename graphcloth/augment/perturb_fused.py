@@ -114,24 +114,24 @@ def fusable(stored: dict, pos: torch.Tensor) -> bool:
     edges, kinds = stored["edge_index"], stored.get("node_kind")
     points, sizes = stored.get(PATH_POINTS), stored.get(PATH_SIZES)
     return (
-        pos.dtype == torch.float32
+        pos.dtype is torch.float32
         and pos.is_contiguous()
-        and edges.dtype == torch.int64
+        and edges.dtype is torch.int64
         and edges.dim() == 2
         and edges.shape[0] == 2
         and edges.is_cpu
-        and (x is None or (x.dtype == torch.float32 and x.shape == pos.shape and x.is_cpu))
+        and (x is None or (x.dtype is torch.float32 and x.shape == pos.shape and x.is_cpu))
         and (
             lengths is None
             or (
-                lengths.dtype == torch.float32
+                lengths.dtype is torch.float32
                 and lengths.shape == (edges.shape[1], 1)
                 and lengths.is_cpu
             )
         )
-        and (kinds is None or (kinds.dtype == torch.int64 and kinds.is_cpu))
-        and (points is None or (points.dtype == torch.int64 and points.is_cpu))
-        and (sizes is None or (sizes.dtype == torch.int64 and sizes.is_cpu))
+        and (kinds is None or (kinds.dtype is torch.int64 and kinds.is_cpu))
+        and (points is None or (points.dtype is torch.int64 and points.is_cpu))
+        and (sizes is None or (sizes.dtype is torch.int64 and sizes.is_cpu))
     )
 
 
@@ -194,33 +194,44 @@ def perturb_fused(
         raise ArgumentValueError(
             f"data.node_kind must have shape ({num_nodes},), got {tuple(kinds.shape)}"
         )
+    # A class test through the MRO: isinstance goes through PyG's ABCMeta (some 0.2 us).
+    batched = Batch in type(data).__mro__
     x, old, points = stored.get("x"), stored.get("edge_attr"), stored.get(PATH_POINTS)
     mirror = path_sizes = path_ptr = None
     if points is not None:
         path_sizes = _path_sizes(stored, points)
         path_ptr = (
             slice_tables(data)[0][PATH_SIZES]
-            if isinstance(data, Batch)
-            else np.array([0, len(path_sizes)], np.int64)
+            if batched
+            else np.array([0, path_sizes.shape[0]], np.int64)
         )
         # The flags are read only by a flip that follows.
         mirror = None if flip is None else mirror_flags(data)
     edge_index = stored["edge_index"]
     flip_key, flip_p, flip_axis = (NO_FLIP, 0.0, 0) if flip is None else flip
     # Each input C-contiguous on the CPU (fusable, batch_tensors and the checks above say
-    # dtypes and shapes), held here for the call; its address and rows go to the kernel. A
-    # batch's tensors are already (tested inline: a call per input was some 0.7 us a call).
-    held = [
-        value
-        if value is None or (type(value) is torch.Tensor and value.is_contiguous())
-        else _contiguous(value)
-        for value in (pos, ptr, where, kinds, edge_index, ids, sizes, x, old)
-        + (points, path_sizes, path_ptr, mirror)
-    ]
-    rows = [0 if value is None else value.shape[0] for value in held]
+    # dtypes and shapes), held here for the call; its address and rows go to the kernel, in
+    # one pass (three comprehensions over them were some 1.5 us of a call). A batch's tensors
+    # are already contiguous (tested inline: a call per input was some 0.7 us a call).
+    held, addresses, rows = [], [], []
+    for value in (pos, ptr, where, kinds, edge_index, ids, sizes, x, old) + (
+        points,
+        path_sizes,
+        path_ptr,
+        mirror,
+    ):
+        if value is None:
+            addresses.append(0)
+            rows.append(0)
+            continue
+        if type(value) is not torch.Tensor or not value.is_contiguous():
+            value = _contiguous(value)
+            held.append(value)
+        addresses.append(value.data_ptr())
+        rows.append(value.shape[0])
     rows[4] = edge_index.shape[1]
     nodes, paths, straightened, flipped, new_mirror, error = perturb_at(
-        tuple([0 if value is None else value.data_ptr() for value in held]),
+        tuple(addresses),
         tuple(rows),
         skeleton,
         key,
@@ -230,32 +241,32 @@ def perturb_fused(
         flip_axis,
         flip is not None and points is not None,
     )
-    if error[0] in (BAD_SIZE, BAD_ID):
-        # The full checks word the error (and raise it).
-        require_image_sizes(data)
-        graph_ids(data)
     if error[0]:
+        if error[0] in (BAD_SIZE, BAD_ID):
+            # The full checks word the error (and raise it).
+            require_image_sizes(data)
+            graph_ids(data)
         raise _kernel_error(error, edge_index, points, path_sizes)
-    (new_pos, new_x, lengths), (new_points, new_sizes, point_ptr) = nodes, paths
     # pos, x, the paths and their flags are the input's keys where it has them (then they have
     # their slices); edge_attr and the flags may be new: one put, then slices for them.
+    new_pos, new_x, lengths = nodes
     values = {"pos": torch.from_numpy(new_pos), "edge_attr": torch.from_numpy(lengths)}
     if x is not None:
         values["x"] = torch.from_numpy(new_x)
     if straightened:
-        values[PATH_POINTS] = torch.from_numpy(new_points)
-        values[PATH_SIZES] = torch.from_numpy(new_sizes)
+        values[PATH_POINTS] = torch.from_numpy(paths[0])
+        values[PATH_SIZES] = torch.from_numpy(paths[1])
     if flip is not None and points is not None and (flipped or mirror is None):
         values[PATH_MIRROR] = torch.from_numpy(new_mirror)
     put(data, values)
-    if isinstance(data, Batch):
+    if batched:
         slices, increments = slice_tables(data)
         if "edge_attr" not in slices:
             set_edge_values(data, {"edge_attr": values["edge_attr"]})
         if PATH_MIRROR in values and PATH_MIRROR not in slices:
             set_mirror(data, values[PATH_MIRROR])
         if straightened:
-            _path_slices(slices, increments, point_ptr, len(path_ptr) - 1)
+            _path_slices(slices, increments, paths[2], path_ptr.shape[0] - 1)
 
 
 def _path_sizes(stored: dict, points: torch.Tensor) -> torch.Tensor:
