@@ -98,3 +98,16 @@ def test_shallow_copy_of_another_class_is_copy_copys():
     data = Copied(pos=torch.zeros(3, 2))
     assert shallow_copy(data).marked
     assert shallow_copy([1, 2]) == [1, 2]
+
+
+@pytest.mark.parametrize(
+    "transform", [PerturbNodes(rng=0), Compose([PerturbNodes(rng=0), HorizontalFlip(rng=0)])]
+)
+def test_a_batch_with_a_graph_kind_short_of_its_graphs_is_refused(skeletons, transform):
+    # the fused kernel reads one kind per graph: a short list must not reach it
+    from robots.checks import ArgumentValueError
+
+    batch = Batch.from_data_list(skeletons)
+    batch.graph_kind = batch.graph_kind[:-1]  # a hand-made batch: one kind missing
+    with pytest.raises(ArgumentValueError, match="graph_kind has 3 values for a batch of 4"):
+        transform(batch)

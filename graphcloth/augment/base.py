@@ -183,10 +183,24 @@ def graph_ids(data: Data) -> np.ndarray:
 
 
 def graph_values(data: Data, key: str) -> list:
-    """A non-tensor graph-level attribute (a string, say) as a list of B values."""
+    """A non-tensor graph-level attribute (a string, say) as a list of B values.
+
+    Raises
+    ------
+    ArgumentValueError
+        A batch's attribute holds other than one value per graph.
+    """
     value = attrs(data).get(key)
     if isinstance(data, Batch):
-        return list(value) if value is not None else [None] * (attrs(data)["ptr"].shape[0] - 1)
+        num_graphs = attrs(data)["ptr"].shape[0] - 1
+        if value is None:
+            return [None] * num_graphs
+        values = list(value)
+        if len(values) != num_graphs:
+            raise ArgumentValueError(
+                f"data.{key} has {len(values)} values for a batch of {num_graphs} graphs"
+            )
+        return values
     return [value]
 
 

@@ -65,7 +65,11 @@ def batch_inputs(
     if arrays is None or not fusable(stored, arrays[0]):
         return None
     kinds, structures = stored.get("graph_kind"), stored.get("structure")
-    skeleton = skeletons(kinds) if isinstance(kinds, list) else None
+    # the kernel reads one kind per graph without bounds checks: a list of another length
+    # (a hand-made batch) takes the torch path, which says what is wrong
+    if not isinstance(kinds, list) or len(kinds) != arrays[1].shape[0] - 1:
+        return None
+    skeleton = skeletons(kinds)
     if skeleton is None:
         return None
     if structures is not None and (
