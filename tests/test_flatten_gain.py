@@ -5,6 +5,7 @@ import pytest
 
 from graphcloth.pipeline.config import ConfigError
 from graphcloth.pipeline.flatten_config import FlattenConfig
+from graphcloth.pipeline.flatten_gates import predicted_step_error
 from graphcloth.pipeline.flattening import flat_enough, worth_the_risk
 from planners.task import PlanError, Step, Target, flatten_error, predicted_flatten_error
 from robots.checks import ArgumentValueError
@@ -62,6 +63,44 @@ def test_prediction_checks_its_arguments():
         predicted_flatten_error(TARGET[:32], TARGET, _pull(TARGET, 0))
     with pytest.raises(ValueError, match="carry_px"):
         predicted_flatten_error(TARGET, TARGET, _pull(TARGET, 0), carry_px=0.0)
+
+
+def test_a_pull_that_slides_the_whole_garment_is_predicted_to_move_every_node():
+    # a garment lying 12 px off its target as a whole, pulled back by one node
+    shifted = TARGET + (12.0, 0.0)
+    back = _pull(shifted, 0)
+    assert flatten_error(shifted, TARGET) == pytest.approx(12.0)
+    # the whole garment sliding with the pull brings it back; the dragged part alone does not
+    assert predicted_flatten_error(shifted, TARGET, back, slide=1.0) == pytest.approx(0.0, abs=1e-9)
+    assert predicted_flatten_error(shifted, TARGET, back) > 9.0
+    # a flap pulled out while the rest, on its target, slides half the carry along: the
+    # slide costs what the flap gains elsewhere
+    flap = _flap(0, (-30.0, 0.0))
+    spread = predicted_flatten_error(flap, TARGET, _pull(flap, 0))
+    sliding = predicted_flatten_error(flap, TARGET, _pull(flap, 0), slide=0.5)
+    assert spread == pytest.approx(0.0, abs=1e-6) and sliding > 5.0
+    # the picked node reaches its place whatever the slide
+    with pytest.raises(ValueError, match="slide"):
+        predicted_flatten_error(flap, TARGET, _pull(flap, 0), slide=1.5)
+
+
+def test_the_episode_predicts_a_slide_only_when_configured():
+    shifted = TARGET + (12.0, 0.0)
+    back = _pull(shifted, 0)
+    # no carry limit: the prediction needs no view to cut the pull by
+    plain = predicted_step_error(None, shifted, TARGET, back, None)
+    slid = predicted_step_error(
+        None, shifted, TARGET, back, None, slide=FlattenConfig(gain_slide=1.0).gain_slide
+    )
+    assert slid == pytest.approx(0.0, abs=1e-9) and plain > 9.0
+    assert FlattenConfig().gain_slide == 0.0
+    for bad in (-0.1, 1.5, True, "half"):
+        with pytest.raises(ConfigError, match="gain_slide"):
+            FlattenConfig(gain_slide=bad)
+    with pytest.raises(ConfigError, match="gain_slide is of the contour gain model"):
+        FlattenConfig(gain_slide=0.5, gain_model="mask")
+    with pytest.raises(ArgumentValueError, match="a view is needed"):
+        predicted_step_error(None, shifted, TARGET, back, 0.05)
 
 
 def test_a_step_predicted_to_gain_less_than_its_risk_is_refused_with_the_reason():

@@ -94,6 +94,11 @@ class FlattenConfig(JsonConfig):
         (:func:`~graphcloth.pipeline.flatten_pull.predicted_pull_error`). The mask model tells
         helpful pulls from harmful ones better on the tuning seeds, but with it the held-out
         seeds 120-139 did not score better (README "Simulated folding and flattening").
+    gain_slide : float
+        With ``gain_model="contour"``: the share of the carry (in [0, 1]) by which the model
+        moves the whole contour, the garment sliding over the table as a whole under the pull
+        (:func:`planners.task.predicted_flatten_error`'s ``slide``; default 0, only the
+        dragged part moves).
     drag_radius_px : float
         With ``gain_model="mask"``: the geodesic distance through the garment's mask at which
         a pull's drag falls to nothing, pixels (> 0; default 60).
@@ -140,6 +145,7 @@ class FlattenConfig(JsonConfig):
     stop_when_flat: bool = False
     step_risk_px: float | None = FLATTEN_STEP_RISK_PX
     gain_model: str = "contour"
+    gain_slide: float = 0.0
     drag_radius_px: float = FLATTEN_DRAG_RADIUS_PX
     rank_by_gain: bool = False
     on_failure: str = "continue"
@@ -173,6 +179,19 @@ class FlattenConfig(JsonConfig):
             raise ConfigError(f"FlattenConfig.match must be one of {MATCHES}, got {self.match!r}")
         check_common_fields(self)
         check_positive(self, "top_layer", "max_carry", "step_risk_px", "drag_radius_px")
+        if (
+            isinstance(self.gain_slide, bool)
+            or not isinstance(self.gain_slide, int | float)
+            or not 0.0 <= self.gain_slide <= 1.0
+        ):
+            raise ConfigError(
+                f"FlattenConfig.gain_slide must be a number in [0, 1], got {self.gain_slide!r}"
+            )
+        if self.gain_slide != 0.0 and self.gain_model != "contour":
+            raise ConfigError(
+                f"FlattenConfig.gain_slide is of the contour gain model; gain_model is "
+                f"{self.gain_model!r}"
+            )
         if self.drag_radius_px is None:
             raise ConfigError("FlattenConfig.drag_radius_px must be a number, got None")
         if not isinstance(self.gain_model, str) or self.gain_model not in GAIN_MODELS:

@@ -9,6 +9,8 @@ When a pick cannot be started (its points cannot be grounded, or its motion is b
 step falls back, before the next-ranked pick, to the pick's ring neighbours pulled to their own
 targets: the same part, held elsewhere. When none of a step's candidates can be started the
 episode stops: the cloth was not touched, so the next look would plan the same candidates again.
+The gates before each step (flat enough, worth its risk) are in
+:mod:`graphcloth.pipeline.flatten_gates`.
 """
 
 from __future__ import annotations
@@ -21,9 +23,9 @@ import numpy as np
 from graphcloth.graphs import GraphError, contour_graph
 from graphcloth.masks import MaskError
 from graphcloth.pipeline.config import config_or_default
-from graphcloth.pipeline.flatten_config import FLATTEN_DRAG_RADIUS_PX, GAIN_MODELS, FlattenConfig
-from graphcloth.pipeline.flatten_pull import predicted_pull_error
-from graphcloth.pipeline.perception import Observation, PerceptionError, surface_point
+from graphcloth.pipeline.flatten_config import FlattenConfig
+from graphcloth.pipeline.flatten_gates import flat_enough, predicted_step_error, worth_the_risk
+from graphcloth.pipeline.perception import Observation, PerceptionError
 from graphcloth.pipeline.provenance import provenance
 from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
 from graphcloth.pipeline.runner import PerceptionRecord, run_episode
@@ -41,12 +43,12 @@ from planners.task import (
     flatten_plan,
     flatten_score,
     match_nodes,
-    predicted_flatten_error,
 )
 from planners.timing import timed
 from robots.checks import ArgumentValueError
 
-__all__ = ["predicted_step_error", "run_flatten_episode", "worth_the_risk"]
+# the gates are re-exported: they are the episode's, and were defined here first
+__all__ = ["flat_enough", "predicted_step_error", "run_flatten_episode", "worth_the_risk"]
 
 
 def run_flatten_episode(
@@ -92,141 +94,6 @@ def run_flatten_episode(
     )
     task = _FlattenTask(scene, config, target_mask, seed, on_frame, on_perception)
     return run_episode(scene, task, result)
-
-
-def predicted_step_error(
-    observation: Observation,
-    current: nx.Graph,
-    goal: nx.Graph,
-    step: Step,
-    max_carry: float | None,
-    *,
-    model: str = "contour",
-    drag_radius_px: float = FLATTEN_DRAG_RADIUS_PX,
-) -> float | None:
-    """The episode's prediction of the error ``e`` after ``step`` (pixels).
-
-    The carry is cut to ``max_carry`` metres as :func:`~graphcloth.pipeline.step.run_step`
-    cuts it, converted to pixels by the ratio of the pull's pixel length to the horizontal
-    distance of its grounded surface points.
-
-    Parameters
-    ----------
-    observation : Observation
-        The view ``current`` was taken from.
-    current, goal : nx.Graph
-        Contour graphs of the garment now and of its target (same node count).
-    step : Step
-        Pick node of ``current``, place pixel on the target contour.
-    max_carry : float or None
-        As :attr:`FlattenConfig.max_carry` (metres); None: the whole pull.
-    model : str
-        ``"contour"`` (default): the contour nodes moved
-        (:func:`planners.task.predicted_flatten_error`); ``"mask"``: the view's mask moved by
-        the pull (:func:`~graphcloth.pipeline.flatten_pull.predicted_pull_error`). As
-        :attr:`FlattenConfig.gain_model`.
-    drag_radius_px : float
-        With ``"mask"``: as :attr:`FlattenConfig.drag_radius_px` (pixels, > 0).
-
-    Returns
-    -------
-    float or None
-        Predicted ``e``; None where the ``"mask"`` model cannot predict it (the moved mask
-        has no single-garment contour).
-    """
-    if model not in GAIN_MODELS:
-        raise ArgumentValueError(f"model must be one of {GAIN_MODELS}, got {model!r}")
-    carry_px = None
-    if max_carry is not None:
-        try:
-            pick = surface_point(observation, step.pick.xy)
-            place = surface_point(observation, step.place.xy)
-        except PerceptionError:
-            # this step cannot be grounded, so it will not start: predict the whole pull
-            pick = place = None
-        if pick is not None:
-            metres = float(np.hypot(*(place[:2] - pick[:2])))
-            pixels = float(np.hypot(*np.subtract(step.place.xy, step.pick.xy)))
-            if metres > 0.0 and pixels > 0.0:
-                carry_px = max_carry * pixels / metres
-    if model == "contour":
-        return predicted_flatten_error(current, goal, step, carry_px=carry_px)
-    return predicted_pull_error(
-        observation.mask, goal, step, radius_px=drag_radius_px, carry_px=carry_px
-    )
-
-
-def worth_the_risk(
-    steps: list[Step],
-    before_px: float,
-    predicted_px: list[float | None],
-    risk_px: float,
-    *,
-    best_first: bool = False,
-) -> tuple[list[Step], str | None]:
-    """The steps whose predicted gain ``before_px - predicted_px`` is at least ``risk_px``.
-
-    Parameters
-    ----------
-    steps : list of Step
-        Candidate pulls, best-ranked first.
-    before_px : float
-        The error ``e`` now, pixels.
-    predicted_px : list of float or None
-        Each step's predicted ``e`` after it (:func:`predicted_step_error`), pixels; None (no
-        prediction) is not worth the risk.
-    risk_px : float
-        The gain (pixels) a step must be predicted to make to be worth taking.
-    best_first : bool
-        Return the kept steps by predicted gain, largest first (ties in their order),
-        instead of in their order (``FlattenConfig.rank_by_gain``).
-
-    Returns
-    -------
-    kept : list of Step
-        In their order, or best first.
-    why : str or None
-        With no step kept: the best of them, its predicted gain and the risk it fell short of.
-    """
-    if len(predicted_px) != len(steps):
-        raise ArgumentValueError(
-            f"one predicted error per step: {len(predicted_px)} for {len(steps)} steps"
-        )
-    gains = [-np.inf if predicted is None else before_px - predicted for predicted in predicted_px]
-    ranked = sorted(range(len(steps)), key=lambda i: -gains[i]) if best_first else range(len(steps))
-    kept = [steps[i] for i in ranked if gains[i] >= risk_px]
-    if kept or not steps:
-        return kept, None
-    best = int(np.argmax(gains))
-    if not np.isfinite(gains[best]):
-        return kept, f"no pull's outcome could be predicted at e = {before_px:.1f} px"
-    return kept, (
-        f"its best pull (node {steps[best].pick.node}) is predicted to gain {gains[best]:.1f} "
-        f"px of e = {before_px:.1f} px, below the risk of a step, {risk_px} px"
-    )
-
-
-def flat_enough(error_px: float, k: int, *, flat_error_px: float, every_view: bool) -> str | None:
-    """Why an episode stops before step ``k`` because the garment is flat, or None.
-
-    Parameters
-    ----------
-    error_px : float
-        The error ``e`` in the view before step ``k``, pixels.
-    k : int
-        The step about to be planned (0: the first view).
-    flat_error_px : float
-        At most this ``e`` (pixels) is flat (``FlattenConfig.flat_error_px``).
-    every_view : bool
-        Test every view, not only the first (``FlattenConfig.stop_when_flat``).
-    """
-    if (k > 0 and not every_view) or error_px > flat_error_px:
-        return None
-    if k == 0:
-        return (
-            f"the garment is already flat: e = {error_px:.1f} px <= {flat_error_px} px, left alone"
-        )
-    return f"flat after {k} steps: e = {error_px:.1f} px <= {flat_error_px} px"
 
 
 class _FlattenTask:
@@ -364,7 +231,9 @@ class _FlattenTask:
         """The steps worth their risk (:func:`worth_the_risk`); with none, the episode's
         stop reason."""
         config = self.config
-        model = dict(model=config.gain_model, drag_radius_px=config.drag_radius_px)
+        model = dict(
+            model=config.gain_model, drag_radius_px=config.drag_radius_px, slide=config.gain_slide
+        )
         predicted = [
             predicted_step_error(observation, current, self.goal, step, config.max_carry, **model)
             for step in steps

@@ -30,6 +30,7 @@ def predicted_flatten_error(
     *,
     carry_px: float | None = None,
     drag: int | None = None,
+    slide: float = 0.0,
 ) -> float:
     """The flatten error ``e`` (pixels) the contour would have after ``step``'s pull.
 
@@ -46,6 +47,10 @@ def predicted_flatten_error(
         Ring neighbours within this many steps of the pick follow its pull, by a share
         ``1 - k / (drag + 1)`` at ring distance ``k``; default ``N // 8`` (the plan's
         ``min_separation``). Integer in [0, N // 2].
+    slide : float
+        Share of the carry (in [0, 1]) by which every node moves, the garment sliding as a
+        whole; the pick still moves by the whole carry and its ring neighbours by the drag's
+        share of the rest. Default 0: only the dragged part moves.
 
     Returns
     -------
@@ -57,7 +62,7 @@ def predicted_flatten_error(
     PlanError
         The pick node does not index ``current``, or the contours differ in node count.
     robots.checks.ArgumentTypeError, robots.checks.ArgumentValueError
-        ``step``, ``carry_px`` or ``drag`` of the wrong type or out of range.
+        ``step``, ``carry_px``, ``drag`` or ``slide`` of the wrong type or out of range.
     """
     if not isinstance(step, Step):
         raise ArgumentTypeError(f"step must be a planners.task.Step, got {step!r}")
@@ -71,13 +76,14 @@ def predicted_flatten_error(
     width = (
         max(n // 8, 1) if drag is None else check_integer(drag, "drag", minimum=0, maximum=n // 2)
     )
+    slide = check_number(slide, "slide", minimum=0.0, maximum=1.0)
     offset = np.asarray(step.place.xy, np.float64) - a[pick]
     if carry_px is not None:
         carry_px = check_number(carry_px, "carry_px", minimum=0.0, low_open=True)
         length = float(np.hypot(*offset))
         if length > carry_px:
             offset *= carry_px / length
-    moved = a.copy()
+    moved = a + slide * offset
     for k in range(-width, width + 1):
-        moved[(pick + k) % n] += offset * (1.0 - abs(k) / (width + 1))
+        moved[(pick + k) % n] += (1.0 - slide) * offset * (1.0 - abs(k) / (width + 1))
     return flatten_error(moved, b)
