@@ -97,6 +97,15 @@ def test_the_episode_predicts_a_slide_only_when_configured():
     for bad in (-0.1, 1.5, True, "half"):
         with pytest.raises(ConfigError, match="gain_slide"):
             FlattenConfig(gain_slide=bad)
+    # a share per garment category; the categories not named do not slide
+    per_garment = FlattenConfig(gain_slide={"short-sleeve-top": 0.5})
+    assert per_garment.slide_for("short-sleeve-top") == 0.5
+    assert per_garment.slide_for("trousers") == 0.0
+    assert FlattenConfig.from_mapping(per_garment.to_json()) == per_garment
+    with pytest.raises(ConfigError, match=r"unknown garment categories \['t-shirt'\]"):
+        FlattenConfig(gain_slide={"t-shirt": 0.5})
+    with pytest.raises(ConfigError, match="gain_slide must be a number in"):
+        FlattenConfig(gain_slide={"trousers": 2.0})
     with pytest.raises(ConfigError, match="gain_slide is of the contour gain model"):
         FlattenConfig(gain_slide=0.5, gain_model="mask")
     with pytest.raises(ArgumentValueError, match="a view is needed"):

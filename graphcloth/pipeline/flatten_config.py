@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from graphcloth.garments.categories import CATEGORIES
 from graphcloth.pipeline.config import (
     ConfigError,
     JsonConfig,
@@ -37,6 +38,27 @@ GAIN_MODELS = ("mask", "contour")
 #: The geodesic distance through the cloth, pixels of the 640x480 overhead view (about 0.13 m
 #: on the table), at which a pull's drag falls to nothing (:attr:`FlattenConfig.drag_radius_px`).
 FLATTEN_DRAG_RADIUS_PX = 60.0
+
+
+def _shares(slide: object) -> list[object]:
+    return list(slide.values()) if isinstance(slide, dict) else [slide]
+
+
+def _check_slide(slide: object) -> None:
+    """:attr:`FlattenConfig.gain_slide`: a share in [0, 1], or known categories to shares."""
+    if isinstance(slide, dict):
+        unknown = sorted(str(name) for name in slide if name not in CATEGORIES)
+        if unknown:
+            raise ConfigError(
+                f"FlattenConfig.gain_slide names unknown garment categories {unknown}; "
+                f"expected some of {list(CATEGORIES)}"
+            )
+    for share in _shares(slide):
+        if isinstance(share, bool) or not isinstance(share, int | float) or not 0 <= share <= 1:
+            raise ConfigError(
+                f"FlattenConfig.gain_slide must be a number in [0, 1] or a table of garment "
+                f"categories to such numbers, got {slide!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -94,11 +116,13 @@ class FlattenConfig(JsonConfig):
         (:func:`~graphcloth.pipeline.flatten_pull.predicted_pull_error`). The mask model tells
         helpful pulls from harmful ones better on the tuning seeds, but with it the held-out
         seeds 120-139 did not score better (README "Simulated folding and flattening").
-    gain_slide : float
+    gain_slide : float or dict of str to float
         With ``gain_model="contour"``: the share of the carry (in [0, 1]) by which the model
         moves the whole contour, the garment sliding over the table as a whole under the pull
-        (:func:`planners.task.predicted_flatten_error`'s ``slide``; default 0, only the
-        dragged part moves).
+        (:func:`planners.task.predicted_flatten_error`'s ``slide``): one share for every
+        garment, or a share per garment category (:data:`graphcloth.garments.CATEGORIES`;
+        a category not named: 0). Default 0: only the dragged part moves
+        (:meth:`slide_for`).
     drag_radius_px : float
         With ``gain_model="mask"``: the geodesic distance through the garment's mask at which
         a pull's drag falls to nothing, pixels (> 0; default 60).
@@ -145,7 +169,7 @@ class FlattenConfig(JsonConfig):
     stop_when_flat: bool = False
     step_risk_px: float | None = FLATTEN_STEP_RISK_PX
     gain_model: str = "contour"
-    gain_slide: float = 0.0
+    gain_slide: float | dict[str, float] = 0.0
     drag_radius_px: float = FLATTEN_DRAG_RADIUS_PX
     rank_by_gain: bool = False
     on_failure: str = "continue"
@@ -179,15 +203,8 @@ class FlattenConfig(JsonConfig):
             raise ConfigError(f"FlattenConfig.match must be one of {MATCHES}, got {self.match!r}")
         check_common_fields(self)
         check_positive(self, "top_layer", "max_carry", "step_risk_px", "drag_radius_px")
-        if (
-            isinstance(self.gain_slide, bool)
-            or not isinstance(self.gain_slide, int | float)
-            or not 0.0 <= self.gain_slide <= 1.0
-        ):
-            raise ConfigError(
-                f"FlattenConfig.gain_slide must be a number in [0, 1], got {self.gain_slide!r}"
-            )
-        if self.gain_slide != 0.0 and self.gain_model != "contour":
+        _check_slide(self.gain_slide)
+        if any(share != 0.0 for share in _shares(self.gain_slide)) and self.gain_model != "contour":
             raise ConfigError(
                 f"FlattenConfig.gain_slide is of the contour gain model; gain_model is "
                 f"{self.gain_model!r}"
@@ -198,6 +215,13 @@ class FlattenConfig(JsonConfig):
             raise ConfigError(
                 f"FlattenConfig.gain_model must be one of {GAIN_MODELS}, got {self.gain_model!r}"
             )
+
+    def slide_for(self, category: str) -> float:
+        """The share of the carry the garment of ``category`` is predicted to slide
+        (:attr:`gain_slide`)."""
+        if isinstance(self.gain_slide, dict):
+            return float(self.gain_slide.get(category, 0.0))
+        return float(self.gain_slide)
 
     def step_options(self) -> StepOptions:
         """The options of one flatten step (a low line carry)."""

@@ -232,7 +232,9 @@ class _FlattenTask:
         stop reason."""
         config = self.config
         model = dict(
-            model=config.gain_model, drag_radius_px=config.drag_radius_px, slide=config.gain_slide
+            model=config.gain_model,
+            drag_radius_px=config.drag_radius_px,
+            slide=config.slide_for(self.category),
         )
         predicted = [
             predicted_step_error(observation, current, self.goal, step, config.max_carry, **model)
