@@ -93,7 +93,10 @@ def test_the_episode_predicts_a_slide_only_when_configured():
         None, shifted, TARGET, back, None, slide=FlattenConfig(gain_slide=1.0).gain_slide
     )
     assert slid == pytest.approx(0.0, abs=1e-9) and plain > 9.0
-    assert FlattenConfig().gain_slide == 0.0
+    # by default only the short sleeve top, which slides as a whole under a pull, is
+    # predicted to slide
+    assert FlattenConfig().slide_for("short-sleeve-top") > 0.0
+    assert FlattenConfig().slide_for("trousers") == FlattenConfig().slide_for("vest") == 0.0
     for bad in (-0.1, 1.5, True, "half"):
         with pytest.raises(ConfigError, match="gain_slide"):
             FlattenConfig(gain_slide=bad)
@@ -106,8 +109,10 @@ def test_the_episode_predicts_a_slide_only_when_configured():
         FlattenConfig(gain_slide={"t-shirt": 0.5})
     with pytest.raises(ConfigError, match="gain_slide must be a number in"):
         FlattenConfig(gain_slide={"trousers": 2.0})
-    with pytest.raises(ConfigError, match="gain_slide is of the contour gain model"):
-        FlattenConfig(gain_slide=0.5, gain_model="mask")
+    # the mask model reads no slide, whatever the table says
+    assert FlattenConfig(gain_model="mask").gain_model == "mask"
+    with pytest.raises(ArgumentValueError, match="the mask model takes no slide"):
+        predicted_step_error(None, shifted, TARGET, back, None, model="mask", slide=0.5)
     with pytest.raises(ArgumentValueError, match="a view is needed"):
         predicted_step_error(None, shifted, TARGET, back, 0.05)
 

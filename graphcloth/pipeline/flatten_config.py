@@ -7,7 +7,8 @@ chose them are in the README's "Simulated folding and flattening".
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from types import MappingProxyType
 
 from graphcloth.garments.categories import CATEGORIES
 from graphcloth.pipeline.config import (
@@ -35,6 +36,12 @@ FLATTEN_CARRY_ACCELERATION = 0.5
 FLATTEN_STEP_RISK_PX = 1.5
 #: How a flatten step's gain is predicted (:attr:`FlattenConfig.gain_model`).
 GAIN_MODELS = ("mask", "contour")
+#: The share of a pull's carry by which the gate's contour model slides the whole garment, by
+#: category (:attr:`FlattenConfig.gain_slide`): on the tuning seeds 0-19 the far part of a
+#: short sleeve top moved a median 0.83 of the held vertex's move, and the share 0.5 raised its
+#: tuning mean 0.402 -> 0.499 (held out 240-259: 0.258 -> 0.387, 260-271: see the README); the
+#: trousers (0.37) and the long sleeve top (0.33) hardly slide, and the share lowered both.
+FLATTEN_GAIN_SLIDE = MappingProxyType({"short-sleeve-top": 0.5})
 #: The geodesic distance through the cloth, pixels of the 640x480 overhead view (about 0.13 m
 #: on the table), at which a pull's drag falls to nothing (:attr:`FlattenConfig.drag_radius_px`).
 FLATTEN_DRAG_RADIUS_PX = 60.0
@@ -121,8 +128,9 @@ class FlattenConfig(JsonConfig):
         moves the whole contour, the garment sliding over the table as a whole under the pull
         (:func:`planners.task.predicted_flatten_error`'s ``slide``): one share for every
         garment, or a share per garment category (:data:`graphcloth.garments.CATEGORIES`;
-        a category not named: 0). Default 0: only the dragged part moves
-        (:meth:`slide_for`).
+        a category not named: 0, only the dragged part moves; :meth:`slide_for`). Default
+        ``{"short-sleeve-top": 0.5}`` (:data:`FLATTEN_GAIN_SLIDE`). The ``"mask"`` model
+        does not read it (its drag already falls off through the cloth).
     drag_radius_px : float
         With ``gain_model="mask"``: the geodesic distance through the garment's mask at which
         a pull's drag falls to nothing, pixels (> 0; default 60).
@@ -169,7 +177,7 @@ class FlattenConfig(JsonConfig):
     stop_when_flat: bool = False
     step_risk_px: float | None = FLATTEN_STEP_RISK_PX
     gain_model: str = "contour"
-    gain_slide: float | dict[str, float] = 0.0
+    gain_slide: float | dict[str, float] = field(default_factory=lambda: dict(FLATTEN_GAIN_SLIDE))
     drag_radius_px: float = FLATTEN_DRAG_RADIUS_PX
     rank_by_gain: bool = False
     on_failure: str = "continue"
@@ -204,11 +212,6 @@ class FlattenConfig(JsonConfig):
         check_common_fields(self)
         check_positive(self, "top_layer", "max_carry", "step_risk_px", "drag_radius_px")
         _check_slide(self.gain_slide)
-        if any(share != 0.0 for share in _shares(self.gain_slide)) and self.gain_model != "contour":
-            raise ConfigError(
-                f"FlattenConfig.gain_slide is of the contour gain model; gain_model is "
-                f"{self.gain_model!r}"
-            )
         if self.drag_radius_px is None:
             raise ConfigError("FlattenConfig.drag_radius_px must be a number, got None")
         if not isinstance(self.gain_model, str) or self.gain_model not in GAIN_MODELS:

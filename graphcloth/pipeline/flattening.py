@@ -234,7 +234,8 @@ class _FlattenTask:
         model = dict(
             model=config.gain_model,
             drag_radius_px=config.drag_radius_px,
-            slide=config.slide_for(self.category),
+            # the mask model's drag has no slide
+            slide=config.slide_for(self.category) if config.gain_model == "contour" else 0.0,
         )
         predicted = [
             predicted_step_error(observation, current, self.goal, step, config.max_carry, **model)
