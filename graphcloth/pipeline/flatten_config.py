@@ -39,7 +39,7 @@ GAIN_MODELS = ("mask", "contour")
 #: The share of a pull's carry by which the gate's contour model slides the whole garment, by
 #: category (:attr:`FlattenConfig.gain_slide`): on the tuning seeds 0-19 the far part of a
 #: short sleeve top moved a median 0.83 of the held vertex's move, and the share 0.5 raised its
-#: tuning mean 0.402 -> 0.499 (held out 240-259: 0.258 -> 0.387, 260-271: see the README); the
+#: tuning mean 0.402 -> 0.499 (held out 240-259: 0.258 -> 0.387, 260-271: 0.444 -> 0.491); the
 #: trousers (0.37) and the long sleeve top (0.33) hardly slide, and the share lowered both.
 FLATTEN_GAIN_SLIDE = MappingProxyType({"short-sleeve-top": 0.5})
 #: The geodesic distance through the cloth, pixels of the 640x480 overhead view (about 0.13 m
