@@ -5,6 +5,7 @@ import pytest
 
 from graphcloth.pipeline.config import ConfigError
 from graphcloth.pipeline.flatten_config import FlattenConfig
+from graphcloth.pipeline.flatten_gates import predicted_step_error
 from graphcloth.pipeline.flattening import flat_enough, worth_the_risk
 from planners.task import PlanError, Step, Target, flatten_error, predicted_flatten_error
 from robots.checks import ArgumentValueError
@@ -62,6 +63,58 @@ def test_prediction_checks_its_arguments():
         predicted_flatten_error(TARGET[:32], TARGET, _pull(TARGET, 0))
     with pytest.raises(ValueError, match="carry_px"):
         predicted_flatten_error(TARGET, TARGET, _pull(TARGET, 0), carry_px=0.0)
+
+
+def test_a_pull_that_slides_the_whole_garment_is_predicted_to_move_every_node():
+    # a garment lying 12 px off its target as a whole, pulled back by one node
+    shifted = TARGET + (12.0, 0.0)
+    back = _pull(shifted, 0)
+    assert flatten_error(shifted, TARGET) == pytest.approx(12.0)
+    # the whole garment sliding with the pull brings it back; the dragged part alone does not
+    assert predicted_flatten_error(shifted, TARGET, back, slide=1.0) == pytest.approx(0.0, abs=1e-9)
+    assert predicted_flatten_error(shifted, TARGET, back) > 9.0
+    # a flap pulled out while the rest, on its target, slides half the carry along: the
+    # slide costs what the flap gains elsewhere
+    flap = _flap(0, (-30.0, 0.0))
+    spread = predicted_flatten_error(flap, TARGET, _pull(flap, 0))
+    sliding = predicted_flatten_error(flap, TARGET, _pull(flap, 0), slide=0.5)
+    assert spread == pytest.approx(0.0, abs=1e-6) and sliding > 5.0
+    # the picked node reaches its place whatever the slide
+    with pytest.raises(ValueError, match="slide"):
+        predicted_flatten_error(flap, TARGET, _pull(flap, 0), slide=1.5)
+
+
+def test_the_episode_predicts_a_slide_only_when_configured():
+    shifted = TARGET + (12.0, 0.0)
+    back = _pull(shifted, 0)
+    # no carry limit: the prediction needs no view to cut the pull by
+    plain = predicted_step_error(None, shifted, TARGET, back, None)
+    slid = predicted_step_error(
+        None, shifted, TARGET, back, None, slide=FlattenConfig(gain_slide=1.0).gain_slide
+    )
+    assert slid == pytest.approx(0.0, abs=1e-9) and plain > 9.0
+    # by default only the short sleeve top, which slides as a whole under a pull, is
+    # predicted to slide
+    assert FlattenConfig().slide_for("short-sleeve-top") > 0.0
+    assert FlattenConfig().slide_for("trousers") == FlattenConfig().slide_for("vest") == 0.0
+    for bad in (-0.1, 1.5, True, "half"):
+        with pytest.raises(ConfigError, match="gain_slide"):
+            FlattenConfig(gain_slide=bad)
+    # a share per garment category; the categories not named do not slide
+    per_garment = FlattenConfig(gain_slide={"short-sleeve-top": 0.5})
+    assert per_garment.slide_for("short-sleeve-top") == 0.5
+    assert per_garment.slide_for("trousers") == 0.0
+    assert FlattenConfig.from_mapping(per_garment.to_json()) == per_garment
+    with pytest.raises(ConfigError, match=r"unknown garment categories \['t-shirt'\]"):
+        FlattenConfig(gain_slide={"t-shirt": 0.5})
+    with pytest.raises(ConfigError, match="gain_slide must be a number in"):
+        FlattenConfig(gain_slide={"trousers": 2.0})
+    # the mask model reads no slide, whatever the table says
+    assert FlattenConfig(gain_model="mask").gain_model == "mask"
+    with pytest.raises(ArgumentValueError, match="the mask model takes no slide"):
+        predicted_step_error(None, shifted, TARGET, back, None, model="mask", slide=0.5)
+    with pytest.raises(ArgumentValueError, match="a view is needed"):
+        predicted_step_error(None, shifted, TARGET, back, 0.05)
 
 
 def test_a_step_predicted_to_gain_less_than_its_risk_is_refused_with_the_reason():
