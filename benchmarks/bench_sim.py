@@ -234,7 +234,8 @@ def rtf_table(edges: tuple[float, ...]) -> None:
 
 
 #: The fold configurations the step table compares, in one run on the same seeds: each is
-#: (``FoldConfig`` fields, ``make_scene`` options). ``before``: the arm stopping at every 1 cm
+#: (``FoldConfig`` fields, ``make_scene`` options over the fold task's layout,
+#: :func:`graphcloth.pipeline.scene.fold_scene_fields`). ``before``: the arm stopping at every 1 cm
 #: waypoint of its Cartesian moves, every motion simulated beside the cloth, on the 3 cm mesh
 #: with 2 ms CG steps; ``today``: the timing of the second pass on that scene (the defaults
 #: until the solver and mesh change); ``now``: the defaults; the rest: one change each.
@@ -280,7 +281,7 @@ def fold_steps(
     of each step of a simulated fold (the step's grounding, planning and execution)."""
     from graphcloth.pipeline import folding
     from graphcloth.pipeline.config import FoldConfig
-    from graphcloth.pipeline.scene import make_scene
+    from graphcloth.pipeline.scene import fold_scene_fields, make_scene
 
     rows: list[dict[str, float]] = []
     original = folding.run_step
@@ -307,7 +308,10 @@ def fold_steps(
 
     folding.run_step = measured  # the benchmark's own timer around each step
     try:
-        with stage_timing(), make_scene(category, seed=seed, **scene_options) as scene:
+        with (
+            stage_timing(),
+            make_scene(category, seed=seed, **fold_scene_fields(category, scene_options)) as scene,
+        ):
             result = folding.run_fold_episode(
                 scene, FoldConfig(**config), category=category, rng=seed + 1
             )

@@ -52,6 +52,9 @@ def test_fold_step_runs_the_planned_fold_and_scores_its_node(scene_options):
         assert start["category"] == "trousers" and start["coverage"] == pytest.approx(1.0)
         action = env.planned_action()
         before = env.scene.cloth.vertices().copy()
+        # laid as the fold task lays trousers, the far edge within Baxter's top-down reach
+        # (at SceneConfig's defaults, as flattening lays them, it lies at x 0.88 m)
+        assert before[:, 0].max() <= 0.825
         after, reward, terminated, truncated, info = env.step(action)
         # the pick-and-place ran and moved the cloth: the held part travelled and the view
         # changed (whether this fold lands well is the accuracy question of the episodes, not
@@ -98,6 +101,22 @@ def test_flatten_reward_is_the_change_of_the_flatten_score(scene_options):
         assert reward == pytest.approx(expected)
         # after the first step the score so far is that step's reward
         assert info["score"] == pytest.approx(reward)
+    finally:
+        env.close()
+
+
+def test_the_flatten_env_lays_trousers_as_scene_config_does(scene_options):
+    """The fold task's layout (the trousers moved and shrunk within reach) is not the
+    flattening's: its trousers lie centred where :class:`SceneConfig` puts them."""
+    from graphcloth.pipeline.scene import SceneConfig
+
+    env = _make("flatten", scene_options, category="trousers")
+    try:
+        env.reset(seed=5)
+        default = SceneConfig("trousers")
+        assert env.scene.config.far_edge_x is None
+        assert env.scene.config.max_half_length == default.max_half_length
+        assert env.scene.position == pytest.approx(default.position)
     finally:
         env.close()
 

@@ -9,7 +9,7 @@ import pytest
 from graphcloth.cli import main
 from graphcloth.garments import sample_shape
 from graphcloth.pipeline.experiments import SimulationTrials, flatten_trials, fold_trials
-from graphcloth.pipeline.scene import SceneConfig, laid_position, make_scene
+from graphcloth.pipeline.scene import SceneConfig, fold_scene_fields, laid_position, make_scene
 from graphcloth.pipeline.workcell import pipeline_workcell
 from planners.motion import GoalUnreachable, MotionPlanner
 from robots.baxter import load_baxter
@@ -77,7 +77,7 @@ def test_a_scene_laid_nearer_has_its_cloth_and_table_where_asked(cache):
 
 def test_fold_trials_carry_the_scene_fields_and_reject_unknown_ones():
     size = SimulationTrials(trials=2, flatten_steps=1)
-    plain = fold_trials(["trousers"], size)
+    plain = fold_trials(["short-sleeve-top"], size)
     assert all("scene" not in trial.config for trial in plain)
     moved = fold_trials(
         ["trousers"], size, scene={"far_edge_x": 0.82, "table_x_range": [0.3, 1.45]}
@@ -120,3 +120,23 @@ def test_experiment_flatten_builds_its_scenes_from_the_scene_file(tmp_path):
     assert "far_edge_x 0.5" in record["failure"] and "off the table" in record["failure"]
     provenance = json.loads((out / "flatten.json").read_text())["provenance"]
     assert provenance["scene"]["far_edge_x"] == 0.5
+
+
+def test_fold_trials_lay_the_trousers_by_the_fold_layout_and_scene_fields_override_it():
+    """The trousers' fold trials build their scenes laid within reach (the flatten trials
+    and the tops' fold trials at SceneConfig's defaults); ``scene`` fields go over the
+    layout, field by field."""
+    size = SimulationTrials(trials=1, flatten_steps=1)
+    trials = fold_trials(["trousers", "short-sleeve-top"], size)
+    scenes = {t.config["category"]: t.config.get("scene") for t in trials}
+    assert scenes["short-sleeve-top"] is None
+    laid = SceneConfig("trousers", **scenes["trousers"])
+    outline = sample_shape("trousers", rng=0).outline
+    scale = min(laid.scale, laid.max_half_length / np.abs(outline[:, 1]).max())
+    near, far = _extent(laid, outline, scale)
+    assert far <= 0.82 + 1e-9 and near >= laid.table_x_range[0]
+    assert _extent(SceneConfig("trousers"), outline, 0.2 / np.abs(outline[:, 1]).max())[1] > 0.85
+    assert all("scene" not in t.config for t in flatten_trials(["trousers"], size))
+    over = fold_trials(["trousers"], size, scene={"far_edge_x": None})
+    assert over[0].config["scene"] == {**scenes["trousers"], "far_edge_x": None}
+    assert fold_scene_fields("trousers", {"max_half_length": 0.2})["max_half_length"] == 0.2

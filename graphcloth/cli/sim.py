@@ -94,7 +94,8 @@ def episode_config(kind: type, path: Path | None, **overrides):
     return dataclasses.replace(config, **changes)
 
 
-def _run(args: argparse.Namespace, episode) -> int:
+def _run(args: argparse.Namespace, episode, layout: dict[str, object]) -> int:
+    """Run ``episode`` on a scene laid with the task's ``layout`` (SceneConfig fields)."""
     from graphcloth.pipeline.artifacts import EpisodeRecorder
     from graphcloth.pipeline.scene import make_scene
 
@@ -103,7 +104,7 @@ def _run(args: argparse.Namespace, episode) -> int:
     recorder = EpisodeRecorder(args.out)
     with make_scene(
         args.garment, seed=args.seed, state=args.state,
-        self_collision=not args.no_self_collision,
+        self_collision=not args.no_self_collision, **layout,
     ) as scene:  # fmt: skip
         if not args.no_video:
             recorder.watch(scene)
@@ -122,6 +123,7 @@ def _run(args: argparse.Namespace, episode) -> int:
 def run_fold(args: argparse.Namespace) -> int:
     from graphcloth.pipeline.config import FoldConfig
     from graphcloth.pipeline.folding import run_fold_episode
+    from graphcloth.pipeline.scene import fold_scene_fields
 
     config = episode_config(
         FoldConfig, args.config, on_failure=args.on_failure,
@@ -133,6 +135,7 @@ def run_fold(args: argparse.Namespace) -> int:
             scene, config, category=args.garment, on_frame=recorder.frame,
             on_perception=recorder.perceived,
         ),
+        fold_scene_fields(args.garment),
     )  # fmt: skip
 
 
@@ -150,6 +153,7 @@ def run_flatten(args: argparse.Namespace) -> int:
         lambda scene, recorder: run_flatten_episode(
             scene, config, on_frame=recorder.frame, on_perception=recorder.perceived
         ),
+        {},
     )  # fmt: skip
 
 

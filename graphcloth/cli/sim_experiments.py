@@ -107,6 +107,7 @@ def _title(task: str, args: argparse.Namespace, size: SimulationTrials, table: E
 def _run_fold(args: argparse.Namespace) -> int:
     from graphcloth.cli.trials import trial_runner
     from graphcloth.pipeline.config import read_config_file
+    from graphcloth.pipeline.scene import fold_scene_fields
 
     size = _size(args)
     config = _config(FoldConfig, args)
@@ -119,7 +120,10 @@ def _run_fold(args: argparse.Namespace) -> int:
     print(write_table(table.rows, FOLD_COLUMNS, args.out, "fold", title), end="")
     write_provenance(
         table.rows, args.out, "fold", config=config, seeds={"first_garment": args.seed},
-        scene={"garments": args.garments, "trials": size.trials, "state": args.state, **scene},
+        scene={
+            "garments": args.garments, "trials": size.trials, "state": args.state, **scene,
+            "laid": {garment: fold_scene_fields(garment, scene) for garment in args.garments},
+        },
     )  # fmt: skip
     return 0
 

@@ -202,7 +202,7 @@ class GarmentEnv(gymnasium.Env, ABC):
         self._episode_seed = int(self.np_random.integers(_SEED_LIMIT - 3 * self.max_steps))
         self.scene = make_scene(
             category, seed=scene_seed, state=state, image_size=self.image_size,
-            **self.scene_options,
+            **self._scene_fields(category),
         )  # fmt: skip
         self.observation = self.scene.observe()
         self.steps_taken = 0
@@ -211,6 +211,11 @@ class GarmentEnv(gymnasium.Env, ABC):
             "reason": None, **self._begin(),
         }  # fmt: skip
         return self._observation(), info
+
+    def _scene_fields(self, category: str) -> dict[str, Any]:
+        """The SceneConfig fields of an episode of ``category``: ``scene_options`` (the
+        fold env lays garments as the fold task does under them)."""
+        return dict(self.scene_options)
 
     def step(
         self, action: np.ndarray

@@ -38,7 +38,9 @@ class GarmentFoldEnv(GarmentEnv):
     max_steps : int
         Steps before truncation (default 4, the longest plan of the study's garments).
     image_size, scene_options, render_mode
-        As for :class:`~graphcloth.envs.base.GarmentEnv`.
+        As for :class:`~graphcloth.envs.base.GarmentEnv`; the garment is laid as the fold
+        task lays it (:data:`~graphcloth.pipeline.scene.FOLD_LAYOUT`), ``scene_options``
+        over that.
     """
 
     def __init__(
@@ -95,6 +97,11 @@ class GarmentFoldEnv(GarmentEnv):
 
     def _step_options(self):
         return self.config.step_options()
+
+    def _scene_fields(self, category: str) -> dict[str, Any]:
+        from graphcloth.pipeline.scene import fold_scene_fields
+
+        return fold_scene_fields(category, self.scene_options)
 
     def _begin(self) -> dict[str, Any]:
         self.plan = None

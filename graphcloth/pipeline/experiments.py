@@ -110,14 +110,17 @@ def fold_trials(
     ``s + 1``, ... from ``rng``), keys ``"<category>-s<seed>"`` (``"...-<state>"`` for a
     start other than flat), run by :func:`fold_trial`; ``state`` is the garment's start
     (:data:`~graphcloth.pipeline.scene.GARMENT_STATES`); ``scene``: other
-    :class:`~graphcloth.pipeline.scene.SceneConfig` fields (e.g. ``far_edge_x``), JSON values."""
-    from graphcloth.pipeline.scene import GARMENT_STATES
+    :class:`~graphcloth.pipeline.scene.SceneConfig` fields (e.g. ``far_edge_x``), JSON values,
+    over the fold task's layout of each category
+    (:func:`~graphcloth.pipeline.scene.fold_scene_fields`): each trial's config records the
+    fields its scene is built with."""
+    from graphcloth.pipeline.scene import GARMENT_STATES, fold_scene_fields
 
     if state not in GARMENT_STATES:
         raise ArgumentValueError(f"state must be one of {GARMENT_STATES}, got {state!r}")
     episode = _plain_config(FoldConfig() if config is None else config)
     suffix = "" if state == "flat" else f"-{state}"
-    extra = _checked_scene(categories, scene)
+    extra = {c: _checked_scene([c], fold_scene_fields(c, scene)) for c in categories}
     return [
         Trial(
             key=f"{category}-s{seed}{suffix}",
@@ -127,7 +130,7 @@ def fold_trials(
                 "episode": episode,
                 "cache": cache,
                 "state": state,
-                **extra,
+                **extra[category],
             },
         )
         for category in categories

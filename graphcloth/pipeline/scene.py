@@ -10,7 +10,9 @@ overhead view, whenever the pipeline looks.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 
@@ -36,7 +38,8 @@ from robots.scene import OVERHEAD_CAMERA, Table, workcell_obstacles
 from robots.simulation import Simulation
 
 __all__ = [
-    "GARMENT_STATES", "VIDEO_CAMERA", "GarmentScene", "SceneConfig", "laid_position", "make_scene",
+    "FOLD_LAYOUT", "GARMENT_STATES", "VIDEO_CAMERA", "GarmentScene", "SceneConfig",
+    "fold_scene_fields", "laid_position", "make_scene",
 ]  # fmt: skip
 
 GARMENT_STATES = ("flat", "displaced", "crumpled")
@@ -158,6 +161,33 @@ class SceneConfig:
                     f"{getattr(self, name)}"
                 )
         as_seed(self.seed, name="SceneConfig.seed")
+
+
+#: The fold task's layout per garment kind: the :class:`SceneConfig` fields with which the
+#: fold entry points (``graphcloth experiment fold``, ``graphcloth sim fold``,
+#: ``GarmentFold-v0``, ``benchmarks/bench_sim.py``) lay a garment, under their own scene
+#: options (:func:`fold_scene_fields`); flattening keeps :class:`SceneConfig`'s defaults. The
+#: trousers' waist targets lie beyond Baxter's top-down reach (x 0.82-0.84 m) where the
+#: defaults lay them (x 0.48-0.88 m): shrunk 10 % and moved to x 0.46-0.82 every fold runs
+#: (README "Simulated folding"); flattened so they did worse held out, hence by task.
+FOLD_LAYOUT: Mapping[str, Mapping[str, object]] = MappingProxyType(
+    {"trousers": MappingProxyType({"far_edge_x": 0.82, "max_half_length": 0.18})}
+)
+
+
+def fold_scene_fields(
+    category: str, scene: Mapping[str, object] | None = None
+) -> dict[str, object]:
+    """The :class:`SceneConfig` fields (beyond category, seed and state) of a fold scene of
+    ``category``: :data:`FOLD_LAYOUT`'s for it, with ``scene``'s over them (e.g.
+    ``{"far_edge_x": None, "max_half_length": 0.2}`` lays trousers as flattening does).
+
+    Returns
+    -------
+    dict
+        Field name -> value, empty where neither sets any.
+    """
+    return {**FOLD_LAYOUT.get(category, {}), **(scene or {})}
 
 
 def laid_position(config: SceneConfig, outline: np.ndarray, scale: float) -> tuple[float, float]:
