@@ -92,8 +92,9 @@ class SceneConfig:
         raises (see ``table_x_range``). None: centred at ``position``. With 0.82 and
         ``max_half_length`` 0.18 the trousers placed 30/40 held-out flat nodes against 23/40
         (seeds 140-159; README "Simulated folding"); the tops gained nothing held out. Not
-        the default: the same trousers flattened worse held out (displaced 120-139, 0.22 ->
-        0.01, ending worse 1 -> 5; with fresh 200-239, 60 seeds, 0.135 -> 0.093).
+        SceneConfig's default: the same trousers flattened worse held out (displaced
+        120-139, 0.22 -> 0.01, ending worse 1 -> 5; with fresh 200-239, 60 seeds, 0.135 ->
+        0.093); the fold task's, for the trousers (:data:`FOLD_LAYOUT`).
     table_x_range : tuple of float
         The table top's extent along x, metres (:class:`robots.scene.Table`; default from
         x 0.45): from 0.30 (the storage table's) a garment laid nearer still lies on it, and
