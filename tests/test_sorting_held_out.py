@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from graphcloth.sorting.experiment import SilhouetteSet
-from graphcloth.sorting.held_out import database_experiment
+from graphcloth.sorting.held_out import database_experiment, merged_database
+from graphcloth.sorting.profile import item_medians, view_profiles
 
 # tall and round items, 4 views each (pixels 4 mm / zoom)
 _SHAPES = {"shapes": {"tall": (12.0, 4.0), "round": (8.0, 8.0)}, "size": 64, "jitter": 0.5}
@@ -28,3 +29,25 @@ def test_held_out_items_are_sorted_against_another_capture(ellipse_silhouettes):
     )
     with pytest.raises(ValueError, match="pixel sizes"):
         database_experiment(unsized, database)
+
+
+def test_captures_merge_into_one_database_with_their_items_apart(ellipse_silhouettes):
+    first = ellipse_silhouettes(np.random.default_rng(0), items=3, zoom=1.0, **_SHAPES)
+    second = ellipse_silhouettes(np.random.default_rng(2), items=3, zoom=1.5, **_SHAPES)
+    merged = merged_database([first, second])
+    assert len(merged.masks) == 48 and len(np.unique(merged.items)) == 12
+    # each item's profile medians are its own capture's, not pooled with its namesake's
+    medians = item_medians(view_profiles(merged.masks, merged.pixel_sizes), merged.items)
+    apart = [item_medians(view_profiles(s.masks, s.pixel_sizes), s.items) for s in (first, second)]
+    np.testing.assert_allclose(medians, np.concatenate(apart))
+    queries = ellipse_silhouettes(np.random.default_rng(1), items=2, zoom=2.0, **_SHAPES)
+    result = database_experiment(queries, merged, profile=True)
+    assert {r.protocol for r in result.rows} == {"against another capture's 12 items"}
+    assert merged_database([first]) is first
+    unsized = SilhouetteSet(
+        second.masks, second.greys, second.categories, second.items, 0.0, pixel_sizes=None
+    )
+    with pytest.raises(ValueError, match="pixel sizes"):
+        merged_database([first, unsized])
+    with pytest.raises(ValueError, match="at least one"):
+        merged_database([])

@@ -45,9 +45,11 @@ def register_experiment(commands: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--database",
         type=Path,
+        nargs="+",
         default=None,
-        help="with --silhouettes: classify those items against these stored views (another "
-        "capture, e.g. a tuning seed) instead of the study's protocols",
+        help="with --silhouettes: classify those items against these stored views (other "
+        "captures, e.g. tuning seeds; several files form one database) instead of the study's "
+        "protocols",
     )
     parser.add_argument(
         "--fit",
@@ -90,11 +92,10 @@ def run_sorting(args: argparse.Namespace) -> int:
         silhouettes.save(args.out / "silhouettes.npz")
     train_items = size.train_items if args.train_items is None else args.train_items
     if args.database is not None:
-        from graphcloth.sorting.held_out import database_experiment
+        from graphcloth.sorting.held_out import database_experiment, merged_database
 
-        result = database_experiment(
-            silhouettes, SilhouetteSet.load(args.database), profile=args.profile
-        )
+        database = merged_database([SilhouetteSet.load(path) for path in args.database])
+        result = database_experiment(silhouettes, database, profile=args.profile)
         return _write_tables(args, result, silhouettes.seconds_per_item)
     embeddings = None
     if args.mvgrl:
@@ -123,7 +124,7 @@ def _write_tables(args: argparse.Namespace, result, seconds_per_item: float) -> 
         "items": result.items,
         "views": result.views,
         "seconds_per_item_capture": seconds_per_item,
-        "database": None if args.database is None else str(args.database),
+        "database": None if args.database is None else [str(p) for p in args.database],
         "seconds_features_and_1nn": result.feature_seconds,
         "rows": rows_as_dicts(result.rows),
         "confusions": confusions_as_json(result),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -17,7 +18,62 @@ from graphcloth.sorting.features import COMBINATIONS, pairwise_features
 from graphcloth.sorting.profile import PROFILE_COMBINATIONS, profile_features, view_profiles
 from robots.checks import ArgumentValueError
 
-__all__ = ["database_experiment"]
+__all__ = ["database_experiment", "merged_database"]
+
+
+def merged_database(sets: Sequence[SilhouetteSet]) -> SilhouetteSet:
+    """Several captures as one database, each item kept apart.
+
+    Why: a sorting line's database grows with every capture it has labelled, and more items
+    per category is one way past the socks / underwear and shorts / top mistakes. Item names
+    repeat between captures (``"socks/0"`` in each), and the hanging profile takes each item's
+    medians over the views that share its name, so every name is prefixed with its set's
+    index (``"1:socks/0"``).
+
+    Parameters
+    ----------
+    sets : sequence of SilhouetteSet
+        At least one; all with pixel sizes or all without, of one image size.
+
+    Returns
+    -------
+    SilhouetteSet
+        The views in the order given; ``seconds_per_item`` the mean of the sets', weighted by
+        their items.
+
+    Raises
+    ------
+    ValueError
+        If no set is given, the image sizes differ, or only some sets have pixel sizes.
+    """
+    sets = list(sets)
+    if not sets:
+        raise ArgumentValueError("merged_database needs at least one set of silhouettes")
+    if len(sets) == 1:
+        return sets[0]
+    if len({s.masks.shape[1:] for s in sets}) != 1:
+        raise ArgumentValueError(
+            f"the sets' images differ in size: {sorted({s.masks.shape[1:] for s in sets})}"
+        )
+    if len({s.pixel_sizes is None for s in sets}) != 1:
+        raise ArgumentValueError("the sets must all have pixel sizes or none")
+    counts = [len(np.unique(s.items)) for s in sets]
+    return SilhouetteSet(
+        masks=np.concatenate([s.masks for s in sets]),
+        greys=np.concatenate([s.greys for s in sets]),
+        categories=np.concatenate([s.categories.astype(str) for s in sets]),
+        items=np.concatenate(
+            [np.char.add(f"{k}:", s.items.astype(str)) for k, s in enumerate(sets)]
+        ),
+        seconds_per_item=float(np.average([s.seconds_per_item for s in sets], weights=counts)),
+        speeds=_joined([s.speeds for s in sets]),
+        pixel_sizes=_joined([s.pixel_sizes for s in sets]),
+    )
+
+
+def _joined(arrays: list[np.ndarray | None]) -> np.ndarray | None:
+    """The arrays end to end; None if any is None."""
+    return None if any(a is None for a in arrays) else np.concatenate(arrays)
 
 
 def database_experiment(
