@@ -51,3 +51,22 @@ def test_captures_merge_into_one_database_with_their_items_apart(ellipse_silhoue
         merged_database([first, unsized])
     with pytest.raises(ValueError, match="at least one"):
         merged_database([])
+
+
+def test_the_command_takes_several_databases_as_one(ellipse_silhouettes, tmp_path, capsys):
+    import json
+
+    from graphcloth.cli import main
+
+    paths = []
+    for k, zoom in enumerate((1.0, 1.5, 2.0)):
+        path = tmp_path / f"seed{k}.npz"
+        ellipse_silhouettes(np.random.default_rng(k), items=2, zoom=zoom, **_SHAPES).save(path)
+        paths.append(str(path))
+    out = tmp_path / "out"
+    argv = ["experiment", "sorting", "--silhouettes", paths[0], "--out", str(out), "--database"]
+    assert main([*argv, *paths[1:]]) == 0
+    result = json.loads((out / "result.json").read_text())
+    assert result["database"] == paths[1:]
+    assert {row["protocol"] for row in result["rows"]} == {"against another capture's 8 items"}
+    capsys.readouterr()
