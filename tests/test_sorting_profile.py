@@ -28,30 +28,38 @@ def test_a_rectangle_is_as_wide_as_it_is_and_legs_fill_the_bottom():
     mask = np.zeros((64, 64), dtype=bool)
     mask[5:45, 20:32] = True  # 12 px wide
     mask[10:15, 32:40] = True  # a flap 8 px further right on 5 of the 40 rows
-    extent, width, fill = view_profile(mask, pixel_size=2.5)
+    extent, width, fill, aspect = view_profile(mask, pixel_size=2.5)
     assert extent == pytest.approx(20 * 2.5) and width == pytest.approx(12 * 2.5)
+    # 40 rows over 20 columns, whatever the pixel size
+    assert aspect == pytest.approx(2.0) and view_profile(mask, pixel_size=1.0)[3] == aspect
     # a rectangle's lower band holds about its share of rows, 0.3 (the flap is above it)
     assert 0.28 <= fill <= 0.33
     # the same area hanging widening down (legs) fills the bottom more than narrowing (a top)
     down, up = view_profile(_triangle(64, True)), view_profile(_triangle(64, False))
     assert down[2] > fill > up[2]
-    assert down[:2] == up[:2]
+    assert down[:2] == up[:2] and down[3] == up[3]
 
 
 def test_item_medians_and_features_compare_items_not_views():
     profiles = np.array(
-        [[5, 1.0, 0.1], [4, 3.0, 0.3], [6, 2.0, 0.9], [20, 10.0, 0.5], [30, 12.0, 0.5]]
+        [
+            [5, 1.0, 0.1, 2.0],
+            [4, 3.0, 0.3, 3.0],
+            [6, 2.0, 0.9, 2.5],
+            [20, 10.0, 0.5, 1.0],
+            [30, 12.0, 0.5, 2.0],
+        ]
     )
     items = ["a/0", "a/0", "a/0", "b/0", "b/0"]
     medians = item_medians(profiles, items)
-    np.testing.assert_allclose(medians[:3], [[5.0, 2.0, 0.3]] * 3)
-    np.testing.assert_allclose(medians[3:], [[25.0, 11.0, 0.5]] * 2)
+    np.testing.assert_allclose(medians[:3], [[5.0, 2.0, 0.3, 2.5]] * 3)
+    np.testing.assert_allclose(medians[3:], [[25.0, 11.0, 0.5, 1.5]] * 2)
     f = profile_features(profiles, items, profiles, items)
-    assert f.shape == (5, 5, 3)
+    assert f.shape == (5, 5, 4)
     assert np.all(f[:3, :3] == 0.0) and np.all(f[3:, 3:] == 0.0)
-    np.testing.assert_allclose(f[0, 4], [20.0, 9.0, 0.2])
+    np.testing.assert_allclose(f[0, 4], [20.0, 9.0, 0.2, 1.0])
     with pytest.raises(ValueError, match="columns"):
-        profile_features(profiles[:, :2], items, profiles[:, :2], items)
+        profile_features(profiles[:, :3], items, profiles[:, :3], items)
 
 
 def test_bad_profiles_raise():
@@ -125,3 +133,22 @@ def test_one_item_is_classified_by_a_profile_combination(ellipse_silhouettes):
     assert SortConfig(seed=0, combination="Combo D + profile").combination == "Combo D + profile"
     with pytest.raises(ValueError, match="combination"):
         SortConfig(seed=0, combination="Combo Z")
+
+
+def test_the_aspect_sorts_items_of_one_width_but_different_heights(ellipse_silhouettes):
+    # the same width, 9 px: only the height (the aspect) tells a long item from a squat one
+    shapes = {"long": (16.0, 9.0), "squat": (10.0, 9.0)}
+    silhouettes = ellipse_silhouettes(
+        np.random.default_rng(7), shapes=shapes, items=3, size=48, jitter=0.8, zoom=1.0
+    )
+    views = view_profiles(silhouettes.masks, silhouettes.pixel_sizes)
+    long = silhouettes.categories == "long"
+    assert views[long, 3].min() > views[~long, 3].max()
+    # f8 compares the items' median aspects: larger across the categories than within one
+    f8 = profile_features(views, silhouettes.items, views, silhouettes.items)[..., 3]
+    across = long[:, None] != long[None, :]
+    assert f8[across].min() > f8[~across].max()
+    result = sorting_experiment(silhouettes, train_items=2, profile=True)
+    rows = {(r.protocol, r.combination): r for r in result.rows}
+    assert rows["leave-one-item-out", "Combo B + profile + aspect"].all_views_rescaled == 100.0
+    assert "Combo B + profile + aspect, rescaled" in result.confusions["leave-one-item-out"]

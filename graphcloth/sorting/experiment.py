@@ -217,12 +217,13 @@ class SortingRow:
 
 #: (combination, all-views rule) pairs whose item confusion matrices are kept: the episode's
 #: default and the rescaled rule on Combo B (chosen on seed 1's views, before seed 2).
-#: With the hanging profile (:mod:`graphcloth.sorting.profile`), also its two choices.
+#: With the hanging profile (:mod:`graphcloth.sorting.profile`), also its three choices.
 CONFUSION_PAIRS: tuple[tuple[str, str], ...] = (
     ("Combo D", "summed"),
     ("Combo B", "rescaled"),
     ("Combo D + row width, fill", "rescaled"),
     ("Combo B + profile", "rescaled"),
+    ("Combo B + profile + aspect", "rescaled"),
 )
 
 
@@ -355,7 +356,7 @@ def sorting_experiment(
         f5, their Euclidean distance, is added with the rows "MVGRL" (f5 alone) and
         "Combo B + MVGRL"; the study's combinations give it weight 0.
     profile : bool
-        Add the hanging profile's three item-level features
+        Add the hanging profile's item-level features
         (:mod:`graphcloth.sorting.profile`) with the rows of
         :data:`~graphcloth.sorting.profile.PROFILE_COMBINATIONS`.
 

@@ -1,9 +1,9 @@
-"""The *hanging profile*: three item-level features added to the study's four.
+"""The *hanging profile*: item-level features added to the study's four.
 
 Why: every mistake left by the study's features on the zoomed captures was socks against
 underwear or long-sleeve tops against trousers. One view of either pair is rarely told apart
 (a sock and an underwear hang at about the same area, 0.016 and 0.019 m²), but over an item's
-20 views three measures are, most of the time (seeds 1 and 2, the tuning captures):
+20 views these measures are, most of the time (seeds 1 and 2, the tuning captures):
 
 - the **width**: the silhouette's horizontal extent, mm. Underwear hangs wider than a sock of
   the same area and length (item medians 115-142 mm against 104-116 mm, 1 of 100 sock-underwear
@@ -12,13 +12,18 @@ underwear or long-sleeve tops against trousers. One view of either pair is rarel
   row, mm (the same, measured through the body rather than at its widest);
 - the **lower fill**: the share of the mask's area in the lowest 30 % of its height. Trousers'
   two legs fill the bottom, a top's sleeves and hem hang thinner (item medians 0.27-0.31
-  against 0.16-0.21).
+  against 0.16-0.21);
+- the **aspect**: the silhouette's height over its width (bounding extents). A sock hangs
+  long for its width, an underwear squat, also where a narrow underwear is as wide as a sock
+  (seeds 2 and 5: item medians 2.2-2.65 for socks, 1.86-2.36 for underwear). Added in the
+  eleventh pass, chosen on seeds 2 and 5 ("Combo B + profile + aspect").
 
 A single view's measure is noisy (each view is a different grasp), so the features compare
 items: each view carries its item's median over all its views, and between a query view and a
 database view f5..f7 are the absolute differences of their items' medians. They are then
 scaled like the others (their 95th percentile over the database pairs) and weighted by a
-combination (:data:`PROFILE_COMBINATIONS`). The query item's medians use its own views only,
+combination (:data:`PROFILE_COMBINATIONS`; the earlier combinations give the aspect weight 0,
+so their rows are unchanged). The query item's medians use its own views only,
 as a sorting line would after its last photograph. So a profile row's "single view" figure
 is not one view's: every view carries its item's medians.
 """
@@ -41,27 +46,29 @@ __all__ = [
     "view_profiles",
 ]
 
-#: The three features, in the order they follow the study's four.
-PROFILE_NAMES: tuple[str, ...] = ("width", "median_width", "lower_fill")
+#: The profile's features, in the order they follow the study's four.
+PROFILE_NAMES: tuple[str, ...] = ("width", "median_width", "lower_fill", "aspect")
 
 #: The lower fill's band: this share of the silhouette's height, from its lowest row up.
 LOWER_SHARE = 0.3
 
-#: Weight vectors over the study's four features and the profile's three. Chosen twice:
+#: Weight vectors over the study's four features and the profile's four. Chosen twice:
 #: "Combo D + row width, fill" (no weight on the width) on seed 1 alone, then held out on
 #: seed 2; after that, "Combo B + profile" on seeds 1 and 2, held out on seed 3. Both with the
-#: rescaled rule (:func:`graphcloth.sorting.rescaled.rescaled_items`).
+#: rescaled rule (:func:`graphcloth.sorting.rescaled.rescaled_items`). Then (eleventh pass)
+#: "Combo B + profile + aspect" on seeds 2 and 5, held out on seed 3.
 PROFILE_COMBINATIONS: dict[str, tuple[float, ...]] = {
-    "Profile": (0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0),
-    "Binary edges + profile": (0.0, 0.0, 1.0, 0.0, 0.1, 0.1, 0.1),
-    "Combo B + profile": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1),
-    "Combo D + profile": (1.0, 0.0, 0.0, 1.0, 0.1, 0.1, 0.1),
-    "Combo D + row width, fill": (1.0, 0.0, 0.0, 1.0, 0.0, 0.1, 0.1),
+    "Profile": (0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0),
+    "Binary edges + profile": (0.0, 0.0, 1.0, 0.0, 0.1, 0.1, 0.1, 0.0),
+    "Combo B + profile": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0),
+    "Combo D + profile": (1.0, 0.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0),
+    "Combo D + row width, fill": (1.0, 0.0, 0.0, 1.0, 0.0, 0.1, 0.1, 0.0),
+    "Combo B + profile + aspect": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.1),
 }
 
 
-def view_profile(mask: np.ndarray, pixel_size: float = 1.0) -> tuple[float, float, float]:
-    """Width, median width and lower fill of one silhouette.
+def view_profile(mask: np.ndarray, pixel_size: float = 1.0) -> tuple[float, float, float, float]:
+    """Width, median width, lower fill and aspect of one silhouette.
 
     Parameters
     ----------
@@ -80,6 +87,8 @@ def view_profile(mask: np.ndarray, pixel_size: float = 1.0) -> tuple[float, floa
     lower_fill : float in (0, 1]
         Share of the mask's pixels in its rows from ``1 - LOWER_SHARE`` of its height (top
         row 0, bottom row 1) down.
+    aspect : float
+        Rows from the mask's top to its bottom pixel over ``width``'s columns (unitless).
 
     Raises
     ------
@@ -100,7 +109,13 @@ def view_profile(mask: np.ndarray, pixel_size: float = 1.0) -> tuple[float, floa
     start = top + int((1.0 - LOWER_SHARE) * (bottom - top))
     lower = float(widths[start:].sum()) / float(widths.sum())
     extent = float(columns[-1] - columns[0] + 1)
-    return extent * float(pixel_size), float(np.median(widths[rows])) * float(pixel_size), lower
+    aspect = float(bottom - top + 1) / extent
+    return (
+        extent * float(pixel_size),
+        float(np.median(widths[rows])) * float(pixel_size),
+        lower,
+        aspect,
+    )
 
 
 def item_medians(profiles: np.ndarray, items: Sequence[object]) -> np.ndarray:
@@ -145,16 +160,16 @@ def profile_features(
 
     Parameters
     ----------
-    queries, database : np.ndarray, shape (Nq, 3) and (Nd, 3)
+    queries, database : np.ndarray, shape (Nq, P) and (Nd, P)
         :func:`view_profile` of every view.
     query_items, database_items : sequences of length Nq and Nd
         Item of each view (medians are taken within each set).
 
     Returns
     -------
-    np.ndarray of float64, shape (Nq, Nd, 3)
-        In the order of :data:`PROFILE_NAMES` (the widths in the views' unit, the fill
-        unitless).
+    np.ndarray of float64, shape (Nq, Nd, P)
+        In the order of :data:`PROFILE_NAMES` (the widths in the views' unit, the fill and
+        the aspect unitless).
     """
     q = item_medians(queries, query_items)
     d = item_medians(database, database_items)
@@ -177,7 +192,8 @@ def view_profiles(masks: np.ndarray, pixel_sizes: np.ndarray | None) -> np.ndarr
 
     Returns
     -------
-    np.ndarray of float64, shape (N, 3)
+    np.ndarray of float64, shape (N, P)
+        P = ``len(PROFILE_NAMES)``.
     """
     sizes = np.ones(len(masks)) if pixel_sizes is None else 1e3 * np.asarray(pixel_sizes)
     if sizes.shape != (len(masks),):
