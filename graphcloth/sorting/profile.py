@@ -16,7 +16,8 @@ underwear or long-sleeve tops against trousers. One view of either pair is rarel
 - the **aspect**: the silhouette's height over its width (bounding extents). A sock hangs
   long for its width, an underwear squat, also where a narrow underwear is as wide as a sock
   (seeds 2 and 5: item medians 2.2-2.65 for socks, 1.86-2.36 for underwear). Added in the
-  eleventh pass, chosen on seeds 2 and 5 ("Combo B + profile + aspect").
+  eleventh pass, chosen on seeds 2 and 5 ("Combo B + profile + aspect"); held out on seed 3
+  it lost (90.00 against 93.33 % leave-one-item-out), so only its own row uses it.
 
 A single view's measure is noisy (each view is a different grasp), so the features compare
 items: each view carries its item's median over all its views, and between a query view and a
@@ -56,7 +57,7 @@ LOWER_SHARE = 0.3
 #: "Combo D + row width, fill" (no weight on the width) on seed 1 alone, then held out on
 #: seed 2; after that, "Combo B + profile" on seeds 1 and 2, held out on seed 3. Both with the
 #: rescaled rule (:func:`graphcloth.sorting.rescaled.rescaled_items`). Then (eleventh pass)
-#: "Combo B + profile + aspect" on seeds 2 and 5, held out on seed 3.
+#: "Combo B + profile + aspect" on seeds 2 and 5, which lost on seed 3 (held out).
 PROFILE_COMBINATIONS: dict[str, tuple[float, ...]] = {
     "Profile": (0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0),
     "Binary edges + profile": (0.0, 0.0, 1.0, 0.0, 0.1, 0.1, 0.1, 0.0),
