@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from graphcloth.pipeline.store_config import StoreConfig
+from graphcloth.pipeline.store_grasp import _cloth_under
 from graphcloth.pipeline.store_scene import FALLEN_DEPTH, StoreScene
-from graphcloth.pipeline.storing import _cloth_under
 from graphcloth.pipeline.workcell import STORAGE_TABLE_X
 
 

@@ -1,0 +1,210 @@
+"""One storage attempt's motion: pick the plan's first point, carry, release, go home.
+
+:func:`execute_grasp` plans the pick-and-place with the arm on the item's side (the other arm,
+a lower lift, the next yaw where it finds no motion), runs it in MuJoCo with the gripper model
+(:func:`robots.pile_grasp.close_gripper`) closing and opening on the trajectory's gripper
+events, plans the arm home, lets the pile settle and fills in the attempt's
+:class:`~graphcloth.pipeline.store_results.GraspOutcome`: which items were held, stored,
+fallen, and the failure's reason. The episode (:mod:`graphcloth.pipeline.storing`) chooses the
+point and calls it once an attempt.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from graphcloth.pipeline.results import StepResult
+from graphcloth.pipeline.store_carry import carry_lifts, held_lowest, store_pick_place, top_down
+from graphcloth.pipeline.store_results import GraspOutcome
+from graphcloth.pipeline.store_scene import StoreScene
+from planners.motion import Carry, MotionPlanningError, execute_trajectory, pick_and_place
+from planners.timing import timed
+
+__all__ = ["execute_grasp"]
+
+
+def execute_grasp(
+    scene: StoreScene,
+    pick,
+    tip: float,
+    heights: dict | None,
+    outcome: GraspOutcome,
+    record: StepResult,
+    *,
+    attempt: int,
+    seed: int,
+    on_frame: Callable[[], None] | None = None,
+) -> None:
+    """Pick at the plan's first point with the fingertips at world height ``tip``, carry (at
+    ``heights[arm]``, or the fixed lift and release), release, go home.
+
+    Parameters
+    ----------
+    scene : StoreScene
+    pick : planners.task.pick.Pick
+        The plan's first pick (its ``world`` point, m).
+    tip : float
+        World height of the fingertips at the grasp, m.
+    heights : dict or None
+        Per arm, the hanging carry's heights (:func:`store_carry.scene_heights`); None: the
+        fixed carry.
+    outcome : GraspOutcome
+        Filled in: arm, carry, held, stored and fallen items, success, reason, robot time.
+    record : StepResult
+        Filled in: arm, targets (m) and the motion planning and simulation times (s).
+    attempt : int
+        The attempt's index ``k``: motion planning is seeded ``seed + 3 k`` (home: ``+ 2``).
+    seed : int
+        The episode's motion planning seed.
+    on_frame : callable, optional
+        Called about every 0.2 simulated seconds while the arm moves.
+    """
+    from robots.pile_grasp import BAXTER_GRIPPER, close_gripper, open_gripper
+
+    config = scene.config
+    surface = np.asarray(pick.world, dtype=float)
+    # the fingertips' lowest reach came from LOWEST_GRASP_HEIGHT, so the frame is above it
+    target = np.array([surface[0], surface[1], tip + BAXTER_GRIPPER.pad_length / 2.0])
+    # the arm on the item's side picks it and drops it in its own basket; where that arm
+    # finds no motion, the other arm (and its basket) is tried; per arm, a hanging carry
+    # whose straight lift finds no motion at any yaw lifts lower, rising in the transit
+    first = "left" if target[1] >= 0.0 else "right"
+    other = "left" if first == "right" else "right"
+    tried: list[str] = []
+    options = [
+        (a, lift, yaw)
+        for a in (first, other)
+        for lift in carry_lifts(
+            None if heights is None else heights[a],
+            pick_z=float(target[2]),
+            lift_height=config.lift_height,
+        )  # fmt: skip
+        for yaw in config.grasp_yaws
+    ]
+    for arm, lift, yaw in options:
+        release_z = scene.rim_z + config.release_height if lift is None else lift.release_z
+        place = np.array([*scene.release_xy(arm), release_z])
+        planner = scene.planner(arm)
+        carry = Carry(
+            "transit", lift_height=config.lift_height, speed=config.carry_speed,
+            acceleration=config.carry_acceleration,
+        )  # fmt: skip
+        try:
+            with timed() as planning:
+                if heights is None:
+                    motion = pick_and_place(
+                        planner, top_down(target, yaw), place, start=scene.arm_q(arm),
+                        carry=carry, timeout_s=config.timeout_s, rng=seed + 3 * attempt,
+                        timing=config.timing,
+                    )  # fmt: skip
+                else:
+                    motion = store_pick_place(
+                        planner, top_down(target, yaw), place, lift,
+                        start=scene.arm_q(arm), carry=carry, timeout_s=config.timeout_s,
+                        rng=seed + 3 * attempt,
+                        sweep=scene.sweep_xy(arm) if lift.touch_z is not None else None,
+                    )  # fmt: skip
+            break
+        except MotionPlanningError as error:
+            turned = "free yaw" if yaw is None else f"yaw {np.degrees(yaw):.0f} deg"
+            if lift is not None and lift.lift_z is not None:
+                turned += f", lift to {lift.lift_z - target[2]:.2f} m"
+            tried.append(f"{arm} arm, {turned}: {type(error).__name__}: {error}")
+        finally:
+            record.timings.motion_planning_s += planning.seconds
+    else:
+        outcome.reason = "motion planning: " + "; ".join(tried)
+        return
+    outcome.arm = arm
+    if lift is not None:
+        outcome.carry = lift.to_json()
+    record.arm = arm
+    record.pick_target_m, record.place_target_m = target.tolist(), place.tolist()
+    record.release_m = place.tolist()
+    before, on_table = scene.stored(), ~scene.fallen()
+    held: list[tuple[int, ...]] = []
+
+    def on_gripper(event, simulation) -> None:
+        if event.action == "close":
+            site = scene.grasp_site(event.arm)
+            grasp = close_gripper(scene.pile, event.arm, site, depth=None)
+            held.append(grasp.items)
+            outcome.grasp_height_m = float(site[2, 3] - scene.table_top_z)
+            under = _cloth_under(scene.pile, site)
+            if under is not None:
+                outcome.cloth_under_m = under - scene.table_top_z
+            if grasp.top_z is not None:
+                outcome.cloth_top_m = float(grasp.top_z - scene.table_top_z)
+        else:
+            site = scene.grasp_site(event.arm)
+            lowest = held_lowest(scene.pile, event.arm)
+            if lowest is not None:
+                outcome.hung_m = float(site[2, 3] - lowest)
+            open_gripper(scene.pile, event.arm)
+
+    def frame(simulation) -> None:
+        on_frame()
+
+    data = scene.simulation.data
+    frames = None if on_frame is None else frame
+    with timed() as simulating:
+        start_time = data.time
+        execute_trajectory(
+            motion.trajectory, scene.simulation, on_gripper_event=on_gripper, on_frame=frames
+        )
+        # home from where the arm stopped (its tracking leaves it a little off the plan's
+        # end): out of the camera's view before the next look
+        with timed() as planning:
+            try:
+                back = planner.plan(
+                    scene.arm_q(arm), scene.home[arm], timeout_s=config.timeout_s,
+                    rng=seed + 3 * attempt + 2,
+                )  # fmt: skip
+            except MotionPlanningError as error:
+                back, outcome.home_failure = None, f"{type(error).__name__}: {error}"
+        record.timings.motion_planning_s += planning.seconds
+        if back is not None:
+            execute_trajectory(back.trajectory, scene.simulation, on_frame=frames)
+        outcome.robot_time_s = float(data.time - start_time)
+        scene.pile.settle(scene.simulation, config.settle_s, min_seconds=0.2)
+    record.timings.simulation_s += simulating.seconds - planning.seconds
+    items = list(held[0]) if held else []
+    outcome.held_items = items
+    outcome.stored_items = [int(i) for i in np.flatnonzero(scene.stored() & ~before)]
+    outcome.fallen_items = [int(i) for i in np.flatnonzero(scene.fallen() & on_table)]
+    outcome.success = bool(outcome.stored_items)
+    outcome.empty = not items
+    outcome.double = len(items) > 1
+    outcome.wrong_item = bool(items) and outcome.intended_item not in items
+    record.placed_correctly = outcome.success
+    if outcome.empty:
+        outcome.reason = "empty grasp: no cloth between the fingertip pads"
+        if outcome.cloth_under_m is not None:
+            gap = outcome.fingertips_m - outcome.cloth_under_m
+            outcome.reason += f"; the cloth under them lay {gap:.3f} m below the planned fingertips"
+    elif not outcome.success:
+        outcome.reason = f"items {items} held but none ended in the basket"
+    if outcome.fallen_items:
+        fell = f"items {outcome.fallen_items} fell off the table onto the floor"
+        outcome.reason = fell if outcome.reason is None else f"{outcome.reason}; {fell}"
+
+
+def _cloth_under(pile, site: np.ndarray) -> float | None:
+    """World height (m) of the highest cloth under the open pads' footprint (any height;
+    grown by the cloth's 3 mm radius), None where no cloth lies under them. The cloth is its
+    surface, as :func:`robots.pile_grasp.close_gripper` sees it (mesh edges are longer than
+    the pads are wide)."""
+    from robots.pile_grasp import BAXTER_GRIPPER, surface_points
+
+    points = np.concatenate(
+        [
+            surface_points(v, cloth.garment.triangles)[0]
+            for v, cloth in zip(pile.vertices(), pile.clothes, strict=True)
+        ]
+    )
+    local = (points - site[:3, 3]) @ site[:3, :3]
+    half = np.array([BAXTER_GRIPPER.pad_width, BAXTER_GRIPPER.opening]) / 2.0 + 0.003
+    under = np.all(np.abs(local[:, :2]) <= half, axis=1)
+    return float(points[under, 2].max()) if under.any() else None
