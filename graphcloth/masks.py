@@ -183,7 +183,7 @@ def garment_mask(
         work_size=work_size,
     )
     try:
-        plain = plain_mask_estimate(image, **options)
+        plain = _plain_estimate(image, **options)
     except MaskError as error:
         reason = str(error)
     else:
@@ -265,6 +265,27 @@ def plain_mask_estimate(
     image = validate_image(image)
     if threshold <= 0:
         raise MaskError(f"threshold must be positive, got {threshold}")
+    return _plain_estimate(
+        image,
+        border=border,
+        threshold=threshold,
+        min_area_fraction=min_area_fraction,
+        second_component_ratio=second_component_ratio,
+        work_size=work_size,
+    )
+
+
+def _plain_estimate(
+    image: np.ndarray,
+    *,
+    border: int,
+    threshold: float,
+    min_area_fraction: float,
+    second_component_ratio: float,
+    work_size: int,
+) -> MaskEstimate:
+    """:func:`plain_mask_estimate` on an image and threshold already checked (its full-image
+    passes, ``validate_image``'s minimum and maximum, are not repeated)."""
     h, w = image.shape[:2]
     scale = min(1.0, work_size / max(h, w))
     small = (
