@@ -18,7 +18,7 @@ from numba import njit
 from graphcloth.masks import component_areas
 from graphcloth.table_distance import SHADOW_DARKEST
 
-__all__ = ["replace_boundary", "without_table_slits"]
+__all__ = ["lit_table", "replace_boundary", "without_table_slits"]
 
 # Local colour means are over this window (pixels, full resolution) around each pixel.
 _WINDOW = 5
@@ -26,6 +26,12 @@ _WINDOW = 5
 # only brightness differs) a darker table cannot be told from garment: there the share is
 # measured along the line between the two colours.
 _MIN_SINE = 0.05
+
+# The table as lit (see lit_table): this percentile of the frame's RGB sums, times this margin
+# (the table's own shading and a blurred garment's colour in the table's window darken it by
+# less).
+_LIT_PERCENTILE = 5
+_LIT_MARGIN = 0.9
 
 # Table reaching into the region from outside (see without_table_slits) is cut out where it
 # is no wider than twice _SLIT of the garment's size (the square root of its area), covers
@@ -36,7 +42,17 @@ _SLIT_AREA = 0.02
 _SLIT_KEPT = 0.8
 
 
-def replace_boundary(image: np.ndarray, region: np.ndarray) -> np.ndarray:
+def lit_table(image: np.ndarray, border: int) -> float:
+    """The RGB sum (0-765) below which the table next to a garment is taken as in a cast
+    shadow, for :func:`replace_boundary`: ``_LIT_MARGIN`` times the ``_LIT_PERCENTILE``-th
+    percentile of the sums over the ``border``-pixel frame of the (H, W, 3) uint8 ``image``
+    (the table's darkest unshadowed parts)."""
+    parts = (image[:border], image[-border:], image[:, :border], image[:, -border:])
+    sums = np.concatenate([part.reshape(-1, 3).sum(axis=1, dtype=np.int32) for part in parts])
+    return _LIT_MARGIN * float(np.percentile(sums, _LIT_PERCENTILE))
+
+
+def replace_boundary(image: np.ndarray, region: np.ndarray, lit: float = 0.0) -> np.ndarray:
     """The mask ``region`` with each pixel of its one-pixel rim and halo re-decided.
 
     Parameters
@@ -45,6 +61,10 @@ def replace_boundary(image: np.ndarray, region: np.ndarray) -> np.ndarray:
         The RGB photograph.
     region : (H, W) bool
         The garment mask found, whose boundary lies within a pixel of the true one.
+    lit : float
+        RGB sum (0-765) of the table as lit (:func:`lit_table`); 0: no table is taken as in
+        shadow. Where the table next to a pixel is darker, its share is counted in units of
+        the lit table.
 
     Returns
     -------
@@ -64,7 +84,11 @@ def replace_boundary(image: np.ndarray, region: np.ndarray) -> np.ndarray:
     darker than the deepest shadow (its RGB sum below
     :data:`graphcloth.table_distance.SHADOW_DARKEST` times :math:`t`'s) is garment: a shadow
     cannot make the table that dark, and a black stripe at the outline fits as a dim mix whose
-    table share is often the larger.
+    table share is often the larger. Where :math:`t`'s RGB sum is below ``lit`` (a cast
+    shadow next to the garment), :math:`b` is multiplied by their ratio: a garment rim pixel
+    mixes the garment with the table as lit (the shadow falls beside the garment, not on its
+    pixels), and measured against the shadowed table its table share came out too large by
+    the shadow's depth (a rim of garment lost along every shadowed edge).
     """
     # Only the garment's bounding box (and a margin for the windows) is worked on.
     margin = _WINDOW // 2 + 2
@@ -76,7 +100,12 @@ def replace_boundary(image: np.ndarray, region: np.ndarray) -> np.ndarray:
     colours = np.ascontiguousarray(image[y0:y1, x0:x1]).reshape(-1, 3)
     out = region.copy()
     out[y0:y1, x0:x1] = _redecide(
-        colours, box, _WINDOW // 2, np.float32(_MIN_SINE**2), np.float32(SHADOW_DARKEST)
+        colours,
+        box,
+        _WINDOW // 2,
+        np.float32(_MIN_SINE**2),
+        np.float32(SHADOW_DARKEST),
+        np.float32(lit + 3.0),  # the kernel's colours are each plus 1
     ).view(bool)
     return out
 
@@ -146,14 +175,16 @@ def _redecide(
     half: int,
     min_sine_squared: np.float32,
     darkest: np.float32,
+    lit: np.float32,
 ) -> np.ndarray:
     """The box ``region`` (uint8 (h, w), 0/1) with each rim and halo pixel re-decided from
     the box's RGB ``colours`` ((h * w, 3) uint8), in float32 as :func:`replace_boundary`
     describes: interior pixels are garment pixels whose four neighbours in the box are
     garment, exterior ones likewise table; band pixels are the rest; a band pixel whose RGB
-    sum is below ``darkest`` times the table mean's is garment. The window means are of
-    integer sums below 2^24, exact in float32; the fit's arithmetic is numpy's, operation by
-    operation (no fused multiply-adds)."""
+    sum is below ``darkest`` times the table mean's is garment; a table mean whose RGB sum
+    (each channel plus 1) is below ``lit`` scales the table share by their ratio. The window
+    means are of integer sums below 2^24, exact in float32; the fit's arithmetic is numpy's,
+    operation by operation (no fused multiply-adds)."""
     rows, cols = region.shape
     # Each pixel's part: 1 interior (garment), 2 exterior (table), 0 the band between.
     part = np.empty((rows, cols), np.uint8)
@@ -219,6 +250,10 @@ def _redecide(
             det = gg * tt - gt * gt
             a = (tt * gp - gt * tp) / max(det, floor)
             b = (gg * tp - gt * gp) / max(det, floor)
+            table_sum = t0 + t1 + t2
+            if table_sum < lit:
+                # The table next to the pixel is in shadow: its share in lit table.
+                b = b * (table_sum / lit)
             total = a + b
             if a <= 0:
                 share = np.float32(0.0)

@@ -12,7 +12,7 @@ import numpy as np
 
 from graphcloth.block_steps import step_sums
 from graphcloth.disc_closing import close_by_disc
-from graphcloth.mask_boundary import replace_boundary, without_table_slits
+from graphcloth.mask_boundary import lit_table, replace_boundary, without_table_slits
 from graphcloth.mask_doubts import MaskEstimate, shape_doubts
 from graphcloth.masks import MaskError, component_areas, fill_holes, validate_image
 from graphcloth.table_distance import median, table_distances
@@ -161,7 +161,8 @@ def estimate_garment_mask(
         # Each rim and halo pixel by its own mix of garment and table colour: the distance
         # thresholds took dark garments' rims for shadow and bright ones' halos for garment.
         # Strong JPEG smears colour across the boundary's blocks: its boundary stays.
-        mask = replace_boundary(image, mask)
+        # A rim pixel beside a cast shadow mixes the garment with the table as lit.
+        mask = replace_boundary(image, mask, lit_table(image, border))
     return MaskEstimate(_one_garment(mask), confidence, tuple(doubts))
 
 

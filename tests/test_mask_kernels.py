@@ -5,7 +5,7 @@ import numpy as np
 from scipy import ndimage
 
 from graphcloth.garments import CATEGORIES, sample_garment
-from graphcloth.mask_boundary import replace_boundary
+from graphcloth.mask_boundary import lit_table, replace_boundary
 from graphcloth.masks import component_areas, fill_holes
 from graphcloth.table_distance import SHADOW_DARKEST, median, table_distances
 
@@ -41,7 +41,7 @@ def test_component_areas_of_one_region_are_opencvs():
             assert areas.dtype == np.int64
 
 
-def _numpy_replace_boundary(image, region):
+def _numpy_replace_boundary(image, region, lit=0.0):
     """The boundary re-decided by numpy expressions over the whole image: the kernel's
     reference (window sums by box filters with the border replicated)."""
     r = region.view(np.uint8)
@@ -66,6 +66,8 @@ def _numpy_replace_boundary(image, region):
     det = gg * tt - gt * gt
     a = (tt * gp - gt * tp) / np.maximum(det, 1e-6)
     b = (gg * tp - gt * gp) / np.maximum(det, 1e-6)
+    lit_sum = np.float32(lit + 3.0)
+    b = np.where(t.sum(1) < lit_sum, b * (t.sum(1) / lit_sum), b)
     total = a + b
     share = np.where(a <= 0, 0.0, np.where(b < 0, 1.0, a / np.where(total > 0, total, 1.0)))
     d = g - t
@@ -79,6 +81,7 @@ def _numpy_replace_boundary(image, region):
 
 def test_replace_boundary_is_the_numpy_fit_on_every_band_pixel():
     rng = np.random.default_rng(3)
+    moved_by_lit = 0
     for seed in range(6):
         region = _blobs(seed).astype(bool)
         # Garment and table colours with noise, and random ones: every branch of the fit.
@@ -89,6 +92,12 @@ def test_replace_boundary_is_the_numpy_fit_on_every_band_pixel():
         expected = _numpy_replace_boundary(image, shifted)
         np.testing.assert_array_equal(replace_boundary(image, shifted), expected)
         assert (expected != shifted).any(), "the fit moves some band pixels"
+        # With the table as lit brighter than the table here: its share in lit table.
+        lit = 1.5 * float(np.median(image[~region].sum(axis=1)))
+        expected_lit = _numpy_replace_boundary(image, shifted, lit)
+        np.testing.assert_array_equal(replace_boundary(image, shifted, lit), expected_lit)
+        moved_by_lit += int((expected_lit != expected).sum())
+    assert moved_by_lit > 0, "the lit table's share moves some band pixels"
 
 
 def test_a_rim_darker_than_any_shadow_of_the_table_stays_garment():
@@ -106,6 +115,30 @@ def test_a_rim_darker_than_any_shadow_of_the_table_stays_garment():
     shadowed = image.copy()
     shadowed[10:30, 30] = (np.array([160, 160, 150]) * (SHADOW_DARKEST + 0.02)).astype(np.uint8)
     np.testing.assert_array_equal(replace_boundary(shadowed, region), region)
+
+
+def test_a_garment_rim_beside_a_cast_shadow_stays_garment():
+    # A blue garment square on a grey table whose right side lies in a shadow keeping 55 % of
+    # the light; the garment's right column is 60 % garment, 40 % table as lit (the shadow
+    # falls beside the garment's pixels, as in graphcloth.garments.photo).
+    table = np.array([180.0, 175.0, 165.0])
+    garment = np.array([40.0, 60.0, 150.0])
+    image = np.empty((40, 40, 3))
+    image[:] = table
+    image[5:35, 30:35] *= 0.55  # inside the frame, which samples the table as lit
+    image[10:30, 10:30] = garment
+    image[10:30, 29] = 0.6 * garment + 0.4 * table
+    image = image.astype(np.uint8)
+    region = np.zeros((40, 40), bool)
+    region[10:30, 10:30] = True
+    lit = lit_table(image, 4)
+    np.testing.assert_array_equal(replace_boundary(image, region, lit), region)
+    # Measured against the shadowed table, the rim's table share is too large: lost.
+    assert not replace_boundary(image, region)[12:28, 29].any()
+    # A table pixel in the shadow beside the garment stays table with the lit table too.
+    halo = image.copy()
+    halo[10:30, 30] = ((0.3 * garment + 0.7 * table) * 0.55).astype(np.uint8)
+    np.testing.assert_array_equal(replace_boundary(halo, region, lit), region)
 
 
 def test_replace_boundary_moves_a_shifted_edge_back():
