@@ -51,20 +51,24 @@ def _shares(slide: object) -> list[object]:
     return list(slide.values()) if isinstance(slide, dict) else [slide]
 
 
-def _check_slide(slide: object) -> None:
-    """:attr:`FlattenConfig.gain_slide`: a share in [0, 1], or known categories to shares."""
-    if isinstance(slide, dict):
-        unknown = sorted(str(name) for name in slide if name not in CATEGORIES)
+def _check_table(name: str, value: object, low: float, high: float) -> None:
+    """A field that is a number in [low, high], or a table of known categories to such."""
+    if isinstance(value, dict):
+        unknown = sorted(str(category) for category in value if category not in CATEGORIES)
         if unknown:
             raise ConfigError(
-                f"FlattenConfig.gain_slide names unknown garment categories {unknown}; "
+                f"FlattenConfig.{name} names unknown garment categories {unknown}; "
                 f"expected some of {list(CATEGORIES)}"
             )
-    for share in _shares(slide):
-        if isinstance(share, bool) or not isinstance(share, int | float) or not 0 <= share <= 1:
+    for share in _shares(value):
+        if (
+            isinstance(share, bool)
+            or not isinstance(share, int | float)
+            or not low <= share <= high
+        ):
             raise ConfigError(
-                f"FlattenConfig.gain_slide must be a number in [0, 1] or a table of garment "
-                f"categories to such numbers, got {slide!r}"
+                f"FlattenConfig.{name} must be a number in [{low:g}, {high:g}] or a table of "
+                f"garment categories to such numbers, got {value!r}"
             )
 
 
@@ -131,6 +135,14 @@ class FlattenConfig(JsonConfig):
         a category not named: 0, only the dragged part moves; :meth:`slide_for`). Default
         ``{"short-sleeve-top": 0.5}`` (:data:`FLATTEN_GAIN_SLIDE`). The ``"mask"`` model
         does not read it (its drag already falls off through the cloth).
+    outward_cos : float or dict of str to float or None
+        A candidate pull is taken only when it points out of the garment: the cosine of the
+        angle between its direction and the pick's direction from the centroid of the
+        garment's mask is at least this (in [-1, 1];
+        :func:`~graphcloth.pipeline.flatten_gates.outward_pulls`); when no candidate does,
+        the episode stops and says so. One limit for every garment, or a limit per garment
+        category (a category not named: no limit; :meth:`outward_cos_for`). Default None: no
+        limit.
     drag_radius_px : float
         With ``gain_model="mask"``: the geodesic distance through the garment's mask at which
         a pull's drag falls to nothing, pixels (> 0; default 60).
@@ -178,6 +190,7 @@ class FlattenConfig(JsonConfig):
     step_risk_px: float | None = FLATTEN_STEP_RISK_PX
     gain_model: str = "contour"
     gain_slide: float | dict[str, float] = field(default_factory=lambda: dict(FLATTEN_GAIN_SLIDE))
+    outward_cos: float | dict[str, float] | None = None
     drag_radius_px: float = FLATTEN_DRAG_RADIUS_PX
     rank_by_gain: bool = False
     on_failure: str = "continue"
@@ -211,7 +224,9 @@ class FlattenConfig(JsonConfig):
             raise ConfigError(f"FlattenConfig.match must be one of {MATCHES}, got {self.match!r}")
         check_common_fields(self)
         check_positive(self, "top_layer", "max_carry", "step_risk_px", "drag_radius_px")
-        _check_slide(self.gain_slide)
+        _check_table("gain_slide", self.gain_slide, 0.0, 1.0)
+        if self.outward_cos is not None:
+            _check_table("outward_cos", self.outward_cos, -1.0, 1.0)
         if self.drag_radius_px is None:
             raise ConfigError("FlattenConfig.drag_radius_px must be a number, got None")
         if not isinstance(self.gain_model, str) or self.gain_model not in GAIN_MODELS:
@@ -225,6 +240,13 @@ class FlattenConfig(JsonConfig):
         if isinstance(self.gain_slide, dict):
             return float(self.gain_slide.get(category, 0.0))
         return float(self.gain_slide)
+
+    def outward_cos_for(self, category: str) -> float | None:
+        """The :attr:`outward_cos` limit for a garment of ``category`` (None: no limit)."""
+        if isinstance(self.outward_cos, dict):
+            limit = self.outward_cos.get(category)
+            return None if limit is None else float(limit)
+        return None if self.outward_cos is None else float(self.outward_cos)
 
     def step_options(self) -> StepOptions:
         """The options of one flatten step (a low line carry)."""
