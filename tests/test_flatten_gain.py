@@ -181,6 +181,24 @@ def test_the_outward_limit_is_per_garment_or_for_all():
             FlattenConfig(outward_cos=bad)
 
 
+def test_a_garment_category_can_set_its_own_fields():
+    config = FlattenConfig(by_category={"trousers": {"gain_model": "mask", "step_risk_px": 1.0}})
+    trousers = config.for_category("trousers")
+    assert (trousers.gain_model, trousers.step_risk_px, trousers.by_category) == ("mask", 1.0, {})
+    top = config.for_category("short-sleeve-top")
+    assert (top.gain_model, top.step_risk_px) == ("contour", FlattenConfig().step_risk_px)
+    assert FlattenConfig.from_mapping(config.to_json()) == config
+    for bad, message in (
+        ({"t-shirt": {}}, "unknown garment categories"),
+        ({"trousers": {"risk": 1.0}}, "names no FlattenConfig field"),
+        ({"trousers": {"by_category": {}}}, "names no FlattenConfig field"),
+        ({"trousers": {"gain_model": "depth"}}, "gain_model must be one of"),
+        ({"trousers": 1.0}, "tables of fields"),
+    ):
+        with pytest.raises(ConfigError, match=message):
+            FlattenConfig(by_category=bad)
+
+
 def test_a_garment_flat_after_a_step_stops_the_episode_only_when_every_view_is_tested():
     assert "already flat" in flat_enough(8.0, 0, flat_error_px=10.0, every_view=False)
     assert flat_enough(12.0, 0, flat_error_px=10.0, every_view=True) is None
@@ -217,14 +235,19 @@ def test_an_episode_whose_pulls_all_point_into_the_garment_is_left_as_it_lies(ca
     from graphcloth.pipeline.flattening import run_flatten_episode
     from graphcloth.pipeline.scene import make_scene
 
-    # a limit no planned pull meets (straight out of the centre, to the digit): no step runs
-    config = FlattenConfig(max_steps=1, outward_cos={"trousers": 1.0})
+    # a limit no planned pull meets (straight out of the centre, to the digit), set for the
+    # trousers only: no step runs
+    config = FlattenConfig(max_steps=1, by_category={"trousers": {"outward_cos": 1.0}})
     with make_scene("trousers", seed=1, state="displaced", cache=cache) as scene:
         before = scene.cloth.vertices().copy()
         result = run_flatten_episode(scene, config)
         assert (scene.cloth.vertices() == before).all()
     assert result.errors[0] > config.flat_error_px and not result.steps
-    assert result.to_json()["stopped"].startswith("step 0 not taken: its most outward pull")
+    document = result.to_json()
+    assert document["stopped"].startswith("step 0 not taken: its most outward pull")
+    # the record keeps the whole table, not the trousers' fields alone
+    assert config.to_json()["by_category"] == {"trousers": {"outward_cos": 1.0}}
+    assert result.provenance["config"]["by_category"] == {"trousers": {"outward_cos": 1.0}}
 
 
 @pytest.mark.slow

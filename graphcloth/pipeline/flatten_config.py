@@ -7,7 +7,7 @@ chose them are in the README's "Simulated folding and flattening".
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 from types import MappingProxyType
 
 from graphcloth.garments.categories import CATEGORIES
@@ -70,6 +70,31 @@ def _check_table(name: str, value: object, low: float, high: float) -> None:
                 f"FlattenConfig.{name} must be a number in [{low:g}, {high:g}] or a table of "
                 f"garment categories to such numbers, got {value!r}"
             )
+
+
+def _check_by_category(config: FlattenConfig) -> None:
+    """:attr:`FlattenConfig.by_category`: known categories to fields, each valid there."""
+    table = config.by_category
+    if not isinstance(table, dict) or not all(isinstance(v, dict) for v in table.values()):
+        raise ConfigError(
+            f"FlattenConfig.by_category must be a table of garment categories to tables of "
+            f"fields, got {table!r}"
+        )
+    unknown = sorted(str(category) for category in table if category not in CATEGORIES)
+    if unknown:
+        raise ConfigError(
+            f"FlattenConfig.by_category names unknown garment categories {unknown}; expected "
+            f"some of {list(CATEGORIES)}"
+        )
+    names = {f.name for f in fields(config)} - {"by_category"}
+    for category, changed in table.items():
+        odd = sorted(str(name) for name in changed if name not in names)
+        if odd:
+            raise ConfigError(
+                f"FlattenConfig.by_category[{category!r}] names no FlattenConfig field: {odd}"
+            )
+        # the fields' own checks, as the category's episode will run them
+        config.for_category(category)
 
 
 @dataclass(frozen=True)
@@ -143,6 +168,10 @@ class FlattenConfig(JsonConfig):
         the episode stops and says so. One limit for every garment, or a limit per garment
         category (a category not named: no limit; :meth:`outward_cos_for`). Default None: no
         limit.
+    by_category : dict of str to dict
+        Fields set otherwise for a garment category, ``{category: {field: value}}``: the
+        episode of a garment of that category runs with them (:meth:`for_category`), the
+        other garments with the fields above. Default empty.
     drag_radius_px : float
         With ``gain_model="mask"``: the geodesic distance through the garment's mask at which
         a pull's drag falls to nothing, pixels (> 0; default 60).
@@ -191,6 +220,7 @@ class FlattenConfig(JsonConfig):
     gain_model: str = "contour"
     gain_slide: float | dict[str, float] = field(default_factory=lambda: dict(FLATTEN_GAIN_SLIDE))
     outward_cos: float | dict[str, float] | None = None
+    by_category: dict[str, dict[str, object]] = field(default_factory=dict)
     drag_radius_px: float = FLATTEN_DRAG_RADIUS_PX
     rank_by_gain: bool = False
     on_failure: str = "continue"
@@ -227,6 +257,7 @@ class FlattenConfig(JsonConfig):
         _check_table("gain_slide", self.gain_slide, 0.0, 1.0)
         if self.outward_cos is not None:
             _check_table("outward_cos", self.outward_cos, -1.0, 1.0)
+        _check_by_category(self)
         if self.drag_radius_px is None:
             raise ConfigError("FlattenConfig.drag_radius_px must be a number, got None")
         if not isinstance(self.gain_model, str) or self.gain_model not in GAIN_MODELS:
@@ -240,6 +271,11 @@ class FlattenConfig(JsonConfig):
         if isinstance(self.gain_slide, dict):
             return float(self.gain_slide.get(category, 0.0))
         return float(self.gain_slide)
+
+    def for_category(self, category: str) -> FlattenConfig:
+        """The config a garment of ``category`` is flattened with: :attr:`by_category`'s
+        fields for it in place of these (no ``by_category`` left)."""
+        return replace(self, by_category={}, **self.by_category.get(category, {}))
 
     def outward_cos_for(self, category: str) -> float | None:
         """The :attr:`outward_cos` limit for a garment of ``category`` (None: no limit)."""

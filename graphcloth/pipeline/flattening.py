@@ -92,11 +92,14 @@ def run_flatten_episode(
             f"{target_mask.dtype} {target_mask.shape}"
         )
     category = scene.config.category
-    result = EpisodeResult("flatten", category, policy=config.on_failure)
     seed = ompl_seed(rng)
-    result.provenance = provenance(
+    recorded = provenance(
         config=config, seeds={"scene": scene.config.seed, "episode": seed}, scene=scene.config
     )
+    # the garment's own fields (FlattenConfig.by_category); the record keeps the whole table
+    config = config.for_category(category)
+    result = EpisodeResult("flatten", category, policy=config.on_failure)
+    result.provenance = recorded
     task = _FlattenTask(scene, config, target_mask, seed, on_frame, on_perception)
     return run_episode(scene, task, result)
 
