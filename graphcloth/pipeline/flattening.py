@@ -24,7 +24,12 @@ from graphcloth.graphs import GraphError, contour_graph
 from graphcloth.masks import MaskError
 from graphcloth.pipeline.config import config_or_default
 from graphcloth.pipeline.flatten_config import FlattenConfig
-from graphcloth.pipeline.flatten_gates import flat_enough, predicted_step_error, worth_the_risk
+from graphcloth.pipeline.flatten_gates import (
+    flat_enough,
+    outward_pulls,
+    predicted_step_error,
+    worth_the_risk,
+)
 from graphcloth.pipeline.perception import Observation, PerceptionError
 from graphcloth.pipeline.provenance import provenance
 from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
@@ -87,11 +92,14 @@ def run_flatten_episode(
             f"{target_mask.dtype} {target_mask.shape}"
         )
     category = scene.config.category
-    result = EpisodeResult("flatten", category, policy=config.on_failure)
     seed = ompl_seed(rng)
-    result.provenance = provenance(
+    recorded = provenance(
         config=config, seeds={"scene": scene.config.seed, "episode": seed}, scene=scene.config
     )
+    # the garment's own fields (FlattenConfig.by_category); the record keeps the whole table
+    config = config.for_category(category)
+    result = EpisodeResult("flatten", category, policy=config.on_failure)
+    result.provenance = recorded
     task = _FlattenTask(scene, config, target_mask, seed, on_frame, on_perception)
     return run_episode(scene, task, result)
 
@@ -183,6 +191,12 @@ class _FlattenTask:
             self.pending = []
         else:
             tried, self.pending = self.pending[:1], self.pending[1:]
+        limit = config.outward_cos_for(self.category)
+        if limit is not None:
+            tried, why = outward_pulls(tried, observation.mask, limit)
+            if not tried:
+                result.stopped = f"step {k} not taken: {why}"
+                return None
         if config.step_risk_px is not None:
             tried = self._worth_their_risk(k, tried, observation, current, result)
             if not tried:
