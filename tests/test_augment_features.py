@@ -84,7 +84,7 @@ def test_flips_are_involutions_and_keep_edges(skeletons, flip):
         for path, size in zip(
             data.path_points.split(data.path_sizes.tolist()), both.path_sizes.tolist(), strict=True
         )
-        if size
+        if size > 0
     ]
     drawn_kept = [
         path
@@ -93,7 +93,7 @@ def test_flips_are_involutions_and_keep_edges(skeletons, flip):
             both.path_sizes.tolist(),
             strict=True,
         )
-        if size
+        if size > 0
     ]
     assert kept and len(kept) == len(drawn_kept)
     for stored, read in zip(kept, drawn_kept, strict=True):
@@ -135,15 +135,18 @@ def test_skeleton_perturbation_moves_only_leaves_within_parent_distance(skeleton
             else:
                 assert out.edge_attr[e, 0] == data.edge_attr[e, 0]
         assert torch.allclose(out.x, out.pos / data.image_size.float())
-        # A moved leaf's edge path is stored by its ends (no points), and drawn it ends at
-        # the leaf's new pixel; the other paths keep their points.
+        # A moved leaf's edge path is stored by its ends (its size negated, every point left
+        # where it was), and drawn it ends at the leaf's new pixel; the other paths keep their
+        # points.
+        assert out.path_points is data.path_points
         pairs = sorted({(min(u, v), max(u, v)) for u, v in out.edge_index.t().tolist()})
         drawn = draw_paths(out)
         paths = drawn.path_points.split(drawn.path_sizes.tolist())
         before = data.path_points.split(data.path_sizes.tolist())
         for k, ((u, v), path) in enumerate(zip(pairs, paths, strict=True)):
             if v in parents or u in parents:
-                assert out.path_sizes[k] == 0
+                # Negated: its points stay, unread.
+                assert out.path_sizes[k] == -data.path_sizes[k]
                 leaf = v if v in parents else u
                 end = path[-1] if leaf == v else path[0]
                 assert (end - out.pos[leaf]).abs().max() <= 0.5

@@ -190,42 +190,49 @@ def test_fused_path_is_taken_only_for_plain_cpu_tensors(graphs):
 
 def test_straightened_paths_draw_as_straight_paths_on_random_segments():
     """straighten_paths (the kernel) and edges.straighten_paths (torch) store the moved edges'
-    paths by their ends and keep the others' points; drawn (edges.drawn_paths), every moved
-    path is what straight_paths draws between its nodes (half-pixel ends included, where
-    rounding ties to even)."""
+    paths by their ends (sizes negated) and keep every point where it was; drawn
+    (edges.drawn_paths), every moved path is what straight_paths draws between its nodes
+    (half-pixel ends included, where rounding ties to even), and straightening again (some
+    paths already straight) moves no point either."""
     rng = np.random.default_rng(0)
     for dtype in (np.float32, np.float64):
         pos = (rng.integers(-40, 200, (30, 2)) / 2).astype(dtype)  # halves: ties
         pos[:10] += rng.uniform(-3, 3, (10, 2)).astype(dtype)
         upper = np.array([(u, v) for u in range(30) for v in range(u + 1, 30) if (u * v) % 7 == 1])
         edge_index = np.concatenate([upper.T, upper.T[::-1]], axis=1)
-        moved = rng.random(30) < 0.5
         old_points, old_sizes = straight_paths(
             torch.from_numpy(pos[upper[:, 0]] + 1), torch.from_numpy(pos[upper[:, 1]] - 1)
         )
-        path_ptr = np.array([0, 20, len(upper)])
-        points, sizes, point_ptr, error = fused_paths.straighten_paths(
-            edge_index, moved, old_points.numpy(), old_sizes.numpy(), path_ptr
-        )
-        assert error == 0
-        straight = torch.from_numpy(moved[upper[:, 0]] | moved[upper[:, 1]])
-        torch_points, torch_sizes = straighten_paths(old_points, old_sizes, straight)
-        assert torch.equal(torch.from_numpy(points), torch_points)
-        assert torch.equal(torch.from_numpy(sizes), torch_sizes)
-        assert point_ptr.tolist() == [0, int(sizes[:20].sum()), len(points)]
+        sizes, straight = old_sizes.numpy(), torch.zeros(len(upper), dtype=torch.bool)
+        for _ in range(2):
+            moved = rng.random(30) < 0.3
+            new_sizes, error = fused_paths.straighten_paths(
+                edge_index, moved, old_points.numpy(), sizes
+            )
+            assert error == 0
+            now = torch.from_numpy(moved[upper[:, 0]] | moved[upper[:, 1]])
+            torch_points, torch_sizes = straighten_paths(old_points, torch.from_numpy(sizes), now)
+            assert torch_points is old_points
+            assert torch.equal(torch.from_numpy(new_sizes), torch_sizes)
+            straight |= now
+            assert torch.equal(torch_sizes.abs(), old_sizes)
+            assert torch.equal(torch_sizes <= 0, straight)
+            sizes = new_sizes
         data = Data(
             pos=torch.from_numpy(pos),
             edge_index=torch.from_numpy(edge_index),
-            path_points=torch.from_numpy(points),
+            path_points=old_points,
             path_sizes=torch.from_numpy(sizes),
         )
         drawn_points, drawn_sizes = drawn_paths(data)
+        assert bool((drawn_sizes > 0).all())
         paths = drawn_points.split(drawn_sizes.tolist())
         old = old_points.split(old_sizes.tolist())
         fresh_points, fresh_sizes = straight_paths(
             torch.from_numpy(pos[upper[:, 0]]), torch.from_numpy(pos[upper[:, 1]])
         )
         fresh = fresh_points.split(fresh_sizes.tolist())
+        assert 0 < int(straight.sum()) < len(upper)
         for k in range(len(upper)):
             expected = fresh[k] if straight[k] else old[k]
             assert torch.equal(paths[k], expected), k

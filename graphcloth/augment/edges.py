@@ -2,18 +2,23 @@
 
 A skeleton graph's edge paths (see :mod:`graphcloth.graphs.pyg`) are two plain tensors:
 ``path_points`` int64 (P, 2), the pixels (x, y) of every path one after the other, and
-``path_sizes`` int64 (E_u,), the number of points of each path, one path per undirected edge
+``path_sizes`` int64 (E_u,), the number of points of each path (negated for a straight one,
+below), one path per undirected edge
 ``(u, v)``, ``u < v``, in edge order. Both concatenate along dim 0 without an increment, so PyG
 collates and separates them as they are; in a ``Batch`` the slice tables tell each graph's
 points and paths apart. A transform thus maps, gathers or replaces the points of all graphs
 with a few tensor operations, without a list per edge or per graph.
 
-A path of size 0 is a *straight* path stored by its two ends, its edge's nodes: the pixels of
-:func:`straight_paths` from ``pos[u]`` to ``pos[v]`` as the nodes are now, drawn when read
-(:func:`drawn_paths`, :func:`draw_paths`). A node perturbation leaves the paths of the edges
-whose ends it moved so (:func:`straighten_paths`): the work of a moved path is then one number,
-not the 40-odd pixels a skeleton path has, and a flip or any later move of its nodes carries
-the path along with no work at all.
+A path of size ``s <= 0`` is a *straight* path stored by its two ends, its edge's nodes: the
+pixels of :func:`straight_paths` from ``pos[u]`` to ``pos[v]`` as the nodes are now, drawn when
+read (:func:`drawn_paths`, :func:`draw_paths`); its ``-s`` points stay in ``path_points``,
+unread. Path k's points thus begin after the ``|s|`` points of every path before it, whether
+those are read or not. A node perturbation makes the paths of the edges whose ends it moved
+straight by negating their sizes (:func:`straighten_paths`): the points are neither copied nor
+compacted, so the work of a moved path is one number, not the 40-odd pixels a skeleton path
+has (and a batch's point slices stay as they are); a flip or any later move of its nodes
+carries the path along with no work at all. A size of 0 (no points kept) is straight too: what
+:func:`compact_paths` and :func:`gather_paths` give a straight path.
 
 A flip does not move the stored pixels either: ``path_mirror`` bool (1, 2) per graph ((B, 2)
 in a ``Batch``) says which axes of the graph's stored points are mirrored in its image, so that
@@ -24,8 +29,8 @@ with paths always writes the flags (all False where nothing flipped), and
 :func:`graphcloth.graphs.to_pyg` writes them all False, so that the outputs of any calls and
 the graphs as converted collate together. Straight paths are drawn between the nodes as they
 are now (already flipped), so the flags apply to stored points only. Read the pixels of every
-path through :func:`draw_paths` (``data.path_points.split(data.path_sizes.tolist())`` gives an
-empty tensor for a straight path, and a flipped graph's points unmirrored);
+path through :func:`draw_paths` (``data.path_points.split(data.path_sizes.abs().tolist())``
+gives a straight path's unread points, and a flipped graph's points unmirrored);
 :func:`graphcloth.graphs.pyg.from_pyg` draws them.
 """
 
@@ -116,21 +121,43 @@ def segment_rows(sizes: torch.Tensor, chosen: torch.Tensor) -> torch.Tensor:
     """Row indices of the segments ``chosen`` (M,) of rows split into segments of ``sizes``
     (S,) (repeats allowed), joined in that order: (sum of the chosen sizes,)."""
     starts = torch.cumsum(sizes, 0) - sizes
-    out_sizes = sizes.index_select(0, chosen)
-    total = int(out_sizes.sum())
-    out_starts = torch.cumsum(out_sizes, 0) - out_sizes
-    shift = torch.repeat_interleave(
-        starts.index_select(0, chosen) - out_starts, out_sizes, output_size=total
-    )
+    return _rows(starts.index_select(0, chosen), sizes.index_select(0, chosen))
+
+
+def _rows(starts: torch.Tensor, sizes: torch.Tensor) -> torch.Tensor:
+    """Row indices (sum of ``sizes``,) of the runs of ``sizes`` (M,) rows from ``starts`` (M,),
+    joined in that order."""
+    total = int(sizes.sum())
+    out_starts = torch.cumsum(sizes, 0) - sizes
+    shift = torch.repeat_interleave(starts - out_starts, sizes, output_size=total)
     return shift + torch.arange(total, device=sizes.device)
+
+
+def point_starts(sizes: torch.Tensor) -> torch.Tensor:
+    """First point (E_u,) of every path of ``sizes`` (E_u,) in its points: after the ``|s|``
+    points of every path before it, straight (``s <= 0``) or not."""
+    stored = sizes.abs()
+    return torch.cumsum(stored, 0) - stored
 
 
 def gather_paths(
     points: torch.Tensor, sizes: torch.Tensor, chosen: torch.Tensor
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """The paths ``chosen`` (M,) (indices into ``sizes``, repeats allowed) of joined paths
-    ``points`` (P, 2) / ``sizes`` (E,), joined in that order: ``(points (P', 2), sizes (M,))``."""
-    return points.index_select(0, segment_rows(sizes, chosen)), sizes.index_select(0, chosen)
+    ``points`` (P, 2) / ``sizes`` (E,), joined in that order: ``(points (P', 2), sizes (M,))``,
+    a straight path (size ``<= 0``) with size 0 and no points."""
+    kept = sizes.index_select(0, chosen).clamp(min=0)
+    rows = _rows(point_starts(sizes).index_select(0, chosen), kept)
+    return points.index_select(0, rows), kept
+
+
+def compact_paths(points: torch.Tensor, sizes: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Paths ``points`` (P, 2) / ``sizes`` (E_u,) without the unread points of the straight
+    paths: ``(points (P', 2), sizes (E_u,))``, a straight path with size 0."""
+    if not bool((sizes < 0).any()):
+        return points, sizes
+    keep = torch.repeat_interleave(sizes > 0, sizes.abs(), output_size=len(points))
+    return points[keep], sizes.clamp(min=0)
 
 
 def paths_of(data: Data, undirected_edges: int) -> tuple[torch.Tensor, torch.Tensor]:
@@ -151,9 +178,11 @@ def paths_of(data: Data, undirected_edges: int) -> tuple[torch.Tensor, torch.Ten
         raise ArgumentValueError(
             f"{PATH_SIZES} has {len(sizes)} paths for {undirected_edges} undirected edges"
         )
-    if int(sizes.sum()) != len(points):
+    stored = int(sizes.abs().sum())
+    if stored != len(points):
         raise ArgumentValueError(
-            f"{PATH_SIZES} adds up to {int(sizes.sum())} points, {PATH_POINTS} has {len(points)}"
+            f"{PATH_SIZES} adds up to {stored} points (straight paths' |size|), {PATH_POINTS} "
+            f"has {len(points)}"
         )
     return points, sizes
 
@@ -162,19 +191,17 @@ def straighten_paths(
     points: torch.Tensor, sizes: torch.Tensor, straight: torch.Tensor
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """Paths ``points`` (P, 2) / ``sizes`` (E_u,) with the paths ``straight`` (E_u,) bool
-    made straight: stored by their ends (size 0, no points); the others kept as they are.
-    Returns ``(points (P', 2), sizes (E_u,))``."""
-    kept = sizes.masked_fill(straight, 0)
-    if len(points) == 0:
-        return points, kept
-    keep = torch.repeat_interleave(~straight, sizes, output_size=len(points))
-    return points[keep], kept
+    made straight: stored by their ends, their sizes negated (``-|s|``) and their points left
+    unread where they are; the others kept as they are. Returns ``(points (P, 2), sizes
+    (E_u,))``, ``points`` itself (nothing is compacted)."""
+    return points, torch.where(straight, -sizes.abs(), sizes)
 
 
 def drawn_paths(data: Data) -> tuple[torch.Tensor, torch.Tensor]:
     """Every edge path of ``data`` with its pixels: ``(path_points (P', 2), path_sizes
-    (E_u,))``, the stored paths as they are and each straight one (size 0) drawn by
-    :func:`straight_paths` between its edge's nodes' positions ``pos``.
+    (E_u,))``, the stored paths as they are and each straight one (size ``<= 0``) drawn by
+    :func:`straight_paths` between its edge's nodes' positions ``pos`` (the straight paths'
+    unread points left out).
 
     Raises
     ------
@@ -189,12 +216,12 @@ def drawn_paths(data: Data) -> tuple[torch.Tensor, torch.Tensor]:
     u, v = source[upper], target[upper]
     points, sizes = paths_of(data, len(u))
     points = unmirrored_points(data, points)
-    straight = torch.nonzero(sizes == 0).flatten()
+    straight = torch.nonzero(sizes <= 0).flatten()
     if len(straight) == 0:
         return points, sizes
     pos = stored.get("pos")
     if pos is None:
-        raise ArgumentValueError("data has straight edge paths (size 0) but no pos to draw them")
+        raise ArgumentValueError("data has straight edge paths (size <= 0) but no pos to draw them")
     fresh_points, fresh_sizes = straight_paths(
         pos.index_select(0, u[straight]), pos.index_select(0, v[straight])
     )
@@ -211,7 +238,7 @@ def draw_paths(data: Data) -> Data:
     The copy's ``path_mirror``, if ``data`` has one, is all False."""
     stored = attrs(data)
     sizes, mirror = stored.get(PATH_SIZES), stored.get(PATH_MIRROR)
-    if sizes is None or (bool((sizes != 0).all()) and (mirror is None or not bool(mirror.any()))):
+    if sizes is None or (bool((sizes > 0).all()) and (mirror is None or not bool(mirror.any()))):
         return data
     points, sizes = drawn_paths(data)
     # A shallow copy shares the slice tables, which set_paths writes: own_slices copies them.
@@ -258,7 +285,8 @@ def set_paths(
             output_size=len(sizes),
         )
         points_per_graph = torch.zeros(len(paths_per_graph), dtype=torch.long, device=sizes.device)
-        points_per_graph.index_add_(0, graph, sizes)
+        # A straight path's unread points are the graph's too (they stay where they are).
+        points_per_graph.index_add_(0, graph, sizes.abs())
         for key, counts in ((PATH_POINTS, points_per_graph), (PATH_SIZES, paths_per_graph)):
             slices = torch.zeros(len(counts) + 1, dtype=torch.long)
             slices[1:] = torch.cumsum(counts.cpu(), 0)

@@ -44,12 +44,12 @@ def perturb_at(addresses, rows, skeleton, key, symmetric, flip_key, flip_p, flip
 
     Parameters
     ----------
-    addresses, rows : tuple of 13 int
+    addresses, rows : tuple of 12 int
         Address and row count of each input, in this order: ``pos`` float32 (N, 2), ``ptr``
         int64 (B + 1,), ``acting`` bool (B,), ``node_kind`` int64 (N,), ``edge_index`` int64
         (2, E) (its rows: E), ``graph_ids`` int64 (B,), ``sizes`` int64 (B, 2), ``x`` float32
         (N, 2), ``old_lengths`` float32 (E, 1), ``points`` int64 (P, 2), ``path_sizes`` int64
-        (E_u,), ``path_ptr`` int64 (B + 1,), ``mirror`` bool (B, 2); an input the kernel takes
+        (E_u,), ``mirror`` bool (B, 2); an input the kernel takes
         empty: any address and 0 rows.
     skeleton : ndarray bool, shape (B,)
     key, symmetric, flip_key, flip_p, flip_axis, want_mirror
@@ -58,8 +58,8 @@ def perturb_at(addresses, rows, skeleton, key, symmetric, flip_key, flip_p, flip
     Returns
     -------
     tuple
-        As :func:`~graphcloth.augment.fused_perturb.perturb_kernel`'s, but that the paths are
-        three empty arrays where no path was made straight (the kernel's would be its inputs)
+        As :func:`~graphcloth.augment.fused_perturb.perturb_kernel`'s, but that the path sizes
+        are an empty array where no path was made straight (the kernel's would be its input)
         and the error is a tuple of 3 ints (an array more to hand back costs some 0.3 us).
     """
     pos = carray(_pointer(addresses[0]), (rows[0], 2), np.float32)
@@ -73,9 +73,8 @@ def perturb_at(addresses, rows, skeleton, key, symmetric, flip_key, flip_p, flip
     old_lengths = carray(_pointer(addresses[8]), (rows[8], 1), np.float32)
     points = carray(_pointer(addresses[9]), (rows[9], 2), np.int64)
     path_sizes = carray(_pointer(addresses[10]), rows[10], np.int64)
-    path_ptr = carray(_pointer(addresses[11]), rows[11], np.int64)
-    mirror = carray(_pointer(addresses[12]), (rows[12], 2), np.bool_)
-    nodes, paths, straightened, flipped, new_mirror, error = perturb_kernel(
+    mirror = carray(_pointer(addresses[11]), (rows[11], 2), np.bool_)
+    nodes, new_sizes, straightened, flipped, new_mirror, error = perturb_kernel(
         pos,
         ptr,
         acting,
@@ -90,7 +89,6 @@ def perturb_at(addresses, rows, skeleton, key, symmetric, flip_key, flip_p, flip
         old_lengths,
         points,
         path_sizes,
-        path_ptr,
         flip_key,
         flip_p,
         flip_axis,
@@ -98,5 +96,5 @@ def perturb_at(addresses, rows, skeleton, key, symmetric, flip_key, flip_p, flip
         want_mirror,
     )
     if not straightened:
-        paths = (np.zeros((0, 2), np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64))
-    return nodes, paths, straightened, flipped, new_mirror, (error[0], error[1], error[2])
+        new_sizes = np.zeros(0, np.int64)
+    return nodes, new_sizes, straightened, flipped, new_mirror, (error[0], error[1], error[2])

@@ -2,8 +2,8 @@
 
 :func:`perturb_targets` finds every node's target (a skeleton leaf's parent, a contour node's
 next node) and the square of its bound; :func:`straighten_paths` makes straight the paths of
-the edges with a moved end (stored by their ends, :mod:`graphcloth.augment.edges`) and keeps
-the others (copied). Both run inside
+the edges with a moved end (stored by their ends, their sizes negated:
+:mod:`graphcloth.augment.edges`) and keeps the others. Both run inside
 :func:`graphcloth.augment.fused_perturb.perturb_kernel`'s one call. Each does in one compiled pass
 what :func:`graphcloth.augment.perturb._targets` and ``_straighten_moved_paths`` (with
 :func:`graphcloth.augment.edges.straighten_paths`) do with torch operations, number for number:
@@ -170,9 +170,10 @@ def _neighbours(edge_index, node):
 
 
 @njit(cache=True)
-def straighten_paths(edge_index, moved, points, sizes, path_ptr):
-    """The edge paths with every path of an edge with a moved end made straight: stored by its
-    ends, size 0 and no points (:mod:`graphcloth.augment.edges`).
+def straighten_paths(edge_index, moved, points, sizes):
+    """The edge paths' new sizes, every path of an edge with a moved end made straight: stored
+    by its ends, its size negated (``-|s|``) and its points left where they are, unread
+    (:mod:`graphcloth.augment.edges`; nothing is copied or compacted).
 
     Parameters
     ----------
@@ -180,75 +181,35 @@ def straighten_paths(edge_index, moved, points, sizes, path_ptr):
         Edges; path k belongs to the k-th edge with ``source < target``.
     moved : ndarray bool, shape (N,)
     points : ndarray int64, shape (P, 2)
-        The old paths' pixels, one path after the other.
+        The paths' pixels, one path after the other (each path's ``|s|`` points); only their
+        count is read.
     sizes : ndarray int64, shape (E_u,)
-        Points of every old path.
-    path_ptr : ndarray int64, shape (B + 1,)
-        First path of every graph, then E_u.
+        Points of every path (``<= 0``: a straight one).
 
     Returns
     -------
-    points : ndarray int64, shape (P', 2)
-        The kept paths' pixels (those without a moved end).
     sizes : ndarray int64, shape (E_u,)
-    point_ptr : ndarray int64, shape (B + 1,)
-        First point of every graph's paths, then P'.
     error : int
-        :data:`PATH_COUNT` (not one path per undirected edge, or graphs' paths that do not add
-        up to them), :data:`POINT_COUNT` (a negative size, or sizes that do not add up to the
-        points) or 0.
+        :data:`PATH_COUNT` (not one path per undirected edge), :data:`POINT_COUNT` (sizes whose
+        ``|s|`` do not add up to the points) or 0.
 
     As :func:`graphcloth.augment.edges.straighten_paths` of the paths whose edge has a moved
     end, number for number.
     """
     num_paths = len(sizes)
-    empty = np.zeros((0, 2), np.int64)
     # One pass over the edges: each path's new size, and the checks (paths per edge first).
     new_sizes = np.empty(num_paths, np.int64)
-    k, capacity, total, negative = 0, 0, 0, False
+    k, total = 0, 0
     for e in range(edge_index.shape[1]):
         s, t = edge_index[0, e], edge_index[1, e]
         if s < t:
             if k < num_paths:
-                size = sizes[k]
-                negative |= size < 0
+                size = abs(sizes[k])
                 total += size
-                new_sizes[k] = 0 if moved[s] or moved[t] else size
-                capacity += new_sizes[k]
+                new_sizes[k] = -size if moved[s] or moved[t] else sizes[k]
             k += 1
-    if k != num_paths or path_ptr[len(path_ptr) - 1] != num_paths:
-        return empty, sizes, path_ptr, PATH_COUNT
-    if negative or total != points.shape[0]:
-        return empty, sizes, path_ptr, POINT_COUNT
-    out = np.empty((capacity, 2), np.int64)
-    # Kept paths copied one after the other, in this loop, as flat runs of 2 * size numbers
-    # with unsigned indices: a helper called per run of kept paths (some 170 runs on 256
-    # skeletons) took a reference to each array per call, some 2.5 us of the 7 this took.
-    source, target = points.reshape(-1), out.reshape(-1)
-    written, read, two = np.uint64(0), np.uint64(0), np.uint64(2)
-    for k in range(num_paths):
-        count = two * np.uint64(new_sizes[k])
-        for i in range(count):
-            target[written + i] = source[read + i]
-        written += count
-        read += two * np.uint64(sizes[k])
-    return out, new_sizes, graph_point_ptr(new_sizes, path_ptr), 0
-
-
-@njit(cache=True)
-def graph_point_ptr(sizes, path_ptr):
-    """First path point (B + 1,) of every graph, then P, from the points of each path
-    ``sizes`` (E_u,) and every graph's first path ``path_ptr`` (B + 1,).
-
-    Read off a running count of the points (a loop over each graph's few paths ends once per
-    graph, a mispredicted branch)."""
-    running = np.empty(len(sizes) + 1, np.int64)
-    running[0] = 0
-    for k in range(len(sizes)):
-        running[k + 1] = running[k] + sizes[k]
-    point_ptr = np.zeros(len(path_ptr), np.int64)
-    for graph in range(len(path_ptr) - 1):
-        first, last = path_ptr[graph], path_ptr[graph + 1]
-        count = running[last] - running[first] if last > first else 0
-        point_ptr[graph + 1] = point_ptr[graph] + count
-    return point_ptr
+    if k != num_paths:
+        return sizes, PATH_COUNT
+    if total != points.shape[0]:
+        return sizes, POINT_COUNT
+    return new_sizes, 0

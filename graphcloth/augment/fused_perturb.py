@@ -46,7 +46,6 @@ def perturb_kernel(
     old_lengths,
     points,
     path_sizes,
-    path_ptr,
     flip_key,
     flip_p,
     flip_axis,
@@ -73,9 +72,9 @@ def perturb_kernel(
         The old ``x`` (none: shape (0, 2), and none comes back).
     old_lengths : ndarray float32, shape (E, 1) or (0, 1)
         The old ``edge_attr`` (kept for the edges without a moved end), or none.
-    points, path_sizes, path_ptr : ndarray int64, shapes (P, 2), (E_u,), (B + 1,)
+    points, path_sizes : ndarray int64, shapes (P, 2), (E_u,)
         Edge paths, as :func:`graphcloth.augment.fused_paths.straighten_paths` takes them;
-        without paths, ``path_ptr`` is empty.
+        without paths, ``path_sizes`` is empty and ``points`` (0, 2).
     flip_key : int
         :data:`NO_FLIP`; or a flip of ``flip_axis`` after the perturbation, of the graphs that
         act: all of them (-1) or those whose coin (``flip_key``, ``flip_p``) says so, as
@@ -90,8 +89,8 @@ def perturb_kernel(
     -------
     tuple
         (``pos`` (N, 2), ``x`` float32 (N, 2) (or (0, 2)), ``edge_attr`` float32 (E, 1)),
-        (path points (P', 2), path sizes (E_u,) and each graph's first point (B + 1,), the
-        input's where no path was made straight), whether paths were made straight, the number of
+        the path sizes (E_u,) (the input's where no path was made straight; the points never
+        change), whether paths were made straight, the number of
         graphs flipped, the new mirror flags (as :func:`flip_kernel`'s), and an error (code,
         index, value: :data:`BAD_SIZE`, :data:`BAD_ID`, :func:`perturb_targets`'s codes,
         :data:`~graphcloth.augment.fused_paths.BAD_EDGE` for any edge, or a
@@ -103,7 +102,7 @@ def perturb_kernel(
     new coordinate ``draw * bound + v`` with two roundings for every node (a node that stays
     has bound 0), an edge's length the rounded square root of ``dx * dx + dy * dy`` of float32
     differences; edges without a moved end keep their old length, paths without a moved end
-    their points (copied); the others become straight, stored by their ends
+    their sizes; the others become straight, stored by their ends, their sizes negated
     (:mod:`graphcloth.augment.edges`). The square roots, the divisions of ``x`` and the
     draws each run as a loop of their own over contiguous arrays, which the compiler turns
     into vector instructions (one square root at a time was most of a contour's call).
@@ -116,16 +115,16 @@ def perturb_kernel(
     lengths = np.empty((num_edges, 1), np.float32)
     new_mirror = np.zeros((num_graphs if want_mirror else 0, 2), np.bool_)
     nodes = (out, new_x, lengths)
-    new_points, new_sizes, point_ptr = points, path_sizes, path_ptr
+    new_sizes = path_sizes
     indexed = graph_ids.shape[0] == 0
     error = np.zeros(3, np.int64)
     for graph in range(num_graphs):
         if sizes[graph, 0] <= 0 or sizes[graph, 1] <= 0 or (not indexed and graph_ids[graph] < 0):
             error[0] = BAD_SIZE if sizes[graph, 0] <= 0 or sizes[graph, 1] <= 0 else BAD_ID
-            return nodes, (new_points, new_sizes, point_ptr), False, 0, new_mirror, error
+            return nodes, new_sizes, False, 0, new_mirror, error
     moved, squares, error = perturb_targets(pos, ptr, acting, skeleton, node_kind, edge_index)
     if error[0]:
-        return nodes, (new_points, new_sizes, point_ptr), False, 0, new_mirror, error
+        return nodes, new_sizes, False, 0, new_mirror, error
     # The flip's coins first: where a graph flips, every x comes from the flipped positions
     # (flip_kernel's rule), so the perturbation's own x is not written at all.
     flips = np.zeros(num_graphs, np.bool_)
@@ -159,21 +158,20 @@ def perturb_kernel(
         error[0], error[1] = code, bad
         s, t = edge_index[0, bad], edge_index[1, bad]
         error[2] = max(s, t) if s >= 0 and t >= 0 else min(s, t)
-        return nodes, (new_points, new_sizes, point_ptr), False, 0, new_mirror, error
+        return nodes, new_sizes, False, 0, new_mirror, error
     if old_lengths.shape[0] > 0 and stayed:
         for e in range(num_edges):
             if not (moved[edge_index[0, e]] or moved[edge_index[1, e]]):
                 lengths[e, 0] = old_lengths[e, 0]
-    straightened = path_ptr.shape[0] > 0 and stayed < num_nodes
+    # (No paths: both empty. Points but no sizes is an error straighten_paths finds.)
+    straightened = (path_sizes.shape[0] > 0 or points.shape[0] > 0) and stayed < num_nodes
     if straightened:
-        new_points, new_sizes, point_ptr, code = straighten_paths(
-            edge_index, moved, points, path_sizes, path_ptr
-        )
+        new_sizes, code = straighten_paths(edge_index, moved, points, path_sizes)
         if code:
             error[0] = PATH_ERRORS + code
-            return nodes, (new_points, new_sizes, point_ptr), False, 0, new_mirror, error
+            return nodes, new_sizes, False, 0, new_mirror, error
     if flipped == 0:
-        return nodes, (new_points, new_sizes, point_ptr), straightened, 0, new_mirror, error
+        return nodes, new_sizes, straightened, 0, new_mirror, error
     # Into a new array: in place, the compiler cannot rule out overlap of its input and
     # output, and the loop stays scalar (some 12 us of 256 contours, where the copy is 2).
     mirrored = np.empty_like(out)
@@ -182,7 +180,7 @@ def perturb_kernel(
         # A flip sets x = pos / size for every graph (flip_kernel).
         _normalise(mirrored, ptr, sizes, new_x)
     nodes = (mirrored, new_x, lengths)
-    return nodes, (new_points, new_sizes, point_ptr), straightened, flipped, new_mirror, error
+    return nodes, new_sizes, straightened, flipped, new_mirror, error
 
 
 @njit(cache=True, error_model="numpy")

@@ -24,6 +24,7 @@ from graphcloth.augment.base import (
     host_ptr,
     node_graph,
     node_rows,
+    put,
     require_image_sizes,
     require_positions,
     require_structure_free,
@@ -32,10 +33,9 @@ from graphcloth.augment.base import (
     set_node_values,
 )
 from graphcloth.augment.edges import (
+    PATH_SIZES,
     has_paths,
-    path_counts,
     paths_of,
-    set_paths,
     straighten_paths,
 )
 from graphcloth.augment.flips import _Flip, normalised_positions
@@ -178,9 +178,10 @@ class PerturbNodes(BatchTransform):
 
     - skeleton: each leaf (``node_kind == 0``) moves by an offset whose magnitude per axis is
       uniform in ``[0, d(leaf, parent)]``; other nodes stay. The moved edges become straight
-      segments: their paths (``path_points``, ``path_sizes``) are stored by their ends (size 0,
-      no points; :mod:`graphcloth.augment.edges`, whose
-      :func:`~graphcloth.augment.edges.draw_paths` gives their pixels).
+      segments: their paths (``path_points``, ``path_sizes``) are stored by their ends, their
+      sizes negated and their points left in ``path_points`` unread, so nothing is copied or
+      compacted (:mod:`graphcloth.augment.edges`, whose
+      :func:`~graphcloth.augment.edges.draw_paths` gives every path's pixels).
     - contour: every node moves by at most ``d(i, i + 1)`` per axis, ``i + 1`` being the next
       node of its own graph's ring (node ``N - 1``'s next is node 0).
 
@@ -331,7 +332,10 @@ def _targets(
 
 def _straighten_moved_paths(data: Data, moved: torch.Tensor | None) -> None:
     """Make straight, stored by their ends (:func:`graphcloth.augment.edges.straighten_paths`),
-    the paths of the edges of ``data`` with a moved end (``moved`` (N,), None: all nodes)."""
+    the paths of the edges of ``data`` with a moved end (``moved`` (N,), None: all nodes).
+
+    Only ``path_sizes`` changes: every graph keeps its paths and its points, so a batch's
+    slices stay as they are."""
     if moved is not None and not bool(moved.any()):
         return
     source, target = attrs(data)["edge_index"]
@@ -341,4 +345,5 @@ def _straighten_moved_paths(data: Data, moved: torch.Tensor | None) -> None:
         straight = torch.ones(len(sizes), dtype=torch.bool, device=sizes.device)
     else:
         straight = moved.index_select(0, source[upper]) | moved.index_select(0, target[upper])
-    set_paths(data, *straighten_paths(points, sizes, straight), path_counts(data))
+    _, sizes = straighten_paths(points, sizes, straight)
+    put(data, {PATH_SIZES: sizes})

@@ -201,14 +201,9 @@ def perturb_fused(
     # A class test through the MRO: isinstance goes through PyG's ABCMeta (some 0.2 us).
     batched = Batch in type(data).__mro__
     x, old, points = stored.get("x"), stored.get("edge_attr"), stored.get(PATH_POINTS)
-    mirror = path_sizes = path_ptr = None
+    mirror = path_sizes = None
     if points is not None:
         path_sizes = _path_sizes(stored, points)
-        path_ptr = (
-            slice_tables(data)[0][PATH_SIZES]
-            if batched
-            else np.array([0, path_sizes.shape[0]], np.int64)
-        )
         # The flags are read only by a flip that follows.
         mirror = None if flip is None else mirror_flags(data)
     edge_index = stored["edge_index"]
@@ -218,10 +213,18 @@ def perturb_fused(
     # one pass (three comprehensions over them were some 1.5 us of a call). A batch's tensors
     # are already contiguous (tested inline: a call per input was some 0.7 us a call).
     held, addresses, rows = [], [], []
-    for value in (pos, ptr, where, kinds, edge_index, ids, sizes, x, old) + (
+    for value in (
+        pos,
+        ptr,
+        where,
+        kinds,
+        edge_index,
+        ids,
+        sizes,
+        x,
+        old,
         points,
         path_sizes,
-        path_ptr,
         mirror,
     ):
         if value is None:
@@ -234,7 +237,7 @@ def perturb_fused(
         addresses.append(value.data_ptr())
         rows.append(value.shape[0])
     rows[4] = edge_index.shape[1]
-    nodes, paths, straightened, flipped, new_mirror, error = perturb_at(
+    nodes, new_sizes, straightened, flipped, new_mirror, error = perturb_at(
         tuple(addresses),
         tuple(rows),
         skeleton,
@@ -251,26 +254,24 @@ def perturb_fused(
             require_image_sizes(data)
             graph_ids(data)
         raise _kernel_error(error, edge_index, points, path_sizes)
-    # pos, x, the paths and their flags are the input's keys where it has them (then they have
-    # their slices); edge_attr and the flags may be new: one put, then slices for them.
+    # pos, x, the path sizes and their flags are the input's keys where it has them (then they
+    # have their slices: the paths' are unchanged, as every graph keeps its paths and points);
+    # edge_attr and the flags may be new: one put, then slices for them.
     new_pos, new_x, lengths = nodes
     values = {"pos": torch.from_numpy(new_pos), "edge_attr": torch.from_numpy(lengths)}
     if x is not None:
         values["x"] = torch.from_numpy(new_x)
     if straightened:
-        values[PATH_POINTS] = torch.from_numpy(paths[0])
-        values[PATH_SIZES] = torch.from_numpy(paths[1])
+        values[PATH_SIZES] = torch.from_numpy(new_sizes)
     if flip is not None and points is not None and (flipped or mirror is None):
         values[PATH_MIRROR] = torch.from_numpy(new_mirror)
     put(data, values)
     if batched:
-        slices, increments = slice_tables(data)
+        slices = slice_tables(data)[0]
         if "edge_attr" not in slices:
             set_edge_values(data, {"edge_attr": values["edge_attr"]})
         if PATH_MIRROR in values and PATH_MIRROR not in slices:
             set_mirror(data, values[PATH_MIRROR])
-        if straightened:
-            _path_slices(slices, increments, paths[2], path_ptr.shape[0] - 1)
 
 
 def _path_sizes(stored: dict, points: torch.Tensor) -> torch.Tensor:
@@ -292,17 +293,6 @@ def _contiguous(value: torch.Tensor | np.ndarray | None) -> torch.Tensor | None:
     if isinstance(value, np.ndarray):
         return torch.from_numpy(np.ascontiguousarray(value))
     return value if value.is_contiguous() else value.contiguous()
-
-
-def _path_slices(slices: dict, increments: dict, point_ptr: np.ndarray, num_graphs: int) -> None:
-    """The slices edges.set_paths gives a batch (its ``slices`` and ``increments`` tables)
-    whose paths were made straight (each graph keeps its paths; its points are
-    ``point_ptr``'s)."""
-    slices[PATH_POINTS] = torch.from_numpy(point_ptr)
-    for key in (PATH_POINTS, PATH_SIZES):
-        # Paths concatenate without an increment: a collated batch already has these.
-        if increments.get(key) is None:
-            increments[key] = torch.zeros(num_graphs, dtype=torch.long)
 
 
 def _kernel_error(

@@ -20,7 +20,10 @@ def pack_graphs(graphs: Sequence[Data]) -> dict[str, object]:
 
     A flipped graph's paths (a ``path_mirror`` flag set) are stored drawn, as pixels of its
     image: the packed form has no mirror flags, so :func:`unpack_graphs` gives every graph
-    with paths all-False flags, as :func:`graphcloth.graphs.to_pyg` does.
+    with paths all-False flags, as :func:`graphcloth.graphs.to_pyg` does. The packed form has
+    no unread points either: a straight path (size ``<= 0``,
+    :mod:`graphcloth.augment.edges`) is stored with size 0 and no points
+    (:func:`graphcloth.augment.edges.compact_paths`).
     """
     if len(graphs) == 0:
         raise ArgumentValueError("no graphs to pack")
@@ -31,8 +34,9 @@ def pack_graphs(graphs: Sequence[Data]) -> dict[str, object]:
 
         graphs = [draw_paths(g) if f else g for g, f in zip(graphs, flipped, strict=True)]
     has_paths = [g.get("path_points") is not None for g in graphs]
-    no_paths = torch.zeros(0, dtype=torch.long)
-    sizes = [g.path_sizes if has else no_paths for g, has in zip(graphs, has_paths, strict=True)]
+    no_paths = (torch.zeros((0, 2), dtype=torch.long), torch.zeros(0, dtype=torch.long))
+    paths = [_compact(g) if has else no_paths for g, has in zip(graphs, has_paths, strict=True)]
+    sizes = [path_sizes for _, path_sizes in paths]
     return {
         "pos": torch.cat([g.pos for g in graphs]),
         "x": torch.cat([g.x for g in graphs]),
@@ -45,13 +49,18 @@ def pack_graphs(graphs: Sequence[Data]) -> dict[str, object]:
         "graph_kind": [str(g.graph_kind) for g in graphs],
         "category": [g.category for g in graphs],
         "has_paths": torch.tensor(has_paths),
-        "path_points": torch.cat(
-            [g.path_points for g, has in zip(graphs, has_paths, strict=True) if has]
-            or [torch.zeros((0, 2), dtype=torch.long)]
-        ),
+        "path_points": torch.cat([points for points, _ in paths]),
         "path_ptr": _offsets(torch.cat(sizes).tolist()),
         "path_graph_ptr": _offsets([len(s) for s in sizes]),
     }
+
+
+def _compact(graph: Data) -> tuple[torch.Tensor, torch.Tensor]:
+    """The edge paths ``(points, sizes)`` of ``graph`` without unread points."""
+    # Imported here, as graphs.pyg does: the augmentation layer loads numba.
+    from graphcloth.augment.edges import compact_paths
+
+    return compact_paths(graph.path_points, graph.path_sizes)
 
 
 def unpack_graphs(packed: dict[str, object]) -> list[Data]:

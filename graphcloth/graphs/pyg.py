@@ -16,8 +16,9 @@
   pixel paths (x, y) of the undirected edges ``(u, v)``, ``u < v``, in the order those pairs
   appear in ``edge_index``, joined one after the other, and the number of points of each.
   Plain tensors that PyG concatenates without an increment, so a ``Batch`` joins and splits
-  them as they are (and a transform maps them with a few tensor operations). A path of size 0
-  is a straight one stored by its ends (a node perturbation leaves moved edges so; see
+  them as they are (and a transform maps them with a few tensor operations). A path of size
+  ``s <= 0`` is a straight one stored by its ends, its ``-s`` points left in ``path_points``
+  unread (a node perturbation leaves moved edges so, negating their sizes; see
   :mod:`graphcloth.augment.edges`); :func:`from_pyg` draws it;
 - ``path_mirror`` bool ``(1, 2)`` (skeleton graphs only), all False: which axes of the stored
   path points are mirrored in the image (a flip toggles them instead of moving the points,
@@ -162,10 +163,10 @@ def _paths(data: Data) -> list[np.ndarray]:
     points, sizes = data.get("path_points"), data.get("path_sizes")
     if points is None:
         return []
-    if sizes is None or int(sizes.sum()) != len(points):
+    if sizes is None or int(sizes.abs().sum()) != len(points):
         raise GraphError("path_sizes must give the number of points of every path in path_points")
     mirror = data.get("path_mirror")
-    if bool((sizes == 0).any()) or (mirror is not None and bool(mirror.any())):
+    if bool((sizes <= 0).any()) or (mirror is not None and bool(mirror.any())):
         # Straight paths stored by their ends (a node perturbation's), drawn from the nodes,
         # and points stored mirrored (a flip's flags), read in the image.
         # Imported here: the augmentation layer defines them, and importing it loads numba.
