@@ -213,15 +213,16 @@ class HorizontalFlip(_Flip):
         Required when ``0 < p < 1``; draws follow :mod:`graphcloth.augment.random`'s rule.
 
     Changes ``pos`` (float32 or float64) of the flipped graphs, and sets ``x`` (if present) to
-    ``pos`` divided by the image size for every graph (the graphs' convention, which leaves
-    the x of a graph that is not flipped as it was built). Edge paths (if present) keep their
-    stored points: the flipped graphs' flag of this axis in ``path_mirror`` (B, 2) bool is
-    toggled, and the flags are written for every graph (all False where none was set and
+    ``pos`` divided by the image size for every graph (the graphs' convention, which leaves the
+    x of a graph that is not flipped as it was built). Edge paths (if present) keep their stored
+    points and sizes (a straight path's, stored by its ends with its size negated, is drawn
+    between the flipped nodes): the flipped graphs' flag of this axis in ``path_mirror`` (B, 2)
+    bool is toggled, and the flags are written for every graph (all False where none was set and
     nothing flipped), so the set of attributes is the input's plus ``path_mirror`` for graphs
     with paths (:func:`graphcloth.graphs.to_pyg` writes it too, all False, so that a graph as
     converted and a flipped one collate); read the pixels with
-    :func:`graphcloth.augment.draw_paths`
-    (:mod:`graphcloth.augment.edges`). Nothing else changes.
+    :func:`graphcloth.augment.draw_paths` (:mod:`graphcloth.augment.edges`). Nothing else
+    changes.
 
     Cost: on CPU tensors, one call of the fused kernel
     :func:`graphcloth.augment.fused.flip_kernel` (coins, pos, x and the path flags in one

@@ -93,7 +93,9 @@ class LeafDiffusion(BatchTransform):
     - ``path_points`` / ``path_sizes`` (if the input has them): old paths kept, a straight
       pixel path for each new edge, in the new edge order; the points are the image's
       pixels (a ``path_mirror`` of the input, :mod:`graphcloth.augment.edges`, is applied to
-      the old points and comes out all False);
+      the old points and comes out all False); an old straight path stored by its ends (size
+      ``<= 0``) comes out with size 0, its unread points dropped
+      (:func:`~graphcloth.augment.edges.gather_paths`);
     - ``structure``: ``"leaf_diffusion"`` (``"none"`` for graphs left alone that had none).
 
     Other edge-level attributes are dropped. On a ``Batch`` the leaf pairs of all graphs are
