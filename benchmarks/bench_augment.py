@@ -149,7 +149,7 @@ def graph_by_graph(transform):
     return lambda batch: Batch.from_data_list([transform(g) for g in batch.to_data_list()])
 
 
-def augmentations(kind: str) -> list:
+def augmentations(kind: str, *, features_only: bool = False) -> list:
     chosen = [
         HorizontalFlip(),
         HorizontalFlip(0.5, rng=1),
@@ -157,7 +157,7 @@ def augmentations(kind: str) -> list:
         PerturbNodes(rng=3),
         Compose([PerturbNodes(rng=5), HorizontalFlip(0.5, rng=6)]),
     ]
-    if kind == "skeleton without paths":
+    if kind == "skeleton without paths" or features_only:
         return chosen
     chosen += [PPRDiffusion(), HeatDiffusion()]
     if kind == "skeleton":
@@ -165,7 +165,9 @@ def augmentations(kind: str) -> list:
     return chosen
 
 
-def bench_transforms(kind: str, graphs: list[Data], size: int, *, quick: bool) -> None:
+def bench_transforms(
+    kind: str, graphs: list[Data], size: int, *, quick: bool, features_only: bool = False
+) -> None:
     batch = Batch.from_data_list(graphs[:size])
     fast = 10 if quick else 50
     peers = {
@@ -185,7 +187,7 @@ def bench_transforms(kind: str, graphs: list[Data], size: int, *, quick: bool) -
     for name, seconds in peer.items():
         print(f"{name:52s} {seconds * 1e3:10.3f} {size / seconds:9.0f}")
     torch_times = []
-    for transform in augmentations(kind):
+    for transform in augmentations(kind, features_only=features_only):
         structure = "Diffusion" in repr(transform) or "Choice" in repr(transform)
         if structure:
             # The batched call and the graph-by-graph one timed in turn in every round (the
@@ -306,6 +308,12 @@ def main(argv: list[str] | None = None) -> None:
         metavar=("CONTOUR", "SKELETON"),
         help="seeds of the contour and skeleton garments (default 0 1, the tuning ones)",
     )
+    parser.add_argument(
+        "--features-only",
+        action="store_true",
+        help="the feature augmentations only (no structure rows, no MVGRL step): a quicker "
+        "measurement of the rows the 5x goal is about",
+    )
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
     sizes = [64] if args.quick else [64, 256]
@@ -314,10 +322,14 @@ def main(argv: list[str] | None = None) -> None:
     skeletons = garment_graphs("skeleton", max(sizes), seed=args.seeds[1])
     bare = [without_paths(graph) for graph in skeletons]
     for size in sizes:
-        bench_transforms("contour", contours, size, quick=args.quick)
-        bench_transforms("skeleton", skeletons, size, quick=args.quick)
-        bench_transforms("skeleton without paths", bare, size, quick=args.quick)
-    bench_training_step(contours, quick=args.quick)
+        for kind, graphs in (
+            ("contour", contours),
+            ("skeleton", skeletons),
+            ("skeleton without paths", bare),
+        ):
+            bench_transforms(kind, graphs, size, quick=args.quick, features_only=args.features_only)
+    if not args.features_only:
+        bench_training_step(contours, quick=args.quick)
 
 
 if __name__ == "__main__":
