@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from graphcloth.sorting.experiment import sorting_experiment
+from graphcloth.sorting.experiment import SilhouetteSet, sorting_experiment
 from graphcloth.sorting.extra import with_extra_features
 from graphcloth.sorting.held_out import database_experiment
 from graphcloth.sorting.profile import (
@@ -28,36 +28,40 @@ def test_a_rectangle_is_as_wide_as_it_is_and_legs_fill_the_bottom():
     mask = np.zeros((64, 64), dtype=bool)
     mask[5:45, 20:32] = True  # 12 px wide
     mask[10:15, 32:40] = True  # a flap 8 px further right on 5 of the 40 rows
-    extent, width, fill, aspect = view_profile(mask, pixel_size=2.5)
+    extent, width, fill, aspect, middle = view_profile(mask, pixel_size=2.5)
     assert extent == pytest.approx(20 * 2.5) and width == pytest.approx(12 * 2.5)
     # 40 rows over 20 columns, whatever the pixel size
     assert aspect == pytest.approx(2.0) and view_profile(mask, pixel_size=1.0)[3] == aspect
+    # the flap is above the middle band (rows 21-36), which is as wide as the median row
+    assert middle == pytest.approx(1.0) and view_profile(mask, pixel_size=1.0)[4] == middle
     # a rectangle's lower band holds about its share of rows, 0.3 (the flap is above it)
     assert 0.28 <= fill <= 0.33
     # the same area hanging widening down (legs) fills the bottom more than narrowing (a top)
     down, up = view_profile(_triangle(64, True)), view_profile(_triangle(64, False))
     assert down[2] > fill > up[2]
     assert down[:2] == up[:2] and down[3] == up[3]
+    # widening down, the middle band is wider than the median row; narrowing, narrower
+    assert down[4] > 1.1 and up[4] < 0.9
 
 
 def test_item_medians_and_features_compare_items_not_views():
     profiles = np.array(
         [
-            [5, 1.0, 0.1, 2.0],
-            [4, 3.0, 0.3, 3.0],
-            [6, 2.0, 0.9, 2.5],
-            [20, 10.0, 0.5, 1.0],
-            [30, 12.0, 0.5, 2.0],
+            [5, 1.0, 0.1, 2.0, 1.0],
+            [4, 3.0, 0.3, 3.0, 1.2],
+            [6, 2.0, 0.9, 2.5, 1.1],
+            [20, 10.0, 0.5, 1.0, 1.3],
+            [30, 12.0, 0.5, 2.0, 1.5],
         ]
     )
     items = ["a/0", "a/0", "a/0", "b/0", "b/0"]
     medians = item_medians(profiles, items)
-    np.testing.assert_allclose(medians[:3], [[5.0, 2.0, 0.3, 2.5]] * 3)
-    np.testing.assert_allclose(medians[3:], [[25.0, 11.0, 0.5, 1.5]] * 2)
+    np.testing.assert_allclose(medians[:3], [[5.0, 2.0, 0.3, 2.5, 1.1]] * 3)
+    np.testing.assert_allclose(medians[3:], [[25.0, 11.0, 0.5, 1.5, 1.4]] * 2)
     f = profile_features(profiles, items, profiles, items)
-    assert f.shape == (5, 5, 4)
+    assert f.shape == (5, 5, 5)
     assert np.all(f[:3, :3] == 0.0) and np.all(f[3:, 3:] == 0.0)
-    np.testing.assert_allclose(f[0, 4], [20.0, 9.0, 0.2, 1.0])
+    np.testing.assert_allclose(f[0, 4], [20.0, 9.0, 0.2, 1.0, 0.3])
     with pytest.raises(ValueError, match="columns"):
         profile_features(profiles[:, :3], items, profiles[:, :3], items)
 
@@ -152,3 +156,42 @@ def test_the_aspect_sorts_items_of_one_width_but_different_heights(ellipse_silho
     rows = {(r.protocol, r.combination): r for r in result.rows}
     assert rows["leave-one-item-out", "Combo B + profile + aspect"].all_views_rescaled == 100.0
     assert "Combo B + profile + aspect, rescaled" in result.confusions["leave-one-item-out"]
+
+
+def _hanging(rng, middle: bool) -> np.ndarray:
+    """A strip 9-11 px wide and 36-44 rows tall with a stretch 15-17 px wide: a sock-like
+    tube has it at its top (a flap by the grasp), an underwear-like band in its middle
+    (40-80 % down)."""
+    mask = np.zeros((64, 64), dtype=bool)
+    rows, narrow, wide = (int(rng.integers(*span)) for span in ((36, 45), (9, 12), (15, 18)))
+    mask[8 : 8 + rows, 32 - narrow // 2 : 32 - narrow // 2 + narrow] = True
+    start = rows * 2 // 5 if middle else int(rng.integers(0, rows // 5))
+    mask[8 + start : 8 + start + rows * 2 // 5 - 1, 32 - wide // 2 : 32 - wide // 2 + wide] = True
+    return mask
+
+
+def test_the_middle_widening_sorts_a_band_from_a_tube_of_one_width_and_height():
+    rng = np.random.default_rng(8)
+    masks, categories, items = [], [], []
+    for category in ("tube", "band"):
+        for k in range(3):
+            for _ in range(4):
+                masks.append(_hanging(rng, category == "band"))
+                categories.append(category)
+                items.append(f"{category}/{k}")
+    masks = np.stack(masks)
+    views = view_profiles(masks, None)
+    band = np.array(categories) == "band"
+    # widths and heights drawn alike, but the band's middle rows are the wide ones
+    assert views[band, 4].min() > 1.3 > views[~band, 4].max()
+    f9 = profile_features(views, items, views, items)[..., 4]
+    across = band[:, None] != band[None, :]
+    assert f9[across].min() > f9[~across].max()
+    silhouettes = SilhouetteSet(
+        masks=masks, greys=masks.astype(np.uint8) * 200, categories=np.array(categories),
+        items=np.array(items), seconds_per_item=0.0,
+    )  # fmt: skip
+    result = sorting_experiment(silhouettes, train_items=2, profile=True)
+    rows = {(r.protocol, r.combination): r for r in result.rows}
+    assert rows["leave-one-item-out", "Combo B + profile + middle"].all_views_rescaled == 100.0
+    assert "Combo B + profile + middle, rescaled" in result.confusions["leave-one-item-out"]

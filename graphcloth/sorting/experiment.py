@@ -217,13 +217,14 @@ class SortingRow:
 
 #: (combination, all-views rule) pairs whose item confusion matrices are kept: the episode's
 #: default and the rescaled rule on Combo B (chosen on seed 1's views, before seed 2).
-#: With the hanging profile (:mod:`graphcloth.sorting.profile`), also its three choices.
+#: With the hanging profile (:mod:`graphcloth.sorting.profile`), also its four choices.
 CONFUSION_PAIRS: tuple[tuple[str, str], ...] = (
     ("Combo D", "summed"),
     ("Combo B", "rescaled"),
     ("Combo D + row width, fill", "rescaled"),
     ("Combo B + profile", "rescaled"),
     ("Combo B + profile + aspect", "rescaled"),
+    ("Combo B + profile + middle", "rescaled"),
 )
 
 

@@ -17,14 +17,21 @@ underwear or long-sleeve tops against trousers. One view of either pair is rarel
   long for its width, an underwear squat, also where a narrow underwear is as wide as a sock
   (seeds 2 and 5: item medians 2.2-2.65 for socks, 1.86-2.36 for underwear). Added in the
   eleventh pass, chosen on seeds 2 and 5 ("Combo B + profile + aspect"); held out on seed 3
-  it lost (90.00 against 93.33 % leave-one-item-out), so only its own row uses it.
+  it lost (90.00 against 93.33 % leave-one-item-out), so only its own row uses it;
+- the **middle widening**: the mean row width over the band from 40 % to 80 % of the
+  silhouette's height (top row 0), over its median row width. Unitless, so it holds where a
+  narrow underwear is as wide as a sock. Hanging from one point, underwear spreads into a
+  wide band below the grasp and narrows again at its leg notches and gusset; a sock, a tube,
+  keeps its width down its length (seeds 1 and 2, the tuning captures: item medians
+  1.01-1.23 for socks, 1.25-1.41 for underwear, no sock-underwear pair the wrong way round).
+  Added in the twelfth pass ("Combo B + profile + middle").
 
 A single view's measure is noisy (each view is a different grasp), so the features compare
 items: each view carries its item's median over all its views, and between a query view and a
-database view f5..f7 are the absolute differences of their items' medians. They are then
+database view f5..f9 are the absolute differences of their items' medians. They are then
 scaled like the others (their 95th percentile over the database pairs) and weighted by a
-combination (:data:`PROFILE_COMBINATIONS`; the earlier combinations give the aspect weight 0,
-so their rows are unchanged). The query item's medians use its own views only,
+combination (:data:`PROFILE_COMBINATIONS`; the earlier combinations give the later features
+weight 0, so their rows are unchanged). The query item's medians use its own views only,
 as a sorting line would after its last photograph. So a profile row's "single view" figure
 is not one view's: every view carries its item's medians.
 """
@@ -39,6 +46,7 @@ from robots.checks import ArgumentValueError
 
 __all__ = [
     "LOWER_SHARE",
+    "MIDDLE_BAND",
     "PROFILE_COMBINATIONS",
     "PROFILE_NAMES",
     "item_medians",
@@ -48,28 +56,44 @@ __all__ = [
 ]
 
 #: The profile's features, in the order they follow the study's four.
-PROFILE_NAMES: tuple[str, ...] = ("width", "median_width", "lower_fill", "aspect")
+PROFILE_NAMES: tuple[str, ...] = (
+    "width",
+    "median_width",
+    "lower_fill",
+    "aspect",
+    "middle_widening",
+)
 
 #: The lower fill's band: this share of the silhouette's height, from its lowest row up.
 LOWER_SHARE = 0.3
+
+#: The middle widening's band: from this share of the silhouette's height to this one (top
+#: row 0, bottom row 1).
+MIDDLE_BAND: tuple[float, float] = (0.4, 0.8)
 
 #: Weight vectors over the study's four features and the profile's four. Chosen twice:
 #: "Combo D + row width, fill" (no weight on the width) on seed 1 alone, then held out on
 #: seed 2; after that, "Combo B + profile" on seeds 1 and 2, held out on seed 3. Both with the
 #: rescaled rule (:func:`graphcloth.sorting.rescaled.rescaled_items`). Then (eleventh pass)
-#: "Combo B + profile + aspect" on seeds 2 and 5, which lost on seed 3 (held out).
+#: "Combo B + profile + aspect" on seeds 2 and 5, which lost on seed 3 (held out). Then
+#: (twelfth pass) "Combo B + profile + middle" on seeds 1 and 2 and the socks and underwear of
+#: seeds 7 and 8, held out on seed 6. Earlier combinations give the later features weight 0,
+#: so their rows are unchanged.
 PROFILE_COMBINATIONS: dict[str, tuple[float, ...]] = {
-    "Profile": (0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0),
-    "Binary edges + profile": (0.0, 0.0, 1.0, 0.0, 0.1, 0.1, 0.1, 0.0),
-    "Combo B + profile": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0),
-    "Combo D + profile": (1.0, 0.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0),
-    "Combo D + row width, fill": (1.0, 0.0, 0.0, 1.0, 0.0, 0.1, 0.1, 0.0),
-    "Combo B + profile + aspect": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.1),
+    "Profile": (0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0),
+    "Binary edges + profile": (0.0, 0.0, 1.0, 0.0, 0.1, 0.1, 0.1, 0.0, 0.0),
+    "Combo B + profile": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.0),
+    "Combo D + profile": (1.0, 0.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.0),
+    "Combo D + row width, fill": (1.0, 0.0, 0.0, 1.0, 0.0, 0.1, 0.1, 0.0, 0.0),
+    "Combo B + profile + aspect": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.1, 0.0),
+    "Combo B + profile + middle": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.1),
 }
 
 
-def view_profile(mask: np.ndarray, pixel_size: float = 1.0) -> tuple[float, float, float, float]:
-    """Width, median width, lower fill and aspect of one silhouette.
+def view_profile(
+    mask: np.ndarray, pixel_size: float = 1.0
+) -> tuple[float, float, float, float, float]:
+    """Width, median width, lower fill, aspect and middle widening of one silhouette.
 
     Parameters
     ----------
@@ -90,6 +114,9 @@ def view_profile(mask: np.ndarray, pixel_size: float = 1.0) -> tuple[float, floa
         row 0, bottom row 1) down.
     aspect : float
         Rows from the mask's top to its bottom pixel over ``width``'s columns (unitless).
+    middle_widening : float
+        Mean pixel count of the rows from ``MIDDLE_BAND[0]`` to ``MIDDLE_BAND[1]`` of its
+        height (empty rows count 0) over ``median_width``'s (unitless).
 
     Raises
     ------
@@ -111,12 +138,13 @@ def view_profile(mask: np.ndarray, pixel_size: float = 1.0) -> tuple[float, floa
     lower = float(widths[start:].sum()) / float(widths.sum())
     extent = float(columns[-1] - columns[0] + 1)
     aspect = float(bottom - top + 1) / extent
-    return (
-        extent * float(pixel_size),
-        float(np.median(widths[rows])) * float(pixel_size),
-        lower,
-        aspect,
-    )
+    median = float(np.median(widths[rows]))
+    # rows whose height share (top 0, bottom 1) is in the band; a mask a few rows tall may
+    # have none strictly inside, then the first row past the band's start stands for it
+    first = top + int(np.ceil(MIDDLE_BAND[0] * (bottom - top)))
+    last = max(first, top + int(np.floor(MIDDLE_BAND[1] * (bottom - top))))
+    middle = float(widths[first : last + 1].mean()) / median
+    return extent * float(pixel_size), median * float(pixel_size), lower, aspect, middle
 
 
 def item_medians(profiles: np.ndarray, items: Sequence[object]) -> np.ndarray:
@@ -157,7 +185,7 @@ def profile_features(
     database: np.ndarray,
     database_items: Sequence[object],
 ) -> np.ndarray:
-    """f5..f7: absolute differences of the query's and the database view's item medians.
+    """f5..f9: absolute differences of the query's and the database view's item medians.
 
     Parameters
     ----------
@@ -169,8 +197,8 @@ def profile_features(
     Returns
     -------
     np.ndarray of float64, shape (Nq, Nd, P)
-        In the order of :data:`PROFILE_NAMES` (the widths in the views' unit, the fill and
-        the aspect unitless).
+        In the order of :data:`PROFILE_NAMES` (the widths in the views' unit, the fill, the
+        aspect and the middle widening unitless).
     """
     q = item_medians(queries, query_items)
     d = item_medians(database, database_items)
