@@ -40,8 +40,8 @@ def test_a_rectangle_is_as_wide_as_it_is_and_legs_fill_the_bottom():
     down, up = view_profile(_triangle(64, True)), view_profile(_triangle(64, False))
     assert down[2] > fill > up[2]
     assert down[:2] == up[:2] and down[3] == up[3]
-    # widening down, the middle band is wider than the median row; narrowing, narrower
-    assert down[4] > 1.1 and up[4] < 0.9
+    # a steady widening or narrowing is as wide halfway down as in its median row
+    assert down[4] == pytest.approx(1.0, abs=0.06) and up[4] == pytest.approx(1.0, abs=0.06)
 
 
 def test_item_medians_and_features_compare_items_not_views():
@@ -159,14 +159,14 @@ def test_the_aspect_sorts_items_of_one_width_but_different_heights(ellipse_silho
 
 
 def _hanging(rng, middle: bool) -> np.ndarray:
-    """A strip 9-11 px wide and 36-44 rows tall with a stretch 15-17 px wide: a sock-like
-    tube has it at its top (a flap by the grasp), an underwear-like band in its middle
-    (40-80 % down)."""
+    """A strip 9-11 px wide and 36-44 rows tall with a stretch 15-17 px wide, a quarter of
+    its height: a sock-like tube has it near its top (a flap by the grasp), an underwear-like
+    band halfway down (from 40 % of its height)."""
     mask = np.zeros((64, 64), dtype=bool)
     rows, narrow, wide = (int(rng.integers(*span)) for span in ((36, 45), (9, 12), (15, 18)))
     mask[8 : 8 + rows, 32 - narrow // 2 : 32 - narrow // 2 + narrow] = True
-    start = rows * 2 // 5 if middle else int(rng.integers(0, rows // 5))
-    mask[8 + start : 8 + start + rows * 2 // 5 - 1, 32 - wide // 2 : 32 - wide // 2 + wide] = True
+    start = rows * 2 // 5 if middle else int(rng.integers(0, rows // 10))
+    mask[8 + start : 8 + start + rows // 4, 32 - wide // 2 : 32 - wide // 2 + wide] = True
     return mask
 
 

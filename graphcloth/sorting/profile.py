@@ -18,12 +18,14 @@ underwear or long-sleeve tops against trousers. One view of either pair is rarel
   (seeds 2 and 5: item medians 2.2-2.65 for socks, 1.86-2.36 for underwear). Added in the
   eleventh pass, chosen on seeds 2 and 5 ("Combo B + profile + aspect"); held out on seed 3
   it lost (90.00 against 93.33 % leave-one-item-out), so only its own row uses it;
-- the **middle widening**: the mean row width over the band from 40 % to 80 % of the
+- the **middle widening**: the mean row width over the band from 40 % to 60 % of the
   silhouette's height (top row 0), over its median row width. Unitless, so it holds where a
   narrow underwear is as wide as a sock. Hanging from one point, underwear spreads into a
-  wide band below the grasp and narrows again at its leg notches and gusset; a sock, a tube,
-  keeps its width down its length (seeds 1 and 2, the tuning captures: item medians
-  1.01-1.23 for socks, 1.25-1.41 for underwear, no sock-underwear pair the wrong way round).
+  wide band halfway down and narrows again at its leg notches and gusset; a sock, a tube,
+  keeps its width down its length (tuning captures, seeds 1, 2 and the socks and underwear
+  of 7 and 8: item medians 1.02-1.21 for socks, 1.15-1.43 for underwear, one underwear
+  below three socks; the 40-80 % band split seeds 1 and 2 as well but not seed 7's
+  narrowest underwear).
   Added in the twelfth pass ("Combo B + profile + middle").
 
 A single view's measure is noisy (each view is a different grasp), so the features compare
@@ -69,7 +71,7 @@ LOWER_SHARE = 0.3
 
 #: The middle widening's band: from this share of the silhouette's height to this one (top
 #: row 0, bottom row 1).
-MIDDLE_BAND: tuple[float, float] = (0.4, 0.8)
+MIDDLE_BAND: tuple[float, float] = (0.4, 0.6)
 
 #: Weight vectors over the study's four features and the profile's four. Chosen twice:
 #: "Combo D + row width, fill" (no weight on the width) on seed 1 alone, then held out on
