@@ -6,6 +6,9 @@ from dataclasses import dataclass
 
 from robots.checks import ArgumentTypeError, ArgumentValueError, check_integer, check_number
 
+#: the ways ``fragment_texture_step_mixture`` measures a fragment's colour mixture
+TEXTURE_MIXTURES = ("window", "pairs")
+
 
 @dataclass(frozen=True)
 class SegmenterConfig:
@@ -84,6 +87,16 @@ class SegmenterConfig:
         (``mixture_delta_e`` of :func:`~graphcloth.segment.joining.join_fragments`); None:
         no such joins
     fragment_texture_radius_px : int >= 1, input pixels
+    fragment_texture_step_mixture : str, the mixture the joins across a depth step
+        (``fragment_texture_steps``) compare: ``"window"``, the same as the flat joins', or
+        ``"pairs"``, the mean of each fragment's colour and its flat neighbours' across its
+        edges, over the pattern's own period whatever its size
+        (:func:`~graphcloth.segment.mixtures.pair_mixtures`)
+    fragment_texture_pairs : bool, with ``fragment_texture_delta_e``: textured groups also
+        join across a flat boundary where two of their fragments there are one pattern's two
+        colours, each within ``fragment_texture_delta_e`` of what the other sees across its
+        other edges (:func:`~graphcloth.segment.mixtures.colour_pairs`; ``paired`` of
+        :func:`~graphcloth.segment.joining.join_fragments`)
     fragment_texture_steps : bool, with ``fragment_texture_delta_e``: those joins also across
         a depth step (``mixture_steps`` of :func:`~graphcloth.segment.joining.join_fragments`)
     fragment_texture_density : float in [0, 1], least mean colour-edge density of both groups
@@ -146,6 +159,8 @@ class SegmenterConfig:
     fragment_texture_join: float | None = None
     fragment_texture_delta_e: float | None = None
     fragment_texture_radius_px: int = 6
+    fragment_texture_step_mixture: str = "window"
+    fragment_texture_pairs: bool = False
     fragment_texture_density: float = 0.4
     fragment_texture_steps: bool = False
     fragment_join_step_share: float = 0.05
@@ -209,6 +224,15 @@ class SegmenterConfig:
                 low_open=True,
             )  # fmt: skip
         check_integer(self.fragment_texture_radius_px, "fragment_texture_radius_px", minimum=1)
+        if self.fragment_texture_step_mixture not in TEXTURE_MIXTURES:
+            raise ArgumentValueError(
+                f"fragment_texture_step_mixture must be one of {TEXTURE_MIXTURES}, got "
+                f"{self.fragment_texture_step_mixture!r}"
+            )
+        if not isinstance(self.fragment_texture_pairs, bool):
+            raise ArgumentTypeError(
+                f"fragment_texture_pairs must be a bool, got {self.fragment_texture_pairs!r}"
+            )
         if not isinstance(self.fragment_texture_steps, bool):
             raise ArgumentTypeError(
                 f"fragment_texture_steps must be a bool, got {self.fragment_texture_steps!r}"
