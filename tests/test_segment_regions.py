@@ -382,6 +382,10 @@ def test_pairs_mixture_joins_large_checks_across_a_fold_and_no_flat_neighbours()
     # the checks' colour pairs (each ringed by the other colour) join the flat board whole
     paired = areas(flat, fragment_texture_pairs=True)
     assert len(set(paired.ravel()) - {0}) == 1
+    # the pairs' own least edge density: over the board's, none; under it, whole again
+    dense = {"fragment_texture_pairs": True, "fragment_texture_density": 0.9}
+    assert len(set(areas(flat, **dense).ravel()) - {0}) == 32
+    assert len(set(areas(flat, **dense, fragment_texture_pairs_density=0.1).ravel()) - {0}) == 1
     with pytest.raises(ValueError, match="fragment_texture_step_mixture"):
         SegmenterConfig(fragment_texture_step_mixture="square")
 

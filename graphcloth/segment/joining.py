@@ -166,6 +166,7 @@ def join_fragments(
     mixture_steps: bool = False,
     step_mixtures: np.ndarray | None = None,
     paired: np.ndarray | None = None,
+    paired_density: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Greedy average-linkage joining of neighbouring candidate fragments.
 
@@ -229,6 +230,9 @@ def join_fragments(
         edge densities are both at least ``texture_density`` also join across a flat boundary
         where one such pair lies between them (counted as made at ``min_similarity`` in
         ``weakest``). None: none
+    paired_density : float in [0, 1] or None, the least mean edge density of both groups for
+        a ``paired`` join (None: ``texture_density``): the pair test is stricter than a
+        mixture's, and a stripe's edges lie farther apart than a check's
 
     Returns
     -------
@@ -259,6 +263,8 @@ def join_fragments(
         if step_mixtures is not None and np.shape(step_mixtures) != (len(feature_sums), 3):
             raise ArgumentValueError("step_mixtures must be (F + 1, 3) summed mixtures")
     dense_joins = texture_similarity is not None or mixture_delta_e is not None
+    pair_density = texture_density if paired_density is None else paired_density
+    check_number(pair_density, "paired_density", minimum=0.0, maximum=1.0)
     if paired is not None:
         dense_joins = True
         if textured is None or np.shape(textured) != (len(feature_sums), 2):
@@ -305,9 +311,9 @@ def join_fragments(
         x, y = sums[a], sums[b]
         return float(x @ y / (np.linalg.norm(x) * np.linalg.norm(y) + 1e-12))
 
-    def dense(a: int, b: int) -> bool:
+    def dense(a: int, b: int, least_density: float = texture_density) -> bool:
         return texture is not None and (texture[[a, b], 0] / texture[[a, b], 1]).min() >= (
-            texture_density
+            least_density
         )
 
     def least(a: int, b: int) -> float:
@@ -326,7 +332,7 @@ def join_fragments(
         alike = similarity(a, b)
         flat = stepped <= max_step_share * count
         if flat:
-            mixture = same_mixture(a, b, mixed) or (two > 0 and dense(a, b))
+            mixture = same_mixture(a, b, mixed) or (two > 0 and dense(a, b, pair_density))
         else:
             mixture = mixture_steps and same_mixture(a, b, step_mixed)
         fold = fold_similarity is not None and alike >= max(fold_similarity, min_similarity)

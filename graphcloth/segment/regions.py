@@ -332,7 +332,7 @@ def vote_areas(
                 mixture_delta_e=config.fragment_texture_delta_e,
                 texture_density=config.fragment_texture_density,
                 mixture_steps=config.fragment_texture_steps, step_mixtures=step_mixtures,
-                paired=paired,
+                paired=paired, paired_density=config.fragment_texture_pairs_density,
             )  # fmt: skip
             voted = group[voted]
             sure = link_confidence(weakest, config.fragment_join)

@@ -97,6 +97,8 @@ class SegmenterConfig:
         colours, each within ``fragment_texture_delta_e`` of what the other sees across its
         other edges (:func:`~graphcloth.segment.mixtures.colour_pairs`; ``paired`` of
         :func:`~graphcloth.segment.joining.join_fragments`)
+    fragment_texture_pairs_density : float in [0, 1] or None, the least mean edge density of
+        both groups for those joins (None: ``fragment_texture_density``)
     fragment_texture_steps : bool, with ``fragment_texture_delta_e``: those joins also across
         a depth step (``mixture_steps`` of :func:`~graphcloth.segment.joining.join_fragments`)
     fragment_texture_density : float in [0, 1], least mean colour-edge density of both groups
@@ -161,6 +163,7 @@ class SegmenterConfig:
     fragment_texture_radius_px: int = 6
     fragment_texture_step_mixture: str = "window"
     fragment_texture_pairs: bool = False
+    fragment_texture_pairs_density: float | None = None
     fragment_texture_density: float = 0.4
     fragment_texture_steps: bool = False
     fragment_join_step_share: float = 0.05
@@ -229,6 +232,11 @@ class SegmenterConfig:
                 f"fragment_texture_step_mixture must be one of {TEXTURE_MIXTURES}, got "
                 f"{self.fragment_texture_step_mixture!r}"
             )
+        if self.fragment_texture_pairs_density is not None:
+            check_number(
+                self.fragment_texture_pairs_density, "fragment_texture_pairs_density",
+                minimum=0.0, maximum=1.0,
+            )  # fmt: skip
         if not isinstance(self.fragment_texture_pairs, bool):
             raise ArgumentTypeError(
                 f"fragment_texture_pairs must be a bool, got {self.fragment_texture_pairs!r}"
