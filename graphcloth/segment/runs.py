@@ -76,6 +76,11 @@ METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 #: pixels (6 px) are within Delta E 6, across depth steps too (``fragment_texture_delta_e``,
 #: ``fragment_texture_steps``): tuning, ours' fine-tuned model calibrated, 60.6 % at
 #: 0.34 +- 0.16 % against 61.0 % at 0.27 +- 0.14 %.
+#: Textured groups also join where two of their fragments are one pattern's two colours, each
+#: what the other sees across its other edges (``fragment_texture_pairs``), and across a depth
+#: step where their colour pairs' means agree (``fragment_texture_step_mixture`` "pairs"): the
+#: 13-px window is shorter than the checks' 10-30 px periods. Tuning, ours' fine-tuned model at
+#: join 0.99 / 0.995: checks covered 32.3 -> 36.0 %, 61.0 % at 0.27 % -> 61.6 % at 0.26 %.
 AREA_SETTINGS = {
     "fragment_delta_e": 4.0,
     "fragment_areas": True,
@@ -85,6 +90,8 @@ AREA_SETTINGS = {
     "fragment_texture_join": 0.97,
     "fragment_texture_delta_e": 6.0,
     "fragment_texture_steps": True,
+    "fragment_texture_pairs": True,
+    "fragment_texture_step_mixture": "pairs",
     "fragment_fill_px": 1,
     "fragment_link_confidence": True,
     "fragment_step_fill": True,
