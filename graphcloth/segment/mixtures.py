@@ -8,7 +8,12 @@ step) share no boundary the embeddings could join across, but both see the same 
 than the square sees only its own colour. :func:`pair_mixtures` measures it over each
 fragment's own period instead: the mean of the fragment's colour and of the colours across its
 edges (its flat neighbours', weighted by the boundary they share), which is, for a check of
-either colour, the same pair of the fabric's colours, whatever the check's size.
+either colour, the same pair of the fabric's colours, whatever the check's size. Between two
+flat neighbours that mixture is no test (each is half of the other's): it compares pieces a
+depth step parts, and :func:`colour_pairs` tests flat neighbours with the pair itself left
+out, each fragment's colour against what the other sees across its other edges. On the tuning
+scenes the two together covered checked items 36.0 % against the window's 32.3 % (README,
+segmentation).
 """
 
 from __future__ import annotations
