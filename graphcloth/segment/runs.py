@@ -80,7 +80,9 @@ METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 #: what the other sees across its other edges (``fragment_texture_pairs``), and across a depth
 #: step where their colour pairs' means agree (``fragment_texture_step_mixture`` "pairs"): the
 #: 13-px window is shorter than the checks' 10-30 px periods. Tuning, ours' fine-tuned model at
-#: join 0.99 / 0.995: checks covered 32.3 -> 36.0 %, 61.0 % at 0.27 % -> 61.6 % at 0.26 %.
+#: join 0.99 / 0.995: checks covered 32.3 -> 36.0 %, 61.0 % at 0.27 % -> 61.6 % at 0.26 %; held
+#: out it raised mFDR on all three sets (+0.06, +0.38, +0.03 points) for +0.2 to +0.8 points of
+#: coverage, so it is not among these settings.
 AREA_SETTINGS = {
     "fragment_delta_e": 4.0,
     "fragment_areas": True,
@@ -90,8 +92,6 @@ AREA_SETTINGS = {
     "fragment_texture_join": 0.97,
     "fragment_texture_delta_e": 6.0,
     "fragment_texture_steps": True,
-    "fragment_texture_pairs": True,
-    "fragment_texture_step_mixture": "pairs",
     "fragment_fill_px": 1,
     "fragment_link_confidence": True,
     "fragment_step_fill": True,
