@@ -14,7 +14,9 @@ the crease) and the fastest vertex at the end (m/s).
 
 PROBE_JSON keys: ``damping`` (flex Rayleigh damping, s), ``bending_scale`` (bending rigidity
 times K, stretch unchanged: thickness x sqrt(K), Young's modulus / sqrt(K)), ``edge_length``
-(m), ``firm`` (the cloth's contacts at ``solimp`` (0.998, 0.999), flex priority 1).
+(m), ``firm`` (the cloth's contacts at ``solimp`` (0.998, 0.999), flex priority 1),
+``bend_yield`` (:attr:`robots.cloth.Fabric.bend_yield`, the bending yield strain: a crease),
+``friction`` (:attr:`robots.cloth.Fabric.friction`).
 """
 
 from __future__ import annotations
@@ -35,8 +37,9 @@ RELEASE_HEIGHT, SPEED, FOLLOW_S = 0.012, 0.2, 3.0
 
 
 def flap(
-    damping: float = 0.002, bending_scale: float = 1.0, edge_length: float = 0.04, firm=False
-) -> dict:
+    damping: float = 0.002, bending_scale: float = 1.0, edge_length: float = 0.04, firm=False,
+    bend_yield: float = 0.0, friction: float = Fabric().friction,
+) -> dict:  # fmt: skip
     """Fold the rectangle once and follow the let-go vertex (see the module's docstring)."""
     spec = workcell_spec()
     half = np.array([LENGTH / 2, WIDTH / 2])
@@ -47,6 +50,8 @@ def flap(
         damping=damping,
         thickness=base.thickness * root,
         young=base.young / root,
+        bend_yield=bend_yield,
+        friction=friction,
     )
     garment = add_garment(
         spec, outline, position=(CENTRE_X, 0.0), fabric=fabric, robot_contact=False,
