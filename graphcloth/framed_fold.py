@@ -49,8 +49,10 @@ _LEGS_BELOW = 0.5
 # A leg's opening lies in this lowest share of the garment's height (the legs plan's own
 # window is the lowest quarter of the skeleton's, which spans less than the mask).
 _LEG_OPENING = 0.15
-# Douglas-Peucker tolerance, share of the perimeter, of a towel's hull polygon.
-_HULL_TOLERANCE = 0.02
+# A cut corner's chord crosses both sides of the minimum-area rectangle at least this
+# steeply (degrees): a cut square to the corner's direction from the centre crosses them at
+# 24-66 degrees on towels whose short side is 0.45-0.95 of the long one.
+_CUT_MIN_ANGLE_DEG = 15.0
 
 
 @dataclass(frozen=True)
@@ -250,12 +252,18 @@ def _towel_corner(
             return nearest, False
         ends.append(outline[on_side][int(np.argmin(along[on_side]))])
     # A cut is straight: the point nearest the corner lies on the chord between the ends.
-    # A corner drawn in by drape sticks out of that chord instead.
+    # A corner drawn in by drape sticks out of that chord instead. A cut also crosses both
+    # sides at an angle; a chord nearly along one is the towel's own side (the rectangle
+    # skewed against the towel by a cut at another corner, the true corner an end).
     chord = ends[1] - ends[0]
     span = float(np.linalg.norm(chord))
     normal = np.array([-chord[1], chord[0]]) / max(span, 1e-12)
     if span < 1e-9 or abs(float((nearest - ends[0]) @ normal)) > tolerance:
         return nearest, False
+    for other in (box[(k + 1) % 4], box[(k - 1) % 4]):
+        side = (other - corner) / np.linalg.norm(other - corner)
+        if abs(float(chord @ side)) / span > np.cos(np.deg2rad(_CUT_MIN_ANGLE_DEG)):
+            return nearest, False
     middle = 0.5 * (ends[0] + ends[1])
     return pixels[int(np.argmin(np.linalg.norm(pixels - middle, axis=1)))], True
 
@@ -266,8 +274,8 @@ def _towel_plan(
     """Corners onto corners (:data:`planners.task.fold_towel.TOWEL_STEPS`).
 
     Each corner is the garment pixel nearest a corner of the mask's minimum-area rectangle
-    (a corner folded under, which cuts it off and gives the hull a fifth corner, at the
-    middle of the cut: see :func:`_towel_corner`), named by where it lies in the towel's
+    (a corner folded under, which cuts it off, at the middle of the cut: see
+    :func:`_towel_corner`), named by where it lies in the towel's
     frame; its leaf is the nearest one, or one added there when none lies within
     ``near * sqrt(area)`` (half that for a cut corner, whose branch, if any, ends at one end
     of the cut). Returns the skeleton with the leaves added, the plan and the leaves added.
@@ -277,14 +285,7 @@ def _towel_plan(
     pixels, _, size = boundary_points(mask)
     box = cv2.boxPoints(cv2.minAreaRect(pixels.astype(np.float32))).astype(np.float64)
     contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    outline = max(contours, key=cv2.contourArea)
-    # A rectangle's hull simplifies to four corners, through drape and a ragged outline too;
-    # a corner folded under adds a fifth.
-    hull = cv2.convexHull(outline)
-    cut_possible = (
-        len(cv2.approxPolyDP(hull, _HULL_TOLERANCE * cv2.arcLength(hull, True), True)) > 4
-    )
-    outline = outline[:, 0].astype(np.float64)
+    outline = max(contours, key=cv2.contourArea)[:, 0].astype(np.float64)
     # The rectangle's corners in the towel's frame, about its centre: the corner farthest
     # along a role's diagonal is that role's.
     local = (box - box.mean(axis=0)) @ frame_rotation(up).T
@@ -300,11 +301,9 @@ def _towel_plan(
     ):
         k = max(remaining_box, key=lambda i: sx * local[i, 0] + sy * local[i, 1])
         remaining_box.remove(k)
-        edge, cut = (
-            _towel_corner(pixels, outline, box, k, size)
-            if cut_possible
-            else (pixels[int(np.argmin(np.linalg.norm(pixels - box[k], axis=1)))], False)
-        )
+        # Every corner is tested for a cut: a cut that takes most of a short side leaves a
+        # hull whose fifth corner is too shallow to count on.
+        edge, cut = _towel_corner(pixels, outline, box, k, size)
         leaves = [
             n
             for n, kind in graph.nodes(data="kind")

@@ -107,6 +107,23 @@ def test_towel_plan_folds_corners_onto_corners_in_half_twice():
             assert np.linalg.norm(np.asarray(step.place.xy) - keypoints[place]) < limit
 
 
+@pytest.mark.parametrize(
+    ("state", "seed"),
+    [
+        # A cut taking most of the short side: the hull's fifth corner is too shallow to see.
+        ("corner_under", 200_128),
+        ("corner_under", 200_184),
+        # A draped towel's rectangle skewed against it: a true corner is a chord's end.
+        ("drape", 200_124),
+    ],
+)
+def test_towel_corners_are_found_where_the_rectangle_misleads(state, seed):
+    lying = sample_lying_garment("towel", rng=seed, state=state)
+    planned = plan_in_frame(lying.garment.mask, "towel", tuple(lying.up))
+    garment = lying.garment
+    assert _plan_right(planned.plan, garment.keypoints, "towel", float(garment.mask.sum()))
+
+
 def test_leg_folds_carry_the_outer_corner_over_the_centre_line():
     for seed in range(200_000, 200_008):
         lying = sample_lying_garment("shorts", rng=seed, mirrored=False)
