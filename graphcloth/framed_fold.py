@@ -23,7 +23,7 @@ import numpy as np
 
 from graphcloth.frame_geometry import add_leaf, boundary_points, frame_rotation
 from graphcloth.garments.towel import TOWEL
-from graphcloth.graphs import skeleton_graph
+from graphcloth.graphs import GraphError, skeleton_graph
 from graphcloth.limb_picks import hem_at_corner, sleeves_at_cuffs
 from graphcloth.mask_resize import shrink_mask
 from graphcloth.swung_limbs import swung_limbs
@@ -49,6 +49,9 @@ _LEGS_BELOW = 0.5
 # A leg's opening lies in this lowest share of the garment's height (the legs plan's own
 # window is the lowest quarter of the skeleton's, which spans less than the mask).
 _LEG_OPENING = 0.15
+# Outline smoothings (working pixels) tried in turn until the skeleton is in one piece: the
+# default, 1, breaks a part a few pixels wide off now and then.
+_SMOOTH_SIGMAS = (1.0, 0.75, 0.5)
 # A cut corner's chord crosses both sides of the minimum-area rectangle at least this
 # steeply (degrees): a cut square to the corner's direction from the centre crosses them at
 # 24-66 degrees on towels whose short side is 0.45-0.95 of the long one.
@@ -330,6 +333,23 @@ def _towel_plan(
     return graph, Plan("fold", TOWEL, (int(width), int(height)), steps), added
 
 
+def _one_piece_skeleton(mask: np.ndarray, spacing: float) -> nx.Graph:
+    """The skeleton graph of ``mask`` (inner nodes every ``spacing`` pixels) in one piece: made
+    again with the outline smoothed less (:data:`_SMOOTH_SIGMAS`) where smoothing breaks a
+    part a few pixels wide (a thin sleeve or cuff) off the garment or off its skeleton; the
+    last try is returned as it is (a plan on it says what it lacks)."""
+    for sigma in _SMOOTH_SIGMAS:
+        try:
+            skeleton = skeleton_graph(mask, inner_spacing=spacing, smooth_sigma=sigma)
+        except GraphError as error:
+            if "breaks into" not in str(error) or sigma == _SMOOTH_SIGMAS[-1]:
+                raise
+            continue
+        if nx.is_connected(skeleton):
+            break
+    return skeleton
+
+
 def plan_in_frame(
     mask: np.ndarray,
     category: str,
@@ -348,7 +368,7 @@ def plan_in_frame(
     :func:`planners.task.fold_plan`. ``inner_spacing`` is a share of the area's square root.
     """
     size = float(np.sqrt(np.count_nonzero(mask)))
-    skeleton = skeleton_graph(mask, inner_spacing=inner_spacing * size)
+    skeleton = _one_piece_skeleton(mask, inner_spacing * size)
     if category == TOWEL:
         skeleton, plan, added = _towel_plan(skeleton, mask, up)
     else:

@@ -1,6 +1,7 @@
 """Garments as photographed: any rotation, back side up, real states, towels; their plans."""
 
 import cv2
+import networkx as nx
 import numpy as np
 import pytest
 from shapely import Point
@@ -122,6 +123,19 @@ def test_towel_corners_are_found_where_the_rectangle_misleads(state, seed):
     planned = plan_in_frame(lying.garment.mask, "towel", tuple(lying.up))
     garment = lying.garment
     assert _plan_right(planned.plan, garment.keypoints, "towel", float(garment.mask.sum()))
+
+
+@pytest.mark.parametrize("seed", [200_128, 200_130])
+def test_a_thin_sleeve_is_kept_in_one_skeleton_with_the_body(seed):
+    # The default smoothing breaks these cuffs, a few pixels wide, off the garment (200128)
+    # or off its skeleton (200130, a stray node).
+    lying = sample_lying_garment("long-sleeve-top", rng=seed, state="sleeve_under")
+    garment = lying.garment
+    planned = plan_in_frame(garment.mask, "long-sleeve-top", tuple(lying.up))
+    assert nx.is_connected(planned.skeleton)
+    assert _plan_right(
+        planned.plan, garment.keypoints, "long-sleeve-top", float(garment.mask.sum())
+    )
 
 
 def test_leg_folds_carry_the_outer_corner_over_the_centre_line():
