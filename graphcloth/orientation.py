@@ -64,9 +64,9 @@ _NECKED = (
 # and towels at most 0.019 and 0.040 (tuning seeds 200000-200059, every state).
 _NECK_DEPTH = 0.03
 # ... and the classifier must give the necked categories together at least this probability:
-# the cap-sleeved tops it took for skirts or towels had 0.019-0.30, the skirts and towels
-# with a dip as deep (drape, ragged outline) at most 0.001 (same seeds).
-_NECKED_PROBABILITY = 0.01
+# the cap-sleeved tops it took for skirts or towels had 0.0019-0.30, the skirts and towels
+# with a dip as deep (drape, ragged outline) at most 0.0006 (seeds 200000-200199).
+_NECKED_PROBABILITY = 0.0015
 # A garment taken for a skirt whose top edge, at either end of its up axis, rises in the
 # middle at least this much above the sides (a negative :func:`neck_depth`, share of the
 # square root of the area) wears a collar: the collared short sleeve tops taken for skirts
@@ -84,13 +84,13 @@ _BELTED = ("skirt", "trousers", "shorts")
 # counterpart at least this probability has sleeves that barely leave the body: the
 # cap-sleeved dresses it took for vest-dresses had 0.36-0.44 (tuning seeds 200000-200039)
 # and, of those left at 0.1, 0.025 and 0.093 (seeds 200000-200139); the vest-dresses it
-# found, every state, at most 0.0029 (seeds 200000-200139).
+# found, every state, at most 0.0029 (seeds 200000-200139; vests' short sleeve top 0.0001).
 _SLEEVED_PROBABILITY = 0.01
 # ... or whose shoulders spread at least this much past its chest (:func:`shoulder_spread`):
-# the vest-dresses found, every state, measured at most 1.033, the cap-sleeved dresses still
-# taken for vest-dresses 1.07-1.12 (tuning seeds 200000-200139, masks).
+# vest-dresses and vests found, every state, at most 1.033 and 0.987, cap-sleeved dresses and
+# tops taken for them 1.07-1.12 (seeds 200000-200139, masks; vests and images 200000-200149).
 _SHOULDER_SPREAD = 1.05
-_SLEEVED_COUNTERPART = {"vest-dress": "short-sleeve-dress"}
+_SLEEVED_COUNTERPART = {"vest-dress": "short-sleeve-dress", "vest": "short-sleeve-top"}
 # Where the mask classifier's category is a long sleeve top or outwear, the pair classifier's
 # log-odds (:mod:`graphcloth.category_pair`) and this weight times the mask classifier's
 # decide between the two: on tuning seeds 200000-200139 (both categories, every state, masks
@@ -255,10 +255,10 @@ def estimate_frame(
     necked categories a little probability, it is the likeliest of those, up towards the
     neckline. One still taken for a towel with a strap sticking out (:func:`strap_share`: a
     belt's free end, lost at 32 pixels) is the likeliest of the belted categories (skirt,
-    trousers, shorts), up from their views. One taken for a vest-dress to which the
-    classifier still gives a short sleeve dress at least ``_SLEEVED_PROBABILITY``, or whose
-    shoulders spread past its chest (:func:`shoulder_spread`), has cap sleeves: the
-    likeliest category but the vest-dress. One taken for a long sleeve top or
+    trousers, shorts), up from their views. One taken for a vest-dress (a vest) to which the
+    classifier still gives a short sleeve dress (top) at least ``_SLEEVED_PROBABILITY``, or
+    whose shoulders spread past its chest (:func:`shoulder_spread`), has cap sleeves: the
+    likeliest category but the sleeveless one. One taken for a long sleeve top or
     long sleeve outwear is one or the other as the pair classifier and the mask classifier
     say together (their log-odds summed, the mask classifier's weighted by
     ``_PAIR_MASK_WEIGHT``), with a jacket's front split and a shirt collar's width read

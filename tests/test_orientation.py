@@ -13,7 +13,7 @@ from graphcloth.orientation import (
     symmetry_axes,
     up_vector,
 )
-from graphcloth.shape_cues import neck_depth
+from graphcloth.shape_cues import neck_depth, shoulder_spread
 
 # Seeds far from the classifier's training stream and from the evaluation's (100000...).
 SEEDS = range(300_000, 300_008)
@@ -112,6 +112,35 @@ def test_a_cap_sleeved_top_taken_for_a_skirt_is_told_by_its_neckline(monkeypatch
     assert _error_deg(frame.orientation.up, lying.up) < 10.0
     monkeypatch.setattr(orientation, "_NECK_DEPTH", np.inf)
     assert estimate_frame(lying.garment.mask).category.category == "skirt"
+
+
+def test_a_cap_sleeved_top_the_classifier_gives_little_neck_is_still_told_by_it(monkeypatch):
+    # Tuning seed 200221: the classifier gives the necked categories 0.006 together and says
+    # towel; its neckline is 0.067 deep.
+    lying = sample_lying_garment("short-sleeve-top", rng=200_221, state="short_sleeves")
+    frame = estimate_frame(lying.garment.mask)
+    assert frame.category.category == "short-sleeve-top"
+    assert _error_deg(frame.orientation.up, lying.up) < 10.0
+    monkeypatch.setattr(orientation, "_NECKED_PROBABILITY", 0.01)
+    assert estimate_frame(lying.garment.mask).category.category == "towel"
+
+
+def test_a_cap_sleeved_top_taken_for_a_vest_is_told_by_its_shoulders(monkeypatch):
+    # Tuning seed 200078: the classifier says vest; the shoulders spread 1.11 times the chest.
+    lying = sample_lying_garment("short-sleeve-top", rng=200_078, state="short_sleeves")
+    assert estimate_frame(lying.garment.mask).category.category == "short-sleeve-top"
+    monkeypatch.setattr(orientation, "_SLEEVED_COUNTERPART", {"vest-dress": "short-sleeve-dress"})
+    assert estimate_frame(lying.garment.mask).category.category == "vest"
+
+
+def test_a_vest_is_left_a_vest_by_the_cap_sleeve_rules():
+    for state in ("flat", "corner_under", "drape"):
+        for seed in SEEDS:
+            lying = sample_lying_garment("vest", rng=seed, state=state)
+            frame = estimate_frame(lying.garment.mask)
+            assert frame.category.category == "vest", (state, seed)
+            spread = shoulder_spread(lying.garment.mask, frame.orientation.up)
+            assert spread < orientation._SHOULDER_SPREAD, (state, seed)
 
 
 def test_a_collared_top_taken_for_a_skirt_is_told_by_its_collar(monkeypatch):
