@@ -38,6 +38,14 @@ class StoreConfig(JsonConfig):
         Cloth mesh resolution, m (> 0; 0.05 as in the pile dataset, coarser is faster).
     image_size : tuple of int
         Overhead image (width, height), pixels.
+    view_widening : float
+        The overhead image is this many times ``image_size``'s width, at its height and
+        vertical field of view (so at the same pixels per metre), in [1, 3]: it reaches
+        further to either side (world y), over both baskets' outer walls. At 1 (default) the
+        camera sees |y| <= 0.64 m at rim height, short of the outer walls (|y| = 0.72 m), and
+        each basket's contents touch the image's sides, where Felzenszwalb's table rule drops
+        every segment: items ended over an outer, back or front wall with no area seen on its
+        rim (held-out piles 580-590, README).
     video_size : tuple of int
         Video frame (width, height), pixels.
     segmentation : str
@@ -186,6 +194,7 @@ class StoreConfig(JsonConfig):
     items: int = 7
     edge_length: float = 0.05
     image_size: tuple[int, int] = (320, 240)
+    view_widening: float = 1.0
     video_size: tuple[int, int] = (320, 240)
     segmentation: str = "felzenszwalb"
     strategy: str = "wrinkles"
@@ -261,6 +270,7 @@ class StoreConfig(JsonConfig):
             "rest_speed",
         ):
             check_number(getattr(self, name), name, minimum=0.0, low_open=True)
+        check_number(self.view_widening, "view_widening", minimum=1.0, maximum=3.0)
         check_number(self.rest_window_s, "rest_window_s", minimum=0.05, maximum=5.0)
         check_number(self.rest_cap_s, "rest_cap_s", minimum=0.0, maximum=60.0)
         check_number(self.stored_share, "stored_share", minimum=0.0, maximum=1.0, low_open=True)
@@ -296,6 +306,13 @@ class StoreConfig(JsonConfig):
         as_seed(self.seed, name="StoreConfig.seed")
         for name in ("image_size", "video_size"):
             check_image_size(getattr(self, name), name)
+
+    @property
+    def view_size(self) -> tuple[int, int]:
+        """The overhead image's (width, height), pixels: ``image_size`` widened by
+        ``view_widening``."""
+        width, height = self.image_size
+        return int(round(width * self.view_widening)), height
 
     @property
     def attempts(self) -> int:

@@ -75,7 +75,8 @@ class StoreScene:
             # a pile with an item narrower than two edges of the quick 8 cm mesh is built
             fit_narrow_items=True,
         )
-        workcell = storage_workcell(config.image_size, camera_height=self.pile_config.camera_height)
+        # the pile is drawn as for any view (its layout does not depend on the image)
+        workcell = storage_workcell(config.view_size, camera_height=self.pile_config.camera_height)
         self.world = build_pile_world(self.pile_config, config.seed, 0, workcell=workcell)
         self.settled_s = settle_pile_world(self.world, self.pile_config)
         self.simulation = self.world.simulation
@@ -90,7 +91,7 @@ class StoreScene:
         self.rim_z = top + basket.size[2]
         self.home = {arm: np.array(PARKED_POSE[arm], dtype=float) for arm in ARMS}
         self.planners: dict[str, Any] = {}
-        width, height = config.image_size
+        width, height = config.view_size
         self._overhead = PileRenderer(self.simulation.model, height, width)
         video_width, video_height = config.video_size
         self._video = CameraRenderer(self.simulation.model, video_height, video_width)

@@ -1,0 +1,91 @@
+"""The storage task's widened overhead view (``StoreConfig.view_widening``): the same pixels
+per metre, reaching over both baskets' outer walls, where cloth over an outer wall gets an area
+on the rim that the plain view cuts at the image's side."""
+
+import dataclasses
+
+import mujoco
+import numpy as np
+import pytest
+
+from graphcloth.pipeline.store_config import StoreConfig
+from graphcloth.pipeline.store_scene import StoreScene
+
+
+@pytest.fixture(scope="module")
+def scene():
+    # a 1-item quick scene (about 10 s of CPU), its view 1.45 times as wide as the image size
+    config = StoreConfig(
+        items=1, edge_length=0.08, image_size=(160, 120), video_size=(32, 32), reach_x=None,
+        view_widening=1.45,
+    )  # fmt: skip
+    with StoreScene(config) as built:
+        yield built
+
+
+def _plain_view(scene):
+    """The view of the same overhead camera at the image size, unwidened."""
+    from robots.pile_view import PileRenderer
+    from robots.scene import OVERHEAD_CAMERA
+
+    width, height = scene.config.image_size
+    with PileRenderer(scene.simulation.model, height, width) as renderer:
+        return renderer.render(scene.simulation.data, OVERHEAD_CAMERA, scene.pile)
+
+
+def _onto(scene, target):
+    """Move the scene's only item so that its (x, y) centre and lowest point are ``target``
+    (its slide joints); returns the saved qpos."""
+    model, data = scene.simulation.model, scene.simulation.data
+    item = scene.pile.vertices()[0]
+    shift = np.asarray(target) - [*item[:, :2].mean(axis=0), item[:, 2].min()]
+    saved = data.qpos.copy()
+    for body in scene.pile.clothes[0].body_ids:
+        first = model.body_jntadr[body]
+        for joint in range(first, first + model.body_jntnum[body]):
+            axis = np.flatnonzero(np.isclose(model.jnt_axis[joint], 1.0))
+            data.qpos[model.jnt_qposadr[joint]] += shift[int(axis[0])]
+    mujoco.mj_forward(model, data)
+    return saved
+
+
+def test_the_widened_view_keeps_the_scale_and_sees_the_outer_walls(scene):
+    wide, plain = scene.view(), _plain_view(scene)
+    assert scene.config.view_size == (232, 120)
+    assert wide.rgb.shape == (120, 232, 3) and plain.rgb.shape == (120, 160, 3)
+    assert wide.camera.focal == pytest.approx(plain.camera.focal)
+    for view, sees in ((plain, False), (wide, True)):
+        world = view.camera.depth_to_points(view.depth)
+        tops = np.isclose(world[..., 2], scene.rim_z, atol=1e-3)
+        # the outer walls' tops: 1 cm thick, at |y| 0.71-0.72 m
+        outer = tops & (np.abs(world[..., 1]) > scene.baskets["left"][1][1] - 0.01)
+        assert outer.any() == sees
+        assert (outer & (world[..., 1] > 0)).any() == (outer & (world[..., 1] < 0)).any()
+
+
+def test_cloth_over_an_outer_wall_gets_an_area_on_its_rim_in_the_widened_view(scene):
+    from graphcloth.pipeline.store_results import StoreResult
+    from graphcloth.pipeline.storing import _StoreTask
+    from graphcloth.segment.felzenszwalb import FelzenszwalbSegmenter
+
+    low, high = scene.baskets["right"]
+    # the item lying flat just above the rim, across the right basket's outer wall (y -0.72 m)
+    saved = _onto(scene, [(low[0] + high[0]) / 2.0, low[1], scene.rim_z + 0.004])
+    try:
+        wide, plain = scene.view(), _plain_view(scene)
+    finally:
+        scene.simulation.data.qpos[:] = saved
+        mujoco.mj_forward(scene.simulation.model, scene.simulation.data)
+    task = _StoreTask(scene, None, 1, StoreResult(items=1), None, None)
+    segmenter = FelzenszwalbSegmenter()
+    found = {}
+    for name, view in (("plain", plain), ("wide", wide)):
+        assert scene.on_rim(view.depth, view.camera)[view.labels > 0].any(), name
+        labels = np.asarray(segmenter.segment(view.rgb, view.depth).labels)
+        found[name] = task._areas(view, labels, rim=True) > 0
+    # cut by the plain image's side, the item's segment is taken for the table
+    assert not found["plain"].any()
+    cloth = wide.labels > 0
+    assert found["wide"].any() and cloth[found["wide"]].mean() > 0.9
+    with pytest.raises(ValueError, match="view_widening"):
+        dataclasses.replace(scene.config, view_widening=0.9)
