@@ -89,3 +89,42 @@ def test_cloth_over_an_outer_wall_gets_an_area_on_its_rim_in_the_widened_view(sc
     assert found["wide"].any() and cloth[found["wide"]].mean() > 0.9
     with pytest.raises(ValueError, match="view_widening"):
         dataclasses.replace(scene.config, view_widening=0.9)
+
+
+def test_the_cloth_across_a_walls_top_is_grasped_from_the_rim_first_when_asked(scene):
+    from graphcloth.pipeline.store_results import StoreResult
+    from graphcloth.pipeline.storing import _StoreTask
+
+    view = scene.view()
+    # a flat sheet 6 mm over the rim: the camera looks straight down, so it is seen at one depth
+    sheet = view.camera.pose[2, 3] - (scene.rim_z + 0.006)
+    world = view.camera.depth_to_points(np.full(view.depth.shape, sheet, dtype=np.float32))
+    x, y = world[..., 0], world[..., 1]
+    low, high = scene.baskets["right"]
+    along = (x > low[0] + 0.08) & (x < high[0] - 0.08)
+    # item 1 lies across the outer wall's top; item 2 is heaped inside along the pile-side
+    # wall, within the rim band, off the wall's top (a stored item)
+    across = along & (y > low[1] - 0.02) & (y < low[1] + 0.08)
+    heaped = along & (y > high[1] - 0.035) & (y < high[1] - 0.018)
+    assert across.sum() > 10 and heaped.sum() > 5
+    depth = view.depth.copy()
+    depth[across | heaped] = sheet
+    labels = np.zeros(depth.shape, dtype=np.int32)
+    labels[across], labels[heaped] = 1, 2
+    covered = dataclasses.replace(view, depth=depth, labels=labels.astype(np.uint8))
+    top = scene.on_wall_top(depth, view.camera)
+    assert top[across].any() and not top[heaped].any()
+    assert not scene.on_wall_top(view.depth, view.camera).any(), "the bare tops"
+    default = scene.config
+    found = {}
+    try:
+        for asked in (False, True):
+            scene.config = dataclasses.replace(default, rim_across=asked)
+            task = _StoreTask(scene, None, 1, StoreResult(items=1), None, None)
+            found[asked] = set(np.unique(task._areas(covered, labels, rim=True))) - {0}
+            # with nothing across a wall's top, what is on the rim is taken as before
+            alone = np.where(labels == 2, 2, 0)
+            assert set(np.unique(task._areas(covered, alone, rim=True))) == {0, 2}
+    finally:
+        scene.config = default
+    assert found == {False: {1, 2}, True: {1}}

@@ -159,6 +159,11 @@ class StoreConfig(JsonConfig):
         a wall shows only about a centimetre of it on the wall's top; so does the cloth inside
         along a wall that cloth is seen hanging down the outside of
         (:meth:`~graphcloth.pipeline.store_scene.StoreScene.over_wall`).
+    rim_across : bool
+        Where the table holds no cloth area any more and a rim area is seen across a wall's
+        top (:meth:`~graphcloth.pipeline.store_scene.StoreScene.on_wall_top`), only those
+        areas are grasped from the rim (default False): the rim re-grasps took cloth heaped
+        along a wall inside, already stored (tuning pile 1000, README).
     regrasp_inside : bool
         Where no area is left on the table nor on a rim and the episode goes on (an item is
         not yet in a basket), grasp the cloth seen inside a basket (away from its walls,
@@ -220,6 +225,7 @@ class StoreConfig(JsonConfig):
     reach_x: tuple[float, float] | None = (0.45, 0.78)
     reach_behind: float | None = None
     rim_band: float = 0.04
+    rim_across: bool = False
     regrasp_inside: bool = False
     basket_margin: float = 0.05
     stored_share: float = 0.8
@@ -252,7 +258,7 @@ class StoreConfig(JsonConfig):
             )
         check_number(self.carry_clearance, "carry_clearance", minimum=0.0)
         check_number(self.release_clearance, "release_clearance", minimum=0.0)
-        for flag in ("lay_down", "regrasp_inside"):
+        for flag in ("lay_down", "regrasp_inside", "rim_across"):
             if not isinstance(getattr(self, flag), bool):
                 raise ArgumentValueError(f"{flag} must be a bool, got {getattr(self, flag)!r}")
         for name in (

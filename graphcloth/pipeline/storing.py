@@ -259,6 +259,14 @@ class _StoreTask:
             keep = self.scene.on_rim(view.depth, view.camera)
             # an area seen on a rim hangs over the wall: its part inside the basket counts too
             over = np.setdiff1d(np.unique(labels[keep]), [0])
+            if self.scene.config.rim_across:
+                # the areas seen across a wall's top first: what is heaped along a wall
+                # inside is mostly stored
+                across = self.scene.on_wall_top(view.depth, view.camera)
+                crossing = np.setdiff1d(np.unique(labels[across]), [0])
+                if crossing.size:
+                    over = crossing
+                    keep &= np.isin(labels, crossing)
             keep |= self.scene.in_basket(view.depth, view.camera) & np.isin(labels, over)
             # cloth seen hanging down a wall's outer face: the cloth inside along that wall
             keep |= self.scene.over_wall(view.depth, view.camera)
