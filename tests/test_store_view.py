@@ -128,3 +128,27 @@ def test_the_cloth_across_a_walls_top_is_grasped_from_the_rim_first_when_asked(s
     finally:
         scene.config = default
     assert found == {False: {1, 2}, True: {1}}
+
+
+def test_the_table_is_segmented_as_in_the_plain_view_and_the_rims_over_the_whole(scene):
+    from graphcloth.pipeline.store_results import StoreResult
+    from graphcloth.pipeline.storing import _StoreTask
+    from graphcloth.segment.felzenszwalb import FelzenszwalbSegmenter
+
+    segmenter = FelzenszwalbSegmenter()
+    wide, plain = scene.view(), _plain_view(scene)
+    task = _StoreTask(scene, segmenter, 1, StoreResult(items=1), None, None)
+    table, rims = task._labels(wide)
+    first = (wide.rgb.shape[1] - plain.rgb.shape[1]) // 2
+    middle = slice(first, first + plain.rgb.shape[1])
+    assert not table[:, :first].any() and not table[:, middle.stop :].any()
+    plain_labels = segmenter.segment(plain.rgb).labels
+    np.testing.assert_array_equal(table[:, middle], plain_labels)
+    np.testing.assert_array_equal(rims, segmenter.segment(wide.rgb).labels)
+    # the table's areas are the plain view's, pixel for pixel
+    np.testing.assert_array_equal(
+        task._areas(wide, table)[:, middle], task._areas(plain, plain_labels)
+    )
+    # over the whole widened image the table's colour is the floor's: bare table is an area
+    bare = (task._areas(wide, rims) > 0) & (wide.labels == 0)
+    assert bare.sum() > 50

@@ -153,7 +153,7 @@ class _StoreTask:
             timings.simulation_s += resting.seconds
             with timed() as perceiving:
                 view = scene.view()
-                labels = self._labels(view)
+                labels, basket_labels = self._labels(view)
                 areas = self._areas(view, labels)
             timings.perception_s = perceiving.seconds
             with timed() as planning:
@@ -166,12 +166,12 @@ class _StoreTask:
                 if plan is None:
                     # the table is clear: cloth hanging over a basket's rim is grasped again,
                     # on the rim or inside the basket (no lower than above its floor)
-                    rim = self._areas(view, labels, rim=True)
+                    rim = self._areas(view, basket_labels, rim=True)
                     floor_grasp_z = (
                         scene.table_top_z + scene.workcell.basket.wall + LOWEST_GRASP_HEIGHT
                     )
                     pinch = StorePinch.of_view(
-                        view, labels, layer_spacing=config.layer_spacing,
+                        view, basket_labels, layer_spacing=config.layer_spacing,
                         lowest_grasp_z=floor_grasp_z,
                     )  # fmt: skip
                     small = max(1, config.min_area_px // 4)
@@ -238,10 +238,31 @@ class _StoreTask:
             return "every item is in the basket"
         return None
 
-    def _labels(self, view) -> np.ndarray:
+    def _labels(self, view) -> tuple[np.ndarray, np.ndarray]:
+        """The segmented areas (H, W) to pick from the table and from the baskets' rims.
+
+        In a widened view (``config.view_widening``) the table's are the segmentation of the
+        image's middle, ``image_size`` wide, as in the plain view: over the whole image,
+        Felzenszwalb's table colour (its border's median) is the floor's beside the table, and
+        bare table became areas (quick 1-item scene). The rims' are the whole image's, where
+        the baskets' contents no longer touch its sides."""
         if self.segmenter is None:
-            return view.labels.astype(np.int32)
-        return np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
+            labels = view.labels.astype(np.int32)
+            return labels, labels
+
+        def segmented(columns: slice) -> np.ndarray:
+            rgb = np.ascontiguousarray(view.rgb[:, columns])
+            depth = np.ascontiguousarray(view.depth[:, columns])
+            return np.asarray(self.segmenter.segment(rgb, depth).labels)
+
+        whole = segmented(slice(None))
+        width = self.scene.config.image_size[0]
+        first = (whole.shape[1] - width) // 2
+        if first == 0:
+            return whole, whole
+        middle = np.zeros_like(whole)
+        middle[:, first : first + width] = segmented(slice(first, first + width))
+        return middle, whole
 
     def _areas(
         self, view, labels: np.ndarray, *, rim: bool = False, inside: bool = False
