@@ -132,24 +132,22 @@ def shadow_share(
     tuple of float
         The share over the whole region and over its interior (0 where it has none).
     """
-    colours = lab[region]
-    if len(colours) == 0:
+    if not region.any():
         return 0.0, 0.0
-    # Only pixels darker than the table can be its shadow: the rest are passed over (uint8).
-    dark = colours[:, 0] < centre[0] - threshold * spread[0]
-    pixels = colours[dark].astype(np.float32)
+    pixels = lab[region].astype(np.float32)
     lightness = pixels[:, 0] * np.float32(100.0 / 255.0) + np.float32(16.0)
     # The table's f(Y) over the pixel's: how much the darkening shrank the pixel's chroma.
     ratio = np.float32(centre[0] * 100.0 / 255.0 + 16.0) / lightness
     chroma_a = ((pixels[:, 1] - 128.0) * ratio - (centre[1] - 128.0)) / spread[1]
     chroma_b = ((pixels[:, 2] - 128.0) * ratio - (centre[2] - 128.0)) / spread[2]
-    shaded = (chroma_a * chroma_a + chroma_b * chroma_b <= threshold * threshold) & (
-        ratio <= _RENDERED_SHADOW_DARKEST ** (-1.0 / 3.0)
+    shaded = (
+        (chroma_a * chroma_a + chroma_b * chroma_b <= threshold * threshold)
+        & (centre[0] - pixels[:, 0] > threshold * spread[0])
+        & (ratio <= _RENDERED_SHADOW_DARKEST ** (-1.0 / 3.0))
     )
-    share = float(np.count_nonzero(shaded) / len(colours))
     disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (9, 9))
     # The interior, read at the region's pixels (the order of ``lab[region]``).
     interior = cv2.erode(region.view(np.uint8), disc).view(bool)[region]
     inner = np.count_nonzero(interior)
-    inner_share = np.count_nonzero(shaded & interior[dark]) / inner if inner else 0.0
-    return share, float(inner_share)
+    inner_share = np.count_nonzero(shaded & interior) / inner if inner else 0.0
+    return float(np.count_nonzero(shaded) / len(pixels)), float(inner_share)
