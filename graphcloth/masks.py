@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from graphcloth.io import read_grey
-from graphcloth.mask_doubts import MaskEstimate, notch_share, shadow_share
+from graphcloth.mask_doubts import MaskEstimate
 
 __all__ = [
     "DoubtfulMaskError",
@@ -23,8 +23,6 @@ __all__ = [
     "fill_holes",
     "framed",
     "garment_mask",
-    "MAX_NOTCH_SHARE",
-    "MAX_SHADOW_SHARE",
     "MIN_LIGHTNESS_AGREEMENT",
     "load_mask",
     "plain_mask_estimate",
@@ -134,15 +132,6 @@ def load_mask(path: str | Path) -> np.ndarray:
 #: at full weight is below this: a garment of the table's hue, darker or lighter (read as
 #: shadow), or table-coloured patches of its texture reaching its outline, left out.
 MIN_LIGHTNESS_AGREEMENT = 0.9
-#: ... and when table pockets at its outline (:func:`graphcloth.mask_doubts.notch_share`) add
-#: more than this share of its area: a melange's table-coloured patches reaching the outline.
-MAX_NOTCH_SHARE = 0.02
-#: ... and when more than this share of its pixels are the table in shadow
-#: (:func:`graphcloth.mask_doubts.shadow_share`): a dark garment's cast shadow taken in ...
-MAX_SHADOW_SHARE = 0.07
-#: ... unless more than this share of its interior is too: a garment coloured like the
-#: table's shadow, whose plain mask is right (the photograph mask doubts those).
-_SHADOW_INTERIOR = 0.05
 
 
 def garment_mask(
@@ -241,12 +230,8 @@ def plain_mask_estimate(
     the table's hue and differs from it in lightness only (a brown dress on a light-brown
     table, read as the table in shadow), or where table-coloured patches of its texture reach
     its outline, the down-weighted lightness leaves part of it out, and the two regions
-    disagree: below :data:`MIN_LIGHTNESS_AGREEMENT` (IoU) the estimate lists a doubt. Two
-    more checks catch what both regions share: table-coloured patches that reach the outline
-    through narrow mouths (:func:`graphcloth.mask_doubts.notch_share` above
-    :data:`MAX_NOTCH_SHARE`), and a dark garment's cast shadow taken in
-    (:func:`graphcloth.mask_doubts.shadow_share` above :data:`MAX_SHADOW_SHARE`). (The
-    photograph mask's shape checks flagged no wrong mask these checks missed on the tuning
+    disagree: below :data:`MIN_LIGHTNESS_AGREEMENT` (IoU) the estimate lists a doubt. (The
+    photograph mask's shape checks flagged no wrong mask this check missed on the tuning
     images, and would add a tenth to the plain mask's time: not applied.)
 
     Parameters
@@ -335,18 +320,6 @@ def _plain_estimate(
             f"low confidence {agreement:.2f}: with lightness counted in full the garment's"
             " region changes (a garment of the table's hue, darker or lighter, or"
             " table-coloured patches at its edge)"
-        )
-    notches = notch_share(region)
-    if notches > MAX_NOTCH_SHARE:
-        doubts.append(
-            f"table-coloured pockets at the outline ({notches:.1%} of the area): patches of"
-            " the garment's texture may have been left out"
-        )
-    shaded, shaded_inside = shadow_share(lab, region, centre, spread, threshold)
-    if shaded > MAX_SHADOW_SHARE and shaded_inside <= _SHADOW_INTERIOR:
-        doubts.append(
-            f"{shaded:.1%} of the mask looks like the table in shadow: a cast shadow may"
-            " have been taken in"
         )
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
     rim = region & ~cv2.erode(region.view(np.uint8), kernel).astype(bool)
