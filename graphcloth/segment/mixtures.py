@@ -71,18 +71,9 @@ def pair_mixtures(
     -------
     (F + 1, 3) float64, CIE Lab times pixel count (0 for empty labels)
     """
-    colours = np.asarray(colours, dtype=np.float64)
-    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
-    counts, step_share = np.asarray(counts, dtype=np.float64), np.asarray(step_share, dtype=float)
-    candidates = np.asarray(candidates, dtype=bool)
-    if colours.ndim != 2 or colours.shape[1] != 4 or len(candidates) != len(colours):
-        raise ArgumentValueError(
-            f"colours {colours.shape} must be (F + 1, 4) for {len(candidates)} candidate flags"
-        )
-    if not len(pairs) == len(counts) == len(step_share):
-        raise ArgumentValueError(
-            f"{len(pairs)} pairs, {len(counts)} counts and {len(step_share)} step shares"
-        )
+    colours, pairs, counts, step_share, candidates = _checked_neighbours(
+        colours, pairs, counts, step_share, candidates
+    )
     check_number(float(step_share.min(initial=0.0)), "step_share", minimum=0.0)
     pixels = colours[:, 3]
     own = colours[:, :3] / np.maximum(pixels, 1.0)[:, None]
@@ -130,18 +121,9 @@ def colour_pairs(
     (P,) bool, per pair of ``pairs``
     """
     check_number(delta_e, "delta_e", minimum=0.0, low_open=True)
-    colours = np.asarray(colours, dtype=np.float64)
-    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
-    counts, step_share = np.asarray(counts, dtype=np.float64), np.asarray(step_share, dtype=float)
-    candidates = np.asarray(candidates, dtype=bool)
-    if colours.ndim != 2 or colours.shape[1] != 4 or len(candidates) != len(colours):
-        raise ArgumentValueError(
-            f"colours {colours.shape} must be (F + 1, 4) for {len(candidates)} candidate flags"
-        )
-    if not len(pairs) == len(counts) == len(step_share):
-        raise ArgumentValueError(
-            f"{len(pairs)} pairs, {len(counts)} counts and {len(step_share)} step shares"
-        )
+    colours, pairs, counts, step_share, candidates = _checked_neighbours(
+        colours, pairs, counts, step_share, candidates
+    )
     own = colours[:, :3] / np.maximum(colours[:, 3], 1.0)[:, None]
     a, b = pairs[:, 0], pairs[:, 1]
     weight = np.where(candidates[a] & candidates[b], counts * (1.0 - step_share), 0.0)
@@ -157,3 +139,27 @@ def colour_pairs(
         return (rest > 1e-9) & (np.linalg.norm(beyond - own[other], axis=1) <= delta_e)
 
     return (weight > 0) & fits(a, b) & fits(b, a)
+
+
+def _checked_neighbours(
+    colours: np.ndarray,
+    pairs: np.ndarray,
+    counts: np.ndarray,
+    step_share: np.ndarray,
+    candidates: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The fragments' colours and neighbour pairs as arrays, their shapes checked against
+    each other (the inputs of :func:`pair_mixtures` and :func:`colour_pairs`)."""
+    colours = np.asarray(colours, dtype=np.float64)
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    counts, step_share = np.asarray(counts, dtype=np.float64), np.asarray(step_share, dtype=float)
+    candidates = np.asarray(candidates, dtype=bool)
+    if colours.ndim != 2 or colours.shape[1] != 4 or len(candidates) != len(colours):
+        raise ArgumentValueError(
+            f"colours {colours.shape} must be (F + 1, 4) for {len(candidates)} candidate flags"
+        )
+    if not len(pairs) == len(counts) == len(step_share):
+        raise ArgumentValueError(
+            f"{len(pairs)} pairs, {len(counts)} counts and {len(step_share)} step shares"
+        )
+    return colours, pairs, counts, step_share, candidates
