@@ -7,6 +7,7 @@ import dataclasses
 import mujoco
 import numpy as np
 import pytest
+from test_store_scene import _moved
 
 from graphcloth.pipeline.store_config import StoreConfig
 from graphcloth.pipeline.store_scene import StoreScene
@@ -36,17 +37,8 @@ def _plain_view(scene):
 def _onto(scene, target):
     """Move the scene's only item so that its (x, y) centre and lowest point are ``target``
     (its slide joints); returns the saved qpos."""
-    model, data = scene.simulation.model, scene.simulation.data
     item = scene.pile.vertices()[0]
-    shift = np.asarray(target) - [*item[:, :2].mean(axis=0), item[:, 2].min()]
-    saved = data.qpos.copy()
-    for body in scene.pile.clothes[0].body_ids:
-        first = model.body_jntadr[body]
-        for joint in range(first, first + model.body_jntnum[body]):
-            axis = np.flatnonzero(np.isclose(model.jnt_axis[joint], 1.0))
-            data.qpos[model.jnt_qposadr[joint]] += shift[int(axis[0])]
-    mujoco.mj_forward(model, data)
-    return saved
+    return _moved(scene, np.asarray(target) - [*item[:, :2].mean(axis=0), item[:, 2].min()])
 
 
 def test_the_widened_view_keeps_the_scale_and_sees_the_outer_walls(scene):
