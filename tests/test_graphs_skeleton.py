@@ -9,7 +9,7 @@ from scipy import ndimage
 from graphcloth.garments import CATEGORIES, sample_garment
 from graphcloth.garments.states import sample_lying_garment
 from graphcloth.graphs import GraphError, leaves, skeleton_graph
-from graphcloth.graphs.medial import close_artefact_loops
+from graphcloth.graphs.medial import _joined, close_artefact_loops
 from graphcloth.graphs.trace import trace_skeleton
 from graphcloth.masks import MaskError
 
@@ -171,6 +171,29 @@ def test_a_sleeve_end_closed_into_a_ring_by_thinning_is_a_leaf():
     for name in ("sleeve_end_left", "sleeve_end_right"):
         gap = np.linalg.norm(ends - garment.keypoints[name], axis=1).min()
         assert gap < 0.1 * size, name
+
+
+def test_a_corner_climb_whose_join_leaves_the_mask_is_dropped_not_left_isolated():
+    # Tuning seed 200130 (a sleeve folded under): a convex corner that is its own ridge top,
+    # a one-pixel spike, is joined straight to the skeleton, and the join crosses the table;
+    # cut by the mask, the corner pixel was left as a node of degree 0.
+    garment = sample_lying_garment("long-sleeve-top", rng=200130, state="sleeve_under").garment
+    size = float(np.sqrt(garment.mask.sum()))
+    graph = skeleton_graph(garment.mask, inner_spacing=0.25 * size)
+    assert min(dict(graph.degree).values()) >= 1
+    assert nx.is_connected(graph)
+
+
+def test_joined_keeps_the_parts_that_hold_the_thinned_skeleton():
+    skeleton = np.zeros((12, 20), bool)
+    skeleton[6, 2:18] = True
+    union = skeleton.copy()
+    union[3, 9] = True  # touches no skeleton pixel: a cut climb
+    union[7:10, 17] = True  # a climb that ends beside the skeleton
+    joined = _joined(union, skeleton)
+    assert not joined[3, 9]
+    assert joined[7:10, 17].all() and (joined & skeleton).sum() == skeleton.sum()
+    assert _joined(skeleton, skeleton) is skeleton
 
 
 def test_junction_pixel_cluster_becomes_one_node():

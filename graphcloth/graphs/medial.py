@@ -124,7 +124,25 @@ def medial_skeleton(
         cv2.line(climbs, (col, row), (to_col, to_row), 1)
     # The climbs are 8-connected one-pixel paths that stop next to the skeleton, so the union
     # stays thin; the tracer merges the junction pixels where they meet.
-    return close_artefact_loops(skeleton | (climbs.view(bool) & mask), mask)
+    union = skeleton | (climbs.view(bool) & mask)
+    if len(joins):
+        union = _joined(union, skeleton)
+    return close_artefact_loops(union, mask)
+
+
+def _joined(union: np.ndarray, skeleton: np.ndarray) -> np.ndarray:
+    """The 8-connected parts of ``union`` that hold a pixel of the thinned ``skeleton``.
+
+    A straight join that leaves the mask (a one-pixel spike of the outline is its own ridge
+    top) is cut where it does, and the climb before the cut would be a part of its own: an
+    isolated node or a two-leaf piece of the graph, no branch of the garment's medial axis.
+    Thinning keeps the one region's skeleton in one piece, so only such cut climbs are
+    dropped.
+    """
+    n_labels, labels = cv2.connectedComponents(union.view(np.uint8), connectivity=8)
+    if n_labels <= 2:
+        return union
+    return np.isin(labels, np.unique(labels[skeleton])) & union
 
 
 def close_artefact_loops(skeleton: np.ndarray, mask: np.ndarray) -> np.ndarray:
