@@ -11,6 +11,8 @@ may be darker at the pixel than around it (a cast shadow), which does not count 
 
 from __future__ import annotations
 
+import math
+
 import cv2
 import numpy as np
 from numba import njit
@@ -47,9 +49,39 @@ def lit_table(image: np.ndarray, border: int) -> float:
     shadow, for :func:`replace_boundary`: ``_LIT_MARGIN`` times the ``_LIT_PERCENTILE``-th
     percentile of the sums over the ``border``-pixel frame of the (H, W, 3) uint8 ``image``
     (the table's darkest unshadowed parts)."""
-    parts = (image[:border], image[-border:], image[:, :border], image[:, -border:])
-    sums = np.concatenate([part.reshape(-1, 3).sum(axis=1, dtype=np.int32) for part in parts])
-    return _LIT_MARGIN * float(np.percentile(sums, _LIT_PERCENTILE))
+    # np.percentile's value (linear interpolation between the two order statistics round
+    # the virtual index, numpy's arithmetic) from a count of the sums, 0-765, over the frame's
+    # four strips (the corners in two of them): no copies of the strips and no partition.
+    counts = _frame_sum_counts(image, border)
+    n = int(counts.sum())
+    virtual = (n - 1) * (_LIT_PERCENTILE / 100)
+    below = math.floor(virtual)
+    gamma = virtual - below
+    cumulative = np.cumsum(counts)
+    low, high = np.searchsorted(cumulative, [below, min(below + 1, n - 1)], side="right").tolist()
+    step = high - low
+    value = high - step * (1 - gamma) if gamma >= 0.5 else low + step * gamma
+    return _LIT_MARGIN * float(value)
+
+
+@njit(cache=True)
+def _frame_sum_counts(image: np.ndarray, border: int) -> np.ndarray:
+    """How many pixels of each RGB sum (0-765) the four ``border``-pixel strips along the
+    sides of the (H, W, 3) uint8 ``image`` hold together, each strip counted whole (a corner
+    pixel twice)."""
+    height, width = image.shape[:2]
+    counts = np.zeros(766, np.int64)
+    for first, last, columns in (
+        (0, border, True),  # the top strip's rows, every column
+        (height - border, height, True),
+        (0, border, False),  # the left strip's columns, every row
+        (width - border, width, False),
+    ):
+        for a in range(first, last):
+            for b in range(width if columns else height):
+                i, j = (a, b) if columns else (b, a)
+                counts[np.int64(image[i, j, 0]) + image[i, j, 1] + image[i, j, 2]] += 1
+    return counts
 
 
 def replace_boundary(image: np.ndarray, region: np.ndarray, lit: float = 0.0) -> np.ndarray:

@@ -232,3 +232,15 @@ def test_frame_tones_take_a_terrace_of_the_table_as_table():
         np.testing.assert_array_equal(several[garment] > 4.0, True)
         # A pixel's distance is the least over the tones, the whole frame's included.
         assert np.all(several <= single)
+
+
+def test_lit_table_is_the_percentile_of_the_frames_rgb_sums():
+    rng = np.random.default_rng(3)
+    for _ in range(60):
+        height, width = rng.integers(8, 90, 2)
+        border = int(rng.integers(1, min(height, width) // 2 + 1))  # strips may overlap
+        low, high = sorted(rng.integers(0, 256, 2))
+        image = rng.integers(low, high + 1, (height, width, 3)).astype(np.uint8)
+        strips = (image[:border], image[-border:], image[:, :border], image[:, -border:])
+        sums = np.concatenate([s.reshape(-1, 3).sum(axis=1, dtype=np.int32) for s in strips])
+        assert lit_table(image, border) == 0.9 * float(np.percentile(sums, 5))
