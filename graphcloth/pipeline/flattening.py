@@ -30,6 +30,7 @@ from graphcloth.pipeline.flatten_gates import (
     predicted_step_error,
     worth_the_risk,
 )
+from graphcloth.pipeline.flatten_legs import leg_pulls
 from graphcloth.pipeline.perception import Observation, PerceptionError
 from graphcloth.pipeline.provenance import provenance
 from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
@@ -189,6 +190,9 @@ class _FlattenTask:
         if config.reperceive:
             tried = self._with_ring_neighbours(self.pending, current, matched)
             self.pending = []
+            if config.leg_pull_px is not None and self.category == "trousers":
+                # a short leg's fold edge along its axis first (flatten_legs)
+                tried = leg_pulls(current, self.goal, matched, config.leg_pull_px) + tried
         else:
             tried, self.pending = self.pending[:1], self.pending[1:]
         limit = config.outward_cos_for(self.category)
@@ -257,11 +261,35 @@ class _FlattenTask:
         ]
         before = flatten_error(current, self.goal)
         kept, why = worth_the_risk(
-            steps, before, predicted, config.step_risk_px, best_first=config.rank_by_gain
-        )
+            steps, before, predicted, config.step_risk_px,
+            ranking=self._ranking(steps, observation, current, before, predicted),
+        )  # fmt: skip
         if why is not None:
             result.stopped = f"step {k} not taken: {why}"
         return kept
+
+    def _ranking(
+        self,
+        steps: list[Step],
+        observation: Observation,
+        current: nx.Graph,
+        before: float,
+        predicted: list[float | None],
+    ) -> list[float] | None:
+        """What :attr:`FlattenConfig.rank_by` orders the steps worth their risk by."""
+        if self.config.rank_by == "plan":
+            return None
+        gains = [-np.inf if p is None else before - p for p in predicted]
+        if self.config.rank_by == "gain":
+            return gains
+        # "spread": less what the same carry gains moving the whole contour (slide 1)
+        moved = [
+            predicted_step_error(
+                observation, current, self.goal, step, self.config.max_carry, slide=1.0
+            )
+            for step in steps
+        ]
+        return [gain - (before - whole) for gain, whole in zip(gains, moved, strict=True)]
 
     def _with_ring_neighbours(
         self, steps: list[Step], current: nx.Graph, matched: Correspondence

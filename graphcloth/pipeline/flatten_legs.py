@@ -1,0 +1,143 @@
+"""Pulls that unfold a short trouser leg along its axis, planned from the two contour graphs.
+
+A displaced pair of trousers often lies with a leg folded back over itself: its hem is folded
+up, and the contour's fold edge runs across the leg well short of where the template's hem
+lies. The matched-node plan (:func:`planners.task.flatten_plan`) pulls the fold edge's nodes
+to the target nodes the warp paired them with, which can lie across the gap between the legs
+or up at the crotch (on the tuning seeds, a folded hem pulled towards the crotch more than
+doubled the error). :func:`leg_pulls` pulls the fold edge along the leg's axis instead, to
+where the template says the leg ends.
+
+The template gives the axis and the legs: the axis is the target contour's principal axis,
+pointing from the waist to the hems (the side of the crotch, the deepest notch of the target
+contour); each leg is the target nodes beyond the crotch on one side of the axis.
+"""
+
+from __future__ import annotations
+
+import cv2
+import networkx as nx
+import numpy as np
+
+from planners.task import Correspondence, Step, Target
+from planners.task.flatten import _positions
+from robots.checks import ArgumentValueError
+
+__all__ = ["leg_pulls", "trouser_legs"]
+
+#: Template nodes this close (pixels) to the farthest along the axis are a leg's hem.
+HEM_BAND_PX = 5.0
+
+
+def _crotch(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The ring node of ``points`` (N, 2) deepest inside their convex hull (the crotch), and
+    the direction from it to the middle of the hull edge that bridges its notch (the way the
+    gap between the legs opens: towards the hems)."""
+    ring = points.astype(np.float32)
+    hull = cv2.convexHull(ring)
+    depth = [cv2.pointPolygonTest(hull, (float(x), float(y)), True) for x, y in points]
+    if max(depth) <= 1.0:
+        raise ArgumentValueError("the target contour is convex: it has no crotch")
+    deepest = int(np.argmax(depth))
+    # the hull's corners in ring order; the notch lies between two consecutive ones
+    corners = np.sort(cv2.convexHull(ring, returnPoints=False).ravel())
+    after = int(np.searchsorted(corners, deepest))
+    first, second = corners[after - 1], corners[after % len(corners)]
+    return points[deepest], (points[first] + points[second]) / 2 - points[deepest]
+
+
+def trouser_legs(goal: nx.Graph | np.ndarray) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+    """The template's leg axis, its waist-to-hem extent and its two legs' nodes.
+
+    Parameters
+    ----------
+    goal : nx.Graph or np.ndarray
+        The target contour graph (or its ``(N, 2)`` node positions, pixels) of flat trousers.
+
+    Returns
+    -------
+    axis : np.ndarray, shape (2,)
+        Unit vector along the principal axis of the target nodes, from the waist to the hems.
+    extent : np.ndarray, shape (2,)
+        The least and the greatest coordinate of the target nodes along ``axis`` (pixels):
+        the waist's and the hems'.
+    legs : list of np.ndarray
+        For each side of the axis, the indices of the target nodes beyond the crotch.
+
+    Raises
+    ------
+    robots.checks.ArgumentValueError
+        A contour with no notch (no crotch) or with a side of no leg node.
+    """
+    points = _positions(goal)
+    centre = points.mean(axis=0)
+    _, _, rows = np.linalg.svd(points - centre, full_matrices=False)
+    axis = rows[0]
+    crotch, opening = _crotch(points)
+    if opening @ axis < 0:
+        axis = -axis
+    along = (points - crotch) @ axis
+    across = (points - crotch) @ np.array([-axis[1], axis[0]])
+    legs = [np.flatnonzero((along > 0) & (side * across > 0)) for side in (1, -1)]
+    if any(len(leg) == 0 for leg in legs):
+        raise ArgumentValueError("the target contour has no node of a leg beyond its crotch")
+    coordinates = points @ axis
+    return axis, np.array([coordinates.min(), coordinates.max()]), legs
+
+
+def leg_pulls(
+    current: nx.Graph | np.ndarray,
+    goal: nx.Graph | np.ndarray,
+    matched: Correspondence,
+    min_shortfall_px: float,
+) -> list[Step]:
+    """Pulls of a short leg's fold edge along the leg's axis, the shortest leg first.
+
+    A leg is short when, measured along the template's axis from the current contour's waist
+    end, its farthest current node (among those matched to the leg's target nodes) falls
+    short of the template's hem by more than ``min_shortfall_px``; its pull holds that node
+    (the fold edge) and carries it by the shortfall along the axis.
+
+    Parameters
+    ----------
+    current, goal : nx.Graph or np.ndarray
+        Contour graphs (or ``(N, 2)`` node positions, pixels) of the trousers now and of
+        their target, with the same node count.
+    matched : Correspondence
+        The plan's match of current nodes to target nodes (:func:`planners.task.match_nodes`).
+    min_shortfall_px : float
+        A leg shorter than the template's by at most this (pixels, > 0) is left to the plan.
+
+    Returns
+    -------
+    list of Step
+        At most one pull per leg: pick a current node, place a pixel beyond it on the axis
+        (its place node the leg's target node nearest that pixel).
+    """
+    if isinstance(min_shortfall_px, bool) or not min_shortfall_px > 0:
+        raise ArgumentValueError(f"min_shortfall_px must be > 0, got {min_shortfall_px!r}")
+    now, template = _positions(current), _positions(goal)
+    if len(now) != len(template) or len(matched.target_index) != len(now):
+        raise ArgumentValueError(
+            f"contours and their match must have the same node count: {len(now)}, "
+            f"{len(template)} and {len(matched.target_index)}"
+        )
+    axis, (waist, hem), legs = trouser_legs(template)
+    along = now @ axis
+    length = along - along.min()
+    pulls = []
+    for leg in legs:
+        nodes = np.flatnonzero(np.isin(matched.target_index, leg))
+        if len(nodes) == 0:
+            continue
+        edge = int(nodes[np.argmax(length[nodes])])
+        shortfall = (hem - waist) - float(length[edge])
+        if shortfall <= min_shortfall_px:
+            continue
+        # the middle of the template's hem: the nodes of the leg farthest along the axis
+        hem_nodes = leg[template[leg] @ axis >= hem - HEM_BAND_PX]
+        place = template[hem_nodes].mean(axis=0)
+        nearest = int(leg[np.argmin(np.linalg.norm(template[leg] - place, axis=1))])
+        pick = Target(edge, (float(now[edge][0]), float(now[edge][1])))
+        pulls.append((shortfall, Step(pick, Target(nearest, (float(place[0]), float(place[1]))))))
+    return [step for _, step in sorted(pulls, key=lambda pull: -pull[0])]

@@ -1,0 +1,74 @@
+"""The trousers' leg pulls: a short leg's fold edge pulled along the template's leg axis."""
+
+import numpy as np
+import pytest
+
+from graphcloth.graphs import contour_graph
+from graphcloth.pipeline.config import ConfigError
+from graphcloth.pipeline.flatten_config import FlattenConfig
+from graphcloth.pipeline.flatten_legs import leg_pulls, trouser_legs
+from planners.task import match_nodes
+from planners.task.flatten import _positions
+from robots.checks import ArgumentValueError
+
+
+def _trousers(right_hem: int = 400, left_hem: int = 400) -> np.ndarray:
+    """A 640x480 mask of flat trousers, waist up (rows 100-200), legs down to the hems (rows),
+    the gap between the legs columns 290-330."""
+    mask = np.zeros((480, 640), bool)
+    mask[100:200, 240:380] = True
+    mask[200:left_hem, 240:290] = True
+    mask[200:right_hem, 330:380] = True
+    return mask
+
+
+def _contours(**hems: int):
+    goal = contour_graph(_trousers(), n_nodes=64, category="trousers")
+    current = contour_graph(_trousers(**hems), n_nodes=64, category="trousers")
+    return current, goal, match_nodes(current, goal)
+
+
+def test_the_template_gives_the_axis_from_the_waist_to_the_hems_and_two_legs():
+    axis, (waist, hem), legs = trouser_legs(contour_graph(_trousers(), n_nodes=64))
+    # down the image (rows grow towards the hems), not up: the crotch's gap opens downwards
+    assert axis == pytest.approx([0.0, 1.0], abs=0.05)
+    assert waist == pytest.approx(100, abs=3) and hem == pytest.approx(399, abs=3)
+    points = _positions(contour_graph(_trousers(), n_nodes=64))
+    columns = [points[leg, 0] for leg in legs]
+    # one leg each side of the gap, every node of it below the crotch (row 200)
+    assert sorted(side.mean() > 310 for side in columns) == [False, True]
+    assert all((points[leg, 1] > 195).all() for leg in legs)
+    with pytest.raises(ArgumentValueError, match="convex"):
+        square = np.zeros((480, 640), bool)
+        square[100:300, 200:400] = True
+        trouser_legs(contour_graph(square, n_nodes=64))
+
+
+def test_a_folded_leg_is_pulled_from_its_fold_edge_to_the_template_hem():
+    # the right leg folded up to row 300: 100 px short of its hem, the left leg whole
+    current, goal, matched = _contours(right_hem=300)
+    pulls = leg_pulls(current, goal, matched, 20.0)
+    assert len(pulls) == 1
+    (pull,) = pulls
+    # held at the fold edge of the right leg, carried down to the middle of its hem
+    assert pull.pick.xy[1] == pytest.approx(299, abs=4) and 330 <= pull.pick.xy[0] <= 380
+    assert pull.place.xy == pytest.approx((355, 399), abs=6)
+    # a leg short by less than the threshold is left to the plan
+    assert leg_pulls(current, goal, matched, 110.0) == []
+    # both legs short: the shorter first
+    current, goal, matched = _contours(right_hem=330, left_hem=280)
+    first, second = leg_pulls(current, goal, matched, 20.0)
+    assert first.pick.xy[0] < 300 < second.pick.xy[0]
+    # flat trousers have no short leg
+    assert leg_pulls(*_contours(), 5.0) == []
+    with pytest.raises(ArgumentValueError, match="min_shortfall_px"):
+        leg_pulls(current, goal, matched, 0.0)
+
+
+def test_leg_pull_and_rank_by_are_checked():
+    assert FlattenConfig().leg_pull_px is None and FlattenConfig().rank_by == "plan"
+    for bad in (0.0, -5.0):
+        with pytest.raises(ConfigError, match="leg_pull_px"):
+            FlattenConfig(leg_pull_px=bad)
+    with pytest.raises(ConfigError, match="rank_by"):
+        FlattenConfig(rank_by="best")
