@@ -144,7 +144,7 @@ def test_ranked_by_gain_the_best_predicted_pull_comes_first():
     before = flatten_error(current, TARGET)
     predicted = [before - 4.0, before - 20.0, None]
     in_order, _ = worth_the_risk(steps, before, predicted, 2.0)
-    best_first, _ = worth_the_risk(steps, before, predicted, 2.0, ranking=[4.0, 20.0, -np.inf])
+    best_first, _ = worth_the_risk(steps, before, predicted, 2.0, best_first=True)
     assert [s.pick.node for s in in_order] == [3, 10]
     assert [s.pick.node for s in best_first] == [10, 3]
 

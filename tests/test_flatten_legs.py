@@ -61,14 +61,39 @@ def test_a_folded_leg_is_pulled_from_its_fold_edge_to_the_template_hem():
     assert first.pick.xy[0] < 300 < second.pick.xy[0]
     # flat trousers have no short leg
     assert leg_pulls(*_contours(), 5.0) == []
+    goal = contour_graph(_trousers(), n_nodes=64, category="trousers")
+    for shift, pulled in (((0, -40), 2), ((80, -25), 0)):
+        # the whole pair moved up (both legs short of their hems) or beside and a little up
+        # (each hem's place more beside its leg than beyond it: moved, not short)
+        moved = contour_graph(np.roll(_trousers(), shift[::-1], axis=(0, 1)), n_nodes=64)
+        assert len(leg_pulls(moved, goal, match_nodes(moved, goal), 20.0)) == pulled
     with pytest.raises(ArgumentValueError, match="min_shortfall_px"):
         leg_pulls(current, goal, matched, 0.0)
 
 
-def test_leg_pull_and_rank_by_are_checked():
-    assert FlattenConfig().leg_pull_px is None and FlattenConfig().rank_by == "plan"
+def test_leg_pull_is_checked():
+    assert FlattenConfig().leg_pull_px is None
     for bad in (0.0, -5.0):
         with pytest.raises(ConfigError, match="leg_pull_px"):
             FlattenConfig(leg_pull_px=bad)
-    with pytest.raises(ConfigError, match="rank_by"):
-        FlattenConfig(rank_by="best")
+
+
+@pytest.mark.slow
+def test_an_episode_with_leg_pulls_pulls_a_short_leg_first(cache):
+    # about 30 s on 2 loaded cores: the scene, its first view and one pull
+    from graphcloth.pipeline.flattening import run_flatten_episode
+    from graphcloth.pipeline.scene import make_scene
+
+    views = []
+    # trousers seed 8 lie with a leg folded up (tuning seed; the defaults pull node 22)
+    config = FlattenConfig(max_steps=1, by_category={"trousers": {"leg_pull_px": 20.0}})
+    with make_scene("trousers", seed=8, state="displaced", cache=cache) as scene:
+        goal = contour_graph(scene.flat_mask, n_nodes=config.n_nodes, category="trousers")
+        result = run_flatten_episode(scene, config, rng=9, on_perception=views.append)
+    current = views[0].graph
+    expected = leg_pulls(current, goal, match_nodes(current, goal), 20.0)
+    assert expected, "the first view has a short leg"
+    (step,) = result.steps
+    assert (step.pick_node, step.place_node) == (expected[0].pick.node, expected[0].place.node)
+    # the plan alone would not have pulled that node
+    assert expected[0].pick.node not in [s.pick.node for s in views[0].plan.steps]

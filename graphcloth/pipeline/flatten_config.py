@@ -36,8 +36,6 @@ FLATTEN_CARRY_ACCELERATION = 0.5
 FLATTEN_STEP_RISK_PX = 1.5
 #: How a flatten step's gain is predicted (:attr:`FlattenConfig.gain_model`).
 GAIN_MODELS = ("mask", "contour")
-#: The orders the candidate pulls worth their risk are tried in (:attr:`FlattenConfig.rank_by`).
-RANKINGS = ("plan", "gain", "spread")
 #: The share of a pull's carry by which the gate's contour model slides the whole garment, by
 #: category (:attr:`FlattenConfig.gain_slide`): on the tuning seeds 0-19 the far part of a
 #: short sleeve top moved a median 0.83 of the held vertex's move, and the share 0.5 raised its
@@ -183,12 +181,9 @@ class FlattenConfig(JsonConfig):
         > 0), its fold edge carried to the template's hem
         (:func:`~graphcloth.pipeline.flatten_legs.leg_pulls`), the shorter leg first; the
         risk gate weighs them as the others. Default None: the plan's candidates only.
-    rank_by : str
-        With a ``step_risk_px``, the order in which the candidate pulls worth their risk are
-        tried: ``"plan"`` (default), the plan's; ``"gain"``, their predicted gain, best first;
-        ``"spread"``, their predicted gain beyond what the same carry gains by moving the whole
-        contour (the contour model with slide 1), best first: a pull that mostly translates
-        the garment towards its target ranks below one that spreads it.
+    rank_by_gain : bool
+        With a ``step_risk_px``: try the candidate pulls worth their risk in the order of their
+        predicted gain, best first, instead of the plan's (default False).
     on_failure : str
         After a failed step: ``"continue"`` (default) or ``"stop"``.
     grasp_radius : float
@@ -234,7 +229,7 @@ class FlattenConfig(JsonConfig):
     by_category: dict[str, dict[str, object]] = field(default_factory=dict)
     drag_radius_px: float = FLATTEN_DRAG_RADIUS_PX
     leg_pull_px: float | None = None
-    rank_by: str = "plan"
+    rank_by_gain: bool = False
     on_failure: str = "continue"
     grasp_radius: float = 0.04
     lift_height: float = 0.03
@@ -261,11 +256,7 @@ class FlattenConfig(JsonConfig):
                 f"FlattenConfig.neighbour_steps must be an integer, got {self.neighbour_steps!r}"
             )
         check_non_negative(self, "neighbour_steps", "worse_tolerance", "flat_error_px")
-        check_flags(self, "stop_when_worse", "stop_when_flat")
-        if not isinstance(self.rank_by, str) or self.rank_by not in RANKINGS:
-            raise ConfigError(
-                f"FlattenConfig.rank_by must be one of {RANKINGS}, got {self.rank_by!r}"
-            )
+        check_flags(self, "stop_when_worse", "rank_by_gain", "stop_when_flat")
         if not isinstance(self.match, str) or self.match not in MATCHES:
             raise ConfigError(f"FlattenConfig.match must be one of {MATCHES}, got {self.match!r}")
         check_common_fields(self)

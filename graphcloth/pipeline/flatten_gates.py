@@ -97,7 +97,7 @@ def worth_the_risk(
     predicted_px: list[float | None],
     risk_px: float,
     *,
-    ranking: list[float] | None = None,
+    best_first: bool = False,
 ) -> tuple[list[Step], str | None]:
     """The steps whose predicted gain ``before_px - predicted_px`` is at least ``risk_px``.
 
@@ -112,9 +112,9 @@ def worth_the_risk(
         prediction) is not worth the risk.
     risk_px : float
         The gain (pixels) a step must be predicted to make to be worth taking.
-    ranking : list of float or None
-        One value per step: return the kept steps by it, largest first (ties in their
-        order), instead of in their order (``FlattenConfig.rank_by``). None: their order.
+    best_first : bool
+        Return the kept steps by predicted gain, largest first (ties in their order),
+        instead of in their order (``FlattenConfig.rank_by_gain``).
 
     Returns
     -------
@@ -127,14 +127,8 @@ def worth_the_risk(
         raise ArgumentValueError(
             f"one predicted error per step: {len(predicted_px)} for {len(steps)} steps"
         )
-    if ranking is not None and len(ranking) != len(steps):
-        raise ArgumentValueError(f"one ranking value per step: {len(ranking)} for {len(steps)}")
     gains = [-np.inf if predicted is None else before_px - predicted for predicted in predicted_px]
-    ranked = (
-        range(len(steps))
-        if ranking is None
-        else sorted(range(len(steps)), key=lambda i: -ranking[i])
-    )
+    ranked = sorted(range(len(steps)), key=lambda i: -gains[i]) if best_first else range(len(steps))
     kept = [steps[i] for i in ranked if gains[i] >= risk_px]
     if kept or not steps:
         return kept, None

@@ -25,6 +25,8 @@ from robots.checks import ArgumentValueError
 
 __all__ = ["leg_pulls", "trouser_legs"]
 
+#: A leg pull is taken only within 45 degrees of the leg's axis (the cosine).
+LEG_AXIS_COS = float(np.cos(np.pi / 4))
 #: Template nodes this close (pixels) to the farthest along the axis are a leg's hem.
 HEM_BAND_PX = 5.0
 
@@ -93,10 +95,11 @@ def leg_pulls(
 ) -> list[Step]:
     """Pulls of a short leg's fold edge along the leg's axis, the shortest leg first.
 
-    A leg is short when, measured along the template's axis from the current contour's waist
-    end, its farthest current node (among those matched to the leg's target nodes) falls
-    short of the template's hem by more than ``min_shortfall_px``; its pull holds that node
-    (the fold edge) and carries it by the shortfall along the axis.
+    A leg is short when its farthest current node along the template's axis (among those
+    matched to the leg's target nodes: the fold edge) falls short of the template's hem by
+    more than ``min_shortfall_px``; its pull holds that node and carries it to the middle of
+    the template's hem, if that lies within 45 degrees of the axis (a leg lying beside its
+    place is not short).
 
     Parameters
     ----------
@@ -122,21 +125,22 @@ def leg_pulls(
             f"contours and their match must have the same node count: {len(now)}, "
             f"{len(template)} and {len(matched.target_index)}"
         )
-    axis, (waist, hem), legs = trouser_legs(template)
+    axis, (_, hem), legs = trouser_legs(template)
     along = now @ axis
-    length = along - along.min()
     pulls = []
     for leg in legs:
         nodes = np.flatnonzero(np.isin(matched.target_index, leg))
         if len(nodes) == 0:
             continue
-        edge = int(nodes[np.argmax(length[nodes])])
-        shortfall = (hem - waist) - float(length[edge])
-        if shortfall <= min_shortfall_px:
-            continue
+        edge = int(nodes[np.argmax(along[nodes])])
+        shortfall = hem - float(along[edge])
         # the middle of the template's hem: the nodes of the leg farthest along the axis
         hem_nodes = leg[template[leg] @ axis >= hem - HEM_BAND_PX]
         place = template[hem_nodes].mean(axis=0)
+        pull = place - now[edge]
+        # a leg that lies beside its place rather than short of it is moved, not unfolded
+        if shortfall <= min_shortfall_px or pull @ axis < LEG_AXIS_COS * np.linalg.norm(pull):
+            continue
         nearest = int(leg[np.argmin(np.linalg.norm(template[leg] - place, axis=1))])
         pick = Target(edge, (float(now[edge][0]), float(now[edge][1])))
         pulls.append((shortfall, Step(pick, Target(nearest, (float(place[0]), float(place[1]))))))

@@ -261,35 +261,11 @@ class _FlattenTask:
         ]
         before = flatten_error(current, self.goal)
         kept, why = worth_the_risk(
-            steps, before, predicted, config.step_risk_px,
-            ranking=self._ranking(steps, observation, current, before, predicted),
-        )  # fmt: skip
+            steps, before, predicted, config.step_risk_px, best_first=config.rank_by_gain
+        )
         if why is not None:
             result.stopped = f"step {k} not taken: {why}"
         return kept
-
-    def _ranking(
-        self,
-        steps: list[Step],
-        observation: Observation,
-        current: nx.Graph,
-        before: float,
-        predicted: list[float | None],
-    ) -> list[float] | None:
-        """What :attr:`FlattenConfig.rank_by` orders the steps worth their risk by."""
-        if self.config.rank_by == "plan":
-            return None
-        gains = [-np.inf if p is None else before - p for p in predicted]
-        if self.config.rank_by == "gain":
-            return gains
-        # "spread": less what the same carry gains moving the whole contour (slide 1)
-        moved = [
-            predicted_step_error(
-                observation, current, self.goal, step, self.config.max_carry, slide=1.0
-            )
-            for step in steps
-        ]
-        return [gain - (before - whole) for gain, whole in zip(gains, moved, strict=True)]
 
     def _with_ring_neighbours(
         self, steps: list[Step], current: nx.Graph, matched: Correspondence
