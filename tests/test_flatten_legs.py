@@ -62,11 +62,15 @@ def test_a_folded_leg_is_pulled_from_its_fold_edge_to_the_template_hem():
     # flat trousers have no short leg
     assert leg_pulls(*_contours(), 5.0) == []
     goal = contour_graph(_trousers(), n_nodes=64, category="trousers")
-    for shift, pulled in (((0, -40), 2), ((80, -25), 0)):
-        # the whole pair moved up (both legs short of their hems) or beside and a little up
-        # (each hem's place more beside its leg than beyond it: moved, not short)
-        moved = contour_graph(np.roll(_trousers(), shift[::-1], axis=(0, 1)), n_nodes=64)
-        assert len(leg_pulls(moved, goal, match_nodes(moved, goal), 20.0)) == pulled
+    # the whole pair moved up: no leg is short, the plan moves it
+    moved = contour_graph(np.roll(_trousers(), -40, axis=0), n_nodes=64)
+    assert leg_pulls(moved, goal, match_nodes(moved, goal), 20.0) == []
+    # the right leg folded up and the pair moved 90 px right: the hem's place lies more
+    # beside the fold edge than beyond it, the leg is moved, not unfolded
+    moved = contour_graph(np.roll(_trousers(right_hem=360), 90, axis=1), n_nodes=64)
+    assert leg_pulls(moved, goal, match_nodes(moved, goal), 20.0) == []
+    moved = contour_graph(np.roll(_trousers(right_hem=360), 20, axis=1), n_nodes=64)
+    assert len(leg_pulls(moved, goal, match_nodes(moved, goal), 20.0)) == 1
     with pytest.raises(ArgumentValueError, match="min_shortfall_px"):
         leg_pulls(current, goal, matched, 0.0)
 

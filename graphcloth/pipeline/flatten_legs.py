@@ -95,11 +95,11 @@ def leg_pulls(
 ) -> list[Step]:
     """Pulls of a short leg's fold edge along the leg's axis, the shortest leg first.
 
-    A leg is short when its farthest current node along the template's axis (among those
-    matched to the leg's target nodes: the fold edge) falls short of the template's hem by
-    more than ``min_shortfall_px``; its pull holds that node and carries it to the middle of
-    the template's hem, if that lies within 45 degrees of the axis (a leg lying beside its
-    place is not short).
+    A leg is short when, measured along the template's axis from the current contour's waist
+    end, its farthest current node (among those matched to the leg's target nodes: the fold
+    edge) falls short of the template's hem by more than ``min_shortfall_px``; its pull holds
+    that node and carries it to the middle of the template's hem, if that lies within 45
+    degrees of the axis (a leg lying beside its place is moved, not unfolded).
 
     Parameters
     ----------
@@ -125,15 +125,18 @@ def leg_pulls(
             f"contours and their match must have the same node count: {len(now)}, "
             f"{len(template)} and {len(matched.target_index)}"
         )
-    axis, (_, hem), legs = trouser_legs(template)
-    along = now @ axis
+    axis, (waist, hem), legs = trouser_legs(template)
+    # lengths along the axis from the current contour's waist end: a pair of trousers moved
+    # whole has no short leg
+    length = now @ axis
+    length -= length.min()
     pulls = []
     for leg in legs:
         nodes = np.flatnonzero(np.isin(matched.target_index, leg))
         if len(nodes) == 0:
             continue
-        edge = int(nodes[np.argmax(along[nodes])])
-        shortfall = hem - float(along[edge])
+        edge = int(nodes[np.argmax(length[nodes])])
+        shortfall = (hem - waist) - float(length[edge])
         # the middle of the template's hem: the nodes of the leg farthest along the axis
         hem_nodes = leg[template[leg] @ axis >= hem - HEM_BAND_PX]
         place = template[hem_nodes].mean(axis=0)
