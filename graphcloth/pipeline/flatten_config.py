@@ -180,7 +180,9 @@ class FlattenConfig(JsonConfig):
         shorter than the template's by more than this along the template's leg axis (pixels,
         > 0), its fold edge carried to the template's hem
         (:func:`~graphcloth.pipeline.flatten_legs.leg_pulls`), the shorter leg first; the
-        risk gate weighs them as the others. Default None: the plan's candidates only.
+        risk gate weighs them as the others. Default None: the plan's candidates only (20 px
+        raised the trousers' tuning mean and lowered their fresh held-out one, 292-311: 0.200
+        -> 0.159; README "Simulated folding and flattening").
     rank_by_gain : bool
         With a ``step_risk_px``: try the candidate pulls worth their risk in the order of their
         predicted gain, best first, instead of the plan's (default False).
