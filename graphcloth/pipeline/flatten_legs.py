@@ -9,8 +9,8 @@ doubled the error). :func:`leg_pulls` pulls the fold edge along the leg's axis i
 where the template says the leg ends.
 
 The template gives the axis and the legs: the axis is the target contour's principal axis,
-pointing from the waist to the hems (the side of the crotch, the deepest notch of the target
-contour); each leg is the target nodes beyond the crotch on one side of the axis.
+pointing from the waist to the hems (the way the crotch's notch, the deepest of the target
+contour, opens); each leg is the target nodes beyond the crotch on one side of the axis.
 """
 
 from __future__ import annotations
@@ -114,8 +114,8 @@ def leg_pulls(
     Returns
     -------
     list of Step
-        At most one pull per leg: pick a current node, place a pixel beyond it on the axis
-        (its place node the leg's target node nearest that pixel).
+        At most one pull per leg: pick the fold edge's current node, place the middle of the
+        template's hem (its place node the leg's target node nearest that pixel).
     """
     if isinstance(min_shortfall_px, bool) or not min_shortfall_px > 0:
         raise ArgumentValueError(f"min_shortfall_px must be > 0, got {min_shortfall_px!r}")
