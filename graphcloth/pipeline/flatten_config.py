@@ -175,6 +175,14 @@ class FlattenConfig(JsonConfig):
     drag_radius_px : float
         With ``gain_model="mask"``: the geodesic distance through the garment's mask at which
         a pull's drag falls to nothing, pixels (> 0; default 60).
+    leg_pull_px : float or None
+        With reperceive, trousers only: each view's candidates begin with a pull of each leg
+        shorter than the template's by more than this along the template's leg axis (pixels,
+        > 0), its fold edge carried to the template's hem
+        (:func:`~graphcloth.pipeline.flatten_legs.leg_pulls`), the shorter leg first; the
+        risk gate weighs them as the others. Default None: the plan's candidates only (20 px
+        raised the trousers' tuning mean and lowered their fresh held-out one, 292-311: 0.200
+        -> 0.159; README "Simulated folding and flattening").
     rank_by_gain : bool
         With a ``step_risk_px``: try the candidate pulls worth their risk in the order of their
         predicted gain, best first, instead of the plan's (default False).
@@ -222,6 +230,7 @@ class FlattenConfig(JsonConfig):
     outward_cos: float | dict[str, float] | None = None
     by_category: dict[str, dict[str, object]] = field(default_factory=dict)
     drag_radius_px: float = FLATTEN_DRAG_RADIUS_PX
+    leg_pull_px: float | None = None
     rank_by_gain: bool = False
     on_failure: str = "continue"
     grasp_radius: float = 0.04
@@ -253,7 +262,9 @@ class FlattenConfig(JsonConfig):
         if not isinstance(self.match, str) or self.match not in MATCHES:
             raise ConfigError(f"FlattenConfig.match must be one of {MATCHES}, got {self.match!r}")
         check_common_fields(self)
-        check_positive(self, "top_layer", "max_carry", "step_risk_px", "drag_radius_px")
+        check_positive(
+            self, "top_layer", "max_carry", "step_risk_px", "drag_radius_px", "leg_pull_px"
+        )
         _check_table("gain_slide", self.gain_slide, 0.0, 1.0)
         if self.outward_cos is not None:
             _check_table("outward_cos", self.outward_cos, -1.0, 1.0)
