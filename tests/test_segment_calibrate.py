@@ -124,3 +124,56 @@ def test_the_threshold_curve_runs_from_every_area_kept_to_none():
     assert curve[-1][1:3] == (0.0, 0.0)  # the last threshold keeps nothing
     # coverage never rises as the threshold does
     assert all(a[2] >= b[2] for a, b in zip(curve[:-1], curve[1:], strict=True))
+
+
+class _TrimmedSegmenter:
+    """One area over item 1 and most of item 2 (FDR 0.44); the decoder sees two looks in it.
+
+    Its class 0 lies on item 1, class 1 on item 2: trimming the area's minority class leaves
+    item 1 alone.
+    """
+
+    name = "t"
+
+    def __init__(self) -> None:
+        from graphcloth.segment.methods import NetworkSegmenter
+        from graphcloth.segment.settings import SegmenterConfig
+
+        self.config = SegmenterConfig()
+        self.trim = NetworkSegmenter.trim.__get__(self)
+
+    def network_outputs(self, rgb):
+        import torch
+
+        softmax = torch.zeros(2, 20, 30)
+        softmax[0, :, :10] = softmax[1, :, 10:] = 0.9
+        softmax[1, :, :10] = softmax[0, :, 10:] = 0.1
+        return None, softmax
+
+    def segment(self, rgb, depth=None, *, outputs=None):
+        labels = np.zeros((20, 30), np.int32)
+        labels[:, :18] = 1
+        found = Segmentation(labels, np.array([0.8]), "t")
+        if self.config.decoder_trim is None:
+            return found
+        return self.trim(found, self.network_outputs(rgb)[1], min_probability=0.0)
+
+
+def test_calibrate_chooses_the_decoder_trim_where_it_claims_more_within_target():
+    from graphcloth.segment.calibrate import TRIM_GRID, calibrate
+    from graphcloth.segment.data import PileScene
+
+    _, instances = _scene()
+    scene = PileScene(
+        rgb=np.zeros((20, 30, 3), np.uint8), depth=np.ones((20, 30), np.float32),
+        instances=instances, categories=("towel", "top", "shorts"), name="t",
+    )  # fmt: skip
+    assert TRIM_GRID[0] is None and 0.0 in TRIM_GRID
+    segmenter, chosen = calibrate(_TrimmedSegmenter(), [scene], target_fdr=0.005)
+    # untrimmed, only dropping the area meets the target; trimmed, item 1 is claimed whole
+    assert chosen.decoder_trim is not None and segmenter.config.decoder_trim is not None
+    assert chosen.mfdr == 0.0 and chosen.coverage == pytest.approx(1 / 3)
+    assert chosen.uncalibrated_mfdr == 0.0
+    # a lax target keeps the untrimmed area: as much coverage, and no trim comes first
+    _, lax = calibrate(_TrimmedSegmenter(), [scene], target_fdr=0.5)
+    assert lax.decoder_trim is None and lax.mfdr == pytest.approx(8 / 18 / 3)

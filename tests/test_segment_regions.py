@@ -10,10 +10,8 @@ from graphcloth.segment.regions import (
     close_edges,
     cloth_fragments,
     colour_edges,
-    local_colours,
     vote_fragments,
 )
-from robots.checks import ArgumentValueError
 
 
 def _two_items_touching() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -312,114 +310,3 @@ def test_mixture_joins_cross_a_patterned_items_own_depth_step_only_when_asked():
     assert not left & right  # each half joined on its own, the step kept
     left, right = halves(fragment_texture_steps=True)
     assert left == right and len(left) == 1
-
-
-def test_pair_mixtures_see_a_checks_two_colours_whatever_its_size():
-    from graphcloth.segment.joining import fragment_pairs
-    from graphcloth.segment.mixtures import fragment_colours, pair_mixtures
-
-    # fragments 1, 3: L 20 (one 20 px wide, one 4 px), 2: L 80 between them; 4: L 50, not a
-    # candidate (table); a colour edge 2 px wide between neighbours
-    fragments = np.zeros((10, 50), np.int32)
-    fragments[:, :20], fragments[:, 22:30], fragments[:, 32:36] = 1, 2, 3
-    fragments[:, 38:] = 4
-    lab = np.zeros((10, 50, 3), np.float32)
-    lab[..., 0] = np.select([fragments == 1, fragments == 2, fragments == 3], [20, 80, 20], 50)
-    pairs, share, counts, _ = fragment_pairs(fragments, np.full(fragments.shape, 0.9), step_m=0.004)
-    candidates = np.array([False, True, True, True, False])
-    colours = fragment_colours(fragments, lab, 5)
-    mixed = pair_mixtures(colours, pairs, counts, share, candidates)
-    means = mixed[:, 0] / np.maximum(colours[:, 3], 1)
-    # each check, large or small, of either colour: the mean of the two colours
-    assert means[1:4] == pytest.approx([50.0, 50.0, 50.0])
-    # the window over a 5-px square sees a large check's own colour only
-    window = local_colours(lab, fragments > 0, radius_px=2)
-    assert window[5, 5, 0] == pytest.approx(20.0)
-    # a boundary all at a depth step is no neighbour: the fragment keeps its own colour
-    stepped = pair_mixtures(colours, pairs, counts, np.ones_like(share), candidates)
-    assert stepped[1, 0] / colours[1, 3] == pytest.approx(20.0)
-    with pytest.raises(ArgumentValueError, match="candidate flags"):
-        pair_mixtures(colours, pairs, counts, share, candidates[:3])
-
-
-def test_pairs_mixture_joins_large_checks_across_a_fold_and_no_flat_neighbours():
-    from graphcloth.segment.methods import SegmenterConfig, vote_areas
-
-    # a checked item of 12-px checks folded over itself (its right half 1 cm nearer); every
-    # patch's features drawn apart, so only mixtures join, and a 5-px window inside a check
-    # sees one colour: the window joins nothing, the pairs join checks across the fold only
-    rows, cols = np.mgrid[0:48, 0:96]
-    checks = ((rows // 12 + cols // 12) % 2).astype(bool)
-    rgb = np.where(checks[..., None], (200, 60, 60), (60, 60, 200)).astype(np.uint8)
-    on_cloth = np.ones((48, 96), dtype=bool)
-    features = np.random.default_rng(2).normal(size=(16, 6, 12)).astype(np.float32)
-    config = SegmenterConfig(
-        fragment_delta_e=10.0, margin_px=0, fragment_areas=True, cloth_from_depth=True,
-        fragment_join=0.999, fragment_fill_px=1, fragment_texture_delta_e=6.0,
-        fragment_texture_radius_px=2, fragment_texture_steps=True, fragment_texture_density=0.1,
-    )  # fmt: skip
-
-    def areas(depth, **change):
-        chosen = SegmenterConfig(**{**config.__dict__, **change})
-        found, _ = vote_areas(np.ones((48, 96), int), rgb, depth, on_cloth, chosen,
-                              features=features)  # fmt: skip
-        return found
-
-    def across(found):  # areas on both sides of the fold
-        return len((set(found[:, 36:46].ravel()) & set(found[:, 50:60].ravel())) - {0})
-
-    folded = np.where(cols >= 48, 0.92, 0.93)
-    window = areas(folded)
-    paired = areas(folded, fragment_texture_step_mixture="pairs")
-    assert across(window) == 0 and across(paired) >= 1
-    assert len(set(paired.ravel())) < len(set(window.ravel()))
-    # without the step the same checks are flat neighbours, each half of the other's pair
-    # mixture: no test of them, and the pairs join nothing the window does not
-    flat = np.full((48, 96), 0.93)
-    window = areas(flat)
-    assert (areas(flat, fragment_texture_step_mixture="pairs") == window).all()
-    assert len(set(window.ravel()) - {0}) == 32  # every check its own area
-    # the checks' colour pairs (each ringed by the other colour) join the flat board whole
-    paired = areas(flat, fragment_texture_pairs=True)
-    assert len(set(paired.ravel()) - {0}) == 1
-    # the pairs' own least edge density: over the board's, none; under it, whole again
-    dense = {"fragment_texture_pairs": True, "fragment_texture_density": 0.9}
-    assert len(set(areas(flat, **dense).ravel()) - {0}) == 32
-    assert len(set(areas(flat, **dense, fragment_texture_pairs_density=0.1).ravel()) - {0}) == 1
-    with pytest.raises(ValueError, match="fragment_texture_step_mixture"):
-        SegmenterConfig(fragment_texture_step_mixture="square")
-
-
-def test_colour_pairs_find_a_checks_two_colours_and_not_two_pieces_that_only_touch():
-    from graphcloth.segment.joining import fragment_pairs
-    from graphcloth.segment.mixtures import colour_pairs, fragment_colours
-
-    # left: a 3 x 3 board of 6-px checks, L 20 / 80, 2-px edges between them; right: a plain
-    # piece (L 50) that touches only a stripe (L 80) and nothing else
-    fragments = np.zeros((26, 60), np.int32)
-    lab = np.zeros((26, 60, 3), np.float32)
-    label = 0
-    for r in range(3):
-        for c in range(3):
-            label += 1
-            fragments[1 + 8 * r : 7 + 8 * r, 1 + 8 * c : 7 + 8 * c] = label
-            lab[1 + 8 * r : 7 + 8 * r, 1 + 8 * c : 7 + 8 * c, 0] = 20 if (r + c) % 2 else 80
-    fragments[:, 36:46], lab[:, 36:46, 0] = 10, 50
-    fragments[:, 48:58], lab[:, 48:58, 0] = 11, 80
-    depth = np.full(fragments.shape, 0.9)
-    pairs, share, counts, _ = fragment_pairs(fragments, depth, step_m=0.004)
-    colours = fragment_colours(fragments, lab, 12)
-    every = np.ones(12, dtype=bool)
-    every[0] = False
-    passed = colour_pairs(colours, pairs, counts, share, every, delta_e=6.0)
-    found = dict(zip(map(tuple, pairs.tolist()), passed, strict=True))
-    # the centre check (5) and each of its four neighbours: the other colour all round
-    assert all(found[(k, 5) if k < 5 else (5, k)] for k in (2, 4, 6, 8))
-    assert not found[(10, 11)]  # they see nothing but each other
-    # a check whose other neighbours are of its own colour is no pattern's pair
-    lab[fragments == 6, 0] = 80  # the centre's right neighbour: now the centre's colour
-    again = colour_pairs(fragment_colours(fragments, lab, 12), pairs, counts, share, every,
-                         delta_e=6.0)  # fmt: skip
-    assert not dict(zip(map(tuple, pairs.tolist()), again, strict=True))[(5, 6)]
-    with pytest.raises(ArgumentValueError, match="delta_e"):
-        colour_pairs(colours, pairs, counts, share, every, delta_e=0.0)

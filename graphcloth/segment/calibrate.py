@@ -32,6 +32,9 @@ JOIN_GRID = (0.9, 0.93, 0.95, 0.97, 0.99)
 #: similarities for joins across a depth step (folds) :func:`calibrate` tries with each joining
 #: (None: never across a step)
 FOLD_GRID = (None, 0.995)
+#: the decoder's pixel trims :func:`calibrate` tries with every joining (``decoder_trim``,
+#: :func:`~graphcloth.segment.class_trim.trim_unsure_pixels`; None: no trim)
+TRIM_GRID = (None, 0.0, 0.3)
 
 
 @dataclass(frozen=True)
@@ -49,6 +52,7 @@ class Calibration:
         joining chosen, or a segmenter without it)
     fragment_fold_join : float or None, the similarity chosen for joins across a depth step
         (None: none chosen)
+    decoder_trim : float or None, the decoder's pixel trim chosen with them (None: none)
     """
 
     min_confidence: float
@@ -60,6 +64,7 @@ class Calibration:
     fragment_join: float | None = None
     fragment_fold_join: float | None = None
     mfdr_se: float = 0.0
+    decoder_trim: float | None = None
 
 
 def mfdr_standard_error(scores: list) -> float:
@@ -187,8 +192,10 @@ def calibrate(segmenter, scenes: list[PileScene], *, target_fdr: float, margin_s
     Methods without a configurable confidence (no ``config.min_confidence``) come back as they
     are, with None. A segmenter that joins fragments (``config.fragment_join`` not None) has
     its joining similarity chosen too, from no joining and :data:`JOIN_GRID`, each with the
-    fold similarities of :data:`FOLD_GRID` (``fragment_fold_join``): the setting (similarity,
-    fold similarity, least confidence) of most tuning coverage within ``target_fdr``.
+    fold similarities of :data:`FOLD_GRID` (``fragment_fold_join``); a segmenter with the
+    decoder's outputs (``network_outputs``) each with the pixel trims of :data:`TRIM_GRID`
+    (``decoder_trim``): the setting (similarity, fold similarity, trim, least confidence) of
+    most tuning coverage within ``target_fdr``.
 
     Parameters
     ----------
@@ -202,25 +209,42 @@ def calibrate(segmenter, scenes: list[PileScene], *, target_fdr: float, margin_s
         return segmenter, None
     if not scenes:
         raise ArgumentValueError("calibrate needs at least one tuning scene")
-    joining, settings = joining_settings(config)
-    counts = segmentation_counts(segmenter, scenes, settings=[
-        {"fragment_join": join, "fragment_fold_join": fold} if joining else {}
-        for join, fold in settings
-    ])  # fmt: skip
+    joining = joining_settings(config)[0]
+    settings, fields = calibration_settings(segmenter)
+    counts = segmentation_counts(segmenter, scenes, settings=fields)
     best = None
-    for (join, fold), found in zip(settings, counts, strict=True):
+    for (join, fold, trim), found in zip(settings, counts, strict=True):
         chosen = choose_from_counts(found, target_fdr=target_fdr, margin_se=margin_se)
-        chosen = replace(chosen, fragment_join=join, fragment_fold_join=fold)
+        chosen = replace(chosen, fragment_join=join, fragment_fold_join=fold, decoder_trim=trim)
         # most coverage; among equals the first (no joining, then the most joining, no folds
-        # before folds)
+        # before folds, no trim before trims)
         if best is None or chosen.coverage > best.coverage:
             best = chosen
     joined = {}
     if joining:
         joined = {"fragment_join": best.fragment_join}
         joined["fragment_fold_join"] = best.fragment_fold_join
+    if hasattr(segmenter, "network_outputs"):
+        joined["decoder_trim"] = best.decoder_trim
     segmenter.config = replace(config, min_confidence=best.min_confidence, **joined)
     return segmenter, best
+
+
+def calibration_settings(segmenter) -> tuple[list[tuple], list[dict]]:
+    """The (joining, fold joining, trim) settings :func:`calibrate` tries, and their fields.
+
+    Each pair of :func:`joining_settings` with each trim of :data:`TRIM_GRID` for a segmenter
+    with the decoder's outputs (``network_outputs``), else with no trim (None); the fields
+    are the ``SegmenterConfig`` fields of each (for :func:`segmentation_counts`).
+    """
+    joining, pairs = joining_settings(segmenter.config)
+    trimming = hasattr(segmenter, "network_outputs")
+    settings = [(j, f, t) for j, f in pairs for t in (TRIM_GRID if trimming else (None,))]
+    fields = []
+    for join, fold, trim in settings:
+        field = {"fragment_join": join, "fragment_fold_join": fold} if joining else {}
+        fields.append({**field, "decoder_trim": trim} if trimming else field)
+    return settings, fields
 
 
 def joining_settings(config) -> tuple[bool, list[tuple[float | None, float | None]]]:
@@ -260,9 +284,18 @@ def segmentation_counts(
             cached = {}
             if hasattr(segmenter, "network_outputs"):
                 cached = {"outputs": segmenter.network_outputs(scene.rgb)}
+            untrimmed: dict[tuple, object] = {}
             for setting, found in zip(settings, counts, strict=True):
-                segmenter.config = replace(config, min_confidence=0.0, **setting)
-                area = segmenter.segment(scene.rgb, scene.depth, **cached)
+                trim = setting.get("decoder_trim")
+                base = {**setting, "decoder_trim": None} if trim is not None else setting
+                key = tuple(sorted(base.items()))
+                if key not in untrimmed:
+                    segmenter.config = replace(config, min_confidence=0.0, **base)
+                    untrimmed[key] = segmenter.segment(scene.rgb, scene.depth, **cached)
+                area = untrimmed[key]
+                if trim is not None:
+                    # the trim acts on the finished areas: several trims, one segmentation
+                    area = segmenter.trim(area, cached["outputs"][1], min_probability=trim)
                 found.append((joint_counts(area.labels, scene.instances), area.confidence))
     finally:
         segmenter.config = config

@@ -164,9 +164,6 @@ def join_fragments(
     mixtures: np.ndarray | None = None,
     mixture_delta_e: float | None = None,
     mixture_steps: bool = False,
-    step_mixtures: np.ndarray | None = None,
-    paired: np.ndarray | None = None,
-    paired_density: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Greedy average-linkage joining of neighbouring candidate fragments.
 
@@ -220,19 +217,6 @@ def join_fragments(
         ``min_similarity`` in ``weakest``. None: none
     mixture_steps : bool, such joins also across a depth step (a patterned item folded over
         itself; two items of one pattern and both its colours are rare)
-    step_mixtures : (F + 1, 3) float or None, the summed mixtures those joins across a depth
-        step compare instead of ``mixtures`` (None: ``mixtures``), such as
-        :func:`~graphcloth.segment.mixtures.pair_mixtures`: a mixture measured from each
-        fragment's flat neighbours is no test of two flat neighbours (each is half of the
-        other's), only of two pieces that a step parts
-    paired : (P,) bool or None, per pair of ``pairs``: two fragments that are one pattern's two
-        colours (:func:`~graphcloth.segment.mixtures.colour_pairs`); two groups whose mean
-        edge densities are both at least ``texture_density`` also join across a flat boundary
-        where one such pair lies between them (counted as made at ``min_similarity`` in
-        ``weakest``). None: none
-    paired_density : float in [0, 1] or None, the least mean edge density of both groups for
-        a ``paired`` join (None: ``texture_density``): the pair test is stricter than a
-        mixture's, and a stripe's edges lie farther apart than a check's
 
     Returns
     -------
@@ -260,20 +244,9 @@ def join_fragments(
             raise ArgumentValueError("mixture_delta_e needs (F + 1, 2) texture sums")
         if mixtures is None or np.shape(mixtures) != (len(feature_sums), 3):
             raise ArgumentValueError("mixture_delta_e needs (F + 1, 3) summed mixtures")
-        if step_mixtures is not None and np.shape(step_mixtures) != (len(feature_sums), 3):
-            raise ArgumentValueError("step_mixtures must be (F + 1, 3) summed mixtures")
     dense_joins = texture_similarity is not None or mixture_delta_e is not None
-    pair_density = texture_density if paired_density is None else paired_density
-    check_number(pair_density, "paired_density", minimum=0.0, maximum=1.0)
-    if paired is not None:
-        dense_joins = True
-        if textured is None or np.shape(textured) != (len(feature_sums), 2):
-            raise ArgumentValueError("paired needs (F + 1, 2) texture sums")
     texture = np.array(textured, dtype=np.float64) if dense_joins else None
     mixed = None if mixture_delta_e is None else np.array(mixtures, dtype=np.float64)
-    step_mixed = mixed
-    if mixed is not None and step_mixtures is not None:
-        step_mixed = np.array(step_mixtures, dtype=np.float64)
     gaps = np.zeros(len(step_share)) if gaps is None else np.asarray(gaps, dtype=np.float64)
     candidates = np.asarray(candidates, dtype=bool)
     sums = np.array(feature_sums, dtype=np.float64)
@@ -292,18 +265,13 @@ def join_fragments(
     group = np.arange(len(sums))
     weakest = np.ones(len(sums))
     # boundary[(a, b)] = [pixel pairs across it, those at a depth step, their summed depth
-    # differences, the fragment pairs of one pattern's two colours], a < b
+    # differences], a < b
     boundary: dict[tuple[int, int], list[float]] = {}
     neighbours: dict[int, set[int]] = {}
-    paired = np.zeros(len(step_share), bool) if paired is None else np.asarray(paired, bool)
-    if len(paired) != len(step_share):
-        raise ArgumentValueError(f"{len(paired)} paired flags for {len(step_share)} pairs")
-    for (a, b), share, count, gap, two in zip(pairs, step_share, counts, gaps, paired, strict=True):
+    for (a, b), share, count, gap in zip(pairs, step_share, counts, gaps, strict=True):
         if candidates[a] and candidates[b]:
             a, b = int(a), int(b)
-            boundary[(a, b)] = [
-                float(count), float(share) * float(count), float(gap) * count, float(two)
-            ]  # fmt: skip
+            boundary[(a, b)] = [float(count), float(share) * float(count), float(gap) * count]
             neighbours.setdefault(a, set()).add(b)
             neighbours.setdefault(b, set()).add(a)
 
@@ -311,9 +279,10 @@ def join_fragments(
         x, y = sums[a], sums[b]
         return float(x @ y / (np.linalg.norm(x) * np.linalg.norm(y) + 1e-12))
 
-    def dense(a: int, b: int, least_density: float = texture_density) -> bool:
-        return texture is not None and (texture[[a, b], 0] / texture[[a, b], 1]).min() >= (
-            least_density
+    def dense(a: int, b: int) -> bool:
+        return (
+            texture is not None
+            and (texture[[a, b], 0] / texture[[a, b], 1]).min() >= texture_density
         )
 
     def least(a: int, b: int) -> float:
@@ -321,20 +290,17 @@ def join_fragments(
             return min_similarity
         return min(texture_similarity, min_similarity)
 
-    def same_mixture(a: int, b: int, measured: np.ndarray | None) -> bool:
-        if measured is None or not dense(a, b):
+    def same_mixture(a: int, b: int) -> bool:
+        if mixed is None or not dense(a, b):
             return False
-        means = measured[[a, b]] / texture[[a, b], 1:2]
+        means = mixed[[a, b]] / texture[[a, b], 1:2]
         return bool(np.linalg.norm(means[0] - means[1]) <= mixture_delta_e)
 
     def push(a: int, b: int) -> None:
-        count, stepped, gap, two = boundary[(a, b)]
+        count, stepped, gap = boundary[(a, b)]
         alike = similarity(a, b)
         flat = stepped <= max_step_share * count
-        if flat:
-            mixture = same_mixture(a, b, mixed) or (two > 0 and dense(a, b, pair_density))
-        else:
-            mixture = mixture_steps and same_mixture(a, b, step_mixed)
+        mixture = same_mixture(a, b) and (flat or mixture_steps)
         fold = fold_similarity is not None and alike >= max(fold_similarity, min_similarity)
         by_look = (flat and alike >= least(a, b)) or (fold and gap <= fold_gap_m * count)
         if mixture or by_look:
@@ -356,8 +322,6 @@ def join_fragments(
             texture[keep] += texture[gone]
         if mixed is not None:
             mixed[keep] += mixed[gone]
-        if step_mixed is not None and step_mixed is not mixed:
-            step_mixed[keep] += step_mixed[gone]
         weakest[keep] = min(weakest[keep], weakest[gone], max(-negative, min_similarity))
         weakest[gone] = 1.0
         group[group == gone] = keep
@@ -371,8 +335,8 @@ def join_fragments(
             low, high = min(keep, other), max(keep, other)
             moved = boundary.pop((min(gone, other), max(gone, other)), None)
             if moved is not None:
-                total = boundary.setdefault((low, high), [0.0, 0.0, 0.0, 0.0])
-                for k in range(4):
+                total = boundary.setdefault((low, high), [0.0, 0.0, 0.0])
+                for k in range(3):
                     total[k] += moved[k]
             push(low, high)
     return group, weakest

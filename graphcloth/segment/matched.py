@@ -17,7 +17,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from .calibrate import joining_settings, segmentation_counts, threshold_curve
+from .calibrate import calibration_settings, segmentation_counts, threshold_curve
 from .data import PileScene
 from .experiment import Row
 from .felzenszwalb import FelzenszwalbSegmenter
@@ -28,29 +28,25 @@ FELZENSZWALB_SCALES = (125.0, 250.0, 500.0, 1000.0, 2000.0)
 
 
 def network_curve(segmenter, scenes: list[PileScene]) -> list[list]:
-    """[threshold, mFDR, coverage, mFDR s.e., joining, fold joining] at every setting.
+    """[threshold, mFDR, coverage, mFDR s.e., joining, fold joining, trim] at every setting.
 
-    The settings are those :func:`~graphcloth.segment.calibrate.calibrate` chooses among: no
-    joining and each joining of :data:`~graphcloth.segment.calibrate.JOIN_GRID` with each fold
-    joining of :data:`~graphcloth.segment.calibrate.FOLD_GRID` (only the segmenter's own
-    setting when it does not join fragments), each at every area-confidence threshold.
+    The settings are those :func:`~graphcloth.segment.calibrate.calibrate` chooses among
+    (:func:`~graphcloth.segment.calibrate.calibration_settings`): no joining and each joining
+    of :data:`~graphcloth.segment.calibrate.JOIN_GRID` with each fold joining of
+    :data:`~graphcloth.segment.calibrate.FOLD_GRID` (only the segmenter's own setting when it
+    does not join fragments), each with each decoder trim of
+    :data:`~graphcloth.segment.calibrate.TRIM_GRID`, each at every area-confidence threshold.
 
     Parameters
     ----------
     segmenter : a :class:`~graphcloth.segment.methods.NetworkSegmenter`
     scenes : the scenes scored (validation scenes)
     """
-    joining, settings = joining_settings(segmenter.config)
-    fields = [
-        {"fragment_join": join, "fragment_fold_join": fold} if joining else {}
-        for join, fold in settings
-    ]
+    settings, fields = calibration_settings(segmenter)
     counts = segmentation_counts(segmenter, scenes, settings=fields)
     curve = []
-    for (join, fold), found in zip(settings, counts, strict=True):
-        if not joining:
-            join = fold = None
-        curve += [[*point, join, fold] for point in threshold_curve(found)]
+    for setting, found in zip(settings, counts, strict=True):
+        curve += [[*point, *setting] for point in threshold_curve(found)]
     return curve
 
 

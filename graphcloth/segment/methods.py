@@ -43,6 +43,7 @@ from robots.checks import (
     as_generator,
 )
 
+from .class_trim import drop_empty_areas, trim_unsure_pixels
 from .decoder import Decoder
 from .encoder import PatchEncoder, VitConfig, normalise_images
 from .felzenszwalb import FelzenszwalbSegmenter
@@ -216,10 +217,32 @@ class NetworkSegmenter(nn.Module):
         )
         if joined and config.fragment_link_confidence:
             found = replace(found, confidence=_weakest_link(found, links))
-        found = drop_unsure_areas(found, min_confidence=config.min_confidence)
         labels = np.zeros((height, width), dtype=np.int32)
         labels[y : y + h, x : x + w] = found.labels
-        return replace(found, labels=labels)
+        found = replace(found, labels=labels)
+        if config.decoder_trim is not None:
+            found = self.trim(found, softmax, min_probability=config.decoder_trim)
+        return drop_unsure_areas(found, min_confidence=config.min_confidence)
+
+    def trim(
+        self, found: Segmentation, softmax: torch.Tensor, *, min_probability: float
+    ) -> Segmentation:
+        """``found`` with the decoder's unsure pixels of each area at 0, emptied areas gone.
+
+        ``found``: a segmentation of an image by this segmenter (full-image labels);
+        ``softmax``: the decoder's (C, H', W') class probabilities for it
+        (:meth:`network_outputs`); see :func:`~graphcloth.segment.class_trim.trim_unsure_pixels`.
+        Separate from :meth:`segment` so that the calibration scores several
+        ``min_probability`` on one segmentation.
+        """
+        height, width = found.labels.shape
+        x, y, w, h = self.config.roi or (0, 0, width, height)
+        labels = found.labels.copy()
+        labels[y : y + h, x : x + w] = trim_unsure_pixels(
+            labels[y : y + h, x : x + w], softmax.numpy(), min_probability=min_probability
+        )
+        labels, confidence = drop_empty_areas(labels, found.confidence)
+        return replace(found, labels=labels, confidence=confidence)
 
     def save(self, path: str | Path) -> None:
         """Weights as safetensors; name, encoder shape, classes and config in the metadata."""

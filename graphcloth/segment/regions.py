@@ -28,7 +28,7 @@ from .joining import (
     join_fragments,
     link_confidence,
 )
-from .mixtures import colour_pairs, fragment_colours, pair_mixtures
+from .mixtures import fragment_colours
 from .refine import depth_steps
 from .settings import SegmenterConfig
 from .step_fills import fill_lower_edges, fill_upper_edges
@@ -310,19 +310,11 @@ def vote_areas(
                     np.bincount(flat, weights=density.ravel(), minlength=n),
                     np.bincount(flat, minlength=n).astype(np.float64),
                 ], axis=1)  # fmt: skip
-            step_mixtures = paired = None
             if config.fragment_texture_delta_e is not None:
-                lab = cielab(rgb)
-                mix = local_colours(lab, on_cloth, radius_px=config.fragment_texture_radius_px)
+                mix = local_colours(
+                    cielab(rgb), on_cloth, radius_px=config.fragment_texture_radius_px
+                )
                 mixtures = fragment_colours(fragments, mix, n)[:, :3]
-                colours = fragment_colours(fragments, lab, n)
-                if config.fragment_texture_step_mixture == "pairs":
-                    step_mixtures = pair_mixtures(colours, pairs, counts, share, kept)
-                if config.fragment_texture_pairs:
-                    paired = colour_pairs(
-                        colours, pairs, counts, share, kept,
-                        delta_e=config.fragment_texture_delta_e,
-                    )  # fmt: skip
             group, weakest = join_fragments(
                 pairs, share, counts, fragment_feature_sums(fragments, features), kept,
                 min_similarity=config.fragment_join, max_step_share=config.fragment_join_step_share,
@@ -331,8 +323,7 @@ def vote_areas(
                 texture_similarity=config.fragment_texture_join, mixtures=mixtures,
                 mixture_delta_e=config.fragment_texture_delta_e,
                 texture_density=config.fragment_texture_density,
-                mixture_steps=config.fragment_texture_steps, step_mixtures=step_mixtures,
-                paired=paired, paired_density=config.fragment_texture_pairs_density,
+                mixture_steps=config.fragment_texture_steps,
             )  # fmt: skip
             voted = group[voted]
             sure = link_confidence(weakest, config.fragment_join)

@@ -76,13 +76,9 @@ METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 #: pixels (6 px) are within Delta E 6, across depth steps too (``fragment_texture_delta_e``,
 #: ``fragment_texture_steps``): tuning, ours' fine-tuned model calibrated, 60.6 % at
 #: 0.34 +- 0.16 % against 61.0 % at 0.27 +- 0.14 %.
-#: Textured groups also join where two of their fragments are one pattern's two colours, each
-#: what the other sees across its other edges (``fragment_texture_pairs``), and across a depth
-#: step where their colour pairs' means agree (``fragment_texture_step_mixture`` "pairs"): the
-#: 13-px window is shorter than the checks' 10-30 px periods. Tuning, ours' fine-tuned model at
-#: join 0.99 / 0.995: checks covered 32.3 -> 36.0 %, 61.0 % at 0.27 % -> 61.6 % at 0.26 %; held
-#: out it raised mFDR on all three sets (+0.06, +0.38, +0.03 points) for +0.2 to +0.8 points of
-#: coverage, so it is not among these settings.
+#: (The twelfth pass's colour pairs, joins of two fragments that are each what the other sees
+#: across its other edges, raised held-out mFDR on all three sets for under a point of
+#: coverage; they were removed in the thirteenth.)
 AREA_SETTINGS = {
     "fragment_delta_e": 4.0,
     "fragment_areas": True,

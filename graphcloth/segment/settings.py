@@ -6,9 +6,6 @@ from dataclasses import dataclass
 
 from robots.checks import ArgumentTypeError, ArgumentValueError, check_integer, check_number
 
-#: the ways ``fragment_texture_step_mixture`` measures a fragment's colour mixture
-TEXTURE_MIXTURES = ("window", "pairs")
-
 
 @dataclass(frozen=True)
 class SegmenterConfig:
@@ -87,18 +84,6 @@ class SegmenterConfig:
         (``mixture_delta_e`` of :func:`~graphcloth.segment.joining.join_fragments`); None:
         no such joins
     fragment_texture_radius_px : int >= 1, input pixels
-    fragment_texture_step_mixture : str, the mixture the joins across a depth step
-        (``fragment_texture_steps``) compare: ``"window"``, the same as the flat joins', or
-        ``"pairs"``, the mean of each fragment's colour and its flat neighbours' across its
-        edges, over the pattern's own period whatever its size
-        (:func:`~graphcloth.segment.mixtures.pair_mixtures`)
-    fragment_texture_pairs : bool, with ``fragment_texture_delta_e``: textured groups also
-        join across a flat boundary where two of their fragments there are one pattern's two
-        colours, each within ``fragment_texture_delta_e`` of what the other sees across its
-        other edges (:func:`~graphcloth.segment.mixtures.colour_pairs`; ``paired`` of
-        :func:`~graphcloth.segment.joining.join_fragments`)
-    fragment_texture_pairs_density : float in [0, 1] or None, the least mean edge density of
-        both groups for those joins (None: ``fragment_texture_density``)
     fragment_texture_steps : bool, with ``fragment_texture_delta_e``: those joins also across
         a depth step (``mixture_steps`` of :func:`~graphcloth.segment.joining.join_fragments`)
     fragment_texture_density : float in [0, 1], least mean colour-edge density of both groups
@@ -130,6 +115,12 @@ class SegmenterConfig:
         label of their own layer's neighbouring area where their colour is within
         ``fragment_delta_e`` of it and closer to it than to the nearer side's
         (:func:`~graphcloth.segment.step_fills.fill_lower_edges`); without it that side stays 0
+    decoder_trim : float in [0, 1] or None
+        Inside each area, a pixel goes to 0 where the decoder's most probable class is not
+        the area's majority class or its probability of that class is under this
+        (:func:`~graphcloth.segment.class_trim.trim_unsure_pixels`: the ``M_W``-trained
+        decoder's "not sure" pixels; None: no trim). Chosen on tuning scenes with the joining
+        (:mod:`graphcloth.segment.calibrate`)
     """
 
     clusters: int = 24
@@ -161,9 +152,6 @@ class SegmenterConfig:
     fragment_texture_join: float | None = None
     fragment_texture_delta_e: float | None = None
     fragment_texture_radius_px: int = 6
-    fragment_texture_step_mixture: str = "window"
-    fragment_texture_pairs: bool = False
-    fragment_texture_pairs_density: float | None = None
     fragment_texture_density: float = 0.4
     fragment_texture_steps: bool = False
     fragment_join_step_share: float = 0.05
@@ -174,6 +162,7 @@ class SegmenterConfig:
     fragment_fill_px: int = 0
     fragment_step_fill: bool = False
     fragment_far_fill: bool = False
+    decoder_trim: float | None = None
 
     def __post_init__(self) -> None:
         if any(s % 16 or not 32 <= s <= 4096 for s in self.working_size):
@@ -227,20 +216,6 @@ class SegmenterConfig:
                 low_open=True,
             )  # fmt: skip
         check_integer(self.fragment_texture_radius_px, "fragment_texture_radius_px", minimum=1)
-        if self.fragment_texture_step_mixture not in TEXTURE_MIXTURES:
-            raise ArgumentValueError(
-                f"fragment_texture_step_mixture must be one of {TEXTURE_MIXTURES}, got "
-                f"{self.fragment_texture_step_mixture!r}"
-            )
-        if self.fragment_texture_pairs_density is not None:
-            check_number(
-                self.fragment_texture_pairs_density, "fragment_texture_pairs_density",
-                minimum=0.0, maximum=1.0,
-            )  # fmt: skip
-        if not isinstance(self.fragment_texture_pairs, bool):
-            raise ArgumentTypeError(
-                f"fragment_texture_pairs must be a bool, got {self.fragment_texture_pairs!r}"
-            )
         if not isinstance(self.fragment_texture_steps, bool):
             raise ArgumentTypeError(
                 f"fragment_texture_steps must be a bool, got {self.fragment_texture_steps!r}"
@@ -270,6 +245,8 @@ class SegmenterConfig:
             )
         if self.fragment_far_fill and not (self.fragment_areas and self.fragment_delta_e):
             raise ArgumentValueError("fragment_far_fill needs fragment_areas and fragment_delta_e")
+        if self.decoder_trim is not None:
+            check_number(self.decoder_trim, "decoder_trim", minimum=0.0, maximum=1.0)
         if not isinstance(self.fragment_join_steps, bool):
             raise ArgumentTypeError(
                 f"fragment_join_steps must be a bool, got {self.fragment_join_steps!r}"
