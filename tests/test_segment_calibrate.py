@@ -156,11 +156,13 @@ class _TrimmedSegmenter:
         found = Segmentation(labels, np.array([0.8]), "t")
         if self.config.decoder_trim is None:
             return found
-        return self.trim(found, self.network_outputs(rgb)[1], min_probability=0.0)
+        return self.trim(
+            found, self.network_outputs(rgb)[1], min_probability=self.config.decoder_trim
+        )
 
 
 def test_calibrate_chooses_the_decoder_trim_where_it_claims_more_within_target():
-    from graphcloth.segment.calibrate import TRIM_GRID, calibrate
+    from graphcloth.segment.calibrate import calibrate
     from graphcloth.segment.data import PileScene
 
     _, instances = _scene()
@@ -168,12 +170,15 @@ def test_calibrate_chooses_the_decoder_trim_where_it_claims_more_within_target()
         rgb=np.zeros((20, 30, 3), np.uint8), depth=np.ones((20, 30), np.float32),
         instances=instances, categories=("towel", "top", "shorts"), name="t",
     )  # fmt: skip
-    assert TRIM_GRID[0] is None and 0.0 in TRIM_GRID
-    segmenter, chosen = calibrate(_TrimmedSegmenter(), [scene], target_fdr=0.005)
+    trims = (None, 0.0, 0.3)
+    segmenter, chosen = calibrate(_TrimmedSegmenter(), [scene], target_fdr=0.005, trims=trims)
     # untrimmed, only dropping the area meets the target; trimmed, item 1 is claimed whole
     assert chosen.decoder_trim is not None and segmenter.config.decoder_trim is not None
     assert chosen.mfdr == 0.0 and chosen.coverage == pytest.approx(1 / 3)
     assert chosen.uncalibrated_mfdr == 0.0
     # a lax target keeps the untrimmed area: as much coverage, and no trim comes first
-    _, lax = calibrate(_TrimmedSegmenter(), [scene], target_fdr=0.5)
+    _, lax = calibrate(_TrimmedSegmenter(), [scene], target_fdr=0.5, trims=trims)
     assert lax.decoder_trim is None and lax.mfdr == pytest.approx(8 / 18 / 3)
+    # no trims tried (the default): the strict target keeps nothing
+    _, untried = calibrate(_TrimmedSegmenter(), [scene], target_fdr=0.005)
+    assert untried.decoder_trim is None and untried.coverage == 0.0

@@ -229,3 +229,32 @@ def test_the_decoder_trim_clears_unsure_pixels_inside_fragment_areas(piles, trai
     assert np.allclose(counts[1][0][1], found[0.9].confidence)
     with pytest.raises(ValueError, match="decoder_trim"):
         SegmenterConfig(decoder_trim=1.5)
+
+
+def test_files_with_the_removed_colour_pair_settings_load_where_they_were_off(trained, tmp_path):
+    import json
+
+    from safetensors import safe_open
+    from safetensors.torch import load_file, save_file
+
+    from robots.checks import ArgumentValueError
+
+    segmenter, path = trained
+    with safe_open(str(path), framework="pt") as handle:
+        metadata = handle.metadata()
+    settings = json.loads(metadata["segmenter_config"])
+    for pairs, name in ((False, "off"), (True, "on")):
+        old = {
+            **settings,
+            "fragment_texture_pairs": pairs,
+            "fragment_texture_step_mixture": "window",
+            "fragment_texture_pairs_density": 0.3,
+        }
+        save_file(
+            load_file(str(path)),
+            str(tmp_path / f"{name}.safetensors"),
+            metadata={**metadata, "segmenter_config": json.dumps(old)},
+        )
+    assert NetworkSegmenter.load(tmp_path / "off.safetensors").config == segmenter.config
+    with pytest.raises(ArgumentValueError, match="fragment_texture_pairs"):
+        NetworkSegmenter.load(tmp_path / "on.safetensors")

@@ -32,9 +32,6 @@ JOIN_GRID = (0.9, 0.93, 0.95, 0.97, 0.99)
 #: similarities for joins across a depth step (folds) :func:`calibrate` tries with each joining
 #: (None: never across a step)
 FOLD_GRID = (None, 0.995)
-#: the decoder's pixel trims :func:`calibrate` tries with every joining (``decoder_trim``,
-#: :func:`~graphcloth.segment.class_trim.trim_unsure_pixels`; None: no trim)
-TRIM_GRID = (None, 0.0, 0.3)
 
 
 @dataclass(frozen=True)
@@ -186,14 +183,21 @@ def choose_from_counts(
     )
 
 
-def calibrate(segmenter, scenes: list[PileScene], *, target_fdr: float, margin_se: float = 0.0):
+def calibrate(
+    segmenter,
+    scenes: list[PileScene],
+    *,
+    target_fdr: float,
+    margin_se: float = 0.0,
+    trims: tuple[float | None, ...] = (None,),
+):
     """``segmenter`` with its ``min_confidence`` chosen on ``scenes``, and the :class:`Calibration`.
 
     Methods without a configurable confidence (no ``config.min_confidence``) come back as they
     are, with None. A segmenter that joins fragments (``config.fragment_join`` not None) has
     its joining similarity chosen too, from no joining and :data:`JOIN_GRID`, each with the
-    fold similarities of :data:`FOLD_GRID` (``fragment_fold_join``); a segmenter with the
-    decoder's outputs (``network_outputs``) each with the pixel trims of :data:`TRIM_GRID`
+    fold similarities of :data:`FOLD_GRID` (``fragment_fold_join``), and for a segmenter with
+    the decoder's outputs (``network_outputs``) each with the pixel trims ``trims``
     (``decoder_trim``): the setting (similarity, fold similarity, trim, least confidence) of
     most tuning coverage within ``target_fdr``.
 
@@ -203,6 +207,9 @@ def calibrate(segmenter, scenes: list[PileScene], *, target_fdr: float, margin_s
     scenes : tuning scenes (not validation scenes)
     target_fdr : float in [0, 1]
     margin_se : float >= 0, see :func:`choose_min_confidence`
+    trims : the ``decoder_trim`` values tried (None: no trim). The default tries none: on the
+        tuning scenes every trim of the decoder's other classes cost 16 points of coverage or
+        more at no lower mFDR (README, segmentation), so the table's calibration leaves it out
     """
     config = getattr(segmenter, "config", None)
     if config is None or not hasattr(config, "min_confidence"):
@@ -210,7 +217,7 @@ def calibrate(segmenter, scenes: list[PileScene], *, target_fdr: float, margin_s
     if not scenes:
         raise ArgumentValueError("calibrate needs at least one tuning scene")
     joining = joining_settings(config)[0]
-    settings, fields = calibration_settings(segmenter)
+    settings, fields = calibration_settings(segmenter, trims=trims)
     counts = segmentation_counts(segmenter, scenes, settings=fields)
     best = None
     for (join, fold, trim), found in zip(settings, counts, strict=True):
@@ -230,16 +237,18 @@ def calibrate(segmenter, scenes: list[PileScene], *, target_fdr: float, margin_s
     return segmenter, best
 
 
-def calibration_settings(segmenter) -> tuple[list[tuple], list[dict]]:
+def calibration_settings(
+    segmenter, *, trims: tuple[float | None, ...] = (None,)
+) -> tuple[list[tuple], list[dict]]:
     """The (joining, fold joining, trim) settings :func:`calibrate` tries, and their fields.
 
-    Each pair of :func:`joining_settings` with each trim of :data:`TRIM_GRID` for a segmenter
-    with the decoder's outputs (``network_outputs``), else with no trim (None); the fields
-    are the ``SegmenterConfig`` fields of each (for :func:`segmentation_counts`).
+    Each pair of :func:`joining_settings` with each of ``trims`` for a segmenter with the
+    decoder's outputs (``network_outputs``), else with no trim (None); the fields are the
+    ``SegmenterConfig`` fields of each (for :func:`segmentation_counts`).
     """
     joining, pairs = joining_settings(segmenter.config)
     trimming = hasattr(segmenter, "network_outputs")
-    settings = [(j, f, t) for j, f in pairs for t in (TRIM_GRID if trimming else (None,))]
+    settings = [(j, f, t) for j, f in pairs for t in (trims if trimming else (None,))]
     fields = []
     for join, fold, trim in settings:
         field = {"fragment_join": join, "fragment_fold_join": fold} if joining else {}

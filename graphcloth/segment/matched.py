@@ -34,8 +34,8 @@ def network_curve(segmenter, scenes: list[PileScene]) -> list[list]:
     (:func:`~graphcloth.segment.calibrate.calibration_settings`): no joining and each joining
     of :data:`~graphcloth.segment.calibrate.JOIN_GRID` with each fold joining of
     :data:`~graphcloth.segment.calibrate.FOLD_GRID` (only the segmenter's own setting when it
-    does not join fragments), each with each decoder trim of
-    :data:`~graphcloth.segment.calibrate.TRIM_GRID`, each at every area-confidence threshold.
+    does not join fragments), with no decoder trim (the calibration's default), each at every
+    area-confidence threshold.
 
     Parameters
     ----------

@@ -17,8 +17,11 @@ cloth between colour edges and depth steps takes the class its claimed pixels cl
 stays 0 (:mod:`graphcloth.segment.regions`). A band of ``margin_px`` along every class change and
 every depth step (neighbouring depths more than ``depth_step_m`` apart) is set to 0
 (:mod:`graphcloth.segment.refine`); every connected part (8-connectivity) of one class is then one
-area, parts under ``min_area`` are dropped, and so are areas whose mean certainty is under
-``min_confidence`` (chosen on tuning scenes: :mod:`graphcloth.segment.calibrate`). A pseudo-label
+area, parts under ``min_area`` are dropped; with ``decoder_trim``, each area's pixels that the
+decoder gives another class than the area's majority (or too little of it) go to 0
+(:mod:`graphcloth.segment.class_trim`), and areas whose mean certainty is under
+``min_confidence`` are dropped (both chosen on tuning scenes,
+:mod:`graphcloth.segment.calibrate`). A pseudo-label
 class is a *look* (colour and texture) shared across the training images: touching items of
 different looks are told apart by their classes; items of the same look are told apart by the depth
 step where one lies on the other (layered items in a pile), and not at all where they touch at the
@@ -38,20 +41,15 @@ import numpy as np
 import torch
 from torch import nn
 
-from robots.checks import (
-    ArgumentValueError,
-    as_generator,
-)
+from robots.checks import ArgumentValueError
 
 from .class_trim import drop_empty_areas, trim_unsure_pixels
 from .decoder import Decoder
 from .encoder import PatchEncoder, VitConfig, normalise_images
 from .felzenszwalb import FelzenszwalbSegmenter
 from .interface import Segmentation, check_rgb, relabel_areas
-from .losses import weighted_cross_entropy
-from .pseudo_labels import background_clusters, cluster_patches
 from .regions import vote_areas
-from .settings import DEFAULT_CONFIG, SegmenterConfig
+from .settings import SegmenterConfig
 
 # the baseline and the settings lived here first; their users import them from this module
 __all__ = [
@@ -277,6 +275,11 @@ class NetworkSegmenter(nn.Module):
         if "area_classes" not in metadata:
             raise ArgumentValueError(f"{path} is not a segmenter written by NetworkSegmenter.save")
         settings = json.loads(metadata["segmenter_config"])
+        # files of the twelfth pass carry its colour pairs' settings, off unless tried
+        for key, off in _REMOVED_SETTINGS.items():
+            if settings.pop(key, off) != off:
+                raise ArgumentValueError(f"{path} uses {key}, which was removed")
+        settings.pop("fragment_texture_pairs_density", None)  # acted only with the pairs
         settings["working_size"] = tuple(settings["working_size"])
         if settings.get("roi") is not None:
             settings["roi"] = tuple(settings["roi"])
@@ -304,6 +307,10 @@ class NetworkSegmenter(nn.Module):
         )
 
 
+#: settings of earlier passes that were removed, with the value that left them off
+_REMOVED_SETTINGS = {"fragment_texture_pairs": False, "fragment_texture_step_mixture": "window"}
+
+
 def _weakest_link(found: Segmentation, links: np.ndarray) -> np.ndarray:
     """Each area's confidence capped by its weakest join's (one value over a joined area)."""
     values, first = np.unique(found.labels.ravel(), return_index=True)
@@ -323,138 +330,6 @@ def crop_roi(image: np.ndarray, roi: tuple[int, int, int, int] | None) -> np.nda
     return image[y : y + h, x : x + w]
 
 
-def _resize_all(
-    images: list[np.ndarray], size: tuple[int, int], roi: tuple[int, int, int, int] | None = None
-) -> np.ndarray:
-    return np.stack(
-        [
-            cv2.resize(crop_roi(check_rgb(im), roi), size, interpolation=cv2.INTER_AREA)
-            for im in images
-        ]
-    )
-
-
-@torch.no_grad()
-def _features(encoder: PatchEncoder, images: np.ndarray, batch: int = 16) -> torch.Tensor:
-    encoder.eval()
-    parts = [
-        encoder(normalise_images(torch.from_numpy(images[i : i + batch])))
-        for i in range(0, len(images), batch)
-    ]
-    return torch.cat(parts)
-
-
-def _fit(
-    segmenter: NetworkSegmenter,
-    images: np.ndarray,
-    targets: np.ndarray,
-    weights: np.ndarray,
-    *,
-    rng: np.random.Generator,
-    progress: bool,
-) -> list[float]:
-    """Adam on encoder (``encoder_lr``; 0 = frozen) and decoder (``decoder_lr``).
-
-    Returns the loss per epoch.
-    """
-    from tqdm import tqdm
-
-    config = segmenter.config
-    frozen = config.encoder_lr == 0.0
-    groups = [{"params": segmenter.decoder.parameters(), "lr": config.decoder_lr}]
-    if not frozen:
-        groups.append({"params": segmenter.encoder.parameters(), "lr": config.encoder_lr})
-    optimiser = torch.optim.Adam(groups)
-    inputs = normalise_images(torch.from_numpy(images))
-    # A frozen encoder's features are computed once, not at every step.
-    features = _features(segmenter.encoder, images) if frozen else None
-    losses = []
-    segmenter.train()
-    segmenter.encoder.train(not frozen)
-    for _ in tqdm(range(config.epochs), desc=segmenter.name, disable=not progress):
-        order = rng.permutation(len(images))
-        total = 0.0
-        for start in range(0, len(order), config.batch_size):
-            # numpy indices for the numpy arrays: a one-element torch index would drop the
-            # batch axis of a one-image last batch
-            chosen = order[start : start + config.batch_size]
-            index = torch.from_numpy(chosen)
-            if frozen:
-                logits = segmenter.decoder(features[index], inputs[index])
-            else:
-                logits = segmenter(inputs[index])
-            loss = weighted_cross_entropy(
-                logits, torch.from_numpy(targets[chosen]), torch.from_numpy(weights[chosen])
-            )
-            optimiser.zero_grad()
-            loss.backward()
-            optimiser.step()
-            total += float(loss.detach()) * len(index)
-        losses.append(total / len(order))
-    segmenter.eval()
-    return losses
-
-
-def _upsample(patches: np.ndarray, size: tuple[int, int]) -> np.ndarray:
-    """(N, h, w) patch values -> (N, H, W) by repetition (nearest neighbour)."""
-    width, height = size
-    n, h, w = patches.shape
-    return np.repeat(np.repeat(patches, height // h, axis=1), width // w, axis=2)
-
-
-def train_pseudo_label_segmenter(
-    images: list[np.ndarray],
-    depths: list[np.ndarray] | None,
-    *,
-    encoder: PatchEncoder,
-    weighted: bool = True,
-    config: SegmenterConfig = DEFAULT_CONFIG,
-    rng: int | np.random.Generator = 0,
-    progress: bool = False,
-) -> tuple[NetworkSegmenter, list[float]]:
-    """Train the reference method (``weighted=True``) or its unweighted baseline.
-
-    Parameters
-    ----------
-    images : training RGB images (H, W, 3) uint8; no annotation is used
-    depths : their depth images, metres (they decide which clusters are the table), or None
-    encoder : a pretrained :class:`PatchEncoder` (copied, then fine-tuned)
-    weighted : train with ``M_W`` (True) or with all weights 1 (False)
-    config : SegmenterConfig
-    rng : seed or numpy Generator
-
-    Returns
-    -------
-    (the segmenter, the loss per epoch)
-    """
-    import copy
-
-    if not images:
-        raise ArgumentValueError("train_pseudo_label_segmenter needs at least one image")
-    rng = as_generator(rng, name="train_pseudo_label_segmenter")
-    torch.manual_seed(int(rng.integers(2**31)))
-    encoder = copy.deepcopy(encoder)
-    small = _resize_all(images, config.working_size, config.roi)
-    if depths is not None:
-        depths = [crop_roi(np.asarray(d), config.roi) for d in depths]
-    pseudo = cluster_patches(_features(encoder, small), clusters=config.clusters, rng=rng)
-    background = background_clusters(
-        pseudo.labels, depths, clusters=config.clusters, table_tolerance=config.table_tolerance
-    )
-    weight = pseudo.weight if weighted else np.ones_like(pseudo.weight)
-    segmenter = NetworkSegmenter(
-        "ours" if weighted else "unweighted",
-        encoder,
-        Decoder(encoder.config.embed_dim, config.clusters),
-        ~background,
-        config,
-    )
-    losses = _fit(
-        segmenter,
-        small,
-        _upsample(pseudo.labels, config.working_size),
-        _upsample(weight, config.working_size),
-        rng=rng,
-        progress=progress,
-    )
-    return segmenter, losses
+# the training lives in its own module; its users import it from this one too (at the end:
+# it builds NetworkSegmenter, defined above)
+from .training import train_pseudo_label_segmenter  # noqa: E402

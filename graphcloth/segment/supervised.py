@@ -16,8 +16,9 @@ from robots.checks import ArgumentValueError, as_generator
 
 from .decoder import Decoder
 from .encoder import PatchEncoder
-from .methods import NetworkSegmenter, _fit, _resize_all, crop_roi
+from .methods import NetworkSegmenter, crop_roi
 from .settings import DEFAULT_CONFIG, SegmenterConfig
+from .training import _fit, _resize_all
 
 
 def supervised_targets(instances: np.ndarray, boundary_px: int) -> np.ndarray:
