@@ -79,6 +79,11 @@ METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 #: (The twelfth pass's colour pairs, joins of two fragments that are each what the other sees
 #: across its other edges, raised held-out mFDR on all three sets for under a point of
 #: coverage; they were removed in the thirteenth.)
+#: A pixel also counts as dense where its colour edges repeat at one spacing along its row or
+#: column (``fragment_texture_periodic``, :mod:`graphcloth.segment.periodicity`): a stripe's
+#: edges lie too far apart for the 0.4 density. Tuning, ours' fine-tuned model at join 0.99 /
+#: 0.995: 61.0 % at 0.27 +- 0.14 % -> 62.1 % at 0.29 +- 0.14 %, stripes covered 35.1 -> 40.1 %,
+#: checks 32.3 -> 34.8 %, plain items' summed FDR unchanged (0.18).
 AREA_SETTINGS = {
     "fragment_delta_e": 4.0,
     "fragment_areas": True,
@@ -88,6 +93,7 @@ AREA_SETTINGS = {
     "fragment_texture_join": 0.97,
     "fragment_texture_delta_e": 6.0,
     "fragment_texture_steps": True,
+    "fragment_texture_periodic": True,
     "fragment_fill_px": 1,
     "fragment_link_confidence": True,
     "fragment_step_fill": True,
