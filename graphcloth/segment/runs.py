@@ -83,7 +83,10 @@ METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 #: column (``fragment_texture_periodic``, :mod:`graphcloth.segment.periodicity`): a stripe's
 #: edges lie too far apart for the 0.4 density. Tuning, ours' fine-tuned model at join 0.99 /
 #: 0.995: 61.0 % at 0.27 +- 0.14 % -> 62.1 % at 0.29 +- 0.14 %, stripes covered 35.1 -> 40.1 %,
-#: checks 32.3 -> 34.8 %, plain items' summed FDR unchanged (0.18).
+#: checks 32.3 -> 34.8 %, plain items' summed FDR unchanged (0.18); held out (ours,
+#: recalibrated) coverage rose on all four sets (+0.7 to +1.3 points) and mFDR on three
+#: (validation 0.07 -> 0.18 %, seed-3000 set 0.69 -> 1.12 %, seed-4000 set 0.91 -> 1.01 %), so
+#: it is not among these settings.
 AREA_SETTINGS = {
     "fragment_delta_e": 4.0,
     "fragment_areas": True,
@@ -93,7 +96,6 @@ AREA_SETTINGS = {
     "fragment_texture_join": 0.97,
     "fragment_texture_delta_e": 6.0,
     "fragment_texture_steps": True,
-    "fragment_texture_periodic": True,
     "fragment_fill_px": 1,
     "fragment_link_confidence": True,
     "fragment_step_fill": True,
