@@ -76,13 +76,17 @@ METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 #: pixels (6 px) are within Delta E 6, across depth steps too (``fragment_texture_delta_e``,
 #: ``fragment_texture_steps``): tuning, ours' fine-tuned model calibrated, 60.6 % at
 #: 0.34 +- 0.16 % against 61.0 % at 0.27 +- 0.14 %.
-#: Textured groups also join where two of their fragments are one pattern's two colours, each
-#: what the other sees across its other edges (``fragment_texture_pairs``), and across a depth
-#: step where their colour pairs' means agree (``fragment_texture_step_mixture`` "pairs"): the
-#: 13-px window is shorter than the checks' 10-30 px periods. Tuning, ours' fine-tuned model at
-#: join 0.99 / 0.995: checks covered 32.3 -> 36.0 %, 61.0 % at 0.27 % -> 61.6 % at 0.26 %; held
-#: out it raised mFDR on all three sets (+0.06, +0.38, +0.03 points) for +0.2 to +0.8 points of
-#: coverage, so it is not among these settings.
+#: (The twelfth pass's colour pairs, joins of two fragments that are each what the other sees
+#: across its other edges, raised held-out mFDR on all three sets for under a point of
+#: coverage; they were removed in the thirteenth.)
+#: A pixel also counts as dense where its colour edges repeat at one spacing along its row or
+#: column (``fragment_texture_periodic``, :mod:`graphcloth.segment.periodicity`): a stripe's
+#: edges lie too far apart for the 0.4 density. Tuning, ours' fine-tuned model at join 0.99 /
+#: 0.995: 61.0 % at 0.27 +- 0.14 % -> 62.1 % at 0.29 +- 0.14 %, stripes covered 35.1 -> 40.1 %,
+#: checks 32.3 -> 34.8 %, plain items' summed FDR unchanged (0.18); held out (ours,
+#: recalibrated) coverage rose on all four sets (+0.7 to +1.3 points) and mFDR on three
+#: (validation 0.07 -> 0.18 %, seed-3000 set 0.69 -> 1.12 %, seed-4000 set 0.91 -> 1.01 %), so
+#: it is not among these settings.
 AREA_SETTINGS = {
     "fragment_delta_e": 4.0,
     "fragment_areas": True,
