@@ -12,7 +12,9 @@ from graphcloth.pipeline.store_carry import (
     carry_heights,
     carry_lifts,
     contents_top,
+    emptier_first,
     hanging_length,
+    release_spot,
 )
 from robots.checks import ArgumentValueError
 
@@ -55,6 +57,46 @@ def test_the_contents_top_is_the_highest_cloth_near_the_release_inside_the_box()
     assert contents_top(world, low, high, xy, 0.08) == pytest.approx(0.07)
     # nothing seen there: the floor of the box
     assert contents_top(world, low, high, np.array([2.0, 2.0]), 0.08) == pytest.approx(0.0)
+
+
+def test_the_release_spot_is_over_the_lowest_contents_near_the_fixed_point():
+    world = _grid(0.01)  # a 0.6 x 0.4 m floor 1 cm up
+    low, high = np.array([0.0, 0.0, 0.0]), np.array([0.6, 0.4, 0.12])
+    fixed = np.array([0.2, 0.3])
+    # a flat heap: the fixed point
+    world[..., 2] = 0.08
+    xy, top = release_spot(world, low, high, fixed, inward=-1.0)
+    assert xy == pytest.approx(fixed) and top == pytest.approx(0.08)
+    # a hollow 8 cm along x and 5 cm towards the pile (-y here): let go over it
+    rows, cols = np.indices(world.shape[:2])
+    hollow = (cols * 0.01 - 0.28) ** 2 + (rows * 0.01 - 0.25) ** 2 > 0.1**2
+    world[..., 2] = np.where(hollow, 0.08, 0.03)
+    xy, top = release_spot(world, low, high, fixed, inward=-1.0)
+    assert xy == pytest.approx([0.28, 0.25]) and top == pytest.approx(0.03)
+    # the heap high under the fixed point only: any spot clear of it
+    world[..., 2] = 0.03
+    world[30:32, 18:21, 2] = 0.10  # a 2-3 cm heap at the fixed point
+    xy, top = release_spot(world, low, high, fixed, inward=-1.0)
+    assert np.hypot(*(xy - fixed)) > 0.03 and top < 0.10
+    # never outwards (+y here) nor towards the back (-x): a hollow there is not taken
+    world[..., 2] = 0.08
+    world[32:40, 10:30, 2] = 0.01
+    world[20:40, 0:14, 2] = 0.01
+    xy, _ = release_spot(world, low, high, fixed, inward=-1.0)
+    assert xy[0] >= fixed[0] and xy[1] <= fixed[1]
+    with pytest.raises(ArgumentValueError, match="inward"):
+        release_spot(world, low, high, fixed, inward=0.5)
+
+
+def test_a_table_pick_goes_to_the_basket_whose_contents_lie_lower():
+    def at(contents):
+        return CarryHeights(0.2, 0.4, 0.3, contents_z=contents)
+
+    assert emptier_first({"left": at(-0.10), "right": at(-0.05)}) == ("left", "right")
+    assert emptier_first({"left": at(0.0), "right": at(-0.05)}) == ("right", "left")
+    # within a centimetre, or not known: the arm on the item's side
+    assert emptier_first({"left": at(-0.05), "right": at(-0.055)}) is None
+    assert emptier_first({"left": at(-0.1), "right": CarryHeights(0.2, 0.4, 0.3)}) is None
 
 
 def test_the_carry_clears_the_rim_by_the_hanging_length_and_lowers_onto_the_contents():

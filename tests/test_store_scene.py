@@ -110,6 +110,39 @@ def test_the_gripper_lets_go_towards_the_back_wall_and_outwards_when_asked(scene
         scene.config = default
 
 
+def test_the_release_goes_over_the_lowest_contents_only_when_asked(scene):
+    from graphcloth.pipeline.store_carry import scene_heights
+
+    # world points on a 1 cm grid over the baskets: a 2 cm heap 2 cm under the right rim at its
+    # fixed release point, the rest of the basket 9 cm lower; the left basket empty
+    xs, ys = np.meshgrid(np.arange(0.45, 0.81, 0.01), np.arange(-0.75, 0.76, 0.01))
+    fixed = scene.release_xy("right")
+    heap = np.hypot(xs - fixed[0], ys - fixed[1]) < 0.011
+    floor = scene.table_top_z + 0.012
+    z = np.where(heap & (ys < 0), scene.rim_z - 0.02, floor)
+    world = np.stack([xs, ys, z], axis=-1)
+    item = np.zeros(xs.shape, dtype=bool)
+    item[:3, :3] = True
+    point = np.array([0.65, 0.0, scene.table_top_z + 0.05])
+    fixed_heights = scene_heights(scene, world, item, point)
+    assert fixed_heights["right"].release_xy is None
+    assert fixed_heights["right"].contents_z == pytest.approx(scene.rim_z - 0.02)
+    default = scene.config
+    scene.config = dataclasses.replace(default, release_spots="lowest")
+    try:
+        lowest = scene_heights(scene, world, item, point)
+    finally:
+        scene.config = default
+    spot = np.array(lowest["right"].release_xy)
+    low, high = scene.baskets["right"]
+    assert np.all(spot > low[:2] + 0.09) and np.all(spot < high[:2] - 0.09)
+    assert np.hypot(*(spot - fixed)) > 0.08  # clear of the heap
+    assert lowest["right"].contents_z == pytest.approx(floor)
+    assert lowest["right"].release_z < fixed_heights["right"].release_z
+    # the empty left basket keeps its fixed point
+    assert lowest["left"].release_xy == pytest.approx(tuple(scene.release_xy("left")))
+
+
 def test_a_sweeping_release_moves_along_x_and_away_from_the_pile(scene):
     default = scene.config
     for arm in ("left", "right"):
@@ -185,6 +218,10 @@ def test_store_config_refuses_a_release_off_the_basket_and_a_bad_rim_band():
         StoreConfig(carry="fixed", timing="stop", release_sweep=(0.1, 0.0))
     swept = StoreConfig(release_offset=(0.05, 0.0), release_sweep=(0.13, 0.0))
     assert StoreConfig.from_mapping(swept.to_json()) == swept
+    with pytest.raises(ValueError, match="release_spots"):
+        StoreConfig(release_spots="highest")
+    with pytest.raises(ValueError, match="release_spots"):
+        StoreConfig(carry="fixed", timing="stop", release_spots="lowest")
 
 
 def test_an_episode_with_every_item_left_on_the_floor_stops_and_says_so(scene):

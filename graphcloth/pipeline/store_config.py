@@ -129,6 +129,13 @@ class StoreConfig(JsonConfig):
         front wall (+x) in held-out trials. No outward shift by default: 3 cm outwards left
         items over the back wall by the outer corner (held-out pile 528), beyond what the
         overhead camera sees at rim height (|y| <= 0.64 m).
+    release_spots : str
+        With ``carry="hanging"``: ``"fixed"`` (default) lets go over ``release_offset``;
+        ``"lowest"`` over the spot near it where the contents are seen lowest
+        (:func:`~graphcloth.pipeline.store_carry.release_spot`), and a table pick goes to the
+        basket whose contents lie lower there (the other arm where that arm finds no motion):
+        a released item slides down the heap under the fingers, over a wall where the heap
+        is at the rim (tuning and held-out piles, README).
     release_sweep : tuple of float
         With ``carry="hanging"``: how far the grasp frame moves sideways while it lowers the
         cloth into the basket, m, along world x and along y away from the pile, as
@@ -221,6 +228,7 @@ class StoreConfig(JsonConfig):
     highest_carry: float = 0.58
     release_height: float = 0.06
     release_offset: tuple[float, float] = (-0.04, 0.0)
+    release_spots: str = "fixed"
     release_sweep: tuple[float, float] = (0.0, 0.0)
     reach_x: tuple[float, float] | None = (0.45, 0.78)
     reach_behind: float | None = None
@@ -251,6 +259,9 @@ class StoreConfig(JsonConfig):
 
         check_choice(self.timing, "timing", TIMINGS)
         check_choice(self.carry, "carry", ("hanging", "fixed"))
+        check_choice(self.release_spots, "release_spots", ("fixed", "lowest"))
+        if self.release_spots != "fixed" and self.carry != "hanging":
+            raise ArgumentValueError("release_spots='lowest' needs carry='hanging'")
         if self.carry == "hanging" and self.timing != "through":
             raise ArgumentValueError(
                 f"the hanging carry times its straight moves through their waypoints; "

@@ -35,7 +35,7 @@ import scipy.ndimage
 from graphcloth.pipeline.provenance import provenance
 from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
 from graphcloth.pipeline.runner import run_episode
-from graphcloth.pipeline.store_carry import scene_heights
+from graphcloth.pipeline.store_carry import emptier_first, scene_heights
 from graphcloth.pipeline.store_grasp import execute_grasp
 from graphcloth.pipeline.store_pinch import StorePinch
 from graphcloth.pipeline.store_results import GraspOutcome, StoreRecorder, StoreResult, StoreView
@@ -220,11 +220,13 @@ class _StoreTask:
             record = StepResult(k, pick.pick.node, -1, pick.pick.xy, pick.pick.xy, timings=timings)
             tip, outcome.pinched = pinch.fingertips(pick.pick.xy, areas == pick.area)
             outcome.fingertips_m = tip - scene.table_top_z
-            heights = None
+            heights, arms = None, None
             if config.carry == "hanging":
                 item = pinch.item(areas == pick.area)
                 heights = scene_heights(scene, pinch.descent.world, item, pick.world)
-            self._execute(k, pick, tip, heights, outcome, record)
+                if config.release_spots == "lowest" and not outcome.rim:
+                    arms = emptier_first(heights)
+            self._execute(k, pick, tip, heights, arms, outcome, record)
         outcome.wall_time_s = attempt_time.seconds
         if not outcome.success:
             self.failed.append(pick.pick.xy)
@@ -338,11 +340,11 @@ class _StoreTask:
         return None, "; ".join(dict.fromkeys(left_out))
 
     def _execute(
-        self, k: int, pick, tip: float, heights: dict | None, outcome: GraspOutcome,
-        record: StepResult,
+        self, k: int, pick, tip: float, heights: dict | None, arms: tuple[str, str] | None,
+        outcome: GraspOutcome, record: StepResult,
     ) -> None:  # fmt: skip
         """One attempt's motion and its outcome (:func:`store_grasp.execute_grasp`)."""
         execute_grasp(
             self.scene, pick, tip, heights, outcome, record, attempt=k, seed=self.seed,
-            on_frame=self.on_frame,
+            arms=arms, on_frame=self.on_frame,
         )  # fmt: skip
