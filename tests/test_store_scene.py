@@ -121,8 +121,7 @@ def test_the_release_goes_over_the_lowest_contents_only_when_asked(scene):
     floor = scene.table_top_z + 0.012
     z = np.where(heap & (ys < 0), scene.rim_z - 0.02, floor)
     world = np.stack([xs, ys, z], axis=-1)
-    item = np.zeros(xs.shape, dtype=bool)
-    item[:3, :3] = True
+    item = (np.abs(xs - 0.65) < 0.05) & (np.abs(ys) < 0.05)  # hangs 7 cm from its middle
     point = np.array([0.65, 0.0, scene.table_top_z + 0.05])
     fixed_heights = scene_heights(scene, world, item, point)
     assert fixed_heights["right"].release_xy is None
