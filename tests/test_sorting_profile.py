@@ -7,6 +7,7 @@ from graphcloth.sorting.experiment import SilhouetteSet, sorting_experiment
 from graphcloth.sorting.extra import with_extra_features
 from graphcloth.sorting.held_out import database_experiment
 from graphcloth.sorting.profile import (
+    ITEM_PERCENTILES,
     PROFILE_COMBINATIONS,
     item_medians,
     profile_features,
@@ -28,8 +29,10 @@ def test_a_rectangle_is_as_wide_as_it_is_and_legs_fill_the_bottom():
     mask = np.zeros((64, 64), dtype=bool)
     mask[5:45, 20:32] = True  # 12 px wide
     mask[10:15, 32:40] = True  # a flap 8 px further right on 5 of the 40 rows
-    extent, width, fill, aspect, middle = view_profile(mask, pixel_size=2.5)
+    extent, width, fill, aspect, middle, inscribed = view_profile(mask, pixel_size=2.5)
     assert extent == pytest.approx(20 * 2.5) and width == pytest.approx(12 * 2.5)
+    # the largest disc inside is as wide as the rectangle (the 5-row flap is thinner)
+    assert inscribed == pytest.approx(12 * 2.5, rel=0.05)
     # 40 rows over 20 columns, whatever the pixel size
     assert aspect == pytest.approx(2.0) and view_profile(mask, pixel_size=1.0)[3] == aspect
     # the flap is above the middle band (rows 21-36), which is as wide as the median row
@@ -38,7 +41,7 @@ def test_a_rectangle_is_as_wide_as_it_is_and_legs_fill_the_bottom():
     assert 0.28 <= fill <= 0.33
     # the same area hanging widening down (legs) fills the bottom more than narrowing (a top)
     down, up = view_profile(_triangle(64, True)), view_profile(_triangle(64, False))
-    assert down[2] > fill > up[2]
+    assert down[2] > fill > up[2] and down[5] == pytest.approx(up[5])
     assert down[:2] == up[:2] and down[3] == up[3]
     # a steady widening or narrowing is as wide halfway down as in its median row
     assert down[4] == pytest.approx(1.0, abs=0.06) and up[4] == pytest.approx(1.0, abs=0.06)
@@ -47,21 +50,27 @@ def test_a_rectangle_is_as_wide_as_it_is_and_legs_fill_the_bottom():
 def test_item_medians_and_features_compare_items_not_views():
     profiles = np.array(
         [
-            [5, 1.0, 0.1, 2.0, 1.0],
-            [4, 3.0, 0.3, 3.0, 1.2],
-            [6, 2.0, 0.9, 2.5, 1.1],
-            [20, 10.0, 0.5, 1.0, 1.3],
-            [30, 12.0, 0.5, 2.0, 1.5],
+            [5, 1.0, 0.1, 2.0, 1.0, 10.0],
+            [4, 3.0, 0.3, 3.0, 1.2, 30.0],
+            [6, 2.0, 0.9, 2.5, 1.1, 20.0],
+            [20, 10.0, 0.5, 1.0, 1.3, 40.0],
+            [30, 12.0, 0.5, 2.0, 1.5, 60.0],
         ]
     )
     items = ["a/0", "a/0", "a/0", "b/0", "b/0"]
     medians = item_medians(profiles, items)
-    np.testing.assert_allclose(medians[:3], [[5.0, 2.0, 0.3, 2.5, 1.1]] * 3)
-    np.testing.assert_allclose(medians[3:], [[25.0, 11.0, 0.5, 1.5, 1.4]] * 2)
+    np.testing.assert_allclose(medians[:3], [[5.0, 2.0, 0.3, 2.5, 1.1, 20.0]] * 3)
+    np.testing.assert_allclose(medians[3:], [[25.0, 11.0, 0.5, 1.5, 1.4, 50.0]] * 2)
+    # the inscribed width's item value is its 75th percentile: a's 25, b's 55
+    upper = item_medians(profiles, items, ITEM_PERCENTILES)
+    np.testing.assert_allclose(upper[:, :5], medians[:, :5])
+    np.testing.assert_allclose(upper[:, 5], [25.0] * 3 + [55.0] * 2)
     f = profile_features(profiles, items, profiles, items)
-    assert f.shape == (5, 5, 5)
+    assert f.shape == (5, 5, 6)
     assert np.all(f[:3, :3] == 0.0) and np.all(f[3:, 3:] == 0.0)
-    np.testing.assert_allclose(f[0, 4], [20.0, 9.0, 0.2, 1.0, 0.3])
+    np.testing.assert_allclose(f[0, 4], [20.0, 9.0, 0.2, 1.0, 0.3, 30.0])
+    with pytest.raises(ValueError, match="percentiles"):
+        item_medians(profiles, items, [50.0] * 5 + [101.0])
     with pytest.raises(ValueError, match="columns"):
         profile_features(profiles[:, :3], items, profiles[:, :3], items)
 
@@ -195,3 +204,48 @@ def test_the_middle_widening_sorts_a_band_from_a_tube_of_one_width_and_height():
     rows = {(r.protocol, r.combination): r for r in result.rows}
     assert rows["leave-one-item-out", "Combo B + profile + middle"].all_views_rescaled == 100.0
     assert "Combo B + profile + middle, rescaled" in result.confusions["leave-one-item-out"]
+
+
+def _strips(rng, splayed: bool) -> np.ndarray:
+    """A sheet 40-44 rows tall and 16-18 px across, widest in its middle: a sock-like strip
+    whose two arms (4 px thick) splay apart below the grasp, or an underwear-like solid
+    band."""
+    mask = np.zeros((64, 64), dtype=bool)
+    rows, across = int(rng.integers(40, 45)), int(rng.integers(16, 19))
+    for k in range(rows):
+        # wider in the middle rows: the same outline for both, as the middle widening sees it
+        half = across // 2 if rows // 4 <= k < 3 * rows // 4 else across // 3
+        left, right = 32 - half, 32 + half
+        if splayed:
+            mask[8 + k, left : left + 4] = mask[8 + k, right - 4 : right] = True
+        else:
+            mask[8 + k, left:right] = True
+    return mask
+
+
+def test_the_inscribed_width_sorts_splayed_strips_from_a_sheet_of_one_outline():
+    rng = np.random.default_rng(9)
+    masks, categories, items = [], [], []
+    for category in ("strip", "sheet"):
+        for k in range(3):
+            for _ in range(4):
+                masks.append(_strips(rng, category == "strip"))
+                categories.append(category)
+                items.append(f"{category}/{k}")
+    masks = np.stack(masks)
+    views = view_profiles(masks, None)
+    strip = np.array(categories) == "strip"
+    # the same extent and height; the strips' largest disc is an arm's 4 px
+    assert views[strip, 5].max() <= 5.0 < 10.0 <= views[~strip, 5].min()
+    f10 = profile_features(views, items, views, items)[..., 5]
+    across = strip[:, None] != strip[None, :]
+    assert f10[across].min() > f10[~across].max()
+    silhouettes = SilhouetteSet(
+        masks=masks, greys=masks.astype(np.uint8) * 200, categories=np.array(categories),
+        items=np.array(items), seconds_per_item=0.0,
+    )  # fmt: skip
+    result = sorting_experiment(silhouettes, train_items=2, profile=True)
+    rows = {(r.protocol, r.combination): r for r in result.rows}
+    name = "Combo B + profile + middle + inscribed"
+    assert rows["leave-one-item-out", name].all_views_rescaled == 100.0
+    assert f"{name}, rescaled" in result.confusions["leave-one-item-out"]

@@ -39,9 +39,9 @@ def register_experiment(commands: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--profile",
         action="store_true",
-        help="add f5-f9: the hanging profile (item medians of the width, the median row width, "
-        "the lower fill, the aspect and the middle widening, graphcloth.sorting.profile) with "
-        "its combinations' rows",
+        help="add f5-f10: the hanging profile (item medians of the width, the median row width, "
+        "the lower fill, the aspect and the middle widening, the inscribed width's 75th "
+        "percentile, graphcloth.sorting.profile) with its combinations' rows",
     )
     parser.add_argument(
         "--database",

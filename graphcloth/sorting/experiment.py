@@ -217,7 +217,7 @@ class SortingRow:
 
 #: (combination, all-views rule) pairs whose item confusion matrices are kept: the episode's
 #: default and the rescaled rule on Combo B (chosen on seed 1's views, before seed 2).
-#: With the hanging profile (:mod:`graphcloth.sorting.profile`), also its four choices.
+#: With the hanging profile (:mod:`graphcloth.sorting.profile`), also its five choices.
 CONFUSION_PAIRS: tuple[tuple[str, str], ...] = (
     ("Combo D", "summed"),
     ("Combo B", "rescaled"),
@@ -225,6 +225,7 @@ CONFUSION_PAIRS: tuple[tuple[str, str], ...] = (
     ("Combo B + profile", "rescaled"),
     ("Combo B + profile + aspect", "rescaled"),
     ("Combo B + profile + middle", "rescaled"),
+    ("Combo B + profile + middle + inscribed", "rescaled"),
 )
 
 

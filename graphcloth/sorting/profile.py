@@ -26,11 +26,24 @@ underwear or long-sleeve tops against trousers. One view of either pair is rarel
   of 7 and 8: item medians 1.02-1.21 for socks, 1.15-1.43 for underwear, one underwear
   below three socks; the 40-80 % band split seeds 1 and 2 as well but not seed 7's
   narrowest underwear).
-  Added in the twelfth pass ("Combo B + profile + middle").
+  Added in the twelfth pass ("Combo B + profile + middle");
+- the **inscribed width**: the diameter of the largest circle inside the silhouette, mm. A
+  single sheet hanging from one point shows at most its own width across any part of it
+  where it hangs face-on (more only where layers overlap), and a sock is a strip 80-110 mm
+  wide while underwear's body is 200-300 mm across, so the circle stays small for a sock
+  whose two arms splay into a wide, widened-in-the-middle silhouette (the failure the middle
+  widening cannot see), and a trousers' leg keeps it leg-wide where a top's body is wider.
+  Its item statistic is the 75th percentile of the views, not the median
+  (:data:`ITEM_PERCENTILES`): each grasp gives a front and a side view, about one of them
+  edge-on, so the item's face-on views are its wider half (tuning captures, seeds 1, 2, 7
+  and 8: socks 86-108 mm, underwear 100-159 mm, 4 of 324 sock-underwear pairs the wrong way
+  round; the median 19, the middle widening's median 5). Added in the thirteenth pass
+  ("Combo B + profile + middle + inscribed").
 
 A single view's measure is noisy (each view is a different grasp), so the features compare
-items: each view carries its item's median over all its views, and between a query view and a
-database view f5..f9 are the absolute differences of their items' medians. They are then
+items: each view carries its item's median over all its views (the inscribed width: its 75th
+percentile), and between a query view and a database view f5..f10 are the absolute
+differences of their items' statistics. They are then
 scaled like the others (their 95th percentile over the database pairs) and weighted by a
 combination (:data:`PROFILE_COMBINATIONS`; the earlier combinations give the later features
 weight 0, so their rows are unchanged). The query item's medians use its own views only,
@@ -51,6 +64,7 @@ __all__ = [
     "MIDDLE_BAND",
     "PROFILE_COMBINATIONS",
     "PROFILE_NAMES",
+    "ITEM_PERCENTILES",
     "item_medians",
     "profile_features",
     "view_profile",
@@ -64,7 +78,12 @@ PROFILE_NAMES: tuple[str, ...] = (
     "lower_fill",
     "aspect",
     "middle_widening",
+    "inscribed",
 )
+
+#: Percentile of an item's views taken as its value, per measure of :data:`PROFILE_NAMES`
+#: (50: the median; the inscribed width's 75, its face-on views, see the module docstring).
+ITEM_PERCENTILES: tuple[float, ...] = (50.0, 50.0, 50.0, 50.0, 50.0, 75.0)
 
 #: The lower fill's band: this share of the silhouette's height, from its lowest row up.
 LOWER_SHARE = 0.3
@@ -73,29 +92,32 @@ LOWER_SHARE = 0.3
 #: row 0, bottom row 1).
 MIDDLE_BAND: tuple[float, float] = (0.4, 0.6)
 
-#: Weight vectors over the study's four features and the profile's four. Chosen twice:
+#: Weight vectors over the study's four features and the profile's six. Chosen twice:
 #: "Combo D + row width, fill" (no weight on the width) on seed 1 alone, then held out on
 #: seed 2; after that, "Combo B + profile" on seeds 1 and 2, held out on seed 3. Both with the
 #: rescaled rule (:func:`graphcloth.sorting.rescaled.rescaled_items`). Then (eleventh pass)
 #: "Combo B + profile + aspect" on seeds 2 and 5, which lost on seed 3 (held out). Then
 #: (twelfth pass) "Combo B + profile + middle" on seeds 1 and 2 and the socks and underwear of
-#: seeds 7 and 8, held out on seed 6. Earlier combinations give the later features weight 0,
-#: so their rows are unchanged.
+#: seeds 7 and 8, held out on seed 6. Then (thirteenth pass) "Combo B + profile + middle +
+#: inscribed" on the same tuning captures, held out on seed 9. Earlier combinations give the
+#: later features weight 0, so their rows are unchanged.
 PROFILE_COMBINATIONS: dict[str, tuple[float, ...]] = {
-    "Profile": (0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0),
-    "Binary edges + profile": (0.0, 0.0, 1.0, 0.0, 0.1, 0.1, 0.1, 0.0, 0.0),
-    "Combo B + profile": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.0),
-    "Combo D + profile": (1.0, 0.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.0),
-    "Combo D + row width, fill": (1.0, 0.0, 0.0, 1.0, 0.0, 0.1, 0.1, 0.0, 0.0),
-    "Combo B + profile + aspect": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.1, 0.0),
-    "Combo B + profile + middle": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.1),
+    "Profile": (0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0),
+    "Binary edges + profile": (0.0, 0.0, 1.0, 0.0, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0),
+    "Combo B + profile": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0),
+    "Combo D + profile": (1.0, 0.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0),
+    "Combo D + row width, fill": (1.0, 0.0, 0.0, 1.0, 0.0, 0.1, 0.1, 0.0, 0.0, 0.0),
+    "Combo B + profile + aspect": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.1, 0.0, 0.0),
+    "Combo B + profile + middle": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.1, 0.0),
+    "Combo B + profile + middle + inscribed": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.1, 0.1),
 }
 
 
 def view_profile(
     mask: np.ndarray, pixel_size: float = 1.0
-) -> tuple[float, float, float, float, float]:
-    """Width, median width, lower fill, aspect and middle widening of one silhouette.
+) -> tuple[float, float, float, float, float, float]:
+    """Width, median width, lower fill, aspect, middle widening and inscribed width of one
+    silhouette.
 
     Parameters
     ----------
@@ -119,6 +141,9 @@ def view_profile(
     middle_widening : float
         Mean pixel count of the rows from ``MIDDLE_BAND[0]`` to ``MIDDLE_BAND[1]`` of its
         height (empty rows count 0) over ``median_width``'s (unitless).
+    inscribed : float
+        Diameter of the largest disc inside the mask (pixels outside the image count as
+        outside it), times ``pixel_size``.
 
     Raises
     ------
@@ -146,11 +171,35 @@ def view_profile(
     first = top + int(np.ceil(MIDDLE_BAND[0] * (bottom - top)))
     last = max(first, top + int(np.floor(MIDDLE_BAND[1] * (bottom - top))))
     middle = float(widths[first : last + 1].mean()) / median
-    return extent * float(pixel_size), median * float(pixel_size), lower, aspect, middle
+    inscribed = 2.0 * _largest_inside_distance(mask)
+    return (
+        extent * float(pixel_size),
+        median * float(pixel_size),
+        lower,
+        aspect,
+        middle,
+        inscribed * float(pixel_size),
+    )
 
 
-def item_medians(profiles: np.ndarray, items: Sequence[object]) -> np.ndarray:
-    """Each view's row replaced by its item's median over the item's views.
+def _largest_inside_distance(mask: np.ndarray) -> float:
+    """Largest Euclidean distance, pixels, from a mask pixel to the nearest pixel outside.
+
+    The mask is padded by one empty pixel so that the image border counts as outside; OpenCV's
+    5 x 5 distance mask (within about 2 % of the exact distance).
+    """
+    import cv2
+
+    padded = np.pad(mask, 1).astype(np.uint8)
+    return float(cv2.distanceTransform(padded, cv2.DIST_L2, 5).max())
+
+
+def item_medians(
+    profiles: np.ndarray,
+    items: Sequence[object],
+    percentiles: Sequence[float] | None = None,
+) -> np.ndarray:
+    """Each view's row replaced by its item's median (or percentile) over the item's views.
 
     Parameters
     ----------
@@ -158,6 +207,9 @@ def item_medians(profiles: np.ndarray, items: Sequence[object]) -> np.ndarray:
         One row of measures per view (:func:`view_profile`).
     items : sequence, length N
         Item of each view.
+    percentiles : sequence of float in [0, 100], length P, optional
+        Each column's percentile (:data:`ITEM_PERCENTILES` for a profile); None: the median
+        of every column.
 
     Returns
     -------
@@ -166,7 +218,7 @@ def item_medians(profiles: np.ndarray, items: Sequence[object]) -> np.ndarray:
     Raises
     ------
     ValueError
-        If the lengths differ.
+        If the lengths differ or a percentile is out of [0, 100].
     """
     profiles = np.asarray(profiles, dtype=np.float64)
     items = np.asarray(items, dtype=object).astype(str)
@@ -174,10 +226,15 @@ def item_medians(profiles: np.ndarray, items: Sequence[object]) -> np.ndarray:
         raise ArgumentValueError(
             f"need (N, P) profiles and N items, got {profiles.shape} and {items.shape}"
         )
+    q = np.full(profiles.shape[1], 50.0) if percentiles is None else np.asarray(percentiles, float)
+    if q.shape != (profiles.shape[1],) or not np.all((q >= 0.0) & (q <= 100.0)):
+        raise ArgumentValueError(
+            f"need {profiles.shape[1]} percentiles in [0, 100], got {np.asarray(percentiles)}"
+        )
     out = np.empty_like(profiles)
     for item in np.unique(items):
         rows = items == item
-        out[rows] = np.median(profiles[rows], axis=0)
+        out[rows] = [np.percentile(profiles[rows, j], q[j]) for j in range(len(q))]
     return out
 
 
@@ -187,14 +244,15 @@ def profile_features(
     database: np.ndarray,
     database_items: Sequence[object],
 ) -> np.ndarray:
-    """f5..f9: absolute differences of the query's and the database view's item medians.
+    """f5..f10: absolute differences of the query's and the database view's item statistics.
 
     Parameters
     ----------
     queries, database : np.ndarray, shape (Nq, P) and (Nd, P)
         :func:`view_profile` of every view.
     query_items, database_items : sequences of length Nq and Nd
-        Item of each view (medians are taken within each set).
+        Item of each view (statistics are taken within each set, by
+        :data:`ITEM_PERCENTILES`).
 
     Returns
     -------
@@ -202,12 +260,14 @@ def profile_features(
         In the order of :data:`PROFILE_NAMES` (the widths in the views' unit, the fill, the
         aspect and the middle widening unitless).
     """
-    q = item_medians(queries, query_items)
-    d = item_medians(database, database_items)
-    if q.shape[1] != len(PROFILE_NAMES) or d.shape[1] != len(PROFILE_NAMES):
+    queries, database = np.asarray(queries), np.asarray(database)
+    if queries.shape[1:] != (len(PROFILE_NAMES),) or database.shape[1:] != (len(PROFILE_NAMES),):
         raise ArgumentValueError(
-            f"profiles must have {len(PROFILE_NAMES)} columns, got {q.shape} and {d.shape}"
+            f"profiles must have {len(PROFILE_NAMES)} columns, got {queries.shape} and "
+            f"{database.shape}"
         )
+    q = item_medians(queries, query_items, ITEM_PERCENTILES)
+    d = item_medians(database, database_items, ITEM_PERCENTILES)
     return np.abs(q[:, None, :] - d[None, :, :])
 
 
