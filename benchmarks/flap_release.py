@@ -16,7 +16,9 @@ PROBE_JSON keys: ``damping`` (flex Rayleigh damping, s), ``bending_scale`` (bend
 times K, stretch unchanged: thickness x sqrt(K), Young's modulus / sqrt(K)), ``edge_length``
 (m), ``firm`` (the cloth's contacts at ``solimp`` (0.998, 0.999), flex priority 1),
 ``bend_yield`` (:attr:`robots.cloth.Fabric.bend_yield`, the bending yield strain: a crease),
-``friction`` (:attr:`robots.cloth.Fabric.friction`).
+``friction`` (:attr:`robots.cloth.Fabric.friction`), ``arc_scale`` (the half circle's radius
+over the vertex's distance from the middle line: below 1 the carry does not stretch the flap
+over its crease). ``stretch_pct``: the edges' strain at the release (largest, mean along x).
 """
 
 from __future__ import annotations
@@ -38,7 +40,7 @@ RELEASE_HEIGHT, SPEED, FOLLOW_S = 0.012, 0.2, 3.0
 
 def flap(
     damping: float = 0.002, bending_scale: float = 1.0, edge_length: float = 0.04, firm=False,
-    bend_yield: float = 0.0, friction: float = Fabric().friction,
+    bend_yield: float = 0.0, friction: float = Fabric().friction, arc_scale: float = 1.0,
 ) -> dict:  # fmt: skip
     """Fold the rectangle once and follow the let-go vertex (see the module's docstring)."""
     spec = workcell_spec()
@@ -71,14 +73,18 @@ def flap(
     vertex = far[np.argmin(np.abs(rest[far, 1]))]
     start = rest[vertex].copy()
     cloth.pin_vertex(vertex, start)
-    steps = int(np.pi * half[0] / SPEED / dt)
+    # the arc's radius: arc_scale x the vertex's distance from the middle line
+    radius = arc_scale * half[0]
+    steps = int(np.pi * radius / SPEED / dt)
     for k in range(1, steps + 1):
         angle = np.pi * k / steps
-        height = RELEASE_HEIGHT + (half[0] - RELEASE_HEIGHT) * np.sin(angle)
-        cloth.move_pin(np.array([CENTRE_X + half[0] * np.cos(angle), start[1], low + height]))
+        height = RELEASE_HEIGHT + (radius - RELEASE_HEIGHT) * np.sin(angle)
+        x = CENTRE_X + (half[0] - radius) + radius * np.cos(angle)
+        cloth.move_pin(np.array([x, start[1], low + height]))
         mujoco.mj_step(model, data)
     mujoco.mj_step(model, data, int(0.2 / dt))
     released = cloth.vertices()[vertex].copy()
+    stretch = _stretch(model, garment, cloth.vertices(), rest)
     cloth.unpin()
     mujoco.mj_step(model, data, int(0.2 / dt))
     early = cloth.vertices()[vertex].copy()
@@ -87,10 +93,29 @@ def flap(
     near_edge = CENTRE_X - half[0]
     return {
         "at_release_cm": round(100 * (released[0] - near_edge), 2),
+        "stretch_pct": stretch,
         "move_0_2s_cm": round(100 * float(np.linalg.norm(early[:2] - released[:2])), 2),
         "move_cm": round(100 * float(np.linalg.norm(end[:2] - released[:2])), 2),
         "end_cm": round(100 * (end[0] - near_edge), 2),
         "fastest_end_m_s": round(float(np.abs(cloth.velocities()).max()), 4),
+    }
+
+
+def _stretch(model, garment, now: np.ndarray, rest: np.ndarray) -> dict:
+    """The flex edges' strain at the release against the flat rest, percent: the largest,
+    and the mean over the edges along the fold (x)."""
+    flex = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_FLEX, garment.name)
+    first, count = model.flex_edgeadr[flex], model.flex_edgenum[flex]
+    edges = model.flex_edge[first : first + count]
+    base = model.flex_vertadr[flex]
+    a, b = edges[:, 0] - base, edges[:, 1] - base
+    length = np.linalg.norm(now[a] - now[b], axis=1)
+    flat = np.linalg.norm(rest[a] - rest[b], axis=1)
+    strain = length / flat - 1.0
+    along = np.abs(rest[a, 0] - rest[b, 0]) > 0.5 * flat
+    return {
+        "max": round(100 * float(strain.max()), 2),
+        "mean_along": round(100 * float(strain[along].mean()), 2),
     }
 
 

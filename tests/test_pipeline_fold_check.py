@@ -1,0 +1,63 @@
+"""The closed loop's look at a settled fold: the far end of the layer it laid down."""
+
+import numpy as np
+import pytest
+
+from graphcloth.pipeline.fold_check import CORRIDOR_M, LAYER_RISE_M, flap_end
+from graphcloth.pipeline.perception import Observation
+from robots.camera import overhead_camera
+from robots.checks import ArgumentValueError
+
+TABLE_Z = 0.75
+CAMERA = overhead_camera((0.65, 0.0, TABLE_Z), 1.0, width=160, height=120)
+
+
+def _view(heights: np.ndarray) -> Observation:
+    """An overhead view of a surface of ``heights`` (H, W) above the table, the garment
+    wherever it is above the table."""
+    depth = 1.0 - heights  # the camera looks straight down from 1 m above the table
+    rgb = np.zeros((*heights.shape, 3), np.uint8)
+    return Observation(rgb, depth.astype(np.float32), heights > 0.0, CAMERA)
+
+
+def _world(col: int, row: int, height: float = 0.0) -> np.ndarray:
+    return CAMERA.pixel_to_world(col, row, 1.0 - height)
+
+
+def _garment() -> np.ndarray:
+    heights = np.zeros((CAMERA.height, CAMERA.width))
+    heights[20:100, 30:130] = 0.003
+    return heights
+
+
+def test_the_far_end_of_the_new_layer_along_the_fold_is_found():
+    before = _garment()
+    after = before.copy()
+    after[40:80, 60:95] += 2 * LAYER_RISE_M  # the flap, laid from the right towards the left
+    pick, place = _world(125, 60), _world(55, 60)
+    end = flap_end(_view(before), _view(after), pick, place)
+    assert end is not None
+    assert end.pixel[0] == 60.0 and 40 <= end.pixel[1] < 80
+    assert end.point[2] == pytest.approx(TABLE_Z + 0.003 + 2 * LAYER_RISE_M, abs=1e-6)
+
+
+def test_a_layer_off_the_fold_line_or_behind_the_pick_and_wrinkles_do_not_count():
+    before = _garment()
+    after = before.copy()
+    after[40:80, 60:95] += 0.5 * LAYER_RISE_M  # a wrinkle, lower than a layer
+    far = int(np.ceil(CORRIDOR_M / np.linalg.norm(_world(0, 1) - _world(0, 0)))) + 2
+    after[60 - far - 5 : 60 - far, 40:50] += 2 * LAYER_RISE_M  # beside the fold's line
+    after[40:80, 128:130] += 2 * LAYER_RISE_M  # behind its pick
+    pick, place = _world(125, 60), _world(55, 60)
+    assert flap_end(_view(before), _view(after), pick, place) is None
+    after[58:62, 100:110] += 2 * LAYER_RISE_M
+    assert flap_end(_view(before), _view(after), pick, place).pixel[0] == 100.0
+
+
+def test_views_of_other_sizes_and_a_fold_without_direction_are_refused():
+    view = _view(_garment())
+    small = _view(_garment()[:60])
+    with pytest.raises(ArgumentValueError, match="differ in size"):
+        flap_end(view, small, _world(125, 60), _world(55, 60))
+    with pytest.raises(ArgumentValueError, match="coincide"):
+        flap_end(view, view, _world(60, 60), _world(60, 60))
