@@ -18,7 +18,8 @@ times K, stretch unchanged: thickness x sqrt(K), Young's modulus / sqrt(K)), ``e
 ``bend_yield`` (:attr:`robots.cloth.Fabric.bend_yield`, the bending yield strain: a crease),
 ``friction`` (:attr:`robots.cloth.Fabric.friction`), ``arc_scale`` (the half circle's radius
 over the vertex's distance from the middle line: below 1 the carry does not stretch the flap
-over its crease). ``stretch_pct``: the edges' strain at the release (largest, mean along x).
+over its crease). ``stretch_pct``: the edges' strain at the release (largest, mean along x);
+``crease_cm``: the cloth's highest point above the table at the release and at the end.
 """
 
 from __future__ import annotations
@@ -85,15 +86,18 @@ def flap(
     mujoco.mj_step(model, data, int(0.2 / dt))
     released = cloth.vertices()[vertex].copy()
     stretch = _stretch(model, garment, cloth.vertices(), rest)
+    crease_at_release = float(cloth.vertices()[:, 2].max() - low)
     cloth.unpin()
     mujoco.mj_step(model, data, int(0.2 / dt))
     early = cloth.vertices()[vertex].copy()
     mujoco.mj_step(model, data, int((FOLLOW_S - 0.2) / dt))
     end = cloth.vertices()[vertex]
+    crease_at_end = float(cloth.vertices()[:, 2].max() - low)
     near_edge = CENTRE_X - half[0]
     return {
         "at_release_cm": round(100 * (released[0] - near_edge), 2),
         "stretch_pct": stretch,
+        "crease_cm": [round(100 * crease_at_release, 2), round(100 * crease_at_end, 2)],
         "move_0_2s_cm": round(100 * float(np.linalg.norm(early[:2] - released[:2])), 2),
         "move_cm": round(100 * float(np.linalg.norm(end[:2] - released[:2])), 2),
         "end_cm": round(100 * (end[0] - near_edge), 2),

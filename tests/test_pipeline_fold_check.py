@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from graphcloth.pipeline.config import ConfigError, FoldConfig
 from graphcloth.pipeline.fold_check import CORRIDOR_M, LAYER_RISE_M, flap_end
 from graphcloth.pipeline.perception import Observation
 from robots.camera import overhead_camera
@@ -39,15 +40,19 @@ def test_the_far_end_of_the_new_layer_along_the_fold_is_found():
     assert end is not None
     assert end.pixel[0] == 60.0 and 40 <= end.pixel[1] < 80
     assert end.point[2] == pytest.approx(TABLE_Z + 0.003 + 2 * LAYER_RISE_M, abs=1e-6)
+    # the flap that grows beyond the place ends farther on
+    after[40:80, 45:60] += 2 * LAYER_RISE_M
+    assert flap_end(_view(before), _view(after), pick, place).pixel[0] == 45.0
 
 
-def test_a_layer_off_the_fold_line_or_behind_the_pick_and_wrinkles_do_not_count():
+def test_a_layer_off_the_fold_line_or_behind_the_pick_wrinkles_and_specks_do_not_count():
     before = _garment()
     after = before.copy()
     after[40:80, 60:95] += 0.5 * LAYER_RISE_M  # a wrinkle, lower than a layer
     far = int(np.ceil(CORRIDOR_M / np.linalg.norm(_world(0, 1) - _world(0, 0)))) + 2
     after[60 - far - 5 : 60 - far, 40:50] += 2 * LAYER_RISE_M  # beside the fold's line
-    after[40:80, 128:130] += 2 * LAYER_RISE_M  # behind its pick
+    after[40:80, 126:130] += 2 * LAYER_RISE_M  # behind its pick
+    after[60, 40] += 2 * LAYER_RISE_M  # one pixel: an edge seen as garment over table depth
     pick, place = _world(125, 60), _world(55, 60)
     assert flap_end(_view(before), _view(after), pick, place) is None
     after[58:62, 100:110] += 2 * LAYER_RISE_M
@@ -61,3 +66,5 @@ def test_views_of_other_sizes_and_a_fold_without_direction_are_refused():
         flap_end(view, small, _world(125, 60), _world(55, 60))
     with pytest.raises(ArgumentValueError, match="coincide"):
         flap_end(view, view, _world(60, 60), _world(60, 60))
+    with pytest.raises(ConfigError, match="correct_radius"):
+        FoldConfig(correct_radius=0.0)

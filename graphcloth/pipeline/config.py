@@ -236,8 +236,9 @@ class FoldConfig(JsonConfig):
     correct_radius : float or None
         The closed loop: after a fold settles, the view sees where its flap's far end lies
         (:func:`graphcloth.pipeline.fold_check.flap_end`); farther than this from the place
-        target, metres, the flap's top layer is grasped there and dragged onto the target
-        once more, one retry a step (default None: no check).
+        target, metres (and nearer than ``fold_check.NOT_THE_NODE_M``), the flap's top layer
+        is grasped there and dragged onto the target once more, one retry a step (default
+        None: no check).
     """
 
     up: tuple[float, float] = (0.0, -1.0)

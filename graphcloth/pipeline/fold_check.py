@@ -4,9 +4,11 @@ A fold lays its flap on the garment as a new layer: seen from above, the surface
 about one layer (two collision radii of the cloth, 6 mm) over the view the step was planned
 on, where that view saw the garment too. The fold turns its part over about the fold line,
 so the picked node, the part's point farthest from that line, ends as the new layer's far
-end along the fold's direction. Where that far end lies short of (or beside) the place
-target by more than ``FoldConfig.correct_radius``, the fold episode grasps the flap's top
-layer there and drags it onto the target once more (:mod:`graphcloth.pipeline.folding`).
+end along the fold's direction (where it lies flat; a node left at the top of the crease's
+arch lies short of it). Where that far end lies farther than ``FoldConfig.correct_radius``
+from the place target, and nearer than :data:`NOT_THE_NODE_M`, the fold episode grasps the
+flap's top layer there and drags it onto the target once more
+(:mod:`graphcloth.pipeline.folding`).
 """
 
 from __future__ import annotations
@@ -14,16 +16,28 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import ndimage
 
 from graphcloth.pipeline.perception import Observation
 from robots.checks import ArgumentValueError
 
-__all__ = ["LAYER_RISE_M", "CORRIDOR_M", "FlapEnd", "flap_end"]
+__all__ = ["CORRIDOR_M", "LAYER_RISE_M", "NOT_THE_NODE_M", "OPENING_PX", "FlapEnd", "flap_end"]
 
 #: A garment pixel whose surface rose at least this much since the step's view lies under a
 #: new layer, metres: half a layer (a layer is two of the cloth's 3 mm collision radii), so
 #: that the cloth's own wrinkles (under 2 mm seen on a settled garment) do not count.
 LAYER_RISE_M = 0.003
+
+#: The new layer is opened by this many 3 x 3 erosions and dilations, pixels: a pixel at the
+#: garment's edge, garment in both masks but table in one depth, rises a whole layer alone.
+OPENING_PX = 1
+
+#: A far end seen this far from its place target, metres, is taken for another part than the
+#: node and left alone: the reference episode's (short sleeve top, tuning seed 0) hem folds
+#: saw theirs 8.5 and 13 cm off, with the node 1.7 and 8.2 cm off; its sleeve fold that
+#: overshot by 5.7 cm saw the node's own place (0.1 cm from it). The spring-back misses of
+#: the tuning seeds 0-9 end 3.1-16 cm off, 17 of 22 within 6 cm.
+NOT_THE_NODE_M = 0.07
 
 #: Only the new layer within this horizontal distance of the line from the pick through the
 #: place counts, metres: the flap of this fold, not a garment corner it pulled along.
@@ -62,9 +76,9 @@ def flap_end(
     -------
     FlapEnd or None
         The pixel of the garment in both views whose surface rose at least
-        :data:`LAYER_RISE_M` (a garment that slid onto bare table rises as much at its edge),
-        within :data:`CORRIDOR_M` of the line from ``pick`` through ``place``,
-        beyond ``pick`` and farthest along it.
+        :data:`LAYER_RISE_M` (a garment that slid onto bare table rises as much at its edge;
+        specks removed, :data:`OPENING_PX`), within :data:`CORRIDOR_M` of the line from
+        ``pick`` through ``place``, beyond ``pick`` and farthest along it.
     """
     if before.depth.shape != after.depth.shape:
         raise ArgumentValueError(
@@ -84,6 +98,7 @@ def flap_end(
     with np.errstate(invalid="ignore"):
         new = before.mask & after.mask & (rise >= LAYER_RISE_M)
         new &= (across <= CORRIDOR_M) & (along > 0.0)
+    new = ndimage.binary_opening(new, np.ones((3, 3), bool), iterations=OPENING_PX)
     if not new.any():
         return None
     rows, cols = np.nonzero(new)

@@ -22,7 +22,7 @@ from graphcloth.pipeline.config import (
     StepOptions,
     config_or_default,
 )
-from graphcloth.pipeline.fold_check import flap_end
+from graphcloth.pipeline.fold_check import NOT_THE_NODE_M, flap_end
 from graphcloth.pipeline.perception import Observation, PerceptionError
 from graphcloth.pipeline.provenance import provenance
 from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
@@ -184,8 +184,9 @@ class _FoldTask:
 
     def _correct(self, k: int, step: Step, record: StepResult) -> None:
         """The closed loop: look at the settled fold; where its flap's far end lies farther
-        than ``correct_radius`` from the place target, grasp the flap's top layer there and
-        drag it onto the target once more (:data:`CORRECTION_TOP_LAYER_M`,
+        than ``correct_radius`` from the place target (and nearer than
+        :data:`~graphcloth.pipeline.fold_check.NOT_THE_NODE_M`), grasp the flap's top layer
+        there and drag it onto the target once more (:data:`CORRECTION_TOP_LAYER_M`,
         :data:`CORRECTION_CARRY`), into ``record``. The step's own view stays the one later
         steps without re-perception ground on."""
         with timed() as perceiving:
@@ -197,7 +198,7 @@ class _FoldTask:
             record.correction = "no new layer seen"
             return
         record.seen_error_m = placement_error(end.point, place)
-        if record.seen_error_m <= self.config.correct_radius:
+        if not self.config.correct_radius < record.seen_error_m < NOT_THE_NODE_M:
             return
         vertex = self.scene.cloth.vertices()[record.grasped_vertex]
         record.corrected_from_m = placement_error(vertex, place)

@@ -109,7 +109,8 @@ class StepResult:
     seen_error_m : float or None
         Folding with a closed loop (``FoldConfig.correct_radius``): how far from
         ``place_target_m`` the view after the settling saw the flap's far end, horizontally,
-        metres (None: no check, or no new layer seen).
+        metres (:func:`graphcloth.pipeline.fold_check.flap_end`; None: no check, or no new
+        layer seen).
     corrected_from_m : float or None
         Where that check sent the flap onto its target once more: the grasped vertex's
         distance from the target before the correction, metres (``error_m`` is after it);
