@@ -271,8 +271,6 @@ FOLD_CONFIGS = {
     "turnsl": ({"turn_roles": ("sleeve_left", "sleeve_right")}, {}),
     # every patch turned, the arc 3 cm past its release and slid back onto it
     "turnslide": ({"turn_patch": True, "slide_back": 0.03}, {}),
-    # a cloth that creases: bending yield strain 0.001 (robots.cloth.Fabric.bend_yield)
-    "crease": ({}, {"cloth_bend_yield": 0.001}),
     # the cloth's friction 1.6 against the fabric's 0.8 (the table's 1.0 with it)
     "grip": ({}, {"cloth_friction": 1.6}),
 }

@@ -15,7 +15,6 @@ the crease) and the fastest vertex at the end (m/s).
 PROBE_JSON keys: ``damping`` (flex Rayleigh damping, s), ``bending_scale`` (bending rigidity
 times K, stretch unchanged: thickness x sqrt(K), Young's modulus / sqrt(K)), ``edge_length``
 (m), ``firm`` (the cloth's contacts at ``solimp`` (0.998, 0.999), flex priority 1),
-``bend_yield`` (:attr:`robots.cloth.Fabric.bend_yield`, the bending yield strain: a crease),
 ``friction`` (:attr:`robots.cloth.Fabric.friction`), ``arc_scale`` (the half circle's radius
 over the vertex's distance from the middle line: below 1 the carry does not stretch the flap
 over its crease). ``stretch_pct``: the edges' strain at the release (largest, mean along x);
@@ -41,7 +40,7 @@ RELEASE_HEIGHT, SPEED, FOLLOW_S = 0.012, 0.2, 3.0
 
 def flap(
     damping: float = 0.002, bending_scale: float = 1.0, edge_length: float = 0.04, firm=False,
-    bend_yield: float = 0.0, friction: float = Fabric().friction, arc_scale: float = 1.0,
+    friction: float = Fabric().friction, arc_scale: float = 1.0,
 ) -> dict:  # fmt: skip
     """Fold the rectangle once and follow the let-go vertex (see the module's docstring)."""
     spec = workcell_spec()
@@ -53,7 +52,6 @@ def flap(
         damping=damping,
         thickness=base.thickness * root,
         young=base.young / root,
-        bend_yield=bend_yield,
         friction=friction,
     )
     garment = add_garment(

@@ -42,13 +42,6 @@ class Fabric:
         Rayleigh damping of the elasticity, s.
     friction : float
         Sliding friction coefficient against everything the cloth touches.
-    bend_yield : float
-        Bending yield strain of the shell (>= 0; MuJoCo's flex ``yield``, bending column):
-        where a hinge's outer-fibre strain ``thickness / 2 * |curvature change|`` passes it,
-        the hinge's rest angle moves with it (a crease: real cloth folded in half keeps much of
-        the fold). 0 (default): purely elastic, the flat rest state always. With the 0.2 mm
-        shell, 0.002 yields at a bend radius of 5 cm; a fold's crease across one 4 cm mesh edge
-        bends at about 1-2 cm.
     edge_length : float
         Target triangle side of the mesh, m.
     radius : float
@@ -65,7 +58,6 @@ class Fabric:
     thickness: float = 0.2e-3
     damping: float = 0.002
     friction: float = 0.8
-    bend_yield: float = 0.0
     edge_length: float = 0.05
     radius: float = 0.003
     self_collision: bool = True
@@ -84,7 +76,6 @@ class Fabric:
         check_number(self.poisson, "fabric poisson", minimum=0.0, maximum=0.5, high_open=True)
         check_number(self.damping, "fabric damping", minimum=0.0)
         check_number(self.friction, "fabric friction", minimum=0.0)
-        check_number(self.bend_yield, "fabric bend_yield", minimum=0.0)
         check_flag(self.self_collision, "fabric self_collision")
         rgba = check_vector(self.rgba, "fabric rgba", length=4)
         if not all(0.0 <= c <= 1.0 for c in rgba):

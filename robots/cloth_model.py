@@ -352,8 +352,6 @@ def _add_flex(
     flex.thickness = fabric.thickness
     flex.damping = fabric.damping
     flex.elastic2d = 3  # bending and stretching
-    # stretching stays elastic; bending plastic where the fabric has a yield (a crease)
-    flex.stressyield = [0.0, fabric.bend_yield]
     flex.friction = [fabric.friction, 0.005, 0.0001]
     flex.condim = 3
     flex.selfcollide = (

@@ -110,9 +110,6 @@ class SceneConfig:
     cloth_friction : float
         The cloth's sliding friction (>= 0; :attr:`robots.cloth.Fabric.friction`, MuJoCo takes
         the larger of it and the table's 1.0 against the table), default the fabric's 0.8.
-    cloth_bend_yield : float
-        The cloth's bending yield strain (>= 0; :attr:`robots.cloth.Fabric.bend_yield`: a
-        crease keeps part of its fold), default 0: elastic.
     table_plane : bool
         Whether the cloth meets the table top as a plane, vertex by vertex
         (:func:`robots.cloth.add_garment`'s ``table_plane``), instead of its box.
@@ -139,7 +136,6 @@ class SceneConfig:
     self_collision: bool = True
     cloth_damping: float = FOLD_CLOTH_DAMPING
     cloth_friction: float = Fabric().friction
-    cloth_bend_yield: float = 0.0
     table_plane: bool = False
     solver: ClothSolver = FOLD_SOLVER
     settle_s: float = 1.0
@@ -156,7 +152,6 @@ class SceneConfig:
         check_number(self.edge_length, "edge_length", minimum=0.0, low_open=True)
         check_number(self.cloth_damping, "cloth_damping", minimum=0.0)
         check_number(self.cloth_friction, "cloth_friction", minimum=0.0)
-        check_number(self.cloth_bend_yield, "cloth_bend_yield", minimum=0.0)
         check_number(self.settle_s, "settle_s", minimum=0.0, maximum=60.0)
         check_vector(self.position, "position", length=2)
         if self.far_edge_x is not None:
@@ -283,7 +278,6 @@ class GarmentScene:
                 self_collision=config.self_collision,
                 damping=config.cloth_damping,
                 friction=config.cloth_friction,
-                bend_yield=config.cloth_bend_yield,
             ),
             name="garment",
             # grasps are kinematic attachments, so finger contacts add nothing to holding the
