@@ -271,6 +271,8 @@ FOLD_CONFIGS = {
     "turnsl": ({"turn_roles": ("sleeve_left", "sleeve_right")}, {}),
     # every patch turned, the arc 3 cm past its release and slid back onto it
     "turnslide": ({"turn_patch": True, "slide_back": 0.03}, {}),
+    # the closed loop: a fold whose flap's far end is seen 3-7 cm off is dragged on once more
+    "loop": ({"correct_radius": 0.03}, {}),
     # the cloth's friction 1.6 against the fabric's 0.8 (the table's 1.0 with it)
     "grip": ({}, {"cloth_friction": 1.6}),
 }
