@@ -4,8 +4,11 @@ import numpy as np
 import pytest
 
 from graphcloth.pipeline.config import ConfigError, FoldConfig
-from graphcloth.pipeline.fold_check import CORRIDOR_M, LAYER_RISE_M, flap_end
+from graphcloth.pipeline.fold_check import CORRIDOR_M, LAYER_RISE_M, NOT_THE_NODE_M, flap_end
+from graphcloth.pipeline.folding import _FoldTask
 from graphcloth.pipeline.perception import Observation
+from graphcloth.pipeline.results import EpisodeResult
+from graphcloth.pipeline.scene import make_scene
 from robots.camera import overhead_camera
 from robots.checks import ArgumentValueError
 
@@ -68,3 +71,20 @@ def test_views_of_other_sizes_and_a_fold_without_direction_are_refused():
         flap_end(view, view, _world(60, 60), _world(60, 60))
     with pytest.raises(ConfigError, match="correct_radius"):
         FoldConfig(correct_radius=0.0)
+
+
+@pytest.mark.slow
+def test_the_closed_loop_drags_a_fold_seen_off_target_once_more(cache):
+    # the reference episode's first sleeve fold ends with its flap's far end 2.7 cm from the
+    # target (the node 1.3 cm): a correct radius of 1 cm sends it back, and the drag moves
+    # the node (here off its target: the far end is not the node, README)
+    with make_scene("short-sleeve-top", seed=0, cache=cache) as scene:
+        task = _FoldTask(scene, FoldConfig(correct_radius=0.01), "short-sleeve-top", 1, None, None)
+        result = EpisodeResult("fold", "short-sleeve-top")
+        assert task.begin(result)
+        record = task.run_step(0, result)
+    assert record.correction is None  # the drag ran
+    assert 0.01 < record.seen_error_m < NOT_THE_NODE_M
+    assert record.corrected_from_m is not None
+    assert abs(record.error_m - record.corrected_from_m) > 0.002
+    assert record.to_json()["corrected_from_m"] == record.corrected_from_m
