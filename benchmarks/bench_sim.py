@@ -288,6 +288,7 @@ def fold_steps(
     from graphcloth.pipeline.scene import fold_scene_fields, make_scene
 
     rows: list[dict[str, float]] = []
+    indices: list[int] = []  # each row's step
     original = folding.run_step
 
     def measured(scene, *args, **kwargs):
@@ -308,7 +309,14 @@ def fold_steps(
             }
             # grounding, planning, rendering and the Python around the steps
             row["rest_cpu"] = row["cpu"] - split["step"] - robot_step["step"]
-            rows.append(row)
+            # a closed loop's correction (FoldConfig.correct_radius) counts with its step
+            index = args[2].index
+            if index in indices:
+                before = rows[indices.index(index)]
+                rows[indices.index(index)] = {k: v + row[k] for k, v in before.items()}
+            else:
+                indices.append(index)
+                rows.append(row)
 
     folding.run_step = measured  # the benchmark's own timer around each step
     try:
