@@ -271,8 +271,8 @@ FOLD_CONFIGS = {
     "turnsl": ({"turn_roles": ("sleeve_left", "sleeve_right")}, {}),
     # every patch turned, the arc 3 cm past its release and slid back onto it
     "turnslide": ({"turn_patch": True, "slide_back": 0.03}, {}),
-    # a cloth that creases: bending yield strain 0.001 (robots.cloth.Fabric.bend_yield)
-    "crease": ({}, {"cloth_bend_yield": 0.001}),
+    # the closed loop: a fold whose flap's far end is seen 3-7 cm off is dragged on once more
+    "loop": ({"correct_radius": 0.03}, {}),
     # the cloth's friction 1.6 against the fabric's 0.8 (the table's 1.0 with it)
     "grip": ({}, {"cloth_friction": 1.6}),
 }
@@ -288,6 +288,7 @@ def fold_steps(
     from graphcloth.pipeline.scene import fold_scene_fields, make_scene
 
     rows: list[dict[str, float]] = []
+    indices: list[int] = []  # each row's step
     original = folding.run_step
 
     def measured(scene, *args, **kwargs):
@@ -308,7 +309,14 @@ def fold_steps(
             }
             # grounding, planning, rendering and the Python around the steps
             row["rest_cpu"] = row["cpu"] - split["step"] - robot_step["step"]
-            rows.append(row)
+            # a closed loop's correction (FoldConfig.correct_radius) counts with its step
+            index = args[2].index
+            if index in indices:
+                before = rows[indices.index(index)]
+                rows[indices.index(index)] = {k: v + row[k] for k, v in before.items()}
+            else:
+                indices.append(index)
+                rows.append(row)
 
     folding.run_step = measured  # the benchmark's own timer around each step
     try:
