@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from robots.checks import ArgumentValueError, check_number
+from robots.checks import ArgumentValueError, check_integer, check_number
 from robots.obstacles import Obstacle
 from robots.pile import ItemDrop, Pile, PileItem, PileSpec, add_pile, sample_pile_layout
 from robots.scene import FLOOR_Z, Cart, OverheadCamera, Table, Workcell
@@ -49,6 +49,7 @@ __all__ = [
     "DROP_OFF_RGBA",
     "DropOff",
     "StandingCart",
+    "cart_arena_bytes",
     "cart_drop_bounds",
     "cart_interior",
     "cart_workcell",
@@ -62,6 +63,10 @@ CART_FLOOR_GEOM = "cart_floor"
 DROP_OFF_RGBA = (0.85, 0.85, 0.75, 1.0)
 #: Air drag of the cart's fall, 1/s: terminal speed g / 24 = 0.41 m/s (:func:`settle_cart`).
 CART_FALL_AIR_DRAG = 24.0
+#: MuJoCo arena of a filled cart: a base and a share per pair of garments, bytes
+#: (:func:`cart_arena_bytes`).
+_ARENA_BASE = 32 * 2**20
+_ARENA_PER_PAIR = int(0.3 * 2**20)
 
 
 @dataclass(frozen=True)
@@ -251,6 +256,30 @@ class CartFill:
     gap: float = 0.01
 
 
+def cart_arena_bytes(items: int) -> int:
+    """The MuJoCo arena (``MjSpec.memory``) a cart of ``items`` garments is given, bytes.
+
+    The stacked garments' contacts grow with the square of their count, MuJoCo's own estimate
+    of the arena with the model's size: at the first step of tuning cart 2000 (no fall yet) the
+    arena in use was 8.0, 19.7, 36.7 and 57.3 MiB for 8, 12, 16 and 20 garments (about
+    0.145 MiB x items^2), and a cart of 24 stopped there (32 580 contacts, MuJoCo's 76 MiB
+    arena overflowed). 32 MiB and 0.3 MiB x items^2: twice the measured growth, for the contacts
+    the fall adds (the arena's size changes no result, only what fits).
+
+    Parameters
+    ----------
+    items : int
+        Garments in the cart (>= 1).
+
+    Returns
+    -------
+    int
+        Bytes.
+    """
+    check_integer(items, "items", minimum=1)
+    return _ARENA_BASE + _ARENA_PER_PAIR * items * items
+
+
 def fill_cart(
     spec: mujoco.MjSpec,
     cart: StandingCart,
@@ -279,7 +308,9 @@ def fill_cart(
     Returns
     -------
     PileSpec, list of ItemDrop
-        Then compile, build a :class:`robots.pile.Pile`, ``start()`` and ``settle(...)``.
+        Then compile, build a :class:`robots.pile.Pile`, ``start()`` and ``settle(...)``. The
+        spec's arena is raised to :func:`cart_arena_bytes` where it was smaller (a spec left
+        to MuJoCo's estimate is given it).
 
     Raises
     ------
@@ -301,6 +332,7 @@ def fill_cart(
     pile = add_pile(
         spec, items, drops, gap=fill.gap, look_seed=look_seed, surface_geom=CART_FLOOR_GEOM
     )
+    spec.memory = max(int(spec.memory), cart_arena_bytes(len(items)))
     return pile, drops
 
 

@@ -7,6 +7,7 @@ import pytest
 from robots.cart import (
     DropOff,
     StandingCart,
+    cart_arena_bytes,
     cart_drop_bounds,
     cart_interior,
     cart_workcell,
@@ -94,3 +95,32 @@ def test_fill_cart_needs_a_cart_and_room_for_the_items():
     big = sample_pile_items(["towel"], 0, scale=1.0, edge_length=0.06)
     with pytest.raises(ArgumentValueError, match="keeps the item within"):
         fill_cart(workcell_spec(cart_workcell()), StandingCart(), big, 0)
+
+
+def test_a_full_cart_gets_the_arena_its_contacts_need():
+    """24 garments stacked in the cart: MuJoCo's own arena estimate overflows at the first
+    step (the contacts grow with the square of the count), the arena fill_cart gives runs."""
+    from graphcloth.datasets.pile_scenes import sample_pile_items
+    from graphcloth.pipeline.bin_scene import cart_categories
+    from graphcloth.pipeline.workcell import pipeline_spec
+
+    def first_step(own_estimate: bool) -> int:
+        workcell = cart_workcell()
+        spec = pipeline_spec(workcell)
+        rng = np.random.default_rng([2000, 16])
+        items = sample_pile_items(cart_categories(24), rng, scale=0.3, edge_length=0.05)
+        fill_cart(spec, workcell.cart, items, rng, look_seed=int(rng.integers(2**31)))
+        assert spec.memory == cart_arena_bytes(24)
+        if own_estimate:
+            spec.memory = -1
+        model = spec.compile()
+        data = mujoco.MjData(model)
+        mujoco.mj_forward(model, data)
+        return data.ncon
+
+    assert first_step(own_estimate=False) > 20_000
+    with pytest.raises(mujoco.FatalError, match="out of memory"):
+        first_step(own_estimate=True)
+    assert cart_arena_bytes(24) > cart_arena_bytes(8) > 32 * 2**20
+    with pytest.raises(ArgumentValueError):
+        cart_arena_bytes(0)
