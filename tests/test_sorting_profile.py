@@ -180,16 +180,31 @@ def _hanging(rng, middle: bool) -> np.ndarray:
     return mask
 
 
-def test_the_middle_widening_sorts_a_band_from_a_tube_of_one_width_and_height():
-    rng = np.random.default_rng(8)
+def _drawn_items(draw, names: tuple[str, str]) -> tuple[np.ndarray, list[str], list[str]]:
+    """Three items of each category in ``names``, four views each, ``draw(category)`` drawing
+    one view: the masks, each view's category and item."""
     masks, categories, items = [], [], []
-    for category in ("tube", "band"):
+    for category in names:
         for k in range(3):
             for _ in range(4):
-                masks.append(_hanging(rng, category == "band"))
+                masks.append(draw(category))
                 categories.append(category)
                 items.append(f"{category}/{k}")
-    masks = np.stack(masks)
+    return np.stack(masks), categories, items
+
+
+def _silhouette_set(masks: np.ndarray, categories: list[str], items: list[str]) -> SilhouetteSet:
+    return SilhouetteSet(
+        masks=masks, greys=masks.astype(np.uint8) * 200, categories=np.array(categories),
+        items=np.array(items), seconds_per_item=0.0,
+    )  # fmt: skip
+
+
+def test_the_middle_widening_sorts_a_band_from_a_tube_of_one_width_and_height():
+    rng = np.random.default_rng(8)
+    masks, categories, items = _drawn_items(
+        lambda name: _hanging(rng, name == "band"), ("tube", "band")
+    )
     views = view_profiles(masks, None)
     band = np.array(categories) == "band"
     # widths and heights drawn alike, but the band's middle rows are the wide ones
@@ -197,11 +212,9 @@ def test_the_middle_widening_sorts_a_band_from_a_tube_of_one_width_and_height():
     f9 = profile_features(views, items, views, items)[..., 4]
     across = band[:, None] != band[None, :]
     assert f9[across].min() > f9[~across].max()
-    silhouettes = SilhouetteSet(
-        masks=masks, greys=masks.astype(np.uint8) * 200, categories=np.array(categories),
-        items=np.array(items), seconds_per_item=0.0,
-    )  # fmt: skip
-    result = sorting_experiment(silhouettes, train_items=2, profile=True)
+    result = sorting_experiment(
+        _silhouette_set(masks, categories, items), train_items=2, profile=True
+    )
     rows = {(r.protocol, r.combination): r for r in result.rows}
     assert rows["leave-one-item-out", "Combo B + profile + middle"].all_views_rescaled == 100.0
     assert "Combo B + profile + middle, rescaled" in result.confusions["leave-one-item-out"]
@@ -226,14 +239,9 @@ def _strips(rng, splayed: bool) -> np.ndarray:
 
 def test_the_inscribed_width_sorts_splayed_strips_from_a_sheet_of_one_outline():
     rng = np.random.default_rng(9)
-    masks, categories, items = [], [], []
-    for category in ("strip", "sheet"):
-        for k in range(3):
-            for _ in range(4):
-                masks.append(_strips(rng, category == "strip"))
-                categories.append(category)
-                items.append(f"{category}/{k}")
-    masks = np.stack(masks)
+    masks, categories, items = _drawn_items(
+        lambda name: _strips(rng, name == "strip"), ("strip", "sheet")
+    )
     views = view_profiles(masks, None)
     strip = np.array(categories) == "strip"
     # the same extent and height; the strips' largest disc is an arm's 4 px
@@ -241,11 +249,9 @@ def test_the_inscribed_width_sorts_splayed_strips_from_a_sheet_of_one_outline():
     f10 = profile_features(views, items, views, items)[..., 5]
     across = strip[:, None] != strip[None, :]
     assert f10[across].min() > f10[~across].max()
-    silhouettes = SilhouetteSet(
-        masks=masks, greys=masks.astype(np.uint8) * 200, categories=np.array(categories),
-        items=np.array(items), seconds_per_item=0.0,
-    )  # fmt: skip
-    result = sorting_experiment(silhouettes, train_items=2, profile=True)
+    result = sorting_experiment(
+        _silhouette_set(masks, categories, items), train_items=2, profile=True
+    )
     rows = {(r.protocol, r.combination): r for r in result.rows}
     name = "Combo B + profile + middle + inscribed"
     assert rows["leave-one-item-out", name].all_views_rescaled == 100.0
