@@ -193,6 +193,14 @@ def _drawn_items(draw, names: tuple[str, str]) -> tuple[np.ndarray, list[str], l
     return np.stack(masks), categories, items
 
 
+def _assert_apart(views: np.ndarray, items: list[str], member: np.ndarray, *, column: int) -> None:
+    """Profile feature ``column`` between every two views: larger across the two categories
+    (``member`` true against false) than within either."""
+    feature = profile_features(views, items, views, items)[..., column]
+    across = member[:, None] != member[None, :]
+    assert feature[across].min() > feature[~across].max()
+
+
 def _silhouette_set(masks: np.ndarray, categories: list[str], items: list[str]) -> SilhouetteSet:
     return SilhouetteSet(
         masks=masks, greys=masks.astype(np.uint8) * 200, categories=np.array(categories),
@@ -209,9 +217,7 @@ def test_the_middle_widening_sorts_a_band_from_a_tube_of_one_width_and_height():
     band = np.array(categories) == "band"
     # widths and heights drawn alike, but the band's middle rows are the wide ones
     assert views[band, 4].min() > 1.3 > views[~band, 4].max()
-    f9 = profile_features(views, items, views, items)[..., 4]
-    across = band[:, None] != band[None, :]
-    assert f9[across].min() > f9[~across].max()
+    _assert_apart(views, items, band, column=4)  # f9
     result = sorting_experiment(
         _silhouette_set(masks, categories, items), train_items=2, profile=True
     )
@@ -246,9 +252,7 @@ def test_the_inscribed_width_sorts_splayed_strips_from_a_sheet_of_one_outline():
     strip = np.array(categories) == "strip"
     # the same extent and height; the strips' largest disc is an arm's 4 px
     assert views[strip, 5].max() <= 5.0 < 10.0 <= views[~strip, 5].min()
-    f10 = profile_features(views, items, views, items)[..., 5]
-    across = strip[:, None] != strip[None, :]
-    assert f10[across].min() > f10[~across].max()
+    _assert_apart(views, items, strip, column=5)  # f10
     result = sorting_experiment(
         _silhouette_set(masks, categories, items), train_items=2, profile=True
     )
