@@ -7,7 +7,7 @@ import cv2
 import networkx as nx
 import numpy as np
 
-__all__ = ["add_leaf", "boundary_points", "frame_rotation"]
+__all__ = ["add_leaf", "boundary_points", "frame_rotation", "outer_contours"]
 
 
 def frame_rotation(up: tuple[float, float]) -> np.ndarray:
@@ -35,6 +35,18 @@ def boundary_points(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     area = moments["m00"]
     centre = np.array([moments["m10"] + x0 * area, moments["m01"] + y0 * area]) / area
     return points.astype(np.float64), centre, float(np.sqrt(area))
+
+
+def outer_contours(mask: np.ndarray) -> tuple[np.ndarray, ...]:
+    """``cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)``'s contours of a
+    ``bool`` mask, traced on its bounding box only (the same contours, in the same order, with
+    the same points: see :func:`boundary_points`)."""
+    x0, y0, box_w, box_h = cv2.boundingRect(mask.view(np.uint8))
+    box = np.ascontiguousarray(mask[y0 : y0 + box_h, x0 : x0 + box_w]).view(np.uint8)
+    contours, _ = cv2.findContours(
+        box, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE, offset=(int(x0), int(y0))
+    )
+    return contours
 
 
 def add_leaf(graph: nx.Graph, xy: np.ndarray, mask: np.ndarray) -> int:

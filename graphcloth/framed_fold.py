@@ -21,9 +21,11 @@ import cv2
 import networkx as nx
 import numpy as np
 
-from graphcloth.frame_geometry import add_leaf, boundary_points, frame_rotation
+from graphcloth.frame_geometry import add_leaf, boundary_points, frame_rotation, outer_contours
 from graphcloth.garments.towel import TOWEL
-from graphcloth.graphs import GraphError, skeleton_graph
+from graphcloth.graphs import GraphError
+from graphcloth.graphs.region import garment_in_box
+from graphcloth.graphs.skeleton import garment_skeleton_graph
 from graphcloth.limb_picks import hem_at_corner, sleeves_at_cuffs
 from graphcloth.mask_resize import shrink_mask
 from graphcloth.swung_limbs import swung_limbs
@@ -33,7 +35,7 @@ from planners.task.fold_towel import TOWEL_STEPS
 from planners.task.plan import Step, Target
 from robots.checks import check_number
 
-__all__ = ["FoldInFrame", "plan_in_frame", "with_mirrored_leaves"]
+__all__ = ["FoldInFrame", "garment_plan_in_frame", "plan_in_frame", "with_mirrored_leaves"]
 
 # A leaf's mirror image this far off the garment (share of the square root of its area)
 # marks a part folded under; jagged outlines and drape stay within it.
@@ -70,12 +72,13 @@ class FoldInFrame:
 
 
 def _mirror_axis(
-    mask: np.ndarray, up: tuple[float, float], centre: np.ndarray
+    mask: np.ndarray, up: tuple[float, float], centre: np.ndarray, size: float
 ) -> tuple[float, float]:
     """The direction within ``_AXIS_SEARCH_DEG`` of ``up`` along which the mask, mirrored
     across the line through ``centre``, overlaps itself most: an estimated up a few degrees
-    off would mirror far leaves off the garment."""
-    scale = min(1.0, _AXIS_SIZE / np.sqrt(np.count_nonzero(mask)))
+    off would mirror far leaves off the garment (``size``: the square root of the mask's
+    area, pixels)."""
+    scale = min(1.0, _AXIS_SIZE / size)
     # OpenCV's INTER_AREA values, summed over the garment's box only.
     source = (
         shrink_mask(np.asarray(mask, bool), factor=scale)
@@ -149,7 +152,7 @@ def with_mirrored_leaves(
     near = check_number(near, "near", minimum=0.0, low_open=True)
     below = check_number(below, "below", minimum=0.0, maximum=1.0, high_open=True)
     boundary, centre, size = boundary if boundary is not None else boundary_points(mask)
-    rotation = frame_rotation(_mirror_axis(mask, up, centre))
+    rotation = frame_rotation(_mirror_axis(mask, up, centre, size))
     height, width = mask.shape
     flip = np.array([-1.0, 1.0])
     graph = skeleton.copy()
@@ -287,8 +290,7 @@ def _towel_plan(
     # pixels, and so is the rectangle's hull.
     pixels, _, size = boundary_points(mask)
     box = cv2.boxPoints(cv2.minAreaRect(pixels.astype(np.float32))).astype(np.float64)
-    contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    outline = max(contours, key=cv2.contourArea)[:, 0].astype(np.float64)
+    outline = max(outer_contours(mask), key=cv2.contourArea)[:, 0].astype(np.float64)
     # The rectangle's corners in the towel's frame, about its centre: the corner farthest
     # along a role's diagonal is that role's.
     local = (box - box.mean(axis=0)) @ frame_rotation(up).T
@@ -333,21 +335,22 @@ def _towel_plan(
     return graph, Plan("fold", TOWEL, (int(width), int(height)), steps), added
 
 
-def _one_piece_skeleton(mask: np.ndarray, spacing: float) -> nx.Graph:
-    """The skeleton graph of ``mask`` (inner nodes every ``spacing`` pixels) in one piece: made
-    again with the outline smoothed less (:data:`_SMOOTH_SIGMAS`) where smoothing breaks a
-    part a few pixels wide (a thin sleeve or cuff) off the garment or off its skeleton; the
-    last try is returned as it is (a plan on it says what it lacks)."""
-    for sigma in _SMOOTH_SIGMAS:
+def _one_piece_skeleton(
+    found: tuple[np.ndarray, tuple[int, int, int, int], int], spacing: float
+) -> nx.Graph:
+    """The skeleton graph (inner nodes every ``spacing`` pixels) of the garment ``found``
+    (:func:`graphcloth.graphs.region.garment_in_box`'s), made again with the outline
+    smoothed less (:data:`_SMOOTH_SIGMAS`) where smoothing breaks a part a few pixels wide (a
+    thin sleeve or cuff) off the garment. The graph of one region is connected: thinning
+    keeps the region in one piece, and a corner's climb that leaves the mask is dropped
+    (:func:`graphcloth.graphs.medial.medial_skeleton`)."""
+    for sigma in _SMOOTH_SIGMAS[:-1]:
         try:
-            skeleton = skeleton_graph(mask, inner_spacing=spacing, smooth_sigma=sigma)
+            return garment_skeleton_graph(found, inner_spacing=spacing, smooth_sigma=sigma)
         except GraphError as error:
-            if "breaks into" not in str(error) or sigma == _SMOOTH_SIGMAS[-1]:
+            if "breaks into" not in str(error):
                 raise
-            continue
-        if nx.is_connected(skeleton):
-            break
-    return skeleton
+    return garment_skeleton_graph(found, inner_spacing=spacing, smooth_sigma=_SMOOTH_SIGMAS[-1])
 
 
 def plan_in_frame(
@@ -366,9 +369,25 @@ def plan_in_frame(
     missed, see :func:`_with_leg_ends`, and their outer cuff corners added, see
     :func:`planners.task.fold_bottoms.with_leg_corners`); the rest by
     :func:`planners.task.fold_plan`. ``inner_spacing`` is a share of the area's square root.
+    The mask passes the one-garment rule (:func:`graphcloth.graphs.region.garment_in_box`)
+    once, and every step plans on the garment it keeps (specks dropped).
     """
-    size = float(np.sqrt(np.count_nonzero(mask)))
-    skeleton = _one_piece_skeleton(mask, inner_spacing * size)
+    return garment_plan_in_frame(garment_in_box(mask), category, up, inner_spacing=inner_spacing)
+
+
+def garment_plan_in_frame(
+    found: tuple[np.ndarray, tuple[int, int, int, int], int],
+    category: str,
+    up: tuple[float, float],
+    *,
+    inner_spacing: float = 0.25,
+) -> FoldInFrame:
+    """:func:`plan_in_frame` on a mask that has passed the one-garment rule: ``found`` is what
+    :func:`graphcloth.graphs.region.garment_in_box` gives for it (a photograph mask of
+    :func:`graphcloth.photo_mask.estimate_garment_mask` has passed it: the garment is that
+    mask, with its bounding box and pixel count)."""
+    mask = found[0]
+    skeleton = _one_piece_skeleton(found, inner_spacing * float(np.sqrt(found[2])))
     if category == TOWEL:
         skeleton, plan, added = _towel_plan(skeleton, mask, up)
     else:

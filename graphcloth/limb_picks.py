@@ -23,7 +23,7 @@ import cv2
 import networkx as nx
 import numpy as np
 
-from graphcloth.frame_geometry import add_leaf, boundary_points, frame_rotation
+from graphcloth.frame_geometry import add_leaf, boundary_points, frame_rotation, outer_contours
 from planners.task import Plan
 from planners.task.plan import Step, Target
 
@@ -175,8 +175,7 @@ def _hem_edge_corner(
     along that chord. A sleeve lying past the corner leaves the hem there (up its slit, or
     down its inner edge). ``None`` when the band has no outline.
     """
-    contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    outline = max(contours, key=cv2.contourArea)[:, 0].astype(np.float64)
+    outline = max(outer_contours(mask), key=cv2.contourArea)[:, 0].astype(np.float64)
     local = (outline - centre) @ rotation.T
     n = len(local)
     out = side * local[:, 0]

@@ -140,7 +140,8 @@ def fold_plan_from_image(
         return FoldPlanFromImage(
             mask, skeleton, plan, mask_estimate, None, tuple(up), category, tuple(doubts)
         )
-    from graphcloth.framed_fold import plan_in_frame  # it imports planners' fold modules
+    # framed_fold imports planners' fold modules.
+    from graphcloth.framed_fold import garment_plan_in_frame, plan_in_frame
 
     frame = estimate_frame(mask, classifier=classifier, category_model=category_model)
     if up is None:
@@ -149,7 +150,14 @@ def fold_plan_from_image(
         category = frame.category.category
         if frame.category.doubtful:
             doubts.append(f"category: {category!r} at probability {frame.category.confidence:.2f}")
-    folded = plan_in_frame(mask, category, up, inner_spacing=inner_spacing or 0.25)
+    spacing = inner_spacing or 0.25
+    if mask_estimate is None:
+        folded = plan_in_frame(mask, category, up, inner_spacing=spacing)
+    else:
+        # The photograph mask has passed the one-garment rule: its box and area are the rule's.
+        pixels = mask.view(np.uint8)
+        found = (mask, cv2.boundingRect(pixels), cv2.countNonZero(pixels))
+        folded = garment_plan_in_frame(found, category, up, inner_spacing=spacing)
     doubts += [f"plan: {doubt}" for doubt in folded.doubts]
     return FoldPlanFromImage(
         mask, folded.skeleton, folded.plan, mask_estimate, frame, tuple(up), category, tuple(doubts)

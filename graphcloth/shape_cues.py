@@ -187,7 +187,11 @@ def shoulder_spread(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> f
         0 when a level has no pixel.
     """
     mask = validate_mask(mask)
-    ys, xs = np.nonzero(mask)
+    (x0, y0), box = _in_box(mask)
+    # The box's pixels in the whole image's (row-major) order, shifted.
+    ys, xs = np.nonzero(box)
+    ys += y0
+    xs += x0
     ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
     frame = np.column_stack([xs, ys]).astype(np.float64) @ np.array([[-uy, ux], [-ux, -uy]]).T
     top, height = float(frame[:, 1].min()), float(np.ptp(frame[:, 1]))
@@ -214,16 +218,30 @@ class _Profile:
     size: float
 
 
+def _in_box(mask: np.ndarray) -> tuple[tuple[int, int], np.ndarray]:
+    """The corner (x, y) of the mask's bounding box and the mask cropped to it (uint8 0/1,
+    contiguous): every garment pixel lies in it, so its contours (OpenCV traces an image as
+    if framed by zeros), moments and pixel list, shifted by the corner, are the whole
+    image's, without reading the empty rest of a photograph."""
+    x0, y0, width, height = cv2.boundingRect(mask.view(np.uint8))
+    return (x0, y0), np.ascontiguousarray(mask[y0 : y0 + height, x0 : x0 + width]).view(np.uint8)
+
+
 def _profile(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> _Profile:
-    contours, _ = cv2.findContours(mask.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    (x0, y0), box = _in_box(mask)
+    contours, _ = cv2.findContours(
+        box, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE, offset=(int(x0), int(y0))
+    )
     points = np.concatenate([_subdivided(c[:, 0].astype(np.float64)) for c in contours])
     ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
     # The fold planner's garment frame: up to -y.
     frame = points @ np.array([[-uy, ux], [-ux, -uy]]).T
-    # The centroid from the mask's moments: integer sums, without listing its pixels.
-    moments = cv2.moments(mask.view(np.uint8), binaryImage=True)
+    # The centroid from the mask's moments: integer sums, without listing its pixels (the
+    # box's, shifted: the same integers).
+    moments = cv2.moments(box, binaryImage=True)
     area = moments["m00"]
-    across_centre = (-uy * moments["m10"] + ux * moments["m01"]) / area
+    m10, m01 = moments["m10"] + x0 * area, moments["m01"] + y0 * area
+    across_centre = (-uy * m10 + ux * m01) / area
     across = frame[:, 0] - across_centre
     columns = np.rint(across).astype(np.int64)
     order = np.argsort(columns, kind="stable")
@@ -268,6 +286,16 @@ def strap_share(mask: np.ndarray) -> float:
     size = float(np.sqrt(area))
     radius = max(1, int(round(_STRAP_RADIUS * size)))
     disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
+    # The garment's box and a margin wider than the disk: the opening of a pixel there sees
+    # no farther, and the rest of the image holds no garment, so every value below (labels
+    # in the same order, distances to the same kept pixels) is the whole image's.
+    x0, y0, width, height = cv2.boundingRect(pixels)
+    margin = radius + 1
+    pixels = np.ascontiguousarray(
+        pixels[
+            max(y0 - margin, 0) : y0 + height + margin, max(x0 - margin, 0) : x0 + width + margin
+        ]
+    )
     kept = cv2.morphologyEx(pixels, cv2.MORPH_OPEN, disk)
     cut = pixels & (1 - kept)
     n, labels, stats, _ = cv2.connectedComponentsWithStats(cut, connectivity=8)

@@ -1,9 +1,10 @@
-"""frame_geometry.boundary_points traces the garment's box only: the whole image's points."""
+"""frame_geometry.boundary_points and outer_contours trace the garment's box only: the whole
+image's points."""
 
 import cv2
 import numpy as np
 
-from graphcloth.frame_geometry import boundary_points
+from graphcloth.frame_geometry import boundary_points, outer_contours
 from graphcloth.garments import sample_garment
 
 
@@ -29,3 +30,14 @@ def test_boundary_points_are_the_whole_images_contours_and_moments():
         assert size == np.sqrt(moments["m00"])
         expected = np.array([moments["m10"], moments["m01"]]) / moments["m00"]
         np.testing.assert_allclose(centre, expected, rtol=1e-12)
+
+
+def test_outer_contours_are_the_whole_images():
+    for mask in _masks():
+        contours, _ = cv2.findContours(
+            mask.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE
+        )
+        found = outer_contours(mask)
+        assert len(found) == len(contours)
+        for a, b in zip(found, contours, strict=True):
+            np.testing.assert_array_equal(a, b)

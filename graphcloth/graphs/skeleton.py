@@ -18,7 +18,7 @@ from planners.task.checks import check_category_name
 from planners.task.schema import CATEGORY, IMAGE_SIZE, KIND, LENGTH, PATH, POS, GraphKind, NodeKind
 from robots.checks import check_integer, check_number
 
-__all__ = ["MAX_SMOOTH_SIGMA", "skeleton_graph"]
+__all__ = ["MAX_SMOOTH_SIGMA", "garment_skeleton_graph", "skeleton_graph"]
 
 #: Largest ``smooth_sigma`` (working pixels): a blur wider than a garment at the default
 #: resolution erases it, and the blur kernel (about 6 sigma wide) must stay small.
@@ -90,7 +90,33 @@ def skeleton_graph(
     TypeError, ValueError
         A parameter of the wrong type or outside its range (the message names it).
     """
-    mask, (x0, y0, box_w, box_h), pixel_area = garment_in_box(mask)
+    return garment_skeleton_graph(
+        garment_in_box(mask),
+        resolution=resolution,
+        min_branch_length=min_branch_length,
+        inner_spacing=inner_spacing,
+        max_hole_area=max_hole_area,
+        smooth_sigma=smooth_sigma,
+        category=category,
+    )
+
+
+def garment_skeleton_graph(
+    found: tuple[np.ndarray, tuple[int, int, int, int], int],
+    *,
+    resolution: int | None = 128,
+    min_branch_length: float | None = None,
+    inner_spacing: float | None = None,
+    max_hole_area: float | None = None,
+    smooth_sigma: float = 1.0,
+    category: str | None = None,
+) -> nx.Graph:
+    """:func:`skeleton_graph` of a mask that has passed the one-garment rule: ``found`` is
+    what :func:`graphcloth.graphs.region.garment_in_box` gives for it (the garment, its box,
+    its area). A caller that needs the box or the area too, or makes several graphs of one
+    mask (at other smoothings), applies the rule once; the options and what is raised are
+    :func:`skeleton_graph`'s."""
+    mask, (x0, y0, box_w, box_h), pixel_area = found
     if resolution is not None:
         resolution = check_integer(resolution, "resolution", minimum=32)
     if min_branch_length is not None:

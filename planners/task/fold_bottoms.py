@@ -105,7 +105,7 @@ def with_leg_corners(
     graph = skeleton.copy()
     ux, uy = np.asarray(up, np.float64) / np.hypot(*up)
     rotation = np.array([[-uy, ux], [-ux, -uy]])
-    size = float(np.sqrt(mask.sum()))
+    size = float(np.sqrt(np.count_nonzero(mask)))
     height, width = mask.shape
     for side, leg in zip((-1.0, 1.0), legs, strict=True):
         if len(leg) > 1:
