@@ -7,7 +7,7 @@ import cv2
 import networkx as nx
 import numpy as np
 
-__all__ = ["add_leaf", "boundary_points", "frame_rotation", "outer_contours"]
+__all__ = ["add_leaf", "boundary_points", "frame_rotation", "outer_contours", "pixel_moments"]
 
 
 def frame_rotation(up: tuple[float, float]) -> np.ndarray:
@@ -31,10 +31,22 @@ def boundary_points(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
         box, cv2.RETR_LIST, cv2.CHAIN_APPROX_NONE, offset=(int(x0), int(y0))
     )
     points = np.concatenate([c[:, 0] for c in contours])
-    moments = cv2.moments(box, binaryImage=True)
-    area = moments["m00"]
-    centre = np.array([moments["m10"] + x0 * area, moments["m01"] + y0 * area]) / area
+    area, m10, m01 = pixel_moments(box)
+    centre = np.array([m10 + x0 * area, m01 + y0 * area]) / area
     return points.astype(np.float64), centre, float(np.sqrt(area))
+
+
+def pixel_moments(pixels: np.ndarray) -> tuple[float, float, float]:
+    """``cv2.moments(pixels, binaryImage=True)``'s ``m00``, ``m10`` and ``m01`` of a 0/1
+    ``uint8`` image (H, W): its pixel count and the sums of their x and of their y. They are
+    integers, summed exactly here from OpenCV's row and column counts (about a seventh of
+    ``cv2.moments``' time, which computes every moment to the third order)."""
+    columns = cv2.reduce(pixels, 0, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel().astype(np.int64)
+    rows = cv2.reduce(pixels, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel().astype(np.int64)
+    area = int(columns.sum())
+    x_sum = int(columns @ np.arange(len(columns), dtype=np.int64))
+    y_sum = int(rows @ np.arange(len(rows), dtype=np.int64))
+    return float(area), float(x_sum), float(y_sum)
 
 
 def outer_contours(mask: np.ndarray) -> tuple[np.ndarray, ...]:

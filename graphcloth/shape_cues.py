@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from graphcloth.frame_geometry import pixel_moments
 from graphcloth.masks import validate_mask
 
 __all__ = [
@@ -238,9 +239,8 @@ def _profile(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> _Profile
     frame = points @ np.array([[-uy, ux], [-ux, -uy]]).T
     # The centroid from the mask's moments: integer sums, without listing its pixels (the
     # box's, shifted: the same integers).
-    moments = cv2.moments(box, binaryImage=True)
-    area = moments["m00"]
-    m10, m01 = moments["m10"] + x0 * area, moments["m01"] + y0 * area
+    area, m10, m01 = pixel_moments(box)
+    m10, m01 = m10 + x0 * area, m01 + y0 * area
     across_centre = (-uy * m10 + ux * m01) / area
     across = frame[:, 0] - across_centre
     columns = np.rint(across).astype(np.int64)

@@ -4,7 +4,7 @@ image's points."""
 import cv2
 import numpy as np
 
-from graphcloth.frame_geometry import boundary_points, outer_contours
+from graphcloth.frame_geometry import boundary_points, outer_contours, pixel_moments
 from graphcloth.garments import sample_garment
 
 
@@ -41,3 +41,11 @@ def test_outer_contours_are_the_whole_images():
         assert len(found) == len(contours)
         for a, b in zip(found, contours, strict=True):
             np.testing.assert_array_equal(a, b)
+
+
+def test_pixel_moments_are_opencvs():
+    for mask in _masks():
+        moments = cv2.moments(mask.view(np.uint8), binaryImage=True)
+        found = pixel_moments(mask.view(np.uint8))
+        assert found == (moments["m00"], moments["m10"], moments["m01"])
+        assert all(type(value) is float for value in found)
