@@ -7,6 +7,8 @@ import cv2
 import networkx as nx
 import numpy as np
 
+from robots.checks import ArgumentValueError
+
 __all__ = ["add_leaf", "boundary_points", "frame_rotation", "outer_contours", "pixel_moments"]
 
 
@@ -25,22 +27,36 @@ def boundary_points(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     # traces an image as if framed by zeros, so the contours, their order and, shifted back
     # by the box's corner, their points are the whole image's), and take the box's moments,
     # shifted: the same integer sums, without the empty rest of the image.
+    mask = np.asarray(mask, bool)  # no copy for a bool mask; a 0/255 one counts as 0/1
     x0, y0, box_w, box_h = cv2.boundingRect(mask.view(np.uint8))
     box = np.ascontiguousarray(mask[y0 : y0 + box_h, x0 : x0 + box_w]).view(np.uint8)
     contours, _ = cv2.findContours(
         box, cv2.RETR_LIST, cv2.CHAIN_APPROX_NONE, offset=(int(x0), int(y0))
     )
     points = np.concatenate([c[:, 0] for c in contours])
-    area, m10, m01 = pixel_moments(box)
+    area, m10, m01 = pixel_moments(box.view(bool))
     centre = np.array([m10 + x0 * area, m01 + y0 * area]) / area
     return points.astype(np.float64), centre, float(np.sqrt(area))
 
 
-def pixel_moments(pixels: np.ndarray) -> tuple[float, float, float]:
-    """``cv2.moments(pixels, binaryImage=True)``'s ``m00``, ``m10`` and ``m01`` of a 0/1
-    ``uint8`` image (H, W): its pixel count and the sums of their x and of their y. They are
-    integers, summed exactly here from OpenCV's row and column counts (about a seventh of
-    ``cv2.moments``' time, which computes every moment to the third order)."""
+def pixel_moments(mask: np.ndarray) -> tuple[float, float, float]:
+    """``cv2.moments(mask, binaryImage=True)``'s ``m00``, ``m10`` and ``m01`` of a ``bool``
+    mask (H, W): its pixel count and the sums of their x and of their y. They are integers,
+    summed exactly here from OpenCV's row and column counts (about a seventh of
+    ``cv2.moments``' time, which computes every moment to the third order).
+
+    Raises
+    ------
+    robots.checks.ArgumentValueError
+        Not a 2-D ``bool`` array.
+    """
+    if not isinstance(mask, np.ndarray) or mask.ndim != 2 or mask.dtype != np.bool_:
+        shape = getattr(mask, "shape", None)
+        raise ArgumentValueError(
+            f"pixel_moments takes a 2-D bool mask, got {type(mask).__name__}"
+            f" {getattr(mask, 'dtype', '')}{shape}"
+        )
+    pixels = mask.view(np.uint8)
     columns = cv2.reduce(pixels, 0, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel().astype(np.int64)
     rows = cv2.reduce(pixels, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S).ravel().astype(np.int64)
     area = int(columns.sum())

@@ -239,7 +239,7 @@ def _profile(mask: np.ndarray, up: np.ndarray | tuple[float, float]) -> _Profile
     frame = points @ np.array([[-uy, ux], [-ux, -uy]]).T
     # The centroid from the mask's moments: integer sums, without listing its pixels (the
     # box's, shifted: the same integers).
-    area, m10, m01 = pixel_moments(box)
+    area, m10, m01 = pixel_moments(box.view(bool))
     m10, m01 = m10 + x0 * area, m01 + y0 * area
     across_centre = (-uy * m10 + ux * m01) / area
     across = frame[:, 0] - across_centre

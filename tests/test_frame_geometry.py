@@ -3,9 +3,11 @@ image's points."""
 
 import cv2
 import numpy as np
+import pytest
 
 from graphcloth.frame_geometry import boundary_points, outer_contours, pixel_moments
 from graphcloth.garments import sample_garment
+from robots.checks import ArgumentValueError
 
 
 def _masks():
@@ -46,6 +48,17 @@ def test_outer_contours_are_the_whole_images():
 def test_pixel_moments_are_opencvs():
     for mask in _masks():
         moments = cv2.moments(mask.view(np.uint8), binaryImage=True)
-        found = pixel_moments(mask.view(np.uint8))
+        found = pixel_moments(mask)
         assert found == (moments["m00"], moments["m10"], moments["m01"])
         assert all(type(value) is float for value in found)
+    with pytest.raises(ArgumentValueError, match="bool"):
+        pixel_moments(np.full((4, 4), 255, np.uint8))
+
+
+def test_boundary_points_take_a_0_255_mask_as_its_bool_one():
+    mask = next(iter(_masks()))
+    points, centre, size = boundary_points(mask.astype(np.uint8) * 255)
+    expected = boundary_points(mask)
+    np.testing.assert_array_equal(points, expected[0])
+    np.testing.assert_array_equal(centre, expected[1])
+    assert size == expected[2]
