@@ -111,6 +111,7 @@ def estimate_garment_mask(
     doubts: list[str] = []
     # Table patches lifted above the threshold (JPEG blocks, blur) lie well below the garment.
     share = _JPEG_GARMENT_SHARE if jpeg else _GARMENT_SHARE
+    stripe = _JPEG_STRIPE if jpeg else _STRIPE
     level = _level(shadowless, threshold)
     regions, errors = [], []
     levels = (level, _level(plain, threshold))
@@ -129,7 +130,7 @@ def estimate_garment_mask(
     if region.sum() < 0.5 * plain_region.sum():
         distance, region, level, sharp = plain, plain_region, plain_level, sharp_plain
         doubts.append("the garment is coloured like the table in shadow")
-    region = _without_table_patches(region, distance, level, share=share)
+    region = _without_table_patches(region, distance, level, share=share, stripe=stripe)
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
     # The boundary lies half-way between background and garment: boundary pixels mix both
     # colours, and the low threshold alone would take in that one-pixel halo.
@@ -233,8 +234,12 @@ _JPEG_TONE_SEGMENTS = 8
 _GARMENT_SHARE = 0.3
 _JPEG_GARMENT_SHARE = 0.5
 # Gaps in what clears that share narrower than this share of the garment's size (the
-# square root of its area) are garment: stripes and checks of a table-like colour.
+# square root of its area) are garment: stripes and checks of a table-like colour. Under
+# strong JPEG, 4:2:0 chroma smear lifts the table in armpits, leg gaps and necklines above
+# the level (a halo a chroma block wide, below the share): the wider closing filled those
+# concavities back with it.
 _STRIPE = 0.06
+_JPEG_STRIPE = 0.03
 # Notches in the outline narrower than this share of the garment's size (the square root
 # of its area), whose pixels are unlike the table, are closed: dark stripes or checks at the
 # edge look like the table in shadow.
@@ -274,15 +279,15 @@ def _distances(
 
 
 def _without_table_patches(
-    region: np.ndarray, distance: np.ndarray, level: float, *, share: float
+    region: np.ndarray, distance: np.ndarray, level: float, *, share: float, stripe: float
 ) -> np.ndarray:
     """The region less the table patches in it: its pixels whose distance exceeds ``share``
-    of its median (and ``level``), closed over gaps up to ``_STRIPE`` of the garment's size
+    of its median (and ``level``), closed over gaps up to ``stripe`` of the garment's size
     (a texture's stripes or checks close to the table's colour stay garment), the largest
     part, holes filled. The region itself when the cut would keep less than half of it."""
     filled = fill_holes(region)
     cut = max(level, share * float(median(distance[region][::7])))
-    reach = max(1, int(round(_STRIPE * np.sqrt(filled.sum()))))
+    reach = max(1, int(round(stripe * np.sqrt(filled.sum()))))
     disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * reach + 1,) * 2)
     # Only pixels of ``filled`` are kept: the closing there sees no farther than ``reach``
     # beyond its box, and the 3 x 3 clean-up 2 px, so it runs on the box grown by that much

@@ -218,6 +218,19 @@ def test_a_terrace_of_table_under_strong_jpeg_stays_table():
     assert _iou(estimate_garment_mask(image).mask, garment.mask) > 0.95
 
 
+def test_a_concavity_smeared_by_jpeg_chroma_stays_table(monkeypatch):
+    # Seed 258 (a tuning seed): 4:2:0 chroma smear lifts the table in the garment's
+    # concavities above the level; the stripe closing at the width kept for unblocked
+    # images filled them back in (IoU 0.928).
+    import graphcloth.photo_mask as photo_mask
+
+    ((garment, image),) = _corrupted(("jpeg",), [258])
+    narrow = _iou(estimate_garment_mask(image).mask, garment.mask)
+    monkeypatch.setattr(photo_mask, "_JPEG_STRIPE", photo_mask._STRIPE)
+    wide = _iou(estimate_garment_mask(image).mask, garment.mask)
+    assert narrow > 0.95 and narrow > wide + 0.02
+
+
 def test_blur_keeps_the_boundary_where_it_was():
     scores = [
         _iou(estimate_garment_mask(image).mask, g.mask)
