@@ -34,6 +34,10 @@ _MIN_SINE = 0.05
 # less).
 _LIT_PERCENTILE = 5
 _LIT_MARGIN = 0.9
+# Beside a cast shadow, a textured garment's rim is fitted with the garment colour in its
+# window nearest its own where that colour lies farther than this share of the garment-table
+# contrast from the garment's mean (see replace_boundary).
+_TEXTURE_SHARE = 0.35
 
 # Table reaching into the region from outside (see without_table_slits) is cut out where it
 # is no wider than twice _SLIT of the garment's size (the square root of its area), covers
@@ -120,7 +124,12 @@ def replace_boundary(image: np.ndarray, region: np.ndarray, lit: float = 0.0) ->
     shadow next to the garment), :math:`b` is multiplied by their ratio: a garment rim pixel
     mixes the garment with the table as lit (the shadow falls beside the garment, not on its
     pixels), and measured against the shadowed table its table share came out too large by
-    the shadow's depth (a rim of garment lost along every shadowed edge).
+    the shadow's depth (a rim of garment lost along every shadowed edge). There too, where the
+    interior pixel in the window nearest :math:`p` in RGB lies farther than
+    ``_TEXTURE_SHARE`` of :math:`|g - t|` from :math:`g`, it replaces :math:`g`: a dark check
+    or stripe at a textured garment's outline fitted against the texture's mean came out
+    nearer the shadowed table, and was lost. (Away from a shadow and on plain garments the
+    mean stays: under blur the nearest interior pixel is itself a mix with the table.)
     """
     # Only the garment's bounding box (and a margin for the windows) is worked on.
     margin = _WINDOW // 2 + 2
@@ -138,6 +147,7 @@ def replace_boundary(image: np.ndarray, region: np.ndarray, lit: float = 0.0) ->
         np.float32(_MIN_SINE**2),
         np.float32(SHADOW_DARKEST),
         np.float32(lit + 3.0),  # the kernel's colours are each plus 1
+        np.float32(_TEXTURE_SHARE**2),
     ).view(bool)
     return out
 
@@ -208,13 +218,17 @@ def _redecide(
     min_sine_squared: np.float32,
     darkest: np.float32,
     lit: np.float32,
+    texture_squared: np.float32,
 ) -> np.ndarray:
     """The box ``region`` (uint8 (h, w), 0/1) with each rim and halo pixel re-decided from
     the box's RGB ``colours`` ((h * w, 3) uint8), in float32 as :func:`replace_boundary`
     describes: interior pixels are garment pixels whose four neighbours in the box are
     garment, exterior ones likewise table; band pixels are the rest; a band pixel whose RGB
     sum is below ``darkest`` times the table mean's is garment; a table mean whose RGB sum
-    (each channel plus 1) is below ``lit`` scales the table share by their ratio. The window
+    (each channel plus 1) is below ``lit`` scales the table share by their ratio, and there
+    the interior pixel of the window nearest the band pixel's colour (the first in raster
+    order) is the garment colour where its squared distance from the garment mean exceeds
+    ``texture_squared`` times the mean's from the table mean. The window
     means are of integer sums below 2^24, exact in float32; the fit's arithmetic is numpy's,
     operation by operation (no fused multiply-adds)."""
     rows, cols = region.shape
@@ -244,6 +258,9 @@ def _redecide(
             # these integers were.
             n_garment = n_table = 0
             garment0 = garment1 = garment2 = table0 = table1 = table2 = 0
+            here = i * cols + j
+            nearest = -1
+            least = 1 << 30
             for dy in range(-half, half + 1):
                 row = min(max(i + dy, 0), rows - 1)
                 for dx in range(-half, half + 1):
@@ -251,6 +268,12 @@ def _redecide(
                     at = row * cols + col
                     kind = part[row, col]
                     if kind == 1:
+                        c0 = np.int64(colours[at, 0]) - colours[here, 0]
+                        c1 = np.int64(colours[at, 1]) - colours[here, 1]
+                        c2 = np.int64(colours[at, 2]) - colours[here, 2]
+                        squared = c0 * c0 + c1 * c1 + c2 * c2
+                        if squared < least:
+                            least, nearest = squared, at
                         n_garment += 1
                         garment0 += colours[at, 0]
                         garment1 += colours[at, 1]
@@ -274,6 +297,16 @@ def _redecide(
             t0 = np.float32(table0) / count + one
             t1 = np.float32(table1) / count + one
             t2 = np.float32(table2) / count + one
+            table_sum = t0 + t1 + t2
+            if table_sum < lit:
+                # Beside a shadow: a texture's own colour where it is far from its mean.
+                n0 = np.float32(colours[nearest, 0]) + one
+                n1 = np.float32(colours[nearest, 1]) + one
+                n2 = np.float32(colours[nearest, 2]) + one
+                spread = (n0 - g0) * (n0 - g0) + (n1 - g1) * (n1 - g1) + (n2 - g2) * (n2 - g2)
+                contrast = (g0 - t0) * (g0 - t0) + (g1 - t1) * (g1 - t1) + (g2 - t2) * (g2 - t2)
+                if spread > texture_squared * contrast:
+                    g0, g1, g2 = n0, n1, n2
             gg = g0 * g0 + g1 * g1 + g2 * g2
             tt = t0 * t0 + t1 * t1 + t2 * t2
             gt = g0 * t0 + g1 * t1 + g2 * t2
@@ -282,7 +315,6 @@ def _redecide(
             det = gg * tt - gt * gt
             a = (tt * gp - gt * tp) / max(det, floor)
             b = (gg * tp - gt * gp) / max(det, floor)
-            table_sum = t0 + t1 + t2
             if table_sum < lit:
                 # The table next to the pixel is in shadow: its share in lit table.
                 b = b * (table_sum / lit)

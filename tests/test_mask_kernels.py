@@ -5,7 +5,7 @@ import numpy as np
 from scipy import ndimage
 
 from graphcloth.garments import CATEGORIES, sample_garment
-from graphcloth.mask_boundary import lit_table, replace_boundary
+from graphcloth.mask_boundary import _TEXTURE_SHARE, lit_table, replace_boundary
 from graphcloth.masks import component_areas, fill_holes
 from graphcloth.table_distance import SHADOW_DARKEST, median, table_distances
 
@@ -41,9 +41,11 @@ def test_component_areas_of_one_region_are_opencvs():
             assert areas.dtype == np.int64
 
 
-def _numpy_replace_boundary(image, region, lit=0.0):
+def _numpy_replace_boundary(image, region, lit=0.0, texture=_TEXTURE_SHARE):
     """The boundary re-decided by numpy expressions over the whole image: the kernel's
-    reference (window sums by box filters with the border replicated)."""
+    reference (window sums by box filters with the border replicated; the interior pixel
+    nearest each band pixel's colour from the 25 window offsets, the border replicated, the
+    first in the kernel's raster order)."""
     r = region.view(np.uint8)
     cross = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
     inner, outer = cv2.erode(r, cross), 1 - cv2.dilate(r, cross)
@@ -61,13 +63,30 @@ def _numpy_replace_boundary(image, region, lit=0.0):
     p = image[ys[known], xs[known]].astype(np.float32) + one
     g = g_sum[known] / g_count[known][:, None] + one
     t = t_sum[known] / t_count[known][:, None] + one
+    # The nearest interior colour: squared RGB distances at each window offset (clamped
+    # indices, as the kernel's), the first least in raster order.
+    height, width = region.shape
+    yk, xk = ys[known], xs[known]
+    own = image[yk, xk].astype(np.int64)
+    offsets = [(dy, dx) for dy in range(-2, 3) for dx in range(-2, 3)]
+    candidates = np.empty((len(offsets), len(yk), 3), np.int64)
+    squared = np.empty((len(offsets), len(yk)), np.int64)
+    for k, (dy, dx) in enumerate(offsets):
+        yy, xx = np.clip(yk + dy, 0, height - 1), np.clip(xk + dx, 0, width - 1)
+        candidates[k] = image[yy, xx]
+        squared[k] = np.where(inner[yy, xx] == 1, ((candidates[k] - own) ** 2).sum(1), 1 << 40)
+    near = candidates[np.argmin(squared, axis=0), np.arange(len(yk))].astype(np.float32) + one
+    lit_sum = np.float32(lit + 3.0)
+    shadowed = t.sum(1) < lit_sum
+    spread, contrast = ((near - g) ** 2).sum(1), ((g - t) ** 2).sum(1)
+    textured = shadowed & (spread > np.float32(texture**2) * contrast)
+    g = np.where(textured[:, None], near, g)
     gg, tt, gt = (g * g).sum(1), (t * t).sum(1), (g * t).sum(1)
     gp, tp = (g * p).sum(1), (t * p).sum(1)
     det = gg * tt - gt * gt
     a = (tt * gp - gt * tp) / np.maximum(det, 1e-6)
     b = (gg * tp - gt * gp) / np.maximum(det, 1e-6)
-    lit_sum = np.float32(lit + 3.0)
-    b = np.where(t.sum(1) < lit_sum, b * (t.sum(1) / lit_sum), b)
+    b = np.where(shadowed, b * (t.sum(1) / lit_sum), b)
     total = a + b
     share = np.where(a <= 0, 0.0, np.where(b < 0, 1.0, a / np.where(total > 0, total, 1.0)))
     d = g - t
@@ -139,6 +158,32 @@ def test_a_garment_rim_beside_a_cast_shadow_stays_garment():
     halo = image.copy()
     halo[10:30, 30] = ((0.3 * garment + 0.7 * table) * 0.55).astype(np.uint8)
     np.testing.assert_array_equal(replace_boundary(halo, region, lit), region)
+
+
+def test_a_dark_check_at_the_outline_beside_a_cast_shadow_stays_garment(monkeypatch):
+    # A checked garment (3-pixel checks, yellow and a dark grey of the table's hue) on a grey
+    # table whose right side lies in a shadow keeping 55 % of the light: the dark checks of
+    # the right column fitted against the checks' mean come out nearer the shadowed table;
+    # fitted against the dark check next to them they are garment. (On the lit sides the
+    # mean stays, and the dark checks there are lost either way.)
+    import graphcloth.mask_boundary as mask_boundary
+
+    table = np.array([180.0, 175.0, 165.0])
+    image = np.empty((40, 40, 3))
+    image[:] = table
+    image[5:35, 30:35] *= 0.55
+    rows, cols = np.mgrid[10:30, 10:30]
+    dark = ((rows // 3 + cols // 3) % 2).astype(bool)
+    image[10:30, 10:30] = np.where(dark[..., None], (70, 68, 64), (220, 200, 60))
+    image = image.astype(np.uint8)
+    region = np.zeros((40, 40), bool)
+    region[10:30, 10:30] = True
+    lit = lit_table(image, 4)
+    found = replace_boundary(image, region, lit)
+    np.testing.assert_array_equal(found, _numpy_replace_boundary(image, region, lit))
+    assert found[10:30, 29].all() and not found[:, 30].any()
+    monkeypatch.setattr(mask_boundary, "_TEXTURE_SHARE", 100.0)  # the mean always
+    assert (~replace_boundary(image, region, lit)[10:30, 29]).sum() >= 6
 
 
 def test_replace_boundary_moves_a_shifted_edge_back():
