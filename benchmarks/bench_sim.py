@@ -271,10 +271,8 @@ FOLD_CONFIGS = {
     "turnsl": ({"turn_roles": ("sleeve_left", "sleeve_right")}, {}),
     # every patch turned, the arc 3 cm past its release and slid back onto it
     "turnslide": ({"turn_patch": True, "slide_back": 0.03}, {}),
-    # the closed loop: a fold whose flap's far end is seen 3-7 cm off is dragged on once more
-    "loop": ({"correct_radius": 0.03}, {}),
-    # the cloth's friction 1.6 against the fabric's 0.8 (the table's 1.0 with it)
-    "grip": ({}, {"cloth_friction": 1.6}),
+    # 2 cm triangles within 3 cm of the creases of the category's folds
+    "crease": ({}, {"crease_edge_length": 0.02}),
 }
 
 
@@ -288,7 +286,6 @@ def fold_steps(
     from graphcloth.pipeline.scene import fold_scene_fields, make_scene
 
     rows: list[dict[str, float]] = []
-    indices: list[int] = []  # each row's step
     original = folding.run_step
 
     def measured(scene, *args, **kwargs):
@@ -309,14 +306,7 @@ def fold_steps(
             }
             # grounding, planning, rendering and the Python around the steps
             row["rest_cpu"] = row["cpu"] - split["step"] - robot_step["step"]
-            # a closed loop's correction (FoldConfig.correct_radius) counts with its step
-            index = args[2].index
-            if index in indices:
-                before = rows[indices.index(index)]
-                rows[indices.index(index)] = {k: v + row[k] for k, v in before.items()}
-            else:
-                indices.append(index)
-                rows.append(row)
+            rows.append(row)
 
     folding.run_step = measured  # the benchmark's own timer around each step
     try:

@@ -5,7 +5,8 @@ are kept): the boundary is resampled at about the requested edge length (sharp c
 requested points kept exactly), the inside is filled with a triangular lattice of the same
 spacing, and a Delaunay triangulation is refined until every boundary segment is one of its
 edges (a *conforming* Delaunay triangulation), after which the triangles outside the polygon
-are dropped.
+are dropped. Strips of the outline (:class:`FineBand`, e.g. along the creases of planned folds)
+can be meshed finer than the rest: there the outline is split and the lattice is the strip's.
 """
 
 from __future__ import annotations
@@ -188,6 +189,7 @@ def triangulate_outline(
     edge_length: float,
     *,
     keep_points: np.ndarray | Sequence[Sequence[float]] = (),
+    fine_bands: Sequence[FineBand] = (),
 ) -> tuple[ClothMesh, np.ndarray]:
     """Mesh the inside of a garment outline with triangles of about ``edge_length`` sides.
 
@@ -200,6 +202,9 @@ def triangulate_outline(
     keep_points : array_like, shape (K, 2)
         Points that must be mesh vertices (e.g. keypoints); each is snapped onto the nearest
         point of the outline, where its vertex is placed.
+    fine_bands : sequence of FineBand
+        Strips meshed finer (each at its own edge length, below ``edge_length``): the outline
+        splits where it crosses one, the lattice there is the band's.
 
     Returns
     -------
@@ -230,6 +235,14 @@ def triangulate_outline(
             f"edge length {edge_length} m is too coarse for an outline of "
             f"{extent[0]:.3f} x {extent[1]:.3f} m (at most half its smaller extent)"
         )
+    for band in fine_bands:
+        if not isinstance(band, FineBand):
+            raise OutlineError(f"fine bands must be FineBand, got {band!r}")
+        if band.edge_length >= edge_length:
+            raise OutlineError(
+                f"a fine band's edge length ({band.edge_length} m) must be below the mesh's "
+                f"({edge_length} m)"
+            )
     keep = np.asarray(keep_points, dtype=float).reshape(-1, 2)
     boundary, keep_index = _resample_boundary(polygon, edge_length, keep)
     try:
@@ -241,6 +254,10 @@ def triangulate_outline(
     if signed_area(boundary) <= 0:
         raise OutlineError("the resampled outline changed orientation; use a finer edge length")
     interior = _lattice(boundary, edge_length)
+    if fine_bands:
+        boundary, keep_index, interior = _refine(
+            boundary, keep_index, interior, edge_length, fine_bands
+        )
     boundary, triangles = _conforming_triangulation(boundary, interior)
     points = np.vstack([boundary, interior])
     centroids = points[triangles].mean(axis=1)
@@ -256,6 +273,86 @@ def triangulate_outline(
         raise OutlineError("an outline point is in no triangle; use a finer edge length")
     mesh = ClothMesh(points[used], remap[triangles], boundary_ids)
     return mesh, boundary_ids[keep_index] if len(keep) else np.zeros(0, dtype=int)
+
+
+@dataclass(frozen=True)
+class FineBand:
+    """A strip of the outline meshed finer: the points within ``half_width`` of the segment
+    from ``start`` to ``end`` (outline frame, m) get triangles of about ``edge_length`` sides.
+
+    A fold's crease on a mesh of ``E`` m edges cannot bend tighter than about one edge: a
+    fold across a 4 cm mesh stands as a ~5 cm arch that leans and slides its flap back
+    (``benchmarks/flap_release.py``); a strip of finer triangles along the crease lets it
+    lie down at a fraction of a finer mesh's cost.
+    """
+
+    start: tuple[float, float]
+    end: tuple[float, float]
+    half_width: float
+    edge_length: float
+
+    def __post_init__(self) -> None:
+        for name in ("half_width", "edge_length"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float | np.number):
+                raise OutlineError(f"fine band {name} must be a number of metres, got {value!r}")
+            if not np.isfinite(value) or value <= 0.0:
+                raise OutlineError(f"fine band {name} must be positive, got {value}")
+        ends = np.array([self.start, self.end], dtype=float)
+        if ends.shape != (2, 2) or not np.all(np.isfinite(ends)):
+            raise OutlineError(f"fine band start and end must be finite (x, y) points, got {ends}")
+
+    def distance(self, points: np.ndarray) -> np.ndarray:
+        """Distance of each point (shape (N, 2)) from the band's segment, m, shape (N,)."""
+        a, b = np.asarray(self.start, dtype=float), np.asarray(self.end, dtype=float)
+        span = b - a
+        length2 = float(span @ span)
+        t = np.zeros(len(points)) if length2 == 0.0 else (points - a) @ span / length2
+        closest = a + np.clip(t, 0.0, 1.0)[:, None] * span
+        return np.linalg.norm(points - closest, axis=1)
+
+
+def _refine(
+    boundary: np.ndarray,
+    keep_index: np.ndarray,
+    interior: np.ndarray,
+    edge_length: float,
+    bands: Sequence[FineBand],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Boundary and interior points with each band meshed at its own spacing: the boundary
+    segments that touch a band split, the coarse lattice points in (or half an edge from) it
+    replaced by a fine lattice clipped to it."""
+    n = len(boundary)
+    ends = np.roll(boundary, -1, axis=0)
+    points, new_index = [], np.zeros(n, dtype=int)
+    for i in range(n):
+        new_index[i] = len(points)
+        points.append(boundary[i])
+        fine = min(
+            (b.edge_length for b in bands
+             if min(b.distance(np.array([boundary[i], 0.5 * (boundary[i] + ends[i]), ends[i]])))
+             <= b.half_width),
+            default=None,
+        )  # fmt: skip
+        if fine is not None:
+            count = int(np.ceil(np.linalg.norm(ends[i] - boundary[i]) / fine - 1e-9))
+            for k in range(1, count):
+                points.append(boundary[i] + (ends[i] - boundary[i]) * k / count)
+    refined = np.array(points)
+    coarse = interior
+    for band in bands:
+        coarse = coarse[band.distance(coarse) > band.half_width + 0.5 * edge_length]
+    fine_points = []
+    for band in bands:
+        lattice = _lattice(refined, band.edge_length)
+        fine_points.append(
+            lattice[band.distance(lattice) <= band.half_width + 0.5 * band.edge_length]
+        )
+    merged = np.vstack([coarse, *fine_points])
+    # overlapping bands of one edge length share their lattice: keep each point once
+    keys = np.round(merged / 1e-4).astype(np.int64)
+    merged = merged[np.sort(np.unique(keys, axis=0, return_index=True)[1])]
+    return refined, new_index[keep_index], merged
 
 
 def _conforming_triangulation(

@@ -50,7 +50,7 @@ from robots.checks import (
     ArgumentValueError,
 )
 from robots.cloth_materials import ClothSolver, Fabric
-from robots.cloth_mesh import triangulate_outline
+from robots.cloth_mesh import FineBand, triangulate_outline
 
 __all__ = [
     "GRASP_BODIES",
@@ -172,6 +172,7 @@ def add_garment(
     robot_contact: bool = True,
     table_plane: bool = False,
     solver: ClothSolver | None = None,
+    fine_bands: Sequence[FineBand] = (),
 ) -> ClothGarment:
     """Add a garment, flat, as a cloth flex to a scene spec (before ``compile``).
 
@@ -220,6 +221,10 @@ def add_garment(
         (``benchmarks/bench_sim.py``, README), hence not the pipeline's default.
     solver : ClothSolver, optional
         Solver settings for the whole scene (default: :class:`ClothSolver`'s defaults).
+    fine_bands : sequence of robots.cloth_mesh.FineBand
+        Strips of the outline (its own frame, m) meshed finer than ``fabric.edge_length``
+        (:func:`robots.cloth_mesh.triangulate_outline`), e.g. along the creases of planned
+        folds.
 
     Returns
     -------
@@ -246,7 +251,7 @@ def add_garment(
     keypoint_names = list(keypoints)
     keypoint_points = np.array([keypoints[k] for k in keypoint_names], dtype=float).reshape(-1, 2)
     mesh, keypoint_ids = triangulate_outline(
-        outline_m, fabric.edge_length, keep_points=keypoint_points
+        outline_m, fabric.edge_length, keep_points=keypoint_points, fine_bands=fine_bands
     )
     rotation = np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])
     xy = mesh.vertices @ rotation.T + np.asarray(position, dtype=float)

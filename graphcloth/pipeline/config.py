@@ -233,12 +233,6 @@ class FoldConfig(JsonConfig):
         where the arm cannot make it, the plain arc). With ``turn_patch``, 0.03 placed 26/40,
         27/30 and 12/20 on the tuning seeds 0-9 (short sleeve top, long sleeve top,
         trousers; the defaults 21/40, 24/30, 11/20).
-    correct_radius : float or None
-        The closed loop: after a fold settles, the view sees where its flap's far end lies
-        (:func:`graphcloth.pipeline.fold_check.flap_end`); farther than this from the place
-        target, metres (and nearer than ``fold_check.NOT_THE_NODE_M``), the flap's top layer
-        is grasped there and dragged onto the target once more, one retry a step (default
-        None: no check).
     """
 
     up: tuple[float, float] = (0.0, -1.0)
@@ -269,7 +263,6 @@ class FoldConfig(JsonConfig):
     turn_patch: bool = False
     turn_roles: tuple[str, ...] = ()
     slide_back: float = 0.0
-    correct_radius: float | None = None
 
     def __post_init__(self) -> None:
         try:
@@ -285,7 +278,7 @@ class FoldConfig(JsonConfig):
         check_positive(self, "snap_radius_px", "place_radius")
         check_non_negative(self, "overfold", "release_pause_s", "release_open_s", "slide_back")
         check_flags(self, "turn_patch")
-        check_positive(self, "carry_end_speed", "carry_end_length", "correct_radius")
+        check_positive(self, "carry_end_speed", "carry_end_length")
         if self.carry_end_speed is not None and self.timing != "through":
             raise ConfigError(
                 f"FoldConfig.carry_end_speed needs timing 'through', got timing {self.timing!r}"

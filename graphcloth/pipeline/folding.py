@@ -16,13 +16,10 @@ import numpy as np
 
 from graphcloth.graphs import GraphError
 from graphcloth.pipeline.config import (
-    FOLD_CARRY_ACCELERATION,
-    FOLD_CARRY_SPEED,
     FoldConfig,
     StepOptions,
     config_or_default,
 )
-from graphcloth.pipeline.fold_check import NOT_THE_NODE_M, flap_end
 from graphcloth.pipeline.perception import Observation, PerceptionError
 from graphcloth.pipeline.provenance import provenance
 from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
@@ -31,21 +28,11 @@ from graphcloth.pipeline.scene import GarmentScene
 from graphcloth.pipeline.scoring import failure_cause, misplacement, placement_error
 from graphcloth.pipeline.step import StepFailed, run_step
 from graphcloth.planning import fold_skeleton
-from planners.motion.carries import Carry
 from planners.motion.ompl_planning import ompl_seed
 from planners.task import FOLD_STEPS, Plan, PlanError, Step, fold_plan
 from planners.timing import timed
 
-__all__ = ["CORRECTION_CARRY", "CORRECTION_TOP_LAYER_M", "run_fold_episode"]
-
-#: The closed loop's second carry (``FoldConfig.correct_radius``): the flap's far end slides
-#: over the layer under it onto the target, at the fold carries' speed; a second arc would
-#: turn the flap back over.
-CORRECTION_CARRY = Carry("drag", speed=FOLD_CARRY_SPEED, acceleration=FOLD_CARRY_ACCELERATION)
-
-#: The correction holds only the vertices within this height of the highest one in reach,
-#: metres: the flap, not the layer under it (one layer is 6 mm, as flattening's top layer).
-CORRECTION_TOP_LAYER_M = 0.004
+__all__ = ["run_fold_episode"]
 
 
 def run_fold_episode(
@@ -150,8 +137,6 @@ class _FoldTask:
             )  # fmt: skip
         except StepFailed as error:
             record.reason = str(error)
-        if record.reason is None and self.config.correct_radius is not None:
-            self._correct(k, step, record)
         if record.grasped_vertex is not None and record.place_target_m is not None:
             vertex = self.scene.cloth.vertices()[record.grasped_vertex]
             record.error_m = placement_error(vertex, np.array(record.place_target_m))
@@ -181,47 +166,6 @@ class _FoldTask:
         if role in self.config.turn_roles:
             options = dataclasses.replace(options, turn_patch=True)
         return options
-
-    def _correct(self, k: int, step: Step, record: StepResult) -> None:
-        """The closed loop: look at the settled fold; where its flap's far end lies farther
-        than ``correct_radius`` from the place target (and nearer than
-        :data:`~graphcloth.pipeline.fold_check.NOT_THE_NODE_M`), grasp the flap's top layer
-        there and drag it onto the target once more (:data:`CORRECTION_TOP_LAYER_M`,
-        :data:`CORRECTION_CARRY`), into ``record``. The step's own view stays the one later
-        steps without re-perception ground on."""
-        with timed() as perceiving:
-            after = self.scene.observe()
-        record.timings.perception_s += perceiving.seconds
-        place = np.array(record.place_target_m)
-        end = flap_end(self.observation, after, np.array(record.pick_target_m), place)
-        if end is None:
-            record.correction = "no new layer seen"
-            return
-        record.seen_error_m = placement_error(end.point, place)
-        if not self.config.correct_radius < record.seen_error_m < NOT_THE_NODE_M:
-            return
-        vertex = self.scene.cloth.vertices()[record.grasped_vertex]
-        record.corrected_from_m = placement_error(vertex, place)
-        u, v, _ = after.camera.world_to_pixel(place)
-        again = Step(
-            type(step.pick)(step.pick.node, end.pixel),
-            type(step.place)(step.place.node, (float(u), float(v))),
-        )
-        scratch = _record(k, again, again, StepTimings())
-        options = dataclasses.replace(
-            self._options(k), carry=CORRECTION_CARRY, top_layer=CORRECTION_TOP_LAYER_M,
-            grasp_vertices=None, turn_patch=False,
-        )  # fmt: skip
-        try:
-            run_step(
-                self.scene, after, again, scratch, options=options, seed=self.seed + 3 * k + 1,
-                on_frame=self.on_frame,
-            )  # fmt: skip
-        except StepFailed as error:
-            record.correction = f"correction: {error}"
-        for stage in ("perception_s", "task_planning_s", "motion_planning_s", "simulation_s"):
-            value = getattr(record.timings, stage) + getattr(scratch.timings, stage)
-            setattr(record.timings, stage, value)
 
     def stop_after(self, k: int, record: StepResult, result: EpisodeResult) -> str | None:
         return None

@@ -106,18 +106,6 @@ class StepResult:
     place_drift_m : float or None
         How far the garment under the place target moved (horizontally) from the view the
         step was planned on to the release, metres.
-    seen_error_m : float or None
-        Folding with a closed loop (``FoldConfig.correct_radius``): how far from
-        ``place_target_m`` the view after the settling saw the flap's far end, horizontally,
-        metres (:func:`graphcloth.pipeline.fold_check.flap_end`; None: no check, or no new
-        layer seen).
-    corrected_from_m : float or None
-        Where that check sent the flap onto its target once more: the grasped vertex's
-        distance from the target before the correction, metres (``error_m`` is after it);
-        None where no correction ran.
-    correction : str or None
-        Why the check made no correction where it looked (no new layer seen) or why the
-        correction failed (its step's reason); None otherwise.
     rest : str or None
         How the cloth's settling after the release ended (:meth:`robots.rest.Rest.note`:
         which rest test, or the cap, after how many simulated seconds); None if the step did
@@ -147,9 +135,6 @@ class StepResult:
     gripper_error_m: float | None = None
     release_error_m: float | None = None
     place_drift_m: float | None = None
-    seen_error_m: float | None = None
-    corrected_from_m: float | None = None
-    correction: str | None = None
     rest: str | None = None
     timings: StepTimings = field(default_factory=StepTimings)
 
@@ -183,9 +168,6 @@ class StepResult:
                 "gripper_error_m": self.gripper_error_m,
                 "release_error_m": self.release_error_m,
                 "place_drift_m": self.place_drift_m,
-                "seen_error_m": self.seen_error_m,
-                "corrected_from_m": self.corrected_from_m,
-                "correction": self.correction,
                 "rest": self.rest,
                 "timings": self.timings.to_json(),
             }
