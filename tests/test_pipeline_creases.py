@@ -23,9 +23,10 @@ def test_each_fold_gets_a_strip_along_its_perpendicular_bisector():
     # pick and place are mirror images across the crease: equally far from it
     far = sleeve.distance(np.array([pick, place]))
     assert far[0] == pytest.approx(far[1])
-    assert crease_bands("vest", keypoints, half_width=0.03, edge_length=0.02) == []
+    assert crease_bands("trousers", keypoints, half_width=0.03, edge_length=0.02) == []
+    without = {k: v for k, v in keypoints.items() if k != "armpit_left"}
     with pytest.raises(ValueError, match="lack"):
-        crease_bands("trousers", keypoints, half_width=0.03, edge_length=0.02)
+        crease_bands("long-sleeve-top", without, half_width=0.03, edge_length=0.02)
 
 
 def test_the_scene_meshes_the_creases_finer(cache):

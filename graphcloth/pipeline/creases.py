@@ -26,8 +26,9 @@ __all__ = ["CREASE_FOLDS", "crease_bands"]
 #: Per category, each fold's carried keypoint and where it goes, as keypoint names whose mean
 #: is the place (from the plans of tuning seeds 0-3: the sleeves go to the body's middle at
 #: the armpits, the short sleeve top's hem corners there too, the long sleeve top's one hem
-#: corner to its own side's chest, the trousers' leg onto the other leg, then the legs' end
-#: onto the waist).
+#: corner to its own side's chest). Not the trousers: with strips along their two creases (the
+#: leg onto the other, the legs' end onto the waist) tuning seeds 0-4 placed 5/10 against 7/10
+#: (spring-back 4 against 1); their misses are mostly the place moving during the carry.
 CREASE_FOLDS: Mapping[str, tuple[tuple[str, tuple[str, ...]], ...]] = {
     "short-sleeve-top": (
         ("sleeve_end_left", ("armpit_left", "armpit_right")),
@@ -39,10 +40,6 @@ CREASE_FOLDS: Mapping[str, tuple[tuple[str, tuple[str, ...]], ...]] = {
         ("sleeve_end_left", ("armpit_left", "armpit_right")),
         ("sleeve_end_right", ("armpit_left", "armpit_right")),
         ("hem_left", ("shoulder_left", "armpit_left", "armpit_right")),
-    ),
-    "trousers": (
-        ("leg_outer_left", ("leg_outer_right",)),
-        ("leg_outer_right", ("waist_right",)),
     ),
 }
 
