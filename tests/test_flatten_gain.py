@@ -5,7 +5,7 @@ import pytest
 
 from graphcloth.pipeline.config import ConfigError
 from graphcloth.pipeline.flatten_config import FlattenConfig
-from graphcloth.pipeline.flatten_gates import outward_pulls, predicted_step_error
+from graphcloth.pipeline.flatten_gates import predicted_step_error
 from graphcloth.pipeline.flattening import flat_enough, worth_the_risk
 from planners.task import PlanError, Step, Target, flatten_error, predicted_flatten_error
 from robots.checks import ArgumentValueError
@@ -149,36 +149,18 @@ def test_ranked_by_gain_the_best_predicted_pull_comes_first():
     assert [s.pick.node for s in best_first] == [10, 3]
 
 
-def test_a_pull_into_the_garment_is_dropped_and_one_out_of_it_kept():
-    # a 100 x 60 px rectangle of cloth, its centroid (149.5, 129.5)
-    mask = np.zeros((240, 320), bool)
-    mask[100:160, 100:200] = True
-    edge = Target(5, (195.0, 129.5))  # on the right edge, level with the centroid
-    out = Step(edge, Target(0, (215.0, 129.5)))  # pulled further right: cosine 1
-    along = Step(edge, Target(1, (195.0, 149.5)))  # along the edge: cosine 0
-    back = Step(edge, Target(2, (175.0, 132.0)))  # over the body: cosine about -1
-    kept, why = outward_pulls([back, along, out], mask, 0.0)
-    assert kept == [along, out] and why is None
-    assert outward_pulls([back, along, out], mask, 0.5)[0] == [out]
-    kept, why = outward_pulls([back, along], mask, 0.5)
-    assert kept == [] and "node 5" in why and "cosine 0.00" in why and "below 0.5" in why
-    for bad in (1.5, True):
-        with pytest.raises(ArgumentValueError, match="min_cos"):
-            outward_pulls([out], mask, bad)
-    with pytest.raises(ArgumentValueError, match="garment pixel"):
-        outward_pulls([out], np.zeros((240, 320), bool), 0.0)
-
-
-def test_the_outward_limit_is_per_garment_or_for_all():
-    assert FlattenConfig().outward_cos_for("trousers") is None
-    per_garment = FlattenConfig(outward_cos={"trousers": 0.0})
-    assert per_garment.outward_cos_for("trousers") == 0.0
-    assert per_garment.outward_cos_for("short-sleeve-top") is None
-    assert FlattenConfig(outward_cos=-0.5).outward_cos_for("short-sleeve-top") == -0.5
-    assert FlattenConfig.from_mapping(per_garment.to_json()) == per_garment
-    for bad in (1.5, -2, True, {"trousers": 2.0}, {"t-shirt": 0.0}):
-        with pytest.raises(ConfigError, match="outward_cos"):
-            FlattenConfig(outward_cos=bad)
+def test_a_saved_config_with_a_removed_field_loads_only_where_it_was_off():
+    # a record of the thirteenth pass: the fields it had, the removed one at its off value
+    saved = {**FlattenConfig().to_json(), "outward_cos": None}
+    saved["by_category"] = {"trousers": {"outward_cos": None, "step_risk_px": 1.0}}
+    loaded = FlattenConfig.from_mapping(saved)
+    assert loaded == FlattenConfig(by_category={"trousers": {"step_risk_px": 1.0}})
+    assert "outward_cos" not in loaded.to_json()
+    for changed in ({"outward_cos": 0.0}, {"by_category": {"trousers": {"outward_cos": 0.0}}}):
+        with pytest.raises(ConfigError, match="outward_cos was removed"):
+            FlattenConfig.from_mapping({**saved, **changed})
+    with pytest.raises(ConfigError, match="unknown FlattenConfig field"):
+        FlattenConfig.from_mapping({"outward": 0.0})
 
 
 def test_a_garment_category_can_set_its_own_fields():
@@ -230,24 +212,23 @@ def test_a_displaced_garment_is_left_as_it_lies_when_no_pull_is_worth_the_risk(c
 
 
 @pytest.mark.slow
-def test_an_episode_whose_pulls_all_point_into_the_garment_is_left_as_it_lies(cache):
+def test_a_risk_set_for_one_garment_category_acts_on_its_episode_and_is_recorded(cache):
     # about 25 s on 2 loaded cores: the scene and its first view
     from graphcloth.pipeline.flattening import run_flatten_episode
     from graphcloth.pipeline.scene import make_scene
 
-    # a limit no planned pull meets (straight out of the centre, to the digit), set for the
-    # trousers only: no step runs
-    config = FlattenConfig(max_steps=1, by_category={"trousers": {"outward_cos": 1.0}})
+    # a risk no 5 cm pull can meet, set for the trousers only: no step runs
+    config = FlattenConfig(max_steps=1, by_category={"trousers": {"step_risk_px": 50.0}})
     with make_scene("trousers", seed=1, state="displaced", cache=cache) as scene:
         before = scene.cloth.vertices().copy()
         result = run_flatten_episode(scene, config)
         assert (scene.cloth.vertices() == before).all()
     assert result.errors[0] > config.flat_error_px and not result.steps
     document = result.to_json()
-    assert document["stopped"].startswith("step 0 not taken: its most outward pull")
+    assert document["stopped"].startswith("step 0 not taken: its best pull (node ")
     # the record keeps the whole table, not the trousers' fields alone
-    assert config.to_json()["by_category"] == {"trousers": {"outward_cos": 1.0}}
-    assert result.provenance["config"]["by_category"] == {"trousers": {"outward_cos": 1.0}}
+    assert config.to_json()["by_category"] == {"trousers": {"step_risk_px": 50.0}}
+    assert result.provenance["config"]["by_category"] == {"trousers": {"step_risk_px": 50.0}}
 
 
 @pytest.mark.slow

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace
 from types import MappingProxyType
+from typing import Any
 
 from graphcloth.garments.categories import CATEGORIES
 from graphcloth.pipeline.config import (
@@ -45,6 +46,11 @@ FLATTEN_GAIN_SLIDE = MappingProxyType({"short-sleeve-top": 0.5})
 #: The geodesic distance through the cloth, pixels of the 640x480 overhead view (about 0.13 m
 #: on the table), at which a pull's drag falls to nothing (:attr:`FlattenConfig.drag_radius_px`).
 FLATTEN_DRAG_RADIUS_PX = 60.0
+#: Fields of earlier passes that were removed once they lost their held-out measurement, each
+#: with the value that left it off (README "Simulated folding and flattening"): a saved config
+#: (a run's ``result.json`` or trial record) that has one at that value still loads, one that
+#: set it is refused (:meth:`FlattenConfig.from_mapping`).
+REMOVED_FIELDS = MappingProxyType({"outward_cos": None})
 
 
 def _shares(slide: object) -> list[object]:
@@ -95,6 +101,34 @@ def _check_by_category(config: FlattenConfig) -> None:
             )
         # the fields' own checks, as the category's episode will run them
         config.for_category(category)
+
+
+def _without_removed(values: object) -> object:
+    """``values`` without the :data:`REMOVED_FIELDS` left at their off value, at the top and
+    in each ``by_category`` table; one set otherwise raises :class:`ConfigError`."""
+    if not isinstance(values, dict):
+        return values  # refused with the field checks' own message
+    kept = _drop_removed(values, "FlattenConfig")
+    table = kept.get("by_category")
+    if isinstance(table, dict):
+        kept["by_category"] = {
+            category: _drop_removed(changed, f"FlattenConfig.by_category[{category!r}]")
+            if isinstance(changed, dict)
+            else changed
+            for category, changed in table.items()
+        }
+    return kept
+
+
+def _drop_removed(values: dict[str, Any], where: str) -> dict[str, Any]:
+    kept = dict(values)
+    for name, off in REMOVED_FIELDS.items():
+        if name in kept and kept.pop(name) != off:
+            raise ConfigError(
+                f"{where}.{name} was removed (it lost its held-out measurement, README "
+                f'"Simulated folding and flattening"); a config that sets it cannot be run'
+            )
+    return kept
 
 
 @dataclass(frozen=True)
@@ -160,14 +194,6 @@ class FlattenConfig(JsonConfig):
         a category not named: 0, only the dragged part moves; :meth:`slide_for`). Default
         ``{"short-sleeve-top": 0.5}`` (:data:`FLATTEN_GAIN_SLIDE`). The ``"mask"`` model
         does not read it (its drag already falls off through the cloth).
-    outward_cos : float or dict of str to float or None
-        A candidate pull is taken only when it points out of the garment: the cosine of the
-        angle between its direction and the pick's direction from the centroid of the
-        garment's mask is at least this (in [-1, 1];
-        :func:`~graphcloth.pipeline.flatten_gates.outward_pulls`); when no candidate does,
-        the episode stops and says so. One limit for every garment, or a limit per garment
-        category (a category not named: no limit; :meth:`outward_cos_for`). Default None: no
-        limit.
     by_category : dict of str to dict
         Fields set otherwise for a garment category, ``{category: {field: value}}``: the
         episode of a garment of that category runs with them (:meth:`for_category`), the
@@ -227,7 +253,6 @@ class FlattenConfig(JsonConfig):
     step_risk_px: float | None = FLATTEN_STEP_RISK_PX
     gain_model: str = "contour"
     gain_slide: float | dict[str, float] = field(default_factory=lambda: dict(FLATTEN_GAIN_SLIDE))
-    outward_cos: float | dict[str, float] | None = None
     by_category: dict[str, dict[str, object]] = field(default_factory=dict)
     drag_radius_px: float = FLATTEN_DRAG_RADIUS_PX
     leg_pull_px: float | None = None
@@ -266,8 +291,6 @@ class FlattenConfig(JsonConfig):
             self, "top_layer", "max_carry", "step_risk_px", "drag_radius_px", "leg_pull_px"
         )
         _check_table("gain_slide", self.gain_slide, 0.0, 1.0)
-        if self.outward_cos is not None:
-            _check_table("outward_cos", self.outward_cos, -1.0, 1.0)
         _check_by_category(self)
         if self.drag_radius_px is None:
             raise ConfigError("FlattenConfig.drag_radius_px must be a number, got None")
@@ -283,17 +306,17 @@ class FlattenConfig(JsonConfig):
             return float(self.gain_slide.get(category, 0.0))
         return float(self.gain_slide)
 
+    @classmethod
+    def from_mapping(cls, values: dict[str, Any]) -> FlattenConfig:
+        """A config from ``{field: value}`` (:meth:`JsonConfig.from_mapping`); a removed field
+        (:data:`REMOVED_FIELDS`) at its off value is left out, one set otherwise raises
+        :class:`ConfigError`, as does an unknown field."""
+        return super().from_mapping(_without_removed(values))
+
     def for_category(self, category: str) -> FlattenConfig:
         """The config a garment of ``category`` is flattened with: :attr:`by_category`'s
         fields for it in place of these (no ``by_category`` left)."""
         return replace(self, by_category={}, **self.by_category.get(category, {}))
-
-    def outward_cos_for(self, category: str) -> float | None:
-        """The :attr:`outward_cos` limit for a garment of ``category`` (None: no limit)."""
-        if isinstance(self.outward_cos, dict):
-            limit = self.outward_cos.get(category)
-            return None if limit is None else float(limit)
-        return None if self.outward_cos is None else float(self.outward_cos)
 
     def step_options(self) -> StepOptions:
         """The options of one flatten step (a low line carry)."""

@@ -16,7 +16,7 @@ from graphcloth.pipeline.perception import Observation, PerceptionError, surface
 from planners.task import Step, predicted_flatten_error
 from robots.checks import ArgumentValueError
 
-__all__ = ["flat_enough", "outward_pulls", "predicted_step_error", "worth_the_risk"]
+__all__ = ["flat_enough", "predicted_step_error", "worth_the_risk"]
 
 
 def predicted_step_error(
@@ -138,57 +138,6 @@ def worth_the_risk(
     return kept, (
         f"its best pull (node {steps[best].pick.node}) is predicted to gain {gains[best]:.1f} "
         f"px of e = {before_px:.1f} px, below the risk of a step, {risk_px} px"
-    )
-
-
-def outward_pulls(
-    steps: list[Step], mask: np.ndarray, min_cos: float
-) -> tuple[list[Step], str | None]:
-    """The steps whose pull points out of the garment: away from its centre, not into it.
-
-    A pull's outwardness is the cosine of the angle between its direction (place minus pick)
-    and the pick's direction from the centroid of the garment's mask; a pull into the garment
-    (a leg's inner edge dragged across the gap between the legs, an edge drawn over the
-    body) folds or slides the held part over the rest instead of spreading it.
-
-    Parameters
-    ----------
-    steps : list of Step
-        Candidate pulls (pixels), in their order.
-    mask : np.ndarray, shape (H, W), bool
-        The garment's mask in the view they were planned on.
-    min_cos : float
-        Pulls whose cosine is below this (in [-1, 1]) are dropped; a pick at the centroid
-        counts as 0.
-
-    Returns
-    -------
-    kept : list of Step
-        In their order.
-    why : str or None
-        With no step kept (and some given): the most outward pull and the limit.
-    """
-    mask = np.asarray(mask)
-    if mask.dtype != bool or mask.ndim != 2 or not mask.any():
-        raise ArgumentValueError("mask must be a 2-D bool array with a garment pixel")
-    if isinstance(min_cos, bool) or not isinstance(min_cos, int | float) or not -1 <= min_cos <= 1:
-        raise ArgumentValueError(f"min_cos must be a number in [-1, 1], got {min_cos!r}")
-    rows, cols = np.nonzero(mask)
-    centre = np.array([cols.mean(), rows.mean()])
-    cosines = []
-    for step in steps:
-        pull = np.subtract(step.place.xy, step.pick.xy)
-        away = np.subtract(step.pick.xy, centre)
-        norm = float(np.linalg.norm(pull) * np.linalg.norm(away))
-        cosines.append(float(pull @ away) / norm if norm > 0.0 else 0.0)
-    kept = [step for step, cos in zip(steps, cosines, strict=True) if cos >= min_cos]
-    if kept or not steps:
-        return kept, None
-    best = int(np.argmax(cosines))
-    return kept, (
-        f"its most outward pull (node {steps[best].pick.node}) points into the garment "
-        f"(cosine {cosines[best]:.2f} with the pick's direction from its centre, below "
-        f"{min_cos})"
     )
 
 

@@ -26,7 +26,6 @@ from graphcloth.pipeline.config import config_or_default
 from graphcloth.pipeline.flatten_config import FlattenConfig
 from graphcloth.pipeline.flatten_gates import (
     flat_enough,
-    outward_pulls,
     predicted_step_error,
     worth_the_risk,
 )
@@ -195,12 +194,6 @@ class _FlattenTask:
                 tried = leg_pulls(current, self.goal, matched, config.leg_pull_px) + tried
         else:
             tried, self.pending = self.pending[:1], self.pending[1:]
-        limit = config.outward_cos_for(self.category)
-        if limit is not None:
-            tried, why = outward_pulls(tried, observation.mask, limit)
-            if not tried:
-                result.stopped = f"step {k} not taken: {why}"
-                return None
         if config.step_risk_px is not None:
             tried = self._worth_their_risk(k, tried, observation, current, result)
             if not tried:
