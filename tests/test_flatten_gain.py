@@ -150,15 +150,16 @@ def test_ranked_by_gain_the_best_predicted_pull_comes_first():
 
 
 def test_a_saved_config_with_a_removed_field_loads_only_where_it_was_off():
-    # a record of the thirteenth pass: the fields it had, the removed one at its off value
-    saved = {**FlattenConfig().to_json(), "outward_cos": None}
-    saved["by_category"] = {"trousers": {"outward_cos": None, "step_risk_px": 1.0}}
+    # a record of the thirteenth pass: the fields it had, the removed ones at their off value
+    saved = {**FlattenConfig().to_json(), "outward_cos": None, "leg_pull_px": None}
+    saved["by_category"] = {"trousers": {"leg_pull_px": None, "step_risk_px": 1.0}}
     loaded = FlattenConfig.from_mapping(saved)
     assert loaded == FlattenConfig(by_category={"trousers": {"step_risk_px": 1.0}})
-    assert "outward_cos" not in loaded.to_json()
-    for changed in ({"outward_cos": 0.0}, {"by_category": {"trousers": {"outward_cos": 0.0}}}):
-        with pytest.raises(ConfigError, match="outward_cos was removed"):
-            FlattenConfig.from_mapping({**saved, **changed})
+    assert not {"outward_cos", "leg_pull_px"} & set(loaded.to_json())
+    for name, value in (("outward_cos", 0.0), ("leg_pull_px", 20.0)):
+        for changed in ({name: value}, {"by_category": {"trousers": {name: value}}}):
+            with pytest.raises(ConfigError, match=f"{name} was removed"):
+                FlattenConfig.from_mapping({**saved, **changed})
     with pytest.raises(ConfigError, match="unknown FlattenConfig field"):
         FlattenConfig.from_mapping({"outward": 0.0})
 

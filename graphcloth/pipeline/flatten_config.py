@@ -50,7 +50,7 @@ FLATTEN_DRAG_RADIUS_PX = 60.0
 #: with the value that left it off (README "Simulated folding and flattening"): a saved config
 #: (a run's ``result.json`` or trial record) that has one at that value still loads, one that
 #: set it is refused (:meth:`FlattenConfig.from_mapping`).
-REMOVED_FIELDS = MappingProxyType({"outward_cos": None})
+REMOVED_FIELDS = MappingProxyType({"outward_cos": None, "leg_pull_px": None})
 
 
 def _shares(slide: object) -> list[object]:
@@ -201,14 +201,6 @@ class FlattenConfig(JsonConfig):
     drag_radius_px : float
         With ``gain_model="mask"``: the geodesic distance through the garment's mask at which
         a pull's drag falls to nothing, pixels (> 0; default 60).
-    leg_pull_px : float or None
-        With reperceive, trousers only: each view's candidates begin with a pull of each leg
-        shorter than the template's by more than this along the template's leg axis (pixels,
-        > 0), its fold edge carried to the template's hem
-        (:func:`~graphcloth.pipeline.flatten_legs.leg_pulls`), the shorter leg first; the
-        risk gate weighs them as the others. Default None: the plan's candidates only (20 px
-        raised the trousers' tuning mean and lowered their fresh held-out one, 292-311: 0.200
-        -> 0.159; README "Simulated folding and flattening").
     rank_by_gain : bool
         With a ``step_risk_px``: try the candidate pulls worth their risk in the order of their
         predicted gain, best first, instead of the plan's (default False).
@@ -255,7 +247,6 @@ class FlattenConfig(JsonConfig):
     gain_slide: float | dict[str, float] = field(default_factory=lambda: dict(FLATTEN_GAIN_SLIDE))
     by_category: dict[str, dict[str, object]] = field(default_factory=dict)
     drag_radius_px: float = FLATTEN_DRAG_RADIUS_PX
-    leg_pull_px: float | None = None
     rank_by_gain: bool = False
     on_failure: str = "continue"
     grasp_radius: float = 0.04
@@ -287,9 +278,7 @@ class FlattenConfig(JsonConfig):
         if not isinstance(self.match, str) or self.match not in MATCHES:
             raise ConfigError(f"FlattenConfig.match must be one of {MATCHES}, got {self.match!r}")
         check_common_fields(self)
-        check_positive(
-            self, "top_layer", "max_carry", "step_risk_px", "drag_radius_px", "leg_pull_px"
-        )
+        check_positive(self, "top_layer", "max_carry", "step_risk_px", "drag_radius_px")
         _check_table("gain_slide", self.gain_slide, 0.0, 1.0)
         _check_by_category(self)
         if self.drag_radius_px is None:

@@ -29,7 +29,6 @@ from graphcloth.pipeline.flatten_gates import (
     predicted_step_error,
     worth_the_risk,
 )
-from graphcloth.pipeline.flatten_legs import leg_pulls
 from graphcloth.pipeline.perception import Observation, PerceptionError
 from graphcloth.pipeline.provenance import provenance
 from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
@@ -189,9 +188,6 @@ class _FlattenTask:
         if config.reperceive:
             tried = self._with_ring_neighbours(self.pending, current, matched)
             self.pending = []
-            if config.leg_pull_px is not None and self.category == "trousers":
-                # a short leg's fold edge along its axis first (flatten_legs)
-                tried = leg_pulls(current, self.goal, matched, config.leg_pull_px) + tried
         else:
             tried, self.pending = self.pending[:1], self.pending[1:]
         if config.step_risk_px is not None:
