@@ -194,44 +194,7 @@ def test_supervised_area_confidence_counts_its_boundary_class_as_cloth(piles, tm
         NetworkSegmenter("x", loaded.encoder, loaded.decoder, [False, True, False], config, [True])
 
 
-def test_the_decoder_trim_clears_unsure_pixels_inside_fragment_areas(piles, trained):
-    from dataclasses import replace
-
-    from graphcloth.segment.calibrate import segmentation_counts
-    from graphcloth.segment.metrics import joint_counts
-
-    _, val = piles
-    segmenter, _ = trained
-    config = segmenter.config
-    areas = replace(
-        config, fragment_delta_e=6.0, fragment_areas=True, cloth_from_depth=True, margin_px=0
-    )
-    scene = val[0]
-    try:
-        segmenter.config = areas
-        whole = segmenter.segment(scene.rgb, scene.depth)
-        found = {}
-        for trim in (0.0, 0.9):
-            segmenter.config = replace(areas, decoder_trim=trim)
-            found[trim] = segmenter.segment(scene.rgb, scene.depth)
-        # the calibration trims one segmentation: the same counts as segment's own
-        settings = [{"decoder_trim": None}, {"decoder_trim": 0.9}]
-        segmenter.config = areas
-        counts = segmentation_counts(segmenter, [scene], settings=settings)
-    finally:
-        segmenter.config = config
-    kept = found[0.0].labels > 0
-    # a trim only clears pixels, and the decoder's other classes inside an area are cleared
-    assert (whole.labels[kept] > 0).all() and kept.sum() < (whole.labels > 0).sum()
-    assert (found[0.9].labels > 0).sum() < kept.sum()  # unsure pixels of its own class too
-    assert np.array_equal(counts[0][0][0], joint_counts(whole.labels, scene.instances))
-    assert np.array_equal(counts[1][0][0], joint_counts(found[0.9].labels, scene.instances))
-    assert np.allclose(counts[1][0][1], found[0.9].confidence)
-    with pytest.raises(ValueError, match="decoder_trim"):
-        SegmenterConfig(decoder_trim=1.5)
-
-
-def test_files_with_the_removed_colour_pair_settings_load_where_they_were_off(trained, tmp_path):
+def test_files_with_removed_settings_load_where_they_were_off(trained, tmp_path):
     import json
 
     from safetensors import safe_open
@@ -243,18 +206,23 @@ def test_files_with_the_removed_colour_pair_settings_load_where_they_were_off(tr
     with safe_open(str(path), framework="pt") as handle:
         metadata = handle.metadata()
     settings = json.loads(metadata["segmenter_config"])
-    for pairs, name in ((False, "off"), (True, "on")):
-        old = {
-            **settings,
-            "fragment_texture_pairs": pairs,
-            "fragment_texture_step_mixture": "window",
-            "fragment_texture_pairs_density": 0.3,
-        }
+    off = {
+        # the twelfth pass's colour pairs
+        "fragment_texture_pairs": False,
+        "fragment_texture_step_mixture": "window",
+        "fragment_texture_pairs_density": 0.3,
+        # the thirteenth pass's decoder trim
+        "decoder_trim": None,
+    }
+    files = {"off": off, "pairs": {**off, "fragment_texture_pairs": True}}
+    files["trim"] = {**off, "decoder_trim": 0.3}
+    for name, removed in files.items():
         save_file(
             load_file(str(path)),
             str(tmp_path / f"{name}.safetensors"),
-            metadata={**metadata, "segmenter_config": json.dumps(old)},
+            metadata={**metadata, "segmenter_config": json.dumps({**settings, **removed})},
         )
     assert NetworkSegmenter.load(tmp_path / "off.safetensors").config == segmenter.config
-    with pytest.raises(ArgumentValueError, match="fragment_texture_pairs"):
-        NetworkSegmenter.load(tmp_path / "on.safetensors")
+    for name, key in (("pairs", "fragment_texture_pairs"), ("trim", "decoder_trim")):
+        with pytest.raises(ArgumentValueError, match=f"uses {key}, which was removed"):
+            NetworkSegmenter.load(tmp_path / f"{name}.safetensors")

@@ -49,7 +49,6 @@ class Calibration:
         joining chosen, or a segmenter without it)
     fragment_fold_join : float or None, the similarity chosen for joins across a depth step
         (None: none chosen)
-    decoder_trim : float or None, the decoder's pixel trim chosen with them (None: none)
     """
 
     min_confidence: float
@@ -61,7 +60,6 @@ class Calibration:
     fragment_join: float | None = None
     fragment_fold_join: float | None = None
     mfdr_se: float = 0.0
-    decoder_trim: float | None = None
 
 
 def mfdr_standard_error(scores: list) -> float:
@@ -183,23 +181,14 @@ def choose_from_counts(
     )
 
 
-def calibrate(
-    segmenter,
-    scenes: list[PileScene],
-    *,
-    target_fdr: float,
-    margin_se: float = 0.0,
-    trims: tuple[float | None, ...] = (None,),
-):
+def calibrate(segmenter, scenes: list[PileScene], *, target_fdr: float, margin_se: float = 0.0):
     """``segmenter`` with its ``min_confidence`` chosen on ``scenes``, and the :class:`Calibration`.
 
     Methods without a configurable confidence (no ``config.min_confidence``) come back as they
     are, with None. A segmenter that joins fragments (``config.fragment_join`` not None) has
     its joining similarity chosen too, from no joining and :data:`JOIN_GRID`, each with the
-    fold similarities of :data:`FOLD_GRID` (``fragment_fold_join``), and for a segmenter with
-    the decoder's outputs (``network_outputs``) each with the pixel trims ``trims``
-    (``decoder_trim``): the setting (similarity, fold similarity, trim, least confidence) of
-    most tuning coverage within ``target_fdr``.
+    fold similarities of :data:`FOLD_GRID` (``fragment_fold_join``): the setting (similarity,
+    fold similarity, least confidence) of most tuning coverage within ``target_fdr``.
 
     Parameters
     ----------
@@ -207,9 +196,6 @@ def calibrate(
     scenes : tuning scenes (not validation scenes)
     target_fdr : float in [0, 1]
     margin_se : float >= 0, see :func:`choose_min_confidence`
-    trims : the ``decoder_trim`` values tried (None: no trim). The default tries none: on the
-        tuning scenes every trim of the decoder's other classes cost 16 points of coverage or
-        more at no lower mFDR (README, segmentation), so the table's calibration leaves it out
     """
     config = getattr(segmenter, "config", None)
     if config is None or not hasattr(config, "min_confidence"):
@@ -217,42 +203,35 @@ def calibrate(
     if not scenes:
         raise ArgumentValueError("calibrate needs at least one tuning scene")
     joining = joining_settings(config)[0]
-    settings, fields = calibration_settings(segmenter, trims=trims)
+    settings, fields = calibration_settings(segmenter)
     counts = segmentation_counts(segmenter, scenes, settings=fields)
     best = None
-    for (join, fold, trim), found in zip(settings, counts, strict=True):
+    for (join, fold), found in zip(settings, counts, strict=True):
         chosen = choose_from_counts(found, target_fdr=target_fdr, margin_se=margin_se)
-        chosen = replace(chosen, fragment_join=join, fragment_fold_join=fold, decoder_trim=trim)
+        chosen = replace(chosen, fragment_join=join, fragment_fold_join=fold)
         # most coverage; among equals the first (no joining, then the most joining, no folds
-        # before folds, no trim before trims)
+        # before folds)
         if best is None or chosen.coverage > best.coverage:
             best = chosen
     joined = {}
     if joining:
         joined = {"fragment_join": best.fragment_join}
         joined["fragment_fold_join"] = best.fragment_fold_join
-    if hasattr(segmenter, "network_outputs"):
-        joined["decoder_trim"] = best.decoder_trim
     segmenter.config = replace(config, min_confidence=best.min_confidence, **joined)
     return segmenter, best
 
 
-def calibration_settings(
-    segmenter, *, trims: tuple[float | None, ...] = (None,)
-) -> tuple[list[tuple], list[dict]]:
-    """The (joining, fold joining, trim) settings :func:`calibrate` tries, and their fields.
+def calibration_settings(segmenter) -> tuple[list[tuple], list[dict]]:
+    """The (joining, fold joining) settings :func:`calibrate` tries, and their fields.
 
-    Each pair of :func:`joining_settings` with each of ``trims`` for a segmenter with the
-    decoder's outputs (``network_outputs``), else with no trim (None); the fields are the
-    ``SegmenterConfig`` fields of each (for :func:`segmentation_counts`).
+    The pairs of :func:`joining_settings`; the fields are the ``SegmenterConfig`` fields of
+    each (for :func:`segmentation_counts`; none for a segmenter that does not join).
     """
-    joining, pairs = joining_settings(segmenter.config)
-    trimming = hasattr(segmenter, "network_outputs")
-    settings = [(j, f, t) for j, f in pairs for t in (trims if trimming else (None,))]
-    fields = []
-    for join, fold, trim in settings:
-        field = {"fragment_join": join, "fragment_fold_join": fold} if joining else {}
-        fields.append({**field, "decoder_trim": trim} if trimming else field)
+    joining, settings = joining_settings(segmenter.config)
+    fields = [
+        {"fragment_join": join, "fragment_fold_join": fold} if joining else {}
+        for join, fold in settings
+    ]
     return settings, fields
 
 
@@ -293,18 +272,9 @@ def segmentation_counts(
             cached = {}
             if hasattr(segmenter, "network_outputs"):
                 cached = {"outputs": segmenter.network_outputs(scene.rgb)}
-            untrimmed: dict[tuple, object] = {}
             for setting, found in zip(settings, counts, strict=True):
-                trim = setting.get("decoder_trim")
-                base = {**setting, "decoder_trim": None} if trim is not None else setting
-                key = tuple(sorted(base.items()))
-                if key not in untrimmed:
-                    segmenter.config = replace(config, min_confidence=0.0, **base)
-                    untrimmed[key] = segmenter.segment(scene.rgb, scene.depth, **cached)
-                area = untrimmed[key]
-                if trim is not None:
-                    # the trim acts on the finished areas: several trims, one segmentation
-                    area = segmenter.trim(area, cached["outputs"][1], min_probability=trim)
+                segmenter.config = replace(config, min_confidence=0.0, **setting)
+                area = segmenter.segment(scene.rgb, scene.depth, **cached)
                 found.append((joint_counts(area.labels, scene.instances), area.confidence))
     finally:
         segmenter.config = config

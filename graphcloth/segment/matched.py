@@ -28,14 +28,13 @@ FELZENSZWALB_SCALES = (125.0, 250.0, 500.0, 1000.0, 2000.0)
 
 
 def network_curve(segmenter, scenes: list[PileScene]) -> list[list]:
-    """[threshold, mFDR, coverage, mFDR s.e., joining, fold joining, trim] at every setting.
+    """[threshold, mFDR, coverage, mFDR s.e., joining, fold joining] at every setting.
 
     The settings are those :func:`~graphcloth.segment.calibrate.calibrate` chooses among
     (:func:`~graphcloth.segment.calibrate.calibration_settings`): no joining and each joining
     of :data:`~graphcloth.segment.calibrate.JOIN_GRID` with each fold joining of
     :data:`~graphcloth.segment.calibrate.FOLD_GRID` (only the segmenter's own setting when it
-    does not join fragments), with no decoder trim (the calibration's default), each at every
-    area-confidence threshold.
+    does not join fragments), each at every area-confidence threshold.
 
     Parameters
     ----------

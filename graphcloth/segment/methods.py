@@ -17,11 +17,8 @@ cloth between colour edges and depth steps takes the class its claimed pixels cl
 stays 0 (:mod:`graphcloth.segment.regions`). A band of ``margin_px`` along every class change and
 every depth step (neighbouring depths more than ``depth_step_m`` apart) is set to 0
 (:mod:`graphcloth.segment.refine`); every connected part (8-connectivity) of one class is then one
-area, parts under ``min_area`` are dropped; with ``decoder_trim``, each area's pixels that the
-decoder gives another class than the area's majority (or too little of it) go to 0
-(:mod:`graphcloth.segment.class_trim`), and areas whose mean certainty is under
-``min_confidence`` are dropped (both chosen on tuning scenes,
-:mod:`graphcloth.segment.calibrate`). A pseudo-label
+area, parts under ``min_area`` are dropped, and so are areas whose mean certainty is under
+``min_confidence`` (chosen on tuning scenes: :mod:`graphcloth.segment.calibrate`). A pseudo-label
 class is a *look* (colour and texture) shared across the training images: touching items of
 different looks are told apart by their classes; items of the same look are told apart by the depth
 step where one lies on the other (layered items in a pile), and not at all where they touch at the
@@ -43,7 +40,6 @@ from torch import nn
 
 from robots.checks import ArgumentValueError
 
-from .class_trim import drop_empty_areas, trim_unsure_pixels
 from .decoder import Decoder
 from .encoder import PatchEncoder, VitConfig, normalise_images
 from .felzenszwalb import FelzenszwalbSegmenter
@@ -218,29 +214,7 @@ class NetworkSegmenter(nn.Module):
         labels = np.zeros((height, width), dtype=np.int32)
         labels[y : y + h, x : x + w] = found.labels
         found = replace(found, labels=labels)
-        if config.decoder_trim is not None:
-            found = self.trim(found, softmax, min_probability=config.decoder_trim)
         return drop_unsure_areas(found, min_confidence=config.min_confidence)
-
-    def trim(
-        self, found: Segmentation, softmax: torch.Tensor, *, min_probability: float
-    ) -> Segmentation:
-        """``found`` with the decoder's unsure pixels of each area at 0, emptied areas gone.
-
-        ``found``: a segmentation of an image by this segmenter (full-image labels);
-        ``softmax``: the decoder's (C, H', W') class probabilities for it
-        (:meth:`network_outputs`); see :func:`~graphcloth.segment.class_trim.trim_unsure_pixels`.
-        Separate from :meth:`segment` so that the calibration scores several
-        ``min_probability`` on one segmentation.
-        """
-        height, width = found.labels.shape
-        x, y, w, h = self.config.roi or (0, 0, width, height)
-        labels = found.labels.copy()
-        labels[y : y + h, x : x + w] = trim_unsure_pixels(
-            labels[y : y + h, x : x + w], softmax.numpy(), min_probability=min_probability
-        )
-        labels, confidence = drop_empty_areas(labels, found.confidence)
-        return replace(found, labels=labels, confidence=confidence)
 
     def save(self, path: str | Path) -> None:
         """Weights as safetensors; name, encoder shape, classes and config in the metadata."""
@@ -275,7 +249,7 @@ class NetworkSegmenter(nn.Module):
         if "area_classes" not in metadata:
             raise ArgumentValueError(f"{path} is not a segmenter written by NetworkSegmenter.save")
         settings = json.loads(metadata["segmenter_config"])
-        # files of the twelfth pass carry its colour pairs' settings, off unless tried
+        # files of earlier passes carry the settings removed since, off unless tried
         for key, off in _REMOVED_SETTINGS.items():
             if settings.pop(key, off) != off:
                 raise ArgumentValueError(f"{path} uses {key}, which was removed")
@@ -308,7 +282,11 @@ class NetworkSegmenter(nn.Module):
 
 
 #: settings of earlier passes that were removed, with the value that left them off
-_REMOVED_SETTINGS = {"fragment_texture_pairs": False, "fragment_texture_step_mixture": "window"}
+_REMOVED_SETTINGS = {
+    "fragment_texture_pairs": False,
+    "fragment_texture_step_mixture": "window",
+    "decoder_trim": None,
+}
 
 
 def _weakest_link(found: Segmentation, links: np.ndarray) -> np.ndarray:

@@ -120,12 +120,6 @@ class SegmenterConfig:
         label of their own layer's neighbouring area where their colour is within
         ``fragment_delta_e`` of it and closer to it than to the nearer side's
         (:func:`~graphcloth.segment.step_fills.fill_lower_edges`); without it that side stays 0
-    decoder_trim : float in [0, 1] or None
-        Inside each area, a pixel goes to 0 where the decoder's most probable class is not
-        the area's majority class or its probability of that class is under this
-        (:func:`~graphcloth.segment.class_trim.trim_unsure_pixels`: the ``M_W``-trained
-        decoder's "not sure" pixels; None: no trim). Chosen on tuning scenes with the joining
-        (:mod:`graphcloth.segment.calibrate`)
     """
 
     clusters: int = 24
@@ -168,7 +162,6 @@ class SegmenterConfig:
     fragment_fill_px: int = 0
     fragment_step_fill: bool = False
     fragment_far_fill: bool = False
-    decoder_trim: float | None = None
 
     def __post_init__(self) -> None:
         if any(s % 16 or not 32 <= s <= 4096 for s in self.working_size):
@@ -255,8 +248,6 @@ class SegmenterConfig:
             )
         if self.fragment_far_fill and not (self.fragment_areas and self.fragment_delta_e):
             raise ArgumentValueError("fragment_far_fill needs fragment_areas and fragment_delta_e")
-        if self.decoder_trim is not None:
-            check_number(self.decoder_trim, "decoder_trim", minimum=0.0, maximum=1.0)
         if not isinstance(self.fragment_join_steps, bool):
             raise ArgumentTypeError(
                 f"fragment_join_steps must be a bool, got {self.fragment_join_steps!r}"
