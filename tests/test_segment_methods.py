@@ -211,11 +211,13 @@ def test_files_with_removed_settings_load_where_they_were_off(trained, tmp_path)
         "fragment_texture_pairs": False,
         "fragment_texture_step_mixture": "window",
         "fragment_texture_pairs_density": 0.3,
-        # the thirteenth pass's decoder trim
+        # the thirteenth pass's decoder trim and periodicity gate
         "decoder_trim": None,
+        "fragment_texture_periodic": False,
     }
     files = {"off": off, "pairs": {**off, "fragment_texture_pairs": True}}
     files["trim"] = {**off, "decoder_trim": 0.3}
+    files["periodic"] = {**off, "fragment_texture_periodic": True}
     for name, removed in files.items():
         save_file(
             load_file(str(path)),
@@ -223,6 +225,10 @@ def test_files_with_removed_settings_load_where_they_were_off(trained, tmp_path)
             metadata={**metadata, "segmenter_config": json.dumps({**settings, **removed})},
         )
     assert NetworkSegmenter.load(tmp_path / "off.safetensors").config == segmenter.config
-    for name, key in (("pairs", "fragment_texture_pairs"), ("trim", "decoder_trim")):
+    for name, key in (
+        ("pairs", "fragment_texture_pairs"),
+        ("trim", "decoder_trim"),
+        ("periodic", "fragment_texture_periodic"),
+    ):
         with pytest.raises(ArgumentValueError, match=f"uses {key}, which was removed"):
             NetworkSegmenter.load(tmp_path / f"{name}.safetensors")

@@ -286,6 +286,7 @@ _REMOVED_SETTINGS = {
     "fragment_texture_pairs": False,
     "fragment_texture_step_mixture": "window",
     "decoder_trim": None,
+    "fragment_texture_periodic": False,
 }
 
 

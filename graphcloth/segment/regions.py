@@ -29,7 +29,6 @@ from .joining import (
     link_confidence,
 )
 from .mixtures import fragment_colours
-from .periodicity import periodic_edges
 from .refine import depth_steps
 from .settings import SegmenterConfig
 from .step_fills import fill_lower_edges, fill_upper_edges
@@ -307,13 +306,6 @@ def vote_areas(
                     rgb, on_cloth, delta_e=float(config.fragment_delta_e),
                     blur_px=config.fragment_blur_px,
                 )  # fmt: skip
-                if config.fragment_texture_periodic:
-                    # a stripe's edges lie too far apart for the density: their period counts
-                    edges = colour_edges(
-                        rgb, delta_e=float(config.fragment_delta_e),
-                        blur_px=config.fragment_blur_px,
-                    )  # fmt: skip
-                    density = np.maximum(density, periodic_edges(edges & on_cloth))
                 textured = np.stack([
                     np.bincount(flat, weights=density.ravel(), minlength=n),
                     np.bincount(flat, minlength=n).astype(np.float64),

@@ -79,14 +79,11 @@ METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 #: (The twelfth pass's colour pairs, joins of two fragments that are each what the other sees
 #: across its other edges, raised held-out mFDR on all three sets for under a point of
 #: coverage; they were removed in the thirteenth.)
-#: A pixel also counts as dense where its colour edges repeat at one spacing along its row or
-#: column (``fragment_texture_periodic``, :mod:`graphcloth.segment.periodicity`): a stripe's
-#: edges lie too far apart for the 0.4 density. Tuning, ours' fine-tuned model at join 0.99 /
-#: 0.995: 61.0 % at 0.27 +- 0.14 % -> 62.1 % at 0.29 +- 0.14 %, stripes covered 35.1 -> 40.1 %,
-#: checks 32.3 -> 34.8 %, plain items' summed FDR unchanged (0.18); held out (ours,
-#: recalibrated) coverage rose on all four sets (+0.7 to +1.3 points) and mFDR on three
-#: (validation 0.07 -> 0.18 %, seed-3000 set 0.69 -> 1.12 %, seed-4000 set 0.91 -> 1.01 %), so
-#: it is not among these settings.
+#: (The thirteenth pass's periodicity gate, a pixel counted as dense where its colour edges
+#: repeat at one spacing along its row or column, raised tuning coverage 61.0 -> 62.1 % at
+#: 0.27 -> 0.29 % mFDR and held-out coverage on all four sets, +0.7 to +1.3 points, but also
+#: held-out mFDR on three: validation 0.07 -> 0.18 %, seed-3000 set 0.69 -> 1.12 %, seed-4000
+#: set 0.91 -> 1.01 %; it was removed in the fourteenth.)
 AREA_SETTINGS = {
     "fragment_delta_e": 4.0,
     "fragment_areas": True,

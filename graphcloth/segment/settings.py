@@ -84,11 +84,6 @@ class SegmenterConfig:
         (``mixture_delta_e`` of :func:`~graphcloth.segment.joining.join_fragments`); None:
         no such joins
     fragment_texture_radius_px : int >= 1, input pixels
-    fragment_texture_periodic : bool, with ``fragment_texture_join`` or
-        ``fragment_texture_delta_e``: a pixel counts as dense where its colour edges repeat
-        at one spacing along its row or column
-        (:func:`~graphcloth.segment.periodicity.periodic_edges`), whatever their density: a
-        stripe's edges lie farther apart than 0.4 density allows
     fragment_texture_steps : bool, with ``fragment_texture_delta_e``: those joins also across
         a depth step (``mixture_steps`` of :func:`~graphcloth.segment.joining.join_fragments`)
     fragment_texture_density : float in [0, 1], least mean colour-edge density of both groups
@@ -152,7 +147,6 @@ class SegmenterConfig:
     fragment_texture_delta_e: float | None = None
     fragment_texture_radius_px: int = 6
     fragment_texture_density: float = 0.4
-    fragment_texture_periodic: bool = False
     fragment_texture_steps: bool = False
     fragment_join_step_share: float = 0.05
     fragment_fold_join: float | None = None
@@ -215,10 +209,6 @@ class SegmenterConfig:
                 low_open=True,
             )  # fmt: skip
         check_integer(self.fragment_texture_radius_px, "fragment_texture_radius_px", minimum=1)
-        if not isinstance(self.fragment_texture_periodic, bool):
-            raise ArgumentTypeError(
-                f"fragment_texture_periodic must be a bool, got {self.fragment_texture_periodic!r}"
-            )
         if not isinstance(self.fragment_texture_steps, bool):
             raise ArgumentTypeError(
                 f"fragment_texture_steps must be a bool, got {self.fragment_texture_steps!r}"
