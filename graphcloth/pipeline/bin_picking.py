@@ -14,7 +14,8 @@ double and empty grasps happen; a close on nothing goes lower, :mod:`~.bin_bob`)
 over the drop-off mat -> home -> look again``, until the cart is empty, no box keeps a grasp
 point (with ``join_pieces``, also not one garment's pieces, :mod:`~.bin_pieces`), or the pick
 budget is spent. A pick succeeds when exactly one item leaves the cart. The episode runs on
-:func:`graphcloth.pipeline.runner.run_episode`.
+:func:`graphcloth.pipeline.runner.run_episode`; this module looks and chooses each pick, and
+:mod:`graphcloth.pipeline.bin_execute` carries it out and scores it.
 """
 
 from __future__ import annotations
@@ -25,10 +26,10 @@ from typing import Any
 import numpy as np
 
 from graphcloth.grasp.base import GraspError
-from graphcloth.pipeline.bin_bob import bob_down
 from graphcloth.pipeline.bin_chain import chain_filters, pinch_descent
 from graphcloth.pipeline.bin_cover import covered_boxes, free_first_order
 from graphcloth.pipeline.bin_detect import detect_boxes, draw_boxes
+from graphcloth.pipeline.bin_execute import execute_pick
 from graphcloth.pipeline.bin_motion import plan_pick_motion
 from graphcloth.pipeline.bin_pieces import piece_groups
 from graphcloth.pipeline.bin_results import BinPickRecorder, BinPickResult, PickOutcome
@@ -38,8 +39,7 @@ from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
 from graphcloth.pipeline.runner import run_episode
 from graphcloth.pipeline.store_results import StoreView
 from graphcloth.pipeline.storing import named_segmenter
-from planners.motion import MotionPlanningError, execute_trajectory
-from planners.motion.execute import EXECUTION_START_TOLERANCE
+from planners.motion import MotionPlanningError
 from planners.motion.ompl_planning import ompl_seed
 from planners.timing import timed
 
@@ -49,9 +49,6 @@ __all__ = [
     "PickOutcome",
     "run_bin_pick_episode",
 ]
-
-#: How far the arm may be from the carry's first knot after the lift and the look, rad.
-CARRY_START_TOLERANCE = 0.01
 
 
 def run_bin_pick_episode(
@@ -178,7 +175,13 @@ class _BinPickTask:
             record = StepResult(k, -1, -1, xy, xy, arm=ARM, timings=timings)
             record.pick_target_m = grasp.tolist()
             record.release_m = motion.waypoints[-1].tolist()
-            self._execute(motion, outcome, record)
+            simulation_s, self.rest = execute_pick(
+                scene, motion, outcome, seed=self.seed, looked=self._looked,
+                chosen_box=self._chosen_box, released_last=self._released_last,
+                on_frame=self.on_frame,
+            )  # fmt: skip
+            record.timings.simulation_s = simulation_s
+            self._released_last = outcome.released
         outcome.wall_time_s = pick_time.seconds
         if not outcome.success:
             self.failed = outcome.pick_xy
@@ -300,150 +303,3 @@ class _BinPickTask:
             ).plan  # fmt: skip
             self.recorder.motion(k, motion.to_json())
         self.recorder.viewed(StoreView(k, view.rgb, view.depth, view.labels, areas, plan))
-
-    def _execute(self, motion, outcome: PickOutcome, record: StepResult) -> None:
-        from robots.pile_grasp import close_gripper, open_gripper
-
-        scene, config = self.scene, self.scene.config
-        before = scene.in_cart()
-        on_mat = scene.on_drop_off()
-        held: list[tuple[int, ...]] = []
-        closed_at: list[np.ndarray] = []  # the cloth's vertices as the fingers closed
-
-        def close() -> tuple[int, ...]:
-            closed_at.append(np.concatenate(scene.pile.vertices()))
-            outcome.closed_frame_m = [round(float(c), 5) for c in scene.grasp_site()[:3, 3]]
-            grasp = close_gripper(scene.pile, ARM, scene.grasp_site(), depth=None)
-            held.append(grasp.items)
-            return grasp.items
-
-        def on_gripper(event, simulation) -> None:
-            if event.action == "close":
-                close()
-            else:
-                open_gripper(scene.pile, event.arm)
-
-        def frame(simulation) -> None:
-            self.on_frame()
-
-        def run(trajectory, tolerance: float = EXECUTION_START_TOLERANCE) -> None:
-            execute_trajectory(
-                trajectory, scene.simulation, on_gripper_event=on_gripper,
-                on_frame=None if self.on_frame is None else frame, start_tolerance=tolerance,
-            )  # fmt: skip
-
-        data = scene.simulation.data
-        with timed() as simulating:
-            start = data.time
-            trajectory, tolerance = motion.trajectory, EXECUTION_START_TOLERANCE
-            if config.bob_step is not None:
-                approach, trajectory = motion.split_at_close()
-                run(approach)
-                if not held[-1]:  # the fingers closed fully: lower and close again
-                    lowest = scene.cart.floor_z + config.lowest_grasp
-                    bob = bob_down(
-                        scene.planner, scene.arm_q, float(scene.grasp_site()[2, 3]), lowest,
-                        config.bob_step, run=run, close=close,
-                        release=lambda: open_gripper(scene.pile, ARM),
-                    )  # fmt: skip
-                    outcome.bobs, outcome.bob_depth_m = bob.closes, round(bob.depth_m, 5)
-                # the rest starts where the first close was, up to the arm's tracking lag
-                tolerance = CARRY_START_TOLERANCE
-            if config.drag_check or config.lift_hold_s > 0.0:
-                lift, carry = trajectory.split(motion.lifted_s)
-                run(lift, tolerance)
-                if config.lift_hold_s > 0.0:  # the arm still, what hangs loosely falls back
-                    scene.pile.settle(
-                        scene.simulation, config.lift_hold_s, rest_speed=1e-12,
-                        min_seconds=config.lift_hold_s, air_drag=0.0,
-                    )  # fmt: skip
-                outcome.lifted_items = self._came_up(closed_at)
-                outcome.lift_load_n = self._load()
-                # looked at whenever the lift stops (recorded); acted on with drag_check
-                seen = bool(held and held[-1]) and self._dragged(outcome)
-                heavy = config.drag_load is not None and outcome.lift_load_n > config.drag_load
-                outcome.heavy = bool(held and held[-1]) and heavy
-                seen = seen or outcome.heavy
-                # one release in a row: the pick after one carries what it holds (a pair
-                # that came up twice is caught together, and releasing it again spends the
-                # budget for nothing)
-                if config.drag_check and seen and not self._released_last:
-                    open_gripper(scene.pile, ARM)
-                    outcome.released = True
-                    try:
-                        carry = scene.planner.plan(
-                            scene.arm_q(), scene.home, timeout_s=config.timeout_s,
-                            rng=self.seed + 5 * outcome.pick + 3,
-                        ).trajectory  # fmt: skip
-                    except MotionPlanningError as error:  # home by way of the release pose
-                        outcome.drag["home"] = f"{type(error).__name__}: {error}"
-                # the carry starts where the lift stopped, up to the arm's tracking lag under
-                # the cloth's pull (a few mrad), not from a fresh start
-                run(carry, tolerance=CARRY_START_TOLERANCE)
-            else:
-                run(trajectory, tolerance)
-            outcome.robot_time_s = float(data.time - start)
-            scene.pile.settle(scene.simulation, config.settle_s, min_seconds=0.2)
-            self.rest = scene.come_to_rest()
-        record.timings.simulation_s = simulating.seconds
-        items = list(held[-1]) if held else []
-        outcome.held_items = items
-        self._released_last = outcome.released
-        outcome.removed_items = [int(i) for i in np.flatnonzero(before & ~scene.in_cart())]
-        outcome.delivered_items = [int(i) for i in np.flatnonzero(~on_mat & scene.on_drop_off())]
-        outcome.success = len(outcome.removed_items) == 1
-        outcome.double = len(items) > 1
-        outcome.empty = not items
-        if outcome.empty:
-            outcome.reason = "empty grasp: no cloth between the fingertip pads"
-        elif outcome.released:
-            boxes = outcome.drag["dragged"] if outcome.drag else []
-            outcome.reason = (
-                f"drag seen after the lift (boxes {boxes} emptied; wrist "
-                f"{outcome.lift_load_n:.3f} N, limit {config.drag_load}): released into the cart"
-            )
-        elif not outcome.removed_items:
-            outcome.reason = f"items {items} held but none left the cart"
-        elif not outcome.success:
-            outcome.reason = f"items {outcome.removed_items} left the cart together"
-
-    def _dragged(self, outcome: PickOutcome) -> bool:
-        """The robot's drag check: the overhead depth after the lift against the pick's
-        picture (:func:`graphcloth.pipeline.bin_drag.drag_check`)."""
-        from graphcloth.pipeline.bin_drag import drag_check
-
-        scene, config = self.scene, self.scene.config
-        heights, parts = self._looked
-        after = scene.heights(scene.view())
-        check = drag_check(
-            heights, after, parts, self._chosen_box, drop=config.drag_drop,
-            share=config.drag_share, min_seen=max(1, config.min_box_px // 2),
-        )  # fmt: skip
-        outcome.drag = check.to_json()
-        with np.errstate(invalid="ignore"):  # the arm and the hanging item, seen higher
-            outcome.drag["hanging_px"] = int(np.sum(after > heights + config.drag_drop))
-        return check.seen
-
-    def _load(self) -> float:
-        """The wrist's reading of the hanging cloth's weight, N (:func:`gripper_load`)."""
-        import mujoco
-
-        from graphcloth.pipeline.bin_drag import gripper_load
-
-        pile, model = self.scene.pile, self.scene.simulation.model
-        ids = [
-            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, name)
-            for cloth in pile.clothes
-            for name in cloth.garment.grasp_equalities.get(ARM, ())
-        ]
-        return round(gripper_load(model, self.scene.simulation.data, ids), 4)
-
-    def _came_up(self, closed_at: list[np.ndarray]) -> list[int]:
-        """Ground truth for scoring the drag check (the simulator's, not the robot's): items
-        with a tenth of their vertices 3 cm or more above where they were at the (last) close."""
-        if not closed_at:
-            return []
-        now = self.scene.pile.vertices()
-        sizes = np.cumsum([0] + [len(v) for v in now])
-        rise = np.concatenate(now)[:, 2] - closed_at[-1][:, 2]
-        return [k for k in range(len(now)) if np.mean(rise[sizes[k] : sizes[k + 1]] >= 0.03) >= 0.1]
