@@ -26,11 +26,9 @@ from graphcloth.pipeline.config import config_or_default
 from graphcloth.pipeline.flatten_config import FlattenConfig
 from graphcloth.pipeline.flatten_gates import (
     flat_enough,
-    outward_pulls,
     predicted_step_error,
     worth_the_risk,
 )
-from graphcloth.pipeline.flatten_legs import leg_pulls
 from graphcloth.pipeline.perception import Observation, PerceptionError
 from graphcloth.pipeline.provenance import provenance
 from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
@@ -190,17 +188,8 @@ class _FlattenTask:
         if config.reperceive:
             tried = self._with_ring_neighbours(self.pending, current, matched)
             self.pending = []
-            if config.leg_pull_px is not None and self.category == "trousers":
-                # a short leg's fold edge along its axis first (flatten_legs)
-                tried = leg_pulls(current, self.goal, matched, config.leg_pull_px) + tried
         else:
             tried, self.pending = self.pending[:1], self.pending[1:]
-        limit = config.outward_cos_for(self.category)
-        if limit is not None:
-            tried, why = outward_pulls(tried, observation.mask, limit)
-            if not tried:
-                result.stopped = f"step {k} not taken: {why}"
-                return None
         if config.step_risk_px is not None:
             tried = self._worth_their_risk(k, tried, observation, current, result)
             if not tried:

@@ -84,11 +84,6 @@ class SegmenterConfig:
         (``mixture_delta_e`` of :func:`~graphcloth.segment.joining.join_fragments`); None:
         no such joins
     fragment_texture_radius_px : int >= 1, input pixels
-    fragment_texture_periodic : bool, with ``fragment_texture_join`` or
-        ``fragment_texture_delta_e``: a pixel counts as dense where its colour edges repeat
-        at one spacing along its row or column
-        (:func:`~graphcloth.segment.periodicity.periodic_edges`), whatever their density: a
-        stripe's edges lie farther apart than 0.4 density allows
     fragment_texture_steps : bool, with ``fragment_texture_delta_e``: those joins also across
         a depth step (``mixture_steps`` of :func:`~graphcloth.segment.joining.join_fragments`)
     fragment_texture_density : float in [0, 1], least mean colour-edge density of both groups
@@ -120,12 +115,6 @@ class SegmenterConfig:
         label of their own layer's neighbouring area where their colour is within
         ``fragment_delta_e`` of it and closer to it than to the nearer side's
         (:func:`~graphcloth.segment.step_fills.fill_lower_edges`); without it that side stays 0
-    decoder_trim : float in [0, 1] or None
-        Inside each area, a pixel goes to 0 where the decoder's most probable class is not
-        the area's majority class or its probability of that class is under this
-        (:func:`~graphcloth.segment.class_trim.trim_unsure_pixels`: the ``M_W``-trained
-        decoder's "not sure" pixels; None: no trim). Chosen on tuning scenes with the joining
-        (:mod:`graphcloth.segment.calibrate`)
     """
 
     clusters: int = 24
@@ -158,7 +147,6 @@ class SegmenterConfig:
     fragment_texture_delta_e: float | None = None
     fragment_texture_radius_px: int = 6
     fragment_texture_density: float = 0.4
-    fragment_texture_periodic: bool = False
     fragment_texture_steps: bool = False
     fragment_join_step_share: float = 0.05
     fragment_fold_join: float | None = None
@@ -168,7 +156,6 @@ class SegmenterConfig:
     fragment_fill_px: int = 0
     fragment_step_fill: bool = False
     fragment_far_fill: bool = False
-    decoder_trim: float | None = None
 
     def __post_init__(self) -> None:
         if any(s % 16 or not 32 <= s <= 4096 for s in self.working_size):
@@ -222,10 +209,6 @@ class SegmenterConfig:
                 low_open=True,
             )  # fmt: skip
         check_integer(self.fragment_texture_radius_px, "fragment_texture_radius_px", minimum=1)
-        if not isinstance(self.fragment_texture_periodic, bool):
-            raise ArgumentTypeError(
-                f"fragment_texture_periodic must be a bool, got {self.fragment_texture_periodic!r}"
-            )
         if not isinstance(self.fragment_texture_steps, bool):
             raise ArgumentTypeError(
                 f"fragment_texture_steps must be a bool, got {self.fragment_texture_steps!r}"
@@ -255,8 +238,6 @@ class SegmenterConfig:
             )
         if self.fragment_far_fill and not (self.fragment_areas and self.fragment_delta_e):
             raise ArgumentValueError("fragment_far_fill needs fragment_areas and fragment_delta_e")
-        if self.decoder_trim is not None:
-            check_number(self.decoder_trim, "decoder_trim", minimum=0.0, maximum=1.0)
         if not isinstance(self.fragment_join_steps, bool):
             raise ArgumentTypeError(
                 f"fragment_join_steps must be a bool, got {self.fragment_join_steps!r}"
