@@ -51,27 +51,29 @@ def test_a_rectangle_is_as_wide_as_it_is_and_legs_fill_the_bottom():
 def test_item_medians_and_features_compare_items_not_views():
     profiles = np.array(
         [
-            [5, 1.0, 0.1, 2.0, 1.0, 10.0],
-            [4, 3.0, 0.3, 3.0, 1.2, 30.0],
-            [6, 2.0, 0.9, 2.5, 1.1, 20.0],
-            [20, 10.0, 0.5, 1.0, 1.3, 40.0],
-            [30, 12.0, 0.5, 2.0, 1.5, 60.0],
+            [5, 1.0, 0.1, 2.0, 1.0, 10.0, 100.0, 1.0],
+            [4, 3.0, 0.3, 3.0, 1.2, 30.0, 120.0, 1.2],
+            [6, 2.0, 0.9, 2.5, 1.1, 20.0, 110.0, 1.1],
+            [20, 10.0, 0.5, 1.0, 1.3, 40.0, 200.0, 1.3],
+            [30, 12.0, 0.5, 2.0, 1.5, 60.0, 300.0, 1.5],
         ]
     )
     items = ["a/0", "a/0", "a/0", "b/0", "b/0"]
     medians = item_medians(profiles, items)
-    np.testing.assert_allclose(medians[:3], [[5.0, 2.0, 0.3, 2.5, 1.1, 20.0]] * 3)
-    np.testing.assert_allclose(medians[3:], [[25.0, 11.0, 0.5, 1.5, 1.4, 50.0]] * 2)
-    # the inscribed width's item value is its 75th percentile: a's 25, b's 55
+    np.testing.assert_allclose(medians[:3], [[5.0, 2.0, 0.3, 2.5, 1.1, 20.0, 110.0, 1.1]] * 3)
+    np.testing.assert_allclose(medians[3:], [[25.0, 11.0, 0.5, 1.5, 1.4, 50.0, 250.0, 1.4]] * 2)
+    # the inscribed width's item value is its 75th percentile: a's 25, b's 55; the planar
+    # width's its 90th: a's 118, b's 290
     upper = item_medians(profiles, items, ITEM_PERCENTILES)
-    np.testing.assert_allclose(upper[:, :5], medians[:, :5])
+    np.testing.assert_allclose(upper[:, [0, 1, 2, 3, 4, 7]], medians[:, [0, 1, 2, 3, 4, 7]])
     np.testing.assert_allclose(upper[:, 5], [25.0] * 3 + [55.0] * 2)
+    np.testing.assert_allclose(upper[:, 6], [118.0] * 3 + [290.0] * 2)
     f = profile_features(profiles, items, profiles, items)
-    assert f.shape == (5, 5, 6)
+    assert f.shape == (5, 5, 8)
     assert np.all(f[:3, :3] == 0.0) and np.all(f[3:, 3:] == 0.0)
-    np.testing.assert_allclose(f[0, 4], [20.0, 9.0, 0.2, 1.0, 0.3, 30.0])
+    np.testing.assert_allclose(f[0, 4], [20.0, 9.0, 0.2, 1.0, 0.3, 30.0, 172.0, 0.3])
     with pytest.raises(ValueError, match="percentiles"):
-        item_medians(profiles, items, [50.0] * 5 + [101.0])
+        item_medians(profiles, items, [50.0] * 7 + [101.0])
     with pytest.raises(ValueError, match="columns"):
         profile_features(profiles[:, :3], items, profiles[:, :3], items)
 

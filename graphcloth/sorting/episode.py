@@ -184,6 +184,7 @@ class _SortRun:
         transit = planner.plan(q, hang_q, timeout_s=config.timeout_s, rng=self._seed(1))
         document["motions"]["to_hang"] = transit.path.tolist()
         self._execute([transit.trajectory])
+        seen = []
         for side in ("front", "side"):
             if side == "side":
                 turned = self._turned(scene.arm_q())
@@ -199,12 +200,15 @@ class _SortRun:
             if not mask.any():
                 record.reason = f"the silhouette camera saw no cloth ({side})"
                 continue
-            item.masks.append(mask)
-            item.greys.append(grey)
+            seen.append((mask, grey))
             if self.on_views is not None:
                 self.on_views(f"{name}_{side}", mask, grey)
         record.photographed = len(record.speeds) == 2 and record.reason is None
         if record.photographed:
+            # a grasp's views are kept as a (front, side) pair: the planar measures
+            # (graphcloth.sorting.planar) read the two together
+            item.masks += [mask for mask, _ in seen]
+            item.greys += [grey for _, grey in seen]
             item.views_done += 1
         # lower and let go: on the drop zone for the next grasp, in the basket after the last
         if last and record.photographed:

@@ -226,6 +226,7 @@ CONFUSION_PAIRS: tuple[tuple[str, str], ...] = (
     ("Combo B + profile + aspect", "rescaled"),
     ("Combo B + profile + middle", "rescaled"),
     ("Combo B + profile + middle + inscribed", "rescaled"),
+    ("Combo B + profile + planar", "rescaled"),
 )
 
 

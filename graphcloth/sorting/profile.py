@@ -38,11 +38,20 @@ underwear or long-sleeve tops against trousers. One view of either pair is rarel
   edge-on, so the item's face-on views are its wider half (tuning captures, seeds 1, 2, 7
   and 8: socks 86-108 mm, underwear 100-159 mm, 4 of 324 sock-underwear pairs the wrong way
   round; the median 19, the middle widening's median 5). Added in the thirteenth pass
-  ("Combo B + profile + middle + inscribed").
+  ("Combo B + profile + middle + inscribed");
+- the **planar width** and **planar middle widening**: each grasp's row widths in the sheet's
+  own plane, from its front and side views together (:mod:`graphcloth.sorting.planar`:
+  ``hypot`` of the two views' widths of each row, which does not change as the item turns
+  edge-on); their 75th percentile, mm, its item value the 90th percentile of the grasps (the
+  least folded ones); and the mean over the middle band over the median, item median. Where
+  the one-view widths, middle widening and inscribed width see a turned sheet, these see the
+  sheet (tuning captures, seeds 1, 2 and the socks and underwear of 7, 8, 12 and 13: 28 socks
+  and 28 underwear). Added in the fourteenth pass ("Combo B + profile + planar": the middle
+  widening and the inscribed width replaced by the two).
 
 A single view's measure is noisy (each view is a different grasp), so the features compare
 items: each view carries its item's median over all its views (the inscribed width: its 75th
-percentile), and between a query view and a database view f5..f10 are the absolute
+percentile), and between a query view and a database view f5..f11 are the absolute
 differences of their items' statistics. They are then
 scaled like the others (their 95th percentile over the database pairs) and weighted by a
 combination (:data:`PROFILE_COMBINATIONS`; the earlier combinations give the later features
@@ -57,6 +66,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from graphcloth.sorting.planar import grasp_planar_measures
 from robots.checks import ArgumentValueError
 
 __all__ = [
@@ -79,11 +89,14 @@ PROFILE_NAMES: tuple[str, ...] = (
     "aspect",
     "middle_widening",
     "inscribed",
+    "planar_width",
+    "planar_middle_widening",
 )
 
 #: Percentile of an item's views taken as its value, per measure of :data:`PROFILE_NAMES`
-#: (50: the median; the inscribed width's 75, its face-on views, see the module docstring).
-ITEM_PERCENTILES: tuple[float, ...] = (50.0, 50.0, 50.0, 50.0, 50.0, 75.0)
+#: (50: the median; the inscribed width's 75, its face-on views; the planar width's 90, its
+#: least folded grasps; see the module docstring).
+ITEM_PERCENTILES: tuple[float, ...] = (50.0, 50.0, 50.0, 50.0, 50.0, 75.0, 90.0, 50.0)
 
 #: The lower fill's band: this share of the silhouette's height, from its lowest row up.
 LOWER_SHARE = 0.3
@@ -92,25 +105,31 @@ LOWER_SHARE = 0.3
 #: row 0, bottom row 1).
 MIDDLE_BAND: tuple[float, float] = (0.4, 0.6)
 
-#: Weight vectors over the study's four features and the profile's six. Chosen twice:
+#: Weight vectors over the study's four features and the profile's eight. Chosen twice:
 #: "Combo D + row width, fill" (no weight on the width) on seed 1 alone, then held out on
 #: seed 2; after that, "Combo B + profile" on seeds 1 and 2, held out on seed 3. Both with the
 #: rescaled rule (:func:`graphcloth.sorting.rescaled.rescaled_items`). Then (eleventh pass)
 #: "Combo B + profile + aspect" on seeds 2 and 5, which lost on seed 3 (held out). Then
 #: (twelfth pass) "Combo B + profile + middle" on seeds 1 and 2 and the socks and underwear of
 #: seeds 7 and 8, held out on seed 6. Then (thirteenth pass) "Combo B + profile + middle +
-#: inscribed" on the same tuning captures, held out on seed 9. Earlier combinations give the
-#: later features weight 0, so their rows are unchanged.
+#: inscribed" on the same tuning captures, held out on seed 9. Then (fourteenth pass) "Combo B
+#: + profile + planar" on those and the socks and underwear of seeds 12 and 13, held out on
+#: seeds 10 and 11. Earlier combinations give the later features weight 0, so their rows are
+#: unchanged.
+# fmt: off
 PROFILE_COMBINATIONS: dict[str, tuple[float, ...]] = {
-    "Profile": (0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0),
-    "Binary edges + profile": (0.0, 0.0, 1.0, 0.0, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0),
-    "Combo B + profile": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0),
-    "Combo D + profile": (1.0, 0.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0),
-    "Combo D + row width, fill": (1.0, 0.0, 0.0, 1.0, 0.0, 0.1, 0.1, 0.0, 0.0, 0.0),
-    "Combo B + profile + aspect": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.1, 0.0, 0.0),
-    "Combo B + profile + middle": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.1, 0.0),
-    "Combo B + profile + middle + inscribed": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.1, 0.1),
+    "Profile": (0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "Binary edges + profile": (0.0, 0.0, 1.0, 0.0, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "Combo B + profile": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "Combo D + profile": (1.0, 0.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "Combo D + row width, fill": (1.0, 0.0, 0.0, 1.0, 0.0, 0.1, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "Combo B + profile + aspect": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0, 0.0),
+    "Combo B + profile + middle": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.1, 0.0, 0.0, 0.0),
+    "Combo B + profile + middle + inscribed":
+        (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.1, 0.1, 0.0, 0.0),
+    "Combo B + profile + planar": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0, 0.2, 0.2),
 }
+# fmt: on
 
 
 def view_profile(
@@ -244,7 +263,7 @@ def profile_features(
     database: np.ndarray,
     database_items: Sequence[object],
 ) -> np.ndarray:
-    """f5..f10: absolute differences of the query's and the database view's item statistics.
+    """f5..f11: absolute differences of the query's and the database view's item statistics.
 
     Parameters
     ----------
@@ -272,11 +291,14 @@ def profile_features(
 
 
 def view_profiles(masks: np.ndarray, pixel_sizes: np.ndarray | None) -> np.ndarray:
-    """:func:`view_profile` of every view, widths in mm where pixel sizes are known.
+    """:func:`view_profile` of every view and its grasp's planar width and planar middle
+    widening, widths in mm where pixel sizes are known.
 
     Parameters
     ----------
     masks : np.ndarray of bool, shape (N, S, S)
+        Views in grasp order, each grasp's front view then its side view (as captured); N
+        even.
     pixel_sizes : np.ndarray of float, shape (N,), optional
         Side of each view's pixel, m (:attr:`graphcloth.sorting.experiment.SilhouetteSet.
         pixel_sizes`); None: widths in pixels.
@@ -284,9 +306,16 @@ def view_profiles(masks: np.ndarray, pixel_sizes: np.ndarray | None) -> np.ndarr
     Returns
     -------
     np.ndarray of float64, shape (N, P)
-        P = ``len(PROFILE_NAMES)``.
+        P = ``len(PROFILE_NAMES)``: :func:`view_profile`'s six, then
+        :func:`graphcloth.sorting.planar.grasp_planar_measures`' two.
+
+    Raises
+    ------
+    ValueError
+        If the pixel sizes do not match the masks, or N is odd.
     """
     sizes = np.ones(len(masks)) if pixel_sizes is None else 1e3 * np.asarray(pixel_sizes)
     if sizes.shape != (len(masks),):
         raise ArgumentValueError(f"need {len(masks)} pixel sizes, got {sizes.shape}")
-    return np.array([view_profile(m, float(s)) for m, s in zip(masks, sizes, strict=True)])
+    views = np.array([view_profile(m, float(s)) for m, s in zip(masks, sizes, strict=True)])
+    return np.column_stack([views, grasp_planar_measures(masks, sizes)])
