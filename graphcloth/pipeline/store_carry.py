@@ -41,12 +41,15 @@ __all__ = [
 #: release point, m: the hanging cloth lands about there (it swings a few centimetres).
 RELEASE_RADIUS = 0.08
 #: With ``StoreConfig.release_spots="lowest"``, the release points tried over a basket, from
-#: its fixed release point (``StoreConfig.release_offset``), m: along world x towards the front
-#: wall, and along y towards the pile (never outwards: the overhead view does not see a
-#: basket's outer 8 cm at rim height, where unseen contents would pass for a hollow; nor
-#: further back: the fixed point lies 0.10 m from the back wall's inner face). From the
-#: default fixed point every spot keeps 0.09 m or more from each wall's inner face.
-RELEASE_SPOTS = ((0.0, 0.0), (0.04, 0.0), (0.08, 0.0), (0.0, 0.05), (0.04, 0.05), (0.08, 0.05))
+#: its fixed release point (``StoreConfig.release_offset``), m: 4 cm either way along world x,
+#: and along y towards the pile (never outwards: the overhead view does not see a basket's
+#: outer 8 cm at rim height, where unseen contents would pass for a hollow). From the
+#: basket's centre (``release_offset`` (0, 0)) every spot keeps 0.09 m or more from each
+#: wall's inner face; from the default fixed point, 4 cm towards the back wall, the back spots
+#: come within 0.06 m of it.
+RELEASE_SPOTS = (
+    (0.0, 0.0), (-0.04, 0.0), (0.04, 0.0), (0.0, 0.05), (-0.04, 0.05), (0.04, 0.05),
+)  # fmt: skip
 #: A release spot other than the fixed one is taken only where the contents seen under it lie
 #: this much lower, m: about the cloth's folds, so that a flat heap keeps the fixed point.
 RELEASE_SPOT_MARGIN = 0.01
