@@ -38,14 +38,6 @@ class StoreConfig(JsonConfig):
         Cloth mesh resolution, m (> 0; 0.05 as in the pile dataset, coarser is faster).
     image_size : tuple of int
         Overhead image (width, height), pixels.
-    view_widening : float
-        The overhead image is this many times ``image_size``'s width, at its height and
-        vertical field of view (so at the same pixels per metre), in [1, 3]: it reaches
-        further to either side (world y), over both baskets' outer walls. At 1 (default) the
-        camera sees |y| <= 0.64 m at rim height, short of the outer walls (|y| = 0.72 m), and
-        each basket's contents touch the image's sides, where Felzenszwalb's table rule drops
-        every segment: items ended over an outer, back or front wall with no area seen on its
-        rim (held-out piles 580-590, README).
     video_size : tuple of int
         Video frame (width, height), pixels.
     segmentation : str
@@ -166,11 +158,6 @@ class StoreConfig(JsonConfig):
         a wall shows only about a centimetre of it on the wall's top; so does the cloth inside
         along a wall that cloth is seen hanging down the outside of
         (:meth:`~graphcloth.pipeline.store_scene.StoreScene.over_wall`).
-    rim_across : bool
-        Where the table holds no cloth area any more and a rim area is seen across a wall's
-        top (:meth:`~graphcloth.pipeline.store_scene.StoreScene.on_wall_top`), only those
-        areas are grasped from the rim (default False): the rim re-grasps took cloth heaped
-        along a wall inside, already stored (tuning pile 1000, README).
     regrasp_inside : bool
         Where no area is left on the table nor on a rim and the episode goes on (an item is
         not yet in a basket), grasp the cloth seen inside a basket (away from its walls,
@@ -206,7 +193,6 @@ class StoreConfig(JsonConfig):
     items: int = 7
     edge_length: float = 0.05
     image_size: tuple[int, int] = (320, 240)
-    view_widening: float = 1.0
     video_size: tuple[int, int] = (320, 240)
     segmentation: str = "felzenszwalb"
     strategy: str = "wrinkles"
@@ -233,7 +219,6 @@ class StoreConfig(JsonConfig):
     reach_x: tuple[float, float] | None = (0.45, 0.78)
     reach_behind: float | None = None
     rim_band: float = 0.04
-    rim_across: bool = False
     regrasp_inside: bool = False
     basket_margin: float = 0.05
     stored_share: float = 0.8
@@ -269,7 +254,7 @@ class StoreConfig(JsonConfig):
             )
         check_number(self.carry_clearance, "carry_clearance", minimum=0.0)
         check_number(self.release_clearance, "release_clearance", minimum=0.0)
-        for flag in ("lay_down", "regrasp_inside", "rim_across"):
+        for flag in ("lay_down", "regrasp_inside"):
             if not isinstance(getattr(self, flag), bool):
                 raise ArgumentValueError(f"{flag} must be a bool, got {getattr(self, flag)!r}")
         for name in (
@@ -287,7 +272,6 @@ class StoreConfig(JsonConfig):
             "rest_speed",
         ):
             check_number(getattr(self, name), name, minimum=0.0, low_open=True)
-        check_number(self.view_widening, "view_widening", minimum=1.0, maximum=3.0)
         check_number(self.rest_window_s, "rest_window_s", minimum=0.05, maximum=5.0)
         check_number(self.rest_cap_s, "rest_cap_s", minimum=0.0, maximum=60.0)
         check_number(self.stored_share, "stored_share", minimum=0.0, maximum=1.0, low_open=True)
@@ -323,13 +307,6 @@ class StoreConfig(JsonConfig):
         as_seed(self.seed, name="StoreConfig.seed")
         for name in ("image_size", "video_size"):
             check_image_size(getattr(self, name), name)
-
-    @property
-    def view_size(self) -> tuple[int, int]:
-        """The overhead image's (width, height), pixels: ``image_size`` widened by
-        ``view_widening``."""
-        width, height = self.image_size
-        return int(round(width * self.view_widening)), height
 
     @property
     def attempts(self) -> int:

@@ -21,9 +21,6 @@ WALL_FACE_TOLERANCE = 0.001
 #: How far above a basket's rim a seen point must lie to be cloth on the rim, m: under the
 #: 3 mm cloth radius, over the back-projection's error on the bare wall top.
 RIM_CLEARANCE = 0.002
-#: How far beyond a wall's top a seen point still counts as on it, m: about half a pixel at
-#: rim height in the quick 160 x 120 view (8 mm a pixel), so that the 1 cm top is seen.
-WALL_TOP_TOLERANCE = 0.004
 #: Cloth seen outside a basket's wall within this distance of its outer face, and higher than
 #: :data:`HANGING_HEIGHT` over the table, hangs down that face from the rim, m: the camera over
 #: the pile sees the faces of the baskets' inner walls (y = +-0.42 m) at a slant.
@@ -79,7 +76,7 @@ class StoreScene:
             fit_narrow_items=True,
         )
         # the pile is drawn as for any view (its layout does not depend on the image)
-        workcell = storage_workcell(config.view_size, camera_height=self.pile_config.camera_height)
+        workcell = storage_workcell(config.image_size, camera_height=self.pile_config.camera_height)
         self.world = build_pile_world(self.pile_config, config.seed, 0, workcell=workcell)
         self.settled_s = settle_pile_world(self.world, self.pile_config)
         self.simulation = self.world.simulation
@@ -94,7 +91,7 @@ class StoreScene:
         self.rim_z = top + basket.size[2]
         self.home = {arm: np.array(PARKED_POSE[arm], dtype=float) for arm in ARMS}
         self.planners: dict[str, Any] = {}
-        width, height = config.view_size
+        width, height = config.image_size
         self._overhead = PileRenderer(self.simulation.model, height, width)
         video_width, video_height = config.video_size
         self._video = CameraRenderer(self.simulation.model, video_height, video_width)
@@ -259,29 +256,6 @@ class StoreScene:
                 )  # fmt: skip
                 rim |= within & ~core & above
         return rim
-
-    def on_wall_top(self, depth: np.ndarray, camera) -> np.ndarray:
-        """Pixels (H, W) bool that see cloth lying across a basket's wall: seen above the rim
-        (by more than :data:`RIM_CLEARANCE`) over a wall's top, between its inner and outer
-        faces, give or take :data:`WALL_TOP_TOLERANCE`.
-
-        Cloth heaped inside along a wall shows above the rim too (:meth:`on_rim`) but not on
-        the wall's top: the items re-grasped from a rim were mostly stored ones (6 of 8 on
-        tuning pile 1000, README), while an item left hanging over a wall crosses its top.
-        """
-        points = camera.depth_to_points(depth)
-        x, y, z = points[..., 0], points[..., 1], points[..., 2]
-        wall, grow = self.workcell.basket.wall, WALL_TOP_TOLERANCE
-        across = np.zeros(depth.shape, dtype=bool)
-        with np.errstate(invalid="ignore"):
-            for low, high in self.baskets.values():
-                outer = (x >= low[0] - grow) & (x <= high[0] + grow)
-                outer &= (y >= low[1] - grow) & (y <= high[1] + grow)
-                hollow = (x > low[0] + wall + grow) & (x < high[0] - wall - grow)
-                hollow &= (y > low[1] + wall + grow) & (y < high[1] - wall - grow)
-                across |= outer & ~hollow
-            across &= z > self.rim_z + RIM_CLEARANCE
-        return across
 
     def in_basket(self, depth: np.ndarray, camera) -> np.ndarray:
         """Pixels (H, W) bool that see cloth lying in a basket where the gripper goes down

@@ -153,7 +153,7 @@ class _StoreTask:
             timings.simulation_s += resting.seconds
             with timed() as perceiving:
                 view = scene.view()
-                labels, basket_labels = self._labels(view)
+                labels = self._labels(view)
                 areas = self._areas(view, labels)
             timings.perception_s = perceiving.seconds
             with timed() as planning:
@@ -166,12 +166,12 @@ class _StoreTask:
                 if plan is None:
                     # the table is clear: cloth hanging over a basket's rim is grasped again,
                     # on the rim or inside the basket (no lower than above its floor)
-                    rim = self._areas(view, basket_labels, rim=True)
+                    rim = self._areas(view, labels, rim=True)
                     floor_grasp_z = (
                         scene.table_top_z + scene.workcell.basket.wall + LOWEST_GRASP_HEIGHT
                     )
                     pinch = StorePinch.of_view(
-                        view, basket_labels, layer_spacing=config.layer_spacing,
+                        view, labels, layer_spacing=config.layer_spacing,
                         lowest_grasp_z=floor_grasp_z,
                     )  # fmt: skip
                     small = max(1, config.min_area_px // 4)
@@ -240,31 +240,12 @@ class _StoreTask:
             return "every item is in the basket"
         return None
 
-    def _labels(self, view) -> tuple[np.ndarray, np.ndarray]:
-        """The segmented areas (H, W) to pick from the table and from the baskets' rims.
-
-        In a widened view (``config.view_widening``) the table's are the segmentation of the
-        image's middle, ``image_size`` wide, as in the plain view: over the whole image,
-        Felzenszwalb's table colour (its border's median) is the floor's beside the table, and
-        bare table became areas (quick 1-item scene). The rims' are the whole image's, where
-        the baskets' contents no longer touch its sides."""
+    def _labels(self, view) -> np.ndarray:
+        """The segmented areas (H, W) of the overhead view, to pick from the table and from
+        the baskets' rims."""
         if self.segmenter is None:
-            labels = view.labels.astype(np.int32)
-            return labels, labels
-
-        def segmented(columns: slice) -> np.ndarray:
-            rgb = np.ascontiguousarray(view.rgb[:, columns])
-            depth = np.ascontiguousarray(view.depth[:, columns])
-            return np.asarray(self.segmenter.segment(rgb, depth).labels)
-
-        whole = segmented(slice(None))
-        width = self.scene.config.image_size[0]
-        first = (whole.shape[1] - width) // 2
-        if first == 0:
-            return whole, whole
-        middle = np.zeros_like(whole)
-        middle[:, first : first + width] = segmented(slice(first, first + width))
-        return middle, whole
+            return view.labels.astype(np.int32)
+        return np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
 
     def _areas(
         self, view, labels: np.ndarray, *, rim: bool = False, inside: bool = False
@@ -282,14 +263,6 @@ class _StoreTask:
             keep = self.scene.on_rim(view.depth, view.camera)
             # an area seen on a rim hangs over the wall: its part inside the basket counts too
             over = np.setdiff1d(np.unique(labels[keep]), [0])
-            if self.scene.config.rim_across:
-                # the areas seen across a wall's top first: what is heaped along a wall
-                # inside is mostly stored
-                across = self.scene.on_wall_top(view.depth, view.camera)
-                crossing = np.setdiff1d(np.unique(labels[across]), [0])
-                if crossing.size:
-                    over = crossing
-                    keep &= np.isin(labels, crossing)
             keep |= self.scene.in_basket(view.depth, view.camera) & np.isin(labels, over)
             # cloth seen hanging down a wall's outer face: the cloth inside along that wall
             keep |= self.scene.over_wall(view.depth, view.camera)
