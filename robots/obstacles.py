@@ -23,12 +23,26 @@ from robots.geometry import UP, quaternion_from_rotation
 if TYPE_CHECKING:
     import mujoco
 
-__all__ = ["DEFAULT_RGBA", "SHAPES", "WORLD_BODY", "Obstacle", "add_obstacles_to_spec"]
+__all__ = [
+    "DEFAULT_RGBA",
+    "HARD_SOLIMP",
+    "HARD_SOLREF",
+    "SHAPES",
+    "WORLD_BODY",
+    "Obstacle",
+    "add_obstacles_to_spec",
+]
 
 SHAPES = ("box", "sphere", "cylinder", "plane")
 _SIZE_COUNT = {"box": 3, "sphere": 1, "cylinder": 2, "plane": 2}
 #: Colour of an obstacle that names none.
 DEFAULT_RGBA: tuple[float, float, float, float] = (0.55, 0.55, 0.6, 1.0)
+#: Contact parameters of an ``Obstacle(hard_contact=True)``: MuJoCo ``solref`` (time
+#: constant, s; damping ratio) and ``solimp``, those of the cloth grasp's connect equalities
+#: at Baxter's 2 ms step (:mod:`robots.cloth_model`; MuJoCo keeps a time constant of at least
+#: two steps).
+HARD_SOLREF: tuple[float, float] = (0.004, 1.0)
+HARD_SOLIMP: tuple[float, float, float, float, float] = (0.99, 0.999, 0.001, 0.5, 2.0)
 #: ``Obstacle.body`` for a geom fixed to MuJoCo's world body itself (e.g. the floor).
 WORLD_BODY = "world"
 # Grid spacing MuJoCo draws on a plane, metres (rendering only).
@@ -60,6 +74,13 @@ class Obstacle:
         body of the obstacle's own name.
     rgba : tuple of float
         Colour in MuJoCo, each in [0, 1].
+    hard_contact : bool
+        MuJoCo contacts with this geom as stiff as the cloth grasp's equalities
+        (:data:`HARD_SOLREF`, :data:`HARD_SOLIMP`; it takes priority over what it touches),
+        instead of MuJoCo's default soft ones (time constant 20 ms, impedance 0.9-0.95). A
+        soft contact yields to a cloth vertex in proportion to how hard the rest of the cloth
+        pushes it: a held cloth lowered onto the soft 1 cm floor of a storage basket went
+        6.5 cm through floor and table top (tuning pile 1006, README "Storing a pile").
     """
 
     name: str
@@ -69,6 +90,7 @@ class Obstacle:
     rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
     body: str | None = None
     rgba: tuple[float, float, float, float] = DEFAULT_RGBA
+    hard_contact: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.shape, str) or self.shape not in SHAPES:
@@ -207,4 +229,8 @@ def add_obstacles_to_spec(spec: mujoco.MjSpec, obstacles: Sequence[Obstacle]) ->
         if any(obstacle.rpy):
             geom.quat = quaternion_from_rotation(obstacle.rotation())
         geom.rgba = list(obstacle.rgba)
+        if obstacle.hard_contact:
+            geom.solref = list(HARD_SOLREF)
+            geom.solimp = list(HARD_SOLIMP)
+            geom.priority = 1  # its parameters, not a mix with the cloth's soft ones
     return spec

@@ -107,29 +107,16 @@ class Basket:
     size : tuple of float
         Outer length (x), width (y) and height (z), metres.
     wall : float
-        Wall thickness and the floor's height over the surface it stands on, metres.
-    floor_below : float
-        How far the floor plate reaches below that surface (into a table top), metres: a thin
-        plate pushes cloth pressed past its middle out through its underside (see
-        :attr:`floor_thickness`).
+        Wall and floor thickness, metres.
+    hard_contact : bool
+        Floor and walls meet cloth with hard contacts (:attr:`Obstacle.hard_contact`): cloth
+        laid down under the gripper stays on the floor, not through it.
     """
 
     center_xy: tuple[float, float] = (0.7, -0.6)
     size: tuple[float, float, float] = (0.3, 0.3, 0.12)
     wall: float = 0.01
-    floor_below: float = 0.0
-
-    def __post_init__(self) -> None:
-        if not (np.isfinite(self.floor_below) and self.floor_below >= 0.0):
-            raise ArgumentValueError(f"floor_below must be >= 0 m, got {self.floor_below}")
-
-    @property
-    def floor_thickness(self) -> float:
-        """The floor plate's thickness, m: ``wall + floor_below``. A contact pushes a cloth
-        vertex out through the face it is nearer, so cloth pressed deeper than half of it
-        into the plate is pushed on through (and, on a table, held under the floor's top
-        between the plate and the table slab)."""
-        return self.wall + self.floor_below
+    hard_contact: bool = False
 
     def interior(self, base_z: float) -> tuple[np.ndarray, np.ndarray]:
         """The box that counts as inside the basket standing on a surface at ``base_z``:
@@ -159,17 +146,22 @@ class Basket:
         lx, ly, lz = sx / 2, sy / 2, sz / 2
         w = self.wall / 2
         parts = {
-            "floor": (
-                (sx, sy, self.floor_thickness),
-                (bx, by, base_z + (self.wall - self.floor_below) / 2),
-            ),
+            "floor": ((sx, sy, self.wall), (bx, by, base_z + w)),
             "wall_front": ((self.wall, sy, sz), (bx + lx - w, by, base_z + lz)),
             "wall_back": ((self.wall, sy, sz), (bx - lx + w, by, base_z + lz)),
             "wall_left": ((sx, self.wall, sz), (bx, by + ly - w, base_z + lz)),
             "wall_right": ((sx, self.wall, sz), (bx, by - ly + w, base_z + lz)),
         }
         return [
-            Obstacle(f"{name}_{part}", "box", size, position, body=body, rgba=self.rgba)
+            Obstacle(
+                f"{name}_{part}",
+                "box",
+                size,
+                position,
+                body=body,
+                rgba=self.rgba,
+                hard_contact=self.hard_contact,
+            )  # fmt: skip
             for part, (size, position) in parts.items()
         ]
 

@@ -17,7 +17,6 @@ __all__ = [
     "OVERHEAD_HEIGHT",
     "STORAGE_BASKETS",
     "STORAGE_BASKET_SIZE",
-    "STORAGE_FLOOR_BELOW",
     "STORAGE_PILE_CENTER",
     "STORAGE_TABLE_X",
     "VIDEO_CAMERA",
@@ -76,12 +75,6 @@ STORAGE_PILE_CENTER = (0.65, 0.0)
 STORAGE_BASKETS = {"right": (0.63, -0.57), "left": (0.63, 0.57)}
 #: Outer size of each storage basket (x, y, z), m: the workcell's default basket.
 STORAGE_BASKET_SIZE = (0.3, 0.3, 0.12)
-#: How far each storage basket's floor plate reaches down into the table's 4 cm top slab, m:
-#: cloth laid down under the fingers onto a 1 cm plate was pressed past its middle and pushed
-#: out through its underside, where the plate and the slab held it under the floor's top (4
-#: items on the thirteenth pass's held-out piles); the plate's top, the basket's inside and the
-#: view stay as they were, its underside 1 cm above the slab's.
-STORAGE_FLOOR_BELOW = 0.03
 #: The storage table's extent along x, m: the default table's (from x = 0.45) reaches 0.15 m
 #: further towards Baxter. A settled 7-item pile keeps spreading as it creeps (an item's
 #: nearest vertex moved from x 0.489 to 0.456 m in 11 simulated seconds on tuning pile 402),
@@ -116,11 +109,12 @@ def storage_workcell(
         width=width,
         height=height,
     )
+    # hard contacts: a held item laid down onto the soft 1 cm floor went through it and the
+    # table top (README "Storing a pile", fourteenth pass)
     right, left_basket = (
-        Basket(center_xy=STORAGE_BASKETS[arm], size=STORAGE_BASKET_SIZE,
-               floor_below=STORAGE_FLOOR_BELOW)
+        Basket(center_xy=STORAGE_BASKETS[arm], size=STORAGE_BASKET_SIZE, hard_contact=True)
         for arm in ("right", "left")
-    )  # fmt: skip
+    )
     table = Table(x_range=STORAGE_TABLE_X)
     top = table.top_z
     left = tuple(
