@@ -113,6 +113,8 @@ class Obstacle:
         rgba = tuple(map(float, as_float_array(self.rgba, f"obstacle {self.name!r} rgba").ravel()))
         if len(rgba) != 4 or not all(0.0 <= v <= 1.0 for v in rgba):
             raise ArgumentValueError(f"obstacle {self.name!r}: rgba must be 4 values in [0, 1]")
+        if not isinstance(self.hard_contact, bool):
+            raise ArgumentValueError(f"obstacle {self.name!r}: hard_contact must be a bool")
         object.__setattr__(self, "size", size)
         object.__setattr__(self, "position", position)
         object.__setattr__(self, "rpy", rpy)
@@ -138,7 +140,8 @@ class Obstacle:
         return coal.Halfspace(UP.copy(), 0.0)
 
     def to_dict(self) -> dict:
-        """Plain-JSON form (``body`` and ``rgba`` only where they are not the defaults)."""
+        """Plain-JSON form (``body``, ``rgba`` and ``hard_contact`` only where they are not
+        the defaults)."""
         data = {
             "name": self.name,
             "shape": self.shape,
@@ -150,6 +153,8 @@ class Obstacle:
             data["body"] = self.body
         if self.rgba != DEFAULT_RGBA:
             data["rgba"] = list(self.rgba)
+        if self.hard_contact:
+            data["hard_contact"] = True
         return data
 
     @classmethod
@@ -166,6 +171,7 @@ class Obstacle:
             tuple(data.get("rpy", (0.0, 0.0, 0.0))),
             body=None if data.get("body") is None else str(data["body"]),
             rgba=tuple(data.get("rgba", DEFAULT_RGBA)),
+            hard_contact=data.get("hard_contact", False),
         )
 
 

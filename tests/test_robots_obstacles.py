@@ -91,3 +91,78 @@ def test_a_basket_interior_holds_sunk_cloth_and_not_cloth_beside_it():
     assert not inside([0.76, -0.5, -0.19])  # beyond the +x wall (half length 0.15)
     assert not inside([0.6, -0.39, -0.19])  # beyond the +y wall (half width 0.1)
     assert not inside([0.6, -0.5, -0.25])  # under the table, not in the basket
+
+
+def _lowered_into_a_basket(hard_contact: bool) -> tuple[float, float]:
+    """A 24 cm square of the quick 8 cm cloth mesh hangs from its pinned corner over a basket
+    on the table; the pin goes down at 0.2 m/s (the storage carry's speed) to 2 cm over the
+    floor, pressing the hanging cloth onto it, waits 0.5 s and lets go: how far under the
+    floor's top (m) the cloth went while pressed, and where its lowest vertex rests after."""
+    from robots.cloth import Cloth, Fabric, add_garment
+    from robots.scene import Basket, Table
+    from robots.simulation import step_checked
+
+    table = Table()
+    basket = Basket(center_xy=(0.7, -0.6), hard_contact=hard_contact)
+    spec = mujoco.MjSpec()
+    spec.option.timestep = 0.002
+    add_obstacles_to_spec(spec, [table.top(), *basket.parts(table.top_z)])
+    side = 0.24
+    square = np.array([[0.0, -side / 2], [side, -side / 2], [side, side / 2], [0.0, side / 2]])
+    garment = add_garment(spec, square, position=(0.7, -0.25), grasp_bodies={},
+                          robot_contact=False, fabric=Fabric(edge_length=0.08))  # fmt: skip
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    cloth = Cloth(model, data, garment)
+    floor_top = table.top_z + basket.wall
+    flat = cloth.vertices()
+    # hanging straight down over the basket's centre, its edge x = 0 at the top
+    top_z = floor_top + side + 0.03
+    hanging = np.column_stack(
+        [np.full(len(flat), 0.7), flat[:, 1] + 0.25 - 0.6, top_z - (flat[:, 0] - 0.7)]
+    )
+    for body, point in zip(cloth.body_ids, hanging, strict=True):
+        first = model.jnt_qposadr[model.body_jntadr[body]]
+        data.qpos[first : first + 3] = point - model.body_pos[body]
+    mujoco.mj_forward(model, data)
+    corner = int(np.argmin(hanging[:, 1] - hanging[:, 2]))
+    anchor = cloth.vertices()[corner].copy()
+    cloth.pin_vertex(corner, anchor)
+    deepest = np.inf
+    for z in np.arange(anchor[2], floor_top + 0.02, -0.004):  # 0.2 m/s in 20 ms steps
+        cloth.move_pin(np.array([anchor[0], anchor[1], z]))
+        step_checked(model, data, 10)
+        deepest = min(deepest, float(cloth.vertices()[:, 2].min()))
+    step_checked(model, data, 250)
+    deepest = min(deepest, float(cloth.vertices()[:, 2].min()))
+    cloth.unpin()
+    step_checked(model, data, 500)
+    return deepest - floor_top, float(cloth.vertices()[:, 2].min()) - floor_top
+
+
+def test_cloth_pressed_onto_a_hard_basket_floor_stays_on_it_and_goes_through_a_soft_one():
+    radius = 0.003  # Fabric's
+    deepest, rest = _lowered_into_a_basket(hard_contact=True)
+    assert deepest > -0.001 and rest == pytest.approx(radius, abs=0.001)
+    # MuJoCo's default soft contact yields to the pressed cloth: through the 1 cm floor, held
+    # under it by the floor plate and the table slab (the storage baskets' artefact)
+    deepest, rest = _lowered_into_a_basket(hard_contact=False)
+    assert deepest < -0.02 and rest < -0.005
+
+
+def test_the_storage_baskets_meet_cloth_with_hard_contacts_kept_through_json():
+    from graphcloth.pipeline.workcell import storage_workcell
+    from robots.obstacles import HARD_SOLIMP, HARD_SOLREF
+    from robots.scene import workcell_obstacles
+
+    spec = add_obstacles_to_spec(mujoco.MjSpec(), workcell_obstacles(storage_workcell()))
+    for name in ("basket_floor", "basket_wall_back", "basket_left_floor", "basket_left_wall_front"):
+        geom = spec.geom(name)
+        assert geom.priority == 1
+        assert list(geom.solref) == pytest.approx(HARD_SOLREF)
+        assert list(geom.solimp) == pytest.approx(HARD_SOLIMP)
+    assert spec.geom("table_top").priority == 0  # the table keeps MuJoCo's contacts
+    floor = next(o for o in workcell_obstacles(storage_workcell()) if o.name == "basket_floor")
+    assert Obstacle.from_dict(floor.to_dict()) == floor and floor.hard_contact
+    with pytest.raises(ValueError, match="hard_contact"):
+        Obstacle("box", "box", (0.1, 0.1, 0.1), (0.0, 0.0, 0.0), hard_contact=1)

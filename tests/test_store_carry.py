@@ -67,23 +67,25 @@ def test_the_release_spot_is_over_the_lowest_contents_near_the_fixed_point():
     world[..., 2] = 0.08
     xy, top = release_spot(world, low, high, fixed, inward=-1.0)
     assert xy == pytest.approx(fixed) and top == pytest.approx(0.08)
-    # a hollow 8 cm along x and 5 cm towards the pile (-y here): let go over it
+    # a hollow 4 cm along x, either way, and 5 cm towards the pile (-y here): let go over it
     rows, cols = np.indices(world.shape[:2])
-    hollow = (cols * 0.01 - 0.28) ** 2 + (rows * 0.01 - 0.25) ** 2 > 0.1**2
-    world[..., 2] = np.where(hollow, 0.08, 0.03)
-    xy, top = release_spot(world, low, high, fixed, inward=-1.0)
-    assert xy == pytest.approx([0.28, 0.25]) and top == pytest.approx(0.03)
-    # the heap high under the fixed point only: any spot clear of it
+    for x in (0.24, 0.16):
+        hollow = (cols * 0.01 - x) ** 2 + (rows * 0.01 - 0.25) ** 2 > 0.1**2
+        world[..., 2] = np.where(hollow, 0.08, 0.03)
+        xy, top = release_spot(world, low, high, fixed, inward=-1.0)
+        assert xy == pytest.approx([x, 0.25]) and top == pytest.approx(0.03)
+    # a 2-3 cm heap 3 cm behind the fixed point and 3 cm outwards: a spot clear of it
     world[..., 2] = 0.03
-    world[30:32, 18:21, 2] = 0.10  # a 2-3 cm heap at the fixed point
+    world[33:35, 16:19, 2] = 0.10
     xy, top = release_spot(world, low, high, fixed, inward=-1.0)
-    assert np.hypot(*(xy - fixed)) > 0.03 and top < 0.10
-    # never outwards (+y here) nor towards the back (-x): a hollow there is not taken
+    assert np.hypot(*(xy - [0.17, 0.34])) > 0.08 and top == pytest.approx(0.03)
+    # never outwards (+y here) nor more than 4 cm along x: a hollow there is not taken
     world[..., 2] = 0.08
     world[32:40, 10:30, 2] = 0.01
-    world[20:40, 0:14, 2] = 0.01
+    world[20:40, 0:8, 2] = 0.01
+    world[20:40, 33:60, 2] = 0.01
     xy, _ = release_spot(world, low, high, fixed, inward=-1.0)
-    assert xy[0] >= fixed[0] and xy[1] <= fixed[1]
+    assert xy == pytest.approx(fixed)
     with pytest.raises(ArgumentValueError, match="inward"):
         release_spot(world, low, high, fixed, inward=0.5)
 

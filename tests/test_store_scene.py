@@ -113,11 +113,13 @@ def test_the_gripper_lets_go_towards_the_back_wall_and_outwards_when_asked(scene
 def test_the_release_goes_over_the_lowest_contents_only_when_asked(scene):
     from graphcloth.pipeline.store_carry import scene_heights
 
-    # world points on a 1 cm grid over the baskets: a 2 cm heap 2 cm under the right rim at its
-    # fixed release point, the rest of the basket 9 cm lower; the left basket empty
+    # world points on a 1 cm grid over the baskets: a 2 cm heap 2 cm under the right rim, 3 cm
+    # from its fixed release point towards the outer wall, the rest of the basket 9 cm lower;
+    # the left basket empty
     xs, ys = np.meshgrid(np.arange(0.45, 0.81, 0.01), np.arange(-0.75, 0.76, 0.01))
     fixed = scene.release_xy("right")
-    heap = np.hypot(xs - fixed[0], ys - fixed[1]) < 0.011
+    heap_xy = fixed + np.array([0.0, -0.03])
+    heap = np.hypot(xs - heap_xy[0], ys - heap_xy[1]) < 0.011
     floor = scene.table_top_z + 0.012
     z = np.where(heap & (ys < 0), scene.rim_z - 0.02, floor)
     world = np.stack([xs, ys, z], axis=-1)
@@ -127,19 +129,22 @@ def test_the_release_goes_over_the_lowest_contents_only_when_asked(scene):
     assert fixed_heights["right"].release_xy is None
     assert fixed_heights["right"].contents_z == pytest.approx(scene.rim_z - 0.02)
     default = scene.config
-    scene.config = dataclasses.replace(default, release_spots="lowest")
+    # from the basket's centre: the spots are 4 cm either way along x, 5 cm towards the pile
+    scene.config = dataclasses.replace(default, release_spots="lowest", release_offset=(0.0, 0.0))
     try:
         lowest = scene_heights(scene, world, item, point)
+        centre = scene.release_xy("right")
     finally:
         scene.config = default
     spot = np.array(lowest["right"].release_xy)
     low, high = scene.baskets["right"]
     assert np.all(spot > low[:2] + 0.09) and np.all(spot < high[:2] - 0.09)
-    assert np.hypot(*(spot - fixed)) > 0.08  # clear of the heap
+    assert np.hypot(*(spot - heap_xy)) > 0.08  # clear of the heap
+    assert spot[1] > centre[1] and abs(spot[0] - centre[0]) <= 0.04 + 1e-9  # towards the pile
     assert lowest["right"].contents_z == pytest.approx(floor)
     assert lowest["right"].release_z < fixed_heights["right"].release_z
     # the empty left basket keeps its fixed point
-    assert lowest["left"].release_xy == pytest.approx(tuple(scene.release_xy("left")))
+    assert lowest["left"].release_xy == pytest.approx(tuple(centre * [1.0, -1.0]))
 
 
 def test_a_sweeping_release_moves_along_x_and_away_from_the_pile(scene):
