@@ -413,3 +413,41 @@ def test_cloth_inside_a_basket_is_grasped_again_only_when_asked(scene):
     ((asked, world),) = executed
     assert asked and np.all(world[:2] > low[:2]) and np.all(world[:2] < high[:2])
     assert task.result.grasps[0].rim
+
+
+def test_an_item_reaching_into_a_basket_gets_a_table_area_only_with_the_baskets_apart(scene):
+    from dataclasses import replace
+
+    from graphcloth.pipeline.store_results import StoreResult
+    from graphcloth.pipeline.storing import _StoreTask
+    from graphcloth.segment.methods import FelzenszwalbSegmenter
+
+    view = scene.view()
+    world = _world(view)
+    x, y = world[..., 0], world[..., 1]
+    # a blue item from the table beside the pile over the right basket's pile-side wall into
+    # it, its cloth reaching the image's side through the basket
+    band = (x > 0.56) & (x < 0.72) & (y < -0.33)
+    rgb = view.rgb.copy()
+    rgb[band] = (40, 90, 200)
+    painted = replace(view, rgb=rgb)
+    on_table = band & scene.on_table(view.depth, view.camera)
+    edge = np.zeros(band.shape, dtype=bool)
+    edge[[0, -1], :] = edge[:, [0, -1]] = True
+    assert on_table.sum() > 100 and (band & edge).any()
+    task = _StoreTask(scene, FelzenszwalbSegmenter(), 1, StoreResult(items=1), None, None)
+    table, rims = task._labels(painted)
+    assert not table[on_table].any(), "the border rule drops it whole"
+    assert np.array_equal(table, rims)
+    default = scene.config
+    scene.config = dataclasses.replace(default, baskets_apart=True)
+    try:
+        apart, apart_rims = task._labels(painted)
+        over = scene.in_footprint(view.depth, view.camera)
+    finally:
+        scene.config = default
+    assert (apart[on_table] > 0).mean() > 0.9
+    assert not apart[over].any(), "the baskets are table colour"
+    assert np.array_equal(apart_rims, rims), "the rims' areas as seen"
+    with pytest.raises(ValueError, match="baskets_apart"):
+        StoreConfig(baskets_apart=1)

@@ -165,6 +165,13 @@ class StoreConfig(JsonConfig):
         ``min_area_px``) and let it go over the basket again (default False): items ended
         over the outer walls, beyond the camera's view, with their part inside seen and
         nothing on a rim (tuning pile 1000 with ``release_sweep``, README).
+    baskets_apart : bool
+        Segment the table's areas in the overhead image with the baskets painted the table's
+        colour (:meth:`~graphcloth.pipeline.store_scene.StoreScene.in_footprint`), the rims'
+        in the image as seen (default False): Felzenszwalb's table rule drops every segment
+        that touches the image's border, which each basket's contents do, so an item lying
+        from the table into a basket got no area on the table (tuning pile 1009's item 2,
+        thirteenth pass).
     basket_margin : float
         Grasp points inside a basket keep this far from its walls' outer faces, m (> 0;
         0.05: the open fingers reach 37 mm from the grasp point across, and the wall is 1 cm).
@@ -220,6 +227,7 @@ class StoreConfig(JsonConfig):
     reach_behind: float | None = None
     rim_band: float = 0.04
     regrasp_inside: bool = False
+    baskets_apart: bool = False
     basket_margin: float = 0.05
     stored_share: float = 0.8
     settle_s: float = 1.5
@@ -254,7 +262,7 @@ class StoreConfig(JsonConfig):
             )
         check_number(self.carry_clearance, "carry_clearance", minimum=0.0)
         check_number(self.release_clearance, "release_clearance", minimum=0.0)
-        for flag in ("lay_down", "regrasp_inside"):
+        for flag in ("lay_down", "regrasp_inside", "baskets_apart"):
             if not isinstance(getattr(self, flag), bool):
                 raise ArgumentValueError(f"{flag} must be a bool, got {getattr(self, flag)!r}")
         for name in (

@@ -257,6 +257,22 @@ class StoreScene:
                 rim |= within & ~core & above
         return rim
 
+    def in_footprint(self, depth: np.ndarray, camera) -> np.ndarray:
+        """Pixels (H, W) bool that see a basket or what lies in or on it: a seen point over a
+        basket's outer walls' footprint (give or take :data:`WALL_FACE_TOLERANCE`, so the
+        faces of its walls seen at a slant count), whatever its height."""
+        points = camera.depth_to_points(depth)
+        x, y = points[..., 0], points[..., 1]
+        grow = WALL_FACE_TOLERANCE
+        over = np.zeros(depth.shape, dtype=bool)
+        with np.errstate(invalid="ignore"):
+            for low, high in self.baskets.values():
+                over |= (
+                    (x >= low[0] - grow) & (x <= high[0] + grow)
+                    & (y >= low[1] - grow) & (y <= high[1] + grow)
+                )  # fmt: skip
+        return over
+
     def in_basket(self, depth: np.ndarray, camera) -> np.ndarray:
         """Pixels (H, W) bool that see cloth lying in a basket where the gripper goes down
         freely: within its walls, at least ``config.basket_margin`` from their outer faces,

@@ -153,7 +153,7 @@ class _StoreTask:
             timings.simulation_s += resting.seconds
             with timed() as perceiving:
                 view = scene.view()
-                labels = self._labels(view)
+                labels, basket_labels = self._labels(view)
                 areas = self._areas(view, labels)
             timings.perception_s = perceiving.seconds
             with timed() as planning:
@@ -166,12 +166,12 @@ class _StoreTask:
                 if plan is None:
                     # the table is clear: cloth hanging over a basket's rim is grasped again,
                     # on the rim or inside the basket (no lower than above its floor)
-                    rim = self._areas(view, labels, rim=True)
+                    rim = self._areas(view, basket_labels, rim=True)
                     floor_grasp_z = (
                         scene.table_top_z + scene.workcell.basket.wall + LOWEST_GRASP_HEIGHT
                     )
                     pinch = StorePinch.of_view(
-                        view, labels, layer_spacing=config.layer_spacing,
+                        view, basket_labels, layer_spacing=config.layer_spacing,
                         lowest_grasp_z=floor_grasp_z,
                     )  # fmt: skip
                     small = max(1, config.min_area_px // 4)
@@ -240,12 +240,26 @@ class _StoreTask:
             return "every item is in the basket"
         return None
 
-    def _labels(self, view) -> np.ndarray:
-        """The segmented areas (H, W) of the overhead view, to pick from the table and from
-        the baskets' rims."""
+    def _labels(self, view) -> tuple[np.ndarray, np.ndarray]:
+        """The segmented areas (H, W) to pick from the table and from the baskets' rims: the
+        overhead view's segmentation; with ``config.baskets_apart`` the table's that of the
+        view with every pixel over a basket painted the median colour of the image's border
+        elsewhere (the table's), so that a segment reaches the border through no basket."""
         if self.segmenter is None:
-            return view.labels.astype(np.int32)
-        return np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
+            labels = view.labels.astype(np.int32)
+            return labels, labels
+        whole = np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
+        if not self.scene.config.baskets_apart:
+            return whole, whole
+        over = self.scene.in_footprint(view.depth, view.camera)
+        border = np.zeros(over.shape, dtype=bool)
+        border[[0, -1], :] = border[:, [0, -1]] = True
+        border &= ~over
+        if not border.any():
+            return whole, whole
+        rgb = view.rgb.copy()
+        rgb[over] = np.median(view.rgb[border], axis=0).astype(rgb.dtype)
+        return np.asarray(self.segmenter.segment(rgb, view.depth).labels), whole
 
     def _areas(
         self, view, labels: np.ndarray, *, rim: bool = False, inside: bool = False
