@@ -108,11 +108,15 @@ class Basket:
         Outer length (x), width (y) and height (z), metres.
     wall : float
         Wall and floor thickness, metres.
+    hard_contact : bool
+        Floor and walls meet cloth with hard contacts (:attr:`Obstacle.hard_contact`): cloth
+        laid down under the gripper stays on the floor, not through it.
     """
 
     center_xy: tuple[float, float] = (0.7, -0.6)
     size: tuple[float, float, float] = (0.3, 0.3, 0.12)
     wall: float = 0.01
+    hard_contact: bool = False
 
     def interior(self, base_z: float) -> tuple[np.ndarray, np.ndarray]:
         """The box that counts as inside the basket standing on a surface at ``base_z``:
@@ -149,7 +153,15 @@ class Basket:
             "wall_right": ((sx, self.wall, sz), (bx, by - ly + w, base_z + lz)),
         }
         return [
-            Obstacle(f"{name}_{part}", "box", size, position, body=body, rgba=self.rgba)
+            Obstacle(
+                f"{name}_{part}",
+                "box",
+                size,
+                position,
+                body=body,
+                rgba=self.rgba,
+                hard_contact=self.hard_contact,
+            )  # fmt: skip
             for part, (size, position) in parts.items()
         ]
 

@@ -241,30 +241,25 @@ class _StoreTask:
         return None
 
     def _labels(self, view) -> tuple[np.ndarray, np.ndarray]:
-        """The segmented areas (H, W) to pick from the table and from the baskets' rims.
-
-        In a widened view (``config.view_widening``) the table's are the segmentation of the
-        image's middle, ``image_size`` wide, as in the plain view: over the whole image,
-        Felzenszwalb's table colour (its border's median) is the floor's beside the table, and
-        bare table became areas (quick 1-item scene). The rims' are the whole image's, where
-        the baskets' contents no longer touch its sides."""
+        """The segmented areas (H, W) to pick from the table and from the baskets' rims: the
+        overhead view's segmentation; with ``config.baskets_apart`` the table's that of the
+        view with every pixel over a basket painted the median colour of the image's border
+        elsewhere (the table's), so that a segment reaches the border through no basket."""
         if self.segmenter is None:
             labels = view.labels.astype(np.int32)
             return labels, labels
-
-        def segmented(columns: slice) -> np.ndarray:
-            rgb = np.ascontiguousarray(view.rgb[:, columns])
-            depth = np.ascontiguousarray(view.depth[:, columns])
-            return np.asarray(self.segmenter.segment(rgb, depth).labels)
-
-        whole = segmented(slice(None))
-        width = self.scene.config.image_size[0]
-        first = (whole.shape[1] - width) // 2
-        if first == 0:
+        whole = np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
+        if not self.scene.config.baskets_apart:
             return whole, whole
-        middle = np.zeros_like(whole)
-        middle[:, first : first + width] = segmented(slice(first, first + width))
-        return middle, whole
+        over = self.scene.in_footprint(view.depth, view.camera)
+        border = np.zeros(over.shape, dtype=bool)
+        border[[0, -1], :] = border[:, [0, -1]] = True
+        border &= ~over
+        if not border.any():
+            return whole, whole
+        rgb = view.rgb.copy()
+        rgb[over] = np.median(view.rgb[border], axis=0).astype(rgb.dtype)
+        return np.asarray(self.segmenter.segment(rgb, view.depth).labels), whole
 
     def _areas(
         self, view, labels: np.ndarray, *, rim: bool = False, inside: bool = False
@@ -282,14 +277,6 @@ class _StoreTask:
             keep = self.scene.on_rim(view.depth, view.camera)
             # an area seen on a rim hangs over the wall: its part inside the basket counts too
             over = np.setdiff1d(np.unique(labels[keep]), [0])
-            if self.scene.config.rim_across:
-                # the areas seen across a wall's top first: what is heaped along a wall
-                # inside is mostly stored
-                across = self.scene.on_wall_top(view.depth, view.camera)
-                crossing = np.setdiff1d(np.unique(labels[across]), [0])
-                if crossing.size:
-                    over = crossing
-                    keep &= np.isin(labels, crossing)
             keep |= self.scene.in_basket(view.depth, view.camera) & np.isin(labels, over)
             # cloth seen hanging down a wall's outer face: the cloth inside along that wall
             keep |= self.scene.over_wall(view.depth, view.camera)

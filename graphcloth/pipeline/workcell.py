@@ -109,12 +109,17 @@ def storage_workcell(
         width=width,
         height=height,
     )
-    right = Basket(center_xy=STORAGE_BASKETS["right"], size=STORAGE_BASKET_SIZE)
+    # hard contacts: a held item laid down onto the soft 1 cm floor went through it and the
+    # table top (README "Storing a pile", fourteenth pass)
+    right, left_basket = (
+        Basket(center_xy=STORAGE_BASKETS[arm], size=STORAGE_BASKET_SIZE, hard_contact=True)
+        for arm in ("right", "left")
+    )
     table = Table(x_range=STORAGE_TABLE_X)
     top = table.top_z
     left = tuple(
         replace(part, name=part.name.replace("basket", "basket_left", 1), body="basket_left")
-        for part in Basket(center_xy=STORAGE_BASKETS["left"], size=STORAGE_BASKET_SIZE).parts(top)
+        for part in left_basket.parts(top)
     )
     return Workcell(table=table, basket=right, obstacles=left, camera=camera)
 
