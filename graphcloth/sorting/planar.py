@@ -35,6 +35,7 @@ __all__ = [
     "grasp_planar_measures",
     "planar_measures",
     "planar_row_widths",
+    "row_counts",
 ]
 
 #: Percentile of a grasp's planar row widths taken as its planar width.
@@ -45,9 +46,10 @@ ROW_PERCENTILE = 75.0
 PLANAR_BAND: tuple[float, float] = (0.4, 0.6)
 
 
-def _heights_and_widths(mask: np.ndarray, pixel_size: float) -> tuple[np.ndarray, np.ndarray]:
-    """Height of each row below the mask's top row and that row's pixel count, in the unit of
-    ``pixel_size``, from the top row to the bottom one."""
+def row_counts(mask: np.ndarray, pixel_size: float) -> np.ndarray:
+    """Each image row's pixel count of a hanging item's silhouette, shape (H,), after checking
+    that the mask is a non-empty 2-D bool array and ``pixel_size`` positive (the check every
+    silhouette measure shares; raises ``ValueError`` otherwise)."""
     mask = np.asarray(mask)
     if mask.ndim != 2 or mask.dtype != bool:
         raise ArgumentValueError(f"mask must be a 2-D bool array, got {mask.dtype} {mask.shape}")
@@ -55,7 +57,13 @@ def _heights_and_widths(mask: np.ndarray, pixel_size: float) -> tuple[np.ndarray
         raise ArgumentValueError("mask is empty: a silhouette needs at least one pixel")
     if not pixel_size > 0:
         raise ArgumentValueError(f"pixel_size must be positive, got {pixel_size}")
-    widths = mask.sum(axis=1).astype(np.float64)
+    return mask.sum(axis=1)
+
+
+def _heights_and_widths(mask: np.ndarray, pixel_size: float) -> tuple[np.ndarray, np.ndarray]:
+    """Height of each row below the mask's top row and that row's pixel count, in the unit of
+    ``pixel_size``, from the top row to the bottom one."""
+    widths = row_counts(mask, pixel_size).astype(np.float64)
     rows = np.flatnonzero(widths)
     widths = widths[rows[0] : rows[-1] + 1] * pixel_size
     return np.arange(len(widths)) * pixel_size, widths

@@ -66,7 +66,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from graphcloth.sorting.planar import grasp_planar_measures
+from graphcloth.sorting.planar import grasp_planar_measures, row_counts
 from robots.checks import ArgumentValueError
 
 __all__ = [
@@ -169,14 +169,8 @@ def view_profile(
     ValueError
         If the mask is not 2-D boolean or is empty, or the pixel size is not positive.
     """
+    widths = row_counts(mask, pixel_size)
     mask = np.asarray(mask)
-    if mask.ndim != 2 or mask.dtype != bool:
-        raise ArgumentValueError(f"mask must be a 2-D bool array, got {mask.dtype} {mask.shape}")
-    if not mask.any():
-        raise ArgumentValueError("mask is empty: a silhouette needs at least one pixel")
-    if not pixel_size > 0:
-        raise ArgumentValueError(f"pixel_size must be positive, got {pixel_size}")
-    widths = mask.sum(axis=1)
     rows = np.flatnonzero(widths)
     columns = np.flatnonzero(mask.any(axis=0))
     top, bottom = int(rows[0]), int(rows[-1])
