@@ -35,11 +35,17 @@ def test_the_scene_meshes_the_creases_finer(cache):
             garment = scene.garment
             corners = garment.rest_vertices[garment.triangles][:, :, :2]
             edges = np.linalg.norm(corners - np.roll(corners, 1, axis=1), axis=2).max(axis=1)
-            return garment.vertex_count, edges
+            u, v = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
+            areas = 0.5 * np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
+            return garment.vertex_count, edges, areas
 
-    plain, plain_edges = mesh()
-    count, edges = mesh(crease_edge_length=0.02, crease_half_width=0.03)
-    assert 1.3 * plain < count < 3 * plain
+    plain, plain_edges, plain_areas = mesh()
+    count, edges, areas = mesh(crease_edge_length=0.02, crease_half_width=0.03)
+    # the strips' area holds (plain edge / 2 cm)^2 times the plain mesh's vertex density
+    strips = areas[edges < 0.026].sum()
+    density = plain / plain_areas.sum()
+    added = strips * density * ((np.median(plain_edges) / 0.02) ** 2 - 1.0)
+    assert count == pytest.approx(plain + added, rel=0.15)
     assert np.median(plain_edges) > 0.035
     # the strips hold triangles of about 2 cm, the rest keeps 4 cm ones
     assert np.sum(edges < 0.026) > 0.3 * len(edges)

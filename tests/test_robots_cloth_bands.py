@@ -36,7 +36,12 @@ def test_a_fine_band_meshes_its_strip_finer_and_leaves_the_rest():
     on_edge = ring[np.abs(ring[:, 1]) > 0.149]
     near = np.sort(on_edge[np.abs(on_edge[:, 0]) <= 0.03][:, 0])
     assert np.diff(near).max() <= 0.02 + 1e-9
-    assert 1.2 * coarse.vertices.shape[0] < fine.vertices.shape[0] < 2.5 * coarse.vertices.shape[0]
+    # inside the strip (|x| <= 3 cm) (4 cm / 2 cm)^2 times the plain vertices; beyond it the same
+    coarse_in = np.abs(coarse.vertices[:, 0]) <= 0.03
+    fine_in = np.abs(fine.vertices[:, 0]) <= 0.03
+    assert fine_in.sum() == pytest.approx(4.0 * coarse_in.sum(), rel=0.15)
+    beyond = [np.sort(m.vertices[np.abs(m.vertices[:, 0]) > 0.05], axis=0) for m in (coarse, fine)]
+    np.testing.assert_allclose(beyond[1], beyond[0], atol=1e-12)
 
 
 def test_a_band_is_a_segment_and_keypoints_stay_vertices():
