@@ -1,9 +1,10 @@
-"""The slow opening of a fold's release (:func:`graphcloth.pipeline.step.ease_release`)."""
+"""The slow opening of a fold's release
+(:func:`graphcloth.pipeline.step_execution.ease_release`)."""
 
 import numpy as np
 
 from graphcloth.pipeline.scene import FOLD_CLOTH_DAMPING, make_scene
-from graphcloth.pipeline.step import EASE_TIMECONST_S, ease_release
+from graphcloth.pipeline.step_execution import EASE_TIMECONST_S, ease_release
 
 
 def test_a_slow_opening_softens_the_hold_step_by_step_and_restores_it(cache):

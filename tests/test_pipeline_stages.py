@@ -444,7 +444,7 @@ def test_a_slid_back_arc_passes_the_place_and_comes_back_onto_it(workcell):
 
 def test_a_slide_back_out_of_reach_falls_back_to_the_plain_arc(workcell):
     from graphcloth.pipeline.config import FoldConfig
-    from graphcloth.pipeline.step import _first_reachable
+    from graphcloth.pipeline.step_targets import first_reachable
 
     planner = MotionPlanner(load_baxter("left").add_obstacles(workcell_obstacles(workcell)))
     start = np.array(PARKED_POSE["left"])
@@ -453,7 +453,7 @@ def test_a_slide_back_out_of_reach_falls_back_to_the_plain_arc(workcell):
     # 3 cm past a place 0.83 m out the left arm's top-down reach ends; the place it reaches
     for x, slid in ((0.78, 0.03), (0.83, 0.0)):
         pick, place = np.array([x - 0.3, 0.1, z]), np.array([x, 0.1, z])
-        _, release, carry = _first_reachable(
+        _, release, carry = first_reachable(
             planner, pick, [place], start=start, options=options, seed=3
         )
         np.testing.assert_array_equal(release, place)
@@ -521,7 +521,7 @@ def test_an_overfold_is_released_only_over_the_garment_and_a_short_release_comes
     world, workcell
 ):
     from graphcloth.pipeline.config import FoldConfig
-    from graphcloth.pipeline.step import _on_garment, _releases
+    from graphcloth.pipeline.step_targets import on_garment, releases_to_try
 
     _, camera, rgb, depth = world
     mask = segment_garment(rgb, table_region(camera, workcell.table))
@@ -530,34 +530,34 @@ def test_an_overfold_is_released_only_over_the_garment_and_a_short_release_comes
     inside = np.array([SLAB_CENTRE[0], SLAB_CENTRE[1], z])
     # 2 cm beyond the slab's far edge along x: over the bare table
     beyond = np.array([SLAB_CENTRE[0] + SLAB_HALF[0] + 0.02, SLAB_CENTRE[1], z])
-    assert _on_garment(observation, inside)
-    assert not _on_garment(observation, beyond)
-    assert not _on_garment(observation, np.array([5.0, 5.0, z]))  # outside the image
+    assert on_garment(observation, inside)
+    assert not on_garment(observation, beyond)
+    assert not on_garment(observation, np.array([5.0, 5.0, z]))  # outside the image
     options = FoldConfig(overfold=0.015).step_options()
     shorts = options.short_releases_m
     assert len(shorts) >= 1 and all(0.0 < short < 0.03 for short in shorts)
     along_x = np.array([1.0, 0.0, 0.0])
     # a place in the slab's middle: over-folded first, then the place, then short of it
     pick = inside - 0.1 * along_x
-    found = _releases(observation, pick, inside, options)
+    found = releases_to_try(observation, pick, inside, options)
     expected = [inside + 0.015 * along_x, inside] + [inside - s * along_x for s in shorts]
     np.testing.assert_allclose(np.array(found), np.array(expected), atol=1e-12)
     # a place on the slab's far edge: the over-fold would lie over the table, so it is left out
     edge = np.array([SLAB_CENTRE[0] + SLAB_HALF[0] - 0.003, SLAB_CENTRE[1], z])
-    found = _releases(observation, edge - 0.1 * along_x, edge, options)
+    found = releases_to_try(observation, edge - 0.1 * along_x, edge, options)
     np.testing.assert_allclose(found[0], edge, atol=1e-12)
     assert len(found) == 1 + len(shorts)
 
 
 def test_a_pick_and_place_splits_at_its_release_with_the_release_event_after_it():
-    from graphcloth.pipeline.step import _split_at_release
+    from graphcloth.pipeline.step_execution import split_at_release
     from planners.motion import GripperEvent, JointTrajectory
 
     times = np.array([0.0, 1.0, 2.0, 3.0])
     positions = np.array([[0.0], [1.0], [2.0], [3.0]])
     events = (GripperEvent(1.0, "left", "close"), GripperEvent(2.5, "left", "open"))
     whole = JointTrajectory(("j",), times, positions, np.zeros_like(positions), events)
-    carry, away = _split_at_release(whole)
+    carry, away = split_at_release(whole)
     # the carry keeps only the grasp; the release opens the away part at its start
     assert [e.action for e in carry.gripper_events] == ["close"]
     assert carry.times[-1] == pytest.approx(2.5) == away.times[0]

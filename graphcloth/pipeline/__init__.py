@@ -8,8 +8,10 @@
 One module per stage: :mod:`~graphcloth.pipeline.config` and
 :mod:`~graphcloth.pipeline.flatten_config` (settings),
 :mod:`~graphcloth.pipeline.runner` (the episode loop every task shares),
-:mod:`~graphcloth.pipeline.step` (one pick-and-place step), :mod:`~graphcloth.pipeline.folding`
-and :mod:`~graphcloth.pipeline.flattening` (the tasks). The names below are imported lazily:
+:mod:`~graphcloth.pipeline.step` (one pick-and-place step; where its carry may end:
+:mod:`~graphcloth.pipeline.step_targets`; its execution:
+:mod:`~graphcloth.pipeline.step_execution`), :mod:`~graphcloth.pipeline.folding` and
+:mod:`~graphcloth.pipeline.flattening` (the tasks). The names below are imported lazily:
 the scene and the episodes load MuJoCo and the robot models.
 """
 

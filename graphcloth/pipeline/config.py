@@ -163,7 +163,8 @@ class FoldConfig(JsonConfig):
         100-104 (README, "The release"), hence not the default.
     release_open_s : float
         The gripper opens slowly: its hold on the cloth eases over this long before it lets
-        go, simulated seconds (default 0: at once; :func:`graphcloth.pipeline.step.ease_release`).
+        go, simulated seconds (default 0: at once;
+        :func:`graphcloth.pipeline.step_execution.ease_release`).
         0.3 s placed 19/40 short sleeve top folds on tuning seeds 0-9, as the defaults did: a
         fold that misses unfolds over the whole settling, not only as it is let go (README,
         "Laying a fold down"), hence not the default.

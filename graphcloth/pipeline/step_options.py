@@ -52,7 +52,7 @@ class StepOptions:
         seconds (default 0; it stops sooner once the cloth rests).
     release_open_s : float
         The hold on the cloth eases over this long before it lets go, simulated seconds
-        (default 0: at once; :func:`graphcloth.pipeline.step.ease_release`).
+        (default 0: at once; :func:`graphcloth.pipeline.step_execution.ease_release`).
     short_releases_m : tuple of float
         Where neither the over-folded release nor the target itself is reachable, the release
         is tried this far short of the target along the carry, in order, metres (default
