@@ -165,6 +165,15 @@ def test_which_vertices_a_fold_holds_reaches_the_step_and_bad_values_are_rejecte
             FoldConfig(grasp_vertices=bad)
 
 
+def test_a_soft_patch_reaches_the_step_and_bad_values_are_rejected():
+    assert FoldConfig(patch_timeconst=0.05).step_options().patch_timeconst == 0.05
+    assert FoldConfig().step_options().patch_timeconst is None
+    assert FlattenConfig().step_options().patch_timeconst is None
+    for bad in (0.0, -0.05, float("inf")):
+        with pytest.raises(ConfigError, match=r"FoldConfig\.patch_timeconst"):
+            FoldConfig(patch_timeconst=bad)
+
+
 def test_the_folds_of_the_pinch_roles_hold_one_vertex():
     from graphcloth.pipeline.folding import _FoldTask
 

@@ -234,6 +234,12 @@ class FoldConfig(JsonConfig):
         where the arm cannot make it, the plain arc). With ``turn_patch``, 0.03 placed 26/40,
         27/30 and 12/20 on the tuning seeds 0-9 (short sleeve top, long sleeve top,
         trousers; the defaults 21/40, 24/30, 11/20).
+    patch_timeconst : float or None
+        The held patch's vertices but the nearest follow the gripper by soft constraints of
+        this time constant, s (> 0; :meth:`robots.cloth_runtime.Cloth.grasp`; default None:
+        all stiff). Carried over unturned, a stiff patch holds its vertices nearer the fold
+        line up to twice their offset beyond where the fold lays them, and drags the garment
+        under the place along the carry (short sleeve top, tuning seed 0's last fold: 8.4 cm).
     """
 
     up: tuple[float, float] = (0.0, -1.0)
@@ -264,6 +270,7 @@ class FoldConfig(JsonConfig):
     turn_patch: bool = False
     turn_roles: tuple[str, ...] = ()
     slide_back: float = 0.0
+    patch_timeconst: float | None = None
 
     def __post_init__(self) -> None:
         try:
@@ -279,7 +286,7 @@ class FoldConfig(JsonConfig):
         check_positive(self, "snap_radius_px", "place_radius")
         check_non_negative(self, "overfold", "release_pause_s", "release_open_s", "slide_back")
         check_flags(self, "turn_patch")
-        check_positive(self, "carry_end_speed", "carry_end_length")
+        check_positive(self, "carry_end_speed", "carry_end_length", "patch_timeconst")
         if self.carry_end_speed is not None and self.timing != "through":
             raise ConfigError(
                 f"FoldConfig.carry_end_speed needs timing 'through', got timing {self.timing!r}"
@@ -315,6 +322,7 @@ class FoldConfig(JsonConfig):
             robot_only_transits=self.robot_only_transits, release_pause_s=self.release_pause_s,
             release_open_s=self.release_open_s, short_releases_m=FOLD_SHORT_RELEASES_M,
             grasp_vertices=self.grasp_vertices, turn_patch=self.turn_patch,
+            patch_timeconst=self.patch_timeconst,
         )  # fmt: skip
 
 
