@@ -271,10 +271,8 @@ FOLD_CONFIGS = {
     "turnsl": ({"turn_roles": ("sleeve_left", "sleeve_right")}, {}),
     # every patch turned, the arc 3 cm past its release and slid back onto it
     "turnslide": ({"turn_patch": True, "slide_back": 0.03}, {}),
-    # 2 cm triangles within 3 cm of the creases of the tops' folds (graphcloth.pipeline.creases)
-    "crease": ({}, {"crease_edge_length": 0.02}),
-    # 2.5 cm triangles within 2 cm of them
-    "crease25": ({}, {"crease_edge_length": 0.025, "crease_half_width": 0.02}),
+    # the held patch's vertices but the nearest held softly (FoldConfig.patch_timeconst)
+    "softpatch": ({"patch_timeconst": 0.05}, {}),
 }
 
 

@@ -17,7 +17,6 @@ from types import MappingProxyType
 import numpy as np
 
 from graphcloth.garments import sample_shape
-from graphcloth.pipeline.creases import crease_bands
 from graphcloth.pipeline.perception import Observation, segment_garment, table_region
 from graphcloth.pipeline.scoring import covered_area
 from graphcloth.pipeline.workcell import VIDEO_CAMERA, pipeline_spec, pipeline_workcell
@@ -108,12 +107,6 @@ class SceneConfig:
     cloth_damping : float
         Rayleigh damping of the cloth's elasticity, s (>= 0; :attr:`robots.cloth.Fabric.damping`);
         default :data:`FOLD_CLOTH_DAMPING`.
-    crease_edge_length : float or None
-        Where set, the strips along the creases of the category's folds
-        (:func:`graphcloth.pipeline.creases.crease_bands`) are meshed at this edge length, m
-        (below ``edge_length``); None: one mesh resolution.
-    crease_half_width : float
-        How far those strips reach either side of each crease, m (> 0).
     table_plane : bool
         Whether the cloth meets the table top as a plane, vertex by vertex
         (:func:`robots.cloth.add_garment`'s ``table_plane``), instead of its box.
@@ -139,8 +132,6 @@ class SceneConfig:
     edge_length: float = 0.04
     self_collision: bool = True
     cloth_damping: float = FOLD_CLOTH_DAMPING
-    crease_edge_length: float | None = None
-    crease_half_width: float = 0.03
     table_plane: bool = False
     solver: ClothSolver = FOLD_SOLVER
     settle_s: float = 1.0
@@ -156,12 +147,6 @@ class SceneConfig:
         check_number(self.max_half_length, "max_half_length", minimum=0.0, low_open=True)
         check_number(self.edge_length, "edge_length", minimum=0.0, low_open=True)
         check_number(self.cloth_damping, "cloth_damping", minimum=0.0)
-        if self.crease_edge_length is not None:
-            check_number(
-                self.crease_edge_length, "crease_edge_length", minimum=0.0,
-                maximum=self.edge_length, low_open=True, high_open=True,
-            )  # fmt: skip
-        check_number(self.crease_half_width, "crease_half_width", minimum=0.0, low_open=True)
         check_number(self.settle_s, "settle_s", minimum=0.0, maximum=60.0)
         check_vector(self.position, "position", length=2)
         if self.far_edge_x is not None:
@@ -278,14 +263,6 @@ class GarmentScene:
         spec.visual.global_.offheight = max(height, config.video_size[1], 480)
         mirror = np.array([1.0, -1.0]) * self.scale
         keypoints = {name: point * mirror for name, point in shape.keypoints.items()}
-        bands = (
-            []
-            if config.crease_edge_length is None
-            else crease_bands(
-                config.category, keypoints, half_width=config.crease_half_width,
-                edge_length=config.crease_edge_length,
-            )
-        )  # fmt: skip
         self.garment = add_garment(
             spec,
             shape.outline * mirror,
@@ -305,7 +282,6 @@ class GarmentScene:
             robot_contact=False,
             table_plane=config.table_plane,
             solver=config.solver,
-            fine_bands=bands,
         )
         model = spec.compile()
         robot = load_baxter()
