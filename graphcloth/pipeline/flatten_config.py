@@ -201,6 +201,16 @@ class FlattenConfig(JsonConfig):
     drag_radius_px : float
         With ``gain_model="mask"``: the geodesic distance through the garment's mask at which
         a pull's drag falls to nothing, pixels (> 0; default 60).
+    unfold_leg_px : float or None
+        With reperceive, trousers only: each view's candidates begin with a pull of each leg
+        shorter than the template's by more than this along the template's leg axis (pixels,
+        > 0), its fold edge carried to the template's hem, each leg at most once an episode
+        (:func:`~graphcloth.pipeline.flatten_legs.leg_pulls`), the shorter leg first; the
+        risk gate weighs them as the others. Default None: the plan's candidates only.
+    unfold_leg_error_px : float
+        With ``unfold_leg_px``: leg pulls only in a view whose error ``e`` is at least this
+        (pixels, >= 0; default 20): trousers lying nearly flat slide as a whole under a leg
+        pull (the thirteenth pass's leg pulls lost most at ``e`` 16-18 px before the pull).
     rank_by_gain : bool
         With a ``step_risk_px``: try the candidate pulls worth their risk in the order of their
         predicted gain, best first, instead of the plan's (default False).
@@ -247,6 +257,8 @@ class FlattenConfig(JsonConfig):
     gain_slide: float | dict[str, float] = field(default_factory=lambda: dict(FLATTEN_GAIN_SLIDE))
     by_category: dict[str, dict[str, object]] = field(default_factory=dict)
     drag_radius_px: float = FLATTEN_DRAG_RADIUS_PX
+    unfold_leg_px: float | None = None
+    unfold_leg_error_px: float = 20.0
     rank_by_gain: bool = False
     on_failure: str = "continue"
     grasp_radius: float = 0.04
@@ -273,12 +285,16 @@ class FlattenConfig(JsonConfig):
             raise ConfigError(
                 f"FlattenConfig.neighbour_steps must be an integer, got {self.neighbour_steps!r}"
             )
-        check_non_negative(self, "neighbour_steps", "worse_tolerance", "flat_error_px")
+        check_non_negative(
+            self, "neighbour_steps", "worse_tolerance", "flat_error_px", "unfold_leg_error_px"
+        )
         check_flags(self, "stop_when_worse", "rank_by_gain", "stop_when_flat")
         if not isinstance(self.match, str) or self.match not in MATCHES:
             raise ConfigError(f"FlattenConfig.match must be one of {MATCHES}, got {self.match!r}")
         check_common_fields(self)
-        check_positive(self, "top_layer", "max_carry", "step_risk_px", "drag_radius_px")
+        check_positive(
+            self, "top_layer", "max_carry", "step_risk_px", "drag_radius_px", "unfold_leg_px"
+        )
         _check_table("gain_slide", self.gain_slide, 0.0, 1.0)
         _check_by_category(self)
         if self.drag_radius_px is None:
