@@ -150,18 +150,42 @@ def test_ranked_by_gain_the_best_predicted_pull_comes_first():
 
 
 def test_a_saved_config_with_a_removed_field_loads_only_where_it_was_off():
-    # a record of the thirteenth pass: the fields it had, the removed ones at their off value
-    saved = {**FlattenConfig().to_json(), "outward_cos": None, "leg_pull_px": None}
-    saved["by_category"] = {"trousers": {"leg_pull_px": None, "step_risk_px": 1.0}}
+    # a record of the fifteenth pass: the fields it had, the removed ones at their off value
+    removed = {"outward_cos": None, "leg_pull_px": None}
+    removed.update(unfold_leg_px=None, unfold_leg_error_px=20.0)
+    saved = {**FlattenConfig().to_json(), **removed}
+    saved["by_category"] = {"trousers": {"unfold_leg_px": None, "step_risk_px": 1.0}}
     loaded = FlattenConfig.from_mapping(saved)
     assert loaded == FlattenConfig(by_category={"trousers": {"step_risk_px": 1.0}})
-    assert not {"outward_cos", "leg_pull_px"} & set(loaded.to_json())
-    for name, value in (("outward_cos", 0.0), ("leg_pull_px", 20.0)):
+    assert not set(removed) & set(loaded.to_json())
+    for name, value in (
+        ("outward_cos", 0.0),
+        ("leg_pull_px", 20.0),
+        ("unfold_leg_px", 20.0),
+        ("unfold_leg_error_px", 0.0),
+    ):
         for changed in ({name: value}, {"by_category": {"trousers": {name: value}}}):
             with pytest.raises(ConfigError, match=f"{name} was removed"):
                 FlattenConfig.from_mapping({**saved, **changed})
     with pytest.raises(ConfigError, match="unknown FlattenConfig field"):
         FlattenConfig.from_mapping({"outward": 0.0})
+
+
+def test_the_trousers_stop_once_a_view_is_flat_within_15_px_by_default():
+    # FLATTEN_BY_CATEGORY: the trousers test every view against 15 px, the tops the first
+    # view against 10 px; a table given replaces the default whole
+    trousers = FlattenConfig().for_category("trousers")
+    assert (trousers.flat_error_px, trousers.stop_when_flat) == (15.0, True)
+    for top in ("short-sleeve-top", "long-sleeve-top"):
+        config = FlattenConfig().for_category(top)
+        assert (config.flat_error_px, config.stop_when_flat) == (10.0, False)
+    plain = FlattenConfig(by_category={}).for_category("trousers")
+    assert (plain.flat_error_px, plain.stop_when_flat) == (10.0, False)
+    # the gate the episode asks: a trousers view at 14 px after a step ends the episode
+    assert "flat after 1 steps" in flat_enough(
+        14.0, 1, flat_error_px=trousers.flat_error_px, every_view=trousers.stop_when_flat
+    )
+    assert flat_enough(14.0, 1, flat_error_px=10.0, every_view=False) is None
 
 
 def test_a_garment_category_can_set_its_own_fields():

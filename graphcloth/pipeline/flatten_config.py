@@ -46,11 +46,28 @@ FLATTEN_GAIN_SLIDE = MappingProxyType({"short-sleeve-top": 0.5})
 #: The geodesic distance through the cloth, pixels of the 640x480 overhead view (about 0.13 m
 #: on the table), at which a pull's drag falls to nothing (:attr:`FlattenConfig.drag_radius_px`).
 FLATTEN_DRAG_RADIUS_PX = 60.0
+#: The fields set otherwise for a garment category by default (:attr:`FlattenConfig.by_category`):
+#: the trousers stop once a view is flat within 15 px (every view, not only the first). Chosen
+#: on the tuning seeds 0-19 (trousers 0.188 -> 0.206; the short sleeve top unchanged up to
+#: 16 px); fresh held out, displaced, 4 steps: trousers 312-331 0.099 -> 0.120 (ending worse
+#: 5 -> 4), 332-351 0.096 -> 0.111 (5 -> 3); the short sleeve top lost with it (312-331 0.480
+#: -> 0.451). A nearly flat pair of trousers has no slack for a pull to take up: it slides
+#: whole, or a leg folds (README "Simulated folding and flattening").
+FLATTEN_BY_CATEGORY = MappingProxyType(
+    {"trousers": MappingProxyType({"flat_error_px": 15.0, "stop_when_flat": True})}
+)
 #: Fields of earlier passes that were removed once they lost their held-out measurement, each
 #: with the value that left it off (README "Simulated folding and flattening"): a saved config
 #: (a run's ``result.json`` or trial record) that has one at that value still loads, one that
 #: set it is refused (:meth:`FlattenConfig.from_mapping`).
-REMOVED_FIELDS = MappingProxyType({"outward_cos": None, "leg_pull_px": None})
+REMOVED_FIELDS = MappingProxyType(
+    {
+        "outward_cos": None,
+        "leg_pull_px": None,
+        "unfold_leg_px": None,
+        "unfold_leg_error_px": 20.0,
+    }
+)
 
 
 def _shares(slide: object) -> list[object]:
@@ -170,10 +187,12 @@ class FlattenConfig(JsonConfig):
     flat_error_px : float
         A garment whose error ``e`` is at most this (pixels, >= 0) in the first view is left
         alone: it is flat within what a pull can improve (default 10; a trousers episode that
-        started at 9.7 px more than doubled it in its first step).
+        started at 9.7 px more than doubled it in its first step; the trousers' 15 px,
+        :attr:`by_category`).
     stop_when_flat : bool
         Apply the ``flat_error_px`` test to every view, not only the first: the episode stops
-        once a step has left the garment that flat (default False).
+        once a step has left the garment that flat (default False; the trousers' True,
+        :attr:`by_category`).
     step_risk_px : float or None
         A step is taken only when it is predicted (``gain_model``) to lower ``e`` by at least
         this (pixels, > 0); when no candidate pull is, the episode stops and says so. None:
@@ -197,20 +216,12 @@ class FlattenConfig(JsonConfig):
     by_category : dict of str to dict
         Fields set otherwise for a garment category, ``{category: {field: value}}``: the
         episode of a garment of that category runs with them (:meth:`for_category`), the
-        other garments with the fields above. Default empty.
+        other garments with the fields above. Default ``{"trousers": {"flat_error_px": 15.0,
+        "stop_when_flat": True}}`` (:data:`FLATTEN_BY_CATEGORY`); a table given replaces it
+        whole (``{}``: every garment with the fields above).
     drag_radius_px : float
         With ``gain_model="mask"``: the geodesic distance through the garment's mask at which
         a pull's drag falls to nothing, pixels (> 0; default 60).
-    unfold_leg_px : float or None
-        With reperceive, trousers only: each view's candidates begin with a pull of each leg
-        shorter than the template's by more than this along the template's leg axis (pixels,
-        > 0), its fold edge carried to the template's hem, each leg at most once an episode
-        (:func:`~graphcloth.pipeline.flatten_legs.leg_pulls`), the shorter leg first; the
-        risk gate weighs them as the others. Default None: the plan's candidates only.
-    unfold_leg_error_px : float
-        With ``unfold_leg_px``: leg pulls only in a view whose error ``e`` is at least this
-        (pixels, >= 0; default 20): trousers lying nearly flat slide as a whole under a leg
-        pull (the thirteenth pass's leg pulls lost most at ``e`` 16-18 px before the pull).
     rank_by_gain : bool
         With a ``step_risk_px``: try the candidate pulls worth their risk in the order of their
         predicted gain, best first, instead of the plan's (default False).
@@ -255,10 +266,10 @@ class FlattenConfig(JsonConfig):
     step_risk_px: float | None = FLATTEN_STEP_RISK_PX
     gain_model: str = "contour"
     gain_slide: float | dict[str, float] = field(default_factory=lambda: dict(FLATTEN_GAIN_SLIDE))
-    by_category: dict[str, dict[str, object]] = field(default_factory=dict)
+    by_category: dict[str, dict[str, object]] = field(
+        default_factory=lambda: {c: dict(f) for c, f in FLATTEN_BY_CATEGORY.items()}
+    )
     drag_radius_px: float = FLATTEN_DRAG_RADIUS_PX
-    unfold_leg_px: float | None = None
-    unfold_leg_error_px: float = 20.0
     rank_by_gain: bool = False
     on_failure: str = "continue"
     grasp_radius: float = 0.04
@@ -285,16 +296,12 @@ class FlattenConfig(JsonConfig):
             raise ConfigError(
                 f"FlattenConfig.neighbour_steps must be an integer, got {self.neighbour_steps!r}"
             )
-        check_non_negative(
-            self, "neighbour_steps", "worse_tolerance", "flat_error_px", "unfold_leg_error_px"
-        )
+        check_non_negative(self, "neighbour_steps", "worse_tolerance", "flat_error_px")
         check_flags(self, "stop_when_worse", "rank_by_gain", "stop_when_flat")
         if not isinstance(self.match, str) or self.match not in MATCHES:
             raise ConfigError(f"FlattenConfig.match must be one of {MATCHES}, got {self.match!r}")
         check_common_fields(self)
-        check_positive(
-            self, "top_layer", "max_carry", "step_risk_px", "drag_radius_px", "unfold_leg_px"
-        )
+        check_positive(self, "top_layer", "max_carry", "step_risk_px", "drag_radius_px")
         _check_table("gain_slide", self.gain_slide, 0.0, 1.0)
         _check_by_category(self)
         if self.drag_radius_px is None:

@@ -29,7 +29,6 @@ from graphcloth.pipeline.flatten_gates import (
     predicted_step_error,
     worth_the_risk,
 )
-from graphcloth.pipeline.flatten_legs import unfold_legs
 from graphcloth.pipeline.perception import Observation, PerceptionError
 from graphcloth.pipeline.provenance import provenance
 from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
@@ -189,12 +188,6 @@ class _FlattenTask:
         if config.reperceive:
             tried = self._with_ring_neighbours(self.pending, current, matched)
             self.pending = []
-            # a short leg's fold edge along its axis first, once a leg (flatten_legs)
-            done = [s.place_node for s in result.steps if s.reason is None]
-            legs = unfold_legs(
-                config, self.category, result.errors[-1], current, self.goal, matched, done
-            )
-            tried = legs + tried
         else:
             tried, self.pending = self.pending[:1], self.pending[1:]
         if config.step_risk_px is not None:
