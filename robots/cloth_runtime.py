@@ -64,9 +64,6 @@ class Cloth:
             arm: np.array([_id(model, mujoco.mjtObj.mjOBJ_EQUALITY, e) for e in names])
             for arm, names in garment.grasp_equalities.items()
         }
-        # the grasp constraints' stiffness as built, restored on every grasp (a soft patch
-        # changes the time constant of all but the nearest held vertex)
-        self._hold_solref = {arm: model.eq_solref[e].copy() for arm, e in self._grasp.items()}
         self._drag = _id(model, mujoco.mjtObj.mjOBJ_EQUALITY, garment.drag_equality)
         self._pinned = 0  # vertex of the drag constraint, set by pin_vertex
 
@@ -118,7 +115,6 @@ class Cloth:
         *,
         top_layer: float | None = None,
         most: int | None = None,
-        patch_timeconst: float | None = None,
     ) -> list[int]:
         """Attach the vertices near a gripper's grasp point to the gripper, where they are.
 
@@ -140,12 +136,6 @@ class Cloth:
             ``grasp_slots``). The held vertices keep their offsets in the gripper's frame, so
             several held vertices are a rigid patch that turns with the gripper; one is a
             pinch about which the cloth pivots freely.
-        patch_timeconst : float, optional
-            Hold every vertex but the nearest by a soft constraint of this time constant, s
-            (> 0; MuJoCo's ``solref``, critically damped): it follows the gripper like a
-            spring that bears about its own weight at a sag of ``g * patch_timeconst**2``
-            (2.5 cm at 0.05 s) but cannot drag the garment along, as a stiff one can. Default:
-            all as stiff as the model builds them (twice the time step).
 
         Returns
         -------
@@ -177,10 +167,6 @@ class Cloth:
             raise ArgumentValueError(
                 f"most must be an integer in [1, {slots}] (the arm's grasp slots), got {most!r}"
             )
-        if patch_timeconst is not None and not (
-            np.isfinite(patch_timeconst) and patch_timeconst > 0.0
-        ):
-            raise ArgumentValueError(f"patch_timeconst must be positive, got {patch_timeconst}")
         if self.grasped(arm):
             raise StateError(f"the {arm} arm already holds cloth; release it first")
         positions = self.vertices()
@@ -191,9 +177,6 @@ class Cloth:
         reach = reach[np.argsort(distance[reach], kind="stable")]
         chosen = reach[:most]
         mujoco.mj_kinematics(self.model, self.data)
-        self.model.eq_solref[equalities] = self._hold_solref[arm]
-        if patch_timeconst is not None:
-            self.model.eq_solref[equalities[1 : len(chosen)], 0] = patch_timeconst
         for equality, vertex in zip(equalities, chosen, strict=False):
             gripper = int(self.model.eq_obj1id[equality])
             rotation = self.data.xmat[gripper].reshape(3, 3)

@@ -165,13 +165,20 @@ def test_which_vertices_a_fold_holds_reaches_the_step_and_bad_values_are_rejecte
             FoldConfig(grasp_vertices=bad)
 
 
-def test_a_soft_patch_reaches_the_step_and_bad_values_are_rejected():
-    assert FoldConfig(patch_timeconst=0.05).step_options().patch_timeconst == 0.05
-    assert FoldConfig().step_options().patch_timeconst is None
-    assert FlattenConfig().step_options().patch_timeconst is None
-    for bad in (0.0, -0.05, float("inf")):
-        with pytest.raises(ConfigError, match=r"FoldConfig\.patch_timeconst"):
-            FoldConfig(patch_timeconst=bad)
+def test_a_saved_fold_config_with_a_removed_field_loads_only_where_it_was_off(tmp_path):
+    # a trial record of the fifteenth pass: every field, the soft patch left off
+    saved = {**FoldConfig().to_json(), "patch_timeconst": None}
+    loaded = FoldConfig.from_mapping(saved)
+    assert loaded == FoldConfig()
+    assert "patch_timeconst" not in loaded.to_json()
+    with pytest.raises(ConfigError, match=r"FoldConfig\.patch_timeconst was removed"):
+        FoldConfig.from_mapping({**saved, "patch_timeconst": 0.05})
+    path = tmp_path / "soft05.json"
+    path.write_text(json.dumps({"patch_timeconst": 0.05}))
+    with pytest.raises(ConfigError, match=r"soft05\.json: FoldConfig\.patch_timeconst was"):
+        load_config(path, FoldConfig)
+    with pytest.raises(ConfigError, match="unknown FoldConfig field"):
+        FoldConfig.from_mapping({"patch_time": 0.05})
 
 
 def test_the_folds_of_the_pinch_roles_hold_one_vertex():

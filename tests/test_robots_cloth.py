@@ -426,34 +426,6 @@ def test_a_grasp_holds_the_nearest_vertices_it_is_told_to(cache):
     assert cloth.grasped("right") == []
 
 
-def test_a_soft_patch_holds_all_but_the_nearest_vertex_softly_until_the_next_grasp(cache):
-    model, garment = _scene(cache, U_SHAPE, position=(1.0, 0.2))
-    cloth = Cloth(model, mujoco.MjData(model), garment)
-    vertices = cloth.vertices()
-    pose = np.eye(4)
-    pose[:3, 3] = vertices[len(vertices) // 2] + [0.004, 0.0, 0.02]
-    equalities = [
-        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, name)
-        for name in garment.grasp_equalities["right"]
-    ]
-    stiff = model.eq_solref[equalities, 0].copy()
-    assert np.allclose(stiff, 2.0 * model.opt.timestep)
-    held = cloth.grasp("right", pose, radius=0.1, patch_timeconst=0.05)
-    assert len(held) > 1
-    # the equalities hold the chosen vertices in order: the nearest stays stiff
-    assert model.eq_solref[equalities[0], 0] == pytest.approx(stiff[0])
-    assert np.allclose(model.eq_solref[equalities[1 : len(held)], 0], 0.05)
-    cloth.release("right")
-    # the next grasp without it holds every vertex as stiffly as the model was built
-    assert cloth.grasp("right", pose, radius=0.1) == held
-    assert np.allclose(model.eq_solref[equalities, 0], stiff)
-    cloth.release("right")
-    for bad in (0.0, -0.1, float("nan")):
-        with pytest.raises(ValueError, match="patch_timeconst"):
-            cloth.grasp("right", pose, radius=0.1, patch_timeconst=bad)
-    assert cloth.grasped("right") == []
-
-
 # --- masks ---------------------------------------------------------------------------------
 
 

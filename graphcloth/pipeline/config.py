@@ -13,8 +13,10 @@ import dataclasses
 import json
 import math
 import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any, Self, TypeVar
 
 from graphcloth.pipeline.results import FAILURE_POLICIES
@@ -37,6 +39,14 @@ __all__ = [
 #: its waypoints (:attr:`FoldConfig.carry_speed`).
 FOLD_CARRY_SPEED = 0.2
 FOLD_CARRY_ACCELERATION = 0.5
+#: :class:`FoldConfig` fields of earlier passes that were removed once they lost their
+#: held-out measurement, each with the value that left it off (README "Simulated folding and
+#: flattening"): a saved config (a run's ``result.json`` or trial record) that has one at that
+#: value still loads, one that set it is refused (:meth:`FoldConfig.from_mapping`).
+#: ``patch_timeconst``: the held patch soft but for the grasped vertex, fresh held out
+#: 220-229 flat + 220-224 displaced 25/60, 36/45, 19/30 against the defaults' 32/60, 35/45,
+#: 19/30 (the fifteenth pass).
+FOLD_REMOVED_FIELDS = MappingProxyType({"patch_timeconst": None})
 
 
 class ConfigError(ValueError):
@@ -55,6 +65,36 @@ class JsonConfig:
     def from_mapping(cls, values: dict[str, Any]) -> Self:
         """A config from ``{field: value}``; unknown fields raise :class:`ConfigError`."""
         return config_from_mapping(cls, values)
+
+
+def drop_removed_fields(
+    values: dict[str, Any], removed: Mapping[str, object], where: str
+) -> dict[str, Any]:
+    """``values`` without the ``removed`` fields that are at their off value.
+
+    Parameters
+    ----------
+    values : dict
+        A saved config's fields, ``{field: value}``.
+    removed : mapping
+        Each removed field's name to the value that left it off.
+    where : str
+        The config's name in the message (``"FoldConfig"``, ...).
+
+    Raises
+    ------
+    ConfigError
+        A removed field set to anything but its off value: the config asks for what the
+        code no longer does.
+    """
+    kept = dict(values)
+    for name, off in removed.items():
+        if name in kept and kept.pop(name) != off:
+            raise ConfigError(
+                f"{where}.{name} was removed (it lost its held-out measurement, README "
+                f'"Simulated folding and flattening"); a config that sets it cannot be run'
+            )
+    return kept
 
 
 def _number(config: object, name: str) -> float | None:
@@ -234,12 +274,6 @@ class FoldConfig(JsonConfig):
         where the arm cannot make it, the plain arc). With ``turn_patch``, 0.03 placed 26/40,
         27/30 and 12/20 on the tuning seeds 0-9 (short sleeve top, long sleeve top,
         trousers; the defaults 21/40, 24/30, 11/20).
-    patch_timeconst : float or None
-        The held patch's vertices but the nearest follow the gripper by soft constraints of
-        this time constant, s (> 0; :meth:`robots.cloth_runtime.Cloth.grasp`; default None:
-        all stiff). Carried over unturned, a stiff patch holds its vertices nearer the fold
-        line up to twice their offset beyond where the fold lays them, and drags the garment
-        under the place along the carry (short sleeve top, tuning seed 0's last fold: 8.4 cm).
     """
 
     up: tuple[float, float] = (0.0, -1.0)
@@ -270,7 +304,6 @@ class FoldConfig(JsonConfig):
     turn_patch: bool = False
     turn_roles: tuple[str, ...] = ()
     slide_back: float = 0.0
-    patch_timeconst: float | None = None
 
     def __post_init__(self) -> None:
         try:
@@ -286,7 +319,7 @@ class FoldConfig(JsonConfig):
         check_positive(self, "snap_radius_px", "place_radius")
         check_non_negative(self, "overfold", "release_pause_s", "release_open_s", "slide_back")
         check_flags(self, "turn_patch")
-        check_positive(self, "carry_end_speed", "carry_end_length", "patch_timeconst")
+        check_positive(self, "carry_end_speed", "carry_end_length")
         if self.carry_end_speed is not None and self.timing != "through":
             raise ConfigError(
                 f"FoldConfig.carry_end_speed needs timing 'through', got timing {self.timing!r}"
@@ -307,6 +340,15 @@ class FoldConfig(JsonConfig):
                 )
             object.__setattr__(self, name, tuple(value))
 
+    @classmethod
+    def from_mapping(cls, values: dict[str, Any]) -> FoldConfig:
+        """A config from ``{field: value}`` (:meth:`JsonConfig.from_mapping`); a removed field
+        (:data:`FOLD_REMOVED_FIELDS`) at its off value is left out, one set otherwise raises
+        :class:`ConfigError`, as does an unknown field."""
+        if isinstance(values, dict):  # anything else is refused by the field checks
+            values = drop_removed_fields(values, FOLD_REMOVED_FIELDS, "FoldConfig")
+        return super().from_mapping(values)
+
     def step_options(self) -> StepOptions:
         """The options of one fold step."""
         return StepOptions(
@@ -322,7 +364,6 @@ class FoldConfig(JsonConfig):
             robot_only_transits=self.robot_only_transits, release_pause_s=self.release_pause_s,
             release_open_s=self.release_open_s, short_releases_m=FOLD_SHORT_RELEASES_M,
             grasp_vertices=self.grasp_vertices, turn_patch=self.turn_patch,
-            patch_timeconst=self.patch_timeconst,
         )  # fmt: skip
 
 

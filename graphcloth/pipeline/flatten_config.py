@@ -20,6 +20,7 @@ from graphcloth.pipeline.config import (
     check_flags,
     check_non_negative,
     check_positive,
+    drop_removed_fields,
 )
 from planners.motion.carries import Carry
 from planners.task import MATCHES
@@ -125,26 +126,17 @@ def _without_removed(values: object) -> object:
     in each ``by_category`` table; one set otherwise raises :class:`ConfigError`."""
     if not isinstance(values, dict):
         return values  # refused with the field checks' own message
-    kept = _drop_removed(values, "FlattenConfig")
+    kept = drop_removed_fields(values, REMOVED_FIELDS, "FlattenConfig")
     table = kept.get("by_category")
     if isinstance(table, dict):
         kept["by_category"] = {
-            category: _drop_removed(changed, f"FlattenConfig.by_category[{category!r}]")
+            category: drop_removed_fields(
+                changed, REMOVED_FIELDS, f"FlattenConfig.by_category[{category!r}]"
+            )
             if isinstance(changed, dict)
             else changed
             for category, changed in table.items()
         }
-    return kept
-
-
-def _drop_removed(values: dict[str, Any], where: str) -> dict[str, Any]:
-    kept = dict(values)
-    for name, off in REMOVED_FIELDS.items():
-        if name in kept and kept.pop(name) != off:
-            raise ConfigError(
-                f"{where}.{name} was removed (it lost its held-out measurement, README "
-                f'"Simulated folding and flattening"); a config that sets it cannot be run'
-            )
     return kept
 
 

@@ -142,7 +142,7 @@ def run_step(
         if event.action == "close":
             held = scene.cloth.grasp(
                 event.arm, site, options.grasp_radius, top_layer=options.top_layer,
-                most=options.grasp_vertices, patch_timeconst=options.patch_timeconst,
+                most=options.grasp_vertices,
             )  # fmt: skip
             if len(held) == 0:
                 grasp_problem.append(

@@ -63,9 +63,6 @@ class StepOptions:
     turn_patch : bool
         Turn the held patch over with the carry (:mod:`graphcloth.pipeline.patch_turn`;
         default False: it keeps its offsets in the gripper's frame).
-    patch_timeconst : float or None
-        The held vertices but the nearest follow the gripper by soft constraints of this time
-        constant, s (:meth:`robots.cloth_runtime.Cloth.grasp`; default None: stiff).
     """
 
     carry: Carry
@@ -86,4 +83,3 @@ class StepOptions:
     short_releases_m: tuple[float, ...] = ()
     grasp_vertices: int | None = None
     turn_patch: bool = False
-    patch_timeconst: float | None = None
