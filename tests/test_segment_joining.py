@@ -369,3 +369,74 @@ def test_fragment_pairs_reach_beyond_the_image_finds_what_lies_within_it():
     pairs, _, counts, _ = fragment_pairs(fragments, np.full(fragments.shape, 0.9), step_m=0.004,
                                          reach_px=12)  # fmt: skip
     assert pairs.tolist() == [[1, 2]] and counts[0] > 0
+
+
+def _plain_item_and_a_piece(piece_rgb) -> tuple[np.ndarray, np.ndarray]:
+    """Fragment 1: a plain item of 60 x 55 px (Lab of one blue); 2: a 20 x 15-px piece beside it.
+
+    Returns (fragments, lab) with the piece in ``piece_rgb`` (uint8 triple).
+    """
+    from graphcloth.segment.regions import cielab
+
+    rgb = np.zeros((70, 80, 3), np.uint8)
+    fragments = np.zeros((70, 80), np.int32)
+    rgb[5:65, 5:60], fragments[5:65, 5:60] = (60, 90, 170), 1
+    rgb[20:40, 61:76], fragments[20:40, 61:76] = piece_rgb, 2
+    return fragments, cielab(rgb)
+
+
+def test_piece_mismatch_keeps_a_small_piece_of_another_colour_off_a_plain_item():
+    from graphcloth.segment.mixtures import PIECE_PARTNER_PX, colour_moments, piece_mismatch
+
+    fragments, lab = _plain_item_and_a_piece((200, 60, 40))  # a red piece: far in colour
+    moments = colour_moments(fragments, lab, 3)
+    assert moments[1, 3] == 3300 >= PIECE_PARTNER_PX and moments[2, 3] == 300
+    # the squared norms are the sums of the pixels' own, not of their mean
+    assert moments[1, 4] == pytest.approx(3300 * float(lab[30, 30] @ lab[30, 30]), rel=1e-9)
+    assert piece_mismatch(moments[1], moments[2], piece_px=1024, delta_e=10.0)
+    assert piece_mismatch(moments[2], moments[1], piece_px=1024, delta_e=10.0)  # either order
+    assert not piece_mismatch(moments[1], moments[2], piece_px=300, delta_e=10.0)  # not small
+    near, near_lab = _plain_item_and_a_piece((70, 100, 180))  # a shade of the item's blue
+    close = colour_moments(near, near_lab, 3)
+    assert not piece_mismatch(close[1], close[2], piece_px=1024, delta_e=10.0)
+    # a large group of two colours (a pattern) is not single-coloured: no test
+    striped = lab.copy()
+    striped[5:65:4, 5:60] = lab[30, 68]
+    two = colour_moments(fragments, striped, 3)
+    assert not piece_mismatch(two[1], two[2], piece_px=1024, delta_e=10.0)
+    # nor when the larger group is small itself
+    assert not piece_mismatch(moments[2], moments[2], piece_px=1024, delta_e=10.0)
+
+
+def test_piece_test_stops_only_the_look_join_of_a_far_coloured_piece():
+    from graphcloth.segment.mixtures import colour_moments
+
+    fragments, lab = _plain_item_and_a_piece((200, 60, 40))
+    pairs, share, counts, _ = fragment_pairs(fragments, np.ones(fragments.shape), step_m=0.004)
+    sums = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.01]])  # one look: cosine ~1
+    everything = np.ones(3, dtype=bool)
+    lax = {"min_similarity": 0.9, "max_step_share": 0.05}
+    joined, _ = join_fragments(pairs, share, counts, sums, everything, **lax)
+    assert joined[1] == joined[2]
+    moments = colour_moments(fragments, lab, 3)
+    kept, _ = join_fragments(
+        pairs, share, counts, sums, everything, colours=moments, piece_px=1024, **lax
+    )
+    assert kept[1] != kept[2]
+    # a piece of the item's own shade still joins
+    near, near_lab = _plain_item_and_a_piece((70, 100, 180))
+    shade, _ = join_fragments(
+        pairs, share, counts, sums, everything, colours=colour_moments(near, near_lab, 3),
+        piece_px=1024, **lax,
+    )  # fmt: skip
+    assert shade[1] == shade[2]
+    # the same far piece joins where the test's colour distance is wider than the gap
+    wide, _ = join_fragments(
+        pairs, share, counts, sums, everything, colours=moments, piece_px=1024,
+        piece_delta_e=200.0, **lax,
+    )  # fmt: skip
+    assert wide[1] == wide[2]
+    with pytest.raises(ArgumentValueError, match="piece_px needs"):
+        join_fragments(pairs, share, counts, sums, everything, piece_px=1024, **lax)
+    with pytest.raises(ArgumentValueError, match="piece_px"):
+        join_fragments(pairs, share, counts, sums, everything, colours=moments, piece_px=0, **lax)

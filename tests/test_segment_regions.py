@@ -310,3 +310,35 @@ def test_mixture_joins_cross_a_patterned_items_own_depth_step_only_when_asked():
     assert not left & right  # each half joined on its own, the step kept
     left, right = halves(fragment_texture_steps=True)
     assert left == right and len(left) == 1
+
+
+def test_piece_setting_keeps_a_small_far_coloured_item_out_of_a_plain_items_area():
+    from graphcloth.segment.methods import SegmenterConfig, vote_areas
+
+    rgb = np.full((70, 80, 3), 128, np.uint8)
+    instances = np.zeros((70, 80), np.int32)
+    rgb[5:65, 5:60], instances[5:65, 5:60] = (60, 90, 170), 1  # plain blue, 3300 px
+    rgb[20:40, 60:76], instances[20:40, 60:76] = (200, 60, 40), 2  # a red piece, 320 px
+    depth = np.where(instances > 0, 0.93, 0.95)  # flat: no step between them
+    on_cloth = instances > 0
+    features = np.ones((4, 5, 5), np.float32)  # one look everywhere: the cosine joins all
+    base = dict(
+        fragment_delta_e=4.0, margin_px=0, fragment_areas=True, cloth_from_depth=True,
+        fragment_join=0.9, fragment_fill_px=1,
+    )  # fmt: skip
+    classes = np.where(on_cloth, 1, 0)
+    merged, _ = vote_areas(
+        classes, rgb, depth, on_cloth, SegmenterConfig(**base), features=features
+    )
+    assert merged[30, 30] == merged[30, 70] > 0
+    apart, _ = vote_areas(
+        classes, rgb, depth, on_cloth, SegmenterConfig(**base, fragment_piece_px=1024),
+        features=features,
+    )  # fmt: skip
+    assert apart[30, 30] > 0 and apart[30, 70] > 0 and apart[30, 30] != apart[30, 70]
+    found = relabel_areas(apart, np.ones(apart.shape), min_area=1, method="t", split=False)
+    assert [s.fdr for s in score_image(found.labels, instances).items] == [0.0, 0.0]
+    with pytest.raises(Exception, match="fragment_piece_px"):
+        SegmenterConfig(**base, fragment_piece_px=0)
+    with pytest.raises(Exception, match="fragment_piece_delta_e"):
+        SegmenterConfig(**base, fragment_piece_delta_e=0.0)

@@ -80,3 +80,30 @@ def test_holdout_scenes_that_are_validation_scenes_are_refused(tmp_path):
     size = ExperimentSize(train_scenes=3, val_scenes=2, pretrain_epochs=1, decoder_epochs=1)
     with pytest.raises(ArgumentValueError, match="held-out scene of holdout_data is also"):
         segmentation_experiment(source, tmp_path / "out", size=size, working_size=(32, 32))
+
+
+def test_several_tuning_folders_give_their_scenes_in_order_and_clashing_names_are_refused(
+    tmp_path,
+):
+    _write_piles(tmp_path / "tune2", train=1, val=1, seed=3)
+    _write_piles(tmp_path / "tune3", train=2, val=0, seed=6)
+    folders = (str(tmp_path / "tune2"), str(tmp_path / "tune3"))
+    source = SceneSource(data=None, train_scenes=2, val_scenes=1, tune_data=folders)
+    assert source.tuning_folders == folders
+    assert [s.name for s in source.load_tuning()] == [
+        "tune2/000000", "tune2/000001", "tune3/000000", "tune3/000001",
+    ]  # fmt: skip
+    one = SceneSource(data=None, train_scenes=2, val_scenes=1, tune_data=folders[0])
+    assert [s.name for s in one.load_tuning()] == ["tune2/000000", "tune2/000001"]
+    assert SceneSource.from_json(json.loads(json.dumps(source.to_json()))) == source
+    assert SceneSource.from_json(json.loads(json.dumps(one.to_json()))) == one
+    # two folders of one name: their scenes would share names, so the experiment refuses them
+    _write_piles(tmp_path / "piles", train=3, val=2, seed=4)
+    _write_piles(tmp_path / "a" / "tune2", train=1, val=0, seed=7)
+    clash = SceneSource(
+        data=str(tmp_path / "piles"), train_scenes=3, val_scenes=2,
+        tune_data=(folders[0], str(tmp_path / "a" / "tune2")),
+    )  # fmt: skip
+    size = ExperimentSize(train_scenes=3, val_scenes=2, pretrain_epochs=1, decoder_epochs=1)
+    with pytest.raises(ArgumentValueError, match="two tuning folders share a name"):
+        segmentation_experiment(clash, tmp_path / "out", size=size, working_size=(32, 32))

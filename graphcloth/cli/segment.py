@@ -81,8 +81,9 @@ def register_experiment(commands: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--tune-data",
         type=Path,
+        nargs="+",
         default=None,
-        help="a second pile dataset (another seed) whose scenes are tuning scenes too, with "
+        help="more pile datasets (each another seed) whose scenes are tuning scenes too, with "
         "the tuning share of --data's training scenes (default: none)",
     )
     parser.add_argument(
@@ -113,7 +114,9 @@ def run_experiment(args: argparse.Namespace) -> int:
         train_scenes=size.train_scenes,
         val_scenes=size.val_scenes,
         seed=args.seed,
-        tune_data=None if args.tune_data is None else str(args.tune_data.resolve()),
+        tune_data=None
+        if args.tune_data is None
+        else tuple(str(folder.resolve()) for folder in args.tune_data),
         holdout_data=None if args.holdout_data is None else str(args.holdout_data.resolve()),
     )
     rows = segmentation_experiment(

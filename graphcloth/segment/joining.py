@@ -26,6 +26,8 @@ from scipy import ndimage
 
 from robots.checks import ArgumentValueError, check_integer, check_number
 
+from .mixtures import piece_mismatch
+
 
 def _offsets(reach_px: int) -> list[tuple[int, int]]:
     """Offsets (dy >= 0) along rows, columns and diagonals, up to ``reach_px`` pixels away."""
@@ -164,6 +166,9 @@ def join_fragments(
     mixtures: np.ndarray | None = None,
     mixture_delta_e: float | None = None,
     mixture_steps: bool = False,
+    colours: np.ndarray | None = None,
+    piece_px: float | None = None,
+    piece_delta_e: float = 10.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Greedy average-linkage joining of neighbouring candidate fragments.
 
@@ -217,6 +222,17 @@ def join_fragments(
         ``min_similarity`` in ``weakest``. None: none
     mixture_steps : bool, such joins also across a depth step (a patterned item folded over
         itself; two items of one pattern and both its colours are rare)
+    colours : (F + 1, 5) float or None, per fragment its
+        :func:`~graphcloth.segment.mixtures.colour_moments` (needed by ``piece_px``)
+    piece_px : float > 0 or None
+        A join by look (cosine, flat or across a fold; not a mixture join) of a group smaller
+        than this many pixels with a large single-coloured one is made only where their mean
+        colours lie within ``piece_delta_e``
+        (:func:`~graphcloth.segment.mixtures.piece_mismatch`): a piece of a few patches has
+        its neighbours' mean embedding. On the tuning scenes such joins put other items'
+        stripes and checks into plain items' areas (0.14 of the summed item FDR of 0.93).
+        None: no such test
+    piece_delta_e : float > 0, CIE76
 
     Returns
     -------
@@ -244,6 +260,12 @@ def join_fragments(
             raise ArgumentValueError("mixture_delta_e needs (F + 1, 2) texture sums")
         if mixtures is None or np.shape(mixtures) != (len(feature_sums), 3):
             raise ArgumentValueError("mixture_delta_e needs (F + 1, 3) summed mixtures")
+    if piece_px is not None:
+        check_number(piece_px, "piece_px", minimum=0.0, low_open=True)
+        check_number(piece_delta_e, "piece_delta_e", minimum=0.0, low_open=True)
+        if colours is None or np.shape(colours) != (len(feature_sums), 5):
+            raise ArgumentValueError("piece_px needs (F + 1, 5) colour moments")
+    shades = None if piece_px is None else np.array(colours, dtype=np.float64)
     dense_joins = texture_similarity is not None or mixture_delta_e is not None
     texture = np.array(textured, dtype=np.float64) if dense_joins else None
     mixed = None if mixture_delta_e is None else np.array(mixtures, dtype=np.float64)
@@ -303,6 +325,10 @@ def join_fragments(
         mixture = same_mixture(a, b) and (flat or mixture_steps)
         fold = fold_similarity is not None and alike >= max(fold_similarity, min_similarity)
         by_look = (flat and alike >= least(a, b)) or (fold and gap <= fold_gap_m * count)
+        if by_look and not mixture and shades is not None:
+            by_look = not piece_mismatch(
+                shades[a], shades[b], piece_px=piece_px, delta_e=piece_delta_e
+            )
         if mixture or by_look:
             heapq.heappush(heap, (-alike, a, b, version[a], version[b]))
 
@@ -322,6 +348,8 @@ def join_fragments(
             texture[keep] += texture[gone]
         if mixed is not None:
             mixed[keep] += mixed[gone]
+        if shades is not None:
+            shades[keep] += shades[gone]
         weakest[keep] = min(weakest[keep], weakest[gone], max(-negative, min_similarity))
         weakest[gone] = 1.0
         group[group == gone] = keep

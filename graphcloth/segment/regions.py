@@ -28,7 +28,7 @@ from .joining import (
     join_fragments,
     link_confidence,
 )
-from .mixtures import fragment_colours
+from .mixtures import colour_moments, fragment_colours
 from .refine import depth_steps
 from .settings import SegmenterConfig
 from .step_fills import fill_lower_edges, fill_upper_edges
@@ -315,6 +315,9 @@ def vote_areas(
                     cielab(rgb), on_cloth, radius_px=config.fragment_texture_radius_px
                 )
                 mixtures = fragment_colours(fragments, mix, n)[:, :3]
+            moments = None
+            if config.fragment_piece_px is not None:
+                moments = colour_moments(fragments, cielab(rgb), n)
             group, weakest = join_fragments(
                 pairs, share, counts, fragment_feature_sums(fragments, features), kept,
                 min_similarity=config.fragment_join, max_step_share=config.fragment_join_step_share,
@@ -323,7 +326,8 @@ def vote_areas(
                 texture_similarity=config.fragment_texture_join, mixtures=mixtures,
                 mixture_delta_e=config.fragment_texture_delta_e,
                 texture_density=config.fragment_texture_density,
-                mixture_steps=config.fragment_texture_steps,
+                mixture_steps=config.fragment_texture_steps, colours=moments,
+                piece_px=config.fragment_piece_px, piece_delta_e=config.fragment_piece_delta_e,
             )  # fmt: skip
             voted = group[voted]
             sure = link_confidence(weakest, config.fragment_join)

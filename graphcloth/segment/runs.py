@@ -2,18 +2,19 @@
 
 The encoder is pretrained once (or loaded) and written to the output folder; then each method
 is one :class:`~graphcloth.trials.Trial` (:func:`method_trial`): it reloads the scenes from
-their :class:`SceneSource`, trains on the training scenes less the tuning share (or takes up the
-model a previous run wrote), chooses its confidence threshold on the tuning scenes, scores the
-validation scenes and returns its row. A :class:`~graphcloth.trials.TrialRunner` runs them — in
-this process, or as Ray tasks whose workers see the output folder — and records each; a rerun
-skips the recorded ones (``fresh`` starts over). Each trial draws from its own seed and sets
-the same torch thread count, so the table is the same run serially or on Ray.
+their :class:`~graphcloth.segment.sources.SceneSource`, trains on the training scenes less the
+tuning share (or takes up the model a previous run wrote), chooses its confidence threshold
+on the tuning scenes, scores the validation scenes and returns its row. A
+:class:`~graphcloth.trials.TrialRunner` runs them — in this process, or as Ray tasks whose
+workers see the output folder — and records each; a rerun skips the recorded ones (``fresh``
+starts over). Each trial draws from its own seed and sets the same torch thread count, so
+the table is the same run serially or on Ray.
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +32,7 @@ from .experiment import (
     split_tuning,
 )
 from .matched import matched_coverage, matched_table, method_curves
+from .sources import SceneSource
 
 METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 
@@ -84,6 +86,10 @@ METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 #: 0.27 -> 0.29 % mFDR and held-out coverage on all four sets, +0.7 to +1.3 points, but also
 #: held-out mFDR on three: validation 0.07 -> 0.18 %, seed-3000 set 0.69 -> 1.12 %, seed-4000
 #: set 0.91 -> 1.01 %; it was removed in the fourteenth.)
+#: A piece under 1024 px (four 16-px patches) joins a plain item's area (>= 2000 px, colour
+#: spread < 5) by look only within Delta E 10 of its colour (``fragment_piece_px``): such a
+#: piece's mean embedding is its neighbours'. Tuning, ours at 0.99 / 0.995, every area kept:
+#: 0.27 +- 0.14 % / 61.0 % -> 0.18 +- 0.10 % / 60.9 % (plain items' summed FDR 0.18 -> 0.04).
 AREA_SETTINGS = {
     "fragment_delta_e": 4.0,
     "fragment_areas": True,
@@ -98,78 +104,8 @@ AREA_SETTINGS = {
     "fragment_step_fill": True,
     "fragment_far_fill": True,
     "min_area": 0.0002,
+    "fragment_piece_px": 1024,
 }
-
-
-@dataclass(frozen=True)
-class SceneSource:
-    """Where the scenes come from: a rendered pile dataset, or synthetic stand-in piles.
-
-    Attributes
-    ----------
-    data : str or None, a ``graphcloth dataset piles`` folder (None: synthetic piles)
-    train_scenes, val_scenes : int, at most this many scenes of each split (in index order)
-    seed : int, the synthetic piles' seed (unused with ``data``)
-    image_size : (width, height) of synthetic piles, pixels
-    tune_data : str or None, a second ``graphcloth dataset piles`` folder (drawn with another
-        seed) whose scenes, both splits, are tuning scenes too: the thresholds and joinings
-        are chosen on them with the tuning share of the training scenes (None: none)
-    holdout_data : str or None, a third ``graphcloth dataset piles`` folder (another seed)
-        whose scenes, both splits, are scored as a second held-out set beside the validation
-        scenes, once the choices are made (None: none)
-    """
-
-    data: str | None
-    train_scenes: int
-    val_scenes: int
-    seed: int = 0
-    image_size: tuple[int, int] = (320, 240)
-    tune_data: str | None = None
-    holdout_data: str | None = None
-
-    def load(self) -> tuple[list[PileScene], list[PileScene]]:
-        """(training scenes, validation scenes)."""
-        from .data import load_piles
-        from .synthetic import synthetic_split
-
-        if self.data is not None:
-            return (
-                load_piles(self.data, split="train", limit=self.train_scenes),
-                load_piles(self.data, split="val", limit=self.val_scenes),
-            )
-        return synthetic_split(
-            self.train_scenes, self.val_scenes, rng=self.seed, image_size=self.image_size
-        )
-
-    def load_tuning(self) -> list[PileScene]:
-        """The extra tuning scenes of ``tune_data`` (both its splits; none without it)."""
-        from .data import load_piles
-
-        if self.tune_data is None:
-            return []
-        return load_piles(self.tune_data, split="train") + load_piles(self.tune_data, split="val")
-
-    def load_holdout(self) -> list[PileScene]:
-        """The second held-out set's scenes (both splits of ``holdout_data``; none without it)."""
-        from .data import load_piles
-
-        if self.holdout_data is None:
-            return []
-        return load_piles(self.holdout_data, split="train") + load_piles(
-            self.holdout_data, split="val"
-        )
-
-    def describe(self) -> str:
-        if self.data is not None:
-            return f"rendered piles {self.data}"
-        return "synthetic stand-in piles (2-D composited garments)"
-
-    def to_json(self) -> dict[str, Any]:
-        return {**asdict(self), "image_size": list(self.image_size)}
-
-    @classmethod
-    def from_json(cls, document: dict[str, Any]) -> SceneSource:
-        return cls(**{**document, "image_size": tuple(document["image_size"])})
 
 
 def _config(size: dict, working_size, roi, inference: dict):
@@ -335,6 +271,8 @@ def segmentation_experiment(
     extra = source.load_tuning()
     if any(scene.name in names or scene.name in {v.name for v in val} for scene in extra):
         raise ArgumentValueError("an extra tuning scene is also a training or validation scene")
+    if len({scene.name for scene in extra}) < len(extra):
+        raise ArgumentValueError("two tuning folders share a name: their scenes' names clash")
     holdout = source.load_holdout()
     seen = names | {scene.name for scene in val + extra}
     if any(scene.name in seen for scene in holdout):

@@ -99,6 +99,12 @@ class SegmenterConfig:
     fragment_fold_gap_m : float > 0, metres
     fragment_join_reach_px : int >= 1, fragments this close are neighbours that may join,
         pixels (:func:`~graphcloth.segment.joining.fragment_pairs`)
+    fragment_piece_px : int >= 1 or None
+        With ``fragment_join``: a group of fewer input pixels than this joins a large
+        single-coloured group by look only where their mean colours lie within
+        ``fragment_piece_delta_e`` (``piece_px`` of
+        :func:`~graphcloth.segment.joining.join_fragments`); None: no such test
+    fragment_piece_delta_e : float > 0, CIE76
     fragment_link_confidence : bool
         With ``fragment_join``: a joined area's confidence is the lesser of its mean cloth
         probability and the confidence in its weakest join
@@ -152,6 +158,8 @@ class SegmenterConfig:
     fragment_fold_join: float | None = None
     fragment_fold_gap_m: float = 0.005
     fragment_join_reach_px: int = 4
+    fragment_piece_px: int | None = None
+    fragment_piece_delta_e: float = 10.0
     fragment_link_confidence: bool = False
     fragment_fill_px: int = 0
     fragment_step_fill: bool = False
@@ -224,6 +232,11 @@ class SegmenterConfig:
         check_number(self.fragment_fold_gap_m, "fragment_fold_gap_m", minimum=0.0, low_open=True)
         check_integer(self.fragment_fill_px, "fragment_fill_px", minimum=0)
         check_integer(self.fragment_join_reach_px, "fragment_join_reach_px", minimum=1)
+        if self.fragment_piece_px is not None:
+            check_integer(self.fragment_piece_px, "fragment_piece_px", minimum=1)
+        check_number(
+            self.fragment_piece_delta_e, "fragment_piece_delta_e", minimum=0.0, low_open=True
+        )
         if not isinstance(self.fragment_link_confidence, bool):
             raise ArgumentTypeError(
                 f"fragment_link_confidence must be a bool, got {self.fragment_link_confidence!r}"
