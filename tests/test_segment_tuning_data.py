@@ -86,7 +86,7 @@ def test_several_tuning_folders_give_their_scenes_in_order_and_clashing_names_ar
     tmp_path,
 ):
     _write_piles(tmp_path / "tune2", train=1, val=1, seed=3)
-    _write_piles(tmp_path / "tune3", train=2, val=0, seed=6)
+    _write_piles(tmp_path / "tune3", train=1, val=1, seed=6)
     folders = (str(tmp_path / "tune2"), str(tmp_path / "tune3"))
     source = SceneSource(data=None, train_scenes=2, val_scenes=1, tune_data=folders)
     assert source.tuning_folders == folders
@@ -99,7 +99,7 @@ def test_several_tuning_folders_give_their_scenes_in_order_and_clashing_names_ar
     assert SceneSource.from_json(json.loads(json.dumps(one.to_json()))) == one
     # two folders of one name: their scenes would share names, so the experiment refuses them
     _write_piles(tmp_path / "piles", train=3, val=2, seed=4)
-    _write_piles(tmp_path / "a" / "tune2", train=1, val=0, seed=7)
+    _write_piles(tmp_path / "a" / "tune2", train=1, val=1, seed=7)
     clash = SceneSource(
         data=str(tmp_path / "piles"), train_scenes=3, val_scenes=2,
         tune_data=(folders[0], str(tmp_path / "a" / "tune2")),
