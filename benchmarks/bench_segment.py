@@ -9,15 +9,20 @@ on ``--threads`` threads, and prints wall and process CPU time (median / p90), t
 whether the 200 ms goal is met (on CPU time: on a machine shared with other jobs, wall time is
 an upper bound). The segmenter's weights do not change its speed, so it is timed untrained
 unless ``--model`` gives a trained one; ``--arch vit-s16`` times the full ViT-S/16 encoder.
-Also the area -> graphs step (contour + skeleton graph per area, depth on nodes).
+``--piece-off`` also times the model with its piece test off (``fragment_piece_px`` None).
+The methods are timed in turn on each frame, in an order that rotates from frame to frame,
+so that a change in the machine's load falls on all of them alike. Also the area -> graphs
+step (contour + skeleton graph per area, depth on nodes).
 
 Run: ``python benchmarks/bench_segment.py [--quick] [--data DIR] [--model M.safetensors]
-[--arch vit-s16] [--threads N]``.
+[--piece-off] [--rounds R] [--arch vit-s16] [--threads N]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import os
 import time
 
 import numpy as np
@@ -31,16 +36,21 @@ from graphcloth.segment.methods import FelzenszwalbSegmenter, NetworkSegmenter, 
 from graphcloth.segment.synthetic import synthetic_pile
 
 
-def _times(function, frames: list) -> tuple[np.ndarray, np.ndarray]:
-    """Wall and process CPU milliseconds per call (CPU: all of the process's threads)."""
-    function(frames[0])  # warm-up (allocations, first-call set-up)
-    wall, cpu = [], []
-    for frame in frames:
-        start, start_cpu = time.perf_counter(), time.process_time()
-        function(frame)
-        wall.append(time.perf_counter() - start)
-        cpu.append(time.process_time() - start_cpu)
-    return np.asarray(wall) * 1e3, np.asarray(cpu) * 1e3
+def _times(functions: list, n: int, rounds: int = 1) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Wall and process CPU milliseconds (all of the process's threads) of each of
+    ``functions`` on frames ``0..n-1``, ``rounds`` times over: each frame is given to every
+    function in turn, the order rotating by one from call to call."""
+    for function in functions:
+        function(0)  # warm-up (allocations, first-call set-up)
+    wall = np.zeros((len(functions), n * rounds))
+    cpu = np.zeros((len(functions), n * rounds))
+    for i in range(n * rounds):
+        for k in np.roll(np.arange(len(functions)), -i):
+            start, start_cpu = time.perf_counter(), time.process_time()
+            functions[k](i % n)
+            wall[k, i] = time.perf_counter() - start
+            cpu[k, i] = time.process_time() - start_cpu
+    return [(wall[k] * 1e3, cpu[k] * 1e3) for k in range(len(functions))]
 
 
 def _line(name: str, ms: tuple[np.ndarray, np.ndarray]) -> str:
@@ -55,12 +65,22 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="4 frames instead of 16")
     parser.add_argument("--model", default=None, help="trained segmenter (.safetensors)")
+    parser.add_argument(
+        "--piece-off",
+        action="store_true",
+        help="also time --model with its piece test off (fragment_piece_px None)",
+    )
+    parser.add_argument(
+        "--rounds", type=int, default=1, help="time every frame this many times (default 1)"
+    )
     parser.add_argument("--arch", choices=tuple(VIT_CONFIGS), default="quick")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument(
         "--data", default=None, help="rendered pile dataset: time its validation frames"
     )
     args = parser.parse_args(argv)
+    if args.rounds < 1:
+        parser.error(f"--rounds must be >= 1, got {args.rounds}")
     torch.set_num_threads(args.threads)
     n = 4 if args.quick else 16
     if args.data:
@@ -83,14 +103,39 @@ def main(argv: list[str] | None = None) -> int:
             SegmenterConfig(threshold=0.0, roi=(32, 64, 320, 320), working_size=(320, 320)),
         )
     felzenszwalb = FelzenszwalbSegmenter()
-    print(f"{n} frames 640x480, torch threads {args.threads}, encoder {ours.encoder!r}")
-    ours_ms = _times(lambda pair: ours.segment(*pair), pairs)
-    felz_ms = _times(felzenszwalb.segment, frames)
+    functions = [lambda i: ours.segment(*pairs[i]), lambda i: felzenszwalb.segment(frames[i])]
+    if args.piece_off:
+        if ours.config.fragment_piece_px is None:
+            parser.error("--piece-off needs a --model whose piece test is on (fragment_piece_px)")
+        # the same weights and settings, the piece test off (a second module, one set of weights)
+        plain = NetworkSegmenter(
+            "ours",
+            ours.encoder,
+            ours.decoder,
+            ours.area_classes,
+            dataclasses.replace(ours.config, fragment_piece_px=None),
+            ours.cloth_classes,
+        ).eval()
+        functions.append(lambda i: plain.segment(*pairs[i]))
+    print(
+        f"{len(pairs)} frames 640x480 x {args.rounds} rounds, torch threads {args.threads}, "
+        f"encoder {ours.encoder!r}"
+    )
+    if args.model:
+        print(f"fragment_piece_px {ours.config.fragment_piece_px}")
+    load = os.getloadavg()[0]
+    ours_ms, felz_ms, *rest = _times(functions, len(pairs), args.rounds)
+    print(f"load average (1 min) {load:.1f} before, {os.getloadavg()[0]:.1f} after the timing")
     print(_line("ours (encoder + decoder + votes)", ours_ms))
+    if rest:
+        print(_line("ours, piece test off", rest[0]))
     print(_line("felzenszwalb k=500", felz_ms))
     for label, k in (("wall", 0), ("CPU", 1)):
         ratio = np.median(ours_ms[k]) / np.median(felz_ms[k])
         print(f"ratio ours / felzenszwalb ({label}, median): {ratio:.2f}")
+    if rest:
+        ratio = np.median(ours_ms[1]) / np.median(rest[0][1])
+        print(f"ratio piece test on / off (CPU, median): {ratio:.2f}")
     verdict = "PASS" if np.median(ours_ms[1]) <= 200.0 else "short"
     print(f"goal <= 200 ms per 640x480 frame (CPU time, median): {verdict}")
     found = [ours.segment(*pair) for pair in pairs]
