@@ -90,6 +90,8 @@ METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 #: spread < 5) by look only within Delta E 10 of its colour (``fragment_piece_px``): such a
 #: piece's mean embedding is its neighbours'. Tuning, ours at 0.99 / 0.995, every area kept:
 #: 0.27 +- 0.14 % / 61.0 % -> 0.18 +- 0.10 % / 60.9 % (plain items' summed FDR 0.18 -> 0.04).
+#: Held out once (fifteenth pass, with 90 tuning scenes): ours' mFDR down on four of five sets
+#: and the same on the fifth, mean 0.74 -> 0.50 %, coverage 57.3 -> 56.8 %: kept.
 AREA_SETTINGS = {
     "fragment_delta_e": 4.0,
     "fragment_areas": True,
