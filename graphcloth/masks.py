@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from graphcloth.io import read_grey
-from graphcloth.mask_doubts import MaskEstimate, left_out_share
+from graphcloth.mask_doubts import MaskEstimate
 
 __all__ = [
     "DoubtfulMaskError",
@@ -23,7 +23,6 @@ __all__ = [
     "fill_holes",
     "framed",
     "garment_mask",
-    "MAX_LEFT_OUT_SHARE",
     "MIN_LIGHTNESS_AGREEMENT",
     "load_mask",
     "plain_mask_estimate",
@@ -134,13 +133,6 @@ def load_mask(path: str | Path) -> np.ndarray:
 #: shadow), or table-coloured patches of its texture reaching its outline, left out.
 MIN_LIGHTNESS_AGREEMENT = 0.9
 
-#: The plain mask is doubtful when more than this share of its outline has, 4-8 working
-#: pixels outside it, a mean distance to the table above half the threshold
-#: (:func:`graphcloth.mask_doubts.left_out_share`): garment just short of the threshold left
-#: out beyond the outline (stripes or melange patches near the table's colour cut off at the
-#: edge). Tuned on 8000000-8000039, 8100000-8100039 and 200-299.
-MAX_LEFT_OUT_SHARE = 0.2
-
 
 def garment_mask(
     image: np.ndarray,
@@ -238,14 +230,9 @@ def plain_mask_estimate(
     the table's hue and differs from it in lightness only (a brown dress on a light-brown
     table, read as the table in shadow), or where table-coloured patches of its texture reach
     its outline, the down-weighted lightness leaves part of it out, and the two regions
-    disagree: below :data:`MIN_LIGHTNESS_AGREEMENT` (IoU) the estimate lists a doubt. The
-    outline check: a true outline is a step from garment to table, so where more than
-    :data:`MAX_LEFT_OUT_SHARE` of the outline has garment-like pixels just outside it
-    (:func:`graphcloth.mask_doubts.left_out_share`) the outline runs through the garment (its
-    stripes or patches near the table's colour cut off, or a side of it shaded to within the
-    threshold), and the estimate lists a doubt. (The photograph mask's shape checks flagged no
-    wrong mask these checks missed on the tuning images, and would add a tenth to the plain
-    mask's time: not applied.)
+    disagree: below :data:`MIN_LIGHTNESS_AGREEMENT` (IoU) the estimate lists a doubt. (The
+    photograph mask's shape checks flagged no wrong mask this check missed on the tuning
+    images, and would add a tenth to the plain mask's time: not applied.)
 
     Parameters
     ----------
@@ -268,8 +255,7 @@ def plain_mask_estimate(
     -------
     graphcloth.mask_doubts.MaskEstimate
         The ``bool`` ``(H, W)`` mask; its confidence, the agreement (IoU) of the region found
-        with the one found with lightness at full weight; its doubts (low agreement, garment
-        left out beyond the outline).
+        with the one found with lightness at full weight; its doubts.
 
     Raises
     ------
@@ -334,12 +320,6 @@ def _plain_estimate(
             f"low confidence {agreement:.2f}: with lightness counted in full the garment's"
             " region changes (a garment of the table's hue, darker or lighter, or"
             " table-coloured patches at its edge)"
-        )
-    left_out = left_out_share(region, distance, threshold)
-    if left_out > MAX_LEFT_OUT_SHARE:
-        doubts.append(
-            f"{left_out:.0%} of the outline has garment-like pixels just outside it: part of"
-            " the garment, near the table's colour, may be left out"
         )
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
     rim = region & ~cv2.erode(region.view(np.uint8), kernel).astype(bool)
