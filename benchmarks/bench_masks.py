@@ -13,7 +13,8 @@ first 20 held-out seeds).
 ``--plain``: instead, the plain mask of rendered views (:func:`graphcloth.masks.garment_mask`)
 on the clean 640x480 renderings of every category's garment ``--seeds`` (default the held-out
 9100000-9100039; tuned on 8000000-8000039 and 200-299): how many were refused, refused as
-doubtful, and returned wrong without a word (IoU < 0.9), with the worst returned.
+doubtful, and returned wrong without a word (IoU < 0.9), with the worst returned, and the
+thread CPU time a call (the fastest of ``--repeats``, default 3).
 """
 
 from __future__ import annotations
@@ -31,13 +32,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="the first 20 seeds only")
     parser.add_argument("--kinds", nargs="+", default=None, help="corruptions (default: all)")
     parser.add_argument("--plain", action="store_true", help="the plain mask of renderings")
+    parser.add_argument(
+        "--repeats", type=int, default=3, help="--plain: calls an image, the fastest timed"
+    )
     args = parser.parse_args(argv)
     default = (9100000, 9100040) if args.plain else (5000, 5100)
     seeds = range(*(default if args.seeds is None else args.seeds))
     if args.quick:
         seeds = seeds[:20]
     if args.plain:
-        return _plain(seeds)
+        return _plain(seeds, args.repeats)
     print(f"mask IoU under photographic corruptions, seeds {seeds.start}-{seeds.stop - 1}, 160x160")
     print(
         f"{'corruption':14s} {'min':>6s} {'p5':>6s} {'mean':>6s} {'>=0.9':>6s} {'>=0.97':>6s}"
@@ -56,9 +60,9 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def _plain(seeds: range) -> int:
-    """Print the plain mask's refusals, doubts and silent errors on ``seeds``."""
-    scores = evaluate_plain_masks(seeds)
+def _plain(seeds: range, repeats: int) -> int:
+    """Print the plain mask's refusals, doubts, silent errors and CPU time on ``seeds``."""
+    scores = evaluate_plain_masks(seeds, repeats=repeats)
     n = len(scores.outcomes)
     wrong = scores.silently_wrong()
     returned = scores.outcomes == "mask"
@@ -74,6 +78,11 @@ def _plain(seeds: range) -> int:
         f"{scores.seeds[i]} {scores.categories[i]} ({scores.ious[i]:.3f})" for i in worst
     )
     print(f"returned masks: IoU min {ious.min():.3f}, mean {ious.mean():.4f}; worst: {listed}")
+    cpu = scores.cpu_seconds * 1e3
+    print(
+        f"CPU a mask (thread time, fastest of {repeats} calls): median {np.median(cpu):.2f} ms,"
+        f" mean {cpu.mean():.2f} ms, p99 {np.percentile(cpu, 99):.2f} ms"
+    )
     return 0
 
 

@@ -10,6 +10,7 @@ The figures of the README's mask row come from :func:`evaluate_masks` on held-ou
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -108,12 +109,16 @@ class PlainMaskScores:
     outcomes : (N,) str
         ``"mask"`` (a mask returned), ``"refused"`` (no garment mask found) or
         ``"doubtful"`` (a mask found, refused as doubtful: :class:`DoubtfulMaskError`).
+    cpu_seconds : (N,) float
+        Thread CPU time of each image's :func:`garment_mask` call, seconds (the fastest of
+        ``repeats``; the photograph-mask fallback included where it ran).
     """
 
     seeds: np.ndarray
     categories: np.ndarray
     ious: np.ndarray
     outcomes: np.ndarray
+    cpu_seconds: np.ndarray
 
     def silently_wrong(self, level: float = 0.9) -> np.ndarray:
         """Which images got a mask returned whose IoU is below ``level``: (N,) bool."""
@@ -121,34 +126,39 @@ class PlainMaskScores:
 
 
 def evaluate_plain_masks(
-    seeds: range, *, image_size: tuple[int, int] = (640, 480)
+    seeds: range, *, image_size: tuple[int, int] = (640, 480), repeats: int = 1
 ) -> PlainMaskScores:
     """The plain mask :func:`graphcloth.masks.garment_mask` of the clean rendering of every
     category's garment ``seeds`` at ``image_size`` (width, height; pixels): what was refused,
-    refused as doubtful, and each returned mask's IoU.
+    refused as doubtful, each returned mask's IoU, and each call's thread CPU time (the
+    fastest of ``repeats`` calls).
 
     Raises
     ------
     robots.checks.ArgumentValueError
-        An empty seed range.
+        An empty seed range, or ``repeats`` below 1.
     """
     if len(seeds) == 0:
         raise ArgumentValueError(f"seeds must not be empty, got {seeds!r}")
+    if repeats < 1:
+        raise ArgumentValueError(f"repeats must be at least 1, got {repeats}")
     rows = []
     for seed in seeds:
         for category in CATEGORIES:
             garment = sample_garment(category, rng=seed, image_size=image_size)
-            try:
-                mask = garment_mask(garment.image)
-            except DoubtfulMaskError:
-                rows.append((seed, category, 0.0, "doubtful"))
-                continue
-            except MaskError:
-                rows.append((seed, category, 0.0, "refused"))
-                continue
-            iou = float((mask & garment.mask).sum() / (mask | garment.mask).sum())
-            rows.append((seed, category, iou, "mask"))
-    columns = list(zip(*rows, strict=True))
-    return PlainMaskScores(
-        np.array(columns[0]), np.array(columns[1]), np.array(columns[2]), np.array(columns[3])
-    )
+            fastest = np.inf
+            for _ in range(repeats):
+                start = time.thread_time()
+                try:
+                    mask, outcome = garment_mask(garment.image), "mask"
+                except DoubtfulMaskError:
+                    mask, outcome = None, "doubtful"
+                except MaskError:
+                    mask, outcome = None, "refused"
+                fastest = min(fastest, time.thread_time() - start)
+            iou = 0.0
+            if mask is not None:
+                iou = float((mask & garment.mask).sum() / (mask | garment.mask).sum())
+            rows.append((seed, category, iou, outcome, fastest))
+    columns = [np.array(column) for column in zip(*rows, strict=True)]
+    return PlainMaskScores(*columns)

@@ -43,8 +43,11 @@ def test_plain_scores_count_refusals_doubts_and_silent_errors():
     assert scores.ious[0] == pytest.approx(expected)
     assert np.array_equal(scores.silently_wrong(1.01), returned)
     assert not scores.silently_wrong(0.0).any()
+    assert scores.cpu_seconds.shape == scores.ious.shape and np.all(scores.cpu_seconds > 0.0)
     with pytest.raises(ArgumentValueError, match="empty"):
         evaluate_plain_masks(range(0))
+    with pytest.raises(ArgumentValueError, match="repeats"):
+        evaluate_plain_masks(range(1), repeats=0)
 
 
 def test_a_plan_on_a_doubtful_photograph_mask_is_refused_unless_accepted():
