@@ -60,6 +60,8 @@ def test_a_quick_bin_picking_episode_runs_end_to_end(tmp_path):
     assert pick.intended_item is not None
     # the robot ran the whole cycle; what left the cart is what the result says
     assert pick.robot_time_s > 5.0
+    # the pick records where the grasp frame was as the fingers closed, near the plan's
+    assert np.linalg.norm(np.subtract(pick.closed_frame_m, pick.grasp_m)) < 0.01
     assert result.items_left == int(left.sum()) == 2 - len(pick.removed_items)
     assert pick.success == (len(pick.removed_items) == 1)
     assert pick.double == (len(pick.held_items) > 1) and pick.empty == (not pick.held_items)
@@ -126,84 +128,8 @@ def test_bin_pick_config_refuses_odd_values():
     with pytest.raises(ArgumentValueError, match="rest_speed"):
         BinPickConfig(rest_speed=0.0)
     assert BinPickConfig.from_mapping(BinPickConfig().to_json()) == BinPickConfig()
-    with pytest.raises(ArgumentValueError, match="lift_speed .* needs straight_speed"):
-        BinPickConfig(lift_speed=0.02)
-    for name in ("straight_speed", "lift_height", "drag_load", "drag_drop", "moving_drop"):
+    for name in ("bob_step", "pinch_step"):
         with pytest.raises(ArgumentValueError, match=name):
             BinPickConfig(**{name: 0.0})
-    for name in ("lift_hold_s", "min_bite"):
-        with pytest.raises(ArgumentValueError, match=name):
-            BinPickConfig(**{name: -0.001})
-    with pytest.raises(ArgumentValueError, match="drag_share"):
-        BinPickConfig(drag_share=1.5)
-    looked = BinPickConfig(straight_speed=0.1, lift_speed=0.02, drag_check=True, drag_load=0.12)
-    assert BinPickConfig.from_mapping(looked.to_json()) == looked
-
-
-def test_a_drag_check_releases_over_the_cart_once_then_carries():
-    """A weight limit below any garment's: the first pick is let go over the cart after the
-    lift (the wrist read the held item's weight), the next one carries what it holds."""
-    from graphcloth.pipeline.bin_picking import run_bin_pick_episode
-    from graphcloth.pipeline.bin_scene import BinScene
-
-    config = _config(
-        detection="oracle", motion="planner", max_picks=2, straight_speed=0.1,
-        lift_hold_s=0.5, drag_check=True, drag_load=1e-4,
-    )  # fmt: skip
-    with BinScene(config) as scene:
-        masses = [
-            float(scene.simulation.model.body_mass[c.body_ids].sum()) for c in scene.pile.clothes
-        ]
-        result = run_bin_pick_episode(scene, rng=1)
-    first, second = result.picks
-    assert len(first.held_items) == 1 and first.heavy and first.released
-    assert first.removed_items == [] and not first.success and "released" in first.reason
-    # after the hold the wrist reads about the held item's weight (give or take the part
-    # still lying on the pile and what lies on it), and the simulator saw it rise
-    (item,) = first.held_items
-    assert 0.5 < first.lift_load_n / (9.81 * masses[item]) < 1.5
-    assert item in first.lifted_items
-    assert first.drag is not None and len(first.drag["vacated"]) == first.boxes
-    # one release in a row: the second pick is carried out, heavy as it is when it holds cloth
-    assert not second.released and second.heavy == bool(second.held_items)
-    assert result.to_json()["scores"]["released"] == 1
-
-
-def test_a_picture_at_the_rest_cap_is_taken_again_and_moving_cloth_kept_from_the_pads():
-    """The cart pictured 0.05 s after the fall (still moving): the robot looks again and drops
-    the points whose pads' footprint saw cloth move (one scene, one pick: about 40 s). The
-    fall is the earlier, harder one (air drag 8 / s): after the gentle default fall this
-    cart's cloth moves less than 2 mm in the next 0.5 s."""
-    from graphcloth.pipeline.bin_chain import chain_filters, pinch_descent
-    from graphcloth.pipeline.bin_picking import run_bin_pick_episode
-    from graphcloth.pipeline.bin_pinch import FOOTPRINT_RADIUS
-    from graphcloth.pipeline.bin_scene import BinScene
-
-    config = _config(
-        detection="oracle", motion="planner", rest_cap_s=0.05, moving_drop=0.002,
-        fall_air_drag=8.0,
-    )  # fmt: skip
-    with BinScene(config) as scene:
-        assert not scene.rest.at_rest
-        view = scene.view()
-        descent = pinch_descent(scene, view)
-        # a hand-made moving patch on cloth: points within the footprint of it are dropped,
-        # points farther away are kept (the same walls test otherwise)
-        rows, cols = np.nonzero(view.labels > 0)
-        row, col = int(np.median(rows)), int(np.median(cols))
-        moving = np.zeros(view.labels.shape, dtype=bool)
-        moving[row, col] = True
-        test = chain_filters(scene, view, descent, moving=moving)["obstacle"]
-        plain = chain_filters(scene, view, descent)["obstacle"]
-        xy = np.stack([cols, rows], axis=1).astype(float)
-        depth = view.depth[rows, cols]
-        world = view.camera.pixel_to_world(xy[:, 0], xy[:, 1], depth)
-        near = np.hypot(*(world[:, :2] - descent.world[row, col, :2]).T) <= FOOTPRINT_RADIUS
-        assert near.any() and (~near).any()
-        assert test(xy, depth)[near].all()
-        assert np.array_equal(test(xy, depth)[~near], plain(xy, depth)[~near])
-        result = run_bin_pick_episode(scene, rng=1)
-    (pick,) = result.picks
-    assert pick.rest_note is not None and pick.moving_px is not None and pick.moving_px > 0
-    # the pick records where the grasp frame was as the fingers closed, near the plan's
-    assert np.linalg.norm(np.subtract(pick.closed_frame_m, pick.grasp_m)) < 0.01
+    stepped = BinPickConfig(pinch_step=0.003)
+    assert BinPickConfig.from_mapping(stepped.to_json()) == stepped

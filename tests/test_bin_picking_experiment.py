@@ -50,38 +50,6 @@ def test_both_picking_motions_reach_the_grasp_inside_the_walls(planner_and_cart,
         assert np.isclose(entry[2], grasp[2] + 0.06) and entry[2] < cart.rim_z
 
 
-def test_a_slow_smooth_lift_ends_where_the_drag_check_looks(planner_and_cart):
-    from graphcloth.pipeline.bin_motion import plan_pick_motion
-
-    planner, cart, home = planner_and_cart
-    grasp = np.array([0.62, -0.42, cart.floor_z + 0.03])
-    release = np.array([0.62, 0.02, 0.05])
-    motion = plan_pick_motion(
-        planner, grasp, release, start=home, home=home, mode="planner", approach_height=0.06,
-        lift_height=0.15, straight_speed=0.1, lift_speed=0.02, rng=3,
-    )  # fmt: skip
-    trajectory = motion.trajectory
-    close = trajectory.gripper_events[0].time
-    lift, carry = motion.split_at_lift()
-    assert [e.action for e in lift.gripper_events] == ["close"]
-    assert [e.action for e in carry.gripper_events] == ["open"]
-    top = planner.robot.forward_kinematics(trajectory.sample(motion.lifted_s).positions)
-    assert np.allclose(top[:3, 3], grasp + [0, 0, 0.15], atol=2e-3)
-    # the grasp frame rises at most 2 cm/s over the first 6 cm, faster above
-    times = np.linspace(close, motion.lifted_s, 200)
-    z = np.array(
-        [planner.robot.forward_kinematics(q)[2, 3] for q in trajectory.sample(times).positions]
-    )
-    speed = np.diff(z) / np.diff(times)
-    low = z[1:] < grasp[2] + 0.055
-    assert speed[low].max() <= 0.02 * 1.05 and speed[~low].max() > 0.05
-    assert np.all(np.diff(z) > -1e-4)  # straight up, no stop-and-go dips
-    with pytest.raises(ValueError, match="straight_speed"):
-        plan_pick_motion(
-            planner, grasp, release, start=home, home=home, mode="planner", lift_speed=0.02
-        )
-
-
 #: The smallest experiment: one cart of one garment, one pick, the oracle and the planner.
 _SMALL = {"trials": 1, "items": 1, "edge_length": 0.05, "image_size": (160, 120),
           "rows": (("oracle", "planner"),)}  # fmt: skip

@@ -76,18 +76,27 @@ def test_the_arms_lowest_reach_leaves_no_pinch_on_an_item_below_it():
     assert tip == pytest.approx(0.008)
 
 
-def test_a_bite_drops_a_pinch_the_lowest_reach_leaves_shallow():
-    z, own = _scene(0.0, 50)  # a flat item, its top at 10 mm
+def test_a_step_parts_two_garments_one_box_joins_and_the_higher_one_is_not_taken_too():
+    """One box over two garments: a flat one at 10 mm and, 30 mm right of the grasp pixel, a
+    strip of another lying 4 mm higher (a height step). As the box's own cloth the strip
+    only lowers the window's floor, and the fingers would close under its top (both held);
+    parted at the step it is another item's, higher than the grasp's, and the point is
+    dropped. A pixel beyond the footprint is pinched alike either way."""
+    z, own = _scene(0.014, 30)
+    own[:, 90:95] = True  # the box holds the strip too
     rows, cols = np.indices(z.shape)
     world = np.stack([cols * 0.001, rows * 0.001, z], axis=-1)
-    # the lowest reach 0.5 mm under the top: a pinch without a bite, none with 1.5 mm
-    shallow = PinchDescent(world, 1000.0, np.ones(z.shape), 0.006, 0.0095)
-    (tip,) = shallow.tips(np.array([[60.0, 60.0]]), own)
-    assert tip == pytest.approx(0.0095)
-    bitten = PinchDescent(world, 1000.0, np.ones(z.shape), 0.006, 0.0095, bite=0.0015)
-    assert np.isnan(bitten.tips(np.array([[60.0, 60.0]]), own)).all()
-    # half a spacing in, as without the bite, where the reach allows it
-    deep = PinchDescent(world, 1000.0, np.ones(z.shape), 0.006, -1.0, bite=0.0015)
-    assert deep.tips(np.array([[60.0, 60.0]]), own)[0] == pytest.approx(0.007)
-    with pytest.raises(ValueError, match="bite"):
-        PinchDescent(world, 1000.0, np.ones(z.shape), 0.006, -1.0, bite=-0.001)
+    whole = PinchDescent(world, 1000.0, np.ones(z.shape), 0.006, -1.0)
+    parted = PinchDescent(world, 1000.0, np.ones(z.shape), 0.006, -1.0, step=0.003)
+    (tip,) = whole.tips(np.array([[60.0, 60.0]]), own)
+    assert tip == pytest.approx(0.5 * (0.014 - 0.006 + 0.010)) and tip < 0.014
+    assert np.isnan(parted.tips(np.array([[60.0, 60.0]]), own)).all()
+    for descent in (whole, parted):
+        (far,) = descent.tips(np.array([[20.0, 60.0]]), own)
+        assert far == pytest.approx(0.007)
+    # a step larger than the strip's leaves the box whole; a grasp pixel on a step has none
+    wide = PinchDescent(world, 1000.0, np.ones(z.shape), 0.006, -1.0, step=0.005)
+    assert wide.tips(np.array([[60.0, 60.0]]), own)[0] == pytest.approx(tip)
+    assert np.isnan(parted.tips(np.array([[89.0, 60.0]]), own)).all()
+    with pytest.raises(ValueError, match="step"):
+        PinchDescent(world, 1000.0, np.ones(z.shape), 0.006, -1.0, step=0.0)

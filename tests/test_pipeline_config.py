@@ -8,12 +8,10 @@ from pathlib import Path
 import pytest
 
 from graphcloth.cli import main
-from graphcloth.pipeline.bin_config import BinPickConfig
 from graphcloth.pipeline.config import (
     ConfigError,
     FoldConfig,
     load_config,
-    read_config_file,
 )
 from graphcloth.pipeline.flatten_config import FlattenConfig
 from planners.motion import Carry
@@ -24,13 +22,6 @@ EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "configs"
 def test_the_example_config_files_hold_the_defaults():
     assert load_config(EXAMPLES / "fold.toml", FoldConfig) == FoldConfig()
     assert load_config(EXAMPLES / "flatten.toml", FlattenConfig) == FlattenConfig()
-
-
-def test_the_bin_picking_example_is_a_valid_config_with_the_drag_check_on():
-    values = read_config_file(EXAMPLES / "bin_drag_check.toml")
-    config = BinPickConfig(**values)
-    assert config.drag_check and config.drag_load == 0.125
-    assert not BinPickConfig().drag_check
 
 
 def test_a_config_file_changes_only_its_fields(tmp_path):

@@ -99,37 +99,12 @@ class BinPickConfig(JsonConfig):
         The waypoints above the grasp are this far above the cart's rim, m (> 0).
     approach_height : float
         ``"planner"`` motion: the straight descent onto the grasp and lift after it, m (> 0).
-    lift_height : float or None
-        ``"planner"`` motion: the straight lift after the grasp, m (> 0; None:
-        ``approach_height``). The ``"waypoints"`` motion lifts to its waypoint.
-    straight_speed : float or None
-        The straight descent and lift pass through their 1 cm steps at most this fast, m/s
-        (> 0; None: they stop at every step;
-        :func:`~graphcloth.pipeline.bin_motion.plan_pick_motion`).
-    lift_speed : float or None
-        The lift's first ``approach_height`` at most this fast, m/s (> 0, needs
-        ``straight_speed``; None: ``straight_speed``): cloth lying on the held item has time
-        to slide off it.
-    lift_hold_s : float
-        The arm holds still this long at the end of the lift, simulated s (>= 0): what hangs
-        from the held item loosely falls back before the carry (and the drag check looks).
-    drag_check : bool
-        After the lift, look again and compare each box with the pick's picture
-        (:func:`graphcloth.pipeline.bin_drag.drag_check`); when another box's cloth came up,
-        open the gripper over the cart, go home and choose again.
-    drag_drop : float
-        The drag check's height drop that marks a pixel's cloth as gone, m (> 0).
-    drag_share : float
-        The share of a box's uncovered pixels gone that marks it dragged (0 < share <= 1).
-    drag_load : float or None
-        The drag check also counts a drag when the wrist reads more than this weight of
-        hanging cloth at the end of the lift, N (> 0; None: the look alone): more than the
-        heaviest single garment (tuning carts 0-19: 3.7-12.2 g a garment, two together at
-        least 10.8 g).
-    min_bite : float
-        The fingertips go at least this far below the item's highest point seen between the
-        pads, m (>= 0): a pinch shallower than that (a flat layer on the cart's floor, where
-        the frame cannot go lower) closes beside the cloth.
+    pinch_step : float or None
+        The pinch takes as the item's only the part of its box that the grasp point reaches
+        in the pads' footprint without crossing a height step of more than this
+        (:class:`~graphcloth.pipeline.bin_pinch.PinchDescent` ``step``), m (> 0; None: the
+        whole box is the item's): a box that joins two touching garments gives the pinch
+        the other's cloth as the item's own, and the fingers close on both.
     release_height : float
         The grasp frame lets go this far above the drop-off mat, m (> 0).
     settle_s : float
@@ -147,10 +122,6 @@ class BinPickConfig(JsonConfig):
         Longest wait for rest before a picture, simulated s (>= 0; 0: no wait, the picture
         right after the fall or the settling after a release); a cart still moving then is
         pictured anyway and the pick records why (``PickOutcome.rest_note``).
-    moving_drop : float or None
-        After a picture taken at the rest cap, the robot waits ``rest_window_s`` and looks
-        again; grasp points whose pads' footprint saw a height change above this between the
-        two pictures are dropped, m (> 0; None: no second look, the picture as it is).
     bob_step : float or None
         After a close that held nothing (the fingers closed fully), open, lower the grasp
         frame this much and close again, down to the lowest grasp
@@ -193,21 +164,12 @@ class BinPickConfig(JsonConfig):
     lowest_grasp: float = 0.021
     above_cart: float = 0.08
     approach_height: float = 0.06
-    lift_height: float | None = None
-    straight_speed: float | None = None
-    lift_speed: float | None = None
-    lift_hold_s: float = 0.0
-    drag_check: bool = False
-    drag_drop: float = 0.02
-    drag_share: float = 0.5
-    drag_load: float | None = None
-    min_bite: float = 0.0
+    pinch_step: float | None = None
     release_height: float = 0.2
     settle_s: float = 1.0
     rest_speed: float = 0.002
     rest_window_s: float = 0.5
     rest_cap_s: float = 8.0
-    moving_drop: float | None = None
     bob_step: float | None = 0.006
     timeout_s: float = 2.0
     max_picks: int | None = None
@@ -230,22 +192,9 @@ class BinPickConfig(JsonConfig):
             )
         check_flag(self.covered_last, "covered_last")
         check_flag(self.join_pieces, "join_pieces")
-        check_flag(self.drag_check, "drag_check")
-        for name in (
-            "lift_height",
-            "straight_speed",
-            "lift_speed",
-            "drag_load",
-            "moving_drop",
-            "bob_step",
-        ):
+        for name in ("bob_step", "pinch_step"):
             if getattr(self, name) is not None:
                 check_number(getattr(self, name), name, minimum=0.0, low_open=True)
-        if self.lift_speed is not None and self.straight_speed is None:
-            raise ArgumentValueError(
-                f"lift_speed {self.lift_speed} m/s needs straight_speed, got None"
-            )
-        check_number(self.drag_share, "drag_share", minimum=0.0, maximum=1.0, low_open=True)
         for name in (
             "scale",
             "edge_length",
@@ -257,14 +206,10 @@ class BinPickConfig(JsonConfig):
             "rest_speed",
             "rest_window_s",
             "timeout_s",
-            "drag_drop",
             "fall_air_drag",
         ):
             check_number(getattr(self, name), name, minimum=0.0, low_open=True)
-        for name in (
-            "lowest_grasp", "wall_clearance", "other_margin", "rest_cap_s", "lift_hold_s",
-            "min_bite",
-        ):  # fmt: skip
+        for name in ("lowest_grasp", "wall_clearance", "other_margin", "rest_cap_s"):
             check_number(getattr(self, name), name, minimum=0.0)
         check_number(self.failed_radius, "failed_radius", minimum=0.0)
         check_number(self.edge_margin, "edge_margin", minimum=0.0, maximum=0.5, high_open=True)

@@ -55,7 +55,7 @@ BIN_ROWS = (
 )
 BIN_COLUMNS = (
     "detection", "motion", "trials", "failed", "unstable", "items", "picks", "successes",
-    "success_pct", "double_grasps", "empty_grasps", "dragged", "released", "items_removed",
+    "success_pct", "double_grasps", "empty_grasps", "dragged", "items_removed",
     "sim_s_per_pick",
     "wall_s_per_pick", "settle_s_per_cart", "views_moving", "bobbed", "pieces_choices",
 )  # fmt: skip
@@ -165,7 +165,7 @@ def bin_picking_experiment(
 #: The per-trial table's columns: the row's and the cart's, then its scores.
 TRIAL_COLUMNS = (
     "detection", "motion", "cart", "picks", "successes", "double_grasps", "empty_grasps",
-    "dragged", "released", "items_removed", "sim_s_per_pick", "wall_s_per_pick",
+    "dragged", "items_removed", "sim_s_per_pick", "wall_s_per_pick",
     "settle_s_per_cart", "views_moving", "bobbed", "pieces_choices", "trial_wall_min",
 )  # fmt: skip
 
@@ -241,9 +241,8 @@ def _row(detection: str, motion: str, records: list) -> dict[str, Any]:
         "success_pct": round(100.0 * successes / len(picks), 1) if picks else None,
         "double_grasps": sum(p["double"] for p in picks),
         "empty_grasps": sum(p["empty"] for p in picks),
-        # one item held, more than one out of the cart; picks let go over the cart
+        # one item held, more than one out of the cart
         "dragged": sum(len(p["held_items"]) == 1 and len(p["removed_items"]) > 1 for p in picks),
-        "released": sum(p.get("released", False) for p in picks),
         "items_removed": sum(o["items"] - o["items_left"] for o in scored),
         "sim_s_per_pick": mean(p["robot_time_s"] for p in executed),
         "wall_s_per_pick": mean(p["wall_time_s"] for p in picks),
@@ -266,7 +265,7 @@ def bin_picking_markdown(rows: list[dict[str, Any]], *, size: BinSize, seed: int
         "detection": "study (trained detector)", "motion": "waypoints", "trials": STUDY["trials"],
         "failed": "-", "unstable": "-", "items": STUDY["items"], "picks": "-", "successes": "-",
         "success_pct": STUDY["success_pct"], "double_grasps": STUDY["double_grasps"],
-        "empty_grasps": "-", "dragged": "-", "released": "-", "items_removed": "-",
+        "empty_grasps": "-", "dragged": "-", "items_removed": "-",
         "sim_s_per_pick": STUDY["seconds_per_pick"],
         "wall_s_per_pick": "-", "settle_s_per_cart": "-", "views_moving": "-", "bobbed": "-",
         "pieces_choices": "-",

@@ -45,16 +45,12 @@ class PickMotion:
         ``"waypoints"`` or ``"planner"``.
     planned_s : float
         Seconds of the OMPL plans (the three free moves).
-    lifted_s : float
-        Time on ``trajectory`` at which the straight lift after the grasp ends, s (where a
-        drag check looks at the cart before the carry; :meth:`split_at_lift`).
     """
 
     trajectory: JointTrajectory
     waypoints: np.ndarray
     mode: str
     planned_s: float
-    lifted_s: float
 
     @property
     def closed_s(self) -> float:
@@ -64,11 +60,6 @@ class PickMotion:
     def split_at_close(self) -> tuple[JointTrajectory, JointTrajectory]:
         """The cycle up to the grasp (its ``close`` event included) and the rest."""
         return self.trajectory.split(self.closed_s)
-
-    def split_at_lift(self) -> tuple[JointTrajectory, JointTrajectory]:
-        """The cycle up to the end of the lift (its ``close`` event included) and the carry
-        from there through the release back home."""
-        return self.trajectory.split(self.lifted_s)
 
     @property
     def duration_s(self) -> float:
@@ -81,7 +72,6 @@ class PickMotion:
             "waypoints": np.asarray(self.waypoints).tolist(),
             "duration_s": self.duration_s,
             "planned_s": self.planned_s,
-            "lifted_s": self.lifted_s,
             "trajectory": self.trajectory.to_dict(),
         }
 
@@ -96,9 +86,6 @@ def plan_pick_motion(
     mode: str = "waypoints",
     waypoint_z: float | None = None,
     approach_height: float = 0.06,
-    lift_height: float | None = None,
-    straight_speed: float | None = None,
-    lift_speed: float | None = None,
     timeout_s: float = 2.0,
     rng: int | np.random.Generator = 1,
 ) -> PickMotion:
@@ -119,17 +106,6 @@ def plan_pick_motion(
         required in that mode).
     approach_height : float
         ``"planner"``: straight descent onto the grasp and lift after it, m (> 0).
-    lift_height : float, optional
-        ``"planner"``: the straight lift after the grasp, m (> 0; default
-        ``approach_height``): a longer lift takes the held item up where a drag check can
-        see what came with it before the OMPL carry sweeps it through the cart.
-    straight_speed : float, optional
-        The straight descent and lift pass through their 1 cm IK steps with the grasp frame
-        at most this fast, m/s (> 0; :meth:`MotionPlanner.time_path` ``through=True``).
-        None: they stop at every step (the arm speeds up and brakes every centimetre).
-    lift_speed : float, optional
-        The lift's first ``approach_height`` at most this fast, m/s (> 0; needs
-        ``straight_speed``): a slow start lets cloth lying on the held item slide off it.
     timeout_s : float
         Time limit of each OMPL plan, s.
     rng : int or numpy.random.Generator
@@ -153,41 +129,18 @@ def plan_pick_motion(
             raise ArgumentValueError("the waypoints mode needs waypoint_z (m), got None")
         check_number(waypoint_z, "waypoint_z", minimum=float(grasp[2]), low_open=True)
         entry = np.array([grasp[0], grasp[1], waypoint_z])
-        exit_ = entry
     else:
         check_number(approach_height, "approach_height", minimum=0.0, low_open=True)
         entry = grasp + approach_height * UP
-        lift = approach_height if lift_height is None else lift_height
-        check_number(lift, "lift_height", minimum=0.0, low_open=True)
-        exit_ = grasp + lift * UP
-    for name, value in (("straight_speed", straight_speed), ("lift_speed", lift_speed)):
-        if value is not None:
-            check_number(value, name, minimum=0.0, low_open=True)
-    if lift_speed is not None and straight_speed is None:
-        raise ArgumentValueError("lift_speed needs straight_speed (a lift timed through its steps)")
     q_entry = planner.solve_ik(entry, q0=start, rng=seed)
     down = planner.cartesian_path(q_entry, grasp - entry)
-    if lift_speed is None:
-        up = [planner.cartesian_path(down[-1], exit_ - grasp)]
-    else:  # a slow first part, then the rest at the straight speed
-        first = min(approach_height, float(exit_[2] - grasp[2]))
-        up = [planner.cartesian_path(down[-1], first * UP)]
-        if exit_[2] - grasp[2] > first + 1e-6:
-            up.append(planner.cartesian_path(up[0][-1], exit_ - grasp - first * UP))
-    q_release = planner.solve_ik(release, q0=up[-1][-1], rng=seed)
+    up = planner.cartesian_path(down[-1], entry - grasp)
+    q_release = planner.solve_ik(release, q0=up[-1], rng=seed)
     to_entry = planner.plan(start, q_entry, timeout_s=timeout_s, rng=seed)
-    to_release = planner.plan(up[-1][-1], q_release, timeout_s=timeout_s, rng=seed + 1)
+    to_release = planner.plan(up[-1], q_release, timeout_s=timeout_s, rng=seed + 1)
     back = planner.plan(q_release, home, timeout_s=timeout_s, rng=seed + 2)
-
-    def straight(path: np.ndarray, speed: float | None) -> JointTrajectory:
-        if speed is None:
-            return planner.time_path(path)
-        return planner.time_path(path, through=True, tool_speed=speed, tool_acceleration=speed)
-
-    speeds = [lift_speed if lift_speed is not None else straight_speed, straight_speed]
-    lifts = [straight(path, speed) for path, speed in zip(up, speeds, strict=False)]
-    parts = [to_entry.trajectory, straight(down, straight_speed), *lifts]
-    lifted = sum(p.duration for p in parts)
+    # the straight moves stop at every 1 cm IK step (MotionPlanner.time_path)
+    parts = [to_entry.trajectory, planner.time_path(down), planner.time_path(up)]
     parts += [to_release.trajectory, back.trajectory]
     whole = concatenate(parts)
     close_time = parts[0].duration + parts[1].duration
@@ -202,8 +155,7 @@ def plan_pick_motion(
     planned = sum(p.total_time_s for p in (to_entry, to_release, back))
     return PickMotion(
         trajectory=trajectory,
-        waypoints=np.array([entry, grasp, exit_, release]),
+        waypoints=np.array([entry, grasp, entry, release]),
         mode=mode,
         planned_s=float(planned),
-        lifted_s=float(lifted),
     )

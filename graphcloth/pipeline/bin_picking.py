@@ -112,9 +112,6 @@ class _BinPickTask:
         self.failed: tuple[float, float] | None = None  # the last failed grasp pixel
         self.rest = scene.rest  # how the cloth came to rest before the next picture
         self._chosen_box: int | None = None
-        # the chosen pick's picture: heights (H, W) and each box's pixels (the drag check's)
-        self._looked: tuple[np.ndarray, list[np.ndarray]] | None = None
-        self._released_last = False  # the last pick was let go over the cart
 
     def begin(self, result: EpisodeResult) -> bool:
         return True
@@ -134,10 +131,6 @@ class _BinPickTask:
             with timed() as perceiving:
                 view = scene.view()
                 heights = scene.heights(view)
-                moving = None
-                if config.moving_drop is not None and not self.rest.at_rest:
-                    view, heights, moving = self._look_again(heights)
-                    outcome.moving_px = int(moving.sum())
                 labels, inside = self._labels(view), scene.cart_contents(view)
                 boxes = detect_boxes(labels, inside, min_pixels=config.min_box_px)
                 covered = np.zeros(len(boxes), dtype=bool)
@@ -149,13 +142,7 @@ class _BinPickTask:
             outcome.boxes = len(boxes)
             outcome.covered = [int(i) for i in np.flatnonzero(covered)]
             with timed() as planning:
-                chosen = self._choose(k, view, heights, boxes, covered, None, moving, outcome)
-                if chosen is None and moving is not None and moving.any():
-                    # everything near cloth still moving: choose as without the second look
-                    # (it must not end the episode)
-                    outcome.skipped.clear()
-                    outcome.reason, outcome.moving_fallback = None, True
-                    chosen = self._choose(k, view, heights, boxes, covered, None, None, outcome)
+                chosen = self._choose(k, view, heights, boxes, covered, None, outcome)
                 if chosen is None and config.join_pieces and len(boxes) > 1:
                     # every box emptied: pieces of one garment (the last one in the cart, split
                     # by the segmentation) take each other's points with the others filter
@@ -163,8 +150,7 @@ class _BinPickTask:
                     outcome.pieces = [int(g) for g in groups]
                     outcome.skipped.clear()
                     outcome.reason = None
-                    moved = None if outcome.moving_fallback else moving
-                    chosen = self._choose(k, view, heights, boxes, covered, groups, moved, outcome)
+                    chosen = self._choose(k, view, heights, boxes, covered, groups, outcome)
             timings.motion_planning_s = planning.seconds
             outcome.planning_s = planning.seconds
             self._record_view(k, view, boxes, chosen, outcome)
@@ -175,13 +161,8 @@ class _BinPickTask:
             record = StepResult(k, -1, -1, xy, xy, arm=ARM, timings=timings)
             record.pick_target_m = grasp.tolist()
             record.release_m = motion.waypoints[-1].tolist()
-            simulation_s, self.rest = execute_pick(
-                scene, motion, outcome, seed=self.seed, looked=self._looked,
-                chosen_box=self._chosen_box, released_last=self._released_last,
-                on_frame=self.on_frame,
-            )  # fmt: skip
+            simulation_s, self.rest = execute_pick(scene, motion, outcome, on_frame=self.on_frame)
             record.timings.simulation_s = simulation_s
-            self._released_last = outcome.released
         outcome.wall_time_s = pick_time.seconds
         if not outcome.success:
             self.failed = outcome.pick_xy
@@ -194,27 +175,12 @@ class _BinPickTask:
     def stop_after(self, k: int, record: StepResult, result: EpisodeResult) -> str | None:
         return None if self.scene.in_cart().any() else "the cart is empty"
 
-    def _look_again(self, before: np.ndarray):
-        """A picture taken still moving (at the rest cap): the robot waits ``rest_window_s``
-        more and looks again; the new view, its heights and the pixels (H, W) whose seen
-        height changed by more than ``moving_drop`` between the two pictures."""
-        scene, config = self.scene, self.scene.config
-        window = config.rest_window_s
-        scene.pile.settle(
-            scene.simulation, window, rest_speed=1e-12, min_seconds=window, air_drag=0.0
-        )  # fmt: skip
-        view = scene.view()
-        heights = scene.heights(view)
-        with np.errstate(invalid="ignore"):
-            moving = np.abs(heights - before) > config.moving_drop
-        return view, heights, moving
-
     def _labels(self, view) -> np.ndarray:
         if self.segmenter is None:
             return view.labels.astype(np.int32)
         return np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
 
-    def _choose(self, k, view, heights, boxes, covered, groups, moving, outcome):
+    def _choose(self, k, view, heights, boxes, covered, groups, outcome):
         """The first box (free ones topmost first, then covered ones topmost first) that
         keeps a grasp point and whose motion plans, boxes of one of ``groups`` (one garment's
         pieces; None: every box its own) not each other's ``others``; None (the reason in
@@ -224,7 +190,7 @@ class _BinPickTask:
 
         scene, config = self.scene, self.scene.config
         descent = pinch_descent(scene, view)
-        filters = chain_filters(scene, view, descent, self.failed, moving=moving)
+        filters = chain_filters(scene, view, descent, self.failed)
         left = list(range(len(boxes)))
         while left:
             try:
@@ -255,9 +221,8 @@ class _BinPickTask:
                 motion = plan_pick_motion(
                     scene.planner, grasp, release, start=scene.arm_q(), home=scene.home,
                     mode=config.motion, waypoint_z=scene.cart.rim_z + config.above_cart,
-                    approach_height=config.approach_height, lift_height=config.lift_height,
-                    straight_speed=config.straight_speed, lift_speed=config.lift_speed,
-                    timeout_s=config.timeout_s, rng=self.seed + 5 * k,
+                    approach_height=config.approach_height, timeout_s=config.timeout_s,
+                    rng=self.seed + 5 * k,
                 )  # fmt: skip
             except MotionPlanningError as error:
                 outcome.skipped.append(f"box {index}: motion: {type(error).__name__}: {error}")
@@ -270,7 +235,6 @@ class _BinPickTask:
             seen = int(view.labels[y, x])
             outcome.intended_item = seen - 1 if seen > 0 else None
             self._chosen_box = index
-            self._looked = (heights, [box.pixels(heights.shape) for box in boxes])
             return grasp, motion, best.xy
         outcome.reason = "no box's pick could be planned"
         return None

@@ -19,7 +19,14 @@ from the overhead depth image, for a grasp pixel of one item (its box's pixels, 
   3 mm for the simulated cloth). Where the window is empty no descent pinches the item alone
   and the point is dropped (the filter chain's ``pinch``);
 - the grasp frame may not go below the arm's lowest reach; the fingertips then stop higher,
-  and the point is dropped where that leaves the window.
+  and the point is dropped where that leaves the window;
+- with a ``step``, the item is only the part of its box that the grasp pixel reaches in the
+  footprint without crossing a height step (a pixel whose 3 x 3 neighbourhood spans more than
+  ``step`` in height is a step, and belongs to no part): a box that holds two touching garments
+  (the segmentation joins them where their colours meet) gives the lower one's cloth to the
+  others, whose top then bounds the window from below. Between two stacked layers the seen
+  height steps by the layer spacing; inside one garment 1.5-7 % of neighbouring pixels step
+  by 3 mm (folds), across two garments' border 91-99 % (tuning cart 2000, 12-24 garments).
 """
 
 from __future__ import annotations
@@ -27,6 +34,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import ndimage
 
 from robots.checks import ArgumentValueError
 from robots.pile_grasp import BAXTER_GRIPPER
@@ -64,10 +72,9 @@ class PinchDescent:
     inner : float
         Radius of what lies between the pads at every yaw, m (> 0, at most ``footprint``);
         default :data:`INNER_RADIUS`.
-    bite : float
-        The fingertips must go at least this far below the item's highest point between the
-        pads, m (>= 0; default 0): where the lowest reach leaves a shallower pinch there is
-        none.
+    step : float or None
+        Height step that parts the item's pixels in the footprint, m (> 0; None: the whole of
+        ``own`` is the item's).
     """
 
     world: np.ndarray
@@ -77,7 +84,7 @@ class PinchDescent:
     lowest_tip: float
     footprint: float = FOOTPRINT_RADIUS
     inner: float = INNER_RADIUS
-    bite: float = 0.0
+    step: float | None = None
 
     def __post_init__(self) -> None:
         world = np.asarray(self.world, dtype=float)
@@ -95,11 +102,20 @@ class PinchDescent:
             raise ArgumentValueError(
                 f"inner radius {self.inner} m exceeds the footprint {self.footprint} m"
             )
-        if not (np.isfinite(self.bite) and self.bite >= 0.0):
-            raise ArgumentValueError(f"bite must be >= 0, got {self.bite}")
         if not np.isfinite(self.lowest_tip):
             raise ArgumentValueError(f"lowest_tip must be finite, got {self.lowest_tip}")
+        if self.step is not None and not (np.isfinite(self.step) and self.step > 0.0):
+            raise ArgumentValueError(f"step must be positive or None, got {self.step}")
         object.__setattr__(self, "world", world)
+        edges = None
+        if self.step is not None:
+            z = world[..., 2]
+            finite = np.isfinite(z)
+            span = ndimage.maximum_filter(np.where(finite, z, -np.inf), 3) - ndimage.minimum_filter(
+                np.where(finite, z, np.inf), 3
+            )
+            edges = ~finite | (span > self.step)
+        object.__setattr__(self, "_edges", edges)
 
     def tips(self, xy: np.ndarray, own: np.ndarray) -> np.ndarray:
         """Fingertip height of a pinch that holds only ``own``'s item, per grasp pixel.
@@ -139,11 +155,29 @@ class PinchDescent:
                 swept, between = distance <= self.footprint, distance <= self.inner
             mine = own[rows, cols] & np.isfinite(heights)
             theirs = swept & ~own[rows, cols] & np.isfinite(heights)
+            if self._edges is not None:
+                mine, theirs = self._part(
+                    mine, theirs, swept, (row - rows.start, col - cols.start), (rows, cols)
+                )
+                if mine is None:  # the grasp pixel is on a step: no part is the item's
+                    continue
             upper = float(heights[between & mine].max()) if (between & mine).any() else -np.inf
             lower = float(heights[swept & mine].max()) - self.spacing
             if theirs.any():
                 lower = max(lower, float(heights[theirs].max()))
             tip = max(0.5 * (lower + upper), self.lowest_tip)
-            if lower < tip < upper - self.bite:
+            if lower < tip < upper:
                 tips[n] = tip
         return tips
+
+    def _part(self, mine, theirs, swept, centre, window):
+        """The part of ``mine`` (a window's pixels) the window pixel ``centre`` (row, col)
+        reaches without crossing a step, and ``theirs`` with ``mine``'s other parts in the
+        footprint ``swept`` added ((None, None) when the pixel is a step)."""
+        edges = self._edges[window]
+        parts, _ = ndimage.label(mine & ~edges, structure=np.ones((3, 3), dtype=bool))
+        label = parts[centre]
+        if label == 0:
+            return None, None
+        part = parts == label
+        return part, theirs | (swept & mine & ~edges & ~part)

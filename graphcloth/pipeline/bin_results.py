@@ -68,24 +68,6 @@ class PickOutcome:
         (:meth:`robots.rest.Rest.to_json`: seconds, speed m/s, test, at_rest).
     rest_note : str or None
         Why the picture saw moving cloth (the rest cap was hit); None when at rest.
-    lifted_items : list of int or None
-        Items risen 3 cm or more at the end of the lift (the simulator's record, for scoring
-        the drag check; None: the lift was not looked at).
-    drag : dict or None
-        The drag check's look (:meth:`graphcloth.pipeline.bin_drag.DragCheck.to_json`).
-    lift_load_n : float or None
-        The vertical force the gripper holds at the end of the lift, N (a wrist force
-        sensor's reading of the hanging cloth; None: not looked at).
-    heavy : bool
-        The wrist read more than ``BinPickConfig.drag_load`` at the end of the lift.
-    released : bool
-        The drag check saw another box's cloth come up and the gripper opened over the cart.
-    moving_px : int or None
-        With ``BinPickConfig.moving_drop``, after a picture at the rest cap: the pixels seen
-        moving between it and a second picture ``rest_window_s`` later (None: no second look).
-    moving_fallback : bool
-        The second look's moving cloth left no grasp point in any box, and the point was
-        chosen without it.
     bobs : int
         With ``BinPickConfig.bob_step``, after a first close on nothing: the closes after it
         (:func:`graphcloth.pipeline.bin_bob.bob_down`).
@@ -117,13 +99,6 @@ class PickOutcome:
     reason: str | None = None
     rest: dict[str, Any] | None = None
     rest_note: str | None = None
-    lifted_items: list[int] | None = None
-    drag: dict[str, Any] | None = None
-    lift_load_n: float | None = None
-    heavy: bool = False
-    released: bool = False
-    moving_px: int | None = None
-    moving_fallback: bool = False
     bobs: int = 0
     bob_depth_m: float | None = None
     closed_frame_m: list[float] | None = None
@@ -184,7 +159,6 @@ class BinPickResult:
             "double_grasps": sum(p.double for p in self.picks),
             "empty_grasps": sum(p.empty for p in self.picks),
             "dragged": sum(len(p.held_items) == 1 and len(p.removed_items) > 1 for p in self.picks),
-            "released": sum(p.released for p in self.picks),
             "items_removed": self.items - self.items_left,
             "sim_s_per_pick": mean(p.robot_time_s for p in executed),
             "wall_s_per_pick": mean(p.wall_time_s for p in self.picks),
