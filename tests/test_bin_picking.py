@@ -133,3 +133,46 @@ def test_bin_pick_config_refuses_odd_values():
             BinPickConfig(**{name: 0.0})
     stepped = BinPickConfig(pinch_step=0.003)
     assert BinPickConfig.from_mapping(stepped.to_json()) == stepped
+
+
+def test_the_second_choices_pick_where_the_pinch_step_or_the_walls_left_no_point():
+    """One garment, the renderer's boxes (one scene; the choices and their plans, no pick
+    run). A step so small that every pixel is on one: the parted choice keeps no point, the
+    choice goes on with the boxes whole and takes the point the plain pinch takes. A wall
+    clearance wider than the cart's half width: no point, and the episode would stop; with
+    ``wall_fallback`` the point is chosen at the nearer clearance (the plan avoids the
+    walls)."""
+    from graphcloth.pipeline.bin_detect import detect_boxes
+    from graphcloth.pipeline.bin_picking import BinPickResult, PickOutcome, _BinPickTask
+    from graphcloth.pipeline.bin_scene import BinScene
+
+    config = _config(items=1, detection="oracle", motion="planner", pinch_step=1e-9)
+    with BinScene(config) as scene:
+        task = _BinPickTask(scene, None, 1, BinPickResult(items=1, settled_s=0.0), None, None)
+        view = scene.view()
+        heights = scene.heights(view)
+        boxes = detect_boxes(view.labels, scene.cart_contents(view), min_pixels=20)
+        covered = np.zeros(len(boxes), dtype=bool)
+
+        def choose(**changes):
+            scene.config = replace(config, **changes)
+            outcome = PickOutcome(0)
+            chosen = task._choose_any(0, view, heights, boxes, covered, outcome)
+            return chosen, outcome
+
+        parted = PickOutcome(0)
+        assert task._choose(0, view, heights, boxes, covered, None, parted) is None
+        assert "'pinch' removed every" in parted.reason
+        chosen, fallback = choose()
+        assert chosen is not None and fallback.unparted and fallback.reason is None
+        # without the option: the same point, chosen at once
+        chosen, plain = choose(pinch_step=None)
+        assert chosen is not None and not plain.unparted and plain.pick_xy == fallback.pick_xy
+        chosen, walled = choose(pinch_step=None, wall_clearance=0.25)
+        assert chosen is None and "'obstacle' removed every" in walled.reason
+        chosen, near = choose(pinch_step=None, wall_clearance=0.25, wall_fallback=0.03)
+        assert chosen is not None and near.near_wall and not walled.near_wall
+        grasp = np.array(near.grasp_m)
+        assert scene.wall_distance(grasp[None])[0] >= 0.03
+    with pytest.raises(ValueError, match="wall_fallback"):
+        BinPickConfig(wall_fallback=0.06)

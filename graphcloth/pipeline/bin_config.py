@@ -82,6 +82,12 @@ class BinPickConfig(JsonConfig):
     wall_clearance : float
         Points whose world (x, y) is closer than this to a cart wall are dropped (the fingers
         and wrist would meet the wall on the way down), m.
+    wall_fallback : float or None
+        When no box keeps a point (after the other second choices), choose again with this
+        clearance from the walls, m (> 0, below ``wall_clearance``; None: the episode
+        stops): a garment lying along a wall has all its points within ``wall_clearance``,
+        and the motion planner, which holds the walls as obstacles, tells which of the
+        nearer points the gripper reaches (a yaw along the wall).
     layer_spacing : float
         Smallest vertical distance between the tops of two stacked cloth layers, m (> 0):
         twice the simulated cloth's radius (:attr:`robots.cloth.Fabric.radius`, layers in
@@ -158,6 +164,7 @@ class BinPickConfig(JsonConfig):
     covered_last: bool = True
     join_pieces: bool = False
     wall_clearance: float = 0.06
+    wall_fallback: float | None = None
     # 2 x robots.cloth.Fabric().radius (3 mm; a test holds them equal), written out so that
     # the settings need not import MuJoCo
     layer_spacing: float = 0.006
@@ -192,9 +199,14 @@ class BinPickConfig(JsonConfig):
             )
         check_flag(self.covered_last, "covered_last")
         check_flag(self.join_pieces, "join_pieces")
-        for name in ("bob_step", "pinch_step"):
+        for name in ("bob_step", "pinch_step", "wall_fallback"):
             if getattr(self, name) is not None:
                 check_number(getattr(self, name), name, minimum=0.0, low_open=True)
+        if self.wall_fallback is not None and self.wall_fallback >= self.wall_clearance:
+            raise ArgumentValueError(
+                f"wall_fallback {self.wall_fallback} m must be below wall_clearance "
+                f"{self.wall_clearance} m"
+            )
         for name in (
             "scale",
             "edge_length",

@@ -142,15 +142,7 @@ class _BinPickTask:
             outcome.boxes = len(boxes)
             outcome.covered = [int(i) for i in np.flatnonzero(covered)]
             with timed() as planning:
-                chosen = self._choose(k, view, heights, boxes, covered, None, outcome)
-                if chosen is None and config.join_pieces and len(boxes) > 1:
-                    # every box emptied: pieces of one garment (the last one in the cart, split
-                    # by the segmentation) take each other's points with the others filter
-                    groups = piece_groups(boxes, heights, step=config.layer_spacing / 2.0)
-                    outcome.pieces = [int(g) for g in groups]
-                    outcome.skipped.clear()
-                    outcome.reason = None
-                    chosen = self._choose(k, view, heights, boxes, covered, groups, outcome)
+                chosen = self._choose_any(k, view, heights, boxes, covered, outcome)
             timings.motion_planning_s = planning.seconds
             outcome.planning_s = planning.seconds
             self._record_view(k, view, boxes, chosen, outcome)
@@ -180,17 +172,54 @@ class _BinPickTask:
             return view.labels.astype(np.int32)
         return np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
 
-    def _choose(self, k, view, heights, boxes, covered, groups, outcome):
+    def _choose_any(self, k, view, heights, boxes, covered, outcome):
+        """:meth:`_choose`, then where it finds nothing the second choices: the boxes whole
+        to the pinch (with ``pinch_step``), one garment's pieces joined (with
+        ``join_pieces``), points nearer the walls (with ``wall_fallback``)."""
+        config = self.scene.config
+        chosen = self._choose(k, view, heights, boxes, covered, None, outcome)
+        if chosen is None and config.pinch_step is not None:
+            # every box emptied with the parts: a garment folded on itself steps too, and a
+            # pick of it whole beats no pick
+            outcome.unparted = True
+            outcome.skipped.clear()
+            outcome.reason = None
+            chosen = self._choose(k, view, heights, boxes, covered, None, outcome, parted=False)
+        if chosen is None and config.join_pieces and len(boxes) > 1:
+            # every box emptied: pieces of one garment (the last one in the cart, split by the
+            # segmentation) take each other's points with the others filter
+            groups = piece_groups(boxes, heights, step=config.layer_spacing / 2.0)
+            outcome.pieces = [int(g) for g in groups]
+            outcome.skipped.clear()
+            outcome.reason = None
+            chosen = self._choose(k, view, heights, boxes, covered, groups, outcome, parted=False)
+        if chosen is None and config.wall_fallback is not None:
+            # every point near a wall: the planner's own collision checks with the walls
+            # (a yaw along the wall, the fingers' width from it) decide what is reachable
+            outcome.near_wall = True
+            outcome.skipped.clear()
+            outcome.reason = None
+            chosen = self._choose(
+                k, view, heights, boxes, covered, None, outcome, parted=False,
+                wall_clearance=config.wall_fallback,
+            )  # fmt: skip
+        return chosen
+
+    def _choose(
+        self, k, view, heights, boxes, covered, groups, outcome, *, parted=True,
+        wall_clearance=None,
+    ):  # fmt: skip
         """The first box (free ones topmost first, then covered ones topmost first) that
         keeps a grasp point and whose motion plans, boxes of one of ``groups`` (one garment's
-        pieces; None: every box its own) not each other's ``others``; None (the reason in
-        ``outcome``) when no box does."""
+        pieces; None: every box its own) not each other's ``others``, the pinch parting each
+        box at ``pinch_step`` with ``parted``, the walls' clearance ``wall_clearance`` (None:
+        the config's); None (the reason in ``outcome``) when no box does."""
         from graphcloth.grasp.box_grasps import grasp_boxes
         from robots.pile_grasp import BAXTER_GRIPPER
 
         scene, config = self.scene, self.scene.config
-        descent = pinch_descent(scene, view)
-        filters = chain_filters(scene, view, descent, self.failed)
+        descent = pinch_descent(scene, view, parted=parted)
+        filters = chain_filters(scene, view, descent, self.failed, wall_clearance=wall_clearance)
         left = list(range(len(boxes)))
         while left:
             try:

@@ -42,6 +42,12 @@ class PickOutcome:
         With ``BinPickConfig.join_pieces``, when no box kept a point at first: each box's
         group, boxes of one group taken for one garment's pieces in the second choice
         (:func:`graphcloth.pipeline.bin_pieces.piece_groups`; None: no second choice).
+    unparted : bool
+        With ``BinPickConfig.pinch_step``: no box kept a point with the pinch parting the
+        boxes at height steps, and the point was chosen without the parts.
+    near_wall : bool
+        With ``BinPickConfig.wall_fallback``: no box kept a point at the walls' clearance,
+        and the point was chosen at the fallback's.
     box : list of int or None
         (x0, y0, x1, y1) of the box grasped, pixels.
     skipped : list of str
@@ -85,6 +91,8 @@ class PickOutcome:
     boxes: int = 0
     covered: list[int] = field(default_factory=list)
     pieces: list[int] | None = None
+    unparted: bool = False
+    near_wall: bool = False
     box: list[int] | None = None
     skipped: list[str] = field(default_factory=list)
     pick_xy: tuple[float, float] | None = None
