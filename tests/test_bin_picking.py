@@ -137,19 +137,22 @@ def test_bin_pick_config_refuses_odd_values():
 
 def test_the_second_choices_pick_where_the_pinch_step_or_the_walls_left_no_point():
     """One garment, the renderer's boxes (one scene; the choices and their plans, no pick
-    run). A step so small that every pixel is on one: the parted choice keeps no point, the
-    choice goes on with the boxes whole and takes the point the plain pinch takes. A wall
-    clearance wider than the cart's half width: no point, and the episode would stop; with
-    ``wall_fallback`` the point is chosen at the nearer clearance (the plan avoids the
-    walls)."""
+    run). Its cloth ribbed by hand in the depth image, every other column 5 mm higher: every
+    pixel is on a 3 mm step, the parted choice keeps no point, and the choice goes on with
+    the box whole (the point the plain pinch takes). A wall clearance wider than the cart's
+    half width: no point, and the episode would stop; with ``wall_fallback`` the point is
+    chosen at the nearer clearance (the plan avoids the walls)."""
     from graphcloth.pipeline.bin_detect import detect_boxes
     from graphcloth.pipeline.bin_picking import BinPickResult, PickOutcome, _BinPickTask
     from graphcloth.pipeline.bin_scene import BinScene
 
-    config = _config(items=1, detection="oracle", motion="planner", pinch_step=1e-9)
+    config = _config(items=1, detection="oracle", motion="planner", pinch_step=0.003)
     with BinScene(config) as scene:
         task = _BinPickTask(scene, None, 1, BinPickResult(items=1, settled_s=0.0), None, None)
         view = scene.view()
+        cloth = view.labels > 0
+        ribs = cloth & (np.indices(cloth.shape)[1] % 2 == 0)
+        view = replace(view, depth=np.where(ribs, view.depth - 0.005, view.depth))
         heights = scene.heights(view)
         boxes = detect_boxes(view.labels, scene.cart_contents(view), min_pixels=20)
         covered = np.zeros(len(boxes), dtype=bool)
@@ -163,7 +166,7 @@ def test_the_second_choices_pick_where_the_pinch_step_or_the_walls_left_no_point
         parted = PickOutcome(0)
         assert task._choose(0, view, heights, boxes, covered, None, parted) is None
         assert "'pinch' removed every" in parted.reason
-        chosen, fallback = choose()
+        chosen, fallback = choose(pinch_step=0.003)
         assert chosen is not None and fallback.unparted and fallback.reason is None
         # without the option: the same point, chosen at once
         chosen, plain = choose(pinch_step=None)
