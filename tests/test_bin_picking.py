@@ -135,6 +135,21 @@ def test_bin_pick_config_refuses_odd_values():
     assert BinPickConfig.from_mapping(stepped.to_json()) == stepped
 
 
+def test_a_saved_config_with_a_removed_field_loads_only_where_it_was_off():
+    # main's config before the fifteenth pass's removals, every removed field off
+    from graphcloth.pipeline.bin_config import REMOVED_FIELDS
+
+    saved = {**BinPickConfig(items=12).to_json(), **REMOVED_FIELDS}
+    loaded = BinPickConfig.from_mapping(saved)
+    assert loaded == BinPickConfig(items=12)
+    assert not set(REMOVED_FIELDS) & set(loaded.to_json())
+    for name, value in (("drag_check", True), ("min_bite", 0.002), ("straight_speed", 0.1)):
+        with pytest.raises(ConfigError, match=f"{name} was removed"):
+            BinPickConfig.from_mapping({**saved, name: value})
+    with pytest.raises(ConfigError, match="unknown BinPickConfig field"):
+        BinPickConfig.from_mapping({"drag": True})
+
+
 def test_the_second_choices_pick_where_the_pinch_step_or_the_walls_left_no_point():
     """One garment, the renderer's boxes (one scene; the choices and their plans, no pick
     run). Its cloth ribbed by hand in the depth image, every other column 5 mm higher: every

@@ -4,8 +4,10 @@ motion (the study's in-cart waypoints or the planner alone), the grasp model, th
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any
 
-from graphcloth.pipeline.config import JsonConfig
+from graphcloth.pipeline.config import ConfigError, JsonConfig
 from robots.checks import (
     ArgumentTypeError,
     ArgumentValueError,
@@ -18,7 +20,7 @@ from robots.checks import (
     check_vector,
 )
 
-__all__ = ["BIN_DETECTIONS", "BIN_MOTIONS", "MAX_SEED", "BinPickConfig"]
+__all__ = ["BIN_DETECTIONS", "BIN_MOTIONS", "MAX_SEED", "REMOVED_FIELDS", "BinPickConfig"]
 
 #: Largest cart seed (its planning seeds follow it and must stay 32-bit).
 MAX_SEED = 2**31 - 1_000_000
@@ -33,6 +35,16 @@ BIN_DETECTIONS = ("felzenszwalb", "learned", "oracle")
 #: the grasp and straight back up to it, OMPL between; ``"planner"``: OMPL alone from home to
 #: just above the grasp and from just above it to the release, the cart's walls as obstacles.
 BIN_MOTIONS = ("waypoints", "planner")
+#: Fields removed after they lost their measurement (docs/results/bin-picking.md keeps the
+#: figures), with the value that left them off: a saved config (a ``result.json`` of an earlier
+#: pass) loads with them at that value and is refused with one set.
+REMOVED_FIELDS = MappingProxyType(
+    {
+        "straight_speed": None, "lift_speed": None, "lift_height": None, "lift_hold_s": 0.0,
+        "drag_check": False, "drag_load": None, "drag_drop": 0.02, "drag_share": 0.5,
+        "min_bite": 0.0, "moving_drop": None,
+    }
+)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -238,6 +250,21 @@ class BinPickConfig(JsonConfig):
         check_integer(self.seed, "seed", maximum=MAX_SEED)
         for name in ("image_size", "video_size"):
             check_image_size(getattr(self, name), name, maximum=4096)
+
+    @classmethod
+    def from_mapping(cls, values: dict[str, Any]) -> BinPickConfig:
+        """A config from ``{field: value}`` (:meth:`JsonConfig.from_mapping`); a removed field
+        (:data:`REMOVED_FIELDS`) at its off value is left out, one set otherwise raises
+        :class:`~graphcloth.pipeline.config.ConfigError`, as does an unknown field."""
+        kept = dict(values) if isinstance(values, dict) else values
+        if isinstance(kept, dict):
+            for name, off in REMOVED_FIELDS.items():
+                if name in kept and kept.pop(name) != off:
+                    raise ConfigError(
+                        f"BinPickConfig.{name} was removed (it lost its measurement, "
+                        "docs/results/bin-picking.md); a config that sets it cannot be run"
+                    )
+        return super().from_mapping(kept)
 
     @property
     def picks(self) -> int:
