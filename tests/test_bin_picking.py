@@ -192,5 +192,8 @@ def test_the_second_choices_pick_where_the_pinch_step_or_the_walls_left_no_point
         assert chosen is not None and near.near_wall and not walled.near_wall
         grasp = np.array(near.grasp_m)
         assert scene.wall_distance(grasp[None])[0] >= 0.03
+    # the episode's scores count the picks each second choice made
+    scores = BinPickResult(items=3, picks=[fallback, plain, near]).scores()
+    assert (scores["unparted_choices"], scores["near_wall_choices"]) == (1, 1)
     with pytest.raises(ValueError, match="wall_fallback"):
         BinPickConfig(wall_fallback=0.06)

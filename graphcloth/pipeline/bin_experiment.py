@@ -58,6 +58,7 @@ BIN_COLUMNS = (
     "success_pct", "double_grasps", "empty_grasps", "dragged", "items_removed",
     "sim_s_per_pick",
     "wall_s_per_pick", "settle_s_per_cart", "views_moving", "bobbed", "pieces_choices",
+    "unparted_choices", "near_wall_choices",
 )  # fmt: skip
 
 
@@ -166,7 +167,8 @@ def bin_picking_experiment(
 TRIAL_COLUMNS = (
     "detection", "motion", "cart", "picks", "successes", "double_grasps", "empty_grasps",
     "dragged", "items_removed", "sim_s_per_pick", "wall_s_per_pick",
-    "settle_s_per_cart", "views_moving", "bobbed", "pieces_choices", "trial_wall_min",
+    "settle_s_per_cart", "views_moving", "bobbed", "pieces_choices", "unparted_choices",
+    "near_wall_choices", "trial_wall_min",
 )  # fmt: skip
 
 
@@ -253,6 +255,10 @@ def _row(detection: str, motion: str, records: list) -> dict[str, Any]:
         # one garment's pieces joined (join_pieces)
         "bobbed": sum(p.get("bobs", 0) > 0 for p in picks),
         "pieces_choices": sum(p.get("pieces") is not None for p in picks),
+        # picks chosen with the boxes whole after the parts kept no point (pinch_step), and at
+        # the walls' fallback clearance (wall_fallback)
+        "unparted_choices": sum(p.get("unparted", False) for p in picks),
+        "near_wall_choices": sum(p.get("near_wall", False) for p in picks),
     }
 
 
@@ -268,7 +274,7 @@ def bin_picking_markdown(rows: list[dict[str, Any]], *, size: BinSize, seed: int
         "empty_grasps": "-", "dragged": "-", "items_removed": "-",
         "sim_s_per_pick": STUDY["seconds_per_pick"],
         "wall_s_per_pick": "-", "settle_s_per_cart": "-", "views_moving": "-", "bobbed": "-",
-        "pieces_choices": "-",
+        "pieces_choices": "-", "unparted_choices": "-", "near_wall_choices": "-",
     }  # fmt: skip
     text = (
         f"# Bin picking in simulation ({size.trials} trial(s) per row, carts of {size.items} "

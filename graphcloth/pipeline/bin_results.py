@@ -173,6 +173,8 @@ class BinPickResult:
             "views_moving": sum(p.rest_note is not None for p in self.picks),
             "bobbed": sum(p.bobs > 0 for p in self.picks),
             "pieces_choices": sum(p.pieces is not None for p in self.picks),
+            "unparted_choices": sum(p.unparted for p in self.picks),
+            "near_wall_choices": sum(p.near_wall for p in self.picks),
             "study": STUDY,
         }
 
