@@ -1,6 +1,6 @@
 """The filter chain's options of one bin-picking pick: the pinch's descent from the overhead
-depth image, the scene's margins, the last failed grasp, the cart's walls and the cloth seen
-moving (for :func:`graphcloth.grasp.box_grasps.grasp_boxes`)."""
+depth image, the scene's margins, the last failed grasp and the cart's walls (for
+:func:`graphcloth.grasp.box_grasps.grasp_boxes`)."""
 
 from __future__ import annotations
 
@@ -13,14 +13,17 @@ from graphcloth.pipeline.bin_scene import BinScene
 __all__ = ["chain_filters", "pinch_descent"]
 
 
-def pinch_descent(scene: BinScene, view):
+def pinch_descent(scene: BinScene, view, *, parted: bool = True):
     """The :class:`~graphcloth.pipeline.bin_pinch.PinchDescent` of an overhead view: the
-    scene's layer spacing, the fingertips' lowest reach from the arm's lowest grasp.
+    scene's layer spacing, the fingertips' lowest reach from the arm's lowest grasp, and the
+    config's ``pinch_step`` (with ``parted``; False: none, the whole box is the item's).
 
     Parameters
     ----------
     scene : BinScene
     view : robots.pile_view.PileView
+    parted : bool
+        Part the item's pixels at ``scene.config.pinch_step`` (when it is set).
     """
     from graphcloth.pipeline.bin_pinch import PinchDescent
     from robots.pile_grasp import BAXTER_GRIPPER
@@ -28,8 +31,9 @@ def pinch_descent(scene: BinScene, view):
     config = scene.config
     world = view.camera.depth_to_points(view.depth)
     lowest = scene.cart.floor_z + config.lowest_grasp - BAXTER_GRIPPER.pad_length / 2.0
+    step = config.pinch_step if parted else None
     return PinchDescent(
-        world, view.camera.focal, view.depth, config.layer_spacing, lowest, bite=config.min_bite
+        world, view.camera.focal, view.depth, config.layer_spacing, lowest, step=step
     )
 
 
@@ -39,29 +43,17 @@ def chain_filters(
     descent,
     failed: tuple[float, float] | None = None,
     *,
-    moving: np.ndarray | None = None,
+    wall_clearance: float | None = None,
 ) -> dict[str, Any]:
     """The filter chain's options of a pick (:func:`graphcloth.grasp.box_grasps.grasp_boxes`):
-    the scene's margins, the last failed grasp pixel, the cart's walls and the pinch; with
-    ``moving`` ((H, W) bool, pixels seen moving between two pictures) the ``obstacle`` test
-    also drops points whose pads' footprint
-    (:data:`~graphcloth.pipeline.bin_pinch.FOOTPRINT_RADIUS`) reaches a moving pixel: the
-    cloth there will have gone on by the time the fingers close."""
-    from scipy.spatial import cKDTree
-
-    from graphcloth.pipeline.bin_pinch import FOOTPRINT_RADIUS
-
+    the scene's margins, the last failed grasp pixel, the cart's walls (points closer than
+    ``wall_clearance`` m to one are dropped; default the config's) and the pinch."""
     config = scene.config
-    moved = None
-    if moving is not None and np.any(moving):
-        moved = cKDTree(descent.world[np.asarray(moving, dtype=bool)][:, :2])
+    clearance = config.wall_clearance if wall_clearance is None else float(wall_clearance)
 
     def collides(xy: np.ndarray, depth: np.ndarray) -> np.ndarray:
         points = view.camera.pixel_to_world(xy[:, 0], xy[:, 1], depth)
-        hits = scene.wall_distance(points) < config.wall_clearance
-        if moved is not None:
-            hits |= moved.query(points[:, :2])[0] <= FOOTPRINT_RADIUS
-        return hits
+        return scene.wall_distance(points) < clearance
 
     def takes_more(xy: np.ndarray, own: np.ndarray) -> np.ndarray:
         return np.isnan(descent.tips(xy, own))

@@ -4,8 +4,10 @@ motion (the study's in-cart waypoints or the planner alone), the grasp model, th
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any
 
-from graphcloth.pipeline.config import JsonConfig
+from graphcloth.pipeline.config import ConfigError, JsonConfig
 from robots.checks import (
     ArgumentTypeError,
     ArgumentValueError,
@@ -18,7 +20,7 @@ from robots.checks import (
     check_vector,
 )
 
-__all__ = ["BIN_DETECTIONS", "BIN_MOTIONS", "MAX_SEED", "BinPickConfig"]
+__all__ = ["BIN_DETECTIONS", "BIN_MOTIONS", "MAX_SEED", "REMOVED_FIELDS", "BinPickConfig"]
 
 #: Largest cart seed (its planning seeds follow it and must stay 32-bit).
 MAX_SEED = 2**31 - 1_000_000
@@ -33,6 +35,16 @@ BIN_DETECTIONS = ("felzenszwalb", "learned", "oracle")
 #: the grasp and straight back up to it, OMPL between; ``"planner"``: OMPL alone from home to
 #: just above the grasp and from just above it to the release, the cart's walls as obstacles.
 BIN_MOTIONS = ("waypoints", "planner")
+#: Fields removed after they lost their measurement (docs/results/bin-picking.md keeps the
+#: figures), with the value that left them off: a saved config (a ``result.json`` of an earlier
+#: pass) loads with them at that value and is refused with one set.
+REMOVED_FIELDS = MappingProxyType(
+    {
+        "straight_speed": None, "lift_speed": None, "lift_height": None, "lift_hold_s": 0.0,
+        "drag_check": False, "drag_load": None, "drag_drop": 0.02, "drag_share": 0.5,
+        "min_bite": 0.0, "moving_drop": None,
+    }
+)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -82,6 +94,12 @@ class BinPickConfig(JsonConfig):
     wall_clearance : float
         Points whose world (x, y) is closer than this to a cart wall are dropped (the fingers
         and wrist would meet the wall on the way down), m.
+    wall_fallback : float or None
+        When no box keeps a point (after the other second choices), choose again with this
+        clearance from the walls, m (> 0, below ``wall_clearance``; None: the episode
+        stops): a garment lying along a wall has all its points within ``wall_clearance``,
+        and the motion planner, which holds the walls as obstacles, tells which of the
+        nearer points the gripper reaches (a yaw along the wall).
     layer_spacing : float
         Smallest vertical distance between the tops of two stacked cloth layers, m (> 0):
         twice the simulated cloth's radius (:attr:`robots.cloth.Fabric.radius`, layers in
@@ -99,37 +117,12 @@ class BinPickConfig(JsonConfig):
         The waypoints above the grasp are this far above the cart's rim, m (> 0).
     approach_height : float
         ``"planner"`` motion: the straight descent onto the grasp and lift after it, m (> 0).
-    lift_height : float or None
-        ``"planner"`` motion: the straight lift after the grasp, m (> 0; None:
-        ``approach_height``). The ``"waypoints"`` motion lifts to its waypoint.
-    straight_speed : float or None
-        The straight descent and lift pass through their 1 cm steps at most this fast, m/s
-        (> 0; None: they stop at every step;
-        :func:`~graphcloth.pipeline.bin_motion.plan_pick_motion`).
-    lift_speed : float or None
-        The lift's first ``approach_height`` at most this fast, m/s (> 0, needs
-        ``straight_speed``; None: ``straight_speed``): cloth lying on the held item has time
-        to slide off it.
-    lift_hold_s : float
-        The arm holds still this long at the end of the lift, simulated s (>= 0): what hangs
-        from the held item loosely falls back before the carry (and the drag check looks).
-    drag_check : bool
-        After the lift, look again and compare each box with the pick's picture
-        (:func:`graphcloth.pipeline.bin_drag.drag_check`); when another box's cloth came up,
-        open the gripper over the cart, go home and choose again.
-    drag_drop : float
-        The drag check's height drop that marks a pixel's cloth as gone, m (> 0).
-    drag_share : float
-        The share of a box's uncovered pixels gone that marks it dragged (0 < share <= 1).
-    drag_load : float or None
-        The drag check also counts a drag when the wrist reads more than this weight of
-        hanging cloth at the end of the lift, N (> 0; None: the look alone): more than the
-        heaviest single garment (tuning carts 0-19: 3.7-12.2 g a garment, two together at
-        least 10.8 g).
-    min_bite : float
-        The fingertips go at least this far below the item's highest point seen between the
-        pads, m (>= 0): a pinch shallower than that (a flat layer on the cart's floor, where
-        the frame cannot go lower) closes beside the cloth.
+    pinch_step : float or None
+        The pinch takes as the item's only the part of its box that the grasp point reaches
+        in the pads' footprint without crossing a height step of more than this
+        (:class:`~graphcloth.pipeline.bin_pinch.PinchDescent` ``step``), m (> 0; None: the
+        whole box is the item's): a box that joins two touching garments gives the pinch
+        the other's cloth as the item's own, and the fingers close on both.
     release_height : float
         The grasp frame lets go this far above the drop-off mat, m (> 0).
     settle_s : float
@@ -147,10 +140,6 @@ class BinPickConfig(JsonConfig):
         Longest wait for rest before a picture, simulated s (>= 0; 0: no wait, the picture
         right after the fall or the settling after a release); a cart still moving then is
         pictured anyway and the pick records why (``PickOutcome.rest_note``).
-    moving_drop : float or None
-        After a picture taken at the rest cap, the robot waits ``rest_window_s`` and looks
-        again; grasp points whose pads' footprint saw a height change above this between the
-        two pictures are dropped, m (> 0; None: no second look, the picture as it is).
     bob_step : float or None
         After a close that held nothing (the fingers closed fully), open, lower the grasp
         frame this much and close again, down to the lowest grasp
@@ -187,27 +176,19 @@ class BinPickConfig(JsonConfig):
     covered_last: bool = True
     join_pieces: bool = False
     wall_clearance: float = 0.06
+    wall_fallback: float | None = None
     # 2 x robots.cloth.Fabric().radius (3 mm; a test holds them equal), written out so that
     # the settings need not import MuJoCo
     layer_spacing: float = 0.006
     lowest_grasp: float = 0.021
     above_cart: float = 0.08
     approach_height: float = 0.06
-    lift_height: float | None = None
-    straight_speed: float | None = None
-    lift_speed: float | None = None
-    lift_hold_s: float = 0.0
-    drag_check: bool = False
-    drag_drop: float = 0.02
-    drag_share: float = 0.5
-    drag_load: float | None = None
-    min_bite: float = 0.0
+    pinch_step: float | None = None
     release_height: float = 0.2
     settle_s: float = 1.0
     rest_speed: float = 0.002
     rest_window_s: float = 0.5
     rest_cap_s: float = 8.0
-    moving_drop: float | None = None
     bob_step: float | None = 0.006
     timeout_s: float = 2.0
     max_picks: int | None = None
@@ -230,22 +211,14 @@ class BinPickConfig(JsonConfig):
             )
         check_flag(self.covered_last, "covered_last")
         check_flag(self.join_pieces, "join_pieces")
-        check_flag(self.drag_check, "drag_check")
-        for name in (
-            "lift_height",
-            "straight_speed",
-            "lift_speed",
-            "drag_load",
-            "moving_drop",
-            "bob_step",
-        ):
+        for name in ("bob_step", "pinch_step", "wall_fallback"):
             if getattr(self, name) is not None:
                 check_number(getattr(self, name), name, minimum=0.0, low_open=True)
-        if self.lift_speed is not None and self.straight_speed is None:
+        if self.wall_fallback is not None and self.wall_fallback >= self.wall_clearance:
             raise ArgumentValueError(
-                f"lift_speed {self.lift_speed} m/s needs straight_speed, got None"
+                f"wall_fallback {self.wall_fallback} m must be below wall_clearance "
+                f"{self.wall_clearance} m"
             )
-        check_number(self.drag_share, "drag_share", minimum=0.0, maximum=1.0, low_open=True)
         for name in (
             "scale",
             "edge_length",
@@ -257,14 +230,10 @@ class BinPickConfig(JsonConfig):
             "rest_speed",
             "rest_window_s",
             "timeout_s",
-            "drag_drop",
             "fall_air_drag",
         ):
             check_number(getattr(self, name), name, minimum=0.0, low_open=True)
-        for name in (
-            "lowest_grasp", "wall_clearance", "other_margin", "rest_cap_s", "lift_hold_s",
-            "min_bite",
-        ):  # fmt: skip
+        for name in ("lowest_grasp", "wall_clearance", "other_margin", "rest_cap_s"):
             check_number(getattr(self, name), name, minimum=0.0)
         check_number(self.failed_radius, "failed_radius", minimum=0.0)
         check_number(self.edge_margin, "edge_margin", minimum=0.0, maximum=0.5, high_open=True)
@@ -281,6 +250,21 @@ class BinPickConfig(JsonConfig):
         check_integer(self.seed, "seed", maximum=MAX_SEED)
         for name in ("image_size", "video_size"):
             check_image_size(getattr(self, name), name, maximum=4096)
+
+    @classmethod
+    def from_mapping(cls, values: dict[str, Any]) -> BinPickConfig:
+        """A config from ``{field: value}`` (:meth:`JsonConfig.from_mapping`); a removed field
+        (:data:`REMOVED_FIELDS`) at its off value is left out, one set otherwise raises
+        :class:`~graphcloth.pipeline.config.ConfigError`, as does an unknown field."""
+        kept = dict(values) if isinstance(values, dict) else values
+        if isinstance(kept, dict):
+            for name, off in REMOVED_FIELDS.items():
+                if name in kept and kept.pop(name) != off:
+                    raise ConfigError(
+                        f"BinPickConfig.{name} was removed (it lost its measurement, "
+                        "docs/results/bin-picking.md); a config that sets it cannot be run"
+                    )
+        return super().from_mapping(kept)
 
     @property
     def picks(self) -> int:

@@ -55,9 +55,10 @@ BIN_ROWS = (
 )
 BIN_COLUMNS = (
     "detection", "motion", "trials", "failed", "unstable", "items", "picks", "successes",
-    "success_pct", "double_grasps", "empty_grasps", "dragged", "released", "items_removed",
+    "success_pct", "double_grasps", "empty_grasps", "dragged", "items_removed",
     "sim_s_per_pick",
     "wall_s_per_pick", "settle_s_per_cart", "views_moving", "bobbed", "pieces_choices",
+    "unparted_choices", "near_wall_choices",
 )  # fmt: skip
 
 
@@ -165,8 +166,9 @@ def bin_picking_experiment(
 #: The per-trial table's columns: the row's and the cart's, then its scores.
 TRIAL_COLUMNS = (
     "detection", "motion", "cart", "picks", "successes", "double_grasps", "empty_grasps",
-    "dragged", "released", "items_removed", "sim_s_per_pick", "wall_s_per_pick",
-    "settle_s_per_cart", "views_moving", "bobbed", "pieces_choices", "trial_wall_min",
+    "dragged", "items_removed", "sim_s_per_pick", "wall_s_per_pick",
+    "settle_s_per_cart", "views_moving", "bobbed", "pieces_choices", "unparted_choices",
+    "near_wall_choices", "trial_wall_min",
 )  # fmt: skip
 
 
@@ -241,9 +243,8 @@ def _row(detection: str, motion: str, records: list) -> dict[str, Any]:
         "success_pct": round(100.0 * successes / len(picks), 1) if picks else None,
         "double_grasps": sum(p["double"] for p in picks),
         "empty_grasps": sum(p["empty"] for p in picks),
-        # one item held, more than one out of the cart; picks let go over the cart
+        # one item held, more than one out of the cart
         "dragged": sum(len(p["held_items"]) == 1 and len(p["removed_items"]) > 1 for p in picks),
-        "released": sum(p.get("released", False) for p in picks),
         "items_removed": sum(o["items"] - o["items_left"] for o in scored),
         "sim_s_per_pick": mean(p["robot_time_s"] for p in executed),
         "wall_s_per_pick": mean(p["wall_time_s"] for p in picks),
@@ -254,6 +255,10 @@ def _row(detection: str, motion: str, records: list) -> dict[str, Any]:
         # one garment's pieces joined (join_pieces)
         "bobbed": sum(p.get("bobs", 0) > 0 for p in picks),
         "pieces_choices": sum(p.get("pieces") is not None for p in picks),
+        # picks chosen with the boxes whole after the parts kept no point (pinch_step), and at
+        # the walls' fallback clearance (wall_fallback)
+        "unparted_choices": sum(p.get("unparted", False) for p in picks),
+        "near_wall_choices": sum(p.get("near_wall", False) for p in picks),
     }
 
 
@@ -266,10 +271,10 @@ def bin_picking_markdown(rows: list[dict[str, Any]], *, size: BinSize, seed: int
         "detection": "study (trained detector)", "motion": "waypoints", "trials": STUDY["trials"],
         "failed": "-", "unstable": "-", "items": STUDY["items"], "picks": "-", "successes": "-",
         "success_pct": STUDY["success_pct"], "double_grasps": STUDY["double_grasps"],
-        "empty_grasps": "-", "dragged": "-", "released": "-", "items_removed": "-",
+        "empty_grasps": "-", "dragged": "-", "items_removed": "-",
         "sim_s_per_pick": STUDY["seconds_per_pick"],
         "wall_s_per_pick": "-", "settle_s_per_cart": "-", "views_moving": "-", "bobbed": "-",
-        "pieces_choices": "-",
+        "pieces_choices": "-", "unparted_choices": "-", "near_wall_choices": "-",
     }  # fmt: skip
     text = (
         f"# Bin picking in simulation ({size.trials} trial(s) per row, carts of {size.items} "

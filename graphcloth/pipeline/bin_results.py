@@ -42,6 +42,12 @@ class PickOutcome:
         With ``BinPickConfig.join_pieces``, when no box kept a point at first: each box's
         group, boxes of one group taken for one garment's pieces in the second choice
         (:func:`graphcloth.pipeline.bin_pieces.piece_groups`; None: no second choice).
+    unparted : bool
+        With ``BinPickConfig.pinch_step``: no box kept a point with the pinch parting the
+        boxes at height steps, and the point was chosen without the parts.
+    near_wall : bool
+        With ``BinPickConfig.wall_fallback``: no box kept a point at the walls' clearance,
+        and the point was chosen at the fallback's.
     box : list of int or None
         (x0, y0, x1, y1) of the box grasped, pixels.
     skipped : list of str
@@ -68,24 +74,6 @@ class PickOutcome:
         (:meth:`robots.rest.Rest.to_json`: seconds, speed m/s, test, at_rest).
     rest_note : str or None
         Why the picture saw moving cloth (the rest cap was hit); None when at rest.
-    lifted_items : list of int or None
-        Items risen 3 cm or more at the end of the lift (the simulator's record, for scoring
-        the drag check; None: the lift was not looked at).
-    drag : dict or None
-        The drag check's look (:meth:`graphcloth.pipeline.bin_drag.DragCheck.to_json`).
-    lift_load_n : float or None
-        The vertical force the gripper holds at the end of the lift, N (a wrist force
-        sensor's reading of the hanging cloth; None: not looked at).
-    heavy : bool
-        The wrist read more than ``BinPickConfig.drag_load`` at the end of the lift.
-    released : bool
-        The drag check saw another box's cloth come up and the gripper opened over the cart.
-    moving_px : int or None
-        With ``BinPickConfig.moving_drop``, after a picture at the rest cap: the pixels seen
-        moving between it and a second picture ``rest_window_s`` later (None: no second look).
-    moving_fallback : bool
-        The second look's moving cloth left no grasp point in any box, and the point was
-        chosen without it.
     bobs : int
         With ``BinPickConfig.bob_step``, after a first close on nothing: the closes after it
         (:func:`graphcloth.pipeline.bin_bob.bob_down`).
@@ -103,6 +91,8 @@ class PickOutcome:
     boxes: int = 0
     covered: list[int] = field(default_factory=list)
     pieces: list[int] | None = None
+    unparted: bool = False
+    near_wall: bool = False
     box: list[int] | None = None
     skipped: list[str] = field(default_factory=list)
     pick_xy: tuple[float, float] | None = None
@@ -117,13 +107,6 @@ class PickOutcome:
     reason: str | None = None
     rest: dict[str, Any] | None = None
     rest_note: str | None = None
-    lifted_items: list[int] | None = None
-    drag: dict[str, Any] | None = None
-    lift_load_n: float | None = None
-    heavy: bool = False
-    released: bool = False
-    moving_px: int | None = None
-    moving_fallback: bool = False
     bobs: int = 0
     bob_depth_m: float | None = None
     closed_frame_m: list[float] | None = None
@@ -184,13 +167,14 @@ class BinPickResult:
             "double_grasps": sum(p.double for p in self.picks),
             "empty_grasps": sum(p.empty for p in self.picks),
             "dragged": sum(len(p.held_items) == 1 and len(p.removed_items) > 1 for p in self.picks),
-            "released": sum(p.released for p in self.picks),
             "items_removed": self.items - self.items_left,
             "sim_s_per_pick": mean(p.robot_time_s for p in executed),
             "wall_s_per_pick": mean(p.wall_time_s for p in self.picks),
             "views_moving": sum(p.rest_note is not None for p in self.picks),
             "bobbed": sum(p.bobs > 0 for p in self.picks),
             "pieces_choices": sum(p.pieces is not None for p in self.picks),
+            "unparted_choices": sum(p.unparted for p in self.picks),
+            "near_wall_choices": sum(p.near_wall for p in self.picks),
             "study": STUDY,
         }
 
