@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
 
-from graphcloth.pipeline.config import ConfigError, JsonConfig
+from graphcloth.pipeline.config import JsonConfig, drop_removed_fields
 from robots.checks import (
     ArgumentTypeError,
     ArgumentValueError,
@@ -256,15 +256,11 @@ class BinPickConfig(JsonConfig):
         """A config from ``{field: value}`` (:meth:`JsonConfig.from_mapping`); a removed field
         (:data:`REMOVED_FIELDS`) at its off value is left out, one set otherwise raises
         :class:`~graphcloth.pipeline.config.ConfigError`, as does an unknown field."""
-        kept = dict(values) if isinstance(values, dict) else values
-        if isinstance(kept, dict):
-            for name, off in REMOVED_FIELDS.items():
-                if name in kept and kept.pop(name) != off:
-                    raise ConfigError(
-                        f"BinPickConfig.{name} was removed (it lost its measurement, "
-                        "docs/results/bin-picking.md); a config that sets it cannot be run"
-                    )
-        return super().from_mapping(kept)
+        if isinstance(values, dict):
+            values = drop_removed_fields(
+                values, REMOVED_FIELDS, "BinPickConfig", record="docs/results/bin-picking.md"
+            )
+        return super().from_mapping(values)
 
     @property
     def picks(self) -> int:

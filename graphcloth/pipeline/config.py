@@ -68,7 +68,11 @@ class JsonConfig:
 
 
 def drop_removed_fields(
-    values: dict[str, Any], removed: Mapping[str, object], where: str
+    values: dict[str, Any],
+    removed: Mapping[str, object],
+    where: str,
+    *,
+    record: str = "docs/results/simulated-folding-and-flattening.md",
 ) -> dict[str, Any]:
     """``values`` without the ``removed`` fields that are at their off value.
 
@@ -80,6 +84,8 @@ def drop_removed_fields(
         Each removed field's name to the value that left it off.
     where : str
         The config's name in the message (``"FoldConfig"``, ...).
+    record : str
+        The record that keeps the removed fields' figures, named in the message.
 
     Raises
     ------
@@ -91,8 +97,8 @@ def drop_removed_fields(
     for name, off in removed.items():
         if name in kept and kept.pop(name) != off:
             raise ConfigError(
-                f"{where}.{name} was removed (it lost its held-out measurement, README "
-                f'"Simulated folding and flattening"); a config that sets it cannot be run'
+                f"{where}.{name} was removed (it lost its held-out measurement, {record}); "
+                "a config that sets it cannot be run"
             )
     return kept
 
