@@ -172,6 +172,13 @@ class StoreConfig(JsonConfig):
         that touches the image's border, which each basket's contents do, so an item lying
         from the table into a basket got no area on the table (tuning pile 1009's item 2,
         thirteenth pass).
+    rim_parts : bool
+        Once the table is clear, the cloth seen in a basket within 10 cm of its walls that
+        the segmentation gives no area is split into its connected parts, and those seen on
+        a rim are grasped again like the segmentation's (default False): Felzenszwalb's table
+        removal drops every segment touching the image's border, which the baskets' contents
+        do, so an item left over a wall had no area there
+        (:meth:`~graphcloth.pipeline.store_scene.StoreScene.near_walls`).
     basket_margin : float
         Grasp points inside a basket keep this far from its walls' outer faces, m (> 0;
         0.05: the open fingers reach 37 mm from the grasp point across, and the wall is 1 cm).
@@ -228,6 +235,7 @@ class StoreConfig(JsonConfig):
     rim_band: float = 0.04
     regrasp_inside: bool = False
     baskets_apart: bool = False
+    rim_parts: bool = False
     basket_margin: float = 0.05
     stored_share: float = 0.8
     settle_s: float = 1.5
@@ -262,7 +270,7 @@ class StoreConfig(JsonConfig):
             )
         check_number(self.carry_clearance, "carry_clearance", minimum=0.0)
         check_number(self.release_clearance, "release_clearance", minimum=0.0)
-        for flag in ("lay_down", "regrasp_inside", "baskets_apart"):
+        for flag in ("lay_down", "regrasp_inside", "baskets_apart", "rim_parts"):
             if not isinstance(getattr(self, flag), bool):
                 raise ArgumentValueError(f"{flag} must be a bool, got {getattr(self, flag)!r}")
         for name in (

@@ -34,6 +34,11 @@ OVERHANG_PIXELS = 4
 #: Where a wall is hung over, the cloth inside the basket within this distance of the wall's
 #: outer face is grasped again, m: the part of the item hanging over the wall lies along it.
 OVERHANG_REACH = 0.15
+#: With ``StoreConfig.rim_parts``, cloth the segmentation gives no area within this distance of
+#: a basket's walls' outer faces is split into its connected parts, m: the grasp band inside a
+#: wall (``basket_margin``, 5 cm, on) by 5 cm, where an item hanging over that wall lies, away
+#: from the middle of the heap, where what is already stored lies.
+RIM_PARTS_REACH = 0.10
 #: An item has fallen off the table when most of its vertices lie this far or more below the
 #: table top, m: no arm reaches it there (the floor lies 0.75 m lower), so the episode cannot
 #: succeed any more; cloth draped over the table's edge stays above it.
@@ -272,6 +277,30 @@ class StoreScene:
                     & (y >= low[1] - grow) & (y <= high[1] + grow)
                 )  # fmt: skip
         return over
+
+    def near_walls(self, depth: np.ndarray, camera, reach: float) -> np.ndarray:
+        """Pixels (H, W) bool that see cloth in a basket within ``reach`` (m) of its walls'
+        outer faces: inside its walls and seen above its floor (by more than
+        :data:`RIM_CLEARANCE`), or on its rim (:meth:`on_rim`). The bare walls are left out:
+        their tops are seen at the rim, their inner faces on the faces' planes."""
+        points = camera.depth_to_points(depth)
+        x, y, z = points[..., 0], points[..., 1], points[..., 2]
+        floor_top = self.table_top_z + self.workcell.basket.wall
+        wall = self.workcell.basket.wall + WALL_FACE_TOLERANCE
+        ring = np.zeros(depth.shape, dtype=bool)
+        with np.errstate(invalid="ignore"):
+            for low, high in self.baskets.values():
+                within = (
+                    (x > low[0] + wall) & (x < high[0] - wall)
+                    & (y > low[1] + wall) & (y < high[1] - wall)
+                )  # fmt: skip
+                core = (
+                    (x > low[0] + reach) & (x < high[0] - reach)
+                    & (y > low[1] + reach) & (y < high[1] - reach)
+                )  # fmt: skip
+                ring |= within & ~core
+            ring &= z > floor_top + RIM_CLEARANCE
+        return ring | self.on_rim(depth, camera)
 
     def in_basket(self, depth: np.ndarray, camera) -> np.ndarray:
         """Pixels (H, W) bool that see cloth lying in a basket where the gripper goes down

@@ -166,6 +166,8 @@ class _StoreTask:
                 if plan is None:
                     # the table is clear: cloth hanging over a basket's rim is grasped again,
                     # on the rim or inside the basket (no lower than above its floor)
+                    if config.rim_parts:
+                        basket_labels = self._rim_parts(view, basket_labels)
                     rim = self._areas(view, basket_labels, rim=True)
                     floor_grasp_z = (
                         scene.table_top_z + scene.workcell.basket.wall + LOWEST_GRASP_HEIGHT
@@ -260,6 +262,18 @@ class _StoreTask:
         rgb = view.rgb.copy()
         rgb[over] = np.median(view.rgb[border], axis=0).astype(rgb.dtype)
         return np.asarray(self.segmenter.segment(rgb, view.depth).labels), whole
+
+    def _rim_parts(self, view, labels: np.ndarray) -> np.ndarray:
+        """``labels`` (H, W) with the cloth they give no area near a basket's walls
+        (:meth:`StoreScene.near_walls` within :data:`RIM_PARTS_REACH`) labelled by its
+        connected parts, each a new area: Felzenszwalb's table removal drops every segment
+        that touches the image's border, as the baskets' contents do, so an item left over a
+        wall had no area on the rim (tuning pile 1007, fifteenth pass)."""
+        from graphcloth.pipeline.store_scene import RIM_PARTS_REACH
+
+        ring = self.scene.near_walls(view.depth, view.camera, RIM_PARTS_REACH)
+        parts = scipy.ndimage.label(ring & (labels == 0), structure=np.ones((3, 3)))[0]
+        return np.where(parts > 0, parts + int(labels.max()), labels).astype(labels.dtype)
 
     def _areas(
         self, view, labels: np.ndarray, *, rim: bool = False, inside: bool = False
