@@ -12,9 +12,7 @@ from graphcloth.pipeline.store_carry import (
     carry_heights,
     carry_lifts,
     contents_top,
-    emptier_first,
     hanging_length,
-    release_spot,
 )
 from robots.checks import ArgumentValueError
 
@@ -59,48 +57,6 @@ def test_the_contents_top_is_the_highest_cloth_near_the_release_inside_the_box()
     assert contents_top(world, low, high, np.array([2.0, 2.0]), 0.08) == pytest.approx(0.0)
 
 
-def test_the_release_spot_is_over_the_lowest_contents_near_the_fixed_point():
-    world = _grid(0.01)  # a 0.6 x 0.4 m floor 1 cm up
-    low, high = np.array([0.0, 0.0, 0.0]), np.array([0.6, 0.4, 0.12])
-    fixed = np.array([0.2, 0.3])
-    # a flat heap: the fixed point
-    world[..., 2] = 0.08
-    xy, top = release_spot(world, low, high, fixed, inward=-1.0)
-    assert xy == pytest.approx(fixed) and top == pytest.approx(0.08)
-    # a hollow 4 cm along x, either way, and 5 cm towards the pile (-y here): let go over it
-    rows, cols = np.indices(world.shape[:2])
-    for x in (0.24, 0.16):
-        hollow = (cols * 0.01 - x) ** 2 + (rows * 0.01 - 0.25) ** 2 > 0.1**2
-        world[..., 2] = np.where(hollow, 0.08, 0.03)
-        xy, top = release_spot(world, low, high, fixed, inward=-1.0)
-        assert xy == pytest.approx([x, 0.25]) and top == pytest.approx(0.03)
-    # a 2-3 cm heap 3 cm behind the fixed point and 3 cm outwards: a spot clear of it
-    world[..., 2] = 0.03
-    world[33:35, 16:19, 2] = 0.10
-    xy, top = release_spot(world, low, high, fixed, inward=-1.0)
-    assert np.hypot(*(xy - [0.17, 0.34])) > 0.08 and top == pytest.approx(0.03)
-    # never outwards (+y here) nor more than 4 cm along x: a hollow there is not taken
-    world[..., 2] = 0.08
-    world[32:40, 10:30, 2] = 0.01
-    world[20:40, 0:8, 2] = 0.01
-    world[20:40, 33:60, 2] = 0.01
-    xy, _ = release_spot(world, low, high, fixed, inward=-1.0)
-    assert xy == pytest.approx(fixed)
-    with pytest.raises(ArgumentValueError, match="inward"):
-        release_spot(world, low, high, fixed, inward=0.5)
-
-
-def test_a_table_pick_goes_to_the_basket_whose_contents_lie_lower():
-    def at(contents):
-        return CarryHeights(0.2, 0.4, 0.3, contents_z=contents)
-
-    assert emptier_first({"left": at(-0.10), "right": at(-0.05)}) == ("left", "right")
-    assert emptier_first({"left": at(0.0), "right": at(-0.05)}) == ("right", "left")
-    # within a centimetre, or not known: the arm on the item's side
-    assert emptier_first({"left": at(-0.05), "right": at(-0.055)}) is None
-    assert emptier_first({"left": at(-0.1), "right": CarryHeights(0.2, 0.4, 0.3)}) is None
-
-
 def test_the_carry_clears_the_rim_by_the_hanging_length_and_lowers_onto_the_contents():
     common = dict(
         pick_z=0.05, rim_z=0.12, lift_height=0.25, clearance=0.06, lowest_release=0.04,
@@ -120,9 +76,6 @@ def test_the_carry_clears_the_rim_by_the_hanging_length_and_lowers_onto_the_cont
     assert huge.carry_z == pytest.approx(0.58)
     assert huge.release_z == pytest.approx(0.53)
     assert set(huge.to_json()) == {"hang", "carry_z", "release_z"}
-    # laid down: the frame goes to its clearance over the contents whatever the length
-    laid = carry_heights(0.2, contents_z=0.03, lay_down=True, **common)
-    assert laid.carry_z == long.carry_z and laid.release_z == pytest.approx(0.07)
     with pytest.raises(ArgumentValueError, match="hang"):
         carry_heights(-0.1, contents_z=0.03, **common)
 

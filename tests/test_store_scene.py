@@ -110,7 +110,7 @@ def test_the_gripper_lets_go_towards_the_back_wall_and_outwards_when_asked(scene
         scene.config = default
 
 
-def test_the_release_goes_over_the_lowest_contents_only_when_asked(scene):
+def test_the_release_is_set_by_the_contents_under_the_fixed_release_point(scene):
     from graphcloth.pipeline.store_carry import scene_heights
 
     # world points on a 1 cm grid over the baskets: a 2 cm heap 2 cm under the right rim, 3 cm
@@ -125,26 +125,10 @@ def test_the_release_goes_over_the_lowest_contents_only_when_asked(scene):
     world = np.stack([xs, ys, z], axis=-1)
     item = (np.abs(xs - 0.65) < 0.05) & (np.abs(ys) < 0.05)  # hangs 7 cm from its middle
     point = np.array([0.65, 0.0, scene.table_top_z + 0.05])
-    fixed_heights = scene_heights(scene, world, item, point)
-    assert fixed_heights["right"].release_xy is None
-    assert fixed_heights["right"].contents_z == pytest.approx(scene.rim_z - 0.02)
-    default = scene.config
-    # from the basket's centre: the spots are 4 cm either way along x, 5 cm towards the pile
-    scene.config = dataclasses.replace(default, release_spots="lowest", release_offset=(0.0, 0.0))
-    try:
-        lowest = scene_heights(scene, world, item, point)
-        centre = scene.release_xy("right")
-    finally:
-        scene.config = default
-    spot = np.array(lowest["right"].release_xy)
-    low, high = scene.baskets["right"]
-    assert np.all(spot > low[:2] + 0.09) and np.all(spot < high[:2] - 0.09)
-    assert np.hypot(*(spot - heap_xy)) > 0.08  # clear of the heap
-    assert spot[1] > centre[1] and abs(spot[0] - centre[0]) <= 0.04 + 1e-9  # towards the pile
-    assert lowest["right"].contents_z == pytest.approx(floor)
-    assert lowest["right"].release_z < fixed_heights["right"].release_z
-    # the empty left basket keeps its fixed point
-    assert lowest["left"].release_xy == pytest.approx(tuple(centre * [1.0, -1.0]))
+    heights = scene_heights(scene, world, item, point)
+    assert heights["right"].contents_z == pytest.approx(scene.rim_z - 0.02)
+    assert heights["left"].contents_z == pytest.approx(floor)
+    assert heights["right"].release_z > heights["left"].release_z
 
 
 def test_a_sweeping_release_moves_along_x_and_away_from_the_pile(scene):
@@ -222,10 +206,6 @@ def test_store_config_refuses_a_release_off_the_basket_and_a_bad_rim_band():
         StoreConfig(carry="fixed", timing="stop", release_sweep=(0.1, 0.0))
     swept = StoreConfig(release_offset=(0.05, 0.0), release_sweep=(0.13, 0.0))
     assert StoreConfig.from_mapping(swept.to_json()) == swept
-    with pytest.raises(ValueError, match="release_spots"):
-        StoreConfig(release_spots="highest")
-    with pytest.raises(ValueError, match="release_spots"):
-        StoreConfig(carry="fixed", timing="stop", release_spots="lowest")
 
 
 def test_an_episode_with_every_item_left_on_the_floor_stops_and_says_so(scene):
@@ -413,41 +393,3 @@ def test_cloth_inside_a_basket_is_grasped_again_only_when_asked(scene):
     ((asked, world),) = executed
     assert asked and np.all(world[:2] > low[:2]) and np.all(world[:2] < high[:2])
     assert task.result.grasps[0].rim
-
-
-def test_an_item_reaching_into_a_basket_gets_a_table_area_only_with_the_baskets_apart(scene):
-    from dataclasses import replace
-
-    from graphcloth.pipeline.store_results import StoreResult
-    from graphcloth.pipeline.storing import _StoreTask
-    from graphcloth.segment.methods import FelzenszwalbSegmenter
-
-    view = scene.view()
-    world = _world(view)
-    x, y = world[..., 0], world[..., 1]
-    # a blue item from the table beside the pile over the right basket's pile-side wall into
-    # it, its cloth reaching the image's side through the basket
-    band = (x > 0.56) & (x < 0.72) & (y < -0.33)
-    rgb = view.rgb.copy()
-    rgb[band] = (40, 90, 200)
-    painted = replace(view, rgb=rgb)
-    on_table = band & scene.on_table(view.depth, view.camera)
-    edge = np.zeros(band.shape, dtype=bool)
-    edge[[0, -1], :] = edge[:, [0, -1]] = True
-    assert on_table.sum() > 100 and (band & edge).any()
-    task = _StoreTask(scene, FelzenszwalbSegmenter(), 1, StoreResult(items=1), None, None)
-    table, rims = task._labels(painted)
-    assert not table[on_table].any(), "the border rule drops it whole"
-    assert np.array_equal(table, rims)
-    default = scene.config
-    scene.config = dataclasses.replace(default, baskets_apart=True)
-    try:
-        apart, apart_rims = task._labels(painted)
-        over = scene.in_footprint(view.depth, view.camera)
-    finally:
-        scene.config = default
-    assert (apart[on_table] > 0).mean() > 0.9
-    assert not apart[over].any(), "the baskets are table colour"
-    assert np.array_equal(apart_rims, rims), "the rims' areas as seen"
-    with pytest.raises(ValueError, match="baskets_apart"):
-        StoreConfig(baskets_apart=1)

@@ -28,10 +28,8 @@ __all__ = [
     "carry_heights",
     "carry_lifts",
     "contents_top",
-    "emptier_first",
     "hanging_length",
     "held_lowest",
-    "release_spot",
     "scene_heights",
     "store_pick_place",
     "top_down",
@@ -40,19 +38,6 @@ __all__ = [
 #: The contents' top under a release is the highest cloth seen within this distance of the
 #: release point, m: the hanging cloth lands about there (it swings a few centimetres).
 RELEASE_RADIUS = 0.08
-#: With ``StoreConfig.release_spots="lowest"``, the release points tried over a basket, from
-#: its fixed release point (``StoreConfig.release_offset``), m: 4 cm either way along world x,
-#: and along y towards the pile (never outwards: the overhead view does not see a basket's
-#: outer 8 cm at rim height, where unseen contents would pass for a hollow). From the
-#: basket's centre (``release_offset`` (0, 0)) every spot keeps 0.09 m or more from each
-#: wall's inner face; from the default fixed point, 4 cm towards the back wall, the back spots
-#: come within 0.06 m of it.
-RELEASE_SPOTS = (
-    (0.0, 0.0), (-0.04, 0.0), (0.04, 0.0), (0.0, 0.05), (-0.04, 0.05), (0.04, 0.05),
-)  # fmt: skip
-#: A release spot other than the fixed one is taken only where the contents seen under it lie
-#: this much lower, m: about the cloth's folds, so that a flat heap keeps the fixed point.
-RELEASE_SPOT_MARGIN = 0.01
 
 
 def hanging_length(world: np.ndarray, item: np.ndarray, point: np.ndarray) -> float:
@@ -94,59 +79,6 @@ def contents_top(
     return float(z[near].max()) if near.any() else float(low[2])
 
 
-def release_spot(
-    world: np.ndarray, low: np.ndarray, high: np.ndarray, fixed: np.ndarray, inward: float
-) -> tuple[np.ndarray, float]:
-    """Where over a basket to let go: of :data:`RELEASE_SPOTS` around the fixed release point,
-    the one whose contents (:func:`contents_top` within :data:`RELEASE_RADIUS`) are seen
-    lowest, the fixed point unless another lies :data:`RELEASE_SPOT_MARGIN` lower.
-
-    A released item lands on the contents under the fingers and slides down their flanks: on
-    a heap at or above the rim it slides over a wall (the tuning and held-out piles' failures,
-    README); let go of over the lowest part of the contents, it fills the hollow instead.
-
-    Parameters
-    ----------
-    world : np.ndarray, shape (H, W, 3)
-        World points of the overhead depth image, m (NaN where invalid).
-    low, high : np.ndarray, shape (3,)
-        The basket's interior box, m.
-    fixed : np.ndarray, shape (2,)
-        The fixed release point, world (x, y), m.
-    inward : float
-        The sign along world y that points from the basket towards the pile (+1 or -1).
-
-    Returns
-    -------
-    xy : np.ndarray, shape (2,)
-        The release point, world (x, y), m.
-    contents_z : float
-        The contents' top seen under it, world z, m.
-    """
-    if inward not in (1.0, -1.0):
-        raise ArgumentValueError(f"inward must be +1 or -1, got {inward!r}")
-    fixed = check_vector(fixed, "fixed", length=2)
-    spots = [fixed + np.array([dx, inward * dy]) for dx, dy in RELEASE_SPOTS]
-    tops = [contents_top(world, low, high, xy, RELEASE_RADIUS) for xy in spots]
-    best = int(np.argmin(tops))
-    if tops[best] > tops[0] - RELEASE_SPOT_MARGIN:
-        best = 0
-    return spots[best], float(tops[best])
-
-
-def emptier_first(heights: dict[str, CarryHeights]) -> tuple[str, str] | None:
-    """The arms in the order a table pick tries them: the one whose basket's contents lie
-    lower under its release point (``contents_z``) first, so that the baskets fill evenly;
-    None (the arm on the item's side first) where they lie within
-    :data:`RELEASE_SPOT_MARGIN` of each other or are not known."""
-    tops = {arm: h.contents_z for arm, h in heights.items()}
-    if sorted(tops) != ["left", "right"] or None in tops.values():
-        return None
-    if abs(tops["left"] - tops["right"]) < RELEASE_SPOT_MARGIN:
-        return None
-    return ("left", "right") if tops["left"] < tops["right"] else ("right", "left")
-
-
 @dataclass(frozen=True)
 class CarryHeights:
     """World heights of the grasp frame on one storage carry, m.
@@ -168,9 +100,6 @@ class CarryHeights:
         along it; None: straight down to ``release_z``.
     contents_z : float or None
         The contents' top seen under the release point (:func:`contents_top`), world z, m.
-    release_xy : tuple of float or None
-        Where the gripper opens, world (x, y), m (:func:`release_spot`); None: the scene's
-        fixed release point.
     """
 
     hang: float
@@ -179,16 +108,10 @@ class CarryHeights:
     lift_z: float | None = None
     touch_z: float | None = None
     contents_z: float | None = None
-    release_xy: tuple[float, float] | None = None
 
-    def to_json(self) -> dict[str, float | list[float]]:
+    def to_json(self) -> dict[str, float]:
         keys = ("hang", "carry_z", "release_z", "lift_z", "touch_z", "contents_z")
-        out: dict[str, float | list[float]] = {
-            k: round(float(getattr(self, k)), 4) for k in keys if getattr(self, k) is not None
-        }
-        if self.release_xy is not None:
-            out["release_xy"] = [round(float(c), 4) for c in self.release_xy]
-        return out
+        return {k: round(float(getattr(self, k)), 4) for k in keys if getattr(self, k) is not None}
 
 
 def carry_heights(
@@ -201,7 +124,6 @@ def carry_heights(
     clearance: float,
     lowest_release: float,
     highest_z: float,
-    lay_down: bool = False,
     sweep: bool = False,
 ) -> CarryHeights:
     """The carry's heights for an item hanging ``hang`` (m) below the grasp frame.
@@ -211,9 +133,7 @@ def carry_heights(
     meets ``contents_z`` (the contents' top under the release point), no lower than
     ``lowest_release`` above it (the fingers stay clear of the contents), and at least 5 cm
     under the transit (the lowering is the move that slows the cloth down). World z, m.
-    ``lay_down``: the release ``lowest_release`` over ``contents_z`` whatever the hanging
-    length, the hanging part laid on the contents before the fingers open (an estimate longer
-    than the cloth hangs lets it fall the difference). ``sweep``: the lowering goes straight
+    ``sweep``: the lowering goes straight
     down to where the hanging length meets the contents (``touch_z``) and on, moving sideways,
     to ``lowest_release`` over them (``release_z``): the cloth is laid along the way rather
     than heaped under the fingers.
@@ -224,10 +144,10 @@ def carry_heights(
     check_number(lift_height, "lift_height", minimum=0.0, low_open=True)
     carry_z = min(max(rim_z + hang + clearance, pick_z + lift_height), highest_z)
     touch_z = min(contents_z + max(hang, lowest_release), carry_z - 0.05)
-    laid = min(contents_z + lowest_release, carry_z - 0.05)
     if sweep:
+        laid = min(contents_z + lowest_release, carry_z - 0.05)
         return CarryHeights(float(hang), float(carry_z), float(laid), touch_z=float(touch_z))
-    return CarryHeights(float(hang), float(carry_z), float(laid if lay_down else touch_z))
+    return CarryHeights(float(hang), float(carry_z), float(touch_z))
 
 
 def carry_lifts(
@@ -258,9 +178,7 @@ def scene_heights(
 ) -> dict[str, CarryHeights]:
     """Per arm, the carry heights of a grasp at world ``point`` (m) on ``item`` (its area,
     (H, W) bool, in the overhead view of world points ``world`` (H, W, 3)): the hanging
-    length seen, the rim, the contents seen under that arm's release point (the fixed one,
-    or with ``release_spots="lowest"`` the spot over the lowest contents,
-    :func:`release_spot`), and the
+    length seen, the rim, the contents seen under that arm's release point, and the
     :class:`~graphcloth.pipeline.store_config.StoreConfig`'s lift, clearances and highest
     carry of ``scene`` (a :class:`~graphcloth.pipeline.store_scene.StoreScene`)."""
     config = scene.config
@@ -268,23 +186,15 @@ def scene_heights(
     hang = hanging_length(world, item, point)
     heights = {}
     for arm, (low, high) in scene.baskets.items():
-        xy = scene.release_xy(arm)
-        if config.release_spots == "lowest":
-            inward = float(np.sign(scene.pile_config.center[1] - scene.basket_xy(arm)[1]))
-            xy, contents = release_spot(world, low, high, xy, inward)
-        else:
-            contents = contents_top(world, low, high, xy, RELEASE_RADIUS)
+        contents = contents_top(world, low, high, scene.release_xy(arm), RELEASE_RADIUS)
         heights[arm] = carry_heights(
             hang, pick_z=float(point[2]), rim_z=scene.rim_z, contents_z=contents,
             lift_height=config.lift_height, clearance=config.carry_clearance,
             lowest_release=config.release_clearance,
-            highest_z=scene.table_top_z + config.highest_carry, lay_down=config.lay_down,
+            highest_z=scene.table_top_z + config.highest_carry,
             sweep=bool(np.any(config.release_sweep)),
         )  # fmt: skip
-        heights[arm] = replace(
-            heights[arm], contents_z=float(contents),
-            release_xy=(float(xy[0]), float(xy[1])) if config.release_spots == "lowest" else None,
-        )  # fmt: skip
+        heights[arm] = replace(heights[arm], contents_z=float(contents))
     return heights
 
 

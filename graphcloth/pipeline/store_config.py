@@ -98,14 +98,6 @@ class StoreConfig(JsonConfig):
     release_clearance : float
         With ``carry="hanging"``: the grasp frame lets go at least this far above the
         contents' top, m (>= 0; the fingertips reach ``pad_length / 2`` = 1.85 cm below it).
-    lay_down : bool
-        With ``carry="hanging"``: lower the grasp frame to ``release_clearance`` over the
-        contents seen under the release, the whole hanging part laid on them before the
-        fingers open, instead of to where the estimated hanging length meets them (default
-        False). The estimate is the farthest seen point of the segmented area, which spans
-        several items where the segmentation joins them: on held-out pile 559 an item
-        estimated at 0.356 m hung 0.269 m, fell the difference and ended over the left
-        basket's back wall (56 % inside).
     highest_carry : float
         With ``carry="hanging"``: the transit's grasp frame at most this far over the table
         top, m (> 0; the arms reach top-down over the baskets and the pile to 0.6 m).
@@ -121,13 +113,6 @@ class StoreConfig(JsonConfig):
         front wall (+x) in held-out trials. No outward shift by default: 3 cm outwards left
         items over the back wall by the outer corner (held-out pile 528), beyond what the
         overhead camera sees at rim height (|y| <= 0.64 m).
-    release_spots : str
-        With ``carry="hanging"``: ``"fixed"`` (default) lets go over ``release_offset``;
-        ``"lowest"`` over the spot near it where the contents are seen lowest
-        (:func:`~graphcloth.pipeline.store_carry.release_spot`), and a table pick goes to the
-        basket whose contents lie lower there (the other arm where that arm finds no motion):
-        a released item slides down the heap under the fingers, over a wall where the heap
-        is at the rim (tuning and held-out piles, README).
     release_sweep : tuple of float
         With ``carry="hanging"``: how far the grasp frame moves sideways while it lowers the
         cloth into the basket, m, along world x and along y away from the pile, as
@@ -165,13 +150,6 @@ class StoreConfig(JsonConfig):
         ``min_area_px``) and let it go over the basket again (default False): items ended
         over the outer walls, beyond the camera's view, with their part inside seen and
         nothing on a rim (tuning pile 1000 with ``release_sweep``, README).
-    baskets_apart : bool
-        Segment the table's areas in the overhead image with the baskets painted the table's
-        colour (:meth:`~graphcloth.pipeline.store_scene.StoreScene.in_footprint`), the rims'
-        in the image as seen (default False): Felzenszwalb's table rule drops every segment
-        that touches the image's border, which each basket's contents do, so an item lying
-        from the table into a basket got no area on the table (tuning pile 1009's item 2,
-        thirteenth pass).
     rim_parts : bool
         Once the table is clear, the cloth seen in a basket within 10 cm of its walls that
         the segmentation gives no area is split into its connected parts, and those seen on
@@ -224,17 +202,14 @@ class StoreConfig(JsonConfig):
     carry: str = "hanging"
     carry_clearance: float = 0.06
     release_clearance: float = 0.04
-    lay_down: bool = False
     highest_carry: float = 0.58
     release_height: float = 0.06
     release_offset: tuple[float, float] = (-0.04, 0.0)
-    release_spots: str = "fixed"
     release_sweep: tuple[float, float] = (0.0, 0.0)
     reach_x: tuple[float, float] | None = (0.45, 0.78)
     reach_behind: float | None = None
     rim_band: float = 0.04
     regrasp_inside: bool = False
-    baskets_apart: bool = False
     rim_parts: bool = False
     basket_margin: float = 0.05
     stored_share: float = 0.8
@@ -260,9 +235,6 @@ class StoreConfig(JsonConfig):
 
         check_choice(self.timing, "timing", TIMINGS)
         check_choice(self.carry, "carry", ("hanging", "fixed"))
-        check_choice(self.release_spots, "release_spots", ("fixed", "lowest"))
-        if self.release_spots != "fixed" and self.carry != "hanging":
-            raise ArgumentValueError("release_spots='lowest' needs carry='hanging'")
         if self.carry == "hanging" and self.timing != "through":
             raise ArgumentValueError(
                 f"the hanging carry times its straight moves through their waypoints; "
@@ -270,7 +242,7 @@ class StoreConfig(JsonConfig):
             )
         check_number(self.carry_clearance, "carry_clearance", minimum=0.0)
         check_number(self.release_clearance, "release_clearance", minimum=0.0)
-        for flag in ("lay_down", "regrasp_inside", "baskets_apart", "rim_parts"):
+        for flag in ("regrasp_inside", "rim_parts"):
             if not isinstance(getattr(self, flag), bool):
                 raise ArgumentValueError(f"{flag} must be a bool, got {getattr(self, flag)!r}")
         for name in (

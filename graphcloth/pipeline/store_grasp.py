@@ -21,7 +21,6 @@ from graphcloth.pipeline.store_results import GraspOutcome
 from graphcloth.pipeline.store_scene import StoreScene
 from planners.motion import Carry, MotionPlanningError, execute_trajectory, pick_and_place
 from planners.timing import timed
-from robots.checks import ArgumentValueError
 
 __all__ = ["execute_grasp"]
 
@@ -36,7 +35,6 @@ def execute_grasp(
     *,
     attempt: int,
     seed: int,
-    arms: tuple[str, str] | None = None,
     on_frame: Callable[[], None] | None = None,
 ) -> None:
     """Pick at the plan's first point with the fingertips at world height ``tip``, carry (at
@@ -60,9 +58,6 @@ def execute_grasp(
         The attempt's index ``k``: motion planning is seeded ``seed + 3 k`` (home: ``+ 2``).
     seed : int
         The episode's motion planning seed.
-    arms : tuple of str, optional
-        The arms in the order tried, each carrying to its own basket; default the arm on the
-        item's side (world y) first.
     on_frame : callable, optional
         Called about every 0.2 simulated seconds while the arm moves.
     """
@@ -72,15 +67,11 @@ def execute_grasp(
     surface = np.asarray(pick.world, dtype=float)
     # the fingertips' lowest reach came from LOWEST_GRASP_HEIGHT, so the frame is above it
     target = np.array([surface[0], surface[1], tip + BAXTER_GRIPPER.pad_length / 2.0])
-    # the arm on the item's side (unless ``arms`` says otherwise) picks it and drops it in its
-    # own basket; where that arm finds no motion, the other arm (and its basket) is tried; per
-    # arm, a hanging carry whose straight lift finds no motion at any yaw lifts lower, rising
-    # in the transit
-    if arms is None:
-        first = "left" if target[1] >= 0.0 else "right"
-        arms = (first, "left" if first == "right" else "right")
-    if sorted(arms) != ["left", "right"]:
-        raise ArgumentValueError(f"arms must order 'left' and 'right', got {arms!r}")
+    # the arm on the item's side picks it and drops it in its own basket; where that arm
+    # finds no motion, the other arm (and its basket) is tried; per arm, a hanging carry whose
+    # straight lift finds no motion at any yaw lifts lower, rising in the transit
+    first = "left" if target[1] >= 0.0 else "right"
+    arms = (first, "left" if first == "right" else "right")
     tried: list[str] = []
     options = [
         (a, lift, yaw)
@@ -94,8 +85,7 @@ def execute_grasp(
     ]
     for arm, lift, yaw in options:
         release_z = scene.rim_z + config.release_height if lift is None else lift.release_z
-        xy = scene.release_xy(arm) if lift is None or lift.release_xy is None else lift.release_xy
-        place = np.array([*xy, release_z])
+        place = np.array([*scene.release_xy(arm), release_z])
         planner = scene.planner(arm)
         carry = Carry(
             "transit", lift_height=config.lift_height, speed=config.carry_speed,

@@ -262,22 +262,6 @@ class StoreScene:
                 rim |= within & ~core & above
         return rim
 
-    def in_footprint(self, depth: np.ndarray, camera) -> np.ndarray:
-        """Pixels (H, W) bool that see a basket or what lies in or on it: a seen point over a
-        basket's outer walls' footprint (give or take :data:`WALL_FACE_TOLERANCE`, so the
-        faces of its walls seen at a slant count), whatever its height."""
-        points = camera.depth_to_points(depth)
-        x, y = points[..., 0], points[..., 1]
-        grow = WALL_FACE_TOLERANCE
-        over = np.zeros(depth.shape, dtype=bool)
-        with np.errstate(invalid="ignore"):
-            for low, high in self.baskets.values():
-                over |= (
-                    (x >= low[0] - grow) & (x <= high[0] + grow)
-                    & (y >= low[1] - grow) & (y <= high[1] + grow)
-                )  # fmt: skip
-        return over
-
     def near_walls(self, depth: np.ndarray, camera, reach: float) -> np.ndarray:
         """Pixels (H, W) bool that see cloth in a basket within ``reach`` (m) of its walls'
         outer faces: inside its walls and seen above its floor (by more than

@@ -35,7 +35,7 @@ import scipy.ndimage
 from graphcloth.pipeline.provenance import provenance
 from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
 from graphcloth.pipeline.runner import run_episode
-from graphcloth.pipeline.store_carry import emptier_first, scene_heights
+from graphcloth.pipeline.store_carry import scene_heights
 from graphcloth.pipeline.store_grasp import execute_grasp
 from graphcloth.pipeline.store_pinch import StorePinch
 from graphcloth.pipeline.store_results import GraspOutcome, StoreRecorder, StoreResult, StoreView
@@ -153,7 +153,7 @@ class _StoreTask:
             timings.simulation_s += resting.seconds
             with timed() as perceiving:
                 view = scene.view()
-                labels, basket_labels = self._labels(view)
+                labels = basket_labels = self._labels(view)
                 areas = self._areas(view, labels)
             timings.perception_s = perceiving.seconds
             with timed() as planning:
@@ -222,13 +222,11 @@ class _StoreTask:
             record = StepResult(k, pick.pick.node, -1, pick.pick.xy, pick.pick.xy, timings=timings)
             tip, outcome.pinched = pinch.fingertips(pick.pick.xy, areas == pick.area)
             outcome.fingertips_m = tip - scene.table_top_z
-            heights, arms = None, None
+            heights = None
             if config.carry == "hanging":
                 item = pinch.item(areas == pick.area)
                 heights = scene_heights(scene, pinch.descent.world, item, pick.world)
-                if config.release_spots == "lowest" and not outcome.rim:
-                    arms = emptier_first(heights)
-            self._execute(k, pick, tip, heights, arms, outcome, record)
+            self._execute(k, pick, tip, heights, outcome, record)
         outcome.wall_time_s = attempt_time.seconds
         if not outcome.success:
             self.failed.append(pick.pick.xy)
@@ -242,26 +240,12 @@ class _StoreTask:
             return "every item is in the basket"
         return None
 
-    def _labels(self, view) -> tuple[np.ndarray, np.ndarray]:
-        """The segmented areas (H, W) to pick from the table and from the baskets' rims: the
-        overhead view's segmentation; with ``config.baskets_apart`` the table's that of the
-        view with every pixel over a basket painted the median colour of the image's border
-        elsewhere (the table's), so that a segment reaches the border through no basket."""
+    def _labels(self, view) -> np.ndarray:
+        """The segmented areas (H, W) to pick from: the overhead view's segmentation (the
+        renderer's labels without a segmenter)."""
         if self.segmenter is None:
-            labels = view.labels.astype(np.int32)
-            return labels, labels
-        whole = np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
-        if not self.scene.config.baskets_apart:
-            return whole, whole
-        over = self.scene.in_footprint(view.depth, view.camera)
-        border = np.zeros(over.shape, dtype=bool)
-        border[[0, -1], :] = border[:, [0, -1]] = True
-        border &= ~over
-        if not border.any():
-            return whole, whole
-        rgb = view.rgb.copy()
-        rgb[over] = np.median(view.rgb[border], axis=0).astype(rgb.dtype)
-        return np.asarray(self.segmenter.segment(rgb, view.depth).labels), whole
+            return view.labels.astype(np.int32)
+        return np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
 
     def _rim_parts(self, view, labels: np.ndarray) -> np.ndarray:
         """``labels`` (H, W) with the cloth they give no area near a basket's walls
@@ -341,11 +325,11 @@ class _StoreTask:
         return None, "; ".join(dict.fromkeys(left_out))
 
     def _execute(
-        self, k: int, pick, tip: float, heights: dict | None, arms: tuple[str, str] | None,
-        outcome: GraspOutcome, record: StepResult,
+        self, k: int, pick, tip: float, heights: dict | None, outcome: GraspOutcome,
+        record: StepResult,
     ) -> None:  # fmt: skip
         """One attempt's motion and its outcome (:func:`store_grasp.execute_grasp`)."""
         execute_grasp(
             self.scene, pick, tip, heights, outcome, record, attempt=k, seed=self.seed,
-            arms=arms, on_frame=self.on_frame,
+            on_frame=self.on_frame,
         )  # fmt: skip
