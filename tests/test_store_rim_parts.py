@@ -98,25 +98,38 @@ def test_an_item_over_a_wall_without_an_area_is_grasped_again_only_with_rim_part
     blind = types.SimpleNamespace(
         segment=lambda rgb, depth: types.SimpleNamespace(labels=np.zeros(depth.shape, int))
     )
+    # the renderer's labels off the table: the item gets an area on the rim, none on the table
+    shown = scene.view()
+    off_table = np.where(scene.on_table(shown.depth, shown.camera), 0, shown.labels)
+    on_rim = types.SimpleNamespace(
+        segment=lambda rgb, depth: types.SimpleNamespace(labels=off_table.astype(int))
+    )
     executed = []
+    seen = {}
     try:
-        for asked in (False, True):
+        for asked, segmenter in ((False, blind), (True, blind), (True, on_rim)):
             scene.config = dataclasses.replace(
                 default, rim_parts=asked, rest_cap_s=0.0, strategy="filter_chain",
                 stored_share=1.0,
             )  # fmt: skip
-            task = _task(scene, blind)
+            task = _task(scene, segmenter)
             task._execute = lambda k, pick, *rest, asked=asked: executed.append((asked, pick.world))
             episode = EpisodeResult("store", None)
             record = task.run_step(0, episode)
             assert (record is not None) == asked, episode.stopped
+            seen[segmenter is on_rim] = task.result
     finally:
         mujoco.mj_forward(scene.simulation.model, scene.simulation.data)
         scene.simulation.data.qpos[:] = saved
         mujoco.mj_forward(scene.simulation.model, scene.simulation.data)
         scene.config = default
-    ((asked, world),) = executed
-    assert asked and task.result.grasps[0].rim
+    (asked, world), _ = executed
+    blinded = seen[False]
+    assert asked and blinded.grasps[0].rim and blinded.grasps[0].rim_part
+    assert blinded.to_json()["rim_part_grasps"] == 1
+    # where the segmentation's areas give a rim grasp, the option does not act: the defaults'
+    assert seen[True].grasps[0].rim and not seen[True].grasps[0].rim_part
+    assert seen[True].to_json()["rim_part_grasps"] == 0
     margin = default.basket_margin
     assert np.all(world[:2] > low[:2] + margin - 0.005) and np.all(
         world[:2] < high[:2] - margin + 0.005

@@ -151,9 +151,10 @@ class StoreConfig(JsonConfig):
         over the outer walls, beyond the camera's view, with their part inside seen and
         nothing on a rim (tuning pile 1000 with ``release_sweep``, README).
     rim_parts : bool
-        Once the table is clear, the cloth seen in a basket within 10 cm of its walls that
-        the segmentation gives no area is split into its connected parts, and those seen on
-        a rim are grasped again like the segmentation's (default False): Felzenszwalb's table
+        Once the table is clear and the segmentation's areas give no rim grasp, the cloth
+        seen in a basket within 10 cm of its walls that the segmentation gives no area is
+        split into its connected parts, and those seen on a rim are grasped again like the
+        segmentation's (default False; ``GraspOutcome.rim_part``): Felzenszwalb's table
         removal drops every segment touching the image's border, which the baskets' contents
         do, so an item left over a wall had no area there
         (:meth:`~graphcloth.pipeline.store_scene.StoreScene.near_walls`).

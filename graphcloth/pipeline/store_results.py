@@ -57,6 +57,10 @@ class GraspOutcome:
         Item seen on top at the grasp pixel (0-based; None: the table).
     rim : bool
         The grasp was on cloth hanging over a basket's rim (no area was left on the table).
+    rim_part : bool
+        That rim grasp was on a connected part of the cloth the segmentation left unlabelled
+        near a basket's walls (``StoreConfig.rim_parts``; the segmentation's areas gave no
+        rim grasp): where a trial with that option parts from the defaults.
     held_items : list of int
         Items the fingers held.
     stored_items : list of int
@@ -114,6 +118,7 @@ class GraspOutcome:
     strategy: str | None = None
     intended_item: int | None = None
     rim: bool = False
+    rim_part: bool = False
     held_items: list[int] = field(default_factory=list)
     stored_items: list[int] = field(default_factory=list)
     fallen_items: list[int] = field(default_factory=list)
@@ -143,6 +148,7 @@ class GraspOutcome:
             "strategy": self.strategy,
             "intended_item": self.intended_item,
             "rim": self.rim,
+            "rim_part": self.rim_part,
             "held_items": [int(k) for k in self.held_items],
             "stored_items": [int(k) for k in self.stored_items],
             "fallen_items": [int(k) for k in self.fallen_items],
@@ -178,6 +184,8 @@ class StoreResult:
     items_fallen : list of int
         Items on the floor at the end (fallen off the table: dropped, dragged or knocked).
     grasps : list of GraspOutcome
+        (:meth:`to_json` also counts those on a rim part, ``rim_part_grasps``: 0 where the
+        trial ran as with ``StoreConfig.rim_parts`` off.)
     final_items : list of dict
         Where each item ended: ``center_m`` (mean of its vertices, world, m) and
         ``basket_share`` (share of its vertices inside the basket holding most of it).
@@ -205,6 +213,7 @@ class StoreResult:
             "items": self.items,
             "items_fallen": [int(k) for k in self.items_fallen],
             "grasps": [g.to_json() for g in self.grasps],
+            "rim_part_grasps": sum(g.rim_part for g in self.grasps),
             "final_items": self.final_items,
             "wall_time_s": self.episode.wall_time_s,
             "stopped": self.episode.stopped,

@@ -39,7 +39,7 @@ from graphcloth.pipeline.store_carry import scene_heights
 from graphcloth.pipeline.store_grasp import execute_grasp
 from graphcloth.pipeline.store_pinch import StorePinch
 from graphcloth.pipeline.store_results import GraspOutcome, StoreRecorder, StoreResult, StoreView
-from graphcloth.pipeline.store_scene import StoreScene
+from graphcloth.pipeline.store_scene import RIM_PARTS_REACH, StoreScene
 from planners.motion.ompl_planning import ompl_seed
 from planners.task.pick import PickPlan, Place
 from planners.timing import timed
@@ -166,8 +166,6 @@ class _StoreTask:
                 if plan is None:
                     # the table is clear: cloth hanging over a basket's rim is grasped again,
                     # on the rim or inside the basket (no lower than above its floor)
-                    if config.rim_parts:
-                        basket_labels = self._rim_parts(view, basket_labels)
                     rim = self._areas(view, basket_labels, rim=True)
                     floor_grasp_z = (
                         scene.table_top_z + scene.workcell.basket.wall + LOWEST_GRASP_HEIGHT
@@ -178,6 +176,23 @@ class _StoreTask:
                     )  # fmt: skip
                     small = max(1, config.min_area_px // 4)
                     plan, on_rim = self._plan(rim, view, pinch, small)
+                    if plan is None and config.rim_parts:
+                        # the segmentation's areas gave no rim grasp: the cloth it left
+                        # unlabelled near the walls, in connected parts (only here does the
+                        # option part from the defaults, so a trial without a rim-part grasp
+                        # is the defaults' trial)
+                        parts = self._rim_parts(view, basket_labels)
+                        part_areas = self._areas(view, parts, rim=True)
+                        part_areas[part_areas <= basket_labels.max()] = 0
+                        part_pinch = StorePinch.of_view(
+                            view, parts, layer_spacing=config.layer_spacing,
+                            lowest_grasp_z=floor_grasp_z,
+                        )  # fmt: skip
+                        plan, on_parts = self._plan(part_areas, view, part_pinch, small)
+                        if plan is None:
+                            on_rim = f"{on_rim}; its unlabelled parts: {on_parts}"
+                        else:
+                            rim, pinch, outcome.rim_part = part_areas, part_pinch, True
                     if plan is None:
                         reason = f"{reason}; on the baskets' rims: {on_rim}"
                         # last, the table's small areas: what the reach band leaves of an
@@ -253,8 +268,6 @@ class _StoreTask:
         connected parts, each a new area: Felzenszwalb's table removal drops every segment
         that touches the image's border, as the baskets' contents do, so an item left over a
         wall had no area on the rim (tuning pile 1007, fifteenth pass)."""
-        from graphcloth.pipeline.store_scene import RIM_PARTS_REACH
-
         ring = self.scene.near_walls(view.depth, view.camera, RIM_PARTS_REACH)
         parts = scipy.ndimage.label(ring & (labels == 0), structure=np.ones((3, 3)))[0]
         return np.where(parts > 0, parts + int(labels.max()), labels).astype(labels.dtype)
