@@ -109,6 +109,11 @@ def test_store_config_refuses_bad_settings():
         StoreConfig(basket_margin=0.0)
     with pytest.raises(ValueError, match="unknown StoreConfig field"):
         StoreConfig.from_mapping({"itemz": 3})
+    # options removed after their figures (docs/results/storage.md) are refused when a saved
+    # config sets them, even off
+    for removed in ("lay_down", "release_spots", "baskets_apart"):
+        with pytest.raises(ValueError, match=f"unknown StoreConfig field.*{removed}"):
+            StoreConfig.from_mapping({removed: False})
     assert StoreConfig(items=3).attempts == 6
     assert StoreConfig.from_mapping(StoreConfig(items=3).to_json()) == StoreConfig(items=3)
     free = StoreConfig(reach_x=None, grasp_yaws=(0.5,))
