@@ -35,11 +35,11 @@ import scipy.ndimage
 from graphcloth.pipeline.provenance import provenance
 from graphcloth.pipeline.results import EpisodeResult, StepResult, StepTimings
 from graphcloth.pipeline.runner import run_episode
-from graphcloth.pipeline.store_carry import emptier_first, scene_heights
+from graphcloth.pipeline.store_carry import scene_heights
 from graphcloth.pipeline.store_grasp import execute_grasp
 from graphcloth.pipeline.store_pinch import StorePinch
 from graphcloth.pipeline.store_results import GraspOutcome, StoreRecorder, StoreResult, StoreView
-from graphcloth.pipeline.store_scene import StoreScene
+from graphcloth.pipeline.store_scene import RIM_PARTS_REACH, StoreScene
 from planners.motion.ompl_planning import ompl_seed
 from planners.task.pick import PickPlan, Place
 from planners.timing import timed
@@ -153,7 +153,7 @@ class _StoreTask:
             timings.simulation_s += resting.seconds
             with timed() as perceiving:
                 view = scene.view()
-                labels, basket_labels = self._labels(view)
+                labels = basket_labels = self._labels(view)
                 areas = self._areas(view, labels)
             timings.perception_s = perceiving.seconds
             with timed() as planning:
@@ -176,6 +176,23 @@ class _StoreTask:
                     )  # fmt: skip
                     small = max(1, config.min_area_px // 4)
                     plan, on_rim = self._plan(rim, view, pinch, small)
+                    if plan is None and config.rim_parts:
+                        # the segmentation's areas gave no rim grasp: the cloth it left
+                        # unlabelled near the walls, in connected parts (only here does the
+                        # option part from the defaults, so a trial without a rim-part grasp
+                        # is the defaults' trial)
+                        parts = self._rim_parts(view, basket_labels)
+                        part_areas = self._areas(view, parts, rim=True)
+                        part_areas[part_areas <= basket_labels.max()] = 0
+                        part_pinch = StorePinch.of_view(
+                            view, parts, layer_spacing=config.layer_spacing,
+                            lowest_grasp_z=floor_grasp_z,
+                        )  # fmt: skip
+                        plan, on_parts = self._plan(part_areas, view, part_pinch, small)
+                        if plan is None:
+                            on_rim = f"{on_rim}; its unlabelled parts: {on_parts}"
+                        else:
+                            rim, pinch, outcome.rim_part = part_areas, part_pinch, True
                     if plan is None:
                         reason = f"{reason}; on the baskets' rims: {on_rim}"
                         # last, the table's small areas: what the reach band leaves of an
@@ -220,13 +237,11 @@ class _StoreTask:
             record = StepResult(k, pick.pick.node, -1, pick.pick.xy, pick.pick.xy, timings=timings)
             tip, outcome.pinched = pinch.fingertips(pick.pick.xy, areas == pick.area)
             outcome.fingertips_m = tip - scene.table_top_z
-            heights, arms = None, None
+            heights = None
             if config.carry == "hanging":
                 item = pinch.item(areas == pick.area)
                 heights = scene_heights(scene, pinch.descent.world, item, pick.world)
-                if config.release_spots == "lowest" and not outcome.rim:
-                    arms = emptier_first(heights)
-            self._execute(k, pick, tip, heights, arms, outcome, record)
+            self._execute(k, pick, tip, heights, outcome, record)
         outcome.wall_time_s = attempt_time.seconds
         if not outcome.success:
             self.failed.append(pick.pick.xy)
@@ -240,26 +255,22 @@ class _StoreTask:
             return "every item is in the basket"
         return None
 
-    def _labels(self, view) -> tuple[np.ndarray, np.ndarray]:
-        """The segmented areas (H, W) to pick from the table and from the baskets' rims: the
-        overhead view's segmentation; with ``config.baskets_apart`` the table's that of the
-        view with every pixel over a basket painted the median colour of the image's border
-        elsewhere (the table's), so that a segment reaches the border through no basket."""
+    def _labels(self, view) -> np.ndarray:
+        """The segmented areas (H, W) to pick from: the overhead view's segmentation (the
+        renderer's labels without a segmenter)."""
         if self.segmenter is None:
-            labels = view.labels.astype(np.int32)
-            return labels, labels
-        whole = np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
-        if not self.scene.config.baskets_apart:
-            return whole, whole
-        over = self.scene.in_footprint(view.depth, view.camera)
-        border = np.zeros(over.shape, dtype=bool)
-        border[[0, -1], :] = border[:, [0, -1]] = True
-        border &= ~over
-        if not border.any():
-            return whole, whole
-        rgb = view.rgb.copy()
-        rgb[over] = np.median(view.rgb[border], axis=0).astype(rgb.dtype)
-        return np.asarray(self.segmenter.segment(rgb, view.depth).labels), whole
+            return view.labels.astype(np.int32)
+        return np.asarray(self.segmenter.segment(view.rgb, view.depth).labels)
+
+    def _rim_parts(self, view, labels: np.ndarray) -> np.ndarray:
+        """``labels`` (H, W) with the cloth they give no area near a basket's walls
+        (:meth:`StoreScene.near_walls` within :data:`RIM_PARTS_REACH`) labelled by its
+        connected parts, each a new area: Felzenszwalb's table removal drops every segment
+        that touches the image's border, as the baskets' contents do, so an item left over a
+        wall had no area on the rim (tuning pile 1007, fifteenth pass)."""
+        ring = self.scene.near_walls(view.depth, view.camera, RIM_PARTS_REACH)
+        parts = scipy.ndimage.label(ring & (labels == 0), structure=np.ones((3, 3)))[0]
+        return np.where(parts > 0, parts + int(labels.max()), labels).astype(labels.dtype)
 
     def _areas(
         self, view, labels: np.ndarray, *, rim: bool = False, inside: bool = False
@@ -327,11 +338,11 @@ class _StoreTask:
         return None, "; ".join(dict.fromkeys(left_out))
 
     def _execute(
-        self, k: int, pick, tip: float, heights: dict | None, arms: tuple[str, str] | None,
-        outcome: GraspOutcome, record: StepResult,
+        self, k: int, pick, tip: float, heights: dict | None, outcome: GraspOutcome,
+        record: StepResult,
     ) -> None:  # fmt: skip
         """One attempt's motion and its outcome (:func:`store_grasp.execute_grasp`)."""
         execute_grasp(
             self.scene, pick, tip, heights, outcome, record, attempt=k, seed=self.seed,
-            arms=arms, on_frame=self.on_frame,
+            on_frame=self.on_frame,
         )  # fmt: skip
