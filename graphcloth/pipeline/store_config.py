@@ -154,13 +154,14 @@ class StoreConfig(JsonConfig):
         Once the table is clear and the segmentation's areas give no rim grasp, the cloth
         seen in a basket within 10 cm of its walls that the segmentation gives no area is
         split into its connected parts, and those seen on a rim are grasped again like the
-        segmentation's (default True; ``GraspOutcome.rim_part``): Felzenszwalb's table
+        segmentation's (default False; ``GraspOutcome.rim_part``): Felzenszwalb's table
         removal drops every segment touching the image's border, which the baskets' contents
         do, so an item left over a wall had no area there
         (:meth:`~graphcloth.pipeline.store_scene.StoreScene.near_walls`). Fresh held-out
-        piles 630-632, 640 and 641: 2 of 5 stored against 1 of 5 with it off, 29/35 items
-        against 27/35, none lost (sixteenth pass); its grasps mostly hold stored cloth, and
-        the items it gains come in or into view as that cloth moves.
+        piles 630-632 and 640-643: 3 of 7 stored against 2 of 7 with it off, 41/49 items
+        against 40/49, one pile an item worse (sixteenth pass); its grasps hold stored cloth,
+        and what it gains or loses comes from moving that cloth, not from finding the item
+        left out.
     basket_margin : float
         Grasp points inside a basket keep this far from its walls' outer faces, m (> 0;
         0.05: the open fingers reach 37 mm from the grasp point across, and the wall is 1 cm).
@@ -214,7 +215,7 @@ class StoreConfig(JsonConfig):
     reach_behind: float | None = None
     rim_band: float = 0.04
     regrasp_inside: bool = False
-    rim_parts: bool = True
+    rim_parts: bool = False
     basket_margin: float = 0.05
     stored_share: float = 0.8
     settle_s: float = 1.5
