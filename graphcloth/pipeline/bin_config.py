@@ -5,9 +5,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Any
 
-from graphcloth.pipeline.config import JsonConfig, drop_removed_fields
+from graphcloth.pipeline.config import JsonConfig
 from robots.checks import (
     ArgumentTypeError,
     ArgumentValueError,
@@ -37,7 +36,8 @@ BIN_DETECTIONS = ("felzenszwalb", "learned", "oracle")
 BIN_MOTIONS = ("waypoints", "planner")
 #: Fields removed after they lost their measurement (docs/results/bin-picking.md keeps the
 #: figures), with the value that left them off: a saved config (a ``result.json`` of an earlier
-#: pass) loads with them at that value and is refused with one set.
+#: pass) loads with them at that value and is refused with one set
+#: (:meth:`~graphcloth.pipeline.config.JsonConfig.from_mapping`).
 REMOVED_FIELDS = MappingProxyType(
     {
         "straight_speed": None, "lift_speed": None, "lift_height": None, "lift_hold_s": 0.0,
@@ -160,6 +160,9 @@ class BinPickConfig(JsonConfig):
         ``rng``.
     """
 
+    removed_fields = REMOVED_FIELDS
+    removed_record = "docs/results/bin-picking.md"
+
     items: int = 8
     scale: float = 0.3
     edge_length: float = 0.05
@@ -250,17 +253,6 @@ class BinPickConfig(JsonConfig):
         check_integer(self.seed, "seed", maximum=MAX_SEED)
         for name in ("image_size", "video_size"):
             check_image_size(getattr(self, name), name, maximum=4096)
-
-    @classmethod
-    def from_mapping(cls, values: dict[str, Any]) -> BinPickConfig:
-        """A config from ``{field: value}`` (:meth:`JsonConfig.from_mapping`); a removed field
-        (:data:`REMOVED_FIELDS`) at its off value is left out, one set otherwise raises
-        :class:`~graphcloth.pipeline.config.ConfigError`, as does an unknown field."""
-        if isinstance(values, dict):
-            values = drop_removed_fields(
-                values, REMOVED_FIELDS, "BinPickConfig", record="docs/results/bin-picking.md"
-            )
-        return super().from_mapping(values)
 
     @property
     def picks(self) -> int:

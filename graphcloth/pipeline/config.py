@@ -17,7 +17,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Self, TypeVar
+from typing import Any, ClassVar, Self, TypeVar
 
 from graphcloth.pipeline.results import FAILURE_POLICIES
 from graphcloth.pipeline.scoring import DEFAULT_PLACE_RADIUS
@@ -42,7 +42,7 @@ FOLD_CARRY_ACCELERATION = 0.5
 #: :class:`FoldConfig` fields of earlier passes that were removed once they lost their
 #: held-out measurement, each with the value that left it off (README "Simulated folding and
 #: flattening"): a saved config (a run's ``result.json`` or trial record) that has one at that
-#: value still loads, one that set it is refused (:meth:`FoldConfig.from_mapping`).
+#: value still loads, one that set it is refused (:meth:`JsonConfig.from_mapping`).
 #: ``patch_timeconst``: the held patch soft but for the grasped vertex, fresh held out
 #: 220-229 flat + 220-224 displaced 25/60, 36/45, 19/30 against the defaults' 32/60, 35/45,
 #: 19/30 (the fifteenth pass).
@@ -55,7 +55,14 @@ class ConfigError(ValueError):
 
 class JsonConfig:
     """``to_json`` / ``from_mapping`` for a config dataclass: its fields as plain JSON types,
-    and back (unknown fields are an error). The episode configs inherit it."""
+    and back (unknown fields are an error). The episode configs inherit it.
+
+    A subclass lists the fields it removed in :attr:`removed_fields` (each with the value
+    that left it off) and the record keeping their figures in :attr:`removed_record`: a saved
+    config with one at that value still loads, one that sets it is refused."""
+
+    removed_fields: ClassVar[Mapping[str, object]] = MappingProxyType({})
+    removed_record: ClassVar[str] = "docs/results/simulated-folding-and-flattening.md"
 
     def to_json(self) -> dict[str, Any]:
         """The fields as a JSON-ready dict (what ``result.json`` records)."""
@@ -63,7 +70,13 @@ class JsonConfig:
 
     @classmethod
     def from_mapping(cls, values: dict[str, Any]) -> Self:
-        """A config from ``{field: value}``; unknown fields raise :class:`ConfigError`."""
+        """A config from ``{field: value}``; a field of :attr:`removed_fields` at its off value
+        is left out, one set otherwise and unknown fields raise :class:`ConfigError`."""
+        if isinstance(values, dict) and cls.removed_fields:
+            # anything but a dict is refused by config_from_mapping's own checks
+            values = drop_removed_fields(
+                values, cls.removed_fields, cls.__name__, record=cls.removed_record
+            )
         return config_from_mapping(cls, values)
 
 
@@ -282,6 +295,8 @@ class FoldConfig(JsonConfig):
         trousers; the defaults 21/40, 24/30, 11/20).
     """
 
+    removed_fields = FOLD_REMOVED_FIELDS
+
     up: tuple[float, float] = (0.0, -1.0)
     reperceive: bool = True
     snap_radius_px: float = 40.0
@@ -345,15 +360,6 @@ class FoldConfig(JsonConfig):
                     f"FoldConfig.{name} must be pick roles among {roles}, got {value!r}"
                 )
             object.__setattr__(self, name, tuple(value))
-
-    @classmethod
-    def from_mapping(cls, values: dict[str, Any]) -> FoldConfig:
-        """A config from ``{field: value}`` (:meth:`JsonConfig.from_mapping`); a removed field
-        (:data:`FOLD_REMOVED_FIELDS`) at its off value is left out, one set otherwise raises
-        :class:`ConfigError`, as does an unknown field."""
-        if isinstance(values, dict):  # anything else is refused by the field checks
-            values = drop_removed_fields(values, FOLD_REMOVED_FIELDS, "FoldConfig")
-        return super().from_mapping(values)
 
     def step_options(self) -> StepOptions:
         """The options of one fold step."""

@@ -121,12 +121,13 @@ def _check_by_category(config: FlattenConfig) -> None:
         config.for_category(category)
 
 
-def _without_removed(values: object) -> object:
-    """``values`` without the :data:`REMOVED_FIELDS` left at their off value, at the top and
-    in each ``by_category`` table; one set otherwise raises :class:`ConfigError`."""
+def _by_category_without_removed(values: object) -> object:
+    """``values`` with each ``by_category`` table's :data:`REMOVED_FIELDS` left out at their
+    off value (the top level is :meth:`JsonConfig.from_mapping`'s); one set otherwise raises
+    :class:`ConfigError`."""
     if not isinstance(values, dict):
         return values  # refused with the field checks' own message
-    kept = drop_removed_fields(values, REMOVED_FIELDS, "FlattenConfig")
+    kept = dict(values)
     table = kept.get("by_category")
     if isinstance(table, dict):
         kept["by_category"] = {
@@ -245,6 +246,8 @@ class FlattenConfig(JsonConfig):
         part over the table).
     """
 
+    removed_fields = REMOVED_FIELDS
+
     max_steps: int = 4
     n_nodes: int = 64
     reperceive: bool = True
@@ -315,7 +318,7 @@ class FlattenConfig(JsonConfig):
         """A config from ``{field: value}`` (:meth:`JsonConfig.from_mapping`); a removed field
         (:data:`REMOVED_FIELDS`) at its off value is left out, one set otherwise raises
         :class:`ConfigError`, as does an unknown field."""
-        return super().from_mapping(_without_removed(values))
+        return super().from_mapping(_by_category_without_removed(values))
 
     def for_category(self, category: str) -> FlattenConfig:
         """The config a garment of ``category`` is flattened with: :attr:`by_category`'s
