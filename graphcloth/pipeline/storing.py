@@ -157,12 +157,11 @@ class _StoreTask:
                 areas = self._areas(view, labels)
             timings.perception_s = perceiving.seconds
             with timed() as planning:
-                pinch = StorePinch.of_view(
-                    view, labels, layer_spacing=config.layer_spacing,
-                    lowest_grasp_z=scene.table_top_z + LOWEST_GRASP_HEIGHT,
-                )  # fmt: skip
+                table_z = scene.table_top_z + LOWEST_GRASP_HEIGHT
+                plan, pinch, reason = self._plan_on(
+                    areas, view, labels, table_z, config.min_area_px
+                )
                 table_pinch = pinch
-                plan, reason = self._plan(areas, view, pinch, config.min_area_px)
                 if plan is None:
                     # the table is clear: cloth hanging over a basket's rim is grasped again,
                     # on the rim or inside the basket (no lower than above its floor)
@@ -170,12 +169,10 @@ class _StoreTask:
                     floor_grasp_z = (
                         scene.table_top_z + scene.workcell.basket.wall + LOWEST_GRASP_HEIGHT
                     )
-                    pinch = StorePinch.of_view(
-                        view, basket_labels, layer_spacing=config.layer_spacing,
-                        lowest_grasp_z=floor_grasp_z,
-                    )  # fmt: skip
                     small = max(1, config.min_area_px // 4)
-                    plan, on_rim = self._plan(rim, view, pinch, small)
+                    plan, pinch, on_rim = self._plan_on(
+                        rim, view, basket_labels, floor_grasp_z, small
+                    )
                     if plan is None and config.rim_parts:
                         # the segmentation's areas gave no rim grasp: the cloth it left
                         # unlabelled near the walls, in connected parts (only here does the
@@ -184,11 +181,9 @@ class _StoreTask:
                         parts = self._rim_parts(view, basket_labels)
                         part_areas = self._areas(view, parts, rim=True)
                         part_areas[part_areas <= basket_labels.max()] = 0
-                        part_pinch = StorePinch.of_view(
-                            view, parts, layer_spacing=config.layer_spacing,
-                            lowest_grasp_z=floor_grasp_z,
-                        )  # fmt: skip
-                        plan, on_parts = self._plan(part_areas, view, part_pinch, small)
+                        plan, part_pinch, on_parts = self._plan_on(
+                            part_areas, view, parts, floor_grasp_z, small
+                        )
                         if plan is None:
                             on_rim = f"{on_rim}; its unlabelled parts: {on_parts}"
                         else:
@@ -205,11 +200,9 @@ class _StoreTask:
                             # the rules see nothing left, yet items are out (the episode
                             # goes on): what lies inside a basket, laid in again
                             inside = self._areas(view, labels, inside=True)
-                            pinch = StorePinch.of_view(
-                                view, inside, layer_spacing=config.layer_spacing,
-                                lowest_grasp_z=floor_grasp_z,
-                            )  # fmt: skip
-                            plan, within = self._plan(inside, view, pinch, small)
+                            plan, pinch, within = self._plan_on(
+                                inside, view, inside, floor_grasp_z, small
+                            )
                             if plan is None:
                                 reason = f"{reason}; inside the baskets: {within}"
                             else:
@@ -300,6 +293,18 @@ class _StoreTask:
         for x, y in self.failed:
             keep &= (cols - x) ** 2 + (rows - y) ** 2 > radius**2
         return np.where(keep, labels, 0)
+
+    def _plan_on(
+        self, areas: np.ndarray, view, labels: np.ndarray, lowest_grasp_z: float, min_pixels: int
+    ) -> tuple[PickPlan | None, StorePinch, str | None]:
+        """:meth:`_plan` with the pinch of ``labels``' cloth, whose fingertips go no lower than
+        ``lowest_grasp_z`` (m, world); the plan, that pinch, and why no plan."""
+        pinch = StorePinch.of_view(
+            view, labels, layer_spacing=self.scene.config.layer_spacing,
+            lowest_grasp_z=lowest_grasp_z,
+        )  # fmt: skip
+        plan, why = self._plan(areas, view, pinch, min_pixels)
+        return plan, pinch, why
 
     def _plan(
         self, areas: np.ndarray, view, pinch: StorePinch, min_pixels: int
