@@ -8,6 +8,7 @@ import pytest
 
 from graphcloth.cli import main
 from graphcloth.garments import sample_shape
+from graphcloth.pipeline.config import ConfigError
 from graphcloth.pipeline.experiments import SimulationTrials, flatten_trials, fold_trials
 from graphcloth.pipeline.scene import SceneConfig, fold_scene_fields, laid_position, make_scene
 from graphcloth.pipeline.workcell import pipeline_workcell
@@ -85,6 +86,19 @@ def test_fold_trials_carry_the_scene_fields_and_reject_unknown_ones():
     assert [t.config["scene"]["far_edge_x"] for t in moved] == [0.82, 0.82]
     with pytest.raises(ArgumentValueError, match="far_edge"):
         fold_trials(["trousers"], size, scene={"far_edge": 0.82})
+
+
+def test_fold_trials_refuse_the_removed_crease_strips_once_set():
+    """A saved scene with the removed crease fields at their off values still builds its
+    trials; one that sets the strips is refused by name (SCENE_REMOVED_FIELDS)."""
+    size = SimulationTrials(trials=1, flatten_steps=1)
+    off = {"crease_edge_length": None, "crease_half_width": 0.03, "far_edge_x": 0.82}
+    saved = fold_trials(["trousers"], size, scene=off)[0].config["scene"]
+    assert {name: saved[name] for name in off} == off
+    with pytest.raises(ConfigError, match=r"SceneConfig\.crease_edge_length was removed"):
+        fold_trials(["trousers"], size, scene={"crease_edge_length": 0.02})
+    with pytest.raises(ConfigError, match=r"SceneConfig\.crease_half_width was removed"):
+        flatten_trials(["trousers"], size, scene={"crease_half_width": 0.05})
 
 
 def test_experiment_fold_reads_its_scene_file(tmp_path, capsys):

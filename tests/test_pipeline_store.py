@@ -109,11 +109,16 @@ def test_store_config_refuses_bad_settings():
         StoreConfig(basket_margin=0.0)
     with pytest.raises(ValueError, match="unknown StoreConfig field"):
         StoreConfig.from_mapping({"itemz": 3})
-    # options removed after their figures (docs/results/storage.md) are refused when a saved
-    # config sets them, even off
-    for removed in ("lay_down", "release_spots", "baskets_apart"):
-        with pytest.raises(ValueError, match=f"unknown StoreConfig field.*{removed}"):
-            StoreConfig.from_mapping({removed: False})
+    # options removed after their figures (docs/results/storage.md): a saved config that
+    # has one at its off value loads, one that sets it is refused and says so
+    for removed, off, on in (
+        ("lay_down", False, True),
+        ("release_spots", "fixed", "lowest"),
+        ("baskets_apart", False, True),
+    ):
+        assert StoreConfig.from_mapping({removed: off, "items": 3}) == StoreConfig(items=3)
+        with pytest.raises(ValueError, match=f"StoreConfig.{removed} was removed"):
+            StoreConfig.from_mapping({removed: on})
     assert StoreConfig(items=3).attempts == 6
     assert StoreConfig.from_mapping(StoreConfig(items=3).to_json()) == StoreConfig(items=3)
     free = StoreConfig(reach_x=None, grasp_yaws=(0.5,))

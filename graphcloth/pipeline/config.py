@@ -47,6 +47,12 @@ FOLD_CARRY_ACCELERATION = 0.5
 #: 220-229 flat + 220-224 displaced 25/60, 36/45, 19/30 against the defaults' 32/60, 35/45,
 #: 19/30 (the fifteenth pass).
 FOLD_REMOVED_FIELDS = MappingProxyType({"patch_timeconst": None})
+#: :class:`~graphcloth.pipeline.scene.SceneConfig` fields removed the same way, read from a
+#: trial config's ``"scene"`` entry (:func:`graphcloth.pipeline.experiments.fold_trial`):
+#: the crease strips (``crease_edge_length`` None left them off, ``crease_half_width`` was
+#: their width), held out 33/60 and 30/45 against the defaults' 31/60 and 28/45 at 3.2x the
+#: CPU a step (the fourteenth pass).
+SCENE_REMOVED_FIELDS = MappingProxyType({"crease_edge_length": None, "crease_half_width": 0.03})
 
 
 class ConfigError(ValueError):

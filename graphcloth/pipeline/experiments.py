@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from graphcloth.pipeline.config import FoldConfig
+from graphcloth.pipeline.config import SCENE_REMOVED_FIELDS, FoldConfig, drop_removed_fields
 from graphcloth.pipeline.flatten_config import FlattenConfig
 from graphcloth.trials import Trial, TrialRecord, TrialRun, TrialRunner
 from robots.checks import ArgumentValueError, as_seed
@@ -176,8 +176,11 @@ def _checked_scene(
 
 
 def _scene_fields(scene: Mapping[str, object]) -> dict[str, object]:
-    """SceneConfig fields from JSON values: lists (JSON's tuples) become tuples."""
-    return {k: tuple(v) if isinstance(v, list) else v for k, v in scene.items()}
+    """SceneConfig fields from JSON values: lists (JSON's tuples) become tuples; a removed
+    field (:data:`~graphcloth.pipeline.config.SCENE_REMOVED_FIELDS`) at its off value is left
+    out, one set otherwise raises :class:`~graphcloth.pipeline.config.ConfigError`."""
+    kept = drop_removed_fields(dict(scene), SCENE_REMOVED_FIELDS, "SceneConfig")
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in kept.items()}
 
 
 def _by_category(run: TrialRun, categories: Sequence[str]) -> dict[str, list[TrialRecord]]:

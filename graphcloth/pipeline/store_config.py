@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 
@@ -17,13 +18,22 @@ from robots.checks import (
     check_vector,
 )
 
-__all__ = ["SEGMENTATIONS", "StoreConfig"]
+__all__ = ["REMOVED_FIELDS", "SEGMENTATIONS", "StoreConfig"]
 
 #: Segmentations a storage episode runs by name: skimage's Felzenszwalb graph segmentation
 #: (:class:`graphcloth.segment.methods.FelzenszwalbSegmenter`) and ``"oracle"``, the
 #: renderer's ground-truth labels (an upper bound, not a method). Trained networks are passed
 #: to :func:`~graphcloth.pipeline.storing.run_store_episode` as ``segmenter`` objects.
 SEGMENTATIONS = ("felzenszwalb", "oracle")
+
+#: :class:`StoreConfig` fields of earlier passes that were removed, each with the value that
+#: left it off (``docs/results/storage.md``, "Fifteenth pass"): a saved config that has one at
+#: that value still loads, one that set it is refused (:meth:`JsonConfig.from_mapping`).
+#: ``lay_down``: 1 of 3 held-out piles 621-623 on the hard baskets against the defaults' 3 of
+#: 3; ``release_spots``: tied on tuning piles, never won; ``baskets_apart``: never run on piles.
+REMOVED_FIELDS = MappingProxyType(
+    {"lay_down": False, "release_spots": "fixed", "baskets_apart": False}
+)
 
 
 @dataclass(frozen=True)
@@ -186,6 +196,9 @@ class StoreConfig(JsonConfig):
     seed : int
         Draws the pile (items, looks, drops) and seeds the motion planning.
     """
+
+    removed_fields = REMOVED_FIELDS
+    removed_record = "docs/results/storage.md"
 
     items: int = 7
     edge_length: float = 0.05
