@@ -7,8 +7,9 @@ the config's slide, and what the cloth did, read from the simulation (not seen b
 episode): how far the held vertex and the part of the garment more than 12 cm from the pick
 moved, their ratio (1: the garment slid as a whole; 0: only the held part moved), the
 vertices lying over another layer before and after (a part folded over or under), and those
-at the pick. Then, per garment, the steps that raised ``e`` and the median ratio. Tuning seeds
-only::
+at the pick; whether the step was pinned (``FlattenConfig.pin_behind_m``), and each episode's
+wall and CPU seconds. Then, per garment, the steps that raised ``e`` and the median ratio.
+Tuning seeds only::
 
     PYTHONPATH=. python benchmarks/flatten_harm.py --garment trousers --seeds 0 1 2 --steps 4
 """
@@ -17,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import time
 
 import numpy as np
 import torch
@@ -50,10 +52,13 @@ def episode_steps(category: str, seed: int, config: FlattenConfig) -> list[dict]
         def keep(record, scene=scene) -> None:
             views[record.step] = (record.observation, record.graph, scene.cloth.vertices().copy())
 
+        wall, cpu = time.perf_counter(), time.process_time()
         result = run_flatten_episode(scene, config, rng=seed + 1, on_perception=keep)
+        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
         last = scene.cloth.vertices().copy()
     rows = [dict(garment=category, seed=seed, errors=result.errors, score=result.score,
-                 stopped=result.stopped)]  # fmt: skip
+                 stopped=result.stopped, wall_s=wall, cpu_s=cpu,
+                 steps=len(result.steps))]  # fmt: skip
     slide = config.slide_for(category)
     for record in result.steps:
         if record.error_px is None or record.grasped_vertex is None:
@@ -86,7 +91,8 @@ def episode_steps(category: str, seed: int, config: FlattenConfig) -> list[dict]
                 stacked_before=int(stacked(before).sum()),
                 stacked_after=int(stacked(after).sum()),
                 stacked_at_pick=int(stacked(before)[near].sum()),
-                grasp_offset_m=record.grasp_offset_m,
+                grasp_offset_m=record.grasp_offset_m, pinned=record.pin_m is not None,
+                arm=record.arm,
             )
         )  # fmt: skip
     return rows
