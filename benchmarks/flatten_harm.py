@@ -7,10 +7,8 @@ the config's slide, and what the cloth did, read from the simulation (not seen b
 episode): how far the held vertex and the part of the garment more than 12 cm from the pick
 moved, their ratio (1: the garment slid as a whole; 0: only the held part moved), the
 vertices lying over another layer before and after (a part folded over or under), and those
-at the pick; whether the step was pinned (``FlattenConfig.pin_behind_m``) and how far the cloth
-within 2 cm of the pin moved, and each episode's wall and CPU seconds. Then, per garment, the
-steps that raised ``e`` and the median ratio.
-Tuning seeds only::
+at the pick; each episode's wall and CPU seconds. Then, per garment, the steps that raised
+``e`` and the median ratio. Tuning seeds only::
 
     PYTHONPATH=. python benchmarks/flatten_harm.py --garment trousers --seeds 0 1 2 --steps 4
 """
@@ -82,10 +80,6 @@ def episode_steps(category: str, seed: int, config: FlattenConfig) -> list[dict]
         far = np.linalg.norm(before[:, :2] - pick[:2], axis=1) > FAR_M
         held = float(moved[record.grasped_vertex])
         near = np.linalg.norm(before - pick, axis=1) <= config.grasp_radius
-        pinch = None
-        if record.pin_m is not None:
-            pinched = np.linalg.norm(before[:, :2] - np.asarray(record.pin_m)[:2], axis=1) < 0.02
-            pinch = float(moved[pinched].mean()) if pinched.any() else None
         rows.append(
             dict(
                 garment=category, seed=seed, step=k, before=result.errors[k],
@@ -96,8 +90,7 @@ def episode_steps(category: str, seed: int, config: FlattenConfig) -> list[dict]
                 stacked_before=int(stacked(before).sum()),
                 stacked_after=int(stacked(after).sum()),
                 stacked_at_pick=int(stacked(before)[near].sum()),
-                grasp_offset_m=record.grasp_offset_m, pinned=record.pin_m is not None,
-                pin_move_m=pinch, arm=record.arm,
+                grasp_offset_m=record.grasp_offset_m,
             )
         )  # fmt: skip
     return rows

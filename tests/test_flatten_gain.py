@@ -150,9 +150,9 @@ def test_ranked_by_gain_the_best_predicted_pull_comes_first():
 
 
 def test_a_saved_config_with_a_removed_field_loads_only_where_it_was_off():
-    # a record of the fifteenth pass: the fields it had, the removed ones at their off value
+    # a record of the seventeenth pass: the fields it had, the removed ones at their off value
     removed = {"outward_cos": None, "leg_pull_px": None}
-    removed.update(unfold_leg_px=None, unfold_leg_error_px=20.0)
+    removed.update(unfold_leg_px=None, unfold_leg_error_px=20.0, pin_behind_m=None)
     saved = {**FlattenConfig().to_json(), **removed}
     saved["by_category"] = {"trousers": {"unfold_leg_px": None, "step_risk_px": 1.0}}
     loaded = FlattenConfig.from_mapping(saved)
@@ -163,6 +163,7 @@ def test_a_saved_config_with_a_removed_field_loads_only_where_it_was_off():
         ("leg_pull_px", 20.0),
         ("unfold_leg_px", 20.0),
         ("unfold_leg_error_px", 0.0),
+        ("pin_behind_m", 0.15),
     ):
         for changed in ({name: value}, {"by_category": {"trousers": {name: value}}}):
             with pytest.raises(ConfigError, match=f"{name} was removed"):

@@ -67,6 +67,7 @@ REMOVED_FIELDS = MappingProxyType(
         "leg_pull_px": None,
         "unfold_leg_px": None,
         "unfold_leg_error_px": 20.0,
+        "pin_behind_m": None,
     }
 )
 
@@ -238,12 +239,6 @@ class FlattenConfig(JsonConfig):
         garment is seen again (default 0.05). A light garment lying flat slides over the table
         as a whole once a pull takes up its slack, so a long pull translates the garment
         rather than spreading it. None: all the way.
-    pin_behind_m : float or None
-        Pin the pull: the arm not pulling pinches the garment this far behind the pick,
-        against the pull, and holds it still while the other arm pulls
-        (:mod:`graphcloth.pipeline.step_pin`; metres, > 0; needs ``robot_only_transits``).
-        Where the pin arm or the pull beside it finds no motion, the pull runs unpinned.
-        Default None: no pin.
     timeout_s, gripper_dwell_s, tracking_tolerance, slip_tolerance, settle_s, timing,
     robot_only_transits
         As for :class:`FoldConfig` (same defaults).
@@ -278,7 +273,6 @@ class FlattenConfig(JsonConfig):
     release_height: float = 0.0
     top_layer: float | None = 0.004
     max_carry: float | None = 0.05
-    pin_behind_m: float | None = None
     timeout_s: float = 1.0
     gripper_dwell_s: float = 0.3
     tracking_tolerance: float = 0.01
@@ -303,11 +297,7 @@ class FlattenConfig(JsonConfig):
         if not isinstance(self.match, str) or self.match not in MATCHES:
             raise ConfigError(f"FlattenConfig.match must be one of {MATCHES}, got {self.match!r}")
         check_common_fields(self)
-        check_positive(
-            self, "top_layer", "max_carry", "step_risk_px", "drag_radius_px", "pin_behind_m"
-        )
-        if self.pin_behind_m is not None and not self.robot_only_transits:
-            raise ConfigError("FlattenConfig.pin_behind_m needs robot_only_transits")
+        check_positive(self, "top_layer", "max_carry", "step_risk_px", "drag_radius_px")
         _check_table("gain_slide", self.gain_slide, 0.0, 1.0)
         _check_by_category(self)
         if self.drag_radius_px is None:
@@ -348,5 +338,5 @@ class FlattenConfig(JsonConfig):
             max_carry=self.max_carry, timeout_s=self.timeout_s,
             gripper_dwell_s=self.gripper_dwell_s, tracking_tolerance=self.tracking_tolerance,
             slip_tolerance=self.slip_tolerance, settle_s=self.settle_s, timing=self.timing,
-            robot_only_transits=self.robot_only_transits, pin_behind_m=self.pin_behind_m,
+            robot_only_transits=self.robot_only_transits,
         )  # fmt: skip

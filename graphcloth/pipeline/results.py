@@ -106,9 +106,6 @@ class StepResult:
     place_drift_m : float or None
         How far the garment under the place target moved (horizontally) from the view the
         step was planned on to the release, metres.
-    pin_m : list of float or None
-        World position of the other arm's grasp frame where it pinned the garment during the
-        step, metres (:mod:`~graphcloth.pipeline.step_pin`); None: not pinned.
     rest : str or None
         How the cloth's settling after the release ended (:meth:`robots.rest.Rest.note`:
         which rest test, or the cap, after how many simulated seconds); None if the step did
@@ -138,7 +135,6 @@ class StepResult:
     gripper_error_m: float | None = None
     release_error_m: float | None = None
     place_drift_m: float | None = None
-    pin_m: list[float] | None = None
     rest: str | None = None
     timings: StepTimings = field(default_factory=StepTimings)
 
@@ -172,7 +168,6 @@ class StepResult:
                 "gripper_error_m": self.gripper_error_m,
                 "release_error_m": self.release_error_m,
                 "place_drift_m": self.place_drift_m,
-                "pin_m": self.pin_m,
                 "rest": self.rest,
                 "timings": self.timings.to_json(),
             }

@@ -3,8 +3,7 @@
 ``pick and place pixels -> surface points (depth) -> grasp targets -> pick_and_place
 (:func:`planners.motion.pick_and_place`) + the way home -> MuJoCo execution with the grasp
 and release at the gripper events``. The step's record gets its arm, targets, release point,
-grasped vertex, pin (the other arm holding the garment down behind the pick,
-:mod:`~graphcloth.pipeline.step_pin`) and the wall time of each stage. Where the carry may end:
+grasped vertex and the wall time of each stage. Where the carry may end:
 :mod:`~graphcloth.pipeline.step_targets`; its execution:
 :mod:`~graphcloth.pipeline.step_execution`.
 """
@@ -23,7 +22,6 @@ from graphcloth.pipeline.results import StepResult
 from graphcloth.pipeline.scene import GarmentScene
 from graphcloth.pipeline.scoring import placement_error
 from graphcloth.pipeline.step_execution import execute_beside_cloth, execute_with_cloth
-from graphcloth.pipeline.step_pin import PinMotion, pin_arms, pin_points, plan_pin
 from graphcloth.pipeline.step_targets import (
     first_reachable,
     horizontal_direction,
@@ -33,7 +31,6 @@ from graphcloth.pipeline.step_targets import (
 from planners.motion import GripperEvent, MotionPlanningError
 from planners.task import Step
 from planners.timing import timed
-from robots.checks import ArgumentValueError
 from robots.simulation import Simulation
 
 __all__ = ["StepFailed", "StepNotStarted", "run_step"]
@@ -101,33 +98,15 @@ def run_step(
         record.pick_target_m = targets.pick.tolist()
         record.place_target_m = targets.place.tolist()
         releases = releases_to_try(observation, targets.pick, targets.place, options)
-        pinches = []
-        if options.pin_behind_m is not None:
-            pinches = pin_points(
-                observation, pick_surface, place_surface, options.pin_behind_m,
-                scene.table_top_z,
-            )  # fmt: skip
     record.timings.perception_s += grounding.seconds
     # the arm on the pick's side first; the other one where that one cannot make the carry
-    # (a long trousers fold runs the first arm out of collision-free IK near the place); with
-    # a pin, each pin first, the arm on its side pinning and the other pulling, then unpinned
+    # (a long trousers fold runs the first arm out of collision-free IK near the place)
     arms = (targets.arm, *(arm for arm in scene.planners if arm != targets.arm))
-    tries = [(*pin_arms(targets.pick, pinch), pinch) for pinch in pinches]
-    tries += [(arm, None, None) for arm in arms]
     errors: list[MotionPlanningError] = []
-    pin: PinMotion | None = None
     with timed() as planning:
-        for arm, other, pinch in tries:
+        for arm in arms:
             planner = scene.planners[arm]
-            pin = None
             try:
-                if pinch is not None:
-                    pin = plan_pin(
-                        scene.planners[other], pinch, start=scene.arm_q(other),
-                        home=scene.home[other], pull_arm=arm, workcell=scene.workcell,
-                        timeout_s=options.timeout_s, seed=seed + 5,
-                    )  # fmt: skip
-                    planner = pin.pull_planner
                 motion, release, carry = first_reachable(
                     planner, targets.pick, releases, start=scene.arm_q(arm), options=options,
                     seed=seed,
@@ -140,10 +119,9 @@ def run_step(
                 continue
             record.arm = arm
             record.release_m = release.tolist()
-            record.pin_m = None if pin is None else pin.target.tolist()
             break
     record.timings.motion_planning_s += planning.seconds
-    if len(errors) == len(tries):
+    if len(errors) == len(arms):
         error = errors[0]
         raise StepNotStarted(f"motion planning: {type(error).__name__}: {error}") from error
     grasp_problem: list[str] = []
@@ -196,11 +174,9 @@ def run_step(
         with timed() as simulating:
             if options.robot_only_transits:
                 rest = execute_beside_cloth(
-                    scene, motion, back, on_gripper, on_frame, options, turn, pin=pin
+                    scene, motion, back, on_gripper, on_frame, options, turn
                 )
             else:
-                if pin is not None:
-                    raise ArgumentValueError("a pinned pull runs with robot_only_transits")
                 rest = execute_with_cloth(scene, motion, back, on_gripper, on_frame, options, turn)
         record.rest = rest.note()
     finally:

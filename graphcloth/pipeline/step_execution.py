@@ -16,7 +16,6 @@ import numpy as np
 from graphcloth.pipeline.config import StepOptions
 from graphcloth.pipeline.patch_turn import PatchTurn, carry_frames
 from graphcloth.pipeline.scene import GarmentScene
-from graphcloth.pipeline.step_pin import PinMotion
 from planners.motion import (
     GripperEvent,
     JointTrajectory,
@@ -160,8 +159,6 @@ def execute_beside_cloth(
     on_frame: Callable[[], None] | None,
     options: StepOptions,
     turn: PatchTurn | None = None,
-    *,
-    pin: PinMotion | None = None,
 ) -> Rest:
     """The empty-handed motions in the robot-only scene, the carry beside the cloth.
 
@@ -172,11 +169,6 @@ def execute_beside_cloth(
     stops once at rest), and the arm opens, retreats and goes home in the robot-only scene.
     Video frames show the arm where it is in either scene. Returns how the cloth's
     settling after the release ended.
-
-    With a ``pin`` (:mod:`~graphcloth.pipeline.step_pin`), the pin arm first goes down onto
-    its pinch in the robot-only scene and holds every garment layer within
-    ``options.grasp_radius`` of its grasp point (a press, not a pick of the top layer); it
-    lets go right after the pulling arm, before the settling, and goes home last.
     """
     robot = scene.robot_simulation
     close, release = motion.trajectory.gripper_events
@@ -194,10 +186,6 @@ def execute_beside_cloth(
         "contact_period_s": CONTACT_PERIOD_S,
     }
     robot.copy_robot_state(scene.simulation)
-    if pin is not None:
-        execute_trajectory(pin.to_pin, robot, on_frame=_frames(on_frame, scene, robot), **run)
-        scene.simulation.copy_robot_state(robot)
-        scene.cloth.grasp(pin.arm, scene.grasp_site(pin.arm), options.grasp_radius)
     execute_trajectory(
         to_grasp, robot, on_gripper_event=on_close, on_frame=_frames(on_frame, scene, robot), **run
     )
@@ -207,16 +195,10 @@ def execute_beside_cloth(
     execute_trajectory(carried, scene.simulation, **frames, **run)
     _hold_before_release(scene, release.arm, options)
     on_gripper(release, scene.simulation)
-    homing = [away, back.trajectory]
-    if pin is not None:
-        scene.cloth.release(pin.arm)
-        homing.append(pin.away)
     rest_s = options.gripper_dwell_s + away.duration + back.trajectory.duration + options.settle_s
-    if pin is not None:
-        rest_s += pin.away.duration
     rest = scene.settle(min(rest_s, MAX_SETTLE_S))
     robot.copy_robot_state(scene.simulation)
-    for trajectory in homing:
+    for trajectory in (away, back.trajectory):
         execute_trajectory(trajectory, robot, on_frame=_frames(on_frame, scene, robot), **run)
     scene.simulation.copy_robot_state(robot)
     return rest

@@ -63,10 +63,6 @@ class StepOptions:
     turn_patch : bool
         Turn the held patch over with the carry (:mod:`graphcloth.pipeline.patch_turn`;
         default False: it keeps its offsets in the gripper's frame).
-    pin_behind_m : float or None
-        The other arm pinches the garment this far behind the pick, against the pull, and
-        holds it while the step's arm pulls (:mod:`graphcloth.pipeline.step_pin`; metres,
-        > 0). Default None: no pin.
     """
 
     carry: Carry
@@ -87,4 +83,3 @@ class StepOptions:
     short_releases_m: tuple[float, ...] = ()
     grasp_vertices: int | None = None
     turn_patch: bool = False
-    pin_behind_m: float | None = None
