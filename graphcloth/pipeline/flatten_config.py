@@ -67,6 +67,7 @@ REMOVED_FIELDS = MappingProxyType(
         "leg_pull_px": None,
         "unfold_leg_px": None,
         "unfold_leg_error_px": 20.0,
+        "pin_behind_m": None,
     }
 )
 
