@@ -89,3 +89,27 @@ def test_classify_views_by_the_rescaled_rule_finds_a_planted_duplicate_item():
     assert found.predicted == "round" and found.view_predictions == ["round", "round"]
     with pytest.raises(ValueError, match="rule"):
         classify_views(views, database.greys[2:4], database, rule="mean")
+
+
+def test_pair_weights_decide_their_pair_and_leave_the_others():
+    f, labels, groups = _features()
+    same_item = groups[:, None] == groups[None]
+    truth = labels[::2]
+    # y alone swaps the small categories' items (it does not follow them) ...
+    y_only = rescaled_items(f, f, labels, groups, (0.0, 1.0), exclude=same_item)
+    assert list(y_only[4:]) == ["smaller", "smaller", "small", "small"]
+    # ... x in their decision alone sorts them, and the large ones' decision stays y's
+    x_for_small = {frozenset({"small", "smaller"}): (1.0, 0.0)}
+    paired = rescaled_items(
+        f, f, labels, groups, (0.0, 1.0), exclude=same_item, pair_weights=x_for_small
+    )
+    assert list(paired) == list(truth)
+    assert list(paired[:4]) == list(y_only[:4])
+    # a pair that is never an item's two candidates changes nothing
+    unused = {frozenset({"large", "small"}): (1.0, 0.0)}
+    assert list(
+        rescaled_items(f, f, labels, groups, (0.0, 1.0), exclude=same_item, pair_weights=unused)
+    ) == list(y_only)
+    for bad in ({frozenset({"small"}): (1.0, 0.0)}, {frozenset({"small", "smaller"}): (1.0,)}):
+        with pytest.raises(ValueError, match="pair weights"):
+            rescaled_items(f, f, labels, groups, (1.0, 1.0), pair_weights=bad)

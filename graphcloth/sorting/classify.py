@@ -17,7 +17,12 @@ from graphcloth.sorting.features import (
     nearest_neighbour,
     pairwise_features,
 )
-from graphcloth.sorting.profile import PROFILE_COMBINATIONS, profile_features, view_profiles
+from graphcloth.sorting.profile import (
+    PAIR_WEIGHTS,
+    PROFILE_COMBINATIONS,
+    profile_features,
+    view_profiles,
+)
 from graphcloth.sorting.rescaled import rescaled_items
 from robots.checks import ArgumentValueError, check_choice
 
@@ -130,7 +135,10 @@ def classify_views(
     views = nearest_neighbour(distance, labels)
     groups = ["item"] * len(queries)
     if rule == "rescaled":
-        predicted = rescaled_items(features, database_features, labels, groups, weights)[0]
+        predicted = rescaled_items(
+            features, database_features, labels, groups, weights,
+            pair_weights=PAIR_WEIGHTS.get(combination),
+        )[0]  # fmt: skip
     else:
         predicted = classify_items(distance, labels, groups, rule=rule)[0]
     return ItemClassification(

@@ -42,6 +42,7 @@ from graphcloth.sorting.features import (
     nearest_neighbour,
     pairwise_features,
 )
+from graphcloth.sorting.profile import PAIR_WEIGHTS
 from graphcloth.sorting.rescaled import rescaled_items
 from robots.checks import ArgumentValueError
 
@@ -55,7 +56,8 @@ SORTING_CATEGORIES: tuple[str, ...] = (
 )
 
 #: Shortest mesh triangle side with :attr:`SortingSize.edges_across`, m (the 4 cm mesh of
-#: ``sim sort --quick``; finer meshes were not tried in the rig).
+#: ``sim sort --quick``; a 2 cm mesh of the socks and underwear, tried in the seventeenth
+#: pass, sorted them worse: `docs/results/sorting.md`).
 SMALLEST_EDGE = 0.04
 
 # The study's figures (its best feature combination from one view; all 20 views).
@@ -227,6 +229,7 @@ CONFUSION_PAIRS: tuple[tuple[str, str], ...] = (
     ("Combo B + profile + middle", "rescaled"),
     ("Combo B + profile + middle + inscribed", "rescaled"),
     ("Combo B + profile + planar", "rescaled"),
+    ("Combo B + profile + middle + inscribed + pair", "rescaled"),
 )
 
 
@@ -308,7 +311,13 @@ def _accuracies(
             ]
             predictions.append(
                 rescaled_items(
-                    features, database_features, db_labels, query_items, weights, exclude=exclude
+                    features,
+                    database_features,
+                    db_labels,
+                    query_items,
+                    weights,
+                    exclude=exclude,
+                    pair_weights=PAIR_WEIGHTS.get(name),
                 )
             )
             many = [100.0 * float(np.mean(p == item_truth)) for p in predictions]

@@ -72,6 +72,7 @@ from robots.checks import ArgumentValueError
 __all__ = [
     "LOWER_SHARE",
     "MIDDLE_BAND",
+    "PAIR_WEIGHTS",
     "PROFILE_COMBINATIONS",
     "PROFILE_NAMES",
     "ITEM_PERCENTILES",
@@ -128,8 +129,27 @@ PROFILE_COMBINATIONS: dict[str, tuple[float, ...]] = {
     "Combo B + profile + middle + inscribed":
         (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.1, 0.1, 0.0, 0.0),
     "Combo B + profile + planar": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0, 0.2, 0.2),
+    "Combo B + profile + middle + inscribed + pair":
+        (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.1, 0.1, 0.0, 0.0),
 }
 # fmt: on
+
+#: Per combination, the weights of the rescaled rule's decision between one pair of
+#: categories (:func:`graphcloth.sorting.rescaled.rescaled_items`' ``pair_weights``). The
+#: seventeenth pass: between socks and underwear only the middle widening (4 of 225
+#: sock-underwear item pairs the wrong way round over the tuning socks and underwear of
+#: seeds 5, 6 and 11) and the planar middle widening (8) separate the two; the width, median
+#: width and lower fill (54, 32, 158) and the study's four features, which the rule weighs
+#: as much, do not. So "+ pair" is the rule with the middle widening at 0.25 in that decision
+#: (chosen on those captures: 3 of their 30 items wrong by the rule, 1 from 0.2 to 0.3),
+#: every other decision the rule's.
+PAIR_WEIGHTS: dict[str, dict[frozenset[str], tuple[float, ...]]] = {
+    "Combo B + profile + middle + inscribed + pair": {
+        frozenset({"socks", "underwear"}): (
+            1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.25, 0.1, 0.0, 0.0,
+        ),
+    },
+}  # fmt: skip
 
 
 def view_profile(

@@ -9,12 +9,13 @@ study's framing) every scaled feature is a few hundredths and the item's views t
 ranks the categories by the summed rule (:func:`graphcloth.sorting.features.classify_items`),
 keeps the ``candidates`` nearest, rescales every feature by its percentile over the database
 views of those categories only, and decides between them by the summed rule again. The
-features and the combinations' weights are the study's; only the scale is local.
+features and the combinations' weights are the study's; only the scale is local (and, with
+``pair_weights``, the weights of one named pair's decision).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -39,6 +40,7 @@ def rescaled_items(
     exclude: np.ndarray | None = None,
     candidates: int = 2,
     percentile: float = 95.0,
+    pair_weights: Mapping[frozenset[str], Sequence[float]] | None = None,
 ) -> np.ndarray:
     """One category per query item by the rescaled rule.
 
@@ -62,6 +64,12 @@ def rescaled_items(
         Categories kept from the first, global ranking (>= 2, at most the category count).
     percentile : float in (0, 100]
         The robust maximum's percentile (the study: 95).
+    pair_weights : mapping, optional
+        ``{frozenset({a, b}): weights}``: where an item's kept candidates are exactly ``a``
+        and ``b``, its second, local decision weighs the features by these (length F) in
+        place of ``weights`` (the first ranking always uses ``weights``), so that a pair is
+        decided by the measures that tell it apart without moving the other categories'
+        decisions (:data:`graphcloth.sorting.profile.PAIR_WEIGHTS`).
 
     Returns
     -------
@@ -70,7 +78,8 @@ def rescaled_items(
     Raises
     ------
     ValueError
-        On mismatched shapes, a candidate count out of range, or, among an item's
+        On mismatched shapes, a candidate count out of range, pair weights for other than
+        two categories or of another length than ``weights``, or, among an item's
         candidates, fewer than two database views left (no pair to take a scale from) or a
         candidate with none.
     """
@@ -88,6 +97,13 @@ def rescaled_items(
             f"need {f.shape[1]} labels and {f.shape[0]} groups, got {labels.shape} and "
             f"{groups.shape}"
         )
+    pairs = {} if pair_weights is None else dict(pair_weights)
+    for pair, local_weights in pairs.items():
+        if len(pair) != 2 or len(local_weights) != len(weights):
+            raise ArgumentValueError(
+                f"pair weights need two categories and {len(weights)} weights, got "
+                f"{sorted(pair)} and {len(local_weights)}"
+            )
     categories = np.array(sorted(set(labels.tolist())), dtype=object)
     if not 2 <= candidates <= len(categories):
         raise ArgumentValueError(
@@ -114,8 +130,9 @@ def rescaled_items(
                 "views and every candidate"
             )
         scale = feature_scale(db[np.ix_(local, local)], percentile=percentile)
+        local_weights = pairs.get(frozenset(kept.tolist()), weights)
         near = _per_category(
-            combined_distance(f[np.ix_(rows, local)], scale, weights), labels[local], kept
+            combined_distance(f[np.ix_(rows, local)], scale, local_weights), labels[local], kept
         )
         out.append(kept[int(np.argmin(near.sum(axis=0)))])
     return np.array(out, dtype=object)
