@@ -8,7 +8,9 @@ from graphcloth.sorting.extra import with_extra_features
 from graphcloth.sorting.held_out import database_experiment
 from graphcloth.sorting.profile import (
     ITEM_PERCENTILES,
+    PAIR_WEIGHTS,
     PROFILE_COMBINATIONS,
+    PROFILE_NAMES,
     item_medians,
     profile_features,
     view_profile,
@@ -119,6 +121,21 @@ def test_profile_rows_sort_items_of_different_widths(ellipse_silhouettes):
     for rule in ("all_views_summed", "all_views_rescaled"):
         assert getattr(rows["leave-one-item-out", "Profile"], rule) == 100.0
     assert "Combo B + profile, rescaled" in result.confusions["leave-one-item-out"]
+    # the pair-weighted row is computed with its pair weights (its socks / underwear pair is
+    # not among these categories, so it decides as the rule without them)
+    rule, paired = (
+        rows["leave-one-item-out", name].all_views_rescaled
+        for name in (
+            "Combo B + profile + middle + inscribed",
+            "Combo B + profile + middle + inscribed + pair",
+        )
+    )
+    assert paired == rule
+    weights = PROFILE_COMBINATIONS["Combo B + profile + middle + inscribed + pair"]
+    ((pair, local),) = PAIR_WEIGHTS["Combo B + profile + middle + inscribed + pair"].items()
+    assert pair == {"socks", "underwear"} and len(local) == len(weights)
+    middle = 4 + PROFILE_NAMES.index("middle_widening")
+    assert [k for k, (a, b) in enumerate(zip(weights, local, strict=True)) if a != b] == [middle]
     # the same against another capture
     queries = ellipse_silhouettes(
         np.random.default_rng(4), shapes=shapes, items=2, size=48, jitter=0.5, zoom=1.0
