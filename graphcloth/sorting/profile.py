@@ -115,8 +115,10 @@ MIDDLE_BAND: tuple[float, float] = (0.4, 0.6)
 #: seeds 7 and 8, held out on seed 6. Then (thirteenth pass) "Combo B + profile + middle +
 #: inscribed" on the same tuning captures, held out on seed 9. Then (fourteenth pass) "Combo B
 #: + profile + planar" on those and the socks and underwear of seeds 12 and 13, held out on
-#: seeds 10 and 11. Earlier combinations give the later features weight 0, so their rows are
-#: unchanged.
+#: seeds 10 and 11. Then (seventeenth pass) "Combo B + profile + middle + inscribed + pair":
+#: the thirteenth pass's weights, with :data:`PAIR_WEIGHTS` in its socks / underwear decision,
+#: held out on seeds 14 and 15. Earlier combinations give the later features weight 0, so
+#: their rows are unchanged.
 # fmt: off
 PROFILE_COMBINATIONS: dict[str, tuple[float, ...]] = {
     "Profile": (0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
