@@ -162,6 +162,16 @@ class StoreConfig(JsonConfig):
         against 40/49, one pile an item worse (sixteenth pass); its grasps hold stored cloth,
         and what it gains or loses comes from moving that cloth, not from finding the item
         left out.
+    wall_view : bool
+        Where the pile's camera proposes nothing more (table, rims, the table's small areas)
+        and the episode goes on, look from over each basket
+        (:meth:`~graphcloth.pipeline.store_scene.StoreScene.wall_view`, the overhead camera
+        moved there, as a robot would turn its camera) for cloth over its walls' tops or
+        hanging outside them, and grasp that cloth's part inside the basket
+        (:meth:`~graphcloth.pipeline.store_scene.StoreScene.wall_parts`; default False;
+        ``GraspOutcome.wall_view``): 6 of the 9 items the defaults left out on held-out piles
+        630-632 and 640-643 ended over a wall, 21-79 % inside, with nothing proposed
+        (seventeenth pass).
     basket_margin : float
         Grasp points inside a basket keep this far from its walls' outer faces, m (> 0;
         0.05: the open fingers reach 37 mm from the grasp point across, and the wall is 1 cm).
@@ -216,6 +226,7 @@ class StoreConfig(JsonConfig):
     rim_band: float = 0.04
     regrasp_inside: bool = False
     rim_parts: bool = False
+    wall_view: bool = False
     basket_margin: float = 0.05
     stored_share: float = 0.8
     settle_s: float = 1.5
@@ -247,7 +258,7 @@ class StoreConfig(JsonConfig):
             )
         check_number(self.carry_clearance, "carry_clearance", minimum=0.0)
         check_number(self.release_clearance, "release_clearance", minimum=0.0)
-        for flag in ("regrasp_inside", "rim_parts"):
+        for flag in ("regrasp_inside", "rim_parts", "wall_view"):
             if not isinstance(getattr(self, flag), bool):
                 raise ArgumentValueError(f"{flag} must be a bool, got {getattr(self, flag)!r}")
         for name in (

@@ -61,6 +61,10 @@ class GraspOutcome:
         That rim grasp was on a connected part of the cloth the segmentation left unlabelled
         near a basket's walls (``StoreConfig.rim_parts``; the segmentation's areas gave no
         rim grasp): where a trial with that option parts from the defaults.
+    wall_view : bool
+        That rim grasp was planned in a basket's view (``StoreConfig.wall_view``: the pile's
+        camera proposed nothing) on cloth seen hanging over the basket's wall: where a trial
+        with that option parts from the defaults.
     held_items : list of int
         Items the fingers held.
     stored_items : list of int
@@ -119,6 +123,7 @@ class GraspOutcome:
     intended_item: int | None = None
     rim: bool = False
     rim_part: bool = False
+    wall_view: bool = False
     held_items: list[int] = field(default_factory=list)
     stored_items: list[int] = field(default_factory=list)
     fallen_items: list[int] = field(default_factory=list)
@@ -149,6 +154,7 @@ class GraspOutcome:
             "intended_item": self.intended_item,
             "rim": self.rim,
             "rim_part": self.rim_part,
+            "wall_view": self.wall_view,
             "held_items": [int(k) for k in self.held_items],
             "stored_items": [int(k) for k in self.stored_items],
             "fallen_items": [int(k) for k in self.fallen_items],
@@ -185,7 +191,8 @@ class StoreResult:
         Items on the floor at the end (fallen off the table: dropped, dragged or knocked).
     grasps : list of GraspOutcome
         (:meth:`to_json` also counts those on a rim part, ``rim_part_grasps``: 0 where the
-        trial ran as with ``StoreConfig.rim_parts`` off.)
+        trial ran as with ``StoreConfig.rim_parts`` off; and ``wall_view_grasps``, those
+        planned in a basket's view, ``StoreConfig.wall_view``.)
     final_items : list of dict
         Where each item ended: ``center_m`` (mean of its vertices, world, m) and
         ``basket_share`` (share of its vertices inside the basket holding most of it).
@@ -214,6 +221,7 @@ class StoreResult:
             "items_fallen": [int(k) for k in self.items_fallen],
             "grasps": [g.to_json() for g in self.grasps],
             "rim_part_grasps": sum(g.rim_part for g in self.grasps),
+            "wall_view_grasps": sum(g.wall_view for g in self.grasps),
             "final_items": self.final_items,
             "wall_time_s": self.episode.wall_time_s,
             "stopped": self.episode.stopped,

@@ -43,6 +43,17 @@ RIM_PARTS_REACH = 0.10
 #: table top, m: no arm reaches it there (the floor lies 0.75 m lower), so the episode cannot
 #: succeed any more; cloth draped over the table's edge stays above it.
 FALLEN_DEPTH = 0.1
+#: With ``StoreConfig.wall_view``, the basket view's camera height over the table top, m: the
+#: overhead camera (60 degrees vertical, image up = world +x) moved over a basket's centre sees
+#: 0.46 m either way along x and 0.62 m along y at the table, the whole basket, its walls'
+#: tops and the table 0.3 m beyond its walls (the pile's camera sees |y| <= 0.64 m at the rim
+#: only; the outer walls lie at |y| = 0.72 m); its rim lies 0.68 m away, over the camera's
+#: 0.5 m near clipping distance with 18 cm for cloth heaped over it.
+WALL_VIEW_HEIGHT = 0.8
+#: In the basket view, the cloth inside the basket within this distance (xy, m) of cloth seen
+#: over a wall's top or outside it is grasped: from ``basket_margin`` (5 cm) inside the
+#: wall's outer face on by 4 cm, where the item hanging over it lies inside.
+WALL_VIEW_REACH = 0.09
 
 
 class StoreScene:
@@ -340,6 +351,105 @@ class StoreScene:
                             continue
                         hung |= inside & (-beyond <= OVERHANG_REACH)
         return hung
+
+    def wall_view(self, arm: str):
+        """The basket view of ``arm``'s basket (:class:`~robots.pile_view.PileView`): the
+        overhead camera moved for the picture to :data:`WALL_VIEW_HEIGHT` over that basket's
+        centre, looking straight down as over the pile (then put back)."""
+        import mujoco
+
+        from graphcloth.sorting.episode_scene import moved_camera
+        from robots.scene import OVERHEAD_CAMERA
+
+        model, data = self.simulation.model, self.simulation.data
+        index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, OVERHEAD_CAMERA)
+        pose = np.eye(4)
+        # the pile's camera looks straight down: the same orientation over the basket
+        pose[:3, :3] = data.cam_xmat[index].reshape(3, 3)
+        pose[:3, 3] = [*self.basket_xy(arm), self.table_top_z + WALL_VIEW_HEIGHT]
+        with moved_camera(model, data, OVERHEAD_CAMERA, pose):
+            return self._overhead.render(data, OVERHEAD_CAMERA, self.pile)
+
+    def over_walls(self, depth: np.ndarray, camera, arm: str) -> np.ndarray:
+        """Pixels (H, W) bool that see cloth over a wall of ``arm``'s basket: on a wall's top
+        (within its thickness, above the rim by more than :data:`RIM_CLEARANCE`) or outside
+        its outer faces within :data:`OVERHANG_BAND`, above the table top by more than
+        :data:`RIM_CLEARANCE` (the bare table is seen on its top, cloth its 3 mm radius or
+        more above it).
+
+        Seen from over the basket (:meth:`wall_view`), an item let go of that came to hang
+        over a wall shows on the wall's top and, where it drapes out, on the table beside it;
+        the cloth stored inside shows on neither unless it crosses a wall too.
+        """
+        points = camera.depth_to_points(depth)
+        x, y, z = points[..., 0], points[..., 1], points[..., 2]
+        low, high = self.baskets[arm]
+        wall = self.workcell.basket.wall
+        band = OVERHANG_BAND
+        with np.errstate(invalid="ignore"):
+            outer = (x >= low[0]) & (x <= high[0]) & (y >= low[1]) & (y <= high[1])
+            inner = (
+                (x > low[0] + wall) & (x < high[0] - wall)
+                & (y > low[1] + wall) & (y < high[1] - wall)
+            )  # fmt: skip
+            on_top = outer & ~inner & (z > self.rim_z + RIM_CLEARANCE)
+            near = (
+                (x >= low[0] - band) & (x <= high[0] + band)
+                & (y >= low[1] - band) & (y <= high[1] + band)
+            )  # fmt: skip
+            # a wall's outer face seen at a slant back-projects onto its plane: left out
+            # (WALL_FACE_TOLERANCE), as in on_table
+            tol = WALL_FACE_TOLERANCE
+            face = (
+                (x >= low[0] - tol) & (x <= high[0] + tol)
+                & (y >= low[1] - tol) & (y <= high[1] + tol)
+            )  # fmt: skip
+            beside = near & ~face & (z > self.table_top_z + RIM_CLEARANCE)
+        return on_top | beside
+
+    def wall_parts(self, depth: np.ndarray, camera, arm: str) -> np.ndarray:
+        """Labels (H, W) int of the cloth hanging over ``arm``'s basket's walls and its part
+        inside, in the basket view (:meth:`wall_view`): each connected part of the cloth seen
+        inside the basket (:meth:`in_basket`) within :data:`WALL_VIEW_REACH` of cloth seen
+        over a wall (:meth:`over_walls`) is one label, together with that cloth over the wall
+        near it (the hanging length a carry lifts clear of the rim). 0 elsewhere.
+
+        Returns
+        -------
+        np.ndarray of int32, shape (H, W)
+        """
+        from scipy.ndimage import label
+        from scipy.spatial import cKDTree
+
+        points = camera.depth_to_points(depth)
+        over = self.over_walls(depth, camera, arm)
+        low, high = self.baskets[arm]
+        inside = self.in_basket(depth, camera)
+        with np.errstate(invalid="ignore"):
+            inside &= np.all((points[..., :2] >= low[:2]) & (points[..., :2] <= high[:2]), axis=-1)
+        labels = np.zeros(depth.shape, dtype=np.int32)
+        if over.sum() <= OVERHANG_PIXELS or not inside.any():
+            return labels
+        tree = cKDTree(points[over][:, :2])
+        near = np.zeros(depth.shape, dtype=bool)
+        rows, cols = np.nonzero(inside)
+        reach = tree.query(points[rows, cols, :2], distance_upper_bound=WALL_VIEW_REACH)[0]
+        near[rows[np.isfinite(reach)], cols[np.isfinite(reach)]] = True
+        parts, count = label(near, structure=np.ones((3, 3)))
+        if count == 0:
+            return labels
+        # the cloth over the wall goes with the part inside nearest to it
+        part_rows, part_cols = np.nonzero(parts)
+        nearest = cKDTree(points[part_rows, part_cols, :2])
+        over_rows, over_cols = np.nonzero(over)
+        gap, index = nearest.query(
+            points[over_rows, over_cols, :2], distance_upper_bound=WALL_VIEW_REACH
+        )
+        close = np.isfinite(gap)
+        labels[over_rows[close], over_cols[close]] = parts[
+            part_rows[index[close]], part_cols[index[close]]
+        ]
+        return np.where(parts > 0, parts, labels).astype(np.int32)
 
     def video_frame(self) -> np.ndarray:
         """RGB frame (H, W, 3) uint8 from the video camera."""

@@ -129,6 +129,8 @@ class _StoreTask:
         self.scene, self.segmenter, self.seed, self.result = scene, segmenter, seed, result
         self.on_frame, self.on_view = on_frame, on_view
         self.failed: list[tuple[float, float]] = []
+        #: failed grasps of the basket views (``StoreConfig.wall_view``), world (x, y), m
+        self.wall_failed: list[tuple[float, float]] = []
 
     def begin(self, result: EpisodeResult) -> bool:
         return True
@@ -207,6 +209,17 @@ class _StoreTask:
                                 reason = f"{reason}; inside the baskets: {within}"
                             else:
                                 areas, outcome.rim = inside, True
+                        if plan is None and config.wall_view:
+                            # the pile's camera proposes nothing, yet items are out: look
+                            # from over each basket for cloth hanging over its walls
+                            plan, wall_pinch, wall_areas, wall_view, over = self._wall_plan(
+                                floor_grasp_z, small
+                            )
+                            if plan is None:
+                                reason = f"{reason}; seen over the baskets: {over}"
+                            else:
+                                pinch, areas, view = wall_pinch, wall_areas, wall_view
+                                outcome.rim = outcome.wall_view = True
                     else:
                         areas, outcome.rim = rim, True
             timings.task_planning_s = planning.seconds
@@ -236,7 +249,10 @@ class _StoreTask:
                 heights = scene_heights(scene, pinch.descent.world, item, pick.world)
             self._execute(k, pick, tip, heights, outcome, record)
         outcome.wall_time_s = attempt_time.seconds
-        if not outcome.success:
+        if not outcome.success and outcome.wall_view:
+            # the basket view's pixels are not the pile view's: kept as world points
+            self.wall_failed.append(tuple(float(c) for c in pick.world[:2]))
+        elif not outcome.success:
             self.failed.append(pick.pick.xy)
             record.reason = outcome.reason
         self.result.grasps.append(outcome)
@@ -294,25 +310,58 @@ class _StoreTask:
             keep &= (cols - x) ** 2 + (rows - y) ** 2 > radius**2
         return np.where(keep, labels, 0)
 
+    def _wall_plan(
+        self, lowest_grasp_z: float, min_pixels: int
+    ) -> tuple[PickPlan | None, StorePinch | None, np.ndarray | None, Any, str | None]:
+        """A grasp on cloth hanging over a basket's wall, seen from over that basket
+        (``StoreConfig.wall_view``): the plan over the part inside the basket of
+        :meth:`StoreScene.wall_parts` (away from the failed wall grasps), the pinch of those
+        parts, the areas planned on, the basket view, and why no plan (all None but the
+        last where no basket gives one)."""
+        scene = self.scene
+        radius = scene.config.failed_radius
+        why = []
+        for arm in scene.baskets:
+            view = scene.wall_view(arm)
+            parts = scene.wall_parts(view.depth, view.camera, arm)
+            areas = np.where(scene.in_basket(view.depth, view.camera), parts, 0)
+            points = view.camera.depth_to_points(view.depth)
+            for x, y in self.wall_failed:
+                with np.errstate(invalid="ignore"):
+                    areas[np.hypot(points[..., 0] - x, points[..., 1] - y) <= radius] = 0
+            if not areas.any():
+                why.append(f"{arm}: no cloth over its walls")
+                continue
+            plan, pinch, reason = self._plan_on(
+                areas, view, parts, lowest_grasp_z, min_pixels, failed=[]
+            )
+            if plan is not None:
+                return plan, pinch, areas, view, None
+            why.append(f"{arm}: {reason}")
+        return None, None, None, None, "; ".join(why)
+
     def _plan_on(
-        self, areas: np.ndarray, view, labels: np.ndarray, lowest_grasp_z: float, min_pixels: int
-    ) -> tuple[PickPlan | None, StorePinch, str | None]:
+        self, areas: np.ndarray, view, labels: np.ndarray, lowest_grasp_z: float, min_pixels: int,
+        *, failed: list[tuple[float, float]] | None = None,
+    ) -> tuple[PickPlan | None, StorePinch, str | None]:  # fmt: skip
         """:meth:`_plan` with the pinch of ``labels``' cloth, whose fingertips go no lower than
         ``lowest_grasp_z`` (m, world); the plan, that pinch, and why no plan."""
         pinch = StorePinch.of_view(
             view, labels, layer_spacing=self.scene.config.layer_spacing,
             lowest_grasp_z=lowest_grasp_z,
         )  # fmt: skip
-        plan, why = self._plan(areas, view, pinch, min_pixels)
+        plan, why = self._plan(areas, view, pinch, min_pixels, failed=failed)
         return plan, pinch, why
 
     def _plan(
-        self, areas: np.ndarray, view, pinch: StorePinch, min_pixels: int
-    ) -> tuple[PickPlan | None, str | None]:
+        self, areas: np.ndarray, view, pinch: StorePinch, min_pixels: int,
+        *, failed: list[tuple[float, float]] | None = None,
+    ) -> tuple[PickPlan | None, str | None]:  # fmt: skip
         """A pick plan over the areas; an area the strategy or its graph cannot handle is
         left out (its error kept); where no area is left, the plan is made without graphs,
         then with the fallback strategy. The filter chain drops the points no descent pinches
-        the item alone at (its ``pinch`` filter, as in bin picking)."""
+        the item alone at (its ``pinch`` filter, as in bin picking). ``failed``: the failed
+        grasp pixels of ``view`` (default: the pile view's)."""
         from graphcloth.grasp import plan_picks
 
         config, scene = self.scene.config, self.scene
@@ -332,7 +381,7 @@ class _StoreTask:
                         return plan_picks(
                             remaining, view.depth, camera=view.camera, place=place,
                             strategy=strategy, graph=graph, min_pixels=min_pixels,
-                            failed=self.failed, **options,
+                            failed=self.failed if failed is None else failed, **options,
                         ).plan, None  # fmt: skip
                     except ValueError as error:
                         left_out.append(f"{strategy}: {error}")
