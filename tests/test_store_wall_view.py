@@ -152,7 +152,7 @@ def test_an_item_over_the_outer_wall_is_grasped_again_only_with_wall_view(scene)
             record = task.run_step(0, episode)
             assert (record is not None) == asked, episode.stopped
             if not asked:
-                assert "over the walls" not in episode.stopped
+                assert "seen over the baskets" not in episode.stopped
             results[asked] = task.result
     finally:
         _restore(scene, saved)

@@ -314,13 +314,19 @@ class _StoreTask:
         self, lowest_grasp_z: float, min_pixels: int
     ) -> tuple[PickPlan | None, StorePinch | None, np.ndarray | None, Any, str | None]:
         """A grasp on cloth hanging over a basket's wall, seen from over that basket
-        (``StoreConfig.wall_view``): the plan over the part inside the basket of
+        (``StoreConfig.wall_view``): the plan over the part inside the basket of one of
         :meth:`StoreScene.wall_parts` (away from the failed wall grasps), the pinch of those
-        parts, the areas planned on, the basket view, and why no plan (all None but the
-        last where no basket gives one)."""
+        parts, the area planned on, the basket view, and why no plan (all None but the last
+        where no part gives one).
+
+        The parts of both baskets are tried in turn, the most cloth seen over a wall with
+        them first: an item let go of over a wall hangs a third to four fifths of itself
+        outside (the held-out piles' items left out), where a stored item only dips a corner
+        over it (tuning pile 642: the right basket's stored item, tried first, twice).
+        """
         scene = self.scene
         radius = scene.config.failed_radius
-        why = []
+        candidates = []
         for arm in scene.baskets:
             view = scene.wall_view(arm)
             parts = scene.wall_parts(view.depth, view.camera, arm)
@@ -329,15 +335,25 @@ class _StoreTask:
             for x, y in self.wall_failed:
                 with np.errstate(invalid="ignore"):
                     areas[np.hypot(points[..., 0] - x, points[..., 1] - y) <= radius] = 0
-            if not areas.any():
-                why.append(f"{arm}: no cloth over its walls")
-                continue
+            over = scene.over_walls(view.depth, view.camera, arm)
+            hung = np.bincount(parts[over & (parts > 0)], minlength=int(parts.max()) + 1)
+            candidates += [
+                (int(hung[part]), arm, part, view, parts, areas)
+                for part in np.setdiff1d(np.unique(areas), [0])
+            ]
+        if not candidates:
+            return None, None, None, None, "no cloth over the walls"
+        why = []
+        for hung, arm, part, view, parts, areas in sorted(
+            candidates, key=lambda c: -c[0]
+        ):  # fmt: skip
+            one = np.where(areas == part, areas, 0)
             plan, pinch, reason = self._plan_on(
-                areas, view, parts, lowest_grasp_z, min_pixels, failed=[]
+                one, view, parts, lowest_grasp_z, min_pixels, failed=[]
             )
             if plan is not None:
-                return plan, pinch, areas, view, None
-            why.append(f"{arm}: {reason}")
+                return plan, pinch, one, view, None
+            why.append(f"{arm} part {part} ({hung} px over a wall): {reason}")
         return None, None, None, None, "; ".join(why)
 
     def _plan_on(
