@@ -194,3 +194,39 @@ def test_a_failed_wall_grasp_is_not_tried_again_there(scene):
     assert len(task.wall_failed) >= 1 and not task.failed
     if len(picked) == 2:
         assert np.hypot(*(picked[1][:2] - picked[0][:2])) > default.failed_radius - 0.005
+
+
+def test_the_part_with_the_most_cloth_over_a_wall_is_grasped_first(scene):
+    """Both baskets show cloth 6 mm over their outer wall's top with cloth inside along it;
+    the basket whose wall shows more of it is planned on, whichever it is."""
+    bare = {arm: scene.wall_view(arm) for arm in scene.baskets}
+    wall = scene.workcell.basket.wall
+
+    def covered(arm, length):
+        view = bare[arm]
+        x, y, z = np.moveaxis(view.camera.depth_to_points(view.depth), -1, 0)
+        low, high = scene.baskets[arm]
+        outer = y < low[1] + wall / 2 if arm == "right" else y > high[1] - wall / 2
+        top = np.isclose(z, scene.rim_z, atol=1e-3) & outer & (np.abs(x - 0.63) < length / 2)
+        inner = (x > low[0] + wall) & (x < high[0] - wall) & (y > low[1] + wall)
+        inner &= (y < high[1] - wall) & np.isclose(z, scene.table_top_z + wall, atol=1e-3)
+        depth = view.depth.copy()
+        depth[inner] -= 0.02
+        depth[top] -= 0.006
+        return dataclasses.replace(view, depth=depth)
+
+    chosen = {}
+    shown = scene.wall_view
+    try:
+        for longer in scene.baskets:
+            views = {arm: covered(arm, 0.2 if arm == longer else 0.06) for arm in scene.baskets}
+            scene.wall_view = views.__getitem__
+            task = _task(scene, _BLIND)
+            floor_z = scene.table_top_z + wall + 0.024
+            plan, _, area, view, why = task._wall_plan(floor_z, 20)
+            assert plan is not None, why
+            chosen[longer] = next(arm for arm in views if views[arm] is view)
+            assert area.any() and len(np.unique(area[area > 0])) == 1
+    finally:
+        scene.wall_view = shown
+    assert chosen == {"right": "right", "left": "left"}
