@@ -169,9 +169,11 @@ class StoreConfig(JsonConfig):
         moved there, as a robot would turn its camera) for cloth over its walls' tops or
         hanging outside them, and grasp that cloth's part inside the basket
         (:meth:`~graphcloth.pipeline.store_scene.StoreScene.wall_parts`; default False;
-        ``GraspOutcome.wall_view``): 6 of the 9 items the defaults left out on held-out piles
-        630-632 and 640-643 ended over a wall, 21-79 % inside, with nothing proposed
-        (seventeenth pass).
+        ``GraspOutcome.wall_view``): 15 of the 19 items the defaults left out on held-out
+        piles 613-643 ended over a wall, 21-79 % inside, with nothing proposed. Fresh
+        held-out piles 650-652: 2 of 3 stored as with it off, 20/21 items against 19/21
+        (651: it stored an item hanging over the outer wall, beyond the pile's camera);
+        seventeenth pass.
     basket_margin : float
         Grasp points inside a basket keep this far from its walls' outer faces, m (> 0;
         0.05: the open fingers reach 37 mm from the grasp point across, and the wall is 1 cm).
