@@ -7,6 +7,11 @@ For garments of every category at 160x160 this prints, for each corruption of
 5000-5099 by default; the mask was tuned on seeds 0-39 and 200-299
 (``--seeds 0 40``, ``--seeds 200 300``).
 
+Each table is printed twice in one run: for the distance thresholds alone
+(``learned=False``) and for the default (the learned mask network of
+:mod:`graphcloth.mask_model` under strong JPEG), with the refusals and the median thread CPU
+time a mask (ms); ``--learned-everywhere`` adds the learned mask on every image.
+
 Run: ``python benchmarks/bench_masks.py [--quick] [--seeds FIRST STOP]`` (``--quick``: the
 first 20 held-out seeds).
 
@@ -33,6 +38,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--kinds", nargs="+", default=None, help="corruptions (default: all)")
     parser.add_argument("--plain", action="store_true", help="the plain mask of renderings")
     parser.add_argument(
+        "--learned-everywhere",
+        action="store_true",
+        help="also the learned mask on every image (learned=True)",
+    )
+    parser.add_argument(
         "--repeats", type=int, default=3, help="--plain: calls an image, the fastest timed"
     )
     args = parser.parse_args(argv)
@@ -43,20 +53,26 @@ def main(argv: list[str] | None = None) -> int:
     if args.plain:
         return _plain(seeds, args.repeats)
     print(f"mask IoU under photographic corruptions, seeds {seeds.start}-{seeds.stop - 1}, 160x160")
-    print(
-        f"{'corruption':14s} {'min':>6s} {'p5':>6s} {'mean':>6s} {'>=0.9':>6s} {'>=0.97':>6s}"
-        f" {'doubtful':>8s}  worst seeds (IoU)"
-    )
     kwargs = {} if args.kinds is None else {"kinds": tuple(args.kinds)}
-    for scores in evaluate_masks(seeds, **kwargs):
-        ious = scores.ious
-        worst = np.argsort(ious)[:4]
-        listed = " ".join(f"{scores.seeds[i]}({ious[i]:.3f})" for i in worst)
+    modes = {"thresholds": False, "default": None}
+    if args.learned_everywhere:
+        modes["learned"] = True
+    for name, learned in modes.items():
+        print(f"{name}: estimate_garment_mask(learned={learned})")
         print(
-            f"{scores.kind:14s} {ious.min():6.3f} {np.percentile(ious, 5):6.3f} {ious.mean():6.3f}"
-            f" {scores.share_at_least(0.9):6.1%} {scores.share_at_least(0.97):6.1%}"
-            f" {scores.doubtful.mean():8.1%}  {listed}"
+            f"{'corruption':14s} {'min':>6s} {'p5':>6s} {'mean':>6s} {'>=0.9':>6s} {'>=0.97':>6s}"
+            f" {'doubtful':>8s} {'refused':>7s} {'ms':>6s}  worst seeds (IoU)"
         )
+        for scores in evaluate_masks(seeds, learned=learned, **kwargs):
+            ious = scores.ious
+            worst = np.argsort(ious)[:4]
+            listed = " ".join(f"{scores.seeds[i]}({ious[i]:.3f})" for i in worst)
+            print(
+                f"{scores.kind:14s} {ious.min():6.3f} {np.percentile(ious, 5):6.3f}"
+                f" {ious.mean():6.3f} {scores.share_at_least(0.9):6.1%}"
+                f" {scores.share_at_least(0.97):6.1%} {scores.doubtful.mean():8.1%}"
+                f" {scores.refused.sum():7d} {np.median(scores.cpu_seconds) * 1e3:6.1f}  {listed}"
+            )
     return 0
 
 

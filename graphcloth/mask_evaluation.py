@@ -38,12 +38,18 @@ class MaskScores:
         IoU of each estimated mask with the true mask; 0 where the mask was refused.
     doubtful : (N,) bool
         Whether each estimate listed a doubt (a refusal counts as doubtful).
+    refused : (N,) bool
+        Whether the mask was refused (a :class:`graphcloth.masks.MaskError`).
+    cpu_seconds : (N,) float
+        Thread CPU time of each image's :func:`estimate_garment_mask` call, seconds.
     """
 
     kind: str
     seeds: np.ndarray
     ious: np.ndarray
     doubtful: np.ndarray
+    refused: np.ndarray
+    cpu_seconds: np.ndarray
 
     def share_at_least(self, level: float) -> float:
         """Share of images whose IoU is at least ``level``."""
@@ -51,11 +57,16 @@ class MaskScores:
 
 
 def evaluate_masks(
-    seeds: range, *, kinds: tuple[str, ...] = (*CORRUPTIONS, "all"), image_size: int = 160
+    seeds: range,
+    *,
+    kinds: tuple[str, ...] = (*CORRUPTIONS, "all"),
+    image_size: int = 160,
+    learned: bool | None = None,
 ) -> list[MaskScores]:
     """IoU of the photograph mask on garments ``seeds`` (category ``seed % 11``) under each
     corruption in ``kinds`` (``"all"``: every corruption at once), at ``image_size`` pixels
-    square.
+    square, with ``learned`` as :func:`estimate_garment_mask`'s (``False``: the distance
+    thresholds alone).
 
     Raises
     ------
@@ -76,12 +87,17 @@ def evaluate_masks(
     results = []
     for kind in kinds:
         applied = CORRUPTIONS if kind == "all" else (kind,)
-        ious, doubtful = [], []
+        ious, doubtful, refused, cpu = [], [], [], []
         for seed, garment in zip(seeds, garments, strict=True):
             image = corrupt_photo(garment.image, garment.mask, rng=1000 + seed, kinds=applied)
+            start = time.thread_time()
             try:
-                estimate = estimate_garment_mask(image)
+                estimate = estimate_garment_mask(image, learned=learned)
             except MaskError:
+                estimate = None
+            cpu.append(time.thread_time() - start)
+            refused.append(estimate is None)
+            if estimate is None:
                 ious.append(0.0)
                 doubtful.append(True)
                 continue
@@ -89,7 +105,14 @@ def evaluate_masks(
             ious.append(float((estimate.mask & garment.mask).sum() / union))
             doubtful.append(estimate.doubtful)
         results.append(
-            MaskScores(kind, np.array(list(seeds)), np.array(ious), np.array(doubtful, bool))
+            MaskScores(
+                kind,
+                np.array(list(seeds)),
+                np.array(ious),
+                np.array(doubtful, bool),
+                np.array(refused, bool),
+                np.array(cpu),
+            )
         )
     return results
 

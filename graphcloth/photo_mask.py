@@ -31,6 +31,7 @@ def estimate_garment_mask(
     work_size: int = 320,
     min_confidence: float = 0.9,
     refine: bool | None = None,
+    learned: bool | None = None,
 ) -> MaskEstimate:
     """Segment the single garment in an RGB image of a garment on a table or plain background.
 
@@ -66,7 +67,12 @@ def estimate_garment_mask(
         Re-place the boundary with GrabCut (OpenCV; colour models of garment and table, about
         0.2 s at 160 x 160 pixels), seeded with the mask: garment well inside it, table well
         outside. It recovers boundaries smeared by JPEG's subsampled colour. ``None``: only
-        when the confidence is below ``min_confidence``.
+        when the confidence is below ``min_confidence``. Not with the learned mask.
+    learned
+        Take the mask from the learned mask network (:mod:`graphcloth.mask_model`, at most
+        160 pixels a side, about 10 ms) instead of the distance thresholds; the confidence
+        and its doubts stay the thresholds'. ``None``: only under strong JPEG (the
+        blockiness test), where the thresholds lose the boundary in the blocks' colour smear.
 
     Returns
     -------
@@ -93,8 +99,9 @@ def estimate_garment_mask(
     check_number(second_component_ratio, "second_component_ratio", minimum=0, maximum=1)
     check_integer(work_size, "work_size", minimum=16, maximum=8192)
     check_number(min_confidence, "min_confidence", minimum=0, maximum=1)
-    if refine is not None and not isinstance(refine, bool):
-        raise ArgumentTypeError(f"refine must be True, False or None, got {refine!r}")
+    for name, value in (("refine", refine), ("learned", learned)):
+        if value is not None and not isinstance(value, bool):
+            raise ArgumentTypeError(f"{name} must be True, False or None, got {value!r}")
     scale = min(1.0, work_size / max(h, w))
     small = (
         image
@@ -147,6 +154,11 @@ def estimate_garment_mask(
     confidence = _stability(distance, level, region)
     if confidence < min_confidence:
         doubts.append(f"low confidence {confidence:.2f}: the mask changes with the threshold")
+    use_learned = jpeg if learned is None else learned
+    if use_learned:
+        mask = _learned_mask(image)
+        doubts.extend(shape_doubts(mask))
+        return MaskEstimate(_one_garment(mask), confidence, tuple(doubts))
     refined = refine if refine is not None else confidence < min_confidence
     if refined:
         region = _grab_cut(small, region)
@@ -165,6 +177,21 @@ def estimate_garment_mask(
         # A rim pixel beside a cast shadow mixes the garment with the table as lit.
         mask = replace_boundary(image, mask, lit_table(image, border))
     return MaskEstimate(_one_garment(mask), confidence, tuple(doubts))
+
+
+def _learned_mask(image: np.ndarray) -> np.ndarray:
+    """The learned mask network's garment (:func:`graphcloth.mask_model.learned_region`),
+    found on the image shrunk to at most ``_LEARNED_SIZE`` pixels a side (the size it was
+    trained at) and its probabilities upsampled bilinearly to the image's size."""
+    from graphcloth.mask_model import garment_probability, learned_region
+
+    h, w = image.shape[:2]
+    scale = min(1.0, _LEARNED_SIZE / max(h, w))
+    if scale == 1.0:
+        return learned_region(garment_probability(image))
+    small = cv2.resize(image, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
+    probability = cv2.resize(garment_probability(small), (w, h), interpolation=cv2.INTER_LINEAR)
+    return learned_region(probability)
 
 
 def _full_resolution(
@@ -218,6 +245,8 @@ def _one_garment(mask: np.ndarray) -> np.ndarray:
         raise MaskError(f"the garment mask found breaks the one-garment rule: {error}") from error
 
 
+# The learned mask network's working size, pixels a side: its training images'.
+_LEARNED_SIZE = 160
 # Floors on the background's spreads: a flat synthetic backdrop has none. JPEG quantises
 # the chromaticity of flat table patches by more, block by block.
 _CHROMA_FLOOR = 0.004

@@ -1,7 +1,7 @@
-"""``graphcloth train mvgrl|simclr|encoder|category``: train an encoder (MVGRL or SimCLR on
-the synthetic Rep-fashion dataset, the segmentation ViT on pile images) or the category
-classifier; the encoders train in one process or, with ``--nproc N`` or under ``torchrun``,
-with DistributedDataParallel (:mod:`graphcloth.learn.distributed`)."""
+"""``graphcloth train mvgrl|simclr|encoder|category|mask-model``: train an encoder (MVGRL or
+SimCLR on the synthetic Rep-fashion dataset, the segmentation ViT on pile images), the category
+classifier or the learned photograph mask; the encoders train in one process or, with
+``--nproc N`` or under ``torchrun``, with DistributedDataParallel (:mod:`graphcloth.learn.distributed`)."""
 
 from __future__ import annotations
 
@@ -65,7 +65,8 @@ def set_threads(args: argparse.Namespace) -> None:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add ``train mvgrl``, ``train simclr``, ``train encoder`` and ``train category``."""
+    """Add ``train mvgrl``, ``train simclr``, ``train encoder``, ``train category`` and
+    ``train mask-model``."""
     train = subparsers.add_parser("train", help="train MVGRL or SimCLR encoders")
     commands = train.add_subparsers(dest="train_command", required=True, metavar="MODEL")
     mvgrl = commands.add_parser("mvgrl", help="MVGRL on skeleton or contour graphs")
@@ -130,6 +131,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     category.add_argument("--epochs", type=int, default=12, help="SimCLR epochs (simclr only)")
     category.add_argument("--seed", type=int, default=0)
     category.set_defaults(func=run_category)
+    mask_model = commands.add_parser(
+        "mask-model",
+        help="the learned photograph mask (graphcloth.mask_model): a small U-Net on corrupted"
+        " renderings, one thread",
+    )
+    mask_model.add_argument(
+        "--out", type=Path, default=None, help="weights to write (default: the shipped file)"
+    )
+    mask_model.add_argument("--steps", type=int, default=6000, help="optimiser steps")
+    mask_model.add_argument("--garments", type=int, default=3000, help="training garments")
+    mask_model.add_argument("--seed", type=int, default=0)
+    mask_model.set_defaults(func=run_mask_model)
 
 
 def _size(args: argparse.Namespace):
@@ -280,6 +293,21 @@ def _collection(args: argparse.Namespace, size):
         return rep_fashion(
             args.data or default_data_root(), per_category=size.per_category, rng=args.seed
         )
+
+
+def run_mask_model(args: argparse.Namespace) -> int:
+    """Retrain the learned mask network; ``--seed 0`` with the defaults reproduces the
+    shipped weights (one thread)."""
+    import torch
+
+    from graphcloth.mask_model import DEFAULT_MASK_WEIGHTS, save_mask_network, train_mask_network
+
+    torch.set_num_threads(1)  # the shipped file was trained on one thread
+    out = args.out or DEFAULT_MASK_WEIGHTS
+    network = train_mask_network(seed=args.seed, n_garments=args.garments, steps=args.steps)
+    save_mask_network(network, out)
+    print(f"wrote {out}")
+    return 0
 
 
 def run_category(args: argparse.Namespace) -> int:

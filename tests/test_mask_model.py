@@ -1,0 +1,112 @@
+"""The learned mask network: its input and output contract, the shipped weights on real
+renderings, saving and loading, seeded training, and refused input."""
+
+import numpy as np
+import pytest
+
+from graphcloth.garments import CATEGORIES, sample_garment
+from graphcloth.garments.photo import corrupt_photo
+from graphcloth.mask_model import (
+    DEFAULT_MASK_WEIGHTS,
+    IN_CHANNELS,
+    garment_probability,
+    input_features,
+    learned_region,
+    load_mask_network,
+    save_mask_network,
+    train_mask_network,
+)
+from graphcloth.masks import MaskError
+from graphcloth.photo_mask import estimate_garment_mask
+from robots.checks import ArgumentTypeError, ArgumentValueError
+
+
+def _iou(a, b):
+    return (a & b).sum() / (a | b).sum()
+
+
+def test_features_and_probabilities_keep_the_image_shape():
+    garment = sample_garment("trousers", rng=3, image_size=(130, 100))
+    features = input_features(garment.image)
+    assert features.shape == (IN_CHANNELS, 100, 130) and features.dtype == np.float32
+    # The second three channels are the colour less the frame's: the table is about zero.
+    assert abs(float(np.median(features[3:, ~garment.mask]))) < 0.05
+    probability = garment_probability(garment.image)  # sides not multiples of 8: padded
+    assert probability.shape == (100, 130) and probability.dtype == np.float32
+    assert probability.min() >= 0.0 and probability.max() <= 1.0
+
+
+def test_the_shipped_network_is_small():
+    assert DEFAULT_MASK_WEIGHTS.stat().st_size <= 1_000_000
+
+
+@pytest.mark.parametrize("kinds", [(), ("jpeg",), ("shadow",)])
+def test_the_shipped_network_separates_the_garment_from_the_table(kinds):
+    # Tuning seeds 200-203, every corruption the network was trained under drawn alike.
+    for seed in range(200, 204):
+        garment = sample_garment(CATEGORIES[seed % len(CATEGORIES)], rng=seed)
+        image = corrupt_photo(garment.image, garment.mask, rng=1000 + seed, kinds=kinds)
+        probability = garment_probability(image)
+        assert np.median(probability[garment.mask]) > 0.9
+        assert np.median(probability[~garment.mask]) < 0.1
+        assert _iou(learned_region(probability), garment.mask) > 0.9
+
+
+def test_the_photograph_mask_takes_the_learned_mask_when_asked():
+    garment = sample_garment("short-sleeve-top", rng=0)
+    image = corrupt_photo(garment.image, garment.mask, rng=1000, kinds=("jpeg",))
+    learned = estimate_garment_mask(image, learned=True)
+    np.testing.assert_array_equal(learned.mask, learned_region(garment_probability(image)))
+    thresholds = estimate_garment_mask(image, learned=False)
+    assert learned.confidence == thresholds.confidence
+    with pytest.raises(ArgumentTypeError, match="learned"):
+        estimate_garment_mask(image, learned="yes")
+
+
+def test_saved_weights_give_the_same_probabilities(tmp_path):
+    network = load_mask_network()
+    path = tmp_path / "copy.safetensors"
+    save_mask_network(network, path)
+    image = sample_garment("skirt", rng=4).image
+    np.testing.assert_array_equal(
+        garment_probability(image, network=load_mask_network(path)),
+        garment_probability(image, network=network),
+    )
+
+
+def test_training_is_seeded():
+    options = {"n_garments": 3, "steps": 2, "batch": 2, "crop": 32}
+    first, again = (train_mask_network(seed=5, **options) for _ in range(2))
+    other = train_mask_network(seed=6, **options)
+    pairs = zip(first.state_dict().values(), again.state_dict().values(), strict=True)
+    assert all(np.array_equal(a.numpy(), b.numpy()) for a, b in pairs)
+    pairs = zip(first.state_dict().values(), other.state_dict().values(), strict=True)
+    assert not all(np.array_equal(a.numpy(), c.numpy()) for a, c in pairs)
+
+
+def test_bad_input_is_refused(tmp_path):
+    image = sample_garment("skirt", rng=4).image
+    with pytest.raises(MaskError, match="uint8"):
+        garment_probability(image.astype(np.float32))
+    with pytest.raises(MaskError, match="shape"):
+        garment_probability(image[..., 0])
+    with pytest.raises(MaskError, match="too small"):
+        garment_probability(image[:6, :6])
+    with pytest.raises(MaskError, match="no garment"):
+        learned_region(np.zeros((16, 16), np.float32))
+    with pytest.raises(FileNotFoundError):
+        load_mask_network(tmp_path / "missing.safetensors")
+    from safetensors.numpy import save_file
+
+    save_file({"w": np.zeros(3, np.float32)}, str(tmp_path / "other.safetensors"))
+    with pytest.raises(ArgumentValueError, match="not a mask network"):
+        load_mask_network(tmp_path / "other.safetensors")
+    save_file(
+        {"w": np.zeros(3, np.float32)}, str(tmp_path / "wrong.safetensors"), {"widths": "8,16"}
+    )
+    with pytest.raises(ArgumentValueError, match="do not fit"):
+        load_mask_network(tmp_path / "wrong.safetensors")
+    with pytest.raises(ArgumentValueError, match="multiple of 8"):
+        train_mask_network(crop=30)
+    with pytest.raises(ArgumentValueError, match="steps"):
+        train_mask_network(steps=0)
