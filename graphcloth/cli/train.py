@@ -1,7 +1,8 @@
 """``graphcloth train mvgrl|simclr|encoder|category|mask-model``: train an encoder (MVGRL or
 SimCLR on the synthetic Rep-fashion dataset, the segmentation ViT on pile images), the category
 classifier or the learned photograph mask; the encoders train in one process or, with
-``--nproc N`` or under ``torchrun``, with DistributedDataParallel (:mod:`graphcloth.learn.distributed`)."""
+``--nproc N`` or under ``torchrun``, with DistributedDataParallel
+(:mod:`graphcloth.learn.distributed`)."""
 
 from __future__ import annotations
 
