@@ -10,7 +10,7 @@ For garments of every category at 160x160 this prints, for each corruption of
 Each table is printed twice in one run: for the distance thresholds alone
 (``learned=False``) and for the default (the learned mask network of
 :mod:`graphcloth.mask_model` under strong JPEG), with the refusals and the median thread CPU
-time a mask (ms); ``--learned-everywhere`` adds the learned mask on every image.
+time a mask (ms; torch on one thread); ``--learned-everywhere`` adds the learned mask on every image.
 
 Run: ``python benchmarks/bench_masks.py [--quick] [--seeds FIRST STOP]`` (``--quick``: the
 first 20 held-out seeds).
@@ -46,6 +46,10 @@ def main(argv: list[str] | None = None) -> int:
         "--repeats", type=int, default=3, help="--plain: calls an image, the fastest timed"
     )
     args = parser.parse_args(argv)
+    import torch
+
+    # The learned mask's network on one thread (the CPU time a mask is the calling thread's).
+    torch.set_num_threads(1)
     default = (9100000, 9100040) if args.plain else (5000, 5100)
     seeds = range(*(default if args.seeds is None else args.seeds))
     if args.quick:

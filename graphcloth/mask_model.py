@@ -201,7 +201,7 @@ def train_mask_network(
     *,
     seed: int = 0,
     n_garments: int = 3000,
-    steps: int = 6000,
+    steps: int = 3000,
     batch: int = 8,
     crop: int = 96,
     learning_rate: float = 3e-3,

@@ -70,8 +70,9 @@ def estimate_garment_mask(
         when the confidence is below ``min_confidence``. Not with the learned mask.
     learned
         Take the mask from the learned mask network (:mod:`graphcloth.mask_model`, at most
-        160 pixels a side, about 10 ms) instead of the distance thresholds; the confidence
-        and its doubts stay the thresholds'. ``None``: only under strong JPEG (the
+        160 pixels a side, about 10 ms) instead of the distance thresholds, unless the two
+        agree by an IoU below 0.5 (the thresholds' mask is kept then, with a doubt); the
+        confidence and its doubts stay the thresholds'. ``None``: only under strong JPEG (the
         blockiness test), where the thresholds lose the boundary in the blocks' colour smear.
 
     Returns
@@ -157,8 +158,22 @@ def estimate_garment_mask(
     use_learned = jpeg if learned is None else learned
     if use_learned:
         mask = _learned_mask(image)
-        doubts.extend(shape_doubts(mask))
-        return MaskEstimate(_one_garment(mask), confidence, tuple(doubts))
+        thresholds = region
+        if scale < 1.0:
+            thresholds = cv2.resize(region.view(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST)
+            thresholds = thresholds.astype(bool)
+        agreement = float((mask & thresholds).sum() / max((mask | thresholds).sum(), 1))
+        if agreement >= _LEARNED_AGREEMENT:
+            try:
+                return MaskEstimate(
+                    _one_garment(mask), confidence, tuple(doubts + shape_doubts(mask))
+                )
+            except MaskError as error:
+                doubts.append(f"the learned mask was refused ({error})")
+        else:
+            # The network took another region (the table, a garment of its colour).
+            doubts.append(f"the learned mask disagrees with the thresholds' (IoU {agreement:.2f})")
+        # The thresholds' mask is kept, and said to be doubtful.
     refined = refine if refine is not None else confidence < min_confidence
     if refined:
         region = _grab_cut(small, region)
@@ -247,6 +262,9 @@ def _one_garment(mask: np.ndarray) -> np.ndarray:
 
 # The learned mask network's working size, pixels a side: its training images'.
 _LEARNED_SIZE = 160
+# IoU with the thresholds' region below which the learned mask is not taken: on tuning seeds
+# 200-299 under JPEG it took another region on two images (IoU 0.04, 0.06 with the truth).
+_LEARNED_AGREEMENT = 0.5
 # Floors on the background's spreads: a flat synthetic backdrop has none. JPEG quantises
 # the chromaticity of flat table patches by more, block by block.
 _CHROMA_FLOOR = 0.004

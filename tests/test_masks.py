@@ -189,10 +189,12 @@ def test_corruptions_are_seeded_and_checked():
 def test_strong_jpeg_is_doubtful_and_its_boundary_re_placed():
     plain, refined, doubtful = [], [], []
     for garment, image in _corrupted(("jpeg",), range(8)):
-        estimate = estimate_garment_mask(image)
+        # The distance thresholds' own JPEG handling (the default takes the learned mask).
+        estimate = estimate_garment_mask(image, learned=False)
         doubtful.append(estimate.doubtful)
         refined.append(_iou(estimate.mask, garment.mask))
-        plain.append(_iou(estimate_garment_mask(image, refine=False).mask, garment.mask))
+        thresholds = estimate_garment_mask(image, refine=False, learned=False)
+        plain.append(_iou(thresholds.mask, garment.mask))
     assert np.mean(doubtful) >= 0.5
     assert np.median(refined) > np.median(plain) and np.median(refined) > 0.85
 
@@ -204,7 +206,7 @@ def test_jpeg_blocks_are_found_and_the_table_patches_they_lift_stay_table():
     for garment, image in _corrupted(("jpeg",), range(7)):
         assert _blockiness(image) > _JPEG_BLOCKINESS
         assert _blockiness(garment.image) < _JPEG_BLOCKINESS
-        scores.append(_iou(estimate_garment_mask(image).mask, garment.mask))
+        scores.append(_iou(estimate_garment_mask(image, learned=False).mask, garment.mask))
     # Quality 10-30 quantises flat table patches' colour block by block, above the
     # threshold; they lie well below the garment's distances and are cut.
     assert min(scores) > 0.9
@@ -215,7 +217,7 @@ def test_a_terrace_of_table_under_strong_jpeg_stays_table():
     # tones, the frame's commonest and a band down the left side; with the frame's one tone
     # the band was garment (IoU 0.40).
     ((garment, image),) = _corrupted(("jpeg",), [7])
-    assert _iou(estimate_garment_mask(image).mask, garment.mask) > 0.95
+    assert _iou(estimate_garment_mask(image, learned=False).mask, garment.mask) > 0.95
 
 
 def test_a_concavity_smeared_by_jpeg_chroma_stays_table(monkeypatch):
@@ -225,9 +227,9 @@ def test_a_concavity_smeared_by_jpeg_chroma_stays_table(monkeypatch):
     import graphcloth.photo_mask as photo_mask
 
     ((garment, image),) = _corrupted(("jpeg",), [258])
-    narrow = _iou(estimate_garment_mask(image).mask, garment.mask)
+    narrow = _iou(estimate_garment_mask(image, learned=False).mask, garment.mask)
     monkeypatch.setattr(photo_mask, "_JPEG_STRIPE", photo_mask._STRIPE)
-    wide = _iou(estimate_garment_mask(image).mask, garment.mask)
+    wide = _iou(estimate_garment_mask(image, learned=False).mask, garment.mask)
     assert narrow > 0.95 and narrow > wide + 0.02
 
 
@@ -244,7 +246,8 @@ def test_a_refined_mask_is_the_same_on_every_call():
     import cv2
 
     for _, image in _corrupted(("jpeg",), range(3)):
-        first = estimate_garment_mask(image, refine=True).mask
+        first = estimate_garment_mask(image, refine=True, learned=False).mask
         cv2.setRNGSeed(12345)
         cv2.randu(np.empty((4, 4)), 0, 1)  # someone else draws from it in between
-        np.testing.assert_array_equal(estimate_garment_mask(image, refine=True).mask, first)
+        again = estimate_garment_mask(image, refine=True, learned=False).mask
+        np.testing.assert_array_equal(again, first)

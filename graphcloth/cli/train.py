@@ -140,7 +140,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     mask_model.add_argument(
         "--out", type=Path, default=None, help="weights to write (default: the shipped file)"
     )
-    mask_model.add_argument("--steps", type=int, default=6000, help="optimiser steps")
+    mask_model.add_argument("--steps", type=int, default=3000, help="optimiser steps")
     mask_model.add_argument("--garments", type=int, default=3000, help="training garments")
     mask_model.add_argument("--seed", type=int, default=0)
     mask_model.set_defaults(func=run_mask_model)
