@@ -10,7 +10,8 @@ For garments of every category at 160x160 this prints, for each corruption of
 Each table is printed twice in one run: for the distance thresholds alone
 (``learned=False``) and for the default (the learned mask network of
 :mod:`graphcloth.mask_model` under strong JPEG), with the refusals and the median thread CPU
-time a mask (ms; torch on one thread); ``--learned-everywhere`` adds the learned mask on every image.
+time a mask (ms; torch on one thread); ``--learned-everywhere`` adds the learned mask on every
+image.
 
 Run: ``python benchmarks/bench_masks.py [--quick] [--seeds FIRST STOP]`` (``--quick``: the
 first 20 held-out seeds).
