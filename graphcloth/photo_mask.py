@@ -73,7 +73,8 @@ def estimate_garment_mask(
         160 pixels a side, about 10 ms) instead of the distance thresholds, unless the two
         agree by an IoU below 0.5 (the thresholds' mask is kept then, with a doubt); the
         confidence and its doubts stay the thresholds'. ``None``: only under strong JPEG (the
-        blockiness test), where the thresholds lose the boundary in the blocks' colour smear.
+        blockiness test) on images of at most 160 pixels a side (the size it was trained at), where
+        the thresholds lose the boundary in the blocks' colour smear.
 
     Returns
     -------
@@ -155,7 +156,9 @@ def estimate_garment_mask(
     confidence = _stability(distance, level, region)
     if confidence < min_confidence:
         doubts.append(f"low confidence {confidence:.2f}: the mask changes with the threshold")
-    use_learned = jpeg if learned is None else learned
+    # Only at the size it was trained and judged at: on the 640 x 480 example photographs
+    # (mild JPEG, shrunk to 160 for it) it filled the trousers' leg gap.
+    use_learned = (jpeg and max(h, w) <= _LEARNED_SIZE) if learned is None else learned
     if use_learned:
         mask = _learned_mask(image)
         thresholds = region

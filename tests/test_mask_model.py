@@ -1,9 +1,12 @@
 """The learned mask network: its input and output contract, the shipped weights on real
 renderings, saving and loading, seeded training, and refused input."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
+import graphcloth
 from graphcloth.garments import CATEGORIES, sample_garment
 from graphcloth.garments.photo import corrupt_photo
 from graphcloth.mask_model import (
@@ -123,3 +126,16 @@ def test_the_command_line_retrains_it(tmp_path, capsys):
     assert "wrote" in capsys.readouterr().out
     image = sample_garment("skirt", rng=4).image
     assert garment_probability(image, network=load_mask_network(out)).shape == (160, 160)
+
+
+def test_a_larger_jpeg_photograph_keeps_the_thresholds_mask():
+    # The 640 x 480 example is blocky (JPEG mode) but larger than the network's 160 pixels:
+    # shrunk for it, the learned mask filled the trousers' leg gap (IoU 0.79 with this one).
+    from graphcloth.io import read_image
+    from graphcloth.photo_mask import _JPEG_BLOCKINESS, _blockiness
+
+    image = read_image(Path(graphcloth.__file__).parent / "data" / "examples" / "trousers.jpg")
+    assert _blockiness(image) > _JPEG_BLOCKINESS
+    np.testing.assert_array_equal(
+        estimate_garment_mask(image).mask, estimate_garment_mask(image, learned=False).mask
+    )
