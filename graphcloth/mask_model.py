@@ -22,11 +22,14 @@ from robots.checks import ArgumentValueError, check_integer
 
 __all__ = [
     "DEFAULT_MASK_WEIGHTS",
+    "IN_CHANNELS",
     "TRAIN_SEED_START",
     "WIDTHS",
     "garment_probability",
     "input_features",
+    "learned_region",
     "load_mask_network",
+    "save_mask_network",
     "train_mask_network",
 ]
 
