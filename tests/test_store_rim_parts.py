@@ -10,6 +10,7 @@ from dataclasses import replace
 import mujoco
 import numpy as np
 import pytest
+from store_items import move_item
 
 from graphcloth.pipeline.store_config import StoreConfig
 from graphcloth.pipeline.store_scene import RIM_PARTS_REACH, StoreScene
@@ -72,20 +73,6 @@ def test_unlabelled_cloth_over_a_wall_gets_a_rim_area_near_the_walls_only(scene)
     assert (kept[wall] == 3).all() and (kept[inner & ~wall] > 3).any()
 
 
-def _moved(scene, shift):
-    """Move the scene's only item by ``shift`` (x, y, z) m (its slide joints); returns the
-    saved qpos."""
-    model, data = scene.simulation.model, scene.simulation.data
-    saved = data.qpos.copy()
-    for body in scene.pile.clothes[0].body_ids:
-        first = model.body_jntadr[body]
-        for joint in range(first, first + model.body_jntnum[body]):
-            axis = np.flatnonzero(np.isclose(model.jnt_axis[joint], 1.0))
-            data.qpos[model.jnt_qposadr[joint]] += shift[int(axis[0])]
-    mujoco.mj_forward(model, data)
-    return saved
-
-
 def test_an_item_over_a_wall_without_an_area_is_grasped_again_only_with_rim_parts(scene):
     from graphcloth.pipeline.results import EpisodeResult
 
@@ -94,7 +81,7 @@ def test_an_item_over_a_wall_without_an_area_is_grasped_again_only_with_rim_part
     low, high = scene.baskets["right"]
     # the item flat 1 cm over the rim, across the right basket's pile-side wall
     target = np.array([(low[0] + high[0]) / 2.0, high[1], scene.rim_z + 0.01])
-    saved = _moved(scene, target - [*item[:, :2].mean(axis=0), item[:, 2].min()])
+    saved = move_item(scene, target - [*item[:, :2].mean(axis=0), item[:, 2].min()])
     blind = types.SimpleNamespace(
         segment=lambda rgb, depth: types.SimpleNamespace(labels=np.zeros(depth.shape, int))
     )

@@ -7,6 +7,7 @@ import dataclasses
 import mujoco
 import numpy as np
 import pytest
+from store_items import move_item
 
 from graphcloth.pipeline.store_config import StoreConfig
 from graphcloth.pipeline.store_grasp import _cloth_under
@@ -344,20 +345,6 @@ def test_cloth_hanging_down_a_walls_face_marks_the_cloth_inside_along_that_wall(
     assert (rim == 1).sum() == marked.sum()
 
 
-def _moved(scene, shift):
-    """Move the scene's only item by ``shift`` (x, y, z) m (its slide joints); returns the
-    saved qpos."""
-    model, data = scene.simulation.model, scene.simulation.data
-    saved = data.qpos.copy()
-    for body in scene.pile.clothes[0].body_ids:
-        first = model.body_jntadr[body]
-        for joint in range(first, first + model.body_jntnum[body]):
-            axis = np.flatnonzero(np.isclose(model.jnt_axis[joint], 1.0))
-            data.qpos[model.jnt_qposadr[joint]] += shift[int(axis[0])]
-    mujoco.mj_forward(model, data)
-    return saved
-
-
 def test_cloth_inside_a_basket_is_grasped_again_only_when_asked(scene):
     from graphcloth.pipeline.results import EpisodeResult
     from graphcloth.pipeline.storing import StoreResult, _StoreTask
@@ -372,7 +359,7 @@ def test_cloth_inside_a_basket_is_grasped_again_only_when_asked(scene):
     target = np.array(
         [low[0] + 0.01 + size[0] / 2.0, high[1] - 0.005 - size[1] / 2.0, floor + 0.004]
     )
-    saved = _moved(scene, target - [*item[:, :2].mean(axis=0), item[:, 2].min()])
+    saved = move_item(scene, target - [*item[:, :2].mean(axis=0), item[:, 2].min()])
     executed = []
     try:
         for asked in (False, True):

@@ -9,6 +9,7 @@ import types
 import mujoco
 import numpy as np
 import pytest
+from store_items import move_item
 
 from graphcloth.pipeline.store_config import StoreConfig
 from graphcloth.pipeline.store_scene import WALL_VIEW_REACH, StoreScene
@@ -38,20 +39,6 @@ def _task(scene, segmenter=None):
     return _StoreTask(scene, segmenter, 1, StoreResult(items=1), None, None)
 
 
-def _moved(scene, shift):
-    """Move the scene's only item by ``shift`` (x, y, z) m (its slide joints); returns the
-    saved qpos."""
-    model, data = scene.simulation.model, scene.simulation.data
-    saved = data.qpos.copy()
-    for body in scene.pile.clothes[0].body_ids:
-        first = model.body_jntadr[body]
-        for joint in range(first, first + model.body_jntnum[body]):
-            axis = np.flatnonzero(np.isclose(model.jnt_axis[joint], 1.0))
-            data.qpos[model.jnt_qposadr[joint]] += shift[int(axis[0])]
-    mujoco.mj_forward(model, data)
-    return saved
-
-
 def _restore(scene, saved):
     scene.simulation.data.qpos[:] = saved
     mujoco.mj_forward(scene.simulation.model, scene.simulation.data)
@@ -62,7 +49,7 @@ def _over_outer_wall(scene):
     item = scene.pile.vertices()[0]
     low, high = scene.baskets["right"]
     target = np.array([(low[0] + high[0]) / 2.0, low[1], scene.rim_z + 0.01])
-    return _moved(scene, target - [*item[:, :2].mean(axis=0), item[:, 2].min()])
+    return move_item(scene, target - [*item[:, :2].mean(axis=0), item[:, 2].min()])
 
 
 def test_the_basket_view_sees_cloth_over_the_outer_wall_that_the_pile_view_does_not(scene):
