@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from graphcloth.masks import MaskError, validate_image
-from robots.checks import ArgumentValueError, check_integer
+from robots.checks import ArgumentValueError, as_generator, as_seed, check_integer
 
 __all__ = [
     "DEFAULT_MASK_WEIGHTS",
@@ -254,8 +254,9 @@ def train_mask_network(
     check_integer(crop, "crop", minimum=16, maximum=160)
     if crop % 8:
         raise ArgumentValueError(f"crop must be a multiple of 8, got {crop}")
+    seed = as_seed(seed, name="train_mask_network")
     torch.manual_seed(seed)
-    rng = np.random.default_rng(seed)
+    rng = as_generator(seed, name="train_mask_network")
     network = _network()
     optimiser = torch.optim.Adam(network.parameters(), lr=learning_rate)
     schedule = torch.optim.lr_scheduler.OneCycleLR(optimiser, learning_rate, total_steps=steps)
