@@ -1,7 +1,16 @@
-"""Test helper for the storage scene's tests: move the pile's only item rigidly."""
+"""Test helpers for the storage scene's tests: the quick one-item scene's config, and a rigid
+move of its item."""
 
 import mujoco
 import numpy as np
+
+from graphcloth.pipeline.store_config import StoreConfig
+
+#: A 1-item quick scene (about 10 s of CPU to build); no reach band, so every cloth pixel is
+#: table to pick from.
+ONE_ITEM = StoreConfig(
+    items=1, edge_length=0.08, image_size=(160, 120), video_size=(32, 32), reach_x=None
+)
 
 
 def move_item(scene, shift) -> np.ndarray:

@@ -10,7 +10,7 @@ from dataclasses import replace
 import mujoco
 import numpy as np
 import pytest
-from store_items import move_item
+from store_items import ONE_ITEM, move_item
 
 from graphcloth.pipeline.store_config import StoreConfig
 from graphcloth.pipeline.store_scene import RIM_PARTS_REACH, StoreScene
@@ -18,11 +18,7 @@ from graphcloth.pipeline.store_scene import RIM_PARTS_REACH, StoreScene
 
 @pytest.fixture(scope="module")
 def scene():
-    # a 1-item quick scene (about 10 s of CPU), as tests/test_store_scene.py's
-    config = StoreConfig(
-        items=1, edge_length=0.08, image_size=(160, 120), video_size=(32, 32), reach_x=None
-    )
-    with StoreScene(config) as built:
+    with StoreScene(ONE_ITEM) as built:
         yield built
 
 

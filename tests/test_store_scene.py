@@ -7,7 +7,7 @@ import dataclasses
 import mujoco
 import numpy as np
 import pytest
-from store_items import move_item
+from store_items import ONE_ITEM, move_item
 
 from graphcloth.pipeline.store_config import StoreConfig
 from graphcloth.pipeline.store_grasp import _cloth_under
@@ -17,13 +17,9 @@ from graphcloth.pipeline.workcell import STORAGE_TABLE_X
 
 @pytest.fixture(scope="module")
 def scene():
-    # a 1-item quick scene (about 10 s of CPU); the camera above the pile sees the faces of
-    # both baskets' inner walls (y = -0.42 and 0.42 m), 1-12 cm above the table, and their
-    # tops; no reach band, so every cloth pixel is table to pick from
-    config = StoreConfig(
-        items=1, edge_length=0.08, image_size=(160, 120), video_size=(32, 32), reach_x=None
-    )
-    with StoreScene(config) as built:
+    # the camera above the pile sees the faces of both baskets' inner walls (y = -0.42 and
+    # 0.42 m), 1-12 cm above the table, and their tops
+    with StoreScene(ONE_ITEM) as built:
         yield built
 
 
