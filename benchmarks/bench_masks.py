@@ -1,6 +1,7 @@
 """Photograph-mask IoU under each photographic corruption, per image.
 
-For garments of every category at 160x160 this prints, for each corruption of
+For garments of every category at 160x160 (``--size WIDTH HEIGHT``: another size, the
+corruptions applied at that size) this prints, for each corruption of
 :mod:`graphcloth.garments.photo` and for all of them together, the IoU of
 :func:`graphcloth.photo_mask.estimate_garment_mask` with the true mask (min, p5, mean, share
 >= 0.9 and >= 0.97, share doubtful) and the seeds of the worst images. Held-out seeds
@@ -39,6 +40,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--kinds", nargs="+", default=None, help="corruptions (default: all)")
     parser.add_argument("--plain", action="store_true", help="the plain mask of renderings")
     parser.add_argument(
+        "--size",
+        nargs=2,
+        type=int,
+        default=(160, 160),
+        metavar=("WIDTH", "HEIGHT"),
+        help="photographs: the rendering's size, corrupted at that size (default 160 160)",
+    )
+    parser.add_argument(
         "--learned-everywhere",
         action="store_true",
         help="also the learned mask on every image (learned=True)",
@@ -57,8 +66,14 @@ def main(argv: list[str] | None = None) -> int:
         seeds = seeds[:20]
     if args.plain:
         return _plain(seeds, args.repeats)
-    print(f"mask IoU under photographic corruptions, seeds {seeds.start}-{seeds.stop - 1}, 160x160")
-    kwargs = {} if args.kinds is None else {"kinds": tuple(args.kinds)}
+    width, height = args.size
+    print(
+        f"mask IoU under photographic corruptions, seeds {seeds.start}-{seeds.stop - 1},"
+        f" {width}x{height}"
+    )
+    kwargs = {"image_size": (width, height)}
+    if args.kinds is not None:
+        kwargs["kinds"] = tuple(args.kinds)
     modes = {"thresholds": False, "default": None}
     if args.learned_everywhere:
         modes["learned"] = True

@@ -60,28 +60,32 @@ def evaluate_masks(
     seeds: range,
     *,
     kinds: tuple[str, ...] = (*CORRUPTIONS, "all"),
-    image_size: int = 160,
+    image_size: int | tuple[int, int] = 160,
     learned: bool | None = None,
 ) -> list[MaskScores]:
     """IoU of the photograph mask on garments ``seeds`` (category ``seed % 11``) under each
-    corruption in ``kinds`` (``"all"``: every corruption at once), at ``image_size`` pixels
-    square, with ``learned`` as :func:`estimate_garment_mask`'s (``False``: the distance
-    thresholds alone).
+    corruption in ``kinds`` (``"all"``: every corruption at once), rendered at ``image_size``
+    (pixels: a square's side, or ``(width, height)``) and corrupted at that size, with
+    ``learned`` as :func:`estimate_garment_mask`'s (``False``: the distance thresholds alone).
 
     Raises
     ------
     robots.checks.ArgumentValueError
-        An unknown corruption name or an empty seed range.
+        An unknown corruption name, an empty seed range, or an image size that is not one or
+        two positive integers.
     """
     unknown = set(kinds) - {*CORRUPTIONS, "all"}
     if unknown:
         raise ArgumentValueError(f"unknown corruptions {sorted(unknown)}")
     if len(seeds) == 0:
         raise ArgumentValueError(f"seeds must not be empty, got {seeds!r}")
-    garments = [
-        sample_garment(
-            CATEGORIES[seed % len(CATEGORIES)], rng=seed, image_size=(image_size, image_size)
+    size = (image_size, image_size) if isinstance(image_size, int) else tuple(image_size)
+    if len(size) != 2 or not all(isinstance(side, int) and side > 0 for side in size):
+        raise ArgumentValueError(
+            f"image_size must be one or two positive integers, got {image_size!r}"
         )
+    garments = [
+        sample_garment(CATEGORIES[seed % len(CATEGORIES)], rng=seed, image_size=size)
         for seed in seeds
     ]
     results = []

@@ -67,14 +67,19 @@ def estimate_garment_mask(
         Re-place the boundary with GrabCut (OpenCV; colour models of garment and table, about
         0.2 s at 160 x 160 pixels), seeded with the mask: garment well inside it, table well
         outside. It recovers boundaries smeared by JPEG's subsampled colour. ``None``: only
-        when the confidence is below ``min_confidence``. Not with the learned mask.
+        when the confidence is below ``min_confidence``; before the learned mask joins it.
     learned
-        Take the mask from the learned mask network (:mod:`graphcloth.mask_model`, at most
-        160 pixels a side, about 10 ms) instead of the distance thresholds, unless the two
-        agree by an IoU below 0.5 (the thresholds' mask is kept then, with a doubt); the
-        confidence and its doubts stay the thresholds'. ``None``: only under strong JPEG (the
-        blockiness test) on images of at most 160 pixels a side (the size it was trained at), where
-        the thresholds lose the boundary in the blocks' colour smear.
+        Join the learned mask network's garment (:mod:`graphcloth.mask_model`, run on the image
+        shrunk to at most 320 pixels a side: about 10 ms at 160 x 160, 35 ms from 640 x 480)
+        with the distance thresholds' mask: the learned region, with the thresholds' mask
+        deciding its boundary band (one pixel at 160 pixels a side, four at 640). Where the
+        two disagree (IoU below 0.5) the thresholds' mask is kept with a doubt, unless the
+        learned region is sure of itself (mean probability at least 0.85) and the thresholds
+        are not (confidence below 0.5); where the thresholds find no garment, the learned mask
+        alone, with confidence 0 and a doubt. The confidence and its doubts stay the
+        thresholds'. ``None``: under strong JPEG (the blockiness test), where the thresholds
+        lose the boundary in the blocks' colour smear, and only where the thresholds' mask is
+        doubtful (confidence below ``min_confidence``) or refused.
 
     Returns
     -------
@@ -104,6 +109,37 @@ def estimate_garment_mask(
     for name, value in (("refine", refine), ("learned", learned)):
         if value is not None and not isinstance(value, bool):
             raise ArgumentTypeError(f"{name} must be True, False or None, got {value!r}")
+    jpeg = min(h, w) >= 16 and _blockiness(image) > _JPEG_BLOCKINESS
+    use_learned = jpeg if learned is None else learned
+    options = (border, threshold, min_area_fraction, second_component_ratio, work_size)
+    try:
+        estimate, doubts = _by_thresholds(image, *options, min_confidence, refine, jpeg)
+    except MaskError as error:
+        if not use_learned:
+            raise
+        return _learned_alone(image, error)
+    # The thresholds' confident masks are kept: there the join won nothing on tuning
+    # (200-299, 5200-5299 at 160 x 160 and 640 x 480, JPEG and all corruptions) and lost
+    # masks at 640 x 480 under all corruptions.
+    if not use_learned or (learned is None and estimate.confidence >= min_confidence):
+        return estimate
+    return _with_learned(image, estimate, doubts)
+
+
+def _by_thresholds(
+    image: np.ndarray,
+    border: int,
+    threshold: float,
+    min_area_fraction: float,
+    second_component_ratio: float,
+    work_size: int,
+    min_confidence: float,
+    refine: bool | None,
+    jpeg: bool,
+) -> tuple[MaskEstimate, list[str]]:
+    """The distance thresholds' estimate (the options as :func:`estimate_garment_mask`'s;
+    ``jpeg``: the image is strongly JPEG-compressed), and its doubts other than its shape's."""
+    h, w = image.shape[:2]
     scale = min(1.0, work_size / max(h, w))
     small = (
         image
@@ -112,7 +148,6 @@ def estimate_garment_mask(
     )
     sh, sw = small.shape[:2]
     b = max(int(round(border * scale)), 1)
-    jpeg = min(h, w) >= 16 and _blockiness(image) > _JPEG_BLOCKINESS
     chroma_floor = _JPEG_CHROMA_FLOOR if jpeg else _CHROMA_FLOOR
     (shadowless, plain), (sharp_shadowless, sharp_plain) = _distances(
         small, b, chroma_floor=chroma_floor, segments=_JPEG_TONE_SEGMENTS if jpeg else 0
@@ -156,30 +191,10 @@ def estimate_garment_mask(
     confidence = _stability(distance, level, region)
     if confidence < min_confidence:
         doubts.append(f"low confidence {confidence:.2f}: the mask changes with the threshold")
-    # Only at the size it was trained and judged at: on the 640 x 480 example photographs
-    # (mild JPEG, shrunk to 160 for it) it filled the trousers' leg gap.
-    use_learned = (jpeg and max(h, w) <= _LEARNED_SIZE) if learned is None else learned
-    if use_learned:
-        mask = _learned_mask(image)
-        thresholds = region
-        if scale < 1.0:
-            thresholds = cv2.resize(region.view(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST)
-            thresholds = thresholds.astype(bool)
-        agreement = float((mask & thresholds).sum() / max((mask | thresholds).sum(), 1))
-        if agreement >= _LEARNED_AGREEMENT:
-            try:
-                return MaskEstimate(
-                    _one_garment(mask), confidence, tuple(doubts + shape_doubts(mask))
-                )
-            except MaskError as error:
-                doubts.append(f"the learned mask was refused ({error})")
-        else:
-            # The network took another region (the table, a garment of its colour).
-            doubts.append(f"the learned mask disagrees with the thresholds' (IoU {agreement:.2f})")
-        # The thresholds' mask is kept, and said to be doubtful.
     refined = refine if refine is not None else confidence < min_confidence
     if refined:
         region = _grab_cut(small, region)
+    base_doubts = list(doubts)
     doubts.extend(shape_doubts(region))
     if refined and scale < 1.0:
         full = cv2.resize(region.astype(np.float32), (w, h), interpolation=cv2.INTER_LINEAR)
@@ -194,22 +209,86 @@ def estimate_garment_mask(
         # Strong JPEG smears colour across the boundary's blocks: its boundary stays.
         # A rim pixel beside a cast shadow mixes the garment with the table as lit.
         mask = replace_boundary(image, mask, lit_table(image, border))
-    return MaskEstimate(_one_garment(mask), confidence, tuple(doubts))
+    return MaskEstimate(_one_garment(mask), confidence, tuple(doubts)), base_doubts
 
 
-def _learned_mask(image: np.ndarray) -> np.ndarray:
-    """The learned mask network's garment (:func:`graphcloth.mask_model.learned_region`),
-    found on the image shrunk to at most ``_LEARNED_SIZE`` pixels a side (the size it was
-    trained at) and its probabilities upsampled bilinearly to the image's size."""
-    from graphcloth.mask_model import garment_probability, learned_region
+def _learned_probability(image: np.ndarray) -> np.ndarray:
+    """Each pixel's garment probability by the learned mask network
+    (:func:`graphcloth.mask_model.garment_probability`), found on the image shrunk to at most
+    ``_LEARNED_SIZE`` pixels a side and upsampled bilinearly to the image's size: float32
+    (H, W)."""
+    from graphcloth.mask_model import garment_probability
 
     h, w = image.shape[:2]
     scale = min(1.0, _LEARNED_SIZE / max(h, w))
     if scale == 1.0:
-        return learned_region(garment_probability(image))
+        return garment_probability(image)
     small = cv2.resize(image, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
-    probability = cv2.resize(garment_probability(small), (w, h), interpolation=cv2.INTER_LINEAR)
-    return learned_region(probability)
+    return cv2.resize(garment_probability(small), (w, h), interpolation=cv2.INTER_LINEAR)
+
+
+def _learned_alone(image: np.ndarray, error: MaskError) -> MaskEstimate:
+    """The learned mask where the thresholds found none (``error``, raised again when the
+    learned mask is refused too): confidence 0, and a doubt that says so."""
+    from graphcloth.mask_model import learned_region
+
+    try:
+        mask = _one_garment(learned_region(_learned_probability(image)))
+    except MaskError:
+        raise error from None
+    doubt = f"the thresholds found no garment ({error}): the learned mask alone"
+    return MaskEstimate(mask, 0.0, (doubt, *shape_doubts(mask)))
+
+
+def _with_learned(image: np.ndarray, estimate: MaskEstimate, doubts: list[str]) -> MaskEstimate:
+    """The thresholds' ``estimate`` (``doubts``: its doubts other than its shape's) joined with
+    the learned mask: the learned region, whose boundary band (1/``_LEARNED_BAND`` of the
+    image's longer side) the thresholds' mask decides. Where the two disagree (IoU
+    below ``_LEARNED_AGREEMENT``) the learned region alone when it is sure of itself (mean
+    probability at least ``_LEARNED_SURE``) and the thresholds are not (confidence below
+    ``_THRESHOLDS_UNSURE``), else the thresholds' mask; either way with a doubt. The
+    thresholds' mask with a doubt where the learned mask is refused."""
+    from graphcloth.mask_model import learned_region
+
+    thresholds = estimate.mask
+    try:
+        probability = _learned_probability(image)
+        learned = learned_region(probability)
+    except MaskError as error:
+        return MaskEstimate(
+            thresholds,
+            estimate.confidence,
+            (*estimate.doubts, f"the learned mask was refused ({error})"),
+        )
+    agreement = float((learned & thresholds).sum() / max((learned | thresholds).sum(), 1))
+    if agreement >= _LEARNED_AGREEMENT:
+        # Its boundary is a pixel or two off at 160 px; the thresholds' is right where JPEG
+        # has not smeared it, and the smear lies beyond that band.
+        h, w = image.shape[:2]
+        reach = max(1, int(round(max(h, w) / _LEARNED_BAND)))
+        disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * reach + 1,) * 2)
+        near = cv2.dilate(learned.view(np.uint8), disc).view(bool)
+        core = cv2.erode(learned.view(np.uint8), disc).view(bool)
+        count, labels, areas = component_areas(((thresholds & near) | core).view(np.uint8), 8)
+        mask = fill_holes(labels == 1 + int(np.argmax(areas[1:])))
+    elif float(probability[learned].mean()) >= _LEARNED_SURE and (
+        estimate.confidence < _THRESHOLDS_UNSURE
+    ):
+        # The thresholds took part of the garment or of the table, and knew it.
+        mask = learned
+        doubts = [
+            *doubts,
+            f"the learned mask disagrees with the thresholds' (IoU {agreement:.2f}): taken",
+        ]
+    else:
+        # The network took another region (the table, a garment of its colour).
+        doubt = f"the learned mask disagrees with the thresholds' (IoU {agreement:.2f})"
+        return MaskEstimate(thresholds, estimate.confidence, (*estimate.doubts, doubt))
+    try:
+        return MaskEstimate(_one_garment(mask), estimate.confidence, (*doubts, *shape_doubts(mask)))
+    except MaskError as error:
+        doubt = f"the learned mask was refused ({error})"
+        return MaskEstimate(thresholds, estimate.confidence, (*estimate.doubts, doubt))
 
 
 def _full_resolution(
@@ -263,11 +342,22 @@ def _one_garment(mask: np.ndarray) -> np.ndarray:
         raise MaskError(f"the garment mask found breaks the one-garment rule: {error}") from error
 
 
-# The learned mask network's working size, pixels a side: its training images'.
-_LEARNED_SIZE = 160
-# IoU with the thresholds' region below which the learned mask is not taken: on tuning seeds
-# 200-299 under JPEG it took another region on two images (IoU 0.04, 0.06 with the truth).
+# The learned mask network's working size, pixels a side at most: at 640 x 480 it won more
+# masks on tuning run on the image shrunk to 320 x 240 than to 160 x 120 (its training size).
+_LEARNED_SIZE = 320
+# The band round the learned region's boundary that the thresholds' mask decides: a pixel at
+# 160 pixels a side (1/160 of the longer side; 2 px bands lost masks at 160 x 160 on tuning,
+# 4 px bands at 640 x 480 won more than 2 px).
+_LEARNED_BAND = 160
+# IoU with the thresholds' mask below which the two masks are taken as disagreeing: on tuning
+# seeds 200-299 under JPEG the learned mask took another region on two images (IoU 0.04, 0.06
+# with the truth). Then it is taken only when its mean probability is at least _LEARNED_SURE
+# and the thresholds' confidence below _THRESHOLDS_UNSURE: on tuning (200-299, 5200-5299,
+# JPEG and all) it was right at mean probability 0.90-0.95 (the thresholds' confidence
+# 0.00-0.18), wrong at 0.60-0.85.
 _LEARNED_AGREEMENT = 0.5
+_LEARNED_SURE = 0.85
+_THRESHOLDS_UNSURE = 0.5
 # Floors on the background's spreads: a flat synthetic backdrop has none. JPEG quantises
 # the chromaticity of flat table patches by more, block by block.
 _CHROMA_FLOOR = 0.004

@@ -3,12 +3,13 @@ renderings, saving and loading, seeded training, and refused input."""
 
 from pathlib import Path
 
+import cv2
 import numpy as np
 import pytest
 
 import graphcloth
 from graphcloth.garments import CATEGORIES, sample_garment
-from graphcloth.garments.photo import corrupt_photo
+from graphcloth.garments.photo import CORRUPTIONS, corrupt_photo
 from graphcloth.mask_model import (
     DEFAULT_MASK_WEIGHTS,
     IN_CHANNELS,
@@ -58,15 +59,76 @@ def test_the_shipped_network_separates_the_garment_from_the_table(kinds):
     assert min(scores) > 0.8 and np.median(scores) > 0.9
 
 
-def test_the_photograph_mask_takes_the_learned_mask_when_asked():
-    garment = sample_garment("short-sleeve-top", rng=0)
-    image = corrupt_photo(garment.image, garment.mask, rng=1000, kinds=("jpeg",))
-    learned = estimate_garment_mask(image, learned=True)
-    np.testing.assert_array_equal(learned.mask, learned_region(garment_probability(image)))
+def _corrupted(seed, kinds, size=(160, 160)):
+    garment = sample_garment(CATEGORIES[seed % len(CATEGORIES)], rng=seed, image_size=size)
+    return garment, corrupt_photo(garment.image, garment.mask, rng=1000 + seed, kinds=kinds)
+
+
+def test_the_photograph_mask_joins_the_learned_mask_when_asked():
+    garment, image = _corrupted(0, ("jpeg",))
+    joined = estimate_garment_mask(image, learned=True)
     thresholds = estimate_garment_mask(image, learned=False)
-    assert learned.confidence == thresholds.confidence
+    region = learned_region(garment_probability(image))
+    # The learned region, its one-pixel boundary band decided by the thresholds' mask.
+    disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
+    near = cv2.dilate(region.view(np.uint8), disc).view(bool)
+    core = cv2.erode(region.view(np.uint8), disc).view(bool)
+    assert joined.mask[core].all() and not joined.mask[~near].any()
+    band = near & ~core
+    np.testing.assert_array_equal(joined.mask[band], thresholds.mask[band])
+    assert joined.confidence == thresholds.confidence
+    assert _iou(joined.mask, garment.mask) > _iou(thresholds.mask, garment.mask)
     with pytest.raises(ArgumentTypeError, match="learned"):
         estimate_garment_mask(image, learned="yes")
+
+
+def test_a_confident_thresholds_mask_is_kept_under_jpeg():
+    # Tuning seed 281 (a skirt) under JPEG: the thresholds are sure of their mask.
+    _, image = _corrupted(281, ("jpeg",))
+    thresholds = estimate_garment_mask(image, learned=False)
+    assert thresholds.confidence >= 0.9 and not thresholds.doubtful
+    default = estimate_garment_mask(image)
+    np.testing.assert_array_equal(default.mask, thresholds.mask)
+    assert default.doubts == thresholds.doubts
+
+
+def test_a_sure_learned_mask_is_taken_where_the_thresholds_are_unsure():
+    # Tuning seed 259 (a skirt) under JPEG: the thresholds took part of it (IoU 0.41,
+    # confidence 0), the two masks disagree, and the network is sure of its region.
+    garment, image = _corrupted(259, ("jpeg",))
+    thresholds = estimate_garment_mask(image, learned=False)
+    default = estimate_garment_mask(image)
+    assert thresholds.confidence < 0.5 and _iou(thresholds.mask, garment.mask) < 0.5
+    assert _iou(default.mask, garment.mask) > 0.9
+    assert any("disagrees" in doubt and "taken" in doubt for doubt in default.doubts)
+
+
+def test_a_learned_mask_of_another_region_gives_way():
+    # Tuning seed 219 (underwear) under JPEG: the network took a small other region.
+    garment, image = _corrupted(219, ("jpeg",))
+    thresholds = estimate_garment_mask(image, learned=False)
+    default = estimate_garment_mask(image)
+    np.testing.assert_array_equal(default.mask, thresholds.mask)
+    assert any("disagrees" in doubt for doubt in default.doubts)
+    assert not any("taken" in doubt for doubt in default.doubts)
+    # Under every corruption at once the network sees no garment at all: the same.
+    garment, image = _corrupted(219, CORRUPTIONS)
+    with pytest.raises(MaskError, match="no garment"):
+        learned_region(garment_probability(image))
+    default = estimate_garment_mask(image)
+    np.testing.assert_array_equal(default.mask, estimate_garment_mask(image, learned=False).mask)
+    assert any("learned mask was refused" in doubt for doubt in default.doubts)
+
+
+def test_where_the_thresholds_find_no_garment_the_learned_mask_says_so():
+    # Tuning seed 259 under every corruption: the thresholds find two large regions.
+    garment, image = _corrupted(259, CORRUPTIONS)
+    with pytest.raises(MaskError, match="several large regions"):
+        estimate_garment_mask(image, learned=False)
+    default = estimate_garment_mask(image)
+    assert _iou(default.mask, garment.mask) > 0.9
+    assert default.confidence == 0.0 and default.doubtful
+    assert default.doubts[0].startswith("the thresholds found no garment (several large regions")
 
 
 def test_saved_weights_give_the_same_probabilities(tmp_path):
