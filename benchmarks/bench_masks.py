@@ -9,10 +9,11 @@ corruptions applied at that size) this prints, for each corruption of
 (``--seeds 0 40``, ``--seeds 200 300``).
 
 Each table is printed twice in one run: for the distance thresholds alone
-(``learned=False``) and for the default (the learned mask network of
-:mod:`graphcloth.mask_model` under strong JPEG), with the refusals and the median thread CPU
-time a mask (ms; torch on one thread); ``--learned-everywhere`` adds the learned mask on every
-image.
+(``learned=False``) and for the default (under strong JPEG, where the thresholds' mask is
+doubtful or refused, joined with the learned mask network's of :mod:`graphcloth.mask_model`),
+with the refusals and the median thread CPU time a mask (ms; torch on one thread);
+``--learned-everywhere`` adds the join on every image (``learned=True``: the network's ms a
+mask beside the thresholds').
 
 Run: ``python benchmarks/bench_masks.py [--quick] [--seeds FIRST STOP]`` (``--quick``: the
 first 20 held-out seeds).

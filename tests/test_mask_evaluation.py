@@ -29,6 +29,18 @@ def test_scores_are_the_iou_of_each_image():
         evaluate_masks(range(0))
 
 
+def test_scores_at_another_size_are_of_images_rendered_and_corrupted_at_it():
+    (jpeg,) = evaluate_masks(range(7, 8), kinds=("jpeg",), image_size=(200, 120))
+    garment = sample_garment(CATEGORIES[7], rng=7, image_size=(200, 120))
+    image = corrupt_photo(garment.image, garment.mask, rng=1007, kinds=("jpeg",))
+    mask = estimate_garment_mask(image).mask
+    assert mask.shape == (120, 200)
+    assert jpeg.ious[0] == pytest.approx((mask & garment.mask).sum() / (mask | garment.mask).sum())
+    for size in ((200,), (200, 0), (160.0, 160)):
+        with pytest.raises(ArgumentValueError, match="image_size"):
+            evaluate_masks(range(1), image_size=size)
+
+
 def test_plain_scores_count_refusals_doubts_and_silent_errors():
     scores = evaluate_plain_masks(range(228, 229))
     assert scores.categories.tolist() == list(CATEGORIES) and set(scores.seeds) == {228}

@@ -190,14 +190,27 @@ def test_the_command_line_retrains_it(tmp_path, capsys):
     assert garment_probability(image, network=load_mask_network(out)).shape == (160, 160)
 
 
-def test_a_larger_jpeg_photograph_keeps_the_thresholds_mask():
-    # The 640 x 480 example is blocky (JPEG mode) but larger than the network's 160 pixels:
-    # shrunk for it, the learned mask filled the trousers' leg gap (IoU 0.79 with this one).
+def test_a_larger_jpeg_photograph_keeps_a_confident_thresholds_mask():
+    # The 640 x 480 example is blocky (JPEG mode), and the thresholds are sure of its mask:
+    # theirs is kept. Forced, the join keeps the gap between the legs (the network shrunk to
+    # 160 px alone filled it: IoU 0.79 with the thresholds' mask).
     from graphcloth.io import read_image
     from graphcloth.photo_mask import _JPEG_BLOCKINESS, _blockiness
 
     image = read_image(Path(graphcloth.__file__).parent / "data" / "examples" / "trousers.jpg")
     assert _blockiness(image) > _JPEG_BLOCKINESS
-    np.testing.assert_array_equal(
-        estimate_garment_mask(image).mask, estimate_garment_mask(image, learned=False).mask
-    )
+    thresholds = estimate_garment_mask(image, learned=False)
+    assert thresholds.confidence >= 0.9
+    np.testing.assert_array_equal(estimate_garment_mask(image).mask, thresholds.mask)
+    assert _iou(estimate_garment_mask(image, learned=True).mask, thresholds.mask) > 0.97
+
+
+def test_a_larger_jpeg_photograph_with_a_doubtful_mask_gets_the_join():
+    # Tuning seed 263 (underwear) at 640 x 480 under JPEG: the thresholds are unsure
+    # (confidence 0.30); the network, run at 320 x 240, and their boundary band of 4 px.
+    garment, image = _corrupted(263, ("jpeg",), size=(640, 480))
+    thresholds = estimate_garment_mask(image, learned=False)
+    assert thresholds.confidence < 0.9
+    default = estimate_garment_mask(image)
+    assert default.confidence == thresholds.confidence and default.doubtful
+    assert _iou(default.mask, garment.mask) > max(0.97, _iou(thresholds.mask, garment.mask))
