@@ -76,10 +76,11 @@ def estimate_garment_mask(
         two disagree (IoU below 0.5) the thresholds' mask is kept with a doubt, unless the
         learned region is sure of itself (mean probability at least 0.85) and the thresholds
         are not (confidence below 0.5); where the thresholds find no garment, the learned mask
-        alone, with confidence 0 and a doubt. The confidence and its doubts stay the
-        thresholds'. ``None``: under strong JPEG (the blockiness test), where the thresholds
-        lose the boundary in the blocks' colour smear, and only where the thresholds' mask is
-        doubtful (confidence below ``min_confidence``) or refused.
+        alone (unless it finds none, or two garments), with confidence 0 and a doubt. The
+        confidence and its doubts stay the thresholds'. ``None``: under strong JPEG (the
+        blockiness test), where the thresholds lose the boundary in the blocks' colour smear,
+        and only where the thresholds' mask is doubtful (confidence below ``min_confidence``)
+        or refused.
 
     Returns
     -------
@@ -117,7 +118,7 @@ def estimate_garment_mask(
     except MaskError as error:
         if not use_learned:
             raise
-        return _learned_alone(image, error)
+        return _learned_alone(image, error, min_area_fraction, second_component_ratio)
     # The thresholds' confident masks are kept: there the join won nothing on tuning
     # (200-299, 5200-5299 at 160 x 160 and 640 x 480, JPEG and all corruptions) and lost
     # masks at 640 x 480 under all corruptions.
@@ -227,13 +228,24 @@ def _learned_probability(image: np.ndarray) -> np.ndarray:
     return cv2.resize(garment_probability(small), (w, h), interpolation=cv2.INTER_LINEAR)
 
 
-def _learned_alone(image: np.ndarray, error: MaskError) -> MaskEstimate:
-    """The learned mask where the thresholds found none (``error``, raised again when the
-    learned mask is refused too): confidence 0, and a doubt that says so."""
+def _learned_alone(
+    image: np.ndarray, error: MaskError, min_area_fraction: float, second_component_ratio: float
+) -> MaskEstimate:
+    """The learned mask where the thresholds found none (``error``): confidence 0, and a doubt
+    that says so. ``error`` is raised again where the network finds no garment either, or one
+    under ``min_area_fraction`` of the image, or a second region above
+    ``second_component_ratio`` of the largest (two garments: the one-garment rule holds)."""
     from graphcloth.mask_model import learned_region
 
+    probability = _learned_probability(image)
+    count, _, areas = component_areas((probability > 0.5).view(np.uint8), 8)
+    areas = np.sort(areas[1:])[::-1]
+    if count < 2 or areas[0] < min_area_fraction * probability.size:
+        raise error
+    if len(areas) > 1 and areas[1] > second_component_ratio * areas[0]:
+        raise error
     try:
-        mask = _one_garment(learned_region(_learned_probability(image)))
+        mask = _one_garment(learned_region(probability))
     except MaskError:
         raise error from None
     doubt = f"the thresholds found no garment ({error}): the learned mask alone"

@@ -190,6 +190,24 @@ def test_the_command_line_retrains_it(tmp_path, capsys):
     assert garment_probability(image, network=load_mask_network(out)).shape == (160, 160)
 
 
+def test_two_garments_under_jpeg_stay_refused():
+    # The thresholds refuse two large regions; the learned mask alone must not answer with
+    # one of them (the one-garment rule).
+    left = sample_garment("vest", rng=0, image_size=(160, 160))
+    right = sample_garment("vest", rng=1, image_size=(160, 160))
+    pair = cv2.resize(left.image[:8, :8], (320, 160))
+    pair[:, :160][left.mask] = left.image[left.mask]
+    pair[:, 160:][right.mask] = left.image[left.mask].mean(axis=0).astype(np.uint8)
+    _, data = cv2.imencode(".jpg", pair[..., ::-1], [cv2.IMWRITE_JPEG_QUALITY, 20])
+    image = np.ascontiguousarray(cv2.imdecode(data, cv2.IMREAD_COLOR)[..., ::-1])
+    from graphcloth.photo_mask import _JPEG_BLOCKINESS, _blockiness
+
+    assert _blockiness(image) > _JPEG_BLOCKINESS
+    for learned in (None, True):
+        with pytest.raises(MaskError, match="several large regions"):
+            estimate_garment_mask(image, learned=learned)
+
+
 def test_a_larger_jpeg_photograph_keeps_a_confident_thresholds_mask():
     # The 640 x 480 example is blocky (JPEG mode), and the thresholds are sure of its mask:
     # theirs is kept. Forced, the join keeps the gap between the legs (the network shrunk to

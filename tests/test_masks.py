@@ -189,7 +189,7 @@ def test_corruptions_are_seeded_and_checked():
 def test_strong_jpeg_is_doubtful_and_its_boundary_re_placed():
     plain, refined, doubtful = [], [], []
     for garment, image in _corrupted(("jpeg",), range(8)):
-        # The distance thresholds' own JPEG handling (the default takes the learned mask).
+        # The distance thresholds' own JPEG handling (the default joins the learned mask to it).
         estimate = estimate_garment_mask(image, learned=False)
         doubtful.append(estimate.doubtful)
         refined.append(_iou(estimate.mask, garment.mask))
