@@ -70,7 +70,7 @@ def estimate_garment_mask(
         when the confidence is below ``min_confidence``; before the learned mask joins it.
     learned
         Join the learned mask network's garment (:mod:`graphcloth.mask_model`, run on the image
-        shrunk to at most 320 pixels a side: about 10 ms at 160 x 160, 35 ms from 640 x 480)
+        shrunk to at most 320 pixels a side: 26 ms at 160 x 160, 51 ms from 640 x 480, one thread)
         with the distance thresholds' mask: the learned region, with the thresholds' mask
         deciding its boundary band (one pixel at 160 pixels a side, four at 640). Where the
         two disagree (IoU below 0.5) the thresholds' mask is kept with a doubt, unless the
