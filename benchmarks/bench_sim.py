@@ -271,6 +271,10 @@ FOLD_CONFIGS = {
     "turnsl": ({"turn_roles": ("sleeve_left", "sleeve_right")}, {}),
     # every patch turned, the arc 3 cm past its release and slid back onto it
     "turnslide": ({"turn_patch": True, "slide_back": 0.03}, {}),
+    # the crease pressed after every release (graphcloth.pipeline.press)
+    "press": ({"press_crease": True}, {}),
+    # a strip along the fold line held instead of the patch (robots.cloth_runtime.HeldEdge)
+    "edge": ({"held_edge_reach": 0.08}, {}),
 }
 
 

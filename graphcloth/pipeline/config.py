@@ -299,6 +299,27 @@ class FoldConfig(JsonConfig):
         where the arm cannot make it, the plain arc). With ``turn_patch``, 0.03 placed 26/40,
         27/30 and 12/20 on the tuning seeds 0-9 (short sleeve top, long sleeve top,
         trousers; the defaults 21/40, 24/30, 11/20).
+    held_edge_reach : float or None
+        Hold a strip along the fold line instead of the patch within ``grasp_radius``: the
+        grasped vertex and the vertices beside it, at most ``held_edge_width`` from the line
+        through it parallel to the fold line and at most this far from it, metres (up to the
+        grasp's 6 slots; :class:`robots.cloth_runtime.HeldEdge`). Carried over unturned, a
+        patch's vertices nearer the fold line than the grasped one land beyond where the fold
+        lays them and drag the garment under the place (the record's fifteenth pass); the
+        strip's lie at the grasped one's distance from the fold line. Default None: the patch.
+    held_edge_width : float
+        The strip's half width across the fold line, metres (default 0.01; with
+        ``held_edge_reach`` only).
+    press_crease : bool
+        Press the crease after each release: the closed gripper rises, moves back over the
+        flap to the crease's top (the highest point of the flap between the fold line and the
+        place, :func:`graphcloth.pipeline.press.crease_top`), comes down until a pad at its
+        fingertips, which touches the cloth only then, lies 4 mm above the layer under the
+        place, holds ``press_hold_s`` and rises (:mod:`graphcloth.pipeline.press`; needs
+        ``robot_only_transits``; where the arm cannot make the press, the step goes on
+        without it). Default False.
+    press_hold_s : float
+        Simulated seconds the press holds at its lowest point (default 0.3).
     """
 
     removed_fields = FOLD_REMOVED_FIELDS
@@ -331,6 +352,10 @@ class FoldConfig(JsonConfig):
     turn_patch: bool = False
     turn_roles: tuple[str, ...] = ()
     slide_back: float = 0.0
+    held_edge_reach: float | None = None
+    held_edge_width: float = 0.01
+    press_crease: bool = False
+    press_hold_s: float = 0.3
 
     def __post_init__(self) -> None:
         try:
@@ -347,6 +372,11 @@ class FoldConfig(JsonConfig):
         check_non_negative(self, "overfold", "release_pause_s", "release_open_s", "slide_back")
         check_flags(self, "turn_patch")
         check_positive(self, "carry_end_speed", "carry_end_length")
+        check_positive(self, "held_edge_reach", "held_edge_width")
+        check_non_negative(self, "press_hold_s")
+        check_flags(self, "press_crease")
+        if self.press_crease and not self.robot_only_transits:
+            raise ConfigError("FoldConfig.press_crease needs robot_only_transits True")
         if self.carry_end_speed is not None and self.timing != "through":
             raise ConfigError(
                 f"FoldConfig.carry_end_speed needs timing 'through', got timing {self.timing!r}"
@@ -382,6 +412,9 @@ class FoldConfig(JsonConfig):
             robot_only_transits=self.robot_only_transits, release_pause_s=self.release_pause_s,
             release_open_s=self.release_open_s, short_releases_m=FOLD_SHORT_RELEASES_M,
             grasp_vertices=self.grasp_vertices, turn_patch=self.turn_patch,
+            held_edge=None if self.held_edge_reach is None
+            else (self.held_edge_width, self.held_edge_reach),
+            press_crease=self.press_crease, press_hold_s=self.press_hold_s,
         )  # fmt: skip
 
 

@@ -18,10 +18,15 @@ from graphcloth.pipeline.config import StepOptions
 from graphcloth.pipeline.grasping import grasp_targets
 from graphcloth.pipeline.patch_turn import PatchTurn
 from graphcloth.pipeline.perception import Observation, PerceptionError, surface_point
+from graphcloth.pipeline.press import Press, crease_top, plan_press
 from graphcloth.pipeline.results import StepResult
 from graphcloth.pipeline.scene import GarmentScene
 from graphcloth.pipeline.scoring import placement_error
-from graphcloth.pipeline.step_execution import execute_beside_cloth, execute_with_cloth
+from graphcloth.pipeline.step_execution import (
+    PressReading,
+    execute_beside_cloth,
+    execute_with_cloth,
+)
 from graphcloth.pipeline.step_targets import (
     first_reachable,
     horizontal_direction,
@@ -31,6 +36,7 @@ from graphcloth.pipeline.step_targets import (
 from planners.motion import GripperEvent, MotionPlanningError
 from planners.task import Step
 from planners.timing import timed
+from robots.cloth_runtime import HeldEdge
 from robots.simulation import Simulation
 
 __all__ = ["StepFailed", "StepNotStarted", "run_step"]
@@ -124,6 +130,23 @@ def run_step(
     if len(errors) == len(arms):
         error = errors[0]
         raise StepNotStarted(f"motion planning: {type(error).__name__}: {error}") from error
+    press_now = None
+    if options.press_crease:
+
+        def press_now() -> Press | None:
+            """The press of the crease as the cloth now lies, or None where the arm cannot
+            make it (the step goes on without it)."""
+            top = crease_top(scene.cloth.vertices(), targets.pick, release, targets.place)
+            try:
+                press = plan_press(
+                    scene.planners[record.arm], motion.place_q, release, top,
+                    float(place_surface[2]), scene.table_top_z,
+                )  # fmt: skip
+            except MotionPlanningError:
+                return None
+            record.press_m = press.point.tolist()
+            return press
+
     grasp_problem: list[str] = []
     hold_offset: list[float] = []
     # the garment vertex under the place target, as the step's view saw it
@@ -133,6 +156,11 @@ def run_step(
         # the arc ends beyond the release where it slides back onto it
         beyond = release + carry.slide_back * horizontal_direction(targets.pick, release)
         turn = PatchTurn(scene.cloth, record.arm, targets.pick, beyond)
+    edge = None
+    if options.held_edge is not None:
+        # the fold line's direction: across the carry, in the table plane
+        carried = horizontal_direction(targets.pick, release)
+        edge = HeldEdge(np.array([-carried[1], carried[0]]), *options.held_edge)
     under = int(np.argmin(np.linalg.norm(vertices[:, :2] - targets.place[:2], axis=1)))
     under_seen = vertices[under].copy()
 
@@ -142,7 +170,7 @@ def run_step(
         if event.action == "close":
             held = scene.cloth.grasp(
                 event.arm, site, options.grasp_radius, top_layer=options.top_layer,
-                most=options.grasp_vertices,
+                most=options.grasp_vertices, edge=edge,
             )  # fmt: skip
             if len(held) == 0:
                 grasp_problem.append(
@@ -170,11 +198,16 @@ def run_step(
                     )
             scene.cloth.release(event.arm)
 
+    def on_press(reading: PressReading) -> None:
+        record.press_contacts = reading.contacts
+        record.crease_before_m = reading.crease_before_m
+        record.crease_after_m = reading.crease_after_m
+
     try:
         with timed() as simulating:
             if options.robot_only_transits:
                 rest = execute_beside_cloth(
-                    scene, motion, back, on_gripper, on_frame, options, turn
+                    scene, motion, back, on_gripper, on_frame, options, turn, press_now, on_press
                 )
             else:
                 rest = execute_with_cloth(scene, motion, back, on_gripper, on_frame, options, turn)
