@@ -52,6 +52,8 @@ FOLD_REMOVED_FIELDS = MappingProxyType({"patch_timeconst": None})
 #: the crease strips (``crease_edge_length`` None left them off, ``crease_half_width`` was
 #: their width), held out 33/60 and 30/45 against the defaults' 31/60 and 28/45 at 3.2x the
 #: CPU a step (the fourteenth pass).
+#: Where :attr:`FoldConfig.press_crease` presses (:attr:`FoldConfig.press_target`).
+PRESS_TARGETS = ("crease", "node")
 SCENE_REMOVED_FIELDS = MappingProxyType({"crease_edge_length": None, "crease_half_width": 0.03})
 
 
@@ -310,6 +312,10 @@ class FoldConfig(JsonConfig):
     held_edge_width : float
         The strip's half width across the fold line, metres (default 0.01; with
         ``held_edge_reach`` only).
+    held_edge_roles : tuple of str
+        With ``held_edge_reach``, only the folds whose pick has one of these roles
+        (:data:`planners.task.FOLD_STEPS`) hold the strip, the others the patch (default
+        empty: every fold).
     press_crease : bool
         Press the crease after each release: the closed gripper rises, moves back over the
         flap to the crease's top (the highest point of the flap between the fold line and the
@@ -318,6 +324,10 @@ class FoldConfig(JsonConfig):
         place, holds ``press_hold_s`` and rises (:mod:`graphcloth.pipeline.press`; needs
         ``robot_only_transits``; where the arm cannot make the press, the step goes on
         without it). Default False.
+    press_target : str
+        Where the press comes down (with ``press_crease``): ``"crease"`` (default) on the
+        crease's top, ``"node"`` on the place target, the pad's 8 cm plate over the node and
+        the flap's end.
     press_hold_s : float
         Simulated seconds the press holds at its lowest point (default 0.3).
     """
@@ -354,7 +364,9 @@ class FoldConfig(JsonConfig):
     slide_back: float = 0.0
     held_edge_reach: float | None = None
     held_edge_width: float = 0.01
+    held_edge_roles: tuple[str, ...] = ()
     press_crease: bool = False
+    press_target: str = "crease"
     press_hold_s: float = 0.3
 
     def __post_init__(self) -> None:
@@ -375,6 +387,10 @@ class FoldConfig(JsonConfig):
         check_positive(self, "held_edge_reach", "held_edge_width")
         check_non_negative(self, "press_hold_s")
         check_flags(self, "press_crease")
+        if self.press_target not in PRESS_TARGETS:
+            raise ConfigError(
+                f"FoldConfig.press_target must be one of {PRESS_TARGETS}, got {self.press_target!r}"
+            )
         if self.press_crease and not self.robot_only_transits:
             raise ConfigError("FoldConfig.press_crease needs robot_only_transits True")
         if self.carry_end_speed is not None and self.timing != "through":
@@ -387,7 +403,7 @@ class FoldConfig(JsonConfig):
                 f"FoldConfig.grasp_vertices must be None or an integer >= 1, got {held!r}"
             )
         roles = sorted({pick for steps in FOLD_STEPS.values() for pick, _ in steps})
-        for name in ("pinch_roles", "turn_roles"):
+        for name in ("pinch_roles", "turn_roles", "held_edge_roles"):
             value = getattr(self, name)
             if isinstance(value, str) or not all(
                 isinstance(role, str) and role in roles for role in value
@@ -414,7 +430,8 @@ class FoldConfig(JsonConfig):
             grasp_vertices=self.grasp_vertices, turn_patch=self.turn_patch,
             held_edge=None if self.held_edge_reach is None
             else (self.held_edge_width, self.held_edge_reach),
-            press_crease=self.press_crease, press_hold_s=self.press_hold_s,
+            press_crease=self.press_crease, press_target=self.press_target,
+            press_hold_s=self.press_hold_s,
         )  # fmt: skip
 
 

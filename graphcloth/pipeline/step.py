@@ -136,7 +136,10 @@ def run_step(
         def press_now() -> Press | None:
             """The press of the crease as the cloth now lies, or None where the arm cannot
             make it (the step goes on without it)."""
-            top = crease_top(scene.cloth.vertices(), targets.pick, release, targets.place)
+            if options.press_target == "node":
+                top = targets.place
+            else:
+                top = crease_top(scene.cloth.vertices(), targets.pick, release, targets.place)
             try:
                 press = plan_press(
                     scene.planners[record.arm], motion.place_q, release, top,

@@ -70,6 +70,9 @@ class StepOptions:
     press_crease : bool
         After the release, press the crease's top on the flap (:mod:`graphcloth.pipeline.press`;
         default False).
+    press_target : str
+        Where it presses: ``"crease"`` (the crease's top,
+        :func:`graphcloth.pipeline.press.crease_top`) or ``"node"`` (the place target).
     press_hold_s : float
         The press holds still at its lowest point this long, simulated seconds.
     """
@@ -94,4 +97,5 @@ class StepOptions:
     turn_patch: bool = False
     held_edge: tuple[float, float] | None = None
     press_crease: bool = False
+    press_target: str = "crease"
     press_hold_s: float = 0.3
