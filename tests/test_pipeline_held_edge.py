@@ -35,18 +35,19 @@ def test_a_held_edge_on_a_garment_lies_along_the_fold_line(cache):
     with make_scene("short-sleeve-top", seed=0, cache=cache) as scene:
         cloth = scene.cloth
         vertices = cloth.vertices()
-        middle = vertices.mean(axis=0)
-        # a carry along x: the fold line runs along y
-        pick = middle + np.array([0.08, 0.0, 0.0])
-        carried = horizontal_direction(pick, middle)
+        # the vertex nearest the garment's middle, carried along -x: the fold line along y
+        grasped = int(np.argmin(np.linalg.norm(vertices - vertices.mean(axis=0), axis=1)))
+        pick = vertices[grasped]
+        carried = horizontal_direction(pick, pick - [0.1, 0.0, 0.0])
         edge = HeldEdge(np.array([-carried[1], carried[0]]), half_width=0.01, reach=0.08)
         site = scene.grasp_site("left")
         site[:3, 3] = pick + [0.0, 0.0, 0.02]
-        held = cloth.grasp("left", site, 0.04, edge=edge)
-        patch_distance = np.abs(vertices[held, 0] - vertices[held[0], 0])
-        assert len(held) >= 2 and np.all(patch_distance <= 0.01)
+        held = cloth.grasp("left", site, 0.06, edge=edge)
+        assert held[0] == grasped and len(held) >= 2
+        assert np.all(np.abs(vertices[held, 0] - pick[0]) <= 0.01)
         cloth.release("left")
-        patch = cloth.grasp("left", site, 0.04)
-        # the patch holds vertices nearer the fold line (smaller x) than the grasped one
-        assert np.min(vertices[patch, 0] - vertices[patch[0], 0]) < -0.01
+        # the patch within the same radius holds vertices nearer the fold line (smaller x)
+        patch = cloth.grasp("left", site, 0.06)
+        assert patch[0] == grasped
+        assert np.min(vertices[patch, 0] - pick[0]) < -0.01
         cloth.release("left")
