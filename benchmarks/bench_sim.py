@@ -273,9 +273,6 @@ FOLD_CONFIGS = {
     "turnslide": ({"turn_patch": True, "slide_back": 0.03}, {}),
     # the crease pressed after every release (graphcloth.pipeline.press)
     "press": ({"press_crease": True}, {}),
-    # the sleeve folds holding a strip along the fold line instead of the patch
-    # (robots.cloth_runtime.HeldEdge; the eighteenth pass's candidate)
-    "edgesl": ({"held_edge_reach": 0.08, "held_edge_roles": ("sleeve_left", "sleeve_right")}, {}),
 }
 
 

@@ -11,8 +11,6 @@ them. The same mechanism, anchored to the world, pins a vertex for the disturban
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import cv2
 import mujoco
 import numpy as np
@@ -22,67 +20,7 @@ from robots.checks import ArgumentValueError, StateError
 from robots.cloth_model import ClothGarment
 from robots.simulation import SimulationError
 
-__all__ = ["Cloth", "HeldEdge"]
-
-
-@dataclass(frozen=True)
-class HeldEdge:
-    """The vertices a grasp holds beside its nearest one: a strip along a line through it.
-
-    A fold's held part is carried over the fold line without turning, so a held vertex keeps
-    its offset from the grasped one: one lying nearer the fold line lands beyond where the
-    fold lays it and drags the cloth under the place along; one at the grasped vertex's
-    distance from the fold line, beside it along the line's direction, lands where the fold
-    lays it and keeps the part's orientation as a patch does.
-
-    Attributes
-    ----------
-    direction : np.ndarray, shape (2,)
-        The strip's direction in the table plane (the fold line's), unit or not.
-    half_width : float
-        Vertices at most this far from the line through the nearest vertex, metres (> 0).
-    reach : float
-        ... and at most this far from the nearest vertex, metres (> 0).
-    """
-
-    direction: np.ndarray
-    half_width: float
-    reach: float
-
-    def __post_init__(self) -> None:
-        direction = np.asarray(self.direction, dtype=float)
-        if direction.shape != (2,) or not np.all(np.isfinite(direction)):
-            raise ArgumentValueError(
-                f"the edge's direction must be a finite 2-vector, got {self.direction!r}"
-            )
-        length = float(np.hypot(*direction))
-        if length == 0.0:
-            raise ArgumentValueError("the edge's direction must not be zero")
-        object.__setattr__(self, "direction", direction / length)
-        for name in ("half_width", "reach"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0.0):
-                raise ArgumentValueError(f"the edge's {name} must be positive, got {value}")
-
-    def beside(self, positions: np.ndarray, nearest: int) -> np.ndarray:
-        """Ids of the vertices on the strip through vertex ``nearest`` (it included).
-
-        Parameters
-        ----------
-        positions : np.ndarray, shape (V, 3)
-            Vertex positions, metres.
-        nearest : int
-            The strip's vertex.
-
-        Returns
-        -------
-        np.ndarray of int
-            Vertex ids in increasing order.
-        """
-        offset = positions - positions[nearest]
-        across = offset[:, :2] @ np.array([-self.direction[1], self.direction[0]])
-        near = (np.abs(across) <= self.half_width) & (np.linalg.norm(offset, axis=1) <= self.reach)
-        return np.flatnonzero(near)
+__all__ = ["Cloth"]
 
 
 def _id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
@@ -177,7 +115,6 @@ class Cloth:
         *,
         top_layer: float | None = None,
         most: int | None = None,
-        edge: HeldEdge | None = None,
     ) -> list[int]:
         """Attach the vertices near a gripper's grasp point to the gripper, where they are.
 
@@ -199,11 +136,6 @@ class Cloth:
             ``grasp_slots``). The held vertices keep their offsets in the gripper's frame, so
             several held vertices are a rigid patch that turns with the gripper; one is a
             pinch about which the cloth pivots freely.
-        edge : HeldEdge, optional
-            Hold the nearest vertex and, instead of the others within ``radius``, those
-            beside it along the edge (:meth:`HeldEdge.beside`), nearest to it first, at most
-            ``most`` in all. Default: every vertex within ``radius``.
-
         Returns
         -------
         list of int
@@ -242,13 +174,6 @@ class Cloth:
         if top_layer is not None and len(reach):
             reach = reach[positions[reach, 2] >= positions[reach, 2].max() - top_layer]
         reach = reach[np.argsort(distance[reach], kind="stable")]
-        if edge is not None and len(reach):
-            nearest = int(reach[0])
-            reach = edge.beside(positions, nearest)
-            if top_layer is not None:
-                reach = reach[positions[reach, 2] >= positions[nearest, 2] - top_layer]
-            gap = np.linalg.norm(positions[reach] - positions[nearest], axis=1)
-            reach = reach[np.argsort(gap, kind="stable")]
         chosen = reach[:most]
         mujoco.mj_kinematics(self.model, self.data)
         for equality, vertex in zip(equalities, chosen, strict=False):

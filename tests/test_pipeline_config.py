@@ -172,6 +172,20 @@ def test_a_saved_fold_config_with_a_removed_field_loads_only_where_it_was_off(tm
         FoldConfig.from_mapping({"patch_time": 0.05})
 
 
+def test_a_saved_fold_config_with_the_removed_held_edge_loads_only_where_it_was_off():
+    # a trial record of the eighteenth pass's defaults: the held edge off, its roles empty
+    off = {"held_edge_reach": None, "held_edge_width": 0.01, "held_edge_roles": []}
+    saved = {**FoldConfig().to_json(), **off}
+    assert FoldConfig.from_mapping(saved) == FoldConfig()
+    for name, value in (
+        ("held_edge_reach", 0.08),
+        ("held_edge_width", 0.015),
+        ("held_edge_roles", ["sleeve_left", "sleeve_right"]),
+    ):
+        with pytest.raises(ConfigError, match=rf"FoldConfig\.{name} was removed"):
+            FoldConfig.from_mapping({**saved, name: value})
+
+
 def test_the_folds_of_the_pinch_roles_hold_one_vertex():
     from graphcloth.pipeline.folding import _FoldTask
 

@@ -18,7 +18,6 @@ from robots.cloth import (
     settle,
 )
 from robots.cloth_mesh import OutlineError, triangulate_outline
-from robots.cloth_runtime import HeldEdge
 from robots.geometry import signed_area
 from robots.kinematics import solve_ik
 from robots.mujoco_baxter import grasp_site_name
@@ -425,40 +424,6 @@ def test_a_grasp_holds_the_nearest_vertices_it_is_told_to(cache):
         with pytest.raises(ValueError, match="most must be an integer"):
             cloth.grasp("right", pose, radius=0.1, most=bad)
     assert cloth.grasped("right") == []
-
-
-def test_a_held_edge_holds_the_vertices_beside_the_grasped_one_along_its_line(cache):
-    model, garment = _scene(cache, U_SHAPE, position=(1.0, 0.2))
-    cloth = Cloth(model, mujoco.MjData(model), garment)
-    vertices = cloth.vertices()
-    pose = np.eye(4)
-    pose[:3, 3] = vertices[len(vertices) // 2] + [0.004, 0.0, 0.02]
-    nearest = int(np.argmin(np.linalg.norm(vertices - pose[:3, 3], axis=1)))
-    patch = cloth.grasp("right", pose, radius=0.1)
-    cloth.release("right")
-    # a strip along y through the nearest vertex: 1 cm either side of it, 9 cm long
-    edge = HeldEdge(np.array([0.0, 2.0]), half_width=0.01, reach=0.09)
-    held = cloth.grasp("right", pose, radius=0.1, edge=edge)
-    assert held[0] == nearest and len(held) >= 2
-    offsets = vertices[held] - vertices[nearest]
-    assert np.all(np.abs(offsets[:, 0]) <= 0.01)
-    assert np.all(np.linalg.norm(offsets, axis=1) <= 0.09)
-    gaps = np.linalg.norm(offsets, axis=1)
-    assert np.all(np.diff(gaps) >= 0.0)  # nearest to the grasped vertex first
-    # every vertex on the strip is held (fewer than the slots), and the patch held others
-    assert sorted(held) == sorted(edge.beside(vertices, nearest).tolist())
-    assert set(patch) - set(held)
-    cloth.release("right")
-    assert cloth.grasp("right", pose, radius=0.1, most=2, edge=edge) == held[:2]
-    cloth.release("right")
-    for bad, message in (
-        ({"direction": np.zeros(2), "half_width": 0.01, "reach": 0.1}, "not be zero"),
-        ({"direction": np.ones(3), "half_width": 0.01, "reach": 0.1}, "2-vector"),
-        ({"direction": np.ones(2), "half_width": 0.0, "reach": 0.1}, "half_width"),
-        ({"direction": np.ones(2), "half_width": 0.01, "reach": np.nan}, "reach"),
-    ):
-        with pytest.raises(ValueError, match=message):
-            HeldEdge(**bad)
 
 
 # --- masks ---------------------------------------------------------------------------------

@@ -45,15 +45,26 @@ FOLD_CARRY_ACCELERATION = 0.5
 #: value still loads, one that set it is refused (:meth:`JsonConfig.from_mapping`).
 #: ``patch_timeconst``: the held patch soft but for the grasped vertex, fresh held out
 #: 220-229 flat + 220-224 displaced 25/60, 36/45, 19/30 against the defaults' 32/60, 35/45,
-#: 19/30 (the fifteenth pass).
-FOLD_REMOVED_FIELDS = MappingProxyType({"patch_timeconst": None})
+#: 19/30 (the fifteenth pass). ``held_edge_reach``, ``held_edge_width``, ``held_edge_roles``:
+#: the grasp holding a strip along the fold line (on the sleeve folds), fresh held out
+#: 240-249 flat + 240-244 displaced and 250-259 flat 45/100 and 54/75 against the defaults'
+#: 42/100 and 54/75, its sleeve folds 23/48 against 28/48 on the short sleeve top (the
+#: eighteenth pass).
+#: Where :attr:`FoldConfig.press_crease` presses (:attr:`FoldConfig.press_target`).
+PRESS_TARGETS = ("crease", "node")
+FOLD_REMOVED_FIELDS = MappingProxyType(
+    {
+        "patch_timeconst": None,
+        "held_edge_reach": None,
+        "held_edge_width": 0.01,
+        "held_edge_roles": [],
+    }
+)
 #: :class:`~graphcloth.pipeline.scene.SceneConfig` fields removed the same way, read from a
 #: trial config's ``"scene"`` entry (:func:`graphcloth.pipeline.experiments.fold_trial`):
 #: the crease strips (``crease_edge_length`` None left them off, ``crease_half_width`` was
 #: their width), held out 33/60 and 30/45 against the defaults' 31/60 and 28/45 at 3.2x the
 #: CPU a step (the fourteenth pass).
-#: Where :attr:`FoldConfig.press_crease` presses (:attr:`FoldConfig.press_target`).
-PRESS_TARGETS = ("crease", "node")
 SCENE_REMOVED_FIELDS = MappingProxyType({"crease_edge_length": None, "crease_half_width": 0.03})
 
 
@@ -301,21 +312,6 @@ class FoldConfig(JsonConfig):
         where the arm cannot make it, the plain arc). With ``turn_patch``, 0.03 placed 26/40,
         27/30 and 12/20 on the tuning seeds 0-9 (short sleeve top, long sleeve top,
         trousers; the defaults 21/40, 24/30, 11/20).
-    held_edge_reach : float or None
-        Hold a strip along the fold line instead of the patch within ``grasp_radius``: the
-        grasped vertex and the vertices beside it, at most ``held_edge_width`` from the line
-        through it parallel to the fold line and at most this far from it, metres (up to the
-        grasp's 6 slots; :class:`robots.cloth_runtime.HeldEdge`). Carried over unturned, a
-        patch's vertices nearer the fold line than the grasped one land beyond where the fold
-        lays them and drag the garment under the place (the record's fifteenth pass); the
-        strip's lie at the grasped one's distance from the fold line. Default None: the patch.
-    held_edge_width : float
-        The strip's half width across the fold line, metres (default 0.01; with
-        ``held_edge_reach`` only).
-    held_edge_roles : tuple of str
-        With ``held_edge_reach``, only the folds whose pick has one of these roles
-        (:data:`planners.task.FOLD_STEPS`) hold the strip, the others the patch (default
-        empty: every fold).
     press_crease : bool
         Press the crease after each release: the closed gripper rises, moves back over the
         flap to the crease's top (the highest point of the flap between the fold line and the
@@ -362,9 +358,6 @@ class FoldConfig(JsonConfig):
     turn_patch: bool = False
     turn_roles: tuple[str, ...] = ()
     slide_back: float = 0.0
-    held_edge_reach: float | None = None
-    held_edge_width: float = 0.01
-    held_edge_roles: tuple[str, ...] = ()
     press_crease: bool = False
     press_target: str = "crease"
     press_hold_s: float = 0.3
@@ -384,7 +377,6 @@ class FoldConfig(JsonConfig):
         check_non_negative(self, "overfold", "release_pause_s", "release_open_s", "slide_back")
         check_flags(self, "turn_patch")
         check_positive(self, "carry_end_speed", "carry_end_length")
-        check_positive(self, "held_edge_reach", "held_edge_width")
         check_non_negative(self, "press_hold_s")
         check_flags(self, "press_crease")
         if self.press_target not in PRESS_TARGETS:
@@ -403,7 +395,7 @@ class FoldConfig(JsonConfig):
                 f"FoldConfig.grasp_vertices must be None or an integer >= 1, got {held!r}"
             )
         roles = sorted({pick for steps in FOLD_STEPS.values() for pick, _ in steps})
-        for name in ("pinch_roles", "turn_roles", "held_edge_roles"):
+        for name in ("pinch_roles", "turn_roles"):
             value = getattr(self, name)
             if isinstance(value, str) or not all(
                 isinstance(role, str) and role in roles for role in value
@@ -428,8 +420,6 @@ class FoldConfig(JsonConfig):
             robot_only_transits=self.robot_only_transits, release_pause_s=self.release_pause_s,
             release_open_s=self.release_open_s, short_releases_m=FOLD_SHORT_RELEASES_M,
             grasp_vertices=self.grasp_vertices, turn_patch=self.turn_patch,
-            held_edge=None if self.held_edge_reach is None
-            else (self.held_edge_width, self.held_edge_reach),
             press_crease=self.press_crease, press_target=self.press_target,
             press_hold_s=self.press_hold_s,
         )  # fmt: skip

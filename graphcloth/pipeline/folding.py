@@ -156,9 +156,8 @@ class _FoldTask:
 
     def _options(self, k: int) -> StepOptions:
         """Step ``k``'s options: a pinch where its pick's role is one of the config's
-        ``pinch_roles``, a turned patch where it is one of its ``turn_roles``, the patch
-        rather than a held edge where ``held_edge_roles`` has others (the plan of a known
-        category follows :data:`FOLD_STEPS`)."""
+        ``pinch_roles``, a turned patch where it is one of its ``turn_roles`` (the plan of a
+        known category follows :data:`FOLD_STEPS`)."""
         steps = FOLD_STEPS.get(self.category, ())
         role = steps[k][0] if k < len(steps) else None
         options = self.options
@@ -166,8 +165,6 @@ class _FoldTask:
             options = dataclasses.replace(options, grasp_vertices=1)
         if role in self.config.turn_roles:
             options = dataclasses.replace(options, turn_patch=True)
-        if self.config.held_edge_roles and role not in self.config.held_edge_roles:
-            options = dataclasses.replace(options, held_edge=None)
         return options
 
     def stop_after(self, k: int, record: StepResult, result: EpisodeResult) -> str | None:

@@ -36,7 +36,6 @@ from graphcloth.pipeline.step_targets import (
 from planners.motion import GripperEvent, MotionPlanningError
 from planners.task import Step
 from planners.timing import timed
-from robots.cloth_runtime import HeldEdge
 from robots.simulation import Simulation
 
 __all__ = ["StepFailed", "StepNotStarted", "run_step"]
@@ -159,11 +158,6 @@ def run_step(
         # the arc ends beyond the release where it slides back onto it
         beyond = release + carry.slide_back * horizontal_direction(targets.pick, release)
         turn = PatchTurn(scene.cloth, record.arm, targets.pick, beyond)
-    edge = None
-    if options.held_edge is not None:
-        # the fold line's direction: across the carry, in the table plane
-        carried = horizontal_direction(targets.pick, release)
-        edge = HeldEdge(np.array([-carried[1], carried[0]]), *options.held_edge)
     under = int(np.argmin(np.linalg.norm(vertices[:, :2] - targets.place[:2], axis=1)))
     under_seen = vertices[under].copy()
 
@@ -173,7 +167,7 @@ def run_step(
         if event.action == "close":
             held = scene.cloth.grasp(
                 event.arm, site, options.grasp_radius, top_layer=options.top_layer,
-                most=options.grasp_vertices, edge=edge,
+                most=options.grasp_vertices,
             )  # fmt: skip
             if len(held) == 0:
                 grasp_problem.append(

@@ -63,10 +63,6 @@ class StepOptions:
     turn_patch : bool
         Turn the held patch over with the carry (:mod:`graphcloth.pipeline.patch_turn`;
         default False: it keeps its offsets in the gripper's frame).
-    held_edge : (float, float) or None
-        Hold the grasped vertex and those beside it along the fold line, within this half
-        width across it and this reach of it, metres (:class:`robots.cloth_runtime.HeldEdge`;
-        default None: every vertex within ``grasp_radius``).
     press_crease : bool
         After the release, press the crease's top on the flap (:mod:`graphcloth.pipeline.press`;
         default False).
@@ -95,7 +91,6 @@ class StepOptions:
     short_releases_m: tuple[float, ...] = ()
     grasp_vertices: int | None = None
     turn_patch: bool = False
-    held_edge: tuple[float, float] | None = None
     press_crease: bool = False
     press_target: str = "crease"
     press_hold_s: float = 0.3
