@@ -136,6 +136,7 @@ class Cloth:
             ``grasp_slots``). The held vertices keep their offsets in the gripper's frame, so
             several held vertices are a rigid patch that turns with the gripper; one is a
             pinch about which the cloth pivots freely.
+
         Returns
         -------
         list of int

@@ -2,14 +2,15 @@
 
 Across the 4 cm mesh a fold's crease stands as an arch 3-5 cm high that leans after the release
 and pushes or draws the flap along the layer under it (the record's thirteenth and fourteenth
-passes). The press lays it down where the fold left it: once the held part is let go, the
-gripper, its fingers still closed, rises, moves back over the flap towards the fold line
-(:data:`PRESS_CLEARANCE_M` over the release) to the crease's top (:func:`crease_top`),
-comes straight down onto it until a pad at its
-fingertips (:func:`add_press_pads`) lies just above the layer under the place, holds still,
-and rises again. The pad is the only part of the robot that touches the cloth, and only
-during the press (:func:`pads_touching`); the garment scene's cloth otherwise ignores the
-robot (``robot_contact=False``).
+passes). The press: once the held part is let go, the gripper, its fingers still closed,
+rises :data:`PRESS_CLEARANCE_M` over the release, moves over the press point (the crease's
+top, :func:`crease_top`, or the place), comes straight down until a pad at its fingertips
+(:func:`add_press_pads`) lies just above the layer under the place, holds still, and rises
+again. The pad is the only part of the robot that touches the cloth, and only on the way
+down and in the hold (:func:`pads_touching`); the garment scene's cloth otherwise ignores the
+robot (``robot_contact=False``). Off by default (``FoldConfig.press_crease``): it lost on
+the tuning seeds, and the arch stands again once the pad rises (the record's eighteenth
+pass).
 """
 
 from __future__ import annotations
