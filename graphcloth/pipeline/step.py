@@ -36,6 +36,7 @@ from graphcloth.pipeline.step_targets import (
 from planners.motion import GripperEvent, MotionPlanningError
 from planners.task import Step
 from planners.timing import timed
+from robots.checks import ArgumentValueError
 from robots.simulation import Simulation
 
 __all__ = ["StepFailed", "StepNotStarted", "run_step"]
@@ -134,11 +135,15 @@ def run_step(
 
         def press_now() -> Press | None:
             """The press of the crease as the cloth now lies, or None where the arm cannot
-            make it (the step goes on without it)."""
+            make it or the flap is too short to press (the step goes on without it); planned
+            during the simulation, its time counts there."""
             if options.press_target == "node":
                 top = targets.place
             else:
-                top = crease_top(scene.cloth.vertices(), targets.pick, release, targets.place)
+                try:
+                    top = crease_top(scene.cloth.vertices(), targets.pick, release, targets.place)
+                except ArgumentValueError:
+                    return None
             try:
                 press = plan_press(
                     scene.planners[record.arm], motion.place_q, release, top,
