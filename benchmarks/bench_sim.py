@@ -271,8 +271,6 @@ FOLD_CONFIGS = {
     "turnsl": ({"turn_roles": ("sleeve_left", "sleeve_right")}, {}),
     # every patch turned, the arc 3 cm past its release and slid back onto it
     "turnslide": ({"turn_patch": True, "slide_back": 0.03}, {}),
-    # the crease pressed after every release (graphcloth.pipeline.press)
-    "press": ({"press_crease": True}, {}),
 }
 
 

@@ -172,15 +172,25 @@ def test_a_saved_fold_config_with_a_removed_field_loads_only_where_it_was_off(tm
         FoldConfig.from_mapping({"patch_time": 0.05})
 
 
-def test_a_saved_fold_config_with_the_removed_held_edge_loads_only_where_it_was_off():
-    # a trial record of the eighteenth pass's defaults: the held edge off, its roles empty
-    off = {"held_edge_reach": None, "held_edge_width": 0.01, "held_edge_roles": []}
+def test_a_saved_fold_config_with_the_removed_held_edge_or_press_loads_only_where_it_was_off():
+    # a trial record of the eighteenth pass's defaults: the held edge and the press off
+    off = {
+        "held_edge_reach": None,
+        "held_edge_width": 0.01,
+        "held_edge_roles": [],
+        "press_crease": False,
+        "press_target": "crease",
+        "press_hold_s": 0.3,
+    }
     saved = {**FoldConfig().to_json(), **off}
     assert FoldConfig.from_mapping(saved) == FoldConfig()
     for name, value in (
         ("held_edge_reach", 0.08),
         ("held_edge_width", 0.015),
         ("held_edge_roles", ["sleeve_left", "sleeve_right"]),
+        ("press_crease", True),
+        ("press_target", "node"),
+        ("press_hold_s", 1.0),
     ):
         with pytest.raises(ConfigError, match=rf"FoldConfig\.{name} was removed"):
             FoldConfig.from_mapping({**saved, name: value})

@@ -49,15 +49,19 @@ FOLD_CARRY_ACCELERATION = 0.5
 #: the grasp holding a strip along the fold line (on the sleeve folds), fresh held out
 #: 240-249 flat + 240-244 displaced and 250-259 flat 45/100 and 54/75 against the defaults'
 #: 42/100 and 54/75, its sleeve folds 23/48 against 28/48 on the short sleeve top (the
-#: eighteenth pass).
-#: Where :attr:`FoldConfig.press_crease` presses (:attr:`FoldConfig.press_target`).
-PRESS_TARGETS = ("crease", "node")
+#: eighteenth pass). ``press_crease``, ``press_target``, ``press_hold_s``: the closed
+#: gripper pressing the crease after each release with a pad touching the cloth, lost on
+#: tuning seeds (short sleeve top flat 0-1 1/8 against 3/8, on the node 5/16; the crease
+#: 4.6-5.1 cm high before a press and 4.2-4.6 cm after; the eighteenth pass).
 FOLD_REMOVED_FIELDS = MappingProxyType(
     {
         "patch_timeconst": None,
         "held_edge_reach": None,
         "held_edge_width": 0.01,
         "held_edge_roles": [],
+        "press_crease": False,
+        "press_target": "crease",
+        "press_hold_s": 0.3,
     }
 )
 #: :class:`~graphcloth.pipeline.scene.SceneConfig` fields removed the same way, read from a
@@ -312,20 +316,6 @@ class FoldConfig(JsonConfig):
         where the arm cannot make it, the plain arc). With ``turn_patch``, 0.03 placed 26/40,
         27/30 and 12/20 on the tuning seeds 0-9 (short sleeve top, long sleeve top,
         trousers; the defaults 21/40, 24/30, 11/20).
-    press_crease : bool
-        Press the crease after each release: the closed gripper rises, moves back over the
-        flap to the crease's top (the highest point of the flap between the fold line and the
-        place, :func:`graphcloth.pipeline.press.crease_top`), comes down until a pad at its
-        fingertips, which touches the cloth only then, lies 4 mm above the layer under the
-        place, holds ``press_hold_s`` and rises (:mod:`graphcloth.pipeline.press`; needs
-        ``robot_only_transits``; where the arm cannot make the press, the step goes on
-        without it). Default False.
-    press_target : str
-        Where the press comes down (with ``press_crease``): ``"crease"`` (default) on the
-        crease's top, ``"node"`` on the place target, the pad's 8 cm plate over the node and
-        the flap's end.
-    press_hold_s : float
-        Simulated seconds the press holds at its lowest point (default 0.3).
     """
 
     removed_fields = FOLD_REMOVED_FIELDS
@@ -358,9 +348,6 @@ class FoldConfig(JsonConfig):
     turn_patch: bool = False
     turn_roles: tuple[str, ...] = ()
     slide_back: float = 0.0
-    press_crease: bool = False
-    press_target: str = "crease"
-    press_hold_s: float = 0.3
 
     def __post_init__(self) -> None:
         try:
@@ -377,14 +364,6 @@ class FoldConfig(JsonConfig):
         check_non_negative(self, "overfold", "release_pause_s", "release_open_s", "slide_back")
         check_flags(self, "turn_patch")
         check_positive(self, "carry_end_speed", "carry_end_length")
-        check_non_negative(self, "press_hold_s")
-        check_flags(self, "press_crease")
-        if self.press_target not in PRESS_TARGETS:
-            raise ConfigError(
-                f"FoldConfig.press_target must be one of {PRESS_TARGETS}, got {self.press_target!r}"
-            )
-        if self.press_crease and not self.robot_only_transits:
-            raise ConfigError("FoldConfig.press_crease needs robot_only_transits True")
         if self.carry_end_speed is not None and self.timing != "through":
             raise ConfigError(
                 f"FoldConfig.carry_end_speed needs timing 'through', got timing {self.timing!r}"
@@ -420,8 +399,6 @@ class FoldConfig(JsonConfig):
             robot_only_transits=self.robot_only_transits, release_pause_s=self.release_pause_s,
             release_open_s=self.release_open_s, short_releases_m=FOLD_SHORT_RELEASES_M,
             grasp_vertices=self.grasp_vertices, turn_patch=self.turn_patch,
-            press_crease=self.press_crease, press_target=self.press_target,
-            press_hold_s=self.press_hold_s,
         )  # fmt: skip
 
 

@@ -106,14 +106,6 @@ class StepResult:
     place_drift_m : float or None
         How far the garment under the place target moved (horizontally) from the view the
         step was planned on to the release, metres.
-    press_m : list of float or None
-        Folding with a press (``FoldConfig.press_crease``): the grasp frame's lowest point in
-        it, world, metres; None without one (off, or its motion not found).
-    press_contacts : int or None
-        Contacts of the press pad with the cloth at that point.
-    crease_before_m, crease_after_m : float or None
-        The cloth's highest point near the press point over the table, as the press began and
-        as it lifted off, metres (:func:`~graphcloth.pipeline.step_execution.crease_height`).
     rest : str or None
         How the cloth's settling after the release ended (:meth:`robots.rest.Rest.note`:
         which rest test, or the cap, after how many simulated seconds); None if the step did
@@ -143,10 +135,6 @@ class StepResult:
     gripper_error_m: float | None = None
     release_error_m: float | None = None
     place_drift_m: float | None = None
-    press_m: list[float] | None = None
-    press_contacts: int | None = None
-    crease_before_m: float | None = None
-    crease_after_m: float | None = None
     rest: str | None = None
     timings: StepTimings = field(default_factory=StepTimings)
 
@@ -180,10 +168,6 @@ class StepResult:
                 "gripper_error_m": self.gripper_error_m,
                 "release_error_m": self.release_error_m,
                 "place_drift_m": self.place_drift_m,
-                "press_m": self.press_m,
-                "press_contacts": self.press_contacts,
-                "crease_before_m": self.crease_before_m,
-                "crease_after_m": self.crease_after_m,
                 "rest": self.rest,
                 "timings": self.timings.to_json(),
             }

@@ -18,7 +18,6 @@ import numpy as np
 
 from graphcloth.garments import sample_shape
 from graphcloth.pipeline.perception import Observation, segment_garment, table_region
-from graphcloth.pipeline.press import add_press_pads, pads_off
 from graphcloth.pipeline.scoring import covered_area
 from graphcloth.pipeline.workcell import VIDEO_CAMERA, pipeline_spec, pipeline_workcell
 from planners.motion import MotionPlanner
@@ -260,8 +259,6 @@ class GarmentScene:
             self.position, config.image_size, table_x_range=config.table_x_range
         )
         spec = pipeline_spec(self.workcell, cache=cache)
-        # off (touching nothing) but while a fold presses its crease (FoldConfig.press_crease)
-        add_press_pads(spec)
         spec.visual.global_.offwidth = max(width, config.video_size[0], 640)
         spec.visual.global_.offheight = max(height, config.video_size[1], 480)
         mirror = np.array([1.0, -1.0]) * self.scale
@@ -287,7 +284,6 @@ class GarmentScene:
             solver=config.solver,
         )
         model = spec.compile()
-        pads_off(model)
         robot = load_baxter()
         self._cache = cache
         self._robot_simulation: Simulation | None = None

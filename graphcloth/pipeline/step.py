@@ -18,15 +18,10 @@ from graphcloth.pipeline.config import StepOptions
 from graphcloth.pipeline.grasping import grasp_targets
 from graphcloth.pipeline.patch_turn import PatchTurn
 from graphcloth.pipeline.perception import Observation, PerceptionError, surface_point
-from graphcloth.pipeline.press import Press, crease_top, plan_press
 from graphcloth.pipeline.results import StepResult
 from graphcloth.pipeline.scene import GarmentScene
 from graphcloth.pipeline.scoring import placement_error
-from graphcloth.pipeline.step_execution import (
-    PressReading,
-    execute_beside_cloth,
-    execute_with_cloth,
-)
+from graphcloth.pipeline.step_execution import execute_beside_cloth, execute_with_cloth
 from graphcloth.pipeline.step_targets import (
     first_reachable,
     horizontal_direction,
@@ -36,7 +31,6 @@ from graphcloth.pipeline.step_targets import (
 from planners.motion import GripperEvent, MotionPlanningError
 from planners.task import Step
 from planners.timing import timed
-from robots.checks import ArgumentValueError
 from robots.simulation import Simulation
 
 __all__ = ["StepFailed", "StepNotStarted", "run_step"]
@@ -130,30 +124,6 @@ def run_step(
     if len(errors) == len(arms):
         error = errors[0]
         raise StepNotStarted(f"motion planning: {type(error).__name__}: {error}") from error
-    press_now = None
-    if options.press_crease:
-
-        def press_now() -> Press | None:
-            """The press of the crease as the cloth now lies, or None where the arm cannot
-            make it or the flap is too short to press (the step goes on without it); planned
-            during the simulation, its time counts there."""
-            if options.press_target == "node":
-                top = targets.place
-            else:
-                try:
-                    top = crease_top(scene.cloth.vertices(), targets.pick, release, targets.place)
-                except ArgumentValueError:
-                    return None
-            try:
-                press = plan_press(
-                    scene.planners[record.arm], motion.place_q, release, top,
-                    float(place_surface[2]), scene.table_top_z,
-                )  # fmt: skip
-            except MotionPlanningError:
-                return None
-            record.press_m = press.point.tolist()
-            return press
-
     grasp_problem: list[str] = []
     hold_offset: list[float] = []
     # the garment vertex under the place target, as the step's view saw it
@@ -200,16 +170,11 @@ def run_step(
                     )
             scene.cloth.release(event.arm)
 
-    def on_press(reading: PressReading) -> None:
-        record.press_contacts = reading.contacts
-        record.crease_before_m = reading.crease_before_m
-        record.crease_after_m = reading.crease_after_m
-
     try:
         with timed() as simulating:
             if options.robot_only_transits:
                 rest = execute_beside_cloth(
-                    scene, motion, back, on_gripper, on_frame, options, turn, press_now, on_press
+                    scene, motion, back, on_gripper, on_frame, options, turn
                 )
             else:
                 rest = execute_with_cloth(scene, motion, back, on_gripper, on_frame, options, turn)

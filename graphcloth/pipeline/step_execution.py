@@ -9,14 +9,12 @@ The grasp and the release happen at the trajectory's gripper events (the caller'
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
 from graphcloth.pipeline.config import StepOptions
 from graphcloth.pipeline.patch_turn import PatchTurn, carry_frames
-from graphcloth.pipeline.press import Press, pads_touching
 from graphcloth.pipeline.scene import GarmentScene
 from planners.motion import (
     GripperEvent,
@@ -32,15 +30,11 @@ from robots.simulation import Simulation
 
 __all__ = [
     "CONTACT_PERIOD_S",
-    "CREASE_RADIUS_M",
     "EASE_STAGE_S",
     "EASE_TIMECONST_S",
-    "PressReading",
-    "crease_height",
     "ease_release",
     "execute_beside_cloth",
     "execute_with_cloth",
-    "press_flap",
     "split_at_release",
 ]
 
@@ -157,69 +151,6 @@ def ease_release(scene: GarmentScene, arm: str, seconds: float) -> None:
         model.eq_solref[held] = stiff
 
 
-@dataclass(frozen=True)
-class PressReading:
-    """What a press did (:func:`press_flap`).
-
-    Attributes
-    ----------
-    contacts : int
-        Contacts between the pad and the cloth at the press's lowest point.
-    crease_before_m, crease_after_m : float
-        Height over the table of the cloth's highest vertex within :data:`CREASE_RADIUS_M`
-        (horizontally) of the press point, as the press began and once the pad rose again,
-        metres.
-    """
-
-    contacts: int
-    crease_before_m: float
-    crease_after_m: float
-
-
-#: The crease's height is read over the vertices this near the press point, metres: the
-#: arch's top stands about 3.5 cm from the fold line.
-CREASE_RADIUS_M = 0.06
-
-
-def crease_height(scene: GarmentScene, point: np.ndarray) -> float:
-    """The cloth's highest vertex within :data:`CREASE_RADIUS_M` of ``point`` (horizontally),
-    over the table top, metres (0 where none is)."""
-    vertices = scene.cloth.vertices()
-    near = np.hypot(*(vertices[:, :2] - np.asarray(point)[:2]).T) <= CREASE_RADIUS_M
-    return float(vertices[near, 2].max() - scene.table_top_z) if near.any() else 0.0
-
-
-def press_flap(
-    scene: GarmentScene,
-    arm: str,
-    press: Press,
-    options: StepOptions,
-    on_frame: Callable[[Simulation], None] | None = None,
-) -> PressReading:
-    """Press the released flap in the garment scene: down and hold (the pad touching the
-    cloth), then up.
-
-    The arm starts at the release, the cloth let go; it ends over the press point at the
-    clearance height (:attr:`Press.back` brings it to the release). The pad holds still at
-    the bottom for ``options.press_hold_s``.
-    """
-    run = {
-        "on_frame": on_frame, "gripper_dwell_s": options.gripper_dwell_s,
-        "start_tolerance": options.tracking_tolerance, "contact_period_s": CONTACT_PERIOD_S,
-    }  # fmt: skip
-    simulation = scene.simulation
-    before = crease_height(scene, press.point)
-    with pads_touching(simulation.model, arm) as pad:
-        execute_trajectory(press.down, simulation, **run)
-        simulation.step(int(round(options.press_hold_s / simulation.model.opt.timestep)))
-        contact = simulation.data.contact
-        contacts = int(np.count_nonzero(np.any(contact.geom == pad, axis=1)))
-    # the pad rises touching nothing: touching, it drew the flap up with it (up to 9 cm in
-    # tests/test_pipeline_press.py's scene), which a real pad on cloth does not
-    execute_trajectory(press.up, simulation, **run)
-    return PressReading(contacts, before, crease_height(scene, press.point))
-
-
 def execute_beside_cloth(
     scene: GarmentScene,
     motion: PickAndPlace,
@@ -228,8 +159,6 @@ def execute_beside_cloth(
     on_frame: Callable[[], None] | None,
     options: StepOptions,
     turn: PatchTurn | None = None,
-    press: Callable[[], Press | None] | None = None,
-    on_press: Callable[[PressReading], None] | None = None,
 ) -> Rest:
     """The empty-handed motions in the robot-only scene, the carry beside the cloth.
 
@@ -240,12 +169,6 @@ def execute_beside_cloth(
     stops once at rest), and the arm opens, retreats and goes home in the robot-only scene.
     Video frames show the arm where it is in either scene. Returns how the cloth's
     settling after the release ended.
-
-    With ``press`` (called once the cloth is let go, it plans the press as the cloth lies:
-    :func:`graphcloth.pipeline.press.plan_press`, or None), the closed gripper presses the
-    flap in the garment scene (:func:`press_flap`; its reading goes to ``on_press``) and
-    comes back over the release in the robot-only scene; the cloth then settles for that
-    much longer.
     """
     robot = scene.robot_simulation
     close, release = motion.trajectory.gripper_events
@@ -273,17 +196,8 @@ def execute_beside_cloth(
     _hold_before_release(scene, release.arm, options)
     on_gripper(release, scene.simulation)
     rest_s = options.gripper_dwell_s + away.duration + back.trajectory.duration + options.settle_s
-    planned = None if press is None else press()
-    if planned is not None:
-        reading = press_flap(scene, release.arm, planned, options, _frames(on_frame, scene, None))
-        if on_press is not None:
-            on_press(reading)
-        robot.copy_robot_state(scene.simulation)
-        execute_trajectory(planned.back, robot, on_frame=_frames(on_frame, scene, robot), **run)
-        rest = scene.settle(min(rest_s + planned.back.duration, MAX_SETTLE_S))
-    else:
-        rest = scene.settle(min(rest_s, MAX_SETTLE_S))
-        robot.copy_robot_state(scene.simulation)
+    rest = scene.settle(min(rest_s, MAX_SETTLE_S))
+    robot.copy_robot_state(scene.simulation)
     for trajectory in (away, back.trajectory):
         execute_trajectory(trajectory, robot, on_frame=_frames(on_frame, scene, robot), **run)
     scene.simulation.copy_robot_state(robot)

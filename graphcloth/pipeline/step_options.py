@@ -63,14 +63,6 @@ class StepOptions:
     turn_patch : bool
         Turn the held patch over with the carry (:mod:`graphcloth.pipeline.patch_turn`;
         default False: it keeps its offsets in the gripper's frame).
-    press_crease : bool
-        After the release, press the crease's top on the flap (:mod:`graphcloth.pipeline.press`;
-        default False).
-    press_target : str
-        Where it presses: ``"crease"`` (the crease's top,
-        :func:`graphcloth.pipeline.press.crease_top`) or ``"node"`` (the place target).
-    press_hold_s : float
-        The press holds still at its lowest point this long, simulated seconds.
     """
 
     carry: Carry
@@ -91,6 +83,3 @@ class StepOptions:
     short_releases_m: tuple[float, ...] = ()
     grasp_vertices: int | None = None
     turn_patch: bool = False
-    press_crease: bool = False
-    press_target: str = "crease"
-    press_hold_s: float = 0.3
