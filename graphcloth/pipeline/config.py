@@ -45,8 +45,25 @@ FOLD_CARRY_ACCELERATION = 0.5
 #: value still loads, one that set it is refused (:meth:`JsonConfig.from_mapping`).
 #: ``patch_timeconst``: the held patch soft but for the grasped vertex, fresh held out
 #: 220-229 flat + 220-224 displaced 25/60, 36/45, 19/30 against the defaults' 32/60, 35/45,
-#: 19/30 (the fifteenth pass).
-FOLD_REMOVED_FIELDS = MappingProxyType({"patch_timeconst": None})
+#: 19/30 (the fifteenth pass). ``held_edge_reach``, ``held_edge_width``, ``held_edge_roles``:
+#: the grasp holding a strip along the fold line (on the sleeve folds), fresh held out
+#: 240-249 flat + 240-244 displaced and 250-259 flat 45/100 and 54/75 against the defaults'
+#: 42/100 and 54/75, its sleeve folds 23/48 against 28/48 on the short sleeve top (the
+#: eighteenth pass). ``press_crease``, ``press_target``, ``press_hold_s``: the closed
+#: gripper pressing the crease after each release with a pad touching the cloth, lost on
+#: tuning seeds (short sleeve top flat 0-1 1/8 against 3/8, on the node 5/16; the crease
+#: 4.6-5.1 cm high before a press and 4.2-4.6 cm after; the eighteenth pass).
+FOLD_REMOVED_FIELDS = MappingProxyType(
+    {
+        "patch_timeconst": None,
+        "held_edge_reach": None,
+        "held_edge_width": 0.01,
+        "held_edge_roles": [],
+        "press_crease": False,
+        "press_target": "crease",
+        "press_hold_s": 0.3,
+    }
+)
 #: :class:`~graphcloth.pipeline.scene.SceneConfig` fields removed the same way, read from a
 #: trial config's ``"scene"`` entry (:func:`graphcloth.pipeline.experiments.fold_trial`):
 #: the crease strips (``crease_edge_length`` None left them off, ``crease_half_width`` was
