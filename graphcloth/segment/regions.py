@@ -21,6 +21,7 @@ import numpy as np
 
 from robots.checks import ArgumentValueError, check_integer, check_number
 
+from .edge_fills import fill_between
 from .joining import (
     fill_near,
     fragment_feature_sums,
@@ -253,8 +254,9 @@ def vote_areas(
 
     With ``fragment_areas``, the kept fragments (voted cloth, or with ``cloth_from_depth``
     every fragment above the table) are areas; with ``fragment_join`` they are joined by
-    ``features`` (:mod:`graphcloth.segment.joining`), and ``fragment_fill_px`` gives the edge
-    pixels next to an area its label.
+    ``features`` (:mod:`graphcloth.segment.joining`), ``fragment_fill_px`` gives the edge
+    pixels next to an area its label, and ``fragment_between_px`` those with one area on both
+    sides (:func:`~graphcloth.segment.edge_fills.fill_between`).
 
     Parameters
     ----------
@@ -334,6 +336,8 @@ def vote_areas(
         else:
             sure = np.ones(int(fragments.max(initial=0)) + 1)
         filled = fill_near(voted, on_cloth & ~steps, reach_px=config.fragment_fill_px)
+        if config.fragment_between_px:
+            filled = fill_between(filled, on_cloth & ~steps, reach_px=config.fragment_between_px)
         if config.fragment_step_fill:
             filled = fill_upper_edges(filled, depth, on_cloth & steps, step_m=step)
         if config.fragment_far_fill:

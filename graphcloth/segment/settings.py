@@ -112,6 +112,10 @@ class SegmenterConfig:
         ``min_confidence`` drops doubtful joined areas first
     fragment_fill_px : int >= 0, with ``fragment_areas``: unclaimed cloth pixels off the
         depth steps within this distance of an area take its label, pixels
+    fragment_between_px : int >= 0, with ``fragment_areas``: unclaimed cloth pixels off the
+        depth steps that have one area on both sides within this distance along a row, a
+        column or a diagonal take its label (after ``fragment_fill_px``,
+        :func:`~graphcloth.segment.edge_fills.fill_between`; 0: none)
     fragment_step_fill : bool
         With ``fragment_areas``: the depth-step pixels on the nearer side of a step (the
         upper item's occluding edge) take the label of their own layer's neighbouring area
@@ -162,6 +166,7 @@ class SegmenterConfig:
     fragment_piece_delta_e: float = 10.0
     fragment_link_confidence: bool = False
     fragment_fill_px: int = 0
+    fragment_between_px: int = 0
     fragment_step_fill: bool = False
     fragment_far_fill: bool = False
 
@@ -231,6 +236,7 @@ class SegmenterConfig:
             check_number(self.fragment_fold_join, "fragment_fold_join", minimum=-1.0, maximum=1.0)
         check_number(self.fragment_fold_gap_m, "fragment_fold_gap_m", minimum=0.0, low_open=True)
         check_integer(self.fragment_fill_px, "fragment_fill_px", minimum=0)
+        check_integer(self.fragment_between_px, "fragment_between_px", minimum=0)
         check_integer(self.fragment_join_reach_px, "fragment_join_reach_px", minimum=1)
         if self.fragment_piece_px is not None:
             check_integer(self.fragment_piece_px, "fragment_piece_px", minimum=1)
@@ -251,6 +257,8 @@ class SegmenterConfig:
             )
         if self.fragment_far_fill and not (self.fragment_areas and self.fragment_delta_e):
             raise ArgumentValueError("fragment_far_fill needs fragment_areas and fragment_delta_e")
+        if self.fragment_between_px and not self.fragment_areas:
+            raise ArgumentValueError("fragment_between_px needs fragment_areas")
         if not isinstance(self.fragment_join_steps, bool):
             raise ArgumentTypeError(
                 f"fragment_join_steps must be a bool, got {self.fragment_join_steps!r}"
