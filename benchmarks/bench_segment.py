@@ -9,13 +9,14 @@ on ``--threads`` threads, and prints wall and process CPU time (median / p90), t
 whether the 200 ms goal is met (on CPU time: on a machine shared with other jobs, wall time is
 an upper bound). The segmenter's weights do not change its speed, so it is timed untrained
 unless ``--model`` gives a trained one; ``--arch vit-s16`` times the full ViT-S/16 encoder.
-``--piece-off`` also times the model with its piece test off (``fragment_piece_px`` None).
+``--piece-off`` also times the model with its piece test off (``fragment_piece_px`` None),
+``--between-px N`` with the edge fill between one area's parts on (``fragment_between_px`` N).
 The methods are timed in turn on each frame, in an order that rotates from frame to frame,
 so that a change in the machine's load falls on all of them alike. Also the area -> graphs
 step (contour + skeleton graph per area, depth on nodes).
 
 Run: ``python benchmarks/bench_segment.py [--quick] [--data DIR] [--model M.safetensors]
-[--piece-off] [--rounds R] [--arch vit-s16] [--threads N]``.
+[--piece-off] [--between-px N] [--rounds R] [--arch vit-s16] [--threads N]``.
 """
 
 from __future__ import annotations
@@ -71,6 +72,12 @@ def main(argv: list[str] | None = None) -> int:
         help="also time --model with its piece test off (fragment_piece_px None)",
     )
     parser.add_argument(
+        "--between-px",
+        type=int,
+        default=None,
+        help="also time --model with fragment_between_px set to this (the edge fill)",
+    )
+    parser.add_argument(
         "--rounds", type=int, default=1, help="time every frame this many times (default 1)"
     )
     parser.add_argument("--arch", choices=tuple(VIT_CONFIGS), default="quick")
@@ -81,6 +88,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.rounds < 1:
         parser.error(f"--rounds must be >= 1, got {args.rounds}")
+    if args.between_px is not None and (args.between_px < 1 or not args.model):
+        parser.error(f"--between-px needs a --model and a value >= 1, got {args.between_px}")
     torch.set_num_threads(args.threads)
     n = 4 if args.quick else 16
     if args.data:
@@ -104,40 +113,53 @@ def main(argv: list[str] | None = None) -> int:
         )
     felzenszwalb = FelzenszwalbSegmenter()
     functions = [lambda i: ours.segment(*pairs[i]), lambda i: felzenszwalb.segment(frames[i])]
-    if args.piece_off:
-        if ours.config.fragment_piece_px is None:
-            parser.error("--piece-off needs a --model whose piece test is on (fragment_piece_px)")
-        # the same weights and settings, the piece test off (a second module, one set of weights)
-        plain = NetworkSegmenter(
+    labels = ["ours (encoder + decoder + votes)", "felzenszwalb k=500"]
+
+    def variant(**change) -> NetworkSegmenter:
+        # the same weights and settings but ``change`` (a second module, one set of weights)
+        return NetworkSegmenter(
             "ours",
             ours.encoder,
             ours.decoder,
             ours.area_classes,
-            dataclasses.replace(ours.config, fragment_piece_px=None),
+            dataclasses.replace(ours.config, **change),
             ours.cloth_classes,
         ).eval()
+
+    if args.piece_off:
+        if ours.config.fragment_piece_px is None:
+            parser.error("--piece-off needs a --model whose piece test is on (fragment_piece_px)")
+        plain = variant(fragment_piece_px=None)
         functions.append(lambda i: plain.segment(*pairs[i]))
+        labels.append("ours, piece test off")
+    if args.between_px is not None:
+        between = variant(fragment_between_px=args.between_px)
+        functions.append(lambda i: between.segment(*pairs[i]))
+        labels.append(f"ours, fragment_between_px {args.between_px}")
     print(
         f"{len(pairs)} frames 640x480 x {args.rounds} rounds, torch threads {args.threads}, "
         f"encoder {ours.encoder!r}"
     )
     if args.model:
-        print(f"fragment_piece_px {ours.config.fragment_piece_px}")
+        print(
+            f"fragment_piece_px {ours.config.fragment_piece_px}, "
+            f"fragment_between_px {ours.config.fragment_between_px}"
+        )
     load = os.getloadavg()[0]
-    ours_ms, felz_ms, *rest = _times(functions, len(pairs), args.rounds)
+    timed = _times(functions, len(pairs), args.rounds)
     print(f"load average (1 min) {load:.1f} before, {os.getloadavg()[0]:.1f} after the timing")
-    print(_line("ours (encoder + decoder + votes)", ours_ms))
-    if rest:
-        print(_line("ours, piece test off", rest[0]))
-    print(_line("felzenszwalb k=500", felz_ms))
+    for label, ms in zip(labels, timed, strict=True):
+        print(_line(label, ms))
+    ours_ms, felz_ms = timed[:2]
     for label, k in (("wall", 0), ("CPU", 1)):
         ratio = np.median(ours_ms[k]) / np.median(felz_ms[k])
         print(f"ratio ours / felzenszwalb ({label}, median): {ratio:.2f}")
-    if rest:
-        ratio = np.median(ours_ms[1]) / np.median(rest[0][1])
-        print(f"ratio piece test on / off (CPU, median): {ratio:.2f}")
-    verdict = "PASS" if np.median(ours_ms[1]) <= 200.0 else "short"
-    print(f"goal <= 200 ms per 640x480 frame (CPU time, median): {verdict}")
+    for label, ms in zip(labels[2:], timed[2:], strict=True):
+        ratio = np.median(ms[1]) / np.median(ours_ms[1])
+        print(f"ratio {label} / ours (CPU, median): {ratio:.2f}")
+    for label, ms in [(labels[0], ours_ms), *zip(labels[2:], timed[2:], strict=True)]:
+        verdict = "PASS" if np.median(ms[1]) <= 200.0 else "short"
+        print(f"goal <= 200 ms per 640x480 frame (CPU time, median), {label}: {verdict}")
     found = [ours.segment(*pair) for pair in pairs]
     wall, cpu = [], []
     for scene, segmentation in zip(scenes, found, strict=True):

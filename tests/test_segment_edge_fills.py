@@ -93,7 +93,10 @@ def test_vote_areas_claims_the_edges_inside_a_checked_item_and_not_those_between
     area = np.bincount(checked[checked > 0]).argmax()
     inner = (instances == 1) & (np.arange(64) < 32)[None]
     assert (before[inner] == 0).sum() > 50
-    assert (after[inner] == area).all()
+    # all of them but the centres of the checks' corners, whose row and column are edge
+    # within the reach on both sides
+    left = {(int(r), int(c)) for r, c in zip(*np.nonzero(inner & (after != area)), strict=True)}
+    assert left == {(11, 11), (11, 23), (23, 11), (23, 23)}
     # the middle of the boundary between the two items has an area on each side: unclaimed
     assert (before[:, 32] == 0).all() and (after[:, 32] == 0).all()
     old, new = score_image(before, instances), score_image(after, instances)

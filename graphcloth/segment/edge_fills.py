@@ -18,8 +18,12 @@ import numpy as np
 
 from robots.checks import ArgumentValueError, check_integer
 
-#: the four lines through a pixel: (row step, column step)
-_AXES = ((0, 1), (1, 0), (1, 1), (1, -1))
+#: the lines through a pixel that are looked along, (row step, column step): its row and its
+#: column. Diagonals too let the pixels just outside a concave corner of an area's outline
+#: (another item's) see the area on both sides: on the 50 tuning scenes of the eighteenth
+#: pass (joining 0.99, every area kept), plain items' summed FDR rose 0.09 (reach 2) and 0.19
+#: (reach 3) with diagonals, 0.04 and 0.08 without, for 0.1-0.2 points more coverage.
+_AXES = ((0, 1), (1, 0))
 
 
 def _half_line(reach_px: int, step: tuple[int, int]) -> np.ndarray:
@@ -33,11 +37,12 @@ def _half_line(reach_px: int, step: tuple[int, int]) -> np.ndarray:
 def fill_between(labels: np.ndarray, fillable: np.ndarray, *, reach_px: int) -> np.ndarray:
     """Unlabelled ``fillable`` pixels with one label on both sides take it.
 
-    A pixel takes label ``L`` where, along some line through it (its row, its column or a
-    diagonal), the pixels within ``reach_px`` on *each* side hold at least one label and no
-    label but ``L`` (unlabelled pixels between are passed over); where two lines name two
-    labels it stays 0. So the pixels of an edge between two fragments of one area join it,
-    and those between two areas do not. One pass on ``labels`` as given.
+    A pixel takes label ``L`` where, along its row or its column, the pixels within
+    ``reach_px`` on *each* side hold at least one label and no label but ``L`` (unlabelled
+    pixels between are passed over); where the row and the column name two labels it stays
+    0. So the pixels of an edge between two fragments of one area join it, and those between
+    two areas do not. One pass on ``labels`` as given (the centre of a crossing of two edges,
+    unlabelled along both its row and its column, stays 0).
 
     Parameters
     ----------

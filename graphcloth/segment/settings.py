@@ -113,8 +113,8 @@ class SegmenterConfig:
     fragment_fill_px : int >= 0, with ``fragment_areas``: unclaimed cloth pixels off the
         depth steps within this distance of an area take its label, pixels
     fragment_between_px : int >= 0, with ``fragment_areas``: unclaimed cloth pixels off the
-        depth steps that have one area on both sides within this distance along a row, a
-        column or a diagonal take its label (after ``fragment_fill_px``,
+        depth steps that have one area on both sides within this distance along their row or
+        column take its label (after ``fragment_fill_px``,
         :func:`~graphcloth.segment.edge_fills.fill_between`; 0: none)
     fragment_step_fill : bool
         With ``fragment_areas``: the depth-step pixels on the nearer side of a step (the
