@@ -92,6 +92,14 @@ METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 #: 0.27 +- 0.14 % / 61.0 % -> 0.18 +- 0.10 % / 60.9 % (plain items' summed FDR 0.18 -> 0.04).
 #: Held out once (fifteenth pass, with 90 tuning scenes): ours' mFDR down on four of five sets
 #: and the same on the fifth, mean 0.74 -> 0.50 %, coverage 57.3 -> 56.8 %: kept.
+#: An unclaimed edge pixel with one area on both sides within 2 px along its row or column
+#: takes it (``fragment_between_px``, :func:`~graphcloth.segment.edge_fills.fill_between`):
+#: checked items lost 44.5 % of their pixels to pixels no area claims, most of them the
+#: middle of colour edges between their own joined checks. Tuning (90 scenes, calibrated,
+#: 0.99 / none / 0 both): 0.29 +- 0.12 % / 59.0 % -> 0.30 +- 0.12 % / 60.2 % (checks 33.5 ->
+#: 39.5 %). Held out once (eighteenth pass): coverage up on validation 36-59 (+0.8), the
+#: seed-5000 set (+1.4) and the fresh seed-8000 set (+1.1 +- 0.2, every scene up), mFDR +0.01,
+#: 0.00 and +0.02 +- 0.02 points: kept.
 AREA_SETTINGS = {
     "fragment_delta_e": 4.0,
     "fragment_areas": True,
@@ -107,6 +115,7 @@ AREA_SETTINGS = {
     "fragment_far_fill": True,
     "min_area": 0.0002,
     "fragment_piece_px": 1024,
+    "fragment_between_px": 2,
 }
 
 
