@@ -30,6 +30,7 @@ __all__ = [
     "contents_top",
     "hanging_length",
     "held_lowest",
+    "release_motion",
     "scene_heights",
     "store_pick_place",
     "top_down",
@@ -100,6 +101,10 @@ class CarryHeights:
         along it; None: straight down to ``release_z``.
     contents_z : float or None
         The contents' top seen under the release point (:func:`contents_top`), world z, m.
+    seen_hang : float or None
+        With ``StoreConfig.hang_view``: the hanging length seen over the basket
+        (:func:`~graphcloth.pipeline.store_hang.seen_release_z`), m; ``release_z`` is then
+        the one it set. None: not looked at (or nothing seen).
     """
 
     hang: float
@@ -108,9 +113,10 @@ class CarryHeights:
     lift_z: float | None = None
     touch_z: float | None = None
     contents_z: float | None = None
+    seen_hang: float | None = None
 
     def to_json(self) -> dict[str, float]:
-        keys = ("hang", "carry_z", "release_z", "lift_z", "touch_z", "contents_z")
+        keys = ("hang", "carry_z", "release_z", "lift_z", "touch_z", "contents_z", "seen_hang")
         return {k: round(float(getattr(self, k)), 4) for k in keys if getattr(self, k) is not None}
 
 
@@ -222,13 +228,16 @@ def store_pick_place(
     timeout_s: float = 2.0,
     rng: int = 1,
     sweep: np.ndarray | None = None,
+    hold: bool = False,
 ) -> PickAndPlace:
     """Down onto the pick, close, straight up to ``heights.carry_z`` (or to ``heights.lift_z``,
     then an OMPL transit to over the pick at ``heights.carry_z``), OMPL transit to over
     ``release`` (x, y) at ``heights.carry_z``, straight down to ``heights.release_z``, open,
     straight up ``approach_height``. With ``sweep``, the transit ends over ``release - sweep``
     and the lowering goes straight down to ``heights.touch_z``, then along a line to
-    ``release`` at ``heights.release_z``.
+    ``release`` at ``heights.release_z``. With ``hold``, the trajectory ends over the release
+    at ``heights.carry_z``, the cloth still held (its lowering, planned all the same, is left
+    to :func:`release_motion`).
 
     The Cartesian moves pass through their 1 cm waypoints (the held cloth's grasp point within
     ``carry.speed`` and ``carry.acceleration``); the transits stop at their vertices, as in
@@ -256,6 +265,9 @@ def store_pick_place(
     sweep : np.ndarray, shape (2,), optional
         World (x, y) the grasp frame moves on its way down from ``heights.touch_z`` to the
         release, m (needs ``heights.touch_z``); None: straight down.
+    hold : bool
+        Stop over the release with the cloth held (no ``open`` event; ``place_q`` is the
+        configuration there); not with ``sweep``.
 
     Raises
     ------
@@ -274,6 +286,8 @@ def store_pick_place(
     shift = np.zeros(2) if sweep is None else check_vector(sweep, "sweep", length=2)
     if sweep is not None and heights.touch_z is None:
         raise ArgumentValueError("a sweeping release needs carry heights with a touch_z")
+    if sweep is not None and hold:
+        raise ArgumentValueError("a held carry ends over the release; it cannot sweep")
     above = pick_pose.copy()
     if above.shape == (3,):
         above[2] += approach_height
@@ -314,9 +328,12 @@ def store_pick_place(
         planner.time_path(descend, through=True),
         held(lift),
         *(transit.trajectory for transit in transits[1:]),
-        held(lower),
-        planner.time_path(retreat, through=True),
     ]
+    if hold:
+        close = GripperEvent(float(parts[0].duration + parts[1].duration), planner.arm, "close")
+        trajectory = replace(concatenate(parts), gripper_events=(close,))
+        return PickAndPlace(trajectory, tuple(transits), descend[-1], np.array(pre_place))
+    parts += [held(lower), planner.time_path(retreat, through=True)]
     # the fingers close where the descent ends and open where the lowering ends
     ends = np.cumsum([part.duration for part in parts])
     events = (
@@ -325,6 +342,36 @@ def store_pick_place(
     )
     trajectory = replace(concatenate(parts), gripper_events=events)
     return PickAndPlace(trajectory, tuple(transits), descend[-1], np.array(lower[-1], dtype=float))
+
+
+def release_motion(
+    planner, start: np.ndarray, drop: float, carry: Carry, *, approach_height: float = 0.1
+) -> JointTrajectory:
+    """From ``start`` (the arm's configuration, rad, shape (7,)), straight down ``drop`` (m,
+    >= 0) with the held cloth, open, straight up ``approach_height`` (m, > 0): the release of
+    a carry that stopped over the basket (:func:`store_pick_place` with ``hold``), timed as
+    its lowering would have been (``carry``'s speed and acceleration through the 1 cm
+    waypoints).
+
+    Raises
+    ------
+    planners.motion.MotionPlanningError
+        Where the straight lines find no IK solution.
+    """
+    check_number(drop, "drop", minimum=0.0)
+    check_number(approach_height, "approach_height", minimum=0.0, low_open=True)
+    start = planner.check_start(start)
+    lower = planner.cartesian_path(start, -drop * UP) if drop > 0.0 else start[None, :]
+    retreat = planner.cartesian_path(lower[-1], approach_height * UP)
+    parts = [planner.time_path(retreat, through=True)]
+    if len(lower) > 1:
+        timed_lower = planner.time_path(
+            lower, through=True, tool_speed=carry.speed, tool_acceleration=carry.acceleration
+        )
+        parts.insert(0, timed_lower)
+    opened = parts[0].duration if len(parts) > 1 else 0.0
+    event = GripperEvent(float(opened), planner.arm, "open")
+    return replace(concatenate(parts), gripper_events=(event,))
 
 
 def top_down(position: np.ndarray, yaw: float | None) -> np.ndarray:

@@ -184,6 +184,16 @@ class StoreConfig(JsonConfig):
         held-out piles 650-652: 2 of 3 stored as with it off, 20/21 items against 19/21
         (651: it stored an item hanging over the outer wall, beyond the pile's camera);
         seventeenth pass.
+    hang_view : bool
+        With ``carry="hanging"`` and no ``release_sweep``: the carry stops over the basket,
+        a depth camera in front of the held cloth
+        (:meth:`~graphcloth.pipeline.store_scene.StoreScene.hang_view`) sees how far it
+        hangs under the fingers, and the lowering takes its lower end to 2 cm over the
+        contents before the fingers open (:mod:`graphcloth.pipeline.store_hang`; default
+        False; ``GraspOutcome.carry["seen_hang"]``): the estimate from a segmented area
+        spanning several items ran to 0.4-0.8 m against 0.16-0.31 m hung, the release was
+        capped at the arms' highest, and 4 of the 7 such releases on held-out piles 630-652
+        left their item over a wall (eighteenth pass).
     basket_margin : float
         Grasp points inside a basket keep this far from its walls' outer faces, m (> 0;
         0.05: the open fingers reach 37 mm from the grasp point across, and the wall is 1 cm).
@@ -242,6 +252,7 @@ class StoreConfig(JsonConfig):
     regrasp_inside: bool = False
     rim_parts: bool = False
     wall_view: bool = False
+    hang_view: bool = False
     basket_margin: float = 0.05
     stored_share: float = 0.8
     settle_s: float = 1.5
@@ -273,7 +284,7 @@ class StoreConfig(JsonConfig):
             )
         check_number(self.carry_clearance, "carry_clearance", minimum=0.0)
         check_number(self.release_clearance, "release_clearance", minimum=0.0)
-        for flag in ("regrasp_inside", "rim_parts", "wall_view"):
+        for flag in ("regrasp_inside", "rim_parts", "wall_view", "hang_view"):
             if not isinstance(getattr(self, flag), bool):
                 raise ArgumentValueError(f"{flag} must be a bool, got {getattr(self, flag)!r}")
         for name in (
@@ -312,6 +323,11 @@ class StoreConfig(JsonConfig):
             )
         if np.any(sweep) and self.carry != "hanging":
             raise ArgumentValueError("release_sweep needs carry='hanging'")
+        if self.hang_view and (self.carry != "hanging" or np.any(sweep)):
+            raise ArgumentValueError(
+                "hang_view sets a straight lowering of the hanging carry: it needs "
+                "carry='hanging' and no release_sweep"
+            )
         if self.reach_x is not None:
             low, high = check_vector(self.reach_x, "reach_x", length=2)
             if not low < high:

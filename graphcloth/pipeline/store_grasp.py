@@ -12,11 +12,19 @@ point and calls it once an attempt.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 
 from graphcloth.pipeline.results import StepResult
-from graphcloth.pipeline.store_carry import carry_lifts, held_lowest, store_pick_place, top_down
+from graphcloth.pipeline.store_carry import (
+    carry_lifts,
+    held_lowest,
+    release_motion,
+    store_pick_place,
+    top_down,
+)
+from graphcloth.pipeline.store_hang import HANG_VIEW_FLOOR, hanging_bottom, seen_release_z
 from graphcloth.pipeline.store_results import GraspOutcome
 from graphcloth.pipeline.store_scene import StoreScene
 from planners.motion import Carry, MotionPlanningError, execute_trajectory, pick_and_place
@@ -83,6 +91,7 @@ def execute_grasp(
         )  # fmt: skip
         for yaw in config.grasp_yaws
     ]
+    hold = False
     for arm, lift, yaw in options:
         release_z = scene.rim_z + config.release_height if lift is None else lift.release_z
         place = np.array([*scene.release_xy(arm), release_z])
@@ -100,11 +109,15 @@ def execute_grasp(
                         timing=config.timing,
                     )  # fmt: skip
                 else:
+                    # with the hang view, a carry that lowers straight down stops over the
+                    # basket, the held cloth is looked at and the lowering set from it
+                    hold = config.hang_view and lift.touch_z is None
                     motion = store_pick_place(
                         planner, top_down(target, yaw), place, lift,
                         start=scene.arm_q(arm), carry=carry, timeout_s=config.timeout_s,
                         rng=seed + 3 * attempt,
                         sweep=scene.sweep_xy(arm) if lift.touch_z is not None else None,
+                        hold=hold,
                     )  # fmt: skip
             break
         except MotionPlanningError as error:
@@ -142,6 +155,7 @@ def execute_grasp(
             lowest = held_lowest(scene.pile, event.arm)
             if lowest is not None:
                 outcome.hung_m = float(site[2, 3] - lowest)
+                outcome.held_box_m = _held_box(scene.pile, event.arm)
             open_gripper(scene.pile, event.arm)
 
     def frame(simulation) -> None:
@@ -154,6 +168,11 @@ def execute_grasp(
         execute_trajectory(
             motion.trajectory, scene.simulation, on_gripper_event=on_gripper, on_frame=frames
         )
+        if hold:
+            release = _seen_release(scene, arm, lift, outcome, carry)
+            execute_trajectory(
+                release, scene.simulation, on_gripper_event=on_gripper, on_frame=frames
+            )
         # home from where the arm stopped (its tracking leaves it a little off the plan's
         # end): out of the camera's view before the next look
         with timed() as planning:
@@ -189,6 +208,38 @@ def execute_grasp(
     if outcome.fallen_items:
         fell = f"items {outcome.fallen_items} fell off the table onto the floor"
         outcome.reason = fell if outcome.reason is None else f"{outcome.reason}; {fell}"
+
+
+def _seen_release(scene: StoreScene, arm: str, lift, outcome: GraspOutcome, carry: Carry):
+    """The release of a carry held over the basket: the hang view's lowest cloth under the
+    fingers sets the lowering (:func:`store_hang.seen_release_z`; the planned release where
+    nothing is seen or the seen one finds no straight line); ``outcome.carry`` records it."""
+    planner = scene.planner(arm)
+    grasp = scene.grasp_site(arm)[:3, 3]
+    view = scene.hang_view(arm)
+    floor = max(scene.rim_z, lift.contents_z) + HANG_VIEW_FLOOR
+    bottom = hanging_bottom(view.camera.depth_to_points(view.depth), grasp, floor)
+    release_z, hang = seen_release_z(
+        bottom, grasp_z=float(grasp[2]), contents_z=lift.contents_z,
+        lowest_release=scene.config.release_clearance, planned_z=lift.release_z,
+    )  # fmt: skip
+    start = scene.arm_q(arm)
+    try:
+        motion = release_motion(planner, start, float(grasp[2]) - release_z, carry)
+    except MotionPlanningError:
+        release_z, hang = lift.release_z, None
+        motion = release_motion(planner, start, max(float(grasp[2]) - release_z, 0.0), carry)
+    outcome.carry = replace(lift, release_z=release_z, seen_hang=hang).to_json()
+    return motion
+
+
+def _held_box(pile, arm: str) -> list[float]:
+    """World (x min, y min, x max, y max) of the vertices of the items ``arm`` holds, m (the
+    simulation's record of where the held cloth is at the open, not used to move)."""
+    held = np.concatenate(
+        [v for v, cloth in zip(pile.vertices(), pile.clothes, strict=True) if cloth.grasped(arm)]
+    )
+    return [round(float(c), 4) for c in (*held[:, :2].min(axis=0), *held[:, :2].max(axis=0))]
 
 
 def _cloth_under(pile, site: np.ndarray) -> float | None:

@@ -114,6 +114,9 @@ class GraspOutcome:
     hung_m : float or None
         How far below the grasp frame the held items' lowest vertex hung as the gripper
         opened, m (the simulation's record, to check the estimate; None: nothing held).
+    held_box_m : list of float or None
+        World (x min, y min, x max, y max) of the held items' vertices as the gripper opened,
+        m (the simulation's record: where the cloth hung against the basket's walls).
     """
 
     attempt: int
@@ -144,6 +147,7 @@ class GraspOutcome:
     robot_time_s: float = 0.0
     carry: dict[str, float] | None = None
     hung_m: float | None = None
+    held_box_m: list[float] | None = None
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -175,6 +179,7 @@ class GraspOutcome:
             "robot_time_s": self.robot_time_s,
             "carry": self.carry,
             "hung_m": None if self.hung_m is None else round(self.hung_m, 4),
+            "held_box_m": self.held_box_m,
         }
 
 

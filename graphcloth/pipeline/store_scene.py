@@ -370,6 +370,26 @@ class StoreScene:
         with moved_camera(model, data, OVERHEAD_CAMERA, pose):
             return self._overhead.render(data, OVERHEAD_CAMERA, self.pile)
 
+    def hang_view(self, arm: str):
+        """The hang view of what ``arm`` holds (:class:`~robots.pile_view.PileView`): the
+        overhead camera moved for the picture to
+        :data:`~graphcloth.pipeline.store_hang.HANG_VIEW_DISTANCE` in front of the arm's grasp
+        frame (world +x), looking back along world -x, level, at the height halfway between
+        the grasp frame and the rim (then put back), as a depth camera beside the workcell
+        would see the cloth hanging from the gripper."""
+        from graphcloth.pipeline.store_hang import HANG_VIEW_DISTANCE
+        from graphcloth.sorting.episode_scene import moved_camera
+        from robots.scene import OVERHEAD_CAMERA
+
+        model, data = self.simulation.model, self.simulation.data
+        grasp = self.grasp_site(arm)[:3, 3]
+        pose = np.eye(4)
+        # MuJoCo's camera looks along its -z with +y up: -z = world -x, +y = world +z
+        pose[:3, :3] = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+        pose[:3, 3] = [grasp[0] + HANG_VIEW_DISTANCE, grasp[1], (grasp[2] + self.rim_z) / 2.0]
+        with moved_camera(model, data, OVERHEAD_CAMERA, pose):
+            return self._overhead.render(data, OVERHEAD_CAMERA, self.pile)
+
     def over_walls(self, depth: np.ndarray, camera, arm: str) -> np.ndarray:
         """Pixels (H, W) bool that see cloth over a wall of ``arm``'s basket: on a wall's top
         (within its thickness, above the rim by more than :data:`RIM_CLEARANCE`) or outside
