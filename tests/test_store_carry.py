@@ -141,6 +141,46 @@ def test_the_planned_carry_rises_to_its_height_and_lets_go_at_the_release():
             )  # fmt: skip
 
 
+def test_a_held_carry_stops_over_the_release_and_its_release_lowers_then_opens():
+    from graphcloth.pipeline.store_carry import release_motion, store_pick_place
+
+    planner, top, release, start, carry = _right_arm_in_the_storage_workcell()
+    pick = np.array([0.75, -0.15, top + 0.04])
+    heights = carry_heights(
+        0.22, pick_z=pick[2], rim_z=top + 0.12, contents_z=top + 0.01, lift_height=0.25,
+        clearance=0.06, lowest_release=0.04, highest_z=top + 0.58,
+    )  # fmt: skip
+    motion = store_pick_place(
+        planner, pick, release, heights, start=start, carry=carry, rng=3, hold=True
+    )
+    trajectory = motion.trajectory
+    assert [e.action for e in trajectory.gripper_events] == ["close"]
+    end = planner.robot.forward_kinematics(trajectory.positions[-1])[:3, 3]
+    assert end == pytest.approx([*release, heights.carry_z], abs=2e-3)
+    assert motion.place_q == pytest.approx(trajectory.positions[-1])
+    # the same motion as the whole carry's up to there
+    whole = store_pick_place(planner, pick, release, heights, start=start, carry=carry, rng=3)
+    assert trajectory.duration < whole.trajectory.gripper_events[1].time
+    down = release_motion(planner, trajectory.positions[-1], 0.2, carry)
+    (opened,) = down.gripper_events
+    assert opened.action == "open"
+
+    def frame(t: float) -> np.ndarray:
+        return planner.robot.forward_kinematics(down.sample(t).positions)[:3, 3]
+
+    assert frame(opened.time) == pytest.approx(end - [0.0, 0.0, 0.2], abs=2e-3)
+    assert frame(down.duration) == pytest.approx(end - [0.0, 0.0, 0.1], abs=2e-3)
+    # no lowering: it opens where it is
+    assert release_motion(planner, trajectory.positions[-1], 0.0, carry).gripper_events[0].time == 0
+    with pytest.raises(ArgumentValueError, match="sweep"):
+        store_pick_place(
+            planner, pick, release, replace(heights, touch_z=heights.release_z + 0.05),
+            start=start, carry=carry, sweep=np.array([0.05, 0.0]), hold=True,
+        )  # fmt: skip
+    with pytest.raises(ArgumentValueError, match="drop"):
+        release_motion(planner, trajectory.positions[-1], -0.1, carry)
+
+
 def test_a_carry_tries_its_straight_lift_then_a_lower_one():
     heights = CarryHeights(0.33, carry_z=0.51, release_z=0.35)
     tall, low = carry_lifts(heights, pick_z=0.06, lift_height=0.25)

@@ -1,6 +1,7 @@
 """The held cloth's hanging length seen over the basket (``StoreConfig.hang_view``): the lowest
 cloth under the fingers in the hang view's depth image, and the release it sets."""
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -79,21 +80,37 @@ def scene():
         yield built
 
 
-def _hang_under(scene, arm, top):
-    """Set the item's vertices into a vertical sheet under ``arm``'s grasp frame, its top edge
-    ``top`` (m) under it, facing the hang view (its length along the table's x hangs down);
-    return the qpos from before and the sheet's lowest vertex z."""
-    import mujoco
+def _arm_over_basket(scene, arm):
+    """Put ``arm`` (by IK, top-down) with its grasp frame 0.3 m over its basket's release
+    point; return the qpos from before."""
+    from robots.baxter import arm_joint_names
 
+    saved = scene.simulation.data.qpos.copy()
+    planner = scene.planner(arm)
+    target = np.array([*scene.release_xy(arm), scene.rim_z + 0.3])
+    q = planner.solve_ik(target, q0=scene.arm_q(arm), rng=0)
+    names = list(scene.simulation.joint_names)
+    full = scene.simulation.joint_positions()
+    for name, value in zip(arm_joint_names(arm), q, strict=True):
+        full[names.index(name)] = value
+    scene.simulation.set_joint_positions(full)
+    mujoco.mj_forward(scene.simulation.model, scene.simulation.data)
+    return saved
+
+
+def _hang_under(scene, arm, top, hang):
+    """Set the item's vertices into a vertical sheet under ``arm``'s grasp frame, its top edge
+    ``top`` (m) under it and ``hang`` (m) long, facing the hang view (its length along the
+    table's x hangs down); return its lowest vertex z."""
     model, data = scene.simulation.model, scene.simulation.data
-    saved = data.qpos.copy()
     grasp = scene.grasp_site(arm)[:3, 3]
     flat = scene.pile.vertices()[0]
+    down = (flat[:, 0] - flat[:, 0].min()) / np.ptp(flat[:, 0])
     target = np.column_stack(
         [
             np.full(len(flat), grasp[0]),
             grasp[1] + flat[:, 1] - flat[:, 1].mean(),
-            grasp[2] - top - (flat[:, 0] - flat[:, 0].min()),
+            grasp[2] - top - hang * down,
         ]
     )
     shift = target - flat
@@ -103,30 +120,28 @@ def _hang_under(scene, arm, top):
             axis = int(np.flatnonzero(np.isclose(model.jnt_axis[joint], 1.0))[0])
             data.qpos[model.jnt_qposadr[joint]] += shift[vertex, axis]
     mujoco.mj_forward(model, data)
-    return saved, float(target[:, 2].min())
+    return float(target[:, 2].min())
 
 
 def test_the_hang_view_sees_how_far_the_cloth_hangs_under_the_fingers(scene):
-    import mujoco
-
-    grasp = scene.grasp_site("left")[:3, 3]
     floor = scene.rim_z + 0.01
     pile_camera = scene.view().camera.pose
-    view = scene.hang_view("left")
-    # level, in front of the grasp frame, looking back along world -x
-    assert view.camera.pose[:3, 3] == pytest.approx(
-        [grasp[0] + 0.8, grasp[1], (grasp[2] + scene.rim_z) / 2]
-    )
-    # the item lies on the table: nothing hangs under the parked gripper
-    assert hanging_bottom(view.camera.depth_to_points(view.depth), grasp, floor) is None
-    saved, lowest = _hang_under(scene, "left", 0.03)
+    saved = _arm_over_basket(scene, "left")
     try:
-        assert lowest > floor + 0.02
+        grasp = scene.grasp_site("left")[:3, 3]
+        view = scene.hang_view("left")
+        # level, in front of the grasp frame, looking back along world -x
+        middle = (grasp[2] + scene.rim_z) / 2
+        assert view.camera.pose[:3, 3] == pytest.approx([grasp[0] + 0.8, grasp[1], middle])
+        # the item lies on the table: nothing hangs under the gripper
+        assert hanging_bottom(view.camera.depth_to_points(view.depth), grasp, floor) is None
+        lowest = _hang_under(scene, "left", 0.03, 0.15)
+        assert lowest == pytest.approx(grasp[2] - 0.18)
         view = scene.hang_view("left")
         bottom = hanging_bottom(view.camera.depth_to_points(view.depth), grasp, floor)
         # within about two of the view's pixels (8 mm each at 0.8 m) and the cloth's radius
         assert bottom == pytest.approx(lowest, abs=0.02)
-        # the other arm's view has nothing under its own fingers
+        # the parked right arm has nothing under its fingers
         other = scene.hang_view("right")
         right = scene.grasp_site("right")[:3, 3]
         assert hanging_bottom(other.camera.depth_to_points(other.depth), right, floor) is None
