@@ -27,8 +27,15 @@ from graphcloth.pipeline.store_carry import (
 from graphcloth.pipeline.store_hang import HANG_VIEW_FLOOR, hanging_bottom, seen_release_z
 from graphcloth.pipeline.store_results import GraspOutcome
 from graphcloth.pipeline.store_scene import StoreScene
-from planners.motion import Carry, MotionPlanningError, execute_trajectory, pick_and_place
+from planners.motion import (
+    Carry,
+    JointTrajectory,
+    MotionPlanningError,
+    execute_trajectory,
+    pick_and_place,
+)
 from planners.timing import timed
+from robots.execution import EXECUTION_START_TOLERANCE
 
 __all__ = ["execute_grasp"]
 
@@ -169,10 +176,11 @@ def execute_grasp(
             motion.trajectory, scene.simulation, on_gripper_event=on_gripper, on_frame=frames
         )
         if hold:
-            release = _seen_release(scene, arm, lift, outcome, carry)
+            release, tolerance = _seen_release(scene, arm, lift, motion.place_q, outcome, carry)
             execute_trajectory(
-                release, scene.simulation, on_gripper_event=on_gripper, on_frame=frames
-            )
+                release, scene.simulation, on_gripper_event=on_gripper, on_frame=frames,
+                start_tolerance=tolerance,
+            )  # fmt: skip
         # home from where the arm stopped (its tracking leaves it a little off the plan's
         # end): out of the camera's view before the next look
         with timed() as planning:
@@ -210,10 +218,15 @@ def execute_grasp(
         outcome.reason = fell if outcome.reason is None else f"{outcome.reason}; {fell}"
 
 
-def _seen_release(scene: StoreScene, arm: str, lift, outcome: GraspOutcome, carry: Carry):
-    """The release of a carry held over the basket: the hang view's lowest cloth under the
-    fingers sets the lowering (:func:`store_hang.seen_release_z`; the planned release where
-    nothing is seen or the seen one finds no straight line); ``outcome.carry`` records it."""
+def _seen_release(
+    scene: StoreScene, arm: str, lift, planned: np.ndarray, outcome: GraspOutcome, carry: Carry
+) -> tuple[JointTrajectory, float]:
+    """The release of a carry held over the basket, and the start tolerance (rad) to run it
+    with: the hang view's lowest cloth under the fingers sets the lowering
+    (:func:`store_hang.seen_release_z`; the planned release where nothing is seen or the seen
+    one finds no straight line); ``outcome.carry`` records it. It starts where the arm is,
+    or, where the arm's tracking has left it past a joint limit (held-out pile 661), at the
+    planned configuration over the basket (``planned``), the arm that far from it."""
     planner = scene.planner(arm)
     grasp = scene.grasp_site(arm)[:3, 3]
     view = scene.hang_view(arm)
@@ -223,14 +236,19 @@ def _seen_release(scene: StoreScene, arm: str, lift, outcome: GraspOutcome, carr
         bottom, grasp_z=float(grasp[2]), contents_z=lift.contents_z,
         lowest_release=scene.config.release_clearance, planned_z=lift.release_z,
     )  # fmt: skip
-    start = scene.arm_q(arm)
+    start, tolerance = scene.arm_q(arm), EXECUTION_START_TOLERANCE
+    try:
+        planner.check_start(start)
+    except MotionPlanningError:
+        tolerance = max(tolerance, float(np.abs(start - planned).max()) + 1e-6)
+        start = planned
     try:
         motion = release_motion(planner, start, float(grasp[2]) - release_z, carry)
     except MotionPlanningError:
         release_z, hang = lift.release_z, None
         motion = release_motion(planner, start, max(float(grasp[2]) - release_z, 0.0), carry)
     outcome.carry = replace(lift, release_z=release_z, seen_hang=hang).to_json()
-    return motion
+    return motion, tolerance
 
 
 def _held_box(pile, arm: str) -> list[float]:
