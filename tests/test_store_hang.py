@@ -150,3 +150,33 @@ def test_the_hang_view_sees_how_far_the_cloth_hangs_under_the_fingers(scene):
         mujoco.mj_forward(scene.simulation.model, scene.simulation.data)
     # the camera was put back
     assert np.allclose(scene.view().camera.pose, pile_camera)
+
+
+def test_a_grasp_with_the_hang_view_sets_the_cloth_down_by_the_length_seen():
+    import dataclasses
+
+    from store_items import ONE_ITEM
+
+    from graphcloth.pipeline.results import EpisodeResult
+    from graphcloth.pipeline.store_results import StoreResult
+    from graphcloth.pipeline.store_scene import StoreScene
+    from graphcloth.pipeline.storing import _StoreTask
+
+    config = dataclasses.replace(
+        ONE_ITEM, hang_view=True, strategy="filter_chain", segmentation="oracle"
+    )
+    with StoreScene(config) as scene:
+        task = _StoreTask(scene, None, 1, StoreResult(items=1), None, None)
+        assert task.run_step(0, EpisodeResult("store", None)) is not None
+        (grasp,) = task.result.grasps
+    carry = grasp.carry
+    # the length seen is the length hung (the simulation's record at the open)
+    assert carry["seen_hang"] == pytest.approx(grasp.hung_m, abs=0.02)
+    assert carry["release_z"] == pytest.approx(
+        carry["contents_z"] + carry["seen_hang"] + HANG_VIEW_GAP, abs=1e-3
+    )
+    # lower than the estimate from the pile's depth image would have let go
+    assert carry["release_z"] < min(carry["contents_z"] + carry["hang"], carry["carry_z"] - 0.05)
+    assert grasp.stored_items == [0]
+    low, high = grasp.held_box_m[:2], grasp.held_box_m[2:]
+    assert np.all(np.less(low, high))
