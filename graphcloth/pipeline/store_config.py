@@ -193,8 +193,9 @@ class StoreConfig(JsonConfig):
         False; ``GraspOutcome.carry["seen_hang"]``): the estimate from a segmented area
         spanning several items ran to 0.4-0.8 m against 0.16-0.31 m hung, the release was
         capped at the arms' highest, and 4 of the 7 such releases on held-out piles 630-652
-        left their item over a wall. Fresh held-out piles 660-662: 1 of 3 stored as with it
-        off, 18/21 items against 17/21 (eighteenth pass).
+        left their item over a wall. Fresh held-out piles 660-663: 2 of 4 stored against 1 of 4
+        with it off, 25/28 items against 23/28, one pile stored with it off not with it
+        (eighteenth pass).
     basket_margin : float
         Grasp points inside a basket keep this far from its walls' outer faces, m (> 0;
         0.05: the open fingers reach 37 mm from the grasp point across, and the wall is 1 cm).
