@@ -33,7 +33,9 @@ def crash_on_one(config, seed):
 
 def test_motion_trials_on_two_workers_equal_the_serial_run(local_ray, tmp_path):
     problems = load_problem_set("narrow_passage")[:2] + load_problem_set("basket")[:2]
-    trials = motion_trials(["RRTConnect"], problems, runs=2, timeout_s=2.0, seed=5)
+    # RRTConnect stops at its first solution, which the seed fixes; the time limit is only a
+    # cap, generous so that a loaded machine cannot turn a solved run into a timeout
+    trials = motion_trials(["RRTConnect"], problems, runs=2, timeout_s=30.0, seed=5)
     serial = TrialRunner(progress=False).run(benchmark_trial, trials, tmp_path / "serial")
     on_ray = TrialRunner(ray=LOCAL_RAY, progress=False).run(
         benchmark_trial, trials, tmp_path / "ray"
