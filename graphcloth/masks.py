@@ -23,6 +23,7 @@ __all__ = [
     "fill_holes",
     "framed",
     "garment_mask",
+    "largest_region",
     "MIN_LIGHTNESS_AGREEMENT",
     "load_mask",
     "plain_mask_estimate",
@@ -341,11 +342,21 @@ def _plain_region(
 ) -> np.ndarray:
     """The largest region of ``binary`` ((H, W) bool) after a 3 x 3 opening and closing;
     :class:`MaskError` when there is none, it is too small, or a second one is large."""
-    sh, sw = binary.shape
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
     binary = cv2.morphologyEx(binary.view(np.uint8), cv2.MORPH_OPEN, kernel)
     binary = cv2.morphologyEx(binary, cv2.MORPH_CLOSE, kernel)
-    count, labels, areas = component_areas(binary, 8)
+    return largest_region(binary.view(bool), min_area_fraction, second_component_ratio)
+
+
+def largest_region(
+    binary: np.ndarray, min_area_fraction: float, second_component_ratio: float
+) -> np.ndarray:
+    """The largest 8-connected region of ``binary`` ((H, W) bool), as (H, W) bool: the
+    one-garment rule. :class:`MaskError` when there is none, it covers less than
+    ``min_area_fraction`` of the image, or a second one exceeds ``second_component_ratio``
+    of it."""
+    sh, sw = binary.shape
+    count, labels, areas = component_areas(np.ascontiguousarray(binary).view(np.uint8), 8)
     if count < 2:
         raise MaskError("no garment found in the image")
     areas = areas[1:]

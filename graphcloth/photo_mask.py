@@ -14,7 +14,13 @@ from graphcloth.block_steps import step_sums
 from graphcloth.disc_closing import close_by_disc
 from graphcloth.mask_boundary import lit_table, replace_boundary, without_table_slits
 from graphcloth.mask_doubts import MaskEstimate, shape_doubts
-from graphcloth.masks import MaskError, component_areas, fill_holes, validate_image
+from graphcloth.masks import (
+    MaskError,
+    component_areas,
+    fill_holes,
+    largest_region,
+    validate_image,
+)
 from graphcloth.table_distance import median, table_distances
 from robots.checks import ArgumentTypeError, check_integer, check_number
 
@@ -238,13 +244,8 @@ def _learned_alone(
     from graphcloth.mask_model import learned_region
 
     probability = _learned_probability(image)
-    count, _, areas = component_areas((probability > 0.5).view(np.uint8), 8)
-    areas = np.sort(areas[1:])[::-1]
-    if count < 2 or areas[0] < min_area_fraction * probability.size:
-        raise error
-    if len(areas) > 1 and areas[1] > second_component_ratio * areas[0]:
-        raise error
     try:
+        largest_region(probability > 0.5, min_area_fraction, second_component_ratio)
         mask = _one_garment(learned_region(probability))
     except MaskError:
         raise error from None

@@ -358,7 +358,6 @@ class StoreScene:
         centre, looking straight down as over the pile (then put back)."""
         import mujoco
 
-        from graphcloth.sorting.episode_scene import moved_camera
         from robots.scene import OVERHEAD_CAMERA
 
         model, data = self.simulation.model, self.simulation.data
@@ -367,8 +366,7 @@ class StoreScene:
         # the pile's camera looks straight down: the same orientation over the basket
         pose[:3, :3] = data.cam_xmat[index].reshape(3, 3)
         pose[:3, 3] = [*self.basket_xy(arm), self.table_top_z + WALL_VIEW_HEIGHT]
-        with moved_camera(model, data, OVERHEAD_CAMERA, pose):
-            return self._overhead.render(data, OVERHEAD_CAMERA, self.pile)
+        return self._overhead_from(pose)
 
     def hang_view(self, arm: str):
         """The hang view of what ``arm`` holds (:class:`~robots.pile_view.PileView`): the
@@ -378,15 +376,21 @@ class StoreScene:
         the grasp frame and the rim (then put back), as a depth camera beside the workcell
         would see the cloth hanging from the gripper."""
         from graphcloth.pipeline.store_hang import HANG_VIEW_DISTANCE
-        from graphcloth.sorting.episode_scene import moved_camera
-        from robots.scene import OVERHEAD_CAMERA
 
-        model, data = self.simulation.model, self.simulation.data
         grasp = self.grasp_site(arm)[:3, 3]
         pose = np.eye(4)
         # MuJoCo's camera looks along its -z with +y up: -z = world -x, +y = world +z
         pose[:3, :3] = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
         pose[:3, 3] = [grasp[0] + HANG_VIEW_DISTANCE, grasp[1], (grasp[2] + self.rim_z) / 2.0]
+        return self._overhead_from(pose)
+
+    def _overhead_from(self, pose: np.ndarray):
+        """The overhead camera's view (:class:`~robots.pile_view.PileView`) with the camera
+        moved to ``pose`` (world, (4, 4)) for the picture and put back after."""
+        from graphcloth.sorting.episode_scene import moved_camera
+        from robots.scene import OVERHEAD_CAMERA
+
+        model, data = self.simulation.model, self.simulation.data
         with moved_camera(model, data, OVERHEAD_CAMERA, pose):
             return self._overhead.render(data, OVERHEAD_CAMERA, self.pile)
 
@@ -405,26 +409,27 @@ class StoreScene:
         x, y, z = points[..., 0], points[..., 1], points[..., 2]
         low, high = self.baskets[arm]
         wall = self.workcell.basket.wall
-        band = OVERHANG_BAND
+
+        def within(grow: float) -> np.ndarray:
+            # the basket's footprint grown by ``grow`` m on every side, edges included
+            return (
+                (x >= low[0] - grow) & (x <= high[0] + grow)
+                & (y >= low[1] - grow) & (y <= high[1] + grow)
+            )  # fmt: skip
+
         with np.errstate(invalid="ignore"):
-            outer = (x >= low[0]) & (x <= high[0]) & (y >= low[1]) & (y <= high[1])
             inner = (
                 (x > low[0] + wall) & (x < high[0] - wall)
                 & (y > low[1] + wall) & (y < high[1] - wall)
             )  # fmt: skip
-            on_top = outer & ~inner & (z > self.rim_z + RIM_CLEARANCE)
-            near = (
-                (x >= low[0] - band) & (x <= high[0] + band)
-                & (y >= low[1] - band) & (y <= high[1] + band)
-            )  # fmt: skip
+            on_top = within(0.0) & ~inner & (z > self.rim_z + RIM_CLEARANCE)
             # a wall's outer face seen at a slant back-projects onto its plane: left out
             # (WALL_FACE_TOLERANCE), as in on_table
-            tol = WALL_FACE_TOLERANCE
-            face = (
-                (x >= low[0] - tol) & (x <= high[0] + tol)
-                & (y >= low[1] - tol) & (y <= high[1] + tol)
-            )  # fmt: skip
-            beside = near & ~face & (z > self.table_top_z + RIM_CLEARANCE)
+            beside = (
+                within(OVERHANG_BAND)
+                & ~within(WALL_FACE_TOLERANCE)
+                & (z > self.table_top_z + RIM_CLEARANCE)
+            )
         return on_top | beside
 
     def wall_parts(self, depth: np.ndarray, camera, arm: str) -> np.ndarray:
