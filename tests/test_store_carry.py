@@ -101,18 +101,24 @@ def _right_arm_in_the_storage_workcell():
     )
 
 
-def test_the_planned_carry_rises_to_its_height_and_lets_go_at_the_release():
-    from graphcloth.pipeline.store_carry import store_pick_place
-    from planners.motion import Carry
-
-    planner, top, release, start, carry = _right_arm_in_the_storage_workcell()
-    # where the straight lift from the IK solution clears the head (nearer the middle the
-    # elbow meets it; the episode then turns the gripper or takes the other arm)
+def _a_pick_and_its_carry(top: float):
+    """A pick (world, m) on the table of top ``top`` where the right arm's straight lift from
+    the IK solution clears the head (nearer the middle the elbow meets it; the episode then
+    turns the gripper or takes the other arm), and its carry heights."""
     pick = np.array([0.75, -0.15, top + 0.04])
     heights = carry_heights(
         0.22, pick_z=pick[2], rim_z=top + 0.12, contents_z=top + 0.01, lift_height=0.25,
         clearance=0.06, lowest_release=0.04, highest_z=top + 0.58,
     )  # fmt: skip
+    return pick, heights
+
+
+def test_the_planned_carry_rises_to_its_height_and_lets_go_at_the_release():
+    from graphcloth.pipeline.store_carry import store_pick_place
+    from planners.motion import Carry
+
+    planner, top, release, start, carry = _right_arm_in_the_storage_workcell()
+    pick, heights = _a_pick_and_its_carry(top)
     assert heights.carry_z == pytest.approx(top + 0.4)
     motion = store_pick_place(planner, pick, release, heights, start=start, carry=carry, rng=3)
     trajectory = motion.trajectory
@@ -145,11 +151,7 @@ def test_a_held_carry_stops_over_the_release_and_its_release_lowers_then_opens()
     from graphcloth.pipeline.store_carry import release_motion, store_pick_place
 
     planner, top, release, start, carry = _right_arm_in_the_storage_workcell()
-    pick = np.array([0.75, -0.15, top + 0.04])
-    heights = carry_heights(
-        0.22, pick_z=pick[2], rim_z=top + 0.12, contents_z=top + 0.01, lift_height=0.25,
-        clearance=0.06, lowest_release=0.04, highest_z=top + 0.58,
-    )  # fmt: skip
+    pick, heights = _a_pick_and_its_carry(top)
     motion = store_pick_place(
         planner, pick, release, heights, start=start, carry=carry, rng=3, hold=True
     )
