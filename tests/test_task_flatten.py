@@ -114,6 +114,24 @@ def test_a_displaced_flap_ranks_above_a_larger_isolated_error():
     assert by_own_error.steps[0].pick.node == 5
 
 
+def test_the_flap_peak_picks_the_fold_edge_s_most_displaced_node_not_its_corner():
+    target = _circle(64)  # a flap is a node and its 64 // 32 = 2 ring neighbours either side
+    current = target.copy()
+    # a layer folded in (tuning seed 8's hem, by the ratios): two fold-edge nodes 32 px in, the
+    # corner beside them 8 px, then 3.5 and 2.2 px
+    for k, depth in {20: 32.0, 21: 32.0, 22: 8.0, 23: 3.5, 24: 2.2}.items():
+        current[k] -= depth * (target[k] - 100) / 40
+    ranked = flatten_plan(_ring(current), _ring(target), max_steps=1).steps[0]
+    peak = flatten_plan(_ring(current), _ring(target), max_steps=1, flap_peak=True).steps[0]
+    # ranked by the flap's mean displacement, the corner's window (20-24) wins
+    assert ranked.pick.node == 22
+    # its flap's largest own error is on the fold edge, pulled to its own target
+    assert peak.pick.node in (20, 21)
+    assert peak.place.xy == pytest.approx(tuple(target[peak.pick.node]))
+    with pytest.raises(TypeError, match="flap_peak"):
+        flatten_plan(_ring(current), _ring(target), flap_peak=1)
+
+
 def test_picks_spreading_outward_come_before_pulls_into_the_garment():
     target = _circle()
     current = target.copy()

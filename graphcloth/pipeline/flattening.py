@@ -169,7 +169,7 @@ class _FlattenTask:
                         current, self.goal,
                         max_steps=config.candidates if config.reperceive else config.max_steps,
                         done_targets=[s.place_node for s in result.steps if s.reason is None],
-                        match=matched,
+                        match=matched, flap_peak=config.flap_peak,
                     )  # fmt: skip
                     self.pending = list(plan.steps)
                     self.plan = plan
@@ -243,6 +243,7 @@ class _FlattenTask:
             drag_radius_px=config.drag_radius_px,
             # the mask model's drag has no slide
             slide=config.slide_for(self.category) if config.gain_model == "contour" else 0.0,
+            turn=config.slide_turn and config.gain_model == "contour",
         )
         predicted = [
             predicted_step_error(observation, current, self.goal, step, config.max_carry, **model)

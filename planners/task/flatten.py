@@ -246,6 +246,7 @@ def flatten_plan(
     outward_first: bool = True,
     done_targets: Sequence[int] = (),
     match: str | Correspondence = "warp",
+    flap_peak: bool = False,
 ) -> Plan:
     """Plan flattening steps from the current contour graph to the target contour graph.
 
@@ -286,6 +287,14 @@ def flatten_plan(
         are not pulled along it. ``"shift"``: by the best cyclic shift, as the error ``e``
         matches them (:func:`contour_correspondence`). Or a :class:`Correspondence` that
         :func:`match_nodes` already made for these two graphs.
+    flap_peak
+        Pick, in place of each ranked node, the node of its flap (the node and its
+        ``flap_width`` ring neighbours on each side, those not blocked by an earlier pick)
+        whose own error is largest, pulled to its own matched target. A folded-over layer's
+        flap is ranked by its mean displacement, and its ranked node is often a corner of
+        the fold edge that moved less than the rest; a corner pulled alone folds the layer
+        again along a diagonal, where the fold edge's most displaced node, pulled its whole
+        way, unfolds it.
 
     Returns
     -------
@@ -305,6 +314,8 @@ def flatten_plan(
     min_error = check_number(min_error, "min_error", minimum=0.0)
     if not isinstance(outward_first, bool):
         raise ArgumentTypeError(f"outward_first must be a bool, got {outward_first!r}")
+    if not isinstance(flap_peak, bool):
+        raise ArgumentTypeError(f"flap_peak must be a bool, got {flap_peak!r}")
     if not isinstance(match, Correspondence | str):
         raise ArgumentTypeError(
             f"match must be one of {MATCHES} or a Correspondence, got {match!r}"
@@ -358,6 +369,9 @@ def flatten_plan(
             break
         if blocked[node] or errors[node] < min_error:
             continue
+        if flap_peak:
+            flap_nodes = window[node][~blocked[window[node]]]
+            node = int(flap_nodes[np.argmax(errors[flap_nodes])])
         ring = (node + np.arange(-separation, separation + 1)) % n
         blocked[ring] = True
         place = int(matched.target_index[node])
