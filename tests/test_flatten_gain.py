@@ -329,3 +329,26 @@ def test_an_episode_whose_pulls_cannot_be_started_stops_instead_of_planning_them
     assert step.cause == "motion" and "motion planning: GoalUnreachable" in step.reason
     assert result.stopped.startswith("step 0: none of its 1 candidate pulls could be started")
     assert result.errors[0] == result.errors[1]
+
+
+@pytest.mark.slow
+def test_the_flap_peak_unfolds_a_folded_up_hem_that_its_corner_pull_folded_again(cache):
+    # about 10 s on 2 loaded cores: tuning seed 8's trousers, whose right hem lies folded up
+    from graphcloth.graphs import contour_graph
+    from graphcloth.pipeline.flattening import run_flatten_episode
+    from graphcloth.pipeline.scene import make_scene
+    from planners.task import flatten_plan
+
+    trousers = {"flat_error_px": 15.0, "stop_when_flat": True, "flap_peak": True}
+    config = FlattenConfig(max_steps=1, by_category={"trousers": trousers})
+    views = []
+    with make_scene("trousers", seed=8, state="displaced", cache=cache) as scene:
+        goal = contour_graph(scene.flat_mask, n_nodes=64, category="trousers")
+        result = run_flatten_episode(scene, config, rng=9, on_perception=views.append)
+    # the plan without the peak picks the corner of the fold edge (node 22, 16 px off its
+    # target beside fold-edge nodes 64 px off), whose pull folded the hem along a diagonal
+    # (32.2 -> 45.9 px, the defaults' episode); the peak holds the fold edge and unfolds it
+    corner = flatten_plan(views[0].graph, goal, max_steps=1).steps[0].pick.node
+    step = result.steps[0]
+    assert corner == 22 and step.pick_node == 21 and step.reason is None
+    assert result.errors[1] < result.errors[0] - 5.0
