@@ -7,14 +7,7 @@ from graphcloth.pipeline.config import ConfigError
 from graphcloth.pipeline.flatten_config import FlattenConfig
 from graphcloth.pipeline.flatten_gates import predicted_step_error
 from graphcloth.pipeline.flattening import flat_enough, worth_the_risk
-from planners.task import (
-    PlanError,
-    Step,
-    Target,
-    flatten_error,
-    predicted_flatten_error,
-    tow_motion,
-)
+from planners.task import PlanError, Step, Target, flatten_error, predicted_flatten_error
 from robots.checks import ArgumentValueError
 
 # a 64-node circle of radius 60 px, the target outline
@@ -91,45 +84,6 @@ def test_a_pull_that_slides_the_whole_garment_is_predicted_to_move_every_node():
         predicted_flatten_error(flap, TARGET, _pull(flap, 0), slide=1.5)
 
 
-def test_a_garment_towed_by_a_point_across_the_pull_turns_about_its_centre():
-    # the circle towed by its rightmost node (r = 60 px from the centre, rho^2 = 1800 px^2)
-    along = tow_motion(TARGET, 0, (10.0, 0.0))
-    across = tow_motion(TARGET, 0, (0.0, 10.0))
-    # pulled along the radius it only moves: every node by the carry
-    assert np.allclose(along, (10.0, 0.0))
-    # pulled across it, the towed node follows the carry, and the body both turns and moves:
-    # (1 + r^2 / rho^2) v = carry, so v is a third of it and the node opposite moves back
-    # (the 64-gon's rho^2 is within 0.2 % of the disc's)
-    assert np.allclose(across[0], (0.0, 10.0))
-    assert np.allclose(across[32], (0.0, -10.0 / 3.0), atol=0.02)
-    assert np.allclose(across.mean(axis=0), (0.0, 10.0 / 3.0), atol=0.02)
-    # a ring of nodes in either direction bounds the same body
-    assert np.allclose(tow_motion(TARGET[::-1], 63, (0.0, 10.0))[::-1], across)
-    with pytest.raises(PlanError, match="towed node 64"):
-        tow_motion(TARGET, 64, (0.0, 10.0))
-    with pytest.raises(PlanError, match="no area"):
-        tow_motion(np.zeros((64, 2)), 0, (0.0, 10.0))
-
-
-def test_a_turned_garment_is_predicted_to_turn_back_only_by_the_tow():
-    # a long garment (an ellipse 80 x 20 px) turned 0.1 rad about its centre: its end node
-    # is pulled back across its length to its place
-    target = np.c_[100 + 80 * np.cos(ANGLES), 100 + 20 * np.sin(ANGLES)]
-    c, s = np.cos(0.1), np.sin(0.1)
-    turned = (target - 100.0) @ np.array([[c, s], [-s, c]]) + 100.0
-    back = Step(Target(0, tuple(turned[0])), Target(0, tuple(target[0])))
-    before = flatten_error(turned, target)
-    slid = predicted_flatten_error(turned, target, back, slide=1.0, drag=0)
-    towed = predicted_flatten_error(turned, target, back, slide=1.0, drag=0, turn=True)
-    # translated along the pull, the whole circle leaves its place; towed, it turns back
-    assert slid > before > towed
-    assert predicted_flatten_error(turned, target, back, drag=0, turn=True) == pytest.approx(
-        predicted_flatten_error(turned, target, back, drag=0)
-    )  # no slide, no tow
-    with pytest.raises(TypeError, match="turn"):
-        predicted_flatten_error(turned, target, back, slide=1.0, turn=1)
-
-
 def test_the_episode_predicts_a_slide_only_when_configured():
     shifted = TARGET + (12.0, 0.0)
     back = _pull(shifted, 0)
@@ -161,15 +115,6 @@ def test_the_episode_predicts_a_slide_only_when_configured():
         predicted_step_error(None, shifted, TARGET, back, None, model="mask", slide=0.5)
     with pytest.raises(ArgumentValueError, match="a view is needed"):
         predicted_step_error(None, shifted, TARGET, back, 0.05)
-    # the tow is off by default and set per garment like any field
-    assert not FlattenConfig().slide_turn
-    towed = FlattenConfig(by_category={"short-sleeve-top": {"slide_turn": True}})
-    assert towed.for_category("short-sleeve-top").slide_turn
-    assert not towed.for_category("trousers").slide_turn
-    with pytest.raises(ConfigError, match="slide_turn must be true or false"):
-        FlattenConfig(slide_turn="yes")
-    with pytest.raises(ArgumentValueError, match="the mask model takes no slide"):
-        predicted_step_error(None, shifted, TARGET, back, None, model="mask", turn=True)
 
 
 def test_a_step_predicted_to_gain_less_than_its_risk_is_refused_with_the_reason():
@@ -205,9 +150,10 @@ def test_ranked_by_gain_the_best_predicted_pull_comes_first():
 
 
 def test_a_saved_config_with_a_removed_field_loads_only_where_it_was_off():
-    # a record of the seventeenth pass: the fields it had, the removed ones at their off value
+    # a record of the nineteenth pass: the fields it had, the removed ones at their off value
     removed = {"outward_cos": None, "leg_pull_px": None}
     removed.update(unfold_leg_px=None, unfold_leg_error_px=20.0, pin_behind_m=None)
+    removed.update(slide_turn=False)
     saved = {**FlattenConfig().to_json(), **removed}
     saved["by_category"] = {"trousers": {"unfold_leg_px": None, "step_risk_px": 1.0}}
     loaded = FlattenConfig.from_mapping(saved)
@@ -219,6 +165,7 @@ def test_a_saved_config_with_a_removed_field_loads_only_where_it_was_off():
         ("unfold_leg_px", 20.0),
         ("unfold_leg_error_px", 0.0),
         ("pin_behind_m", 0.15),
+        ("slide_turn", True),
     ):
         for changed in ({name: value}, {"by_category": {"trousers": {name: value}}}):
             with pytest.raises(ConfigError, match=f"{name} was removed"):

@@ -68,6 +68,7 @@ REMOVED_FIELDS = MappingProxyType(
         "unfold_leg_px": None,
         "unfold_leg_error_px": 20.0,
         "pin_behind_m": None,
+        "slide_turn": False,
     }
 )
 
@@ -211,11 +212,6 @@ class FlattenConfig(JsonConfig):
         Each planned pick is the node of its flap whose own error is largest
         (:func:`planners.task.flatten_plan`'s ``flap_peak``): the most displaced node of a
         folded-over layer's fold edge, not a corner of it (default False).
-    slide_turn : bool
-        With ``gain_model="contour"``: the slide of :attr:`gain_slide` is a rigid tow, the
-        garment turning about its centre as well as moving so that the pick follows the carry
-        (:func:`planners.task.tow_motion`), instead of a translation along the pull (default
-        False).
     by_category : dict of str to dict
         Fields set otherwise for a garment category, ``{category: {field: value}}``: the
         episode of a garment of that category runs with them (:meth:`for_category`), the
@@ -271,7 +267,6 @@ class FlattenConfig(JsonConfig):
     step_risk_px: float | None = FLATTEN_STEP_RISK_PX
     gain_model: str = "contour"
     gain_slide: float | dict[str, float] = field(default_factory=lambda: dict(FLATTEN_GAIN_SLIDE))
-    slide_turn: bool = False
     flap_peak: bool = False
     by_category: dict[str, dict[str, object]] = field(
         default_factory=lambda: {c: dict(f) for c, f in FLATTEN_BY_CATEGORY.items()}
@@ -304,9 +299,7 @@ class FlattenConfig(JsonConfig):
                 f"FlattenConfig.neighbour_steps must be an integer, got {self.neighbour_steps!r}"
             )
         check_non_negative(self, "neighbour_steps", "worse_tolerance", "flat_error_px")
-        check_flags(
-            self, "stop_when_worse", "rank_by_gain", "stop_when_flat", "slide_turn", "flap_peak"
-        )
+        check_flags(self, "stop_when_worse", "rank_by_gain", "stop_when_flat", "flap_peak")
         if not isinstance(self.match, str) or self.match not in MATCHES:
             raise ConfigError(f"FlattenConfig.match must be one of {MATCHES}, got {self.match!r}")
         check_common_fields(self)

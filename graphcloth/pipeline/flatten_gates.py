@@ -29,7 +29,6 @@ def predicted_step_error(
     model: str = "contour",
     drag_radius_px: float = FLATTEN_DRAG_RADIUS_PX,
     slide: float = 0.0,
-    turn: bool = False,
 ) -> float | None:
     """The episode's prediction of the error ``e`` after ``step`` (pixels).
 
@@ -59,8 +58,6 @@ def predicted_step_error(
     slide : float
         With ``"contour"``: as :attr:`FlattenConfig.gain_slide` (in [0, 1]; the ``"mask"``
         model takes no slide).
-    turn : bool
-        With ``"contour"``: the slide is a rigid tow (as :attr:`FlattenConfig.slide_turn`).
 
     Returns
     -------
@@ -70,10 +67,8 @@ def predicted_step_error(
     """
     if model not in GAIN_MODELS:
         raise ArgumentValueError(f"model must be one of {GAIN_MODELS}, got {model!r}")
-    if model == "mask" and (slide != 0.0 or turn):
-        raise ArgumentValueError(
-            f"the mask model takes no slide, got slide={slide!r}, turn={turn!r}"
-        )
+    if model == "mask" and slide != 0.0:
+        raise ArgumentValueError(f"the mask model takes no slide, got slide={slide!r}")
     if observation is None and (max_carry is not None or model == "mask"):
         raise ArgumentValueError("a view is needed to cut the carry and by the mask model")
     carry_px = None
@@ -90,9 +85,7 @@ def predicted_step_error(
             if metres > 0.0 and pixels > 0.0:
                 carry_px = max_carry * pixels / metres
     if model == "contour":
-        return predicted_flatten_error(
-            current, goal, step, carry_px=carry_px, slide=slide, turn=turn
-        )
+        return predicted_flatten_error(current, goal, step, carry_px=carry_px, slide=slide)
     return predicted_pull_error(
         observation.mask, goal, step, radius_px=drag_radius_px, carry_px=carry_px
     )

@@ -243,7 +243,6 @@ class _FlattenTask:
             drag_radius_px=config.drag_radius_px,
             # the mask model's drag has no slide
             slide=config.slide_for(self.category) if config.gain_model == "contour" else 0.0,
-            turn=config.slide_turn and config.gain_model == "contour",
         )
         predicted = [
             predicted_step_error(observation, current, self.goal, step, config.max_carry, **model)

@@ -14,7 +14,7 @@ from planners.task.flatten import (
     match_nodes,
     warped_correspondence,
 )
-from planners.task.flatten_gain import predicted_flatten_error, tow_motion
+from planners.task.flatten_gain import predicted_flatten_error
 from planners.task.fold import FOLD_STEPS, fold_plan, leaf_parent
 from planners.task.grasp_node import attach_grasp_node
 from planners.task.pick import (
@@ -57,6 +57,5 @@ __all__ = [
     "load_plan",
     "pick_plan",
     "predicted_flatten_error",
-    "tow_motion",
     "warped_correspondence",
 ]
