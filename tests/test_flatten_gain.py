@@ -181,9 +181,11 @@ def test_the_trousers_stop_once_a_view_is_flat_within_15_px_by_default():
     assert (trousers.flat_error_px, trousers.stop_when_flat) == (15.0, True)
     for top in ("short-sleeve-top", "long-sleeve-top"):
         config = FlattenConfig().for_category(top)
-        assert (config.flat_error_px, config.stop_when_flat) == (10.0, False)
+        assert (config.flat_error_px, config.stop_when_flat, config.flap_peak) == (10, False, False)
     plain = FlattenConfig(by_category={}).for_category("trousers")
-    assert (plain.flat_error_px, plain.stop_when_flat) == (10.0, False)
+    assert (plain.flat_error_px, plain.stop_when_flat, plain.flap_peak) == (10.0, False, False)
+    # and they pick each flap's most displaced node (the nineteenth pass)
+    assert trousers.flap_peak
     # the gate the episode asks: a trousers view at 14 px after a step ends the episode
     assert "flat after 1 steps" in flat_enough(
         14.0, 1, flat_error_px=trousers.flat_error_px, every_view=trousers.stop_when_flat
@@ -286,8 +288,8 @@ def test_the_flap_peak_unfolds_a_folded_up_hem_that_its_corner_pull_folded_again
     from graphcloth.pipeline.scene import make_scene
     from planners.task import flatten_plan
 
-    trousers = {"flat_error_px": 15.0, "stop_when_flat": True, "flap_peak": True}
-    config = FlattenConfig(max_steps=1, by_category={"trousers": trousers})
+    # the trousers' default (FLATTEN_BY_CATEGORY)
+    config = FlattenConfig(max_steps=1)
     views = []
     with make_scene("trousers", seed=8, state="displaced", cache=cache) as scene:
         goal = contour_graph(scene.flat_mask, n_nodes=64, category="trousers")

@@ -99,7 +99,10 @@ def test_a_pick_blocked_from_its_ik_branch_runs_from_another_and_a_worse_step_en
     # (on the 3 cm mesh with 2 ms CG steps, the scene where that happens: the default's drag
     # leaves the trousers elsewhere)
     with make_scene("trousers", seed=1, state="displaced", cache=cache, **THREE_CM_CG) as scene:
-        result = run_flatten_episode(scene, FlattenConfig(max_steps=3), rng=2)
+        # the plan's picks before the trousers' flap peak (the nineteenth pass's default)
+        before_peak = {"trousers": {"flat_error_px": 15.0, "stop_when_flat": True}}
+        config = FlattenConfig(max_steps=3, by_category=before_peak)
+        result = run_flatten_episode(scene, config, rng=2)
     assert result.steps[0].reason is None
     assert result.steps[0].pick_node == result.plan.steps[0].pick.node
     assert result.errors[1] < result.errors[0]

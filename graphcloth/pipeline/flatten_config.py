@@ -53,9 +53,16 @@ FLATTEN_DRAG_RADIUS_PX = 60.0
 #: 16 px); fresh held out, displaced, 4 steps: trousers 312-331 0.099 -> 0.120 (ending worse
 #: 5 -> 4), 332-351 0.096 -> 0.111 (5 -> 3); the short sleeve top lost with it (312-331 0.480
 #: -> 0.451). A nearly flat pair of trousers has no slack for a pull to take up: it slides
-#: whole, or a leg folds (README "Simulated folding and flattening").
+#: whole, or a leg folds. And the trousers pick each flap's most displaced node
+#: (``flap_peak``): tuning 0.206 -> 0.226, fresh held out 372-391 0.193 -> 0.273 (ending worse
+#: 3 -> 2); a folded-up hem's corner pulled alone folds it along a diagonal (README "Simulated
+#: folding and flattening").
 FLATTEN_BY_CATEGORY = MappingProxyType(
-    {"trousers": MappingProxyType({"flat_error_px": 15.0, "stop_when_flat": True})}
+    {
+        "trousers": MappingProxyType(
+            {"flat_error_px": 15.0, "stop_when_flat": True, "flap_peak": True}
+        )
+    }
 )
 #: Fields of earlier passes that were removed once they lost their held-out measurement, each
 #: with the value that left it off (README "Simulated folding and flattening"): a saved config
@@ -211,13 +218,14 @@ class FlattenConfig(JsonConfig):
     flap_peak : bool
         Each planned pick is the node of its flap whose own error is largest
         (:func:`planners.task.flatten_plan`'s ``flap_peak``): the most displaced node of a
-        folded-over layer's fold edge, not a corner of it (default False).
+        folded-over layer's fold edge, not a corner of it (default False; the trousers'
+        True, :attr:`by_category`).
     by_category : dict of str to dict
         Fields set otherwise for a garment category, ``{category: {field: value}}``: the
         episode of a garment of that category runs with them (:meth:`for_category`), the
         other garments with the fields above. Default ``{"trousers": {"flat_error_px": 15.0,
-        "stop_when_flat": True}}`` (:data:`FLATTEN_BY_CATEGORY`); a table given replaces it
-        whole (``{}``: every garment with the fields above).
+        "stop_when_flat": True, "flap_peak": True}}`` (:data:`FLATTEN_BY_CATEGORY`); a table
+        given replaces it whole (``{}``: every garment with the fields above).
     drag_radius_px : float
         With ``gain_model="mask"``: the geodesic distance through the garment's mask at which
         a pull's drag falls to nothing, pixels (> 0; default 60).
