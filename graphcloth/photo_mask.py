@@ -55,9 +55,10 @@ def estimate_garment_mask(
     kept and its holes are filled, and the table that reaches into it from outside (a slit
     between legs that the smoothing filled) is cut out again
     (:func:`graphcloth.mask_boundary.without_table_slits`). The statistics and clean-up run
-    on an image of at most ``work_size`` pixels a side; the boundary is then placed at full
-    resolution on the bilinearly upsampled distance map, and each pixel of its rim and halo is
-    re-decided by its own mix of the garment's and the table's colours next to it
+    on an image of at most ``work_size`` pixels a side (the garment found on it halved where
+    it is at least twice ``decide_size``); the boundary is then placed at full resolution on
+    the bilinearly upsampled distance map, and each pixel of its rim and halo is re-decided
+    by its own mix of the garment's and the table's colours next to it
     (:func:`graphcloth.mask_boundary.replace_boundary`; not under strong JPEG, whose blocks
     smear colour across the boundary).
 
@@ -92,8 +93,10 @@ def estimate_garment_mask(
         Pixels a side: where the working image is at least twice that (a 640 x 480 photograph,
         worked on at 320 x 240), the garment is found (thresholds, largest region, table
         patches, confidence) on the working image shrunk by two, smoothed over as many of the
-        photograph's pixels, and its rim, notches, slits and boundary are then placed on the working
-        image's unsmoothed distances as before (about a quarter less CPU at 640 x 480).
+        photograph's pixels; upsampled, its boundary is re-placed within a working pixel by
+        that smoothed distance, and its rim, notches, slits and boundary are then placed on
+        the working image's unsmoothed distances as before (about a quarter less CPU at
+        640 x 480).
         Images up to 319 pixels a side (160 x 160) are unchanged. ``None``: found on the
         working image.
 
@@ -212,8 +215,13 @@ def _by_thresholds(
     confidence = _stability(distance, level, region)
     if halved:
         # The rim, the notches, the slits and the boundary on the working image.
-        region = cv2.resize(region.view(np.uint8), (sw, sh), interpolation=cv2.INTER_NEAREST)
-        region = region.view(bool)
+        coarse = cv2.resize(region.view(np.uint8), (sw, sh), interpolation=cv2.INTER_NEAREST)
+        # Within a pixel of the coarse boundary, the bilinearly upsampled distance decides.
+        ring = np.ones((3, 3), np.uint8)
+        near = cv2.dilate(coarse, ring).view(bool)
+        core = cv2.erode(coarse, ring).view(bool)
+        fine = cv2.resize(distance, (sw, sh), interpolation=cv2.INTER_LINEAR) > level
+        region = (fine & near) | core
         plain = cv2.resize(plain, (sw, sh), interpolation=cv2.INTER_LINEAR)
     # Unsmoothed, for placing the boundary.
     sharp = table_distances(rgb, b, chroma_floor, segments=segments)[int(shadow_coloured)]
