@@ -195,9 +195,7 @@ def garment_mask(
     from graphcloth.photo_mask import estimate_garment_mask
 
     try:
-        # The episodes' fallback finds the garment on the working image itself: deciding on
-        # a smaller one was measured on photographs, not on the episodes' renderings.
-        photo = estimate_garment_mask(image, **options, decide_size=None)
+        photo = estimate_garment_mask(image, **options)
     except MaskError as error:
         raise MaskError(f"no garment mask: plain: {reason}; photograph mask: {error}") from error
     if photo.doubtful:

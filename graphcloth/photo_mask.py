@@ -38,7 +38,6 @@ def estimate_garment_mask(
     min_confidence: float = 0.9,
     refine: bool | None = None,
     learned: bool | None = None,
-    decide_size: int | None = 160,
 ) -> MaskEstimate:
     """Segment the single garment in an RGB image of a garment on a table or plain background.
 
@@ -55,10 +54,9 @@ def estimate_garment_mask(
     kept and its holes are filled, and the table that reaches into it from outside (a slit
     between legs that the smoothing filled) is cut out again
     (:func:`graphcloth.mask_boundary.without_table_slits`). The statistics and clean-up run
-    on an image of at most ``work_size`` pixels a side (the garment found on it halved where
-    it is at least twice ``decide_size``); the boundary is then placed at full resolution on
-    the bilinearly upsampled distance map, and each pixel of its rim and halo is re-decided
-    by its own mix of the garment's and the table's colours next to it
+    on an image of at most ``work_size`` pixels a side; the boundary is then placed at full
+    resolution on the bilinearly upsampled distance map, and each pixel of its rim and halo is
+    re-decided by its own mix of the garment's and the table's colours next to it
     (:func:`graphcloth.mask_boundary.replace_boundary`; not under strong JPEG, whose blocks
     smear colour across the boundary).
 
@@ -89,16 +87,6 @@ def estimate_garment_mask(
         blockiness test), where the thresholds lose the boundary in the blocks' colour smear,
         and only where the thresholds' mask is doubtful (confidence below ``min_confidence``)
         or refused.
-    decide_size
-        Pixels a side: where the working image is at least twice that (a 640 x 480 photograph,
-        worked on at 320 x 240), the garment is found (thresholds, largest region, table
-        patches, confidence) on the working image shrunk by two, smoothed over as many of the
-        photograph's pixels; upsampled, its boundary is re-placed within a working pixel by
-        that smoothed distance, and its rim, notches, slits and boundary are then placed on
-        the working image's unsmoothed distances as before (about a quarter less CPU at
-        640 x 480).
-        Images up to 319 pixels a side (160 x 160) are unchanged. ``None``: found on the
-        working image.
 
     Returns
     -------
@@ -115,7 +103,7 @@ def estimate_garment_mask(
     robots.checks.ArgumentValueError, robots.checks.ArgumentTypeError
         An option outside its range: ``border`` in [1, min(H, W) / 4], ``threshold`` in (0, 1000],
         ``min_area_fraction`` in (0, 1], ``second_component_ratio`` and ``min_confidence`` in
-        [0, 1], ``work_size`` and ``decide_size`` in [16, 8192].
+        [0, 1], ``work_size`` in [16, 8192].
     """
     image = validate_image(image)
     h, w = image.shape[:2]
@@ -130,13 +118,9 @@ def estimate_garment_mask(
             raise ArgumentTypeError(f"{name} must be True, False or None, got {value!r}")
     jpeg = min(h, w) >= 16 and _blockiness(image) > _JPEG_BLOCKINESS
     use_learned = jpeg if learned is None else learned
-    if decide_size is not None:
-        check_integer(decide_size, "decide_size", minimum=16, maximum=8192)
     options = (border, threshold, min_area_fraction, second_component_ratio, work_size)
     try:
-        estimate, doubts = _by_thresholds(
-            image, *options, min_confidence, refine, jpeg, decide_size=decide_size
-        )
+        estimate, doubts = _by_thresholds(image, *options, min_confidence, refine, jpeg)
     except MaskError as error:
         if not use_learned:
             raise
@@ -159,12 +143,9 @@ def _by_thresholds(
     min_confidence: float,
     refine: bool | None,
     jpeg: bool,
-    *,
-    decide_size: int | None = None,
 ) -> tuple[MaskEstimate, list[str]]:
     """The distance thresholds' estimate (the options as :func:`estimate_garment_mask`'s;
-    ``jpeg``: the image is strongly JPEG-compressed; ``decide_size`` too), and its doubts
-    other than its shape's."""
+    ``jpeg``: the image is strongly JPEG-compressed), and its doubts other than its shape's."""
     h, w = image.shape[:2]
     scale = min(1.0, work_size / max(h, w))
     small = (
@@ -175,19 +156,9 @@ def _by_thresholds(
     sh, sw = small.shape[:2]
     b = max(int(round(border * scale)), 1)
     chroma_floor = _JPEG_CHROMA_FLOOR if jpeg else _CHROMA_FLOOR
-    segments = _JPEG_TONE_SEGMENTS if jpeg else 0
-    # One median filter (against salt noise) for both distances: the smoothing comes after it.
-    rgb = cv2.medianBlur(small, 3).astype(np.float32)
-    halved = decide_size is not None and max(sh, sw) >= 2 * decide_size
-    if halved:
-        decide = cv2.resize(small, (sw // 2, sh // 2), interpolation=cv2.INTER_AREA)
-        decide_rgb = cv2.medianBlur(decide, 3).astype(np.float32)
-        decide_border = max(int(round(border * scale / 2)), 1)
-    else:
-        decide_rgb, decide_border = rgb, b
-    # The working image's smoothing, in its pixels (on the halved image, half as many).
-    sigma = max(0.8, 0.004 * max(sh, sw)) / (2.0 if halved else 1.0)
-    shadowless, plain = _smooth_distances(decide_rgb, decide_border, chroma_floor, segments, sigma)
+    (shadowless, plain), (sharp_shadowless, sharp_plain) = _distances(
+        small, b, chroma_floor=chroma_floor, segments=_JPEG_TONE_SEGMENTS if jpeg else 0
+    )
     doubts: list[str] = []
     # Table patches lifted above the threshold (JPEG blocks, blur) lie well below the garment.
     share = _JPEG_GARMENT_SHARE if jpeg else _GARMENT_SHARE
@@ -206,25 +177,11 @@ def _by_thresholds(
         raise errors[0]
     region, plain_region = regions
     plain_level = levels[1]
-    distance = shadowless
-    shadow_coloured = region.sum() < 0.5 * plain_region.sum()
-    if shadow_coloured:
-        distance, region, level = plain, plain_region, plain_level
+    distance, sharp = shadowless, sharp_shadowless
+    if region.sum() < 0.5 * plain_region.sum():
+        distance, region, level, sharp = plain, plain_region, plain_level, sharp_plain
         doubts.append("the garment is coloured like the table in shadow")
     region = _without_table_patches(region, distance, level, share=share, stripe=stripe)
-    confidence = _stability(distance, level, region)
-    if halved:
-        # The rim, the notches, the slits and the boundary on the working image.
-        coarse = cv2.resize(region.view(np.uint8), (sw, sh), interpolation=cv2.INTER_NEAREST)
-        # Within a pixel of the coarse boundary, the bilinearly upsampled distance decides.
-        ring = np.ones((3, 3), np.uint8)
-        near = cv2.dilate(coarse, ring).view(bool)
-        core = cv2.erode(coarse, ring).view(bool)
-        fine = cv2.resize(distance, (sw, sh), interpolation=cv2.INTER_LINEAR) > level
-        region = (fine & near) | core
-        plain = cv2.resize(plain, (sw, sh), interpolation=cv2.INTER_LINEAR)
-    # Unsmoothed, for placing the boundary.
-    sharp = table_distances(rgb, b, chroma_floor, segments=segments)[int(shadow_coloured)]
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
     # The boundary lies half-way between background and garment: boundary pixels mix both
     # colours, and the low threshold alone would take in that one-pixel halo.
@@ -238,6 +195,7 @@ def _by_thresholds(
     region |= closed & (plain > plain_level)
     # After the notch closing, which would fill a narrow slit back.
     region = without_table_slits(region, sharp <= level)
+    confidence = _stability(distance, level, region)
     if confidence < min_confidence:
         doubts.append(f"low confidence {confidence:.2f}: the mask changes with the threshold")
     refined = refine if refine is not None else confidence < min_confidence
@@ -453,18 +411,24 @@ def _level(distance: np.ndarray, threshold: float) -> float:
     return max(threshold, float(np.expm1(otsu / 255.0 * top)))
 
 
-def _smooth_distances(
-    rgb: np.ndarray, border: int, chroma_floor: float, segments: int, sigma: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """The per-pixel distances to the background, in its robust spreads, float32 (H, W) each,
-    of the median-filtered float32 RGB image ``rgb``, smoothed by a Gaussian of ``sigma``
-    pixels (about a JPEG block at 160 pixels) against noise and block edges: with shadows
-    allowed for (chromaticity, and brightness outside what a shadow explains) and plain
-    (chromaticity and brightness); for finding the garment. ``chroma_floor`` is the least
+def _distances(
+    small: np.ndarray, border: int, *, chroma_floor: float = _CHROMA_FLOOR, segments: int = 0
+) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    """Per-pixel distances to the background, in its robust spreads, float32 (H, W) each:
+    with shadows allowed for (chromaticity, and brightness outside what a shadow explains),
+    and plain (chromaticity and brightness); first on the image smoothed over about a JPEG
+    block at 160 pixels, against noise and block edges, for finding the garment, then
+    without that smoothing, for placing its boundary. ``chroma_floor`` is the least
     chromaticity spread the background is given; ``segments``, the frame's parts whose
     colours may be further table tones (:func:`graphcloth.table_distance.table_distances`)."""
-    smooth = cv2.GaussianBlur(rgb, (0, 0), sigma)
-    return table_distances(smooth, border, chroma_floor, segments=segments)
+    sh, sw = small.shape[:2]
+    # One median filter (against salt noise) for both: the smoothing comes after it.
+    rgb = cv2.medianBlur(small, 3).astype(np.float32)
+    smooth = cv2.GaussianBlur(rgb, (0, 0), max(0.8, 0.004 * max(sh, sw)))
+    return (
+        table_distances(smooth, border, chroma_floor, segments=segments),
+        table_distances(rgb, border, chroma_floor, segments=segments),
+    )
 
 
 def _without_table_patches(

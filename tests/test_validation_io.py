@@ -122,8 +122,7 @@ def test_garment_filling_the_frame_is_reported_as_such():
 
 
 @pytest.mark.parametrize(
-    "option",
-    ["border", "threshold", "min_area_fraction", "work_size", "min_confidence", "decide_size"],
+    "option", ["border", "threshold", "min_area_fraction", "work_size", "min_confidence"]
 )
 @given(value=st.one_of(ODD_NUMBERS, st.just("x")))
 @PROPERTY
