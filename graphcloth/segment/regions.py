@@ -30,6 +30,7 @@ from .joining import (
     link_confidence,
 )
 from .mixtures import colour_moments, fragment_colours
+from .period_joins import period_joins
 from .refine import depth_steps
 from .settings import SegmenterConfig
 from .step_fills import fill_lower_edges, fill_upper_edges
@@ -331,6 +332,19 @@ def vote_areas(
                 mixture_steps=config.fragment_texture_steps, colours=moments,
                 piece_px=config.fragment_piece_px, piece_delta_e=config.fragment_piece_delta_e,
             )  # fmt: skip
+            if config.fragment_period_delta_e is not None:
+                own = moments[:, :4] if moments is not None else None
+                if own is None:
+                    own = fragment_colours(fragments, cielab(rgb), n)
+                group, took = period_joins(
+                    group, pairs, share, counts, own, kept, delta_e=config.fragment_period_delta_e,
+                    contrast_delta_e=float(config.fragment_delta_e or 0.0),
+                    min_share=config.fragment_period_share, gaps=gaps,
+                    max_gap_m=config.fragment_period_gap_m,
+                    max_step_share=config.fragment_join_step_share,
+                )  # fmt: skip
+                # such a join counts as made at the joining's similarity, as a texture join
+                weakest = np.where(took, np.minimum(weakest, config.fragment_join), weakest)
             voted = group[voted]
             sure = link_confidence(weakest, config.fragment_join)
         else:

@@ -105,6 +105,15 @@ class SegmenterConfig:
         ``fragment_piece_delta_e`` (``piece_px`` of
         :func:`~graphcloth.segment.joining.join_fragments`); None: no such test
     fragment_piece_delta_e : float > 0, CIE76
+    fragment_period_delta_e : float > 0 or None
+        With ``fragment_join``: after the joins, a group whose own fragments show a colour
+        pair (two stripes) takes in a neighbour across a flat boundary where at least
+        ``fragment_period_share`` of their boundary lies between that pair's two colours,
+        each within this CIE76 distance (a stripe's period:
+        :func:`~graphcloth.segment.period_joins.period_joins`); None: none
+    fragment_period_gap_m : float > 0 or None, metres: such a boundary at a depth step still
+        counts where its mean depth difference is at most this (None: never)
+    fragment_period_share : float in (0, 1]
     fragment_link_confidence : bool
         With ``fragment_join``: a joined area's confidence is the lesser of its mean cloth
         probability and the confidence in its weakest join
@@ -164,6 +173,9 @@ class SegmenterConfig:
     fragment_join_reach_px: int = 4
     fragment_piece_px: int | None = None
     fragment_piece_delta_e: float = 10.0
+    fragment_period_delta_e: float | None = None
+    fragment_period_gap_m: float | None = None
+    fragment_period_share: float = 0.5
     fragment_link_confidence: bool = False
     fragment_fill_px: int = 0
     fragment_between_px: int = 0
@@ -243,6 +255,23 @@ class SegmenterConfig:
         check_number(
             self.fragment_piece_delta_e, "fragment_piece_delta_e", minimum=0.0, low_open=True
         )
+        if self.fragment_period_delta_e is not None:
+            check_number(
+                self.fragment_period_delta_e, "fragment_period_delta_e", minimum=0.0,
+                low_open=True,
+            )  # fmt: skip
+            if self.fragment_join is None or not self.fragment_areas:
+                raise ArgumentValueError(
+                    "fragment_period_delta_e needs fragment_join and fragment_areas"
+                )
+        if self.fragment_period_gap_m is not None:
+            check_number(
+                self.fragment_period_gap_m, "fragment_period_gap_m", minimum=0.0, low_open=True
+            )
+        check_number(
+            self.fragment_period_share, "fragment_period_share", minimum=0.0, maximum=1.0,
+            low_open=True,
+        )  # fmt: skip
         if not isinstance(self.fragment_link_confidence, bool):
             raise ArgumentTypeError(
                 f"fragment_link_confidence must be a bool, got {self.fragment_link_confidence!r}"

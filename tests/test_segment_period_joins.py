@@ -1,0 +1,123 @@
+"""Period joins: a patterned group grows by the neighbours its own colour pair lies across."""
+
+import numpy as np
+import pytest
+
+from graphcloth.segment.joining import fragment_pairs
+from graphcloth.segment.methods import SegmenterConfig
+from graphcloth.segment.mixtures import fragment_colours
+from graphcloth.segment.period_joins import period_joins
+from graphcloth.segment.regions import cielab, cloth_fragments
+
+RED, BLUE, GREEN, YELLOW, GREY = (
+    (200, 60, 60),
+    (60, 60, 200),
+    (60, 180, 60),
+    (220, 200, 40),
+    (90, 90, 90),
+)
+
+
+def _two_striped_items(step: bool = False):
+    """Item 1 (columns 0-47: 8-px stripes red / blue) beside item 2 (48-95: green / yellow).
+
+    Returns (rgb, depth, instances); with ``step`` item 1's right half lies 2 cm higher.
+    """
+    rgb = np.zeros((40, 96, 3), np.uint8)
+    for k, colours in enumerate(((RED, BLUE), (GREEN, YELLOW))):
+        for s in range(6):
+            rgb[:, 48 * k + 8 * s : 48 * k + 8 * s + 8] = colours[s % 2]
+    instances = np.zeros((40, 96), np.int32)
+    instances[:, :48], instances[:, 48:] = 1, 2
+    depth = np.full((40, 96), 0.93)
+    if step:
+        depth[:, 24:48] = 0.91
+    return rgb, depth, instances
+
+
+def _fragments(rgb, depth):
+    fragments, _ = cloth_fragments(
+        rgb, depth, np.ones(depth.shape, bool), step_m=0.004, delta_e=4.0, blur_px=0
+    )
+    pairs, share, counts, gaps = fragment_pairs(fragments, depth, step_m=0.004)
+    n = int(fragments.max()) + 1
+    colours = fragment_colours(fragments, cielab(rgb), n)
+    return fragments, pairs, share, counts, gaps, colours, n
+
+
+def _seeded(fragments, instances, n):
+    """Each fragment its own group but the two leftmost stripes of a striped item: one group."""
+    group = np.arange(n)
+    for item in (1, 2):
+        mine = [f for f in range(1, n) if (instances[fragments == f] == item).all()]
+        left = sorted(mine, key=lambda f: np.nonzero(fragments == f)[1].min())[:2]
+        if len(left) == 2:
+            group[left[1]] = left[0]
+    return group
+
+
+def _groups_of(group, fragments, instances, item):
+    mine = [f for f in range(1, len(group)) if (instances[fragments == f] == item).all()]
+    return {int(group[f]) for f in mine}, len(mine)
+
+
+def test_each_striped_items_stripes_join_and_the_two_items_stay_apart():
+    rgb, depth, instances = _two_striped_items()
+    fragments, pairs, share, counts, gaps, colours, n = _fragments(rgb, depth)
+    seeded = _seeded(fragments, instances, n)
+    group, joined = period_joins(
+        seeded, pairs, share, counts, colours, np.ones(n, bool), delta_e=6.0,
+        contrast_delta_e=4.0, max_step_share=0.05,
+    )  # fmt: skip
+    first, stripes = _groups_of(group, fragments, instances, 1)
+    second, _ = _groups_of(group, fragments, instances, 2)
+    assert stripes == 6 and len(first) == 1 and len(second) == 1 and first != second
+    assert joined[list(first | second)].all() and joined.sum() == 2
+    # before the seeds' pair exists nothing grows: no group has a pair of its own
+    alone, none = period_joins(
+        np.arange(n), pairs, share, counts, colours, np.ones(n, bool), delta_e=6.0,
+        contrast_delta_e=4.0, max_step_share=0.05,
+    )  # fmt: skip
+    assert (alone == np.arange(n)).all() and not none.any()
+
+
+def test_a_plain_item_of_one_stripe_colour_beside_stripes_of_another_pair_stays_apart():
+    rgb, depth, instances = _two_striped_items()
+    rgb[:, 48:] = GREY  # item 2 plain: the pair across the items' boundary is (blue, grey)
+    fragments, pairs, share, counts, gaps, colours, n = _fragments(rgb, depth)
+    group, _ = period_joins(
+        _seeded(fragments, instances, n), pairs, share, counts, colours, np.ones(n, bool),
+        delta_e=6.0, contrast_delta_e=4.0, max_step_share=0.05,
+    )  # fmt: skip
+    first, _ = _groups_of(group, fragments, instances, 1)
+    second, _ = _groups_of(group, fragments, instances, 2)
+    assert len(first) == 1 and len(second) == 1 and first != second
+
+
+def test_a_depth_step_stops_the_join_unless_its_gap_is_allowed():
+    rgb, depth, instances = _two_striped_items(step=True)
+    fragments, pairs, share, counts, gaps, colours, n = _fragments(rgb, depth)
+    args = (_seeded(fragments, instances, n), pairs, share, counts, colours, np.ones(n, bool))
+    kept = dict(delta_e=6.0, contrast_delta_e=4.0, max_step_share=0.05)
+    group, _ = period_joins(*args, **kept)
+    assert len(_groups_of(group, fragments, instances, 1)[0]) > 1
+    group, _ = period_joins(*args, **kept, gaps=gaps, max_gap_m=0.03)
+    assert len(_groups_of(group, fragments, instances, 1)[0]) == 1
+
+
+def test_period_joins_refuse_bad_input():
+    rgb, depth, instances = _two_striped_items()
+    fragments, pairs, share, counts, gaps, colours, n = _fragments(rgb, depth)
+    kept = dict(delta_e=6.0, contrast_delta_e=4.0, max_step_share=0.05)
+    with pytest.raises(ValueError, match="delta_e"):
+        period_joins(np.arange(n), pairs, share, counts, colours, np.ones(n, bool),
+                     **{**kept, "delta_e": 0.0})  # fmt: skip
+    with pytest.raises(ValueError, match="do not agree"):
+        period_joins(np.arange(n), pairs, share, counts, colours[:-1], np.ones(n, bool), **kept)
+    with pytest.raises(ValueError, match="depth gaps"):
+        period_joins(np.arange(n), pairs, share, counts, colours, np.ones(n, bool), **kept,
+                     max_gap_m=0.01)  # fmt: skip
+    with pytest.raises(ValueError, match="fragment_period_delta_e needs"):
+        SegmenterConfig(fragment_period_delta_e=6.0)
+    with pytest.raises(ValueError, match="fragment_period_share"):
+        SegmenterConfig(fragment_period_share=0.0)
