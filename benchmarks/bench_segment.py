@@ -10,13 +10,14 @@ whether the 200 ms goal is met (on CPU time: on a machine shared with other jobs
 an upper bound). The segmenter's weights do not change its speed, so it is timed untrained
 unless ``--model`` gives a trained one; ``--arch vit-s16`` times the full ViT-S/16 encoder.
 ``--piece-off`` also times the model with its piece test off (``fragment_piece_px`` None),
-``--between-px N`` with the edge fill between one area's parts on (``fragment_between_px`` N).
+``--between-px N`` with the edge fill between one area's parts on (``fragment_between_px`` N),
+``--period-delta-e E`` with the period joins on (``fragment_period_delta_e`` E).
 The methods are timed in turn on each frame, in an order that rotates from frame to frame,
 so that a change in the machine's load falls on all of them alike. Also the area -> graphs
 step (contour + skeleton graph per area, depth on nodes).
 
 Run: ``python benchmarks/bench_segment.py [--quick] [--data DIR] [--model M.safetensors]
-[--piece-off] [--between-px N] [--rounds R] [--arch vit-s16] [--threads N]``.
+[--piece-off] [--between-px N] [--period-delta-e E] [--rounds R] [--arch vit-s16] [--threads N]``.
 """
 
 from __future__ import annotations
@@ -78,6 +79,12 @@ def main(argv: list[str] | None = None) -> int:
         help="also time --model with fragment_between_px set to this (the edge fill)",
     )
     parser.add_argument(
+        "--period-delta-e",
+        type=float,
+        default=None,
+        help="also time --model with fragment_period_delta_e set to this (the period joins)",
+    )
+    parser.add_argument(
         "--rounds", type=int, default=1, help="time every frame this many times (default 1)"
     )
     parser.add_argument("--arch", choices=tuple(VIT_CONFIGS), default="quick")
@@ -90,6 +97,8 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--rounds must be >= 1, got {args.rounds}")
     if args.between_px is not None and (args.between_px < 1 or not args.model):
         parser.error(f"--between-px needs a --model and a value >= 1, got {args.between_px}")
+    if args.period_delta_e is not None and (args.period_delta_e <= 0 or not args.model):
+        parser.error(f"--period-delta-e needs a --model and a value > 0, got {args.period_delta_e}")
     torch.set_num_threads(args.threads)
     n = 4 if args.quick else 16
     if args.data:
@@ -136,6 +145,10 @@ def main(argv: list[str] | None = None) -> int:
         between = variant(fragment_between_px=args.between_px)
         functions.append(lambda i: between.segment(*pairs[i]))
         labels.append(f"ours, fragment_between_px {args.between_px}")
+    if args.period_delta_e is not None:
+        period = variant(fragment_period_delta_e=args.period_delta_e)
+        functions.append(lambda i: period.segment(*pairs[i]))
+        labels.append(f"ours, fragment_period_delta_e {args.period_delta_e:g}")
     print(
         f"{len(pairs)} frames 640x480 x {args.rounds} rounds, torch threads {args.threads}, "
         f"encoder {ours.encoder!r}"

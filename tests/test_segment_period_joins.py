@@ -117,7 +117,9 @@ def test_period_joins_refuse_bad_input():
     with pytest.raises(ValueError, match="depth gaps"):
         period_joins(np.arange(n), pairs, share, counts, colours, np.ones(n, bool), **kept,
                      max_gap_m=0.01)  # fmt: skip
-    with pytest.raises(ValueError, match="fragment_period_delta_e needs"):
+    with pytest.raises(ValueError, match="fragment_period_delta_e needs fragment_areas"):
         SegmenterConfig(fragment_period_delta_e=6.0)
+    with pytest.raises(ValueError, match="fragment_period_delta_e"):
+        SegmenterConfig(fragment_areas=True, fragment_period_delta_e=-1.0)
     with pytest.raises(ValueError, match="fragment_period_share"):
         SegmenterConfig(fragment_period_share=0.0)

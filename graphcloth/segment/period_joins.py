@@ -1,19 +1,20 @@
-"""Small areas of a striped or checked item joined to its area by the colour pair of their edge.
+"""A striped or checked item's own areas joined by the colour pair their boundaries repeat.
 
 A striped fabric falls into one fragment per stripe
 (:func:`~graphcloth.segment.regions.cloth_fragments`), and the look joins
-(:func:`~graphcloth.segment.joining.join_fragments`) make most of an item's stripes one area,
-but not all: on the tuning scenes of the eighteenth pass a striped item kept 42.6 % of its
-pixels in a median of 8 small areas of its own (median 158 px), too small for their mean patch
-embedding to be their own look. Such a piece still shows the fabric's period: across its edge
-with the item's area lie the same two colours that lie across the area's *own* internal
-boundaries (stripe A beside stripe B, over and over). :func:`period_joins` joins a small group
-to a neighbouring group where that holds, across a flat boundary only.
+(:func:`~graphcloth.segment.joining.join_fragments`) make only some of an item's stripes one
+area: on the tuning scenes of the eighteenth pass a striped item kept 42.6 % of its pixels in
+a median of 8 other areas of its own, and only 43 % of the striped items reach the edge
+density at which the texture joins are tried. Where the look joins did put two stripes of an
+item together, the group's own internal boundary is the fabric's colour pair (stripe A beside
+stripe B); the next stripe across the group's outline shows the same pair.
+:func:`period_joins` grows such a group by every neighbour whose boundary with it is that
+pair, round after round, across flat boundaries only.
 
 The twelfth pass's colour pairs compared each of two fragments with what the *other* saw
-across its other edges, so two pieces of two items that saw little else could pass; here the
-pair must repeat inside an area the look joins have already made, and only a small group is
-joined to it.
+across its other edges, so two pieces of two items that saw little else could pass, and
+held-out mFDR rose on every set; here the pair must already lie *inside* one of the two
+groups, made by the look joins, and a group with no pair of its own never starts a join.
 """
 
 from __future__ import annotations

@@ -260,10 +260,8 @@ class SegmenterConfig:
                 self.fragment_period_delta_e, "fragment_period_delta_e", minimum=0.0,
                 low_open=True,
             )  # fmt: skip
-            if self.fragment_join is None or not self.fragment_areas:
-                raise ArgumentValueError(
-                    "fragment_period_delta_e needs fragment_join and fragment_areas"
-                )
+            if not self.fragment_areas:
+                raise ArgumentValueError("fragment_period_delta_e needs fragment_areas")
         if self.fragment_period_gap_m is not None:
             check_number(
                 self.fragment_period_gap_m, "fragment_period_gap_m", minimum=0.0, low_open=True
