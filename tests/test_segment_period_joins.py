@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from graphcloth.segment.joining import fragment_pairs
-from graphcloth.segment.methods import SegmenterConfig
+from graphcloth.segment.methods import SegmenterConfig, vote_areas
+from graphcloth.segment.metrics import score_image
 from graphcloth.segment.mixtures import fragment_colours
 from graphcloth.segment.period_joins import period_joins
 from graphcloth.segment.regions import cielab, cloth_fragments
@@ -123,3 +124,34 @@ def test_period_joins_refuse_bad_input():
         SegmenterConfig(fragment_areas=True, fragment_period_delta_e=-1.0)
     with pytest.raises(ValueError, match="fragment_period_share"):
         SegmenterConfig(fragment_period_share=0.0)
+
+
+def test_vote_areas_makes_each_striped_item_one_area_and_keeps_the_two_apart():
+    rgb, depth, instances = _two_striped_items()
+    # one feature per pixel column (the grid is the image's): each item's two leftmost stripes
+    # alike, every other stripe a look of its own, so the look joins make one pair per item
+    features = np.zeros((12, 40, 96), np.float32)
+    for column in range(96):
+        item, stripe = divmod(column, 48)
+        look = max(stripe // 8, 1)  # stripes 0 and 1 share look 1
+        features[6 * item + look, :, column] = 1.0
+    on_cloth = instances > 0
+    base = dict(
+        fragment_delta_e=4.0, margin_px=0, fragment_areas=True, cloth_from_depth=True,
+        fragment_join=0.9, fragment_fill_px=1,
+    )  # fmt: skip
+    classes = np.where(on_cloth, 1, 0)
+    before, _ = vote_areas(
+        classes, rgb, depth, on_cloth, SegmenterConfig(**base), features=features
+    )
+    after, links = vote_areas(
+        classes, rgb, depth, on_cloth, SegmenterConfig(**base, fragment_period_delta_e=6.0),
+        features=features,
+    )  # fmt: skip
+    old, new = score_image(before, instances), score_image(after, instances)
+    assert all(s.coverage < 0.5 for s in old.items)
+    assert all(s.coverage > 0.9 for s in new.items)
+    assert [s.fdr for s in new.items] == [0.0, 0.0]
+    assert new.items[0].area != new.items[1].area
+    # a period join counts as made at the joining's similarity: its area's link is the least
+    assert np.isclose(links[after == new.items[0].area], 0.5).all()
