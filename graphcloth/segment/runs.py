@@ -100,6 +100,14 @@ METHODS = ("ours", "unweighted", "felzenszwalb", "supervised")
 #: 39.5 %). Held out once (eighteenth pass): coverage up on validation 36-59 (+0.8), the
 #: seed-5000 set (+1.4) and the fresh seed-8000 set (+1.1 +- 0.2, every scene up), mFDR +0.01,
 #: 0.00 and +0.02 +- 0.02 points: kept.
+#: A group whose own fragments show a colour pair (two stripes the look joins made one) takes
+#: in each neighbour across a flat boundary that lies between that pair's two colours, round
+#: after round (``fragment_period_delta_e``, :func:`~graphcloth.segment.period_joins.period_joins`):
+#: a striped item kept 42.6 % of its pixels in other areas of its own, one per stripe. Tuning
+#: (90 scenes, calibrated, 0.99 / none / 0 both): 0.30 +- 0.12 % / 60.2 % -> 0.36 +- 0.12 % /
+#: 63.1 % (stripes 33.2 -> 39.3 %, checks 39.5 -> 51.7 %). Held out once (nineteenth pass):
+#: coverage +3.1 to +3.9 points on all seven sets; mFDR on the fresh seed-9000 set 1.09 ->
+#: 0.87 %, on the others -0.01 to +0.48 points (validation 0.04 -> 0.53 %): kept.
 AREA_SETTINGS = {
     "fragment_delta_e": 4.0,
     "fragment_areas": True,
@@ -116,6 +124,7 @@ AREA_SETTINGS = {
     "min_area": 0.0002,
     "fragment_piece_px": 1024,
     "fragment_between_px": 2,
+    "fragment_period_delta_e": 6.0,
 }
 
 
