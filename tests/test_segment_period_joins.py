@@ -95,15 +95,22 @@ def test_a_plain_item_of_one_stripe_colour_beside_stripes_of_another_pair_stays_
     assert len(first) == 1 and len(second) == 1 and first != second
 
 
-def test_a_depth_step_stops_the_join_unless_its_gap_is_allowed():
+def test_a_depth_step_stops_the_join():
     rgb, depth, instances = _two_striped_items(step=True)
     fragments, pairs, share, counts, gaps, colours, n = _fragments(rgb, depth)
-    args = (_seeded(fragments, instances, n), pairs, share, counts, colours, np.ones(n, bool))
-    kept = dict(delta_e=6.0, contrast_delta_e=4.0, max_step_share=0.05)
-    group, _ = period_joins(*args, **kept)
-    assert len(_groups_of(group, fragments, instances, 1)[0]) > 1
-    group, _ = period_joins(*args, **kept, gaps=gaps, max_gap_m=0.03)
-    assert len(_groups_of(group, fragments, instances, 1)[0]) == 1
+    group, _ = period_joins(
+        _seeded(fragments, instances, n), pairs, share, counts, colours, np.ones(n, bool),
+        delta_e=6.0, contrast_delta_e=4.0, max_step_share=0.05,
+    )  # fmt: skip
+    parts, _ = _groups_of(group, fragments, instances, 1)
+    # the seeded side's three stripes join; beyond the step the other three have no pair of
+    # their own and stay apart
+    assert len(parts) == 4
+    flat, _ = period_joins(
+        _seeded(fragments, instances, n), pairs, share, counts, colours, np.ones(n, bool),
+        delta_e=6.0, contrast_delta_e=4.0, max_step_share=1.0,
+    )  # fmt: skip
+    assert len(_groups_of(flat, fragments, instances, 1)[0]) == 1
 
 
 def test_period_joins_refuse_bad_input():
@@ -115,9 +122,9 @@ def test_period_joins_refuse_bad_input():
                      **{**kept, "delta_e": 0.0})  # fmt: skip
     with pytest.raises(ValueError, match="do not agree"):
         period_joins(np.arange(n), pairs, share, counts, colours[:-1], np.ones(n, bool), **kept)
-    with pytest.raises(ValueError, match="depth gaps"):
+    with pytest.raises(ValueError, match="min_share"):
         period_joins(np.arange(n), pairs, share, counts, colours, np.ones(n, bool), **kept,
-                     max_gap_m=0.01)  # fmt: skip
+                     min_share=0.0)  # fmt: skip
     with pytest.raises(ValueError, match="fragment_period_delta_e needs fragment_areas"):
         SegmenterConfig(fragment_period_delta_e=6.0)
     with pytest.raises(ValueError, match="fragment_period_delta_e"):

@@ -287,6 +287,9 @@ _REMOVED_SETTINGS = {
     "fragment_texture_step_mixture": "window",
     "decoder_trim": None,
     "fragment_texture_periodic": False,
+    # the period joins across depth steps of a small mean gap (nineteenth pass, tuning only:
+    # +0.4 point of coverage for joins across steps, where one item lies on another)
+    "fragment_period_gap_m": None,
 }
 
 

@@ -49,8 +49,6 @@ def period_joins(
     contrast_delta_e: float,
     max_step_share: float,
     min_share: float = 0.5,
-    gaps: np.ndarray | None = None,
-    max_gap_m: float | None = None,
     max_rounds: int = 8,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Grow each patterned group by the neighbours its own colour pair lies across.
@@ -77,11 +75,6 @@ def period_joins(
     contrast_delta_e : float >= 0, CIE76, least colour difference of an internal pair
     max_step_share : float in [0, 1], most share of a boundary at a depth step
     min_share : float in (0, 1], share of the boundary between the two groups
-    gaps : (P,) float >= 0 or None, from :func:`~graphcloth.segment.joining.fragment_pairs`,
-        metres (needed by ``max_gap_m``)
-    max_gap_m : float > 0 or None, a boundary at a depth step still counts as flat where its
-        mean depth difference is at most this (a wrinkle's slope, not one item on another);
-        None: never
     max_rounds : int >= 1
 
     Returns
@@ -95,10 +88,6 @@ def period_joins(
     check_number(max_step_share, "max_step_share", minimum=0.0, maximum=1.0)
     check_number(min_share, "min_share", minimum=0.0, maximum=1.0, low_open=True)
     check_integer(max_rounds, "max_rounds", minimum=1)
-    if max_gap_m is not None:
-        check_number(max_gap_m, "max_gap_m", minimum=0.0, low_open=True)
-        if gaps is None or len(gaps) != len(pairs):
-            raise ArgumentValueError("max_gap_m needs the pairs' depth gaps")
     group = np.array(group, dtype=np.int64)
     pairs, step_share = np.asarray(pairs, dtype=np.int64), np.asarray(step_share, dtype=float)
     counts, colours = np.asarray(counts, dtype=float), np.asarray(colours, dtype=float)
@@ -120,10 +109,8 @@ def period_joins(
     usable = candidates[pairs[:, 0]] & candidates[pairs[:, 1]]
     a, b = pairs[usable, 0], pairs[usable, 1]
     share, count = step_share[usable], counts[usable]
-    gap = np.zeros(len(a)) if max_gap_m is None else np.asarray(gaps, dtype=float)[usable]
-    limit = -np.inf if max_gap_m is None else max_gap_m
     mean = colours[:, :3] / np.maximum(colours[:, 3:4], 1.0)
-    flat = (share <= max_step_share) | (gap <= limit)
+    flat = share <= max_step_share
     contrast = np.linalg.norm(mean[a] - mean[b], axis=1) >= contrast_delta_e
     # each fragment pair's colours both ways round: (colour of a, colour of b) and swapped
     forward = np.concatenate([mean[a], mean[b]], axis=1)
@@ -155,9 +142,8 @@ def period_joins(
         keys, where = np.unique(low * n + high, return_inverse=True)
         total = np.bincount(where, weights=count[across])
         stepped = np.bincount(where, weights=(share * count)[across])
-        summed_gap = np.bincount(where, weights=(gap * count)[across])
         matched = np.bincount(where, weights=count[across] * repeated)
-        level = (stepped <= max_step_share * total) | (summed_gap <= limit * total)
+        level = stepped <= max_step_share * total
         joins = keys[level & (matched >= min_share * total) & (matched > 0)]
         if not len(joins):
             break

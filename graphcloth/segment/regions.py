@@ -339,8 +339,7 @@ def vote_areas(
                 group, took = period_joins(
                     group, pairs, share, counts, own, kept, delta_e=config.fragment_period_delta_e,
                     contrast_delta_e=float(config.fragment_delta_e or 0.0),
-                    min_share=config.fragment_period_share, gaps=gaps,
-                    max_gap_m=config.fragment_period_gap_m,
+                    min_share=config.fragment_period_share,
                     max_step_share=config.fragment_join_step_share,
                 )  # fmt: skip
                 # such a join counts as made at the joining's similarity, as a texture join

@@ -111,8 +111,6 @@ class SegmenterConfig:
         ``fragment_period_share`` of their boundary lies between that pair's two colours,
         each within this CIE76 distance (a stripe's period:
         :func:`~graphcloth.segment.period_joins.period_joins`); None: none
-    fragment_period_gap_m : float > 0 or None, metres: such a boundary at a depth step still
-        counts where its mean depth difference is at most this (None: never)
     fragment_period_share : float in (0, 1]
     fragment_link_confidence : bool
         With ``fragment_join``: a joined area's confidence is the lesser of its mean cloth
@@ -174,7 +172,6 @@ class SegmenterConfig:
     fragment_piece_px: int | None = None
     fragment_piece_delta_e: float = 10.0
     fragment_period_delta_e: float | None = None
-    fragment_period_gap_m: float | None = None
     fragment_period_share: float = 0.5
     fragment_link_confidence: bool = False
     fragment_fill_px: int = 0
@@ -262,10 +259,6 @@ class SegmenterConfig:
             )  # fmt: skip
             if not self.fragment_areas:
                 raise ArgumentValueError("fragment_period_delta_e needs fragment_areas")
-        if self.fragment_period_gap_m is not None:
-            check_number(
-                self.fragment_period_gap_m, "fragment_period_gap_m", minimum=0.0, low_open=True
-            )
         check_number(
             self.fragment_period_share, "fragment_period_share", minimum=0.0, maximum=1.0,
             low_open=True,
