@@ -214,10 +214,13 @@ def test_files_with_removed_settings_load_where_they_were_off(trained, tmp_path)
         # the thirteenth pass's decoder trim and periodicity gate
         "decoder_trim": None,
         "fragment_texture_periodic": False,
+        # the nineteenth pass's period joins across depth steps
+        "fragment_period_gap_m": None,
     }
     files = {"off": off, "pairs": {**off, "fragment_texture_pairs": True}}
     files["trim"] = {**off, "decoder_trim": 0.3}
     files["periodic"] = {**off, "fragment_texture_periodic": True}
+    files["gap"] = {**off, "fragment_period_gap_m": 0.003}
     for name, removed in files.items():
         save_file(
             load_file(str(path)),
@@ -229,6 +232,7 @@ def test_files_with_removed_settings_load_where_they_were_off(trained, tmp_path)
         ("pairs", "fragment_texture_pairs"),
         ("trim", "decoder_trim"),
         ("periodic", "fragment_texture_periodic"),
+        ("gap", "fragment_period_gap_m"),
     ):
         with pytest.raises(ArgumentValueError, match=f"uses {key}, which was removed"):
             NetworkSegmenter.load(tmp_path / f"{name}.safetensors")
