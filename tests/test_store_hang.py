@@ -1,6 +1,8 @@
 """The held cloth's hanging length seen over the basket (``StoreConfig.hang_view``): the lowest
 cloth under the fingers in the hang view's depth image, and the release it sets."""
 
+import dataclasses
+
 import mujoco
 import numpy as np
 import pytest
@@ -180,3 +182,67 @@ def test_a_grasp_with_the_hang_view_sets_the_cloth_down_by_the_length_seen():
     assert grasp.stored_items == [0]
     low, high = grasp.held_box_m[:2], grasp.held_box_m[2:]
     assert np.all(np.less(low, high))
+
+
+def test_a_grasp_looking_after_the_lift_carries_at_the_hang_seen_there():
+    import dataclasses
+
+    from store_items import ONE_ITEM
+
+    from graphcloth.pipeline.results import EpisodeResult
+    from graphcloth.pipeline.store_results import StoreResult
+    from graphcloth.pipeline.store_scene import StoreScene
+    from graphcloth.pipeline.storing import _StoreTask
+
+    config = dataclasses.replace(
+        ONE_ITEM, hang_view=True, hang_lift=True, hang_wait_s=0.5, strategy="filter_chain",
+        segmentation="oracle",
+    )  # fmt: skip
+    with StoreScene(config) as scene:
+        task = _StoreTask(scene, None, 1, StoreResult(items=1), None, None)
+        assert task.run_step(0, EpisodeResult("store", None)) is not None
+        (grasp,) = task.result.grasps
+        rim_z = scene.rim_z
+    carry = grasp.carry
+    # seen over the pick as over the basket, and as hung at the open
+    assert carry["lift_hang"] == pytest.approx(grasp.hung_m, abs=0.02)
+    assert carry["seen_hang"] == pytest.approx(grasp.hung_m, abs=0.02)
+    # carried by the length seen over the rim, not by the estimate from the pile's image
+    assert carry["carry_z"] == pytest.approx(rim_z + carry["lift_hang"] + 0.06, abs=1e-3)
+    assert abs(carry["carry_z"] - (rim_z + carry["hang"] + 0.06)) > 0.01
+    assert grasp.stored_items == [0]
+
+
+def test_the_look_waits_while_the_seen_cloth_moves(scene):
+    from graphcloth.pipeline.store_grasp import _look
+    from graphcloth.pipeline.store_hang import HANG_WAIT_STEP
+
+    data = scene.simulation.data
+    floor = scene.rim_z + 0.01
+    config = scene.config
+    saved = _arm_over_basket(scene, "left")
+    velocities = data.qvel.copy()
+    joints = scene.planner("left").robot.joint_names
+    try:
+        scene.config = dataclasses.replace(config, hang_view=True, hang_wait_s=0.5)
+        q = scene.arm_q("left")
+        # nothing under the gripper: still at the second look, one step on
+        began = data.time
+        assert len(_look(scene, "left", floor, q, joints, None)) == 0
+        assert data.time - began == pytest.approx(HANG_WAIT_STEP, abs=0.01)
+        # a sheet let go of under it falls: looked at again until it lies still (out of the
+        # view under the floor), several steps on, no longer than the wait
+        _hang_under(scene, "left", 0.03, 0.15)
+        began = data.time
+        _look(scene, "left", floor, q, joints, None)
+        assert 2 * HANG_WAIT_STEP - 0.01 < data.time - began <= 0.5 + 0.01
+        # with no wait: one look, no time
+        scene.config = config
+        began = data.time
+        _look(scene, "left", floor, q, joints, None)
+        assert data.time == began
+    finally:
+        scene.config = config
+        data.qpos[:] = saved
+        data.qvel[:] = velocities
+        mujoco.mj_forward(scene.simulation.model, data)

@@ -18,18 +18,27 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from planners.motion import Carry, GripperEvent, JointTrajectory, PickAndPlace, concatenate
+from planners.motion import (
+    Carry,
+    GripperEvent,
+    JointTrajectory,
+    MotionPlanningError,
+    PickAndPlace,
+    concatenate,
+)
 from robots.checks import ArgumentValueError, check_number, check_vector
 from robots.geometry import UP
 
 __all__ = [
     "RELEASE_RADIUS",
     "CarryHeights",
+    "carry_from_lift",
     "carry_heights",
     "carry_lifts",
     "contents_top",
     "hanging_length",
     "held_lowest",
+    "lift_end_time",
     "release_motion",
     "scene_heights",
     "store_pick_place",
@@ -105,6 +114,10 @@ class CarryHeights:
         With ``StoreConfig.hang_view``: the hanging length seen over the basket
         (:func:`~graphcloth.pipeline.store_hang.seen_release_z`), m; ``release_z`` is then
         the one it set. None: not looked at (or nothing seen).
+    lift_hang : float or None
+        With ``StoreConfig.hang_lift``: the hanging length seen over the pick right after
+        the lift (:func:`~graphcloth.pipeline.store_hang.lift_carry_z`), m; ``carry_z`` is
+        then the one it set. None: not looked at, or the cloth still lay on the pile.
     """
 
     hang: float
@@ -114,9 +127,13 @@ class CarryHeights:
     touch_z: float | None = None
     contents_z: float | None = None
     seen_hang: float | None = None
+    lift_hang: float | None = None
 
     def to_json(self) -> dict[str, float]:
-        keys = ("hang", "carry_z", "release_z", "lift_z", "touch_z", "contents_z", "seen_hang")
+        keys = (
+            "hang", "carry_z", "release_z", "lift_z", "touch_z", "contents_z", "seen_hang",
+            "lift_hang",
+        )  # fmt: skip
         return {k: round(float(getattr(self, k)), 4) for k in keys if getattr(self, k) is not None}
 
 
@@ -342,6 +359,85 @@ def store_pick_place(
     )
     trajectory = replace(concatenate(parts), gripper_events=events)
     return PickAndPlace(trajectory, tuple(transits), descend[-1], np.array(lower[-1], dtype=float))
+
+
+def lift_end_time(trajectory: JointTrajectory) -> float:
+    """When the straight lift of a held carry (:func:`store_pick_place` with ``hold``) ends,
+    s: the first knot after the ``close`` event where the arm is at rest (each part of the
+    carry is timed from rest to rest, and the lift is the part after the close).
+
+    Raises
+    ------
+    ArgumentValueError
+        The trajectory has no ``close`` event, or no rest after it short of its end.
+    """
+    close = [e.time for e in trajectory.gripper_events if e.action == "close"]
+    if not close:
+        raise ArgumentValueError("the trajectory has no close event")
+    after = trajectory.times > close[0] + 1e-9
+    resting = np.flatnonzero(after & np.all(trajectory.velocities == 0.0, axis=1))
+    if len(resting) == 0 or trajectory.times[resting[0]] >= trajectory.times[-1]:
+        raise ArgumentValueError("the trajectory does not come to rest after its close event")
+    return float(trajectory.times[resting[0]])
+
+
+def carry_from_lift(
+    planner,
+    lift_q: np.ndarray,
+    release: np.ndarray,
+    heights: CarryHeights,
+    *,
+    carry: Carry,
+    timeout_s: float = 2.0,
+    rng: int = 1,
+) -> tuple[JointTrajectory, np.ndarray]:
+    """The rest of a held carry from where its straight lift ended (``lift_q``, rad, shape
+    (7,)), at the carry height ``heights.carry_z`` set there (:func:`store_hang.lift_carry_z`
+    with ``StoreConfig.hang_lift``): straight up or down over the pick to ``carry_z`` (an OMPL
+    transit to an IK solution there where the line finds none), an OMPL transit to over
+    ``release`` (x, y, m) at ``carry_z``, stopping there with the cloth held. The lowering to
+    ``heights.release_z`` is planned too (a grasp's motion is only run where all of it
+    exists), left to :func:`release_motion`. Seeds as :func:`store_pick_place`'s (``rng``:
+    IK and the carry's transit ``rng + 1``, the rise's ``rng + 2``).
+
+    Returns
+    -------
+    trajectory : JointTrajectory
+        From ``lift_q`` to over the release, no gripper event.
+    place_q : np.ndarray, shape (7,)
+        The configuration over the release, rad.
+
+    Raises
+    ------
+    planners.motion.MotionPlanningError
+        Where a line finds no IK solution or a transit no motion.
+    """
+    if heights.release_z > heights.carry_z or heights.touch_z is not None:
+        raise ArgumentValueError(
+            f"carry heights {heights.to_json()} must lower straight to a release under the carry"
+        )
+    lift_q = planner.check_start(lift_q)
+    here = planner.robot.forward_kinematics(lift_q)[:3, 3]
+    parts = []
+    risen = lift_q
+    if abs(heights.carry_z - here[2]) > 1e-3:
+        try:
+            line = planner.cartesian_path(lift_q, (heights.carry_z - here[2]) * UP)
+            speed, acceleration = carry.speed, carry.acceleration
+            parts.append(
+                planner.time_path(
+                    line, through=True, tool_speed=speed, tool_acceleration=acceleration
+                )
+            )
+            risen = line[-1]
+        except MotionPlanningError:
+            risen = planner.solve_ik(np.array([*here[:2], heights.carry_z]), q0=lift_q, rng=rng)
+            parts.append(planner.plan(lift_q, risen, timeout_s=timeout_s, rng=rng + 2).trajectory)
+    over = np.array([release[0], release[1], heights.carry_z])
+    pre_place = planner.solve_ik(over, q0=risen, rng=rng)
+    planner.cartesian_path(pre_place, (heights.release_z - heights.carry_z) * UP)
+    parts.append(planner.plan(risen, pre_place, timeout_s=timeout_s, rng=rng + 1).trajectory)
+    return concatenate(parts), np.array(pre_place, dtype=float)
 
 
 def release_motion(

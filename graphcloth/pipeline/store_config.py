@@ -196,6 +196,24 @@ class StoreConfig(JsonConfig):
         left their item over a wall. Fresh held-out piles 660-663: 2 of 4 stored against 1 of 4
         with it off, 25/28 items against 23/28, one pile stored with it off not with it
         (eighteenth pass).
+    hang_lift : bool
+        With ``hang_view``: the arm stops right after the straight lift and the hang view
+        looks at the held cloth over the pick; the carry's height (and the release planned
+        under it) is set from the hang seen there rather than the estimate, the rest of the
+        carry planned from the lift's end (:func:`~graphcloth.pipeline.store_hang.lift_carry_z`,
+        :func:`~graphcloth.pipeline.store_carry.carry_from_lift`; default False;
+        ``GraspOutcome.carry["lift_hang"]``): held-out pile 661's item, estimated to hang
+        0.19 m from the pile's image, hung 0.34 m and was dragged over the pile-side wall on
+        the way in (eighteenth pass). Where the cloth still lies on the pile at the lift's
+        end, it hangs farther than seen: the carry goes to the arms' highest.
+    hang_wait_s : float
+        With ``hang_view``: the longest wait, simulated s, in [0, 2], at each look of the hang
+        view (over the basket; with ``hang_lift`` over the pick too) while the held cloth
+        seen still moves: looked at again every 0.1 s with the arm held still until its lowest
+        point and centre moved less than 1 cm (:func:`~graphcloth.pipeline.store_hang.still`),
+        so that the lowering starts with the cloth near the vertical (default 0: one look):
+        after a wide transit tuning pile 641's item hung 17-21 cm off the vertical and was
+        laid swung (eighteenth pass).
     basket_margin : float
         Grasp points inside a basket keep this far from its walls' outer faces, m (> 0;
         0.05: the open fingers reach 37 mm from the grasp point across, and the wall is 1 cm).
@@ -255,6 +273,8 @@ class StoreConfig(JsonConfig):
     rim_parts: bool = False
     wall_view: bool = False
     hang_view: bool = False
+    hang_lift: bool = False
+    hang_wait_s: float = 0.0
     basket_margin: float = 0.05
     stored_share: float = 0.8
     settle_s: float = 1.5
@@ -286,7 +306,7 @@ class StoreConfig(JsonConfig):
             )
         check_number(self.carry_clearance, "carry_clearance", minimum=0.0)
         check_number(self.release_clearance, "release_clearance", minimum=0.0)
-        for flag in ("regrasp_inside", "rim_parts", "wall_view", "hang_view"):
+        for flag in ("regrasp_inside", "rim_parts", "wall_view", "hang_view", "hang_lift"):
             if not isinstance(getattr(self, flag), bool):
                 raise ArgumentValueError(f"{flag} must be a bool, got {getattr(self, flag)!r}")
         for name in (
@@ -329,6 +349,11 @@ class StoreConfig(JsonConfig):
             raise ArgumentValueError(
                 "hang_view sets a straight lowering of the hanging carry: it needs "
                 "carry='hanging' and no release_sweep"
+            )
+        check_number(self.hang_wait_s, "hang_wait_s", minimum=0.0, maximum=2.0)
+        if (self.hang_lift or self.hang_wait_s > 0.0) and not self.hang_view:
+            raise ArgumentValueError(
+                "hang_lift and hang_wait_s look with the hang view: they need hang_view=True"
             )
         if self.reach_x is not None:
             low, high = check_vector(self.reach_x, "reach_x", length=2)

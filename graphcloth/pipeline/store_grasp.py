@@ -18,13 +18,22 @@ import numpy as np
 
 from graphcloth.pipeline.results import StepResult
 from graphcloth.pipeline.store_carry import (
+    carry_from_lift,
     carry_lifts,
     held_lowest,
+    lift_end_time,
     release_motion,
     store_pick_place,
     top_down,
 )
-from graphcloth.pipeline.store_hang import HANG_VIEW_FLOOR, hanging_bottom, seen_release_z
+from graphcloth.pipeline.store_hang import (
+    HANG_VIEW_FLOOR,
+    HANG_WAIT_STEP,
+    held_cloth,
+    lift_carry_z,
+    seen_release_z,
+    still,
+)
 from graphcloth.pipeline.store_results import GraspOutcome
 from graphcloth.pipeline.store_scene import StoreScene
 from planners.motion import (
@@ -172,11 +181,25 @@ def execute_grasp(
     frames = None if on_frame is None else frame
     with timed() as simulating:
         start_time = data.time
-        execute_trajectory(
-            motion.trajectory, scene.simulation, on_gripper_event=on_gripper, on_frame=frames
-        )
+        place_q = motion.place_q
+        if hold and config.hang_lift:
+            # the held cloth looked at right after the straight lift, over the pick: the rest
+            # of the carry at the height its seen hang needs
+            up, rest = motion.trajectory.split(lift_end_time(motion.trajectory))
+            execute_trajectory(up, scene.simulation, on_gripper_event=on_gripper, on_frame=frames)
+            rest, lift, place_q, tolerance = _lift_look(
+                scene, arm, lift, float(surface[2]), float(target[2]) + config.lift_height, up,
+                rest, place_q, outcome, carry, seed + 3 * attempt, frames,
+            )  # fmt: skip
+            execute_trajectory(
+                rest, scene.simulation, on_frame=frames, start_tolerance=tolerance
+            )  # fmt: skip
+        else:
+            execute_trajectory(
+                motion.trajectory, scene.simulation, on_gripper_event=on_gripper, on_frame=frames
+            )  # fmt: skip
         if hold:
-            release, tolerance = _seen_release(scene, arm, lift, motion.place_q, outcome, carry)
+            release, tolerance = _seen_release(scene, arm, lift, place_q, outcome, carry, frames)
             execute_trajectory(
                 release, scene.simulation, on_gripper_event=on_gripper, on_frame=frames,
                 start_tolerance=tolerance,
@@ -218,9 +241,91 @@ def execute_grasp(
         outcome.reason = fell if outcome.reason is None else f"{outcome.reason}; {fell}"
 
 
+def _start_tolerance(scene: StoreScene, arm: str, planned: np.ndarray) -> float:
+    """The start tolerance (rad) to run a motion planned from ``planned`` (rad, (7,)) with:
+    the arm's tracking leaves it a little off a plan's end."""
+    offset = float(np.abs(scene.arm_q(arm) - np.asarray(planned, dtype=float)).max())
+    return max(EXECUTION_START_TOLERANCE, offset + 1e-6)
+
+
+def _look(
+    scene: StoreScene, arm: str, floor_z: float, planned: np.ndarray, joints, frames
+) -> np.ndarray:
+    """The held cloth seen by the hang view (:func:`store_hang.held_cloth` over ``floor_z``,
+    world m), with ``StoreConfig.hang_wait_s``: looked at again every
+    :data:`~graphcloth.pipeline.store_hang.HANG_WAIT_STEP` simulated s, the arm held still at
+    ``planned`` (rad, its plan's end; ``joints`` its joint names), while it still moves
+    (:func:`store_hang.still`), up to that wait; the last look's points, (N, 3)."""
+
+    def seen() -> np.ndarray:
+        view = scene.hang_view(arm)
+        grasp = scene.grasp_site(arm)[:3, 3]
+        return held_cloth(view.camera.depth_to_points(view.depth), grasp, floor_z)
+
+    planned = np.asarray(planned, dtype=float)
+    hold = JointTrajectory(joints, [0.0, HANG_WAIT_STEP], [planned, planned], np.zeros((2, 7)))
+    cloth = seen()
+    waited = 0.0
+    while waited + HANG_WAIT_STEP <= scene.config.hang_wait_s + 1e-9:
+        execute_trajectory(
+            hold, scene.simulation, on_frame=frames,
+            start_tolerance=_start_tolerance(scene, arm, planned),
+        )  # fmt: skip
+        waited += HANG_WAIT_STEP
+        before, cloth = cloth, seen()
+        if still(before, cloth):
+            break
+    return cloth
+
+
+def _lift_look(
+    scene: StoreScene, arm: str, lift, resting_z: float, lowest_z: float, up: JointTrajectory,
+    rest: JointTrajectory, place_q: np.ndarray, outcome: GraspOutcome, carry: Carry,
+    rng: int, frames,
+) -> tuple[JointTrajectory, object, np.ndarray, float]:  # fmt: skip
+    """After the straight lift (``up`` run), the hang view's lowest cloth hanging clear of the
+    pile (``resting_z``: the pick's world z, the cloth seen there before the grasp) sets the
+    carry height (:func:`store_hang.lift_carry_z`) and the release planned under it; the
+    rest of the carry is planned from the lift's end at that height
+    (:func:`store_carry.carry_from_lift`). Where it differs from the planned carry by less
+    than 1 cm, or the new one finds no motion, the planned ``rest`` stays (and its
+    ``place_q``). Returns the rest to run, its carry heights, the configuration over the
+    release (rad) and the start tolerance (rad) to run the rest with; ``outcome.carry``
+    records the hang seen (``lift_hang``) and the heights."""
+    config = scene.config
+    lift_q = np.array(up.positions[-1], dtype=float)
+    cloth = _look(scene, arm, resting_z, lift_q, up.joint_names, frames)
+    grasp = scene.grasp_site(arm)[:3, 3]
+    bottom = float(cloth[:, 2].min()) if len(cloth) else None
+    grasp_z = float(grasp[2])
+    carry_z, hang = lift_carry_z(
+        bottom, grasp_z=grasp_z, resting_z=resting_z, rim_z=scene.rim_z,
+        clearance=config.carry_clearance,
+        lowest_z=min(lowest_z, scene.table_top_z + config.highest_carry),
+        highest_z=scene.table_top_z + config.highest_carry,
+    )  # fmt: skip
+    planned = replace(lift, lift_hang=hang)
+    outcome.carry = planned.to_json()
+    if abs(carry_z - lift.carry_z) < 0.01:
+        return rest, planned, place_q, _start_tolerance(scene, arm, lift_q)
+    length = lift.hang if hang is None else hang
+    release_z = min(lift.contents_z + max(length, config.release_clearance), carry_z - 0.05)
+    heights = replace(planned, carry_z=carry_z, release_z=release_z, lift_z=None)
+    try:
+        moved, over = carry_from_lift(
+            scene.planner(arm), lift_q, scene.release_xy(arm), heights, carry=carry,
+            timeout_s=config.timeout_s, rng=rng,
+        )  # fmt: skip
+    except MotionPlanningError:
+        return rest, planned, place_q, _start_tolerance(scene, arm, lift_q)
+    outcome.carry = heights.to_json()
+    return moved, heights, over, _start_tolerance(scene, arm, lift_q)
+
+
 def _seen_release(
-    scene: StoreScene, arm: str, lift, planned: np.ndarray, outcome: GraspOutcome, carry: Carry
-) -> tuple[JointTrajectory, float]:
+    scene: StoreScene, arm: str, lift, planned: np.ndarray, outcome: GraspOutcome, carry: Carry,
+    frames=None,
+) -> tuple[JointTrajectory, float]:  # fmt: skip
     """The release of a carry held over the basket, and the start tolerance (rad) to run it
     with: the hang view's lowest cloth under the fingers sets the lowering
     (:func:`store_hang.seen_release_z`; the planned release where nothing is seen or the seen
@@ -228,10 +333,11 @@ def _seen_release(
     or, where the arm's tracking has left it past a joint limit (held-out pile 661), at the
     planned configuration over the basket (``planned``), the arm that far from it."""
     planner = scene.planner(arm)
-    grasp = scene.grasp_site(arm)[:3, 3]
-    view = scene.hang_view(arm)
     floor = max(scene.rim_z, lift.contents_z) + HANG_VIEW_FLOOR
-    bottom = hanging_bottom(view.camera.depth_to_points(view.depth), grasp, floor)
+    # with hang_wait_s, looked at again while the cloth still swings
+    cloth = _look(scene, arm, floor, planned, planner.robot.joint_names, frames)
+    grasp = scene.grasp_site(arm)[:3, 3]
+    bottom = float(cloth[:, 2].min()) if len(cloth) else None
     release_z, hang = seen_release_z(
         bottom, grasp_z=float(grasp[2]), contents_z=lift.contents_z,
         lowest_release=scene.config.release_clearance, planned_z=lift.release_z,

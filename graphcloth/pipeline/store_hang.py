@@ -11,6 +11,14 @@ camera beside the workcell looks at the held cloth from the front (the overhead 
 there, :meth:`~graphcloth.pipeline.store_scene.StoreScene.hang_view`); the lowest cloth seen
 under the fingers gives the hanging length, and the lowering takes the cloth's lower end to
 :data:`HANG_VIEW_GAP` over the contents before the fingers open.
+
+Two more looks build on it. With ``StoreConfig.hang_lift`` the arm stops right after the
+straight lift and the same view looks at the cloth over the pick: the carry's height is set
+from the hang seen there (:func:`lift_carry_z`), not the estimate, which fell 15 cm short on
+held-out pile 661 and let the cloth drag over the pile-side wall on the way in (eighteenth
+pass). With ``StoreConfig.hang_wait_s`` each look is taken again, the arm held still, while
+the seen cloth still moves (:func:`still`), so that the lowering starts with the cloth near
+the vertical (tuning pile 641: 17-21 cm off it after a wide transit).
 """
 
 from __future__ import annotations
@@ -20,13 +28,19 @@ import numpy as np
 from robots.checks import ArgumentValueError, check_number
 
 __all__ = [
+    "HANG_LIFT_RESTING",
     "HANG_VIEW_DISTANCE",
     "HANG_VIEW_FINGERS",
     "HANG_VIEW_FLOOR",
     "HANG_VIEW_GAP",
     "HANG_VIEW_RADIUS",
+    "HANG_WAIT_MOVE",
+    "HANG_WAIT_STEP",
+    "held_cloth",
     "hanging_bottom",
+    "lift_carry_z",
     "seen_release_z",
+    "still",
 ]
 
 #: The hang view's camera looks along world -x at the grasp frame from this far in front of
@@ -46,6 +60,110 @@ HANG_VIEW_FLOOR = 0.01
 #: The lowering takes the seen lower end of the held cloth this far over the contents before
 #: the fingers open, m: the item is set down rather than dropped.
 HANG_VIEW_GAP = 0.02
+
+
+#: Between two looks :data:`HANG_WAIT_STEP` apart the held cloth is still where its seen lower
+#: end and the centre of its seen points each moved less than this, m (the view's pixel is
+#: 8 mm at 0.8 m).
+HANG_WAIT_MOVE = 0.01
+#: The arm holds still this long between two looks at the held cloth, simulated s.
+HANG_WAIT_STEP = 0.1
+#: Over the pick (``StoreConfig.hang_lift``) the held cloth whose seen lower end lies within
+#: this of the cloth seen under it before the grasp still lies on the pile: its hang is not
+#: seen whole, m.
+HANG_LIFT_RESTING = 0.02
+
+
+def held_cloth(
+    points: np.ndarray,
+    grasp: np.ndarray,
+    floor_z: float,
+    *,
+    radius: float = HANG_VIEW_RADIUS,
+    fingers: float = HANG_VIEW_FINGERS,
+) -> np.ndarray:
+    """The seen points of the cloth hanging from the grasp frame, world, m, shape (N, 3).
+
+    Parameters
+    ----------
+    points : np.ndarray, shape (H, W, 3)
+        World points of the hang view's depth image, m (NaN where invalid).
+    grasp : np.ndarray, shape (3,)
+        World position of the grasp frame, m.
+    floor_z : float
+        Points at or under this world height are not the held cloth (the basket, its
+        contents, the pile), m.
+    radius : float
+        Horizontal distance from the grasp frame within which a point is the held cloth, m.
+    fingers : float
+        Points less than this under the grasp frame are the fingers, m.
+    """
+    points = np.asarray(points, dtype=float)
+    if points.ndim != 3 or points.shape[-1] != 3:
+        raise ArgumentValueError(f"points must have shape (H, W, 3), got {points.shape}")
+    grasp = np.asarray(grasp, dtype=float)
+    if grasp.shape != (3,):
+        raise ArgumentValueError(f"grasp must have shape (3,), got {grasp.shape}")
+    check_number(radius, "radius", minimum=0.0, low_open=True)
+    check_number(fingers, "fingers", minimum=0.0)
+    flat = points.reshape(-1, 3)
+    flat = flat[np.isfinite(flat).all(axis=1)]
+    near = np.linalg.norm(flat[:, :2] - grasp[:2], axis=1) <= radius
+    below = (flat[:, 2] < grasp[2] - fingers) & (flat[:, 2] > floor_z)
+    return flat[near & below]
+
+
+def still(before: np.ndarray, after: np.ndarray, *, move: float = HANG_WAIT_MOVE) -> bool:
+    """Whether the held cloth seen in two looks (:func:`held_cloth`, (N, 3) and (M, 3), m)
+    kept still: its lowest point and its centre each moved less than ``move`` (m, > 0).
+    Cloth seen in one look only has moved (it swung into or out of the view)."""
+    check_number(move, "move", minimum=0.0, low_open=True)
+    before, after = np.asarray(before, dtype=float), np.asarray(after, dtype=float)
+    for seen in (before, after):
+        if seen.ndim != 2 or seen.shape[-1] != 3:
+            raise ArgumentValueError(f"seen cloth must have shape (N, 3), got {seen.shape}")
+    if len(before) == 0 or len(after) == 0:
+        return len(before) == len(after)
+    low = abs(float(before[:, 2].min()) - float(after[:, 2].min()))
+    centre = float(np.linalg.norm(before.mean(axis=0) - after.mean(axis=0)))
+    return low < move and centre < move
+
+
+def lift_carry_z(
+    bottom: float | None,
+    *,
+    grasp_z: float,
+    resting_z: float,
+    rim_z: float,
+    clearance: float,
+    lowest_z: float,
+    highest_z: float,
+    resting: float = HANG_LIFT_RESTING,
+) -> tuple[float, float | None]:
+    """The carry height set by the cloth seen hanging over the pick right after the lift
+    (``StoreConfig.hang_lift``), world z, m, and the hanging length seen (m; None where it
+    is not seen whole).
+
+    The seen lower end ``bottom`` (world z, m, :func:`hanging_bottom` over ``resting_z``, the
+    cloth seen at the grasp point before the grasp) gives the hang ``grasp_z - bottom``, and
+    the carry keeps it ``clearance`` over the rim ``rim_z`` (as
+    :func:`~graphcloth.pipeline.store_carry.carry_heights`), no lower than ``lowest_z`` (the
+    straight lift's least rise) nor higher than ``highest_z``. Where nothing hangs clear of
+    the pile (``bottom`` None) or its end lies within ``resting`` of ``resting_z``, the cloth
+    still lies on the pile and hangs farther than seen: the carry goes to ``highest_z``.
+    """
+    check_number(clearance, "clearance", minimum=0.0)
+    check_number(resting, "resting", minimum=0.0)
+    if not lowest_z <= highest_z:
+        raise ArgumentValueError(f"lowest_z {lowest_z} m lies over highest_z {highest_z} m")
+    if bottom is None or bottom <= resting_z + resting:
+        return float(highest_z), None
+    if bottom > grasp_z:
+        raise ArgumentValueError(
+            f"the cloth's lower end at z {bottom} m lies over the grasp frame at {grasp_z} m"
+        )
+    hang = float(grasp_z - bottom)
+    return float(min(max(rim_z + hang + clearance, lowest_z), highest_z)), hang
 
 
 def hanging_bottom(
@@ -78,19 +196,7 @@ def hanging_bottom(
         The lowest such point's z, m; None where none is seen (nothing hangs, or it hangs
         lower than ``floor_z`` only).
     """
-    points = np.asarray(points, dtype=float)
-    if points.ndim != 3 or points.shape[-1] != 3:
-        raise ArgumentValueError(f"points must have shape (H, W, 3), got {points.shape}")
-    grasp = np.asarray(grasp, dtype=float)
-    if grasp.shape != (3,):
-        raise ArgumentValueError(f"grasp must have shape (3,), got {grasp.shape}")
-    check_number(radius, "radius", minimum=0.0, low_open=True)
-    check_number(fingers, "fingers", minimum=0.0)
-    flat = points.reshape(-1, 3)
-    flat = flat[np.isfinite(flat).all(axis=1)]
-    near = np.linalg.norm(flat[:, :2] - grasp[:2], axis=1) <= radius
-    below = (flat[:, 2] < grasp[2] - fingers) & (flat[:, 2] > floor_z)
-    held = flat[near & below]
+    held = held_cloth(points, grasp, floor_z, radius=radius, fingers=fingers)
     return float(held[:, 2].min()) if len(held) else None
 
 
