@@ -54,7 +54,7 @@ def test_the_carry_height_is_set_from_the_hang_seen_over_the_pick():
     assert carry_z == pytest.approx(-0.03 + 0.24 + 0.06)
     # a short hang: no lower than the straight lift's least rise; a long one: the highest
     assert lift_carry_z(0.15, **kwargs) == (pytest.approx(0.15), pytest.approx(0.05))
-    assert lift_carry_z(-0.07, **kwargs)[0] == pytest.approx(0.43)
+    assert lift_carry_z(-0.25, **{**kwargs, "resting_z": -0.4}) == (0.43, pytest.approx(0.45))
     # the cloth still lying on the pile (its seen end at the pile), or nothing seen: it hangs
     # farther than seen, the carry goes to the highest
     assert lift_carry_z(-0.10 + HANG_LIFT_RESTING / 2, **kwargs) == (0.43, None)
@@ -125,3 +125,70 @@ def test_the_carry_goes_on_from_the_lift_at_the_height_set_there():
         )  # fmt: skip
     with pytest.raises(ArgumentValueError, match="close"):
         lift_end_time(rest)
+
+
+def test_the_shift_brings_the_seen_cloth_centre_under_the_fingers_within_reach():
+    from graphcloth.pipeline.store_hang import HANG_CENTRE_REACH, centring_shift
+
+    grasp = np.array([0.59, 0.57, 0.40])
+    # the cloth hanging 3 cm behind the fingers in x and 2 cm outward in y: moved so
+    cloth = np.array([[0.55, 0.59, 0.30], [0.57, 0.59, 0.20]])
+    assert centring_shift(cloth, grasp) == pytest.approx([0.03, -0.02])
+    # 8 cm behind and 5 cm aside (tuning pile 641): along that way, no farther than the reach
+    far = centring_shift(cloth - [0.05, -0.03, 0.0], grasp)
+    assert np.linalg.norm(far) == pytest.approx(HANG_CENTRE_REACH)
+    assert far / np.linalg.norm(far) == pytest.approx(
+        np.array([0.08, -0.05]) / np.hypot(0.08, 0.05)
+    )
+    # under a centimetre off, or nothing seen: no move
+    assert np.all(centring_shift(cloth + [0.035, -0.025, 0.0], grasp) == 0.0)
+    assert np.all(centring_shift(np.zeros((0, 3)), grasp) == 0.0)
+    with pytest.raises(ArgumentValueError, match="shape"):
+        centring_shift(cloth[0], grasp)
+
+
+def test_the_pile_top_is_the_highest_cloth_near_the_pick_outside_the_baskets():
+    from graphcloth.pipeline.store_carry import pile_top
+
+    world = np.array(
+        [[(0.65, 0.05, -0.08), (0.70, 0.10, -0.05), (0.65, 0.30, 0.0), (0.63, 0.44, -0.03),
+          (np.nan, np.nan, np.nan)]]
+    )  # fmt: skip
+    baskets = [((0.48, 0.42, -0.14), (0.78, 0.72, -0.02))]
+    pick = np.array([0.65, 0.25, -0.09])
+    # the item 7 cm off (z -0.05) counts; the rim 19 cm off inside the basket does not
+    assert pile_top(world, pick, 0.2, baskets) == pytest.approx(0.0)
+    assert pile_top(world[:, [0, 1, 3]], pick, 0.2, baskets) == pytest.approx(-0.05)
+    # nothing near: the pick's own height
+    assert pile_top(world, pick + [0.0, -0.6, 0.0], 0.2, baskets) == pytest.approx(-0.09)
+
+
+def test_a_release_can_move_level_before_it_lowers():
+    from test_store_carry import _a_pick_and_its_carry, _right_arm_in_the_storage_workcell
+
+    from graphcloth.pipeline.store_carry import release_motion, store_pick_place
+
+    planner, top, release, start, carry = _right_arm_in_the_storage_workcell()
+    pick, heights = _a_pick_and_its_carry(top)
+    motion = store_pick_place(
+        planner, pick, release, heights, start=start, carry=carry, rng=3, hold=True
+    )
+    q = motion.trajectory.positions[-1]
+
+    def frame(t: float, trajectory) -> np.ndarray:
+        return planner.robot.forward_kinematics(trajectory.sample(t).positions)[:3, 3]
+
+    over = planner.robot.forward_kinematics(q)[:3, 3]
+    down = release_motion(planner, q, 0.2, carry, shift=np.array([0.05, -0.03]))
+    (opened,) = down.gripper_events
+    assert frame(opened.time, down) == pytest.approx(over + [0.05, -0.03, -0.2], abs=2e-3)
+    # level first: at the height over the basket until it is over the shifted point
+    path = np.array([frame(t, down) for t in np.linspace(0.0, opened.time, 100)])
+    level = path[path[:, 2] > over[2] - 1e-3]
+    assert level[:, :2].max(axis=0)[0] == pytest.approx(over[0] + 0.05, abs=2e-3)
+    # no shift: the straight release, the same motion
+    assert release_motion(planner, q, 0.2, carry, shift=np.zeros(2)) == release_motion(
+        planner, q, 0.2, carry
+    )
+    with pytest.raises(ArgumentValueError, match="shift"):
+        release_motion(planner, q, 0.2, carry, shift=np.zeros(3))

@@ -39,6 +39,7 @@ __all__ = [
     "hanging_length",
     "held_lowest",
     "lift_end_time",
+    "pile_top",
     "release_motion",
     "scene_heights",
     "store_pick_place",
@@ -118,6 +119,14 @@ class CarryHeights:
         With ``StoreConfig.hang_lift``: the hanging length seen over the pick right after
         the lift (:func:`~graphcloth.pipeline.store_hang.lift_carry_z`), m; ``carry_z`` is
         then the one it set. None: not looked at, or the cloth still lay on the pile.
+    centre_shift : (float, float) or None
+        With ``StoreConfig.hang_centre``: the level move over the basket before the lowering
+        (:func:`~graphcloth.pipeline.store_hang.centring_shift`), world x, y, m.
+    pile_z : float or None
+        With ``StoreConfig.hang_lift``: the highest cloth seen on the table within
+        :data:`~graphcloth.pipeline.store_hang.HANG_VIEW_RADIUS` of the pick before the
+        grasp (:func:`pile_top`), world z, m: over the pick the held cloth is what hangs
+        above it.
     """
 
     hang: float
@@ -128,13 +137,20 @@ class CarryHeights:
     contents_z: float | None = None
     seen_hang: float | None = None
     lift_hang: float | None = None
+    pile_z: float | None = None
+    centre_shift: tuple[float, float] | None = None
 
-    def to_json(self) -> dict[str, float]:
+    def to_json(self) -> dict[str, float | list[float]]:
         keys = (
             "hang", "carry_z", "release_z", "lift_z", "touch_z", "contents_z", "seen_hang",
-            "lift_hang",
+            "lift_hang", "pile_z",
         )  # fmt: skip
-        return {k: round(float(getattr(self, k)), 4) for k in keys if getattr(self, k) is not None}
+        out: dict = {
+            k: round(float(getattr(self, k)), 4) for k in keys if getattr(self, k) is not None
+        }
+        if self.centre_shift is not None:
+            out["centre_shift"] = [round(float(c), 4) for c in self.centre_shift]
+        return out
 
 
 def carry_heights(
@@ -196,6 +212,21 @@ def carry_lifts(
     return [heights, replace(heights, lift_z=lift_z)]
 
 
+def pile_top(world: np.ndarray, point: np.ndarray, radius: float, boxes) -> float:
+    """Highest seen point within ``radius`` (m) of the grasp ``point`` (world, m, (3,))
+    horizontally, outside the baskets' footprints (``boxes``: (low, high) world corners, m),
+    world z, m: the pile under and around the grasp, from the overhead view's world points
+    ``world`` (H, W, 3) before the grasp; the grasp point's z where nothing is seen there."""
+    check_number(radius, "radius", minimum=0.0, low_open=True)
+    x, y, z = world[..., 0], world[..., 1], world[..., 2]
+    with np.errstate(invalid="ignore"):
+        near = (x - point[0]) ** 2 + (y - point[1]) ** 2 <= radius**2
+        near &= np.isfinite(z)
+        for low, high in boxes:
+            near &= ~((x >= low[0]) & (x <= high[0]) & (y >= low[1]) & (y <= high[1]))
+    return float(max(z[near].max(), point[2])) if near.any() else float(point[2])
+
+
 def scene_heights(
     scene, world: np.ndarray, item: np.ndarray, point: np.ndarray
 ) -> dict[str, CarryHeights]:
@@ -218,6 +249,11 @@ def scene_heights(
             sweep=bool(np.any(config.release_sweep)),
         )  # fmt: skip
         heights[arm] = replace(heights[arm], contents_z=float(contents))
+    if config.hang_lift:
+        from graphcloth.pipeline.store_hang import HANG_VIEW_RADIUS
+
+        pile = pile_top(world, point, HANG_VIEW_RADIUS, scene.baskets.values())
+        heights = {arm: replace(h, pile_z=pile) for arm, h in heights.items()}
     return heights
 
 
@@ -441,13 +477,15 @@ def carry_from_lift(
 
 
 def release_motion(
-    planner, start: np.ndarray, drop: float, carry: Carry, *, approach_height: float = 0.1
-) -> JointTrajectory:
+    planner, start: np.ndarray, drop: float, carry: Carry, *, approach_height: float = 0.1,
+    shift: np.ndarray | None = None,
+) -> JointTrajectory:  # fmt: skip
     """From ``start`` (the arm's configuration, rad, shape (7,)), straight down ``drop`` (m,
     >= 0) with the held cloth, open, straight up ``approach_height`` (m, > 0): the release of
     a carry that stopped over the basket (:func:`store_pick_place` with ``hold``), timed as
     its lowering would have been (``carry``'s speed and acceleration through the 1 cm
-    waypoints).
+    waypoints). ``shift`` (world x, y, m): first a level line that far, timed the same way
+    (``StoreConfig.hang_centre``).
 
     Raises
     ------
@@ -457,15 +495,22 @@ def release_motion(
     check_number(drop, "drop", minimum=0.0)
     check_number(approach_height, "approach_height", minimum=0.0, low_open=True)
     start = planner.check_start(start)
+    held = []
+    if shift is not None and np.any(check_vector(shift, "shift", length=2)):
+        held.append(planner.cartesian_path(start, [*shift, 0.0]))
+        start = held[-1][-1]
     lower = planner.cartesian_path(start, -drop * UP) if drop > 0.0 else start[None, :]
-    retreat = planner.cartesian_path(lower[-1], approach_height * UP)
-    parts = [planner.time_path(retreat, through=True)]
     if len(lower) > 1:
-        timed_lower = planner.time_path(
-            lower, through=True, tool_speed=carry.speed, tool_acceleration=carry.acceleration
+        held.append(lower)
+    retreat = planner.cartesian_path(lower[-1], approach_height * UP)
+    parts = [
+        planner.time_path(
+            path, through=True, tool_speed=carry.speed, tool_acceleration=carry.acceleration
         )
-        parts.insert(0, timed_lower)
-    opened = parts[0].duration if len(parts) > 1 else 0.0
+        for path in held
+    ]
+    opened = sum(part.duration for part in parts)
+    parts.append(planner.time_path(retreat, through=True))
     event = GripperEvent(float(opened), planner.arm, "open")
     return replace(concatenate(parts), gripper_events=(event,))
 

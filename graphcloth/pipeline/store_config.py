@@ -214,6 +214,13 @@ class StoreConfig(JsonConfig):
         so that the lowering starts with the cloth near the vertical (default 0: one look):
         after a wide transit tuning pile 641's item hung 17-21 cm off the vertical and was
         laid swung (eighteenth pass).
+    hang_centre : bool
+        With ``hang_view``: over the basket the grasp frame first moves level (at most 8 cm)
+        to bring the centre of the held cloth seen under the release point, then lowers
+        (:func:`~graphcloth.pipeline.store_hang.centring_shift`; default False;
+        ``GraspOutcome.carry["centre_shift"]``): tuning pile 641's item hung with its centre
+        8 cm behind the fingers through the whole lowering and was laid over the wall on
+        Baxter's side (nineteenth pass).
     basket_margin : float
         Grasp points inside a basket keep this far from its walls' outer faces, m (> 0;
         0.05: the open fingers reach 37 mm from the grasp point across, and the wall is 1 cm).
@@ -275,6 +282,7 @@ class StoreConfig(JsonConfig):
     hang_view: bool = False
     hang_lift: bool = False
     hang_wait_s: float = 0.0
+    hang_centre: bool = False
     basket_margin: float = 0.05
     stored_share: float = 0.8
     settle_s: float = 1.5
@@ -306,7 +314,14 @@ class StoreConfig(JsonConfig):
             )
         check_number(self.carry_clearance, "carry_clearance", minimum=0.0)
         check_number(self.release_clearance, "release_clearance", minimum=0.0)
-        for flag in ("regrasp_inside", "rim_parts", "wall_view", "hang_view", "hang_lift"):
+        for flag in (
+            "regrasp_inside",
+            "rim_parts",
+            "wall_view",
+            "hang_view",
+            "hang_lift",
+            "hang_centre",
+        ):
             if not isinstance(getattr(self, flag), bool):
                 raise ArgumentValueError(f"{flag} must be a bool, got {getattr(self, flag)!r}")
         for name in (
@@ -351,9 +366,10 @@ class StoreConfig(JsonConfig):
                 "carry='hanging' and no release_sweep"
             )
         check_number(self.hang_wait_s, "hang_wait_s", minimum=0.0, maximum=2.0)
-        if (self.hang_lift or self.hang_wait_s > 0.0) and not self.hang_view:
+        if (self.hang_lift or self.hang_centre or self.hang_wait_s > 0.0) and not self.hang_view:
             raise ArgumentValueError(
-                "hang_lift and hang_wait_s look with the hang view: they need hang_view=True"
+                "hang_lift, hang_centre and hang_wait_s look with the hang view: they need "
+                "hang_view=True"
             )
         if self.reach_x is not None:
             low, high = check_vector(self.reach_x, "reach_x", length=2)

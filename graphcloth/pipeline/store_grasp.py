@@ -29,6 +29,7 @@ from graphcloth.pipeline.store_carry import (
 from graphcloth.pipeline.store_hang import (
     HANG_VIEW_FLOOR,
     HANG_WAIT_STEP,
+    centring_shift,
     held_cloth,
     lift_carry_z,
     seen_release_z,
@@ -188,8 +189,8 @@ def execute_grasp(
             up, rest = motion.trajectory.split(lift_end_time(motion.trajectory))
             execute_trajectory(up, scene.simulation, on_gripper_event=on_gripper, on_frame=frames)
             rest, lift, place_q, tolerance = _lift_look(
-                scene, arm, lift, float(surface[2]), float(target[2]) + config.lift_height, up,
-                rest, place_q, outcome, carry, seed + 3 * attempt, frames,
+                scene, arm, lift, float(target[2]) + config.lift_height, up, rest, place_q,
+                outcome, carry, seed + 3 * attempt, frames,
             )  # fmt: skip
             execute_trajectory(
                 rest, scene.simulation, on_frame=frames, start_tolerance=tolerance
@@ -279,12 +280,12 @@ def _look(
 
 
 def _lift_look(
-    scene: StoreScene, arm: str, lift, resting_z: float, lowest_z: float, up: JointTrajectory,
+    scene: StoreScene, arm: str, lift, lowest_z: float, up: JointTrajectory,
     rest: JointTrajectory, place_q: np.ndarray, outcome: GraspOutcome, carry: Carry,
     rng: int, frames,
 ) -> tuple[JointTrajectory, object, np.ndarray, float]:  # fmt: skip
     """After the straight lift (``up`` run), the hang view's lowest cloth hanging clear of the
-    pile (``resting_z``: the pick's world z, the cloth seen there before the grasp) sets the
+    pile (over ``lift.pile_z``, the pile seen around the pick before the grasp) sets the
     carry height (:func:`store_hang.lift_carry_z`) and the release planned under it; the
     rest of the carry is planned from the lift's end at that height
     (:func:`store_carry.carry_from_lift`). Where it differs from the planned carry by less
@@ -294,7 +295,8 @@ def _lift_look(
     records the hang seen (``lift_hang``) and the heights."""
     config = scene.config
     lift_q = np.array(up.positions[-1], dtype=float)
-    cloth = _look(scene, arm, resting_z, lift_q, up.joint_names, frames)
+    resting_z = lift.pile_z
+    cloth = _look(scene, arm, resting_z + HANG_VIEW_FLOOR, lift_q, up.joint_names, frames)
     grasp = scene.grasp_site(arm)[:3, 3]
     bottom = float(cloth[:, 2].min()) if len(cloth) else None
     grasp_z = float(grasp[2])
@@ -348,12 +350,19 @@ def _seen_release(
     except MotionPlanningError:
         tolerance = max(tolerance, float(np.abs(start - planned).max()) + 1e-6)
         start = planned
+    shift = centring_shift(cloth, grasp) if scene.config.hang_centre else np.zeros(2)
     try:
-        motion = release_motion(planner, start, float(grasp[2]) - release_z, carry)
+        motion = release_motion(planner, start, float(grasp[2]) - release_z, carry, shift=shift)
     except MotionPlanningError:
-        release_z, hang = lift.release_z, None
-        motion = release_motion(planner, start, max(float(grasp[2]) - release_z, 0.0), carry)
-    outcome.carry = replace(lift, release_z=release_z, seen_hang=hang).to_json()
+        shift = np.zeros(2)
+        try:
+            motion = release_motion(planner, start, float(grasp[2]) - release_z, carry)
+        except MotionPlanningError:
+            release_z, hang = lift.release_z, None
+            drop = max(float(grasp[2]) - release_z, 0.0)
+            motion = release_motion(planner, start, drop, carry)
+    moved = tuple(shift.tolist()) if scene.config.hang_centre else None
+    outcome.carry = replace(lift, release_z=release_z, seen_hang=hang, centre_shift=moved).to_json()
     return motion, tolerance
 
 

@@ -28,6 +28,7 @@ import numpy as np
 from robots.checks import ArgumentValueError, check_number
 
 __all__ = [
+    "HANG_CENTRE_REACH",
     "HANG_LIFT_RESTING",
     "HANG_VIEW_DISTANCE",
     "HANG_VIEW_FINGERS",
@@ -36,6 +37,7 @@ __all__ = [
     "HANG_VIEW_RADIUS",
     "HANG_WAIT_MOVE",
     "HANG_WAIT_STEP",
+    "centring_shift",
     "held_cloth",
     "hanging_bottom",
     "lift_carry_z",
@@ -72,6 +74,35 @@ HANG_WAIT_STEP = 0.1
 #: this of the cloth seen under it before the grasp still lies on the pile: its hang is not
 #: seen whole, m.
 HANG_LIFT_RESTING = 0.02
+
+
+#: With ``StoreConfig.hang_centre`` the grasp frame moves at most this far sideways over the
+#: basket to bring the seen cloth's centre over the release point, m: from the release point
+#: (4 cm behind the basket's centre) the fingers stay 7 cm or more inside its walls.
+HANG_CENTRE_REACH = 0.08
+
+
+def centring_shift(
+    cloth: np.ndarray, grasp: np.ndarray, *, reach: float = HANG_CENTRE_REACH
+) -> np.ndarray:
+    """The horizontal move of the grasp frame (world x, y, m, shape (2,)) that brings the
+    centre of the held cloth seen (:func:`held_cloth`, (N, 3), m) under the grasp frame's
+    place now (``grasp``, world, m, (2,) or (3,)), no longer than ``reach`` (m, > 0): a
+    cloth hanging off the vertical is laid where its centre is, not where the fingers are
+    (tuning pile 641: its centre 8 cm behind them in x through the whole lowering, the cloth
+    over the wall on Baxter's side). Zero where nothing is seen or the move is under 1 cm.
+    """
+    check_number(reach, "reach", minimum=0.0, low_open=True)
+    cloth = np.asarray(cloth, dtype=float)
+    if cloth.ndim != 2 or cloth.shape[-1] != 3:
+        raise ArgumentValueError(f"seen cloth must have shape (N, 3), got {cloth.shape}")
+    if len(cloth) == 0:
+        return np.zeros(2)
+    shift = np.asarray(grasp, dtype=float)[:2] - cloth[:, :2].mean(axis=0)
+    length = float(np.linalg.norm(shift))
+    if length < 0.01:
+        return np.zeros(2)
+    return shift * min(1.0, reach / length)
 
 
 def held_cloth(
@@ -145,7 +176,7 @@ def lift_carry_z(
     is not seen whole).
 
     The seen lower end ``bottom`` (world z, m, :func:`hanging_bottom` over ``resting_z``, the
-    cloth seen at the grasp point before the grasp) gives the hang ``grasp_z - bottom``, and
+    pile seen around the grasp point before the grasp) gives the hang ``grasp_z - bottom``, and
     the carry keeps it ``clearance`` over the rim ``rim_z`` (as
     :func:`~graphcloth.pipeline.store_carry.carry_heights`), no lower than ``lowest_z`` (the
     straight lift's least rise) nor higher than ``highest_z``. Where nothing hangs clear of
