@@ -6,7 +6,11 @@ a lower lift, the next yaw where it finds no motion), runs it in MuJoCo with the
 events, plans the arm home, lets the pile settle and fills in the attempt's
 :class:`~graphcloth.pipeline.store_results.GraspOutcome`: which items were held, stored,
 fallen, and the failure's reason. The episode (:mod:`graphcloth.pipeline.storing`) chooses the
-point and calls it once an attempt.
+point and calls it once an attempt. With ``StoreConfig.hang_view`` the carry stops over the
+basket and the held cloth is looked at before the lowering (:mod:`graphcloth.pipeline.store_hang`);
+with ``hang_lift`` also right after the lift, over the pick, the rest of the carry set from
+what is seen there; ``hang_wait_s`` and ``hang_centre`` wait while the seen cloth moves and
+move the release under its centre.
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ import numpy as np
 
 from graphcloth.pipeline.results import StepResult
 from graphcloth.pipeline.store_carry import (
+    CarryHeights,
     carry_from_lift,
     carry_lifts,
     held_lowest,
@@ -264,7 +269,8 @@ def _look(
         return held_cloth(view.camera.depth_to_points(view.depth), grasp, floor_z)
 
     planned = np.asarray(planned, dtype=float)
-    hold = JointTrajectory(joints, [0.0, HANG_WAIT_STEP], [planned, planned], np.zeros((2, 7)))
+    still_arm = np.zeros((2, len(planned)))
+    hold = JointTrajectory(joints, [0.0, HANG_WAIT_STEP], [planned, planned], still_arm)
     cloth = seen()
     waited = 0.0
     while waited + HANG_WAIT_STEP <= scene.config.hang_wait_s + 1e-9:
@@ -283,7 +289,7 @@ def _lift_look(
     scene: StoreScene, arm: str, lift, lowest_z: float, up: JointTrajectory,
     rest: JointTrajectory, place_q: np.ndarray, outcome: GraspOutcome, carry: Carry,
     rng: int, frames,
-) -> tuple[JointTrajectory, object, np.ndarray, float]:  # fmt: skip
+) -> tuple[JointTrajectory, CarryHeights, np.ndarray, float]:  # fmt: skip
     """After the straight lift (``up`` run), the hang view's lowest cloth hanging clear of the
     pile (over ``lift.pile_z``, the pile seen around the pick before the grasp) sets the
     carry height (:func:`store_hang.lift_carry_z`) and the release planned under it; the
