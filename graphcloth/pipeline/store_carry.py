@@ -14,6 +14,7 @@ a basket.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -212,11 +213,27 @@ def carry_lifts(
     return [heights, replace(heights, lift_z=lift_z)]
 
 
-def pile_top(world: np.ndarray, point: np.ndarray, radius: float, boxes) -> float:
-    """Highest seen point within ``radius`` (m) of the grasp ``point`` (world, m, (3,))
-    horizontally, outside the baskets' footprints (``boxes``: (low, high) world corners, m),
-    world z, m: the pile under and around the grasp, from the overhead view's world points
-    ``world`` (H, W, 3) before the grasp; the grasp point's z where nothing is seen there."""
+def pile_top(world: np.ndarray, point: np.ndarray, radius: float, boxes: Iterable) -> float:
+    """World height of the pile under and around a grasp, seen before the grasp, m.
+
+    Parameters
+    ----------
+    world : np.ndarray, shape (H, W, 3)
+        World points of the overhead view before the grasp, m (NaN where invalid).
+    point : np.ndarray, shape (3,)
+        The grasp point, world, m.
+    radius : float
+        Horizontal distance from ``point`` within which a seen point is the pile, m (> 0).
+    boxes : iterable of (np.ndarray, np.ndarray)
+        The baskets' footprints as (low, high) world corners, m: points inside them are not
+        the pile.
+
+    Returns
+    -------
+    float
+        The highest such point's z, and at least the grasp point's z (the grasp point's z
+        where nothing is seen there), m.
+    """
     check_number(radius, "radius", minimum=0.0, low_open=True)
     x, y, z = world[..., 0], world[..., 1], world[..., 2]
     with np.errstate(invalid="ignore"):
