@@ -19,6 +19,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from graphcloth.pipeline.store_hang import HANG_VIEW_RADIUS
 from planners.motion import (
     Carry,
     GripperEvent,
@@ -267,8 +268,6 @@ def scene_heights(
         )  # fmt: skip
         heights[arm] = replace(heights[arm], contents_z=float(contents))
     if config.hang_lift:
-        from graphcloth.pipeline.store_hang import HANG_VIEW_RADIUS
-
         pile = pile_top(world, point, HANG_VIEW_RADIUS, scene.baskets.values())
         heights = {arm: replace(h, pile_z=pile) for arm, h in heights.items()}
     return heights
