@@ -211,6 +211,21 @@ def test_a_garment_category_can_set_its_own_fields():
             FlattenConfig(by_category=bad)
 
 
+def test_the_peak_window_and_the_unblocked_replan_are_checked_and_off_by_default():
+    config = FlattenConfig()
+    assert config.peak_width is None and not config.replan_refused
+    for garment in ("trousers", "short-sleeve-top", "long-sleeve-top"):
+        assert config.for_category(garment).peak_width is None
+    assert FlattenConfig(peak_width=4).peak_width == 4
+    for bad in (-1, 33, 2.0, True):
+        with pytest.raises(ConfigError, match="peak_width"):
+            FlattenConfig(peak_width=bad)
+    with pytest.raises(ConfigError, match="peak_width"):
+        FlattenConfig(by_category={"trousers": {"peak_width": 40}})
+    with pytest.raises(ConfigError, match="replan_refused"):
+        FlattenConfig(replan_refused=1)
+
+
 def test_a_garment_flat_after_a_step_stops_the_episode_only_when_every_view_is_tested():
     assert "already flat" in flat_enough(8.0, 0, flat_error_px=10.0, every_view=False)
     assert flat_enough(12.0, 0, flat_error_px=10.0, every_view=True) is None

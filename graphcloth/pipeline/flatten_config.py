@@ -220,6 +220,10 @@ class FlattenConfig(JsonConfig):
         (:func:`planners.task.flatten_plan`'s ``flap_peak``): the most displaced node of a
         folded-over layer's fold edge, not a corner of it (default False; the trousers'
         True, :attr:`by_category`).
+    peak_width : int or None
+        With ``flap_peak``: the peak is searched over the ranked node and this many ring
+        neighbours on each side (an integer >= 0; :func:`planners.task.flatten_plan`'s
+        ``peak_width``). None (default): the flap itself, ``n_nodes // 32`` either side.
     by_category : dict of str to dict
         Fields set otherwise for a garment category, ``{category: {field: value}}``: the
         episode of a garment of that category runs with them (:meth:`for_category`), the
@@ -229,6 +233,12 @@ class FlattenConfig(JsonConfig):
     drag_radius_px : float
         With ``gain_model="mask"``: the geodesic distance through the garment's mask at which
         a pull's drag falls to nothing, pixels (> 0; default 60).
+    replan_refused : bool
+        With a ``step_risk_px``: where every candidate pull of a view is refused, plan that
+        view again with no part blocked by an earlier step's target (the plan's
+        ``done_targets``), gate those pulls the same way, and stop only when they are refused
+        too (default False). The block keeps a part that one pull left taut from being pulled
+        again; at the short sleeve top's gate stops most of ``e`` lies on blocked nodes.
     rank_by_gain : bool
         With a ``step_risk_px``: try the candidate pulls worth their risk in the order of their
         predicted gain, best first, instead of the plan's (default False).
@@ -276,10 +286,12 @@ class FlattenConfig(JsonConfig):
     gain_model: str = "contour"
     gain_slide: float | dict[str, float] = field(default_factory=lambda: dict(FLATTEN_GAIN_SLIDE))
     flap_peak: bool = False
+    peak_width: int | None = None
     by_category: dict[str, dict[str, object]] = field(
         default_factory=lambda: {c: dict(f) for c, f in FLATTEN_BY_CATEGORY.items()}
     )
     drag_radius_px: float = FLATTEN_DRAG_RADIUS_PX
+    replan_refused: bool = False
     rank_by_gain: bool = False
     on_failure: str = "continue"
     grasp_radius: float = 0.04
@@ -302,12 +314,24 @@ class FlattenConfig(JsonConfig):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ConfigError(f"FlattenConfig.{name} must be an integer >= 1, got {value!r}")
+        if self.peak_width is not None and (
+            isinstance(self.peak_width, bool)
+            or not isinstance(self.peak_width, int)
+            or not 0 <= self.peak_width <= self.n_nodes // 2
+        ):
+            raise ConfigError(
+                f"FlattenConfig.peak_width must be None or an integer in [0, n_nodes // 2 = "
+                f"{self.n_nodes // 2}], got {self.peak_width!r}"
+            )
         if isinstance(self.neighbour_steps, bool) or not isinstance(self.neighbour_steps, int):
             raise ConfigError(
                 f"FlattenConfig.neighbour_steps must be an integer, got {self.neighbour_steps!r}"
             )
         check_non_negative(self, "neighbour_steps", "worse_tolerance", "flat_error_px")
-        check_flags(self, "stop_when_worse", "rank_by_gain", "stop_when_flat", "flap_peak")
+        check_flags(
+            self, "stop_when_worse", "rank_by_gain", "stop_when_flat", "flap_peak",
+            "replan_refused",
+        )  # fmt: skip
         if not isinstance(self.match, str) or self.match not in MATCHES:
             raise ConfigError(f"FlattenConfig.match must be one of {MATCHES}, got {self.match!r}")
         check_common_fields(self)

@@ -163,14 +163,10 @@ class _FlattenTask:
                 if flat is not None:
                     result.stopped = flat
                     return None
+                done = [s.place_node for s in result.steps if s.reason is None]
                 if k == 0 or config.reperceive:
                     matched = match_nodes(current, self.goal, match=config.match)
-                    plan = flatten_plan(
-                        current, self.goal,
-                        max_steps=config.candidates if config.reperceive else config.max_steps,
-                        done_targets=[s.place_node for s in result.steps if s.reason is None],
-                        match=matched, flap_peak=config.flap_peak,
-                    )  # fmt: skip
+                    plan = self._plan(current, matched, done)
                     self.pending = list(plan.steps)
                     self.plan = plan
                     if result.plan is None:
@@ -181,8 +177,15 @@ class _FlattenTask:
             return None
         if self.on_perception is not None:
             self.on_perception(PerceptionRecord(k, observation, current, self.plan))
-        if not self.pending:
-            result.stopped = f"no node is off its target before step {k}: nothing to flatten"
+        # FlattenConfig.replan_refused: a view whose pulls are all refused, or whose every
+        # part is blocked, is planned again with no part blocked
+        replan = (
+            config.replan_refused and config.reperceive and config.step_risk_px is not None
+            and bool(done)
+        )  # fmt: skip
+        nothing = f"no node is off its target before step {k}: nothing to flatten"
+        if not self.pending and not replan:
+            result.stopped = nothing
             return None
         # reperceiving plans ranked candidates for this one step; otherwise the next planned one
         if config.reperceive:
@@ -192,7 +195,17 @@ class _FlattenTask:
             tried, self.pending = self.pending[:1], self.pending[1:]
         if config.step_risk_px is not None:
             tried = self._worth_their_risk(k, tried, observation, current, result)
+            if not tried and replan:
+                unblocked = self._plan(current, matched, [])
+                tried = self._worth_their_risk(
+                    k,
+                    self._with_ring_neighbours(list(unblocked.steps), current, matched),
+                    observation,
+                    current,
+                    result,
+                )
             if not tried:
+                result.stopped = result.stopped or nothing
                 return None
         record = self._run_first_feasible(k, tried, result, observation, timings)
         self._score(record, result)
@@ -255,6 +268,16 @@ class _FlattenTask:
         if why is not None:
             result.stopped = f"step {k} not taken: {why}"
         return kept
+
+    def _plan(self, current: nx.Graph, matched: Correspondence, done: list[int]) -> Plan:
+        """The view's ranked picks, parts near the target nodes ``done`` blocked."""
+        config = self.config
+        return flatten_plan(
+            current, self.goal,
+            max_steps=config.candidates if config.reperceive else config.max_steps,
+            done_targets=done, match=matched, flap_peak=config.flap_peak,
+            peak_width=config.peak_width,
+        )  # fmt: skip
 
     def _with_ring_neighbours(
         self, steps: list[Step], current: nx.Graph, matched: Correspondence
