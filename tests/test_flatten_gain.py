@@ -316,3 +316,22 @@ def test_the_flap_peak_unfolds_a_folded_up_hem_that_its_corner_pull_folded_again
     step = result.steps[0]
     assert corner == 22 and step.pick_node == 21 and step.reason is None
     assert result.errors[1] < result.errors[0] - 5.0
+
+
+@pytest.mark.slow
+def test_a_view_whose_pulls_are_all_refused_is_planned_again_with_no_part_blocked(cache):
+    # about 30 s on 2 loaded cores: tuning seed 11's short sleeve top, three steps
+    from graphcloth.pipeline.flattening import run_flatten_episode
+    from graphcloth.pipeline.scene import make_scene
+
+    table = {"short-sleeve-top": {"replan_refused": True}}
+    config = FlattenConfig(max_steps=3, by_category=table)
+    with make_scene("short-sleeve-top", seed=11, state="displaced", cache=cache) as scene:
+        result = run_flatten_episode(scene, config, rng=12)
+    # the defaults' episode stops before step 2 at 23.5 px: every pull of the blocked plan is
+    # predicted to gain under 1 px (the largest errors lie near the first two steps'
+    # targets); planned with no block, node 38's pull is predicted to gain 2.1 px
+    assert len(result.steps) == 3 and all(step.reason is None for step in result.steps)
+    assert result.errors[2] == pytest.approx(23.49, abs=0.01)
+    assert result.steps[2].pick_node == 38
+    assert result.errors[3] < result.errors[2] - 5.0

@@ -234,11 +234,17 @@ class FlattenConfig(JsonConfig):
         With ``gain_model="mask"``: the geodesic distance through the garment's mask at which
         a pull's drag falls to nothing, pixels (> 0; default 60).
     replan_refused : bool
-        With a ``step_risk_px``: where every candidate pull of a view is refused, plan that
+        With a ``step_risk_px`` and ``reperceive``: where a view after the first leaves no pull
+        worth its risk (every candidate refused by the gate, or every part blocked), plan that
         view again with no part blocked by an earlier step's target (the plan's
         ``done_targets``), gate those pulls the same way, and stop only when they are refused
         too (default False). The block keeps a part that one pull left taut from being pulled
         again; at the short sleeve top's gate stops most of ``e`` lies on blocked nodes.
+    replan_unstarted : bool
+        As ``replan_refused``, where none of a later view's candidate pulls could be started
+        (their points cannot be grounded or their motion is blocked; the cloth is untouched):
+        the unblocked plan's pulls not yet tried, gated the same way, are tried before the
+        episode stops (default False).
     rank_by_gain : bool
         With a ``step_risk_px``: try the candidate pulls worth their risk in the order of their
         predicted gain, best first, instead of the plan's (default False).
@@ -292,6 +298,7 @@ class FlattenConfig(JsonConfig):
     )
     drag_radius_px: float = FLATTEN_DRAG_RADIUS_PX
     replan_refused: bool = False
+    replan_unstarted: bool = False
     rank_by_gain: bool = False
     on_failure: str = "continue"
     grasp_radius: float = 0.04
@@ -330,7 +337,7 @@ class FlattenConfig(JsonConfig):
         check_non_negative(self, "neighbour_steps", "worse_tolerance", "flat_error_px")
         check_flags(
             self, "stop_when_worse", "rank_by_gain", "stop_when_flat", "flap_peak",
-            "replan_refused",
+            "replan_refused", "replan_unstarted",
         )  # fmt: skip
         if not isinstance(self.match, str) or self.match not in MATCHES:
             raise ConfigError(f"FlattenConfig.match must be one of {MATCHES}, got {self.match!r}")
