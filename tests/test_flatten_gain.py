@@ -153,7 +153,7 @@ def test_a_saved_config_with_a_removed_field_loads_only_where_it_was_off():
     # a record of the nineteenth pass: the fields it had, the removed ones at their off value
     removed = {"outward_cos": None, "leg_pull_px": None}
     removed.update(unfold_leg_px=None, unfold_leg_error_px=20.0, pin_behind_m=None)
-    removed.update(slide_turn=False)
+    removed.update(slide_turn=False, peak_width=None)
     saved = {**FlattenConfig().to_json(), **removed}
     saved["by_category"] = {"trousers": {"unfold_leg_px": None, "step_risk_px": 1.0}}
     loaded = FlattenConfig.from_mapping(saved)
@@ -166,6 +166,7 @@ def test_a_saved_config_with_a_removed_field_loads_only_where_it_was_off():
         ("unfold_leg_error_px", 0.0),
         ("pin_behind_m", 0.15),
         ("slide_turn", True),
+        ("peak_width", 4),
     ):
         for changed in ({name: value}, {"by_category": {"trousers": {name: value}}}):
             with pytest.raises(ConfigError, match=f"{name} was removed"):
@@ -211,19 +212,16 @@ def test_a_garment_category_can_set_its_own_fields():
             FlattenConfig(by_category=bad)
 
 
-def test_the_peak_window_and_the_unblocked_replan_are_checked_and_off_by_default():
-    config = FlattenConfig()
-    assert config.peak_width is None and not config.replan_refused
+def test_the_unblocked_replans_are_flags_and_off_by_default():
     for garment in ("trousers", "short-sleeve-top", "long-sleeve-top"):
-        assert config.for_category(garment).peak_width is None
-    assert FlattenConfig(peak_width=4).peak_width == 4
-    for bad in (-1, 33, 2.0, True):
-        with pytest.raises(ConfigError, match="peak_width"):
-            FlattenConfig(peak_width=bad)
-    with pytest.raises(ConfigError, match="peak_width"):
-        FlattenConfig(by_category={"trousers": {"peak_width": 40}})
-    with pytest.raises(ConfigError, match="replan_refused"):
-        FlattenConfig(replan_refused=1)
+        config = FlattenConfig().for_category(garment)
+        assert not config.replan_refused and not config.replan_unstarted
+    for name in ("replan_refused", "replan_unstarted"):
+        assert getattr(FlattenConfig(**{name: True}), name)
+        with pytest.raises(ConfigError, match=f"{name} must be true or false"):
+            FlattenConfig(**{name: 1})
+        with pytest.raises(ConfigError, match=name):
+            FlattenConfig(by_category={"trousers": {name: "yes"}})
 
 
 def test_a_garment_flat_after_a_step_stops_the_episode_only_when_every_view_is_tested():

@@ -132,31 +132,6 @@ def test_the_flap_peak_picks_the_fold_edge_s_most_displaced_node_not_its_corner(
         flatten_plan(_ring(current), _ring(target), flap_peak=1)
 
 
-def test_a_wider_peak_window_reaches_the_peak_beside_the_flap():
-    target = _circle(64)
-    current = target.copy()
-    # a fold edge (nodes 8-12, pushed 20 px along -y, 22 px at its middle) and, two nodes
-    # beyond it, a corner pushed 30 px sideways: the edge's flap ranks first, and its peak
-    # within its own five nodes is the edge's middle, not the corner
-    for k in range(8, 13):
-        current[k] -= [0.0, 22.0 if k == 10 else 20.0]
-    current[14] += [30.0, 0.0]
-    ranked = flatten_plan(_ring(current), _ring(target), max_steps=1).steps[0]
-    plain = flatten_plan(_ring(current), _ring(target), max_steps=1, flap_peak=True).steps[0]
-    wider = flatten_plan(
-        _ring(current), _ring(target), max_steps=1, flap_peak=True, peak_width=4
-    ).steps[0]
-    assert ranked.pick.node == 10
-    assert plain.pick.node == 10
-    assert wider.pick.node == 14
-    assert wider.place.xy == pytest.approx(tuple(target[14]))
-    # the default window is the flap's own (64 // 32 = 2 either side)
-    same = flatten_plan(_ring(current), _ring(target), max_steps=1, flap_peak=True, peak_width=2)
-    assert same.steps[0] == plain
-    with pytest.raises(ValueError, match="peak_width"):
-        flatten_plan(_ring(current), _ring(target), flap_peak=True, peak_width=33)
-
-
 def test_picks_spreading_outward_come_before_pulls_into_the_garment():
     target = _circle()
     current = target.copy()

@@ -76,6 +76,7 @@ REMOVED_FIELDS = MappingProxyType(
         "unfold_leg_error_px": 20.0,
         "pin_behind_m": None,
         "slide_turn": False,
+        "peak_width": None,
     }
 )
 
@@ -220,10 +221,6 @@ class FlattenConfig(JsonConfig):
         (:func:`planners.task.flatten_plan`'s ``flap_peak``): the most displaced node of a
         folded-over layer's fold edge, not a corner of it (default False; the trousers'
         True, :attr:`by_category`).
-    peak_width : int or None
-        With ``flap_peak``: the peak is searched over the ranked node and this many ring
-        neighbours on each side (an integer >= 0; :func:`planners.task.flatten_plan`'s
-        ``peak_width``). None (default): the flap itself, ``n_nodes // 32`` either side.
     by_category : dict of str to dict
         Fields set otherwise for a garment category, ``{category: {field: value}}``: the
         episode of a garment of that category runs with them (:meth:`for_category`), the
@@ -292,7 +289,6 @@ class FlattenConfig(JsonConfig):
     gain_model: str = "contour"
     gain_slide: float | dict[str, float] = field(default_factory=lambda: dict(FLATTEN_GAIN_SLIDE))
     flap_peak: bool = False
-    peak_width: int | None = None
     by_category: dict[str, dict[str, object]] = field(
         default_factory=lambda: {c: dict(f) for c, f in FLATTEN_BY_CATEGORY.items()}
     )
@@ -321,15 +317,6 @@ class FlattenConfig(JsonConfig):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ConfigError(f"FlattenConfig.{name} must be an integer >= 1, got {value!r}")
-        if self.peak_width is not None and (
-            isinstance(self.peak_width, bool)
-            or not isinstance(self.peak_width, int)
-            or not 0 <= self.peak_width <= self.n_nodes // 2
-        ):
-            raise ConfigError(
-                f"FlattenConfig.peak_width must be None or an integer in [0, n_nodes // 2 = "
-                f"{self.n_nodes // 2}], got {self.peak_width!r}"
-            )
         if isinstance(self.neighbour_steps, bool) or not isinstance(self.neighbour_steps, int):
             raise ConfigError(
                 f"FlattenConfig.neighbour_steps must be an integer, got {self.neighbour_steps!r}"

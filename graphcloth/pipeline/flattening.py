@@ -302,7 +302,6 @@ class _FlattenTask:
             current, self.goal,
             max_steps=config.candidates if config.reperceive else config.max_steps,
             done_targets=done, match=matched, flap_peak=config.flap_peak,
-            peak_width=config.peak_width,
         )  # fmt: skip
 
     def _with_ring_neighbours(

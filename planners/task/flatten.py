@@ -247,7 +247,6 @@ def flatten_plan(
     done_targets: Sequence[int] = (),
     match: str | Correspondence = "warp",
     flap_peak: bool = False,
-    peak_width: int | None = None,
 ) -> Plan:
     """Plan flattening steps from the current contour graph to the target contour graph.
 
@@ -296,10 +295,6 @@ def flatten_plan(
         the fold edge that moved less than the rest; a corner pulled alone folds the layer
         again along a diagonal, where the fold edge's most displaced node, pulled its whole
         way, unfolds it.
-    peak_width
-        With ``flap_peak``: the peak is searched over the ranked node and this many ring
-        neighbours on each side (those not blocked by an earlier pick); default
-        ``flap_width``, the flap itself. Range: integer in [0, N // 2].
 
     Returns
     -------
@@ -346,11 +341,6 @@ def flatten_plan(
         if flap_width is None
         else check_integer(flap_width, "flap_width", minimum=0, maximum=n // 2)
     )
-    peak = (
-        flap
-        if peak_width is None
-        else check_integer(peak_width, "peak_width", minimum=0, maximum=n // 2)
-    )
     if isinstance(done_targets, str | bytes | Mapping) or not isinstance(done_targets, Iterable):
         raise ArgumentTypeError(
             f"done_targets must be target node ids (ints), got {done_targets!r}"
@@ -364,7 +354,6 @@ def flatten_plan(
     errors = np.abs(displacement).sum(axis=1)
     window = (np.arange(n)[:, None] + np.arange(-flap, flap + 1)[None, :]) % n
     flap_errors = np.abs(displacement[window].mean(axis=1)).sum(axis=1)
-    peak_window = (np.arange(n)[:, None] + np.arange(-peak, peak + 1)[None, :]) % n
     outward = ~points_in_polygon(b[matched.target_index], a) if outward_first else np.ones(n, bool)
     # lexsort sorts by the last key first: outward nodes, then the larger flap error
     order = np.lexsort((-flap_errors, ~outward))
@@ -381,7 +370,7 @@ def flatten_plan(
         if blocked[node] or errors[node] < min_error:
             continue
         if flap_peak:
-            flap_nodes = peak_window[node][~blocked[peak_window[node]]]
+            flap_nodes = window[node][~blocked[window[node]]]
             node = int(flap_nodes[np.argmax(errors[flap_nodes])])
         ring = (node + np.arange(-separation, separation + 1)) % n
         blocked[ring] = True
