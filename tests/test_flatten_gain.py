@@ -153,7 +153,7 @@ def test_a_saved_config_with_a_removed_field_loads_only_where_it_was_off():
     # a record of the nineteenth pass: the fields it had, the removed ones at their off value
     removed = {"outward_cos": None, "leg_pull_px": None}
     removed.update(unfold_leg_px=None, unfold_leg_error_px=20.0, pin_behind_m=None)
-    removed.update(slide_turn=False, peak_width=None)
+    removed.update(slide_turn=False, peak_width=None, replan_unstarted=False)
     saved = {**FlattenConfig().to_json(), **removed}
     saved["by_category"] = {"trousers": {"unfold_leg_px": None, "step_risk_px": 1.0}}
     loaded = FlattenConfig.from_mapping(saved)
@@ -167,6 +167,7 @@ def test_a_saved_config_with_a_removed_field_loads_only_where_it_was_off():
         ("pin_behind_m", 0.15),
         ("slide_turn", True),
         ("peak_width", 4),
+        ("replan_unstarted", True),
     ):
         for changed in ({name: value}, {"by_category": {"trousers": {name: value}}}):
             with pytest.raises(ConfigError, match=f"{name} was removed"):
@@ -212,16 +213,16 @@ def test_a_garment_category_can_set_its_own_fields():
             FlattenConfig(by_category=bad)
 
 
-def test_the_unblocked_replans_are_flags_and_off_by_default():
-    for garment in ("trousers", "short-sleeve-top", "long-sleeve-top"):
-        config = FlattenConfig().for_category(garment)
-        assert not config.replan_refused and not config.replan_unstarted
-    for name in ("replan_refused", "replan_unstarted"):
-        assert getattr(FlattenConfig(**{name: True}), name)
-        with pytest.raises(ConfigError, match=f"{name} must be true or false"):
-            FlattenConfig(**{name: 1})
-        with pytest.raises(ConfigError, match=name):
-            FlattenConfig(by_category={"trousers": {name: "yes"}})
+def test_the_short_sleeve_top_alone_plans_a_refused_view_again_by_default():
+    # FLATTEN_BY_CATEGORY: the short sleeve top's gate stops leave most of e on blocked parts
+    assert FlattenConfig().for_category("short-sleeve-top").replan_refused
+    for garment in ("trousers", "long-sleeve-top"):
+        assert not FlattenConfig().for_category(garment).replan_refused
+    assert not FlattenConfig(by_category={}).for_category("short-sleeve-top").replan_refused
+    with pytest.raises(ConfigError, match="replan_refused must be true or false"):
+        FlattenConfig(replan_refused=1)
+    with pytest.raises(ConfigError, match="replan_refused"):
+        FlattenConfig(by_category={"trousers": {"replan_refused": "yes"}})
 
 
 def test_a_garment_flat_after_a_step_stops_the_episode_only_when_every_view_is_tested():
@@ -322,14 +323,15 @@ def test_a_view_whose_pulls_are_all_refused_is_planned_again_with_no_part_blocke
     from graphcloth.pipeline.flattening import run_flatten_episode
     from graphcloth.pipeline.scene import make_scene
 
-    table = {"short-sleeve-top": {"replan_refused": True}}
-    config = FlattenConfig(max_steps=3, by_category=table)
+    # the short sleeve top's default (FLATTEN_BY_CATEGORY)
+    config = FlattenConfig(max_steps=3)
     with make_scene("short-sleeve-top", seed=11, state="displaced", cache=cache) as scene:
         result = run_flatten_episode(scene, config, rng=12)
-    # the defaults' episode stops before step 2 at 23.5 px: every pull of the blocked plan is
-    # predicted to gain under 1 px (the largest errors lie near the first two steps'
+    # without the replan the episode stops before step 2 at 23.5 px: every pull of the blocked
+    # plan is predicted to gain under 1 px (the largest errors lie near the first two steps'
     # targets); planned with no block, node 38's pull is predicted to gain 2.1 px
     assert len(result.steps) == 3 and all(step.reason is None for step in result.steps)
     assert result.errors[2] == pytest.approx(23.49, abs=0.01)
     assert result.steps[2].pick_node == 38
     assert result.errors[3] < result.errors[2] - 5.0
+    assert result.stopped is None

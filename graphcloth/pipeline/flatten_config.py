@@ -55,13 +55,17 @@ FLATTEN_DRAG_RADIUS_PX = 60.0
 #: -> 0.451). A nearly flat pair of trousers has no slack for a pull to take up: it slides
 #: whole, or a leg folds. And the trousers pick each flap's most displaced node
 #: (``flap_peak``): tuning 0.206 -> 0.226, fresh held out 372-391 0.193 -> 0.273 (ending worse
-#: 3 -> 2); a folded-up hem's corner pulled alone folds it along a diagonal (README "Simulated
-#: folding and flattening").
+#: 3 -> 2); a folded-up hem's corner pulled alone folds it along a diagonal. The short sleeve
+#: top plans a view again with no part blocked where the gate refuses every pull
+#: (``replan_refused``): tuning 0.499 -> 0.510, fresh held out 392-411 0.404 -> 0.405, one seed
+#: changed in each, both gains; at its gate stops most of ``e`` lies on the parts earlier pulls
+#: moved (README "Simulated folding and flattening").
 FLATTEN_BY_CATEGORY = MappingProxyType(
     {
         "trousers": MappingProxyType(
             {"flat_error_px": 15.0, "stop_when_flat": True, "flap_peak": True}
-        )
+        ),
+        "short-sleeve-top": MappingProxyType({"replan_refused": True}),
     }
 )
 #: Fields of earlier passes that were removed once they lost their held-out measurement, each
@@ -77,6 +81,7 @@ REMOVED_FIELDS = MappingProxyType(
         "pin_behind_m": None,
         "slide_turn": False,
         "peak_width": None,
+        "replan_unstarted": False,
     }
 )
 
@@ -225,8 +230,9 @@ class FlattenConfig(JsonConfig):
         Fields set otherwise for a garment category, ``{category: {field: value}}``: the
         episode of a garment of that category runs with them (:meth:`for_category`), the
         other garments with the fields above. Default ``{"trousers": {"flat_error_px": 15.0,
-        "stop_when_flat": True, "flap_peak": True}}`` (:data:`FLATTEN_BY_CATEGORY`); a table
-        given replaces it whole (``{}``: every garment with the fields above).
+        "stop_when_flat": True, "flap_peak": True}, "short-sleeve-top": {"replan_refused":
+        True}}`` (:data:`FLATTEN_BY_CATEGORY`); a table given replaces it whole (``{}``: every
+        garment with the fields above).
     drag_radius_px : float
         With ``gain_model="mask"``: the geodesic distance through the garment's mask at which
         a pull's drag falls to nothing, pixels (> 0; default 60).
@@ -235,13 +241,9 @@ class FlattenConfig(JsonConfig):
         worth its risk (every candidate refused by the gate, or every part blocked), plan that
         view again with no part blocked by an earlier step's target (the plan's
         ``done_targets``), gate those pulls the same way, and stop only when they are refused
-        too (default False). The block keeps a part that one pull left taut from being pulled
-        again; at the short sleeve top's gate stops most of ``e`` lies on blocked nodes.
-    replan_unstarted : bool
-        As ``replan_refused``, where none of a later view's candidate pulls could be started
-        (their points cannot be grounded or their motion is blocked; the cloth is untouched):
-        the unblocked plan's pulls not yet tried, gated the same way, are tried before the
-        episode stops (default False).
+        too (default False; the short sleeve top's True, :attr:`by_category`). The block keeps
+        a part that one pull left taut from being pulled again; at the short sleeve top's gate
+        stops most of ``e`` lies on blocked nodes. The trousers lost with it on tuning.
     rank_by_gain : bool
         With a ``step_risk_px``: try the candidate pulls worth their risk in the order of their
         predicted gain, best first, instead of the plan's (default False).
@@ -294,7 +296,6 @@ class FlattenConfig(JsonConfig):
     )
     drag_radius_px: float = FLATTEN_DRAG_RADIUS_PX
     replan_refused: bool = False
-    replan_unstarted: bool = False
     rank_by_gain: bool = False
     on_failure: str = "continue"
     grasp_radius: float = 0.04
@@ -324,7 +325,7 @@ class FlattenConfig(JsonConfig):
         check_non_negative(self, "neighbour_steps", "worse_tolerance", "flat_error_px")
         check_flags(
             self, "stop_when_worse", "rank_by_gain", "stop_when_flat", "flap_peak",
-            "replan_refused", "replan_unstarted",
+            "replan_refused",
         )  # fmt: skip
         if not isinstance(self.match, str) or self.match not in MATCHES:
             raise ConfigError(f"FlattenConfig.match must be one of {MATCHES}, got {self.match!r}")

@@ -177,12 +177,12 @@ class _FlattenTask:
             return None
         if self.on_perception is not None:
             self.on_perception(PerceptionRecord(k, observation, current, self.plan))
-        # FlattenConfig.replan_refused / replan_unstarted: a view after the first whose pulls
-        # are all refused (or whose every part is blocked) / none of whose pulls can be
-        # started is planned again with no part blocked
-        unblockable = config.reperceive and config.step_risk_px is not None and bool(done)
-        replan = config.replan_refused and unblockable
-        unstarted = config.replan_unstarted and unblockable
+        # FlattenConfig.replan_refused: a view after the first whose pulls are all refused, or
+        # whose every part is blocked, is planned again with no part blocked
+        replan = (
+            config.replan_refused and config.reperceive and config.step_risk_px is not None
+            and bool(done)
+        )  # fmt: skip
         nothing = f"no node is off its target before step {k}: nothing to flatten"
         if not self.pending and not replan:
             result.stopped = nothing
@@ -197,25 +197,10 @@ class _FlattenTask:
             tried = self._worth_their_risk(k, tried, observation, current, result)
             if not tried and replan:
                 tried = self._unblocked(k, observation, current, matched, result)
-                # these are the unblocked plan's own: nothing left to plan again
-                unstarted = False
             if not tried:
                 result.stopped = result.stopped or nothing
                 return None
         record = self._run_first_feasible(k, tried, result, observation, timings)
-        if self.untouched is not None and unstarted:
-            # none of them could be started: the unblocked plan's pulls not yet tried
-            again = [
-                step
-                for step in self._unblocked(k, observation, current, matched, result)
-                if step not in tried
-            ]
-            if again:
-                failed = result.steps.pop()
-                self.untouched = None
-                record = self._run_first_feasible(k, again, result, observation, timings)
-                if self.untouched is not None:
-                    record.reason = f"{failed.reason}; {record.reason}"
         self._score(record, result)
         return record
 
@@ -286,7 +271,7 @@ class _FlattenTask:
         result: EpisodeResult,
     ) -> list[Step]:
         """The view planned with no part blocked, with ring neighbours, worth their risk
-        (:attr:`FlattenConfig.replan_refused`, :attr:`FlattenConfig.replan_unstarted`)."""
+        (:attr:`FlattenConfig.replan_refused`)."""
         unblocked = self._plan(current, matched, [])
         steps = self._with_ring_neighbours(list(unblocked.steps), current, matched)
         kept = self._worth_their_risk(k, steps, observation, current, result)
