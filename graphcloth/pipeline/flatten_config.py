@@ -57,7 +57,7 @@ FLATTEN_DRAG_RADIUS_PX = 60.0
 #: (``flap_peak``): tuning 0.206 -> 0.226, fresh held out 372-391 0.193 -> 0.273 (ending worse
 #: 3 -> 2); a folded-up hem's corner pulled alone folds it along a diagonal. The short sleeve
 #: top plans a view again with no part blocked where the gate refuses every pull
-#: (``replan_refused``): tuning 0.499 -> 0.510, fresh held out 392-411 0.404 -> 0.405, one seed
+#: (``replan_refused``): tuning 0.499 -> 0.511, fresh held out 392-411 0.404 -> 0.405, one seed
 #: changed in each, both gains; at its gate stops most of ``e`` lies on the parts earlier pulls
 #: moved (README "Simulated folding and flattening").
 FLATTEN_BY_CATEGORY = MappingProxyType(
