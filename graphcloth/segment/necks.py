@@ -22,7 +22,7 @@ from scipy import ndimage
 from robots.checks import ArgumentValueError, check_integer
 
 
-def cut_necks(fragments: np.ndarray, *, neck_px: int, min_part_px: int = 32) -> np.ndarray:
+def cut_necks(fragments: np.ndarray, *, neck_px: int, min_part_px: int = 128) -> np.ndarray:
     """Cut each fragment at its necks no wider than ``2 * neck_px`` pixels.
 
     Each fragment is eroded by a disc of radius ``neck_px``; its eroded pixels' connected
