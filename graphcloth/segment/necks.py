@@ -36,7 +36,9 @@ def cut_necks(fragments: np.ndarray, *, neck_px: int, min_part_px: int = 128) ->
     fragments : (H, W) int >= 0, 0 = no fragment (an edge, a step, off the cloth)
     neck_px : int >= 1, erosion radius, pixels (a neck of up to ``2 * neck_px`` pixels is cut)
     min_part_px : int >= 1, least eroded pixels of a part that is kept apart, pixels (a
-        smaller bulge stays with its fragment)
+        smaller bulge stays with its fragment: on the tuning scenes, with ``neck_px`` 1, 32
+        gave 0.26 point less coverage than 128 at the same mFDR, from an item's own bulges
+        cut off and never joined again)
 
     Returns
     -------
