@@ -11,15 +11,13 @@ an upper bound). The segmenter's weights do not change its speed, so it is timed
 unless ``--model`` gives a trained one; ``--arch vit-s16`` times the full ViT-S/16 encoder.
 ``--piece-off`` also times the model with its piece test off (``fragment_piece_px`` None),
 ``--between-px N`` with the edge fill between one area's parts on (``fragment_between_px`` N),
-``--period-delta-e E`` with the period joins on (``fragment_period_delta_e`` E),
-``--neck-px N`` with the fragments cut at their necks (``fragment_neck_px`` N).
+``--period-delta-e E`` with the period joins on (``fragment_period_delta_e`` E).
 The methods are timed in turn on each frame, in an order that rotates from frame to frame,
 so that a change in the machine's load falls on all of them alike. Also the area -> graphs
 step (contour + skeleton graph per area, depth on nodes).
 
 Run: ``python benchmarks/bench_segment.py [--quick] [--data DIR] [--model M.safetensors]
-[--piece-off] [--between-px N] [--period-delta-e E] [--neck-px N] [--rounds R] [--arch vit-s16]
-[--threads N]``.
+[--piece-off] [--between-px N] [--period-delta-e E] [--rounds R] [--arch vit-s16] [--threads N]``.
 """
 
 from __future__ import annotations
@@ -87,12 +85,6 @@ def main(argv: list[str] | None = None) -> int:
         help="also time --model with fragment_period_delta_e set to this (the period joins)",
     )
     parser.add_argument(
-        "--neck-px",
-        type=int,
-        default=None,
-        help="also time --model with fragment_neck_px set to this (the neck cuts)",
-    )
-    parser.add_argument(
         "--rounds", type=int, default=1, help="time every frame this many times (default 1)"
     )
     parser.add_argument("--arch", choices=tuple(VIT_CONFIGS), default="quick")
@@ -107,8 +99,6 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--between-px needs a --model and a value >= 1, got {args.between_px}")
     if args.period_delta_e is not None and (args.period_delta_e <= 0 or not args.model):
         parser.error(f"--period-delta-e needs a --model and a value > 0, got {args.period_delta_e}")
-    if args.neck_px is not None and (args.neck_px < 1 or not args.model):
-        parser.error(f"--neck-px needs a --model and a value >= 1, got {args.neck_px}")
     torch.set_num_threads(args.threads)
     n = 4 if args.quick else 16
     if args.data:
@@ -159,10 +149,6 @@ def main(argv: list[str] | None = None) -> int:
         period = variant(fragment_period_delta_e=args.period_delta_e)
         functions.append(lambda i: period.segment(*pairs[i]))
         labels.append(f"ours, fragment_period_delta_e {args.period_delta_e:g}")
-    if args.neck_px is not None:
-        necks = variant(fragment_neck_px=args.neck_px)
-        functions.append(lambda i: necks.segment(*pairs[i]))
-        labels.append(f"ours, fragment_neck_px {args.neck_px}")
     print(
         f"{len(pairs)} frames 640x480 x {args.rounds} rounds, torch threads {args.threads}, "
         f"encoder {ours.encoder!r}"

@@ -216,11 +216,14 @@ def test_files_with_removed_settings_load_where_they_were_off(trained, tmp_path)
         "fragment_texture_periodic": False,
         # the nineteenth pass's period joins across depth steps
         "fragment_period_gap_m": None,
+        # the twentieth pass's neck cut
+        "fragment_neck_px": 0,
     }
     files = {"off": off, "pairs": {**off, "fragment_texture_pairs": True}}
     files["trim"] = {**off, "decoder_trim": 0.3}
     files["periodic"] = {**off, "fragment_texture_periodic": True}
     files["gap"] = {**off, "fragment_period_gap_m": 0.003}
+    files["neck"] = {**off, "fragment_neck_px": 1}
     for name, removed in files.items():
         save_file(
             load_file(str(path)),
@@ -233,6 +236,7 @@ def test_files_with_removed_settings_load_where_they_were_off(trained, tmp_path)
         ("trim", "decoder_trim"),
         ("periodic", "fragment_texture_periodic"),
         ("gap", "fragment_period_gap_m"),
+        ("neck", "fragment_neck_px"),
     ):
         with pytest.raises(ArgumentValueError, match=f"uses {key}, which was removed"):
             NetworkSegmenter.load(tmp_path / f"{name}.safetensors")

@@ -10,8 +10,7 @@ and the loader of rendered pile datasets), ``synthetic`` (the 2-D stand-in pile 
 (masked-image pretraining of the encoder on piles), ``pseudo_labels`` (k-means on cosine
 distance, ``M_D``, ``M_W``), ``decoder`` (CNN + upsampling), ``losses`` (the ``M_W``-weighted
 cross-entropy), ``refine`` (class maps -> areas: depth steps, edge bands, unsure areas),
-``regions`` (fragment votes between colour edges and depth steps), ``necks`` (fragments cut
-where two items meet through a narrow neck), ``joining`` (fragments of
+``regions`` (fragment votes between colour edges and depth steps), ``joining`` (fragments of
 one look joined by their patch embeddings), ``settings`` (the network
 segmenters' settings), ``methods`` (the network segmenter, the reference method and its
 unweighted baseline), ``felzenszwalb`` and ``supervised`` (the other baselines), ``metrics``

@@ -290,6 +290,9 @@ _REMOVED_SETTINGS = {
     # the period joins across depth steps of a small mean gap (nineteenth pass, tuning only:
     # +0.4 point of coverage for joins across steps, where one item lies on another)
     "fragment_period_gap_m": None,
+    # the fragments cut at their necks (twentieth pass: held out, the calibration it allowed
+    # joined across folds and the fresh set's mFDR doubled)
+    "fragment_neck_px": 0,
 }
 
 

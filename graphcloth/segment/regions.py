@@ -30,7 +30,6 @@ from .joining import (
     link_confidence,
 )
 from .mixtures import colour_moments, fragment_colours
-from .necks import cut_necks
 from .period_joins import period_joins
 from .refine import depth_steps
 from .settings import SegmenterConfig
@@ -282,8 +281,6 @@ def vote_areas(
         delta_e=float(config.fragment_delta_e),
         blur_px=config.fragment_blur_px,
     )
-    if config.fragment_areas and config.fragment_neck_px:
-        fragments = cut_necks(fragments, neck_px=config.fragment_neck_px)
     if config.fragment_areas:
         # one class per fragment: the vote keeps the fragments that are cloth (or, from depth,
         # every fragment: the decoder's certainty is then only the areas' confidence)

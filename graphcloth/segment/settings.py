@@ -97,10 +97,6 @@ class SegmenterConfig:
         mean depth difference across their boundary is at most ``fragment_fold_gap_m``
         (:func:`~graphcloth.segment.joining.join_fragments`; None = never across a step)
     fragment_fold_gap_m : float > 0, metres
-    fragment_neck_px : int >= 0, with ``fragment_areas``: each fragment is cut where its
-        parts meet through a neck of at most twice this many pixels
-        (:func:`~graphcloth.segment.necks.cut_necks`: two items of close colours that touch
-        where their edge fades are one fragment otherwise); 0: none
     fragment_join_reach_px : int >= 1, fragments this close are neighbours that may join,
         pixels (:func:`~graphcloth.segment.joining.fragment_pairs`)
     fragment_piece_px : int >= 1 or None
@@ -173,7 +169,6 @@ class SegmenterConfig:
     fragment_fold_join: float | None = None
     fragment_fold_gap_m: float = 0.005
     fragment_join_reach_px: int = 4
-    fragment_neck_px: int = 0
     fragment_piece_px: int | None = None
     fragment_piece_delta_e: float = 10.0
     fragment_period_delta_e: float | None = None
@@ -284,9 +279,6 @@ class SegmenterConfig:
             raise ArgumentValueError("fragment_far_fill needs fragment_areas and fragment_delta_e")
         if self.fragment_between_px and not self.fragment_areas:
             raise ArgumentValueError("fragment_between_px needs fragment_areas")
-        check_integer(self.fragment_neck_px, "fragment_neck_px", minimum=0)
-        if self.fragment_neck_px and not self.fragment_areas:
-            raise ArgumentValueError("fragment_neck_px needs fragment_areas")
         if not isinstance(self.fragment_join_steps, bool):
             raise ArgumentTypeError(
                 f"fragment_join_steps must be a bool, got {self.fragment_join_steps!r}"
