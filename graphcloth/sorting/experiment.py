@@ -230,7 +230,6 @@ CONFUSION_PAIRS: tuple[tuple[str, str], ...] = (
     ("Combo B + profile + middle + inscribed", "rescaled"),
     ("Combo B + profile + planar", "rescaled"),
     ("Combo B + profile + middle + inscribed + pair", "rescaled"),
-    ("Combo B + profile + middle + inscribed + pairs", "rescaled"),
 )
 
 

@@ -117,10 +117,8 @@ MIDDLE_BAND: tuple[float, float] = (0.4, 0.6)
 #: + profile + planar" on those and the socks and underwear of seeds 12 and 13, held out on
 #: seeds 10 and 11. Then (seventeenth pass) "Combo B + profile + middle + inscribed + pair":
 #: the thirteenth pass's weights, with :data:`PAIR_WEIGHTS` in its socks / underwear decision,
-#: held out on seeds 14 and 15. Then (twentieth pass) "Combo B + profile + middle + inscribed
-#: + pairs": the same weights, with its own :data:`PAIR_WEIGHTS` in two decisions, held out on
-#: seeds 16 and 17. Earlier combinations give the later features weight 0, so their rows are
-#: unchanged.
+#: held out on seeds 14 and 15. Earlier combinations give the later features weight 0, so
+#: their rows are unchanged.
 # fmt: off
 PROFILE_COMBINATIONS: dict[str, tuple[float, ...]] = {
     "Profile": (0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
@@ -135,8 +133,6 @@ PROFILE_COMBINATIONS: dict[str, tuple[float, ...]] = {
     "Combo B + profile + planar": (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0, 0.2, 0.2),
     "Combo B + profile + middle + inscribed + pair":
         (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.1, 0.1, 0.0, 0.0),
-    "Combo B + profile + middle + inscribed + pairs":
-        (1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.1, 0.1, 0.0, 0.0),
 }
 # fmt: on
 
@@ -149,29 +145,9 @@ PROFILE_COMBINATIONS: dict[str, tuple[float, ...]] = {
 #: as much, do not. So "+ pair" is the rule with the middle widening at 0.25 in that decision
 #: (chosen on those captures: 3 of their 30 items wrong by the rule, 1 from 0.2 to 0.3),
 #: every other decision the rule's.
-#:
-#: The twentieth pass ("+ pairs", over the whole tuning captures of seeds 5, 6, 11 and 14, 20
-#: items a category): in the socks / underwear decision the width, which puts 21 % of the
-#: sock-underwear item pairs the wrong way round, pulled 14 of the rule's 19 mistaken socks
-#: and underwear of those captures' protocols towards the wrong category, so it is dropped
-#: there (weight 0; of the other measures that do not separate the pair, dropping the lower
-#: fill, median width or inscribed width alone gained less or lost on a seed); in the
-#: trousers / long-sleeve-top decision the middle widening separates every tuning pair
-#: (trousers 1.05-1.30, long-sleeve tops 1.44-1.76: a top's sleeves hang out from its
-#: middle, trousers' two legs hang about as wide as the waist) but the rule weighed it at
-#: 0.1 beside the eccentricity at 1, which put seed 14's short trousers nearest a top; it
-#: gets the socks / underwear decision's 0.25 (0.15-0.3 the same).
 PAIR_WEIGHTS: dict[str, dict[frozenset[str], tuple[float, ...]]] = {
     "Combo B + profile + middle + inscribed + pair": {
         frozenset({"socks", "underwear"}): (
-            1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.25, 0.1, 0.0, 0.0,
-        ),
-    },
-    "Combo B + profile + middle + inscribed + pairs": {
-        frozenset({"socks", "underwear"}): (
-            1.0, 1.0, 0.0, 1.0, 0.0, 0.1, 0.1, 0.0, 0.25, 0.1, 0.0, 0.0,
-        ),
-        frozenset({"trousers", "long-sleeve-top"}): (
             1.0, 1.0, 0.0, 1.0, 0.1, 0.1, 0.1, 0.0, 0.25, 0.1, 0.0, 0.0,
         ),
     },
