@@ -184,6 +184,17 @@ class StoreConfig(JsonConfig):
         held-out piles 650-652: 2 of 3 stored as with it off, 20/21 items against 19/21
         (651: it stored an item hanging over the outer wall, beyond the pile's camera);
         seventeenth pass.
+    wall_repair : bool
+        Where the pile's camera proposes nothing more (as ``wall_view``, tried before it) and
+        the episode goes on, look from over each basket, segment that view and grasp a
+        segment seen over a wall and inside the basket or on the table beside it (an item
+        left hanging over the wall: :func:`~graphcloth.pipeline.store_repair.crossing_items`)
+        on its part outside the basket first, then inside
+        (:func:`~graphcloth.pipeline.store_repair.repair_parts`); the carry rises by the
+        basket's height more than the hang seen (the part hanging down the wall's outer face
+        is hidden from above) and lets go over the basket's middle (default False;
+        ``GraspOutcome.repair_part``): every failed held-out trial of 660-677 stopped with
+        items hanging over walls and nothing proposed (twentieth pass).
     hang_view : bool
         With ``carry="hanging"`` and no ``release_sweep``: the carry stops over the basket,
         a depth camera in front of the held cloth
@@ -279,6 +290,7 @@ class StoreConfig(JsonConfig):
     regrasp_inside: bool = False
     rim_parts: bool = False
     wall_view: bool = False
+    wall_repair: bool = False
     hang_view: bool = False
     hang_lift: bool = False
     hang_wait_s: float = 0.0
@@ -318,6 +330,7 @@ class StoreConfig(JsonConfig):
             "regrasp_inside",
             "rim_parts",
             "wall_view",
+            "wall_repair",
             "hang_view",
             "hang_lift",
             "hang_centre",

@@ -65,6 +65,10 @@ class GraspOutcome:
         That rim grasp was planned in a basket's view (``StoreConfig.wall_view``: the pile's
         camera proposed nothing) on cloth seen hanging over the basket's wall: where a trial
         with that option parts from the defaults.
+    repair_part : str or None
+        A repair pick (``StoreConfig.wall_repair``: the pile's camera proposed nothing) on an
+        item seen over a basket's wall, grasped on its part ``"outside"`` the basket or
+        ``"inside"`` it; None: not one.
     held_items : list of int
         Items the fingers held.
     stored_items : list of int
@@ -127,6 +131,7 @@ class GraspOutcome:
     rim: bool = False
     rim_part: bool = False
     wall_view: bool = False
+    repair_part: str | None = None
     held_items: list[int] = field(default_factory=list)
     stored_items: list[int] = field(default_factory=list)
     fallen_items: list[int] = field(default_factory=list)
@@ -159,6 +164,7 @@ class GraspOutcome:
             "rim": self.rim,
             "rim_part": self.rim_part,
             "wall_view": self.wall_view,
+            "repair_part": self.repair_part,
             "held_items": [int(k) for k in self.held_items],
             "stored_items": [int(k) for k in self.stored_items],
             "fallen_items": [int(k) for k in self.fallen_items],
@@ -197,7 +203,8 @@ class StoreResult:
     grasps : list of GraspOutcome
         (:meth:`to_json` also counts those on a rim part, ``rim_part_grasps``: 0 where the
         trial ran as with ``StoreConfig.rim_parts`` off; and ``wall_view_grasps``, those
-        planned in a basket's view, ``StoreConfig.wall_view``.)
+        planned in a basket's view, ``StoreConfig.wall_view``; and ``repair_grasps``, the
+        repair picks, ``StoreConfig.wall_repair``.)
     final_items : list of dict
         Where each item ended: ``center_m`` (mean of its vertices, world, m) and
         ``basket_share`` (share of its vertices inside the basket holding most of it).
@@ -227,6 +234,7 @@ class StoreResult:
             "grasps": [g.to_json() for g in self.grasps],
             "rim_part_grasps": sum(g.rim_part for g in self.grasps),
             "wall_view_grasps": sum(g.wall_view for g in self.grasps),
+            "repair_grasps": sum(g.repair_part is not None for g in self.grasps),
             "final_items": self.final_items,
             "wall_time_s": self.episode.wall_time_s,
             "stopped": self.episode.stopped,

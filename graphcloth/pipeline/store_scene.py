@@ -54,6 +54,11 @@ WALL_VIEW_HEIGHT = 0.8
 #: over a wall's top or outside it is grasped: from ``basket_margin`` (5 cm) inside the
 #: wall's outer face on by 4 cm, where the item hanging over it lies inside.
 WALL_VIEW_REACH = 0.09
+#: With ``StoreConfig.wall_repair``, cloth on the table within this distance of a basket's
+#: footprint, seen from over the basket, is the part outside of an item hanging over its wall,
+#: m: the held-out piles' items left over a wall lay 21-79 % inside, their centres within
+#: 6 cm of the wall (a 0.3-0.37 m item hangs no farther out than that).
+REPAIR_REACH = 0.2
 
 
 class StoreScene:
@@ -431,6 +436,38 @@ class StoreScene:
                 & (z > self.table_top_z + RIM_CLEARANCE)
             )
         return on_top | beside
+
+    def beside_basket(self, depth: np.ndarray, camera, arm: str) -> np.ndarray:
+        """Pixels (H, W) bool that see cloth on the table beside ``arm``'s basket: outside its
+        footprint by at least ``config.basket_margin`` (the open fingers clear the wall's
+        outer face), within :data:`REPAIR_REACH` of it, on the table's extent outside the
+        other basket, above the table top by more than :data:`RIM_CLEARANCE` (the bare table
+        is seen on its top).
+
+        With ``StoreConfig.wall_repair``, where an item hangs over a wall from inside the
+        basket onto the table, this is its part outside, where no stored cloth lies.
+        """
+        points = camera.depth_to_points(depth)
+        x, y, z = points[..., 0], points[..., 1], points[..., 2]
+        margin = self.config.basket_margin
+        table = self.workcell.table
+
+        def within(low, high, grow: float) -> np.ndarray:
+            return (
+                (x >= low[0] - grow) & (x <= high[0] + grow)
+                & (y >= low[1] - grow) & (y <= high[1] + grow)
+            )  # fmt: skip
+
+        with np.errstate(invalid="ignore"):
+            low, high = self.baskets[arm]
+            near = within(low, high, REPAIR_REACH) & ~within(low, high, margin)
+            near &= (x >= table.x_range[0]) & (x <= table.x_range[1])
+            near &= (y >= table.y_range[0]) & (y <= table.y_range[1])
+            for other, (a, b) in self.baskets.items():
+                if other != arm:
+                    near &= ~within(a, b, margin)
+            near &= z > self.table_top_z + RIM_CLEARANCE
+        return near
 
     def wall_parts(self, depth: np.ndarray, camera, arm: str) -> np.ndarray:
         """Labels (H, W) int of the cloth hanging over ``arm``'s basket's walls and its part

@@ -38,8 +38,9 @@ from graphcloth.pipeline.runner import run_episode
 from graphcloth.pipeline.store_carry import scene_heights
 from graphcloth.pipeline.store_grasp import execute_grasp
 from graphcloth.pipeline.store_pinch import StorePinch
+from graphcloth.pipeline.store_repair import crossing_items, repair_heights, repair_parts
 from graphcloth.pipeline.store_results import GraspOutcome, StoreRecorder, StoreResult, StoreView
-from graphcloth.pipeline.store_scene import RIM_PARTS_REACH, StoreScene
+from graphcloth.pipeline.store_scene import OVERHANG_PIXELS, RIM_PARTS_REACH, StoreScene
 from planners.motion.ompl_planning import ompl_seed
 from planners.task.pick import PickPlan, Place
 from planners.timing import timed
@@ -209,6 +210,17 @@ class _StoreTask:
                                 reason = f"{reason}; inside the baskets: {within}"
                             else:
                                 areas, outcome.rim = inside, True
+                        if plan is None and config.wall_repair:
+                            # the pile's camera proposes nothing, yet items are out: an item
+                            # seen from over a basket hanging over its wall, grasped where
+                            # that view sees it (only here does the option part from the
+                            # defaults)
+                            repaired = self._repair_plan(table_z, floor_grasp_z, small)
+                            if repaired[0] is None:
+                                reason = f"{reason}; repair picks: {repaired[-1]}"
+                            else:
+                                plan, pinch, areas, view, outcome.repair_part, _ = repaired
+                                outcome.rim = True
                         if plan is None and config.wall_view:
                             # the pile's camera proposes nothing, yet items are out: look
                             # from over each basket for cloth hanging over its walls
@@ -247,9 +259,15 @@ class _StoreTask:
             if config.carry == "hanging":
                 item = pinch.item(areas == pick.area)
                 heights = scene_heights(scene, pinch.descent.world, item, pick.world)
+                if outcome.repair_part is not None:
+                    heights = repair_heights(
+                        heights, drape=scene.workcell.basket.size[2], rim_z=scene.rim_z,
+                        clearance=config.carry_clearance,
+                        highest_z=scene.table_top_z + config.highest_carry,
+                    )  # fmt: skip
             self._execute(k, pick, tip, heights, outcome, record)
         outcome.wall_time_s = attempt_time.seconds
-        if not outcome.success and outcome.wall_view:
+        if not outcome.success and (outcome.wall_view or outcome.repair_part is not None):
             # the basket view's pixels are not the pile view's: kept as world points
             self.wall_failed.append(tuple(float(c) for c in pick.world[:2]))
         elif not outcome.success:
@@ -355,6 +373,59 @@ class _StoreTask:
                 return plan, pinch, one, view, None
             why.append(f"{arm} part {part} ({hung} px over a wall): {reason}")
         return None, None, None, None, "; ".join(why)
+
+    def _repair_plan(
+        self, table_grasp_z: float, floor_grasp_z: float, min_pixels: int
+    ) -> tuple[PickPlan | None, StorePinch | None, np.ndarray | None, Any, str | None, str]:
+        """A repair pick (``StoreConfig.wall_repair``): in each basket's view
+        (:meth:`StoreScene.wall_view`), segmented as the pile's view is, the segments seen over
+        a wall and inside the basket or beside it (:func:`store_repair.crossing_items`), the
+        most seen over a wall first, each planned on its part outside the basket (fingertips
+        no lower than ``table_grasp_z``), then inside (``floor_grasp_z``; world z, m), away
+        from the failed basket-view grasps.
+
+        Returns
+        -------
+        tuple
+            The plan, its pinch (of the basket view's segments), the area planned on, the
+            basket view, the part's name (``"outside"`` or ``"inside"``) and why there is
+            no plan ("" with a plan); all but the last None where no part gives a plan.
+        """
+        scene = self.scene
+        radius = scene.config.failed_radius
+        candidates = []
+        for arm in scene.baskets:
+            view = scene.wall_view(arm)
+            labels = self._labels(view)
+            points = view.camera.depth_to_points(view.depth)
+            low, high = scene.baskets[arm]
+            with np.errstate(invalid="ignore"):
+                mine = np.all((points[..., :2] >= low[:2]) & (points[..., :2] <= high[:2]), -1)
+                away = np.ones(view.depth.shape, dtype=bool)
+                for x, y in self.wall_failed:
+                    away &= ~(np.hypot(points[..., 0] - x, points[..., 1] - y) <= radius)
+            inside = scene.in_basket(view.depth, view.camera) & mine & away
+            outside = scene.beside_basket(view.depth, view.camera, arm) & away
+            over = scene.over_walls(view.depth, view.camera, arm)
+            crossings = crossing_items(
+                labels, over, inside, outside, min_over_px=OVERHANG_PIXELS
+            )  # fmt: skip
+            candidates += [(c, arm, view, labels, inside, outside) for c in crossings]
+        if not candidates:
+            return None, None, None, None, None, "no segment over a wall"
+        why = []
+        for crossing, arm, view, labels, inside, outside in sorted(
+            candidates, key=lambda c: -c[0].over_px
+        ):  # fmt: skip
+            for part, area in repair_parts(labels, crossing, inside, outside):
+                lowest = table_grasp_z if part == "outside" else floor_grasp_z
+                plan, pinch, reason = self._plan_on(
+                    area, view, labels, lowest, min_pixels, failed=[]
+                )  # fmt: skip
+                if plan is not None:
+                    return plan, pinch, area, view, part, ""
+                why.append(f"{arm} {crossing}, {part}: {reason}")
+        return None, None, None, None, None, "; ".join(why)
 
     def _plan_on(
         self, areas: np.ndarray, view, labels: np.ndarray, lowest_grasp_z: float, min_pixels: int,
