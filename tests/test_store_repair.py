@@ -48,15 +48,32 @@ def test_a_segment_over_a_wall_and_inside_or_beside_the_basket_is_an_item_hangin
     found = crossing_items(labels, over, inside, outside, min_over_px=2)
     assert [c.label for c in found] == [1]
     assert (found[0].over_px, found[0].inside_px, found[0].outside_px) == (4, 12, 0)
-    # the one hanging farther over a wall first
+    # the one lying more outside first, though less of it is over the wall
     labels[1:5, 4] = 2
-    over[:, 4] = True
-    labels[5, 4] = 2
+    over[1:4, 4] = True
     found = crossing_items(labels, over, inside, outside, min_over_px=2)
     assert [c.label for c in found] == [2, 1]
-    parts = repair_parts(labels, found[0], inside, outside)
-    assert [name for name, _ in parts] == ["outside"]
+    assert found[0].over_px < found[1].over_px and found[0].share_out == 1.0
+    parts = repair_parts(labels, found[0], over, inside, outside)
+    assert [name for name, _ in parts] == ["outside", "adjoining"]
     assert np.array_equal(parts[0][1] > 0, (labels == 2) & outside)
+    assert np.array_equal(parts[1][1] > 0, (labels == 1) & inside)
+    # an item parted at the wall's edge: its part inside, a segment of its own, adjoins its
+    # cloth over the wall more than the other segment inside does
+    labels = np.zeros((8, 8), int)
+    labels[:, 6:] = 1  # over the wall (column 6) and outside (7)
+    labels[0:6, 3:6] = 2  # inside, along the wall
+    labels[6:8, 3:6] = 3  # inside, along the wall's last two rows
+    over = np.zeros(labels.shape, bool)
+    over[:, 6] = True
+    inside = np.zeros(labels.shape, bool)
+    inside[:, :6] = True
+    outside = np.zeros(labels.shape, bool)
+    outside[:, 7] = True
+    (crossing,) = crossing_items(labels, over, inside, outside, min_over_px=2)
+    parts = dict(repair_parts(labels, crossing, over, inside, outside))
+    assert list(parts) == ["outside", "adjoining"]
+    assert np.array_equal(parts["adjoining"], np.where(labels == 2, 2, 0))
     with pytest.raises(ArgumentValueError, match="over must have shape"):
         crossing_items(labels, over[:3], inside, outside, min_over_px=2)
     with pytest.raises(ArgumentValueError, match="min_over_px"):

@@ -380,16 +380,18 @@ class _StoreTask:
         """A repair pick (``StoreConfig.wall_repair``): in each basket's view
         (:meth:`StoreScene.wall_view`), segmented as the pile's view is, the segments seen over
         a wall and inside the basket or beside it (:func:`store_repair.crossing_items`), the
-        most seen over a wall first, each planned on its part outside the basket (fingertips
-        no lower than ``table_grasp_z``), then inside (``floor_grasp_z``; world z, m), away
-        from the failed basket-view grasps.
+        most of it outside first, each planned on its part outside the basket (fingertips
+        no lower than ``table_grasp_z``), then inside, then on the inside part of the segment
+        adjoining it over the wall (``floor_grasp_z``; world z, m;
+        :func:`store_repair.repair_parts`), away from the failed basket-view grasps.
 
         Returns
         -------
         tuple
             The plan, its pinch (of the basket view's segments), the area planned on, the
-            basket view, the part's name (``"outside"`` or ``"inside"``) and why there is
-            no plan ("" with a plan); all but the last None where no part gives a plan.
+            basket view, the part's name (``"outside"``, ``"inside"``, ``"adjoining"``) and
+            why there is no plan ("" with a plan); all but the last None where no part gives
+            a plan.
         """
         scene = self.scene
         radius = scene.config.failed_radius
@@ -410,14 +412,14 @@ class _StoreTask:
             crossings = crossing_items(
                 labels, over, inside, outside, min_over_px=OVERHANG_PIXELS
             )  # fmt: skip
-            candidates += [(c, arm, view, labels, inside, outside) for c in crossings]
+            candidates += [(c, arm, view, labels, over, inside, outside) for c in crossings]
         if not candidates:
             return None, None, None, None, None, "no segment over a wall"
         why = []
-        for crossing, arm, view, labels, inside, outside in sorted(
-            candidates, key=lambda c: -c[0].over_px
+        for crossing, arm, view, labels, over, inside, outside in sorted(
+            candidates, key=lambda c: (-c[0].share_out, -c[0].over_px)
         ):  # fmt: skip
-            for part, area in repair_parts(labels, crossing, inside, outside):
+            for part, area in repair_parts(labels, crossing, over, inside, outside):
                 lowest = table_grasp_z if part == "outside" else floor_grasp_z
                 plan, pinch, reason = self._plan_on(
                     area, view, labels, lowest, min_pixels, failed=[]
