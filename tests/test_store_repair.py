@@ -13,7 +13,7 @@ from store_items import ONE_ITEM, move_item
 from graphcloth.pipeline.store_carry import CarryHeights
 from graphcloth.pipeline.store_config import StoreConfig
 from graphcloth.pipeline.store_repair import crossing_items, repair_heights, repair_parts
-from graphcloth.pipeline.store_scene import StoreScene
+from graphcloth.pipeline.store_scene import OUTSIDE_MARGIN, StoreScene
 from graphcloth.segment.felzenszwalb import FelzenszwalbSegmenter
 from robots.checks import ArgumentValueError
 
@@ -154,7 +154,7 @@ def test_an_item_over_the_outer_wall_is_grasped_outside_the_basket_only_with_wal
     assert results[True].to_json()["repair_grasps"] == 1
     # on the table beyond the outer wall, the fingers clear of its face, along the basket
     world = np.asarray(pick.world)
-    assert world[1] < low[1] - default.basket_margin + 0.005
+    assert world[1] < low[1] - OUTSIDE_MARGIN + 0.005
     assert low[0] - 0.05 < world[0] < high[0] + 0.05
     # carried over the rim by the hang seen and the basket's height hidden down the wall
     right = heights["right"]

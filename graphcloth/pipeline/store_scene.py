@@ -59,6 +59,11 @@ WALL_VIEW_REACH = 0.09
 #: m: the held-out piles' items left over a wall lay 21-79 % inside, their centres within
 #: 6 cm of the wall (a 0.3-0.37 m item hangs no farther out than that).
 REPAIR_REACH = 0.2
+#: With ``StoreConfig.wall_repair``, a grasp on the table beside a basket keeps this far from
+#: its walls' outer faces, m: the open fingers reach 37 mm from the grasp point across (inside,
+#: ``basket_margin`` counts the wall's 1 cm too); tuning pile 641's end had an item's part
+#: outside lying 2-7 cm in front of the front wall.
+OUTSIDE_MARGIN = 0.04
 
 
 class StoreScene:
@@ -437,9 +442,33 @@ class StoreScene:
             )
         return on_top | beside
 
+    def cloth_seen(self, depth: np.ndarray, camera) -> np.ndarray:
+        """Pixels (H, W) bool that see cloth: within a basket's walls above its floor, on a
+        wall's top above the rim, elsewhere above the table top (each by more than
+        :data:`RIM_CLEARANCE`: the bare surfaces are seen on them, cloth its 3 mm radius or
+        more above)."""
+        points = camera.depth_to_points(depth)
+        x, y, z = points[..., 0], points[..., 1], points[..., 2]
+        wall = self.workcell.basket.wall
+        floor_top = self.table_top_z + wall
+        with np.errstate(invalid="ignore"):
+            above = z > self.table_top_z + RIM_CLEARANCE
+            for low, high in self.baskets.values():
+                foot = (
+                    (x >= low[0] - WALL_FACE_TOLERANCE) & (x <= high[0] + WALL_FACE_TOLERANCE)
+                    & (y >= low[1] - WALL_FACE_TOLERANCE) & (y <= high[1] + WALL_FACE_TOLERANCE)
+                )  # fmt: skip
+                inner = (
+                    (x > low[0] + wall) & (x < high[0] - wall)
+                    & (y > low[1] + wall) & (y < high[1] - wall)
+                )  # fmt: skip
+                above &= ~foot | (inner & (z > floor_top + RIM_CLEARANCE))
+                above |= foot & ~inner & (z > self.rim_z + RIM_CLEARANCE)
+        return above
+
     def beside_basket(self, depth: np.ndarray, camera, arm: str) -> np.ndarray:
         """Pixels (H, W) bool that see cloth on the table beside ``arm``'s basket: outside its
-        footprint by at least ``config.basket_margin`` (the open fingers clear the wall's
+        footprint by more than :data:`OUTSIDE_MARGIN` (the open fingers clear the wall's
         outer face), within :data:`REPAIR_REACH` of it, on the table's extent outside the
         other basket, above the table top by more than :data:`RIM_CLEARANCE` (the bare table
         is seen on its top).
@@ -449,7 +478,7 @@ class StoreScene:
         """
         points = camera.depth_to_points(depth)
         x, y, z = points[..., 0], points[..., 1], points[..., 2]
-        margin = self.config.basket_margin
+        margin = OUTSIDE_MARGIN
         table = self.workcell.table
 
         def within(low, high, grow: float) -> np.ndarray:

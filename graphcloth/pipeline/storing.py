@@ -219,7 +219,7 @@ class _StoreTask:
                             if repaired[0] is None:
                                 reason = f"{reason}; repair picks: {repaired[-1]}"
                             else:
-                                plan, pinch, areas, view, outcome.repair_part, _ = repaired
+                                plan, pinch, areas, view, outcome.repair_part, cloth, _ = repaired
                                 outcome.rim = True
                         if plan is None and config.wall_view:
                             # the pile's camera proposes nothing, yet items are out: look
@@ -258,6 +258,10 @@ class _StoreTask:
             heights = None
             if config.carry == "hanging":
                 item = pinch.item(areas == pick.area)
+                if outcome.repair_part is not None:
+                    # a basket view's segment takes in bare wall and floor too: the hang is
+                    # the cloth's (a quick item's 0.37 m read 0.49 m in the one-item scene)
+                    item = item & cloth
                 heights = scene_heights(scene, pinch.descent.world, item, pick.world)
                 if outcome.repair_part is not None:
                     heights = repair_heights(
@@ -376,7 +380,10 @@ class _StoreTask:
 
     def _repair_plan(
         self, table_grasp_z: float, floor_grasp_z: float, min_pixels: int
-    ) -> tuple[PickPlan | None, StorePinch | None, np.ndarray | None, Any, str | None, str]:
+    ) -> tuple[
+        PickPlan | None, StorePinch | None, np.ndarray | None, Any, str | None,
+        np.ndarray | None, str,
+    ]:  # fmt: skip
         """A repair pick (``StoreConfig.wall_repair``): in each basket's view
         (:meth:`StoreScene.wall_view`), segmented as the pile's view is, the segments seen over
         a wall and inside the basket or beside it (:func:`store_repair.crossing_items`), the
@@ -389,13 +396,13 @@ class _StoreTask:
         -------
         tuple
             The plan, its pinch (of the basket view's segments), the area planned on, the
-            basket view, the part's name (``"outside"``, ``"inside"``, ``"adjoining"``) and
-            why there is no plan ("" with a plan); all but the last None where no part gives
-            a plan.
+            basket view, the part's name (``"outside"``, ``"inside"``, ``"adjoining"``), the
+            cloth seen in that view (:meth:`StoreScene.cloth_seen`, (H, W) bool) and why there
+            is no plan ("" with a plan); all but the last None where no part gives a plan.
         """
         scene = self.scene
         radius = scene.config.failed_radius
-        candidates = []
+        candidates, cloths = [], {}
         for arm in scene.baskets:
             view = scene.wall_view(arm)
             labels = self._labels(view)
@@ -409,12 +416,13 @@ class _StoreTask:
             inside = scene.in_basket(view.depth, view.camera) & mine & away
             outside = scene.beside_basket(view.depth, view.camera, arm) & away
             over = scene.over_walls(view.depth, view.camera, arm)
+            cloths[id(view)] = scene.cloth_seen(view.depth, view.camera)
             crossings = crossing_items(
                 labels, over, inside, outside, min_over_px=OVERHANG_PIXELS
             )  # fmt: skip
             candidates += [(c, arm, view, labels, over, inside, outside) for c in crossings]
         if not candidates:
-            return None, None, None, None, None, "no segment over a wall"
+            return None, None, None, None, None, None, "no segment over a wall"
         why = []
         for crossing, arm, view, labels, over, inside, outside in sorted(
             candidates, key=lambda c: (-c[0].share_out, -c[0].over_px)
@@ -425,9 +433,9 @@ class _StoreTask:
                     area, view, labels, lowest, min_pixels, failed=[]
                 )  # fmt: skip
                 if plan is not None:
-                    return plan, pinch, area, view, part, ""
+                    return plan, pinch, area, view, part, cloths[id(view)], ""
                 why.append(f"{arm} {crossing}, {part}: {reason}")
-        return None, None, None, None, None, "; ".join(why)
+        return None, None, None, None, None, None, "; ".join(why)
 
     def _plan_on(
         self, areas: np.ndarray, view, labels: np.ndarray, lowest_grasp_z: float, min_pixels: int,
