@@ -1,0 +1,112 @@
+"""A second look at a garment taken for a skirt: is it a towel bent into a trapezoid?
+
+At 32 pixels a draped towel (a rectangle sheared and bent by up to 25 % strain) or a towel
+with a corner folded under can look like a skirt: a four-sided shape, one end a little
+narrower. The full mask tells them apart where the 32-pixel view does not: a towel stays a
+quadrilateral with four sharp corners and straight or gently bent sides, while a skirt's
+outline leaves the quadrilateral through its own parts — the sides bending out over the
+hips below the waist, the hem's arc, a waistband standing out at the waist, a belt's end.
+:func:`quadrilateral_cues` reads how much of its smallest enclosing rectangle a mask fills
+and how well one quadrilateral covers it; :func:`looks_like_towel` joins them with the
+classifier's own towel probability.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from graphcloth.masks import validate_mask
+from robots.checks import ArgumentValueError
+
+__all__ = ["looks_like_towel", "quadrilateral_cues"]
+
+# A garment taken for a skirt is a towel where the classifier still gives the towel at least
+# this probability, it fills at least _RECT_FILL of its smallest enclosing rectangle and one
+# quadrilateral covers it with an IoU of at least _QUAD_IOU. Tuning seeds 220000-220199
+# (masks and rendered images' masks of every towel and skirt state, 1493 taken for skirts):
+# the towels taken for skirts (7 garments, 14 masks) had towel probabilities 0.086-0.50,
+# fills 0.915-0.959 and quadrilateral IoUs 0.898-0.967; of the skirts, those with a towel
+# probability of 0.08 or more and a fill of 0.915 or more (220030, 220043, 220063: short
+# skirts whose waist, hips and hem are about as wide) had IoUs of 0.858-0.878 (the hem's arc
+# and the hips), and 95 % of all skirts a fill under 0.91.
+_TOWEL_PROBABILITY = 0.08
+_RECT_FILL = 0.915
+_QUAD_IOU = 0.89
+# The quadrilateral is the convex hull simplified (Douglas-Peucker) until four corners are
+# left, from this share of its perimeter on, each try this factor coarser.
+_FIRST_TOLERANCE = 0.005
+_TOLERANCE_STEP = 1.15
+_MAX_TRIES = 60
+
+
+def quadrilateral_cues(mask: np.ndarray) -> tuple[float, float]:
+    """How rectangular a garment's mask is.
+
+    Parameters
+    ----------
+    mask : (H, W) bool
+        One garment (the largest outer outline is read).
+
+    Returns
+    -------
+    fill : float
+        The mask's area (pixels) over that of the smallest rotated rectangle holding its
+        outline's pixel centres (about 1 for a rectangle; a little over 1 can happen, the
+        centres lying half a pixel inside the mask's edge).
+    quad_iou : float in [0, 1]
+        Intersection over union of the mask with the quadrilateral (at most four corners)
+        that simplifies its convex hull.
+
+    Raises
+    ------
+    MaskError
+        If ``mask`` is not a usable garment mask.
+    """
+    pixels = np.ascontiguousarray(validate_mask(mask)).view(np.uint8)
+    contours, _ = cv2.findContours(pixels, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    outline = max(contours, key=cv2.contourArea)
+    area = float(np.count_nonzero(pixels))
+    (_, _), (width, height), _ = cv2.minAreaRect(outline)
+    fill = area / max(float(width * height), 1.0)
+    hull = cv2.convexHull(outline)
+    tolerance = _FIRST_TOLERANCE * cv2.arcLength(hull, True)
+    quad = hull
+    for _ in range(_MAX_TRIES):
+        quad = cv2.approxPolyDP(hull, tolerance, True)
+        if len(quad) <= 4:
+            break
+        tolerance *= _TOLERANCE_STEP
+    covered = np.zeros_like(pixels)
+    cv2.fillPoly(covered, [quad.reshape(-1, 2).astype(np.int32)], 1)
+    union = float(np.count_nonzero(covered | pixels))
+    return fill, float(np.count_nonzero(covered & pixels)) / union
+
+
+def looks_like_towel(mask: np.ndarray, towel_probability: float) -> bool:
+    """Whether a garment the classifier takes for a skirt, giving the towel
+    ``towel_probability``, is a towel: see the module docstring and the thresholds
+    ``_TOWEL_PROBABILITY``, ``_RECT_FILL`` and ``_QUAD_IOU``.
+
+    Parameters
+    ----------
+    mask : (H, W) bool
+    towel_probability : float in [0, 1]
+
+    Returns
+    -------
+    bool
+
+    Raises
+    ------
+    MaskError
+        If ``mask`` is not a usable garment mask.
+    ArgumentValueError
+        If ``towel_probability`` is not in [0, 1].
+    """
+    if not 0.0 <= towel_probability <= 1.0:
+        raise ArgumentValueError(f"towel_probability must be in [0, 1], got {towel_probability}")
+    if towel_probability < _TOWEL_PROBABILITY:
+        return False
+    fill, quad_iou = quadrilateral_cues(mask)
+    return fill >= _RECT_FILL and quad_iou >= _QUAD_IOU
