@@ -325,7 +325,7 @@ def estimate_frame(
     if (
         category == "skirt"
         and category_model is None
-        and looks_like_towel(mask, float(per_category[categories.index("towel")]))
+        and looks_like_towel(mask, up_vector(angle), float(per_category[categories.index("towel")]))
     ):
         # A towel bent into a trapezoid looks like a skirt at 32 pixels; the full mask is
         # still a quadrilateral (:mod:`graphcloth.towel_look`): the skirt's share to the towel.
