@@ -31,7 +31,6 @@ from graphcloth.shape_cues import (
     shoulder_spread,
     strap_share,
 )
-from graphcloth.towel_look import looks_like_towel
 
 if TYPE_CHECKING:  # torch is imported only where the encoder classifier is used
     from graphcloth.learn.category_encoder import EncoderClassifier
@@ -68,13 +67,6 @@ _NECK_DEPTH = 0.03
 # the cap-sleeved tops it took for skirts or towels had 0.0019-0.30, the skirts and towels
 # with a dip as deep (drape, ragged outline) at most 0.0006 (seeds 200000-200199).
 _NECKED_PROBABILITY = 0.0015
-# ... or, where it gives them at least _NECKED_LIKELY, a neckline of _LIKELY_NECK_DEPTH: cap-
-# sleeved tops taken for towels with 0.16-0.44 had necklines of 0.029 (two pixels), and of
-# the towels and skirts found on tuning seeds 220000-220199 (every state, masks and rendered
-# images' masks: 2663) those given the necked categories 0.05 or more (2) were 0.008 deep at
-# most, those 0.02 deep or more were given them 0.0002 at most.
-_NECKED_LIKELY = 0.05
-_LIKELY_NECK_DEPTH = 0.02
 # A garment taken for a skirt whose top edge, at either end of its up axis, rises in the
 # middle at least this much above the sides (a negative :func:`neck_depth`, share of the
 # square root of the area) wears a collar: the collared short sleeve tops taken for skirts
@@ -261,10 +253,7 @@ def estimate_frame(
     sleeves that barely leave the body make a top look like either at 32 pixels, and where
     one end of its up axis has a neckline (:func:`neck_depth`) and the classifier gives the
     necked categories a little probability, it is the likeliest of those, up towards the
-    neckline (a shallower neckline will do where they are given more). One still taken for
-    a skirt that is a quadrilateral the classifier also gives some towel probability
-    (:func:`~graphcloth.towel_look.looks_like_towel`: a towel bent into a trapezoid) is a
-    towel. One still taken for a towel with a strap sticking out (:func:`strap_share`: a
+    neckline. One still taken for a towel with a strap sticking out (:func:`strap_share`: a
     belt's free end, lost at 32 pixels) is the likeliest of the belted categories (skirt,
     trousers, shorts), up from their views. One taken for a vest-dress (a vest) to which the
     classifier still gives a short sleeve dress (top) at least ``_SLEEVED_PROBABILITY``, or
@@ -322,17 +311,6 @@ def estimate_frame(
         best, per_category = _restricted(upright, categories, _NECKED, len(symmetric))
         angle = float(candidates[best])
         category = categories[int(np.argmax(per_category))]
-    if (
-        category == "skirt"
-        and category_model is None
-        and looks_like_towel(mask, up_vector(angle), float(per_category[categories.index("towel")]))
-    ):
-        # A towel bent into a trapezoid looks like a skirt at 32 pixels; the full mask is
-        # still a quadrilateral (:mod:`graphcloth.towel_look`): the skirt's share to the towel.
-        per_category = per_category.copy()
-        per_category[categories.index("towel")] += per_category[categories.index("skirt")]
-        per_category[categories.index("skirt")] = 0.0
-        category = "towel"
     if category == "towel" and category_model is None and strap_share(mask) >= _STRAP_SHARE:
         # A belt's free end, a few pixels wide, is lost at 32 pixels and a belted skirt can
         # look like a towel; a towel has no strap: the likeliest belted category instead.
@@ -423,8 +401,7 @@ def _necked_instead(
         return angle, per_category
     turns = (0.0, 180.0)
     depths = [neck_depth(mask, up_vector(angle + turn)) for turn in turns]
-    likely = float(per_category[necked].sum()) >= _NECKED_LIKELY
-    if max(depths) < (_LIKELY_NECK_DEPTH if likely else _NECK_DEPTH):
+    if max(depths) < _NECK_DEPTH:
         return angle, per_category
     angle = (angle + turns[int(np.argmax(depths))]) % 360.0
     upright = classifier.probabilities(view_at(prepared, up_vector(angle))[None])[0, :, 0]

@@ -111,7 +111,6 @@ def test_a_cap_sleeved_top_taken_for_a_skirt_is_told_by_its_neckline(monkeypatch
     assert frame.category.category == "short-sleeve-top"
     assert _error_deg(frame.orientation.up, lying.up) < 10.0
     monkeypatch.setattr(orientation, "_NECK_DEPTH", np.inf)
-    monkeypatch.setattr(orientation, "_LIKELY_NECK_DEPTH", np.inf)
     assert estimate_frame(lying.garment.mask).category.category == "skirt"
 
 
