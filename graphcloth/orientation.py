@@ -67,6 +67,16 @@ _NECK_DEPTH = 0.03
 # the cap-sleeved tops it took for skirts or towels had 0.0019-0.30, the skirts and towels
 # with a dip as deep (drape, ragged outline) at most 0.0006 (seeds 200000-200199).
 _NECKED_PROBABILITY = 0.0015
+# A cap-sleeved top upside down can look like an upright towel with no neckline at either
+# end (its top edge's dip under 0.03): where the view turned half round gives the necked
+# categories at least this probability and that end does not bulge out (a neckline at least
+# _FLIPPED_NECK_DEPTH), the garment taken for a towel is the likeliest necked category, up
+# that way. On tuning seeds 220000-220199 the cap-sleeved tops found upside down measured
+# 0.00004-0.039 and -0.019-0.022 (four of their eight masks pass both), the towels
+# (every state, masks and rendered images' masks: 1184; 200000-200199 the same) at most
+# 0.021 and, where the probability passed, at most -0.001.
+_FLIPPED_NECKED_PROBABILITY = 0.002
+_FLIPPED_NECK_DEPTH = 0.0
 # A garment taken for a skirt whose top edge, at either end of its up axis, rises in the
 # middle at least this much above the sides (a negative :func:`neck_depth`, share of the
 # square root of the area) wears a collar: the collared short sleeve tops taken for skirts
@@ -253,7 +263,9 @@ def estimate_frame(
     sleeves that barely leave the body make a top look like either at 32 pixels, and where
     one end of its up axis has a neckline (:func:`neck_depth`) and the classifier gives the
     necked categories a little probability, it is the likeliest of those, up towards the
-    neckline. One still taken for a towel with a strap sticking out (:func:`strap_share`: a
+    neckline; one taken for a towel whose view turned half round gives the necked
+    categories a little probability, where that end does not bulge out, is the likeliest
+    of those, up that way (a cap-sleeved top upside down). One still taken for a towel with a strap sticking out (:func:`strap_share`: a
     belt's free end, lost at 32 pixels) is the likeliest of the belted categories (skirt,
     trousers, shorts), up from their views. One taken for a vest-dress (a vest) to which the
     classifier still gives a short sleeve dress (top) at least ``_SLEEVED_PROBABILITY``, or
@@ -394,17 +406,26 @@ def _necked_instead(
     probabilities of its view there): where the necked categories have together at least
     ``_NECKED_PROBABILITY`` and either end of the up axis has a neckline (:func:`neck_depth`
     at least ``_NECK_DEPTH``), the up angle towards it and the category probabilities of its
-    view limited to the necked categories (renormalised); else ``angle`` and
-    ``per_category``, unchanged."""
+    view limited to the necked categories (renormalised); for a towel whose view turned
+    half round gives the necked categories at least ``_FLIPPED_NECKED_PROBABILITY`` where
+    that end's neckline is at least ``_FLIPPED_NECK_DEPTH``, the same turned half round;
+    else ``angle`` and ``per_category``, unchanged."""
     necked = np.array([c in _NECKED for c in classifier.categories])
-    if float(per_category[necked].sum()) < _NECKED_PROBABILITY:
-        return angle, per_category
     turns = (0.0, 180.0)
     depths = [neck_depth(mask, up_vector(angle + turn)) for turn in turns]
-    if max(depths) < _NECK_DEPTH:
+    if float(per_category[necked].sum()) >= _NECKED_PROBABILITY and max(depths) >= _NECK_DEPTH:
+        angle = (angle + turns[int(np.argmax(depths))]) % 360.0
+        upright = classifier.probabilities(view_at(prepared, up_vector(angle))[None])[0, :, 0]
+    elif category == "towel" and depths[1] >= _FLIPPED_NECK_DEPTH:
+        # Upside down, a cap-sleeved top's shoulders look like a towel's corners; turned
+        # half round, the classifier sees a little of the top in it.
+        flipped = (angle + 180.0) % 360.0
+        upright = classifier.probabilities(view_at(prepared, up_vector(flipped))[None])[0, :, 0]
+        if float(upright[necked].sum()) < _FLIPPED_NECKED_PROBABILITY:
+            return angle, per_category
+        angle = flipped
+    else:
         return angle, per_category
-    angle = (angle + turns[int(np.argmax(depths))]) % 360.0
-    upright = classifier.probabilities(view_at(prepared, up_vector(angle))[None])[0, :, 0]
     upright = np.where(necked, upright, 0.0)
     return angle, upright / max(float(upright.sum()), 1e-12)
 

@@ -125,6 +125,28 @@ def test_a_cap_sleeved_top_the_classifier_gives_little_neck_is_still_told_by_it(
     assert estimate_frame(lying.garment.mask).category.category == "towel"
 
 
+def test_a_cap_sleeved_top_upside_down_is_turned_half_round(monkeypatch):
+    # Tuning seed 220165: the classifier says towel, upside down (173 degrees off), with no
+    # neckline at either end; turned half round it gives the necked categories 0.031.
+    lying = sample_lying_garment("short-sleeve-top", rng=220_165, state="short_sleeves")
+    frame = estimate_frame(lying.garment.mask)
+    assert frame.category.category == "short-sleeve-top"
+    assert _error_deg(frame.orientation.up, lying.up) < 10.0
+    monkeypatch.setattr(orientation, "_FLIPPED_NECKED_PROBABILITY", 0.05)
+    frame = estimate_frame(lying.garment.mask)
+    assert frame.category.category == "towel"
+    assert _error_deg(frame.orientation.up, lying.up) > 170.0
+
+
+def test_a_draped_towel_the_classifier_sees_a_little_top_in_stays_a_towel(monkeypatch):
+    # Tuning seed 220010: turned half round the classifier gives the necked categories 0.018,
+    # but that end bulges out a little (neckline -0.001).
+    mask = sample_lying_garment("towel", rng=220_010, state="drape").garment.mask
+    assert estimate_frame(mask).category.category == "towel"
+    monkeypatch.setattr(orientation, "_FLIPPED_NECK_DEPTH", -0.005)
+    assert estimate_frame(mask).category.category != "towel"
+
+
 def test_a_cap_sleeved_top_taken_for_a_vest_is_told_by_its_shoulders(monkeypatch):
     # Tuning seed 200078: the classifier says vest; the shoulders spread 1.11 times the chest.
     lying = sample_lying_garment("short-sleeve-top", rng=200_078, state="short_sleeves")
