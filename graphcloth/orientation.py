@@ -265,9 +265,10 @@ def estimate_frame(
     necked categories a little probability, it is the likeliest of those, up towards the
     neckline; one taken for a towel whose view turned half round gives the necked
     categories a little probability, where that end does not bulge out, is the likeliest
-    of those, up that way (a cap-sleeved top upside down). One still taken for a towel with a strap sticking out (:func:`strap_share`: a
-    belt's free end, lost at 32 pixels) is the likeliest of the belted categories (skirt,
-    trousers, shorts), up from their views. One taken for a vest-dress (a vest) to which the
+    of those, up that way (a cap-sleeved top upside down). One still taken for a towel
+    with a strap sticking out (:func:`strap_share`: a belt's free end, lost at 32 pixels)
+    is the likeliest of the belted categories (skirt, trousers, shorts), up from their
+    views. One taken for a vest-dress (a vest) to which the
     classifier still gives a short sleeve dress (top) at least ``_SLEEVED_PROBABILITY``, or
     whose shoulders spread past its chest (:func:`shoulder_spread`), has cap sleeves: the
     likeliest category but the sleeveless one. One taken for a long sleeve top or
