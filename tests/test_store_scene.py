@@ -360,8 +360,8 @@ def test_cloth_inside_a_basket_is_grasped_again_only_when_asked(scene):
     try:
         for asked in (False, True):
             scene.config = dataclasses.replace(
-                default, regrasp_inside=asked, rest_cap_s=0.0, segmentation="oracle",
-                stored_share=1.0, reach_x=(0.45, 0.78),
+                default, regrasp_inside=asked, wall_repair=False, rest_cap_s=0.0,
+                segmentation="oracle", stored_share=1.0, reach_x=(0.45, 0.78),
             )  # fmt: skip
             assert not scene.stored().any()
             task = _StoreTask(scene, None, 1, StoreResult(items=1), None, None)

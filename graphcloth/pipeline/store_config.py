@@ -192,9 +192,11 @@ class StoreConfig(JsonConfig):
         on its part outside the basket first, then inside
         (:func:`~graphcloth.pipeline.store_repair.repair_parts`); the carry rises by the
         basket's height more than the hang seen (the part hanging down the wall's outer face
-        is hidden from above) and lets go over the basket's middle (default False;
+        is hidden from above) and lets go over the basket's middle (default True;
         ``GraspOutcome.repair_part``): every failed held-out trial of 660-677 stopped with
-        items hanging over walls and nothing proposed (twentieth pass).
+        items hanging over walls and nothing proposed. Fresh held-out piles 682, 684, 685:
+        2 of 3 stored, 20/21 items, against 1 of 3, 17/21 with it off (684 4/7 -> 7/7; the
+        trials are the same until the defaults stop); twentieth pass.
     hang_view : bool
         With ``carry="hanging"`` and no ``release_sweep``: the carry stops over the basket,
         a depth camera in front of the held cloth
@@ -290,7 +292,7 @@ class StoreConfig(JsonConfig):
     regrasp_inside: bool = False
     rim_parts: bool = False
     wall_view: bool = False
-    wall_repair: bool = False
+    wall_repair: bool = True
     hang_view: bool = False
     hang_lift: bool = False
     hang_wait_s: float = 0.0
